@@ -1,0 +1,48 @@
+#pragma once
+// Aligners force a typed script onto a recording: every script word gets a start and end time
+// (and, where the aligner can, phone boundaries). "energy" is the energy/onset segmenter with
+// snapping; "acoustic" is PocketSphinx forced alignment on top of it.
+//
+// (Owner: auto-timing work; the acoustic aligner implements the same interface.)
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "speaku2/audio/signal.hpp"
+#include "speaku2/core/phonemizer.hpp"
+#include "speaku2/core/script.hpp"
+#include "speaku2/core/timing.hpp"
+
+namespace speaku2::align {
+
+/// A word whose times the user fixed (manual correction): kept exactly, only the spans
+/// between locked words are aligned.
+struct WordLock {
+  std::size_t wordIndex = 0;
+  double startSec = 0.0;
+  double endSec = 0.0;
+};
+
+struct AlignInput {
+  const audio::Signal* signal = nullptr;          ///< the recording at kAnalysisRateHz
+  std::vector<core::ScriptWord> words;            ///< the script, tokenized
+  std::vector<core::Pronunciation> pronunciations;///< one per word
+  std::vector<WordLock> locks;                    ///< optional user corrections
+  std::string sourceName;                         ///< audio file name, for messages
+};
+
+class Aligner {
+ public:
+  virtual ~Aligner() = default;
+  /// "energy", "acoustic".
+  virtual std::string name() const = 0;
+  /// Times for every word of `input.words`, in order, non-overlapping, inside the audio.
+  /// Throws InputError when the audio has no speech or the script cannot be placed (the message
+  /// says how many words could not be placed and what to do).
+  virtual core::TimingChart align(const AlignInput& input) const = 0;
+};
+
+}  // namespace speaku2::align

@@ -1,0 +1,66 @@
+#pragma once
+// The main job as a library: one recording and its script in, timings and keys out. Used by
+// `speaku2 sync` and `speaku2 batch`. A Session holds what is expensive to load (dictionary,
+// acoustic model) and is reused for every file a worker processes.
+//
+// (Owner: auto-timing work; batch and export work build on it.)
+
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "speaku2/core/phonemizer.hpp"
+#include "speaku2/core/timing.hpp"
+
+namespace speaku2::pipeline {
+
+struct SyncOptions {
+  double fps = 24.0;                     ///< animation frame rate
+  std::string schema = "16";             ///< viseme schema name or file
+  std::optional<std::filesystem::path> mapPath;  ///< group -> target map file
+  double dominance = 0.6;                ///< global viseme weight
+  std::string blendshapeNode = "visemes";
+  std::string aligner = "auto";          ///< auto | acoustic | energy
+  std::string strategy = "classic";      ///< keyframe strategy
+  core::PhonemizerOptions g2p;
+  /// Output formats by name; default: words, phones, chart, json, mel.
+  std::vector<std::string> formats = {"words", "phones", "chart", "json", "mel"};
+  bool progress = false;                 ///< progress on stderr
+};
+
+struct SyncRequest {
+  std::filesystem::path audioPath;
+  std::string scriptText;
+  std::string scriptName = "script";     ///< for messages (file name, or "--script")
+  std::filesystem::path outDir;
+  std::string outputName;                ///< NAME in NAME.<ext>; default: audio file stem
+  std::optional<std::filesystem::path> correctionsPath;  ///< locked words (manual correction)
+};
+
+struct SyncResult {
+  core::TimingChart chart;
+  std::string alignerUsed;
+  std::vector<std::filesystem::path> written;
+  double audioSec = 0.0;
+  double meanConfidence = 0.0;
+  int flaggedWords = 0;
+  std::vector<std::string> diagnostics;  ///< e.g. "word 'Anne': letter rules (not in dictionary)"
+};
+
+class Session {
+ public:
+  explicit Session(SyncOptions options);
+  ~Session();
+  /// Aligns, keyframes and writes every requested format atomically into request.outDir.
+  /// Throws speaku2::Error subclasses with file/time/what-to-do messages.
+  SyncResult run(const SyncRequest& request) const;
+  const SyncOptions& options() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace speaku2::pipeline

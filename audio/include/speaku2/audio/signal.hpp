@@ -1,0 +1,45 @@
+#pragma once
+// Reading speech recordings: any format libsndfile reads, downmixed to mono and resampled
+// (libsoxr) to the analysis rate.
+//
+// (Owner: audio work. Shared with the aligners; extend, do not break.)
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace speaku2::audio {
+
+/// The analysis rate every aligner works at, Hz (PocketSphinx's en-us model is 16 kHz).
+inline constexpr int kAnalysisRateHz = 16000;
+
+struct AudioInfo {
+  std::filesystem::path path;
+  int sampleRateHz = 0;      ///< the file's own rate
+  int channels = 0;
+  std::int64_t frames = 0;   ///< samples per channel in the file
+  std::string format;        ///< e.g. "WAV PCM 16"
+  double durationSec() const { return sampleRateHz > 0 ? double(frames) / sampleRateHz : 0.0; }
+};
+
+/// Mono samples in [-1, 1] at sampleRateHz.
+struct Signal {
+  std::vector<float> samples;
+  int sampleRateHz = kAnalysisRateHz;
+  AudioInfo source;  ///< what the file was before downmix and resampling
+  double durationSec() const {
+    return sampleRateHz > 0 ? double(samples.size()) / sampleRateHz : 0.0;
+  }
+};
+
+/// Reads the header only. Throws InputError naming the file: not an audio file, truncated
+/// header, zero samples.
+AudioInfo probeAudio(const std::filesystem::path& path);
+
+/// Reads, downmixes and resamples to `targetRateHz`, streaming in blocks so memory stays
+/// bounded by the output (one hour at 16 kHz is 230 MB of floats).
+/// Throws InputError naming the file for anything probeAudio rejects or a read error.
+Signal loadAudio(const std::filesystem::path& path, int targetRateHz = kAnalysisRateHz);
+
+}  // namespace speaku2::audio

@@ -1,0 +1,33 @@
+#pragma once
+// Keyframes for a blendshape rig: one track per target, keys at (frame, value).
+// Produced by a KeyframeStrategy (keyframe.hpp), consumed by every exporter.
+
+#include <string>
+#include <vector>
+
+namespace speaku2::core {
+
+struct Key {
+  double frame = 0.0;  ///< frame number at Animation::fps (whole frames in classic mode)
+  double value = 0.0;  ///< blendshape weight in [0, 1]
+};
+
+struct Track {
+  std::string target;      ///< blendshape target / shape key / morph target name
+  std::string group;       ///< the viseme group it stands for ("m,b,p" group's name)
+  std::vector<Key> keys;   ///< ordered by frame, at most one key per frame
+
+  /// Weight at `frame`, linear between keys, held before the first and after the last key
+  /// (0 if the track has no keys). This is what Maya's linear tangents and glTF LINEAR show.
+  double valueAt(double frame) const;
+};
+
+struct Animation {
+  double fps = 24.0;
+  std::string blendshapeNode = "visemes";  ///< Maya blendShape node the targets belong to
+  std::vector<Track> tracks;               ///< one per target, in schema group order
+  double firstFrame = 0.0;                 ///< earliest key over all tracks
+  double lastFrame = 0.0;                  ///< latest key over all tracks
+};
+
+}  // namespace speaku2::core

@@ -1,0 +1,35 @@
+#pragma once
+// Data files (rules, schemas, maps, duration tables) embedded in the binary at build time
+// from core/data/ (cmake/EmbedData.cmake), plus plain file reading with Speak U2 errors.
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace speaku2::core {
+
+namespace detail {
+struct EmbeddedFile {
+  std::string_view path;     ///< relative to core/data/, '/'-separated: "schemas/ten.tsv"
+  std::string_view content;  ///< the file's bytes
+};
+const std::vector<EmbeddedFile>& embeddedFiles();
+}  // namespace detail
+
+/// The content of core/data/<relativePath> as embedded at build time, or nullopt.
+std::optional<std::string_view> embeddedData(std::string_view relativePath);
+
+/// Relative paths of embedded files that start with `prefix` ("schemas/"), sorted.
+std::vector<std::string> embeddedDataList(std::string_view prefix);
+
+/// Reads a whole text file. Throws InputError naming `path` if it cannot be opened or read.
+std::string readTextFile(const std::filesystem::path& path);
+
+/// Writes `content` to `path` atomically: a temporary file in the same folder, flushed, then
+/// renamed over the target, so an error never leaves a half-written file.
+/// Throws InputError naming the path if the folder is missing or not writable.
+void writeFileAtomically(const std::filesystem::path& path, std::string_view content);
+
+}  // namespace speaku2::core

@@ -1,0 +1,65 @@
+#pragma once
+// Text to phonemes: a user lexicon first, then the pronunciation dictionary (CMUdict), then the
+// NRL letter-to-sound rules (thesis §4.3.1) as the fallback. Which source produced each word is
+// reported so the caller can show it.
+//
+// (Owner: core g2p work. Signatures here are shared with the aligners and the keyframe engine;
+// extend them, do not break them.)
+
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "speaku2/core/phoneme.hpp"
+
+namespace speaku2::core {
+
+enum class G2pMode {
+  Rules,  ///< NRL letter-to-sound rules only (the 2002 plug-in's behaviour)
+  Dict,   ///< lexicon + dictionary only; a word in neither throws InputError
+  Auto,   ///< lexicon, then dictionary, then rules
+};
+
+enum class PronunciationSource { Lexicon, Dictionary, Rules };
+
+/// "lexicon", "dict", "rules".
+std::string_view toString(PronunciationSource source);
+
+struct Pronunciation {
+  std::vector<PhonemeSlot> slots;  ///< phonemes in order; holds for the apostrophe trick
+  PronunciationSource source = PronunciationSource::Rules;
+  /// Further dictionary variants (CMUdict "word(2)"), for aligners that allow alternatives.
+  std::vector<std::vector<PhonemeSlot>> variants;
+};
+
+struct PhonemizerOptions {
+  G2pMode mode = G2pMode::Auto;
+  /// CMUdict-format dictionary (word PH PH…, ARPAbet with stress digits). Default: the one
+  /// Debian's pocketsphinx-en-us installs. Empty path: no dictionary.
+  std::filesystem::path dictionaryPath = SPEAKU2_DEFAULT_CMUDICT;
+  /// Optional user lexicon (same format, or NRL symbols; overrides the dictionary and rules).
+  std::optional<std::filesystem::path> lexiconPath;
+};
+
+class Phonemizer {
+ public:
+  /// Loads the rules (embedded) and the dictionary and lexicon files.
+  /// Throws InputError naming the file and line for an unreadable or malformed file.
+  explicit Phonemizer(PhonemizerOptions options = {});
+  ~Phonemizer();
+  Phonemizer(Phonemizer&&) noexcept;
+  Phonemizer& operator=(Phonemizer&&) noexcept;
+
+  /// Pronunciation of one word as typed (any case; apostrophes as in the thesis' trick).
+  /// Throws InputError in Dict mode when the word is in neither lexicon nor dictionary.
+  Pronunciation pronounce(std::string_view word) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace speaku2::core

@@ -1,0 +1,28 @@
+#pragma once
+// Tokenizer for a typed script: the words a user typed, normalised for pronunciation.
+//
+// (Owner: core g2p work. Shared with the aligners; extend, do not break.)
+
+#include <cstddef>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace speaku2::core {
+
+struct ScriptWord {
+  std::string text;          ///< the spoken word as it goes into the chart ("nineteen", "Dr." -> "doctor")
+  std::string typed;         ///< the token as typed ("1999", "Dr.", "ev'ry")
+  std::size_t tokenIndex = 0;///< index of the typed token; expansions of one token share it
+  bool pauseBefore = false;  ///< punctuation (, . ; : ! ? …) or a line break precedes the word
+  std::size_t line = 1;      ///< 1-based line of the script the token is on
+};
+
+/// Splits a script into words. Numbers and ordinals become English words ("1999" -> nineteen
+/// ninety nine, "3rd" -> third), common abbreviations are expanded ("Dr." -> doctor), hyphenated
+/// words split, apostrophes kept (contractions and the thesis' apostrophe trick).
+/// `sourceName` is used in error messages. Throws InputError for non-UTF-8 text.
+/// Returns an empty vector for a script with no words (callers decide if that is an error).
+std::vector<ScriptWord> tokenizeScript(std::string_view text, std::string_view sourceName = "script");
+
+}  // namespace speaku2::core

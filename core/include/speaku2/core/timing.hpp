@@ -1,0 +1,54 @@
+#pragma once
+// The one model of a speech breakdown: words (and, when an aligner found them, phones) with
+// start and end times in seconds. Frames are only a view of it at a given fps.
+// Readers and writers for the thesis' chart, TSV and JSON live in timing_io.hpp.
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace speaku2::core {
+
+/// Where a word's times came from.
+enum class TimingSource {
+  Manual,    ///< typed by the user or read from a chart
+  Energy,    ///< energy/onset segmenter
+  Acoustic,  ///< acoustic forced alignment
+  Fallback,  ///< acoustic alignment failed for its chunk; energy segmenter used there
+  Locked,    ///< a user correction kept exactly
+};
+
+struct TimedWord {
+  std::string text;                 ///< the word as spoken/typed ("ev'ry", "Anne")
+  double startSec = 0.0;            ///< start of the word, seconds from the start of the audio
+  double endSec = 0.0;              ///< end of the word, seconds; endSec >= startSec
+  std::optional<double> dominance;  ///< per-word dominance in [0, 1] (thesis future work)
+  std::string emotion;              ///< emotion tag ("" = none; see kEmotions)
+  double confidence = 1.0;          ///< in [0, 1]; 1 for manual timing
+  TimingSource source = TimingSource::Manual;
+  bool flagged = false;             ///< recording seems not to match the script here
+};
+
+struct TimedPhone {
+  std::string phone;       ///< CMU ARPAbet without stress digit ("AH", "JH")
+  double startSec = 0.0;
+  double endSec = 0.0;
+  int wordIndex = -1;      ///< index into TimingChart::words, -1 if none
+  double confidence = 1.0; ///< in [0, 1]
+};
+
+struct TimingChart {
+  std::vector<TimedWord> words;   ///< in script order
+  std::vector<TimedPhone> phones; ///< empty unless an aligner produced phone boundaries
+};
+
+/// The emotion tags the thesis' interface offered plus common ones; "" means none.
+/// A chart naming another emotion is rejected with the list of valid ones.
+const std::vector<std::string>& knownEmotions();
+
+/// Seconds -> frame number at `fps` (frame 0 starts at 0 s), rounded to the nearest frame.
+int secondsToFrame(double seconds, double fps);
+/// Frame number -> seconds at `fps`.
+double frameToSeconds(double frame, double fps);
+
+}  // namespace speaku2::core

@@ -1,0 +1,71 @@
+#!/usr/bin/env bash
+# One entry point for a fresh Debian 12 machine (README "Set up"):
+#   bash scripts/setup.sh demo   install what is missing, build, run the demo on bundled audio
+#   bash scripts/setup.sh test   install what is missing, build, run the whole test suite
+# Every install step the project needs is here; nothing is downloaded except Debian and npm
+# packages. Safe to run again: it installs only what is missing and rebuilds incrementally.
+set -euo pipefail
+
+mode="${1:-}"
+case "$mode" in
+  demo|test) ;;
+  *) echo "usage: bash scripts/setup.sh demo|test" >&2; exit 2 ;;
+esac
+
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+build="${SPEAKU2_BUILD_DIR:-$root/build}"
+cd "$root"
+
+# Debian packages: build tools, libraries, the English acoustic model and dictionary.
+packages=(
+  build-essential cmake pkg-config git
+  libsndfile1-dev libsoxr-dev libkissfft-dev libeigen3-dev libcli11-dev nlohmann-json3-dev
+  libgtest-dev libgmock-dev
+  libpocketsphinx-dev libsphinxbase-dev pocketsphinx-en-us
+)
+# Client programs the tests check exports in (real Blender, Praat; sox to make test audio).
+test_packages=(sox)
+# npm packages installed into tools/node_modules for the export checks.
+npm_packages=()
+
+want=("${packages[@]}")
+[ "$mode" = test ] && want+=("${test_packages[@]}")
+
+missing=()
+for p in "${want[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ "${#missing[@]}" -gt 0 ]; then
+  sudo=""
+  [ "$(id -u)" -ne 0 ] && sudo="sudo"
+  echo "setup: installing Debian packages: ${missing[*]}"
+  $sudo apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
+
+if [ "$mode" = test ] && [ "${#npm_packages[@]}" -gt 0 ]; then
+  need_npm=0
+  for p in "${npm_packages[@]}"; do
+    [ -d "$root/tools/node_modules/${p%@*}" ] || need_npm=1
+  done
+  if [ "$need_npm" -eq 1 ]; then
+    echo "setup: installing npm packages: ${npm_packages[*]}"
+    mkdir -p "$root/tools"
+    (cd "$root/tools" && npm install --no-audit --no-fund --silent "${npm_packages[@]}")
+  fi
+fi
+
+werror=OFF
+[ "${CI:-}" = true ] && werror=ON
+cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSPEAKU2_WERROR="$werror" >/dev/null
+cmake --build "$build" -j"$(nproc)"
+
+if [ "$mode" = demo ]; then
+  out="$root/out/demo"
+  mkdir -p "$out"
+  "$build/apps/speaku2" keys "$root/test_audio/demo.chart.txt" --fps 24 -o "$out"
+  echo "demo: wrote the keyframes to $out"
+  ls -l "$out"
+else
+  ctest --test-dir "$build" --output-on-failure -j"$(nproc)"
+fi

@@ -1,0 +1,32 @@
+# One GoogleTest executable per library; the tree mirrors the source tree.
+# Test data is read in place: SPEAKU2_SOURCE_DIR points at the checkout.
+function(speaku2_add_test_suite name lib dir)
+  file(GLOB sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*_test.cpp")
+  if(NOT sources)
+    return()
+  endif()
+  add_executable(${name} ${sources})
+  target_link_libraries(${name} PRIVATE ${lib} GTest::gtest_main GTest::gmock speaku2_warnings)
+  target_compile_definitions(${name} PRIVATE SPEAKU2_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                             SPEAKU2_BINARY="$<TARGET_FILE:speaku2>")
+  target_include_directories(${name} PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
+  add_dependencies(${name} speaku2)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${dir})
+endfunction()
+
+speaku2_add_test_suite(core_tests speaku2::core core)
+speaku2_add_test_suite(audio_tests speaku2::audio audio)
+speaku2_add_test_suite(align_tests speaku2::align align)
+speaku2_add_test_suite(formats_tests speaku2::formats formats)
+# CLI end-to-end tests run the built binary (SPEAKU2_BINARY) on bundled data.
+speaku2_add_test_suite(apps_tests speaku2::pipeline apps)
+
+# Tests that drive real client programs (Blender, Praat, gltf-validator) live in tests/clients/
+# as shell scripts, registered here when present.
+file(GLOB client_tests CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/clients/*_test.sh")
+foreach(script IN LISTS client_tests)
+  get_filename_component(tname "${script}" NAME_WE)
+  add_test(NAME clients.${tname} COMMAND bash "${script}" "$<TARGET_FILE:speaku2>"
+           WORKING_DIRECTORY "${CMAKE_BINARY_DIR}")
+  set_tests_properties(clients.${tname} PROPERTIES LABELS clients)
+endforeach()
