@@ -1,0 +1,194 @@
+// Reading audio with libsndfile, downmixing to mono and resampling with libsoxr, in blocks.
+#include "speaku2/audio/signal.hpp"
+
+#include <sndfile.h>
+#include <soxr.h>
+
+#include <algorithm>
+#include <array>
+#include <cstdio>
+#include <fstream>
+#include <memory>
+#include <string>
+#include <system_error>
+
+#include "speaku2/core/error.hpp"
+
+namespace speaku2::audio {
+namespace {
+
+/// Frames read from the file per block: bounds memory to a few hundred kB whatever the length.
+constexpr sf_count_t kBlockFrames = 16384;
+
+struct SndfileCloser {
+  void operator()(SNDFILE* f) const { sf_close(f); }
+};
+using SndfilePtr = std::unique_ptr<SNDFILE, SndfileCloser>;
+
+struct SoxrDeleter {
+  void operator()(soxr_t s) const { soxr_delete(s); }
+};
+using SoxrPtr = std::unique_ptr<std::remove_pointer_t<soxr_t>, SoxrDeleter>;
+
+/// The first bytes of common container formats: a file that starts like one but that
+/// libsndfile cannot open is damaged (usually a truncated header), not "not audio".
+bool looksLikeAudioContainer(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::array<char, 4> magic{};
+  in.read(magic.data(), magic.size());
+  if (in.gcount() < 4) return false;
+  const std::string m(magic.data(), 4);
+  return m == "RIFF" || m == "RIFX" || m == "RF64" || m == "FORM" || m == "fLaC" ||
+         m == "OggS" || m == ".snd" || m == "caff";
+}
+
+std::string formatName(int format) {
+  SF_FORMAT_INFO info{};
+  std::string major = "unknown";
+  std::string sub = "unknown";
+  info.format = format & SF_FORMAT_TYPEMASK;
+  if (sf_command(nullptr, SFC_GET_FORMAT_INFO, &info, sizeof(info)) == 0 && info.name) {
+    major = info.name;
+  }
+  SF_FORMAT_INFO subInfo{};
+  subInfo.format = format & SF_FORMAT_SUBMASK;
+  if (sf_command(nullptr, SFC_GET_FORMAT_INFO, &subInfo, sizeof(subInfo)) == 0 && subInfo.name) {
+    sub = subInfo.name;
+  }
+  return major + " " + sub;
+}
+
+SndfilePtr openChecked(const std::filesystem::path& path, SF_INFO& info) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) {
+    throw InputError("audio: " + path.string() +
+                     ": file not found; check the path of the recording");
+  }
+  if (std::filesystem::is_directory(path, ec)) {
+    throw InputError("audio: " + path.string() + ": is a folder, not an audio file");
+  }
+  info = SF_INFO{};
+  SndfilePtr file(sf_open(path.string().c_str(), SFM_READ, &info));
+  if (!file) {
+    const std::string why = sf_strerror(nullptr);
+    if (looksLikeAudioContainer(path)) {
+      throw InputError("audio: " + path.string() +
+                       ": truncated or damaged header (libsndfile: " + why +
+                       "); re-export the recording as WAV or FLAC");
+    }
+    throw InputError("audio: " + path.string() + ": not an audio file libsndfile can read (" +
+                     why + "); give a WAV, FLAC or OGG recording");
+  }
+  if (info.channels <= 0 || info.samplerate <= 0) {
+    throw InputError("audio: " + path.string() + ": header gives " +
+                     std::to_string(info.channels) + " channels at " +
+                     std::to_string(info.samplerate) + " Hz; re-export the recording");
+  }
+  if (info.frames <= 0) {
+    throw InputError("audio: " + path.string() +
+                     ": contains no samples (0 frames); record or export the dialogue again");
+  }
+  return file;
+}
+
+AudioInfo toInfo(const std::filesystem::path& path, const SF_INFO& info) {
+  AudioInfo out;
+  out.path = path;
+  out.sampleRateHz = info.samplerate;
+  out.channels = info.channels;
+  out.frames = info.frames;
+  out.format = formatName(info.format);
+  return out;
+}
+
+}  // namespace
+
+AudioInfo probeAudio(const std::filesystem::path& path) {
+  SF_INFO info{};
+  SndfilePtr file = openChecked(path, info);
+  return toInfo(path, info);
+}
+
+Signal loadAudio(const std::filesystem::path& path, int targetRateHz) {
+  if (targetRateHz <= 0) {
+    throw InvalidArgument("audio: target sample rate must be positive, got " +
+                          std::to_string(targetRateHz) + " Hz");
+  }
+  SF_INFO info{};
+  SndfilePtr file = openChecked(path, info);
+  Signal signal;
+  signal.sampleRateHz = targetRateHz;
+  signal.source = toInfo(path, info);
+  // Float reads are normalised to [-1, 1] whatever the file's sample format.
+  sf_command(file.get(), SFC_SET_NORM_FLOAT, nullptr, SF_TRUE);
+
+  const bool resample = info.samplerate != targetRateHz;
+  const double ratio = double(targetRateHz) / double(info.samplerate);
+  SoxrPtr soxr;
+  if (resample) {
+    soxr_error_t err = nullptr;
+    const soxr_io_spec_t io = soxr_io_spec(SOXR_FLOAT32_I, SOXR_FLOAT32_I);
+    const soxr_quality_spec_t quality = soxr_quality_spec(SOXR_HQ, 0);
+    soxr.reset(soxr_create(info.samplerate, targetRateHz, 1, &err, &io, &quality, nullptr));
+    if (!soxr || err) {
+      throw Error("audio: " + path.string() + ": cannot set up resampling from " +
+                  std::to_string(info.samplerate) + " Hz: " + (err ? err : "unknown"));
+    }
+  }
+  signal.samples.reserve(static_cast<std::size_t>(double(info.frames) * ratio) + 64);
+
+  const int channels = info.channels;
+  std::vector<float> interleaved(static_cast<std::size_t>(kBlockFrames) * channels);
+  std::vector<float> mono(static_cast<std::size_t>(kBlockFrames));
+  std::vector<float> resampled(static_cast<std::size_t>(double(kBlockFrames) * ratio) + 256);
+
+  auto pushResampled = [&](const float* in, std::size_t n, bool last) {
+    for (;;) {
+      std::size_t used = 0;
+      std::size_t made = 0;
+      soxr_error_t err = soxr_process(soxr.get(), in, last && n == 0 ? 0 : n, &used,
+                                      resampled.data(), resampled.size(), &made);
+      if (err) {
+        throw Error("audio: " + path.string() + ": resampling failed: " + err);
+      }
+      signal.samples.insert(signal.samples.end(), resampled.begin(),
+                            resampled.begin() + static_cast<std::ptrdiff_t>(made));
+      in += used;
+      n -= used;
+      if (n > 0) continue;
+      if (!last || made == 0) break;
+    }
+  };
+
+  std::int64_t readTotal = 0;
+  for (;;) {
+    const sf_count_t got = sf_readf_float(file.get(), interleaved.data(), kBlockFrames);
+    if (got <= 0) break;
+    readTotal += got;
+    for (sf_count_t i = 0; i < got; ++i) {
+      float sum = 0.0f;
+      for (int c = 0; c < channels; ++c) sum += interleaved[std::size_t(i * channels + c)];
+      mono[std::size_t(i)] = std::clamp(sum / float(channels), -1.0f, 1.0f);
+    }
+    if (resample) {
+      pushResampled(mono.data(), std::size_t(got), false);
+    } else {
+      signal.samples.insert(signal.samples.end(), mono.begin(), mono.begin() + got);
+    }
+  }
+  if (sf_error(file.get()) != SF_ERR_NO_ERROR) {
+    throw InputError("audio: " + path.string() + ": read error after " +
+                     std::to_string(readTotal) + " frames (" + sf_strerror(file.get()) +
+                     "); the file may be damaged");
+  }
+  if (resample) pushResampled(nullptr, 0, true);  // flush the filter's tail
+  if (readTotal == 0 || signal.samples.empty()) {
+    throw InputError("audio: " + path.string() +
+                     ": contains no samples (the header promises " +
+                     std::to_string(info.frames) + " frames, none could be read); the file " +
+                     "is truncated, export it again");
+  }
+  return signal;
+}
+
+}  // namespace speaku2::audio
