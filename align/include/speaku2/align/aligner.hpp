@@ -32,6 +32,11 @@ struct AlignInput {
   std::vector<core::Pronunciation> pronunciations;///< one per word
   std::vector<WordLock> locks;                    ///< optional user corrections
   std::string sourceName;                         ///< audio file name, for messages
+  /// Align only inside [rangeStartSec, rangeEndSec] of the signal (seconds from its start);
+  /// rangeEndSec < 0 means to the end. Used for chunks (acoustic aligner) and the spans
+  /// between locked words (manual correction). Returned times stay absolute.
+  double rangeStartSec = 0.0;
+  double rangeEndSec = -1.0;
 };
 
 class Aligner {

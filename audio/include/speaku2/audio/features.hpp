@@ -1,0 +1,68 @@
+#pragma once
+// Short-time analysis of a mono signal with KissFFT (kiss_fftr): per-frame energy, spectral
+// flux (onset strength), zero-crossing rate, band energies and a voicing measure. These are the
+// acoustic evidence the energy segmenter and the snapping step use.
+//
+// (Owner: auto-timing work. Shared with the aligners; extend, do not break.)
+
+#include <cstddef>
+#include <vector>
+
+#include "speaku2/audio/signal.hpp"
+
+namespace speaku2::audio {
+
+/// Energy floor in dB: the value a frame of digital silence gets (10·log10 of
+/// kEnergyEpsilon). Keeps log energies finite.
+inline constexpr double kEnergyFloorDb = -100.0;
+
+struct FeatureOptions {
+  double frameMs = 25.0;       ///< analysis window (Hann), ms; 25 ms is the ASR convention
+  double hopMs = 10.0;         ///< frame step, ms (PocketSphinx also uses 10 ms)
+  double highPassHz = 60.0;    ///< 2nd-order Butterworth high-pass applied first (DC, rumble)
+  bool highPass = true;        ///< false: analyse the signal as it is
+};
+
+/// One row per frame; frame i covers samples [i·hop, i·hop + frame) of the (range of the)
+/// signal, its centre time is timeSec(i).
+struct Features {
+  double hopSec = 0.01;
+  double frameSec = 0.025;
+  double startSec = 0.0;         ///< time of the first frame's start in the signal
+  int sampleRateHz = kAnalysisRateHz;
+  /// 10·log10(mean of x² over the window), dB re full scale squared; kEnergyFloorDb for silence.
+  std::vector<float> energyDb;
+  /// Spectral flux: sum over bins of max(0, log(1+γ|X_t|) - log(1+γ|X_{t-1}|)) / bins
+  /// (log-compressed, half-wave rectified; Böck & Widmer 2013's onset function without filters).
+  std::vector<float> flux;
+  /// Zero crossings per sample in the window, in [0, 1].
+  std::vector<float> zcr;
+  /// Energy (dB) of 80–1000 Hz (voiced speech, vowels, nasals).
+  std::vector<float> lowBandDb;
+  /// Energy (dB) of 2500–8000 Hz (fricatives, bursts).
+  std::vector<float> highBandDb;
+  /// Peak of the normalised autocorrelation for lags of 2.5–15 ms (pitch 67–400 Hz), in [0, 1]:
+  /// near 1 for a periodic (voiced) frame, near 0 for noise.
+  std::vector<float> voicing;
+
+  std::size_t size() const { return energyDb.size(); }
+  double timeSec(std::size_t frame) const { return startSec + double(frame) * hopSec + frameSec / 2; }
+  /// The frame whose centre is nearest `sec` (clamped to the valid range; 0 when empty).
+  std::size_t frameAt(double sec) const;
+};
+
+/// Analyses `signal` between startSec and endSec (endSec < 0: to the end).
+/// Throws InvalidArgument for frameMs/hopMs <= 0 or a range outside the signal.
+Features analyze(const Signal& signal, const FeatureOptions& options = {}, double startSec = 0.0,
+                 double endSec = -1.0);
+
+/// Power spectrum |X_k|² / n of one real frame (n even, no window applied), k = 0..n/2.
+/// For tests and tools: a unit-amplitude sine at bin k gives n/4 at k.
+std::vector<float> powerSpectrum(const std::vector<float>& frame);
+
+/// In-place 2nd-order Butterworth high-pass (RBJ Audio EQ Cookbook biquad, Q = 1/√2).
+/// Removes DC and rumble below `cutoffHz`. Throws InvalidArgument for cutoffHz outside
+/// (0, rate/2).
+void highPassInPlace(std::vector<float>& samples, int sampleRateHz, double cutoffHz);
+
+}  // namespace speaku2::audio
