@@ -1,6 +1,7 @@
 #include "speaku2/core/timing.hpp"
 
 #include <cmath>
+#include <iterator>
 
 namespace speaku2::core {
 
@@ -18,5 +19,35 @@ int secondsToFrame(double seconds, double fps) {
 }
 
 double frameToSeconds(double frame, double fps) { return frame / fps; }
+
+}  // namespace speaku2::core
+
+namespace speaku2::core {
+
+namespace {
+constexpr std::string_view kSourceNames[] = {"manual", "energy", "acoustic", "fallback", "locked"};
+}  // namespace
+
+std::string_view toString(TimingSource source) {
+  return kSourceNames[static_cast<std::size_t>(source)];
+}
+
+std::optional<TimingSource> timingSourceFromString(std::string_view name) {
+  for (std::size_t i = 0; i < std::size(kSourceNames); ++i) {
+    if (kSourceNames[i] == name) return static_cast<TimingSource>(i);
+  }
+  return std::nullopt;
+}
+
+std::optional<std::string> canonicalEmotion(std::string_view tag) {
+  std::string lower;
+  for (const char c : tag) {
+    lower += (c >= 'A' && c <= 'Z') ? static_cast<char>(c - 'A' + 'a') : c;
+  }
+  for (const auto& e : knownEmotions()) {
+    if (e == lower) return lower == "none" ? std::string() : lower;
+  }
+  return std::nullopt;
+}
 
 }  // namespace speaku2::core

@@ -5,6 +5,7 @@
 
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace speaku2::core {
@@ -27,6 +28,8 @@ struct TimedWord {
   double confidence = 1.0;          ///< in [0, 1]; 1 for manual timing
   TimingSource source = TimingSource::Manual;
   bool flagged = false;             ///< recording seems not to match the script here
+
+  friend bool operator==(const TimedWord&, const TimedWord&) = default;
 };
 
 struct TimedPhone {
@@ -35,20 +38,35 @@ struct TimedPhone {
   double endSec = 0.0;
   int wordIndex = -1;      ///< index into TimingChart::words, -1 if none
   double confidence = 1.0; ///< in [0, 1]
+
+  friend bool operator==(const TimedPhone&, const TimedPhone&) = default;
 };
 
 struct TimingChart {
   std::vector<TimedWord> words;   ///< in script order
   std::vector<TimedPhone> phones; ///< empty unless an aligner produced phone boundaries
+
+  friend bool operator==(const TimingChart&, const TimingChart&) = default;
 };
+
+/// "manual", "energy", "acoustic", "fallback", "locked".
+std::string_view toString(TimingSource source);
+/// Inverse of toString(TimingSource); nullopt for another name.
+std::optional<TimingSource> timingSourceFromString(std::string_view name);
 
 /// The emotion tags the thesis' interface offered plus common ones; "" means none.
 /// A chart naming another emotion is rejected with the list of valid ones.
 const std::vector<std::string>& knownEmotions();
 
-/// Seconds -> frame number at `fps` (frame 0 starts at 0 s), rounded to the nearest frame.
+/// The emotion tag as stored in TimedWord::emotion: matched case-insensitively against
+/// knownEmotions(), lower-cased, and "none" (the thesis interface's default "None") becomes "".
+/// nullopt for an unknown emotion.
+std::optional<std::string> canonicalEmotion(std::string_view tag);
+
+/// Seconds -> frame number at `fps` (frame 0 starts at 0 s), rounded to the nearest frame
+/// (halves away from zero): frame = round(seconds * fps). Precondition: fps > 0.
 int secondsToFrame(double seconds, double fps);
-/// Frame number -> seconds at `fps`.
+/// Frame number -> seconds at `fps`: seconds = frame / fps. Precondition: fps > 0.
 double frameToSeconds(double frame, double fps);
 
 }  // namespace speaku2::core

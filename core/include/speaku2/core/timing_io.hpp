@@ -23,12 +23,34 @@ ChartFormat detectChartFormat(const std::filesystem::path& path, std::string_vie
 /// non-numeric times, empty word, unknown emotion, wrong column count, non-UTF-8 text).
 TimingChart readChart(const std::filesystem::path& path, double fps);
 
+/// Parses `text` in `format` (docs/charts.md). `sourceName` (usually the path) starts every
+/// error message. Same errors as readChart().
+TimingChart parseChart(std::string_view text, ChartFormat format, double fps,
+                       std::string_view sourceName);
+
+/// The thesis' chart: one word per line, `word\start\end\emotion`, times in frames at `fps`
+/// (fractional frames accepted), emotion "None" for none (optional on input); an optional
+/// fifth field is the word's dominance (our extension for the thesis' future work). Blank lines
+/// and lines starting with '#' are skipped. Throws InvalidArgument for fps <= 0.
 TimingChart parseThesisChart(std::string_view text, double fps, std::string_view sourceName);
+/// `start<TAB>end<TAB>word` in seconds (an Audacity label track; Audacity's spectral lines
+/// starting with '\' are skipped). Up to two more columns, told apart by content: a number in
+/// [0, 1] is the dominance, a known emotion name the emotion (each at most once).
 TimingChart parseTsvChart(std::string_view text, std::string_view sourceName);
+/// {"format":"speaku2.timing","version":1,"words":[{"word","start","end","dominance"?,
+/// "emotion"?,"confidence"?,"source"?,"flagged"?}],"phones"?:[{"phone","start","end","word"?,
+/// "confidence"?}]}, seconds. Errors name the line and the JSON path ("words[2].end").
 TimingChart parseJsonChart(std::string_view text, std::string_view sourceName);
 
+/// Writes the chart in `format` (fps only matters for Thesis).
+std::string formatChart(const TimingChart& chart, ChartFormat format, double fps);
+
+/// One `word\start\end\Emotion[\dominance]` line per word, whole frames at `fps`
+/// (frame = round(seconds * fps)), "None" for no emotion. Throws InvalidArgument for fps <= 0
+/// or a word containing a backslash or line break.
 std::string formatThesisChart(const TimingChart& chart, double fps);
-/// start<TAB>end<TAB>word, seconds with 3+ decimals.
+/// start<TAB>end<TAB>word, seconds with 3+ decimals (the shortest text that reads back exactly);
+/// dominance and emotion columns follow only for words that have them.
 std::string formatWordsTsv(const TimingChart& chart);
 /// start<TAB>end<TAB>PHONE (ARPAbet, no stress), seconds; gaps are silence.
 std::string formatPhonesTsv(const TimingChart& chart);

@@ -16,7 +16,8 @@ namespace speaku2::core {
 
 struct VisemeGroup {
   std::string name;               ///< group name as the schema file gives it ("MBP", "sil", "A")
-  std::vector<Phoneme> phonemes;  ///< phonemes this mouth shape covers
+  std::vector<Phoneme> phonemes;  ///< phonemes this mouth shape covers (empty for the rest group)
+  std::string note;               ///< the file's third column: example words, description
 };
 
 struct VisemeSchema {
@@ -33,6 +34,15 @@ struct VisemeSchema {
 /// the built-in ones) and InputError naming file and line for a malformed file.
 VisemeSchema loadSchema(std::string_view nameOrPath);
 
+/// Parses a schema file's text. Format (docs/keyframes.md): one group per line,
+/// `group<TAB>phoneme,phoneme,…<TAB>note`, '#' starts a comment line, blank lines ignored;
+/// "(rest)" instead of the phonemes marks the one rest group. Group names must be valid
+/// blendshape target names ([A-Za-z_][A-Za-z0-9_]*), as the default map uses them.
+/// Throws InputError naming `sourceName` and the line for an unknown phoneme, a phoneme in two
+/// groups, a duplicate group, a second rest group, a wrong column count, and naming every
+/// phoneme of the 44 the schema leaves out.
+VisemeSchema parseSchema(std::string_view text, std::string_view name, std::string_view sourceName);
+
 /// Names of the built-in schemas, as accepted by loadSchema().
 std::vector<std::string> builtinSchemaNames();
 
@@ -44,8 +54,20 @@ struct TargetMap {
 /// Targets named after the schema's groups.
 TargetMap defaultTargetMap(const VisemeSchema& schema);
 
-/// Reads a map file for `schema`. Throws InputError naming file and line when a group is
+/// Reads a map file for `schema`. A path that does not exist is looked up among the built-in
+/// example maps (core/data/maps/: "ten-viseme1", "preston-blair-mouth.tsv"). Throws InputError naming file and line when a group is
 /// unmapped, a target is named twice, or the group count is wrong.
 TargetMap loadTargetMap(const std::filesystem::path& path, const VisemeSchema& schema);
+
+/// Parses a map file's text. Two forms (not mixed): `group<TAB>target` per line, any order,
+/// every group exactly once; or one `target` per line in schema group order (the thesis'
+/// map10.txt). '#' comment lines and blank lines are ignored. Throws InputError naming
+/// `sourceName` and the line for an unknown group, a group mapped twice, a target named twice,
+/// an invalid target name, mixed forms, an unmapped group, or a wrong target count.
+TargetMap parseTargetMap(std::string_view text, const VisemeSchema& schema,
+                         std::string_view sourceName);
+
+/// True for names a blendshape target / Maya attribute can have: [A-Za-z_][A-Za-z0-9_]*.
+bool isValidTargetName(std::string_view name);
 
 }  // namespace speaku2::core

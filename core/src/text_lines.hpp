@@ -1,0 +1,40 @@
+#pragma once
+// Private helpers for the line-based data and chart readers (schemas, maps, timing charts):
+// line splitting with 1-based numbers, field splitting, trimming, number parsing, UTF-8 checks.
+
+#include <cstddef>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace speaku2::core::detail {
+
+struct TextLine {
+  std::size_t number = 0;  ///< 1-based
+  std::string_view text;   ///< without the line break and a trailing '\r'
+};
+
+/// Splits `text` into lines (LF or CRLF), dropping a leading UTF-8 byte order mark.
+std::vector<TextLine> splitLines(std::string_view text);
+
+/// Splits on every `sep` (empty fields kept).
+std::vector<std::string_view> splitFields(std::string_view line, char sep);
+
+std::string_view trim(std::string_view s);
+
+/// A finite decimal number covering the whole of `s` ("12", "0.5", "-3", "1e2"), else nullopt.
+std::optional<double> parseNumber(std::string_view s);
+
+/// Offset of the first byte that breaks UTF-8 (overlong forms and surrogates included), or
+/// nullopt when `text` is valid.
+std::optional<std::size_t> firstInvalidUtf8(std::string_view text);
+
+/// 1-based line number of byte `offset` in `text`.
+std::size_t lineOfOffset(std::string_view text, std::size_t offset);
+
+/// Shortest decimal text that reads back as exactly `value`, with at least `minDecimals`
+/// digits after the point ("0.5" -> "0.500" for 3).
+std::string formatDecimal(double value, int minDecimals);
+
+}  // namespace speaku2::core::detail

@@ -1,0 +1,405 @@
+#include "speaku2/core/timing_io.hpp"
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "speaku2/core/data.hpp"
+#include "speaku2/core/error.hpp"
+#include "text_lines.hpp"
+
+namespace speaku2::core {
+namespace {
+
+using detail::formatDecimal;
+using detail::parseNumber;
+using detail::trim;
+
+constexpr std::string_view kJsonFormatName = "speaku2.timing";
+constexpr int kJsonVersion = 1;
+/// Seconds are written with at least this many decimals (1 ms, Audacity's own precision).
+constexpr int kMinSecondDecimals = 3;
+
+std::string at(std::string_view source, std::size_t line) {
+  return "timing: " + std::string(source) + ": line " + std::to_string(line) + ": ";
+}
+
+std::string emotionList() {
+  std::string out;
+  for (const auto& e : knownEmotions()) {
+    if (e.empty()) continue;
+    out += (out.empty() ? "" : ", ") + e;
+  }
+  return out;
+}
+
+void checkUtf8(std::string_view text, std::string_view source) {
+  if (const auto bad = detail::firstInvalidUtf8(text)) {
+    throw InputError(at(source, detail::lineOfOffset(text, *bad)) + "text is not UTF-8 (byte " +
+                     std::to_string(*bad) + " is invalid); save the chart as UTF-8");
+  }
+}
+
+void checkFps(double fps) {
+  if (!(fps > 0.0) || !std::isfinite(fps)) {
+    throw InvalidArgument("timing: fps must be a positive number of frames per second, got " +
+                          formatDecimal(fps, 0));
+  }
+}
+
+bool skippable(std::string_view line) {
+  const std::string_view t = trim(line);
+  return t.empty() || t.front() == '#';
+}
+
+/// A time field: a non-negative number. `what` is "start frame", "end time"...
+double parseTime(std::string_view field, std::string_view what, const std::string& where) {
+  const auto value = parseNumber(field);
+  if (!value) {
+    throw InputError(where + std::string(what) + " '" + std::string(trim(field)) +
+                     "' is not a number");
+  }
+  if (*value < 0.0) {
+    throw InputError(where + std::string(what) + " " + std::string(trim(field)) +
+                     " is negative; times start at 0");
+  }
+  return *value;
+}
+
+std::string parseEmotion(std::string_view field, const std::string& where) {
+  const auto emotion = canonicalEmotion(trim(field));
+  if (!emotion) {
+    throw InputError(where + "unknown emotion '" + std::string(trim(field)) +
+                     "'; valid ones are None, " + emotionList());
+  }
+  return *emotion;
+}
+
+double parseDominance(std::string_view field, const std::string& where) {
+  const auto value = parseNumber(field);
+  if (!value || *value < 0.0 || *value > 1.0) {
+    throw InputError(where + "dominance '" + std::string(trim(field)) +
+                     "' is not a number in [0, 1]");
+  }
+  return *value;
+}
+
+void checkOrder(const TimedWord& w, std::string_view unit, double start, double end,
+                const std::string& where) {
+  if (end < start) {
+    throw InputError(where + "end " + std::string(unit) + " " + formatDecimal(end, 0) +
+                     " is before start " + std::string(unit) + " " + formatDecimal(start, 0) +
+                     " for '" + w.text + "'");
+  }
+}
+
+std::string displayEmotion(const std::string& emotion) {
+  if (emotion.empty()) return "None";
+  std::string out = emotion;
+  if (out[0] >= 'a' && out[0] <= 'z') out[0] = static_cast<char>(out[0] - 'a' + 'A');
+  return out;
+}
+
+void checkWordText(const TimedWord& w, char separator, std::string_view format) {
+  if (w.text.find(separator) != std::string::npos || w.text.find('\n') != std::string::npos) {
+    throw InvalidArgument("timing: word '" + w.text + "' cannot be written as " +
+                          std::string(format) + ": it contains the column separator or a line break");
+  }
+}
+
+}  // namespace
+
+ChartFormat detectChartFormat(const std::filesystem::path& path, std::string_view content) {
+  const std::string ext = path.extension().string();
+  if (ext == ".json") return ChartFormat::Json;
+  if (ext == ".tsv") return ChartFormat::Tsv;
+  for (const auto& line : detail::splitLines(content)) {
+    if (skippable(line.text)) continue;
+    const std::string_view t = trim(line.text);
+    if (t.front() == '{') return ChartFormat::Json;
+    const auto fields = detail::splitFields(line.text, '\t');
+    if (fields.size() >= 3 && parseNumber(fields[0])) return ChartFormat::Tsv;
+    return ChartFormat::Thesis;
+  }
+  return ChartFormat::Thesis;
+}
+
+TimingChart parseThesisChart(std::string_view text, double fps, std::string_view sourceName) {
+  checkFps(fps);
+  checkUtf8(text, sourceName);
+  TimingChart chart;
+  for (const auto& line : detail::splitLines(text)) {
+    if (skippable(line.text)) continue;
+    const std::string where = at(sourceName, line.number);
+    const auto fields = detail::splitFields(line.text, '\\');
+    if (fields.size() < 3 || fields.size() > 5) {
+      throw InputError(where + "expected word\\start\\end\\emotion (3 to 5 backslash-separated "
+                       "fields), found " + std::to_string(fields.size()) + " in '" +
+                       std::string(line.text) + "'");
+    }
+    TimedWord w;
+    w.text = std::string(trim(fields[0]));
+    if (w.text.empty()) throw InputError(where + "empty word before start frame " + std::string(trim(fields[1])));
+    const double startFrame = parseTime(fields[1], "start frame", where);
+    const double endFrame = parseTime(fields[2], "end frame", where);
+    checkOrder(w, "frame", startFrame, endFrame, where);
+    w.startSec = frameToSeconds(startFrame, fps);
+    w.endSec = frameToSeconds(endFrame, fps);
+    if (fields.size() >= 4) w.emotion = parseEmotion(fields[3], where);
+    if (fields.size() == 5) w.dominance = parseDominance(fields[4], where);
+    chart.words.push_back(std::move(w));
+  }
+  return chart;
+}
+
+TimingChart parseTsvChart(std::string_view text, std::string_view sourceName) {
+  checkUtf8(text, sourceName);
+  TimingChart chart;
+  for (const auto& line : detail::splitLines(text)) {
+    if (skippable(line.text) || line.text.front() == '\\') continue;
+    const std::string where = at(sourceName, line.number);
+    const auto fields = detail::splitFields(line.text, '\t');
+    if (fields.size() < 3 || fields.size() > 5) {
+      throw InputError(where + "expected start<TAB>end<TAB>word (3 to 5 tab-separated columns), "
+                       "found " + std::to_string(fields.size()) + " in '" + std::string(line.text) + "'");
+    }
+    TimedWord w;
+    w.text = std::string(trim(fields[2]));
+    if (w.text.empty()) throw InputError(where + "empty word at start time " + std::string(trim(fields[0])));
+    w.startSec = parseTime(fields[0], "start time", where);
+    w.endSec = parseTime(fields[1], "end time", where);
+    checkOrder(w, "time", w.startSec, w.endSec, where);
+    bool haveEmotion = false;
+    for (std::size_t c = 3; c < fields.size(); ++c) {
+      const std::string_view field = trim(fields[c]);
+      const std::string col = "column " + std::to_string(c + 1) + " ";
+      if (parseNumber(field)) {
+        if (w.dominance) throw InputError(where + col + "is a second dominance '" + std::string(field) + "'");
+        w.dominance = parseDominance(field, where);
+      } else if (const auto emotion = canonicalEmotion(field)) {
+        if (haveEmotion) throw InputError(where + col + "is a second emotion '" + std::string(field) + "'");
+        w.emotion = *emotion;
+        haveEmotion = true;
+      } else {
+        throw InputError(where + col + "'" + std::string(field) + "' is neither a dominance in "
+                         "[0, 1] nor an emotion (None, " + emotionList() + ")");
+      }
+    }
+    chart.words.push_back(std::move(w));
+  }
+  return chart;
+}
+
+namespace {
+
+using nlohmann::json;
+
+/// Errors inside a parsed JSON document name the JSON path; the line is not known any more.
+struct JsonReader {
+  std::string_view source;
+
+  [[noreturn]] void fail(const std::string& path, const std::string& what) const {
+    throw InputError("timing: " + std::string(source) + ": " + path + ": " + what);
+  }
+  const json& member(const json& obj, const std::string& path, const char* key) const {
+    if (!obj.contains(key)) fail(path, std::string("missing \"") + key + "\"");
+    return obj.at(key);
+  }
+  double number(const json& v, const std::string& path) const {
+    if (!v.is_number()) fail(path, "expected a number, found " + v.dump());
+    return v.get<double>();
+  }
+  double time(const json& v, const std::string& path) const {
+    const double t = number(v, path);
+    if (t < 0.0) fail(path, "time " + v.dump() + " is negative; times start at 0");
+    return t;
+  }
+  double unit(const json& v, const std::string& path) const {
+    const double x = number(v, path);
+    if (x < 0.0 || x > 1.0) fail(path, v.dump() + " is not in [0, 1]");
+    return x;
+  }
+  std::string string(const json& v, const std::string& path) const {
+    if (!v.is_string()) fail(path, "expected a string, found " + v.dump());
+    return v.get<std::string>();
+  }
+};
+
+}  // namespace
+
+TimingChart parseJsonChart(std::string_view text, std::string_view sourceName) {
+  checkUtf8(text, sourceName);
+  json doc;
+  try {
+    doc = json::parse(text);
+  } catch (const json::parse_error& e) {
+    throw InputError(at(sourceName, detail::lineOfOffset(text, e.byte > 0 ? e.byte - 1 : 0)) +
+                     "not valid JSON: " + e.what());
+  }
+  const JsonReader r{sourceName};
+  if (!doc.is_object()) r.fail("(top level)", "expected an object with \"version\" and \"words\"");
+  if (doc.contains("format") && r.string(doc["format"], "format") != kJsonFormatName) {
+    r.fail("format", "expected \"" + std::string(kJsonFormatName) + "\", found " + doc["format"].dump());
+  }
+  const json& version = r.member(doc, "(top level)", "version");
+  if (!version.is_number_integer() || version.get<int>() != kJsonVersion) {
+    r.fail("version", "unsupported version " + version.dump() + "; this reader knows version " +
+                          std::to_string(kJsonVersion));
+  }
+  const json& words = r.member(doc, "(top level)", "words");
+  if (!words.is_array()) r.fail("words", "expected an array");
+  TimingChart chart;
+  for (std::size_t i = 0; i < words.size(); ++i) {
+    const std::string path = "words[" + std::to_string(i) + "]";
+    const json& jw = words[i];
+    if (!jw.is_object()) r.fail(path, "expected an object");
+    TimedWord w;
+    w.text = std::string(trim(r.string(r.member(jw, path, "word"), path + ".word")));
+    if (w.text.empty()) r.fail(path + ".word", "empty word");
+    w.startSec = r.time(r.member(jw, path, "start"), path + ".start");
+    w.endSec = r.time(r.member(jw, path, "end"), path + ".end");
+    if (w.endSec < w.startSec) {
+      r.fail(path, "end time " + formatDecimal(w.endSec, 0) + " is before start time " +
+                       formatDecimal(w.startSec, 0) + " for '" + w.text + "'");
+    }
+    if (jw.contains("dominance") && !jw["dominance"].is_null()) {
+      w.dominance = r.unit(jw["dominance"], path + ".dominance");
+    }
+    if (jw.contains("emotion")) {
+      const std::string tag = r.string(jw["emotion"], path + ".emotion");
+      const auto emotion = canonicalEmotion(tag);
+      if (!emotion) r.fail(path + ".emotion", "unknown emotion '" + tag + "'; valid ones are None, " + emotionList());
+      w.emotion = *emotion;
+    }
+    if (jw.contains("confidence")) w.confidence = r.unit(jw["confidence"], path + ".confidence");
+    if (jw.contains("source")) {
+      const std::string name = r.string(jw["source"], path + ".source");
+      const auto source = timingSourceFromString(name);
+      if (!source) r.fail(path + ".source", "unknown source '" + name + "' (manual, energy, acoustic, fallback, locked)");
+      w.source = *source;
+    }
+    if (jw.contains("flagged")) {
+      if (!jw["flagged"].is_boolean()) r.fail(path + ".flagged", "expected true or false");
+      w.flagged = jw["flagged"].get<bool>();
+    }
+    chart.words.push_back(std::move(w));
+  }
+  if (doc.contains("phones")) {
+    const json& phones = doc["phones"];
+    if (!phones.is_array()) r.fail("phones", "expected an array");
+    for (std::size_t i = 0; i < phones.size(); ++i) {
+      const std::string path = "phones[" + std::to_string(i) + "]";
+      const json& jp = phones[i];
+      if (!jp.is_object()) r.fail(path, "expected an object");
+      TimedPhone p;
+      p.phone = r.string(r.member(jp, path, "phone"), path + ".phone");
+      if (p.phone.empty()) r.fail(path + ".phone", "empty phone");
+      p.startSec = r.time(r.member(jp, path, "start"), path + ".start");
+      p.endSec = r.time(r.member(jp, path, "end"), path + ".end");
+      if (p.endSec < p.startSec) r.fail(path, "end time is before start time");
+      if (jp.contains("word")) {
+        const json& wi = jp["word"];
+        if (!wi.is_number_integer() || wi.get<long long>() < -1 ||
+            wi.get<long long>() >= static_cast<long long>(chart.words.size())) {
+          r.fail(path + ".word", "expected an index into words (or -1), found " + wi.dump());
+        }
+        p.wordIndex = wi.get<int>();
+      }
+      if (jp.contains("confidence")) p.confidence = r.unit(jp["confidence"], path + ".confidence");
+      chart.phones.push_back(std::move(p));
+    }
+  }
+  return chart;
+}
+
+TimingChart parseChart(std::string_view text, ChartFormat format, double fps,
+                       std::string_view sourceName) {
+  switch (format) {
+    case ChartFormat::Thesis: return parseThesisChart(text, fps, sourceName);
+    case ChartFormat::Tsv: return parseTsvChart(text, sourceName);
+    case ChartFormat::Json: return parseJsonChart(text, sourceName);
+  }
+  throw InvalidArgument("timing: unknown chart format");
+}
+
+TimingChart readChart(const std::filesystem::path& path, double fps) {
+  const std::string text = readTextFile(path);
+  return parseChart(text, detectChartFormat(path, text), fps, path.string());
+}
+
+std::string formatThesisChart(const TimingChart& chart, double fps) {
+  checkFps(fps);
+  std::string out;
+  for (const auto& w : chart.words) {
+    checkWordText(w, '\\', "a thesis chart");
+    out += w.text + "\\" + std::to_string(secondsToFrame(w.startSec, fps)) + "\\" +
+           std::to_string(secondsToFrame(w.endSec, fps)) + "\\" + displayEmotion(w.emotion);
+    if (w.dominance) out += "\\" + formatDecimal(*w.dominance, 1);
+    out += "\n";
+  }
+  return out;
+}
+
+std::string formatWordsTsv(const TimingChart& chart) {
+  std::string out;
+  for (const auto& w : chart.words) {
+    checkWordText(w, '\t', "TSV");
+    out += formatDecimal(w.startSec, kMinSecondDecimals) + "\t" +
+           formatDecimal(w.endSec, kMinSecondDecimals) + "\t" + w.text;
+    if (w.dominance) out += "\t" + formatDecimal(*w.dominance, 1);
+    if (!w.emotion.empty()) out += "\t" + w.emotion;
+    out += "\n";
+  }
+  return out;
+}
+
+std::string formatPhonesTsv(const TimingChart& chart) {
+  std::string out;
+  for (const auto& p : chart.phones) {
+    out += formatDecimal(p.startSec, kMinSecondDecimals) + "\t" +
+           formatDecimal(p.endSec, kMinSecondDecimals) + "\t" + p.phone + "\n";
+  }
+  return out;
+}
+
+std::string formatJsonChart(const TimingChart& chart) {
+  nlohmann::ordered_json doc;
+  doc["format"] = kJsonFormatName;
+  doc["version"] = kJsonVersion;
+  doc["words"] = nlohmann::ordered_json::array();
+  for (const auto& w : chart.words) {
+    nlohmann::ordered_json jw;
+    jw["word"] = w.text;
+    jw["start"] = w.startSec;
+    jw["end"] = w.endSec;
+    if (w.dominance) jw["dominance"] = *w.dominance;
+    if (!w.emotion.empty()) jw["emotion"] = w.emotion;
+    jw["confidence"] = w.confidence;
+    jw["source"] = toString(w.source);
+    jw["flagged"] = w.flagged;
+    doc["words"].push_back(std::move(jw));
+  }
+  if (!chart.phones.empty()) {
+    doc["phones"] = nlohmann::ordered_json::array();
+    for (const auto& p : chart.phones) {
+      nlohmann::ordered_json jp;
+      jp["phone"] = p.phone;
+      jp["start"] = p.startSec;
+      jp["end"] = p.endSec;
+      jp["word"] = p.wordIndex;
+      jp["confidence"] = p.confidence;
+      doc["phones"].push_back(std::move(jp));
+    }
+  }
+  return doc.dump(2) + "\n";
+}
+
+std::string formatChart(const TimingChart& chart, ChartFormat format, double fps) {
+  switch (format) {
+    case ChartFormat::Thesis: return formatThesisChart(chart, fps);
+    case ChartFormat::Tsv: return formatWordsTsv(chart);
+    case ChartFormat::Json: return formatJsonChart(chart);
+  }
+  throw InvalidArgument("timing: unknown chart format");
+}
+
+}  // namespace speaku2::core
