@@ -30,7 +30,7 @@ constexpr std::array<PhonemeInfo, kPhonemeCount> kTable = {{
     {Phoneme::v, "v", "V", false},   {Phoneme::TH, "TH", "TH", false},
     {Phoneme::DH, "DH", "DH", false}, {Phoneme::s, "s", "S", false},
     {Phoneme::z, "z", "Z", false},   {Phoneme::SH, "SH", "SH", false},
-    {Phoneme::ZH, "ZH", "ZH", false}, {Phoneme::HH, "HH", "HH", false},
+    {Phoneme::ZH, "ZH", "ZH", false}, {Phoneme::HH, "h", "HH", false},
     {Phoneme::m, "m", "M", false},   {Phoneme::n, "n", "N", false},
     {Phoneme::NG, "NG", "NG", false}, {Phoneme::l, "l", "L", false},
     {Phoneme::w, "w", "W", false},   {Phoneme::y, "y", "Y", false},
@@ -54,7 +54,7 @@ const std::vector<Phoneme>& allPhonemes() {
 std::string_view symbol(Phoneme ph) { return info(ph).nrl; }
 
 std::optional<Phoneme> phonemeFromSymbol(std::string_view sym) {
-  if (sym == "h") return Phoneme::HH;
+  if (sym == "HH") return Phoneme::HH;  // table 4.4 spelling; the rules write "h"
   for (const auto& e : kTable) {
     if (e.nrl == sym) return e.phoneme;
   }

@@ -67,11 +67,12 @@ inline constexpr int kPhonemeCount = 44;
 /// All 44 phonemes in enum order.
 const std::vector<Phoneme>& allPhonemes();
 
-/// The NRL symbol as the thesis prints it ("IY", "p", "HH", "NG").
+/// The NRL symbol as the thesis' rules and worked examples print it ("IY", "p", "h", "NG"):
+/// HH is written "h" (HELLO -> h EH l OW, §4.3.1), as the rule table writes it.
 std::string_view symbol(Phoneme ph);
 
 /// Parses an NRL symbol, case-sensitive as in the thesis ("p" is a consonant, "AX" a vowel);
-/// "h" is accepted for HH. nullopt if unknown.
+/// both "h" (rules) and "HH" (table 4.4) give HH. nullopt if unknown.
 std::optional<Phoneme> phonemeFromSymbol(std::string_view sym);
 
 /// CMU ARPAbet without stress digits. One-to-one for every phoneme the rules or CMUdict produce:

@@ -28,6 +28,18 @@ enum class PronunciationSource { Lexicon, Dictionary, Rules };
 /// "lexicon", "dict", "rules".
 std::string_view toString(PronunciationSource source);
 
+/// "rules", "dict", "auto" (the CLI's --g2p values).
+std::string_view toString(G2pMode mode);
+/// Parses "rules", "dict" or "auto"; throws InvalidArgument naming the value otherwise.
+G2pMode g2pModeFromString(std::string_view name);
+
+/// Kind of symbols formatSlots() writes.
+enum class SymbolSet { Nrl, Arpabet };
+
+/// Space-separated symbols, a hold written as "'" (the apostrophe that made it):
+/// {EH, v, hold, r, IY} -> "EH v ' r IY" (NRL) or "EH V ' R IY" (ARPAbet, no stress digits).
+std::string formatSlots(const std::vector<PhonemeSlot>& slots, SymbolSet symbols = SymbolSet::Nrl);
+
 struct Pronunciation {
   std::vector<PhonemeSlot> slots;  ///< phonemes in order; holds for the apostrophe trick
   PronunciationSource source = PronunciationSource::Rules;
@@ -42,6 +54,8 @@ struct PhonemizerOptions {
   std::filesystem::path dictionaryPath = SPEAKU2_DEFAULT_CMUDICT;
   /// Optional user lexicon (same format, or NRL symbols; overrides the dictionary and rules).
   std::optional<std::filesystem::path> lexiconPath;
+  /// Optional NRL rule table replacing the embedded one (format: core/data/nrl_rules.tsv).
+  std::optional<std::filesystem::path> rulesPath;
 };
 
 class Phonemizer {
@@ -56,6 +70,10 @@ class Phonemizer {
   /// Pronunciation of one word as typed (any case; apostrophes as in the thesis' trick).
   /// Throws InputError in Dict mode when the word is in neither lexicon nor dictionary.
   Pronunciation pronounce(std::string_view word) const;
+
+  /// Number of words in the loaded dictionary (0 without one) and in the lexicon.
+  std::size_t dictionarySize() const;
+  std::size_t lexiconSize() const;
 
  private:
   struct Impl;

@@ -1,0 +1,223 @@
+#include "speaku2/core/phonemizer.hpp"
+
+#include <algorithm>
+
+#include "speaku2/core/dictionary.hpp"
+#include "speaku2/core/error.hpp"
+#include "speaku2/core/nrl_rules.hpp"
+
+namespace speaku2::core {
+
+std::string_view toString(PronunciationSource source) {
+  switch (source) {
+    case PronunciationSource::Lexicon: return "lexicon";
+    case PronunciationSource::Dictionary: return "dict";
+    case PronunciationSource::Rules: return "rules";
+  }
+  return "rules";
+}
+
+std::string_view toString(G2pMode mode) {
+  switch (mode) {
+    case G2pMode::Rules: return "rules";
+    case G2pMode::Dict: return "dict";
+    case G2pMode::Auto: return "auto";
+  }
+  return "auto";
+}
+
+G2pMode g2pModeFromString(std::string_view name) {
+  if (name == "rules") return G2pMode::Rules;
+  if (name == "dict") return G2pMode::Dict;
+  if (name == "auto") return G2pMode::Auto;
+  throw InvalidArgument("g2p: unknown mode \"" + std::string(name) +
+                        "\" (expected rules, dict or auto)");
+}
+
+std::string formatSlots(const std::vector<PhonemeSlot>& slots, SymbolSet symbols) {
+  std::string out;
+  for (const auto& slot : slots) {
+    if (!out.empty()) out.push_back(' ');
+    if (slot.hold) {
+      out.push_back('\'');
+    } else {
+      out += symbols == SymbolSet::Arpabet ? toArpabet(slot.phoneme) : symbol(slot.phoneme);
+    }
+  }
+  return out;
+}
+
+namespace {
+
+/// The english.c punctuation rule that makes an apostrophe silent: MATCH "'" with no output.
+/// Apostrophes it consumes replace letters (the thesis' trick); those inside ON'T or 'S rules
+/// are pronounced as part of a contraction.
+bool isSilentApostrophe(const NrlStep& step) {
+  return step.rule->match == "'" && step.rule->output.empty() && !step.rule->pause;
+}
+
+/// Possessive ending after a known stem: s after a voiceless non-sibilant, IH z after a
+/// sibilant, z otherwise (English morphophonology; the NRL punct rules only tell s from z).
+std::vector<PhonemeSlot> possessiveSuffix(const std::vector<PhonemeSlot>& stem) {
+  Phoneme last = Phoneme::AX;
+  for (auto it = stem.rbegin(); it != stem.rend(); ++it) {
+    if (!it->hold) {
+      last = it->phoneme;
+      break;
+    }
+  }
+  switch (last) {
+    case Phoneme::s: case Phoneme::z: case Phoneme::SH: case Phoneme::ZH: case Phoneme::CH:
+    case Phoneme::j:
+      return {PhonemeSlot{Phoneme::IH, false}, PhonemeSlot{Phoneme::z, false}};
+    case Phoneme::p: case Phoneme::t: case Phoneme::k: case Phoneme::f: case Phoneme::TH:
+      return {PhonemeSlot{Phoneme::s, false}};
+    default:
+      return {PhonemeSlot{Phoneme::z, false}};
+  }
+}
+
+}  // namespace
+
+struct Phonemizer::Impl {
+  PhonemizerOptions options;
+  NrlRules ownRules;
+  const NrlRules* rules = nullptr;
+  PronunciationDictionary dictionary;
+  PronunciationDictionary lexicon;
+  std::string dictionaryName;
+
+  const std::vector<std::vector<PhonemeSlot>>* lookup(std::string_view key,
+                                                      PronunciationSource& source) const {
+    if (const auto* e = lexicon.find(key)) {
+      source = PronunciationSource::Lexicon;
+      return e;
+    }
+    if (options.mode != G2pMode::Rules) {
+      if (const auto* e = dictionary.find(key)) {
+        source = PronunciationSource::Dictionary;
+        return e;
+      }
+    }
+    return nullptr;
+  }
+
+  /// The NRL rules with the apostrophe trick (thesis §5.4): a letter-replacing apostrophe
+  /// becomes a hold slot where it stood, and the letters around it are translated as if it
+  /// were not there ("ev'ry" -> EV|RY -> EH v ' r IY), so it does not break the contexts.
+  std::vector<PhonemeSlot> byRules(const std::string& key) const {
+    const auto steps = rules->apply(key);
+    std::vector<std::size_t> holdsAt;  // positions in the stripped word
+    std::string stripped;
+    std::size_t next = 0;
+    for (const auto& step : steps) {
+      stripped.append(key, next, step.begin - next);
+      // A final 's ("Zorblax's") or a final apostrophe after s ("dogs'") marks a possessive,
+      // not a dropped letter: no hold, and the NRL punct rules pronounce it.
+      const bool possessive =
+          (step.end + 1 == key.size() && key[step.end] == 's') ||
+          (step.end == key.size() && step.begin > 0 && key[step.begin - 1] == 's');
+      if (isSilentApostrophe(step) && !possessive) {
+        holdsAt.push_back(stripped.size());
+      } else {
+        stripped.append(key, step.begin, step.end - step.begin);
+      }
+      next = step.end;
+    }
+    stripped.append(key, next, std::string::npos);
+    if (holdsAt.empty() && stripped == key) {
+      std::vector<PhonemeSlot> out;
+      for (const auto& step : steps) {
+        for (const Phoneme ph : step.rule->output) out.push_back(PhonemeSlot{ph, false});
+      }
+      return out;
+    }
+    std::vector<PhonemeSlot> out;
+    std::size_t h = 0;
+    if (!stripped.empty()) {
+      for (const auto& step : rules->apply(stripped)) {
+        while (h < holdsAt.size() && holdsAt[h] <= step.begin) {
+          out.push_back(PhonemeSlot{Phoneme::AX, true});
+          ++h;
+        }
+        for (const Phoneme ph : step.rule->output) out.push_back(PhonemeSlot{ph, false});
+      }
+    }
+    for (; h < holdsAt.size(); ++h) out.push_back(PhonemeSlot{Phoneme::AX, true});
+    return out;
+  }
+};
+
+Phonemizer::Phonemizer(PhonemizerOptions options) : impl_(std::make_unique<Impl>()) {
+  impl_->options = std::move(options);
+  if (impl_->options.rulesPath) {
+    impl_->ownRules = NrlRules::fromFile(*impl_->options.rulesPath);
+    impl_->rules = &impl_->ownRules;
+  } else {
+    impl_->rules = &NrlRules::builtin();
+  }
+  const auto& dictPath = impl_->options.dictionaryPath;
+  if (!dictPath.empty() && impl_->options.mode != G2pMode::Rules) {
+    impl_->dictionary =
+        PronunciationDictionary::load(dictPath, PronunciationDictionary::Symbols::Arpabet);
+    impl_->dictionaryName = dictPath.string();
+  }
+  if (impl_->options.lexiconPath) {
+    impl_->lexicon = PronunciationDictionary::load(*impl_->options.lexiconPath,
+                                                   PronunciationDictionary::Symbols::Lexicon);
+  }
+}
+
+Phonemizer::~Phonemizer() = default;
+Phonemizer::Phonemizer(Phonemizer&&) noexcept = default;
+Phonemizer& Phonemizer::operator=(Phonemizer&&) noexcept = default;
+
+std::size_t Phonemizer::dictionarySize() const { return impl_->dictionary.size(); }
+std::size_t Phonemizer::lexiconSize() const { return impl_->lexicon.size(); }
+
+Pronunciation Phonemizer::pronounce(std::string_view word) const {
+  const std::string key = dictionaryKey(word);
+  if (key.empty()) throw InputError("g2p: empty word: nothing to pronounce");
+  Pronunciation result;
+  auto fromEntries = [&](const std::vector<std::vector<PhonemeSlot>>& entries) {
+    result.slots = entries.front();
+    result.variants.assign(entries.begin() + 1, entries.end());
+  };
+  if (const auto* e = impl_->lookup(key, result.source)) {
+    fromEntries(*e);
+    return result;
+  }
+  // An unknown possessive of a known word: the word, then its ending ("Zorblax's" aside).
+  const bool singularPossessive = key.size() > 2 && key.compare(key.size() - 2, 2, "'s") == 0;
+  const bool pluralPossessive = key.size() > 2 && key.compare(key.size() - 2, 2, "s'") == 0;
+  if (singularPossessive || pluralPossessive) {
+    const std::string stem = key.substr(0, key.size() - (singularPossessive ? 2 : 1));
+    if (const auto* e = impl_->lookup(stem, result.source)) {
+      fromEntries(*e);
+      if (singularPossessive) {
+        const auto suffix = possessiveSuffix(result.slots);
+        result.slots.insert(result.slots.end(), suffix.begin(), suffix.end());
+        for (auto& v : result.variants) {
+          const auto vs = possessiveSuffix(v);
+          v.insert(v.end(), vs.begin(), vs.end());
+        }
+      }
+      return result;
+    }
+  }
+  if (impl_->options.mode == G2pMode::Dict) {
+    throw InputError("g2p: word \"" + std::string(word) + "\" is not in the " +
+                     (impl_->dictionaryName.empty() ? std::string("lexicon (no dictionary loaded)")
+                                                    : "dictionary " + impl_->dictionaryName +
+                                                          (impl_->lexicon.empty() ? "" : " or the lexicon")) +
+                     "; add it to a lexicon (--lexicon) or use --g2p auto for the letter rules");
+  }
+  result.source = PronunciationSource::Rules;
+  result.slots = impl_->byRules(key);
+  if (result.slots.empty()) {
+    throw InputError("g2p: \"" + std::string(word) + "\" has no letters to pronounce");
+  }
+  return result;
+}
+
+}  // namespace speaku2::core
