@@ -1,0 +1,207 @@
+// The energy aligner: islands, a segmental dynamic programme over the script's phones and the
+// frames (duration model + broad-class frame scores, optional pauses between words), then
+// boundary refinement. See energy_aligner.hpp.
+#include "speaku2/align/energy_aligner.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <sstream>
+#include <string>
+
+#include "duration_model.hpp"
+#include "frame_scores.hpp"
+#include "snapping.hpp"
+#include "speaku2/core/error.hpp"
+
+namespace speaku2::align {
+namespace {
+
+using detail::BroadClass;
+
+/// Plausible speaking rates relative to the duration table: a script needing more than
+/// 1/kFastestRate times the speech there is, or less than 1/kSlowestRate, does not match.
+constexpr double kFastestRate = 0.33;  // three times faster than the table's means
+constexpr double kSlowestRate = 3.5;   // hesitant, slow spontaneous speech
+/// Beyond this many frames x phones the programme runs per chunk between long pauses.
+constexpr double kMaxDpCells = 8e6;
+
+std::string fmt(double v, int decimals = 2) {
+  std::ostringstream os;
+  os.setf(std::ios::fixed);
+  os.precision(decimals);
+  os << v;
+  return os.str();
+}
+
+struct Unit {            // one phone of the script, in order
+  core::Phoneme phoneme;
+  BroadClass cls;
+  int word;
+  bool wordFirst;
+  bool wordLast;
+  double meanSec;
+  double sdSec;
+};
+
+std::vector<Unit> makeUnits(const AlignInput& input, const detail::DurationModel& model) {
+  std::vector<Unit> units;
+  for (std::size_t w = 0; w < input.words.size(); ++w) {
+    const auto& pron = input.pronunciations[w];
+    std::vector<core::Phoneme> phs;
+    for (const auto& s : pron.slots) {
+      if (!s.hold) phs.push_back(s.phoneme);
+    }
+    if (phs.empty()) phs.push_back(core::Phoneme::AX);  // a word we cannot pronounce: one schwa
+    for (std::size_t k = 0; k < phs.size(); ++k) {
+      const auto d = model.of(phs[k]);
+      units.push_back({phs[k], detail::broadClassOf(phs[k]), int(w), k == 0, k + 1 == phs.size(),
+                       d.meanSec, d.sdSec});
+    }
+  }
+  return units;
+}
+
+}  // namespace
+
+EnergyAligner::EnergyAligner(EnergyAlignerOptions options) : options_(std::move(options)) {}
+
+std::string EnergyAligner::name() const { return options_.naive ? "naive" : "energy"; }
+
+core::TimingChart EnergyAligner::align(const AlignInput& input) const {
+  const std::string src = input.sourceName.empty() ? "audio" : input.sourceName;
+  if (!input.signal) throw InvalidArgument("align: " + src + ": no signal given");
+  if (input.words.empty()) {
+    throw InputError("align: " + src + ": the script has no words; type the dialogue's words");
+  }
+  if (input.pronunciations.size() != input.words.size()) {
+    throw InvalidArgument("align: " + src + ": " + std::to_string(input.words.size()) +
+                          " words but " + std::to_string(input.pronunciations.size()) +
+                          " pronunciations");
+  }
+  const audio::Signal& sig = *input.signal;
+  const double total = sig.durationSec();
+  const double rs = std::clamp(input.rangeStartSec, 0.0, total);
+  const double re = input.rangeEndSec < 0 ? total : std::clamp(input.rangeEndSec, rs, total);
+  const std::string where = (rs > 0.0 || re < total) ? " between " + fmt(rs) + " and " + fmt(re) + " s" : "";
+  if (re - rs < 0.05) {
+    throw InputError("align: " + src + ": the range" + where + " is too short to hold speech");
+  }
+  const audio::Features feats = audio::analyze(sig, options_.segmenter.features, rs, re);
+  const auto islands = findSpeechIslands(feats, options_.segmenter);
+  if (islands.empty()) {
+    throw InputError("align: " + src + ": no speech found" + where +
+                     " (the recording is silent or only steady noise); check the file and its "
+                     "recording level");
+  }
+  const detail::DurationModel model("en");
+  double speechSec = 0.0;
+  for (const auto& isl : islands) speechSec += isl.durationSec();
+  std::vector<double> expected(input.words.size());
+  for (std::size_t w = 0; w < expected.size(); ++w) {
+    expected[w] = model.expectedWordSec(input.pronunciations[w]);
+  }
+  const double expectedSec = std::accumulate(expected.begin(), expected.end(), 0.0);
+  const double n = double(input.words.size());
+  if (speechSec < expectedSec * kFastestRate) {
+    const double fit = std::floor(speechSec / (expectedSec / n * kFastestRate));
+    const int missing = int(n - std::max(0.0, fit));
+    throw InputError("align: " + src + ": the script is much longer than the speech" + where +
+                     ": its " + std::to_string(input.words.size()) + " words need about " +
+                     fmt(expectedSec, 1) + " s but there are only " + fmt(speechSec, 1) +
+                     " s of speech; about " + std::to_string(missing) +
+                     " words could not be placed; check that the script matches the recording");
+  }
+  if (speechSec > expectedSec * kSlowestRate) {
+    const int extra = int(std::round(speechSec / (expectedSec / n * kSlowestRate) - n));
+    throw InputError("align: " + src + ": the script is much shorter than the speech" + where +
+                     ": its " + std::to_string(input.words.size()) + " words need about " +
+                     fmt(expectedSec, 1) + " s but there are " + fmt(speechSec, 1) +
+                     " s of speech; about " + std::to_string(std::max(1, extra)) +
+                     " spoken words have no script word; check that the script is complete");
+  }
+
+  core::TimingChart chart;
+  if (options_.naive) {
+    // Baseline: words spread over the concatenated islands in proportion to their expected
+    // durations; no acoustic evidence inside islands.
+    std::vector<double> cum(expected.size() + 1, 0.0);
+    std::partial_sum(expected.begin(), expected.end(), cum.begin() + 1);
+    auto speechToTime = [&](double s) {
+      for (const auto& isl : islands) {
+        if (s <= isl.durationSec()) return isl.startSec + s;
+        s -= isl.durationSec();
+      }
+      return islands.back().endSec;
+    };
+    for (std::size_t w = 0; w < input.words.size(); ++w) {
+      core::TimedWord tw;
+      tw.text = input.words[w].text;
+      const double a = cum[w] / expectedSec * speechSec;
+      const double b = cum[w + 1] / expectedSec * speechSec;
+      tw.startSec = speechToTime(a + 1e-9);
+      tw.endSec = std::max(tw.startSec, speechToTime(b));
+      tw.source = core::TimingSource::Energy;
+      tw.confidence = 0.5;
+      chart.words.push_back(tw);
+    }
+    return chart;
+  }
+
+  const std::vector<Unit> units = makeUnits(input, model);
+  const double rate = std::clamp(speechSec / expectedSec, 0.5, 2.0);
+  detail::FrameScores scores(feats, islands);
+  // Chunking for long recordings is done by the caller's range; here one programme per range.
+  if (double(feats.size()) * double(units.size()) > kMaxDpCells) {
+    throw InputError("align: " + src + ": recording" + where + " too long for one alignment (" +
+                     fmt(re - rs, 0) + " s); split it at pauses");
+  }
+  std::vector<detail::DpUnit> dpUnits;
+  dpUnits.reserve(units.size());
+  for (const auto& u : units) {
+    const bool pauseOk = u.wordFirst && input.words[std::size_t(u.word)].pauseBefore;
+    dpUnits.push_back({int(u.cls), u.meanSec * rate, u.sdSec * rate, u.wordFirst, u.wordLast, pauseOk});
+  }
+  const detail::DpResult path = detail::segmentalAlign(scores, dpUnits, feats.hopSec);
+
+  // Phones and words from the path (boundaries as times in the signal).
+  auto frameTime = [&](int b) {
+    return std::clamp(feats.startSec + double(b) * feats.hopSec + feats.frameSec / 2 - feats.hopSec / 2, rs, re);
+  };
+  chart.words.resize(input.words.size());
+  for (std::size_t w = 0; w < input.words.size(); ++w) {
+    chart.words[w].text = input.words[w].text;
+    chart.words[w].source = core::TimingSource::Energy;
+  }
+  std::vector<double> wordConfSum(input.words.size(), 0.0);
+  std::vector<int> wordConfN(input.words.size(), 0);
+  for (std::size_t j = 0; j < units.size(); ++j) {
+    const auto& seg = path.segments[j];
+    core::TimedPhone ph;
+    ph.phone = std::string(core::toArpabet(units[j].phoneme));
+    ph.startSec = frameTime(seg.startFrame);
+    ph.endSec = frameTime(seg.endFrame);
+    ph.wordIndex = units[j].word;
+    ph.confidence = seg.confidence;
+    chart.phones.push_back(ph);
+    auto& tw = chart.words[std::size_t(units[j].word)];
+    if (units[j].wordFirst) tw.startSec = ph.startSec;
+    if (units[j].wordLast) tw.endSec = ph.endSec;
+    wordConfSum[std::size_t(units[j].word)] += seg.confidence;
+    wordConfN[std::size_t(units[j].word)] += 1;
+  }
+  for (std::size_t w = 0; w < chart.words.size(); ++w) {
+    chart.words[w].confidence = std::clamp(wordConfSum[w] / std::max(1, wordConfN[w]), 0.0, 1.0);
+  }
+  if (options_.refine) {
+    std::vector<bool> startsWithStop(input.words.size(), false);
+    for (const auto& u : units) {
+      if (u.wordFirst) startsWithStop[std::size_t(u.word)] = detail::isStop(u.phoneme);
+    }
+    detail::refineBoundaries(chart, startsWithStop, feats);
+  }
+  return chart;
+}
+
+}  // namespace speaku2::align

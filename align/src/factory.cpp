@@ -1,0 +1,122 @@
+// The aligner registry. See factory.hpp for the extension point.
+#include "speaku2/align/factory.hpp"
+
+#include <algorithm>
+#include <mutex>
+
+#include "speaku2/align/energy_aligner.hpp"
+#include "speaku2/core/error.hpp"
+
+namespace speaku2::align {
+namespace {
+
+struct Registry {
+  std::mutex mutex;
+  std::vector<AlignerEntry> entries;
+  bool builtinsDone = false;
+};
+
+Registry& registry() {
+  static Registry r;
+  return r;
+}
+
+void addLocked(Registry& r, AlignerEntry entry) {
+  auto it = std::find_if(r.entries.begin(), r.entries.end(),
+                         [&](const AlignerEntry& e) { return e.name == entry.name; });
+  if (it != r.entries.end()) {
+    *it = std::move(entry);
+  } else {
+    r.entries.push_back(std::move(entry));
+  }
+}
+
+// EXTENSION POINT: built-in aligners. The acoustic aligner adds its line here, e.g.
+//   addLocked(r, {"acoustic", makeAcousticAligner, acousticAvailable, 10});
+void registerBuiltinAligners(Registry& r) {
+  addLocked(r, {"energy",
+                [](const AlignerConfig&) { return std::make_unique<EnergyAligner>(); },
+                [](const AlignerConfig&) { return true; }, 0});
+  addLocked(r, {"naive",
+                [](const AlignerConfig&) {
+                  EnergyAlignerOptions o;
+                  o.naive = true;
+                  return std::make_unique<EnergyAligner>(o);
+                },
+                [](const AlignerConfig&) { return true; }, -100});
+}
+
+Registry& ready() {
+  Registry& r = registry();
+  std::lock_guard lock(r.mutex);
+  if (!r.builtinsDone) {
+    registerBuiltinAligners(r);
+    r.builtinsDone = true;
+  }
+  return r;
+}
+
+std::string joined(const std::vector<std::string>& v) {
+  std::string s;
+  for (const auto& x : v) s += (s.empty() ? "" : ", ") + x;
+  return s;
+}
+
+}  // namespace
+
+void registerAligner(AlignerEntry entry) {
+  if (entry.name.empty() || !entry.make) {
+    throw InvalidArgument("align: registerAligner needs a name and a maker");
+  }
+  if (!entry.available) entry.available = [](const AlignerConfig&) { return true; };
+  Registry& r = ready();
+  std::lock_guard lock(r.mutex);
+  addLocked(r, std::move(entry));
+}
+
+std::vector<std::string> alignerNames() {
+  Registry& r = ready();
+  std::lock_guard lock(r.mutex);
+  std::vector<std::string> names{"auto"};
+  for (const auto& e : r.entries) names.push_back(e.name);
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+std::string resolveAlignerName(std::string_view name, const AlignerConfig& config) {
+  Registry& r = ready();
+  std::lock_guard lock(r.mutex);
+  if (name != "auto") {
+    for (const auto& e : r.entries) {
+      if (e.name == name) return e.name;
+    }
+    std::vector<std::string> names{"auto"};
+    for (const auto& e : r.entries) names.push_back(e.name);
+    throw InvalidArgument("align: unknown aligner '" + std::string(name) + "'; known: " + joined(names));
+  }
+  const AlignerEntry* best = nullptr;
+  for (const auto& e : r.entries) {
+    if (e.available(config) && (!best || e.autoPriority > best->autoPriority)) best = &e;
+  }
+  return best ? best->name : "energy";
+}
+
+std::unique_ptr<Aligner> makeAligner(std::string_view name, const AlignerConfig& config) {
+  const std::string resolved = resolveAlignerName(name, config);
+  Registry& r = ready();
+  AlignerEntry entry;
+  {
+    std::lock_guard lock(r.mutex);
+    for (const auto& e : r.entries) {
+      if (e.name == resolved) entry = e;
+    }
+  }
+  if (!entry.available(config)) {
+    throw InputError("align: the '" + resolved + "' aligner is not available for language '" +
+                     config.language + "' (is its model installed? see scripts/setup.sh); use "
+                     "--aligner energy or auto");
+  }
+  return entry.make(config);
+}
+
+}  // namespace speaku2::align

@@ -1,0 +1,217 @@
+#include "frame_scores.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <string>
+
+#include "speaku2/core/error.hpp"
+
+namespace speaku2::align::detail {
+namespace {
+
+/// Per-class feature model: mean and SD of
+///   [energy - speech level (dB), voicing (0..1), high band share (dB), low band share (dB)].
+/// Starting values from phonetics (vowels loud and voiced, fricatives high-band, stops and
+/// pauses quiet); see docs/accuracy.md for how they were checked against the dev labels.
+struct ClassModel {
+  std::array<float, 4> mean;
+  std::array<float, 4> sd;
+};
+constexpr std::array<ClassModel, kBroadClassCount> kClassModels{{
+    /* Silence         */ {{-40.f, 0.30f, -12.f, -8.f}, {8.f, 0.30f, 14.f, 14.f}},
+    /* Vowel           */ {{-4.f, 0.85f, -25.f, -2.f}, {6.f, 0.15f, 9.f, 3.f}},
+    /* Approximant     */ {{-9.f, 0.80f, -28.f, -2.f}, {6.f, 0.15f, 9.f, 3.f}},
+    /* Nasal           */ {{-13.f, 0.80f, -30.f, -1.5f}, {6.f, 0.15f, 9.f, 3.f}},
+    /* VoicedFricative */ {{-16.f, 0.55f, -10.f, -6.f}, {7.f, 0.25f, 9.f, 6.f}},
+    /* StrongFricative */ {{-18.f, 0.25f, -2.f, -20.f}, {7.f, 0.20f, 4.f, 8.f}},
+    /* WeakFricative   */ {{-26.f, 0.30f, -8.f, -10.f}, {8.f, 0.25f, 9.f, 9.f}},
+    /* Stop            */ {{-24.f, 0.35f, -8.f, -10.f}, {10.f, 0.30f, 10.f, 10.f}},
+}};
+/// Weight of the frame scores against the duration prior (per frame, unitless).
+constexpr double kEmissionWeight = 1.0;
+/// Weight of the log-normal duration prior of each phone.
+constexpr double kDurationWeight = 2.0;
+/// Bounds of the log-domain SD of a phone's duration (sd/mean), keeping priors neither rigid
+/// nor flat.
+constexpr double kMinLogSd = 0.3;
+constexpr double kMaxLogSd = 0.8;
+/// Cost of inserting a pause between words (log domain) and the lower cost after punctuation.
+constexpr double kPausePenalty = 8.0;
+constexpr double kPunctuationPausePenalty = 2.0;
+/// Longest phone considered, frames (0.6 s at 10 ms; drawn-out vowels in slow speech).
+constexpr int kMaxPhoneFrames = 60;
+constexpr float kNegInf = -std::numeric_limits<float>::infinity();
+
+}  // namespace
+
+FrameScores::FrameScores(const audio::Features& f, const std::vector<SpeechIsland>& islands) {
+  frames_ = int(f.size());
+  // Speech level: a high percentile of the energies inside islands.
+  std::vector<float> inside;
+  for (std::size_t t = 0; t < f.size(); ++t) {
+    const double c = f.timeSec(t);
+    for (const auto& isl : islands) {
+      if (c >= isl.startSec && c < isl.endSec) {
+        inside.push_back(f.energyDb[t]);
+        break;
+      }
+    }
+  }
+  float level = -20.0f;
+  if (!inside.empty()) {
+    const auto k = std::size_t(0.95 * double(inside.size() - 1));
+    std::nth_element(inside.begin(), inside.begin() + std::ptrdiff_t(k), inside.end());
+    level = inside[k];
+  }
+  ll_.assign(std::size_t(kBroadClassCount) * f.size(), 0.0f);
+  cum_.assign(std::size_t(kBroadClassCount) * (f.size() + 1), 0.0);
+  for (int c = 0; c < kBroadClassCount; ++c) {
+    const ClassModel& m = kClassModels[std::size_t(c)];
+    double acc = 0.0;
+    const std::size_t base = std::size_t(c) * (f.size() + 1);
+    for (std::size_t t = 0; t < f.size(); ++t) {
+      const float x[4] = {std::max(f.energyDb[t] - level, -60.0f), f.voicing[t],
+                          f.highBandDb[t] - f.energyDb[t], f.lowBandDb[t] - f.energyDb[t]};
+      double s = 0.0;
+      for (int i = 0; i < 4; ++i) {
+        const double z = (x[i] - m.mean[std::size_t(i)]) / m.sd[std::size_t(i)];
+        s += -0.5 * z * z - std::log(double(m.sd[std::size_t(i)]));
+      }
+      ll_[std::size_t(c) * f.size() + t] = float(s);
+      acc += s;
+      cum_[base + t + 1] = acc;
+    }
+  }
+}
+
+double FrameScores::posterior(int cls, int t) const {
+  double mx = -1e30;
+  for (int c = 0; c < kBroadClassCount; ++c) mx = std::max(mx, double(at(c, t)));
+  double z = 0.0;
+  for (int c = 0; c < kBroadClassCount; ++c) z += std::exp(double(at(c, t)) - mx);
+  return std::exp(double(at(cls, t)) - mx) / z;
+}
+
+DpResult segmentalAlign(const FrameScores& sc, const std::vector<DpUnit>& units, double hopSec) {
+  const int T = sc.frames();
+  const int N = int(units.size());
+  if (N == 0) return {};
+  if (N > T) {
+    throw InputError("align: " + std::to_string(N) + " phones cannot fit in " +
+                     std::to_string(T) + " frames of audio");
+  }
+  const int sil = int(BroadClass::Silence);
+  const std::size_t W = std::size_t(T) + 1;
+  // A[j][t]: best score with unit j ending at boundary t. G[j][t]: same or followed by a pause
+  // up to t (only for word-final units). Back pointers: duration of unit j ending at t, and
+  // whether G came from a pause.
+  std::vector<float> A(std::size_t(N) * W, kNegInf);
+  std::vector<float> G(std::size_t(N) * W, kNegInf);
+  std::vector<float> P(std::size_t(N) * W, kNegInf);  // in a pause after unit j at boundary t
+  std::vector<std::uint8_t> dur(std::size_t(N) * W, 0);
+  std::vector<std::uint8_t> fromPause(std::size_t(N) * W, 0);  // G: 1 pause
+  std::vector<std::uint8_t> pauseStart(std::size_t(N) * W, 0); // P: 1 pause began at t-1
+
+  // Leading silence: boundary t reached by pausing over frames [0, t).
+  std::vector<double> lead(W, 0.0);
+  for (int t = 1; t <= T; ++t) lead[std::size_t(t)] = lead[std::size_t(t - 1)] + kEmissionWeight * sc.at(sil, t - 1);
+
+  std::vector<int> dmax(static_cast<std::size_t>(N));
+  std::vector<std::vector<float>> durLp(static_cast<std::size_t>(N));
+  for (int j = 0; j < N; ++j) {
+    const auto& u = units[std::size_t(j)];
+    const double logSd = std::clamp(u.sdSec / u.meanSec, kMinLogSd, kMaxLogSd);
+    const int dm = std::clamp(int(std::ceil(u.meanSec * std::exp(2.5 * logSd) / hopSec)), 3, kMaxPhoneFrames);
+    dmax[std::size_t(j)] = dm;
+    durLp[std::size_t(j)].resize(std::size_t(dm) + 1);
+    for (int d = 1; d <= dm; ++d) {
+      const double z = (std::log(d * hopSec) - std::log(u.meanSec)) / logSd;
+      durLp[std::size_t(j)][std::size_t(d)] = float(-0.5 * kDurationWeight * z * z);
+    }
+  }
+  for (int j = 0; j < N; ++j) {
+    const auto& u = units[std::size_t(j)];
+    const std::size_t row = std::size_t(j) * W;
+    const std::size_t prevRow = j > 0 ? std::size_t(j - 1) * W : 0;
+    for (int t = j + 1; t <= T; ++t) {
+      float best = kNegInf;
+      int bestD = 0;
+      for (int d = 1; d <= dmax[std::size_t(j)] && d <= t; ++d) {
+        const int s = t - d;
+        double pred;
+        if (j == 0) {
+          pred = lead[std::size_t(s)];
+        } else if (u.wordFirst) {
+          pred = G[prevRow + std::size_t(s)];
+        } else {
+          pred = A[prevRow + std::size_t(s)];
+        }
+        if (pred == double(kNegInf)) continue;
+        const double v = pred + durLp[std::size_t(j)][std::size_t(d)] + kEmissionWeight * sc.sum(u.cls, s, t);
+        if (v > best) {
+          best = float(v);
+          bestD = d;
+        }
+      }
+      A[row + std::size_t(t)] = best;
+      dur[row + std::size_t(t)] = std::uint8_t(bestD);
+    }
+    if (!u.wordLast) continue;
+    // Pause after this word (free at the end of the script).
+    const bool last = j + 1 == N;
+    const double pen = last ? 0.0 : (units[std::size_t(j + 1)].pauseBefore ? kPunctuationPausePenalty : kPausePenalty);
+    for (int t = 0; t <= T; ++t) {
+      float p = kNegInf;
+      if (t > 0) {
+        const float a = A[row + std::size_t(t - 1)];
+        const float c = P[row + std::size_t(t - 1)];
+        const float startNew = a == kNegInf ? kNegInf : float(a - pen);
+        p = std::max(startNew, c);
+        if (p != kNegInf) p += float(kEmissionWeight * sc.at(sil, t - 1));
+        pauseStart[row + std::size_t(t)] = startNew >= c ? 1 : 0;
+      }
+      P[row + std::size_t(t)] = p;
+      const float a = A[row + std::size_t(t)];
+      if (p > a) {
+        G[row + std::size_t(t)] = p;
+        fromPause[row + std::size_t(t)] = 1;
+      } else {
+        G[row + std::size_t(t)] = a;
+      }
+    }
+  }
+  // Backtrack from the end boundary T through G of the last unit.
+  DpResult res;
+  res.segments.resize(std::size_t(N));
+  int t = T;
+  for (int j = N - 1; j >= 0; --j) {
+    const std::size_t row = std::size_t(j) * W;
+    const auto& u = units[std::size_t(j)];
+    if (u.wordLast) {
+      if (fromPause[row + std::size_t(t)]) {
+        // Walk back through the pause to where it started.
+        while (t > 0 && !pauseStart[row + std::size_t(t)]) --t;
+        --t;  // the pause began at frame t (boundary t after unit j)
+      }
+    }
+    if (t < 0 || A[row + std::size_t(t)] == kNegInf) {
+      throw InputError("align: no consistent placement of the script on the audio");
+    }
+    const int d = dur[row + std::size_t(t)];
+    res.segments[std::size_t(j)] = {t - d, t, 0.0};
+    double post = 0.0;
+    for (int k = t - d; k < t; ++k) post += sc.posterior(u.cls, k);
+    // Duration plausibility: 1 at the expected duration, exp(-z²/2) away from it.
+    const double logSd = std::clamp(u.sdSec / u.meanSec, kMinLogSd, kMaxLogSd);
+    const double z = (std::log(d * hopSec) - std::log(u.meanSec)) / logSd;
+    res.segments[std::size_t(j)].confidence =
+        std::clamp(0.6 * post / std::max(1, d) + 0.4 * std::exp(-0.5 * z * z), 0.0, 1.0);
+    t -= d;
+  }
+  return res;
+}
+
+}  // namespace speaku2::align::detail

@@ -1,0 +1,157 @@
+// Speech islands from frame energy: adaptive noise floor, hysteresis, minimum durations.
+#include "speaku2/align/segmenter.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "speaku2/core/error.hpp"
+
+namespace speaku2::align {
+namespace {
+
+/// Percentile of the frame energies taken as the noise floor: in dialogue recordings at least
+/// a tenth of the frames are pauses, and a low percentile ignores the odd digital-zero frame.
+constexpr double kFloorPercentile = 0.10;
+/// Percentile taken as the speech level (the loud vowels), robust to a few clipped frames.
+constexpr double kPeakPercentile = 0.98;
+/// Window of the local (adaptive) floor estimate, seconds, and its step.
+constexpr double kLocalFloorWindowSec = 4.0;
+constexpr double kLocalFloorStepSec = 0.5;
+/// The local floor may rise at most this far above the global one, dB: inside a long stretch of
+/// speech the local low percentile is a speech valley, not noise.
+constexpr double kMaxLocalFloorRiseDb = 10.0;
+/// Thresholds scale with the dynamic range (peak - floor): on at this fraction, off at the
+/// other, so a clean studio recording (60 dB range) does not count breaths and reverb tails.
+constexpr double kOnRangeFraction = 0.30;
+constexpr double kOffRangeFraction = 0.20;
+/// Energy smoothing before thresholding: median over this many frames (3 = 30 ms at 10 ms).
+constexpr std::size_t kMedianFrames = 3;
+
+float percentile(std::vector<float> v, double q) {
+  if (v.empty()) return audio::kEnergyFloorDb;
+  const auto k = static_cast<std::size_t>(q * double(v.size() - 1));
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
+  return v[k];
+}
+
+std::vector<float> median3(const std::vector<float>& x) {
+  std::vector<float> y(x);
+  const std::size_t h = kMedianFrames / 2;
+  for (std::size_t i = h; i + h < x.size(); ++i) {
+    float a = x[i - 1], b = x[i], c = x[i + 1];
+    y[i] = std::max(std::min(a, b), std::min(std::max(a, b), c));
+  }
+  return y;
+}
+
+}  // namespace
+
+float estimateNoiseFloorDb(const audio::Features& features) {
+  return percentile(features.energyDb, kFloorPercentile);
+}
+
+std::vector<SpeechIsland> findSpeechIslands(const audio::Signal& signal,
+                                            const SegmenterOptions& options) {
+  return findSpeechIslands(audio::analyze(signal, options.features), options);
+}
+
+std::vector<SpeechIsland> findSpeechIslands(const audio::Features& f,
+                                            const SegmenterOptions& options) {
+  std::vector<SpeechIsland> islands;
+  const std::size_t n = f.size();
+  if (n == 0) return islands;
+  const std::vector<float> e = median3(f.energyDb);
+  const float globalFloor = percentile(e, kFloorPercentile);
+  const float peak = percentile(e, kPeakPercentile);
+  const float range = peak - globalFloor;
+  // Nothing rises above the floor by the "on" margin: no speech (digital silence, hum only).
+  if (range < options.onDbAboveFloor) return islands;
+
+  // Adaptive floor: low percentile in a sliding window, interpolated between steps.
+  const auto win = std::max<std::size_t>(1, std::size_t(kLocalFloorWindowSec / f.hopSec));
+  const auto step = std::max<std::size_t>(1, std::size_t(kLocalFloorStepSec / f.hopSec));
+  std::vector<float> floorAt(n, globalFloor);
+  {
+    std::vector<std::pair<std::size_t, float>> knots;
+    for (std::size_t c = 0; c < n; c += step) {
+      const std::size_t lo = c > win / 2 ? c - win / 2 : 0;
+      const std::size_t hi = std::min(n, c + win / 2 + 1);
+      std::vector<float> part(e.begin() + std::ptrdiff_t(lo), e.begin() + std::ptrdiff_t(hi));
+      float local = percentile(std::move(part), kFloorPercentile);
+      local = std::min(local, float(globalFloor + kMaxLocalFloorRiseDb));
+      knots.emplace_back(c, local);
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::size_t k = std::min(knots.size() - 1, i / step);
+      if (k + 1 < knots.size()) {
+        const double a = double(i - knots[k].first) / double(knots[k + 1].first - knots[k].first);
+        floorAt[i] = float((1 - a) * knots[k].second + a * knots[k + 1].second);
+      } else {
+        floorAt[i] = knots[k].second;
+      }
+    }
+  }
+  const float peakFloor = float(peak - options.maxDbBelowPeak);
+  auto onThreshold = [&](std::size_t i) {
+    const float fl = floorAt[i];
+    return std::max({float(fl + options.onDbAboveFloor), float(fl + kOnRangeFraction * (peak - fl)), peakFloor});
+  };
+  auto offThreshold = [&](std::size_t i) {
+    const float fl = floorAt[i];
+    return std::max({float(fl + options.offDbAboveFloor), float(fl + kOffRangeFraction * (peak - fl)), peakFloor});
+  };
+
+  // Hysteresis: a run starts where energy exceeds "on" and extends both ways while above "off".
+  std::vector<char> speech(n, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (e[i] < onThreshold(i) || speech[i]) continue;
+    std::size_t a = i, b = i;
+    while (a > 0 && !speech[a - 1] && e[a - 1] >= offThreshold(a - 1)) --a;
+    while (b + 1 < n && e[b + 1] >= offThreshold(b + 1)) ++b;
+    for (std::size_t k = a; k <= b; ++k) speech[k] = 1;
+    i = b;
+  }
+  // Runs -> islands in seconds (frame i spans its centre ± hop/2).
+  std::vector<SpeechIsland> raw;
+  for (std::size_t i = 0; i < n;) {
+    if (!speech[i]) {
+      ++i;
+      continue;
+    }
+    std::size_t j = i;
+    float pk = e[i];
+    while (j < n && speech[j]) pk = std::max(pk, e[j++]);
+    SpeechIsland isl;
+    isl.startSec = f.timeSec(i) - f.hopSec / 2;
+    isl.endSec = f.timeSec(j - 1) + f.hopSec / 2;
+    isl.peakDb = pk;
+    raw.push_back(isl);
+    i = j;
+  }
+  // Merge islands separated by less than the minimum pause, then drop too-short ones.
+  const double minPause = options.minPauseMs / 1000.0;
+  for (const auto& isl : raw) {
+    if (!islands.empty() && isl.startSec - islands.back().endSec < minPause) {
+      islands.back().endSec = isl.endSec;
+      islands.back().peakDb = std::max(islands.back().peakDb, isl.peakDb);
+    } else {
+      islands.push_back(isl);
+    }
+  }
+  const double minSpeech = options.minSpeechMs / 1000.0;
+  std::erase_if(islands, [&](const SpeechIsland& s) { return s.durationSec() < minSpeech; });
+  const double pad = options.padMs / 1000.0;
+  const double lo = f.startSec;
+  const double hi = f.startSec + double(n - 1) * f.hopSec + f.frameSec;
+  for (std::size_t k = 0; k < islands.size(); ++k) {
+    const double prevEnd = k > 0 ? islands[k - 1].endSec : lo;
+    islands[k].startSec = std::max({lo, prevEnd, islands[k].startSec - pad});
+    const double nextStart = k + 1 < islands.size() ? islands[k + 1].startSec : hi;
+    islands[k].endSec = std::min({hi, nextStart - pad, islands[k].endSec + pad});
+    islands[k].endSec = std::max(islands[k].endSec, islands[k].startSec);
+  }
+  return islands;
+}
+
+}  // namespace speaku2::align

@@ -1,0 +1,17 @@
+#pragma once
+// Moving word boundaries to acoustic evidence after the duration-model placement.
+
+#include <vector>
+
+#include "speaku2/audio/features.hpp"
+#include "speaku2/core/timing.hpp"
+
+namespace speaku2::align::detail {
+
+/// A word that begins with a stop (p b t d k g) and follows a pause begins at its silent
+/// closure, not at the burst: its start moves back to burst - typical closure, never into the
+/// previous word. Keeps words in order and non-overlapping; phones of the word follow.
+void refineBoundaries(core::TimingChart& chart, const std::vector<bool>& startsWithStop,
+                      const audio::Features& features);
+
+}  // namespace speaku2::align::detail

@@ -1,0 +1,229 @@
+// Short-time analysis with KissFFT's real FFT.
+#include "speaku2/audio/features.hpp"
+
+#include <kiss_fftr.h>
+
+#include <algorithm>
+#include <cmath>
+#include <complex>
+#include <memory>
+#include <numbers>
+#include <string>
+
+#include "speaku2/core/error.hpp"
+
+namespace speaku2::audio {
+namespace {
+
+/// Added to mean-square energies before the log so silence maps to kEnergyFloorDb.
+constexpr double kEnergyEpsilon = 1e-10;
+/// Compression γ of the log-magnitude spectrum used for flux (Böck & Widmer 2013 use 1..100).
+constexpr double kFluxCompression = 100.0;
+/// Voiced-speech band, Hz: first formant region of vowels and nasals.
+constexpr double kLowBandLoHz = 80.0;
+constexpr double kLowBandHiHz = 1000.0;
+/// Fricative/burst band, Hz (s, SH, f, TH and stop releases have most energy above 2.5 kHz).
+constexpr double kHighBandLoHz = 2500.0;
+constexpr double kHighBandHiHz = 8000.0;
+/// Pitch lag range for the voicing measure, ms: 2.5 ms (400 Hz) to 15 ms (67 Hz) covers adult
+/// and most child voices.
+constexpr double kMinPitchLagMs = 2.5;
+constexpr double kMaxPitchLagMs = 15.0;
+/// Quality factor of a 2nd-order Butterworth section, 1/sqrt(2) (maximally flat passband).
+constexpr double kButterworthQ = 0.70710678118654752;
+
+struct KissCfgDeleter {
+  void operator()(kiss_fftr_cfg cfg) const { kiss_fftr_free(cfg); }
+};
+using KissCfg = std::unique_ptr<std::remove_pointer_t<kiss_fftr_cfg>, KissCfgDeleter>;
+
+KissCfg makeCfg(int n) {
+  KissCfg cfg(kiss_fftr_alloc(n, 0, nullptr, nullptr));
+  if (!cfg) throw Error("audio: KissFFT could not allocate a real FFT of size " + std::to_string(n));
+  return cfg;
+}
+
+double toDb(double meanSquare) {
+  return std::max(kEnergyFloorDb, 10.0 * std::log10(meanSquare + kEnergyEpsilon));
+}
+
+}  // namespace
+
+std::size_t Features::frameAt(double sec) const {
+  if (energyDb.empty()) return 0;
+  const double idx = std::round((sec - startSec - frameSec / 2) / hopSec);
+  if (idx <= 0) return 0;
+  return std::min(energyDb.size() - 1, static_cast<std::size_t>(idx));
+}
+
+std::vector<float> powerSpectrum(const std::vector<float>& frame) {
+  const int n = static_cast<int>(frame.size());
+  if (n < 2 || n % 2 != 0) {
+    throw InvalidArgument("audio: powerSpectrum needs an even frame length >= 2, got " +
+                          std::to_string(n));
+  }
+  KissCfg cfg = makeCfg(n);
+  std::vector<kiss_fft_cpx> out(std::size_t(n / 2 + 1));
+  kiss_fftr(cfg.get(), frame.data(), out.data());
+  std::vector<float> power(out.size());
+  for (std::size_t k = 0; k < out.size(); ++k) {
+    power[k] = (out[k].r * out[k].r + out[k].i * out[k].i) / float(n);
+  }
+  return power;
+}
+
+void highPassInPlace(std::vector<float>& samples, int sampleRateHz, double cutoffHz) {
+  if (!(cutoffHz > 0.0) || cutoffHz >= sampleRateHz / 2.0) {
+    throw InvalidArgument("audio: high-pass cutoff must be in (0, " +
+                          std::to_string(sampleRateHz / 2) + ") Hz, got " +
+                          std::to_string(cutoffHz));
+  }
+  // RBJ Audio EQ Cookbook high-pass biquad, Q = 1/sqrt(2) (Butterworth).
+  const double w0 = 2.0 * std::numbers::pi * cutoffHz / sampleRateHz;
+  const double alpha = std::sin(w0) / (2.0 * kButterworthQ);
+  const double cosw = std::cos(w0);
+  const double a0 = 1.0 + alpha;
+  const double b0 = (1.0 + cosw) / 2.0 / a0;
+  const double b1 = -(1.0 + cosw) / a0;
+  const double b2 = b0;
+  const double a1 = -2.0 * cosw / a0;
+  const double a2 = (1.0 - alpha) / a0;
+  double x1 = 0, x2 = 0, y1 = 0, y2 = 0;
+  for (float& s : samples) {
+    const double x0 = s;
+    const double y0 = b0 * x0 + b1 * x1 + b2 * x2 - a1 * y1 - a2 * y2;
+    x2 = x1;
+    x1 = x0;
+    y2 = y1;
+    y1 = y0;
+    s = static_cast<float>(y0);
+  }
+}
+
+Features analyze(const Signal& signal, const FeatureOptions& options, double startSec,
+                 double endSec) {
+  if (!(options.frameMs > 0.0) || !(options.hopMs > 0.0)) {
+    throw InvalidArgument("audio: frameMs and hopMs must be positive, got " +
+                          std::to_string(options.frameMs) + " and " +
+                          std::to_string(options.hopMs));
+  }
+  const double total = signal.durationSec();
+  if (endSec < 0.0) endSec = total;
+  if (startSec < 0.0 || startSec > total + 1e-9 || endSec < startSec) {
+    throw InvalidArgument("audio: analysis range " + std::to_string(startSec) + "-" +
+                          std::to_string(endSec) + " s is outside the signal (0-" +
+                          std::to_string(total) + " s)");
+  }
+  const int rate = signal.sampleRateHz;
+  const auto first = static_cast<std::size_t>(std::llround(startSec * rate));
+  const auto last = std::min(signal.samples.size(), static_cast<std::size_t>(std::llround(endSec * rate)));
+  std::vector<float> x(signal.samples.begin() + static_cast<std::ptrdiff_t>(first),
+                       signal.samples.begin() + static_cast<std::ptrdiff_t>(std::max(first, last)));
+  if (options.highPass && !x.empty()) highPassInPlace(x, rate, options.highPassHz);
+
+  Features f;
+  const auto frameLen = static_cast<std::size_t>(std::llround(options.frameMs * rate / 1000.0));
+  const auto hop = std::max<std::size_t>(1, static_cast<std::size_t>(std::llround(options.hopMs * rate / 1000.0)));
+  f.hopSec = double(hop) / rate;
+  f.frameSec = double(frameLen) / rate;
+  f.startSec = double(first) / rate;
+  f.sampleRateHz = rate;
+  if (x.empty()) return f;
+  // FFT size: next even power of two >= frame length (KissFFT real FFTs need even sizes).
+  std::size_t nfft = 2;
+  while (nfft < frameLen) nfft *= 2;
+  KissCfg cfg = makeCfg(static_cast<int>(nfft));
+  std::vector<float> window(frameLen);
+  for (std::size_t i = 0; i < frameLen; ++i) {
+    window[i] = float(0.5 - 0.5 * std::cos(2.0 * std::numbers::pi * double(i) / double(frameLen)));
+  }
+  const std::size_t frames = x.size() <= frameLen ? 1 : 1 + (x.size() - frameLen) / hop;
+  f.energyDb.resize(frames);
+  f.flux.resize(frames);
+  f.zcr.resize(frames);
+  f.lowBandDb.resize(frames);
+  f.highBandDb.resize(frames);
+  f.voicing.resize(frames);
+
+  const double binHz = double(rate) / double(nfft);
+  auto bin = [&](double hz) {
+    return std::min(nfft / 2, static_cast<std::size_t>(std::llround(hz / binHz)));
+  };
+  const std::size_t lowLo = bin(kLowBandLoHz), lowHi = bin(kLowBandHiHz);
+  const std::size_t highLo = bin(kHighBandLoHz), highHi = bin(std::min(kHighBandHiHz, rate / 2.0));
+  const auto minLag = static_cast<std::size_t>(kMinPitchLagMs * rate / 1000.0);
+  const auto maxLag = std::min(frameLen - 1, static_cast<std::size_t>(kMaxPitchLagMs * rate / 1000.0));
+
+  std::vector<float> buf(nfft), raw(frameLen);
+  KissCfg acFwd = makeCfg(static_cast<int>(2 * nfft));
+  KissCfg acInv(kiss_fftr_alloc(static_cast<int>(2 * nfft), 1, nullptr, nullptr));
+  if (!acInv) throw Error("audio: KissFFT could not allocate an inverse FFT");
+  std::vector<float> acIn(2 * nfft);
+  std::vector<kiss_fft_cpx> acSpec(nfft + 1);
+  std::vector<kiss_fft_cpx> spec(nfft / 2 + 1);
+  std::vector<float> logMag(nfft / 2 + 1, 0.0f), prevLogMag(nfft / 2 + 1, 0.0f);
+  // Window energy normalisation so that energyDb is the plain mean square of the frame.
+  double windowPower = 0.0;
+  for (float w : window) windowPower += double(w) * w;
+
+  for (std::size_t t = 0; t < frames; ++t) {
+    const std::size_t off = t * hop;
+    std::fill(buf.begin(), buf.end(), 0.0f);
+    double sumSq = 0.0;
+    std::size_t crossings = 0;
+    std::size_t n = 0;
+    for (std::size_t i = 0; i < frameLen; ++i) {
+      const float v = off + i < x.size() ? x[off + i] : 0.0f;
+      raw[i] = v;
+      buf[i] = v * window[i];
+      sumSq += double(v) * v;
+      if (i > 0 && ((raw[i - 1] >= 0.0f) != (v >= 0.0f))) ++crossings;
+      ++n;
+    }
+    f.energyDb[t] = float(toDb(sumSq / double(n)));
+    f.zcr[t] = float(double(crossings) / double(n));
+
+    kiss_fftr(cfg.get(), buf.data(), spec.data());
+    double low = 0.0, high = 0.0, fluxSum = 0.0;
+    for (std::size_t k = 0; k < spec.size(); ++k) {
+      const double p = double(spec[k].r) * spec[k].r + double(spec[k].i) * spec[k].i;
+      if (k >= lowLo && k < lowHi) low += p;
+      if (k >= highLo && k <= highHi) high += p;
+      logMag[k] = float(std::log1p(kFluxCompression * std::sqrt(p)));
+      if (t > 0) fluxSum += std::max(0.0f, logMag[k] - prevLogMag[k]);
+    }
+    // Parseval: sum over the one-sided spectrum ≈ (n/2)·mean square·windowPower/n; normalise so
+    // a band holding all the energy reads like energyDb.
+    const double norm = windowPower * double(nfft) / 2.0;
+    f.lowBandDb[t] = float(toDb(low / norm));
+    f.highBandDb[t] = float(toDb(high / norm));
+    f.flux[t] = float(fluxSum / double(spec.size()));
+    std::swap(logMag, prevLogMag);
+
+    // Voicing: autocorrelation of the raw frame via |FFT|² (Wiener–Khinchin, zero-padded to
+    // 2·nfft so it is linear, not circular), r(τ)/r(0) corrected for the shrinking overlap
+    // (·N/(N-τ)), maximised over the pitch lags.
+    double best = 0.0;
+    if (sumSq > kEnergyEpsilon * double(n)) {
+      std::fill(acIn.begin(), acIn.end(), 0.0f);
+      std::copy(raw.begin(), raw.end(), acIn.begin());
+      kiss_fftr(acFwd.get(), acIn.data(), acSpec.data());
+      for (auto& c : acSpec) {
+        c.r = c.r * c.r + c.i * c.i;
+        c.i = 0.0f;
+      }
+      kiss_fftri(acInv.get(), acSpec.data(), acIn.data());
+      const double r0 = acIn[0];
+      if (r0 > 0.0) {
+        for (std::size_t lag = minLag; lag <= maxLag; ++lag) {
+          const double r = acIn[lag] / r0 * double(frameLen) / double(frameLen - lag);
+          best = std::max(best, r);
+        }
+      }
+    }
+    f.voicing[t] = float(std::clamp(best, 0.0, 1.0));
+  }
+  return f;
+}
+
+}  // namespace speaku2::audio

@@ -1,0 +1,37 @@
+#!/usr/bin/env python3
+"""Per-phone duration table (mean and SD, ms) from labelled phones.
+
+Usage: python3 bench/duration_table.py DATA_DIR [PREFIX ...] > core/data/durations/en.tsv
+Reads DATA_DIR/PREFIX*.phones.tsv (start<TAB>end<TAB>PHONE, ARPAbet without stress);
+skips silence (sil, sp, ""), spoken noise (spn) and merged labels (X+Y).
+"""
+import glob, math, os, sys
+
+def main():
+    data = sys.argv[1]
+    prefixes = sys.argv[2:] or [""]
+    durs = {}
+    files = []
+    for p in prefixes:
+        files += sorted(glob.glob(os.path.join(data, p + "*.phones.tsv")))
+    for path in files:
+        for line in open(path, encoding="utf-8"):
+            parts = line.rstrip("\n").split("\t")
+            if len(parts) != 3:
+                continue
+            ph = parts[2].strip().upper()
+            if ph in ("SIL", "SP", "SPN", "") or "+" in ph:
+                continue
+            ph = ph.rstrip("012")
+            durs.setdefault(ph, []).append((float(parts[1]) - float(parts[0])) * 1000.0)
+    print("# Per-phone durations in ms: mean and standard deviation, estimated from the phone labels")
+    print("# of the dev set (" + ", ".join(p + "*" for p in prefixes) + " in " + os.path.basename(os.path.normpath(data)) + "/:")
+    print("# LJ Speech forced labels (MFA) and the MFA test corpora) by bench/duration_table.py.")
+    print("# Columns: phone (ARPAbet, no stress)<TAB>mean_ms<TAB>sd_ms<TAB>count")
+    for ph in sorted(durs):
+        v = durs[ph]
+        m = sum(v) / len(v)
+        sd = math.sqrt(sum((x - m) ** 2 for x in v) / max(1, len(v) - 1))
+        print(f"{ph}\t{m:.1f}\t{sd:.1f}\t{len(v)}")
+
+main()
