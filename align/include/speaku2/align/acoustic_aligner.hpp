@@ -1,0 +1,102 @@
+#pragma once
+// The "acoustic" aligner: forced alignment of the script on PocketSphinx (Debian's 0.8+5prealpha
+// with the en-us model). Each chunk of the recording is decoded with a JSGF grammar of the exact
+// word sequence (optional silence between words comes from the decoder's filler loops), words
+// named by the project's own pronunciations (Phonemizer), so a name not in any dictionary still
+// aligns. A second pass with a grammar of single-phone words gives the phone boundaries.
+//
+// Long recordings are cut at energy pauses (findSpeechIslands) into chunks of about
+// AcousticOptions::chunkTargetSec; every chunk but the last is decoded with a prefix grammar
+// (its words may stop after any word), so no word-to-chunk assignment is needed up front, and a
+// chunk that does not match is retried with wider beams, then handed to the fallback aligner
+// (energy) for that chunk only: its words carry core::TimingSource::Fallback.
+//
+// One decoder (the model) is loaded per AcousticAligner object and reused for every chunk and
+// file; align() serialises on it, so batch workers should each own one aligner.
+//
+// (Owner: acoustic aligner work.)
+
+#include <cstddef>
+#include <filesystem>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "speaku2/align/aligner.hpp"
+#include "speaku2/align/factory.hpp"
+
+namespace speaku2::align {
+
+struct AcousticOptions {
+  /// PocketSphinx acoustic model folder (hmm). Default: Debian's pocketsphinx-en-us.
+  std::filesystem::path modelDir = SPEAKU2_DEFAULT_PS_MODEL;
+  /// Chunks are cut at the pause nearest this length, seconds; recordings no longer than
+  /// chunkMaxSec are decoded in one piece.
+  double chunkTargetSec = 12.0;
+  /// A recording (or a span between locked words) longer than this is cut into chunks, seconds.
+  double chunkMaxSec = 20.0;
+  /// Decode phone boundaries too (second pass). false: phones spread inside each word by the
+  /// decoder's word times only (no phones in the chart).
+  bool phones = true;
+  /// Allow CMUdict variants (Pronunciation::variants) as alternatives in the grammar.
+  bool variants = true;
+  /// Move utterance-edge boundaries (word starts after and ends before a pause) to energy
+  /// evidence after the decoder; see docs/acoustic.md for the measured effect.
+  bool refineEdges = true;
+  /// Words whose confidence is below this are flagged (recording may not match the script).
+  double flagBelowConfidence = 0.25;
+  /// The aligner for chunks the decoder cannot match (normally EnergyAligner). nullptr: such a
+  /// chunk throws InputError instead.
+  std::shared_ptr<const Aligner> fallback;
+  /// Test hook: indices (0-based, in time order) of chunks whose decode is treated as failed,
+  /// to exercise the retry and fallback path.
+  std::vector<std::size_t> forceFailChunks;
+};
+
+/// What the last align() call did (for diagnostics and tests).
+struct AcousticStats {
+  std::size_t chunks = 0;          ///< chunks decoded
+  std::size_t retriedChunks = 0;   ///< chunks that needed the wide-beam retry
+  std::size_t fallbackChunks = 0;  ///< chunks handed to the fallback aligner
+  std::size_t flaggedWords = 0;
+};
+
+class AcousticAligner : public Aligner {
+ public:
+  /// Loads the acoustic model. Throws InputError naming the folder when the model is missing
+  /// or PocketSphinx cannot load it.
+  explicit AcousticAligner(AcousticOptions options = {});
+  ~AcousticAligner() override;
+  AcousticAligner(const AcousticAligner&) = delete;
+  AcousticAligner& operator=(const AcousticAligner&) = delete;
+
+  std::string name() const override;  ///< "acoustic"
+  /// Words get TimingSource::Acoustic (Fallback for chunks the decoder could not match), a
+  /// confidence in [0, 1] from the decoder's acoustic score per frame, and phones with their
+  /// own boundaries and confidences. Locked words are kept exactly (TimingSource::Locked).
+  /// Throws InputError for a missing signal, no words, words without phones, a signal
+  /// shorter than the script could be spoken in, and (without a fallback) a chunk that does
+  /// not match; messages name the source, the time range and what to do.
+  core::TimingChart align(const AlignInput& input) const override;
+
+  const AcousticOptions& options() const { return options_; }
+  AcousticStats lastStats() const;
+
+  /// Whether the model folder looks like a PocketSphinx model (mdef, means, variances).
+  static bool modelInstalled(const std::filesystem::path& modelDir = SPEAKU2_DEFAULT_PS_MODEL);
+
+ private:
+  struct Impl;
+  AcousticOptions options_;
+  std::unique_ptr<Impl> impl_;
+  mutable std::mutex mutex_;
+};
+
+/// Factory hooks (factory.hpp): makes an AcousticAligner with an EnergyAligner fallback for
+/// `config.acousticModel` (empty: the default model).
+std::unique_ptr<Aligner> makeAcousticAligner(const AlignerConfig& config);
+/// True when the language is English ("en", "en-US", …) and the model is installed.
+bool acousticAvailable(const AlignerConfig& config);
+
+}  // namespace speaku2::align

@@ -1,0 +1,481 @@
+// The acoustic aligner: PocketSphinx forced alignment per chunk (see acoustic_aligner.hpp).
+#include "speaku2/align/acoustic_aligner.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <sstream>
+
+#include "acoustic_detail.hpp"
+#include "pocketsphinx_decoder.hpp"
+#include "speaku2/align/energy_aligner.hpp"
+#include "speaku2/core/error.hpp"
+
+namespace speaku2::align {
+namespace {
+
+using detail::kPsFrameSec;
+using detail::PsSegment;
+
+/// Retry settings for a chunk the default beams cannot match: much wider beams (smaller
+/// values keep more hypotheses), PocketSphinx's own suggestion for hard alignments.
+constexpr double kWideBeam = 1e-80;
+constexpr double kWideWordBeam = 1e-60;
+/// A non-final chunk's prefix grammar offers this many times the expected words, plus a margin.
+constexpr double kPrefixWordFactor = 2.0;
+constexpr std::size_t kPrefixWordMargin = 10;
+/// Phone confidence of phones spread inside a word when the phone pass did not match.
+constexpr double kSpreadPhoneConfidence = 0.2;
+
+std::string fmt(double v, int decimals = 2) {
+  std::ostringstream os;
+  os.setf(std::ios::fixed);
+  os.precision(decimals);
+  os << v;
+  return os.str();
+}
+
+/// One word of the script as the decoder sees it.
+struct WordPlan {
+  std::size_t index = 0;                        ///< into AlignInput::words
+  std::vector<std::vector<std::string>> prons;  ///< ARPAbet; [0] main, then variants
+  std::string name;                             ///< dictionary name (base)
+};
+
+std::vector<std::string> arpabet(const std::vector<core::PhonemeSlot>& slots) {
+  std::vector<std::string> out;
+  for (const auto& s : slots) {
+    if (!s.hold) out.emplace_back(core::toArpabet(s.phoneme));  // holds have no phone
+  }
+  if (out.empty()) out.emplace_back("AH");  // a word we cannot pronounce: one schwa
+  return out;
+}
+
+std::string baseName(const std::string& decoded, int* variant) {
+  const auto p = decoded.find('(');
+  if (p == std::string::npos) {
+    *variant = 0;
+    return decoded;
+  }
+  *variant = std::max(0, std::atoi(decoded.c_str() + p + 1) - 1);
+  return decoded.substr(0, p);
+}
+
+std::vector<std::int16_t> toPcm(const audio::Signal& signal, double startSec, double endSec) {
+  const auto n = static_cast<std::int64_t>(signal.samples.size());
+  const auto a = std::clamp<std::int64_t>(std::llround(startSec * signal.sampleRateHz), 0, n);
+  const auto b = std::clamp<std::int64_t>(std::llround(endSec * signal.sampleRateHz), a, n);
+  std::vector<std::int16_t> pcm(static_cast<std::size_t>(b - a));
+  for (std::int64_t i = a; i < b; ++i) {
+    const float v = std::clamp(signal.samples[static_cast<std::size_t>(i)], -1.0f, 1.0f);
+    pcm[static_cast<std::size_t>(i - a)] = static_cast<std::int16_t>(std::lround(v * 32767.0f));
+  }
+  return pcm;
+}
+
+}  // namespace
+
+struct AcousticAligner::Impl {
+  detail::PsDecoder decoder;
+  std::unique_ptr<detail::PsDecoder> wide;  // loaded on the first chunk that needs a retry
+  std::map<std::string, std::string> nameByPron;  // "HH AH L OW|HH EH L OW" -> "w3"
+  AcousticStats stats;
+
+  explicit Impl(const std::filesystem::path& model) : decoder(model, detail::PsSettings{}) {}
+
+  detail::PsDecoder& wideDecoder(const std::filesystem::path& model) {
+    if (!wide) {
+      detail::PsSettings s;
+      s.beam = kWideBeam;
+      s.pbeam = kWideBeam;
+      s.wbeam = kWideWordBeam;
+      wide = std::make_unique<detail::PsDecoder>(model, s);
+    }
+    return *wide;
+  }
+};
+
+namespace {
+
+/// The dictionary name for a word's pronunciations, shared by equal pronunciations.
+std::string nameFor(std::map<std::string, std::string>& names,
+                    const std::vector<std::vector<std::string>>& prons) {
+  std::string key;
+  for (const auto& p : prons) {
+    for (const auto& ph : p) key += ph + " ";
+    key += "|";
+  }
+  auto it = names.find(key);
+  if (it != names.end()) return it->second;
+  const std::string name = "w" + std::to_string(names.size());
+  names.emplace(key, name);
+  return name;
+}
+
+void addToDecoder(detail::PsDecoder& dec, const WordPlan& w) {
+  dec.addWord(w.name, w.prons[0]);
+  for (std::size_t v = 1; v < w.prons.size(); ++v) {
+    dec.addWord(w.name + "(" + std::to_string(v + 1) + ")", w.prons[v]);
+  }
+}
+
+/// JSGF of words[first, first+count): exact sequence, or (prefix) any non-empty prefix.
+std::string wordGrammar(const std::vector<WordPlan>& words, std::size_t first, std::size_t count,
+                        bool prefix) {
+  std::string g = "#JSGF V1.0;\ngrammar align;\npublic <utt> =";
+  for (std::size_t i = 0; i < count; ++i) {
+    g += (prefix && i > 0) ? " [" : " ";
+    g += words[first + i].name;
+  }
+  if (prefix) g += std::string(count > 0 ? count - 1 : 0, ']');
+  return g + ";\n";
+}
+
+/// A decoded word: which plan word, which variant, and its frames (chunk-relative).
+struct DecodedWord {
+  int variant = 0;
+  PsSegment seg;
+};
+
+/// Matches the decoder's words against words[first...]; nullopt-like empty result when the
+/// path is not the expected (prefix of the) sequence.
+std::vector<DecodedWord> matchWords(const std::vector<PsSegment>& segs,
+                                    const std::vector<WordPlan>& words, std::size_t first,
+                                    std::size_t count, bool prefix, bool* ok) {
+  std::vector<DecodedWord> out;
+  *ok = false;
+  for (const auto& s : segs) {
+    if (s.filler()) continue;
+    if (out.size() >= count) return {};
+    int variant = 0;
+    if (baseName(s.word, &variant) != words[first + out.size()].name) return {};
+    out.push_back({variant, s});
+  }
+  *ok = prefix ? !out.empty() : out.size() == count;
+  return out;
+}
+
+}  // namespace
+
+AcousticAligner::AcousticAligner(AcousticOptions options)
+    : options_(std::move(options)), impl_(std::make_unique<Impl>(options_.modelDir)) {}
+
+AcousticAligner::~AcousticAligner() = default;
+
+std::string AcousticAligner::name() const { return "acoustic"; }
+
+AcousticStats AcousticAligner::lastStats() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return impl_->stats;
+}
+
+bool AcousticAligner::modelInstalled(const std::filesystem::path& modelDir) {
+  std::error_code ec;
+  for (const char* f : {"mdef", "means", "variances", "transition_matrices"}) {
+    if (!std::filesystem::is_regular_file(modelDir / f, ec)) return false;
+  }
+  return true;
+}
+
+core::TimingChart AcousticAligner::align(const AlignInput& input) const {
+  const std::string src = input.sourceName.empty() ? "audio" : input.sourceName;
+  if (!input.signal) throw InvalidArgument("acoustic: " + src + ": no signal given");
+  if (input.words.empty()) {
+    throw InputError("acoustic: " + src + ": the script has no words; type the dialogue's words");
+  }
+  if (input.pronunciations.size() != input.words.size()) {
+    throw InvalidArgument("acoustic: " + src + ": " + std::to_string(input.words.size()) +
+                          " words but " + std::to_string(input.pronunciations.size()) +
+                          " pronunciations");
+  }
+  const audio::Signal& signal = *input.signal;
+  if (signal.sampleRateHz != audio::kAnalysisRateHz) {
+    throw InvalidArgument("acoustic: " + src + ": signal at " +
+                          std::to_string(signal.sampleRateHz) + " Hz, the model needs " +
+                          std::to_string(audio::kAnalysisRateHz) + " Hz (use loadAudio)");
+  }
+  const double duration = signal.durationSec();
+  const double rangeStart = std::clamp(input.rangeStartSec, 0.0, duration);
+  const double rangeEnd =
+      input.rangeEndSec < 0 ? duration : std::clamp(input.rangeEndSec, rangeStart, duration);
+  if (rangeEnd - rangeStart <= 0.0) {
+    throw InputError("acoustic: " + src + ": no audio in " + fmt(rangeStart) + "-" +
+                     fmt(rangeEnd) + " s to align " + std::to_string(input.words.size()) +
+                     " words");
+  }
+
+  std::lock_guard<std::mutex> lock(mutex_);
+  Impl& impl = *impl_;
+  impl.stats = {};
+
+  std::vector<WordPlan> plan(input.words.size());
+  for (std::size_t i = 0; i < plan.size(); ++i) {
+    plan[i].index = i;
+    plan[i].prons.push_back(arpabet(input.pronunciations[i].slots));
+    if (options_.variants) {
+      for (const auto& v : input.pronunciations[i].variants) {
+        auto p = arpabet(v);
+        if (std::find(plan[i].prons.begin(), plan[i].prons.end(), p) == plan[i].prons.end())
+          plan[i].prons.push_back(std::move(p));
+      }
+    }
+    plan[i].name = nameFor(impl.nameByPron, plan[i].prons);
+    addToDecoder(impl.decoder, plan[i]);
+  }
+
+  core::TimingChart chart;
+  chart.words.resize(input.words.size());
+  std::vector<int> chosenVariant(input.words.size(), 0);
+  std::vector<bool> decoded(input.words.size(), false);
+  for (std::size_t i = 0; i < input.words.size(); ++i) chart.words[i].text = input.words[i].text;
+
+  // Locked words split the work into spans, each aligned on its own.
+  std::vector<WordLock> locks = input.locks;
+  std::sort(locks.begin(), locks.end(),
+            [](const WordLock& a, const WordLock& b) { return a.wordIndex < b.wordIndex; });
+  struct Span {
+    std::size_t first, count;
+    double startSec, endSec;
+  };
+  std::vector<Span> spans;
+  {
+    std::size_t next = 0;
+    double t = rangeStart;
+    for (const auto& l : locks) {
+      if (l.wordIndex >= plan.size() || l.wordIndex < next || l.endSec < l.startSec ||
+          l.startSec < t - 1e-9) {
+        throw InputError("acoustic: " + src + ": locked word " + std::to_string(l.wordIndex + 1) +
+                         " at " + fmt(l.startSec, 3) + "-" + fmt(l.endSec, 3) +
+                         " s is out of order or outside the audio; fix the corrections file");
+      }
+      if (l.wordIndex > next) spans.push_back({next, l.wordIndex - next, t, l.startSec});
+      auto& w = chart.words[l.wordIndex];
+      w.startSec = l.startSec;
+      w.endSec = l.endSec;
+      w.source = core::TimingSource::Locked;
+      w.confidence = 1.0;
+      next = l.wordIndex + 1;
+      t = l.endSec;
+    }
+    if (next < plan.size()) spans.push_back({next, plan.size() - next, t, rangeEnd});
+  }
+
+  std::size_t chunkCounter = 0;
+  auto forcedFail = [&](std::size_t chunk) {
+    return std::find(options_.forceFailChunks.begin(), options_.forceFailChunks.end(), chunk) !=
+           options_.forceFailChunks.end();
+  };
+
+  for (const Span& span : spans) {
+    if (span.endSec - span.startSec < kPsFrameSec * 3) {
+      throw InputError("acoustic: " + src + ": " + std::to_string(span.count) + " words (from '" +
+                       input.words[span.first].text + "') have no audio between " +
+                       fmt(span.startSec, 3) + " and " + fmt(span.endSec, 3) +
+                       " s; check the locked words");
+    }
+    const auto chunks = detail::planChunks(signal, span.startSec, span.endSec,
+                                           options_.chunkTargetSec, options_.chunkMaxSec);
+    // Speech time per chunk, for the expected number of words in a prefix chunk.
+    std::size_t next = span.first;
+    const std::size_t spanEnd = span.first + span.count;
+    for (std::size_t c = 0; c < chunks.size() && next < spanEnd; ++c) {
+      const auto& ch = chunks[c];
+      const bool last = c + 1 == chunks.size();
+      const std::size_t remaining = spanEnd - next;
+      const double rest = span.endSec - ch.startSec;
+      const double expected = double(remaining) * (ch.endSec - ch.startSec) / rest;
+      const std::size_t offer =
+          last ? remaining
+               : std::min(remaining, static_cast<std::size_t>(std::ceil(expected * kPrefixWordFactor)) +
+                                         kPrefixWordMargin);
+      const bool prefix = !last && offer > 1;
+      const auto pcm = toPcm(signal, ch.startSec, ch.endSec);
+      const std::string grammar = wordGrammar(plan, next, offer, prefix);
+      const bool forced = forcedFail(chunkCounter);
+      ++impl.stats.chunks;
+
+      bool ok = false;
+      std::vector<DecodedWord> got;
+      if (!forced) got = matchWords(impl.decoder.decode(grammar, pcm), plan, next, offer, prefix, &ok);
+      detail::PsDecoder* used = &impl.decoder;
+      if (!ok) {
+        ++impl.stats.retriedChunks;
+        auto& wide = impl.wideDecoder(options_.modelDir);
+        for (std::size_t i = next; i < next + offer; ++i) addToDecoder(wide, plan[i]);
+        if (!forced) got = matchWords(wide.decode(grammar, pcm), plan, next, offer, prefix, &ok);
+        used = &wide;
+      }
+      if (!ok) {
+        // Fallback for this chunk only: the energy aligner on the chunk's range, with the
+        // words the chunk is expected to hold.
+        const std::size_t take =
+            last ? remaining
+                 : std::clamp<std::size_t>(static_cast<std::size_t>(std::lround(expected)), 1,
+                                           remaining);
+        if (!options_.fallback) {
+          throw InputError("acoustic: " + src + ": " + fmt(ch.startSec) + "-" + fmt(ch.endSec) +
+                           " s: the recording does not match the script there (words " +
+                           std::to_string(next + 1) + "-" + std::to_string(next + take) +
+                           ", from '" + input.words[next].text +
+                           "'); check the script or use --aligner energy");
+        }
+        ++impl.stats.fallbackChunks;
+        AlignInput sub;
+        sub.signal = input.signal;
+        sub.sourceName = input.sourceName;
+        sub.rangeStartSec = ch.startSec;
+        sub.rangeEndSec = ch.endSec;
+        sub.words.assign(input.words.begin() + long(next), input.words.begin() + long(next + take));
+        sub.pronunciations.assign(input.pronunciations.begin() + long(next),
+                                  input.pronunciations.begin() + long(next + take));
+        core::TimingChart fb;
+        try {
+          fb = options_.fallback->align(sub);
+        } catch (const InputError& e) {
+          throw InputError("acoustic: " + src + ": " + fmt(ch.startSec) + "-" + fmt(ch.endSec) +
+                           " s: the decoder could not match words " + std::to_string(next + 1) +
+                           "-" + std::to_string(next + take) +
+                           " and the energy fallback failed too: " + e.what());
+        }
+        for (std::size_t k = 0; k < take && k < fb.words.size(); ++k) {
+          auto& w = chart.words[next + k];
+          w.startSec = fb.words[k].startSec;
+          w.endSec = fb.words[k].endSec;
+          w.confidence = std::min(fb.words[k].confidence, 0.5);
+          w.source = core::TimingSource::Fallback;
+          w.flagged = fb.words[k].flagged;
+        }
+        for (auto p : fb.phones) {
+          if (p.wordIndex >= 0) p.wordIndex += int(next);
+          chart.phones.push_back(p);
+        }
+        next += take;
+        continue;
+      }
+
+      // Word times from the decoder's frames (10 ms): segment [sf, ef] covers
+      // [sf·10 ms, (ef+1)·10 ms) of the chunk.
+      for (std::size_t k = 0; k < got.size(); ++k) {
+        auto& w = chart.words[next + k];
+        const auto& s = got[k].seg;
+        w.startSec = ch.startSec + s.startFrame * kPsFrameSec;
+        w.endSec = ch.startSec + (s.endFrame + 1) * kPsFrameSec;
+        w.confidence = detail::confidenceFromScore(s.acousticLn, s.endFrame - s.startFrame + 1);
+        w.source = core::TimingSource::Acoustic;
+        chosenVariant[next + k] = got[k].variant;
+        decoded[next + k] = true;
+      }
+
+      if (options_.phones) {
+        // Phone pass: single-phone "words" in the order of the chosen pronunciations.
+        std::string g = "#JSGF V1.0;\ngrammar phones;\npublic <utt> =";
+        std::vector<std::pair<std::size_t, std::string>> seq;  // word index, phone
+        for (std::size_t k = 0; k < got.size(); ++k) {
+          const auto& pr = plan[next + k].prons[std::size_t(got[k].variant) < plan[next + k].prons.size()
+                                                     ? std::size_t(got[k].variant) : 0];
+          for (const auto& ph : pr) {
+            used->addWord("p" + ph, {ph});
+            g += " p" + ph;
+            seq.emplace_back(next + k, ph);
+          }
+        }
+        g += ";\n";
+        const double p0 = std::max(ch.startSec, chart.words[next].startSec - 0.2);
+        const double p1 = std::min(ch.endSec, chart.words[next + got.size() - 1].endSec + 0.2);
+        const auto segs = used->decode(g, toPcm(signal, p0, p1));
+        std::vector<PsSegment> phs;
+        for (const auto& s : segs)
+          if (!s.filler()) phs.push_back(s);
+        const bool phonesOk = phs.size() == seq.size();
+        std::size_t j = 0;
+        for (std::size_t k = 0; k < got.size(); ++k) {
+          const auto wi = next + k;
+          const auto& w = chart.words[wi];
+          std::vector<core::TimedPhone> wp;
+          for (; j < seq.size() && seq[j].first == wi; ++j) {
+            core::TimedPhone p;
+            p.phone = seq[j].second;
+            p.wordIndex = int(wi);
+            if (phonesOk) {
+              p.startSec = p0 + phs[j].startFrame * kPsFrameSec;
+              p.endSec = p0 + (phs[j].endFrame + 1) * kPsFrameSec;
+              p.confidence = detail::confidenceFromScore(phs[j].acousticLn,
+                                                         phs[j].endFrame - phs[j].startFrame + 1);
+            } else {
+              p.confidence = kSpreadPhoneConfidence;
+            }
+            wp.push_back(p);
+          }
+          // Phones stay inside their word: first starts at the word start, last ends at its
+          // end, inner boundaries clamped and monotonic (or spread evenly without a phone pass).
+          const double ws = w.startSec, we = w.endSec;
+          for (std::size_t q = 0; q < wp.size(); ++q) {
+            if (!phonesOk) {
+              wp[q].startSec = ws + (we - ws) * double(q) / double(wp.size());
+              wp[q].endSec = ws + (we - ws) * double(q + 1) / double(wp.size());
+              continue;
+            }
+            const double lo = q == 0 ? ws : wp[q - 1].endSec;
+            wp[q].startSec = lo;
+            wp[q].endSec = q + 1 == wp.size() ? we : std::clamp(wp[q].endSec, lo, we);
+          }
+          chart.phones.insert(chart.phones.end(), wp.begin(), wp.end());
+        }
+      }
+      next += got.size();
+    }
+    if (next < spanEnd) {
+      throw InputError("acoustic: " + src + ": " + std::to_string(spanEnd - next) +
+                       " words (from '" + input.words[next].text +
+                       "') could not be placed before " + fmt(span.endSec) +
+                       " s; the script seems longer than the recording");
+    }
+  }
+  (void)chosenVariant;
+
+  if (options_.refineEdges) {
+    detail::refineEdges(signal, chart.words, decoded);
+    // Phones follow their word's refined edges.
+    for (auto& p : chart.phones) {
+      if (p.wordIndex < 0 || !decoded[std::size_t(p.wordIndex)]) continue;
+      const auto& w = chart.words[std::size_t(p.wordIndex)];
+      p.startSec = std::clamp(p.startSec, w.startSec, w.endSec);
+      p.endSec = std::clamp(p.endSec, p.startSec, w.endSec);
+    }
+    for (std::size_t i = 0; i < chart.phones.size(); ++i) {
+      auto& p = chart.phones[i];
+      if (p.wordIndex < 0 || !decoded[std::size_t(p.wordIndex)]) continue;
+      const auto& w = chart.words[std::size_t(p.wordIndex)];
+      const bool first = i == 0 || chart.phones[i - 1].wordIndex != p.wordIndex;
+      const bool lastPh = i + 1 == chart.phones.size() || chart.phones[i + 1].wordIndex != p.wordIndex;
+      if (first) p.startSec = w.startSec;
+      if (lastPh) p.endSec = w.endSec;
+    }
+  }
+
+  std::sort(chart.phones.begin(), chart.phones.end(),
+            [](const core::TimedPhone& a, const core::TimedPhone& b) { return a.startSec < b.startSec; });
+  for (auto& w : chart.words) {
+    if (w.source != core::TimingSource::Locked && w.confidence < options_.flagBelowConfidence)
+      w.flagged = true;
+    if (w.flagged) ++impl.stats.flaggedWords;
+  }
+  return chart;
+}
+
+std::unique_ptr<Aligner> makeAcousticAligner(const AlignerConfig& config) {
+  AcousticOptions o;
+  if (!config.acousticModel.empty()) o.modelDir = config.acousticModel;
+  o.fallback = std::make_shared<EnergyAligner>();
+  return std::make_unique<AcousticAligner>(std::move(o));
+}
+
+bool acousticAvailable(const AlignerConfig& config) {
+  const auto& lang = config.language;
+  const bool english = lang == "en" || lang.rfind("en-", 0) == 0 || lang.rfind("en_", 0) == 0;
+  return english && AcousticAligner::modelInstalled(
+                        config.acousticModel.empty() ? std::filesystem::path(SPEAKU2_DEFAULT_PS_MODEL)
+                                                     : config.acousticModel);
+}
+
+}  // namespace speaku2::align

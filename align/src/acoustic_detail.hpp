@@ -1,0 +1,38 @@
+#pragma once
+// Private pieces of the acoustic aligner that are testable on their own: chunk planning at
+// energy pauses, confidence from decoder scores, and edge refinement against energy.
+//
+// (Private to speaku2::align; owner: acoustic aligner work.)
+
+#include <cstddef>
+#include <vector>
+
+#include "speaku2/audio/signal.hpp"
+#include "speaku2/core/timing.hpp"
+
+namespace speaku2::align::detail {
+
+struct TimeSpan {
+  double startSec = 0.0;
+  double endSec = 0.0;
+};
+
+/// Cuts [startSec, endSec] of `signal` into chunks at pause centres (gaps between speech
+/// islands), each close to targetSec long; a span no longer than maxSec stays whole. A chunk
+/// never ends inside speech: with no pause in reach it grows to the next pause or the end.
+std::vector<TimeSpan> planChunks(const audio::Signal& signal, double startSec, double endSec,
+                                 double targetSec, double maxSec);
+
+/// Word confidence in [0, 1] from the decoder's acoustic score per frame (natural log,
+/// PocketSphinx normalises each frame by its best senone, so 0 means "the best-matching
+/// sound in every frame"): confidence = exp(kConfidenceSlope · acousticLn / frames).
+double confidenceFromScore(double acousticLn, int frames);
+
+/// Moves word starts that follow a pause and word ends that precede one to the energy edge of
+/// the speech, within a few frames of the decoder's boundary (see acoustic_refine.cpp for the
+/// rule and docs/acoustic.md for its measured effect). `words` are in order, times absolute;
+/// only words of `movable` (same size) are touched. Keeps order and non-overlap.
+void refineEdges(const audio::Signal& signal, std::vector<core::TimedWord>& words,
+                 const std::vector<bool>& movable);
+
+}  // namespace speaku2::align::detail

@@ -1,0 +1,69 @@
+#pragma once
+// RAII wrapper around one PocketSphinx 5prealpha decoder used for forced alignment: a decoder
+// with an empty dictionary, words added on demand, a JSGF grammar per decode. Status codes are
+// converted to speaku2 errors here, at the call site.
+//
+// (Private to speaku2::align; owner: acoustic aligner work.)
+
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <set>
+#include <string>
+#include <vector>
+
+struct ps_decoder_s;
+struct cmd_ln_s;
+
+namespace speaku2::align::detail {
+
+/// PocketSphinx frames are 10 ms (-frate 100, the en-us model's rate).
+inline constexpr double kPsFrameSec = 0.01;
+
+struct PsSettings {
+  double beam = 1e-48;   ///< -beam (smaller = wider), PocketSphinx default
+  double wbeam = 7e-29;  ///< -wbeam, word exits
+  double pbeam = 1e-48;  ///< -pbeam, phone transitions
+  int topn = 4;          ///< -topn Gaussians per codebook (PTM model)
+  int ds = 1;            ///< -ds frame downsampling of the GMM computation
+};
+
+/// One decoded segment: a grammar word or a filler ("<sil>", "[NOISE]", ...).
+struct PsSegment {
+  std::string word;      ///< dictionary name as decoded, including "(2)" for variants
+  int startFrame = 0;    ///< first 10 ms frame
+  int endFrame = 0;      ///< last frame, inclusive
+  double acousticLn = 0; ///< acoustic score of the segment, natural log (<= 0)
+  bool filler() const;   ///< "<...>", "[...]" or "(NULL)"
+};
+
+class PsDecoder {
+ public:
+  /// Loads the model in `modelDir`. Throws InputError naming the folder if it cannot.
+  PsDecoder(const std::filesystem::path& modelDir, const PsSettings& settings);
+  ~PsDecoder();
+  PsDecoder(const PsDecoder&) = delete;
+  PsDecoder& operator=(const PsDecoder&) = delete;
+
+  /// Adds `name` with ARPAbet `phones` (no stress digits) unless already present. A name with
+  /// "(N)" is a variant of the base name. Throws InvalidArgument for a phone the model lacks.
+  void addWord(const std::string& name, const std::vector<std::string>& phones);
+  bool hasWord(const std::string& name) const { return words_.count(name) != 0; }
+
+  /// Decodes 16-bit mono samples at 16 kHz against a JSGF grammar. Returns the best path's
+  /// segments in time order (empty if the decoder found no path). Throws Error if PocketSphinx
+  /// rejects the grammar or the audio.
+  std::vector<PsSegment> decode(const std::string& jsgf, const std::vector<std::int16_t>& pcm);
+
+ private:
+  struct Closer {
+    void operator()(ps_decoder_s* ps) const;
+    void operator()(cmd_ln_s* config) const;
+  };
+  std::unique_ptr<cmd_ln_s, Closer> config_;
+  std::unique_ptr<ps_decoder_s, Closer> ps_;
+  std::set<std::string> words_;
+  std::filesystem::path modelDir_;
+};
+
+}  // namespace speaku2::align::detail
