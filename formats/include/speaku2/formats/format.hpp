@@ -1,0 +1,72 @@
+#pragma once
+// The export format registry: every file Speak U2 writes after a sync (timings for other tools,
+// keys for Maya/Blender/glTF rigs, mouth cues for Rhubarb readers) is a named Format whose writer
+// turns one ExportContext into the bytes of NAME.<extension>.
+//
+// (Owner: exporters work.)
+
+#include <filesystem>
+#include <functional>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "speaku2/core/animation.hpp"
+#include "speaku2/core/phonemizer.hpp"
+#include "speaku2/core/timing.hpp"
+#include "speaku2/core/viseme_schema.hpp"
+
+namespace speaku2::formats {
+
+/// Everything an exporter may need about one synced recording.
+struct ExportContext {
+  core::TimingChart chart;       ///< words (and phones, when an aligner produced them)
+  core::Animation animation;     ///< keys per target, at animation.fps
+  core::VisemeSchema schema;     ///< the schema the animation was keyed with
+  core::TargetMap targets;       ///< schema group -> rig target, in group order
+  std::filesystem::path audioPath;  ///< the recording (referenced by glTF, Rhubarb JSON, scripts)
+  std::string name = "speech";   ///< NAME in NAME.<ext>
+  double fps = 24.0;             ///< frames per second of frame-based outputs
+  /// Per-word pronunciations (pronunciations[i] belongs to chart.words[i]); used to derive
+  /// phones when chart.phones is empty. May be empty.
+  std::vector<core::Pronunciation> pronunciations;
+  /// Length of the recording in seconds; 0 = unknown (the last word's end is used).
+  double audioSec = 0.0;
+  /// A user's .glb with morph targets to animate instead of the demo head (glb format).
+  std::optional<std::filesystem::path> rigGlb;
+};
+
+using FormatWriter = std::function<std::string(const ExportContext&)>;
+
+struct Format {
+  std::string name;         ///< "json", "rhubarb-tsv" (what --format takes)
+  std::string extension;    ///< file name suffix after NAME, with the dot: ".keys.json"
+  std::string description;  ///< one line for --help and docs/formats.md
+  FormatWriter writer;      ///< the file's bytes; throws speaku2::Error subclasses
+};
+
+/// Every registered format, in a stable documented order.
+const std::vector<Format>& allFormats();
+
+/// The names of allFormats(), in order.
+std::vector<std::string> formatNames();
+
+/// Formats for a comma-separated list ("json,mel,glb") or "all". Whitespace around names is
+/// ignored, duplicates are written once, order follows the list.
+/// Throws InvalidArgument naming the unknown name and listing the valid ones, or for an empty
+/// list.
+std::vector<const Format*> selectFormats(std::string_view list);
+
+/// Same for names already split (e.g. pipeline::SyncOptions::formats); "all" allowed.
+std::vector<const Format*> selectFormats(const std::vector<std::string>& names);
+
+/// Runs every writer first, then writes OUTDIR/NAME<extension> for each atomically
+/// (core::writeFileAtomically), so a writer error leaves no file of this call behind.
+/// Returns the paths written, in order. Throws InputError if outDir is not a folder, and
+/// whatever a writer throws.
+std::vector<std::filesystem::path> writeFormats(const ExportContext& context,
+                                                const std::vector<const Format*>& formats,
+                                                const std::filesystem::path& outDir);
+
+}  // namespace speaku2::formats

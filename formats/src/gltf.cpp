@@ -1,0 +1,314 @@
+#include "speaku2/formats/gltf.hpp"
+
+#include <algorithm>
+#include <cstdint>
+#include <cstring>
+#include <limits>
+#include <set>
+
+#include "speaku2/core/data.hpp"
+#include "speaku2/core/error.hpp"
+
+namespace speaku2::formats {
+namespace {
+
+using json = nlohmann::json;
+
+constexpr std::uint32_t kGlbMagic = 0x46546C67;  // "glTF"
+constexpr std::uint32_t kChunkJson = 0x4E4F534A;  // "JSON"
+constexpr std::uint32_t kChunkBin = 0x004E4942;   // "BIN\0"
+constexpr int kFloat = 5126;                      // GL_FLOAT
+constexpr int kUnsignedInt = 5125;                // GL_UNSIGNED_INT
+constexpr int kArrayBuffer = 34962;
+constexpr int kElementArrayBuffer = 34963;
+
+std::uint32_t readU32(std::string_view b, size_t at) {
+  std::uint32_t v = 0;
+  std::memcpy(&v, b.data() + at, 4);  // glTF is little-endian, as every platform we build on
+  return v;
+}
+
+void appendU32(std::string& out, std::uint32_t v) {
+  char bytes[4];
+  std::memcpy(bytes, &v, 4);
+  out.append(bytes, 4);
+}
+
+// Appends accessors and buffer views to a glTF JSON whose buffer 0 is `bin`.
+class BufferWriter {
+ public:
+  BufferWriter(json& gltf, std::string& bin) : gltf_(gltf), bin_(bin) {
+    if (!gltf_.contains("bufferViews")) gltf_["bufferViews"] = json::array();
+    if (!gltf_.contains("accessors")) gltf_["accessors"] = json::array();
+  }
+
+  int view(const void* data, size_t bytes, int target) {
+    while (bin_.size() % 4 != 0) bin_.push_back('\0');
+    json v = {{"buffer", 0}, {"byteOffset", bin_.size()}, {"byteLength", bytes}};
+    if (target != 0) v["target"] = target;
+    bin_.append(static_cast<const char*>(data), bytes);
+    gltf_["bufferViews"].push_back(v);
+    return static_cast<int>(gltf_["bufferViews"].size() - 1);
+  }
+
+  int vec3(const std::vector<std::array<float, 3>>& values, bool withBounds) {
+    const int v = view(values.data(), values.size() * sizeof(values[0]), kArrayBuffer);
+    json acc = {{"bufferView", v}, {"componentType", kFloat}, {"count", values.size()}, {"type", "VEC3"}};
+    if (withBounds) {
+      std::array<float, 3> lo{}, hi{};
+      lo.fill(std::numeric_limits<float>::max());
+      hi.fill(std::numeric_limits<float>::lowest());
+      for (const auto& p : values) {
+        for (size_t k = 0; k < 3; ++k) {
+          lo[k] = std::min(lo[k], p[k]);
+          hi[k] = std::max(hi[k], p[k]);
+        }
+      }
+      if (values.empty()) lo = hi = {0.f, 0.f, 0.f};
+      acc["min"] = lo;
+      acc["max"] = hi;
+    }
+    return push(acc);
+  }
+
+  int indices(const std::vector<unsigned>& values) {
+    std::vector<std::uint32_t> v32(values.begin(), values.end());
+    const int v = view(v32.data(), v32.size() * 4, kElementArrayBuffer);
+    return push({{"bufferView", v}, {"componentType", kUnsignedInt}, {"count", v32.size()}, {"type", "SCALAR"}});
+  }
+
+  int scalars(const std::vector<float>& values, bool withBounds) {
+    const int v = view(values.data(), values.size() * 4, 0);
+    json acc = {{"bufferView", v}, {"componentType", kFloat}, {"count", values.size()}, {"type", "SCALAR"}};
+    if (withBounds && !values.empty()) {
+      acc["min"] = {*std::min_element(values.begin(), values.end())};
+      acc["max"] = {*std::max_element(values.begin(), values.end())};
+    }
+    return push(acc);
+  }
+
+ private:
+  int push(json acc) {
+    gltf_["accessors"].push_back(std::move(acc));
+    return static_cast<int>(gltf_["accessors"].size() - 1);
+  }
+  json& gltf_;
+  std::string& bin_;
+};
+
+// Sampled weights for `names` at the union of all key frames (exact for linear keys).
+void addWeightsAnimation(json& gltf, std::string& bin, int node,
+                         const std::vector<std::string>& names, const core::Animation& animation) {
+  std::set<double> frames;
+  for (const auto& t : animation.tracks) {
+    for (const auto& k : t.keys) frames.insert(k.frame);
+  }
+  if (frames.empty()) frames.insert(0.0);
+  std::vector<const core::Track*> byTarget(names.size(), nullptr);
+  for (size_t i = 0; i < names.size(); ++i) {
+    for (const auto& t : animation.tracks) {
+      if (t.target == names[i]) byTarget[i] = &t;
+    }
+  }
+  std::vector<float> times, weights;
+  for (double f : frames) {
+    times.push_back(static_cast<float>(f / animation.fps));
+    for (const auto* t : byTarget) {
+      weights.push_back(t ? static_cast<float>(std::clamp(t->valueAt(f), 0.0, 1.0)) : 0.f);
+    }
+  }
+  BufferWriter w(gltf, bin);
+  const int input = w.scalars(times, true);
+  const int output = w.scalars(weights, false);
+  if (!gltf.contains("animations")) gltf["animations"] = json::array();
+  gltf["animations"].push_back(
+      {{"name", "speaku2 lip sync"},
+       {"channels", {{{"sampler", 0}, {"target", {{"node", node}, {"path", "weights"}}}}}},
+       {"samplers", {{{"input", input}, {"output", output}, {"interpolation", "LINEAR"}}}}});
+}
+
+void setAudio(json& gltf, const std::string& audioUri) {
+  if (audioUri.empty()) return;
+  // Viewers and engines have no ratified glTF audio extension; the recording is referenced from
+  // asset.extras, which every validator and importer keeps and ignores (docs/formats.md).
+  gltf["asset"]["extras"]["audio"] = {{"uri", audioUri}, {"startTime", 0.0}};
+}
+
+}  // namespace
+
+Glb parseGlb(std::string_view bytes, std::string_view sourceName) {
+  const std::string where = "formats: " + std::string(sourceName) + ": ";
+  if (bytes.size() < 20) throw InputError(where + "too short for a .glb (" + std::to_string(bytes.size()) + " bytes)");
+  if (readU32(bytes, 0) != kGlbMagic) throw InputError(where + "not a binary glTF (.glb): bad magic; export your rig as glTF Binary");
+  if (readU32(bytes, 4) != 2) throw InputError(where + "glTF version " + std::to_string(readU32(bytes, 4)) + " is not 2");
+  const std::uint32_t length = readU32(bytes, 8);
+  if (length > bytes.size()) throw InputError(where + "header says " + std::to_string(length) + " bytes, file has " + std::to_string(bytes.size()) + " (truncated?)");
+  Glb glb;
+  size_t at = 12;
+  bool sawJson = false;
+  while (at + 8 <= length) {
+    const std::uint32_t chunkLength = readU32(bytes, at);
+    const std::uint32_t type = readU32(bytes, at + 4);
+    if (at + 8 + chunkLength > length) throw InputError(where + "chunk at byte " + std::to_string(at) + " runs past the end");
+    const std::string_view data = bytes.substr(at + 8, chunkLength);
+    if (type == kChunkJson) {
+      try {
+        glb.json = json::parse(data);
+      } catch (const json::exception& e) {
+        throw InputError(where + "JSON chunk does not parse: " + e.what());
+      }
+      sawJson = true;
+    } else if (type == kChunkBin && glb.bin.empty()) {
+      glb.bin = std::string(data);
+    }
+    at += 8 + chunkLength;
+  }
+  if (!sawJson) throw InputError(where + "no JSON chunk");
+  return glb;
+}
+
+std::string serializeGlb(const Glb& glb) {
+  std::string jsonText = glb.json.dump();
+  while (jsonText.size() % 4 != 0) jsonText.push_back(' ');
+  std::string bin = glb.bin;
+  while (bin.size() % 4 != 0) bin.push_back('\0');
+  std::string out;
+  const size_t total = 12 + 8 + jsonText.size() + (bin.empty() ? 0 : 8 + bin.size());
+  appendU32(out, kGlbMagic);
+  appendU32(out, 2);
+  appendU32(out, static_cast<std::uint32_t>(total));
+  appendU32(out, static_cast<std::uint32_t>(jsonText.size()));
+  appendU32(out, kChunkJson);
+  out += jsonText;
+  if (!bin.empty()) {
+    appendU32(out, static_cast<std::uint32_t>(bin.size()));
+    appendU32(out, kChunkBin);
+    out += bin;
+  }
+  return out;
+}
+
+Glb demoHeadGlb(const HeadMesh& head, const core::Animation& animation, const std::string& audioUri) {
+  Glb glb;
+  json& g = glb.json;
+  g["asset"] = {{"version", "2.0"}, {"generator", "Speak U2 0.1.0 demo head"}};
+  setAudio(g, audioUri);
+  g["scene"] = 0;
+  g["scenes"] = {{{"name", "Speak U2"}, {"nodes", {0}}}};
+  g["nodes"] = {{{"name", "SpeakU2Head"}, {"mesh", 0}}};
+  g["materials"] = {{{"name", "face"},
+                     {"pbrMetallicRoughness",
+                      {{"baseColorFactor", {1.0, 1.0, 1.0, 1.0}}, {"metallicFactor", 0.0}, {"roughnessFactor", 0.55}}},
+                     {"doubleSided", true}}};
+  g["buffers"] = json::array({json::object()});
+  BufferWriter w(g, glb.bin);
+  json primitives = json::array();
+  for (const auto& part : head.parts) {
+    json prim;
+    prim["attributes"] = {{"POSITION", w.vec3(part.positions, true)},
+                          {"NORMAL", w.vec3(part.normals, false)},
+                          {"COLOR_0", w.vec3(part.colors, false)}};
+    prim["indices"] = w.indices(part.indices);
+    prim["material"] = 0;
+    prim["mode"] = 4;
+    json targets = json::array();
+    for (size_t t = 0; t < head.targetNames.size(); ++t) {
+      targets.push_back({{"POSITION", w.vec3(part.targetPositions[t], true)},
+                         {"NORMAL", w.vec3(part.targetNormals[t], false)}});
+    }
+    if (!targets.empty()) prim["targets"] = targets;
+    prim["extras"] = {{"part", part.name}};
+    primitives.push_back(prim);
+  }
+  json mesh = {{"name", "SpeakU2Head"}, {"primitives", primitives}};
+  if (!head.targetNames.empty()) {
+    mesh["weights"] = std::vector<double>(head.targetNames.size(), 0.0);
+    mesh["extras"] = {{"targetNames", head.targetNames}};
+  }
+  g["meshes"] = {mesh};
+  if (!head.targetNames.empty()) addWeightsAnimation(g, glb.bin, 0, head.targetNames, animation);
+  g["buffers"][0]["byteLength"] = glb.bin.size();
+  return glb;
+}
+
+Glb animateUserGlb(Glb glb, const core::Animation& animation, const std::string& audioUri,
+                   std::string_view sourceName) {
+  const std::string where = "formats: " + std::string(sourceName) + ": ";
+  json& g = glb.json;
+  int meshIndex = -1;
+  std::vector<std::string> names;
+  if (g.contains("meshes")) {
+    for (size_t m = 0; m < g["meshes"].size() && meshIndex < 0; ++m) {
+      const json& mesh = g["meshes"][m];
+      const bool hasTargets = mesh.contains("primitives") && !mesh["primitives"].empty() &&
+                              mesh["primitives"][0].contains("targets");
+      if (hasTargets && mesh.contains("extras") && mesh["extras"].contains("targetNames")) {
+        meshIndex = static_cast<int>(m);
+        names = mesh["extras"]["targetNames"].get<std::vector<std::string>>();
+      }
+    }
+  }
+  if (meshIndex < 0) {
+    throw InputError(where + "no mesh with morph targets and extras.targetNames; export the rig "
+                     "with shape keys (Blender: glTF export, Shape Keys on)");
+  }
+  int node = -1;
+  for (size_t n = 0; g.contains("nodes") && n < g["nodes"].size(); ++n) {
+    if (g["nodes"][n].value("mesh", -1) == meshIndex) {
+      node = static_cast<int>(n);
+      break;
+    }
+  }
+  if (node < 0) throw InputError(where + "mesh " + std::to_string(meshIndex) + " is used by no node");
+  std::string known;
+  for (const auto& n : names) known += (known.empty() ? "" : ", ") + n;
+  for (const auto& t : animation.tracks) {
+    if (std::find(names.begin(), names.end(), t.target) == names.end()) {
+      throw InputError(where + "the rig has no morph target '" + t.target + "'; its targets: " +
+                       known + " (write a map file naming these, see docs/rigs.md)");
+    }
+  }
+  if (!g.contains("buffers") || g["buffers"].empty()) {
+    g["buffers"] = json::array({json::object()});
+  } else if (g["buffers"][0].contains("uri")) {
+    throw InputError(where + "buffer 0 is an external file; export the rig as one .glb");
+  }
+  addWeightsAnimation(g, glb.bin, node, names, animation);
+  g["buffers"][0]["byteLength"] = glb.bin.size();
+  setAudio(g, audioUri);
+  return glb;
+}
+
+std::string formatGlb(const ExportContext& context) {
+  const std::string audio = context.audioPath.empty() ? "" : context.audioPath.generic_string();
+  if (context.rigGlb) {
+    const std::string bytes = core::readTextFile(*context.rigGlb);
+    const std::string source = context.rigGlb->string();
+    return serializeGlb(animateUserGlb(parseGlb(bytes, source), context.animation, audio, source));
+  }
+  std::vector<std::string> names;
+  std::vector<HeadPose> poses;
+  if (context.animation.tracks.empty()) {
+    const auto schema = core::loadSchema("sixteen");
+    return serializeGlb(demoHeadGlb(buildDemoHead(schema, core::defaultTargetMap(schema)),
+                                    context.animation, audio));
+  }
+  const auto groupPoses = schemaPoses(context.schema);
+  for (const auto& track : context.animation.tracks) {
+    size_t g = 0;
+    while (g < context.schema.groups.size() && context.schema.groups[g].name != track.group) ++g;
+    if (g == context.schema.groups.size()) {
+      const auto& t = context.targets.targets;
+      g = static_cast<size_t>(std::find(t.begin(), t.end(), track.target) - t.begin());
+    }
+    if (g >= groupPoses.size()) {
+      throw InvalidArgument("formats: glb: track '" + track.target + "' (group '" + track.group +
+                            "') is not a group of schema " + context.schema.name);
+    }
+    names.push_back(track.target);
+    poses.push_back(groupPoses[g]);
+  }
+  return serializeGlb(demoHeadGlb(buildDemoHead(names, poses), context.animation, audio));
+}
+
+}  // namespace speaku2::formats

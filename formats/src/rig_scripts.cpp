@@ -1,0 +1,172 @@
+#include "speaku2/formats/rig_scripts.hpp"
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "speaku2/core/error.hpp"
+#include "speaku2/formats/text_formats.hpp"
+
+namespace speaku2::formats {
+
+std::string mayaTimeUnit(double fps) {
+  if (!(fps > 0.0)) throw InvalidArgument("formats: fps must be > 0, got " + std::to_string(fps));
+  struct Unit {
+    double fps;
+    const char* name;
+  };
+  // Maya's named units (currentUnit -time), then the NTSC rates Maya names by value.
+  static const Unit kUnits[] = {{15, "game"},  {24, "film"},        {25, "pal"},
+                                {30, "ntsc"},  {48, "show"},        {50, "palf"},
+                                {60, "ntscf"}, {23.976, "23.976fps"}, {29.97, "29.97fps"},
+                                {47.952, "47.952fps"}, {59.94, "59.94fps"}};
+  for (const auto& u : kUnits) {
+    if (std::abs(fps - u.fps) < 1e-3) return u.name;
+  }
+  return formatSeconds(fps) + "fps";
+}
+
+std::string formatMayaAnim(const core::Animation& animation) {
+  std::ostringstream os;
+  os << "animVersion 1.1;\n"
+     << "mayaVersion 2024;\n"
+     << "timeUnit " << mayaTimeUnit(animation.fps) << ";\n"
+     << "linearUnit cm;\n"
+     << "angularUnit deg;\n"
+     << "startTime " << formatSeconds(animation.firstFrame) << ";\n"
+     << "endTime " << formatSeconds(animation.lastFrame) << ";\n";
+  int index = 0;
+  for (const auto& track : animation.tracks) {
+    if (track.keys.empty()) continue;
+    // A blendShape target's weight is the alias attribute weight[i]; .anim addresses it by alias.
+    os << "anim weight." << track.target << " " << track.target << " " << animation.blendshapeNode
+       << " 0 1 " << index++ << ";\n"
+       << "animData {\n"
+       << "  input time;\n"
+       << "  output unitless;\n"
+       << "  weighted 0;\n"
+       << "  preInfinity constant;\n"
+       << "  postInfinity constant;\n"
+       << "  keys {\n";
+    for (const auto& k : track.keys) {
+      os << "    " << formatSeconds(k.frame) << " " << formatSeconds(k.value)
+         << " linear linear 1 1 0;\n";
+    }
+    os << "  }\n}\n";
+  }
+  return os.str();
+}
+
+std::string formatBlenderScript(const ExportContext& context) {
+  const auto& anim = context.animation;
+  nlohmann::ordered_json data;
+  data["fps"] = anim.fps;
+  data["first_frame"] = anim.firstFrame;
+  data["last_frame"] = anim.lastFrame;
+  data["audio"] = context.audioPath.string();
+  data["targets"] = nlohmann::ordered_json::object();
+  for (const auto& track : anim.tracks) {
+    auto keys = nlohmann::ordered_json::array();
+    for (const auto& k : track.keys) keys.push_back({k.frame, k.value});
+    data["targets"][track.target] = keys;
+  }
+  std::string json = data.dump();
+  // The JSON sits in a Python raw string r'''...''': a ' can only occur inside a JSON string
+  // (a name or path), where json.loads reads the escape \u0027 back as '.
+  std::string escaped;
+  for (char c : json) {
+    if (c == '\'') escaped += "\\u0027";
+    else escaped += c;
+  }
+  std::ostringstream py;
+  py << R"PY(# Speak U2 lip-sync keys for Blender shape keys (written by `speaku2 sync --format blender`).
+# Run: blender scene.blend --python )PY"
+     << context.name << R"PY(.blender.py
+#  or open it in Blender's Text Editor, select the face mesh, and press Run Script.
+# Shape keys are matched by name (the viseme targets after the map file); see docs/rigs.md.
+import json
+import os
+
+import bpy
+
+# The mesh to key: its object name, or None for the active (selected) object.
+# The environment variable SPEAKU2_MESH overrides it.
+MESH_NAME = None
+# True: add shape keys that the mesh lacks (empty, for you to sculpt); False: stop and list them.
+CREATE_MISSING = False
+# True: add the recording as a sound strip at frame 0 when the file exists.
+ADD_AUDIO = True
+
+DATA = json.loads(r''')PY"
+     << escaped << R"PY(''')
+
+
+def apply(mesh_name=None, create_missing=None, add_audio=None):
+    """Keys DATA onto the mesh's shape keys; returns the number of keys set."""
+    mesh_name = mesh_name or os.environ.get("SPEAKU2_MESH") or MESH_NAME
+    create_missing = CREATE_MISSING if create_missing is None else create_missing
+    add_audio = ADD_AUDIO if add_audio is None else add_audio
+    if mesh_name:
+        obj = bpy.data.objects.get(mesh_name)
+        if obj is None:
+            raise RuntimeError("speaku2: no object named %r in this scene" % mesh_name)
+    else:
+        obj = bpy.context.view_layer.objects.active
+        if obj is None:
+            raise RuntimeError("speaku2: select the face mesh (no active object), or set MESH_NAME")
+    if obj.type != 'MESH':
+        raise RuntimeError("speaku2: %r is a %s, not a mesh with shape keys" % (obj.name, obj.type))
+    if obj.data.shape_keys is None:
+        if not create_missing:
+            raise RuntimeError("speaku2: mesh %r has no shape keys; it needs: %s"
+                               % (obj.name, ", ".join(DATA["targets"])))
+        obj.shape_key_add(name="Basis", from_mix=False)
+    blocks = obj.data.shape_keys.key_blocks
+    missing = [t for t in DATA["targets"] if t not in blocks]
+    if missing and not create_missing:
+        raise RuntimeError("speaku2: mesh %r lacks shape keys: %s (rename them, use a map file, "
+                           "or set CREATE_MISSING = True)" % (obj.name, ", ".join(missing)))
+    for name in missing:
+        obj.shape_key_add(name=name, from_mix=False)
+
+    scene = bpy.context.scene
+    fps = DATA["fps"]
+    scene.render.fps = max(1, round(fps))
+    scene.render.fps_base = scene.render.fps / fps
+    scene.frame_start = int(DATA["first_frame"])
+    scene.frame_end = int(-(-DATA["last_frame"] // 1))
+
+    key = obj.data.shape_keys
+    if key.animation_data and key.animation_data.action:
+        action = key.animation_data.action
+        for name in DATA["targets"]:
+            path = 'key_blocks["%s"].value' % name
+            for fc in [fc for fc in action.fcurves if fc.data_path == path]:
+                action.fcurves.remove(fc)
+    count = 0
+    for name, keys in DATA["targets"].items():
+        block = blocks[name]
+        block.slider_max = max(block.slider_max, 1.0)
+        for frame, value in keys:
+            block.value = value
+            block.keyframe_insert("value", frame=frame)
+            count += 1
+    if key.animation_data and key.animation_data.action:
+        for fc in key.animation_data.action.fcurves:
+            for point in fc.keyframe_points:
+                point.interpolation = 'LINEAR'
+
+    if add_audio and DATA["audio"] and os.path.exists(DATA["audio"]):
+        editor = scene.sequence_editor or scene.sequence_editor_create()
+        editor.sequences.new_sound("speaku2 speech", DATA["audio"], channel=1, frame_start=0)
+    print("speaku2: keyed %d keys on %d shape keys of %r" % (count, len(DATA["targets"]), obj.name))
+    return count
+
+
+if __name__ == "__main__":
+    apply()
+)PY";
+  return py.str();
+}
+
+}  // namespace speaku2::formats
