@@ -1,6 +1,10 @@
 #include "speaku2/core/dictionary.hpp"
 
+#include <algorithm>
+#include <array>
 #include <cctype>
+#include <cstdio>
+#include <memory>
 
 #include "speaku2/core/data.hpp"
 #include "speaku2/core/error.hpp"
@@ -33,6 +37,66 @@ std::string_view stripVariant(std::string_view word) {
   return word.substr(0, open);
 }
 
+/// ARPAbet phone (optional stress digit) -> phoneme, as phonemeFromArpabet() but by a table
+/// indexed by the first two letters: a linear search over 44 symbols per phone was most of the
+/// CMUdict load time. Built from phonemeFromArpabet itself, so the two cannot disagree.
+class ArpabetTable {
+ public:
+  ArpabetTable() {
+    codes_.fill(kUnknown);
+    for (const Phoneme ph : allPhonemes()) {
+      const std::string_view a = toArpabet(ph);
+      if (const auto back = phonemeFromArpabet(a); back && *back == ph) {
+        codes_[slot(a)] = static_cast<std::uint8_t>(ph);
+      }
+    }
+  }
+  std::optional<Phoneme> find(std::string_view phone) const {
+    std::size_t n = phone.size();
+    char stress = 0;
+    if (n > 1 && phone[n - 1] >= '0' && phone[n - 1] <= '9') {
+      stress = phone[n - 1];
+      --n;
+    }
+    if (n == 0 || n > 2) return std::nullopt;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (phone[i] < 'A' || phone[i] > 'Z') return std::nullopt;
+    }
+    const std::uint8_t code = codes_[slot(phone.substr(0, n))];
+    if (code == kUnknown) return std::nullopt;
+    const auto ph = static_cast<Phoneme>(code);
+    if (ph == Phoneme::AH && stress == '0') return Phoneme::AX;  // unstressed AH is the schwa
+    return ph;
+  }
+
+ private:
+  static constexpr std::uint8_t kUnknown = 0xFF;
+  static std::size_t slot(std::string_view a) {
+    const std::size_t c0 = static_cast<std::size_t>(a[0] - 'A');
+    const std::size_t c1 = a.size() > 1 ? static_cast<std::size_t>(a[1] - 'A' + 1) : 0;
+    return c0 * 27 + c1;
+  }
+  std::array<std::uint8_t, 26 * 27> codes_{};
+};
+
+const ArpabetTable& arpabetTable() {
+  static const ArpabetTable kTable;
+  return kTable;
+}
+
+/// Whole file in one read (3 MB for CMUdict; a stream copy took ~0.1 s of the load).
+std::string readWholeFile(const std::filesystem::path& path) {
+  std::error_code ec;
+  const auto size = std::filesystem::file_size(path, ec);
+  if (ec || std::filesystem::is_directory(path, ec)) return readTextFile(path);  // its errors
+  std::unique_ptr<std::FILE, int (*)(std::FILE*)> f(std::fopen(path.c_str(), "rb"), &std::fclose);
+  if (!f) return readTextFile(path);
+  std::string text(size, '\0');
+  const std::size_t got = std::fread(text.data(), 1, size, f.get());
+  text.resize(got);
+  return text;
+}
+
 }  // namespace
 
 std::string dictionaryKey(std::string_view word) {
@@ -62,7 +126,10 @@ PronunciationDictionary PronunciationDictionary::parse(std::string_view text,
                                                        Symbols symbols) {
   PronunciationDictionary dict;
   // CMUdict has one line per ~24 bytes; reserving avoids rehashing while loading 134k words.
-  dict.entries_.reserve(text.size() / 24 + 16);
+  dict.index_.reserve(text.size() / 24 + 16);
+  dict.variants_.reserve(text.size() / 24 + 16);
+  dict.pool_.reserve(text.size() / 3);
+  const ArpabetTable& arpabet = arpabetTable();
   std::size_t lineNo = 0;
   std::size_t start = 0;
   std::vector<PhonemeSlot> slots;
@@ -96,7 +163,7 @@ PronunciationDictionary PronunciationDictionary::parse(std::string_view text,
         }
         ph = (hasLower(sym) || isNrlOnly(sym)) ? phonemeFromSymbol(sym) : phonemeFromArpabet(sym);
       } else {
-        ph = phonemeFromArpabet(sym);
+        ph = arpabet.find(sym);
       }
       if (!ph) {
         throw InputError("g2p: " + std::string(sourceName) + ": line " + std::to_string(lineNo) +
@@ -113,20 +180,54 @@ PronunciationDictionary PronunciationDictionary::parse(std::string_view text,
                        ": word \"" + std::string(word) +
                        "\" has no phonemes (expected: word PH PH ...)");
     }
-    dict.entries_[dictionaryKey(stripVariant(word))].push_back(slots);
+    const auto offset = static_cast<std::uint32_t>(dict.pool_.size());
+    for (const auto& slot : slots) {
+      dict.pool_.push_back(slot.hold ? kHoldCode : static_cast<std::uint8_t>(slot.phoneme));
+    }
+    const auto id = static_cast<std::uint32_t>(dict.variants_.size());
+    dict.variants_.push_back(Variant{offset, static_cast<std::uint32_t>(slots.size()), kNone});
+    const auto [it, inserted] = dict.index_.try_emplace(dictionaryKey(stripVariant(word)), Chain{id, id});
+    if (!inserted) {
+      dict.variants_[it->second.last].next = id;
+      it->second.last = id;
+    }
   }
   return dict;
 }
 
 PronunciationDictionary PronunciationDictionary::load(const std::filesystem::path& path,
                                                       Symbols symbols) {
-  return parse(readTextFile(path), path.string(), symbols);
+  return parse(readWholeFile(path), path.string(), symbols);
 }
 
-const std::vector<std::vector<PhonemeSlot>>* PronunciationDictionary::find(
-    std::string_view word) const {
-  const auto it = entries_.find(dictionaryKey(word));
-  return it == entries_.end() ? nullptr : &it->second;
+std::vector<std::vector<PhonemeSlot>> PronunciationDictionary::find(std::string_view word) const {
+  std::vector<std::vector<PhonemeSlot>> out;
+  const auto it = index_.find(dictionaryKey(word));
+  if (it == index_.end()) return out;
+  for (std::uint32_t id = it->second.first; id != kNone; id = variants_[id].next) {
+    const Variant& v = variants_[id];
+    std::vector<PhonemeSlot> slots;
+    slots.reserve(v.length);
+    for (std::uint32_t k = 0; k < v.length; ++k) {
+      const std::uint8_t code = pool_[v.offset + k];
+      slots.push_back(code == kHoldCode ? PhonemeSlot{Phoneme::AX, true}
+                                        : PhonemeSlot{static_cast<Phoneme>(code), false});
+    }
+    out.push_back(std::move(slots));
+  }
+  return out;
+}
+
+bool PronunciationDictionary::contains(std::string_view word) const {
+  return index_.count(dictionaryKey(word)) != 0;
+}
+
+std::vector<std::string> PronunciationDictionary::words() const {
+  std::vector<std::string> out;
+  out.reserve(index_.size());
+  for (const auto& [key, chain] : index_) out.push_back(key);
+  std::sort(out.begin(), out.end());
+  return out;
 }
 
 }  // namespace speaku2::core

@@ -87,19 +87,20 @@ struct Phonemizer::Impl {
   PronunciationDictionary lexicon;
   std::string dictionaryName;
 
-  const std::vector<std::vector<PhonemeSlot>>* lookup(std::string_view key,
-                                                      PronunciationSource& source) const {
-    if (const auto* e = lexicon.find(key)) {
+  /// Lexicon, then (unless in Rules mode) dictionary; empty if in neither.
+  std::vector<std::vector<PhonemeSlot>> lookup(std::string_view key,
+                                               PronunciationSource& source) const {
+    if (auto e = lexicon.find(key); !e.empty()) {
       source = PronunciationSource::Lexicon;
       return e;
     }
     if (options.mode != G2pMode::Rules) {
-      if (const auto* e = dictionary.find(key)) {
+      if (auto e = dictionary.find(key); !e.empty()) {
         source = PronunciationSource::Dictionary;
         return e;
       }
     }
-    return nullptr;
+    return {};
   }
 
   /// The NRL rules with the apostrophe trick (thesis §5.4): a letter-replacing apostrophe
@@ -132,9 +133,10 @@ struct Phonemizer::Impl {
       }
       return out;
     }
+    if (stripped.empty()) return {};  // only apostrophes: nothing to pronounce
     std::vector<PhonemeSlot> out;
     std::size_t h = 0;
-    if (!stripped.empty()) {
+    {
       for (const auto& step : rules->apply(stripped)) {
         while (h < holdsAt.size() && holdsAt[h] <= step.begin) {
           out.push_back(PhonemeSlot{Phoneme::AX, true});
@@ -183,8 +185,8 @@ Pronunciation Phonemizer::pronounce(std::string_view word) const {
     result.slots = entries.front();
     result.variants.assign(entries.begin() + 1, entries.end());
   };
-  if (const auto* e = impl_->lookup(key, result.source)) {
-    fromEntries(*e);
+  if (const auto e = impl_->lookup(key, result.source); !e.empty()) {
+    fromEntries(e);
     return result;
   }
   // An unknown possessive of a known word: the word, then its ending ("Zorblax's" aside).
@@ -192,8 +194,8 @@ Pronunciation Phonemizer::pronounce(std::string_view word) const {
   const bool pluralPossessive = key.size() > 2 && key.compare(key.size() - 2, 2, "s'") == 0;
   if (singularPossessive || pluralPossessive) {
     const std::string stem = key.substr(0, key.size() - (singularPossessive ? 2 : 1));
-    if (const auto* e = impl_->lookup(stem, result.source)) {
-      fromEntries(*e);
+    if (const auto e = impl_->lookup(stem, result.source); !e.empty()) {
+      fromEntries(e);
       if (singularPossessive) {
         const auto suffix = possessiveSuffix(result.slots);
         result.slots.insert(result.slots.end(), suffix.begin(), suffix.end());

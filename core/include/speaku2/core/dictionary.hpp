@@ -3,6 +3,7 @@
 // lexicons (the same format, with ARPAbet or NRL symbols) that override it.
 
 #include <cstddef>
+#include <cstdint>
 #include <filesystem>
 #include <string>
 #include <string_view>
@@ -36,21 +37,37 @@ class PronunciationDictionary {
   /// Reads and parses a file. Throws InputError naming the file (unreadable, malformed).
   static PronunciationDictionary load(const std::filesystem::path& path, Symbols symbols);
 
-  /// All pronunciations of `word` (first = the main entry, then word(2), word(3)...), or
-  /// nullptr. Any case; curly apostrophes accepted.
-  const std::vector<std::vector<PhonemeSlot>>* find(std::string_view word) const;
+  /// All pronunciations of `word` (first = the main entry, then word(2), word(3)... in file
+  /// order); empty if the word is not in the dictionary. Any case; curly apostrophes accepted.
+  std::vector<std::vector<PhonemeSlot>> find(std::string_view word) const;
+
+  bool contains(std::string_view word) const;
 
   /// Number of distinct words.
-  std::size_t size() const { return entries_.size(); }
-  bool empty() const { return entries_.empty(); }
+  std::size_t size() const { return index_.size(); }
+  bool empty() const { return index_.empty(); }
 
-  /// Every entry, keyed by dictionaryKey() (unordered; sort the keys for reproducible output).
-  const std::unordered_map<std::string, std::vector<std::vector<PhonemeSlot>>>& entries() const {
-    return entries_;
-  }
+  /// Every word (its dictionaryKey()), sorted.
+  std::vector<std::string> words() const;
 
  private:
-  std::unordered_map<std::string, std::vector<std::vector<PhonemeSlot>>> entries_;
+  struct Variant {
+    std::uint32_t offset;  ///< into pool_
+    std::uint32_t length;
+    std::uint32_t next;    ///< next variant of the same word, or kNone
+  };
+  struct Chain {
+    std::uint32_t first;
+    std::uint32_t last;
+  };
+  static constexpr std::uint32_t kNone = 0xFFFFFFFFu;
+  static constexpr std::uint8_t kHoldCode = 0xFF;
+
+  // Flat storage: loading CMUdict (134k lines) makes one hash entry per word and no other
+  // allocation per line, which keeps the load well under the 0.3 s budget.
+  std::unordered_map<std::string, Chain> index_;
+  std::vector<Variant> variants_;
+  std::vector<std::uint8_t> pool_;  ///< Phoneme values; kHoldCode = a hold
 };
 
 }  // namespace speaku2::core

@@ -1,0 +1,283 @@
+// Text to phonemes: lexicon, CMUdict (Debian's pocketsphinx-en-us copy), NRL rules, holds.
+#include "speaku2/core/phonemizer.hpp"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "speaku2/core/dictionary.hpp"
+#include "speaku2/core/error.hpp"
+
+namespace speaku2::core {
+namespace {
+
+using ::testing::HasSubstr;
+namespace fs = std::filesystem;
+
+const fs::path kData = fs::path(SPEAKU2_SOURCE_DIR) / "tests/core/data/g2p";
+
+/// One Phonemizer per configuration for the whole suite: CMUdict loads once.
+const Phonemizer& autoPhonemizer() {
+  static const Phonemizer p{PhonemizerOptions{}};
+  return p;
+}
+const Phonemizer& rulesPhonemizer() {
+  static const Phonemizer p{[] {
+    PhonemizerOptions o;
+    o.mode = G2pMode::Rules;
+    return o;
+  }()};
+  return p;
+}
+const Phonemizer& lexiconPhonemizer() {
+  static const Phonemizer p{[] {
+    PhonemizerOptions o;
+    o.lexiconPath = kData / "lexicon.txt";
+    return o;
+  }()};
+  return p;
+}
+
+/// Writes `text` to a fresh file in the temp folder and returns its path.
+fs::path writeTemp(const std::string& name, const std::string& text) {
+  const fs::path p = fs::temp_directory_path() / ("speaku2_g2p_test_" + name);
+  std::ofstream(p, std::ios::binary) << text;
+  return p;
+}
+
+template <typename F>
+std::string errorOf(F&& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "(no InputError thrown)";
+}
+
+struct PronounceCase {
+  const char* word;
+  const char* expected;  // NRL symbols, ' = hold
+  const char* source;
+  const char* why;
+};
+
+void PrintTo(const PronounceCase& c, std::ostream* os) { *os << c.word; }
+
+// ---- Rules only: the 2002 behaviour ----------------------------------------------------
+
+class RulesModeTest : public ::testing::TestWithParam<PronounceCase> {};
+
+TEST_P(RulesModeTest, Pronounces) {
+  const auto& c = GetParam();
+  const auto p = rulesPhonemizer().pronounce(c.word);
+  EXPECT_EQ(formatSlots(p.slots), c.expected) << c.why;
+  EXPECT_EQ(toString(p.source), c.source);
+  EXPECT_TRUE(p.variants.empty());
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Words, RulesModeTest,
+    ::testing::Values(
+        PronounceCase{"IN", "IH n", "rules", "thesis §4.3.1 worked example"},
+        PronounceCase{"HELLO", "h EH l OW", "rules", "thesis §4.3.1 worked example"},
+        PronounceCase{"hello", "h EH l OW", "rules", "rules mode ignores CMUdict's h AH l OW"},
+        PronounceCase{"don't", "d OW n t", "rules", "the [ON'T] rule reads the apostrophe"},
+        PronounceCase{"ev'ry", "EH v ' r IY", "rules",
+                      "§5.4 trick: hold where the apostrophe stands; EVRY's Y after #:^ -> IY"},
+        PronounceCase{"'aguage", "' AE g w IH j", "rules", "§5.4 trick: leading apostrophe"},
+        PronounceCase{"Zorblax's", "z AO r b l AE k s s", "rules",
+                      "final 's is a possessive, not a hold: punct ['] silent, then S -> s"}));
+
+// ---- Auto: lexicon, then CMUdict, then rules ---------------------------------------------
+
+class AutoModeTest : public ::testing::TestWithParam<PronounceCase> {};
+
+TEST_P(AutoModeTest, Pronounces) {
+  const auto& c = GetParam();
+  const auto p = autoPhonemizer().pronounce(c.word);
+  EXPECT_EQ(formatSlots(p.slots), c.expected) << c.why;
+  EXPECT_EQ(toString(p.source), c.source) << c.why;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Words, AutoModeTest,
+    ::testing::Values(
+        PronounceCase{"hello", "h AH l OW", "dict", "CMUdict entry, HH -> h"},
+        PronounceCase{"HeLLo", "h AH l OW", "dict", "lookup ignores case"},
+        PronounceCase{"judge", "j AH j", "dict", "JH -> j"},
+        PronounceCase{"where", "w EH r", "dict", "CMUdict has W, not WH"},
+        PronounceCase{"every", "EH v ER IY", "dict", "first of two variants"},
+        PronounceCase{"isn't", "IH z AH n t", "dict", "a real contraction is not a hold"},
+        PronounceCase{"isn\xE2\x80\x99t", "IH z AH n t", "dict", "curly apostrophe U+2019"},
+        PronounceCase{"name's", "n EY m z", "dict", "possessive listed in CMUdict"},
+        PronounceCase{"'cause", "k AH z", "dict", "leading apostrophe listed in CMUdict"},
+        PronounceCase{"hobbit's", "h AA b IH t s", "dict", "unlisted possessive: stem + s"},
+        PronounceCase{"fish's", "f IH SH IH z", "dict", "listed possessive after a sibilant"},
+        PronounceCase{"hobbits'", "h AO b IH t s", "dict", "plural possessive: the plural"},
+        PronounceCase{"ev'ry", "EH v ' r IY", "rules", "not in CMUdict: the apostrophe trick"},
+        PronounceCase{"fa'ily", "f EY ' l IY", "rules", "the thesis demo's fa'ily (§5.5)"},
+        PronounceCase{"zorblax", "z AO r b l AE k s", "rules", "unknown word: letter rules"}));
+
+TEST(Phonemizer, DictionaryVariantsAreKept) {
+  const auto p = autoPhonemizer().pronounce("read");
+  EXPECT_EQ(formatSlots(p.slots), "r EH d");
+  ASSERT_EQ(p.variants.size(), 1u);
+  EXPECT_EQ(formatSlots(p.variants[0]), "r IY d");
+  EXPECT_GT(autoPhonemizer().dictionarySize(), 120000u);  // 134k lines, 126k distinct words
+}
+
+TEST(Phonemizer, StressDigitsAreAcceptedAndUnstressedAhIsTheSchwa) {
+  PhonemizerOptions o;
+  o.dictionaryPath = kData / "mini.dict";
+  const Phonemizer p(o);
+  EXPECT_EQ(formatSlots(p.pronounce("hello").slots), "h AX l OW");  // AH0 -> AX
+  EXPECT_EQ(formatSlots(p.pronounce("bus").slots), "b AH s");        // no digit: AH
+  EXPECT_EQ(formatSlots(p.pronounce("hello").slots, SymbolSet::Arpabet), "HH AH L OW");
+  EXPECT_EQ(p.pronounce("read").variants.size(), 1u);
+  EXPECT_EQ(p.dictionarySize(), 6u);
+}
+
+// ---- Dict mode -----------------------------------------------------------------------
+
+TEST(Phonemizer, DictModeNamesAnUnknownWordAndTheFix) {
+  PhonemizerOptions o;
+  o.mode = G2pMode::Dict;
+  o.dictionaryPath = kData / "mini.dict";
+  const Phonemizer p(o);
+  EXPECT_EQ(toString(p.pronounce("cat").source), "dict");
+  const std::string msg = errorOf([&] { p.pronounce("Zorblax"); });
+  EXPECT_THAT(msg, HasSubstr("g2p: word \"Zorblax\" is not in the dictionary"));
+  EXPECT_THAT(msg, HasSubstr("mini.dict"));
+  EXPECT_THAT(msg, HasSubstr("--lexicon"));
+  EXPECT_THAT(errorOf([&] { p.pronounce("ev'ry"); }), HasSubstr("\"ev'ry\" is not in"));
+}
+
+// ---- User lexicon --------------------------------------------------------------------
+
+TEST_P(AutoModeTest, LexiconDoesNotChangeWordsItDoesNotList) {
+  const auto& c = GetParam();
+  if (std::string(c.word) == "zorblax" || std::string(c.word) == "hello" ||
+      std::string(c.word) == "HeLLo") {
+    GTEST_SKIP() << "listed in the test lexicon";
+  }
+  EXPECT_EQ(formatSlots(lexiconPhonemizer().pronounce(c.word).slots), c.expected);
+}
+
+class LexiconTest : public ::testing::TestWithParam<PronounceCase> {};
+
+TEST_P(LexiconTest, OverridesDictionaryAndRules) {
+  const auto& c = GetParam();
+  const auto p = lexiconPhonemizer().pronounce(c.word);
+  EXPECT_EQ(formatSlots(p.slots), c.expected) << c.why;
+  EXPECT_EQ(toString(p.source), c.source) << c.why;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Words, LexiconTest,
+    ::testing::Values(
+        PronounceCase{"hello", "h EH l OW", "lexicon", "overrides CMUdict's h AH l OW"},
+        PronounceCase{"gandalf", "g AE n d AO l f", "lexicon", "ARPAbet with stress digits"},
+        PronounceCase{"Zorblax", "z AO r b l AE k s", "lexicon", "NRL symbols, any case"},
+        PronounceCase{"zorblax's", "z AO r b l AE k s IH z", "lexicon",
+                      "possessive of a lexicon word: IH z after s"},
+        PronounceCase{"n'kai", "n ' k AY", "lexicon", "a hold written as '"},
+        PronounceCase{"cat", "k AE t", "dict", "unlisted word: the dictionary"}));
+
+struct LexiconErrorCase {
+  const char* name;
+  const char* text;
+  const char* message;
+};
+
+class LexiconErrorTest : public ::testing::TestWithParam<LexiconErrorCase> {};
+
+TEST_P(LexiconErrorTest, NamesFileAndLine) {
+  const auto& c = GetParam();
+  const fs::path path = writeTemp(c.name, c.text);
+  PhonemizerOptions o;
+  o.lexiconPath = path;
+  o.dictionaryPath.clear();
+  const std::string msg = errorOf([&] { Phonemizer p(o); });
+  EXPECT_THAT(msg, HasSubstr("g2p: " + path.string() + ": " + c.message));
+  fs::remove(path);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Errors, LexiconErrorTest,
+    ::testing::Values(
+        LexiconErrorCase{"badphone.txt", "# names\nbob B AA B\nalice AE L QQ S\n",
+                         "line 3: unknown phoneme \"QQ\" for \"alice\""},
+        LexiconErrorCase{"nophones.txt", "bob B AA B\n\nlonely\n",
+                         "line 3: word \"lonely\" has no phonemes"},
+        LexiconErrorCase{"lowercase.txt", "bob b aa b\n", "line 1: unknown phoneme \"aa\""}));
+
+TEST(Phonemizer, MissingDictionaryFileIsNamed) {
+  PhonemizerOptions o;
+  o.dictionaryPath = "/nonexistent/cmudict.dict";
+  EXPECT_THAT(errorOf([&] { Phonemizer p(o); }), HasSubstr("/nonexistent/cmudict.dict"));
+}
+
+TEST(Phonemizer, CmudictErrorsNameTheLine) {
+  const std::string msg = errorOf([] {
+    PronunciationDictionary::parse("a AH\nb B IY1\nc S IY X\n", "x.dict",
+                                   PronunciationDictionary::Symbols::Arpabet);
+  });
+  EXPECT_THAT(msg, HasSubstr("g2p: x.dict: line 3: unknown phoneme \"X\" for \"c\""));
+  // NRL symbols are not ARPAbet: only a lexicon accepts them.
+  EXPECT_THAT(errorOf([] {
+                PronunciationDictionary::parse("cat k AE t\n", "y.dict",
+                                               PronunciationDictionary::Symbols::Arpabet);
+              }),
+              HasSubstr("line 1: unknown phoneme \"k\""));
+}
+
+TEST(Phonemizer, WithoutDictionaryAutoFallsBackToRules) {
+  PhonemizerOptions o;
+  o.dictionaryPath.clear();
+  const Phonemizer p(o);
+  const auto r = p.pronounce("hello");
+  EXPECT_EQ(formatSlots(r.slots), "h EH l OW");
+  EXPECT_EQ(r.source, PronunciationSource::Rules);
+  EXPECT_EQ(p.dictionarySize(), 0u);
+}
+
+TEST(Phonemizer, UserRuleTableReplacesTheBuiltinOne) {
+  const fs::path path = writeTemp("rules.tsv", "# two rules\nH\t\tH\t\th\nI\t\tI\t\tAY\n");
+  PhonemizerOptions o;
+  o.mode = G2pMode::Rules;
+  o.rulesPath = path;
+  const Phonemizer p(o);
+  EXPECT_EQ(formatSlots(p.pronounce("hi").slots), "h AY");
+  EXPECT_THAT(errorOf([&] { p.pronounce("ho"); }), HasSubstr("'o' at position 2 of \"ho\""));
+  fs::remove(path);
+}
+
+TEST(Phonemizer, BadWordsGetClearErrors) {
+  EXPECT_THAT(errorOf([] { autoPhonemizer().pronounce(""); }), HasSubstr("empty word"));
+  EXPECT_THAT(errorOf([] { autoPhonemizer().pronounce("caf\xC3\xA9zz"); }),
+              HasSubstr("\"caf\xC3\xA9zz\"; spell the word out or give its pronunciation"));
+  EXPECT_THAT(errorOf([] { autoPhonemizer().pronounce("'"); }), HasSubstr("no letters"));
+}
+
+TEST(Phonemizer, ModeNamesAndFormatting) {
+  EXPECT_EQ(g2pModeFromString("rules"), G2pMode::Rules);
+  EXPECT_EQ(g2pModeFromString("dict"), G2pMode::Dict);
+  EXPECT_EQ(toString(G2pMode::Auto), "auto");
+  try {
+    g2pModeFromString("neural");
+    FAIL();
+  } catch (const InvalidArgument& e) {
+    EXPECT_THAT(e.what(), HasSubstr("unknown mode \"neural\""));
+  }
+  const std::vector<PhonemeSlot> slots = {{Phoneme::EH, false}, {Phoneme::v, false},
+                                          {Phoneme::AX, true}, {Phoneme::j, false}};
+  EXPECT_EQ(formatSlots(slots), "EH v ' j");
+  EXPECT_EQ(formatSlots(slots, SymbolSet::Arpabet), "EH V ' JH");
+}
+
+}  // namespace
+}  // namespace speaku2::core
