@@ -16,7 +16,9 @@ option(SPEAKU2_BUILD_TESTS "Build the GoogleTest suites" ON)
 # Warnings: one INTERFACE target that every project target links.
 add_library(speaku2_warnings INTERFACE)
 target_compile_options(speaku2_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
-                       -Wno-sign-conversion $<$<BOOL:${SPEAKU2_WERROR}>:-Werror>)
+                       -Wno-sign-conversion
+                       # Designated initializers that leave defaulted members out are intended.
+                       -Wno-missing-field-initializers $<$<BOOL:${SPEAKU2_WERROR}>:-Werror>)
 if(SPEAKU2_SANITIZE)
   target_compile_options(speaku2_warnings INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer)
   target_link_options(speaku2_warnings INTERFACE -fsanitize=address,undefined)

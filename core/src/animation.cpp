@@ -18,3 +18,13 @@ double Track::valueAt(double frame) const {
 }
 
 }  // namespace speaku2::core
+
+namespace speaku2::core {
+
+std::size_t Animation::keyCount() const {
+  std::size_t n = 0;
+  for (const auto& t : tracks) n += t.keys.size();
+  return n;
+}
+
+}  // namespace speaku2::core

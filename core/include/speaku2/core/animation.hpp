@@ -2,6 +2,7 @@
 // Keyframes for a blendshape rig: one track per target, keys at (frame, value).
 // Produced by a KeyframeStrategy (keyframe.hpp), consumed by every exporter.
 
+#include <cstddef>
 #include <string>
 #include <vector>
 
@@ -22,12 +23,26 @@ struct Track {
   double valueAt(double frame) const;
 };
 
+/// Something the engine changed or left out that the caller should show (STYLE.md: deliberate
+/// fallbacks are diagnostics, not silent): dropped phonemes, a word too short, a word with no
+/// phonemes.
+struct KeyframeDiagnostic {
+  int wordIndex = -1;   ///< index into the chart's words
+  std::string message;  ///< "word 3 'Anne' (frames 20-22): 3 slots in 2 frames, dropped n"
+};
+
 struct Animation {
   double fps = 24.0;
   std::string blendshapeNode = "visemes";  ///< Maya blendShape node the targets belong to
   std::vector<Track> tracks;               ///< one per target, in schema group order
   double firstFrame = 0.0;                 ///< earliest key over all tracks
   double lastFrame = 0.0;                  ///< latest key over all tracks
+  std::string schema;                      ///< name of the viseme schema the tracks follow
+  std::string strategy;                    ///< keyframe strategy that made it ("classic")
+  std::vector<KeyframeDiagnostic> diagnostics;
+
+  /// Total number of keys over all tracks.
+  std::size_t keyCount() const;
 };
 
 }  // namespace speaku2::core

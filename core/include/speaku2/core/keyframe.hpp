@@ -35,14 +35,33 @@ class KeyframeStrategy {
                             const KeyframeOptions& options) const = 0;
 };
 
+/// Pronunciations for every word of a chart, in order: each chart word goes through the script
+/// tokenizer (so "1999" or "Dr." in a chart are expanded) and the phonemizer, and the slots of
+/// its parts are joined. A word the tokenizer finds nothing in ("!") gets no slots (the engine
+/// reports it). `source` is the least reliable one used (rules < dictionary < lexicon).
+/// Throws what Phonemizer::pronounce throws (Dict mode, unknown word), naming the word.
+std::vector<Pronunciation> pronounceChart(const TimingChart& chart, const Phonemizer& phonemizer);
+
 /// "classic". Throws InvalidArgument listing the known strategies for another name.
 std::unique_ptr<KeyframeStrategy> makeKeyframeStrategy(std::string_view name);
 
-/// Keys as JSON: {"fps":…, "blendshape":…, "targets":{"name":[[frame,value],…]}}.
+/// Names accepted by makeKeyframeStrategy().
+std::vector<std::string> keyframeStrategyNames();
+
+/// Keys as JSON: {"format":"speaku2.keys","version":1,"fps":…,"blendshape":…,"schema":…,
+/// "strategy":…,"frames":[first,last],"targets":{"name":[[frame,value],…]},
+/// "groups":{"name":"group"}}; targets in schema group order, whole frames as integers.
 std::string formatKeysJson(const Animation& animation);
 
 /// A Maya MEL script that keys the blendShape node's targets with setKeyframe, as the 2002
-/// plug-in executed it.
+/// plug-in executed it: it stops with a clear error when the node or a target is missing, sets
+/// the scene's time unit for the fps (mayaTimeUnit) and keys with linear tangents.
+/// Throws InvalidArgument for an fps Maya has no time unit for or an invalid node name.
 std::string formatMel(const Animation& animation);
+
+/// Maya's `currentUnit -time` name for `fps`: 24 film, 25 pal, 30 ntsc, 48 show, 50 palf,
+/// 60 ntscf, 15 game, 29.97 "29.97fps" (also 23.976, 47.952, 59.94 and Maya's other whole
+/// rates as "<N>fps"). Empty if Maya has none.
+std::string mayaTimeUnit(double fps);
 
 }  // namespace speaku2::core

@@ -1,0 +1,31 @@
+#pragma once
+// Numbers written with digits, as an American English speaker reads them aloud.
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace speaku2::core {
+
+/// 0 -> {"zero"}, 21 -> {"twenty", "one"}, 1000 -> {"one", "thousand"}, 2001 -> {"two",
+/// "thousand", "one"}; American style, no "and". Any uint64_t.
+std::vector<std::string> cardinalWords(std::uint64_t n);
+
+/// 1 -> {"first"}, 3 -> {"third"}, 22 -> {"twenty", "second"}, 100 -> {"one", "hundredth"}.
+std::vector<std::string> ordinalWords(std::uint64_t n);
+
+/// A year as read aloud: 1999 -> nineteen ninety nine, 1905 -> nineteen oh five,
+/// 1900 -> nineteen hundred, 2001 -> two thousand one, 2024 -> twenty twenty four.
+/// Precondition: 1000 <= year <= 9999.
+std::vector<std::string> yearWords(unsigned year);
+
+/// Expands a token made only of digits and number punctuation, or nullopt if it is not one:
+///   "4" -> four; "1999" -> nineteen ninety nine (4-digit numbers 1100-1999 and 2010-2099 are
+///   read as years; 2000-2009 as two thousand N); "1,000" -> one thousand (commas must group
+///   by three); "3.5" -> three point five; "3rd", "21st", "4TH" -> third, twenty first, fourth;
+///   "007" (leading zero) -> zero zero seven; more than 18 digits -> digit by digit.
+std::optional<std::vector<std::string>> numberTokenWords(std::string_view token);
+
+}  // namespace speaku2::core

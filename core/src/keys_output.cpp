@@ -1,0 +1,141 @@
+// Writers for an Animation: per-target key lists as JSON, and the Maya MEL script the 2002
+// plug-in effectively executed (thesis §4.3.2: setAttr + setKeyframe on "blendshape.viseme").
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "speaku2/core/error.hpp"
+#include "speaku2/core/keyframe.hpp"
+#include "speaku2/core/viseme_schema.hpp"
+#include "text_lines.hpp"
+
+namespace speaku2::core {
+namespace {
+
+constexpr std::string_view kKeysFormatName = "speaku2.keys";
+constexpr int kKeysVersion = 1;
+/// Two frame rates closer than this are the same rate (29.97 vs 30000/1001).
+constexpr double kFpsToleranceFps = 1e-3;
+
+nlohmann::ordered_json frameJson(double frame) {
+  if (std::floor(frame) == frame && std::abs(frame) < 1e15) {
+    return static_cast<long long>(frame);
+  }
+  return frame;
+}
+
+/// Maya node names: letters, digits, '_', with ':' namespaces and '|' DAG paths.
+bool isValidNodeName(std::string_view name) {
+  if (name.empty()) return false;
+  for (const char c : name) {
+    const bool ok = (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') ||
+                    c == '_' || c == ':' || c == '|';
+    if (!ok) return false;
+  }
+  return true;
+}
+
+std::string melNumber(double x) { return detail::formatDecimal(x, 0); }
+
+}  // namespace
+
+std::string mayaTimeUnit(double fps) {
+  struct Unit {
+    double fps;
+    const char* name;
+  };
+  // Maya's named units (currentUnit -time) and its other supported rates ("<N>fps").
+  static constexpr Unit kUnits[] = {
+      {15, "game"},         {24, "film"},        {25, "pal"},         {30, "ntsc"},
+      {48, "show"},         {50, "palf"},        {60, "ntscf"},       {23.976, "23.976fps"},
+      {29.97, "29.97fps"},  {47.952, "47.952fps"}, {59.94, "59.94fps"}, {2, "2fps"},
+      {3, "3fps"},          {4, "4fps"},         {5, "5fps"},         {6, "6fps"},
+      {8, "8fps"},          {10, "10fps"},       {12, "12fps"},       {16, "16fps"},
+      {20, "20fps"},        {40, "40fps"},       {75, "75fps"},       {80, "80fps"},
+      {100, "100fps"},      {120, "120fps"},     {125, "125fps"},     {150, "150fps"},
+      {200, "200fps"},      {240, "240fps"},     {250, "250fps"},     {300, "300fps"},
+      {375, "375fps"},      {400, "400fps"},     {500, "500fps"},     {600, "600fps"},
+      {750, "750fps"},      {1200, "1200fps"},   {1500, "1500fps"},   {2000, "2000fps"},
+      {3000, "3000fps"},    {6000, "6000fps"}};
+  for (const auto& u : kUnits) {
+    if (std::abs(u.fps - fps) < kFpsToleranceFps) return u.name;
+  }
+  return "";
+}
+
+std::string formatKeysJson(const Animation& animation) {
+  nlohmann::ordered_json doc;
+  doc["format"] = kKeysFormatName;
+  doc["version"] = kKeysVersion;
+  doc["fps"] = animation.fps;
+  doc["blendshape"] = animation.blendshapeNode;
+  doc["schema"] = animation.schema;
+  doc["strategy"] = animation.strategy;
+  doc["frames"] = {frameJson(animation.firstFrame), frameJson(animation.lastFrame)};
+  doc["targets"] = nlohmann::ordered_json::object();
+  doc["groups"] = nlohmann::ordered_json::object();
+  for (const auto& track : animation.tracks) {
+    auto keys = nlohmann::ordered_json::array();
+    for (const auto& k : track.keys) keys.push_back({frameJson(k.frame), k.value});
+    doc["targets"][track.target] = std::move(keys);
+    doc["groups"][track.target] = track.group;
+  }
+  return doc.dump(2) + "\n";
+}
+
+std::string formatMel(const Animation& animation) {
+  const std::string unit = mayaTimeUnit(animation.fps);
+  if (unit.empty()) {
+    throw InvalidArgument("mel: Maya has no time unit for " + melNumber(animation.fps) +
+                          " fps; use 24, 25, 29.97, 30, 48, 50, 60 or another rate Maya offers");
+  }
+  const std::string& node = animation.blendshapeNode;
+  if (!isValidNodeName(node)) {
+    throw InvalidArgument("mel: '" + node + "' is not a valid Maya node name (letters, digits, "
+                          "'_', ':' namespaces)");
+  }
+  for (const auto& track : animation.tracks) {
+    if (!isValidTargetName(track.target)) {
+      throw InvalidArgument("mel: '" + track.target + "' is not a valid blendShape target name");
+    }
+  }
+  std::string out;
+  out += "// Speak U2 keyframes (" + animation.strategy + " strategy, schema " + animation.schema +
+         ", " + melNumber(animation.fps) + " fps, frames " + melNumber(animation.firstFrame) +
+         "-" + melNumber(animation.lastFrame) + ").\n";
+  out += "// In Maya: File > Source Script, or in the MEL Script Editor: source \"this_file.mel\";\n";
+  out += "// Keys the targets of blendShape node " + node +
+         " with linear tangents; sets the scene time unit to " + unit + ".\n";
+  out += "{\n";
+  out += "  string $node = \"" + node + "\";\n";
+  out += "  if (!`objExists $node`)\n";
+  out += "    error (\"speaku2: no node named '\" + $node + \"' in the scene; select the face's "
+         "blendShape node name and regenerate with --blendshape NAME\");\n";
+  out += "  if (`nodeType $node` != \"blendShape\")\n";
+  out += "    error (\"speaku2: '\" + $node + \"' is a \" + `nodeType $node` + \", not a blendShape "
+         "node; regenerate with --blendshape NAME\");\n";
+  out += "  string $targets[] = {";
+  for (std::size_t i = 0; i < animation.tracks.size(); ++i) {
+    out += (i ? ", " : "") + ("\"" + animation.tracks[i].target + "\"");
+  }
+  out += "};\n";
+  out += "  string $t;\n";
+  out += "  for ($t in $targets)\n";
+  out += "    if (!`attributeExists $t $node`)\n";
+  out += "      error (\"speaku2: blendShape node '\" + $node + \"' has no target '\" + $t + "
+         "\"'; rename the target or regenerate with --map FILE\");\n";
+  out += "  currentUnit -time " + unit + ";\n";
+  for (const auto& track : animation.tracks) {
+    if (track.keys.empty()) continue;
+    out += "  // " + track.target + " (group " + track.group + ")\n";
+    for (const auto& k : track.keys) {
+      out += "  setKeyframe -time " + melNumber(k.frame) + " -value " + melNumber(k.value) +
+             " -inTangentType linear -outTangentType linear -attribute \"" + track.target +
+             "\" $node;\n";
+    }
+  }
+  out += "  print (\"speaku2: keyed " + std::to_string(animation.keyCount()) + " keys on \" + $node + \"\\n\");\n";
+  out += "}\n";
+  return out;
+}
+
+}  // namespace speaku2::core

@@ -1,0 +1,178 @@
+#include "speaku2/core/numbers.hpp"
+
+#include <array>
+#include <cctype>
+
+namespace speaku2::core {
+namespace {
+
+constexpr std::array<std::string_view, 20> kOnes = {
+    "zero",    "one",     "two",       "three",    "four",     "five",    "six",
+    "seven",   "eight",   "nine",      "ten",      "eleven",   "twelve",  "thirteen",
+    "fourteen", "fifteen", "sixteen",  "seventeen", "eighteen", "nineteen"};
+constexpr std::array<std::string_view, 10> kTens = {"",      "",      "twenty",  "thirty", "forty",
+                                                    "fifty", "sixty", "seventy", "eighty", "ninety"};
+struct Scale {
+  std::uint64_t value;
+  std::string_view name;
+};
+constexpr std::array<Scale, 6> kScales = {{{1000000000000000000ULL, "quintillion"},
+                                           {1000000000000000ULL, "quadrillion"},
+                                           {1000000000000ULL, "trillion"},
+                                           {1000000000ULL, "billion"},
+                                           {1000000ULL, "million"},
+                                           {1000ULL, "thousand"}}};
+
+void below100(unsigned n, std::vector<std::string>& out) {
+  if (n < 20) {
+    out.emplace_back(kOnes[n]);
+    return;
+  }
+  out.emplace_back(kTens[n / 10]);
+  if (n % 10 != 0) out.emplace_back(kOnes[n % 10]);
+}
+
+void below1000(unsigned n, std::vector<std::string>& out) {
+  if (n >= 100) {
+    out.emplace_back(kOnes[n / 100]);
+    out.emplace_back("hundred");
+    n %= 100;
+    if (n == 0) return;
+  }
+  below100(n, out);
+}
+
+bool allDigits(std::string_view s) {
+  if (s.empty()) return false;
+  for (const char c : s) {
+    if (!std::isdigit(static_cast<unsigned char>(c))) return false;
+  }
+  return true;
+}
+
+std::uint64_t toNumber(std::string_view digits) {
+  std::uint64_t n = 0;
+  for (const char c : digits) n = n * 10 + static_cast<std::uint64_t>(c - '0');
+  return n;
+}
+
+std::vector<std::string> digitByDigit(std::string_view digits) {
+  std::vector<std::string> out;
+  for (const char c : digits) out.emplace_back(kOnes[static_cast<std::size_t>(c - '0')]);
+  return out;
+}
+
+// Up to 18 digits always fit in uint64_t.
+constexpr std::size_t kMaxCardinalDigits = 18;
+
+}  // namespace
+
+std::vector<std::string> cardinalWords(std::uint64_t n) {
+  std::vector<std::string> out;
+  if (n == 0) {
+    out.emplace_back("zero");
+    return out;
+  }
+  for (const auto& scale : kScales) {
+    if (n >= scale.value) {
+      const std::uint64_t count = n / scale.value;
+      for (auto& w : cardinalWords(count)) out.push_back(std::move(w));
+      out.emplace_back(scale.name);
+      n %= scale.value;
+    }
+  }
+  if (n > 0) below1000(static_cast<unsigned>(n), out);
+  return out;
+}
+
+std::vector<std::string> ordinalWords(std::uint64_t n) {
+  auto words = cardinalWords(n);
+  std::string& last = words.back();
+  static const std::array<std::pair<std::string_view, std::string_view>, 7> kIrregular = {{
+      {"one", "first"}, {"two", "second"}, {"three", "third"}, {"five", "fifth"},
+      {"eight", "eighth"}, {"nine", "ninth"}, {"twelve", "twelfth"}}};
+  for (const auto& [card, ord] : kIrregular) {
+    if (last == card) {
+      last = std::string(ord);
+      return words;
+    }
+  }
+  if (last.back() == 'y') {
+    last.pop_back();
+    last += "ieth";  // twenty -> twentieth
+  } else {
+    last += "th";
+  }
+  return words;
+}
+
+std::vector<std::string> yearWords(unsigned year) {
+  const unsigned century = year / 100;
+  const unsigned rest = year % 100;
+  if (year >= 2000 && year <= 2009) return cardinalWords(year);
+  std::vector<std::string> out;
+  below100(century, out);
+  if (rest == 0) {
+    out.emplace_back("hundred");
+  } else if (rest < 10) {
+    out.emplace_back("oh");
+    out.emplace_back(kOnes[rest]);
+  } else {
+    below100(rest, out);
+  }
+  return out;
+}
+
+std::optional<std::vector<std::string>> numberTokenWords(std::string_view token) {
+  if (token.empty() || !std::isdigit(static_cast<unsigned char>(token.front()))) return std::nullopt;
+  // Ordinals: digits + st/nd/rd/th in any case.
+  if (token.size() >= 3) {
+    const std::string_view digits = token.substr(0, token.size() - 2);
+    std::string suffix(token.substr(token.size() - 2));
+    for (char& c : suffix) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    if (allDigits(digits) && (suffix == "st" || suffix == "nd" || suffix == "rd" || suffix == "th")) {
+      if (digits.size() > kMaxCardinalDigits) return std::nullopt;
+      return ordinalWords(toNumber(digits));
+    }
+  }
+  if (allDigits(token)) {
+    if (token.size() > 1 && token.front() == '0') return digitByDigit(token);
+    if (token.size() > kMaxCardinalDigits) return digitByDigit(token);
+    const std::uint64_t n = toNumber(token);
+    if (token.size() == 4 && ((n >= 1100 && n <= 1999) || (n >= 2000 && n <= 2099))) {
+      return yearWords(static_cast<unsigned>(n));
+    }
+    return cardinalWords(n);
+  }
+  // Decimal: digits '.' digits.
+  const std::size_t dot = token.find('.');
+  if (dot != std::string_view::npos) {
+    const std::string_view whole = token.substr(0, dot);
+    const std::string_view frac = token.substr(dot + 1);
+    if (!allDigits(frac)) return std::nullopt;
+    auto words = numberTokenWords(whole);  // "1,000.5" -> one thousand point five
+    if (!words || whole.find_first_not_of("0123456789,") != std::string_view::npos) return std::nullopt;
+    if (allDigits(whole) && whole.size() == 4) words = cardinalWords(toNumber(whole));  // not a year
+    words->emplace_back("point");
+    for (auto& w : digitByDigit(frac)) words->push_back(std::move(w));
+    return words;
+  }
+  // Thousands separators: 1-3 digits, then groups of exactly three.
+  const std::size_t comma = token.find(',');
+  if (comma != std::string_view::npos && comma >= 1 && comma <= 3) {
+    std::string digits(token.substr(0, comma));
+    std::size_t p = comma;
+    while (p < token.size()) {
+      if (token[p] != ',' || p + 4 > token.size() || !allDigits(token.substr(p + 1, 3))) {
+        return std::nullopt;
+      }
+      digits.append(token.substr(p + 1, 3));
+      p += 4;
+    }
+    if (!allDigits(digits) || digits.size() > kMaxCardinalDigits) return std::nullopt;
+    return cardinalWords(toNumber(digits));
+  }
+  return std::nullopt;
+}
+
+}  // namespace speaku2::core

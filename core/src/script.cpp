@@ -1,0 +1,287 @@
+#include "speaku2/core/script.hpp"
+
+#include <cctype>
+#include <cstdio>
+#include <unordered_map>
+
+#include "speaku2/core/data.hpp"
+#include "speaku2/core/error.hpp"
+#include "speaku2/core/numbers.hpp"
+
+namespace speaku2::core {
+namespace {
+
+std::string lower(std::string_view s) {
+  std::string out(s);
+  for (char& c : out) {
+    if (c >= 'A' && c <= 'Z') c = static_cast<char>(c - 'A' + 'a');
+  }
+  return out;
+}
+
+std::vector<std::string> splitSpaces(std::string_view s) {
+  std::vector<std::string> out;
+  std::size_t p = 0;
+  while (p < s.size()) {
+    while (p < s.size() && s[p] == ' ') ++p;
+    std::size_t e = p;
+    while (e < s.size() && s[e] != ' ') ++e;
+    if (e > p) out.emplace_back(s.substr(p, e - p));
+    p = e;
+  }
+  return out;
+}
+
+/// core/data/g2p/abbreviations.tsv: lower-case typed form -> spoken words.
+const std::unordered_map<std::string, std::vector<std::string>>& abbreviations() {
+  static const auto kTable = [] {
+    std::unordered_map<std::string, std::vector<std::string>> table;
+    const auto text = embeddedData("g2p/abbreviations.tsv");
+    if (!text) throw Error("script: the embedded g2p/abbreviations.tsv is missing from the build");
+    std::size_t start = 0;
+    std::size_t lineNo = 0;
+    while (start < text->size()) {
+      std::size_t nl = text->find('\n', start);
+      if (nl == std::string_view::npos) nl = text->size();
+      const std::string_view line = text->substr(start, nl - start);
+      start = nl + 1;
+      ++lineNo;
+      if (line.empty() || line.front() == '#') continue;
+      const std::size_t tab = line.find('\t');
+      if (tab == std::string_view::npos || tab == 0 || tab + 1 == line.size()) {
+        throw Error("script: g2p/abbreviations.tsv: line " + std::to_string(lineNo) +
+                    ": expected TYPED<TAB>SPOKEN");
+      }
+      table[lower(line.substr(0, tab))] = splitSpaces(line.substr(tab + 1));
+    }
+    return table;
+  }();
+  return kTable;
+}
+
+const std::vector<std::string>* findAbbreviation(std::string_view typed) {
+  const auto& table = abbreviations();
+  const auto it = table.find(lower(typed));
+  return it == table.end() ? nullptr : &it->second;
+}
+
+std::string hexByte(unsigned char b) {
+  char buf[8];
+  std::snprintf(buf, sizeof buf, "0x%02X", b);
+  return buf;
+}
+
+/// Validates UTF-8 and maps typographic characters to the ASCII the tokenizer reads: curly
+/// apostrophes and primes -> ', curly and angle quotes -> ", dashes -> " -- " (a pause),
+/// the ellipsis -> "...", non-breaking and thin spaces -> ' ', a byte order mark -> nothing.
+std::string normalise(std::string_view text, std::string_view sourceName) {
+  std::string out;
+  out.reserve(text.size());
+  std::size_t line = 1;
+  std::size_t lineStart = 0;
+  std::size_t i = 0;
+  while (i < text.size()) {
+    const auto b0 = static_cast<unsigned char>(text[i]);
+    if (b0 < 0x80) {
+      if (b0 == '\n') {
+        ++line;
+        lineStart = i + 1;
+      }
+      out.push_back(static_cast<char>(b0));
+      ++i;
+      continue;
+    }
+    std::size_t len = 0;
+    char32_t cp = 0;
+    if (b0 >= 0xC2 && b0 <= 0xDF) {
+      len = 2;
+      cp = b0 & 0x1F;
+    } else if (b0 >= 0xE0 && b0 <= 0xEF) {
+      len = 3;
+      cp = b0 & 0x0F;
+    } else if (b0 >= 0xF0 && b0 <= 0xF4) {
+      len = 4;
+      cp = b0 & 0x07;
+    }
+    bool ok = len > 0 && i + len <= text.size();
+    for (std::size_t k = 1; ok && k < len; ++k) {
+      const auto b = static_cast<unsigned char>(text[i + k]);
+      if ((b & 0xC0) != 0x80) ok = false;
+      cp = (cp << 6) | (b & 0x3F);
+    }
+    // Reject overlong forms, surrogates and code points past U+10FFFF.
+    if (ok && ((len == 3 && cp < 0x800) || (len == 4 && (cp < 0x10000 || cp > 0x10FFFF)) ||
+               (cp >= 0xD800 && cp <= 0xDFFF))) {
+      ok = false;
+    }
+    if (!ok) {
+      throw InputError("script: " + std::string(sourceName) + ": line " + std::to_string(line) +
+                       ", byte " + std::to_string(i - lineStart + 1) + ": invalid UTF-8 byte " +
+                       hexByte(b0) + "; save the script as UTF-8 text");
+    }
+    switch (cp) {
+      case 0x2018: case 0x2019: case 0x02BC: case 0x2032: out.push_back('\''); break;
+      case 0x201C: case 0x201D: case 0x201E: case 0x00AB: case 0x00BB: out.push_back('"'); break;
+      case 0x2013: case 0x2014: case 0x2015: out += " -- "; break;
+      case 0x2026: out += "..."; break;
+      case 0x00A0: case 0x2009: case 0x202F: out.push_back(' '); break;
+      case 0xFEFF: break;
+      default: out.append(text.substr(i, len));
+    }
+    i += len;
+  }
+  return out;
+}
+
+bool isDigit(char c) { return c >= '0' && c <= '9'; }
+bool isAsciiLetter(char c) { return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z'); }
+/// Letters, digits and any non-ASCII character (UTF-8 bytes of accented letters).
+bool isWordChar(char c) {
+  return isAsciiLetter(c) || isDigit(c) || static_cast<unsigned char>(c) >= 0x80;
+}
+bool isPausePunct(char c) {
+  switch (c) {
+    case ',': case '.': case ';': case ':': case '!': case '?': case '(': case ')': case '[':
+    case ']': case '{': case '}': case '-':
+      return true;
+    default:
+      return false;
+  }
+}
+
+class Tokenizer {
+ public:
+  std::vector<ScriptWord> run(const std::string& s) {
+    std::size_t i = 0;
+    const std::size_t n = s.size();
+    auto at = [&](std::size_t k) { return k < n ? s[k] : '\0'; };
+    while (i < n) {
+      const char c = s[i];
+      if (c == '\n') {
+        ++line_;
+        if (!words_.empty()) pending_ = true;
+        ++i;
+      } else if (c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v') {
+        ++i;
+      } else if (isWordChar(c) || (c == '\'' && isWordChar(at(i + 1)))) {
+        std::size_t j = i;
+        for (;;) {
+          const char d = at(j);
+          if (isWordChar(d) || d == '\'') {
+            ++j;
+          } else if (d == '-' && j > i && isWordChar(at(j + 1))) {
+            ++j;  // hyphenated word
+          } else if (d == '.' && j > i && isDigit(at(j - 1)) && isDigit(at(j + 1))) {
+            ++j;  // decimal point
+          } else if (d == ',' && j > i && isDigit(at(j - 1)) && isDigit(at(j + 1)) &&
+                     isDigit(at(j + 2)) && isDigit(at(j + 3)) && !isDigit(at(j + 4))) {
+            ++j;  // thousands separator
+          } else if (d == '.' && j > i && isAsciiLetter(at(j - 1)) && isAsciiLetter(at(j + 1))) {
+            ++j;  // an initialism such as e.g. or U.S.
+          } else {
+            break;
+          }
+        }
+        std::string token = s.substr(i, j - i);
+        if (at(j) == '.' && findAbbreviation(token + ".")) {
+          token.push_back('.');  // "Dr." : its period is part of the word, not a pause
+          ++j;
+        }
+        emitToken(token);
+        i = j;
+      } else if (c != '-' && findAbbreviation(std::string(1, c))) {
+        emitToken(std::string(1, c));  // & % + = @
+        ++i;
+      } else {
+        // A pause lies between words: punctuation before the first word is not one.
+        if (isPausePunct(c) && !words_.empty()) pending_ = true;
+        ++i;  // quotes and other symbols: not spoken, no pause
+      }
+    }
+    return std::move(words_);
+  }
+
+ private:
+  void emitWord(std::string text, const std::string& typed) {
+    ScriptWord w;
+    w.text = std::move(text);
+    w.typed = typed;
+    w.tokenIndex = tokenIndex_;
+    w.pauseBefore = pending_;
+    w.line = line_;
+    pending_ = false;
+    words_.push_back(std::move(w));
+  }
+
+  void emitWords(const std::vector<std::string>& spoken, const std::string& typed) {
+    for (const auto& w : spoken) emitWord(w, typed);
+  }
+
+  /// One hyphen-free part: an abbreviation, a number, letters with digits, or a word.
+  void emitPart(const std::string& part, const std::string& typed) {
+    bool onlyApostrophes = true;
+    for (const char c : part) {
+      if (c != '\'') onlyApostrophes = false;
+    }
+    if (onlyApostrophes) return;
+    if (const auto* abbr = findAbbreviation(part)) {
+      emitWords(*abbr, typed);
+      return;
+    }
+    if (const auto num = numberTokenWords(part)) {
+      emitWords(*num, typed);
+      return;
+    }
+    // Runs of letters and of digits ("mp3" -> mp three, "B52" -> B fifty two).
+    std::size_t p = 0;
+    while (p < part.size()) {
+      const bool digits = isDigit(part[p]);
+      std::size_t e = p;
+      while (e < part.size() && isDigit(part[e]) == digits && part[e] != '.' && part[e] != ',') ++e;
+      if (e == p) {
+        ++p;  // a stray '.' or ','
+        continue;
+      }
+      const std::string run = part.substr(p, e - p);
+      if (digits) {
+        emitWords(*numberTokenWords(run), typed);
+      } else {
+        emitWord(run, typed);
+      }
+      p = e;
+    }
+  }
+
+  void emitToken(const std::string& token) {
+    const std::size_t before = words_.size();
+    if (const auto* abbr = findAbbreviation(token)) {
+      emitWords(*abbr, token);
+    } else {
+      // Hyphenated words and initialisms not in the table split into their parts.
+      std::size_t p = 0;
+      while (p <= token.size()) {
+        std::size_t e = p;
+        while (e < token.size() && token[e] != '-' &&
+               !(token[e] == '.' && e > 0 && isAsciiLetter(token[e - 1]))) {
+          ++e;
+        }
+        if (e > p) emitPart(token.substr(p, e - p), token);
+        p = e + 1;
+      }
+    }
+    if (words_.size() > before) ++tokenIndex_;
+  }
+
+  std::vector<ScriptWord> words_;
+  std::size_t tokenIndex_ = 0;
+  std::size_t line_ = 1;
+  bool pending_ = false;
+};
+
+}  // namespace
+
+std::vector<ScriptWord> tokenizeScript(std::string_view text, std::string_view sourceName) {
+  return Tokenizer().run(normalise(text, sourceName));
+}
+
+}  // namespace speaku2::core
