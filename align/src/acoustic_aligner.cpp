@@ -24,6 +24,9 @@ constexpr double kWideWordBeam = 1e-60;
 /// A non-final chunk's prefix grammar offers this many times the expected words, plus a margin.
 constexpr double kPrefixWordFactor = 2.0;
 constexpr std::size_t kPrefixWordMargin = 10;
+/// Words of a non-final chunk that end this close to its end are decoded again with the next
+/// chunk (the decoder's choice of where a prefix stops is least reliable at the tail), s.
+constexpr double kTailSec = 1.0;
 /// Phone confidence of phones spread inside a word when the phone pass did not match.
 constexpr double kSpreadPhoneConfidence = 0.2;
 
@@ -260,6 +263,7 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
     if (next < plan.size()) spans.push_back({next, plan.size() - next, t, rangeEnd});
   }
 
+  const auto cuts = detail::pauseCentres(signal);
   std::size_t chunkCounter = 0;
   auto forcedFail = [&](std::size_t chunk) {
     return std::find(options_.forceFailChunks.begin(), options_.forceFailChunks.end(), chunk) !=
@@ -273,14 +277,17 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
                        fmt(span.startSec, 3) + " and " + fmt(span.endSec, 3) +
                        " s; check the locked words");
     }
-    const auto chunks = detail::planChunks(signal, span.startSec, span.endSec,
-                                           options_.chunkTargetSec, options_.chunkMaxSec);
-    // Speech time per chunk, for the expected number of words in a prefix chunk.
+    // Chunks are planned as we go: a non-final chunk keeps only the words that end well
+    // before its end, and the next chunk starts where the last kept word ends, so a decoder
+    // that stopped early or late at a chunk's tail corrects itself in the next chunk.
     std::size_t next = span.first;
     const std::size_t spanEnd = span.first + span.count;
-    for (std::size_t c = 0; c < chunks.size() && next < spanEnd; ++c) {
-      const auto& ch = chunks[c];
-      const bool last = c + 1 == chunks.size();
+    double chunkStart = span.startSec;
+    while (next < spanEnd) {
+      detail::TimeSpan ch{chunkStart, detail::nextChunkEnd(cuts, chunkStart, span.endSec,
+                                                           options_.chunkTargetSec,
+                                                           options_.chunkMaxSec)};
+      const bool last = ch.endSec >= span.endSec;
       const std::size_t remaining = spanEnd - next;
       const double rest = span.endSec - ch.startSec;
       const double expected = double(remaining) * (ch.endSec - ch.startSec) / rest;
@@ -291,7 +298,7 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
       const bool prefix = !last && offer > 1;
       const auto pcm = toPcm(signal, ch.startSec, ch.endSec);
       const std::string grammar = wordGrammar(plan, next, offer, prefix);
-      const bool forced = forcedFail(chunkCounter);
+      const bool forced = forcedFail(chunkCounter++);
       ++impl.stats.chunks;
 
       bool ok = false;
@@ -350,7 +357,16 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
           chart.phones.push_back(p);
         }
         next += take;
+        chunkStart = ch.endSec;
         continue;
+      }
+      if (!last) {
+        // Keep the words that end before the chunk's tail (at least one); the rest go again.
+        std::size_t keep = got.size();
+        while (keep > 1 &&
+               ch.startSec + (got[keep - 1].seg.endFrame + 1) * kPsFrameSec > ch.endSec - kTailSec)
+          --keep;
+        got.resize(keep);
       }
 
       // Word times from the decoder's frames (10 ms): segment [sf, ef] covers
@@ -423,6 +439,8 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
         }
       }
       next += got.size();
+      chunkStart = last ? span.endSec : chart.words[next - 1].endSec;
+      if (last) break;
     }
     if (next < spanEnd) {
       throw InputError("acoustic: " + src + ": " + std::to_string(spanEnd - next) +

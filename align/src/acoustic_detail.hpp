@@ -17,15 +17,22 @@ struct TimeSpan {
   double endSec = 0.0;
 };
 
-/// Cuts [startSec, endSec] of `signal` into chunks at pause centres (gaps between speech
-/// islands), each close to targetSec long; a span no longer than maxSec stays whole. A chunk
-/// never ends inside speech: with no pause in reach it grows to the next pause or the end.
-std::vector<TimeSpan> planChunks(const audio::Signal& signal, double startSec, double endSec,
-                                 double targetSec, double maxSec);
+/// Chunks shorter than this are not worth a cut (the decoder's edge errors would dominate), s.
+inline constexpr double kMinChunkSec = 2.0;
+
+/// Centres of the pauses between speech islands (findSpeechIslands), seconds, in order.
+std::vector<double> pauseCentres(const audio::Signal& signal);
+
+/// Where the chunk that starts at startSec ends: endSec when the rest is no longer than maxSec,
+/// else the pause centre nearest startSec + targetSec (at least kMinChunkSec from both ends),
+/// else endSec. A chunk never ends inside speech.
+double nextChunkEnd(const std::vector<double>& cuts, double startSec, double endSec,
+                    double targetSec, double maxSec);
 
 /// Word confidence in [0, 1] from the decoder's acoustic score per frame (natural log,
 /// PocketSphinx normalises each frame by its best senone, so 0 means "the best-matching
-/// sound in every frame"): confidence = exp(kConfidenceSlope · acousticLn / frames).
+/// sound in every frame"): with x = acousticLn / frames,
+/// confidence = 1 / (1 + exp((kConfidenceMidLn - x) / kConfidenceWidthLn)).
 double confidenceFromScore(double acousticLn, int frames);
 
 /// Moves word starts that follow a pause and word ends that precede one to the energy edge of

@@ -9,10 +9,12 @@
 namespace speaku2::align::detail {
 
 namespace {
-/// Confidence per unit of mean acoustic log score per frame (PocketSphinx normalises scores by
-/// the best senone of each frame). Calibrated on the dev sets (docs/acoustic.md): correctly
-/// aligned read speech averages about -1 per frame, a word forced onto other speech about -6.
-constexpr double kConfidenceSlope = 0.25;
+/// Confidence is a logistic of the mean acoustic log score per frame (PocketSphinx normalises
+/// scores by the best senone of each frame, so 0 is a perfect match). Measured on the dev sets
+/// (docs/acoustic.md): correctly aligned read speech averages about -1 per frame, a word
+/// forced onto other speech about -6; 0.5 sits at kConfidenceMidLn.
+constexpr double kConfidenceMidLn = -3.0;
+constexpr double kConfidenceWidthLn = 0.75;
 
 /// Edge refinement analyses with a finer hop than the decoder's 10 ms frames.
 constexpr double kEdgeFrameMs = 10.0;
@@ -32,7 +34,7 @@ constexpr double kPauseSec = 0.03;
 double confidenceFromScore(double acousticLn, int frames) {
   if (frames <= 0) return 0.0;
   const double perFrame = std::min(0.0, acousticLn / frames);
-  return std::clamp(std::exp(kConfidenceSlope * perFrame), 0.0, 1.0);
+  return 1.0 / (1.0 + std::exp((kConfidenceMidLn - perFrame) / kConfidenceWidthLn));
 }
 
 void refineEdges(const audio::Signal& signal, std::vector<core::TimedWord>& words,

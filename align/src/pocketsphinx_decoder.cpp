@@ -20,6 +20,10 @@ void PsDecoder::Closer::operator()(ps_decoder_s* ps) const { ps_free(ps); }
 void PsDecoder::Closer::operator()(cmd_ln_s* config) const { cmd_ln_free_r(config); }
 
 namespace {
+/// PocketSphinx keeps senone scores shifted right by 10 bits (SENSCR_SHIFT in acmod.h, a
+/// private header); segment scores are in those units.
+constexpr int kSenscrShift = 10;
+
 std::string number(double v) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%g", v);
@@ -99,7 +103,8 @@ std::vector<PsSegment> PsDecoder::decode(const std::string& jsgf,
     ps_seg_frames(seg, &s.startFrame, &s.endFrame);
     int32 ascr = 0, lscr = 0, lback = 0;
     ps_seg_prob(seg, &ascr, &lscr, &lback);
-    s.acousticLn = logmath_log_to_ln(lmath, ascr);
+    // Segment scores come scaled down by the decoder's SENSCR_SHIFT (acmod.h, not installed).
+    s.acousticLn = logmath_log_to_ln(lmath, ascr) * double(1 << kSenscrShift);
     segments.push_back(std::move(s));
   }
   return segments;
