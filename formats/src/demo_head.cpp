@@ -24,6 +24,7 @@ constexpr double kSlitSquash = 0.06;     // vertical squash at the rim: closed l
 constexpr double kSquashSpanRad = 0.70;  // over this angle the squash relaxes to the round skull
 constexpr double kLipBandRad = 0.22;     // angular width of the lips (red part)
 constexpr double kLipBulgeM = 0.0055;    // lips stand out this much from the skull
+constexpr double kRestCornerM = 0.023;   // mouth corner's distance from the middle at rest
 constexpr int kSkinRings = 44;
 constexpr int kRingSegments = 96;
 constexpr int kCavityRings = 12;
@@ -105,16 +106,16 @@ double featureOffset(const V3& p) {
   double off = 0.0;
   if (p.z() > 0.0) {
     const double fz = smoothstep(0.0, 0.05, p.z());
-    off += fz * 0.012 * gauss2(p.x(), p.y() - 0.018, 0.007, 0.022);    // nose bridge
-    off += fz * 0.020 * gauss2(p.x(), p.y() + 0.012, 0.011, 0.009);    // nose tip
+    off += fz * 0.015 * gauss2(p.x(), p.y() - 0.012, 0.0075, 0.022);   // nose bridge
+    off += fz * 0.026 * gauss2(p.x(), p.y() + 0.010, 0.010, 0.009);    // nose tip
     off += fz * 0.004 * gauss2(std::abs(p.x()) - 0.011, p.y() + 0.016, 0.004, 0.004);  // nostrils
     off += fz * 0.009 * gauss2(p.x(), p.y() + 0.090, 0.020, 0.012);    // chin
     off += fz * 0.005 * gauss2(std::abs(p.x()) - 0.030, p.y() - 0.047, 0.016, 0.007);  // brows
-    off -= fz * 0.008 * gauss2(std::abs(p.x()) - 0.032, p.y() - 0.026, 0.012, 0.010);  // sockets
+    off -= fz * 0.005 * gauss2(std::abs(p.x()) - 0.032, p.y() - 0.026, 0.012, 0.010);  // sockets
     off += fz * 0.004 * gauss2(std::abs(p.x()) - 0.046, p.y() + 0.018, 0.016, 0.016);  // cheeks
   }
-  off += 0.014 * gauss2(std::abs(p.x()) - kHeadRadii.x(), p.y() - 0.0, 0.012, 0.024) *
-         gauss2(p.z() + 0.01, 0.0, 0.012, 1.0);  // ears
+  off += 0.008 * gauss2(std::abs(p.x()) - kHeadRadii.x(), p.y() - 0.005, 0.008, 0.016) *
+         gauss2(p.z() + 0.012, 0.0, 0.009, 1.0);  // ears
   return off;
 }
 
@@ -366,7 +367,7 @@ Rig buildRig() {
   world.ez = V3(0, 0, 1);
   for (double sideX : {-1.0, 1.0}) {
     const V3 gaze = V3(0.08 * sideX, 0.0, 1.0).normalized();
-    addEllipsoid(eyes, world, V3(0.032 * sideX, 0.026, 0.066), V3(0.0125, 0.0125, 0.0125),
+    addEllipsoid(eyes, world, V3(0.032 * sideX, 0.026, 0.0715), V3(0.0125, 0.0125, 0.0125),
                  Kind::Eye, 16, 24, [gaze](const V3& u) {
                    const double c = u.dot(gaze);
                    if (c > std::cos(0.17)) return kPupil;
@@ -389,8 +390,10 @@ V3 deform(const RigVertex& v, const MouthFrame& frame, const HeadPose& pose) {
     q.y() *= 1.0 - 0.9 * press * v.rim;  // pressed lips close the slit
     q.x() *= 1.0 + v.lip * (0.20 * spread - 0.45 * round);
     q.z() += v.lip * (0.010 * round - 0.003 * spread - 0.0015 * press);
-    q.y() += v.rim * v.side * 0.0045 * round;  // rounding opens a small round hole
-    q.y() += up * v.lip * 0.0042 * upperRaise;
+    // Rounding opens an oval hole (deepest in the middle, closed at the corners).
+    const double across = std::clamp(q.x() / kRestCornerM, -1.0, 1.0);
+    q.y() += v.rim * v.side * round * 0.0065 * std::sqrt(1.0 - across * across);
+    q.y() += up * v.lip * 0.0065 * upperRaise;
     q.y() -= lo * v.lip * 0.0045 * lowerDrop;
     // F/V: the lower lip comes up and in under the upper teeth (and against the jaw's drop).
     q.y() += lo * v.lip * tuck * (0.0035 + 0.025 * jawOpen);
