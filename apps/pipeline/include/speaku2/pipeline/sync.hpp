@@ -49,6 +49,19 @@ struct SyncResult {
   std::vector<std::string> diagnostics;  ///< e.g. "word 'Anne': letter rules (not in dictionary)"
 };
 
+/// What aligning one recording gives before keyframing (Session::align).
+struct AlignOutcome {
+  core::TimingChart chart;
+  std::vector<core::Pronunciation> pronunciations;  ///< one per chart word
+  std::string alignerUsed;
+  double audioSec = 0.0;
+  std::vector<std::string> diagnostics;
+};
+
+/// Checks that `outDir` exists and a file can be created in it, before any work is done.
+/// Throws InputError naming the folder and what to do.
+void checkOutputDir(const std::filesystem::path& outDir);
+
 class Session {
  public:
   explicit Session(SyncOptions options);
@@ -57,6 +70,12 @@ class Session {
   /// Throws speaku2::Error subclasses with file/time/what-to-do messages.
   SyncResult run(const SyncRequest& request) const;
   const SyncOptions& options() const;
+  /// Loads the audio, tokenizes and pronounces the script and aligns it; writes nothing.
+  /// Throws InputError for bad audio, an empty script or a script that does not fit.
+  AlignOutcome align(const std::filesystem::path& audioPath, const std::string& scriptText,
+                     const std::string& scriptName) const;
+  /// Name of the aligner this session uses ("energy", "acoustic": "auto" resolved).
+  std::string alignerName() const;
 
  private:
   struct Impl;

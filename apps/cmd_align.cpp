@@ -1,0 +1,69 @@
+// speaku2 align AUDIO --script TEXT --words OUT.words.tsv [--phones …] [--chart …]
+#include <iostream>
+#include <memory>
+
+#include "commands.hpp"
+#include "script_arg.hpp"
+#include "speaku2/core/data.hpp"
+#include "speaku2/core/timing_io.hpp"
+#include "speaku2/pipeline/sync.hpp"
+
+namespace {
+
+struct AlignArgs {
+  std::string audio;
+  speaku2::apps::ScriptArg script;
+  std::string words, phones, chart, lexicon;
+  double fps = 24.0;
+  std::string aligner = "auto";
+  bool quiet = false;
+};
+
+std::filesystem::path folderOf(const std::string& file) {
+  const std::filesystem::path p(file);
+  return p.has_parent_path() ? p.parent_path() : std::filesystem::path(".");
+}
+
+}  // namespace
+
+SPEAKU2_COMMAND(15, [](CLI::App& app) {
+  auto args = std::make_shared<AlignArgs>();
+  auto* sub = app.add_subcommand("align", "Find every script word's start and end in a recording "
+                                          "(no keyframes): words/phones TSV, thesis chart");
+  sub->add_option("audio", args->audio, "Recording (WAV, FLAC, OGG)")->required();
+  sub->add_option("--script", args->script.script, "Script: a text file, or the words themselves");
+  sub->add_option("--script-text", args->script.scriptText, "Script words given inline");
+  sub->add_option("--words", args->words, "Write start<TAB>end<TAB>word (seconds) here")->required();
+  sub->add_option("--phones", args->phones, "Write start<TAB>end<TAB>PHONE (ARPAbet) here");
+  sub->add_option("--chart", args->chart, "Write the thesis' frame chart here");
+  sub->add_option("--fps", args->fps, "Frames per second of the chart")->capture_default_str();
+  sub->add_option("--aligner", args->aligner, "auto | acoustic | energy")->capture_default_str();
+  sub->add_option("--lexicon", args->lexicon, "User pronunciation lexicon file");
+  sub->add_flag("-q,--quiet", args->quiet, "No progress on stderr");
+  sub->callback([args] {
+    using namespace speaku2;
+    // Every output folder is checked before any work.
+    for (const auto* f : {&args->words, &args->phones, &args->chart}) {
+      if (!f->empty()) pipeline::checkOutputDir(folderOf(*f));
+    }
+    if (!(args->fps > 0.0)) throw InvalidArgument("align: --fps must be positive");
+    pipeline::SyncOptions options;
+    options.aligner = args->aligner;
+    options.fps = args->fps;
+    options.progress = !args->quiet;
+    if (!args->lexicon.empty()) options.g2p.lexiconPath = args->lexicon;
+    pipeline::Session session(options);
+    const auto [text, name] = apps::resolveScript(args->script);
+    const auto out = session.align(args->audio, text, name);
+    // Render all first, then write: an error leaves no file behind.
+    const std::string words = core::formatWordsTsv(out.chart);
+    const std::string phones = args->phones.empty() ? "" : core::formatPhonesTsv(out.chart);
+    const std::string chart = args->chart.empty() ? "" : core::formatThesisChart(out.chart, args->fps);
+    core::writeFileAtomically(args->words, words);
+    if (!args->phones.empty()) core::writeFileAtomically(args->phones, phones);
+    if (!args->chart.empty()) core::writeFileAtomically(args->chart, chart);
+    if (!args->quiet) {
+      for (const auto& d : out.diagnostics) std::cerr << "speaku2: note: " << d << "\n";
+    }
+  });
+});

@@ -1,0 +1,137 @@
+// speaku2 batch INPUT -o OUTDIR: many recordings in parallel, resumable, shardable.
+// speaku2 batch-merge SUMMARY... -o DIR: one summary from the shards' summaries.
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+
+#include "commands.hpp"
+#include "speaku2/core/data.hpp"
+#include "speaku2/core/error.hpp"
+#include "speaku2/pipeline/batch.hpp"
+
+namespace {
+
+struct BatchArgs {
+  std::string input;
+  std::string outDir;
+  int jobs = 1;
+  std::string formats;
+  bool resume = false;
+  std::string shard = "1/1";
+  std::string progress = "auto";
+  std::string map;
+  std::string lexicon;
+  speaku2::pipeline::SyncOptions options;
+};
+
+struct MergeArgs {
+  std::vector<std::string> summaries;
+  std::string outDir;
+};
+
+std::vector<std::string> splitList(const std::string& s) {
+  std::vector<std::string> out;
+  std::size_t p = 0;
+  while (p <= s.size()) {
+    const std::size_t c = s.find(',', p);
+    std::string item = s.substr(p, c == std::string::npos ? std::string::npos : c - p);
+    if (!item.empty()) out.push_back(item);
+    if (c == std::string::npos) break;
+    p = c + 1;
+  }
+  return out;
+}
+
+std::string hours(double sec) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3f h", sec / 3600.0);
+  return buf;
+}
+
+}  // namespace
+
+SPEAKU2_COMMAND(60, [](CLI::App& app) {
+  auto args = std::make_shared<BatchArgs>();
+  auto* sub = app.add_subcommand(
+      "batch", "Sync many recordings: INPUT is a folder (NAME.wav + NAME.txt, recursively) or a "
+               "manifest TSV (audio<TAB>script[<TAB>name][<TAB>key=value...]). Writes each "
+               "recording's outputs into OUTDIR plus OUTDIR/batch-summary.tsv and .json. Exit code "
+               "4 when some recordings failed (the others are written)");
+  sub->add_option("input", args->input, "Folder of recordings with scripts, or a manifest TSV")->required();
+  sub->add_option("-o,--out", args->outDir, "Output folder (created if missing)")->required();
+  sub->add_option("-j,--jobs", args->jobs, "Worker threads, each loading its own models")
+      ->capture_default_str()->check(CLI::PositiveNumber);
+  sub->add_option("--format", args->formats,
+                  "Comma-separated output formats (default: the same as sync)");
+  sub->add_flag("--resume", args->resume,
+                "Skip recordings whose audio, script and settings hash matches a finished record "
+                "in OUTDIR/.speaku2-batch/");
+  sub->add_option("--shard", args->shard,
+                  "Process only shard K of N (1 <= K <= N), chosen by a stable hash of each "
+                  "output name; the summary becomes batch-summary.K-of-N.*")
+      ->capture_default_str();
+  sub->add_option("--progress", args->progress,
+                  "bar (a line on stderr), json (JSON lines on stderr), none; auto = bar on a "
+                  "terminal, else json")
+      ->capture_default_str()->check(CLI::IsMember({"auto", "bar", "json", "none"}));
+  sub->add_option("--fps", args->options.fps, "Animation frames per second")->capture_default_str();
+  sub->add_option("--schema", args->options.schema, "Viseme schema name or file")->capture_default_str();
+  sub->add_option("--map", args->map, "Schema group -> blendshape target map file");
+  sub->add_option("--dominance", args->options.dominance, "Viseme weight in [0, 1]")->capture_default_str();
+  sub->add_option("--blendshape", args->options.blendshapeNode, "Maya blendShape node name")
+      ->capture_default_str();
+  sub->add_option("--aligner", args->options.aligner, "auto | acoustic | energy")->capture_default_str();
+  sub->add_option("--strategy", args->options.strategy, "Keyframe strategy")->capture_default_str();
+  sub->add_option("--lexicon", args->lexicon, "User pronunciation lexicon file");
+  sub->callback([args] {
+    using namespace speaku2;
+    pipeline::BatchOptions opts;
+    opts.sync = args->options;
+    if (!args->map.empty()) opts.sync.mapPath = args->map;
+    if (!args->lexicon.empty()) opts.sync.g2p.lexiconPath = args->lexicon;
+    if (!args->formats.empty()) opts.sync.formats = splitList(args->formats);
+    opts.jobs = args->jobs;
+    opts.resume = args->resume;
+    opts.shard = pipeline::parseShard(args->shard);
+    opts.progress = pipeline::parseProgressMode(args->progress);
+    if (opts.progress == pipeline::ProgressMode::Auto) {
+      opts.progress = isatty(2) ? pipeline::ProgressMode::Bar : pipeline::ProgressMode::Json;
+    }
+    opts.outDir = args->outDir;
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto inputs = pipeline::collectInputs(args->input, opts.outDir);
+    const auto summary = pipeline::runBatch(inputs, opts, &std::cerr);
+    const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    int resumed = 0;
+    for (const auto& r : summary.records) resumed += r.resumed ? 1 : 0;
+    std::cout << "batch: " << summary.ok() << " ok (" << resumed << " resumed), " << summary.failed()
+              << " failed, " << hours(summary.audioSec()) << " of audio in " << sec << " s; summary: "
+              << (opts.outDir / (pipeline::summaryStem(opts.shard) + ".tsv")).string() << "\n";
+    if (summary.failed() > 0) apps::requestedExitCode() = apps::kExitPartialFailure;
+  });
+});
+
+SPEAKU2_COMMAND(61, [](CLI::App& app) {
+  auto args = std::make_shared<MergeArgs>();
+  auto* sub = app.add_subcommand(
+      "batch-merge", "Merge batch summaries of shards (batch-summary.K-of-N.tsv or .json) into "
+                     "DIR/batch-summary.tsv and .json; exit code 4 if any recording failed");
+  sub->add_option("summaries", args->summaries, "Summary files (.tsv or .json)")->required();
+  sub->add_option("-o,--out", args->outDir, "Folder for the merged summary")->required();
+  sub->callback([args] {
+    using namespace speaku2;
+    std::vector<pipeline::BatchSummary> parts;
+    for (const auto& s : args->summaries) parts.push_back(pipeline::parseSummary(core::readTextFile(s), s));
+    const auto merged = pipeline::mergeSummaries(parts);
+    const std::filesystem::path dir(args->outDir);
+    core::writeFileAtomically(dir / "batch-summary.tsv", pipeline::formatSummaryTsv(merged));
+    core::writeFileAtomically(dir / "batch-summary.json", pipeline::formatSummaryJson(merged));
+    std::cout << "batch-merge: " << parts.size() << " summaries, " << merged.records.size()
+              << " recordings: " << merged.ok() << " ok, " << merged.failed() << " failed, "
+              << hours(merged.audioSec()) << " of audio\n";
+    if (merged.failed() > 0) apps::requestedExitCode() = apps::kExitPartialFailure;
+  });
+});

@@ -1,0 +1,45 @@
+// speaku2 eval --data DIR [--prefix P …] [--aligner A] [--per-file]: the accuracy harness.
+#include <iostream>
+#include <memory>
+
+#include "commands.hpp"
+#include "speaku2/core/data.hpp"
+#include "speaku2/pipeline/eval.hpp"
+
+namespace {
+struct EvalArgs {
+  std::string data;
+  std::vector<std::string> prefixes;
+  std::string aligner = "auto";
+  std::string schema = "16";
+  std::string out;
+  bool perFile = false;
+};
+}  // namespace
+
+SPEAKU2_COMMAND(80, [](CLI::App& app) {
+  auto args = std::make_shared<EvalArgs>();
+  auto* sub = app.add_subcommand(
+      "eval", "Score aligned word boundaries against labels (NAME.wav + NAME.txt + NAME.words.tsv "
+              "[+ NAME.phones.tsv]); prints a Markdown table (docs/accuracy.md)");
+  sub->add_option("--data", args->data, "Folder of labelled recordings")->required();
+  sub->add_option("--prefix", args->prefixes, "File name prefix of a set (repeat for several sets)");
+  sub->add_option("--aligner", args->aligner, "auto | acoustic | energy | naive")->capture_default_str();
+  sub->add_option("--schema", args->schema, "Viseme schema for frame agreement")->capture_default_str();
+  sub->add_option("--out", args->out, "Also write the table to this file");
+  sub->add_flag("--per-file", args->perFile, "One row per file as well");
+  sub->callback([args] {
+    using namespace speaku2;
+    pipeline::SyncOptions options;
+    options.aligner = args->aligner;
+    pipeline::Session session(options);
+    pipeline::EvalOptions eo;
+    eo.dataDir = args->data;
+    eo.prefixes = args->prefixes;
+    eo.schema = args->schema;
+    const auto sets = pipeline::evaluate(session, eo);
+    const std::string table = pipeline::formatScores(sets, session.alignerName(), args->perFile);
+    std::cout << table;
+    if (!args->out.empty()) core::writeFileAtomically(args->out, table);
+  });
+});

@@ -1,0 +1,189 @@
+// speaku2 keys: a timing chart (thesis frames, TSV seconds or JSON) -> blendshape keyframes as
+// JSON and as a Maya MEL script, with the thesis' classic keyframe engine (§4.3.2).
+#include <algorithm>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "commands.hpp"
+#include "speaku2/core/data.hpp"
+#include "speaku2/core/error.hpp"
+#include "speaku2/core/keyframe.hpp"
+#include "speaku2/core/phonemizer.hpp"
+#include "speaku2/core/timing_io.hpp"
+#include "speaku2/core/viseme_schema.hpp"
+
+namespace speaku2::apps {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct KeysArgs {
+  std::string chart;
+  std::string chartFormat = "auto";
+  double fps = 24.0;
+  std::string schema = "10";
+  std::string map;
+  double dominance = 0.6;
+  std::string blendshape = "visemes";
+  std::string strategy = "classic";
+  std::string g2p = "auto";
+  std::string dictPath = SPEAKU2_DEFAULT_CMUDICT;
+  std::string lexiconPath;
+  std::string outDir;
+};
+
+/// "demo.chart.txt" -> "demo", "take1.words.tsv" -> "take1", "a.json" -> "a".
+std::string outputStem(const fs::path& chart) {
+  static const std::vector<std::string> kSuffixes = {".txt", ".tsv", ".json", ".words",
+                                                     ".chart", ".labels", ".timing"};
+  fs::path name = chart.filename();
+  while (name.has_extension()) {
+    const std::string ext = name.extension().string();
+    if (std::find(kSuffixes.begin(), kSuffixes.end(), ext) == kSuffixes.end()) break;
+    name = name.stem();
+  }
+  return name.empty() ? std::string("keys") : name.string();
+}
+
+std::string formatFps(double fps) {
+  std::ostringstream ss;
+  ss << fps;
+  return ss.str();
+}
+
+core::TimingChart readChart(const KeysArgs& args) {
+  if (args.chartFormat == "auto") return core::readChart(args.chart, args.fps);
+  const std::string text = core::readTextFile(args.chart);
+  const core::ChartFormat format = args.chartFormat == "thesis" ? core::ChartFormat::Thesis
+                                   : args.chartFormat == "tsv"  ? core::ChartFormat::Tsv
+                                                                : core::ChartFormat::Json;
+  return core::parseChart(text, format, args.fps, args.chart);
+}
+
+void runKeys(const KeysArgs& args) {
+  const fs::path outDir(args.outDir);
+  std::error_code ec;
+  if (!fs::is_directory(outDir, ec)) {
+    throw InputError("keys: output folder " + args.outDir + " does not exist; create it first");
+  }
+  const core::TimingChart chart = readChart(args);
+  if (chart.words.empty()) {
+    throw InputError("keys: " + args.chart + ": the chart has no words");
+  }
+  const core::VisemeSchema schema = core::loadSchema(args.schema);
+  const core::TargetMap map =
+      args.map.empty() ? core::defaultTargetMap(schema) : core::loadTargetMap(args.map, schema);
+  core::PhonemizerOptions phonemizerOptions;
+  phonemizerOptions.mode = core::g2pModeFromString(args.g2p);
+  phonemizerOptions.dictionaryPath = args.dictPath;
+  if (!args.lexiconPath.empty()) phonemizerOptions.lexiconPath = args.lexiconPath;
+  const core::Phonemizer phonemizer(phonemizerOptions);
+  const auto pronunciations = core::pronounceChart(chart, phonemizer);
+
+  core::KeyframeOptions options;
+  options.fps = args.fps;
+  options.dominance = args.dominance;
+  options.blendshapeNode = args.blendshape;
+  const auto strategy = core::makeKeyframeStrategy(args.strategy);
+  const core::Animation animation =
+      strategy->animate(chart, pronunciations, schema, map, options);
+
+  // Both files are formatted before either is written: an error leaves no output at all.
+  const std::string json = core::formatKeysJson(animation);
+  const std::string mel = core::formatMel(animation);
+  const std::string stem = outputStem(args.chart);
+  const fs::path jsonPath = outDir / (stem + ".keys.json");
+  const fs::path melPath = outDir / (stem + ".mel");
+  core::writeFileAtomically(jsonPath, json);
+  core::writeFileAtomically(melPath, mel);
+
+  std::size_t bySource[3] = {0, 0, 0};
+  for (const auto& p : pronunciations) ++bySource[static_cast<int>(p.source)];
+  std::string out;
+  out += "keys: " + std::to_string(chart.words.size()) + " words (" +
+         std::to_string(bySource[static_cast<int>(core::PronunciationSource::Lexicon)]) +
+         " lexicon, " +
+         std::to_string(bySource[static_cast<int>(core::PronunciationSource::Dictionary)]) +
+         " dict, " + std::to_string(bySource[static_cast<int>(core::PronunciationSource::Rules)]) +
+         " rules), schema " + schema.name + " (" + std::to_string(schema.groups.size()) +
+         " targets), " + std::to_string(animation.keyCount()) + " keys, frames " +
+         std::to_string(static_cast<long long>(animation.firstFrame)) + "-" +
+         std::to_string(static_cast<long long>(animation.lastFrame)) + " at " +
+         formatFps(args.fps) + " fps\n";
+  for (const auto& d : animation.diagnostics) out += "note: " + d.message + "\n";
+  out += "wrote " + jsonPath.string() + "\nwrote " + melPath.string() + "\n";
+  std::cout << out;
+}
+
+}  // namespace
+
+SPEAKU2_COMMAND(30, [](CLI::App& app) {
+  auto args = std::make_shared<KeysArgs>();
+  auto* sub = app.add_subcommand(
+      "keys",
+      "Turn a timing chart into blendshape keyframes with the thesis' classic engine: each "
+      "word's frames are split evenly over its phonemes (leftover frames to the first), the "
+      "active viseme is keyed at the dominance and every other at 0, with rest keys around "
+      "pauses. Writes OUTDIR/NAME.keys.json (per-target key lists) and OUTDIR/NAME.mel (a Maya "
+      "script that keys the blendShape node), NAME being the chart's file name without "
+      ".txt/.tsv/.json/.chart/.words. Chart formats: docs/charts.md.");
+  sub->add_option("chart", args->chart,
+                  "Timing chart: the thesis' word\\start\\end\\emotion lines (frames), "
+                  "start<TAB>end<TAB>word (seconds; an Audacity label track) or JSON")
+      ->required()
+      ->check(CLI::ExistingFile);
+  sub->add_option("--chart-format", args->chartFormat,
+                  "Chart format: auto = from the extension (.json, .tsv) and content, or thesis, "
+                  "tsv, json")
+      ->check(CLI::IsMember({"auto", "thesis", "tsv", "json"}))
+      ->capture_default_str();
+  sub->add_option("--fps", args->fps,
+                  "Frames per second (> 0) of the animation, and of a thesis chart's frame "
+                  "numbers; e.g. 24, 25, 29.97, 30, 48, 50, 60")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  sub->add_option("--schema", args->schema,
+                  "Viseme schema: 10 (ten) or 16 (sixteen) = the thesis' groups, preston-blair "
+                  "(rhubarb) = A-H + X, mpeg4 (meta) = Meta's 15; or a schema file "
+                  "(`speaku2 schemas` lists them)")
+      ->capture_default_str();
+  sub->add_option("--map", args->map,
+                  "Group -> blendshape target map file ('group<TAB>target' lines or one target "
+                  "per line in group order, like the thesis' map10.txt), or a built-in example "
+                  "map name (ten-viseme1, sixteen-viseme1, preston-blair-mouth, mpeg4-viseme); "
+                  "default: targets named after the schema's groups");
+  sub->add_option("--dominance", args->dominance,
+                  "Weight in [0, 1] at which the active viseme is keyed (the thesis demo used "
+                  "0.6); a chart's per-word dominance overrides it")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+  sub->add_option("--blendshape", args->blendshape,
+                  "Name of the Maya blendShape node holding the viseme targets (used by the MEL "
+                  "script)")
+      ->capture_default_str();
+  sub->add_option("--strategy", args->strategy,
+                  "Keyframe strategy: classic = the thesis' algorithm (§4.3.2)")
+      ->check(CLI::IsMember(core::keyframeStrategyNames()))
+      ->capture_default_str();
+  sub->add_option("--g2p", args->g2p,
+                  "Where pronunciations come from: rules = NRL letter-to-sound rules only (the "
+                  "2002 plug-in); dict = lexicon and dictionary only, an unknown word is an "
+                  "error; auto = lexicon, then dictionary, then rules")
+      ->check(CLI::IsMember({"rules", "dict", "auto"}))
+      ->capture_default_str();
+  sub->add_option("--dict", args->dictPath, "Pronunciation dictionary in CMUdict format")
+      ->capture_default_str();
+  sub->add_option("--lexicon", args->lexiconPath,
+                  "User lexicon overriding the dictionary and the rules ('word PH PH...' "
+                  "lines); default: none");
+  sub->add_option("-o,--output-dir", args->outDir,
+                  "Existing folder to write NAME.keys.json and NAME.mel into")
+      ->required();
+  sub->callback([args] { runKeys(*args); });
+});
+
+}  // namespace speaku2::apps

@@ -1,0 +1,85 @@
+// speaku2 phonemes: text to phonemes, one line per spoken word.
+#include <iostream>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "commands.hpp"
+#include "speaku2/core/error.hpp"
+#include "speaku2/core/phonemizer.hpp"
+#include "speaku2/core/script.hpp"
+
+namespace speaku2::apps {
+namespace {
+
+struct PhonemesArgs {
+  std::string mode = "auto";
+  bool arpabet = false;
+  std::string dictPath = SPEAKU2_DEFAULT_CMUDICT;
+  std::string lexiconPath;
+  std::string rulesPath;
+  std::vector<std::string> words;
+};
+
+void runPhonemes(const PhonemesArgs& args) {
+  core::PhonemizerOptions options;
+  options.mode = core::g2pModeFromString(args.mode);
+  options.dictionaryPath = args.dictPath;
+  if (!args.lexiconPath.empty()) options.lexiconPath = args.lexiconPath;
+  if (!args.rulesPath.empty()) options.rulesPath = args.rulesPath;
+  std::string text;
+  for (const auto& w : args.words) {
+    if (!text.empty()) text.push_back(' ');
+    text += w;
+  }
+  const auto words = core::tokenizeScript(text, "command line");
+  if (words.empty()) {
+    throw speaku2::InputError("phonemes: no words to pronounce in \"" + text + "\"");
+  }
+  const core::Phonemizer phonemizer(options);
+  // Everything is computed before anything is printed: an error leaves no partial output.
+  std::string out;
+  for (const auto& w : words) {
+    const auto p = phonemizer.pronounce(w.text);
+    out += w.text + "\t" +
+           core::formatSlots(p.slots, args.arpabet ? core::SymbolSet::Arpabet : core::SymbolSet::Nrl) +
+           "\t" + std::string(core::toString(p.source)) + "\n";
+  }
+  std::cout << out;
+}
+
+}  // namespace
+
+SPEAKU2_COMMAND(20, [](CLI::App& app) {
+  auto args = std::make_shared<PhonemesArgs>();
+  auto* sub = app.add_subcommand(
+      "phonemes",
+      "Print the phonemes of typed words, one line per spoken word: "
+      "WORD<TAB>PHONEMES<TAB>SOURCE. Numbers, ordinals and abbreviations are expanded first "
+      "(\"1999\" -> nineteen ninety nine). SOURCE is lexicon, dict or rules. A hold (the "
+      "thesis' apostrophe trick: \"ev'ry\") is printed as ' and keeps the previous mouth shape "
+      "for one slot.");
+  sub->add_option("--g2p", args->mode,
+                  "Where pronunciations come from: rules = NRL letter-to-sound rules only (the "
+                  "2002 plug-in); dict = lexicon and dictionary only, an unknown word is an "
+                  "error; auto = lexicon, then dictionary, then rules")
+      ->check(CLI::IsMember({"rules", "dict", "auto"}))
+      ->capture_default_str();
+  sub->add_flag("--arpabet", args->arpabet,
+                "Print CMU ARPAbet symbols (AH, HH, JH, no stress digits) instead of the thesis' "
+                "NRL symbols (AX, h, j); default: NRL");
+  sub->add_option("--dict", args->dictPath,
+                  "Pronunciation dictionary in CMUdict format (word PH PH..., variants "
+                  "word(2))")
+      ->capture_default_str();
+  sub->add_option("--lexicon", args->lexiconPath,
+                  "User lexicon overriding the dictionary and the rules: one 'word PH PH...' per "
+                  "line, ARPAbet or NRL symbols, ' for a hold, # comments; default: none");
+  sub->add_option("--rules", args->rulesPath,
+                  "NRL rule table replacing the built-in one (format of core/data/nrl_rules.tsv); "
+                  "default: built-in");
+  sub->add_option("words", args->words, "Words or a whole sentence (quote it)")->required();
+  sub->callback([args] { runPhonemes(*args); });
+});
+
+}  // namespace speaku2::apps

@@ -1,0 +1,168 @@
+#pragma once
+// Batch processing: many recordings with their scripts through pipeline::Session, in parallel
+// worker threads (each with its own Sessions, so models load once per worker), with resume by
+// content hash, deterministic sharding across machines, progress and a summary report.
+//
+// Inputs: a folder (each audio file paired with the same-named .txt script, recursively; outputs
+// mirror the sub-folders) or a manifest TSV (see parseManifest).
+//
+// (Owner: batch/corrections work.)
+
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <map>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "speaku2/pipeline/sync.hpp"
+
+namespace speaku2::pipeline {
+
+/// One recording to process (or an input problem to report as a failed item).
+struct BatchItem {
+  std::string name;                       ///< output name relative to OUTDIR ("sub/take1"); unique
+  std::filesystem::path audioPath;        ///< empty when the audio is missing
+  std::optional<std::filesystem::path> scriptPath;  ///< script file, if not inline
+  std::optional<std::string> inlineScript;          ///< manifest: the script text itself
+  std::map<std::string, std::string> settings;      ///< per-line settings (fps=30, schema=10, ...)
+  std::string origin;                     ///< "manifest.tsv: line 7" or the audio/script path
+  std::string error;                      ///< non-empty: a problem found before processing
+};
+
+struct BatchInputs {
+  std::vector<BatchItem> items;  ///< sorted by name; items with `error` fail without processing
+};
+
+/// Per-line setting names a manifest accepts, with what they set in SyncOptions.
+const std::vector<std::string>& manifestSettingNames();
+
+/// Parses a manifest: one item per line, TAB-separated columns
+///   audio <TAB> script [<TAB> name] [<TAB> key=value ...]
+/// `script` is a path to a text file if such a file exists (or it ends in .txt), else the
+/// script text itself. `name` defaults to the audio file's stem; "-" or empty = default.
+/// Columns from the 3rd on that contain '=' are settings (see manifestSettingNames()).
+/// Blank lines and lines starting with '#' are skipped; a first line starting with "audio"
+/// TAB is a header. Paths are relative to the manifest's folder.
+/// A bad line becomes an item with `error` ("manifest.tsv: line 7: ..."); the rest still run.
+/// Throws InputError when no line names an item.
+BatchInputs parseManifest(std::string_view text, const std::filesystem::path& manifestPath);
+
+/// Pairs audio files (.wav .flac .ogg .aif .aiff, any case) with same-named .txt scripts in
+/// `folder` and its sub-folders (skipping `exclude`, e.g. OUTDIR inside the input folder, and
+/// Speak U2's own outputs such as NAME.chart.txt). An audio file without script and a script
+/// without audio become error items. Throws InputError for a missing or empty folder.
+BatchInputs collectFolder(const std::filesystem::path& folder,
+                          const std::optional<std::filesystem::path>& exclude = std::nullopt);
+
+/// Folder or manifest file, by what `input` is.
+BatchInputs collectInputs(const std::filesystem::path& input,
+                          const std::optional<std::filesystem::path>& exclude = std::nullopt);
+
+/// Marks the later of two items with the same output name (case-insensitive, so outputs do not
+/// clash on macOS/Windows shares either) as errors naming the first.
+void markDuplicateNames(BatchInputs& inputs);
+
+/// --shard K/N: 1 <= K <= N. Throws InvalidArgument for anything else ("3/2", "0/4", "x").
+struct Shard {
+  int index = 1;  ///< K, 1-based
+  int count = 1;  ///< N
+};
+Shard parseShard(std::string_view text);
+
+/// 64-bit FNV-1a: stable across machines, compilers and runs (std::hash is not).
+std::uint64_t fnv1a64(std::string_view bytes, std::uint64_t seed = 14695981039346656037ull);
+
+/// Whether an item belongs to shard K/N: fnv1a64(name) % N == K - 1. Depends only on the
+/// output name, so every machine given the same inputs picks the same items.
+bool inShard(const BatchItem& item, const Shard& shard);
+
+/// Content hash of everything that determines an item's outputs: the audio bytes, the script
+/// text, the item's settings and `settingsKey` (the batch-wide options). 16 hex digits.
+/// Throws InputError if the audio or script cannot be read.
+std::string inputHash(const BatchItem& item, std::string_view settingsKey);
+
+/// Result of one item, one row of the summary.
+struct BatchRecord {
+  std::string name;
+  std::string status;         ///< "ok" | "failed"
+  bool resumed = false;       ///< skipped by --resume (numbers are from the finished run)
+  std::string audio;          ///< audio path as given
+  double audioSec = 0.0;
+  double processingSec = 0.0;
+  std::string aligner;
+  double meanConfidence = 0.0;
+  int flaggedWords = 0;
+  int words = 0;
+  std::string inputHash;
+  std::string error;          ///< failed: the message
+  std::vector<std::string> outputs;  ///< files written, relative to OUTDIR
+};
+
+struct BatchSummary {
+  std::string shard;  ///< "1/1", "2/4"
+  std::vector<BatchRecord> records;  ///< sorted by name
+  int failed() const;
+  int ok() const;
+  double audioSec() const;
+};
+
+/// batch-summary.tsv: a header line, then one record per line (columns in the header).
+std::string formatSummaryTsv(const BatchSummary& summary);
+/// batch-summary.json: {"version":1,"shard":"1/1","totals":{...},"items":[...]}.
+std::string formatSummaryJson(const BatchSummary& summary);
+/// Reads a summary written by formatSummaryTsv or formatSummaryJson (by content).
+/// Throws InputError naming the file and line/field.
+BatchSummary parseSummary(std::string_view text, std::string_view sourceName);
+/// Merges shard summaries: one record per name; when a name appears more than once, an "ok"
+/// record wins over "failed", and among equals the later summary wins. Sets shard to "merged".
+BatchSummary mergeSummaries(const std::vector<BatchSummary>& parts);
+
+/// A finished item's record, kept in OUTDIR/.speaku2-batch/NAME.json for --resume.
+std::string formatRecordJson(const BatchRecord& record);
+std::optional<BatchRecord> parseRecordJson(std::string_view text);
+
+enum class ProgressMode { Auto, Bar, Json, None };
+ProgressMode parseProgressMode(std::string_view text);  ///< bar|json|none|auto
+
+struct BatchOptions {
+  SyncOptions sync;        ///< batch-wide options (per-line settings override them)
+  int jobs = 1;            ///< worker threads
+  bool resume = false;
+  Shard shard;
+  ProgressMode progress = ProgressMode::Auto;
+  std::filesystem::path outDir;
+};
+
+/// Progress state handed to the reporter after every item.
+struct BatchProgress {
+  int filesDone = 0;
+  int filesTotal = 0;
+  int filesFailed = 0;
+  double audioSecDone = 0.0;
+  double audioSecTotal = 0.0;  ///< from the audio headers, probed before the batch starts
+  double elapsedSec = 0.0;
+  /// Seconds left, from the audio processed so far: elapsed * (total - done) / done; < 0 unknown.
+  double etaSec() const;
+};
+
+/// One terminal line: "[#####.....]  12/40 files  0.52/1.73 h audio  ETA 3m12s  1 failed".
+std::string formatProgressBar(const BatchProgress& p, int barWidth = 24);
+/// One JSON line (no newline) for an event: "start", "file" (with the record) or "done".
+std::string formatProgressJson(std::string_view event, const BatchProgress& p,
+                               const BatchRecord* record = nullptr);
+
+/// Runs the batch: selects the shard, skips finished items on resume, processes the rest on
+/// `options.jobs` threads, writes per-item records and OUTDIR/batch-summary.{tsv,json}
+/// (batch-summary.K-of-N.{tsv,json} for a shard). A failing item is recorded and the others go
+/// on. `progressOut` receives progress lines (nullptr: none). Throws InputError only for
+/// problems that stop everything (OUTDIR not writable, nothing to do).
+BatchSummary runBatch(const BatchInputs& inputs, const BatchOptions& options,
+                      std::ostream* progressOut);
+
+/// Summary file stem for a shard: "batch-summary" or "batch-summary.2-of-4".
+std::string summaryStem(const Shard& shard);
+
+}  // namespace speaku2::pipeline

@@ -1,0 +1,70 @@
+#pragma once
+// The accuracy harness: align every labelled recording of a folder and score the predicted
+// word boundaries (and visemes) against the labels. docs/accuracy.md is produced with it.
+//
+// (Owner: auto-timing work; the acoustic aligner is scored with the same code.)
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "speaku2/pipeline/sync.hpp"
+
+namespace speaku2::pipeline {
+
+struct LabelWord {
+  double startSec = 0.0;
+  double endSec = 0.0;
+  std::string word;
+};
+
+/// Lower-case letters, digits and apostrophes only ("Printing," -> "printing"), for matching
+/// script words to label tokens.
+std::string normalizeToken(std::string_view word);
+
+/// Pairs (predicted index, label index) of words that match in order: an edit-distance
+/// alignment over normalised tokens, so numbers written differently or a missing word only
+/// leave those words unmatched.
+std::vector<std::pair<std::size_t, std::size_t>> matchWords(const std::vector<std::string>& predicted,
+                                                            const std::vector<std::string>& labels);
+
+struct FileScore {
+  std::string name;
+  std::size_t labelWords = 0;
+  std::size_t matched = 0;
+  std::vector<double> errorsMs;  ///< |predicted - label| for the starts and ends of matched words
+  double visemeAgreement = 0.0;  ///< fraction of 10 ms frames with the same viseme group
+  std::size_t visemeFrames = 0;
+  double audioSec = 0.0;
+  double alignSec = 0.0;         ///< wall time of the alignment
+  std::string error;             ///< non-empty: the file could not be aligned
+  double meanMs() const;
+};
+
+struct SetScore {
+  std::string name;
+  std::vector<FileScore> files;
+  /// Over all boundaries of all files: mean, median, fractions within 20/50/100 ms.
+  double meanMs = 0.0, medianMs = 0.0, within20 = 0.0, within50 = 0.0, within100 = 0.0;
+  double worstFileMeanMs = 0.0;
+  std::string worstFile;
+  std::size_t labelWords = 0, missed = 0, failedFiles = 0;
+  double visemeAgreement = 0.0;  ///< frame-weighted
+  double realTimeFactor = 0.0;   ///< alignment time / audio time
+};
+
+struct EvalOptions {
+  std::filesystem::path dataDir;
+  std::vector<std::string> prefixes;  ///< file name prefixes; empty: every labelled file
+  std::string schema = "16";          ///< viseme schema for frame agreement
+};
+
+/// Scores every NAME.wav in dataDir that has NAME.txt and NAME.words.tsv (and, for visemes,
+/// NAME.phones.tsv), one set per prefix. A file that fails to align is counted in failedFiles
+/// with all its words missed. Throws InputError when the folder has no labelled recordings.
+std::vector<SetScore> evaluate(const Session& session, const EvalOptions& options);
+
+/// The sets as a Markdown table (one row per set), and per-file rows when perFile.
+std::string formatScores(const std::vector<SetScore>& sets, const std::string& aligner, bool perFile);
+
+}  // namespace speaku2::pipeline

@@ -1,0 +1,258 @@
+// runBatch: worker threads over the batch items, resume by content hash, summary files.
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <ostream>
+#include <thread>
+
+#include "speaku2/audio/signal.hpp"
+#include "speaku2/core/data.hpp"
+#include "speaku2/core/error.hpp"
+#include "speaku2/pipeline/batch.hpp"
+
+namespace speaku2::pipeline {
+namespace fs = std::filesystem;
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+constexpr const char* kRecordDir = ".speaku2-batch";
+
+double toDouble(const std::string& key, const std::string& value) {
+  try {
+    std::size_t used = 0;
+    const double v = std::stod(value, &used);
+    if (used == value.size()) return v;
+  } catch (const std::exception&) {
+  }
+  throw InvalidArgument("setting " + key + "=" + value + " is not a number");
+}
+
+// Batch-wide options with an item's per-line settings applied.
+SyncOptions itemOptions(const SyncOptions& base, const BatchItem& item) {
+  SyncOptions o = base;
+  for (const auto& [key, value] : item.settings) {
+    if (key == "fps") {
+      o.fps = toDouble(key, value);
+    } else if (key == "dominance") {
+      o.dominance = toDouble(key, value);
+    } else if (key == "schema") {
+      o.schema = value;
+    } else if (key == "map") {
+      o.mapPath = fs::path(value);
+    } else if (key == "aligner") {
+      o.aligner = value;
+    } else if (key == "strategy") {
+      o.strategy = value;
+    } else if (key == "blendshape") {
+      o.blendshapeNode = value;
+    } else if (key == "lexicon") {
+      o.g2p.lexiconPath = fs::path(value);
+    } else if (key == "g2p") {
+      if (value == "rules") {
+        o.g2p.mode = core::G2pMode::Rules;
+      } else if (value == "dict") {
+        o.g2p.mode = core::G2pMode::Dict;
+      } else if (value == "auto") {
+        o.g2p.mode = core::G2pMode::Auto;
+      } else {
+        throw InvalidArgument("setting g2p=" + value + " must be rules, dict or auto");
+      }
+    }
+  }
+  o.progress = false;  // the batch has its own progress
+  return o;
+}
+
+// Everything in SyncOptions that changes outputs, as one string: a Session cache key and part
+// of the resume hash.
+std::string optionsKey(const SyncOptions& o) {
+  char num[64];
+  std::snprintf(num, sizeof num, "%.6g|%.6g", o.fps, o.dominance);
+  std::string k = std::string(num) + "|" + o.schema + "|" + (o.mapPath ? o.mapPath->string() : "") +
+                  "|" + o.blendshapeNode + "|" + o.aligner + "|" + o.strategy + "|" +
+                  std::to_string(int(o.g2p.mode)) + "|" + o.g2p.dictionaryPath.string() + "|" +
+                  (o.g2p.lexiconPath ? o.g2p.lexiconPath->string() : "") + "|";
+  for (const auto& f : o.formats) k += f + ",";
+  return k;
+}
+
+fs::path recordPath(const fs::path& outDir, const std::string& name) {
+  return outDir / kRecordDir / (name + ".json");
+}
+
+class Reporter {
+ public:
+  Reporter(std::ostream* out, ProgressMode mode, BatchProgress start)
+      : out_(mode == ProgressMode::None ? nullptr : out), mode_(mode), p_(start), t0_(Clock::now()) {
+    if (!out_) return;
+    if (mode_ == ProgressMode::Json) {
+      *out_ << formatProgressJson("start", p_) << "\n" << std::flush;
+    } else {
+      *out_ << "\r" << formatProgressBar(p_) << "\x1b[K" << std::flush;
+    }
+  }
+  void item(const BatchRecord& r, double audioSecForEta) {
+    std::lock_guard<std::mutex> lock(mu_);
+    ++p_.filesDone;
+    if (r.status != "ok") ++p_.filesFailed;
+    p_.audioSecDone += audioSecForEta;
+    p_.elapsedSec = std::chrono::duration<double>(Clock::now() - t0_).count();
+    if (!out_) return;
+    if (mode_ == ProgressMode::Json) {
+      *out_ << formatProgressJson("file", p_, &r) << "\n" << std::flush;
+    } else {
+      if (r.status != "ok") *out_ << "\r\x1b[K" << r.name << ": failed: " << r.error << "\n";
+      *out_ << "\r" << formatProgressBar(p_) << "\x1b[K" << std::flush;
+    }
+  }
+  void done() {
+    std::lock_guard<std::mutex> lock(mu_);
+    p_.elapsedSec = std::chrono::duration<double>(Clock::now() - t0_).count();
+    if (!out_) return;
+    if (mode_ == ProgressMode::Json) {
+      *out_ << formatProgressJson("done", p_) << "\n" << std::flush;
+    } else {
+      *out_ << "\r" << formatProgressBar(p_) << "\x1b[K\n" << std::flush;
+    }
+  }
+
+ private:
+  std::ostream* out_;
+  ProgressMode mode_;
+  BatchProgress p_;
+  Clock::time_point t0_;
+  std::mutex mu_;
+};
+
+struct Worker {
+  std::map<std::string, std::unique_ptr<Session>> sessions;  // one per distinct settings
+};
+
+BatchRecord processItem(const BatchItem& item, const BatchOptions& options, Worker& worker,
+                        double probedSec) {
+  BatchRecord r;
+  r.name = item.name;
+  r.audio = item.audioPath.string();
+  r.audioSec = probedSec;
+  const auto t0 = Clock::now();
+  const fs::path record = recordPath(options.outDir, item.name);
+  try {
+    if (!item.error.empty()) throw InputError(item.error);
+    const SyncOptions opts = itemOptions(options.sync, item);
+    const std::string key = optionsKey(opts);
+    r.inputHash = inputHash(item, key);
+    std::error_code ec;
+    if (options.resume && fs::exists(record, ec)) {
+      if (auto prev = parseRecordJson(core::readTextFile(record))) {
+        bool complete = prev->status == "ok" && prev->inputHash == r.inputHash;
+        for (const auto& o : prev->outputs) complete = complete && fs::exists(options.outDir / o, ec);
+        if (complete) {
+          prev->resumed = true;
+          return *prev;
+        }
+      }
+    }
+    auto& session = worker.sessions[key];
+    if (!session) session = std::make_unique<Session>(opts);
+    SyncRequest req;
+    req.audioPath = item.audioPath;
+    if (item.inlineScript) {
+      req.scriptText = *item.inlineScript;
+      req.scriptName = item.origin;
+    } else {
+      req.scriptText = core::readTextFile(*item.scriptPath);
+      req.scriptName = item.scriptPath->string();
+    }
+    const fs::path rel(item.name);
+    req.outDir = options.outDir / rel.parent_path();
+    req.outputName = rel.filename().string();
+    fs::create_directories(req.outDir, ec);
+    if (ec) throw InputError("batch: cannot create " + req.outDir.string() + ": " + ec.message());
+    const SyncResult res = session->run(req);
+    r.status = "ok";
+    r.audioSec = res.audioSec;
+    r.aligner = res.alignerUsed;
+    r.meanConfidence = res.meanConfidence;
+    r.flaggedWords = res.flaggedWords;
+    r.words = int(res.chart.words.size());
+    for (const auto& w : res.written) {
+      r.outputs.push_back(w.lexically_relative(options.outDir).generic_string());
+    }
+    r.processingSec = std::chrono::duration<double>(Clock::now() - t0).count();
+    fs::create_directories(record.parent_path(), ec);
+    core::writeFileAtomically(record, formatRecordJson(r));
+    return r;
+  } catch (const std::exception& e) {
+    // One bad file never stops the batch: any error (speaku2::Error or not) fails this item.
+    r.status = "failed";
+    r.error = e.what();
+    r.processingSec = std::chrono::duration<double>(Clock::now() - t0).count();
+    std::error_code ec;
+    fs::remove(record, ec);  // its outputs are no longer the result of these inputs
+    return r;
+  }
+}
+
+}  // namespace
+
+BatchSummary runBatch(const BatchInputs& inputs, const BatchOptions& options, std::ostream* progressOut) {
+  std::error_code ec;
+  fs::create_directories(options.outDir, ec);
+  if (!fs::is_directory(options.outDir, ec)) {
+    throw InputError("batch: cannot create output folder " + options.outDir.string() +
+                     "; check the path and its permissions");
+  }
+  checkOutputDir(options.outDir);
+  if (options.jobs < 1) {
+    throw InvalidArgument("batch: --jobs must be at least 1, got " + std::to_string(options.jobs));
+  }
+  std::vector<const BatchItem*> todo;
+  for (const auto& item : inputs.items) {
+    if (inShard(item, options.shard)) todo.push_back(&item);
+  }
+  // Durations from the headers (cheap) for the bar and ETA; a header that does not read is
+  // left to the worker, which reports it as that item's error.
+  std::vector<double> probed(todo.size(), 0.0);
+  BatchProgress start;
+  start.filesTotal = int(todo.size());
+  for (std::size_t i = 0; i < todo.size(); ++i) {
+    if (!todo[i]->error.empty() || todo[i]->audioPath.empty()) continue;
+    try {
+      probed[i] = audio::probeAudio(todo[i]->audioPath).durationSec();
+    } catch (const Error&) {
+    }
+    start.audioSecTotal += probed[i];
+  }
+  ProgressMode mode = options.progress == ProgressMode::Auto ? ProgressMode::Json : options.progress;
+  Reporter reporter(progressOut, mode, start);
+
+  std::vector<BatchRecord> records(todo.size());
+  std::atomic<std::size_t> next{0};
+  auto work = [&] {
+    Worker worker;
+    for (std::size_t i = next++; i < todo.size(); i = next++) {
+      records[i] = processItem(*todo[i], options, worker, probed[i]);
+      reporter.item(records[i], records[i].resumed ? 0.0 : probed[i]);
+    }
+  };
+  const int threads = std::max(1, std::min<int>(options.jobs, int(todo.size())));
+  std::vector<std::thread> pool;
+  for (int t = 1; t < threads; ++t) pool.emplace_back(work);
+  work();
+  for (auto& t : pool) t.join();
+  reporter.done();
+
+  BatchSummary summary;
+  summary.shard = std::to_string(options.shard.index) + "/" + std::to_string(options.shard.count);
+  summary.records = std::move(records);
+  const std::string stem = summaryStem(options.shard);
+  core::writeFileAtomically(options.outDir / (stem + ".tsv"), formatSummaryTsv(summary));
+  core::writeFileAtomically(options.outDir / (stem + ".json"), formatSummaryJson(summary));
+  return summary;
+}
+
+}  // namespace speaku2::pipeline

@@ -1,0 +1,241 @@
+// Batch summary (TSV and JSON), shard merging, and the per-item records --resume reads.
+#include <algorithm>
+#include <cstdio>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "speaku2/core/error.hpp"
+#include "speaku2/pipeline/batch.hpp"
+
+namespace speaku2::pipeline {
+namespace {
+
+using nlohmann::json;
+
+const std::vector<std::string>& tsvColumns() {
+  static const std::vector<std::string> kColumns = {
+      "name",    "status", "resumed", "audio_sec", "processing_sec", "aligner", "mean_confidence",
+      "flagged", "words",  "audio",   "input_hash", "outputs",       "error"};
+  return kColumns;
+}
+
+std::string fixed(double v, int decimals) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
+  return buf;
+}
+
+// TSV cells cannot hold TAB or newline: error messages are flattened.
+std::string cell(std::string s) {
+  for (char& c : s) {
+    if (c == '\t' || c == '\n' || c == '\r') c = ' ';
+  }
+  return s;
+}
+
+json recordToJson(const BatchRecord& r) {
+  return json{{"name", r.name},
+              {"status", r.status},
+              {"resumed", r.resumed},
+              {"audio", r.audio},
+              {"audio_sec", r.audioSec},
+              {"processing_sec", r.processingSec},
+              {"aligner", r.aligner},
+              {"mean_confidence", r.meanConfidence},
+              {"flagged", r.flaggedWords},
+              {"words", r.words},
+              {"input_hash", r.inputHash},
+              {"outputs", r.outputs},
+              {"error", r.error}};
+}
+
+BatchRecord recordFromJson(const json& j) {
+  BatchRecord r;
+  r.name = j.at("name").get<std::string>();
+  r.status = j.at("status").get<std::string>();
+  r.resumed = j.value("resumed", false);
+  r.audio = j.value("audio", "");
+  r.audioSec = j.value("audio_sec", 0.0);
+  r.processingSec = j.value("processing_sec", 0.0);
+  r.aligner = j.value("aligner", "");
+  r.meanConfidence = j.value("mean_confidence", 0.0);
+  r.flaggedWords = j.value("flagged", 0);
+  r.words = j.value("words", 0);
+  r.inputHash = j.value("input_hash", "");
+  r.outputs = j.value("outputs", std::vector<std::string>{});
+  r.error = j.value("error", "");
+  if (r.status != "ok" && r.status != "failed") {
+    throw InputError("status '" + r.status + "' of '" + r.name + "' is not ok or failed");
+  }
+  return r;
+}
+
+double toNumber(const std::string& s, std::string_view src, std::size_t line, const char* col) {
+  try {
+    std::size_t used = 0;
+    const double v = std::stod(s, &used);
+    if (used != s.size()) throw std::invalid_argument(s);
+    return v;
+  } catch (const std::exception&) {
+    throw InputError("batch-merge: " + std::string(src) + ": line " + std::to_string(line) +
+                     ": column " + col + " '" + s + "' is not a number");
+  }
+}
+
+}  // namespace
+
+int BatchSummary::failed() const {
+  return int(std::count_if(records.begin(), records.end(),
+                           [](const BatchRecord& r) { return r.status != "ok"; }));
+}
+int BatchSummary::ok() const { return int(records.size()) - failed(); }
+double BatchSummary::audioSec() const {
+  double s = 0;
+  for (const auto& r : records) s += r.audioSec;
+  return s;
+}
+
+std::string formatSummaryTsv(const BatchSummary& summary) {
+  std::ostringstream out;
+  const auto& cols = tsvColumns();
+  for (std::size_t i = 0; i < cols.size(); ++i) out << (i ? "\t" : "") << cols[i];
+  out << "\n";
+  for (const auto& r : summary.records) {
+    std::string outputs;
+    for (const auto& o : r.outputs) outputs += (outputs.empty() ? "" : ",") + o;
+    out << cell(r.name) << '\t' << r.status << '\t' << (r.resumed ? "yes" : "no") << '\t'
+        << fixed(r.audioSec, 3) << '\t' << fixed(r.processingSec, 3) << '\t' << cell(r.aligner)
+        << '\t' << fixed(r.meanConfidence, 3) << '\t' << r.flaggedWords << '\t' << r.words << '\t'
+        << cell(r.audio) << '\t' << r.inputHash << '\t' << cell(outputs) << '\t' << cell(r.error)
+        << "\n";
+  }
+  return out.str();
+}
+
+std::string formatSummaryJson(const BatchSummary& summary) {
+  json items = json::array();
+  double processing = 0;
+  for (const auto& r : summary.records) {
+    items.push_back(recordToJson(r));
+    processing += r.processingSec;
+  }
+  json j{{"version", 1},
+         {"shard", summary.shard},
+         {"totals",
+          {{"files", summary.records.size()},
+           {"ok", summary.ok()},
+           {"failed", summary.failed()},
+           {"audio_sec", summary.audioSec()},
+           {"processing_sec", processing}}},
+         {"items", items}};
+  return j.dump(2) + "\n";
+}
+
+BatchSummary parseSummary(std::string_view text, std::string_view sourceName) {
+  BatchSummary s;
+  const std::string src(sourceName);
+  std::size_t first = text.find_first_not_of(" \t\r\n");
+  if (first != std::string_view::npos && text[first] == '{') {
+    try {
+      const json j = json::parse(text);
+      if (j.value("version", 0) != 1) {
+        throw InputError("version " + j.value("version", json(nullptr)).dump() + " is not 1");
+      }
+      s.shard = j.value("shard", "");
+      for (const auto& item : j.at("items")) s.records.push_back(recordFromJson(item));
+    } catch (const json::exception& e) {
+      throw InputError("batch-merge: " + src + ": not a batch summary: " + e.what());
+    } catch (const InputError& e) {
+      throw InputError("batch-merge: " + src + ": " + e.what());
+    }
+    return s;
+  }
+  std::istringstream in{std::string(text)};
+  std::string line;
+  std::size_t lineNo = 0;
+  std::map<std::string, std::size_t> col;
+  while (std::getline(in, line)) {
+    ++lineNo;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    std::vector<std::string> cells;
+    std::size_t start = 0;
+    while (true) {
+      const std::size_t tab = line.find('\t', start);
+      cells.push_back(line.substr(start, tab == std::string::npos ? std::string::npos : tab - start));
+      if (tab == std::string::npos) break;
+      start = tab + 1;
+    }
+    if (lineNo == 1) {
+      for (std::size_t i = 0; i < cells.size(); ++i) col[cells[i]] = i;
+      for (const char* need : {"name", "status"}) {
+        if (!col.count(need)) {
+          throw InputError("batch-merge: " + src + ": line 1: not a batch summary (no '" +
+                           need + "' column)");
+        }
+      }
+      continue;
+    }
+    if (line.empty()) continue;
+    auto get = [&](const char* name) -> std::string {
+      auto it = col.find(name);
+      return it != col.end() && it->second < cells.size() ? cells[it->second] : std::string();
+    };
+    BatchRecord r;
+    r.name = get("name");
+    r.status = get("status");
+    if (r.status != "ok" && r.status != "failed") {
+      throw InputError("batch-merge: " + src + ": line " + std::to_string(lineNo) + ": status '" +
+                       r.status + "' is not ok or failed");
+    }
+    r.resumed = get("resumed") == "yes";
+    r.audioSec = toNumber(get("audio_sec"), src, lineNo, "audio_sec");
+    r.processingSec = toNumber(get("processing_sec"), src, lineNo, "processing_sec");
+    r.aligner = get("aligner");
+    r.meanConfidence = toNumber(get("mean_confidence"), src, lineNo, "mean_confidence");
+    r.flaggedWords = int(toNumber(get("flagged"), src, lineNo, "flagged"));
+    r.words = int(toNumber(get("words"), src, lineNo, "words"));
+    r.audio = get("audio");
+    r.inputHash = get("input_hash");
+    std::string outputs = get("outputs");
+    std::size_t p = 0;
+    while (!outputs.empty() && p <= outputs.size()) {
+      const std::size_t comma = outputs.find(',', p);
+      r.outputs.push_back(outputs.substr(p, comma == std::string::npos ? std::string::npos : comma - p));
+      if (comma == std::string::npos) break;
+      p = comma + 1;
+    }
+    r.error = get("error");
+    s.records.push_back(std::move(r));
+  }
+  if (lineNo == 0) throw InputError("batch-merge: " + src + ": empty file");
+  return s;
+}
+
+BatchSummary mergeSummaries(const std::vector<BatchSummary>& parts) {
+  std::map<std::string, BatchRecord> byName;
+  for (const auto& part : parts) {
+    for (const auto& r : part.records) {
+      auto it = byName.find(r.name);
+      if (it == byName.end() || !(it->second.status == "ok" && r.status != "ok")) {
+        byName[r.name] = r;
+      }
+    }
+  }
+  BatchSummary merged;
+  merged.shard = "merged";
+  for (auto& [name, r] : byName) merged.records.push_back(std::move(r));
+  return merged;
+}
+
+std::string formatRecordJson(const BatchRecord& record) { return recordToJson(record).dump(2) + "\n"; }
+
+std::optional<BatchRecord> parseRecordJson(std::string_view text) {
+  try {
+    return recordFromJson(json::parse(text));
+  } catch (const std::exception&) {
+    return std::nullopt;  // an unreadable record only means "not finished": the item reruns
+  }
+}
+
+}  // namespace speaku2::pipeline

@@ -1,0 +1,289 @@
+#include "speaku2/pipeline/eval.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <sstream>
+
+#include "speaku2/core/data.hpp"
+#include "speaku2/core/error.hpp"
+#include "speaku2/core/phoneme.hpp"
+#include "speaku2/core/viseme_schema.hpp"
+
+namespace speaku2::pipeline {
+namespace {
+
+/// Viseme agreement is measured on a 100 fps grid (10 ms frames), as the issue specifies.
+constexpr double kAgreementFps = 100.0;
+
+std::vector<LabelWord> readLabels(const std::filesystem::path& path) {
+  std::vector<LabelWord> out;
+  std::istringstream in(core::readTextFile(path));
+  std::string line;
+  int lineNo = 0;
+  while (std::getline(in, line)) {
+    ++lineNo;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream row(line);
+    LabelWord w;
+    std::string a, b;
+    if (!std::getline(row, a, '\t') || !std::getline(row, b, '\t') || !std::getline(row, w.word)) {
+      throw InputError("eval: " + path.string() + ": line " + std::to_string(lineNo) +
+                       ": expected start<TAB>end<TAB>label");
+    }
+    try {
+      w.startSec = std::stod(a);
+      w.endSec = std::stod(b);
+    } catch (const std::exception&) {
+      throw InputError("eval: " + path.string() + ": line " + std::to_string(lineNo) +
+                       ": non-numeric time");
+    }
+    out.push_back(w);
+  }
+  return out;
+}
+
+/// Per-10 ms-frame viseme group from phone segments; -1 = silence/rest, -2 = unscorable (spn).
+std::vector<int> visemeFrames(const std::vector<LabelWord>& phones, const core::VisemeSchema& schema,
+                              std::size_t frames) {
+  std::vector<int> out(frames, -1);
+  for (const auto& p : phones) {
+    std::string ph = p.word;
+    std::transform(ph.begin(), ph.end(), ph.begin(), [](unsigned char c) { return char(std::toupper(c)); });
+    int group = -1;
+    if (ph == "SPN") {
+      group = -2;
+    } else if (ph != "SIL" && ph != "SP" && !ph.empty()) {
+      const auto plus = ph.find('+');
+      if (plus != std::string::npos) ph = ph.substr(0, plus);
+      const auto parsed = core::phonemeFromArpabet(ph);
+      if (!parsed) {
+        group = -2;
+      } else {
+        try {
+          group = schema.groupOf(*parsed);
+        } catch (const Error&) {
+          group = -2;
+        }
+      }
+    }
+    if (group == schema.restGroup) group = -1;
+    const auto a = std::size_t(std::max(0.0, std::round(p.startSec * kAgreementFps)));
+    const auto b = std::min(frames, std::size_t(std::max(0.0, std::round(p.endSec * kAgreementFps))));
+    for (std::size_t f = a; f < b; ++f) out[f] = group;
+  }
+  return out;
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const std::size_t m = v.size() / 2;
+  return v.size() % 2 ? v[m] : (v[m - 1] + v[m]) / 2;
+}
+
+std::string fixed(double v, int d) {
+  std::ostringstream os;
+  os.setf(std::ios::fixed);
+  os.precision(d);
+  os << v;
+  return os.str();
+}
+
+}  // namespace
+
+std::string normalizeToken(std::string_view word) {
+  std::string out;
+  for (unsigned char c : word) {
+    if (std::isalnum(c)) out.push_back(char(std::tolower(c)));
+    else if (c == '\'') out.push_back('\'');
+    else if (c >= 0x80) out.push_back(char(c));  // keep UTF-8 letters as they are
+  }
+  while (!out.empty() && out.front() == '\'') out.erase(out.begin());
+  while (!out.empty() && out.back() == '\'') out.pop_back();
+  return out;
+}
+
+std::vector<std::pair<std::size_t, std::size_t>> matchWords(const std::vector<std::string>& pred,
+                                                            const std::vector<std::string>& lab) {
+  const std::size_t n = pred.size(), m = lab.size();
+  std::vector<std::string> a(n), b(m);
+  for (std::size_t i = 0; i < n; ++i) a[i] = normalizeToken(pred[i]);
+  for (std::size_t j = 0; j < m; ++j) b[j] = normalizeToken(lab[j]);
+  auto same = [&](std::size_t i, std::size_t j) {
+    if (a[i] == b[j]) return true;
+    // Apostrophes and spelling of contractions differ between tools ("im" vs "i'm").
+    std::string x, y;
+    for (char c : a[i]) if (c != '\'') x.push_back(c);
+    for (char c : b[j]) if (c != '\'') y.push_back(c);
+    return !x.empty() && x == y;
+  };
+  // Edit distance: substitution/insertion/deletion cost 1, match 0.
+  std::vector<std::vector<int>> d(n + 1, std::vector<int>(m + 1, 0));
+  for (std::size_t i = 0; i <= n; ++i) d[i][0] = int(i);
+  for (std::size_t j = 0; j <= m; ++j) d[0][j] = int(j);
+  for (std::size_t i = 1; i <= n; ++i) {
+    for (std::size_t j = 1; j <= m; ++j) {
+      d[i][j] = std::min({d[i - 1][j] + 1, d[i][j - 1] + 1, d[i - 1][j - 1] + (same(i - 1, j - 1) ? 0 : 1)});
+    }
+  }
+  std::vector<std::pair<std::size_t, std::size_t>> pairs;
+  std::size_t i = n, j = m;
+  while (i > 0 && j > 0) {
+    if (same(i - 1, j - 1) && d[i][j] == d[i - 1][j - 1]) {
+      pairs.emplace_back(i - 1, j - 1);
+      --i;
+      --j;
+    } else if (d[i][j] == d[i - 1][j - 1] + 1) {
+      --i;
+      --j;
+    } else if (d[i][j] == d[i - 1][j] + 1) {
+      --i;
+    } else {
+      --j;
+    }
+  }
+  std::reverse(pairs.begin(), pairs.end());
+  return pairs;
+}
+
+double FileScore::meanMs() const {
+  if (errorsMs.empty()) return 0.0;
+  double s = 0.0;
+  for (double e : errorsMs) s += e;
+  return s / double(errorsMs.size());
+}
+
+std::vector<SetScore> evaluate(const Session& session, const EvalOptions& options) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!fs::is_directory(options.dataDir, ec)) {
+    throw InputError("eval: " + options.dataDir.string() + " is not a folder");
+  }
+  std::vector<fs::path> wavs;
+  for (const auto& e : fs::directory_iterator(options.dataDir)) {
+    const auto& p = e.path();
+    if (p.extension() != ".wav") continue;
+    const fs::path base = p.parent_path() / p.stem();
+    if (fs::exists(base.string() + ".txt") && fs::exists(base.string() + ".words.tsv")) wavs.push_back(p);
+  }
+  std::sort(wavs.begin(), wavs.end());
+  const std::vector<std::string> prefixes = options.prefixes.empty() ? std::vector<std::string>{""} : options.prefixes;
+  const core::VisemeSchema schema = core::loadSchema(options.schema);
+  std::vector<SetScore> sets;
+  for (const auto& prefix : prefixes) {
+    SetScore set;
+    set.name = prefix.empty() ? "all" : prefix;
+    double alignSec = 0.0, audioSec = 0.0;
+    std::vector<double> all;
+    std::size_t agreeFrames = 0, totalFrames = 0;
+    for (const auto& wav : wavs) {
+      const std::string stem = wav.stem().string();
+      if (stem.rfind(prefix, 0) != 0) continue;
+      const std::string base = (wav.parent_path() / wav.stem()).string();
+      FileScore fsc;
+      fsc.name = stem;
+      const auto labels = readLabels(base + ".words.tsv");
+      fsc.labelWords = labels.size();
+      try {
+        const auto t0 = std::chrono::steady_clock::now();
+        const auto out = session.align(wav, core::readTextFile(base + ".txt"), base + ".txt");
+        fsc.alignSec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        fsc.audioSec = out.audioSec;
+        std::vector<std::string> pw, lw;
+        for (const auto& w : out.chart.words) pw.push_back(w.text);
+        for (const auto& w : labels) lw.push_back(w.word);
+        for (const auto& [pi, li] : matchWords(pw, lw)) {
+          fsc.errorsMs.push_back(std::abs(out.chart.words[pi].startSec - labels[li].startSec) * 1000.0);
+          fsc.errorsMs.push_back(std::abs(out.chart.words[pi].endSec - labels[li].endSec) * 1000.0);
+          ++fsc.matched;
+        }
+        if (fs::exists(base + ".phones.tsv")) {
+          const auto frames = std::size_t(std::ceil(out.audioSec * kAgreementFps));
+          const auto truth = visemeFrames(readLabels(base + ".phones.tsv"), schema, frames);
+          std::vector<LabelWord> predPhones;
+          for (const auto& p : out.chart.phones) predPhones.push_back({p.startSec, p.endSec, p.phone});
+          const auto pred = visemeFrames(predPhones, schema, frames);
+          std::size_t agree = 0, n = 0;
+          for (std::size_t f = 0; f < frames; ++f) {
+            if (truth[f] == -2) continue;
+            ++n;
+            if (truth[f] == pred[f]) ++agree;
+          }
+          fsc.visemeFrames = n;
+          fsc.visemeAgreement = n ? double(agree) / double(n) : 0.0;
+          agreeFrames += agree;
+          totalFrames += n;
+        }
+      } catch (const Error& e) {
+        fsc.error = e.what();
+        ++set.failedFiles;
+      }
+      set.labelWords += fsc.labelWords;
+      set.missed += fsc.labelWords - fsc.matched;
+      all.insert(all.end(), fsc.errorsMs.begin(), fsc.errorsMs.end());
+      alignSec += fsc.alignSec;
+      audioSec += fsc.audioSec;
+      if (fsc.error.empty() && fsc.meanMs() > set.worstFileMeanMs) {
+        set.worstFileMeanMs = fsc.meanMs();
+        set.worstFile = stem;
+      }
+      set.files.push_back(std::move(fsc));
+    }
+    if (set.files.empty()) continue;
+    if (!all.empty()) {
+      double s = 0.0;
+      std::size_t w20 = 0, w50 = 0, w100 = 0;
+      for (double e : all) {
+        s += e;
+        w20 += e <= 20.0;
+        w50 += e <= 50.0;
+        w100 += e <= 100.0;
+      }
+      const double n = double(all.size());
+      set.meanMs = s / n;
+      set.medianMs = median(all);
+      set.within20 = double(w20) / n;
+      set.within50 = double(w50) / n;
+      set.within100 = double(w100) / n;
+    }
+    set.visemeAgreement = totalFrames ? double(agreeFrames) / double(totalFrames) : 0.0;
+    set.realTimeFactor = audioSec > 0 ? alignSec / audioSec : 0.0;
+    sets.push_back(std::move(set));
+  }
+  if (sets.empty()) {
+    throw InputError("eval: no labelled recordings (NAME.wav + NAME.txt + NAME.words.tsv) in " +
+                     options.dataDir.string() + " matching the prefixes");
+  }
+  return sets;
+}
+
+std::string formatScores(const std::vector<SetScore>& sets, const std::string& aligner, bool perFile) {
+  std::ostringstream os;
+  os << "| set | aligner | files | words | missed | failed | mean ms | median ms | <=20 ms | <=50 ms "
+        "| <=100 ms | worst file (mean ms) | viseme agreement | RTF |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& s : sets) {
+    os << "| " << s.name << " | " << aligner << " | " << s.files.size() << " | " << s.labelWords << " | "
+       << s.missed << " | " << s.failedFiles << " | " << fixed(s.meanMs, 1) << " | " << fixed(s.medianMs, 1)
+       << " | " << fixed(100 * s.within20, 1) << "% | " << fixed(100 * s.within50, 1) << "% | "
+       << fixed(100 * s.within100, 1) << "% | " << s.worstFile << " (" << fixed(s.worstFileMeanMs, 1)
+       << ") | " << fixed(100 * s.visemeAgreement, 1) << "% | " << fixed(s.realTimeFactor, 4) << " |\n";
+  }
+  if (perFile) {
+    os << "\n| file | words | matched | mean ms | median ms | viseme agreement | error |\n"
+          "|---|---|---|---|---|---|---|\n";
+    for (const auto& s : sets) {
+      for (const auto& f : s.files) {
+        os << "| " << f.name << " | " << f.labelWords << " | " << f.matched << " | " << fixed(f.meanMs(), 1)
+           << " | " << fixed(median(f.errorsMs), 1) << " | " << fixed(100 * f.visemeAgreement, 1) << "% | "
+           << f.error << " |\n";
+      }
+    }
+  }
+  return os.str();
+}
+
+}  // namespace speaku2::pipeline

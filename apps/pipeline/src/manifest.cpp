@@ -1,0 +1,267 @@
+// Batch inputs: manifest TSV parsing, folder pairing, duplicate output names.
+#include <algorithm>
+#include <cctype>
+#include <set>
+
+#include "speaku2/core/data.hpp"
+#include "speaku2/core/error.hpp"
+#include "speaku2/pipeline/batch.hpp"
+
+namespace speaku2::pipeline {
+namespace fs = std::filesystem;
+namespace {
+
+std::string lower(std::string_view s) {
+  std::string out(s);
+  for (char& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return out;
+}
+
+std::string trim(std::string_view s) {
+  std::size_t b = 0, e = s.size();
+  while (b < e && std::isspace(static_cast<unsigned char>(s[b]))) ++b;
+  while (e > b && std::isspace(static_cast<unsigned char>(s[e - 1]))) --e;
+  return std::string(s.substr(b, e - b));
+}
+
+std::vector<std::string> splitTabs(std::string_view line) {
+  std::vector<std::string> out;
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t tab = line.find('\t', start);
+    out.push_back(trim(line.substr(start, tab == std::string_view::npos ? std::string_view::npos : tab - start)));
+    if (tab == std::string_view::npos) break;
+    start = tab + 1;
+  }
+  return out;
+}
+
+bool isAudioExtension(const fs::path& p) {
+  static const std::set<std::string> kAudio = {".wav", ".flac", ".ogg", ".aif", ".aiff"};
+  return kAudio.count(lower(p.extension().string())) > 0;
+}
+
+// Speak U2's own text outputs, which may sit next to the inputs when OUTDIR is the input folder.
+bool isOwnOutput(const fs::path& p) {
+  const std::string n = lower(p.filename().string());
+  for (const char* suffix : {".chart.txt", ".review.txt", ".labels.txt", ".words.txt"}) {
+    const std::string s(suffix);
+    if (n.size() > s.size() && n.compare(n.size() - s.size(), s.size(), s) == 0) return true;
+  }
+  return false;
+}
+
+std::string genericRelative(const fs::path& p, const fs::path& base) {
+  return p.lexically_relative(base).generic_string();
+}
+
+}  // namespace
+
+const std::vector<std::string>& manifestSettingNames() {
+  static const std::vector<std::string> kNames = {"fps",       "schema",   "map",
+                                                   "dominance", "aligner",  "strategy",
+                                                   "blendshape", "lexicon", "g2p"};
+  return kNames;
+}
+
+BatchInputs parseManifest(std::string_view text, const fs::path& manifestPath) {
+  BatchInputs out;
+  const fs::path base = manifestPath.has_parent_path() ? manifestPath.parent_path() : fs::path(".");
+  const std::string src = manifestPath.string();
+  std::size_t lineNo = 0;
+  std::size_t pos = 0;
+  bool any = false;
+  while (pos <= text.size()) {
+    const std::size_t nl = text.find('\n', pos);
+    std::string_view line = text.substr(pos, nl == std::string_view::npos ? std::string_view::npos : nl - pos);
+    pos = nl == std::string_view::npos ? text.size() + 1 : nl + 1;
+    ++lineNo;
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    if (lineNo == 1 && line.size() >= 3 && line.substr(0, 3) == "\xEF\xBB\xBF") line.remove_prefix(3);
+    const std::string t = trim(line);
+    if (t.empty() || t[0] == '#') continue;
+    const auto cols = splitTabs(line);
+    if (lineNo == 1 || !any) {
+      if (lower(cols[0]) == "audio" && cols.size() >= 2) continue;  // header line
+    }
+    any = true;
+    BatchItem item;
+    item.origin = src + ": line " + std::to_string(lineNo);
+    auto bad = [&](const std::string& what) {
+      item.error = item.origin + ": " + what;
+      if (item.name.empty()) item.name = "line-" + std::to_string(lineNo);
+      out.items.push_back(item);
+    };
+    if (cols.size() < 2 || cols[1].empty()) {
+      bad("expected at least 2 TAB-separated columns (audio, script), found " +
+          std::to_string(cols[1].empty() && cols.size() >= 2 ? 1 : cols.size()) +
+          "; columns are: audio<TAB>script[<TAB>name][<TAB>key=value...]");
+      continue;
+    }
+    if (cols[0].empty()) {
+      bad("the audio column is empty");
+      continue;
+    }
+    const fs::path audio = base / cols[0];
+    item.audioPath = audio;
+    item.name = fs::path(cols[0]).stem().generic_string();
+    std::size_t firstSetting = 2;
+    if (cols.size() >= 3 && cols[2].find('=') == std::string::npos) {
+      if (!cols[2].empty() && cols[2] != "-") item.name = cols[2];
+      firstSetting = 3;
+    }
+    std::string settingError;
+    for (std::size_t c = firstSetting; c < cols.size(); ++c) {
+      if (cols[c].empty()) continue;
+      const std::size_t eq = cols[c].find('=');
+      if (eq == std::string::npos) {
+        settingError = "column " + std::to_string(c + 1) + " '" + cols[c] + "' is not key=value";
+        break;
+      }
+      const std::string key = lower(trim(cols[c].substr(0, eq)));
+      const std::string value = trim(cols[c].substr(eq + 1));
+      const auto& names = manifestSettingNames();
+      if (std::find(names.begin(), names.end(), key) == names.end()) {
+        std::string list;
+        for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
+        settingError = "unknown setting '" + key + "' (known: " + list + ")";
+        break;
+      }
+      if (value.empty()) {
+        settingError = "setting '" + key + "' has no value";
+        break;
+      }
+      item.settings[key] = value;
+    }
+    if (!settingError.empty()) {
+      bad(settingError);
+      continue;
+    }
+    if (item.name.find("..") != std::string::npos || fs::path(item.name).is_absolute()) {
+      bad("output name '" + item.name + "' must stay inside OUTDIR (no '..', not absolute)");
+      continue;
+    }
+    // Script: a file if it exists or looks like one, else inline text.
+    const fs::path scriptFile = base / cols[1];
+    std::error_code ec;
+    const bool looksLikeFile = lower(fs::path(cols[1]).extension().string()) == ".txt" &&
+                               cols[1].find(' ') == std::string::npos;
+    if (fs::is_regular_file(scriptFile, ec) || looksLikeFile) {
+      item.scriptPath = scriptFile;
+      if (!fs::is_regular_file(scriptFile, ec)) {
+        item.error = item.origin + ": script file " + scriptFile.string() +
+                     " does not exist (a script given inline must not end in .txt)";
+      }
+    } else {
+      item.inlineScript = cols[1];
+    }
+    if (item.error.empty() && !fs::exists(audio, ec)) {
+      item.error = item.origin + ": audio file " + audio.string() + " does not exist";
+    }
+    out.items.push_back(std::move(item));
+  }
+  if (out.items.empty()) {
+    throw InputError("batch: " + src + ": the manifest lists no recordings (expected lines "
+                     "audio<TAB>script[<TAB>name][<TAB>key=value...]; '#' starts a comment)");
+  }
+  std::stable_sort(out.items.begin(), out.items.end(),
+                   [](const BatchItem& a, const BatchItem& b) { return a.name < b.name; });
+  markDuplicateNames(out);
+  return out;
+}
+
+BatchInputs collectFolder(const fs::path& folder, const std::optional<fs::path>& exclude) {
+  std::error_code ec;
+  if (!fs::is_directory(folder, ec)) {
+    throw InputError("batch: " + folder.string() + ": no such folder");
+  }
+  std::map<std::string, fs::path> audio, scripts;  // by relative path without extension
+  std::vector<std::pair<std::string, fs::path>> audioDupes;
+  const fs::path excludeCanon = exclude ? fs::weakly_canonical(*exclude, ec) : fs::path();
+  fs::recursive_directory_iterator it(folder, fs::directory_options::skip_permission_denied, ec), end;
+  if (ec) throw InputError("batch: " + folder.string() + ": cannot list: " + ec.message());
+  for (; it != end; it.increment(ec)) {
+    if (ec) throw InputError("batch: " + folder.string() + ": cannot list: " + ec.message());
+    const fs::path p = it->path();
+    const std::string fname = p.filename().string();
+    if (it->is_directory(ec)) {
+      if ((exclude && fs::weakly_canonical(p, ec) == excludeCanon) || (!fname.empty() && fname[0] == '.')) {
+        it.disable_recursion_pending();
+      }
+      continue;
+    }
+    if (!fname.empty() && fname[0] == '.') continue;
+    const std::string key = genericRelative(fs::path(p).replace_extension(), folder);
+    if (isAudioExtension(p)) {
+      if (!audio.emplace(key, p).second) audioDupes.emplace_back(key, p);
+    } else if (lower(p.extension().string()) == ".txt" && !isOwnOutput(p)) {
+      scripts.emplace(key, p);
+    }
+  }
+  BatchInputs out;
+  for (const auto& [key, path] : audio) {
+    BatchItem item;
+    item.name = key;
+    item.audioPath = path;
+    item.origin = path.string();
+    auto s = scripts.find(key);
+    if (s == scripts.end()) {
+      item.error = "batch: " + path.string() + ": no script: expected " +
+                   (fs::path(path).replace_extension(".txt")).string() +
+                   " next to it (same name, .txt)";
+    } else {
+      item.scriptPath = s->second;
+    }
+    out.items.push_back(std::move(item));
+  }
+  for (const auto& [key, path] : audioDupes) {
+    BatchItem item;
+    item.name = key;
+    item.audioPath = path;
+    item.origin = path.string();
+    item.error = "batch: " + path.string() + ": another audio file has the same name (" +
+                 audio[key].string() + "); outputs would clash, rename one";
+    out.items.push_back(std::move(item));
+  }
+  for (const auto& [key, path] : scripts) {
+    if (audio.count(key)) continue;
+    BatchItem item;
+    item.name = key;
+    item.scriptPath = path;
+    item.origin = path.string();
+    item.error = "batch: " + path.string() + ": script without a recording: expected " +
+                 (fs::path(path).replace_extension(".wav")).string() + " (or .flac/.ogg/.aiff)";
+    out.items.push_back(std::move(item));
+  }
+  if (out.items.empty()) {
+    throw InputError("batch: " + folder.string() + ": no recordings found (expected NAME.wav with "
+                     "NAME.txt next to it, or a manifest file)");
+  }
+  std::stable_sort(out.items.begin(), out.items.end(),
+                   [](const BatchItem& a, const BatchItem& b) { return a.name < b.name; });
+  markDuplicateNames(out);
+  return out;
+}
+
+BatchInputs collectInputs(const fs::path& input, const std::optional<fs::path>& exclude) {
+  std::error_code ec;
+  if (fs::is_directory(input, ec)) return collectFolder(input, exclude);
+  if (!fs::exists(input, ec)) {
+    throw InputError("batch: " + input.string() + ": no such file or folder (give a folder of "
+                     "NAME.wav + NAME.txt, or a manifest TSV)");
+  }
+  return parseManifest(core::readTextFile(input), input);
+}
+
+void markDuplicateNames(BatchInputs& inputs) {
+  std::map<std::string, const BatchItem*> seen;
+  for (auto& item : inputs.items) {
+    auto [it, fresh] = seen.emplace(lower(item.name), &item);
+    if (!fresh && item.error.empty()) {
+      item.error = item.origin + ": duplicate output name '" + item.name + "' (also used by " +
+                   it->second->origin + "); give one of them another name";
+    }
+  }
+}
+
+}  // namespace speaku2::pipeline

@@ -1,0 +1,80 @@
+// Sharding and content hashing for batch runs.
+#include <cerrno>
+#include <charconv>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+
+#include "speaku2/core/data.hpp"
+#include "speaku2/core/error.hpp"
+#include "speaku2/pipeline/batch.hpp"
+
+namespace speaku2::pipeline {
+
+std::uint64_t fnv1a64(std::string_view bytes, std::uint64_t seed) {
+  // FNV-1a, 64-bit (Fowler, Noll, Vo; http://www.isthe.com/chongo/tech/comp/fnv/): the prime
+  // 2^40 + 2^8 + 0xb3. Not cryptographic: it identifies inputs, it does not defend against
+  // someone crafting collisions.
+  constexpr std::uint64_t kPrime = 1099511628211ull;
+  std::uint64_t h = seed;
+  for (const char c : bytes) {
+    h ^= static_cast<unsigned char>(c);
+    h *= kPrime;
+  }
+  return h;
+}
+
+Shard parseShard(std::string_view text) {
+  const std::size_t slash = text.find('/');
+  Shard s;
+  auto num = [&](std::string_view part, int& out) {
+    const auto r = std::from_chars(part.data(), part.data() + part.size(), out);
+    return r.ec == std::errc() && r.ptr == part.data() + part.size() && !part.empty();
+  };
+  if (slash == std::string_view::npos || !num(text.substr(0, slash), s.index) ||
+      !num(text.substr(slash + 1), s.count) || s.count < 1 || s.index < 1 || s.index > s.count) {
+    throw InvalidArgument("batch: --shard '" + std::string(text) +
+                          "' must be K/N with 1 <= K <= N (e.g. 2/8; with a 0-based scheduler "
+                          "index use $((INDEX+1))/N)");
+  }
+  return s;
+}
+
+bool inShard(const BatchItem& item, const Shard& shard) {
+  return fnv1a64(item.name) % std::uint64_t(shard.count) == std::uint64_t(shard.index - 1);
+}
+
+std::string inputHash(const BatchItem& item, std::string_view settingsKey) {
+  std::uint64_t h = fnv1a64("speaku2-batch-v1");
+  std::ifstream in(item.audioPath, std::ios::binary);
+  if (!in) {
+    throw InputError("batch: " + item.audioPath.string() + ": cannot open for reading: " +
+                     std::strerror(errno));
+  }
+  std::vector<char> buf(1 << 16);
+  while (in) {
+    in.read(buf.data(), static_cast<std::streamsize>(buf.size()));
+    h = fnv1a64(std::string_view(buf.data(), static_cast<std::size_t>(in.gcount())), h);
+  }
+  if (in.bad()) throw InputError("batch: " + item.audioPath.string() + ": read error");
+  const std::string script = item.inlineScript ? *item.inlineScript
+                                               : core::readTextFile(item.scriptPath.value_or(""));
+  // Separators keep "ab"+"c" and "a"+"bc" apart.
+  h = fnv1a64("\x1fscript\x1f", h);
+  h = fnv1a64(script, h);
+  for (const auto& [k, v] : item.settings) {
+    h = fnv1a64("\x1f" + k + "=" + v, h);
+  }
+  h = fnv1a64("\x1foptions\x1f", h);
+  h = fnv1a64(settingsKey, h);
+  char hex[17];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
+  return hex;
+}
+
+std::string summaryStem(const Shard& shard) {
+  if (shard.count == 1) return "batch-summary";
+  return "batch-summary." + std::to_string(shard.index) + "-of-" + std::to_string(shard.count);
+}
+
+}  // namespace speaku2::pipeline
