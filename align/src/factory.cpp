@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <mutex>
 
+#include "speaku2/align/acoustic_aligner.hpp"
 #include "speaku2/align/energy_aligner.hpp"
 #include "speaku2/core/error.hpp"
 
@@ -44,6 +45,7 @@ void registerBuiltinAligners(Registry& r) {
                   return std::make_unique<EnergyAligner>(o);
                 },
                 [](const AlignerConfig&) { return true; }, -100});
+  addLocked(r, {"acoustic", makeAcousticAligner, acousticAvailable, 10});
 }
 
 Registry& ready() {
