@@ -61,11 +61,13 @@ cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSPEAKU2_WERROR=
 cmake --build "$build" -j"$(nproc)"
 
 if [ "$mode" = demo ]; then
+  # The main job on the bundled recording: align the script, keyframe it, write every format
+  # (timings, Maya/Blender scripts, the animated demo head as glTF, TextGrid, Rhubarb cues ...).
   out="$root/out/demo"
   mkdir -p "$out"
-  "$build/apps/speaku2" keys "$root/test_audio/demo.chart.txt" --fps 24 -o "$out"
-  echo "demo: wrote the keyframes to $out"
-  ls -l "$out"
+  "$build/apps/speaku2" sync "$root/test_audio/demo.wav" --script "$root/test_audio/demo.txt" \
+    --format all -o "$out"
+  echo "demo: wrote the lip-sync of test_audio/demo.wav to $out"
 else
   ctest --test-dir "$build" --output-on-failure -j"$(nproc)"
 fi
