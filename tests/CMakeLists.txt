@@ -16,6 +16,10 @@ endfunction()
 
 speaku2_add_test_suite(core_tests speaku2::core core)
 speaku2_add_test_suite(audio_tests speaku2::audio audio)
+# The audio tests write their fixtures (every PCM width, float, FLAC, OGG) with libsndfile itself.
+if(TARGET audio_tests)
+  target_link_libraries(audio_tests PRIVATE PkgConfig::SNDFILE)
+endif()
 speaku2_add_test_suite(align_tests speaku2::align align)
 speaku2_add_test_suite(formats_tests speaku2::formats formats)
 # CLI end-to-end tests run the built binary (SPEAKU2_BINARY) on bundled data.

@@ -8,6 +8,7 @@
 #include <complex>
 #include <memory>
 #include <numbers>
+#include <optional>
 #include <string>
 
 #include "speaku2/core/error.hpp"
@@ -72,32 +73,85 @@ std::vector<float> powerSpectrum(const std::vector<float>& frame) {
   return power;
 }
 
-void highPassInPlace(std::vector<float>& samples, int sampleRateHz, double cutoffHz) {
-  if (!(cutoffHz > 0.0) || cutoffHz >= sampleRateHz / 2.0) {
-    throw InvalidArgument("audio: high-pass cutoff must be in (0, " +
-                          std::to_string(sampleRateHz / 2) + ") Hz, got " +
-                          std::to_string(cutoffHz));
+namespace {
+
+/// RBJ Audio EQ Cookbook high-pass biquad (Q = 1/sqrt(2): 2nd-order Butterworth), direct form I
+/// in double precision. Stateful, so a long signal can be filtered sample by sample.
+class HighPassBiquad {
+ public:
+  HighPassBiquad(int sampleRateHz, double cutoffHz) {
+    if (!(cutoffHz > 0.0) || cutoffHz >= sampleRateHz / 2.0) {
+      throw InvalidArgument("audio: high-pass cutoff must be in (0, " +
+                            std::to_string(sampleRateHz / 2) + ") Hz, got " +
+                            std::to_string(cutoffHz));
+    }
+    const double w0 = 2.0 * std::numbers::pi * cutoffHz / sampleRateHz;
+    const double alpha = std::sin(w0) / (2.0 * kButterworthQ);
+    const double cosw = std::cos(w0);
+    const double a0 = 1.0 + alpha;
+    b0_ = (1.0 + cosw) / 2.0 / a0;
+    b1_ = -(1.0 + cosw) / a0;
+    b2_ = b0_;
+    a1_ = -2.0 * cosw / a0;
+    a2_ = (1.0 - alpha) / a0;
   }
-  // RBJ Audio EQ Cookbook high-pass biquad, Q = 1/sqrt(2) (Butterworth).
-  const double w0 = 2.0 * std::numbers::pi * cutoffHz / sampleRateHz;
-  const double alpha = std::sin(w0) / (2.0 * kButterworthQ);
-  const double cosw = std::cos(w0);
-  const double a0 = 1.0 + alpha;
-  const double b0 = (1.0 + cosw) / 2.0 / a0;
-  const double b1 = -(1.0 + cosw) / a0;
-  const double b2 = b0;
-  const double a1 = -2.0 * cosw / a0;
-  const double a2 = (1.0 - alpha) / a0;
-  double x1 = 0, x2 = 0, y1 = 0, y2 = 0;
-  for (float& s : samples) {
+  float operator()(float s) {
     const double x0 = s;
-    const double y0 = b0 * x0 + b1 * x1 + b2 * x2 - a1 * y1 - a2 * y2;
-    x2 = x1;
-    x1 = x0;
-    y2 = y1;
-    y1 = y0;
-    s = static_cast<float>(y0);
+    const double y0 = b0_ * x0 + b1_ * x1_ + b2_ * x2_ - a1_ * y1_ - a2_ * y2_;
+    x2_ = x1_;
+    x1_ = x0;
+    y2_ = y1_;
+    y1_ = y0;
+    return static_cast<float>(y0);
   }
+
+ private:
+  double b0_ = 1, b1_ = 0, b2_ = 0, a1_ = 0, a2_ = 0;
+  double x1_ = 0, x2_ = 0, y1_ = 0, y2_ = 0;
+};
+
+/// Filtered samples of [first, last) of the signal, produced on demand and forgotten once no
+/// frame needs them, so analysing an hour of audio holds a few kB of samples, not a copy.
+class SampleWindow {
+ public:
+  SampleWindow(const std::vector<float>& samples, std::size_t first, std::size_t last,
+               std::optional<HighPassBiquad> filter)
+      : samples_(samples), first_(first), count_(last > first ? last - first : 0),
+        filter_(std::move(filter)) {}
+  std::size_t size() const { return count_; }
+  /// Sample i of the range (0 beyond its end). Requests must not go back before the start of
+  /// the last dropFrontTo() call.
+  float at(std::size_t i) {
+    if (i >= count_) return 0.0f;
+    while (bufStart_ + buf_.size() <= i) {
+      float v = samples_[first_ + bufStart_ + buf_.size()];
+      if (filter_) v = (*filter_)(v);
+      buf_.push_back(v);
+    }
+    return buf_[i - bufStart_];
+  }
+  void dropFrontTo(std::size_t i) {
+    constexpr std::size_t kKeepSamples = 1 << 14;  // drop in batches: erase is O(buffer)
+    if (i <= bufStart_ + kKeepSamples) return;
+    const std::size_t n = std::min(i - bufStart_, buf_.size());
+    buf_.erase(buf_.begin(), buf_.begin() + static_cast<std::ptrdiff_t>(n));
+    bufStart_ += n;
+  }
+
+ private:
+  const std::vector<float>& samples_;
+  std::size_t first_;
+  std::size_t count_;
+  std::optional<HighPassBiquad> filter_;
+  std::vector<float> buf_;
+  std::size_t bufStart_ = 0;
+};
+
+}  // namespace
+
+void highPassInPlace(std::vector<float>& samples, int sampleRateHz, double cutoffHz) {
+  HighPassBiquad filter(sampleRateHz, cutoffHz);
+  for (float& s : samples) s = filter(s);
 }
 
 Features analyze(const Signal& signal, const FeatureOptions& options, double startSec,
@@ -117,9 +171,10 @@ Features analyze(const Signal& signal, const FeatureOptions& options, double sta
   const int rate = signal.sampleRateHz;
   const auto first = static_cast<std::size_t>(std::llround(startSec * rate));
   const auto last = std::min(signal.samples.size(), static_cast<std::size_t>(std::llround(endSec * rate)));
-  std::vector<float> x(signal.samples.begin() + static_cast<std::ptrdiff_t>(first),
-                       signal.samples.begin() + static_cast<std::ptrdiff_t>(std::max(first, last)));
-  if (options.highPass && !x.empty()) highPassInPlace(x, rate, options.highPassHz);
+  // Samples are high-passed as the frames advance: no copy of the range is made.
+  std::optional<HighPassBiquad> filter;
+  if (options.highPass) filter.emplace(rate, options.highPassHz);
+  SampleWindow x(signal.samples, first, last, filter);
 
   Features f;
   const auto frameLen = static_cast<std::size_t>(std::llround(options.frameMs * rate / 1000.0));
@@ -128,7 +183,7 @@ Features analyze(const Signal& signal, const FeatureOptions& options, double sta
   f.frameSec = double(frameLen) / rate;
   f.startSec = double(first) / rate;
   f.sampleRateHz = rate;
-  if (x.empty()) return f;
+  if (x.size() == 0) return f;
   // FFT size: next even power of two >= frame length (KissFFT real FFTs need even sizes).
   std::size_t nfft = 2;
   while (nfft < frameLen) nfft *= 2;
@@ -168,12 +223,13 @@ Features analyze(const Signal& signal, const FeatureOptions& options, double sta
 
   for (std::size_t t = 0; t < frames; ++t) {
     const std::size_t off = t * hop;
+    x.dropFrontTo(off);
     std::fill(buf.begin(), buf.end(), 0.0f);
     double sumSq = 0.0;
     std::size_t crossings = 0;
     std::size_t n = 0;
     for (std::size_t i = 0; i < frameLen; ++i) {
-      const float v = off + i < x.size() ? x[off + i] : 0.0f;
+      const float v = x.at(off + i);
       raw[i] = v;
       buf[i] = v * window[i];
       sumSq += double(v) * v;

@@ -109,7 +109,7 @@ AudioInfo probeAudio(const std::filesystem::path& path) {
   return toInfo(path, info);
 }
 
-Signal loadAudio(const std::filesystem::path& path, int targetRateHz) {
+Signal loadAudio(const std::filesystem::path& path, int targetRateHz, const LoadProgress& onProgress) {
   if (targetRateHz <= 0) {
     throw InvalidArgument("audio: target sample rate must be positive, got " +
                           std::to_string(targetRateHz) + " Hz");
@@ -175,6 +175,7 @@ Signal loadAudio(const std::filesystem::path& path, int targetRateHz) {
     } else {
       signal.samples.insert(signal.samples.end(), mono.begin(), mono.begin() + got);
     }
+    if (onProgress) onProgress(std::min(1.0, double(readTotal) / double(info.frames)));
   }
   if (sf_error(file.get()) != SF_ERR_NO_ERROR) {
     throw InputError("audio: " + path.string() + ": read error after " +

@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -37,9 +38,16 @@ struct Signal {
 /// header, zero samples.
 AudioInfo probeAudio(const std::filesystem::path& path);
 
-/// Reads, downmixes and resamples to `targetRateHz`, streaming in blocks so memory stays
-/// bounded by the output (one hour at 16 kHz is 230 MB of floats).
-/// Throws InputError naming the file for anything probeAudio rejects or a read error.
-Signal loadAudio(const std::filesystem::path& path, int targetRateHz = kAnalysisRateHz);
+/// Called during loadAudio after every block read (about one second of audio) with the
+/// fraction of the file's frames read so far, in [0, 1].
+using LoadProgress = std::function<void(double fractionRead)>;
+
+/// Reads, downmixes (mean of the channels, clipped to [-1, 1]) and resamples to `targetRateHz`
+/// with libsoxr (HQ), streaming in blocks so memory stays bounded by the output (one hour at
+/// 16 kHz is 230 MB of floats). Output length is round(frames · targetRate / fileRate).
+/// Throws InputError naming the file for anything probeAudio rejects or a read error, and
+/// InvalidArgument for targetRateHz <= 0.
+Signal loadAudio(const std::filesystem::path& path, int targetRateHz = kAnalysisRateHz,
+                 const LoadProgress& onProgress = {});
 
 }  // namespace speaku2::audio

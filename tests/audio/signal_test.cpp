@@ -1,0 +1,299 @@
+// loadAudio/probeAudio: every sample format libsndfile writes, downmix, resampling with libsoxr
+// and the bad-input messages. Fixtures are written at test time with libsndfile (fixtures.hpp).
+#include "speaku2/audio/signal.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <numbers>
+
+#include "fixtures.hpp"
+#include "speaku2/audio/features.hpp"
+#include "speaku2/core/error.hpp"
+
+namespace speaku2::audio {
+namespace {
+
+using test::TempDir;
+
+// ---------------------------------------------------------------------------------------------
+// Sample formats: a 16 kHz 440 Hz sine at amplitude 0.5 must come back sample for sample, within
+// the format's quantisation step (lossless) or with its level and frequency (Vorbis).
+
+struct FormatCase {
+  const char* name;
+  int format;
+  const char* extension;
+  /// Largest |read - written| allowed: half a quantisation step plus float rounding; < 0: lossy.
+  double maxAbsError;
+  const char* formatNameContains;  ///< expected in AudioInfo::format
+};
+
+std::ostream& operator<<(std::ostream& os, const FormatCase& c) { return os << c.name; }
+
+class FormatTest : public ::testing::TestWithParam<FormatCase> {};
+
+TEST_P(FormatTest, ReadsSamplesBack) {
+  const FormatCase& c = GetParam();
+  TempDir dir("fmt");
+  const auto path = dir / (std::string("tone.") + c.extension);
+  constexpr int kRateHz = 16000;
+  constexpr double kToneHz = 440.0;
+  const auto written = test::sine(kToneHz, kRateHz, kRateHz, 0.5);
+  test::writeMono(path, written, kRateHz, c.format);
+
+  const AudioInfo info = probeAudio(path);
+  EXPECT_EQ(info.sampleRateHz, kRateHz);
+  EXPECT_EQ(info.channels, 1);
+  EXPECT_NE(info.format.find(c.formatNameContains), std::string::npos) << info.format;
+
+  const Signal s = loadAudio(path);
+  EXPECT_EQ(s.sampleRateHz, kAnalysisRateHz);
+  EXPECT_EQ(s.source.sampleRateHz, kRateHz);
+  if (c.maxAbsError >= 0) {
+    EXPECT_EQ(info.frames, kRateHz);
+    ASSERT_EQ(s.samples.size(), written.size());
+    double worst = 0.0;
+    for (std::size_t i = 0; i < written.size(); ++i) {
+      worst = std::max(worst, std::abs(double(s.samples[i]) - written[i]));
+    }
+    EXPECT_LE(worst, c.maxAbsError) << c.name;
+  } else {
+    // Lossy: same length within one codec block, same level within 0.5 dB, same pitch.
+    EXPECT_NEAR(double(s.samples.size()), double(written.size()), 2048.0);
+    const double levelDb = 20 * std::log10(test::rms(s.samples, 2000, 14000) / test::rms(written, 2000, 14000));
+    EXPECT_NEAR(levelDb, 0.0, 0.5);
+    std::vector<float> frame(s.samples.begin() + 4000, s.samples.begin() + 4000 + 2048);
+    const auto power = powerSpectrum(frame);
+    const auto peak = std::size_t(std::max_element(power.begin(), power.end()) - power.begin());
+    const double binHz = double(kRateHz) / 2048.0;
+    EXPECT_NEAR(double(peak) * binHz, kToneHz, binHz);
+  }
+}
+
+// Quantisation steps: 8-bit 1/128, 16-bit 1/32768, 24-bit 1/2^23; half a step plus slack.
+INSTANTIATE_TEST_SUITE_P(
+    Formats, FormatTest,
+    ::testing::Values(FormatCase{"wav_u8", SF_FORMAT_WAV | SF_FORMAT_PCM_U8, "wav", 1.0 / 128, "WAV (Microsoft) Unsigned 8 bit PCM"},
+                      FormatCase{"wav_16", SF_FORMAT_WAV | SF_FORMAT_PCM_16, "wav", 1.0 / 32768, "WAV (Microsoft) Signed 16 bit PCM"},
+                      FormatCase{"wav_24", SF_FORMAT_WAV | SF_FORMAT_PCM_24, "wav", 2.0 / 8388608, "Signed 24 bit PCM"},
+                      FormatCase{"wav_32", SF_FORMAT_WAV | SF_FORMAT_PCM_32, "wav", 1e-6, "Signed 32 bit PCM"},
+                      FormatCase{"wav_float", SF_FORMAT_WAV | SF_FORMAT_FLOAT, "wav", 1e-7, "32 bit float"},
+                      FormatCase{"wav_double", SF_FORMAT_WAV | SF_FORMAT_DOUBLE, "wav", 1e-7, "64 bit float"},
+                      FormatCase{"aiff_16", SF_FORMAT_AIFF | SF_FORMAT_PCM_16, "aiff", 1.0 / 32768, "AIFF"},
+                      FormatCase{"flac_16", SF_FORMAT_FLAC | SF_FORMAT_PCM_16, "flac", 1.0 / 32768, "FLAC"},
+                      FormatCase{"flac_24", SF_FORMAT_FLAC | SF_FORMAT_PCM_24, "flac", 2.0 / 8388608, "FLAC"},
+                      FormatCase{"ogg_vorbis", SF_FORMAT_OGG | SF_FORMAT_VORBIS, "ogg", -1, "Vorbis"}),
+    [](const auto& tp) { return std::string(tp.param.name); });
+
+// ---------------------------------------------------------------------------------------------
+// Downmix: the mean of the channels.
+
+TEST(Downmix, StereoIsTheMeanOfTheChannels) {
+  TempDir dir("stereo");
+  constexpr int kRateHz = 16000;
+  const auto tone = test::sine(300.0, kRateHz, 8000, 1.0);
+  std::vector<float> lr;
+  for (float v : tone) {
+    lr.push_back(0.6f * v);
+    lr.push_back(0.2f * v);
+  }
+  test::writeAudio(dir / "lr.wav", lr, kRateHz, 2, SF_FORMAT_WAV | SF_FORMAT_FLOAT);
+  const Signal s = loadAudio(dir / "lr.wav");
+  EXPECT_EQ(s.source.channels, 2);
+  ASSERT_EQ(s.samples.size(), tone.size());
+  for (std::size_t i = 0; i < tone.size(); ++i) ASSERT_NEAR(s.samples[i], 0.4f * tone[i], 1e-6f) << i;
+}
+
+TEST(Downmix, OppositeChannelsCancel) {
+  TempDir dir("cancel");
+  const auto tone = test::sine(300.0, 16000, 4000, 0.8);
+  std::vector<float> lr;
+  for (float v : tone) {
+    lr.push_back(v);
+    lr.push_back(-v);
+  }
+  test::writeAudio(dir / "lr.wav", lr, 16000, 2, SF_FORMAT_WAV | SF_FORMAT_FLOAT);
+  const Signal s = loadAudio(dir / "lr.wav");
+  EXPECT_EQ(test::rms(s.samples), 0.0);
+}
+
+TEST(Downmix, FourChannels) {
+  TempDir dir("quad");
+  std::vector<float> frames;
+  for (int i = 0; i < 1000; ++i) {
+    for (float v : {0.1f, 0.2f, 0.3f, -0.2f}) frames.push_back(v);
+  }
+  test::writeAudio(dir / "quad.wav", frames, 16000, 4, SF_FORMAT_WAV | SF_FORMAT_FLOAT);
+  const Signal s = loadAudio(dir / "quad.wav");
+  ASSERT_EQ(s.samples.size(), 1000u);
+  for (float v : s.samples) ASSERT_NEAR(v, 0.1f, 1e-6f);
+}
+
+TEST(Downmix, OverRangeFloatIsClippedToFullScale) {
+  TempDir dir("clip");
+  test::writeMono(dir / "hot.wav", std::vector<float>(100, 1.5f), 16000, SF_FORMAT_WAV | SF_FORMAT_FLOAT);
+  const Signal s = loadAudio(dir / "hot.wav");
+  for (float v : s.samples) ASSERT_EQ(v, 1.0f);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Resampling to 16 kHz with libsoxr: length = round(duration·16000), a 1 kHz sine stays a 1 kHz
+// sine of the same amplitude and phase (soxr compensates its group delay), and content above
+// the new Nyquist frequency (8 kHz) is filtered out rather than aliased.
+
+class ResampleTest : public ::testing::TestWithParam<int> {};
+
+TEST_P(ResampleTest, SineKeepsFrequencyAmplitudeAndPhase) {
+  const int rate = GetParam();
+  TempDir dir("resample");
+  constexpr double kToneHz = 1000.0;
+  constexpr double kAmplitude = 0.5;
+  constexpr double kSeconds = 2.0;
+  const auto n = std::size_t(kSeconds * rate);
+  test::writeMono(dir / "tone.wav", test::sine(kToneHz, rate, n, kAmplitude), rate,
+                  SF_FORMAT_WAV | SF_FORMAT_FLOAT);
+  const Signal s = loadAudio(dir / "tone.wav");
+  EXPECT_EQ(s.source.sampleRateHz, rate);
+  EXPECT_NEAR(double(s.samples.size()), kSeconds * kAnalysisRateHz, 1.0);
+  EXPECT_NEAR(s.durationSec(), kSeconds, 1e-3);
+
+  // Compare with the analytic 16 kHz sine away from the edges (filter transients): delay-free.
+  const auto ideal = test::sine(kToneHz, kAnalysisRateHz, s.samples.size(), kAmplitude);
+  double worst = 0.0;
+  for (std::size_t i = 1600; i + 1600 < s.samples.size(); ++i) {
+    worst = std::max(worst, std::abs(double(s.samples[i]) - ideal[i]));
+  }
+  EXPECT_LT(worst, 0.005) << "resampled sine differs from the ideal one (delay or gain)";
+
+  // Zero-crossing count over the middle second: 2·f crossings per second.
+  int crossings = 0;
+  for (std::size_t i = 8001; i < 24000; ++i) crossings += (s.samples[i - 1] >= 0) != (s.samples[i] >= 0);
+  EXPECT_NEAR(crossings, 2 * kToneHz, 2);
+
+  // Spectral peak: 1000 Hz is exactly bin 64 of a 1024-point FFT at 16 kHz.
+  std::vector<float> frame(s.samples.begin() + 8000, s.samples.begin() + 8000 + 1024);
+  for (std::size_t i = 0; i < frame.size(); ++i) {
+    frame[i] *= float(0.5 - 0.5 * std::cos(2 * std::numbers::pi * double(i) / 1024.0));
+  }
+  const auto power = powerSpectrum(frame);
+  EXPECT_EQ(std::max_element(power.begin(), power.end()) - power.begin(), 64);
+}
+
+TEST_P(ResampleTest, ContentAboveEightKilohertzIsRemoved) {
+  const int rate = GetParam();
+  constexpr double kToneHz = 10000.0;  // above the 8 kHz Nyquist frequency of 16 kHz
+  if (rate < 2 * kToneHz) GTEST_SKIP() << "a 10 kHz tone cannot be written at " << rate << " Hz";
+  TempDir dir("alias");
+  test::writeMono(dir / "high.wav", test::sine(kToneHz, rate, std::size_t(rate), 0.5), rate,
+                  SF_FORMAT_WAV | SF_FORMAT_FLOAT);
+  const Signal s = loadAudio(dir / "high.wav");
+  // Aliased, the tone would come back at 6 kHz with its full RMS of 0.35; soxr's HQ stop band
+  // is far below -60 dB.
+  EXPECT_LT(test::rms(s.samples, 1600, s.samples.size() - 1600), 0.35 * 1e-3);
+}
+
+INSTANTIATE_TEST_SUITE_P(Rates, ResampleTest, ::testing::Values(8000, 11025, 22050, 44100, 48000, 96000),
+                         [](const auto& tp) { return std::to_string(tp.param) + "Hz"; });
+
+TEST(Resample, StereoFortyEightKilohertzFileIsMonoSixteenKilohertz) {
+  TempDir dir("stereo48");
+  const auto tone = test::sine(500.0, 48000, 48000, 0.5);
+  std::vector<float> lr;
+  for (float v : tone) {
+    lr.push_back(v);
+    lr.push_back(v);
+  }
+  test::writeAudio(dir / "st.wav", lr, 48000, 2, SF_FORMAT_WAV | SF_FORMAT_PCM_24);
+  const Signal s = loadAudio(dir / "st.wav");
+  EXPECT_EQ(s.source.channels, 2);
+  EXPECT_EQ(s.source.sampleRateHz, 48000);
+  EXPECT_EQ(s.source.frames, 48000);
+  EXPECT_NEAR(double(s.samples.size()), 16000.0, 1.0);
+  EXPECT_NEAR(test::rms(s.samples, 1600, 14400), 0.5 / std::sqrt(2.0), 0.005);
+}
+
+TEST(Resample, OtherTargetRate) {
+  TempDir dir("target");
+  test::writeMono(dir / "t.wav", test::sine(200.0, 16000, 16000), 16000);
+  const Signal s = loadAudio(dir / "t.wav", 8000);
+  EXPECT_EQ(s.sampleRateHz, 8000);
+  EXPECT_NEAR(double(s.samples.size()), 8000.0, 1.0);
+  EXPECT_THROW(loadAudio(dir / "t.wav", 0), InvalidArgument);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Bad input: InputError whose message names the file, what is wrong and what to do.
+
+std::string messageOf(const std::filesystem::path& path) {
+  try {
+    (void)loadAudio(path);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "(no InputError)";
+}
+
+TEST(BadAudio, NotAnAudioFile) {
+  TempDir dir("bad");
+  std::ofstream(dir / "notes.wav") << "These are my notes, not a recording.\n";
+  const std::string m = messageOf(dir / "notes.wav");
+  EXPECT_NE(m.find((dir / "notes.wav").string()), std::string::npos) << m;
+  EXPECT_NE(m.find("not an audio file"), std::string::npos) << m;
+  EXPECT_NE(m.find("give a WAV, FLAC or OGG"), std::string::npos) << m;
+  EXPECT_THROW(probeAudio(dir / "notes.wav"), InputError);
+}
+
+TEST(BadAudio, TruncatedHeader) {
+  TempDir dir("trunc");
+  test::writeMono(dir / "cut.wav", test::sine(200, 16000, 16000), 16000);
+  std::filesystem::resize_file(dir / "cut.wav", 30);  // inside the 44-byte RIFF/fmt header
+  const std::string m = messageOf(dir / "cut.wav");
+  EXPECT_NE(m.find("cut.wav"), std::string::npos) << m;
+  EXPECT_NE(m.find("truncated or damaged header"), std::string::npos) << m;
+  EXPECT_NE(m.find("re-export"), std::string::npos) << m;
+}
+
+TEST(BadAudio, TruncatedDataReadsWhatIsThere) {
+  // A header promising more samples than the file holds (a copy cut short) is not fatal:
+  // libsndfile clamps the data chunk to the file, the samples that exist are read.
+  TempDir dir("cutdata");
+  test::writeMono(dir / "short.wav", test::sine(200, 16000, 16000), 16000);
+  constexpr std::uintmax_t kHeaderBytes = 44;
+  std::filesystem::resize_file(dir / "short.wav", kHeaderBytes + 2 * 1000);
+  const Signal s = loadAudio(dir / "short.wav");
+  EXPECT_EQ(s.samples.size(), 1000u);
+}
+
+TEST(BadAudio, ZeroSamples) {
+  TempDir dir("empty");
+  test::writeMono(dir / "empty.wav", {}, 16000);
+  const std::string m = messageOf(dir / "empty.wav");
+  EXPECT_NE(m.find("empty.wav"), std::string::npos) << m;
+  EXPECT_NE(m.find("contains no samples"), std::string::npos) << m;
+  EXPECT_THROW(probeAudio(dir / "empty.wav"), InputError);
+}
+
+TEST(BadAudio, MissingFileAndFolder) {
+  TempDir dir("missing");
+  std::string m = messageOf(dir / "nope.wav");
+  EXPECT_NE(m.find("nope.wav: file not found"), std::string::npos) << m;
+  m = messageOf(dir.path());
+  EXPECT_NE(m.find("is a folder"), std::string::npos) << m;
+}
+
+TEST(Probe, ReportsTheFilesOwnParameters) {
+  TempDir dir("probe");
+  std::vector<float> st(2 * 22050, 0.0f);
+  test::writeAudio(dir / "p.flac", st, 22050, 2, SF_FORMAT_FLAC | SF_FORMAT_PCM_16);
+  const AudioInfo info = probeAudio(dir / "p.flac");
+  EXPECT_EQ(info.sampleRateHz, 22050);
+  EXPECT_EQ(info.channels, 2);
+  EXPECT_EQ(info.frames, 22050);
+  EXPECT_DOUBLE_EQ(info.durationSec(), 1.0);
+  EXPECT_EQ(info.path, dir / "p.flac");
+}
+
+}  // namespace
+}  // namespace speaku2::audio
