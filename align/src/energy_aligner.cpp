@@ -4,11 +4,13 @@
 #include "speaku2/align/energy_aligner.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <limits>
 #include <numeric>
 #include <sstream>
 #include <string>
+#include <string_view>
 
 #include "duration_model.hpp"
 #include "frame_scores.hpp"
@@ -45,6 +47,23 @@ struct Unit {            // one phone of the script, in order
   double sdSec;
 };
 
+/// Filled pauses ("uh", "um") are drawn out far beyond their phones' table durations: in
+/// spontaneous speech they last about 200-600 ms (Shriberg 2001, "To 'errrr' is human"; the
+/// mfa_ dev labels: 0.3-0.55 s). Their phones are stretched so the word's expected duration is
+/// kFillerSec with a wide spread.
+constexpr double kFillerSec = 0.35;
+constexpr double kFillerLogSdFraction = 0.6;
+
+bool isFiller(std::string_view text) {
+  std::string w;
+  for (unsigned char c : text) {
+    if (std::isalpha(c)) w.push_back(char(std::tolower(c)));
+  }
+  static constexpr std::string_view kFillers[] = {"uh", "um", "uhm", "er", "erm", "ah", "eh",
+                                                  "hm", "hmm", "mm", "mhm", "uhh", "umm"};
+  return std::find(std::begin(kFillers), std::end(kFillers), w) != std::end(kFillers);
+}
+
 std::vector<Unit> makeUnits(const AlignInput& input, const detail::DurationModel& model) {
   std::vector<Unit> units;
   for (std::size_t w = 0; w < input.words.size(); ++w) {
@@ -54,10 +73,16 @@ std::vector<Unit> makeUnits(const AlignInput& input, const detail::DurationModel
       if (!s.hold) phs.push_back(s.phoneme);
     }
     if (phs.empty()) phs.push_back(core::Phoneme::AX);  // a word we cannot pronounce: one schwa
+    const bool filler = isFiller(input.words[w].text);
+    double tableSec = 0.0;
+    for (const auto ph : phs) tableSec += model.of(ph).meanSec;
+    const double stretch = filler ? kFillerSec / tableSec : 1.0;
     for (std::size_t k = 0; k < phs.size(); ++k) {
       const auto d = model.of(phs[k]);
+      const double mean = d.meanSec * stretch;
+      const double sd = filler ? mean * kFillerLogSdFraction : d.sdSec;
       units.push_back({phs[k], detail::broadClassOf(phs[k]), int(w), k == 0, k + 1 == phs.size(),
-                       d.meanSec, d.sdSec});
+                       mean, sd});
     }
   }
   return units;
@@ -100,7 +125,8 @@ core::TimingChart EnergyAligner::align(const AlignInput& input) const {
   for (const auto& isl : islands) speechSec += isl.durationSec();
   std::vector<double> expected(input.words.size());
   for (std::size_t w = 0; w < expected.size(); ++w) {
-    expected[w] = model.expectedWordSec(input.pronunciations[w]);
+    expected[w] = isFiller(input.words[w].text) ? kFillerSec
+                                                 : model.expectedWordSec(input.pronunciations[w]);
   }
   const double expectedSec = std::accumulate(expected.begin(), expected.end(), 0.0);
   const double n = double(input.words.size());

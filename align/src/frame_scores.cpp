@@ -30,10 +30,19 @@ constexpr std::array<ClassModel, kBroadClassCount> kClassModels{{
     /* WeakFricative   */ {{-26.f, 0.30f, -8.f, -10.f}, {8.f, 0.25f, 9.f, 9.f}},
     /* Stop            */ {{-24.f, 0.35f, -8.f, -10.f}, {10.f, 0.30f, 10.f, 10.f}},
 }};
+/// Dynamic range (speech level - noise floor) the class means assume, dB: a clean read-speech
+/// recording (LJ Speech: about 50-60 dB).
+constexpr float kNominalRangeDb = 50.0f;
+/// At most this stretch: on a 15 dB range a full stretch (x3.3) turns noise flicker into
+/// phone-sized contrasts; x2 measured best on the mfa_ set (x1: long-file collapse, x3-4: worse).
+constexpr float kMaxStretch = 2.0f;
+/// Log-likelihood cost per frame of a speech class outside a speech island or of silence inside
+/// one (natural log units; tuned on the dev set, see docs/energy-aligner.md).
+constexpr double kIslandPenalty = 1.0;
 /// Weight of the frame scores against the duration prior (per frame, unitless).
 constexpr double kEmissionWeight = 1.0;
 /// Weight of the log-normal duration prior of each phone.
-constexpr double kDurationWeight = 2.0;
+constexpr double kDurationWeight = 6.0;
 /// Bounds of the log-domain SD of a phone's duration (sd/mean), keeping priors neither rigid
 /// nor flat.
 constexpr double kMinLogSd = 0.3;
@@ -66,6 +75,22 @@ FrameScores::FrameScores(const audio::Features& f, const std::vector<SpeechIslan
     std::nth_element(inside.begin(), inside.begin() + std::ptrdiff_t(k), inside.end());
     level = inside[k];
   }
+  // Energies are relative to the speech level and, on a recording with less dynamic range than
+  // kNominalRangeDb (a noisy floor), stretched so that its floor sits where a clean recording's
+  // would: the class means above then hold for both.
+  const float floorDb = estimateNoiseFloorDb(f);
+  const float rangeDb = std::max(1.0f, level - floorDb);
+  const float stretch = std::min(kMaxStretch, rangeDb < kNominalRangeDb ? kNominalRangeDb / rangeDb : 1.0f);
+  std::vector<char> inIsland(f.size(), 0);
+  for (std::size_t t = 0; t < f.size(); ++t) {
+    const double c = f.timeSec(t);
+    for (const auto& isl : islands) {
+      if (c >= isl.startSec && c < isl.endSec) {
+        inIsland[t] = 1;
+        break;
+      }
+    }
+  }
   ll_.assign(std::size_t(kBroadClassCount) * f.size(), 0.0f);
   cum_.assign(std::size_t(kBroadClassCount) * (f.size() + 1), 0.0);
   for (int c = 0; c < kBroadClassCount; ++c) {
@@ -73,13 +98,17 @@ FrameScores::FrameScores(const audio::Features& f, const std::vector<SpeechIslan
     double acc = 0.0;
     const std::size_t base = std::size_t(c) * (f.size() + 1);
     for (std::size_t t = 0; t < f.size(); ++t) {
-      const float x[4] = {std::max(f.energyDb[t] - level, -60.0f), f.voicing[t],
+      const float x[4] = {std::max((f.energyDb[t] - level) * stretch, -60.0f), f.voicing[t],
                           f.highBandDb[t] - f.energyDb[t], f.lowBandDb[t] - f.energyDb[t]};
       double s = 0.0;
       for (int i = 0; i < 4; ++i) {
         const double z = (x[i] - m.mean[std::size_t(i)]) / m.sd[std::size_t(i)];
         s += -0.5 * z * z - std::log(double(m.sd[std::size_t(i)]));
       }
+      // The segmenter's decision as a prior: speech classes outside islands and silence inside
+      // them cost kIslandPenalty per frame, so pauses fall into the islands' gaps.
+      const bool silenceClass = c == int(BroadClass::Silence);
+      if (silenceClass == bool(inIsland[t])) s -= kIslandPenalty;
       ll_[std::size_t(c) * f.size() + t] = float(s);
       acc += s;
       cum_[base + t + 1] = acc;

@@ -25,6 +25,12 @@ constexpr double kMaxLocalFloorRiseDb = 10.0;
 /// other, so a clean studio recording (60 dB range) does not count breaths and reverb tails.
 constexpr double kOnRangeFraction = 0.30;
 constexpr double kOffRangeFraction = 0.20;
+/// Below this dynamic range (peak - floor), dB, nothing stands out of the noise: no speech.
+/// Speech at 6 dB SNR is barely intelligible (ITU-T P.56 style SNRs for speech are 15-30 dB).
+constexpr double kMinRangeDb = 6.0;
+/// The configured on/off margins are capped at this fraction of the local dynamic range
+/// (peak - floor): on a 15 dB range "on" becomes 7.5 dB above the floor instead of 12.
+constexpr double kMaxMarginRangeFraction = 0.5;
 /// Energy smoothing before thresholding: median over this many frames (3 = 30 ms at 10 ms).
 constexpr std::size_t kMedianFrames = 3;
 
@@ -45,6 +51,21 @@ std::vector<float> median3(const std::vector<float>& x) {
   return y;
 }
 
+/// The energy track islands are found on. Speech band (80-1000 Hz plus 2500-8000 Hz, power
+/// sum) or full band, whichever has the larger dynamic range (p98 - p10): the speech band leaves
+/// out rumble that survives the high-pass and mid-band hum, the full band keeps a recording
+/// whose noise sits in the speech band no worse than before.
+std::vector<float> islandTrack(const audio::Features& f) {
+  std::vector<float> band(f.size());
+  for (std::size_t t = 0; t < f.size(); ++t) {
+    const double p = std::pow(10.0, f.lowBandDb[t] / 10.0) + std::pow(10.0, f.highBandDb[t] / 10.0);
+    band[t] = float(std::max(audio::kEnergyFloorDb, 10.0 * std::log10(p + 1e-30)));
+  }
+  const float rangeBand = percentile(band, kPeakPercentile) - percentile(band, kFloorPercentile);
+  const float rangeFull = percentile(f.energyDb, kPeakPercentile) - percentile(f.energyDb, kFloorPercentile);
+  return rangeBand >= rangeFull ? band : f.energyDb;
+}
+
 }  // namespace
 
 float estimateNoiseFloorDb(const audio::Features& features) {
@@ -61,12 +82,12 @@ std::vector<SpeechIsland> findSpeechIslands(const audio::Features& f,
   std::vector<SpeechIsland> islands;
   const std::size_t n = f.size();
   if (n == 0) return islands;
-  const std::vector<float> e = median3(f.energyDb);
+  const std::vector<float> e = median3(islandTrack(f));
   const float globalFloor = percentile(e, kFloorPercentile);
   const float peak = percentile(e, kPeakPercentile);
   const float range = peak - globalFloor;
   // Nothing rises above the floor by the "on" margin: no speech (digital silence, hum only).
-  if (range < options.onDbAboveFloor) return islands;
+  if (range < kMinRangeDb) return islands;
 
   // Adaptive floor: low percentile in a sliding window, interpolated between steps.
   const auto win = std::max<std::size_t>(1, std::size_t(kLocalFloorWindowSec / f.hopSec));
@@ -93,13 +114,20 @@ std::vector<SpeechIsland> findSpeechIslands(const audio::Features& f,
     }
   }
   const float peakFloor = float(peak - options.maxDbBelowPeak);
+  // Margins above the local floor: the configured dB margins, but never more than a fixed share
+  // of the local dynamic range, so that a quiet, noisy recording (a 15 dB range: a cold speaker
+  // over room noise) still has speech above "on"; and at least the range fraction, so that a
+  // clean studio recording (60 dB range) does not count breaths and reverb tails.
+  auto margin = [&](std::size_t i, double configuredDb, double fraction) {
+    const double localRange = std::max(0.0, double(peak - floorAt[i]));
+    const double capped = std::min(configuredDb, kMaxMarginRangeFraction * localRange);
+    return floorAt[i] + float(std::max(capped, fraction * localRange));
+  };
   auto onThreshold = [&](std::size_t i) {
-    const float fl = floorAt[i];
-    return std::max({float(fl + options.onDbAboveFloor), float(fl + kOnRangeFraction * (peak - fl)), peakFloor});
+    return std::max(margin(i, options.onDbAboveFloor, kOnRangeFraction), peakFloor);
   };
   auto offThreshold = [&](std::size_t i) {
-    const float fl = floorAt[i];
-    return std::max({float(fl + options.offDbAboveFloor), float(fl + kOffRangeFraction * (peak - fl)), peakFloor});
+    return std::max(margin(i, options.offDbAboveFloor, kOffRangeFraction), peakFloor);
   };
 
   // Hysteresis: a run starts where energy exceeds "on" and extends both ways while above "off".
