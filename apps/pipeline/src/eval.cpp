@@ -175,7 +175,10 @@ std::vector<SetScore> evaluate(const Session& session, const EvalOptions& option
   std::vector<SetScore> sets;
   for (const auto& prefix : prefixes) {
     SetScore set;
-    set.name = prefix.empty() ? "all" : prefix;
+    // Without a prefix the set is the whole folder, named after it ("synth").
+    set.name = prefix.empty() ? options.dataDir.lexically_normal().filename().string() : prefix;
+    if (set.name.empty()) set.name = options.dataDir.lexically_normal().parent_path().filename().string();
+    if (set.name.empty()) set.name = "all";
     double alignSec = 0.0, audioSec = 0.0;
     std::vector<double> all;
     std::size_t agreeFrames = 0, totalFrames = 0;

@@ -1,7 +1,13 @@
-// Batch progress: a one-line bar for terminals and JSON lines for pipelines.
+// Batch progress: a one-line bar for terminals and JSON lines for pipelines; the one-file bar
+// of sync and align (progress.hpp).
+#include "progress.hpp"
+
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <nlohmann/json.hpp>
 
 #include "speaku2/core/error.hpp"
@@ -78,4 +84,97 @@ std::string formatProgressJson(std::string_view event, const BatchProgress& p,
   return j.dump();
 }
 
+namespace detail {
+
+std::string formatFileProgress(std::string_view label, double fraction, std::string_view stage,
+                               double elapsedSec, int barWidth) {
+  fraction = std::clamp(fraction, 0.0, 1.0);
+  barWidth = std::max(1, barWidth);
+  const int filled = int(std::floor(fraction * barWidth + 1e-9));
+  std::string out(label);
+  out += " [" + std::string(std::size_t(filled), '#') + std::string(std::size_t(barWidth - filled), '.') + "]";
+  char pct[16];
+  std::snprintf(pct, sizeof pct, " %3d%%  ", int(std::floor(fraction * 100 + 1e-9)));
+  out += pct;
+  out += stage;
+  if (elapsedSec >= 0) out += "  " + duration(elapsedSec);
+  return out;
+}
+
+FileProgress::FileProgress(bool enabled, std::string label, int fd)
+    : on_(enabled && isatty(fd) != 0), fd_(fd), label_(std::move(label)),
+      t0_(std::chrono::steady_clock::now()) {}
+
+FileProgress::~FileProgress() {
+  stopTicking();
+  std::lock_guard lock(mutex_);
+  if (on_ && !shown_.empty() && !finished_) {
+    // An error message follows: start it on a line of its own.
+    [[maybe_unused]] const auto n = ::write(fd_, "\n", 1);
+  }
+}
+
+void FileProgress::drawLocked(bool force) {
+  if (!on_ || finished_) return;
+  const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
+  std::string text = formatFileProgress(label_, fraction_, stage_, elapsed);
+  if (!force && text == shown_) return;
+  // Pad over a longer previous line; \r returns to the line start without scrolling.
+  std::string line = "\r" + text;
+  if (shown_.size() > text.size()) line += std::string(shown_.size() - text.size(), ' ');
+  shown_ = std::move(text);
+  std::size_t done = 0;
+  while (done < line.size()) {
+    const auto n = ::write(fd_, line.data() + done, line.size() - done);
+    if (n <= 0) break;  // a closed terminal is no reason to fail the job
+    done += std::size_t(n);
+  }
+}
+
+void FileProgress::update(double fraction, std::string_view stage) {
+  if (!on_) return;
+  std::lock_guard lock(mutex_);
+  fraction_ = std::clamp(fraction, fraction_, 1.0);  // never goes backwards
+  stage_ = std::string(stage);
+  drawLocked(false);
+}
+
+void FileProgress::startTicking() {
+  if (!on_) return;
+  std::lock_guard lock(mutex_);
+  if (ticking_ || finished_) return;
+  ticking_ = true;
+  ticker_ = std::thread([this] {
+    constexpr auto kRedrawEvery = std::chrono::milliseconds(250);
+    std::unique_lock lk(mutex_);
+    while (ticking_) {
+      wake_.wait_for(lk, kRedrawEvery, [this] { return !ticking_; });
+      if (ticking_) drawLocked(false);
+    }
+  });
+}
+
+void FileProgress::stopTicking() {
+  {
+    std::lock_guard lock(mutex_);
+    if (!ticking_) return;
+    ticking_ = false;
+  }
+  wake_.notify_all();
+  if (ticker_.joinable()) ticker_.join();
+}
+
+void FileProgress::finish(std::string_view stage) {
+  stopTicking();
+  if (!on_) return;
+  std::lock_guard lock(mutex_);
+  if (finished_) return;
+  fraction_ = 1.0;
+  stage_ = std::string(stage);
+  drawLocked(true);
+  finished_ = true;
+  [[maybe_unused]] const auto n = ::write(fd_, "\n", 1);
+}
+
+}  // namespace detail
 }  // namespace speaku2::pipeline

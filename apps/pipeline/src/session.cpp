@@ -8,6 +8,7 @@
 #include <random>
 
 #include "outputs.hpp"
+#include "progress.hpp"
 #include "speaku2/align/factory.hpp"
 #include "speaku2/audio/signal.hpp"
 #include "speaku2/core/error.hpp"
@@ -19,23 +20,18 @@
 namespace speaku2::pipeline {
 namespace {
 
-/// Progress on stderr: a bar when stderr is a terminal, nothing otherwise.
-class Progress {
- public:
-  Progress(bool enabled, std::string label) : on_(enabled && isatty(2) != 0), label_(std::move(label)) {}
-  void step(double fraction, const std::string& what) const {
-    if (!on_) return;
-    constexpr int kWidth = 30;
-    const int filled = int(fraction * kWidth + 0.5);
-    std::cerr << "\r" << label_ << " [" << std::string(std::size_t(filled), '#')
-              << std::string(std::size_t(kWidth - filled), ' ') << "] " << what << "        ";
-    if (fraction >= 1.0) std::cerr << "\n";
-    std::cerr.flush();
-  }
+using detail::FileProgress;
 
- private:
-  bool on_;
-  std::string label_;
+/// The bar of the Session::run() in progress on this thread: align() draws into it instead of
+/// starting a bar of its own, so sync shows one bar from reading to writing.
+thread_local FileProgress* tRunProgress = nullptr;
+
+struct RunProgressScope {
+  explicit RunProgressScope(FileProgress* p) : previous(tRunProgress) { tRunProgress = p; }
+  ~RunProgressScope() { tRunProgress = previous; }
+  RunProgressScope(const RunProgressScope&) = delete;
+  RunProgressScope& operator=(const RunProgressScope&) = delete;
+  FileProgress* previous;
 };
 
 }  // namespace
@@ -91,10 +87,14 @@ std::string Session::alignerName() const { return impl_->aligner->name(); }
 
 AlignOutcome Session::align(const std::filesystem::path& audioPath, const std::string& scriptText,
                             const std::string& scriptName) const {
-  Progress progress(impl_->options.progress, audioPath.filename().string());
-  progress.step(0.0, "reading audio");
-  const audio::Signal signal = audio::loadAudio(audioPath);
-  progress.step(0.2, "reading script");
+  FileProgress ownBar(impl_->options.progress && !tRunProgress, audioPath.filename().string());
+  FileProgress& progress = tRunProgress ? *tRunProgress : ownBar;
+  const double span = tRunProgress ? 0.85 : 1.0;  // run() keeps the rest for keys and files
+  progress.update(0.0, "reading audio");
+  const audio::Signal signal = audio::loadAudio(audioPath, audio::kAnalysisRateHz, [&](double f) {
+    progress.update(span * 0.3 * f, "reading audio");
+  });
+  progress.update(span * 0.3, "reading script");
   const auto words = core::tokenizeScript(scriptText, scriptName);
   if (words.empty()) {
     throw InputError("sync: " + scriptName + ": the script has no words; type the dialogue's words");
@@ -112,20 +112,29 @@ AlignOutcome Session::align(const std::filesystem::path& audioPath, const std::s
                                 std::to_string(w.line) + "): letter rules (not in dictionary)");
     }
   }
-  progress.step(0.3, "aligning");
+  progress.update(span * 0.35, "aligning");
+  progress.startTicking();  // the aligners report no progress of their own: show time passing
   out.chart = impl_->aligner->align(input);
   out.pronunciations = std::move(input.pronunciations);
   out.alignerUsed = impl_->aligner->name();
-  progress.step(0.8, "aligned");
+  progress.stopTicking();
+  if (&progress == &ownBar) {
+    progress.finish("aligned");
+  } else {
+    progress.update(span, "aligned");
+  }
   return out;
 }
 
 SyncResult Session::run(const SyncRequest& request) const {
   checkOutputDir(request.outDir);
+  FileProgress bar(impl_->options.progress, request.audioPath.filename().string());
+  const RunProgressScope barScope(&bar);
   if (request.correctionsPath) {
     throw InvalidArgument("sync: --corrections is not supported yet by this build");
   }
   AlignOutcome aligned = align(request.audioPath, request.scriptText, request.scriptName);
+  bar.update(0.88, "keyframing");
   core::KeyframeOptions kopts;
   kopts.fps = impl_->options.fps;
   kopts.dominance = impl_->options.dominance;
@@ -154,8 +163,9 @@ SyncResult Session::run(const SyncRequest& request) const {
   outs.audioPath = request.audioPath;
   outs.audioSec = aligned.audioSec;
   outs.fps = impl_->options.fps;
+  bar.update(0.92, "writing files");
   result.written = detail::writeOutputs(outs, impl_->options.formats, request.outDir, name);
-  Progress(impl_->options.progress, request.audioPath.filename().string()).step(1.0, "written");
+  bar.finish("written");
   return result;
 }
 

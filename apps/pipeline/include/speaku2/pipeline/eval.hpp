@@ -60,7 +60,8 @@ struct EvalOptions {
 };
 
 /// Scores every NAME.wav in dataDir that has NAME.txt and NAME.words.tsv (and, for visemes,
-/// NAME.phones.tsv), one set per prefix. A file that fails to align is counted in failedFiles
+/// NAME.phones.tsv), one set per prefix, named after it (no prefixes: one set named after the
+/// folder, e.g. "synth"). A file that fails to align is counted in failedFiles
 /// with all its words missed. Throws InputError when the folder has no labelled recordings.
 std::vector<SetScore> evaluate(const Session& session, const EvalOptions& options);
 

@@ -1,0 +1,239 @@
+// Bad input end to end through the CLI: every case gets a message naming the file, saying what
+// is wrong and what to do, a non-zero exit (1 for bad input), and leaves the output folder as
+// it was. The broken recordings are made from the bundled demo.wav (a 44-byte PCM header).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdint>
+#include <cstring>
+#include <filesystem>
+#include <functional>
+#include <map>
+
+#include "run_cli.hpp"
+
+namespace speaku2 {
+namespace {
+
+using test::CliResult;
+using test::runCli;
+using test::ScratchDir;
+using test::testAudio;
+
+constexpr int kExitInputError = 1;   // apps/commands.hpp
+constexpr std::size_t kWavHeaderBytes = 44;
+
+void putLe32(std::string& bytes, std::size_t at, std::uint32_t v) {
+  for (int i = 0; i < 4; ++i) bytes[at + std::size_t(i)] = char((v >> (8 * i)) & 0xff);
+}
+
+/// demo.wav's header (16 kHz mono 16-bit) followed by `data`, with consistent chunk sizes.
+std::string wavWith(const std::string& data) {
+  std::string bytes = test::slurp(testAudio("demo.wav")).substr(0, kWavHeaderBytes);
+  EXPECT_EQ(bytes.substr(36, 4), "data") << "demo.wav no longer has a canonical 44-byte header";
+  putLe32(bytes, 4, std::uint32_t(36 + data.size()));
+  putLe32(bytes, 40, std::uint32_t(data.size()));
+  return bytes + data;
+}
+
+/// Everything in a folder, name -> content: to check that a failed run changed nothing.
+std::map<std::string, std::string> snapshot(const std::filesystem::path& dir) {
+  std::map<std::string, std::string> files;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) {
+    files[e.path().filename().string()] = e.is_regular_file() ? test::slurp(e.path()) : "<dir>";
+  }
+  return files;
+}
+
+struct BadCase {
+  const char* name;
+  /// Builds the inputs in `dir`; returns {audio path, script path}.
+  std::function<std::pair<std::string, std::string>(const ScratchDir& dir)> make;
+  const char* aligner;
+  /// Every one of these must appear in stderr.
+  std::vector<std::string> expected;
+};
+
+std::ostream& operator<<(std::ostream& os, const BadCase& c) { return os << c.name; }
+
+std::pair<std::string, std::string> withDemoScript(const ScratchDir& dir, const std::string& audio) {
+  (void)dir;
+  return {audio, testAudio("demo.txt")};
+}
+
+std::vector<BadCase> badCases() {
+  const auto notAudio = [](const ScratchDir& d) {
+    test::spit(d / "notes.wav", "Scene 3, take 2: Anne says hello.\n");
+    return withDemoScript(d, d / "notes.wav");
+  };
+  const auto truncatedHeader = [](const ScratchDir& d) {
+    test::spit(d / "cut.wav", test::slurp(testAudio("demo.wav")).substr(0, 30));
+    return withDemoScript(d, d / "cut.wav");
+  };
+  const auto zeroSamples = [](const ScratchDir& d) {
+    test::spit(d / "empty.wav", wavWith(""));
+    return withDemoScript(d, d / "empty.wav");
+  };
+  const auto silence = [](const ScratchDir& d) {
+    test::spit(d / "silence.wav", wavWith(std::string(2 * 16000 * 3, '\0')));  // 3 s of zeros
+    return withDemoScript(d, d / "silence.wav");
+  };
+  const auto noWords = [](const ScratchDir& d) {
+    test::spit(d / "blank.txt", "  ... -- !?\n\n");
+    return std::pair{testAudio("demo.wav"), d / "blank.txt"};
+  };
+  const auto tooLong = [](const ScratchDir& d) {
+    const std::string line = test::slurp(testAudio("demo.txt"));
+    test::spit(d / "long.txt", line + " " + line + " " + line + " " + line);
+    return std::pair{testAudio("demo.wav"), d / "long.txt"};
+  };
+  const auto tooShort = [](const ScratchDir& d) {
+    test::spit(d / "short.txt", "Printing.\n");
+    return std::pair{testAudio("demo.wav"), d / "short.txt"};
+  };
+  std::vector<BadCase> cases;
+  for (const char* aligner : {"energy", "auto"}) {
+    const std::string a = aligner;
+    cases.push_back({"not_audio", notAudio, aligner,
+                     {"notes.wav", "not an audio file", "give a WAV, FLAC or OGG recording"}});
+    cases.push_back({"truncated_header", truncatedHeader, aligner,
+                     {"cut.wav", "truncated or damaged header", "re-export the recording"}});
+    cases.push_back({"zero_samples", zeroSamples, aligner, {"empty.wav", "contains no samples", "export"}});
+    cases.push_back({"silence_only", silence, aligner, {"silence.wav", "no speech found", "recording level"}});
+    cases.push_back({"script_without_words", noWords, aligner,
+                     {"blank.txt", "the script has no words", "type the dialogue's words"}});
+    cases.push_back({"script_too_long", tooLong, aligner,
+                     {"demo.wav", "much longer than the speech", "words could not be placed",
+                      "check that the script matches the recording"}});
+    cases.push_back({"script_too_short", tooShort, aligner,
+                     {"demo.wav", "much shorter than the speech", "spoken words have no script word",
+                      "check that the script is complete"}});
+  }
+  return cases;
+}
+
+class BadInputTest : public ::testing::TestWithParam<BadCase> {};
+
+TEST_P(BadInputTest, SyncFailsWithAClearMessageAndWritesNothing) {
+  const BadCase& c = GetParam();
+  ScratchDir in("bad-in");
+  ScratchDir out("bad-out");
+  const auto [audio, script] = c.make(in);
+  const CliResult r = runCli({"sync", audio, "--script", script, "-o", out.path().string(), "--aligner", c.aligner});
+  EXPECT_EQ(r.exitCode, kExitInputError) << r.err;
+  EXPECT_EQ(r.err.rfind("speaku2: error: ", 0), 0u) << r.err;
+  for (const auto& e : c.expected) EXPECT_NE(r.err.find(e), std::string::npos) << "missing '" << e << "' in: " << r.err;
+  EXPECT_EQ(r.err.find("internal error"), std::string::npos) << r.err;
+  EXPECT_TRUE(r.out.empty()) << r.out;
+  EXPECT_TRUE(test::listDir(out.path()).empty()) << "output folder not left empty";
+}
+
+TEST_P(BadInputTest, AlignFailsTheSameWay) {
+  const BadCase& c = GetParam();
+  ScratchDir in("bad-in");
+  ScratchDir out("bad-out");
+  const auto [audio, script] = c.make(in);
+  const CliResult r = runCli({"align", audio, "--script", script, "--words", out / "x.words.tsv", "--phones",
+                              out / "x.phones.tsv", "--chart", out / "x.chart.txt", "--aligner", c.aligner});
+  EXPECT_EQ(r.exitCode, kExitInputError) << r.err;
+  for (const auto& e : c.expected) EXPECT_NE(r.err.find(e), std::string::npos) << "missing '" << e << "' in: " << r.err;
+  EXPECT_TRUE(test::listDir(out.path()).empty());
+}
+
+INSTANTIATE_TEST_SUITE_P(Cases, BadInputTest, ::testing::ValuesIn(badCases()), [](const auto& tp) {
+  return std::string(tp.param.name) + "_" + tp.param.aligner;
+});
+
+// ---------------------------------------------------------------------------------------------
+// Output folders.
+
+TEST(BadOutput, MissingFolder) {
+  ScratchDir tmp("bad-out");
+  const CliResult r = runCli({"sync", testAudio("demo.wav"), "--script", testAudio("demo.txt"), "-o",
+                              tmp / "no/such/folder"});
+  EXPECT_EQ(r.exitCode, kExitInputError);
+  EXPECT_NE(r.err.find("no/such/folder does not exist"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("mkdir -p"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(tmp / "no"));
+}
+
+TEST(BadOutput, OutputIsAFile) {
+  ScratchDir tmp("bad-out");
+  test::spit(tmp / "file", "x");
+  const CliResult r = runCli({"sync", testAudio("demo.wav"), "--script", testAudio("demo.txt"), "-o", tmp / "file"});
+  EXPECT_EQ(r.exitCode, kExitInputError);
+  EXPECT_NE(r.err.find("is not a folder"), std::string::npos) << r.err;
+  EXPECT_EQ(test::slurp(tmp / "file"), "x");
+}
+
+TEST(BadOutput, UnwritableFolder) {
+  // /proc refuses new files even to root (the tests may run as root, where chmod is no bar).
+  const CliResult r = runCli({"sync", testAudio("demo.wav"), "--script", testAudio("demo.txt"), "-o", "/proc"});
+  EXPECT_EQ(r.exitCode, kExitInputError);
+  EXPECT_NE(r.err.find("cannot write in output folder /proc"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("permissions"), std::string::npos) << r.err;
+}
+
+TEST(BadOutput, AlignChecksEveryOutputFolderBeforeWorking) {
+  ScratchDir tmp("bad-out");
+  const CliResult r = runCli({"align", testAudio("demo.wav"), "--script", testAudio("demo.txt"), "--words",
+                              tmp / "ok.words.tsv", "--phones", tmp / "missing/x.phones.tsv"});
+  EXPECT_EQ(r.exitCode, kExitInputError);
+  EXPECT_NE(r.err.find("missing does not exist"), std::string::npos) << r.err;
+  EXPECT_TRUE(test::listDir(tmp.path()).empty()) << "words written although phones could not be";
+}
+
+TEST(BadOutput, FailedRunLeavesEarlierOutputsUntouched) {
+  ScratchDir out("rerun");
+  const CliResult ok = runCli({"sync", testAudio("demo.wav"), "--script", testAudio("demo.txt"), "-o",
+                               out.path().string(), "--aligner", "energy", "-q"});
+  ASSERT_EQ(ok.exitCode, 0) << ok.err;
+  const auto before = snapshot(out.path());
+  ASSERT_TRUE(before.count("demo.words.tsv")) << "sync did not write demo.words.tsv";
+  // Same NAME, a script that cannot fit: the old outputs must survive byte for byte.
+  ScratchDir in("rerun-in");
+  test::spit(in / "short.txt", "Printing.\n");
+  const CliResult bad = runCli({"sync", testAudio("demo.wav"), "--script", in / "short.txt", "-o",
+                                out.path().string(), "--aligner", "energy"});
+  EXPECT_EQ(bad.exitCode, kExitInputError) << bad.err;
+  EXPECT_EQ(snapshot(out.path()), before);
+}
+
+TEST(BadOutput, NoTemporaryFileLeftWhenAWriteFails) {
+  ScratchDir out("blocked");
+  // A folder where the keys file should go: renaming the finished temporary file over it fails.
+  std::filesystem::create_directory(out.path() / "demo.keys.json");
+  const CliResult r = runCli({"sync", testAudio("demo.wav"), "--script", testAudio("demo.txt"), "-o",
+                              out.path().string(), "--aligner", "energy", "-q"});
+  EXPECT_NE(r.exitCode, 0);
+  EXPECT_NE(r.err.find("demo.keys.json"), std::string::npos) << r.err;
+  for (const auto& name : test::listDir(out.path())) {
+    EXPECT_EQ(name.find(".tmp"), std::string::npos) << "temporary file left: " << name;
+    EXPECT_EQ(name.rfind(".speaku2-probe", 0), std::string::npos) << "probe file left: " << name;
+  }
+  // Whatever was written is complete: the words file, if present, has one line per word.
+  if (std::filesystem::exists(out.path() / "demo.words.tsv")) {
+    const std::string words = test::slurp(out.path() / "demo.words.tsv");
+    EXPECT_EQ(std::count(words.begin(), words.end(), '\n'), 27);
+  }
+}
+
+TEST(BadScript, MissingScriptFile) {
+  ScratchDir out("noscript");
+  const CliResult r = runCli({"sync", testAudio("demo.wav"), "--script", "/nonexistent/lines.txt", "-o",
+                              out.path().string()});
+  EXPECT_EQ(r.exitCode, kExitInputError);
+  EXPECT_NE(r.err.find("/nonexistent/lines.txt not found"), std::string::npos) << r.err;
+  EXPECT_TRUE(test::listDir(out.path()).empty());
+}
+
+TEST(BadAudio, MissingAudioFile) {
+  ScratchDir out("noaudio");
+  const CliResult r = runCli({"sync", "/nonexistent/take1.wav", "--script", testAudio("demo.txt"), "-o",
+                              out.path().string()});
+  EXPECT_EQ(r.exitCode, kExitInputError);
+  EXPECT_NE(r.err.find("/nonexistent/take1.wav: file not found"), std::string::npos) << r.err;
+}
+
+}  // namespace
+}  // namespace speaku2

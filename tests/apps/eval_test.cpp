@@ -1,0 +1,217 @@
+// The accuracy harness (pipeline::evaluate, `speaku2 eval`): word matching that survives tools'
+// different tokens, the statistics checked on an aligner with a known error (the labels
+// themselves, shifted by a fixed offset), and a real run on the bundled recordings.
+#include "speaku2/pipeline/eval.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "run_cli.hpp"
+#include "speaku2/align/factory.hpp"
+#include "speaku2/core/error.hpp"
+#include "speaku2/core/timing_io.hpp"
+
+namespace speaku2 {
+namespace {
+
+using pipeline::matchWords;
+using pipeline::normalizeToken;
+using test::ScratchDir;
+using test::testAudio;
+
+TEST(NormalizeToken, KeepsLettersDigitsApostrophes) {
+  EXPECT_EQ(normalizeToken("Printing,"), "printing");
+  EXPECT_EQ(normalizeToken("\"Exhibition.\""), "exhibition");
+  EXPECT_EQ(normalizeToken("I'm"), "i'm");
+  EXPECT_EQ(normalizeToken("'tis"), "tis");
+  EXPECT_EQ(normalizeToken("1984"), "1984");
+}
+
+struct MatchCase {
+  const char* name;
+  std::vector<std::string> predicted;
+  std::vector<std::string> labels;
+  std::vector<std::pair<std::size_t, std::size_t>> expected;
+};
+
+std::ostream& operator<<(std::ostream& os, const MatchCase& c) { return os << c.name; }
+
+class MatchWordsTest : public ::testing::TestWithParam<MatchCase> {};
+
+TEST_P(MatchWordsTest, Pairs) {
+  const auto& c = GetParam();
+  EXPECT_EQ(matchWords(c.predicted, c.labels), c.expected);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Cases, MatchWordsTest,
+    ::testing::Values(
+        MatchCase{"identical_up_to_case_and_punctuation", {"Printing,", "in", "the"}, {"printing", "in", "the"},
+                  {{0, 0}, {1, 1}, {2, 2}}},
+        // flite writes "im" for "I'm", "dont" for "don't".
+        MatchCase{"flite_contractions", {"I'm", "sure", "I", "don't"}, {"im", "sure", "i", "dont"},
+                  {{0, 0}, {1, 1}, {2, 2}, {3, 3}}},
+        // Numbers spelled differently leave only those words unmatched; later words still pair.
+        MatchCase{"number_spelled_out", {"in", "1984", "we", "left"}, {"in", "nineteen", "eighty", "four", "we", "left"},
+                  {{0, 0}, {2, 4}, {3, 5}}},
+        MatchCase{"label_missing_a_word", {"a", "big", "blue", "balloon"}, {"a", "blue", "balloon"},
+                  {{0, 0}, {2, 1}, {3, 2}}},
+        MatchCase{"extra_label_word", {"bob", "bought"}, {"uh", "bob", "bought"}, {{0, 1}, {1, 2}}},
+        MatchCase{"nothing_in_common", {"hello"}, {"world"}, {}},
+        MatchCase{"empty", {}, {"world"}, {}}),
+    [](const auto& tp) { return std::string(tp.param.name); });
+
+// ---------------------------------------------------------------------------------------------
+// An aligner with a known error: it reads NAME.words.tsv/NAME.phones.tsv next to the audio and
+// returns the labels (script words carried over by position), every time plus kShiftSec. The
+// harness must then report exactly that error.
+
+constexpr double kShiftSec = 0.030;
+
+class ShiftedLabelsAligner : public align::Aligner {
+ public:
+  explicit ShiftedLabelsAligner(double shiftSec) : shift_(shiftSec) {}
+  std::string name() const override { return "shifted-labels"; }
+  core::TimingChart align(const align::AlignInput& input) const override {
+    const std::filesystem::path audio(input.sourceName);
+    const std::string base = (audio.parent_path() / audio.stem()).string();
+    auto labels = core::parseTsvChart(test::slurp(base + ".words.tsv"), base);
+    core::TimingChart out;
+    for (std::size_t i = 0; i < input.words.size() && i < labels.words.size(); ++i) {
+      core::TimedWord w = labels.words[i];
+      w.text = input.words[i].text;  // the script's spelling ("I'm"), as a real aligner returns
+      w.startSec += shift_;
+      w.endSec += shift_;
+      out.words.push_back(w);
+    }
+    std::istringstream phones(test::slurp(base + ".phones.tsv"));
+    std::string line;
+    while (std::getline(phones, line)) {
+      std::istringstream row(line);
+      std::string a, b, ph;
+      std::getline(row, a, '\t');
+      std::getline(row, b, '\t');
+      std::getline(row, ph);
+      if (ph == "sil") continue;
+      out.phones.push_back({ph, std::stod(a) + shift_, std::stod(b) + shift_, -1, 1.0});
+    }
+    return out;
+  }
+
+ private:
+  double shift_;
+};
+
+void registerTestAligners() {
+  align::registerAligner({"labels", [](const align::AlignerConfig&) { return std::make_unique<ShiftedLabelsAligner>(0.0); },
+                          nullptr, -1000});
+  align::registerAligner({"labels+30ms",
+                          [](const align::AlignerConfig&) { return std::make_unique<ShiftedLabelsAligner>(kShiftSec); },
+                          nullptr, -1000});
+}
+
+pipeline::SetScore evalOne(const std::string& aligner, const std::filesystem::path& dir,
+                           const std::vector<std::string>& prefixes = {"LJ"}) {
+  registerTestAligners();
+  pipeline::SyncOptions so;
+  so.aligner = aligner;
+  pipeline::Session session(so);
+  pipeline::EvalOptions eo;
+  eo.dataDir = dir;
+  eo.prefixes = prefixes;
+  const auto sets = pipeline::evaluate(session, eo);
+  EXPECT_EQ(sets.size(), 1u);
+  return sets.at(0);
+}
+
+std::filesystem::path bundle() { return std::filesystem::path(SPEAKU2_SOURCE_DIR) / "test_audio"; }
+
+TEST(Evaluate, PerfectAlignerScoresZero) {
+  const auto s = evalOne("labels", bundle());
+  EXPECT_EQ(s.files.size(), 3u);
+  EXPECT_EQ(s.labelWords, 27u + 4u + 24u);
+  EXPECT_EQ(s.missed, 0u);
+  EXPECT_EQ(s.failedFiles, 0u);
+  EXPECT_NEAR(s.meanMs, 0.0, 1e-6);
+  EXPECT_NEAR(s.medianMs, 0.0, 1e-6);
+  EXPECT_DOUBLE_EQ(s.within20, 1.0);
+  EXPECT_DOUBLE_EQ(s.within50, 1.0);
+  EXPECT_DOUBLE_EQ(s.within100, 1.0);
+  EXPECT_DOUBLE_EQ(s.visemeAgreement, 1.0);
+}
+
+TEST(Evaluate, ShiftedAlignerScoresItsShift) {
+  const auto s = evalOne("labels+30ms", bundle());
+  EXPECT_EQ(s.missed, 0u);
+  EXPECT_NEAR(s.meanMs, 30.0, 1e-3);
+  EXPECT_NEAR(s.medianMs, 30.0, 1e-3);
+  EXPECT_DOUBLE_EQ(s.within20, 0.0);
+  EXPECT_DOUBLE_EQ(s.within50, 1.0);
+  EXPECT_DOUBLE_EQ(s.within100, 1.0);
+  // At 100 fps a 30 ms shift disagrees on about 3 frames per viseme change: well below 100%,
+  // well above chance.
+  EXPECT_LT(s.visemeAgreement, 0.95);
+  EXPECT_GT(s.visemeAgreement, 0.5);
+  for (const auto& f : s.files) EXPECT_NEAR(f.meanMs(), 30.0, 1e-3) << f.name;
+}
+
+TEST(Evaluate, SyntheticTokensAndMissedWords) {
+  // A synth-style set: flite's "im" label for the script's "I'm", and one labelled word that the
+  // script does not have (it must count as missed, the rest still scored).
+  ScratchDir dir("eval-synth");
+  const std::filesystem::path d = dir.path();
+  std::filesystem::copy_file(testAudio("LJ001-0002.wav"), d / "flite-slt_s01.wav");
+  std::filesystem::copy_file(testAudio("LJ001-0002.phones.tsv"), d / "flite-slt_s01.phones.tsv");
+  test::spit(d / "flite-slt_s01.txt", "I'm being comparatively\n");
+  test::spit(d / "flite-slt_s01.words.tsv",
+             "0.00000\t0.14000\tim\n0.14000\t0.40000\tbeing\n0.40000\t1.27000\tcomparatively\n1.27000\t1.80000\tmodern\n");
+  const auto s = evalOne("labels", d, {"flite-"});
+  EXPECT_EQ(s.name, "flite-");
+  EXPECT_EQ(s.labelWords, 4u);
+  EXPECT_EQ(s.missed, 1u);
+  EXPECT_NEAR(s.meanMs, 0.0, 1e-6);
+}
+
+TEST(Evaluate, RealAlignerOnTheBundle) {
+  const auto s = evalOne("energy", bundle());
+  EXPECT_EQ(s.failedFiles, 0u);
+  EXPECT_EQ(s.missed, 0u);
+  EXPECT_GT(s.meanMs, 0.0);
+  EXPECT_LE(s.meanMs, 60.0);
+  EXPECT_LE(s.within20, s.within50);
+  EXPECT_LE(s.within50, s.within100);
+  EXPECT_GT(s.visemeAgreement, 0.4);
+  EXPECT_LE(s.visemeAgreement, 1.0);
+  EXPECT_GT(s.realTimeFactor, 0.0);
+}
+
+TEST(Evaluate, EmptyFolderIsAnInputError) {
+  ScratchDir dir("eval-empty");
+  pipeline::SyncOptions so;
+  so.aligner = "energy";
+  pipeline::Session session(so);
+  pipeline::EvalOptions eo;
+  eo.dataDir = dir.path();
+  try {
+    (void)pipeline::evaluate(session, eo);
+    FAIL() << "no throw";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("no labelled recordings"), std::string::npos) << e.what();
+  }
+}
+
+TEST(EvalCli, PrintsTheMarkdownTable) {
+  ScratchDir out("eval-cli");
+  const auto r = test::runCli({"eval", "--data", bundle().string(), "--prefix", "LJ", "--aligner", "energy",
+                               "--per-file", "--out", out / "table.md"});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  for (const char* col : {"| set |", "mean ms", "median ms", "<=20 ms", "<=50 ms", "<=100 ms", "missed",
+                          "viseme agreement", "| LJ | energy | 3 | 55 | 0 |", "| LJ001-0002 |"}) {
+    EXPECT_NE(r.out.find(col), std::string::npos) << col << " not in:\n" << r.out;
+  }
+  EXPECT_EQ(test::slurp(out / "table.md"), r.out);
+}
+
+}  // namespace
+}  // namespace speaku2

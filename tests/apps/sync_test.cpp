@@ -1,0 +1,182 @@
+// `speaku2 sync` on the bundled LJ Speech recordings, end to end through the CLI: the words land
+// where the independent labels (Montreal Forced Aligner) say, within stated tolerances, and the
+// outputs hold the invariants that are true for any input (script order, no overlaps, inside the
+// audio, confidences in [0, 1], chart and TSV agree, phones are stress-free ARPAbet).
+//
+// Tolerances (mean absolute error over word starts and ends, all files of the bundle):
+//   energy  <= 60 ms   (the target for the energy path on read speech is 45 ms)
+//   auto    <= 40 ms   (auto picks the PocketSphinx aligner when pocketsphinx-en-us is installed)
+// and no single boundary further than 400 ms from its label (a word on the wrong island).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "run_cli.hpp"
+#include "speaku2/core/phoneme.hpp"
+#include "speaku2/core/script.hpp"
+#include "speaku2/core/timing_io.hpp"
+#include "speaku2/pipeline/eval.hpp"
+
+namespace speaku2 {
+namespace {
+
+using test::runCli;
+using test::ScratchDir;
+using test::testAudio;
+
+constexpr double kFps = 24.0;
+/// Outputs are written with 3+ decimals: 1 ms is the rounding slack of a read-back time.
+constexpr double kRoundingSec = 0.0011;
+constexpr double kMaxBoundaryErrorMs = 400.0;
+
+struct Clip {
+  const char* name;
+  double durationSec;  ///< soxi -D test_audio/NAME.wav
+};
+constexpr Clip kClips[] = {{"LJ001-0001", 9.655}, {"LJ001-0002", 1.899563}, {"LJ001-0003", 9.666625}};
+
+struct AlignerCase {
+  const char* aligner;
+  double maxMeanErrorMs;
+};
+
+std::ostream& operator<<(std::ostream& os, const AlignerCase& c) { return os << c.aligner; }
+
+core::TimingChart readWordsTsv(const std::filesystem::path& p) {
+  return core::parseTsvChart(test::slurp(p), p.string());
+}
+
+/// Checks the invariants of a words chart against its script and the audio length.
+void expectInvariants(const core::TimingChart& chart, const std::vector<core::ScriptWord>& script,
+                      double durationSec) {
+  ASSERT_EQ(chart.words.size(), script.size());
+  for (std::size_t i = 0; i < chart.words.size(); ++i) {
+    const auto& w = chart.words[i];
+    EXPECT_EQ(w.text, script[i].text) << "word " << i << " out of script order";
+    EXPECT_GE(w.startSec, 0.0) << w.text;
+    EXPECT_LT(w.startSec, w.endSec) << w.text << " has no duration";
+    EXPECT_LE(w.endSec, durationSec + kRoundingSec) << w.text << " ends after the audio";
+    if (i > 0) {
+      EXPECT_LE(chart.words[i - 1].endSec, w.startSec + 1e-9) << w.text << " overlaps its predecessor";
+    }
+  }
+}
+
+class SyncAccuracyTest : public ::testing::TestWithParam<AlignerCase> {};
+
+TEST_P(SyncAccuracyTest, WordsLandWhereTheLabelsSay) {
+  const AlignerCase& c = GetParam();
+  std::vector<double> errorsMs;
+  for (const Clip& clip : kClips) {
+    SCOPED_TRACE(clip.name);
+    ScratchDir out("sync");
+    const auto r = runCli({"sync", testAudio(std::string(clip.name) + ".wav"), "--script",
+                           testAudio(std::string(clip.name) + ".txt"), "-o", out.path().string(), "--aligner",
+                           c.aligner, "--fps", "24"});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    const std::string name = clip.name;
+    for (const std::string ext : {".words.tsv", ".phones.tsv", ".chart.txt", ".keys.json", ".mel"}) {
+      EXPECT_TRUE(std::filesystem::is_regular_file(out.path() / (name + ext))) << name + ext;
+      EXPECT_NE(r.out.find(name + ext), std::string::npos) << "stdout does not list " << name + ext;
+    }
+    // The summary line on stderr names the aligner auto resolved to.
+    EXPECT_NE(r.err.find("words aligned with '"), std::string::npos) << r.err;
+
+    const auto script = core::tokenizeScript(test::slurp(testAudio(name + ".txt")), name + ".txt");
+    const auto chart = readWordsTsv(out.path() / (name + ".words.tsv"));
+    expectInvariants(chart, script, clip.durationSec);
+
+    // Against the labels.
+    const auto labels = readWordsTsv(testAudio(name + ".words.tsv"));
+    std::vector<std::string> pred, lab;
+    for (const auto& w : chart.words) pred.push_back(w.text);
+    for (const auto& w : labels.words) lab.push_back(w.text);
+    const auto pairs = pipeline::matchWords(pred, lab);
+    EXPECT_EQ(pairs.size(), labels.words.size()) << "some labelled words were not matched";
+    for (const auto& [p, l] : pairs) {
+      const double s = std::abs(chart.words[p].startSec - labels.words[l].startSec) * 1000;
+      const double e = std::abs(chart.words[p].endSec - labels.words[l].endSec) * 1000;
+      EXPECT_LE(s, kMaxBoundaryErrorMs) << "start of '" << chart.words[p].text << "'";
+      EXPECT_LE(e, kMaxBoundaryErrorMs) << "end of '" << chart.words[p].text << "'";
+      errorsMs.push_back(s);
+      errorsMs.push_back(e);
+    }
+
+    // The thesis chart says the same in frames: frame = round(seconds · fps).
+    const auto thesis = core::parseThesisChart(test::slurp(out.path() / (name + ".chart.txt")), kFps, "chart");
+    ASSERT_EQ(thesis.words.size(), chart.words.size());
+    for (std::size_t i = 0; i < chart.words.size(); ++i) {
+      EXPECT_EQ(thesis.words[i].text, chart.words[i].text);
+      EXPECT_EQ(core::secondsToFrame(thesis.words[i].startSec, kFps),
+                core::secondsToFrame(chart.words[i].startSec, kFps));
+      EXPECT_EQ(core::secondsToFrame(thesis.words[i].endSec, kFps),
+                core::secondsToFrame(chart.words[i].endSec, kFps));
+    }
+
+    // Keys ({"frames":[first,last],"targets":{NAME:[[frame,weight],...]}}): every key inside
+    // the audio's frame range (one frame of slack for the closing rest key), weights in [0, 1].
+    const auto keys = nlohmann::json::parse(test::slurp(out.path() / (name + ".keys.json")));
+    EXPECT_EQ(keys.at("fps").get<double>(), kFps);
+    const double lastFrame = keys.at("frames").at(1).get<double>();
+    EXPECT_LE(lastFrame, std::ceil(clip.durationSec * kFps) + 1);
+    std::size_t keyCount = 0;
+    for (const auto& [target, track] : keys.at("targets").items()) {
+      for (const auto& key : track) {
+        ++keyCount;
+        EXPECT_GE(key.at(0).get<double>(), 0.0) << target;
+        EXPECT_LE(key.at(0).get<double>(), lastFrame) << target;
+        EXPECT_GE(key.at(1).get<double>(), 0.0) << target;
+        EXPECT_LE(key.at(1).get<double>(), 1.0) << target;
+      }
+    }
+    EXPECT_GT(keyCount, chart.words.size()) << "fewer keys than words";
+  }
+  ASSERT_FALSE(errorsMs.empty());
+  double sum = 0;
+  for (double e : errorsMs) sum += e;
+  const double mean = sum / double(errorsMs.size());
+  std::printf("sync --aligner %s on test_audio/LJ001-000[1-3]: mean boundary error %.1f ms over %zu boundaries\n",
+              c.aligner, mean, errorsMs.size());
+  EXPECT_LE(mean, c.maxMeanErrorMs);
+}
+
+INSTANTIATE_TEST_SUITE_P(Aligners, SyncAccuracyTest,
+                         ::testing::Values(AlignerCase{"energy", 60.0}, AlignerCase{"auto", 40.0}),
+                         [](const auto& tp) { return std::string(tp.param.aligner); });
+
+TEST(Sync, DemoRecordingWritesNamedOutputsAndPhones) {
+  ScratchDir out("demo");
+  const auto r = runCli({"sync", testAudio("demo.wav"), "--script", testAudio("demo.txt"), "-o",
+                         out.path().string(), "--name", "take1", "-q"});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_TRUE(r.err.empty()) << "-q must keep stderr quiet: " << r.err;
+  const auto chart = core::parseTsvChart(test::slurp(out.path() / "take1.words.tsv"), "words");
+  ASSERT_EQ(chart.words.size(), 27u);
+  // Phones: start<TAB>end<TAB>PHONE, ARPAbet without stress digits, in order, inside the words.
+  const std::string phones = test::slurp(out.path() / "take1.phones.tsv");
+  std::istringstream in(phones);
+  std::string line;
+  double previousEnd = 0.0;
+  std::size_t count = 0;
+  while (std::getline(in, line)) {
+    std::istringstream row(line);
+    std::string a, b, ph;
+    ASSERT_TRUE(std::getline(row, a, '\t') && std::getline(row, b, '\t') && std::getline(row, ph)) << line;
+    const double s = std::stod(a), e = std::stod(b);
+    EXPECT_TRUE(core::phonemeFromArpabet(ph).has_value()) << "not ARPAbet: " << ph;
+    EXPECT_EQ(ph.find_first_of("0123456789"), std::string::npos) << "stress digit in " << ph;
+    EXPECT_LE(s, e);
+    EXPECT_GE(s + 1e-9, previousEnd) << "phones overlap at " << line;
+    previousEnd = e;
+    const bool inAWord = std::any_of(chart.words.begin(), chart.words.end(), [&](const core::TimedWord& w) {
+      return s >= w.startSec - kRoundingSec && e <= w.endSec + kRoundingSec;
+    });
+    EXPECT_TRUE(inAWord) << "phone outside every word: " << line;
+    ++count;
+  }
+  EXPECT_GT(count, 80u) << "27 words have more phones than that";
+}
+
+}  // namespace
+}  // namespace speaku2
