@@ -15,6 +15,7 @@ struct SyncArgs {
   std::string name;
   std::string map;
   std::string lexicon;
+  std::string corrections;  ///< --corrections FILE (docs/corrections.md)
   std::string g2p = "auto";
   bool quiet = false;
   speaku2::pipeline::SyncOptions options;
@@ -43,6 +44,10 @@ SPEAKU2_COMMAND(20, [](CLI::App& app) {
   sub->add_option("--aligner", args->options.aligner, "auto | acoustic | energy")->capture_default_str();
   sub->add_option("--strategy", args->options.strategy, "Keyframe strategy")->capture_default_str();
   sub->add_option("--lexicon", args->lexicon, "User pronunciation lexicon file");
+  sub->add_option("--corrections", args->corrections,
+                  "Corrected timing (Audacity labels/words TSV, Praat TextGrid, thesis chart or "
+                  "JSON chart): corrected words keep their times exactly, the spans between them "
+                  "are re-aligned (docs/corrections.md)");
   sub->add_flag("-q,--quiet", args->quiet, "No progress bar and no diagnostics on stderr");
   sub->callback([args] {
     using namespace speaku2;
@@ -55,6 +60,7 @@ SPEAKU2_COMMAND(20, [](CLI::App& app) {
     std::tie(req.scriptText, req.scriptName) = apps::resolveScript(args->script);
     req.outDir = args->outDir;
     req.outputName = args->name;
+    if (!args->corrections.empty()) req.correctionsPath = args->corrections;
     pipeline::checkOutputDir(req.outDir);  // before loading any model
     pipeline::Session session(options);
     const auto result = session.run(req);

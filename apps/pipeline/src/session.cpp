@@ -11,10 +11,12 @@
 #include "progress.hpp"
 #include "speaku2/align/factory.hpp"
 #include "speaku2/audio/signal.hpp"
+#include "speaku2/core/data.hpp"
 #include "speaku2/core/error.hpp"
 #include "speaku2/core/keyframe.hpp"
 #include "speaku2/core/script.hpp"
 #include "speaku2/core/viseme_schema.hpp"
+#include "speaku2/pipeline/review.hpp"
 #include "speaku2/pipeline/sync.hpp"
 
 namespace speaku2::pipeline {
@@ -86,7 +88,9 @@ const SyncOptions& Session::options() const { return impl_->options; }
 std::string Session::alignerName() const { return impl_->aligner->name(); }
 
 AlignOutcome Session::align(const std::filesystem::path& audioPath, const std::string& scriptText,
-                            const std::string& scriptName) const {
+                            const std::string& scriptName,
+                            const std::optional<std::filesystem::path>& correctionsPath,
+                            const std::filesystem::path& previousWords) const {
   FileProgress ownBar(impl_->options.progress && !tRunProgress, audioPath.filename().string());
   FileProgress& progress = tRunProgress ? *tRunProgress : ownBar;
   const double span = tRunProgress ? 0.85 : 1.0;  // run() keeps the rest for keys and files
@@ -114,7 +118,16 @@ AlignOutcome Session::align(const std::filesystem::path& audioPath, const std::s
   }
   progress.update(span * 0.35, "aligning");
   progress.startTicking();  // the aligners report no progress of their own: show time passing
-  out.chart = impl_->aligner->align(input);
+  if (correctionsPath) {
+    auto corrected = alignWithCorrections(*impl_->aligner, input, *correctionsPath, previousWords,
+                                          impl_->options.fps);
+    out.chart = std::move(corrected.chart);
+    out.corrections = std::move(corrected.plan);
+    out.diagnostics.insert(out.diagnostics.end(), corrected.diagnostics.begin(),
+                           corrected.diagnostics.end());
+  } else {
+    out.chart = impl_->aligner->align(input);
+  }
   out.pronunciations = std::move(input.pronunciations);
   out.alignerUsed = impl_->aligner->name();
   progress.stopTicking();
@@ -130,10 +143,9 @@ SyncResult Session::run(const SyncRequest& request) const {
   checkOutputDir(request.outDir);
   FileProgress bar(impl_->options.progress, request.audioPath.filename().string());
   const RunProgressScope barScope(&bar);
-  if (request.correctionsPath) {
-    throw InvalidArgument("sync: --corrections is not supported yet by this build");
-  }
-  AlignOutcome aligned = align(request.audioPath, request.scriptText, request.scriptName);
+  const std::string name = request.outputName.empty() ? request.audioPath.stem().string() : request.outputName;
+  AlignOutcome aligned = align(request.audioPath, request.scriptText, request.scriptName,
+                               request.correctionsPath, request.outDir / (name + ".words.tsv"));
   bar.update(0.88, "keyframing");
   core::KeyframeOptions kopts;
   kopts.fps = impl_->options.fps;
@@ -147,13 +159,13 @@ SyncResult Session::run(const SyncRequest& request) const {
   result.alignerUsed = aligned.alignerUsed;
   result.audioSec = aligned.audioSec;
   result.diagnostics = aligned.diagnostics;
+  result.corrections = aligned.corrections;
   double conf = 0.0;
   for (const auto& w : result.chart.words) {
     conf += w.confidence;
     if (w.flagged) ++result.flaggedWords;
   }
   result.meanConfidence = result.chart.words.empty() ? 0.0 : conf / double(result.chart.words.size());
-  const std::string name = request.outputName.empty() ? request.audioPath.stem().string() : request.outputName;
   detail::OutputSet outs;
   outs.chart = &result.chart;
   outs.animation = &animation;
@@ -165,6 +177,14 @@ SyncResult Session::run(const SyncRequest& request) const {
   outs.fps = impl_->options.fps;
   bar.update(0.92, "writing files");
   result.written = detail::writeOutputs(outs, impl_->options.formats, request.outDir, name);
+  // The review report (docs/corrections.md) goes with every sync: where to listen first.
+  const CorrectionPlan* plan = result.corrections ? &*result.corrections : nullptr;
+  const auto review = buildReview(result.chart, plan);
+  for (const auto& [ext, text] : {std::pair{".review.tsv", formatReviewTsv(review)},
+                                  std::pair{".review.txt", formatReviewText(review, name, plan)}}) {
+    core::writeFileAtomically(request.outDir / (name + ext), text);
+    result.written.push_back(request.outDir / (name + ext));
+  }
   bar.finish("written");
   return result;
 }

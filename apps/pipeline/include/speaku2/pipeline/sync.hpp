@@ -13,6 +13,7 @@
 
 #include "speaku2/core/phonemizer.hpp"
 #include "speaku2/core/timing.hpp"
+#include "speaku2/pipeline/corrections.hpp"
 
 namespace speaku2::pipeline {
 
@@ -47,6 +48,7 @@ struct SyncResult {
   double meanConfidence = 0.0;
   int flaggedWords = 0;
   std::vector<std::string> diagnostics;  ///< e.g. "word 'Anne': letter rules (not in dictionary)"
+  std::optional<CorrectionPlan> corrections;  ///< set when request.correctionsPath was given
 };
 
 /// What aligning one recording gives before keyframing (Session::align).
@@ -56,6 +58,7 @@ struct AlignOutcome {
   std::string alignerUsed;
   double audioSec = 0.0;
   std::vector<std::string> diagnostics;
+  std::optional<CorrectionPlan> corrections;  ///< set when corrections were applied
 };
 
 /// Checks that `outDir` exists and a file can be created in it, before any work is done.
@@ -72,8 +75,13 @@ class Session {
   const SyncOptions& options() const;
   /// Loads the audio, tokenizes and pronounces the script and aligns it; writes nothing.
   /// Throws InputError for bad audio, an empty script or a script that does not fit.
+  /// With `correctionsPath`, the file's words are locked as planCorrections() decides
+  /// (compared with `previousWords`, the previous output NAME.words.tsv, when that file exists)
+  /// and only the spans between locks are aligned (align::alignWithLocks).
   AlignOutcome align(const std::filesystem::path& audioPath, const std::string& scriptText,
-                     const std::string& scriptName) const;
+                     const std::string& scriptName,
+                     const std::optional<std::filesystem::path>& correctionsPath = std::nullopt,
+                     const std::filesystem::path& previousWords = {}) const;
   /// Name of the aligner this session uses ("energy", "acoustic": "auto" resolved).
   std::string alignerName() const;
 

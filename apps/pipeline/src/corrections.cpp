@@ -1,0 +1,332 @@
+// Manual correction: reading the corrections file and deciding which script words are locked.
+#include "speaku2/pipeline/corrections.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdio>
+
+#include "speaku2/align/constrained.hpp"
+#include "speaku2/core/data.hpp"
+#include "speaku2/core/error.hpp"
+#include "speaku2/core/timing_io.hpp"
+#include "speaku2/formats/textgrid_reader.hpp"
+
+namespace speaku2::pipeline {
+namespace fs = std::filesystem;
+namespace {
+
+// Files other than the thesis chart keep at least milliseconds; half of one is below anything
+// an animator can drag by hand and above the 6-decimal rounding of Audacity and TextGrid files.
+constexpr double kMillisecondFormatToleranceSec = 0.0005;
+
+// A run of re-aligned words keeps at least this share of the time it had before; otherwise the
+// kept word next to it is re-aligned too. 0.6: speaking rate varies by about +-40% within a
+// speaker (Miller, Grosjean & Lomanto 1984), so less than that means the run is being crushed.
+constexpr double kMinRunShare = 0.6;
+// Duration assumed for a word with no previous time (added or retyped): about the mean word
+// length in the dev set's read speech (LJ Speech: 0.3 s per word including short pauses).
+constexpr double kTypicalWordSec = 0.3;
+
+std::string sec(double s) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3f", s);
+  return buf;
+}
+
+std::string lowerExt(const fs::path& p) {
+  std::string e = p.extension().string();
+  for (char& c : e) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return e;
+}
+
+// One step of a word-level edit script between sequences A and B.
+struct Step {
+  int a = -1;  ///< index into A, -1: B's word is extra
+  int b = -1;  ///< index into B, -1: A's word is missing in B
+  bool same = false;
+};
+
+// Levenshtein alignment of two word lists (unit costs), traced back preferring a match, then a
+// missing or extra word, then a substitution: a substitution only where it is strictly cheaper,
+// so "one word retyped" is one, but "one word added here, one dropped there" is not two.
+std::vector<Step> diffWords(const std::vector<std::string>& a, const std::vector<std::string>& b) {
+  const std::size_t n = a.size(), m = b.size();
+  std::vector<int> d((n + 1) * (m + 1));
+  auto at = [&](std::size_t i, std::size_t j) -> int& { return d[i * (m + 1) + j]; };
+  for (std::size_t i = 0; i <= n; ++i) at(i, 0) = int(i);
+  for (std::size_t j = 0; j <= m; ++j) at(0, j) = int(j);
+  for (std::size_t i = 1; i <= n; ++i) {
+    for (std::size_t j = 1; j <= m; ++j) {
+      const int sub = at(i - 1, j - 1) + (a[i - 1] == b[j - 1] ? 0 : 1);
+      at(i, j) = std::min({sub, at(i - 1, j) + 1, at(i, j - 1) + 1});
+    }
+  }
+  std::vector<Step> steps;
+  std::size_t i = n, j = m;
+  while (i > 0 || j > 0) {
+    if (i > 0 && j > 0 && a[i - 1] == b[j - 1] && at(i, j) == at(i - 1, j - 1)) {
+      steps.push_back({int(i - 1), int(j - 1), true});
+      --i, --j;
+    } else if (i > 0 && at(i, j) == at(i - 1, j) + 1) {
+      steps.push_back({int(i - 1), -1, false});
+      --i;
+    } else if (j > 0 && at(i, j) == at(i, j - 1) + 1) {
+      steps.push_back({-1, int(j - 1), false});
+      --j;
+    } else {
+      steps.push_back({int(i - 1), int(j - 1), false});
+      --i, --j;
+    }
+  }
+  std::reverse(steps.begin(), steps.end());
+  return steps;
+}
+
+std::vector<std::string> keys(const std::vector<core::TimedWord>& words) {
+  std::vector<std::string> k;
+  for (const auto& w : words) k.push_back(matchKey(w.text));
+  return k;
+}
+
+}  // namespace
+
+std::string_view toString(WordEdit edit) {
+  switch (edit) {
+    case WordEdit::Aligned: return "aligned";
+    case WordEdit::Corrected: return "corrected";
+    case WordEdit::Kept: return "kept";
+    case WordEdit::Realigned: return "realigned";
+    case WordEdit::Added: return "added";
+    case WordEdit::Retyped: return "retyped";
+  }
+  return "aligned";
+}
+
+int CorrectionPlan::count(WordEdit edit) const {
+  return int(std::count(edits.begin(), edits.end(), edit));
+}
+
+std::string matchKey(std::string_view word) {
+  std::string k;
+  for (const char c : word) {
+    const auto u = static_cast<unsigned char>(c);
+    if (std::isalnum(u) || c == '\'' || u >= 0x80) k += static_cast<char>(std::tolower(u));
+  }
+  return k;
+}
+
+double correctionToleranceSec(std::string_view formatName, double fps) {
+  if (formatName == "thesis") return 0.5 / fps + 1e-9;
+  return kMillisecondFormatToleranceSec;
+}
+
+core::TimingChart readCorrections(const fs::path& path, double fps, std::string* formatName) {
+  const std::string content = core::readTextFile(path);
+  const std::string name = path.string();
+  core::TimingChart chart;
+  std::string format;
+  if (lowerExt(path) == ".textgrid" || formats::looksLikeTextGrid(content)) {
+    chart = formats::textGridToChart(formats::parseTextGrid(content, name), name);
+    format = "textgrid";
+  } else {
+    const core::ChartFormat f = core::detectChartFormat(path, content);
+    chart = core::parseChart(content, f, fps, name);
+    format = f == core::ChartFormat::Thesis ? "thesis" : f == core::ChartFormat::Json ? "json" : "tsv";
+  }
+  if (chart.words.empty()) {
+    throw InputError("corrections: " + name + ": the file has no words; export the timing from "
+                     "speaku2 (NAME.words.tsv, NAME.TextGrid, NAME.chart.txt) and edit that");
+  }
+  if (formatName) *formatName = format;
+  return chart;
+}
+
+CorrectionPlan planCorrections(const std::vector<core::ScriptWord>& script,
+                               const core::TimingChart& corrections,
+                               const std::optional<core::TimingChart>& previous,
+                               double toleranceSec, std::string_view sourceName) {
+  const std::string src(sourceName);
+  CorrectionPlan plan;
+  const std::size_t n = script.size();
+  plan.edits.assign(n, WordEdit::Added);
+  plan.fileText.assign(n, "");
+  std::vector<std::optional<std::pair<double, double>>> lockAt(n);
+  std::vector<std::optional<double>> previousDurSec(n);  // from the previous output
+
+  // Which file words changed since the previous output (all of them without one).
+  const auto& file = corrections.words;
+  std::vector<bool> changed(file.size(), true);
+  std::vector<std::optional<std::pair<double, double>>> previousTimes(file.size());
+  if (previous) {
+    for (const Step& s : diffWords(keys(previous->words), keys(file))) {
+      if (!s.same) continue;
+      const auto& p = previous->words[std::size_t(s.a)];
+      const auto& f = file[std::size_t(s.b)];
+      previousTimes[std::size_t(s.b)] = std::make_pair(p.startSec, p.endSec);
+      changed[std::size_t(s.b)] = std::abs(p.startSec - f.startSec) > toleranceSec ||
+                                  std::abs(p.endSec - f.endSec) > toleranceSec;
+    }
+  }
+
+  std::vector<std::string> scriptKeys;
+  for (const auto& w : script) scriptKeys.push_back(matchKey(w.text));
+  int matched = 0;
+  for (const Step& s : diffWords(scriptKeys, keys(file))) {
+    if (s.a < 0) {
+      const auto& f = file[std::size_t(s.b)];
+      plan.dropped.push_back({f.text, f.startSec, f.endSec});
+      continue;
+    }
+    const auto i = std::size_t(s.a);
+    if (s.b < 0) continue;  // stays Added
+    const auto j = std::size_t(s.b);
+    if (!s.same) {
+      plan.edits[i] = WordEdit::Retyped;
+      plan.fileText[i] = file[j].text;
+      continue;
+    }
+    ++matched;
+    if (previousTimes[j]) previousDurSec[i] = previousTimes[j]->second - previousTimes[j]->first;
+    if (changed[j]) {
+      plan.edits[i] = WordEdit::Corrected;
+      lockAt[i] = std::make_pair(file[j].startSec, file[j].endSec);
+    } else {
+      plan.edits[i] = WordEdit::Kept;
+      lockAt[i] = *previousTimes[j];
+    }
+  }
+  if (matched == 0) {
+    throw InputError("corrections: " + src + ": none of its " + std::to_string(file.size()) +
+                     " words matches the script's words; is it the file for this recording?");
+  }
+
+  // Neighbours follow: a kept word next to a corrected, added or retyped word is re-aligned.
+  if (previous) {
+    std::vector<WordEdit> before = plan.edits;
+    for (std::size_t i = 0; i < n; ++i) {
+      const WordEdit e = before[i];
+      if (e != WordEdit::Corrected && e != WordEdit::Added && e != WordEdit::Retyped) continue;
+      for (const std::size_t k : {i - 1, i + 1}) {
+        if (k < n && plan.edits[k] == WordEdit::Kept) {
+          plan.edits[k] = WordEdit::Realigned;
+          lockAt[k].reset();
+        }
+      }
+    }
+  }
+  // Overlaps between locks: a kept word gives way (re-aligned); two corrected words that
+  // overlap are the user's to resolve.
+  for (bool again = true; again;) {
+    again = false;
+    std::optional<std::size_t> last;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!lockAt[i]) continue;
+      if (last && lockAt[i]->first < lockAt[*last]->second - toleranceSec) {
+        std::size_t give = plan.edits[i] == WordEdit::Kept ? i
+                           : plan.edits[*last] == WordEdit::Kept ? *last
+                                                                  : n;
+        if (give == n) {
+          throw InputError(
+              "corrections: " + src + ": '" + script[*last].text + "' (" + sec(lockAt[*last]->first) +
+              "-" + sec(lockAt[*last]->second) + " s) and '" + script[i].text + "' (" +
+              sec(lockAt[i]->first) + "-" + sec(lockAt[i]->second) +
+              " s) overlap; both are kept exactly as corrected, so move one boundary" +
+              (previous ? std::string() : " (or keep the previous output NAME.words.tsv in "
+                                          "OUTDIR, so only the words you changed are locked)"));
+        }
+        plan.edits[give] = WordEdit::Realigned;
+        lockAt[give].reset();
+        again = true;
+        break;
+      }
+      last = i;
+    }
+  }
+  // A re-aligned run squeezed to less than kMinRunShare of its previous length frees the kept
+  // word beyond it (right first), so a big correction ripples as far as it needs to.
+  if (previous) {
+    for (bool again = true; again;) {
+      again = false;
+      for (std::size_t a = 0; a < n && !again; ++a) {
+        if (lockAt[a] || (a > 0 && !lockAt[a - 1])) continue;  // a starts a run of free words
+        std::size_t b = a;
+        double needSec = 0.0;
+        for (; b < n && !lockAt[b]; ++b) needSec += previousDurSec[b].value_or(kTypicalWordSec);
+        const double fromSec = a > 0 ? lockAt[a - 1]->second : 0.0;
+        if (b == n || lockAt[b]->first - fromSec >= kMinRunShare * needSec) continue;
+        for (const std::size_t k : {b, a - 1}) {
+          if (k < n && plan.edits[k] == WordEdit::Kept) {
+            plan.edits[k] = WordEdit::Realigned;
+            lockAt[k].reset();
+            again = true;
+            break;
+          }
+        }
+      }
+    }
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!lockAt[i]) continue;
+    align::WordLock l{i, lockAt[i]->first, lockAt[i]->second};
+    // Locks that touch within the file's rounding overlap by at most toleranceSec: the kept
+    // word gives way, so a corrected word keeps its times exactly and the chart has no overlap.
+    if (!plan.locks.empty() && l.startSec < plan.locks.back().endSec) {
+      auto& prev = plan.locks.back();
+      if (plan.edits[prev.wordIndex] == WordEdit::Kept || plan.edits[i] != WordEdit::Kept) {
+        prev.endSec = std::max(prev.startSec, l.startSec);
+      }
+      l.startSec = std::max(l.startSec, prev.endSec);
+    }
+    l.endSec = std::max(l.endSec, l.startSec);
+    plan.locks.push_back(l);
+  }
+  return plan;
+}
+
+CorrectedAlignment alignWithCorrections(const align::Aligner& aligner, const align::AlignInput& input,
+                                        const fs::path& correctionsPath, const fs::path& previousWords,
+                                        double fps) {
+  CorrectedAlignment out;
+  std::string format;
+  const core::TimingChart file = readCorrections(correctionsPath, fps, &format);
+  std::optional<core::TimingChart> previous;
+  std::error_code ec;
+  if (!previousWords.empty() && fs::is_regular_file(previousWords, ec) &&
+      fs::weakly_canonical(previousWords, ec) != fs::weakly_canonical(correctionsPath, ec)) {
+    previous = core::parseChart(core::readTextFile(previousWords), core::ChartFormat::Tsv, fps,
+                                previousWords.string());
+  } else if (!previousWords.empty() && fs::is_regular_file(previousWords, ec)) {
+    // The corrections ARE the previous output (edited in place): nothing to compare with but
+    // the user's intent is the same, so every word in it is locked.
+    out.diagnostics.push_back("corrections: " + correctionsPath.string() +
+                              " is the previous output itself; every word in it is locked");
+  }
+  out.plan = planCorrections(input.words, file, previous, correctionToleranceSec(format, fps),
+                             correctionsPath.string());
+  out.plan.correctionsPath = correctionsPath;
+  out.plan.formatName = format;
+  if (previous) out.plan.previousPath = previousWords;
+  align::AlignInput locked = input;
+  locked.locks = out.plan.locks;
+  auto res = align::alignWithLocks(aligner, locked);
+  out.chart = std::move(res.chart);
+  for (std::size_t i = 0; i < out.plan.edits.size() && i < out.chart.words.size(); ++i) {
+    const WordEdit e = out.plan.edits[i];
+    if (e == WordEdit::Added || e == WordEdit::Retyped) {
+      out.diagnostics.push_back("corrections: script word " + std::to_string(i + 1) + " '" +
+                                out.chart.words[i].text + "' " + std::string(toString(e)) +
+                                (e == WordEdit::Retyped ? " (file: '" + out.plan.fileText[i] + "')" : "") +
+                                ": aligned at " + sec(out.chart.words[i].startSec) + "-" +
+                                sec(out.chart.words[i].endSec) + " s");
+    }
+  }
+  for (const auto& d : out.plan.dropped) {
+    out.diagnostics.push_back("corrections: '" + d.text + "' (" + sec(d.startSec) + "-" +
+                              sec(d.endSec) + " s) is not in the script; not animated");
+  }
+  for (auto& d : res.diagnostics) out.diagnostics.push_back("corrections: " + d);
+  return out;
+}
+
+}  // namespace speaku2::pipeline

@@ -1,0 +1,81 @@
+// `speaku2 batch` and `speaku2 batch-merge` as a user runs them: exit codes (0 all ok, 4 some
+// failed, 1 nothing to do), what is printed, the files written.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <string>
+
+#include "batch_test_util.hpp"
+#include "speaku2/core/data.hpp"
+
+namespace speaku2::pipeline {
+namespace {
+namespace fs = std::filesystem;
+using testing::addClip;
+using testing::scratch;
+using testing::writeText;
+
+struct CliRun {
+  int exitCode;
+  std::string out;  ///< stdout and stderr
+};
+
+CliRun run(const std::string& args) {
+  const std::string cmd = std::string(SPEAKU2_BINARY) + " " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string out;
+  char buf[4096];
+  while (std::size_t n = std::fread(buf, 1, sizeof buf, p)) out.append(buf, n);
+  const int status = pclose(p);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+TEST(BatchCli, FailedItemsGiveExitCode4AndTheOthersAreWritten) {
+  const auto dir = scratch("batch_cli_partial");
+  addClip(dir / "in", "LJ001-0002", "good");
+  writeText(dir / "in" / "orphan.txt", "no recording for this one");
+  const auto r = run("batch " + (dir / "in").string() + " -o " + (dir / "out").string() +
+                     " --aligner energy --format words --progress json");
+  EXPECT_EQ(r.exitCode, 4) << r.out;
+  EXPECT_NE(r.out.find("batch: 1 ok (0 resumed), 1 failed"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("\"event\":\"done\""), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("orphan.txt: script without a recording"), std::string::npos) << r.out;
+  EXPECT_TRUE(fs::exists(dir / "out" / "good.words.tsv"));
+  const auto summary = core::readTextFile(dir / "out" / "batch-summary.tsv");
+  EXPECT_NE(summary.find("good\tok\t"), std::string::npos) << summary;
+  EXPECT_NE(summary.find("orphan\tfailed\t"), std::string::npos) << summary;
+}
+
+TEST(BatchCli, ShardedRunsMergeIntoOneSummary) {
+  const auto dir = scratch("batch_cli_shards");
+  for (int i = 0; i < 4; ++i) addClip(dir / "in", "LJ001-0002", "t" + std::to_string(i));
+  std::string parts;
+  for (int k = 1; k <= 2; ++k) {
+    const auto r = run("batch " + (dir / "in").string() + " -o " + (dir / "out").string() +
+                       " --aligner energy --format words --progress none --shard " +
+                       std::to_string(k) + "/2");
+    EXPECT_EQ(r.exitCode, 0) << r.out;
+    parts += " " + (dir / "out" / ("batch-summary." + std::to_string(k) + "-of-2.json")).string();
+  }
+  const auto m = run("batch-merge" + parts + " -o " + dir.string());
+  EXPECT_EQ(m.exitCode, 0) << m.out;
+  EXPECT_NE(m.out.find("batch-merge: 2 summaries, 4 recordings: 4 ok, 0 failed"), std::string::npos) << m.out;
+  EXPECT_TRUE(fs::exists(dir / "batch-summary.tsv"));
+}
+
+TEST(BatchCli, NothingToDoAndBadOptionsHaveTheirOwnExitCodes) {
+  const auto dir = scratch("batch_cli_empty");
+  fs::create_directories(dir / "in");
+  const auto empty = run("batch " + (dir / "in").string() + " -o " + (dir / "out").string());
+  EXPECT_EQ(empty.exitCode, 1) << empty.out;
+  EXPECT_NE(empty.out.find("no recordings found"), std::string::npos) << empty.out;
+  addClip(dir / "in", "LJ001-0002", "x");
+  const auto shard = run("batch " + (dir / "in").string() + " -o " + (dir / "out").string() + " --shard 3/2");
+  EXPECT_EQ(shard.exitCode, 2) << shard.out;
+  EXPECT_NE(shard.out.find("--shard '3/2' must be K/N"), std::string::npos) << shard.out;
+}
+
+}  // namespace
+}  // namespace speaku2::pipeline

@@ -1,0 +1,150 @@
+// Batch inputs that are wrong, one kind per case: each becomes a failed item with a message
+// that names the file (and the manifest line) and says what to do; the good items still run.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <sstream>
+#include <string>
+
+#include "batch_test_util.hpp"
+#include "speaku2/core/data.hpp"
+#include "speaku2/core/error.hpp"
+#include "speaku2/pipeline/batch.hpp"
+
+namespace speaku2::pipeline {
+namespace {
+namespace fs = std::filesystem;
+using testing::addClip;
+using testing::scratch;
+using testing::writeText;
+
+const BatchItem* find(const BatchInputs& in, const std::string& name) {
+  for (const auto& i : in.items) {
+    if (i.name == name) return &i;
+  }
+  return nullptr;
+}
+
+#define EXPECT_CONTAINS(hay, needle) \
+  EXPECT_NE(std::string(hay).find(needle), std::string::npos) << "in: " << (hay)
+
+TEST(BatchInputs, FolderPairsAudioWithScriptsAndReportsEveryProblem) {
+  const auto dir = scratch("batch_inputs_folder");
+  addClip(dir, "LJ001-0002", "good");
+  addClip(dir, "LJ001-0002", "sub/nested");
+  fs::copy_file(testing::testAudio("LJ001-0002.wav"), dir / "noscript.wav");
+  writeText(dir / "noaudio.txt", "a script without a recording");
+  const auto in = collectFolder(dir);
+  ASSERT_EQ(in.items.size(), 4u);
+  EXPECT_TRUE(find(in, "good")->error.empty());
+  EXPECT_TRUE(find(in, "sub/nested")->error.empty());
+  EXPECT_CONTAINS(find(in, "noscript")->error, "noscript.wav: no script: expected");
+  EXPECT_CONTAINS(find(in, "noscript")->error, "noscript.txt");
+  EXPECT_CONTAINS(find(in, "noaudio")->error, "noaudio.txt: script without a recording");
+}
+
+TEST(BatchInputs, OutputsInsideTheInputFolderAreNotTakenForScripts) {
+  const auto dir = scratch("batch_inputs_own_outputs");
+  addClip(dir, "LJ001-0002", "take");
+  writeText(dir / "take.chart.txt", "in\\0\\5\\None\n");
+  writeText(dir / "take.review.txt", "Review of take\n");
+  writeText(dir / "out" / "take.txt", "an output folder inside the input folder");
+  const auto in = collectFolder(dir, dir / "out");
+  ASSERT_EQ(in.items.size(), 1u) << in.items.back().name;
+  EXPECT_TRUE(in.items[0].error.empty());
+}
+
+TEST(BatchInputs, DuplicateOutputNamesClashCaseInsensitively) {
+  const auto dir = scratch("batch_inputs_dupes");
+  const fs::path manifest = dir / "list.tsv";
+  addClip(dir, "LJ001-0002", "a");
+  addClip(dir, "LJ001-0002", "b");
+  writeText(manifest, "a.wav\ta.txt\ttake1\nb.wav\tb.txt\tTAKE1\n");
+  const auto in = parseManifest(core::readTextFile(manifest), manifest);
+  ASSERT_EQ(in.items.size(), 2u);
+  int clashes = 0;
+  for (const auto& i : in.items) {
+    if (i.error.empty()) continue;
+    ++clashes;
+    EXPECT_CONTAINS(i.error, "duplicate output name");
+    EXPECT_CONTAINS(i.error, "list.tsv: line ");
+  }
+  EXPECT_EQ(clashes, 1);
+}
+
+TEST(BatchInputs, EmptyFolderAndMissingInputStopWithAMessage) {
+  const auto dir = scratch("batch_inputs_empty");
+  try {
+    collectInputs(dir);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_CONTAINS(e.what(), "no recordings found");
+  }
+  try {
+    collectInputs(dir / "nope");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_CONTAINS(e.what(), "nope: no such file or folder");
+  }
+  const fs::path manifest = dir / "empty.tsv";
+  writeText(manifest, "# only a comment\n\n");
+  try {
+    collectInputs(manifest);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_CONTAINS(e.what(), "empty.tsv: the manifest lists no recordings");
+  }
+}
+
+struct BadLine {
+  const char* name;
+  const char* line;     ///< the manifest's 3rd line (after a header and a good line)
+  const char* message;  ///< expected in the item's error
+};
+
+class ManifestBadLine : public ::testing::TestWithParam<BadLine> {};
+
+TEST_P(ManifestBadLine, NamesTheLineAndTheProblemAndKeepsTheGoodLine) {
+  const auto dir = scratch(std::string("batch_manifest_") + GetParam().name);
+  addClip(dir, "LJ001-0002", "good");
+  const fs::path manifest = dir / "list.tsv";
+  writeText(manifest, std::string("audio\tscript\tname\n") + "good.wav\tgood.txt\n" + GetParam().line + "\n");
+  const auto in = parseManifest(core::readTextFile(manifest), manifest);
+  ASSERT_EQ(in.items.size(), 2u);
+  const BatchItem* good = find(in, "good");
+  ASSERT_NE(good, nullptr);
+  EXPECT_TRUE(good->error.empty()) << good->error;
+  const BatchItem& bad = in.items[0].name == "good" ? in.items[1] : in.items[0];
+  EXPECT_CONTAINS(bad.error, manifest.string() + ": line 3: ");
+  EXPECT_CONTAINS(bad.error, GetParam().message);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Lines, ManifestBadLine,
+    ::testing::Values(BadLine{"one_column", "good.wav", "expected at least 2 TAB-separated columns"},
+                      BadLine{"missing_audio", "gone.wav\tsome words", "audio file"},
+                      BadLine{"missing_script", "good.wav\tgone.txt\tother", "script file"},
+                      BadLine{"unknown_setting", "good.wav\thello\tx\tspeed=2", "unknown setting 'speed'"},
+                      BadLine{"not_key_value", "good.wav\thello\tx\tfps=30\toops", "is not key=value"},
+                      BadLine{"escaping_name", "good.wav\thello\t../up", "must stay inside OUTDIR"}),
+    [](const auto& param) { return std::string(param.param.name); });
+
+TEST(BatchInputs, ManifestTakesInlineScriptsNamesAndSettings) {
+  const auto dir = scratch("batch_manifest_ok");
+  addClip(dir, "LJ001-0002", "clip");
+  const fs::path manifest = dir / "list.tsv";
+  writeText(manifest, "# takes\nclip.wav\tin being comparatively modern.\tscene1/take2\tfps=30\tschema=10\n"
+                      "clip.wav\tclip.txt\t-\n");
+  const auto in = parseManifest(core::readTextFile(manifest), manifest);
+  ASSERT_EQ(in.items.size(), 2u);
+  EXPECT_EQ(in.items[0].name, "clip");
+  EXPECT_TRUE(in.items[0].scriptPath.has_value());
+  EXPECT_EQ(in.items[1].name, "scene1/take2");
+  EXPECT_EQ(in.items[1].inlineScript.value_or(""), "in being comparatively modern.");
+  EXPECT_EQ(in.items[1].settings.at("fps"), "30");
+  EXPECT_EQ(in.items[1].settings.at("schema"), "10");
+  EXPECT_EQ(in.items[1].origin, manifest.string() + ": line 2");
+}
+
+}  // namespace
+}  // namespace speaku2::pipeline

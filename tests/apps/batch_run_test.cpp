@@ -1,0 +1,194 @@
+// runBatch on real clips (test_audio/): bad files fail alone, outputs and summaries are
+// written, --resume skips only what is finished with the same inputs, shards split the inputs
+// deterministically and their summaries merge into the whole.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+#include <string>
+
+#include "batch_test_util.hpp"
+#include "speaku2/core/data.hpp"
+#include "speaku2/core/error.hpp"
+#include "speaku2/pipeline/batch.hpp"
+
+namespace speaku2::pipeline {
+namespace {
+namespace fs = std::filesystem;
+using testing::addClip;
+using testing::scratch;
+using testing::writeText;
+
+BatchOptions fastOptions(const fs::path& out) {
+  BatchOptions o;
+  o.sync.aligner = "energy";
+  o.sync.formats = {"words", "chart"};
+  o.outDir = out;
+  o.progress = ProgressMode::None;
+  return o;
+}
+
+const BatchRecord& rec(const BatchSummary& s, const std::string& name) {
+  for (const auto& r : s.records) {
+    if (r.name == name) return r;
+  }
+  throw std::runtime_error("no record " + name);
+}
+
+TEST(BatchRun, OneBadFileNeverStopsTheBatch) {
+  const auto dir = scratch("batch_run_bad");
+  addClip(dir / "in", "LJ001-0002", "good");
+  addClip(dir / "in", "LJ001-0001", "sub/long");
+  writeText(dir / "in" / "corrupt.wav", "RIFF....this is not a wave file");
+  writeText(dir / "in" / "corrupt.txt", "hello");
+  writeText(dir / "in" / "badtext.txt", "\xff\xfe\xfa not utf-8");
+  fs::copy_file(testing::testAudio("LJ001-0002.wav"), dir / "in" / "badtext.wav");
+  fs::copy_file(testing::testAudio("LJ001-0002.wav"), dir / "in" / "lonely.wav");
+  auto opts = fastOptions(dir / "out");
+  opts.jobs = 2;
+  std::ostringstream progress;
+  opts.progress = ProgressMode::Json;
+  const auto summary = runBatch(collectInputs(dir / "in"), opts, &progress);
+  ASSERT_EQ(summary.records.size(), 5u);
+  EXPECT_EQ(summary.ok(), 2);
+  EXPECT_EQ(summary.failed(), 3);
+  EXPECT_EQ(rec(summary, "good").status, "ok");
+  EXPECT_EQ(rec(summary, "sub/long").status, "ok");
+  EXPECT_GT(rec(summary, "sub/long").words, 20);
+  EXPECT_EQ(rec(summary, "sub/long").aligner, "energy");
+  EXPECT_NEAR(rec(summary, "sub/long").audioSec, 9.66, 0.05);
+  EXPECT_TRUE(fs::exists(dir / "out" / "sub" / "long.words.tsv"));
+  EXPECT_TRUE(fs::exists(dir / "out" / "good.chart.txt"));
+  EXPECT_NE(rec(summary, "corrupt").error.find("corrupt.wav"), std::string::npos) << rec(summary, "corrupt").error;
+  EXPECT_NE(rec(summary, "badtext").error.find("badtext.txt"), std::string::npos) << rec(summary, "badtext").error;
+  EXPECT_NE(rec(summary, "lonely").error.find("no script"), std::string::npos);
+  EXPECT_FALSE(fs::exists(dir / "out" / "corrupt.words.tsv"));
+  // Summary files and JSON-lines progress: start, one line per file, done.
+  const auto tsv = core::readTextFile(dir / "out" / "batch-summary.tsv");
+  EXPECT_EQ(std::count(tsv.begin(), tsv.end(), '\n'), 6);
+  const auto json = nlohmann::json::parse(core::readTextFile(dir / "out" / "batch-summary.json"));
+  EXPECT_EQ(json["totals"]["failed"], 3);
+  std::istringstream lines(progress.str());
+  std::vector<nlohmann::json> events;
+  for (std::string l; std::getline(lines, l);) events.push_back(nlohmann::json::parse(l));
+  ASSERT_EQ(events.size(), 7u);
+  EXPECT_EQ(events.front()["event"], "start");
+  EXPECT_EQ(events.front()["files_total"], 5);
+  EXPECT_EQ(events.back()["event"], "done");
+  EXPECT_EQ(events.back()["files_failed"], 3);
+  // Audio done counts every file whose header read, failed or not (badtext.wav failed on its
+  // script): the ETA is about work left, not about success.
+  EXPECT_NEAR(events.back()["audio_sec_done"].get<double>(), 9.66 + 1.9 + 1.9, 0.1);
+}
+
+TEST(BatchRun, ResumeSkipsFinishedItemsUnlessTheirInputsChanged) {
+  const auto dir = scratch("batch_run_resume");
+  addClip(dir / "in", "LJ001-0002", "a");
+  addClip(dir / "in", "LJ001-0002", "b");
+  auto opts = fastOptions(dir / "out");
+  const auto first = runBatch(collectInputs(dir / "in"), opts, nullptr);
+  ASSERT_EQ(first.ok(), 2);
+  opts.resume = true;
+  const auto second = runBatch(collectInputs(dir / "in"), opts, nullptr);
+  EXPECT_TRUE(rec(second, "a").resumed);
+  EXPECT_TRUE(rec(second, "b").resumed);
+  EXPECT_EQ(rec(second, "a").inputHash, rec(first, "a").inputHash);
+  // Same timestamps do not matter, content does: change b's script, delete one of a's outputs.
+  writeText(dir / "in" / "b.txt", "in being modern.");
+  fs::remove(dir / "out" / "a.chart.txt");
+  const auto third = runBatch(collectInputs(dir / "in"), opts, nullptr);
+  EXPECT_FALSE(rec(third, "a").resumed);
+  EXPECT_FALSE(rec(third, "b").resumed);
+  EXPECT_NE(rec(third, "b").inputHash, rec(first, "b").inputHash);
+  EXPECT_EQ(rec(third, "b").words, 3);
+  EXPECT_TRUE(fs::exists(dir / "out" / "a.chart.txt"));
+  // Other settings, other hash: --fps 30 redoes everything.
+  opts.sync.fps = 30;
+  const auto fourth = runBatch(collectInputs(dir / "in"), opts, nullptr);
+  EXPECT_FALSE(rec(fourth, "a").resumed);
+}
+
+TEST(BatchRun, ShardsPartitionTheInputsAndTheirSummariesMerge) {
+  const auto dir = scratch("batch_run_shards");
+  for (int i = 0; i < 7; ++i) addClip(dir / "in", "LJ001-0002", "take" + std::to_string(i));
+  const auto inputs = collectInputs(dir / "in");
+  std::vector<BatchSummary> parts;
+  std::set<std::string> seen;
+  for (int k = 1; k <= 3; ++k) {
+    auto opts = fastOptions(dir / "out");
+    opts.shard = parseShard(std::to_string(k) + "/3");
+    parts.push_back(runBatch(inputs, opts, nullptr));
+    EXPECT_TRUE(fs::exists(dir / "out" / ("batch-summary." + std::to_string(k) + "-of-3.tsv")));
+    for (const auto& r : parts.back().records) {
+      EXPECT_TRUE(seen.insert(r.name).second) << r.name << " in two shards";
+      EXPECT_EQ(fnv1a64(r.name) % 3, std::uint64_t(k - 1));
+    }
+  }
+  EXPECT_EQ(seen.size(), 7u);
+  // Merging what the files say (TSV for one shard, JSON for the others) gives all seven.
+  std::vector<BatchSummary> read;
+  read.push_back(parseSummary(core::readTextFile(dir / "out" / "batch-summary.1-of-3.tsv"), "1.tsv"));
+  read.push_back(parseSummary(core::readTextFile(dir / "out" / "batch-summary.2-of-3.json"), "2.json"));
+  read.push_back(parseSummary(core::readTextFile(dir / "out" / "batch-summary.3-of-3.json"), "3.json"));
+  const auto merged = mergeSummaries(read);
+  ASSERT_EQ(merged.records.size(), 7u);
+  EXPECT_EQ(merged.ok(), 7);
+  EXPECT_EQ(merged.shard, "merged");
+  EXPECT_NEAR(merged.audioSec(), 7 * 1.9, 0.2);
+}
+
+TEST(BatchRun, ShardSpecErrorsSayWhatIsExpected) {
+  EXPECT_EQ(parseShard("2/8").index, 2);
+  EXPECT_EQ(parseShard("2/8").count, 8);
+  for (const char* bad : {"0/4", "5/4", "x", "1/", "/3", "1/0", "-1/2"}) {
+    try {
+      parseShard(bad);
+      ADD_FAILURE() << bad;
+    } catch (const InvalidArgument& e) {
+      EXPECT_NE(std::string(e.what()).find("must be K/N"), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_EQ(fnv1a64(""), 14695981039346656037ull);  // FNV-1a offset basis
+  EXPECT_EQ(fnv1a64("a"), 0xaf63dc4c8601ec8cull);   // published FNV-1a test vector
+}
+
+TEST(BatchRun, MergeKeepsOkOverFailedAndRejectsNonSummaries) {
+  BatchSummary a, b;
+  BatchRecord failed;
+  failed.name = "x";
+  failed.status = "failed";
+  failed.error = "boom";
+  BatchRecord ok = failed;
+  ok.status = "ok";
+  ok.error.clear();
+  a.records = {ok};
+  b.records = {failed};
+  EXPECT_EQ(mergeSummaries({a, b}).records.at(0).status, "ok");
+  EXPECT_EQ(mergeSummaries({b, a}).records.at(0).status, "ok");
+  try {
+    parseSummary("start\tend\tword\n0\t1\thi\n", "words.tsv");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("words.tsv: line 1: not a batch summary"), std::string::npos)
+        << e.what();
+  }
+}
+
+TEST(BatchRun, ProgressBarShowsFilesAudioHoursAndEta) {
+  BatchProgress p;
+  p.filesDone = 3;
+  p.filesTotal = 12;
+  p.filesFailed = 1;
+  p.audioSecDone = 1800;
+  p.audioSecTotal = 7200;
+  p.elapsedSec = 600;
+  EXPECT_DOUBLE_EQ(p.etaSec(), 1800.0);  // 600 s * (7200 - 1800) / 1800
+  const std::string bar = formatProgressBar(p, 8);
+  EXPECT_EQ(bar, "[##......]  25%  3/12 files  0.50/2.00 h audio  ETA 30m00s  1 failed");
+}
+
+}  // namespace
+}  // namespace speaku2::pipeline

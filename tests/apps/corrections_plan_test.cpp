@@ -1,0 +1,198 @@
+// planCorrections: which script words are locked at which times, for every kind of edit an
+// animator makes (moved boundary, retyped/added/deleted word, overlaps), with and without the
+// previous output to compare with. Pure data in, data out: no audio.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "speaku2/core/error.hpp"
+#include "speaku2/core/script.hpp"
+#include "speaku2/pipeline/corrections.hpp"
+
+namespace speaku2::pipeline {
+namespace {
+
+std::vector<core::ScriptWord> script(const std::string& text) { return core::tokenizeScript(text, "script"); }
+
+// "a 0.0-0.5, b 0.5-1.0, ..." : words of `text` at 0.5 s each.
+core::TimingChart evenChart(const std::vector<std::string>& words, double step = 0.5) {
+  core::TimingChart c;
+  for (std::size_t i = 0; i < words.size(); ++i) {
+    core::TimedWord w;
+    w.text = words[i];
+    w.startSec = step * double(i);
+    w.endSec = step * double(i + 1);
+    c.words.push_back(w);
+  }
+  return c;
+}
+
+constexpr double kTol = 0.0005;
+
+TEST(CorrectionsPlan, WithoutPreviousOutputEveryFileWordIsLockedExactly) {
+  const auto s = script("one two three four");
+  const auto file = evenChart({"one", "two", "three", "four"});
+  const auto plan = planCorrections(s, file, std::nullopt, kTol, "fix.tsv");
+  ASSERT_EQ(plan.locks.size(), 4u);
+  for (std::size_t i = 0; i < 4; ++i) {
+    EXPECT_EQ(plan.edits[i], WordEdit::Corrected);
+    EXPECT_EQ(plan.locks[i].wordIndex, i);
+    EXPECT_DOUBLE_EQ(plan.locks[i].startSec, file.words[i].startSec);
+    EXPECT_DOUBLE_EQ(plan.locks[i].endSec, file.words[i].endSec);
+  }
+}
+
+TEST(CorrectionsPlan, OneMovedBoundaryLocksThatWordAndFreesItsNeighbours) {
+  const auto s = script("one two three four five six");
+  const auto previous = evenChart({"one", "two", "three", "four", "five", "six"});
+  auto file = previous;
+  file.words[3].endSec = 2.125;  // "four" now ends 0.125 s later, inside "five"
+  const auto plan = planCorrections(s, file, previous, kTol, "fix.tsv");
+  const std::vector<WordEdit> want = {WordEdit::Kept,      WordEdit::Kept,      WordEdit::Realigned,
+                                      WordEdit::Corrected, WordEdit::Realigned, WordEdit::Kept};
+  EXPECT_EQ(plan.edits, want);
+  ASSERT_EQ(plan.locks.size(), 4u);
+  EXPECT_EQ(plan.locks[2].wordIndex, 3u);
+  EXPECT_DOUBLE_EQ(plan.locks[2].startSec, 1.5);
+  EXPECT_DOUBLE_EQ(plan.locks[2].endSec, 2.125);
+  EXPECT_EQ(plan.locks[3].wordIndex, 5u);  // "six" kept at its previous times
+  EXPECT_DOUBLE_EQ(plan.locks[3].startSec, 2.5);
+}
+
+TEST(CorrectionsPlan, AKeptWordACorrectionOverlapsGivesWay) {
+  const auto s = script("one two three four five six");
+  const auto previous = evenChart({"one", "two", "three", "four", "five", "six"});
+  auto file = previous;
+  file.words[1].endSec = 1.8;  // "two" now reaches into "four" (1.5-2.0)
+  const auto plan = planCorrections(s, file, previous, kTol, "fix.tsv");
+  EXPECT_EQ(plan.edits[1], WordEdit::Corrected);
+  EXPECT_EQ(plan.edits[2], WordEdit::Realigned);  // neighbour
+  EXPECT_EQ(plan.edits[3], WordEdit::Realigned);  // overlapped
+  // "three" and "four" would share 0.2 s (1.8-2.0) of their 1.0 s: "five" and "six" follow.
+  EXPECT_EQ(plan.edits[4], WordEdit::Realigned);
+  EXPECT_EQ(plan.edits[5], WordEdit::Realigned);
+  for (std::size_t k = 1; k < plan.locks.size(); ++k) {
+    EXPECT_GE(plan.locks[k].startSec, plan.locks[k - 1].endSec);
+  }
+}
+
+TEST(CorrectionsPlan, ACrushedNeighbourFreesTheNextKeptWordSoTheCorrectionRipples) {
+  const auto s = script("one two three four five six seven");
+  const auto previous = evenChart({"one", "two", "three", "four", "five", "six", "seven"});
+  auto file = previous;
+  file.words[2].endSec = 1.9;  // "three" now ends 0.4 s later: "four" would get 0.1 s of 0.5
+  const auto plan = planCorrections(s, file, previous, kTol, "fix.tsv");
+  EXPECT_EQ(plan.edits[2], WordEdit::Corrected);
+  EXPECT_EQ(plan.edits[3], WordEdit::Realigned);
+  EXPECT_EQ(plan.edits[4], WordEdit::Realigned);  // freed: "four" and "five" share 1.9-2.5 s
+  EXPECT_EQ(plan.edits[5], WordEdit::Kept);       // 0.6 s >= 0.6 x 1.0 s: enough
+  EXPECT_EQ(plan.edits[6], WordEdit::Kept);
+}
+
+TEST(CorrectionsPlan, ThesisChartFrameRoundingIsNotACorrection) {
+  const auto s = script("one two three");
+  core::TimingChart previous = evenChart({"one", "two", "three"}, 0.51);
+  auto file = previous;
+  // As read back from a 24 fps chart: every time moved to its nearest frame.
+  for (auto& w : file.words) {
+    w.startSec = std::round(w.startSec * 24) / 24;
+    w.endSec = std::round(w.endSec * 24) / 24;
+  }
+  const auto plan = planCorrections(s, file, previous, correctionToleranceSec("thesis", 24), "f.txt");
+  for (const auto e : plan.edits) EXPECT_EQ(e, WordEdit::Kept);
+  EXPECT_DOUBLE_EQ(plan.locks[1].startSec, 0.51);  // the previous exact time, not the frame's
+}
+
+TEST(CorrectionsPlan, ScriptWinsOnTextRetypedAddedAndDroppedWordsAreReported) {
+  // The file says "one too three um four"; the script says "one two three four five".
+  const auto s = script("One two three four, five.");
+  auto file = evenChart({"one", "too", "three", "um", "four"});
+  const auto plan = planCorrections(s, file, std::nullopt, kTol, "fix.TextGrid");
+  ASSERT_EQ(plan.edits.size(), 5u);
+  EXPECT_EQ(plan.edits[0], WordEdit::Corrected);
+  EXPECT_EQ(plan.edits[1], WordEdit::Retyped);
+  EXPECT_EQ(plan.fileText[1], "too");
+  EXPECT_EQ(plan.edits[2], WordEdit::Corrected);
+  EXPECT_EQ(plan.edits[3], WordEdit::Corrected);
+  EXPECT_EQ(plan.edits[4], WordEdit::Added);
+  ASSERT_EQ(plan.dropped.size(), 1u);
+  EXPECT_EQ(plan.dropped[0].text, "um");
+  EXPECT_DOUBLE_EQ(plan.dropped[0].startSec, 1.5);
+  EXPECT_EQ(plan.locks.size(), 3u);
+  EXPECT_DOUBLE_EQ(plan.locks[2].startSec, 2.0);  // "four" at the file's time
+}
+
+TEST(CorrectionsPlan, CaseAndPunctuationDoNotMakeAMismatch) {
+  const auto s = script("Hello, world!");
+  const auto file = evenChart({"HELLO", "world."});
+  const auto plan = planCorrections(s, file, std::nullopt, kTol, "f.tsv");
+  EXPECT_EQ(plan.count(WordEdit::Corrected), 2);
+  EXPECT_TRUE(plan.dropped.empty());
+}
+
+TEST(CorrectionsPlan, TwoCorrectedWordsThatOverlapAreAnErrorNamingBoth) {
+  const auto s = script("one two three");
+  auto file = evenChart({"one", "two", "three"});
+  file.words[1].endSec = 1.3;  // into "three" (1.0-1.5); no previous output to tell who moved
+  try {
+    planCorrections(s, file, std::nullopt, kTol, "fix.tsv");
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("fix.tsv"), std::string::npos) << m;
+    EXPECT_NE(m.find("'two' (0.500-1.300 s)"), std::string::npos) << m;
+    EXPECT_NE(m.find("'three' (1.000-1.500 s)"), std::string::npos) << m;
+    EXPECT_NE(m.find("previous output"), std::string::npos) << m;
+  }
+}
+
+TEST(CorrectionsPlan, AFileForAnotherRecordingIsRejected) {
+  const auto s = script("one two three");
+  const auto file = evenChart({"alpha", "beta"});
+  try {
+    planCorrections(s, file, std::nullopt, kTol, "other.tsv");
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("other.tsv: none of its 2 words matches"), std::string::npos)
+        << e.what();
+  }
+}
+
+TEST(CorrectionsPlan, MatchKeyIgnoresCaseAndPunctuationButKeepsApostrophes) {
+  EXPECT_EQ(matchKey("Name's,"), "name's");
+  EXPECT_EQ(matchKey("\"WORLD!\""), "world");
+}
+
+TEST(CorrectionsRead, EmptyAndMalformedFilesNameTheFile) {
+  const auto dir = std::filesystem::temp_directory_path() / "speaku2_corrections_read";
+  std::filesystem::create_directories(dir);
+  const auto empty = dir / "empty.tsv";
+  std::ofstream(empty) << "";
+  EXPECT_THROW(
+      {
+        try {
+          readCorrections(empty, 24);
+        } catch (const InputError& e) {
+          EXPECT_NE(std::string(e.what()).find("empty.tsv"), std::string::npos) << e.what();
+          throw;
+        }
+      },
+      InputError);
+  const auto bad = dir / "bad.tsv";
+  std::ofstream(bad) << "0.1\t0.4\thello\n0.9\t0.5\tworld\n";
+  try {
+    readCorrections(bad, 24);
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("bad.tsv"), std::string::npos) << m;
+    EXPECT_NE(m.find("2"), std::string::npos) << m;  // the line
+  }
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace speaku2::pipeline
