@@ -154,7 +154,8 @@ SPEAKU2_COMMAND(30, [](CLI::App& app) {
   sub->add_option("--map", args->map,
                   "Group -> blendshape target map file ('group<TAB>target' lines or one target "
                   "per line in group order, like the thesis' map10.txt), or a built-in example "
-                  "map name (ten-viseme1, sixteen-viseme1, preston-blair-mouth, mpeg4-viseme); "
+                  "map name (ten-viseme1, ten-mouth, sixteen-viseme1, sixteen-mouth, "
+                  "preston-blair-mouth, mpeg4-viseme; core/data/maps/); "
                   "default: targets named after the schema's groups");
   sub->add_option("--dominance", args->dominance,
                   "Weight in [0, 1] at which the active viseme is keyed (the thesis demo used "

@@ -110,4 +110,29 @@ std::string formatDecimal(double value, int minDecimals) {
   return out;
 }
 
+std::string formatSeconds(double seconds) {
+  constexpr int kMaxDecimals = 6;  // 1 us: far below a frame at any rate (16.7 ms at 60 fps)
+  constexpr int kMinDecimals = 3;  // 1 ms, Audacity's own label precision
+  if (!std::isfinite(seconds)) return std::to_string(seconds);
+  double value = roundToMicrosecond(seconds);
+  if (value == 0.0) value = 0.0;  // no "-0.000"
+  char buf[64];
+  // to_chars with a precision rounds correctly from the binary value, so the 6-decimal text of
+  // a double parsed from 6-decimal text is that text again.
+  const auto [ptr, ec] =
+      std::to_chars(buf, buf + sizeof buf, value, std::chars_format::fixed, kMaxDecimals);
+  std::string out = ec == std::errc() ? std::string(buf, ptr) : std::to_string(value);
+  const std::size_t dot = out.find('.');
+  std::size_t keep = out.size();
+  while (keep > dot + 1 + kMinDecimals && out[keep - 1] == '0') --keep;
+  out.resize(keep);
+  return out;
+}
+
+double roundToMicrosecond(double seconds) {
+  constexpr double kMicrosecondsPerSecond = 1e6;
+  if (!std::isfinite(seconds)) return seconds;
+  return std::round(seconds * kMicrosecondsPerSecond) / kMicrosecondsPerSecond;
+}
+
 }  // namespace speaku2::core::detail

@@ -37,4 +37,13 @@ std::size_t lineOfOffset(std::string_view text, std::size_t offset);
 /// digits after the point ("0.5" -> "0.500" for 3).
 std::string formatDecimal(double value, int minDecimals);
 
+/// Seconds rounded to the microsecond, printed with at least 3 and at most 6 decimals
+/// (trailing zeros beyond the third trimmed): 0.0075000000000001 -> "0.0075", 1 -> "1.000",
+/// 0.3333333 -> "0.333333". Text written this way reads back (parseNumber) as a double that
+/// prints to the same text again, so write -> read -> write is byte-identical.
+std::string formatSeconds(double seconds);
+
+/// `seconds` rounded to the nearest microsecond (the precision formatSeconds() writes).
+double roundToMicrosecond(double seconds);
+
 }  // namespace speaku2::core::detail

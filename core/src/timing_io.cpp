@@ -11,13 +11,12 @@ namespace speaku2::core {
 namespace {
 
 using detail::formatDecimal;
+using detail::formatSeconds;
 using detail::parseNumber;
 using detail::trim;
 
 constexpr std::string_view kJsonFormatName = "speaku2.timing";
 constexpr int kJsonVersion = 1;
-/// Seconds are written with at least this many decimals (1 ms, Audacity's own precision).
-constexpr int kMinSecondDecimals = 3;
 
 std::string at(std::string_view source, std::size_t line) {
   return "timing: " + std::string(source) + ": line " + std::to_string(line) + ": ";
@@ -26,7 +25,7 @@ std::string at(std::string_view source, std::size_t line) {
 std::string emotionList() {
   std::string out;
   for (const auto& e : knownEmotions()) {
-    if (e.empty()) continue;
+    if (e.empty() || e == "none") continue;  // listed once, as the thesis' "None"
     out += (out.empty() ? "" : ", ") + e;
   }
   return out;
@@ -343,8 +342,7 @@ std::string formatWordsTsv(const TimingChart& chart) {
   std::string out;
   for (const auto& w : chart.words) {
     checkWordText(w, '\t', "TSV");
-    out += formatDecimal(w.startSec, kMinSecondDecimals) + "\t" +
-           formatDecimal(w.endSec, kMinSecondDecimals) + "\t" + w.text;
+    out += formatSeconds(w.startSec) + "\t" + formatSeconds(w.endSec) + "\t" + w.text;
     if (w.dominance) out += "\t" + formatDecimal(*w.dominance, 1);
     if (!w.emotion.empty()) out += "\t" + w.emotion;
     out += "\n";
@@ -355,42 +353,77 @@ std::string formatWordsTsv(const TimingChart& chart) {
 std::string formatPhonesTsv(const TimingChart& chart) {
   std::string out;
   for (const auto& p : chart.phones) {
-    out += formatDecimal(p.startSec, kMinSecondDecimals) + "\t" +
-           formatDecimal(p.endSec, kMinSecondDecimals) + "\t" + p.phone + "\n";
+    out += formatSeconds(p.startSec) + "\t" + formatSeconds(p.endSec) + "\t" + p.phone + "\n";
   }
   return out;
 }
 
+namespace {
+
+/// One JSON object as `"key": value` members, laid out like nlohmann's dump(2) at `indent`.
+/// Written by hand, not with nlohmann::json::dump, because that one's Grisu2 number output is
+/// not always the shortest (43.011571 came out as 43.011571000000004).
+class JsonObjectWriter {
+ public:
+  explicit JsonObjectWriter(std::string indent) : indent_(std::move(indent)) {}
+  JsonObjectWriter& raw(std::string_view key, const std::string& value) {
+    out_ += (out_.empty() ? "" : ",\n") + indent_ + "  " + nlohmann::json(key).dump() + ": " + value;
+    return *this;
+  }
+  JsonObjectWriter& string(std::string_view key, std::string_view value) {
+    return raw(key, nlohmann::json(value).dump());
+  }
+  std::string done() const { return indent_ + "{\n" + out_ + "\n" + indent_ + "}"; }
+
+ private:
+  std::string indent_;
+  std::string out_;
+};
+
+/// Shortest decimal that reads back exactly, with a point (1 -> "1.0"), as JSON numbers.
+std::string jsonNumber(double x) { return formatDecimal(x, 1); }
+
+std::string jsonArray(const std::vector<std::string>& items) {
+  if (items.empty()) return "[]";
+  std::string out = "[\n";
+  for (std::size_t i = 0; i < items.size(); ++i) out += items[i] + (i + 1 < items.size() ? ",\n" : "\n");
+  return out + "  ]";
+}
+
+}  // namespace
+
 std::string formatJsonChart(const TimingChart& chart) {
-  nlohmann::ordered_json doc;
-  doc["format"] = kJsonFormatName;
-  doc["version"] = kJsonVersion;
-  doc["words"] = nlohmann::ordered_json::array();
+  std::vector<std::string> words;
   for (const auto& w : chart.words) {
-    nlohmann::ordered_json jw;
-    jw["word"] = w.text;
-    jw["start"] = w.startSec;
-    jw["end"] = w.endSec;
-    if (w.dominance) jw["dominance"] = *w.dominance;
-    if (!w.emotion.empty()) jw["emotion"] = w.emotion;
-    jw["confidence"] = w.confidence;
-    jw["source"] = toString(w.source);
-    jw["flagged"] = w.flagged;
-    doc["words"].push_back(std::move(jw));
+    JsonObjectWriter jw("    ");
+    // Seconds as in the TSV (microseconds, 3 to 6 decimals), so 0.0075 is not written
+    // 0.007500000000000001 and a file read and written again is byte-identical.
+    jw.string("word", w.text).raw("start", formatSeconds(w.startSec)).raw("end", formatSeconds(w.endSec));
+    if (w.dominance) jw.raw("dominance", jsonNumber(*w.dominance));
+    if (!w.emotion.empty()) jw.string("emotion", w.emotion);
+    jw.raw("confidence", jsonNumber(w.confidence))
+        .string("source", toString(w.source))
+        .raw("flagged", w.flagged ? "true" : "false");
+    words.push_back(jw.done());
   }
+  JsonObjectWriter doc("");
+  doc.string("format", kJsonFormatName)
+      .raw("version", std::to_string(kJsonVersion))
+      .raw("words", jsonArray(words));
   if (!chart.phones.empty()) {
-    doc["phones"] = nlohmann::ordered_json::array();
+    std::vector<std::string> phones;
     for (const auto& p : chart.phones) {
-      nlohmann::ordered_json jp;
-      jp["phone"] = p.phone;
-      jp["start"] = p.startSec;
-      jp["end"] = p.endSec;
-      jp["word"] = p.wordIndex;
-      jp["confidence"] = p.confidence;
-      doc["phones"].push_back(std::move(jp));
+      JsonObjectWriter jp("    ");
+      jp.string("phone", p.phone)
+          .raw("start", formatSeconds(p.startSec))
+          .raw("end", formatSeconds(p.endSec))
+          .raw("word", std::to_string(p.wordIndex))
+          .raw("confidence", jsonNumber(p.confidence));
+      phones.push_back(jp.done());
     }
+    doc.raw("phones", jsonArray(phones));
   }
-  return doc.dump(2) + "\n";
+  return doc.done() + "\n";
 }
 
 std::string formatChart(const TimingChart& chart, ChartFormat format, double fps) {

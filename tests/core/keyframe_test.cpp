@@ -144,6 +144,19 @@ const GoldenCase kGoldenCases[] = {
     // forcing 11 < last 20: half key AO 0.3 at 11 (up's last remaining key is 10);
     // AA@14 (AO), n@17 (NLTD); rest at 20.
     {"overlapping_words", "up\\10\\20\\None\non\\14\\20\\None\n", {"AH p", "AA n"}, ""},
+    // The thesis' test is `forcing > last || forcing == last`: at equality it is a pause.
+    // if 10-14 as above (rest 8, IH@10 EH, f@12 FV); me 17-23: D 6, n 2 -> parity 3, forcing
+    // 14 == last 14: all 0 at 14 (the phrase's rest and the word's zero key coincide); m@17
+    // (MBP), IY@20 (IY); rest at 23.
+    {"pause_exactly_one_slot", "if\\10\\14\\None\nme\\17\\23\\None\n", {"IH f", "m IY"}, ""},
+    // up 10-14: D 4, n 2 -> parity 2: rest 8, AH@10 (EH), p@12 (MBP). me 14-20: forcing 11 <
+    // last 14, but its first viseme MBP is the one "up" ends on: a half key would pull the lips
+    // open between two closures, so none is set (docs/keyframes.md). m@14 (MBP), IY@17; rest 20.
+    {"same_viseme_no_half_key", "up\\10\\14\\None\nme\\14\\20\\None\n", {"AH p", "m IY"}, ""},
+    // so 10-16: D 6, n 2 -> parity 3: rest 7, s@10 (EH), OW@13 (AO). be 16-22 with its own
+    // dominance 1: forcing 13 < last 16; "so" has a key at 13, so the half key MBP goes to 14
+    // at half of *this word's* dominance, 0.5. b@16 (MBP 1), IY@19 (IY 1); rest at 22.
+    {"half_key_uses_word_dominance", "so\\10\\16\\None\nbe\\16\\22\\None\\1\n", {"s OW", "b IY"}, ""},
 };
 
 class KeyframeGolden : public ::testing::TestWithParam<GoldenCase> {};

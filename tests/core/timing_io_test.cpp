@@ -13,6 +13,7 @@ namespace speaku2::core {
 namespace {
 
 using ::testing::HasSubstr;
+using ::testing::Not;
 
 class FrameConversion : public ::testing::TestWithParam<double> {};
 
@@ -83,11 +84,79 @@ TEST(TsvChart, ParsesAudacityLabelsAndExtraColumns) {
 
 TEST(TsvChart, RoundTripsExactly) {
   const std::string text =
-      "0.000\t0.125\tone\n0.125\t0.333333333\ttwo\t0.6\n0.300\t1.000\tthree\tangry\n"
-      "12.345\t13.000\tfour\t1.0\tsad\n";
+      "0.000\t0.125\tone\n0.125\t0.333333\ttwo\t0.6\n0.300\t1.000\tthree\tangry\n"
+      "12.345\t13.0075\tfour\t1.0\tsad\n";
   const TimingChart c = parseTsvChart(text, "w.tsv");
   EXPECT_EQ(formatWordsTsv(c), text);
   EXPECT_EQ(parseTsvChart(formatWordsTsv(c), "w.tsv"), c);
+}
+
+struct SecondsCase {
+  double seconds;
+  std::string text;
+};
+
+class TsvSeconds : public ::testing::TestWithParam<SecondsCase> {};
+
+// At least 3 decimals (Audacity's 1 ms), at most 6 (rounded to the microsecond), trailing zeros
+// beyond the third trimmed.
+TEST_P(TsvSeconds, AreRoundedToTheMicrosecondWithThreeToSixDecimals) {
+  TimingChart c;
+  c.words.push_back({"w", GetParam().seconds, GetParam().seconds});
+  c.phones.push_back({"AH", GetParam().seconds, GetParam().seconds});
+  const std::string t = GetParam().text;
+  EXPECT_EQ(formatWordsTsv(c), t + "\t" + t + "\tw\n");
+  EXPECT_EQ(formatPhonesTsv(c), t + "\t" + t + "\tAH\n");
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Values, TsvSeconds,
+    ::testing::Values(SecondsCase{0.0, "0.000"}, SecondsCase{-0.0, "0.000"}, SecondsCase{1.0, "1.000"},
+                      SecondsCase{0.5, "0.500"}, SecondsCase{0.0025 * 3, "0.0075"},  // 0.007500000000000001
+                      SecondsCase{0.1 + 0.2, "0.300"}, SecondsCase{1.0 / 3.0, "0.333333"},
+                      SecondsCase{2.0 / 3.0, "0.666667"}, SecondsCase{0.0000004, "0.000"},
+                      SecondsCase{0.0000006, "0.000001"}, SecondsCase{12.3456789, "12.345679"},
+                      SecondsCase{3599.99999949, "3599.999999"}, SecondsCase{3599.9999996, "3600.000"},
+                      SecondsCase{41.7 / 1000.0, "0.0417"}),
+    [](const auto& paramInfo) { return "case" + std::to_string(paramInfo.index); });
+
+// Times as aligners and frame conversions produce them (sums of hops, frames / 29.97): writing,
+// reading and writing again gives the same bytes, in TSV and in JSON.
+TEST(ChartOutput, WriteReadWriteIsByteIdentical) {
+  TimingChart c;
+  double t = 0.0;
+  for (int i = 0; i < 2000; ++i) {
+    const double start = t;
+    t += 0.0025 * (1 + i % 7) + frameToSeconds(i % 5, 29.97);
+    c.words.push_back({"w" + std::to_string(i), start, t});
+    c.phones.push_back({"AH", start, t, i});
+  }
+  const std::string words = formatWordsTsv(c);
+  const std::string phones = formatPhonesTsv(c);
+  const std::string json = formatJsonChart(c);
+  EXPECT_THAT(words, Not(HasSubstr("00000000")));
+  EXPECT_THAT(json, Not(HasSubstr("00000000")));
+  const TimingChart fromTsv = parseTsvChart(words, "w.tsv");
+  EXPECT_EQ(formatWordsTsv(fromTsv), words);
+  const TimingChart fromJson = parseJsonChart(json, "w.json");
+  EXPECT_EQ(formatJsonChart(fromJson), json);
+  EXPECT_EQ(formatWordsTsv(fromJson), words);
+  EXPECT_EQ(formatPhonesTsv(fromJson), phones);
+  for (std::size_t i = 0; i < c.words.size(); ++i) {
+    EXPECT_NEAR(fromTsv.words[i].startSec, c.words[i].startSec, 0.5e-6);
+    EXPECT_NEAR(fromJson.words[i].endSec, c.words[i].endSec, 0.5e-6);
+  }
+}
+
+TEST(JsonChart, TimesAreRoundedToTheMicrosecond) {
+  TimingChart c;
+  c.words.push_back({"a", 0.0025 * 3, 1.0 / 3.0});
+  const std::string json = formatJsonChart(c);
+  EXPECT_THAT(json, HasSubstr("\"start\": 0.0075,"));
+  EXPECT_THAT(json, HasSubstr("\"end\": 0.333333,"));
+  c.words[0].startSec = 43.011571;  // nlohmann's dump writes 43.011571000000004
+  c.words[0].endSec = 2.0;
+  EXPECT_THAT(formatJsonChart(c), HasSubstr("\"start\": 43.011571,\n      \"end\": 2.000,"));
 }
 
 TimingChart richChart() {

@@ -4,6 +4,9 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <set>
+
 #include "speaku2/core/error.hpp"
 
 namespace speaku2::core {
@@ -172,6 +175,35 @@ TEST(TargetMap, NamedAndPositionalFormsAndBuiltinExamples) {
   EXPECT_EQ(loadTargetMap("sixteen-viseme1.tsv", loadSchema("16")).targets[15], "viseme16");
   EXPECT_EQ(loadTargetMap("preston-blair-mouth", pb).targets[0], "mouth_A");
   EXPECT_EQ(loadTargetMap("mpeg4-viseme", loadSchema("mpeg4")).targets[14], "viseme_U");
+}
+
+// Every map shipped in core/data/maps is an example for its schema (named by the file's prefix:
+// ten-, sixteen-, preston-blair-, mpeg4-): it loads, maps every group, and the viseme1... and
+// mouth_... rigs the issue names are both there for the thesis' schemas.
+TEST(TargetMap, EveryShippedMapLoadsForItsSchema) {
+  const std::filesystem::path dir = std::filesystem::path(SPEAKU2_SOURCE_DIR) / "core/data/maps";
+  std::set<std::string> names;
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    const std::string name = entry.path().stem().string();
+    names.insert(name);
+    std::string schemaName;
+    for (const char* s : {"preston-blair", "sixteen", "mpeg4", "ten"}) {
+      if (name.rfind(std::string(s) + "-", 0) == 0) schemaName = s;
+    }
+    ASSERT_FALSE(schemaName.empty()) << name << ": map name must start with its schema";
+    const VisemeSchema schema = loadSchema(schemaName);
+    const TargetMap byName = loadTargetMap(name, schema);
+    EXPECT_EQ(byName.targets, loadTargetMap(entry.path(), schema).targets) << name;
+    EXPECT_EQ(byName.targets.size(), schema.groups.size()) << name;
+    EXPECT_EQ(std::set<std::string>(byName.targets.begin(), byName.targets.end()).size(),
+              byName.targets.size())
+        << name << ": targets are distinct";
+  }
+  for (const char* expected : {"ten-viseme1", "ten-mouth", "sixteen-viseme1", "sixteen-mouth"}) {
+    EXPECT_TRUE(names.count(expected)) << expected;
+  }
+  EXPECT_EQ(loadTargetMap("ten-mouth", loadSchema("10")).targets[0], "mouth_MBP");
+  EXPECT_EQ(loadTargetMap("sixteen-mouth", loadSchema("16")).targets[15], "mouth_IY");
 }
 
 struct BadMapCase {

@@ -49,11 +49,17 @@ std::string formatChart(const TimingChart& chart, ChartFormat format, double fps
 /// (frame = round(seconds * fps)), "None" for no emotion. Throws InvalidArgument for fps <= 0
 /// or a word containing a backslash or line break.
 std::string formatThesisChart(const TimingChart& chart, double fps);
-/// start<TAB>end<TAB>word, seconds with 3+ decimals (the shortest text that reads back exactly);
-/// dominance and emotion columns follow only for words that have them.
+/// start<TAB>end<TAB>word, seconds rounded to the microsecond with 3 to 6 decimals (trailing
+/// zeros beyond the third trimmed: "0.500", "0.0075", "1.333333"); dominance and emotion
+/// columns follow only for words that have them. Reading the output and writing it again gives
+/// the same bytes.
 std::string formatWordsTsv(const TimingChart& chart);
-/// start<TAB>end<TAB>PHONE (ARPAbet, no stress), seconds; gaps are silence.
+/// start<TAB>end<TAB>PHONE (ARPAbet, no stress), seconds written as in formatWordsTsv();
+/// gaps are silence.
 std::string formatPhonesTsv(const TimingChart& chart);
+/// The JSON form (parseJsonChart()), indented by 2; times written like formatWordsTsv()'s
+/// (microseconds, 3 to 6 decimals: 0.500, 0.0075), other numbers as the shortest text that
+/// reads back exactly. Reading the output and writing it again gives the same bytes.
 std::string formatJsonChart(const TimingChart& chart);
 
 }  // namespace speaku2::core
