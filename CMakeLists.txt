@@ -54,6 +54,7 @@ add_subdirectory(audio)
 add_subdirectory(align)
 add_subdirectory(formats)
 add_subdirectory(apps)
+add_subdirectory(bench)  # measurement programs (EXCLUDE_FROM_ALL)
 
 if(SPEAKU2_BUILD_TESTS)
   enable_testing()
