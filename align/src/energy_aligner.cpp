@@ -26,6 +26,9 @@ using detail::BroadClass;
 /// 1/kFastestRate times the speech there is, or less than 1/kSlowestRate, does not match.
 constexpr double kFastestRate = 0.33;  // three times faster than the table's means
 constexpr double kSlowestRate = 3.5;   // hesitant, slow spontaneous speech
+/// Context analysed around a sub-range for the noise floor and the islands, seconds (the
+/// segmenter's local floor window is 4 s).
+constexpr double kFloorContextSec = 4.0;
 /// Beyond this many frames x phones the programme runs per chunk between long pauses.
 constexpr double kMaxDpCells = 8e6;
 
@@ -114,7 +117,22 @@ core::TimingChart EnergyAligner::align(const AlignInput& input) const {
     throw InputError("align: " + src + ": the range" + where + " is too short to hold speech");
   }
   const audio::Features feats = audio::analyze(sig, options_.segmenter.features, rs, re);
-  const auto islands = findSpeechIslands(feats, options_.segmenter);
+  // Islands come from the range widened by kFloorContextSec on both sides (clipped back to the
+  // range): a short chunk that is nearly all speech has no pause to estimate the floor from.
+  std::vector<SpeechIsland> islands;
+  {
+    const double ws = std::max(0.0, rs - kFloorContextSec);
+    const double we = std::min(total, re + kFloorContextSec);
+    const auto wide = (ws < rs || we > re)
+                          ? findSpeechIslands(audio::analyze(sig, options_.segmenter.features, ws, we),
+                                              options_.segmenter)
+                          : findSpeechIslands(feats, options_.segmenter);
+    for (auto isl : wide) {
+      isl.startSec = std::max(isl.startSec, rs);
+      isl.endSec = std::min(isl.endSec, re);
+      if (isl.endSec - isl.startSec >= options_.segmenter.minSpeechMs / 1000.0) islands.push_back(isl);
+    }
+  }
   if (islands.empty()) {
     throw InputError("align: " + src + ": no speech found" + where +
                      " (the recording is silent or only steady noise); check the file and its "

@@ -118,10 +118,12 @@ std::vector<SpeechIsland> findSpeechIslands(const audio::Features& f,
   // of the local dynamic range, so that a quiet, noisy recording (a 15 dB range: a cold speaker
   // over room noise) still has speech above "on"; and at least the range fraction, so that a
   // clean studio recording (60 dB range) does not count breaths and reverb tails.
+  // Both margins shrink by the same factor, which keeps the hysteresis (on - off) in proportion.
   auto margin = [&](std::size_t i, double configuredDb, double fraction) {
     const double localRange = std::max(0.0, double(peak - floorAt[i]));
-    const double capped = std::min(configuredDb, kMaxMarginRangeFraction * localRange);
-    return floorAt[i] + float(std::max(capped, fraction * localRange));
+    const double shrink = std::min(1.0, kMaxMarginRangeFraction * localRange /
+                                            std::max(1e-6, options.onDbAboveFloor));
+    return floorAt[i] + float(std::max(configuredDb * shrink, fraction * localRange));
   };
   auto onThreshold = [&](std::size_t i) {
     return std::max(margin(i, options.onDbAboveFloor, kOnRangeFraction), peakFloor);

@@ -1,0 +1,235 @@
+// The energy aligner on real speech: LJ Speech clips bundled in test_audio/ (public domain,
+// labels: MFA alignments as distributed with FastSpeech2, MIT), scored against their word labels
+// with stated tolerances, plus the invariants every aligner output must keep.
+#include "speaku2/align/energy_aligner.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <fstream>
+#include <random>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "speaku2/audio/signal.hpp"
+#include "speaku2/core/error.hpp"
+#include "speaku2/core/phonemizer.hpp"
+#include "speaku2/core/script.hpp"
+
+namespace speaku2::align {
+namespace {
+
+/// Mean absolute error over word starts and ends a bundled clip must stay under, ms. The dev-set
+/// mean is about 42 ms (docs/energy-aligner.md); single clips vary, so the bound is looser.
+constexpr double kMaxMeanErrorMs = 60.0;
+/// No single boundary further off than this, ms.
+constexpr double kMaxBoundaryErrorMs = 300.0;
+/// Edges of a sub-range alignment against the labels, seconds. The final "modern" of LJ001-0002
+/// decays into the pause and is measured 100 ms short (the same without a range).
+constexpr double kRangeEdgeToleranceSec = 0.12;
+/// A word starting with a stop starts at its closure: the label's start within this, ms.
+constexpr double kStopStartToleranceMs = 60.0;
+
+std::string testAudio(const std::string& name) {
+  return std::string(SPEAKU2_SOURCE_DIR) + "/test_audio/" + name;
+}
+
+std::string readText(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+struct Label {
+  double startSec, endSec;
+  std::string word;
+};
+
+std::vector<Label> readLabels(const std::string& path) {
+  std::vector<Label> out;
+  std::ifstream in(path);
+  std::string line;
+  while (std::getline(in, line)) {
+    std::istringstream row(line);
+    Label l;
+    std::string a, b;
+    if (std::getline(row, a, '\t') && std::getline(row, b, '\t') && std::getline(row, l.word)) {
+      l.startSec = std::stod(a);
+      l.endSec = std::stod(b);
+      out.push_back(l);
+    }
+  }
+  return out;
+}
+
+std::string lower(std::string s) {
+  std::string o;
+  for (unsigned char c : s) {
+    if (std::isalnum(c) || c == '\'') o.push_back(char(std::tolower(c)));
+  }
+  return o;
+}
+
+const core::Phonemizer& phonemizer() {
+  static const core::Phonemizer p;
+  return p;
+}
+
+struct Prepared {
+  audio::Signal signal;
+  AlignInput input;
+};
+
+Prepared prepare(const std::string& stem) {
+  Prepared p;
+  p.signal = audio::loadAudio(testAudio(stem + ".wav"));
+  p.input.signal = &p.signal;
+  p.input.words = core::tokenizeScript(readText(testAudio(stem + ".txt")), stem + ".txt");
+  for (const auto& w : p.input.words) p.input.pronunciations.push_back(phonemizer().pronounce(w.text));
+  p.input.sourceName = stem + ".wav";
+  return p;
+}
+
+void expectInvariants(const core::TimingChart& chart, std::size_t words, double startSec, double endSec) {
+  ASSERT_EQ(chart.words.size(), words);
+  for (std::size_t i = 0; i < chart.words.size(); ++i) {
+    const auto& w = chart.words[i];
+    EXPECT_GE(w.startSec, startSec - 1e-9) << w.text;
+    EXPECT_LE(w.endSec, endSec + 1e-9) << w.text;
+    EXPECT_LE(w.startSec, w.endSec) << w.text;
+    EXPECT_GE(w.confidence, 0.0) << w.text;
+    EXPECT_LE(w.confidence, 1.0) << w.text;
+    if (i > 0) {
+      EXPECT_GE(w.startSec, chart.words[i - 1].endSec - 1e-9) << "overlap at " << w.text;
+    }
+  }
+  for (const auto& ph : chart.phones) {
+    EXPECT_LE(ph.startSec, ph.endSec);
+    EXPECT_GE(ph.wordIndex, 0);
+    EXPECT_LT(ph.wordIndex, int(words));
+  }
+}
+
+class EnergyAlignerOnLj : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(EnergyAlignerOnLj, WordsLandWhereTheLabelsSay) {
+  const std::string stem = GetParam();
+  Prepared p = prepare(stem);
+  const auto chart = EnergyAligner().align(p.input);
+  expectInvariants(chart, p.input.words.size(), 0.0, p.signal.durationSec());
+  const auto labels = readLabels(testAudio(stem + ".words.tsv"));
+  ASSERT_EQ(labels.size(), chart.words.size()) << "the script and the labels must have the same words";
+  double sum = 0.0;
+  for (std::size_t i = 0; i < labels.size(); ++i) {
+    ASSERT_EQ(lower(chart.words[i].text), lower(labels[i].word));
+    const double es = std::abs(chart.words[i].startSec - labels[i].startSec) * 1000.0;
+    const double ee = std::abs(chart.words[i].endSec - labels[i].endSec) * 1000.0;
+    EXPECT_LE(es, kMaxBoundaryErrorMs) << labels[i].word << " start";
+    EXPECT_LE(ee, kMaxBoundaryErrorMs) << labels[i].word << " end";
+    sum += es + ee;
+  }
+  EXPECT_LE(sum / double(2 * labels.size()), kMaxMeanErrorMs) << stem;
+}
+
+INSTANTIATE_TEST_SUITE_P(Bundled, EnergyAlignerOnLj,
+                         ::testing::Values("LJ001-0001", "LJ001-0002", "LJ001-0003"),
+                         [](const auto& tpi) {
+                           std::string n = tpi.param;
+                           std::replace(n.begin(), n.end(), '-', '_');
+                           return n;
+                         });
+
+TEST(EnergyAligner, StopInitialWordsStartAtTheirClosure) {
+  // LJ001-0002 "in being comparatively modern": "being" (B) and "comparatively" (K) start with
+  // a stop; the labels put the start at the closure, before the burst.
+  Prepared p = prepare("LJ001-0002");
+  const auto chart = EnergyAligner().align(p.input);
+  const auto labels = readLabels(testAudio("LJ001-0002.words.tsv"));
+  ASSERT_EQ(chart.words.size(), labels.size());
+  int checked = 0;
+  for (std::size_t i = 0; i < labels.size(); ++i) {
+    const auto& slots = p.input.pronunciations[i].slots;
+    if (slots.empty()) continue;
+    const std::string first(core::toArpabet(slots.front().phoneme));
+    if (first != "P" && first != "B" && first != "T" && first != "D" && first != "K" && first != "G") continue;
+    ++checked;
+    EXPECT_NEAR(chart.words[i].startSec, labels[i].startSec, kStopStartToleranceMs / 1000.0) << labels[i].word;
+  }
+  EXPECT_EQ(checked, 2);
+}
+
+TEST(EnergyAligner, RangeIsRespectedAndTimesStayAbsolute) {
+  // The acoustic aligner's fallback: align the last three words of LJ001-0002 inside the range
+  // the labels give them (plus margins); every time stays inside the range.
+  Prepared p = prepare("LJ001-0002");
+  const auto labels = readLabels(testAudio("LJ001-0002.words.tsv"));
+  AlignInput in = p.input;
+  in.words.erase(in.words.begin());
+  in.pronunciations.erase(in.pronunciations.begin());
+  in.rangeStartSec = labels[1].startSec - 0.05;
+  in.rangeEndSec = std::min(p.signal.durationSec(), labels.back().endSec + 0.1);
+  const auto chart = EnergyAligner().align(in);
+  expectInvariants(chart, in.words.size(), in.rangeStartSec, in.rangeEndSec);
+  EXPECT_NEAR(chart.words.front().startSec, labels[1].startSec, kRangeEdgeToleranceSec);
+  EXPECT_NEAR(chart.words.back().endSec, labels.back().endSec, kRangeEdgeToleranceSec);
+}
+
+TEST(EnergyAligner, SilenceIsNoSpeechFound) {
+  audio::Signal s;
+  s.samples.assign(audio::kAnalysisRateHz * 2, 0.0f);
+  AlignInput in;
+  in.signal = &s;
+  in.words = core::tokenizeScript("hello there", "script");
+  for (const auto& w : in.words) in.pronunciations.push_back(phonemizer().pronounce(w.text));
+  in.sourceName = "silent.wav";
+  try {
+    EnergyAligner().align(in);
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("silent.wav: no speech found"), std::string::npos) << e.what();
+  }
+}
+
+TEST(EnergyAligner, ScriptFarTooLongSaysHowManyWordsDoNotFit) {
+  Prepared p = prepare("LJ001-0002");
+  std::string many;
+  for (int i = 0; i < 60; ++i) many += "comparatively ";
+  p.input.words = core::tokenizeScript(many, "long.txt");
+  p.input.pronunciations.clear();
+  for (const auto& w : p.input.words) p.input.pronunciations.push_back(phonemizer().pronounce(w.text));
+  try {
+    EnergyAligner().align(p.input);
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("much longer than the speech"), std::string::npos) << m;
+    EXPECT_NE(m.find("words could not be placed"), std::string::npos) << m;
+  }
+}
+
+TEST(EnergyAligner, RobustToDcRumbleAndClippingOnRealSpeech) {
+  // The same clip with a DC offset, 25 Hz rumble louder than the speech and 3x gain hard-clipped:
+  // the mean error stays within the tolerance.
+  Prepared p = prepare("LJ001-0001");
+  for (std::size_t i = 0; i < p.signal.samples.size(); ++i) {
+    const double t = double(i) / p.signal.sampleRateHz;
+    const double x = 3.0 * p.signal.samples[i] + 0.2 + 0.4 * std::sin(2.0 * 3.141592653589793 * 25.0 * t);
+    p.signal.samples[i] = float(std::clamp(x, -1.0, 1.0));
+  }
+  const auto chart = EnergyAligner().align(p.input);
+  expectInvariants(chart, p.input.words.size(), 0.0, p.signal.durationSec());
+  const auto labels = readLabels(testAudio("LJ001-0001.words.tsv"));
+  ASSERT_EQ(labels.size(), chart.words.size());
+  double sum = 0.0;
+  for (std::size_t i = 0; i < labels.size(); ++i) {
+    sum += std::abs(chart.words[i].startSec - labels[i].startSec) + std::abs(chart.words[i].endSec - labels[i].endSec);
+  }
+  EXPECT_LE(sum / double(2 * labels.size()) * 1000.0, kMaxMeanErrorMs);
+}
+
+}  // namespace
+}  // namespace speaku2::align
