@@ -165,31 +165,54 @@ ConstrainedResult alignWithLocks(const Aligner& inner, const AlignInput& input) 
     }
   };
 
+  // Phone boundaries inside locked words: the inner aligner runs once per run of consecutive
+  // locked words, on exactly their range, and each word's phones are mapped linearly from where
+  // the inner aligner put the word onto the word's locked times. One call per run, not per word:
+  // a long take with most words kept costs a few calls, not hundreds.
+  auto lockedPhones = [&](std::size_t k0, std::size_t k1) {  // locks[k0..k1)
+    const WordLock& a = locks[k0];
+    const WordLock& b = locks[k1 - 1];
+    if (b.endSec - a.startSec < kMinSpanSecPerWord * double(k1 - k0)) return;
+    core::TimingChart run;
+    try {
+      run = inner.align(subInput(input, a.wordIndex, b.wordIndex + 1, a.startSec, b.endSec));
+    } catch (const InputError&) {
+      return;  // no phones for these words: the keyframe engine divides them by their phonemes
+    }
+    if (run.words.size() != k1 - k0) return;
+    for (auto p : run.phones) {
+      if (p.wordIndex < 0 || std::size_t(p.wordIndex) >= k1 - k0) continue;
+      const auto& from = run.words[std::size_t(p.wordIndex)];
+      const WordLock& to = locks[k0 + std::size_t(p.wordIndex)];
+      if (!(from.endSec > from.startSec)) continue;
+      const double scale = (to.endSec - to.startSec) / (from.endSec - from.startSec);
+      auto map = [&](double t) {
+        return std::clamp(to.startSec + (t - from.startSec) * scale, to.startSec, to.endSec);
+      };
+      p.startSec = map(p.startSec);
+      p.endSec = std::max(p.startSec, map(p.endSec));
+      p.wordIndex = int(to.wordIndex);
+      phones.push_back(std::move(p));
+    }
+  };
+
   std::size_t next = 0;
   double cursor = input.rangeStartSec;
-  for (const WordLock& l : locks) {
+  for (std::size_t k = 0; k < locks.size(); ++k) {
+    const WordLock& l = locks[k];
     alignSpan(next, l.wordIndex, cursor, l.startSec);
+    // Start of a run of consecutive locked words: its phones in one call.
+    if (k == 0 || locks[k - 1].wordIndex + 1 != l.wordIndex) {
+      std::size_t end = k + 1;
+      while (end < locks.size() && locks[end].wordIndex == locks[end - 1].wordIndex + 1) ++end;
+      lockedPhones(k, end);
+    }
     core::TimedWord w;
     w.text = input.words[l.wordIndex].text;
     w.startSec = l.startSec;
     w.endSec = l.endSec;
     w.confidence = 1.0;
     w.source = core::TimingSource::Locked;
-    // Phone boundaries inside the locked word, from the inner aligner on exactly its range.
-    if (l.endSec - l.startSec >= kMinSpanSecPerWord) {
-      try {
-        const core::TimingChart one =
-            inner.align(subInput(input, l.wordIndex, l.wordIndex + 1, l.startSec, l.endSec));
-        for (auto p : one.phones) {
-          p.wordIndex = int(l.wordIndex);
-          p.startSec = std::clamp(p.startSec, l.startSec, l.endSec);
-          p.endSec = std::clamp(p.endSec, p.startSec, l.endSec);
-          phones.push_back(std::move(p));
-        }
-      } catch (const InputError&) {
-        // No phones for this word: the keyframe engine then divides the word by its phonemes.
-      }
-    }
     words.push_back(std::move(w));
     next = l.wordIndex + 1;
     cursor = std::max(cursor, l.endSec);

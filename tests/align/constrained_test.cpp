@@ -127,8 +127,11 @@ TEST(Constrained, AdjacentLocksAndEdgesLeaveNoEmptySpanCalls) {
   EvenAligner inner;
   const auto r = alignWithLocks(inner, f.input);
   expectInvariants(r.chart, f.input);
-  // 3 locked-word phone calls + one span (word 2 in [1.5, 8.0]).
-  ASSERT_EQ(inner.calls.size(), 4u);
+  // Phone calls for the runs of locked words {0, 1} and {3}, plus one span (word 2 in [1.5, 8.0]).
+  ASSERT_EQ(inner.calls.size(), 3u);
+  EXPECT_DOUBLE_EQ(inner.calls[0].startSec, 0.5);
+  EXPECT_DOUBLE_EQ(inner.calls[0].endSec, 1.5);
+  EXPECT_EQ(inner.calls[0].words, 2u);
   EXPECT_DOUBLE_EQ(r.chart.words[2].startSec, 1.5);
   EXPECT_DOUBLE_EQ(r.chart.words[2].endSec, 8.0);
   EXPECT_EQ(r.chart.words[2].source, core::TimingSource::Energy);

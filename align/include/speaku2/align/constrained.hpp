@@ -35,8 +35,9 @@ struct ConstrainedResult {
 void validateLocks(const AlignInput& input);
 
 /// Aligns `input` keeping every lock exactly (TimingSource::Locked, confidence 1): the inner
-/// aligner runs once per unlocked span between locks (and once per locked word, for its phone
-/// boundaries; failures there only drop those phones). A span the inner aligner rejects
+/// aligner runs once per unlocked span between locks (and once per run of consecutive locked
+/// words, for their phone boundaries, mapped linearly onto each word's locked times; failures
+/// there only drop those phones). A span the inner aligner rejects
 /// (InputError: no speech there, too short) is spread by phoneme count with confidence
 /// kSpreadConfidence and source Fallback, and reported in diagnostics. Without locks this is
 /// inner.align(input). Throws what validateLocks throws.
