@@ -39,6 +39,10 @@ constexpr float kMaxStretch = 2.0f;
 /// Log-likelihood cost per frame of a speech class outside a speech island or of silence inside
 /// one (natural log units; tuned on the dev set, see docs/energy-aligner.md).
 constexpr double kIslandPenalty = 1.0;
+/// Per-frame cost (negative log-likelihood) of an unscripted sound in a pause. A frame that
+/// fits its phone class scores about -3 to -6; a loud cough frame under the silence model
+/// about -10 to -30.
+constexpr double kGarbageFrameCost = 12.0;
 /// Weight of the frame scores against the duration prior (per frame, unitless).
 constexpr double kEmissionWeight = 1.0;
 /// Weight of the log-normal duration prior of each phone.
@@ -92,6 +96,7 @@ FrameScores::FrameScores(const audio::Features& f, const std::vector<SpeechIslan
     }
   }
   ll_.assign(std::size_t(kBroadClassCount) * f.size(), 0.0f);
+  pause_.assign(f.size(), 0.0f);
   cum_.assign(std::size_t(kBroadClassCount) * (f.size() + 1), 0.0);
   for (int c = 0; c < kBroadClassCount; ++c) {
     const ClassModel& m = kClassModels[std::size_t(c)];
@@ -110,6 +115,11 @@ FrameScores::FrameScores(const audio::Features& f, const std::vector<SpeechIslan
       const bool silenceClass = c == int(BroadClass::Silence);
       if (silenceClass == bool(inIsland[t])) s -= kIslandPenalty;
       ll_[std::size_t(c) * f.size() + t] = float(s);
+      if (silenceClass) {
+        // A pause between words may also hold sounds that are not in the script (a cough, a
+        // breath, a laugh): the garbage score bounds how badly a loud frame can fit it.
+        pause_[t] = std::max(float(s), float(-kGarbageFrameCost - (inIsland[t] ? kIslandPenalty : 0.0)));
+      }
       acc += s;
       cum_[base + t + 1] = acc;
     }
@@ -132,7 +142,6 @@ DpResult segmentalAlign(const FrameScores& sc, const std::vector<DpUnit>& units,
     throw InputError("align: " + std::to_string(N) + " phones cannot fit in " +
                      std::to_string(T) + " frames of audio");
   }
-  const int sil = int(BroadClass::Silence);
   const std::size_t W = std::size_t(T) + 1;
   // A[j][t]: best score with unit j ending at boundary t. G[j][t]: same or followed by a pause
   // up to t (only for word-final units). Back pointers: duration of unit j ending at t, and
@@ -146,7 +155,7 @@ DpResult segmentalAlign(const FrameScores& sc, const std::vector<DpUnit>& units,
 
   // Leading silence: boundary t reached by pausing over frames [0, t).
   std::vector<double> lead(W, 0.0);
-  for (int t = 1; t <= T; ++t) lead[std::size_t(t)] = lead[std::size_t(t - 1)] + kEmissionWeight * sc.at(sil, t - 1);
+  for (int t = 1; t <= T; ++t) lead[std::size_t(t)] = lead[std::size_t(t - 1)] + kEmissionWeight * sc.pause(t - 1);
 
   std::vector<int> dmax(static_cast<std::size_t>(N));
   std::vector<std::vector<float>> durLp(static_cast<std::size_t>(N));
@@ -199,7 +208,7 @@ DpResult segmentalAlign(const FrameScores& sc, const std::vector<DpUnit>& units,
         const float c = P[row + std::size_t(t - 1)];
         const float startNew = a == kNegInf ? kNegInf : float(a - pen);
         p = std::max(startNew, c);
-        if (p != kNegInf) p += float(kEmissionWeight * sc.at(sil, t - 1));
+        if (p != kNegInf) p += float(kEmissionWeight * sc.pause(t - 1));
         pauseStart[row + std::size_t(t)] = startNew >= c ? 1 : 0;
       }
       P[row + std::size_t(t)] = p;

@@ -24,12 +24,15 @@ class FrameScores {
     const std::size_t base = std::size_t(cls) * std::size_t(frames_ + 1);
     return cum_[base + std::size_t(b)] - cum_[base + std::size_t(a)];
   }
+  /// Score of frame t inside a pause: silence, or an unscripted sound at a fixed cost.
+  float pause(int t) const { return pause_[std::size_t(t)]; }
   /// Posterior of class c at frame t with equal priors, in [0, 1].
   double posterior(int cls, int t) const;
 
  private:
   int frames_ = 0;
   std::vector<float> ll_;
+  std::vector<float> pause_;
   std::vector<double> cum_;
 };
 
