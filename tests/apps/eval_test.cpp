@@ -10,6 +10,7 @@
 #include "run_cli.hpp"
 #include "speaku2/align/factory.hpp"
 #include "speaku2/core/error.hpp"
+#include "speaku2/core/script.hpp"
 #include "speaku2/core/timing_io.hpp"
 
 namespace speaku2 {
@@ -61,6 +62,31 @@ INSTANTIATE_TEST_SUITE_P(
         MatchCase{"nothing_in_common", {"hello"}, {"world"}, {}},
         MatchCase{"empty", {}, {"world"}, {}}),
     [](const auto& tp) { return std::string(tp.param.name); });
+
+TEST(MatchScriptWords, OneTypedTokenMatchesOneLabelWord) {
+  // "etc." becomes "et cetera" in the chart; MFA's label keeps "etc".
+  const auto script = core::tokenizeScript("missals, psalters, etc., produced in 1999", "s");
+  std::vector<std::string> words;
+  for (const auto& w : script) words.push_back(w.text);
+  ASSERT_EQ(words, (std::vector<std::string>{"missals", "psalters", "et", "cetera", "produced", "in", "nineteen",
+                                             "ninety", "nine"}));
+  const auto whole = pipeline::matchScriptWords(script, {"missals", "psalters", "etc", "produced", "in", "1999"});
+  ASSERT_EQ(whole.size(), 6u);
+  EXPECT_EQ(whole[2].predictedFirst, 2u);
+  EXPECT_EQ(whole[2].predictedLast, 3u);
+  EXPECT_EQ(whole[2].label, 2u);
+  EXPECT_EQ(whole[5].predictedFirst, 6u);
+  EXPECT_EQ(whole[5].predictedLast, 8u);
+  // Labels that spell the expansion out still match word by word.
+  const auto split = pipeline::matchScriptWords(
+      script, {"missals", "psalters", "et", "cetera", "produced", "in", "nineteen", "ninety", "nine"});
+  ASSERT_EQ(split.size(), 9u);
+  for (std::size_t i = 0; i < split.size(); ++i) {
+    EXPECT_EQ(split[i].predictedFirst, i);
+    EXPECT_EQ(split[i].predictedLast, i);
+    EXPECT_EQ(split[i].label, i);
+  }
+}
 
 // ---------------------------------------------------------------------------------------------
 // An aligner with a known error: it reads NAME.words.tsv/NAME.phones.tsv next to the audio and

@@ -9,6 +9,7 @@
 #include "speaku2/core/data.hpp"
 #include "speaku2/core/error.hpp"
 #include "speaku2/core/phoneme.hpp"
+#include "speaku2/core/script.hpp"
 #include "speaku2/core/viseme_schema.hpp"
 
 namespace speaku2::pipeline {
@@ -77,6 +78,30 @@ std::vector<int> visemeFrames(const std::vector<LabelWord>& phones, const core::
   return out;
 }
 
+/// The chart's phones; for an aligner that gives none (the naive baseline), each word's
+/// phonemes spread evenly over the word, as the classic keyframe strategy does (holds keep the
+/// previous phoneme).
+std::vector<LabelWord> predictedPhones(const AlignOutcome& out) {
+  std::vector<LabelWord> phones;
+  if (!out.chart.phones.empty()) {
+    for (const auto& p : out.chart.phones) phones.push_back({p.startSec, p.endSec, p.phone});
+    return phones;
+  }
+  for (std::size_t w = 0; w < out.chart.words.size() && w < out.pronunciations.size(); ++w) {
+    const auto& word = out.chart.words[w];
+    const auto& slots = out.pronunciations[w].slots;
+    if (slots.empty()) continue;
+    const double step = (word.endSec - word.startSec) / double(slots.size());
+    std::string previous = "SIL";
+    for (std::size_t k = 0; k < slots.size(); ++k) {
+      const std::string ph = slots[k].hold ? previous : std::string(core::toArpabet(slots[k].phoneme));
+      phones.push_back({word.startSec + double(k) * step, word.startSec + double(k + 1) * step, ph});
+      previous = ph;
+    }
+  }
+  return phones;
+}
+
 double median(std::vector<double> v) {
   if (v.empty()) return 0.0;
   std::sort(v.begin(), v.end());
@@ -106,47 +131,109 @@ std::string normalizeToken(std::string_view word) {
   return out;
 }
 
-std::vector<std::pair<std::size_t, std::size_t>> matchWords(const std::vector<std::string>& pred,
-                                                            const std::vector<std::string>& lab) {
-  const std::size_t n = pred.size(), m = lab.size();
-  std::vector<std::string> a(n), b(m);
-  for (std::size_t i = 0; i < n; ++i) a[i] = normalizeToken(pred[i]);
-  for (std::size_t j = 0; j < m; ++j) b[j] = normalizeToken(lab[j]);
-  auto same = [&](std::size_t i, std::size_t j) {
-    if (a[i] == b[j]) return true;
-    // Apostrophes and spelling of contractions differ between tools ("im" vs "i'm").
-    std::string x, y;
-    for (char c : a[i]) if (c != '\'') x.push_back(c);
-    for (char c : b[j]) if (c != '\'') y.push_back(c);
-    return !x.empty() && x == y;
-  };
-  // Edit distance: substitution/insertion/deletion cost 1, match 0.
+namespace {
+
+/// Equal after normalisation, or equal once apostrophes are dropped: tools spell contractions
+/// differently ("im" vs "i'm").
+bool sameToken(const std::string& a, const std::string& b) {
+  if (a == b) return true;
+  std::string x, y;
+  for (char c : a) if (c != '\'') x.push_back(c);
+  for (char c : b) if (c != '\'') y.push_back(c);
+  return !x.empty() && x == y;
+}
+
+/// A run of predicted words [first, first+count) that may stand for one label word written as
+/// `asOne` (the typed token, "etc."), or as the run's words joined ("wood"+"cutters").
+struct Group {
+  std::size_t first = 0, count = 0;
+  std::string typed, joined;  ///< normalised
+};
+
+/// Edit-distance alignment (substitution, insertion, deletion cost 1; a match or a whole group
+/// matching one label word costs 0), traced back into matches in order.
+std::vector<WordMatch> alignTokens(const std::vector<std::string>& a, const std::vector<std::string>& b,
+                                   const std::vector<Group>& groups) {
+  const std::size_t n = a.size(), m = b.size();
+  // groupEndingAt[i]: the group whose last word is a[i - 1], if any.
+  std::vector<const Group*> groupEndingAt(n + 1, nullptr);
+  for (const auto& g : groups) {
+    if (g.count >= 2 && g.first + g.count <= n) groupEndingAt[g.first + g.count] = &g;
+  }
+  enum Step : unsigned char { kNone, kDiag, kUp, kLeft, kGroup };
   std::vector<std::vector<int>> d(n + 1, std::vector<int>(m + 1, 0));
-  for (std::size_t i = 0; i <= n; ++i) d[i][0] = int(i);
-  for (std::size_t j = 0; j <= m; ++j) d[0][j] = int(j);
+  std::vector<std::vector<Step>> how(n + 1, std::vector<Step>(m + 1, kNone));
+  for (std::size_t i = 1; i <= n; ++i) { d[i][0] = int(i); how[i][0] = kUp; }
+  for (std::size_t j = 1; j <= m; ++j) { d[0][j] = int(j); how[0][j] = kLeft; }
   for (std::size_t i = 1; i <= n; ++i) {
     for (std::size_t j = 1; j <= m; ++j) {
-      d[i][j] = std::min({d[i - 1][j] + 1, d[i][j - 1] + 1, d[i - 1][j - 1] + (same(i - 1, j - 1) ? 0 : 1)});
+      int best = d[i - 1][j - 1] + (sameToken(a[i - 1], b[j - 1]) ? 0 : 1);
+      Step step = kDiag;
+      if (const Group* g = groupEndingAt[i];
+          g && (sameToken(g->typed, b[j - 1]) || sameToken(g->joined, b[j - 1])) &&
+          d[g->first][j - 1] < best) {
+        best = d[g->first][j - 1];
+        step = kGroup;
+      }
+      if (d[i - 1][j] + 1 < best) { best = d[i - 1][j] + 1; step = kUp; }
+      if (d[i][j - 1] + 1 < best) { best = d[i][j - 1] + 1; step = kLeft; }
+      d[i][j] = best;
+      how[i][j] = step;
     }
   }
-  std::vector<std::pair<std::size_t, std::size_t>> pairs;
+  std::vector<WordMatch> out;
   std::size_t i = n, j = m;
   while (i > 0 && j > 0) {
-    if (same(i - 1, j - 1) && d[i][j] == d[i - 1][j - 1]) {
-      pairs.emplace_back(i - 1, j - 1);
-      --i;
-      --j;
-    } else if (d[i][j] == d[i - 1][j - 1] + 1) {
-      --i;
-      --j;
-    } else if (d[i][j] == d[i - 1][j] + 1) {
-      --i;
-    } else {
-      --j;
+    switch (how[i][j]) {
+      case kDiag:
+        if (sameToken(a[i - 1], b[j - 1])) out.push_back({i - 1, i - 1, j - 1});
+        --i;
+        --j;
+        break;
+      case kGroup: {
+        const Group* g = groupEndingAt[i];
+        out.push_back({g->first, i - 1, j - 1});
+        i = g->first;
+        --j;
+        break;
+      }
+      case kUp: --i; break;
+      default: --j; break;
     }
   }
-  std::reverse(pairs.begin(), pairs.end());
+  std::reverse(out.begin(), out.end());
+  return out;
+}
+
+}  // namespace
+
+std::vector<std::pair<std::size_t, std::size_t>> matchWords(const std::vector<std::string>& pred,
+                                                            const std::vector<std::string>& lab) {
+  std::vector<std::string> a, b;
+  for (const auto& w : pred) a.push_back(normalizeToken(w));
+  for (const auto& w : lab) b.push_back(normalizeToken(w));
+  std::vector<std::pair<std::size_t, std::size_t>> pairs;
+  for (const auto& mt : alignTokens(a, b, {})) pairs.emplace_back(mt.predictedFirst, mt.label);
   return pairs;
+}
+
+std::vector<WordMatch> matchScriptWords(const std::vector<core::ScriptWord>& script,
+                                        const std::vector<std::string>& labels) {
+  std::vector<std::string> a, b;
+  for (const auto& w : script) a.push_back(normalizeToken(w.text));
+  for (const auto& w : labels) b.push_back(normalizeToken(w));
+  std::vector<Group> groups;
+  for (std::size_t i = 0; i < script.size();) {
+    std::size_t k = i + 1;
+    while (k < script.size() && script[k].tokenIndex == script[i].tokenIndex) ++k;
+    if (k - i >= 2) {
+      Group g{i, k - i, normalizeToken(script[i].typed), ""};
+      for (std::size_t t = i; t < k; ++t) g.joined += a[t];
+      groups.push_back(std::move(g));
+    }
+    i = k;
+  }
+  return alignTokens(a, b, groups);
 }
 
 double FileScore::meanMs() const {
@@ -192,22 +279,32 @@ std::vector<SetScore> evaluate(const Session& session, const EvalOptions& option
       fsc.labelWords = labels.size();
       try {
         const auto t0 = std::chrono::steady_clock::now();
-        const auto out = session.align(wav, core::readTextFile(base + ".txt"), base + ".txt");
+        const std::string scriptText = core::readTextFile(base + ".txt");
+        const auto out = session.align(wav, scriptText, base + ".txt");
         fsc.alignSec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         fsc.audioSec = out.audioSec;
-        std::vector<std::string> pw, lw;
-        for (const auto& w : out.chart.words) pw.push_back(w.text);
+        std::vector<std::string> lw;
         for (const auto& w : labels) lw.push_back(w.word);
-        for (const auto& [pi, li] : matchWords(pw, lw)) {
-          fsc.errorsMs.push_back(std::abs(out.chart.words[pi].startSec - labels[li].startSec) * 1000.0);
-          fsc.errorsMs.push_back(std::abs(out.chart.words[pi].endSec - labels[li].endSec) * 1000.0);
+        // The script's tokens tell which chart words one typed token became ("etc." -> et
+        // cetera), so a label that keeps the token whole still matches.
+        auto script = core::tokenizeScript(scriptText, base + ".txt");
+        if (script.size() != out.chart.words.size()) {  // not the aligner's words: match as is
+          script.clear();
+          for (std::size_t i = 0; i < out.chart.words.size(); ++i) {
+            script.push_back({out.chart.words[i].text, out.chart.words[i].text, i, false, 1});
+          }
+        }
+        for (const auto& mt : matchScriptWords(script, lw)) {
+          const auto& first = out.chart.words[mt.predictedFirst];
+          const auto& last = out.chart.words[mt.predictedLast];
+          fsc.errorsMs.push_back(std::abs(first.startSec - labels[mt.label].startSec) * 1000.0);
+          fsc.errorsMs.push_back(std::abs(last.endSec - labels[mt.label].endSec) * 1000.0);
           ++fsc.matched;
         }
         if (fs::exists(base + ".phones.tsv")) {
           const auto frames = std::size_t(std::ceil(out.audioSec * kAgreementFps));
           const auto truth = visemeFrames(readLabels(base + ".phones.tsv"), schema, frames);
-          std::vector<LabelWord> predPhones;
-          for (const auto& p : out.chart.phones) predPhones.push_back({p.startSec, p.endSec, p.phone});
+          const auto predPhones = predictedPhones(out);
           const auto pred = visemeFrames(predPhones, schema, frames);
           std::size_t agree = 0, n = 0;
           for (std::size_t f = 0; f < frames; ++f) {

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "speaku2/core/script.hpp"
 #include "speaku2/pipeline/sync.hpp"
 
 namespace speaku2::pipeline {
@@ -28,12 +29,29 @@ std::string normalizeToken(std::string_view word);
 std::vector<std::pair<std::size_t, std::size_t>> matchWords(const std::vector<std::string>& predicted,
                                                             const std::vector<std::string>& labels);
 
+/// A label word matched by the predicted words predictedFirst..predictedLast (one word, or
+/// the words one typed token became: "etc." -> et cetera, "1999" -> nineteen ninety nine).
+struct WordMatch {
+  std::size_t predictedFirst = 0;
+  std::size_t predictedLast = 0;
+  std::size_t label = 0;
+};
+
+/// matchWords() for a tokenized script: additionally, the run of words one typed token became
+/// matches a single label word equal to the typed token ("etc") or to the run joined.
+std::vector<WordMatch> matchScriptWords(const std::vector<core::ScriptWord>& script,
+                                        const std::vector<std::string>& labels);
+
 struct FileScore {
   std::string name;
   std::size_t labelWords = 0;
   std::size_t matched = 0;
   std::vector<double> errorsMs;  ///< |predicted - label| for the starts and ends of matched words
-  double visemeAgreement = 0.0;  ///< fraction of 10 ms frames with the same viseme group
+  /// Fraction of 10 ms frames (100 fps) whose viseme group equals the one of the label phones:
+  /// predicted from the chart's phones, or from each word's phonemes spread evenly over it when
+  /// the aligner gives no phones (naive). Silence and the rest group count as one value;
+  /// frames labelled spn or with an unknown phone are not scored.
+  double visemeAgreement = 0.0;
   std::size_t visemeFrames = 0;
   double audioSec = 0.0;
   double alignSec = 0.0;         ///< wall time of the alignment
