@@ -17,8 +17,13 @@
 namespace speaku2::audio {
 namespace {
 
-/// Frames read from the file per block: bounds memory to a few hundred kB whatever the length.
+/// Frames read from the file per block: bounds memory to a few hundred kB whatever the length
+/// (16384 frames of 8 channels of float = 512 kB), and about one progress report per second.
 constexpr sf_count_t kBlockFrames = 16384;
+/// libsoxr's "high quality" recipe (soxr.h): 20-bit precision (~120 dB stop band), flat to
+/// 91.3 % of the output Nyquist frequency (7.3 kHz at 16 kHz), linear phase with the filter
+/// delay removed, so times in the resampled signal equal times in the file.
+constexpr unsigned long kSoxrRecipe = SOXR_HQ;
 
 struct SndfileCloser {
   void operator()(SNDFILE* f) const { sf_close(f); }
@@ -128,7 +133,7 @@ Signal loadAudio(const std::filesystem::path& path, int targetRateHz, const Load
   if (resample) {
     soxr_error_t err = nullptr;
     const soxr_io_spec_t io = soxr_io_spec(SOXR_FLOAT32_I, SOXR_FLOAT32_I);
-    const soxr_quality_spec_t quality = soxr_quality_spec(SOXR_HQ, 0);
+    const soxr_quality_spec_t quality = soxr_quality_spec(kSoxrRecipe, 0);
     soxr.reset(soxr_create(info.samplerate, targetRateHz, 1, &err, &io, &quality, nullptr));
     if (!soxr || err) {
       throw Error("audio: " + path.string() + ": cannot set up resampling from " +
