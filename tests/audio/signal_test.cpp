@@ -181,10 +181,12 @@ TEST_P(ResampleTest, SineKeepsFrequencyAmplitudeAndPhase) {
   EXPECT_EQ(std::max_element(power.begin(), power.end()) - power.begin(), 64);
 }
 
-TEST_P(ResampleTest, ContentAboveEightKilohertzIsRemoved) {
+class AntiAliasTest : public ::testing::TestWithParam<int> {};
+
+TEST_P(AntiAliasTest, ContentAboveEightKilohertzIsRemoved) {
   const int rate = GetParam();
   constexpr double kToneHz = 10000.0;  // above the 8 kHz Nyquist frequency of 16 kHz
-  if (rate < 2 * kToneHz) GTEST_SKIP() << "a 10 kHz tone cannot be written at " << rate << " Hz";
+  ASSERT_GT(rate, 2 * kToneHz) << "a 10 kHz tone cannot be written at " << rate << " Hz";
   TempDir dir("alias");
   test::writeMono(dir / "high.wav", test::sine(kToneHz, rate, std::size_t(rate), 0.5), rate,
                   SF_FORMAT_WAV | SF_FORMAT_FLOAT);
@@ -195,6 +197,8 @@ TEST_P(ResampleTest, ContentAboveEightKilohertzIsRemoved) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Rates, ResampleTest, ::testing::Values(8000, 11025, 22050, 44100, 48000, 96000),
+                         [](const auto& tp) { return std::to_string(tp.param) + "Hz"; });
+INSTANTIATE_TEST_SUITE_P(Rates, AntiAliasTest, ::testing::Values(22050, 44100, 48000, 96000),
                          [](const auto& tp) { return std::to_string(tp.param) + "Hz"; });
 
 TEST(Resample, StereoFortyEightKilohertzFileIsMonoSixteenKilohertz) {
