@@ -57,6 +57,12 @@ struct Unit {            // one phone of the script, in order
 constexpr double kFillerSec = 0.35;
 constexpr double kFillerLogSdFraction = 0.6;
 
+/// Phrase-final lengthening of the last syllable (from its vowel on), as a factor on the table
+/// means: Klatt 1976 (JASA 59, "Linguistic uses of segmental duration in English") reports
+/// phrase-final syllables 30-60 % longer. Measured on dev + synth: x1.3 and x1.6 both help
+/// (lj_ 40.1 -> 39.3 / 37.8 ms), x2.0 hurts mfa_; the whole word x1.3-1.6 helps less.
+constexpr double kPhraseFinalLengthening = 1.6;
+
 bool isFiller(std::string_view text) {
   std::string w;
   for (unsigned char c : text) {
@@ -79,10 +85,18 @@ std::vector<Unit> makeUnits(const AlignInput& input, const detail::DurationModel
     const bool filler = isFiller(input.words[w].text);
     double tableSec = 0.0;
     for (const auto ph : phs) tableSec += model.of(ph).meanSec;
+    // Phrase-final lengthening: the last vowel and what follows it, in the last word before
+    // punctuation or the end of the script.
+    const bool phraseFinal = w + 1 == input.words.size() || input.words[w + 1].pauseBefore;
+    std::size_t lastVowel = 0;
+    for (std::size_t k = 0; k < phs.size(); ++k) {
+      if (detail::broadClassOf(phs[k]) == BroadClass::Vowel) lastVowel = k;
+    }
     const double stretch = filler ? kFillerSec / tableSec : 1.0;
     for (std::size_t k = 0; k < phs.size(); ++k) {
       const auto d = model.of(phs[k]);
-      const double mean = d.meanSec * stretch;
+      const bool lengthened = phraseFinal && !filler && k >= lastVowel;
+      const double mean = d.meanSec * stretch * (lengthened ? kPhraseFinalLengthening : 1.0);
       const double sd = filler ? mean * kFillerLogSdFraction : d.sdSec;
       units.push_back({phs[k], detail::broadClassOf(phs[k]), int(w), k == 0, k + 1 == phs.size(),
                        mean, sd});
