@@ -1,10 +1,15 @@
 // speaku2 align AUDIO --script TEXT --words OUT.words.tsv [--phones …] [--chart …]
+#include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <memory>
+#include <random>
+#include <utility>
 
 #include "commands.hpp"
 #include "script_arg.hpp"
 #include "speaku2/core/data.hpp"
+#include "speaku2/core/error.hpp"
 #include "speaku2/core/timing_io.hpp"
 #include "speaku2/pipeline/sync.hpp"
 
@@ -24,6 +29,30 @@ std::filesystem::path folderOf(const std::string& file) {
   return p.has_parent_path() ? p.parent_path() : std::filesystem::path(".");
 }
 
+/// Before any work: `file` (given with `option`) can be created. Throws InputError naming the
+/// option, the file and what to do. Creating and removing a probe file is the only reliable
+/// test (permissions, read-only mounts, /proc; root passes every access() check).
+void checkOutputFile(const std::string& option, const std::string& file) {
+  namespace fs = std::filesystem;
+  const fs::path dir = folderOf(file);
+  const std::string where = "align: " + option + " " + file + ": ";
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) {
+    throw speaku2::InputError(where + "folder " + dir.string() +
+                              " does not exist; create it (mkdir -p) or choose another path");
+  }
+  if (fs::is_directory(file, ec)) {
+    throw speaku2::InputError(where + "is a folder; give a file name such as take1.words.tsv");
+  }
+  std::random_device rd;
+  const fs::path probe = dir / (".speaku2-probe-" + std::to_string(rd()));
+  if (!std::ofstream(probe)) {
+    throw speaku2::InputError(where + "cannot write in " + dir.string() +
+                              "; check its permissions or choose another path");
+  }
+  fs::remove(probe, ec);
+}
+
 }  // namespace
 
 SPEAKU2_COMMAND(15, [](CLI::App& app) {
@@ -37,14 +66,17 @@ SPEAKU2_COMMAND(15, [](CLI::App& app) {
   sub->add_option("--phones", args->phones, "Write start<TAB>end<TAB>PHONE (ARPAbet) here");
   sub->add_option("--chart", args->chart, "Write the thesis' frame chart here");
   sub->add_option("--fps", args->fps, "Frames per second of the chart")->capture_default_str();
-  sub->add_option("--aligner", args->aligner, "auto | acoustic | energy")->capture_default_str();
+  sub->add_option("--aligner", args->aligner,
+                  "auto | acoustic | energy | naive (auto: acoustic when its model is installed)")
+      ->capture_default_str();
   sub->add_option("--lexicon", args->lexicon, "User pronunciation lexicon file");
   sub->add_flag("-q,--quiet", args->quiet, "No progress on stderr");
   sub->callback([args] {
     using namespace speaku2;
     // Every output folder is checked before any work.
-    for (const auto* f : {&args->words, &args->phones, &args->chart}) {
-      if (!f->empty()) pipeline::checkOutputDir(folderOf(*f));
+    for (const auto& [option, file] : {std::pair{"--words", &args->words}, std::pair{"--phones", &args->phones},
+                                       std::pair{"--chart", &args->chart}}) {
+      if (!file->empty()) checkOutputFile(option, *file);
     }
     if (!(args->fps > 0.0)) throw InvalidArgument("align: --fps must be positive");
     pipeline::SyncOptions options;

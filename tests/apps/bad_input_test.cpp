@@ -179,8 +179,23 @@ TEST(BadOutput, AlignChecksEveryOutputFolderBeforeWorking) {
   const CliResult r = runCli({"align", testAudio("demo.wav"), "--script", testAudio("demo.txt"), "--words",
                               tmp / "ok.words.tsv", "--phones", tmp / "missing/x.phones.tsv"});
   EXPECT_EQ(r.exitCode, kExitInputError);
-  EXPECT_NE(r.err.find("missing does not exist"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("align: --phones " + tmp / "missing/x.phones.tsv" + ": folder " + tmp / "missing" +
+                       " does not exist; create it (mkdir -p)"),
+            std::string::npos)
+      << r.err;
   EXPECT_TRUE(test::listDir(tmp.path()).empty()) << "words written although phones could not be";
+}
+
+TEST(BadOutput, AlignOutputIsAFolderOrUnwritable) {
+  ScratchDir tmp("bad-out");
+  std::filesystem::create_directory(tmp.path() / "w.tsv");
+  auto r = runCli({"align", testAudio("demo.wav"), "--script", testAudio("demo.txt"), "--words", tmp / "w.tsv"});
+  EXPECT_EQ(r.exitCode, kExitInputError);
+  EXPECT_NE(r.err.find("align: --words " + tmp / "w.tsv" + ": is a folder"), std::string::npos) << r.err;
+  r = runCli({"align", testAudio("demo.wav"), "--script", testAudio("demo.txt"), "--words", "w.tsv", "--chart",
+              "/proc/x.chart.txt"});
+  EXPECT_EQ(r.exitCode, kExitInputError);
+  EXPECT_NE(r.err.find("align: --chart /proc/x.chart.txt: cannot write in /proc"), std::string::npos) << r.err;
 }
 
 TEST(BadOutput, FailedRunLeavesEarlierOutputsUntouched) {
