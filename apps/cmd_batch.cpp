@@ -86,6 +86,9 @@ SPEAKU2_COMMAND(60, [](CLI::App& app) {
   sub->add_option("--aligner", args->options.aligner, "auto | acoustic | energy")->capture_default_str();
   sub->add_option("--strategy", args->options.strategy, "Keyframe strategy")->capture_default_str();
   sub->add_option("--lexicon", args->lexicon, "User pronunciation lexicon file");
+  sub->add_flag("--review", args->options.review,
+                "Also write each recording's NAME.review.tsv and NAME.review.txt "
+                "(docs/corrections.md)");
   sub->callback([args] {
     using namespace speaku2;
     pipeline::BatchOptions opts;

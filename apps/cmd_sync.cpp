@@ -49,6 +49,9 @@ SPEAKU2_COMMAND(20, [](CLI::App& app) {
                   "JSON chart): corrected words keep their times exactly, the spans between them "
                   "are re-aligned (docs/corrections.md)");
   sub->add_flag("-q,--quiet", args->quiet, "No progress bar and no diagnostics on stderr");
+  sub->add_flag("--review", args->options.review,
+                "Also write NAME.review.tsv and NAME.review.txt: suspected script mismatches and "
+                "low-confidence words first, with times (always written with --corrections)");
   sub->callback([args] {
     using namespace speaku2;
     auto options = args->options;

@@ -66,6 +66,7 @@ TEST(BatchRun, OneBadFileNeverStopsTheBatch) {
   EXPECT_NE(rec(summary, "badtext").error.find("badtext.txt"), std::string::npos) << rec(summary, "badtext").error;
   EXPECT_NE(rec(summary, "lonely").error.find("no script"), std::string::npos);
   EXPECT_FALSE(fs::exists(dir / "out" / "corrupt.words.tsv"));
+  EXPECT_FALSE(fs::exists(dir / "out" / "good.review.txt"));  // only with --review
   // Summary files and JSON-lines progress: start, one line per file, done.
   const auto tsv = core::readTextFile(dir / "out" / "batch-summary.tsv");
   EXPECT_EQ(std::count(tsv.begin(), tsv.end(), '\n'), 6);
@@ -109,6 +110,13 @@ TEST(BatchRun, ResumeSkipsFinishedItemsUnlessTheirInputsChanged) {
   opts.sync.fps = 30;
   const auto fourth = runBatch(collectInputs(dir / "in"), opts, nullptr);
   EXPECT_FALSE(rec(fourth, "a").resumed);
+  // --review adds outputs: redone, and the review files are listed for the next resume.
+  opts.sync.review = true;
+  const auto fifth = runBatch(collectInputs(dir / "in"), opts, nullptr);
+  EXPECT_FALSE(rec(fifth, "a").resumed);
+  EXPECT_TRUE(fs::exists(dir / "out" / "a.review.tsv"));
+  const auto& outs = rec(fifth, "a").outputs;
+  EXPECT_NE(std::find(outs.begin(), outs.end(), "a.review.txt"), outs.end());
 }
 
 TEST(BatchRun, ShardsPartitionTheInputsAndTheirSummariesMerge) {

@@ -40,7 +40,7 @@ TEST(CorrectionsCli, FixedWordIsKeptExactlyAndTheReviewSaysWhatHappened) {
   const std::string base = "sync " + testing::testAudio("LJ001-0001.wav").string() + " --script " +
                            testing::testAudio("LJ001-0001.txt").string() + " -o " + dir.string() +
                            " --name take --aligner energy --format words,phones";
-  const auto first = run(base);
+  const auto first = run(base + " --review");
   ASSERT_EQ(first.exitCode, 0) << first.out;
   const auto chart = core::readChart(dir / "take.words.tsv", 24);
   ASSERT_GT(chart.words.size(), 20u);

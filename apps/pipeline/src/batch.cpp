@@ -77,6 +77,7 @@ std::string optionsKey(const SyncOptions& o) {
                   std::to_string(int(o.g2p.mode)) + "|" + o.g2p.dictionaryPath.string() + "|" +
                   (o.g2p.lexiconPath ? o.g2p.lexiconPath->string() : "") + "|";
   for (const auto& f : o.formats) k += f + ",";
+  if (o.review) k += "review,";
   return k;
 }
 

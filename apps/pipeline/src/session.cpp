@@ -177,13 +177,15 @@ SyncResult Session::run(const SyncRequest& request) const {
   outs.fps = impl_->options.fps;
   bar.update(0.92, "writing files");
   result.written = detail::writeOutputs(outs, impl_->options.formats, request.outDir, name);
-  // The review report (docs/corrections.md) goes with every sync: where to listen first.
+  // The review report (docs/corrections.md): where to listen first, and what corrections did.
   const CorrectionPlan* plan = result.corrections ? &*result.corrections : nullptr;
-  const auto review = buildReview(result.chart, plan);
-  for (const auto& [ext, text] : {std::pair{".review.tsv", formatReviewTsv(review)},
-                                  std::pair{".review.txt", formatReviewText(review, name, plan)}}) {
-    core::writeFileAtomically(request.outDir / (name + ext), text);
-    result.written.push_back(request.outDir / (name + ext));
+  if (plan || impl_->options.review) {
+    const auto review = buildReview(result.chart, plan);
+    for (const auto& [ext, text] : {std::pair{".review.tsv", formatReviewTsv(review)},
+                                    std::pair{".review.txt", formatReviewText(review, name, plan)}}) {
+      core::writeFileAtomically(request.outDir / (name + ext), text);
+      result.written.push_back(request.outDir / (name + ext));
+    }
   }
   bar.finish("written");
   return result;

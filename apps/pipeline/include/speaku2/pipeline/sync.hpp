@@ -29,6 +29,8 @@ struct SyncOptions {
   /// Output formats by name; default: words, phones, chart, json, mel.
   std::vector<std::string> formats = {"words", "phones", "chart", "json", "mel"};
   bool progress = false;                 ///< progress on stderr
+  /// Also write NAME.review.tsv/.txt (words to listen to first); always on with corrections.
+  bool review = false;
 };
 
 struct SyncRequest {
