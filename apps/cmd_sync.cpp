@@ -4,6 +4,7 @@
 
 #include "commands.hpp"
 #include "script_arg.hpp"
+#include "speaku2/formats/format.hpp"
 #include "speaku2/pipeline/sync.hpp"
 
 namespace {
@@ -16,6 +17,8 @@ struct SyncArgs {
   std::string map;
   std::string lexicon;
   std::string corrections;  ///< --corrections FILE (docs/corrections.md)
+  std::string formats;  ///< --format LIST (empty: SyncOptions' default)
+  std::string rig;      ///< --rig FILE.glb
   std::string g2p = "auto";
   bool quiet = false;
   speaku2::pipeline::SyncOptions options;
@@ -26,8 +29,9 @@ struct SyncArgs {
 SPEAKU2_COMMAND(20, [](CLI::App& app) {
   auto args = std::make_shared<SyncArgs>();
   auto* sub = app.add_subcommand(
-      "sync", "Align a recording with its script, then keyframe it: writes NAME.words.tsv, "
-              "NAME.phones.tsv, NAME.chart.txt, NAME.keys.json and NAME.mel into OUTDIR");
+      "sync", "Align a recording with its script, then keyframe it: writes the --format files "
+              "(default NAME.words.tsv, NAME.phones.tsv, NAME.chart.txt, NAME.keys.json and "
+              "NAME.mel) into OUTDIR");
   sub->add_option("audio", args->audio, "Recording (WAV, FLAC, OGG; any rate, mono or stereo)")
       ->required();
   sub->add_option("--script", args->script.script,
@@ -48,6 +52,16 @@ SPEAKU2_COMMAND(20, [](CLI::App& app) {
                   "Corrected timing (Audacity labels/words TSV, Praat TextGrid, thesis chart or "
                   "JSON chart): corrected words keep their times exactly, the spans between them "
                   "are re-aligned (docs/corrections.md)");
+  {
+    std::string names;
+    for (const auto& n : speaku2::formats::formatNames()) names += (names.empty() ? "" : ",") + n;
+    sub->add_option("--format", args->formats,
+                    "Comma-separated output formats, or all (docs/formats.md): " + names +
+                        " (default: words,phones,chart,json,mel)");
+  }
+  sub->add_option("--rig", args->rig,
+                  "Your glTF binary (.glb) with morph targets: the glb format animates it instead "
+                  "of the demo head (target names through --map, docs/rigs.md)");
   sub->add_flag("-q,--quiet", args->quiet, "No progress bar and no diagnostics on stderr");
   sub->add_flag("--review", args->options.review,
                 "Also write NAME.review.tsv and NAME.review.txt: suspected script mismatches and "
@@ -57,6 +71,11 @@ SPEAKU2_COMMAND(20, [](CLI::App& app) {
     auto options = args->options;
     if (!args->map.empty()) options.mapPath = args->map;
     if (!args->lexicon.empty()) options.g2p.lexiconPath = args->lexicon;
+    if (!args->formats.empty()) {
+      options.formats.clear();
+      for (const auto* f : formats::selectFormats(args->formats)) options.formats.push_back(f->name);
+    }
+    if (!args->rig.empty()) options.rigGlb = args->rig;
     options.progress = !args->quiet;
     pipeline::SyncRequest req;
     req.audioPath = args->audio;

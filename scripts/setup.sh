@@ -24,9 +24,9 @@ packages=(
   libpocketsphinx-dev libsphinxbase-dev pocketsphinx-en-us
 )
 # Client programs the tests check exports in (real Blender, Praat; sox to make test audio).
-test_packages=(sox)
+test_packages=(sox blender python3-numpy praat nodejs npm)
 # npm packages installed into tools/node_modules for the export checks.
-npm_packages=()
+npm_packages=(gltf-validator@2.0.0-dev.3.10)
 
 want=("${packages[@]}")
 [ "$mode" = test ] && want+=("${test_packages[@]}")

@@ -384,6 +384,11 @@ V3 deform(const RigVertex& v, const MouthFrame& frame, const HeadPose& pose) {
   const auto& P = pose.values;
   const double jawOpen = P[0], round = P[1], spread = P[2], upperRaise = P[3], lowerDrop = P[4],
                tuck = P[5], press = P[6], tongueUp = P[7], tongueOut = P[8], tongueBack = P[9];
+  // Vertices no parameter moves keep their rest position exactly (zero morph deltas, so the
+  // glb can store targets sparsely): eyes, upper teeth, skin away from the mouth and jaw.
+  const bool still = v.kind == Kind::Eye || v.kind == Kind::UpperTeeth ||
+                     (v.kind == Kind::Skin && v.lip == 0.0 && v.rim == 0.0 && v.jaw == 0.0);
+  if (still) return v.rest;
   V3 q = frame.local(v.rest);
   if (v.kind == Kind::Skin) {
     const double up = std::max(v.side, 0.0), lo = std::max(-v.side, 0.0);
@@ -395,13 +400,14 @@ V3 deform(const RigVertex& v, const MouthFrame& frame, const HeadPose& pose) {
     q.y() += v.rim * v.side * round * 0.0065 * std::sqrt(1.0 - across * across);
     q.y() += up * v.lip * 0.0065 * upperRaise;
     q.y() -= lo * v.lip * 0.0045 * lowerDrop;
-    // F/V: the lower lip comes up and in under the upper teeth (and against the jaw's drop).
-    q.y() += lo * v.lip * tuck * (0.0035 + 0.025 * jawOpen);
-    q.z() -= lo * v.lip * tuck * 0.0075;
+    // F/V: the lower lip comes up and in under the upper teeth's edge (and against the jaw's
+    // drop), leaving the raised upper lip's teeth showing above it.
+    q.y() += lo * v.lip * tuck * (0.0020 + 0.025 * jawOpen);
+    q.z() -= lo * v.lip * tuck * 0.0095;
   } else if (v.kind == Kind::Tongue) {
     const double t = v.tip;
     // Tip up to the ridge behind the upper teeth, against the jaw's drop (l, t, d, n).
-    q.y() += tongueUp * t * t * (0.0105 + 0.03 * jawOpen);
+    q.y() += tongueUp * t * t * (0.0150 + 0.03 * jawOpen);
     q.z() += tongueUp * t * 0.004;
     // Tip forward between the teeth (th).
     q.z() += tongueOut * t * t * 0.019;

@@ -1,41 +1,32 @@
 #include "outputs.hpp"
 
-#include <utility>
-
-#include "speaku2/core/data.hpp"
 #include "speaku2/core/error.hpp"
-#include "speaku2/core/keyframe.hpp"
-#include "speaku2/core/timing_io.hpp"
+#include "speaku2/formats/format.hpp"
 
 namespace speaku2::pipeline::detail {
 
+void checkFormats(const std::vector<std::string>& formats) { (void)formats::selectFormats(formats); }
+
 std::vector<std::filesystem::path> writeOutputs(const OutputSet& o,
-                                                const std::vector<std::string>& formats,
+                                                const std::vector<std::string>& formatNames,
                                                 const std::filesystem::path& outDir,
                                                 const std::string& name) {
-  std::vector<std::pair<std::filesystem::path, std::string>> files;
-  for (const auto& f : formats) {
-    if (f == "words") {
-      files.emplace_back(outDir / (name + ".words.tsv"), core::formatWordsTsv(*o.chart));
-    } else if (f == "phones") {
-      files.emplace_back(outDir / (name + ".phones.tsv"), core::formatPhonesTsv(*o.chart));
-    } else if (f == "chart") {
-      files.emplace_back(outDir / (name + ".chart.txt"), core::formatThesisChart(*o.chart, o.fps));
-    } else if (f == "json") {
-      files.emplace_back(outDir / (name + ".keys.json"), core::formatKeysJson(*o.animation));
-    } else if (f == "mel") {
-      files.emplace_back(outDir / (name + ".mel"), core::formatMel(*o.animation));
-    } else {
-      throw InvalidArgument("sync: unknown output format '" + f +
-                            "'; known: words, phones, chart, json, mel");
-    }
+  if (o.chart == nullptr || o.animation == nullptr || o.schema == nullptr || o.targets == nullptr) {
+    throw InvalidArgument("sync: internal: output set without chart, animation, schema or map");
   }
-  std::vector<std::filesystem::path> written;
-  for (const auto& [path, content] : files) {
-    core::writeFileAtomically(path, content);
-    written.push_back(path);
-  }
-  return written;
+  const auto selected = formats::selectFormats(formatNames);
+  formats::ExportContext context;
+  context.chart = *o.chart;
+  context.animation = *o.animation;
+  context.schema = *o.schema;
+  context.targets = *o.targets;
+  context.audioPath = o.audioPath;
+  context.name = name;
+  context.fps = o.fps;
+  if (o.pronunciations != nullptr) context.pronunciations = *o.pronunciations;
+  context.audioSec = o.audioSec;
+  context.rigGlb = o.rigGlb;
+  return formats::writeFormats(context, selected, outDir);
 }
 
 }  // namespace speaku2::pipeline::detail

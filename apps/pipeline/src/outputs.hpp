@@ -1,7 +1,9 @@
 #pragma once
-// Writing a sync's output files. ONE function, so the format registry can take over here.
+// Writing a sync's output files through the export registry (speaku2/formats/format.hpp):
+// every format `sync --format` names is a formats::Format, written as OUTDIR/NAME<extension>.
 
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -17,16 +19,22 @@ struct OutputSet {
   const core::Animation* animation = nullptr;
   const core::VisemeSchema* schema = nullptr;
   const core::TargetMap* targets = nullptr;
-  const std::vector<core::Pronunciation>* pronunciations = nullptr;
+  const std::vector<core::Pronunciation>* pronunciations = nullptr;  ///< may be null
   std::filesystem::path audioPath;
-  double audioSec = 0.0;
-  double fps = 24.0;
+  double audioSec = 0.0;                            ///< 0 = unknown
+  double fps = 24.0;                                ///< frames per second of frame-based outputs
+  std::optional<std::filesystem::path> rigGlb;      ///< user's .glb for the glb format
 };
 
-/// Renders every requested format first, then writes OUTDIR/NAME.<ext> atomically, so an error
-/// in one format leaves no file behind. Formats: words (.words.tsv), phones (.phones.tsv),
-/// chart (.chart.txt, the thesis' format), json (.keys.json), mel (.mel).
-/// Throws InvalidArgument for an unknown format name, InputError for an unwritable folder.
+/// Checks a format list ("all" allowed) before any work is done.
+/// Throws InvalidArgument naming the unknown format and listing the valid ones.
+void checkFormats(const std::vector<std::string>& formats);
+
+/// Renders every requested format first (formats::writeFormats), then writes OUTDIR/NAME<ext>
+/// atomically, so an error in one format leaves no file of this call behind. Format names and
+/// extensions: formats::allFormats() (docs/formats.md). The output pointers must not be null
+/// (pronunciations may be). Throws InvalidArgument for an unknown format name, InputError for an
+/// unwritable folder or a bad --rig file, and whatever a writer throws.
 std::vector<std::filesystem::path> writeOutputs(const OutputSet& outputs,
                                                 const std::vector<std::string>& formats,
                                                 const std::filesystem::path& outDir,

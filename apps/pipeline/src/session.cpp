@@ -79,6 +79,12 @@ struct Session::Impl {
     strategy = core::makeKeyframeStrategy(options.strategy);
     schema = core::loadSchema(options.schema);
     targets = options.mapPath ? core::loadTargetMap(*options.mapPath, schema) : core::defaultTargetMap(schema);
+    detail::checkFormats(options.formats);  // a bad --format fails before any audio is read
+    std::error_code rigError;
+    if (options.rigGlb && !std::filesystem::is_regular_file(*options.rigGlb, rigError)) {
+      throw InputError("sync: --rig " + options.rigGlb->string() +
+                       " is not a file; give a .glb exported with shape keys (docs/rigs.md)");
+    }
   }
 };
 
@@ -175,6 +181,7 @@ SyncResult Session::run(const SyncRequest& request) const {
   outs.audioPath = request.audioPath;
   outs.audioSec = aligned.audioSec;
   outs.fps = impl_->options.fps;
+  outs.rigGlb = impl_->options.rigGlb;
   bar.update(0.92, "writing files");
   result.written = detail::writeOutputs(outs, impl_->options.formats, request.outDir, name);
   // The review report (docs/corrections.md): where to listen first, and what corrections did.

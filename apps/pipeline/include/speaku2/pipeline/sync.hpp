@@ -26,8 +26,11 @@ struct SyncOptions {
   std::string aligner = "auto";          ///< auto | acoustic | energy
   std::string strategy = "classic";      ///< keyframe strategy
   core::PhonemizerOptions g2p;
-  /// Output formats by name; default: words, phones, chart, json, mel.
+  /// Output formats by name (formats::allFormats(), "all" = every one); default: words,
+  /// phones, chart, json, mel.
   std::vector<std::string> formats = {"words", "phones", "chart", "json", "mel"};
+  /// A user's .glb with morph targets animated by the glb format instead of the demo head.
+  std::optional<std::filesystem::path> rigGlb;
   bool progress = false;                 ///< progress on stderr
   /// Also write NAME.review.tsv/.txt (words to listen to first); always on with corrections.
   bool review = false;

@@ -1,0 +1,155 @@
+// glTF 2.0 binary export: container layout, morph targets named in extras.targetNames, the
+// weights animation sampled exactly at the keys, and animating a user's own .glb. (The Khronos
+// validator and Blender's importer check the same files in tests/clients/.)
+#include "speaku2/formats/gltf.hpp"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <filesystem>
+#include <set>
+
+#include "export_fixture.hpp"
+#include "speaku2/core/data.hpp"
+#include "speaku2/core/error.hpp"
+
+namespace speaku2::formats {
+namespace {
+
+using nlohmann::json;
+
+std::vector<float> floats(const Glb& glb, int accessor) {
+  const json& a = glb.json["accessors"][accessor];
+  const json& v = glb.json["bufferViews"][a["bufferView"].get<int>()];
+  const size_t count = a["count"].get<size_t>() * (a["type"] == "VEC3" ? 3 : 1);
+  std::vector<float> out(count);
+  std::memcpy(out.data(), glb.bin.data() + v.value("byteOffset", 0) + a.value("byteOffset", 0), count * 4);
+  return out;
+}
+
+TEST(Glb, ContainerIsWellFormedAndRoundTrips) {
+  const std::string bytes = formatGlb(testing::ljContext());
+  ASSERT_GT(bytes.size(), 20u);
+  EXPECT_EQ(bytes.substr(0, 4), "glTF");
+  std::uint32_t version = 0, length = 0;
+  std::memcpy(&version, bytes.data() + 4, 4);
+  std::memcpy(&length, bytes.data() + 8, 4);
+  EXPECT_EQ(version, 2u);
+  EXPECT_EQ(length, bytes.size());
+  EXPECT_EQ(bytes.size() % 4, 0u);
+  const Glb glb = parseGlb(bytes, "export");
+  EXPECT_EQ(serializeGlb(glb), bytes);
+  EXPECT_EQ(glb.json["asset"]["version"], "2.0");
+  EXPECT_EQ(glb.json["buffers"][0]["byteLength"].get<size_t>(), glb.bin.size());
+  for (const auto& v : glb.json["bufferViews"]) {
+    EXPECT_LE(v["byteOffset"].get<size_t>() + v["byteLength"].get<size_t>(), glb.bin.size());
+    EXPECT_EQ(v["byteOffset"].get<size_t>() % 4, 0u);
+  }
+}
+
+TEST(Glb, DemoHeadHasOneNamedTargetPerTrackAndTheAudio) {
+  const auto context = testing::ljContext();
+  const Glb glb = parseGlb(formatGlb(context), "export");
+  const json& mesh = glb.json["meshes"][0];
+  std::vector<std::string> expected;
+  for (const auto& t : context.animation.tracks) expected.push_back(t.target);
+  EXPECT_EQ(mesh["extras"]["targetNames"].get<std::vector<std::string>>(), expected);
+  EXPECT_EQ(expected.size(), 16u);
+  std::set<std::string> parts;
+  for (const auto& prim : mesh["primitives"]) {
+    EXPECT_EQ(prim["targets"].size(), expected.size());
+    parts.insert(prim["extras"]["part"].get<std::string>());
+    const json& pos = glb.json["accessors"][prim["attributes"]["POSITION"].get<int>()];
+    EXPECT_TRUE(pos.contains("min") && pos.contains("max"));  // required by the spec
+  }
+  EXPECT_EQ(parts, (std::set<std::string>{"skin", "teeth", "tongue", "eyes"}));
+  EXPECT_EQ(glb.json["asset"]["extras"]["audio"]["uri"], context.audioPath.generic_string());
+}
+
+TEST(Glb, WeightsAnimationIsSampledAtEveryKeyWithTheKeysValues) {
+  const auto context = testing::ljContext();
+  const Glb glb = parseGlb(formatGlb(context), "export");
+  ASSERT_EQ(glb.json["animations"].size(), 1u);
+  const json& anim = glb.json["animations"][0];
+  EXPECT_EQ(anim["channels"][0]["target"]["path"], "weights");
+  EXPECT_EQ(anim["samplers"][0]["interpolation"], "LINEAR");
+  const auto times = floats(glb, anim["samplers"][0]["input"].get<int>());
+  const auto weights = floats(glb, anim["samplers"][0]["output"].get<int>());
+  std::set<double> frames;
+  for (const auto& t : context.animation.tracks) {
+    for (const auto& k : t.keys) frames.insert(k.frame);
+  }
+  ASSERT_EQ(times.size(), frames.size());
+  const size_t n = context.animation.tracks.size();
+  ASSERT_EQ(weights.size(), times.size() * n);
+  size_t i = 0;
+  for (double f : frames) {
+    EXPECT_NEAR(times[i], f / 24.0, 1e-6);
+    if (i > 0) {
+      EXPECT_GT(times[i], times[i - 1]);
+    }
+    for (size_t t = 0; t < n; ++t) {
+      EXPECT_NEAR(weights[i * n + t], context.animation.tracks[t].valueAt(f), 1e-6);
+    }
+    ++i;
+  }
+}
+
+TEST(Glb, TenGroupSchemaGivesTenTargets) {
+  const auto context = testing::ljContext("ten");
+  const Glb glb = parseGlb(formatGlb(context), "export");
+  EXPECT_EQ(glb.json["meshes"][0]["extras"]["targetNames"].size(), 10u);
+}
+
+class UserRigTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    path_ = std::filesystem::temp_directory_path() /
+            ("speaku2_rig_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + ".glb");
+    // A "user" rig: the demo head exported without animation, as Blender would write one.
+    const auto schema = core::loadSchema("sixteen");
+    core::writeFileAtomically(path_, serializeGlb(demoHeadGlb(buildDemoHead(schema, core::defaultTargetMap(schema)), {}, "")));
+  }
+  void TearDown() override { std::filesystem::remove(path_); }
+  std::filesystem::path path_;
+};
+
+TEST_F(UserRigTest, AnimationIsAddedToTheRigsMesh) {
+  auto context = testing::ljContext();
+  context.rigGlb = path_;
+  const Glb before = parseGlb(core::readTextFile(path_), "rig");
+  const Glb glb = parseGlb(formatGlb(context), "export");
+  EXPECT_EQ(glb.json["meshes"], before.json["meshes"]);  // geometry untouched
+  ASSERT_EQ(glb.json["animations"].size(), before.json.value("animations", json::array()).size() + 1);
+  EXPECT_EQ(glb.json["animations"].back()["channels"][0]["target"]["node"], 0);
+  EXPECT_EQ(glb.bin.substr(0, before.bin.size()), before.bin);
+}
+
+TEST_F(UserRigTest, AMissingTargetListsTheRigsTargets) {
+  auto context = testing::ljContext();
+  context.rigGlb = path_;
+  context.animation.tracks.front().target = "jaw_open_L";
+  try {
+    formatGlb(context);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("'jaw_open_L'"));
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("MPB, N, LTD"));
+    EXPECT_THAT(e.what(), ::testing::HasSubstr(path_.string()));
+  }
+}
+
+TEST(Glb, BadFilesAreNamedInTheError) {
+  EXPECT_THROW(parseGlb("glTF", "short.glb"), InputError);
+  try {
+    parseGlb(std::string(24, 'x'), "notglb.glb");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("notglb.glb"));
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("magic"));
+  }
+}
+
+}  // namespace
+}  // namespace speaku2::formats

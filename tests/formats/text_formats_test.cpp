@@ -1,0 +1,78 @@
+// TextGrid (read back with the project's Praat-tested reader; the Praat client test opens it in
+// Praat itself) and the Audacity label track.
+#include "speaku2/formats/text_formats.hpp"
+
+#include <gtest/gtest.h>
+
+#include "export_fixture.hpp"
+#include "speaku2/formats/textgrid_reader.hpp"
+
+namespace speaku2::formats {
+namespace {
+
+TEST(TextGridWriter, WordAndPhoneTiersTileTheRecording) {
+  const auto context = testing::ljContext();
+  const std::string text = formatTextGrid(context);
+  EXPECT_EQ(text.rfind("File type = \"ooTextFile\"\nObject class = \"TextGrid\"\n", 0), 0u);
+  const TextGrid grid = parseTextGrid(text, "written");
+  EXPECT_DOUBLE_EQ(grid.xmaxSec, 1.89955);
+  ASSERT_EQ(grid.tiers.size(), 2u);
+  EXPECT_EQ(grid.tiers[0].name, "words");
+  EXPECT_EQ(grid.tiers[1].name, "phones");
+  for (const auto& tier : grid.tiers) {
+    EXPECT_DOUBLE_EQ(tier.items.front().xminSec, 0.0);
+    EXPECT_DOUBLE_EQ(tier.items.back().xmaxSec, grid.xmaxSec);
+    for (size_t i = 1; i < tier.items.size(); ++i) {
+      EXPECT_DOUBLE_EQ(tier.items[i].xminSec, tier.items[i - 1].xmaxSec);
+    }
+  }
+  // Words: in 0-0.14, being, comparatively, modern 1.27-1.84, then an empty interval.
+  const auto& w = grid.tiers[0].items;
+  ASSERT_EQ(w.size(), 5u);
+  EXPECT_EQ(w[0].text, "in");
+  EXPECT_EQ(w[3].text, "modern");
+  EXPECT_DOUBLE_EQ(w[3].xminSec, 1.27);
+  EXPECT_DOUBLE_EQ(w[3].xmaxSec, 1.84);
+  EXPECT_EQ(w[4].text, "");
+  // The chart read back from the TextGrid is the chart written.
+  const auto chart = textGridToChart(grid, "written");
+  ASSERT_EQ(chart.words.size(), context.chart.words.size());
+  for (size_t i = 0; i < chart.words.size(); ++i) {
+    EXPECT_EQ(chart.words[i].text, context.chart.words[i].text);
+    EXPECT_DOUBLE_EQ(chart.words[i].startSec, context.chart.words[i].startSec);
+    EXPECT_DOUBLE_EQ(chart.words[i].endSec, context.chart.words[i].endSec);
+  }
+  EXPECT_EQ(chart.phones.size(), 23u);  // the labels' 24 rows minus the final sil
+}
+
+TEST(TextGridWriter, OverlapsAreClippedAndQuotesDoubled) {
+  ExportContext c;
+  c.chart.words = {{.text = "say", .startSec = 0.1, .endSec = 0.5},
+                   {.text = "\"hi\"", .startSec = 0.4, .endSec = 0.9}};
+  c.audioSec = 1.0;
+  const std::string text = formatTextGrid(c);
+  EXPECT_NE(text.find("text = \"\"\"hi\"\"\""), std::string::npos);
+  const auto grid = parseTextGrid(text, "written");
+  ASSERT_EQ(grid.tiers.size(), 1u);  // no phones, no pronunciations: words only
+  const auto& items = grid.tiers[0].items;
+  ASSERT_EQ(items.size(), 4u);
+  EXPECT_DOUBLE_EQ(items[2].xminSec, 0.5);
+  EXPECT_EQ(items[2].text, "\"hi\"");
+}
+
+TEST(AudacityLabels, StartEndWordWithSixDecimals) {
+  const auto rows = testing::lines(formatAudacityLabels(testing::ljContext().chart));
+  ASSERT_EQ(rows.size(), 4u);
+  EXPECT_EQ(rows[0], "0.000000\t0.140000\tin");
+  EXPECT_EQ(rows[3], "1.270000\t1.840000\tmodern");
+}
+
+TEST(FormatSeconds, ShortestDecimal) {
+  EXPECT_EQ(formatSeconds(0.5), "0.5");
+  EXPECT_EQ(formatSeconds(12.0), "12");
+  EXPECT_EQ(formatSeconds(1.0 / 24.0), "0.041667");
+  EXPECT_EQ(formatSeconds(-0.0), "0");
+}
+
+}  // namespace
+}  // namespace speaku2::formats
