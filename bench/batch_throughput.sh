@@ -25,25 +25,34 @@ echo "load before: $(cut -d' ' -f1-3 /proc/loadavg)  cores: $(nproc)"
 
 median() { sort -g | awk '{a[NR]=$1} END {print (NR%2 ? a[(NR+1)/2] : (a[NR/2]+a[NR/2+1])/2)}'; }
 
-declare -A med
+# audio-hours per hour of wall-clock time (the figure asked for) and per hour of CPU time
+# (user + sys): when the CPU figure holds for --jobs 2 but the wall figure does not scale, the
+# workers are waiting for cores other processes hold, not for each other.
+declare -A med medcpu
+TIMEFORMAT='%R %U %S'
 for jobs in 1 2; do
   rates=()
+  cpurates=()
   for r in $(seq 1 "$runs"); do
     out="$tmp/j$jobs-r$r"
-    t0=$(date +%s.%N)
-    "$bin" batch "$data" -o "$out" --jobs "$jobs" --progress none --format words "${extra[@]}" \
-      >"$tmp/log" 2>&1 || { rc=$?; [[ $rc -eq 4 ]] || { cat "$tmp/log"; exit $rc; }; }
-    t1=$(date +%s.%N)
+    { time "$bin" batch "$data" -o "$out" --jobs "$jobs" --progress none --format words \
+        "${extra[@]}" >"$tmp/log" 2>&1 || { rc=$?; [[ $rc -eq 4 ]] || { cat "$tmp/log" >&2; exit $rc; }; }; } \
+      2>"$tmp/time"
+    read -r wall user sys <"$tmp/time"
     audio=$(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["totals"]["audio_sec"])' \
             "$out/batch-summary.json")
-    rate=$(python3 -c "print(f'{$audio / ($t1 - $t0):.2f}')")
-    printf 'jobs %d run %d: %.1f s audio in %.2f s wall = %s audio-hours/hour\n' \
-      "$jobs" "$r" "$audio" "$(python3 -c "print($t1 - $t0)")" "$rate"
+    rate=$(python3 -c "print(f'{$audio / $wall:.2f}')")
+    cpurate=$(python3 -c "print(f'{$audio / ($user + $sys):.2f}')")
+    printf 'jobs %d run %d: %.1f s audio in %.2f s wall (%.2f s CPU) = %s audio-hours/hour (%s per CPU-hour)\n' \
+      "$jobs" "$r" "$audio" "$wall" "$(python3 -c "print($user + $sys)")" "$rate" "$cpurate"
     rates+=("$rate")
+    cpurates+=("$cpurate")
     rm -rf "$out"
   done
   med[$jobs]=$(printf '%s\n' "${rates[@]}" | median)
-  echo "jobs $jobs: median ${med[$jobs]} audio-hours/hour over $runs runs"
+  medcpu[$jobs]=$(printf '%s\n' "${cpurates[@]}" | median)
+  echo "jobs $jobs: median ${med[$jobs]} audio-hours/hour (${medcpu[$jobs]} per CPU-hour) over $runs runs"
 done
-echo "ratio jobs2/jobs1: $(python3 -c "print(f'{${med[2]} / ${med[1]}:.2f}')")"
+echo "ratio jobs2/jobs1: $(python3 -c "print(f'{${med[2]} / ${med[1]}:.2f}')") (target >= 1.8)"
+echo "CPU efficiency jobs2/jobs1: $(python3 -c "print(f'{${medcpu[2]} / ${medcpu[1]}:.2f}')")"
 echo "load after: $(cut -d' ' -f1-3 /proc/loadavg)"
