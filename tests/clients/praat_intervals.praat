@@ -14,9 +14,9 @@ for t to tiers
   endif
   n = Get number of intervals: t
   for i to n
-    s = Get starting point: t, i
-    e = Get end point: t, i
+    tStart = Get start time of interval: t, i
+    tEnd = Get end time of interval: t, i
     label$ = Get label of interval: t, i
-    appendInfoLine: name$, tab$, fixed$(s, 6), tab$, fixed$(e, 6), tab$, label$
+    appendInfoLine: name$, tab$, fixed$(tStart, 6), tab$, fixed$(tEnd, 6), tab$, label$
   endfor
 endfor
