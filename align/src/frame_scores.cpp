@@ -39,6 +39,8 @@ constexpr float kMaxStretch = 2.0f;
 /// Log-likelihood cost per frame of a speech class outside a speech island or of silence inside
 /// one (natural log units; tuned on the dev set, see docs/energy-aligner.md).
 constexpr double kIslandPenalty = 1.0;
+/// The same for a speech class outside the islands (dev sweep: 0.25/0.5/1 -> mfa_ 202/200/207).
+constexpr double kOutsideIslandPenalty = 0.5;
 /// Per-frame cost (negative log-likelihood) of an unscripted sound in a pause. A frame that
 /// fits its phone class scores about -3 to -6; a loud cough frame under the silence model
 /// about -10 to -30.
@@ -110,10 +112,12 @@ FrameScores::FrameScores(const audio::Features& f, const std::vector<SpeechIslan
         const double z = (x[i] - m.mean[std::size_t(i)]) / m.sd[std::size_t(i)];
         s += -0.5 * z * z - std::log(double(m.sd[std::size_t(i)]));
       }
-      // The segmenter's decision as a prior: speech classes outside islands and silence inside
-      // them cost kIslandPenalty per frame, so pauses fall into the islands' gaps.
+      // The segmenter's decision as a prior: silence inside islands and speech classes outside
+      // them cost per frame, so pauses fall into the islands' gaps. Outside costs less: quiet
+      // speech the segmenter missed is more common than an island that is not speech.
       const bool silenceClass = c == int(BroadClass::Silence);
-      if (silenceClass == bool(inIsland[t])) s -= kIslandPenalty;
+      if (silenceClass && inIsland[t]) s -= kIslandPenalty;
+      if (!silenceClass && !inIsland[t]) s -= kOutsideIslandPenalty;
       ll_[std::size_t(c) * f.size() + t] = float(s);
       if (silenceClass) {
         // A pause between words may also hold sounds that are not in the script (a cough, a
