@@ -1,6 +1,7 @@
 #include "snapping.hpp"
 
 #include <algorithm>
+#include <vector>
 
 namespace speaku2::align::detail {
 namespace {
@@ -9,11 +10,70 @@ namespace {
 constexpr double kStopClosureSec = 0.05;
 /// Where the burst is looked for: from the placed start to this far after it, seconds.
 constexpr double kBurstSearchSec = 0.06;
+/// Word edges next to a pause move outwards while the energy stays above
+/// floor + kTailRangeFraction x (level - floor): decays and soft onsets below the segmenter's
+/// thresholds still belong to the word. At most kMaxTailSec after an end, kMaxLeadSec before a
+/// start; kMinGapSec is kept free between words. Dev/synth sweep of the fraction (mean ms
+/// lj_ / synth / praatio_): none 37.7/25.8/18.1, 0.1 32.6/28.9/25.5, 0.2 34.3/26.7/25.3,
+/// 0.3 35.7/25.6/19.9, 0.45 36.7/-/18.1. 0.3 is the one that helps both lj_ and synth.
+constexpr double kTailRangeFraction = 0.3;
+constexpr double kMaxTailSec = 0.15;
+constexpr double kMaxLeadSec = 0.08;
+constexpr double kMinGapSec = 0.02;
+}  // namespace
+
+namespace {
+void extendIntoTails(core::TimingChart& chart, const audio::Features& f) {
+  // Floor and speech level of this stretch: the 10th and 95th percentiles of frame energy.
+  std::vector<float> e(f.energyDb);
+  auto pct = [&](double q) {
+    const auto k = std::size_t(q * double(e.size() - 1));
+    std::nth_element(e.begin(), e.begin() + std::ptrdiff_t(k), e.end());
+    return double(e[k]);
+  };
+  const double floorDb = pct(0.10);
+  const double levelDb = pct(0.95);
+  const double thr = floorDb + kTailRangeFraction * (levelDb - floorDb);
+  const double rangeStart = f.startSec;
+  const double rangeEnd = f.timeSec(f.size() - 1) + f.hopSec / 2;
+  for (std::size_t w = 0; w < chart.words.size(); ++w) {
+    auto& word = chart.words[w];
+    const double nextStart = w + 1 < chart.words.size() ? chart.words[w + 1].startSec : rangeEnd;
+    if (nextStart - word.endSec > kMinGapSec) {
+      // Decay after a word before a pause: extend the end while the energy stays above thr.
+      double end = word.endSec;
+      const double limit = std::min(nextStart - kMinGapSec, word.endSec + kMaxTailSec);
+      for (std::size_t t = f.frameAt(word.endSec); t < f.size() && f.timeSec(t) < limit; ++t) {
+        if (f.energyDb[t] < thr) break;
+        end = std::min(limit, f.timeSec(t) + f.hopSec / 2);
+      }
+      for (auto& ph : chart.phones) {
+        if (ph.wordIndex == int(w) && ph.endSec == word.endSec) ph.endSec = end;
+      }
+      word.endSec = end;
+    }
+    const double prevEnd = w > 0 ? chart.words[w - 1].endSec : rangeStart;
+    if (word.startSec - prevEnd > kMinGapSec) {
+      double start = word.startSec;
+      const double limit = std::max(prevEnd + kMinGapSec, word.startSec - kMaxLeadSec);
+      for (std::size_t t = f.frameAt(word.startSec); t > 0 && f.timeSec(t) > limit; --t) {
+        if (f.energyDb[t] < thr) break;
+        start = std::max(limit, f.timeSec(t) - f.hopSec / 2);
+      }
+      for (auto& ph : chart.phones) {
+        if (ph.wordIndex == int(w) && ph.startSec == word.startSec) ph.startSec = start;
+      }
+      word.startSec = start;
+    }
+  }
+}
+
 }  // namespace
 
 void refineBoundaries(core::TimingChart& chart, const std::vector<bool>& startsWithStop,
                       const audio::Features& f) {
   if (f.size() == 0) return;
+  extendIntoTails(chart, f);
   for (std::size_t w = 0; w < chart.words.size(); ++w) {
     if (!startsWithStop[w]) continue;
     auto& word = chart.words[w];

@@ -8,7 +8,9 @@
 
 namespace speaku2::align::detail {
 
-/// A word that begins with a stop (p b t d k g) and follows a pause begins at its silent
+/// Word edges next to a pause first move outwards over the energy that is still well above the
+/// floor (decays, soft onsets; at most 150 ms after an end, 80 ms before a start, 20 ms kept
+/// free between words). Then a word that begins with a stop (p b t d k g) and follows a pause begins at its silent
 /// closure, not at the burst: its start moves back to burst - typical closure, never into the
 /// previous word. Keeps words in order and non-overlapping; phones of the word follow.
 void refineBoundaries(core::TimingChart& chart, const std::vector<bool>& startsWithStop,
