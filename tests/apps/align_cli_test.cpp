@@ -87,6 +87,7 @@ TEST(AlignCli, WordsAreRequired) {
 // Progress: a bar redrawn with \r on a terminal, finished with a newline; nothing in a pipe.
 
 TEST(Progress, AlignDrawsABarOnATerminal) {
+  if (!test::ptyAvailable()) GTEST_SKIP() << "no pseudo-terminal on this machine";
   ScratchDir out("progress");
   const auto r = runCli({"align", testAudio("LJ001-0001.wav"), "--script", testAudio("LJ001-0001.txt"), "--words",
                          out / "w.tsv", "--aligner", "energy"},
@@ -102,6 +103,7 @@ TEST(Progress, AlignDrawsABarOnATerminal) {
 }
 
 TEST(Progress, SyncDrawsOneBarFromReadingToWriting) {
+  if (!test::ptyAvailable()) GTEST_SKIP() << "no pseudo-terminal on this machine";
   ScratchDir out("progress-sync");
   const auto r = runCli({"sync", testAudio("LJ001-0002.wav"), "--script", testAudio("LJ001-0002.txt"), "-o",
                          out.path().string(), "--aligner", "energy"},
@@ -132,6 +134,7 @@ TEST(Progress, NoBarWhenStderrIsNotATerminal) {
 }
 
 TEST(Progress, QuietFlagSilencesTheTerminalBar) {
+  if (!test::ptyAvailable()) GTEST_SKIP() << "no pseudo-terminal on this machine";
   ScratchDir out("progress-quiet");
   const auto r = runCli({"sync", testAudio("LJ001-0002.wav"), "--script", testAudio("LJ001-0002.txt"), "-o",
                          out.path().string(), "--aligner", "energy", "-q"},
@@ -141,6 +144,7 @@ TEST(Progress, QuietFlagSilencesTheTerminalBar) {
 }
 
 TEST(Progress, ErrorMessageStartsOnItsOwnLine) {
+  if (!test::ptyAvailable()) GTEST_SKIP() << "no pseudo-terminal on this machine";
   ScratchDir in("progress-err");
   ScratchDir out("progress-err-out");
   test::spit(in / "short.txt", "Printing.\n");

@@ -26,6 +26,15 @@ struct CliResult {
   std::string err;     ///< stderr (from the terminal when stderrTerminal)
 };
 
+/// Whether this machine can open a pseudo-terminal (some CI containers have no /dev/pts).
+inline bool ptyAvailable() {
+  int master = -1, slave = -1;
+  if (openpty(&master, &slave, nullptr, nullptr, nullptr) != 0) return false;
+  close(master);
+  close(slave);
+  return true;
+}
+
 /// Runs `SPEAKU2_BINARY args...`. With stderrTerminal, stderr is the slave side of a pty, so
 /// isatty(2) is true in the child. stdin is /dev/null.
 inline CliResult runCli(const std::vector<std::string>& args, bool stderrTerminal = false) {

@@ -19,7 +19,10 @@ inline constexpr double kEnergyFloorDb = -100.0;
 struct FeatureOptions {
   double frameMs = 25.0;       ///< analysis window (Hann), ms; 25 ms is the ASR convention
   double hopMs = 10.0;         ///< frame step, ms (PocketSphinx also uses 10 ms)
-  double highPassHz = 60.0;    ///< 2nd-order Butterworth high-pass applied first (DC, rumble)
+  /// 2nd-order Butterworth high-pass applied first, Hz (-3 dB point): removes DC offset and the
+  /// sub-50 Hz rumble of some dev recordings (-19 dB at 20 Hz) while adult voices' fundamental
+  /// (about 85 Hz and up, Titze 1994) is passed.
+  double highPassHz = 60.0;
   bool highPass = true;        ///< false: analyse the signal as it is
 };
 
