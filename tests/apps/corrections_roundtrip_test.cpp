@@ -59,15 +59,17 @@ std::string num(double v) {
 }
 
 struct Case {
-  const char* name;       ///< test name and file format
+  const char* name;       ///< test name
+  const char* format;     ///< words_tsv, audacity, textgrid, thesis, json
   const char* extension;  ///< of the exported file
+  const char* aligner = "energy";  ///< "energy": deterministic and fast; "auto": the default
 };
 
 // Exports `chart` in the case's format, then edits word `k`'s end to `newEnd` in the text.
 // Returns the edited end as the format stores it (whole frames for the thesis chart).
 double exportAndEdit(const Case& c, const core::TimingChart& chart, double audioSec, std::size_t k,
                      double newEnd, const fs::path& file) {
-  const std::string format = c.name;
+  const std::string format = c.format;
   std::string text;
   double stored = newEnd;
   if (format == "words_tsv" || format == "audacity") {
@@ -136,7 +138,7 @@ TEST_P(CorrectionsRoundTrip, OneEditedBoundaryComesBackExactlyAndTheChartStaysCo
   fs::remove_all(dir);
   fs::create_directories(dir);
   SyncOptions opts;
-  opts.aligner = "energy";  // deterministic and fast; the rules do not depend on the aligner
+  opts.aligner = c.aligner;
   opts.fps = kFps;
   opts.formats = {"words", "phones"};
   Session session(opts);
@@ -168,7 +170,7 @@ TEST_P(CorrectionsRoundTrip, OneEditedBoundaryComesBackExactlyAndTheChartStaysCo
   EXPECT_EQ(plan.edits[k], WordEdit::Corrected);
   EXPECT_NEAR(after[k].endSec, edited, 1e-6);
   EXPECT_EQ(after[k].source, core::TimingSource::Locked);
-  if (std::string(c.name) != "thesis") {
+  if (std::string(c.format) != "thesis") {
     EXPECT_NEAR(after[k].startSec, before[k].startSec, 1e-6);
   }
   // Consistent: script order, no overlaps, inside the audio; the neighbour follows.
@@ -182,11 +184,23 @@ TEST_P(CorrectionsRoundTrip, OneEditedBoundaryComesBackExactlyAndTheChartStaysCo
     }
   }
   EXPECT_GE(after[k + 1].startSec, edited - 1e-9);
+  // Phones: in time order without overlaps, each inside its word.
+  ASSERT_FALSE(second.chart.phones.empty());
+  for (std::size_t i = 0; i < second.chart.phones.size(); ++i) {
+    const auto& p = second.chart.phones[i];
+    if (i > 0) {
+      EXPECT_GE(p.startSec, second.chart.phones[i - 1].endSec - 1e-9) << "phone " << i;
+    }
+    ASSERT_GE(p.wordIndex, 0);
+    const auto& w = after[std::size_t(p.wordIndex)];
+    EXPECT_GE(p.startSec, w.startSec - 1e-9) << p.phone << " of " << w.text;
+    EXPECT_LE(p.endSec, w.endSec + 1e-9) << p.phone << " of " << w.text;
+  }
   // Only the edit (and, for a TextGrid, the interval after it, which Praat moves too) counts as
   // corrected; words two or more away keep their previous times exactly.
   const int corrected = plan.count(WordEdit::Corrected);
   EXPECT_GE(corrected, 1);
-  EXPECT_LE(corrected, std::string(c.name) == "textgrid" ? 2 : 1);
+  EXPECT_LE(corrected, std::string(c.format) == "textgrid" ? 2 : 1);
   for (std::size_t i = 0; i < after.size(); ++i) {
     if (plan.edits[i] != WordEdit::Kept) continue;
     EXPECT_DOUBLE_EQ(after[i].startSec, before[i].startSec) << i;
@@ -211,9 +225,15 @@ TEST_P(CorrectionsRoundTrip, OneEditedBoundaryComesBackExactlyAndTheChartStaysCo
 }
 
 INSTANTIATE_TEST_SUITE_P(Formats, CorrectionsRoundTrip,
-                         ::testing::Values(Case{"words_tsv", ".tsv"}, Case{"audacity", ".txt"},
-                                           Case{"textgrid", ".TextGrid"}, Case{"thesis", ".chart.txt"},
-                                           Case{"json", ".json"}),
+                         ::testing::Values(Case{"words_tsv", "words_tsv", ".tsv"},
+                                           Case{"audacity", "audacity", ".txt"},
+                                           Case{"textgrid", "textgrid", ".TextGrid"},
+                                           Case{"thesis", "thesis", ".chart.txt"},
+                                           Case{"json", "json", ".json"},
+                                           // The default aligner (acoustic when its model is
+                                           // installed): the rules do not depend on it.
+                                           Case{"textgrid_default_aligner", "textgrid", ".TextGrid", "auto"},
+                                           Case{"thesis_default_aligner", "thesis", ".chart.txt", "auto"}),
                          [](const auto& param) { return std::string(param.param.name); });
 
 }  // namespace
