@@ -5,6 +5,7 @@
 #   bash bench/eval_all.sh                      # build/apps/speaku2, ../shared/data
 #   SPEAKU2=/work/build-x/apps/speaku2 DATA=/path/to/data JOBS=2 bash bench/eval_all.sh
 #   ALIGNERS="energy acoustic" bash bench/eval_all.sh
+#   PER_FILE=1 bash bench/eval_all.sh           # also one table per (set, aligner) with every file
 #
 # Prints one Markdown table, rows grouped by set, one row per aligner. Columns: boundaries are
 # word starts and ends of the words matched between script and labels; "missed" counts labelled
@@ -38,6 +39,7 @@ run_one() {
   else
     args=(--data "$data/dev" --prefix "$set")
   fi
+  [ -n "${PER_FILE:-}" ] && args+=(--per-file)
   "$bin" eval "${args[@]}" --aligner "$a" > "$tmp/$a.$set.md" 2> "$tmp/$a.$set.err" ||
     { echo "eval_all: '$a' on $set failed:" >&2; cat "$tmp/$a.$set.err" >&2; return 1; }
 }
@@ -65,6 +67,17 @@ echo "Accuracy of word boundaries against independent labels (bench/eval_all.sh,
 echo
 first="${aligners[0]}"
 sed -n '1,2p' "$tmp/$first.lj_.md"
+# Set rows only (the per-file tables follow a blank line).
 for set in lj_ mfa_ praatio_ synth; do
-  for a in "${aligners[@]}"; do sed -n '3,$p' "$tmp/$a.$set.md"; done
+  for a in "${aligners[@]}"; do sed -n '3,/^$/p' "$tmp/$a.$set.md" | sed '/^$/d'; done
 done
+if [ -n "${PER_FILE:-}" ]; then
+  for set in lj_ mfa_ praatio_ synth; do
+    for a in "${aligners[@]}"; do
+      echo
+      echo "Per file: $set, $a"
+      echo
+      sed -n '/^| file |/,$p' "$tmp/$a.$set.md"
+    done
+  done
+fi

@@ -247,7 +247,9 @@ std::vector<SetScore> evaluate(const Session& session, const EvalOptions& option
   namespace fs = std::filesystem;
   std::error_code ec;
   if (!fs::is_directory(options.dataDir, ec)) {
-    throw InputError("eval: " + options.dataDir.string() + " is not a folder");
+    throw InputError("eval: " + options.dataDir.string() +
+                     " is not a folder; give the folder that holds NAME.wav, NAME.txt and "
+                     "NAME.words.tsv (e.g. ../shared/data/dev)");
   }
   std::vector<fs::path> wavs;
   for (const auto& e : fs::directory_iterator(options.dataDir)) {
