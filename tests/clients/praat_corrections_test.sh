@@ -26,11 +26,10 @@ sync_clip() {
 
 sync_clip "$tmp/out" --format textgrid,words,phones
 grid="$tmp/out/LJ001-0002.TextGrid"
-praat --run "$root/tests/clients/praat_intervals.praat" "$grid" >"$tmp/before.txt" 2>"$tmp/praat.err" ||
-  fail "Praat could not read $grid: $(cat "$tmp/praat.err")"
-
-# The words tier is tier 1; find the interval labelled "being" and its end.
-read -r index end < <(awk -F'\t' '$1 == "words" { i++; if ($4 == "being") print i, $3 }' "$tmp/before.txt")
+# The words tier is tier 1; Praat finds the interval labelled "being" and its end.
+praat --run "$root/tests/clients/praat_find_interval.praat" "$grid" 1 being >"$tmp/found.txt" \
+  2>"$tmp/praat.err" || fail "Praat could not read $grid: $(cat "$tmp/praat.err")"
+read -r index end <"$tmp/found.txt"
 [ -n "${index:-}" ] || fail "no 'being' interval in $grid"
 new=$(awk -v e="$end" 'BEGIN { printf "%.6f", e - 0.04 }')
 praat --run "$root/tests/clients/praat_move_boundary.praat" "$grid" "$tmp/fixed.TextGrid" 1 "$index" "$new" \
