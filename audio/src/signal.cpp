@@ -140,7 +140,13 @@ Signal loadAudio(const std::filesystem::path& path, int targetRateHz, const Load
                   std::to_string(info.samplerate) + " Hz: " + (err ? err : "unknown"));
     }
   }
-  signal.samples.reserve(static_cast<std::size_t>(double(info.frames) * ratio) + 64);
+  // One allocation for the whole output (no doubling as it grows). A header promising an
+  // absurd length only loses the reservation; the samples that exist are still read.
+  try {
+    signal.samples.reserve(static_cast<std::size_t>(double(info.frames) * ratio) + 64);
+  } catch (const std::exception&) {
+    signal.samples.shrink_to_fit();
+  }
 
   const int channels = info.channels;
   std::vector<float> interleaved(static_cast<std::size_t>(kBlockFrames) * channels);
