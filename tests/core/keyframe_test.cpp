@@ -5,7 +5,10 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdlib>
+#include <optional>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -205,6 +208,7 @@ TEST_P(KeyframeInvariants, HoldForRandomCharts) {
   std::mt19937 rng(20021);  // fixed seed: the same charts every run
   const auto& phonemes = allPhonemes();
   std::uniform_int_distribution<int> pickPhoneme(0, static_cast<int>(phonemes.size()) - 1);
+  int restChecks = 0;  // pauses the return-to-rest invariant was checked at
   for (int trial = 0; trial < 200; ++trial) {
     TimingChart chart;
     std::vector<Pronunciation> prons;
@@ -256,6 +260,33 @@ TEST_P(KeyframeInvariants, HoldForRandomCharts) {
       ASSERT_EQ(active, 1) << "trial " << trial << ": frame " << frame << " has " << active
                            << " active visemes";
     }
+    // After every phrase the mouth returns to rest: when a pause before the next word is at
+    // least that word's length (so forcing = s - parity >= last) and long enough that no later
+    // word reaches back over it (starts go back at most 0.15 s), every target is keyed 0 at the
+    // end of the word before the pause.
+    int prevEnd = -1;  // end frame of the previous keyed word, -1 = none
+    for (std::size_t w = 0; w < chart.words.size(); ++w) {
+      const bool keyed = std::any_of(prons[w].slots.begin(), prons[w].slots.end(),
+                                     [](const PhonemeSlot& ps) { return !ps.hold; });
+      if (!keyed) {
+        prevEnd = -1;  // whether an all-hold word is keyed depends on its neighbour
+        continue;
+      }
+      const int s = secondsToFrame(chart.words[w].startSec, param.fps);
+      const int e = std::max(secondsToFrame(chart.words[w].endSec, param.fps), s + 1);
+      const int minGap = std::max(e - s, static_cast<int>(std::ceil(0.25 * param.fps)));
+      if (prevEnd >= 0 && s - prevEnd >= minGap) {
+        for (const auto& track : anim.tracks) {
+          const bool rest = std::any_of(track.keys.begin(), track.keys.end(), [&](const Key& k) {
+            return k.frame == prevEnd && k.value == 0.0;
+          });
+          ASSERT_TRUE(rest) << "trial " << trial << ": " << track.target << " not at rest at frame "
+                            << prevEnd << " before word " << w + 1;
+        }
+        ++restChecks;
+      }
+      prevEnd = e;
+    }
     // The animation ends at rest: every track's last key is a 0 at the last key frame.
     if (anim.keyCount() > 0) {
       for (const auto& track : anim.tracks) {
@@ -265,6 +296,7 @@ TEST_P(KeyframeInvariants, HoldForRandomCharts) {
       }
     }
   }
+  EXPECT_GT(restChecks, 100) << "the random charts must contain pauses";
 }
 
 INSTANTIATE_TEST_SUITE_P(Schemas, KeyframeInvariants,
