@@ -242,6 +242,32 @@ TEST(BadScript, MissingScriptFile) {
   EXPECT_TRUE(test::listDir(out.path()).empty());
 }
 
+TEST(BadScript, NotUtf8) {
+  ScratchDir in("latin1");
+  ScratchDir out("latin1-out");
+  test::spit(in / "latin1.txt", "Printing in the \xe9xhibition\n");  // Latin-1, not UTF-8
+  const CliResult r = runCli({"sync", testAudio("demo.wav"), "--script", in / "latin1.txt", "-o", out.path().string()});
+  EXPECT_EQ(r.exitCode, kExitInputError);
+  EXPECT_NE(r.err.find("latin1.txt: line 1"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("invalid UTF-8 byte 0xE9"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("save the script as UTF-8"), std::string::npos) << r.err;
+  EXPECT_TRUE(test::listDir(out.path()).empty());
+}
+
+TEST(BadOptions, UnknownAlignerAndBadFpsAreUsageErrors) {
+  constexpr int kExitUsage = 2;  // apps/commands.hpp
+  ScratchDir out("opts");
+  CliResult r = runCli({"sync", testAudio("demo.wav"), "--script", testAudio("demo.txt"), "-o", out.path().string(),
+                        "--aligner", "bogus"});
+  EXPECT_EQ(r.exitCode, kExitUsage);
+  EXPECT_NE(r.err.find("unknown aligner 'bogus'; known: "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("energy"), std::string::npos) << r.err;
+  r = runCli({"align", testAudio("demo.wav"), "--script", testAudio("demo.txt"), "--words", out / "w.tsv", "--fps", "0"});
+  EXPECT_EQ(r.exitCode, kExitUsage);
+  EXPECT_NE(r.err.find("--fps must be positive"), std::string::npos) << r.err;
+  EXPECT_TRUE(test::listDir(out.path()).empty());
+}
+
 TEST(BadAudio, MissingAudioFile) {
   ScratchDir out("noaudio");
   const CliResult r = runCli({"sync", "/nonexistent/take1.wav", "--script", testAudio("demo.txt"), "-o",
