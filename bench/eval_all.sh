@@ -11,7 +11,8 @@
 # word starts and ends of the words matched between script and labels; "missed" counts labelled
 # words with no matching script word or on files that failed; viseme agreement is the fraction
 # of 10 ms frames (100 fps) whose viseme group (schema 16) equals the one from the label phones;
-# RTF = alignment time / audio time (one core; sets run in parallel, JOBS at a time).
+# RTF = time of reading + aligning / audio time (one core per set; sets run in parallel, JOBS
+# at a time, so RTF rises when JOBS exceeds the free cores).
 set -euo pipefail
 
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"

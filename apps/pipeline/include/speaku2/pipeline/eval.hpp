@@ -54,7 +54,7 @@ struct FileScore {
   double visemeAgreement = 0.0;
   std::size_t visemeFrames = 0;
   double audioSec = 0.0;
-  double alignSec = 0.0;         ///< wall time of the alignment
+  double alignSec = 0.0;         ///< wall time of Session::align (read audio, pronounce, align)
   std::string error;             ///< non-empty: the file could not be aligned
   double meanMs() const;
 };
@@ -68,7 +68,7 @@ struct SetScore {
   std::string worstFile;
   std::size_t labelWords = 0, missed = 0, failedFiles = 0;
   double visemeAgreement = 0.0;  ///< frame-weighted
-  double realTimeFactor = 0.0;   ///< alignment time / audio time
+  double realTimeFactor = 0.0;   ///< sum of alignSec / sum of audio seconds
 };
 
 struct EvalOptions {
