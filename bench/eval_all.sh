@@ -64,6 +64,8 @@ done
 [ "$failed" -eq 0 ] || exit 1
 
 rev="$(git -C "$root" rev-parse --short HEAD 2>/dev/null || echo unknown)"
+# The binary may be built from a tree with local changes: say so rather than cite a commit.
+git -C "$root" diff --quiet HEAD -- core audio align apps 2>/dev/null || rev="$rev+local-changes"
 echo "Accuracy of word boundaries against independent labels (bench/eval_all.sh, commit $rev, $(date -u +%Y-%m-%d), $(( $(date +%s) - start )) s wall with JOBS=$jobs)"
 echo
 first="${aligners[0]}"
