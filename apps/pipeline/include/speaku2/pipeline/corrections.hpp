@@ -15,8 +15,9 @@
 //    file word whose times differ from it by more than the file format's resolution is
 //    "corrected" (locked at the file's times); unchanged words are "kept" (locked at the
 //    previous output's exact times), except the neighbours of a corrected, added or retyped
-//    word, and any kept word a corrected word now overlaps: those are re-aligned, so
-//    neighbours follow a correction. Without a previous output every matched file word is
+//    word, any kept word a corrected word now overlaps, and the kept word beyond a re-aligned
+//    run that would keep less than 60% of its previous length: those are re-aligned, so
+//    neighbours follow a correction as far as it pushes them. Without a previous output every matched file word is
 //    locked at the file's times (the file is taken as the animator's timing).
 //
 // (Owner: batch/corrections work.)
