@@ -21,8 +21,9 @@ namespace {
 constexpr double kMillisecondFormatToleranceSec = 0.0005;
 
 // A run of re-aligned words keeps at least this share of the time it had before; otherwise the
-// kept word next to it is re-aligned too. 0.6: speaking rate varies by about +-40% within a
-// speaker (Miller, Grosjean & Lomanto 1984), so less than that means the run is being crushed.
+// kept word next to it is re-aligned too. 0.6 is a judgement: a speaker's articulation rate
+// varies by tens of percent between phrases (Miller, Grosjean & Lomanto 1984), so words the
+// aligner had right can shrink that much; squeezed further, they are being crushed.
 constexpr double kMinRunShare = 0.6;
 // Duration assumed for a word with no previous time (added or retyped): about the mean word
 // length in the dev set's read speech (LJ Speech: 0.3 s per word including short pauses).
