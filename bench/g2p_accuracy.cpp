@@ -17,7 +17,7 @@
 // pocketsphinx-en-us installs next to CMUdict (en-us.lm.bin, read with sphinxbase). The "top N"
 // set is the N most probable unigrams that are dictionary words made of letters and apostrophes.
 //
-// Usage: g2p_accuracy [--dict FILE] [--lm FILE] [--top N] [--errors FILE]
+// Usage: g2p_accuracy [--dict FILE] [--lm FILE] [--top N] [--errors FILE] [--labels DIR]
 // Prints a Markdown table on stdout. Exit 1 when a file cannot be read.
 
 #include <sphinxbase/err.h>
@@ -27,6 +27,7 @@
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <string>
@@ -39,6 +40,7 @@
 #include "speaku2/core/dictionary.hpp"
 #include "speaku2/core/error.hpp"
 #include "speaku2/core/phonemizer.hpp"
+#include "speaku2/core/timing_io.hpp"
 
 namespace {
 
@@ -171,6 +173,78 @@ std::vector<std::string> wordsByFrequency(const std::string& lmPath, const Pronu
   return out;
 }
 
+struct LabelledWord {
+  std::string word;
+  std::vector<std::string> phones;  ///< ARPAbet, no stress
+};
+
+/// Words with the phones labelled inside them, from every NAME.words.tsv + NAME.phones.tsv in
+/// `dir` (the format of ../shared/data: seconds, ARPAbet without stress, `sil`, `spn`, `X+Y`).
+/// A phone belongs to the word its midpoint falls in; words holding `spn` are left out.
+std::vector<LabelledWord> labelledWords(const std::filesystem::path& dir) {
+  constexpr std::string_view kWordsSuffix = ".words.tsv";
+  std::vector<std::filesystem::path> files;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) {
+    const std::string name = e.path().filename().string();
+    if (name.size() > kWordsSuffix.size() &&
+        name.compare(name.size() - kWordsSuffix.size(), kWordsSuffix.size(), kWordsSuffix) == 0) {
+      files.push_back(e.path());
+    }
+  }
+  std::sort(files.begin(), files.end());
+  std::vector<LabelledWord> out;
+  for (const auto& wordsPath : files) {
+    std::string stem = wordsPath.string();
+    stem.resize(stem.size() - kWordsSuffix.size());
+    const std::filesystem::path phonesPath = stem + ".phones.tsv";
+    if (!std::filesystem::exists(phonesPath)) continue;
+    const auto words = speaku2::core::readChart(wordsPath, 1.0).words;
+    const auto phones = speaku2::core::readChart(phonesPath, 1.0).words;
+    for (const auto& w : words) {
+      LabelledWord lw{w.text, {}};
+      bool noise = false;
+      for (const auto& p : phones) {
+        const double mid = 0.5 * (p.startSec + p.endSec);
+        if (mid < w.startSec || mid >= w.endSec || p.text == "sil") continue;
+        if (p.text == "spn") noise = true;
+        std::size_t from = 0;
+        while (from <= p.text.size()) {
+          const std::size_t plus = std::min(p.text.find('+', from), p.text.size());
+          lw.phones.push_back(p.text.substr(from, plus - from));
+          from = plus + 1;
+        }
+      }
+      if (!noise && !lw.phones.empty()) out.push_back(std::move(lw));
+    }
+  }
+  return out;
+}
+
+/// Scores `system`'s pronunciation of each labelled word against the labels: its first
+/// pronunciation, or with `anyVariant` the closest of it and its dictionary variants (what an
+/// aligner that is offered the variants can pick from).
+Score evaluateLabelled(const Phonemizer& system, const std::vector<LabelledWord>& words,
+                       bool anyVariant) {
+  Score score;
+  for (const auto& lw : words) {
+    const Phones ref(lw.phones.begin(), lw.phones.end());
+    try {
+      const auto p = system.pronounce(lw.word);
+      Phones best = arpabet(p.slots);
+      if (anyVariant) {
+        for (const auto& v : p.variants) {
+          Phones candidate = arpabet(v);
+          if (editDistance(candidate, ref) < editDistance(best, ref)) best = std::move(candidate);
+        }
+      }
+      score.add(best, {ref});
+    } catch (const speaku2::Error&) {
+      score.addFailure({ref});
+    }
+  }
+  return score;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -180,6 +254,7 @@ int main(int argc, char** argv) {
   std::string lmPath = "/usr/share/pocketsphinx/model/en-us/en-us.lm.bin";
   std::size_t top = 1000;
   std::string errorsPath;
+  std::string labelsDir;
   app.add_option("--dict", dictPath, "reference dictionary, CMUdict format")->capture_default_str();
   app.add_option("--lm", lmPath, "language model whose unigram probabilities rank the words by "
                                  "frequency (ARPA or sphinx binary)")->capture_default_str();
@@ -187,6 +262,9 @@ int main(int argc, char** argv) {
   app.add_option("--errors", errorsPath,
                  "write the rules' wrong words in the most-frequent set to this file as "
                  "word<TAB>rules<TAB>CMUdict (ARPAbet); default: none");
+  app.add_option("--labels", labelsDir,
+                 "also score against the phones labelled inside each word of the NAME.words.tsv + "
+                 "NAME.phones.tsv pairs in this folder (e.g. ../shared/data/dev); default: none");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -217,6 +295,22 @@ int main(int argc, char** argv) {
         const bool keep = !errorsPath.empty() && system == &rules && words == &frequent;
         const Score s = evaluate(*system, dict, *words, keep ? &errors : nullptr);
         if (keep) speaku2::core::writeFileAtomically(errorsPath, errors);
+        std::printf("| %s | %s | %zu | %.1f%% | %.1f%% | %zu |\n", setName.c_str(), systemName,
+                    s.words, s.accuracy(), s.per(), s.failed);
+      }
+    }
+    if (!labelsDir.empty()) {
+      const auto labelled = labelledWords(labelsDir);
+      const std::string setName = "labelled in " + std::filesystem::path(labelsDir).filename().string();
+      struct Row {
+        const char* name;
+        const Phonemizer* system;
+        bool anyVariant;
+      };
+      for (const Row& row : {Row{"rules", &rules, false}, Row{"dict+rules", &dictRules, false},
+                             Row{"dict+rules, any variant", &dictRules, true}}) {
+        const char* systemName = row.name;
+        const Score s = evaluateLabelled(*row.system, labelled, row.anyVariant);
         std::printf("| %s | %s | %zu | %.1f%% | %.1f%% | %zu |\n", setName.c_str(), systemName,
                     s.words, s.accuracy(), s.per(), s.failed);
       }
