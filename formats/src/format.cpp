@@ -115,10 +115,12 @@ std::vector<std::filesystem::path> writeFormats(const ExportContext& context,
     throw InputError("formats: output folder " + outDir.string() +
                      " does not exist; create it or choose another with -o");
   }
+  ExportContext here = context;
+  here.outDir = outDir;
   // Render everything first: a failing writer leaves no file of this export behind.
   std::vector<std::pair<std::filesystem::path, std::string>> files;
   for (const Format* f : formats) {
-    files.emplace_back(outDir / (context.name + f->extension), f->writer(context));
+    files.emplace_back(outDir / (context.name + f->extension), f->writer(here));
   }
   std::vector<std::filesystem::path> written;
   for (const auto& [path, bytes] : files) {

@@ -1,6 +1,8 @@
 #include "speaku2/formats/gltf.hpp"
 
 #include <algorithm>
+#include <cctype>
+#include <cstdio>
 #include <cstdint>
 #include <cstring>
 #include <limits>
@@ -71,6 +73,39 @@ class BufferWriter {
     return push(acc);
   }
 
+  // A VEC3 accessor stored sparsely when most values are zero (morph deltas of a part the pose
+  // barely moves): no bufferView (the spec's all-zero start) plus the non-zero entries. Bounds
+  // cover every element, zeros included, as the validator checks them.
+  int vec3Sparse(const std::vector<std::array<float, 3>>& values) {
+    std::vector<std::uint32_t> where;
+    std::vector<std::array<float, 3>> nonZero;
+    for (size_t i = 0; i < values.size(); ++i) {
+      if (values[i][0] != 0.f || values[i][1] != 0.f || values[i][2] != 0.f) {
+        where.push_back(static_cast<std::uint32_t>(i));
+        nonZero.push_back(values[i]);
+      }
+    }
+    // Sparse costs 16 bytes per non-zero element (index + value), dense 12 per element.
+    if (values.empty() || 4 * where.size() > 3 * values.size()) return vec3(values, true);
+    std::array<float, 3> lo{0.f, 0.f, 0.f}, hi{0.f, 0.f, 0.f};
+    for (const auto& p : nonZero) {
+      for (size_t k = 0; k < 3; ++k) {
+        lo[k] = std::min(lo[k], p[k]);
+        hi[k] = std::max(hi[k], p[k]);
+      }
+    }
+    json acc = {{"componentType", kFloat}, {"count", values.size()}, {"type", "VEC3"},
+                {"min", lo}, {"max", hi}};
+    if (!where.empty()) {
+      const int iv = view(where.data(), where.size() * 4, 0);
+      const int vv = view(nonZero.data(), nonZero.size() * sizeof(nonZero[0]), 0);
+      acc["sparse"] = {{"count", where.size()},
+                       {"indices", {{"bufferView", iv}, {"componentType", kUnsignedInt}}},
+                       {"values", {{"bufferView", vv}}}};
+    }
+    return push(acc);
+  }
+
   int indices(const std::vector<unsigned>& values) {
     std::vector<std::uint32_t> v32(values.begin(), values.end());
     const int v = view(v32.data(), v32.size() * 4, kElementArrayBuffer);
@@ -132,6 +167,31 @@ void setAudio(json& gltf, const std::string& audioUri) {
   // Viewers and engines have no ratified glTF audio extension; the recording is referenced from
   // asset.extras, which every validator and importer keeps and ignores (docs/formats.md).
   gltf["asset"]["extras"]["audio"] = {{"uri", audioUri}, {"startTime", 0.0}};
+}
+
+// The recording as a URI reference for asset.extras.audio: relative to the output folder when
+// it is known (so the .glb and the audio can move together), with RFC 3986 percent-escapes.
+std::string audioUriOf(const ExportContext& context) {
+  if (context.audioPath.empty()) return "";
+  std::string path = context.audioPath.generic_string();
+  if (!context.outDir.empty()) {
+    std::error_code ec1, ec2;
+    const auto audio = std::filesystem::absolute(context.audioPath, ec1).lexically_normal();
+    const auto dir = std::filesystem::absolute(context.outDir, ec2).lexically_normal();
+    const auto rel = audio.lexically_relative(dir);
+    if (!ec1 && !ec2 && !rel.empty()) path = rel.generic_string();
+  }
+  std::string uri;
+  for (unsigned char c : path) {
+    if (std::isalnum(c) || std::strchr("-._~/!$&'()*+,;=:@", c) != nullptr) {
+      uri += static_cast<char>(c);
+    } else {
+      char buf[4];
+      std::snprintf(buf, sizeof buf, "%%%02X", c);
+      uri += buf;
+    }
+  }
+  return uri;
 }
 
 }  // namespace
@@ -213,8 +273,8 @@ Glb demoHeadGlb(const HeadMesh& head, const core::Animation& animation, const st
     prim["mode"] = 4;
     json targets = json::array();
     for (size_t t = 0; t < head.targetNames.size(); ++t) {
-      targets.push_back({{"POSITION", w.vec3(part.targetPositions[t], true)},
-                         {"NORMAL", w.vec3(part.targetNormals[t], false)}});
+      targets.push_back({{"POSITION", w.vec3Sparse(part.targetPositions[t])},
+                         {"NORMAL", w.vec3Sparse(part.targetNormals[t])}});
     }
     if (!targets.empty()) prim["targets"] = targets;
     prim["extras"] = {{"part", part.name}};
@@ -280,7 +340,7 @@ Glb animateUserGlb(Glb glb, const core::Animation& animation, const std::string&
 }
 
 std::string formatGlb(const ExportContext& context) {
-  const std::string audio = context.audioPath.empty() ? "" : context.audioPath.generic_string();
+  const std::string audio = audioUriOf(context);
   if (context.rigGlb) {
     const std::string bytes = core::readTextFile(*context.rigGlb);
     const std::string source = context.rigGlb->string();

@@ -63,7 +63,11 @@ std::string formatBlenderScript(const ExportContext& context) {
   data["fps"] = anim.fps;
   data["first_frame"] = anim.firstFrame;
   data["last_frame"] = anim.lastFrame;
-  data["audio"] = context.audioPath.string();
+  // Absolute, so the script finds the recording whatever folder Blender runs in.
+  std::error_code ec;
+  const auto audio = context.audioPath.empty() ? context.audioPath
+                                               : std::filesystem::absolute(context.audioPath, ec);
+  data["audio"] = (ec ? context.audioPath : audio).lexically_normal().string();
   data["targets"] = nlohmann::ordered_json::object();
   for (const auto& track : anim.tracks) {
     auto keys = nlohmann::ordered_json::array();

@@ -72,14 +72,15 @@ class WriteFormatsTest : public ::testing::Test {
 };
 
 TEST_F(WriteFormatsTest, AllFormatsWriteNameDotExtensionWithTheWritersBytes) {
-  const auto context = testing::ljContext();
+  auto context = testing::ljContext();
   const auto written = writeFormats(context, selectFormats("all"), dir_);
+  context.outDir = dir_;  // what writeFormats hands the writers (the glb's audio is relative to it)
   ASSERT_EQ(written.size(), allFormats().size());
   for (size_t i = 0; i < written.size(); ++i) {
     const auto& f = allFormats()[i];
     EXPECT_EQ(written[i], dir_ / ("LJ001-0002" + f.extension));
     ASSERT_TRUE(fs::is_regular_file(written[i])) << written[i];
-    EXPECT_EQ(core::readTextFile(written[i]), f.writer(context)) << f.name;
+    EXPECT_TRUE(core::readTextFile(written[i]) == f.writer(context)) << f.name;
   }
 }
 

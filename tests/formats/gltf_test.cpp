@@ -96,6 +96,57 @@ TEST(Glb, WeightsAnimationIsSampledAtEveryKeyWithTheKeysValues) {
   }
 }
 
+// Elements of a VEC3 accessor: dense, or zeros plus its sparse entries.
+std::vector<std::array<float, 3>> vec3s(const Glb& glb, int accessor) {
+  const json& a = glb.json["accessors"][accessor];
+  std::vector<std::array<float, 3>> out(a["count"].get<size_t>(), {0.f, 0.f, 0.f});
+  auto at = [&](const json& viewRef) {
+    const json& v = glb.json["bufferViews"][viewRef["bufferView"].get<int>()];
+    return glb.bin.data() + v.value("byteOffset", 0) + viewRef.value("byteOffset", 0);
+  };
+  if (a.contains("bufferView")) std::memcpy(out.data(), at(a), out.size() * 12);
+  if (a.contains("sparse")) {
+    const size_t n = a["sparse"]["count"].get<size_t>();
+    std::vector<std::uint32_t> idx(n);
+    std::memcpy(idx.data(), at(a["sparse"]["indices"]), n * 4);
+    std::vector<std::array<float, 3>> val(n);
+    std::memcpy(val.data(), at(a["sparse"]["values"]), n * 12);
+    for (size_t i = 0; i < n; ++i) out.at(idx[i]) = val[i];
+  }
+  return out;
+}
+
+TEST(Glb, MorphTargetsDecodeToTheHeadsDeltasAndMostAreSparse) {
+  const auto context = testing::ljContext();
+  const Glb glb = parseGlb(formatGlb(context), "export");
+  std::vector<std::string> names;
+  for (const auto& t : context.animation.tracks) names.push_back(t.target);
+  const HeadMesh head = buildDemoHead(context.schema, core::defaultTargetMap(context.schema));
+  const json& prims = glb.json["meshes"][0]["primitives"];
+  ASSERT_EQ(prims.size(), head.parts.size());
+  int sparse = 0, total = 0;
+  for (size_t p = 0; p < head.parts.size(); ++p) {
+    for (size_t t = 0; t < names.size(); ++t) {
+      const int acc = prims[p]["targets"][t]["POSITION"].get<int>();
+      EXPECT_EQ(vec3s(glb, acc), head.parts[p].targetPositions[t]) << head.parts[p].name << " " << names[t];
+      const json& a = glb.json["accessors"][acc];
+      ASSERT_TRUE(a.contains("min") && a.contains("max"));
+      sparse += a.contains("bufferView") ? 0 : 1;
+      ++total;
+    }
+  }
+  EXPECT_GE(sparse, total / 2);  // eyes and upper teeth never move, most of the skull neither
+}
+
+TEST(Glb, AudioIsReferencedRelativeToTheOutputFolderAndEscaped) {
+  auto context = testing::ljContext();
+  context.outDir = std::string(SPEAKU2_SOURCE_DIR) + "/out/my takes";
+  auto uri = [&] { return parseGlb(formatGlb(context), "export").json["asset"]["extras"]["audio"]["uri"]; };
+  EXPECT_EQ(uri(), "../../test_audio/LJ001-0002.wav");
+  context.audioPath = std::string(SPEAKU2_SOURCE_DIR) + "/out/my takes/take 1.wav";
+  EXPECT_EQ(uri(), "take%201.wav");
+}
+
 TEST(Glb, TenGroupSchemaGivesTenTargets) {
   const auto context = testing::ljContext("ten");
   const Glb glb = parseGlb(formatGlb(context), "export");

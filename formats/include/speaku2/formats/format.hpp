@@ -35,6 +35,9 @@ struct ExportContext {
   double audioSec = 0.0;
   /// A user's .glb with morph targets to animate instead of the demo head (glb format).
   std::optional<std::filesystem::path> rigGlb;
+  /// The folder the files are written to (writeFormats sets it); the glb's audio reference is
+  /// made relative to it. Empty: references use audioPath as given.
+  std::filesystem::path outDir;
 };
 
 using FormatWriter = std::function<std::string(const ExportContext&)>;
