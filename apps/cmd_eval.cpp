@@ -14,6 +14,7 @@ struct EvalArgs {
   std::string schema = "16";
   std::string out;
   bool perFile = false;
+  bool quiet = false;
 };
 }  // namespace
 
@@ -28,6 +29,7 @@ SPEAKU2_COMMAND(80, [](CLI::App& app) {
   sub->add_option("--schema", args->schema, "Viseme schema for frame agreement")->capture_default_str();
   sub->add_option("--out", args->out, "Also write the table to this file");
   sub->add_flag("--per-file", args->perFile, "One row per file as well");
+  sub->add_flag("-q,--quiet", args->quiet, "No progress bar on stderr");
   sub->callback([args] {
     using namespace speaku2;
     pipeline::SyncOptions options;
@@ -37,6 +39,7 @@ SPEAKU2_COMMAND(80, [](CLI::App& app) {
     eo.dataDir = args->data;
     eo.prefixes = args->prefixes;
     eo.schema = args->schema;
+    eo.progress = !args->quiet;
     const auto sets = pipeline::evaluate(session, eo);
     const std::string table = pipeline::formatScores(sets, session.alignerName(), args->perFile);
     std::cout << table;

@@ -237,6 +237,7 @@ TEST(EvalCli, PrintsTheMarkdownTable) {
     EXPECT_NE(r.out.find(col), std::string::npos) << col << " not in:\n" << r.out;
   }
   EXPECT_EQ(test::slurp(out / "table.md"), r.out);
+  EXPECT_TRUE(r.err.empty()) << "no progress bar when stderr is not a terminal: " << r.err;
 }
 
 }  // namespace

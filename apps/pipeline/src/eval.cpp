@@ -6,6 +6,7 @@
 #include <map>
 #include <sstream>
 
+#include "progress.hpp"
 #include "speaku2/core/data.hpp"
 #include "speaku2/core/error.hpp"
 #include "speaku2/core/phoneme.hpp"
@@ -262,6 +263,11 @@ std::vector<SetScore> evaluate(const Session& session, const EvalOptions& option
   const std::vector<std::string> prefixes = options.prefixes.empty() ? std::vector<std::string>{""} : options.prefixes;
   const core::VisemeSchema schema = core::loadSchema(options.schema);
   std::vector<SetScore> sets;
+  std::size_t todo = 0, done = 0;
+  for (const auto& prefix : prefixes) {
+    for (const auto& wav : wavs) todo += wav.stem().string().rfind(prefix, 0) == 0;
+  }
+  detail::FileProgress progress(options.progress, "eval");
   for (const auto& prefix : prefixes) {
     SetScore set;
     // Without a prefix the set is the whole folder, named after it ("synth").
@@ -333,6 +339,9 @@ std::vector<SetScore> evaluate(const Session& session, const EvalOptions& option
         set.worstFile = stem;
       }
       set.files.push_back(std::move(fsc));
+      ++done;
+      progress.update(double(done) / double(std::max<std::size_t>(1, todo)),
+                      std::to_string(done) + "/" + std::to_string(todo) + " files");
     }
     if (set.files.empty()) continue;
     if (!all.empty()) {
@@ -355,6 +364,7 @@ std::vector<SetScore> evaluate(const Session& session, const EvalOptions& option
     set.realTimeFactor = audioSec > 0 ? alignSec / audioSec : 0.0;
     sets.push_back(std::move(set));
   }
+  progress.finish(std::to_string(done) + "/" + std::to_string(todo) + " files");
   if (sets.empty()) {
     throw InputError("eval: no labelled recordings (NAME.wav + NAME.txt + NAME.words.tsv) in " +
                      options.dataDir.string() + " matching the prefixes");

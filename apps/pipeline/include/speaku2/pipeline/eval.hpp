@@ -75,6 +75,7 @@ struct EvalOptions {
   std::filesystem::path dataDir;
   std::vector<std::string> prefixes;  ///< file name prefixes; empty: every labelled file
   std::string schema = "16";          ///< viseme schema for frame agreement
+  bool progress = false;              ///< a bar on stderr when it is a terminal
 };
 
 /// Scores every NAME.wav in dataDir that has NAME.txt and NAME.words.tsv (and, for visemes,
