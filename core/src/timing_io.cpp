@@ -1,6 +1,7 @@
 #include "speaku2/core/timing_io.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <nlohmann/json.hpp>
 
 #include "speaku2/core/data.hpp"
@@ -33,8 +34,12 @@ std::string emotionList() {
 
 void checkUtf8(std::string_view text, std::string_view source) {
   if (const auto bad = detail::firstInvalidUtf8(text)) {
+    const std::size_t lineStart = text.rfind('\n', *bad == 0 ? 0 : *bad - 1);
+    const std::size_t column = lineStart == std::string_view::npos || *bad == 0 ? *bad + 1 : *bad - lineStart;
+    char hex[8];
+    std::snprintf(hex, sizeof hex, "0x%02X", static_cast<unsigned char>(text[*bad]));
     throw InputError(at(source, detail::lineOfOffset(text, *bad)) + "text is not UTF-8 (byte " +
-                     std::to_string(*bad) + " is invalid); save the chart as UTF-8");
+                     std::to_string(column) + " of the line is " + hex + "); save the chart as UTF-8");
   }
 }
 
