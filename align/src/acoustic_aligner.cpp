@@ -5,6 +5,8 @@
 #include <cmath>
 #include <map>
 #include <sstream>
+#include <cstdio>
+#include <cstdlib>
 
 #include "acoustic_detail.hpp"
 #include "pocketsphinx_decoder.hpp"
@@ -19,8 +21,16 @@ using detail::PsSegment;
 
 /// Retry settings for a chunk the default beams cannot match: much wider beams (smaller
 /// values keep more hypotheses), PocketSphinx's own suggestion for hard alignments.
-constexpr double kWideBeam = 1e-80;
-constexpr double kWideWordBeam = 1e-60;
+constexpr double kWideBeam = 1e-120;
+constexpr double kWideWordBeam = 1e-100;
+/// -silprob of the strict retry (PocketSphinx default 0.005): measured on the dev sets, 1e-4
+/// recovers mfa_cold_corpus (550 -> 53 ms mean) but costs LJ about 1 ms when used everywhere,
+/// so it is used only for paths that hide speech in a pause.
+constexpr double kStrictSilProb = 1e-4;
+/// A silence of the decoder's path this long (s) whose frames are mostly loud is suspicious.
+constexpr double kSuspectSilenceSec = 0.4;
+constexpr double kSuspectLoudFraction = 0.1;
+
 /// A non-final chunk's prefix grammar offers this many times the expected words, plus a margin.
 constexpr double kPrefixWordFactor = 2.0;
 constexpr std::size_t kPrefixWordMargin = 10;
@@ -86,6 +96,17 @@ struct AcousticAligner::Impl {
 
   explicit Impl(const std::filesystem::path& model) : decoder(model, detail::PsSettings{}) {}
 
+  std::unique_ptr<detail::PsDecoder> strict;  // loaded on the first suspicious path
+
+  detail::PsDecoder& strictDecoder(const std::filesystem::path& model) {
+    if (!strict) {
+      detail::PsSettings s;
+      s.silprob = kStrictSilProb;
+      strict = std::make_unique<detail::PsDecoder>(model, s);
+    }
+    return *strict;
+  }
+
   detail::PsDecoder& wideDecoder(const std::filesystem::path& model) {
     if (!wide) {
       detail::PsSettings s;
@@ -132,6 +153,25 @@ std::string wordGrammar(const std::vector<WordPlan>& words, std::size_t first, s
   }
   if (prefix) g += std::string(count > 0 ? count - 1 : 0, ']');
   return g + ";\n";
+}
+
+/// True when a filler segment between two words of the path is long and mostly loud.
+bool silenceOverSpeech(const std::vector<PsSegment>& segs, double chunkStartSec,
+                       const detail::EdgeEnergy& e) {
+  std::size_t firstWord = segs.size(), lastWord = 0;
+  for (std::size_t i = 0; i < segs.size(); ++i) {
+    if (segs[i].filler()) continue;
+    firstWord = std::min(firstWord, i);
+    lastWord = i;
+  }
+  for (std::size_t i = firstWord + 1; i < lastWord && i < segs.size(); ++i) {
+    const auto& s = segs[i];
+    if (!s.filler()) continue;
+    const double a = chunkStartSec + s.startFrame * kPsFrameSec;
+    const double b = chunkStartSec + (s.endFrame + 1) * kPsFrameSec;
+    if (b - a >= kSuspectSilenceSec && e.loudFraction(a, b) >= kSuspectLoudFraction) return true;
+  }
+  return false;
 }
 
 /// A decoded word: which plan word, which variant, and its frames (chunk-relative).
@@ -264,6 +304,7 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
   }
 
   const auto cuts = detail::pauseCentres(signal);
+  const auto edges = detail::EdgeEnergy::of(signal);
   std::size_t chunkCounter = 0;
   auto forcedFail = [&](std::size_t chunk) {
     return std::find(options_.forceFailChunks.begin(), options_.forceFailChunks.end(), chunk) !=
@@ -303,14 +344,35 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
 
       bool ok = false;
       std::vector<DecodedWord> got;
-      if (!forced) got = matchWords(impl.decoder.decode(grammar, pcm), plan, next, offer, prefix, &ok);
+      std::vector<PsSegment> segs;
+      if (!forced) {
+        segs = impl.decoder.decode(grammar, pcm);
+        got = matchWords(segs, plan, next, offer, prefix, &ok);
+      }
       detail::PsDecoder* used = &impl.decoder;
       if (!ok) {
         ++impl.stats.retriedChunks;
         auto& wide = impl.wideDecoder(options_.modelDir);
         for (std::size_t i = next; i < next + offer; ++i) addToDecoder(wide, plan[i]);
-        if (!forced) got = matchWords(wide.decode(grammar, pcm), plan, next, offer, prefix, &ok);
+        if (!forced) {
+          segs = wide.decode(grammar, pcm);
+          got = matchWords(segs, plan, next, offer, prefix, &ok);
+        }
         used = &wide;
+      }
+      if (ok && edges && silenceOverSpeech(segs, ch.startSec, *edges)) {
+        // The path hides speech in a silence between words (seen on hoarse, quiet speech:
+        // mfa_cold_corpus loses 2 s of words that way). Decode again with silence between
+        // words made rarer; keep that path if it matches.
+        ++impl.stats.strictChunks;
+        auto& strict = impl.strictDecoder(options_.modelDir);
+        for (std::size_t i = next; i < next + offer; ++i) addToDecoder(strict, plan[i]);
+        bool strictOk = false;
+        auto strictGot = matchWords(strict.decode(grammar, pcm), plan, next, offer, prefix, &strictOk);
+        if (strictOk) {
+          got = std::move(strictGot);
+          used = &strict;
+        }
       }
       if (!ok) {
         // Fallback for this chunk only: the energy aligner on the chunk's range, with the
@@ -374,8 +436,8 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
       for (std::size_t k = 0; k < got.size(); ++k) {
         auto& w = chart.words[next + k];
         const auto& s = got[k].seg;
-        w.startSec = ch.startSec + s.startFrame * kPsFrameSec;
-        w.endSec = ch.startSec + (s.endFrame + 1) * kPsFrameSec;
+        w.startSec = std::min(ch.endSec, ch.startSec + s.startFrame * kPsFrameSec + options_.boundaryOffsetSec);
+        w.endSec = std::min(ch.endSec, ch.startSec + (s.endFrame + 1) * kPsFrameSec + options_.boundaryOffsetSec);
         w.confidence = detail::confidenceFromScore(s.acousticLn, s.endFrame - s.startFrame + 1);
         w.source = core::TimingSource::Acoustic;
         chosenVariant[next + k] = got[k].variant;
@@ -398,9 +460,9 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
         g += ";\n";
         const double p0 = std::max(ch.startSec, chart.words[next].startSec - 0.2);
         const double p1 = std::min(ch.endSec, chart.words[next + got.size() - 1].endSec + 0.2);
-        const auto segs = used->decode(g, toPcm(signal, p0, p1));
+        const auto phoneSegs = used->decode(g, toPcm(signal, p0, p1));
         std::vector<PsSegment> phs;
-        for (const auto& s : segs)
+        for (const auto& s : phoneSegs)
           if (!s.filler()) phs.push_back(s);
         const bool phonesOk = phs.size() == seq.size();
         std::size_t j = 0;
@@ -413,8 +475,8 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
             p.phone = seq[j].second;
             p.wordIndex = int(wi);
             if (phonesOk) {
-              p.startSec = p0 + phs[j].startFrame * kPsFrameSec;
-              p.endSec = p0 + (phs[j].endFrame + 1) * kPsFrameSec;
+              p.startSec = p0 + phs[j].startFrame * kPsFrameSec + options_.boundaryOffsetSec;
+              p.endSec = p0 + (phs[j].endFrame + 1) * kPsFrameSec + options_.boundaryOffsetSec;
               p.confidence = detail::confidenceFromScore(phs[j].acousticLn,
                                                          phs[j].endFrame - phs[j].startFrame + 1);
             } else {
@@ -485,6 +547,10 @@ std::unique_ptr<Aligner> makeAcousticAligner(const AlignerConfig& config) {
   AcousticOptions o;
   if (!config.acousticModel.empty()) o.modelDir = config.acousticModel;
   o.fallback = std::make_shared<EnergyAligner>();
+  if (const char* e = std::getenv("SPEAKU2_AC_CHUNKMAX")) o.chunkMaxSec = std::atof(e);
+  if (const char* e = std::getenv("SPEAKU2_AC_CHUNKTARGET")) o.chunkTargetSec = std::atof(e);
+  if (const char* e = std::getenv("SPEAKU2_AC_OFFSETMS")) o.boundaryOffsetSec = std::atof(e) / 1000;
+  if (const char* e = std::getenv("SPEAKU2_AC_REFINE")) o.refineEdges = std::atoi(e) != 0;
   return std::make_unique<AcousticAligner>(std::move(o));
 }
 

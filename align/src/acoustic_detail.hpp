@@ -5,6 +5,7 @@
 // (Private to speaku2::align; owner: acoustic aligner work.)
 
 #include <cstddef>
+#include <optional>
 #include <vector>
 
 #include "speaku2/audio/signal.hpp"
@@ -28,6 +29,19 @@ std::vector<double> pauseCentres(const audio::Signal& signal);
 /// else endSec. A chunk never ends inside speech.
 double nextChunkEnd(const std::vector<double>& cuts, double startSec, double endSec,
                     double targetSec, double maxSec);
+
+/// Frame energy above the model's band (high-passed at 120 Hz, 10 ms frames, 2.5 ms hop) and
+/// the level that counts as speech (noise floor + 9 dB, as the segmenter's hysteresis).
+struct EdgeEnergy {
+  std::vector<float> energyDb;
+  double hopSec = 0.0025;
+  double firstCentreSec = 0.005;
+  double speechDb = 0.0;
+  /// nullopt-like empty result for a signal shorter than a few frames.
+  static std::optional<EdgeEnergy> of(const audio::Signal& signal);
+  /// Share of frames with centre in [startSec, endSec) above speechDb; 0 for an empty range.
+  double loudFraction(double startSec, double endSec) const;
+};
 
 /// Word confidence in [0, 1] from the decoder's acoustic score per frame (natural log,
 /// PocketSphinx normalises each frame by its best senone, so 0 means "the best-matching

@@ -19,17 +19,55 @@ constexpr double kConfidenceWidthLn = 0.75;
 /// Edge refinement analyses with a finer hop than the decoder's 10 ms frames.
 constexpr double kEdgeFrameMs = 10.0;
 constexpr double kEdgeHopMs = 2.5;
+/// The model's filterbank starts at 130 Hz (feat.params -lowerf): energy below it is rumble the
+/// decoder never sees, so the edge evidence ignores it too.
+constexpr double kEdgeHighPassHz = 120.0;
 /// Speech edge: energy this far above the noise floor, dB (between the segmenter's on/off
 /// levels, segmenter.hpp).
-constexpr double kEdgeDbAboveFloor = 9.0;
-/// How far an edge may move from the decoder's boundary, s (one and a half decoder frames each
-/// side: the decoder's boundary is within a frame or two of the energy edge when it is right).
-constexpr double kEdgeSearchSec = 0.03;
+constexpr double kEdgeDbAboveFloor = 4.0;
+/// Speech level for the silence check, dB above the noise floor (the segmenter's level).
+constexpr double kSpeechDbAboveFloor = 9.0;
+/// How far an edge may move into the word when the decoder's boundary lies in silence, s (the
+/// decoder's edge errors on the dev sets reach 150-250 ms at the 5th percentile, always by
+/// stretching the word over the pause).
+constexpr double kEdgeInwardSec = 0.25;
+/// How far an edge may move out of the word when speech continues past the boundary, s.
+constexpr double kEdgeOutwardSec = 0.0;
+/// A word keeps at least this much after its edges move, s.
+constexpr double kMinWordSec = 0.04;
 /// The rise must hold this long to count (ignores clicks), s.
 constexpr double kEdgeHoldSec = 0.02;
 /// A gap between decoded words of at least this much is a pause, s.
 constexpr double kPauseSec = 0.03;
 }  // namespace
+
+std::optional<EdgeEnergy> EdgeEnergy::of(const audio::Signal& signal) {
+  audio::FeatureOptions fo;
+  fo.frameMs = kEdgeFrameMs;
+  fo.hopMs = kEdgeHopMs;
+  fo.highPassHz = kEdgeHighPassHz;
+  if (signal.durationSec() * 1000.0 < 4 * kEdgeFrameMs) return std::nullopt;
+  const auto f = audio::analyze(signal, fo);
+  if (f.size() < 4) return std::nullopt;
+  EdgeEnergy e;
+  e.energyDb = f.energyDb;
+  e.hopSec = f.hopSec;
+  e.firstCentreSec = f.timeSec(0);
+  e.speechDb = estimateNoiseFloorDb(f) + kSpeechDbAboveFloor;
+  return e;
+}
+
+double EdgeEnergy::loudFraction(double startSec, double endSec) const {
+  std::size_t loud = 0, total = 0;
+  for (std::size_t i = 0; i < energyDb.size(); ++i) {
+    const double t = firstCentreSec + double(i) * hopSec;
+    if (t < startSec) continue;
+    if (t >= endSec) break;
+    ++total;
+    if (energyDb[i] > speechDb) ++loud;
+  }
+  return total ? double(loud) / double(total) : 0.0;
+}
 
 double confidenceFromScore(double acousticLn, int frames) {
   if (frames <= 0) return 0.0;
@@ -43,6 +81,7 @@ void refineEdges(const audio::Signal& signal, std::vector<core::TimedWord>& word
   audio::FeatureOptions fo;
   fo.frameMs = kEdgeFrameMs;
   fo.hopMs = kEdgeHopMs;
+  fo.highPassHz = kEdgeHighPassHz;
   const auto f = audio::analyze(signal, fo);
   if (f.size() < 4) return;
   const double thr = estimateNoiseFloorDb(f) + kEdgeDbAboveFloor;
@@ -55,32 +94,47 @@ void refineEdges(const audio::Signal& signal, std::vector<core::TimedWord>& word
     }
     return true;
   };
+  const long n = long(f.size());
   for (std::size_t w = 0; w < words.size(); ++w) {
     if (!movable[w]) continue;
     auto& cur = words[w];
     const double prevEnd = w == 0 ? 0.0 : words[w - 1].endSec;
     const double nextStart = w + 1 == words.size() ? signal.durationSec() : words[w + 1].startSec;
     if (w == 0 || cur.startSec - prevEnd >= kPauseSec) {
-      // Start after a pause: the first sustained rise above the edge level near the boundary.
-      const double lo = std::max(prevEnd, cur.startSec - kEdgeSearchSec);
-      const double hi = std::min(cur.endSec, cur.startSec + kEdgeSearchSec);
-      for (std::size_t i = f.frameAt(lo); i < f.size() && f.timeSec(i) <= hi; ++i) {
-        if (held(i, +1)) {
-          cur.startSec = std::clamp(f.timeSec(i) - f.hopSec / 2, lo, hi);
-          break;
+      // Start after a pause. In silence: forward to the first sustained rise (the decoder
+      // stretched the word over the pause). In speech: back while the speech continues.
+      const long i0 = long(f.frameAt(cur.startSec));
+      if (!loud(std::size_t(i0))) {
+        const double hi = std::min(cur.startSec + kEdgeInwardSec, cur.endSec - kMinWordSec);
+        for (long i = i0; i < n && f.timeSec(std::size_t(i)) <= hi; ++i) {
+          if (held(std::size_t(i), +1)) {
+            cur.startSec = std::max(cur.startSec, f.timeSec(std::size_t(i)) - f.hopSec / 2);
+            break;
+          }
         }
+      } else {
+        const double lo = std::max(prevEnd, cur.startSec - kEdgeOutwardSec);
+        long i = i0;
+        while (i > 0 && loud(std::size_t(i - 1)) && f.timeSec(std::size_t(i - 1)) >= lo) --i;
+        cur.startSec = std::clamp(f.timeSec(std::size_t(i)) - f.hopSec / 2, lo, cur.startSec);
       }
     }
     if (w + 1 == words.size() || nextStart - cur.endSec >= kPauseSec) {
-      // End before a pause: the last sustained frame above the edge level near the boundary.
-      const double lo = std::max(cur.startSec, cur.endSec - kEdgeSearchSec);
-      const double hi = std::min(nextStart, cur.endSec + kEdgeSearchSec);
-      for (std::size_t i = f.frameAt(hi) + 1; i-- > f.frameAt(lo);) {
-        if (f.timeSec(i) < lo) break;
-        if (held(i, -1)) {
-          cur.endSec = std::clamp(f.timeSec(i) + f.hopSec / 2, lo, hi);
-          break;
+      // End before a pause: the mirror image.
+      const long i0 = long(f.frameAt(cur.endSec));
+      if (!loud(std::size_t(i0))) {
+        const double lo = std::max(cur.endSec - kEdgeInwardSec, cur.startSec + kMinWordSec);
+        for (long i = i0; i >= 0 && f.timeSec(std::size_t(i)) >= lo; --i) {
+          if (held(std::size_t(i), -1)) {
+            cur.endSec = std::min(cur.endSec, f.timeSec(std::size_t(i)) + f.hopSec / 2);
+            break;
+          }
         }
+      } else {
+        const double hi = std::min(nextStart, cur.endSec + kEdgeOutwardSec);
+        long i = i0;
+        while (i + 1 < n && loud(std::size_t(i + 1)) && f.timeSec(std::size_t(i + 1)) <= hi) ++i;
+        cur.endSec = std::clamp(f.timeSec(std::size_t(i)) + f.hopSec / 2, cur.endSec, hi);
       }
     }
     if (cur.endSec < cur.startSec) cur.endSec = cur.startSec;

@@ -21,9 +21,14 @@ namespace speaku2::align::detail {
 inline constexpr double kPsFrameSec = 0.01;
 
 struct PsSettings {
-  double beam = 1e-48;   ///< -beam (smaller = wider), PocketSphinx default
-  double wbeam = 7e-29;  ///< -wbeam, word exits
-  double pbeam = 1e-48;  ///< -pbeam, phone transitions
+  // Wider than PocketSphinx's defaults (1e-48, 7e-29, 1e-48): with a grammar of one word
+  // sequence few hypotheses survive anyway, and the defaults prune the right path on hard
+  // spontaneous speech (mfa_cold_corpus3 "probably gonna cough here" lands 0.5-1.5 s late);
+  // about 10% more CPU on the LJ set (docs/acoustic-aligner.md).
+  double beam = 1e-80;   ///< -beam (smaller = wider)
+  double wbeam = 1e-60;  ///< -wbeam, word exits
+  double pbeam = 1e-80;  ///< -pbeam, phone transitions
+  double silprob = 0.005; ///< -silprob, silence between words (PocketSphinx default)
   int topn = 4;          ///< -topn Gaussians per codebook (PTM model)
   int ds = 1;            ///< -ds frame downsampling of the GMM computation
 };

@@ -43,7 +43,11 @@ struct AcousticOptions {
   bool variants = true;
   /// Move utterance-edge boundaries (word starts after and ends before a pause) to energy
   /// evidence after the decoder; see docs/acoustic.md for the measured effect.
-  bool refineEdges = true;
+  bool refineEdges = false;
+  /// Added to every decoder boundary, seconds. PocketSphinx frame i is the 25.6 ms window
+  /// starting at i·10 ms, centred at i·10 + 12.8 ms; the boundary between frames i-1 and i
+  /// therefore lies at about i·10 + 7.8 ms, not at i·10 ms.
+  double boundaryOffsetSec = 0.0078;
   /// Words whose confidence is below this are flagged (recording may not match the script).
   double flagBelowConfidence = 0.25;
   /// The aligner for chunks the decoder cannot match (normally EnergyAligner). nullptr: such a
@@ -59,6 +63,7 @@ struct AcousticStats {
   std::size_t chunks = 0;          ///< chunks decoded
   std::size_t retriedChunks = 0;   ///< chunks that needed the wide-beam retry
   std::size_t fallbackChunks = 0;  ///< chunks handed to the fallback aligner
+  std::size_t strictChunks = 0;    ///< chunks decoded again with rarer silence (speech in a pause)
   std::size_t flaggedWords = 0;
 };
 
