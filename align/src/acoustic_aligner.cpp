@@ -27,6 +27,8 @@ constexpr double kWideWordBeam = 1e-100;
 /// recovers mfa_cold_corpus (550 -> 53 ms mean) but costs LJ about 1 ms when used everywhere,
 /// so it is used only for paths that hide speech in a pause.
 constexpr double kStrictSilProb = 1e-4;
+/// The optional-word retry of a final chunk must find at least this share of its words.
+constexpr double kMinFoundShare = 0.5;
 /// A silence of the decoder's path this long (s) whose frames are mostly loud is suspicious.
 constexpr double kSuspectSilenceSec = 0.4;
 constexpr double kSuspectLoudFraction = 0.1;
@@ -178,6 +180,7 @@ bool silenceOverSpeech(const std::vector<PsSegment>& segs, double chunkStartSec,
 struct DecodedWord {
   int variant = 0;
   PsSegment seg;
+  std::size_t offset = 0;  ///< position among the offered words (words[first + offset])
 };
 
 /// Matches the decoder's words against words[first...]; nullopt-like empty result when the
@@ -192,9 +195,35 @@ std::vector<DecodedWord> matchWords(const std::vector<PsSegment>& segs,
     if (out.size() >= count) return {};
     int variant = 0;
     if (baseName(s.word, &variant) != words[first + out.size()].name) return {};
-    out.push_back({variant, s});
+    out.push_back({variant, s, out.size()});
   }
   *ok = prefix ? !out.empty() : out.size() == count;
+  return out;
+}
+
+/// JSGF of words[first, first+count), every word optional: the words the recording does not
+/// contain (a skipped line, a word the actor dropped) are left out of the path.
+std::string optionalGrammar(const std::vector<WordPlan>& words, std::size_t first, std::size_t count) {
+  std::string g = "#JSGF V1.0;\ngrammar align;\npublic <utt> =";
+  for (std::size_t i = 0; i < count; ++i) g += " [" + words[first + i].name + "]";
+  return g + ";\n";
+}
+
+/// Matches the path of optionalGrammar(): the decoded words, in order, as a subsequence of the
+/// offered ones. Empty when the path is not such a subsequence.
+std::vector<DecodedWord> matchSubsequence(const std::vector<PsSegment>& segs,
+                                          const std::vector<WordPlan>& words, std::size_t first,
+                                          std::size_t count) {
+  std::vector<DecodedWord> out;
+  std::size_t at = 0;
+  for (const auto& s : segs) {
+    if (s.filler()) continue;
+    int variant = 0;
+    const std::string base = baseName(s.word, &variant);
+    while (at < count && words[first + at].name != base) ++at;
+    if (at == count) return {};
+    out.push_back({variant, s, at++});
+  }
   return out;
 }
 
@@ -360,6 +389,22 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
         }
         used = &wide;
       }
+      if (!ok && !forced) {
+        // Every word optional: finds the words the recording does not say. Accepted when most
+        // of the offered (last chunk) or at least one (prefix) word is found.
+        auto& wide = impl.wideDecoder(options_.modelDir);
+        got = matchSubsequence(wide.decode(optionalGrammar(plan, next, offer), pcm), plan, next, offer);
+        const std::size_t need =
+            last ? std::max<std::size_t>(1, static_cast<std::size_t>(std::ceil(kMinFoundShare * double(offer))))
+                 : 1;
+        ok = got.size() >= need;
+        if (ok) {
+          ++impl.stats.optionalChunks;
+          used = &wide;
+        } else {
+          got.clear();
+        }
+      }
       if (ok && edges && silenceOverSpeech(segs, ch.startSec, *edges)) {
         // The path hides speech in a silence between words (seen on hoarse, quiet speech:
         // mfa_cold_corpus loses 2 s of words that way). Decode again with silence between
@@ -433,15 +478,34 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
 
       // Word times from the decoder's frames (10 ms): segment [sf, ef] covers
       // [sf·10 ms, (ef+1)·10 ms) of the chunk.
+      const std::size_t consumed = got.back().offset + 1;
       for (std::size_t k = 0; k < got.size(); ++k) {
-        auto& w = chart.words[next + k];
+        auto& w = chart.words[next + got[k].offset];
         const auto& s = got[k].seg;
         w.startSec = std::min(ch.endSec, ch.startSec + s.startFrame * kPsFrameSec + options_.boundaryOffsetSec);
         w.endSec = std::min(ch.endSec, ch.startSec + (s.endFrame + 1) * kPsFrameSec + options_.boundaryOffsetSec);
         w.confidence = detail::confidenceFromScore(s.acousticLn, s.endFrame - s.startFrame + 1);
         w.source = core::TimingSource::Acoustic;
-        chosenVariant[next + k] = got[k].variant;
-        decoded[next + k] = true;
+        chosenVariant[next + got[k].offset] = got[k].variant;
+        decoded[next + got[k].offset] = true;
+      }
+      // Words the path left out (optional-word retry): not in the recording. Zero length at
+      // the end of the word before, flagged, confidence 0.
+      {
+        std::size_t k = 0;
+        for (std::size_t o = 0; o < consumed; ++o) {
+          if (k < got.size() && got[k].offset == o) {
+            ++k;
+            continue;
+          }
+          auto& w = chart.words[next + o];
+          const double at = o == 0 ? (next > span.first ? chart.words[next - 1].endSec : ch.startSec)
+                                   : chart.words[next + o - 1].endSec;
+          w.startSec = w.endSec = at;
+          w.confidence = 0.0;
+          w.flagged = true;
+          w.source = core::TimingSource::Acoustic;
+        }
       }
 
       if (options_.phones) {
@@ -449,17 +513,18 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
         std::string g = "#JSGF V1.0;\ngrammar phones;\npublic <utt> =";
         std::vector<std::pair<std::size_t, std::string>> seq;  // word index, phone
         for (std::size_t k = 0; k < got.size(); ++k) {
-          const auto& pr = plan[next + k].prons[std::size_t(got[k].variant) < plan[next + k].prons.size()
-                                                     ? std::size_t(got[k].variant) : 0];
+          const auto& pw = plan[next + got[k].offset];
+          const auto& pr = pw.prons[std::size_t(got[k].variant) < pw.prons.size()
+                                        ? std::size_t(got[k].variant) : 0];
           for (const auto& ph : pr) {
             used->addWord("p" + ph, {ph});
             g += " p" + ph;
-            seq.emplace_back(next + k, ph);
+            seq.emplace_back(next + got[k].offset, ph);
           }
         }
         g += ";\n";
         const double p0 = std::max(ch.startSec, chart.words[next].startSec - 0.2);
-        const double p1 = std::min(ch.endSec, chart.words[next + got.size() - 1].endSec + 0.2);
+        const double p1 = std::min(ch.endSec, chart.words[next + got.back().offset].endSec + 0.2);
         const auto phoneSegs = used->decode(g, toPcm(signal, p0, p1));
         std::vector<PsSegment> phs;
         for (const auto& s : phoneSegs)
@@ -467,7 +532,7 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
         const bool phonesOk = phs.size() == seq.size();
         std::size_t j = 0;
         for (std::size_t k = 0; k < got.size(); ++k) {
-          const auto wi = next + k;
+          const auto wi = next + got[k].offset;
           const auto& w = chart.words[wi];
           std::vector<core::TimedPhone> wp;
           for (; j < seq.size() && seq[j].first == wi; ++j) {
@@ -500,7 +565,7 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
           chart.phones.insert(chart.phones.end(), wp.begin(), wp.end());
         }
       }
-      next += got.size();
+      next += consumed;
       chunkStart = last ? span.endSec : chart.words[next - 1].endSec;
       if (last) break;
     }

@@ -63,6 +63,7 @@ struct AcousticStats {
   std::size_t chunks = 0;          ///< chunks decoded
   std::size_t retriedChunks = 0;   ///< chunks that needed the wide-beam retry
   std::size_t fallbackChunks = 0;  ///< chunks handed to the fallback aligner
+  std::size_t optionalChunks = 0;  ///< chunks matched only with every word optional (words missing)
   std::size_t strictChunks = 0;    ///< chunks decoded again with rarer silence (speech in a pause)
   std::size_t flaggedWords = 0;
 };

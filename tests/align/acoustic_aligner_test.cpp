@@ -1,0 +1,262 @@
+// The acoustic (PocketSphinx) aligner on real speech: LJ Speech clips bundled in test_audio/
+// (public domain; labels: MFA alignments as distributed with FastSpeech2, MIT), scored against
+// their word labels with stated tolerances; the per-chunk fallback path (a chunk forced to fail);
+// a word the recording does not contain; and the model-missing error. Needs Debian's
+// pocketsphinx-en-us (scripts/setup.sh installs it); without it these tests are skipped, not
+// passed.
+#include "speaku2/align/acoustic_aligner.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "speaku2/align/energy_aligner.hpp"
+#include "speaku2/audio/signal.hpp"
+#include "speaku2/core/error.hpp"
+#include "speaku2/core/phonemizer.hpp"
+#include "speaku2/core/script.hpp"
+
+namespace speaku2::align {
+namespace {
+
+/// Mean absolute error over word starts and ends per bundled clip, ms. The LJ dev-set mean is
+/// about 24 ms (docs/acoustic-aligner.md); single clips vary, so the bound is looser.
+constexpr double kMaxMeanErrorMs = 35.0;
+/// Share of word boundaries within 50 ms of the label (dev set: about 92%).
+constexpr double kMinWithin50 = 0.85;
+/// Chunking small enough that LJ001-0001 (9.7 s, pauses at its commas) becomes several chunks.
+constexpr double kSmallChunkTargetSec = 3.0;
+constexpr double kSmallChunkMaxSec = 4.0;
+
+std::string testAudio(const std::string& name) {
+  return std::string(SPEAKU2_SOURCE_DIR) + "/test_audio/" + name;
+}
+
+std::string readText(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+struct Label {
+  double startSec, endSec;
+  std::string word;
+};
+
+std::vector<Label> readLabels(const std::string& path) {
+  std::vector<Label> out;
+  std::ifstream in(path);
+  std::string line;
+  while (std::getline(in, line)) {
+    std::istringstream row(line);
+    Label l;
+    std::string a, b;
+    if (std::getline(row, a, '\t') && std::getline(row, b, '\t') && std::getline(row, l.word)) {
+      l.startSec = std::stod(a);
+      l.endSec = std::stod(b);
+      out.push_back(l);
+    }
+  }
+  return out;
+}
+
+std::string lower(const std::string& s) {
+  std::string o;
+  for (unsigned char c : s) {
+    if (std::isalnum(c) || c == '\'') o.push_back(char(std::tolower(c)));
+  }
+  return o;
+}
+
+const core::Phonemizer& phonemizer() {
+  static const core::Phonemizer p;
+  return p;
+}
+
+struct Prepared {
+  audio::Signal signal;
+  AlignInput input;
+};
+
+Prepared prepare(const std::string& stem, const std::string& script = "") {
+  Prepared p;
+  p.signal = audio::loadAudio(testAudio(stem + ".wav"));
+  p.input.signal = &p.signal;
+  p.input.words = core::tokenizeScript(script.empty() ? readText(testAudio(stem + ".txt")) : script,
+                                       stem + ".txt");
+  for (const auto& w : p.input.words) p.input.pronunciations.push_back(phonemizer().pronounce(w.text));
+  p.input.sourceName = stem + ".wav";
+  return p;
+}
+
+void expectInvariants(const core::TimingChart& chart, std::size_t words, double endSec) {
+  ASSERT_EQ(chart.words.size(), words);
+  for (std::size_t i = 0; i < chart.words.size(); ++i) {
+    const auto& w = chart.words[i];
+    EXPECT_GE(w.startSec, 0.0) << w.text;
+    EXPECT_LE(w.endSec, endSec + 1e-9) << w.text;
+    EXPECT_LE(w.startSec, w.endSec) << w.text;
+    EXPECT_GE(w.confidence, 0.0) << w.text;
+    EXPECT_LE(w.confidence, 1.0) << w.text;
+    if (i > 0) {
+      EXPECT_GE(w.startSec, chart.words[i - 1].endSec - 1e-9) << "overlap at " << w.text;
+    }
+  }
+  for (std::size_t i = 0; i < chart.phones.size(); ++i) {
+    const auto& ph = chart.phones[i];
+    ASSERT_GE(ph.wordIndex, 0);
+    ASSERT_LT(ph.wordIndex, int(words));
+    const auto& w = chart.words[std::size_t(ph.wordIndex)];
+    EXPECT_LE(ph.startSec, ph.endSec);
+    EXPECT_GE(ph.startSec, w.startSec - 1e-9) << ph.phone << " of " << w.text;
+    EXPECT_LE(ph.endSec, w.endSec + 1e-9) << ph.phone << " of " << w.text;
+    EXPECT_GE(ph.confidence, 0.0);
+    EXPECT_LE(ph.confidence, 1.0);
+    if (i > 0) {
+      EXPECT_GE(ph.startSec, chart.phones[i - 1].endSec - 1e-9) << "phone overlap";
+    }
+  }
+}
+
+bool haveModel() { return AcousticAligner::modelInstalled(); }
+
+/// One aligner (one model load) for the whole test program, as a process would use it.
+const AcousticAligner& sharedAligner() {
+  static const AcousticAligner a = [] {
+    AcousticOptions o;
+    o.fallback = std::make_shared<EnergyAligner>();
+    return AcousticAligner(o);
+  }();
+  return a;
+}
+
+class AcousticAlignerOnLj : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(AcousticAlignerOnLj, WordsAndPhonesLandWhereTheLabelsSay) {
+  if (!haveModel()) GTEST_SKIP() << "pocketsphinx-en-us not installed";
+  const std::string stem = GetParam();
+  Prepared p = prepare(stem);
+  const auto chart = sharedAligner().align(p.input);
+  expectInvariants(chart, p.input.words.size(), p.signal.durationSec());
+  const auto labels = readLabels(testAudio(stem + ".words.tsv"));
+  ASSERT_EQ(labels.size(), chart.words.size()) << "the script and the labels must have the same words";
+  double sum = 0.0;
+  std::size_t within = 0;
+  for (std::size_t i = 0; i < labels.size(); ++i) {
+    ASSERT_EQ(lower(chart.words[i].text), lower(labels[i].word));
+    EXPECT_EQ(chart.words[i].source, core::TimingSource::Acoustic) << labels[i].word;
+    for (double e : {std::abs(chart.words[i].startSec - labels[i].startSec) * 1000.0,
+                     std::abs(chart.words[i].endSec - labels[i].endSec) * 1000.0}) {
+      sum += e;
+      within += e <= 50.0;
+    }
+  }
+  EXPECT_LE(sum / double(2 * labels.size()), kMaxMeanErrorMs) << stem;
+  EXPECT_GE(double(within) / double(2 * labels.size()), kMinWithin50) << stem;
+  // The phone pass gives every word its own phones (more phones than words).
+  EXPECT_GT(chart.phones.size(), chart.words.size());
+  for (const auto& w : chart.words) EXPECT_FALSE(w.flagged) << w.text << " matches the recording";
+}
+
+INSTANTIATE_TEST_SUITE_P(Bundled, AcousticAlignerOnLj,
+                         ::testing::Values("LJ001-0001", "LJ001-0002", "LJ001-0003"),
+                         [](const auto& tpi) {
+                           std::string n = tpi.param;
+                           std::replace(n.begin(), n.end(), '-', '_');
+                           return n;
+                         });
+
+TEST(AcousticAligner, FailedChunkFallsBackForThatChunkOnly) {
+  if (!haveModel()) GTEST_SKIP() << "pocketsphinx-en-us not installed";
+  Prepared p = prepare("LJ001-0001");
+  AcousticOptions o;
+  o.chunkTargetSec = kSmallChunkTargetSec;
+  o.chunkMaxSec = kSmallChunkMaxSec;
+  o.fallback = std::make_shared<EnergyAligner>();
+  o.forceFailChunks = {1};
+  const AcousticAligner a(o);
+  const auto chart = a.align(p.input);
+  expectInvariants(chart, p.input.words.size(), p.signal.durationSec());
+  const auto stats = a.lastStats();
+  ASSERT_GE(stats.chunks, 3u) << "the clip must be cut into several chunks for this test";
+  EXPECT_EQ(stats.fallbackChunks, 1u);
+  EXPECT_GE(stats.retriedChunks, 1u) << "a failed chunk is retried with wide beams first";
+  std::size_t fallback = 0, acoustic = 0;
+  for (const auto& w : chart.words) {
+    if (w.source == core::TimingSource::Fallback) ++fallback;
+    if (w.source == core::TimingSource::Acoustic) ++acoustic;
+    EXPECT_TRUE(w.source == core::TimingSource::Fallback || w.source == core::TimingSource::Acoustic);
+  }
+  EXPECT_GE(fallback, 1u);
+  EXPECT_GE(acoustic, 1u);
+  EXPECT_EQ(fallback + acoustic, chart.words.size());
+  // The fallback words are one run: the failed chunk's words, nothing else.
+  const auto first = std::find_if(chart.words.begin(), chart.words.end(), [](const auto& w) {
+    return w.source == core::TimingSource::Fallback;
+  });
+  const auto past = std::find_if(first, chart.words.end(), [](const auto& w) {
+    return w.source != core::TimingSource::Fallback;
+  });
+  EXPECT_EQ(std::size_t(past - first), fallback);
+  EXPECT_NE(first, chart.words.begin()) << "chunk 0 decoded acoustically";
+}
+
+TEST(AcousticAligner, FailedChunkWithoutFallbackSaysWhere) {
+  if (!haveModel()) GTEST_SKIP() << "pocketsphinx-en-us not installed";
+  Prepared p = prepare("LJ001-0002");
+  AcousticOptions o;
+  o.forceFailChunks = {0};
+  const AcousticAligner a(o);
+  try {
+    a.align(p.input);
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("LJ001-0002.wav"), std::string::npos) << m;
+    EXPECT_NE(m.find("does not match the script"), std::string::npos) << m;
+    EXPECT_NE(m.find("--aligner energy"), std::string::npos) << m;
+  }
+}
+
+TEST(AcousticAligner, WordNotInTheRecordingIsFlagged) {
+  if (!haveModel()) GTEST_SKIP() << "pocketsphinx-en-us not installed";
+  // LJ001-0002 says "in being comparatively modern."; the script adds a word nobody said.
+  Prepared p = prepare("LJ001-0002", "in being extraordinarily comparatively modern.");
+  const auto chart = sharedAligner().align(p.input);
+  expectInvariants(chart, p.input.words.size(), p.signal.durationSec());
+  ASSERT_EQ(chart.words.size(), 5u);
+  EXPECT_TRUE(chart.words[2].flagged) << "'extraordinarily' is not in the recording, confidence "
+                                      << chart.words[2].confidence;
+  EXPECT_FALSE(chart.words[4].flagged) << "'modern' is, confidence " << chart.words[4].confidence;
+}
+
+TEST(AcousticAligner, MissingModelNamesTheFolderAndTheFix) {
+  AcousticOptions o;
+  o.modelDir = "/nonexistent/speaku2-model";
+  EXPECT_FALSE(AcousticAligner::modelInstalled(o.modelDir));
+  try {
+    const AcousticAligner a(o);
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("/nonexistent/speaku2-model"), std::string::npos) << m;
+    EXPECT_NE(m.find("pocketsphinx-en-us"), std::string::npos) << m;
+    EXPECT_NE(m.find("--aligner energy"), std::string::npos) << m;
+  }
+  AlignerConfig c;
+  c.acousticModel = o.modelDir;
+  EXPECT_FALSE(acousticAvailable(c));
+  AlignerConfig french;
+  french.language = "fr";
+  EXPECT_FALSE(acousticAvailable(french)) << "the en-us model is for English only";
+}
+
+}  // namespace
+}  // namespace speaku2::align
