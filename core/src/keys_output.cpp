@@ -16,13 +16,6 @@ constexpr int kKeysVersion = 1;
 /// Two frame rates closer than this are the same rate (29.97 vs 30000/1001).
 constexpr double kFpsToleranceFps = 1e-3;
 
-nlohmann::ordered_json frameJson(double frame) {
-  if (std::floor(frame) == frame && std::abs(frame) < 1e15) {
-    return static_cast<long long>(frame);
-  }
-  return frame;
-}
-
 /// Maya node names: letters, digits, '_', with ':' namespaces and '|' DAG paths.
 bool isValidNodeName(std::string_view name) {
   if (name.empty()) return false;
@@ -63,23 +56,36 @@ std::string mayaTimeUnit(double fps) {
 }
 
 std::string formatKeysJson(const Animation& animation) {
-  nlohmann::ordered_json doc;
-  doc["format"] = kKeysFormatName;
-  doc["version"] = kKeysVersion;
-  doc["fps"] = animation.fps;
-  doc["blendshape"] = animation.blendshapeNode;
-  doc["schema"] = animation.schema;
-  doc["strategy"] = animation.strategy;
-  doc["frames"] = {frameJson(animation.firstFrame), frameJson(animation.lastFrame)};
-  doc["targets"] = nlohmann::ordered_json::object();
-  doc["groups"] = nlohmann::ordered_json::object();
-  for (const auto& track : animation.tracks) {
-    auto keys = nlohmann::ordered_json::array();
-    for (const auto& k : track.keys) keys.push_back({frameJson(k.frame), k.value});
-    doc["targets"][track.target] = std::move(keys);
-    doc["groups"][track.target] = track.group;
+  // Written by hand rather than with nlohmann's dump(2): one line per target instead of four per
+  // key, and numbers as the shortest text that reads back exactly (nlohmann's Grisu2 is not
+  // always shortest). Strings still go through nlohmann for escaping.
+  const auto str = [](std::string_view v) { return nlohmann::json(v).dump(); };
+  const auto frame = [](double f) { return detail::formatDecimal(f, 0); };  // 12, or 12.5
+  const auto value = [](double v) { return detail::formatDecimal(v, 1); };  // 0.0, 0.6
+  std::string out = "{\n";
+  out += "  \"format\": " + str(kKeysFormatName) + ",\n";
+  out += "  \"version\": " + std::to_string(kKeysVersion) + ",\n";
+  out += "  \"fps\": " + value(animation.fps) + ",\n";
+  out += "  \"blendshape\": " + str(animation.blendshapeNode) + ",\n";
+  out += "  \"schema\": " + str(animation.schema) + ",\n";
+  out += "  \"strategy\": " + str(animation.strategy) + ",\n";
+  out += "  \"frames\": [" + frame(animation.firstFrame) + ", " + frame(animation.lastFrame) + "],\n";
+  std::string targets;
+  std::string groups;
+  for (std::size_t t = 0; t < animation.tracks.size(); ++t) {
+    const Track& track = animation.tracks[t];
+    const char* sep = t + 1 < animation.tracks.size() ? ",\n" : "\n";
+    std::string keys;
+    for (const auto& k : track.keys) {
+      keys += (keys.empty() ? "[" : ", [") + frame(k.frame) + ", " + value(k.value) + "]";
+    }
+    targets += "    " + str(track.target) + ": [" + keys + "]" + sep;
+    groups += "    " + str(track.target) + ": " + str(track.group) + sep;
   }
-  return doc.dump(2) + "\n";
+  out += "  \"targets\": " + (targets.empty() ? std::string("{}") : "{\n" + targets + "  }") + ",\n";
+  out += "  \"groups\": " + (groups.empty() ? std::string("{}") : "{\n" + groups + "  }") + "\n";
+  out += "}\n";
+  return out;
 }
 
 std::string formatMel(const Animation& animation) {

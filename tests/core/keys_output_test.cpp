@@ -44,6 +44,24 @@ TEST(KeysJson, ListsEveryTargetsKeysInSchemaOrder) {
   EXPECT_EQ(doc["groups"]["viseme2"], "NLTD");
 }
 
+TEST(KeysJson, OneLinePerTargetAndShortestNumbers) {
+  Animation a = smallAnimation(29.97);
+  a.tracks[2].keys = {{12.5, 1.0 / 3.0}};  // a fractional frame (a future strategy) stays one
+  const std::string text = formatKeysJson(a);
+  EXPECT_THAT(text, HasSubstr("\n  \"fps\": 29.97,\n"));
+  EXPECT_THAT(text, HasSubstr("\n  \"frames\": [8, 12],\n"));
+  EXPECT_THAT(text, HasSubstr("\n    \"viseme1\": [[8, 0.0], [10, 0.6], [12, 0.0]],\n"));
+  EXPECT_THAT(text, HasSubstr("\n    \"viseme3\": [[12.5, 0.3333333333333333]]\n  },\n"));
+  EXPECT_THAT(text, HasSubstr("\n    \"viseme2\": \"NLTD\",\n"));
+  const auto doc = nlohmann::json::parse(text);
+  EXPECT_EQ(doc["targets"]["viseme3"][0][1].get<double>(), 1.0 / 3.0) << "reads back exactly";
+  Animation empty;
+  empty.fps = 24.0;
+  const auto emptyDoc = nlohmann::json::parse(formatKeysJson(empty));
+  EXPECT_TRUE(emptyDoc["targets"].is_object());
+  EXPECT_TRUE(emptyDoc["targets"].empty());
+}
+
 struct TimeUnitCase {
   double fps;
   std::string unit;
