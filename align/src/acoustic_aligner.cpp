@@ -5,7 +5,6 @@
 #include <cmath>
 #include <map>
 #include <sstream>
-#include <cstdio>
 #include <cstdlib>
 
 #include "acoustic_detail.hpp"
@@ -609,13 +608,12 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
 }
 
 std::unique_ptr<Aligner> makeAcousticAligner(const AlignerConfig& config) {
-  AcousticOptions o;
+  return makeAcousticAligner(config, AcousticOptions{});
+}
+
+std::unique_ptr<Aligner> makeAcousticAligner(const AlignerConfig& config, AcousticOptions o) {
   if (!config.acousticModel.empty()) o.modelDir = config.acousticModel;
-  o.fallback = std::make_shared<EnergyAligner>();
-  if (const char* e = std::getenv("SPEAKU2_AC_CHUNKMAX")) o.chunkMaxSec = std::atof(e);
-  if (const char* e = std::getenv("SPEAKU2_AC_CHUNKTARGET")) o.chunkTargetSec = std::atof(e);
-  if (const char* e = std::getenv("SPEAKU2_AC_OFFSETMS")) o.boundaryOffsetSec = std::atof(e) / 1000;
-  if (const char* e = std::getenv("SPEAKU2_AC_REFINE")) o.refineEdges = std::atoi(e) != 0;
+  if (!o.fallback) o.fallback = std::make_shared<EnergyAligner>();
   return std::make_unique<AcousticAligner>(std::move(o));
 }
 

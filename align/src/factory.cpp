@@ -45,7 +45,16 @@ void registerBuiltinAligners(Registry& r) {
                   return std::make_unique<EnergyAligner>(o);
                 },
                 [](const AlignerConfig&) { return true; }, -100});
-  addLocked(r, {"acoustic", makeAcousticAligner, acousticAvailable, 10});
+  addLocked(r, {"acoustic", [](const AlignerConfig& c) { return makeAcousticAligner(c); },
+                acousticAvailable, 10});
+  // The acoustic aligner with edge refinement on, to measure it (docs/acoustic-aligner.md).
+  addLocked(r, {"acoustic-edges",
+                [](const AlignerConfig& c) {
+                  AcousticOptions o;
+                  o.refineEdges = true;
+                  return makeAcousticAligner(c, o);
+                },
+                acousticAvailable, 5});
 }
 
 Registry& ready() {

@@ -6,7 +6,6 @@
 #include <sphinxbase/logmath.h>
 
 #include <cstdio>
-#include <cstdlib>
 #include <sstream>
 
 #include "speaku2/core/error.hpp"
@@ -50,22 +49,10 @@ PsDecoder::PsDecoder(const std::filesystem::path& modelDir, const PsSettings& se
       "-frate", "100", "-beam", number(settings.beam), "-wbeam", number(settings.wbeam),
       "-pbeam", number(settings.pbeam), "-silprob", number(settings.silprob), "-topn", std::to_string(settings.topn),
       "-ds", std::to_string(settings.ds)};
-  std::vector<std::string> args2 = args;
-  if (const char* e = std::getenv("SPEAKU2_AC_PSARGS")) {
-    std::istringstream is(e);
-    std::string t;
-    std::string v;
-    while (is >> t >> v) {
-      bool found = false;
-      for (std::size_t i = 0; i + 1 < args2.size(); i += 2)
-        if (args2[i] == t) { args2[i + 1] = v; found = true; }
-      if (!found) { args2.push_back(t); args2.push_back(v); }
-    }
-  }
   std::vector<char*> argv;
   static char program[] = "speaku2";
   argv.push_back(program);
-  std::vector<std::string> storage(args2);
+  std::vector<std::string> storage(args);
   for (auto& a : storage) argv.push_back(a.data());
   config_.reset(cmd_ln_parse_r(nullptr, ps_args(), static_cast<int>(argv.size()), argv.data(), TRUE));
   if (!config_) throw Error("acoustic: PocketSphinx rejected its configuration (model " + hmm + ")");

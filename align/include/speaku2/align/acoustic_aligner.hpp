@@ -42,7 +42,8 @@ struct AcousticOptions {
   /// Allow CMUdict variants (Pronunciation::variants) as alternatives in the grammar.
   bool variants = true;
   /// Move utterance-edge boundaries (word starts after and ends before a pause) to energy
-  /// evidence after the decoder; see docs/acoustic.md for the measured effect.
+  /// evidence after the decoder. Off: measured in docs/acoustic-aligner.md, it helps the
+  /// synthetic and praatio sets but hurts LJ and mfa_ (aligner "acoustic-edges" turns it on).
   bool refineEdges = false;
   /// Added to every decoder boundary, seconds. PocketSphinx frame i is the 25.6 ms window
   /// starting at i·10 ms, centred at i·10 + 12.8 ms; the boundary between frames i-1 and i
@@ -102,6 +103,9 @@ class AcousticAligner : public Aligner {
 /// Factory hooks (factory.hpp): makes an AcousticAligner with an EnergyAligner fallback for
 /// `config.acousticModel` (empty: the default model).
 std::unique_ptr<Aligner> makeAcousticAligner(const AlignerConfig& config);
+/// Same with explicit options (modelDir and fallback are filled in from `config` and an
+/// EnergyAligner when left at their defaults).
+std::unique_ptr<Aligner> makeAcousticAligner(const AlignerConfig& config, AcousticOptions options);
 /// True when the language is English ("en", "en-US", …) and the model is installed.
 bool acousticAvailable(const AlignerConfig& config);
 
