@@ -82,12 +82,12 @@ std::vector<SpeechIsland> findSpeechIslands(const audio::Features& f,
   std::vector<SpeechIsland> islands;
   const std::size_t n = f.size();
   if (n == 0) return islands;
-  const std::vector<float> e = median3(islandTrack(f));
+  const std::vector<float> e = median3(options.lowSnr ? islandTrack(f) : f.energyDb);
   const float globalFloor = percentile(e, kFloorPercentile);
   const float peak = percentile(e, kPeakPercentile);
   const float range = peak - globalFloor;
   // Nothing rises above the floor by the "on" margin: no speech (digital silence, hum only).
-  if (range < kMinRangeDb) return islands;
+  if (range < (options.lowSnr ? kMinRangeDb : options.onDbAboveFloor)) return islands;
 
   // Adaptive floor: low percentile in a sliding window, interpolated between steps.
   const auto win = std::max<std::size_t>(1, std::size_t(kLocalFloorWindowSec / f.hopSec));
@@ -121,8 +121,9 @@ std::vector<SpeechIsland> findSpeechIslands(const audio::Features& f,
   // Both margins shrink by the same factor, which keeps the hysteresis (on - off) in proportion.
   auto margin = [&](std::size_t i, double configuredDb, double fraction) {
     const double localRange = std::max(0.0, double(peak - floorAt[i]));
-    const double shrink = std::min(1.0, kMaxMarginRangeFraction * localRange /
-                                            std::max(1e-6, options.onDbAboveFloor));
+    const double shrink = !options.lowSnr ? 1.0
+                                          : std::min(1.0, kMaxMarginRangeFraction * localRange /
+                                                              std::max(1e-6, options.onDbAboveFloor));
     return floorAt[i] + float(std::max(configuredDb * shrink, fraction * localRange));
   };
   auto onThreshold = [&](std::size_t i) {

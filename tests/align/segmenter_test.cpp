@@ -1,7 +1,8 @@
 // Speech islands on synthesized signals with analytic answers: tone bursts (a voiced-speech
 // stand-in: 200 Hz fundamental with harmonics) at known times over seeded noise, then the same
 // with a DC offset, 30 Hz rumble far louder than the bursts, a noisy floor, and hard clipping.
-// The islands must start and end at the bursts' edges within kEdgeToleranceSec.
+// The islands must start and end at the bursts' edges within kEdgeToleranceSec. Without
+// SegmenterOptions::lowSnr the rumble and low-SNR cases fail (3 of these cases, checked).
 #include "speaku2/align/segmenter.hpp"
 
 #include <gtest/gtest.h>
@@ -37,6 +38,9 @@ struct Case {
   double dcOffset = 0.0;
   double rumbleAmplitude = 0.0; ///< 30 Hz sine
   double clipAt = 1.0;          ///< hard clipping level (1: none)
+  /// SegmenterOptions::lowSnr (the energy aligner's setting). The default (off, the acoustic
+  /// aligner's chunking) is checked on the cases it is meant for.
+  bool lowSnr = true;
 };
 
 audio::Signal synthesize(const Case& c) {
@@ -63,7 +67,9 @@ audio::Signal synthesize(const Case& c) {
 class SegmenterBursts : public ::testing::TestWithParam<Case> {};
 
 TEST_P(SegmenterBursts, IslandsMatchTheBursts) {
-  const auto islands = findSpeechIslands(synthesize(GetParam()));
+  SegmenterOptions options;
+  options.lowSnr = GetParam().lowSnr;
+  const auto islands = findSpeechIslands(synthesize(GetParam()), options);
   ASSERT_EQ(islands.size(), kBursts.size()) << GetParam().name;
   for (std::size_t k = 0; k < kBursts.size(); ++k) {
     EXPECT_NEAR(islands[k].startSec, kBursts[k].startSec, kEdgeToleranceSec) << "island " << k;
@@ -88,13 +94,24 @@ INSTANTIATE_TEST_SUITE_P(
                       Case{"low_snr", 0.05, 0.01},
                       // Bursts at 4x full scale, hard-clipped to 0.5: square-ish waves.
                       Case{"clipped", 4.0, 0.001, 0.0, 0.0, 0.5},
-                      Case{"all_at_once", 0.3, 0.01, 0.2, 0.5, 0.9}),
+                      Case{"all_at_once", 0.3, 0.01, 0.2, 0.5, 0.9},
+                      Case{"default_clean", 0.2, 0.001, 0.0, 0.0, 1.0, false},
+                      Case{"default_dc_offset", 0.2, 0.001, 0.3, 0.0, 1.0, false},
+                      Case{"default_noisy_floor", 0.2, 0.02, 0.0, 0.0, 1.0, false},
+                      Case{"default_clipped", 4.0, 0.001, 0.0, 0.0, 0.5, false}),
     [](const auto& tpi) { return tpi.param.name; });
+
+SegmenterOptions lowSnrOptions() {
+  SegmenterOptions o;
+  o.lowSnr = true;
+  return o;
+}
 
 TEST(Segmenter, DigitalSilenceHasNoIslands) {
   audio::Signal s;
   s.samples.assign(kRate * 2, 0.0f);
   EXPECT_TRUE(findSpeechIslands(s).empty());
+  EXPECT_TRUE(findSpeechIslands(s, lowSnrOptions()).empty());
 }
 
 TEST(Segmenter, SteadyNoiseAndHumHaveNoIslands) {
@@ -107,6 +124,7 @@ TEST(Segmenter, SteadyNoiseAndHumHaveNoIslands) {
     s.samples[i] = float(noise(rng) + 0.3 * std::sin(2.0 * std::numbers::pi * 30.0 * t));
   }
   EXPECT_TRUE(findSpeechIslands(s).empty());
+  EXPECT_TRUE(findSpeechIslands(s, lowSnrOptions()).empty());
 }
 
 TEST(Segmenter, ShortGapsMergeAndShortBlipsDrop) {
@@ -115,7 +133,7 @@ TEST(Segmenter, ShortGapsMergeAndShortBlipsDrop) {
   audio::Signal s = synthesize(c);
   for (std::size_t i = std::size_t(0.70 * kRate); i < std::size_t(0.76 * kRate); ++i) s.samples[i] = 0.0f;
   for (std::size_t i = std::size_t(3.70 * kRate); i < std::size_t(3.72 * kRate); ++i) s.samples[i] = 0.5f;
-  const auto islands = findSpeechIslands(s);
+  const auto islands = findSpeechIslands(s, lowSnrOptions());
   ASSERT_EQ(islands.size(), kBursts.size());
   EXPECT_NEAR(islands[0].startSec, 0.50, kEdgeToleranceSec);
   EXPECT_NEAR(islands[0].endSec, 0.90, kEdgeToleranceSec);

@@ -15,7 +15,8 @@
 namespace speaku2::align {
 
 struct EnergyAlignerOptions {
-  SegmenterOptions segmenter;
+  /// Islands with SegmenterOptions::lowSnr on.
+  SegmenterOptions segmenter{.lowSnr = true};
   /// Move boundaries to acoustic evidence (false: plain duration-model placement, the baseline).
   bool refine = true;
   /// Naive baseline: spread words over islands in proportion to their letter-free duration

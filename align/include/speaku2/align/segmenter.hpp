@@ -23,6 +23,12 @@ struct SegmenterOptions {
   /// Never treat as speech what is this far below the loudest frames, dB.
   double maxDbBelowPeak = 45.0;
   double padMs = 10.0;           ///< widen each island by this much on both sides (kept inside audio)
+  /// Quiet or noisy recordings: islands on the speech band (80-1000 Hz + 2.5-8 kHz) when it has
+  /// more dynamic range than the full band, on/off margins shrunk to at most half the range
+  /// (keeping their ratio), and "no speech" only below a 6 dB range (else below
+  /// onDbAboveFloor). The energy aligner turns this on (it finds the cold mfa_ speaker); off
+  /// keeps the thresholds the acoustic aligner's chunking was tuned with.
+  bool lowSnr = false;
   audio::FeatureOptions features;
 };
 
