@@ -37,7 +37,7 @@ TEST(BatchCli, FailedItemsGiveExitCode4AndTheOthersAreWritten) {
   addClip(dir / "in", "LJ001-0002", "good");
   writeText(dir / "in" / "orphan.txt", "no recording for this one");
   const auto r = run("batch " + (dir / "in").string() + " -o " + (dir / "out").string() +
-                     " --aligner energy --format words --progress json");
+                     " --aligner energy --format words");  // stderr is a pipe: JSON lines
   EXPECT_EQ(r.exitCode, 4) << r.out;
   EXPECT_NE(r.out.find("batch: 1 ok (0 resumed), 1 failed"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("\"event\":\"done\""), std::string::npos) << r.out;
