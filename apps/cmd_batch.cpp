@@ -23,6 +23,7 @@ struct BatchArgs {
   std::string shard = "1/1";
   std::string progress = "auto";
   std::string map;
+  std::string rig;  ///< --rig FILE.glb (the glb format animates it)
   std::string lexicon;
   speaku2::pipeline::SyncOptions options;
 };
@@ -80,6 +81,9 @@ SPEAKU2_COMMAND(60, [](CLI::App& app) {
   sub->add_option("--fps", args->options.fps, "Animation frames per second")->capture_default_str();
   sub->add_option("--schema", args->options.schema, "Viseme schema name or file")->capture_default_str();
   sub->add_option("--map", args->map, "Schema group -> blendshape target map file");
+  sub->add_option("--rig", args->rig,
+                  "Your glTF binary (.glb) with morph targets for the glb format, instead of the "
+                  "demo head (docs/rigs.md)");
   sub->add_option("--dominance", args->options.dominance, "Viseme weight in [0, 1]")->capture_default_str();
   sub->add_option("--blendshape", args->options.blendshapeNode, "Maya blendShape node name")
       ->capture_default_str();
@@ -96,6 +100,7 @@ SPEAKU2_COMMAND(60, [](CLI::App& app) {
     if (!args->map.empty()) opts.sync.mapPath = args->map;
     if (!args->lexicon.empty()) opts.sync.g2p.lexiconPath = args->lexicon;
     if (!args->formats.empty()) opts.sync.formats = splitList(args->formats);
+    if (!args->rig.empty()) opts.sync.rigGlb = args->rig;
     opts.jobs = args->jobs;
     opts.resume = args->resume;
     opts.shard = pipeline::parseShard(args->shard);

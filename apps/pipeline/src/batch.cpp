@@ -78,6 +78,7 @@ std::string optionsKey(const SyncOptions& o) {
                   (o.g2p.lexiconPath ? o.g2p.lexiconPath->string() : "") + "|";
   for (const auto& f : o.formats) k += f + ",";
   if (o.review) k += "review,";
+  if (o.rigGlb) k += "|rig=" + o.rigGlb->string();
   return k;
 }
 
