@@ -32,6 +32,11 @@ constexpr double kMinFoundShare = 0.5;
 constexpr double kSuspectSilenceSec = 0.4;
 constexpr double kSuspectLoudFraction = 0.1;
 
+/// Phone pass beams: the phone sequence is fixed and the words' span is known, so narrow beams
+/// suffice; a phone path lost to pruning leaves the word's phones spread (low confidence).
+constexpr double kPhoneBeam = 1e-40;
+constexpr double kPhoneWordBeam = 1e-30;
+
 /// A non-final chunk's prefix grammar offers this many times the expected words, plus a margin.
 constexpr double kPrefixWordFactor = 2.0;
 constexpr std::size_t kPrefixWordMargin = 10;
@@ -98,6 +103,18 @@ struct AcousticAligner::Impl {
   explicit Impl(const std::filesystem::path& model) : decoder(model, detail::PsSettings{}) {}
 
   std::unique_ptr<detail::PsDecoder> strict;  // loaded on the first suspicious path
+  std::unique_ptr<detail::PsDecoder> phoneDec;  // phone pass: narrow beams, loaded on first use
+
+  detail::PsDecoder& phoneDecoder(const std::filesystem::path& model) {
+    if (!phoneDec) {
+      detail::PsSettings s;
+      s.beam = kPhoneBeam;
+      s.pbeam = kPhoneBeam;
+      s.wbeam = kPhoneWordBeam;
+      phoneDec = std::make_unique<detail::PsDecoder>(model, s);
+    }
+    return *phoneDec;
+  }
 
   detail::PsDecoder& strictDecoder(const std::filesystem::path& model) {
     if (!strict) {
@@ -377,7 +394,6 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
         segs = impl.decoder.decode(grammar, pcm);
         got = matchWords(segs, plan, next, offer, prefix, &ok);
       }
-      detail::PsDecoder* used = &impl.decoder;
       if (!ok) {
         ++impl.stats.retriedChunks;
         auto& wide = impl.wideDecoder(options_.modelDir);
@@ -386,7 +402,6 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
           segs = wide.decode(grammar, pcm);
           got = matchWords(segs, plan, next, offer, prefix, &ok);
         }
-        used = &wide;
       }
       if (!ok && !forced) {
         // Every word optional: finds the words the recording does not say. Accepted when most
@@ -399,7 +414,6 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
         ok = got.size() >= need;
         if (ok) {
           ++impl.stats.optionalChunks;
-          used = &wide;
         } else {
           got.clear();
         }
@@ -415,7 +429,6 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
         auto strictGot = matchWords(strict.decode(grammar, pcm), plan, next, offer, prefix, &strictOk);
         if (strictOk) {
           got = std::move(strictGot);
-          used = &strict;
         }
       }
       if (!ok) {
@@ -509,6 +522,7 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
 
       if (options_.phones) {
         // Phone pass: single-phone "words" in the order of the chosen pronunciations.
+        auto& phoneDec = impl.phoneDecoder(options_.modelDir);
         std::string g = "#JSGF V1.0;\ngrammar phones;\npublic <utt> =";
         std::vector<std::pair<std::size_t, std::string>> seq;  // word index, phone
         for (std::size_t k = 0; k < got.size(); ++k) {
@@ -516,7 +530,7 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
           const auto& pr = pw.prons[std::size_t(got[k].variant) < pw.prons.size()
                                         ? std::size_t(got[k].variant) : 0];
           for (const auto& ph : pr) {
-            used->addWord("p" + ph, {ph});
+            phoneDec.addWord("p" + ph, {ph});
             g += " p" + ph;
             seq.emplace_back(next + got[k].offset, ph);
           }
@@ -524,7 +538,7 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
         g += ";\n";
         const double p0 = std::max(ch.startSec, chart.words[next].startSec - 0.2);
         const double p1 = std::min(ch.endSec, chart.words[next + got.back().offset].endSec + 0.2);
-        const auto phoneSegs = used->decode(g, toPcm(signal, p0, p1));
+        const auto phoneSegs = phoneDec.decode(g, toPcm(signal, p0, p1));
         std::vector<PsSegment> phs;
         for (const auto& s : phoneSegs)
           if (!s.filler()) phs.push_back(s);
