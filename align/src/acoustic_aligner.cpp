@@ -32,11 +32,6 @@ constexpr double kMinFoundShare = 0.5;
 constexpr double kSuspectSilenceSec = 0.4;
 constexpr double kSuspectLoudFraction = 0.1;
 
-/// Phone pass beams: the phone sequence is fixed and the words' span is known, so narrow beams
-/// suffice; a phone path lost to pruning leaves the word's phones spread (low confidence).
-constexpr double kPhoneBeam = 1e-40;
-constexpr double kPhoneWordBeam = 1e-30;
-
 /// A non-final chunk's prefix grammar offers this many times the expected words, plus a margin.
 constexpr double kPrefixWordFactor = 2.0;
 constexpr std::size_t kPrefixWordMargin = 10;
@@ -103,18 +98,6 @@ struct AcousticAligner::Impl {
   explicit Impl(const std::filesystem::path& model) : decoder(model, detail::PsSettings{}) {}
 
   std::unique_ptr<detail::PsDecoder> strict;  // loaded on the first suspicious path
-  std::unique_ptr<detail::PsDecoder> phoneDec;  // phone pass: narrow beams, loaded on first use
-
-  detail::PsDecoder& phoneDecoder(const std::filesystem::path& model) {
-    if (!phoneDec) {
-      detail::PsSettings s;
-      s.beam = kPhoneBeam;
-      s.pbeam = kPhoneBeam;
-      s.wbeam = kPhoneWordBeam;
-      phoneDec = std::make_unique<detail::PsDecoder>(model, s);
-    }
-    return *phoneDec;
-  }
 
   detail::PsDecoder& strictDecoder(const std::filesystem::path& model) {
     if (!strict) {
@@ -522,7 +505,9 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
 
       if (options_.phones) {
         // Phone pass: single-phone "words" in the order of the chosen pronunciations.
-        auto& phoneDec = impl.phoneDecoder(options_.modelDir);
+        // (Narrow phone-pass beams were tried: 10% less CPU, but on LJ001-0001 the phone path
+        // then drifts up to 300 ms from the word path.)
+        auto& phoneDec = impl.decoder;
         std::string g = "#JSGF V1.0;\ngrammar phones;\npublic <utt> =";
         std::vector<std::pair<std::size_t, std::string>> seq;  // word index, phone
         for (std::size_t k = 0; k < got.size(); ++k) {
@@ -612,7 +597,9 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
   }
 
   std::sort(chart.phones.begin(), chart.phones.end(),
-            [](const core::TimedPhone& a, const core::TimedPhone& b) { return a.startSec < b.startSec; });
+            [](const core::TimedPhone& a, const core::TimedPhone& b) {
+              return a.startSec != b.startSec ? a.startSec < b.startSec : a.wordIndex < b.wordIndex;
+            });
   for (auto& w : chart.words) {
     if (w.source != core::TimingSource::Locked && w.confidence < options_.flagBelowConfidence)
       w.flagged = true;

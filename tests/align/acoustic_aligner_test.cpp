@@ -120,7 +120,10 @@ void expectInvariants(const core::TimingChart& chart, std::size_t words, double 
     EXPECT_GE(ph.confidence, 0.0);
     EXPECT_LE(ph.confidence, 1.0);
     if (i > 0) {
-      EXPECT_GE(ph.startSec, chart.phones[i - 1].endSec - 1e-9) << "phone overlap";
+      EXPECT_GE(ph.startSec, chart.phones[i - 1].endSec - 1e-9)
+          << "phone overlap: " << chart.phones[i - 1].phone << " of word " << chart.phones[i - 1].wordIndex
+          << " and " << ph.phone << " of word " << ph.wordIndex << " (" << chart.words[std::size_t(ph.wordIndex)].text
+          << " " << int(chart.words[std::size_t(ph.wordIndex)].source) << ")";
     }
   }
 }
