@@ -26,6 +26,16 @@ constexpr double kWideWordBeam = 1e-100;
 /// recovers mfa_cold_corpus (550 -> 53 ms mean) but costs LJ about 1 ms when used everywhere,
 /// so it is used only for paths that hide speech in a pause.
 constexpr double kStrictSilProb = 1e-4;
+/// Speech the script does not cover: loud frames (EdgeEnergy) further than kCoverMarginSec
+/// from every word. At least kUncoveredMinSec of it, and at least kUncoveredShare of all loud
+/// time, means the script is much shorter than the recording (the decoder put the rest in its
+/// silence and noise loops).
+constexpr double kCoverMarginSec = 0.15;
+constexpr double kUncoveredMinSec = 2.0;
+constexpr double kUncoveredShare = 0.5;
+/// Average spoken word length used to say how many words are missing, s.
+constexpr double kTypicalWordSec = 0.3;
+
 /// The optional-word retry of a final chunk must find at least this share of its words.
 constexpr double kMinFoundShare = 0.5;
 /// A silence of the decoder's path this long (s) whose frames are mostly loud is suspicious.
@@ -593,6 +603,29 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
       const bool lastPh = i + 1 == chart.phones.size() || chart.phones[i + 1].wordIndex != p.wordIndex;
       if (first) p.startSec = w.startSec;
       if (lastPh) p.endSec = w.endSec;
+    }
+  }
+
+  if (edges) {
+    // Speech outside every word, within the aligned range.
+    std::size_t loud = 0, uncovered = 0, w = 0;
+    for (std::size_t i = 0; i < edges->energyDb.size(); ++i) {
+      const double t = edges->firstCentreSec + double(i) * edges->hopSec;
+      if (t < rangeStart || t >= rangeEnd || edges->energyDb[i] <= edges->speechDb) continue;
+      ++loud;
+      while (w < chart.words.size() && chart.words[w].endSec + kCoverMarginSec < t) ++w;
+      const bool covered = w < chart.words.size() && chart.words[w].startSec - kCoverMarginSec <= t;
+      if (!covered) ++uncovered;
+    }
+    const double uncoveredSec = double(uncovered) * edges->hopSec;
+    if (uncoveredSec >= kUncoveredMinSec && double(uncovered) >= kUncoveredShare * double(loud)) {
+      const double loudSec = double(loud) * edges->hopSec;
+      throw InputError("acoustic: " + src + ": the script is much shorter than the speech: " +
+                       fmt(uncoveredSec, 1) + " of " + fmt(loudSec, 1) +
+                       " s of speech lie outside its " + std::to_string(input.words.size()) +
+                       " words; about " +
+                       std::to_string(std::max(1L, std::lround(uncoveredSec / kTypicalWordSec))) +
+                       " spoken words have no script word; check that the script is complete");
     }
   }
 

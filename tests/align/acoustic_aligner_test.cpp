@@ -240,6 +240,21 @@ TEST(AcousticAligner, WordNotInTheRecordingIsFlagged) {
   EXPECT_FALSE(chart.words[4].flagged) << "'modern' is, confidence " << chart.words[4].confidence;
 }
 
+TEST(AcousticAligner, ScriptMuchShorterThanTheSpeechIsAnError) {
+  if (!haveModel()) GTEST_SKIP() << "pocketsphinx-en-us not installed";
+  // LJ001-0001 has 27 words; a one-word script leaves about 8 s of speech uncovered.
+  Prepared p = prepare("LJ001-0001", "Printing.");
+  try {
+    sharedAligner().align(p.input);
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("LJ001-0001.wav"), std::string::npos) << m;
+    EXPECT_NE(m.find("much shorter than the speech"), std::string::npos) << m;
+    EXPECT_NE(m.find("check that the script is complete"), std::string::npos) << m;
+  }
+}
+
 TEST(AcousticAligner, MissingModelNamesTheFolderAndTheFix) {
   AcousticOptions o;
   o.modelDir = "/nonexistent/speaku2-model";
