@@ -200,3 +200,33 @@ TEST(BatchRun, ProgressBarShowsFilesAudioHoursAndEta) {
 
 }  // namespace
 }  // namespace speaku2::pipeline
+
+namespace speaku2::pipeline {
+namespace {
+
+TEST(BatchRun, LongestRecordingsAreHandedOutFirst) {
+  const auto dir = testing::scratch("batch_run_order");
+  testing::addClip(dir / "in", "LJ001-0002", "a_short");  // 1.9 s
+  testing::addClip(dir / "in", "LJ001-0001", "b_long");   // 9.7 s
+  testing::addClip(dir / "in", "LJ001-0002", "c_short");  // 1.9 s
+  BatchOptions o;
+  o.sync.aligner = "energy";
+  o.sync.formats = {"words"};
+  o.outDir = dir / "out";
+  o.progress = ProgressMode::Json;
+  std::ostringstream progress;
+  const auto summary = runBatch(collectInputs(dir / "in"), o, &progress);
+  std::istringstream lines(progress.str());
+  std::vector<std::string> order;
+  for (std::string l; std::getline(lines, l);) {
+    const auto j = nlohmann::json::parse(l);
+    if (j["event"] == "file") order.push_back(j["name"]);
+  }
+  EXPECT_EQ(order, (std::vector<std::string>{"b_long", "a_short", "c_short"}));  // ties: name order
+  // The summary stays in name order.
+  ASSERT_EQ(summary.records.size(), 3u);
+  EXPECT_EQ(summary.records[0].name, "a_short");
+}
+
+}  // namespace
+}  // namespace speaku2::pipeline

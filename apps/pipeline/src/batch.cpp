@@ -1,4 +1,5 @@
 // runBatch: worker threads over the batch items, resume by content hash, summary files.
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstdio>
@@ -232,11 +233,18 @@ BatchSummary runBatch(const BatchInputs& inputs, const BatchOptions& options, st
   ProgressMode mode = options.progress == ProgressMode::Auto ? ProgressMode::Json : options.progress;
   Reporter reporter(progressOut, mode, start);
 
+  // Longest recordings first (LPT scheduling, Graham 1969): the last file a worker takes is a
+  // short one, so workers finish close together instead of one waiting on a long tail.
+  std::vector<std::size_t> order(todo.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return probed[a] > probed[b]; });
   std::vector<BatchRecord> records(todo.size());
   std::atomic<std::size_t> next{0};
   auto work = [&] {
     Worker worker;
-    for (std::size_t i = next++; i < todo.size(); i = next++) {
+    for (std::size_t k = next++; k < order.size(); k = next++) {
+      const std::size_t i = order[k];
       records[i] = processItem(*todo[i], options, worker, probed[i]);
       reporter.item(records[i], records[i].resumed ? 0.0 : probed[i]);
     }
