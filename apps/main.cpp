@@ -35,7 +35,9 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    // --help and --version are ParseErrors with code 0; every real CLI11 error (unknown
+    // option, missing value, failed validator, missing file argument) is a usage error.
+    return app.exit(e) == 0 ? kExitOk : kExitUsage;
   } catch (const speaku2::InvalidArgument& e) {
     std::cerr << "speaku2: error: " << e.what() << "\n";
     return kExitUsage;

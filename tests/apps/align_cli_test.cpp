@@ -79,7 +79,7 @@ TEST(AlignCli, ScriptTextInline) {
 
 TEST(AlignCli, WordsAreRequired) {
   const auto r = runCli({"align", testAudio("LJ001-0002.wav"), "--script", testAudio("LJ001-0002.txt")});
-  EXPECT_EQ(r.exitCode, 106) << r.err;  // CLI11's RequiredError
+  EXPECT_EQ(r.exitCode, 2) << r.err;  // usage error (CLI11 RequiredError)
   EXPECT_NE(r.err.find("--words is required"), std::string::npos) << r.err;
 }
 

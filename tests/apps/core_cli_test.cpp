@@ -23,7 +23,7 @@ using ::testing::Not;
 
 const fs::path kSource = SPEAKU2_SOURCE_DIR;
 /// speaku2's main returns CLI11's own exit code for option errors (CLI::ExitCodes::ValidationError).
-constexpr int kCli11ValidationError = 105;
+constexpr int kUsageExitCode = 2;  // speaku2 maps every CLI11 error to exit code 2 (usage)
 
 /// True when a keys.json track ([[frame, value], ...]) has a key at `frame` with `value`.
 bool hasKey(const nlohmann::json& track, int frame, double value) {
@@ -113,7 +113,7 @@ TEST_F(CoreCli, PhonemesErrorsHaveExitCodesAndMessages) {
   EXPECT_THAT(unknown.err, HasSubstr("zorblax"));
   EXPECT_EQ(unknown.out, "") << "no partial output on error";
   const CliRun badMode = run("phonemes --g2p guess cat");
-  EXPECT_EQ(badMode.exitCode, kCli11ValidationError);
+  EXPECT_EQ(badMode.exitCode, kUsageExitCode);
   EXPECT_THAT(badMode.err, HasSubstr("--g2p"));
   const CliRun missingDict = run("phonemes --dict /nonexistent/cmu.dict cat");
   EXPECT_EQ(missingDict.exitCode, 1);
@@ -185,7 +185,7 @@ TEST_F(CoreCli, KeysBadInputExitCodesAndMessages) {
   EXPECT_THAT(noDir.err, HasSubstr("does not exist; create it first"));
 
   const CliRun dominance = run("keys '" + good.string() + "' --dominance 1.5 -o '" + dir_.string() + "'");
-  EXPECT_EQ(dominance.exitCode, kCli11ValidationError);
+  EXPECT_EQ(dominance.exitCode, kUsageExitCode);
   EXPECT_THAT(dominance.err, HasSubstr("--dominance"));
 
   const CliRun schema = run("keys '" + good.string() + "' --schema twelve --dict '" + kMiniDict + "' -o '" + dir_.string() + "'");
@@ -199,7 +199,7 @@ TEST_F(CoreCli, KeysBadInputExitCodesAndMessages) {
   EXPECT_THAT(badMap.err, HasSubstr("rig.map: line 2: target 'lips' is named twice"));
 
   const CliRun missing = run("keys '" + (dir_ / "nope.txt").string() + "' -o '" + dir_.string() + "'");
-  EXPECT_EQ(missing.exitCode, kCli11ValidationError) << "CLI11 ExistingFile check";
+  EXPECT_EQ(missing.exitCode, kUsageExitCode) << "CLI11 ExistingFile check";
   EXPECT_THAT(missing.err, HasSubstr("nope.txt"));
 }
 
