@@ -6,6 +6,7 @@
 #include <fstream>
 #include <iostream>
 #include <random>
+#include <set>
 
 #include "outputs.hpp"
 #include "progress.hpp"
@@ -115,11 +116,15 @@ AlignOutcome Session::align(const std::filesystem::path& audioPath, const std::s
   input.signal = &signal;
   input.words = words;
   input.sourceName = audioPath.string();
+  std::set<std::string> ruleWordsNoted;  // one note per spelling, at its first line
   for (const auto& w : words) {
     input.pronunciations.push_back(impl_->phonemizer.pronounce(w.text));
-    if (input.pronunciations.back().source == core::PronunciationSource::Rules) {
+    if (input.pronunciations.back().source == core::PronunciationSource::Rules &&
+        ruleWordsNoted.insert(w.text).second) {
       out.diagnostics.push_back("word '" + w.text + "' (" + scriptName + " line " +
-                                std::to_string(w.line) + "): letter rules (not in dictionary)");
+                                std::to_string(w.line) +
+                                "): letter rules (not in dictionary); add it to a --lexicon "
+                                "file if it sounds wrong");
     }
   }
   progress.update(span * 0.35, "aligning");
