@@ -10,6 +10,7 @@
 #include "commands.hpp"
 #include "speaku2/core/data.hpp"
 #include "speaku2/core/error.hpp"
+#include "speaku2/formats/format.hpp"
 #include "speaku2/pipeline/batch.hpp"
 
 namespace {
@@ -33,19 +34,6 @@ struct MergeArgs {
   std::string outDir;
 };
 
-std::vector<std::string> splitList(const std::string& s) {
-  std::vector<std::string> out;
-  std::size_t p = 0;
-  while (p <= s.size()) {
-    const std::size_t c = s.find(',', p);
-    std::string item = s.substr(p, c == std::string::npos ? std::string::npos : c - p);
-    if (!item.empty()) out.push_back(item);
-    if (c == std::string::npos) break;
-    p = c + 1;
-  }
-  return out;
-}
-
 std::string hours(double sec) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.3f h", sec / 3600.0);
@@ -66,7 +54,8 @@ SPEAKU2_COMMAND(60, [](CLI::App& app) {
   sub->add_option("-j,--jobs", args->jobs, "Worker threads, each loading its own models")
       ->capture_default_str()->check(CLI::PositiveNumber);
   sub->add_option("--format", args->formats,
-                  "Comma-separated output formats (default: the same as sync)");
+                  "Comma-separated output formats, or all, as for sync --format (docs/formats.md; "
+                  "default: words,phones,chart,json,mel)");
   sub->add_flag("--resume", args->resume,
                 "Skip recordings whose audio, script and settings hash matches a finished record "
                 "in OUTDIR/.speaku2-batch/");
@@ -99,7 +88,10 @@ SPEAKU2_COMMAND(60, [](CLI::App& app) {
     opts.sync = args->options;
     if (!args->map.empty()) opts.sync.mapPath = args->map;
     if (!args->lexicon.empty()) opts.sync.g2p.lexiconPath = args->lexicon;
-    if (!args->formats.empty()) opts.sync.formats = splitList(args->formats);
+    if (!args->formats.empty()) {  // the same names as sync --format, "all" included
+      opts.sync.formats.clear();
+      for (const auto* f : formats::selectFormats(args->formats)) opts.sync.formats.push_back(f->name);
+    }
     if (!args->rig.empty()) opts.sync.rigGlb = args->rig;
     opts.jobs = args->jobs;
     opts.resume = args->resume;

@@ -75,6 +75,10 @@ TEST(BatchCli, NothingToDoAndBadOptionsHaveTheirOwnExitCodes) {
   const auto shard = run("batch " + (dir / "in").string() + " -o " + (dir / "out").string() + " --shard 3/2");
   EXPECT_EQ(shard.exitCode, 2) << shard.out;
   EXPECT_NE(shard.out.find("--shard '3/2' must be K/N"), std::string::npos) << shard.out;
+  const auto format = run("batch " + (dir / "in").string() + " -o " + (dir / "out").string() + " --format words,bogus");
+  EXPECT_EQ(format.exitCode, 2) << format.out;
+  EXPECT_NE(format.out.find("unknown format 'bogus'"), std::string::npos) << format.out;
+  EXPECT_FALSE(fs::exists(dir / "out" / "x.words.tsv"));
 }
 
 }  // namespace
