@@ -8,9 +8,9 @@
 #include <memory>
 
 #include "commands.hpp"
+#include "sync_options.hpp"
 #include "speaku2/core/data.hpp"
 #include "speaku2/core/error.hpp"
-#include "speaku2/formats/format.hpp"
 #include "speaku2/pipeline/batch.hpp"
 
 namespace {
@@ -19,14 +19,10 @@ struct BatchArgs {
   std::string input;
   std::string outDir;
   int jobs = 1;
-  std::string formats;
   bool resume = false;
   std::string shard = "1/1";
   std::string progress = "auto";
-  std::string map;
-  std::string rig;  ///< --rig FILE.glb (the glb format animates it)
-  std::string lexicon;
-  speaku2::pipeline::SyncOptions options;
+  speaku2::apps::SyncOptionArgs shared;
 };
 
 struct MergeArgs {
@@ -53,9 +49,6 @@ SPEAKU2_COMMAND(60, [](CLI::App& app) {
   sub->add_option("-o,--out", args->outDir, "Output folder (created if missing)")->required();
   sub->add_option("-j,--jobs", args->jobs, "Worker threads, each loading its own models")
       ->capture_default_str()->check(CLI::PositiveNumber);
-  sub->add_option("--format", args->formats,
-                  "Comma-separated output formats, or all, as for sync --format (docs/formats.md; "
-                  "default: words,phones,chart,json,mel)");
   sub->add_flag("--resume", args->resume,
                 "Skip recordings whose audio, script and settings hash matches a finished record "
                 "in OUTDIR/.speaku2-batch/");
@@ -67,32 +60,11 @@ SPEAKU2_COMMAND(60, [](CLI::App& app) {
                   "bar (a line on stderr), json (JSON lines on stderr), none; auto = bar on a "
                   "terminal, else json")
       ->capture_default_str()->check(CLI::IsMember({"auto", "bar", "json", "none"}));
-  sub->add_option("--fps", args->options.fps, "Animation frames per second")->capture_default_str();
-  sub->add_option("--schema", args->options.schema, "Viseme schema name or file")->capture_default_str();
-  sub->add_option("--map", args->map, "Schema group -> blendshape target map file");
-  sub->add_option("--rig", args->rig,
-                  "Your glTF binary (.glb) with morph targets for the glb format, instead of the "
-                  "demo head (docs/rigs.md)");
-  sub->add_option("--dominance", args->options.dominance, "Viseme weight in [0, 1]")->capture_default_str();
-  sub->add_option("--blendshape", args->options.blendshapeNode, "Maya blendShape node name")
-      ->capture_default_str();
-  sub->add_option("--aligner", args->options.aligner, "auto | acoustic | energy")->capture_default_str();
-  sub->add_option("--strategy", args->options.strategy, "Keyframe strategy")->capture_default_str();
-  sub->add_option("--lexicon", args->lexicon, "User pronunciation lexicon file");
-  sub->add_flag("--review", args->options.review,
-                "Also write each recording's NAME.review.tsv and NAME.review.txt "
-                "(docs/corrections.md)");
+  speaku2::apps::addSyncOptions(sub, args->shared, "each recording");
   sub->callback([args] {
     using namespace speaku2;
     pipeline::BatchOptions opts;
-    opts.sync = args->options;
-    if (!args->map.empty()) opts.sync.mapPath = args->map;
-    if (!args->lexicon.empty()) opts.sync.g2p.lexiconPath = args->lexicon;
-    if (!args->formats.empty()) {  // the same names as sync --format, "all" included
-      opts.sync.formats.clear();
-      for (const auto* f : formats::selectFormats(args->formats)) opts.sync.formats.push_back(f->name);
-    }
-    if (!args->rig.empty()) opts.sync.rigGlb = args->rig;
+    opts.sync = apps::resolveSyncOptions(args->shared);
     opts.jobs = args->jobs;
     opts.resume = args->resume;
     opts.shard = pipeline::parseShard(args->shard);

@@ -1,10 +1,11 @@
 // speaku2 sync AUDIO --script TEXT -o OUTDIR: align, keyframe, write timings and keys.
+#include <iomanip>
 #include <iostream>
 #include <memory>
 
 #include "commands.hpp"
 #include "script_arg.hpp"
-#include "speaku2/formats/format.hpp"
+#include "sync_options.hpp"
 #include "speaku2/pipeline/sync.hpp"
 
 namespace {
@@ -14,14 +15,9 @@ struct SyncArgs {
   speaku2::apps::ScriptArg script;
   std::string outDir;
   std::string name;
-  std::string map;
-  std::string lexicon;
   std::string corrections;  ///< --corrections FILE (docs/corrections.md)
-  std::string formats;  ///< --format LIST (empty: SyncOptions' default)
-  std::string rig;      ///< --rig FILE.glb
-  std::string g2p = "auto";
   bool quiet = false;
-  speaku2::pipeline::SyncOptions options;
+  speaku2::apps::SyncOptionArgs shared;
 };
 
 }  // namespace
@@ -39,43 +35,15 @@ SPEAKU2_COMMAND(20, [](CLI::App& app) {
   sub->add_option("--script-text", args->script.scriptText, "Script words given inline");
   sub->add_option("-o,--out", args->outDir, "Output folder (must exist)")->required();
   sub->add_option("--name", args->name, "NAME of the output files (default: the audio file's stem)");
-  sub->add_option("--fps", args->options.fps, "Animation frames per second")->capture_default_str();
-  sub->add_option("--schema", args->options.schema, "Viseme schema name or file")->capture_default_str();
-  sub->add_option("--map", args->map, "Schema group -> blendshape target map file");
-  sub->add_option("--dominance", args->options.dominance, "Viseme weight in [0, 1]")->capture_default_str();
-  sub->add_option("--blendshape", args->options.blendshapeNode, "Maya blendShape node name")
-      ->capture_default_str();
-  sub->add_option("--aligner", args->options.aligner, "auto | acoustic | energy")->capture_default_str();
-  sub->add_option("--strategy", args->options.strategy, "Keyframe strategy")->capture_default_str();
-  sub->add_option("--lexicon", args->lexicon, "User pronunciation lexicon file");
   sub->add_option("--corrections", args->corrections,
                   "Corrected timing (Audacity labels/words TSV, Praat TextGrid, thesis chart or "
                   "JSON chart): corrected words keep their times exactly, the spans between them "
                   "are re-aligned (docs/corrections.md)");
-  {
-    std::string names;
-    for (const auto& n : speaku2::formats::formatNames()) names += (names.empty() ? "" : ",") + n;
-    sub->add_option("--format", args->formats,
-                    "Comma-separated output formats, or all (docs/formats.md): " + names +
-                        " (default: words,phones,chart,json,mel)");
-  }
-  sub->add_option("--rig", args->rig,
-                  "Your glTF binary (.glb) with morph targets: the glb format animates it instead "
-                  "of the demo head (target names through --map, docs/rigs.md)");
   sub->add_flag("-q,--quiet", args->quiet, "No progress bar and no diagnostics on stderr");
-  sub->add_flag("--review", args->options.review,
-                "Also write NAME.review.tsv and NAME.review.txt: suspected script mismatches and "
-                "low-confidence words first, with times (always written with --corrections)");
+  speaku2::apps::addSyncOptions(sub, args->shared, "the recording");
   sub->callback([args] {
     using namespace speaku2;
-    auto options = args->options;
-    if (!args->map.empty()) options.mapPath = args->map;
-    if (!args->lexicon.empty()) options.g2p.lexiconPath = args->lexicon;
-    if (!args->formats.empty()) {
-      options.formats.clear();
-      for (const auto* f : formats::selectFormats(args->formats)) options.formats.push_back(f->name);
-    }
-    if (!args->rig.empty()) options.rigGlb = args->rig;
+    auto options = apps::resolveSyncOptions(args->shared);
     options.progress = !args->quiet;
     pipeline::SyncRequest req;
     req.audioPath = args->audio;
@@ -89,7 +57,8 @@ SPEAKU2_COMMAND(20, [](CLI::App& app) {
     if (!args->quiet) {
       for (const auto& d : result.diagnostics) std::cerr << "speaku2: note: " << d << "\n";
       std::cerr << "speaku2: " << result.chart.words.size() << " words aligned with '"
-                << result.alignerUsed << "' (mean confidence " << result.meanConfidence << ")\n";
+                << result.alignerUsed << "' (mean confidence "
+                << std::fixed << std::setprecision(2) << result.meanConfidence << ")\n";
     }
     for (const auto& p : result.written) std::cout << p.string() << "\n";
   });

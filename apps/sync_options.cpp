@@ -1,0 +1,78 @@
+// Shared options of sync and batch; see sync_options.hpp.
+#include "sync_options.hpp"
+
+#include "speaku2/align/factory.hpp"
+#include "speaku2/formats/format.hpp"
+
+namespace speaku2::apps {
+namespace {
+
+std::string joined(const std::vector<std::string>& names, const char* sep) {
+  std::string s;
+  for (const auto& n : names) s += (s.empty() ? "" : sep) + n;
+  return s;
+}
+
+}  // namespace
+
+void addSyncOptions(CLI::App* sub, SyncOptionArgs& args, const std::string& recordingWord) {
+  auto& o = args.options;
+  sub->add_option("--fps", o.fps,
+                  "Animation frames per second (> 0), e.g. 24, 25, 29.97, 30, 48, 50, 60; frame "
+                  "numbers in the chart and keys are at this rate")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--schema", o.schema,
+                  "Viseme schema: 16 (sixteen) or 10 (ten) = the thesis' groups, preston-blair "
+                  "(rhubarb) = A-H + X, mpeg4 (meta) = Meta's 15; or a schema file (`speaku2 "
+                  "schemas` lists them; docs/schemas.md)")
+      ->capture_default_str();
+  sub->add_option("--map", args.map,
+                  "Group -> blendshape target map file, or a built-in map name (ten-viseme1, "
+                  "ten-mouth, sixteen-viseme1, sixteen-mouth, ...; docs/schemas.md); default: "
+                  "targets named after the schema's groups");
+  sub->add_option("--dominance", o.dominance,
+                  "Weight in [0, 1] at which the active viseme is keyed (the thesis demo used "
+                  "0.6); a corrections chart's per-word dominance overrides it")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1.0));
+  sub->add_option("--blendshape", o.blendshapeNode,
+                  "Name of the Maya blendShape node the MEL script and .anim file key")
+      ->capture_default_str();
+  sub->add_option("--aligner", o.aligner,
+                  "Word timing: " + joined(align::alignerNames(), " | ") +
+                      "; auto = acoustic (PocketSphinx forced alignment) when the script is "
+                      "English and the en-us model is installed, else energy")
+      ->capture_default_str();
+  sub->add_option("--strategy", o.strategy,
+                  "Keyframe strategy: classic = the thesis' algorithm (docs/keyframes.md)")
+      ->capture_default_str();
+  sub->add_option("--lexicon", args.lexicon,
+                  "User lexicon overriding the dictionary and the letter rules: one 'word PH "
+                  "PH...' per line, ARPAbet or NRL symbols; default: none");
+  sub->add_option("--format", args.formats,
+                  "Comma-separated output formats, or all (docs/formats.md): " +
+                      joined(formats::formatNames(), ",") + "; default: " +
+                      joined(pipeline::SyncOptions{}.formats, ","));
+  sub->add_option("--rig", args.rig,
+                  "Your glTF binary (.glb) with morph targets: the glb format animates it instead "
+                  "of the demo head (target names through --map; docs/rigs.md)");
+  sub->add_flag("--review", o.review,
+                "Also write NAME.review.tsv and NAME.review.txt for " + recordingWord +
+                    ": suspected script mismatches and low-confidence words first, with times "
+                    "(always written with --corrections)");
+}
+
+pipeline::SyncOptions resolveSyncOptions(const SyncOptionArgs& args) {
+  auto options = args.options;
+  if (!args.map.empty()) options.mapPath = args.map;
+  if (!args.lexicon.empty()) options.g2p.lexiconPath = args.lexicon;
+  if (!args.formats.empty()) {  // "all" included; unknown names throw InvalidArgument
+    options.formats.clear();
+    for (const auto* f : formats::selectFormats(args.formats)) options.formats.push_back(f->name);
+  }
+  if (!args.rig.empty()) options.rigGlb = args.rig;
+  return options;
+}
+
+}  // namespace speaku2::apps

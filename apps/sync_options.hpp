@@ -1,0 +1,28 @@
+#pragma once
+// The options `sync` and `batch` share (frame rate, schema, map, dominance, aligner, formats,
+// rig, lexicon, review): declared once so the two commands cannot drift apart in names,
+// defaults or help text.
+
+#include <CLI/CLI.hpp>
+#include <string>
+
+#include "speaku2/pipeline/sync.hpp"
+
+namespace speaku2::apps {
+
+struct SyncOptionArgs {
+  std::string map;      ///< --map FILE|NAME
+  std::string lexicon;  ///< --lexicon FILE
+  std::string formats;  ///< --format LIST (empty: SyncOptions' default)
+  std::string rig;      ///< --rig FILE.glb
+  pipeline::SyncOptions options;
+};
+
+/// Adds the shared options to `sub`, writing into `args` (which must outlive parsing).
+/// `recordingWord` is "the recording" or "each recording" for the help text.
+void addSyncOptions(CLI::App* sub, SyncOptionArgs& args, const std::string& recordingWord);
+
+/// SyncOptions with the file/list options applied. Throws InvalidArgument for an unknown format.
+pipeline::SyncOptions resolveSyncOptions(const SyncOptionArgs& args);
+
+}  // namespace speaku2::apps
