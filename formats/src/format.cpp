@@ -38,6 +38,10 @@ const std::vector<Format>& allFormats() {
        [](C c) { return core::formatPhonesTsv(c.chart); }},
       {"chart", ".chart.txt", "the thesis' timing chart: word\\start\\end\\emotion, frames",
        [](C c) { return core::formatThesisChart(c.chart, c.fps); }},
+      {"chart-json", ".chart.json",
+       "the timing chart as JSON: words and phones in seconds with confidence, source and flags "
+       "(what --corrections reads back)",
+       [](C c) { return core::formatJsonChart(c.chart); }},
       {"json", ".keys.json", "keys per blendshape target as JSON",
        [](C c) { return core::formatKeysJson(c.animation); }},
       {"mel", ".mel", "Maya MEL script keying the blendShape node (setKeyframe)",

@@ -11,11 +11,11 @@ printf '%s\n' LJ001-0002.chart.txt LJ001-0002.keys.json LJ001-0002.mel LJ001-000
   LJ001-0002.words.tsv | diff -u - "$tmp/default.txt" || fail "default formats differ"
 
 sync_clip "$tmp/all" --format all
-expected="$(printf '%s\n' anim arkit.csv arkit.json blender.py chart.txt dat glb keys.json labels.txt \
+expected="$(printf '%s\n' anim arkit.csv arkit.json blender.py chart.json chart.txt dat glb keys.json labels.txt \
   mel phones.tsv rhubarb.json rhubarb.tsv TextGrid words.tsv | sed 's/^/LJ001-0002./' | LC_ALL=C sort)"
 (cd "$tmp/all" && ls LJ001-0002.* | LC_ALL=C sort) | diff -u <(echo "$expected") - || fail "--format all files differ"
 # stdout lists the files written, one per line.
-[ "$(wc -l <"$tmp/all/written.txt")" -eq 15 ] || fail "sync printed $(wc -l <"$tmp/all/written.txt") paths, expected 15"
+[ "$(wc -l <"$tmp/all/written.txt")" -eq 16 ] || fail "sync printed $(wc -l <"$tmp/all/written.txt") paths, expected 16"
 head -c 4 "$tmp/all/LJ001-0002.glb" | grep -q glTF || fail "glb has no glTF magic"
 head -1 "$tmp/all/LJ001-0002.dat" | grep -qx MohoSwitch1 || fail "dat header"
 
