@@ -7,17 +7,10 @@
 #include "speaku2/core/data.hpp"
 #include "speaku2/core/error.hpp"
 #include "speaku2/core/numbers.hpp"
+#include "speaku2/core/text.hpp"
 
 namespace speaku2::core {
 namespace {
-
-std::string lower(std::string_view s) {
-  std::string out(s);
-  for (char& c : out) {
-    if (c >= 'A' && c <= 'Z') c = static_cast<char>(c - 'A' + 'a');
-  }
-  return out;
-}
 
 std::vector<std::string> splitSpaces(std::string_view s) {
   std::vector<std::string> out;
@@ -52,7 +45,7 @@ const std::unordered_map<std::string, std::vector<std::string>>& abbreviations()
         throw Error("script: g2p/abbreviations.tsv: line " + std::to_string(lineNo) +
                     ": expected TYPED<TAB>SPOKEN");
       }
-      table[lower(line.substr(0, tab))] = splitSpaces(line.substr(tab + 1));
+      table[asciiLower(line.substr(0, tab))] = splitSpaces(line.substr(tab + 1));
     }
     return table;
   }();
@@ -61,7 +54,7 @@ const std::unordered_map<std::string, std::vector<std::string>>& abbreviations()
 
 const std::vector<std::string>* findAbbreviation(std::string_view typed) {
   const auto& table = abbreviations();
-  const auto it = table.find(lower(typed));
+  const auto it = table.find(asciiLower(typed));
   return it == table.end() ? nullptr : &it->second;
 }
 

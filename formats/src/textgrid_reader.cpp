@@ -9,6 +9,7 @@
 
 #include "speaku2/core/data.hpp"
 #include "speaku2/core/error.hpp"
+#include "speaku2/core/text.hpp"
 
 namespace speaku2::formats {
 namespace {
@@ -195,28 +196,17 @@ class Reader {
   std::string_view source_;
 };
 
-std::string lower(std::string_view s) {
-  std::string out(s);
-  for (char& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return out;
-}
 
-std::string trim(std::string_view s) {
-  std::size_t b = 0, e = s.size();
-  while (b < e && std::isspace(static_cast<unsigned char>(s[b]))) ++b;
-  while (e > b && std::isspace(static_cast<unsigned char>(s[e - 1]))) --e;
-  return std::string(s.substr(b, e - b));
-}
 
 bool isSilenceLabel(std::string_view text) {
-  const std::string t = lower(trim(text));
+  const std::string t = core::asciiLower(core::trimmed(text));
   return t.empty() || t == "sil" || t == "sp" || t == "<sil>" || t == "#";
 }
 
 std::optional<std::size_t> tierNamed(const TextGrid& grid, std::initializer_list<const char*> names) {
   for (std::size_t i = 0; i < grid.tiers.size(); ++i) {
     if (!grid.tiers[i].isIntervalTier) continue;
-    const std::string n = lower(trim(grid.tiers[i].name));
+    const std::string n = core::asciiLower(core::trimmed(grid.tiers[i].name));
     for (const char* want : names) {
       if (n == want) return i;
     }
@@ -334,7 +324,7 @@ core::TimingChart textGridToChart(const TextGrid& grid, std::string_view sourceN
   for (const auto& item : grid.tiers[wordTier].items) {
     if (isSilenceLabel(item.text)) continue;
     core::TimedWord w;
-    w.text = trim(item.text);
+    w.text = core::trimmed(item.text);
     w.startSec = item.xminSec;
     w.endSec = item.xmaxSec;
     w.source = core::TimingSource::Manual;
@@ -346,7 +336,7 @@ core::TimingChart textGridToChart(const TextGrid& grid, std::string_view sourceN
     for (const auto& item : grid.tiers[*phoneTier].items) {
       if (isSilenceLabel(item.text)) continue;
       core::TimedPhone p;
-      p.phone = trim(item.text);
+      p.phone = core::trimmed(item.text);
       p.startSec = item.xminSec;
       p.endSec = item.xmaxSec;
       const double mid = 0.5 * (p.startSec + p.endSec);

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "speaku2/core/error.hpp"
+#include "speaku2/core/text.hpp"
 #include "speaku2/pipeline/batch.hpp"
 
 namespace speaku2::pipeline {
@@ -20,19 +21,7 @@ const std::vector<std::string>& tsvColumns() {
   return kColumns;
 }
 
-std::string fixed(double v, int decimals) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
-  return buf;
-}
 
-// TSV cells cannot hold TAB or newline: error messages are flattened.
-std::string cell(std::string s) {
-  for (char& c : s) {
-    if (c == '\t' || c == '\n' || c == '\r') c = ' ';
-  }
-  return s;
-}
 
 json recordToJson(const BatchRecord& r) {
   return json{{"name", r.name},
@@ -104,10 +93,10 @@ std::string formatSummaryTsv(const BatchSummary& summary) {
   for (const auto& r : summary.records) {
     std::string outputs;
     for (const auto& o : r.outputs) outputs += (outputs.empty() ? "" : ",") + o;
-    out << cell(r.name) << '\t' << r.status << '\t' << (r.resumed ? "yes" : "no") << '\t'
-        << fixed(r.audioSec, 3) << '\t' << fixed(r.processingSec, 3) << '\t' << cell(r.aligner)
-        << '\t' << fixed(r.meanConfidence, 3) << '\t' << r.flaggedWords << '\t' << r.words << '\t'
-        << cell(r.audio) << '\t' << r.inputHash << '\t' << cell(outputs) << '\t' << cell(r.error)
+    out << core::tsvCell(r.name) << '\t' << r.status << '\t' << (r.resumed ? "yes" : "no") << '\t'
+        << core::fixedDecimals(r.audioSec, 3) << '\t' << core::fixedDecimals(r.processingSec, 3) << '\t' << core::tsvCell(r.aligner)
+        << '\t' << core::fixedDecimals(r.meanConfidence, 3) << '\t' << r.flaggedWords << '\t' << r.words << '\t'
+        << core::tsvCell(r.audio) << '\t' << r.inputHash << '\t' << core::tsvCell(outputs) << '\t' << core::tsvCell(r.error)
         << "\n";
   }
   return out.str();

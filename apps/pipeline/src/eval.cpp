@@ -11,6 +11,7 @@
 #include "speaku2/core/error.hpp"
 #include "speaku2/core/phoneme.hpp"
 #include "speaku2/core/script.hpp"
+#include "speaku2/core/text.hpp"
 #include "speaku2/core/viseme_schema.hpp"
 
 namespace speaku2::pipeline {
@@ -110,13 +111,6 @@ double median(std::vector<double> v) {
   return v.size() % 2 ? v[m] : (v[m - 1] + v[m]) / 2;
 }
 
-std::string fixed(double v, int d) {
-  std::ostringstream os;
-  os.setf(std::ios::fixed);
-  os.precision(d);
-  os << v;
-  return os.str();
-}
 
 }  // namespace
 
@@ -379,18 +373,18 @@ std::string formatScores(const std::vector<SetScore>& sets, const std::string& a
         "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& s : sets) {
     os << "| " << s.name << " | " << aligner << " | " << s.files.size() << " | " << s.labelWords << " | "
-       << s.missed << " | " << s.failedFiles << " | " << fixed(s.meanMs, 1) << " | " << fixed(s.medianMs, 1)
-       << " | " << fixed(100 * s.within20, 1) << "% | " << fixed(100 * s.within50, 1) << "% | "
-       << fixed(100 * s.within100, 1) << "% | " << s.worstFile << " (" << fixed(s.worstFileMeanMs, 1)
-       << ") | " << fixed(100 * s.visemeAgreement, 1) << "% | " << fixed(s.realTimeFactor, 4) << " |\n";
+       << s.missed << " | " << s.failedFiles << " | " << core::fixedDecimals(s.meanMs, 1) << " | " << core::fixedDecimals(s.medianMs, 1)
+       << " | " << core::fixedDecimals(100 * s.within20, 1) << "% | " << core::fixedDecimals(100 * s.within50, 1) << "% | "
+       << core::fixedDecimals(100 * s.within100, 1) << "% | " << s.worstFile << " (" << core::fixedDecimals(s.worstFileMeanMs, 1)
+       << ") | " << core::fixedDecimals(100 * s.visemeAgreement, 1) << "% | " << core::fixedDecimals(s.realTimeFactor, 4) << " |\n";
   }
   if (perFile) {
     os << "\n| file | words | matched | mean ms | median ms | viseme agreement | error |\n"
           "|---|---|---|---|---|---|---|\n";
     for (const auto& s : sets) {
       for (const auto& f : s.files) {
-        os << "| " << f.name << " | " << f.labelWords << " | " << f.matched << " | " << fixed(f.meanMs(), 1)
-           << " | " << fixed(median(f.errorsMs), 1) << " | " << fixed(100 * f.visemeAgreement, 1) << "% | "
+        os << "| " << f.name << " | " << f.labelWords << " | " << f.matched << " | " << core::fixedDecimals(f.meanMs(), 1)
+           << " | " << core::fixedDecimals(median(f.errorsMs), 1) << " | " << core::fixedDecimals(100 * f.visemeAgreement, 1) << "% | "
            << f.error << " |\n";
       }
     }

@@ -5,31 +5,19 @@
 
 #include "speaku2/core/data.hpp"
 #include "speaku2/core/error.hpp"
+#include "speaku2/core/text.hpp"
 #include "speaku2/pipeline/batch.hpp"
 
 namespace speaku2::pipeline {
 namespace fs = std::filesystem;
 namespace {
 
-std::string lower(std::string_view s) {
-  std::string out(s);
-  for (char& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return out;
-}
-
-std::string trim(std::string_view s) {
-  std::size_t b = 0, e = s.size();
-  while (b < e && std::isspace(static_cast<unsigned char>(s[b]))) ++b;
-  while (e > b && std::isspace(static_cast<unsigned char>(s[e - 1]))) --e;
-  return std::string(s.substr(b, e - b));
-}
-
 std::vector<std::string> splitTabs(std::string_view line) {
   std::vector<std::string> out;
   std::size_t start = 0;
   while (true) {
     const std::size_t tab = line.find('\t', start);
-    out.push_back(trim(line.substr(start, tab == std::string_view::npos ? std::string_view::npos : tab - start)));
+    out.push_back(core::trimmed(line.substr(start, tab == std::string_view::npos ? std::string_view::npos : tab - start)));
     if (tab == std::string_view::npos) break;
     start = tab + 1;
   }
@@ -38,12 +26,12 @@ std::vector<std::string> splitTabs(std::string_view line) {
 
 bool isAudioExtension(const fs::path& p) {
   static const std::set<std::string> kAudio = {".wav", ".flac", ".ogg", ".aif", ".aiff"};
-  return kAudio.count(lower(p.extension().string())) > 0;
+  return kAudio.count(core::asciiLower(p.extension().string())) > 0;
 }
 
 // Speak U2's own text outputs, which may sit next to the inputs when OUTDIR is the input folder.
 bool isOwnOutput(const fs::path& p) {
-  const std::string n = lower(p.filename().string());
+  const std::string n = core::asciiLower(p.filename().string());
   for (const char* suffix : {".chart.txt", ".review.txt", ".labels.txt", ".words.txt"}) {
     const std::string s(suffix);
     if (n.size() > s.size() && n.compare(n.size() - s.size(), s.size(), s) == 0) return true;
@@ -78,11 +66,11 @@ BatchInputs parseManifest(std::string_view text, const fs::path& manifestPath) {
     ++lineNo;
     if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
     if (lineNo == 1 && line.size() >= 3 && line.substr(0, 3) == "\xEF\xBB\xBF") line.remove_prefix(3);
-    const std::string t = trim(line);
+    const std::string t = core::trimmed(line);
     if (t.empty() || t[0] == '#') continue;
     const auto cols = splitTabs(line);
     if (lineNo == 1 || !any) {
-      if (lower(cols[0]) == "audio" && cols.size() >= 2) continue;  // header line
+      if (core::asciiLower(cols[0]) == "audio" && cols.size() >= 2) continue;  // header line
     }
     any = true;
     BatchItem item;
@@ -118,8 +106,8 @@ BatchInputs parseManifest(std::string_view text, const fs::path& manifestPath) {
         settingError = "column " + std::to_string(c + 1) + " '" + cols[c] + "' is not key=value";
         break;
       }
-      const std::string key = lower(trim(cols[c].substr(0, eq)));
-      const std::string value = trim(cols[c].substr(eq + 1));
+      const std::string key = core::asciiLower(core::trimmed(cols[c].substr(0, eq)));
+      const std::string value = core::trimmed(cols[c].substr(eq + 1));
       const auto& names = manifestSettingNames();
       if (std::find(names.begin(), names.end(), key) == names.end()) {
         std::string list;
@@ -144,7 +132,7 @@ BatchInputs parseManifest(std::string_view text, const fs::path& manifestPath) {
     // Script: a file if it exists or looks like one, else inline text.
     const fs::path scriptFile = base / cols[1];
     std::error_code ec;
-    const bool looksLikeFile = lower(fs::path(cols[1]).extension().string()) == ".txt" &&
+    const bool looksLikeFile = core::asciiLower(fs::path(cols[1]).extension().string()) == ".txt" &&
                                cols[1].find(' ') == std::string::npos;
     if (fs::is_regular_file(scriptFile, ec) || looksLikeFile) {
       item.scriptPath = scriptFile;
@@ -194,7 +182,7 @@ BatchInputs collectFolder(const fs::path& folder, const std::optional<fs::path>&
     const std::string key = genericRelative(fs::path(p).replace_extension(), folder);
     if (isAudioExtension(p)) {
       if (!audio.emplace(key, p).second) audioDupes.emplace_back(key, p);
-    } else if (lower(p.extension().string()) == ".txt" && !isOwnOutput(p)) {
+    } else if (core::asciiLower(p.extension().string()) == ".txt" && !isOwnOutput(p)) {
       scripts.emplace(key, p);
     }
   }
@@ -256,7 +244,7 @@ BatchInputs collectInputs(const fs::path& input, const std::optional<fs::path>& 
 void markDuplicateNames(BatchInputs& inputs) {
   std::map<std::string, const BatchItem*> seen;
   for (auto& item : inputs.items) {
-    auto [it, fresh] = seen.emplace(lower(item.name), &item);
+    auto [it, fresh] = seen.emplace(core::asciiLower(item.name), &item);
     if (!fresh && item.error.empty()) {
       item.error = item.origin + ": duplicate output name '" + item.name + "' (also used by " +
                    it->second->origin + "); give one of them another name";

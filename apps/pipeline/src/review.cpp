@@ -5,21 +5,10 @@
 #include <cstdio>
 #include <sstream>
 
+#include "speaku2/core/text.hpp"
+
 namespace speaku2::pipeline {
 namespace {
-
-std::string fixed(double v, int decimals) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
-  return buf;
-}
-
-std::string cell(std::string s) {
-  for (char& c : s) {
-    if (c == '\t' || c == '\n' || c == '\r') c = ' ';
-  }
-  return s;
-}
 
 std::string_view issueName(ReviewIssue i) {
   switch (i) {
@@ -94,11 +83,11 @@ std::string formatReviewTsv(const std::vector<ReviewRow>& rows) {
   out << "rank\tissue\tword\tstart\tend\tconfidence\tsource\tedit\tword_index\tnote\n";
   int rank = 0;
   for (const auto& r : rows) {
-    out << ++rank << '\t' << issueName(r.issue) << '\t' << cell(r.word) << '\t'
-        << fixed(r.startSec, 3) << '\t' << fixed(r.endSec, 3) << '\t' << fixed(r.confidence, 3)
+    out << ++rank << '\t' << issueName(r.issue) << '\t' << core::tsvCell(r.word) << '\t'
+        << core::fixedDecimals(r.startSec, 3) << '\t' << core::fixedDecimals(r.endSec, 3) << '\t' << core::fixedDecimals(r.confidence, 3)
         << '\t' << r.source << '\t' << r.edit << '\t'
         << (r.wordIndex ? std::to_string(*r.wordIndex + 1) : std::string("-")) << '\t'
-        << cell(r.note) << '\n';
+        << core::tsvCell(r.note) << '\n';
   }
   return out.str();
 }
@@ -114,7 +103,7 @@ std::string formatReviewText(const std::vector<ReviewRow>& rows, std::string_vie
   }
   out << "Review of " << name << ": " << words << " words, " << mismatches
       << " suspected script mismatches, " << low << " low-confidence words (below "
-      << fixed(kReviewLowConfidence, 2) << ").\n";
+      << core::fixedDecimals(kReviewLowConfidence, 2) << ").\n";
   if (plan) {
     out << "Corrections from " << plan->correctionsPath.string() << " (" << plan->formatName << "): "
         << plan->count(WordEdit::Corrected) << " corrected, " << plan->count(WordEdit::Kept)
@@ -132,8 +121,8 @@ std::string formatReviewText(const std::vector<ReviewRow>& rows, std::string_vie
   out << "Listen to these first (times in seconds):\n";
   for (const auto& r : rows) {
     if (r.issue == ReviewIssue::None) break;
-    out << "  " << fixed(r.startSec, 3) << "-" << fixed(r.endSec, 3) << " s  '" << r.word << "'  "
-        << (r.issue == ReviewIssue::Mismatch ? "MISMATCH: " : "low confidence " + fixed(r.confidence, 2) + ": ")
+    out << "  " << core::fixedDecimals(r.startSec, 3) << "-" << core::fixedDecimals(r.endSec, 3) << " s  '" << r.word << "'  "
+        << (r.issue == ReviewIssue::Mismatch ? "MISMATCH: " : "low confidence " + core::fixedDecimals(r.confidence, 2) + ": ")
         << r.note << " (" << r.source << ")\n";
   }
   return out.str();
