@@ -1,7 +1,6 @@
 // `speaku2 batch` and `speaku2 batch-merge` as a user runs them: exit codes (0 all ok, 4 some
 // failed, 1 nothing to do), what is printed, the files written.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
 #include <cstdio>
 #include <filesystem>
@@ -14,23 +13,11 @@ namespace speaku2::pipeline {
 namespace {
 namespace fs = std::filesystem;
 using testing::addClip;
+using testing::CliRun;
 using testing::scratch;
 using testing::writeText;
 
-struct CliRun {
-  int exitCode;
-  std::string out;  ///< stdout and stderr
-};
-
-CliRun run(const std::string& args) {
-  const std::string cmd = std::string(SPEAKU2_BINARY) + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  char buf[4096];
-  while (std::size_t n = std::fread(buf, 1, sizeof buf, p)) out.append(buf, n);
-  const int status = pclose(p);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
+CliRun run(const std::string& args) { return testing::runSpeaku2(args); }
 
 TEST(BatchCli, FailedItemsGiveExitCode4AndTheOthersAreWritten) {
   const auto dir = scratch("batch_cli_partial");

@@ -1,5 +1,8 @@
 #pragma once
 // Helpers for the batch tests: a scratch folder per test with real clips from test_audio/.
+#include <sys/wait.h>
+
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -30,6 +33,22 @@ inline void addClip(const std::filesystem::path& dir, const std::string& clip, c
                              std::filesystem::copy_options::overwrite_existing);
   std::filesystem::copy_file(testAudio(clip + ".txt"), dir / (name + ".txt"),
                              std::filesystem::copy_options::overwrite_existing);
+}
+
+struct CliRun {
+  int exitCode;
+  std::string out;  ///< stdout and stderr, interleaved
+};
+
+/// Runs `SPEAKU2_BINARY args` through the shell with stderr merged into stdout.
+inline CliRun runSpeaku2(const std::string& args) {
+  const std::string cmd = std::string(SPEAKU2_BINARY) + " " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string out;
+  char buf[4096];
+  while (std::size_t n = std::fread(buf, 1, sizeof buf, p)) out.append(buf, n);
+  const int status = pclose(p);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
 }
 
 }  // namespace speaku2::pipeline::testing

@@ -2,7 +2,6 @@
 // NAME.words.tsv, sync again with the file; the word keeps the new times exactly, the review
 // report lists what to check first, bad files fail with exit code 1 and a message.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
 #include <cstdio>
 #include <filesystem>
@@ -17,23 +16,11 @@
 namespace speaku2::pipeline {
 namespace {
 namespace fs = std::filesystem;
+using testing::CliRun;
 using testing::scratch;
 using testing::writeText;
 
-struct CliRun {
-  int exitCode;
-  std::string out;
-};
-
-CliRun run(const std::string& args) {
-  const std::string cmd = std::string(SPEAKU2_BINARY) + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  char buf[4096];
-  while (std::size_t n = std::fread(buf, 1, sizeof buf, p)) out.append(buf, n);
-  const int status = pclose(p);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
+CliRun run(const std::string& args) { return testing::runSpeaku2(args); }
 
 TEST(CorrectionsCli, FixedWordIsKeptExactlyAndTheReviewSaysWhatHappened) {
   const auto dir = scratch("corrections_cli");
