@@ -41,13 +41,46 @@ constexpr double kEdgeHoldSec = 0.02;
 constexpr double kPauseSec = 0.03;
 }  // namespace
 
+namespace {
+/// audio::analyze's energy floor terms (features.cpp): 10·log10(ms + 1e-10), at least -100 dB.
+constexpr double kEnergyEpsilon = 1e-10;
+
+/// The edge evidence: frame energy only (energyDb, hopSec, frameSec, startSec = 0), the same
+/// numbers audio::analyze gives for kEdgeFrameMs / kEdgeHopMs / kEdgeHighPassHz (mean square of
+/// the high-passed samples of each frame). analyze also computes spectra, flux and the pitch
+/// autocorrelation for every frame, which the edges never read; at a 2.5 ms hop that was about
+/// 10% of the acoustic aligner's CPU time (docs/acoustic-aligner.md).
+audio::Features edgeFeatures(const audio::Signal& signal) {
+  const int rate = signal.sampleRateHz;
+  const auto frameLen = static_cast<std::size_t>(std::llround(kEdgeFrameMs * rate / 1000.0));
+  const auto hop = std::max<std::size_t>(1, static_cast<std::size_t>(std::llround(kEdgeHopMs * rate / 1000.0)));
+  audio::Features f;
+  f.hopSec = double(hop) / rate;
+  f.frameSec = double(frameLen) / rate;
+  f.startSec = 0.0;
+  f.sampleRateHz = rate;
+  std::vector<float> x = signal.samples;
+  if (x.empty() || frameLen == 0) return f;
+  audio::highPassInPlace(x, rate, kEdgeHighPassHz);
+  const std::size_t frames = x.size() <= frameLen ? 1 : 1 + (x.size() - frameLen) / hop;
+  f.energyDb.resize(frames);
+  for (std::size_t t = 0; t < frames; ++t) {
+    const std::size_t off = t * hop;
+    double sumSq = 0.0;
+    for (std::size_t i = 0; i < frameLen; ++i) {
+      const float v = off + i < x.size() ? x[off + i] : 0.0f;  // analyze pads with zeros
+      sumSq += double(v) * v;
+    }
+    f.energyDb[t] = float(std::max(audio::kEnergyFloorDb,
+                                   10.0 * std::log10(sumSq / double(frameLen) + kEnergyEpsilon)));
+  }
+  return f;
+}
+}  // namespace
+
 std::optional<EdgeEnergy> EdgeEnergy::of(const audio::Signal& signal) {
-  audio::FeatureOptions fo;
-  fo.frameMs = kEdgeFrameMs;
-  fo.hopMs = kEdgeHopMs;
-  fo.highPassHz = kEdgeHighPassHz;
   if (signal.durationSec() * 1000.0 < 4 * kEdgeFrameMs) return std::nullopt;
-  const auto f = audio::analyze(signal, fo);
+  const auto f = edgeFeatures(signal);
   if (f.size() < 4) return std::nullopt;
   EdgeEnergy e;
   e.energyDb = f.energyDb;
@@ -78,11 +111,7 @@ double confidenceFromScore(double acousticLn, int frames) {
 void refineEdges(const audio::Signal& signal, std::vector<core::TimedWord>& words,
                  const std::vector<bool>& movable) {
   if (words.empty()) return;
-  audio::FeatureOptions fo;
-  fo.frameMs = kEdgeFrameMs;
-  fo.hopMs = kEdgeHopMs;
-  fo.highPassHz = kEdgeHighPassHz;
-  const auto f = audio::analyze(signal, fo);
+  const auto f = edgeFeatures(signal);
   if (f.size() < 4) return;
   const double thr = estimateNoiseFloorDb(f) + kEdgeDbAboveFloor;
   const auto hold = static_cast<std::size_t>(std::lround(kEdgeHoldSec / f.hopSec));
