@@ -8,6 +8,7 @@
 #include <optional>
 #include <vector>
 
+#include "speaku2/audio/features.hpp"
 #include "speaku2/audio/signal.hpp"
 #include "speaku2/core/timing.hpp"
 
@@ -20,6 +21,14 @@ struct TimeSpan {
 
 /// Chunks shorter than this are not worth a cut (the decoder's edge errors would dominate), s.
 inline constexpr double kMinChunkSec = 2.0;
+
+/// Frame energy only, the same numbers as audio::analyze(signal, {frameMs, hopMs, highPassHz})
+/// gives in energyDb (mean square of the high-passed samples of each frame, dB, floor -100;
+/// highPassHz <= 0: no high-pass), with hopSec, frameSec, startSec = 0 set and the other tracks
+/// empty. analyze also computes spectra, flux and a pitch autocorrelation per frame, which the
+/// aligner's energy checks never read (they were about 15% of its CPU time).
+audio::Features energyFeatures(const audio::Signal& signal, double frameMs, double hopMs,
+                               double highPassHz);
 
 /// Centres of the pauses between speech islands (findSpeechIslands), seconds, in order.
 std::vector<double> pauseCentres(const audio::Signal& signal);

@@ -44,16 +44,13 @@ constexpr double kPauseSec = 0.03;
 namespace {
 /// audio::analyze's energy floor terms (features.cpp): 10·log10(ms + 1e-10), at least -100 dB.
 constexpr double kEnergyEpsilon = 1e-10;
+}  // namespace
 
-/// The edge evidence: frame energy only (energyDb, hopSec, frameSec, startSec = 0), the same
-/// numbers audio::analyze gives for kEdgeFrameMs / kEdgeHopMs / kEdgeHighPassHz (mean square of
-/// the high-passed samples of each frame). analyze also computes spectra, flux and the pitch
-/// autocorrelation for every frame, which the edges never read; at a 2.5 ms hop that was about
-/// 10% of the acoustic aligner's CPU time (docs/acoustic-aligner.md).
-audio::Features edgeFeatures(const audio::Signal& signal) {
+audio::Features energyFeatures(const audio::Signal& signal, double frameMs, double hopMs,
+                               double highPassHz) {
   const int rate = signal.sampleRateHz;
-  const auto frameLen = static_cast<std::size_t>(std::llround(kEdgeFrameMs * rate / 1000.0));
-  const auto hop = std::max<std::size_t>(1, static_cast<std::size_t>(std::llround(kEdgeHopMs * rate / 1000.0)));
+  const auto frameLen = static_cast<std::size_t>(std::llround(frameMs * rate / 1000.0));
+  const auto hop = std::max<std::size_t>(1, static_cast<std::size_t>(std::llround(hopMs * rate / 1000.0)));
   audio::Features f;
   f.hopSec = double(hop) / rate;
   f.frameSec = double(frameLen) / rate;
@@ -61,7 +58,7 @@ audio::Features edgeFeatures(const audio::Signal& signal) {
   f.sampleRateHz = rate;
   std::vector<float> x = signal.samples;
   if (x.empty() || frameLen == 0) return f;
-  audio::highPassInPlace(x, rate, kEdgeHighPassHz);
+  if (highPassHz > 0.0) audio::highPassInPlace(x, rate, highPassHz);
   const std::size_t frames = x.size() <= frameLen ? 1 : 1 + (x.size() - frameLen) / hop;
   f.energyDb.resize(frames);
   for (std::size_t t = 0; t < frames; ++t) {
@@ -75,6 +72,12 @@ audio::Features edgeFeatures(const audio::Signal& signal) {
                                    10.0 * std::log10(sumSq / double(frameLen) + kEnergyEpsilon)));
   }
   return f;
+}
+
+namespace {
+/// The edge evidence (energyFeatures at the edge resolution).
+audio::Features edgeFeatures(const audio::Signal& signal) {
+  return energyFeatures(signal, kEdgeFrameMs, kEdgeHopMs, kEdgeHighPassHz);
 }
 }  // namespace
 
