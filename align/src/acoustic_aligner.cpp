@@ -108,6 +108,17 @@ struct AcousticAligner::Impl {
   explicit Impl(const std::filesystem::path& model) : decoder(model, detail::PsSettings{}) {}
 
   std::unique_ptr<detail::PsDecoder> strict;  // loaded on the first suspicious path
+  std::unique_ptr<detail::PsDecoder> phone;   // phone pass with its own -ds, on first need
+
+  detail::PsDecoder& phoneDecoder(const AcousticOptions& o) {
+    if (o.phonePassDownsample <= 1) return decoder;
+    if (!phone) {
+      detail::PsSettings s;
+      s.ds = o.phonePassDownsample;
+      phone = std::make_unique<detail::PsDecoder>(o.modelDir, s);
+    }
+    return *phone;
+  }
 
   detail::PsDecoder& strictDecoder(const std::filesystem::path& model) {
     if (!strict) {
@@ -238,8 +249,19 @@ std::vector<DecodedWord> matchSubsequence(const std::vector<PsSegment>& segs,
 
 }  // namespace
 
+namespace {
+/// Options checked before the model loads.
+AcousticOptions validated(AcousticOptions o) {
+  if (o.phonePassDownsample < 1) {
+    throw InvalidArgument("acoustic: phonePassDownsample must be at least 1, got " +
+                          std::to_string(o.phonePassDownsample));
+  }
+  return o;
+}
+}  // namespace
+
 AcousticAligner::AcousticAligner(AcousticOptions options)
-    : options_(std::move(options)), impl_(std::make_unique<Impl>(options_.modelDir)) {}
+    : options_(validated(std::move(options))), impl_(std::make_unique<Impl>(options_.modelDir)) {}
 
 AcousticAligner::~AcousticAligner() = default;
 
@@ -517,7 +539,7 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
         // Phone pass: single-phone "words" in the order of the chosen pronunciations.
         // (Narrow phone-pass beams were tried: 10% less CPU, but on LJ001-0001 the phone path
         // then drifts up to 300 ms from the word path.)
-        auto& phoneDec = impl.decoder;
+        auto& phoneDec = impl.phoneDecoder(options_);
         std::string g = "#JSGF V1.0;\ngrammar phones;\npublic <utt> =";
         std::vector<std::pair<std::size_t, std::string>> seq;  // word index, phone
         for (std::size_t k = 0; k < got.size(); ++k) {

@@ -255,6 +255,48 @@ TEST(AcousticAligner, ScriptMuchShorterThanTheSpeechIsAnError) {
   }
 }
 
+TEST(AcousticAligner, DownsampledPhonePassKeepsWordsAndStaysNearTheFullPhonePass) {
+  if (!haveModel()) GTEST_SKIP() << "pocketsphinx-en-us not installed";
+  Prepared p = prepare("LJ001-0001");
+  AcousticOptions o;
+  o.fallback = std::make_shared<EnergyAligner>();
+  o.phonePassDownsample = 2;
+  const AcousticAligner fast(o);
+  const auto full = sharedAligner().align(p.input);
+  const auto chart = fast.align(p.input);
+  expectInvariants(chart, p.input.words.size(), p.signal.durationSec());
+  // The word pass runs on its own decoder: word times are the default's to the sample.
+  for (std::size_t i = 0; i < chart.words.size(); ++i) {
+    EXPECT_DOUBLE_EQ(chart.words[i].startSec, full.words[i].startSec) << chart.words[i].text;
+    EXPECT_DOUBLE_EQ(chart.words[i].endSec, full.words[i].endSec) << chart.words[i].text;
+  }
+  // Same phones; boundaries within 15 ms of the full pass on average (scores reused for one
+  // 10 ms frame in two).
+  ASSERT_EQ(chart.phones.size(), full.phones.size());
+  double sum = 0.0;
+  std::size_t spread = 0;
+  for (std::size_t i = 0; i < chart.phones.size(); ++i) {
+    EXPECT_EQ(chart.phones[i].phone, full.phones[i].phone);
+    sum += std::abs(chart.phones[i].endSec - full.phones[i].endSec) * 1000.0;
+    spread += chart.phones[i].confidence == 0.2;
+  }
+  EXPECT_LE(sum / double(chart.phones.size()), 15.0);
+  EXPECT_LT(spread, chart.phones.size() / 10) << "the phone path matched (phones not spread)";
+}
+
+TEST(AcousticAligner, PhonePassDownsampleBelowOneIsRejected) {
+  AcousticOptions o;
+  o.phonePassDownsample = 0;
+  try {
+    const AcousticAligner a(o);
+    FAIL() << "expected InvalidArgument";
+  } catch (const InvalidArgument& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("phonePassDownsample"), std::string::npos) << m;
+    EXPECT_NE(m.find("got 0"), std::string::npos) << m;
+  }
+}
+
 TEST(AcousticAligner, MissingModelNamesTheFolderAndTheFix) {
   AcousticOptions o;
   o.modelDir = "/nonexistent/speaku2-model";

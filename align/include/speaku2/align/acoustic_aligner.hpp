@@ -39,6 +39,12 @@ struct AcousticOptions {
   /// Decode phone boundaries too (second pass). false: phones spread inside each word by the
   /// decoder's word times only (no phones in the chart).
   bool phones = true;
+  /// Phone pass GMM downsampling (PocketSphinx -ds): 1 scores every 10 ms frame; 2 scores every
+  /// other frame and reuses the scores in between, on a decoder of its own (word times are not
+  /// affected). Measured (docs/acoustic-aligner.md): 2 takes the whole-process RTF from 0.028 to
+  /// 0.023 and changes viseme agreement by -0.3 (lj_), +1.7 (mfa_), -0.8 (praatio_), -0.4
+  /// (synth) points, so the default stays 1.
+  int phonePassDownsample = 1;
   /// Allow CMUdict variants (Pronunciation::variants) as alternatives in the grammar.
   bool variants = true;
   /// Move utterance-edge boundaries (word starts after and ends before a pause) to energy
