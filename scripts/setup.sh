@@ -30,6 +30,15 @@ npm_packages=(gltf-validator@2.0.0-dev.3.10)
 
 want=("${packages[@]}")
 [ "$mode" = test ] && want+=("${test_packages[@]}")
+# A machine that already has Node.js and npm from elsewhere (NodeSource, nvm) keeps them:
+# Debian's npm package conflicts with those.
+if command -v npm >/dev/null 2>&1 && command -v node >/dev/null 2>&1; then
+  kept=()
+  for p in "${want[@]}"; do
+    case "$p" in nodejs|npm) ;; *) kept+=("$p") ;; esac
+  done
+  want=("${kept[@]}")
+fi
 
 missing=()
 for p in "${want[@]}"; do
