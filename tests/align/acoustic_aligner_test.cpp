@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "speaku2/align/energy_aligner.hpp"
+#include "align_fixture.hpp"
 #include "speaku2/audio/signal.hpp"
 #include "speaku2/core/error.hpp"
 #include "speaku2/core/phonemizer.hpp"
@@ -24,6 +25,7 @@
 
 namespace speaku2::align {
 namespace {
+using namespace testing;
 
 /// Mean absolute error over word starts and ends per bundled clip, ms. The LJ dev-set mean is
 /// about 24 ms (docs/acoustic-aligner.md); single clips vary, so the bound is looser.
@@ -33,100 +35,6 @@ constexpr double kMinWithin50 = 0.85;
 /// Chunking small enough that LJ001-0001 (9.7 s, pauses at its commas) becomes several chunks.
 constexpr double kSmallChunkTargetSec = 3.0;
 constexpr double kSmallChunkMaxSec = 4.0;
-
-std::string testAudio(const std::string& name) {
-  return std::string(SPEAKU2_SOURCE_DIR) + "/test_audio/" + name;
-}
-
-std::string readText(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-struct Label {
-  double startSec, endSec;
-  std::string word;
-};
-
-std::vector<Label> readLabels(const std::string& path) {
-  std::vector<Label> out;
-  std::ifstream in(path);
-  std::string line;
-  while (std::getline(in, line)) {
-    std::istringstream row(line);
-    Label l;
-    std::string a, b;
-    if (std::getline(row, a, '\t') && std::getline(row, b, '\t') && std::getline(row, l.word)) {
-      l.startSec = std::stod(a);
-      l.endSec = std::stod(b);
-      out.push_back(l);
-    }
-  }
-  return out;
-}
-
-std::string lower(const std::string& s) {
-  std::string o;
-  for (unsigned char c : s) {
-    if (std::isalnum(c) || c == '\'') o.push_back(char(std::tolower(c)));
-  }
-  return o;
-}
-
-const core::Phonemizer& phonemizer() {
-  static const core::Phonemizer p;
-  return p;
-}
-
-struct Prepared {
-  audio::Signal signal;
-  AlignInput input;
-};
-
-Prepared prepare(const std::string& stem, const std::string& script = "") {
-  Prepared p;
-  p.signal = audio::loadAudio(testAudio(stem + ".wav"));
-  p.input.signal = &p.signal;
-  p.input.words = core::tokenizeScript(script.empty() ? readText(testAudio(stem + ".txt")) : script,
-                                       stem + ".txt");
-  for (const auto& w : p.input.words) p.input.pronunciations.push_back(phonemizer().pronounce(w.text));
-  p.input.sourceName = stem + ".wav";
-  return p;
-}
-
-void expectInvariants(const core::TimingChart& chart, std::size_t words, double endSec) {
-  ASSERT_EQ(chart.words.size(), words);
-  for (std::size_t i = 0; i < chart.words.size(); ++i) {
-    const auto& w = chart.words[i];
-    EXPECT_GE(w.startSec, 0.0) << w.text;
-    EXPECT_LE(w.endSec, endSec + 1e-9) << w.text;
-    EXPECT_LE(w.startSec, w.endSec) << w.text;
-    EXPECT_GE(w.confidence, 0.0) << w.text;
-    EXPECT_LE(w.confidence, 1.0) << w.text;
-    if (i > 0) {
-      EXPECT_GE(w.startSec, chart.words[i - 1].endSec - 1e-9) << "overlap at " << w.text;
-    }
-  }
-  for (std::size_t i = 0; i < chart.phones.size(); ++i) {
-    const auto& ph = chart.phones[i];
-    ASSERT_GE(ph.wordIndex, 0);
-    ASSERT_LT(ph.wordIndex, int(words));
-    const auto& w = chart.words[std::size_t(ph.wordIndex)];
-    EXPECT_LE(ph.startSec, ph.endSec);
-    EXPECT_GE(ph.startSec, w.startSec - 1e-9) << ph.phone << " of " << w.text;
-    EXPECT_LE(ph.endSec, w.endSec + 1e-9) << ph.phone << " of " << w.text;
-    EXPECT_GE(ph.confidence, 0.0);
-    EXPECT_LE(ph.confidence, 1.0);
-    if (i > 0) {
-      EXPECT_GE(ph.startSec, chart.phones[i - 1].endSec - 1e-9)
-          << "phone overlap: " << chart.phones[i - 1].phone << " of word " << chart.phones[i - 1].wordIndex
-          << " and " << ph.phone << " of word " << ph.wordIndex << " (" << chart.words[std::size_t(ph.wordIndex)].text
-          << " " << int(chart.words[std::size_t(ph.wordIndex)].source) << ")";
-    }
-  }
-}
 
 bool haveModel() { return AcousticAligner::modelInstalled(); }
 
@@ -147,13 +55,13 @@ TEST_P(AcousticAlignerOnLj, WordsAndPhonesLandWhereTheLabelsSay) {
   const std::string stem = GetParam();
   Prepared p = prepare(stem);
   const auto chart = sharedAligner().align(p.input);
-  expectInvariants(chart, p.input.words.size(), p.signal.durationSec());
+  expectInvariants(chart, p.input.words.size(), 0.0, p.signal.durationSec());
   const auto labels = readLabels(testAudio(stem + ".words.tsv"));
   ASSERT_EQ(labels.size(), chart.words.size()) << "the script and the labels must have the same words";
   double sum = 0.0;
   std::size_t within = 0;
   for (std::size_t i = 0; i < labels.size(); ++i) {
-    ASSERT_EQ(lower(chart.words[i].text), lower(labels[i].word));
+    ASSERT_EQ(labelSpelling(chart.words[i].text), labelSpelling(labels[i].word));
     EXPECT_EQ(chart.words[i].source, core::TimingSource::Acoustic) << labels[i].word;
     for (double e : {std::abs(chart.words[i].startSec - labels[i].startSec) * 1000.0,
                      std::abs(chart.words[i].endSec - labels[i].endSec) * 1000.0}) {
@@ -186,7 +94,7 @@ TEST(AcousticAligner, FailedChunkFallsBackForThatChunkOnly) {
   o.forceFailChunks = {1};
   const AcousticAligner a(o);
   const auto chart = a.align(p.input);
-  expectInvariants(chart, p.input.words.size(), p.signal.durationSec());
+  expectInvariants(chart, p.input.words.size(), 0.0, p.signal.durationSec());
   const auto stats = a.lastStats();
   ASSERT_GE(stats.chunks, 3u) << "the clip must be cut into several chunks for this test";
   EXPECT_EQ(stats.fallbackChunks, 1u);
@@ -233,7 +141,7 @@ TEST(AcousticAligner, WordNotInTheRecordingIsFlagged) {
   // LJ001-0002 says "in being comparatively modern."; the script adds a word nobody said.
   Prepared p = prepare("LJ001-0002", "in being extraordinarily comparatively modern.");
   const auto chart = sharedAligner().align(p.input);
-  expectInvariants(chart, p.input.words.size(), p.signal.durationSec());
+  expectInvariants(chart, p.input.words.size(), 0.0, p.signal.durationSec());
   ASSERT_EQ(chart.words.size(), 5u);
   EXPECT_TRUE(chart.words[2].flagged) << "'extraordinarily' is not in the recording, confidence "
                                       << chart.words[2].confidence;
@@ -264,7 +172,7 @@ TEST(AcousticAligner, DownsampledPhonePassKeepsWordsAndStaysNearTheFullPhonePass
   const AcousticAligner fast(o);
   const auto full = sharedAligner().align(p.input);
   const auto chart = fast.align(p.input);
-  expectInvariants(chart, p.input.words.size(), p.signal.durationSec());
+  expectInvariants(chart, p.input.words.size(), 0.0, p.signal.durationSec());
   // The word pass runs on its own decoder: word times are the default's to the sample.
   for (std::size_t i = 0; i < chart.words.size(); ++i) {
     EXPECT_DOUBLE_EQ(chart.words[i].startSec, full.words[i].startSec) << chart.words[i].text;

@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "align_fixture.hpp"
 #include "speaku2/audio/signal.hpp"
 #include "speaku2/core/error.hpp"
 #include "speaku2/core/phonemizer.hpp"
@@ -21,6 +22,7 @@
 
 namespace speaku2::align {
 namespace {
+using namespace testing;
 
 /// Mean absolute error over word starts and ends a bundled clip must stay under, ms. The dev-set
 /// mean is about 42 ms (docs/energy-aligner.md); single clips vary, so the bound is looser.
@@ -33,87 +35,6 @@ constexpr double kRangeEdgeToleranceSec = 0.12;
 /// A word starting with a stop starts at its closure: the label's start within this, ms.
 constexpr double kStopStartToleranceMs = 60.0;
 
-std::string testAudio(const std::string& name) {
-  return std::string(SPEAKU2_SOURCE_DIR) + "/test_audio/" + name;
-}
-
-std::string readText(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-struct Label {
-  double startSec, endSec;
-  std::string word;
-};
-
-std::vector<Label> readLabels(const std::string& path) {
-  std::vector<Label> out;
-  std::ifstream in(path);
-  std::string line;
-  while (std::getline(in, line)) {
-    std::istringstream row(line);
-    Label l;
-    std::string a, b;
-    if (std::getline(row, a, '\t') && std::getline(row, b, '\t') && std::getline(row, l.word)) {
-      l.startSec = std::stod(a);
-      l.endSec = std::stod(b);
-      out.push_back(l);
-    }
-  }
-  return out;
-}
-
-std::string lower(std::string s) {
-  std::string o;
-  for (unsigned char c : s) {
-    if (std::isalnum(c) || c == '\'') o.push_back(char(std::tolower(c)));
-  }
-  return o;
-}
-
-const core::Phonemizer& phonemizer() {
-  static const core::Phonemizer p;
-  return p;
-}
-
-struct Prepared {
-  audio::Signal signal;
-  AlignInput input;
-};
-
-Prepared prepare(const std::string& stem) {
-  Prepared p;
-  p.signal = audio::loadAudio(testAudio(stem + ".wav"));
-  p.input.signal = &p.signal;
-  p.input.words = core::tokenizeScript(readText(testAudio(stem + ".txt")), stem + ".txt");
-  for (const auto& w : p.input.words) p.input.pronunciations.push_back(phonemizer().pronounce(w.text));
-  p.input.sourceName = stem + ".wav";
-  return p;
-}
-
-void expectInvariants(const core::TimingChart& chart, std::size_t words, double startSec, double endSec) {
-  ASSERT_EQ(chart.words.size(), words);
-  for (std::size_t i = 0; i < chart.words.size(); ++i) {
-    const auto& w = chart.words[i];
-    EXPECT_GE(w.startSec, startSec - 1e-9) << w.text;
-    EXPECT_LE(w.endSec, endSec + 1e-9) << w.text;
-    EXPECT_LE(w.startSec, w.endSec) << w.text;
-    EXPECT_GE(w.confidence, 0.0) << w.text;
-    EXPECT_LE(w.confidence, 1.0) << w.text;
-    if (i > 0) {
-      EXPECT_GE(w.startSec, chart.words[i - 1].endSec - 1e-9) << "overlap at " << w.text;
-    }
-  }
-  for (const auto& ph : chart.phones) {
-    EXPECT_LE(ph.startSec, ph.endSec);
-    EXPECT_GE(ph.wordIndex, 0);
-    EXPECT_LT(ph.wordIndex, int(words));
-  }
-}
-
 class EnergyAlignerOnLj : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(EnergyAlignerOnLj, WordsLandWhereTheLabelsSay) {
@@ -125,7 +46,7 @@ TEST_P(EnergyAlignerOnLj, WordsLandWhereTheLabelsSay) {
   ASSERT_EQ(labels.size(), chart.words.size()) << "the script and the labels must have the same words";
   double sum = 0.0;
   for (std::size_t i = 0; i < labels.size(); ++i) {
-    ASSERT_EQ(lower(chart.words[i].text), lower(labels[i].word));
+    ASSERT_EQ(labelSpelling(chart.words[i].text), labelSpelling(labels[i].word));
     const double es = std::abs(chart.words[i].startSec - labels[i].startSec) * 1000.0;
     const double ee = std::abs(chart.words[i].endSec - labels[i].endSec) * 1000.0;
     EXPECT_LE(es, kMaxBoundaryErrorMs) << labels[i].word << " start";
