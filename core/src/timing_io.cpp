@@ -388,6 +388,9 @@ class JsonObjectWriter {
 /// Shortest decimal that reads back exactly, with a point (1 -> "1.0"), as JSON numbers.
 std::string jsonNumber(double x) { return formatDecimal(x, 1); }
 
+/// Confidences are estimates: three decimals say all they mean (0.901, not 0.9011776325981627).
+std::string jsonConfidence(double c) { return jsonNumber(std::round(c * 1000.0) / 1000.0); }
+
 std::string jsonArray(const std::vector<std::string>& items) {
   if (items.empty()) return "[]";
   std::string out = "[\n";
@@ -406,7 +409,7 @@ std::string formatJsonChart(const TimingChart& chart) {
     jw.string("word", w.text).raw("start", formatSeconds(w.startSec)).raw("end", formatSeconds(w.endSec));
     if (w.dominance) jw.raw("dominance", jsonNumber(*w.dominance));
     if (!w.emotion.empty()) jw.string("emotion", w.emotion);
-    jw.raw("confidence", jsonNumber(w.confidence))
+    jw.raw("confidence", jsonConfidence(w.confidence))
         .string("source", toString(w.source))
         .raw("flagged", w.flagged ? "true" : "false");
     words.push_back(jw.done());
@@ -423,7 +426,7 @@ std::string formatJsonChart(const TimingChart& chart) {
           .raw("start", formatSeconds(p.startSec))
           .raw("end", formatSeconds(p.endSec))
           .raw("word", std::to_string(p.wordIndex))
-          .raw("confidence", jsonNumber(p.confidence));
+          .raw("confidence", jsonConfidence(p.confidence));
       phones.push_back(jp.done());
     }
     doc.raw("phones", jsonArray(phones));
