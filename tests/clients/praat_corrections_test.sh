@@ -4,25 +4,8 @@
 # `sync --corrections` gives back exactly that boundary with the neighbours following
 # (docs/corrections.md).
 set -euo pipefail
-speaku2="${1:?usage: $0 PATH/TO/speaku2}"
-root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
-clip="$root/test_audio/LJ001-0002"
-tmp="$(mktemp -d "${TMPDIR:-/tmp}/speaku2-corrections.XXXXXX")"
-trap 'rm -rf "$tmp"' EXIT
-fail() {
-  echo "FAIL: $*" >&2
-  exit 1
-}
-# A missing Praat is a failure, not a skip: scripts/setup.sh test installs it.
-command -v praat >/dev/null 2>&1 || fail "praat is not installed; run: bash scripts/setup.sh test"
-# The energy aligner keeps the test fast and independent of the acoustic model.
-sync_clip() {
-  local out="$1"
-  shift
-  mkdir -p "$out"
-  "$speaku2" sync "$clip.wav" --script "$clip.txt" --aligner energy -q -o "$out" "$@" >/dev/null ||
-    fail "speaku2 sync $* exited with $?"
-}
+source "$(dirname "${BASH_SOURCE[0]}")/common.sh" "$1"
+need praat "Debian package praat"
 
 sync_clip "$tmp/out" --format textgrid,words,phones
 grid="$tmp/out/LJ001-0002.TextGrid"
