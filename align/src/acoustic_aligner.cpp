@@ -22,6 +22,19 @@ using detail::PsSegment;
 /// values keep more hypotheses), PocketSphinx's own suggestion for hard alignments.
 constexpr double kWideBeam = 1e-120;
 constexpr double kWideWordBeam = 1e-100;
+/// -silprob of the word pass (PocketSphinx default 0.005). The default makes a pause between
+/// words so expensive that the decoder stretches the word before or after over it; measured on
+/// the dev sets (docs/acoustic-aligner.md), 0.3 took lj_ 24.3 -> 23.2 ms, mfa_ 42.8 -> 41.8,
+/// synth 17.5 -> 14.7, praatio_ unchanged; 1.0 and 3.0 were worse on lj_.
+constexpr double kWordSilProb = 0.3;
+/// -topn of the word-pass decoders (PocketSphinx default 4): 3 scores a quarter fewer Gaussians
+/// per codebook, about 5% less CPU, with the same accuracy (lj_ +0.1 ms, mfa_ -0.4, synth and
+/// praatio_ unchanged); 2 loses 1-2 ms on lj_, mfa_ and praatio_.
+constexpr int kWordTopN = 3;
+/// Pause edges from the phone pass: a word start (end) with at least this much of the phone
+/// path's silence before (after) it, or at the edge of the phone pass, takes the phone path's
+/// time (see the phone pass below), s.
+constexpr double kPhonePauseSec = 0.03;
 /// -silprob of the strict retry (PocketSphinx default 0.005): measured on the dev sets, 1e-4
 /// recovers mfa_cold_corpus (550 -> 53 ms mean) but costs LJ about 1 ms when used everywhere,
 /// so it is used only for paths that hide speech in a pause.
@@ -48,6 +61,14 @@ constexpr std::size_t kPrefixWordMargin = 10;
 /// Words of a non-final chunk that end this close to its end are decoded again with the next
 /// chunk (the decoder's choice of where a prefix stops is least reliable at the tail), s.
 constexpr double kTailSec = 1.0;
+/// The phone pass's optional words between words: silence and noise (the en-us model's SIL
+/// and +NSN+; its +SPN+ "speech noise" made mfa_ worse, 45 -> 67 ms).
+constexpr std::pair<const char*, const char*> kGapWords[] = {{"gsil", "SIL"}, {"gnoise", "+NSN+"}};
+bool isGapWord(const std::string& w) {
+  for (const auto& [name, phone] : kGapWords)
+    if (w == name) return true;
+  return false;
+}
 /// Phone confidence of phones spread inside a word when the phone pass did not match.
 constexpr double kSpreadPhoneConfidence = 0.2;
 
@@ -105,16 +126,28 @@ struct AcousticAligner::Impl {
   std::map<std::string, std::string> nameByPron;  // "HH AH L OW|HH EH L OW" -> "w3"
   AcousticStats stats;
 
-  explicit Impl(const std::filesystem::path& model) : decoder(model, detail::PsSettings{}) {}
+  /// Settings of the word pass's first decoder. (The retries keep PocketSphinx's -topn and
+  /// their own -silprob: the strict retry with -topn 3 loses mfa_cold_corpus, 57 -> 815 ms.)
+  static detail::PsSettings wordSettings() {
+    detail::PsSettings s;
+    s.silprob = kWordSilProb;
+    s.topn = kWordTopN;
+    return s;
+  }
+
+  explicit Impl(const std::filesystem::path& model) : decoder(model, wordSettings()) {}
 
   std::unique_ptr<detail::PsDecoder> strict;  // loaded on the first suspicious path
-  std::unique_ptr<detail::PsDecoder> phone;   // phone pass with its own -ds, on first need
+  std::unique_ptr<detail::PsDecoder> phone;   // phone pass, loaded on first need
 
+  /// The phone pass has a decoder of its own: no filler loops (its grammar has explicit
+  /// silence and noise words between words), PocketSphinx's default -topn and -silprob, and
+  /// AcousticOptions::phonePassDownsample as -ds.
   detail::PsDecoder& phoneDecoder(const AcousticOptions& o) {
-    if (o.phonePassDownsample <= 1) return decoder;
     if (!phone) {
       detail::PsSettings s;
       s.ds = o.phonePassDownsample;
+      s.fillers = false;
       phone = std::make_unique<detail::PsDecoder>(o.modelDir, s);
     }
     return *phone;
@@ -536,13 +569,22 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
       }
 
       if (options_.phones) {
-        // Phone pass: single-phone "words" in the order of the chosen pronunciations.
-        // (Narrow phone-pass beams were tried: 10% less CPU, but on LJ001-0001 the phone path
-        // then drifts up to 300 ms from the word path.)
+        // Phone pass: single-phone "words" in the order of the chosen pronunciations, with
+        // optional silence and noise (kGapWords, repeatable) between words and at both ends
+        // instead of the decoder's filler loops, which would also allow a pause between the
+        // phones of a word. (Narrow phone-pass beams were tried: 10% less CPU, but on LJ001-0001
+        // the phone path then drifts up to 300 ms from the word path.)
         auto& phoneDec = impl.phoneDecoder(options_);
-        std::string g = "#JSGF V1.0;\ngrammar phones;\npublic <utt> =";
+        std::string gap = " (";
+        for (const auto& [name, phone] : kGapWords) {
+          phoneDec.addWord(name, {phone});
+          gap += std::string(gap.size() > 2 ? " | " : "") + name;
+        }
+        gap += ")*";
+        std::string g = "#JSGF V1.0;\ngrammar phones;\npublic <utt> =" + gap;
         std::vector<std::pair<std::size_t, std::string>> seq;  // word index, phone
         for (std::size_t k = 0; k < got.size(); ++k) {
+          if (k > 0) g += gap;
           const auto& pw = plan[next + got[k].offset];
           const auto& pr = pw.prons[std::size_t(got[k].variant) < pw.prons.size()
                                         ? std::size_t(got[k].variant) : 0];
@@ -552,14 +594,44 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
             seq.emplace_back(next + got[k].offset, ph);
           }
         }
-        g += ";\n";
+        g += gap + ";\n";
         const double p0 = std::max(ch.startSec, chart.words[next].startSec - 0.2);
         const double p1 = std::min(ch.endSec, chart.words[next + got.back().offset].endSec + 0.2);
         const auto phoneSegs = phoneDec.decode(g, toPcm(signal, p0, p1));
         std::vector<PsSegment> phs;
         for (const auto& s : phoneSegs)
-          if (!s.filler()) phs.push_back(s);
+          if (!s.filler() && !isGapWord(s.word)) phs.push_back(s);
         const bool phonesOk = phs.size() == seq.size();
+        if (phonesOk && options_.edgesFromPhonePass) {
+          // Pause edges from the phone path: the word pass's filler loops cost more than the
+          // phone grammar's optional silence, so next to a pause it tends to stretch a word over
+          // part of the silence; the phone path places those edges better on every dev set,
+          // while its inner word boundaries are worse (its single-phone words use word-edge
+          // triphones everywhere). Measured in docs/acoustic-aligner.md.
+          std::vector<double> ps(got.size()), pe(got.size());
+          for (std::size_t k = 0, q = 0; k < got.size(); ++k) {
+            const auto wi = next + got[k].offset;
+            const std::size_t first = q;
+            while (q < seq.size() && seq[q].first == wi) ++q;
+            ps[k] = p0 + phs[first].startFrame * kPsFrameSec + options_.boundaryOffsetSec;
+            pe[k] = p0 + (phs[q - 1].endFrame + 1) * kPsFrameSec + options_.boundaryOffsetSec;
+          }
+          for (std::size_t k = 0; k < got.size(); ++k) {
+            auto& w = chart.words[next + got[k].offset];
+            if (w.source == core::TimingSource::Locked) continue;
+            const bool pauseBefore = k == 0 || ps[k] - pe[k - 1] >= kPhonePauseSec;
+            const bool pauseAfter = k + 1 == got.size() || ps[k + 1] - pe[k] >= kPhonePauseSec;
+            if (pauseBefore) w.startSec = std::clamp(ps[k], ch.startSec, ch.endSec);
+            if (pauseAfter) w.endSec = std::clamp(pe[k], ch.startSec, ch.endSec);
+            w.endSec = std::max(w.endSec, w.startSec);
+          }
+          for (std::size_t k = 1; k < got.size(); ++k) {  // one edge moved, the other not
+            auto& a = chart.words[next + got[k - 1].offset];
+            auto& b = chart.words[next + got[k].offset];
+            if (b.startSec >= a.endSec) continue;
+            b.startSec = a.endSec = std::clamp(0.5 * (a.endSec + b.startSec), a.startSec, b.endSec);
+          }
+        }
         std::size_t j = 0;
         for (std::size_t k = 0; k < got.size(); ++k) {
           const auto wi = next + got[k].offset;

@@ -48,7 +48,7 @@ PsDecoder::PsDecoder(const std::filesystem::path& modelDir, const PsSettings& se
       "-hmm", hmm, "-dict", "/dev/null", "-remove_silence", "no", "-logfn", "/dev/null",
       "-frate", "100", "-beam", number(settings.beam), "-wbeam", number(settings.wbeam),
       "-pbeam", number(settings.pbeam), "-silprob", number(settings.silprob), "-topn", std::to_string(settings.topn),
-      "-ds", std::to_string(settings.ds)};
+      "-ds", std::to_string(settings.ds), "-fsgusefiller", settings.fillers ? "yes" : "no"};
   std::vector<char*> argv;
   static char program[] = "speaku2";
   argv.push_back(program);

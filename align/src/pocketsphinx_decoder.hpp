@@ -31,6 +31,9 @@ struct PsSettings {
   double silprob = 0.005; ///< -silprob, silence between words (PocketSphinx default)
   int topn = 4;          ///< -topn Gaussians per codebook (PTM model)
   int ds = 1;            ///< -ds frame downsampling of the GMM computation
+  /// -fsgusefiller: silence and noise loops at every grammar state. The phone pass turns it off
+  /// and puts its own optional silence/noise words between words only.
+  bool fillers = true;
 };
 
 /// One decoded segment: a grammar word or a filler ("<sil>", "[NOISE]", ...).

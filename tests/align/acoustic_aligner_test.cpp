@@ -163,23 +163,38 @@ TEST(AcousticAligner, ScriptMuchShorterThanTheSpeechIsAnError) {
   }
 }
 
+/// An aligner like the shared one, with `edit` applied to its options.
+template <class Edit>
+AcousticAligner alignerWith(Edit edit) {
+  AcousticOptions o;
+  o.fallback = std::make_shared<EnergyAligner>();
+  edit(o);
+  return AcousticAligner(o);
+}
+
 TEST(AcousticAligner, DownsampledPhonePassKeepsWordsAndStaysNearTheFullPhonePass) {
   if (!haveModel()) GTEST_SKIP() << "pocketsphinx-en-us not installed";
   Prepared p = prepare("LJ001-0001");
-  AcousticOptions o;
-  o.fallback = std::make_shared<EnergyAligner>();
-  o.phonePassDownsample = 2;
-  const AcousticAligner fast(o);
+  // The word pass runs on its own decoder: without pause edges from the phone path, word
+  // times do not depend on the phone pass's -ds at all.
+  const auto wordsOnly = alignerWith([](AcousticOptions& o) { o.edgesFromPhonePass = false; });
+  const auto fastWordsOnly = alignerWith([](AcousticOptions& o) {
+    o.edgesFromPhonePass = false;
+    o.phonePassDownsample = 2;
+  });
+  const auto a = wordsOnly.align(p.input);
+  const auto b = fastWordsOnly.align(p.input);
+  ASSERT_EQ(a.words.size(), b.words.size());
+  for (std::size_t i = 0; i < a.words.size(); ++i) {
+    EXPECT_DOUBLE_EQ(b.words[i].startSec, a.words[i].startSec) << a.words[i].text;
+    EXPECT_DOUBLE_EQ(b.words[i].endSec, a.words[i].endSec) << a.words[i].text;
+  }
+  // Same phones as the default (full phone pass, pause edges from it); boundaries within
+  // 15 ms of it on average (scores reused for one 10 ms frame in two).
+  const auto fast = alignerWith([](AcousticOptions& o) { o.phonePassDownsample = 2; });
   const auto full = sharedAligner().align(p.input);
   const auto chart = fast.align(p.input);
   expectInvariants(chart, p.input.words.size(), 0.0, p.signal.durationSec());
-  // The word pass runs on its own decoder: word times are the default's to the sample.
-  for (std::size_t i = 0; i < chart.words.size(); ++i) {
-    EXPECT_DOUBLE_EQ(chart.words[i].startSec, full.words[i].startSec) << chart.words[i].text;
-    EXPECT_DOUBLE_EQ(chart.words[i].endSec, full.words[i].endSec) << chart.words[i].text;
-  }
-  // Same phones; boundaries within 15 ms of the full pass on average (scores reused for one
-  // 10 ms frame in two).
   ASSERT_EQ(chart.phones.size(), full.phones.size());
   double sum = 0.0;
   std::size_t spread = 0;
@@ -190,6 +205,35 @@ TEST(AcousticAligner, DownsampledPhonePassKeepsWordsAndStaysNearTheFullPhonePass
   }
   EXPECT_LE(sum / double(chart.phones.size()), 15.0);
   EXPECT_LT(spread, chart.phones.size() / 10) << "the phone path matched (phones not spread)";
+}
+
+TEST(AcousticAligner, PauseEdgesFromThePhonePathLeaveInnerBoundariesAlone) {
+  if (!haveModel()) GTEST_SKIP() << "pocketsphinx-en-us not installed";
+  // LJ001-0001 has pauses at its commas: some word edges move to the phone path's times, the
+  // boundaries between touching words stay the word pass's exactly.
+  Prepared p = prepare("LJ001-0001");
+  const auto wordsOnly = alignerWith([](AcousticOptions& o) { o.edgesFromPhonePass = false; });
+  const auto a = wordsOnly.align(p.input);
+  const auto b = sharedAligner().align(p.input);
+  expectInvariants(b, p.input.words.size(), 0.0, p.signal.durationSec());
+  ASSERT_EQ(a.words.size(), b.words.size());
+  std::size_t moved = 0, inner = 0;
+  for (std::size_t i = 0; i < a.words.size(); ++i) {
+    moved += a.words[i].startSec != b.words[i].startSec || a.words[i].endSec != b.words[i].endSec;
+    // A boundary where both charts have the words touching, away from any pause in either.
+    if (i + 1 < a.words.size() && a.words[i].endSec == a.words[i + 1].startSec &&
+        b.words[i].endSec == b.words[i + 1].startSec &&
+        (i == 0 || (a.words[i - 1].endSec == a.words[i].startSec &&
+                    b.words[i - 1].endSec == b.words[i].startSec))) {
+      ++inner;
+      EXPECT_DOUBLE_EQ(b.words[i].endSec, a.words[i].endSec) << a.words[i].text;
+    }
+    // Edges move by at most a few frames.
+    EXPECT_NEAR(b.words[i].startSec, a.words[i].startSec, 0.25) << a.words[i].text;
+    EXPECT_NEAR(b.words[i].endSec, a.words[i].endSec, 0.25) << a.words[i].text;
+  }
+  EXPECT_GT(moved, 0u) << "LJ001-0001 starts after silence: its first word start comes from the phone path";
+  EXPECT_GT(inner, a.words.size() / 2);
 }
 
 TEST(AcousticAligner, PhonePassDownsampleBelowOneIsRejected) {

@@ -45,6 +45,9 @@ struct AcousticOptions {
   /// 0.023 and changes viseme agreement by -0.3 (lj_), +1.7 (mfa_), -0.8 (praatio_), -0.4
   /// (synth) points, so the default stays 1.
   int phonePassDownsample = 1;
+  /// Word starts after and ends before a pause of the phone path take the phone path's times
+  /// (needs `phones`). Measured in docs/acoustic-aligner.md: better or equal on every dev set.
+  bool edgesFromPhonePass = true;
   /// Allow CMUdict variants (Pronunciation::variants) as alternatives in the grammar.
   bool variants = true;
   /// Move utterance-edge boundaries (word starts after and ends before a pause) to energy
