@@ -35,6 +35,10 @@ constexpr int kWordTopN = 3;
 /// path's silence before (after) it, or at the edge of the phone pass, takes the phone path's
 /// time (see the phone pass below), s.
 constexpr double kPhonePauseSec = 0.03;
+/// Short chunks (AcousticOptions::contextCmnBelowSec) decode with the cepstral mean of the
+/// audio kCmnContextSec either side of them, when that adds at least kMinCmnContextSec, s.
+constexpr double kCmnContextSec = 5.0;
+constexpr double kMinCmnContextSec = 1.0;
 /// -silprob of the strict retry (PocketSphinx default 0.005): measured on the dev sets, 1e-4
 /// recovers mfa_cold_corpus (550 -> 53 ms mean) but costs LJ about 1 ms when used everywhere,
 /// so it is used only for paths that hide speech in a pause.
@@ -431,6 +435,18 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
                                          kPrefixWordMargin);
       const bool prefix = !last && offer > 1;
       const auto pcm = toPcm(signal, ch.startSec, ch.endSec);
+      // A short chunk (the span between two corrected words, the tail of a long recording)
+      // has too few frames for a cepstral mean of its own: the mean of the audio around it
+      // is used instead.
+      std::vector<float> cmnPrior;
+      if (ch.endSec - ch.startSec < options_.contextCmnBelowSec) {
+        const double a = std::max(0.0, ch.startSec - kCmnContextSec);
+        const double b = std::min(duration, ch.endSec + kCmnContextSec);
+        if ((b - a) - (ch.endSec - ch.startSec) >= kMinCmnContextSec) {
+          cmnPrior = impl.decoder.cepstralMean(toPcm(signal, a, b));
+        }
+      }
+      const std::vector<float>* prior = cmnPrior.empty() ? nullptr : &cmnPrior;
       const std::string grammar = wordGrammar(plan, next, offer, prefix);
       const bool forced = forcedFail(chunkCounter++);
       ++impl.stats.chunks;
@@ -439,7 +455,7 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
       std::vector<DecodedWord> got;
       std::vector<PsSegment> segs;
       if (!forced) {
-        segs = impl.decoder.decode(grammar, pcm);
+        segs = impl.decoder.decode(grammar, pcm, prior);
         got = matchWords(segs, plan, next, offer, prefix, &ok);
       }
       if (!ok) {
@@ -447,7 +463,7 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
         auto& wide = impl.wideDecoder(options_.modelDir);
         for (std::size_t i = next; i < next + offer; ++i) addToDecoder(wide, plan[i]);
         if (!forced) {
-          segs = wide.decode(grammar, pcm);
+          segs = wide.decode(grammar, pcm, prior);
           got = matchWords(segs, plan, next, offer, prefix, &ok);
         }
       }
@@ -455,7 +471,7 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
         // Every word optional: finds the words the recording does not say. Accepted when most
         // of the offered (last chunk) or at least one (prefix) word is found.
         auto& wide = impl.wideDecoder(options_.modelDir);
-        got = matchSubsequence(wide.decode(optionalGrammar(plan, next, offer), pcm), plan, next, offer);
+        got = matchSubsequence(wide.decode(optionalGrammar(plan, next, offer), pcm, prior), plan, next, offer);
         const std::size_t need =
             last ? std::max<std::size_t>(1, static_cast<std::size_t>(std::ceil(kMinFoundShare * double(offer))))
                  : 1;
@@ -474,7 +490,7 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
         auto& strict = impl.strictDecoder(options_.modelDir);
         for (std::size_t i = next; i < next + offer; ++i) addToDecoder(strict, plan[i]);
         bool strictOk = false;
-        auto strictGot = matchWords(strict.decode(grammar, pcm), plan, next, offer, prefix, &strictOk);
+        auto strictGot = matchWords(strict.decode(grammar, pcm, prior), plan, next, offer, prefix, &strictOk);
         if (strictOk) {
           got = std::move(strictGot);
         }
@@ -597,7 +613,7 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
         g += gap + ";\n";
         const double p0 = std::max(ch.startSec, chart.words[next].startSec - 0.2);
         const double p1 = std::min(ch.endSec, chart.words[next + got.back().offset].endSec + 0.2);
-        const auto phoneSegs = phoneDec.decode(g, toPcm(signal, p0, p1));
+        const auto phoneSegs = phoneDec.decode(g, toPcm(signal, p0, p1), prior);
         std::vector<PsSegment> phs;
         for (const auto& s : phoneSegs)
           if (!s.filler() && !isGapWord(s.word)) phs.push_back(s);

@@ -3,6 +3,9 @@
 
 #include <pocketsphinx.h>
 #include <sphinxbase/cmd_ln.h>
+#include <sphinxbase/cmn.h>
+#include <sphinxbase/fe.h>
+#include <sphinxbase/feat.h>
 #include <sphinxbase/logmath.h>
 
 #include <cstdio>
@@ -78,12 +81,62 @@ void PsDecoder::addWord(const std::string& name, const std::vector<std::string>&
   words_.insert(name);
 }
 
+std::vector<float> PsDecoder::cepstralMean(const std::vector<std::int16_t>& pcm) {
+  fe_t* fe = ps_get_fe(ps_.get());
+  const int n = fe_get_output_size(fe);
+  std::vector<double> sum(std::size_t(n), 0.0);
+  std::size_t frames = 0;
+  constexpr int kBlock = 256;  // frames per fe_process_frames call
+  std::vector<mfcc_t> buf(std::size_t(kBlock) * std::size_t(n));
+  std::vector<mfcc_t*> rows(kBlock);
+  for (int i = 0; i < kBlock; ++i) rows[std::size_t(i)] = buf.data() + std::size_t(i) * std::size_t(n);
+  auto add = [&](const mfcc_t* row) {
+    for (int k = 0; k < n; ++k) sum[std::size_t(k)] += double(row[k]);
+    ++frames;
+  };
+  if (fe_start_utt(fe) < 0) throw Error("acoustic: the PocketSphinx front end would not start");
+  const std::int16_t* p = pcm.data();
+  std::size_t left = pcm.size();
+  while (left > 0) {
+    int32 got = kBlock;
+    if (fe_process_frames(fe, &p, &left, rows.data(), &got, nullptr) < 0) {
+      throw Error("acoustic: the PocketSphinx front end could not process the audio");
+    }
+    for (int i = 0; i < got; ++i) add(rows[std::size_t(i)]);
+    if (got == 0) break;  // the rest is shorter than a frame (kept for fe_end_utt)
+  }
+  int32 tail = 0;
+  fe_end_utt(fe, rows[0], &tail);
+  if (tail > 0) add(rows[0]);
+  std::vector<float> mean(std::size_t(n), 0.0f);
+  if (frames > 0) {
+    for (int k = 0; k < n; ++k) mean[std::size_t(k)] = float(sum[std::size_t(k)] / double(frames));
+  }
+  return mean;
+}
+
 std::vector<PsSegment> PsDecoder::decode(const std::string& jsgf,
-                                         const std::vector<std::int16_t>& pcm) {
+                                         const std::vector<std::int16_t>& pcm,
+                                         const std::vector<float>* cmnPrior) {
   if (ps_set_jsgf_string(ps_.get(), "align", jsgf.c_str()) < 0) {
     throw Error("acoustic: PocketSphinx rejected the alignment grammar:\n" + jsgf);
   }
   if (ps_set_search(ps_.get(), "align") < 0) throw Error("acoustic: cannot activate the grammar");
+  // With a prior, this utterance uses live CMN started from the prior mean (the model's batch
+  // CMN would take the mean of a short chunk alone); the decoder's own mode is restored after.
+  feat_t* feat = ps_get_feat(ps_.get());
+  const cmn_type_t cmnMode = feat->cmn;
+  struct Restore {
+    feat_t* f;
+    cmn_type_t mode;
+    ~Restore() { f->cmn = mode; }
+  } restore{feat, cmnMode};
+  if (cmnPrior != nullptr && cmnMode != CMN_NONE &&
+      cmnPrior->size() == std::size_t(fe_get_output_size(ps_get_fe(ps_.get())))) {
+    std::vector<mfcc_t> prior(cmnPrior->begin(), cmnPrior->end());
+    feat->cmn = CMN_LIVE;
+    cmn_live_set(feat->cmn_struct, prior.data());
+  }
   if (ps_start_utt(ps_.get()) < 0) throw Error("acoustic: ps_start_utt failed");
   if (ps_process_raw(ps_.get(), pcm.data(), pcm.size(), FALSE, TRUE) < 0) {
     ps_end_utt(ps_.get());

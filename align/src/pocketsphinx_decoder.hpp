@@ -61,7 +61,14 @@ class PsDecoder {
   /// Decodes 16-bit mono samples at 16 kHz against a JSGF grammar. Returns the best path's
   /// segments in time order (empty if the decoder found no path). Throws Error if PocketSphinx
   /// rejects the grammar or the audio.
-  std::vector<PsSegment> decode(const std::string& jsgf, const std::vector<std::int16_t>& pcm);
+  /// `cmnPrior`: when given, the cepstral mean normalisation starts from this mean (from
+  /// cepstralMean() of the audio around a short chunk) instead of the chunk's own mean.
+  std::vector<PsSegment> decode(const std::string& jsgf, const std::vector<std::int16_t>& pcm,
+                                const std::vector<float>* cmnPrior = nullptr);
+
+  /// Mean cepstrum (the front end's 13 MFCCs) of 16-bit mono samples at 16 kHz, as batch CMN
+  /// would compute it for an utterance of these samples.
+  std::vector<float> cepstralMean(const std::vector<std::int16_t>& pcm);
 
  private:
   struct Closer {

@@ -12,6 +12,7 @@
 #include <cctype>
 #include <cmath>
 #include <fstream>
+#include <iostream>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -234,6 +235,53 @@ TEST(AcousticAligner, PauseEdgesFromThePhonePathLeaveInnerBoundariesAlone) {
   }
   EXPECT_GT(moved, 0u) << "LJ001-0001 starts after silence: its first word start comes from the phone path";
   EXPECT_GT(inner, a.words.size() / 2);
+}
+
+/// Mean error (ms) of single words re-aligned between neighbours locked at their label times
+/// (every other word of the bundled clips, one at a time), and how many were flagged.
+struct SingleWordSpans {
+  double meanMs = 0.0;
+  std::size_t flagged = 0, words = 0;
+};
+SingleWordSpans alignSingleWordSpans(const AcousticAligner& aligner) {
+  SingleWordSpans r;
+  double sum = 0.0;
+  for (const std::string stem : {"LJ001-0001", "LJ001-0002", "LJ001-0003"}) {
+    Prepared p = prepare(stem);
+    const auto labels = readLabels(testAudio(stem + ".words.tsv"));
+    EXPECT_EQ(labels.size(), p.input.words.size());
+    for (std::size_t k = 0; k < labels.size(); k += 2) {
+      AlignInput in = p.input;
+      for (std::size_t i = 0; i < labels.size(); ++i) {
+        const double end = p.signal.durationSec();  // labels may run a few us past the audio
+        if (i != k) in.locks.push_back({i, std::min(labels[i].startSec, end), std::min(labels[i].endSec, end)});
+      }
+      const auto chart = aligner.align(in);
+      expectInvariants(chart, in.words.size(), 0.0, p.signal.durationSec());
+      const auto& w = chart.words[k];
+      sum += (std::abs(w.startSec - labels[k].startSec) + std::abs(w.endSec - labels[k].endSec)) * 500.0;
+      r.flagged += w.flagged;
+      ++r.words;
+    }
+  }
+  r.meanMs = sum / double(r.words);
+  return r;
+}
+
+TEST(AcousticAligner, OneWordBetweenCorrectedNeighboursUsesTheCepstralMeanAroundIt) {
+  if (!haveModel()) GTEST_SKIP() << "pocketsphinx-en-us not installed";
+  // A span of one word between locked words is a few hundred ms: too little speech for its own
+  // cepstral mean. With the mean of the audio around it the word lands closer to its label
+  // (dev lj_: 14.1 -> 11.3 ms mean; docs/acoustic-aligner.md).
+  const auto own = alignerWith([](AcousticOptions& o) { o.contextCmnBelowSec = 0.0; });
+  const SingleWordSpans withContext = alignSingleWordSpans(sharedAligner());
+  const SingleWordSpans withOwn = alignSingleWordSpans(own);
+  std::cout << "single-word spans: " << withContext.words << " words, mean error "
+            << withContext.meanMs << " ms (own mean: " << withOwn.meanMs << " ms), flagged "
+            << withContext.flagged << " (own mean: " << withOwn.flagged << ")\n";
+  EXPECT_LE(withContext.meanMs, 15.0);
+  EXPECT_LE(withContext.meanMs, withOwn.meanMs);
+  EXPECT_LE(withContext.flagged, withOwn.flagged);
 }
 
 TEST(AcousticAligner, PhonePassDownsampleBelowOneIsRejected) {

@@ -48,6 +48,11 @@ struct AcousticOptions {
   /// Word starts after and ends before a pause of the phone path take the phone path's times
   /// (needs `phones`). Measured in docs/acoustic-aligner.md: better or equal on every dev set.
   bool edgesFromPhonePass = true;
+  /// Chunks shorter than this (seconds; typically the span between two corrected words)
+  /// decode with the cepstral mean of the 5 s of audio around them instead of their own, which
+  /// a few hundred milliseconds of speech cannot estimate. Measured (docs/acoustic-aligner.md):
+  /// one word re-aligned between locked neighbours, lj_: 14.1 -> 11.3 ms mean error. 0: off.
+  double contextCmnBelowSec = 3.0;
   /// Allow CMUdict variants (Pronunciation::variants) as alternatives in the grammar.
   bool variants = true;
   /// Move utterance-edge boundaries (word starts after and ends before a pause) to energy
