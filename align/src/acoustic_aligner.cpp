@@ -132,14 +132,15 @@ struct AcousticAligner::Impl {
 
   /// Settings of the word pass's first decoder. (The retries keep PocketSphinx's -topn and
   /// their own -silprob: the strict retry with -topn 3 loses mfa_cold_corpus, 57 -> 815 ms.)
-  static detail::PsSettings wordSettings() {
+  static detail::PsSettings wordSettings(const AcousticOptions& o) {
     detail::PsSettings s;
     s.silprob = kWordSilProb;
     s.topn = kWordTopN;
+    s.ds = o.wordPassDownsample;
     return s;
   }
 
-  explicit Impl(const std::filesystem::path& model) : decoder(model, wordSettings()) {}
+  explicit Impl(const AcousticOptions& o) : decoder(o.modelDir, wordSettings(o)) {}
 
   std::unique_ptr<detail::PsDecoder> strict;  // loaded on the first suspicious path
   std::unique_ptr<detail::PsDecoder> phone;   // phone pass, loaded on first need
@@ -293,12 +294,16 @@ AcousticOptions validated(AcousticOptions o) {
     throw InvalidArgument("acoustic: phonePassDownsample must be at least 1, got " +
                           std::to_string(o.phonePassDownsample));
   }
+  if (o.wordPassDownsample < 1) {
+    throw InvalidArgument("acoustic: wordPassDownsample must be at least 1, got " +
+                          std::to_string(o.wordPassDownsample));
+  }
   return o;
 }
 }  // namespace
 
 AcousticAligner::AcousticAligner(AcousticOptions options)
-    : options_(validated(std::move(options))), impl_(std::make_unique<Impl>(options_.modelDir)) {}
+    : options_(validated(std::move(options))), impl_(std::make_unique<Impl>(options_)) {}
 
 AcousticAligner::~AcousticAligner() = default;
 

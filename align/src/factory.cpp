@@ -55,6 +55,15 @@ void registerBuiltinAligners(Registry& r) {
                   return makeAcousticAligner(c, o);
                 },
                 acousticAvailable, 5});
+  // Both passes score every other frame: faster, somewhat less accurate (docs/acoustic-aligner.md).
+  addLocked(r, {"acoustic-fast",
+                [](const AlignerConfig& c) {
+                  AcousticOptions o;
+                  o.wordPassDownsample = 2;
+                  o.phonePassDownsample = 2;
+                  return makeAcousticAligner(c, o);
+                },
+                acousticAvailable, 4});
 }
 
 Registry& ready() {

@@ -284,6 +284,41 @@ TEST(AcousticAligner, OneWordBetweenCorrectedNeighboursUsesTheCepstralMeanAround
   EXPECT_LE(withContext.flagged, withOwn.flagged);
 }
 
+TEST(AcousticAligner, FastVariantScoresEveryOtherFrameAndStaysWithinTheBundledTolerances) {
+  if (!haveModel()) GTEST_SKIP() << "pocketsphinx-en-us not installed";
+  // "acoustic-fast": both passes with -ds 2 (RTF 0.019 instead of 0.027 on the one-minute
+  // benchmark, docs/acoustic-aligner.md); the same tolerances as the default on the bundled clips.
+  const auto fast = alignerWith([](AcousticOptions& o) {
+    o.wordPassDownsample = 2;
+    o.phonePassDownsample = 2;
+  });
+  for (const std::string stem : {"LJ001-0001", "LJ001-0002", "LJ001-0003"}) {
+    Prepared p = prepare(stem);
+    const auto chart = fast.align(p.input);
+    expectInvariants(chart, p.input.words.size(), 0.0, p.signal.durationSec());
+    const auto labels = readLabels(testAudio(stem + ".words.tsv"));
+    ASSERT_EQ(labels.size(), chart.words.size());
+    double sum = 0.0;
+    std::size_t within = 0;
+    for (std::size_t i = 0; i < labels.size(); ++i) {
+      for (double e : {std::abs(chart.words[i].startSec - labels[i].startSec) * 1000.0,
+                       std::abs(chart.words[i].endSec - labels[i].endSec) * 1000.0}) {
+        sum += e;
+        within += e <= 50.0;
+      }
+    }
+    EXPECT_LE(sum / double(2 * labels.size()), kMaxMeanErrorMs) << stem;
+    EXPECT_GE(double(within) / double(2 * labels.size()), kMinWithin50) << stem;
+    EXPECT_GT(chart.phones.size(), chart.words.size());
+  }
+}
+
+TEST(AcousticAligner, WordPassDownsampleBelowOneIsRejected) {
+  AcousticOptions o;
+  o.wordPassDownsample = 0;
+  EXPECT_THROW(AcousticAligner{o}, InvalidArgument);
+}
+
 TEST(AcousticAligner, PhonePassDownsampleBelowOneIsRejected) {
   AcousticOptions o;
   o.phonePassDownsample = 0;

@@ -45,6 +45,9 @@ struct AcousticOptions {
   /// 0.023 and changes viseme agreement by -0.3 (lj_), +1.7 (mfa_), -0.8 (praatio_), -0.4
   /// (synth) points, so the default stays 1.
   int phonePassDownsample = 1;
+  /// Word pass GMM downsampling (-ds of the word pass's first decoder; the retries keep 1).
+  /// 2 is the "acoustic-fast" aligner (docs/acoustic-aligner.md has its accuracy and speed).
+  int wordPassDownsample = 1;
   /// Word starts after and ends before a pause of the phone path take the phone path's times
   /// (needs `phones`). Measured in docs/acoustic-aligner.md: better or equal on every dev set.
   bool edgesFromPhonePass = true;
