@@ -42,7 +42,9 @@ void addSyncOptions(CLI::App* sub, SyncOptionArgs& args, const std::string& reco
   sub->add_option("--aligner", o.aligner,
                   "Word timing: " + joined(align::alignerNames(), " | ") +
                       "; auto = acoustic (PocketSphinx forced alignment) when the script is "
-                      "English and the en-us model is installed, else energy")
+                      "English and the en-us model is installed, else energy; acoustic-fast "
+                      "= acoustic scoring every other frame (1.5x faster, a little less "
+                      "accurate; docs/accuracy.md)")
       ->capture_default_str();
   sub->add_option("--strategy", o.strategy,
                   "Keyframe strategy: classic = the thesis' algorithm (docs/keyframes.md)")
