@@ -3,7 +3,9 @@
 #include <memory>
 
 #include "commands.hpp"
+#include "speaku2/align/factory.hpp"
 #include "speaku2/core/data.hpp"
+#include "speaku2/core/text.hpp"
 #include "speaku2/pipeline/eval.hpp"
 
 namespace {
@@ -13,6 +15,7 @@ struct EvalArgs {
   std::string aligner = "auto";
   std::string schema = "16";
   std::string out;
+  std::vector<std::string> exclude;
   bool perFile = false;
   bool quiet = false;
 };
@@ -25,7 +28,11 @@ SPEAKU2_COMMAND(80, [](CLI::App& app) {
               "[+ NAME.phones.tsv]); prints a Markdown table (docs/accuracy.md)");
   sub->add_option("--data", args->data, "Folder of labelled recordings")->required();
   sub->add_option("--prefix", args->prefixes, "File name prefix of a set (repeat for several sets)");
-  sub->add_option("--aligner", args->aligner, "auto | acoustic | energy | naive")->capture_default_str();
+  sub->add_option("--aligner", args->aligner, "Aligner to score: " + speaku2::core::joined(speaku2::align::alignerNames(), " | "))
+      ->capture_default_str();
+  sub->add_option("--exclude", args->exclude,
+                  "Leave out this file (name without .wav; repeat for several), e.g. a "
+                  "recording whose reference labels are wrong (bench/reference_errors.tsv)");
   sub->add_option("--schema", args->schema, "Viseme schema for frame agreement")->capture_default_str();
   sub->add_option("--out", args->out, "Also write the table to this file");
   sub->add_flag("--per-file", args->perFile, "One row per file as well");
@@ -40,6 +47,7 @@ SPEAKU2_COMMAND(80, [](CLI::App& app) {
     eo.prefixes = args->prefixes;
     eo.schema = args->schema;
     eo.progress = !args->quiet;
+    eo.exclude = args->exclude;
     const auto sets = pipeline::evaluate(session, eo);
     const std::string table = pipeline::formatScores(sets, session.alignerName(), args->perFile);
     std::cout << table;

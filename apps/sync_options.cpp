@@ -2,18 +2,12 @@
 #include "sync_options.hpp"
 
 #include "speaku2/align/factory.hpp"
+#include "speaku2/core/text.hpp"
 #include "speaku2/formats/format.hpp"
 
 namespace speaku2::apps {
-namespace {
 
-std::string joined(const std::vector<std::string>& names, const char* sep) {
-  std::string s;
-  for (const auto& n : names) s += (s.empty() ? "" : sep) + n;
-  return s;
-}
-
-}  // namespace
+using core::joined;
 
 void addSyncOptions(CLI::App* sub, SyncOptionArgs& args, const std::string& recordingWord) {
   auto& o = args.options;

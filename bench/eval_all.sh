@@ -6,6 +6,7 @@
 #   SPEAKU2=/work/build-x/apps/speaku2 DATA=/path/to/data JOBS=2 bash bench/eval_all.sh
 #   ALIGNERS="energy acoustic" bash bench/eval_all.sh
 #   PER_FILE=1 bash bench/eval_all.sh           # also one table per (set, aligner) with every file
+#   EXCLUDE_REFERENCE_ERRORS=1 bash bench/eval_all.sh  # leave out bench/reference_errors.tsv's files
 #
 # Prints one Markdown table, rows grouped by set, one row per aligner. Columns: boundaries are
 # word starts and ends of the words matched between script and labels; "missed" counts labelled
@@ -41,6 +42,16 @@ run_one() {
     args=(--data "$data/dev" --prefix "$set")
   fi
   [ -n "${PER_FILE:-}" ] && args+=(--per-file)
+  if [ -n "${EXCLUDE_REFERENCE_ERRORS:-}" ]; then
+    local name
+    while IFS=$'\t' read -r name _; do
+      case "$name" in ''|'#'*) continue ;; esac
+      # Only names of this set (and folder) exist there; --exclude rejects unknown names.
+      if [ -f "${args[1]}/$name.wav" ] && { [ "$set" = synth ] || [[ "$name" == "$set"* ]]; }; then
+        args+=(--exclude "$name")
+      fi
+    done < "$root/bench/reference_errors.tsv"
+  fi
   "$bin" eval "${args[@]}" --aligner "$a" > "$tmp/$a.$set.md" 2> "$tmp/$a.$set.err" ||
     { echo "eval_all: '$a' on $set failed:" >&2; cat "$tmp/$a.$set.err" >&2; return 1; }
 }
@@ -66,7 +77,9 @@ done
 rev="$(git -C "$root" rev-parse --short HEAD 2>/dev/null || echo unknown)"
 # The binary may be built from a tree with local changes: say so rather than cite a commit.
 git -C "$root" diff --quiet HEAD -- core audio align apps 2>/dev/null || rev="$rev+local-changes"
-echo "Accuracy of word boundaries against independent labels (bench/eval_all.sh, commit $rev, $(date -u +%Y-%m-%d), $(( $(date +%s) - start )) s wall with JOBS=$jobs)"
+excl=""
+[ -n "${EXCLUDE_REFERENCE_ERRORS:-}" ] && excl=", without the files of bench/reference_errors.tsv"
+echo "Accuracy of word boundaries against independent labels (bench/eval_all.sh, commit $rev, $(date -u +%Y-%m-%d), $(( $(date +%s) - start )) s wall with JOBS=$jobs$excl)"
 echo
 first="${aligners[0]}"
 sed -n '1,2p' "$tmp/$first.lj_.md"

@@ -40,4 +40,13 @@ std::string tsvCell(std::string s) {
   return s;
 }
 
+std::string joined(const std::vector<std::string>& items, std::string_view sep) {
+  std::string s;
+  for (const auto& item : items) {
+    if (!s.empty()) s += sep;
+    s += item;
+  }
+  return s;
+}
+
 }  // namespace speaku2::core

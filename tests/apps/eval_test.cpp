@@ -227,6 +227,29 @@ TEST(Evaluate, EmptyFolderIsAnInputError) {
   }
 }
 
+TEST(Evaluate, ExcludedFilesAreLeftOutAndAnUnknownNameIsAnInputError) {
+  registerTestAligners();
+  pipeline::SyncOptions so;
+  so.aligner = "labels+30ms";
+  pipeline::Session session(so);
+  pipeline::EvalOptions eo;
+  eo.dataDir = bundle();
+  eo.prefixes = {"LJ"};
+  eo.exclude = {"LJ001-0002"};
+  const auto sets = pipeline::evaluate(session, eo);
+  ASSERT_EQ(sets.size(), 1u);
+  EXPECT_EQ(sets[0].files.size(), 2u);
+  EXPECT_EQ(sets[0].labelWords, 27u + 24u);
+  for (const auto& f : sets[0].files) EXPECT_NE(f.name, "LJ001-0002");
+  eo.exclude = {"LJ001-0002", "LJ001-9999"};
+  try {
+    (void)pipeline::evaluate(session, eo);
+    FAIL() << "no throw";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("--exclude LJ001-9999"), std::string::npos) << e.what();
+  }
+}
+
 TEST(EvalCli, PrintsTheMarkdownTable) {
   ScratchDir out("eval-cli");
   const auto r = test::runCli({"eval", "--data", bundle().string(), "--prefix", "LJ", "--aligner", "energy",

@@ -247,11 +247,25 @@ std::vector<SetScore> evaluate(const Session& session, const EvalOptions& option
                      "NAME.words.tsv (e.g. ../shared/data/dev)");
   }
   std::vector<fs::path> wavs;
+  std::vector<std::string> excluded;
   for (const auto& e : fs::directory_iterator(options.dataDir)) {
     const auto& p = e.path();
     if (p.extension() != ".wav") continue;
     const fs::path base = p.parent_path() / p.stem();
-    if (fs::exists(base.string() + ".txt") && fs::exists(base.string() + ".words.tsv")) wavs.push_back(p);
+    if (!fs::exists(base.string() + ".txt") || !fs::exists(base.string() + ".words.tsv")) continue;
+    if (std::find(options.exclude.begin(), options.exclude.end(), p.stem().string()) !=
+        options.exclude.end()) {
+      excluded.push_back(p.stem().string());
+      continue;
+    }
+    wavs.push_back(p);
+  }
+  for (const auto& name : options.exclude) {
+    if (std::find(excluded.begin(), excluded.end(), name) == excluded.end()) {
+      throw InputError("eval: --exclude " + name + ": " + options.dataDir.string() +
+                       " has no labelled recording of that name (give the file name without "
+                       ".wav, e.g. lj_LJ001-0026)");
+    }
   }
   std::sort(wavs.begin(), wavs.end());
   const std::vector<std::string> prefixes = options.prefixes.empty() ? std::vector<std::string>{""} : options.prefixes;

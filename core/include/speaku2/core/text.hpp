@@ -4,6 +4,7 @@
 
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace speaku2::core {
 
@@ -18,5 +19,8 @@ std::string fixedDecimals(double value, int decimals);
 
 /// `s` with TAB, CR and LF replaced by spaces, so it fits in one TSV cell.
 std::string tsvCell(std::string s);
+
+/// The items with `sep` between them ({"a", "b"}, " | " -> "a | b"), for help texts.
+std::string joined(const std::vector<std::string>& items, std::string_view sep);
 
 }  // namespace speaku2::core

@@ -76,6 +76,9 @@ struct EvalOptions {
   std::vector<std::string> prefixes;  ///< file name prefixes; empty: every labelled file
   std::string schema = "16";          ///< viseme schema for frame agreement
   bool progress = false;              ///< a bar on stderr when it is a terminal
+  /// File names (stems, e.g. "lj_LJ001-0026") left out of every set: recordings whose
+  /// reference labels are known to be wrong (bench/reference_errors.tsv says why).
+  std::vector<std::string> exclude;
 };
 
 /// Scores every NAME.wav in dataDir that has NAME.txt and NAME.words.tsv (and, for visemes,
