@@ -49,21 +49,15 @@ const AcousticAligner& sharedAligner() {
   return a;
 }
 
-class AcousticAlignerOnLj : public ::testing::TestWithParam<std::string> {};
-
-TEST_P(AcousticAlignerOnLj, WordsAndPhonesLandWhereTheLabelsSay) {
-  if (!haveModel()) GTEST_SKIP() << "pocketsphinx-en-us not installed";
-  const std::string stem = GetParam();
-  Prepared p = prepare(stem);
-  const auto chart = sharedAligner().align(p.input);
-  expectInvariants(chart, p.input.words.size(), 0.0, p.signal.durationSec());
+/// The chart's words against test_audio/<stem>.words.tsv: same words, mean error and share
+/// within 50 ms inside the bundled-clip tolerances.
+void expectNearLabels(const core::TimingChart& chart, const std::string& stem) {
   const auto labels = readLabels(testAudio(stem + ".words.tsv"));
   ASSERT_EQ(labels.size(), chart.words.size()) << "the script and the labels must have the same words";
   double sum = 0.0;
   std::size_t within = 0;
   for (std::size_t i = 0; i < labels.size(); ++i) {
     ASSERT_EQ(labelSpelling(chart.words[i].text), labelSpelling(labels[i].word));
-    EXPECT_EQ(chart.words[i].source, core::TimingSource::Acoustic) << labels[i].word;
     for (double e : {std::abs(chart.words[i].startSec - labels[i].startSec) * 1000.0,
                      std::abs(chart.words[i].endSec - labels[i].endSec) * 1000.0}) {
       sum += e;
@@ -72,6 +66,18 @@ TEST_P(AcousticAlignerOnLj, WordsAndPhonesLandWhereTheLabelsSay) {
   }
   EXPECT_LE(sum / double(2 * labels.size()), kMaxMeanErrorMs) << stem;
   EXPECT_GE(double(within) / double(2 * labels.size()), kMinWithin50) << stem;
+}
+
+class AcousticAlignerOnLj : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(AcousticAlignerOnLj, WordsAndPhonesLandWhereTheLabelsSay) {
+  if (!haveModel()) GTEST_SKIP() << "pocketsphinx-en-us not installed";
+  const std::string stem = GetParam();
+  Prepared p = prepare(stem);
+  const auto chart = sharedAligner().align(p.input);
+  expectInvariants(chart, p.input.words.size(), 0.0, p.signal.durationSec());
+  expectNearLabels(chart, stem);
+  for (const auto& w : chart.words) EXPECT_EQ(w.source, core::TimingSource::Acoustic) << w.text;
   // The phone pass gives every word its own phones (more phones than words).
   EXPECT_GT(chart.phones.size(), chart.words.size());
   for (const auto& w : chart.words) EXPECT_FALSE(w.flagged) << w.text << " matches the recording";
@@ -296,19 +302,7 @@ TEST(AcousticAligner, FastVariantScoresEveryOtherFrameAndStaysWithinTheBundledTo
     Prepared p = prepare(stem);
     const auto chart = fast.align(p.input);
     expectInvariants(chart, p.input.words.size(), 0.0, p.signal.durationSec());
-    const auto labels = readLabels(testAudio(stem + ".words.tsv"));
-    ASSERT_EQ(labels.size(), chart.words.size());
-    double sum = 0.0;
-    std::size_t within = 0;
-    for (std::size_t i = 0; i < labels.size(); ++i) {
-      for (double e : {std::abs(chart.words[i].startSec - labels[i].startSec) * 1000.0,
-                       std::abs(chart.words[i].endSec - labels[i].endSec) * 1000.0}) {
-        sum += e;
-        within += e <= 50.0;
-      }
-    }
-    EXPECT_LE(sum / double(2 * labels.size()), kMaxMeanErrorMs) << stem;
-    EXPECT_GE(double(within) / double(2 * labels.size()), kMinWithin50) << stem;
+    expectNearLabels(chart, stem);
     EXPECT_GT(chart.phones.size(), chart.words.size());
   }
 }
