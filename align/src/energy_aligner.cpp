@@ -13,6 +13,7 @@
 #include <string_view>
 
 #include "duration_model.hpp"
+#include "energy_pieces.hpp"
 #include "frame_scores.hpp"
 #include "snapping.hpp"
 #include "speaku2/core/error.hpp"
@@ -29,8 +30,17 @@ constexpr double kSlowestRate = 3.5;   // hesitant, slow spontaneous speech
 /// Context analysed around a sub-range for the noise floor and the islands, seconds (the
 /// segmenter's local floor window is 4 s).
 constexpr double kFloorContextSec = 4.0;
-/// Beyond this many frames x phones the programme runs per chunk between long pauses.
-constexpr double kMaxDpCells = 8e6;
+/// Up to this many frames x phones one programme places the whole script (one byte of back
+/// pointer per cell: 120 MB, about 5 min of read speech); beyond it the recording is aligned
+/// piece by piece between long pauses (energy_pieces.hpp), in memory and time linear in length.
+constexpr double kMaxDpCells = 1.2e8;
+/// Longest and shortest piece the coarse word-to-piece programme of a long recording works on,
+/// seconds; within these, sized as if two pieces were one programme of kMaxDpCells / 2 at the
+/// script's mean phone density. With 60 s most pieces hold several sentences; with a first
+/// design that checked each cut by the programme on the two pieces around it, 60 s was needed
+/// (10-min mfa_cold_corpus3, mean ms: 15 s 4476, 30 s 8627, 45 s 2400, 60 s 292; now 290.6).
+constexpr double kMaxPieceSec = 60.0;
+constexpr double kMinPieceSec = 5.0;
 
 std::string fmt(double v, int decimals = 2) {
   std::ostringstream os;
@@ -210,18 +220,29 @@ core::TimingChart EnergyAligner::align(const AlignInput& input) const {
   const std::vector<Unit> units = makeUnits(input, model);
   const double rate = std::clamp(speechSec / expectedSec, 0.5, 2.0);
   detail::FrameScores scores(feats, islands);
-  // Chunking for long recordings is done by the caller's range; here one programme per range.
-  if (double(feats.size()) * double(units.size()) > kMaxDpCells) {
-    throw InputError("align: " + src + ": recording" + where + " too long for one alignment (" +
-                     fmt(re - rs, 0) + " s); split it at pauses");
-  }
   std::vector<detail::DpUnit> dpUnits;
   dpUnits.reserve(units.size());
   for (const auto& u : units) {
     const bool pauseOk = u.wordFirst && input.words[std::size_t(u.word)].pauseBefore;
     dpUnits.push_back({int(u.cls), u.meanSec * rate, u.sdSec * rate, u.wordFirst, u.wordLast, pauseOk});
   }
-  const detail::DpResult path = detail::segmentalAlign(scores, dpUnits, feats.hopSec);
+  detail::DpResult path;
+  const double density = double(units.size()) / double(feats.size());  // phones per frame
+  if (double(feats.size()) * double(units.size()) <= kMaxDpCells) {
+    path = detail::segmentalAlign(scores, dpUnits, feats.hopSec);
+  } else {
+    // A long recording: a coarse assignment of words to pieces between long pauses, then the
+    // same programme in a band around it.
+    const double pieceFrames = std::sqrt(kMaxDpCells / 2.0 / density) / 2.0;
+    const double pieceSec = std::clamp(pieceFrames * feats.hopSec, kMinPieceSec, kMaxPieceSec);
+    detail::PieceScript ps;
+    ps.units = std::move(dpUnits);
+    ps.expectedWordSec = expected;
+    ps.firstUnit.assign(input.words.size() + 1, int(units.size()));
+    for (std::size_t j = units.size(); j-- > 0;) ps.firstUnit[std::size_t(units[j].word)] = int(j);
+    for (const auto& w : input.words) ps.pauseBefore.push_back(w.pauseBefore);
+    path = detail::segmentalAlignInPieces(scores, feats, islands, ps, pieceSec, src);
+  }
 
   // Phones and words from the path (boundaries as times in the signal).
   auto frameTime = [&](int b) {

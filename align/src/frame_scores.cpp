@@ -65,15 +65,20 @@ constexpr float kNegInf = -std::numeric_limits<float>::infinity();
 FrameScores::FrameScores(const audio::Features& f, const std::vector<SpeechIsland>& islands) {
   frames_ = int(f.size());
   // Speech level: a high percentile of the energies inside islands.
+  // Which frames' centres fall inside an island: one sweep (islands are in time order and do
+  // not overlap), linear in frames + islands on an hour-long recording.
+  std::vector<char> inIsland(f.size(), 0);
+  {
+    std::size_t k = 0;
+    for (std::size_t t = 0; t < f.size(); ++t) {
+      const double c = f.timeSec(t);
+      while (k < islands.size() && islands[k].endSec <= c) ++k;
+      if (k < islands.size() && c >= islands[k].startSec) inIsland[t] = 1;
+    }
+  }
   std::vector<float> inside;
   for (std::size_t t = 0; t < f.size(); ++t) {
-    const double c = f.timeSec(t);
-    for (const auto& isl : islands) {
-      if (c >= isl.startSec && c < isl.endSec) {
-        inside.push_back(f.energyDb[t]);
-        break;
-      }
-    }
+    if (inIsland[t]) inside.push_back(f.energyDb[t]);
   }
   float level = -20.0f;
   if (!inside.empty()) {
@@ -87,16 +92,6 @@ FrameScores::FrameScores(const audio::Features& f, const std::vector<SpeechIslan
   const float floorDb = estimateNoiseFloorDb(f);
   const float rangeDb = std::max(1.0f, level - floorDb);
   const float stretch = std::min(kMaxStretch, rangeDb < kNominalRangeDb ? kNominalRangeDb / rangeDb : 1.0f);
-  std::vector<char> inIsland(f.size(), 0);
-  for (std::size_t t = 0; t < f.size(); ++t) {
-    const double c = f.timeSec(t);
-    for (const auto& isl : islands) {
-      if (c >= isl.startSec && c < isl.endSec) {
-        inIsland[t] = 1;
-        break;
-      }
-    }
-  }
   ll_.assign(std::size_t(kBroadClassCount) * f.size(), 0.0f);
   pause_.assign(f.size(), 0.0f);
   cum_.assign(std::size_t(kBroadClassCount) * (f.size() + 1), 0.0);
@@ -148,14 +143,15 @@ DpResult segmentalAlign(const FrameScores& sc, const std::vector<DpUnit>& units,
   }
   const std::size_t W = std::size_t(T) + 1;
   // A[j][t]: best score with unit j ending at boundary t. G[j][t]: same or followed by a pause
-  // up to t (only for word-final units). Back pointers: duration of unit j ending at t, and
-  // whether G came from a pause.
-  std::vector<float> A(std::size_t(N) * W, kNegInf);
-  std::vector<float> G(std::size_t(N) * W, kNegInf);
-  std::vector<float> P(std::size_t(N) * W, kNegInf);  // in a pause after unit j at boundary t
-  std::vector<std::uint8_t> dur(std::size_t(N) * W, 0);
-  std::vector<std::uint8_t> fromPause(std::size_t(N) * W, 0);  // G: 1 pause
-  std::vector<std::uint8_t> pauseStart(std::size_t(N) * W, 0); // P: 1 pause began at t-1
+  // up to t (only for word-final units). P[j][t]: in a pause after unit j at boundary t. Row j
+  // needs only row j - 1, so the scores are kept for two rows; the back pointers, one byte per
+  // cell, for all: the duration of unit j ending at t (0: unreachable), whether G came from a
+  // pause, and whether the pause in P began at t - 1.
+  constexpr std::uint8_t kDurMask = 0x3f, kFromPause = 0x40, kPauseStart = 0x80;
+  static_assert(kMaxPhoneFrames <= kDurMask, "durations must fit the back pointer's 6 bits");
+  std::vector<float> prevA(W, kNegInf), prevG(W, kNegInf);
+  std::vector<float> A(W, kNegInf), G(W, kNegInf), P(W, kNegInf);
+  std::vector<std::uint8_t> back(std::size_t(N) * W, 0);
 
   // Leading silence: boundary t reached by pausing over frames [0, t).
   std::vector<double> lead(W, 0.0);
@@ -177,7 +173,12 @@ DpResult segmentalAlign(const FrameScores& sc, const std::vector<DpUnit>& units,
   for (int j = 0; j < N; ++j) {
     const auto& u = units[std::size_t(j)];
     const std::size_t row = std::size_t(j) * W;
-    const std::size_t prevRow = j > 0 ? std::size_t(j - 1) * W : 0;
+    if (j > 0) {
+      std::swap(prevA, A);
+      std::swap(prevG, G);
+    }
+    std::fill(A.begin(), A.end(), kNegInf);
+    std::fill(G.begin(), G.end(), kNegInf);
     for (int t = j + 1; t <= T; ++t) {
       float best = kNegInf;
       int bestD = 0;
@@ -187,9 +188,9 @@ DpResult segmentalAlign(const FrameScores& sc, const std::vector<DpUnit>& units,
         if (j == 0) {
           pred = lead[std::size_t(s)];
         } else if (u.wordFirst) {
-          pred = G[prevRow + std::size_t(s)];
+          pred = prevG[std::size_t(s)];
         } else {
-          pred = A[prevRow + std::size_t(s)];
+          pred = prevA[std::size_t(s)];
         }
         if (pred == double(kNegInf)) continue;
         const double v = pred + durLp[std::size_t(j)][std::size_t(d)] + kEmissionWeight * sc.sum(u.cls, s, t);
@@ -198,8 +199,8 @@ DpResult segmentalAlign(const FrameScores& sc, const std::vector<DpUnit>& units,
           bestD = d;
         }
       }
-      A[row + std::size_t(t)] = best;
-      dur[row + std::size_t(t)] = std::uint8_t(bestD);
+      A[std::size_t(t)] = best;
+      back[row + std::size_t(t)] = std::uint8_t(bestD);
     }
     if (!u.wordLast) continue;
     // Pause after this word (free at the end of the script).
@@ -208,20 +209,20 @@ DpResult segmentalAlign(const FrameScores& sc, const std::vector<DpUnit>& units,
     for (int t = 0; t <= T; ++t) {
       float p = kNegInf;
       if (t > 0) {
-        const float a = A[row + std::size_t(t - 1)];
-        const float c = P[row + std::size_t(t - 1)];
+        const float a = A[std::size_t(t - 1)];
+        const float c = P[std::size_t(t - 1)];
         const float startNew = a == kNegInf ? kNegInf : float(a - pen);
         p = std::max(startNew, c);
         if (p != kNegInf) p += float(kEmissionWeight * sc.pause(t - 1));
-        pauseStart[row + std::size_t(t)] = startNew >= c ? 1 : 0;
+        if (startNew >= c) back[row + std::size_t(t)] |= kPauseStart;
       }
-      P[row + std::size_t(t)] = p;
-      const float a = A[row + std::size_t(t)];
+      P[std::size_t(t)] = p;
+      const float a = A[std::size_t(t)];
       if (p > a) {
-        G[row + std::size_t(t)] = p;
-        fromPause[row + std::size_t(t)] = 1;
+        G[std::size_t(t)] = p;
+        back[row + std::size_t(t)] |= kFromPause;
       } else {
-        G[row + std::size_t(t)] = a;
+        G[std::size_t(t)] = a;
       }
     }
   }
@@ -233,20 +234,144 @@ DpResult segmentalAlign(const FrameScores& sc, const std::vector<DpUnit>& units,
     const std::size_t row = std::size_t(j) * W;
     const auto& u = units[std::size_t(j)];
     if (u.wordLast) {
-      if (fromPause[row + std::size_t(t)]) {
+      if (back[row + std::size_t(t)] & kFromPause) {
         // Walk back through the pause to where it started.
-        while (t > 0 && !pauseStart[row + std::size_t(t)]) --t;
+        while (t > 0 && !(back[row + std::size_t(t)] & kPauseStart)) --t;
         --t;  // the pause began at frame t (boundary t after unit j)
       }
     }
-    if (t < 0 || A[row + std::size_t(t)] == kNegInf) {
+    if (t < 0 || (back[row + std::size_t(t)] & kDurMask) == 0) {
       throw InputError("align: no consistent placement of the script on the audio");
     }
-    const int d = dur[row + std::size_t(t)];
+    const int d = back[row + std::size_t(t)] & kDurMask;
     res.segments[std::size_t(j)] = {t - d, t, 0.0};
     double post = 0.0;
     for (int k = t - d; k < t; ++k) post += sc.posterior(u.cls, k);
     // Duration plausibility: 1 at the expected duration, exp(-z²/2) away from it.
+    const double logSd = std::clamp(u.sdSec / u.meanSec, kMinLogSd, kMaxLogSd);
+    const double z = (std::log(d * hopSec) - std::log(u.meanSec)) / logSd;
+    res.segments[std::size_t(j)].confidence =
+        std::clamp(0.6 * post / std::max(1, d) + 0.4 * std::exp(-0.5 * z * z), 0.0, 1.0);
+    t -= d;
+  }
+  return res;
+}
+
+DpResult segmentalAlignBanded(const FrameScores& sc, const std::vector<DpUnit>& units, double hopSec,
+                              const std::vector<int>& lo, const std::vector<int>& hi) {
+  const int T = sc.frames();
+  const int N = int(units.size());
+  if (N == 0) return {};
+  if (N > T) {
+    throw InputError("align: " + std::to_string(N) + " phones cannot fit in " +
+                     std::to_string(T) + " frames of audio");
+  }
+  if (lo.size() != units.size() || hi.size() != units.size() || hi.back() != T) {
+    throw InvalidArgument("align: the band must give every unit a frame range and end at the last frame");
+  }
+  // The same programme as segmentalAlign, restricted to a band: unit j may end only at
+  // boundaries [lo[j], hi[j]]; its pause and score row reach to top[j] (where unit j + 1 may
+  // still start). Rows are stored only over their band.
+  constexpr std::uint8_t kDurMask = 0x3f, kFromPause = 0x40, kPauseStart = 0x80;
+  std::vector<int> top(static_cast<std::size_t>(N));
+  std::vector<std::size_t> off(std::size_t(N) + 1, 0);
+  for (int j = 0; j < N; ++j) {
+    const std::size_t k = std::size_t(j);
+    top[k] = std::max(hi[k], j + 1 < N ? hi[k + 1] - 1 : T);
+    off[k + 1] = off[k] + std::size_t(top[k] - lo[k] + 1);
+  }
+  std::vector<std::uint8_t> back(off.back(), 0);
+  std::vector<double> lead(std::size_t(T) + 1, 0.0);
+  for (int t = 1; t <= T; ++t) lead[std::size_t(t)] = lead[std::size_t(t - 1)] + kEmissionWeight * sc.pause(t - 1);
+
+  std::vector<float> prevA, prevG, A, G, P;
+  int prevLo = 0, prevTop = -1;
+  for (int j = 0; j < N; ++j) {
+    const auto& u = units[std::size_t(j)];
+    const double logSd = std::clamp(u.sdSec / u.meanSec, kMinLogSd, kMaxLogSd);
+    const int dm = std::clamp(int(std::ceil(u.meanSec * std::exp(2.5 * logSd) / hopSec)), 3, kMaxPhoneFrames);
+    float durLp[kMaxPhoneFrames + 1];
+    for (int d = 1; d <= dm; ++d) {
+      const double z = (std::log(d * hopSec) - std::log(u.meanSec)) / logSd;
+      durLp[d] = float(-0.5 * kDurationWeight * z * z);
+    }
+    const int l = lo[std::size_t(j)], h = hi[std::size_t(j)], tp = top[std::size_t(j)];
+    const std::size_t row = off[std::size_t(j)];
+    A.assign(std::size_t(tp - l + 1), kNegInf);
+    G.assign(A.size(), kNegInf);
+    P.assign(A.size(), kNegInf);
+    for (int t = std::max(l, j + 1); t <= h; ++t) {
+      float best = kNegInf;
+      int bestD = 0;
+      for (int d = 1; d <= dm && d <= t; ++d) {
+        const int s = t - d;
+        double pred;
+        if (j == 0) {
+          pred = lead[std::size_t(s)];
+        } else {
+          if (s < prevLo || s > prevTop) continue;
+          pred = u.wordFirst ? prevG[std::size_t(s - prevLo)] : prevA[std::size_t(s - prevLo)];
+        }
+        if (pred == double(kNegInf)) continue;
+        const double v = pred + durLp[d] + kEmissionWeight * sc.sum(u.cls, s, t);
+        if (v > best) {
+          best = float(v);
+          bestD = d;
+        }
+      }
+      A[std::size_t(t - l)] = best;
+      back[row + std::size_t(t - l)] = std::uint8_t(bestD);
+    }
+    if (u.wordLast) {
+      const bool last = j + 1 == N;
+      const double pen = last ? 0.0 : (units[std::size_t(j + 1)].pauseBefore ? kPunctuationPausePenalty : kPausePenalty);
+      for (int t = l; t <= tp; ++t) {
+        const std::size_t i = std::size_t(t - l);
+        float p = kNegInf;
+        if (t > l) {
+          const float a = A[i - 1];
+          const float c = P[i - 1];
+          const float startNew = a == kNegInf ? kNegInf : float(a - pen);
+          p = std::max(startNew, c);
+          if (p != kNegInf) p += float(kEmissionWeight * sc.pause(t - 1));
+          if (startNew >= c) back[row + i] |= kPauseStart;
+        }
+        P[i] = p;
+        if (p > A[i]) {
+          G[i] = p;
+          back[row + i] |= kFromPause;
+        } else {
+          G[i] = A[i];
+        }
+      }
+    }
+    std::swap(prevA, A);
+    std::swap(prevG, G);
+    prevLo = l;
+    prevTop = tp;
+  }
+  DpResult res;
+  res.segments.resize(std::size_t(N));
+  int t = T;
+  for (int j = N - 1; j >= 0; --j) {
+    const auto& u = units[std::size_t(j)];
+    const int l = lo[std::size_t(j)];
+    const std::size_t row = off[std::size_t(j)];
+    auto at = [&](int tt) { return back[row + std::size_t(tt - l)]; };
+    if (t < l || t > top[std::size_t(j)]) {
+      throw InputError("align: no consistent placement of the script on the audio");
+    }
+    if (u.wordLast && (at(t) & kFromPause)) {
+      while (t > l && !(at(t) & kPauseStart)) --t;
+      --t;
+    }
+    if (t < l || (at(t) & kDurMask) == 0) {
+      throw InputError("align: no consistent placement of the script on the audio");
+    }
+    const int d = at(t) & kDurMask;
+    res.segments[std::size_t(j)] = {t - d, t, 0.0};
+    double post = 0.0;
+    for (int k = t - d; k < t; ++k) post += sc.posterior(u.cls, k);
     const double logSd = std::clamp(u.sdSec / u.meanSec, kMinLogSd, kMaxLogSd);
     const double z = (std::log(d * hopSec) - std::log(u.meanSec)) / logSd;
     res.segments[std::size_t(j)].confidence =

@@ -56,8 +56,17 @@ struct DpResult {
 };
 
 /// Best placement of `units` (in order, each at least one frame) on all frames of `scores`, with
-/// silence allowed before the first, between words and after the last.
+/// silence allowed before the first, between words and after the last. Memory: one byte per
+/// unit x frame (plus two rows of scores); time grows with units x frames.
 /// Throws InputError when there are more units than frames.
 DpResult segmentalAlign(const FrameScores& scores, const std::vector<DpUnit>& units, double hopSec);
+
+/// segmentalAlign over all frames of `scores`, restricted to a band: unit j may end only at
+/// boundaries [lo[j], hi[j]] (non-decreasing in j; hi.back() = frames). Memory: one byte per
+/// unit and boundary inside the band (plus two rows of scores), time likewise: linear in the
+/// recording's length for a band of fixed width. Throws InputError when no placement fits the
+/// band, InvalidArgument for a malformed band.
+DpResult segmentalAlignBanded(const FrameScores& scores, const std::vector<DpUnit>& units, double hopSec,
+                              const std::vector<int>& lo, const std::vector<int>& hi);
 
 }  // namespace speaku2::align::detail

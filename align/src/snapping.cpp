@@ -23,7 +23,19 @@ constexpr double kMinGapSec = 0.02;
 }  // namespace
 
 namespace {
-void extendIntoTails(core::TimingChart& chart, const audio::Features& f) {
+/// Indices of each word's phones in chart.phones: lets a boundary move touch only that word's
+/// phones (linear in words + phones on an hour of dialogue, not words x phones).
+std::vector<std::vector<std::size_t>> phonesByWord(const core::TimingChart& chart) {
+  std::vector<std::vector<std::size_t>> by(chart.words.size());
+  for (std::size_t i = 0; i < chart.phones.size(); ++i) {
+    const int w = chart.phones[i].wordIndex;
+    if (w >= 0 && std::size_t(w) < by.size()) by[std::size_t(w)].push_back(i);
+  }
+  return by;
+}
+
+void extendIntoTails(core::TimingChart& chart, const audio::Features& f,
+                     const std::vector<std::vector<std::size_t>>& phonesOf) {
   // Floor and speech level of this stretch: the 10th and 95th percentiles of frame energy.
   std::vector<float> e(f.energyDb);
   auto pct = [&](double q) {
@@ -47,8 +59,8 @@ void extendIntoTails(core::TimingChart& chart, const audio::Features& f) {
         if (f.energyDb[t] < thr) break;
         end = std::min(limit, f.timeSec(t) + f.hopSec / 2);
       }
-      for (auto& ph : chart.phones) {
-        if (ph.wordIndex == int(w) && ph.endSec == word.endSec) ph.endSec = end;
+      for (const std::size_t i : phonesOf[w]) {
+        if (chart.phones[i].endSec == word.endSec) chart.phones[i].endSec = end;
       }
       word.endSec = end;
     }
@@ -60,8 +72,8 @@ void extendIntoTails(core::TimingChart& chart, const audio::Features& f) {
         if (f.energyDb[t] < thr) break;
         start = std::max(limit, f.timeSec(t) - f.hopSec / 2);
       }
-      for (auto& ph : chart.phones) {
-        if (ph.wordIndex == int(w) && ph.startSec == word.startSec) ph.startSec = start;
+      for (const std::size_t i : phonesOf[w]) {
+        if (chart.phones[i].startSec == word.startSec) chart.phones[i].startSec = start;
       }
       word.startSec = start;
     }
@@ -73,7 +85,8 @@ void extendIntoTails(core::TimingChart& chart, const audio::Features& f) {
 void refineBoundaries(core::TimingChart& chart, const std::vector<bool>& startsWithStop,
                       const audio::Features& f) {
   if (f.size() == 0) return;
-  extendIntoTails(chart, f);
+  const auto phonesOf = phonesByWord(chart);
+  extendIntoTails(chart, f, phonesOf);
   for (std::size_t w = 0; w < chart.words.size(); ++w) {
     if (!startsWithStop[w]) continue;
     auto& word = chart.words[w];
@@ -89,8 +102,8 @@ void refineBoundaries(core::TimingChart& chart, const std::vector<bool>& startsW
     const double target = f.timeSec(burst) - kStopClosureSec;
     const double newStart = std::max(prevEnd, std::min(word.startSec, target));
     if (newStart < word.startSec) {
-      for (auto& ph : chart.phones) {
-        if (ph.wordIndex == int(w) && ph.startSec == word.startSec) ph.startSec = newStart;
+      for (const std::size_t i : phonesOf[w]) {
+        if (chart.phones[i].startSec == word.startSec) chart.phones[i].startSec = newStart;
       }
       word.startSec = newStart;
     }
