@@ -3,7 +3,8 @@
 // joined by pauses of varied length, with the clips' texts as the script and their word labels
 // shifted to where each clip lands. Checked against the labels with stated tolerances, for
 // locality (with a sentence missing from or added to the script early, the words far from it
-// stay right) and for bounded memory (a 30-minute recording aligned in a child process).
+// stay right), for a sub-range (times stay absolute) and for bounded memory (a 30-minute
+// recording aligned in a child process).
 #include "speaku2/align/energy_aligner.hpp"
 
 #include <gtest/gtest.h>
@@ -210,6 +211,28 @@ INSTANTIATE_TEST_SUITE_P(Script, EnergyAlignerLongMismatch,
                          [](const auto& tpi) {
                            return std::string(tpi.param == Mismatch::MissingText ? "MissingText" : "ExtraText");
                          });
+
+TEST(EnergyAlignerLong, ASubRangeKeepsItsTimesAbsolute) {
+  // The spans between corrected words (and the acoustic aligner's fallback) are sub-ranges: the
+  // recording without its first three clips, over the one-programme limit on its own.
+  std::vector<Part> parts = randomParts(kLongRecordingSec + 60.0, 41);
+  LongRecording full = build(parts, 42);
+  std::size_t skipWords = 0;
+  for (int k = 0; k < 3; ++k) skipWords += clips()[std::size_t(parts[std::size_t(k)].clip)].labels.size();
+  const double startSec = full.labels[skipWords]->startSec - 0.1;
+  full.input.signal = &full.signal;
+  full.input.words.erase(full.input.words.begin(), full.input.words.begin() + std::ptrdiff_t(skipWords));
+  full.input.pronunciations.erase(full.input.pronunciations.begin(),
+                                  full.input.pronunciations.begin() + std::ptrdiff_t(skipWords));
+  full.labels.erase(full.labels.begin(), full.labels.begin() + std::ptrdiff_t(skipWords));
+  full.input.rangeStartSec = startSec;
+  const auto chart = EnergyAligner().align(full.input);
+  expectInvariants(chart, full.input.words.size(), startSec, full.signal.durationSec());
+  const Errors e = score(chart, full, 0.0);
+  EXPECT_EQ(e.words, full.input.words.size());
+  EXPECT_LE(e.meanMs, kLongMeanErrorMs);
+  EXPECT_LE(e.maxSec, kLongMaxErrorSec);
+}
 
 TEST(EnergyAlignerLong, HalfAnHourStaysWithinBoundedMemory) {
   // A child process builds a 30-minute recording (clips separated by 30-60 s of room noise, so

@@ -29,8 +29,11 @@ class EnergyAligner : public Aligner {
   explicit EnergyAligner(EnergyAlignerOptions options = {});
   std::string name() const override;  ///< "energy" (or "naive" for the baseline)
   /// Words get TimingSource::Energy, a confidence in [0, 1], and phones spread by the duration
-  /// model. Throws InputError: no speech in the range ("no speech found"), no words, or a
-  /// script far too long/short for the speech (the message says how many words do not fit).
+  /// model. Any length: beyond about 5 min of read speech the words are first assigned to
+  /// pieces between long pauses and the programme runs in a band around that (memory and time
+  /// linear in length; docs/energy-aligner.md, "Long recordings"). Throws InputError: no speech
+  /// in the range ("no speech found"), no words, or a script far too long/short for the speech
+  /// (the message says how many words do not fit).
   core::TimingChart align(const AlignInput& input) const override;
   const EnergyAlignerOptions& options() const { return options_; }
 
