@@ -44,7 +44,8 @@ constexpr double kLongRecordingSec = 7.0 * 60.0;
 /// as in a matching recording: two pieces (up to 60 s each) and a margin.
 constexpr double kLocalitySec = 130.0;
 /// Peak resident memory allowed for aligning a 30-minute recording, MB. The recording itself is
-/// 110 MB (16 kHz float); one programme over it would need about 1 GB of back pointers alone.
+/// 110 MB (16 kHz float); one programme over it (180000 frames x about 2900 phones) would need
+/// about 520 MB of back pointers alone (1 byte per cell; 7.8 GB at the former 15 bytes).
 constexpr long kMaxRssMb = 450;
 
 /// Pause filler: seeded Gaussian room noise at about -70 dBFS (LJ Speech's floor is near it).
