@@ -307,7 +307,7 @@ AcousticAligner::AcousticAligner(AcousticOptions options)
 
 AcousticAligner::~AcousticAligner() = default;
 
-std::string AcousticAligner::name() const { return "acoustic"; }
+std::string AcousticAligner::name() const { return options_.name; }
 
 AcousticStats AcousticAligner::lastStats() const {
   std::lock_guard<std::mutex> lock(mutex_);

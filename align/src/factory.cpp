@@ -51,6 +51,7 @@ void registerBuiltinAligners(Registry& r) {
   addLocked(r, {"acoustic-edges",
                 [](const AlignerConfig& c) {
                   AcousticOptions o;
+                  o.name = "acoustic-edges";
                   o.refineEdges = true;
                   return makeAcousticAligner(c, o);
                 },
@@ -59,6 +60,7 @@ void registerBuiltinAligners(Registry& r) {
   addLocked(r, {"acoustic-fast",
                 [](const AlignerConfig& c) {
                   AcousticOptions o;
+                  o.name = "acoustic-fast";
                   o.wordPassDownsample = 2;
                   o.phonePassDownsample = 2;
                   return makeAcousticAligner(c, o);

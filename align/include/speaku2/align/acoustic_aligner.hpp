@@ -29,6 +29,9 @@
 namespace speaku2::align {
 
 struct AcousticOptions {
+  /// What name() reports: the registry name of this configuration ("acoustic",
+  /// "acoustic-fast", "acoustic-edges"), so tables and summaries say which one ran.
+  std::string name = "acoustic";
   /// PocketSphinx acoustic model folder (hmm). Default: Debian's pocketsphinx-en-us.
   std::filesystem::path modelDir = SPEAKU2_DEFAULT_PS_MODEL;
   /// Chunks are cut at the pause nearest this length, seconds; recordings no longer than
@@ -95,7 +98,7 @@ class AcousticAligner : public Aligner {
   AcousticAligner(const AcousticAligner&) = delete;
   AcousticAligner& operator=(const AcousticAligner&) = delete;
 
-  std::string name() const override;  ///< "acoustic"
+  std::string name() const override;  ///< AcousticOptions::name, "acoustic" by default
   /// Words get TimingSource::Acoustic (Fallback for chunks the decoder could not match), a
   /// confidence in [0, 1] from the decoder's acoustic score per frame, and phones with their
   /// own boundaries and confidences. Locked words are kept exactly (TimingSource::Locked).
