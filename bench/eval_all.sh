@@ -20,7 +20,7 @@ root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 bin="${SPEAKU2:-$root/build/apps/speaku2}"
 data="${DATA:-$root/../shared/data}"
 jobs="${JOBS:-$(nproc)}"
-read -r -a aligners <<< "${ALIGNERS:-naive energy acoustic}"
+read -r -a aligners <<< "${ALIGNERS:-naive energy acoustic acoustic-fast}"
 
 [ -x "$bin" ] || { echo "eval_all: no speaku2 at $bin (build first, or set SPEAKU2=)" >&2; exit 2; }
 [ -d "$data/dev" ] && [ -d "$data/synth" ] || { echo "eval_all: no dev/ and synth/ in $data (set DATA=)" >&2; exit 2; }
