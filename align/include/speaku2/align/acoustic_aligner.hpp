@@ -3,7 +3,8 @@
 // with the en-us model). Each chunk of the recording is decoded with a JSGF grammar of the exact
 // word sequence (optional silence between words comes from the decoder's filler loops), words
 // named by the project's own pronunciations (Phonemizer), so a name not in any dictionary still
-// aligns. A second pass with a grammar of single-phone words gives the phone boundaries.
+// aligns. A second pass with a grammar of single-phone words (no filler loops: optional silence
+// and noise only between words) gives the phone boundaries and the word edges next to pauses.
 //
 // Long recordings are cut at energy pauses (findSpeechIslands) into chunks of about
 // AcousticOptions::chunkTargetSec; every chunk but the last is decoded with a prefix grammar
@@ -11,8 +12,9 @@
 // chunk that does not match is retried with wider beams, then handed to the fallback aligner
 // (energy) for that chunk only: its words carry core::TimingSource::Fallback.
 //
-// One decoder (the model) is loaded per AcousticAligner object and reused for every chunk and
-// file; align() serialises on it, so batch workers should each own one aligner.
+// The decoders (the model, loaded once for the word pass and once for the phone pass) belong to
+// the AcousticAligner object and are reused for every chunk and file; align() serialises on
+// them, so batch workers should each own one aligner.
 //
 // (Owner: acoustic aligner work.)
 
@@ -43,10 +45,10 @@ struct AcousticOptions {
   /// decoder's word times only (no phones in the chart).
   bool phones = true;
   /// Phone pass GMM downsampling (PocketSphinx -ds): 1 scores every 10 ms frame; 2 scores every
-  /// other frame and reuses the scores in between, on a decoder of its own (word times are not
-  /// affected). Measured (docs/acoustic-aligner.md): 2 takes the whole-process RTF from 0.028 to
-  /// 0.023 and changes viseme agreement by -0.3 (lj_), +1.7 (mfa_), -0.8 (praatio_), -0.4
-  /// (synth) points, so the default stays 1.
+  /// other frame and reuses the scores in between. Measured (docs/acoustic-aligner.md): 2 alone
+  /// saves about a sixth of the CPU but spoils the pause edges taken from the phone path (lj_
+  /// 23.2 -> 24.5 ms, synth 14.2 -> 16.3), so the default stays 1; "acoustic-fast" sets 2 here
+  /// and in wordPassDownsample.
   int phonePassDownsample = 1;
   /// Word pass GMM downsampling (-ds of the word pass's first decoder; the retries keep 1).
   /// 2 is the "acoustic-fast" aligner (docs/acoustic-aligner.md has its accuracy and speed).
