@@ -11,6 +11,7 @@
 #include "sync_options.hpp"
 #include "speaku2/core/data.hpp"
 #include "speaku2/core/error.hpp"
+#include "speaku2/core/text.hpp"
 #include "speaku2/pipeline/batch.hpp"
 
 namespace {
@@ -80,7 +81,7 @@ SPEAKU2_COMMAND(60, [](CLI::App& app) {
     int resumed = 0;
     for (const auto& r : summary.records) resumed += r.resumed ? 1 : 0;
     std::cout << "batch: " << summary.ok() << " ok (" << resumed << " resumed), " << summary.failed()
-              << " failed, " << hours(summary.audioSec()) << " of audio in " << sec << " s; summary: "
+              << " failed, " << hours(summary.audioSec()) << " of audio in " << speaku2::core::fixedDecimals(sec, 2) << " s; summary: "
               << (opts.outDir / (pipeline::summaryStem(opts.shard) + ".tsv")).string() << "\n";
     if (summary.failed() > 0) apps::requestedExitCode() = apps::kExitPartialFailure;
   });
