@@ -212,6 +212,17 @@ TEST(Evaluate, RealAlignerOnTheBundle) {
   EXPECT_GT(s.realTimeFactor, 0.0);
 }
 
+/// evaluate() must throw an InputError whose message contains `expected`.
+void expectEvalError(const pipeline::Session& session, const pipeline::EvalOptions& eo,
+                     const std::string& expected) {
+  try {
+    (void)pipeline::evaluate(session, eo);
+    FAIL() << "no throw";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(expected), std::string::npos) << e.what();
+  }
+}
+
 TEST(Evaluate, EmptyFolderIsAnInputError) {
   ScratchDir dir("eval-empty");
   pipeline::SyncOptions so;
@@ -219,12 +230,7 @@ TEST(Evaluate, EmptyFolderIsAnInputError) {
   pipeline::Session session(so);
   pipeline::EvalOptions eo;
   eo.dataDir = dir.path();
-  try {
-    (void)pipeline::evaluate(session, eo);
-    FAIL() << "no throw";
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("no labelled recordings"), std::string::npos) << e.what();
-  }
+  expectEvalError(session, eo, "no labelled recordings");
 }
 
 TEST(Evaluate, ExcludedFilesAreLeftOutAndAnUnknownNameIsAnInputError) {
@@ -242,12 +248,7 @@ TEST(Evaluate, ExcludedFilesAreLeftOutAndAnUnknownNameIsAnInputError) {
   EXPECT_EQ(sets[0].labelWords, 27u + 24u);
   for (const auto& f : sets[0].files) EXPECT_NE(f.name, "LJ001-0002");
   eo.exclude = {"LJ001-0002", "LJ001-9999"};
-  try {
-    (void)pipeline::evaluate(session, eo);
-    FAIL() << "no throw";
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("--exclude LJ001-9999"), std::string::npos) << e.what();
-  }
+  expectEvalError(session, eo, "--exclude LJ001-9999");
 }
 
 TEST(EvalCli, PrintsTheMarkdownTable) {
