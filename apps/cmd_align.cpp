@@ -8,6 +8,7 @@
 
 #include "commands.hpp"
 #include "script_arg.hpp"
+#include "sync_options.hpp"
 #include "speaku2/core/data.hpp"
 #include "speaku2/core/error.hpp"
 #include "speaku2/core/timing_io.hpp"
@@ -66,9 +67,7 @@ SPEAKU2_COMMAND(15, [](CLI::App& app) {
   sub->add_option("--phones", args->phones, "Write start<TAB>end<TAB>PHONE (ARPAbet) here");
   sub->add_option("--chart", args->chart, "Write the thesis' frame chart here");
   sub->add_option("--fps", args->fps, "Frames per second of the chart")->capture_default_str();
-  sub->add_option("--aligner", args->aligner,
-                  "auto | acoustic | energy | naive (auto: acoustic when its model is installed)")
-      ->capture_default_str();
+  sub->add_option("--aligner", args->aligner, speaku2::apps::alignerHelp())->capture_default_str();
   sub->add_option("--lexicon", args->lexicon, "User pronunciation lexicon file");
   sub->add_flag("-q,--quiet", args->quiet, "No progress on stderr");
   sub->callback([args] {

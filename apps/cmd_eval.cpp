@@ -3,9 +3,8 @@
 #include <memory>
 
 #include "commands.hpp"
-#include "speaku2/align/factory.hpp"
+#include "sync_options.hpp"
 #include "speaku2/core/data.hpp"
-#include "speaku2/core/text.hpp"
 #include "speaku2/pipeline/eval.hpp"
 
 namespace {
@@ -28,8 +27,7 @@ SPEAKU2_COMMAND(80, [](CLI::App& app) {
               "[+ NAME.phones.tsv]); prints a Markdown table (docs/accuracy.md)");
   sub->add_option("--data", args->data, "Folder of labelled recordings")->required();
   sub->add_option("--prefix", args->prefixes, "File name prefix of a set (repeat for several sets)");
-  sub->add_option("--aligner", args->aligner, "Aligner to score: " + speaku2::core::joined(speaku2::align::alignerNames(), " | "))
-      ->capture_default_str();
+  sub->add_option("--aligner", args->aligner, speaku2::apps::alignerHelp())->capture_default_str();
   sub->add_option("--exclude", args->exclude,
                   "Leave out this file (name without .wav; repeat for several), e.g. a "
                   "recording whose reference labels are wrong (bench/reference_errors.tsv)");

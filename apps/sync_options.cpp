@@ -9,6 +9,13 @@ namespace speaku2::apps {
 
 using core::joined;
 
+std::string alignerHelp() {
+  return "Word timing: " + joined(align::alignerNames(), " | ") +
+         "; auto = acoustic (PocketSphinx forced alignment) when the script is English and the "
+         "en-us model is installed, else energy; acoustic-fast = acoustic scoring every other "
+         "frame (1.5x faster, a little less accurate; docs/accuracy.md)";
+}
+
 void addSyncOptions(CLI::App* sub, SyncOptionArgs& args, const std::string& recordingWord) {
   auto& o = args.options;
   sub->add_option("--fps", o.fps,
@@ -33,13 +40,7 @@ void addSyncOptions(CLI::App* sub, SyncOptionArgs& args, const std::string& reco
   sub->add_option("--blendshape", o.blendshapeNode,
                   "Name of the Maya blendShape node the MEL script and .anim file key")
       ->capture_default_str();
-  sub->add_option("--aligner", o.aligner,
-                  "Word timing: " + joined(align::alignerNames(), " | ") +
-                      "; auto = acoustic (PocketSphinx forced alignment) when the script is "
-                      "English and the en-us model is installed, else energy; acoustic-fast "
-                      "= acoustic scoring every other frame (1.5x faster, a little less "
-                      "accurate; docs/accuracy.md)")
-      ->capture_default_str();
+  sub->add_option("--aligner", o.aligner, alignerHelp())->capture_default_str();
   sub->add_option("--strategy", o.strategy,
                   "Keyframe strategy: classic = the thesis' algorithm (docs/keyframes.md)")
       ->capture_default_str();

@@ -25,4 +25,7 @@ void addSyncOptions(CLI::App* sub, SyncOptionArgs& args, const std::string& reco
 /// SyncOptions with the file/list options applied. Throws InvalidArgument for an unknown format.
 pipeline::SyncOptions resolveSyncOptions(const SyncOptionArgs& args);
 
+/// Help text of every command's --aligner option: the registered aligners and when to use which.
+std::string alignerHelp();
+
 }  // namespace speaku2::apps
