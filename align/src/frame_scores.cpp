@@ -133,6 +133,19 @@ double FrameScores::posterior(int cls, int t) const {
   return std::exp(double(at(cls, t)) - mx) / z;
 }
 
+namespace {
+/// Confidence of unit `u` on frames [from, to): mean class posterior (weight 0.6) and duration
+/// plausibility, 1 at the expected duration and exp(-z²/2) away from it (weight 0.4).
+double segmentConfidence(const FrameScores& sc, const DpUnit& u, int from, int to, double hopSec) {
+  const int d = to - from;
+  double post = 0.0;
+  for (int k = from; k < to; ++k) post += sc.posterior(u.cls, k);
+  const double logSd = std::clamp(u.sdSec / u.meanSec, kMinLogSd, kMaxLogSd);
+  const double z = (std::log(d * hopSec) - std::log(u.meanSec)) / logSd;
+  return std::clamp(0.6 * post / std::max(1, d) + 0.4 * std::exp(-0.5 * z * z), 0.0, 1.0);
+}
+}  // namespace
+
 DpResult segmentalAlign(const FrameScores& sc, const std::vector<DpUnit>& units, double hopSec) {
   const int T = sc.frames();
   const int N = int(units.size());
@@ -244,14 +257,7 @@ DpResult segmentalAlign(const FrameScores& sc, const std::vector<DpUnit>& units,
       throw InputError("align: no consistent placement of the script on the audio");
     }
     const int d = back[row + std::size_t(t)] & kDurMask;
-    res.segments[std::size_t(j)] = {t - d, t, 0.0};
-    double post = 0.0;
-    for (int k = t - d; k < t; ++k) post += sc.posterior(u.cls, k);
-    // Duration plausibility: 1 at the expected duration, exp(-z²/2) away from it.
-    const double logSd = std::clamp(u.sdSec / u.meanSec, kMinLogSd, kMaxLogSd);
-    const double z = (std::log(d * hopSec) - std::log(u.meanSec)) / logSd;
-    res.segments[std::size_t(j)].confidence =
-        std::clamp(0.6 * post / std::max(1, d) + 0.4 * std::exp(-0.5 * z * z), 0.0, 1.0);
+    res.segments[std::size_t(j)] = {t - d, t, segmentConfidence(sc, u, t - d, t, hopSec)};
     t -= d;
   }
   return res;
@@ -369,13 +375,7 @@ DpResult segmentalAlignBanded(const FrameScores& sc, const std::vector<DpUnit>& 
       throw InputError("align: no consistent placement of the script on the audio");
     }
     const int d = at(t) & kDurMask;
-    res.segments[std::size_t(j)] = {t - d, t, 0.0};
-    double post = 0.0;
-    for (int k = t - d; k < t; ++k) post += sc.posterior(u.cls, k);
-    const double logSd = std::clamp(u.sdSec / u.meanSec, kMinLogSd, kMaxLogSd);
-    const double z = (std::log(d * hopSec) - std::log(u.meanSec)) / logSd;
-    res.segments[std::size_t(j)].confidence =
-        std::clamp(0.6 * post / std::max(1, d) + 0.4 * std::exp(-0.5 * z * z), 0.0, 1.0);
+    res.segments[std::size_t(j)] = {t - d, t, segmentConfidence(sc, u, t - d, t, hopSec)};
     t -= d;
   }
   return res;
