@@ -13,7 +13,7 @@ std::string alignerHelp() {
   return "Word timing: " + joined(align::alignerNames(), " | ") +
          "; auto = acoustic (PocketSphinx forced alignment) when the script is English and the "
          "en-us model is installed, else energy; acoustic-fast = acoustic scoring every other "
-         "frame (1.5x faster, a little less accurate; docs/accuracy.md)";
+         "frame (1.3x faster, less accurate; docs/accuracy.md)";
 }
 
 void addSyncOptions(CLI::App* sub, SyncOptionArgs& args, const std::string& recordingWord) {

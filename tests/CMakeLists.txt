@@ -21,6 +21,10 @@ if(TARGET audio_tests)
   target_link_libraries(audio_tests PRIVATE PkgConfig::SNDFILE)
 endif()
 speaku2_add_test_suite(align_tests speaku2::align align)
+# White-box tests of the aligner's private pieces (model reader, phone Viterbi) include align/src.
+if(TARGET align_tests)
+  target_include_directories(align_tests PRIVATE "${PROJECT_SOURCE_DIR}/align/src")
+endif()
 speaku2_add_test_suite(formats_tests speaku2::formats formats)
 # CLI end-to-end tests run the built binary (SPEAKU2_BINARY) on bundled data.
 speaku2_add_test_suite(apps_tests speaku2::pipeline apps)

@@ -5,10 +5,11 @@
 #include <cmath>
 #include <map>
 #include <sstream>
-#include <cstdlib>
 
 #include "acoustic_detail.hpp"
+#include "phone_viterbi.hpp"
 #include "pocketsphinx_decoder.hpp"
+#include "ps_model.hpp"
 #include "speaku2/align/energy_aligner.hpp"
 #include "speaku2/core/error.hpp"
 
@@ -35,6 +36,10 @@ constexpr int kWordTopN = 3;
 /// path's silence before (after) it, or at the edge of the phone pass, takes the phone path's
 /// time (see the phone pass below), s.
 constexpr double kPhonePauseSec = 0.03;
+/// The phone alignment keeps each word's phones within this much of the word pass's word,
+/// seconds: outside the word pass's path the decoder scored few senones (mfa_ 43.2 ms with no
+/// band, 40.7 with 0.1 s, 40.1 with 0.05 s; the other sets the same).
+constexpr double kPhoneBandSec = 0.05;
 /// Short chunks (AcousticOptions::contextCmnBelowSec) decode with the cepstral mean of the
 /// audio kCmnContextSec either side of them, when that adds at least kMinCmnContextSec, s.
 constexpr double kCmnContextSec = 5.0;
@@ -43,6 +48,8 @@ constexpr double kMinCmnContextSec = 1.0;
 /// recovers mfa_cold_corpus (550 -> 53 ms mean) but costs LJ about 1 ms when used everywhere,
 /// so it is used only for paths that hide speech in a pause.
 constexpr double kStrictSilProb = 1e-4;
+/// PocketSphinx's own -silprob, which the wide-beam retry keeps.
+constexpr double kDefaultSilProb = 0.005;
 /// Speech the script does not cover: loud frames (EdgeEnergy) further than kCoverMarginSec
 /// from every word. At least kUncoveredMinSec of it, and at least kUncoveredShare of all loud
 /// time, means the script is much shorter than the recording (the decoder put the rest in its
@@ -132,11 +139,15 @@ struct AcousticAligner::Impl {
 
   /// Settings of the word pass's first decoder. (The retries keep PocketSphinx's -topn and
   /// their own -silprob: the strict retry with -topn 3 loses mfa_cold_corpus, 57 -> 815 ms.)
+  /// The word pass's decoders keep their senone scores for the phone alignment.
+  static bool keepScores(const AcousticOptions& o) { return o.phones && o.phonesFromWordScores; }
+
   static detail::PsSettings wordSettings(const AcousticOptions& o) {
     detail::PsSettings s;
     s.silprob = kWordSilProb;
     s.topn = kWordTopN;
     s.ds = o.wordPassDownsample;
+    s.keepScores = keepScores(o);
     return s;
   }
 
@@ -158,22 +169,30 @@ struct AcousticAligner::Impl {
     return *phone;
   }
 
-  detail::PsDecoder& strictDecoder(const std::filesystem::path& model) {
+  std::unique_ptr<detail::PsModel> psModel;  // triphones and transitions, read on first need
+  const detail::PsModel& model(const std::filesystem::path& dir) {
+    if (!psModel) psModel = std::make_unique<detail::PsModel>(dir);
+    return *psModel;
+  }
+
+  detail::PsDecoder& strictDecoder(const AcousticOptions& o) {
     if (!strict) {
       detail::PsSettings s;
+      s.keepScores = keepScores(o);
       s.silprob = kStrictSilProb;
-      strict = std::make_unique<detail::PsDecoder>(model, s);
+      strict = std::make_unique<detail::PsDecoder>(o.modelDir, s);
     }
     return *strict;
   }
 
-  detail::PsDecoder& wideDecoder(const std::filesystem::path& model) {
+  detail::PsDecoder& wideDecoder(const AcousticOptions& o) {
     if (!wide) {
       detail::PsSettings s;
+      s.keepScores = keepScores(o);
       s.beam = kWideBeam;
       s.pbeam = kWideBeam;
       s.wbeam = kWideWordBeam;
-      wide = std::make_unique<detail::PsDecoder>(model, s);
+      wide = std::make_unique<detail::PsDecoder>(o.modelDir, s);
     }
     return *wide;
   }
@@ -459,24 +478,31 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
       bool ok = false;
       std::vector<DecodedWord> got;
       std::vector<PsSegment> segs;
+      detail::PsScores chunkScores;  // the word pass's scores of this chunk, for the phone pass
+      double chunkSilProb = kWordSilProb;  // -silprob of the decoder those scores come from
       if (!forced) {
         segs = impl.decoder.decode(grammar, pcm, prior);
+        chunkScores = impl.decoder.takeScores();
         got = matchWords(segs, plan, next, offer, prefix, &ok);
       }
       if (!ok) {
         ++impl.stats.retriedChunks;
-        auto& wide = impl.wideDecoder(options_.modelDir);
+        auto& wide = impl.wideDecoder(options_);
         for (std::size_t i = next; i < next + offer; ++i) addToDecoder(wide, plan[i]);
         if (!forced) {
           segs = wide.decode(grammar, pcm, prior);
+          chunkScores = wide.takeScores();
+          chunkSilProb = kDefaultSilProb;
           got = matchWords(segs, plan, next, offer, prefix, &ok);
         }
       }
       if (!ok && !forced) {
         // Every word optional: finds the words the recording does not say. Accepted when most
         // of the offered (last chunk) or at least one (prefix) word is found.
-        auto& wide = impl.wideDecoder(options_.modelDir);
+        auto& wide = impl.wideDecoder(options_);
         got = matchSubsequence(wide.decode(optionalGrammar(plan, next, offer), pcm, prior), plan, next, offer);
+        chunkScores = wide.takeScores();
+        chunkSilProb = kDefaultSilProb;
         const std::size_t need =
             last ? std::max<std::size_t>(1, static_cast<std::size_t>(std::ceil(kMinFoundShare * double(offer))))
                  : 1;
@@ -492,17 +518,22 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
         // mfa_cold_corpus loses 2 s of words that way). Decode again with silence between
         // words made rarer; keep that path if it matches.
         ++impl.stats.strictChunks;
-        auto& strict = impl.strictDecoder(options_.modelDir);
+        auto& strict = impl.strictDecoder(options_);
         for (std::size_t i = next; i < next + offer; ++i) addToDecoder(strict, plan[i]);
         bool strictOk = false;
         auto strictGot = matchWords(strict.decode(grammar, pcm, prior), plan, next, offer, prefix, &strictOk);
+        auto strictScores = strict.takeScores();
         if (strictOk) {
           got = std::move(strictGot);
+          chunkScores = std::move(strictScores);
+          chunkSilProb = kStrictSilProb;
         }
       }
       if (!ok) {
         // Fallback for this chunk only: the energy aligner on the chunk's range, with the
-        // words the chunk is expected to hold.
+        // words the chunk is expected to hold. (The failed paths' scores say nothing about
+        // where those words are: their phones get a decode of their own.)
+        chunkScores = {};
         const std::size_t take =
             last ? remaining
                  : std::clamp<std::size_t>(static_cast<std::size_t>(std::lround(expected)), 1,
@@ -590,45 +621,91 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
       }
 
       if (options_.phones) {
-        // Phone pass: single-phone "words" in the order of the chosen pronunciations, with
-        // optional silence and noise (kGapWords, repeatable) between words and at both ends
-        // instead of the decoder's filler loops, which would also allow a pause between the
-        // phones of a word. (Narrow phone-pass beams were tried: 10% less CPU, but on LJ001-0001
-        // the phone path then drifts up to 300 ms from the word path.)
-        auto& phoneDec = impl.phoneDecoder(options_);
-        std::string gap = " (";
-        for (const auto& [name, phone] : kGapWords) {
-          phoneDec.addWord(name, {phone});
-          gap += std::string(gap.size() > 2 ? " | " : "") + name;
-        }
-        gap += ")*";
-        std::string g = "#JSGF V1.0;\ngrammar phones;\npublic <utt> =" + gap;
+        // Phones: a state-level alignment of the chosen pronunciations on the scores the
+        // accepted word path's decoder computed (phone_viterbi.hpp), with that decoder's
+        // -silprob for silence between words and each word kept within kPhoneBandSec of the
+        // word pass's. Where that finds no path (or there are no scores: a fallback chunk,
+        // phonesFromWordScores off), a phone decode of its own.
         std::vector<std::pair<std::size_t, std::string>> seq;  // word index, phone
+        std::vector<const std::vector<std::string>*> prons;     // chosen pronunciation per word
         for (std::size_t k = 0; k < got.size(); ++k) {
-          if (k > 0) g += gap;
           const auto& pw = plan[next + got[k].offset];
           const auto& pr = pw.prons[std::size_t(got[k].variant) < pw.prons.size()
                                         ? std::size_t(got[k].variant) : 0];
-          for (const auto& ph : pr) {
-            phoneDec.addWord("p" + ph, {ph});
-            g += " p" + ph;
-            seq.emplace_back(next + got[k].offset, ph);
+          prons.push_back(&pr);
+          for (const auto& ph : pr) seq.emplace_back(next + got[k].offset, ph);
+        }
+        double p0 = std::max(ch.startSec, chart.words[next].startSec - 0.2);
+        const double p1 = std::min(ch.endSec, chart.words[next + got.back().offset].endSec + 0.2);
+        std::vector<PsSegment> phs;  // one per phone of seq when the phone path matches
+        if (!chunkScores.empty()) {
+          // State-level alignment on the scores the word pass computed for these frames (no
+          // second scoring); the span starts on the chunk's frame grid.
+          const int f0 = std::clamp(int(std::floor((p0 - ch.startSec) / kPsFrameSec)), 0,
+                                    chunkScores.frames - 1);
+          const int f1 = std::clamp(int(std::ceil((p1 - ch.startSec) / kPsFrameSec)), f0 + 1,
+                                    chunkScores.frames);
+          const auto& model = impl.model(options_.modelDir);
+          std::vector<std::vector<int>> ids;
+          for (const auto* pr : prons) {
+            ids.emplace_back();
+            for (const auto& ph : *pr) ids.back().push_back(model.ciPhone(ph));
+          }
+          detail::ViterbiOptions vo;
+          vo.gapEnterLn = std::log(chunkSilProb);
+          const double base = ch.startSec + f0 * kPsFrameSec;
+          for (std::size_t k = 0; k < got.size(); ++k) {
+            const auto& w = chart.words[next + got[k].offset];
+            vo.wordFrames.emplace_back(int(std::floor((w.startSec - kPhoneBandSec - base) / kPsFrameSec)),
+                                       int(std::ceil((w.endSec + kPhoneBandSec - base) / kPsFrameSec)));
+          }
+          const auto aligned = detail::alignPhones(model, chunkScores, f0, f1 - f0, ids, vo);
+          if (!aligned.empty()) {
+            p0 = ch.startSec + f0 * kPsFrameSec;
+            for (std::size_t q = 0; q < aligned.size(); ++q) {
+              PsSegment seg;
+              seg.word = seq[q].second;
+              seg.startFrame = aligned[q].startFrame;
+              seg.endFrame = aligned[q].endFrame;
+              seg.acousticLn = aligned[q].acousticLn;
+              phs.push_back(std::move(seg));
+            }
           }
         }
-        g += gap + ";\n";
-        const double p0 = std::max(ch.startSec, chart.words[next].startSec - 0.2);
-        const double p1 = std::min(ch.endSec, chart.words[next + got.back().offset].endSec + 0.2);
-        const auto phoneSegs = phoneDec.decode(g, toPcm(signal, p0, p1), prior);
-        std::vector<PsSegment> phs;
-        for (const auto& s : phoneSegs)
-          if (!s.filler() && !isGapWord(s.word)) phs.push_back(s);
+        if (phs.empty()) {
+          ++impl.stats.phoneDecodes;
+          // A phone decode of its own: single-phone "words" in the order of the chosen
+          // pronunciations, with optional silence and noise (kGapWords, repeatable) between
+          // words and at both ends instead of the decoder's filler loops, which would also
+          // allow a pause between the phones of a word. (PocketSphinx's grammar search scores
+          // a one-phone word as if silence followed it, so its boundaries inside words are
+          // worse than the alignment above; narrow beams here drifted up to 300 ms on
+          // LJ001-0001.)
+          auto& phoneDec = impl.phoneDecoder(options_);
+          std::string gap = " (";
+          for (const auto& [name, phone] : kGapWords) {
+            phoneDec.addWord(name, {phone});
+            gap += std::string(gap.size() > 2 ? " | " : "") + name;
+          }
+          gap += ")*";
+          std::string g = "#JSGF V1.0;\ngrammar phones;\npublic <utt> =" + gap;
+          for (std::size_t k = 0; k < prons.size(); ++k) {
+            if (k > 0) g += gap;
+            for (const auto& ph : *prons[k]) {
+              phoneDec.addWord("p" + ph, {ph});
+              g += " p" + ph;
+            }
+          }
+          g += gap + ";\n";
+          for (const auto& seg : phoneDec.decode(g, toPcm(signal, p0, p1), prior))
+            if (!seg.filler() && !isGapWord(seg.word)) phs.push_back(seg);
+        }
         const bool phonesOk = phs.size() == seq.size();
         if (phonesOk && options_.edgesFromPhonePass) {
-          // Pause edges from the phone path: the word pass's filler loops cost more than the
-          // phone grammar's optional silence, so next to a pause it tends to stretch a word over
-          // part of the silence; the phone path places those edges better on every dev set,
-          // while its inner word boundaries are worse (its single-phone words use word-edge
-          // triphones everywhere). Measured in docs/acoustic-aligner.md.
+          // Pause edges from the phone path: next to a pause the word pass's filler loops tend
+          // to stretch a word over part of the silence. Measured in docs/acoustic-aligner.md
+          // (phone alignment on the word pass's scores: mfa_ 41.7 -> 40.1 ms, synth 14.6 ->
+          // 14.3, lj_ and praatio_ the same; inner boundaries stay the word pass's).
           std::vector<double> ps(got.size()), pe(got.size());
           for (std::size_t k = 0, q = 0; k < got.size(); ++k) {
             const auto wi = next + got[k].offset;

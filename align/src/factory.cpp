@@ -56,7 +56,8 @@ void registerBuiltinAligners(Registry& r) {
                   return makeAcousticAligner(c, o);
                 },
                 acousticAvailable, 5});
-  // Both passes score every other frame: faster, somewhat less accurate (docs/acoustic-aligner.md).
+  // The word pass scores every other frame (and so the phone alignment on its scores; a phone
+  // decode of its own, where one is needed, too): faster, less accurate (docs/acoustic-aligner.md).
   addLocked(r, {"acoustic-fast",
                 [](const AlignerConfig& c) {
                   AcousticOptions o;

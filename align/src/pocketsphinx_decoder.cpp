@@ -8,7 +8,13 @@
 #include <sphinxbase/feat.h>
 #include <sphinxbase/logmath.h>
 
+#include <cerrno>
 #include <cstdio>
+#include <algorithm>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <iterator>
 #include <sstream>
 
 #include "speaku2/core/error.hpp"
@@ -26,6 +32,20 @@ namespace {
 /// PocketSphinx keeps senone scores shifted right by 10 bits (SENSCR_SHIFT in acmod.h, a
 /// private header); segment scores are in those units.
 constexpr int kSenscrShift = 10;
+
+/// A private scratch folder for senone logs in the temp folder (TMPDIR). A log is read back
+/// and deleted right after its decode: about 3 bytes per scored senone and frame, a few MB per
+/// chunk.
+std::filesystem::path makeScoreDir() {
+  std::error_code ec;
+  const auto base = std::filesystem::temp_directory_path(ec);
+  std::string pattern = ((ec ? std::filesystem::path("/tmp") : base) / "speaku2-senones-XXXXXX").string();
+  if (mkdtemp(pattern.data()) == nullptr) {
+    throw Error("acoustic: cannot create a scratch folder " + pattern + ": " + std::strerror(errno) +
+                "; set TMPDIR to a writable folder");
+  }
+  return pattern;
+}
 
 std::string number(double v) {
   char buf[32];
@@ -47,11 +67,15 @@ PsDecoder::PsDecoder(const std::filesystem::path& modelDir, const PsSettings& se
   // -remove_silence no: with silence removal on, every time after a pause shifts early by up
   // to ~180 ms (the decoder never sees the removed frames).
   const std::string hmm = modelDir.string();
-  const std::vector<std::string> args = {
+  std::vector<std::string> args = {
       "-hmm", hmm, "-dict", "/dev/null", "-remove_silence", "no", "-logfn", "/dev/null",
       "-frate", "100", "-beam", number(settings.beam), "-wbeam", number(settings.wbeam),
       "-pbeam", number(settings.pbeam), "-silprob", number(settings.silprob), "-topn", std::to_string(settings.topn),
       "-ds", std::to_string(settings.ds), "-fsgusefiller", settings.fillers ? "yes" : "no"};
+  if (settings.keepScores) {
+    scoreDir_ = makeScoreDir();
+    args.insert(args.end(), {"-senlogdir", scoreDir_.string()});
+  }
   std::vector<char*> argv;
   static char program[] = "speaku2";
   argv.push_back(program);
@@ -66,7 +90,13 @@ PsDecoder::PsDecoder(const std::filesystem::path& modelDir, const PsSettings& se
   }
 }
 
-PsDecoder::~PsDecoder() = default;
+PsDecoder::~PsDecoder() {
+  ps_.reset();
+  if (!scoreDir_.empty()) {
+    std::error_code ec;
+    std::filesystem::remove_all(scoreDir_, ec);  // nothing to report from a destructor
+  }
+}
 
 void PsDecoder::addWord(const std::string& name, const std::vector<std::string>& phones) {
   if (hasWord(name)) return;
@@ -115,13 +145,36 @@ std::vector<float> PsDecoder::cepstralMean(const std::vector<std::int16_t>& pcm)
   return mean;
 }
 
-std::vector<PsSegment> PsDecoder::decode(const std::string& jsgf,
-                                         const std::vector<std::int16_t>& pcm,
-                                         const std::vector<float>* cmnPrior) {
+void PsDecoder::setGrammar(const std::string& jsgf) {
   if (ps_set_jsgf_string(ps_.get(), "align", jsgf.c_str()) < 0) {
     throw Error("acoustic: PocketSphinx rejected the alignment grammar:\n" + jsgf);
   }
   if (ps_set_search(ps_.get(), "align") < 0) throw Error("acoustic: cannot activate the grammar");
+}
+
+std::vector<PsSegment> PsDecoder::segments() {
+  std::vector<PsSegment> out;
+  int32 score = 0;
+  if (ps_get_hyp(ps_.get(), &score) == nullptr) return out;
+  logmath_t* lmath = ps_get_logmath(ps_.get());
+  for (ps_seg_t* seg = ps_seg_iter(ps_.get()); seg != nullptr; seg = ps_seg_next(seg)) {
+    PsSegment s;
+    const char* w = ps_seg_word(seg);
+    s.word = w ? w : "";
+    ps_seg_frames(seg, &s.startFrame, &s.endFrame);
+    int32 ascr = 0, lscr = 0, lback = 0;
+    ps_seg_prob(seg, &ascr, &lscr, &lback);
+    // Segment scores come scaled down by the decoder's SENSCR_SHIFT (acmod.h, not installed).
+    s.acousticLn = logmath_log_to_ln(lmath, ascr) * double(1 << kSenscrShift);
+    out.push_back(std::move(s));
+  }
+  return out;
+}
+
+std::vector<PsSegment> PsDecoder::decode(const std::string& jsgf,
+                                         const std::vector<std::int16_t>& pcm,
+                                         const std::vector<float>* cmnPrior) {
+  setGrammar(jsgf);
   // With a prior, this utterance uses live CMN started from the prior mean (the model's batch
   // CMN would take the mean of a short chunk alone); the decoder's own mode is restored after.
   feat_t* feat = ps_get_feat(ps_.get());
@@ -137,30 +190,88 @@ std::vector<PsSegment> PsDecoder::decode(const std::string& jsgf,
     feat->cmn = CMN_LIVE;
     cmn_live_set(feat->cmn_struct, prior.data());
   }
-  if (ps_start_utt(ps_.get()) < 0) throw Error("acoustic: ps_start_utt failed");
+  if (ps_start_utt(ps_.get()) < 0) {
+    throw Error("acoustic: PocketSphinx could not start an utterance" +
+                (scoreDir_.empty() ? std::string() : " (senone log in " + scoreDir_.string() + ")"));
+  }
   if (ps_process_raw(ps_.get(), pcm.data(), pcm.size(), FALSE, TRUE) < 0) {
     ps_end_utt(ps_.get());
     throw Error("acoustic: PocketSphinx could not process " + std::to_string(pcm.size()) +
-                " samples");
+                " samples" +
+                (scoreDir_.empty() ? std::string()
+                                   : " (is the scratch folder " + scoreDir_.parent_path().string() +
+                                         " full? set TMPDIR to another)"));
   }
   if (ps_end_utt(ps_.get()) < 0) throw Error("acoustic: ps_end_utt failed");
+  return segments();
+}
 
-  std::vector<PsSegment> segments;
-  int32 score = 0;
-  if (ps_get_hyp(ps_.get(), &score) == nullptr) return segments;
-  logmath_t* lmath = ps_get_logmath(ps_.get());
-  for (ps_seg_t* seg = ps_seg_iter(ps_.get()); seg != nullptr; seg = ps_seg_next(seg)) {
-    PsSegment s;
-    const char* w = ps_seg_word(seg);
-    s.word = w ? w : "";
-    ps_seg_frames(seg, &s.startFrame, &s.endFrame);
-    int32 ascr = 0, lscr = 0, lback = 0;
-    ps_seg_prob(seg, &ascr, &lscr, &lback);
-    // Segment scores come scaled down by the decoder's SENSCR_SHIFT (acmod.h, not installed).
-    s.acousticLn = logmath_log_to_ln(lmath, ascr) * double(1 << kSenscrShift);
-    segments.push_back(std::move(s));
+PsScores PsDecoder::takeScores() {
+  PsScores out;
+  if (scoreDir_.empty()) return out;
+  std::error_code ec;
+  std::vector<std::filesystem::path> logs;
+  for (const auto& e : std::filesystem::directory_iterator(scoreDir_, ec)) logs.push_back(e.path());
+  if (ec) throw Error("acoustic: cannot list the senone log folder " + scoreDir_.string() + ": " + ec.message());
+  std::sort(logs.begin(), logs.end());  // named by utterance number; only the newest is wanted
+  std::string bytes;
+  for (const auto& log : logs) {
+    if (log == logs.back()) {
+      std::ifstream in(log, std::ios::binary);
+      bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+      if (in.bad()) throw Error("acoustic: cannot read the senone log " + log.string());
+    }
+    std::filesystem::remove(log, ec);
   }
-  return segments;
+  if (logs.empty()) return out;
+  const std::string where = "acoustic: the senone log " + logs.back().string();
+  // Header: "s3\n", "name value\n" lines, "endhdr\n", a 4-byte byte-order mark (sphinxbase
+  // bio_writehdr). Then per frame (acmod_write_scores): int16 n_active; all n_sen scores if
+  // n_active == n_sen, else n_active uint8 deltas to the active senones and their int16 scores.
+  const std::string end = "endhdr\n";
+  const auto at = bytes.find(end);
+  if (bytes.rfind("s3\n", 0) != 0 || at == std::string::npos || at + end.size() + 4 > bytes.size()) {
+    throw Error(where + " has no valid header");
+  }
+  std::istringstream hdr(bytes.substr(3, at - 3));
+  std::string key, value;
+  while (hdr >> key >> value) {
+    if (key == "n_sen") out.senones = std::atoi(value.c_str());
+  }
+  if (out.senones <= 0) throw Error(where + " has no n_sen");
+  std::size_t o = at + end.size() + 4;
+  auto read16 = [&](std::size_t pos) {
+    std::int16_t v;
+    std::memcpy(&v, bytes.data() + pos, 2);
+    return v;
+  };
+  const std::size_t n = std::size_t(out.senones);
+  while (o + 2 <= bytes.size()) {
+    const int active = read16(o);
+    o += 2;
+    if (active < 0 || active > out.senones) throw Error(where + " has a bad frame");
+    const std::size_t row = out.score.size();
+    out.score.resize(row + n, PsScores::kUnscored);
+    std::int16_t* dst = out.score.data() + row;
+    if (std::size_t(active) == n) {
+      if (o + 2 * n > bytes.size()) throw Error(where + " ends inside a frame");
+      std::memcpy(dst, bytes.data() + o, 2 * n);
+      o += 2 * n;
+    } else {
+      const std::size_t ua = std::size_t(active);
+      if (o + 3 * ua > bytes.size()) throw Error(where + " ends inside a frame");
+      std::size_t sen = 0;
+      for (std::size_t i = 0; i < ua; ++i) {
+        sen += static_cast<unsigned char>(bytes[o + i]);
+        if (sen >= n) throw Error(where + " names a senone out of range");
+        dst[sen] = read16(o + ua + 2 * i);
+      }
+      o += 3 * ua;
+    }
+    ++out.frames;
+  }
+  if (o != bytes.size()) throw Error(where + " ends inside a frame");
+  return out;
 }
 
 }  // namespace speaku2::align::detail

@@ -34,6 +34,24 @@ struct PsSettings {
   /// -fsgusefiller: silence and noise loops at every grammar state. The phone pass turns it off
   /// and puts its own optional silence/noise words between words only.
   bool fillers = true;
+  /// Keep the senone scores the decoder computed for each frame (PocketSphinx's senone log,
+  /// -senlogdir, in a private scratch folder), for takeScores(). Costs no extra scoring: only
+  /// the senones the search had active are logged.
+  bool keepScores = false;
+};
+
+/// Senone scores of consecutive 10 ms frames as the decoder computed them: PocketSphinx's
+/// units (log base 1.0001, shifted right by 10 bits), normalised so that each frame's best
+/// senone scores 0 and larger is worse; senones the search did not score hold kUnscored.
+struct PsScores {
+  static constexpr std::int16_t kUnscored = 0x7fff;  ///< SENSCR_DUMMY in acmod.h
+  /// Natural log of one score unit: 1024 * ln(1.0001).
+  static constexpr double kUnitLn = 1024 * 9.99950003333083e-05;
+  int senones = 0;
+  int frames = 0;
+  std::vector<std::int16_t> score;  ///< frames x senones
+  const std::int16_t* frame(int f) const { return score.data() + std::size_t(f) * std::size_t(senones); }
+  bool empty() const { return frames == 0; }
 };
 
 /// One decoded segment: a grammar word or a filler ("<sil>", "[NOISE]", ...).
@@ -70,6 +88,10 @@ class PsDecoder {
   /// would compute it for an utterance of these samples.
   std::vector<float> cepstralMean(const std::vector<std::int16_t>& pcm);
 
+  /// With PsSettings::keepScores: the senone scores of every frame of the last decode()
+  /// (empty when the decoder kept none). Throws Error when the log cannot be read back.
+  PsScores takeScores();
+
  private:
   struct Closer {
     void operator()(ps_decoder_s* ps) const;
@@ -77,8 +99,12 @@ class PsDecoder {
   };
   std::unique_ptr<cmd_ln_s, Closer> config_;
   std::unique_ptr<ps_decoder_s, Closer> ps_;
+  void setGrammar(const std::string& jsgf);
+  std::vector<PsSegment> segments();
+
   std::set<std::string> words_;
   std::filesystem::path modelDir_;
+  std::filesystem::path scoreDir_;  ///< -senlogdir (keepScores), removed with the decoder
 };
 
 }  // namespace speaku2::align::detail

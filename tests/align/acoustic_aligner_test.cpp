@@ -184,9 +184,14 @@ TEST(AcousticAligner, DownsampledPhonePassKeepsWordsAndStaysNearTheFullPhonePass
   Prepared p = prepare("LJ001-0001");
   // The word pass runs on its own decoder: without pause edges from the phone path, word
   // times do not depend on the phone pass's -ds at all.
-  const auto wordsOnly = alignerWith([](AcousticOptions& o) { o.edgesFromPhonePass = false; });
+  // (phonesFromWordScores = false: the phone decode of its own, which -ds applies to.)
+  const auto wordsOnly = alignerWith([](AcousticOptions& o) {
+    o.edgesFromPhonePass = false;
+    o.phonesFromWordScores = false;
+  });
   const auto fastWordsOnly = alignerWith([](AcousticOptions& o) {
     o.edgesFromPhonePass = false;
+    o.phonesFromWordScores = false;
     o.phonePassDownsample = 2;
   });
   const auto a = wordsOnly.align(p.input);
@@ -198,8 +203,12 @@ TEST(AcousticAligner, DownsampledPhonePassKeepsWordsAndStaysNearTheFullPhonePass
   }
   // Same phones as the default (full phone pass, pause edges from it); boundaries within
   // 15 ms of it on average (scores reused for one 10 ms frame in two).
-  const auto fast = alignerWith([](AcousticOptions& o) { o.phonePassDownsample = 2; });
-  const auto full = sharedAligner().align(p.input);
+  const auto fast = alignerWith([](AcousticOptions& o) {
+    o.phonesFromWordScores = false;
+    o.phonePassDownsample = 2;
+  });
+  const auto decoded = alignerWith([](AcousticOptions& o) { o.phonesFromWordScores = false; });
+  const auto full = decoded.align(p.input);
   const auto chart = fast.align(p.input);
   expectInvariants(chart, p.input.words.size(), 0.0, p.signal.durationSec());
   ASSERT_EQ(chart.phones.size(), full.phones.size());
@@ -214,33 +223,76 @@ TEST(AcousticAligner, DownsampledPhonePassKeepsWordsAndStaysNearTheFullPhonePass
   EXPECT_LT(spread, chart.phones.size() / 10) << "the phone path matched (phones not spread)";
 }
 
+/// Share of 10 ms frames inside the labelled words whose phone is the label's phone.
+double phoneFrameAgreement(const core::TimingChart& chart, const std::string& stem) {
+  const auto labels = readLabels(testAudio(stem + ".phones.tsv"));
+  auto at = [](const auto& spans, double t) -> std::string {
+    for (const auto& s : spans)
+      if (t >= s.startSec && t < s.endSec) return s.phone;
+    return "";
+  };
+  std::vector<core::TimedPhone> ref;
+  for (const auto& l : labels) ref.push_back({l.word, l.startSec, l.endSec, -1, 1.0});
+  std::size_t n = 0, same = 0;
+  for (double t = 0.005; t < labels.back().endSec; t += 0.01) {
+    const auto want = at(ref, t);
+    if (want.empty() || want == "sil") continue;
+    ++n;
+    same += at(chart.phones, t) == want;
+  }
+  return n ? double(same) / double(n) : 0.0;
+}
+
+TEST(AcousticAligner, PhonesComeFromTheWordPassScores) {
+  if (!haveModel()) GTEST_SKIP() << "pocketsphinx-en-us not installed";
+  // The default aligns phones on the senone scores the word pass computed (no phone decode)
+  // and places them at least as well as the phone decode of its own did on each bundled clip
+  // (frames whose phone is the label's: measured 0.82 / 0.86 / 0.82 against 0.79 / 0.79 / 0.79).
+  const auto decoded = alignerWith([](AcousticOptions& o) { o.phonesFromWordScores = false; });
+  for (const std::string stem : {"LJ001-0001", "LJ001-0002", "LJ001-0003"}) {
+    Prepared p = prepare(stem);
+    const auto chart = sharedAligner().align(p.input);
+    EXPECT_EQ(sharedAligner().lastStats().phoneDecodes, 0u) << stem;
+    const auto old = decoded.align(p.input);
+    EXPECT_GE(decoded.lastStats().phoneDecodes, 1u) << stem;
+    const double a = phoneFrameAgreement(chart, stem), b = phoneFrameAgreement(old, stem);
+    std::cout << stem << ": phone frames as labelled " << a << " (phone decode " << b << ")\n";
+    EXPECT_GE(a, 0.6) << stem;
+    EXPECT_GE(a, b) << stem;
+  }
+}
+
 TEST(AcousticAligner, PauseEdgesFromThePhonePathLeaveInnerBoundariesAlone) {
   if (!haveModel()) GTEST_SKIP() << "pocketsphinx-en-us not installed";
-  // LJ001-0001 has pauses at its commas: some word edges move to the phone path's times, the
-  // boundaries between touching words stay the word pass's exactly.
-  Prepared p = prepare("LJ001-0001");
+  // Word edges next to a pause of the phone path take its times (LJ001-0003 has such edges;
+  // on LJ001-0001 and -0002 the phone path puts them where the word pass did); the boundaries
+  // between touching words stay the word pass's exactly.
   const auto wordsOnly = alignerWith([](AcousticOptions& o) { o.edgesFromPhonePass = false; });
-  const auto a = wordsOnly.align(p.input);
-  const auto b = sharedAligner().align(p.input);
-  expectInvariants(b, p.input.words.size(), 0.0, p.signal.durationSec());
-  ASSERT_EQ(a.words.size(), b.words.size());
-  std::size_t moved = 0, inner = 0;
-  for (std::size_t i = 0; i < a.words.size(); ++i) {
-    moved += a.words[i].startSec != b.words[i].startSec || a.words[i].endSec != b.words[i].endSec;
-    // A boundary where both charts have the words touching, away from any pause in either.
-    if (i + 1 < a.words.size() && a.words[i].endSec == a.words[i + 1].startSec &&
-        b.words[i].endSec == b.words[i + 1].startSec &&
-        (i == 0 || (a.words[i - 1].endSec == a.words[i].startSec &&
-                    b.words[i - 1].endSec == b.words[i].startSec))) {
-      ++inner;
-      EXPECT_DOUBLE_EQ(b.words[i].endSec, a.words[i].endSec) << a.words[i].text;
+  std::size_t moved = 0, inner = 0, words = 0;
+  for (const std::string stem : {"LJ001-0001", "LJ001-0002", "LJ001-0003"}) {
+    Prepared p = prepare(stem);
+    const auto a = wordsOnly.align(p.input);
+    const auto b = sharedAligner().align(p.input);
+    expectInvariants(b, p.input.words.size(), 0.0, p.signal.durationSec());
+    ASSERT_EQ(a.words.size(), b.words.size());
+    words += a.words.size();
+    for (std::size_t i = 0; i < a.words.size(); ++i) {
+      moved += a.words[i].startSec != b.words[i].startSec || a.words[i].endSec != b.words[i].endSec;
+      // A boundary where both charts have the words touching, away from any pause in either.
+      if (i + 1 < a.words.size() && a.words[i].endSec == a.words[i + 1].startSec &&
+          b.words[i].endSec == b.words[i + 1].startSec &&
+          (i == 0 || (a.words[i - 1].endSec == a.words[i].startSec &&
+                      b.words[i - 1].endSec == b.words[i].startSec))) {
+        ++inner;
+        EXPECT_DOUBLE_EQ(b.words[i].endSec, a.words[i].endSec) << stem << " " << a.words[i].text;
+      }
+      // Edges move by at most a few frames.
+      EXPECT_NEAR(b.words[i].startSec, a.words[i].startSec, 0.25) << stem << " " << a.words[i].text;
+      EXPECT_NEAR(b.words[i].endSec, a.words[i].endSec, 0.25) << stem << " " << a.words[i].text;
     }
-    // Edges move by at most a few frames.
-    EXPECT_NEAR(b.words[i].startSec, a.words[i].startSec, 0.25) << a.words[i].text;
-    EXPECT_NEAR(b.words[i].endSec, a.words[i].endSec, 0.25) << a.words[i].text;
   }
-  EXPECT_GT(moved, 0u) << "LJ001-0001 starts after silence: its first word start comes from the phone path";
-  EXPECT_GT(inner, a.words.size() / 2);
+  EXPECT_GT(moved, 0u) << "some pause edges come from the phone path";
+  EXPECT_GT(inner, words / 2);
 }
 
 /// Mean error (ms) of single words re-aligned between neighbours locked at their label times
@@ -292,8 +344,9 @@ TEST(AcousticAligner, OneWordBetweenCorrectedNeighboursUsesTheCepstralMeanAround
 
 TEST(AcousticAligner, FastVariantScoresEveryOtherFrameAndStaysWithinTheBundledTolerances) {
   if (!haveModel()) GTEST_SKIP() << "pocketsphinx-en-us not installed";
-  // "acoustic-fast": both passes with -ds 2 (RTF 0.019 instead of 0.027 on the one-minute
-  // benchmark, docs/acoustic-aligner.md); the same tolerances as the default on the bundled clips.
+  // "acoustic-fast": the word pass (whose scores the phones are aligned on) with -ds 2 (RTF
+  // 0.012 instead of 0.017 on the one-minute benchmark, docs/acoustic-aligner.md); the same
+  // tolerances as the default on the bundled clips.
   const auto fast = alignerWith([](AcousticOptions& o) {
     o.wordPassDownsample = 2;
     o.phonePassDownsample = 2;

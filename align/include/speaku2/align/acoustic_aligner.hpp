@@ -53,6 +53,13 @@ struct AcousticOptions {
   /// Word pass GMM downsampling (-ds of the word pass's first decoder; the retries keep 1).
   /// 2 is the "acoustic-fast" aligner (docs/acoustic-aligner.md has its accuracy and speed).
   int wordPassDownsample = 1;
+  /// Phones are aligned on the senone scores the word pass's decoder already computed (a
+  /// state-level Viterbi over the chosen pronunciations with PocketSphinx's triphones and
+  /// transition matrices, phone_viterbi.hpp) instead of by a decode of their own: scoring is
+  /// three quarters of the CPU, so this halves it (RTF 0.027 -> 0.016), and every phone gets
+  /// its real left and right context. false, or a chunk where that alignment finds no path:
+  /// the phone decode (phonePassDownsample applies to it).
+  bool phonesFromWordScores = true;
   /// Word starts after and ends before a pause of the phone path take the phone path's times
   /// (needs `phones`). Measured in docs/acoustic-aligner.md: better or equal on every dev set.
   bool edgesFromPhonePass = true;
@@ -89,6 +96,7 @@ struct AcousticStats {
   std::size_t optionalChunks = 0;  ///< chunks matched only with every word optional (words missing)
   std::size_t strictChunks = 0;    ///< chunks decoded again with rarer silence (speech in a pause)
   std::size_t flaggedWords = 0;
+  std::size_t phoneDecodes = 0;    ///< chunks whose phones needed a decode of their own
 };
 
 class AcousticAligner : public Aligner {

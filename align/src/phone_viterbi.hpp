@@ -1,0 +1,46 @@
+#pragma once
+// State-level forced alignment of a known phone sequence on senone scores the word pass's
+// decoder already computed (PsDecoder::takeScores), with PocketSphinx's own triphones and
+// transition matrices (PsModel). It replaces a second decoder run for phone boundaries:
+// no acoustic scoring happens here, and every phone gets its real left and right context
+// (PocketSphinx's grammar search scores a one-phone word as if silence followed it, which made
+// the old phone pass's boundaries inside words worse than the word pass's).
+//
+// The graph: optional, repeatable silence and noise between words and at both ends; word
+// k's last phone takes word k+1's first phone as right context when no silence lies between
+// them, silence otherwise (and the same for left contexts), as the word pass models it.
+//
+// (Private to speaku2::align; owner: acoustic aligner work.)
+
+#include <utility>
+#include <vector>
+
+#include "pocketsphinx_decoder.hpp"
+#include "ps_model.hpp"
+
+namespace speaku2::align::detail {
+
+struct ViterbiOptions {
+  /// Natural-log cost of entering a silence or noise segment (between words or at the ends):
+  /// the log of the -silprob of the decoder whose scores are used.
+  double gapEnterLn = -1.2;  // log(0.3)
+  /// Per word, the frames (relative to the aligned range, inclusive) its phones may occupy;
+  /// empty: anywhere. Keeps the alignment next to the word pass's path, whose scores are the
+  /// only ones there are.
+  std::vector<std::pair<int, int>> wordFrames;
+};
+
+struct AlignedPhone {
+  int startFrame = 0;    ///< first frame, relative to the aligned range
+  int endFrame = 0;      ///< last frame, inclusive
+  double acousticLn = 0; ///< summed emission log-likelihood (natural log, frame-normalised)
+};
+
+/// Aligns `words` (CI phone ids per word, in order) on frames [first, first + count) of
+/// `scores`. Returns one AlignedPhone per phone, in order, or an empty vector when no path
+/// fits (a phone the model lacks, fewer frames than 3 per phone, or only unscored senones).
+std::vector<AlignedPhone> alignPhones(const PsModel& model, const PsScores& scores, int first,
+                                      int count, const std::vector<std::vector<int>>& words,
+                                      const ViterbiOptions& options = {});
+
+}  // namespace speaku2::align::detail
