@@ -40,6 +40,10 @@ constexpr double kPhonePauseSec = 0.03;
 /// seconds: outside the word pass's path the decoder scored few senones (mfa_ 43.2 ms with no
 /// band, 40.7 with 0.1 s, 40.1 with 0.05 s; the other sets the same).
 constexpr double kPhoneBandSec = 0.05;
+/// Unscripted speech (flagUnscriptedSpeech): a gap between words at least this long, s, with
+/// at least this share of its frames above the speech level.
+constexpr double kUnscriptedGapSec = 0.25;
+constexpr double kUnscriptedLoudFraction = 0.5;
 /// Short chunks (AcousticOptions::contextCmnBelowSec) decode with the cepstral mean of the
 /// audio kCmnContextSec either side of them, when that adds at least kMinCmnContextSec, s.
 constexpr double kCmnContextSec = 5.0;
@@ -251,6 +255,32 @@ bool silenceOverSpeech(const std::vector<PsSegment>& segs, double chunkStartSec,
     if (b - a >= kSuspectSilenceSec && e.loudFraction(a, b) >= kSuspectLoudFraction) return true;
   }
   return false;
+}
+
+/// Flags the words on both sides of speech the script does not have (an ad-lib, a script
+/// word missing): a gap between two words of at least kUnscriptedGapSec that is mostly speech
+/// (EdgeEnergy), which the decoder filled with its silence and noise loops. Locked words stay
+/// as they are. Returns how many words it flagged. (Measured on the dev and synthetic data with
+/// their correct scripts: no word flagged in 179 files. Two other signs were dropped for
+/// flagging spontaneous speech: a word much longer than its phones' mean durations at the
+/// recording's pace flags every drawn-out "um", "uh" and "and" of mfa_ (11 words), and speech
+/// before the first or after the last word flags 4 synthetic and praatio_ files' decaying ends.)
+std::size_t flagUnscriptedSpeech(core::TimingChart& chart, const detail::EdgeEnergy& e) {
+  auto& w = chart.words;
+  std::size_t flagged = 0;
+  auto flag = [&](std::size_t i) {
+    if (w[i].source == core::TimingSource::Locked || w[i].flagged) return;
+    w[i].flagged = true;
+    ++flagged;
+  };
+  for (std::size_t i = 0; i + 1 < w.size(); ++i) {
+    const double a = w[i].endSec, b = w[i + 1].startSec;
+    if (b - a >= kUnscriptedGapSec && e.loudFraction(a, b) >= kUnscriptedLoudFraction) {
+      flag(i);
+      flag(i + 1);
+    }
+  }
+  return flagged;
 }
 
 /// A decoded word: which plan word, which variant, and its frames (chunk-relative).
@@ -825,6 +855,7 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
             [](const core::TimedPhone& a, const core::TimedPhone& b) {
               return a.startSec != b.startSec ? a.startSec < b.startSec : a.wordIndex < b.wordIndex;
             });
+  if (edges) impl.stats.unscriptedFlags = flagUnscriptedSpeech(chart, *edges);
   for (auto& w : chart.words) {
     if (w.source != core::TimingSource::Locked && w.confidence < options_.flagBelowConfidence)
       w.flagged = true;

@@ -155,6 +155,28 @@ TEST(AcousticAligner, WordNotInTheRecordingIsFlagged) {
   EXPECT_FALSE(chart.words[4].flagged) << "'modern' is, confidence " << chart.words[4].confidence;
 }
 
+TEST(AcousticAligner, SpeechTheScriptLacksFlagsTheWordsAroundIt) {
+  if (!haveModel()) GTEST_SKIP() << "pocketsphinx-en-us not installed";
+  // LJ001-0001 says "... all the arts and crafts represented in the Exhibition"; the script
+  // leaves out "and crafts" (as if the actor had added them). The decoder puts them in a
+  // silence between "arts" and "represented", both confidently placed (about 0.9): the words
+  // on either side are flagged, the others not.
+  Prepared p = prepare("LJ001-0001",
+                       "Printing, in the only sense with which we are at present concerned, differs "
+                       "from most if not from all the arts represented in the Exhibition");
+  const auto chart = sharedAligner().align(p.input);
+  expectInvariants(chart, p.input.words.size(), 0.0, p.signal.durationSec());
+  const auto& w = chart.words;
+  ASSERT_EQ(w.size(), 25u);
+  ASSERT_EQ(w[20].text, "arts");
+  ASSERT_EQ(w[21].text, "represented");
+  EXPECT_TRUE(w[20].flagged);
+  EXPECT_TRUE(w[21].flagged);
+  EXPECT_GE(sharedAligner().lastStats().unscriptedFlags, 2u);
+  EXPECT_GT(w[21].startSec - w[20].endSec, 0.25) << "the unscripted words lie between them";
+  for (std::size_t i : {0u, 5u, 10u, 24u}) EXPECT_FALSE(w[i].flagged) << w[i].text;
+}
+
 TEST(AcousticAligner, ScriptMuchShorterThanTheSpeechIsAnError) {
   if (!haveModel()) GTEST_SKIP() << "pocketsphinx-en-us not installed";
   // LJ001-0001 has 27 words; a one-word script leaves about 8 s of speech uncovered.

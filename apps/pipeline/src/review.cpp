@@ -44,7 +44,7 @@ std::vector<ReviewRow> buildReview(const core::TimingChart& chart, const Correct
       r.note = "not in the corrections file; aligned from the script";
     } else if (w.flagged && !userTimed) {
       r.issue = ReviewIssue::Mismatch;
-      r.note = "the recording may not say this word here (flagged by the aligner)";
+      r.note = "the recording may not match the script here: this word not said, or speech the script lacks next to it (flagged by the aligner)";
     } else if (!userTimed && w.confidence < kReviewLowConfidence) {
       r.issue = ReviewIssue::LowConfidence;
       r.note = w.source == core::TimingSource::Fallback

@@ -97,6 +97,7 @@ struct AcousticStats {
   std::size_t strictChunks = 0;    ///< chunks decoded again with rarer silence (speech in a pause)
   std::size_t flaggedWords = 0;
   std::size_t phoneDecodes = 0;    ///< chunks whose phones needed a decode of their own
+  std::size_t unscriptedFlags = 0; ///< words flagged next to speech the script lacks
 };
 
 class AcousticAligner : public Aligner {
