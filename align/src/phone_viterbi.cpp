@@ -10,6 +10,9 @@ namespace {
 
 constexpr float kNone = -std::numeric_limits<float>::infinity();
 constexpr double kMaxUnscoredShare = 0.1;
+/// Backpointers are 4 bytes per state and frame: beyond this (about 120 MB; a 12 s chunk of
+/// read speech needs about 1.2 million) the caller's phone decode takes over.
+constexpr std::size_t kMaxCells = 30'000'000;
 
 struct Inst {
   std::array<int, 3> sen{};
@@ -148,6 +151,7 @@ std::vector<AlignedPhone> alignPhones(const PsModel& model, const PsScores& scor
   // Viterbi over states (instance * 3 + state), backpointers per frame.
   const std::size_t S = inst.size() * 3;
   const std::size_t T = std::size_t(count);
+  if (T * S > kMaxCells) return none;
   std::vector<std::int32_t> bp(T * S, -1);
   std::vector<float> cur(S, kNone), nxt(S, kNone);
   std::vector<float> exitScore(inst.size(), kNone);

@@ -38,7 +38,8 @@ struct AlignedPhone {
 
 /// Aligns `words` (CI phone ids per word, in order) on frames [first, first + count) of
 /// `scores`. Returns one AlignedPhone per phone, in order, or an empty vector when no path
-/// fits (a phone the model lacks, fewer frames than 3 per phone, or only unscored senones).
+/// fits (a phone the model lacks, fewer frames than 3 per phone, or only unscored senones) or
+/// the range is too long for its backpointer table (frames x states above 30 million).
 std::vector<AlignedPhone> alignPhones(const PsModel& model, const PsScores& scores, int first,
                                       int count, const std::vector<std::vector<int>>& words,
                                       const ViterbiOptions& options = {});

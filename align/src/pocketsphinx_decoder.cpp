@@ -206,7 +206,7 @@ std::vector<PsSegment> PsDecoder::decode(const std::string& jsgf,
   return segments();
 }
 
-PsScores PsDecoder::takeScores() {
+PsScores PsDecoder::takeScores(int maxFrames) {
   PsScores out;
   if (scoreDir_.empty()) return out;
   std::error_code ec;
@@ -247,6 +247,7 @@ PsScores PsDecoder::takeScores() {
   };
   const std::size_t n = std::size_t(out.senones);
   while (o + 2 <= bytes.size()) {
+    if (out.frames >= maxFrames) return {};
     const int active = read16(o);
     o += 2;
     if (active < 0 || active > out.senones) throw Error(where + " has a bad frame");

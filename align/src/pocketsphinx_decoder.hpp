@@ -89,8 +89,10 @@ class PsDecoder {
   std::vector<float> cepstralMean(const std::vector<std::int16_t>& pcm);
 
   /// With PsSettings::keepScores: the senone scores of every frame of the last decode()
-  /// (empty when the decoder kept none). Throws Error when the log cannot be read back.
-  PsScores takeScores();
+  /// (empty when the decoder kept none, or when the decode was longer than maxFrames: the
+  /// dense table costs 2 bytes per senone and frame, 10 MB per 10 s). Throws Error when the
+  /// log cannot be read back.
+  PsScores takeScores(int maxFrames = 4000);
 
  private:
   struct Closer {
