@@ -97,14 +97,20 @@ PsScores scoresWith(int frames, const std::vector<std::pair<std::pair<int, int>,
   return s;
 }
 
-TEST(PhoneViterbi, PhonesLandWhereTheirSenonesScoreBest) {
-  if (!haveModel()) GTEST_SKIP() << "pocketsphinx-en-us not installed";
+/// 40 frames of "at" (AE T) between silences: silence best on frames 0-9 and 30-39, the AE
+/// that follows silence and precedes T on 10-19, the T after AE before silence on 20-29.
+PsScores atBetweenSilences() {
   const auto& m = model();
-  // "at" (AE T) after and before silence: AE best on frames 10-19, T on 20-29.
   const auto sil = m.senones(m.silence());
   const auto ae = m.senones(m.phone(ci("AE"), m.silence(), ci("T"), WordPos::Begin));
   const auto t = m.senones(m.phone(ci("T"), ci("AE"), m.silence(), WordPos::End));
-  const auto s = scoresWith(40, {{{0, 9}, sil}, {{10, 19}, ae}, {{20, 29}, t}, {{30, 39}, sil}});
+  return scoresWith(40, {{{0, 9}, sil}, {{10, 19}, ae}, {{20, 29}, t}, {{30, 39}, sil}});
+}
+
+TEST(PhoneViterbi, PhonesLandWhereTheirSenonesScoreBest) {
+  if (!haveModel()) GTEST_SKIP() << "pocketsphinx-en-us not installed";
+  const auto& m = model();
+  const auto s = atBetweenSilences();
   const auto got = alignPhones(m, s, 0, 40, {{ci("AE"), ci("T")}});
   ASSERT_EQ(got.size(), 2u);
   EXPECT_EQ(got[0].startFrame, 10);
@@ -122,10 +128,7 @@ TEST(PhoneViterbi, PhonesLandWhereTheirSenonesScoreBest) {
 TEST(PhoneViterbi, WordFramesKeepPhonesInsideTheirBand) {
   if (!haveModel()) GTEST_SKIP() << "pocketsphinx-en-us not installed";
   const auto& m = model();
-  const auto sil = m.senones(m.silence());
-  const auto ae = m.senones(m.phone(ci("AE"), m.silence(), ci("T"), WordPos::Begin));
-  const auto t = m.senones(m.phone(ci("T"), ci("AE"), m.silence(), WordPos::End));
-  const auto s = scoresWith(40, {{{0, 9}, sil}, {{10, 19}, ae}, {{20, 29}, t}, {{30, 39}, sil}});
+  const auto s = atBetweenSilences();
   ViterbiOptions o;
   o.wordFrames = {{0, 24}};  // the word must end by frame 24
   const auto got = alignPhones(m, s, 0, 40, {{ci("AE"), ci("T")}}, o);
