@@ -235,7 +235,17 @@ std::vector<AlignedPhone> alignPhones(const PsModel& model, const PsScores& scor
   for (std::size_t t = 0; t < T; ++t) {
     const int v = path[t] / 3, s = path[t] % 3;
     const auto& in = inst[std::size_t(v)];
-    double gain = emit(t, in.sen[std::size_t(s)]);
+    // A frame on a senone the decoder did not score counts, for the phone's score, as the
+    // frame's worst scored senone (its search cost, ~3000 nats, would say nothing).
+    const int sen = in.sen[std::size_t(s)];
+    double gain = emit(t, sen);
+    if (scores.frame(first + int(t))[sen] == PsScores::kUnscored) {
+      const auto* row = scores.frame(first + int(t));
+      std::int16_t worst = 0;
+      for (int k = 0; k < scores.senones; ++k)
+        if (row[k] != PsScores::kUnscored) worst = std::max(worst, row[k]);
+      gain = -double(worst) * PsScores::kUnitLn;
+    }
     if (v == curInst && t > 0) gain += (*in.tp)[std::size_t(path[t - 1] % 3)][std::size_t(s)];
     if (v != curInst && curInst >= 0 && !out.empty() && inst[std::size_t(curInst)].word >= 0) {
       out.back().acousticLn += (*inst[std::size_t(curInst)].tp)[std::size_t(path[t - 1] % 3)][3];
