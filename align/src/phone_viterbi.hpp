@@ -6,9 +6,11 @@
 // (PocketSphinx's grammar search scores a one-phone word as if silence followed it, which made
 // the old phone pass's boundaries inside words worse than the word pass's).
 //
-// The graph: optional, repeatable silence and noise between words and at both ends; word
-// k's last phone takes word k+1's first phone as right context when no silence lies between
-// them, silence otherwise (and the same for left contexts), as the word pass models it.
+// The graph: optional, repeatable silence and noise between words and at both ends; a word's
+// last phone comes in two models, with the next word's first phone or silence as right
+// context, its first phone with the previous word's last phone or silence as left context,
+// and any of them may meet any of the neighbour's, with or without silence between: the word
+// pass does not always score the cross-word context, and the path can only use what it scored.
 //
 // (Private to speaku2::align; owner: acoustic aligner work.)
 
