@@ -3,8 +3,10 @@
 // with the en-us model). Each chunk of the recording is decoded with a JSGF grammar of the exact
 // word sequence (optional silence between words comes from the decoder's filler loops), words
 // named by the project's own pronunciations (Phonemizer), so a name not in any dictionary still
-// aligns. A second pass with a grammar of single-phone words (no filler loops: optional silence
-// and noise only between words) gives the phone boundaries and the word edges next to pauses.
+// aligns. The phones are then aligned state by state on the senone scores that decode already
+// computed (phone_viterbi.hpp; no second scoring), which also gives the word edges next to
+// pauses; chunks without usable scores get a phone decode of their own (a grammar of
+// single-phone words, optional silence and noise only between words).
 //
 // Long recordings are cut at energy pauses (findSpeechIslands) into chunks of about
 // AcousticOptions::chunkTargetSec; every chunk but the last is decoded with a prefix grammar
@@ -12,9 +14,9 @@
 // chunk that does not match is retried with wider beams, then handed to the fallback aligner
 // (energy) for that chunk only: its words carry core::TimingSource::Fallback.
 //
-// The decoders (the model, loaded once for the word pass and once for the phone pass) belong to
-// the AcousticAligner object and are reused for every chunk and file; align() serialises on
-// them, so batch workers should each own one aligner.
+// The decoders (the model, loaded once for the word pass, and for the retries and the phone
+// decode when first needed) belong to the AcousticAligner object and are reused for every chunk
+// and file; align() serialises on them, so batch workers should each own one aligner.
 //
 // (Owner: acoustic aligner work.)
 
@@ -44,11 +46,12 @@ struct AcousticOptions {
   /// Decode phone boundaries too (second pass). false: phones spread inside each word by the
   /// decoder's word times only (no phones in the chart).
   bool phones = true;
-  /// Phone pass GMM downsampling (PocketSphinx -ds): 1 scores every 10 ms frame; 2 scores every
-  /// other frame and reuses the scores in between. Measured (docs/acoustic-aligner.md): 2 alone
-  /// saves about a sixth of the CPU but spoils the pause edges taken from the phone path (lj_
-  /// 23.2 -> 24.5 ms, synth 14.2 -> 16.3), so the default stays 1; "acoustic-fast" sets 2 here
-  /// and in wordPassDownsample.
+  /// GMM downsampling (PocketSphinx -ds) of the phone decode, where one runs (see
+  /// phonesFromWordScores): 1 scores every 10 ms frame; 2 scores every other frame and reuses
+  /// the scores in between. Measured in the third round, when every chunk had a phone decode
+  /// (docs/acoustic-aligner.md): 2 saved about a sixth of the CPU but spoiled the pause edges
+  /// taken from it (lj_ 23.2 -> 24.5 ms, synth 14.2 -> 16.3); "acoustic-fast" sets 2 here and in
+  /// wordPassDownsample.
   int phonePassDownsample = 1;
   /// Word pass GMM downsampling (-ds of the word pass's first decoder; the retries keep 1).
   /// 2 is the "acoustic-fast" aligner (docs/acoustic-aligner.md has its accuracy and speed).
