@@ -52,8 +52,6 @@ constexpr double kMinCmnContextSec = 1.0;
 /// recovers mfa_cold_corpus (550 -> 53 ms mean) but costs LJ about 1 ms when used everywhere,
 /// so it is used only for paths that hide speech in a pause.
 constexpr double kStrictSilProb = 1e-4;
-/// PocketSphinx's own -silprob, which the wide-beam retry keeps.
-constexpr double kDefaultSilProb = 0.005;
 /// Speech the script does not cover: loud frames (EdgeEnergy) further than kCoverMarginSec
 /// from every word. At least kUncoveredMinSec of it, and at least kUncoveredShare of all loud
 /// time, means the script is much shorter than the recording (the decoder put the rest in its
@@ -508,8 +506,7 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
       bool ok = false;
       std::vector<DecodedWord> got;
       std::vector<PsSegment> segs;
-      detail::PsScores chunkScores;  // the word pass's scores of this chunk, for the phone pass
-      double chunkSilProb = kWordSilProb;  // -silprob of the decoder those scores come from
+      detail::PsScores chunkScores;  // the accepted path's decoder's scores, for the phones
       if (!forced) {
         segs = impl.decoder.decode(grammar, pcm, prior);
         chunkScores = impl.decoder.takeScores();
@@ -522,7 +519,6 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
         if (!forced) {
           segs = wide.decode(grammar, pcm, prior);
           chunkScores = wide.takeScores();
-          chunkSilProb = kDefaultSilProb;
           got = matchWords(segs, plan, next, offer, prefix, &ok);
         }
       }
@@ -532,7 +528,6 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
         auto& wide = impl.wideDecoder(options_);
         got = matchSubsequence(wide.decode(optionalGrammar(plan, next, offer), pcm, prior), plan, next, offer);
         chunkScores = wide.takeScores();
-        chunkSilProb = kDefaultSilProb;
         const std::size_t need =
             last ? std::max<std::size_t>(1, static_cast<std::size_t>(std::ceil(kMinFoundShare * double(offer))))
                  : 1;
@@ -556,7 +551,6 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
         if (strictOk) {
           got = std::move(strictGot);
           chunkScores = std::move(strictScores);
-          chunkSilProb = kStrictSilProb;
         }
       }
       if (!ok) {
@@ -682,7 +676,7 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
             for (const auto& ph : *pr) ids.back().push_back(model.ciPhone(ph));
           }
           detail::ViterbiOptions vo;
-          vo.gapEnterLn = std::log(chunkSilProb);
+          vo.gapEnterLn = std::log(chunkScores.silprob);
           const double base = ch.startSec + f0 * kPsFrameSec;
           for (std::size_t k = 0; k < got.size(); ++k) {
             const auto& w = chart.words[next + got[k].offset];

@@ -157,7 +157,7 @@ std::vector<AlignedPhone> alignPhones(const PsModel& model, const PsScores& scor
   std::vector<float> exitScore(inst.size(), kNone);
   std::vector<std::int32_t> exitFrom(inst.size(), -1);
   auto emit = [&](std::size_t t, int sen) {
-    return -float(double(scores.frame(first + int(t))[sen]) * PsScores::kUnitLn);
+    return -float(double(scores.frame(first + int(t))[sen]) * scores.unitLn);
   };
   for (std::size_t v = 0; v < inst.size(); ++v) {
     if (inst[v].start && allowed(inst[v].word, 0)) cur[v * 3] = inst[v].enterLn + emit(0, inst[v].sen[0]);
@@ -244,7 +244,7 @@ std::vector<AlignedPhone> alignPhones(const PsModel& model, const PsScores& scor
       std::int16_t worst = 0;
       for (int k = 0; k < scores.senones; ++k)
         if (row[k] != PsScores::kUnscored) worst = std::max(worst, row[k]);
-      gain = -double(worst) * PsScores::kUnitLn;
+      gain = -double(worst) * scores.unitLn;
     }
     if (v == curInst && t > 0) gain += (*in.tp)[std::size_t(path[t - 1] % 3)][std::size_t(s)];
     if (v != curInst && curInst >= 0 && !out.empty() && inst[std::size_t(curInst)].word >= 0) {

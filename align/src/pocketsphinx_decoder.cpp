@@ -9,6 +9,7 @@
 #include <sphinxbase/logmath.h>
 
 #include <cerrno>
+#include <cmath>
 #include <cstdio>
 #include <algorithm>
 #include <cstdlib>
@@ -34,8 +35,8 @@ namespace {
 constexpr int kSenscrShift = 10;
 
 /// A private scratch folder for senone logs in the temp folder (TMPDIR). A log is read back
-/// and deleted right after its decode: about 3 bytes per scored senone and frame, a few MB per
-/// chunk.
+/// and deleted right after its decode: 3 bytes per scored senone and frame, about 12 KB per
+/// second of read speech (some 40 senones a frame are active).
 std::filesystem::path makeScoreDir() {
   std::error_code ec;
   const auto base = std::filesystem::temp_directory_path(ec);
@@ -55,7 +56,7 @@ std::string number(double v) {
 }  // namespace
 
 PsDecoder::PsDecoder(const std::filesystem::path& modelDir, const PsSettings& settings)
-    : modelDir_(modelDir) {
+    : modelDir_(modelDir), silprob_(settings.silprob) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(modelDir / "mdef", ec)) {
     throw InputError("acoustic: model folder " + modelDir.string() +
@@ -235,10 +236,15 @@ PsScores PsDecoder::takeScores(int maxFrames) {
   }
   std::istringstream hdr(bytes.substr(3, at - 3));
   std::string key, value;
+  double logbase = 0.0;
   while (hdr >> key >> value) {
     if (key == "n_sen") out.senones = std::atoi(value.c_str());
+    if (key == "logbase") logbase = std::atof(value.c_str());
   }
   if (out.senones <= 0) throw Error(where + " has no n_sen");
+  if (!(logbase > 1.0)) throw Error(where + " has no logbase");
+  out.unitLn = std::log(logbase) * double(1 << kSenscrShift);
+  out.silprob = silprob_;
   std::size_t o = at + end.size() + 4;
   auto read16 = [&](std::size_t pos) {
     std::int16_t v;

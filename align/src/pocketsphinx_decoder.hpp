@@ -41,12 +41,12 @@ struct PsSettings {
 };
 
 /// Senone scores of consecutive 10 ms frames as the decoder computed them: PocketSphinx's
-/// units (log base 1.0001, shifted right by 10 bits), normalised so that each frame's best
-/// senone scores 0 and larger is worse; senones the search did not score hold kUnscored.
+/// units (its log base, shifted right by 10 bits), normalised so that each frame's best senone
+/// scores 0 and larger is worse; senones the search did not score hold kUnscored.
 struct PsScores {
   static constexpr std::int16_t kUnscored = 0x7fff;  ///< SENSCR_DUMMY in acmod.h
-  /// Natural log of one score unit: 1024 * ln(1.0001).
-  static constexpr double kUnitLn = 1024 * 9.99950003333083e-05;
+  double unitLn = 0.0;   ///< natural log of one score unit (from the log's "logbase")
+  double silprob = 0.0;  ///< -silprob of the decoder that computed them
   int senones = 0;
   int frames = 0;
   std::vector<std::int16_t> score;  ///< frames x senones
@@ -106,6 +106,7 @@ class PsDecoder {
 
   std::set<std::string> words_;
   std::filesystem::path modelDir_;
+  double silprob_ = 0.0;
   std::filesystem::path scoreDir_;  ///< -senlogdir (keepScores), removed with the decoder
 };
 

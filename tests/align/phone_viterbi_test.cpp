@@ -88,6 +88,7 @@ TEST(PsModel, CorruptModelFileIsAnInputErrorNamingIt) {
 /// except the given senones on the given frames, which are the best (0).
 PsScores scoresWith(int frames, const std::vector<std::pair<std::pair<int, int>, std::array<int, 3>>>& best) {
   PsScores s;
+  s.unitLn = 1024 * std::log(1.0001);  // the en-us model's log base, scores shifted by 10 bits
   s.senones = model().senoneCount();
   s.frames = frames;
   s.score.assign(std::size_t(frames) * std::size_t(s.senones), 100);
