@@ -452,7 +452,20 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
     if (next < plan.size()) spans.push_back({next, plan.size() - next, t, rangeEnd});
   }
 
-  const auto cuts = detail::pauseCentres(signal);
+  const auto islands = detail::speechIslands(signal);
+  if (!spans.empty() &&
+      std::none_of(islands.begin(), islands.end(), [&](const SpeechIsland& isl) {
+        return isl.endSec > rangeStart && isl.startSec < rangeEnd;
+      })) {
+    // The decoder would force the words onto silence or noise and report them at confidence 0;
+    // as with the energy aligner, that is no alignment.
+    const bool whole = rangeStart <= 0.0 && rangeEnd >= duration;
+    throw InputError("acoustic: " + src + ": no speech found" +
+                     (whole ? std::string() : " between " + fmt(rangeStart) + " and " + fmt(rangeEnd) + " s") +
+                     " (the recording is silent or only steady noise); check the file and its "
+                     "recording level");
+  }
+  const auto cuts = detail::pauseCentres(islands);
   const auto edges = detail::EdgeEnergy::of(signal);
   std::size_t chunkCounter = 0;
   auto forcedFail = [&](std::size_t chunk) {

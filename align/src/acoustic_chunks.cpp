@@ -7,17 +7,19 @@
 
 namespace speaku2::align::detail {
 
-std::vector<double> pauseCentres(const audio::Signal& signal) {
-  std::vector<double> cuts;
+std::vector<SpeechIsland> speechIslands(const audio::Signal& signal) {
   // With the segmenter's default options the islands read only the energy track, so it is
   // computed alone (energyFeatures); anything else gets the full analysis.
   const SegmenterOptions options;
   const auto& fo = options.features;
-  const auto islands =
-      options.lowSnr ? findSpeechIslands(signal, options)
-                     : findSpeechIslands(energyFeatures(signal, fo.frameMs, fo.hopMs,
-                                                        fo.highPass ? fo.highPassHz : 0.0),
-                                         options);
+  return options.lowSnr ? findSpeechIslands(signal, options)
+                        : findSpeechIslands(energyFeatures(signal, fo.frameMs, fo.hopMs,
+                                                           fo.highPass ? fo.highPassHz : 0.0),
+                                            options);
+}
+
+std::vector<double> pauseCentres(const std::vector<SpeechIsland>& islands) {
+  std::vector<double> cuts;
   for (std::size_t i = 1; i < islands.size(); ++i) {
     cuts.push_back(0.5 * (islands[i - 1].endSec + islands[i].startSec));
   }

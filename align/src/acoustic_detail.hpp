@@ -10,6 +10,7 @@
 
 #include "speaku2/audio/features.hpp"
 #include "speaku2/audio/signal.hpp"
+#include "speaku2/align/segmenter.hpp"
 #include "speaku2/core/timing.hpp"
 
 namespace speaku2::align::detail {
@@ -30,8 +31,12 @@ inline constexpr double kMinChunkSec = 2.0;
 audio::Features energyFeatures(const audio::Signal& signal, double frameMs, double hopMs,
                                double highPassHz);
 
-/// Centres of the pauses between speech islands (findSpeechIslands), seconds, in order.
-std::vector<double> pauseCentres(const audio::Signal& signal);
+/// The recording's speech islands as the segmenter finds them with its default options
+/// (findSpeechIslands; with those options only the energy track is computed).
+std::vector<SpeechIsland> speechIslands(const audio::Signal& signal);
+
+/// Centres of the pauses between islands, seconds, in order.
+std::vector<double> pauseCentres(const std::vector<SpeechIsland>& islands);
 
 /// Where the chunk that starts at startSec ends: endSec when the rest is no longer than maxSec,
 /// else the pause centre nearest startSec + targetSec (at least kMinChunkSec from both ends),

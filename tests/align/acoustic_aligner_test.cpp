@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstdint>
 #include <fstream>
 #include <iostream>
 #include <sstream>
@@ -189,6 +190,34 @@ TEST(AcousticAligner, ScriptMuchShorterThanTheSpeechIsAnError) {
     EXPECT_NE(m.find("LJ001-0001.wav"), std::string::npos) << m;
     EXPECT_NE(m.find("much shorter than the speech"), std::string::npos) << m;
     EXPECT_NE(m.find("check that the script is complete"), std::string::npos) << m;
+  }
+}
+
+TEST(AcousticAligner, SilenceOrSteadyNoiseIsNoSpeechFound) {
+  if (!haveModel()) GTEST_SKIP() << "pocketsphinx-en-us not installed";
+  // Without this check the decoder forces the words onto the silence (confidence 0) and the
+  // run "succeeds". Digital silence, and white noise at -10 dBFS (steady: no speech island).
+  audio::Signal silent;
+  silent.samples.assign(audio::kAnalysisRateHz * 3, 0.0f);
+  audio::Signal noise = silent;
+  std::uint32_t state = 12345u;
+  for (auto& x : noise.samples) {
+    state = state * 1664525u + 1013904223u;  // a fixed LCG: the same noise every run
+    x = 0.3f * (float(state >> 8) / float(1u << 24) * 2.0f - 1.0f);
+  }
+  for (auto* sig : {&silent, &noise}) {
+    AlignInput in;
+    in.signal = sig;
+    in.words = core::tokenizeScript("hello there", "script");
+    for (const auto& w : in.words) in.pronunciations.push_back(phonemizer().pronounce(w.text));
+    in.sourceName = sig == &silent ? "silent.wav" : "noise.wav";
+    try {
+      sharedAligner().align(in);
+      ADD_FAILURE() << in.sourceName << ": expected InputError";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(in.sourceName + ": no speech found"), std::string::npos)
+          << e.what();
+    }
   }
 }
 
