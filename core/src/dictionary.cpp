@@ -5,9 +5,12 @@
 #include <cctype>
 #include <cstdio>
 #include <memory>
+#include <string>
+#include <unordered_map>
 
 #include "speaku2/core/data.hpp"
 #include "speaku2/core/error.hpp"
+#include "text_lines.hpp"
 
 namespace speaku2::core {
 namespace {
@@ -119,6 +122,58 @@ std::string dictionaryKey(std::string_view word) {
     }
   }
   return key;
+}
+
+namespace {
+
+/// core/data/g2p/latin_letters.tsv: UTF-8 letter -> plain lower-case letters.
+const std::unordered_map<std::string, std::string>& latinLetters() {
+  static const auto kTable = [] {
+    constexpr std::string_view kFile = "g2p/latin_letters.tsv";
+    const auto text = embeddedData(kFile);
+    if (!text) throw Error("g2p: the embedded " + std::string(kFile) + " is missing from the build");
+    std::unordered_map<std::string, std::string> table;
+    for (const auto& line : detail::splitLines(*text)) {
+      if (line.text.empty() || line.text.front() == '#') continue;
+      const auto fields = detail::splitFields(line.text, '\t');
+      if (fields.size() < 2 || fields[0].empty() || fields[1].empty()) {
+        throw Error("g2p: " + std::string(kFile) + ": line " + std::to_string(line.number) +
+                    ": expected LETTER<TAB>PLAIN LETTERS");
+      }
+      table.emplace(std::string(fields[0]), std::string(fields[1]));
+    }
+    return table;
+  }();
+  return kTable;
+}
+
+/// Length of the UTF-8 sequence that starts with byte `b` (1 for ASCII and stray bytes).
+std::size_t utf8Length(unsigned char b) {
+  if (b >= 0xF0) return 4;
+  if (b >= 0xE0) return 3;
+  if (b >= 0xC0) return 2;
+  return 1;
+}
+
+}  // namespace
+
+std::string foldLatinLetters(std::string_view key) {
+  const auto& table = latinLetters();
+  std::string out;
+  out.reserve(key.size());
+  for (std::size_t i = 0; i < key.size();) {
+    const std::size_t len = std::min(utf8Length(static_cast<unsigned char>(key[i])), key.size() - i);
+    if (len > 1) {
+      if (const auto it = table.find(std::string(key.substr(i, len))); it != table.end()) {
+        out += it->second;
+        i += len;
+        continue;
+      }
+    }
+    out.append(key.substr(i, len));
+    i += len;
+  }
+  return out;
 }
 
 PronunciationDictionary PronunciationDictionary::parse(std::string_view text,

@@ -297,8 +297,16 @@ std::vector<NrlStep> NrlRules::apply(std::string_view word) const {
       break;
     }
     if (!found) {
-      throw InputError("g2p: no letter-to-sound rule matches '" + std::string(1, word[static_cast<std::size_t>(index - 1)]) +
-                       "' at position " + std::to_string(index) + " of \"" + std::string(word) +
+      // Name the whole character (a UTF-8 letter is several bytes) and count characters.
+      std::size_t at = static_cast<std::size_t>(index - 1);
+      while (at > 0 && (static_cast<unsigned char>(word[at]) & 0xC0) == 0x80) --at;
+      std::size_t end = at + 1;
+      while (end < word.size() && (static_cast<unsigned char>(word[end]) & 0xC0) == 0x80) ++end;
+      const auto position = 1 + std::count_if(word.begin(), word.begin() + long(at), [](char ch) {
+                              return (static_cast<unsigned char>(ch) & 0xC0) != 0x80;
+                            });
+      throw InputError("g2p: no letter-to-sound rule matches '" + std::string(word.substr(at, end - at)) +
+                       "' at position " + std::to_string(position) + " of \"" + std::string(word) +
                        "\"; spell the word out or give its pronunciation in a lexicon (--lexicon)");
     }
     // A MATCH may run into the closing blank (" " rules); clamp the step to the word.

@@ -178,7 +178,7 @@ std::size_t Phonemizer::dictionarySize() const { return impl_->dictionary.size()
 std::size_t Phonemizer::lexiconSize() const { return impl_->lexicon.size(); }
 
 Pronunciation Phonemizer::pronounce(std::string_view word) const {
-  const std::string key = dictionaryKey(word);
+  std::string key = dictionaryKey(word);
   if (key.empty()) throw InputError("g2p: empty word: nothing to pronounce");
   Pronunciation result;
   auto fromEntries = [&](const std::vector<std::vector<PhonemeSlot>>& entries) {
@@ -188,6 +188,15 @@ Pronunciation Phonemizer::pronounce(std::string_view word) const {
   if (const auto e = impl_->lookup(key, result.source); !e.empty()) {
     fromEntries(e);
     return result;
+  }
+  // Accented letters as plain ones ("café" -> cafe): after the lexicon had its chance at the
+  // word as typed, the dictionary, the possessive and the letter rules read the folded word.
+  if (std::string folded = foldLatinLetters(key); folded != key) {
+    key = std::move(folded);
+    if (const auto e = impl_->lookup(key, result.source); !e.empty()) {
+      fromEntries(e);
+      return result;
+    }
   }
   // An unknown possessive of a known word: the word, then its ending ("Zorblax's" aside).
   const bool singularPossessive = key.size() > 2 && key.compare(key.size() - 2, 2, "'s") == 0;

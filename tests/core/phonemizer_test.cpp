@@ -258,9 +258,39 @@ TEST(Phonemizer, UserRuleTableReplacesTheBuiltinOne) {
 
 TEST(Phonemizer, BadWordsGetClearErrors) {
   EXPECT_THAT(errorOf([] { autoPhonemizer().pronounce(""); }), HasSubstr("empty word"));
-  EXPECT_THAT(errorOf([] { autoPhonemizer().pronounce("caf\xC3\xA9zz"); }),
-              HasSubstr("\"caf\xC3\xA9zz\"; spell the word out or give its pronunciation"));
+  // A letter the English rules cannot read is named whole (all its UTF-8 bytes), at its
+  // position in characters: Cyrillic "к" is the third letter of "caкt".
+  EXPECT_THAT(errorOf([] { autoPhonemizer().pronounce("ca\xD0\xBAt"); }),
+              HasSubstr("no letter-to-sound rule matches '\xD0\xBA' at position 3 of "
+                        "\"ca\xD0\xBAt\"; spell the word out or give its pronunciation"));
   EXPECT_THAT(errorOf([] { autoPhonemizer().pronounce("'"); }), HasSubstr("no letters"));
+}
+
+TEST(Phonemizer, AccentedLettersReadAsPlainOnes) {
+  // core/data/g2p/latin_letters.tsv: the dictionary and the rules see the plain letters.
+  EXPECT_EQ(foldLatinLetters("caf\xC3\xA9"), "cafe");
+  EXPECT_EQ(foldLatinLetters("stra\xC3\x9F" "e"), "strasse");
+  EXPECT_EQ(foldLatinLetters("\xC3\x86sop"), "aesop");  // capital AE ligature
+  EXPECT_EQ(foldLatinLetters("dvo\xC5\x99\xC3\xA1k"), "dvorak");
+  EXPECT_EQ(foldLatinLetters("\xD0\xBA\xE5\x8C\x97"), "\xD0\xBA\xE5\x8C\x97") << "not Latin: kept";
+  const auto cafe = autoPhonemizer().pronounce("Caf\xC3\xA9");
+  EXPECT_EQ(formatSlots(cafe.slots), formatSlots(autoPhonemizer().pronounce("cafe").slots));
+  EXPECT_EQ(cafe.source, PronunciationSource::Dictionary);
+  EXPECT_EQ(formatSlots(autoPhonemizer().pronounce("Zo\xC3\xAB's").slots),
+            formatSlots(autoPhonemizer().pronounce("zoe's").slots));
+  // Not in CMUdict: the rules read the folded word.
+  EXPECT_EQ(formatSlots(autoPhonemizer().pronounce("Br\xC3\xBC" "ckzorb").slots),
+            formatSlots(autoPhonemizer().pronounce("bruckzorb").slots));
+  // A lexicon entry for the word as typed wins over the folded dictionary word.
+  const fs::path path = writeTemp("accent_lexicon.txt", "jos\xC3\xA9 HH OW S EY\n");
+  PhonemizerOptions o;
+  o.lexiconPath = path;
+  const Phonemizer p(o);
+  const auto jose = p.pronounce("Jos\xC3\xA9");
+  EXPECT_EQ(jose.source, PronunciationSource::Lexicon);
+  EXPECT_EQ(formatSlots(jose.slots), "h OW s EY");
+  EXPECT_EQ(p.pronounce("jose").source, PronunciationSource::Dictionary);
+  fs::remove(path);
 }
 
 TEST(Phonemizer, ModeNamesAndFormatting) {

@@ -18,6 +18,11 @@ namespace speaku2::core {
 /// the key a word is looked up by.
 std::string dictionaryKey(std::string_view word);
 
+/// English reads accented Latin letters as plain ones: each letter of
+/// core/data/g2p/latin_letters.tsv becomes its plain lower-case letters ("café" -> "cafe",
+/// "Straße" -> "strasse", "Æsop" -> "aesop"); every other byte is kept.
+std::string foldLatinLetters(std::string_view key);
+
 class PronunciationDictionary {
  public:
   enum class Symbols {
