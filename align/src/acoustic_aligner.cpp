@@ -84,6 +84,10 @@ bool isGapWord(const std::string& w) {
 }
 /// Phone confidence of phones spread inside a word when the phone pass did not match.
 constexpr double kSpreadPhoneConfidence = 0.2;
+/// The script-mismatch error (AcousticOptions::mismatchErrorShare) needs this many aligned
+/// words, and names this many of the flagged ones.
+constexpr std::size_t kMismatchMinWords = 5;
+constexpr std::size_t kMismatchListed = 3;
 
 std::string fmt(double v, int decimals = 2) {
   std::ostringstream os;
@@ -863,10 +867,28 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
               return a.startSec != b.startSec ? a.startSec < b.startSec : a.wordIndex < b.wordIndex;
             });
   if (edges) impl.stats.unscriptedFlags = flagUnscriptedSpeech(chart, *edges);
+  std::size_t aligned = 0;
   for (auto& w : chart.words) {
-    if (w.source != core::TimingSource::Locked && w.confidence < options_.flagBelowConfidence)
-      w.flagged = true;
+    if (w.source == core::TimingSource::Locked) continue;
+    ++aligned;
+    if (w.confidence < options_.flagBelowConfidence) w.flagged = true;
     if (w.flagged) ++impl.stats.flaggedWords;
+  }
+  const double share = options_.mismatchErrorShare;
+  if (share > 0.0 && share <= 1.0 && aligned >= kMismatchMinWords &&
+      double(impl.stats.flaggedWords) >= share * double(aligned)) {
+    std::string first;
+    std::size_t listed = 0;
+    for (const auto& w : chart.words) {
+      if (!w.flagged || listed == kMismatchListed) continue;
+      first += (listed++ ? ", '" : "'") + w.text + "' at " + fmt(w.startSec) + " s";
+    }
+    throw InputError("acoustic: " + src + ": the recording does not seem to match the script: " +
+                     std::to_string(impl.stats.flaggedWords) + " of " + std::to_string(aligned) +
+                     " words do not fit the speech (" + first +
+                     (impl.stats.flaggedWords > listed ? ", ..." : "") +
+                     "); check that this is the script of this recording (if it is, the speech "
+                     "may be too noisy for the acoustic model: try --aligner energy)");
   }
   return chart;
 }

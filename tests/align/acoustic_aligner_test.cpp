@@ -230,6 +230,30 @@ AcousticAligner alignerWith(Edit edit) {
   return AcousticAligner(o);
 }
 
+TEST(AcousticAligner, ScriptOfAnotherRecordingIsAnError) {
+  if (!haveModel()) GTEST_SKIP() << "pocketsphinx-en-us not installed";
+  // LJ001-0001's 27 words replaced by another 27-word sentence: the decoder still finds a path
+  // (same length), but most of its words do not fit the speech.
+  const std::string other =
+      "Nobody expected the committee to approve the budget so quickly after the long debate "
+      "about schools, roads and the new hospital on the hill near the river.";
+  Prepared p = prepare("LJ001-0001", other);
+  try {
+    sharedAligner().align(p.input);
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("LJ001-0001.wav: the recording does not seem to match the script"), std::string::npos) << m;
+    EXPECT_NE(m.find("of 27 words do not fit the speech ('"), std::string::npos) << m;
+  }
+  // Turned off, the same alignment comes back with those words flagged.
+  const auto lenient = alignerWith([](AcousticOptions& o) { o.mismatchErrorShare = 0.0; });
+  const auto chart = lenient.align(p.input);
+  const auto flagged = std::count_if(chart.words.begin(), chart.words.end(),
+                                     [](const core::TimedWord& w) { return w.flagged; });
+  EXPECT_GE(double(flagged), 0.6 * 27) << "the error threshold is 60% of the words";
+}
+
 TEST(AcousticAligner, DownsampledPhonePassKeepsWordsAndStaysNearTheFullPhonePass) {
   if (!haveModel()) GTEST_SKIP() << "pocketsphinx-en-us not installed";
   Prepared p = prepare("LJ001-0001");

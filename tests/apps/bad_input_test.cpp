@@ -11,6 +11,7 @@
 #include <map>
 
 #include "run_cli.hpp"
+#include "speaku2/align/acoustic_aligner.hpp"
 
 namespace speaku2 {
 namespace {
@@ -91,7 +92,18 @@ std::vector<BadCase> badCases() {
     test::spit(d / "short.txt", "Printing.\n");
     return std::pair{testAudio("demo.wav"), d / "short.txt"};
   };
+  const auto otherScript = [](const ScratchDir& d) {
+    // demo.wav is LJ001-0001 (27 words); this is another 27-word sentence.
+    test::spit(d / "other.txt",
+               "Nobody expected the committee to approve the budget so quickly after the long "
+               "debate about schools, roads and the new hospital on the hill near the river.\n");
+    return std::pair{testAudio("demo.wav"), d / "other.txt"};
+  };
   std::vector<BadCase> cases;
+  // Only the acoustic aligner hears what is said; the energy aligner cannot tell.
+  cases.push_back({"script_of_another_recording", otherScript, "acoustic",
+                   {"demo.wav", "does not seem to match the script", "of 27 words",
+                    "'Nobody' at", "check that this is the script of this recording"}});
   for (const char* aligner : {"energy", "auto"}) {
     const std::string a = aligner;
     cases.push_back({"not_audio", notAudio, aligner,
@@ -116,6 +128,9 @@ class BadInputTest : public ::testing::TestWithParam<BadCase> {};
 
 TEST_P(BadInputTest, SyncFailsWithAClearMessageAndWritesNothing) {
   const BadCase& c = GetParam();
+  if (std::string(c.aligner) == "acoustic" && !align::AcousticAligner::modelInstalled()) {
+    GTEST_SKIP() << "pocketsphinx-en-us not installed";
+  }
   ScratchDir in("bad-in");
   ScratchDir out("bad-out");
   const auto [audio, script] = c.make(in);
@@ -130,6 +145,9 @@ TEST_P(BadInputTest, SyncFailsWithAClearMessageAndWritesNothing) {
 
 TEST_P(BadInputTest, AlignFailsTheSameWay) {
   const BadCase& c = GetParam();
+  if (std::string(c.aligner) == "acoustic" && !align::AcousticAligner::modelInstalled()) {
+    GTEST_SKIP() << "pocketsphinx-en-us not installed";
+  }
   ScratchDir in("bad-in");
   ScratchDir out("bad-out");
   const auto [audio, script] = c.make(in);

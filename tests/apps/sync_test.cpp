@@ -178,5 +178,29 @@ TEST(Sync, DemoRecordingWritesNamedOutputsAndPhones) {
   EXPECT_GT(count, 80u) << "27 words have more phones than that";
 }
 
+TEST(Sync, SaysWhereTheRecordingMayNotMatchTheScript) {
+  // demo.wav (LJ001-0001) says "... all the arts and crafts represented ..."; a script without
+  // "and crafts" gets the words around the unscripted speech flagged, and sync says where.
+  std::string script = test::slurp(testAudio("demo.txt"));
+  const auto at = script.find(" and crafts");
+  ASSERT_NE(at, std::string::npos);
+  script.erase(at, std::string(" and crafts").size());
+  ScratchDir out("adlib");
+  test::spit(out / "adlib.txt", script);
+  const auto r = runCli({"sync", testAudio("demo.wav"), "--script", out / "adlib.txt", "-o",
+                         out.path().string(), "--aligner", "acoustic"});
+  if (r.err.find("pocketsphinx-en-us") != std::string::npos) GTEST_SKIP() << "model not installed";
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_NE(r.err.find("speaku2: note: 2 of 25 words may not match the recording ('arts' at "), std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("sync --review lists them all"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("the script may not be this recording's"), std::string::npos) << r.err;
+  // The right script: no such note.
+  const auto ok = runCli({"sync", testAudio("demo.wav"), "--script", testAudio("demo.txt"), "-o",
+                          out.path().string(), "--aligner", "acoustic"});
+  ASSERT_EQ(ok.exitCode, 0) << ok.err;
+  EXPECT_EQ(ok.err.find("may not match the recording"), std::string::npos) << ok.err;
+}
+
 }  // namespace
 }  // namespace speaku2

@@ -37,6 +37,41 @@ struct RunProgressScope {
   FileProgress* previous;
 };
 
+/// Seconds with two decimals, for notes.
+std::string secondsText(double s) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.2f", s);
+  return buf;
+}
+
+/// Tells where to listen: the flagged words (the recording may not match the script there),
+/// and a warning when at least half the words are flagged or below kReviewLowConfidence, which
+/// with the right script only the hoarse, quiet dev speaker comes near (41-45%).
+void noteDoubtfulWords(const core::TimingChart& chart, std::vector<std::string>& notes) {
+  constexpr std::size_t kListed = 3;
+  constexpr std::size_t kMinWords = 5;
+  std::size_t aligned = 0, flagged = 0, doubtful = 0;
+  std::string where;
+  for (const auto& w : chart.words) {
+    if (w.source == core::TimingSource::Locked) continue;
+    ++aligned;
+    if (w.flagged || w.confidence < kReviewLowConfidence) ++doubtful;
+    if (!w.flagged) continue;
+    if (flagged < kListed) where += (flagged ? ", '" : "'") + w.text + "' at " + secondsText(w.startSec) + " s";
+    ++flagged;
+  }
+  if (flagged > 0) {
+    notes.push_back(std::to_string(flagged) + " of " + std::to_string(aligned) +
+                    " words may not match the recording (" + where + (flagged > kListed ? ", ..." : "") +
+                    "): listen there; sync --review lists them all, sync --corrections fixes them");
+  }
+  if (aligned >= kMinWords && 2 * doubtful >= aligned) {
+    notes.push_back("the script may not be this recording's: " + std::to_string(doubtful) + " of " +
+                    std::to_string(aligned) + " words fit the speech poorly (confidence below " +
+                    secondsText(kReviewLowConfidence) + " or flagged); check that it is");
+  }
+}
+
 }  // namespace
 
 void checkOutputDir(const std::filesystem::path& outDir) {
@@ -141,6 +176,7 @@ AlignOutcome Session::align(const std::filesystem::path& audioPath, const std::s
   }
   out.pronunciations = std::move(input.pronunciations);
   out.alignerUsed = impl_->aligner->name();
+  noteDoubtfulWords(out.chart, out.diagnostics);
   progress.stopTicking();
   if (&progress == &ownBar) {
     progress.finish("aligned");
