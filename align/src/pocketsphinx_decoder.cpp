@@ -112,19 +112,16 @@ void PsDecoder::addWord(const std::string& name, const std::vector<std::string>&
   words_.insert(name);
 }
 
-std::vector<float> PsDecoder::cepstralMean(const std::vector<std::int16_t>& pcm) {
-  fe_t* fe = ps_get_fe(ps_.get());
+namespace {
+
+/// Runs `pcm` through the front end as one utterance and hands each cepstral frame to `f`.
+template <class F>
+void forEachFrame(fe_t* fe, const std::vector<std::int16_t>& pcm, F&& f) {
   const int n = fe_get_output_size(fe);
-  std::vector<double> sum(std::size_t(n), 0.0);
-  std::size_t frames = 0;
   constexpr int kBlock = 256;  // frames per fe_process_frames call
   std::vector<mfcc_t> buf(std::size_t(kBlock) * std::size_t(n));
   std::vector<mfcc_t*> rows(kBlock);
   for (int i = 0; i < kBlock; ++i) rows[std::size_t(i)] = buf.data() + std::size_t(i) * std::size_t(n);
-  auto add = [&](const mfcc_t* row) {
-    for (int k = 0; k < n; ++k) sum[std::size_t(k)] += double(row[k]);
-    ++frames;
-  };
   if (fe_start_utt(fe) < 0) throw Error("acoustic: the PocketSphinx front end would not start");
   const std::int16_t* p = pcm.data();
   std::size_t left = pcm.size();
@@ -133,12 +130,25 @@ std::vector<float> PsDecoder::cepstralMean(const std::vector<std::int16_t>& pcm)
     if (fe_process_frames(fe, &p, &left, rows.data(), &got, nullptr) < 0) {
       throw Error("acoustic: the PocketSphinx front end could not process the audio");
     }
-    for (int i = 0; i < got; ++i) add(rows[std::size_t(i)]);
+    for (int i = 0; i < got; ++i) f(rows[std::size_t(i)]);
     if (got == 0) break;  // the rest is shorter than a frame (kept for fe_end_utt)
   }
   int32 tail = 0;
   fe_end_utt(fe, rows[0], &tail);
-  if (tail > 0) add(rows[0]);
+  if (tail > 0) f(rows[0]);
+}
+
+}  // namespace
+
+std::vector<float> PsDecoder::cepstralMean(const std::vector<std::int16_t>& pcm) {
+  fe_t* fe = ps_get_fe(ps_.get());
+  const int n = fe_get_output_size(fe);
+  std::vector<double> sum(std::size_t(n), 0.0);
+  std::size_t frames = 0;
+  forEachFrame(fe, pcm, [&](const mfcc_t* row) {
+    for (int k = 0; k < n; ++k) sum[std::size_t(k)] += double(row[k]);
+    ++frames;
+  });
   std::vector<float> mean(std::size_t(n), 0.0f);
   if (frames > 0) {
     for (int k = 0; k < n; ++k) mean[std::size_t(k)] = float(sum[std::size_t(k)] / double(frames));
@@ -191,6 +201,16 @@ std::vector<PsSegment> PsDecoder::decode(const std::string& jsgf,
     feat->cmn = CMN_LIVE;
     cmn_live_set(feat->cmn_struct, prior.data());
   }
+  // Every decode is a stream of its own, its noise estimate warmed on its own audio. The front
+  // end's spectral noise subtraction (-remove_noise, on by default; off, mfa_ goes from 40 to
+  // 67 ms) keeps its estimate across utterances until the stream restarts, so a chunk's
+  // alignment depended on what the decoder had heard before: in a batch or an eval, on the
+  // other files and their order (10 of 39 dev files moved by 10-50 ms against aligning each
+  // alone). Warming it with one front-end pass over the chunk (no CPU difference measurable on
+  // the one-minute benchmark) starts the utterance with the noise this recording has instead of
+  // none: praatio_ 21.0 -> 20.1 ms, the other sets the same.
+  if (ps_start_stream(ps_.get()) < 0) throw Error("acoustic: PocketSphinx could not start a stream");
+  forEachFrame(ps_get_fe(ps_.get()), pcm, [](const mfcc_t*) {});
   if (ps_start_utt(ps_.get()) < 0) {
     throw Error("acoustic: PocketSphinx could not start an utterance" +
                 (scoreDir_.empty() ? std::string() : " (senone log in " + scoreDir_.string() + ")"));

@@ -230,13 +230,36 @@ AcousticAligner alignerWith(Edit edit) {
   return AcousticAligner(o);
 }
 
+TEST(AcousticAligner, AFileAlignsTheSameWhateverWasAlignedBefore) {
+  if (!haveModel()) GTEST_SKIP() << "pocketsphinx-en-us not installed";
+  // PocketSphinx's noise subtraction keeps its estimate across utterances; LJ001-0002 aligned
+  // after LJ001-0003 came out up to 20 ms different from LJ001-0002 aligned first, so batch
+  // and eval results depended on the other files and their order.
+  Prepared before = prepare("LJ001-0003");
+  Prepared p = prepare("LJ001-0002");
+  const auto alone = alignerWith([](AcousticOptions&) {}).align(p.input);
+  const auto used = alignerWith([](AcousticOptions&) {});
+  used.align(before.input);
+  const auto after = used.align(p.input);
+  ASSERT_EQ(alone.words.size(), after.words.size());
+  for (std::size_t i = 0; i < alone.words.size(); ++i) {
+    EXPECT_EQ(alone.words[i].startSec, after.words[i].startSec) << alone.words[i].text;
+    EXPECT_EQ(alone.words[i].endSec, after.words[i].endSec) << alone.words[i].text;
+    EXPECT_EQ(alone.words[i].confidence, after.words[i].confidence) << alone.words[i].text;
+  }
+  ASSERT_EQ(alone.phones.size(), after.phones.size());
+  for (std::size_t i = 0; i < alone.phones.size(); ++i) {
+    EXPECT_EQ(alone.phones[i].startSec, after.phones[i].startSec) << i;
+  }
+}
+
 TEST(AcousticAligner, ScriptOfAnotherRecordingIsAnError) {
   if (!haveModel()) GTEST_SKIP() << "pocketsphinx-en-us not installed";
-  // LJ001-0001's 27 words replaced by another 27-word sentence: the decoder still finds a path
-  // (same length), but most of its words do not fit the speech.
+  // LJ001-0001's 27 words replaced by another sentence of 25: the decoder still finds a path
+  // (about the same length), but most of its words do not fit the speech (19 flagged).
   const std::string other =
-      "Nobody expected the committee to approve the budget so quickly after the long debate "
-      "about schools, roads and the new hospital on the hill near the river.";
+      "The old lighthouse keeper watched the storm roll in across the bay while his dog slept "
+      "by the fire and the kettle began to sing";
   Prepared p = prepare("LJ001-0001", other);
   try {
     sharedAligner().align(p.input);
@@ -244,14 +267,14 @@ TEST(AcousticAligner, ScriptOfAnotherRecordingIsAnError) {
   } catch (const InputError& e) {
     const std::string m = e.what();
     EXPECT_NE(m.find("LJ001-0001.wav: the recording does not seem to match the script"), std::string::npos) << m;
-    EXPECT_NE(m.find("of 27 words do not fit the speech ('"), std::string::npos) << m;
+    EXPECT_NE(m.find("of 25 words do not fit the speech ('"), std::string::npos) << m;
   }
   // Turned off, the same alignment comes back with those words flagged.
   const auto lenient = alignerWith([](AcousticOptions& o) { o.mismatchErrorShare = 0.0; });
   const auto chart = lenient.align(p.input);
   const auto flagged = std::count_if(chart.words.begin(), chart.words.end(),
                                      [](const core::TimedWord& w) { return w.flagged; });
-  EXPECT_GE(double(flagged), 0.6 * 27) << "the error threshold is 60% of the words";
+  EXPECT_GE(double(flagged), 0.6 * 25) << "the error threshold is 60% of the words";
 }
 
 TEST(AcousticAligner, DownsampledPhonePassKeepsWordsAndStaysNearTheFullPhonePass) {

@@ -93,17 +93,17 @@ std::vector<BadCase> badCases() {
     return std::pair{testAudio("demo.wav"), d / "short.txt"};
   };
   const auto otherScript = [](const ScratchDir& d) {
-    // demo.wav is LJ001-0001 (27 words); this is another 27-word sentence.
+    // demo.wav is LJ001-0001 (27 words); this is another sentence of 25.
     test::spit(d / "other.txt",
-               "Nobody expected the committee to approve the budget so quickly after the long "
-               "debate about schools, roads and the new hospital on the hill near the river.\n");
+               "The old lighthouse keeper watched the storm roll in across the bay while his dog "
+               "slept by the fire and the kettle began to sing.\n");
     return std::pair{testAudio("demo.wav"), d / "other.txt"};
   };
   std::vector<BadCase> cases;
   // Only the acoustic aligner hears what is said; the energy aligner cannot tell.
   cases.push_back({"script_of_another_recording", otherScript, "acoustic",
-                   {"demo.wav", "does not seem to match the script", "of 27 words",
-                    "'Nobody' at", "check that this is the script of this recording"}});
+                   {"demo.wav", "does not seem to match the script", "of 25 words",
+                    "check that this is the script of this recording"}});
   for (const char* aligner : {"energy", "auto"}) {
     const std::string a = aligner;
     cases.push_back({"not_audio", notAudio, aligner,

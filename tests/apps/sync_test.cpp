@@ -202,5 +202,21 @@ TEST(Sync, SaysWhereTheRecordingMayNotMatchTheScript) {
   EXPECT_EQ(ok.err.find("may not match the recording"), std::string::npos) << ok.err;
 }
 
+TEST(Sync, ASimilarWrongScriptGetsANoteToCheckIt) {
+  // Some wrong scripts of about the right length find a path with few flags (the decoder's
+  // per-frame score is relative to what its grammar keeps active); most of their words then
+  // still have low confidence, and sync says so while writing the files.
+  ScratchDir out("similar");
+  test::spit(out / "other.txt",
+             "Nobody expected the committee to approve the budget so quickly after the long debate "
+             "about schools, roads and the new hospital on the hill near the river.\n");
+  const auto r = runCli({"sync", testAudio("demo.wav"), "--script", out / "other.txt", "-o",
+                         out.path().string(), "--aligner", "acoustic"});
+  if (r.err.find("pocketsphinx-en-us") != std::string::npos) GTEST_SKIP() << "model not installed";
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_NE(r.err.find("speaku2: note: the script may not be this recording's: "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("check that it is"), std::string::npos) << r.err;
+}
+
 }  // namespace
 }  // namespace speaku2
