@@ -206,8 +206,8 @@ std::vector<PsSegment> PsDecoder::decode(const std::string& jsgf,
   // 67 ms) keeps its estimate across utterances until the stream restarts, so a chunk's
   // alignment depended on what the decoder had heard before: in a batch or an eval, on the
   // other files and their order (10 of 39 dev files moved by 10-50 ms against aligning each
-  // alone). Warming it with one front-end pass over the chunk (no CPU difference measurable on
-  // the one-minute benchmark) starts the utterance with the noise this recording has instead of
+  // alone). Warming it with one front-end pass over the chunk (about 4% more CPU on the
+  // one-minute benchmark) starts the utterance with the noise this recording has instead of
   // none: praatio_ 21.0 -> 20.1 ms, the other sets the same.
   if (ps_start_stream(ps_.get()) < 0) throw Error("acoustic: PocketSphinx could not start a stream");
   forEachFrame(ps_get_fe(ps_.get()), pcm, [](const mfcc_t*) {});
