@@ -8,6 +8,7 @@
 #include "speaku2/core/error.hpp"
 #include "speaku2/core/numbers.hpp"
 #include "speaku2/core/text.hpp"
+#include "text_lines.hpp"
 
 namespace speaku2::core {
 namespace {
@@ -50,6 +51,43 @@ const std::unordered_map<std::string, std::vector<std::string>>& abbreviations()
     return table;
   }();
   return kTable;
+}
+
+struct Currency {
+  std::string symbol;
+  std::string unit, units, minor, minors;
+};
+
+/// core/data/g2p/currencies.tsv, in file order.
+const std::vector<Currency>& currencies() {
+  static const auto kTable = [] {
+    std::vector<Currency> table;
+    const auto text = embeddedData("g2p/currencies.tsv");
+    if (!text) throw Error("script: the embedded g2p/currencies.tsv is missing from the build");
+    for (const auto& line : detail::splitLines(*text)) {
+      if (line.text.empty() || line.text.front() == '#') continue;
+      const auto f = detail::splitFields(line.text, '\t');
+      if (f.size() != 5 || f[0].empty()) {
+        throw Error("script: g2p/currencies.tsv: line " + std::to_string(line.number) +
+                    ": expected SYMBOL<TAB>UNIT<TAB>UNITS<TAB>MINOR UNIT<TAB>MINOR UNITS");
+      }
+      table.push_back({std::string(f[0]), std::string(f[1]), std::string(f[2]), std::string(f[3]),
+                       std::string(f[4])});
+    }
+    return table;
+  }();
+  return kTable;
+}
+
+/// The currency whose symbol starts `s` at `i` and is followed by a digit, or nullptr.
+const Currency* currencyAt(const std::string& s, std::size_t i) {
+  for (const auto& c : currencies()) {
+    const std::size_t e = i + c.symbol.size();
+    if (s.compare(i, c.symbol.size(), c.symbol) == 0 && e < s.size() && s[e] >= '0' && s[e] <= '9') {
+      return &c;
+    }
+  }
+  return nullptr;
 }
 
 const std::vector<std::string>* findAbbreviation(std::string_view typed) {
@@ -156,6 +194,8 @@ class Tokenizer {
         ++i;
       } else if (c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v') {
         ++i;
+      } else if (const Currency* cur = currencyAt(s, i)) {
+        i = emitAmount(s, i, *cur);
       } else if (isWordChar(c) || (c == '\'' && isWordChar(at(i + 1)))) {
         std::size_t j = i;
         for (;;) {
@@ -208,6 +248,64 @@ class Tokenizer {
 
   void emitWords(const std::vector<std::string>& spoken, const std::string& typed) {
     for (const auto& w : spoken) emitWord(w, typed);
+  }
+
+  /// "$5,000.50" at s[i]: the amount in words, then its unit (currencies.tsv). Returns the
+  /// position after the amount.
+  std::size_t emitAmount(const std::string& s, std::size_t i, const Currency& cur) {
+    std::size_t j = i + cur.symbol.size();
+    std::string whole;
+    while (j < s.size() && (isDigit(s[j]) || (s[j] == ',' && j + 3 < s.size() && isDigit(s[j + 1]) &&
+                                              isDigit(s[j + 2]) && isDigit(s[j + 3]) &&
+                                              (j + 4 >= s.size() || !isDigit(s[j + 4]))))) {
+      if (s[j] != ',') whole.push_back(s[j]);
+      ++j;
+    }
+    std::string frac;
+    if (j + 1 < s.size() && s[j] == '.' && isDigit(s[j + 1])) {
+      std::size_t k = j + 1;
+      while (k < s.size() && isDigit(s[k])) frac.push_back(s[k++]);
+      j = k;
+    }
+    const std::string typed = s.substr(i, j - i);
+    auto number = [](const std::string& digits) {
+      return digits.size() > 18 ? *numberTokenWords(digits)  // digit by digit
+                                : cardinalWords(std::stoull(digits));
+    };
+    const bool one = whole.size() == 1 && whole[0] == '1';
+    if (frac.size() == 2) {
+      const bool noWhole = whole.find_first_not_of('0') == std::string::npos;
+      if (!noWhole) {
+        emitWords(number(whole), typed);
+        emitWord(one ? cur.unit : cur.units, typed);
+      }
+      if (frac != "00" || noWhole) {
+        if (!noWhole) emitWord("and", typed);
+        emitWords(number(frac), typed);
+        emitWord(frac == "01" ? cur.minor : cur.minors, typed);
+      }
+    } else {
+      emitWords(number(whole), typed);
+      if (!frac.empty()) {
+        emitWord("point", typed);
+        for (const char d : frac) emitWords(cardinalWords(std::uint64_t(d - '0')), typed);
+      }
+      // "$2.5 million": the scale word comes before the unit (two point five million dollars).
+      std::size_t k = j;
+      while (k < s.size() && s[k] == ' ') ++k;
+      std::size_t e = k;
+      while (e < s.size() && isAsciiLetter(s[e])) ++e;
+      std::string scale = s.substr(k, e - k);
+      for (char& ch : scale) ch = char(std::tolower(static_cast<unsigned char>(ch)));
+      const bool scaled = scale == "thousand" || scale == "million" || scale == "billion" || scale == "trillion";
+      if (scaled) {
+        emitWord(s.substr(k, e - k), typed);
+        j = e;
+      }
+      emitWord(one && frac.empty() && !scaled ? cur.unit : cur.units, typed);
+    }
+    ++tokenIndex_;
+    return j;
   }
 
   /// One hyphen-free part: an abbreviation, a number, letters with digits, or a word.
