@@ -12,7 +12,9 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
+#include "../audio/fixtures.hpp"
 #include "run_cli.hpp"
+#include "speaku2/audio/signal.hpp"
 #include "speaku2/core/phoneme.hpp"
 #include "speaku2/core/script.hpp"
 #include "speaku2/core/timing_io.hpp"
@@ -216,6 +218,22 @@ TEST(Sync, ASimilarWrongScriptGetsANoteToCheckIt) {
   ASSERT_EQ(r.exitCode, 0) << r.err;
   EXPECT_NE(r.err.find("speaku2: note: the script may not be this recording's: "), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("check that it is"), std::string::npos) << r.err;
+}
+
+TEST(Sync, NarrowBandRecordingGetsANote) {
+  // LJ001-0002 at 8 kHz, as a telephone or an old game's voice line would be.
+  ScratchDir out("narrow");
+  const auto signal = audio::loadAudio(testAudio("LJ001-0002.wav"), 8000);
+  audio::test::writeMono(out.path() / "phone.wav", signal.samples, 8000);
+  const auto r = runCli({"sync", out / "phone.wav", "--script", testAudio("LJ001-0002.txt"), "-o",
+                         out.path().string()});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_NE(r.err.find("speaku2: note: phone.wav is sampled at 8000 Hz (narrow band)"), std::string::npos)
+      << r.err;
+  const auto wide = runCli({"sync", testAudio("LJ001-0002.wav"), "--script", testAudio("LJ001-0002.txt"),
+                            "-o", out.path().string()});
+  ASSERT_EQ(wide.exitCode, 0) << wide.err;
+  EXPECT_EQ(wide.err.find("narrow band"), std::string::npos) << wide.err;
 }
 
 }  // namespace

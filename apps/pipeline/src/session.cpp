@@ -147,6 +147,15 @@ AlignOutcome Session::align(const std::filesystem::path& audioPath, const std::s
   }
   AlignOutcome out;
   out.audioSec = signal.durationSec();
+  if (signal.source.sampleRateHz > 0 && signal.source.sampleRateHz < audio::kAnalysisRateHz) {
+    // Measured on lj_ resampled to 8 kHz: acoustic 33.4 ms / 84.1% within 50 ms against
+    // 23.2 ms / 92.8%, energy 46.6 ms against 35.7 ms (docs/accuracy.md).
+    out.diagnostics.push_back(audioPath.filename().string() + " is sampled at " +
+                              std::to_string(signal.source.sampleRateHz) +
+                              " Hz (narrow band): the aligners work on 16 kHz speech and place "
+                              "words about 10 ms less accurately here; use the original "
+                              "recording if there is a wider-band one");
+  }
   align::AlignInput input;
   input.signal = &signal;
   input.words = words;
