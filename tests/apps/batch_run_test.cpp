@@ -148,6 +148,30 @@ TEST(BatchRun, ShardsPartitionTheInputsAndTheirSummariesMerge) {
   EXPECT_NEAR(merged.audioSec(), 7 * 1.9, 0.2);
 }
 
+TEST(BatchRun, NotesOfEachRecordingReachTheSummaryAndReadBack) {
+  BatchSummary s;
+  BatchRecord r;
+  r.name = "line_042";
+  r.status = "ok";
+  r.notes = {"1 of 9 words may not match the recording ('Zorg' at 1.20 s): listen there",
+             "word 'Zorg' (line_042.txt line 1): letter rules (not in dictionary)"};
+  BatchRecord quiet = r;
+  quiet.name = "line_043";
+  quiet.notes.clear();
+  s.records = {r, quiet};
+  for (const auto& [text, name] : {std::pair{formatSummaryTsv(s), "s.tsv"}, std::pair{formatSummaryJson(s), "s.json"}}) {
+    const auto back = parseSummary(text, name);
+    ASSERT_EQ(back.records.size(), 2u) << name;
+    EXPECT_EQ(back.records[0].notes, r.notes) << name;
+    EXPECT_TRUE(back.records[1].notes.empty()) << name;
+  }
+  // A summary written before the notes column reads with no notes.
+  const auto old = parseSummary("name\tstatus\taudio_sec\tprocessing_sec\tmean_confidence\tflagged\twords\n"
+                                "a\tok\t1\t0.1\t0.9\t0\t3\n", "old.tsv");
+  ASSERT_EQ(old.records.size(), 1u);
+  EXPECT_TRUE(old.records[0].notes.empty());
+}
+
 TEST(BatchRun, ShardSpecErrorsSayWhatIsExpected) {
   EXPECT_EQ(parseShard("2/8").index, 2);
   EXPECT_EQ(parseShard("2/8").count, 8);

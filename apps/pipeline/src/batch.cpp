@@ -182,6 +182,7 @@ BatchRecord processItem(const BatchItem& item, const BatchOptions& options, Work
     r.meanConfidence = res.meanConfidence;
     r.flaggedWords = res.flaggedWords;
     r.words = int(res.chart.words.size());
+    r.notes = res.diagnostics;
     for (const auto& w : res.written) {
       r.outputs.push_back(w.lexically_relative(options.outDir).generic_string());
     }

@@ -17,7 +17,7 @@ using nlohmann::json;
 const std::vector<std::string>& tsvColumns() {
   static const std::vector<std::string> kColumns = {
       "name",    "status", "resumed", "audio_sec", "processing_sec", "aligner", "mean_confidence",
-      "flagged", "words",  "audio",   "input_hash", "outputs",       "error"};
+      "flagged", "words",  "audio",   "input_hash", "outputs",       "error", "notes"};
   return kColumns;
 }
 
@@ -36,7 +36,8 @@ json recordToJson(const BatchRecord& r) {
               {"words", r.words},
               {"input_hash", r.inputHash},
               {"outputs", r.outputs},
-              {"error", r.error}};
+              {"error", r.error},
+              {"notes", r.notes}};
 }
 
 BatchRecord recordFromJson(const json& j) {
@@ -54,6 +55,7 @@ BatchRecord recordFromJson(const json& j) {
   r.inputHash = j.value("input_hash", "");
   r.outputs = j.value("outputs", std::vector<std::string>{});
   r.error = j.value("error", "");
+  r.notes = j.value("notes", std::vector<std::string>{});
   if (r.status != "ok" && r.status != "failed") {
     throw InputError("status '" + r.status + "' of '" + r.name + "' is not ok or failed");
   }
@@ -93,11 +95,13 @@ std::string formatSummaryTsv(const BatchSummary& summary) {
   for (const auto& r : summary.records) {
     std::string outputs;
     for (const auto& o : r.outputs) outputs += (outputs.empty() ? "" : ",") + o;
+    std::string notes;  // in one cell: " | " between notes
+    for (const auto& n : r.notes) notes += (notes.empty() ? "" : " | ") + n;
     out << core::tsvCell(r.name) << '\t' << r.status << '\t' << (r.resumed ? "yes" : "no") << '\t'
         << core::fixedDecimals(r.audioSec, 3) << '\t' << core::fixedDecimals(r.processingSec, 3) << '\t' << core::tsvCell(r.aligner)
         << '\t' << core::fixedDecimals(r.meanConfidence, 3) << '\t' << r.flaggedWords << '\t' << r.words << '\t'
         << core::tsvCell(r.audio) << '\t' << r.inputHash << '\t' << core::tsvCell(outputs) << '\t' << core::tsvCell(r.error)
-        << "\n";
+        << '\t' << core::tsvCell(notes) << "\n";
   }
   return out.str();
 }
@@ -195,6 +199,13 @@ BatchSummary parseSummary(std::string_view text, std::string_view sourceName) {
       p = comma + 1;
     }
     r.error = get("error");
+    const std::string notes = get("notes");  // summaries before this column have none
+    for (std::size_t q = 0; !notes.empty() && q <= notes.size();) {
+      const std::size_t bar = notes.find(" | ", q);
+      r.notes.push_back(notes.substr(q, bar == std::string::npos ? std::string::npos : bar - q));
+      if (bar == std::string::npos) break;
+      q = bar + 3;
+    }
     s.records.push_back(std::move(r));
   }
   if (lineNo == 0) throw InputError("batch-merge: " + src + ": empty file");

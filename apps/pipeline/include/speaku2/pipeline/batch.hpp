@@ -99,6 +99,9 @@ struct BatchRecord {
   std::string inputHash;
   std::string error;          ///< failed: the message
   std::vector<std::string> outputs;  ///< files written, relative to OUTDIR
+  /// ok: what sync prints as notes (words flagged, a script that may not be the recording's,
+  /// letter-rule words, narrow-band audio); TSV: one cell, " | " between notes.
+  std::vector<std::string> notes;
 };
 
 struct BatchSummary {
