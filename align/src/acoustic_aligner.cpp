@@ -457,17 +457,22 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
   }
 
   const auto islands = detail::speechIslands(signal);
-  if (!spans.empty() &&
-      std::none_of(islands.begin(), islands.end(), [&](const SpeechIsland& isl) {
-        return isl.endSec > rangeStart && isl.startSec < rangeEnd;
-      })) {
+  auto noneInRange = [&](const std::vector<SpeechIsland>& found) {
+    return std::none_of(found.begin(), found.end(), [&](const SpeechIsland& isl) {
+      return isl.endSec > rangeStart && isl.startSec < rangeEnd;
+    });
+  };
+  // None by the energy track: ask the segmenter's low-SNR mode too (the energy aligner's
+  // islands; full analysis, so only here), which still finds speech clipped so hard that its
+  // level hardly changes (LJ001-0002 with 30 dB of gain).
+  if (!spans.empty() && noneInRange(islands) &&
+      noneInRange(findSpeechIslands(signal, SegmenterOptions{.lowSnr = true}))) {
     // The decoder would force the words onto silence or noise and report them at confidence 0;
     // as with the energy aligner, that is no alignment.
     const bool whole = rangeStart <= 0.0 && rangeEnd >= duration;
     throw InputError("acoustic: " + src + ": no speech found" +
                      (whole ? std::string() : " between " + fmt(rangeStart) + " and " + fmt(rangeEnd) + " s") +
-                     " (the recording is silent or only steady noise); check the file and its "
-                     "recording level");
+                     noSpeechReason(signal, rangeStart, rangeEnd));
   }
   const auto cuts = detail::pauseCentres(islands);
   const auto edges = detail::EdgeEnergy::of(signal);

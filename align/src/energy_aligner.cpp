@@ -158,9 +158,7 @@ core::TimingChart EnergyAligner::align(const AlignInput& input) const {
     }
   }
   if (islands.empty()) {
-    throw InputError("align: " + src + ": no speech found" + where +
-                     " (the recording is silent or only steady noise); check the file and its "
-                     "recording level");
+    throw InputError("align: " + src + ": no speech found" + where + noSpeechReason(sig, rs, re));
   }
   const detail::DurationModel model("en");
   double speechSec = 0.0;

@@ -72,6 +72,17 @@ float estimateNoiseFloorDb(const audio::Features& features) {
   return percentile(features.energyDb, kFloorPercentile);
 }
 
+std::string noSpeechReason(const audio::Signal& signal, double startSec, double endSec) {
+  constexpr double kClippedShare = 0.01;
+  const double clipped = audio::fullScaleShare(signal, startSec, endSec);
+  if (clipped >= kClippedShare) {
+    return " (" + std::to_string(int(std::lround(clipped * 100.0))) +
+           "% of its samples are at full scale: the recording is clipped); export it again at a "
+           "lower level";
+  }
+  return " (the recording is silent or only steady noise); check the file and its recording level";
+}
+
 std::vector<SpeechIsland> findSpeechIslands(const audio::Signal& signal,
                                             const SegmenterOptions& options) {
   return findSpeechIslands(audio::analyze(signal, options.features), options);

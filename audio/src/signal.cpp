@@ -5,6 +5,8 @@
 #include <soxr.h>
 
 #include <algorithm>
+#include <cmath>
+#include <cstdint>
 #include <array>
 #include <cstdio>
 #include <fstream>
@@ -201,6 +203,17 @@ Signal loadAudio(const std::filesystem::path& path, int targetRateHz, const Load
                      "is truncated, export it again");
   }
   return signal;
+}
+
+double fullScaleShare(const Signal& signal, double startSec, double endSec) {
+  const auto n = static_cast<std::int64_t>(signal.samples.size());
+  const double rate = double(signal.sampleRateHz);
+  const auto a = std::clamp<std::int64_t>(std::llround(std::max(0.0, startSec) * rate), 0, n);
+  const auto b = endSec < 0 ? n : std::clamp<std::int64_t>(std::llround(endSec * rate), a, n);
+  if (b <= a) return 0.0;
+  std::int64_t full = 0;
+  for (std::int64_t i = a; i < b; ++i) full += std::fabs(signal.samples[std::size_t(i)]) >= 0.99f;
+  return double(full) / double(b - a);
 }
 
 }  // namespace speaku2::audio

@@ -221,6 +221,20 @@ TEST(AcousticAligner, SilenceOrSteadyNoiseIsNoSpeechFound) {
   }
 }
 
+TEST(AcousticAligner, SpeechClippedUntilItsLevelHardlyChangesStillAligns) {
+  if (!haveModel()) GTEST_SKIP() << "pocketsphinx-en-us not installed";
+  // LJ001-0002 with 30 dB of gain, hard-clipped (48% of its samples at full scale): the energy
+  // track finds no speech island in it, the low-SNR islands do, and the decoder hears the words.
+  Prepared p = prepare("LJ001-0002");
+  for (auto& x : p.signal.samples) x = std::clamp(x * 31.6f, -1.0f, 1.0f);
+  const auto chart = sharedAligner().align(p.input);
+  const auto labels = readLabels(testAudio("LJ001-0002.words.tsv"));
+  ASSERT_EQ(chart.words.size(), labels.size());
+  for (std::size_t i = 0; i < labels.size(); ++i) {
+    EXPECT_NEAR(chart.words[i].endSec, labels[i].endSec, 0.1) << chart.words[i].text;
+  }
+}
+
 /// An aligner like the shared one, with `edit` applied to its options.
 template <class Edit>
 AcousticAligner alignerWith(Edit edit) {

@@ -115,6 +115,33 @@ TEST(EnergyAligner, SilenceIsNoSpeechFound) {
   }
 }
 
+TEST(EnergyAligner, ClippedRecordingWithoutSpeechSaysItIsClipped) {
+  // A 440 Hz tone driven far past full scale: steady, so no speech, and the message says why
+  // the level is flat and what to do.
+  audio::Signal s;
+  s.samples.resize(audio::kAnalysisRateHz * 2);
+  for (std::size_t i = 0; i < s.samples.size(); ++i) {
+    s.samples[i] = std::clamp(20.0f * float(std::sin(2.0 * M_PI * 440.0 * double(i) / audio::kAnalysisRateHz)),
+                              -1.0f, 1.0f);
+  }
+  AlignInput in;
+  in.signal = &s;
+  in.words = core::tokenizeScript("hello there", "script");
+  for (const auto& w : in.words) in.pronunciations.push_back(phonemizer().pronounce(w.text));
+  in.sourceName = "hot.wav";
+  try {
+    EnergyAligner().align(in);
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("hot.wav: no speech found ("), std::string::npos) << m;
+    EXPECT_NE(m.find("% of its samples are at full scale: the recording is clipped); export it again at a lower level"),
+              std::string::npos) << m;
+  }
+  EXPECT_NEAR(audio::fullScaleShare(s), 0.96, 0.03);
+  EXPECT_EQ(audio::fullScaleShare(s, 0.5, 0.5), 0.0) << "empty range";
+}
+
 TEST(EnergyAligner, ScriptFarTooLongSaysHowManyWordsDoNotFit) {
   Prepared p = prepare("LJ001-0002");
   std::string many;

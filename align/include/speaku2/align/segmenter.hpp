@@ -6,6 +6,7 @@
 //
 // (Owner: auto-timing work. The acoustic aligner uses findSpeechIslands to cut long recordings.)
 
+#include <string>
 #include <vector>
 
 #include "speaku2/audio/features.hpp"
@@ -38,6 +39,11 @@ struct SpeechIsland {
   float peakDb = 0.0f;           ///< loudest frame energy inside
   double durationSec() const { return endSec - startSec; }
 };
+
+/// The end of a "no speech found" message for [startSec, endSec): why there may be none and what
+/// to do. A recording with 1% or more of its samples at full scale is called clipped (hard
+/// clipping flattens the level the islands are found by); otherwise silent or steady noise.
+std::string noSpeechReason(const audio::Signal& signal, double startSec, double endSec);
 
 /// Islands of the whole signal in time order, non-overlapping. Empty when there is no speech.
 std::vector<SpeechIsland> findSpeechIslands(const audio::Signal& signal,

@@ -50,4 +50,8 @@ using LoadProgress = std::function<void(double fractionRead)>;
 Signal loadAudio(const std::filesystem::path& path, int targetRateHz = kAnalysisRateHz,
                  const LoadProgress& onProgress = {});
 
+/// Share of the samples in [startSec, endSec) (endSec < 0: to the end) at full scale
+/// (|x| >= 0.99): a clipped recording has plateaus there, speech recorded well has almost none.
+double fullScaleShare(const Signal& signal, double startSec = 0.0, double endSec = -1.0);
+
 }  // namespace speaku2::audio
