@@ -84,6 +84,10 @@ bool isGapWord(const std::string& w) {
 }
 /// Phone confidence of phones spread inside a word when the phone pass did not match.
 constexpr double kSpreadPhoneConfidence = 0.2;
+/// Silence kept before the first and after the last speech island of a span, and how much more
+/// there must be before any is cut off.
+constexpr double kEdgeSilenceKeepSec = 1.0;
+constexpr double kEdgeSilenceTrimMinSec = 1.0;
 /// The script-mismatch error (AcousticOptions::mismatchErrorShare) needs this many aligned
 /// words, and names this many of the flagged ones.
 constexpr std::size_t kMismatchMinWords = 5;
@@ -482,12 +486,29 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
            options_.forceFailChunks.end();
   };
 
-  for (const Span& span : spans) {
+  for (Span span : spans) {
     if (span.endSec - span.startSec < kPsFrameSec * 3) {
       throw InputError("acoustic: " + src + ": " + std::to_string(span.count) + " words (from '" +
                        input.words[span.first].text + "') have no audio between " +
                        fmt(span.startSec, 3) + " and " + fmt(span.endSec, 3) +
                        " s; check the locked words");
+    }
+    // Long silence before the first or after the last speech island of the span is not
+    // decoded: it holds no word, and a batch cepstral mean over it is the silence's, not the
+    // speech's (20 s of digital silence each side of LJ001-0002: boundaries 39 ms off on average
+    // and up to 122 ms, against 29 and 75 ms trimmed; the decoder also had 40 s of frames more).
+    // Keeping 0.5 s instead of 1 s changed mfa_ (40.4 -> 40.6 ms); 1 s leaves every dev file's
+    // alignment as it was.
+    double speechStart = -1.0, speechEnd = -1.0;
+    for (const auto& isl : islands) {
+      if (isl.endSec <= span.startSec || isl.startSec >= span.endSec) continue;
+      if (speechStart < 0) speechStart = isl.startSec;
+      speechEnd = isl.endSec;
+    }
+    if (speechStart >= 0) {
+      constexpr double kCut = kEdgeSilenceKeepSec + kEdgeSilenceTrimMinSec;
+      if (speechStart - span.startSec > kCut) span.startSec = speechStart - kEdgeSilenceKeepSec;
+      if (span.endSec - speechEnd > kCut) span.endSec = speechEnd + kEdgeSilenceKeepSec;
     }
     // Chunks are planned as we go: a non-final chunk keeps only the words that end well
     // before its end, and the next chunk starts where the last kept word ends, so a decoder

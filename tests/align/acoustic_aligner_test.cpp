@@ -235,6 +235,28 @@ TEST(AcousticAligner, SpeechClippedUntilItsLevelHardlyChangesStillAligns) {
   }
 }
 
+TEST(AcousticAligner, LongSilenceAroundTheSpeechIsNotDecoded) {
+  if (!haveModel()) GTEST_SKIP() << "pocketsphinx-en-us not installed";
+  // LJ001-0002 between 20 s of digital silence on each side (a padded export). Decoded whole it
+  // was one 41.9 s chunk (no pause to cut at), too long for phones on the word pass's scores,
+  // and its cepstral mean was the silence's. Trimmed to the speech and 1 s around it: one short
+  // chunk, phones from its scores, every boundary within 80 ms of the label.
+  constexpr double kPadSec = 20.0;
+  Prepared p = prepare("LJ001-0002");
+  const std::size_t pad = std::size_t(kPadSec * audio::kAnalysisRateHz);
+  p.signal.samples.insert(p.signal.samples.begin(), pad, 0.0f);
+  p.signal.samples.insert(p.signal.samples.end(), pad, 0.0f);
+  const auto chart = sharedAligner().align(p.input);
+  const auto labels = readLabels(testAudio("LJ001-0002.words.tsv"));
+  ASSERT_EQ(chart.words.size(), labels.size());
+  for (std::size_t i = 0; i < labels.size(); ++i) {
+    EXPECT_NEAR(chart.words[i].startSec, labels[i].startSec + kPadSec, 0.08) << chart.words[i].text;
+    EXPECT_NEAR(chart.words[i].endSec, labels[i].endSec + kPadSec, 0.08) << chart.words[i].text;
+  }
+  EXPECT_EQ(sharedAligner().lastStats().chunks, 1u);
+  EXPECT_EQ(sharedAligner().lastStats().phoneDecodes, 0u) << "the 41.9 s chunk needed a phone decode";
+}
+
 /// An aligner like the shared one, with `edit` applied to its options.
 template <class Edit>
 AcousticAligner alignerWith(Edit edit) {
