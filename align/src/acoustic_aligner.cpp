@@ -471,8 +471,9 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
   // level hardly changes (LJ001-0002 with 30 dB of gain).
   if (!spans.empty() && noneInRange(islands) &&
       noneInRange(findSpeechIslands(signal, SegmenterOptions{.lowSnr = true}))) {
-    // The decoder would force the words onto silence or noise and report them at confidence 0;
-    // as with the energy aligner, that is no alignment.
+    // The decoder would force the words onto the silence or noise, at confidences that mean
+    // nothing there (0.0 for one word and 0.9 for the other on digital silence); as with the
+    // energy aligner, that is no alignment.
     const bool whole = rangeStart <= 0.0 && rangeEnd >= duration;
     throw InputError("acoustic: " + src + ": no speech found" +
                      (whole ? std::string() : " between " + fmt(rangeStart) + " and " + fmt(rangeEnd) + " s") +
