@@ -264,5 +264,19 @@ TEST(EvalCli, PrintsTheMarkdownTable) {
   EXPECT_TRUE(r.err.empty()) << "no progress bar when stderr is not a terminal: " << r.err;
 }
 
+TEST(EvalCli, WithoutPhoneLabelsTheVisemeAgreementIsADash) {
+  // A set with word labels only scores no viseme frames: the column says so rather than 0.0%.
+  ScratchDir dir("eval-nophones");
+  for (const char* ext : {".wav", ".txt", ".words.tsv"}) {
+    std::filesystem::copy_file(bundle() / (std::string("LJ001-0002") + ext),
+                               dir / (std::string("LJ001-0002") + ext));
+  }
+  const auto r = test::runCli({"eval", "--data", dir.path().string(), "--aligner", "energy", "--per-file"});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_NE(r.out.find(") | – | "), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("| 0.0% |"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("| LJ001-0002 | 4 | 4 |"), std::string::npos) << r.out;
+}
+
 }  // namespace
 }  // namespace speaku2

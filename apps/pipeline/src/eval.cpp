@@ -369,6 +369,7 @@ std::vector<SetScore> evaluate(const Session& session, const EvalOptions& option
       set.within100 = double(w100) / n;
     }
     set.visemeAgreement = totalFrames ? double(agreeFrames) / double(totalFrames) : 0.0;
+    set.visemeFrames = totalFrames;
     set.realTimeFactor = audioSec > 0 ? alignSec / audioSec : 0.0;
     sets.push_back(std::move(set));
   }
@@ -380,6 +381,13 @@ std::vector<SetScore> evaluate(const Session& session, const EvalOptions& option
   return sets;
 }
 
+namespace {
+/// The viseme agreement cell: "–" when no frame was scored (no phone labels).
+std::string agreementCell(double agreement, std::size_t frames) {
+  return frames ? core::fixedDecimals(100 * agreement, 1) + "%" : "–";
+}
+}  // namespace
+
 std::string formatScores(const std::vector<SetScore>& sets, const std::string& aligner, bool perFile) {
   std::ostringstream os;
   os << "| set | aligner | files | words | missed | failed | mean ms | median ms | <=20 ms | <=50 ms "
@@ -390,7 +398,7 @@ std::string formatScores(const std::vector<SetScore>& sets, const std::string& a
        << s.missed << " | " << s.failedFiles << " | " << core::fixedDecimals(s.meanMs, 1) << " | " << core::fixedDecimals(s.medianMs, 1)
        << " | " << core::fixedDecimals(100 * s.within20, 1) << "% | " << core::fixedDecimals(100 * s.within50, 1) << "% | "
        << core::fixedDecimals(100 * s.within100, 1) << "% | " << s.worstFile << " (" << core::fixedDecimals(s.worstFileMeanMs, 1)
-       << ") | " << core::fixedDecimals(100 * s.visemeAgreement, 1) << "% | " << core::fixedDecimals(s.realTimeFactor, 4) << " |\n";
+       << ") | " << agreementCell(s.visemeAgreement, s.visemeFrames) << " | " << core::fixedDecimals(s.realTimeFactor, 4) << " |\n";
   }
   if (perFile) {
     os << "\n| file | words | matched | mean ms | median ms | viseme agreement | error |\n"
@@ -398,7 +406,7 @@ std::string formatScores(const std::vector<SetScore>& sets, const std::string& a
     for (const auto& s : sets) {
       for (const auto& f : s.files) {
         os << "| " << f.name << " | " << f.labelWords << " | " << f.matched << " | " << core::fixedDecimals(f.meanMs(), 1)
-           << " | " << core::fixedDecimals(median(f.errorsMs), 1) << " | " << core::fixedDecimals(100 * f.visemeAgreement, 1) << "% | "
+           << " | " << core::fixedDecimals(median(f.errorsMs), 1) << " | " << agreementCell(f.visemeAgreement, f.visemeFrames) << " | "
            << f.error << " |\n";
       }
     }

@@ -68,6 +68,7 @@ struct SetScore {
   std::string worstFile;
   std::size_t labelWords = 0, missed = 0, failedFiles = 0;
   double visemeAgreement = 0.0;  ///< frame-weighted
+  std::size_t visemeFrames = 0;  ///< frames scored for it (0: no phone labels; shown as "–")
   double realTimeFactor = 0.0;   ///< sum of alignSec / sum of audio seconds
 };
 
