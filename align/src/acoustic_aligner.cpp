@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "acoustic_detail.hpp"
+#include "hesitations.hpp"
 #include "phone_viterbi.hpp"
 #include "pocketsphinx_decoder.hpp"
 #include "ps_model.hpp"
@@ -76,6 +77,14 @@ constexpr std::size_t kPrefixWordMargin = 10;
 constexpr double kTailSec = 1.0;
 /// The phone pass's optional words between words: silence and noise (the en-us model's SIL
 /// and +NSN+; its +SPN+ "speech noise" made mfa_ worse, 45 -> 67 ms).
+/// The en-us model's spoken-noise filler (+SPN+) as the decoder names it, and the shortest one
+/// that flags its neighbours.
+constexpr const char* kSpokenNoiseWord = "[SPEECH]";
+constexpr double kSpokenNoiseMinSec = 0.2;
+
+/// PocketSphinx's default -fillprob.
+constexpr double kPsDefaultFillProb = 1e-8;
+
 constexpr std::pair<const char*, const char*> kGapWords[] = {{"gsil", "SIL"}, {"gnoise", "+NSN+"}};
 bool isGapWord(const std::string& w) {
   for (const auto& [name, phone] : kGapWords)
@@ -154,6 +163,7 @@ struct AcousticAligner::Impl {
 
   static detail::PsSettings wordSettings(const AcousticOptions& o) {
     detail::PsSettings s;
+    s.allFillers = o.unscriptedFillProb > 0;
     s.silprob = kWordSilProb;
     s.topn = kWordTopN;
     s.ds = o.wordPassDownsample;
@@ -189,6 +199,7 @@ struct AcousticAligner::Impl {
     if (!strict) {
       detail::PsSettings s;
       s.keepScores = keepScores(o);
+      s.allFillers = o.unscriptedFillProb > 0;
       s.silprob = kStrictSilProb;
       strict = std::make_unique<detail::PsDecoder>(o.modelDir, s);
     }
@@ -199,6 +210,7 @@ struct AcousticAligner::Impl {
     if (!wide) {
       detail::PsSettings s;
       s.keepScores = keepScores(o);
+      s.allFillers = o.unscriptedFillProb > 0;
       s.beam = kWideBeam;
       s.pbeam = kWideBeam;
       s.wbeam = kWideWordBeam;
@@ -271,12 +283,14 @@ bool silenceOverSpeech(const std::vector<PsSegment>& segs, double chunkStartSec,
 /// flagging spontaneous speech: a word much longer than its phones' mean durations at the
 /// recording's pace flags every drawn-out "um", "uh" and "and" of mfa_ (11 words), and speech
 /// before the first or after the last word flags 4 synthetic and praatio_ files' decaying ends.)
-std::size_t flagUnscriptedSpeech(core::TimingChart& chart, const detail::EdgeEnergy& e) {
+std::size_t flagUnscriptedSpeech(core::TimingChart& chart, const detail::EdgeEnergy& e,
+                                 std::vector<bool>& nextToUnscripted) {
   auto& w = chart.words;
   std::size_t flagged = 0;
   auto flag = [&](std::size_t i) {
     if (w[i].source == core::TimingSource::Locked || w[i].flagged) return;
     w[i].flagged = true;
+    nextToUnscripted[i] = true;
     ++flagged;
   };
   for (std::size_t i = 0; i + 1 < w.size(); ++i) {
@@ -295,6 +309,39 @@ struct DecodedWord {
   PsSegment seg;
   std::size_t offset = 0;  ///< position among the offered words (words[first + offset])
 };
+
+/// Flags the words on both sides of a spoken-noise filler of at least kSpokenNoiseMinSec in
+/// the accepted path (speech the script lacks: an unscripted "um", an ad-lib); `got` are the
+/// path's kept words of chart.words[first...]. A filler after the last kept word of a chunk
+/// that is not the last is left to the next chunk, which decodes that audio again. Locked
+/// words stay as they are. Returns how many words it flagged.
+std::size_t flagSpokenNoise(core::TimingChart& chart, const std::vector<PsSegment>& segs,
+                            const std::vector<DecodedWord>& got, std::size_t first, bool lastChunk,
+                            std::vector<bool>& nextToUnscripted) {
+  if (got.empty()) return 0;
+  std::size_t flagged = 0;
+  auto flag = [&](std::size_t i) {
+    auto& w = chart.words[i];
+    if (w.source == core::TimingSource::Locked || w.flagged) return;
+    w.flagged = true;
+    nextToUnscripted[i] = true;
+    ++flagged;
+  };
+  for (const auto& s : segs) {
+    if (s.word != kSpokenNoiseWord || (s.endFrame - s.startFrame + 1) * kPsFrameSec < kSpokenNoiseMinSec)
+      continue;
+    std::size_t after = 0;  // first kept word after the filler
+    while (after < got.size() && got[after].seg.startFrame <= s.endFrame) ++after;
+    if (after == got.size() && !lastChunk) continue;
+    if (after < got.size()) flag(first + got[after].offset);
+    if (after > 0) {
+      flag(first + got[after - 1].offset);
+    } else if (first > 0) {
+      flag(first - 1);  // the chunk starts where the word before it ended
+    }
+  }
+  return flagged;
+}
 
 /// Matches the decoder's words against words[first...]; nullopt-like empty result when the
 /// path is not the expected (prefix of the) sequence.
@@ -427,6 +474,7 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
   chart.words.resize(input.words.size());
   std::vector<int> chosenVariant(input.words.size(), 0);
   std::vector<bool> decoded(input.words.size(), false);
+  std::vector<bool> nextToUnscripted(input.words.size(), false);  // flagged for speech beside it
   for (std::size_t i = 0; i < input.words.size(); ++i) chart.words[i].text = input.words[i].text;
 
   // Locked words split the work into spans, each aligned on its own.
@@ -544,33 +592,46 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
       }
       const std::vector<float>* prior = cmnPrior.empty() ? nullptr : &cmnPrior;
       const std::string grammar = wordGrammar(plan, next, offer, prefix);
+      // Fillers for unscripted speech, unless the script spells a hesitation among these
+      // words: then that is the word to place, and a filler beside it would take its frames.
+      double fillProb = options_.unscriptedFillProb > 0 ? options_.unscriptedFillProb : kPsDefaultFillProb;
+      for (std::size_t i = next; i < next + offer && fillProb != kPsDefaultFillProb; ++i) {
+        if (detail::isHesitationSpelling("en", input.words[i].text)) fillProb = kPsDefaultFillProb;
+      }
       const bool forced = forcedFail(chunkCounter++);
       ++impl.stats.chunks;
 
       bool ok = false;
       std::vector<DecodedWord> got;
       std::vector<PsSegment> segs;
+      std::vector<PsSegment> pathSegs;  // the accepted path's segments, fillers included
       detail::PsScores chunkScores;  // the accepted path's decoder's scores, for the phones
       if (!forced) {
+        impl.decoder.setFillerProb(fillProb);
         segs = impl.decoder.decode(grammar, pcm, prior);
         chunkScores = impl.decoder.takeScores();
         got = matchWords(segs, plan, next, offer, prefix, &ok);
+        pathSegs = segs;
       }
       if (!ok) {
         ++impl.stats.retriedChunks;
         auto& wide = impl.wideDecoder(options_);
         for (std::size_t i = next; i < next + offer; ++i) addToDecoder(wide, plan[i]);
+        wide.setFillerProb(fillProb);
         if (!forced) {
           segs = wide.decode(grammar, pcm, prior);
           chunkScores = wide.takeScores();
           got = matchWords(segs, plan, next, offer, prefix, &ok);
+          pathSegs = segs;
         }
       }
       if (!ok && !forced) {
         // Every word optional: finds the words the recording does not say. Accepted when most
         // of the offered (last chunk) or at least one (prefix) word is found.
         auto& wide = impl.wideDecoder(options_);
-        got = matchSubsequence(wide.decode(optionalGrammar(plan, next, offer), pcm, prior), plan, next, offer);
+        wide.setFillerProb(fillProb);
+        pathSegs = wide.decode(optionalGrammar(plan, next, offer), pcm, prior);
+        got = matchSubsequence(pathSegs, plan, next, offer);
         chunkScores = wide.takeScores();
         const std::size_t need =
             last ? std::max<std::size_t>(1, static_cast<std::size_t>(std::ceil(kMinFoundShare * double(offer))))
@@ -589,10 +650,13 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
         ++impl.stats.strictChunks;
         auto& strict = impl.strictDecoder(options_);
         for (std::size_t i = next; i < next + offer; ++i) addToDecoder(strict, plan[i]);
+        strict.setFillerProb(fillProb);
         bool strictOk = false;
-        auto strictGot = matchWords(strict.decode(grammar, pcm, prior), plan, next, offer, prefix, &strictOk);
+        auto strictSegs = strict.decode(grammar, pcm, prior);
+        auto strictGot = matchWords(strictSegs, plan, next, offer, prefix, &strictOk);
         auto strictScores = strict.takeScores();
         if (strictOk) {
+          pathSegs = std::move(strictSegs);
           got = std::move(strictGot);
           chunkScores = std::move(strictScores);
         }
@@ -669,6 +733,7 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
         chosenVariant[next + got[k].offset] = got[k].variant;
         decoded[next + got[k].offset] = true;
       }
+      impl.stats.unscriptedFlags += flagSpokenNoise(chart, pathSegs, got, next, last, nextToUnscripted);
       // Words the path left out (optional-word retry): not in the recording. Zero length at
       // the end of the word before, flagged, confidence 0.
       {
@@ -893,27 +958,33 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
             [](const core::TimedPhone& a, const core::TimedPhone& b) {
               return a.startSec != b.startSec ? a.startSec < b.startSec : a.wordIndex < b.wordIndex;
             });
-  if (edges) impl.stats.unscriptedFlags = flagUnscriptedSpeech(chart, *edges);
-  std::size_t aligned = 0;
-  for (auto& w : chart.words) {
+  if (edges) impl.stats.unscriptedFlags += flagUnscriptedSpeech(chart, *edges, nextToUnscripted);
+  std::size_t aligned = 0, misfits = 0;
+  for (std::size_t i = 0; i < chart.words.size(); ++i) {
+    auto& w = chart.words[i];
     if (w.source == core::TimingSource::Locked) continue;
     ++aligned;
-    if (w.confidence < options_.flagBelowConfidence) w.flagged = true;
+    const bool lowConfidence = w.confidence < options_.flagBelowConfidence;
+    if (lowConfidence) w.flagged = true;
     if (w.flagged) ++impl.stats.flaggedWords;
+    // A word flagged only for the unscripted speech beside it fits the recording itself.
+    if (w.flagged && (lowConfidence || !nextToUnscripted[i])) ++misfits;
   }
   const double share = options_.mismatchErrorShare;
   if (share > 0.0 && share <= 1.0 && aligned >= kMismatchMinWords &&
-      double(impl.stats.flaggedWords) >= share * double(aligned)) {
+      double(misfits) >= share * double(aligned)) {
     std::string first;
     std::size_t listed = 0;
-    for (const auto& w : chart.words) {
-      if (!w.flagged || listed == kMismatchListed) continue;
+    for (std::size_t i = 0; i < chart.words.size(); ++i) {
+      const auto& w = chart.words[i];
+      const bool misfit = w.flagged && (w.confidence < options_.flagBelowConfidence || !nextToUnscripted[i]);
+      if (!misfit || w.source == core::TimingSource::Locked || listed == kMismatchListed) continue;
       first += (listed++ ? ", '" : "'") + w.text + "' at " + fmt(w.startSec) + " s";
     }
     throw InputError("acoustic: " + src + ": the recording does not seem to match the script: " +
-                     std::to_string(impl.stats.flaggedWords) + " of " + std::to_string(aligned) +
+                     std::to_string(misfits) + " of " + std::to_string(aligned) +
                      " words do not fit the speech (" + first +
-                     (impl.stats.flaggedWords > listed ? ", ..." : "") +
+                     (misfits > listed ? ", ..." : "") +
                      "); check that this is the script of this recording (if it is, the speech "
                      "may be too noisy for the acoustic model: try --aligner energy)");
   }

@@ -37,10 +37,10 @@ constexpr int kSenscrShift = 10;
 /// A private scratch folder for senone logs in the temp folder (TMPDIR). A log is read back
 /// and deleted right after its decode: 3 bytes per scored senone and frame, about 12 KB per
 /// second of read speech (some 40 senones a frame are active).
-std::filesystem::path makeScoreDir() {
+std::filesystem::path makeScoreDir(const char* prefix = "speaku2-senones-") {
   std::error_code ec;
   const auto base = std::filesystem::temp_directory_path(ec);
-  std::string pattern = ((ec ? std::filesystem::path("/tmp") : base) / "speaku2-senones-XXXXXX").string();
+  std::string pattern = ((ec ? std::filesystem::path("/tmp") : base) / (std::string(prefix) + "XXXXXX")).string();
   if (mkdtemp(pattern.data()) == nullptr) {
     throw Error("acoustic: cannot create a scratch folder " + pattern + ": " + std::strerror(errno) +
                 "; set TMPDIR to a writable folder");
@@ -76,6 +76,32 @@ PsDecoder::PsDecoder(const std::filesystem::path& modelDir, const PsSettings& se
   if (settings.keepScores) {
     scoreDir_ = makeScoreDir();
     args.insert(args.end(), {"-senlogdir", scoreDir_.string()});
+  }
+  // All fillers (PsSettings::allFillers): the model's filler dictionary and an entry after it
+  // that takes the place PocketSphinx leaves out, in a scratch file read once, by ps_init.
+  struct RemoveAfterInit {
+    std::filesystem::path dir;
+    ~RemoveAfterInit() {
+      std::error_code e;
+      if (!dir.empty()) std::filesystem::remove_all(dir, e);
+    }
+  } fillerDir;
+  if (settings.fillers && settings.allFillers) {
+    std::ifstream in(modelDir / "noisedict");
+    std::stringstream dict;
+    dict << in.rdbuf();
+    if (!in || dict.str().empty()) {
+      throw InputError("acoustic: model folder " + modelDir.string() +
+                       " has no filler dictionary (noisedict); reinstall pocketsphinx-en-us "
+                       "or use --aligner energy");
+    }
+    fillerDir.dir = makeScoreDir("speaku2-fillers-");
+    const auto file = fillerDir.dir / "noisedict";
+    std::ofstream out(file);
+    out << dict.str() << (dict.str().back() == '\n' ? "" : "\n") << "[SPEAKU2-UNUSED] SIL\n";
+    out.close();
+    if (!out) throw Error("acoustic: cannot write " + file.string() + "; set TMPDIR to a writable folder");
+    args.insert(args.end(), {"-fdict", file.string()});
   }
   std::vector<char*> argv;
   static char program[] = "speaku2";
@@ -154,6 +180,10 @@ std::vector<float> PsDecoder::cepstralMean(const std::vector<std::int16_t>& pcm)
     for (int k = 0; k < n; ++k) mean[std::size_t(k)] = float(sum[std::size_t(k)] / double(frames));
   }
   return mean;
+}
+
+void PsDecoder::setFillerProb(double p) {
+  cmd_ln_set_float_r(config_.get(), "-fillprob", p);
 }
 
 void PsDecoder::setGrammar(const std::string& jsgf) {

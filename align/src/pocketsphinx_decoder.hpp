@@ -38,6 +38,12 @@ struct PsSettings {
   /// -senlogdir, in a private scratch folder), for takeScores(). Costs no extra scoring: only
   /// the senones the search had active are logged.
   bool keepScores = false;
+  /// With `fillers`: every filler word of the model's filler dictionary gets its loop,
+  /// the last one too. PocketSphinx 0.8+5prealpha's grammar search skips the dictionary's last
+  /// filler (fsg_search_add_silences loops `wid < dict_filler_end`, which is inclusive), and in
+  /// the en-us model that is [SPEECH], the spoken-noise model (+SPN+). The decoder then
+  /// reads a copy of the model's noisedict with one unused entry after it.
+  bool allFillers = false;
 };
 
 /// Senone scores of consecutive 10 ms frames as the decoder computed them: PocketSphinx's
@@ -87,6 +93,10 @@ class PsDecoder {
   /// Mean cepstrum (the front end's 13 MFCCs) of 16-bit mono samples at 16 kHz, as batch CMN
   /// would compute it for an utterance of these samples.
   std::vector<float> cepstralMean(const std::vector<std::int16_t>& pcm);
+
+  /// -fillprob (noise and spoken-noise fillers, not silence) of the next decode(): the grammar
+  /// search reads it when a grammar is set. PocketSphinx's default is 1e-8.
+  void setFillerProb(double p);
 
   /// With PsSettings::keepScores: the senone scores of every frame of the last decode()
   /// (empty when the decoder kept none, or when the decode was longer than maxFrames: the

@@ -178,6 +178,61 @@ TEST(AcousticAligner, SpeechTheScriptLacksFlagsTheWordsAroundIt) {
   for (std::size_t i : {0u, 5u, 10u, 24u}) EXPECT_FALSE(w[i].flagged) << w[i].text;
 }
 
+/// An aligner like the shared one, with `edit` applied to its options.
+template <class Edit>
+AcousticAligner alignerWith(Edit edit) {
+  AcousticOptions o;
+  o.fallback = std::make_shared<EnergyAligner>();
+  edit(o);
+  return AcousticAligner(o);
+}
+
+/// test_audio/mfa_acoustic_um (MFA test data, MIT): "... word, words. Um, and that should be
+/// all. Thanks!", the "um" at 3.50-4.13 s and "and" at 4.75 s by its label.
+constexpr std::size_t kUmAnd = 7;  // "And" in the script without the "um"
+constexpr double kUmAndStartSec = 4.75;
+
+TEST(AcousticAligner, UnscriptedHesitationIsNotPulledIntoTheNextWord) {
+  if (!haveModel()) GTEST_SKIP() << "pocketsphinx-en-us not installed";
+  // The script leaves the "um" out, as a clean script does. Before the word pass had the
+  // model's spoken-noise filler, "And" started 1.04 s early, on the "um" (measured; with
+  // unscriptedFillProb = 0 below it still does).
+  Prepared p = prepare("mfa_acoustic_um");
+  const auto chart = sharedAligner().align(p.input);
+  expectInvariants(chart, p.input.words.size(), 0.0, p.signal.durationSec());
+  expectNearLabels(chart, "mfa_acoustic_um");
+  const auto& w = chart.words;
+  ASSERT_EQ(w[kUmAnd].text, "And");
+  EXPECT_NEAR(w[kUmAnd].startSec, kUmAndStartSec, 0.05);
+  // The words on both sides of the unscripted speech are flagged (listen there), and that does
+  // not count as the script not matching.
+  EXPECT_TRUE(w[kUmAnd - 1].flagged) << w[kUmAnd - 1].text;
+  EXPECT_TRUE(w[kUmAnd].flagged);
+  EXPECT_GE(sharedAligner().lastStats().unscriptedFlags, 2u);
+  for (std::size_t i : {0u, 2u, 12u}) EXPECT_FALSE(w[i].flagged) << w[i].text;
+
+  const auto without = alignerWith([](AcousticOptions& o) { o.unscriptedFillProb = 0.0; }).align(p.input);
+  EXPECT_LT(without.words[kUmAnd].startSec, kUmAndStartSec - 0.5)
+      << "without the filler the recording's \"um\" is the start of \"And\" (if this changed, the "
+         "test no longer shows what the filler does)";
+}
+
+TEST(AcousticAligner, HesitationTheScriptSpellsIsPlacedAsAWord) {
+  if (!haveModel()) GTEST_SKIP() << "pocketsphinx-en-us not installed";
+  // With "Um" in the script (core/data/hesitations/en.tsv spells it), that chunk is decoded
+  // without the filler, which would otherwise take the "um"'s frames.
+  Prepared p = prepare("mfa_acoustic_um",
+                       "Here's some more words, words, word, words. Um, and that should be all. Thanks!");
+  const auto chart = sharedAligner().align(p.input);
+  expectInvariants(chart, p.input.words.size(), 0.0, p.signal.durationSec());
+  const auto& w = chart.words;
+  ASSERT_EQ(w[kUmAnd].text, "Um");
+  EXPECT_NEAR(w[kUmAnd].startSec, 3.50, 0.05);
+  EXPECT_NEAR(w[kUmAnd].endSec, 4.13, 0.05);
+  EXPECT_NEAR(w[kUmAnd + 1].startSec, kUmAndStartSec, 0.05);
+  EXPECT_FALSE(w[kUmAnd].flagged);
+}
+
 TEST(AcousticAligner, ScriptMuchShorterThanTheSpeechIsAnError) {
   if (!haveModel()) GTEST_SKIP() << "pocketsphinx-en-us not installed";
   // LJ001-0001 has 27 words; a one-word script leaves about 8 s of speech uncovered.
@@ -255,15 +310,6 @@ TEST(AcousticAligner, LongSilenceAroundTheSpeechIsNotDecoded) {
   }
   EXPECT_EQ(sharedAligner().lastStats().chunks, 1u);
   EXPECT_EQ(sharedAligner().lastStats().phoneDecodes, 0u) << "the 41.9 s chunk needed a phone decode";
-}
-
-/// An aligner like the shared one, with `edit` applied to its options.
-template <class Edit>
-AcousticAligner alignerWith(Edit edit) {
-  AcousticOptions o;
-  o.fallback = std::make_shared<EnergyAligner>();
-  edit(o);
-  return AcousticAligner(o);
 }
 
 TEST(AcousticAligner, AFileAlignsTheSameWhateverWasAlignedBefore) {

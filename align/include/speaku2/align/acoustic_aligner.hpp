@@ -73,6 +73,13 @@ struct AcousticOptions {
   double contextCmnBelowSec = 3.0;
   /// Allow CMUdict variants (Pronunciation::variants) as alternatives in the grammar.
   bool variants = true;
+  /// Speech the script lacks (an unscripted "um", a laugh): the word pass's noise and
+  /// spoken-noise fillers may stand between any two words at this -fillprob, so such speech is
+  /// neither stretched onto the next word nor pulls it back over itself. Where the offered words
+  /// include a hesitation the script spells (core/data/hesitations/en.tsv), that chunk keeps
+  /// PocketSphinx's 1e-8 (the filler would take the script's "um"). 0: the decoder as before
+  /// (noise at 1e-8, no spoken-noise loop).
+  double unscriptedFillProb = 1e-5;
   /// Move utterance-edge boundaries (word starts after and ends before a pause) to energy
   /// evidence after the decoder. Off: measured in docs/acoustic-aligner.md, it helps the
   /// synthetic and praatio sets but hurts LJ and mfa_ (aligner "acoustic-edges" turns it on).
