@@ -75,16 +75,23 @@ constexpr std::size_t kPrefixWordMargin = 10;
 /// Words of a non-final chunk that end this close to its end are decoded again with the next
 /// chunk (the decoder's choice of where a prefix stops is least reliable at the tail), s.
 constexpr double kTailSec = 1.0;
-/// The phone pass's optional words between words: silence and noise (the en-us model's SIL
-/// and +NSN+; its +SPN+ "speech noise" made mfa_ worse, 45 -> 67 ms).
 /// The en-us model's spoken-noise filler (+SPN+) as the decoder names it, and the shortest one
 /// that flags its neighbours.
 constexpr const char* kSpokenNoiseWord = "[SPEECH]";
 constexpr double kSpokenNoiseMinSec = 0.2;
+/// Its phone: a pronunciation variant of every hesitation the script spells
+/// (AcousticOptions::hesitationAsSpokenNoise).
+constexpr const char* kSpokenNoisePhone = "+SPN+";
+
+bool isSpokenNoise(const std::vector<std::string>& pron) {
+  return pron.size() == 1 && pron[0] == kSpokenNoisePhone;
+}
 
 /// PocketSphinx's default -fillprob.
 constexpr double kPsDefaultFillProb = 1e-8;
 
+/// The phone pass's optional words between words: silence and noise (the en-us model's SIL
+/// and +NSN+; its +SPN+ "speech noise" made mfa_ worse, 45 -> 67 ms).
 constexpr std::pair<const char*, const char*> kGapWords[] = {{"gsil", "SIL"}, {"gnoise", "+NSN+"}};
 bool isGapWord(const std::string& w) {
   for (const auto& [name, phone] : kGapWords)
@@ -466,6 +473,9 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
           plan[i].prons.push_back(std::move(p));
       }
     }
+    if (options_.hesitationAsSpokenNoise && detail::isHesitationSpelling("en", input.words[i].text)) {
+      plan[i].prons.push_back({kSpokenNoisePhone});
+    }
     plan[i].name = nameFor(impl.nameByPron, plan[i].prons);
     addToDecoder(impl.decoder, plan[i]);
   }
@@ -761,12 +771,19 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
         // phonesFromWordScores off), a phone decode of its own.
         std::vector<std::pair<std::size_t, std::string>> seq;  // word index, phone
         std::vector<const std::vector<std::string>*> prons;     // chosen pronunciation per word
+        std::vector<bool> asSpokenNoise(got.size(), false);
         for (std::size_t k = 0; k < got.size(); ++k) {
           const auto& pw = plan[next + got[k].offset];
-          const auto& pr = pw.prons[std::size_t(got[k].variant) < pw.prons.size()
-                                        ? std::size_t(got[k].variant) : 0];
-          prons.push_back(&pr);
-          for (const auto& ph : pr) seq.emplace_back(next + got[k].offset, ph);
+          const auto* pr = &pw.prons[std::size_t(got[k].variant) < pw.prons.size()
+                                         ? std::size_t(got[k].variant) : 0];
+          // A hesitation the decoder took as spoken noise keeps its word times; its phones
+          // (the visemes) are the written pronunciation's, aligned inside them.
+          if (isSpokenNoise(*pr)) {
+            pr = &pw.prons[0];
+            asSpokenNoise[k] = true;
+          }
+          prons.push_back(pr);
+          for (const auto& ph : *pr) seq.emplace_back(next + got[k].offset, ph);
         }
         double p0 = std::max(ch.startSec, chart.words[next].startSec - 0.2);
         const double p1 = std::min(ch.endSec, chart.words[next + got.back().offset].endSec + 0.2);
@@ -849,7 +866,9 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
           }
           for (std::size_t k = 0; k < got.size(); ++k) {
             auto& w = chart.words[next + got[k].offset];
-            if (w.source == core::TimingSource::Locked) continue;
+            // A hesitation decoded as spoken noise keeps the word pass's edges: its written
+            // phones do not fit it (that is why it was spoken noise).
+            if (w.source == core::TimingSource::Locked || asSpokenNoise[k]) continue;
             const bool pauseBefore = k == 0 || ps[k] - pe[k - 1] >= kPhonePauseSec;
             const bool pauseAfter = k + 1 == got.size() || ps[k + 1] - pe[k] >= kPhonePauseSec;
             if (pauseBefore) w.startSec = std::clamp(ps[k], ch.startSec, ch.endSec);

@@ -233,6 +233,38 @@ TEST(AcousticAligner, HesitationTheScriptSpellsIsPlacedAsAWord) {
   EXPECT_FALSE(w[kUmAnd].flagged);
 }
 
+TEST(AcousticAligner, DrawnOutHesitationMayBeSpokenNoiseAndKeepsTheNextWordOffIt) {
+  if (!haveModel()) GTEST_SKIP() << "pocketsphinx-en-us not installed";
+  // test_audio/mfa_cold_um (MFA test data, MIT; a hoarse speaker): "Okay, um, I have a cold.",
+  // the "um" 0.97-1.56 s, drawn out and hummed, "I" at 1.66 s. As AH M the decoder squeezed
+  // the "um" into 60 ms and gave its vowel to "I" (0.66 s early); as the spoken-noise variant
+  // it covers the "um" and "I" lands on its label.
+  Prepared p = prepare("mfa_cold_um");
+  const auto chart = sharedAligner().align(p.input);
+  expectInvariants(chart, p.input.words.size(), 0.0, p.signal.durationSec());
+  const auto labels = readLabels(testAudio("mfa_cold_um.words.tsv"));
+  ASSERT_EQ(chart.words.size(), labels.size());
+  ASSERT_EQ(chart.words[1].text, "um");
+  ASSERT_EQ(chart.words[2].text, "I");
+  EXPECT_NEAR(chart.words[2].startSec, labels[2].startSec, 0.05);
+  EXPECT_NEAR(chart.words[1].startSec, labels[1].startSec, 0.05);
+  EXPECT_GT(chart.words[1].endSec - chart.words[1].startSec, 0.25) << "the um is not squeezed";
+  // Its phones are the written ones (the visemes of AH M), inside the word.
+  std::vector<std::string> umPhones;
+  for (const auto& ph : chart.phones) {
+    if (ph.wordIndex != 1) continue;
+    umPhones.push_back(ph.phone);
+    EXPECT_GE(ph.startSec, chart.words[1].startSec - 1e-9);
+    EXPECT_LE(ph.endSec, chart.words[1].endSec + 1e-9);
+  }
+  EXPECT_EQ(umPhones, (std::vector<std::string>{"AH", "M"}));
+
+  const auto written = alignerWith([](AcousticOptions& o) { o.hesitationAsSpokenNoise = false; }).align(p.input);
+  EXPECT_LT(written.words[2].startSec, labels[2].startSec - 0.25)
+      << "with only its written phones the um's vowel is the start of \"I\" (if this changed, the "
+         "test no longer shows what the variant does)";
+}
+
 TEST(AcousticAligner, ScriptMuchShorterThanTheSpeechIsAnError) {
   if (!haveModel()) GTEST_SKIP() << "pocketsphinx-en-us not installed";
   // LJ001-0001 has 27 words; a one-word script leaves about 8 s of speech uncovered.

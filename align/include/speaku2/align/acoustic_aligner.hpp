@@ -80,6 +80,11 @@ struct AcousticOptions {
   /// PocketSphinx's 1e-8 (the filler would take the script's "um"). 0: the decoder as before
   /// (noise at 1e-8, no spoken-noise loop).
   double unscriptedFillProb = 1e-5;
+  /// A hesitation the script spells (core/data/hesitations/en.tsv) may also be the model's
+  /// spoken-noise phone (+SPN+) instead of its written phones ("um" = AH M): a drawn-out,
+  /// hummed or creaky "um" fits neither AH nor M, and the decoder squeezed it and gave its
+  /// frames to the next word. Its phones are still the written ones, aligned inside the word.
+  bool hesitationAsSpokenNoise = true;
   /// Move utterance-edge boundaries (word starts after and ends before a pause) to energy
   /// evidence after the decoder. Off: measured in docs/acoustic-aligner.md, it helps the
   /// synthetic and praatio sets but hurts LJ and mfa_ (aligner "acoustic-edges" turns it on).
