@@ -485,6 +485,7 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
   std::vector<int> chosenVariant(input.words.size(), 0);
   std::vector<bool> decoded(input.words.size(), false);
   std::vector<bool> nextToUnscripted(input.words.size(), false);  // flagged for speech beside it
+  std::vector<bool> asSpokenNoise(input.words.size(), false);     // a hesitation decoded as +SPN+
   for (std::size_t i = 0; i < input.words.size(); ++i) chart.words[i].text = input.words[i].text;
 
   // Locked words split the work into spans, each aligned on its own.
@@ -741,6 +742,9 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
         w.confidence = detail::confidenceFromScore(s.acousticLn, s.endFrame - s.startFrame + 1);
         w.source = core::TimingSource::Acoustic;
         chosenVariant[next + got[k].offset] = got[k].variant;
+        const auto& prs = plan[next + got[k].offset].prons;
+        asSpokenNoise[next + got[k].offset] =
+            std::size_t(got[k].variant) < prs.size() && isSpokenNoise(prs[std::size_t(got[k].variant)]);
         decoded[next + got[k].offset] = true;
       }
       impl.stats.unscriptedFlags += flagSpokenNoise(chart, pathSegs, got, next, last, nextToUnscripted);
@@ -771,17 +775,13 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
         // phonesFromWordScores off), a phone decode of its own.
         std::vector<std::pair<std::size_t, std::string>> seq;  // word index, phone
         std::vector<const std::vector<std::string>*> prons;     // chosen pronunciation per word
-        std::vector<bool> asSpokenNoise(got.size(), false);
         for (std::size_t k = 0; k < got.size(); ++k) {
           const auto& pw = plan[next + got[k].offset];
           const auto* pr = &pw.prons[std::size_t(got[k].variant) < pw.prons.size()
                                          ? std::size_t(got[k].variant) : 0];
           // A hesitation the decoder took as spoken noise keeps its word times; its phones
           // (the visemes) are the written pronunciation's, aligned inside them.
-          if (isSpokenNoise(*pr)) {
-            pr = &pw.prons[0];
-            asSpokenNoise[k] = true;
-          }
+          if (isSpokenNoise(*pr)) pr = &pw.prons[0];
           prons.push_back(pr);
           for (const auto& ph : *pr) seq.emplace_back(next + got[k].offset, ph);
         }
@@ -868,7 +868,7 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
             auto& w = chart.words[next + got[k].offset];
             // A hesitation decoded as spoken noise keeps the word pass's edges: its written
             // phones do not fit it (that is why it was spoken noise).
-            if (w.source == core::TimingSource::Locked || asSpokenNoise[k]) continue;
+            if (w.source == core::TimingSource::Locked || asSpokenNoise[next + got[k].offset]) continue;
             const bool pauseBefore = k == 0 || ps[k] - pe[k - 1] >= kPhonePauseSec;
             const bool pauseAfter = k + 1 == got.size() || ps[k + 1] - pe[k] >= kPhonePauseSec;
             if (pauseBefore) w.startSec = std::clamp(ps[k], ch.startSec, ch.endSec);
@@ -982,11 +982,14 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
   for (std::size_t i = 0; i < chart.words.size(); ++i) {
     auto& w = chart.words[i];
     if (w.source == core::TimingSource::Locked) continue;
-    ++aligned;
     const bool lowConfidence = w.confidence < options_.flagBelowConfidence;
     if (lowConfidence) w.flagged = true;
     if (w.flagged) ++impl.stats.flaggedWords;
-    // A word flagged only for the unscripted speech beside it fits the recording itself.
+    // The script-mismatch share: a hesitation decoded as spoken noise says nothing either way
+    // (spoken noise fits any speech), and a word flagged only for the unscripted speech beside
+    // it fits the recording itself.
+    if (asSpokenNoise[i]) continue;
+    ++aligned;
     if (w.flagged && (lowConfidence || !nextToUnscripted[i])) ++misfits;
   }
   const double share = options_.mismatchErrorShare;
@@ -996,7 +999,8 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
     std::size_t listed = 0;
     for (std::size_t i = 0; i < chart.words.size(); ++i) {
       const auto& w = chart.words[i];
-      const bool misfit = w.flagged && (w.confidence < options_.flagBelowConfidence || !nextToUnscripted[i]);
+      const bool misfit = !asSpokenNoise[i] && w.flagged &&
+                          (w.confidence < options_.flagBelowConfidence || !nextToUnscripted[i]);
       if (!misfit || w.source == core::TimingSource::Locked || listed == kMismatchListed) continue;
       first += (listed++ ? ", '" : "'") + w.text + "' at " + fmt(w.startSec) + " s";
     }

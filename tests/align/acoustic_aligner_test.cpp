@@ -391,6 +391,23 @@ TEST(AcousticAligner, ScriptOfAnotherRecordingIsAnError) {
   EXPECT_GE(double(flagged), 0.6 * 25) << "the error threshold is 60% of the words";
 }
 
+TEST(AcousticAligner, HesitationsDoNotMakeAWrongScriptFit) {
+  if (!haveModel()) GTEST_SKIP() << "pocketsphinx-en-us not installed";
+  // A hesitation may be decoded as spoken noise, which fits any speech (such words are left
+  // out of the mismatch share): a wrong script with hesitations in it must still fail, as it
+  // did before hesitations could be spoken noise (13 of 16 words did not fit then, 13 of 15
+  // now).
+  Prepared p = prepare("mfa_acoustic_um",
+                       "Um, well, uh, nobody ever told me, um, that the lazy dog would jump over it.");
+  try {
+    sharedAligner().align(p.input);
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("mfa_acoustic_um.wav: the recording does not seem to match the script"), std::string::npos) << m;
+  }
+}
+
 TEST(AcousticAligner, DownsampledPhonePassKeepsWordsAndStaysNearTheFullPhonePass) {
   if (!haveModel()) GTEST_SKIP() << "pocketsphinx-en-us not installed";
   Prepared p = prepare("LJ001-0001");
