@@ -69,6 +69,18 @@ void expectNearLabels(const core::TimingChart& chart, const std::string& stem) {
   EXPECT_GE(double(within) / double(2 * labels.size()), kMinWithin50) << stem;
 }
 
+/// The message of the InputError `aligner` throws for `input`; a test failure (and "") when it
+/// throws none.
+std::string inputErrorOf(const AcousticAligner& aligner, const AlignInput& input) {
+  try {
+    aligner.align(input);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "expected InputError";
+  return "";
+}
+
 class AcousticAlignerOnLj : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(AcousticAlignerOnLj, WordsAndPhonesLandWhereTheLabelsSay) {
@@ -133,15 +145,10 @@ TEST(AcousticAligner, FailedChunkWithoutFallbackSaysWhere) {
   AcousticOptions o;
   o.forceFailChunks = {0};
   const AcousticAligner a(o);
-  try {
-    a.align(p.input);
-    FAIL() << "expected InputError";
-  } catch (const InputError& e) {
-    const std::string m = e.what();
-    EXPECT_NE(m.find("LJ001-0002.wav"), std::string::npos) << m;
-    EXPECT_NE(m.find("does not match the script"), std::string::npos) << m;
-    EXPECT_NE(m.find("--aligner energy"), std::string::npos) << m;
-  }
+  const std::string m = inputErrorOf(a, p.input);
+  EXPECT_NE(m.find("LJ001-0002.wav"), std::string::npos) << m;
+  EXPECT_NE(m.find("does not match the script"), std::string::npos) << m;
+  EXPECT_NE(m.find("--aligner energy"), std::string::npos) << m;
 }
 
 TEST(AcousticAligner, WordNotInTheRecordingIsFlagged) {
@@ -269,15 +276,10 @@ TEST(AcousticAligner, ScriptMuchShorterThanTheSpeechIsAnError) {
   if (!haveModel()) GTEST_SKIP() << "pocketsphinx-en-us not installed";
   // LJ001-0001 has 27 words; a one-word script leaves about 8 s of speech uncovered.
   Prepared p = prepare("LJ001-0001", "Printing.");
-  try {
-    sharedAligner().align(p.input);
-    FAIL() << "expected InputError";
-  } catch (const InputError& e) {
-    const std::string m = e.what();
-    EXPECT_NE(m.find("LJ001-0001.wav"), std::string::npos) << m;
-    EXPECT_NE(m.find("much shorter than the speech"), std::string::npos) << m;
-    EXPECT_NE(m.find("check that the script is complete"), std::string::npos) << m;
-  }
+  const std::string m = inputErrorOf(sharedAligner(), p.input);
+  EXPECT_NE(m.find("LJ001-0001.wav"), std::string::npos) << m;
+  EXPECT_NE(m.find("much shorter than the speech"), std::string::npos) << m;
+  EXPECT_NE(m.find("check that the script is complete"), std::string::npos) << m;
 }
 
 TEST(AcousticAligner, SilenceOrSteadyNoiseIsNoSpeechFound) {
@@ -375,14 +377,9 @@ TEST(AcousticAligner, ScriptOfAnotherRecordingIsAnError) {
       "The old lighthouse keeper watched the storm roll in across the bay while his dog slept "
       "by the fire and the kettle began to sing";
   Prepared p = prepare("LJ001-0001", other);
-  try {
-    sharedAligner().align(p.input);
-    FAIL() << "expected InputError";
-  } catch (const InputError& e) {
-    const std::string m = e.what();
-    EXPECT_NE(m.find("LJ001-0001.wav: the recording does not seem to match the script"), std::string::npos) << m;
-    EXPECT_NE(m.find("of 25 words do not fit the speech ('"), std::string::npos) << m;
-  }
+  const std::string m = inputErrorOf(sharedAligner(), p.input);
+  EXPECT_NE(m.find("LJ001-0001.wav: the recording does not seem to match the script"), std::string::npos) << m;
+  EXPECT_NE(m.find("of 25 words do not fit the speech ('"), std::string::npos) << m;
   // Turned off, the same alignment comes back with those words flagged.
   const auto lenient = alignerWith([](AcousticOptions& o) { o.mismatchErrorShare = 0.0; });
   const auto chart = lenient.align(p.input);
@@ -399,13 +396,8 @@ TEST(AcousticAligner, HesitationsDoNotMakeAWrongScriptFit) {
   // now).
   Prepared p = prepare("mfa_acoustic_um",
                        "Um, well, uh, nobody ever told me, um, that the lazy dog would jump over it.");
-  try {
-    sharedAligner().align(p.input);
-    FAIL() << "expected InputError";
-  } catch (const InputError& e) {
-    const std::string m = e.what();
-    EXPECT_NE(m.find("mfa_acoustic_um.wav: the recording does not seem to match the script"), std::string::npos) << m;
-  }
+  const std::string m = inputErrorOf(sharedAligner(), p.input);
+  EXPECT_NE(m.find("mfa_acoustic_um.wav: the recording does not seem to match the script"), std::string::npos) << m;
 }
 
 TEST(AcousticAligner, DownsampledPhonePassKeepsWordsAndStaysNearTheFullPhonePass) {
