@@ -122,6 +122,7 @@ struct WordPlan {
   std::size_t index = 0;                        ///< into AlignInput::words
   std::vector<std::vector<std::string>> prons;  ///< ARPAbet; [0] main, then variants
   std::string name;                             ///< dictionary name (base)
+  bool hesitation = false;                      ///< spelled as one (core/data/hesitations/en.tsv)
 };
 
 std::vector<std::string> arpabet(const std::vector<core::PhonemeSlot>& slots) {
@@ -473,7 +474,8 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
           plan[i].prons.push_back(std::move(p));
       }
     }
-    if (options_.hesitationAsSpokenNoise && detail::isHesitationSpelling("en", input.words[i].text)) {
+    plan[i].hesitation = detail::isHesitationSpelling("en", input.words[i].text);
+    if (options_.hesitationAsSpokenNoise && plan[i].hesitation) {
       plan[i].prons.push_back({kSpokenNoisePhone});
     }
     plan[i].name = nameFor(impl.nameByPron, plan[i].prons);
@@ -607,7 +609,7 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
       // words: then that is the word to place, and a filler beside it would take its frames.
       double fillProb = options_.unscriptedFillProb > 0 ? options_.unscriptedFillProb : kPsDefaultFillProb;
       for (std::size_t i = next; i < next + offer && fillProb != kPsDefaultFillProb; ++i) {
-        if (detail::isHesitationSpelling("en", input.words[i].text)) fillProb = kPsDefaultFillProb;
+        if (plan[i].hesitation) fillProb = kPsDefaultFillProb;
       }
       const bool forced = forcedFail(chunkCounter++);
       ++impl.stats.chunks;
