@@ -981,6 +981,7 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
             });
   if (edges) impl.stats.unscriptedFlags += flagUnscriptedSpeech(chart, *edges, nextToUnscripted);
   std::size_t aligned = 0, misfits = 0;
+  std::vector<bool> misfit(chart.words.size(), false);
   for (std::size_t i = 0; i < chart.words.size(); ++i) {
     auto& w = chart.words[i];
     if (w.source == core::TimingSource::Locked) continue;
@@ -992,18 +993,17 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
     // it fits the recording itself.
     if (asSpokenNoise[i]) continue;
     ++aligned;
-    if (w.flagged && (lowConfidence || !nextToUnscripted[i])) ++misfits;
+    misfit[i] = w.flagged && (lowConfidence || !nextToUnscripted[i]);
+    misfits += misfit[i];
   }
   const double share = options_.mismatchErrorShare;
   if (share > 0.0 && share <= 1.0 && aligned >= kMismatchMinWords &&
       double(misfits) >= share * double(aligned)) {
     std::string first;
     std::size_t listed = 0;
-    for (std::size_t i = 0; i < chart.words.size(); ++i) {
+    for (std::size_t i = 0; i < chart.words.size() && listed < kMismatchListed; ++i) {
+      if (!misfit[i]) continue;
       const auto& w = chart.words[i];
-      const bool misfit = !asSpokenNoise[i] && w.flagged &&
-                          (w.confidence < options_.flagBelowConfidence || !nextToUnscripted[i]);
-      if (!misfit || w.source == core::TimingSource::Locked || listed == kMismatchListed) continue;
       first += (listed++ ? ", '" : "'") + w.text + "' at " + fmt(w.startSec) + " s";
     }
     throw InputError("acoustic: " + src + ": the recording does not seem to match the script: " +

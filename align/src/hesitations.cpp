@@ -10,15 +10,16 @@
 
 #include "speaku2/core/data.hpp"
 #include "speaku2/core/error.hpp"
+#include "speaku2/core/text.hpp"
 
 namespace speaku2::align::detail {
 namespace {
 
+/// Lower-case letters only: "Um," -> "um".
 std::string letters(std::string_view s) {
   std::string r;
-  for (char c : s) {
-    if (std::isalpha(static_cast<unsigned char>(c)))
-      r += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  for (char c : core::asciiLower(s)) {
+    if (std::isalpha(static_cast<unsigned char>(c))) r += c;
   }
   return r;
 }
