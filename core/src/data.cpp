@@ -43,10 +43,28 @@ std::string readTextFile(const std::filesystem::path& path) {
   return ss.str();
 }
 
-void writeFileAtomically(const std::filesystem::path& path, std::string_view content) {
+void writeFileAtomically(const std::filesystem::path& requested, std::string_view content) {
   namespace fs = std::filesystem;
-  const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");
   std::error_code ec;
+  const auto st = fs::status(requested, ec);  // follows symbolic links
+  if (fs::is_directory(st)) {
+    throw InputError(requested.string() + ": is a folder; give a file name to write to");
+  }
+  if (fs::exists(st) && !fs::is_regular_file(st)) {
+    // /dev/null, /dev/stdout, a named pipe: written as it is. Renaming a file over it would
+    // replace the device (or pipe) with a regular file.
+    std::ofstream out(requested, std::ios::binary);
+    out.write(content.data(), static_cast<std::streamsize>(content.size()));
+    out.flush();
+    if (!out) throw InputError(requested.string() + ": write failed: " + std::strerror(errno));
+    return;
+  }
+  // Through a symbolic link, the file it points to is replaced, not the link.
+  fs::path path = requested;
+  if (fs::exists(st) && fs::is_symlink(fs::symlink_status(requested, ec))) {
+    if (auto target = fs::canonical(requested, ec); !ec) path = target;
+  }
+  const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");
   if (!fs::is_directory(dir, ec)) {
     throw InputError(path.string() + ": output folder " + dir.string() +
                      " does not exist; create it or choose another with -o");

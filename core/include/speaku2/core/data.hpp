@@ -28,8 +28,11 @@ std::vector<std::string> embeddedDataList(std::string_view prefix);
 std::string readTextFile(const std::filesystem::path& path);
 
 /// Writes `content` to `path` atomically: a temporary file in the same folder, flushed, then
-/// renamed over the target, so an error never leaves a half-written file.
-/// Throws InputError naming the path if the folder is missing or not writable.
+/// renamed over the target, so an error never leaves a half-written file. Through a symbolic
+/// link the file it points to is replaced; a path that is a device or a pipe (/dev/null,
+/// /dev/stdout) is written as it is, not replaced by a file.
+/// Throws InputError naming the path if the folder is missing or not writable, or if the
+/// path is a folder.
 void writeFileAtomically(const std::filesystem::path& path, std::string_view content);
 
 }  // namespace speaku2::core

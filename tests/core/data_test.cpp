@@ -1,0 +1,101 @@
+// Writing outputs: atomically into files, through symbolic links to the file they point to,
+// and as they are into devices and pipes (a user's --words /dev/null must not replace the
+// device with a regular file, which breaks every program on the machine that writes there).
+#include "speaku2/core/data.hpp"
+
+#include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <sys/sysmacros.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "speaku2/core/error.hpp"
+
+namespace speaku2::core {
+namespace {
+namespace fs = std::filesystem;
+
+class WriteFileAtomically : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("speaku2-data-test-" + std::to_string(::getpid()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  static std::string read(const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    std::ostringstream s;
+    s << in.rdbuf();
+    return s.str();
+  }
+  fs::path dir_;
+};
+
+TEST_F(WriteFileAtomically, ReplacesAFileAndLeavesNoTemporaryFile) {
+  const auto f = dir_ / "out.tsv";
+  writeFileAtomically(f, "old\n");
+  writeFileAtomically(f, "new\n");
+  EXPECT_EQ(read(f), "new\n");
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir_), fs::directory_iterator()), 1);
+}
+
+TEST_F(WriteFileAtomically, ADeviceStaysTheDevice) {
+  // A null device of its own (the one in /dev would be broken for the whole machine if this
+  // regressed); making one needs root.
+  const auto dev = dir_ / "null";
+  if (::mknod(dev.c_str(), S_IFCHR | 0666, makedev(1, 3)) != 0) GTEST_SKIP() << "mknod needs root";
+  writeFileAtomically(dev, "0.1\t0.2\tword\n");
+  EXPECT_TRUE(fs::is_character_file(dev));
+  EXPECT_EQ(read(dev), "");
+}
+
+TEST_F(WriteFileAtomically, ANamedPipeIsWrittenNotReplaced) {
+  const auto fifo = dir_ / "pipe";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  // A reader in a child process: the writer's open waits until the pipe has one.
+  const pid_t child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    ::alarm(10);  // never outlive the test, whatever the writer does
+    std::ifstream in(fifo, std::ios::binary);
+    std::ostringstream s;
+    s << in.rdbuf();
+    std::ofstream(dir_ / "read.txt", std::ios::binary) << s.str();
+    ::_exit(0);
+  }
+  writeFileAtomically(fifo, "through the pipe\n");
+  int status = 0;
+  ASSERT_EQ(::waitpid(child, &status, 0), child);
+  EXPECT_TRUE(fs::is_fifo(fifo));
+  EXPECT_EQ(read(dir_ / "read.txt"), "through the pipe\n");
+}
+
+TEST_F(WriteFileAtomically, ASymbolicLinkKeepsPointingAtTheReplacedFile) {
+  fs::create_directories(dir_ / "real");
+  const auto target = dir_ / "real" / "take1.words.tsv";
+  writeFileAtomically(target, "old\n");
+  const auto link = dir_ / "take1.words.tsv";
+  fs::create_symlink(target, link);
+  writeFileAtomically(link, "new\n");
+  EXPECT_TRUE(fs::is_symlink(fs::symlink_status(link)));
+  EXPECT_EQ(read(target), "new\n");
+}
+
+TEST_F(WriteFileAtomically, AFolderIsAnInputErrorNamingIt) {
+  try {
+    writeFileAtomically(dir_, "x");
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(dir_.string()), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("is a folder"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace speaku2::core
