@@ -703,10 +703,19 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
         try {
           fb = options_.fallback->align(sub);
         } catch (const InputError& e) {
+          // After earlier chunks, a script that fits nowhere here is as likely a place lost
+          // earlier (a prefix chunk that stopped short on quiet, hoarse speech leaves its words
+          // to this one) as a script longer than the recording: the message says both.
+          const std::string earlier =
+              next > span.first
+                  ? "; if the script is right, the aligner may have lost its place before " +
+                        fmt(ch.startSec) + " s (quiet or hoarse speech): listen there, lock a "
+                        "few words with sync --corrections, or use --aligner energy for this recording"
+                  : "";
           throw InputError("acoustic: " + src + ": " + fmt(ch.startSec) + "-" + fmt(ch.endSec) +
                            " s: the decoder could not match words " + std::to_string(next + 1) +
-                           "-" + std::to_string(next + take) +
-                           " and the energy fallback failed too: " + e.what());
+                           "-" + std::to_string(next + take) + " (from '" + input.words[next].text +
+                           "') and the energy fallback failed too: " + e.what() + earlier);
         }
         for (std::size_t k = 0; k < take && k < fb.words.size(); ++k) {
           auto& w = chart.words[next + k];

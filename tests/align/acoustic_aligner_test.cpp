@@ -151,6 +151,39 @@ TEST(AcousticAligner, FailedChunkWithoutFallbackSaysWhere) {
   EXPECT_NE(m.find("--aligner energy"), std::string::npos) << m;
 }
 
+TEST(AcousticAligner, ChunkThatFitsNowhereAfterEarlierChunksSaysThePlaceMayBeLost) {
+  if (!haveModel()) GTEST_SKIP() << "pocketsphinx-en-us not installed";
+  // LJ001-0001 in small chunks with a script a sentence longer than the recording, its last
+  // chunk forced to fail: the earlier (prefix) chunks take the words they find, the last
+  // chunk's fallback gets more words than its audio holds. After earlier chunks that can also
+  // mean the aligner lost its place before, which the message says.
+  const std::string extra =
+      " and then a whole second sentence that nobody ever said in this recording at all, "
+      "with a good many more words in it than the last few seconds could ever hold";
+  Prepared longer = prepare("LJ001-0001", readText(testAudio("LJ001-0001.txt")) + extra);
+  AcousticOptions o;
+  o.chunkTargetSec = kSmallChunkTargetSec;
+  o.chunkMaxSec = kSmallChunkMaxSec;
+  o.fallback = std::make_shared<EnergyAligner>();
+  std::size_t chunks = 0;
+  {
+    const AcousticAligner probe(o);
+    try {
+      probe.align(longer.input);
+    } catch (const InputError&) {
+    }
+    chunks = probe.lastStats().chunks;
+  }
+  ASSERT_GE(chunks, 2u) << "the clip must be cut into several chunks for this test";
+  o.forceFailChunks = {chunks - 1};
+  const AcousticAligner a(o);
+  const std::string m = inputErrorOf(a, longer.input);
+  EXPECT_NE(m.find("LJ001-0001.wav"), std::string::npos) << m;
+  EXPECT_NE(m.find("energy fallback failed too"), std::string::npos) << m;
+  EXPECT_NE(m.find("may have lost its place before"), std::string::npos) << m;
+  EXPECT_NE(m.find("--aligner energy"), std::string::npos) << m;
+}
+
 TEST(AcousticAligner, WordNotInTheRecordingIsFlagged) {
   if (!haveModel()) GTEST_SKIP() << "pocketsphinx-en-us not installed";
   // LJ001-0002 says "in being comparatively modern."; the script adds a word nobody said.
