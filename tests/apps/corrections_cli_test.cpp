@@ -57,7 +57,10 @@ TEST(CorrectionsCli, FixedWordIsKeptExactlyAndTheReviewSaysWhatHappened) {
   const std::string review = core::readTextFile(dir / "take.review.txt");
   EXPECT_NE(review.find("1 corrected"), std::string::npos) << review;
   EXPECT_NE(review.find("1 dropped"), std::string::npos) << review;
-  EXPECT_NE(review.find("compared with " + (dir / "take.words.tsv").string()), std::string::npos) << review;
+  EXPECT_NE(review.find("compared with the earlier output it was made from (recorded in " +
+                        (dir / ".speaku2" / "take.history.tsv").string() + ")"),
+            std::string::npos)
+      << review;
   // Mismatches first: the dropped "um" is the first row of the TSV.
   const std::string tsv = core::readTextFile(dir / "take.review.tsv");
   std::istringstream rows(tsv);
@@ -66,6 +69,80 @@ TEST(CorrectionsCli, FixedWordIsKeptExactlyAndTheReviewSaysWhatHappened) {
   std::getline(rows, row1);
   EXPECT_EQ(header, "rank\tissue\tword\tstart\tend\tconfidence\tsource\tedit\tword_index\tnote");
   EXPECT_EQ(row1.rfind("1\tmismatch\tum\t", 0), 0u) << row1;
+}
+
+// The lines of a words TSV with word `k`'s end moved by `deltaSec` (awk's $2+0.1).
+std::string withEndMoved(const std::string& wordsTsv, std::size_t k, double deltaSec) {
+  std::istringstream in(wordsTsv);
+  std::string out;
+  std::size_t i = 0;
+  for (std::string line; std::getline(in, line); ++i) {
+    if (i == k) {
+      const auto t1 = line.find('\t'), t2 = line.find('\t', t1 + 1);
+      char buf[32];
+      std::snprintf(buf, sizeof buf, "%.6g", std::stod(line.substr(t1 + 1, t2 - t1 - 1)) + deltaSec);
+      line = line.substr(0, t1 + 1) + buf + line.substr(t2);
+    }
+    out += line + "\n";
+  }
+  return out;
+}
+
+// Every output file of a run, by name (the review names the corrections file, which is the same).
+std::vector<std::pair<std::string, std::string>> outputsOf(const fs::path& dir) {
+  std::vector<std::pair<std::string, std::string>> files;
+  for (const char* ext : {".words.tsv", ".phones.tsv", ".chart.txt", ".keys.json", ".mel", ".review.tsv",
+                          ".review.txt"}) {
+    files.emplace_back(ext, core::readTextFile(dir / (std::string("take") + ext)));
+  }
+  return files;
+}
+
+TEST(CorrectionsCli, RerunningTheSameCorrectionsCommandGivesTheSameOutputs) {
+  // The user-level repro: one end moved in a copy of the words TSV, then the same --corrections
+  // command run again and again. It used to undo the fix every second run and lock more and
+  // more untouched words ("1, 2, 2, 3 corrected"), because it compared the file with the latest
+  // output instead of the output the file was made from.
+  const auto dir = scratch("corrections_cli_rerun");
+  const std::string base = "sync " + testing::testAudio("LJ001-0001.wav").string() + " --script " +
+                           testing::testAudio("LJ001-0001.txt").string() + " -o " + dir.string() +
+                           " --name take --aligner energy -q";
+  ASSERT_EQ(run(base).exitCode, 0);
+  const auto aligned = core::readChart(dir / "take.words.tsv", 24);
+  writeText(dir / "fix.tsv", withEndMoved(core::readTextFile(dir / "take.words.tsv"), 2, 0.1));
+  const double fixedEnd = core::readChart(dir / "fix.tsv", 24).words[2].endSec;
+  const std::string correct = base + " --corrections " + (dir / "fix.tsv").string();
+
+  const auto first = run(correct);
+  ASSERT_EQ(first.exitCode, 0) << first.out;
+  const auto after = core::readChart(dir / "take.words.tsv", 24);
+  EXPECT_NEAR(after.words[2].endSec, fixedEnd, 1e-6);
+  const auto outputs = outputsOf(dir);
+  EXPECT_NE(outputs.back().second.find(": 1 corrected,"), std::string::npos) << outputs.back().second;
+  for (int rerun = 1; rerun <= 3; ++rerun) {
+    const auto again = run(correct);
+    ASSERT_EQ(again.exitCode, 0) << again.out;
+    const auto now = outputsOf(dir);
+    for (std::size_t f = 0; f < now.size(); ++f) {
+      EXPECT_EQ(now[f].second, outputs[f].second) << "take" << now[f].first << " changed on re-run " << rerun;
+    }
+  }
+
+  // More editing between runs: the animator now moves a word far from the first fix in the
+  // output itself (in place) and runs again: both corrections hold, nothing else is locked.
+  const std::size_t k = aligned.words.size() - 3;
+  writeText(dir / "take.words.tsv", withEndMoved(core::readTextFile(dir / "take.words.tsv"), k, -0.04));
+  const double secondEnd = core::readChart(dir / "take.words.tsv", 24).words[k].endSec;
+  const std::string inPlace = base + " --corrections " + (dir / "take.words.tsv").string();
+  const auto second = run(inPlace);
+  ASSERT_EQ(second.exitCode, 0) << second.out;
+  const auto both = core::readChart(dir / "take.words.tsv", 24);
+  EXPECT_NEAR(both.words[2].endSec, fixedEnd, 1e-6);
+  EXPECT_NEAR(both.words[k].endSec, secondEnd, 1e-6);
+  const auto twice = outputsOf(dir);
+  EXPECT_NE(twice.back().second.find(": 2 corrected,"), std::string::npos) << twice.back().second;
+  ASSERT_EQ(run(inPlace).exitCode, 0);
+  EXPECT_EQ(outputsOf(dir), twice);
 }
 
 TEST(CorrectionsCli, UnreadableOrForeignCorrectionsFailWithAMessage) {

@@ -1,6 +1,6 @@
 // planCorrections: which script words are locked at which times, for every kind of edit an
-// animator makes (moved boundary, retyped/added/deleted word, overlaps), with and without the
-// previous output to compare with. Pure data in, data out: no audio.
+// animator makes (moved boundary, retyped/added/deleted word, overlaps), with and without
+// recorded runs to compare with. Pure data in, data out: no audio.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -35,7 +35,7 @@ constexpr double kTol = 0.0005;
 TEST(CorrectionsPlan, WithoutPreviousOutputEveryFileWordIsLockedExactly) {
   const auto s = script("one two three four");
   const auto file = evenChart({"one", "two", "three", "four"});
-  const auto plan = planCorrections(s, file, std::nullopt, kTol, "fix.tsv");
+  const auto plan = planCorrections(s, file, TimingHistory{}, kTol, "fix.tsv");
   ASSERT_EQ(plan.locks.size(), 4u);
   for (std::size_t i = 0; i < 4; ++i) {
     EXPECT_EQ(plan.edits[i], WordEdit::Corrected);
@@ -50,7 +50,7 @@ TEST(CorrectionsPlan, OneMovedBoundaryLocksThatWordAndFreesItsNeighbours) {
   const auto previous = evenChart({"one", "two", "three", "four", "five", "six"});
   auto file = previous;
   file.words[3].endSec = 2.125;  // "four" now ends 0.125 s later, inside "five"
-  const auto plan = planCorrections(s, file, previous, kTol, "fix.tsv");
+  const auto plan = planCorrections(s, file, alignedHistory(previous), kTol, "fix.tsv");
   const std::vector<WordEdit> want = {WordEdit::Kept,      WordEdit::Kept,      WordEdit::Realigned,
                                       WordEdit::Corrected, WordEdit::Realigned, WordEdit::Kept};
   EXPECT_EQ(plan.edits, want);
@@ -67,7 +67,7 @@ TEST(CorrectionsPlan, AKeptWordACorrectionOverlapsGivesWay) {
   const auto previous = evenChart({"one", "two", "three", "four", "five", "six"});
   auto file = previous;
   file.words[1].endSec = 1.8;  // "two" now reaches into "four" (1.5-2.0)
-  const auto plan = planCorrections(s, file, previous, kTol, "fix.tsv");
+  const auto plan = planCorrections(s, file, alignedHistory(previous), kTol, "fix.tsv");
   EXPECT_EQ(plan.edits[1], WordEdit::Corrected);
   EXPECT_EQ(plan.edits[2], WordEdit::Realigned);  // neighbour
   EXPECT_EQ(plan.edits[3], WordEdit::Realigned);  // overlapped
@@ -84,12 +84,93 @@ TEST(CorrectionsPlan, ACrushedNeighbourFreesTheNextKeptWordSoTheCorrectionRipple
   const auto previous = evenChart({"one", "two", "three", "four", "five", "six", "seven"});
   auto file = previous;
   file.words[2].endSec = 1.9;  // "three" now ends 0.4 s later: "four" would get 0.1 s of 0.5
-  const auto plan = planCorrections(s, file, previous, kTol, "fix.tsv");
+  const auto plan = planCorrections(s, file, alignedHistory(previous), kTol, "fix.tsv");
   EXPECT_EQ(plan.edits[2], WordEdit::Corrected);
   EXPECT_EQ(plan.edits[3], WordEdit::Realigned);
   EXPECT_EQ(plan.edits[4], WordEdit::Realigned);  // freed: "four" and "five" share 1.9-2.5 s
   EXPECT_EQ(plan.edits[5], WordEdit::Kept);       // 0.6 s >= 0.6 x 1.0 s: enough
   EXPECT_EQ(plan.edits[6], WordEdit::Kept);
+}
+
+// The run a correction writes, as Session::run records it: the plan's locks exactly, the
+// re-aligned words wherever the aligner put them (here: given).
+TimingRecord correctedRun(const TimingHistory& history, const CorrectionPlan& plan,
+                          const std::vector<std::pair<double, double>>& realignedTimes) {
+  TimingRecord r = history.back();
+  r.run = history.back().run + 1;
+  r.edits = plan.edits;
+  for (const auto& l : plan.locks) {
+    r.words[l.wordIndex].startSec = l.startSec;
+    r.words[l.wordIndex].endSec = l.endSec;
+  }
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < r.words.size(); ++i) {
+    if (plan.edits[i] != WordEdit::Realigned) continue;
+    r.words[i].startSec = realignedTimes.at(k).first;
+    r.words[i].endSec = realignedTimes.at(k).second;
+    ++k;
+  }
+  return r;
+}
+
+TEST(CorrectionsPlan, TheSameFileMeansTheSameAfterItsOwnOutputIsRecorded) {
+  // The bug this guards against: compared with the latest output, the words the first run
+  // re-aligned looked "changed back" in the file, were locked at their stale times, and the
+  // output flipped on every run.
+  const auto s = script("one two three four five six");
+  TimingHistory history = alignedHistory(evenChart({"one", "two", "three", "four", "five", "six"}));
+  auto file = evenChart({"one", "two", "three", "four", "five", "six"});
+  file.words[3].endSec = 2.125;  // "four" ends later
+  const auto first = planCorrections(s, file, history, kTol, "fix.tsv");
+  ASSERT_EQ(first.count(WordEdit::Corrected), 1);
+  history.push_back(correctedRun(history, first, {{1.0, 1.46}, {2.2, 2.5}}));
+  for (int rerun = 0; rerun < 2; ++rerun) {
+    const auto again = planCorrections(s, file, history, kTol, "fix.tsv");
+    EXPECT_EQ(again.edits, first.edits);
+    EXPECT_EQ(again.baseRun, std::optional<int>(1));
+    ASSERT_EQ(again.locks.size(), first.locks.size());
+    for (std::size_t k = 0; k < first.locks.size(); ++k) {
+      EXPECT_EQ(again.locks[k].wordIndex, first.locks[k].wordIndex);
+      EXPECT_DOUBLE_EQ(again.locks[k].startSec, first.locks[k].startSec);
+      EXPECT_DOUBLE_EQ(again.locks[k].endSec, first.locks[k].endSec);
+    }
+  }
+}
+
+TEST(CorrectionsPlan, AnEditOfACorrectedOutputKeepsTheEarlierCorrectionAndAddsTheNewOne) {
+  const auto s = script("one two three four five six");
+  TimingHistory history = alignedHistory(evenChart({"one", "two", "three", "four", "five", "six"}));
+  auto file = evenChart({"one", "two", "three", "four", "five", "six"});
+  file.words[3].endSec = 2.125;
+  const auto first = planCorrections(s, file, history, kTol, "fix.tsv");
+  history.push_back(correctedRun(history, first, {{1.0, 1.46}, {2.2, 2.5}}));
+  // The animator opens the new output and moves the end of "one" too.
+  core::TimingChart edited;
+  edited.words = history.back().words;
+  edited.words[0].endSec = 0.4;
+  const auto plan = planCorrections(s, edited, history, kTol, "take.words.tsv");
+  EXPECT_EQ(plan.baseRun, std::optional<int>(2));
+  const std::vector<WordEdit> want = {WordEdit::Corrected, WordEdit::Realigned, WordEdit::Realigned,
+                                      WordEdit::Corrected, WordEdit::Realigned, WordEdit::Kept};
+  EXPECT_EQ(plan.edits, want);
+  ASSERT_EQ(plan.locks.size(), 3u);
+  EXPECT_DOUBLE_EQ(plan.locks[0].endSec, 0.4);
+  EXPECT_DOUBLE_EQ(plan.locks[1].startSec, 1.5);   // "four" where the first correction put it
+  EXPECT_DOUBLE_EQ(plan.locks[1].endSec, 2.125);
+}
+
+TEST(CorrectionsPlan, AWordMovedBackToItsAlignedTimeIsNoLongerCorrected) {
+  const auto s = script("one two three four five six");
+  const auto aligned = evenChart({"one", "two", "three", "four", "five", "six"});
+  TimingHistory history = alignedHistory(aligned);
+  auto file = aligned;
+  file.words[3].endSec = 2.125;
+  const auto first = planCorrections(s, file, history, kTol, "fix.tsv");
+  history.push_back(correctedRun(history, first, {{1.0, 1.46}, {2.2, 2.5}}));
+  const auto plan = planCorrections(s, aligned, history, kTol, "take.words.tsv");
+  EXPECT_EQ(plan.count(WordEdit::Corrected), 0);
+  EXPECT_EQ(plan.count(WordEdit::Kept), 6);
+  EXPECT_EQ(plan.baseRun, std::optional<int>(1));
 }
 
 TEST(CorrectionsPlan, ThesisChartFrameRoundingIsNotACorrection) {
@@ -101,7 +182,7 @@ TEST(CorrectionsPlan, ThesisChartFrameRoundingIsNotACorrection) {
     w.startSec = std::round(w.startSec * 24) / 24;
     w.endSec = std::round(w.endSec * 24) / 24;
   }
-  const auto plan = planCorrections(s, file, previous, correctionToleranceSec("thesis", 24), "f.txt");
+  const auto plan = planCorrections(s, file, alignedHistory(previous), correctionToleranceSec("thesis", 24), "f.txt");
   for (const auto e : plan.edits) EXPECT_EQ(e, WordEdit::Kept);
   EXPECT_DOUBLE_EQ(plan.locks[1].startSec, 0.51);  // the previous exact time, not the frame's
 }
@@ -110,7 +191,7 @@ TEST(CorrectionsPlan, ScriptWinsOnTextRetypedAddedAndDroppedWordsAreReported) {
   // The file says "one too three um four"; the script says "one two three four five".
   const auto s = script("One two three four, five.");
   auto file = evenChart({"one", "too", "three", "um", "four"});
-  const auto plan = planCorrections(s, file, std::nullopt, kTol, "fix.TextGrid");
+  const auto plan = planCorrections(s, file, TimingHistory{}, kTol, "fix.TextGrid");
   ASSERT_EQ(plan.edits.size(), 5u);
   EXPECT_EQ(plan.edits[0], WordEdit::Corrected);
   EXPECT_EQ(plan.edits[1], WordEdit::Retyped);
@@ -128,7 +209,7 @@ TEST(CorrectionsPlan, ScriptWinsOnTextRetypedAddedAndDroppedWordsAreReported) {
 TEST(CorrectionsPlan, CaseAndPunctuationDoNotMakeAMismatch) {
   const auto s = script("Hello, world!");
   const auto file = evenChart({"HELLO", "world."});
-  const auto plan = planCorrections(s, file, std::nullopt, kTol, "f.tsv");
+  const auto plan = planCorrections(s, file, TimingHistory{}, kTol, "f.tsv");
   EXPECT_EQ(plan.count(WordEdit::Corrected), 2);
   EXPECT_TRUE(plan.dropped.empty());
 }
@@ -138,14 +219,14 @@ TEST(CorrectionsPlan, TwoCorrectedWordsThatOverlapAreAnErrorNamingBoth) {
   auto file = evenChart({"one", "two", "three"});
   file.words[1].endSec = 1.3;  // into "three" (1.0-1.5); no previous output to tell who moved
   try {
-    planCorrections(s, file, std::nullopt, kTol, "fix.tsv");
+    planCorrections(s, file, TimingHistory{}, kTol, "fix.tsv");
     FAIL() << "expected InputError";
   } catch (const InputError& e) {
     const std::string m = e.what();
     EXPECT_NE(m.find("fix.tsv"), std::string::npos) << m;
     EXPECT_NE(m.find("'two' (0.500-1.300 s)"), std::string::npos) << m;
     EXPECT_NE(m.find("'three' (1.000-1.500 s)"), std::string::npos) << m;
-    EXPECT_NE(m.find("previous output"), std::string::npos) << m;
+    EXPECT_NE(m.find("no earlier sync output"), std::string::npos) << m;
   }
 }
 
@@ -153,7 +234,7 @@ TEST(CorrectionsPlan, AFileForAnotherRecordingIsRejected) {
   const auto s = script("one two three");
   const auto file = evenChart({"alpha", "beta"});
   try {
-    planCorrections(s, file, std::nullopt, kTol, "other.tsv");
+    planCorrections(s, file, TimingHistory{}, kTol, "other.tsv");
     FAIL() << "expected InputError";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("other.tsv: none of its 2 words matches"), std::string::npos)

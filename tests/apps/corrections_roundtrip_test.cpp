@@ -163,7 +163,8 @@ TEST_P(CorrectionsRoundTrip, OneEditedBoundaryComesBackExactlyAndTheChartStaysCo
   const auto& after = second.chart.words;
   ASSERT_TRUE(second.corrections.has_value());
   const CorrectionPlan& plan = *second.corrections;
-  ASSERT_TRUE(plan.previousPath.has_value()) << "compared with take.words.tsv";
+  ASSERT_TRUE(plan.baseRun.has_value()) << "compared with the first run's recorded timing";
+  EXPECT_EQ(*plan.baseRun, 1);
 
   // Exactly the edited boundary.
   ASSERT_EQ(after.size(), before.size());

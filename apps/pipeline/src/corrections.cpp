@@ -11,6 +11,7 @@
 #include "speaku2/core/error.hpp"
 #include "speaku2/core/timing_io.hpp"
 #include "speaku2/formats/textgrid_reader.hpp"
+#include "speaku2/pipeline/timing_history.hpp"
 
 namespace speaku2::pipeline {
 namespace fs = std::filesystem;
@@ -90,6 +91,51 @@ std::vector<std::string> keys(const std::vector<core::TimedWord>& words) {
   return k;
 }
 
+// How a corrections file relates to one recorded run: per file word, the run's word with the
+// same text in the diff (if any) and whether the word is the user's.
+struct RunMatch {
+  std::vector<std::optional<std::size_t>> runWord;  ///< per file word
+  std::vector<bool> users;                          ///< per file word: corrected by the user
+  std::size_t usersCount = 0;
+};
+
+// Which words of the file the user changed, were the file made from `run`'s output: those with
+// no word of the run, with other times than the run's, or that the run had locked as corrected
+// (a correction made earlier and still at its time).
+RunMatch matchRun(const std::vector<core::TimedWord>& file, const TimingRecord& run, double toleranceSec) {
+  RunMatch m;
+  m.runWord.assign(file.size(), std::nullopt);
+  m.users.assign(file.size(), true);
+  for (const Step& s : diffWords(keys(run.words), keys(file))) {
+    if (!s.same) continue;
+    const auto a = std::size_t(s.a), b = std::size_t(s.b);
+    const auto& p = run.words[a];
+    const auto& f = file[b];
+    m.runWord[b] = a;
+    m.users[b] = std::abs(p.startSec - f.startSec) > toleranceSec ||
+                 std::abs(p.endSec - f.endSec) > toleranceSec ||
+                 (a < run.edits.size() && run.edits[a] == WordEdit::Corrected);
+  }
+  m.usersCount = std::size_t(std::count(m.users.begin(), m.users.end(), true));
+  return m;
+}
+
+// The recorded run the file was made from: the one that leaves the fewest words to the user.
+// On a tie the oldest, so that the output of a correction (recorded after the run the file was
+// made from) never takes its place: re-running the same command compares with the same run.
+std::optional<std::size_t> baseRun(const std::vector<core::TimedWord>& file, const TimingHistory& history,
+                                   double toleranceSec, RunMatch* match) {
+  std::optional<std::size_t> best;
+  for (std::size_t r = 0; r < history.size(); ++r) {
+    RunMatch m = matchRun(file, history[r], toleranceSec);
+    if (!best || m.usersCount < match->usersCount) {
+      best = r;
+      *match = std::move(m);
+    }
+  }
+  return best;
+}
+
 }  // namespace
 
 std::string_view toString(WordEdit edit) {
@@ -102,6 +148,23 @@ std::string_view toString(WordEdit edit) {
     case WordEdit::Retyped: return "retyped";
   }
   return "aligned";
+}
+
+std::optional<WordEdit> wordEditFromString(std::string_view name) {
+  for (const WordEdit e : {WordEdit::Aligned, WordEdit::Corrected, WordEdit::Kept, WordEdit::Realigned,
+                           WordEdit::Added, WordEdit::Retyped}) {
+    if (toString(e) == name) return e;
+  }
+  return std::nullopt;
+}
+
+TimingHistory alignedHistory(const core::TimingChart& chart, double fps) {
+  TimingRecord r;
+  r.run = 1;
+  r.fps = fps;
+  r.words = chart.words;
+  r.edits.assign(chart.words.size(), WordEdit::Aligned);
+  return {r};
 }
 
 int CorrectionPlan::count(WordEdit edit) const {
@@ -144,8 +207,7 @@ core::TimingChart readCorrections(const fs::path& path, double fps, std::string*
 }
 
 CorrectionPlan planCorrections(const std::vector<core::ScriptWord>& script,
-                               const core::TimingChart& corrections,
-                               const std::optional<core::TimingChart>& previous,
+                               const core::TimingChart& corrections, const TimingHistory& history,
                                double toleranceSec, std::string_view sourceName) {
   const std::string src(sourceName);
   CorrectionPlan plan;
@@ -153,20 +215,24 @@ CorrectionPlan planCorrections(const std::vector<core::ScriptWord>& script,
   plan.edits.assign(n, WordEdit::Added);
   plan.fileText.assign(n, "");
   std::vector<std::optional<std::pair<double, double>>> lockAt(n);
-  std::vector<std::optional<double>> previousDurSec(n);  // from the previous output
+  std::vector<std::optional<double>> previousDurSec(n);  // from the run the file was made from
 
-  // Which file words changed since the previous output (all of them without one).
+  // Which file words the user changed since the run the file was made from (all of them
+  // without a recorded run).
   const auto& file = corrections.words;
+  RunMatch match;
+  const std::optional<std::size_t> base = baseRun(file, history, toleranceSec, &match);
+  const bool previous = base.has_value();
   std::vector<bool> changed(file.size(), true);
   std::vector<std::optional<std::pair<double, double>>> previousTimes(file.size());
-  if (previous) {
-    for (const Step& s : diffWords(keys(previous->words), keys(file))) {
-      if (!s.same) continue;
-      const auto& p = previous->words[std::size_t(s.a)];
-      const auto& f = file[std::size_t(s.b)];
-      previousTimes[std::size_t(s.b)] = std::make_pair(p.startSec, p.endSec);
-      changed[std::size_t(s.b)] = std::abs(p.startSec - f.startSec) > toleranceSec ||
-                                  std::abs(p.endSec - f.endSec) > toleranceSec;
+  if (base) {
+    plan.baseRun = history[*base].run;
+    for (std::size_t j = 0; j < file.size(); ++j) {
+      changed[j] = match.users[j];
+      if (const auto a = match.runWord[j]) {
+        const auto& p = history[*base].words[*a];
+        previousTimes[j] = std::make_pair(p.startSec, p.endSec);
+      }
     }
   }
 
@@ -189,7 +255,7 @@ CorrectionPlan planCorrections(const std::vector<core::ScriptWord>& script,
     }
     ++matched;
     if (previousTimes[j]) previousDurSec[i] = previousTimes[j]->second - previousTimes[j]->first;
-    if (changed[j]) {
+    if (changed[j] || !previousTimes[j]) {
       plan.edits[i] = WordEdit::Corrected;
       lockAt[i] = std::make_pair(file[j].startSec, file[j].endSec);
     } else {
@@ -233,8 +299,10 @@ CorrectionPlan planCorrections(const std::vector<core::ScriptWord>& script,
               "-" + sec(lockAt[*last]->second) + " s) and '" + script[i].text + "' (" +
               sec(lockAt[i]->first) + "-" + sec(lockAt[i]->second) +
               " s) overlap; both are kept exactly as corrected, so move one boundary" +
-              (previous ? std::string() : " (or keep the previous output NAME.words.tsv in "
-                                          "OUTDIR, so only the words you changed are locked)"));
+              (previous ? std::string()
+                        : " (no earlier sync output of this name is recorded in OUTDIR, so every "
+                          "word of the file is locked; correct a file that sync wrote into OUTDIR "
+                          "and only the words you change are locked)"));
         }
         plan.edits[give] = WordEdit::Realigned;
         lockAt[give].reset();
@@ -286,28 +354,22 @@ CorrectionPlan planCorrections(const std::vector<core::ScriptWord>& script,
 }
 
 CorrectedAlignment alignWithCorrections(const align::Aligner& aligner, const align::AlignInput& input,
-                                        const fs::path& correctionsPath, const fs::path& previousWords,
+                                        const fs::path& correctionsPath, const fs::path& historyPath,
                                         double fps) {
   CorrectedAlignment out;
   std::string format;
   const core::TimingChart file = readCorrections(correctionsPath, fps, &format);
-  std::optional<core::TimingChart> previous;
-  std::error_code ec;
-  if (!previousWords.empty() && fs::is_regular_file(previousWords, ec) &&
-      fs::weakly_canonical(previousWords, ec) != fs::weakly_canonical(correctionsPath, ec)) {
-    previous = core::parseChart(core::readTextFile(previousWords), core::ChartFormat::Tsv, fps,
-                                previousWords.string());
-  } else if (!previousWords.empty() && fs::is_regular_file(previousWords, ec)) {
-    // The corrections ARE the previous output (edited in place): nothing to compare with but
-    // the user's intent is the same, so every word in it is locked.
-    out.diagnostics.push_back("corrections: " + correctionsPath.string() +
-                              " is the previous output itself; every word in it is locked");
+  const TimingHistory history = historyPath.empty() ? TimingHistory{} : readTimingHistory(historyPath);
+  if (history.empty()) {
+    out.diagnostics.push_back("corrections: no earlier sync output of this name is recorded in the "
+                              "output folder, so every word of " + correctionsPath.string() +
+                              " is locked at its times");
   }
-  out.plan = planCorrections(input.words, file, previous, correctionToleranceSec(format, fps),
+  out.plan = planCorrections(input.words, file, history, correctionToleranceSec(format, fps),
                              correctionsPath.string());
   out.plan.correctionsPath = correctionsPath;
   out.plan.formatName = format;
-  if (previous) out.plan.previousPath = previousWords;
+  if (out.plan.baseRun) out.plan.historyPath = historyPath;
   align::AlignInput locked = input;
   locked.locks = out.plan.locks;
   auto res = align::alignWithLocks(aligner, locked);

@@ -110,8 +110,9 @@ std::string formatReviewText(const std::vector<ReviewRow>& rows, std::string_vie
         << " kept, " << plan->count(WordEdit::Realigned) << " re-aligned around them, "
         << plan->count(WordEdit::Added) << " added, " << plan->count(WordEdit::Retyped)
         << " retyped, " << plan->dropped.size() << " dropped; "
-        << (plan->previousPath ? "compared with " + plan->previousPath->string()
-                               : std::string("no previous output, so every word in the file is locked"))
+        << (plan->baseRun ? "compared with the earlier output it was made from (recorded in " +
+                                plan->historyPath->string() + ")"
+                          : std::string("no earlier output recorded, so every word in the file is locked"))
         << ".\n";
   }
   if (mismatches + low == 0) {

@@ -19,6 +19,7 @@
 #include "speaku2/core/viseme_schema.hpp"
 #include "speaku2/pipeline/review.hpp"
 #include "speaku2/pipeline/sync.hpp"
+#include "speaku2/pipeline/timing_history.hpp"
 
 namespace speaku2::pipeline {
 namespace {
@@ -132,7 +133,7 @@ std::string Session::alignerName() const { return impl_->aligner->name(); }
 AlignOutcome Session::align(const std::filesystem::path& audioPath, const std::string& scriptText,
                             const std::string& scriptName,
                             const std::optional<std::filesystem::path>& correctionsPath,
-                            const std::filesystem::path& previousWords) const {
+                            const std::filesystem::path& historyPath) const {
   FileProgress ownBar(impl_->options.progress && !tRunProgress, audioPath.filename().string());
   FileProgress& progress = tRunProgress ? *tRunProgress : ownBar;
   const double span = tRunProgress ? 0.85 : 1.0;  // run() keeps the rest for keys and files
@@ -174,7 +175,7 @@ AlignOutcome Session::align(const std::filesystem::path& audioPath, const std::s
   progress.update(span * 0.35, "aligning");
   progress.startTicking();  // the aligners report no progress of their own: show time passing
   if (correctionsPath) {
-    auto corrected = alignWithCorrections(*impl_->aligner, input, *correctionsPath, previousWords,
+    auto corrected = alignWithCorrections(*impl_->aligner, input, *correctionsPath, historyPath,
                                           impl_->options.fps);
     out.chart = std::move(corrected.chart);
     out.corrections = std::move(corrected.plan);
@@ -200,8 +201,9 @@ SyncResult Session::run(const SyncRequest& request) const {
   FileProgress bar(impl_->options.progress, request.audioPath.filename().string());
   const RunProgressScope barScope(&bar);
   const std::string name = request.outputName.empty() ? request.audioPath.stem().string() : request.outputName;
+  const std::filesystem::path historyPath = timingHistoryPath(request.outDir, name);
   AlignOutcome aligned = align(request.audioPath, request.scriptText, request.scriptName,
-                               request.correctionsPath, request.outDir / (name + ".words.tsv"));
+                               request.correctionsPath, historyPath);
   bar.update(0.88, "keyframing");
   core::KeyframeOptions kopts;
   kopts.fps = impl_->options.fps;
@@ -233,9 +235,21 @@ SyncResult Session::run(const SyncRequest& request) const {
   outs.fps = impl_->options.fps;
   outs.rigGlb = impl_->options.rigGlb;
   bar.update(0.92, "writing files");
-  result.written = detail::writeOutputs(outs, impl_->options.formats, request.outDir, name);
-  // The review report (docs/corrections.md): where to listen first, and what corrections did.
   const CorrectionPlan* plan = result.corrections ? &*result.corrections : nullptr;
+  result.written = detail::writeOutputs(outs, impl_->options.formats, request.outDir, name);
+  // What a later --corrections file made from these outputs is compared with.
+  TimingRecord record;
+  record.fps = impl_->options.fps;
+  for (const auto& w : result.chart.words) {
+    core::TimedWord t;
+    t.text = w.text;
+    t.startSec = w.startSec;
+    t.endSec = w.endSec;
+    record.words.push_back(std::move(t));
+  }
+  record.edits = plan ? plan->edits : std::vector<WordEdit>(record.words.size(), WordEdit::Aligned);
+  recordTiming(historyPath, std::move(record));
+  // The review report (docs/corrections.md): where to listen first, and what corrections did.
   if (plan || impl_->options.review) {
     const auto review = buildReview(result.chart, plan);
     for (const auto& [ext, text] : {std::pair{".review.tsv", formatReviewTsv(review)},

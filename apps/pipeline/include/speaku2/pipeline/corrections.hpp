@@ -11,13 +11,18 @@
 //    A script word with no file word ("added") or facing a different file word ("retyped") is
 //    aligned afresh with the script's text; a file word the script lacks ("dropped") is
 //    reported with its times and not animated. To change the words, edit the script.
-//  * Which words did the user correct? If OUTDIR holds the previous output NAME.words.tsv, a
-//    file word whose times differ from it by more than the file format's resolution is
-//    "corrected" (locked at the file's times); unchanged words are "kept" (locked at the
-//    previous output's exact times), except the neighbours of a corrected, added or retyped
-//    word, any kept word a corrected word now overlaps, and the kept word beyond a re-aligned
-//    run that would keep less than 60% of its previous length: those are re-aligned, so
-//    neighbours follow a correction as far as it pushes them. Without a previous output every matched file word is
+//  * Which words did the user correct? Every sync records the word timing it wrote for an
+//    output name in OUTDIR/.speaku2/NAME.history.tsv (timing_history.hpp), each word with what
+//    the run did to it. The corrections file is compared with each recorded run; a file word is
+//    the user's ("corrected") when no matching word of the run has its times (within the file
+//    format's resolution) or when that run had locked it as corrected (an earlier correction,
+//    still at the user's time). The run the file was made from is the one that leaves the
+//    fewest such words (the oldest on a tie), so re-running the same command compares with the
+//    same run and gives the same output. Every other file word is "kept" (locked at that run's
+//    exact times), except the neighbours of a corrected, added or retyped word, any kept word a
+//    corrected word now overlaps, and the kept word beyond a re-aligned run that would keep
+//    less than 60% of its previous length: those are re-aligned, so neighbours follow a
+//    correction as far as it pushes them. Without a recorded run every matched file word is
 //    locked at the file's times (the file is taken as the animator's timing).
 //
 // (Owner: batch/corrections work.)
@@ -38,7 +43,7 @@ namespace speaku2::pipeline {
 enum class WordEdit {
   Aligned,    ///< no corrections file: aligned as usual
   Corrected,  ///< the user's times, locked exactly
-  Kept,       ///< unchanged since the previous output, locked at its previous times
+  Kept,       ///< unchanged since the output it was made from, locked at that output's times
   Realigned,  ///< neighbour of a correction (or overlapped by one): aligned again
   Added,      ///< in the script, not in the corrections file: aligned with the script's text
   Retyped,    ///< the file has another word here: aligned with the script's text
@@ -46,6 +51,22 @@ enum class WordEdit {
 
 /// "aligned", "corrected", "kept", "realigned", "added", "retyped".
 std::string_view toString(WordEdit edit);
+
+/// Inverse of toString(WordEdit); nullopt for another name.
+std::optional<WordEdit> wordEditFromString(std::string_view name);
+
+/// The word timing one sync run wrote for an output name, as OUTDIR/.speaku2/NAME.history.tsv
+/// records it (timing_history.hpp): what a corrections file made from that run's output is
+/// compared with.
+struct TimingRecord {
+  int run = 0;                         ///< 1, 2, ... in the order the runs were recorded
+  double fps = 24.0;                   ///< the run's --fps (frames of its charts)
+  std::vector<core::TimedWord> words;  ///< text, startSec, endSec of every script word
+  std::vector<WordEdit> edits;         ///< one per word: Aligned without corrections
+};
+
+/// Recorded runs, oldest first.
+using TimingHistory = std::vector<TimingRecord>;
 
 /// A word of the corrections file the script does not have.
 struct DroppedWord {
@@ -57,7 +78,8 @@ struct DroppedWord {
 struct CorrectionPlan {
   std::filesystem::path correctionsPath;
   std::string formatName;                 ///< "textgrid", "tsv", "thesis", "json"
-  std::optional<std::filesystem::path> previousPath;  ///< the previous output compared with
+  std::optional<std::filesystem::path> historyPath;  ///< NAME.history.tsv, when a run was compared with
+  std::optional<int> baseRun;             ///< the recorded run the file was made from
   std::vector<WordEdit> edits;            ///< one per script word
   std::vector<std::string> fileText;      ///< per script word: the file's word (Retyped), else ""
   std::vector<align::WordLock> locks;     ///< sorted by word index, non-overlapping
@@ -79,14 +101,17 @@ core::TimingChart readCorrections(const std::filesystem::path& path, double fps,
                                   std::string* formatName = nullptr);
 
 /// Decides locks and per-word edits (rules above). `script` is the tokenized script,
-/// `corrections` the file's chart, `previous` the previous output (nullopt: none),
-/// `toleranceSec` from correctionToleranceSec(). Throws InputError when the file matches none
-/// of the script's words, or (no previous output) when two corrected words overlap, naming
-/// both words and their times.
+/// `corrections` the file's chart, `history` the recorded runs of this output name (empty:
+/// none), `toleranceSec` from correctionToleranceSec(). Throws InputError when the file matches
+/// none of the script's words, or when two corrected words overlap, naming both words and
+/// their times.
 CorrectionPlan planCorrections(const std::vector<core::ScriptWord>& script,
-                               const core::TimingChart& corrections,
-                               const std::optional<core::TimingChart>& previous,
+                               const core::TimingChart& corrections, const TimingHistory& history,
                                double toleranceSec, std::string_view sourceName);
+
+/// A history of one run that aligned `chart` (every word WordEdit::Aligned) at `fps`: what a
+/// sync without corrections records.
+TimingHistory alignedHistory(const core::TimingChart& chart, double fps = 24.0);
 
 struct CorrectedAlignment {
   core::TimingChart chart;               ///< every script word; locked ones exact
@@ -94,13 +119,13 @@ struct CorrectedAlignment {
   std::vector<std::string> diagnostics;  ///< what was corrected, dropped, spread, and why
 };
 
-/// The whole correction step: reads `correctionsPath` (readCorrections), reads the previous
-/// output `previousWords` when that file exists (a words TSV), plans the locks for
-/// `input.words` (planCorrections) and aligns with align::alignWithLocks around `aligner`.
-/// `input` is the usual aligner input without locks. Throws what those functions throw.
+/// The whole correction step: reads `correctionsPath` (readCorrections), reads the recorded
+/// runs `historyPath` when that file exists (OUTDIR/.speaku2/NAME.history.tsv), plans the
+/// locks for `input.words` (planCorrections) and aligns with align::alignWithLocks around
+/// `aligner`. `input` is the usual aligner input without locks. Throws what those functions throw.
 CorrectedAlignment alignWithCorrections(const align::Aligner& aligner, const align::AlignInput& input,
                                         const std::filesystem::path& correctionsPath,
-                                        const std::filesystem::path& previousWords, double fps);
+                                        const std::filesystem::path& historyPath, double fps);
 
 /// Lower-case, letters/digits/apostrophes only: the form words are matched in.
 std::string matchKey(std::string_view word);

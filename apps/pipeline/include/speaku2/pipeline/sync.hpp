@@ -74,19 +74,20 @@ class Session {
  public:
   explicit Session(SyncOptions options);
   ~Session();
-  /// Aligns, keyframes and writes every requested format atomically into request.outDir.
-  /// Throws speaku2::Error subclasses with file/time/what-to-do messages.
+  /// Aligns, keyframes and writes every requested format atomically into request.outDir, then
+  /// records the word timing it wrote in OUTDIR/.speaku2/NAME.history.tsv (timing_history.hpp)
+  /// for later corrections. Throws speaku2::Error subclasses with file/time/what-to-do messages.
   SyncResult run(const SyncRequest& request) const;
   const SyncOptions& options() const;
   /// Loads the audio, tokenizes and pronounces the script and aligns it; writes nothing.
   /// Throws InputError for bad audio, an empty script or a script that does not fit.
   /// With `correctionsPath`, the file's words are locked as planCorrections() decides
-  /// (compared with `previousWords`, the previous output NAME.words.tsv, when that file exists)
-  /// and only the spans between locks are aligned (align::alignWithLocks).
+  /// (compared with the runs recorded in `historyPath`, OUTDIR/.speaku2/NAME.history.tsv, when
+  /// that file exists) and only the spans between locks are aligned (align::alignWithLocks).
   AlignOutcome align(const std::filesystem::path& audioPath, const std::string& scriptText,
                      const std::string& scriptName,
                      const std::optional<std::filesystem::path>& correctionsPath = std::nullopt,
-                     const std::filesystem::path& previousWords = {}) const;
+                     const std::filesystem::path& historyPath = {}) const;
   /// Name of the aligner this session uses ("energy", "acoustic": "auto" resolved).
   std::string alignerName() const;
 

@@ -1,0 +1,161 @@
+// The timing history of an output name (see timing_history.hpp).
+#include "speaku2/pipeline/timing_history.hpp"
+
+#include <cmath>
+#include <system_error>
+
+#include "speaku2/core/data.hpp"
+#include "speaku2/core/error.hpp"
+#include "speaku2/core/text.hpp"
+
+namespace speaku2::pipeline {
+namespace fs = std::filesystem;
+namespace {
+
+constexpr const char* kHistoryDir = ".speaku2";
+constexpr const char* kColumns = "run\tfps\tword\tstart\tend\tedit";
+// The words TSV writes seconds rounded to the microsecond; the history keeps the same.
+constexpr int kSecondsDecimals = 6;
+
+std::vector<std::string> splitTabs(std::string_view line) {
+  std::vector<std::string> out;
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t tab = line.find('\t', start);
+    out.emplace_back(line.substr(start, tab == std::string_view::npos ? std::string_view::npos : tab - start));
+    if (tab == std::string_view::npos) break;
+    start = tab + 1;
+  }
+  return out;
+}
+
+std::optional<double> number(const std::string& s) {
+  try {
+    std::size_t used = 0;
+    const double v = std::stod(s, &used);
+    if (used == s.size() && std::isfinite(v)) return v;
+  } catch (const std::exception&) {
+  }
+  return std::nullopt;
+}
+
+// The lines of one run without its run number: what two runs are compared by.
+std::string runBody(const TimingRecord& r) {
+  std::string out;
+  char fps[32];
+  std::snprintf(fps, sizeof fps, "%.6g", r.fps);
+  for (std::size_t i = 0; i < r.words.size(); ++i) {
+    const auto& w = r.words[i];
+    out += std::string(fps) + "\t" + core::tsvCell(w.text) + "\t" +
+           core::fixedDecimals(w.startSec, kSecondsDecimals) + "\t" +
+           core::fixedDecimals(w.endSec, kSecondsDecimals) + "\t" +
+           std::string(toString(i < r.edits.size() ? r.edits[i] : WordEdit::Aligned)) + "\n";
+  }
+  return out;
+}
+
+}  // namespace
+
+fs::path timingHistoryPath(const fs::path& outDir, const std::string& name) {
+  return outDir / kHistoryDir / (name + ".history.tsv");
+}
+
+std::string formatTimingHistory(const TimingHistory& history) {
+  std::string out =
+      "# speaku2 timing history: the word timings sync wrote under this name, oldest run first.\n"
+      "# sync --corrections compares a corrections file with them to tell which words you\n"
+      "# changed (docs/corrections.md). Written by speaku2; deleting it is safe.\n";
+  out += std::string(kColumns) + "\n";
+  for (const auto& r : history) {
+    const std::string body = runBody(r);
+    std::size_t pos = 0;
+    while (pos < body.size()) {
+      const std::size_t nl = body.find('\n', pos);
+      out += std::to_string(r.run) + "\t" + body.substr(pos, nl - pos + 1);
+      pos = nl + 1;
+    }
+  }
+  return out;
+}
+
+TimingHistory parseTimingHistory(std::string_view text, std::string_view sourceName) {
+  TimingHistory history;
+  std::size_t lineNo = 0, pos = 0;
+  while (pos < text.size()) {
+    const std::size_t nl = text.find('\n', pos);
+    std::string_view line = text.substr(pos, nl == std::string_view::npos ? std::string_view::npos : nl - pos);
+    pos = nl == std::string_view::npos ? text.size() : nl + 1;
+    ++lineNo;
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    if (line.empty() || line.front() == '#' || line == kColumns) continue;
+    const auto bad = [&](const std::string& what) {
+      return InputError("history: " + std::string(sourceName) + ": line " + std::to_string(lineNo) +
+                        ": " + what);
+    };
+    const auto cols = splitTabs(line);
+    if (cols.size() != 6) {
+      throw bad("expected " + std::string(kColumns) + " (6 tab-separated columns), found " +
+                std::to_string(cols.size()));
+    }
+    const auto run = number(cols[0]);
+    const auto fps = number(cols[1]);
+    const auto start = number(cols[3]);
+    const auto end = number(cols[4]);
+    const auto edit = wordEditFromString(cols[5]);
+    if (!run || *run < 1 || std::floor(*run) != *run) throw bad("run '" + cols[0] + "' is not a run number");
+    if (!fps || *fps <= 0) throw bad("fps '" + cols[1] + "' is not a positive number");
+    if (!start || !end || *start < 0 || *end < *start) {
+      throw bad("times '" + cols[3] + "', '" + cols[4] + "' are not a start and an end in seconds");
+    }
+    if (!edit) throw bad("edit '" + cols[5] + "' is not one of aligned, corrected, kept, realigned, added, retyped");
+    if (history.empty() || history.back().run != int(*run)) {
+      if (!history.empty() && int(*run) < history.back().run) throw bad("runs are out of order");
+      history.push_back({int(*run), *fps, {}, {}});
+    }
+    core::TimedWord w;
+    w.text = cols[2];
+    w.startSec = *start;
+    w.endSec = *end;
+    history.back().words.push_back(std::move(w));
+    history.back().edits.push_back(*edit);
+  }
+  return history;
+}
+
+TimingHistory readTimingHistory(const fs::path& path) {
+  std::error_code ec;
+  if (!fs::exists(path, ec)) return {};
+  try {
+    return parseTimingHistory(core::readTextFile(path), path.string());
+  } catch (const InputError& e) {
+    throw InputError(std::string(e.what()) + "; delete " + path.string() +
+                     " (speaku2 writes it) and run sync without --corrections again");
+  }
+}
+
+void recordTiming(const fs::path& path, TimingRecord record) {
+  TimingHistory history;
+  try {
+    history = readTimingHistory(path);
+  } catch (const InputError&) {
+    history.clear();  // a damaged history only loses what it would have been compared with
+  }
+  const std::string body = runBody(record);
+  for (const auto& r : history) {
+    if (runBody(r) == body) return;  // the same timing again: nothing new to compare with
+  }
+  record.run = history.empty() ? 1 : history.back().run + 1;
+  history.push_back(std::move(record));
+  if (history.size() > kMaxTimingRecords) {
+    history.erase(history.begin(), history.end() - std::ptrdiff_t(kMaxTimingRecords));
+  }
+  std::error_code ec;
+  fs::create_directories(path.parent_path(), ec);
+  if (ec) {
+    throw InputError("sync: cannot create " + path.parent_path().string() + ": " + ec.message() +
+                     "; check the output folder's permissions");
+  }
+  core::writeFileAtomically(path, formatTimingHistory(history));
+}
+
+}  // namespace speaku2::pipeline

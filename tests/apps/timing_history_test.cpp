@@ -1,0 +1,81 @@
+// The timing history sync keeps per output name (OUTDIR/.speaku2/NAME.history.tsv): written
+// and read back unchanged, a repeated run adds nothing, old runs are dropped beyond the cap, and
+// a damaged file is an error naming its line (and, when writing, is replaced).
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <string>
+
+#include "batch_test_util.hpp"
+#include "speaku2/core/data.hpp"
+#include "speaku2/core/error.hpp"
+#include "speaku2/pipeline/timing_history.hpp"
+
+namespace speaku2::pipeline {
+namespace {
+namespace fs = std::filesystem;
+
+TimingRecord record(double shiftSec, WordEdit edit = WordEdit::Aligned) {
+  TimingRecord r;
+  r.fps = 30;
+  for (const char* w : {"Hello", "there"}) {
+    core::TimedWord t;
+    t.text = w;
+    t.startSec = shiftSec + 0.5 * double(r.words.size());
+    t.endSec = t.startSec + 0.4;
+    r.words.push_back(t);
+    r.edits.push_back(edit);
+  }
+  return r;
+}
+
+TEST(TimingHistory, WrittenAndReadBackUnchanged) {
+  const auto dir = testing::scratch("timing_history_rw");
+  const fs::path path = timingHistoryPath(dir, "scene1/take");
+  EXPECT_EQ(path, dir / ".speaku2" / "scene1" / "take.history.tsv");
+  EXPECT_TRUE(readTimingHistory(path).empty());
+  recordTiming(path, record(0.0));
+  recordTiming(path, record(0.1234567, WordEdit::Corrected));
+  const auto h = readTimingHistory(path);
+  ASSERT_EQ(h.size(), 2u);
+  EXPECT_EQ(h[0].run, 1);
+  EXPECT_EQ(h[1].run, 2);
+  EXPECT_DOUBLE_EQ(h[1].fps, 30.0);
+  ASSERT_EQ(h[1].words.size(), 2u);
+  EXPECT_EQ(h[1].words[1].text, "there");
+  EXPECT_DOUBLE_EQ(h[1].words[0].startSec, 0.123457);  // microseconds, as the words TSV
+  EXPECT_EQ(h[1].edits[0], WordEdit::Corrected);
+  EXPECT_EQ(formatTimingHistory(h), core::readTextFile(path));
+}
+
+TEST(TimingHistory, ARepeatedRunAddsNothingAndOldRunsAreDropped) {
+  const auto dir = testing::scratch("timing_history_cap");
+  const fs::path path = timingHistoryPath(dir, "take");
+  recordTiming(path, record(0.0));
+  recordTiming(path, record(0.0));
+  EXPECT_EQ(readTimingHistory(path).size(), 1u);
+  for (std::size_t i = 1; i <= kMaxTimingRecords + 4; ++i) recordTiming(path, record(0.01 * double(i)));
+  const auto h = readTimingHistory(path);
+  ASSERT_EQ(h.size(), kMaxTimingRecords);
+  EXPECT_EQ(h.back().run, int(kMaxTimingRecords) + 5);
+  EXPECT_EQ(h.front().run, 6);
+}
+
+TEST(TimingHistory, ADamagedFileNamesItsLineAndIsReplacedOnTheNextRun) {
+  const auto dir = testing::scratch("timing_history_bad");
+  const fs::path path = timingHistoryPath(dir, "take");
+  testing::writeText(path, "run\tfps\tword\tstart\tend\tedit\n1\t24\thi\t0.1\t0.5\tmoved\n");
+  try {
+    readTimingHistory(path);
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find(path.string() + ": line 2: edit 'moved'"), std::string::npos) << m;
+    EXPECT_NE(m.find("delete"), std::string::npos) << m;
+  }
+  recordTiming(path, record(0.0));
+  EXPECT_EQ(readTimingHistory(path).size(), 1u);
+}
+
+}  // namespace
+}  // namespace speaku2::pipeline
