@@ -15,6 +15,7 @@
 #include "speaku2/core/phonemizer.hpp"
 #include "speaku2/core/timing_io.hpp"
 #include "speaku2/core/viseme_schema.hpp"
+#include "speaku2/pipeline/timing_history.hpp"
 
 namespace speaku2::apps {
 namespace {
@@ -56,12 +57,26 @@ std::string formatFps(double fps) {
 }
 
 core::TimingChart readChart(const KeysArgs& args) {
-  if (args.chartFormat == "auto") return core::readChart(args.chart, args.fps);
   const std::string text = core::readTextFile(args.chart);
-  const core::ChartFormat format = args.chartFormat == "thesis" ? core::ChartFormat::Thesis
-                                   : args.chartFormat == "tsv"  ? core::ChartFormat::Tsv
-                                                                : core::ChartFormat::Json;
-  return core::parseChart(text, format, args.fps, args.chart);
+  const core::ChartFormat format = args.chartFormat == "auto"     ? core::detectChartFormat(args.chart, text)
+                                   : args.chartFormat == "thesis" ? core::ChartFormat::Thesis
+                                   : args.chartFormat == "tsv"    ? core::ChartFormat::Tsv
+                                                                  : core::ChartFormat::Json;
+  core::TimingChart chart = core::parseChart(text, format, args.fps, args.chart);
+  if (format == core::ChartFormat::Thesis) {
+    // A chart sync wrote (OUTDIR/NAME.chart.txt) has NAME's timing history next to it: read at
+    // another --fps than it was written at, every key would land at the wrong time.
+    const fs::path chartPath(args.chart);
+    pipeline::TimingHistory history;
+    try {
+      history = pipeline::readTimingHistory(
+          pipeline::timingHistoryPath(chartPath.parent_path(), outputStem(chartPath)));
+    } catch (const InputError&) {
+      // A damaged history only means there is nothing to check against.
+    }
+    pipeline::checkChartFrameRate(text, args.fps, history, args.chart, "keys");
+  }
+  return chart;
 }
 
 void runKeys(const KeysArgs& args) {

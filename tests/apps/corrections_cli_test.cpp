@@ -145,6 +145,61 @@ TEST(CorrectionsCli, RerunningTheSameCorrectionsCommandGivesTheSameOutputs) {
   EXPECT_EQ(outputsOf(dir), twice);
 }
 
+TEST(CorrectionsCli, AChartReadAtAnotherFrameRateThanItWasWrittenAtFailsNamingTheRate) {
+  // First pass at 30 fps, one frame edited in the chart, corrections without --fps 30: read at
+  // 24 fps every word would move 25% later. It used to succeed ("3 corrected", exit 0).
+  const auto dir = scratch("corrections_cli_fps");
+  const std::string clip = testing::testAudio("LJ001-0001.wav").string() + " --script " +
+                           testing::testAudio("LJ001-0001.txt").string();
+  const std::string base = "sync " + clip + " -o " + dir.string() + " --name take --aligner energy " +
+                           "--format chart,words -q";
+  ASSERT_EQ(run(base + " --fps 30").exitCode, 0);
+  std::istringstream chart(core::readTextFile(dir / "take.chart.txt"));
+  std::string edited, line;
+  for (int i = 0; std::getline(chart, line); ++i) {
+    if (i == 2) {  // the end frame of the third word, two frames later
+      const auto b1 = line.find('\\'), b2 = line.find('\\', b1 + 1), b3 = line.find('\\', b2 + 1);
+      line = line.substr(0, b2 + 1) + std::to_string(std::stoi(line.substr(b2 + 1, b3 - b2 - 1)) + 2) +
+             line.substr(b3);
+    }
+    edited += line + "\n";
+  }
+  writeText(dir / "fix.chart.txt", edited);
+  const std::string wordsBefore = core::readTextFile(dir / "take.words.tsv");
+
+  const auto wrong = run(base + " --corrections " + (dir / "fix.chart.txt").string());
+  EXPECT_EQ(wrong.exitCode, 1) << wrong.out;
+  EXPECT_NE(wrong.out.find("fix.chart.txt: this chart was written at 30 fps, not at --fps 24"),
+            std::string::npos)
+      << wrong.out;
+  EXPECT_NE(wrong.out.find("pass --fps 30"), std::string::npos) << wrong.out;
+  EXPECT_EQ(core::readTextFile(dir / "take.words.tsv"), wordsBefore) << "outputs changed by a failed run";
+  EXPECT_FALSE(fs::exists(dir / "take.review.txt"));
+
+  const auto keys = run("keys " + (dir / "take.chart.txt").string() + " -o " + dir.string());
+  EXPECT_EQ(keys.exitCode, 1) << keys.out;
+  EXPECT_NE(keys.out.find("keys: " + (dir / "take.chart.txt").string() +
+                          ": this chart was written at 30 fps"),
+            std::string::npos)
+      << keys.out;
+  EXPECT_EQ(run("keys " + (dir / "take.chart.txt").string() + " -o " + dir.string() + " --fps 30").exitCode, 0);
+
+  const auto right = run(base + " --fps 30 --corrections " + (dir / "fix.chart.txt").string());
+  ASSERT_EQ(right.exitCode, 0) << right.out;
+  const std::string review = core::readTextFile(dir / "take.review.txt");
+  EXPECT_NE(review.find(": 1 corrected,"), std::string::npos) << review;
+
+  // In a folder with no recorded run the chart cannot be compared; one that ends after the
+  // recording at --fps 24 but not at 30 still says which rate to try.
+  const auto other = scratch("corrections_cli_fps_other");
+  const auto lone = run("sync " + clip + " -o " + other.string() + " --aligner energy -q --corrections " +
+                        (dir / "fix.chart.txt").string());
+  EXPECT_EQ(lone.exitCode, 1) << lone.out;
+  EXPECT_NE(lone.out.find("after the end of the recording"), std::string::npos) << lone.out;
+  EXPECT_NE(lone.out.find("does not store its frame rate"), std::string::npos) << lone.out;
+  EXPECT_TRUE(fs::is_empty(other)) << "nothing written by a failed run";
+}
+
 TEST(CorrectionsCli, UnreadableOrForeignCorrectionsFailWithAMessage) {
   const auto dir = scratch("corrections_cli_bad");
   const std::string base = "sync " + testing::testAudio("LJ001-0002.wav").string() + " --script " +

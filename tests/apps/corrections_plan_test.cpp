@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <string>
 #include <vector>
@@ -185,6 +186,55 @@ TEST(CorrectionsPlan, ThesisChartFrameRoundingIsNotACorrection) {
   const auto plan = planCorrections(s, file, alignedHistory(previous), correctionToleranceSec("thesis", 24), "f.txt");
   for (const auto e : plan.edits) EXPECT_EQ(e, WordEdit::Kept);
   EXPECT_DOUBLE_EQ(plan.locks[1].startSec, 0.51);  // the previous exact time, not the frame's
+}
+
+// A thesis chart of `chart` at `fps`, as sync writes it.
+std::string thesisChart(const core::TimingChart& chart, double fps) {
+  std::string out;
+  for (const auto& w : chart.words) {
+    out += w.text + "\\" + std::to_string(core::secondsToFrame(w.startSec, fps)) + "\\" +
+           std::to_string(core::secondsToFrame(w.endSec, fps)) + "\\None\n";
+  }
+  return out;
+}
+
+std::string frameRateError(const std::string& chart, double fps, const TimingHistory& history) {
+  try {
+    checkChartFrameRate(chart, fps, history, "fix.chart.txt", "corrections");
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(CorrectionsPlan, AChartReadAtTheWrongFrameRateIsAnErrorNamingTheRightOne) {
+  const auto aligned = evenChart({"one", "two", "three", "four", "five", "six", "seven", "eight"}, 0.37);
+  for (const double written : {24.0, 25.0, 29.97, 30.0, 60.0}) {
+    auto edited = aligned;
+    edited.words[2].endSec += 0.2;  // one word corrected: the rest still fits the recorded run
+    const std::string chart = thesisChart(edited, written);
+    const TimingHistory history = alignedHistory(aligned, written);
+    EXPECT_EQ(frameRateError(chart, written, history), "") << written;
+    for (const double readAt : {24.0, 30.0, 48.0}) {
+      // 29.97 read at 30 moves a 3 s chart by 3 ms, less than half a frame: nothing to report.
+      if (std::abs(readAt / written - 1.0) < 0.01) continue;
+      const std::string m = frameRateError(chart, readAt, history);
+      char want[64];
+      std::snprintf(want, sizeof want, "was written at %g fps, not at --fps %g", written, readAt);
+      EXPECT_NE(m.find(want), std::string::npos) << written << " read at " << readAt << ": " << m;
+      EXPECT_NE(m.find("fix.chart.txt"), std::string::npos) << m;
+    }
+  }
+}
+
+TEST(CorrectionsPlan, AHeavilyRetimedOrUnrelatedChartIsNotMistakenForAnotherFrameRate) {
+  const auto aligned = evenChart({"one", "two", "three", "four", "five", "six", "seven", "eight"}, 0.37);
+  const TimingHistory history = alignedHistory(aligned, 24);
+  auto retimed = aligned;  // every word moved by hand, 0.1 s later
+  for (auto& w : retimed.words) w.startSec += 0.1, w.endSec += 0.1;
+  EXPECT_EQ(frameRateError(thesisChart(retimed, 24), 24, history), "");
+  EXPECT_EQ(frameRateError(thesisChart(evenChart({"one", "two", "three"}, 0.9), 24), 24, history), "");
+  EXPECT_EQ(frameRateError(thesisChart(aligned, 30), 24, TimingHistory{}), "");  // nothing to compare
 }
 
 TEST(CorrectionsPlan, ScriptWinsOnTextRetypedAddedAndDroppedWordsAreReported) {

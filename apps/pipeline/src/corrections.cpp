@@ -353,6 +353,75 @@ CorrectionPlan planCorrections(const std::vector<core::ScriptWord>& script,
   return plan;
 }
 
+namespace {
+
+std::string fpsText(double fps) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", fps);
+  return buf;
+}
+
+bool sameFps(double a, double b) { return std::abs(a - b) <= 1e-6 * std::max(a, b); }
+
+// A thesis chart that ends after the audio at `fps` but not at a higher common rate was most
+// likely written at that rate: say so instead of "outside the audio".
+void checkChartEndsInAudio(const core::TimingChart& chart, double fps, double audioSec,
+                           const std::string& source) {
+  const double endSec = chart.words.back().endSec;
+  if (audioSec <= 0.0 || endSec <= audioSec + 0.5 / fps) return;
+  for (const double c : kCommonFps) {
+    if (c <= fps || endSec * fps / c > audioSec + 0.5 / c) continue;
+    throw InputError("corrections: " + source + ": its last word '" + chart.words.back().text +
+                     "' ends at frame " + std::to_string(core::secondsToFrame(endSec, fps)) + ", " +
+                     sec(endSec) + " s at --fps " + fpsText(fps) + ", after the end of the recording (" +
+                     sec(audioSec) + " s); a thesis chart does not store its frame rate: if it was "
+                     "written at a higher one, pass that with --fps (from --fps " + fpsText(c) +
+                     " up the chart ends inside the recording)");
+  }
+}
+
+}  // namespace
+
+void checkChartFrameRate(std::string_view chartText, double fps, const TimingHistory& history,
+                         std::string_view sourceName, std::string_view who) {
+  if (history.empty()) return;
+  std::vector<double> rates = {fps};
+  for (const auto& r : history) rates.push_back(r.fps);
+  rates.insert(rates.end(), std::begin(kCommonFps), std::end(kCommonFps));
+  // Per rate: how many of the chart's words the user would have changed, read at that rate.
+  std::size_t words = 0;
+  const auto usersAt = [&](double rate) -> std::optional<std::size_t> {
+    core::TimingChart chart;
+    try {
+      chart = core::parseThesisChart(chartText, rate, sourceName);
+    } catch (const Error&) {
+      return std::nullopt;
+    }
+    words = chart.words.size();
+    RunMatch m;
+    if (!baseRun(chart.words, history, correctionToleranceSec("thesis", rate), &m)) return std::nullopt;
+    return m.usersCount;
+  };
+  const auto atFps = usersAt(fps);
+  if (!atFps || words < 2 || 2 * *atFps <= words) return;  // most words are where sync put them
+  std::optional<std::pair<double, std::size_t>> best;
+  for (std::size_t i = 1; i < rates.size(); ++i) {
+    bool seen = false;
+    for (std::size_t k = 0; k < i; ++k) seen = seen || sameFps(rates[k], rates[i]);
+    if (seen) continue;
+    const auto u = usersAt(rates[i]);
+    if (u && (!best || *u < best->second)) best = std::make_pair(rates[i], *u);
+  }
+  if (!best || 4 * best->second > words) return;
+  const std::string n = std::to_string(words);
+  throw InputError(std::string(who) + ": " + std::string(sourceName) + ": this chart was written at " +
+                   fpsText(best->first) + " fps, not at --fps " + fpsText(fps) + " (read at " +
+                   fpsText(best->first) + " fps, " + std::to_string(words - best->second) + " of its " + n +
+                   " words are where sync put them; at " + fpsText(fps) + " fps, " +
+                   std::to_string(words - *atFps) + " are); a thesis chart does not store its frame "
+                   "rate: pass --fps " + fpsText(best->first));
+}
+
 CorrectedAlignment alignWithCorrections(const align::Aligner& aligner, const align::AlignInput& input,
                                         const fs::path& correctionsPath, const fs::path& historyPath,
                                         double fps) {
@@ -360,6 +429,11 @@ CorrectedAlignment alignWithCorrections(const align::Aligner& aligner, const ali
   std::string format;
   const core::TimingChart file = readCorrections(correctionsPath, fps, &format);
   const TimingHistory history = historyPath.empty() ? TimingHistory{} : readTimingHistory(historyPath);
+  if (format == "thesis") {
+    checkChartFrameRate(core::readTextFile(correctionsPath), fps, history, correctionsPath.string(),
+                        "corrections");
+    if (input.signal) checkChartEndsInAudio(file, fps, input.signal->durationSec(), correctionsPath.string());
+  }
   if (history.empty()) {
     out.diagnostics.push_back("corrections: no earlier sync output of this name is recorded in the "
                               "output folder, so every word of " + correctionsPath.string() +

@@ -88,6 +88,10 @@ struct CorrectionPlan {
   int count(WordEdit edit) const;
 };
 
+/// Frame rates a thesis chart is checked against when its --fps looks wrong: film, PAL, NTSC
+/// and their doubles, with the NTSC drop rates.
+inline constexpr double kCommonFps[] = {23.976, 24, 25, 29.97, 30, 48, 50, 59.94, 60};
+
 /// Resolution of a corrections file's times: two times closer than this are the same time.
 /// Thesis chart: half a frame at `fps` (its times are whole frames); the others store at
 /// least milliseconds (words.tsv is exact, Audacity and TextGrid exports 6 decimals), so 0.5 ms.
@@ -113,6 +117,17 @@ CorrectionPlan planCorrections(const std::vector<core::ScriptWord>& script,
 /// sync without corrections records.
 TimingHistory alignedHistory(const core::TimingChart& chart, double fps = 24.0);
 
+/// Checks the frame rate a thesis chart (`chartText`, frames) is read at against the runs
+/// recorded for its output name. Charts do not store their frame rate; read at the wrong one,
+/// every time is scaled by the same factor and no word is where sync put it. When, read at
+/// `fps`, more than half of the chart's words would count as corrections, while at another rate
+/// (a recorded run's, or one of kCommonFps) at most a quarter would, the chart was written at
+/// that rate: throws InputError "<who>: FILE: this chart was written at 30 fps, not at --fps 24
+/// (...); pass --fps 30". Returns quietly otherwise (also for an empty history or a chart that
+/// does not parse: its reader reports that).
+void checkChartFrameRate(std::string_view chartText, double fps, const TimingHistory& history,
+                         std::string_view sourceName, std::string_view who);
+
 struct CorrectedAlignment {
   core::TimingChart chart;               ///< every script word; locked ones exact
   CorrectionPlan plan;
@@ -120,9 +135,11 @@ struct CorrectedAlignment {
 };
 
 /// The whole correction step: reads `correctionsPath` (readCorrections), reads the recorded
-/// runs `historyPath` when that file exists (OUTDIR/.speaku2/NAME.history.tsv), plans the
-/// locks for `input.words` (planCorrections) and aligns with align::alignWithLocks around
-/// `aligner`. `input` is the usual aligner input without locks. Throws what those functions throw.
+/// runs `historyPath` when that file exists (OUTDIR/.speaku2/NAME.history.tsv), checks a thesis
+/// chart's frame rate (checkChartFrameRate; and when the chart ends after the audio but would
+/// not at a higher common rate, throws InputError naming that rate), plans the locks for
+/// `input.words` (planCorrections) and aligns with align::alignWithLocks around `aligner`.
+/// `input` is the usual aligner input without locks. Throws what those functions throw.
 CorrectedAlignment alignWithCorrections(const align::Aligner& aligner, const align::AlignInput& input,
                                         const std::filesystem::path& correctionsPath,
                                         const std::filesystem::path& historyPath, double fps);
