@@ -52,6 +52,31 @@ TEST(BatchCli, ShardedRunsMergeIntoOneSummary) {
   EXPECT_TRUE(fs::exists(dir / "batch-summary.tsv"));
 }
 
+TEST(BatchCli, AManifestWithTwoLinesWritingTheSameNameRunsNothing) {
+  const auto dir = scratch("batch_cli_dupes");
+  addClip(dir, "LJ001-0002", "a");
+  addClip(dir, "LJ001-0003", "b");
+  const fs::path manifest = dir / "list.tsv";
+  writeText(manifest, "a.wav\ta.txt\tscene1/a\nb.wav\tb.txt\tscene1/b\tfps=abc\nb.wav\tb.txt\tscene1/a\n");
+  const auto r = run("batch " + manifest.string() + " -o " + (dir / "out").string() +
+                     " --aligner energy --format words --progress none");
+  EXPECT_EQ(r.exitCode, 1) << r.out;
+  EXPECT_NE(r.out.find(manifest.string() + ": line 3: duplicate output name 'scene1/a' (also used by " +
+                       manifest.string() + ": line 1)"),
+            std::string::npos)
+      << r.out;
+  EXPECT_FALSE(fs::exists(dir / "out")) << "nothing may run before the manifest is fixed";
+  // Fixed names: the fps=abc line fails alone, with the manifest and its line.
+  writeText(manifest, "a.wav\ta.txt\tscene1/a\nb.wav\tb.txt\tscene1/b\tfps=abc\n");
+  const auto fixed = run("batch " + manifest.string() + " -o " + (dir / "out").string() +
+                         " --aligner energy --format words --progress none");
+  EXPECT_EQ(fixed.exitCode, 4) << fixed.out;
+  const auto summary = core::readTextFile(dir / "out" / "batch-summary.tsv");
+  EXPECT_NE(summary.find(manifest.string() + ": line 2: setting fps=abc is not a number"), std::string::npos)
+      << summary;
+  EXPECT_TRUE(fs::exists(dir / "out" / "scene1" / "a.words.tsv"));
+}
+
 TEST(BatchCli, NothingToDoAndBadOptionsHaveTheirOwnExitCodes) {
   const auto dir = scratch("batch_cli_empty");
   fs::create_directories(dir / "in");

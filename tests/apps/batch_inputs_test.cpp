@@ -54,22 +54,27 @@ TEST(BatchInputs, OutputsInsideTheInputFolderAreNotTakenForScripts) {
   EXPECT_TRUE(in.items[0].error.empty());
 }
 
-TEST(BatchInputs, DuplicateOutputNamesClashCaseInsensitively) {
+TEST(BatchInputs, DuplicateOutputNamesInAManifestStopItNamingBothLines) {
+  // Two lines writing scene1/a used to run both: one failed, the other won, and the failure
+  // deleted the winner's resume record. Now the manifest is rejected before anything runs.
   const auto dir = scratch("batch_inputs_dupes");
   const fs::path manifest = dir / "list.tsv";
   addClip(dir, "LJ001-0002", "a");
   addClip(dir, "LJ001-0002", "b");
-  writeText(manifest, "a.wav\ta.txt\ttake1\nb.wav\tb.txt\tTAKE1\n");
-  const auto in = parseManifest(core::readTextFile(manifest), manifest);
-  ASSERT_EQ(in.items.size(), 2u);
-  int clashes = 0;
-  for (const auto& i : in.items) {
-    if (i.error.empty()) continue;
-    ++clashes;
-    EXPECT_CONTAINS(i.error, "duplicate output name");
-    EXPECT_CONTAINS(i.error, "list.tsv: line ");
+  writeText(manifest, "audio\tscript\tname\na.wav\ta.txt\tscene1/a\nb.wav\tb.txt\tscene1/b\n"
+                      "b.wav\tb.txt\tSCENE1/A\n");
+  try {
+    parseManifest(core::readTextFile(manifest), manifest);
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_CONTAINS(e.what(), manifest.string() + ": line 4: duplicate output name 'SCENE1/A' (also used by " +
+                                  manifest.string() + ": line 2)");
+    EXPECT_CONTAINS(e.what(), "give each line its own name");
   }
-  EXPECT_EQ(clashes, 1);
+  // Default names (the audio file's stem) clash the same way.
+  writeText(manifest, "a.wav\ta.txt\nsub/a.wav\ta.txt\n");
+  addClip(dir / "sub", "LJ001-0002", "a");
+  EXPECT_THROW(parseManifest(core::readTextFile(manifest), manifest), InputError);
 }
 
 TEST(BatchInputs, EmptyFolderAndMissingInputStopWithAMessage) {
@@ -126,7 +131,11 @@ INSTANTIATE_TEST_SUITE_P(
                       BadLine{"missing_script", "good.wav\tgone.txt\tother", "script file"},
                       BadLine{"unknown_setting", "good.wav\thello\tx\tspeed=2", "unknown setting 'speed'"},
                       BadLine{"not_key_value", "good.wav\thello\tx\tfps=30\toops", "is not key=value"},
-                      BadLine{"escaping_name", "good.wav\thello\t../up", "must stay inside OUTDIR"}),
+                      BadLine{"escaping_name", "good.wav\thello\t../up", "must stay inside OUTDIR"},
+                      BadLine{"fps_not_a_number", "good.wav\thello\tx\tfps=abc", "setting fps=abc is not a number"},
+                      BadLine{"fps_negative", "good.wav\thello\tx\tfps=-30", "setting fps=-30 must be positive"},
+                      BadLine{"dominance_range", "good.wav\thello\tx\tdominance=2", "setting dominance=2 must be in [0, 1]"},
+                      BadLine{"g2p_unknown", "good.wav\thello\tx\tg2p=magic", "setting g2p=magic must be rules, dict or auto"}),
     [](const auto& param) { return std::string(param.param.name); });
 
 TEST(BatchInputs, ManifestTakesInlineScriptsNamesAndSettings) {

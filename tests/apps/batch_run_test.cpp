@@ -38,6 +38,19 @@ const BatchRecord& rec(const BatchSummary& s, const std::string& name) {
   throw std::runtime_error("no record " + name);
 }
 
+TEST(BatchRun, ALinesOwnSettingThatCannotBeUsedFailsThatLineNamingIt) {
+  const auto dir = scratch("batch_run_bad_setting");
+  addClip(dir, "LJ001-0002", "clip");
+  const fs::path manifest = dir / "list.tsv";
+  writeText(manifest, "clip.wav\tclip.txt\tgood\nclip.wav\tclip.txt\tbad\taligner=psychic\n");
+  const auto summary = runBatch(collectInputs(manifest), fastOptions(dir / "out"), nullptr);
+  EXPECT_EQ(rec(summary, "good").status, "ok");
+  EXPECT_EQ(rec(summary, "bad").status, "failed");
+  EXPECT_EQ(rec(summary, "bad").error.rfind(manifest.string() + ": line 2: ", 0), 0u) << rec(summary, "bad").error;
+  EXPECT_NE(rec(summary, "bad").error.find("unknown aligner 'psychic'"), std::string::npos)
+      << rec(summary, "bad").error;
+}
+
 TEST(BatchRun, OneBadFileNeverStopsTheBatch) {
   const auto dir = scratch("batch_run_bad");
   addClip(dir / "in", "LJ001-0002", "good");

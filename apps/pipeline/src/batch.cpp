@@ -145,7 +145,16 @@ BatchRecord processItem(const BatchItem& item, const BatchOptions& options, Work
   const fs::path record = recordPath(options.outDir, item.name);
   try {
     if (!item.error.empty()) throw InputError(item.error);
-    const SyncOptions opts = itemOptions(options.sync, item);
+    // A manifest line's own settings fail with that line named, like its other mistakes.
+    const auto withOrigin = [&](const Error& e) {
+      return InputError(item.settings.empty() ? std::string(e.what()) : item.origin + ": " + e.what());
+    };
+    SyncOptions opts;
+    try {
+      opts = itemOptions(options.sync, item);
+    } catch (const Error& e) {
+      throw withOrigin(e);
+    }
     const std::string key = optionsKey(opts);
     r.inputHash = inputHash(item, key);
     std::error_code ec;
@@ -160,7 +169,13 @@ BatchRecord processItem(const BatchItem& item, const BatchOptions& options, Work
       }
     }
     auto& session = worker.sessions[key];
-    if (!session) session = std::make_unique<Session>(opts);
+    if (!session) {
+      try {
+        session = std::make_unique<Session>(opts);
+      } catch (const Error& e) {
+        throw withOrigin(e);
+      }
+    }
     SyncRequest req;
     req.audioPath = item.audioPath;
     if (item.inlineScript) {

@@ -1,6 +1,8 @@
 // Batch inputs: manifest TSV parsing, folder pairing, duplicate output names.
 #include <algorithm>
 #include <cctype>
+#include <cmath>
+#include <map>
 #include <set>
 
 #include "speaku2/core/data.hpp"
@@ -37,6 +39,31 @@ bool isOwnOutput(const fs::path& p) {
     if (n.size() > s.size() && n.compare(n.size() - s.size(), s.size(), s) == 0) return true;
   }
   return false;
+}
+
+// Why a per-line setting's value is unusable ("" when it is fine); the settings that are names
+// (schema, aligner, map...) are checked when their Session is made.
+std::string settingValueError(const std::string& key, const std::string& value) {
+  if (key == "fps" || key == "dominance") {
+    std::optional<double> v;
+    try {
+      std::size_t used = 0;
+      v = std::stod(value, &used);
+      if (used != value.size() || !std::isfinite(*v)) v.reset();
+    } catch (const std::exception&) {
+    }
+    const std::string example = key == "fps" ? "frames per second, e.g. fps=24 or fps=30"
+                                             : "a weight in [0, 1], e.g. dominance=0.6";
+    if (!v) return "setting " + key + "=" + value + " is not a number (" + example + ")";
+    if (key == "fps" && !(*v > 0.0)) return "setting fps=" + value + " must be positive (" + example + ")";
+    if (key == "dominance" && !(*v >= 0.0 && *v <= 1.0)) {
+      return "setting dominance=" + value + " must be in [0, 1] (" + example + ")";
+    }
+  }
+  if (key == "g2p" && value != "rules" && value != "dict" && value != "auto") {
+    return "setting g2p=" + value + " must be rules, dict or auto";
+  }
+  return "";
 }
 
 std::string genericRelative(const fs::path& p, const fs::path& base) {
@@ -119,6 +146,8 @@ BatchInputs parseManifest(std::string_view text, const fs::path& manifestPath) {
         settingError = "setting '" + key + "' has no value";
         break;
       }
+      settingError = settingValueError(key, value);
+      if (!settingError.empty()) break;
       item.settings[key] = value;
     }
     if (!settingError.empty()) {
@@ -152,9 +181,24 @@ BatchInputs parseManifest(std::string_view text, const fs::path& manifestPath) {
     throw InputError("batch: " + src + ": the manifest lists no recordings (expected lines "
                      "audio<TAB>script[<TAB>name][<TAB>key=value...]; '#' starts a comment)");
   }
+  // Two lines writing the same outputs: one would overwrite the other's files (and its resume
+  // record), so the manifest is wrong as a whole and nothing runs until it is fixed.
+  std::map<std::string, const BatchItem*> firstByName;
+  std::vector<std::string> clashes;
+  for (const auto& item : out.items) {
+    const auto [it, fresh] = firstByName.emplace(core::asciiLower(item.name), &item);
+    if (!fresh) {
+      clashes.push_back(item.origin + ": duplicate output name '" + item.name + "' (also used by " +
+                        it->second->origin + ")");
+    }
+  }
+  if (!clashes.empty()) {
+    throw InputError("batch: " + core::joined(clashes, "; ") +
+                     "; give each line its own name (third column) so their outputs do not "
+                     "overwrite each other");
+  }
   std::stable_sort(out.items.begin(), out.items.end(),
                    [](const BatchItem& a, const BatchItem& b) { return a.name < b.name; });
-  markDuplicateNames(out);
   return out;
 }
 

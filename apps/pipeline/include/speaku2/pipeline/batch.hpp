@@ -46,8 +46,10 @@ const std::vector<std::string>& manifestSettingNames();
 /// Columns from the 3rd on that contain '=' are settings (see manifestSettingNames()).
 /// Blank lines and lines starting with '#' are skipped; a first line starting with "audio"
 /// TAB is a header. Paths are relative to the manifest's folder.
-/// A bad line becomes an item with `error` ("manifest.tsv: line 7: ..."); the rest still run.
-/// Throws InputError when no line names an item.
+/// A bad line (missing file, unknown setting, a setting value that is not a number...) becomes
+/// an item with `error` ("manifest.tsv: line 7: ..."); the rest still run. Throws InputError
+/// when no line names an item, or when two lines write the same output name (case-insensitive),
+/// naming both lines: nothing can run until the manifest says which line writes where.
 BatchInputs parseManifest(std::string_view text, const std::filesystem::path& manifestPath);
 
 /// Pairs audio files (.wav .flac .ogg .aif .aiff, any case) with same-named .txt scripts in
