@@ -161,6 +161,27 @@ TEST(BatchRun, ShardsPartitionTheInputsAndTheirSummariesMerge) {
   EXPECT_NEAR(merged.audioSec(), 7 * 1.9, 0.2);
 }
 
+TEST(BatchRun, AFolderItemClashingWithAnotherLeavesTheOthersResumeRecordAlone) {
+  // a.wav and a.flac in one folder: the second fails ("another audio file has the same name")
+  // and used to delete the record a.wav had just written, so --resume redid a.wav every time.
+  const auto dir = scratch("batch_run_folder_clash");
+  addClip(dir / "in", "LJ001-0002", "a");
+  fs::copy_file(testing::testAudio("LJ001-0002.wav"), dir / "in" / "a.flac");  // never decoded
+  auto opts = fastOptions(dir / "out");
+  opts.resume = true;
+  const auto first = runBatch(collectInputs(dir / "in"), opts, nullptr);
+  EXPECT_EQ(first.ok(), 1);
+  EXPECT_EQ(first.failed(), 1);
+  EXPECT_TRUE(fs::exists(dir / "out" / ".speaku2-batch" / "a.json"));
+  const auto second = runBatch(collectInputs(dir / "in"), opts, nullptr);
+  ASSERT_EQ(second.ok(), 1);
+  for (const auto& r : second.records) {
+    if (r.status == "ok") {
+      EXPECT_TRUE(r.resumed);
+    }
+  }
+}
+
 TEST(BatchRun, NotesOfEachRecordingReachTheSummaryAndReadBack) {
   BatchSummary s;
   BatchRecord r;

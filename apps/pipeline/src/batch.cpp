@@ -210,8 +210,11 @@ BatchRecord processItem(const BatchItem& item, const BatchOptions& options, Work
     r.status = "failed";
     r.error = e.what();
     r.processingSec = std::chrono::duration<double>(Clock::now() - t0).count();
+    // Its outputs are no longer the result of these inputs. Not for an item that failed before
+    // running (item.error): its name may be another item's (two audio files "a.wav", "a.flac"),
+    // whose record is not this item's to delete, and it wrote nothing.
     std::error_code ec;
-    fs::remove(record, ec);  // its outputs are no longer the result of these inputs
+    if (item.error.empty()) fs::remove(record, ec);
     return r;
   }
 }
