@@ -34,7 +34,9 @@ SPEAKU2_COMMAND(20, [](CLI::App& app) {
                   "Script: a text file, or the words themselves");
   sub->add_option("--script-text", args->script.scriptText, "Script words given inline");
   sub->add_option("-o,--out", args->outDir, "Output folder (must exist)")->required();
-  sub->add_option("--name", args->name, "NAME of the output files (default: the audio file's stem)");
+  sub->add_option("--name", args->name,
+                  "NAME of the output files (default: the audio file's stem); must stay inside "
+                  "OUTDIR (no '..', not absolute)");
   sub->add_option("--corrections", args->corrections,
                   "Corrected timing (Audacity labels/words TSV, Praat TextGrid, thesis chart or "
                   "JSON chart): corrected words keep their times exactly, the spans between them "
@@ -51,6 +53,7 @@ SPEAKU2_COMMAND(20, [](CLI::App& app) {
     req.outDir = args->outDir;
     req.outputName = args->name;
     if (!args->corrections.empty()) req.correctionsPath = args->corrections;
+    pipeline::checkOutputName(req.outputName);
     pipeline::checkOutputDir(req.outDir);  // before loading any model
     pipeline::Session session(options);
     const auto result = session.run(req);

@@ -216,6 +216,30 @@ TEST(BadOutput, AlignOutputIsAFolderOrUnwritable) {
   EXPECT_NE(r.err.find("align: --chart /proc/x.chart.txt: cannot write in /proc"), std::string::npos) << r.err;
 }
 
+TEST(BadOutput, NameThatEscapesTheOutputFolderIsRejectedLikeInABatch) {
+  // `--name ../../escape` used to write tmp/escape.* two folders above -o.
+  constexpr int kExitUsage = 2;  // apps/commands.hpp
+  ScratchDir tmp("escape");
+  std::filesystem::create_directories(tmp.path() / "a" / "b");
+  for (const std::string name : {"../../escape", "sub/../../escape", "/tmp/speaku2-escape"}) {
+    const CliResult r = runCli({"sync", testAudio("demo.wav"), "--script", testAudio("demo.txt"), "-o",
+                                tmp / "a/b", "--name", name, "--aligner", "energy"});
+    EXPECT_EQ(r.exitCode, kExitUsage) << name << ": " << r.err;
+    EXPECT_NE(r.err.find("sync: --name: output name '" + name +
+                         "' must stay inside OUTDIR (no '..', not absolute)"),
+              std::string::npos)
+        << r.err;
+  }
+  EXPECT_EQ(test::listDir(tmp.path()), std::vector<std::string>{"a"});
+  EXPECT_TRUE(test::listDir(tmp.path() / "a" / "b").empty());
+  EXPECT_FALSE(std::filesystem::exists("/tmp/speaku2-escape.words.tsv"));
+  // Two dots inside a name are not a folder: "take..2" stays in -o.
+  const CliResult ok = runCli({"sync", testAudio("LJ001-0002.wav"), "--script", testAudio("LJ001-0002.txt"), "-o",
+                               tmp / "a/b", "--name", "take..2", "--aligner", "energy", "-q"});
+  EXPECT_EQ(ok.exitCode, 0) << ok.err;
+  EXPECT_TRUE(std::filesystem::exists(tmp.path() / "a" / "b" / "take..2.words.tsv"));
+}
+
 TEST(BadOutput, FailedRunLeavesEarlierOutputsUntouched) {
   ScratchDir out("rerun");
   const CliResult ok = runCli({"sync", testAudio("demo.wav"), "--script", testAudio("demo.txt"), "-o",

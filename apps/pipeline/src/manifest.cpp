@@ -9,6 +9,7 @@
 #include "speaku2/core/error.hpp"
 #include "speaku2/core/text.hpp"
 #include "speaku2/pipeline/batch.hpp"
+#include "speaku2/pipeline/sync.hpp"
 
 namespace speaku2::pipeline {
 namespace fs = std::filesystem;
@@ -154,8 +155,8 @@ BatchInputs parseManifest(std::string_view text, const fs::path& manifestPath) {
       bad(settingError);
       continue;
     }
-    if (item.name.find("..") != std::string::npos || fs::path(item.name).is_absolute()) {
-      bad("output name '" + item.name + "' must stay inside OUTDIR (no '..', not absolute)");
+    if (const std::string problem = outputNameProblem(item.name); !problem.empty()) {
+      bad(problem);
       continue;
     }
     // Script: a file if it exists or looks like one, else inline text.

@@ -75,6 +75,19 @@ void noteDoubtfulWords(const core::TimingChart& chart, std::vector<std::string>&
 
 }  // namespace
 
+std::string outputNameProblem(const std::string& name) {
+  const std::filesystem::path p(name);
+  bool escapes = p.is_absolute() || p.has_root_path();
+  for (const auto& part : p) escapes = escapes || part == "..";  // "take..2" is a plain name
+  return escapes ? "output name '" + name + "' must stay inside OUTDIR (no '..', not absolute)" : "";
+}
+
+void checkOutputName(const std::string& name) {
+  if (const std::string problem = outputNameProblem(name); !problem.empty()) {
+    throw InvalidArgument("sync: --name: " + problem + "; give a plain name such as take1");
+  }
+}
+
 void checkOutputDir(const std::filesystem::path& outDir) {
   namespace fs = std::filesystem;
   std::error_code ec;
@@ -201,6 +214,7 @@ SyncResult Session::run(const SyncRequest& request) const {
   FileProgress bar(impl_->options.progress, request.audioPath.filename().string());
   const RunProgressScope barScope(&bar);
   const std::string name = request.outputName.empty() ? request.audioPath.stem().string() : request.outputName;
+  checkOutputName(name);
   const std::filesystem::path historyPath = timingHistoryPath(request.outDir, name);
   AlignOutcome aligned = align(request.audioPath, request.scriptText, request.scriptName,
                                request.correctionsPath, historyPath);

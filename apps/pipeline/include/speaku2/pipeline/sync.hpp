@@ -66,6 +66,15 @@ struct AlignOutcome {
   std::optional<CorrectionPlan> corrections;  ///< set when corrections were applied
 };
 
+/// Why `name` cannot be an output name ("" when it can): NAME.<ext> must stay inside the
+/// output folder, so no ".." folder and not absolute ("scene1/take2", in a sub-folder, and
+/// "take..2" are fine). The one rule of `sync --name` and a batch manifest's name column.
+std::string outputNameProblem(const std::string& name);
+
+/// Throws InvalidArgument "sync: --name: output name '../x' must stay inside OUTDIR ..." when
+/// outputNameProblem() rejects `name`.
+void checkOutputName(const std::string& name);
+
 /// Checks that `outDir` exists and a file can be created in it, before any work is done.
 /// Throws InputError naming the folder and what to do.
 void checkOutputDir(const std::filesystem::path& outDir);
@@ -76,7 +85,8 @@ class Session {
   ~Session();
   /// Aligns, keyframes and writes every requested format atomically into request.outDir, then
   /// records the word timing it wrote in OUTDIR/.speaku2/NAME.history.tsv (timing_history.hpp)
-  /// for later corrections. Throws speaku2::Error subclasses with file/time/what-to-do messages.
+  /// for later corrections. Throws InvalidArgument for an output name outputNameProblem()
+  /// rejects, and speaku2::Error subclasses with file/time/what-to-do messages.
   SyncResult run(const SyncRequest& request) const;
   const SyncOptions& options() const;
   /// Loads the audio, tokenizes and pronounces the script and aligns it; writes nothing.
