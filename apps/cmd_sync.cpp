@@ -33,10 +33,11 @@ SPEAKU2_COMMAND(20, [](CLI::App& app) {
   sub->add_option("--script", args->script.script,
                   "Script: a text file, or the words themselves");
   sub->add_option("--script-text", args->script.scriptText, "Script words given inline");
-  sub->add_option("-o,--out", args->outDir, "Output folder (must exist)")->required();
+  sub->add_option("-o,--out", args->outDir, "Output folder (created with its parents if missing)")->required();
   sub->add_option("--name", args->name,
-                  "NAME of the output files (default: the audio file's stem); must stay inside "
-                  "OUTDIR (no '..', not absolute)");
+                  "NAME of the output files (default: the audio file's stem); may name a "
+                  "sub-folder of OUTDIR (scene1/take2) but must stay inside it (no '..', not "
+                  "absolute)");
   sub->add_option("--corrections", args->corrections,
                   "Corrected timing (Audacity labels/words TSV, Praat TextGrid, thesis chart or "
                   "JSON chart): corrected words keep their times exactly, the spans between them "

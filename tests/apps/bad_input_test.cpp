@@ -165,14 +165,37 @@ INSTANTIATE_TEST_SUITE_P(Cases, BadInputTest, ::testing::ValuesIn(badCases()), [
 // ---------------------------------------------------------------------------------------------
 // Output folders.
 
-TEST(BadOutput, MissingFolder) {
+TEST(BadOutput, MissingFolderIsCreatedWithItsParentsLikeBatchDoes) {
   ScratchDir tmp("bad-out");
-  const CliResult r = runCli({"sync", testAudio("demo.wav"), "--script", testAudio("demo.txt"), "-o",
-                              tmp / "no/such/folder"});
+  const CliResult r = runCli({"sync", testAudio("LJ001-0002.wav"), "--script", testAudio("LJ001-0002.txt"), "-o",
+                              tmp / "no/such/folder", "--name", "scene1/take", "--aligner", "energy", "-q"});
+  EXPECT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_TRUE(std::filesystem::exists(tmp.path() / "no/such/folder/scene1/take.words.tsv"));
+  EXPECT_NE(r.out.find(tmp / "no/such/folder/scene1/take.words.tsv"), std::string::npos) << r.out;
+}
+
+TEST(BadOutput, MissingFolderIsNotCreatedWhenTheRunFails) {
+  ScratchDir tmp("bad-out");
+  const CliResult r = runCli({"sync", "/nonexistent/take1.wav", "--script", testAudio("demo.txt"), "-o",
+                              tmp / "new/folder", "--aligner", "energy"});
+  EXPECT_EQ(r.exitCode, kExitInputError) << r.err;
+  EXPECT_TRUE(test::listDir(tmp.path()).empty()) << "an empty output folder left behind";
+}
+
+TEST(BadOutput, MissingFolderUnderAFileOrAnUnwritableFolderCannotBeCreated) {
+  ScratchDir tmp("bad-out");
+  test::spit(tmp / "file", "x");
+  CliResult r = runCli({"sync", testAudio("demo.wav"), "--script", testAudio("demo.txt"), "-o", tmp / "file/sub"});
   EXPECT_EQ(r.exitCode, kExitInputError);
-  EXPECT_NE(r.err.find("no/such/folder does not exist"), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("mkdir -p"), std::string::npos) << r.err;
-  EXPECT_FALSE(std::filesystem::exists(tmp / "no"));
+  EXPECT_NE(r.err.find("sync: cannot create output folder " + tmp / "file/sub" + ": " + tmp / "file" +
+                       " is a file, not a folder"),
+            std::string::npos)
+      << r.err;
+  r = runCli({"sync", testAudio("demo.wav"), "--script", testAudio("demo.txt"), "-o", "/proc/speaku2/out"});
+  EXPECT_EQ(r.exitCode, kExitInputError);
+  EXPECT_NE(r.err.find("sync: cannot create output folder /proc/speaku2/out: cannot write in /proc"),
+            std::string::npos)
+      << r.err;
 }
 
 TEST(BadOutput, OutputIsAFile) {

@@ -91,23 +91,39 @@ void checkOutputName(const std::string& name) {
 void checkOutputDir(const std::filesystem::path& outDir) {
   namespace fs = std::filesystem;
   std::error_code ec;
-  if (!fs::exists(outDir, ec)) {
-    throw InputError("sync: output folder " + outDir.string() +
-                     " does not exist; create it (mkdir -p) or choose another with -o");
-  }
-  if (!fs::is_directory(outDir, ec)) {
-    throw InputError("sync: output path " + outDir.string() + " is not a folder; give a folder with -o");
+  // The folder itself, or the nearest parent that exists: the missing ones are created there.
+  fs::path existing = outDir;
+  while (!existing.empty() && !fs::exists(existing, ec)) existing = existing.parent_path();
+  if (existing.empty()) existing = ".";
+  const bool isOutDir = existing == outDir;
+  if (!fs::is_directory(existing, ec)) {
+    throw InputError(isOutDir ? "sync: output path " + outDir.string() + " is not a folder; give a folder with -o"
+                              : "sync: cannot create output folder " + outDir.string() + ": " +
+                                    existing.string() + " is a file, not a folder; choose another path with -o");
   }
   std::random_device rd;
-  const fs::path probe = outDir / (".speaku2-probe-" + std::to_string(rd()));
+  const fs::path probe = existing / (".speaku2-probe-" + std::to_string(rd()));
   {
     std::ofstream out(probe);
     if (!out) {
-      throw InputError("sync: cannot write in output folder " + outDir.string() +
-                       "; check its permissions or choose another with -o");
+      throw InputError(isOutDir ? "sync: cannot write in output folder " + outDir.string() +
+                                      "; check its permissions or choose another with -o"
+                                : "sync: cannot create output folder " + outDir.string() +
+                                      ": cannot write in " + existing.string() +
+                                      "; check its permissions or choose another with -o");
     }
   }
   fs::remove(probe, ec);
+}
+
+void createOutputDir(const std::filesystem::path& dir) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec || !std::filesystem::is_directory(dir, ec)) {
+    throw InputError("sync: cannot create output folder " + dir.string() + ": " +
+                     (ec ? ec.message() : std::string("a file is in the way")) +
+                     "; check the path and its permissions or choose another with -o");
+  }
 }
 
 struct Session::Impl {
@@ -249,6 +265,8 @@ SyncResult Session::run(const SyncRequest& request) const {
   outs.fps = impl_->options.fps;
   outs.rigGlb = impl_->options.rigGlb;
   bar.update(0.92, "writing files");
+  // -o and a sub-folder NAME names are created now, when there is something to put in them.
+  createOutputDir((request.outDir / name).parent_path());
   const CorrectionPlan* plan = result.corrections ? &*result.corrections : nullptr;
   result.written = detail::writeOutputs(outs, impl_->options.formats, request.outDir, name);
   // What a later --corrections file made from these outputs is compared with.

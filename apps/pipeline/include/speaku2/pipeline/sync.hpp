@@ -75,15 +75,20 @@ std::string outputNameProblem(const std::string& name);
 /// outputNameProblem() rejects `name`.
 void checkOutputName(const std::string& name);
 
-/// Checks that `outDir` exists and a file can be created in it, before any work is done.
-/// Throws InputError naming the folder and what to do.
+/// Checks, before any work is done, that `outDir` is a folder a file can be created in, or
+/// that it can be created: its nearest existing parent is a writable folder. Creates nothing.
+/// Throws InputError naming the folder and what to do (a path that is a file, no permission).
 void checkOutputDir(const std::filesystem::path& outDir);
+
+/// Creates `dir` and its missing parents (like mkdir -p). Throws InputError naming it.
+void createOutputDir(const std::filesystem::path& dir);
 
 class Session {
  public:
   explicit Session(SyncOptions options);
   ~Session();
-  /// Aligns, keyframes and writes every requested format atomically into request.outDir, then
+  /// Aligns, keyframes and writes every requested format atomically into request.outDir
+  /// (created with its parents, and NAME's sub-folder, when the files are written), then
   /// records the word timing it wrote in OUTDIR/.speaku2/NAME.history.tsv (timing_history.hpp)
   /// for later corrections. Throws InvalidArgument for an output name outputNameProblem()
   /// rejects, and speaku2::Error subclasses with file/time/what-to-do messages.
