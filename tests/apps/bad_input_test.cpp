@@ -165,14 +165,37 @@ INSTANTIATE_TEST_SUITE_P(Cases, BadInputTest, ::testing::ValuesIn(badCases()), [
 // ---------------------------------------------------------------------------------------------
 // Output folders.
 
-TEST(BadOutput, MissingFolder) {
+TEST(BadOutput, MissingFolderIsCreatedWithItsParentsLikeBatchDoes) {
   ScratchDir tmp("bad-out");
-  const CliResult r = runCli({"sync", testAudio("demo.wav"), "--script", testAudio("demo.txt"), "-o",
-                              tmp / "no/such/folder"});
+  const CliResult r = runCli({"sync", testAudio("LJ001-0002.wav"), "--script", testAudio("LJ001-0002.txt"), "-o",
+                              tmp / "no/such/folder", "--name", "scene1/take", "--aligner", "energy", "-q"});
+  EXPECT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_TRUE(std::filesystem::exists(tmp.path() / "no/such/folder/scene1/take.words.tsv"));
+  EXPECT_NE(r.out.find(tmp / "no/such/folder/scene1/take.words.tsv"), std::string::npos) << r.out;
+}
+
+TEST(BadOutput, MissingFolderIsNotCreatedWhenTheRunFails) {
+  ScratchDir tmp("bad-out");
+  const CliResult r = runCli({"sync", "/nonexistent/take1.wav", "--script", testAudio("demo.txt"), "-o",
+                              tmp / "new/folder", "--aligner", "energy"});
+  EXPECT_EQ(r.exitCode, kExitInputError) << r.err;
+  EXPECT_TRUE(test::listDir(tmp.path()).empty()) << "an empty output folder left behind";
+}
+
+TEST(BadOutput, MissingFolderUnderAFileOrAnUnwritableFolderCannotBeCreated) {
+  ScratchDir tmp("bad-out");
+  test::spit(tmp / "file", "x");
+  CliResult r = runCli({"sync", testAudio("demo.wav"), "--script", testAudio("demo.txt"), "-o", tmp / "file/sub"});
   EXPECT_EQ(r.exitCode, kExitInputError);
-  EXPECT_NE(r.err.find("no/such/folder does not exist"), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("mkdir -p"), std::string::npos) << r.err;
-  EXPECT_FALSE(std::filesystem::exists(tmp / "no"));
+  EXPECT_NE(r.err.find("sync: cannot create output folder " + tmp / "file/sub" + ": " + tmp / "file" +
+                       " is a file, not a folder"),
+            std::string::npos)
+      << r.err;
+  r = runCli({"sync", testAudio("demo.wav"), "--script", testAudio("demo.txt"), "-o", "/proc/speaku2/out"});
+  EXPECT_EQ(r.exitCode, kExitInputError);
+  EXPECT_NE(r.err.find("sync: cannot create output folder /proc/speaku2/out: cannot write in /proc"),
+            std::string::npos)
+      << r.err;
 }
 
 TEST(BadOutput, OutputIsAFile) {
@@ -214,6 +237,30 @@ TEST(BadOutput, AlignOutputIsAFolderOrUnwritable) {
               "/proc/x.chart.txt"});
   EXPECT_EQ(r.exitCode, kExitInputError);
   EXPECT_NE(r.err.find("align: --chart /proc/x.chart.txt: cannot write in /proc"), std::string::npos) << r.err;
+}
+
+TEST(BadOutput, NameThatEscapesTheOutputFolderIsRejectedLikeInABatch) {
+  // `--name ../../escape` used to write tmp/escape.* two folders above -o.
+  constexpr int kExitUsage = 2;  // apps/commands.hpp
+  ScratchDir tmp("escape");
+  std::filesystem::create_directories(tmp.path() / "a" / "b");
+  for (const std::string name : {"../../escape", "sub/../../escape", "/tmp/speaku2-escape"}) {
+    const CliResult r = runCli({"sync", testAudio("demo.wav"), "--script", testAudio("demo.txt"), "-o",
+                                tmp / "a/b", "--name", name, "--aligner", "energy"});
+    EXPECT_EQ(r.exitCode, kExitUsage) << name << ": " << r.err;
+    EXPECT_NE(r.err.find("sync: --name: output name '" + name +
+                         "' must stay inside OUTDIR (no '..', not absolute)"),
+              std::string::npos)
+        << r.err;
+  }
+  EXPECT_EQ(test::listDir(tmp.path()), std::vector<std::string>{"a"});
+  EXPECT_TRUE(test::listDir(tmp.path() / "a" / "b").empty());
+  EXPECT_FALSE(std::filesystem::exists("/tmp/speaku2-escape.words.tsv"));
+  // Two dots inside a name are not a folder: "take..2" stays in -o.
+  const CliResult ok = runCli({"sync", testAudio("LJ001-0002.wav"), "--script", testAudio("LJ001-0002.txt"), "-o",
+                               tmp / "a/b", "--name", "take..2", "--aligner", "energy", "-q"});
+  EXPECT_EQ(ok.exitCode, 0) << ok.err;
+  EXPECT_TRUE(std::filesystem::exists(tmp.path() / "a" / "b" / "take..2.words.tsv"));
 }
 
 TEST(BadOutput, FailedRunLeavesEarlierOutputsUntouched) {

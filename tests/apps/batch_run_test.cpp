@@ -38,6 +38,19 @@ const BatchRecord& rec(const BatchSummary& s, const std::string& name) {
   throw std::runtime_error("no record " + name);
 }
 
+TEST(BatchRun, ALinesOwnSettingThatCannotBeUsedFailsThatLineNamingIt) {
+  const auto dir = scratch("batch_run_bad_setting");
+  addClip(dir, "LJ001-0002", "clip");
+  const fs::path manifest = dir / "list.tsv";
+  writeText(manifest, "clip.wav\tclip.txt\tgood\nclip.wav\tclip.txt\tbad\taligner=psychic\n");
+  const auto summary = runBatch(collectInputs(manifest), fastOptions(dir / "out"), nullptr);
+  EXPECT_EQ(rec(summary, "good").status, "ok");
+  EXPECT_EQ(rec(summary, "bad").status, "failed");
+  EXPECT_EQ(rec(summary, "bad").error.rfind(manifest.string() + ": line 2: ", 0), 0u) << rec(summary, "bad").error;
+  EXPECT_NE(rec(summary, "bad").error.find("unknown aligner 'psychic'"), std::string::npos)
+      << rec(summary, "bad").error;
+}
+
 TEST(BatchRun, OneBadFileNeverStopsTheBatch) {
   const auto dir = scratch("batch_run_bad");
   addClip(dir / "in", "LJ001-0002", "good");
@@ -146,6 +159,27 @@ TEST(BatchRun, ShardsPartitionTheInputsAndTheirSummariesMerge) {
   EXPECT_EQ(merged.ok(), 7);
   EXPECT_EQ(merged.shard, "merged");
   EXPECT_NEAR(merged.audioSec(), 7 * 1.9, 0.2);
+}
+
+TEST(BatchRun, AFolderItemClashingWithAnotherLeavesTheOthersResumeRecordAlone) {
+  // a.wav and a.flac in one folder: the second fails ("another audio file has the same name")
+  // and used to delete the record a.wav had just written, so --resume redid a.wav every time.
+  const auto dir = scratch("batch_run_folder_clash");
+  addClip(dir / "in", "LJ001-0002", "a");
+  fs::copy_file(testing::testAudio("LJ001-0002.wav"), dir / "in" / "a.flac");  // never decoded
+  auto opts = fastOptions(dir / "out");
+  opts.resume = true;
+  const auto first = runBatch(collectInputs(dir / "in"), opts, nullptr);
+  EXPECT_EQ(first.ok(), 1);
+  EXPECT_EQ(first.failed(), 1);
+  EXPECT_TRUE(fs::exists(dir / "out" / ".speaku2-batch" / "a.json"));
+  const auto second = runBatch(collectInputs(dir / "in"), opts, nullptr);
+  ASSERT_EQ(second.ok(), 1);
+  for (const auto& r : second.records) {
+    if (r.status == "ok") {
+      EXPECT_TRUE(r.resumed);
+    }
+  }
 }
 
 TEST(BatchRun, NotesOfEachRecordingReachTheSummaryAndReadBack) {

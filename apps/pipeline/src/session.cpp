@@ -19,6 +19,7 @@
 #include "speaku2/core/viseme_schema.hpp"
 #include "speaku2/pipeline/review.hpp"
 #include "speaku2/pipeline/sync.hpp"
+#include "speaku2/pipeline/timing_history.hpp"
 
 namespace speaku2::pipeline {
 namespace {
@@ -74,26 +75,55 @@ void noteDoubtfulWords(const core::TimingChart& chart, std::vector<std::string>&
 
 }  // namespace
 
+std::string outputNameProblem(const std::string& name) {
+  const std::filesystem::path p(name);
+  bool escapes = p.is_absolute() || p.has_root_path();
+  for (const auto& part : p) escapes = escapes || part == "..";  // "take..2" is a plain name
+  return escapes ? "output name '" + name + "' must stay inside OUTDIR (no '..', not absolute)" : "";
+}
+
+void checkOutputName(const std::string& name) {
+  if (const std::string problem = outputNameProblem(name); !problem.empty()) {
+    throw InvalidArgument("sync: --name: " + problem + "; give a plain name such as take1");
+  }
+}
+
 void checkOutputDir(const std::filesystem::path& outDir) {
   namespace fs = std::filesystem;
   std::error_code ec;
-  if (!fs::exists(outDir, ec)) {
-    throw InputError("sync: output folder " + outDir.string() +
-                     " does not exist; create it (mkdir -p) or choose another with -o");
-  }
-  if (!fs::is_directory(outDir, ec)) {
-    throw InputError("sync: output path " + outDir.string() + " is not a folder; give a folder with -o");
+  // The folder itself, or the nearest parent that exists: the missing ones are created there.
+  fs::path existing = outDir;
+  while (!existing.empty() && !fs::exists(existing, ec)) existing = existing.parent_path();
+  if (existing.empty()) existing = ".";
+  const bool isOutDir = existing == outDir;
+  if (!fs::is_directory(existing, ec)) {
+    throw InputError(isOutDir ? "sync: output path " + outDir.string() + " is not a folder; give a folder with -o"
+                              : "sync: cannot create output folder " + outDir.string() + ": " +
+                                    existing.string() + " is a file, not a folder; choose another path with -o");
   }
   std::random_device rd;
-  const fs::path probe = outDir / (".speaku2-probe-" + std::to_string(rd()));
+  const fs::path probe = existing / (".speaku2-probe-" + std::to_string(rd()));
   {
     std::ofstream out(probe);
     if (!out) {
-      throw InputError("sync: cannot write in output folder " + outDir.string() +
-                       "; check its permissions or choose another with -o");
+      throw InputError(isOutDir ? "sync: cannot write in output folder " + outDir.string() +
+                                      "; check its permissions or choose another with -o"
+                                : "sync: cannot create output folder " + outDir.string() +
+                                      ": cannot write in " + existing.string() +
+                                      "; check its permissions or choose another with -o");
     }
   }
   fs::remove(probe, ec);
+}
+
+void createOutputDir(const std::filesystem::path& dir) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec || !std::filesystem::is_directory(dir, ec)) {
+    throw InputError("sync: cannot create output folder " + dir.string() + ": " +
+                     (ec ? ec.message() : std::string("a file is in the way")) +
+                     "; check the path and its permissions or choose another with -o");
+  }
 }
 
 struct Session::Impl {
@@ -132,7 +162,7 @@ std::string Session::alignerName() const { return impl_->aligner->name(); }
 AlignOutcome Session::align(const std::filesystem::path& audioPath, const std::string& scriptText,
                             const std::string& scriptName,
                             const std::optional<std::filesystem::path>& correctionsPath,
-                            const std::filesystem::path& previousWords) const {
+                            const std::filesystem::path& historyPath) const {
   FileProgress ownBar(impl_->options.progress && !tRunProgress, audioPath.filename().string());
   FileProgress& progress = tRunProgress ? *tRunProgress : ownBar;
   const double span = tRunProgress ? 0.85 : 1.0;  // run() keeps the rest for keys and files
@@ -174,7 +204,7 @@ AlignOutcome Session::align(const std::filesystem::path& audioPath, const std::s
   progress.update(span * 0.35, "aligning");
   progress.startTicking();  // the aligners report no progress of their own: show time passing
   if (correctionsPath) {
-    auto corrected = alignWithCorrections(*impl_->aligner, input, *correctionsPath, previousWords,
+    auto corrected = alignWithCorrections(*impl_->aligner, input, *correctionsPath, historyPath,
                                           impl_->options.fps);
     out.chart = std::move(corrected.chart);
     out.corrections = std::move(corrected.plan);
@@ -200,8 +230,10 @@ SyncResult Session::run(const SyncRequest& request) const {
   FileProgress bar(impl_->options.progress, request.audioPath.filename().string());
   const RunProgressScope barScope(&bar);
   const std::string name = request.outputName.empty() ? request.audioPath.stem().string() : request.outputName;
+  checkOutputName(name);
+  const std::filesystem::path historyPath = timingHistoryPath(request.outDir, name);
   AlignOutcome aligned = align(request.audioPath, request.scriptText, request.scriptName,
-                               request.correctionsPath, request.outDir / (name + ".words.tsv"));
+                               request.correctionsPath, historyPath);
   bar.update(0.88, "keyframing");
   core::KeyframeOptions kopts;
   kopts.fps = impl_->options.fps;
@@ -233,9 +265,23 @@ SyncResult Session::run(const SyncRequest& request) const {
   outs.fps = impl_->options.fps;
   outs.rigGlb = impl_->options.rigGlb;
   bar.update(0.92, "writing files");
-  result.written = detail::writeOutputs(outs, impl_->options.formats, request.outDir, name);
-  // The review report (docs/corrections.md): where to listen first, and what corrections did.
+  // -o and a sub-folder NAME names are created now, when there is something to put in them.
+  createOutputDir((request.outDir / name).parent_path());
   const CorrectionPlan* plan = result.corrections ? &*result.corrections : nullptr;
+  result.written = detail::writeOutputs(outs, impl_->options.formats, request.outDir, name);
+  // What a later --corrections file made from these outputs is compared with.
+  TimingRecord record;
+  record.fps = impl_->options.fps;
+  for (const auto& w : result.chart.words) {
+    core::TimedWord t;
+    t.text = w.text;
+    t.startSec = w.startSec;
+    t.endSec = w.endSec;
+    record.words.push_back(std::move(t));
+  }
+  record.edits = plan ? plan->edits : std::vector<WordEdit>(record.words.size(), WordEdit::Aligned);
+  recordTiming(historyPath, std::move(record));
+  // The review report (docs/corrections.md): where to listen first, and what corrections did.
   if (plan || impl_->options.review) {
     const auto review = buildReview(result.chart, plan);
     for (const auto& [ext, text] : {std::pair{".review.tsv", formatReviewTsv(review)},

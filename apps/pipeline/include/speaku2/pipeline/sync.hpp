@@ -66,27 +66,43 @@ struct AlignOutcome {
   std::optional<CorrectionPlan> corrections;  ///< set when corrections were applied
 };
 
-/// Checks that `outDir` exists and a file can be created in it, before any work is done.
-/// Throws InputError naming the folder and what to do.
+/// Why `name` cannot be an output name ("" when it can): NAME.<ext> must stay inside the
+/// output folder, so no ".." folder and not absolute ("scene1/take2", in a sub-folder, and
+/// "take..2" are fine). The one rule of `sync --name` and a batch manifest's name column.
+std::string outputNameProblem(const std::string& name);
+
+/// Throws InvalidArgument "sync: --name: output name '../x' must stay inside OUTDIR ..." when
+/// outputNameProblem() rejects `name`.
+void checkOutputName(const std::string& name);
+
+/// Checks, before any work is done, that `outDir` is a folder a file can be created in, or
+/// that it can be created: its nearest existing parent is a writable folder. Creates nothing.
+/// Throws InputError naming the folder and what to do (a path that is a file, no permission).
 void checkOutputDir(const std::filesystem::path& outDir);
+
+/// Creates `dir` and its missing parents (like mkdir -p). Throws InputError naming it.
+void createOutputDir(const std::filesystem::path& dir);
 
 class Session {
  public:
   explicit Session(SyncOptions options);
   ~Session();
-  /// Aligns, keyframes and writes every requested format atomically into request.outDir.
-  /// Throws speaku2::Error subclasses with file/time/what-to-do messages.
+  /// Aligns, keyframes and writes every requested format atomically into request.outDir
+  /// (created with its parents, and NAME's sub-folder, when the files are written), then
+  /// records the word timing it wrote in OUTDIR/.speaku2/NAME.history.tsv (timing_history.hpp)
+  /// for later corrections. Throws InvalidArgument for an output name outputNameProblem()
+  /// rejects, and speaku2::Error subclasses with file/time/what-to-do messages.
   SyncResult run(const SyncRequest& request) const;
   const SyncOptions& options() const;
   /// Loads the audio, tokenizes and pronounces the script and aligns it; writes nothing.
   /// Throws InputError for bad audio, an empty script or a script that does not fit.
   /// With `correctionsPath`, the file's words are locked as planCorrections() decides
-  /// (compared with `previousWords`, the previous output NAME.words.tsv, when that file exists)
-  /// and only the spans between locks are aligned (align::alignWithLocks).
+  /// (compared with the runs recorded in `historyPath`, OUTDIR/.speaku2/NAME.history.tsv, when
+  /// that file exists) and only the spans between locks are aligned (align::alignWithLocks).
   AlignOutcome align(const std::filesystem::path& audioPath, const std::string& scriptText,
                      const std::string& scriptName,
                      const std::optional<std::filesystem::path>& correctionsPath = std::nullopt,
-                     const std::filesystem::path& previousWords = {}) const;
+                     const std::filesystem::path& historyPath = {}) const;
   /// Name of the aligner this session uses ("energy", "acoustic": "auto" resolved).
   std::string alignerName() const;
 
