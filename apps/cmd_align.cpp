@@ -61,7 +61,9 @@ SPEAKU2_COMMAND(15, [](CLI::App& app) {
   auto* sub = app.add_subcommand("align", "Find every script word's start and end in a recording "
                                           "(no keyframes): words/phones TSV, thesis chart");
   sub->add_option("audio", args->audio, "Recording (WAV, FLAC, OGG)")->required();
-  sub->add_option("--script", args->script.script, "Script: a text file, or the words themselves");
+  sub->add_option("--script", args->script.script,
+                  "Script: a text file, or the words themselves (a value with a '/' or a file "
+                  "extension such as .txt must name an existing file)");
   sub->add_option("--script-text", args->script.scriptText, "Script words given inline");
   sub->add_option("--words", args->words, "Write start<TAB>end<TAB>word (seconds) here")->required();
   sub->add_option("--phones", args->phones, "Write start<TAB>end<TAB>PHONE (ARPAbet) here");
@@ -78,13 +80,13 @@ SPEAKU2_COMMAND(15, [](CLI::App& app) {
       if (!file->empty()) checkOutputFile(option, *file);
     }
     if (!(args->fps > 0.0)) throw InvalidArgument("align: --fps must be positive");
+    const auto [text, name] = apps::resolveScript(args->script);  // before loading any model
     pipeline::SyncOptions options;
     options.aligner = args->aligner;
     options.fps = args->fps;
     options.progress = !args->quiet;
     if (!args->lexicon.empty()) options.g2p.lexiconPath = args->lexicon;
     pipeline::Session session(options);
-    const auto [text, name] = apps::resolveScript(args->script);
     const auto out = session.align(args->audio, text, name);
     // Render all first, then write: an error leaves no file behind.
     const std::string words = core::formatWordsTsv(out.chart);

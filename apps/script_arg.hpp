@@ -1,11 +1,12 @@
 #pragma once
 // Shared handling of --script / --script-text for align and sync.
 
-#include <filesystem>
 #include <string>
+#include <utility>
 
 #include "speaku2/core/data.hpp"
 #include "speaku2/core/error.hpp"
+#include "speaku2/pipeline/script_source.hpp"
 
 namespace speaku2::apps {
 
@@ -14,22 +15,18 @@ struct ScriptArg {
   std::string scriptText;  ///< --script-text: always the words themselves
 };
 
-/// Text and a name for messages. --script names a file when such a file exists; a value ending
-/// in .txt/.lab that does not exist is an error (a typo in a path should not be aligned as text);
-/// otherwise the value itself is the script.
+/// Text and a name for messages. --script names a file when such a file exists; a value that
+/// looks like a path (pipeline::looksLikeScriptPath: a '/', an extension such as .txt, a
+/// folder) but is no readable file is an InputError, so a typo in a path is never aligned as
+/// words; anything else is the script itself.
 inline std::pair<std::string, std::string> resolveScript(const ScriptArg& a) {
   if (!a.scriptText.empty()) return {a.scriptText, "--script-text"};
   if (a.script.empty()) {
     throw InvalidArgument("give the script with --script FILE or --script-text \"words\"");
   }
-  std::error_code ec;
-  const std::filesystem::path p(a.script);
-  if (std::filesystem::is_regular_file(p, ec)) return {core::readTextFile(p), p.string()};
-  const std::string ext = p.extension().string();
-  if (ext == ".txt" || ext == ".lab" || ext == ".text") {
-    throw InputError("script file " + a.script + " not found; check the path (or pass the "
-                     "words with --script-text)");
-  }
+  const auto source = pipeline::resolveScriptValue(a.script, {}, "use --script-text for the words themselves");
+  if (!source.error.empty()) throw InputError(source.error);
+  if (source.isFile) return {core::readTextFile(source.path), source.path.string()};
   return {a.script, "--script"};
 }
 

@@ -260,6 +260,60 @@ TEST(BadScript, MissingScriptFile) {
   EXPECT_TRUE(test::listDir(out.path()).empty());
 }
 
+// A --script value that looks like a path (a '/', an extension, a folder) but is no file is an
+// error naming it, never aligned as the words "nonexist take one".
+struct ScriptPathCase {
+  const char* name;
+  const char* command;  ///< sync or align
+  std::function<std::string(const ScratchDir& dir)> value;
+  std::vector<std::string> expected;
+};
+
+std::ostream& operator<<(std::ostream& os, const ScriptPathCase& c) { return os << c.name; }
+
+class ScriptPathTest : public ::testing::TestWithParam<ScriptPathCase> {};
+
+TEST_P(ScriptPathTest, IsAnErrorNotTheWords) {
+  const ScriptPathCase& c = GetParam();
+  ScratchDir in("script-path");
+  ScratchDir out("script-path-out");
+  const std::string value = c.value(in);
+  const std::vector<std::string> args =
+      std::string(c.command) == "sync"
+          ? std::vector<std::string>{"sync", testAudio("demo.wav"), "--script", value, "-o", out.path().string(),
+                                     "--aligner", "energy"}
+          : std::vector<std::string>{"align", testAudio("demo.wav"), "--script", value, "--words",
+                                     out / "x.words.tsv", "--aligner", "energy"};
+  const CliResult r = runCli(args);
+  EXPECT_EQ(r.exitCode, kExitInputError) << r.err;
+  EXPECT_NE(r.err.find(value), std::string::npos) << r.err;
+  for (const auto& e : c.expected) EXPECT_NE(r.err.find(e), std::string::npos) << "missing '" << e << "' in: " << r.err;
+  EXPECT_TRUE(test::listDir(out.path()).empty());
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Values, ScriptPathTest,
+    ::testing::Values(
+        ScriptPathCase{"no_extension_in_missing_folder", "sync", [](const ScratchDir&) { return std::string("/nonexist/take1"); },
+                       {"script file /nonexist/take1 not found", "use --script-text for the words themselves"}},
+        ScriptPathCase{"upper_case_txt", "sync", [](const ScratchDir& d) { return d / "take1.TXT"; }, {"not found"}},
+        ScriptPathCase{"lab", "sync", [](const ScratchDir&) { return std::string("take1.lab"); },
+                       {"script file take1.lab not found", "--script-text"}},
+        ScriptPathCase{"folder", "sync", [](const ScratchDir& d) { return d.path().string(); },
+                       {"is a folder, not a text file", "give the script's .txt file"}},
+        ScriptPathCase{"align_other_extension", "align", [](const ScratchDir&) { return std::string("takes/x.txtx"); },
+                       {"script file takes/x.txtx not found"}}),
+    [](const auto& tp) { return std::string(tp.param.name); });
+
+TEST(BadScript, WordsThatDoNotLookLikeAPathAreTheScript) {
+  ScratchDir out("inline-script");
+  const CliResult r = runCli({"align", testAudio("LJ001-0002.wav"), "--script", "in being comparatively modern.",
+                              "--words", out / "w.tsv", "--aligner", "energy"});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const std::string words = test::slurp(out / "w.tsv");
+  EXPECT_EQ(std::count(words.begin(), words.end(), '\n'), 4) << words;
+}
+
 TEST(BadScript, NotUtf8) {
   ScratchDir in("latin1");
   ScratchDir out("latin1-out");

@@ -7,6 +7,7 @@
 #include "speaku2/core/error.hpp"
 #include "speaku2/core/text.hpp"
 #include "speaku2/pipeline/batch.hpp"
+#include "speaku2/pipeline/script_source.hpp"
 
 namespace speaku2::pipeline {
 namespace fs = std::filesystem;
@@ -129,17 +130,16 @@ BatchInputs parseManifest(std::string_view text, const fs::path& manifestPath) {
       bad("output name '" + item.name + "' must stay inside OUTDIR (no '..', not absolute)");
       continue;
     }
-    // Script: a file if it exists or looks like one, else inline text.
-    const fs::path scriptFile = base / cols[1];
+    // Script: a file if it exists; a path that is no file is an error (the same rule as
+    // --script, script_source.hpp); anything else is the script text itself.
+    const ScriptSource script = resolveScriptValue(
+        cols[1], base, "a script typed into the manifest must have no '/' and no file extension");
     std::error_code ec;
-    const bool looksLikeFile = core::asciiLower(fs::path(cols[1]).extension().string()) == ".txt" &&
-                               cols[1].find(' ') == std::string::npos;
-    if (fs::is_regular_file(scriptFile, ec) || looksLikeFile) {
-      item.scriptPath = scriptFile;
-      if (!fs::is_regular_file(scriptFile, ec)) {
-        item.error = item.origin + ": script file " + scriptFile.string() +
-                     " does not exist (a script given inline must not end in .txt)";
-      }
+    if (script.isFile) {
+      item.scriptPath = script.path;
+    } else if (!script.error.empty()) {
+      item.scriptPath = base / cols[1];
+      item.error = item.origin + ": " + script.error;
     } else {
       item.inlineScript = cols[1];
     }

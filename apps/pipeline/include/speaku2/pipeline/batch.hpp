@@ -41,8 +41,9 @@ const std::vector<std::string>& manifestSettingNames();
 
 /// Parses a manifest: one item per line, TAB-separated columns
 ///   audio <TAB> script [<TAB> name] [<TAB> key=value ...]
-/// `script` is a path to a text file if such a file exists (or it ends in .txt), else the
-/// script text itself. `name` defaults to the audio file's stem; "-" or empty = default.
+/// `script` is a path to a text file if such a file exists; a value that looks like a path
+/// (looksLikeScriptPath: a '/', an extension such as .txt, a folder) but is no file makes the
+/// line an error; anything else is the script text itself. `name` defaults to the audio file's stem; "-" or empty = default.
 /// Columns from the 3rd on that contain '=' are settings (see manifestSettingNames()).
 /// Blank lines and lines starting with '#' are skipped; a first line starting with "audio"
 /// TAB is a header. Paths are relative to the manifest's folder.
