@@ -14,7 +14,9 @@
 #include <string>
 #include <system_error>
 
+#include "data_chunk.hpp"
 #include "speaku2/core/error.hpp"
+#include "speaku2/core/text.hpp"
 
 namespace speaku2::audio {
 namespace {
@@ -26,6 +28,18 @@ constexpr sf_count_t kBlockFrames = 16384;
 /// 91.3 % of the output Nyquist frequency (7.3 kHz at 16 kHz), linear phase with the filter
 /// delay removed, so times in the resampled signal equal times in the file.
 constexpr unsigned long kSoxrRecipe = SOXR_HQ;
+
+/// Samples missing from the end of a file up to this much are not an error: it is under the
+/// shortest syllable (about 0.1 s), so nothing a mouth shows is lost, and it absorbs a writer
+/// whose declared size is off by a header's worth of bytes and a lossy codec's padding (MP3's
+/// encoder delay and padding together stay under 0.06 s).
+constexpr double kCutShortToleranceSec = 0.1;
+
+InputError cutShort(const std::filesystem::path& path, double declaredSec, double presentSec) {
+  return InputError("audio: " + path.string() + ": the file is cut short: its header declares " +
+                    core::fixedDecimals(declaredSec, 2) + " s but the data holds " +
+                    core::fixedDecimals(presentSec, 2) + " s; re-export or copy the file again");
+}
 
 struct SndfileCloser {
   void operator()(SNDFILE* f) const { sf_close(f); }
@@ -90,6 +104,12 @@ SndfilePtr openChecked(const std::filesystem::path& path, SF_INFO& info) {
     throw InputError("audio: " + path.string() + ": header gives " +
                      std::to_string(info.channels) + " channels at " +
                      std::to_string(info.samplerate) + " Hz; re-export the recording");
+  }
+  // libsndfile reads a data chunk that runs past the end of the file as a shorter recording;
+  // only the header tells that the rest is missing.
+  if (const auto cut = detail::shortDataChunk(path, info.samplerate);
+      cut && cut->declaredSec() - cut->presentSec() > kCutShortToleranceSec) {
+    throw cutShort(path, cut->declaredSec(), cut->presentSec());
   }
   if (info.frames <= 0) {
     throw InputError("audio: " + path.string() +
@@ -189,6 +209,12 @@ Signal loadAudio(const std::filesystem::path& path, int targetRateHz, const Load
       signal.samples.insert(signal.samples.end(), mono.begin(), mono.begin() + got);
     }
     if (onProgress) onProgress(std::min(1.0, double(readTotal) / double(info.frames)));
+  }
+  // A FLAC or AIFF whose header states the length but whose samples stop early (SF_COUNT_MAX:
+  // the length is unknown, as in a FLAC streamed to a pipe).
+  if (info.frames != SF_COUNT_MAX &&
+      double(info.frames - readTotal) / info.samplerate > kCutShortToleranceSec) {
+    throw cutShort(path, double(info.frames) / info.samplerate, double(readTotal) / info.samplerate);
   }
   if (sf_error(file.get()) != SF_ERR_NO_ERROR) {
     throw InputError("audio: " + path.string() + ": read error after " +

@@ -71,6 +71,11 @@ std::vector<BadCase> badCases() {
     test::spit(d / "cut.wav", test::slurp(testAudio("demo.wav")).substr(0, 30));
     return withDemoScript(d, d / "cut.wav");
   };
+  const auto truncatedData = [](const ScratchDir& d) {
+    // A copy cut short: 20000 bytes of demo.wav's 9.7 s (`head -c 20000 demo.wav`).
+    test::spit(d / "copy.wav", test::slurp(testAudio("demo.wav")).substr(0, 20000));
+    return withDemoScript(d, d / "copy.wav");
+  };
   const auto zeroSamples = [](const ScratchDir& d) {
     test::spit(d / "empty.wav", wavWith(""));
     return withDemoScript(d, d / "empty.wav");
@@ -110,6 +115,9 @@ std::vector<BadCase> badCases() {
                      {"notes.wav", "not an audio file", "give a WAV, FLAC or OGG recording"}});
     cases.push_back({"truncated_header", truncatedHeader, aligner,
                      {"cut.wav", "truncated or damaged header", "re-export the recording"}});
+    cases.push_back({"truncated_data", truncatedData, aligner,
+                     {"copy.wav: the file is cut short: its header declares ", " s but the data holds 0.62 s",
+                      "re-export or copy the file again"}});
     cases.push_back({"zero_samples", zeroSamples, aligner, {"empty.wav", "contains no samples", "export"}});
     cases.push_back({"silence_only", silence, aligner, {"silence.wav", "no speech found", "recording level"}});
     cases.push_back({"script_without_words", noWords, aligner,

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 #include <fstream>
 #include <numbers>
 
@@ -259,15 +260,70 @@ TEST(BadAudio, TruncatedHeader) {
   EXPECT_NE(m.find("re-export"), std::string::npos) << m;
 }
 
-TEST(BadAudio, TruncatedDataReadsWhatIsThere) {
-  // A header promising more samples than the file holds (a copy cut short) is not fatal:
-  // libsndfile clamps the data chunk to the file, the samples that exist are read.
+// A copy cut short: libsndfile reads what is there as if it were the whole recording (WAV,
+// AIFF) or stops early (FLAC); either way the error says the file is cut short and by how much.
+struct CutCase {
+  const char* name;
+  int format;
+  const char* extension;
+  /// PCM: the last 1.5 s of data bytes are cut, and the header alone tells (probeAudio fails
+  /// too). 0 (FLAC): half the file is cut, which only decoding shows.
+  int bytesPerSample;
+};
+
+std::ostream& operator<<(std::ostream& os, const CutCase& c) { return os << c.name; }
+
+class CutShortTest : public ::testing::TestWithParam<CutCase> {};
+
+TEST_P(CutShortTest, SaysTheFileIsCutShortAndByHowMuch) {
+  const CutCase& c = GetParam();
   TempDir dir("cutdata");
-  test::writeMono(dir / "short.wav", test::sine(200, 16000, 16000), 16000);
-  constexpr std::uintmax_t kHeaderBytes = 44;
-  std::filesystem::resize_file(dir / "short.wav", kHeaderBytes + 2 * 1000);
-  const Signal s = loadAudio(dir / "short.wav");
-  EXPECT_EQ(s.samples.size(), 1000u);
+  const auto path = dir / (std::string("take.") + c.extension);
+  constexpr int kRateHz = 16000;
+  test::writeMono(path, test::noise(2 * kRateHz, 0.2, 7), kRateHz, c.format);  // 2 s
+  const auto bytes = std::filesystem::file_size(path);
+  std::filesystem::resize_file(path, c.bytesPerSample > 0 ? bytes - std::uintmax_t(1.5 * kRateHz * c.bytesPerSample)
+                                                          : bytes / 2);
+  const std::string m = messageOf(path);
+  EXPECT_NE(m.find(path.string() + ": the file is cut short: its header declares 2.00 s but the data holds "),
+            std::string::npos) << m;
+  EXPECT_NE(m.find(" s; re-export or copy the file again"), std::string::npos) << m;
+  if (c.bytesPerSample > 0) {
+    EXPECT_NE(m.find("the data holds 0.50 s"), std::string::npos) << m;
+    EXPECT_THROW(probeAudio(path), InputError);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Formats, CutShortTest,
+    ::testing::Values(CutCase{"wav_16", SF_FORMAT_WAV | SF_FORMAT_PCM_16, "wav", 2},
+                      CutCase{"wav_float", SF_FORMAT_WAV | SF_FORMAT_FLOAT, "wav", 4},
+                      CutCase{"rifx_24", SF_FORMAT_WAV | SF_FORMAT_PCM_24 | SF_ENDIAN_BIG, "wav", 3},
+                      CutCase{"aiff_16", SF_FORMAT_AIFF | SF_FORMAT_PCM_16, "aiff", 2},
+                      CutCase{"flac_16", SF_FORMAT_FLAC | SF_FORMAT_PCM_16, "flac", 0}),
+    [](const auto& tp) { return std::string(tp.param.name); });
+
+/// Overwrites 4 little-endian bytes at `offset`.
+void patchLe32(const std::filesystem::path& path, std::streamoff offset, std::uint32_t value) {
+  std::fstream f(path, std::ios::binary | std::ios::in | std::ios::out);
+  f.seekp(offset);
+  for (int i = 0; i < 4; ++i) f.put(char((value >> (8 * i)) & 0xff));
+}
+
+TEST(BadAudio, SizesMeaningUnknownAndTinyShortfallsAreNotCutShort) {
+  // Programs that write WAV to a pipe cannot seek back to fill in the sizes: sox leaves
+  // 0x7ffff000, others 0xffffffff; libsndfile reads such a file to its end. A data chunk 20 ms
+  // short of its declared size (under the tolerance) reads too.
+  TempDir dir("sizes");
+  constexpr std::streamoff kDataSizeOffset = 40;  // canonical 44-byte header: "data" at 36
+  for (const std::uint32_t declared : {0x7ffff000u, 0xffffffffu, 32000u + 2 * 320u}) {
+    const auto path = dir / "piped.wav";
+    test::writeMono(path, test::noise(16000, 0.2, 3), 16000);  // 1 s, 32000 bytes of data
+    ASSERT_EQ(std::filesystem::file_size(path), 44u + 32000u) << "no longer a canonical 44-byte header";
+    patchLe32(path, kDataSizeOffset, declared);
+    const Signal s = loadAudio(path);
+    EXPECT_EQ(s.samples.size(), 16000u) << std::hex << declared;
+  }
 }
 
 TEST(BadAudio, ZeroSamples) {

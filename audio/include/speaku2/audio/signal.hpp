@@ -35,7 +35,8 @@ struct Signal {
 };
 
 /// Reads the header only. Throws InputError naming the file: not an audio file, truncated
-/// header, zero samples.
+/// header, zero samples, a WAV or AIFF whose data is more than 0.1 s shorter than its header
+/// declares ("the file is cut short: its header declares 8.11 s but the data holds 0.62 s").
 AudioInfo probeAudio(const std::filesystem::path& path);
 
 /// Called during loadAudio after every block read (about one second of audio) with the
@@ -45,7 +46,8 @@ using LoadProgress = std::function<void(double fractionRead)>;
 /// Reads, downmixes (mean of the channels, clipped to [-1, 1]) and resamples to `targetRateHz`
 /// with libsoxr (HQ), streaming in blocks so memory stays bounded by the output (one hour at
 /// 16 kHz is 230 MB of floats). Output length is round(frames · targetRate / fileRate).
-/// Throws InputError naming the file for anything probeAudio rejects or a read error, and
+/// Throws InputError naming the file for anything probeAudio rejects, a read error or a file
+/// whose samples end more than 0.1 s before its header's length (a FLAC cut short), and
 /// InvalidArgument for targetRateHz <= 0.
 Signal loadAudio(const std::filesystem::path& path, int targetRateHz = kAnalysisRateHz,
                  const LoadProgress& onProgress = {});
