@@ -372,7 +372,10 @@ class Tokenizer {
 }  // namespace
 
 std::vector<ScriptWord> tokenizeScript(std::string_view text, std::string_view sourceName) {
-  return Tokenizer().run(normalise(text, sourceName));
+  // A script saved by Windows Notepad as "Unicode" is UTF-16 with a byte order mark.
+  const std::string utf8 = utf8FromFileBytes(text, "script: " + std::string(sourceName),
+                                             "save the script as UTF-8 text");
+  return Tokenizer().run(normalise(utf8, sourceName));
 }
 
 }  // namespace speaku2::core

@@ -1,7 +1,10 @@
 // See speaku2/core/text.hpp.
 #include "speaku2/core/text.hpp"
 
+#include <cstdint>
 #include <cstdio>
+
+#include "speaku2/core/error.hpp"
 
 namespace speaku2::core {
 namespace {
@@ -9,6 +12,27 @@ namespace {
 bool isAsciiSpace(char c) {
   return c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\f' || c == '\v';
 }
+
+void appendUtf8(std::string& out, std::uint32_t cp) {
+  if (cp < 0x80) {
+    out += static_cast<char>(cp);
+  } else if (cp < 0x800) {
+    out += static_cast<char>(0xC0 | (cp >> 6));
+    out += static_cast<char>(0x80 | (cp & 0x3F));
+  } else if (cp < 0x10000) {
+    out += static_cast<char>(0xE0 | (cp >> 12));
+    out += static_cast<char>(0x80 | ((cp >> 6) & 0x3F));
+    out += static_cast<char>(0x80 | (cp & 0x3F));
+  } else {
+    out += static_cast<char>(0xF0 | (cp >> 18));
+    out += static_cast<char>(0x80 | ((cp >> 12) & 0x3F));
+    out += static_cast<char>(0x80 | ((cp >> 6) & 0x3F));
+    out += static_cast<char>(0x80 | (cp & 0x3F));
+  }
+}
+
+/// U+FFFD REPLACEMENT CHARACTER, for a UTF-16 surrogate without its other half.
+constexpr std::uint32_t kReplacementChar = 0xFFFD;
 
 }  // namespace
 
@@ -38,6 +62,42 @@ std::string tsvCell(std::string s) {
     if (c == '\t' || c == '\n' || c == '\r') c = ' ';
   }
   return s;
+}
+
+std::string utf8FromFileBytes(std::string_view bytes, std::string_view what, std::string_view fix) {
+  auto byteAt = [&](std::size_t i) { return static_cast<unsigned char>(bytes[i]); };
+  if (bytes.size() >= 3 && byteAt(0) == 0xEF && byteAt(1) == 0xBB && byteAt(2) == 0xBF) {
+    return std::string(bytes.substr(3));
+  }
+  if (bytes.size() < 2) return std::string(bytes);
+  const bool le = byteAt(0) == 0xFF && byteAt(1) == 0xFE;
+  const bool be = byteAt(0) == 0xFE && byteAt(1) == 0xFF;
+  if (!le && !be) return std::string(bytes);
+  if (bytes.size() % 2 != 0) {
+    throw InputError(std::string(what) + ": UTF-16 file has an odd number of bytes (truncated?); " +
+                     std::string(fix));
+  }
+  auto unit = [&](std::size_t i) -> std::uint32_t {
+    return le ? (std::uint32_t(byteAt(i + 1)) << 8 | byteAt(i)) : (std::uint32_t(byteAt(i)) << 8 | byteAt(i + 1));
+  };
+  std::string out;
+  out.reserve(bytes.size() / 2);
+  for (std::size_t i = 2; i + 1 < bytes.size(); i += 2) {
+    std::uint32_t cp = unit(i);
+    if (cp >= 0xD800 && cp < 0xDC00) {  // a high surrogate: the low one must follow
+      const std::uint32_t lo = i + 3 < bytes.size() ? unit(i + 2) : 0;
+      if (lo >= 0xDC00 && lo < 0xE000) {
+        cp = 0x10000 + ((cp - 0xD800) << 10) + (lo - 0xDC00);
+        i += 2;
+      } else {
+        cp = kReplacementChar;
+      }
+    } else if (cp >= 0xDC00 && cp < 0xE000) {
+      cp = kReplacementChar;
+    }
+    appendUtf8(out, cp);
+  }
+  return out;
 }
 
 std::string joined(const std::vector<std::string>& items, std::string_view sep) {

@@ -22,59 +22,9 @@ std::string fail(std::string_view source, std::size_t line, const std::string& w
   return "textgrid: " + std::string(source) + ": line " + std::to_string(line) + ": " + what;
 }
 
-void appendUtf8(std::string& out, std::uint32_t cp) {
-  if (cp < 0x80) {
-    out += static_cast<char>(cp);
-  } else if (cp < 0x800) {
-    out += static_cast<char>(0xC0 | (cp >> 6));
-    out += static_cast<char>(0x80 | (cp & 0x3F));
-  } else if (cp < 0x10000) {
-    out += static_cast<char>(0xE0 | (cp >> 12));
-    out += static_cast<char>(0x80 | ((cp >> 6) & 0x3F));
-    out += static_cast<char>(0x80 | (cp & 0x3F));
-  } else {
-    out += static_cast<char>(0xF0 | (cp >> 18));
-    out += static_cast<char>(0x80 | ((cp >> 12) & 0x3F));
-    out += static_cast<char>(0x80 | ((cp >> 6) & 0x3F));
-    out += static_cast<char>(0x80 | (cp & 0x3F));
-  }
-}
-
 // Praat writes UTF-16 (with BOM) when a label is not ASCII; convert to UTF-8 up front.
 std::string toUtf8(std::string_view bytes, std::string_view source) {
-  if (bytes.size() >= 3 && static_cast<unsigned char>(bytes[0]) == 0xEF &&
-      static_cast<unsigned char>(bytes[1]) == 0xBB && static_cast<unsigned char>(bytes[2]) == 0xBF) {
-    return std::string(bytes.substr(3));
-  }
-  if (bytes.size() < 2) return std::string(bytes);
-  const auto b0 = static_cast<unsigned char>(bytes[0]);
-  const auto b1 = static_cast<unsigned char>(bytes[1]);
-  const bool le = b0 == 0xFF && b1 == 0xFE;
-  const bool be = b0 == 0xFE && b1 == 0xFF;
-  if (!le && !be) return std::string(bytes);
-  if (bytes.size() % 2 != 0) {
-    throw InputError("textgrid: " + std::string(source) +
-                     ": UTF-16 file has an odd number of bytes (truncated?); save it again in Praat");
-  }
-  std::string out;
-  out.reserve(bytes.size() / 2);
-  auto unit = [&](std::size_t i) -> std::uint32_t {
-    const auto a = static_cast<unsigned char>(bytes[i]);
-    const auto b = static_cast<unsigned char>(bytes[i + 1]);
-    return le ? (std::uint32_t(b) << 8 | a) : (std::uint32_t(a) << 8 | b);
-  };
-  for (std::size_t i = 2; i + 1 < bytes.size(); i += 2) {
-    std::uint32_t cp = unit(i);
-    if (cp >= 0xD800 && cp < 0xDC00 && i + 3 < bytes.size()) {
-      const std::uint32_t lo = unit(i + 2);
-      if (lo >= 0xDC00 && lo < 0xE000) {
-        cp = 0x10000 + ((cp - 0xD800) << 10) + (lo - 0xDC00);
-        i += 2;
-      }
-    }
-    appendUtf8(out, cp);
-  }
-  return out;
+  return core::utf8FromFileBytes(bytes, "textgrid: " + std::string(source), "save it again in Praat");
 }
 
 struct Token {

@@ -334,6 +334,25 @@ TEST(BadScript, NotUtf8) {
   EXPECT_TRUE(test::listDir(out.path()).empty());
 }
 
+TEST(BadScript, Utf16WithByteOrderMarkIsRead) {
+  // Windows Notepad's "Unicode" encoding: UTF-16 LE after the byte order mark FF FE.
+  ScratchDir in("utf16");
+  ScratchDir out("utf16-out");
+  const std::string utf8 = test::slurp(testAudio("LJ001-0002.txt"));
+  std::string utf16 = "\xFF\xFE";
+  for (const char c : utf8) utf16 += std::string{c, '\0'};  // the script is ASCII
+  test::spit(in / "take.txt", utf16);
+  const CliResult r = runCli({"align", testAudio("LJ001-0002.wav"), "--script", in / "take.txt", "--words",
+                              out / "utf16.tsv", "--aligner", "energy"});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const CliResult ref = runCli({"align", testAudio("LJ001-0002.wav"), "--script", testAudio("LJ001-0002.txt"),
+                                "--words", out / "utf8.tsv", "--aligner", "energy"});
+  ASSERT_EQ(ref.exitCode, 0) << ref.err;
+  const std::string words = test::slurp(out / "utf16.tsv");
+  EXPECT_EQ(std::count(words.begin(), words.end(), '\n'), 4) << words;  // in being comparatively modern
+  EXPECT_EQ(words, test::slurp(out / "utf8.tsv"));
+}
+
 TEST(BadOptions, UnknownAlignerAndBadFpsAreUsageErrors) {
   constexpr int kExitUsage = 2;  // apps/commands.hpp
   ScratchDir out("opts");

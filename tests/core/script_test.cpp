@@ -120,6 +120,42 @@ TEST(Tokenize, NonUtf8NamesTheFileLineAndByte) {
   }
 }
 
+/// `text` as a UTF-16 file: byte order mark, then the code units, little or big endian.
+std::string utf16File(std::u16string_view text, bool bigEndian) {
+  std::string bytes;
+  for (const char16_t unit : std::u16string(u"\uFEFF") + std::u16string(text)) {
+    const char lo = static_cast<char>(unit & 0xFF);
+    const char hi = static_cast<char>(unit >> 8);
+    bytes += bigEndian ? std::string{hi, lo} : std::string{lo, hi};
+  }
+  return bytes;
+}
+
+class Utf16ScriptTest : public ::testing::TestWithParam<bool> {};
+
+TEST_P(Utf16ScriptTest, IsReadLikeTheSameScriptInUtf8) {
+  // Notepad's "Unicode": UTF-16 LE with FF FE; "Unicode big endian": FE FF.
+  const std::string bytes = utf16File(u"Caf\u00E9 at 1999,\r\nwell-known \U0001F600 ok.\r\n", GetParam());
+  const auto words = tokenizeScript(bytes, "take1.txt");
+  EXPECT_EQ(spoken(words), spoken(tokenizeScript("Caf\xC3\xA9 at 1999,\r\nwell-known \xF0\x9F\x98\x80 ok.\r\n")));
+  ASSERT_GE(words.size(), 6u);
+  EXPECT_EQ(words[0].text, "Caf\xC3\xA9");
+  EXPECT_EQ(words.back().line, 2u);
+}
+
+INSTANTIATE_TEST_SUITE_P(ByteOrders, Utf16ScriptTest, ::testing::Values(false, true),
+                         [](const auto& tp) { return tp.param ? "big_endian" : "little_endian"; });
+
+TEST(Tokenize, Utf16WithAnOddNumberOfBytesNamesTheFile) {
+  try {
+    tokenizeScript(utf16File(u"hello", false) + "x", "cut.txt");
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("script: cut.txt: UTF-16 file has an odd number of bytes (truncated?)"));
+    EXPECT_THAT(e.what(), HasSubstr("save the script as UTF-8"));
+  }
+}
+
 TEST(Tokenize, AccentedLettersStayInTheWord) {
   EXPECT_EQ(spoken(tokenizeScript("na\xC3\xAFve caf\xC3\xA9")), "na\xC3\xAFve caf\xC3\xA9");
 }

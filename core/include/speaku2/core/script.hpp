@@ -21,7 +21,9 @@ struct ScriptWord {
 /// Splits a script into words. Numbers and ordinals become English words ("1999" -> nineteen
 /// ninety nine, "3rd" -> third), common abbreviations are expanded ("Dr." -> doctor), hyphenated
 /// words split, apostrophes kept (contractions and the thesis' apostrophe trick).
-/// `sourceName` is used in error messages. Throws InputError for non-UTF-8 text.
+/// `text` is UTF-8, or UTF-16 with a byte order mark (a Notepad "Unicode" file: converted with
+/// utf8FromFileBytes). `sourceName` is used in error messages. Throws InputError for text that
+/// is neither (naming line and byte) and for UTF-16 with an odd number of bytes.
 /// Returns an empty vector for a script with no words (callers decide if that is an error).
 std::vector<ScriptWord> tokenizeScript(std::string_view text, std::string_view sourceName = "script");
 

@@ -20,6 +20,13 @@ std::string fixedDecimals(double value, int decimals);
 /// `s` with TAB, CR and LF replaced by spaces, so it fits in one TSV cell.
 std::string tsvCell(std::string s);
 
+/// A text file's bytes as UTF-8. A UTF-8 byte order mark is dropped; UTF-16 little or big
+/// endian with its byte order mark (FF FE or FE FF: what Windows Notepad saves as "Unicode",
+/// what Praat writes for non-ASCII labels) is converted, an unpaired surrogate becoming U+FFFD;
+/// any other bytes are returned as they are (whether they are UTF-8 is the reader's check).
+/// Throws InputError "<what>: UTF-16 file has an odd number of bytes (truncated?); <fix>".
+std::string utf8FromFileBytes(std::string_view bytes, std::string_view what, std::string_view fix);
+
 /// The items with `sep` between them ({"a", "b"}, " | " -> "a | b"), for help texts.
 std::string joined(const std::vector<std::string>& items, std::string_view sep);
 
