@@ -7,6 +7,7 @@
 #include <utility>
 
 #include "commands.hpp"
+#include "number_options.hpp"
 #include "script_arg.hpp"
 #include "sync_options.hpp"
 #include "speaku2/core/data.hpp"
@@ -68,7 +69,9 @@ SPEAKU2_COMMAND(15, [](CLI::App& app) {
   sub->add_option("--words", args->words, "Write start<TAB>end<TAB>word (seconds) here")->required();
   sub->add_option("--phones", args->phones, "Write start<TAB>end<TAB>PHONE (ARPAbet) here");
   sub->add_option("--chart", args->chart, "Write the thesis' frame chart here");
-  sub->add_option("--fps", args->fps, "Frames per second of the chart")->capture_default_str();
+  sub->add_option("--fps", args->fps, "Frames per second (> 0) of the chart")
+      ->capture_default_str()
+      ->check(speaku2::apps::positiveNumber());
   sub->add_option("--aligner", args->aligner, speaku2::apps::alignerHelp())->capture_default_str();
   sub->add_option("--lexicon", args->lexicon, "User pronunciation lexicon file");
   sub->add_flag("-q,--quiet", args->quiet, "No progress on stderr");
@@ -79,7 +82,6 @@ SPEAKU2_COMMAND(15, [](CLI::App& app) {
                                        std::pair{"--chart", &args->chart}}) {
       if (!file->empty()) checkOutputFile(option, *file);
     }
-    if (!(args->fps > 0.0)) throw InvalidArgument("align: --fps must be positive");
     const auto [text, name] = apps::resolveScript(args->script);  // before loading any model
     pipeline::SyncOptions options;
     options.aligner = args->aligner;

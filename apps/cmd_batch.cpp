@@ -8,6 +8,7 @@
 #include <memory>
 
 #include "commands.hpp"
+#include "number_options.hpp"
 #include "sync_options.hpp"
 #include "speaku2/core/data.hpp"
 #include "speaku2/core/error.hpp"
@@ -49,7 +50,7 @@ SPEAKU2_COMMAND(60, [](CLI::App& app) {
   sub->add_option("input", args->input, "Folder of recordings with scripts, or a manifest TSV")->required();
   sub->add_option("-o,--out", args->outDir, "Output folder (created if missing)")->required();
   sub->add_option("-j,--jobs", args->jobs, "Worker threads, each loading its own models")
-      ->capture_default_str()->check(CLI::PositiveNumber);
+      ->capture_default_str()->check(speaku2::apps::positiveWholeNumber());
   sub->add_flag("--resume", args->resume,
                 "Skip recordings whose audio, script and settings hash matches a finished record "
                 "in OUTDIR/.speaku2-batch/");

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "number_options.hpp"
 #include "speaku2/core/data.hpp"
 #include "speaku2/core/error.hpp"
 #include "speaku2/core/keyframe.hpp"
@@ -144,7 +145,7 @@ SPEAKU2_COMMAND(30, [](CLI::App& app) {
   sub->add_option("--fps", args->fps,
                   "Frames per second (> 0) of the animation, and of a thesis chart's frame "
                   "numbers; e.g. 24, 25, 29.97, 30, 48, 50, 60")
-      ->check(CLI::PositiveNumber)
+      ->check(positiveNumber())
       ->capture_default_str();
   sub->add_option("--schema", args->schema,
                   "Viseme schema: 10 (ten) or 16 (sixteen) = the thesis' groups, preston-blair "
@@ -160,7 +161,7 @@ SPEAKU2_COMMAND(30, [](CLI::App& app) {
   sub->add_option("--dominance", args->dominance,
                   "Weight in [0, 1] at which the active viseme is keyed (the thesis demo used "
                   "0.6); a chart's per-word dominance overrides it")
-      ->check(CLI::Range(0.0, 1.0))
+      ->check(numberBetween(0.0, 1.0))
       ->capture_default_str();
   sub->add_option("--blendshape", args->blendshape,
                   "Name of the Maya blendShape node holding the viseme targets (used by the MEL "

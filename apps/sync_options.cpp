@@ -1,6 +1,8 @@
 // Shared options of sync and batch; see sync_options.hpp.
 #include "sync_options.hpp"
 
+#include "number_options.hpp"
+
 #include "speaku2/align/factory.hpp"
 #include "speaku2/core/text.hpp"
 #include "speaku2/formats/format.hpp"
@@ -22,7 +24,7 @@ void addSyncOptions(CLI::App* sub, SyncOptionArgs& args, const std::string& reco
                   "Animation frames per second (> 0), e.g. 24, 25, 29.97, 30, 48, 50, 60; frame "
                   "numbers in the chart and keys are at this rate")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(positiveNumber());
   sub->add_option("--schema", o.schema,
                   "Viseme schema: 16 (sixteen) or 10 (ten) = the thesis' groups, preston-blair "
                   "(rhubarb) = A-H + X, mpeg4 (meta) = Meta's 15; or a schema file (`speaku2 "
@@ -36,7 +38,7 @@ void addSyncOptions(CLI::App* sub, SyncOptionArgs& args, const std::string& reco
                   "Weight in [0, 1] at which the active viseme is keyed (the thesis demo used "
                   "0.6); a corrections chart's per-word dominance overrides it")
       ->capture_default_str()
-      ->check(CLI::Range(0.0, 1.0));
+      ->check(numberBetween(0.0, 1.0));
   sub->add_option("--blendshape", o.blendshapeNode,
                   "Name of the Maya blendShape node the MEL script and .anim file key")
       ->capture_default_str();

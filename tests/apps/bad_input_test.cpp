@@ -353,19 +353,73 @@ TEST(BadScript, Utf16WithByteOrderMarkIsRead) {
   EXPECT_EQ(words, test::slurp(out / "utf8.tsv"));
 }
 
-TEST(BadOptions, UnknownAlignerAndBadFpsAreUsageErrors) {
+TEST(BadOptions, UnknownAlignerIsAUsageError) {
   constexpr int kExitUsage = 2;  // apps/commands.hpp
   ScratchDir out("opts");
-  CliResult r = runCli({"sync", testAudio("demo.wav"), "--script", testAudio("demo.txt"), "-o", out.path().string(),
+  const CliResult r = runCli({"sync", testAudio("demo.wav"), "--script", testAudio("demo.txt"), "-o", out.path().string(),
                         "--aligner", "bogus"});
   EXPECT_EQ(r.exitCode, kExitUsage);
   EXPECT_NE(r.err.find("unknown aligner 'bogus'; known: "), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("energy"), std::string::npos) << r.err;
-  r = runCli({"align", testAudio("demo.wav"), "--script", testAudio("demo.txt"), "--words", out / "w.tsv", "--fps", "0"});
-  EXPECT_EQ(r.exitCode, kExitUsage);
-  EXPECT_NE(r.err.find("--fps must be positive"), std::string::npos) << r.err;
   EXPECT_TRUE(test::listDir(out.path()).empty());
 }
+
+// Every numeric option with a range says what is wrong in words, not CLI11's "Value abc not in
+// range 0.000000 to 17976931348623157..." with DBL_MAX in 309 digits.
+struct NumberCase {
+  const char* name;
+  std::vector<std::string> args;  ///< the command line before the option
+  const char* option;
+  const char* value;
+  const char* message;  ///< the whole first line of stderr
+};
+
+std::ostream& operator<<(std::ostream& os, const NumberCase& c) { return os << c.name; }
+
+class BadNumberTest : public ::testing::TestWithParam<NumberCase> {};
+
+TEST_P(BadNumberTest, SaysWhatIsWrongInWords) {
+  constexpr int kExitUsage = 2;  // apps/commands.hpp
+  const NumberCase& c = GetParam();
+  ScratchDir out("numbers");
+  std::vector<std::string> args = c.args;
+  for (auto& a : args) {
+    if (a.rfind("OUT", 0) == 0) a = out.path().string() + a.substr(3);
+  }
+  args.push_back(c.option);
+  args.push_back(c.value);
+  const CliResult r = runCli(args);
+  EXPECT_EQ(r.exitCode, kExitUsage) << r.err;
+  EXPECT_EQ(r.err.substr(0, r.err.find('\n')), c.message) << r.err;
+  EXPECT_TRUE(test::listDir(out.path()).empty());
+}
+
+std::vector<NumberCase> numberCases() {
+  const std::vector<std::string> sync = {"sync", testAudio("demo.wav"), "--script", testAudio("demo.txt"), "-o", "OUT"};
+  const std::vector<std::string> align = {"align", testAudio("demo.wav"), "--script", testAudio("demo.txt"),
+                                          "--words", "OUT/w.tsv"};
+  const std::vector<std::string> keys = {"keys", testAudio("demo.chart.txt"), "-o", "OUT"};
+  const std::vector<std::string> batch = {"batch", testAudio(""), "-o", "OUT"};
+  return {
+      {"sync_fps_zero", sync, "--fps", "0", "--fps: must be greater than 0 (got 0)"},
+      {"sync_fps_negative", sync, "--fps", "-3", "--fps: must be greater than 0 (got -3)"},
+      {"sync_fps_word", sync, "--fps", "abc", "--fps: 'abc' is not a number"},
+      {"sync_fps_overflow", sync, "--fps", "1e999", "--fps: '1e999' is not a number"},
+      {"sync_dominance", sync, "--dominance", "1.5", "--dominance: must be in [0, 1] (got 1.5)"},
+      {"align_fps_zero", align, "--fps", "0", "--fps: must be greater than 0 (got 0)"},
+      {"align_fps_word", align, "--fps", "abc", "--fps: 'abc' is not a number"},
+      {"keys_fps_negative", keys, "--fps", "-3", "--fps: must be greater than 0 (got -3)"},
+      {"keys_dominance_word", keys, "--dominance", "x", "--dominance: 'x' is not a number"},
+      {"batch_fps_word", batch, "--fps", "abc", "--fps: 'abc' is not a number"},
+      {"batch_dominance", batch, "--dominance", "-0.1", "--dominance: must be in [0, 1] (got -0.1)"},
+      {"batch_jobs_zero", batch, "--jobs", "0", "--jobs: must be at least 1 (got 0)"},
+      {"batch_jobs_fraction", batch, "--jobs", "1.5", "--jobs: must be a whole number (got 1.5)"},
+      {"batch_jobs_word", batch, "--jobs", "two", "--jobs: 'two' is not a number"},
+  };
+}
+
+INSTANTIATE_TEST_SUITE_P(Options, BadNumberTest, ::testing::ValuesIn(numberCases()),
+                         [](const auto& tp) { return std::string(tp.param.name); });
 
 TEST(BadAudio, MissingAudioFile) {
   ScratchDir out("noaudio");
