@@ -71,6 +71,11 @@ void runKeys(const KeysArgs& args) {
   if (!fs::is_directory(outDir, ec)) {
     throw InputError("keys: output folder " + args.outDir + " does not exist; create it first");
   }
+  // A missing chart is bad input (exit 1), like a missing recording or script; not CLI11's
+  // ExistingFile check, which makes it a usage error (exit 2).
+  if (!fs::exists(args.chart, ec)) {
+    throw InputError("keys: chart " + args.chart + " not found; check the path");
+  }
   const core::TimingChart chart = readChart(args);
   if (chart.words.empty()) {
     throw InputError("keys: " + args.chart + ": the chart has no words");
@@ -135,8 +140,7 @@ SPEAKU2_COMMAND(30, [](CLI::App& app) {
   sub->add_option("chart", args->chart,
                   "Timing chart: the thesis' word\\start\\end\\emotion lines (frames), "
                   "start<TAB>end<TAB>word (seconds; an Audacity label track) or JSON")
-      ->required()
-      ->check(CLI::ExistingFile);
+      ->required();
   sub->add_option("--chart-format", args->chartFormat,
                   "Chart format: auto = from the extension (.json, .tsv) and content, or thesis, "
                   "tsv, json")

@@ -198,9 +198,11 @@ TEST_F(CoreCli, KeysBadInputExitCodesAndMessages) {
   EXPECT_EQ(badMap.exitCode, 1);
   EXPECT_THAT(badMap.err, HasSubstr("rig.map: line 2: target 'lips' is named twice"));
 
+  // A missing input file is bad input (1), as a missing recording or script is for sync.
   const CliRun missing = run("keys '" + (dir_ / "nope.txt").string() + "' -o '" + dir_.string() + "'");
-  EXPECT_EQ(missing.exitCode, kUsageExitCode) << "CLI11 ExistingFile check";
-  EXPECT_THAT(missing.err, HasSubstr("nope.txt"));
+  EXPECT_EQ(missing.exitCode, 1);
+  EXPECT_THAT(missing.err, HasSubstr("speaku2: error: keys: chart " + (dir_ / "nope.txt").string() +
+                                     " not found; check the path"));
 }
 
 // ---- schemas and --help ----------------------------------------------------------------------
