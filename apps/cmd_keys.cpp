@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -16,6 +17,7 @@
 #include "speaku2/core/phonemizer.hpp"
 #include "speaku2/core/timing_io.hpp"
 #include "speaku2/core/viseme_schema.hpp"
+#include "speaku2/pipeline/corrections.hpp"
 
 namespace speaku2::apps {
 namespace {
@@ -56,13 +58,28 @@ std::string formatFps(double fps) {
   return ss.str();
 }
 
+/// The chart, with where each word is in the file ("line 7") in `places`. Rejects words that
+/// overlap, as sync --corrections does (same tolerance, same wording): the engine shares a
+/// word's frames among its phonemes, so an overlap would silently cut the earlier word's.
 core::TimingChart readChart(const KeysArgs& args) {
-  if (args.chartFormat == "auto") return core::readChart(args.chart, args.fps);
   const std::string text = core::readTextFile(args.chart);
-  const core::ChartFormat format = args.chartFormat == "thesis" ? core::ChartFormat::Thesis
-                                   : args.chartFormat == "tsv"  ? core::ChartFormat::Tsv
-                                                                : core::ChartFormat::Json;
-  return core::parseChart(text, format, args.fps, args.chart);
+  const core::ChartFormat format = args.chartFormat == "auto"     ? core::detectChartFormat(args.chart, text)
+                                   : args.chartFormat == "thesis" ? core::ChartFormat::Thesis
+                                   : args.chartFormat == "tsv"    ? core::ChartFormat::Tsv
+                                                                  : core::ChartFormat::Json;
+  std::vector<std::string> places;
+  core::TimingChart chart = core::parseChart(text, format, args.fps, args.chart, &places);
+  const bool thesis = format == core::ChartFormat::Thesis;
+  const std::string formatName = thesis ? "thesis" : format == core::ChartFormat::Tsv ? "tsv" : "json";
+  if (const auto o = core::firstOverlap(chart.words, pipeline::correctionToleranceSec(formatName, args.fps))) {
+    const auto& a = chart.words[o->earlier];
+    const auto& b = chart.words[o->later];
+    throw InputError("keys: " + args.chart + ": " + places[o->later] + ": " +
+                     core::describeOverlap(a, b, thesis ? std::optional<double>(args.fps) : std::nullopt) +
+                     "; move one boundary so that '" + a.text + "' ends before '" + b.text +
+                     "' starts (each word's frames are shared by its own phonemes)");
+  }
+  return chart;
 }
 
 void runKeys(const KeysArgs& args) {

@@ -2,6 +2,9 @@
 
 #include <cmath>
 #include <iterator>
+#include <sstream>
+
+#include "speaku2/core/text.hpp"
 
 namespace speaku2::core {
 
@@ -19,6 +22,30 @@ int secondsToFrame(double seconds, double fps) {
 }
 
 double frameToSeconds(double frame, double fps) { return frame / fps; }
+
+std::optional<WordOverlap> firstOverlap(const std::vector<TimedWord>& words, double toleranceSec) {
+  std::size_t latestEnd = 0;  // the word before i that ends last
+  for (std::size_t i = 1; i < words.size(); ++i) {
+    if (words[i - 1].endSec > words[latestEnd].endSec) latestEnd = i - 1;
+    if (words[i].startSec < words[latestEnd].endSec - toleranceSec) return WordOverlap{latestEnd, i};
+  }
+  return std::nullopt;
+}
+
+std::string describeOverlap(const TimedWord& earlier, const TimedWord& later, std::optional<double> fps) {
+  auto span = [&](const TimedWord& w) {
+    if (!fps) return fixedDecimals(w.startSec, 3) + "-" + fixedDecimals(w.endSec, 3) + " s";
+    // Frames as the chart gives them: whole, or fractional to a thousandth.
+    auto frame = [&](double sec) {
+      std::ostringstream ss;
+      ss << std::round(sec * *fps * 1000.0) / 1000.0;
+      return ss.str();
+    };
+    return "frames " + frame(w.startSec) + "-" + frame(w.endSec);
+  };
+  return "'" + earlier.text + "' (" + span(earlier) + ") and '" + later.text + "' (" + span(later) +
+         ") overlap";
+}
 
 }  // namespace speaku2::core
 

@@ -127,7 +127,10 @@ ChartFormat detectChartFormat(const std::filesystem::path& path, std::string_vie
   return ChartFormat::Thesis;
 }
 
-TimingChart parseThesisChart(std::string_view text, double fps, std::string_view sourceName) {
+namespace {
+
+TimingChart thesisChart(std::string_view text, double fps, std::string_view sourceName,
+                        std::vector<std::string>* places) {
   checkFps(fps);
   checkUtf8(text, sourceName);
   TimingChart chart;
@@ -151,11 +154,12 @@ TimingChart parseThesisChart(std::string_view text, double fps, std::string_view
     if (fields.size() >= 4) w.emotion = parseEmotion(fields[3], where);
     if (fields.size() == 5) w.dominance = parseDominance(fields[4], where);
     chart.words.push_back(std::move(w));
+    if (places) places->push_back("line " + std::to_string(line.number));
   }
   return chart;
 }
 
-TimingChart parseTsvChart(std::string_view text, std::string_view sourceName) {
+TimingChart tsvChart(std::string_view text, std::string_view sourceName, std::vector<std::string>* places) {
   checkUtf8(text, sourceName);
   TimingChart chart;
   for (const auto& line : detail::splitLines(text)) {
@@ -189,11 +193,10 @@ TimingChart parseTsvChart(std::string_view text, std::string_view sourceName) {
       }
     }
     chart.words.push_back(std::move(w));
+    if (places) places->push_back("line " + std::to_string(line.number));
   }
   return chart;
 }
-
-namespace {
 
 using nlohmann::json;
 
@@ -228,9 +231,7 @@ struct JsonReader {
   }
 };
 
-}  // namespace
-
-TimingChart parseJsonChart(std::string_view text, std::string_view sourceName) {
+TimingChart jsonChart(std::string_view text, std::string_view sourceName, std::vector<std::string>* places) {
   checkUtf8(text, sourceName);
   json doc;
   try {
@@ -286,6 +287,7 @@ TimingChart parseJsonChart(std::string_view text, std::string_view sourceName) {
       w.flagged = jw["flagged"].get<bool>();
     }
     chart.words.push_back(std::move(w));
+    if (places) places->push_back(path);
   }
   if (doc.contains("phones")) {
     const json& phones = doc["phones"];
@@ -315,12 +317,32 @@ TimingChart parseJsonChart(std::string_view text, std::string_view sourceName) {
   return chart;
 }
 
+}  // namespace
+
+TimingChart parseThesisChart(std::string_view text, double fps, std::string_view sourceName) {
+  return thesisChart(text, fps, sourceName, nullptr);
+}
+
+TimingChart parseTsvChart(std::string_view text, std::string_view sourceName) {
+  return tsvChart(text, sourceName, nullptr);
+}
+
+TimingChart parseJsonChart(std::string_view text, std::string_view sourceName) {
+  return jsonChart(text, sourceName, nullptr);
+}
+
 TimingChart parseChart(std::string_view text, ChartFormat format, double fps,
                        std::string_view sourceName) {
+  return parseChart(text, format, fps, sourceName, nullptr);
+}
+
+TimingChart parseChart(std::string_view text, ChartFormat format, double fps,
+                       std::string_view sourceName, std::vector<std::string>* wordPlaces) {
+  if (wordPlaces) wordPlaces->clear();
   switch (format) {
-    case ChartFormat::Thesis: return parseThesisChart(text, fps, sourceName);
-    case ChartFormat::Tsv: return parseTsvChart(text, sourceName);
-    case ChartFormat::Json: return parseJsonChart(text, sourceName);
+    case ChartFormat::Thesis: return thesisChart(text, fps, sourceName, wordPlaces);
+    case ChartFormat::Tsv: return tsvChart(text, sourceName, wordPlaces);
+    case ChartFormat::Json: return jsonChart(text, sourceName, wordPlaces);
   }
   throw InvalidArgument("timing: unknown chart format");
 }

@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
+#include <tuple>
 
 namespace {
 
@@ -197,6 +198,22 @@ TEST_F(CoreCli, KeysBadInputExitCodesAndMessages) {
                          "' -o '" + dir_.string() + "'");
   EXPECT_EQ(badMap.exitCode, 1);
   EXPECT_THAT(badMap.err, HasSubstr("rig.map: line 2: target 'lips' is named twice"));
+
+  // Overlapping words: rejected as sync --corrections rejects them, naming the file and line,
+  // instead of keyframed with the earlier word's phonemes cut.
+  for (const auto& [name, text, message] :
+       {std::tuple{"overlap.chart.txt", "hello\\0\\10\\None\ncat\\5\\20\\Happy\n",
+                   ": line 2: 'hello' (frames 0-10) and 'cat' (frames 5-20) overlap; move one boundary so that "
+                   "'hello' ends before 'cat' starts"},
+        std::tuple{"overlap.words.tsv", "0\t0.42\thello\n# a comment\n0.2\t0.8\tcat\n",
+                   ": line 3: 'hello' (0.000-0.420 s) and 'cat' (0.200-0.800 s) overlap; move one boundary"}}) {
+    const fs::path chart = write(name, text);
+    const CliRun overlap = run("keys '" + chart.string() + "' --dict '" + kMiniDict + "' -o '" + dir_.string() + "'");
+    EXPECT_EQ(overlap.exitCode, 1) << overlap.err;
+    EXPECT_THAT(overlap.err, HasSubstr("speaku2: error: keys: " + chart.string() + message));
+    EXPECT_FALSE(fs::exists(dir_ / "overlap.keys.json")) << "no output on error";
+    EXPECT_FALSE(fs::exists(dir_ / "overlap.mel")) << "no output on error";
+  }
 
   // A missing input file is bad input (1), as a missing recording or script is for sync.
   const CliRun missing = run("keys '" + (dir_ / "nope.txt").string() + "' -o '" + dir_.string() + "'");

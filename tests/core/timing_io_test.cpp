@@ -6,6 +6,9 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <optional>
+#include <utility>
+#include <vector>
 
 #include "speaku2/core/error.hpp"
 
@@ -307,6 +310,68 @@ TEST(ChartFiles, MissingFileNamesThePath) {
   } catch (const InputError& e) {
     EXPECT_THAT(e.what(), HasSubstr("/nonexistent/take.txt"));
   }
+}
+
+// ---- Overlapping words (keys and sync --corrections reject them) ----------------------------
+
+TimedWord word(const char* text, double startSec, double endSec) {
+  TimedWord w;
+  w.text = text;
+  w.startSec = startSec;
+  w.endSec = endSec;
+  return w;
+}
+
+struct OverlapCase {
+  const char* name;
+  std::vector<TimedWord> words;
+  double toleranceSec;
+  std::optional<std::pair<std::size_t, std::size_t>> expected;  ///< earlier, later
+};
+
+void PrintTo(const OverlapCase& c, std::ostream* os) { *os << c.name; }
+
+class FirstOverlapTest : public ::testing::TestWithParam<OverlapCase> {};
+
+TEST_P(FirstOverlapTest, FindsTheFirstWordStartingBeforeAnEarlierOneEnds) {
+  const auto& c = GetParam();
+  const auto o = firstOverlap(c.words, c.toleranceSec);
+  ASSERT_EQ(o.has_value(), c.expected.has_value());
+  if (o) {
+    EXPECT_EQ(o->earlier, c.expected->first);
+    EXPECT_EQ(o->later, c.expected->second);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Charts, FirstOverlapTest,
+    ::testing::Values(
+        OverlapCase{"touching", {word("a", 0, 1), word("b", 1, 2), word("c", 2.5, 3)}, 0.0, std::nullopt},
+        OverlapCase{"neighbours", {word("a", 0, 1), word("b", 1, 2), word("c", 1.5, 3)}, 0.0, std::pair{1u, 2u}},
+        OverlapCase{"within_tolerance", {word("a", 0, 1), word("b", 0.9996, 2)}, 0.0005, std::nullopt},
+        OverlapCase{"beyond_tolerance", {word("a", 0, 1), word("b", 0.999, 2)}, 0.0005, std::pair{0u, 1u}},
+        // c does not overlap b, but a (which spans both) is not over yet.
+        OverlapCase{"inside_a_long_word", {word("a", 0, 3), word("b", 3, 3), word("c", 2, 4)}, 0.0,
+                    std::pair{0u, 2u}},
+        OverlapCase{"empty", {}, 0.0, std::nullopt}),
+    [](const auto& tp) { return std::string(tp.param.name); });
+
+TEST(WordOverlap, DescribedInSecondsOrFrames) {
+  const TimedWord hello = word("Hello", 0.0, 10.0 / 24);
+  const TimedWord world = word("world", 5.0 / 24, 20.0 / 24);
+  EXPECT_EQ(describeOverlap(hello, world), "'Hello' (0.000-0.417 s) and 'world' (0.208-0.833 s) overlap");
+  EXPECT_EQ(describeOverlap(hello, world, 24.0), "'Hello' (frames 0-10) and 'world' (frames 5-20) overlap");
+}
+
+TEST(ChartPlaces, NameTheLineOrJsonPathOfEachWord) {
+  std::vector<std::string> places;
+  parseChart("# take 1\nHello\\0\\10\\None\n\nworld\\5\\20\\Happy\n", ChartFormat::Thesis, 24.0, "c.txt", &places);
+  EXPECT_EQ(places, (std::vector<std::string>{"line 2", "line 4"}));
+  parseChart("0\t1\ta\n\\ 100 200\n1\t2\tb\n", ChartFormat::Tsv, 24.0, "w.tsv", &places);
+  EXPECT_EQ(places, (std::vector<std::string>{"line 1", "line 3"}));
+  parseChart(R"({"version":1,"words":[{"word":"a","start":0,"end":1},{"word":"b","start":1,"end":2}]})",
+             ChartFormat::Json, 24.0, "c.json", &places);
+  EXPECT_EQ(places, (std::vector<std::string>{"words[0]", "words[1]"}));
 }
 
 }  // namespace

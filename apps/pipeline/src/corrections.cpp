@@ -5,6 +5,7 @@
 #include <cctype>
 #include <cmath>
 #include <cstdio>
+#include <tuple>
 
 #include "speaku2/align/constrained.hpp"
 #include "speaku2/core/data.hpp"
@@ -228,11 +229,15 @@ CorrectionPlan planCorrections(const std::vector<core::ScriptWord>& script,
                            : plan.edits[*last] == WordEdit::Kept ? *last
                                                                   : n;
         if (give == n) {
+          auto locked = [&](std::size_t k) {
+            core::TimedWord w;
+            w.text = script[k].text;
+            std::tie(w.startSec, w.endSec) = *lockAt[k];
+            return w;
+          };
           throw InputError(
-              "corrections: " + src + ": '" + script[*last].text + "' (" + sec(lockAt[*last]->first) +
-              "-" + sec(lockAt[*last]->second) + " s) and '" + script[i].text + "' (" +
-              sec(lockAt[i]->first) + "-" + sec(lockAt[i]->second) +
-              " s) overlap; both are kept exactly as corrected, so move one boundary" +
+              "corrections: " + src + ": " + core::describeOverlap(locked(*last), locked(i)) +
+              "; both are kept exactly as corrected, so move one boundary" +
               (previous ? std::string() : " (or keep the previous output NAME.words.tsv in "
                                           "OUTDIR, so only the words you changed are locked)"));
         }

@@ -63,6 +63,23 @@ const std::vector<std::string>& knownEmotions();
 /// nullopt for an unknown emotion.
 std::optional<std::string> canonicalEmotion(std::string_view tag);
 
+/// Where a chart's words overlap: `later` starts more than the tolerance before `earlier`
+/// (a word before it) ends.
+struct WordOverlap {
+  std::size_t earlier = 0;  ///< index into the words
+  std::size_t later = 0;    ///< index into the words, > earlier
+};
+
+/// The first word that starts more than `toleranceSec` before an earlier word ends (words must
+/// follow each other; touching is fine), or nullopt. The keyframe engine shares a word's frames
+/// among its phonemes, so an overlap cuts the phonemes of the earlier word.
+std::optional<WordOverlap> firstOverlap(const std::vector<TimedWord>& words, double toleranceSec);
+
+/// "'Hello' (0.000-0.417 s) and 'world' (0.208-0.833 s) overlap": the two words with their
+/// times in seconds, or in frames at `fps` when given ("'Hello' (frames 0-10) and ...").
+std::string describeOverlap(const TimedWord& earlier, const TimedWord& later,
+                            std::optional<double> fps = std::nullopt);
+
 /// Seconds -> frame number at `fps` (frame 0 starts at 0 s), rounded to the nearest frame
 /// (halves away from zero): frame = round(seconds * fps). Precondition: fps > 0.
 int secondsToFrame(double seconds, double fps);

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "speaku2/core/timing.hpp"
 
@@ -27,6 +28,10 @@ TimingChart readChart(const std::filesystem::path& path, double fps);
 /// error message. Same errors as readChart().
 TimingChart parseChart(std::string_view text, ChartFormat format, double fps,
                        std::string_view sourceName);
+/// parseChart(), and in `wordPlaces` where each word came from, for messages about a word:
+/// "line 7" (thesis, TSV) or "words[6]" (JSON), one entry per chart word.
+TimingChart parseChart(std::string_view text, ChartFormat format, double fps,
+                       std::string_view sourceName, std::vector<std::string>* wordPlaces);
 
 /// The thesis' chart: one word per line, `word\start\end\emotion`, times in frames at `fps`
 /// (fractional frames accepted), emotion "None" for none (optional on input); an optional
