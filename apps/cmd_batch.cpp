@@ -93,10 +93,14 @@ SPEAKU2_COMMAND(61, [](CLI::App& app) {
   auto* sub = app.add_subcommand(
       "batch-merge", "Merge batch summaries of shards (batch-summary.K-of-N.tsv or .json) into "
                      "DIR/batch-summary.tsv and .json; exit code 4 if any recording failed");
-  sub->add_option("summaries", args->summaries, "Summary files (.tsv or .json)")->required();
+  sub->add_option("summaries", args->summaries,
+                  "Summary files (.tsv or .json); those named NAME.K-of-N.* must cover shards 1 to "
+                  "N once each")
+      ->required();
   sub->add_option("-o,--out", args->outDir, "Folder for the merged summary")->required();
   sub->callback([args] {
     using namespace speaku2;
+    pipeline::checkShardCoverage({args->summaries.begin(), args->summaries.end()});
     std::vector<pipeline::BatchSummary> parts;
     for (const auto& s : args->summaries) parts.push_back(pipeline::parseSummary(core::readTextFile(s), s));
     const auto merged = pipeline::mergeSummaries(parts);

@@ -52,6 +52,37 @@ TEST(BatchCli, ShardedRunsMergeIntoOneSummary) {
   EXPECT_TRUE(fs::exists(dir / "batch-summary.tsv"));
 }
 
+TEST(BatchCli, MergeRefusesAMissingOrRepeatedShard) {
+  const auto dir = scratch("batch_cli_shard_cover");
+  for (int i = 0; i < 4; ++i) addClip(dir / "in", "LJ001-0002", "t" + std::to_string(i));
+  for (int k = 1; k <= 2; ++k) {
+    const auto r = run("batch " + (dir / "in").string() + " -o " + (dir / "out").string() +
+                       " --aligner energy --format words --progress none --shard " + std::to_string(k) + "/2");
+    ASSERT_EQ(r.exitCode, 0) << r.out;
+  }
+  const std::string one = (dir / "out" / "batch-summary.1-of-2.tsv").string();
+  const auto missing = run("batch-merge " + one + " -o " + dir.string());
+  EXPECT_EQ(missing.exitCode, 1) << missing.out;
+  EXPECT_NE(missing.out.find("speaku2: error: batch-merge: shard 2 of 2 is missing (summaries given for shard "
+                             "1); pass the summary of every shard K of 2 (batch-summary.K-of-2.json or .tsv), or "
+                             "run batch --shard 2/2 first"),
+            std::string::npos)
+      << missing.out;
+  const auto twice = run("batch-merge " + one + " " + one + " " +
+                         (dir / "out" / "batch-summary.2-of-2.json").string() + " -o " + dir.string());
+  EXPECT_EQ(twice.exitCode, 1) << twice.out;
+  EXPECT_NE(twice.out.find("batch-merge: shard 1 of 2 is given twice (" + one + ", " + one +
+                           "); give each shard's summary once"),
+            std::string::npos)
+      << twice.out;
+  EXPECT_FALSE(fs::exists(dir / "batch-summary.tsv")) << "nothing merged";
+  EXPECT_FALSE(fs::exists(dir / "batch-summary.json")) << "nothing merged";
+  // Summaries without a shard in their names are merged as before.
+  fs::copy_file(one, dir / "monday.tsv");
+  const auto plain = run("batch-merge " + (dir / "monday.tsv").string() + " -o " + dir.string());
+  EXPECT_EQ(plain.exitCode, 0) << plain.out;
+}
+
 TEST(BatchCli, NothingToDoAndBadOptionsHaveTheirOwnExitCodes) {
   const auto dir = scratch("batch_cli_empty");
   fs::create_directories(dir / "in");

@@ -187,6 +187,42 @@ TEST(BatchRun, ShardSpecErrorsSayWhatIsExpected) {
   EXPECT_EQ(fnv1a64("a"), 0xaf63dc4c8601ec8cull);   // published FNV-1a test vector
 }
 
+TEST(BatchRun, SummaryNamesCarryTheirShard) {
+  const auto s = shardOfSummaryName("out/batch-summary.2-of-4.json");
+  ASSERT_TRUE(s.has_value());
+  EXPECT_EQ(s->index, 2);
+  EXPECT_EQ(s->count, 4);
+  EXPECT_EQ(shardOfSummaryName("/x/night.10-of-12.tsv")->index, 10);
+  for (const char* none : {"batch-summary.tsv", "batch-summary.5-of-4.tsv", "batch-summary.0-of-4.tsv",
+                           "batch-summary.2-of-.tsv", "take.x-of-4.json", "2-of-4.tsv"}) {
+    EXPECT_FALSE(shardOfSummaryName(none).has_value()) << none;
+  }
+}
+
+TEST(BatchRun, ShardCoverageNamesWhatIsMissingOrRepeated) {
+  EXPECT_NO_THROW(checkShardCoverage({"a/batch-summary.2-of-2.json", "b/batch-summary.1-of-2.tsv"}));
+  EXPECT_NO_THROW(checkShardCoverage({"monday.tsv", "tuesday.json"}));  // no shard names: not checked
+  EXPECT_NO_THROW(checkShardCoverage({"s.1-of-1.tsv", "batch-summary.tsv"}));
+  auto messageOf = [](const std::vector<fs::path>& files) -> std::string {
+    try {
+      checkShardCoverage(files);
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    return "(no error)";
+  };
+  std::string m = messageOf({"o/batch-summary.1-of-4.json", "o/batch-summary.3-of-4.json"});
+  EXPECT_NE(m.find("shards 2, 4 of 4 are missing (summaries given for shards 1, 3)"), std::string::npos) << m;
+  EXPECT_NE(m.find("run batch --shard 2/4, --shard 4/4 first"), std::string::npos) << m;
+  m = messageOf({"o/batch-summary.1-of-2.json", "p/batch-summary.1-of-2.json", "o/batch-summary.2-of-2.json"});
+  EXPECT_NE(m.find("shard 1 of 2 is given twice (o/batch-summary.1-of-2.json, p/batch-summary.1-of-2.json)"),
+            std::string::npos) << m;
+  // Each N is its own set: shards of a 2-way and a 3-way run.
+  m = messageOf({"a.1-of-2.tsv", "a.2-of-2.tsv", "b.1-of-3.tsv"});
+  EXPECT_NE(m.find("shards 2, 3 of 3 are missing"), std::string::npos) << m;
+  EXPECT_EQ(m.find("of 2"), std::string::npos) << m;
+}
+
 TEST(BatchRun, MergeKeepsOkOverFailedAndRejectsNonSummaries) {
   BatchSummary a, b;
   BatchRecord failed;

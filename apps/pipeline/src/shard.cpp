@@ -4,9 +4,14 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <map>
+#include <optional>
+#include <string_view>
+#include <vector>
 
 #include "speaku2/core/data.hpp"
 #include "speaku2/core/error.hpp"
+#include "speaku2/core/text.hpp"
 #include "speaku2/pipeline/batch.hpp"
 
 namespace speaku2::pipeline {
@@ -75,6 +80,62 @@ std::string inputHash(const BatchItem& item, std::string_view settingsKey) {
 std::string summaryStem(const Shard& shard) {
   if (shard.count == 1) return "batch-summary";
   return "batch-summary." + std::to_string(shard.index) + "-of-" + std::to_string(shard.count);
+}
+
+std::optional<Shard> shardOfSummaryName(const std::filesystem::path& summary) {
+  // NAME.K-of-N.EXT: the last dot-separated part before the extension.
+  const std::string part = summary.stem().extension().string();  // ".2-of-4"
+  const std::size_t of = part.find("-of-");
+  if (part.size() < 2 || of == std::string::npos) return std::nullopt;
+  Shard s;
+  auto whole = [](std::string_view digits, int& out) {
+    const auto r = std::from_chars(digits.data(), digits.data() + digits.size(), out);
+    return !digits.empty() && r.ec == std::errc() && r.ptr == digits.data() + digits.size();
+  };
+  const std::string_view p(part);
+  if (!whole(p.substr(1, of - 1), s.index) || !whole(p.substr(of + 4), s.count) || s.index < 1 ||
+      s.index > s.count) {
+    return std::nullopt;
+  }
+  return s;
+}
+
+void checkShardCoverage(const std::vector<std::filesystem::path>& summaries) {
+  std::map<int, std::map<int, std::vector<std::string>>> byCount;  // N -> K -> files
+  for (const auto& path : summaries) {
+    if (const auto s = shardOfSummaryName(path)) byCount[s->count][s->index].push_back(path.string());
+  }
+  std::vector<std::string> problems;
+  for (const auto& [count, byIndex] : byCount) {
+    const std::string of = " of " + std::to_string(count);
+    std::vector<int> missing;
+    for (int k = 1; k <= count; ++k) {
+      const auto it = byIndex.find(k);
+      if (it == byIndex.end()) {
+        missing.push_back(k);
+      } else if (it->second.size() > 1) {
+        const std::size_t n = it->second.size();
+        problems.push_back("shard " + std::to_string(k) + of + " is given " +
+                           (n == 2 ? std::string("twice") : std::to_string(n) + " times") + " (" +
+                           core::joined(it->second, ", ") +
+                           "); give each shard's summary once, as .tsv or as .json");
+      }
+    }
+    if (missing.empty()) continue;
+    std::vector<std::string> numbers, given, runs;
+    for (const int k : missing) {
+      numbers.push_back(std::to_string(k));
+      runs.push_back("--shard " + std::to_string(k) + "/" + std::to_string(count));
+    }
+    for (const auto& entry : byIndex) given.push_back(std::to_string(entry.first));
+    problems.push_back((missing.size() == 1 ? "shard " : "shards ") + core::joined(numbers, ", ") + of +
+                       (missing.size() == 1 ? " is" : " are") + " missing (summaries given for " +
+                       (given.size() == 1 ? "shard " : "shards ") + core::joined(given, ", ") +
+                       "); pass the summary of every shard K of " + std::to_string(count) +
+                       " (batch-summary.K-of-" + std::to_string(count) + ".json or .tsv), or run batch " +
+                       core::joined(runs, ", ") + " first");
+  }
+  if (!problems.empty()) throw InputError("batch-merge: " + core::joined(problems, "; "));
 }
 
 }  // namespace speaku2::pipeline

@@ -169,4 +169,14 @@ BatchSummary runBatch(const BatchInputs& inputs, const BatchOptions& options,
 /// Summary file stem for a shard: "batch-summary" or "batch-summary.2-of-4".
 std::string summaryStem(const Shard& shard);
 
+/// The shard a summary's file name carries: "batch-summary.2-of-4.json" -> 2/4 (any stem, any
+/// extension: NAME.K-of-N.EXT with 1 <= K <= N); nullopt for a name without one.
+std::optional<Shard> shardOfSummaryName(const std::filesystem::path& summary);
+
+/// Before batch-merge: the summaries whose names carry a shard (shardOfSummaryName) must cover
+/// shards 1..N exactly once for each N among them; summaries without a shard in the name are
+/// not checked. Throws InputError naming each missing shard (and the summary to pass or the
+/// batch --shard to run) or each shard given twice (with both files).
+void checkShardCoverage(const std::vector<std::filesystem::path>& summaries);
+
 }  // namespace speaku2::pipeline
