@@ -14,6 +14,7 @@
 
 #include "../audio/fixtures.hpp"
 #include "run_cli.hpp"
+#include "speaku2/align/acoustic_aligner.hpp"
 #include "speaku2/audio/signal.hpp"
 #include "speaku2/core/phoneme.hpp"
 #include "speaku2/core/script.hpp"
@@ -203,6 +204,56 @@ TEST(Sync, SaysWhereTheRecordingMayNotMatchTheScript) {
   ASSERT_EQ(ok.exitCode, 0) << ok.err;
   EXPECT_EQ(ok.err.find("may not match the recording"), std::string::npos) << ok.err;
 }
+
+// The note's advice fits the command run: the review report when it is written, the command's
+// own --review when not, and under align (no report) every flagged word and the script to check.
+struct AdviceCase {
+  const char* name;
+  std::vector<std::string> args;  ///< after the audio and script; OUT is the output folder
+  const char* expected;           ///< in the note (stderr, or the batch summary's notes)
+  const char* unexpected;
+};
+
+std::ostream& operator<<(std::ostream& os, const AdviceCase& c) { return os << c.name; }
+
+class DoubtfulWordsAdvice : public ::testing::TestWithParam<AdviceCase> {};
+
+TEST_P(DoubtfulWordsAdvice, FitsTheCommandRun) {
+  const AdviceCase& c = GetParam();
+  if (!align::AcousticAligner::modelInstalled()) GTEST_SKIP() << "pocketsphinx-en-us not installed";
+  ScratchDir out("advice");
+  // demo.wav without "and crafts" in its script: 'arts' and the word after it are flagged.
+  std::string script = test::slurp(testAudio("demo.txt"));
+  script.erase(script.find(" and crafts"), std::string(" and crafts").size());
+  test::spit(out / "demo.txt", script);
+  std::vector<std::string> args;
+  if (c.args.front() == "batch") {
+    test::spit(out / "list.tsv", testAudio("demo.wav") + "\t" + out / "demo.txt" + "\n");
+    args = {"batch", out / "list.tsv"};
+  } else {
+    args = {c.args.front(), testAudio("demo.wav"), "--script", out / "demo.txt"};
+  }
+  for (std::size_t i = 1; i < c.args.size(); ++i) {
+    const std::string& a = c.args[i];
+    args.push_back(a.rfind("OUT", 0) == 0 ? out.path().string() + a.substr(3) : a);
+  }
+  args.insert(args.end(), {"--aligner", "acoustic"});
+  const auto r = runCli(args);
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const std::string notes = c.args.front() == "batch" ? test::slurp(out.path() / "out" / "batch-summary.tsv") : r.err;
+  EXPECT_NE(notes.find("2 of 25 words may not match the recording ('arts' at "), std::string::npos) << notes;
+  EXPECT_NE(notes.find(c.expected), std::string::npos) << notes;
+  EXPECT_EQ(notes.find(c.unexpected), std::string::npos) << notes;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Commands, DoubtfulWordsAdvice,
+    ::testing::Values(
+        AdviceCase{"sync", {"sync", "-o", "OUT"}, "listen there; sync --review lists them all, sync --corrections fixes them", "review.txt"},
+        AdviceCase{"sync_review", {"sync", "-o", "OUT", "--review"}, "listen there; demo.review.txt lists them all", "--review lists"},
+        AdviceCase{"align", {"align", "--words", "OUT/demo.words.tsv"}, "s): listen there, and check the script against what is said", "review"},
+        AdviceCase{"batch", {"batch", "-o", "OUT/out", "--progress", "none"}, "listen there; batch --review lists them all", "sync --review"}),
+    [](const auto& tp) { return std::string(tp.param.name); });
 
 TEST(Sync, ASimilarWrongScriptGetsANoteToCheckIt) {
   // Some wrong scripts of about the right length find a path with few flags (the decoder's

@@ -37,6 +37,9 @@ struct RunProgressScope {
   FileProgress* previous;
 };
 
+/// Flagged words a note names before "..." when a review report lists them all.
+constexpr std::size_t kDoubtfulWordsListed = 3;
+
 /// Seconds with two decimals, for notes.
 std::string secondsText(double s) {
   char buf[32];
@@ -46,9 +49,10 @@ std::string secondsText(double s) {
 
 /// Tells where to listen: the flagged words (the recording may not match the script there),
 /// and a warning when at least half the words are flagged or below kReviewLowConfidence, which
-/// with the right script only the hoarse, quiet dev speaker comes near (41-45%).
-void noteDoubtfulWords(const core::TimingChart& chart, std::vector<std::string>& notes) {
-  constexpr std::size_t kListed = 3;
+/// with the right script only the hoarse, quiet dev speaker comes near (41-45%). `advice`
+/// follows "listen there"; `listed` words are named (the review report has the rest).
+void noteDoubtfulWords(const core::TimingChart& chart, std::vector<std::string>& notes,
+                       const std::string& advice, std::size_t listed) {
   constexpr std::size_t kMinWords = 5;
   std::size_t aligned = 0, flagged = 0, doubtful = 0;
   std::string where;
@@ -57,13 +61,13 @@ void noteDoubtfulWords(const core::TimingChart& chart, std::vector<std::string>&
     ++aligned;
     if (w.flagged || w.confidence < kReviewLowConfidence) ++doubtful;
     if (!w.flagged) continue;
-    if (flagged < kListed) where += (flagged ? ", '" : "'") + w.text + "' at " + secondsText(w.startSec) + " s";
+    if (flagged < listed) where += (flagged ? ", '" : "'") + w.text + "' at " + secondsText(w.startSec) + " s";
     ++flagged;
   }
   if (flagged > 0) {
     notes.push_back(std::to_string(flagged) + " of " + std::to_string(aligned) +
-                    " words may not match the recording (" + where + (flagged > kListed ? ", ..." : "") +
-                    "): listen there; sync --review lists them all, sync --corrections fixes them");
+                    " words may not match the recording (" + where + (flagged > listed ? ", ..." : "") +
+                    "): listen there" + advice);
   }
   if (aligned >= kMinWords && 2 * doubtful >= aligned) {
     notes.push_back("the script may not be this recording's: " + std::to_string(doubtful) + " of " +
@@ -133,6 +137,17 @@ AlignOutcome Session::align(const std::filesystem::path& audioPath, const std::s
                             const std::string& scriptName,
                             const std::optional<std::filesystem::path>& correctionsPath,
                             const std::filesystem::path& previousWords) const {
+  AlignOutcome out = alignWords(audioPath, scriptText, scriptName, correctionsPath, previousWords);
+  // No review report here (align, eval): name every flagged word.
+  noteDoubtfulWords(out.chart, out.diagnostics, ", and check the script against what is said",
+                    out.chart.words.size());
+  return out;
+}
+
+AlignOutcome Session::alignWords(const std::filesystem::path& audioPath, const std::string& scriptText,
+                                 const std::string& scriptName,
+                                 const std::optional<std::filesystem::path>& correctionsPath,
+                                 const std::filesystem::path& previousWords) const {
   FileProgress ownBar(impl_->options.progress && !tRunProgress, audioPath.filename().string());
   FileProgress& progress = tRunProgress ? *tRunProgress : ownBar;
   const double span = tRunProgress ? 0.85 : 1.0;  // run() keeps the rest for keys and files
@@ -185,7 +200,6 @@ AlignOutcome Session::align(const std::filesystem::path& audioPath, const std::s
   }
   out.pronunciations = std::move(input.pronunciations);
   out.alignerUsed = impl_->aligner->name();
-  noteDoubtfulWords(out.chart, out.diagnostics);
   progress.stopTicking();
   if (&progress == &ownBar) {
     progress.finish("aligned");
@@ -200,8 +214,15 @@ SyncResult Session::run(const SyncRequest& request) const {
   FileProgress bar(impl_->options.progress, request.audioPath.filename().string());
   const RunProgressScope barScope(&bar);
   const std::string name = request.outputName.empty() ? request.audioPath.stem().string() : request.outputName;
-  AlignOutcome aligned = align(request.audioPath, request.scriptText, request.scriptName,
-                               request.correctionsPath, request.outDir / (name + ".words.tsv"));
+  AlignOutcome aligned = alignWords(request.audioPath, request.scriptText, request.scriptName,
+                                    request.correctionsPath, request.outDir / (name + ".words.tsv"));
+  // The review report is written with --review and always with --corrections (below).
+  const bool reviewWritten = impl_->options.review || aligned.corrections.has_value();
+  const std::string& command = impl_->options.command;
+  noteDoubtfulWords(aligned.chart, aligned.diagnostics,
+                    std::string("; ") + (reviewWritten ? name + ".review.txt" : command + " --review") +
+                        " lists them all, sync --corrections fixes them",
+                    kDoubtfulWordsListed);
   bar.update(0.88, "keyframing");
   core::KeyframeOptions kopts;
   kopts.fps = impl_->options.fps;

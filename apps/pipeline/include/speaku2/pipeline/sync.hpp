@@ -34,6 +34,9 @@ struct SyncOptions {
   bool progress = false;                 ///< progress on stderr
   /// Also write NAME.review.tsv/.txt (words to listen to first); always on with corrections.
   bool review = false;
+  /// The command running Session::run, "sync" or "batch": the note on words that may not match
+  /// the recording names that command's options (batch --review, not sync --review).
+  std::string command = "sync";
 };
 
 struct SyncRequest {
@@ -78,7 +81,9 @@ class Session {
   /// Throws speaku2::Error subclasses with file/time/what-to-do messages.
   SyncResult run(const SyncRequest& request) const;
   const SyncOptions& options() const;
-  /// Loads the audio, tokenizes and pronounces the script and aligns it; writes nothing.
+  /// Loads the audio, tokenizes and pronounces the script and aligns it; writes nothing. The
+  /// note on flagged words (in diagnostics) lists every one of them and advises checking the
+  /// script there; run()'s instead points to the review report.
   /// Throws InputError for bad audio, an empty script or a script that does not fit.
   /// With `correctionsPath`, the file's words are locked as planCorrections() decides
   /// (compared with `previousWords`, the previous output NAME.words.tsv, when that file exists)
@@ -91,6 +96,12 @@ class Session {
   std::string alignerName() const;
 
  private:
+  /// align() without the note on flagged words, whose advice depends on the caller.
+  AlignOutcome alignWords(const std::filesystem::path& audioPath, const std::string& scriptText,
+                          const std::string& scriptName,
+                          const std::optional<std::filesystem::path>& correctionsPath,
+                          const std::filesystem::path& previousWords) const;
+
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
