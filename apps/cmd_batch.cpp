@@ -8,6 +8,7 @@
 #include <memory>
 
 #include "commands.hpp"
+#include "number_options.hpp"
 #include "sync_options.hpp"
 #include "speaku2/core/data.hpp"
 #include "speaku2/core/error.hpp"
@@ -49,7 +50,7 @@ SPEAKU2_COMMAND(60, [](CLI::App& app) {
   sub->add_option("input", args->input, "Folder of recordings with scripts, or a manifest TSV")->required();
   sub->add_option("-o,--out", args->outDir, "Output folder (created if missing)")->required();
   sub->add_option("-j,--jobs", args->jobs, "Worker threads, each loading its own models")
-      ->capture_default_str()->check(CLI::PositiveNumber);
+      ->capture_default_str()->check(speaku2::apps::positiveWholeNumber());
   sub->add_flag("--resume", args->resume,
                 "Skip recordings whose audio, script and settings hash matches a finished record "
                 "in OUTDIR/.speaku2-batch/");
@@ -66,6 +67,7 @@ SPEAKU2_COMMAND(60, [](CLI::App& app) {
     using namespace speaku2;
     pipeline::BatchOptions opts;
     opts.sync = apps::resolveSyncOptions(args->shared);
+    opts.sync.command = "batch";  // the notes advise batch --review
     opts.jobs = args->jobs;
     opts.resume = args->resume;
     opts.shard = pipeline::parseShard(args->shard);
@@ -92,10 +94,14 @@ SPEAKU2_COMMAND(61, [](CLI::App& app) {
   auto* sub = app.add_subcommand(
       "batch-merge", "Merge batch summaries of shards (batch-summary.K-of-N.tsv or .json) into "
                      "DIR/batch-summary.tsv and .json; exit code 4 if any recording failed");
-  sub->add_option("summaries", args->summaries, "Summary files (.tsv or .json)")->required();
+  sub->add_option("summaries", args->summaries,
+                  "Summary files (.tsv or .json); those named NAME.K-of-N.* must cover shards 1 to "
+                  "N once each")
+      ->required();
   sub->add_option("-o,--out", args->outDir, "Folder for the merged summary")->required();
   sub->callback([args] {
     using namespace speaku2;
+    pipeline::checkShardCoverage({args->summaries.begin(), args->summaries.end()});
     std::vector<pipeline::BatchSummary> parts;
     for (const auto& s : args->summaries) parts.push_back(pipeline::parseSummary(core::readTextFile(s), s));
     const auto merged = pipeline::mergeSummaries(parts);

@@ -4,17 +4,20 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include "commands.hpp"
+#include "number_options.hpp"
 #include "speaku2/core/data.hpp"
 #include "speaku2/core/error.hpp"
 #include "speaku2/core/keyframe.hpp"
 #include "speaku2/core/phonemizer.hpp"
 #include "speaku2/core/timing_io.hpp"
 #include "speaku2/core/viseme_schema.hpp"
+#include "speaku2/pipeline/corrections.hpp"
 #include "speaku2/pipeline/timing_history.hpp"
 
 namespace speaku2::apps {
@@ -56,14 +59,19 @@ std::string formatFps(double fps) {
   return ss.str();
 }
 
+/// The chart, with where each word is in the file ("line 7") in `places`. Rejects words that
+/// overlap, as sync --corrections does (same tolerance, same wording): the engine shares a
+/// word's frames among its phonemes, so an overlap would silently cut the earlier word's.
 core::TimingChart readChart(const KeysArgs& args) {
   const std::string text = core::readTextFile(args.chart);
   const core::ChartFormat format = args.chartFormat == "auto"     ? core::detectChartFormat(args.chart, text)
                                    : args.chartFormat == "thesis" ? core::ChartFormat::Thesis
                                    : args.chartFormat == "tsv"    ? core::ChartFormat::Tsv
                                                                   : core::ChartFormat::Json;
-  core::TimingChart chart = core::parseChart(text, format, args.fps, args.chart);
-  if (format == core::ChartFormat::Thesis) {
+  std::vector<std::string> places;
+  core::TimingChart chart = core::parseChart(text, format, args.fps, args.chart, &places);
+  const bool thesis = format == core::ChartFormat::Thesis;
+  if (thesis) {
     // A chart sync wrote (OUTDIR/NAME.chart.txt) has NAME's timing history next to it: read at
     // another --fps than it was written at, every key would land at the wrong time.
     const fs::path chartPath(args.chart);
@@ -76,6 +84,15 @@ core::TimingChart readChart(const KeysArgs& args) {
     }
     pipeline::checkChartFrameRate(text, args.fps, history, args.chart, "keys");
   }
+  const std::string formatName = thesis ? "thesis" : format == core::ChartFormat::Tsv ? "tsv" : "json";
+  if (const auto o = core::firstOverlap(chart.words, pipeline::correctionToleranceSec(formatName, args.fps))) {
+    const auto& a = chart.words[o->earlier];
+    const auto& b = chart.words[o->later];
+    throw InputError("keys: " + args.chart + ": " + places[o->later] + ": " +
+                     core::describeOverlap(a, b, thesis ? std::optional<double>(args.fps) : std::nullopt) +
+                     "; move one boundary so that '" + a.text + "' ends before '" + b.text +
+                     "' starts (each word's frames are shared by its own phonemes)");
+  }
   return chart;
 }
 
@@ -84,6 +101,11 @@ void runKeys(const KeysArgs& args) {
   std::error_code ec;
   if (!fs::is_directory(outDir, ec)) {
     throw InputError("keys: output folder " + args.outDir + " does not exist; create it first");
+  }
+  // A missing chart is bad input (exit 1), like a missing recording or script; not CLI11's
+  // ExistingFile check, which makes it a usage error (exit 2).
+  if (!fs::exists(args.chart, ec)) {
+    throw InputError("keys: chart " + args.chart + " not found; check the path");
   }
   const core::TimingChart chart = readChart(args);
   if (chart.words.empty()) {
@@ -149,8 +171,7 @@ SPEAKU2_COMMAND(30, [](CLI::App& app) {
   sub->add_option("chart", args->chart,
                   "Timing chart: the thesis' word\\start\\end\\emotion lines (frames), "
                   "start<TAB>end<TAB>word (seconds; an Audacity label track) or JSON")
-      ->required()
-      ->check(CLI::ExistingFile);
+      ->required();
   sub->add_option("--chart-format", args->chartFormat,
                   "Chart format: auto = from the extension (.json, .tsv) and content, or thesis, "
                   "tsv, json")
@@ -159,7 +180,7 @@ SPEAKU2_COMMAND(30, [](CLI::App& app) {
   sub->add_option("--fps", args->fps,
                   "Frames per second (> 0) of the animation, and of a thesis chart's frame "
                   "numbers; e.g. 24, 25, 29.97, 30, 48, 50, 60")
-      ->check(CLI::PositiveNumber)
+      ->check(positiveNumber())
       ->capture_default_str();
   sub->add_option("--schema", args->schema,
                   "Viseme schema: 10 (ten) or 16 (sixteen) = the thesis' groups, preston-blair "
@@ -175,7 +196,7 @@ SPEAKU2_COMMAND(30, [](CLI::App& app) {
   sub->add_option("--dominance", args->dominance,
                   "Weight in [0, 1] at which the active viseme is keyed (the thesis demo used "
                   "0.6); a chart's per-word dominance overrides it")
-      ->check(CLI::Range(0.0, 1.0))
+      ->check(numberBetween(0.0, 1.0))
       ->capture_default_str();
   sub->add_option("--blendshape", args->blendshape,
                   "Name of the Maya blendShape node holding the viseme targets (used by the MEL "

@@ -71,6 +71,11 @@ std::vector<BadCase> badCases() {
     test::spit(d / "cut.wav", test::slurp(testAudio("demo.wav")).substr(0, 30));
     return withDemoScript(d, d / "cut.wav");
   };
+  const auto truncatedData = [](const ScratchDir& d) {
+    // A copy cut short: 20000 bytes of demo.wav's 9.7 s (`head -c 20000 demo.wav`).
+    test::spit(d / "copy.wav", test::slurp(testAudio("demo.wav")).substr(0, 20000));
+    return withDemoScript(d, d / "copy.wav");
+  };
   const auto zeroSamples = [](const ScratchDir& d) {
     test::spit(d / "empty.wav", wavWith(""));
     return withDemoScript(d, d / "empty.wav");
@@ -110,6 +115,9 @@ std::vector<BadCase> badCases() {
                      {"notes.wav", "not an audio file", "give a WAV, FLAC or OGG recording"}});
     cases.push_back({"truncated_header", truncatedHeader, aligner,
                      {"cut.wav", "truncated or damaged header", "re-export the recording"}});
+    cases.push_back({"truncated_data", truncatedData, aligner,
+                     {"copy.wav: the file is cut short: its header declares ", " s but the data holds 0.62 s",
+                      "re-export or copy the file again"}});
     cases.push_back({"zero_samples", zeroSamples, aligner, {"empty.wav", "contains no samples", "export"}});
     cases.push_back({"silence_only", silence, aligner, {"silence.wav", "no speech found", "recording level"}});
     cases.push_back({"script_without_words", noWords, aligner,
@@ -307,6 +315,60 @@ TEST(BadScript, MissingScriptFile) {
   EXPECT_TRUE(test::listDir(out.path()).empty());
 }
 
+// A --script value that looks like a path (a '/', an extension, a folder) but is no file is an
+// error naming it, never aligned as the words "nonexist take one".
+struct ScriptPathCase {
+  const char* name;
+  const char* command;  ///< sync or align
+  std::function<std::string(const ScratchDir& dir)> value;
+  std::vector<std::string> expected;
+};
+
+std::ostream& operator<<(std::ostream& os, const ScriptPathCase& c) { return os << c.name; }
+
+class ScriptPathTest : public ::testing::TestWithParam<ScriptPathCase> {};
+
+TEST_P(ScriptPathTest, IsAnErrorNotTheWords) {
+  const ScriptPathCase& c = GetParam();
+  ScratchDir in("script-path");
+  ScratchDir out("script-path-out");
+  const std::string value = c.value(in);
+  const std::vector<std::string> args =
+      std::string(c.command) == "sync"
+          ? std::vector<std::string>{"sync", testAudio("demo.wav"), "--script", value, "-o", out.path().string(),
+                                     "--aligner", "energy"}
+          : std::vector<std::string>{"align", testAudio("demo.wav"), "--script", value, "--words",
+                                     out / "x.words.tsv", "--aligner", "energy"};
+  const CliResult r = runCli(args);
+  EXPECT_EQ(r.exitCode, kExitInputError) << r.err;
+  EXPECT_NE(r.err.find(value), std::string::npos) << r.err;
+  for (const auto& e : c.expected) EXPECT_NE(r.err.find(e), std::string::npos) << "missing '" << e << "' in: " << r.err;
+  EXPECT_TRUE(test::listDir(out.path()).empty());
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Values, ScriptPathTest,
+    ::testing::Values(
+        ScriptPathCase{"no_extension_in_missing_folder", "sync", [](const ScratchDir&) { return std::string("/nonexist/take1"); },
+                       {"script file /nonexist/take1 not found", "use --script-text for the words themselves"}},
+        ScriptPathCase{"upper_case_txt", "sync", [](const ScratchDir& d) { return d / "take1.TXT"; }, {"not found"}},
+        ScriptPathCase{"lab", "sync", [](const ScratchDir&) { return std::string("take1.lab"); },
+                       {"script file take1.lab not found", "--script-text"}},
+        ScriptPathCase{"folder", "sync", [](const ScratchDir& d) { return d.path().string(); },
+                       {"is a folder, not a text file", "give the script's .txt file"}},
+        ScriptPathCase{"align_other_extension", "align", [](const ScratchDir&) { return std::string("takes/x.txtx"); },
+                       {"script file takes/x.txtx not found"}}),
+    [](const auto& tp) { return std::string(tp.param.name); });
+
+TEST(BadScript, WordsThatDoNotLookLikeAPathAreTheScript) {
+  ScratchDir out("inline-script");
+  const CliResult r = runCli({"align", testAudio("LJ001-0002.wav"), "--script", "in being comparatively modern.",
+                              "--words", out / "w.tsv", "--aligner", "energy"});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const std::string words = test::slurp(out / "w.tsv");
+  EXPECT_EQ(std::count(words.begin(), words.end(), '\n'), 4) << words;
+}
+
 TEST(BadScript, NotUtf8) {
   ScratchDir in("latin1");
   ScratchDir out("latin1-out");
@@ -319,19 +381,92 @@ TEST(BadScript, NotUtf8) {
   EXPECT_TRUE(test::listDir(out.path()).empty());
 }
 
-TEST(BadOptions, UnknownAlignerAndBadFpsAreUsageErrors) {
+TEST(BadScript, Utf16WithByteOrderMarkIsRead) {
+  // Windows Notepad's "Unicode" encoding: UTF-16 LE after the byte order mark FF FE.
+  ScratchDir in("utf16");
+  ScratchDir out("utf16-out");
+  const std::string utf8 = test::slurp(testAudio("LJ001-0002.txt"));
+  std::string utf16 = "\xFF\xFE";
+  for (const char c : utf8) utf16 += std::string{c, '\0'};  // the script is ASCII
+  test::spit(in / "take.txt", utf16);
+  const CliResult r = runCli({"align", testAudio("LJ001-0002.wav"), "--script", in / "take.txt", "--words",
+                              out / "utf16.tsv", "--aligner", "energy"});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const CliResult ref = runCli({"align", testAudio("LJ001-0002.wav"), "--script", testAudio("LJ001-0002.txt"),
+                                "--words", out / "utf8.tsv", "--aligner", "energy"});
+  ASSERT_EQ(ref.exitCode, 0) << ref.err;
+  const std::string words = test::slurp(out / "utf16.tsv");
+  EXPECT_EQ(std::count(words.begin(), words.end(), '\n'), 4) << words;  // in being comparatively modern
+  EXPECT_EQ(words, test::slurp(out / "utf8.tsv"));
+}
+
+TEST(BadOptions, UnknownAlignerIsAUsageError) {
   constexpr int kExitUsage = 2;  // apps/commands.hpp
   ScratchDir out("opts");
-  CliResult r = runCli({"sync", testAudio("demo.wav"), "--script", testAudio("demo.txt"), "-o", out.path().string(),
+  const CliResult r = runCli({"sync", testAudio("demo.wav"), "--script", testAudio("demo.txt"), "-o", out.path().string(),
                         "--aligner", "bogus"});
   EXPECT_EQ(r.exitCode, kExitUsage);
   EXPECT_NE(r.err.find("unknown aligner 'bogus'; known: "), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("energy"), std::string::npos) << r.err;
-  r = runCli({"align", testAudio("demo.wav"), "--script", testAudio("demo.txt"), "--words", out / "w.tsv", "--fps", "0"});
-  EXPECT_EQ(r.exitCode, kExitUsage);
-  EXPECT_NE(r.err.find("--fps must be positive"), std::string::npos) << r.err;
   EXPECT_TRUE(test::listDir(out.path()).empty());
 }
+
+// Every numeric option with a range says what is wrong in words, not CLI11's "Value abc not in
+// range 0.000000 to 17976931348623157..." with DBL_MAX in 309 digits.
+struct NumberCase {
+  const char* name;
+  std::vector<std::string> args;  ///< the command line before the option
+  const char* option;
+  const char* value;
+  const char* message;  ///< the whole first line of stderr
+};
+
+std::ostream& operator<<(std::ostream& os, const NumberCase& c) { return os << c.name; }
+
+class BadNumberTest : public ::testing::TestWithParam<NumberCase> {};
+
+TEST_P(BadNumberTest, SaysWhatIsWrongInWords) {
+  constexpr int kExitUsage = 2;  // apps/commands.hpp
+  const NumberCase& c = GetParam();
+  ScratchDir out("numbers");
+  std::vector<std::string> args = c.args;
+  for (auto& a : args) {
+    if (a.rfind("OUT", 0) == 0) a = out.path().string() + a.substr(3);
+  }
+  args.push_back(c.option);
+  args.push_back(c.value);
+  const CliResult r = runCli(args);
+  EXPECT_EQ(r.exitCode, kExitUsage) << r.err;
+  EXPECT_EQ(r.err.substr(0, r.err.find('\n')), c.message) << r.err;
+  EXPECT_TRUE(test::listDir(out.path()).empty());
+}
+
+std::vector<NumberCase> numberCases() {
+  const std::vector<std::string> sync = {"sync", testAudio("demo.wav"), "--script", testAudio("demo.txt"), "-o", "OUT"};
+  const std::vector<std::string> align = {"align", testAudio("demo.wav"), "--script", testAudio("demo.txt"),
+                                          "--words", "OUT/w.tsv"};
+  const std::vector<std::string> keys = {"keys", testAudio("demo.chart.txt"), "-o", "OUT"};
+  const std::vector<std::string> batch = {"batch", testAudio(""), "-o", "OUT"};
+  return {
+      {"sync_fps_zero", sync, "--fps", "0", "--fps: must be greater than 0 (got 0)"},
+      {"sync_fps_negative", sync, "--fps", "-3", "--fps: must be greater than 0 (got -3)"},
+      {"sync_fps_word", sync, "--fps", "abc", "--fps: 'abc' is not a number"},
+      {"sync_fps_overflow", sync, "--fps", "1e999", "--fps: '1e999' is not a number"},
+      {"sync_dominance", sync, "--dominance", "1.5", "--dominance: must be in [0, 1] (got 1.5)"},
+      {"align_fps_zero", align, "--fps", "0", "--fps: must be greater than 0 (got 0)"},
+      {"align_fps_word", align, "--fps", "abc", "--fps: 'abc' is not a number"},
+      {"keys_fps_negative", keys, "--fps", "-3", "--fps: must be greater than 0 (got -3)"},
+      {"keys_dominance_word", keys, "--dominance", "x", "--dominance: 'x' is not a number"},
+      {"batch_fps_word", batch, "--fps", "abc", "--fps: 'abc' is not a number"},
+      {"batch_dominance", batch, "--dominance", "-0.1", "--dominance: must be in [0, 1] (got -0.1)"},
+      {"batch_jobs_zero", batch, "--jobs", "0", "--jobs: must be at least 1 (got 0)"},
+      {"batch_jobs_fraction", batch, "--jobs", "1.5", "--jobs: must be a whole number (got 1.5)"},
+      {"batch_jobs_word", batch, "--jobs", "two", "--jobs: 'two' is not a number"},
+  };
+}
+
+INSTANTIATE_TEST_SUITE_P(Options, BadNumberTest, ::testing::ValuesIn(numberCases()),
+                         [](const auto& tp) { return std::string(tp.param.name); });
 
 TEST(BadAudio, MissingAudioFile) {
   ScratchDir out("noaudio");

@@ -41,8 +41,9 @@ const std::vector<std::string>& manifestSettingNames();
 
 /// Parses a manifest: one item per line, TAB-separated columns
 ///   audio <TAB> script [<TAB> name] [<TAB> key=value ...]
-/// `script` is a path to a text file if such a file exists (or it ends in .txt), else the
-/// script text itself. `name` defaults to the audio file's stem; "-" or empty = default.
+/// `script` is a path to a text file if such a file exists; a value that looks like a path
+/// (looksLikeScriptPath: a '/', an extension such as .txt, a folder) but is no file makes the
+/// line an error; anything else is the script text itself. `name` defaults to the audio file's stem; "-" or empty = default.
 /// Columns from the 3rd on that contain '=' are settings (see manifestSettingNames()).
 /// Blank lines and lines starting with '#' are skipped; a first line starting with "audio"
 /// TAB is a header. Paths are relative to the manifest's folder.
@@ -169,5 +170,15 @@ BatchSummary runBatch(const BatchInputs& inputs, const BatchOptions& options,
 
 /// Summary file stem for a shard: "batch-summary" or "batch-summary.2-of-4".
 std::string summaryStem(const Shard& shard);
+
+/// The shard a summary's file name carries: "batch-summary.2-of-4.json" -> 2/4 (any stem, any
+/// extension: NAME.K-of-N.EXT with 1 <= K <= N); nullopt for a name without one.
+std::optional<Shard> shardOfSummaryName(const std::filesystem::path& summary);
+
+/// Before batch-merge: the summaries whose names carry a shard (shardOfSummaryName) must cover
+/// shards 1..N exactly once for each N among them; summaries without a shard in the name are
+/// not checked. Throws InputError naming each missing shard (and the summary to pass or the
+/// batch --shard to run) or each shard given twice (with both files).
+void checkShardCoverage(const std::vector<std::filesystem::path>& summaries);
 
 }  // namespace speaku2::pipeline
