@@ -45,6 +45,8 @@ constexpr double kPhoneBandSec = 0.05;
 /// at least this share of its frames above the speech level.
 constexpr double kUnscriptedGapSec = 0.25;
 constexpr double kUnscriptedLoudFraction = 0.5;
+/// ... and at least this much speech (s) before the first or after the last word.
+constexpr double kUnscriptedEdgeSec = 0.5;
 /// Short chunks (AcousticOptions::contextCmnBelowSec) decode with the cepstral mean of the
 /// audio kCmnContextSec either side of them, when that adds at least kMinCmnContextSec, s.
 constexpr double kCmnContextSec = 5.0;
@@ -285,13 +287,16 @@ bool silenceOverSpeech(const std::vector<PsSegment>& segs, double chunkStartSec,
 
 /// Flags the words on both sides of speech the script does not have (an ad-lib, a script
 /// word missing): a gap between two words of at least kUnscriptedGapSec that is mostly speech
-/// (EdgeEnergy), which the decoder filled with its silence and noise loops. Locked words stay
-/// as they are. Returns how many words it flagged. (Measured on the dev and synthetic data with
-/// their correct scripts: no word flagged in 179 files. Two other signs were dropped for
-/// flagging spontaneous speech: a word much longer than its phones' mean durations at the
-/// recording's pace flags every drawn-out "um", "uh" and "and" of mfa_ (11 words), and speech
-/// before the first or after the last word flags 4 synthetic and praatio_ files' decaying ends.)
+/// (EdgeEnergy), which the decoder filled with its silence and noise loops; and the first or
+/// last word when at least kUnscriptedEdgeSec of speech lies before or after it, within
+/// [rangeStartSec, rangeEndSec). Locked words stay as they are. Returns how many words it
+/// flagged. (Measured on the dev and synthetic data with their correct scripts: no word
+/// flagged in 179 files. Without the 0.5 s minimum, speech before the first or after the last
+/// word flagged 4 synthetic and praatio_ files' decaying ends; a word much longer than its
+/// phones' mean durations at the recording's pace, dropped, flags every drawn-out "um", "uh"
+/// and "and" of mfa_, 11 words.)
 std::size_t flagUnscriptedSpeech(core::TimingChart& chart, const detail::EdgeEnergy& e,
+                                 double rangeStartSec, double rangeEndSec,
                                  std::vector<bool>& nextToUnscripted) {
   auto& w = chart.words;
   std::size_t flagged = 0;
@@ -307,6 +312,14 @@ std::size_t flagUnscriptedSpeech(core::TimingChart& chart, const detail::EdgeEne
       flag(i);
       flag(i + 1);
     }
+  }
+  // Before the first and after the last word: speech there (a line said twice, scripted once)
+  // flags that word when it lasts kUnscriptedEdgeSec, longer than the decaying ends of
+  // synthetic speech that a shorter rule flagged.
+  if (!w.empty()) {
+    const auto loudSec = [&](double a, double b) { return b > a ? e.loudFraction(a, b) * (b - a) : 0.0; };
+    if (loudSec(rangeStartSec, w.front().startSec - kCoverMarginSec) >= kUnscriptedEdgeSec) flag(0);
+    if (loudSec(w.back().endSec + kCoverMarginSec, rangeEndSec) >= kUnscriptedEdgeSec) flag(w.size() - 1);
   }
   return flagged;
 }
@@ -988,7 +1001,7 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
             [](const core::TimedPhone& a, const core::TimedPhone& b) {
               return a.startSec != b.startSec ? a.startSec < b.startSec : a.wordIndex < b.wordIndex;
             });
-  if (edges) impl.stats.unscriptedFlags += flagUnscriptedSpeech(chart, *edges, nextToUnscripted);
+  if (edges) impl.stats.unscriptedFlags += flagUnscriptedSpeech(chart, *edges, rangeStart, rangeEnd, nextToUnscripted);
   std::size_t aligned = 0, misfits = 0;
   std::vector<bool> misfit(chart.words.size(), false);
   for (std::size_t i = 0; i < chart.words.size(); ++i) {

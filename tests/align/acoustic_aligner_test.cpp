@@ -184,6 +184,20 @@ TEST(AcousticAligner, ChunkThatFitsNowhereAfterEarlierChunksSaysThePlaceMayBeLos
   EXPECT_NE(m.find("--aligner energy"), std::string::npos) << m;
 }
 
+TEST(AcousticAligner, SpeechAfterTheLastWordFlagsIt) {
+  if (!haveModel()) GTEST_SKIP() << "pocketsphinx-en-us not installed";
+  // LJ001-0002 said twice, its script once: the second take has no script word (1.9 s, below
+  // the "script much shorter" error's 2 s), so the last word is flagged for the speech after it.
+  Prepared p = prepare("LJ001-0002");
+  const std::vector<float> once = p.signal.samples;
+  p.signal.samples.insert(p.signal.samples.end(), once.begin(), once.end());
+  const auto chart = sharedAligner().align(p.input);
+  ASSERT_EQ(chart.words.size(), 4u);
+  EXPECT_TRUE(chart.words.back().flagged) << "speech after '" << chart.words.back().text << "'";
+  for (std::size_t i = 0; i + 1 < chart.words.size(); ++i) EXPECT_FALSE(chart.words[i].flagged) << chart.words[i].text;
+  // Said once, nothing is flagged (AcousticAlignerOnLj).
+}
+
 TEST(AcousticAligner, WordNotInTheRecordingIsFlagged) {
   if (!haveModel()) GTEST_SKIP() << "pocketsphinx-en-us not installed";
   // LJ001-0002 says "in being comparatively modern."; the script adds a word nobody said.
