@@ -36,6 +36,18 @@ constexpr std::uint32_t kReplacementChar = 0xFFFD;
 
 }  // namespace
 
+std::vector<std::string> splitTabs(std::string_view line) {
+  std::vector<std::string> out;
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t tab = line.find('\t', start);
+    out.emplace_back(line.substr(start, tab == std::string_view::npos ? std::string_view::npos : tab - start));
+    if (tab == std::string_view::npos) break;
+    start = tab + 1;
+  }
+  return out;
+}
+
 std::string asciiLower(std::string_view s) {
   std::string out(s);
   for (char& c : out) {

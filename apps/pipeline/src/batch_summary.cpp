@@ -151,14 +151,7 @@ BatchSummary parseSummary(std::string_view text, std::string_view sourceName) {
   while (std::getline(in, line)) {
     ++lineNo;
     if (!line.empty() && line.back() == '\r') line.pop_back();
-    std::vector<std::string> cells;
-    std::size_t start = 0;
-    while (true) {
-      const std::size_t tab = line.find('\t', start);
-      cells.push_back(line.substr(start, tab == std::string::npos ? std::string::npos : tab - start));
-      if (tab == std::string::npos) break;
-      start = tab + 1;
-    }
+    const std::vector<std::string> cells = core::splitTabs(line);
     if (lineNo == 1) {
       for (std::size_t i = 0; i < cells.size(); ++i) col[cells[i]] = i;
       for (const char* need : {"name", "status"}) {

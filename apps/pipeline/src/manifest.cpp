@@ -16,15 +16,10 @@ namespace speaku2::pipeline {
 namespace fs = std::filesystem;
 namespace {
 
-std::vector<std::string> splitTabs(std::string_view line) {
-  std::vector<std::string> out;
-  std::size_t start = 0;
-  while (true) {
-    const std::size_t tab = line.find('\t', start);
-    out.push_back(core::trimmed(line.substr(start, tab == std::string_view::npos ? std::string_view::npos : tab - start)));
-    if (tab == std::string_view::npos) break;
-    start = tab + 1;
-  }
+/// A manifest line's fields, each trimmed.
+std::vector<std::string> trimmedFields(std::string_view line) {
+  auto out = core::splitTabs(line);
+  for (auto& f : out) f = core::trimmed(f);
   return out;
 }
 
@@ -97,7 +92,7 @@ BatchInputs parseManifest(std::string_view text, const fs::path& manifestPath) {
     if (lineNo == 1 && line.size() >= 3 && line.substr(0, 3) == "\xEF\xBB\xBF") line.remove_prefix(3);
     const std::string t = core::trimmed(line);
     if (t.empty() || t[0] == '#') continue;
-    const auto cols = splitTabs(line);
+    const auto cols = trimmedFields(line);
     if (lineNo == 1 || !any) {
       if (core::asciiLower(cols[0]) == "audio" && cols.size() >= 2) continue;  // header line
     }

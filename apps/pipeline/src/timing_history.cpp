@@ -17,18 +17,6 @@ constexpr const char* kColumns = "run\tfps\tword\tstart\tend\tedit";
 // The words TSV writes seconds rounded to the microsecond; the history keeps the same.
 constexpr int kSecondsDecimals = 6;
 
-std::vector<std::string> splitTabs(std::string_view line) {
-  std::vector<std::string> out;
-  std::size_t start = 0;
-  while (true) {
-    const std::size_t tab = line.find('\t', start);
-    out.emplace_back(line.substr(start, tab == std::string_view::npos ? std::string_view::npos : tab - start));
-    if (tab == std::string_view::npos) break;
-    start = tab + 1;
-  }
-  return out;
-}
-
 std::optional<double> number(const std::string& s) {
   try {
     std::size_t used = 0;
@@ -92,7 +80,7 @@ TimingHistory parseTimingHistory(std::string_view text, std::string_view sourceN
       return InputError("history: " + std::string(sourceName) + ": line " + std::to_string(lineNo) +
                         ": " + what);
     };
-    const auto cols = splitTabs(line);
+    const auto cols = core::splitTabs(line);
     if (cols.size() != 6) {
       throw bad("expected " + std::string(kColumns) + " (6 tab-separated columns), found " +
                 std::to_string(cols.size()));

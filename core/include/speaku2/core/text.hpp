@@ -27,6 +27,9 @@ std::string tsvCell(std::string s);
 /// Throws InputError "<what>: UTF-16 file has an odd number of bytes (truncated?); <fix>".
 std::string utf8FromFileBytes(std::string_view bytes, std::string_view what, std::string_view fix);
 
+/// The fields of one TSV line, split at every TAB ("a\t\tb" -> {"a", "", "b"}; "" -> {""}).
+std::vector<std::string> splitTabs(std::string_view line);
+
 /// The items with `sep` between them ({"a", "b"}, " | " -> "a | b"), for help texts.
 std::string joined(const std::vector<std::string>& items, std::string_view sep);
 
