@@ -773,8 +773,9 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
       }
       impl.stats.unscriptedFlags += flagSpokenNoise(chart, pathSegs, got, next, last, nextToUnscripted);
       // Words the path left out (optional-word retry): not in the recording. Zero length at
-      // the end of the word before, flagged, confidence 0.
-      {
+      // the end of the word before, flagged, confidence 0. Placed again after the phones, which
+      // may move the end of the word before.
+      auto placeLeftOut = [&]() {
         std::size_t k = 0;
         for (std::size_t o = 0; o < consumed; ++o) {
           if (k < got.size() && got[k].offset == o) {
@@ -789,7 +790,8 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
           w.flagged = true;
           w.source = core::TimingSource::Acoustic;
         }
-      }
+      };
+      placeLeftOut();
 
       if (options_.phones) {
         // Phones: a state-level alignment of the chosen pronunciations on the scores the
@@ -812,6 +814,9 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
         double p0 = std::max(ch.startSec, chart.words[next].startSec - 0.2);
         const double p1 = std::min(ch.endSec, chart.words[next + got.back().offset].endSec + 0.2);
         std::vector<PsSegment> phs;  // one per phone of seq when the phone path matches
+        // Per phone of phs: its posterior mean start and end, seconds (when the alignment on
+        // the word pass's scores gave them).
+        std::vector<std::pair<double, double>> meanSec;
         if (!chunkScores.empty()) {
           // State-level alignment on the scores the word pass computed for these frames (no
           // second scoring); the span starts on the chunk's frame grid.
@@ -827,6 +832,7 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
           }
           detail::ViterbiOptions vo;
           vo.gapEnterLn = std::log(chunkScores.silprob);
+          if (options_.posteriorWeight > 0) vo.posteriorScale = options_.posteriorScale;
           const double base = ch.startSec + f0 * kPsFrameSec;
           for (std::size_t k = 0; k < got.size(); ++k) {
             const auto& w = chart.words[next + got[k].offset];
@@ -843,6 +849,8 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
               seg.endFrame = aligned[q].endFrame;
               seg.acousticLn = aligned[q].acousticLn;
               phs.push_back(std::move(seg));
+              meanSec.emplace_back(p0 + aligned[q].meanStart * kPsFrameSec + options_.boundaryOffsetSec,
+                                   p0 + aligned[q].meanEnd * kPsFrameSec + options_.boundaryOffsetSec);
             }
           }
         }
@@ -875,29 +883,55 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
             if (!seg.filler() && !isGapWord(seg.word)) phs.push_back(seg);
         }
         const bool phonesOk = phs.size() == seq.size();
-        if (phonesOk && options_.edgesFromPhonePass) {
-          // Pause edges from the phone path: next to a pause the word pass's filler loops tend
-          // to stretch a word over part of the silence. Measured in docs/acoustic-aligner.md
-          // (phone alignment on the word pass's scores: mfa_ 41.7 -> 40.1 ms, synth 14.6 ->
-          // 14.3, lj_ and praatio_ the same; inner boundaries stay the word pass's).
+        const bool haveMeans = phonesOk && meanSec.size() == seq.size() && options_.posteriorWeight > 0;
+        // Blends a Viterbi boundary toward its posterior mean (AcousticOptions::posteriorWeight).
+        auto toMean = [&](double viterbi, double mean) {
+          return viterbi + options_.posteriorWeight * (mean - viterbi);
+        };
+        if (phonesOk) {
+          // Each word's span on the phone path, and whether a pause of it lies on either side.
           std::vector<double> ps(got.size()), pe(got.size());
+          std::vector<std::size_t> firstPhone(got.size()), lastPhone(got.size());
           for (std::size_t k = 0, q = 0; k < got.size(); ++k) {
             const auto wi = next + got[k].offset;
-            const std::size_t first = q;
+            firstPhone[k] = q;
             while (q < seq.size() && seq[q].first == wi) ++q;
-            ps[k] = p0 + phs[first].startFrame * kPsFrameSec + options_.boundaryOffsetSec;
+            lastPhone[k] = q - 1;
+            ps[k] = p0 + phs[firstPhone[k]].startFrame * kPsFrameSec + options_.boundaryOffsetSec;
             pe[k] = p0 + (phs[q - 1].endFrame + 1) * kPsFrameSec + options_.boundaryOffsetSec;
           }
-          for (std::size_t k = 0; k < got.size(); ++k) {
-            auto& w = chart.words[next + got[k].offset];
-            // A hesitation decoded as spoken noise keeps the word pass's edges: its written
-            // phones do not fit it (that is why it was spoken noise).
-            if (w.source == core::TimingSource::Locked || asSpokenNoise[next + got[k].offset]) continue;
-            const bool pauseBefore = k == 0 || ps[k] - pe[k - 1] >= kPhonePauseSec;
-            const bool pauseAfter = k + 1 == got.size() || ps[k + 1] - pe[k] >= kPhonePauseSec;
-            if (pauseBefore) w.startSec = std::clamp(ps[k], ch.startSec, ch.endSec);
-            if (pauseAfter) w.endSec = std::clamp(pe[k], ch.startSec, ch.endSec);
-            w.endSec = std::max(w.endSec, w.startSec);
+          auto pauseBefore = [&](std::size_t k) { return k == 0 || ps[k] - pe[k - 1] >= kPhonePauseSec; };
+          auto movable = [&](std::size_t k) {
+            const auto wi = next + got[k].offset;
+            return chart.words[wi].source != core::TimingSource::Locked && !asSpokenNoise[wi];
+          };
+          if (options_.edgesFromPhonePass) {
+            // Pause edges from the phone path: next to a pause the word pass's filler loops
+            // tend to stretch a word over part of the silence. Measured in
+            // docs/acoustic-aligner.md (phone alignment on the word pass's scores: mfa_ 41.7 ->
+            // 40.1 ms, synth 14.6 -> 14.3, lj_ and praatio_ the same; inner boundaries stay the
+            // word pass's). A hesitation decoded as spoken noise keeps the word pass's edges:
+            // its written phones do not fit it (that is why it was spoken noise).
+            for (std::size_t k = 0; k < got.size(); ++k) {
+              if (!movable(k)) continue;
+              auto& w = chart.words[next + got[k].offset];
+              if (pauseBefore(k)) w.startSec = std::clamp(ps[k], ch.startSec, ch.endSec);
+              if (k + 1 == got.size() || pauseBefore(k + 1)) w.endSec = std::clamp(pe[k], ch.startSec, ch.endSec);
+              w.endSec = std::max(w.endSec, w.startSec);
+            }
+          }
+          if (haveMeans) {
+            // Inner boundaries (no pause between the words) toward their posterior mean: the
+            // word pass's boundary and the mean of the end of one word and the start of the next
+            // (equal unless the posterior sees some chance of a pause between them).
+            for (std::size_t k = 1; k < got.size(); ++k) {
+              if (pauseBefore(k) || !movable(k - 1) || !movable(k)) continue;
+              auto& a = chart.words[next + got[k - 1].offset];
+              auto& b = chart.words[next + got[k].offset];
+              const double mean = 0.5 * (meanSec[lastPhone[k - 1]].second + meanSec[firstPhone[k]].first);
+              const double at = toMean(0.5 * (a.endSec + b.startSec), mean);
+              a.endSec = b.startSec = std::clamp(at, a.startSec, b.endSec);
+            }
           }
           for (std::size_t k = 1; k < got.size(); ++k) {  // one edge moved, the other not
             auto& a = chart.words[next + got[k - 1].offset];
@@ -918,6 +952,7 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
             if (phonesOk) {
               p.startSec = p0 + phs[j].startFrame * kPsFrameSec + options_.boundaryOffsetSec;
               p.endSec = p0 + (phs[j].endFrame + 1) * kPsFrameSec + options_.boundaryOffsetSec;
+              if (haveMeans) p.endSec = toMean(p.endSec, meanSec[j].second);
               p.confidence = detail::confidenceFromScore(phs[j].acousticLn,
                                                          phs[j].endFrame - phs[j].startFrame + 1);
             } else {
@@ -940,6 +975,7 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
           }
           chart.phones.insert(chart.phones.end(), wp.begin(), wp.end());
         }
+        placeLeftOut();
       }
       next += consumed;
       chunkStart = last ? span.endSec : chart.words[next - 1].endSec;
@@ -1035,6 +1071,8 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
                      "); check that this is the script of this recording (if it is, the speech "
                      "may be too noisy for the acoustic model: try --aligner energy)");
   }
+  // Posterior means are not on the decoder's frame grid: round to what the files hold.
+  core::roundTimesToMicrosecond(chart);
   return chart;
 }
 

@@ -2,6 +2,8 @@
 #include "phone_viterbi.hpp"
 
 #include <algorithm>
+#include <array>
+#include <cmath>
 #include <cstdint>
 #include <limits>
 
@@ -22,8 +24,157 @@ struct Inst {
   float enterLn = 0.0f;
   bool start = false;
   bool final = false;
+  int lo = std::numeric_limits<int>::min(), hi = std::numeric_limits<int>::max();  ///< frames it may occupy (inclusive)
+  /// Its segment in path order: the gap before word k is base[k], the word's phone i base[k]+1+i.
+  int seg = 0;
+  int gapBefore = -1;  ///< for a gap: the word it precedes (K: after the last)
   std::vector<int> preds;  ///< instances whose exit enters this one
 };
+
+
+/// Forward-backward over the same graph with the emission log-likelihoods scaled by `kappa`
+/// (linear domain, every frame's forward and backward vectors rescaled to a maximum of 1).
+/// Returns, per segment in path order (segment j: see Inst::seg), the expected number of
+/// frames up to and including it, i.e. the posterior mean of the boundary after it, or an
+/// empty vector when the scaled probabilities underflow somewhere.
+std::vector<double> meanBoundaries(const std::vector<Inst>& inst, const PsScores& scores, int first,
+                                   std::size_t T, double kappa, int segments) {
+  const std::size_t N = inst.size(), S = N * 3;
+  // The instances each frame may hold (a word's band, the gaps next to it): a few dozen of
+  // the chunk's hundreds, so every loop below runs over these only.
+  std::vector<std::vector<std::size_t>> active(T);
+  for (std::size_t v = 0; v < N; ++v) {
+    const auto lo = std::size_t(std::max(inst[v].lo, 0));
+    const auto hi = std::size_t(std::min<long long>(inst[v].hi, (long long)T - 1));
+    for (std::size_t t = lo; t <= hi && t < T; ++t) active[t].push_back(v);
+  }
+  auto on = [&](std::size_t v, std::size_t t) { return int(t) >= inst[v].lo && int(t) <= inst[v].hi; };
+  std::vector<std::vector<int>> succ(N);
+  for (std::size_t v = 0; v < N; ++v)
+    for (int u : inst[v].preds) succ[std::size_t(u)].push_back(int(v));
+  std::vector<std::array<std::array<double, 4>, 3>> P(N);
+  std::vector<double> enter(N);
+  for (std::size_t v = 0; v < N; ++v) {
+    for (std::size_t i = 0; i < 3; ++i)
+      for (std::size_t j = 0; j < 4; ++j) P[v][i][j] = std::exp(double((*inst[v].tp)[i][j]));
+    enter[v] = std::exp(double(inst[v].enterLn));
+  }
+  // One frame's scaled emission likelihoods on its active states, relative to the best of
+  // them (in double: far below the best is still not zero). A senone the decoder did not score
+  // counts as the worst scored one among them, as for the phone scores in alignPhones: its
+  // search cost would leave nothing of a path through it in range.
+  std::vector<double> E(S, 0.0);
+  auto emissions = [&](std::size_t t) {
+    const std::int16_t* row = scores.frame(first + int(t));
+    std::int16_t best = PsScores::kUnscored, worst = 0;
+    for (std::size_t v : active[t])
+      for (std::size_t s = 0; s < 3; ++s) {
+        const std::int16_t x = row[inst[v].sen[s]];
+        if (x == PsScores::kUnscored) continue;
+        best = std::min(best, x);
+        worst = std::max(worst, x);
+      }
+    const double unit = -kappa * scores.unitLn;  // score units are negated log-likelihoods
+    for (std::size_t v : active[t])
+      for (std::size_t s = 0; s < 3; ++s) {
+        const std::int16_t x = row[inst[v].sen[s]];
+        E[v * 3 + s] = std::exp(unit * double((x == PsScores::kUnscored ? worst : x) - (best == PsScores::kUnscored ? worst : best)));
+      }
+  };
+  auto rescale = [&](double* x, std::size_t t) {
+    double m = 0;
+    for (std::size_t v : active[t])
+      for (std::size_t s = 0; s < 3; ++s) m = std::max(m, x[v * 3 + s]);
+    if (!(m > 0) || !std::isfinite(m)) return false;
+    for (std::size_t v : active[t])
+      for (std::size_t s = 0; s < 3; ++s) x[v * 3 + s] /= m;
+    return true;
+  };
+  // Forward over two full-size vectors; A keeps each frame's values on its active states, in
+  // the order of active[t], for the backward pass. A state's frames are one interval, so an
+  // entry of fa off frame t-1's states is either still zero (its interval has not begun) or
+  // never read again (it has ended).
+  std::vector<std::size_t> offset(T + 1, 0);
+  for (std::size_t t = 0; t < T; ++t) offset[t + 1] = offset[t] + 3 * active[t].size();
+  std::vector<double> A(offset[T]), ex(N, 0.0), fa(S, 0.0), fb(S, 0.0);
+  auto keep = [&](const double* x, std::size_t t) {
+    double* dst = A.data() + offset[t];
+    for (std::size_t v : active[t])
+      for (std::size_t s = 0; s < 3; ++s) *dst++ = x[v * 3 + s];
+  };
+  emissions(0);
+  for (std::size_t v : active[0])
+    if (inst[v].start) fa[v * 3] = enter[v] * E[v * 3];
+  if (!rescale(fa.data(), 0)) return {};
+  keep(fa.data(), 0);
+  for (std::size_t t = 1; t < T; ++t) {
+    const double* a = fa.data();
+    double* b = fb.data();
+    for (std::size_t u : active[t - 1])
+      ex[u] = a[u * 3] * P[u][0][3] + a[u * 3 + 1] * P[u][1][3] + a[u * 3 + 2] * P[u][2][3];
+    emissions(t);
+    for (std::size_t v : active[t]) {
+      double in0 = 0;
+      for (int u : inst[v].preds)
+        if (on(std::size_t(u), t - 1)) in0 += ex[std::size_t(u)];
+      const double* av = a + v * 3;
+      const auto& p = P[v];
+      b[v * 3] = (enter[v] * in0 + av[0] * p[0][0]) * E[v * 3];
+      b[v * 3 + 1] = (av[0] * p[0][1] + av[1] * p[1][1]) * E[v * 3 + 1];
+      b[v * 3 + 2] = (av[0] * p[0][2] + av[1] * p[1][2] + av[2] * p[2][2]) * E[v * 3 + 2];
+    }
+    if (!rescale(b, t)) return {};
+    keep(b, t);
+    std::swap(fa, fb);
+  }
+  // Backward, summing each frame's state posteriors by segment. beta, w and ex hold stale
+  // values off the current frame's active states; those are never read.
+  const auto nSeg = std::size_t(segments);
+  std::vector<double> occ(T * nSeg, 0.0);
+  std::vector<double> beta(S, 0.0), prev(S, 0.0), w(S, 0.0);
+  for (std::size_t v : active[T - 1])
+    if (inst[v].final)
+      for (std::size_t s = 0; s < 3; ++s) beta[v * 3 + s] = P[v][s][3];
+  if (!rescale(beta.data(), T - 1)) return {};
+  for (std::size_t t = T; t-- > 0;) {
+    const double* a = A.data() + offset[t];  // in the order of active[t]
+    double z = 0;
+    for (std::size_t i = 0; i < active[t].size(); ++i)
+      for (std::size_t s = 0; s < 3; ++s) z += a[i * 3 + s] * beta[active[t][i] * 3 + s];
+    if (!(z > 0) || !std::isfinite(z)) return {};
+    double* o = occ.data() + t * nSeg;
+    for (std::size_t i = 0; i < active[t].size(); ++i) {
+      const std::size_t v = active[t][i];
+      const double g = a[i * 3] * beta[v * 3] + a[i * 3 + 1] * beta[v * 3 + 1] + a[i * 3 + 2] * beta[v * 3 + 2];
+      o[std::size_t(inst[v].seg)] += g / z;
+    }
+    if (t == 0) break;
+    emissions(t);
+    for (std::size_t v : active[t])
+      for (std::size_t s = 0; s < 3; ++s) w[v * 3 + s] = beta[v * 3 + s] * E[v * 3 + s];
+    for (std::size_t u : active[t - 1]) {
+      double out = 0;
+      for (int v : succ[u])
+        if (on(std::size_t(v), t)) out += enter[std::size_t(v)] * w[std::size_t(v) * 3];
+      const bool here = on(u, t);
+      const double w0 = here ? w[u * 3] : 0, w1 = here ? w[u * 3 + 1] : 0, w2 = here ? w[u * 3 + 2] : 0;
+      const auto& p = P[u];
+      prev[u * 3] = p[0][3] * out + p[0][0] * w0 + p[0][1] * w1 + p[0][2] * w2;
+      prev[u * 3 + 1] = p[1][3] * out + p[1][1] * w1 + p[1][2] * w2;
+      prev[u * 3 + 2] = p[2][3] * out + p[2][2] * w2;
+    }
+    if (!rescale(prev.data(), t - 1)) return {};
+    std::swap(beta, prev);
+  }
+  // The boundary after segment j lies after the frames whose segment is j or earlier: its
+  // posterior mean is the sum over frames of that probability.
+  std::vector<double> bound(nSeg, 0.0);
+  for (std::size_t t = 0; t < T; ++t) {
+    double c = 0;
+    for (std::size_t j = 0; j < nSeg; ++j) bound[j] += (c += occ[t * nSeg + j]);
+  }
+  return bound;
+}
 
 }  // namespace
 
@@ -44,12 +195,9 @@ std::vector<AlignedPhone> alignPhones(const PsModel& model, const PsScores& scor
     totalPhones += w.size();
   }
   if (std::size_t(count) < 3 * totalPhones) return none;
+  std::vector<int> base(words.size() + 1, 0);  // segment order of the gap before each word
+  for (std::size_t k = 0; k < words.size(); ++k) base[k + 1] = base[k] + 1 + int(words[k].size());
   if (!options.wordFrames.empty() && options.wordFrames.size() != words.size()) return none;
-  auto allowed = [&](int word, std::size_t t) {
-    if (word < 0 || options.wordFrames.empty()) return true;
-    const auto& r = options.wordFrames[std::size_t(word)];
-    return int(t) >= r.first && int(t) <= r.second;
-  };
 
   const int sil = model.silence();
   const int noise = model.ciPhone("+NSN+");
@@ -61,17 +209,19 @@ std::vector<AlignedPhone> alignPhones(const PsModel& model, const PsScores& scor
     v.word = word;
     v.phone = phone;
     v.enterLn = enter;
+    v.seg = word >= 0 ? base[std::size_t(word)] + 1 + phone : 0;
     inst.push_back(std::move(v));
     return int(inst.size()) - 1;
   };
   const auto gapEnter = float(options.gapEnterLn);
-  auto addGaps = [&]() {
+  auto addGaps = [&](int seg) {
     std::vector<int> g;
     g.push_back(add(sil, -1, -1, gapEnter));
     if (noise >= 0) g.push_back(add(noise, -1, -1, gapEnter));
     for (int a : g)
       for (int b : g)
         if (a != b) inst[std::size_t(b)].preds.push_back(a);
+    for (int a : g) inst[std::size_t(a)].seg = base[std::size_t(seg)], inst[std::size_t(a)].gapBefore = seg;
     return g;
   };
   auto link = [&](const std::vector<int>& from, const std::vector<int>& to) {
@@ -119,7 +269,7 @@ std::vector<AlignedPhone> alignPhones(const PsModel& model, const PsScores& scor
     }
   }
   {
-    const auto g0 = addGaps();
+    const auto g0 = addGaps(0);
     for (int g : g0) inst[std::size_t(g)].start = true;
     for (int e : entryS[0]) inst[std::size_t(e)].start = true;
     link(g0, entryS[0]);
@@ -137,16 +287,33 @@ std::vector<AlignedPhone> alignPhones(const PsModel& model, const PsScores& scor
     const auto exits = both(exitN[std::size_t(k)], exitS[std::size_t(k)]);
     const auto entries = both(entryP[std::size_t(k + 1)], entryS[std::size_t(k + 1)]);
     link(exits, entries);
-    const auto g = addGaps();
+    const auto g = addGaps(k + 1);
     link(exits, g);
     link(g, entries);
   }
   {
-    const auto gK = addGaps();
+    const auto gK = addGaps(K);
     link(both(exitN[std::size_t(K - 1)], exitS[std::size_t(K - 1)]), gK);
     for (int g : gK) inst[std::size_t(g)].final = true;
     for (int e : exitS[std::size_t(K - 1)]) inst[std::size_t(e)].final = true;
   }
+
+  // Frames each instance may occupy: a word's band; a gap between words k-1 and k lies after
+  // the start of k-1's band and before the end of k's (no path reaches it elsewhere, so this
+  // only saves work).
+  if (!options.wordFrames.empty()) {
+    for (auto& in : inst) {
+      if (in.word >= 0) {
+        in.lo = options.wordFrames[std::size_t(in.word)].first;
+        in.hi = options.wordFrames[std::size_t(in.word)].second;
+      } else {
+        const int k = in.gapBefore;
+        in.lo = k > 0 ? options.wordFrames[std::size_t(k - 1)].first : std::numeric_limits<int>::min();
+        in.hi = k < K ? options.wordFrames[std::size_t(k)].second : std::numeric_limits<int>::max();
+      }
+    }
+  }
+  auto allowed = [&](std::size_t v, std::size_t t) { return int(t) >= inst[v].lo && int(t) <= inst[v].hi; };
 
   // Viterbi over states (instance * 3 + state), backpointers per frame.
   const std::size_t S = inst.size() * 3;
@@ -160,7 +327,7 @@ std::vector<AlignedPhone> alignPhones(const PsModel& model, const PsScores& scor
     return -float(double(scores.frame(first + int(t))[sen]) * scores.unitLn);
   };
   for (std::size_t v = 0; v < inst.size(); ++v) {
-    if (inst[v].start && allowed(inst[v].word, 0)) cur[v * 3] = inst[v].enterLn + emit(0, inst[v].sen[0]);
+    if (inst[v].start && allowed(v, 0)) cur[v * 3] = inst[v].enterLn + emit(0, inst[v].sen[0]);
   }
   for (std::size_t t = 1; t < T; ++t) {
     for (std::size_t u = 0; u < inst.size(); ++u) {
@@ -178,7 +345,7 @@ std::vector<AlignedPhone> alignPhones(const PsModel& model, const PsScores& scor
     for (std::size_t v = 0; v < inst.size(); ++v) {
       const auto& in = inst[v];
       const auto& tp = *in.tp;
-      if (!allowed(in.word, t)) {
+      if (!allowed(v, t)) {
         for (int s = 0; s < 3; ++s) nxt[v * 3 + std::size_t(s)] = kNone;
         continue;
       }
@@ -252,14 +419,27 @@ std::vector<AlignedPhone> alignPhones(const PsModel& model, const PsScores& scor
     }
     if (v != curInst) {
       curInst = v;
-      if (in.word >= 0) out.push_back({int(t), int(t), 0.0});
+      if (in.word >= 0) out.push_back({int(t), int(t), 0.0, double(t), double(t)});
     }
     if (in.word >= 0) {
       out.back().endFrame = int(t);
+      out.back().meanEnd = double(t + 1);
       out.back().acousticLn += gain;
     }
   }
   if (out.size() != totalPhones) return none;
+  if (options.posteriorScale > 0) {
+    const auto bound = meanBoundaries(inst, scores, first, T, options.posteriorScale, base.back() + 1);
+    if (!bound.empty()) {
+      std::size_t q = 0;
+      for (std::size_t k = 0; k < words.size(); ++k)
+        for (std::size_t i = 0; i < words[k].size(); ++i, ++q) {
+          const auto j = std::size_t(base[k]) + 1 + i;  // this phone's segment
+          out[q].meanStart = bound[j - 1];
+          out[q].meanEnd = bound[j];
+        }
+    }
+  }
   return out;
 }
 

@@ -30,12 +30,22 @@ struct ViterbiOptions {
   /// empty: anywhere. Keeps the alignment next to the word pass's path, whose scores are the
   /// only ones there are.
   std::vector<std::pair<int, int>> wordFrames;
+  /// When > 0, each phone also gets the posterior means of its boundaries (AlignedPhone::
+  /// meanStart, meanEnd) from a forward-backward pass over the same graph with the emission
+  /// log-likelihoods scaled by this factor (< 1 widens the posteriors: GMM likelihoods are
+  /// overconfident frame by frame). Measured in docs/acoustic-aligner.md, eighth round.
+  double posteriorScale = 0.0;
 };
 
 struct AlignedPhone {
   int startFrame = 0;    ///< first frame, relative to the aligned range
   int endFrame = 0;      ///< last frame, inclusive
   double acousticLn = 0; ///< summed emission log-likelihood (natural log, frame-normalised)
+  /// Posterior means of the start frame and of the exclusive end frame (fractional, relative
+  /// to the aligned range); startFrame and endFrame + 1 without ViterbiOptions::posteriorScale
+  /// or where the scaled probabilities underflow.
+  double meanStart = 0;
+  double meanEnd = 0;
 };
 
 /// Aligns `words` (CI phone ids per word, in order) on frames [first, first + count) of

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "speaku2/core/text.hpp"
+#include "text_lines.hpp"
 
 namespace speaku2::core {
 
@@ -75,6 +76,17 @@ std::optional<std::string> canonicalEmotion(std::string_view tag) {
     if (e == lower) return lower == "none" ? std::string() : lower;
   }
   return std::nullopt;
+}
+
+void roundTimesToMicrosecond(TimingChart& chart) {
+  for (auto& w : chart.words) {
+    w.startSec = detail::roundToMicrosecond(w.startSec);
+    w.endSec = detail::roundToMicrosecond(w.endSec);
+  }
+  for (auto& p : chart.phones) {
+    p.startSec = detail::roundToMicrosecond(p.startSec);
+    p.endSec = detail::roundToMicrosecond(p.endSec);
+  }
 }
 
 }  // namespace speaku2::core

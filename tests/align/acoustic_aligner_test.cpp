@@ -563,6 +563,55 @@ TEST(AcousticAligner, PauseEdgesFromThePhonePathLeaveInnerBoundariesAlone) {
   EXPECT_GT(inner, words / 2);
 }
 
+/// Mean absolute error (ms) of the chart's word starts and ends against the bundled labels.
+double meanWordErrorMs(const core::TimingChart& chart, const std::string& stem) {
+  const auto labels = readLabels(testAudio(stem + ".words.tsv"));
+  EXPECT_EQ(labels.size(), chart.words.size());
+  double sum = 0.0;
+  for (std::size_t i = 0; i < labels.size() && i < chart.words.size(); ++i)
+    sum += std::abs(chart.words[i].startSec - labels[i].startSec) + std::abs(chart.words[i].endSec - labels[i].endSec);
+  return sum * 1000.0 / double(2 * labels.size());
+}
+
+TEST(AcousticAligner, InnerBoundariesMoveTowardTheirPosteriorMean) {
+  if (!haveModel()) GTEST_SKIP() << "pocketsphinx-en-us not installed";
+  // Boundaries between touching words and between the phones of a word go half way to their
+  // posterior mean: off the decoder's 10 ms grid, by less than a frame or two, and on these
+  // clips no further from the labels (docs/acoustic-aligner.md, eighth round: lj_ 23.2 -> 22.5 ms).
+  const auto viterbi = alignerWith([](AcousticOptions& o) { o.posteriorWeight = 0.0; });
+  std::size_t moved = 0, inner = 0, phonesMoved = 0;
+  double errViterbi = 0.0, errPosterior = 0.0;
+  for (const std::string stem : {"LJ001-0001", "LJ001-0002", "LJ001-0003"}) {
+    Prepared p = prepare(stem);
+    const auto a = viterbi.align(p.input);
+    const auto b = sharedAligner().align(p.input);
+    expectInvariants(b, p.input.words.size(), 0.0, p.signal.durationSec());
+    ASSERT_EQ(a.words.size(), b.words.size());
+    ASSERT_EQ(a.phones.size(), b.phones.size());
+    for (std::size_t i = 0; i + 1 < a.words.size(); ++i) {
+      if (a.words[i].endSec != a.words[i + 1].startSec) continue;  // a pause
+      ++inner;
+      moved += b.words[i].endSec != a.words[i].endSec;
+      EXPECT_NEAR(b.words[i].endSec, a.words[i].endSec, 0.02) << stem << " " << a.words[i].text;
+      EXPECT_DOUBLE_EQ(b.words[i].endSec, b.words[i + 1].startSec) << "touching words still touch";
+    }
+    for (std::size_t q = 0; q < a.phones.size(); ++q) {
+      phonesMoved += b.phones[q].endSec != a.phones[q].endSec;
+      EXPECT_NEAR(b.phones[q].endSec, a.phones[q].endSec, 0.06) << stem << " phone " << q;
+    }
+    // Every time is a whole number of microseconds, the precision the files are written at.
+    for (const auto& w : b.words)
+      for (double t : {w.startSec, w.endSec}) EXPECT_DOUBLE_EQ(t, std::round(t * 1e6) / 1e6) << w.text;
+    errViterbi += meanWordErrorMs(a, stem);
+    errPosterior += meanWordErrorMs(b, stem);
+  }
+  std::cout << "inner boundaries moved: " << moved << " of " << inner << ", phones " << phonesMoved
+            << "; mean error " << errViterbi / 3 << " ms (Viterbi) -> " << errPosterior / 3 << " ms\n";
+  EXPECT_GT(moved, inner / 2) << "most inner boundaries are not where the Viterbi path put them";
+  EXPECT_GT(phonesMoved, 0u);
+  EXPECT_LE(errPosterior, errViterbi + 1.5);
+}
+
 /// Mean error (ms) of single words re-aligned between neighbours locked at their label times
 /// (every other word of the bundled clips, one at a time), and how many were flagged.
 struct SingleWordSpans {

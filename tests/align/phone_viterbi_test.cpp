@@ -138,6 +138,51 @@ TEST(PhoneViterbi, WordFramesKeepPhonesInsideTheirBand) {
   EXPECT_GE(got[1].endFrame - got[1].startFrame + 1, 3) << "three states, one frame each at least";
 }
 
+TEST(PhoneViterbi, PosteriorMeansFollowTheViterbiPathWhereTheEvidenceIsClear) {
+  if (!haveModel()) GTEST_SKIP() << "pocketsphinx-en-us not installed";
+  const auto& m = model();
+  const auto s = atBetweenSilences();
+  const auto plain = alignPhones(m, s, 0, 40, {{ci("AE"), ci("T")}});
+  ASSERT_EQ(plain.size(), 2u);
+  EXPECT_EQ(plain[0].meanStart, 10.0) << "without posteriorScale, the Viterbi frames";
+  EXPECT_EQ(plain[0].meanEnd, 20.0);
+  ViterbiOptions o;
+  o.posteriorScale = 1.0;
+  const auto got = alignPhones(m, s, 0, 40, {{ci("AE"), ci("T")}}, o);
+  ASSERT_EQ(got.size(), 2u);
+  EXPECT_NEAR(got[0].meanStart, 10.0, 0.05);
+  EXPECT_NEAR(got[0].meanEnd, 20.0, 0.05);
+  EXPECT_NEAR(got[1].meanStart, 20.0, 0.05);
+  EXPECT_NEAR(got[1].meanEnd, 30.0, 0.05);
+  EXPECT_EQ(got[0].startFrame, plain[0].startFrame) << "the path itself does not change";
+  EXPECT_EQ(got[1].endFrame, plain[1].endFrame);
+}
+
+TEST(PhoneViterbi, PosteriorMeanSplitsAFrameThatFitsBothPhones) {
+  if (!haveModel()) GTEST_SKIP() << "pocketsphinx-en-us not installed";
+  const auto& m = model();
+  // Frame 20 fits AE and T alike: the Viterbi path gives it to one of them, the posterior mean
+  // of the AE-T boundary lies between 20 and 21.
+  const auto sil = m.senones(m.silence());
+  const auto ae = m.senones(m.phone(ci("AE"), m.silence(), ci("T"), WordPos::Begin));
+  const auto t = m.senones(m.phone(ci("T"), ci("AE"), m.silence(), WordPos::End));
+  auto s = scoresWith(40, {{{0, 9}, sil}, {{10, 20}, ae}, {{20, 29}, t}, {{30, 39}, sil}});
+  ViterbiOptions o;
+  o.posteriorScale = 1.0;
+  const auto got = alignPhones(m, s, 0, 40, {{ci("AE"), ci("T")}}, o);
+  ASSERT_EQ(got.size(), 2u);
+  EXPECT_TRUE(got[0].endFrame == 19 || got[0].endFrame == 20) << got[0].endFrame;
+  EXPECT_GT(got[0].meanEnd, 20.1);
+  EXPECT_LT(got[0].meanEnd, 20.9);
+  EXPECT_DOUBLE_EQ(got[1].meanStart, got[0].meanEnd) << "phones of a word touch";
+  // A smaller scale widens the posterior but keeps the boundary between the same frames.
+  o.posteriorScale = 0.1;
+  const auto wide = alignPhones(m, s, 0, 40, {{ci("AE"), ci("T")}}, o);
+  ASSERT_EQ(wide.size(), 2u);
+  EXPECT_GT(wide[0].meanEnd, 19.5);
+  EXPECT_LT(wide[0].meanEnd, 21.5);
+}
+
 TEST(PhoneViterbi, NoPathGivesNothing) {
   if (!haveModel()) GTEST_SKIP() << "pocketsphinx-en-us not installed";
   const auto& m = model();

@@ -66,6 +66,16 @@ struct AcousticOptions {
   /// Word starts after and ends before a pause of the phone path take the phone path's times
   /// (needs `phones`). Measured in docs/acoustic-aligner.md: better or equal on every dev set.
   bool edgesFromPhonePass = true;
+  /// Boundaries inside connected speech (between two words with no pause of the phone path,
+  /// and between the phones of a word) are moved this share of the way from the Viterbi
+  /// boundary to its posterior mean (a forward-backward pass over the phone alignment's graph
+  /// with the emission log-likelihoods scaled by posteriorScale; needs phonesFromWordScores).
+  /// The Viterbi path commits to one 10 ms frame; the posterior mean weighs every frame the
+  /// boundary could fall on. Measured in docs/acoustic-aligner.md (eighth round): better or
+  /// equal on every dev set. 0: Viterbi boundaries only.
+  double posteriorWeight = 0.5;
+  /// Scale of the emission log-likelihoods in that pass (1: as scored).
+  double posteriorScale = 0.1;
   /// Chunks shorter than this (seconds; typically the span between two corrected words)
   /// decode with the cepstral mean of the 5 s of audio around them instead of their own, which
   /// a few hundred milliseconds of speech cannot estimate. Measured (docs/acoustic-aligner.md):

@@ -80,6 +80,11 @@ std::optional<WordOverlap> firstOverlap(const std::vector<TimedWord>& words, dou
 std::string describeOverlap(const TimedWord& earlier, const TimedWord& later,
                             std::optional<double> fps = std::nullopt);
 
+/// Rounds every word and phone time of `chart` to the microsecond, the precision every timing
+/// file is written at, so a chart read back from its own files (sync --corrections) holds the
+/// same numbers as the one that wrote them.
+void roundTimesToMicrosecond(TimingChart& chart);
+
 /// Seconds -> frame number at `fps` (frame 0 starts at 0 s), rounded to the nearest frame
 /// (halves away from zero): frame = round(seconds * fps). Precondition: fps > 0.
 int secondsToFrame(double seconds, double fps);
