@@ -1,11 +1,14 @@
 // WAV/AIFF chunk walk for the declared size of the sample data; see data_chunk.hpp.
 // RIFF: Microsoft/IBM "Multimedia Programming Interface and Data Specifications 1.0" (1991);
 // AIFF: Apple "Audio Interchange File Format 1.3" (1989), AIFF-C draft (1991).
+// Ogg: RFC 3533, "The Ogg Encapsulation Format Version 0" (2003), section 6.
 #include "data_chunk.hpp"
 
 #include <algorithm>
 #include <array>
 #include <fstream>
+#include <optional>
+#include <set>
 #include <string>
 
 namespace speaku2::audio::detail {
@@ -86,6 +89,61 @@ std::optional<DataChunk> shortDataChunk(const std::filesystem::path& path, int s
     pos = body + size + (size & 1u);
   }
   return std::nullopt;
+}
+
+std::optional<double> oggCutShortAfterSec(const std::filesystem::path& path, int sampleRateHz) {
+  std::error_code ec;
+  const std::uint64_t fileBytes = std::filesystem::file_size(path, ec);
+  if (ec || sampleRateHz <= 0) return std::nullopt;
+  std::ifstream in(path, std::ios::binary);
+  // Page header: "OggS", version 0, header type flags (0x04: last page of its logical stream),
+  // granule position (8, little-endian; all ones: no packet ends on this page), serial
+  // number (4), page sequence (4), CRC (4), page segments (1), then that many lacing values,
+  // whose sum is the body's size.
+  constexpr std::uint64_t kHeaderBytes = 27;
+  constexpr unsigned char kEndOfStream = 0x04;
+  constexpr std::uint64_t kNoGranule = ~std::uint64_t(0);
+  std::set<std::uint32_t> open;
+  std::uint64_t pos = 0, granule = 0;
+  double rate = sampleRateHz;
+  bool cut = false;
+  while (pos < fileBytes) {
+    std::array<unsigned char, kHeaderBytes> h{};
+    if (pos + kHeaderBytes > fileBytes) {  // a header cut in two
+      cut = pos > 0;
+      break;
+    }
+    in.seekg(std::streamoff(pos));
+    if (!in.read(reinterpret_cast<char*>(h.data()), h.size())) return std::nullopt;
+    if (std::string(reinterpret_cast<const char*>(h.data()), 4) != "OggS" || h[4] != 0) return std::nullopt;
+    std::array<unsigned char, 255> lacing{};
+    const std::size_t segments = h[26];
+    if (pos + kHeaderBytes + segments > fileBytes) {
+      cut = true;
+      break;
+    }
+    if (!in.read(reinterpret_cast<char*>(lacing.data()), std::streamsize(segments))) return std::nullopt;
+    std::uint64_t body = 0;
+    for (std::size_t i = 0; i < segments; ++i) body += lacing[i];
+    const std::uint64_t end = pos + kHeaderBytes + segments + body;
+    if (end > fileBytes) {  // the page's body is cut
+      cut = true;
+      break;
+    }
+    if (pos == 0) {  // the first packet says the codec: Opus counts granules at 48 kHz
+      std::array<char, 8> id{};
+      if (in.read(id.data(), id.size()) && std::string(id.data(), id.size()) == "OpusHead") rate = 48000.0;
+    }
+    std::uint64_t g = 0;
+    for (int i = 7; i >= 0; --i) g = g << 8 | h[6 + std::size_t(i)];
+    if (g != kNoGranule) granule = std::max(granule, g);
+    const std::uint32_t serial = u32(h.data() + 14, false);
+    if (h[5] & kEndOfStream) open.erase(serial);
+    else open.insert(serial);
+    pos = end;
+  }
+  if (!cut && open.empty()) return std::nullopt;
+  return double(granule) / rate;
 }
 
 }  // namespace speaku2::audio::detail

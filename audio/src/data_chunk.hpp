@@ -1,5 +1,6 @@
 #pragma once
-// What a WAV or AIFF header declares about its sample data, read from the file's own bytes:
+// What a WAV or AIFF header declares about its sample data (and whether an Ogg file holds the
+// end of its streams), read from the file's own bytes:
 // libsndfile clamps a data chunk that runs past the end of the file to the bytes that are
 // there (a copy cut short reads as a shorter, valid recording), so only the header can say
 // that samples are missing.
@@ -28,6 +29,16 @@ struct DataChunk {
 /// `sampleRateHz` is the file's rate as libsndfile read it (used for AIFF, whose header stores
 /// it as an 80-bit float). Reads only the chunk headers and the format chunk.
 std::optional<DataChunk> shortDataChunk(const std::filesystem::path& path, int sampleRateHz);
+
+/// When the Ogg file at `path` (Vorbis, Opus, FLAC in Ogg) stops before the end of its
+/// streams (a page that runs past the end of the file, or a logical stream without its
+/// end-of-stream page: a copy cut short at a page boundary), the seconds of audio its complete
+/// pages hold (the last granule position, at 48 kHz for Opus and at `sampleRateHz` otherwise);
+/// nullopt when the file is complete, is another format, or its pages do not parse from the
+/// start (libsndfile reports that). libsndfile reads a cut Ogg file as a shorter recording (or
+/// cannot tell its length): Ogg has no header that declares it. Reads only the 27-byte page
+/// headers, their segment tables and the first packet's first bytes (RFC 3533).
+std::optional<double> oggCutShortAfterSec(const std::filesystem::path& path, int sampleRateHz);
 
 /// Declared sizes from here up are a streaming writer's "length unknown", not a length: 2^31
 /// minus 16 MiB, below sox's 0x7ffff000 and above any dialogue recording (3 h of 48 kHz

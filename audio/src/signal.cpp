@@ -111,6 +111,13 @@ SndfilePtr openChecked(const std::filesystem::path& path, SF_INFO& info) {
       cut && cut->declaredSec() - cut->presentSec() > kCutShortToleranceSec) {
     throw cutShort(path, cut->declaredSec(), cut->presentSec());
   }
+  if ((info.format & SF_FORMAT_TYPEMASK) == SF_FORMAT_OGG) {
+    if (const auto after = detail::oggCutShortAfterSec(path, info.samplerate)) {
+      throw InputError("audio: " + path.string() + ": the file is cut short: its Ogg stream stops " +
+                       "before its last page, after " + core::fixedDecimals(*after, 2) +
+                       " s; re-export or copy the file again");
+    }
+  }
   if (info.frames <= 0) {
     throw InputError("audio: " + path.string() +
                      ": contains no samples (0 frames); record or export the dialogue again");

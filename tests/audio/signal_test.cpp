@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdint>
 #include <fstream>
+#include <iterator>
 #include <numbers>
 
 #include "fixtures.hpp"
@@ -302,6 +303,46 @@ INSTANTIATE_TEST_SUITE_P(
                       CutCase{"aiff_16", SF_FORMAT_AIFF | SF_FORMAT_PCM_16, "aiff", 2},
                       CutCase{"flac_16", SF_FORMAT_FLAC | SF_FORMAT_PCM_16, "flac", 0}),
     [](const auto& tp) { return std::string(tp.param.name); });
+
+/// The byte offsets where the Ogg file's pages start (each "OggS" capture pattern, RFC 3533).
+std::vector<std::uintmax_t> oggPageStarts(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::vector<std::uintmax_t> starts;
+  for (auto p = bytes.find("OggS"); p != std::string::npos; p = bytes.find("OggS", p + 1)) starts.push_back(p);
+  return starts;
+}
+
+class OggCutShortTest : public ::testing::TestWithParam<int> {};
+
+// Ogg has no header that declares the length: a copy cut short reads as a shorter recording
+// unless the pages say the stream did not end (a page cut in two, or no end-of-stream page).
+TEST_P(OggCutShortTest, ACopyCutShortSaysSoAndTheWholeFileReads) {
+  TempDir dir("cutogg");
+  const auto path = dir / "take.ogg";
+  constexpr int kRateHz = 16000;
+  test::writeMono(path, test::noise(4 * kRateHz, 0.2, 7), kRateHz, GetParam());  // 4 s
+  const Signal whole = loadAudio(path, kRateHz);
+  EXPECT_NEAR(whole.durationSec(), 4.0, 0.05);
+  const auto pages = oggPageStarts(path);
+  ASSERT_GE(pages.size(), 4u);
+  const auto bytes = std::filesystem::file_size(path);
+  // Cut in the middle of a page, then exactly where a page starts (every page before it whole).
+  for (const std::uintmax_t size : {bytes / 2, pages[pages.size() / 2]}) {
+    std::filesystem::copy_file(path, dir / "cut.ogg", std::filesystem::copy_options::overwrite_existing);
+    std::filesystem::resize_file(dir / "cut.ogg", size);
+    const std::string m = messageOf(dir / "cut.ogg");
+    EXPECT_NE(m.find((dir / "cut.ogg").string() + ": the file is cut short: its Ogg stream stops before its last page, after "),
+              std::string::npos) << size << ": " << m;
+    EXPECT_NE(m.find(" s; re-export or copy the file again"), std::string::npos) << m;
+    EXPECT_EQ(m.find("after 0.00 s"), std::string::npos) << "the complete pages hold audio: " << m;
+    EXPECT_THROW(probeAudio(dir / "cut.ogg"), InputError);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Codecs, OggCutShortTest,
+                         ::testing::Values(SF_FORMAT_OGG | SF_FORMAT_VORBIS, SF_FORMAT_OGG | SF_FORMAT_OPUS),
+                         [](const auto& tp) { return std::string((tp.param & SF_FORMAT_SUBMASK) == SF_FORMAT_OPUS ? "opus" : "vorbis"); });
 
 /// Overwrites 4 little-endian bytes at `offset`.
 void patchLe32(const std::filesystem::path& path, std::streamoff offset, std::uint32_t value) {
