@@ -160,6 +160,14 @@ VisemeSchema loadSchema(std::string_view nameOrPath) {
   if (std::filesystem::is_regular_file(path, ec)) {
     return parseSchema(readTextFile(path), path.stem().string(), path.string());
   }
+  // A value that looks like a path is a file that is missing (bad input), not an unknown name
+  // (bad command line).
+  if (nameOrPath.find_first_of("/\\") != std::string_view::npos || path.has_extension()) {
+    throw InputError("schema: " + path.string() +
+                     (std::filesystem::is_directory(path, ec) ? ": is a folder, not a schema file"
+                                                              : ": no such file") +
+                     "; check the path, or give a built-in schema (" + joinNames(builtinSchemaNames()) + ")");
+  }
   throw InvalidArgument("schema: unknown schema '" + std::string(nameOrPath) +
                         "': not a built-in one (" + joinNames(builtinSchemaNames()) +
                         "; aliases 10, 16, rhubarb, meta) and no such file");

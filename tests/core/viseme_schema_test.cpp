@@ -103,6 +103,25 @@ TEST(VisemeSchema, UnknownNameListsBuiltins) {
   }
 }
 
+TEST(VisemeSchema, MissingSchemaFileIsBadInputNamingThePath) {
+  // A value that looks like a path is a file the user meant: missing, it is bad input (exit 1),
+  // not an unknown name (exit 2).
+  const auto dir = std::filesystem::temp_directory_path();
+  for (const std::string& v : {(dir / "no-such-schema-speaku2.tsv").string(), std::string("rig/mouth"),
+                              std::string("mouth.tsv"), dir.string()}) {
+    try {
+      loadSchema(v);
+      ADD_FAILURE() << v;
+    } catch (const InvalidArgument& e) {
+      ADD_FAILURE() << v << ": " << e.what();
+    } catch (const InputError& e) {
+      EXPECT_THAT(e.what(), HasSubstr("schema: " + v + ": "));
+      EXPECT_THAT(e.what(), HasSubstr(v == dir.string() ? "is a folder" : "no such file"));
+      EXPECT_THAT(e.what(), HasSubstr("check the path"));
+    }
+  }
+}
+
 /// A complete two-group schema text with `extra` lines appended.
 std::string tinySchema(const std::string& extra = "") {
   std::string all;
