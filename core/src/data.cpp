@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "speaku2/core/error.hpp"
+#include "speaku2/core/text.hpp"
 
 namespace speaku2::core {
 
@@ -40,7 +41,9 @@ std::string readTextFile(const std::filesystem::path& path) {
   std::ostringstream ss;
   ss << in.rdbuf();
   if (in.bad()) throw InputError(path.string() + ": read error");
-  return ss.str();
+  // Every text the user gives (scripts, charts, lexicons, manifests, schemas) may come from
+  // Windows Notepad's "Unicode" (UTF-16 with a byte order mark) or with a UTF-8 one.
+  return utf8FromFileBytes(ss.str(), path.string(), "save it as UTF-8 text");
 }
 
 void writeFileAtomically(const std::filesystem::path& requested, std::string_view content) {

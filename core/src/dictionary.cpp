@@ -10,6 +10,7 @@
 
 #include "speaku2/core/data.hpp"
 #include "speaku2/core/error.hpp"
+#include "speaku2/core/text.hpp"
 #include "text_lines.hpp"
 
 namespace speaku2::core {
@@ -97,7 +98,7 @@ std::string readWholeFile(const std::filesystem::path& path) {
   std::string text(size, '\0');
   const std::size_t got = std::fread(text.data(), 1, size, f.get());
   text.resize(got);
-  return text;
+  return utf8FromFileBytes(text, path.string(), "save it as UTF-8 text");  // as readTextFile
 }
 
 }  // namespace

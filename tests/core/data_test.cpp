@@ -1,4 +1,4 @@
-// Writing outputs: atomically into files, through symbolic links to the file they point to,
+// Reading text inputs as UTF-8; writing outputs: atomically into files, through symbolic links to the file they point to,
 // and as they are into devices and pipes (a user's --words /dev/null must not replace the
 // device with a regular file, which breaks every program on the machine that writes there).
 #include "speaku2/core/data.hpp"
@@ -13,6 +13,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <utility>
 
 #include "speaku2/core/error.hpp"
 
@@ -94,6 +95,32 @@ TEST_F(WriteFileAtomically, AFolderIsAnInputErrorNamingIt) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find(dir_.string()), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("is a folder"), std::string::npos) << e.what();
+  }
+}
+
+// Reading: every text input (manifest, lexicon, chart, schema) may be Notepad's "Unicode".
+using ReadTextFile = WriteFileAtomically;  // the same scratch folder
+
+TEST_F(ReadTextFile, Utf16AndAUtf8ByteOrderMarkReadAsUtf8) {
+  const std::string want = "caf\xc3\xa9\tK AE F EY\n";  // "café<TAB>K AE F EY"
+  const std::string utf16le = std::string("\xff\xfe", 2) + std::string("c\0a\0f\0\xe9\0\t\0K\0 \0A\0E\0 \0F\0 \0E\0Y\0\n\0", 30);
+  std::string utf16be = "\xfe\xff";
+  for (std::size_t i = 2; i < utf16le.size(); i += 2) utf16be += std::string{utf16le[i + 1], utf16le[i]};
+  for (const auto& [name, bytes] : {std::pair<std::string, std::string>{"le.tsv", utf16le},
+                                    {"be.tsv", utf16be},
+                                    {"bom8.tsv", "\xef\xbb\xbf" + want},
+                                    {"plain.tsv", want}}) {
+    std::ofstream(dir_ / name, std::ios::binary) << bytes;
+    EXPECT_EQ(readTextFile(dir_ / name), want) << name;
+  }
+  std::ofstream(dir_ / "odd.tsv", std::ios::binary) << std::string("\xff\xfe" "a", 3);
+  try {
+    readTextFile(dir_ / "odd.tsv");
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find((dir_ / "odd.tsv").string() + ": UTF-16 file has an odd number of bytes"),
+              std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("save it as UTF-8"), std::string::npos) << e.what();
   }
 }
 

@@ -24,7 +24,8 @@ std::optional<std::string_view> embeddedData(std::string_view relativePath);
 /// Relative paths of embedded files that start with `prefix` ("schemas/"), sorted.
 std::vector<std::string> embeddedDataList(std::string_view prefix);
 
-/// Reads a whole text file. Throws InputError naming `path` if it cannot be opened or read.
+/// Reads a whole text file as UTF-8 (utf8FromFileBytes: a UTF-8 byte order mark dropped, UTF-16
+/// with one converted). Throws InputError naming `path` if it cannot be opened or read.
 std::string readTextFile(const std::filesystem::path& path);
 
 /// Writes `content` to `path` atomically: a temporary file in the same folder, flushed, then
