@@ -110,6 +110,10 @@ constexpr double kEdgeSilenceTrimMinSec = 1.0;
 /// words, and names this many of the flagged ones.
 constexpr std::size_t kMismatchMinWords = 5;
 constexpr std::size_t kMismatchListed = 3;
+/// The squeezed-script error (AcousticOptions::squeezedErrorShare): phones this short count
+/// as squeezed (the model's minimum is 30 ms), and it needs this many phones.
+constexpr double kSqueezedPhoneSec = 0.0405;
+constexpr std::size_t kSqueezedMinPhones = 20;
 
 std::string fmt(double v, int decimals = 2) {
   std::ostringstream os;
@@ -1053,6 +1057,29 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
     ++aligned;
     misfit[i] = w.flagged && (lowConfidence || !nextToUnscripted[i]);
     misfits += misfit[i];
+  }
+  if (const double sq = options_.squeezedErrorShare; sq > 0.0 && sq <= 1.0 && input.locks.empty()) {
+    // A script longer than the recording holds: the decoder fits every word in anyway, its
+    // phones at the model's minimum (few are flagged: each fits its frames well enough).
+    std::size_t phones = 0, squeezed = 0;
+    double spoken = 0.0;
+    for (const auto& p : chart.phones) {
+      // Words of the energy fallback count too: a chunk the decoder could not match at all is
+      // where a script too long for the recording usually ends up.
+      if (p.wordIndex < 0 || chart.words[std::size_t(p.wordIndex)].source == core::TimingSource::Locked) continue;
+      ++phones;
+      squeezed += p.endSec - p.startSec <= kSqueezedPhoneSec;
+      spoken += p.endSec - p.startSec;
+    }
+    if (phones >= kSqueezedMinPhones && double(squeezed) >= sq * double(phones)) {
+      throw InputError("acoustic: " + src + ": the script seems longer than the recording: " +
+                       std::to_string(squeezed) + " of " + std::to_string(phones) +
+                       " phones had to be squeezed to the shortest the model allows (" +
+                       fmt(double(phones) / std::max(spoken, 1e-9), 1) +
+                       " phones per second of speech; fast speech has about 15-20); check that "
+                       "the recording is complete and that this is its script (if both are, "
+                       "try --aligner energy)");
+    }
   }
   const double share = options_.mismatchErrorShare;
   if (share > 0.0 && share <= 1.0 && aligned >= kMismatchMinWords &&

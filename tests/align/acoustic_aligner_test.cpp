@@ -246,6 +246,24 @@ AcousticAligner alignerWith(Edit edit) {
 constexpr std::size_t kUmAnd = 7;  // "And" in the script without the "um"
 constexpr double kUmAndStartSec = 4.75;
 
+TEST(AcousticAligner, ScriptLongerThanTheRecordingIsAnError) {
+  if (!haveModel()) GTEST_SKIP() << "pocketsphinx-en-us not installed";
+  // The demo cut to its first 4.45 s (an interrupted copy) with the whole 27-word script: the
+  // words fit in only with most phones at the model's 30 ms minimum, and few are flagged.
+  Prepared p = prepare("demo");
+  p.signal.samples.resize(std::size_t(4.45 * p.signal.sampleRateHz));
+  const std::string m = inputErrorOf(sharedAligner(), p.input);
+  EXPECT_NE(m.find("demo.wav: the script seems longer than the recording: "), std::string::npos) << m;
+  EXPECT_NE(m.find("phones had to be squeezed to the shortest the model allows"), std::string::npos) << m;
+  EXPECT_NE(m.find("check that the recording is complete"), std::string::npos) << m;
+  // Without the rule the same input aligns, with every word crammed in.
+  const auto lax = alignerWith([](AcousticOptions& o) { o.squeezedErrorShare = 0.0; });
+  EXPECT_EQ(lax.align(p.input).words.size(), p.input.words.size());
+  // The whole demo with its script aligns (its phones are not squeezed).
+  Prepared whole = prepare("demo");
+  EXPECT_EQ(sharedAligner().align(whole.input).words.size(), whole.input.words.size());
+}
+
 TEST(AcousticAligner, UnscriptedHesitationIsNotPulledIntoTheNextWord) {
   if (!haveModel()) GTEST_SKIP() << "pocketsphinx-en-us not installed";
   // The script leaves the "um" out, as a clean script does. Before the word pass had the

@@ -111,6 +111,14 @@ struct AcousticOptions {
   /// scripts of other LJ clips that decode at all flag 68–100% of their words, or at most one.
   /// 0 or above 1: never.
   double mismatchErrorShare = 0.6;
+  /// When at least this share of the phones (and at least 20) had to be squeezed to within
+  /// 10 ms of the shortest the model allows (30 ms: three states, a frame each), the script is
+  /// longer than the recording holds: InputError. With the right scripts no dev or synthetic
+  /// file has more than 50% of its phones that short (flite-kal16_s12, 22 phones/s); the demo
+  /// cut to 4.45 s with its whole script 76%, an LJ clip with the next clip's script appended
+  /// 83% (docs/acoustic-aligner.md, eighth round). Only without locked words (corrections
+  /// choose their spans). 0 or above 1: never.
+  double squeezedErrorShare = 0.65;
   /// The aligner for chunks the decoder cannot match (normally EnergyAligner). nullptr: such a
   /// chunk throws InputError instead.
   std::shared_ptr<const Aligner> fallback;
