@@ -107,8 +107,13 @@ constexpr double kSpreadPhoneConfidence = 0.2;
 constexpr double kEdgeSilenceKeepSec = 1.0;
 constexpr double kEdgeSilenceTrimMinSec = 1.0;
 /// The script-mismatch error (AcousticOptions::mismatchErrorShare) needs this many aligned
-/// words, and names this many of the flagged ones.
-constexpr std::size_t kMismatchMinWords = 5;
+/// words, and names this many of the flagged ones. Two, not one: one-word lines cut from the dev
+/// set with their own script are flagged too often (2 of 15; bench/short_lines.sh), two- to
+/// four-word ones never at 60% (0 of 23) while 12 of 23 with another line's script are
+/// (docs/acoustic-aligner.md, eighth round). With locked words (corrections) the few words
+/// left to align are those the user did not settle, often the hard ones: five, as before.
+constexpr std::size_t kMismatchMinWords = 2;
+constexpr std::size_t kMismatchMinWordsWithLocks = 5;
 constexpr std::size_t kMismatchListed = 3;
 /// The squeezed-script error (AcousticOptions::squeezedErrorShare): phones this short count
 /// as squeezed (the model's minimum is 30 ms), and it needs this many phones.
@@ -1082,7 +1087,8 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
     }
   }
   const double share = options_.mismatchErrorShare;
-  if (share > 0.0 && share <= 1.0 && aligned >= kMismatchMinWords &&
+  if (share > 0.0 && share <= 1.0 &&
+      aligned >= (input.locks.empty() ? kMismatchMinWords : kMismatchMinWordsWithLocks) &&
       double(misfits) >= share * double(aligned)) {
     std::string first;
     std::size_t listed = 0;

@@ -453,6 +453,19 @@ TEST(AcousticAligner, ScriptOfAnotherRecordingIsAnError) {
   EXPECT_GE(double(flagged), 0.6 * 25) << "the error threshold is 60% of the words";
 }
 
+TEST(AcousticAligner, ShortLineWithAnotherLinesScriptIsAnError) {
+  if (!haveModel()) GTEST_SKIP() << "pocketsphinx-en-us not installed";
+  // A bark-length line: LJ001-0002 ("in being comparatively modern") with a two- and a
+  // four-word script of another line. The error needs two aligned words, not five
+  // (bench/short_lines.sh); with its own four words nothing is flagged (AcousticAlignerOnLj).
+  for (const std::string other : {"printing press", "watch out behind you"}) {
+    Prepared p = prepare("LJ001-0002", other);
+    const std::string m = inputErrorOf(sharedAligner(), p.input);
+    EXPECT_NE(m.find("LJ001-0002.wav: the recording does not seem to match the script"), std::string::npos)
+        << other << ": " << m;
+  }
+}
+
 TEST(AcousticAligner, HesitationsDoNotMakeAWrongScriptFit) {
   if (!haveModel()) GTEST_SKIP() << "pocketsphinx-en-us not installed";
   // A hesitation may be decoded as spoken noise, which fits any speech (such words are left

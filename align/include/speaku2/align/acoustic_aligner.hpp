@@ -106,7 +106,7 @@ struct AcousticOptions {
   /// Words whose confidence is below this are flagged (recording may not match the script).
   double flagBelowConfidence = 0.25;
   /// When at least this share of the aligned (not locked) words is flagged, and there are at
-  /// least 5 of them, the recording does not match the script: InputError naming the first
+  /// least 2 of them, the recording does not match the script: InputError naming the first
   /// flagged words. With the right scripts no dev or synthetic file flags more than 28%; the
   /// scripts of other LJ clips that decode at all flag 68–100% of their words, or at most one.
   /// 0 or above 1: never.
