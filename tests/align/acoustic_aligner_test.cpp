@@ -198,6 +198,25 @@ TEST(AcousticAligner, SpeechAfterTheLastWordFlagsIt) {
   // Said once, nothing is flagged (AcousticAlignerOnLj).
 }
 
+TEST(AcousticAligner, SpeechBeforeTheFirstWordFlagsIt) {
+  if (!haveModel()) GTEST_SKIP() << "pocketsphinx-en-us not installed";
+  // The last 1.05 s of LJ001-0001 ("the exhibition") ahead of LJ001-0002, scripted without it:
+  // the first word is placed on its own speech and flagged for the speech before it.
+  Prepared p = prepare("LJ001-0002");
+  const audio::Signal before = audio::loadAudio(testAudio("LJ001-0001.wav"));
+  ASSERT_EQ(before.sampleRateHz, p.signal.sampleRateHz);
+  const auto from = std::size_t(8.6 * before.sampleRateHz);
+  std::vector<float> joined(before.samples.begin() + std::ptrdiff_t(from), before.samples.end());
+  const double leadSec = double(joined.size()) / before.sampleRateHz;
+  joined.insert(joined.end(), p.signal.samples.begin(), p.signal.samples.end());
+  p.signal.samples = joined;
+  const auto chart = sharedAligner().align(p.input);
+  ASSERT_EQ(chart.words.size(), 4u);
+  EXPECT_NEAR(chart.words[0].startSec, leadSec, 0.1) << "'in' on its own speech";
+  EXPECT_TRUE(chart.words[0].flagged) << "speech before '" << chart.words[0].text << "'";
+  for (std::size_t i = 1; i < chart.words.size(); ++i) EXPECT_FALSE(chart.words[i].flagged) << chart.words[i].text;
+}
+
 TEST(AcousticAligner, WordNotInTheRecordingIsFlagged) {
   if (!haveModel()) GTEST_SKIP() << "pocketsphinx-en-us not installed";
   // LJ001-0002 says "in being comparatively modern."; the script adds a word nobody said.
