@@ -24,13 +24,13 @@ struct Inst {
   float enterLn = 0.0f;
   bool start = false;
   bool final = false;
-  int lo = std::numeric_limits<int>::min(), hi = std::numeric_limits<int>::max();  ///< frames it may occupy (inclusive)
+  /// Frames it may occupy (inclusive): its word's band, or for a gap the bands around it.
+  int lo = std::numeric_limits<int>::min(), hi = std::numeric_limits<int>::max();
   /// Its segment in path order: the gap before word k is base[k], the word's phone i base[k]+1+i.
   int seg = 0;
   int gapBefore = -1;  ///< for a gap: the word it precedes (K: after the last)
   std::vector<int> preds;  ///< instances whose exit enters this one
 };
-
 
 /// Forward-backward over the same graph with the emission log-likelihoods scaled by `kappa`
 /// (linear domain, every frame's forward and backward vectors rescaled to a maximum of 1).
