@@ -858,8 +858,10 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
               seg.endFrame = aligned[q].endFrame;
               seg.acousticLn = aligned[q].acousticLn;
               phs.push_back(std::move(seg));
-              meanSec.emplace_back(p0 + aligned[q].meanStart * kPsFrameSec + options_.boundaryOffsetSec,
-                                   p0 + aligned[q].meanEnd * kPsFrameSec + options_.boundaryOffsetSec);
+              if (aligned[q].posterior) {  // else the chunk keeps its Viterbi boundaries
+                meanSec.emplace_back(p0 + aligned[q].meanStart * kPsFrameSec + options_.boundaryOffsetSec,
+                                     p0 + aligned[q].meanEnd * kPsFrameSec + options_.boundaryOffsetSec);
+              }
             }
           }
         }
@@ -1063,7 +1065,8 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
     misfit[i] = w.flagged && (lowConfidence || !nextToUnscripted[i]);
     misfits += misfit[i];
   }
-  if (const double sq = options_.squeezedErrorShare; sq > 0.0 && sq <= 1.0 && input.locks.empty()) {
+  const bool constrained = !input.locks.empty() || input.betweenLocks;
+  if (const double sq = options_.squeezedErrorShare; sq > 0.0 && sq <= 1.0 && !constrained) {
     // A script longer than the recording holds: the decoder fits every word in anyway, its
     // phones at the model's minimum (few are flagged: each fits its frames well enough).
     std::size_t phones = 0, squeezed = 0;
@@ -1088,7 +1091,7 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
   }
   const double share = options_.mismatchErrorShare;
   if (share > 0.0 && share <= 1.0 &&
-      aligned >= (input.locks.empty() ? kMismatchMinWords : kMismatchMinWordsWithLocks) &&
+      aligned >= (constrained ? kMismatchMinWordsWithLocks : kMismatchMinWords) &&
       double(misfits) >= share * double(aligned)) {
     std::string first;
     std::size_t listed = 0;

@@ -68,6 +68,7 @@ AlignInput subInput(const AlignInput& input, std::size_t first, std::size_t last
   sub.sourceName = input.sourceName;
   sub.rangeStartSec = startSec;
   sub.rangeEndSec = endSec;
+  sub.betweenLocks = true;
   return sub;
 }
 

@@ -44,9 +44,8 @@ std::vector<double> meanBoundaries(const std::vector<Inst>& inst, const PsScores
   // the chunk's hundreds, so every loop below runs over these only.
   std::vector<std::vector<std::size_t>> active(T);
   for (std::size_t v = 0; v < N; ++v) {
-    const auto lo = std::size_t(std::max(inst[v].lo, 0));
-    const auto hi = std::size_t(std::min<long long>(inst[v].hi, (long long)T - 1));
-    for (std::size_t t = lo; t <= hi && t < T; ++t) active[t].push_back(v);
+    const long long lo = std::max(inst[v].lo, 0), hi = std::min<long long>(inst[v].hi, (long long)T - 1);
+    for (long long t = lo; t <= hi; ++t) active[std::size_t(t)].push_back(v);
   }
   auto on = [&](std::size_t v, std::size_t t) { return int(t) >= inst[v].lo && int(t) <= inst[v].hi; };
   std::vector<std::vector<int>> succ(N);
@@ -129,8 +128,10 @@ std::vector<double> meanBoundaries(const std::vector<Inst>& inst, const PsScores
   }
   // Backward, summing each frame's state posteriors by segment. beta, w and ex hold stale
   // values off the current frame's active states; those are never read.
+  // The boundary after segment j lies after the frames whose segment is j or earlier: its
+  // posterior mean is the sum over frames of that probability (bound[j]).
   const auto nSeg = std::size_t(segments);
-  std::vector<double> occ(T * nSeg, 0.0);
+  std::vector<double> occ(nSeg, 0.0), bound(nSeg, 0.0);
   std::vector<double> beta(S, 0.0), prev(S, 0.0), w(S, 0.0);
   for (std::size_t v : active[T - 1])
     if (inst[v].final)
@@ -142,12 +143,14 @@ std::vector<double> meanBoundaries(const std::vector<Inst>& inst, const PsScores
     for (std::size_t i = 0; i < active[t].size(); ++i)
       for (std::size_t s = 0; s < 3; ++s) z += a[i * 3 + s] * beta[active[t][i] * 3 + s];
     if (!(z > 0) || !std::isfinite(z)) return {};
-    double* o = occ.data() + t * nSeg;
+    std::fill(occ.begin(), occ.end(), 0.0);
     for (std::size_t i = 0; i < active[t].size(); ++i) {
       const std::size_t v = active[t][i];
       const double g = a[i * 3] * beta[v * 3] + a[i * 3 + 1] * beta[v * 3 + 1] + a[i * 3 + 2] * beta[v * 3 + 2];
-      o[std::size_t(inst[v].seg)] += g / z;
+      occ[std::size_t(inst[v].seg)] += g / z;
     }
+    double c = 0;
+    for (std::size_t j = 0; j < nSeg; ++j) bound[j] += (c += occ[j]);
     if (t == 0) break;
     emissions(t);
     for (std::size_t v : active[t])
@@ -165,13 +168,6 @@ std::vector<double> meanBoundaries(const std::vector<Inst>& inst, const PsScores
     }
     if (!rescale(prev.data(), t - 1)) return {};
     std::swap(beta, prev);
-  }
-  // The boundary after segment j lies after the frames whose segment is j or earlier: its
-  // posterior mean is the sum over frames of that probability.
-  std::vector<double> bound(nSeg, 0.0);
-  for (std::size_t t = 0; t < T; ++t) {
-    double c = 0;
-    for (std::size_t j = 0; j < nSeg; ++j) bound[j] += (c += occ[t * nSeg + j]);
   }
   return bound;
 }
@@ -437,6 +433,7 @@ std::vector<AlignedPhone> alignPhones(const PsModel& model, const PsScores& scor
           const auto j = std::size_t(base[k]) + 1 + i;  // this phone's segment
           out[q].meanStart = bound[j - 1];
           out[q].meanEnd = bound[j];
+          out[q].posterior = true;
         }
     }
   }

@@ -46,6 +46,7 @@ struct AlignedPhone {
   /// or where the scaled probabilities underflow.
   double meanStart = 0;
   double meanEnd = 0;
+  bool posterior = false;  ///< meanStart and meanEnd come from the posterior pass
 };
 
 /// Aligns `words` (CI phone ids per word, in order) on frames [first, first + count) of

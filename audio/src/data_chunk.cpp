@@ -7,8 +7,8 @@
 #include <algorithm>
 #include <array>
 #include <fstream>
+#include <map>
 #include <optional>
-#include <set>
 #include <string>
 
 namespace speaku2::audio::detail {
@@ -96,26 +96,29 @@ std::optional<double> oggCutShortAfterSec(const std::filesystem::path& path, int
   const std::uint64_t fileBytes = std::filesystem::file_size(path, ec);
   if (ec || sampleRateHz <= 0) return std::nullopt;
   std::ifstream in(path, std::ios::binary);
-  // Page header: "OggS", version 0, header type flags (0x04: last page of its logical stream),
+  // Page header: "OggS", version 0, header type flags,
   // granule position (8, little-endian; all ones: no packet ends on this page), serial
   // number (4), page sequence (4), CRC (4), page segments (1), then that many lacing values,
   // whose sum is the body's size.
   constexpr std::uint64_t kHeaderBytes = 27;
-  constexpr unsigned char kEndOfStream = 0x04;
   constexpr std::uint64_t kNoGranule = ~std::uint64_t(0);
-  std::set<std::uint32_t> open;
-  std::uint64_t pos = 0, granule = 0;
+  static const std::string kCapture = "OggS";
+  std::map<std::uint32_t, std::uint64_t> lastGranule;  // per logical stream
+  std::uint64_t pos = 0;
   double rate = sampleRateHz;
   bool cut = false;
   while (pos < fileBytes) {
     std::array<unsigned char, kHeaderBytes> h{};
-    if (pos + kHeaderBytes > fileBytes) {  // a header cut in two
-      cut = pos > 0;
+    const auto avail = std::size_t(std::min<std::uint64_t>(kHeaderBytes, fileBytes - pos));
+    in.seekg(std::streamoff(pos));
+    if (!in.read(reinterpret_cast<char*>(h.data()), std::streamsize(avail))) return std::nullopt;
+    const std::string capture(reinterpret_cast<const char*>(h.data()), std::min<std::size_t>(avail, 4));
+    if (capture != kCapture.substr(0, capture.size())) return std::nullopt;  // not a page: not ours
+    if (avail < kHeaderBytes) {  // a header cut in two
+      cut = true;
       break;
     }
-    in.seekg(std::streamoff(pos));
-    if (!in.read(reinterpret_cast<char*>(h.data()), h.size())) return std::nullopt;
-    if (std::string(reinterpret_cast<const char*>(h.data()), 4) != "OggS" || h[4] != 0) return std::nullopt;
+    if (h[4] != 0) return std::nullopt;
     std::array<unsigned char, 255> lacing{};
     const std::size_t segments = h[26];
     if (pos + kHeaderBytes + segments > fileBytes) {
@@ -134,16 +137,20 @@ std::optional<double> oggCutShortAfterSec(const std::filesystem::path& path, int
       std::array<char, 8> id{};
       if (in.read(id.data(), id.size()) && std::string(id.data(), id.size()) == "OpusHead") rate = 48000.0;
     }
+    const std::uint32_t serial = u32(h.data() + 14, false);
     std::uint64_t g = 0;
     for (int i = 7; i >= 0; --i) g = g << 8 | h[6 + std::size_t(i)];
-    if (g != kNoGranule) granule = std::max(granule, g);
-    const std::uint32_t serial = u32(h.data() + 14, false);
-    if (h[5] & kEndOfStream) open.erase(serial);
-    else open.insert(serial);
+    if (g != kNoGranule) lastGranule[serial] = std::max(lastGranule[serial], g);
     pos = end;
   }
-  if (!cut && open.empty()) return std::nullopt;
-  return double(granule) / rate;
+  // Only a page cut in two says the copy stopped early: a stream that merely lacks its
+  // end-of-stream flag may come from a writer that never sets it (a live recording's dump) and
+  // plays to its end, and a page cut exactly at its boundary is too rare to tell from that.
+  if (!cut) return std::nullopt;
+  // Chained streams (one after another) add up; each starts at granule 0.
+  std::uint64_t total = 0;
+  for (const auto& [serial, g] : lastGranule) total += g;
+  return double(total) / rate;
 }
 
 }  // namespace speaku2::audio::detail

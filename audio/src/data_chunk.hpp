@@ -30,14 +30,16 @@ struct DataChunk {
 /// it as an 80-bit float). Reads only the chunk headers and the format chunk.
 std::optional<DataChunk> shortDataChunk(const std::filesystem::path& path, int sampleRateHz);
 
-/// When the Ogg file at `path` (Vorbis, Opus, FLAC in Ogg) stops before the end of its
-/// streams (a page that runs past the end of the file, or a logical stream without its
-/// end-of-stream page: a copy cut short at a page boundary), the seconds of audio its complete
-/// pages hold (the last granule position, at 48 kHz for Opus and at `sampleRateHz` otherwise);
-/// nullopt when the file is complete, is another format, or its pages do not parse from the
-/// start (libsndfile reports that). libsndfile reads a cut Ogg file as a shorter recording (or
-/// cannot tell its length): Ogg has no header that declares it. Reads only the 27-byte page
-/// headers, their segment tables and the first packet's first bytes (RFC 3533).
+/// When the Ogg file at `path` (Vorbis, Opus, FLAC in Ogg) ends inside a page (a header or a
+/// page body cut in two: a copy interrupted at an arbitrary byte), the seconds of audio its
+/// complete pages hold (the last granule positions of its logical streams, summed for chained
+/// streams, at 48 kHz for Opus and at `sampleRateHz` otherwise); nullopt when its last page is
+/// whole (also without an end-of-stream flag: some writers never set it), when it is another
+/// format, or when its pages do not parse from the start (libsndfile reports that; bytes after
+/// the last page that do not begin like one are left to it too). libsndfile reads a cut Ogg
+/// file as a shorter recording or cannot tell its length: Ogg has no header that declares it.
+/// Reads only the 27-byte page headers, their segment tables and the first packet's first
+/// bytes (RFC 3533).
 std::optional<double> oggCutShortAfterSec(const std::filesystem::path& path, int sampleRateHz);
 
 /// Declared sizes from here up are a streaming writer's "length unknown", not a length: 2^31

@@ -162,7 +162,8 @@ VisemeSchema loadSchema(std::string_view nameOrPath) {
   }
   // A value that looks like a path is a file that is missing (bad input), not an unknown name
   // (bad command line).
-  if (nameOrPath.find_first_of("/\\") != std::string_view::npos || path.has_extension()) {
+  if (nameOrPath.find_first_of("/\\") != std::string_view::npos || path.has_extension() ||
+      std::filesystem::is_directory(path, ec)) {
     throw InputError("schema: " + path.string() +
                      (std::filesystem::is_directory(path, ec) ? ": is a folder, not a schema file"
                                                               : ": no such file") +

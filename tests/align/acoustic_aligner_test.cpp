@@ -482,6 +482,11 @@ TEST(AcousticAligner, ShortLineWithAnotherLinesScriptIsAnError) {
     const std::string m = inputErrorOf(sharedAligner(), p.input);
     EXPECT_NE(m.find("LJ001-0002.wav: the recording does not seem to match the script"), std::string::npos)
         << other << ": " << m;
+    // The same words as a span between words the user locked (sync --corrections aligns each
+    // span on its own) are not judged as a recording: the span's words get times, flagged.
+    p.input.betweenLocks = true;
+    const auto span = sharedAligner().align(p.input);
+    EXPECT_EQ(span.words.size(), p.input.words.size()) << other;
   }
 }
 

@@ -146,10 +146,12 @@ TEST(PhoneViterbi, PosteriorMeansFollowTheViterbiPathWhereTheEvidenceIsClear) {
   ASSERT_EQ(plain.size(), 2u);
   EXPECT_EQ(plain[0].meanStart, 10.0) << "without posteriorScale, the Viterbi frames";
   EXPECT_EQ(plain[0].meanEnd, 20.0);
+  EXPECT_FALSE(plain[0].posterior);
   ViterbiOptions o;
   o.posteriorScale = 1.0;
   const auto got = alignPhones(m, s, 0, 40, {{ci("AE"), ci("T")}}, o);
   ASSERT_EQ(got.size(), 2u);
+  EXPECT_TRUE(got[0].posterior);
   EXPECT_NEAR(got[0].meanStart, 10.0, 0.05);
   EXPECT_NEAR(got[0].meanEnd, 20.0, 0.05);
   EXPECT_NEAR(got[1].meanStart, 20.0, 0.05);

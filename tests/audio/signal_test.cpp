@@ -316,7 +316,7 @@ std::vector<std::uintmax_t> oggPageStarts(const std::filesystem::path& path) {
 class OggCutShortTest : public ::testing::TestWithParam<int> {};
 
 // Ogg has no header that declares the length: a copy cut short reads as a shorter recording
-// unless the pages say the stream did not end (a page cut in two, or no end-of-stream page).
+// unless its last page is cut in two, which is what an interrupted copy leaves.
 TEST_P(OggCutShortTest, ACopyCutShortSaysSoAndTheWholeFileReads) {
   TempDir dir("cutogg");
   const auto path = dir / "take.ogg";
@@ -327,17 +327,27 @@ TEST_P(OggCutShortTest, ACopyCutShortSaysSoAndTheWholeFileReads) {
   const auto pages = oggPageStarts(path);
   ASSERT_GE(pages.size(), 4u);
   const auto bytes = std::filesystem::file_size(path);
-  // Cut in the middle of a page, then exactly where a page starts (every page before it whole).
-  for (const std::uintmax_t size : {bytes / 2, pages[pages.size() / 2]}) {
-    std::filesystem::copy_file(path, dir / "cut.ogg", std::filesystem::copy_options::overwrite_existing);
-    std::filesystem::resize_file(dir / "cut.ogg", size);
-    const std::string m = messageOf(dir / "cut.ogg");
-    EXPECT_NE(m.find((dir / "cut.ogg").string() + ": the file is cut short: its Ogg stream stops before its last page, after "),
+  const auto cut = dir / "cut.ogg";
+  // Cut inside a page body, and inside a page header (10 bytes past a page start).
+  for (const std::uintmax_t size : {bytes / 2, pages[pages.size() / 2] + 10}) {
+    std::filesystem::copy_file(path, cut, std::filesystem::copy_options::overwrite_existing);
+    std::filesystem::resize_file(cut, size);
+    const std::string m = messageOf(cut);
+    EXPECT_NE(m.find(cut.string() + ": the file is cut short: its Ogg stream stops before its last page, after "),
               std::string::npos) << size << ": " << m;
     EXPECT_NE(m.find(" s; re-export or copy the file again"), std::string::npos) << m;
     EXPECT_EQ(m.find("after 0.00 s"), std::string::npos) << "the complete pages hold audio: " << m;
-    EXPECT_THROW(probeAudio(dir / "cut.ogg"), InputError);
+    EXPECT_THROW(probeAudio(cut), InputError);
   }
+  // Cut exactly where a page starts, every page before it whole: indistinguishable from a
+  // stream whose writer never set the end-of-stream flag, so it reads, shorter.
+  std::filesystem::copy_file(path, cut, std::filesystem::copy_options::overwrite_existing);
+  std::filesystem::resize_file(cut, pages[pages.size() / 2]);
+  EXPECT_LT(loadAudio(cut, kRateHz).durationSec(), 3.9);
+  // A complete file with a few bytes of junk after its last page reads whole.
+  std::filesystem::copy_file(path, cut, std::filesystem::copy_options::overwrite_existing);
+  std::ofstream(cut, std::ios::binary | std::ios::app) << std::string(10, '\0');
+  EXPECT_NEAR(loadAudio(cut, kRateHz).durationSec(), 4.0, 0.05);
 }
 
 INSTANTIATE_TEST_SUITE_P(Codecs, OggCutShortTest,

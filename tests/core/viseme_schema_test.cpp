@@ -107,6 +107,18 @@ TEST(VisemeSchema, MissingSchemaFileIsBadInputNamingThePath) {
   // A value that looks like a path is a file the user meant: missing, it is bad input (exit 1),
   // not an unknown name (exit 2).
   const auto dir = std::filesystem::temp_directory_path();
+  // A folder in the working directory, named without a slash, is a path too.
+  const std::string here = "speaku2-schema-test-folder";
+  std::filesystem::create_directory(here);
+  try {
+    loadSchema(here);
+    ADD_FAILURE() << here;
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("schema: " + here + ": is a folder"));
+  } catch (const std::exception& e) {
+    ADD_FAILURE() << e.what();
+  }
+  std::filesystem::remove(here);
   for (const std::string& v : {(dir / "no-such-schema-speaku2.tsv").string(), std::string("rig/mouth"),
                               std::string("mouth.tsv"), dir.string()}) {
     try {

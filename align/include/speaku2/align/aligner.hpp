@@ -37,6 +37,10 @@ struct AlignInput {
   /// between locked words (manual correction). Returned times stay absolute.
   double rangeStartSec = 0.0;
   double rangeEndSec = -1.0;
+  /// A span between words the user locked, or a run of locked words aligned for their phones
+  /// (constrained.hpp): checks that judge the recording as a whole against its script (a
+  /// script that is not the recording's, one longer than it) are for the whole recording.
+  bool betweenLocks = false;
 };
 
 class Aligner {
