@@ -60,8 +60,9 @@ std::vector<double> meanBoundaries(const std::vector<Inst>& inst, const PsScores
   }
   // One frame's scaled emission likelihoods on its active states, relative to the best of
   // them (in double: far below the best is still not zero). A senone the decoder did not score
-  // counts as the worst scored one among them, as for the phone scores in alignPhones: its
-  // search cost would leave nothing of a path through it in range.
+  // counts as the worst scored one among them (alignPhones' phone scores take the worst of the
+  // whole frame instead; scanning all senones here cost 4% of the process): its search cost
+  // would leave nothing of a path through it in range.
   std::vector<double> E(S, 0.0);
   auto emissions = [&](std::size_t t) {
     const std::int16_t* row = scores.frame(first + int(t));
