@@ -3,9 +3,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <exception>
 #include <map>
 #include <sstream>
+#include <tuple>
 
+#include "acoustic_anchors.hpp"
 #include "acoustic_detail.hpp"
 #include "hesitations.hpp"
 #include "phone_viterbi.hpp"
@@ -77,6 +80,10 @@ constexpr std::size_t kPrefixWordMargin = 10;
 /// Words of a non-final chunk that end this close to its end are decoded again with the next
 /// chunk (the decoder's choice of where a prefix stops is least reliable at the tail), s.
 constexpr double kTailSec = 1.0;
+/// The next chunk starts in the middle of a pause of the path at least this long (s) between
+/// two words, when one ends at most kResumeBackSec before the last word kept by kTailSec.
+constexpr double kResumePauseSec = 0.2;
+constexpr double kResumeBackSec = 3.0;
 /// The en-us model's spoken-noise filler (+SPN+) as the decoder names it, and the shortest one
 /// that flags its neighbours.
 constexpr const char* kSpokenNoiseWord = "[SPEECH]";
@@ -223,6 +230,14 @@ struct AcousticAligner::Impl {
       strict = std::make_unique<detail::PsDecoder>(o.modelDir, s);
     }
     return *strict;
+  }
+
+  /// Lost-place recovery's recognition (n-gram search): PocketSphinx's default beams, -topn
+  /// and -silprob, no scores kept. Loaded on first need.
+  std::unique_ptr<detail::PsDecoder> recogniser;
+  detail::PsDecoder& recogniserDecoder(const AcousticOptions& o) {
+    if (!recogniser) recogniser = std::make_unique<detail::PsDecoder>(o.modelDir, detail::PsSettings{});
+    return *recogniser;
   }
 
   detail::PsDecoder& wideDecoder(const AcousticOptions& o) {
@@ -570,7 +585,14 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
            options_.forceFailChunks.end();
   };
 
-  for (Span span : spans) {
+  // One span, chunk by chunk. `kept` counts the chunks of this span whose words were placed,
+  // so a failure after the first one can be told from a span that fails at once.
+  std::size_t kept = 0;
+  // A chunk after a kept one left words out (optional-word retry) or went to the energy fallback.
+  bool lateTrouble = false;
+  auto alignSpan = [&](Span span) {
+    kept = 0;
+    lateTrouble = false;
     if (span.endSec - span.startSec < kPsFrameSec * 3) {
       throw InputError("acoustic: " + src + ": " + std::to_string(span.count) + " words (from '" +
                        input.words[span.first].text + "') have no audio between " +
@@ -674,6 +696,7 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
         ok = got.size() >= need;
         if (ok) {
           ++impl.stats.optionalChunks;
+          lateTrouble = lateTrouble || kept > 0;
         } else {
           got.clear();
         }
@@ -713,6 +736,7 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
                            "'); check the script or use --aligner energy");
         }
         ++impl.stats.fallbackChunks;
+        lateTrouble = lateTrouble || kept > 0;
         AlignInput sub;
         sub.signal = input.signal;
         sub.sourceName = input.sourceName;
@@ -755,12 +779,27 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
         chunkStart = ch.endSec;
         continue;
       }
+      double resumeSec = -1.0;  // where the next chunk starts, when not at the last kept word's end
       if (!last) {
         // Keep the words that end before the chunk's tail (at least one); the rest go again.
         std::size_t keep = got.size();
         while (keep > 1 &&
                ch.startSec + (got[keep - 1].seg.endFrame + 1) * kPsFrameSec > ch.endSec - kTailSec)
           --keep;
+        // Stop at a pause between two of the path's words when one lies shortly before: the
+        // next chunk then starts in silence. At a word's end it starts wherever this path
+        // put that end, and a last word stretched over the start of the next one leaves the
+        // next chunk without it (which lost the place in long takes of hard speech).
+        const int keepEnd = got[keep - 1].seg.endFrame;
+        for (std::size_t k = keep; k >= 1 && k < got.size(); --k) {
+          if (keepEnd - got[k - 1].seg.endFrame > int(kResumeBackSec / kPsFrameSec)) break;
+          const int gap = got[k].seg.startFrame - got[k - 1].seg.endFrame - 1;
+          if (gap >= int(std::lround(kResumePauseSec / kPsFrameSec))) {
+            keep = k;
+            resumeSec = ch.startSec + (got[k - 1].seg.endFrame + 1 + 0.5 * gap) * kPsFrameSec;
+            break;
+          }
+        }
         got.resize(keep);
       }
 
@@ -989,7 +1028,8 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
         placeLeftOut();
       }
       next += consumed;
-      chunkStart = last ? span.endSec : chart.words[next - 1].endSec;
+      ++kept;
+      chunkStart = last ? span.endSec : resumeSec >= 0 ? resumeSec : chart.words[next - 1].endSec;
       if (last) break;
     }
     if (next < spanEnd) {
@@ -998,6 +1038,115 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
                        "') could not be placed before " + fmt(span.endSec) +
                        " s; the script seems longer than the recording");
     }
+  };
+
+  // Lost-place recovery (AcousticOptions::anchorRun, acoustic_anchors.hpp): the span's audio
+  // recognised with its script's language model, piece by piece at the chunk cuts; the cuts
+  // before runs of words recognised right. Empty: no recovery.
+  auto anchorCutsOf = [&](const Span& span) {
+    std::vector<std::string> names;
+    names.reserve(span.count);
+    auto& rec = impl.recogniserDecoder(options_);
+    for (std::size_t i = span.first; i < span.first + span.count; ++i) {
+      names.push_back(plan[i].name);
+      addToDecoder(rec, plan[i]);
+    }
+    const std::string model = detail::scriptLanguageModel(names);
+    std::vector<detail::RecognisedWord> heard;
+    for (double t = span.startSec; t < span.endSec;) {
+      const double e = detail::nextChunkEnd(cuts, t, span.endSec, options_.chunkTargetSec, options_.chunkMaxSec);
+      for (const auto& seg : rec.recognise(model, toPcm(signal, t, e))) {
+        if (seg.filler()) continue;
+        int variant = 0;
+        heard.push_back({baseName(seg.word, &variant),
+                         t + seg.startFrame * kPsFrameSec + options_.boundaryOffsetSec,
+                         t + (seg.endFrame + 1) * kPsFrameSec + options_.boundaryOffsetSec});
+      }
+      t = e;
+    }
+    return detail::anchorCuts(heard, names, options_.anchorRun, options_.anchorSpacingSec,
+                              span.startSec, span.endSec);
+  };
+  // Forgets what a failed attempt at a span wrote, so it can be aligned again.
+  auto clearSpan = [&](const Span& span) {
+    const std::size_t end = span.first + span.count;
+    for (std::size_t i = span.first; i < end; ++i) {
+      auto& w = chart.words[i];
+      w = core::TimedWord{};
+      w.text = input.words[i].text;
+      chosenVariant[i] = 0;
+      decoded[i] = nextToUnscripted[i] = asSpokenNoise[i] = false;
+    }
+    std::erase_if(chart.phones, [&](const core::TimedPhone& p) {
+      return p.wordIndex >= 0 ? std::size_t(p.wordIndex) >= span.first && std::size_t(p.wordIndex) < end
+                              : p.startSec >= span.startSec && p.endSec <= span.endSec;
+    });
+  };
+
+  for (const Span& span : spans) {
+    const bool chunked = span.endSec - span.startSec > options_.chunkMaxSec;
+    if (!chunked || options_.anchorRun == 0) {
+      alignSpan(span);
+      continue;
+    }
+    // In a long span, a chunk after the first that fits nowhere, words left over at the end,
+    // or a late chunk the energy fallback had to take are as often a place lost earlier (a
+    // chunk took hard speech for silence and the words after it lagged their audio) as a
+    // script that does not fit there.
+    std::exception_ptr failure;
+    try {
+      alignSpan(span);
+    } catch (const InputError&) {
+      if (kept == 0) throw;
+      failure = std::current_exception();
+    }
+    if (!failure && !lateTrouble) continue;
+    const auto found = anchorCutsOf(span);
+    if (found.empty()) {
+      if (failure) std::rethrow_exception(failure);
+      continue;
+    }
+    const std::size_t end = span.first + span.count;
+    // Words the decoder could not place: left out, or the energy fallback's.
+    auto unplaced = [&]() {
+      return std::count_if(chart.words.begin() + long(span.first), chart.words.begin() + long(end),
+                           [](const core::TimedWord& w) {
+                             return w.source == core::TimingSource::Fallback || w.endSec <= w.startSec;
+                           });
+    };
+    // What the first attempt gave, when it gave anything: kept unless the new one leaves fewer
+    // words unplaced.
+    const auto firstWords = chart.words;
+    const auto firstPhones = chart.phones;
+    const auto firstFlags = std::tuple(chosenVariant, decoded, nextToUnscripted, asSpokenNoise);
+    const auto firstUnplaced = unplaced();
+    auto restoreFirst = [&]() {
+      chart.words = firstWords;
+      chart.phones = firstPhones;
+      std::tie(chosenVariant, decoded, nextToUnscripted, asSpokenNoise) = firstFlags;
+    };
+    clearSpan(span);
+    try {
+      std::size_t first = span.first;
+      double from = span.startSec;
+      for (std::size_t k = 0; k <= found.size(); ++k) {
+        const std::size_t upTo = k < found.size() ? span.first + found[k].word : end;
+        const double to = k < found.size() ? found[k].sec : span.endSec;
+        alignSpan({first, upTo - first, from, to});
+        first = upTo;
+        from = to;
+      }
+    } catch (const InputError&) {
+      if (failure) std::rethrow_exception(failure);
+      restoreFirst();
+      continue;
+    }
+    if (!failure && unplaced() >= firstUnplaced) {
+      restoreFirst();
+      continue;
+    }
+    ++impl.stats.anchoredSpans;
+    impl.stats.anchorCuts += found.size();
   }
   (void)chosenVariant;
 

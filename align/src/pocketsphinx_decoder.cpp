@@ -216,6 +216,36 @@ std::vector<PsSegment> PsDecoder::decode(const std::string& jsgf,
                                          const std::vector<std::int16_t>& pcm,
                                          const std::vector<float>* cmnPrior) {
   setGrammar(jsgf);
+  return run(pcm, cmnPrior);
+}
+
+std::vector<PsSegment> PsDecoder::recognise(const std::string& arpaModel,
+                                            const std::vector<std::int16_t>& pcm) {
+  // PocketSphinx reads a language model from a file only: a scratch file, read at once.
+  const auto dir = makeScoreDir("speaku2-lm-");
+  struct Remove {
+    std::filesystem::path dir;
+    ~Remove() {
+      std::error_code e;
+      std::filesystem::remove_all(dir, e);
+    }
+  } remove{dir};
+  const auto file = dir / "script.lm";
+  {
+    std::ofstream out(file, std::ios::binary);
+    out << arpaModel;
+    out.close();
+    if (!out) throw Error("acoustic: cannot write " + file.string() + "; set TMPDIR to a writable folder");
+  }
+  if (ps_set_lm_file(ps_.get(), "script", file.string().c_str()) < 0) {
+    throw Error("acoustic: PocketSphinx rejected the script's language model (" + file.string() + ")");
+  }
+  if (ps_set_search(ps_.get(), "script") < 0) throw Error("acoustic: cannot activate the language model");
+  return run(pcm, nullptr);
+}
+
+std::vector<PsSegment> PsDecoder::run(const std::vector<std::int16_t>& pcm,
+                                      const std::vector<float>* cmnPrior) {
   // With a prior, this utterance uses live CMN started from the prior mean (the model's batch
   // CMN would take the mean of a short chunk alone); the decoder's own mode is restored after.
   feat_t* feat = ps_get_feat(ps_.get());

@@ -90,6 +90,13 @@ class PsDecoder {
   std::vector<PsSegment> decode(const std::string& jsgf, const std::vector<std::int16_t>& pcm,
                                 const std::vector<float>* cmnPrior = nullptr);
 
+  /// Recognises 16-bit mono samples at 16 kHz with the n-gram search and `arpaModel` (ARPA
+  /// text of a language model over words added with addWord; detail::scriptLanguageModel),
+  /// instead of a grammar. Returns the best hypothesis' segments in time order, fillers
+  /// included. The next decode() sets its grammar again. Throws Error if PocketSphinx rejects
+  /// the model or the audio, or the scratch file for the model cannot be written.
+  std::vector<PsSegment> recognise(const std::string& arpaModel, const std::vector<std::int16_t>& pcm);
+
   /// Mean cepstrum (the front end's 13 MFCCs) of 16-bit mono samples at 16 kHz, as batch CMN
   /// would compute it for an utterance of these samples.
   std::vector<float> cepstralMean(const std::vector<std::int16_t>& pcm);
@@ -112,6 +119,8 @@ class PsDecoder {
   std::unique_ptr<cmd_ln_s, Closer> config_;
   std::unique_ptr<ps_decoder_s, Closer> ps_;
   void setGrammar(const std::string& jsgf);
+  /// One utterance of `pcm` through the active search (a stream of its own, see decode()).
+  std::vector<PsSegment> run(const std::vector<std::int16_t>& pcm, const std::vector<float>* cmnPrior);
   std::vector<PsSegment> segments();
 
   std::set<std::string> words_;

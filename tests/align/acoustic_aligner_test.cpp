@@ -104,20 +104,29 @@ INSTANTIATE_TEST_SUITE_P(Bundled, AcousticAlignerOnLj,
                            return n;
                          });
 
-TEST(AcousticAligner, FailedChunkFallsBackForThatChunkOnly) {
-  if (!haveModel()) GTEST_SKIP() << "pocketsphinx-en-us not installed";
-  Prepared p = prepare("LJ001-0001");
+/// LJ001-0001 in several chunks (kSmallChunk...), the second forced to fail, the energy
+/// aligner as fallback.
+AcousticOptions smallChunksWithChunk1Failed() {
   AcousticOptions o;
   o.chunkTargetSec = kSmallChunkTargetSec;
   o.chunkMaxSec = kSmallChunkMaxSec;
   o.fallback = std::make_shared<EnergyAligner>();
   o.forceFailChunks = {1};
+  return o;
+}
+
+TEST(AcousticAligner, FailedChunkFallsBackForThatChunkOnly) {
+  if (!haveModel()) GTEST_SKIP() << "pocketsphinx-en-us not installed";
+  Prepared p = prepare("LJ001-0001");
+  AcousticOptions o = smallChunksWithChunk1Failed();
+  o.anchorRun = 0;  // no lost-place recovery: that would align the span again without the fallback
   const AcousticAligner a(o);
   const auto chart = a.align(p.input);
   expectInvariants(chart, p.input.words.size(), 0.0, p.signal.durationSec());
   const auto stats = a.lastStats();
   ASSERT_GE(stats.chunks, 3u) << "the clip must be cut into several chunks for this test";
   EXPECT_EQ(stats.fallbackChunks, 1u);
+  EXPECT_EQ(stats.anchoredSpans, 0u);
   EXPECT_GE(stats.retriedChunks, 1u) << "a failed chunk is retried with wide beams first";
   std::size_t fallback = 0, acoustic = 0;
   for (const auto& w : chart.words) {
@@ -137,6 +146,43 @@ TEST(AcousticAligner, FailedChunkFallsBackForThatChunkOnly) {
   });
   EXPECT_EQ(std::size_t(past - first), fallback);
   EXPECT_NE(first, chart.words.begin()) << "chunk 0 decoded acoustically";
+}
+
+TEST(AcousticAligner, LateFallbackChunkFindsItsPlaceAgainFromRecognisedWords) {
+  if (!haveModel()) GTEST_SKIP() << "pocketsphinx-en-us not installed";
+  // As above, with lost-place recovery on (the default): a chunk after the first that needs
+  // the energy fallback makes the aligner recognise the span with its script's language model
+  // and align it again in pieces cut before runs of words recognised right. The pieces are new
+  // chunks (the forced failure was chunk 1 only), so no word needs the fallback any more and
+  // the words are as near their labels as a plain alignment's.
+  Prepared p = prepare("LJ001-0001");
+  AcousticOptions o = smallChunksWithChunk1Failed();
+  const AcousticAligner a(o);
+  const auto chart = a.align(p.input);
+  expectInvariants(chart, p.input.words.size(), 0.0, p.signal.durationSec());
+  const auto stats = a.lastStats();
+  EXPECT_EQ(stats.fallbackChunks, 1u) << "the first attempt's fallback chunk";
+  EXPECT_EQ(stats.anchoredSpans, 1u);
+  EXPECT_GE(stats.anchorCuts, 1u);
+  for (const auto& w : chart.words) {
+    EXPECT_EQ(w.source, core::TimingSource::Acoustic) << w.text;
+    EXPECT_GT(w.endSec, w.startSec) << w.text;
+  }
+  expectNearLabels(chart, "LJ001-0001");
+  // Phones: every word's, inside it, once (the first attempt's are gone).
+  std::vector<int> phonesOf(chart.words.size(), 0);
+  for (const auto& ph : chart.phones) {
+    if (ph.wordIndex < 0) continue;
+    const auto& w = chart.words[std::size_t(ph.wordIndex)];
+    EXPECT_GE(ph.startSec, w.startSec - 1e-9);
+    EXPECT_LE(ph.endSec, w.endSec + 1e-9);
+    ++phonesOf[std::size_t(ph.wordIndex)];
+  }
+  for (std::size_t i = 0; i < chart.words.size(); ++i) {
+    const auto& slots = p.input.pronunciations[i].slots;
+    const auto sounded = std::count_if(slots.begin(), slots.end(), [](const auto& s) { return !s.hold; });
+    EXPECT_EQ(phonesOf[i], std::max<long>(1, long(sounded))) << chart.words[i].text;
+  }
 }
 
 TEST(AcousticAligner, FailedChunkWithoutFallbackSaysWhere) {

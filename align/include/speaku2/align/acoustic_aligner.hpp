@@ -119,6 +119,16 @@ struct AcousticOptions {
   /// 83% (docs/acoustic-aligner.md, eighth round). Only without locked words (corrections
   /// choose their spans). 0 or above 1: never.
   double squeezedErrorShare = 0.65;
+  /// Lost-place recovery: when a span long enough to be cut into chunks fails after its first
+  /// chunk (a chunk that fits nowhere, words left over at the end), or a chunk after the first
+  /// needed the energy fallback or left words out, the span's audio is recognised with a
+  /// language model of its own script (acoustic_anchors.hpp) and the span is aligned again in
+  /// pieces cut before every run of at least `anchorRun` words the recognition got right
+  /// (pieces at least `anchorSpacingSec` long). A failed span keeps its error when that fails
+  /// too; an aligned one keeps its first result unless the new one leaves fewer words
+  /// unplaced. 0: off.
+  std::size_t anchorRun = 3;
+  double anchorSpacingSec = 2.0;
   /// The aligner for chunks the decoder cannot match (normally EnergyAligner). nullptr: such a
   /// chunk throws InputError instead.
   std::shared_ptr<const Aligner> fallback;
@@ -137,6 +147,8 @@ struct AcousticStats {
   std::size_t flaggedWords = 0;
   std::size_t phoneDecodes = 0;    ///< chunks whose phones needed a decode of their own
   std::size_t unscriptedFlags = 0; ///< words flagged next to speech the script lacks
+  std::size_t anchoredSpans = 0;   ///< spans aligned again from recognised words (lost place)
+  std::size_t anchorCuts = 0;      ///< cuts those spans were aligned again with
 };
 
 class AcousticAligner : public Aligner {
