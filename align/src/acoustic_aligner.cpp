@@ -84,6 +84,12 @@ constexpr double kTailSec = 1.0;
 /// two words, when one ends at most kResumeBackSec before the last word kept by kTailSec.
 constexpr double kResumePauseSec = 0.2;
 constexpr double kResumeBackSec = 3.0;
+/// A chunk after the first whose kept words (at least kLagMinWords) have a mean confidence
+/// below this may lag the script: lost-place recovery is tried. Chunks that lagged in the long
+/// takes of bench/long_takes.sh: 0.12-0.27; other chunks of the mfa_ files and those takes:
+/// 0.46 and up (docs/acoustic-aligner.md, ninth round).
+constexpr double kLagMeanConfidence = 0.3;
+constexpr std::size_t kLagMinWords = 8;
 /// The en-us model's spoken-noise filler (+SPN+) as the decoder names it, and the shortest one
 /// that flags its neighbours.
 constexpr const char* kSpokenNoiseWord = "[SPEECH]";
@@ -588,7 +594,8 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
   // One span, chunk by chunk. `kept` counts the chunks of this span whose words were placed,
   // so a failure after the first one can be told from a span that fails at once.
   std::size_t kept = 0;
-  // A chunk after a kept one left words out (optional-word retry) or went to the energy fallback.
+  // A chunk after a kept one left words out (optional-word retry), went to the energy
+  // fallback, or placed words that hardly fit (kLagMeanConfidence).
   bool lateTrouble = false;
   auto alignSpan = [&](Span span) {
     kept = 0;
@@ -818,6 +825,12 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
         asSpokenNoise[next + got[k].offset] =
             std::size_t(got[k].variant) < prs.size() && isSpokenNoise(prs[std::size_t(got[k].variant)]);
         decoded[next + got[k].offset] = true;
+      }
+      if (kept > 0 && got.size() >= kLagMinWords) {
+        // A later chunk whose words hardly fit their frames: its words may lag their audio.
+        double sum = 0.0;
+        for (const auto& g : got) sum += chart.words[next + g.offset].confidence;
+        if (sum < kLagMeanConfidence * double(got.size())) lateTrouble = true;
       }
       impl.stats.unscriptedFlags += flagSpokenNoise(chart, pathSegs, got, next, last, nextToUnscripted);
       // Words the path left out (optional-word retry): not in the recording. Zero length at
@@ -1107,19 +1120,24 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
       continue;
     }
     const std::size_t end = span.first + span.count;
-    // Words the decoder could not place: left out, or the energy fallback's.
-    auto unplaced = [&]() {
-      return std::count_if(chart.words.begin() + long(span.first), chart.words.begin() + long(end),
-                           [](const core::TimedWord& w) {
-                             return w.source == core::TimingSource::Fallback || w.endSec <= w.startSec;
-                           });
+    // How well an attempt did: words the decoder could not place (left out, or the energy
+    // fallback's), then the words' mean confidence.
+    auto quality = [&]() {
+      std::size_t unplaced = 0;
+      double confidence = 0.0;
+      for (std::size_t i = span.first; i < end; ++i) {
+        const auto& w = chart.words[i];
+        unplaced += w.source == core::TimingSource::Fallback || w.endSec <= w.startSec;
+        confidence += w.confidence;
+      }
+      return std::pair(unplaced, -confidence / double(span.count));
     };
     // What the first attempt gave, when it gave anything: kept unless the new one leaves fewer
-    // words unplaced.
+    // words unplaced, or as many with a higher mean confidence.
     const auto firstWords = chart.words;
     const auto firstPhones = chart.phones;
     const auto firstFlags = std::tuple(chosenVariant, decoded, nextToUnscripted, asSpokenNoise);
-    const auto firstUnplaced = unplaced();
+    const auto firstQuality = quality();
     auto restoreFirst = [&]() {
       chart.words = firstWords;
       chart.phones = firstPhones;
@@ -1141,7 +1159,7 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
       restoreFirst();
       continue;
     }
-    if (!failure && unplaced() >= firstUnplaced) {
+    if (!failure && !(quality() < firstQuality)) {
       restoreFirst();
       continue;
     }

@@ -121,12 +121,13 @@ struct AcousticOptions {
   double squeezedErrorShare = 0.65;
   /// Lost-place recovery: when a span long enough to be cut into chunks fails after its first
   /// chunk (a chunk that fits nowhere, words left over at the end), or a chunk after the first
-  /// needed the energy fallback or left words out, the span's audio is recognised with a
+  /// needed the energy fallback, left words out or placed at least 8 words at a mean
+  /// confidence below 0.3, the span's audio is recognised with a
   /// language model of its own script (acoustic_anchors.hpp) and the span is aligned again in
   /// pieces cut before every run of at least `anchorRun` words the recognition got right
   /// (pieces at least `anchorSpacingSec` long). A failed span keeps its error when that fails
   /// too; an aligned one keeps its first result unless the new one leaves fewer words
-  /// unplaced. 0: off.
+  /// unplaced, or as many at a higher mean confidence. 0: off.
   std::size_t anchorRun = 3;
   double anchorSpacingSec = 2.0;
   /// The aligner for chunks the decoder cannot match (normally EnergyAligner). nullptr: such a
