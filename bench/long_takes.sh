@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Long takes of hard spontaneous speech: the dev set's mfa_ recordings (one speaker; two of
-# them hoarse, with a cold) joined with sox into takes of 53-133 s, each with its joined
+# them hoarse, with a cold) joined with sox into takes of 52-235 s, each with its joined
 # script and labels, aligned and scored (mean absolute word-boundary error, share within
 # 50 ms, largest error). A take longer than 20 s is aligned chunk by chunk; these are the
 # takes where a chunk took hoarse speech for silence and the aligner lost its place
@@ -18,10 +18,11 @@ trap 'rm -rf "$tmp"' EXIT
 python3 - "$bin" "$data" "$aligner" "$tmp" <<'PY'
 import os, statistics, subprocess, sys, time
 bin, data, aligner, tmp = sys.argv[1:5]
-A, C, C3 = "mfa_acoustic_corpus", "mfa_cold_corpus", "mfa_cold_corpus3"
+A, C, C3, M = "mfa_acoustic_corpus", "mfa_cold_corpus", "mfa_cold_corpus3", "mfa_michael"
 takes = {
     "A+C": [A, C], "A+C+C3": [A, C, C3], "C3+C+A": [C3, C, A], "C+A+C3": [C, A, C3],
     "C3+A+C": [C3, A, C], "C+C3+A+C": [C, C3, A, C], "A+C+C3+A+C": [A, C, C3, A, C],
+    "(C+A+C3+M)x3": [C, A, C3, M] * 3,
 }
 def words(path):
     out = []

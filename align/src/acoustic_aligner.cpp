@@ -80,6 +80,11 @@ constexpr std::size_t kPrefixWordMargin = 10;
 /// Words of a non-final chunk that end this close to its end are decoded again with the next
 /// chunk (the decoder's choice of where a prefix stops is least reliable at the tail), s.
 constexpr double kTailSec = 1.0;
+/// Frames a phone takes at least: the model's HMMs have three emitting states, no skips.
+constexpr std::size_t kMinPhoneFrames = 3;
+/// A last chunk offered more than this many times the words the span's earlier chunks placed
+/// per second of its length (plus kPrefixWordMargin) is not decoded.
+constexpr double kOverloadFactor = 3.0;
 /// The next chunk starts in the middle of a pause of the path at least this long (s) between
 /// two words, when one ends at most kResumeBackSec before the last word kept by kTailSec.
 constexpr double kResumePauseSec = 0.2;
@@ -597,7 +602,10 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
   // A chunk after a kept one left words out (optional-word retry), went to the energy
   // fallback, or placed words that hardly fit (kLagMeanConfidence).
   bool lateTrouble = false;
-  auto alignSpan = [&](Span span) {
+  // `piece`: a piece of a span aligned again by lost-place recovery; words its last chunk's
+  // every-word-optional retry did not find at its end are left out (zero length, flagged)
+  // instead of an error, as those before them: the cut after them came from recognition.
+  auto alignSpan = [&](Span span, bool piece) {
     kept = 0;
     lateTrouble = false;
     if (span.endSec - span.startSec < kPsFrameSec * 3) {
@@ -664,13 +672,31 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
       }
       const bool forced = forcedFail(chunkCounter++);
       ++impl.stats.chunks;
+      // A last chunk offered more words than its frames can hold (every phone takes at least
+      // three 10 ms frames), or many times the words the span's earlier chunks placed per
+      // second, is a place lost earlier or a script longer than the recording: the decodes
+      // are skipped (the fallback and lost-place recovery take it from there). They would
+      // fill the search's tables: 190 words left to a 12 s last chunk of a 4-minute take made
+      // the every-word-optional retry take 1.4 GB and 26 s of CPU.
+      std::size_t minFrames = 0;
+      for (std::size_t i = next; i < next + offer && last; ++i) {
+        std::size_t shortest = plan[i].prons.front().size();
+        for (const auto& pr : plan[i].prons) shortest = std::min(shortest, pr.size());
+        minFrames += kMinPhoneFrames * shortest;
+      }
+      const double chunkSec = ch.endSec - ch.startSec;
+      const double placedPerSec = kept > 0 ? double(next - span.first) / std::max(ch.startSec - span.startSec, 1.0) : 0.0;
+      const bool cannotFit =
+          last && (double(minFrames) * kPsFrameSec > chunkSec ||
+                   (kept > 0 && double(remaining) > kOverloadFactor * placedPerSec * chunkSec + double(kPrefixWordMargin)));
+      impl.stats.overloadedChunks += cannotFit;
 
       bool ok = false;
       std::vector<DecodedWord> got;
       std::vector<PsSegment> segs;
       std::vector<PsSegment> pathSegs;  // the accepted path's segments, fillers included
       detail::PsScores chunkScores;  // the accepted path's decoder's scores, for the phones
-      if (!forced) {
+      if (!forced && !cannotFit) {
         impl.decoder.setFillerProb(fillProb);
         segs = impl.decoder.decode(grammar, pcm, prior);
         chunkScores = impl.decoder.takeScores();
@@ -682,14 +708,14 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
         auto& wide = impl.wideDecoder(options_);
         for (std::size_t i = next; i < next + offer; ++i) addToDecoder(wide, plan[i]);
         wide.setFillerProb(fillProb);
-        if (!forced) {
+        if (!forced && !cannotFit) {
           segs = wide.decode(grammar, pcm, prior);
           chunkScores = wide.takeScores();
           got = matchWords(segs, plan, next, offer, prefix, &ok);
           pathSegs = segs;
         }
       }
-      if (!ok && !forced) {
+      if (!ok && !forced && !cannotFit) {
         // Every word optional: finds the words the recording does not say. Accepted when most
         // of the offered (last chunk) or at least one (prefix) word is found.
         auto& wide = impl.wideDecoder(options_);
@@ -812,7 +838,7 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
 
       // Word times from the decoder's frames (10 ms): segment [sf, ef] covers
       // [sf·10 ms, (ef+1)·10 ms) of the chunk.
-      const std::size_t consumed = got.back().offset + 1;
+      const std::size_t consumed = last && piece ? remaining : got.back().offset + 1;
       for (std::size_t k = 0; k < got.size(); ++k) {
         auto& w = chart.words[next + got[k].offset];
         const auto& s = got[k].seg;
@@ -1099,7 +1125,7 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
   for (const Span& span : spans) {
     const bool chunked = span.endSec - span.startSec > options_.chunkMaxSec;
     if (!chunked || options_.anchorRun == 0) {
-      alignSpan(span);
+      alignSpan(span, false);
       continue;
     }
     // In a long span, a chunk after the first that fits nowhere, words left over at the end,
@@ -1108,7 +1134,7 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
     // script that does not fit there.
     std::exception_ptr failure;
     try {
-      alignSpan(span);
+      alignSpan(span, false);
     } catch (const InputError&) {
       if (kept == 0) throw;
       failure = std::current_exception();
@@ -1150,7 +1176,7 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
       for (std::size_t k = 0; k <= found.size(); ++k) {
         const std::size_t upTo = k < found.size() ? span.first + found[k].word : end;
         const double to = k < found.size() ? found[k].sec : span.endSec;
-        alignSpan({first, upTo - first, from, to});
+        alignSpan({first, upTo - first, from, to}, true);
         first = upTo;
         from = to;
       }

@@ -230,6 +230,25 @@ TEST(AcousticAligner, ChunkThatFitsNowhereAfterEarlierChunksSaysThePlaceMayBeLos
   EXPECT_NE(m.find("--aligner energy"), std::string::npos) << m;
 }
 
+TEST(AcousticAligner, LastChunkOfferedFarMoreWordsThanItHoldsIsNotDecoded) {
+  if (!haveModel()) GTEST_SKIP() << "pocketsphinx-en-us not installed";
+  // LJ001-0001 in small chunks with its script three times: the last chunk is left with about
+  // two thirds of the words. Decoding them (every word optional, wide beams) would only fill
+  // the search's tables (1.4 GB for 190 words in a 12 s chunk); the chunk is not decoded and
+  // the recording fails as a script longer than the recording, naming the file.
+  const std::string once = readText(testAudio("LJ001-0001.txt"));
+  Prepared thrice = prepare("LJ001-0001", once + " " + once + " " + once);
+  AcousticOptions o;
+  o.chunkTargetSec = kSmallChunkTargetSec;
+  o.chunkMaxSec = kSmallChunkMaxSec;
+  o.fallback = std::make_shared<EnergyAligner>();
+  const AcousticAligner a(o);
+  const std::string m = inputErrorOf(a, thrice.input);
+  EXPECT_NE(m.find("LJ001-0001.wav"), std::string::npos) << m;
+  EXPECT_NE(m.find("longer than"), std::string::npos) << m;
+  EXPECT_GE(a.lastStats().overloadedChunks, 1u);
+}
+
 TEST(AcousticAligner, SpeechAfterTheLastWordFlagsIt) {
   if (!haveModel()) GTEST_SKIP() << "pocketsphinx-en-us not installed";
   // LJ001-0002 said twice, its script once: the second take has no script word (1.9 s, below

@@ -148,6 +148,7 @@ struct AcousticStats {
   std::size_t flaggedWords = 0;
   std::size_t phoneDecodes = 0;    ///< chunks whose phones needed a decode of their own
   std::size_t unscriptedFlags = 0; ///< words flagged next to speech the script lacks
+  std::size_t overloadedChunks = 0; ///< last chunks not decoded: offered far more words than they hold
   std::size_t anchoredSpans = 0;   ///< spans aligned again from recognised words (lost place)
   std::size_t anchorCuts = 0;      ///< cuts those spans were aligned again with
 };
