@@ -243,8 +243,8 @@ struct AcousticAligner::Impl {
     return *strict;
   }
 
-  /// Lost-place recovery's recognition (n-gram search): PocketSphinx's default beams, -topn
-  /// and -silprob, no scores kept. Loaded on first need.
+  /// Lost-place recovery's recognition (n-gram search): PsSettings' beams (the word pass's),
+  /// PocketSphinx's -topn and -silprob, no scores kept. Loaded on first need.
   std::unique_ptr<detail::PsDecoder> recogniser;
   detail::PsDecoder& recogniserDecoder(const AcousticOptions& o) {
     if (!recogniser) recogniser = std::make_unique<detail::PsDecoder>(o.modelDir, detail::PsSettings{});
