@@ -185,6 +185,49 @@ TEST(AcousticAligner, LateFallbackChunkFindsItsPlaceAgainFromRecognisedWords) {
   }
 }
 
+TEST(AcousticAligner, HoarseSpeechInSmallChunksFindsItsPlaceAgain) {
+  if (!haveModel()) GTEST_SKIP() << "pocketsphinx-en-us not installed";
+  // The hoarse MFA speaker (test_audio/mfa_cold_corpus, 25.7 s) in chunks of about 4 s: a
+  // chunk takes part of the quiet, hoarse speech for silence, the words after it lag their
+  // audio, and without lost-place recovery the last chunk cannot place them (measured: it
+  // fails so with every chunk size from 3 to 8 s). With it (the default) the span is aligned
+  // again in pieces cut where recognised words agree with the script. Tolerance: the file's
+  // mean error aligned in its normal 2 chunks is 49 ms; recovered here 52 ms.
+  Prepared p;
+  p.signal = audio::loadAudio(testAudio("mfa_cold_corpus.flac"));
+  p.input.signal = &p.signal;
+  p.input.words = core::tokenizeScript(readText(testAudio("mfa_cold_corpus.txt")), "mfa_cold_corpus.txt");
+  for (const auto& w : p.input.words) p.input.pronunciations.push_back(phonemizer().pronounce(w.text));
+  p.input.sourceName = "mfa_cold_corpus.flac";
+  AcousticOptions o;
+  o.chunkTargetSec = 4.0;
+  o.chunkMaxSec = 6.0;
+  o.fallback = std::make_shared<EnergyAligner>();
+  {
+    AcousticOptions off = o;
+    off.anchorRun = 0;
+    const std::string m = inputErrorOf(AcousticAligner(off), p.input);
+    EXPECT_NE(m.find("may have lost its place"), std::string::npos) << m;
+  }
+  const AcousticAligner a(o);
+  const auto chart = a.align(p.input);
+  expectInvariants(chart, p.input.words.size(), 0.0, p.signal.durationSec());
+  EXPECT_EQ(a.lastStats().anchoredSpans, 1u);
+  const auto labels = readLabels(testAudio("mfa_cold_corpus.words.tsv"));
+  ASSERT_EQ(labels.size(), chart.words.size());
+  double sum = 0.0;
+  std::size_t far = 0;
+  for (std::size_t i = 0; i < labels.size(); ++i) {
+    for (double e : {std::abs(chart.words[i].startSec - labels[i].startSec),
+                     std::abs(chart.words[i].endSec - labels[i].endSec)}) {
+      sum += e;
+      far += e > 0.5;
+    }
+  }
+  EXPECT_LE(sum / double(2 * labels.size()), 0.08) << "mean error, s";
+  EXPECT_LE(far, 2u) << "boundaries more than 0.5 s off";
+}
+
 TEST(AcousticAligner, FailedChunkWithoutFallbackSaysWhere) {
   if (!haveModel()) GTEST_SKIP() << "pocketsphinx-en-us not installed";
   Prepared p = prepare("LJ001-0002");
