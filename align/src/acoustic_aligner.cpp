@@ -1129,9 +1129,9 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
       continue;
     }
     // In a long span, a chunk after the first that fits nowhere, words left over at the end,
-    // or a late chunk the energy fallback had to take are as often a place lost earlier (a
-    // chunk took hard speech for silence and the words after it lagged their audio) as a
-    // script that does not fit there.
+    // or a later chunk that needed the energy fallback, left words out or placed words that
+    // hardly fit (lateTrouble) are as often a place lost earlier (a chunk took hard speech
+    // for silence and the words after it lagged their audio) as a script that does not fit.
     std::exception_ptr failure;
     try {
       alignSpan(span, false);
