@@ -193,12 +193,7 @@ TEST(AcousticAligner, HoarseSpeechInSmallChunksFindsItsPlaceAgain) {
   // fails so with every chunk size from 3 to 8 s). With it (the default) the span is aligned
   // again in pieces cut where recognised words agree with the script. Tolerance: the file's
   // mean error aligned in its normal 2 chunks is 49 ms; recovered here 52 ms.
-  Prepared p;
-  p.signal = audio::loadAudio(testAudio("mfa_cold_corpus.flac"));
-  p.input.signal = &p.signal;
-  p.input.words = core::tokenizeScript(readText(testAudio("mfa_cold_corpus.txt")), "mfa_cold_corpus.txt");
-  for (const auto& w : p.input.words) p.input.pronunciations.push_back(phonemizer().pronounce(w.text));
-  p.input.sourceName = "mfa_cold_corpus.flac";
+  Prepared p = prepare("mfa_cold_corpus", "", ".flac");
   AcousticOptions o;
   o.chunkTargetSec = 4.0;
   o.chunkMaxSec = 6.0;

@@ -70,15 +70,16 @@ struct Prepared {
   AlignInput input;
 };
 
-/// test_audio/<stem>.wav with its script (test_audio/<stem>.txt, or `script` when given).
-inline Prepared prepare(const std::string& stem, const std::string& script = "") {
+/// test_audio/<stem><audioExt> with its script (test_audio/<stem>.txt, or `script` when given).
+inline Prepared prepare(const std::string& stem, const std::string& script = "",
+                        const std::string& audioExt = ".wav") {
   Prepared p;
-  p.signal = audio::loadAudio(testAudio(stem + ".wav"));
+  p.signal = audio::loadAudio(testAudio(stem + audioExt));
   p.input.signal = &p.signal;
   p.input.words = core::tokenizeScript(script.empty() ? readText(testAudio(stem + ".txt")) : script,
                                        stem + ".txt");
   for (const auto& w : p.input.words) p.input.pronunciations.push_back(phonemizer().pronounce(w.text));
-  p.input.sourceName = stem + ".wav";
+  p.input.sourceName = stem + audioExt;
   return p;
 }
 
