@@ -1140,9 +1140,17 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
       failure = std::current_exception();
     }
     if (!failure && !lateTrouble) continue;
+    // A failure that recovery could not mend keeps its message, which says what was tried.
+    auto rethrowFailure = [&](const char* tried) {
+      try {
+        std::rethrow_exception(failure);
+      } catch (const InputError& e) {
+        throw InputError(std::string(e.what()) + "; " + tried);
+      }
+    };
     const auto found = anchorCutsOf(span);
     if (found.empty()) {
-      if (failure) std::rethrow_exception(failure);
+      if (failure) rethrowFailure("recognising the speech found no run of script words to find the place again by");
       continue;
     }
     const std::size_t end = span.first + span.count;
@@ -1181,7 +1189,9 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
         from = to;
       }
     } catch (const InputError&) {
-      if (failure) std::rethrow_exception(failure);
+      if (failure) {
+        rethrowFailure("aligning it again in pieces cut where recognised words match the script did not help either");
+      }
       restoreFirst();
       continue;
     }

@@ -266,6 +266,8 @@ TEST(AcousticAligner, ChunkThatFitsNowhereAfterEarlierChunksSaysThePlaceMayBeLos
   EXPECT_NE(m.find("energy fallback failed too"), std::string::npos) << m;
   EXPECT_NE(m.find("may have lost its place before"), std::string::npos) << m;
   EXPECT_NE(m.find("--aligner energy"), std::string::npos) << m;
+  // Lost-place recovery was tried and could not mend it: the message says so.
+  EXPECT_NE(m.find("recognised words match the script did not help"), std::string::npos) << m;
 }
 
 TEST(AcousticAligner, LastChunkOfferedFarMoreWordsThanItHoldsIsNotDecoded) {
