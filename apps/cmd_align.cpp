@@ -20,7 +20,7 @@ namespace {
 struct AlignArgs {
   std::string audio;
   speaku2::apps::ScriptArg script;
-  std::string words, phones, chart, lexicon;
+  std::string words, phones, chart, lexicon, calibration;
   double fps = 24.0;
   std::string aligner = "auto";
   bool quiet = false;
@@ -73,6 +73,7 @@ SPEAKU2_COMMAND(15, [](CLI::App& app) {
       ->capture_default_str()
       ->check(speaku2::apps::positiveNumber());
   sub->add_option("--aligner", args->aligner, speaku2::apps::alignerHelp())->capture_default_str();
+  sub->add_option("--calibration", args->calibration, speaku2::apps::calibrationHelp());
   sub->add_option("--lexicon", args->lexicon, "User pronunciation lexicon file");
   sub->add_flag("-q,--quiet", args->quiet, "No progress on stderr");
   sub->callback([args] {
@@ -88,6 +89,7 @@ SPEAKU2_COMMAND(15, [](CLI::App& app) {
     options.fps = args->fps;
     options.progress = !args->quiet;
     if (!args->lexicon.empty()) options.g2p.lexiconPath = args->lexicon;
+    if (!args->calibration.empty()) options.calibrationPath = args->calibration;
     pipeline::Session session(options);
     const auto out = session.align(args->audio, text, name);
     // Render all first, then write: an error leaves no file behind.

@@ -1,4 +1,5 @@
-// speaku2 eval --data DIR [--prefix P …] [--aligner A] [--per-file]: the accuracy harness.
+// speaku2 eval --data DIR [--prefix P …] [--aligner A] [--calibration F | --calibrate-folds N]
+// [--per-file]: the accuracy harness.
 #include <iostream>
 #include <memory>
 
@@ -14,6 +15,8 @@ struct EvalArgs {
   std::string aligner = "auto";
   std::string schema = "16";
   std::string out;
+  std::string calibration;
+  std::size_t calibrationFolds = 0;
   std::vector<std::string> exclude;
   bool perFile = false;
   bool quiet = false;
@@ -28,6 +31,11 @@ SPEAKU2_COMMAND(80, [](CLI::App& app) {
   sub->add_option("--data", args->data, "Folder of labelled recordings")->required();
   sub->add_option("--prefix", args->prefixes, "File name prefix of a set (repeat for several sets)");
   sub->add_option("--aligner", args->aligner, speaku2::apps::alignerHelp())->capture_default_str();
+  sub->add_option("--calibration", args->calibration, speaku2::apps::calibrationHelp());
+  sub->add_option("--calibrate-folds", args->calibrationFolds,
+                  "Also score each set calibrated to its own labels, out of sample: N-fold "
+                  "(N >= 2), each file with offsets measured on the set's other folds")
+      ->check(CLI::Range(std::size_t(2), std::size_t(1000)));
   sub->add_option("--exclude", args->exclude,
                   "Leave out this file (name without .wav; repeat for several), e.g. a "
                   "recording whose reference labels are wrong (bench/reference_errors.tsv)");
@@ -39,6 +47,7 @@ SPEAKU2_COMMAND(80, [](CLI::App& app) {
     using namespace speaku2;
     pipeline::SyncOptions options;
     options.aligner = args->aligner;
+    if (!args->calibration.empty()) options.calibrationPath = args->calibration;
     pipeline::Session session(options);
     pipeline::EvalOptions eo;
     eo.dataDir = args->data;
@@ -46,6 +55,7 @@ SPEAKU2_COMMAND(80, [](CLI::App& app) {
     eo.schema = args->schema;
     eo.progress = !args->quiet;
     eo.exclude = args->exclude;
+    eo.calibrationFolds = args->calibrationFolds;
     const auto sets = pipeline::evaluate(session, eo);
     const std::string table = pipeline::formatScores(sets, session.alignerName(), args->perFile);
     std::cout << table;

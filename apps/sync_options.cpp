@@ -18,6 +18,11 @@ std::string alignerHelp() {
          "frame (1.3x faster, less accurate; docs/accuracy.md)";
 }
 
+std::string calibrationHelp() {
+  return "Boundary offsets to take out of the alignment, measured on your own labelled or "
+         "corrected lines by speaku2 calibrate (docs/calibration.md); default: none";
+}
+
 void addSyncOptions(CLI::App* sub, SyncOptionArgs& args, const std::string& recordingWord) {
   auto& o = args.options;
   sub->add_option("--fps", o.fps,
@@ -43,6 +48,7 @@ void addSyncOptions(CLI::App* sub, SyncOptionArgs& args, const std::string& reco
                   "Name of the Maya blendShape node the MEL script and .anim file key")
       ->capture_default_str();
   sub->add_option("--aligner", o.aligner, alignerHelp())->capture_default_str();
+  sub->add_option("--calibration", args.calibration, calibrationHelp());
   sub->add_option("--strategy", o.strategy,
                   "Keyframe strategy: classic = the thesis' algorithm (docs/keyframes.md)")
       ->capture_default_str();
@@ -71,6 +77,7 @@ pipeline::SyncOptions resolveSyncOptions(const SyncOptionArgs& args) {
     for (const auto* f : formats::selectFormats(args.formats)) options.formats.push_back(f->name);
   }
   if (!args.rig.empty()) options.rigGlb = args.rig;
+  if (!args.calibration.empty()) options.calibrationPath = args.calibration;
   return options;
 }
 

@@ -15,6 +15,7 @@ struct SyncOptionArgs {
   std::string lexicon;  ///< --lexicon FILE
   std::string formats;  ///< --format LIST (empty: SyncOptions' default)
   std::string rig;      ///< --rig FILE.glb
+  std::string calibration;  ///< --calibration FILE
   pipeline::SyncOptions options;
 };
 
@@ -24,6 +25,9 @@ void addSyncOptions(CLI::App* sub, SyncOptionArgs& args, const std::string& reco
 
 /// SyncOptions with the file/list options applied. Throws InvalidArgument for an unknown format.
 pipeline::SyncOptions resolveSyncOptions(const SyncOptionArgs& args);
+
+/// Help text of every command's --calibration option.
+std::string calibrationHelp();
 
 /// Help text of every command's --aligner option: the registered aligners and when to use which.
 std::string alignerHelp();

@@ -7,6 +7,8 @@
 #   ALIGNERS="energy acoustic" bash bench/eval_all.sh
 #   PER_FILE=1 bash bench/eval_all.sh           # also one table per (set, aligner) with every file
 #   EXCLUDE_REFERENCE_ERRORS=1 bash bench/eval_all.sh  # leave out bench/reference_errors.tsv's files
+#   CALIBRATE_FOLDS=2 bash bench/eval_all.sh    # also each set calibrated to its own labels,
+#                                               # out of sample (eval --calibrate-folds; docs/calibration.md)
 #
 # Prints one Markdown table, rows grouped by set, one row per aligner. Columns: boundaries are
 # word starts and ends of the words matched between script and labels; "missed" counts labelled
@@ -42,6 +44,7 @@ run_one() {
     args=(--data "$data/dev" --prefix "$set")
   fi
   [ -n "${PER_FILE:-}" ] && args+=(--per-file)
+  [ -n "${CALIBRATE_FOLDS:-}" ] && args+=(--calibrate-folds "$CALIBRATE_FOLDS")
   if [ -n "${EXCLUDE_REFERENCE_ERRORS:-}" ]; then
     local name
     while IFS=$'\t' read -r name _; do

@@ -9,6 +9,8 @@
 
 #include "run_cli.hpp"
 #include "speaku2/align/factory.hpp"
+#include "speaku2/core/calibration.hpp"
+#include "speaku2/core/data.hpp"
 #include "speaku2/core/error.hpp"
 #include "speaku2/core/script.hpp"
 #include "speaku2/core/timing_io.hpp"
@@ -129,12 +131,44 @@ class ShiftedLabelsAligner : public align::Aligner {
   double shift_;
 };
 
+/// An aligner with a known labelling convention of its own: the labels, with boundaries
+/// between touching words kConventionInnerSec later, starts after a pause kConventionStartSec
+/// later and ends before one kConventionEndSec earlier (pauses only grow, so every boundary
+/// keeps its kind), timed as the acoustic aligner's words are.
+constexpr double kConventionInnerSec = 0.008, kConventionStartSec = 0.012, kConventionEndSec = -0.008;
+
+class ConventionAligner : public align::Aligner {
+ public:
+  std::string name() const override { return "labels-convention"; }
+  core::TimingChart align(const align::AlignInput& input) const override {
+    const std::filesystem::path audio(input.sourceName);
+    const std::string base = (audio.parent_path() / audio.stem()).string();
+    const auto labels = core::parseTsvChart(test::slurp(base + ".words.tsv"), base);
+    core::TimingChart out;
+    const std::size_t n = std::min(input.words.size(), labels.words.size());
+    for (std::size_t i = 0; i < n; ++i) {
+      core::TimedWord w = labels.words[i];
+      w.text = input.words[i].text;
+      w.source = core::TimingSource::Acoustic;
+      const bool touchesBefore = i > 0 && labels.words[i - 1].endSec == w.startSec;
+      const bool touchesAfter = i + 1 < n && labels.words[i + 1].startSec == w.endSec;
+      w.startSec += touchesBefore ? kConventionInnerSec : kConventionStartSec;
+      w.endSec += touchesAfter ? kConventionInnerSec : kConventionEndSec;
+      out.words.push_back(w);
+    }
+    return out;
+  }
+};
+
 void registerTestAligners() {
   align::registerAligner({"labels", [](const align::AlignerConfig&) { return std::make_unique<ShiftedLabelsAligner>(0.0); },
                           nullptr, -1000});
   align::registerAligner({"labels+30ms",
                           [](const align::AlignerConfig&) { return std::make_unique<ShiftedLabelsAligner>(kShiftSec); },
                           nullptr, -1000});
+  align::registerAligner({"labels-convention",
+                          [](const align::AlignerConfig&) { return std::make_unique<ConventionAligner>(); }, nullptr,
+                          -1000});
 }
 
 pipeline::SetScore evalOne(const std::string& aligner, const std::filesystem::path& dir,
@@ -249,6 +283,105 @@ TEST(Evaluate, ExcludedFilesAreLeftOutAndAnUnknownNameIsAnInputError) {
   for (const auto& f : sets[0].files) EXPECT_NE(f.name, "LJ001-0002");
   eo.exclude = {"LJ001-0002", "LJ001-9999"};
   expectEvalError(session, eo, "--exclude LJ001-9999");
+}
+
+TEST(Calibration, MeasuresAConventionAndTakesItOut) {
+  registerTestAligners();
+  pipeline::SyncOptions so;
+  so.aligner = "labels-convention";
+  pipeline::EvalOptions eo;
+  eo.dataDir = bundle();
+  eo.prefixes = {"LJ"};
+  const auto plain = pipeline::evaluate(pipeline::Session(so), eo);
+  const auto c = pipeline::measureCalibration(plain, "labels-convention");
+  EXPECT_EQ(c.aligner, "labels-convention");
+  std::size_t boundaries = 0;
+  for (std::size_t k = 0; k < core::kBoundaryKinds; ++k) boundaries += c.boundaries[k];
+  EXPECT_EQ(boundaries, 2 * (27u + 4u + 24u));
+  const std::array<double, core::kBoundaryKinds> shift{kConventionInnerSec, kConventionStartSec, kConventionEndSec};
+  for (std::size_t k = 0; k < core::kBoundaryKinds; ++k) {
+    // A kind with too few boundaries in three lines stays uncalibrated.
+    const double expected = c.boundaries[k] >= core::kMinCalibrationBoundaries ? shift[k] : 0.0;
+    EXPECT_NEAR(c.offsetSec[k], expected, 1e-9) << core::toString(core::BoundaryKind(k));
+  }
+  ASSERT_GE(c.boundaries[0], core::kMinCalibrationBoundaries);
+
+  ScratchDir dir("calibration");
+  core::writeFileAtomically(dir / "c.tsv", core::formatCalibration(c));
+  so.calibrationPath = dir / "c.tsv";
+  const auto calibrated = pipeline::evaluate(pipeline::Session(so), eo);
+  // Every calibrated kind is taken out, but for the few boundaries next to a pause shorter
+  // than four times the shift (a boundary moves at most a quarter of the way to its
+  // neighbour); what is left is that and the uncalibrated kinds' error.
+  double left = 0.0;
+  for (const auto& f : plain[0].files) {
+    for (const auto& b : f.boundaries) {
+      if (c.boundaries[std::size_t(b.kind)] < core::kMinCalibrationBoundaries) left += std::abs(b.errorSec);
+    }
+  }
+  const double n = 2.0 * double(27u + 4u + 24u);
+  EXPECT_GE(calibrated[0].meanMs, 1000.0 * left / n - 1e-9);
+  EXPECT_LT(calibrated[0].meanMs, 1000.0 * left / n + 0.5);
+  EXPECT_LT(calibrated[0].meanMs, 0.1 * plain[0].meanMs);
+
+  // Out of sample: each file calibrated on the other fold's.
+  so.calibrationPath.reset();
+  eo.calibrationFolds = 2;
+  const auto folds = pipeline::evaluate(pipeline::Session(so), eo);
+  ASSERT_EQ(folds.size(), 2u);
+  EXPECT_EQ(folds[1].name, "LJ calibrated (2-fold)");
+  EXPECT_NEAR(folds[0].meanMs, plain[0].meanMs, 1e-9);
+  EXPECT_LT(folds[1].meanMs, folds[0].meanMs);
+  eo.calibrationFolds = 1;
+  EXPECT_THROW((void)pipeline::evaluate(pipeline::Session(so), eo), InvalidArgument);
+}
+
+TEST(Calibration, IsForTheAlignerItWasMeasuredFor) {
+  ScratchDir dir("calibration-aligner");
+  core::Calibration c;
+  c.aligner = "acoustic";
+  core::writeFileAtomically(dir / "acoustic.tsv", core::formatCalibration(c));
+  pipeline::SyncOptions so;
+  so.aligner = "energy";
+  so.calibrationPath = dir / "acoustic.tsv";
+  try {
+    pipeline::Session session(so);
+    FAIL() << "no throw";
+  } catch (const InvalidArgument& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("was measured for the acoustic aligner, and this run uses energy"), std::string::npos) << m;
+  }
+}
+
+TEST(CalibrateCli, WritesAFileThatAlignReadsAndABrokenOneIsNamed) {
+  ScratchDir out("calibrate-cli");
+  const auto r = test::runCli({"calibrate", "--data", bundle().string(), "--prefix", "LJ", "--aligner", "energy",
+                               "-o", (out / "energy.tsv")});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_NE(r.err.find("inner: offset "), std::string::npos) << r.err;
+  const auto c = core::loadCalibration((out / "energy.tsv"));
+  EXPECT_EQ(c.aligner, "energy");
+  EXPECT_NE(c.offset(core::BoundaryKind::Inner), 0.0);
+
+  const auto plain = test::runCli({"align", testAudio("LJ001-0002.wav"), "--script",
+                                   testAudio("LJ001-0002.txt"), "--aligner", "energy", "--words",
+                                   (out / "plain.tsv"), "-q"});
+  ASSERT_EQ(plain.exitCode, 0) << plain.err;
+  const auto calibrated = test::runCli({"align", testAudio("LJ001-0002.wav"), "--script",
+                                        testAudio("LJ001-0002.txt"), "--aligner", "energy", "--words",
+                                        (out / "calibrated.tsv"), "--calibration",
+                                        (out / "energy.tsv"), "-q"});
+  ASSERT_EQ(calibrated.exitCode, 0) << calibrated.err;
+  EXPECT_NE(test::slurp(out / "plain.tsv"), test::slurp(out / "calibrated.tsv"));
+
+  test::spit(out / "broken.tsv", "aligner\tenergy\nkind\toffset_ms\tboundaries\ninner\t5 ms\t10\n");
+  const auto broken = test::runCli({"align", testAudio("LJ001-0002.wav"), "--script",
+                                    testAudio("LJ001-0002.txt"), "--aligner", "energy", "--words",
+                                    (out / "broken-out.tsv"), "--calibration",
+                                    (out / "broken.tsv"), "-q"});
+  EXPECT_EQ(broken.exitCode, 1) << broken.err;
+  EXPECT_NE(broken.err.find("broken.tsv: line 3: offset '5 ms'"), std::string::npos) << broken.err;
+  EXPECT_FALSE(std::filesystem::exists(out / "broken-out.tsv"));
 }
 
 TEST(EvalCli, PrintsTheMarkdownTable) {

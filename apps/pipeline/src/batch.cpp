@@ -52,6 +52,8 @@ SyncOptions itemOptions(const SyncOptions& base, const BatchItem& item) {
       o.blendshapeNode = value;
     } else if (key == "lexicon") {
       o.g2p.lexiconPath = fs::path(value);
+    } else if (key == "calibration") {
+      o.calibrationPath = fs::path(value);
     } else if (key == "g2p") {
       if (value == "rules") {
         o.g2p.mode = core::G2pMode::Rules;

@@ -4,9 +4,11 @@
 #include <chrono>
 #include <cmath>
 #include <map>
+#include <optional>
 #include <sstream>
 
 #include "progress.hpp"
+#include "speaku2/core/calibration.hpp"
 #include "speaku2/core/data.hpp"
 #include "speaku2/core/error.hpp"
 #include "speaku2/core/phoneme.hpp"
@@ -238,6 +240,150 @@ double FileScore::meanMs() const {
   return s / double(errorsMs.size());
 }
 
+namespace {
+
+/// One labelled recording, aligned (or not).
+struct AlignedFile {
+  std::string stem;
+  std::string base;  ///< folder/stem
+  std::vector<LabelWord> labels;
+  std::string scriptText;
+  std::optional<AlignOutcome> outcome;
+  std::string error;  ///< set when it could not be aligned
+  double alignSec = 0.0;
+};
+
+AlignedFile alignFile(const Session& session, const std::filesystem::path& wav) {
+  AlignedFile f;
+  f.stem = wav.stem().string();
+  f.base = (wav.parent_path() / wav.stem()).string();
+  f.labels = readLabels(f.base + ".words.tsv");
+  try {
+    const auto t0 = std::chrono::steady_clock::now();
+    f.scriptText = core::readTextFile(f.base + ".txt");
+    f.outcome = session.align(wav, f.scriptText, f.base + ".txt");
+    f.alignSec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  } catch (const Error& e) {
+    f.error = e.what();
+  }
+  return f;
+}
+
+/// Scores `out` (the file's alignment, calibrated or not) against the file's labels.
+FileScore scoreFile(const AlignedFile& f, const AlignOutcome* out, const core::VisemeSchema& schema) {
+  namespace fs = std::filesystem;
+  FileScore fsc;
+  fsc.name = f.stem;
+  fsc.labelWords = f.labels.size();
+  fsc.alignSec = f.alignSec;
+  if (!out) {
+    fsc.error = f.error;
+    return fsc;
+  }
+  fsc.audioSec = out->audioSec;
+  std::vector<std::string> lw;
+  for (const auto& w : f.labels) lw.push_back(w.word);
+  // The script's tokens tell which chart words one typed token became ("etc." -> et
+  // cetera), so a label that keeps the token whole still matches.
+  auto script = core::tokenizeScript(f.scriptText, f.base + ".txt");
+  if (script.size() != out->chart.words.size()) {  // not the aligner's words: match as is
+    script.clear();
+    for (std::size_t i = 0; i < out->chart.words.size(); ++i) {
+      script.push_back({out->chart.words[i].text, out->chart.words[i].text, i, false, 1});
+    }
+  }
+  for (const auto& mt : matchScriptWords(script, lw)) {
+    const auto& first = out->chart.words[mt.predictedFirst];
+    const auto& last = out->chart.words[mt.predictedLast];
+    const auto& label = f.labels[mt.label];
+    fsc.errorsMs.push_back(std::abs(first.startSec - label.startSec) * 1000.0);
+    fsc.errorsMs.push_back(std::abs(last.endSec - label.endSec) * 1000.0);
+    fsc.boundaries.push_back({core::boundaryKind(out->chart, mt.predictedFirst, true), first.startSec - label.startSec});
+    fsc.boundaries.push_back({core::boundaryKind(out->chart, mt.predictedLast, false), last.endSec - label.endSec});
+    ++fsc.matched;
+  }
+  if (fs::exists(f.base + ".phones.tsv")) {
+    const auto frames = std::size_t(std::ceil(out->audioSec * kAgreementFps));
+    const auto truth = visemeFrames(readLabels(f.base + ".phones.tsv"), schema, frames);
+    const auto pred = visemeFrames(predictedPhones(*out), schema, frames);
+    std::size_t agree = 0, n = 0;
+    for (std::size_t i = 0; i < frames; ++i) {
+      if (truth[i] == -2) continue;
+      ++n;
+      if (truth[i] == pred[i]) ++agree;
+    }
+    fsc.visemeFrames = n;
+    fsc.visemeAgreement = n ? double(agree) / double(n) : 0.0;
+  }
+  return fsc;
+}
+
+/// The set's totals from its files' scores.
+void summarize(SetScore& set) {
+  std::vector<double> all;
+  double alignSec = 0.0, audioSec = 0.0, agree = 0.0;
+  for (const auto& f : set.files) {
+    set.labelWords += f.labelWords;
+    set.missed += f.labelWords - f.matched;
+    if (!f.error.empty()) ++set.failedFiles;
+    all.insert(all.end(), f.errorsMs.begin(), f.errorsMs.end());
+    alignSec += f.alignSec;
+    audioSec += f.audioSec;
+    agree += f.visemeAgreement * double(f.visemeFrames);
+    set.visemeFrames += f.visemeFrames;
+    if (f.error.empty() && f.meanMs() > set.worstFileMeanMs) {
+      set.worstFileMeanMs = f.meanMs();
+      set.worstFile = f.name;
+    }
+  }
+  if (!all.empty()) {
+    double s = 0.0;
+    std::size_t w20 = 0, w50 = 0, w100 = 0;
+    for (double e : all) {
+      s += e;
+      w20 += e <= 20.0;
+      w50 += e <= 50.0;
+      w100 += e <= 100.0;
+    }
+    const double n = double(all.size());
+    set.meanMs = s / n;
+    set.medianMs = median(all);
+    set.within20 = double(w20) / n;
+    set.within50 = double(w50) / n;
+    set.within100 = double(w100) / n;
+  }
+  set.visemeAgreement = set.visemeFrames ? std::round(agree) / double(set.visemeFrames) : 0.0;
+  set.realTimeFactor = audioSec > 0 ? alignSec / audioSec : 0.0;
+}
+
+/// The set scored again with a calibration estimated, for each file, on the files of the
+/// other folds (file k of the set is in fold k mod `folds`): what calibrating the aligner to
+/// this set's labelling convention gives on lines it was not measured on.
+SetScore crossCalibrated(const SetScore& plain, const std::vector<AlignedFile>& files, std::size_t folds,
+                         const std::string& aligner, const core::VisemeSchema& schema) {
+  SetScore set;
+  set.name = plain.name + " calibrated (" + std::to_string(folds) + "-fold)";
+  for (std::size_t k = 0; k < files.size(); ++k) {
+    std::vector<core::BoundaryError> others;
+    for (std::size_t j = 0; j < files.size(); ++j) {
+      if (j % folds == k % folds) continue;
+      const auto& b = plain.files[j].boundaries;
+      others.insert(others.end(), b.begin(), b.end());
+    }
+    if (!files[k].outcome || others.empty()) {
+      set.files.push_back(plain.files[k]);
+      continue;
+    }
+    AlignOutcome calibrated = *files[k].outcome;
+    core::applyCalibration(calibrated.chart, core::calibrate(others, aligner), calibrated.audioSec);
+    set.files.push_back(scoreFile(files[k], &calibrated, schema));
+  }
+  summarize(set);
+  return set;
+}
+
+}  // namespace
+
 std::vector<SetScore> evaluate(const Session& session, const EvalOptions& options) {
   namespace fs = std::filesystem;
   std::error_code ec;
@@ -245,6 +391,12 @@ std::vector<SetScore> evaluate(const Session& session, const EvalOptions& option
     throw InputError("eval: " + options.dataDir.string() +
                      " is not a folder; give the folder that holds NAME.wav, NAME.txt and "
                      "NAME.words.tsv (e.g. ../shared/data/dev)");
+  }
+  if (options.calibrationFolds == 1) {
+    throw InvalidArgument("eval: --calibrate-folds 1 would measure the calibration on the lines it scores; give 2 or more");
+  }
+  if (options.calibrationFolds > 1 && session.options().calibrationPath) {
+    throw InvalidArgument("eval: --calibrate-folds measures its own calibrations; leave out --calibration");
   }
   std::vector<fs::path> wavs;
   std::vector<std::string> excluded;
@@ -282,96 +434,22 @@ std::vector<SetScore> evaluate(const Session& session, const EvalOptions& option
     set.name = prefix.empty() ? options.dataDir.lexically_normal().filename().string() : prefix;
     if (set.name.empty()) set.name = options.dataDir.lexically_normal().parent_path().filename().string();
     if (set.name.empty()) set.name = "all";
-    double alignSec = 0.0, audioSec = 0.0;
-    std::vector<double> all;
-    std::size_t agreeFrames = 0, totalFrames = 0;
+    std::vector<AlignedFile> files;
     for (const auto& wav : wavs) {
-      const std::string stem = wav.stem().string();
-      if (stem.rfind(prefix, 0) != 0) continue;
-      const std::string base = (wav.parent_path() / wav.stem()).string();
-      FileScore fsc;
-      fsc.name = stem;
-      const auto labels = readLabels(base + ".words.tsv");
-      fsc.labelWords = labels.size();
-      try {
-        const auto t0 = std::chrono::steady_clock::now();
-        const std::string scriptText = core::readTextFile(base + ".txt");
-        const auto out = session.align(wav, scriptText, base + ".txt");
-        fsc.alignSec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        fsc.audioSec = out.audioSec;
-        std::vector<std::string> lw;
-        for (const auto& w : labels) lw.push_back(w.word);
-        // The script's tokens tell which chart words one typed token became ("etc." -> et
-        // cetera), so a label that keeps the token whole still matches.
-        auto script = core::tokenizeScript(scriptText, base + ".txt");
-        if (script.size() != out.chart.words.size()) {  // not the aligner's words: match as is
-          script.clear();
-          for (std::size_t i = 0; i < out.chart.words.size(); ++i) {
-            script.push_back({out.chart.words[i].text, out.chart.words[i].text, i, false, 1});
-          }
-        }
-        for (const auto& mt : matchScriptWords(script, lw)) {
-          const auto& first = out.chart.words[mt.predictedFirst];
-          const auto& last = out.chart.words[mt.predictedLast];
-          fsc.errorsMs.push_back(std::abs(first.startSec - labels[mt.label].startSec) * 1000.0);
-          fsc.errorsMs.push_back(std::abs(last.endSec - labels[mt.label].endSec) * 1000.0);
-          ++fsc.matched;
-        }
-        if (fs::exists(base + ".phones.tsv")) {
-          const auto frames = std::size_t(std::ceil(out.audioSec * kAgreementFps));
-          const auto truth = visemeFrames(readLabels(base + ".phones.tsv"), schema, frames);
-          const auto predPhones = predictedPhones(out);
-          const auto pred = visemeFrames(predPhones, schema, frames);
-          std::size_t agree = 0, n = 0;
-          for (std::size_t f = 0; f < frames; ++f) {
-            if (truth[f] == -2) continue;
-            ++n;
-            if (truth[f] == pred[f]) ++agree;
-          }
-          fsc.visemeFrames = n;
-          fsc.visemeAgreement = n ? double(agree) / double(n) : 0.0;
-          agreeFrames += agree;
-          totalFrames += n;
-        }
-      } catch (const Error& e) {
-        fsc.error = e.what();
-        ++set.failedFiles;
-      }
-      set.labelWords += fsc.labelWords;
-      set.missed += fsc.labelWords - fsc.matched;
-      all.insert(all.end(), fsc.errorsMs.begin(), fsc.errorsMs.end());
-      alignSec += fsc.alignSec;
-      audioSec += fsc.audioSec;
-      if (fsc.error.empty() && fsc.meanMs() > set.worstFileMeanMs) {
-        set.worstFileMeanMs = fsc.meanMs();
-        set.worstFile = stem;
-      }
-      set.files.push_back(std::move(fsc));
+      if (wav.stem().string().rfind(prefix, 0) != 0) continue;
+      files.push_back(alignFile(session, wav));
+      set.files.push_back(scoreFile(files.back(), files.back().outcome ? &*files.back().outcome : nullptr, schema));
+      if (options.calibrationFolds == 0) files.back().outcome.reset();  // not needed again
       ++done;
       progress.update(double(done) / double(std::max<std::size_t>(1, todo)),
                       std::to_string(done) + "/" + std::to_string(todo) + " files");
     }
     if (set.files.empty()) continue;
-    if (!all.empty()) {
-      double s = 0.0;
-      std::size_t w20 = 0, w50 = 0, w100 = 0;
-      for (double e : all) {
-        s += e;
-        w20 += e <= 20.0;
-        w50 += e <= 50.0;
-        w100 += e <= 100.0;
-      }
-      const double n = double(all.size());
-      set.meanMs = s / n;
-      set.medianMs = median(all);
-      set.within20 = double(w20) / n;
-      set.within50 = double(w50) / n;
-      set.within100 = double(w100) / n;
-    }
-    set.visemeAgreement = totalFrames ? double(agreeFrames) / double(totalFrames) : 0.0;
-    set.visemeFrames = totalFrames;
-    set.realTimeFactor = audioSec > 0 ? alignSec / audioSec : 0.0;
+    summarize(set);
     sets.push_back(std::move(set));
+    if (options.calibrationFolds > 1) {
+      sets.push_back(crossCalibrated(sets.back(), files, options.calibrationFolds, session.alignerName(), schema));
+    }
   }
   progress.finish(std::to_string(done) + "/" + std::to_string(todo) + " files");
   if (sets.empty()) {
@@ -410,6 +488,54 @@ std::string formatScores(const std::vector<SetScore>& sets, const std::string& a
            << f.error << " |\n";
       }
     }
+  }
+  return os.str();
+}
+
+core::Calibration measureCalibration(const std::vector<SetScore>& sets, const std::string& aligner) {
+  std::vector<core::BoundaryError> all;
+  for (const auto& set : sets) {
+    for (const auto& f : set.files) all.insert(all.end(), f.boundaries.begin(), f.boundaries.end());
+  }
+  if (all.empty()) {
+    throw InputError("calibrate: no word of the labels matched an aligned word; check that the "
+                     "labels (NAME.words.tsv) are of these recordings and scripts");
+  }
+  core::Calibration c = core::calibrate(all, aligner);
+  const auto most = *std::max_element(c.boundaries.begin(), c.boundaries.end());
+  if (most < core::kMinCalibrationBoundaries) {
+    throw InputError("calibrate: only " + std::to_string(all.size()) +
+                     " labelled boundaries matched, too few to measure an offset (at least " +
+                     std::to_string(core::kMinCalibrationBoundaries) +
+                     " of one kind); label more lines, a dozen sentences are enough");
+  }
+  return c;
+}
+
+std::string formatCalibrationSummary(const std::vector<SetScore>& sets, const core::Calibration& c) {
+  std::ostringstream os;
+  for (std::size_t k = 0; k < core::kBoundaryKinds; ++k) {
+    const auto kind = core::BoundaryKind(k);
+    double before = 0.0, after = 0.0;
+    std::size_t n = 0;
+    for (const auto& set : sets) {
+      for (const auto& f : set.files) {
+        for (const auto& b : f.boundaries) {
+          if (b.kind != kind) continue;
+          before += std::abs(b.errorSec);
+          after += std::abs(b.errorSec - c.offset(kind));
+          ++n;
+        }
+      }
+    }
+    os << core::toString(kind) << ": ";
+    if (n < core::kMinCalibrationBoundaries) {
+      os << n << " boundaries, too few to measure: offset 0\n";
+      continue;
+    }
+    os << "offset " << core::fixedDecimals(1000.0 * c.offset(kind), 1) << " ms over " << n
+       << " boundaries; mean error " << core::fixedDecimals(1000.0 * before / double(n), 1) << " -> about "
+       << core::fixedDecimals(1000.0 * after / double(n), 1) << " ms\n";
   }
   return os.str();
 }

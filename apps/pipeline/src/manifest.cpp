@@ -72,7 +72,8 @@ std::string genericRelative(const fs::path& p, const fs::path& base) {
 const std::vector<std::string>& manifestSettingNames() {
   static const std::vector<std::string> kNames = {"fps",       "schema",   "map",
                                                    "dominance", "aligner",  "strategy",
-                                                   "blendshape", "lexicon", "g2p"};
+                                                   "blendshape", "lexicon", "g2p",
+                                                   "calibration"};
   return kNames;
 }
 

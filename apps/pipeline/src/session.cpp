@@ -12,6 +12,7 @@
 #include "progress.hpp"
 #include "speaku2/align/factory.hpp"
 #include "speaku2/audio/signal.hpp"
+#include "speaku2/core/calibration.hpp"
 #include "speaku2/core/data.hpp"
 #include "speaku2/core/error.hpp"
 #include "speaku2/core/keyframe.hpp"
@@ -137,6 +138,7 @@ struct Session::Impl {
   std::unique_ptr<core::KeyframeStrategy> strategy;
   core::VisemeSchema schema;
   core::TargetMap targets;
+  std::optional<core::Calibration> calibration;
 
   explicit Impl(SyncOptions o) : options(std::move(o)), phonemizer(options.g2p) {
     if (!(options.fps > 0.0)) {
@@ -146,6 +148,17 @@ struct Session::Impl {
       throw InvalidArgument("sync: --dominance must be in [0, 1], got " + std::to_string(options.dominance));
     }
     aligner = align::makeAligner(options.aligner);
+    if (options.calibrationPath) {
+      calibration = core::loadCalibration(options.calibrationPath->string());
+      if (calibration->aligner != aligner->name()) {
+        throw InvalidArgument("sync: --calibration " + options.calibrationPath->string() +
+                              " was measured for the " + calibration->aligner +
+                              " aligner, and this run uses " + aligner->name() +
+                              ": run with --aligner " + calibration->aligner +
+                              ", calibrate again with --aligner " + aligner->name() +
+                              " (speaku2 calibrate), or leave out --calibration");
+      }
+    }
     strategy = core::makeKeyframeStrategy(options.strategy);
     schema = core::loadSchema(options.schema);
     targets = options.mapPath ? core::loadTargetMap(*options.mapPath, schema) : core::defaultTargetMap(schema);
@@ -228,6 +241,7 @@ AlignOutcome Session::alignWords(const std::filesystem::path& audioPath, const s
   } else {
     out.chart = impl_->aligner->align(input);
   }
+  if (impl_->calibration) core::applyCalibration(out.chart, *impl_->calibration, out.audioSec);
   out.pronunciations = std::move(input.pronunciations);
   out.alignerUsed = impl_->aligner->name();
   progress.stopTicking();

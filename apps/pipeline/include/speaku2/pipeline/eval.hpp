@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "speaku2/core/calibration.hpp"
 #include "speaku2/core/script.hpp"
 #include "speaku2/pipeline/sync.hpp"
 
@@ -47,6 +48,8 @@ struct FileScore {
   std::size_t labelWords = 0;
   std::size_t matched = 0;
   std::vector<double> errorsMs;  ///< |predicted - label| for the starts and ends of matched words
+  /// The same boundaries signed (predicted - label) with their kind: what `calibrate` measures.
+  std::vector<core::BoundaryError> boundaries;
   /// Fraction of 10 ms frames (100 fps) whose viseme group equals the one of the label phones:
   /// predicted from the chart's phones, or from each word's phonemes spread evenly over it when
   /// the aligner gives no phones (naive). Silence and the rest group count as one value;
@@ -80,13 +83,29 @@ struct EvalOptions {
   /// File names (stems, e.g. "lj_LJ001-0026") left out of every set: recordings whose
   /// reference labels are known to be wrong (bench/reference_errors.tsv says why).
   std::vector<std::string> exclude;
+  /// 0: off. N >= 2: every set is also scored with a calibration (core/calibration.hpp)
+  /// estimated for each file on the set's other files, in N folds by file order (file k in
+  /// fold k mod N): an extra set "NAME calibrated (N-fold)" after each. Throws InvalidArgument
+  /// for 1, and with a session that applies a calibration of its own.
+  std::size_t calibrationFolds = 0;
 };
 
 /// Scores every NAME.wav in dataDir that has NAME.txt and NAME.words.tsv (and, for visemes,
 /// NAME.phones.tsv), one set per prefix, named after it (no prefixes: one set named after the
 /// folder, e.g. "synth"). A file that fails to align is counted in failedFiles
 /// with all its words missed. Throws InputError when the folder has no labelled recordings.
+/// A session with SyncOptions::calibrationPath scores its calibrated alignments.
 std::vector<SetScore> evaluate(const Session& session, const EvalOptions& options);
+
+/// The calibration (core/calibration.hpp) of `aligner` measured on every matched boundary of
+/// every file of `sets` (pooled). Throws InputError when no kind has kMinCalibrationBoundaries
+/// boundaries (too few labelled words to measure anything).
+core::Calibration measureCalibration(const std::vector<SetScore>& sets, const std::string& aligner);
+
+/// One line per kind: the offset, how many boundaries it was measured on, and the mean
+/// absolute error of those boundaries before and after taking it out (in sample, without the
+/// clamping applyCalibration() does: an estimate; `eval --calibrate-folds` measures it).
+std::string formatCalibrationSummary(const std::vector<SetScore>& sets, const core::Calibration& c);
 
 /// The sets as a Markdown table (one row per set), and per-file rows when perFile.
 std::string formatScores(const std::vector<SetScore>& sets, const std::string& aligner, bool perFile);

@@ -24,6 +24,9 @@ struct SyncOptions {
   double dominance = 0.6;                ///< global viseme weight
   std::string blendshapeNode = "visemes";
   std::string aligner = "auto";          ///< auto | acoustic | energy
+  /// Boundary offsets to take out of every alignment (`speaku2 calibrate`'s file,
+  /// core/calibration.hpp); it must have been measured for the same aligner.
+  std::optional<std::filesystem::path> calibrationPath;
   std::string strategy = "classic";      ///< keyframe strategy
   core::PhonemizerOptions g2p;
   /// Output formats by name (formats::allFormats(), "all" = every one); default: words,

@@ -1,0 +1,71 @@
+// speaku2 calibrate --data DIR [--prefix P …] [--aligner A] -o FILE: measures the aligner's
+// boundary offsets against a folder of labelled lines (core/calibration.hpp).
+#include <iostream>
+#include <memory>
+
+#include "commands.hpp"
+#include "sync_options.hpp"
+#include "speaku2/core/calibration.hpp"
+#include "speaku2/core/data.hpp"
+#include "speaku2/core/text.hpp"
+#include "speaku2/pipeline/eval.hpp"
+
+namespace {
+struct CalibrateArgs {
+  std::string data;
+  std::vector<std::string> prefixes;
+  std::vector<std::string> exclude;
+  std::string aligner = "auto";
+  std::string lexicon;
+  std::string out;
+  bool quiet = false;
+};
+}  // namespace
+
+SPEAKU2_COMMAND(82, [](CLI::App& app) {
+  auto args = std::make_shared<CalibrateArgs>();
+  auto* sub = app.add_subcommand(
+      "calibrate",
+      "Measure how far the aligner's word boundaries sit from your own labels (NAME.wav + "
+      "NAME.txt + NAME.words.tsv: hand-labelled or corrected lines, e.g. Audacity label "
+      "tracks) and write the offsets to FILE for --calibration (docs/calibration.md)");
+  sub->add_option("--data", args->data, "Folder of labelled recordings")->required();
+  sub->add_option("--prefix", args->prefixes, "Only files whose names start with this (repeatable)");
+  sub->add_option("--exclude", args->exclude, "Leave out this file (name without .wav; repeatable)");
+  sub->add_option("--aligner", args->aligner, speaku2::apps::alignerHelp())->capture_default_str();
+  sub->add_option("--lexicon", args->lexicon, "User pronunciation lexicon file");
+  sub->add_option("-o,--out", args->out, "Calibration file to write")->required();
+  sub->add_flag("-q,--quiet", args->quiet, "No progress bar or summary on stderr");
+  sub->callback([args] {
+    using namespace speaku2;
+    pipeline::SyncOptions options;
+    options.aligner = args->aligner;
+    if (!args->lexicon.empty()) options.g2p.lexiconPath = args->lexicon;
+    pipeline::Session session(options);
+    pipeline::EvalOptions eo;
+    eo.dataDir = args->data;
+    eo.prefixes = args->prefixes;
+    eo.exclude = args->exclude;
+    eo.progress = !args->quiet;
+    const auto sets = pipeline::evaluate(session, eo);
+    const core::Calibration c = pipeline::measureCalibration(sets, session.alignerName());
+    std::size_t files = 0;
+    for (const auto& s : sets) {
+      for (const auto& f : s.files) {
+        if (f.error.empty()) {
+          ++files;
+        } else if (!args->quiet) {
+          std::cerr << "speaku2: note: " << f.name << " left out, it could not be aligned: " << f.error << "\n";
+        }
+      }
+    }
+    std::string from = "measured on " + std::to_string(files) + " labelled recordings of " + args->data;
+    if (!args->prefixes.empty()) from += " (prefixes " + core::joined(args->prefixes, ", ") + ")";
+    core::writeFileAtomically(args->out, core::formatCalibration(c, from));
+    if (!args->quiet) {
+      std::cerr << pipeline::formatCalibrationSummary(sets, c) << "wrote " << args->out
+                << "; check it on lines it was not measured on: speaku2 eval --data " << args->data
+                << " --calibrate-folds 2\n";
+    }
+  });
+});

@@ -1,0 +1,102 @@
+#pragma once
+// Boundary calibration: an aligner's systematic offset against a house's labelling
+// convention, measured on labelled (or hand-corrected) recordings and taken out of later
+// alignments.
+//
+// Where a boundary sits is partly a convention. On the project's dev data our acoustic
+// aligner's word boundaries inside connected speech are 8 ms earlier than the Montreal Forced
+// Aligner's labels of LJ Speech, and 4-12 ms later than the synthesizers' own segment times;
+// its word ends before a pause are 12 ms early on one and 25 ms late on the other
+// (docs/acoustic-aligner.md). No single offset suits both, but one set of labels has one
+// convention, and three median offsets learnt from a few dozen of its lines take most of that
+// bias out of the next ones: `speaku2 calibrate` writes them, `--calibration FILE` applies them.
+//
+//   offset(kind) = median over the kind's boundaries of (aligned time - label time)
+//   calibrated time = aligned time - offset(kind)
+//
+// The kinds (boundaryKind()): a boundary between two words that touch (inside connected
+// speech), the start of a word after a pause or at the start of the recording, and the end of
+// a word before a pause or at its end. Phone boundaries inside a word move with the inner
+// offset, which is measured on word boundaries (phone transitions too).
+//
+// The file is data (formatCalibration()):
+//
+//   # speaku2 calibration ...            comments
+//   aligner<TAB>acoustic                 the aligner it was measured for
+//   kind<TAB>offset_ms<TAB>boundaries    column line
+//   inner<TAB>6.40<TAB>1938              one line per kind (all three, any order)
+//   start_after_pause<TAB>-7.60<TAB>298
+//   end_before_pause<TAB>24.90<TAB>298
+//
+// (Owner: acoustic aligner work.)
+
+#include <array>
+#include <cstddef>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "speaku2/core/timing.hpp"
+
+namespace speaku2::core {
+
+enum class BoundaryKind {
+  Inner,            ///< end of one word = start of the next ("of|the" in "most of the")
+  StartAfterPause,  ///< a word's start after silence, or the recording's first word
+  EndBeforePause,   ///< a word's end before silence, or the recording's last word
+};
+inline constexpr std::size_t kBoundaryKinds = 3;
+
+/// "inner", "start_after_pause", "end_before_pause".
+std::string_view toString(BoundaryKind kind);
+
+/// Fewest boundaries of a kind that calibrate() turns into an offset; fewer leave it at 0.
+/// A median of 10 signed errors is within about 4 ms of the set's on the dev data (spread
+/// 10-15 ms): coarse, but these offsets are 5-25 ms.
+inline constexpr std::size_t kMinCalibrationBoundaries = 10;
+
+/// Two words closer than this (seconds) touch: the boundary between them is inner. Aligners
+/// write touching words with the same time; a gap of a millisecond is already a pause.
+inline constexpr double kTouchingSec = 0.0005;
+
+struct Calibration {
+  std::string aligner;                                 ///< e.g. "acoustic"
+  std::array<double, kBoundaryKinds> offsetSec{};      ///< per BoundaryKind, aligned - label
+  std::array<std::size_t, kBoundaryKinds> boundaries{};///< how many it was measured on
+  double offset(BoundaryKind k) const { return offsetSec[std::size_t(k)]; }
+};
+
+/// The kind of word `w`'s start (`start` true) or end in `chart`: judged on the chart itself
+/// (words of zero length, left out by the aligner, do not count as neighbours).
+BoundaryKind boundaryKind(const TimingChart& chart, std::size_t w, bool start);
+
+/// One aligned boundary compared with its label.
+struct BoundaryError {
+  BoundaryKind kind = BoundaryKind::Inner;
+  double errorSec = 0.0;  ///< aligned - label
+};
+
+/// Median error per kind; a kind with fewer than kMinCalibrationBoundaries errors keeps 0
+/// (its count is still recorded). Throws InvalidArgument when `errors` is empty.
+Calibration calibrate(const std::vector<BoundaryError>& errors, std::string aligner);
+
+/// The calibration file's text.
+std::string formatCalibration(const Calibration& c, std::string_view comment = {});
+
+/// Parses formatCalibration()'s text. Throws InputError "calibration: NAME: line N: ..." for a
+/// malformed line, a missing kind or aligner line, or an offset beyond ±200 ms (no convention
+/// differs by that much; such a file was measured against labels of other recordings).
+Calibration parseCalibration(std::string_view text, std::string_view sourceName);
+
+/// Reads and parses a calibration file; InputError naming it when it cannot be read.
+Calibration loadCalibration(const std::string& path);
+
+/// Takes the calibration's offsets out of `chart`: every boundary of words an aligner timed
+/// (source Acoustic or Energy; locked corrections, manual and fallback timing stay)
+/// moves by -offset(kind), phones with it (a word's inner phone boundaries by the inner
+/// offset). A boundary does not move past its neighbours: each phone (or word without phones)
+/// keeps at least half its length and at most 10 ms less, a pause cannot close, and times
+/// stay inside [0, audioSec]. Words of zero length follow the boundary they sit on.
+void applyCalibration(TimingChart& chart, const Calibration& c, double audioSec);
+
+}  // namespace speaku2::core
