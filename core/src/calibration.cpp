@@ -88,7 +88,7 @@ Calibration calibrate(const std::vector<BoundaryError>& errors, std::string alig
 std::string formatCalibration(const Calibration& c, std::string_view comment) {
   std::ostringstream os;
   os << "# speaku2 calibration: median offset of the aligner's word boundaries against labels\n"
-        "# (aligned - label, ms), taken out of alignments run with --calibration this file\n";
+        "# (aligned - label, ms); --calibration FILE takes them out of later alignments\n";
   std::istringstream lines{std::string(comment)};
   for (std::string line; std::getline(lines, line);) os << "# " << line << "\n";
   os << "aligner\t" << c.aligner << "\n";

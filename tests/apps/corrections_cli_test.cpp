@@ -145,6 +145,38 @@ TEST(CorrectionsCli, RerunningTheSameCorrectionsCommandGivesTheSameOutputs) {
   EXPECT_EQ(outputsOf(dir), twice);
 }
 
+TEST(CorrectionsCli, ACalibratedRunIsCorrectedWithoutCalibratingKeptWordsTwice) {
+  // sync --calibration, one word fixed, the same command with --corrections: the words kept
+  // are locked at the calibrated times they were written with (not moved by the offsets a
+  // second time), only the corrected word and its neighbours change, and re-running changes
+  // nothing.
+  const auto dir = scratch("corrections_cli_calibrated");
+  writeText(dir / "energy.tsv",
+            "aligner\tenergy\nkind\toffset_ms\tboundaries\ninner\t10\t200\nstart_after_pause\t-20\t40\n"
+            "end_before_pause\t15\t40\n");
+  const std::string base = "sync " + testing::testAudio("LJ001-0001.wav").string() + " --script " +
+                           testing::testAudio("LJ001-0001.txt").string() + " -o " + dir.string() +
+                           " --name take --aligner energy -q --calibration " + (dir / "energy.tsv").string();
+  ASSERT_EQ(run(base).exitCode, 0);
+  const auto calibrated = core::readChart(dir / "take.words.tsv", 24);
+  const std::size_t k = calibrated.words.size() / 2;
+  writeText(dir / "fix.tsv", withEndMoved(core::readTextFile(dir / "take.words.tsv"), k, 0.06));
+  const std::string correct = base + " --corrections " + (dir / "fix.tsv").string();
+  const auto first = run(correct);
+  ASSERT_EQ(first.exitCode, 0) << first.out;
+  const auto after = core::readChart(dir / "take.words.tsv", 24);
+  ASSERT_EQ(after.words.size(), calibrated.words.size());
+  EXPECT_NEAR(after.words[k].endSec, calibrated.words[k].endSec + 0.06, 1e-6);
+  for (std::size_t w = 0; w < after.words.size(); ++w) {
+    if (w + 1 >= k && w <= k + 1) continue;  // the corrected word and its neighbours
+    EXPECT_NEAR(after.words[w].startSec, calibrated.words[w].startSec, 1e-6) << w;
+    EXPECT_NEAR(after.words[w].endSec, calibrated.words[w].endSec, 1e-6) << w;
+  }
+  const auto outputs = outputsOf(dir);
+  ASSERT_EQ(run(correct).exitCode, 0);
+  EXPECT_EQ(outputsOf(dir), outputs);
+}
+
 TEST(CorrectionsCli, AChartReadAtAnotherFrameRateThanItWasWrittenAtFailsNamingTheRate) {
   // First pass at 30 fps, one frame edited in the chart, corrections without --fps 30: read at
   // 24 fps every word would move 25% later. It used to succeed ("3 corrected", exit 0).

@@ -537,6 +537,14 @@ std::string formatCalibrationSummary(const std::vector<SetScore>& sets, const co
        << " boundaries; mean error " << core::fixedDecimals(1000.0 * before / double(n), 1) << " -> about "
        << core::fixedDecimals(1000.0 * after / double(n), 1) << " ms\n";
   }
+  std::size_t total = 0;
+  for (const auto n : c.boundaries) total += n;
+  if (total < core::kAdvisedCalibrationBoundaries) {
+    os << "warning: measured on only " << total << " boundaries; offsets from fewer than about "
+       << core::kAdvisedCalibrationBoundaries
+       << " (five long sentences, ten short lines) can make other lines worse: label more lines and "
+          "calibrate again\n";
+  }
   return os.str();
 }
 

@@ -55,6 +55,11 @@ std::string_view toString(BoundaryKind kind);
 /// 10-15 ms): coarse, but these offsets are 5-25 ms.
 inline constexpr std::size_t kMinCalibrationBoundaries = 10;
 
+/// Fewer boundaries in all than this and `calibrate` warns: on the dev sets, offsets measured on
+/// one or two random lines (18-71 boundaries) made the other lines worse in 10-40% of draws,
+/// by up to 13 ms; from about 90 boundaries on they helped in 98-100% (docs/calibration.md).
+inline constexpr std::size_t kAdvisedCalibrationBoundaries = 100;
+
 /// Two words closer than this (seconds) touch: the boundary between them is inner. Aligners
 /// write touching words with the same time; a gap of a millisecond is already a pause.
 inline constexpr double kTouchingSec = 0.0005;
