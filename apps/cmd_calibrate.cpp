@@ -63,9 +63,11 @@ SPEAKU2_COMMAND(82, [](CLI::App& app) {
     if (!args->prefixes.empty()) from += " (prefixes " + core::joined(args->prefixes, ", ") + ")";
     core::writeFileAtomically(args->out, core::formatCalibration(c, from));
     if (!args->quiet) {
+      std::string check = "speaku2 eval --data " + args->data;
+      for (const auto& p : args->prefixes) check += " --prefix " + p;
+      check += " --aligner " + session.alignerName() + " --calibrate-folds 2";
       std::cerr << pipeline::formatCalibrationSummary(sets, c) << "wrote " << args->out
-                << "; check it on lines it was not measured on: speaku2 eval --data " << args->data
-                << " --calibrate-folds 2\n";
+                << "; check it on lines it was not measured on: " << check << "\n";
     }
   });
 });
