@@ -132,6 +132,38 @@ TEST(BatchRun, ResumeSkipsFinishedItemsUnlessTheirInputsChanged) {
   EXPECT_NE(std::find(outs.begin(), outs.end(), "a.review.txt"), outs.end());
 }
 
+TEST(BatchRun, EachLinesCalibrationIsItsOwnAndAChangedCalibrationIsRedone) {
+  // Two manifest lines of the same clip with different calibration files must not share a
+  // session; measuring a calibration again under the same name redoes the files on --resume.
+  const auto dir = scratch("batch_run_calibration");
+  addClip(dir, "LJ001-0002", "clip");
+  const auto calibration = [](double innerMs) {
+    return "aligner\tenergy\nkind\toffset_ms\tboundaries\ninner\t" + std::to_string(innerMs) +
+           "\t100\nstart_after_pause\t0\t20\nend_before_pause\t0\t20\n";
+  };
+  writeText(dir / "early.tsv", calibration(-20));
+  writeText(dir / "late.tsv", calibration(20));
+  const fs::path manifest = dir / "list.tsv";
+  writeText(manifest, "clip.wav\tclip.txt\tplain\n"
+                      "clip.wav\tclip.txt\tearly\tcalibration=" + (dir / "early.tsv").string() + "\n"
+                      "clip.wav\tclip.txt\tlate\tcalibration=" + (dir / "late.tsv").string() + "\n");
+  auto opts = fastOptions(dir / "out");
+  opts.jobs = 1;
+  const auto first = runBatch(collectInputs(manifest), opts, nullptr);
+  ASSERT_EQ(first.ok(), 3);
+  const auto words = [&](const char* name) { return core::readTextFile(dir / "out" / (std::string(name) + ".words.tsv")); };
+  EXPECT_NE(words("plain"), words("early"));
+  EXPECT_NE(words("early"), words("late"));
+  EXPECT_NE(words("plain"), words("late"));
+
+  opts.resume = true;
+  writeText(dir / "late.tsv", calibration(10));
+  const auto second = runBatch(collectInputs(manifest), opts, nullptr);
+  EXPECT_TRUE(rec(second, "plain").resumed);
+  EXPECT_TRUE(rec(second, "early").resumed);
+  EXPECT_FALSE(rec(second, "late").resumed);
+}
+
 TEST(BatchRun, ShardsPartitionTheInputsAndTheirSummariesMerge) {
   const auto dir = scratch("batch_run_shards");
   for (int i = 0; i < 7; ++i) addClip(dir / "in", "LJ001-0002", "take" + std::to_string(i));

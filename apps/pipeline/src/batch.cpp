@@ -82,6 +82,15 @@ std::string optionsKey(const SyncOptions& o) {
   for (const auto& f : o.formats) k += f + ",";
   if (o.review) k += "review,";
   if (o.rigGlb) k += "|rig=" + o.rigGlb->string();
+  if (o.calibrationPath) {
+    // Its content too: a calibration measured again under the same name redoes the files.
+    std::string text;
+    try {
+      text = core::readTextFile(*o.calibrationPath);
+    } catch (const Error&) {  // unreadable: the Session says so, naming the file
+    }
+    k += "|calibration=" + o.calibrationPath->string() + "\n" + text;
+  }
   return k;
 }
 
