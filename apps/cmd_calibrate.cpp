@@ -27,8 +27,9 @@ SPEAKU2_COMMAND(82, [](CLI::App& app) {
   auto* sub = app.add_subcommand(
       "calibrate",
       "Measure how far the aligner's word boundaries sit from your own labels (NAME.wav + "
-      "NAME.txt + NAME.words.tsv: hand-labelled or corrected lines, e.g. Audacity label "
-      "tracks) and write the offsets to FILE for --calibration (docs/calibration.md)");
+      "NAME.txt + NAME.words.tsv or NAME.TextGrid: hand-labelled or corrected lines, e.g. "
+      "Audacity label tracks or Praat TextGrids) and write the offsets to FILE for "
+      "--calibration (docs/calibration.md)");
   sub->add_option("--data", args->data, "Folder of labelled recordings")->required();
   sub->add_option("--prefix", args->prefixes, "Only files whose names start with this (repeatable)");
   sub->add_option("--exclude", args->exclude, "Leave out this file (name without .wav; repeatable)");

@@ -27,7 +27,8 @@ SPEAKU2_COMMAND(80, [](CLI::App& app) {
   auto args = std::make_shared<EvalArgs>();
   auto* sub = app.add_subcommand(
       "eval", "Score aligned word boundaries against labels (NAME.wav + NAME.txt + NAME.words.tsv "
-              "[+ NAME.phones.tsv]); prints a Markdown table (docs/accuracy.md)");
+              "[+ NAME.phones.tsv], or a Praat/MFA NAME.TextGrid); prints a Markdown table "
+              "(docs/accuracy.md)");
   sub->add_option("--data", args->data, "Folder of labelled recordings")->required();
   sub->add_option("--prefix", args->prefixes, "File name prefix of a set (repeat for several sets)");
   sub->add_option("--aligner", args->aligner, speaku2::apps::alignerHelp())->capture_default_str();

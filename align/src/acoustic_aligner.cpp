@@ -784,12 +784,15 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
         } catch (const InputError& e) {
           // After earlier chunks, a script that fits nowhere here is as likely a place lost
           // earlier (a prefix chunk that stopped short on quiet, hoarse speech leaves its words
-          // to this one) as a script longer than the recording: the message says both.
+          // to this one) as a script longer than the recording: the message says both. It does
+          // not suggest --aligner energy: on long takes of such speech it is 7-14 s off
+          // (bench/long_takes.sh), worse than a failure with a place to look.
           const std::string earlier =
               next > span.first
                   ? "; if the script is right, the aligner may have lost its place before " +
                         fmt(ch.startSec) + " s (quiet or hoarse speech): listen there, lock a "
-                        "few words with sync --corrections, or use --aligner energy for this recording"
+                        "few words with sync --corrections, or cut the recording there into two "
+                        "takes with their own scripts"
                   : "";
           throw InputError("acoustic: " + src + ": " + fmt(ch.startSec) + "-" + fmt(ch.endSec) +
                            " s: the decoder could not match words " + std::to_string(next + 1) +

@@ -265,7 +265,9 @@ TEST(AcousticAligner, ChunkThatFitsNowhereAfterEarlierChunksSaysThePlaceMayBeLos
   EXPECT_NE(m.find("LJ001-0001.wav"), std::string::npos) << m;
   EXPECT_NE(m.find("energy fallback failed too"), std::string::npos) << m;
   EXPECT_NE(m.find("may have lost its place before"), std::string::npos) << m;
-  EXPECT_NE(m.find("--aligner energy"), std::string::npos) << m;
+  // Not the energy aligner (seconds off on such takes): split the take or lock words.
+  EXPECT_EQ(m.find("--aligner energy"), std::string::npos) << m;
+  EXPECT_NE(m.find("cut the recording there into two takes"), std::string::npos) << m;
   // Lost-place recovery was tried and could not mend it: the message says so.
   EXPECT_NE(m.find("recognised words match the script did not help"), std::string::npos) << m;
 }

@@ -6,6 +6,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <sstream>
+#include <tuple>
 
 #include "run_cli.hpp"
 #include "speaku2/align/factory.hpp"
@@ -382,6 +384,63 @@ TEST(CalibrateCli, WritesAFileThatAlignReadsAndABrokenOneIsNamed) {
   EXPECT_EQ(broken.exitCode, 1) << broken.err;
   EXPECT_NE(broken.err.find("broken.tsv: line 3: offset '5 ms'"), std::string::npos) << broken.err;
   EXPECT_FALSE(std::filesystem::exists(out / "broken-out.tsv"));
+}
+
+/// A Praat long-format TextGrid with a "words" and a "phones" tier from TSV labels (gaps become
+/// empty intervals, as Praat and MFA write them).
+std::string textGridOf(const std::string& wordsTsv, const std::string& phonesTsv, double endSec) {
+  const auto tier = [&](const std::string& name, const std::string& tsv, int index) {
+    std::vector<std::tuple<double, double, std::string>> iv;
+    std::istringstream in(tsv);
+    double t = 0.0;
+    for (std::string line; std::getline(in, line);) {
+      std::istringstream row(line);
+      std::string a, b, label;
+      std::getline(row, a, '\t');
+      std::getline(row, b, '\t');
+      std::getline(row, label);
+      if (label == "sil") label.clear();
+      if (std::stod(a) > t) iv.emplace_back(t, std::stod(a), "");
+      iv.emplace_back(std::stod(a), std::stod(b), label);
+      t = std::stod(b);
+    }
+    if (t < endSec) iv.emplace_back(t, endSec, "");
+    std::ostringstream os;
+    os << "    item [" << index << "]:\n        class = \"IntervalTier\"\n        name = \"" << name
+       << "\"\n        xmin = 0\n        xmax = " << endSec << "\n        intervals: size = " << iv.size() << "\n";
+    for (std::size_t k = 0; k < iv.size(); ++k) {
+      os << "        intervals [" << k + 1 << "]:\n            xmin = " << std::get<0>(iv[k])
+         << "\n            xmax = " << std::get<1>(iv[k]) << "\n            text = \"" << std::get<2>(iv[k]) << "\"\n";
+    }
+    return os.str();
+  };
+  std::ostringstream os;
+  os.precision(9);
+  os << "File type = \"ooTextFile\"\nObject class = \"TextGrid\"\n\nxmin = 0\nxmax = " << endSec
+     << "\ntiers? <exists>\nsize = 2\nitem []:\n"
+     << tier("words", wordsTsv, 1) << tier("phones", phonesTsv, 2);
+  return os.str();
+}
+
+TEST(Evaluate, PraatOrMfaTextGridLabelsScoreLikeTheirTsv) {
+  ScratchDir tsv("eval-tsv-labels"), grid("eval-textgrid-labels");
+  for (const char* ext : {".wav", ".txt", ".words.tsv", ".phones.tsv"}) {
+    std::filesystem::copy_file(testAudio(std::string("LJ001-0002") + ext), tsv / (std::string("LJ001-0002") + ext));
+  }
+  for (const char* ext : {".wav", ".txt"}) {
+    std::filesystem::copy_file(testAudio(std::string("LJ001-0002") + ext), grid / (std::string("LJ001-0002") + ext));
+  }
+  test::spit(grid / "LJ001-0002.TextGrid",
+             textGridOf(test::slurp(testAudio("LJ001-0002.words.tsv")), test::slurp(testAudio("LJ001-0002.phones.tsv")),
+                        1.899563));
+  const auto a = evalOne("energy", tsv.path(), {});
+  const auto b = evalOne("energy", grid.path(), {});
+  EXPECT_EQ(b.labelWords, 4u);
+  EXPECT_EQ(b.missed, 0u);
+  EXPECT_NEAR(b.meanMs, a.meanMs, 1e-6);
+  EXPECT_GT(b.visemeFrames, 100u);
+  EXPECT_EQ(b.visemeFrames, a.visemeFrames);
+  EXPECT_NEAR(b.visemeAgreement, a.visemeAgreement, 1e-9);
 }
 
 TEST(EvalCli, PrintsTheMarkdownTable) {

@@ -15,6 +15,7 @@
 #include "speaku2/core/script.hpp"
 #include "speaku2/core/text.hpp"
 #include "speaku2/core/viseme_schema.hpp"
+#include "speaku2/formats/textgrid_reader.hpp"
 
 namespace speaku2::pipeline {
 namespace {
@@ -247,6 +248,7 @@ struct AlignedFile {
   std::string stem;
   std::string base;  ///< folder/stem
   std::vector<LabelWord> labels;
+  std::optional<std::vector<LabelWord>> phoneLabels;  ///< for viseme agreement, when labelled
   std::string scriptText;
   std::optional<AlignOutcome> outcome;
   std::string error;  ///< set when it could not be aligned
@@ -257,7 +259,20 @@ AlignedFile alignFile(const Session& session, const std::filesystem::path& wav) 
   AlignedFile f;
   f.stem = wav.stem().string();
   f.base = (wav.parent_path() / wav.stem()).string();
-  f.labels = readLabels(f.base + ".words.tsv");
+  namespace fs = std::filesystem;
+  if (fs::exists(f.base + ".words.tsv")) {
+    f.labels = readLabels(f.base + ".words.tsv");
+    if (fs::exists(f.base + ".phones.tsv")) f.phoneLabels = readLabels(f.base + ".phones.tsv");
+  } else {
+    // A Praat or MFA TextGrid: its word tier, and its phones tier when it has one.
+    const std::string path = f.base + ".TextGrid";
+    const auto chart = formats::textGridToChart(formats::readTextGrid(path), path);
+    for (const auto& w : chart.words) f.labels.push_back({w.startSec, w.endSec, w.text});
+    if (!chart.phones.empty()) {
+      f.phoneLabels.emplace();
+      for (const auto& p : chart.phones) f.phoneLabels->push_back({p.startSec, p.endSec, p.phone});
+    }
+  }
   try {
     const auto t0 = std::chrono::steady_clock::now();
     f.scriptText = core::readTextFile(f.base + ".txt");
@@ -271,7 +286,6 @@ AlignedFile alignFile(const Session& session, const std::filesystem::path& wav) 
 
 /// Scores `out` (the file's alignment, calibrated or not) against the file's labels.
 FileScore scoreFile(const AlignedFile& f, const AlignOutcome* out, const core::VisemeSchema& schema) {
-  namespace fs = std::filesystem;
   FileScore fsc;
   fsc.name = f.stem;
   fsc.labelWords = f.labels.size();
@@ -302,9 +316,9 @@ FileScore scoreFile(const AlignedFile& f, const AlignOutcome* out, const core::V
     fsc.boundaries.push_back({core::boundaryKind(out->chart, mt.predictedLast, false), last.endSec - label.endSec});
     ++fsc.matched;
   }
-  if (fs::exists(f.base + ".phones.tsv")) {
+  if (f.phoneLabels) {
     const auto frames = std::size_t(std::ceil(out->audioSec * kAgreementFps));
-    const auto truth = visemeFrames(readLabels(f.base + ".phones.tsv"), schema, frames);
+    const auto truth = visemeFrames(*f.phoneLabels, schema, frames);
     const auto pred = visemeFrames(predictedPhones(*out), schema, frames);
     std::size_t agree = 0, n = 0;
     for (std::size_t i = 0; i < frames; ++i) {
@@ -404,7 +418,10 @@ std::vector<SetScore> evaluate(const Session& session, const EvalOptions& option
     const auto& p = e.path();
     if (p.extension() != ".wav") continue;
     const fs::path base = p.parent_path() / p.stem();
-    if (!fs::exists(base.string() + ".txt") || !fs::exists(base.string() + ".words.tsv")) continue;
+    if (!fs::exists(base.string() + ".txt") ||
+        (!fs::exists(base.string() + ".words.tsv") && !fs::exists(base.string() + ".TextGrid"))) {
+      continue;
+    }
     if (std::find(options.exclude.begin(), options.exclude.end(), p.stem().string()) !=
         options.exclude.end()) {
       excluded.push_back(p.stem().string());
@@ -453,7 +470,8 @@ std::vector<SetScore> evaluate(const Session& session, const EvalOptions& option
   }
   progress.finish(std::to_string(done) + "/" + std::to_string(todo) + " files");
   if (sets.empty()) {
-    throw InputError("eval: no labelled recordings (NAME.wav + NAME.txt + NAME.words.tsv) in " +
+    throw InputError("eval: no labelled recordings (NAME.wav + NAME.txt + NAME.words.tsv or "
+                     "NAME.TextGrid) in " +
                      options.dataDir.string() + " matching the prefixes");
   }
   return sets;

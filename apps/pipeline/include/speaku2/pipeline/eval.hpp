@@ -91,8 +91,9 @@ struct EvalOptions {
 };
 
 /// Scores every NAME.wav in dataDir that has NAME.txt and NAME.words.tsv (and, for visemes,
-/// NAME.phones.tsv), one set per prefix, named after it (no prefixes: one set named after the
-/// folder, e.g. "synth"). A file that fails to align is counted in failedFiles
+/// NAME.phones.tsv), or instead of those a Praat/MFA NAME.TextGrid (its word tier, and its
+/// phones tier for visemes; formats::textGridToChart()), one set per prefix, named after it
+/// (no prefixes: one set named after the folder, e.g. "synth"). A file that fails to align is counted in failedFiles
 /// with all its words missed. Throws InputError when the folder has no labelled recordings.
 /// A session with SyncOptions::calibrationPath scores its calibrated alignments.
 std::vector<SetScore> evaluate(const Session& session, const EvalOptions& options);
