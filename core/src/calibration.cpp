@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
+#include <map>
 #include <optional>
 #include <sstream>
 
@@ -39,6 +41,69 @@ double median(std::vector<double> v) {
   return v.size() % 2 ? v[m] : (v[m - 1] + v[m]) / 2;
 }
 
+/// phone_classes.tsv: ARPAbet phone -> class, and the class names in file order.
+struct PhoneClasses {
+  std::map<std::string, std::string, std::less<>> ofPhone;
+  std::vector<std::string> names;
+};
+
+const PhoneClasses& phoneClasses() {
+  static const PhoneClasses table = [] {
+    constexpr std::string_view kFile = "calibration/phone_classes.tsv";
+    const auto text = embeddedData(kFile);
+    if (!text) throw Error("calibration: " + std::string(kFile) + " is not embedded in this build");
+    PhoneClasses t;
+    std::istringstream in{std::string(*text)};
+    for (std::string line; std::getline(in, line);) {
+      if (line.empty() || line[0] == '#') continue;
+      const auto tab = line.find('\t');
+      if (tab == std::string::npos) continue;
+      const std::string name = line.substr(0, tab);
+      t.names.push_back(name);
+      std::istringstream phones(line.substr(tab + 1));
+      for (std::string ph; phones >> ph;) t.ofPhone[ph] = name;
+    }
+    return t;
+  }();
+  return table;
+}
+
+/// A class name a calibration file may use for `kind`: a class, or for inner LEFT-RIGHT.
+bool knownClass(BoundaryKind kind, const std::string& name) {
+  const auto& names = phoneClasses().names;
+  const auto isClass = [&](std::string_view n) { return std::find(names.begin(), names.end(), n) != names.end(); };
+  if (kind != BoundaryKind::Inner) return isClass(name);
+  const auto dash = name.find('-');
+  return dash != std::string::npos && isClass(std::string_view(name).substr(0, dash)) &&
+         isClass(std::string_view(name).substr(dash + 1));
+}
+
+/// "LEFT-RIGHT", or "" when either side has no class.
+std::string pairClass(const std::string& left, const std::string& right) {
+  return left.empty() || right.empty() ? std::string() : left + "-" + right;
+}
+
+/// Per word, the classes of its first and last phones ("" without phones).
+std::vector<std::pair<std::string, std::string>> edgeClasses(const TimingChart& chart) {
+  std::vector<std::pair<std::string, std::string>> out(chart.words.size());
+  std::vector<std::pair<double, double>> at(chart.words.size(), {0.0, 0.0});
+  std::vector<bool> seen(chart.words.size(), false);
+  for (const auto& p : chart.phones) {
+    if (p.wordIndex < 0 || std::size_t(p.wordIndex) >= chart.words.size()) continue;
+    const auto w = std::size_t(p.wordIndex);
+    if (!seen[w] || p.startSec < at[w].first) {
+      out[w].first = phoneClass(p.phone);
+      at[w].first = p.startSec;
+    }
+    if (!seen[w] || p.endSec >= at[w].second) {
+      out[w].second = phoneClass(p.phone);
+      at[w].second = p.endSec;
+    }
+    seen[w] = true;
+  }
+  return out;
+}
+
 /// One boundary of the chart as aligned: its time, how far calibration wants it moved, and
 /// the chart times that sit on it (word starts/ends, phone starts/ends).
 struct Point {
@@ -68,6 +133,27 @@ BoundaryKind boundaryKind(const TimingChart& chart, std::size_t w, bool start) {
   return start ? BoundaryKind::StartAfterPause : BoundaryKind::EndBeforePause;
 }
 
+double Calibration::offset(BoundaryKind k, const std::string& phoneClass) const {
+  const auto& m = classes[std::size_t(k)];
+  const auto it = phoneClass.empty() ? m.end() : m.find(phoneClass);
+  return it != m.end() ? it->second.offsetSec : offset(k);
+}
+
+const std::string& phoneClass(std::string_view arpabet) {
+  static const std::string kNone;
+  const auto& t = phoneClasses().ofPhone;
+  const auto it = t.find(arpabet);
+  return it != t.end() ? it->second : kNone;
+}
+
+std::string boundaryClass(const TimingChart& chart, std::size_t w, bool start) {
+  const auto kind = boundaryKind(chart, w, start);
+  const auto edges = edgeClasses(chart);
+  if (kind != BoundaryKind::Inner) return start ? edges[w].first : edges[w].second;
+  const auto n = *spokenNeighbour(chart, w, start ? -1 : +1);
+  return start ? pairClass(edges[n].second, edges[w].first) : pairClass(edges[w].second, edges[n].first);
+}
+
 Calibration calibrate(const std::vector<BoundaryError>& errors, std::string aligner) {
   if (errors.empty()) {
     throw InvalidArgument("calibration: no aligned boundary matched a label; nothing to calibrate");
@@ -80,7 +166,19 @@ Calibration calibrate(const std::vector<BoundaryError>& errors, std::string alig
       if (b.kind == kind) e.push_back(b.errorSec);
     }
     c.boundaries[std::size_t(kind)] = e.size();
-    if (e.size() >= kMinCalibrationBoundaries) c.offsetSec[std::size_t(kind)] = median(e);
+    if (e.size() < kMinCalibrationBoundaries) continue;
+    const double kindOffset = median(e);
+    c.offsetSec[std::size_t(kind)] = kindOffset;
+    std::map<std::string, std::vector<double>> byClass;
+    for (const auto& b : errors) {
+      if (b.kind == kind && !b.phoneClass.empty()) byClass[b.phoneClass].push_back(b.errorSec);
+    }
+    for (const auto& [name, v] : byClass) {
+      if (v.size() < kMinClassBoundaries) continue;
+      const double n = double(v.size());
+      c.classes[std::size_t(kind)][name] = {kindOffset + (median(v) - kindOffset) * n / (n + kClassShrinkBoundaries),
+                                            v.size()};
+    }
   }
   return c;
 }
@@ -92,10 +190,16 @@ std::string formatCalibration(const Calibration& c, std::string_view comment) {
   std::istringstream lines{std::string(comment)};
   for (std::string line; std::getline(lines, line);) os << "# " << line << "\n";
   os << "aligner\t" << c.aligner << "\n";
-  os << "kind\toffset_ms\tboundaries\n";
+  os << "kind\tclass\toffset_ms\tboundaries\n";
   for (const auto kind : kKinds) {
-    os << toString(kind) << "\t" << fixedDecimals(1000.0 * c.offset(kind), 2) << "\t"
+    os << toString(kind) << "\tall\t" << fixedDecimals(1000.0 * c.offset(kind), 2) << "\t"
        << c.boundaries[std::size_t(kind)] << "\n";
+  }
+  for (const auto kind : kKinds) {
+    for (const auto& [name, co] : c.classes[std::size_t(kind)]) {
+      os << toString(kind) << "\t" << name << "\t" << fixedDecimals(1000.0 * co.offsetSec, 2) << "\t"
+         << co.boundaries << "\n";
+    }
   }
   return os.str();
 }
@@ -131,35 +235,50 @@ Calibration parseCalibration(std::string_view text, std::string_view sourceName)
                        "'; expected aligner, kind (the column line), inner, start_after_pause or "
                        "end_before_pause");
     }
-    if (!columns) throw InputError(at + "a kind before the column line kind<TAB>offset_ms<TAB>boundaries");
-    if (f.size() != 3) throw InputError(at + "expected " + f[0] + "<TAB>OFFSET_MS<TAB>BOUNDARIES");
+    if (!columns) {
+      throw InputError(at + "a kind before the column line kind<TAB>class<TAB>offset_ms<TAB>boundaries");
+    }
+    if (f.size() != 4) throw InputError(at + "expected " + f[0] + "<TAB>CLASS<TAB>OFFSET_MS<TAB>BOUNDARIES");
     double ms = 0.0;
     long long count = 0;
     try {
       std::size_t used = 0;
-      ms = std::stod(f[1], &used);
-      if (used != f[1].size()) throw std::invalid_argument("trailing text");
-      count = std::stoll(f[2], &used);
-      if (used != f[2].size() || count < 0) throw std::invalid_argument("not a count");
+      ms = std::stod(f[2], &used);
+      if (used != f[2].size()) throw std::invalid_argument("trailing text");
+      count = std::stoll(f[3], &used);
+      if (used != f[3].size() || count < 0) throw std::invalid_argument("not a count");
     } catch (const std::exception&) {
-      throw InputError(at + "offset '" + f[1] + "' or boundary count '" + f[2] + "' is not a number");
+      throw InputError(at + "offset '" + f[2] + "' or boundary count '" + f[3] + "' is not a number");
     }
     if (!std::isfinite(ms) || std::abs(ms) > 1000.0 * kMaxOffsetSec) {
-      throw InputError(at + f[0] + " offset " + f[1] + " ms is beyond ±" +
+      throw InputError(at + f[0] + " " + f[1] + " offset " + f[2] + " ms is beyond ±" +
                        fixedDecimals(1000.0 * kMaxOffsetSec, 0) +
                        " ms: no labelling convention differs by that much; calibrate again on "
                        "labels of the same recordings (speaku2 calibrate)");
     }
     const auto k = std::size_t(*kind);
-    if (seen[k]) throw InputError(at + f[0] + " is given twice");
-    seen[k] = true;
-    c.offsetSec[k] = ms / 1000.0;
-    c.boundaries[k] = std::size_t(count);
+    if (f[1] == "all") {
+      if (seen[k]) throw InputError(at + f[0] + " all is given twice");
+      seen[k] = true;
+      c.offsetSec[k] = ms / 1000.0;
+      c.boundaries[k] = std::size_t(count);
+      continue;
+    }
+    if (!knownClass(*kind, f[1])) {
+      std::string names;
+      for (const auto& n : phoneClasses().names) names += (names.empty() ? "" : ", ") + n;
+      throw InputError(at + "unknown class '" + f[1] + "' for " + f[0] + "; expected all or " +
+                       (*kind == BoundaryKind::Inner ? "LEFT-RIGHT of " : "one of ") + names);
+    }
+    if (!c.classes[k].emplace(f[1], ClassOffset{ms / 1000.0, std::size_t(count)}).second) {
+      throw InputError(at + f[0] + " " + f[1] + " is given twice");
+    }
   }
   if (c.aligner.empty()) throw InputError(where + "no aligner line (aligner<TAB>NAME); make it with speaku2 calibrate");
   for (const auto kind : kKinds) {
     if (!seen[std::size_t(kind)]) {
-      throw InputError(where + "no " + std::string(toString(kind)) + " line; make the file with speaku2 calibrate");
+      throw InputError(where + "no " + std::string(toString(kind)) +
+                       " all line; make the file with speaku2 calibrate");
     }
   }
   return c;
@@ -189,6 +308,7 @@ void applyCalibration(TimingChart& chart, const Calibration& c, double audioSec)
     points.push_back({t, canMove ? shift : 0.0, {}});
     pointMovable.push_back(canMove);
   };
+  const auto edges = edgeClasses(chart);
   std::optional<std::size_t> previous;  // the last word with a length
   for (std::size_t w = 0; w < n; ++w) {
     auto& word = chart.words[w];
@@ -198,13 +318,17 @@ void applyCalibration(TimingChart& chart, const Calibration& c, double audioSec)
     if (startKind == BoundaryKind::Inner && previous) {
       // The previous word's end point is this start: both words must be the aligner's.
       const bool both = mine && aligned(chart.words[*previous]);
-      points.back().shiftSec = both ? -c.offset(BoundaryKind::Inner) : 0.0;
+      const std::string cls = pairClass(edges[*previous].second, edges[w].first);
+      points.back().shiftSec = both ? -c.offset(BoundaryKind::Inner, cls) : 0.0;
       pointMovable.back() = both;
     } else {
-      addPoint(word.startSec, -c.offset(startKind), mine);
+      addPoint(word.startSec, -c.offset(startKind, edges[w].first), mine);
     }
     // The word's own times and its phones', grouped where they coincide: the first group is
-    // its start (the point above), the last its end, the others phone boundaries inside it.
+    // its start (the point above), the last its end, the others phone transitions inside it.
+    // Those move by the inner offset without class refinements, which are measured on word
+    // boundaries: with them, viseme agreement was 0.2-0.4 points lower on lj_ and synth
+    // (2-fold, docs/acoustic-aligner.md tenth round).
     std::vector<std::pair<double, double*>> times{{word.startSec, &word.startSec}, {word.endSec, &word.endSec}};
     for (TimedPhone* p : phonesOf[w]) {
       times.emplace_back(p->startSec, &p->startSec);
@@ -217,7 +341,8 @@ void applyCalibration(TimingChart& chart, const Calibration& c, double audioSec)
     for (const auto& [t, where] : times) {
       if (t - groupSec >= kTouchingSec) {
         const bool isEnd = endSec - t < kTouchingSec;
-        addPoint(t, -c.offset(isEnd ? endKind : BoundaryKind::Inner), mine);
+        // An inner end's shift is set again with the next word's start, which shares the point.
+        addPoint(t, isEnd ? -c.offset(endKind, edges[w].second) : -c.offset(BoundaryKind::Inner), mine);
         groupSec = t;
       }
       points.back().times.push_back(where);

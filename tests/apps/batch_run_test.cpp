@@ -138,8 +138,8 @@ TEST(BatchRun, EachLinesCalibrationIsItsOwnAndAChangedCalibrationIsRedone) {
   const auto dir = scratch("batch_run_calibration");
   addClip(dir, "LJ001-0002", "clip");
   const auto calibration = [](double innerMs) {
-    return "aligner\tenergy\nkind\toffset_ms\tboundaries\ninner\t" + std::to_string(innerMs) +
-           "\t100\nstart_after_pause\t0\t20\nend_before_pause\t0\t20\n";
+    return "aligner\tenergy\nkind\tclass\toffset_ms\tboundaries\ninner\tall\t" + std::to_string(innerMs) +
+           "\t100\nstart_after_pause\tall\t0\t20\nend_before_pause\tall\t0\t20\n";
   };
   writeText(dir / "early.tsv", calibration(-20));
   writeText(dir / "late.tsv", calibration(20));

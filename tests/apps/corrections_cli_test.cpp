@@ -152,8 +152,8 @@ TEST(CorrectionsCli, ACalibratedRunIsCorrectedWithoutCalibratingKeptWordsTwice) 
   // nothing.
   const auto dir = scratch("corrections_cli_calibrated");
   writeText(dir / "energy.tsv",
-            "aligner\tenergy\nkind\toffset_ms\tboundaries\ninner\t10\t200\nstart_after_pause\t-20\t40\n"
-            "end_before_pause\t15\t40\n");
+            "aligner\tenergy\nkind\tclass\toffset_ms\tboundaries\ninner\tall\t10\t200\nstart_after_pause\tall\t-20\t40\n"
+            "end_before_pause\tall\t15\t40\n");
   const std::string base = "sync " + testing::testAudio("LJ001-0001.wav").string() + " --script " +
                            testing::testAudio("LJ001-0001.txt").string() + " -o " + dir.string() +
                            " --name take --aligner energy -q --calibration " + (dir / "energy.tsv").string();

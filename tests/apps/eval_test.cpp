@@ -376,7 +376,7 @@ TEST(CalibrateCli, WritesAFileThatAlignReadsAndABrokenOneIsNamed) {
   ASSERT_EQ(calibrated.exitCode, 0) << calibrated.err;
   EXPECT_NE(test::slurp(out / "plain.tsv"), test::slurp(out / "calibrated.tsv"));
 
-  test::spit(out / "broken.tsv", "aligner\tenergy\nkind\toffset_ms\tboundaries\ninner\t5 ms\t10\n");
+  test::spit(out / "broken.tsv", "aligner\tenergy\nkind\tclass\toffset_ms\tboundaries\ninner\tall\t5 ms\t10\n");
   const auto broken = test::runCli({"align", testAudio("LJ001-0002.wav"), "--script",
                                     testAudio("LJ001-0002.txt"), "--aligner", "energy", "--words",
                                     (out / "broken-out.tsv"), "--calibration",

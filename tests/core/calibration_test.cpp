@@ -76,6 +76,60 @@ TEST(Calibrate, MediansPerKindAndTooFewStayZero) {
   EXPECT_THROW((void)calibrate({}, "acoustic"), InvalidArgument);
 }
 
+TEST(BoundaryClass, ThePhonesOnEachSide) {
+  const auto c = sentence();  // most|of (T-AH), of|| (V), ||the (DH), the|time (AH-T)
+  EXPECT_EQ(phoneClass("T"), "stop");
+  EXPECT_EQ(phoneClass("DH"), "fricative");
+  EXPECT_EQ(phoneClass("AY"), "vowel");
+  EXPECT_EQ(phoneClass("SIL"), "");
+  EXPECT_EQ(boundaryClass(c, 0, true), "nasal");   // "most" starts with M after the silence
+  EXPECT_EQ(boundaryClass(c, 0, false), "stop-vowel");
+  EXPECT_EQ(boundaryClass(c, 1, true), "stop-vowel");
+  EXPECT_EQ(boundaryClass(c, 1, false), "fricative");
+  EXPECT_EQ(boundaryClass(c, 2, true), "fricative");
+  EXPECT_EQ(boundaryClass(c, 2, false), "vowel-stop");
+  TimingChart bare;
+  bare.words = {word("most", 0.2, 0.5), word("of", 0.5, 0.6)};
+  EXPECT_EQ(boundaryClass(bare, 0, false), "");  // no phones, no class
+}
+
+TEST(Calibrate, ClassesAreShrunkTowardTheirKind) {
+  std::vector<BoundaryError> e;
+  for (int i = 0; i < 20; ++i) e.push_back({BoundaryKind::Inner, 0.010, "vowel-vowel"});
+  for (int i = 0; i < 10; ++i) e.push_back({BoundaryKind::Inner, 0.030, "stop-vowel"});  // n = 10: half way
+  for (int i = 0; i < 2; ++i) e.push_back({BoundaryKind::Inner, 0.090, "nasal-stop"});   // too few for a line
+  for (int i = 0; i < 5; ++i) e.push_back({BoundaryKind::EndBeforePause, 0.050, "vowel"});  // kind too few
+  const auto c = calibrate(e, "acoustic");
+  EXPECT_NEAR(c.offset(BoundaryKind::Inner), 0.010, 1e-12);
+  const auto& inner = c.classes[std::size_t(BoundaryKind::Inner)];
+  ASSERT_EQ(inner.size(), 2u);
+  EXPECT_NEAR(inner.at("stop-vowel").offsetSec, 0.010 + 0.020 * 10 / 20, 1e-12);
+  EXPECT_EQ(inner.at("stop-vowel").boundaries, 10u);
+  EXPECT_NEAR(inner.at("vowel-vowel").offsetSec, 0.010, 1e-12);
+  EXPECT_NEAR(c.offset(BoundaryKind::Inner, "stop-vowel"), 0.020, 1e-12);
+  EXPECT_NEAR(c.offset(BoundaryKind::Inner, "nasal-stop"), 0.010, 1e-12);  // no line: the kind's
+  EXPECT_NEAR(c.offset(BoundaryKind::Inner, ""), 0.010, 1e-12);
+  EXPECT_TRUE(c.classes[std::size_t(BoundaryKind::EndBeforePause)].empty());
+  EXPECT_EQ(c.offset(BoundaryKind::EndBeforePause, "vowel"), 0.0);
+  // And through the file.
+  const auto back = parseCalibration(formatCalibration(c), "c.tsv");
+  EXPECT_NEAR(back.offset(BoundaryKind::Inner, "stop-vowel"), 0.020, 5e-6);
+  EXPECT_EQ(back.classes[std::size_t(BoundaryKind::Inner)].at("stop-vowel").boundaries, 10u);
+}
+
+TEST(ApplyCalibration, WordBoundariesTakeTheirClassAndPhoneTransitionsTheKind) {
+  auto c = sentence();
+  auto cal = offsets(10, 0, 0);
+  cal.classes[std::size_t(BoundaryKind::Inner)]["stop-vowel"] = {0.004, 30};
+  cal.classes[std::size_t(BoundaryKind::EndBeforePause)]["fricative"] = {0.012, 30};
+  cal.classes[std::size_t(BoundaryKind::Inner)]["vowel-fricative"] = {0.030, 30};  // AH-V inside "of"
+  applyCalibration(c, cal, 2.0);
+  EXPECT_NEAR(c.words[0].endSec, 0.496, 1e-9);   // most|of, T-AH: its class
+  EXPECT_NEAR(c.words[1].endSec, 0.608, 1e-9);   // "of" ends in V before a pause: its class
+  EXPECT_NEAR(c.phones[4].endSec, 0.55, 1e-9);   // AH|V inside "of": the inner kind's 10 ms
+  EXPECT_NEAR(c.words[2].endSec, 1.05, 1e-9);    // the|time, AH-T: no class line, the kind's
+}
+
 TEST(CalibrationFile, RoundTrips) {
   const auto c = offsets(6.4, -7.6, 24.9);
   const std::string text = formatCalibration(c, "measured on 140 files\nof the synthetic set");
@@ -109,26 +163,32 @@ TEST_P(BadCalibrationFile, IsAnInputErrorNamingFileAndLine) {
   }
 }
 
-constexpr const char* kHead = "aligner\tacoustic\nkind\toffset_ms\tboundaries\n";
+constexpr const char* kHead = "aligner\tacoustic\nkind\tclass\toffset_ms\tboundaries\n";
 
 INSTANTIATE_TEST_SUITE_P(
     Cases, BadCalibrationFile,
     ::testing::Values(
-        BadFile{"no_aligner", "kind\toffset_ms\tboundaries\ninner\t1\t10\nstart_after_pause\t1\t10\nend_before_pause\t1\t10\n",
+        BadFile{"no_aligner", "kind\tclass\toffset_ms\tboundaries\ninner\tall\t1\t10\nstart_after_pause\tall\t1\t10\nend_before_pause\tall\t1\t10\n",
                 "no aligner line"},
-        BadFile{"missing_kind", "aligner\tacoustic\nkind\toffset_ms\tboundaries\ninner\t1\t10\nend_before_pause\t1\t10\n",
-                "no start_after_pause line"},
-        BadFile{"not_a_number", "aligner\tacoustic\nkind\toffset_ms\tboundaries\ninner\tfast\t10\n",
+        BadFile{"missing_kind", "aligner\tacoustic\nkind\tclass\toffset_ms\tboundaries\ninner\tall\t1\t10\nend_before_pause\tall\t1\t10\n",
+                "no start_after_pause all line"},
+        BadFile{"not_a_number", "aligner\tacoustic\nkind\tclass\toffset_ms\tboundaries\ninner\tall\tfast\t10\n",
                 "line 3: offset 'fast'"},
-        BadFile{"negative_count", "aligner\tacoustic\nkind\toffset_ms\tboundaries\ninner\t1\t-3\n", "line 3"},
-        BadFile{"too_large", "aligner\tacoustic\nkind\toffset_ms\tboundaries\ninner\t350\t10\n",
-                "line 3: inner offset 350 ms is beyond"},
-        BadFile{"unknown_line", "aligner\tacoustic\nkind\toffset_ms\tboundaries\nmiddle\t1\t10\n",
+        BadFile{"negative_count", "aligner\tacoustic\nkind\tclass\toffset_ms\tboundaries\ninner\tall\t1\t-3\n", "line 3"},
+        BadFile{"too_large", "aligner\tacoustic\nkind\tclass\toffset_ms\tboundaries\ninner\tall\t350\t10\n",
+                "line 3: inner all offset 350 ms is beyond"},
+        BadFile{"unknown_line", "aligner\tacoustic\nkind\tclass\toffset_ms\tboundaries\nmiddle\t1\t10\n",
                 "line 3: unknown line 'middle'"},
-        BadFile{"twice", "aligner\tacoustic\nkind\toffset_ms\tboundaries\ninner\t1\t10\ninner\t2\t10\n",
-                "line 4: inner is given twice"},
-        BadFile{"no_columns", "aligner\tacoustic\ninner\t1\t10\n", "line 2: a kind before the column line"},
-        BadFile{"wrong_cells", "aligner\tacoustic\nkind\toffset_ms\tboundaries\ninner\t1\n", "line 3: expected inner"}),
+        BadFile{"twice", "aligner\tacoustic\nkind\tclass\toffset_ms\tboundaries\ninner\tall\t1\t10\ninner\tall\t2\t10\n",
+                "line 4: inner all is given twice"},
+        BadFile{"no_columns", "aligner\tacoustic\ninner\tall\t1\t10\n", "line 2: a kind before the column line"},
+        BadFile{"wrong_cells", "aligner\tacoustic\nkind\tclass\toffset_ms\tboundaries\ninner\t1\n", "line 3: expected inner"},
+        BadFile{"unknown_class", "aligner\tacoustic\nkind\tclass\toffset_ms\tboundaries\nend_before_pause\tplosive\t1\t10\n",
+                "line 3: unknown class 'plosive' for end_before_pause; expected all or one of stop, fricative"},
+        BadFile{"inner_needs_a_pair", "aligner\tacoustic\nkind\tclass\toffset_ms\tboundaries\ninner\tstop\t1\t10\n",
+                "line 3: unknown class 'stop' for inner; expected all or LEFT-RIGHT of stop"},
+        BadFile{"class_twice", "aligner\tacoustic\nkind\tclass\toffset_ms\tboundaries\ninner\tstop-vowel\t1\t10\ninner\tstop-vowel\t2\t10\n",
+                "line 4: inner stop-vowel is given twice"}),
     [](const auto& tp) { return std::string(tp.param.name); });
 
 TEST(ApplyCalibration, EachKindMovesByItsOffsetAndPhonesFollow) {

@@ -312,8 +312,10 @@ FileScore scoreFile(const AlignedFile& f, const AlignOutcome* out, const core::V
     const auto& label = f.labels[mt.label];
     fsc.errorsMs.push_back(std::abs(first.startSec - label.startSec) * 1000.0);
     fsc.errorsMs.push_back(std::abs(last.endSec - label.endSec) * 1000.0);
-    fsc.boundaries.push_back({core::boundaryKind(out->chart, mt.predictedFirst, true), first.startSec - label.startSec});
-    fsc.boundaries.push_back({core::boundaryKind(out->chart, mt.predictedLast, false), last.endSec - label.endSec});
+    fsc.boundaries.push_back({core::boundaryKind(out->chart, mt.predictedFirst, true), first.startSec - label.startSec,
+                              core::boundaryClass(out->chart, mt.predictedFirst, true)});
+    fsc.boundaries.push_back({core::boundaryKind(out->chart, mt.predictedLast, false), last.endSec - label.endSec,
+                              core::boundaryClass(out->chart, mt.predictedLast, false)});
     ++fsc.matched;
   }
   if (f.phoneLabels) {
