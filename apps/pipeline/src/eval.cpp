@@ -543,7 +543,7 @@ std::string formatCalibrationSummary(const std::vector<SetScore>& sets, const co
         for (const auto& b : f.boundaries) {
           if (b.kind != kind) continue;
           before += std::abs(b.errorSec);
-          after += std::abs(b.errorSec - c.offset(kind));
+          after += std::abs(b.errorSec - c.offset(kind, b.phoneClass));
           ++n;
         }
       }
@@ -553,8 +553,8 @@ std::string formatCalibrationSummary(const std::vector<SetScore>& sets, const co
       os << n << " boundaries, too few to measure: offset 0\n";
       continue;
     }
-    os << "offset " << core::fixedDecimals(1000.0 * c.offset(kind), 1) << " ms over " << n
-       << " boundaries; mean error " << core::fixedDecimals(1000.0 * before / double(n), 1) << " -> about "
+    os << "offset " << core::fixedDecimals(1000.0 * c.offset(kind), 1) << " ms over " << n << " boundaries ("
+       << c.classes[k].size() << " phone-class refinements); mean error " << core::fixedDecimals(1000.0 * before / double(n), 1) << " -> about "
        << core::fixedDecimals(1000.0 * after / double(n), 1) << " ms\n";
   }
   std::size_t total = 0;

@@ -103,8 +103,8 @@ std::vector<SetScore> evaluate(const Session& session, const EvalOptions& option
 /// boundaries (too few labelled words to measure anything).
 core::Calibration measureCalibration(const std::vector<SetScore>& sets, const std::string& aligner);
 
-/// One line per kind: the offset, how many boundaries it was measured on, and the mean
-/// absolute error of those boundaries before and after taking it out (in sample, without the
+/// One line per kind: the offset, how many boundaries it was measured on, its phone-class
+/// refinements, and the mean absolute error of those boundaries before and after taking them out (in sample, without the
 /// clamping applyCalibration() does: an estimate; `eval --calibrate-folds` measures it).
 std::string formatCalibrationSummary(const std::vector<SetScore>& sets, const core::Calibration& c);
 
