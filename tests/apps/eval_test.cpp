@@ -141,7 +141,9 @@ constexpr double kConventionInnerSec = 0.008, kConventionStartSec = 0.012, kConv
 
 class ConventionAligner : public align::Aligner {
  public:
-  std::string name() const override { return "labels-convention"; }
+  /// withFallback: every seventh word as if from the acoustic aligner's energy fallback.
+  explicit ConventionAligner(bool withFallback = false) : withFallback_(withFallback) {}
+  std::string name() const override { return withFallback_ ? "labels-convention-fallback" : "labels-convention"; }
   core::TimingChart align(const align::AlignInput& input) const override {
     const std::filesystem::path audio(input.sourceName);
     const std::string base = (audio.parent_path() / audio.stem()).string();
@@ -151,7 +153,7 @@ class ConventionAligner : public align::Aligner {
     for (std::size_t i = 0; i < n; ++i) {
       core::TimedWord w = labels.words[i];
       w.text = input.words[i].text;
-      w.source = core::TimingSource::Acoustic;
+      w.source = withFallback_ && i % 7 == 6 ? core::TimingSource::Fallback : core::TimingSource::Acoustic;
       const bool touchesBefore = i > 0 && labels.words[i - 1].endSec == w.startSec;
       const bool touchesAfter = i + 1 < n && labels.words[i + 1].startSec == w.endSec;
       w.startSec += touchesBefore ? kConventionInnerSec : kConventionStartSec;
@@ -160,6 +162,9 @@ class ConventionAligner : public align::Aligner {
     }
     return out;
   }
+
+ private:
+  bool withFallback_;
 };
 
 void registerTestAligners() {
@@ -171,6 +176,9 @@ void registerTestAligners() {
   align::registerAligner({"labels-convention",
                           [](const align::AlignerConfig&) { return std::make_unique<ConventionAligner>(); }, nullptr,
                           -1000});
+  align::registerAligner({"labels-convention-fallback",
+                          [](const align::AlignerConfig&) { return std::make_unique<ConventionAligner>(true); },
+                          nullptr, -1000});
 }
 
 pipeline::SetScore evalOne(const std::string& aligner, const std::filesystem::path& dir,
@@ -336,6 +344,23 @@ TEST(Calibration, MeasuresAConventionAndTakesItOut) {
   EXPECT_LT(folds[1].meanMs, folds[0].meanMs);
   eo.calibrationFolds = 1;
   EXPECT_THROW((void)pipeline::evaluate(pipeline::Session(so), eo), InvalidArgument);
+}
+
+TEST(Calibration, FallbackWordsAreNotMeasured) {
+  // The acoustic aligner's energy-fallback words are not moved by a calibration, so they are
+  // not part of what it measures either.
+  registerTestAligners();
+  pipeline::SyncOptions so;
+  so.aligner = "labels-convention-fallback";
+  pipeline::EvalOptions eo;
+  eo.dataDir = bundle();
+  eo.prefixes = {"LJ"};
+  const auto sets = pipeline::evaluate(pipeline::Session(so), eo);
+  const auto c = pipeline::measureCalibration(sets, so.aligner);
+  std::size_t boundaries = 0;
+  for (std::size_t k = 0; k < core::kBoundaryKinds; ++k) boundaries += c.boundaries[k];
+  EXPECT_EQ(boundaries, 2 * (27u + 4u + 24u - 6u));  // words 7, 14 and 21 of two files
+  EXPECT_NEAR(c.offset(core::BoundaryKind::Inner), kConventionInnerSec, 1e-9);
 }
 
 TEST(Calibration, IsForTheAlignerItWasMeasuredFor) {

@@ -312,10 +312,21 @@ FileScore scoreFile(const AlignedFile& f, const AlignOutcome* out, const core::V
     const auto& label = f.labels[mt.label];
     fsc.errorsMs.push_back(std::abs(first.startSec - label.startSec) * 1000.0);
     fsc.errorsMs.push_back(std::abs(last.endSec - label.endSec) * 1000.0);
-    fsc.boundaries.push_back({core::boundaryKind(out->chart, mt.predictedFirst, true), first.startSec - label.startSec,
-                              core::boundaryClass(out->chart, mt.predictedFirst, true)});
-    fsc.boundaries.push_back({core::boundaryKind(out->chart, mt.predictedLast, false), last.endSec - label.endSec,
-                              core::boundaryClass(out->chart, mt.predictedLast, false)});
+    // What a calibration can move (applyCalibration): the aligner's own words, not the energy
+    // fallback's within the acoustic aligner.
+    const auto movable = [](const core::TimedWord& w) {
+      return w.source == core::TimingSource::Acoustic || w.source == core::TimingSource::Energy;
+    };
+    if (movable(first)) {
+      fsc.boundaries.push_back({core::boundaryKind(out->chart, mt.predictedFirst, true),
+                                first.startSec - label.startSec,
+                                core::boundaryClass(out->chart, mt.predictedFirst, true)});
+    }
+    if (movable(last)) {
+      fsc.boundaries.push_back({core::boundaryKind(out->chart, mt.predictedLast, false),
+                                last.endSec - label.endSec,
+                                core::boundaryClass(out->chart, mt.predictedLast, false)});
+    }
     ++fsc.matched;
   }
   if (f.phoneLabels) {

@@ -48,7 +48,9 @@ struct FileScore {
   std::size_t labelWords = 0;
   std::size_t matched = 0;
   std::vector<double> errorsMs;  ///< |predicted - label| for the starts and ends of matched words
-  /// The same boundaries signed (predicted - label) with their kind: what `calibrate` measures.
+  /// The same boundaries signed (predicted - label) with their kind and phone class, of the
+  /// words a calibration may move (the aligner's own, not fallback ones): what `calibrate`
+  /// measures.
   std::vector<core::BoundaryError> boundaries;
   /// Fraction of 10 ms frames (100 fps) whose viseme group equals the one of the label phones:
   /// predicted from the chart's phones, or from each word's phonemes spread evenly over it when
