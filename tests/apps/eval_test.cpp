@@ -349,14 +349,8 @@ TEST(Calibration, MeasuresAConventionAndTakesItOut) {
 TEST(Calibration, FallbackWordsAreNotMeasured) {
   // The acoustic aligner's energy-fallback words are not moved by a calibration, so they are
   // not part of what it measures either.
-  registerTestAligners();
-  pipeline::SyncOptions so;
-  so.aligner = "labels-convention-fallback";
-  pipeline::EvalOptions eo;
-  eo.dataDir = bundle();
-  eo.prefixes = {"LJ"};
-  const auto sets = pipeline::evaluate(pipeline::Session(so), eo);
-  const auto c = pipeline::measureCalibration(sets, so.aligner);
+  const auto c = pipeline::measureCalibration({evalOne("labels-convention-fallback", bundle())},
+                                              "labels-convention-fallback");
   std::size_t boundaries = 0;
   for (std::size_t k = 0; k < core::kBoundaryKinds; ++k) boundaries += c.boundaries[k];
   EXPECT_EQ(boundaries, 2 * (27u + 4u + 24u - 6u));  // words 7, 14 and 21 of two files
