@@ -48,6 +48,7 @@ SPEAKU2_COMMAND(82, [](CLI::App& app) {
     eo.prefixes = args->prefixes;
     eo.exclude = args->exclude;
     eo.progress = !args->quiet;
+    eo.command = "calibrate";
     const auto sets = pipeline::evaluate(session, eo);
     const core::Calibration c = pipeline::measureCalibration(sets, session.alignerName());
     std::size_t files = 0;

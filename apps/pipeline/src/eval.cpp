@@ -36,14 +36,14 @@ std::vector<LabelWord> readLabels(const std::filesystem::path& path) {
     LabelWord w;
     std::string a, b;
     if (!std::getline(row, a, '\t') || !std::getline(row, b, '\t') || !std::getline(row, w.word)) {
-      throw InputError("eval: " + path.string() + ": line " + std::to_string(lineNo) +
+      throw InputError("labels: " + path.string() + ": line " + std::to_string(lineNo) +
                        ": expected start<TAB>end<TAB>label");
     }
     try {
       w.startSec = std::stod(a);
       w.endSec = std::stod(b);
     } catch (const std::exception&) {
-      throw InputError("eval: " + path.string() + ": line " + std::to_string(lineNo) +
+      throw InputError("labels: " + path.string() + ": line " + std::to_string(lineNo) +
                        ": non-numeric time");
     }
     out.push_back(w);
@@ -415,7 +415,7 @@ std::vector<SetScore> evaluate(const Session& session, const EvalOptions& option
   namespace fs = std::filesystem;
   std::error_code ec;
   if (!fs::is_directory(options.dataDir, ec)) {
-    throw InputError("eval: " + options.dataDir.string() +
+    throw InputError(options.command + ": " + options.dataDir.string() +
                      " is not a folder; give the folder that holds NAME.wav, NAME.txt and "
                      "NAME.words.tsv (e.g. ../shared/data/dev)");
   }
@@ -444,7 +444,7 @@ std::vector<SetScore> evaluate(const Session& session, const EvalOptions& option
   }
   for (const auto& name : options.exclude) {
     if (std::find(excluded.begin(), excluded.end(), name) == excluded.end()) {
-      throw InputError("eval: --exclude " + name + ": " + options.dataDir.string() +
+      throw InputError(options.command + ": --exclude " + name + ": " + options.dataDir.string() +
                        " has no labelled recording of that name (give the file name without "
                        ".wav, e.g. lj_LJ001-0026)");
     }
@@ -483,9 +483,10 @@ std::vector<SetScore> evaluate(const Session& session, const EvalOptions& option
   }
   progress.finish(std::to_string(done) + "/" + std::to_string(todo) + " files");
   if (sets.empty()) {
-    throw InputError("eval: no labelled recordings (NAME.wav + NAME.txt + NAME.words.tsv or "
+    throw InputError(options.command + ": no labelled recordings (NAME.wav + NAME.txt + NAME.words.tsv or "
                      "NAME.TextGrid) in " +
-                     options.dataDir.string() + " matching the prefixes");
+                     options.dataDir.string() +
+                     (options.prefixes.empty() ? std::string() : " whose names start with " + core::joined(options.prefixes, " or ")));
   }
   return sets;
 }

@@ -90,6 +90,8 @@ struct EvalOptions {
   /// fold k mod N): an extra set "NAME calibrated (N-fold)" after each. Throws InvalidArgument
   /// for 1, and with a session that applies a calibration of its own.
   std::size_t calibrationFolds = 0;
+  /// The command messages name ("eval", "calibrate").
+  std::string command = "eval";
 };
 
 /// Scores every NAME.wav in dataDir that has NAME.txt and NAME.words.tsv (and, for visemes,
