@@ -441,6 +441,15 @@ std::string textGridOf(const std::string& wordsTsv, const std::string& phonesTsv
   return os.str();
 }
 
+TEST(Evaluate, RecordingsMayBeFlacAsInABatchFolder) {
+  // test_audio/mfa_cold_corpus.flac with its script and labels.
+  const auto s = evalOne("energy", bundle(), {"mfa_cold_corpus"});
+  ASSERT_EQ(s.files.size(), 1u);
+  EXPECT_EQ(s.files[0].name, "mfa_cold_corpus");
+  EXPECT_EQ(s.failedFiles, 0u);
+  EXPECT_GT(s.labelWords, 50u);
+}
+
 TEST(Evaluate, PraatOrMfaTextGridLabelsScoreLikeTheirTsv) {
   ScratchDir tsv("eval-tsv-labels"), grid("eval-textgrid-labels");
   for (const char* ext : {".wav", ".txt", ".words.tsv", ".phones.tsv"}) {

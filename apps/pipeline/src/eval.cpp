@@ -16,6 +16,7 @@
 #include "speaku2/core/text.hpp"
 #include "speaku2/core/viseme_schema.hpp"
 #include "speaku2/formats/textgrid_reader.hpp"
+#include "speaku2/pipeline/batch.hpp"
 
 namespace speaku2::pipeline {
 namespace {
@@ -429,7 +430,7 @@ std::vector<SetScore> evaluate(const Session& session, const EvalOptions& option
   std::vector<std::string> excluded;
   for (const auto& e : fs::directory_iterator(options.dataDir)) {
     const auto& p = e.path();
-    if (p.extension() != ".wav") continue;
+    if (!isAudioExtension(p)) continue;
     const fs::path base = p.parent_path() / p.stem();
     if (!fs::exists(base.string() + ".txt") ||
         (!fs::exists(base.string() + ".words.tsv") && !fs::exists(base.string() + ".TextGrid"))) {
@@ -483,7 +484,7 @@ std::vector<SetScore> evaluate(const Session& session, const EvalOptions& option
   }
   progress.finish(std::to_string(done) + "/" + std::to_string(todo) + " files");
   if (sets.empty()) {
-    throw InputError(options.command + ": no labelled recordings (NAME.wav + NAME.txt + NAME.words.tsv or "
+    throw InputError(options.command + ": no labelled recordings (NAME.wav/.flac/.ogg/.aiff + NAME.txt + NAME.words.tsv or "
                      "NAME.TextGrid) in " +
                      options.dataDir.string() +
                      (options.prefixes.empty() ? std::string() : " whose names start with " + core::joined(options.prefixes, " or ")));

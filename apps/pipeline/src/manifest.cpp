@@ -23,11 +23,6 @@ std::vector<std::string> trimmedFields(std::string_view line) {
   return out;
 }
 
-bool isAudioExtension(const fs::path& p) {
-  static const std::set<std::string> kAudio = {".wav", ".flac", ".ogg", ".aif", ".aiff"};
-  return kAudio.count(core::asciiLower(p.extension().string())) > 0;
-}
-
 // Speak U2's own text outputs, which may sit next to the inputs when OUTDIR is the input folder.
 bool isOwnOutput(const fs::path& p) {
   const std::string n = core::asciiLower(p.filename().string());
@@ -68,6 +63,11 @@ std::string genericRelative(const fs::path& p, const fs::path& base) {
 }
 
 }  // namespace
+
+bool isAudioExtension(const fs::path& p) {
+  static const std::set<std::string> kAudio = {".wav", ".flac", ".ogg", ".aif", ".aiff"};
+  return kAudio.count(core::asciiLower(p.extension().string())) > 0;
+}
 
 const std::vector<std::string>& manifestSettingNames() {
   static const std::vector<std::string> kNames = {"fps",       "schema",   "map",

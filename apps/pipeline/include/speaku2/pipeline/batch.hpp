@@ -53,6 +53,9 @@ const std::vector<std::string>& manifestSettingNames();
 /// naming both lines: nothing can run until the manifest says which line writes where.
 BatchInputs parseManifest(std::string_view text, const std::filesystem::path& manifestPath);
 
+/// True for the recordings a folder input picks up: .wav .flac .ogg .aif .aiff, any case.
+bool isAudioExtension(const std::filesystem::path& p);
+
 /// Pairs audio files (.wav .flac .ogg .aif .aiff, any case) with same-named .txt scripts in
 /// `folder` and its sub-folders (skipping `exclude`, e.g. OUTDIR inside the input folder, and
 /// Speak U2's own outputs such as NAME.chart.txt). An audio file without script and a script
