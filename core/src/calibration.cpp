@@ -10,6 +10,7 @@
 #include "speaku2/core/data.hpp"
 #include "speaku2/core/error.hpp"
 #include "speaku2/core/text.hpp"
+#include "text_lines.hpp"
 
 namespace speaku2::core {
 namespace {
@@ -53,14 +54,13 @@ const PhoneClasses& phoneClasses() {
     const auto text = embeddedData(kFile);
     if (!text) throw Error("calibration: " + std::string(kFile) + " is not embedded in this build");
     PhoneClasses t;
-    std::istringstream in{std::string(*text)};
-    for (std::string line; std::getline(in, line);) {
-      if (line.empty() || line[0] == '#') continue;
-      const auto tab = line.find('\t');
-      if (tab == std::string::npos) continue;
-      const std::string name = line.substr(0, tab);
+    for (const auto& line : detail::splitLines(*text)) {
+      if (line.text.empty() || line.text[0] == '#') continue;
+      const auto f = detail::splitFields(line.text, '\t');
+      if (f.size() < 2) continue;
+      const std::string name(detail::trim(f[0]));
       t.names.push_back(name);
-      std::istringstream phones(line.substr(tab + 1));
+      std::istringstream phones{std::string(f[1])};
       for (std::string ph; phones >> ph;) t.ofPhone[ph] = name;
     }
     return t;
@@ -209,17 +209,11 @@ Calibration parseCalibration(std::string_view text, std::string_view sourceName)
   Calibration c;
   std::array<bool, kBoundaryKinds> seen{};
   bool columns = false;
-  std::istringstream in{std::string(text)};
-  std::string line;
-  int lineNo = 0;
-  while (std::getline(in, line)) {
-    ++lineNo;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line.empty() || line[0] == '#') continue;
+  for (const auto& line : detail::splitLines(text)) {
+    if (line.text.empty() || line.text[0] == '#') continue;
     std::vector<std::string> f;
-    std::istringstream row(line);
-    for (std::string cell; std::getline(row, cell, '\t');) f.push_back(cell);
-    const std::string at = where + "line " + std::to_string(lineNo) + ": ";
+    for (const auto cell : detail::splitFields(line.text, '\t')) f.emplace_back(cell);
+    const std::string at = where + "line " + std::to_string(line.number) + ": ";
     if (f[0] == "aligner") {
       if (f.size() != 2 || f[1].empty()) throw InputError(at + "expected aligner<TAB>NAME");
       c.aligner = f[1];
@@ -239,18 +233,14 @@ Calibration parseCalibration(std::string_view text, std::string_view sourceName)
       throw InputError(at + "a kind before the column line kind<TAB>class<TAB>offset_ms<TAB>boundaries");
     }
     if (f.size() != 4) throw InputError(at + "expected " + f[0] + "<TAB>CLASS<TAB>OFFSET_MS<TAB>BOUNDARIES");
-    double ms = 0.0;
-    long long count = 0;
-    try {
-      std::size_t used = 0;
-      ms = std::stod(f[2], &used);
-      if (used != f[2].size()) throw std::invalid_argument("trailing text");
-      count = std::stoll(f[3], &used);
-      if (used != f[3].size() || count < 0) throw std::invalid_argument("not a count");
-    } catch (const std::exception&) {
+    const auto msValue = detail::parseNumber(f[2]);
+    const auto countValue = detail::parseNumber(f[3]);
+    if (!msValue || !countValue || *countValue < 0 || *countValue != std::floor(*countValue)) {
       throw InputError(at + "offset '" + f[2] + "' or boundary count '" + f[3] + "' is not a number");
     }
-    if (!std::isfinite(ms) || std::abs(ms) > 1000.0 * kMaxOffsetSec) {
+    const double ms = *msValue;
+    const auto count = static_cast<std::size_t>(*countValue);
+    if (std::abs(ms) > 1000.0 * kMaxOffsetSec) {
       throw InputError(at + f[0] + " " + f[1] + " offset " + f[2] + " ms is beyond ±" +
                        fixedDecimals(1000.0 * kMaxOffsetSec, 0) +
                        " ms: no labelling convention differs by that much; calibrate again on "
@@ -261,7 +251,7 @@ Calibration parseCalibration(std::string_view text, std::string_view sourceName)
       if (seen[k]) throw InputError(at + f[0] + " all is given twice");
       seen[k] = true;
       c.offsetSec[k] = ms / 1000.0;
-      c.boundaries[k] = std::size_t(count);
+      c.boundaries[k] = count;
       continue;
     }
     if (!knownClass(*kind, f[1])) {
@@ -270,7 +260,7 @@ Calibration parseCalibration(std::string_view text, std::string_view sourceName)
       throw InputError(at + "unknown class '" + f[1] + "' for " + f[0] + "; expected all or " +
                        (*kind == BoundaryKind::Inner ? "LEFT-RIGHT of " : "one of ") + names);
     }
-    if (!c.classes[k].emplace(f[1], ClassOffset{ms / 1000.0, std::size_t(count)}).second) {
+    if (!c.classes[k].emplace(f[1], ClassOffset{ms / 1000.0, count}).second) {
       throw InputError(at + f[0] + " " + f[1] + " is given twice");
     }
   }
