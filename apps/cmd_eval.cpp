@@ -58,7 +58,10 @@ SPEAKU2_COMMAND(80, [](CLI::App& app) {
     eo.exclude = args->exclude;
     eo.calibrationFolds = args->calibrationFolds;
     const auto sets = pipeline::evaluate(session, eo);
-    const std::string table = pipeline::formatScores(sets, session.alignerName(), args->perFile);
+    // A calibrated run says so in the aligner column: its rows are not the aligner's own.
+    const std::string aligner =
+        session.alignerName() + (args->calibration.empty() ? "" : " + " + args->calibration);
+    const std::string table = pipeline::formatScores(sets, aligner, args->perFile);
     std::cout << table;
     if (!args->out.empty()) core::writeFileAtomically(args->out, table);
   });

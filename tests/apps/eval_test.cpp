@@ -394,6 +394,11 @@ TEST(CalibrateCli, WritesAFileThatAlignReadsAndABrokenOneIsNamed) {
                                         (out / "energy.tsv"), "-q"});
   ASSERT_EQ(calibrated.exitCode, 0) << calibrated.err;
   EXPECT_NE(test::slurp(out / "plain.tsv"), test::slurp(out / "calibrated.tsv"));
+  // eval with it: the aligner column says the rows are calibrated.
+  const auto scored = test::runCli({"eval", "--data", bundle().string(), "--prefix", "LJ", "--aligner", "energy",
+                                    "--calibration", out / "energy.tsv"});
+  ASSERT_EQ(scored.exitCode, 0) << scored.err;
+  EXPECT_NE(scored.out.find("| LJ | energy + " + (out / "energy.tsv") + " | 3 |"), std::string::npos) << scored.out;
 
   test::spit(out / "broken.tsv", "aligner\tenergy\nkind\tclass\toffset_ms\tboundaries\ninner\tall\t5 ms\t10\n");
   const auto broken = test::runCli({"align", testAudio("LJ001-0002.wav"), "--script",
