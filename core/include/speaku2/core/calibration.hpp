@@ -6,10 +6,11 @@
 // Where a boundary sits is partly a convention. On the project's dev data our acoustic
 // aligner's word boundaries inside connected speech are 8 ms earlier than the Montreal Forced
 // Aligner's labels of LJ Speech, and 4-12 ms later than the synthesizers' own segment times;
-// its word ends before a pause are 12 ms early on one and 25 ms late on the other
-// (docs/acoustic-aligner.md). No single offset suits both, but one set of labels has one
-// convention, and three median offsets learnt from a few dozen of its lines take most of that
-// bias out of the next ones: `speaku2 calibrate` writes them, `--calibration FILE` applies them.
+// its word ends before a pause are 12 ms early on one and 24 ms late on the other
+// (docs/acoustic-aligner.md). No single offset suits both (nor does one calibration transfer
+// from one set to another), but one set of labels of one kind of recording has one
+// convention, and median offsets learnt from about ten of its lines take most of that bias out
+// of the next ones: `speaku2 calibrate` writes them, `--calibration FILE` applies them.
 //
 //   offset(kind) = median over the kind's boundaries of (aligned time - label time)
 //   calibrated time = aligned time - offset(kind)
@@ -23,8 +24,8 @@
 // (core/data/calibration/phone_classes.tsv: stop, fricative, affricate, nasal, approximant,
 // vowel): "stop-vowel" for a boundary between a word ending in a stop and one starting with a
 // vowel, "stop" for a start after a pause with a stop (transitions inside a word take the
-// inner offset unrefined). A class's offset is shrunk toward its kind's, so a class seen on a few boundaries
-// moves only a little:
+// inner offset unrefined). A class's offset is shrunk toward its kind's, so a class seen on a
+// few boundaries moves only a little:
 //
 //   offset(kind, class) = offset(kind) + (median(class) - offset(kind)) * n / (n + 10)
 //
