@@ -278,10 +278,11 @@ Calibration loadCalibration(const std::string& path) {
   return parseCalibration(readTextFile(path), path);
 }
 
+bool calibrationMoves(const TimedWord& w) {
+  return w.source == TimingSource::Acoustic || w.source == TimingSource::Energy;
+}
+
 void applyCalibration(TimingChart& chart, const Calibration& c, double audioSec) {
-  auto aligned = [](const TimedWord& w) {
-    return w.source == TimingSource::Acoustic || w.source == TimingSource::Energy;
-  };
   const std::size_t n = chart.words.size();
   std::vector<std::vector<TimedPhone*>> phonesOf(n);
   for (auto& p : chart.phones) {
@@ -303,11 +304,11 @@ void applyCalibration(TimingChart& chart, const Calibration& c, double audioSec)
   for (std::size_t w = 0; w < n; ++w) {
     auto& word = chart.words[w];
     if (!(word.endSec > word.startSec)) continue;
-    const bool mine = aligned(word);
+    const bool mine = calibrationMoves(word);
     const BoundaryKind startKind = boundaryKind(chart, w, true);
     if (startKind == BoundaryKind::Inner && previous) {
       // The previous word's end point is this start: both words must be the aligner's.
-      const bool both = mine && aligned(chart.words[*previous]);
+      const bool both = mine && calibrationMoves(chart.words[*previous]);
       const std::string cls = pairClass(edges[*previous].second, edges[w].first);
       points.back().shiftSec = both ? -c.offset(BoundaryKind::Inner, cls) : 0.0;
       pointMovable.back() = both;

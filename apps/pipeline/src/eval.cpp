@@ -313,17 +313,13 @@ FileScore scoreFile(const AlignedFile& f, const AlignOutcome* out, const core::V
     const auto& label = f.labels[mt.label];
     fsc.errorsMs.push_back(std::abs(first.startSec - label.startSec) * 1000.0);
     fsc.errorsMs.push_back(std::abs(last.endSec - label.endSec) * 1000.0);
-    // What a calibration can move (applyCalibration): the aligner's own words, not the energy
-    // fallback's within the acoustic aligner.
-    const auto movable = [](const core::TimedWord& w) {
-      return w.source == core::TimingSource::Acoustic || w.source == core::TimingSource::Energy;
-    };
-    if (movable(first)) {
+    // Only what a calibration can move is measured for one.
+    if (core::calibrationMoves(first)) {
       fsc.boundaries.push_back({core::boundaryKind(out->chart, mt.predictedFirst, true),
                                 first.startSec - label.startSec,
                                 core::boundaryClass(out->chart, mt.predictedFirst, true)});
     }
-    if (movable(last)) {
+    if (core::calibrationMoves(last)) {
       fsc.boundaries.push_back({core::boundaryKind(out->chart, mt.predictedLast, false),
                                 last.endSec - label.endSec,
                                 core::boundaryClass(out->chart, mt.predictedLast, false)});
@@ -391,19 +387,25 @@ SetScore crossCalibrated(const SetScore& plain, const std::vector<AlignedFile>& 
                          const std::string& aligner, const core::VisemeSchema& schema) {
   SetScore set;
   set.name = plain.name + " calibrated (" + std::to_string(folds) + "-fold)";
-  for (std::size_t k = 0; k < files.size(); ++k) {
+  // One calibration per fold, from the boundaries of every file outside it.
+  std::vector<std::optional<core::Calibration>> ofFold(folds);
+  for (std::size_t fold = 0; fold < folds; ++fold) {
     std::vector<core::BoundaryError> others;
     for (std::size_t j = 0; j < files.size(); ++j) {
-      if (j % folds == k % folds) continue;
+      if (j % folds == fold) continue;
       const auto& b = plain.files[j].boundaries;
       others.insert(others.end(), b.begin(), b.end());
     }
-    if (!files[k].outcome || others.empty()) {
+    if (!others.empty()) ofFold[fold] = core::calibrate(others, aligner);
+  }
+  for (std::size_t k = 0; k < files.size(); ++k) {
+    const auto& calibration = ofFold[k % folds];
+    if (!files[k].outcome || !calibration) {
       set.files.push_back(plain.files[k]);
       continue;
     }
     AlignOutcome calibrated = *files[k].outcome;
-    core::applyCalibration(calibrated.chart, core::calibrate(others, aligner), calibrated.audioSec);
+    core::applyCalibration(calibrated.chart, *calibration, calibrated.audioSec);
     set.files.push_back(scoreFile(files[k], &calibrated, schema));
   }
   summarize(set);

@@ -139,6 +139,10 @@ Calibration parseCalibration(std::string_view text, std::string_view sourceName)
 /// Reads and parses a calibration file; InputError naming it when it cannot be read.
 Calibration loadCalibration(const std::string& path);
 
+/// Whether applyCalibration() moves this word: one an aligner timed (source Acoustic or
+/// Energy), not a locked correction, manual timing or the acoustic aligner's energy fallback.
+bool calibrationMoves(const TimedWord& w);
+
 /// Takes the calibration's offsets out of `chart`: every boundary of words an aligner timed
 /// (source Acoustic or Energy; locked corrections, manual and fallback timing stay)
 /// moves by -offset(kind), phones with it (a word's inner phone boundaries by the inner
