@@ -169,15 +169,17 @@ void setAudio(json& gltf, const std::string& audioUri) {
   gltf["asset"]["extras"]["audio"] = {{"uri", audioUri}, {"startTime", 0.0}};
 }
 
-// The recording as a URI reference for asset.extras.audio: relative to the output folder when
-// it is known (so the .glb and the audio can move together), with RFC 3986 percent-escapes.
+// The recording as a URI reference for asset.extras.audio: relative to the folder the .glb is
+// written to when it is known (OUTDIR, or a sub-folder of it when NAME has one: "scene1/take2"),
+// so the .glb and the audio can move together, with RFC 3986 percent-escapes.
 std::string audioUriOf(const ExportContext& context) {
   if (context.audioPath.empty()) return "";
   std::string path = context.audioPath.generic_string();
   if (!context.outDir.empty()) {
     std::error_code ec1, ec2;
     const auto audio = std::filesystem::absolute(context.audioPath, ec1).lexically_normal();
-    const auto dir = std::filesystem::absolute(context.outDir, ec2).lexically_normal();
+    const auto glbDir = (context.outDir / (context.name + ".glb")).parent_path();
+    const auto dir = std::filesystem::absolute(glbDir, ec2).lexically_normal();
     const auto rel = audio.lexically_relative(dir);
     if (!ec1 && !ec2 && !rel.empty()) path = rel.generic_string();
   }

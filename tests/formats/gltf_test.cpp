@@ -145,6 +145,12 @@ TEST(Glb, AudioIsReferencedRelativeToTheOutputFolderAndEscaped) {
   EXPECT_EQ(uri(), "../../test_audio/LJ001-0002.wav");
   context.audioPath = std::string(SPEAKU2_SOURCE_DIR) + "/out/my takes/take 1.wav";
   EXPECT_EQ(uri(), "take%201.wav");
+  // NAME with a sub-folder (sync --name scene1/take2): the .glb lies one folder deeper, and the
+  // reference is relative to where it lies.
+  context.name = "scene1/take2";
+  EXPECT_EQ(uri(), "../take%201.wav");
+  context.audioPath = std::string(SPEAKU2_SOURCE_DIR) + "/test_audio/LJ001-0002.wav";
+  EXPECT_EQ(uri(), "../../../test_audio/LJ001-0002.wav");
 }
 
 TEST(Glb, TenGroupSchemaGivesTenTargets) {
