@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "speaku2/core/error.hpp"
+#include "speaku2/core/keyframe.hpp"
 #include "speaku2/formats/text_formats.hpp"
 
 namespace speaku2::formats {
@@ -27,6 +28,9 @@ std::string mayaTimeUnit(double fps) {
 }
 
 std::string formatMayaAnim(const core::Animation& animation) {
+  if (!core::isValidMayaNodeName(animation.blendshapeNode)) {
+    throw InvalidArgument("anim: " + core::invalidMayaNodeNameMessage(animation.blendshapeNode));
+  }
   std::ostringstream os;
   os << "animVersion 1.1;\n"
      << "mayaVersion 2024;\n"
@@ -63,6 +67,9 @@ std::string formatBlenderScript(const ExportContext& context) {
   data["fps"] = anim.fps;
   data["first_frame"] = anim.firstFrame;
   data["last_frame"] = anim.lastFrame;
+  // The scene's range: frame 0 is the start of the audio, and the range runs to its end (or to
+  // the last key when that is later, or when the length is unknown).
+  data["audio_frames"] = context.audioSec > 0.0 ? context.audioSec * anim.fps : 0.0;
   // Absolute, so the script finds the recording whatever folder Blender runs in.
   std::error_code ec;
   const auto audio = context.audioPath.empty() ? context.audioPath
@@ -100,6 +107,8 @@ MESH_NAME = None
 CREATE_MISSING = False
 # True: add the recording as a sound strip at frame 0 when the file exists.
 ADD_AUDIO = True
+# The sound strip's name; a strip of this name (or Blender's "NAME.001" copies) is replaced.
+AUDIO_STRIP = "speaku2 speech"
 
 DATA = json.loads(r''')PY"
      << escaped << R"PY(''')
@@ -137,16 +146,17 @@ def apply(mesh_name=None, create_missing=None, add_audio=None):
     fps = DATA["fps"]
     scene.render.fps = max(1, round(fps))
     scene.render.fps_base = scene.render.fps / fps
-    scene.frame_start = int(DATA["first_frame"])
-    scene.frame_end = int(-(-DATA["last_frame"] // 1))
+    # Frame 0 is the start of the recording: the range covers all of it, as the sound strip does.
+    scene.frame_start = 0
+    scene.frame_end = int(-(-max(DATA["last_frame"], DATA["audio_frames"]) // 1))
 
     key = obj.data.shape_keys
+    paths = {'key_blocks["%s"].value' % name for name in DATA["targets"]}
     if key.animation_data and key.animation_data.action:
+        # Run again (a new take of the line): the targets' curves are replaced, the rest kept.
         action = key.animation_data.action
-        for name in DATA["targets"]:
-            path = 'key_blocks["%s"].value' % name
-            for fc in [fc for fc in action.fcurves if fc.data_path == path]:
-                action.fcurves.remove(fc)
+        for fc in [fc for fc in action.fcurves if fc.data_path in paths]:
+            action.fcurves.remove(fc)
     count = 0
     for name, keys in DATA["targets"].items():
         block = blocks[name]
@@ -156,13 +166,19 @@ def apply(mesh_name=None, create_missing=None, add_audio=None):
             block.keyframe_insert("value", frame=frame)
             count += 1
     if key.animation_data and key.animation_data.action:
+        # Only the targets' curves: the mesh's other shape-key animation (a blink) keeps its own.
         for fc in key.animation_data.action.fcurves:
-            for point in fc.keyframe_points:
-                point.interpolation = 'LINEAR'
+            if fc.data_path in paths:
+                for point in fc.keyframe_points:
+                    point.interpolation = 'LINEAR'
 
     if add_audio and DATA["audio"] and os.path.exists(DATA["audio"]):
         editor = scene.sequence_editor or scene.sequence_editor_create()
-        editor.sequences.new_sound("speaku2 speech", DATA["audio"], channel=1, frame_start=0)
+        # Run again: the strip of the earlier run is replaced, so the speech plays once.
+        for strip in [s for s in editor.sequences if s.type == 'SOUND' and
+                      (s.name == AUDIO_STRIP or s.name.startswith(AUDIO_STRIP + "."))]:
+            editor.sequences.remove(strip)
+        editor.sequences.new_sound(AUDIO_STRIP, DATA["audio"], channel=1, frame_start=0)
     print("speaku2: keyed %d keys on %d shape keys of %r" % (count, len(DATA["targets"]), obj.name))
     return count
 

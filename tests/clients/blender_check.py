@@ -3,13 +3,16 @@
 #     target and an action whose curves give the keys' values on the keys' frames;
 #  2. runs DIR/NAME.blender.py on a fresh mesh that has those shape keys: every key of
 #     DIR/NAME.keys.json must exist on its frame with its value, linear, scene fps set, audio
-#     strip added; and on a mesh that lacks them the script must stop naming the missing keys.
+#     strip added once however often it runs, the mesh's own shape-key animation untouched,
+#     scene range from 0 to the end of the audio; and on a mesh that lacks them the script must stop naming the missing keys.
 # Prints "blender_check: OK" and exits 0, or raises (Blender then exits non-zero with
 # --python-exit-code).
 import json
 import os
+import math
 import runpy
 import sys
+import wave
 
 import bpy
 import numpy
@@ -79,14 +82,31 @@ face.name = "MyFace"
 face.shape_key_add(name="Basis", from_mix=False)
 for target in targets:
     face.shape_key_add(name=target, from_mix=False)
+# The user's own shape-key animation on the same mesh (a blink, Bezier keys): the script must
+# leave it as it is.
+blink = face.shape_key_add(name="Blink", from_mix=False)
+for frame, value in ((0, 0.0), (50, 1.0), (100, 0.0)):
+    blink.value = value
+    blink.keyframe_insert("value", frame=frame)
 bpy.ops.mesh.primitive_cube_add()  # another object becomes active: the script is told the mesh
 script = os.path.join(folder, name + ".blender.py")
 os.environ["SPEAKU2_MESH"] = "MyFace"
 runpy.run_path(script, run_name="__main__")
+runpy.run_path(script, run_name="__main__")  # run twice (a user re-running it): same result
 scene = bpy.context.scene
 check(abs(scene.render.fps / scene.render.fps_base - fps) < 1e-6, "script: scene fps %s" % scene.render.fps)
-check(scene.frame_end == int(-(-keys["frames"][1] // 1)), "script: frame_end %d" % scene.frame_end)
+audio = runpy.run_path(script, run_name="speaku2_check")["DATA"]["audio"]
+with wave.open(audio) as w:
+    audio_frames = w.getnframes() / w.getframerate() * fps
+check(scene.frame_start == 0, "script: frame_start %d, not 0 (the start of the audio)" % scene.frame_start)
+check(scene.frame_end == math.ceil(max(keys["frames"][1], audio_frames)),
+      "script: frame_end %d, not the end of the audio (%.2f) or of the keys (%s)"
+      % (scene.frame_end, audio_frames, keys["frames"][1]))
+blink_curve = [fc for fc in face.data.shape_keys.animation_data.action.fcurves if fc.data_path == 'key_blocks["Blink"].value']
+check(len(blink_curve) == 1 and [p.interpolation for p in blink_curve[0].keyframe_points] == ['BEZIER'] * 3,
+      "script: the mesh's own Blink curve was changed")
 curves = curves_of(face)
+curves.pop("Blink", None)
 check(set(curves) == set(targets), "script: keyed %s != targets %s" % (sorted(curves), sorted(targets)))
 count = 0
 for target, tkeys in targets.items():
@@ -100,7 +120,8 @@ for target, tkeys in targets.items():
               "script: %s key (%s, %s) is (%s, %.5f, %s)" % (target, frame, value, pf, pv, interp))
         count += 1
 sounds = [s for s in (scene.sequence_editor.sequences_all if scene.sequence_editor else []) if s.type == 'SOUND']
-check(len(sounds) == 1 and sounds[0].frame_start == 0, "script: expected the recording as one sound strip at frame 0")
+check(len(sounds) == 1 and sounds[0].frame_start == 0,
+      "script: expected the recording as one sound strip at frame 0, got %d strips" % len(sounds))
 print("blender_check: script: %d keys checked on %d shape keys" % (count, len(curves)))
 
 # A mesh without the shape keys: the script must refuse and name them.
