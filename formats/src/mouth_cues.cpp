@@ -1,5 +1,6 @@
 #include "speaku2/formats/mouth_cues.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -7,6 +8,7 @@
 
 #include "speaku2/core/data.hpp"
 #include "speaku2/core/error.hpp"
+#include "speaku2/core/timing.hpp"
 #include "speaku2/formats/group_table.hpp"
 #include "speaku2/formats/phones.hpp"
 
@@ -117,7 +119,8 @@ std::string formatMohoDat(const ExportContext& context) {
   std::string out = "MohoSwitch1\n";
   std::string lastName;
   std::vector<std::pair<int, std::string>> lines;
-  for (const auto& c : mouthCues(context)) {
+  const auto cues = mouthCues(context);
+  for (const auto& c : cues) {
     const auto it = names.find(c.shape);
     if (it == names.end()) throw InputError("formats: rhubarb/moho.tsv has no name for shape " + c.shape);
     const int frame = core::secondsToFrame(c.startSec, context.fps) + 1;  // Moho frames are 1-based
@@ -126,6 +129,13 @@ std::string formatMohoDat(const ExportContext& context) {
     } else {
       lines.emplace_back(frame, it->second);
     }
+  }
+  // Speech that runs to the end of the recording: the mouth still closes after the last cue, as
+  // Papagayo's export and our keys (every target back to 0) do; Moho holds the last drawing.
+  const auto rest = names.find("X");
+  if (rest != names.end() && !lines.empty() && lines.back().second != rest->second) {
+    const int end = core::secondsToFrame(cues.back().endSec, context.fps) + 1;
+    lines.emplace_back(std::max(end, lines.back().first + 1), rest->second);
   }
   for (const auto& [frame, name] : lines) {
     if (name == lastName) continue;

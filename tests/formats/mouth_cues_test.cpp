@@ -12,6 +12,7 @@
 
 #include "export_fixture.hpp"
 #include "speaku2/core/error.hpp"
+#include "speaku2/core/timing.hpp"
 
 namespace speaku2::formats {
 namespace {
@@ -104,6 +105,18 @@ TEST(MohoDat, PapagayoSwitchFileWithOneBasedFrames) {
   // B of "being" at 0.14 s: frame round(0.14 * 24) + 1 = 4 switches to MBP.
   EXPECT_THAT(rows, ::testing::Contains("4 MBP"));
   EXPECT_EQ(rows.back().substr(rows.back().find(' ') + 1), "rest");
+}
+
+TEST(MohoDat, SpeechToTheEndOfTheRecordingStillEndsInRest) {
+  auto context = testing::ljContext();
+  // The recording cut right after the last word: no silence after it.
+  while (!context.chart.phones.empty() && context.chart.phones.back().phone == "sil") context.chart.phones.pop_back();
+  context.audioSec = context.chart.phones.back().endSec;
+  const auto cues = mouthCues(context);
+  ASSERT_NE(cues.back().shape, "X");
+  const auto rows = testing::lines(formatMohoDat(context));
+  const int end = core::secondsToFrame(cues.back().endSec, context.fps) + 1;
+  EXPECT_EQ(rows.back(), std::to_string(end) + " rest");
 }
 
 }  // namespace
