@@ -1,5 +1,6 @@
 // Writers for an Animation: per-target key lists as JSON, and the Maya MEL script the 2002
 // plug-in effectively executed (thesis §4.3.2: setAttr + setKeyframe on "blendshape.viseme").
+#include <algorithm>
 #include <cmath>
 #include <nlohmann/json.hpp>
 
@@ -16,20 +17,32 @@ constexpr int kKeysVersion = 1;
 /// Two frame rates closer than this are the same rate (29.97 vs 30000/1001).
 constexpr double kFpsToleranceFps = 1e-3;
 
-/// Maya node names: letters, digits, '_', with ':' namespaces and '|' DAG paths.
-bool isValidNodeName(std::string_view name) {
+std::string melNumber(double x) { return detail::formatDecimal(x, 0); }
+
+}  // namespace
+
+bool isValidMayaNodeName(std::string_view name) {
+  if (!name.empty() && name.front() == '|') name.remove_prefix(1);  // an absolute DAG path
   if (name.empty()) return false;
-  for (const char c : name) {
-    const bool ok = (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') ||
-                    c == '_' || c == ':' || c == '|';
-    if (!ok) return false;
+  std::size_t start = 0;
+  while (start <= name.size()) {
+    const std::size_t end = std::min(name.find_first_of(":|", start), name.size());
+    const std::string_view part = name.substr(start, end - start);
+    if (part.empty() || (part.front() >= '0' && part.front() <= '9')) return false;
+    for (const char c : part) {
+      const bool ok = (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_';
+      if (!ok) return false;
+    }
+    start = end + 1;
   }
   return true;
 }
 
-std::string melNumber(double x) { return detail::formatDecimal(x, 0); }
-
-}  // namespace
+std::string invalidMayaNodeNameMessage(std::string_view name) {
+  return "'" + std::string(name) + "' is not a Maya node name (letters, digits and '_', not starting " +
+         "with a digit; ':' namespaces and '|' paths of such names); give --blendshape the name " +
+         "of your blendShape node, e.g. visemes or face:visemes";
+}
 
 std::string mayaTimeUnit(double fps) {
   struct Unit {
@@ -95,10 +108,7 @@ std::string formatMel(const Animation& animation) {
                           " fps; use 24, 25, 29.97, 30, 48, 50, 60 or another rate Maya offers");
   }
   const std::string& node = animation.blendshapeNode;
-  if (!isValidNodeName(node)) {
-    throw InvalidArgument("mel: '" + node + "' is not a valid Maya node name (letters, digits, "
-                          "'_', ':' namespaces)");
-  }
+  if (!isValidMayaNodeName(node)) throw InvalidArgument("mel: " + invalidMayaNodeNameMessage(node));
   for (const auto& track : animation.tracks) {
     if (!isValidTargetName(track.target)) {
       throw InvalidArgument("mel: '" + track.target + "' is not a valid blendShape target name");

@@ -271,6 +271,17 @@ TEST(BadOutput, NameThatEscapesTheOutputFolderIsRejectedLikeInABatch) {
   EXPECT_TRUE(std::filesystem::exists(tmp.path() / "a" / "b" / "take..2.words.tsv"));
 }
 
+TEST(BadOptions, BlendshapeNodeMayaCannotHaveFailsBeforeAnyWork) {
+  // Maya renames a node "1node" to "_1node", so the MEL script and .anim could never connect.
+  constexpr int kExitUsage = 2;  // apps/commands.hpp
+  ScratchDir out("node");
+  const CliResult r = runCli({"sync", testAudio("demo.wav"), "--script", testAudio("demo.txt"), "-o",
+                              out.path(), "--blendshape", "1node", "--format", "mel,anim", "-q"});
+  EXPECT_EQ(r.exitCode, kExitUsage) << r.err;
+  EXPECT_NE(r.err.find("sync: --blendshape '1node' is not a Maya node name"), std::string::npos) << r.err;
+  EXPECT_TRUE(test::listDir(out.path()).empty());
+}
+
 TEST(BadOutput, FailedRunLeavesEarlierOutputsUntouched) {
   ScratchDir out("rerun");
   const CliResult ok = runCli({"sync", testAudio("demo.wav"), "--script", testAudio("demo.txt"), "-o",

@@ -119,7 +119,7 @@ TEST(Mel, RejectsRatesMayaLacksAndBadNames) {
     formatMel(a);
     FAIL();
   } catch (const InvalidArgument& e) {
-    EXPECT_THAT(e.what(), HasSubstr("is not a valid Maya node name"));
+    EXPECT_THAT(e.what(), HasSubstr("is not a Maya node name"));
   }
   a = smallAnimation();
   a.tracks[0].target = "bad name";
@@ -127,6 +127,16 @@ TEST(Mel, RejectsRatesMayaLacksAndBadNames) {
   a.blendshapeNode = "char:face_blendShape";  // namespaces are fine
   a.tracks[0].target = "ok";
   EXPECT_NO_THROW(formatMel(a));
+}
+
+TEST(MayaNodeName, LettersDigitsUnderscoreNotStartingWithADigitInEachPart) {
+  for (const char* ok : {"visemes", "_v1", "char1:visemes", "face_GEO|visemes", "|face|visemes", "a:b:c9"}) {
+    EXPECT_TRUE(isValidMayaNodeName(ok)) << ok;
+  }
+  for (const char* bad : {"", "1node", "char:1node", "face|2", "a::b", "a|", "|", "face blend", "visemes.001", "ü"}) {
+    EXPECT_FALSE(isValidMayaNodeName(bad)) << bad;
+  }
+  EXPECT_THAT(invalidMayaNodeNameMessage("1node"), HasSubstr("--blendshape"));
 }
 
 }  // namespace

@@ -197,6 +197,14 @@ INSTANTIATE_TEST_SUITE_P(Rates, MayaTimeUnitTest,
 
 TEST(MayaAnim, NonPositiveFpsIsRejected) { EXPECT_THROW(mayaTimeUnit(0.0), InvalidArgument); }
 
+TEST(MayaAnim, NodeNameMayaCannotHaveIsRejected) {
+  auto animation = testing::ljContext().animation;
+  animation.blendshapeNode = "1node";  // Maya would rename it _1node: no curve would connect
+  EXPECT_THROW(formatMayaAnim(animation), InvalidArgument);
+  animation.blendshapeNode = "char1:visemes";
+  EXPECT_NO_THROW(formatMayaAnim(animation));
+}
+
 // MEL: the documented setKeyframe flags (-time, -value, -inTangentType, -outTangentType,
 // -attribute) on the blendShape node, linear tangents, one key per animation key.
 TEST(MayaMel, SetKeyframeStatementsCarryEveryKeyWithDocumentedFlags) {

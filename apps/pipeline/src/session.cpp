@@ -147,6 +147,9 @@ struct Session::Impl {
     if (!(options.dominance >= 0.0 && options.dominance <= 1.0)) {
       throw InvalidArgument("sync: --dominance must be in [0, 1], got " + std::to_string(options.dominance));
     }
+    if (!core::isValidMayaNodeName(options.blendshapeNode)) {  // before any audio is read
+      throw InvalidArgument("sync: --blendshape " + core::invalidMayaNodeNameMessage(options.blendshapeNode));
+    }
     aligner = align::makeAligner(options.aligner);
     if (options.calibrationPath) {
       calibration = core::loadCalibration(options.calibrationPath->string());

@@ -59,6 +59,14 @@ std::string formatKeysJson(const Animation& animation);
 /// Throws InvalidArgument for an fps Maya has no time unit for or an invalid node name.
 std::string formatMel(const Animation& animation);
 
+/// Whether `name` can be a Maya node (the --blendshape node the MEL script and .anim file key):
+/// letters, digits and '_', not starting with a digit, in ':' namespaces and '|' DAG paths
+/// whose every part is such a name ("face_GEO|visemes", "char1:visemes"; not "1node").
+bool isValidMayaNodeName(std::string_view name);
+
+/// The message for a --blendshape `name` that isValidMayaNodeName() refuses, what to do included.
+std::string invalidMayaNodeNameMessage(std::string_view name);
+
 /// Maya's `currentUnit -time` name for `fps`: 24 film, 25 pal, 30 ntsc, 48 show, 50 palf,
 /// 60 ntscf, 15 game, 29.97 "29.97fps" (also 23.976, 47.952, 59.94 and Maya's other whole
 /// rates as "<N>fps"). Empty if Maya has none.
