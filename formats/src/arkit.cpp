@@ -26,9 +26,13 @@ size_t groupIndexOf(const ExportContext& context, const core::Track& track) {
                         "; export with the schema the keys were made with");
 }
 
+/// Weights carry 4 decimals in both files, rounded once the same way (printf's own rounding of
+/// the CSV differed from the JSON's in the 4th decimal for values like 0.05625).
+double round4(double w) { return std::round(w * 1e4) / 1e4; }
+
 std::string weight4(double w) {
   char buf[16];
-  std::snprintf(buf, sizeof buf, "%.4f", w);
+  std::snprintf(buf, sizeof buf, "%.4f", round4(w));
   return buf;
 }
 
@@ -101,7 +105,7 @@ std::string formatArkitJson(const ExportContext& context) {
   for (size_t f = 0; f < frames.rows.size(); ++f) {
     os << "    {\"frame\": " << f << ", \"time\": " << formatSeconds(static_cast<double>(f) / frames.fps)
        << ", \"weights\": [";
-    for (size_t s = 0; s < names.size(); ++s) os << (s ? ", " : "") << formatSeconds(std::round(frames.rows[f][s] * 1e4) / 1e4);
+    for (size_t s = 0; s < names.size(); ++s) os << (s ? ", " : "") << formatSeconds(round4(frames.rows[f][s]));
     os << "]}" << (f + 1 < frames.rows.size() ? "," : "") << "\n";
   }
   os << "  ]\n}\n";

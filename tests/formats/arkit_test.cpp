@@ -7,6 +7,8 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include <set>
+#include <sstream>
+#include <vector>
 
 #include "export_fixture.hpp"
 #include "speaku2/core/error.hpp"
@@ -81,6 +83,37 @@ TEST(Arkit, WeightIsTheKeyTimesTheGroupsBlend) {
   EXPECT_EQ(j["frames"][2]["frame"], 2);
   EXPECT_NEAR(j["frames"][2]["time"].get<double>(), 2.0 / 24.0, 1e-6);
   EXPECT_NEAR(j["frames"][2]["weights"][indexOf("jawOpen")].get<double>(), jaw, 1e-4);
+}
+
+TEST(Arkit, CsvAndJsonCarryTheSameFourDecimals) {
+  // At 60 fps some weights fall on a half of the 4th decimal (0.05625), where printf's rounding
+  // of the CSV and the JSON's differed.
+  auto context = testing::ljContext();
+  context.fps = 60.0;
+  context.animation = core::Animation{};
+  core::Track aa;
+  for (const auto& t : testing::ljContext().animation.tracks) {
+    if (t.group == "AA") aa = t;
+  }
+  ASSERT_FALSE(aa.target.empty());
+  context.animation.fps = 60.0;
+  context.animation.tracks = {aa};
+  context.animation.tracks[0].keys.clear();
+  for (int f = 0; f <= 40; ++f) context.animation.tracks[0].keys.push_back({double(f), f * 0.0225 / 8});
+  context.animation.lastFrame = 40;
+  const auto csv = testing::lines(formatArkitCsv(context));
+  const auto j = nlohmann::json::parse(formatArkitJson(context));
+  ASSERT_EQ(csv.size(), j["frames"].size() + 1);
+  for (size_t f = 0; f < j["frames"].size(); ++f) {
+    std::vector<double> cells;
+    std::stringstream row(csv[f + 1]);
+    for (std::string cell; std::getline(row, cell, ',');) cells.push_back(std::stod(cell));
+    const auto& weights = j["frames"][f]["weights"];
+    ASSERT_EQ(cells.size(), weights.size());
+    for (size_t s = 0; s < cells.size(); ++s) {
+      EXPECT_EQ(cells[s], weights[s].get<double>()) << "frame " << f << " " << arkitNames()[s];
+    }
+  }
 }
 
 TEST(Arkit, TenGroupSchemaWorksThroughThePhonemeTable) {
