@@ -34,6 +34,9 @@ constexpr unsigned long kSoxrRecipe = SOXR_HQ;
 /// whose declared size is off by a header's worth of bytes and a lossy codec's padding (MP3's
 /// encoder delay and padding together stay under 0.06 s).
 constexpr double kCutShortToleranceSec = 0.1;
+/// Sample rates a recording can have (a damaged header gives 1 Hz or 2 GHz).
+constexpr int kMinSampleRateHz = 4000;
+constexpr int kMaxSampleRateHz = 768000;
 
 InputError cutShort(const std::filesystem::path& path, double declaredSec, double presentSec) {
   return InputError("audio: " + path.string() + ": the file is cut short: its header declares " +
@@ -88,6 +91,10 @@ SndfilePtr openChecked(const std::filesystem::path& path, SF_INFO& info) {
   if (std::filesystem::is_directory(path, ec)) {
     throw InputError("audio: " + path.string() + ": is a folder, not an audio file");
   }
+  if (!std::filesystem::is_regular_file(path, ec)) {  // a pipe would block the read forever
+    throw InputError("audio: " + path.string() +
+                     ": is not a regular file (a pipe or a device); save the recording to a file first");
+  }
   info = SF_INFO{};
   SndfilePtr file(sf_open(path.string().c_str(), SFM_READ, &info));
   if (!file) {
@@ -104,6 +111,14 @@ SndfilePtr openChecked(const std::filesystem::path& path, SF_INFO& info) {
     throw InputError("audio: " + path.string() + ": header gives " +
                      std::to_string(info.channels) + " channels at " +
                      std::to_string(info.samplerate) + " Hz; re-export the recording");
+  }
+  // Below telephone rates a header is damaged rather than the speech (and resampling 1 Hz up to
+  // 16 kHz would allocate 16,000 samples per stored one); above 768 kHz no recorder writes.
+  if (info.samplerate < kMinSampleRateHz || info.samplerate > kMaxSampleRateHz) {
+    throw InputError("audio: " + path.string() + ": header gives a sample rate of " +
+                     std::to_string(info.samplerate) + " Hz, outside the " +
+                     std::to_string(kMinSampleRateHz) + "-" + std::to_string(kMaxSampleRateHz) +
+                     " Hz of any speech recording; the header may be damaged: re-export the recording");
   }
   // libsndfile reads a data chunk that runs past the end of the file as a shorter recording;
   // only the header tells that the rest is missing.
@@ -201,15 +216,21 @@ Signal loadAudio(const std::filesystem::path& path, int targetRateHz, const Load
   };
 
   std::int64_t readTotal = 0;
+  std::int64_t notNumbers = 0;   // NaN or infinite samples (float WAVs only)
+  std::int64_t firstNotNumber = 0;
   for (;;) {
     const sf_count_t got = sf_readf_float(file.get(), interleaved.data(), kBlockFrames);
     if (got <= 0) break;
-    readTotal += got;
     for (sf_count_t i = 0; i < got; ++i) {
       float sum = 0.0f;
       for (int c = 0; c < channels; ++c) sum += interleaved[std::size_t(i * channels + c)];
+      if (!std::isfinite(sum)) {
+        if (notNumbers++ == 0) firstNotNumber = readTotal + i;
+        sum = 0.0f;
+      }
       mono[std::size_t(i)] = std::clamp(sum / float(channels), -1.0f, 1.0f);
     }
+    readTotal += got;
     if (resample) {
       pushResampled(mono.data(), std::size_t(got), false);
     } else {
@@ -222,6 +243,12 @@ Signal loadAudio(const std::filesystem::path& path, int targetRateHz, const Load
   if (info.frames != SF_COUNT_MAX &&
       double(info.frames - readTotal) / info.samplerate > kCutShortToleranceSec) {
     throw cutShort(path, double(info.frames) / info.samplerate, double(readTotal) / info.samplerate);
+  }
+  if (notNumbers > 0) {
+    throw InputError("audio: " + path.string() + ": " + std::to_string(notNumbers) +
+                     " samples are not numbers (NaN or infinite), the first at " +
+                     core::fixedDecimals(double(firstNotNumber) / info.samplerate, 3) +
+                     " s; the file is damaged: re-export the recording");
   }
   if (sf_error(file.get()) != SF_ERR_NO_ERROR) {
     throw InputError("audio: " + path.string() + ": read error after " +

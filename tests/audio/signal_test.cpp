@@ -8,7 +8,10 @@
 #include <cstdint>
 #include <fstream>
 #include <iterator>
+#include <limits>
 #include <numbers>
+
+#include <sys/stat.h>
 
 #include "fixtures.hpp"
 #include "speaku2/audio/features.hpp"
@@ -392,6 +395,40 @@ TEST(BadAudio, MissingFileAndFolder) {
   EXPECT_NE(m.find("nope.wav: file not found"), std::string::npos) << m;
   m = messageOf(dir.path());
   EXPECT_NE(m.find("is a folder"), std::string::npos) << m;
+}
+
+TEST(BadAudio, APipeIsRefusedInsteadOfBlockingTheRead) {
+  TempDir dir("fifo");
+  const auto fifo = dir / "take.wav";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  const std::string m = messageOf(fifo);
+  EXPECT_NE(m.find("take.wav: is not a regular file"), std::string::npos) << m;
+}
+
+TEST(BadAudio, SampleRateNoRecordingHasIsADamagedHeader) {
+  // A header saying 1 Hz made the resampler allocate 16,000 samples per stored one (19 GB).
+  TempDir dir("rate");
+  for (const int rate : {1, 100, 3999, 1000000}) {
+    const auto path = dir / ("r" + std::to_string(rate) + ".wav");
+    test::writeMono(path, std::vector<float>(1000, 0.1f), rate);
+    const std::string m = messageOf(path);
+    EXPECT_NE(m.find("sample rate of " + std::to_string(rate) + " Hz, outside the 4000-768000 Hz"),
+              std::string::npos) << m;
+    EXPECT_THROW(probeAudio(path), InputError);
+  }
+  test::writeMono(dir / "ok.wav", std::vector<float>(4000, 0.1f), 4000);
+  EXPECT_EQ(loadAudio(dir / "ok.wav").samples.size(), 16000u);
+}
+
+TEST(BadAudio, NanOrInfiniteSamplesAreADamagedFile) {
+  TempDir dir("nan");
+  std::vector<float> samples(16000, 0.1f);
+  samples[8000] = std::numeric_limits<float>::quiet_NaN();
+  samples[9000] = std::numeric_limits<float>::infinity();
+  test::writeMono(dir / "nan.wav", samples, 16000, SF_FORMAT_WAV | SF_FORMAT_FLOAT);
+  const std::string m = messageOf(dir / "nan.wav");
+  EXPECT_NE(m.find("nan.wav: 2 samples are not numbers (NaN or infinite), the first at 0.500 s"),
+            std::string::npos) << m;
 }
 
 TEST(Probe, ReportsTheFilesOwnParameters) {
