@@ -8,6 +8,7 @@
 
 #include "commands.hpp"
 #include "number_options.hpp"
+#include "output_paths.hpp"
 #include "script_arg.hpp"
 #include "sync_options.hpp"
 #include "speaku2/core/data.hpp"
@@ -25,35 +26,6 @@ struct AlignArgs {
   std::string aligner = "auto";
   bool quiet = false;
 };
-
-std::filesystem::path folderOf(const std::string& file) {
-  const std::filesystem::path p(file);
-  return p.has_parent_path() ? p.parent_path() : std::filesystem::path(".");
-}
-
-/// Before any work: `file` (given with `option`) can be created. Throws InputError naming the
-/// option, the file and what to do. Creating and removing a probe file is the only reliable
-/// test (permissions, read-only mounts, /proc; root passes every access() check).
-void checkOutputFile(const std::string& option, const std::string& file) {
-  namespace fs = std::filesystem;
-  const fs::path dir = folderOf(file);
-  const std::string where = "align: " + option + " " + file + ": ";
-  std::error_code ec;
-  if (!fs::is_directory(dir, ec)) {
-    throw speaku2::InputError(where + "folder " + dir.string() +
-                              " does not exist; create it (mkdir -p) or choose another path");
-  }
-  if (fs::is_directory(file, ec)) {
-    throw speaku2::InputError(where + "is a folder; give a file name such as take1.words.tsv");
-  }
-  std::random_device rd;
-  const fs::path probe = dir / (".speaku2-probe-" + std::to_string(rd()));
-  if (!std::ofstream(probe)) {
-    throw speaku2::InputError(where + "cannot write in " + dir.string() +
-                              "; check its permissions or choose another path");
-  }
-  fs::remove(probe, ec);
-}
 
 }  // namespace
 
@@ -78,11 +50,20 @@ SPEAKU2_COMMAND(15, [](CLI::App& app) {
   sub->add_flag("-q,--quiet", args->quiet, "No progress on stderr");
   sub->callback([args] {
     using namespace speaku2;
-    // Every output folder is checked before any work.
+    // Every output folder is checked before any work, and no output may be an input.
     for (const auto& [option, file] : {std::pair{"--words", &args->words}, std::pair{"--phones", &args->phones},
                                        std::pair{"--chart", &args->chart}}) {
-      if (!file->empty()) checkOutputFile(option, *file);
+      if (!file->empty()) apps::checkOutputFile("align", option, *file);
     }
+    const auto scriptFile = args->script.scriptText.empty() && !args->script.script.empty()
+                                ? pipeline::resolveScriptValue(args->script.script, {}, "")
+                                : pipeline::ScriptSource{};
+    apps::checkOutputsAreNew("align",
+                             {{"--words", args->words}, {"--phones", args->phones}, {"--chart", args->chart}},
+                             {{"audio", args->audio},
+                              {"--script", scriptFile.isFile ? scriptFile.path : std::filesystem::path()},
+                              {"--lexicon", args->lexicon},
+                              {"--calibration", args->calibration}});
     const auto [text, name] = apps::resolveScript(args->script);  // before loading any model
     pipeline::SyncOptions options;
     options.aligner = args->aligner;

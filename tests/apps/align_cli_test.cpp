@@ -77,6 +77,31 @@ TEST(AlignCli, ScriptTextInline) {
   EXPECT_EQ(lines(test::slurp(out / "w.tsv")).size(), 4u);
 }
 
+TEST(AlignCli, AnOutputThatIsAnInputOrAnotherOutputIsRefusedBeforeAnyWork) {
+  // `--words take.wav` replaced the recording with text; `--words x --phones x` kept the phones.
+  ScratchDir out("align-self");
+  std::filesystem::copy_file(testAudio("LJ001-0002.wav"), out / "take.wav");
+  std::filesystem::copy_file(testAudio("LJ001-0002.txt"), out / "take.txt");
+  const std::string audio = test::slurp(out / "take.wav");
+  const std::string script = test::slurp(out / "take.txt");
+  struct Case {
+    std::vector<std::string> outputs;
+    std::string message;
+  };
+  for (const Case& c : std::vector<Case>{Case{{"--words", out / "take.wav"}, "--words " + (out / "take.wav") + " is the audio file"},
+                        Case{{"--words", out / "w.tsv", "--chart", out / "take.txt"}, "--chart " + (out / "take.txt") + " is the --script file"},
+                        Case{{"--words", out / "x.tsv", "--phones", out / "./x.tsv"}, "--phones and --words both name"}}) {
+    std::vector<std::string> args = {"align", out / "take.wav", "--script", out / "take.txt", "--aligner", "energy", "-q"};
+    args.insert(args.end(), c.outputs.begin(), c.outputs.end());
+    const auto r = runCli(args);
+    EXPECT_EQ(r.exitCode, 1) << r.err;
+    EXPECT_NE(r.err.find("align: " + c.message), std::string::npos) << r.err;
+  }
+  EXPECT_EQ(test::slurp(out / "take.wav"), audio);
+  EXPECT_EQ(test::slurp(out / "take.txt"), script);
+  EXPECT_FALSE(std::filesystem::exists(out / "x.tsv"));
+}
+
 TEST(AlignCli, WordsAreRequired) {
   const auto r = runCli({"align", testAudio("LJ001-0002.wav"), "--script", testAudio("LJ001-0002.txt")});
   EXPECT_EQ(r.exitCode, 2) << r.err;  // usage error (CLI11 RequiredError)
