@@ -1,12 +1,15 @@
 // speaku2 calibrate --data DIR [--prefix P …] [--aligner A] -o FILE: measures the aligner's
 // boundary offsets against a folder of labelled lines (core/calibration.hpp).
+#include <filesystem>
 #include <iostream>
 #include <memory>
 
 #include "commands.hpp"
+#include "output_paths.hpp"
 #include "sync_options.hpp"
 #include "speaku2/core/calibration.hpp"
 #include "speaku2/core/data.hpp"
+#include "speaku2/core/error.hpp"
 #include "speaku2/core/text.hpp"
 #include "speaku2/pipeline/eval.hpp"
 
@@ -39,6 +42,18 @@ SPEAKU2_COMMAND(82, [](CLI::App& app) {
   sub->add_flag("-q,--quiet", args->quiet, "No progress bar or summary on stderr");
   sub->callback([args] {
     using namespace speaku2;
+    // Before any work: -o can be written, and it is not one of the files calibrate reads.
+    apps::checkOutputFile("calibrate", "-o", args->out);
+    if (pipeline::isLabelSetFile(args->out)) {
+      std::error_code ec;
+      const auto dir = std::filesystem::weakly_canonical(apps::folderOf(args->out), ec);
+      const auto data = std::filesystem::weakly_canonical(args->data, ec);
+      if (!ec && dir == data) {
+        throw InputError("calibrate: -o " + args->out + " is one of the labelled recordings' files in " +
+                         args->data + ": writing it would replace your input; give the calibration "
+                         "a name such as calibration.tsv");
+      }
+    }
     pipeline::SyncOptions options;
     options.aligner = args->aligner;
     if (!args->lexicon.empty()) options.g2p.lexiconPath = args->lexicon;

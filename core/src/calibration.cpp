@@ -20,7 +20,6 @@ constexpr std::array<BoundaryKind, kBoundaryKinds> kKinds = {
 
 /// No labelling convention differs from another by this much: a larger offset was measured
 /// against labels of other recordings (or in other units).
-constexpr double kMaxOffsetSec = 0.2;
 
 /// A calibrated boundary moves at most this fraction of the way to either neighbouring
 /// boundary (as aligned), so every phone, word and pause keeps at least half its length and
@@ -216,6 +215,10 @@ Calibration parseCalibration(std::string_view text, std::string_view sourceName)
     const std::string at = where + "line " + std::to_string(line.number) + ": ";
     if (f[0] == "aligner") {
       if (f.size() != 2 || f[1].empty()) throw InputError(at + "expected aligner<TAB>NAME");
+      if (!c.aligner.empty()) {
+        throw InputError(at + "a second aligner line (" + f[1] + " after " + c.aligner +
+                         "): a calibration is measured for one aligner; make it with speaku2 calibrate");
+      }
       c.aligner = f[1];
       continue;
     }
@@ -240,9 +243,9 @@ Calibration parseCalibration(std::string_view text, std::string_view sourceName)
     }
     const double ms = *msValue;
     const auto count = static_cast<std::size_t>(*countValue);
-    if (std::abs(ms) > 1000.0 * kMaxOffsetSec) {
+    if (std::abs(ms) > 1000.0 * kMaxCalibrationOffsetSec) {
       throw InputError(at + f[0] + " " + f[1] + " offset " + f[2] + " ms is beyond ±" +
-                       fixedDecimals(1000.0 * kMaxOffsetSec, 0) +
+                       fixedDecimals(1000.0 * kMaxCalibrationOffsetSec, 0) +
                        " ms: no labelling convention differs by that much; calibrate again on "
                        "labels of the same recordings (speaku2 calibrate)");
     }

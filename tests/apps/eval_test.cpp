@@ -410,6 +410,43 @@ TEST(CalibrateCli, WritesAFileThatAlignReadsAndABrokenOneIsNamed) {
   EXPECT_FALSE(std::filesystem::exists(out / "broken-out.tsv"));
 }
 
+TEST(CalibrateCli, LabelsFarFromAnyConventionAreRefusedBeforeAFileIsWritten) {
+  // Every label 0.5 s late (the labels of another cut of the takes): no convention differs by
+  // that much, and a file holding it would be refused by every command that reads it.
+  ScratchDir data("calibrate-shifted");
+  for (const std::string name : {"LJ001-0001", "LJ001-0002", "LJ001-0003"}) {
+    std::filesystem::copy_file(bundle() / (name + ".wav"), data / (name + ".wav"));
+    std::filesystem::copy_file(bundle() / (name + ".txt"), data / (name + ".txt"));
+    std::istringstream in(test::slurp(bundle() / (name + ".words.tsv")));
+    std::ostringstream shifted;
+    double a = 0, b = 0;
+    std::string word;
+    while (in >> a >> b >> word) shifted << a + 0.5 << '\t' << b + 0.5 << '\t' << word << '\n';
+    test::spit(data / (name + ".words.tsv"), shifted.str());
+  }
+  ScratchDir out("calibrate-shifted-out");
+  const auto r = test::runCli({"calibrate", "--data", data.path().string(), "--aligner", "energy", "-o",
+                               out / "c.tsv", "-q"});
+  EXPECT_EQ(r.exitCode, 1) << r.err;
+  EXPECT_NE(r.err.find("calibrate: the labels' "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("ms later than the aligned ones"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("are shifted in time or are not of these recordings"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(out / "c.tsv"));
+}
+
+TEST(CalibrateCli, OutputThatIsOneOfTheLabelledFilesIsRefused) {
+  ScratchDir data("calibrate-self");
+  for (const std::string ext : {".wav", ".txt", ".words.tsv"}) {
+    std::filesystem::copy_file(bundle() / ("LJ001-0002" + ext), data / ("LJ001-0002" + ext));
+  }
+  const std::string labels = test::slurp(data / "LJ001-0002.words.tsv");
+  const auto r = test::runCli({"calibrate", "--data", data.path().string(), "--aligner", "energy", "-o",
+                               data / "LJ001-0002.words.tsv", "-q"});
+  EXPECT_EQ(r.exitCode, 1) << r.err;
+  EXPECT_NE(r.err.find("is one of the labelled recordings' files"), std::string::npos) << r.err;
+  EXPECT_EQ(test::slurp(data / "LJ001-0002.words.tsv"), labels);
+}
+
 /// A Praat long-format TextGrid with a "words" and a "phones" tier from TSV labels (gaps become
 /// empty intervals, as Praat and MFA write them).
 std::string textGridOf(const std::string& wordsTsv, const std::string& phonesTsv, double endSec) {

@@ -168,6 +168,8 @@ constexpr const char* kHead = "aligner\tacoustic\nkind\tclass\toffset_ms\tbounda
 INSTANTIATE_TEST_SUITE_P(
     Cases, BadCalibrationFile,
     ::testing::Values(
+        BadFile{"two_aligners", "aligner\tacoustic\naligner\tenergy\nkind\tclass\toffset_ms\tboundaries\n",
+                "line 2: a second aligner line (energy after acoustic)"},
         BadFile{"no_aligner", "kind\tclass\toffset_ms\tboundaries\ninner\tall\t1\t10\nstart_after_pause\tall\t1\t10\nend_before_pause\tall\t1\t10\n",
                 "no aligner line"},
         BadFile{"missing_kind", "aligner\tacoustic\nkind\tclass\toffset_ms\tboundaries\ninner\tall\t1\t10\nend_before_pause\tall\t1\t10\n",

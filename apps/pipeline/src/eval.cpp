@@ -527,6 +527,15 @@ std::string formatScores(const std::vector<SetScore>& sets, const std::string& a
   return os.str();
 }
 
+bool isLabelSetFile(const std::filesystem::path& p) {
+  if (isAudioExtension(p)) return true;
+  const std::string name = p.filename().string();
+  for (const std::string_view suffix : {".txt", ".words.tsv", ".phones.tsv", ".TextGrid"}) {
+    if (name.size() > suffix.size() && name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0) return true;
+  }
+  return false;
+}
+
 core::Calibration measureCalibration(const std::vector<SetScore>& sets, const std::string& aligner) {
   std::vector<core::BoundaryError> all;
   for (const auto& set : sets) {
@@ -543,6 +552,23 @@ core::Calibration measureCalibration(const std::vector<SetScore>& sets, const st
                      " labelled boundaries matched, too few to measure an offset (at least " +
                      std::to_string(core::kMinCalibrationBoundaries) +
                      " of one kind); label more lines, a dozen sentences are enough");
+  }
+  // What the file could not hold (parseCalibration refuses it) is refused here, before writing.
+  auto refuse = [](core::BoundaryKind kind, const std::string& cls, double sec, std::size_t n) {
+    if (std::abs(sec) <= core::kMaxCalibrationOffsetSec) return;
+    throw InputError("calibrate: the labels' " + std::string(core::toString(kind)) +
+                     (cls.empty() ? "" : " " + cls) + " boundaries sit " +
+                     core::fixedDecimals(1000.0 * std::abs(sec), 1) + " ms " + (sec < 0 ? "later" : "earlier") +
+                     " than the aligned ones (median of " +
+                     std::to_string(n) + "), beyond the ±" +
+                     core::fixedDecimals(1000.0 * core::kMaxCalibrationOffsetSec, 0) +
+                     " ms any labelling convention explains: the labels are shifted in time or are "
+                     "not of these recordings; check them with speaku2 eval --data DIR --per-file");
+  };
+  for (std::size_t k = 0; k < core::kBoundaryKinds; ++k) {
+    const auto kind = core::BoundaryKind(k);
+    refuse(kind, "", c.offsetSec[k], c.boundaries[k]);
+    for (const auto& [name, co] : c.classes[k]) refuse(kind, name, co.offsetSec, co.boundaries);
   }
   return c;
 }

@@ -90,6 +90,10 @@ struct ClassOffset {
   std::size_t boundaries = 0;
 };
 
+/// The largest offset a calibration may hold: no labelling convention differs by more. Labels
+/// that sit further from the alignment are shifted or belong to other recordings.
+inline constexpr double kMaxCalibrationOffsetSec = 0.2;
+
 struct Calibration {
   std::string aligner;                                 ///< e.g. "acoustic"
   std::array<double, kBoundaryKinds> offsetSec{};      ///< per BoundaryKind, aligned - label

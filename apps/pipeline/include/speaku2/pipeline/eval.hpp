@@ -102,6 +102,10 @@ struct EvalOptions {
 /// A session with SyncOptions::calibrationPath scores its calibrated alignments.
 std::vector<SetScore> evaluate(const Session& session, const EvalOptions& options);
 
+/// Whether a file of this name is one evaluate() and calibrate read in a data folder: a
+/// recording (isAudioExtension), NAME.txt, NAME.words.tsv, NAME.phones.tsv or NAME.TextGrid.
+bool isLabelSetFile(const std::filesystem::path& p);
+
 /// The calibration (core/calibration.hpp) of `aligner` measured on every matched boundary of
 /// every file of `sets` (pooled). Throws InputError when no kind has kMinCalibrationBoundaries
 /// boundaries (too few labelled words to measure anything).
