@@ -8,6 +8,7 @@
 
 #include "commands.hpp"
 #include "number_options.hpp"
+#include "speaku2/core/timing.hpp"
 #include "output_paths.hpp"
 #include "script_arg.hpp"
 #include "sync_options.hpp"
@@ -41,9 +42,9 @@ SPEAKU2_COMMAND(15, [](CLI::App& app) {
   sub->add_option("--words", args->words, "Write start<TAB>end<TAB>word (seconds) here")->required();
   sub->add_option("--phones", args->phones, "Write start<TAB>end<TAB>PHONE (ARPAbet) here");
   sub->add_option("--chart", args->chart, "Write the thesis' frame chart here");
-  sub->add_option("--fps", args->fps, "Frames per second (> 0) of the chart")
+  sub->add_option("--fps", args->fps, "Frames per second (1 to 1000) of the chart")
       ->capture_default_str()
-      ->check(speaku2::apps::positiveNumber());
+      ->check(speaku2::apps::numberBetween(speaku2::core::kMinFps, speaku2::core::kMaxFps));
   sub->add_option("--aligner", args->aligner, speaku2::apps::alignerHelp())->capture_default_str();
   sub->add_option("--calibration", args->calibration, speaku2::apps::calibrationHelp());
   sub->add_option("--lexicon", args->lexicon, "User pronunciation lexicon file");

@@ -11,6 +11,7 @@
 
 #include "commands.hpp"
 #include "number_options.hpp"
+#include "speaku2/core/timing.hpp"
 #include "speaku2/core/data.hpp"
 #include "speaku2/core/error.hpp"
 #include "speaku2/core/keyframe.hpp"
@@ -178,9 +179,9 @@ SPEAKU2_COMMAND(30, [](CLI::App& app) {
       ->check(CLI::IsMember({"auto", "thesis", "tsv", "json"}))
       ->capture_default_str();
   sub->add_option("--fps", args->fps,
-                  "Frames per second (> 0) of the animation, and of a thesis chart's frame "
+                  "Frames per second (1 to 1000) of the animation, and of a thesis chart's frame "
                   "numbers; e.g. 24, 25, 29.97, 30, 48, 50, 60")
-      ->check(positiveNumber())
+      ->check(numberBetween(speaku2::core::kMinFps, speaku2::core::kMaxFps))
       ->capture_default_str();
   sub->add_option("--schema", args->schema,
                   "Viseme schema: 10 (ten) or 16 (sixteen) = the thesis' groups, preston-blair "

@@ -2,6 +2,7 @@
 #include "sync_options.hpp"
 
 #include "number_options.hpp"
+#include "speaku2/core/timing.hpp"
 
 #include "speaku2/align/factory.hpp"
 #include "speaku2/core/text.hpp"
@@ -26,10 +27,10 @@ std::string calibrationHelp() {
 void addSyncOptions(CLI::App* sub, SyncOptionArgs& args, const std::string& recordingWord) {
   auto& o = args.options;
   sub->add_option("--fps", o.fps,
-                  "Animation frames per second (> 0), e.g. 24, 25, 29.97, 30, 48, 50, 60; frame "
+                  "Animation frames per second (1 to 1000), e.g. 24, 25, 29.97, 30, 48, 50, 60; frame "
                   "numbers in the chart and keys are at this rate")
       ->capture_default_str()
-      ->check(positiveNumber());
+      ->check(numberBetween(speaku2::core::kMinFps, speaku2::core::kMaxFps));
   sub->add_option("--schema", o.schema,
                   "Viseme schema: 16 (sixteen) or 10 (ten) = the thesis' groups, preston-blair "
                   "(rhubarb) = A-H + X, mpeg4 (meta) = Meta's 15; or a schema file (`speaku2 "

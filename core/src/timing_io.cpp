@@ -44,9 +44,20 @@ void checkUtf8(std::string_view text, std::string_view source) {
 }
 
 void checkFps(double fps) {
-  if (!(fps > 0.0) || !std::isfinite(fps)) {
-    throw InvalidArgument("timing: fps must be a positive number of frames per second, got " +
-                          formatDecimal(fps, 0));
+  if (!(fps >= kMinFps && fps <= kMaxFps)) {
+    throw InvalidArgument("timing: fps must be a number of frames per second in [" +
+                          formatDecimal(kMinFps, 0) + ", " + formatDecimal(kMaxFps, 0) + "], got " +
+                          (std::isfinite(fps) && std::abs(fps) < 1e9 ? formatDecimal(fps, 0) : "out of range"));
+  }
+}
+
+/// A chart time (seconds) within one day: frame numbers of any fps up to kMaxFps then fit an int.
+void checkWithinADay(double sec, std::string_view what, std::string_view value, const std::string& where) {
+  if (sec > kMaxChartSec) {
+    throw InputError(where + std::string(what) + " " + std::string(trim(value)) + " is " +
+                     formatDecimal(sec / 3600.0, 0) + " hours into the recording, beyond the " +
+                     formatDecimal(kMaxChartSec / 3600.0, 0) +
+                     " hours a chart can hold; check the number (a frame typed as seconds?)");
   }
 }
 
@@ -151,6 +162,8 @@ TimingChart thesisChart(std::string_view text, double fps, std::string_view sour
     checkOrder(w, "frame", startFrame, endFrame, where);
     w.startSec = frameToSeconds(startFrame, fps);
     w.endSec = frameToSeconds(endFrame, fps);
+    checkWithinADay(w.startSec, "start frame", fields[1], where);
+    checkWithinADay(w.endSec, "end frame", fields[2], where);
     if (fields.size() >= 4) w.emotion = parseEmotion(fields[3], where);
     if (fields.size() == 5) w.dominance = parseDominance(fields[4], where);
     chart.words.push_back(std::move(w));
@@ -175,6 +188,8 @@ TimingChart tsvChart(std::string_view text, std::string_view sourceName, std::ve
     if (w.text.empty()) throw InputError(where + "empty word at start time " + std::string(trim(fields[0])));
     w.startSec = parseTime(fields[0], "start time", where);
     w.endSec = parseTime(fields[1], "end time", where);
+    checkWithinADay(w.startSec, "start time", fields[0], where);
+    checkWithinADay(w.endSec, "end time", fields[1], where);
     checkOrder(w, "time", w.startSec, w.endSec, where);
     bool haveEmotion = false;
     for (std::size_t c = 3; c < fields.size(); ++c) {
@@ -218,6 +233,10 @@ struct JsonReader {
   double time(const json& v, const std::string& path) const {
     const double t = number(v, path);
     if (t < 0.0) fail(path, "time " + v.dump() + " is negative; times start at 0");
+    if (t > kMaxChartSec) {
+      fail(path, "time " + v.dump() + " is beyond the " + formatDecimal(kMaxChartSec / 3600.0, 0) +
+                     " hours a chart can hold; check the number");
+    }
     return t;
   }
   double unit(const json& v, const std::string& path) const {
@@ -239,6 +258,9 @@ TimingChart jsonChart(std::string_view text, std::string_view sourceName, std::v
   } catch (const json::parse_error& e) {
     throw InputError(at(sourceName, detail::lineOfOffset(text, e.byte > 0 ? e.byte - 1 : 0)) +
                      "not valid JSON: " + e.what());
+  } catch (const json::exception& e) {  // a number too large for a double (1e400): out_of_range.406
+    throw InputError("timing: " + std::string(sourceName) + ": not a chart JSON can hold: " + e.what() +
+                     "; check the numbers");
   }
   const JsonReader r{sourceName};
   if (!doc.is_object()) r.fail("(top level)", "expected an object with \"version\" and \"words\"");

@@ -459,14 +459,16 @@ std::vector<NumberCase> numberCases() {
   const std::vector<std::string> keys = {"keys", testAudio("demo.chart.txt"), "-o", "OUT"};
   const std::vector<std::string> batch = {"batch", testAudio(""), "-o", "OUT"};
   return {
-      {"sync_fps_zero", sync, "--fps", "0", "--fps: must be greater than 0 (got 0)"},
-      {"sync_fps_negative", sync, "--fps", "-3", "--fps: must be greater than 0 (got -3)"},
+      {"sync_fps_zero", sync, "--fps", "0", "--fps: must be in [1, 1000] (got 0)"},
+      {"sync_fps_negative", sync, "--fps", "-3", "--fps: must be in [1, 1000] (got -3)"},
+      {"sync_fps_huge", sync, "--fps", "1e9", "--fps: must be in [1, 1000] (got 1e9)"},
       {"sync_fps_word", sync, "--fps", "abc", "--fps: 'abc' is not a number"},
       {"sync_fps_overflow", sync, "--fps", "1e999", "--fps: '1e999' is not a number"},
       {"sync_dominance", sync, "--dominance", "1.5", "--dominance: must be in [0, 1] (got 1.5)"},
-      {"align_fps_zero", align, "--fps", "0", "--fps: must be greater than 0 (got 0)"},
+      {"align_fps_zero", align, "--fps", "0", "--fps: must be in [1, 1000] (got 0)"},
       {"align_fps_word", align, "--fps", "abc", "--fps: 'abc' is not a number"},
-      {"keys_fps_negative", keys, "--fps", "-3", "--fps: must be greater than 0 (got -3)"},
+      {"keys_fps_negative", keys, "--fps", "-3", "--fps: must be in [1, 1000] (got -3)"},
+      {"keys_fps_below_one", keys, "--fps", "0.5", "--fps: must be in [1, 1000] (got 0.5)"},
       {"keys_dominance_word", keys, "--dominance", "x", "--dominance: 'x' is not a number"},
       {"batch_fps_word", batch, "--fps", "abc", "--fps: 'abc' is not a number"},
       {"batch_dominance", batch, "--dominance", "-0.1", "--dominance: must be in [0, 1] (got -0.1)"},

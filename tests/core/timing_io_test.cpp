@@ -291,8 +291,31 @@ TEST(ChartErrors, FpsMustBePositive) {
     parseThesisChart("hi\\1\\2\\None\n", 0.0, "x.txt");
     FAIL();
   } catch (const InvalidArgument& e) {
-    EXPECT_THAT(e.what(), HasSubstr("fps must be a positive number of frames per second, got 0"));
+    EXPECT_THAT(e.what(), HasSubstr("fps must be a number of frames per second in [1, 1000], got 0"));
   }
+  EXPECT_THROW(parseThesisChart("hi\\1\\2\\None\n", 1e9, "x.txt"), InvalidArgument);
+}
+
+TEST(ChartErrors, TimesBeyondADayAreRefusedInEveryFormat) {
+  // 1e15 frames wrapped to negative frame numbers; 99999999999 to a frame mod 2^32.
+  const auto message = [](auto parse) -> std::string {
+    try {
+      parse();
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    return "no throw";
+  };
+  EXPECT_THAT(message([] { parseThesisChart("Hi\\0\\1e15\\None\n", 24.0, "x.txt"); }),
+              HasSubstr("x.txt: line 1: end frame 1e15 is "));
+  EXPECT_THAT(message([] { parseThesisChart("Hi\\0\\99999999999\\None\n", 24.0, "x.txt"); }),
+              HasSubstr("beyond the 24 hours a chart can hold"));
+  EXPECT_THAT(message([] { parseTsvChart("0\t90000\tHi\n", "x.tsv"); }), HasSubstr("x.tsv: line 1: end time 90000 is 25 hours"));
+  EXPECT_THAT(message([] { parseJsonChart(R"({"version": 1, "words": [{"word": "Hi", "start": 0, "end": 1e12}]})", "x.json"); }),
+              HasSubstr("x.json: words[0].end: time 1000000000000.0 is beyond"));
+  EXPECT_THAT(message([] { parseJsonChart(R"({"version": 1, "words": [{"word": "Hi", "start": 1e400, "end": 1}]})", "x.json"); }),
+              HasSubstr("x.json: not a chart JSON can hold"));
+  EXPECT_NO_THROW(parseThesisChart("Hi\\0\\2073600\\None\n", 24.0, "x.txt"));  // exactly one day
 }
 
 TEST(ChartErrors, WordsThatCannotBeWritten) {

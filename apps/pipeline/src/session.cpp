@@ -2,6 +2,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -16,6 +17,7 @@
 #include "speaku2/core/data.hpp"
 #include "speaku2/core/error.hpp"
 #include "speaku2/core/keyframe.hpp"
+#include "speaku2/core/text.hpp"
 #include "speaku2/core/script.hpp"
 #include "speaku2/core/viseme_schema.hpp"
 #include "speaku2/pipeline/review.hpp"
@@ -141,8 +143,10 @@ struct Session::Impl {
   std::optional<core::Calibration> calibration;
 
   explicit Impl(SyncOptions o) : options(std::move(o)), phonemizer(options.g2p) {
-    if (!(options.fps > 0.0)) {
-      throw InvalidArgument("sync: --fps must be positive, got " + std::to_string(options.fps));
+    if (!(options.fps >= core::kMinFps && options.fps <= core::kMaxFps)) {
+      throw InvalidArgument("sync: --fps must be in [" + core::fixedDecimals(core::kMinFps, 0) + ", " +
+                            core::fixedDecimals(core::kMaxFps, 0) + "] frames per second, got " +
+                            (std::abs(options.fps) < 1e9 ? core::fixedDecimals(options.fps, 3) : "out of range"));
     }
     if (!(options.dominance >= 0.0 && options.dominance <= 1.0)) {
       throw InvalidArgument("sync: --dominance must be in [0, 1], got " + std::to_string(options.dominance));

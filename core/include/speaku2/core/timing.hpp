@@ -85,6 +85,13 @@ std::string describeOverlap(const TimedWord& earlier, const TimedWord& later,
 /// same numbers as the one that wrote them.
 void roundTimesToMicrosecond(TimingChart& chart);
 
+/// Frame rates an animation can have (a film's 24 to a 1000 fps high-speed camera); frame
+/// numbers of times up to kMaxChartSec at any of them fit an int.
+inline constexpr double kMinFps = 1.0;
+inline constexpr double kMaxFps = 1000.0;
+/// The latest time a timing chart can hold: one day of audio.
+inline constexpr double kMaxChartSec = 24.0 * 3600.0;
+
 /// Seconds -> frame number at `fps` (frame 0 starts at 0 s), rounded to the nearest frame
 /// (halves away from zero): frame = round(seconds * fps). Precondition: fps > 0.
 int secondsToFrame(double seconds, double fps);
