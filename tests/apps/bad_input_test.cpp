@@ -264,6 +264,13 @@ TEST(BadOutput, NameThatEscapesTheOutputFolderIsRejectedLikeInABatch) {
   EXPECT_EQ(test::listDir(tmp.path()), std::vector<std::string>{"a"});
   EXPECT_TRUE(test::listDir(tmp.path() / "a" / "b").empty());
   EXPECT_FALSE(std::filesystem::exists("/tmp/speaku2-escape.words.tsv"));
+  for (const std::string name : {".", "a/", "scene1/."}) {
+    const CliResult r = runCli({"sync", testAudio("demo.wav"), "--script", testAudio("demo.txt"), "-o",
+                                tmp / "a/b", "--name", name, "--aligner", "energy"});
+    EXPECT_EQ(r.exitCode, kExitUsage) << name << ": " << r.err;
+    EXPECT_NE(r.err.find("must end in a file name"), std::string::npos) << r.err;
+  }
+  EXPECT_TRUE(test::listDir(tmp.path() / "a" / "b").empty());
   // Two dots inside a name are not a folder: "take..2" stays in -o.
   const CliResult ok = runCli({"sync", testAudio("LJ001-0002.wav"), "--script", testAudio("LJ001-0002.txt"), "-o",
                                tmp / "a/b", "--name", "take..2", "--aligner", "energy", "-q"});

@@ -86,7 +86,13 @@ std::string outputNameProblem(const std::string& name) {
   const std::filesystem::path p(name);
   bool escapes = p.is_absolute() || p.has_root_path();
   for (const auto& part : p) escapes = escapes || part == "..";  // "take..2" is a plain name
-  return escapes ? "output name '" + name + "' must stay inside OUTDIR (no '..', not absolute)" : "";
+  if (escapes) return "output name '" + name + "' must stay inside OUTDIR (no '..', not absolute)";
+  // "." wrote OUTDIR/..words.tsv, "a/" the hidden a/.mel: the last part must be a file name.
+  const std::string last = p.filename().string();
+  if (!name.empty() && (last.empty() || last == "." || name.back() == '/')) {
+    return "output name '" + name + "' must end in a file name (such as take1 or scene1/take1)";
+  }
+  return "";
 }
 
 void checkOutputName(const std::string& name) {

@@ -74,7 +74,8 @@ struct AlignOutcome {
 
 /// Why `name` cannot be an output name ("" when it can): NAME.<ext> must stay inside the
 /// output folder, so no ".." folder and not absolute ("scene1/take2", in a sub-folder, and
-/// "take..2" are fine). The one rule of `sync --name` and a batch manifest's name column.
+/// "take..2" are fine), ending in a file name (not "." or "a/"). The one rule of `sync --name`
+/// and a batch manifest's name column.
 std::string outputNameProblem(const std::string& name);
 
 /// Throws InvalidArgument "sync: --name: output name '../x' must stay inside OUTDIR ..." when
