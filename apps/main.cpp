@@ -4,6 +4,7 @@
 #include <iostream>
 
 #include "commands.hpp"
+#include "speaku2/core/interrupts.hpp"
 #include "speaku2/core/error.hpp"
 
 namespace speaku2::apps {
@@ -22,6 +23,9 @@ int& requestedExitCode() {
 
 int main(int argc, char** argv) {
   using namespace speaku2::apps;
+  // Before any thread starts: Ctrl-C or a kill waits for a set of outputs being written and
+  // removes the scratch folders (core/interrupts.hpp), then ends the process as before.
+  speaku2::core::installInterruptHandling();
   CLI::App app{
       "Speak U2: lip-sync keyframes for a face rig's mouth blendshapes from a speech recording "
       "and its script.",

@@ -75,12 +75,14 @@ PsDecoder::PsDecoder(const std::filesystem::path& modelDir, const PsSettings& se
       "-ds", std::to_string(settings.ds), "-fsgusefiller", settings.fillers ? "yes" : "no"};
   if (settings.keepScores) {
     scoreDir_ = makeScoreDir();
+    scoreDirOnInterrupt_ = std::make_unique<core::ScratchFolder>(scoreDir_);
     args.insert(args.end(), {"-senlogdir", scoreDir_.string()});
   }
   // All fillers (PsSettings::allFillers): the model's filler dictionary and an entry after it
   // that takes the place PocketSphinx leaves out, in a scratch file read once, by ps_init.
   struct RemoveAfterInit {
     std::filesystem::path dir;
+    std::unique_ptr<core::ScratchFolder> onInterrupt;
     ~RemoveAfterInit() {
       std::error_code e;
       if (!dir.empty()) std::filesystem::remove_all(dir, e);
@@ -96,6 +98,7 @@ PsDecoder::PsDecoder(const std::filesystem::path& modelDir, const PsSettings& se
                        "or use --aligner energy");
     }
     fillerDir.dir = makeScoreDir("speaku2-fillers-");
+    fillerDir.onInterrupt = std::make_unique<core::ScratchFolder>(fillerDir.dir);
     const auto file = fillerDir.dir / "noisedict";
     std::ofstream out(file);
     out << dict.str() << (dict.str().back() == '\n' ? "" : "\n") << "[SPEAKU2-UNUSED] SIL\n";
@@ -230,6 +233,7 @@ std::vector<PsSegment> PsDecoder::recognise(const std::string& arpaModel,
       std::filesystem::remove_all(dir, e);
     }
   } remove{dir};
+  const core::ScratchFolder onInterrupt(dir);
   const auto file = dir / "script.lm";
   {
     std::ofstream out(file, std::ios::binary);

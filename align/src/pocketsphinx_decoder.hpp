@@ -12,6 +12,8 @@
 #include <string>
 #include <vector>
 
+#include "speaku2/core/interrupts.hpp"
+
 struct ps_decoder_s;
 struct cmd_ln_s;
 
@@ -127,6 +129,7 @@ class PsDecoder {
   std::filesystem::path modelDir_;
   double silprob_ = 0.0;
   std::filesystem::path scoreDir_;  ///< -senlogdir (keepScores), removed with the decoder
+  std::unique_ptr<core::ScratchFolder> scoreDirOnInterrupt_;  ///< and on Ctrl-C
 };
 
 }  // namespace speaku2::align::detail

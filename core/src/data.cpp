@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "speaku2/core/error.hpp"
+#include "speaku2/core/interrupts.hpp"
 #include "speaku2/core/text.hpp"
 
 namespace speaku2::core {
@@ -46,22 +47,26 @@ std::string readTextFile(const std::filesystem::path& path) {
   return utf8FromFileBytes(ss.str(), path.string(), "save it as UTF-8 text");
 }
 
-void writeFileAtomically(const std::filesystem::path& requested, std::string_view content) {
+namespace {
+
+/// One file of a set on its way: written to `tmp` in the target's folder, renamed over
+/// `target` on commit. A device or a pipe (/dev/null, /dev/stdout) has no temporary: it is
+/// written as it is on commit (renaming a file over it would replace the device).
+struct PendingFile {
+  std::filesystem::path target;
+  std::filesystem::path tmp;  ///< empty for a device or a pipe
+  std::string_view content;
+};
+
+/// Checks `requested` and writes its temporary file. Throws InputError naming the path.
+PendingFile prepare(const std::filesystem::path& requested, std::string_view content) {
   namespace fs = std::filesystem;
   std::error_code ec;
   const auto st = fs::status(requested, ec);  // follows symbolic links
   if (fs::is_directory(st)) {
     throw InputError(requested.string() + ": is a folder; give a file name to write to");
   }
-  if (fs::exists(st) && !fs::is_regular_file(st)) {
-    // /dev/null, /dev/stdout, a named pipe: written as it is. Renaming a file over it would
-    // replace the device (or pipe) with a regular file.
-    std::ofstream out(requested, std::ios::binary);
-    out.write(content.data(), static_cast<std::streamsize>(content.size()));
-    out.flush();
-    if (!out) throw InputError(requested.string() + ": write failed: " + std::strerror(errno));
-    return;
-  }
+  if (fs::exists(st) && !fs::is_regular_file(st)) return {requested, {}, content};
   // Through a symbolic link, the file it points to is replaced, not the link.
   fs::path path = requested;
   if (fs::exists(st) && fs::is_symlink(fs::symlink_status(requested, ec))) {
@@ -74,24 +79,75 @@ void writeFileAtomically(const std::filesystem::path& requested, std::string_vie
   }
   std::random_device rd;
   const fs::path tmp = dir / ("." + path.filename().string() + ".tmp" + std::to_string(rd()));
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) {
-      throw InputError(path.string() + ": cannot write in " + dir.string() + ": " +
-                       std::strerror(errno) + "; check the folder's permissions");
-    }
-    out.write(content.data(), static_cast<std::streamsize>(content.size()));
+  std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+  if (!out) {
+    throw InputError(path.string() + ": cannot write in " + dir.string() + ": " +
+                     std::strerror(errno) + "; check the folder's permissions");
+  }
+  out.write(content.data(), static_cast<std::streamsize>(content.size()));
+  out.flush();
+  if (!out) {
+    out.close();
+    fs::remove(tmp, ec);
+    throw InputError(path.string() + ": write failed (disk full?)");
+  }
+  return {path, tmp, content};
+}
+
+void commit(const PendingFile& f) {
+  namespace fs = std::filesystem;
+  if (f.tmp.empty()) {
+    std::ofstream out(f.target, std::ios::binary);
+    out.write(f.content.data(), static_cast<std::streamsize>(f.content.size()));
     out.flush();
-    if (!out) {
-      out.close();
-      fs::remove(tmp, ec);
-      throw InputError(path.string() + ": write failed (disk full?)");
+    if (!out) throw InputError(f.target.string() + ": write failed: " + std::strerror(errno));
+    return;
+  }
+  std::error_code ec;
+  fs::rename(f.tmp, f.target, ec);
+  if (ec) {
+    fs::remove(f.tmp, ec);
+    throw InputError(f.target.string() + ": cannot replace the file: " + ec.message());
+  }
+}
+
+}  // namespace
+
+void writeFileAtomically(const std::filesystem::path& path, std::string_view content) {
+  writeFilesAtomically({{path, std::string(content)}});
+}
+
+void writeFilesAtomically(const std::vector<std::pair<std::filesystem::path, std::string>>& files) {
+  std::vector<PendingFile> pending;
+  {
+    const WriteInProgress writing;  // an interrupt waits until the set is complete
+    pending.reserve(files.size());
+    auto removeTemporaries = [&](std::size_t from) {
+      std::error_code ec;
+      for (std::size_t j = from; j < pending.size(); ++j) {
+        if (!pending[j].tmp.empty()) std::filesystem::remove(pending[j].tmp, ec);
+      }
+    };
+    try {
+      for (const auto& [path, content] : files) pending.push_back(prepare(path, content));
+    } catch (...) {
+      removeTemporaries(0);
+      throw;
+    }
+    for (std::size_t i = 0; i < pending.size(); ++i) {
+      if (pending[i].tmp.empty()) continue;
+      try {
+        commit(pending[i]);
+      } catch (...) {
+        removeTemporaries(i + 1);
+        throw;
+      }
     }
   }
-  fs::rename(tmp, path, ec);
-  if (ec) {
-    fs::remove(tmp, ec);
-    throw InputError(path.string() + ": cannot replace the file: " + ec.message());
+  // Devices and pipes last, outside the set: a pipe nobody reads blocks its writer, and Ctrl-C
+  // must still end that.
+  for (const auto& f : pending) {
+    if (f.tmp.empty()) commit(f);
   }
 }
 

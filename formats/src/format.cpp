@@ -111,9 +111,8 @@ std::vector<const Format*> selectFormats(std::string_view list) {
   return selectFormats(names);
 }
 
-std::vector<std::filesystem::path> writeFormats(const ExportContext& context,
-                                                const std::vector<const Format*>& formats,
-                                                const std::filesystem::path& outDir) {
+std::vector<std::pair<std::filesystem::path, std::string>> renderFormats(
+    const ExportContext& context, const std::vector<const Format*>& formats, const std::filesystem::path& outDir) {
   std::error_code ec;
   if (!std::filesystem::is_directory(outDir, ec)) {
     throw InputError("formats: output folder " + outDir.string() +
@@ -121,16 +120,21 @@ std::vector<std::filesystem::path> writeFormats(const ExportContext& context,
   }
   ExportContext here = context;
   here.outDir = outDir;
-  // Render everything first: a failing writer leaves no file of this export behind.
   std::vector<std::pair<std::filesystem::path, std::string>> files;
   for (const Format* f : formats) {
     files.emplace_back(outDir / (context.name + f->extension), f->writer(here));
   }
+  return files;
+}
+
+std::vector<std::filesystem::path> writeFormats(const ExportContext& context,
+                                                const std::vector<const Format*>& formats,
+                                                const std::filesystem::path& outDir) {
+  // Render everything first: a failing writer leaves no file of this export behind.
+  const auto files = renderFormats(context, formats, outDir);
+  core::writeFilesAtomically(files);
   std::vector<std::filesystem::path> written;
-  for (const auto& [path, bytes] : files) {
-    core::writeFileAtomically(path, bytes);
-    written.push_back(path);
-  }
+  for (const auto& f : files) written.push_back(f.first);
   return written;
 }
 

@@ -317,11 +317,21 @@ TEST(BadOutput, NoTemporaryFileLeftWhenAWriteFails) {
     EXPECT_EQ(name.find(".tmp"), std::string::npos) << "temporary file left: " << name;
     EXPECT_EQ(name.rfind(".speaku2-probe", 0), std::string::npos) << "probe file left: " << name;
   }
-  // Whatever was written is complete: the words file, if present, has one line per word.
-  if (std::filesystem::exists(out.path() / "demo.words.tsv")) {
-    const std::string words = test::slurp(out.path() / "demo.words.tsv");
-    EXPECT_EQ(std::count(words.begin(), words.end(), '\n'), 27);
-  }
+  // The outputs are one set: none of them is written when one cannot be (before, the words,
+  // phones and chart were, and the keys were not).
+  EXPECT_EQ(test::listDir(out.path()), std::vector<std::string>{"demo.keys.json"});
+}
+
+TEST(BadOutput, HistoryThatCannotBeWrittenLeavesNoOutputEither) {
+  // OUTDIR/.speaku2 is a plain file: the timing history cannot be kept, so nothing is written
+  // (the outputs used to be written, then the run failed).
+  ScratchDir out("nohistory");
+  test::spit(out / ".speaku2", "not a folder\n");
+  const CliResult r = runCli({"sync", testAudio("demo.wav"), "--script", testAudio("demo.txt"), "-o",
+                              out.path().string(), "--aligner", "energy", "-q"});
+  EXPECT_EQ(r.exitCode, kExitInputError) << r.err;
+  EXPECT_NE(r.err.find(".speaku2"), std::string::npos) << r.err;
+  EXPECT_EQ(test::listDir(out.path()), std::vector<std::string>{".speaku2"});
 }
 
 TEST(BadScript, MissingScriptFile) {

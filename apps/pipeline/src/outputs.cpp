@@ -7,10 +7,10 @@ namespace speaku2::pipeline::detail {
 
 void checkFormats(const std::vector<std::string>& formats) { (void)formats::selectFormats(formats); }
 
-std::vector<std::filesystem::path> writeOutputs(const OutputSet& o,
-                                                const std::vector<std::string>& formatNames,
-                                                const std::filesystem::path& outDir,
-                                                const std::string& name) {
+std::vector<std::pair<std::filesystem::path, std::string>> renderOutputs(const OutputSet& o,
+                                                                       const std::vector<std::string>& formatNames,
+                                                                       const std::filesystem::path& outDir,
+                                                                       const std::string& name) {
   if (o.chart == nullptr || o.animation == nullptr || o.schema == nullptr || o.targets == nullptr) {
     throw InvalidArgument("sync: internal: output set without chart, animation, schema or map");
   }
@@ -26,7 +26,7 @@ std::vector<std::filesystem::path> writeOutputs(const OutputSet& o,
   if (o.pronunciations != nullptr) context.pronunciations = *o.pronunciations;
   context.audioSec = o.audioSec;
   context.rigGlb = o.rigGlb;
-  return formats::writeFormats(context, selected, outDir);
+  return formats::renderFormats(context, selected, outDir);
 }
 
 }  // namespace speaku2::pipeline::detail

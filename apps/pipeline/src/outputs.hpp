@@ -30,14 +30,14 @@ struct OutputSet {
 /// Throws InvalidArgument naming the unknown format and listing the valid ones.
 void checkFormats(const std::vector<std::string>& formats);
 
-/// Renders every requested format first (formats::writeFormats), then writes OUTDIR/NAME<ext>
-/// atomically, so an error in one format leaves no file of this call behind. Format names and
+/// Renders every requested format (formats::renderFormats): OUTDIR/NAME<ext> and its bytes,
+/// for the caller to write with the run's other files as one set. Format names and
 /// extensions: formats::allFormats() (docs/formats.md). The output pointers must not be null
-/// (pronunciations may be). Throws InvalidArgument for an unknown format name, InputError for an
-/// unwritable folder or a bad --rig file, and whatever a writer throws.
-std::vector<std::filesystem::path> writeOutputs(const OutputSet& outputs,
-                                                const std::vector<std::string>& formats,
-                                                const std::filesystem::path& outDir,
-                                                const std::string& name);
+/// (pronunciations may be). Throws InvalidArgument for an unknown format name, InputError for a
+/// missing folder or a bad --rig file, and whatever a writer throws.
+std::vector<std::pair<std::filesystem::path, std::string>> renderOutputs(const OutputSet& outputs,
+                                                                       const std::vector<std::string>& formats,
+                                                                       const std::filesystem::path& outDir,
+                                                                       const std::string& name);
 
 }  // namespace speaku2::pipeline::detail

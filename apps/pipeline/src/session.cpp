@@ -316,7 +316,8 @@ SyncResult Session::run(const SyncRequest& request) const {
   // -o and a sub-folder NAME names are created now, when there is something to put in them.
   createOutputDir((request.outDir / name).parent_path());
   const CorrectionPlan* plan = result.corrections ? &*result.corrections : nullptr;
-  result.written = detail::writeOutputs(outs, impl_->options.formats, request.outDir, name);
+  auto files = detail::renderOutputs(outs, impl_->options.formats, request.outDir, name);
+  for (const auto& f : files) result.written.push_back(f.first);
   // What a later --corrections file made from these outputs is compared with.
   TimingRecord record;
   record.fps = impl_->options.fps;
@@ -328,15 +329,26 @@ SyncResult Session::run(const SyncRequest& request) const {
     record.words.push_back(std::move(t));
   }
   record.edits = plan ? plan->edits : std::vector<WordEdit>(record.words.size(), WordEdit::Aligned);
-  recordTiming(historyPath, std::move(record));
+  std::error_code ec;
+  const bool historyFolderWasThere = std::filesystem::exists(historyPath.parent_path(), ec);
+  if (auto history = updatedTimingHistory(historyPath, std::move(record))) {
+    files.emplace_back(historyPath, std::move(*history));
+  }
   // The review report (docs/corrections.md): where to listen first, and what corrections did.
   if (plan || impl_->options.review) {
     const auto review = buildReview(result.chart, plan);
     for (const auto& [ext, text] : {std::pair{".review.tsv", formatReviewTsv(review)},
                                     std::pair{".review.txt", formatReviewText(review, name, plan)}}) {
-      core::writeFileAtomically(request.outDir / (name + ext), text);
+      files.emplace_back(request.outDir / (name + ext), text);
       result.written.push_back(request.outDir / (name + ext));
     }
+  }
+  // One set: a folder where a file should go, a full disk or Ctrl-C leaves none of it new.
+  try {
+    core::writeFilesAtomically(files);
+  } catch (...) {
+    if (!historyFolderWasThere) std::filesystem::remove(historyPath.parent_path(), ec);  // if still empty
+    throw;
   }
   bar.finish("written");
   return result;

@@ -121,7 +121,7 @@ TimingHistory readTimingHistory(const fs::path& path) {
   }
 }
 
-void recordTiming(const fs::path& path, TimingRecord record) {
+std::optional<std::string> updatedTimingHistory(const fs::path& path, TimingRecord record) {
   TimingHistory history;
   try {
     history = readTimingHistory(path);
@@ -130,7 +130,7 @@ void recordTiming(const fs::path& path, TimingRecord record) {
   }
   const std::string body = runBody(record);
   for (const auto& r : history) {
-    if (runBody(r) == body) return;  // the same timing again: nothing new to compare with
+    if (runBody(r) == body) return std::nullopt;  // the same timing again: nothing new to compare with
   }
   record.run = history.empty() ? 1 : history.back().run + 1;
   history.push_back(std::move(record));
@@ -139,11 +139,16 @@ void recordTiming(const fs::path& path, TimingRecord record) {
   }
   std::error_code ec;
   fs::create_directories(path.parent_path(), ec);
-  if (ec) {
-    throw InputError("sync: cannot create " + path.parent_path().string() + ": " + ec.message() +
+  if (ec || !fs::is_directory(path.parent_path(), ec)) {
+    throw InputError("sync: cannot create " + path.parent_path().string() + ": " +
+                     (ec ? ec.message() : std::string("a file has its name")) +
                      "; check the output folder's permissions");
   }
-  core::writeFileAtomically(path, formatTimingHistory(history));
+  return formatTimingHistory(history);
+}
+
+void recordTiming(const fs::path& path, TimingRecord record) {
+  if (const auto text = updatedTimingHistory(path, std::move(record))) core::writeFileAtomically(path, *text);
 }
 
 }  // namespace speaku2::pipeline

@@ -3,6 +3,7 @@
 // from core/data/ (cmake/EmbedData.cmake), plus plain file reading with Speak U2 errors.
 
 #include <filesystem>
+#include <utility>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -35,5 +36,12 @@ std::string readTextFile(const std::filesystem::path& path);
 /// Throws InputError naming the path if the folder is missing or not writable, or if the
 /// path is a folder.
 void writeFileAtomically(const std::filesystem::path& path, std::string_view content);
+
+/// Writes several files as one set (a run's outputs): every target is checked and every
+/// temporary file written first, then all are renamed over their targets. An error before the
+/// renames leaves none of them changed and no temporary file behind; SIGINT, SIGTERM and SIGHUP
+/// wait until the set is complete (the calling thread holds them back). Throws as
+/// writeFileAtomically().
+void writeFilesAtomically(const std::vector<std::pair<std::filesystem::path, std::string>>& files);
 
 }  // namespace speaku2::core

@@ -6,6 +6,7 @@
 // (Owner: exporters work.)
 
 #include <filesystem>
+#include <utility>
 #include <functional>
 #include <optional>
 #include <string>
@@ -64,10 +65,15 @@ std::vector<const Format*> selectFormats(std::string_view list);
 /// Same for names already split (e.g. pipeline::SyncOptions::formats); "all" allowed.
 std::vector<const Format*> selectFormats(const std::vector<std::string>& names);
 
-/// Runs every writer first, then writes OUTDIR/NAME<extension> for each atomically
-/// (core::writeFileAtomically), so a writer error leaves no file of this call behind.
-/// Returns the paths written, in order. Throws InputError if outDir is not a folder, and
-/// whatever a writer throws.
+/// OUTDIR/NAME<extension> and its bytes for each format, rendered and not written (a caller
+/// that writes more files with them, sync's history and review, writes all as one set with
+/// core::writeFilesAtomically). Throws InputError if outDir is not a folder, and whatever a
+/// writer throws.
+std::vector<std::pair<std::filesystem::path, std::string>> renderFormats(
+    const ExportContext& context, const std::vector<const Format*>& formats, const std::filesystem::path& outDir);
+
+/// renderFormats(), then the files written as one set (core::writeFilesAtomically): an error
+/// or an interrupt leaves none of them new. Returns the paths written, in order.
 std::vector<std::filesystem::path> writeFormats(const ExportContext& context,
                                                 const std::vector<const Format*>& formats,
                                                 const std::filesystem::path& outDir);

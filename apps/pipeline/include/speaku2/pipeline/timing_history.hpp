@@ -13,6 +13,7 @@
 // (Owner: batch/corrections work.)
 
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <string_view>
 
@@ -44,5 +45,11 @@ TimingHistory readTimingHistory(const std::filesystem::path& path);
 /// kMaxTimingRecords; writes the file atomically, creating its folder. A history that does not
 /// parse is replaced by one holding only `record`. Throws InputError when it cannot be written.
 void recordTiming(const std::filesystem::path& path, TimingRecord record);
+
+/// What recordTiming() would write: the new text of the history file, or nothing when a
+/// recorded run is the same. Creates the file's folder (OUTDIR/.speaku2), so that the caller
+/// can write the history with the run's other outputs as one set; throws InputError naming it
+/// when it cannot.
+std::optional<std::string> updatedTimingHistory(const std::filesystem::path& path, TimingRecord record);
 
 }  // namespace speaku2::pipeline
