@@ -77,5 +77,17 @@ TEST(TimingHistory, ADamagedFileNamesItsLineAndIsReplacedOnTheNextRun) {
   EXPECT_EQ(readTimingHistory(path).size(), 1u);
 }
 
+TEST(TimingHistory, ARunNumberAnIntCannotHoldIsDamage) {
+  // It was read as INT_MIN and written back as runs -2147483648, -2147483647.
+  const auto dir = testing::scratch("timing_history_overflow");
+  const fs::path path = timingHistoryPath(dir, "take");
+  testing::writeText(path, "run\tfps\tword\tstart\tend\tedit\n99999999999999999999\t24\thi\t0.1\t0.5\taligned\n");
+  EXPECT_THROW(readTimingHistory(path), InputError);
+  recordTiming(path, record(0.0));  // replaced, as any damaged history
+  const auto history = readTimingHistory(path);
+  ASSERT_EQ(history.size(), 1u);
+  EXPECT_EQ(history[0].run, 1);
+}
+
 }  // namespace
 }  // namespace speaku2::pipeline

@@ -7,6 +7,7 @@
 #include "speaku2/core/data.hpp"
 #include "speaku2/core/error.hpp"
 #include "speaku2/core/text.hpp"
+#include "speaku2/core/timing.hpp"
 
 namespace speaku2::pipeline {
 namespace fs = std::filesystem;
@@ -90,9 +91,11 @@ TimingHistory parseTimingHistory(std::string_view text, std::string_view sourceN
     const auto start = number(cols[3]);
     const auto end = number(cols[4]);
     const auto edit = wordEditFromString(cols[5]);
-    if (!run || *run < 1 || std::floor(*run) != *run) throw bad("run '" + cols[0] + "' is not a run number");
-    if (!fps || *fps <= 0) throw bad("fps '" + cols[1] + "' is not a positive number");
-    if (!start || !end || *start < 0 || *end < *start) {
+    // A run number an int holds with room for the next (99999999999999999999 was read as
+    // INT_MIN and written back as runs the next read refused).
+    if (!run || *run < 1 || *run > 1e9 || std::floor(*run) != *run) throw bad("run '" + cols[0] + "' is not a run number");
+    if (!fps || !(*fps >= core::kMinFps && *fps <= core::kMaxFps)) throw bad("fps '" + cols[1] + "' is not a frame rate");
+    if (!start || !end || *start < 0 || *end < *start || *end > core::kMaxChartSec) {
       throw bad("times '" + cols[3] + "', '" + cols[4] + "' are not a start and an end in seconds");
     }
     if (!edit) throw bad("edit '" + cols[5] + "' is not one of aligned, corrected, kept, realigned, added, retyped");
