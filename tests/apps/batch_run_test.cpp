@@ -287,6 +287,37 @@ TEST(BatchRun, ShardCoverageNamesWhatIsMissingOrRepeated) {
   m = messageOf({"a.1-of-2.tsv", "a.2-of-2.tsv", "b.1-of-3.tsv"});
   EXPECT_NE(m.find("shards 2, 3 of 3 are missing"), std::string::npos) << m;
   EXPECT_EQ(m.find("of 2"), std::string::npos) << m;
+  // Named as shards no --shard K/N writes: not taken for plain summaries.
+  for (const std::string name : {"x.0-of-2.tsv", "x.3-of-2.tsv"}) {
+    m = messageOf({name});
+    EXPECT_NE(m.find(name + " is named as shard"), std::string::npos) << m;
+  }
+}
+
+TEST(BatchRun, DamagedSummariesAreRefusedNamingTheLine) {
+  const std::string header =
+      "name\tstatus\tresumed\taudio_sec\tprocessing_sec\taligner\tmean_confidence\tflagged\twords\taudio\tinput_hash\toutputs\terror\tnotes\n";
+  const std::string row = "a\tok\tno\t1.5\t0.2\tacoustic\t0.8\t0\t3\ta.wav\th\ta.words.tsv\t\t\n";
+  EXPECT_EQ(parseSummary(header + row, "s.tsv").records.size(), 1u);
+  auto messageOf = [](const std::string& text) -> std::string {
+    try {
+      parseSummary(text, "s.tsv");
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    return "(no error)";
+  };
+  // Cut short inside its header (head -c 50): it merged as no recordings.
+  EXPECT_NE(messageOf(header.substr(0, 50)).find("s.tsv: line 1: the file is cut short"), std::string::npos);
+  EXPECT_NE(messageOf(header + row.substr(0, 20)).find("s.tsv: line 2: the file is cut short"), std::string::npos);
+  for (const std::string bad : {"nan", "-5", "inf"}) {
+    std::string damaged = row;
+    damaged.replace(damaged.find("1.5"), 3, bad);
+    const std::string m = messageOf(header + damaged);
+    EXPECT_NE(m.find("s.tsv: line 2: column audio_sec '" + bad + "' is not a number"), std::string::npos) << m;
+  }
+  EXPECT_NE(messageOf(R"({"version": 1, "items": [{"name": "a", "status": "ok", "audio_sec": -5}]})").find("audio_sec"),
+            std::string::npos);
 }
 
 TEST(BatchRun, MergeKeepsOkOverFailedAndRejectsNonSummaries) {

@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <map>
+#include <tuple>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -59,19 +60,36 @@ BatchRecord recordFromJson(const json& j) {
   if (r.status != "ok" && r.status != "failed") {
     throw InputError("status '" + r.status + "' of '" + r.name + "' is not ok or failed");
   }
+  for (const auto& [key, v, most] : {std::tuple{"audio_sec", r.audioSec, 1e15}, std::tuple{"processing_sec", r.processingSec, 1e15},
+                                     std::tuple{"mean_confidence", r.meanConfidence, 1.0},
+                                     std::tuple{"flagged", double(r.flaggedWords), 1e15}, std::tuple{"words", double(r.words), 1e15}}) {
+    if (!(v >= 0.0 && v <= most)) {
+      throw InputError(std::string(key) + " " + core::fixedDecimals(v, 3) + " of '" + r.name +
+                       "' is not a number from 0 to " + core::fixedDecimals(most, 0) +
+                       "; the summary is damaged: run the shard again");
+    }
+  }
   return r;
 }
 
-double toNumber(const std::string& s, std::string_view src, std::size_t line, const char* col) {
+/// A count or a quantity of the summary: a finite number >= 0 (and <= `most`).
+double toNumber(const std::string& s, std::string_view src, std::size_t line, const char* col,
+                double most = 1e15) {
+  double v = 0.0;
   try {
     std::size_t used = 0;
-    const double v = std::stod(s, &used);
+    v = std::stod(s, &used);
     if (used != s.size()) throw std::invalid_argument(s);
-    return v;
   } catch (const std::exception&) {
     throw InputError("batch-merge: " + std::string(src) + ": line " + std::to_string(line) +
                      ": column " + col + " '" + s + "' is not a number");
   }
+  if (!(v >= 0.0 && v <= most)) {  // nan, -5, inf
+    throw InputError("batch-merge: " + std::string(src) + ": line " + std::to_string(line) +
+                     ": column " + col + " '" + s + "' is not a number from 0 to " +
+                     core::fixedDecimals(most, 0) + "; the summary is damaged: run the shard again");
+  }
+  return v;
 }
 
 }  // namespace
@@ -144,6 +162,13 @@ BatchSummary parseSummary(std::string_view text, std::string_view sourceName) {
     }
     return s;
   }
+  // Every line the batch writes ends in a newline: a last line without one is a file cut short
+  // (a copy interrupted inside its header merged as no recordings at all).
+  if (!text.empty() && text.back() != '\n') {
+    const auto lines = std::size_t(std::count(text.begin(), text.end(), '\n')) + 1;
+    throw InputError("batch-merge: " + src + ": line " + std::to_string(lines) +
+                     ": the file is cut short (its last line does not end); copy it again or run its batch again");
+  }
   std::istringstream in{std::string(text)};
   std::string line;
   std::size_t lineNo = 0;
@@ -178,7 +203,7 @@ BatchSummary parseSummary(std::string_view text, std::string_view sourceName) {
     r.audioSec = toNumber(get("audio_sec"), src, lineNo, "audio_sec");
     r.processingSec = toNumber(get("processing_sec"), src, lineNo, "processing_sec");
     r.aligner = get("aligner");
-    r.meanConfidence = toNumber(get("mean_confidence"), src, lineNo, "mean_confidence");
+    r.meanConfidence = toNumber(get("mean_confidence"), src, lineNo, "mean_confidence", 1.0);
     r.flaggedWords = int(toNumber(get("flagged"), src, lineNo, "flagged"));
     r.words = int(toNumber(get("words"), src, lineNo, "words"));
     r.audio = get("audio");

@@ -102,10 +102,18 @@ std::optional<Shard> shardOfSummaryName(const std::filesystem::path& summary) {
 
 void checkShardCoverage(const std::vector<std::filesystem::path>& summaries) {
   std::map<int, std::map<int, std::vector<std::string>>> byCount;  // N -> K -> files
-  for (const auto& path : summaries) {
-    if (const auto s = shardOfSummaryName(path)) byCount[s->count][s->index].push_back(path.string());
-  }
   std::vector<std::string> problems;
+  for (const auto& path : summaries) {
+    if (const auto s = shardOfSummaryName(path)) {
+      byCount[s->count][s->index].push_back(path.string());
+    } else if (const std::string part = path.stem().extension().string();
+               part.find("-of-") != std::string::npos &&
+               part.find_first_not_of("0123456789-of.") == std::string::npos) {
+      // batch-summary.0-of-2.tsv, .3-of-2: named as a shard that no --shard K/N writes.
+      problems.push_back(path.string() + " is named as shard" + part.substr(1) +
+                         ", which does not exist (shards are 1 to N); rename it batch-summary.K-of-N with 1 <= K <= N");
+    }
+  }
   for (const auto& [count, byIndex] : byCount) {
     const std::string of = " of " + std::to_string(count);
     std::vector<int> missing;
