@@ -31,6 +31,12 @@ std::vector<std::string> embeddedDataList(std::string_view prefix) {
 }
 
 std::string readTextFile(const std::filesystem::path& path) {
+  // Every text the user gives (scripts, charts, lexicons, manifests, schemas) may come from
+  // Windows Notepad's "Unicode" (UTF-16 with a byte order mark) or with a UTF-8 one.
+  return utf8FromFileBytes(readBinaryFile(path), path.string(), "save it as UTF-8 text");
+}
+
+std::string readBinaryFile(const std::filesystem::path& path) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) {
     throw InputError(path.string() + ": is a folder, not a file");
@@ -42,9 +48,7 @@ std::string readTextFile(const std::filesystem::path& path) {
   std::ostringstream ss;
   ss << in.rdbuf();
   if (in.bad()) throw InputError(path.string() + ": read error");
-  // Every text the user gives (scripts, charts, lexicons, manifests, schemas) may come from
-  // Windows Notepad's "Unicode" (UTF-16 with a byte order mark) or with a UTF-8 one.
-  return utf8FromFileBytes(ss.str(), path.string(), "save it as UTF-8 text");
+  return ss.str();
 }
 
 namespace {

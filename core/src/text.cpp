@@ -76,15 +76,58 @@ std::string tsvCell(std::string s) {
   return s;
 }
 
+namespace {
+
+/// Text files hold no control characters but tab, line and page breaks: a NUL split a word in
+/// two ("on\0ly" aligned as "on ly"), an escape sequence (ESC[31m) was read as "thirty one".
+void checkNoControlCharacters(std::string_view text, std::string_view what, std::string_view fix) {
+  std::size_t line = 1, column = 0;
+  bool nulSeen = false;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const auto c = static_cast<unsigned char>(text[i]);
+    ++column;
+    if (c == '\n') {
+      ++line;
+      column = 0;
+      continue;
+    }
+    if (c >= 0x20 && c != 0x7F) continue;
+    if (c == '\t' || c == '\r' || c == '\f' || c == '\v') continue;
+    nulSeen = c == 0;
+    char hex[8];
+    std::snprintf(hex, sizeof hex, "0x%02X", c);
+    const bool utf16 = nulSeen && text.size() >= 4 && (text[0] == '\0' || text[1] == '\0');
+    throw InputError(std::string(what) + ": line " + std::to_string(line) + ", column " + std::to_string(column) +
+                     ": control character " + hex +
+                     (utf16 ? " (the file looks like UTF-16 without a byte order mark)"
+                            : c == 0x1B ? " (an escape sequence pasted from a terminal?)" : c == 0 ? " (a binary file?)" : "") +
+                     "; " + std::string(fix));
+  }
+}
+
+std::string utf8FromUtf16(std::string_view bytes, std::string_view what, std::string_view fix);
+
+}  // namespace
+
 std::string utf8FromFileBytes(std::string_view bytes, std::string_view what, std::string_view fix) {
   auto byteAt = [&](std::size_t i) { return static_cast<unsigned char>(bytes[i]); };
+  std::string text;
   if (bytes.size() >= 3 && byteAt(0) == 0xEF && byteAt(1) == 0xBB && byteAt(2) == 0xBF) {
-    return std::string(bytes.substr(3));
+    text = std::string(bytes.substr(3));
+  } else if (bytes.size() >= 2 && ((byteAt(0) == 0xFF && byteAt(1) == 0xFE) || (byteAt(0) == 0xFE && byteAt(1) == 0xFF))) {
+    text = utf8FromUtf16(bytes, what, fix);
+  } else {
+    text = std::string(bytes);
   }
-  if (bytes.size() < 2) return std::string(bytes);
+  checkNoControlCharacters(text, what, fix);
+  return text;
+}
+
+namespace {
+
+std::string utf8FromUtf16(std::string_view bytes, std::string_view what, std::string_view fix) {
+  auto byteAt = [&](std::size_t i) { return static_cast<unsigned char>(bytes[i]); };
   const bool le = byteAt(0) == 0xFF && byteAt(1) == 0xFE;
-  const bool be = byteAt(0) == 0xFE && byteAt(1) == 0xFF;
-  if (!le && !be) return std::string(bytes);
   if (bytes.size() % 2 != 0) {
     throw InputError(std::string(what) + ": UTF-16 file has an odd number of bytes (truncated?); " +
                      std::string(fix));
@@ -111,6 +154,8 @@ std::string utf8FromFileBytes(std::string_view bytes, std::string_view what, std
   }
   return out;
 }
+
+}  // namespace
 
 std::string joined(const std::vector<std::string>& items, std::string_view sep) {
   std::string s;

@@ -344,7 +344,7 @@ Glb animateUserGlb(Glb glb, const core::Animation& animation, const std::string&
 std::string formatGlb(const ExportContext& context) {
   const std::string audio = audioUriOf(context);
   if (context.rigGlb) {
-    const std::string bytes = core::readTextFile(*context.rigGlb);
+    const std::string bytes = core::readBinaryFile(*context.rigGlb);
     const std::string source = context.rigGlb->string();
     return serializeGlb(animateUserGlb(parseGlb(bytes, source), context.animation, audio, source));
   }

@@ -1,6 +1,8 @@
 // The shared text helpers the readers use: TSV fields.
 #include "speaku2/core/text.hpp"
 
+#include "speaku2/core/error.hpp"
+
 #include <gtest/gtest.h>
 
 #include <string>
@@ -16,6 +18,35 @@ TEST(SplitTabs, KeepsEmptyFieldsAndSpaces) {
   EXPECT_EQ(splitTabs("\ta\t"), (Fields{"", "a", ""}));
   EXPECT_EQ(splitTabs(""), (Fields{""}));
   EXPECT_EQ(splitTabs("one field"), (Fields{"one field"}));
+}
+
+}  // namespace
+}  // namespace speaku2::core
+
+namespace speaku2::core {
+namespace {
+
+std::string controlMessage(const std::string& bytes) {
+  try {
+    (void)utf8FromFileBytes(bytes, "lines.txt", "save it as UTF-8 text");
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+TEST(Utf8FromFileBytes, ControlCharactersAreRefusedWithLineAndColumn) {
+  // A NUL split "only" into "on ly"; ESC[31m was read as "thirty one".
+  EXPECT_EQ(controlMessage(std::string("On the\non\0ly sense\n", 19)),
+            "lines.txt: line 2, column 3: control character 0x00 (a binary file?); save it as UTF-8 text");
+  EXPECT_NE(controlMessage("\x1b[31mPrinting\n").find("line 1, column 1: control character 0x1B (an escape sequence"),
+            std::string::npos);
+  // UTF-16 without its byte order mark: every other byte is a NUL.
+  EXPECT_NE(controlMessage(std::string("O\0n\0 \0t\0h\0e\0", 12)).find("UTF-16 without a byte order mark"), std::string::npos);
+  // Tabs, CR LF, form feeds are text; so is UTF-8 and UTF-16 with its mark.
+  EXPECT_EQ(utf8FromFileBytes("a\tb\r\nc\f\n", "x", ""), "a\tb\r\nc\f\n");
+  EXPECT_EQ(utf8FromFileBytes(std::string("\xff\xfe" "h\0i\0", 6), "x", ""), "hi");
+  EXPECT_EQ(utf8FromFileBytes("caf\xc3\xa9", "x", ""), "caf\xc3\xa9");
 }
 
 }  // namespace

@@ -80,7 +80,7 @@ TEST_F(WriteFormatsTest, AllFormatsWriteNameDotExtensionWithTheWritersBytes) {
     const auto& f = allFormats()[i];
     EXPECT_EQ(written[i], dir_ / ("LJ001-0002" + f.extension));
     ASSERT_TRUE(fs::is_regular_file(written[i])) << written[i];
-    EXPECT_TRUE(core::readTextFile(written[i]) == f.writer(context)) << f.name;
+    EXPECT_TRUE(core::readBinaryFile(written[i]) == f.writer(context)) << f.name;
   }
 }
 

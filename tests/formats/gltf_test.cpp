@@ -175,7 +175,7 @@ class UserRigTest : public ::testing::Test {
 TEST_F(UserRigTest, AnimationIsAddedToTheRigsMesh) {
   auto context = testing::ljContext();
   context.rigGlb = path_;
-  const Glb before = parseGlb(core::readTextFile(path_), "rig");
+  const Glb before = parseGlb(core::readBinaryFile(path_), "rig");
   const Glb glb = parseGlb(formatGlb(context), "export");
   EXPECT_EQ(glb.json["meshes"], before.json["meshes"]);  // geometry untouched
   ASSERT_EQ(glb.json["animations"].size(), before.json.value("animations", json::array()).size() + 1);

@@ -29,6 +29,9 @@ std::vector<std::string> embeddedDataList(std::string_view prefix);
 /// with one converted). Throws InputError naming `path` if it cannot be opened or read.
 std::string readTextFile(const std::filesystem::path& path);
 
+/// The bytes of a file as they are (a .glb): readTextFile() without the text handling.
+std::string readBinaryFile(const std::filesystem::path& path);
+
 /// Writes `content` to `path` atomically: a temporary file in the same folder, flushed, then
 /// renamed over the target, so an error never leaves a half-written file. Through a symbolic
 /// link the file it points to is replaced; a path that is a device or a pipe (/dev/null,
