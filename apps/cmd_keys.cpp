@@ -101,6 +101,9 @@ void runKeys(const KeysArgs& args) {
   const fs::path outDir(args.outDir);
   std::error_code ec;
   if (!fs::is_directory(outDir, ec)) {
+    if (fs::exists(outDir, ec)) {
+      throw InputError("keys: -o " + args.outDir + " is a file, not a folder; give the folder to write NAME.keys.json and NAME.mel into");
+    }
     throw InputError("keys: output folder " + args.outDir + " does not exist; create it first");
   }
   // A missing chart is bad input (exit 1), like a missing recording or script; not CLI11's

@@ -269,6 +269,13 @@ TargetMap loadTargetMap(const std::filesystem::path& path, const VisemeSchema& s
     }
     const std::string withExt = embeddedPath + ".tsv";
     if (const auto content = embeddedData(withExt)) return parseTargetMap(*content, schema, withExt);
+    std::string names;
+    for (const auto& m : embeddedDataList("maps/")) {
+      std::string n = std::filesystem::path(m).stem().string();
+      names += (names.empty() ? "" : ", ") + n;
+    }
+    throw InputError("map " + path.string() + ": no such file and no built-in map of that name (built-in: " +
+                     names + "); give a map file (docs/rigs.md) or one of those names");
   }
   return parseTargetMap(readTextFile(path), schema, path.string());
 }

@@ -334,6 +334,31 @@ TEST(BadOutput, HistoryThatCannotBeWrittenLeavesNoOutputEither) {
   EXPECT_EQ(test::listDir(out.path()), std::vector<std::string>{".speaku2"});
 }
 
+TEST(BadScript, AWordNoRuleCanSayNamesTheScriptAndLine) {
+  ScratchDir in("cyrillic");
+  test::spit(in / "line.txt", "Printing in\nПривет mir\n");
+  const CliResult r = runCli({"sync", testAudio("LJ001-0002.wav"), "--script", in / "line.txt", "-o",
+                              in / "out", "--aligner", "energy", "-q"});
+  EXPECT_EQ(r.exitCode, kExitInputError) << r.err;
+  EXPECT_NE(r.err.find("sync: " + (in / "line.txt") + " line 2: g2p: no letter-to-sound rule matches"), std::string::npos) << r.err;
+}
+
+TEST(BadOptions, UnknownMapListsTheBuiltInOnesAndAForeignCalibrationIsNamed) {
+  ScratchDir out("map");
+  const CliResult map = runCli({"sync", testAudio("LJ001-0002.wav"), "--script", testAudio("LJ001-0002.txt"), "-o",
+                                out.path().string(), "--map", "bogus", "-q"});
+  EXPECT_EQ(map.exitCode, kExitInputError) << map.err;
+  EXPECT_NE(map.err.find("map bogus: no such file and no built-in map of that name (built-in: "), std::string::npos) << map.err;
+  EXPECT_NE(map.err.find("ten-viseme1"), std::string::npos) << map.err;
+  test::spit(out / "c.tsv", "aligner\tpsychic\nkind\tclass\toffset_ms\tboundaries\ninner\tall\t1\t10\n"
+                            "start_after_pause\tall\t1\t10\nend_before_pause\tall\t1\t10\n");
+  const CliResult cal = runCli({"sync", testAudio("LJ001-0002.wav"), "--script", testAudio("LJ001-0002.txt"), "-o",
+                                out.path().string(), "--calibration", out / "c.tsv", "-q"});
+  EXPECT_EQ(cal.exitCode, kExitInputError) << cal.err;
+  EXPECT_NE(cal.err.find("names the aligner 'psychic', which is none of this program's"), std::string::npos) << cal.err;
+  EXPECT_EQ(test::listDir(out.path()), std::vector<std::string>{"c.tsv"});
+}
+
 TEST(BadScript, MissingScriptFile) {
   ScratchDir out("noscript");
   const CliResult r = runCli({"sync", testAudio("demo.wav"), "--script", "/nonexistent/lines.txt", "-o",

@@ -1,6 +1,7 @@
 // pipeline::Session: phonemizer, aligner and keyframe strategy loaded once, run per recording.
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -163,6 +164,12 @@ struct Session::Impl {
     aligner = align::makeAligner(options.aligner);
     if (options.calibrationPath) {
       calibration = core::loadCalibration(options.calibrationPath->string());
+      const auto known = align::alignerNames();
+      if (std::find(known.begin(), known.end(), calibration->aligner) == known.end()) {
+        throw InputError("sync: --calibration " + options.calibrationPath->string() + " names the aligner '" +
+                         calibration->aligner + "', which is none of this program's (" + core::joined(known, ", ") +
+                         "): the file is damaged or not a Speak U2 calibration; make it again with speaku2 calibrate");
+      }
       if (calibration->aligner != aligner->name()) {
         throw InvalidArgument("sync: --calibration " + options.calibrationPath->string() +
                               " was measured for the " + calibration->aligner +
@@ -233,7 +240,11 @@ AlignOutcome Session::alignWords(const std::filesystem::path& audioPath, const s
   input.sourceName = audioPath.string();
   std::set<std::string> ruleWordsNoted;  // one note per spelling, at its first line
   for (const auto& w : words) {
-    input.pronunciations.push_back(impl_->phonemizer.pronounce(w.text));
+    try {
+      input.pronunciations.push_back(impl_->phonemizer.pronounce(w.text));
+    } catch (const InputError& e) {  // which script, which line: the message is the phonemizer's
+      throw InputError(impl_->options.command + ": " + scriptName + " line " + std::to_string(w.line) + ": " + e.what());
+    }
     if (input.pronunciations.back().source == core::PronunciationSource::Rules &&
         ruleWordsNoted.insert(w.text).second) {
       out.diagnostics.push_back("word '" + w.text + "' (" + scriptName + " line " +
