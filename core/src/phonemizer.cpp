@@ -177,9 +177,23 @@ Phonemizer& Phonemizer::operator=(Phonemizer&&) noexcept = default;
 std::size_t Phonemizer::dictionarySize() const { return impl_->dictionary.size(); }
 std::size_t Phonemizer::lexiconSize() const { return impl_->lexicon.size(); }
 
+namespace {
+/// The longest word pronounce() takes, in bytes of UTF-8.
+constexpr std::size_t kMaxWordBytes = 100;
+}  // namespace
+
 Pronunciation Phonemizer::pronounce(std::string_view word) const {
   std::string key = dictionaryKey(word);
   if (key.empty()) throw InputError("g2p: empty word: nothing to pronounce");
+  // The longest words of the dictionaries have about 30 letters, German compounds about 80; a
+  // "word" of thousands is text without spaces (it took the keyframer minutes to spread).
+  if (key.size() > kMaxWordBytes) {
+    std::size_t cut = std::min<std::size_t>(20, word.size());
+    while (cut > 0 && cut < word.size() && (static_cast<unsigned char>(word[cut]) & 0xC0) == 0x80) --cut;  // whole UTF-8 letters
+    throw InputError("g2p: a word of " + std::to_string(key.size()) + " characters (\"" + std::string(word.substr(0, cut)) +
+                     "...\") is longer than any word (at most " + std::to_string(kMaxWordBytes) +
+                     "); put spaces between the words");
+  }
   Pronunciation result;
   auto fromEntries = [&](const std::vector<std::vector<PhonemeSlot>>& entries) {
     result.slots = entries.front();

@@ -156,6 +156,17 @@ TEST(Phonemizer, DictModeNamesAnUnknownWordAndTheFix) {
   EXPECT_THAT(errorOf([&] { p.pronounce("ev'ry"); }), HasSubstr("\"ev'ry\" is not in"));
 }
 
+TEST(Phonemizer, TextWithoutSpacesIsNotAWord) {
+  // A 100,000-letter "word" took the keyframer seconds per run (quadratic in its phonemes).
+  PhonemizerOptions o;
+  o.mode = G2pMode::Rules;
+  const Phonemizer p(o);
+  EXPECT_NO_THROW(p.pronounce(std::string(100, 'a')));
+  EXPECT_THAT(errorOf([&] { p.pronounce(std::string(101, 'a')); }),
+              HasSubstr("g2p: a word of 101 characters (\"aaaaaaaaaaaaaaaaaaaa...\") is longer than any word"));
+  EXPECT_THAT(errorOf([&] { p.pronounce(std::string(100000, 'b')); }), HasSubstr("put spaces between the words"));
+}
+
 // ---- User lexicon --------------------------------------------------------------------
 
 TEST_P(AutoModeTest, LexiconDoesNotChangeWordsItDoesNotList) {
