@@ -28,7 +28,7 @@ SPEAKU2_COMMAND(80, [](CLI::App& app) {
   auto* sub = app.add_subcommand(
       "eval", "Score aligned word boundaries against labels (NAME.wav + NAME.txt + NAME.words.tsv "
               "[+ NAME.phones.tsv], or a Praat/MFA NAME.TextGrid); prints a Markdown table "
-              "(docs/accuracy.md)");
+              "(docs/accuracy.md); exit code 4 when some files could not be aligned (in the table's failed column)");
   sub->add_option("--data", args->data, "Folder of labelled recordings")->required();
   sub->add_option("--prefix", args->prefixes, "File name prefix of a set (repeat for several sets)");
   sub->add_option("--aligner", args->aligner, speaku2::apps::alignerHelp())->capture_default_str();
@@ -64,5 +64,16 @@ SPEAKU2_COMMAND(80, [](CLI::App& app) {
     const std::string table = pipeline::formatScores(sets, aligner, args->perFile);
     std::cout << table;
     if (!args->out.empty()) core::writeFileAtomically(args->out, table);
+    // Files that could not be aligned are in the table's failed column; a script running eval
+    // learns of them by the exit code, as from batch.
+    std::size_t failed = 0;
+    for (const auto& set : sets) {
+      for (const auto& f : set.files) {
+        if (f.error.empty()) continue;
+        if (!args->quiet) std::cerr << "speaku2: note: " << f.name << " could not be aligned: " << f.error << "\n";
+        ++failed;
+      }
+    }
+    if (failed > 0) apps::requestedExitCode() = apps::kExitPartialFailure;
   });
 });

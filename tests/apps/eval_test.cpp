@@ -540,5 +540,22 @@ TEST(EvalCli, WithoutPhoneLabelsTheVisemeAgreementIsADash) {
   EXPECT_NE(r.out.find("| LJ001-0002 | 4 | 4 |"), std::string::npos) << r.out;
 }
 
+TEST(EvalCli, AFileThatCannotBeAlignedIsNamedAndGivesExitCode4) {
+  // Its script is much longer than its speech: counted in the failed column, and a script
+  // running eval sees it in the exit code (4, as batch's partial failure).
+  ScratchDir dir("eval-failed");
+  for (const char* ext : {".wav", ".txt", ".words.tsv"}) {
+    std::filesystem::copy_file(bundle() / (std::string("LJ001-0002") + ext), dir / (std::string("LJ001-0002") + ext));
+    std::filesystem::copy_file(bundle() / (std::string("LJ001-0001") + ext), dir / (std::string("LJ001-0001") + ext));
+  }
+  test::spit(dir / "LJ001-0002.txt", test::slurp(bundle() / "LJ001-0001.txt"));
+  const auto r = test::runCli({"eval", "--data", dir.path().string(), "--aligner", "energy", "-q"});
+  EXPECT_EQ(r.exitCode, 4) << r.err;
+  EXPECT_NE(r.out.find("| 2 | "), std::string::npos) << r.out;  // both files in the table
+  EXPECT_TRUE(r.err.empty()) << r.err;  // -q: no notes
+  const auto loud = test::runCli({"eval", "--data", dir.path().string(), "--aligner", "energy"});
+  EXPECT_NE(loud.err.find("speaku2: note: LJ001-0002 could not be aligned: "), std::string::npos) << loud.err;
+}
+
 }  // namespace
 }  // namespace speaku2
