@@ -129,6 +129,7 @@ INSTANTIATE_TEST_SUITE_P(
     ::testing::Values(BadLine{"one_column", "good.wav", "expected at least 2 TAB-separated columns"},
                       BadLine{"missing_audio", "gone.wav\tsome words", "audio file"},
                       BadLine{"missing_script", "good.wav\tgone.txt\tother", "script file"},
+                      BadLine{"audio_is_a_folder", ".\tgood.txt\tother", "is a folder, not an audio file"},
                       BadLine{"missing_script_upper_case", "good.wav\tgone.TXT\tother", "gone.TXT not found"},
                       BadLine{"missing_script_no_extension", "good.wav\ttakes/gone\tother", "takes/gone not found"},
                       BadLine{"script_is_a_folder", "good.wav\t.\tother", "is a folder, not a text file"},

@@ -540,6 +540,17 @@ TEST(EvalCli, WithoutPhoneLabelsTheVisemeAgreementIsADash) {
   EXPECT_NE(r.out.find("| LJ001-0002 | 4 | 4 |"), std::string::npos) << r.out;
 }
 
+TEST(EvalCli, AnEmptyLabelFileIsAnErrorNotAFileOfNoWords) {
+  ScratchDir dir("eval-empty");
+  for (const char* ext : {".wav", ".txt"}) {
+    std::filesystem::copy_file(bundle() / (std::string("LJ001-0002") + ext), dir / (std::string("LJ001-0002") + ext));
+  }
+  test::spit(dir / "LJ001-0002.words.tsv", "");
+  const auto r = test::runCli({"eval", "--data", dir.path().string(), "--aligner", "energy", "-q"});
+  EXPECT_EQ(r.exitCode, 1) << r.err;
+  EXPECT_NE(r.err.find("LJ001-0002.words.tsv: no labelled words"), std::string::npos) << r.err;
+}
+
 TEST(EvalCli, AFileThatCannotBeAlignedIsNamedAndGivesExitCode4) {
   // Its script is much longer than its speech: counted in the failed column, and a script
   // running eval sees it in the exit code (4, as batch's partial failure).

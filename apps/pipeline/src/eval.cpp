@@ -263,6 +263,10 @@ AlignedFile alignFile(const Session& session, const std::filesystem::path& wav) 
   namespace fs = std::filesystem;
   if (fs::exists(f.base + ".words.tsv")) {
     f.labels = readLabels(f.base + ".words.tsv");
+    if (f.labels.empty()) {  // it was scored as a file of no words
+      throw InputError("labels: " + f.base + ".words.tsv: no labelled words; label the recording's words "
+                       "(start<TAB>end<TAB>word) or move it out of the folder");
+    }
     if (fs::exists(f.base + ".phones.tsv")) f.phoneLabels = readLabels(f.base + ".phones.tsv");
   } else {
     // A Praat or MFA TextGrid: its word tier, and its phones tier when it has one.

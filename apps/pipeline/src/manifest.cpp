@@ -171,6 +171,8 @@ BatchInputs parseManifest(std::string_view text, const fs::path& manifestPath) {
     }
     if (item.error.empty() && !fs::exists(audio, ec)) {
       item.error = item.origin + ": audio file " + audio.string() + " does not exist";
+    } else if (item.error.empty() && fs::is_directory(audio, ec)) {
+      item.error = item.origin + ": audio " + audio.string() + " is a folder, not an audio file; give the recording's file";
     }
     out.items.push_back(std::move(item));
   }

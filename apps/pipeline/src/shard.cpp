@@ -51,6 +51,15 @@ bool inShard(const BatchItem& item, const Shard& shard) {
 
 std::string inputHash(const BatchItem& item, std::string_view settingsKey) {
   std::uint64_t h = fnv1a64("speaku2-batch-v1");
+  std::error_code ec;
+  if (std::filesystem::is_directory(item.audioPath, ec)) {
+    throw InputError("batch: " + item.audioPath.string() + ": is a folder, not an audio file; give the "
+                     "recording's file in the manifest's audio column");
+  }
+  if (std::filesystem::exists(item.audioPath, ec) && !std::filesystem::is_regular_file(item.audioPath, ec)) {
+    throw InputError("batch: " + item.audioPath.string() +
+                     ": is not a regular file (a pipe or a device); save the recording to a file first");
+  }
   std::ifstream in(item.audioPath, std::ios::binary);
   if (!in) {
     throw InputError("batch: " + item.audioPath.string() + ": cannot open for reading: " +
