@@ -20,8 +20,10 @@ struct State {
 };
 
 State& state() {
-  static State s;  // never destroyed before the signal thread uses it (leaked on purpose)
-  return s;
+  // Leaked on purpose: the signal thread may still use it while static objects are destroyed
+  // at exit.
+  static State* s = new State;
+  return *s;
 }
 
 sigset_t interruptSignals() {
