@@ -115,13 +115,26 @@ void commit(const PendingFile& f) {
   }
 }
 
+using FileView = std::pair<std::filesystem::path, std::string_view>;
+
+void writeSet(const std::vector<FileView>& files);
+
 }  // namespace
 
 void writeFileAtomically(const std::filesystem::path& path, std::string_view content) {
-  writeFilesAtomically({{path, std::string(content)}});
+  writeSet({{path, content}});  // the content is not copied
 }
 
 void writeFilesAtomically(const std::vector<std::pair<std::filesystem::path, std::string>>& files) {
+  std::vector<FileView> views;
+  views.reserve(files.size());
+  for (const auto& [path, content] : files) views.emplace_back(path, content);
+  writeSet(views);
+}
+
+namespace {
+
+void writeSet(const std::vector<FileView>& files) {
   std::vector<PendingFile> pending;
   {
     const WriteInProgress writing;  // an interrupt waits until the set is complete
@@ -154,5 +167,7 @@ void writeFilesAtomically(const std::vector<std::pair<std::filesystem::path, std
     if (f.tmp.empty()) commit(f);
   }
 }
+
+}  // namespace
 
 }  // namespace speaku2::core
