@@ -64,6 +64,9 @@ SPEAKU2_COMMAND(82, [](CLI::App& app) {
     eo.exclude = args->exclude;
     eo.progress = !args->quiet;
     eo.command = "calibrate";
+    if (const std::string note = pipeline::unlabelledNote(eo); !note.empty() && !args->quiet) {
+      std::cerr << "speaku2: note: " << note << "\n";
+    }
     const auto sets = pipeline::evaluate(session, eo);
     const core::Calibration c = pipeline::measureCalibration(sets, session.alignerName());
     std::size_t files = 0;

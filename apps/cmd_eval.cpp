@@ -57,6 +57,9 @@ SPEAKU2_COMMAND(80, [](CLI::App& app) {
     eo.progress = !args->quiet;
     eo.exclude = args->exclude;
     eo.calibrationFolds = args->calibrationFolds;
+    if (const std::string note = pipeline::unlabelledNote(eo); !note.empty() && !args->quiet) {
+      std::cerr << "speaku2: note: " << note << "\n";
+    }
     const auto sets = pipeline::evaluate(session, eo);
     // A calibrated run says so in the aligner column: its rows are not the aligner's own.
     const std::string aligner =

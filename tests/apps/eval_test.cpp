@@ -568,5 +568,39 @@ TEST(EvalCli, AFileThatCannotBeAlignedIsNamedAndGivesExitCode4) {
   EXPECT_NE(loud.err.find("speaku2: note: LJ001-0002 could not be aligned: "), std::string::npos) << loud.err;
 }
 
+TEST(EvalCli, RecordingsWithoutAScriptOrLabelsAreNamedInANote) {
+  // A folder of a user's own recordings, some not labelled yet: eval and calibrate score the
+  // labelled ones and say which they left out, and why, instead of leaving them out silently.
+  ScratchDir dir("eval-unlabelled");
+  for (const char* ext : {".wav", ".txt", ".words.tsv"}) {
+    std::filesystem::copy_file(bundle() / (std::string("LJ001-0002") + ext), dir / (std::string("LJ001-0002") + ext));
+  }
+  std::filesystem::copy_file(bundle() / "LJ001-0001.wav", dir / "LJ001-0001.wav");  // no script
+  std::filesystem::copy_file(bundle() / "LJ001-0003.wav", dir / "LJ001-0003.wav");  // no labels
+  std::filesystem::copy_file(bundle() / "LJ001-0003.txt", dir / "LJ001-0003.txt");
+  const auto r = test::runCli({"eval", "--data", dir.path().string(), "--aligner", "energy"});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_NE(r.out.find("| 1 | 4 | "), std::string::npos) << r.out;  // only the labelled file
+  EXPECT_NE(r.err.find("speaku2: note: eval: 2 recordings in " + dir.path().string() +
+                       " left out, without a script or labels: LJ001-0001.wav (no LJ001-0001.txt), "
+                       "LJ001-0003.wav (no LJ001-0003.words.tsv or LJ001-0003.TextGrid)"),
+            std::string::npos)
+      << r.err;
+  // A prefix narrows the note to the files it would have scored.
+  const auto one = test::runCli({"eval", "--data", dir.path().string(), "--prefix", "LJ001-0002", "--aligner", "energy"});
+  ASSERT_EQ(one.exitCode, 0) << one.err;
+  EXPECT_EQ(one.err.find("left out"), std::string::npos) << one.err;
+  const auto quiet = test::runCli({"eval", "--data", dir.path().string(), "--aligner", "energy", "-q"});
+  EXPECT_TRUE(quiet.err.empty()) << quiet.err;
+  // Nothing labelled at all: the error, with the note before it saying what is missing.
+  std::filesystem::remove(dir / "LJ001-0002.words.tsv");
+  const auto none = test::runCli({"calibrate", "--data", dir.path().string(), "--aligner", "energy", "-o",
+                                  dir / "c.tsv"});
+  EXPECT_EQ(none.exitCode, 1) << none.err;
+  EXPECT_NE(none.err.find("calibrate: 3 recordings in "), std::string::npos) << none.err;
+  EXPECT_NE(none.err.find("LJ001-0002.wav (no LJ001-0002.words.tsv or LJ001-0002.TextGrid)"), std::string::npos) << none.err;
+  EXPECT_NE(none.err.find("no labelled recordings"), std::string::npos) << none.err;
+}
+
 }  // namespace
 }  // namespace speaku2

@@ -418,6 +418,49 @@ SetScore crossCalibrated(const SetScore& plain, const std::vector<AlignedFile>& 
 
 }  // namespace
 
+namespace {
+/// What keeps the recording `audio` out of a labelled set: "no NAME.txt", "no NAME.words.tsv
+/// or NAME.TextGrid", or "" when it has both.
+std::string missingLabelFile(const std::filesystem::path& audio) {
+  namespace fs = std::filesystem;
+  const std::string base = (audio.parent_path() / audio.stem()).string();
+  const std::string stem = audio.stem().string();
+  std::error_code ec;
+  if (!fs::exists(base + ".txt", ec)) return "no " + stem + ".txt";
+  if (!fs::exists(base + ".words.tsv", ec) && !fs::exists(base + ".TextGrid", ec)) {
+    return "no " + stem + ".words.tsv or " + stem + ".TextGrid";
+  }
+  return {};
+}
+}  // namespace
+
+std::string unlabelledNote(const EvalOptions& options) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!fs::is_directory(options.dataDir, ec)) return {};
+  std::vector<std::string> left;
+  for (const auto& e : fs::directory_iterator(options.dataDir, ec)) {
+    const auto& p = e.path();
+    if (!isAudioExtension(p)) continue;
+    const std::string name = p.stem().string();
+    if (!options.prefixes.empty() &&
+        std::none_of(options.prefixes.begin(), options.prefixes.end(),
+                     [&](const std::string& prefix) { return name.rfind(prefix, 0) == 0; })) {
+      continue;
+    }
+    if (std::string why = missingLabelFile(p); !why.empty()) left.push_back(p.filename().string() + " (" + why + ")");
+  }
+  if (left.empty()) return {};
+  std::sort(left.begin(), left.end());
+  constexpr std::size_t kNamed = 5;
+  std::string note = options.command + ": " + std::to_string(left.size()) +
+                     (left.size() == 1 ? " recording" : " recordings") + " in " + options.dataDir.string() +
+                     " left out, without a script or labels: ";
+  for (std::size_t i = 0; i < std::min(left.size(), kNamed); ++i) note += (i ? ", " : "") + left[i];
+  if (left.size() > kNamed) note += ", and " + std::to_string(left.size() - kNamed) + " more";
+  return note;
+}
+
 std::vector<SetScore> evaluate(const Session& session, const EvalOptions& options) {
   namespace fs = std::filesystem;
   std::error_code ec;
@@ -437,11 +480,7 @@ std::vector<SetScore> evaluate(const Session& session, const EvalOptions& option
   for (const auto& e : fs::directory_iterator(options.dataDir)) {
     const auto& p = e.path();
     if (!isAudioExtension(p)) continue;
-    const fs::path base = p.parent_path() / p.stem();
-    if (!fs::exists(base.string() + ".txt") ||
-        (!fs::exists(base.string() + ".words.tsv") && !fs::exists(base.string() + ".TextGrid"))) {
-      continue;
-    }
+    if (!missingLabelFile(p).empty()) continue;  // unlabelledNote() names it
     if (std::find(options.exclude.begin(), options.exclude.end(), p.stem().string()) !=
         options.exclude.end()) {
       excluded.push_back(p.stem().string());

@@ -102,6 +102,12 @@ struct EvalOptions {
 /// A session with SyncOptions::calibrationPath scores its calibrated alignments.
 std::vector<SetScore> evaluate(const Session& session, const EvalOptions& options);
 
+/// A note naming the recordings of options.dataDir (those whose names start with one of
+/// options.prefixes, or all) that evaluate() leaves out because NAME.txt or the labels are
+/// missing, e.g. "eval: 2 recordings in data left out, without a script or labels: a.wav (no
+/// a.txt), b.wav (no b.words.tsv or b.TextGrid)"; "" when there is none.
+std::string unlabelledNote(const EvalOptions& options);
+
 /// Whether a file of this name is one evaluate() and calibrate read in a data folder: a
 /// recording (isAudioExtension), NAME.txt, NAME.words.tsv, NAME.phones.tsv or NAME.TextGrid.
 bool isLabelSetFile(const std::filesystem::path& p);
