@@ -64,7 +64,7 @@ std::string formatFps(double fps) {
 /// overlap, as sync --corrections does (same tolerance, same wording): the engine shares a
 /// word's frames among its phonemes, so an overlap would silently cut the earlier word's.
 core::TimingChart readChart(const KeysArgs& args) {
-  const std::string text = core::readTextFile(args.chart);
+  const std::string text = core::readTextFile(args.chart, "timing", "save the chart as UTF-8");
   const core::ChartFormat format = args.chartFormat == "auto"     ? core::detectChartFormat(args.chart, text)
                                    : args.chartFormat == "thesis" ? core::ChartFormat::Thesis
                                    : args.chartFormat == "tsv"    ? core::ChartFormat::Tsv

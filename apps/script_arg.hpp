@@ -6,6 +6,7 @@
 
 #include "speaku2/core/data.hpp"
 #include "speaku2/core/error.hpp"
+#include "speaku2/core/script.hpp"
 #include "speaku2/pipeline/script_source.hpp"
 
 namespace speaku2::apps {
@@ -26,7 +27,7 @@ inline std::pair<std::string, std::string> resolveScript(const ScriptArg& a) {
   }
   const auto source = pipeline::resolveScriptValue(a.script, {}, "use --script-text for the words themselves");
   if (!source.error.empty()) throw InputError(source.error);
-  if (source.isFile) return {core::readTextFile(source.path), source.path.string()};
+  if (source.isFile) return {core::readScriptFile(source.path), source.path.string()};
   return {a.script, "--script"};
 }
 

@@ -36,6 +36,10 @@ std::string readTextFile(const std::filesystem::path& path) {
   return utf8FromFileBytes(readBinaryFile(path), path.string(), "save it as UTF-8 text");
 }
 
+std::string readTextFile(const std::filesystem::path& path, std::string_view kind, std::string_view fix) {
+  return utf8FromFileBytes(readBinaryFile(path), std::string(kind) + ": " + path.string(), fix);
+}
+
 std::string readBinaryFile(const std::filesystem::path& path) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) {

@@ -378,4 +378,8 @@ std::vector<ScriptWord> tokenizeScript(std::string_view text, std::string_view s
   return Tokenizer().run(normalise(utf8, sourceName));
 }
 
+std::string readScriptFile(const std::filesystem::path& path) {
+  return readTextFile(path, "script", "save the script as UTF-8 text");
+}
+
 }  // namespace speaku2::core

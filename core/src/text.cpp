@@ -5,6 +5,7 @@
 #include <cstdio>
 
 #include "speaku2/core/error.hpp"
+#include "text_lines.hpp"
 
 namespace speaku2::core {
 namespace {
@@ -105,6 +106,19 @@ void checkNoControlCharacters(std::string_view text, std::string_view what, std:
   }
 }
 
+/// The file must be UTF-8: a lexicon saved as Latin-1 ("caf\xE9") read without complaint
+/// never matched the script's "café", so the user's pronunciation was silently not used.
+void checkUtf8(std::string_view text, std::string_view what, std::string_view fix) {
+  const auto bad = detail::firstInvalidUtf8(text);
+  if (!bad) return;
+  const std::size_t lineStart = *bad == 0 ? std::string_view::npos : text.rfind('\n', *bad - 1);
+  const std::size_t byte = lineStart == std::string_view::npos ? *bad + 1 : *bad - lineStart;
+  char hex[8];
+  std::snprintf(hex, sizeof hex, "0x%02X", static_cast<unsigned char>(text[*bad]));
+  throw InputError(std::string(what) + ": line " + std::to_string(detail::lineOfOffset(text, *bad)) + ", byte " +
+                   std::to_string(byte) + ": invalid UTF-8 byte " + hex + "; " + std::string(fix));
+}
+
 std::string utf8FromUtf16(std::string_view bytes, std::string_view what, std::string_view fix);
 
 }  // namespace
@@ -120,6 +134,7 @@ std::string utf8FromFileBytes(std::string_view bytes, std::string_view what, std
     text = std::string(bytes);
   }
   checkNoControlCharacters(text, what, fix);
+  checkUtf8(text, what, fix);
   return text;
 }
 

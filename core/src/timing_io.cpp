@@ -370,7 +370,7 @@ TimingChart parseChart(std::string_view text, ChartFormat format, double fps,
 }
 
 TimingChart readChart(const std::filesystem::path& path, double fps) {
-  const std::string text = readTextFile(path);
+  const std::string text = readTextFile(path, "timing", "save the chart as UTF-8");
   return parseChart(text, detectChartFormat(path, text), fps, path.string());
 }
 

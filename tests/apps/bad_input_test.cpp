@@ -434,6 +434,19 @@ TEST(BadScript, NotUtf8) {
   EXPECT_TRUE(test::listDir(out.path()).empty());
 }
 
+TEST(BadChart, FileThatIsNotUtf8IsNamedAsAChart) {
+  // keys and sync --corrections read chart files; a Latin-1 one is named with its line and byte.
+  ScratchDir in("latin1-chart");
+  ScratchDir out("latin1-chart-out");
+  test::spit(in / "take1.chart", "hi\\1\\4\ncaf\xe9\\5\\9\n");
+  const CliResult r = runCli({"keys", in / "take1.chart", "-o", out.path().string()});
+  EXPECT_EQ(r.exitCode, kExitInputError);
+  EXPECT_NE(r.err.find("timing: " + (in / "take1.chart") + ": line 2, byte 4: invalid UTF-8 byte 0xE9; save the chart as UTF-8"),
+            std::string::npos)
+      << r.err;
+  EXPECT_TRUE(test::listDir(out.path()).empty());
+}
+
 TEST(BadScript, Utf16WithByteOrderMarkIsRead) {
   // Windows Notepad's "Unicode" encoding: UTF-16 LE after the byte order mark FF FE.
   ScratchDir in("utf16");

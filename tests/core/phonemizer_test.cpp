@@ -226,6 +226,16 @@ INSTANTIATE_TEST_SUITE_P(
                          "line 3: word \"lonely\" has no phonemes"},
         LexiconErrorCase{"lowercase.txt", "bob b aa b\n", "line 1: unknown phoneme \"aa\""}));
 
+TEST(Phonemizer, LexiconThatIsNotUtf8IsRefused) {
+  const fs::path path = writeTemp("latin1.txt", "bob B AA B\ncaf\xe9 K AE F EY\n");
+  PhonemizerOptions o;
+  o.lexiconPath = path;
+  o.dictionaryPath.clear();
+  EXPECT_THAT(errorOf([&] { Phonemizer p(o); }),
+              HasSubstr(path.string() + ": line 2, byte 4: invalid UTF-8 byte 0xE9; save it as UTF-8 text"));
+  fs::remove(path);
+}
+
 TEST(Phonemizer, MissingDictionaryFileIsNamed) {
   PhonemizerOptions o;
   o.dictionaryPath = "/nonexistent/cmudict.dict";

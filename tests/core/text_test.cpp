@@ -49,5 +49,17 @@ TEST(Utf8FromFileBytes, ControlCharactersAreRefusedWithLineAndColumn) {
   EXPECT_EQ(utf8FromFileBytes("caf\xc3\xa9", "x", ""), "caf\xc3\xa9");
 }
 
+TEST(Utf8FromFileBytes, BytesThatAreNotUtf8AreRefusedWithLineAndByte) {
+  // A lexicon saved as Latin-1: its "caf\xE9" never matched the script's "café", and the
+  // user's pronunciation was silently not used.
+  EXPECT_EQ(controlMessage("bob B AA B\ncaf\xe9 K AE F EY\n"),
+            "lines.txt: line 2, byte 4: invalid UTF-8 byte 0xE9; save it as UTF-8 text");
+  EXPECT_NE(controlMessage("\xc3").find("line 1, byte 1: invalid UTF-8 byte 0xC3"), std::string::npos);  // cut short
+  EXPECT_NE(controlMessage("a\xc0\xaf" "b").find("byte 2: invalid UTF-8 byte 0xC0"), std::string::npos);   // overlong
+  EXPECT_NE(controlMessage("\xed\xa0\x80").find("invalid UTF-8 byte 0xED"), std::string::npos);       // surrogate
+  EXPECT_NE(controlMessage("\xf4\x90\x80\x80").find("invalid UTF-8 byte 0xF4"), std::string::npos);  // past U+10FFFF
+  EXPECT_EQ(utf8FromFileBytes("\xe2\x80\x99 \xf0\x9f\x98\x80", "x", ""), "\xe2\x80\x99 \xf0\x9f\x98\x80");
+}
+
 }  // namespace
 }  // namespace speaku2::core

@@ -12,6 +12,7 @@
 #include "speaku2/audio/signal.hpp"
 #include "speaku2/core/data.hpp"
 #include "speaku2/core/error.hpp"
+#include "speaku2/core/script.hpp"
 #include "speaku2/pipeline/batch.hpp"
 
 namespace speaku2::pipeline {
@@ -193,7 +194,7 @@ BatchRecord processItem(const BatchItem& item, const BatchOptions& options, Work
       req.scriptText = *item.inlineScript;
       req.scriptName = item.origin;
     } else {
-      req.scriptText = core::readTextFile(*item.scriptPath);
+      req.scriptText = core::readScriptFile(*item.scriptPath);
       req.scriptName = item.scriptPath->string();
     }
     const fs::path rel(item.name);

@@ -187,7 +187,7 @@ double correctionToleranceSec(std::string_view formatName, double fps) {
 }
 
 core::TimingChart readCorrections(const fs::path& path, double fps, std::string* formatName) {
-  const std::string content = core::readTextFile(path);
+  const std::string content = core::readTextFile(path, "timing", "save the chart as UTF-8");
   const std::string name = path.string();
   core::TimingChart chart;
   std::string format;

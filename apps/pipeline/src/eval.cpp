@@ -280,7 +280,7 @@ AlignedFile alignFile(const Session& session, const std::filesystem::path& wav) 
   }
   try {
     const auto t0 = std::chrono::steady_clock::now();
-    f.scriptText = core::readTextFile(f.base + ".txt");
+    f.scriptText = core::readScriptFile(f.base + ".txt");
     f.outcome = session.align(wav, f.scriptText, f.base + ".txt");
     f.alignSec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   } catch (const Error& e) {

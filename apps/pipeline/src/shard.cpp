@@ -11,6 +11,7 @@
 
 #include "speaku2/core/data.hpp"
 #include "speaku2/core/error.hpp"
+#include "speaku2/core/script.hpp"
 #include "speaku2/core/text.hpp"
 #include "speaku2/pipeline/batch.hpp"
 
@@ -72,7 +73,7 @@ std::string inputHash(const BatchItem& item, std::string_view settingsKey) {
   }
   if (in.bad()) throw InputError("batch: " + item.audioPath.string() + ": read error");
   const std::string script = item.inlineScript ? *item.inlineScript
-                                               : core::readTextFile(item.scriptPath.value_or(""));
+                                               : core::readScriptFile(item.scriptPath.value_or(""));
   // Separators keep "ab"+"c" and "a"+"bc" apart.
   h = fnv1a64("\x1fscript\x1f", h);
   h = fnv1a64(script, h);

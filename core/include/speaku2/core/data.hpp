@@ -26,8 +26,14 @@ std::optional<std::string_view> embeddedData(std::string_view relativePath);
 std::vector<std::string> embeddedDataList(std::string_view prefix);
 
 /// Reads a whole text file as UTF-8 (utf8FromFileBytes: a UTF-8 byte order mark dropped, UTF-16
-/// with one converted). Throws InputError naming `path` if it cannot be opened or read.
+/// with one converted). Throws InputError naming `path` if it cannot be opened or read, and
+/// "PATH: line L, byte B: invalid UTF-8 byte 0xE9; save it as UTF-8 text" (or a control
+/// character) for text that is not UTF-8.
 std::string readTextFile(const std::filesystem::path& path);
+
+/// readTextFile() with its text errors named as a kind of file's: "KIND: PATH: line L, byte
+/// B: ...; FIX" (e.g. "script", "save the script as UTF-8 text").
+std::string readTextFile(const std::filesystem::path& path, std::string_view kind, std::string_view fix);
 
 /// The bytes of a file as they are (a .glb): readTextFile() without the text handling.
 std::string readBinaryFile(const std::filesystem::path& path);

@@ -4,6 +4,7 @@
 // (Owner: core g2p work. Shared with the aligners; extend, do not break.)
 
 #include <cstddef>
+#include <filesystem>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -26,5 +27,9 @@ struct ScriptWord {
 /// is neither (naming line and byte) and for UTF-16 with an odd number of bytes.
 /// Returns an empty vector for a script with no words (callers decide if that is an error).
 std::vector<ScriptWord> tokenizeScript(std::string_view text, std::string_view sourceName = "script");
+
+/// A script file's text, as readTextFile() reads it, with its errors named as a script's
+/// ("script: PATH: line 1, byte 6: invalid UTF-8 byte 0xE9; save the script as UTF-8 text").
+std::string readScriptFile(const std::filesystem::path& path);
 
 }  // namespace speaku2::core

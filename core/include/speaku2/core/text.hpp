@@ -23,11 +23,12 @@ std::string tsvCell(std::string s);
 /// A text file's bytes as UTF-8. A UTF-8 byte order mark is dropped; UTF-16 little or big
 /// endian with its byte order mark (FF FE or FE FF: what Windows Notepad saves as "Unicode",
 /// what Praat writes for non-ASCII labels) is converted, an unpaired surrogate becoming U+FFFD;
-/// any other bytes are returned as they are (whether they are UTF-8 is the reader's check).
-/// Throws InputError "<what>: UTF-16 file has an odd number of bytes (truncated?); <fix>", and
+/// any other bytes must be UTF-8 and are returned as they are.
+/// Throws InputError "<what>: UTF-16 file has an odd number of bytes (truncated?); <fix>",
 /// "<what>: line L, column C: control character 0x1B ...; <fix>" for a control character other
 /// than tab, CR, LF, form feed and vertical tab (a NUL, an escape sequence, a binary file,
-/// UTF-16 without a byte order mark).
+/// UTF-16 without a byte order mark), and "<what>: line L, byte B: invalid UTF-8 byte 0xE9;
+/// <fix>" (a Latin-1 or Windows-1252 file, overlong forms, surrogates).
 std::string utf8FromFileBytes(std::string_view bytes, std::string_view what, std::string_view fix);
 
 /// The fields of one TSV line, split at every TAB ("a\t\tb" -> {"a", "", "b"}; "" -> {""}).
