@@ -264,7 +264,7 @@ const NrlRules& NrlRules::builtin() {
   return kRules;
 }
 
-std::vector<NrlStep> NrlRules::apply(std::string_view word) const {
+std::vector<NrlStep> NrlRules::apply(std::string_view word, const std::vector<std::size_t>& barriers) const {
   std::string padded = " ";
   for (const char c : word) {
     padded.push_back(static_cast<char>(std::toupper(static_cast<unsigned char>(c))));
@@ -278,23 +278,32 @@ std::vector<NrlStep> NrlRules::apply(std::string_view word) const {
     const std::size_t groupIndex = (c >= 'A' && c <= 'Z') ? static_cast<std::size_t>(c - 'A' + 1) : 0;
     const NrlRule* found = nullptr;
     long remainder = index;
-    for (const std::size_t ri : groups_[groupIndex]) {
-      const NrlRule& rule = rules_[ri];
-      long r = index;
-      bool ok = true;
-      for (const char m : rule.match) {
-        if (text.at(r) != m) {
-          ok = false;
-          break;
+    // Whether a step over the word's letters [index - 1, r - 1) covers both sides of a barrier.
+    const auto straddles = [&](long r) {
+      const auto b = std::upper_bound(barriers.begin(), barriers.end(), static_cast<std::size_t>(index - 1));
+      return b != barriers.end() && static_cast<long>(*b) < std::min(r, text.size() - 1) - 1;
+    };
+    for (const bool keepBarriers : {true, false}) {
+      for (const std::size_t ri : groups_[groupIndex]) {
+        const NrlRule& rule = rules_[ri];
+        long r = index;
+        bool ok = true;
+        for (const char m : rule.match) {
+          if (text.at(r) != m) {
+            ok = false;
+            break;
+          }
+          ++r;
         }
-        ++r;
+        if (!ok) continue;
+        if (keepBarriers && straddles(r)) continue;
+        if (!leftMatch(rule.left, text, index - 1)) continue;
+        if (!rightMatch(rule.right, text, r)) continue;
+        found = &rule;
+        remainder = r;
+        break;
       }
-      if (!ok) continue;
-      if (!leftMatch(rule.left, text, index - 1)) continue;
-      if (!rightMatch(rule.right, text, r)) continue;
-      found = &rule;
-      remainder = r;
-      break;
+      if (found || barriers.empty()) break;
     }
     if (!found) {
       // Name the whole character (a UTF-8 letter is several bytes) and count characters.

@@ -105,7 +105,9 @@ struct Phonemizer::Impl {
 
   /// The NRL rules with the apostrophe trick (thesis §5.4): a letter-replacing apostrophe
   /// becomes a hold slot where it stood, and the letters around it are translated as if it
-  /// were not there ("ev'ry" -> EV|RY -> EH v ' r IY), so it does not break the contexts.
+  /// were not there ("ev'ry" -> EV|RY -> EH v ' r IY), so it does not break the contexts; but
+  /// no rule may take letters from both sides of it, so that "fa'ily" is not the "ai" of
+  /// "faily" and the hold stays where it was typed.
   std::vector<PhonemeSlot> byRules(const std::string& key) const {
     const auto steps = rules->apply(key);
     std::vector<std::size_t> holdsAt;  // positions in the stripped word
@@ -137,7 +139,7 @@ struct Phonemizer::Impl {
     std::vector<PhonemeSlot> out;
     std::size_t h = 0;
     {
-      for (const auto& step : rules->apply(stripped)) {
+      for (const auto& step : rules->apply(stripped, holdsAt)) {
         while (h < holdsAt.size() && holdsAt[h] <= step.begin) {
           out.push_back(PhonemeSlot{Phoneme::AX, true});
           ++h;

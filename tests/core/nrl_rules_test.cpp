@@ -1,4 +1,5 @@
 // The NRL letter-to-sound rule engine (thesis §4.3.1; Wasser's english.c).
+#include <algorithm>
 #include "speaku2/core/nrl_rules.hpp"
 
 #include <gmock/gmock.h>
@@ -84,6 +85,20 @@ TEST(NrlRules, StepsRecordWhichLettersEachRuleConsumed) {
   const auto in = NrlRules::builtin().apply("IN");
   ASSERT_EQ(in.size(), 1u);  // one rule consumed both letters
   EXPECT_EQ(in[0].end, 2u);
+}
+
+TEST(NrlRules, NoStepStraddlesABarrier) {
+  // "faily" reads "ai" as one vowel; with a barrier after "fa" (the apostrophe of fa'ily) the
+  // a and the i are translated apart, each still seeing the other as its context.
+  const auto& rules = NrlRules::builtin();
+  const auto plain = rules.apply("faily");
+  EXPECT_TRUE(std::any_of(plain.begin(), plain.end(), [](const NrlStep& s) { return s.begin < 2 && s.end > 2; }));
+  const auto split = rules.apply("faily", {2});
+  for (const auto& s : split) EXPECT_FALSE(s.begin < 2 && s.end > 2) << s.begin << "-" << s.end;
+  // A whole-word rule ("THIS") cannot span it either; a barrier at a word's edge changes nothing.
+  for (const auto& s : rules.apply("this", {2})) EXPECT_FALSE(s.begin < 2 && s.end > 2);
+  EXPECT_EQ(rules.apply("hello", {0}).size(), rules.apply("hello").size());
+  EXPECT_EQ(rules.apply("hello", {5}).size(), rules.apply("hello").size());
 }
 
 TEST(NrlRules, NoMatchingRuleNamesTheCharacterAndWord) {

@@ -119,7 +119,8 @@ INSTANTIATE_TEST_SUITE_P(
         PronounceCase{"fish's", "f IH SH IH z", "dict", "listed possessive after a sibilant"},
         PronounceCase{"hobbits'", "h AO b IH t s", "dict", "plural possessive: the plural"},
         PronounceCase{"ev'ry", "EH v ' r IY", "rules", "not in CMUdict: the apostrophe trick"},
-        PronounceCase{"fa'ily", "f EY ' l IY", "rules", "the thesis demo's fa'ily (§5.5)"},
+        PronounceCase{"fa'ily", "f AE ' AY l IY", "rules", "the thesis demo's fa'ily (§5.5): not the 'ai' of faily"},
+        PronounceCase{"Da'ie'a", "d AE ' IY EH ' AX", "rules", "the demo's Da'ie'a: each hold where it was typed"},
         PronounceCase{"zorblax", "z AO r b l AE k s", "rules", "unknown word: letter rules"}));
 
 TEST(Phonemizer, DictionaryVariantsAreKept) {

@@ -53,7 +53,11 @@ class NrlRules {
   /// upper-cased and padded with a blank on each side as in english.c; the steps for the
   /// padding blanks are not returned. Throws InputError naming the word and the character when
   /// no rule of its group matches (e.g. a digit or a non-ASCII letter).
-  std::vector<NrlStep> apply(std::string_view word) const;
+  /// `barriers` (sorted positions in `word`) are places no step may straddle: a rule whose
+  /// MATCH would cover letters on both sides of one is passed over (its contexts may still
+  /// look across), unless no other rule of the group matches there. The apostrophe trick
+  /// uses them, so that "fa'ily" does not become the digraph of "faily".
+  std::vector<NrlStep> apply(std::string_view word, const std::vector<std::size_t>& barriers = {}) const;
 
   /// The phonemes of apply(word) concatenated (pauses dropped).
   std::vector<Phoneme> translate(std::string_view word) const;
