@@ -19,7 +19,15 @@ const std::vector<std::string>& knownEmotions() {
 }
 
 int secondsToFrame(double seconds, double fps) {
-  return static_cast<int>(std::lround(seconds * fps));
+  // A half frame stays a half frame however it came: a thesis chart's 14.5 read as 14.5 / 25 s
+  // multiplies back to 14.4999..., and times are kept to the microsecond (half of one is
+  // 0.5e-6 * fps frames off). Within that of a half, round it away from zero as the half it is.
+  const double x = seconds * fps;
+  const double below = std::floor(x);
+  if (std::abs(x - below - 0.5) <= 0.5e-6 * fps + 1e-9) {
+    return static_cast<int>(x >= 0 ? below + 1 : below);
+  }
+  return static_cast<int>(std::lround(x));
 }
 
 double frameToSeconds(double frame, double fps) { return frame / fps; }

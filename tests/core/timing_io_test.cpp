@@ -31,6 +31,20 @@ TEST_P(FrameConversion, RoundTripsEveryWholeFrame) {
   EXPECT_EQ(secondsToFrame((100.6) / fps, fps), 101);
 }
 
+TEST_P(FrameConversion, HalfFramesRoundAwayFromZeroHoweverTheirSecondsWereRounded) {
+  // A thesis chart's 14.5 at 25 fps is 0.58 s, which multiplies back to 14.4999...: it was
+  // keyed at 14 while 10.5 went to 11. Charts keep times to the microsecond, too.
+  const double fps = GetParam();
+  for (int frame = 0; frame < 20000; frame += 7) {
+    const double half = frame + 0.5;
+    EXPECT_EQ(secondsToFrame(frameToSeconds(half, fps), fps), frame + 1) << half << " at " << fps << " fps";
+    const double us = std::round(frameToSeconds(half, fps) * 1e6) / 1e6;
+    EXPECT_EQ(secondsToFrame(us, fps), frame + 1) << half << " at " << fps << " fps, to the microsecond";
+  }
+  // Only halves: a time 2 microseconds before one still rounds down.
+  EXPECT_EQ(secondsToFrame(frameToSeconds(14.5, fps) - 2e-6, fps), 14);
+}
+
 INSTANTIATE_TEST_SUITE_P(Rates, FrameConversion,
                          ::testing::Values(24.0, 25.0, 29.97, 30.0, 48.0, 50.0, 60.0),
                          [](const auto& paramInfo) {

@@ -93,7 +93,9 @@ inline constexpr double kMaxFps = 1000.0;
 inline constexpr double kMaxChartSec = 24.0 * 3600.0;
 
 /// Seconds -> frame number at `fps` (frame 0 starts at 0 s), rounded to the nearest frame
-/// (halves away from zero): frame = round(seconds * fps). Precondition: fps > 0.
+/// (halves away from zero): frame = round(seconds * fps). A time within half a microsecond
+/// (the precision of every timing file) of a half frame is that half frame, so a thesis
+/// chart's 14.5 at 25 fps is frame 15 however its seconds were rounded. Precondition: fps > 0.
 int secondsToFrame(double seconds, double fps);
 /// Frame number -> seconds at `fps`: seconds = frame / fps. Precondition: fps > 0.
 double frameToSeconds(double frame, double fps);
