@@ -117,12 +117,39 @@ class ClassicStrategy final : public KeyframeStrategy {
     std::optional<int> lastViseme;   // viseme of the previous word's last slot
     for (std::size_t i = 0; i < chart.words.size(); ++i) {
       const TimedWord& word = chart.words[i];
-      const int s = secondsToFrame(word.startSec, options.fps);
+      int s = secondsToFrame(word.startSec, options.fps);
       int e = secondsToFrame(word.endSec, options.fps);
-      const bool touchesPrevious = last && *last >= s;
+      const int typedS = s, typedE = e;
       const auto report = [&](const std::string& what) {
-        anim.diagnostics.push_back({static_cast<int>(i), wordLabel(i, word, s, e) + ": " + what});
+        anim.diagnostics.push_back({static_cast<int>(i), wordLabel(i, word, typedS, typedE) + ": " + what});
       };
+      // The next word that will be keyed starts where this one must end: words a chart accepts
+      // as touching (within its tolerance) can overlap by a frame once rounded, and the later
+      // word's first key would silently take this one's last phoneme.
+      std::optional<int> nextStart;
+      for (std::size_t j = i + 1; j < chart.words.size() && !nextStart; ++j) {
+        if (!pronunciations[j].slots.empty()) nextStart = secondsToFrame(chart.words[j].startSec, options.fps);
+      }
+      if (nextStart && *nextStart > s && *nextStart < e) e = *nextStart;
+      if (e <= s) {
+        // Shorter than one frame: it gets one, its own when the next word leaves it free, else
+        // the one before, when no earlier word has a key there.
+        const auto prevKey = timeline.lastBefore(s);
+        const std::string fpsText = detail::formatDecimal(options.fps, 0);
+        if (!nextStart || *nextStart > s) {
+          report("shorter than one frame at " + fpsText + " fps; keyed as one frame");
+        } else if (s > 0 && (!prevKey || *prevKey < s - 1)) {
+          --s;
+          report("shorter than one frame at " + fpsText + " fps; keyed as one frame, at frame " + std::to_string(s) +
+                 " before the next word");
+        } else {
+          report("shorter than one frame at " + fpsText +
+                 " fps, with no frame left between the words around it; not keyed (give it a frame of its own)");
+          continue;
+        }
+        e = s + 1;
+      }
+      const bool touchesPrevious = last && *last >= s;
 
       std::vector<Slot> slots;
       for (const PhonemeSlot& ps : pronunciations[i].slots) {
@@ -140,11 +167,6 @@ class ClassicStrategy final : public KeyframeStrategy {
       if (slots.empty()) {
         report("no phonemes; word not keyed");
         continue;
-      }
-      if (e <= s) {
-        report("shorter than one frame at " + detail::formatDecimal(options.fps, 0) +
-               " fps; keyed as one frame");
-        e = s + 1;
       }
       const int duration = e - s;  // the thesis' `durata`
       if (static_cast<std::size_t>(duration) < slots.size()) {

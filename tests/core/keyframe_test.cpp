@@ -142,10 +142,10 @@ const GoldenCase kGoldenCases[] = {
     // me 0-6: D 6, n 2 -> parity 3; forcing -3 clamps to 0 = s: no rest key before a word that
     // starts at frame 0. m@0 (MBP), IY@3 (IY); rest at 6.
     {"first_word_at_frame_zero", "me\\0\\6\\None\n", {"m IY"}, ""},
-    // up 10-20: D 10, n 2 -> parity 5: AH@10 (EH), p@15 (MBP); rest at forcing 5. on 14-20
-    // overlaps it: the later word wins from its start on, so p@15 is removed. D 6, n 2 -> parity 3,
-    // forcing 11 < last 20: half key AO 0.3 at 11 (up's last remaining key is 10);
-    // AA@14 (AO), n@17 (NLTD); rest at 20.
+    // up 10-20 and on 14-20 overlap: the later word wins the frames it covers, so "up" ends at
+    // 14 and its phonemes share 10-14: D 4, n 2 -> parity 2: AH@10 (EH), p@12 (MBP); rest at
+    // forcing 8. on: D 6, n 2 -> parity 3, forcing 11 < last 14: half key AO 0.3, at 13 (up has
+    // a key at 12); AA@14 (AO), n@17 (NLTD); rest at 20.
     {"overlapping_words", "up\\10\\20\\None\non\\14\\20\\None\n", {"AH p", "AA n"}, ""},
     // The thesis' test is `forcing > last || forcing == last`: at equality it is a pause.
     // if 10-14 as above (rest 8, IH@10 EH, f@12 FV); me 17-23: D 6, n 2 -> parity 3, forcing
@@ -405,6 +405,64 @@ TEST(Keyframe, WordShorterThanAFrameIsGivenOne) {
   EXPECT_EQ(ao.keys[1].frame, 24.0);
   EXPECT_EQ(ao.keys[1].value, 0.6);
   EXPECT_EQ(ao.keys[2].frame, 25.0);
+}
+
+TEST(Keyframe, WordShorterThanAFrameBeforeATouchingWordTakesTheFrameBefore) {
+  // "a" 0.40-0.41 s and "me" from 0.41 s at 24 fps: both start at frame 10. "a" was keyed at
+  // 10 and "me" then took that frame: the note said "keyed as one frame" and there was no key.
+  TimingChart chart;
+  chart.words.push_back({"if", 0.20, 0.40});
+  chart.words.push_back({"a", 0.40, 0.41});
+  chart.words.push_back({"me", 0.41, 0.70});
+  const VisemeSchema schema = loadSchema("ten");
+  const Animation anim = makeKeyframeStrategy("classic")->animate(
+      chart, {pron("IH f"), pron("EH"), pron("m IY")}, schema, defaultTargetMap(schema), {});
+  const auto keyAt = [&](const std::string& target, double frame) {
+    for (const auto& t : anim.tracks) {
+      if (t.target != target) continue;
+      for (const auto& k : t.keys) {
+        if (k.frame == frame) return k.value;
+      }
+    }
+    return -1.0;
+  };
+  EXPECT_EQ(keyAt("EH", 9), 0.6) << poseTable(anim);  // "a", the frame before "me"
+  EXPECT_EQ(keyAt("MBP", 10), 0.6) << poseTable(anim);
+  EXPECT_EQ(keyAt("FV", 8), 0.6) << poseTable(anim);  // "if" 5-10: IH at 5, f at 8
+  ASSERT_FALSE(anim.diagnostics.empty());
+  EXPECT_THAT(anim.diagnostics[0].message, HasSubstr("keyed as one frame, at frame 9 before the next word"));
+  // No frame free before it (the f of "if" at 9): not keyed, and the note says so.
+  chart.words[0] = {"if", 0.30, 0.40};
+  const Animation tight = makeKeyframeStrategy("classic")->animate(
+      chart, {pron("IH f"), pron("EH"), pron("m IY")}, schema, defaultTargetMap(schema), {});
+  ASSERT_FALSE(tight.diagnostics.empty());
+  EXPECT_THAT(tight.diagnostics[0].message, HasSubstr("no frame left between the words around it; not keyed"));
+  // "if" 7-10: IH at 7, f at 9 keep their keys; "me" at 10.
+  for (const auto& t : tight.tracks) {
+    for (const auto& k : t.keys) {
+      if (k.frame == 9) {
+        EXPECT_EQ(k.value, t.target == "FV" ? 0.6 : 0.0) << t.target;
+      }
+    }
+  }
+}
+
+TEST(Keyframe, WordsOverlappingByARoundedFrameKeepEveryPhoneme) {
+  // A chart may let words touch within its tolerance (half a frame); rounded, "if" 13-16 and
+  // "me" from 15 overlapped by a frame and "me" took the f of "if" without a word.
+  TimingChart chart;
+  chart.words.push_back({"if", 13 / 24.0, 15.5 / 24.0});
+  chart.words.push_back({"me", 15.2 / 24.0, 1.0});
+  const VisemeSchema schema = loadSchema("ten");
+  const Animation anim = makeKeyframeStrategy("classic")->animate(
+      chart, {pron("IH f"), pron("m IY")}, schema, defaultTargetMap(schema), {});
+  bool fKeyed = false;
+  for (const auto& t : anim.tracks) {
+    if (t.target != "FV") continue;
+    for (const auto& k : t.keys) fKeyed = fKeyed || (k.frame == 14 && k.value == 0.6);
+  }
+  EXPECT_TRUE(fKeyed) << poseTable(anim);  // "if" ends where "me" starts: IH 13, f 14, m 15
+  EXPECT_TRUE(anim.diagnostics.empty());
 }
 
 TEST(Keyframe, UsesTheMapsTargetNames) {
