@@ -9,6 +9,7 @@
 #include "speaku2/formats/arkit.hpp"
 #include "speaku2/formats/gltf.hpp"
 #include "speaku2/formats/mouth_cues.hpp"
+#include "speaku2/formats/phones.hpp"
 #include "speaku2/formats/rig_scripts.hpp"
 #include "speaku2/formats/text_formats.hpp"
 
@@ -35,7 +36,12 @@ const std::vector<Format>& allFormats() {
       {"words", ".words.tsv", "word timings: start<TAB>end<TAB>word, seconds",
        [](C c) { return core::formatWordsTsv(c.chart); }},
       {"phones", ".phones.tsv", "phone timings: start<TAB>end<TAB>ARPAbet phone, seconds",
-       [](C c) { return core::formatPhonesTsv(c.chart); }},
+       [](C c) {
+         // The phones the other formats show: the aligner's, and words it gave none spread.
+         core::TimingChart phones;
+         phones.phones = exportPhones(c);
+         return core::formatPhonesTsv(phones);
+       }},
       {"chart", ".chart.txt", "the thesis' timing chart: word\\start\\end\\emotion, frames",
        [](C c) { return core::formatThesisChart(c.chart, c.fps); }},
       {"chart-json", ".chart.json",

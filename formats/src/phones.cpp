@@ -6,47 +6,68 @@
 
 namespace speaku2::formats {
 
+namespace {
+
+/// Word `w`'s pronunciation spread evenly over it, as the classic engine divides a word's
+/// frames over its slots (§4.3.2), appended to `phones`.
+void appendSpreadPhones(const core::TimedWord& word, std::size_t w, const std::vector<core::PhonemeSlot>& slots,
+                        std::vector<core::TimedPhone>& phones) {
+  if (slots.empty()) return;
+  const double slotSec = (word.endSec - word.startSec) / static_cast<double>(slots.size());
+  const size_t firstPhone = phones.size();
+  for (size_t i = 0; i < slots.size(); ++i) {
+    const double start = word.startSec + slotSec * static_cast<double>(i);
+    const double end = (i + 1 == slots.size()) ? word.endSec : start + slotSec;
+    if (slots[i].hold) {
+      // The apostrophe trick holds the previous viseme: extend the previous phone of this word
+      // (a hold at the start of a word is merged into the word's next phone below).
+      if (phones.size() > firstPhone) phones.back().endSec = end;
+      continue;
+    }
+    core::TimedPhone phone;
+    phone.phone = std::string(core::toArpabet(slots[i].phoneme));
+    phone.startSec = (phones.size() == firstPhone) ? word.startSec : start;
+    phone.endSec = end;
+    phone.wordIndex = static_cast<int>(w);
+    phone.confidence = word.confidence;
+    phones.push_back(std::move(phone));
+  }
+}
+
+}  // namespace
+
 std::vector<core::TimedPhone> exportPhones(const ExportContext& context) {
   const auto& chart = context.chart;
-  if (!chart.phones.empty()) {
-    auto phones = chart.phones;
-    std::stable_sort(phones.begin(), phones.end(), [](const auto& a, const auto& b) {
-      return a.startSec < b.startSec;
-    });
-    return phones;
-  }
-  if (context.pronunciations.empty()) return {};
-  if (context.pronunciations.size() != chart.words.size()) {
+  if (!context.pronunciations.empty() && context.pronunciations.size() != chart.words.size()) {
     throw InvalidArgument("formats: " + std::to_string(context.pronunciations.size()) +
                           " pronunciations for " + std::to_string(chart.words.size()) +
                           " words; give one per word");
   }
-  std::vector<core::TimedPhone> phones;
-  for (size_t w = 0; w < chart.words.size(); ++w) {
-    const auto& word = chart.words[w];
-    const auto& slots = context.pronunciations[w].slots;
-    if (slots.empty()) continue;
-    // Even split, as the classic engine divides a word's frames over its slots (§4.3.2).
-    const double slotSec = (word.endSec - word.startSec) / static_cast<double>(slots.size());
-    const size_t firstPhone = phones.size();
-    for (size_t i = 0; i < slots.size(); ++i) {
-      const double start = word.startSec + slotSec * static_cast<double>(i);
-      const double end = (i + 1 == slots.size()) ? word.endSec : start + slotSec;
-      if (slots[i].hold) {
-        // The apostrophe trick holds the previous viseme: extend the previous phone of this word
-        // (a hold at the start of a word is merged into the word's next phone below).
-        if (phones.size() > firstPhone) phones.back().endSec = end;
+  auto phones = chart.phones;
+  // Words the aligner gave no phones (all of them for a words-only aligner; in a corrections
+  // run, the words spread by phoneme count between locks) get their pronunciation spread over
+  // them, so the phone formats show what the keys animate.
+  if (!context.pronunciations.empty()) {
+    // A phone is the word's by its index, or (phones read from a file carry none) by where its
+    // middle lies.
+    std::vector<bool> hasPhones(chart.words.size(), false);
+    for (const auto& p : chart.phones) {
+      if (p.wordIndex >= 0) {
+        if (std::size_t(p.wordIndex) < hasPhones.size()) hasPhones[std::size_t(p.wordIndex)] = true;
         continue;
       }
-      core::TimedPhone phone;
-      phone.phone = std::string(core::toArpabet(slots[i].phoneme));
-      phone.startSec = (phones.size() == firstPhone) ? word.startSec : start;
-      phone.endSec = end;
-      phone.wordIndex = static_cast<int>(w);
-      phone.confidence = word.confidence;
-      phones.push_back(std::move(phone));
+      const double mid = 0.5 * (p.startSec + p.endSec);
+      for (size_t w = 0; w < chart.words.size(); ++w) {
+        if (mid >= chart.words[w].startSec && mid < chart.words[w].endSec) hasPhones[w] = true;
+      }
+    }
+    for (size_t w = 0; w < chart.words.size(); ++w) {
+      if (!hasPhones[w] && chart.words[w].endSec > chart.words[w].startSec) {
+        appendSpreadPhones(chart.words[w], w, context.pronunciations[w].slots, phones);
+      }
     }
   }
+  std::stable_sort(phones.begin(), phones.end(), [](const auto& a, const auto& b) { return a.startSec < b.startSec; });
   return phones;
 }
 

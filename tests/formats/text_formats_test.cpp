@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "export_fixture.hpp"
+#include "speaku2/formats/phones.hpp"
 #include "speaku2/formats/textgrid_reader.hpp"
 
 namespace speaku2::formats {
@@ -72,6 +73,32 @@ TEST(FormatSeconds, ShortestDecimal) {
   EXPECT_EQ(formatSeconds(12.0), "12");
   EXPECT_EQ(formatSeconds(1.0 / 24.0), "0.041667");
   EXPECT_EQ(formatSeconds(-0.0), "0");
+}
+
+TEST(PhonesExport, WordsTheAlignerGaveNoPhonesGetTheirPronunciationSpread) {
+  // A corrections run spreads words the aligner could not place between locks by phoneme
+  // count, with no phones: phones.tsv, the TextGrid and the mouth cues showed rest where the
+  // keys animate them.
+  auto context = testing::ljContext();
+  std::vector<core::TimedPhone> kept;
+  for (const auto& p : context.chart.phones) {
+    if (p.startSec < 0.14 || p.startSec >= 0.40) kept.push_back(p);  // "being" has none
+  }
+  context.chart.phones = kept;
+  const auto phones = exportPhones(context);
+  std::vector<std::string> being;
+  for (const auto& p : phones) {
+    if (p.startSec >= 0.14 && p.endSec <= 0.40) being.push_back(p.phone);
+  }
+  EXPECT_EQ(being, (std::vector<std::string>{"B", "IY", "IH", "NG"}));
+  EXPECT_EQ(phones.size(), kept.size() + 4);
+  for (std::size_t i = 1; i < phones.size(); ++i) EXPECT_LE(phones[i - 1].startSec, phones[i].startSec);
+  // The phones file is the same list.
+  const std::string tsv = selectFormats("phones").front()->writer(context);
+  EXPECT_NE(tsv.find("0.140\t0.205\tB\n"), std::string::npos) << tsv;
+  // Words that have phones keep exactly the aligner's.
+  context.chart.phones = testing::readPhonesTsv(testing::kTestAudio + "LJ001-0002.phones.tsv");
+  EXPECT_EQ(exportPhones(context).size(), context.chart.phones.size());
 }
 
 }  // namespace

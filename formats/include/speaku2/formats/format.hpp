@@ -30,7 +30,7 @@ struct ExportContext {
   std::string name = "speech";   ///< NAME in NAME.<ext>
   double fps = 24.0;             ///< frames per second of frame-based outputs
   /// Per-word pronunciations (pronunciations[i] belongs to chart.words[i]); used to derive
-  /// phones when chart.phones is empty. May be empty.
+  /// phones for words chart.phones has none for (all of them when it is empty). May be empty.
   std::vector<core::Pronunciation> pronunciations;
   /// Length of the recording in seconds; 0 = unknown (the last word's end is used).
   double audioSec = 0.0;
