@@ -124,5 +124,27 @@ TEST(BatchCli, NothingToDoAndBadOptionsHaveTheirOwnExitCodes) {
   EXPECT_FALSE(fs::exists(dir / "out" / "x.words.tsv"));
 }
 
+TEST(BatchCli, ABatchLineInASubFolderIsCorrectedWithItsName) {
+  // batch keeps scene1/take1's history next to its files (OUTDIR/scene1/.speaku2); sync --name
+  // scene1/take1 -o OUTDIR looked in OUTDIR/.speaku2/scene1 instead, found none and locked every
+  // word of the corrections file.
+  const auto dir = scratch("batch_cli_subfolder_corrections");
+  addClip(dir / "in" / "scene1", "LJ001-0002", "take1");
+  const auto b = run("batch " + (dir / "in").string() + " -o " + (dir / "out").string() +
+                     " --aligner energy --format words --progress none");
+  ASSERT_EQ(b.exitCode, 0) << b.out;
+  ASSERT_TRUE(fs::exists(dir / "out" / "scene1" / ".speaku2" / "take1.history.tsv"));
+  const std::string words = core::readTextFile(dir / "out" / "scene1" / "take1.words.tsv");
+  writeText(dir / "fixed.tsv", words);  // nothing changed: every word kept
+  const auto c = run("sync " + (dir / "in" / "scene1" / "take1.wav").string() + " --script " +
+                     (dir / "in" / "scene1" / "take1.txt").string() + " -o " + (dir / "out").string() +
+                     " --name scene1/take1 --aligner energy --format words --corrections " + (dir / "fixed.tsv").string());
+  EXPECT_EQ(c.exitCode, 0) << c.out;
+  const std::string review = core::readTextFile(dir / "out" / "scene1" / "take1.review.txt");
+  EXPECT_NE(review.find("0 corrected, 4 kept"), std::string::npos) << review;
+  EXPECT_NE(review.find("out/scene1/.speaku2/take1.history.tsv"), std::string::npos) << review;
+  EXPECT_FALSE(fs::exists(dir / "out" / ".speaku2" / "scene1"));
+}
+
 }  // namespace
 }  // namespace speaku2::pipeline

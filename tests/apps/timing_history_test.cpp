@@ -1,4 +1,4 @@
-// The timing history sync keeps per output name (OUTDIR/.speaku2/NAME.history.tsv): written
+// The timing history sync keeps per output name (next to its files, .speaku2/NAME.history.tsv): written
 // and read back unchanged, a repeated run adds nothing, old runs are dropped beyond the cap, and
 // a damaged file is an error naming its line (and, when writing, is replaced).
 #include <gtest/gtest.h>
@@ -32,7 +32,10 @@ TimingRecord record(double shiftSec, WordEdit edit = WordEdit::Aligned) {
 TEST(TimingHistory, WrittenAndReadBackUnchanged) {
   const auto dir = testing::scratch("timing_history_rw");
   const fs::path path = timingHistoryPath(dir, "scene1/take");
-  EXPECT_EQ(path, dir / ".speaku2" / "scene1" / "take.history.tsv");
+  // Next to the files, where batch (OUTDIR/scene1) and keys (the chart's folder) look too.
+  EXPECT_EQ(path, dir / "scene1" / ".speaku2" / "take.history.tsv");
+  EXPECT_EQ(timingHistoryPath(dir / "scene1", "take"), path);
+  EXPECT_EQ(timingHistoryPath(dir, "take"), dir / ".speaku2" / "take.history.tsv");
   EXPECT_TRUE(readTimingHistory(path).empty());
   recordTiming(path, record(0.0));
   recordTiming(path, record(0.1234567, WordEdit::Corrected));

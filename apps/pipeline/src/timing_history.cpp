@@ -46,7 +46,10 @@ std::string runBody(const TimingRecord& r) {
 }  // namespace
 
 fs::path timingHistoryPath(const fs::path& outDir, const std::string& name) {
-  return outDir / kHistoryDir / (name + ".history.tsv");
+  // Next to NAME's files, in the folder they are in: where batch (OUTDIR/scene1 for a line
+  // named scene1/take1) and keys (the chart's folder) look for it too.
+  const fs::path files = outDir / name;
+  return files.parent_path() / kHistoryDir / (files.filename().string() + ".history.tsv");
 }
 
 std::string formatTimingHistory(const TimingHistory& history) {

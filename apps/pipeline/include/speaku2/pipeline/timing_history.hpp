@@ -26,7 +26,10 @@ namespace speaku2::pipeline {
 /// 20 x 40 bytes per word).
 inline constexpr std::size_t kMaxTimingRecords = 20;
 
-/// OUTDIR/.speaku2/NAME.history.tsv (NAME may contain '/': sub-folders of OUTDIR).
+/// The history next to NAME's files: OUTDIR/.speaku2/NAME.history.tsv, and for a NAME with
+/// sub-folders (scene1/take1) OUTDIR/scene1/.speaku2/take1.history.tsv, as `sync -o
+/// OUTDIR/scene1 --name take1` and a batch line named scene1/take1 keep it, and as keys finds
+/// it from the chart's folder.
 std::filesystem::path timingHistoryPath(const std::filesystem::path& outDir, const std::string& name);
 
 /// The history file's text (header comment, column line, one line per word of every run).
