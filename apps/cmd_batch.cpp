@@ -98,7 +98,7 @@ SPEAKU2_COMMAND(61, [](CLI::App& app) {
                   "Summary files (.tsv or .json); those named NAME.K-of-N.* must cover shards 1 to "
                   "N once each")
       ->required();
-  sub->add_option("-o,--out", args->outDir, "Folder for the merged summary")->required();
+  sub->add_option("-o,--out", args->outDir, "Folder for the merged summary (created if missing)")->required();
   sub->callback([args] {
     using namespace speaku2;
     pipeline::checkShardCoverage({args->summaries.begin(), args->summaries.end()});
@@ -106,8 +106,13 @@ SPEAKU2_COMMAND(61, [](CLI::App& app) {
     for (const auto& s : args->summaries) parts.push_back(pipeline::parseSummary(core::readTextFile(s), s));
     const auto merged = pipeline::mergeSummaries(parts);
     const std::filesystem::path dir(args->outDir);
-    core::writeFileAtomically(dir / "batch-summary.tsv", pipeline::formatSummaryTsv(merged));
-    core::writeFileAtomically(dir / "batch-summary.json", pipeline::formatSummaryJson(merged));
+    std::error_code ec;
+    if (!std::filesystem::is_directory(dir, ec)) {  // created as batch creates its OUTDIR
+      std::filesystem::create_directories(dir, ec);
+      if (ec) throw InputError("batch-merge: cannot create output folder " + dir.string() + ": " + ec.message());
+    }
+    core::writeFilesAtomically({{dir / "batch-summary.tsv", pipeline::formatSummaryTsv(merged)},
+                                {dir / "batch-summary.json", pipeline::formatSummaryJson(merged)}});
     std::cout << "batch-merge: " << parts.size() << " summaries, " << merged.records.size()
               << " recordings: " << merged.ok() << " ok, " << merged.failed() << " failed, "
               << hours(merged.audioSec()) << " of audio\n";

@@ -100,11 +100,15 @@ core::TimingChart readChart(const KeysArgs& args) {
 void runKeys(const KeysArgs& args) {
   const fs::path outDir(args.outDir);
   std::error_code ec;
-  if (!fs::is_directory(outDir, ec)) {
-    if (fs::exists(outDir, ec)) {
-      throw InputError("keys: -o " + args.outDir + " is a file, not a folder; give the folder to write NAME.keys.json and NAME.mel into");
-    }
-    throw InputError("keys: output folder " + args.outDir + " does not exist; create it first");
+  // A missing folder is created, as sync and batch do, once the keys are made (bad input leaves
+  // no new folder); the nearest one that exists must be a folder.
+  fs::path existing = outDir;
+  while (!existing.empty() && !fs::exists(existing, ec)) existing = existing.parent_path();
+  if (!existing.empty() && !fs::is_directory(existing, ec)) {
+    throw InputError(existing == outDir
+                         ? "keys: -o " + args.outDir + " is a file, not a folder; give the folder to write NAME.keys.json and NAME.mel into"
+                         : "keys: cannot create output folder " + args.outDir + ": " + existing.string() +
+                               " is a file, not a folder; choose another path with -o");
   }
   // A missing chart is bad input (exit 1), like a missing recording or script; not CLI11's
   // ExistingFile check, which makes it a usage error (exit 2).
@@ -139,8 +143,11 @@ void runKeys(const KeysArgs& args) {
   const std::string stem = outputStem(args.chart);
   const fs::path jsonPath = outDir / (stem + ".keys.json");
   const fs::path melPath = outDir / (stem + ".mel");
-  core::writeFileAtomically(jsonPath, json);
-  core::writeFileAtomically(melPath, mel);
+  if (!fs::is_directory(outDir, ec)) {
+    fs::create_directories(outDir, ec);
+    if (ec) throw InputError("keys: cannot create output folder " + args.outDir + ": " + ec.message());
+  }
+  core::writeFilesAtomically({{jsonPath, json}, {melPath, mel}});  // both new, or neither
 
   std::size_t bySource[3] = {0, 0, 0};
   for (const auto& p : pronunciations) ++bySource[static_cast<int>(p.source)];
@@ -222,7 +229,7 @@ SPEAKU2_COMMAND(30, [](CLI::App& app) {
                   "User lexicon overriding the dictionary and the rules ('word PH PH...' "
                   "lines); default: none");
   sub->add_option("-o,--output-dir", args->outDir,
-                  "Existing folder to write NAME.keys.json and NAME.mel into")
+                  "Folder to write NAME.keys.json and NAME.mel into (created if missing)")
       ->required();
   sub->callback([args] { runKeys(*args); });
 });

@@ -50,6 +50,11 @@ TEST(BatchCli, ShardedRunsMergeIntoOneSummary) {
   EXPECT_EQ(m.exitCode, 0) << m.out;
   EXPECT_NE(m.out.find("batch-merge: 2 summaries, 4 recordings: 4 ok, 0 failed"), std::string::npos) << m.out;
   EXPECT_TRUE(fs::exists(dir / "batch-summary.tsv"));
+  // A folder that does not exist yet is created, as batch creates its OUTDIR.
+  const auto created = run("batch-merge" + parts + " -o " + (dir / "merged" / "all").string());
+  EXPECT_EQ(created.exitCode, 0) << created.out;
+  EXPECT_TRUE(fs::exists(dir / "merged" / "all" / "batch-summary.tsv"));
+  EXPECT_TRUE(fs::exists(dir / "merged" / "all" / "batch-summary.json"));
 }
 
 TEST(BatchCli, AManifestWithTwoLinesWritingTheSameNameRunsNothing) {

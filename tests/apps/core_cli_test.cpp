@@ -181,9 +181,17 @@ TEST_F(CoreCli, KeysBadInputExitCodesAndMessages) {
   EXPECT_FALSE(fs::exists(dir_ / "bad.keys.json")) << "no output on error";
 
   const fs::path good = write("good.txt", "cat\\20\\27\\None\n");
-  const CliRun noDir = run("keys '" + good.string() + "' --dict '" + kMiniDict + "' -o '" + (dir_ / "missing").string() + "'");
-  EXPECT_EQ(noDir.exitCode, 1);
-  EXPECT_THAT(noDir.err, HasSubstr("does not exist; create it first"));
+  // A missing output folder is created, as sync does; not for a chart it refuses.
+  const CliRun badNoDir = run("keys '" + bad.string() + "' --dict '" + kMiniDict + "' -o '" + (dir_ / "new" / "keys").string() + "'");
+  EXPECT_EQ(badNoDir.exitCode, 1);
+  EXPECT_FALSE(fs::exists(dir_ / "new"));
+  const CliRun noDir = run("keys '" + good.string() + "' --dict '" + kMiniDict + "' -o '" + (dir_ / "new" / "keys").string() + "'");
+  EXPECT_EQ(noDir.exitCode, 0) << noDir.err;
+  EXPECT_TRUE(fs::exists(dir_ / "new" / "keys" / "good.keys.json"));
+  EXPECT_TRUE(fs::exists(dir_ / "new" / "keys" / "good.mel"));
+  const CliRun underFile = run("keys '" + good.string() + "' --dict '" + kMiniDict + "' -o '" + (good / "keys").string() + "'");
+  EXPECT_EQ(underFile.exitCode, 1);
+  EXPECT_THAT(underFile.err, HasSubstr("is a file, not a folder"));
 
   const CliRun dominance = run("keys '" + good.string() + "' --dominance 1.5 -o '" + dir_.string() + "'");
   EXPECT_EQ(dominance.exitCode, kUsageExitCode);
