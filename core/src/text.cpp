@@ -98,6 +98,10 @@ void checkNoControlCharacters(std::string_view text, std::string_view what, std:
     char hex[8];
     std::snprintf(hex, sizeof hex, "0x%02X", c);
     const bool utf16 = nulSeen && text.size() >= 4 && (text[0] == '\0' || text[1] == '\0');
+    if (text.rfind("ooBinaryFile", 0) == 0) {  // Praat's binary format (Save as binary file)
+      throw InputError(std::string(what) + ": a binary Praat file; in Praat, save it with Save as text file "
+                                           "(or Save as short text file) and give that file");
+    }
     throw InputError(std::string(what) + ": line " + std::to_string(line) + ", column " + std::to_string(column) +
                      ": control character " + hex +
                      (utf16 ? " (the file looks like UTF-16 without a byte order mark)"

@@ -47,6 +47,10 @@ TEST(Utf8FromFileBytes, ControlCharactersAreRefusedWithLineAndColumn) {
   EXPECT_EQ(utf8FromFileBytes("a\tb\r\nc\f\n", "x", ""), "a\tb\r\nc\f\n");
   EXPECT_EQ(utf8FromFileBytes(std::string("\xff\xfe" "h\0i\0", 6), "x", ""), "hi");
   EXPECT_EQ(utf8FromFileBytes("caf\xc3\xa9", "x", ""), "caf\xc3\xa9");
+  // Praat's binary TextGrid: said so, with the way to a text one.
+  EXPECT_EQ(controlMessage(std::string("ooBinaryFile\bTextGrid\0\0\0\0", 25)),
+            "lines.txt: a binary Praat file; in Praat, save it with Save as text file (or Save as short text file) "
+            "and give that file");
 }
 
 TEST(Utf8FromFileBytes, BytesThatAreNotUtf8AreRefusedWithLineAndByte) {
