@@ -193,25 +193,30 @@ TEST(BatchRun, ShardsPartitionTheInputsAndTheirSummariesMerge) {
   EXPECT_NEAR(merged.audioSec(), 7 * 1.9, 0.2);
 }
 
-TEST(BatchRun, AFolderItemClashingWithAnotherLeavesTheOthersResumeRecordAlone) {
-  // a.wav and a.flac in one folder: the second fails ("another audio file has the same name")
-  // and used to delete the record a.wav had just written, so --resume redid a.wav every time.
+TEST(BatchRun, TwoRecordingsOfOneNameInAFolderAreBothRefused) {
+  // a.wav and a.flac in one folder: which is the take is the user's call. The one listed first
+  // used to be aligned and only the other failed, so a batch whose failures went unread kept
+  // whichever came first; now neither is aligned, each naming the other, and --resume keeps
+  // no record for either.
   const auto dir = scratch("batch_run_folder_clash");
   addClip(dir / "in", "LJ001-0002", "a");
   fs::copy_file(testing::testAudio("LJ001-0002.wav"), dir / "in" / "a.flac");  // never decoded
+  addClip(dir / "in", "LJ001-0002", "b");
   auto opts = fastOptions(dir / "out");
   opts.resume = true;
   const auto first = runBatch(collectInputs(dir / "in"), opts, nullptr);
-  EXPECT_EQ(first.ok(), 1);
-  EXPECT_EQ(first.failed(), 1);
-  EXPECT_TRUE(fs::exists(dir / "out" / ".speaku2-batch" / "a.json"));
-  const auto second = runBatch(collectInputs(dir / "in"), opts, nullptr);
-  ASSERT_EQ(second.ok(), 1);
-  for (const auto& r : second.records) {
-    if (r.status == "ok") {
-      EXPECT_TRUE(r.resumed);
-    }
+  EXPECT_EQ(first.ok(), 1);  // b
+  EXPECT_EQ(first.failed(), 2);
+  for (const auto& r : first.records) {
+    if (r.name != "a") continue;
+    EXPECT_EQ(r.status, "failed");
+    EXPECT_NE(r.error.find("another audio file has the same name"), std::string::npos) << r.error;
   }
+  EXPECT_FALSE(fs::exists(dir / "out" / "a.words.tsv"));
+  EXPECT_FALSE(fs::exists(dir / "out" / ".speaku2-batch" / "a.json"));
+  const auto second = runBatch(collectInputs(dir / "in"), opts, nullptr);
+  EXPECT_EQ(second.ok(), 1);
+  EXPECT_EQ(second.failed(), 2);
 }
 
 TEST(BatchRun, NotesOfEachRecordingReachTheSummaryAndReadBack) {

@@ -236,7 +236,13 @@ BatchInputs collectFolder(const fs::path& folder, const std::optional<fs::path>&
     item.audioPath = path;
     item.origin = path.string();
     auto s = scripts.find(key);
-    if (s == scripts.end()) {
+    // Two recordings of one name (a.wav and a.flac): which one is the take is the user's call,
+    // so neither is aligned (before, the one listed first was, and only the other failed).
+    const auto dupe = std::find_if(audioDupes.begin(), audioDupes.end(), [&](const auto& d) { return d.first == key; });
+    if (dupe != audioDupes.end()) {
+      item.error = "batch: " + path.string() + ": another audio file has the same name (" + dupe->second.string() +
+                   "); outputs would clash, rename or remove one";
+    } else if (s == scripts.end()) {
       item.error = "batch: " + path.string() + ": no script: expected " +
                    (fs::path(path).replace_extension(".txt")).string() +
                    " next to it (same name, .txt)";
@@ -251,7 +257,7 @@ BatchInputs collectFolder(const fs::path& folder, const std::optional<fs::path>&
     item.audioPath = path;
     item.origin = path.string();
     item.error = "batch: " + path.string() + ": another audio file has the same name (" +
-                 audio[key].string() + "); outputs would clash, rename one";
+                 audio[key].string() + "); outputs would clash, rename or remove one";
     out.items.push_back(std::move(item));
   }
   for (const auto& [key, path] : scripts) {
