@@ -129,6 +129,18 @@ TEST(BatchCli, NothingToDoAndBadOptionsHaveTheirOwnExitCodes) {
   EXPECT_FALSE(fs::exists(dir / "out" / "x.words.tsv"));
 }
 
+TEST(BatchCli, ALineThatFailsLeavesNoEmptyFolder) {
+  const auto dir = scratch("batch_cli_failed_subfolder");
+  addClip(dir / "in", "LJ001-0002", "good");
+  addClip(dir / "in" / "bad", "LJ001-0002", "x");
+  writeText(dir / "in" / "bad" / "x.wav", "RIFF, but not a recording");
+  const auto r = run("batch " + (dir / "in").string() + " -o " + (dir / "out").string() +
+                     " --aligner energy --format words --progress none");
+  EXPECT_EQ(r.exitCode, 4) << r.out;
+  EXPECT_TRUE(fs::exists(dir / "out" / "good.words.tsv"));
+  EXPECT_FALSE(fs::exists(dir / "out" / "bad")) << "an empty folder for the failed line";
+}
+
 TEST(BatchCli, ABatchLineInASubFolderIsCorrectedWithItsName) {
   // batch keeps scene1/take1's history next to its files (OUTDIR/scene1/.speaku2); sync --name
   // scene1/take1 -o OUTDIR looked in OUTDIR/.speaku2/scene1 instead, found none and locked every

@@ -200,8 +200,7 @@ BatchRecord processItem(const BatchItem& item, const BatchOptions& options, Work
     const fs::path rel(item.name);
     req.outDir = options.outDir / rel.parent_path();
     req.outputName = rel.filename().string();
-    fs::create_directories(req.outDir, ec);
-    if (ec) throw InputError("batch: cannot create " + req.outDir.string() + ": " + ec.message());
+    // The session creates OUTDIR/scene1 when it writes, so a line that fails leaves no empty one.
     const SyncResult res = session->run(req);
     r.status = "ok";
     r.audioSec = res.audioSec;
