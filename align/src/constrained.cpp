@@ -12,6 +12,11 @@ namespace {
 // Locks read from a chart carry the rounding of its text format (TSV: 1 ms); two locks that
 // touch may overlap by that much.
 constexpr double kTouchToleranceSec = 0.0005;
+// A re-aligned word that starts this close after a locked word's end (or ends this close before
+// the next lock's start) touches it: the acoustic decoder puts a boundary on its first frame
+// 7.8 ms in (AcousticOptions::boundaryOffsetSec), which left a gap between the lock and a word
+// already under way when the span began, a sliver of silence in Praat and in the keys.
+constexpr double kLockSnapSec = 0.012;
 
 std::string sec(double s) {
   char buf[32];
@@ -123,7 +128,8 @@ ConstrainedResult alignWithLocks(const Aligner& inner, const AlignInput& input) 
 
   auto& words = result.chart.words;
   auto& phones = result.chart.phones;
-  auto alignSpan = [&](std::size_t first, std::size_t last, double startSec, double endSec) {
+  auto alignSpan = [&](std::size_t first, std::size_t last, double startSec, double endSec, bool lockBefore,
+                       bool lockAfter) {
     if (first >= last) return;
     const std::size_t n = last - first;
     startSec = std::max(startSec, input.rangeStartSec);
@@ -156,12 +162,21 @@ ConstrainedResult alignWithLocks(const Aligner& inner, const AlignInput& input) 
       w.startSec = std::clamp(w.startSec, floor, endSec);
       w.endSec = std::clamp(w.endSec, w.startSec, endSec);
       floor = w.endSec;
-      words.push_back(std::move(w));
     }
+    const double firstStart = part.words.front().startSec, lastEnd = part.words.back().endSec;
+    const bool snapStart = lockBefore && firstStart > startSec && firstStart - startSec < kLockSnapSec &&
+                           part.words.front().endSec > startSec;
+    const bool snapEnd = lockAfter && lastEnd < endSec && endSec - lastEnd < kLockSnapSec &&
+                         part.words.back().startSec < endSec;
+    if (snapStart) part.words.front().startSec = startSec;
+    if (snapEnd) part.words.back().endSec = endSec;
+    for (auto& w : part.words) words.push_back(std::move(w));
     for (auto& p : part.phones) {
-      if (p.wordIndex >= 0) p.wordIndex += int(first);
       p.startSec = std::clamp(p.startSec, startSec, endSec);
       p.endSec = std::clamp(p.endSec, p.startSec, endSec);
+      if (snapStart && p.wordIndex == 0 && p.startSec == firstStart) p.startSec = startSec;
+      if (snapEnd && p.wordIndex == int(n) - 1 && p.endSec == lastEnd) p.endSec = endSec;
+      if (p.wordIndex >= 0) p.wordIndex += int(first);
       phones.push_back(std::move(p));
     }
   };
@@ -201,7 +216,7 @@ ConstrainedResult alignWithLocks(const Aligner& inner, const AlignInput& input) 
   double cursor = input.rangeStartSec;
   for (std::size_t k = 0; k < locks.size(); ++k) {
     const WordLock& l = locks[k];
-    alignSpan(next, l.wordIndex, cursor, l.startSec);
+    alignSpan(next, l.wordIndex, cursor, l.startSec, k > 0, true);
     // Start of a run of consecutive locked words: its phones in one call.
     if (k == 0 || locks[k - 1].wordIndex + 1 != l.wordIndex) {
       std::size_t end = k + 1;
@@ -218,7 +233,7 @@ ConstrainedResult alignWithLocks(const Aligner& inner, const AlignInput& input) 
     next = l.wordIndex + 1;
     cursor = std::max(cursor, l.endSec);
   }
-  alignSpan(next, input.words.size(), cursor, hi);
+  alignSpan(next, input.words.size(), cursor, hi, !locks.empty(), false);
   std::stable_sort(phones.begin(), phones.end(), [](const core::TimedPhone& a, const core::TimedPhone& b) {
     return a.startSec < b.startSec;
   });

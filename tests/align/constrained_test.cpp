@@ -29,12 +29,12 @@ class EvenAligner : public Aligner {
     calls.push_back({lo, hi, input.words.size()});
     if (failBelowSec > 0 && hi - lo < failBelowSec) throw InputError("energy: no speech found");
     core::TimingChart c;
-    const double step = (hi - lo) / double(input.words.size());
+    const double step = (hi - lo - 2 * edgeGapSec) / double(input.words.size());
     for (std::size_t i = 0; i < input.words.size(); ++i) {
       core::TimedWord w;
       w.text = input.words[i].text;
-      w.startSec = lo + step * double(i);
-      w.endSec = lo + step * double(i + 1);
+      w.startSec = lo + edgeGapSec + step * double(i);
+      w.endSec = lo + edgeGapSec + step * double(i + 1);
       w.confidence = 0.8;
       w.source = core::TimingSource::Energy;
       c.words.push_back(w);
@@ -44,6 +44,7 @@ class EvenAligner : public Aligner {
   }
   mutable std::vector<Call> calls;
   double failBelowSec = 0.0;
+  double edgeGapSec = 0.0;  ///< words start this far into the range and end this far before its end
 };
 
 struct Fixture {
@@ -119,6 +120,35 @@ TEST(Constrained, LockedWordExactAndSpansAlignedOnTheirOwnRanges) {
     EXPECT_GE(p.startSec, w.startSec - 1e-9);
     EXPECT_LE(p.endSec, w.endSec + 1e-9);
   }
+}
+
+TEST(Constrained, ReAlignedWordsTouchALockTheyStartOrEndWithinAFrameOf) {
+  // The acoustic decoder puts a boundary on a span's first frame 7.8 ms in: a word already under
+  // way where the lock ends started 7.8 ms after it, a sliver of silence between the two.
+  Fixture f({"a", "bb", "ccc", "dd", "e"});
+  f.input.locks = {{2, 4.25, 5.125}};
+  EvenAligner inner;
+  inner.edgeGapSec = 0.0078;
+  const auto r = alignWithLocks(inner, f.input);
+  expectInvariants(r.chart, f.input);
+  EXPECT_DOUBLE_EQ(r.chart.words[1].endSec, 4.25);    // ends where the lock starts
+  EXPECT_DOUBLE_EQ(r.chart.words[3].startSec, 5.125);  // starts where the lock ends
+  EXPECT_DOUBLE_EQ(r.chart.words[0].startSec, 0.0078);  // no lock at the audio's start: as aligned
+  EXPECT_DOUBLE_EQ(r.chart.words[4].endSec, 10.0 - 0.0078);
+  for (const auto& p : r.chart.phones) {
+    if (p.wordIndex == 3) {
+      EXPECT_DOUBLE_EQ(p.startSec, 5.125);
+    }
+    if (p.wordIndex == 1) {
+      EXPECT_DOUBLE_EQ(p.endSec, 4.25);
+    }
+  }
+  // A real pause next to the lock stays.
+  EvenAligner pausing;
+  pausing.edgeGapSec = 0.03;
+  const auto paused = alignWithLocks(pausing, f.input);
+  EXPECT_DOUBLE_EQ(paused.chart.words[3].startSec, 5.125 + 0.03);
+  EXPECT_DOUBLE_EQ(paused.chart.words[1].endSec, 4.25 - 0.03);
 }
 
 TEST(Constrained, AdjacentLocksAndEdgesLeaveNoEmptySpanCalls) {
