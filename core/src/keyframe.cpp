@@ -161,7 +161,7 @@ class ClassicStrategy final : public KeyframeStrategy {
           // A leading apostrophe ("'aguage") holds the previous word's last viseme (§5.4).
           slots.push_back({*lastViseme, Phoneme::AX, true});
         } else {
-          report("leading apostrophe after a pause has no viseme to hold; ignored");
+          report("leading apostrophe, but no word ends where this one starts, so there is no viseme to hold; ignored");
         }
       }
       if (slots.empty()) {
