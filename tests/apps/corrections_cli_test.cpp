@@ -5,6 +5,7 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -230,6 +231,48 @@ TEST(CorrectionsCli, AChartReadAtAnotherFrameRateThanItWasWrittenAtFailsNamingTh
   EXPECT_NE(lone.out.find("after the end of the recording"), std::string::npos) << lone.out;
   EXPECT_NE(lone.out.find("does not store its frame rate"), std::string::npos) << lone.out;
   EXPECT_TRUE(fs::is_empty(other)) << "nothing written by a failed run";
+}
+
+TEST(CorrectionsCli, PerWordDominanceAndEmotionOfTheFileReachTheKeysAndTheChartsWrittenBack) {
+  // "Printing\0\14\Happy\0.9" in the thesis chart, a dominance and emotion on a word of the JSON
+  // chart: the times are untouched (every word kept), so only how the words are keyed changes.
+  // They used to be dropped: keys at the global 0.6, "None" and no dominance written back.
+  const auto dir = scratch("corrections_cli_dominance");
+  const std::string base = "sync " + testing::testAudio("LJ001-0001.wav").string() + " --script " +
+                           testing::testAudio("LJ001-0001.txt").string() + " -o " + dir.string() +
+                           " --name take --aligner energy --format words,chart,chart-json,json -q";
+  ASSERT_EQ(run(base).exitCode, 0);
+  const std::string chart = core::readTextFile(dir / "take.chart.txt");
+  ASSERT_EQ(chart.rfind("Printing\\0\\", 0), 0u) << chart;
+  const auto nl = chart.find('\n');
+  ASSERT_EQ(chart.substr(nl - 5, 5), "\\None");
+  writeText(dir / "dom.chart.txt", chart.substr(0, nl - 5) + "\\Happy\\0.9" + chart.substr(nl));
+  const auto thesis = run(base + " --corrections " + (dir / "dom.chart.txt").string());
+  ASSERT_EQ(thesis.exitCode, 0) << thesis.out;
+  const std::string written = core::readTextFile(dir / "take.chart.txt");
+  EXPECT_EQ(written.substr(0, written.find('\n')), chart.substr(0, nl - 5) + "\\Happy\\0.9");
+  EXPECT_EQ(written.substr(written.find('\n')), chart.substr(nl)) << "only the first word changed";
+  auto words = core::readChart(dir / "take.chart.json", 24);
+  EXPECT_EQ(words.words[0].dominance, std::optional<double>(0.9));
+  EXPECT_EQ(words.words[0].emotion, "happy");
+  // "Printing" starts with P: its MPB key at frame 0 is at the word's dominance.
+  const std::string keys = core::readTextFile(dir / "take.keys.json");
+  EXPECT_NE(keys.find("\"MPB\": [[0, 0.9]"), std::string::npos) << keys.substr(0, 400);
+  EXPECT_NE(core::readTextFile(dir / "take.review.txt").find(": 0 corrected,"), std::string::npos);
+
+  // The JSON chart written back, with another word annotated (and the first one still).
+  words.words[2].dominance = 0.25;
+  words.words[2].emotion = "sad";
+  writeText(dir / "dom.json", core::formatJsonChart(words));
+  const auto json = run(base + " --corrections " + (dir / "dom.json").string());
+  ASSERT_EQ(json.exitCode, 0) << json.out;
+  const auto after = core::readChart(dir / "take.words.tsv", 24);
+  ASSERT_EQ(after.words.size(), words.words.size());
+  EXPECT_EQ(after.words[0].dominance, std::optional<double>(0.9));
+  EXPECT_EQ(after.words[2].dominance, std::optional<double>(0.25));
+  EXPECT_EQ(after.words[2].emotion, "sad");
+  EXPECT_EQ(after.words[1].dominance, std::nullopt);
+  EXPECT_EQ(after.words[1].emotion, "");
 }
 
 TEST(CorrectionsCli, UnreadableOrForeignCorrectionsFailWithAMessage) {

@@ -256,6 +256,19 @@ TEST(CorrectionsPlan, ScriptWinsOnTextRetypedAddedAndDroppedWordsAreReported) {
   EXPECT_DOUBLE_EQ(plan.locks[2].startSec, 2.0);  // "four" at the file's time
 }
 
+TEST(CorrectionsPlan, EveryScriptWordThatFacesAFileWordNamesIt) {
+  // Where a word's dominance and emotion come from: the file word it faces, kept or not.
+  const auto s = script("one two three four five");
+  auto file = evenChart({"one", "too", "three", "um", "four"});
+  const auto plan = planCorrections(s, file, TimingHistory{}, kTol, "fix.tsv");
+  const std::vector<std::optional<std::size_t>> want = {0, 1, 2, 4, std::nullopt};
+  EXPECT_EQ(plan.fileWord, want);
+  // Compared with a recorded run, "one" is re-aligned (next to the retyped word): still named.
+  const auto again = planCorrections(s, file, alignedHistory(file), kTol, "fix.tsv");
+  EXPECT_EQ(again.edits[0], WordEdit::Realigned);
+  EXPECT_EQ(again.fileWord, want);
+}
+
 TEST(CorrectionsPlan, CaseAndPunctuationDoNotMakeAMismatch) {
   const auto s = script("Hello, world!");
   const auto file = evenChart({"HELLO", "world."});

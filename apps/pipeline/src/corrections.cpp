@@ -215,6 +215,7 @@ CorrectionPlan planCorrections(const std::vector<core::ScriptWord>& script,
   const std::size_t n = script.size();
   plan.edits.assign(n, WordEdit::Added);
   plan.fileText.assign(n, "");
+  plan.fileWord.assign(n, std::nullopt);
   std::vector<std::optional<std::pair<double, double>>> lockAt(n);
   std::vector<std::optional<double>> previousDurSec(n);  // from the run the file was made from
 
@@ -249,6 +250,7 @@ CorrectionPlan planCorrections(const std::vector<core::ScriptWord>& script,
     const auto i = std::size_t(s.a);
     if (s.b < 0) continue;  // stays Added
     const auto j = std::size_t(s.b);
+    plan.fileWord[i] = j;
     if (!s.same) {
       plan.edits[i] = WordEdit::Retyped;
       plan.fileText[i] = file[j].text;
@@ -453,6 +455,14 @@ CorrectedAlignment alignWithCorrections(const align::Aligner& aligner, const ali
   locked.locks = out.plan.locks;
   auto res = align::alignWithLocks(aligner, locked);
   out.chart = std::move(res.chart);
+  // Dominance and emotion are the file's for every word it has, kept or not: an animator who
+  // only types "Happy\0.9" after a word changes how it is keyed, not when.
+  for (std::size_t i = 0; i < out.plan.fileWord.size() && i < out.chart.words.size(); ++i) {
+    if (const auto j = out.plan.fileWord[i]) {
+      out.chart.words[i].dominance = file.words[*j].dominance;
+      out.chart.words[i].emotion = file.words[*j].emotion;
+    }
+  }
   for (std::size_t i = 0; i < out.plan.edits.size() && i < out.chart.words.size(); ++i) {
     const WordEdit e = out.plan.edits[i];
     if (e == WordEdit::Added || e == WordEdit::Retyped) {

@@ -82,6 +82,10 @@ struct CorrectionPlan {
   std::optional<int> baseRun;             ///< the recorded run the file was made from
   std::vector<WordEdit> edits;            ///< one per script word
   std::vector<std::string> fileText;      ///< per script word: the file's word (Retyped), else ""
+  /// Per script word: the index of the file word it faces in the diff (the same word, or the
+  /// file's other word for Retyped); nullopt for Added. Where the word's dominance and emotion
+  /// come from (the file's, whatever happens to its times).
+  std::vector<std::optional<std::size_t>> fileWord;
   std::vector<align::WordLock> locks;     ///< sorted by word index, non-overlapping
   std::vector<DroppedWord> dropped;       ///< file words the script lacks, in file order
   /// Counts for messages: corrected, kept, realigned, added, retyped, dropped.
@@ -139,7 +143,9 @@ struct CorrectedAlignment {
 /// chart's frame rate (checkChartFrameRate; and when the chart ends after the audio but would
 /// not at a higher common rate, throws InputError naming that rate), plans the locks for
 /// `input.words` (planCorrections) and aligns with align::alignWithLocks around `aligner`.
-/// `input` is the usual aligner input without locks. Throws what those functions throw.
+/// Every script word that faces a file word (CorrectionPlan::fileWord) takes that word's
+/// dominance and emotion: the file says how a word is keyed as well as when. `input` is the
+/// usual aligner input without locks. Throws what those functions throw.
 CorrectedAlignment alignWithCorrections(const align::Aligner& aligner, const align::AlignInput& input,
                                         const std::filesystem::path& correctionsPath,
                                         const std::filesystem::path& historyPath, double fps);
