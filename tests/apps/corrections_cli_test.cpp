@@ -233,6 +233,40 @@ TEST(CorrectionsCli, AChartReadAtAnotherFrameRateThanItWasWrittenAtFailsNamingTh
   EXPECT_TRUE(fs::is_empty(other)) << "nothing written by a failed run";
 }
 
+TEST(CorrectionsCli, AWrongFrameRateIsCaughtAfterACorrectionRoundThatLockedManyWords) {
+  // Round 1 corrects 8 of the 24 words of LJ001-0003 in the words TSV; its chart (24 fps) is
+  // then given back with --fps 30. The 8 words round 1 locked counted as changed at every rate,
+  // which switched the frame-rate check off: exit 0, every word 25% early, "23 corrected".
+  const auto dir = scratch("corrections_cli_fps_locked");
+  const std::string base = "sync " + testing::testAudio("LJ001-0003.wav").string() + " --script " +
+                           testing::testAudio("LJ001-0003.txt").string() + " -o " + dir.string() +
+                           " --name take --aligner energy --format words,chart -q";
+  ASSERT_EQ(run(base).exitCode, 0);
+  std::string fix = core::readTextFile(dir / "take.words.tsv");
+  for (std::size_t k = 1; k <= 8; ++k) fix = withEndMoved(fix, k, -0.1);  // more than a frame
+  writeText(dir / "round1.tsv", fix);
+  const auto round1 = run(base + " --corrections " + (dir / "round1.tsv").string());
+  ASSERT_EQ(round1.exitCode, 0) << round1.out;
+  ASSERT_NE(core::readTextFile(dir / "take.review.txt").find(": 8 corrected,"), std::string::npos);
+  fs::copy_file(dir / "take.chart.txt", dir / "round2.chart.txt");
+  const std::string wordsBefore = core::readTextFile(dir / "take.words.tsv");
+
+  const auto wrong = run(base + " --fps 30 --corrections " + (dir / "round2.chart.txt").string());
+  EXPECT_EQ(wrong.exitCode, 1) << wrong.out;
+  EXPECT_NE(wrong.out.find("round2.chart.txt: this chart was written at 24 fps, not at --fps 30"),
+            std::string::npos)
+      << wrong.out;
+  EXPECT_EQ(core::readTextFile(dir / "take.words.tsv"), wordsBefore) << "outputs changed by a failed run";
+  const auto keys = run("keys " + (dir / "take.chart.txt").string() + " -o " + dir.string() + " --fps 30");
+  EXPECT_EQ(keys.exitCode, 1) << keys.out;
+  EXPECT_NE(keys.out.find("this chart was written at 24 fps, not at --fps 30"), std::string::npos) << keys.out;
+
+  // At the right rate the chart means what it says: round 1's 8 corrections, nothing new.
+  const auto right = run(base + " --corrections " + (dir / "round2.chart.txt").string());
+  ASSERT_EQ(right.exitCode, 0) << right.out;
+  EXPECT_NE(core::readTextFile(dir / "take.review.txt").find(": 8 corrected,"), std::string::npos);
+}
+
 TEST(CorrectionsCli, PerWordDominanceAndEmotionOfTheFileReachTheKeysAndTheChartsWrittenBack) {
   // "Printing\0\14\Happy\0.9" in the thesis chart, a dominance and emotion on a word of the JSON
   // chart: the times are untouched (every word kept), so only how the words are keyed changes.

@@ -227,6 +227,30 @@ TEST(CorrectionsPlan, AChartReadAtTheWrongFrameRateIsAnErrorNamingTheRightOne) {
   }
 }
 
+TEST(CorrectionsPlan, AWrongFrameRateIsCaughtAfterARoundThatLockedMostWords) {
+  // Round 1 corrected 5 of the 8 words; its output chart, written at 24 fps, is read at 30. The
+  // 5 words round 1 had locked used to count as the user's changes whatever the rate, so no
+  // rate left at most a quarter of the words changed and the check let the chart through.
+  const auto aligned = evenChart({"one", "two", "three", "four", "five", "six", "seven", "eight"}, 0.37);
+  TimingHistory history = alignedHistory(aligned, 24);
+  TimingRecord round = history.back();
+  round.run = 2;
+  for (std::size_t i = 0; i < round.words.size(); ++i) {
+    round.edits[i] = i < 5 ? WordEdit::Corrected : WordEdit::Kept;
+    if (i < 5) round.words[i].endSec -= 0.05;
+  }
+  history.push_back(round);
+  core::TimingChart written;
+  written.words = round.words;
+  const std::string chart = thesisChart(written, 24);
+  EXPECT_EQ(frameRateError(chart, 24, history), "");
+  const std::string m = frameRateError(chart, 30, history);
+  EXPECT_NE(m.find("fix.chart.txt: this chart was written at 24 fps, not at --fps 30 (read at 24 fps, 8 of "
+                   "its 8 words are where sync put them"),
+            std::string::npos)
+      << m;
+}
+
 TEST(CorrectionsPlan, AHeavilyRetimedOrUnrelatedChartIsNotMistakenForAnotherFrameRate) {
   const auto aligned = evenChart({"one", "two", "three", "four", "five", "six", "seven", "eight"}, 0.37);
   const TimingHistory history = alignedHistory(aligned, 24);

@@ -98,6 +98,9 @@ struct RunMatch {
   std::vector<std::optional<std::size_t>> runWord;  ///< per file word
   std::vector<bool> users;                          ///< per file word: corrected by the user
   std::size_t usersCount = 0;
+  /// File words not where the run wrote them (no word of the run, or other times), whatever
+  /// the run did to them: what a chart read at the wrong frame rate shows.
+  std::size_t offCount = 0;
 };
 
 // Which words of the file the user changed, were the file made from `run`'s output: those with
@@ -107,17 +110,20 @@ RunMatch matchRun(const std::vector<core::TimedWord>& file, const TimingRecord& 
   RunMatch m;
   m.runWord.assign(file.size(), std::nullopt);
   m.users.assign(file.size(), true);
+  std::size_t where = 0;  // file words at the run's times
   for (const Step& s : diffWords(keys(run.words), keys(file))) {
     if (!s.same) continue;
     const auto a = std::size_t(s.a), b = std::size_t(s.b);
     const auto& p = run.words[a];
     const auto& f = file[b];
     m.runWord[b] = a;
-    m.users[b] = std::abs(p.startSec - f.startSec) > toleranceSec ||
-                 std::abs(p.endSec - f.endSec) > toleranceSec ||
-                 (a < run.edits.size() && run.edits[a] == WordEdit::Corrected);
+    const bool moved = std::abs(p.startSec - f.startSec) > toleranceSec ||
+                       std::abs(p.endSec - f.endSec) > toleranceSec;
+    m.users[b] = moved || (a < run.edits.size() && run.edits[a] == WordEdit::Corrected);
+    if (!moved) ++where;
   }
   m.usersCount = std::size_t(std::count(m.users.begin(), m.users.end(), true));
+  m.offCount = file.size() - where;
   return m;
 }
 
@@ -395,9 +401,12 @@ void checkChartFrameRate(std::string_view chartText, double fps, const TimingHis
   std::vector<double> rates = {fps};
   for (const auto& r : history) rates.push_back(r.fps);
   rates.insert(rates.end(), std::begin(kCommonFps), std::end(kCommonFps));
-  // Per rate: how many of the chart's words the user would have changed, read at that rate.
+  // Per rate: how many of the chart's words are not where a recorded run wrote them, read at
+  // that rate (the fewest over the runs). Where the run wrote them, not whether the user had
+  // locked them: after a round that corrected many words, those are still where that round's
+  // output put them, and counting them as changes hid a wrong rate behind them.
   std::size_t words = 0;
-  const auto usersAt = [&](double rate) -> std::optional<std::size_t> {
+  const auto offAt = [&](double rate) -> std::optional<std::size_t> {
     core::TimingChart chart;
     try {
       chart = core::parseThesisChart(chartText, rate, sourceName);
@@ -405,18 +414,21 @@ void checkChartFrameRate(std::string_view chartText, double fps, const TimingHis
       return std::nullopt;
     }
     words = chart.words.size();
-    RunMatch m;
-    if (!baseRun(chart.words, history, correctionToleranceSec("thesis", rate), &m)) return std::nullopt;
-    return m.usersCount;
+    std::optional<std::size_t> fewest;
+    for (const auto& run : history) {
+      const std::size_t off = matchRun(chart.words, run, correctionToleranceSec("thesis", rate)).offCount;
+      if (!fewest || off < *fewest) fewest = off;
+    }
+    return fewest;
   };
-  const auto atFps = usersAt(fps);
+  const auto atFps = offAt(fps);
   if (!atFps || words < 2 || 2 * *atFps <= words) return;  // most words are where sync put them
   std::optional<std::pair<double, std::size_t>> best;
   for (std::size_t i = 1; i < rates.size(); ++i) {
     bool seen = false;
     for (std::size_t k = 0; k < i; ++k) seen = seen || sameFps(rates[k], rates[i]);
     if (seen) continue;
-    const auto u = usersAt(rates[i]);
+    const auto u = offAt(rates[i]);
     if (u && (!best || *u < best->second)) best = std::make_pair(rates[i], *u);
   }
   if (!best || 4 * best->second > words) return;

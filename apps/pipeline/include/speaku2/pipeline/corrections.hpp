@@ -124,8 +124,9 @@ TimingHistory alignedHistory(const core::TimingChart& chart, double fps = 24.0);
 /// Checks the frame rate a thesis chart (`chartText`, frames) is read at against the runs
 /// recorded for its output name. Charts do not store their frame rate; read at the wrong one,
 /// every time is scaled by the same factor and no word is where sync put it. When, read at
-/// `fps`, more than half of the chart's words would count as corrections, while at another rate
-/// (a recorded run's, or one of kCommonFps) at most a quarter would, the chart was written at
+/// `fps`, more than half of the chart's words are not where any one recorded run wrote them
+/// (words that run had locked as corrected count as where it wrote them), while at another rate
+/// (a recorded run's, or one of kCommonFps) at most a quarter are not, the chart was written at
 /// that rate: throws InputError "<who>: FILE: this chart was written at 30 fps, not at --fps 24
 /// (...); pass --fps 30". Returns quietly otherwise (also for an empty history or a chart that
 /// does not parse: its reader reports that).
