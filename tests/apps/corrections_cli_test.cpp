@@ -267,6 +267,65 @@ TEST(CorrectionsCli, AWrongFrameRateIsCaughtAfterACorrectionRoundThatLockedManyW
   EXPECT_NE(core::readTextFile(dir / "take.review.txt").find(": 8 corrected,"), std::string::npos);
 }
 
+// `text` with its last line replaced by `last`.
+std::string withLastLine(const std::string& text, const std::string& last) {
+  const auto cut = text.rfind('\n', text.size() - 2);
+  return text.substr(0, cut == std::string::npos ? 0 : cut + 1) + last + "\n";
+}
+
+TEST(CorrectionsCli, ATimeWithinTheFilesResolutionOfTheAudioEndIsTheAudioEnd) {
+  // LJ001-0001.wav lasts 9.655 s: its last frame at 24 fps is 232 (9.667 s, 11.7 ms later). An
+  // animator drags the end of the last word to the end of the recording in the thesis chart; the
+  // run used to fail "outside the audio (0.000-9.655 s)", and so did any chart sync wrote whose
+  // last word it had ended within half a frame of the end, once that word was touched.
+  const auto dir = scratch("corrections_cli_last_frame");
+  const std::string base = "sync " + testing::testAudio("LJ001-0001.wav").string() + " --script " +
+                           testing::testAudio("LJ001-0001.txt").string() + " -o " + dir.string() +
+                           " --name take --aligner energy --format words,chart -q";
+  ASSERT_EQ(run(base).exitCode, 0);
+  const std::string chart = core::readTextFile(dir / "take.chart.txt");
+  const std::string last = chart.substr(chart.rfind('\n', chart.size() - 2) + 1);
+  ASSERT_EQ(last.rfind("Exhibition\\", 0), 0u) << last;
+  const std::string start = last.substr(11, last.find('\\', 11) - 11);
+  writeText(dir / "end.chart.txt", withLastLine(chart, "Exhibition\\" + start + "\\232\\None"));
+  const auto toEnd = run(base + " --corrections " + (dir / "end.chart.txt").string());
+  ASSERT_EQ(toEnd.exitCode, 0) << toEnd.out;
+  const auto after = core::readChart(dir / "take.words.tsv", 24);
+  EXPECT_DOUBLE_EQ(after.words.back().endSec, 9.655);
+  EXPECT_NE(core::readTextFile(dir / "take.review.txt").find(": 1 corrected,"), std::string::npos);
+  // The chart this run wrote ends at frame 232 again, and goes back in unchanged.
+  const std::string written = core::readTextFile(dir / "take.chart.txt");
+  EXPECT_EQ(written.substr(written.rfind('\n', written.size() - 2) + 1), "Exhibition\\" + start + "\\232\\None\n");
+  ASSERT_EQ(run(base + " --corrections " + (dir / "take.chart.txt").string()).exitCode, 0);
+  // With no recorded run every word is locked at the file's times: the same.
+  const auto other = scratch("corrections_cli_last_frame_other");
+  const auto lone = run("sync " + testing::testAudio("LJ001-0001.wav").string() + " --script " +
+                        testing::testAudio("LJ001-0001.txt").string() + " -o " + other.string() +
+                        " --name take --aligner energy --format words -q --corrections " +
+                        (dir / "end.chart.txt").string());
+  ASSERT_EQ(lone.exitCode, 0) << lone.out;
+  EXPECT_DOUBLE_EQ(core::readChart(other / "take.words.tsv", 24).words.back().endSec, 9.655);
+
+  // Other formats: within their 0.5 ms the same; later is outside the audio, and nothing is written.
+  const std::string words = core::readTextFile(dir / "take.words.tsv");
+  writeText(dir / "near.tsv", withLastLine(words, "9.0\t9.6553\tExhibition"));
+  ASSERT_EQ(run(base + " --corrections " + (dir / "near.tsv").string()).exitCode, 0);
+  EXPECT_DOUBLE_EQ(core::readChart(dir / "take.words.tsv", 24).words.back().endSec, 9.655);
+  const std::string before = core::readTextFile(dir / "take.words.tsv");
+  writeText(dir / "past.tsv", withLastLine(words, "9.0\t9.657\tExhibition"));
+  const auto past = run(base + " --corrections " + (dir / "past.tsv").string());
+  EXPECT_EQ(past.exitCode, 1) << past.out;
+  EXPECT_NE(past.out.find("'Exhibition' (9.000-9.657 s) is outside the audio (0.000-9.655 s)"), std::string::npos)
+      << past.out;
+  EXPECT_EQ(core::readTextFile(dir / "take.words.tsv"), before);
+  writeText(dir / "past.chart.txt", withLastLine(chart, "Exhibition\\" + start + "\\233\\None"));
+  const auto pastFrame = run(base + " --corrections " + (dir / "past.chart.txt").string());
+  EXPECT_EQ(pastFrame.exitCode, 1) << pastFrame.out;
+  EXPECT_NE(pastFrame.out.find("past.chart.txt: its last word 'Exhibition' ends at frame 233"), std::string::npos)
+      << pastFrame.out;
+  EXPECT_EQ(core::readTextFile(dir / "take.words.tsv"), before);
+}
+
 TEST(CorrectionsCli, PerWordDominanceAndEmotionOfTheFileReachTheKeysAndTheChartsWrittenBack) {
   // "Printing\0\14\Happy\0.9" in the thesis chart, a dominance and emotion on a word of the JSON
   // chart: the times are untouched (every word kept), so only how the words are keyed changes.

@@ -393,6 +393,19 @@ void checkChartEndsInAudio(const core::TimingChart& chart, double fps, double au
   }
 }
 
+// A time within the file's resolution after the end of the audio is the end of the audio: a
+// thesis chart stores whole frames, so the last word sync wrote ending at 9.6478 s of a
+// 9.655 s recording comes back as frame 232, 9.667 s, and would be refused as outside the
+// audio as soon as the word is touched. A time later than that stays outside (validateLocks).
+void clampToAudioEnd(core::TimingChart& chart, double audioSec, double toleranceSec) {
+  if (audioSec <= 0.0) return;
+  for (auto& w : chart.words) {
+    for (double* t : {&w.startSec, &w.endSec}) {
+      if (*t > audioSec && *t <= audioSec + toleranceSec) *t = audioSec;
+    }
+  }
+}
+
 }  // namespace
 
 void checkChartFrameRate(std::string_view chartText, double fps, const TimingHistory& history,
@@ -446,13 +459,14 @@ CorrectedAlignment alignWithCorrections(const align::Aligner& aligner, const ali
                                         double fps) {
   CorrectedAlignment out;
   std::string format;
-  const core::TimingChart file = readCorrections(correctionsPath, fps, &format);
+  core::TimingChart file = readCorrections(correctionsPath, fps, &format);
   const TimingHistory history = historyPath.empty() ? TimingHistory{} : readTimingHistory(historyPath);
   if (format == "thesis") {
     checkChartFrameRate(core::readTextFile(correctionsPath), fps, history, correctionsPath.string(),
                         "corrections");
     if (input.signal) checkChartEndsInAudio(file, fps, input.signal->durationSec(), correctionsPath.string());
   }
+  if (input.signal) clampToAudioEnd(file, input.signal->durationSec(), correctionToleranceSec(format, fps));
   if (history.empty()) {
     out.diagnostics.push_back("corrections: no earlier sync output of this name is recorded in the "
                               "output folder, so every word of " + correctionsPath.string() +
