@@ -60,9 +60,9 @@ std::string formatFps(double fps) {
   return ss.str();
 }
 
-/// The chart, with where each word is in the file ("line 7") in `places`. Rejects words that
-/// overlap, as sync --corrections does (same tolerance, same wording): the engine shares a
-/// word's frames among its phonemes, so an overlap would silently cut the earlier word's.
+/// The chart. Rejects lines out of time order, as sync --corrections does (same check, same
+/// tolerance and wording), and words that overlap: the engine shares a word's frames among its
+/// phonemes, so an overlap would silently cut the earlier word's.
 core::TimingChart readChart(const KeysArgs& args) {
   const std::string text = core::readTextFile(args.chart, "timing", "save the chart as UTF-8");
   const core::ChartFormat format = args.chartFormat == "auto"     ? core::detectChartFormat(args.chart, text)
@@ -86,14 +86,9 @@ core::TimingChart readChart(const KeysArgs& args) {
     pipeline::checkChartFrameRate(text, args.fps, history, args.chart, "keys");
   }
   const std::string formatName = thesis ? "thesis" : format == core::ChartFormat::Tsv ? "tsv" : "json";
-  if (const auto o = core::firstOverlap(chart.words, pipeline::correctionToleranceSec(formatName, args.fps))) {
-    const auto& a = chart.words[o->earlier];
-    const auto& b = chart.words[o->later];
-    throw InputError("keys: " + args.chart + ": " + places[o->later] + ": " +
-                     core::describeOverlap(a, b, thesis ? std::optional<double>(args.fps) : std::nullopt) +
-                     "; move one boundary so that '" + a.text + "' ends before '" + b.text +
-                     "' starts (each word's frames are shared by its own phonemes)");
-  }
+  pipeline::checkWordOrder(chart, places, pipeline::correctionToleranceSec(formatName, args.fps),
+                           thesis ? std::optional<double>(args.fps) : std::nullopt,
+                           /*overlapsAllowed=*/false, "keys", args.chart);
   return chart;
 }
 

@@ -33,19 +33,19 @@ std::optional<WordOverlap> firstOverlap(const std::vector<TimedWord>& words, dou
   return std::nullopt;
 }
 
-std::string describeOverlap(const TimedWord& earlier, const TimedWord& later, std::optional<double> fps) {
-  auto span = [&](const TimedWord& w) {
-    if (!fps) return fixedDecimals(w.startSec, 3) + "-" + fixedDecimals(w.endSec, 3) + " s";
-    // Frames as the chart gives them: whole, or fractional to a thousandth.
-    auto frame = [&](double sec) {
-      std::ostringstream ss;
-      ss << std::round(sec * *fps * 1000.0) / 1000.0;
-      return ss.str();
-    };
-    return "frames " + frame(w.startSec) + "-" + frame(w.endSec);
+std::string describeWord(const TimedWord& word, std::optional<double> fps) {
+  if (!fps) return "'" + word.text + "' (" + fixedDecimals(word.startSec, 3) + "-" + fixedDecimals(word.endSec, 3) + " s)";
+  // Frames as the chart gives them: whole, or fractional to a thousandth.
+  auto frame = [&](double sec) {
+    std::ostringstream ss;
+    ss << std::round(sec * *fps * 1000.0) / 1000.0;
+    return ss.str();
   };
-  return "'" + earlier.text + "' (" + span(earlier) + ") and '" + later.text + "' (" + span(later) +
-         ") overlap";
+  return "'" + word.text + "' (frames " + frame(word.startSec) + "-" + frame(word.endSec) + ")";
+}
+
+std::string describeOverlap(const TimedWord& earlier, const TimedWord& later, std::optional<double> fps) {
+  return describeWord(earlier, fps) + " and " + describeWord(later, fps) + " overlap";
 }
 
 }  // namespace speaku2::core

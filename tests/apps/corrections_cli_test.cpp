@@ -326,6 +326,46 @@ TEST(CorrectionsCli, ATimeWithinTheFilesResolutionOfTheAudioEndIsTheAudioEnd) {
   EXPECT_EQ(core::readTextFile(dir / "take.words.tsv"), before);
 }
 
+TEST(CorrectionsCli, LinesOutOfOrderAreRefusedAsKeysRefusesThemWritingNothing) {
+  // Lines 7 and 8 of the words TSV ("which", "we") swapped. keys refused the file; sync
+  // --corrections took it, dropped the file's "we" as "not in the script" and aligned the
+  // script's "we" afresh (exit 0, outputs rewritten).
+  const auto dir = scratch("corrections_cli_order");
+  const std::string base = "sync " + testing::testAudio("LJ001-0001.wav").string() + " --script " +
+                           testing::testAudio("LJ001-0001.txt").string() + " -o " + dir.string() +
+                           " --name take --aligner energy --format words,chart -q";
+  ASSERT_EQ(run(base).exitCode, 0);
+  std::istringstream in(core::readTextFile(dir / "take.words.tsv"));
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  ASSERT_GT(lines.size(), 8u);
+  ASSERT_NE(lines[6].find("\twhich"), std::string::npos) << lines[6];
+  std::swap(lines[6], lines[7]);
+  std::string swapped;
+  for (const auto& l : lines) swapped += l + "\n";
+  writeText(dir / "swapped.tsv", swapped);
+  const std::string wordsBefore = core::readTextFile(dir / "take.words.tsv");
+  const std::string historyBefore = core::readTextFile(dir / ".speaku2" / "take.history.tsv");
+
+  const auto sync = run(base + " --corrections " + (dir / "swapped.tsv").string());
+  EXPECT_EQ(sync.exitCode, 1) << sync.out;
+  const std::string want = (dir / "swapped.tsv").string() + ": line 8: 'we' (";
+  EXPECT_NE(sync.out.find("corrections: " + want), std::string::npos) << sync.out;
+  EXPECT_NE(sync.out.find("are out of order: 'which' starts before 'we' on the line before it; put the lines "
+                          "in the order the words are said"),
+            std::string::npos)
+      << sync.out;
+  EXPECT_EQ(sync.out.find("not in the script"), std::string::npos) << sync.out;
+  EXPECT_EQ(core::readTextFile(dir / "take.words.tsv"), wordsBefore) << "nothing written by a failed run";
+  EXPECT_EQ(core::readTextFile(dir / ".speaku2" / "take.history.tsv"), historyBefore);
+  EXPECT_FALSE(fs::exists(dir / "take.review.txt"));
+  const auto keys = run("keys " + (dir / "swapped.tsv").string() + " -o " + dir.string());
+  EXPECT_EQ(keys.exitCode, 1) << keys.out;
+  // The same check, the same message, but for who says it.
+  const auto tail = [](const std::string& out, const std::string& from) { return out.substr(out.find(from)); };
+  EXPECT_EQ(tail(keys.out, want), tail(sync.out, want));
+}
+
 TEST(CorrectionsCli, PerWordDominanceAndEmotionOfTheFileReachTheKeysAndTheChartsWrittenBack) {
   // "Printing\0\14\Happy\0.9" in the thesis chart, a dominance and emotion on a word of the JSON
   // chart: the times are untouched (every word kept), so only how the words are keyed changes.

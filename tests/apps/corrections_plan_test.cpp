@@ -362,5 +362,37 @@ TEST(CorrectionsRead, EmptyAndMalformedFilesNameTheFile) {
   std::filesystem::remove_all(dir);
 }
 
+TEST(CorrectionsRead, LinesOutOfTimeOrderAreAnErrorNamingTheLineAndBothWords) {
+  const auto dir = std::filesystem::temp_directory_path() / "speaku2_corrections_order";
+  std::filesystem::create_directories(dir);
+  const auto error = [&](const std::string& file, const std::string& text) -> std::string {
+    std::ofstream(dir / file) << text;
+    try {
+      readCorrections(dir / file, 24);
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    return "";
+  };
+  // Two lines swapped: read in file order, 'we' would be dropped and the script's 'we' added.
+  EXPECT_EQ(error("swapped.tsv", "0.1\t0.4\twith\n0.6\t0.9\twe\n0.4\t0.6\twhich\n"),
+            "corrections: " + (dir / "swapped.tsv").string() +
+                ": line 3: 'we' (0.600-0.900 s) and 'which' (0.400-0.600 s) are out of order: 'which' starts "
+                "before 'we' on the line before it; put the lines in the order the words are said");
+  EXPECT_NE(error("swapped.chart.txt", "with\\2\\10\\None\nwe\\14\\22\\None\nwhich\\10\\14\\None\n")
+                .find(": line 3: 'we' (frames 14-22) and 'which' (frames 10-14) are out of order"),
+            std::string::npos);
+  EXPECT_NE(error("swapped.json",
+                  R"({"format":"speaku2.timing","version":1,"words":[{"word":"we","start":0.6,"end":0.9},)"
+                  R"({"word":"which","start":0.4,"end":0.6}]})")
+                .find(": words[1]: 'we' (0.600-0.900 s) and 'which'"),
+            std::string::npos);
+  // A boundary moved into the next word is a correction (the kept word gives way), not an error;
+  // so is a start within the file's resolution of the one before it.
+  EXPECT_EQ(error("moved.tsv", "0.1\t0.55\twith\n0.4\t0.6\twhich\n0.6\t0.9\twe\n"), "");
+  EXPECT_EQ(error("touch.tsv", "0.1\t0.4\twith\n0.0996\t0.6\twhich\n"), "");
+  std::filesystem::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace speaku2::pipeline

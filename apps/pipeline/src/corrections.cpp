@@ -192,18 +192,50 @@ double correctionToleranceSec(std::string_view formatName, double fps) {
   return kMillisecondFormatToleranceSec;
 }
 
+void checkWordOrder(const core::TimingChart& chart, const std::vector<std::string>& places,
+                    double toleranceSec, std::optional<double> fps, bool overlapsAllowed,
+                    std::string_view who, std::string_view sourceName) {
+  const auto& words = chart.words;
+  const auto fail = [&](std::size_t later, const std::string& what) {
+    return InputError(std::string(who) + ": " + std::string(sourceName) + ": " +
+                      (later < places.size() ? places[later] + ": " : std::string()) + what);
+  };
+  for (std::size_t i = 1; i < words.size(); ++i) {
+    const auto& a = words[i - 1];
+    const auto& b = words[i];
+    if (b.startSec < a.startSec - toleranceSec) {
+      throw fail(i, core::describeWord(a, fps) + " and " + core::describeWord(b, fps) +
+                        " are out of order: '" + b.text + "' starts before '" + a.text +
+                        "' on the line before it; put the lines in the order the words are said");
+    }
+  }
+  if (overlapsAllowed) return;
+  if (const auto o = core::firstOverlap(words, toleranceSec)) {
+    const auto& a = words[o->earlier];
+    const auto& b = words[o->later];
+    throw fail(o->later, core::describeOverlap(a, b, fps) + "; move one boundary so that '" + a.text +
+                             "' ends before '" + b.text +
+                             "' starts (each word's frames are shared by its own phonemes)");
+  }
+}
+
 core::TimingChart readCorrections(const fs::path& path, double fps, std::string* formatName) {
   const std::string content = core::readTextFile(path, "timing", "save the chart as UTF-8");
   const std::string name = path.string();
   core::TimingChart chart;
   std::string format;
   if (lowerExt(path) == ".textgrid" || formats::looksLikeTextGrid(content)) {
+    // The TextGrid reader refuses intervals out of order or overlapping itself, with the line.
     chart = formats::textGridToChart(formats::parseTextGrid(content, name), name);
     format = "textgrid";
   } else {
     const core::ChartFormat f = core::detectChartFormat(path, content);
-    chart = core::parseChart(content, f, fps, name);
+    std::vector<std::string> places;
+    chart = core::parseChart(content, f, fps, name, &places);
     format = f == core::ChartFormat::Thesis ? "thesis" : f == core::ChartFormat::Json ? "json" : "tsv";
+    checkWordOrder(chart, places, correctionToleranceSec(format, fps),
+                   f == core::ChartFormat::Thesis ? std::optional<double>(fps) : std::nullopt,
+                   /*overlapsAllowed=*/true, "corrections", name);
   }
   if (chart.words.empty()) {
     throw InputError("corrections: " + name + ": the file has no words; export the timing from "

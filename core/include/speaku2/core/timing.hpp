@@ -80,6 +80,10 @@ std::optional<WordOverlap> firstOverlap(const std::vector<TimedWord>& words, dou
 std::string describeOverlap(const TimedWord& earlier, const TimedWord& later,
                             std::optional<double> fps = std::nullopt);
 
+/// "'Hello' (0.000-0.417 s)", or "'Hello' (frames 0-10)" at `fps`: one word as describeOverlap()
+/// names it.
+std::string describeWord(const TimedWord& word, std::optional<double> fps = std::nullopt);
+
 /// Rounds every word and phone time of `chart` to the microsecond, the precision every timing
 /// file is written at, so a chart read back from its own files (sync --corrections) holds the
 /// same numbers as the one that wrote them.

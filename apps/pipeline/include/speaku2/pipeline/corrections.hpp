@@ -101,10 +101,24 @@ inline constexpr double kCommonFps[] = {23.976, 24, 25, 29.97, 30, 48, 50, 59.94
 /// least milliseconds (words.tsv is exact, Audacity and TextGrid exports 6 decimals), so 0.5 ms.
 double correctionToleranceSec(std::string_view formatName, double fps);
 
+/// Checks that a chart's words follow each other in time, as `keys` and `sync --corrections`
+/// read a chart (docs/charts.md). A word that starts more than `toleranceSec` before the word
+/// on the line before it starts is out of order, in any chart (two lines swapped, a mistyped
+/// start): the words are matched to the script in the file's order, so the run would report
+/// the wrong words as dropped and added. A word that starts more than `toleranceSec` before an
+/// earlier word ends overlaps it: an error unless `overlapsAllowed` (a corrections file, where
+/// a boundary moved into a kept neighbour is a correction and the neighbour gives way).
+/// `places` says where each word is ("line 7", one per word); with `fps` times are written as
+/// frames. Throws InputError "WHO: FILE: line 8: ..." naming both words and what to do.
+void checkWordOrder(const core::TimingChart& chart, const std::vector<std::string>& places,
+                    double toleranceSec, std::optional<double> fps, bool overlapsAllowed,
+                    std::string_view who, std::string_view sourceName);
+
 /// Reads a corrections file in any supported format, told apart by content and extension:
 /// Praat TextGrid (long/short text, UTF-8/UTF-16), Audacity label track / words TSV, the
 /// thesis chart (frames at `fps`), the JSON chart. `formatName` receives the format's name.
-/// Throws InputError naming the file and line for unreadable or malformed files.
+/// Throws InputError naming the file and line for unreadable or malformed files, and for
+/// lines out of time order (checkWordOrder, overlaps allowed).
 core::TimingChart readCorrections(const std::filesystem::path& path, double fps,
                                   std::string* formatName = nullptr);
 
