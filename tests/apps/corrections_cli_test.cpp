@@ -366,6 +366,82 @@ TEST(CorrectionsCli, LinesOutOfOrderAreRefusedAsKeysRefusesThemWritingNothing) {
   EXPECT_EQ(tail(keys.out, want), tail(sync.out, want));
 }
 
+// `wordsTsv` with word `k`'s end set to the text `end`.
+std::string withEnd(const std::string& wordsTsv, std::size_t k, const std::string& end) {
+  std::istringstream in(wordsTsv);
+  std::string out;
+  std::size_t i = 0;
+  for (std::string line; std::getline(in, line); ++i) {
+    if (i == k) {
+      const auto t1 = line.find('\t'), t2 = line.find('\t', t1 + 1);
+      line = line.substr(0, t1 + 1) + end + line.substr(t2);
+    }
+    out += line + "\n";
+  }
+  return out;
+}
+
+TEST(CorrectionsCli, UndoingACorrectionInItsOutputKeepsTheWordAgainAndItsNeighboursRealign) {
+  // docs/corrections.md's example (the end of "with" 0.2 s later), then undone in the output:
+  // "with" back at the end the aligner gave it. It used to count as a new correction ("1
+  // corrected", "with" locked as corrected), the words the first correction pushed staying put.
+  const auto dir = scratch("corrections_cli_undo");
+  const std::string base = "sync " + testing::testAudio("LJ001-0001.wav").string() + " --script " +
+                           testing::testAudio("LJ001-0001.txt").string() + " -o " + dir.string() +
+                           " --name take --aligner energy --format words -q";
+  ASSERT_EQ(run(base).exitCode, 0);
+  const std::string alignedText = core::readTextFile(dir / "take.words.tsv");
+  const auto aligned = core::readChart(dir / "take.words.tsv", 24);
+  ASSERT_EQ(aligned.words[5].text, "with");
+  writeText(dir / "fixed.tsv", withEndMoved(alignedText, 5, 0.2));
+  ASSERT_EQ(run(base + " --corrections " + (dir / "fixed.tsv").string()).exitCode, 0);
+  const auto corrected = core::readChart(dir / "take.words.tsv", 24);
+  ASSERT_GT(corrected.words[5].endSec, aligned.words[5].endSec + 0.19);
+
+  std::istringstream lines(alignedText);
+  std::string line;
+  for (int i = 0; i <= 5; ++i) std::getline(lines, line);
+  const std::string alignedEnd = line.substr(line.find('\t') + 1, line.rfind('\t') - line.find('\t') - 1);
+  writeText(dir / "undo.tsv", withEnd(core::readTextFile(dir / "take.words.tsv"), 5, alignedEnd));
+  const std::string undo = base + " --corrections " + (dir / "undo.tsv").string();
+  const auto undone = run(undo);
+  ASSERT_EQ(undone.exitCode, 0) << undone.out;
+  const std::string review = core::readTextFile(dir / "take.review.txt");
+  EXPECT_NE(review.find("Corrections from " + (dir / "undo.tsv").string() + " (tsv): 0 corrected,"),
+            std::string::npos)
+      << review;
+  // The review's edit per word (word_index is 1-based).
+  std::vector<std::string> edit(aligned.words.size() + 1);
+  std::istringstream rows(core::readTextFile(dir / "take.review.tsv"));
+  for (std::string row; std::getline(rows, row);) {
+    std::vector<std::string> cols;
+    for (std::size_t from = 0, tab = 0; tab != std::string::npos; from = tab + 1) {
+      tab = row.find('\t', from);
+      cols.push_back(row.substr(from, tab == std::string::npos ? std::string::npos : tab - from));
+    }
+    if (cols.size() > 8 && cols[8] != "word_index" && cols[8] != "-") edit.at(std::stoul(cols[8])) = cols[7];
+  }
+  EXPECT_EQ(edit[6], "kept");
+  const auto after = core::readChart(dir / "take.words.tsv", 24);
+  ASSERT_EQ(after.words.size(), aligned.words.size());
+  EXPECT_DOUBLE_EQ(after.words[5].startSec, aligned.words[5].startSec);
+  EXPECT_DOUBLE_EQ(after.words[5].endSec, aligned.words[5].endSec);
+  // The words the correction had pushed (and "sense" before it) are aligned again, in the gap
+  // it left; the rest stay where they were.
+  EXPECT_EQ(edit[5], "realigned");
+  std::size_t pushed = 6;
+  for (; pushed < aligned.words.size() && corrected.words[pushed].startSec != aligned.words[pushed].startSec; ++pushed) {
+    EXPECT_EQ(edit[pushed + 1], "realigned") << aligned.words[pushed].text;
+  }
+  EXPECT_GT(pushed, 7u) << "the correction pushed 'which' and 'we'";
+  EXPECT_LT(after.words[6].startSec, corrected.words[6].startSec) << "'which' follows 'with' back";
+  for (std::size_t k = pushed; k < after.words.size(); ++k) EXPECT_EQ(edit[k + 1], "kept") << k;
+  // And the same command again gives the same output.
+  const std::string wordsAfter = core::readTextFile(dir / "take.words.tsv");
+  ASSERT_EQ(run(undo).exitCode, 0);
+  EXPECT_EQ(core::readTextFile(dir / "take.words.tsv"), wordsAfter);
+}
+
 TEST(CorrectionsCli, PerWordDominanceAndEmotionOfTheFileReachTheKeysAndTheChartsWrittenBack) {
   // "Printing\0\14\Happy\0.9" in the thesis chart, a dominance and emotion on a word of the JSON
   // chart: the times are untouched (every word kept), so only how the words are keyed changes.

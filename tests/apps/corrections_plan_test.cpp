@@ -174,6 +174,41 @@ TEST(CorrectionsPlan, AWordMovedBackToItsAlignedTimeIsNoLongerCorrected) {
   EXPECT_EQ(plan.baseRun, std::optional<int>(1));
 }
 
+TEST(CorrectionsPlan, ACorrectionPutBackWhereTheAlignerHadItIsKeptAgainAndTheWordsItPushedRealign) {
+  // Round 1 moves the end of "four" 0.4 s later: "five" is overlapped and "six" freed by the
+  // ripple. The animator then undoes it in round 1's output, "four" back at 1.5-2.0 s. Compared
+  // with round 1 alone, "four" had moved away from its locked time, so it was a new correction
+  // (at the aligner's time) and "six" stayed where round 1 had pushed it.
+  const auto s = script("one two three four five six seven eight");
+  const auto aligned = evenChart({"one", "two", "three", "four", "five", "six", "seven", "eight"});
+  TimingHistory history = alignedHistory(aligned);
+  auto file = aligned;
+  file.words[3].endSec = 2.4;
+  const auto first = planCorrections(s, file, history, kTol, "fix.tsv");
+  const std::vector<WordEdit> round1 = {WordEdit::Kept,      WordEdit::Kept,      WordEdit::Realigned,
+                                        WordEdit::Corrected, WordEdit::Realigned, WordEdit::Realigned,
+                                        WordEdit::Kept,      WordEdit::Kept};
+  ASSERT_EQ(first.edits, round1);
+  history.push_back(correctedRun(history, first, {{1.0, 1.5}, {2.4, 2.9}, {2.9, 3.5}}));
+  core::TimingChart undo;
+  undo.words = history.back().words;
+  undo.words[3].endSec = 2.0;
+  const auto plan = planCorrections(s, undo, history, kTol, "take.words.tsv");
+  EXPECT_EQ(plan.baseRun, std::optional<int>(2));
+  const std::vector<WordEdit> want = {WordEdit::Kept, WordEdit::Kept,      WordEdit::Realigned, WordEdit::Kept,
+                                      WordEdit::Realigned, WordEdit::Realigned, WordEdit::Kept, WordEdit::Kept};
+  EXPECT_EQ(plan.edits, want);
+  ASSERT_EQ(plan.locks.size(), 5u);
+  EXPECT_EQ(plan.locks[2].wordIndex, 3u);
+  EXPECT_DOUBLE_EQ(plan.locks[2].startSec, 1.5);
+  EXPECT_DOUBLE_EQ(plan.locks[2].endSec, 2.0);
+  EXPECT_EQ(plan.locks[3].wordIndex, 6u);  // "seven", where round 1 left it
+
+  // A word moved to a time no run's aligner gave it is a correction, locked or not before.
+  undo.words[3].endSec = 2.1;
+  EXPECT_EQ(planCorrections(s, undo, history, kTol, "take.words.tsv").edits[3], WordEdit::Corrected);
+}
+
 TEST(CorrectionsPlan, ThesisChartFrameRoundingIsNotACorrection) {
   const auto s = script("one two three");
   core::TimingChart previous = evenChart({"one", "two", "three"}, 0.51);

@@ -143,6 +143,38 @@ std::optional<std::size_t> baseRun(const std::vector<core::TimedWord>& file, con
   return best;
 }
 
+// Undo: per file word, the times a recorded run's aligner gave it, when the run the file was
+// made from (`base`, matched as `match`) had locked it as corrected and the file now puts it
+// back there (within `toleranceSec`) in another run that did not lock it: the newest such run.
+// Compared with the base run alone such a word differs from the locked time, so it was taken as
+// a new correction at the aligner's time, and the words re-aligned around the old correction
+// stayed where it had pushed them.
+std::vector<std::optional<std::pair<double, double>>> undoneTimes(const std::vector<core::TimedWord>& file,
+                                                                  const TimingHistory& history, std::size_t base,
+                                                                  const RunMatch& match, double toleranceSec) {
+  std::vector<std::optional<std::pair<double, double>>> at(file.size());
+  const TimingRecord& b = history[base];
+  std::vector<std::size_t> undoable;  // file words the base run had locked and the file moved
+  for (std::size_t j = 0; j < file.size(); ++j) {
+    const auto a = match.runWord[j];
+    if (a && *a < b.edits.size() && b.edits[*a] == WordEdit::Corrected && match.users[j] &&
+        (std::abs(b.words[*a].startSec - file[j].startSec) > toleranceSec ||
+         std::abs(b.words[*a].endSec - file[j].endSec) > toleranceSec)) {
+      undoable.push_back(j);
+    }
+  }
+  for (std::size_t r = history.size(); r-- > 0 && !undoable.empty();) {
+    if (r == base) continue;
+    const RunMatch m = matchRun(file, history[r], toleranceSec);
+    for (const std::size_t j : undoable) {
+      if (at[j] || !m.runWord[j] || m.users[j]) continue;  // not at this run's time, or locked there
+      const auto& w = history[r].words[*m.runWord[j]];
+      at[j] = std::make_pair(w.startSec, w.endSec);
+    }
+  }
+  return at;
+}
+
 }  // namespace
 
 std::string_view toString(WordEdit edit) {
@@ -265,16 +297,22 @@ CorrectionPlan planCorrections(const std::vector<core::ScriptWord>& script,
   const bool previous = base.has_value();
   std::vector<bool> changed(file.size(), true);
   std::vector<std::optional<std::pair<double, double>>> previousTimes(file.size());
+  std::vector<std::optional<WordEdit>> previousEdit(file.size());  // what the base run did
+  std::vector<std::optional<std::pair<double, double>>> undone(file.size());
   if (base) {
     plan.baseRun = history[*base].run;
+    const TimingRecord& b = history[*base];
     for (std::size_t j = 0; j < file.size(); ++j) {
       changed[j] = match.users[j];
       if (const auto a = match.runWord[j]) {
-        const auto& p = history[*base].words[*a];
-        previousTimes[j] = std::make_pair(p.startSec, p.endSec);
+        previousTimes[j] = std::make_pair(b.words[*a].startSec, b.words[*a].endSec);
+        if (*a < b.edits.size()) previousEdit[j] = b.edits[*a];
       }
     }
+    undone = undoneTimes(file, history, *base, match, toleranceSec);
   }
+  std::vector<bool> undoneWord(n, false);                   // per script word
+  std::vector<std::optional<WordEdit>> baseEdit(n);         // per script word
 
   std::vector<std::string> scriptKeys;
   for (const auto& w : script) scriptKeys.push_back(matchKey(w.text));
@@ -296,7 +334,12 @@ CorrectionPlan planCorrections(const std::vector<core::ScriptWord>& script,
     }
     ++matched;
     if (previousTimes[j]) previousDurSec[i] = previousTimes[j]->second - previousTimes[j]->first;
-    if (changed[j] || !previousTimes[j]) {
+    baseEdit[i] = previousEdit[j];
+    if (undone[j]) {  // a correction undone: kept where the aligner had it
+      plan.edits[i] = WordEdit::Kept;
+      lockAt[i] = *undone[j];
+      undoneWord[i] = true;
+    } else if (changed[j] || !previousTimes[j]) {
       plan.edits[i] = WordEdit::Corrected;
       lockAt[i] = std::make_pair(file[j].startSec, file[j].endSec);
     } else {
@@ -309,18 +352,30 @@ CorrectionPlan planCorrections(const std::vector<core::ScriptWord>& script,
                      " words matches the script's words; is it the file for this recording?");
   }
 
-  // Neighbours follow: a kept word next to a corrected, added or retyped word is re-aligned.
+  // Neighbours follow: a kept word next to a corrected, added or retyped word, or next to a
+  // correction undone, is re-aligned. An undone correction also frees the words the base run had
+  // re-aligned around it (contiguous on either side): they were where that correction pushed them.
   if (previous) {
     std::vector<WordEdit> before = plan.edits;
+    const auto release = [&](std::size_t k) {
+      if (k < n && plan.edits[k] == WordEdit::Kept && !undoneWord[k]) {
+        plan.edits[k] = WordEdit::Realigned;
+        lockAt[k].reset();
+      }
+    };
+    // Word k continues the base run's re-aligned block that reaches the undone word from `from`.
+    const auto pushed = [&](std::size_t k, std::size_t from) {
+      return k < n && baseEdit[from] == WordEdit::Realigned && baseEdit[k] == WordEdit::Realigned &&
+             (plan.edits[k] == WordEdit::Kept || plan.edits[k] == WordEdit::Realigned) && !undoneWord[k];
+    };
     for (std::size_t i = 0; i < n; ++i) {
       const WordEdit e = before[i];
-      if (e != WordEdit::Corrected && e != WordEdit::Added && e != WordEdit::Retyped) continue;
-      for (const std::size_t k : {i - 1, i + 1}) {
-        if (k < n && plan.edits[k] == WordEdit::Kept) {
-          plan.edits[k] = WordEdit::Realigned;
-          lockAt[k].reset();
-        }
-      }
+      if (e != WordEdit::Corrected && e != WordEdit::Added && e != WordEdit::Retyped && !undoneWord[i]) continue;
+      release(i - 1);
+      release(i + 1);
+      if (!undoneWord[i]) continue;
+      for (std::size_t k = i + 2; pushed(k, k - 1); ++k) release(k);
+      for (std::size_t k = i - 2; pushed(k, k + 1); --k) release(k);
     }
   }
   // Overlaps between locks: a kept word gives way (re-aligned); two corrected words that

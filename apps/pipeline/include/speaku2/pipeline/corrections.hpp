@@ -24,6 +24,9 @@
 //    less than 60% of its previous length: those are re-aligned, so neighbours follow a
 //    correction as far as it pushes them. Without a recorded run every matched file word is
 //    locked at the file's times (the file is taken as the animator's timing).
+//  * Undo: a word that run had locked as corrected, which the file puts back at its times in
+//    another recorded run that did not lock it (where the aligner had it), is kept at those
+//    times; its neighbours and the words that run had re-aligned next to it are re-aligned.
 //
 // (Owner: batch/corrections work.)
 
