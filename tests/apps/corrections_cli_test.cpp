@@ -442,6 +442,34 @@ TEST(CorrectionsCli, UndoingACorrectionInItsOutputKeepsTheWordAgainAndItsNeighbo
   EXPECT_EQ(core::readTextFile(dir / "take.words.tsv"), wordsAfter);
 }
 
+TEST(CorrectionsCli, AnotherRecordingsFileIsRefusedAndTheOutputsStayAsTheyWere) {
+  // LJ001-0002's words ("In being comparatively modern.") given as LJ001-0001's corrections:
+  // "in" lines up, the other three do not. It used to be taken: 1 corrected, 23 added, 3
+  // retyped, and LJ001-0001's outputs overwritten with a timing aligned almost from scratch.
+  const auto dir = scratch("corrections_cli_foreign");
+  const std::string one = "sync " + testing::testAudio("LJ001-0001.wav").string() + " --script " +
+                          testing::testAudio("LJ001-0001.txt").string() + " -o " + dir.string() +
+                          " --aligner energy --format words -q";
+  ASSERT_EQ(run(one).exitCode, 0);
+  ASSERT_EQ(run("sync " + testing::testAudio("LJ001-0002.wav").string() + " --script " +
+                testing::testAudio("LJ001-0002.txt").string() + " -o " + (dir / "other").string() +
+                " --aligner energy --format words -q")
+                .exitCode,
+            0);
+  const std::string good = core::readTextFile(dir / "LJ001-0001.words.tsv");
+  const std::string history = core::readTextFile(dir / ".speaku2" / "LJ001-0001.history.tsv");
+  const fs::path foreign = dir / "other" / "LJ001-0002.words.tsv";
+  const auto r = run(one + " --corrections " + foreign.string());
+  EXPECT_EQ(r.exitCode, 1) << r.out;
+  EXPECT_NE(r.out.find("corrections: " + foreign.string() + ": only 1 of its 4 words line up with the script's "
+                       "(3 retyped, 0 not in the script), so it does not seem to be this recording's chart"),
+            std::string::npos)
+      << r.out;
+  EXPECT_EQ(core::readTextFile(dir / "LJ001-0001.words.tsv"), good);
+  EXPECT_EQ(core::readTextFile(dir / ".speaku2" / "LJ001-0001.history.tsv"), history);
+  EXPECT_FALSE(fs::exists(dir / "LJ001-0001.review.txt"));
+}
+
 TEST(CorrectionsCli, PerWordDominanceAndEmotionOfTheFileReachTheKeysAndTheChartsWrittenBack) {
   // "Printing\0\14\Happy\0.9" in the thesis chart, a dominance and emotion on a word of the JSON
   // chart: the times are untouched (every word kept), so only how the words are keyed changes.

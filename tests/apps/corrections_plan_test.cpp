@@ -3,9 +3,12 @@
 // recorded runs to compare with. Pure data in, data out: no audio.
 #include <gtest/gtest.h>
 
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <iterator>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -363,6 +366,87 @@ TEST(CorrectionsPlan, AFileForAnotherRecordingIsRejected) {
         << e.what();
   }
 }
+
+std::string planError(const std::vector<core::ScriptWord>& s, const core::TimingChart& file,
+                      const TimingHistory& history = {}) {
+  try {
+    planCorrections(s, file, history, kTol, "other.tsv");
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(CorrectionsPlan, AFileOfWhichMostWordsDoNotLineUpWithTheScriptIsAnotherRecordings) {
+  // One word in four lines up: "In being comparatively modern." (LJ001-0002) given to a script
+  // of other words. It used to be taken (1 corrected, 3 retyped) and overwrite good outputs.
+  const auto s = script("Printing, in the only sense with which we are at present concerned");
+  const auto other = evenChart({"In", "being", "comparatively", "modern."});
+  EXPECT_EQ(planError(s, other),
+            "corrections: other.tsv: only 1 of its 4 words line up with the script's (3 retyped, 0 not in the "
+            "script), so it does not seem to be this recording's chart; give the file made from this "
+            "recording's output (NAME.words.tsv, NAME.TextGrid, NAME.chart.txt), or, if the script changed "
+            "since, run sync without --corrections first");
+  EXPECT_NE(planError(s, other, alignedHistory(evenChart({"Printing", "in", "the"}))).find("only 1 of its 4"),
+            std::string::npos);
+  // Half of them is not most: a 4-word file with 2 words retyped is the user's to make.
+  EXPECT_EQ(planError(script("one two three four"), evenChart({"one", "two", "tree", "for"})), "");
+  EXPECT_NE(planError(script("one two three four"), evenChart({"one", "to", "tree", "for"})).find("only 1 of its 4"),
+            std::string::npos);
+}
+
+TEST(CorrectionsPlan, TyposAndWordsTypedInAreStillThisRecordingsFile) {
+  // LJ001-0001's 27 words with 3 labels retyped, 2 words typed in and one deleted.
+  const auto s = script(
+      "Printing, in the only sense with which we are at present concerned, differs from most if not "
+      "from all the arts and crafts represented in the Exhibition");
+  auto file = evenChart({"Printing", "in", "teh", "only", "sense", "um", "with", "which", "we", "are", "at",
+                         "present", "concerned", "differs", "form", "most", "if", "not", "from", "all", "uh",
+                         "the", "arts", "and", "craft", "represented", "in", "Exhibition"});
+  const auto plan = planCorrections(s, file, TimingHistory{}, kTol, "fix.tsv");
+  EXPECT_EQ(plan.count(WordEdit::Retyped), 3);
+  EXPECT_EQ(plan.dropped.size(), 2u);
+  EXPECT_EQ(plan.count(WordEdit::Added), 1);
+}
+
+// Each recording's script given another recording's words as corrections, over the bundled
+// recordings whose texts are unrelated (demo.txt is LJ001-0001's text, mfa_cold_um's is part of
+// mfa_cold_corpus's): refused, each of them.
+class ForeignCorrections : public ::testing::TestWithParam<std::pair<const char*, const char*>> {};
+
+std::string bundledText(const std::string& name) {
+  std::ifstream in(std::string(SPEAKU2_SOURCE_DIR) + "/test_audio/" + name + ".txt");
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+TEST_P(ForeignCorrections, AreRefusedAsAnotherRecordingsFile) {
+  const auto [scriptName, fileName] = GetParam();
+  std::vector<std::string> words;
+  for (const auto& w : script(bundledText(fileName))) words.push_back(w.text);
+  ASSERT_FALSE(words.empty());
+  const std::string m = planError(script(bundledText(scriptName)), evenChart(words));
+  EXPECT_TRUE(m.find("does not seem to be this recording's chart") != std::string::npos ||
+              m.find("matches the script's words; is it the file for this recording?") != std::string::npos)
+      << scriptName << " with " << fileName << "'s words: " << m;
+}
+
+std::vector<std::pair<const char*, const char*>> foreignPairs() {
+  static const char* kUnrelated[] = {"LJ001-0001", "LJ001-0002", "LJ001-0003", "mfa_acoustic_um", "mfa_cold_um"};
+  std::vector<std::pair<const char*, const char*>> pairs;
+  for (const char* a : kUnrelated) {
+    for (const char* b : kUnrelated) {
+      if (std::string(a) != b) pairs.emplace_back(a, b);
+    }
+  }
+  return pairs;
+}
+
+INSTANTIATE_TEST_SUITE_P(Bundled, ForeignCorrections, ::testing::ValuesIn(foreignPairs()),
+                         [](const auto& p) {
+                           std::string n = std::string(p.param.first) + "_with_" + p.param.second;
+                           for (char& c : n) c = std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
+                           return n;
+                         });
 
 TEST(CorrectionsPlan, MatchKeyIgnoresCaseAndPunctuationButKeepsApostrophes) {
   EXPECT_EQ(matchKey("Name's,"), "name's");

@@ -27,6 +27,13 @@ constexpr double kMillisecondFormatToleranceSec = 0.0005;
 // varies by tens of percent between phrases (Miller, Grosjean & Lomanto 1984), so words the
 // aligner had right can shrink that much; squeezed further, they are being crushed.
 constexpr double kMinRunShare = 0.6;
+// A corrections file of which fewer than this share of the words line up with the script's
+// (retyped and dropped words do not) is taken for another recording's. Measured on the 39
+// scripts of the dev set (../shared/data/dev), each script's words given as every other one's
+// corrections (1482 pairs): at most half of a file's words line up by chance (the same "the",
+// "of", "in" in the same order; 2 pairs at exactly half, median 6%). An animator's own file
+// only differs where they retyped or typed in words, which leaves most of it lining up.
+constexpr double kMinMatchedShare = 0.5;
 // Duration assumed for a word with no previous time (added or retyped): about the mean word
 // length in the dev set's read speech (LJ Speech: 0.3 s per word including short pauses).
 constexpr double kTypicalWordSec = 0.3;
@@ -350,6 +357,15 @@ CorrectionPlan planCorrections(const std::vector<core::ScriptWord>& script,
   if (matched == 0) {
     throw InputError("corrections: " + src + ": none of its " + std::to_string(file.size()) +
                      " words matches the script's words; is it the file for this recording?");
+  }
+  if (double(matched) < kMinMatchedShare * double(file.size())) {
+    throw InputError("corrections: " + src + ": only " + std::to_string(matched) + " of its " +
+                     std::to_string(file.size()) + " words line up with the script's (" +
+                     std::to_string(plan.count(WordEdit::Retyped)) + " retyped, " +
+                     std::to_string(plan.dropped.size()) + " not in the script), so it does not seem "
+                     "to be this recording's chart; give the file made from this recording's "
+                     "output (NAME.words.tsv, NAME.TextGrid, NAME.chart.txt), or, if the script "
+                     "changed since, run sync without --corrections first");
   }
 
   // Neighbours follow: a kept word next to a corrected, added or retyped word, or next to a

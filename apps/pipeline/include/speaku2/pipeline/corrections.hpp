@@ -128,8 +128,9 @@ core::TimingChart readCorrections(const std::filesystem::path& path, double fps,
 /// Decides locks and per-word edits (rules above). `script` is the tokenized script,
 /// `corrections` the file's chart, `history` the recorded runs of this output name (empty:
 /// none), `toleranceSec` from correctionToleranceSec(). Throws InputError when the file matches
-/// none of the script's words, or when two corrected words overlap, naming both words and
-/// their times.
+/// none of the script's words, when fewer than half of its words line up with the script's
+/// (another recording's file: retyped and dropped words are most of it), or when two
+/// corrected words overlap, naming both words and their times.
 CorrectionPlan planCorrections(const std::vector<core::ScriptWord>& script,
                                const core::TimingChart& corrections, const TimingHistory& history,
                                double toleranceSec, std::string_view sourceName);
