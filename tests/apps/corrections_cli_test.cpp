@@ -5,6 +5,7 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -230,6 +231,285 @@ TEST(CorrectionsCli, AChartReadAtAnotherFrameRateThanItWasWrittenAtFailsNamingTh
   EXPECT_NE(lone.out.find("after the end of the recording"), std::string::npos) << lone.out;
   EXPECT_NE(lone.out.find("does not store its frame rate"), std::string::npos) << lone.out;
   EXPECT_TRUE(fs::is_empty(other)) << "nothing written by a failed run";
+}
+
+TEST(CorrectionsCli, AWrongFrameRateIsCaughtAfterACorrectionRoundThatLockedManyWords) {
+  // Round 1 corrects 8 of the 24 words of LJ001-0003 in the words TSV; its chart (24 fps) is
+  // then given back with --fps 30. The 8 words round 1 locked counted as changed at every rate,
+  // which switched the frame-rate check off: exit 0, every word 25% early, "23 corrected".
+  const auto dir = scratch("corrections_cli_fps_locked");
+  const std::string base = "sync " + testing::testAudio("LJ001-0003.wav").string() + " --script " +
+                           testing::testAudio("LJ001-0003.txt").string() + " -o " + dir.string() +
+                           " --name take --aligner energy --format words,chart -q";
+  ASSERT_EQ(run(base).exitCode, 0);
+  std::string fix = core::readTextFile(dir / "take.words.tsv");
+  for (std::size_t k = 1; k <= 8; ++k) fix = withEndMoved(fix, k, -0.1);  // more than a frame
+  writeText(dir / "round1.tsv", fix);
+  const auto round1 = run(base + " --corrections " + (dir / "round1.tsv").string());
+  ASSERT_EQ(round1.exitCode, 0) << round1.out;
+  ASSERT_NE(core::readTextFile(dir / "take.review.txt").find(": 8 corrected,"), std::string::npos);
+  fs::copy_file(dir / "take.chart.txt", dir / "round2.chart.txt");
+  const std::string wordsBefore = core::readTextFile(dir / "take.words.tsv");
+
+  const auto wrong = run(base + " --fps 30 --corrections " + (dir / "round2.chart.txt").string());
+  EXPECT_EQ(wrong.exitCode, 1) << wrong.out;
+  EXPECT_NE(wrong.out.find("round2.chart.txt: this chart was written at 24 fps, not at --fps 30"),
+            std::string::npos)
+      << wrong.out;
+  EXPECT_EQ(core::readTextFile(dir / "take.words.tsv"), wordsBefore) << "outputs changed by a failed run";
+  const auto keys = run("keys " + (dir / "take.chart.txt").string() + " -o " + dir.string() + " --fps 30");
+  EXPECT_EQ(keys.exitCode, 1) << keys.out;
+  EXPECT_NE(keys.out.find("this chart was written at 24 fps, not at --fps 30"), std::string::npos) << keys.out;
+
+  // At the right rate the chart means what it says: round 1's 8 corrections, nothing new.
+  const auto right = run(base + " --corrections " + (dir / "round2.chart.txt").string());
+  ASSERT_EQ(right.exitCode, 0) << right.out;
+  EXPECT_NE(core::readTextFile(dir / "take.review.txt").find(": 8 corrected,"), std::string::npos);
+}
+
+// `text` with its last line replaced by `last`.
+std::string withLastLine(const std::string& text, const std::string& last) {
+  const auto cut = text.rfind('\n', text.size() - 2);
+  return text.substr(0, cut == std::string::npos ? 0 : cut + 1) + last + "\n";
+}
+
+TEST(CorrectionsCli, ATimeWithinTheFilesResolutionOfTheAudioEndIsTheAudioEnd) {
+  // LJ001-0001.wav lasts 9.655 s: its last frame at 24 fps is 232 (9.667 s, 11.7 ms later). An
+  // animator drags the end of the last word to the end of the recording in the thesis chart; the
+  // run used to fail "outside the audio (0.000-9.655 s)", and so did any chart sync wrote whose
+  // last word it had ended within half a frame of the end, once that word was touched.
+  const auto dir = scratch("corrections_cli_last_frame");
+  const std::string base = "sync " + testing::testAudio("LJ001-0001.wav").string() + " --script " +
+                           testing::testAudio("LJ001-0001.txt").string() + " -o " + dir.string() +
+                           " --name take --aligner energy --format words,chart -q";
+  ASSERT_EQ(run(base).exitCode, 0);
+  const std::string chart = core::readTextFile(dir / "take.chart.txt");
+  const std::string last = chart.substr(chart.rfind('\n', chart.size() - 2) + 1);
+  ASSERT_EQ(last.rfind("Exhibition\\", 0), 0u) << last;
+  const std::string start = last.substr(11, last.find('\\', 11) - 11);
+  writeText(dir / "end.chart.txt", withLastLine(chart, "Exhibition\\" + start + "\\232\\None"));
+  const auto toEnd = run(base + " --corrections " + (dir / "end.chart.txt").string());
+  ASSERT_EQ(toEnd.exitCode, 0) << toEnd.out;
+  const auto after = core::readChart(dir / "take.words.tsv", 24);
+  EXPECT_DOUBLE_EQ(after.words.back().endSec, 9.655);
+  EXPECT_NE(core::readTextFile(dir / "take.review.txt").find(": 1 corrected,"), std::string::npos);
+  // The chart this run wrote ends at frame 232 again, and goes back in unchanged.
+  const std::string written = core::readTextFile(dir / "take.chart.txt");
+  EXPECT_EQ(written.substr(written.rfind('\n', written.size() - 2) + 1), "Exhibition\\" + start + "\\232\\None\n");
+  ASSERT_EQ(run(base + " --corrections " + (dir / "take.chart.txt").string()).exitCode, 0);
+  // With no recorded run every word is locked at the file's times: the same.
+  const auto other = scratch("corrections_cli_last_frame_other");
+  const auto lone = run("sync " + testing::testAudio("LJ001-0001.wav").string() + " --script " +
+                        testing::testAudio("LJ001-0001.txt").string() + " -o " + other.string() +
+                        " --name take --aligner energy --format words -q --corrections " +
+                        (dir / "end.chart.txt").string());
+  ASSERT_EQ(lone.exitCode, 0) << lone.out;
+  EXPECT_DOUBLE_EQ(core::readChart(other / "take.words.tsv", 24).words.back().endSec, 9.655);
+
+  // Other formats: within their 0.5 ms the same; later is outside the audio, and nothing is written.
+  const std::string words = core::readTextFile(dir / "take.words.tsv");
+  writeText(dir / "near.tsv", withLastLine(words, "9.0\t9.6553\tExhibition"));
+  ASSERT_EQ(run(base + " --corrections " + (dir / "near.tsv").string()).exitCode, 0);
+  EXPECT_DOUBLE_EQ(core::readChart(dir / "take.words.tsv", 24).words.back().endSec, 9.655);
+  const std::string before = core::readTextFile(dir / "take.words.tsv");
+  writeText(dir / "past.tsv", withLastLine(words, "9.0\t9.657\tExhibition"));
+  const auto past = run(base + " --corrections " + (dir / "past.tsv").string());
+  EXPECT_EQ(past.exitCode, 1) << past.out;
+  EXPECT_NE(past.out.find("'Exhibition' (9.000-9.657 s) is outside the audio (0.000-9.655 s)"), std::string::npos)
+      << past.out;
+  EXPECT_EQ(core::readTextFile(dir / "take.words.tsv"), before);
+  writeText(dir / "past.chart.txt", withLastLine(chart, "Exhibition\\" + start + "\\233\\None"));
+  const auto pastFrame = run(base + " --corrections " + (dir / "past.chart.txt").string());
+  EXPECT_EQ(pastFrame.exitCode, 1) << pastFrame.out;
+  EXPECT_NE(pastFrame.out.find("past.chart.txt: its last word 'Exhibition' ends at frame 233"), std::string::npos)
+      << pastFrame.out;
+  EXPECT_EQ(core::readTextFile(dir / "take.words.tsv"), before);
+}
+
+TEST(CorrectionsCli, LinesOutOfOrderAreRefusedAsKeysRefusesThemWritingNothing) {
+  // Lines 7 and 8 of the words TSV ("which", "we") swapped. keys refused the file; sync
+  // --corrections took it, dropped the file's "we" as "not in the script" and aligned the
+  // script's "we" afresh (exit 0, outputs rewritten).
+  const auto dir = scratch("corrections_cli_order");
+  const std::string base = "sync " + testing::testAudio("LJ001-0001.wav").string() + " --script " +
+                           testing::testAudio("LJ001-0001.txt").string() + " -o " + dir.string() +
+                           " --name take --aligner energy --format words,chart -q";
+  ASSERT_EQ(run(base).exitCode, 0);
+  std::istringstream in(core::readTextFile(dir / "take.words.tsv"));
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  ASSERT_GT(lines.size(), 8u);
+  ASSERT_NE(lines[6].find("\twhich"), std::string::npos) << lines[6];
+  std::swap(lines[6], lines[7]);
+  std::string swapped;
+  for (const auto& l : lines) swapped += l + "\n";
+  writeText(dir / "swapped.tsv", swapped);
+  const std::string wordsBefore = core::readTextFile(dir / "take.words.tsv");
+  const std::string historyBefore = core::readTextFile(dir / ".speaku2" / "take.history.tsv");
+
+  const auto sync = run(base + " --corrections " + (dir / "swapped.tsv").string());
+  EXPECT_EQ(sync.exitCode, 1) << sync.out;
+  const std::string want = (dir / "swapped.tsv").string() + ": line 8: 'we' (";
+  EXPECT_NE(sync.out.find("corrections: " + want), std::string::npos) << sync.out;
+  EXPECT_NE(sync.out.find("are out of order: 'which' starts before 'we' on the line before it; put the lines "
+                          "in the order the words are said"),
+            std::string::npos)
+      << sync.out;
+  EXPECT_EQ(sync.out.find("not in the script"), std::string::npos) << sync.out;
+  EXPECT_EQ(core::readTextFile(dir / "take.words.tsv"), wordsBefore) << "nothing written by a failed run";
+  EXPECT_EQ(core::readTextFile(dir / ".speaku2" / "take.history.tsv"), historyBefore);
+  EXPECT_FALSE(fs::exists(dir / "take.review.txt"));
+  const auto keys = run("keys " + (dir / "swapped.tsv").string() + " -o " + dir.string());
+  EXPECT_EQ(keys.exitCode, 1) << keys.out;
+  // The same check, the same message, but for who says it.
+  const auto tail = [](const std::string& out, const std::string& from) { return out.substr(out.find(from)); };
+  EXPECT_EQ(tail(keys.out, want), tail(sync.out, want));
+}
+
+// `wordsTsv` with word `k`'s end set to the text `end`.
+std::string withEnd(const std::string& wordsTsv, std::size_t k, const std::string& end) {
+  std::istringstream in(wordsTsv);
+  std::string out;
+  std::size_t i = 0;
+  for (std::string line; std::getline(in, line); ++i) {
+    if (i == k) {
+      const auto t1 = line.find('\t'), t2 = line.find('\t', t1 + 1);
+      line = line.substr(0, t1 + 1) + end + line.substr(t2);
+    }
+    out += line + "\n";
+  }
+  return out;
+}
+
+TEST(CorrectionsCli, UndoingACorrectionInItsOutputKeepsTheWordAgainAndItsNeighboursRealign) {
+  // docs/corrections.md's example (the end of "with" 0.2 s later), then undone in the output:
+  // "with" back at the end the aligner gave it. It used to count as a new correction ("1
+  // corrected", "with" locked as corrected), the words the first correction pushed staying put.
+  const auto dir = scratch("corrections_cli_undo");
+  const std::string base = "sync " + testing::testAudio("LJ001-0001.wav").string() + " --script " +
+                           testing::testAudio("LJ001-0001.txt").string() + " -o " + dir.string() +
+                           " --name take --aligner energy --format words -q";
+  ASSERT_EQ(run(base).exitCode, 0);
+  const std::string alignedText = core::readTextFile(dir / "take.words.tsv");
+  const auto aligned = core::readChart(dir / "take.words.tsv", 24);
+  ASSERT_EQ(aligned.words[5].text, "with");
+  writeText(dir / "fixed.tsv", withEndMoved(alignedText, 5, 0.2));
+  ASSERT_EQ(run(base + " --corrections " + (dir / "fixed.tsv").string()).exitCode, 0);
+  const auto corrected = core::readChart(dir / "take.words.tsv", 24);
+  ASSERT_GT(corrected.words[5].endSec, aligned.words[5].endSec + 0.19);
+
+  std::istringstream lines(alignedText);
+  std::string line;
+  for (int i = 0; i <= 5; ++i) std::getline(lines, line);
+  const std::string alignedEnd = line.substr(line.find('\t') + 1, line.rfind('\t') - line.find('\t') - 1);
+  writeText(dir / "undo.tsv", withEnd(core::readTextFile(dir / "take.words.tsv"), 5, alignedEnd));
+  const std::string undo = base + " --corrections " + (dir / "undo.tsv").string();
+  const auto undone = run(undo);
+  ASSERT_EQ(undone.exitCode, 0) << undone.out;
+  const std::string review = core::readTextFile(dir / "take.review.txt");
+  EXPECT_NE(review.find("Corrections from " + (dir / "undo.tsv").string() + " (tsv): 0 corrected,"),
+            std::string::npos)
+      << review;
+  // The review's edit per word (word_index is 1-based).
+  std::vector<std::string> edit(aligned.words.size() + 1);
+  std::istringstream rows(core::readTextFile(dir / "take.review.tsv"));
+  for (std::string row; std::getline(rows, row);) {
+    std::vector<std::string> cols;
+    for (std::size_t from = 0, tab = 0; tab != std::string::npos; from = tab + 1) {
+      tab = row.find('\t', from);
+      cols.push_back(row.substr(from, tab == std::string::npos ? std::string::npos : tab - from));
+    }
+    if (cols.size() > 8 && cols[8] != "word_index" && cols[8] != "-") edit.at(std::stoul(cols[8])) = cols[7];
+  }
+  EXPECT_EQ(edit[6], "kept");
+  const auto after = core::readChart(dir / "take.words.tsv", 24);
+  ASSERT_EQ(after.words.size(), aligned.words.size());
+  EXPECT_DOUBLE_EQ(after.words[5].startSec, aligned.words[5].startSec);
+  EXPECT_DOUBLE_EQ(after.words[5].endSec, aligned.words[5].endSec);
+  // The words the correction had pushed (and "sense" before it) are aligned again, in the gap
+  // it left; the rest stay where they were.
+  EXPECT_EQ(edit[5], "realigned");
+  std::size_t pushed = 6;
+  for (; pushed < aligned.words.size() && corrected.words[pushed].startSec != aligned.words[pushed].startSec; ++pushed) {
+    EXPECT_EQ(edit[pushed + 1], "realigned") << aligned.words[pushed].text;
+  }
+  EXPECT_GT(pushed, 7u) << "the correction pushed 'which' and 'we'";
+  EXPECT_LT(after.words[6].startSec, corrected.words[6].startSec) << "'which' follows 'with' back";
+  for (std::size_t k = pushed; k < after.words.size(); ++k) EXPECT_EQ(edit[k + 1], "kept") << k;
+  // And the same command again gives the same output.
+  const std::string wordsAfter = core::readTextFile(dir / "take.words.tsv");
+  ASSERT_EQ(run(undo).exitCode, 0);
+  EXPECT_EQ(core::readTextFile(dir / "take.words.tsv"), wordsAfter);
+}
+
+TEST(CorrectionsCli, AnotherRecordingsFileIsRefusedAndTheOutputsStayAsTheyWere) {
+  // LJ001-0002's words ("In being comparatively modern.") given as LJ001-0001's corrections:
+  // "in" lines up, the other three do not. It used to be taken: 1 corrected, 23 added, 3
+  // retyped, and LJ001-0001's outputs overwritten with a timing aligned almost from scratch.
+  const auto dir = scratch("corrections_cli_foreign");
+  const std::string one = "sync " + testing::testAudio("LJ001-0001.wav").string() + " --script " +
+                          testing::testAudio("LJ001-0001.txt").string() + " -o " + dir.string() +
+                          " --aligner energy --format words -q";
+  ASSERT_EQ(run(one).exitCode, 0);
+  ASSERT_EQ(run("sync " + testing::testAudio("LJ001-0002.wav").string() + " --script " +
+                testing::testAudio("LJ001-0002.txt").string() + " -o " + (dir / "other").string() +
+                " --aligner energy --format words -q")
+                .exitCode,
+            0);
+  const std::string good = core::readTextFile(dir / "LJ001-0001.words.tsv");
+  const std::string history = core::readTextFile(dir / ".speaku2" / "LJ001-0001.history.tsv");
+  const fs::path foreign = dir / "other" / "LJ001-0002.words.tsv";
+  const auto r = run(one + " --corrections " + foreign.string());
+  EXPECT_EQ(r.exitCode, 1) << r.out;
+  EXPECT_NE(r.out.find("corrections: " + foreign.string() + ": only 1 of its 4 words line up with the script's "
+                       "(3 retyped, 0 not in the script), so it does not seem to be this recording's chart"),
+            std::string::npos)
+      << r.out;
+  EXPECT_EQ(core::readTextFile(dir / "LJ001-0001.words.tsv"), good);
+  EXPECT_EQ(core::readTextFile(dir / ".speaku2" / "LJ001-0001.history.tsv"), history);
+  EXPECT_FALSE(fs::exists(dir / "LJ001-0001.review.txt"));
+}
+
+TEST(CorrectionsCli, PerWordDominanceAndEmotionOfTheFileReachTheKeysAndTheChartsWrittenBack) {
+  // "Printing\0\14\Happy\0.9" in the thesis chart, a dominance and emotion on a word of the JSON
+  // chart: the times are untouched (every word kept), so only how the words are keyed changes.
+  // They used to be dropped: keys at the global 0.6, "None" and no dominance written back.
+  const auto dir = scratch("corrections_cli_dominance");
+  const std::string base = "sync " + testing::testAudio("LJ001-0001.wav").string() + " --script " +
+                           testing::testAudio("LJ001-0001.txt").string() + " -o " + dir.string() +
+                           " --name take --aligner energy --format words,chart,chart-json,json -q";
+  ASSERT_EQ(run(base).exitCode, 0);
+  const std::string chart = core::readTextFile(dir / "take.chart.txt");
+  ASSERT_EQ(chart.rfind("Printing\\0\\", 0), 0u) << chart;
+  const auto nl = chart.find('\n');
+  ASSERT_EQ(chart.substr(nl - 5, 5), "\\None");
+  writeText(dir / "dom.chart.txt", chart.substr(0, nl - 5) + "\\Happy\\0.9" + chart.substr(nl));
+  const auto thesis = run(base + " --corrections " + (dir / "dom.chart.txt").string());
+  ASSERT_EQ(thesis.exitCode, 0) << thesis.out;
+  const std::string written = core::readTextFile(dir / "take.chart.txt");
+  EXPECT_EQ(written.substr(0, written.find('\n')), chart.substr(0, nl - 5) + "\\Happy\\0.9");
+  EXPECT_EQ(written.substr(written.find('\n')), chart.substr(nl)) << "only the first word changed";
+  auto words = core::readChart(dir / "take.chart.json", 24);
+  EXPECT_EQ(words.words[0].dominance, std::optional<double>(0.9));
+  EXPECT_EQ(words.words[0].emotion, "happy");
+  // "Printing" starts with P: its MPB key at frame 0 is at the word's dominance.
+  const std::string keys = core::readTextFile(dir / "take.keys.json");
+  EXPECT_NE(keys.find("\"MPB\": [[0, 0.9]"), std::string::npos) << keys.substr(0, 400);
+  EXPECT_NE(core::readTextFile(dir / "take.review.txt").find(": 0 corrected,"), std::string::npos);
+
+  // The JSON chart written back, with another word annotated (and the first one still).
+  words.words[2].dominance = 0.25;
+  words.words[2].emotion = "sad";
+  writeText(dir / "dom.json", core::formatJsonChart(words));
+  const auto json = run(base + " --corrections " + (dir / "dom.json").string());
+  ASSERT_EQ(json.exitCode, 0) << json.out;
+  const auto after = core::readChart(dir / "take.words.tsv", 24);
+  ASSERT_EQ(after.words.size(), words.words.size());
+  EXPECT_EQ(after.words[0].dominance, std::optional<double>(0.9));
+  EXPECT_EQ(after.words[2].dominance, std::optional<double>(0.25));
+  EXPECT_EQ(after.words[2].emotion, "sad");
+  EXPECT_EQ(after.words[1].dominance, std::nullopt);
+  EXPECT_EQ(after.words[1].emotion, "");
 }
 
 TEST(CorrectionsCli, UnreadableOrForeignCorrectionsFailWithAMessage) {

@@ -3,9 +3,12 @@
 // recorded runs to compare with. Pure data in, data out: no audio.
 #include <gtest/gtest.h>
 
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <iterator>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -174,6 +177,41 @@ TEST(CorrectionsPlan, AWordMovedBackToItsAlignedTimeIsNoLongerCorrected) {
   EXPECT_EQ(plan.baseRun, std::optional<int>(1));
 }
 
+TEST(CorrectionsPlan, ACorrectionPutBackWhereTheAlignerHadItIsKeptAgainAndTheWordsItPushedRealign) {
+  // Round 1 moves the end of "four" 0.4 s later: "five" is overlapped and "six" freed by the
+  // ripple. The animator then undoes it in round 1's output, "four" back at 1.5-2.0 s. Compared
+  // with round 1 alone, "four" had moved away from its locked time, so it was a new correction
+  // (at the aligner's time) and "six" stayed where round 1 had pushed it.
+  const auto s = script("one two three four five six seven eight");
+  const auto aligned = evenChart({"one", "two", "three", "four", "five", "six", "seven", "eight"});
+  TimingHistory history = alignedHistory(aligned);
+  auto file = aligned;
+  file.words[3].endSec = 2.4;
+  const auto first = planCorrections(s, file, history, kTol, "fix.tsv");
+  const std::vector<WordEdit> round1 = {WordEdit::Kept,      WordEdit::Kept,      WordEdit::Realigned,
+                                        WordEdit::Corrected, WordEdit::Realigned, WordEdit::Realigned,
+                                        WordEdit::Kept,      WordEdit::Kept};
+  ASSERT_EQ(first.edits, round1);
+  history.push_back(correctedRun(history, first, {{1.0, 1.5}, {2.4, 2.9}, {2.9, 3.5}}));
+  core::TimingChart undo;
+  undo.words = history.back().words;
+  undo.words[3].endSec = 2.0;
+  const auto plan = planCorrections(s, undo, history, kTol, "take.words.tsv");
+  EXPECT_EQ(plan.baseRun, std::optional<int>(2));
+  const std::vector<WordEdit> want = {WordEdit::Kept, WordEdit::Kept,      WordEdit::Realigned, WordEdit::Kept,
+                                      WordEdit::Realigned, WordEdit::Realigned, WordEdit::Kept, WordEdit::Kept};
+  EXPECT_EQ(plan.edits, want);
+  ASSERT_EQ(plan.locks.size(), 5u);
+  EXPECT_EQ(plan.locks[2].wordIndex, 3u);
+  EXPECT_DOUBLE_EQ(plan.locks[2].startSec, 1.5);
+  EXPECT_DOUBLE_EQ(plan.locks[2].endSec, 2.0);
+  EXPECT_EQ(plan.locks[3].wordIndex, 6u);  // "seven", where round 1 left it
+
+  // A word moved to a time no run's aligner gave it is a correction, locked or not before.
+  undo.words[3].endSec = 2.1;
+  EXPECT_EQ(planCorrections(s, undo, history, kTol, "take.words.tsv").edits[3], WordEdit::Corrected);
+}
+
 TEST(CorrectionsPlan, ThesisChartFrameRoundingIsNotACorrection) {
   const auto s = script("one two three");
   core::TimingChart previous = evenChart({"one", "two", "three"}, 0.51);
@@ -227,6 +265,30 @@ TEST(CorrectionsPlan, AChartReadAtTheWrongFrameRateIsAnErrorNamingTheRightOne) {
   }
 }
 
+TEST(CorrectionsPlan, AWrongFrameRateIsCaughtAfterARoundThatLockedMostWords) {
+  // Round 1 corrected 5 of the 8 words; its output chart, written at 24 fps, is read at 30. The
+  // 5 words round 1 had locked used to count as the user's changes whatever the rate, so no
+  // rate left at most a quarter of the words changed and the check let the chart through.
+  const auto aligned = evenChart({"one", "two", "three", "four", "five", "six", "seven", "eight"}, 0.37);
+  TimingHistory history = alignedHistory(aligned, 24);
+  TimingRecord round = history.back();
+  round.run = 2;
+  for (std::size_t i = 0; i < round.words.size(); ++i) {
+    round.edits[i] = i < 5 ? WordEdit::Corrected : WordEdit::Kept;
+    if (i < 5) round.words[i].endSec -= 0.05;
+  }
+  history.push_back(round);
+  core::TimingChart written;
+  written.words = round.words;
+  const std::string chart = thesisChart(written, 24);
+  EXPECT_EQ(frameRateError(chart, 24, history), "");
+  const std::string m = frameRateError(chart, 30, history);
+  EXPECT_NE(m.find("fix.chart.txt: this chart was written at 24 fps, not at --fps 30 (read at 24 fps, 8 of "
+                   "its 8 words are where sync put them"),
+            std::string::npos)
+      << m;
+}
+
 TEST(CorrectionsPlan, AHeavilyRetimedOrUnrelatedChartIsNotMistakenForAnotherFrameRate) {
   const auto aligned = evenChart({"one", "two", "three", "four", "five", "six", "seven", "eight"}, 0.37);
   const TimingHistory history = alignedHistory(aligned, 24);
@@ -254,6 +316,19 @@ TEST(CorrectionsPlan, ScriptWinsOnTextRetypedAddedAndDroppedWordsAreReported) {
   EXPECT_DOUBLE_EQ(plan.dropped[0].startSec, 1.5);
   EXPECT_EQ(plan.locks.size(), 3u);
   EXPECT_DOUBLE_EQ(plan.locks[2].startSec, 2.0);  // "four" at the file's time
+}
+
+TEST(CorrectionsPlan, EveryScriptWordThatFacesAFileWordNamesIt) {
+  // Where a word's dominance and emotion come from: the file word it faces, kept or not.
+  const auto s = script("one two three four five");
+  auto file = evenChart({"one", "too", "three", "um", "four"});
+  const auto plan = planCorrections(s, file, TimingHistory{}, kTol, "fix.tsv");
+  const std::vector<std::optional<std::size_t>> want = {0, 1, 2, 4, std::nullopt};
+  EXPECT_EQ(plan.fileWord, want);
+  // Compared with a recorded run, "one" is re-aligned (next to the retyped word): still named.
+  const auto again = planCorrections(s, file, alignedHistory(file), kTol, "fix.tsv");
+  EXPECT_EQ(again.edits[0], WordEdit::Realigned);
+  EXPECT_EQ(again.fileWord, want);
 }
 
 TEST(CorrectionsPlan, CaseAndPunctuationDoNotMakeAMismatch) {
@@ -292,6 +367,87 @@ TEST(CorrectionsPlan, AFileForAnotherRecordingIsRejected) {
   }
 }
 
+std::string planError(const std::vector<core::ScriptWord>& s, const core::TimingChart& file,
+                      const TimingHistory& history = {}) {
+  try {
+    planCorrections(s, file, history, kTol, "other.tsv");
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(CorrectionsPlan, AFileOfWhichMostWordsDoNotLineUpWithTheScriptIsAnotherRecordings) {
+  // One word in four lines up: "In being comparatively modern." (LJ001-0002) given to a script
+  // of other words. It used to be taken (1 corrected, 3 retyped) and overwrite good outputs.
+  const auto s = script("Printing, in the only sense with which we are at present concerned");
+  const auto other = evenChart({"In", "being", "comparatively", "modern."});
+  EXPECT_EQ(planError(s, other),
+            "corrections: other.tsv: only 1 of its 4 words line up with the script's (3 retyped, 0 not in the "
+            "script), so it does not seem to be this recording's chart; give the file made from this "
+            "recording's output (NAME.words.tsv, NAME.TextGrid, NAME.chart.txt), or, if the script changed "
+            "since, run sync without --corrections first");
+  EXPECT_NE(planError(s, other, alignedHistory(evenChart({"Printing", "in", "the"}))).find("only 1 of its 4"),
+            std::string::npos);
+  // Half of them is not most: a 4-word file with 2 words retyped is the user's to make.
+  EXPECT_EQ(planError(script("one two three four"), evenChart({"one", "two", "tree", "for"})), "");
+  EXPECT_NE(planError(script("one two three four"), evenChart({"one", "to", "tree", "for"})).find("only 1 of its 4"),
+            std::string::npos);
+}
+
+TEST(CorrectionsPlan, TyposAndWordsTypedInAreStillThisRecordingsFile) {
+  // LJ001-0001's 27 words with 3 labels retyped, 2 words typed in and one deleted.
+  const auto s = script(
+      "Printing, in the only sense with which we are at present concerned, differs from most if not "
+      "from all the arts and crafts represented in the Exhibition");
+  auto file = evenChart({"Printing", "in", "teh", "only", "sense", "um", "with", "which", "we", "are", "at",
+                         "present", "concerned", "differs", "form", "most", "if", "not", "from", "all", "uh",
+                         "the", "arts", "and", "craft", "represented", "in", "Exhibition"});
+  const auto plan = planCorrections(s, file, TimingHistory{}, kTol, "fix.tsv");
+  EXPECT_EQ(plan.count(WordEdit::Retyped), 3);
+  EXPECT_EQ(plan.dropped.size(), 2u);
+  EXPECT_EQ(plan.count(WordEdit::Added), 1);
+}
+
+// Each recording's script given another recording's words as corrections, over the bundled
+// recordings whose texts are unrelated (demo.txt is LJ001-0001's text, mfa_cold_um's is part of
+// mfa_cold_corpus's): refused, each of them.
+class ForeignCorrections : public ::testing::TestWithParam<std::pair<const char*, const char*>> {};
+
+std::string bundledText(const std::string& name) {
+  std::ifstream in(std::string(SPEAKU2_SOURCE_DIR) + "/test_audio/" + name + ".txt");
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+TEST_P(ForeignCorrections, AreRefusedAsAnotherRecordingsFile) {
+  const auto [scriptName, fileName] = GetParam();
+  std::vector<std::string> words;
+  for (const auto& w : script(bundledText(fileName))) words.push_back(w.text);
+  ASSERT_FALSE(words.empty());
+  const std::string m = planError(script(bundledText(scriptName)), evenChart(words));
+  EXPECT_TRUE(m.find("does not seem to be this recording's chart") != std::string::npos ||
+              m.find("matches the script's words; is it the file for this recording?") != std::string::npos)
+      << scriptName << " with " << fileName << "'s words: " << m;
+}
+
+std::vector<std::pair<const char*, const char*>> foreignPairs() {
+  static const char* kUnrelated[] = {"LJ001-0001", "LJ001-0002", "LJ001-0003", "mfa_acoustic_um", "mfa_cold_um"};
+  std::vector<std::pair<const char*, const char*>> pairs;
+  for (const char* a : kUnrelated) {
+    for (const char* b : kUnrelated) {
+      if (std::string(a) != b) pairs.emplace_back(a, b);
+    }
+  }
+  return pairs;
+}
+
+INSTANTIATE_TEST_SUITE_P(Bundled, ForeignCorrections, ::testing::ValuesIn(foreignPairs()),
+                         [](const auto& p) {
+                           std::string n = std::string(p.param.first) + "_with_" + p.param.second;
+                           for (char& c : n) c = std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
+                           return n;
+                         });
+
 TEST(CorrectionsPlan, MatchKeyIgnoresCaseAndPunctuationButKeepsApostrophes) {
   EXPECT_EQ(matchKey("Name's,"), "name's");
   EXPECT_EQ(matchKey("\"WORLD!\""), "world");
@@ -322,6 +478,38 @@ TEST(CorrectionsRead, EmptyAndMalformedFilesNameTheFile) {
     EXPECT_NE(m.find("bad.tsv"), std::string::npos) << m;
     EXPECT_NE(m.find("2"), std::string::npos) << m;  // the line
   }
+  std::filesystem::remove_all(dir);
+}
+
+TEST(CorrectionsRead, LinesOutOfTimeOrderAreAnErrorNamingTheLineAndBothWords) {
+  const auto dir = std::filesystem::temp_directory_path() / "speaku2_corrections_order";
+  std::filesystem::create_directories(dir);
+  const auto error = [&](const std::string& file, const std::string& text) -> std::string {
+    std::ofstream(dir / file) << text;
+    try {
+      readCorrections(dir / file, 24);
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    return "";
+  };
+  // Two lines swapped: read in file order, 'we' would be dropped and the script's 'we' added.
+  EXPECT_EQ(error("swapped.tsv", "0.1\t0.4\twith\n0.6\t0.9\twe\n0.4\t0.6\twhich\n"),
+            "corrections: " + (dir / "swapped.tsv").string() +
+                ": line 3: 'we' (0.600-0.900 s) and 'which' (0.400-0.600 s) are out of order: 'which' starts "
+                "before 'we' on the line before it; put the lines in the order the words are said");
+  EXPECT_NE(error("swapped.chart.txt", "with\\2\\10\\None\nwe\\14\\22\\None\nwhich\\10\\14\\None\n")
+                .find(": line 3: 'we' (frames 14-22) and 'which' (frames 10-14) are out of order"),
+            std::string::npos);
+  EXPECT_NE(error("swapped.json",
+                  R"({"format":"speaku2.timing","version":1,"words":[{"word":"we","start":0.6,"end":0.9},)"
+                  R"({"word":"which","start":0.4,"end":0.6}]})")
+                .find(": words[1]: 'we' (0.600-0.900 s) and 'which'"),
+            std::string::npos);
+  // A boundary moved into the next word is a correction (the kept word gives way), not an error;
+  // so is a start within the file's resolution of the one before it.
+  EXPECT_EQ(error("moved.tsv", "0.1\t0.55\twith\n0.4\t0.6\twhich\n0.6\t0.9\twe\n"), "");
+  EXPECT_EQ(error("touch.tsv", "0.1\t0.4\twith\n0.0996\t0.6\twhich\n"), "");
   std::filesystem::remove_all(dir);
 }
 

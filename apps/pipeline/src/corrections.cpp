@@ -27,6 +27,13 @@ constexpr double kMillisecondFormatToleranceSec = 0.0005;
 // varies by tens of percent between phrases (Miller, Grosjean & Lomanto 1984), so words the
 // aligner had right can shrink that much; squeezed further, they are being crushed.
 constexpr double kMinRunShare = 0.6;
+// A corrections file of which fewer than this share of the words line up with the script's
+// (retyped and dropped words do not) is taken for another recording's. Measured on the 39
+// scripts of the dev set (../shared/data/dev), each script's words given as every other one's
+// corrections (1482 pairs): at most half of a file's words line up by chance (the same "the",
+// "of", "in" in the same order; 2 pairs at exactly half, median 6%). An animator's own file
+// only differs where they retyped or typed in words, which leaves most of it lining up.
+constexpr double kMinMatchedShare = 0.5;
 // Duration assumed for a word with no previous time (added or retyped): about the mean word
 // length in the dev set's read speech (LJ Speech: 0.3 s per word including short pauses).
 constexpr double kTypicalWordSec = 0.3;
@@ -98,6 +105,9 @@ struct RunMatch {
   std::vector<std::optional<std::size_t>> runWord;  ///< per file word
   std::vector<bool> users;                          ///< per file word: corrected by the user
   std::size_t usersCount = 0;
+  /// File words not where the run wrote them (no word of the run, or other times), whatever
+  /// the run did to them: what a chart read at the wrong frame rate shows.
+  std::size_t offCount = 0;
 };
 
 // Which words of the file the user changed, were the file made from `run`'s output: those with
@@ -107,17 +117,20 @@ RunMatch matchRun(const std::vector<core::TimedWord>& file, const TimingRecord& 
   RunMatch m;
   m.runWord.assign(file.size(), std::nullopt);
   m.users.assign(file.size(), true);
+  std::size_t where = 0;  // file words at the run's times
   for (const Step& s : diffWords(keys(run.words), keys(file))) {
     if (!s.same) continue;
     const auto a = std::size_t(s.a), b = std::size_t(s.b);
     const auto& p = run.words[a];
     const auto& f = file[b];
     m.runWord[b] = a;
-    m.users[b] = std::abs(p.startSec - f.startSec) > toleranceSec ||
-                 std::abs(p.endSec - f.endSec) > toleranceSec ||
-                 (a < run.edits.size() && run.edits[a] == WordEdit::Corrected);
+    const bool moved = std::abs(p.startSec - f.startSec) > toleranceSec ||
+                       std::abs(p.endSec - f.endSec) > toleranceSec;
+    m.users[b] = moved || (a < run.edits.size() && run.edits[a] == WordEdit::Corrected);
+    if (!moved) ++where;
   }
   m.usersCount = std::size_t(std::count(m.users.begin(), m.users.end(), true));
+  m.offCount = file.size() - where;
   return m;
 }
 
@@ -135,6 +148,38 @@ std::optional<std::size_t> baseRun(const std::vector<core::TimedWord>& file, con
     }
   }
   return best;
+}
+
+// Undo: per file word, the times a recorded run's aligner gave it, when the run the file was
+// made from (`base`, matched as `match`) had locked it as corrected and the file now puts it
+// back there (within `toleranceSec`) in another run that did not lock it: the newest such run.
+// Compared with the base run alone such a word differs from the locked time, so it was taken as
+// a new correction at the aligner's time, and the words re-aligned around the old correction
+// stayed where it had pushed them.
+std::vector<std::optional<std::pair<double, double>>> undoneTimes(const std::vector<core::TimedWord>& file,
+                                                                  const TimingHistory& history, std::size_t base,
+                                                                  const RunMatch& match, double toleranceSec) {
+  std::vector<std::optional<std::pair<double, double>>> at(file.size());
+  const TimingRecord& b = history[base];
+  std::vector<std::size_t> undoable;  // file words the base run had locked and the file moved
+  for (std::size_t j = 0; j < file.size(); ++j) {
+    const auto a = match.runWord[j];
+    if (a && *a < b.edits.size() && b.edits[*a] == WordEdit::Corrected && match.users[j] &&
+        (std::abs(b.words[*a].startSec - file[j].startSec) > toleranceSec ||
+         std::abs(b.words[*a].endSec - file[j].endSec) > toleranceSec)) {
+      undoable.push_back(j);
+    }
+  }
+  for (std::size_t r = history.size(); r-- > 0 && !undoable.empty();) {
+    if (r == base) continue;
+    const RunMatch m = matchRun(file, history[r], toleranceSec);
+    for (const std::size_t j : undoable) {
+      if (at[j] || !m.runWord[j] || m.users[j]) continue;  // not at this run's time, or locked there
+      const auto& w = history[r].words[*m.runWord[j]];
+      at[j] = std::make_pair(w.startSec, w.endSec);
+    }
+  }
+  return at;
 }
 
 }  // namespace
@@ -186,18 +231,50 @@ double correctionToleranceSec(std::string_view formatName, double fps) {
   return kMillisecondFormatToleranceSec;
 }
 
+void checkWordOrder(const core::TimingChart& chart, const std::vector<std::string>& places,
+                    double toleranceSec, std::optional<double> fps, bool overlapsAllowed,
+                    std::string_view who, std::string_view sourceName) {
+  const auto& words = chart.words;
+  const auto fail = [&](std::size_t later, const std::string& what) {
+    return InputError(std::string(who) + ": " + std::string(sourceName) + ": " +
+                      (later < places.size() ? places[later] + ": " : std::string()) + what);
+  };
+  for (std::size_t i = 1; i < words.size(); ++i) {
+    const auto& a = words[i - 1];
+    const auto& b = words[i];
+    if (b.startSec < a.startSec - toleranceSec) {
+      throw fail(i, core::describeWord(a, fps) + " and " + core::describeWord(b, fps) +
+                        " are out of order: '" + b.text + "' starts before '" + a.text +
+                        "' on the line before it; put the lines in the order the words are said");
+    }
+  }
+  if (overlapsAllowed) return;
+  if (const auto o = core::firstOverlap(words, toleranceSec)) {
+    const auto& a = words[o->earlier];
+    const auto& b = words[o->later];
+    throw fail(o->later, core::describeOverlap(a, b, fps) + "; move one boundary so that '" + a.text +
+                             "' ends before '" + b.text +
+                             "' starts (each word's frames are shared by its own phonemes)");
+  }
+}
+
 core::TimingChart readCorrections(const fs::path& path, double fps, std::string* formatName) {
   const std::string content = core::readTextFile(path, "timing", "save the chart as UTF-8");
   const std::string name = path.string();
   core::TimingChart chart;
   std::string format;
   if (lowerExt(path) == ".textgrid" || formats::looksLikeTextGrid(content)) {
+    // The TextGrid reader refuses intervals out of order or overlapping itself, with the line.
     chart = formats::textGridToChart(formats::parseTextGrid(content, name), name);
     format = "textgrid";
   } else {
     const core::ChartFormat f = core::detectChartFormat(path, content);
-    chart = core::parseChart(content, f, fps, name);
+    std::vector<std::string> places;
+    chart = core::parseChart(content, f, fps, name, &places);
     format = f == core::ChartFormat::Thesis ? "thesis" : f == core::ChartFormat::Json ? "json" : "tsv";
+    checkWordOrder(chart, places, correctionToleranceSec(format, fps),
+                   f == core::ChartFormat::Thesis ? std::optional<double>(fps) : std::nullopt,
+                   /*overlapsAllowed=*/true, "corrections", name);
   }
   if (chart.words.empty()) {
     throw InputError("corrections: " + name + ": the file has no words; export the timing from "
@@ -215,6 +292,7 @@ CorrectionPlan planCorrections(const std::vector<core::ScriptWord>& script,
   const std::size_t n = script.size();
   plan.edits.assign(n, WordEdit::Added);
   plan.fileText.assign(n, "");
+  plan.fileWord.assign(n, std::nullopt);
   std::vector<std::optional<std::pair<double, double>>> lockAt(n);
   std::vector<std::optional<double>> previousDurSec(n);  // from the run the file was made from
 
@@ -226,16 +304,22 @@ CorrectionPlan planCorrections(const std::vector<core::ScriptWord>& script,
   const bool previous = base.has_value();
   std::vector<bool> changed(file.size(), true);
   std::vector<std::optional<std::pair<double, double>>> previousTimes(file.size());
+  std::vector<std::optional<WordEdit>> previousEdit(file.size());  // what the base run did
+  std::vector<std::optional<std::pair<double, double>>> undone(file.size());
   if (base) {
     plan.baseRun = history[*base].run;
+    const TimingRecord& b = history[*base];
     for (std::size_t j = 0; j < file.size(); ++j) {
       changed[j] = match.users[j];
       if (const auto a = match.runWord[j]) {
-        const auto& p = history[*base].words[*a];
-        previousTimes[j] = std::make_pair(p.startSec, p.endSec);
+        previousTimes[j] = std::make_pair(b.words[*a].startSec, b.words[*a].endSec);
+        if (*a < b.edits.size()) previousEdit[j] = b.edits[*a];
       }
     }
+    undone = undoneTimes(file, history, *base, match, toleranceSec);
   }
+  std::vector<bool> undoneWord(n, false);                   // per script word
+  std::vector<std::optional<WordEdit>> baseEdit(n);         // per script word
 
   std::vector<std::string> scriptKeys;
   for (const auto& w : script) scriptKeys.push_back(matchKey(w.text));
@@ -249,6 +333,7 @@ CorrectionPlan planCorrections(const std::vector<core::ScriptWord>& script,
     const auto i = std::size_t(s.a);
     if (s.b < 0) continue;  // stays Added
     const auto j = std::size_t(s.b);
+    plan.fileWord[i] = j;
     if (!s.same) {
       plan.edits[i] = WordEdit::Retyped;
       plan.fileText[i] = file[j].text;
@@ -256,7 +341,12 @@ CorrectionPlan planCorrections(const std::vector<core::ScriptWord>& script,
     }
     ++matched;
     if (previousTimes[j]) previousDurSec[i] = previousTimes[j]->second - previousTimes[j]->first;
-    if (changed[j] || !previousTimes[j]) {
+    baseEdit[i] = previousEdit[j];
+    if (undone[j]) {  // a correction undone: kept where the aligner had it
+      plan.edits[i] = WordEdit::Kept;
+      lockAt[i] = *undone[j];
+      undoneWord[i] = true;
+    } else if (changed[j] || !previousTimes[j]) {
       plan.edits[i] = WordEdit::Corrected;
       lockAt[i] = std::make_pair(file[j].startSec, file[j].endSec);
     } else {
@@ -268,19 +358,40 @@ CorrectionPlan planCorrections(const std::vector<core::ScriptWord>& script,
     throw InputError("corrections: " + src + ": none of its " + std::to_string(file.size()) +
                      " words matches the script's words; is it the file for this recording?");
   }
+  if (double(matched) < kMinMatchedShare * double(file.size())) {
+    throw InputError("corrections: " + src + ": only " + std::to_string(matched) + " of its " +
+                     std::to_string(file.size()) + " words line up with the script's (" +
+                     std::to_string(plan.count(WordEdit::Retyped)) + " retyped, " +
+                     std::to_string(plan.dropped.size()) + " not in the script), so it does not seem "
+                     "to be this recording's chart; give the file made from this recording's "
+                     "output (NAME.words.tsv, NAME.TextGrid, NAME.chart.txt), or, if the script "
+                     "changed since, run sync without --corrections first");
+  }
 
-  // Neighbours follow: a kept word next to a corrected, added or retyped word is re-aligned.
+  // Neighbours follow: a kept word next to a corrected, added or retyped word, or next to a
+  // correction undone, is re-aligned. An undone correction also frees the words the base run had
+  // re-aligned around it (contiguous on either side): they were where that correction pushed them.
   if (previous) {
     std::vector<WordEdit> before = plan.edits;
+    const auto release = [&](std::size_t k) {
+      if (k < n && plan.edits[k] == WordEdit::Kept && !undoneWord[k]) {
+        plan.edits[k] = WordEdit::Realigned;
+        lockAt[k].reset();
+      }
+    };
+    // Word k continues the base run's re-aligned block that reaches the undone word from `from`.
+    const auto pushed = [&](std::size_t k, std::size_t from) {
+      return k < n && baseEdit[from] == WordEdit::Realigned && baseEdit[k] == WordEdit::Realigned &&
+             (plan.edits[k] == WordEdit::Kept || plan.edits[k] == WordEdit::Realigned) && !undoneWord[k];
+    };
     for (std::size_t i = 0; i < n; ++i) {
       const WordEdit e = before[i];
-      if (e != WordEdit::Corrected && e != WordEdit::Added && e != WordEdit::Retyped) continue;
-      for (const std::size_t k : {i - 1, i + 1}) {
-        if (k < n && plan.edits[k] == WordEdit::Kept) {
-          plan.edits[k] = WordEdit::Realigned;
-          lockAt[k].reset();
-        }
-      }
+      if (e != WordEdit::Corrected && e != WordEdit::Added && e != WordEdit::Retyped && !undoneWord[i]) continue;
+      release(i - 1);
+      release(i + 1);
+      if (!undoneWord[i]) continue;
+      for (std::size_t k = i + 2; pushed(k, k - 1); ++k) release(k);
+      for (std::size_t k = i - 2; pushed(k, k + 1); --k) release(k);
     }
   }
   // Overlaps between locks: a kept word gives way (re-aligned); two corrected words that
@@ -385,6 +496,19 @@ void checkChartEndsInAudio(const core::TimingChart& chart, double fps, double au
   }
 }
 
+// A time within the file's resolution after the end of the audio is the end of the audio: a
+// thesis chart stores whole frames, so the last word sync wrote ending at 9.6478 s of a
+// 9.655 s recording comes back as frame 232, 9.667 s, and would be refused as outside the
+// audio as soon as the word is touched. A time later than that stays outside (validateLocks).
+void clampToAudioEnd(core::TimingChart& chart, double audioSec, double toleranceSec) {
+  if (audioSec <= 0.0) return;
+  for (auto& w : chart.words) {
+    for (double* t : {&w.startSec, &w.endSec}) {
+      if (*t > audioSec && *t <= audioSec + toleranceSec) *t = audioSec;
+    }
+  }
+}
+
 }  // namespace
 
 void checkChartFrameRate(std::string_view chartText, double fps, const TimingHistory& history,
@@ -393,9 +517,12 @@ void checkChartFrameRate(std::string_view chartText, double fps, const TimingHis
   std::vector<double> rates = {fps};
   for (const auto& r : history) rates.push_back(r.fps);
   rates.insert(rates.end(), std::begin(kCommonFps), std::end(kCommonFps));
-  // Per rate: how many of the chart's words the user would have changed, read at that rate.
+  // Per rate: how many of the chart's words are not where a recorded run wrote them, read at
+  // that rate (the fewest over the runs). Where the run wrote them, not whether the user had
+  // locked them: after a round that corrected many words, those are still where that round's
+  // output put them, and counting them as changes hid a wrong rate behind them.
   std::size_t words = 0;
-  const auto usersAt = [&](double rate) -> std::optional<std::size_t> {
+  const auto offAt = [&](double rate) -> std::optional<std::size_t> {
     core::TimingChart chart;
     try {
       chart = core::parseThesisChart(chartText, rate, sourceName);
@@ -403,18 +530,21 @@ void checkChartFrameRate(std::string_view chartText, double fps, const TimingHis
       return std::nullopt;
     }
     words = chart.words.size();
-    RunMatch m;
-    if (!baseRun(chart.words, history, correctionToleranceSec("thesis", rate), &m)) return std::nullopt;
-    return m.usersCount;
+    std::optional<std::size_t> fewest;
+    for (const auto& run : history) {
+      const std::size_t off = matchRun(chart.words, run, correctionToleranceSec("thesis", rate)).offCount;
+      if (!fewest || off < *fewest) fewest = off;
+    }
+    return fewest;
   };
-  const auto atFps = usersAt(fps);
+  const auto atFps = offAt(fps);
   if (!atFps || words < 2 || 2 * *atFps <= words) return;  // most words are where sync put them
   std::optional<std::pair<double, std::size_t>> best;
   for (std::size_t i = 1; i < rates.size(); ++i) {
     bool seen = false;
     for (std::size_t k = 0; k < i; ++k) seen = seen || sameFps(rates[k], rates[i]);
     if (seen) continue;
-    const auto u = usersAt(rates[i]);
+    const auto u = offAt(rates[i]);
     if (u && (!best || *u < best->second)) best = std::make_pair(rates[i], *u);
   }
   if (!best || 4 * best->second > words) return;
@@ -432,13 +562,14 @@ CorrectedAlignment alignWithCorrections(const align::Aligner& aligner, const ali
                                         double fps) {
   CorrectedAlignment out;
   std::string format;
-  const core::TimingChart file = readCorrections(correctionsPath, fps, &format);
+  core::TimingChart file = readCorrections(correctionsPath, fps, &format);
   const TimingHistory history = historyPath.empty() ? TimingHistory{} : readTimingHistory(historyPath);
   if (format == "thesis") {
     checkChartFrameRate(core::readTextFile(correctionsPath), fps, history, correctionsPath.string(),
                         "corrections");
     if (input.signal) checkChartEndsInAudio(file, fps, input.signal->durationSec(), correctionsPath.string());
   }
+  if (input.signal) clampToAudioEnd(file, input.signal->durationSec(), correctionToleranceSec(format, fps));
   if (history.empty()) {
     out.diagnostics.push_back("corrections: no earlier sync output of this name is recorded in the "
                               "output folder, so every word of " + correctionsPath.string() +
@@ -453,6 +584,14 @@ CorrectedAlignment alignWithCorrections(const align::Aligner& aligner, const ali
   locked.locks = out.plan.locks;
   auto res = align::alignWithLocks(aligner, locked);
   out.chart = std::move(res.chart);
+  // Dominance and emotion are the file's for every word it has, kept or not: an animator who
+  // only types "Happy\0.9" after a word changes how it is keyed, not when.
+  for (std::size_t i = 0; i < out.plan.fileWord.size() && i < out.chart.words.size(); ++i) {
+    if (const auto j = out.plan.fileWord[i]) {
+      out.chart.words[i].dominance = file.words[*j].dominance;
+      out.chart.words[i].emotion = file.words[*j].emotion;
+    }
+  }
   for (std::size_t i = 0; i < out.plan.edits.size() && i < out.chart.words.size(); ++i) {
     const WordEdit e = out.plan.edits[i];
     if (e == WordEdit::Added || e == WordEdit::Retyped) {

@@ -24,6 +24,9 @@
 //    less than 60% of its previous length: those are re-aligned, so neighbours follow a
 //    correction as far as it pushes them. Without a recorded run every matched file word is
 //    locked at the file's times (the file is taken as the animator's timing).
+//  * Undo: a word that run had locked as corrected, which the file puts back at its times in
+//    another recorded run that did not lock it (where the aligner had it), is kept at those
+//    times; its neighbours and the words that run had re-aligned next to it are re-aligned.
 //
 // (Owner: batch/corrections work.)
 
@@ -82,6 +85,10 @@ struct CorrectionPlan {
   std::optional<int> baseRun;             ///< the recorded run the file was made from
   std::vector<WordEdit> edits;            ///< one per script word
   std::vector<std::string> fileText;      ///< per script word: the file's word (Retyped), else ""
+  /// Per script word: the index of the file word it faces in the diff (the same word, or the
+  /// file's other word for Retyped); nullopt for Added. Where the word's dominance and emotion
+  /// come from (the file's, whatever happens to its times).
+  std::vector<std::optional<std::size_t>> fileWord;
   std::vector<align::WordLock> locks;     ///< sorted by word index, non-overlapping
   std::vector<DroppedWord> dropped;       ///< file words the script lacks, in file order
   /// Counts for messages: corrected, kept, realigned, added, retyped, dropped.
@@ -97,18 +104,33 @@ inline constexpr double kCommonFps[] = {23.976, 24, 25, 29.97, 30, 48, 50, 59.94
 /// least milliseconds (words.tsv is exact, Audacity and TextGrid exports 6 decimals), so 0.5 ms.
 double correctionToleranceSec(std::string_view formatName, double fps);
 
+/// Checks that a chart's words follow each other in time, as `keys` and `sync --corrections`
+/// read a chart (docs/charts.md). A word that starts more than `toleranceSec` before the word
+/// on the line before it starts is out of order, in any chart (two lines swapped, a mistyped
+/// start): the words are matched to the script in the file's order, so the run would report
+/// the wrong words as dropped and added. A word that starts more than `toleranceSec` before an
+/// earlier word ends overlaps it: an error unless `overlapsAllowed` (a corrections file, where
+/// a boundary moved into a kept neighbour is a correction and the neighbour gives way).
+/// `places` says where each word is ("line 7", one per word); with `fps` times are written as
+/// frames. Throws InputError "WHO: FILE: line 8: ..." naming both words and what to do.
+void checkWordOrder(const core::TimingChart& chart, const std::vector<std::string>& places,
+                    double toleranceSec, std::optional<double> fps, bool overlapsAllowed,
+                    std::string_view who, std::string_view sourceName);
+
 /// Reads a corrections file in any supported format, told apart by content and extension:
 /// Praat TextGrid (long/short text, UTF-8/UTF-16), Audacity label track / words TSV, the
 /// thesis chart (frames at `fps`), the JSON chart. `formatName` receives the format's name.
-/// Throws InputError naming the file and line for unreadable or malformed files.
+/// Throws InputError naming the file and line for unreadable or malformed files, and for
+/// lines out of time order (checkWordOrder, overlaps allowed).
 core::TimingChart readCorrections(const std::filesystem::path& path, double fps,
                                   std::string* formatName = nullptr);
 
 /// Decides locks and per-word edits (rules above). `script` is the tokenized script,
 /// `corrections` the file's chart, `history` the recorded runs of this output name (empty:
 /// none), `toleranceSec` from correctionToleranceSec(). Throws InputError when the file matches
-/// none of the script's words, or when two corrected words overlap, naming both words and
-/// their times.
+/// none of the script's words, when fewer than half of its words line up with the script's
+/// (another recording's file: retyped and dropped words are most of it), or when two
+/// corrected words overlap, naming both words and their times.
 CorrectionPlan planCorrections(const std::vector<core::ScriptWord>& script,
                                const core::TimingChart& corrections, const TimingHistory& history,
                                double toleranceSec, std::string_view sourceName);
@@ -120,8 +142,9 @@ TimingHistory alignedHistory(const core::TimingChart& chart, double fps = 24.0);
 /// Checks the frame rate a thesis chart (`chartText`, frames) is read at against the runs
 /// recorded for its output name. Charts do not store their frame rate; read at the wrong one,
 /// every time is scaled by the same factor and no word is where sync put it. When, read at
-/// `fps`, more than half of the chart's words would count as corrections, while at another rate
-/// (a recorded run's, or one of kCommonFps) at most a quarter would, the chart was written at
+/// `fps`, more than half of the chart's words are not where any one recorded run wrote them
+/// (words that run had locked as corrected count as where it wrote them), while at another rate
+/// (a recorded run's, or one of kCommonFps) at most a quarter are not, the chart was written at
 /// that rate: throws InputError "<who>: FILE: this chart was written at 30 fps, not at --fps 24
 /// (...); pass --fps 30". Returns quietly otherwise (also for an empty history or a chart that
 /// does not parse: its reader reports that).
@@ -139,7 +162,9 @@ struct CorrectedAlignment {
 /// chart's frame rate (checkChartFrameRate; and when the chart ends after the audio but would
 /// not at a higher common rate, throws InputError naming that rate), plans the locks for
 /// `input.words` (planCorrections) and aligns with align::alignWithLocks around `aligner`.
-/// `input` is the usual aligner input without locks. Throws what those functions throw.
+/// Every script word that faces a file word (CorrectionPlan::fileWord) takes that word's
+/// dominance and emotion: the file says how a word is keyed as well as when. `input` is the
+/// usual aligner input without locks. Throws what those functions throw.
 CorrectedAlignment alignWithCorrections(const align::Aligner& aligner, const align::AlignInput& input,
                                         const std::filesystem::path& correctionsPath,
                                         const std::filesystem::path& historyPath, double fps);
