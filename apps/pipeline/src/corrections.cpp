@@ -553,7 +553,8 @@ void checkChartFrameRate(std::string_view chartText, double fps, const TimingHis
                    fpsText(best->first) + " fps, not at --fps " + fpsText(fps) + " (read at " +
                    fpsText(best->first) + " fps, " + std::to_string(words - best->second) + " of its " + n +
                    " words are where sync put them; at " + fpsText(fps) + " fps, " +
-                   std::to_string(words - *atFps) + " are); a thesis chart does not store its frame "
+                   std::to_string(words - *atFps) + (words - *atFps == 1 ? " is" : " are") +
+                   "); a thesis chart does not store its frame "
                    "rate: pass --fps " + fpsText(best->first));
 }
 
