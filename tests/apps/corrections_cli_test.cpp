@@ -23,11 +23,24 @@ using testing::writeText;
 
 CliRun run(const std::string& args) { return testing::runSpeaku2(args); }
 
+/// A run refused for reading CHART (written at `written` fps) at --fps `given`, outputs unchanged.
+void expectRateRefused(const CliRun& r, const std::string& chart, const std::string& written, const std::string& given,
+                       const fs::path& dir, const std::string& wordsBefore) {
+  EXPECT_EQ(r.exitCode, 1) << r.out;
+  EXPECT_NE(r.out.find(chart + ": this chart was written at " + written + " fps, not at --fps " + given), std::string::npos)
+      << r.out;
+  EXPECT_EQ(core::readTextFile(dir / "take.words.tsv"), wordsBefore) << "outputs changed by a failed run";
+}
+
+/// "sync test_audio/CLIP.wav --script test_audio/CLIP.txt -o OUTDIR", options to follow.
+std::string syncClip(const std::string& clip, const fs::path& outDir) {
+  return "sync " + testing::testAudio(clip + ".wav").string() + " --script " +
+         testing::testAudio(clip + ".txt").string() + " -o " + outDir.string();
+}
+
 TEST(CorrectionsCli, FixedWordIsKeptExactlyAndTheReviewSaysWhatHappened) {
   const auto dir = scratch("corrections_cli");
-  const std::string base = "sync " + testing::testAudio("LJ001-0001.wav").string() + " --script " +
-                           testing::testAudio("LJ001-0001.txt").string() + " -o " + dir.string() +
-                           " --name take --aligner energy --format words,phones";
+  const std::string base = syncClip("LJ001-0001", dir) + " --name take --aligner energy --format words,phones";
   const auto first = run(base + " --review");
   ASSERT_EQ(first.exitCode, 0) << first.out;
   const auto chart = core::readChart(dir / "take.words.tsv", 24);
@@ -72,21 +85,31 @@ TEST(CorrectionsCli, FixedWordIsKeptExactlyAndTheReviewSaysWhatHappened) {
   EXPECT_EQ(row1.rfind("1\tmismatch\tum\t", 0), 0u) << row1;
 }
 
-// The lines of a words TSV with word `k`'s end moved by `deltaSec` (awk's $2+0.1).
-std::string withEndMoved(const std::string& wordsTsv, std::size_t k, double deltaSec) {
+// `wordsTsv` with word `k`'s end set to the text `end`.
+std::string withEnd(const std::string& wordsTsv, std::size_t k, const std::string& end) {
   std::istringstream in(wordsTsv);
   std::string out;
   std::size_t i = 0;
   for (std::string line; std::getline(in, line); ++i) {
     if (i == k) {
       const auto t1 = line.find('\t'), t2 = line.find('\t', t1 + 1);
-      char buf[32];
-      std::snprintf(buf, sizeof buf, "%.6g", std::stod(line.substr(t1 + 1, t2 - t1 - 1)) + deltaSec);
-      line = line.substr(0, t1 + 1) + buf + line.substr(t2);
+      line = line.substr(0, t1 + 1) + end + line.substr(t2);
     }
     out += line + "\n";
   }
   return out;
+}
+
+// The lines of a words TSV with word `k`'s end moved by `deltaSec` (awk's $2+0.1).
+std::string withEndMoved(const std::string& wordsTsv, std::size_t k, double deltaSec) {
+  std::istringstream in(wordsTsv);
+  std::string line;
+  for (std::size_t i = 0; i <= k && std::getline(in, line); ++i) {
+  }
+  const auto t1 = line.find('\t'), t2 = line.find('\t', t1 + 1);
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", std::stod(line.substr(t1 + 1, t2 - t1 - 1)) + deltaSec);
+  return withEnd(wordsTsv, k, buf);
 }
 
 // Every output file of a run, by name (the review names the corrections file, which is the same).
@@ -105,9 +128,7 @@ TEST(CorrectionsCli, RerunningTheSameCorrectionsCommandGivesTheSameOutputs) {
   // more untouched words ("1, 2, 2, 3 corrected"), because it compared the file with the latest
   // output instead of the output the file was made from.
   const auto dir = scratch("corrections_cli_rerun");
-  const std::string base = "sync " + testing::testAudio("LJ001-0001.wav").string() + " --script " +
-                           testing::testAudio("LJ001-0001.txt").string() + " -o " + dir.string() +
-                           " --name take --aligner energy -q";
+  const std::string base = syncClip("LJ001-0001", dir) + " --name take --aligner energy -q";
   ASSERT_EQ(run(base).exitCode, 0);
   const auto aligned = core::readChart(dir / "take.words.tsv", 24);
   writeText(dir / "fix.tsv", withEndMoved(core::readTextFile(dir / "take.words.tsv"), 2, 0.1));
@@ -155,9 +176,7 @@ TEST(CorrectionsCli, ACalibratedRunIsCorrectedWithoutCalibratingKeptWordsTwice) 
   writeText(dir / "energy.tsv",
             "aligner\tenergy\nkind\tclass\toffset_ms\tboundaries\ninner\tall\t10\t200\nstart_after_pause\tall\t-20\t40\n"
             "end_before_pause\tall\t15\t40\n");
-  const std::string base = "sync " + testing::testAudio("LJ001-0001.wav").string() + " --script " +
-                           testing::testAudio("LJ001-0001.txt").string() + " -o " + dir.string() +
-                           " --name take --aligner energy -q --calibration " + (dir / "energy.tsv").string();
+  const std::string base = syncClip("LJ001-0001", dir) + " --name take --aligner energy -q --calibration " + (dir / "energy.tsv").string();
   ASSERT_EQ(run(base).exitCode, 0);
   const auto calibrated = core::readChart(dir / "take.words.tsv", 24);
   const std::size_t k = calibrated.words.size() / 2;
@@ -201,12 +220,8 @@ TEST(CorrectionsCli, AChartReadAtAnotherFrameRateThanItWasWrittenAtFailsNamingTh
   const std::string wordsBefore = core::readTextFile(dir / "take.words.tsv");
 
   const auto wrong = run(base + " --corrections " + (dir / "fix.chart.txt").string());
-  EXPECT_EQ(wrong.exitCode, 1) << wrong.out;
-  EXPECT_NE(wrong.out.find("fix.chart.txt: this chart was written at 30 fps, not at --fps 24"),
-            std::string::npos)
-      << wrong.out;
+  expectRateRefused(wrong, "fix.chart.txt", "30", "24", dir, wordsBefore);
   EXPECT_NE(wrong.out.find("pass --fps 30"), std::string::npos) << wrong.out;
-  EXPECT_EQ(core::readTextFile(dir / "take.words.tsv"), wordsBefore) << "outputs changed by a failed run";
   EXPECT_FALSE(fs::exists(dir / "take.review.txt"));
 
   const auto keys = run("keys " + (dir / "take.chart.txt").string() + " -o " + dir.string());
@@ -238,9 +253,7 @@ TEST(CorrectionsCli, AWrongFrameRateIsCaughtAfterACorrectionRoundThatLockedManyW
   // then given back with --fps 30. The 8 words round 1 locked counted as changed at every rate,
   // which switched the frame-rate check off: exit 0, every word 25% early, "23 corrected".
   const auto dir = scratch("corrections_cli_fps_locked");
-  const std::string base = "sync " + testing::testAudio("LJ001-0003.wav").string() + " --script " +
-                           testing::testAudio("LJ001-0003.txt").string() + " -o " + dir.string() +
-                           " --name take --aligner energy --format words,chart -q";
+  const std::string base = syncClip("LJ001-0003", dir) + " --name take --aligner energy --format words,chart -q";
   ASSERT_EQ(run(base).exitCode, 0);
   std::string fix = core::readTextFile(dir / "take.words.tsv");
   for (std::size_t k = 1; k <= 8; ++k) fix = withEndMoved(fix, k, -0.1);  // more than a frame
@@ -252,11 +265,7 @@ TEST(CorrectionsCli, AWrongFrameRateIsCaughtAfterACorrectionRoundThatLockedManyW
   const std::string wordsBefore = core::readTextFile(dir / "take.words.tsv");
 
   const auto wrong = run(base + " --fps 30 --corrections " + (dir / "round2.chart.txt").string());
-  EXPECT_EQ(wrong.exitCode, 1) << wrong.out;
-  EXPECT_NE(wrong.out.find("round2.chart.txt: this chart was written at 24 fps, not at --fps 30"),
-            std::string::npos)
-      << wrong.out;
-  EXPECT_EQ(core::readTextFile(dir / "take.words.tsv"), wordsBefore) << "outputs changed by a failed run";
+  expectRateRefused(wrong, "round2.chart.txt", "24", "30", dir, wordsBefore);
   const auto keys = run("keys " + (dir / "take.chart.txt").string() + " -o " + dir.string() + " --fps 30");
   EXPECT_EQ(keys.exitCode, 1) << keys.out;
   EXPECT_NE(keys.out.find("this chart was written at 24 fps, not at --fps 30"), std::string::npos) << keys.out;
@@ -279,9 +288,7 @@ TEST(CorrectionsCli, ATimeWithinTheFilesResolutionOfTheAudioEndIsTheAudioEnd) {
   // run used to fail "outside the audio (0.000-9.655 s)", and so did any chart sync wrote whose
   // last word it had ended within half a frame of the end, once that word was touched.
   const auto dir = scratch("corrections_cli_last_frame");
-  const std::string base = "sync " + testing::testAudio("LJ001-0001.wav").string() + " --script " +
-                           testing::testAudio("LJ001-0001.txt").string() + " -o " + dir.string() +
-                           " --name take --aligner energy --format words,chart -q";
+  const std::string base = syncClip("LJ001-0001", dir) + " --name take --aligner energy --format words,chart -q";
   ASSERT_EQ(run(base).exitCode, 0);
   const std::string chart = core::readTextFile(dir / "take.chart.txt");
   const std::string last = chart.substr(chart.rfind('\n', chart.size() - 2) + 1);
@@ -299,9 +306,7 @@ TEST(CorrectionsCli, ATimeWithinTheFilesResolutionOfTheAudioEndIsTheAudioEnd) {
   ASSERT_EQ(run(base + " --corrections " + (dir / "take.chart.txt").string()).exitCode, 0);
   // With no recorded run every word is locked at the file's times: the same.
   const auto other = scratch("corrections_cli_last_frame_other");
-  const auto lone = run("sync " + testing::testAudio("LJ001-0001.wav").string() + " --script " +
-                        testing::testAudio("LJ001-0001.txt").string() + " -o " + other.string() +
-                        " --name take --aligner energy --format words -q --corrections " +
+  const auto lone = run(syncClip("LJ001-0001", other) + " --name take --aligner energy --format words -q --corrections " +
                         (dir / "end.chart.txt").string());
   ASSERT_EQ(lone.exitCode, 0) << lone.out;
   EXPECT_DOUBLE_EQ(core::readChart(other / "take.words.tsv", 24).words.back().endSec, 9.655);
@@ -331,9 +336,7 @@ TEST(CorrectionsCli, LinesOutOfOrderAreRefusedAsKeysRefusesThemWritingNothing) {
   // --corrections took it, dropped the file's "we" as "not in the script" and aligned the
   // script's "we" afresh (exit 0, outputs rewritten).
   const auto dir = scratch("corrections_cli_order");
-  const std::string base = "sync " + testing::testAudio("LJ001-0001.wav").string() + " --script " +
-                           testing::testAudio("LJ001-0001.txt").string() + " -o " + dir.string() +
-                           " --name take --aligner energy --format words,chart -q";
+  const std::string base = syncClip("LJ001-0001", dir) + " --name take --aligner energy --format words,chart -q";
   ASSERT_EQ(run(base).exitCode, 0);
   std::istringstream in(core::readTextFile(dir / "take.words.tsv"));
   std::vector<std::string> lines;
@@ -366,29 +369,12 @@ TEST(CorrectionsCli, LinesOutOfOrderAreRefusedAsKeysRefusesThemWritingNothing) {
   EXPECT_EQ(tail(keys.out, want), tail(sync.out, want));
 }
 
-// `wordsTsv` with word `k`'s end set to the text `end`.
-std::string withEnd(const std::string& wordsTsv, std::size_t k, const std::string& end) {
-  std::istringstream in(wordsTsv);
-  std::string out;
-  std::size_t i = 0;
-  for (std::string line; std::getline(in, line); ++i) {
-    if (i == k) {
-      const auto t1 = line.find('\t'), t2 = line.find('\t', t1 + 1);
-      line = line.substr(0, t1 + 1) + end + line.substr(t2);
-    }
-    out += line + "\n";
-  }
-  return out;
-}
-
 TEST(CorrectionsCli, UndoingACorrectionInItsOutputKeepsTheWordAgainAndItsNeighboursRealign) {
   // docs/corrections.md's example (the end of "with" 0.2 s later), then undone in the output:
   // "with" back at the end the aligner gave it. It used to count as a new correction ("1
   // corrected", "with" locked as corrected), the words the first correction pushed staying put.
   const auto dir = scratch("corrections_cli_undo");
-  const std::string base = "sync " + testing::testAudio("LJ001-0001.wav").string() + " --script " +
-                           testing::testAudio("LJ001-0001.txt").string() + " -o " + dir.string() +
-                           " --name take --aligner energy --format words -q";
+  const std::string base = syncClip("LJ001-0001", dir) + " --name take --aligner energy --format words -q";
   ASSERT_EQ(run(base).exitCode, 0);
   const std::string alignedText = core::readTextFile(dir / "take.words.tsv");
   const auto aligned = core::readChart(dir / "take.words.tsv", 24);
@@ -447,13 +433,9 @@ TEST(CorrectionsCli, AnotherRecordingsFileIsRefusedAndTheOutputsStayAsTheyWere) 
   // "in" lines up, the other three do not. It used to be taken: 1 corrected, 23 added, 3
   // retyped, and LJ001-0001's outputs overwritten with a timing aligned almost from scratch.
   const auto dir = scratch("corrections_cli_foreign");
-  const std::string one = "sync " + testing::testAudio("LJ001-0001.wav").string() + " --script " +
-                          testing::testAudio("LJ001-0001.txt").string() + " -o " + dir.string() +
-                          " --aligner energy --format words -q";
+  const std::string one = syncClip("LJ001-0001", dir) + " --aligner energy --format words -q";
   ASSERT_EQ(run(one).exitCode, 0);
-  ASSERT_EQ(run("sync " + testing::testAudio("LJ001-0002.wav").string() + " --script " +
-                testing::testAudio("LJ001-0002.txt").string() + " -o " + (dir / "other").string() +
-                " --aligner energy --format words -q")
+  ASSERT_EQ(run(syncClip("LJ001-0002", (dir / "other")) + " --aligner energy --format words -q")
                 .exitCode,
             0);
   const std::string good = core::readTextFile(dir / "LJ001-0001.words.tsv");
@@ -475,9 +457,7 @@ TEST(CorrectionsCli, PerWordDominanceAndEmotionOfTheFileReachTheKeysAndTheCharts
   // chart: the times are untouched (every word kept), so only how the words are keyed changes.
   // They used to be dropped: keys at the global 0.6, "None" and no dominance written back.
   const auto dir = scratch("corrections_cli_dominance");
-  const std::string base = "sync " + testing::testAudio("LJ001-0001.wav").string() + " --script " +
-                           testing::testAudio("LJ001-0001.txt").string() + " -o " + dir.string() +
-                           " --name take --aligner energy --format words,chart,chart-json,json -q";
+  const std::string base = syncClip("LJ001-0001", dir) + " --name take --aligner energy --format words,chart,chart-json,json -q";
   ASSERT_EQ(run(base).exitCode, 0);
   const std::string chart = core::readTextFile(dir / "take.chart.txt");
   ASSERT_EQ(chart.rfind("Printing\\0\\", 0), 0u) << chart;
@@ -514,9 +494,7 @@ TEST(CorrectionsCli, PerWordDominanceAndEmotionOfTheFileReachTheKeysAndTheCharts
 
 TEST(CorrectionsCli, UnreadableOrForeignCorrectionsFailWithAMessage) {
   const auto dir = scratch("corrections_cli_bad");
-  const std::string base = "sync " + testing::testAudio("LJ001-0002.wav").string() + " --script " +
-                           testing::testAudio("LJ001-0002.txt").string() + " -o " + dir.string() +
-                           " --aligner energy --format words";
+  const std::string base = syncClip("LJ001-0002", dir) + " --aligner energy --format words";
   const auto missing = run(base + " --corrections " + (dir / "nope.TextGrid").string());
   EXPECT_EQ(missing.exitCode, 1) << missing.out;
   EXPECT_NE(missing.out.find("nope.TextGrid"), std::string::npos) << missing.out;
