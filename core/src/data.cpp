@@ -121,24 +121,26 @@ void commit(const PendingFile& f) {
 
 using FileView = std::pair<std::filesystem::path, std::string_view>;
 
-void writeSet(const std::vector<FileView>& files);
+void writeSet(const std::vector<FileView>& files, bool createFolders);
 
 }  // namespace
 
 void writeFileAtomically(const std::filesystem::path& path, std::string_view content) {
-  writeSet({{path, content}});  // the content is not copied
+  writeSet({{path, content}}, false);  // the content is not copied
 }
 
-void writeFilesAtomically(const std::vector<std::pair<std::filesystem::path, std::string>>& files) {
+void writeFilesAtomically(const std::vector<std::pair<std::filesystem::path, std::string>>& files,
+                          bool createFolders) {
   std::vector<FileView> views;
   views.reserve(files.size());
   for (const auto& [path, content] : files) views.emplace_back(path, content);
-  writeSet(views);
+  writeSet(views, createFolders);
 }
 
 namespace {
 
-void writeSet(const std::vector<FileView>& files) {
+void writeSet(const std::vector<FileView>& files, bool createFolders) {
+  namespace fs = std::filesystem;
   std::vector<PendingFile> pending;
   {
     const WriteInProgress writing;  // an interrupt waits until the set is complete
@@ -146,13 +148,34 @@ void writeSet(const std::vector<FileView>& files) {
     auto removeTemporaries = [&](std::size_t from) {
       std::error_code ec;
       for (std::size_t j = from; j < pending.size(); ++j) {
-        if (!pending[j].tmp.empty()) std::filesystem::remove(pending[j].tmp, ec);
+        if (!pending[j].tmp.empty()) fs::remove(pending[j].tmp, ec);
       }
     };
+    std::vector<fs::path> created;  // outermost first
+    auto removeCreated = [&] {
+      std::error_code ec;
+      for (auto it = created.rbegin(); it != created.rend(); ++it) fs::remove(*it, ec);  // only if empty
+    };
     try {
-      for (const auto& [path, content] : files) pending.push_back(prepare(path, content));
+      for (const auto& [path, content] : files) {
+        if (createFolders && path.has_parent_path()) {
+          std::vector<fs::path> missing;
+          std::error_code ec;
+          for (fs::path p = path.parent_path(); !p.empty() && !fs::exists(p, ec); p = p.parent_path()) missing.push_back(p);
+          for (auto it = missing.rbegin(); it != missing.rend(); ++it) {
+            if (fs::create_directory(*it, ec)) {
+              created.push_back(*it);
+            } else if (ec) {
+              throw InputError(it->string() + ": cannot create the folder: " + ec.message() +
+                               "; check the path and its permissions or choose another with -o");
+            }
+          }
+        }
+        pending.push_back(prepare(path, content));
+      }
     } catch (...) {
       removeTemporaries(0);
+      removeCreated();
       throw;
     }
     for (std::size_t i = 0; i < pending.size(); ++i) {

@@ -119,11 +119,6 @@ std::vector<const Format*> selectFormats(std::string_view list) {
 
 std::vector<std::pair<std::filesystem::path, std::string>> renderFormats(
     const ExportContext& context, const std::vector<const Format*>& formats, const std::filesystem::path& outDir) {
-  std::error_code ec;
-  if (!std::filesystem::is_directory(outDir, ec)) {
-    throw InputError("formats: output folder " + outDir.string() +
-                     " does not exist; create it or choose another with -o");
-  }
   ExportContext here = context;
   here.outDir = outDir;
   std::vector<std::pair<std::filesystem::path, std::string>> files;
@@ -136,6 +131,11 @@ std::vector<std::pair<std::filesystem::path, std::string>> renderFormats(
 std::vector<std::filesystem::path> writeFormats(const ExportContext& context,
                                                 const std::vector<const Format*>& formats,
                                                 const std::filesystem::path& outDir) {
+  std::error_code ec;
+  if (!std::filesystem::is_directory(outDir, ec)) {
+    throw InputError("formats: output folder " + outDir.string() +
+                     " does not exist; create it or choose another with -o");
+  }
   // Render everything first: a failing writer leaves no file of this export behind.
   const auto files = renderFormats(context, formats, outDir);
   core::writeFilesAtomically(files);

@@ -17,7 +17,8 @@ void appendSpreadPhones(const core::TimedWord& word, std::size_t w, const std::v
   const size_t firstPhone = phones.size();
   for (size_t i = 0; i < slots.size(); ++i) {
     const double start = word.startSec + slotSec * static_cast<double>(i);
-    const double end = (i + 1 == slots.size()) ? word.endSec : start + slotSec;
+    // The next slot's start, computed the same way, so that neighbours touch exactly.
+    const double end = (i + 1 == slots.size()) ? word.endSec : word.startSec + slotSec * static_cast<double>(i + 1);
     if (slots[i].hold) {
       // The apostrophe trick holds the previous viseme: extend the previous phone of this word
       // (a hold at the start of a word is merged into the word's next phone below).

@@ -25,6 +25,8 @@ std::string quoted(const std::string& text) {
 }
 
 // Tiles [0, xmax] with the labelled spans (sorted, overlaps clipped) and empty gaps.
+constexpr double kTouchSec = 0.5e-6;
+
 std::vector<Interval> tile(std::vector<Interval> spans, double xmax) {
   std::stable_sort(spans.begin(), spans.end(),
                    [](const Interval& a, const Interval& b) { return a.start < b.start; });
@@ -37,7 +39,13 @@ std::vector<Interval> tile(std::vector<Interval> spans, double xmax) {
       if (!out.empty() && !out.back().text.empty()) out.back().text += " " + s.text;
       continue;
     }
-    if (s.start > cursor) out.push_back({cursor, s.start, ""});
+    // Times are written to the microsecond: a gap smaller than that (two spans that touch up to
+    // floating-point rounding) would be an interval of zero width in the file.
+    if (s.start > cursor + kTouchSec) {
+      out.push_back({cursor, s.start, ""});
+    } else {
+      s.start = cursor;
+    }
     out.push_back(s);
     cursor = s.end;
   }

@@ -98,6 +98,21 @@ TEST_F(WriteFileAtomically, AFolderIsAnInputErrorNamingIt) {
   }
 }
 
+TEST_F(WriteFileAtomically, FoldersASetNeedsAreMadeWithItAndNoneIsLeftWhenItFails) {
+  // sync made OUTDIR/.speaku2 before writing its set: Ctrl-C in between left it empty. Now the
+  // folders are made inside the set (an interrupt waits for it) and taken away if it fails.
+  writeFilesAtomically({{dir_ / "a" / "b" / "one.tsv", "1\n"}, {dir_ / ".hist" / "h.tsv", "2\n"}}, true);
+  EXPECT_EQ(read(dir_ / "a" / "b" / "one.tsv"), "1\n");
+  EXPECT_EQ(read(dir_ / ".hist" / "h.tsv"), "2\n");
+  fs::create_directories(dir_ / "taken.tsv");  // a folder where the set's last file should go
+  EXPECT_THROW(writeFilesAtomically({{dir_ / "new" / "deep" / "one.tsv", "1\n"}, {dir_ / "taken.tsv", "2\n"}}, true),
+               InputError);
+  EXPECT_FALSE(fs::exists(dir_ / "new"));
+  // Without the flag a missing folder is an error, as before.
+  EXPECT_THROW(writeFilesAtomically({{dir_ / "missing" / "one.tsv", "1\n"}}), InputError);
+  EXPECT_FALSE(fs::exists(dir_ / "missing"));
+}
+
 // Reading: every text input (manifest, lexicon, chart, schema) may be Notepad's "Unicode".
 using ReadTextFile = WriteFileAtomically;  // the same scratch folder
 

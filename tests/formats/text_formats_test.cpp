@@ -96,6 +96,13 @@ TEST(PhonesExport, WordsTheAlignerGaveNoPhonesGetTheirPronunciationSpread) {
   // The phones file is the same list.
   const std::string tsv = selectFormats("phones").front()->writer(context);
   EXPECT_NE(tsv.find("0.140\t0.205\tB\n"), std::string::npos) << tsv;
+  // In the TextGrid the spread phones tile their word: no interval of zero width between two
+  // that touch up to floating-point rounding (4.114286 to 4.114286 in a corrections run).
+  context.chart.words[1].startSec = 0.1400000001;
+  const TextGrid grid = parseTextGrid(formatTextGrid(context), "written");
+  for (const auto& tier : grid.tiers) {
+    for (const auto& item : tier.items) EXPECT_GT(item.xmaxSec, item.xminSec) << tier.name << " at " << item.xminSec;
+  }
   // Words that have phones keep exactly the aligner's.
   context.chart.phones = testing::readPhonesTsv(testing::kTestAudio + "LJ001-0002.phones.tsv");
   EXPECT_EQ(exportPhones(context).size(), context.chart.phones.size());

@@ -130,16 +130,6 @@ void checkOutputDir(const std::filesystem::path& outDir) {
   fs::remove(probe, ec);
 }
 
-void createOutputDir(const std::filesystem::path& dir) {
-  std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  if (ec || !std::filesystem::is_directory(dir, ec)) {
-    throw InputError("sync: cannot create output folder " + dir.string() + ": " +
-                     (ec ? ec.message() : std::string("a file is in the way")) +
-                     "; check the path and its permissions or choose another with -o");
-  }
-}
-
 struct Session::Impl {
   SyncOptions options;
   core::Phonemizer phonemizer;
@@ -324,8 +314,7 @@ SyncResult Session::run(const SyncRequest& request) const {
   outs.fps = impl_->options.fps;
   outs.rigGlb = impl_->options.rigGlb;
   bar.update(0.92, "writing files");
-  // -o and a sub-folder NAME names are created now, when there is something to put in them.
-  createOutputDir((request.outDir / name).parent_path());
+  // -o and a sub-folder NAME names are created with the files, as part of their set.
   const CorrectionPlan* plan = result.corrections ? &*result.corrections : nullptr;
   auto files = detail::renderOutputs(outs, impl_->options.formats, request.outDir, name);
   for (const auto& f : files) result.written.push_back(f.first);
@@ -340,8 +329,6 @@ SyncResult Session::run(const SyncRequest& request) const {
     record.words.push_back(std::move(t));
   }
   record.edits = plan ? plan->edits : std::vector<WordEdit>(record.words.size(), WordEdit::Aligned);
-  std::error_code ec;
-  const bool historyFolderWasThere = std::filesystem::exists(historyPath.parent_path(), ec);
   if (auto history = updatedTimingHistory(historyPath, std::move(record))) {
     files.emplace_back(historyPath, std::move(*history));
   }
@@ -354,13 +341,9 @@ SyncResult Session::run(const SyncRequest& request) const {
       result.written.push_back(request.outDir / (name + ext));
     }
   }
-  // One set: a folder where a file should go, a full disk or Ctrl-C leaves none of it new.
-  try {
-    core::writeFilesAtomically(files);
-  } catch (...) {
-    if (!historyFolderWasThere) std::filesystem::remove(historyPath.parent_path(), ec);  // if still empty
-    throw;
-  }
+  // One set, with the folders it needs: a folder where a file should go, a full disk or Ctrl-C
+  // leaves none of it new, and no folder made for it.
+  core::writeFilesAtomically(files, /*createFolders=*/true);
   bar.finish("written");
   return result;
 }

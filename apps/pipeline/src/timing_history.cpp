@@ -143,18 +143,20 @@ std::optional<std::string> updatedTimingHistory(const fs::path& path, TimingReco
   if (history.size() > kMaxTimingRecords) {
     history.erase(history.begin(), history.end() - std::ptrdiff_t(kMaxTimingRecords));
   }
+  // The folder is made with the run's files (core::writeFilesAtomically); a file in its place
+  // is said here, before anything is written.
   std::error_code ec;
-  fs::create_directories(path.parent_path(), ec);
-  if (ec || !fs::is_directory(path.parent_path(), ec)) {
-    throw InputError("sync: cannot create " + path.parent_path().string() + ": " +
-                     (ec ? ec.message() : std::string("a file has its name")) +
-                     "; check the output folder's permissions");
+  if (fs::exists(path.parent_path(), ec) && !fs::is_directory(path.parent_path(), ec)) {
+    throw InputError("sync: cannot create " + path.parent_path().string() +
+                     ": a file has its name; check the output folder's permissions");
   }
   return formatTimingHistory(history);
 }
 
 void recordTiming(const fs::path& path, TimingRecord record) {
-  if (const auto text = updatedTimingHistory(path, std::move(record))) core::writeFileAtomically(path, *text);
+  if (const auto text = updatedTimingHistory(path, std::move(record))) {
+    core::writeFilesAtomically({{path, *text}}, /*createFolders=*/true);
+  }
 }
 
 }  // namespace speaku2::pipeline

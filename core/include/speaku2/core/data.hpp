@@ -51,6 +51,10 @@ void writeFileAtomically(const std::filesystem::path& path, std::string_view con
 /// renames leaves none of them changed and no temporary file behind; SIGINT, SIGTERM and SIGHUP
 /// wait until the set is complete (the calling thread holds them back). Throws as
 /// writeFileAtomically().
-void writeFilesAtomically(const std::vector<std::pair<std::filesystem::path, std::string>>& files);
+/// With `createFolders`, missing parent folders are created as part of the set: after an error
+/// before the renames, or an interrupt, none of them is left (a run's OUTDIR/.speaku2 made
+/// just before Ctrl-C was left empty).
+void writeFilesAtomically(const std::vector<std::pair<std::filesystem::path, std::string>>& files,
+                          bool createFolders = false);
 
 }  // namespace speaku2::core

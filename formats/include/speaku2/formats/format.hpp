@@ -67,13 +67,14 @@ std::vector<const Format*> selectFormats(const std::vector<std::string>& names);
 
 /// OUTDIR/NAME<extension> and its bytes for each format, rendered and not written (a caller
 /// that writes more files with them, sync's history and review, writes all as one set with
-/// core::writeFilesAtomically). Throws InputError if outDir is not a folder, and whatever a
-/// writer throws.
+/// core::writeFilesAtomically, which may create the folder with them). Touches no file; throws
+/// whatever a writer throws.
 std::vector<std::pair<std::filesystem::path, std::string>> renderFormats(
     const ExportContext& context, const std::vector<const Format*>& formats, const std::filesystem::path& outDir);
 
 /// renderFormats(), then the files written as one set (core::writeFilesAtomically): an error
-/// or an interrupt leaves none of them new. Returns the paths written, in order.
+/// or an interrupt leaves none of them new. Throws InputError if outDir is not a folder.
+/// Returns the paths written, in order.
 std::vector<std::filesystem::path> writeFormats(const ExportContext& context,
                                                 const std::vector<const Format*>& formats,
                                                 const std::filesystem::path& outDir);

@@ -87,9 +87,6 @@ void checkOutputName(const std::string& name);
 /// Throws InputError naming the folder and what to do (a path that is a file, no permission).
 void checkOutputDir(const std::filesystem::path& outDir);
 
-/// Creates `dir` and its missing parents (like mkdir -p). Throws InputError naming it.
-void createOutputDir(const std::filesystem::path& dir);
-
 class Session {
  public:
   explicit Session(SyncOptions options);
