@@ -447,6 +447,21 @@ TEST(Keyframe, WordShorterThanAFrameBeforeATouchingWordTakesTheFrameBefore) {
   }
 }
 
+TEST(Keyframe, LeadingApostropheWithNoTouchingWordSaysWhyItHoldsNothing) {
+  // One frame between "ev'ry" and "'aguage": not a pause for the rest keys, but not touching
+  // either, so there is nothing to hold; the note said "after a pause".
+  TimingChart chart;
+  chart.words.push_back({"ev'ry", 10 / 24.0, 20 / 24.0});
+  chart.words.push_back({"'aguage", 21 / 24.0, 33 / 24.0});
+  const VisemeSchema schema = loadSchema("ten");
+  const Animation anim = makeKeyframeStrategy("classic")->animate(
+      chart, {pron("EH v ' r IY"), pron("' AE g w IH j")}, schema, defaultTargetMap(schema), {});
+  ASSERT_EQ(anim.diagnostics.size(), 1u);
+  EXPECT_THAT(anim.diagnostics[0].message,
+              HasSubstr("leading apostrophe, but no word ends where this one starts, so there is no viseme to hold"));
+  EXPECT_THAT(anim.diagnostics[0].message, ::testing::Not(HasSubstr("pause")));
+}
+
 TEST(Keyframe, WordsOverlappingByARoundedFrameKeepEveryPhoneme) {
   // A chart may let words touch within its tolerance (half a frame); rounded, "if" 13-16 and
   // "me" from 15 overlapped by a frame and "me" took the f of "if" without a word.
