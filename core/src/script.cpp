@@ -96,60 +96,24 @@ const std::vector<std::string>* findAbbreviation(std::string_view typed) {
   return it == table.end() ? nullptr : &it->second;
 }
 
-std::string hexByte(unsigned char b) {
-  char buf[8];
-  std::snprintf(buf, sizeof buf, "0x%02X", b);
-  return buf;
-}
-
-/// Validates UTF-8 and maps typographic characters to the ASCII the tokenizer reads: curly
-/// apostrophes and primes -> ', curly and angle quotes -> ", dashes -> " -- " (a pause),
-/// the ellipsis -> "...", non-breaking and thin spaces -> ' ', a byte order mark -> nothing.
-std::string normalise(std::string_view text, std::string_view sourceName) {
+/// Maps typographic characters of valid UTF-8 (utf8FromFileBytes has checked it) to the ASCII
+/// the tokenizer reads: curly apostrophes and primes -> ', curly and angle quotes -> ", dashes
+/// -> " -- " (a pause), the ellipsis -> "...", non-breaking and thin spaces -> ' ', a byte
+/// order mark -> nothing.
+std::string normalise(std::string_view text) {
   std::string out;
   out.reserve(text.size());
-  std::size_t line = 1;
-  std::size_t lineStart = 0;
   std::size_t i = 0;
   while (i < text.size()) {
     const auto b0 = static_cast<unsigned char>(text[i]);
     if (b0 < 0x80) {
-      if (b0 == '\n') {
-        ++line;
-        lineStart = i + 1;
-      }
       out.push_back(static_cast<char>(b0));
       ++i;
       continue;
     }
-    std::size_t len = 0;
-    char32_t cp = 0;
-    if (b0 >= 0xC2 && b0 <= 0xDF) {
-      len = 2;
-      cp = b0 & 0x1F;
-    } else if (b0 >= 0xE0 && b0 <= 0xEF) {
-      len = 3;
-      cp = b0 & 0x0F;
-    } else if (b0 >= 0xF0 && b0 <= 0xF4) {
-      len = 4;
-      cp = b0 & 0x07;
-    }
-    bool ok = len > 0 && i + len <= text.size();
-    for (std::size_t k = 1; ok && k < len; ++k) {
-      const auto b = static_cast<unsigned char>(text[i + k]);
-      if ((b & 0xC0) != 0x80) ok = false;
-      cp = (cp << 6) | (b & 0x3F);
-    }
-    // Reject overlong forms, surrogates and code points past U+10FFFF.
-    if (ok && ((len == 3 && cp < 0x800) || (len == 4 && (cp < 0x10000 || cp > 0x10FFFF)) ||
-               (cp >= 0xD800 && cp <= 0xDFFF))) {
-      ok = false;
-    }
-    if (!ok) {
-      throw InputError("script: " + std::string(sourceName) + ": line " + std::to_string(line) +
-                       ", byte " + std::to_string(i - lineStart + 1) + ": invalid UTF-8 byte " +
-                       hexByte(b0) + "; save the script as UTF-8 text");
-    }
+    const std::size_t len = b0 >= 0xF0 ? 4 : b0 >= 0xE0 ? 3 : 2;
+    char32_t cp = b0 & (len == 2 ? 0x1F : len == 3 ? 0x0F : 0x07);
+    for (std::size_t k = 1; k < len; ++k) cp = (cp << 6) | (static_cast<unsigned char>(text[i + k]) & 0x3F);
     switch (cp) {
       case 0x2018: case 0x2019: case 0x02BC: case 0x2032: out.push_back('\''); break;
       case 0x201C: case 0x201D: case 0x201E: case 0x00AB: case 0x00BB: out.push_back('"'); break;
@@ -375,7 +339,7 @@ std::vector<ScriptWord> tokenizeScript(std::string_view text, std::string_view s
   // A script saved by Windows Notepad as "Unicode" is UTF-16 with a byte order mark.
   const std::string utf8 = utf8FromFileBytes(text, "script: " + std::string(sourceName),
                                              "save the script as UTF-8 text");
-  return Tokenizer().run(normalise(utf8, sourceName));
+  return Tokenizer().run(normalise(utf8));
 }
 
 std::string readScriptFile(const std::filesystem::path& path) {

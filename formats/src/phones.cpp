@@ -57,9 +57,12 @@ std::vector<core::TimedPhone> exportPhones(const ExportContext& context) {
         if (std::size_t(p.wordIndex) < hasPhones.size()) hasPhones[std::size_t(p.wordIndex)] = true;
         continue;
       }
+      // Words are in speaking order: the one that may hold `mid` is the last starting at or before it.
       const double mid = 0.5 * (p.startSec + p.endSec);
-      for (size_t w = 0; w < chart.words.size(); ++w) {
-        if (mid >= chart.words[w].startSec && mid < chart.words[w].endSec) hasPhones[w] = true;
+      const auto after = std::upper_bound(chart.words.begin(), chart.words.end(), mid,
+                                          [](double t, const core::TimedWord& w) { return t < w.startSec; });
+      if (after != chart.words.begin() && mid < std::prev(after)->endSec) {
+        hasPhones[std::size_t(std::prev(after) - chart.words.begin())] = true;
       }
     }
     for (size_t w = 0; w < chart.words.size(); ++w) {
