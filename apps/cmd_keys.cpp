@@ -132,17 +132,19 @@ void runKeys(const KeysArgs& args) {
   const core::Animation animation =
       strategy->animate(chart, pronunciations, schema, map, options);
 
-  // Both files are formatted before either is written: an error leaves no output at all.
-  const std::string json = core::formatKeysJson(animation);
-  const std::string mel = core::formatMel(animation);
+  // Both files are formatted before either is written: an error leaves no output at all. At a
+  // rate Maya has no time unit for (27 fps) there is no MEL script, as sync leaves it out.
   const std::string stem = outputStem(args.chart);
   const fs::path jsonPath = outDir / (stem + ".keys.json");
   const fs::path melPath = outDir / (stem + ".mel");
+  const bool withMel = !core::mayaTimeUnit(args.fps).empty();
+  std::vector<std::pair<fs::path, std::string>> files = {{jsonPath, core::formatKeysJson(animation)}};
+  if (withMel) files.emplace_back(melPath, core::formatMel(animation));
   if (!fs::is_directory(outDir, ec)) {
     fs::create_directories(outDir, ec);
     if (ec) throw InputError("keys: cannot create output folder " + args.outDir + ": " + ec.message());
   }
-  core::writeFilesAtomically({{jsonPath, json}, {melPath, mel}});  // both new, or neither
+  core::writeFilesAtomically(files);  // all new, or none
 
   std::size_t bySource[3] = {0, 0, 0};
   for (const auto& p : pronunciations) ++bySource[static_cast<int>(p.source)];
@@ -158,7 +160,8 @@ void runKeys(const KeysArgs& args) {
          std::to_string(static_cast<long long>(animation.lastFrame)) + " at " +
          formatFps(args.fps) + " fps\n";
   for (const auto& d : animation.diagnostics) out += "note: " + d.message + "\n";
-  out += "wrote " + jsonPath.string() + "\nwrote " + melPath.string() + "\n";
+  if (!withMel) out += "note: " + melPath.filename().string() + " not written: " + core::noMayaTimeUnitMessage(args.fps) + "\n";
+  for (const auto& f : files) out += "wrote " + f.first.string() + "\n";
   std::cout << out;
 }
 

@@ -1,6 +1,8 @@
 // Shared options of sync and batch; see sync_options.hpp.
 #include "sync_options.hpp"
 
+#include <algorithm>
+
 #include "number_options.hpp"
 #include "speaku2/core/timing.hpp"
 
@@ -76,6 +78,14 @@ pipeline::SyncOptions resolveSyncOptions(const SyncOptionArgs& args) {
   if (!args.formats.empty()) {  // "all" included; unknown names throw InvalidArgument
     options.formats.clear();
     for (const auto* f : formats::selectFormats(args.formats)) options.formats.push_back(f->name);
+    options.formatsListed = true;  // one by one, unless "all" is among them
+    for (std::size_t at = 0; at <= args.formats.size();) {
+      const std::size_t comma = std::min(args.formats.find(',', at), args.formats.size());
+      if (core::trimmed(std::string_view(args.formats).substr(at, comma - at)) == "all") {
+        options.formatsListed = false;
+      }
+      at = comma + 1;
+    }
   }
   if (!args.rig.empty()) options.rigGlb = args.rig;
   if (!args.calibration.empty()) options.calibrationPath = args.calibration;

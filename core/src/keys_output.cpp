@@ -68,6 +68,11 @@ std::string mayaTimeUnit(double fps) {
   return "";
 }
 
+std::string noMayaTimeUnitMessage(double fps) {
+  return "Maya has no time unit for " + melNumber(fps) +
+         " fps; use 24, 25, 29.97, 30, 48, 50, 60 or another rate Maya offers (docs/formats.md)";
+}
+
 std::string formatKeysJson(const Animation& animation) {
   // Written by hand rather than with nlohmann's dump(2): one line per target instead of four per
   // key, and numbers as the shortest text that reads back exactly (nlohmann's Grisu2 is not
@@ -103,10 +108,7 @@ std::string formatKeysJson(const Animation& animation) {
 
 std::string formatMel(const Animation& animation) {
   const std::string unit = mayaTimeUnit(animation.fps);
-  if (unit.empty()) {
-    throw InvalidArgument("mel: Maya has no time unit for " + melNumber(animation.fps) +
-                          " fps; use 24, 25, 29.97, 30, 48, 50, 60 or another rate Maya offers");
-  }
+  if (unit.empty()) throw InvalidArgument("mel: " + noMayaTimeUnitMessage(animation.fps));
   const std::string& node = animation.blendshapeNode;
   if (!isValidMayaNodeName(node)) throw InvalidArgument("mel: " + invalidMayaNodeNameMessage(node));
   for (const auto& track : animation.tracks) {

@@ -51,9 +51,9 @@ const std::vector<Format>& allFormats() {
       {"json", ".keys.json", "keys per blendshape target as JSON",
        [](C c) { return core::formatKeysJson(c.animation); }},
       {"mel", ".mel", "Maya MEL script keying the blendShape node (setKeyframe)",
-       [](C c) { return core::formatMel(c.animation); }},
+       [](C c) { return core::formatMel(c.animation); }, true},
       {"anim", ".anim", "Maya ASCII .anim for the animImportExport plug-in",
-       [](C c) { return formatMayaAnim(c.animation); }},
+       [](C c) { return formatMayaAnim(c.animation); }, true},
       {"blender", ".blender.py", "Blender Python script keying the mesh's shape keys",
        [](C c) { return formatBlenderScript(c); }},
       {"glb", ".glb", "glTF 2.0 binary: the demo head (or --rig .glb) with morph-weight animation",
@@ -74,6 +74,11 @@ const std::vector<Format>& allFormats() {
        [](C c) { return formatArkitJson(c); }},
   };
   return kFormats;
+}
+
+std::string formatProblemAtFps(const Format& format, double fps) {
+  if (!format.mayaTime || !core::mayaTimeUnit(fps).empty()) return "";
+  return core::noMayaTimeUnitMessage(fps);
 }
 
 std::vector<std::string> formatNames() {

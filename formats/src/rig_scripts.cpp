@@ -10,31 +10,16 @@
 
 namespace speaku2::formats {
 
-std::string mayaTimeUnit(double fps) {
-  if (!(fps > 0.0)) throw InvalidArgument("formats: fps must be > 0, got " + std::to_string(fps));
-  struct Unit {
-    double fps;
-    const char* name;
-  };
-  // Maya's named units (currentUnit -time), then the NTSC rates Maya names by value.
-  static const Unit kUnits[] = {{15, "game"},  {24, "film"},        {25, "pal"},
-                                {30, "ntsc"},  {48, "show"},        {50, "palf"},
-                                {60, "ntscf"}, {23.976, "23.976fps"}, {29.97, "29.97fps"},
-                                {47.952, "47.952fps"}, {59.94, "59.94fps"}};
-  for (const auto& u : kUnits) {
-    if (std::abs(fps - u.fps) < 1e-3) return u.name;
-  }
-  return formatSeconds(fps) + "fps";
-}
-
 std::string formatMayaAnim(const core::Animation& animation) {
   if (!core::isValidMayaNodeName(animation.blendshapeNode)) {
     throw InvalidArgument("anim: " + core::invalidMayaNodeNameMessage(animation.blendshapeNode));
   }
+  const std::string unit = core::mayaTimeUnit(animation.fps);
+  if (unit.empty()) throw InvalidArgument("anim: " + core::noMayaTimeUnitMessage(animation.fps));
   std::ostringstream os;
   os << "animVersion 1.1;\n"
      << "mayaVersion 2024;\n"
-     << "timeUnit " << mayaTimeUnit(animation.fps) << ";\n"
+     << "timeUnit " << unit << ";\n"
      << "linearUnit cm;\n"
      << "angularUnit deg;\n"
      << "startTime " << formatSeconds(animation.firstFrame) << ";\n"

@@ -289,6 +289,21 @@ TEST(BadOptions, BlendshapeNodeMayaCannotHaveFailsBeforeAnyWork) {
   EXPECT_TRUE(test::listDir(out.path()).empty());
 }
 
+TEST(BadOptions, MayaFormatAtARateMayaHasNoUnitForFailsBeforeAnyWork) {
+  // Maya keys in its scene time unit, and it has none for 27 fps: listed by name, the format is
+  // an error before the audio is read (a missing recording would otherwise be the message).
+  constexpr int kExitUsage = 2;  // apps/commands.hpp
+  ScratchDir out("fps27");
+  for (const char* list : {"mel", "words,anim"}) {
+    const CliResult r = runCli({"sync", (out.path() / "missing.wav").string(), "--script", "hello", "-o",
+                                out.path(), "--fps", "27", "--format", list, "-q"});
+    EXPECT_EQ(r.exitCode, kExitUsage) << r.err;
+    EXPECT_NE(r.err.find("no time unit for 27 fps"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("out of --format"), std::string::npos) << r.err;
+  }
+  EXPECT_TRUE(test::listDir(out.path()).empty());
+}
+
 TEST(BadOutput, FailedRunLeavesEarlierOutputsUntouched) {
   ScratchDir out("rerun");
   const CliResult ok = runCli({"sync", testAudio("demo.wav"), "--script", testAudio("demo.txt"), "-o",

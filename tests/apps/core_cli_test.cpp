@@ -173,6 +173,16 @@ TEST_F(CoreCli, KeysUsesMapFpsDominanceAndPerWordDominance) {
   EXPECT_THAT(readFile(dir_ / "take.mel"), HasSubstr("currentUnit -time ntsc;"));
 }
 
+TEST_F(CoreCli, KeysAtARateMayaHasNoUnitForWriteTheJsonAndSaySo) {
+  const fs::path chart = write("take27.txt", "cat\\20\\27\\None\n");
+  const CliRun r = run("keys '" + chart.string() + "' --fps 27 --dict '" + kMiniDict + "' -o '" + dir_.string() + "'");
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_TRUE(fs::exists(dir_ / "take27.keys.json"));
+  EXPECT_FALSE(fs::exists(dir_ / "take27.mel"));
+  EXPECT_THAT(r.out, HasSubstr("note: take27.mel not written: Maya has no time unit for 27 fps"));
+  EXPECT_THAT(r.out, Not(HasSubstr("wrote " + (dir_ / "take27.mel").string())));
+}
+
 TEST_F(CoreCli, KeysBadInputExitCodesAndMessages) {
   const fs::path bad = write("bad.txt", "hi\\1\\2\\None\nyo\\30\\20\\None\n");
   const CliRun order = run("keys '" + bad.string() + "' --dict '" + kMiniDict + "' -o '" + dir_.string() + "'");

@@ -181,6 +181,24 @@ TEST(Sync, DemoRecordingWritesNamedOutputsAndPhones) {
   EXPECT_GT(count, 80u) << "27 words have more phones than that";
 }
 
+TEST(Sync, AtARateMayaHasNoUnitForTheOtherFormatsAreWrittenWithANote) {
+  // The default set and "all" leave the Maya formats out at 27 fps instead of failing the run.
+  for (const auto& formatArgs : {std::vector<std::string>{}, std::vector<std::string>{"--format", "all"}}) {
+    ScratchDir out("fps27");
+    std::vector<std::string> args = {"sync", testAudio("demo.wav"), "--script", testAudio("demo.txt"),
+                                     "-o", out.path().string(), "--fps", "27", "--name", "take1"};
+    args.insert(args.end(), formatArgs.begin(), formatArgs.end());
+    const auto r = runCli(args);
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    EXPECT_FALSE(std::filesystem::exists(out.path() / "take1.mel"));
+    EXPECT_FALSE(std::filesystem::exists(out.path() / "take1.anim"));
+    EXPECT_TRUE(std::filesystem::exists(out.path() / "take1.keys.json"));
+    const std::string note = formatArgs.empty() ? "take1.mel not written" : "take1.mel, take1.anim not written";
+    EXPECT_NE(r.err.find(note + ": Maya has no time unit for 27 fps"), std::string::npos) << r.err;
+    EXPECT_NE(test::slurp(out.path() / "take1.keys.json").find("\"fps\": 27"), std::string::npos);
+  }
+}
+
 TEST(Sync, SaysWhereTheRecordingMayNotMatchTheScript) {
   // demo.wav (LJ001-0001) says "... all the arts and crafts represented ..."; a script without
   // "and crafts" gets the words around the unscripted speech flagged, and sync says where.

@@ -182,20 +182,23 @@ TEST(MayaAnim, ParserRejectsWhatTheGrammarForbids) {
   EXPECT_THROW(parseAnim(broken("timeUnit film;", "timeUnit film")), std::runtime_error);
 }
 
-struct TimeUnitCase {
-  double fps;
-  const char* unit;
-};
-class MayaTimeUnitTest : public ::testing::TestWithParam<TimeUnitCase> {};
-TEST_P(MayaTimeUnitTest, NamesMayasUnit) { EXPECT_EQ(mayaTimeUnit(GetParam().fps), GetParam().unit); }
-INSTANTIATE_TEST_SUITE_P(Rates, MayaTimeUnitTest,
-                         ::testing::Values(TimeUnitCase{15, "game"}, TimeUnitCase{24, "film"},
-                                           TimeUnitCase{25, "pal"}, TimeUnitCase{30, "ntsc"},
-                                           TimeUnitCase{48, "show"}, TimeUnitCase{50, "palf"},
-                                           TimeUnitCase{60, "ntscf"}, TimeUnitCase{29.97, "29.97fps"},
-                                           TimeUnitCase{12, "12fps"}));
+// The time unit table is core::mayaTimeUnit's (tests/core/keys_output_test.cpp); the .anim file
+// writes it, and refuses a rate Maya has none for instead of writing a unit Maya cannot read.
+TEST(MayaAnim, TimeUnitIsMayasNameForTheRate) {
+  auto animation = testing::ljContext().animation;
+  for (const auto& [fps, unit] : std::vector<std::pair<double, std::string>>{
+           {25, "pal"}, {29.97, "29.97fps"}, {12, "12fps"}}) {
+    animation.fps = fps;
+    EXPECT_EQ(parseAnim(formatMayaAnim(animation)).header.at("timeUnit"), unit) << fps;
+  }
+}
 
-TEST(MayaAnim, NonPositiveFpsIsRejected) { EXPECT_THROW(mayaTimeUnit(0.0), InvalidArgument); }
+TEST(MayaAnim, RateMayaHasNoUnitForIsRejected) {
+  auto animation = testing::ljContext().animation;
+  animation.fps = 27;
+  EXPECT_THAT([&] { (void)formatMayaAnim(animation); },
+              ::testing::ThrowsMessage<InvalidArgument>(::testing::HasSubstr("no time unit for 27 fps")));
+}
 
 TEST(MayaAnim, NodeNameMayaCannotHaveIsRejected) {
   auto animation = testing::ljContext().animation;

@@ -21,6 +21,7 @@
 #include "speaku2/core/text.hpp"
 #include "speaku2/core/script.hpp"
 #include "speaku2/core/viseme_schema.hpp"
+#include "speaku2/formats/format.hpp"
 #include "speaku2/pipeline/review.hpp"
 #include "speaku2/pipeline/sync.hpp"
 #include "speaku2/pipeline/timing_history.hpp"
@@ -138,6 +139,9 @@ struct Session::Impl {
   core::VisemeSchema schema;
   core::TargetMap targets;
   std::optional<core::Calibration> calibration;
+  std::vector<std::string> writtenFormats;  ///< what run() writes: options.formats it can
+  std::vector<const formats::Format*> skippedFormats;  ///< options.formats it cannot at options.fps
+  std::string skippedWhy;                              ///< why not, for every run's note
 
   explicit Impl(SyncOptions o) : options(std::move(o)), phonemizer(options.g2p) {
     if (!(options.fps >= core::kMinFps && options.fps <= core::kMaxFps)) {
@@ -173,11 +177,31 @@ struct Session::Impl {
     schema = core::loadSchema(options.schema);
     targets = options.mapPath ? core::loadTargetMap(*options.mapPath, schema) : core::defaultTargetMap(schema);
     detail::checkFormats(options.formats);  // a bad --format fails before any audio is read
+    chooseFormats();
     std::error_code rigError;
     if (options.rigGlb && !std::filesystem::is_regular_file(*options.rigGlb, rigError)) {
       throw InputError("sync: --rig " + options.rigGlb->string() +
                        " is not a file; give a .glb exported with shape keys (docs/rigs.md)");
     }
+  }
+
+  // The Maya formats at a rate Maya has no time unit for: an error when the user listed them,
+  // left out of the default set (and of "all") with a note, so a 27 fps run still gets the rest.
+  void chooseFormats() {
+    for (const formats::Format* f : formats::selectFormats(options.formats)) {
+      const std::string why = formats::formatProblemAtFps(*f, options.fps);
+      if (why.empty()) {
+        writtenFormats.push_back(f->name);
+        continue;
+      }
+      if (options.formatsListed) {
+        throw InvalidArgument("sync: --format " + f->name + ": " + why + "; or leave " + f->name +
+                              " out of --format");
+      }
+      skippedFormats.push_back(f);
+      skippedWhy = why;
+    }
+    if (writtenFormats.empty()) throw InvalidArgument("sync: --format: " + skippedWhy);
   }
 };
 
@@ -316,7 +340,15 @@ SyncResult Session::run(const SyncRequest& request) const {
   bar.update(0.92, "writing files");
   // -o and a sub-folder NAME names are created with the files, as part of their set.
   const CorrectionPlan* plan = result.corrections ? &*result.corrections : nullptr;
-  auto files = detail::renderOutputs(outs, impl_->options.formats, request.outDir, name);
+  auto files = detail::renderOutputs(outs, impl_->writtenFormats, request.outDir, name);
+  if (!impl_->skippedFormats.empty()) {
+    std::vector<std::string> skipped;
+    for (const formats::Format* f : impl_->skippedFormats) {
+      result.skippedFormats.push_back(f->name);
+      skipped.push_back(name + f->extension);
+    }
+    result.diagnostics.push_back(core::joined(skipped, ", ") + " not written: " + impl_->skippedWhy);
+  }
   for (const auto& f : files) result.written.push_back(f.first);
   // What a later --corrections file made from these outputs is compared with.
   TimingRecord record;

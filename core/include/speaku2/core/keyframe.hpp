@@ -72,4 +72,8 @@ std::string invalidMayaNodeNameMessage(std::string_view name);
 /// rates as "<N>fps"). Empty if Maya has none.
 std::string mayaTimeUnit(double fps);
 
+/// "Maya has no time unit for 27 fps; use 24, 25, ...": why a Maya format cannot be written at
+/// `fps` (mayaTimeUnit() empty), what to do included.
+std::string noMayaTimeUnitMessage(double fps);
+
 }  // namespace speaku2::core

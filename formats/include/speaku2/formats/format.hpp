@@ -48,7 +48,12 @@ struct Format {
   std::string extension;    ///< file name suffix after NAME, with the dot: ".keys.json"
   std::string description;  ///< one line for --help and docs/formats.md
   FormatWriter writer;      ///< the file's bytes; throws speaku2::Error subclasses
+  bool mayaTime = false;    ///< keys in Maya's scene time unit, so only at rates Maya has
 };
+
+/// Why `format` cannot be written at `fps` ("" when it can): the Maya formats need a time unit
+/// Maya has for the rate (core::mayaTimeUnit), 27 fps has none.
+std::string formatProblemAtFps(const Format& format, double fps);
 
 /// Every registered format, in a stable documented order.
 const std::vector<Format>& allFormats();

@@ -12,11 +12,6 @@
 
 namespace speaku2::formats {
 
-/// Maya's time unit name for an fps: film 24, pal 25, ntsc 30, show 48, palf 50, ntscf 60,
-/// game 15, "29.97fps"/"23.976fps"/"59.94fps" for the NTSC rates, otherwise "<fps>fps" (Maya 2017+
-/// accepts any of its listed integer rates this way). Throws InvalidArgument for fps <= 0.
-std::string mayaTimeUnit(double fps);
-
 /// Maya ASCII .anim (animVersion 1.1) with one curve per target: `anim weight.<target> <target>
 /// <blendShape node> 0 1 <i>;` and animData with linear keys (frame value linear linear 1 1 0;),
 /// unitless output, constant infinity. Load with File > Import (animImportExport plug-in) onto

@@ -32,6 +32,10 @@ struct SyncOptions {
   /// Output formats by name (formats::allFormats(), "all" = every one); default: words,
   /// phones, chart, json, mel.
   std::vector<std::string> formats = {"words", "phones", "chart", "json", "mel"};
+  /// The user named `formats` one by one (not the default, not "all"): one that cannot be
+  /// written at `fps` (the Maya formats at a rate Maya has no unit for) is then an error
+  /// before any audio is read; otherwise it is left out with a note.
+  bool formatsListed = false;
   /// A user's .glb with morph targets animated by the glb format instead of the demo head.
   std::optional<std::filesystem::path> rigGlb;
   bool progress = false;                 ///< progress on stderr
@@ -60,6 +64,9 @@ struct SyncResult {
   int flaggedWords = 0;
   std::vector<std::string> diagnostics;  ///< e.g. "word 'Anne': letter rules (not in dictionary)"
   std::optional<CorrectionPlan> corrections;  ///< set when request.correctionsPath was given
+  /// Formats of SyncOptions::formats that were not written (the Maya formats at 27 fps), each
+  /// with a note in diagnostics.
+  std::vector<std::string> skippedFormats;
 };
 
 /// What aligning one recording gives before keyframing (Session::align).
