@@ -304,6 +304,25 @@ TEST(BadOptions, MayaFormatAtARateMayaHasNoUnitForFailsBeforeAnyWork) {
   EXPECT_TRUE(test::listDir(out.path()).empty());
 }
 
+TEST(BadOptions, RigWithoutTheGlbFormatFailsBeforeAnyWork) {
+  // --rig only changes the glb file: with the default set (or a --format without glb) the rig
+  // was ignored and the run succeeded, so the animator never got the animated rig.
+  constexpr int kExitUsage = 2;  // apps/commands.hpp
+  ScratchDir out("rig");
+  const std::string rig = (out.path() / "face.glb").string();
+  test::spit(rig, "glTF");
+  for (const std::vector<std::string>& format : {std::vector<std::string>{}, {"--format", "json,mel"}}) {
+    std::vector<std::string> args = {"sync", (out.path() / "missing.wav").string(), "--script", "hello",
+                                     "-o", (out.path() / "out").string(), "--rig", rig, "-q"};
+    args.insert(args.end(), format.begin(), format.end());
+    const CliResult r = runCli(args);
+    EXPECT_EQ(r.exitCode, kExitUsage) << r.err;
+    EXPECT_NE(r.err.find("sync: --rig " + rig + " is animated in the glb format"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("add glb to --format"), std::string::npos) << r.err;
+  }
+  EXPECT_FALSE(std::filesystem::exists(out.path() / "out"));
+}
+
 TEST(BadOutput, FailedRunLeavesEarlierOutputsUntouched) {
   ScratchDir out("rerun");
   const CliResult ok = runCli({"sync", testAudio("demo.wav"), "--script", testAudio("demo.txt"), "-o",

@@ -183,6 +183,13 @@ struct Session::Impl {
       throw InputError("sync: --rig " + options.rigGlb->string() +
                        " is not a file; give a .glb exported with shape keys (docs/rigs.md)");
     }
+    // --rig only changes what the glb format writes: without it the rig would be ignored.
+    if (options.rigGlb &&
+        std::find(writtenFormats.begin(), writtenFormats.end(), "glb") == writtenFormats.end()) {
+      throw InvalidArgument("sync: --rig " + options.rigGlb->string() +
+                            " is animated in the glb format, which this run does not write; add "
+                            "glb to --format (e.g. --format glb,json) or leave out --rig");
+    }
   }
 
   // The Maya formats at a rate Maya has no time unit for: an error when the user listed them,
