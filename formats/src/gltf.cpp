@@ -155,11 +155,20 @@ void addWeightsAnimation(json& gltf, std::string& bin, int node,
   BufferWriter w(gltf, bin);
   const int input = w.scalars(times, true);
   const int output = w.scalars(weights, false);
+  const json lipSync = {
+      {"name", "speaku2 lip sync"},
+      {"channels", {{{"sampler", 0}, {"target", {{"node", node}, {"path", "weights"}}}}}},
+      {"samplers", {{{"input", input}, {"output", output}, {"interpolation", "LINEAR"}}}}};
   if (!gltf.contains("animations")) gltf["animations"] = json::array();
-  gltf["animations"].push_back(
-      {{"name", "speaku2 lip sync"},
-       {"channels", {{{"sampler", 0}, {"target", {{"node", node}, {"path", "weights"}}}}}},
-       {"samplers", {{{"input", input}, {"output", output}, {"interpolation", "LINEAR"}}}}});
+  // A rig that is an earlier output (the last take's .glb given for the next take): its lip sync
+  // is replaced, not kept beside this one, so importers that play the first animation play this.
+  for (auto& existing : gltf["animations"]) {
+    if (existing.value("name", "") == lipSync["name"]) {
+      existing = lipSync;
+      return;
+    }
+  }
+  gltf["animations"].push_back(lipSync);
 }
 
 void setAudio(json& gltf, const std::string& audioUri) {

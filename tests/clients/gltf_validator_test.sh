@@ -19,5 +19,6 @@ node "$root/tools/validate_gltf.mjs" "${files[@]}" | tee "$tmp/report.txt" ||
 [ "$(grep -c ': 0 errors,' "$tmp/report.txt")" -eq 3 ] || fail "not every file has 0 errors"
 [ "$(grep -c 'morph targets: yes' "$tmp/report.txt")" -eq 3 ] || fail "a file lost its morph targets"
 grep -q "sixteen/LJ001-0002.glb: .* 1 animations" "$tmp/report.txt" || fail "demo head: expected 1 animation"
-grep -q "rig/LJ001-0002.glb: .* 2 animations" "$tmp/report.txt" || fail "rig: expected its animation plus ours"
+# That rig already has a "speaku2 lip sync" (the last take's): it is replaced, not doubled.
+grep -q "rig/LJ001-0002.glb: .* 1 animations" "$tmp/report.txt" || fail "rig: expected our animation replaced, not a second one"
 echo "gltf-validator: OK"

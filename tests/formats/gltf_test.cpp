@@ -166,7 +166,9 @@ class UserRigTest : public ::testing::Test {
             ("speaku2_rig_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + ".glb");
     // A "user" rig: the demo head exported without animation, as Blender would write one.
     const auto schema = core::loadSchema("sixteen");
-    core::writeFileAtomically(path_, serializeGlb(demoHeadGlb(buildDemoHead(schema, core::defaultTargetMap(schema)), {}, "")));
+    Glb rig = demoHeadGlb(buildDemoHead(schema, core::defaultTargetMap(schema)), {}, "");
+    rig.json.erase("animations");
+    core::writeFileAtomically(path_, serializeGlb(rig));
   }
   void TearDown() override { std::filesystem::remove(path_); }
   std::filesystem::path path_;
@@ -181,6 +183,22 @@ TEST_F(UserRigTest, AnimationIsAddedToTheRigsMesh) {
   ASSERT_EQ(glb.json["animations"].size(), before.json.value("animations", json::array()).size() + 1);
   EXPECT_EQ(glb.json["animations"].back()["channels"][0]["target"]["node"], 0);
   EXPECT_EQ(glb.bin.substr(0, before.bin.size()), before.bin);
+}
+
+TEST_F(UserRigTest, AnEarlierOutputGivenAsTheRigHasItsLipSyncReplaced) {
+  // The next take re-animates the last take's .glb: one lip sync, this take's, not the old one
+  // first (Blender's importer and most viewers play the first animation).
+  auto context = testing::ljContext();
+  context.rigGlb = path_;
+  core::writeFileAtomically(path_, formatGlb(context));
+  const Glb firstTake = parseGlb(core::readBinaryFile(path_), "take1");
+  ASSERT_EQ(firstTake.json["animations"].size(), 1u);
+  const Glb glb = parseGlb(formatGlb(context), "take2");
+  ASSERT_EQ(glb.json["animations"].size(), 1u);
+  const auto& sampler = glb.json["animations"][0]["samplers"][0];
+  EXPECT_EQ(sampler["input"], glb.json["accessors"].size() - 2);  // the two it appended
+  EXPECT_EQ(sampler["output"], glb.json["accessors"].size() - 1);
+  EXPECT_EQ(glb.json["meshes"], firstTake.json["meshes"]);
 }
 
 TEST_F(UserRigTest, AMissingTargetListsTheRigsTargets) {
