@@ -305,21 +305,17 @@ TEST(BadOptions, MayaFormatAtARateMayaHasNoUnitForFailsBeforeAnyWork) {
 }
 
 TEST(BadOptions, RigWithoutTheGlbFormatFailsBeforeAnyWork) {
-  // --rig only changes the glb file: with the default set (or a --format without glb) the rig
-  // was ignored and the run succeeded, so the animator never got the animated rig.
+  // --rig only changes the glb file: a --format list without glb would ignore the rig (the run
+  // used to succeed, and the animator never got the animated rig). The default set gets the glb.
   constexpr int kExitUsage = 2;  // apps/commands.hpp
   ScratchDir out("rig");
   const std::string rig = (out.path() / "face.glb").string();
   test::spit(rig, "glTF");
-  for (const std::vector<std::string>& format : {std::vector<std::string>{}, {"--format", "json,mel"}}) {
-    std::vector<std::string> args = {"sync", (out.path() / "missing.wav").string(), "--script", "hello",
-                                     "-o", (out.path() / "out").string(), "--rig", rig, "-q"};
-    args.insert(args.end(), format.begin(), format.end());
-    const CliResult r = runCli(args);
-    EXPECT_EQ(r.exitCode, kExitUsage) << r.err;
-    EXPECT_NE(r.err.find("sync: --rig " + rig + " is animated in the glb format"), std::string::npos) << r.err;
-    EXPECT_NE(r.err.find("add glb to --format"), std::string::npos) << r.err;
-  }
+  const CliResult r = runCli({"sync", (out.path() / "missing.wav").string(), "--script", "hello", "-o",
+                              (out.path() / "out").string(), "--rig", rig, "--format", "json,mel", "-q"});
+  EXPECT_EQ(r.exitCode, kExitUsage) << r.err;
+  EXPECT_NE(r.err.find("sync: --rig " + rig + " is animated in the glb format"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("add glb to --format"), std::string::npos) << r.err;
   EXPECT_FALSE(std::filesystem::exists(out.path() / "out"));
 }
 

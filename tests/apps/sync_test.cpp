@@ -199,6 +199,22 @@ TEST(Sync, AtARateMayaHasNoUnitForTheOtherFormatsAreWrittenWithANote) {
   }
 }
 
+TEST(Sync, RigWithTheDefaultFormatsAlsoWritesTheAnimatedRig) {
+  // The rig is what the user asked for: the default set gets the glb format (an explicit
+  // --format without glb is an error, tests/apps/bad_input_test.cpp).
+  ScratchDir out("rigdefault");
+  const auto head = runCli({"sync", testAudio("demo.wav"), "--script", testAudio("demo.txt"), "-o",
+                            (out.path() / "head").string(), "--format", "glb", "-q"});
+  ASSERT_EQ(head.exitCode, 0) << head.err;
+  const auto r = runCli({"sync", testAudio("demo.wav"), "--script", testAudio("demo.txt"), "-o",
+                         (out.path() / "take").string(), "--rig", (out.path() / "head" / "demo.glb").string(),
+                         "-q"});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  for (const char* ext : {".glb", ".words.tsv", ".phones.tsv", ".chart.txt", ".keys.json", ".mel"}) {
+    EXPECT_TRUE(std::filesystem::is_regular_file(out.path() / "take" / (std::string("demo") + ext))) << ext;
+  }
+}
+
 TEST(Sync, SaysWhereTheRecordingMayNotMatchTheScript) {
   // demo.wav (LJ001-0001) says "... all the arts and crafts represented ..."; a script without
   // "and crafts" gets the words around the unscripted speech flagged, and sync says where.

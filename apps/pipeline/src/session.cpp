@@ -183,9 +183,14 @@ struct Session::Impl {
       throw InputError("sync: --rig " + options.rigGlb->string() +
                        " is not a file; give a .glb exported with shape keys (docs/rigs.md)");
     }
-    // --rig only changes what the glb format writes: without it the rig would be ignored.
+    // --rig only changes what the glb format writes: the default set gets the glb (the rig is
+    // what the user asked for); a --format list without it would ignore the rig.
     if (options.rigGlb &&
         std::find(writtenFormats.begin(), writtenFormats.end(), "glb") == writtenFormats.end()) {
+      if (!options.formatsListed) {
+        writtenFormats.push_back("glb");
+        return;
+      }
       throw InvalidArgument("sync: --rig " + options.rigGlb->string() +
                             " is animated in the glb format, which this run does not write; add "
                             "glb to --format (e.g. --format glb,json) or leave out --rig");
