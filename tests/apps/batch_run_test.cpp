@@ -164,6 +164,28 @@ TEST(BatchRun, EachLinesCalibrationIsItsOwnAndAChangedCalibrationIsRedone) {
   EXPECT_FALSE(rec(second, "late").resumed);
 }
 
+TEST(BatchRun, AnEditedLexiconOrMapFileIsRedoneOnResume) {
+  // A lexicon fixed for a character's name (or a map file edited) under the same file name must
+  // redo the files: the resume hash covers those files' content, as it does the calibration's.
+  const auto dir = scratch("batch_run_option_files");
+  addClip(dir / "in", "LJ001-0002", "a");
+  writeText(dir / "lexicon.txt", "modern M AA D ER N\n");
+  const std::string map =
+      core::readTextFile(fs::path(SPEAKU2_SOURCE_DIR) / "core" / "data" / "maps" / "sixteen-mouth.tsv");
+  writeText(dir / "map.tsv", map);
+  auto opts = fastOptions(dir / "out");
+  opts.sync.g2p.lexiconPath = dir / "lexicon.txt";
+  opts.sync.mapPath = dir / "map.tsv";
+  ASSERT_EQ(runBatch(collectInputs(dir / "in"), opts, nullptr).ok(), 1);
+  opts.resume = true;
+  EXPECT_TRUE(rec(runBatch(collectInputs(dir / "in"), opts, nullptr), "a").resumed);
+  writeText(dir / "lexicon.txt", "modern M AO D ER N\n");
+  EXPECT_FALSE(rec(runBatch(collectInputs(dir / "in"), opts, nullptr), "a").resumed);
+  EXPECT_TRUE(rec(runBatch(collectInputs(dir / "in"), opts, nullptr), "a").resumed);
+  writeText(dir / "map.tsv", map + "# edited\n");
+  EXPECT_FALSE(rec(runBatch(collectInputs(dir / "in"), opts, nullptr), "a").resumed);
+}
+
 TEST(BatchRun, ShardsPartitionTheInputsAndTheirSummariesMerge) {
   const auto dir = scratch("batch_run_shards");
   for (int i = 0; i < 7; ++i) addClip(dir / "in", "LJ001-0002", "take" + std::to_string(i));

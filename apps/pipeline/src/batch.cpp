@@ -3,10 +3,12 @@
 #include <atomic>
 #include <chrono>
 #include <cstdio>
+#include <fstream>
 #include <map>
 #include <memory>
 #include <mutex>
 #include <ostream>
+#include <sstream>
 #include <thread>
 
 #include "speaku2/audio/signal.hpp"
@@ -71,6 +73,17 @@ SyncOptions itemOptions(const SyncOptions& base, const BatchItem& item) {
   return o;
 }
 
+// The hash of a file an option names ("" for a built-in name or a file that does not read: the
+// Session reports that), so editing the file under the same name redoes the outputs on resume.
+std::string optionFileHash(const fs::path& p) {
+  std::error_code ec;
+  if (!fs::is_regular_file(p, ec)) return "";
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream bytes;
+  bytes << in.rdbuf();
+  return std::to_string(fnv1a64(bytes.str()));
+}
+
 // Everything in SyncOptions that changes outputs, as one string: a Session cache key and part
 // of the resume hash.
 std::string optionsKey(const SyncOptions& o) {
@@ -83,6 +96,12 @@ std::string optionsKey(const SyncOptions& o) {
   for (const auto& f : o.formats) k += f + ",";
   if (o.review) k += "review,";
   if (o.rigGlb) k += "|rig=" + o.rigGlb->string();
+  // The files that schema, map, lexicon and rig name, by content like the calibration below
+  // (nothing added without such a file, so earlier records of those runs still resume).
+  const std::string files = optionFileHash(o.schema) + "," + (o.mapPath ? optionFileHash(*o.mapPath) : "") +
+                            "," + (o.g2p.lexiconPath ? optionFileHash(*o.g2p.lexiconPath) : "") + "," +
+                            (o.rigGlb ? optionFileHash(*o.rigGlb) : "");
+  if (files != ",,,") k += "|files=" + files;
   if (o.calibrationPath) {
     // Its content too: a calibration measured again under the same name redoes the files.
     std::string text;
