@@ -71,6 +71,18 @@ TEST(BatchInputs, DuplicateOutputNamesInAManifestStopItNamingBothLines) {
                                   manifest.string() + ": line 2)");
     EXPECT_CONTAINS(e.what(), "give each line its own name");
   }
+  // Names spelled differently that write the same files clash too ("./scene1/a" is scene1/a).
+  writeText(manifest, "a.wav\ta.txt\tscene1/a\nb.wav\tb.txt\t./scene1/a\nb.wav\tb.txt\tscene1//b\n"
+                      "a.wav\ta.txt\tscene1/./b\n");
+  try {
+    parseManifest(core::readTextFile(manifest), manifest);
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_CONTAINS(e.what(), manifest.string() + ": line 2: duplicate output name 'scene1/a' (also used by " +
+                                  manifest.string() + ": line 1)");
+    EXPECT_CONTAINS(e.what(), manifest.string() + ": line 4: duplicate output name 'scene1/b' (also used by " +
+                                  manifest.string() + ": line 3)");
+  }
   // Default names (the audio file's stem) clash the same way.
   writeText(manifest, "a.wav\ta.txt\nsub/a.wav\ta.txt\n");
   addClip(dir / "sub", "LJ001-0002", "a");

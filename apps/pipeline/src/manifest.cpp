@@ -156,6 +156,8 @@ BatchInputs parseManifest(std::string_view text, const fs::path& manifestPath) {
       bad(problem);
       continue;
     }
+    // "./scene1/a" and "scene1//a" write scene1/a's files: one name, so the clash check sees it.
+    item.name = fs::path(item.name).lexically_normal().generic_string();
     // Script: a file if it exists; a path that is no file is an error (the same rule as
     // --script, script_source.hpp); anything else is the script text itself.
     const ScriptSource script = resolveScriptValue(
