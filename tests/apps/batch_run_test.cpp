@@ -382,6 +382,37 @@ TEST(BatchRun, ProgressBarShowsFilesAudioHoursAndEta) {
   EXPECT_EQ(bar, "[##......]  25%  3/12 files  0.50/2.00 h audio  ETA 30m00s  1 failed");
 }
 
+TEST(BatchRun, ResumedFilesCountAsDoneButNotInTheEta) {
+  // A resumed run used to end its bar at "61%  39/39 files  0.05/0.08 h audio": resumed files
+  // added no audio, so the bar never filled and the ETA counted their audio as still to do.
+  const auto dir = scratch("batch_run_resume_progress");
+  addClip(dir / "in", "LJ001-0002", "a");
+  addClip(dir / "in", "LJ001-0001", "b");
+  auto opts = fastOptions(dir / "out");
+  ASSERT_EQ(runBatch(collectInputs(dir / "in"), opts, nullptr).ok(), 2);
+  fs::remove(dir / "out" / "a.chart.txt");  // a is redone, b resumed
+  opts.resume = true;
+  opts.progress = ProgressMode::Json;
+  std::ostringstream progress;
+  runBatch(collectInputs(dir / "in"), opts, &progress);
+  std::istringstream lines(progress.str());
+  nlohmann::json last;
+  for (std::string l; std::getline(lines, l);) last = nlohmann::json::parse(l);
+  ASSERT_EQ(last["event"], "done");
+  EXPECT_DOUBLE_EQ(last["audio_sec_done"].get<double>(), last["audio_sec_total"].get<double>());
+
+  BatchProgress p;
+  p.filesDone = 2;
+  p.filesTotal = 4;
+  p.audioSecDone = 3000;  // 2000 s of it resumed: 1000 s took the 600 s
+  p.audioSecResumed = 2000;
+  p.audioSecTotal = 5000;
+  p.elapsedSec = 600;
+  EXPECT_DOUBLE_EQ(p.etaSec(), 1200.0);  // 600 s * (5000 - 3000) / 1000
+  p.audioSecResumed = 3000;  // nothing processed yet: unknown
+  EXPECT_LT(p.etaSec(), 0.0);
+}
+
 }  // namespace
 }  // namespace speaku2::pipeline
 

@@ -129,11 +129,12 @@ class Reporter {
       *out_ << "\r" << formatProgressBar(p_) << "\x1b[K" << std::flush;
     }
   }
-  void item(const BatchRecord& r, double audioSecForEta) {
+  void item(const BatchRecord& r, double probedSec) {
     std::lock_guard<std::mutex> lock(mu_);
     ++p_.filesDone;
     if (r.status != "ok") ++p_.filesFailed;
-    p_.audioSecDone += audioSecForEta;
+    p_.audioSecDone += probedSec;  // a resumed file is done too, but took no time: not in the ETA
+    if (r.resumed) p_.audioSecResumed += probedSec;
     p_.elapsedSec = std::chrono::duration<double>(Clock::now() - t0_).count();
     if (!out_) return;
     if (mode_ == ProgressMode::Json) {
@@ -295,7 +296,7 @@ BatchSummary runBatch(const BatchInputs& inputs, const BatchOptions& options, st
     for (std::size_t k = next++; k < order.size(); k = next++) {
       const std::size_t i = order[k];
       records[i] = processItem(*todo[i], options, worker, probed[i]);
-      reporter.item(records[i], records[i].resumed ? 0.0 : probed[i]);
+      reporter.item(records[i], probed[i]);
     }
   };
   const int threads = std::max(1, std::min<int>(options.jobs, int(todo.size())));

@@ -34,8 +34,9 @@ std::string duration(double sec) {
 
 double BatchProgress::etaSec() const {
   if (filesDone >= filesTotal) return 0.0;
-  if (audioSecDone <= 0.0 || elapsedSec <= 0.0) return -1.0;
-  return elapsedSec * std::max(0.0, audioSecTotal - audioSecDone) / audioSecDone;
+  const double processed = audioSecDone - audioSecResumed;
+  if (processed <= 0.0 || elapsedSec <= 0.0) return -1.0;
+  return elapsedSec * std::max(0.0, audioSecTotal - audioSecDone) / processed;
 }
 
 ProgressMode parseProgressMode(std::string_view text) {

@@ -152,8 +152,10 @@ struct BatchProgress {
   int filesFailed = 0;
   double audioSecDone = 0.0;
   double audioSecTotal = 0.0;  ///< from the audio headers, probed before the batch starts
+  double audioSecResumed = 0.0;  ///< the part of audioSecDone skipped by --resume (no time spent)
   double elapsedSec = 0.0;
-  /// Seconds left, from the audio processed so far: elapsed * (total - done) / done; < 0 unknown.
+  /// Seconds left, from the audio processed so far: elapsed * (total - done) / (done - resumed);
+  /// < 0 unknown.
   double etaSec() const;
 };
 
