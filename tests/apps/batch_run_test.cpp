@@ -132,6 +132,20 @@ TEST(BatchRun, ResumeSkipsFinishedItemsUnlessTheirInputsChanged) {
   EXPECT_NE(std::find(outs.begin(), outs.end(), "a.review.txt"), outs.end());
 }
 
+TEST(BatchRun, AResumedRecordingNamesTheAudioOfThisRun) {
+  // The input folder copied elsewhere (same bytes) resumes, and its summary row named the old
+  // folder's file, which may no longer exist.
+  const auto dir = scratch("batch_run_resume_moved");
+  addClip(dir / "old", "LJ001-0002", "a");
+  addClip(dir / "new", "LJ001-0002", "a");
+  auto opts = fastOptions(dir / "out");
+  ASSERT_EQ(runBatch(collectInputs(dir / "old"), opts, nullptr).ok(), 1);
+  opts.resume = true;
+  const auto again = runBatch(collectInputs(dir / "new"), opts, nullptr);
+  EXPECT_TRUE(rec(again, "a").resumed);
+  EXPECT_EQ(rec(again, "a").audio, (dir / "new" / "a.wav").string());
+}
+
 TEST(BatchRun, EachLinesCalibrationIsItsOwnAndAChangedCalibrationIsRedone) {
   // Two manifest lines of the same clip with different calibration files must not share a
   // session; measuring a calibration again under the same name redoes the files on --resume.

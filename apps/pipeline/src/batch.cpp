@@ -196,6 +196,7 @@ BatchRecord processItem(const BatchItem& item, const BatchOptions& options, Work
         for (const auto& o : prev->outputs) complete = complete && fs::exists(options.outDir / o, ec);
         if (complete) {
           prev->resumed = true;
+          prev->audio = r.audio;  // the same bytes, maybe moved: the summary names this run's file
           return *prev;
         }
       }
