@@ -151,7 +151,9 @@ INSTANTIATE_TEST_SUITE_P(
                       BadLine{"fps_not_a_number", "good.wav\thello\tx\tfps=abc", "setting fps=abc is not a number"},
                       BadLine{"fps_negative", "good.wav\thello\tx\tfps=-30", "setting fps=-30 must be positive"},
                       BadLine{"dominance_range", "good.wav\thello\tx\tdominance=2", "setting dominance=2 must be in [0, 1]"},
-                      BadLine{"g2p_unknown", "good.wav\thello\tx\tg2p=magic", "setting g2p=magic must be rules, dict or auto"}),
+                      BadLine{"g2p_unknown", "good.wav\thello\tx\tg2p=magic", "setting g2p=magic must be rules, dict or auto"},
+                      BadLine{"setting_twice", "good.wav\thello\tx\tfps=30\tFPS=25",
+                              "setting 'fps' is given twice (fps=30, fps=25); keep one"}),
     [](const auto& param) { return std::string(param.param.name); });
 
 TEST(BatchInputs, ManifestTakesInlineScriptsNamesAndSettings) {

@@ -146,6 +146,12 @@ BatchInputs parseManifest(std::string_view text, const fs::path& manifestPath) {
       }
       settingError = settingValueError(key, value);
       if (!settingError.empty()) break;
+      // fps=30 ... fps=25: which one the line means is the user's call (the last one won).
+      if (const auto seen = item.settings.find(key); seen != item.settings.end()) {
+        settingError = "setting '" + key + "' is given twice (" + key + "=" + seen->second + ", " + key +
+                       "=" + value + "); keep one";
+        break;
+      }
       item.settings[key] = value;
     }
     if (!settingError.empty()) {
