@@ -71,6 +71,18 @@ TEST(BatchInputs, DuplicateOutputNamesInAManifestStopItNamingBothLines) {
                                   manifest.string() + ": line 2)");
     EXPECT_CONTAINS(e.what(), "give each line its own name");
   }
+  // Names spelled differently that write the same files clash too ("./scene1/a" is scene1/a).
+  writeText(manifest, "a.wav\ta.txt\tscene1/a\nb.wav\tb.txt\t./scene1/a\nb.wav\tb.txt\tscene1//b\n"
+                      "a.wav\ta.txt\tscene1/./b\n");
+  try {
+    parseManifest(core::readTextFile(manifest), manifest);
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_CONTAINS(e.what(), manifest.string() + ": line 2: duplicate output name 'scene1/a' (also used by " +
+                                  manifest.string() + ": line 1)");
+    EXPECT_CONTAINS(e.what(), manifest.string() + ": line 4: duplicate output name 'scene1/b' (also used by " +
+                                  manifest.string() + ": line 3)");
+  }
   // Default names (the audio file's stem) clash the same way.
   writeText(manifest, "a.wav\ta.txt\nsub/a.wav\ta.txt\n");
   addClip(dir / "sub", "LJ001-0002", "a");
@@ -139,7 +151,9 @@ INSTANTIATE_TEST_SUITE_P(
                       BadLine{"fps_not_a_number", "good.wav\thello\tx\tfps=abc", "setting fps=abc is not a number"},
                       BadLine{"fps_negative", "good.wav\thello\tx\tfps=-30", "setting fps=-30 must be positive"},
                       BadLine{"dominance_range", "good.wav\thello\tx\tdominance=2", "setting dominance=2 must be in [0, 1]"},
-                      BadLine{"g2p_unknown", "good.wav\thello\tx\tg2p=magic", "setting g2p=magic must be rules, dict or auto"}),
+                      BadLine{"g2p_unknown", "good.wav\thello\tx\tg2p=magic", "setting g2p=magic must be rules, dict or auto"},
+                      BadLine{"setting_twice", "good.wav\thello\tx\tfps=30\tFPS=25",
+                              "setting 'fps' is given twice (fps=30, fps=25); keep one"}),
     [](const auto& param) { return std::string(param.param.name); });
 
 TEST(BatchInputs, ManifestTakesInlineScriptsNamesAndSettings) {

@@ -132,6 +132,20 @@ TEST(BatchRun, ResumeSkipsFinishedItemsUnlessTheirInputsChanged) {
   EXPECT_NE(std::find(outs.begin(), outs.end(), "a.review.txt"), outs.end());
 }
 
+TEST(BatchRun, AResumedRecordingNamesTheAudioOfThisRun) {
+  // The input folder copied elsewhere (same bytes) resumes, and its summary row named the old
+  // folder's file, which may no longer exist.
+  const auto dir = scratch("batch_run_resume_moved");
+  addClip(dir / "old", "LJ001-0002", "a");
+  addClip(dir / "new", "LJ001-0002", "a");
+  auto opts = fastOptions(dir / "out");
+  ASSERT_EQ(runBatch(collectInputs(dir / "old"), opts, nullptr).ok(), 1);
+  opts.resume = true;
+  const auto again = runBatch(collectInputs(dir / "new"), opts, nullptr);
+  EXPECT_TRUE(rec(again, "a").resumed);
+  EXPECT_EQ(rec(again, "a").audio, (dir / "new" / "a.wav").string());
+}
+
 TEST(BatchRun, EachLinesCalibrationIsItsOwnAndAChangedCalibrationIsRedone) {
   // Two manifest lines of the same clip with different calibration files must not share a
   // session; measuring a calibration again under the same name redoes the files on --resume.
@@ -162,6 +176,28 @@ TEST(BatchRun, EachLinesCalibrationIsItsOwnAndAChangedCalibrationIsRedone) {
   EXPECT_TRUE(rec(second, "plain").resumed);
   EXPECT_TRUE(rec(second, "early").resumed);
   EXPECT_FALSE(rec(second, "late").resumed);
+}
+
+TEST(BatchRun, AnEditedLexiconOrMapFileIsRedoneOnResume) {
+  // A lexicon fixed for a character's name (or a map file edited) under the same file name must
+  // redo the files: the resume hash covers those files' content, as it does the calibration's.
+  const auto dir = scratch("batch_run_option_files");
+  addClip(dir / "in", "LJ001-0002", "a");
+  writeText(dir / "lexicon.txt", "modern M AA D ER N\n");
+  const std::string map =
+      core::readTextFile(fs::path(SPEAKU2_SOURCE_DIR) / "core" / "data" / "maps" / "sixteen-mouth.tsv");
+  writeText(dir / "map.tsv", map);
+  auto opts = fastOptions(dir / "out");
+  opts.sync.g2p.lexiconPath = dir / "lexicon.txt";
+  opts.sync.mapPath = dir / "map.tsv";
+  ASSERT_EQ(runBatch(collectInputs(dir / "in"), opts, nullptr).ok(), 1);
+  opts.resume = true;
+  EXPECT_TRUE(rec(runBatch(collectInputs(dir / "in"), opts, nullptr), "a").resumed);
+  writeText(dir / "lexicon.txt", "modern M AO D ER N\n");
+  EXPECT_FALSE(rec(runBatch(collectInputs(dir / "in"), opts, nullptr), "a").resumed);
+  EXPECT_TRUE(rec(runBatch(collectInputs(dir / "in"), opts, nullptr), "a").resumed);
+  writeText(dir / "map.tsv", map + "# edited\n");
+  EXPECT_FALSE(rec(runBatch(collectInputs(dir / "in"), opts, nullptr), "a").resumed);
 }
 
 TEST(BatchRun, ShardsPartitionTheInputsAndTheirSummariesMerge) {
@@ -358,6 +394,37 @@ TEST(BatchRun, ProgressBarShowsFilesAudioHoursAndEta) {
   EXPECT_DOUBLE_EQ(p.etaSec(), 1800.0);  // 600 s * (7200 - 1800) / 1800
   const std::string bar = formatProgressBar(p, 8);
   EXPECT_EQ(bar, "[##......]  25%  3/12 files  0.50/2.00 h audio  ETA 30m00s  1 failed");
+}
+
+TEST(BatchRun, ResumedFilesCountAsDoneButNotInTheEta) {
+  // A resumed run used to end its bar at "61%  39/39 files  0.05/0.08 h audio": resumed files
+  // added no audio, so the bar never filled and the ETA counted their audio as still to do.
+  const auto dir = scratch("batch_run_resume_progress");
+  addClip(dir / "in", "LJ001-0002", "a");
+  addClip(dir / "in", "LJ001-0001", "b");
+  auto opts = fastOptions(dir / "out");
+  ASSERT_EQ(runBatch(collectInputs(dir / "in"), opts, nullptr).ok(), 2);
+  fs::remove(dir / "out" / "a.chart.txt");  // a is redone, b resumed
+  opts.resume = true;
+  opts.progress = ProgressMode::Json;
+  std::ostringstream progress;
+  runBatch(collectInputs(dir / "in"), opts, &progress);
+  std::istringstream lines(progress.str());
+  nlohmann::json last;
+  for (std::string l; std::getline(lines, l);) last = nlohmann::json::parse(l);
+  ASSERT_EQ(last["event"], "done");
+  EXPECT_DOUBLE_EQ(last["audio_sec_done"].get<double>(), last["audio_sec_total"].get<double>());
+
+  BatchProgress p;
+  p.filesDone = 2;
+  p.filesTotal = 4;
+  p.audioSecDone = 3000;  // 2000 s of it resumed: 1000 s took the 600 s
+  p.audioSecResumed = 2000;
+  p.audioSecTotal = 5000;
+  p.elapsedSec = 600;
+  EXPECT_DOUBLE_EQ(p.etaSec(), 1200.0);  // 600 s * (5000 - 3000) / 1000
+  p.audioSecResumed = 3000;  // nothing processed yet: unknown
+  EXPECT_LT(p.etaSec(), 0.0);
 }
 
 }  // namespace

@@ -3,10 +3,12 @@
 #include <atomic>
 #include <chrono>
 #include <cstdio>
+#include <fstream>
 #include <map>
 #include <memory>
 #include <mutex>
 #include <ostream>
+#include <sstream>
 #include <thread>
 
 #include "speaku2/audio/signal.hpp"
@@ -71,6 +73,17 @@ SyncOptions itemOptions(const SyncOptions& base, const BatchItem& item) {
   return o;
 }
 
+// The hash of a file an option names ("" for a built-in name or a file that does not read: the
+// Session reports that), so editing the file under the same name redoes the outputs on resume.
+std::string optionFileHash(const fs::path& p) {
+  std::error_code ec;
+  if (!fs::is_regular_file(p, ec)) return "";
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream bytes;
+  bytes << in.rdbuf();
+  return std::to_string(fnv1a64(bytes.str()));
+}
+
 // Everything in SyncOptions that changes outputs, as one string: a Session cache key and part
 // of the resume hash.
 std::string optionsKey(const SyncOptions& o) {
@@ -83,6 +96,12 @@ std::string optionsKey(const SyncOptions& o) {
   for (const auto& f : o.formats) k += f + ",";
   if (o.review) k += "review,";
   if (o.rigGlb) k += "|rig=" + o.rigGlb->string();
+  // The files that schema, map, lexicon and rig name, by content like the calibration below
+  // (nothing added without such a file, so earlier records of those runs still resume).
+  const std::string files = optionFileHash(o.schema) + "," + (o.mapPath ? optionFileHash(*o.mapPath) : "") +
+                            "," + (o.g2p.lexiconPath ? optionFileHash(*o.g2p.lexiconPath) : "") + "," +
+                            (o.rigGlb ? optionFileHash(*o.rigGlb) : "");
+  if (files != ",,,") k += "|files=" + files;
   if (o.calibrationPath) {
     // Its content too: a calibration measured again under the same name redoes the files.
     std::string text;
@@ -110,11 +129,12 @@ class Reporter {
       *out_ << "\r" << formatProgressBar(p_) << "\x1b[K" << std::flush;
     }
   }
-  void item(const BatchRecord& r, double audioSecForEta) {
+  void item(const BatchRecord& r, double probedSec) {
     std::lock_guard<std::mutex> lock(mu_);
     ++p_.filesDone;
     if (r.status != "ok") ++p_.filesFailed;
-    p_.audioSecDone += audioSecForEta;
+    p_.audioSecDone += probedSec;  // a resumed file is done too, but took no time: not in the ETA
+    if (r.resumed) p_.audioSecResumed += probedSec;
     p_.elapsedSec = std::chrono::duration<double>(Clock::now() - t0_).count();
     if (!out_) return;
     if (mode_ == ProgressMode::Json) {
@@ -176,6 +196,7 @@ BatchRecord processItem(const BatchItem& item, const BatchOptions& options, Work
         for (const auto& o : prev->outputs) complete = complete && fs::exists(options.outDir / o, ec);
         if (complete) {
           prev->resumed = true;
+          prev->audio = r.audio;  // the same bytes, maybe moved: the summary names this run's file
           return *prev;
         }
       }
@@ -276,7 +297,7 @@ BatchSummary runBatch(const BatchInputs& inputs, const BatchOptions& options, st
     for (std::size_t k = next++; k < order.size(); k = next++) {
       const std::size_t i = order[k];
       records[i] = processItem(*todo[i], options, worker, probed[i]);
-      reporter.item(records[i], records[i].resumed ? 0.0 : probed[i]);
+      reporter.item(records[i], probed[i]);
     }
   };
   const int threads = std::max(1, std::min<int>(options.jobs, int(todo.size())));

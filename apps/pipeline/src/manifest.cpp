@@ -146,6 +146,12 @@ BatchInputs parseManifest(std::string_view text, const fs::path& manifestPath) {
       }
       settingError = settingValueError(key, value);
       if (!settingError.empty()) break;
+      // fps=30 ... fps=25: which one the line means is the user's call (the last one won).
+      if (const auto seen = item.settings.find(key); seen != item.settings.end()) {
+        settingError = "setting '" + key + "' is given twice (" + key + "=" + seen->second + ", " + key +
+                       "=" + value + "); keep one";
+        break;
+      }
       item.settings[key] = value;
     }
     if (!settingError.empty()) {
@@ -156,6 +162,8 @@ BatchInputs parseManifest(std::string_view text, const fs::path& manifestPath) {
       bad(problem);
       continue;
     }
+    // "./scene1/a" and "scene1//a" write scene1/a's files: one name, so the clash check sees it.
+    item.name = fs::path(item.name).lexically_normal().generic_string();
     // Script: a file if it exists; a path that is no file is an error (the same rule as
     // --script, script_source.hpp); anything else is the script text itself.
     const ScriptSource script = resolveScriptValue(
