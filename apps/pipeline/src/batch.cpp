@@ -75,13 +75,34 @@ SyncOptions itemOptions(const SyncOptions& base, const BatchItem& item) {
 
 // The hash of a file an option names ("" for a built-in name or a file that does not read: the
 // Session reports that), so editing the file under the same name redoes the outputs on resume.
+// Every line of a batch asks for it, so a file is read once while its size and time stay the
+// same: a 50 MB rig is not hashed again for each of thousands of lines.
 std::string optionFileHash(const fs::path& p) {
   std::error_code ec;
   if (!fs::is_regular_file(p, ec)) return "";
+  const auto size = fs::file_size(p, ec);
+  const auto time = fs::last_write_time(p, ec);
+  if (ec) return "";
+  struct Known {
+    std::uintmax_t size;
+    fs::file_time_type time;
+    std::string hash;
+  };
+  static std::mutex mutex;
+  static std::map<std::string, Known> known;
+  const std::string key = fs::absolute(p, ec).lexically_normal().string();
+  {
+    const std::lock_guard<std::mutex> lock(mutex);
+    const auto it = known.find(key);
+    if (it != known.end() && it->second.size == size && it->second.time == time) return it->second.hash;
+  }
   std::ifstream in(p, std::ios::binary);
   std::ostringstream bytes;
   bytes << in.rdbuf();
-  return std::to_string(fnv1a64(bytes.str()));
+  const std::string hash = std::to_string(fnv1a64(bytes.str()));
+  const std::lock_guard<std::mutex> lock(mutex);
+  known[key] = Known{size, time, hash};
+  return hash;
 }
 
 // Everything in SyncOptions that changes outputs, as one string: a Session cache key and part
