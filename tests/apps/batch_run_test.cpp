@@ -383,6 +383,49 @@ TEST(BatchRun, MergeKeepsOkOverFailedAndRejectsNonSummaries) {
   }
 }
 
+TEST(BatchRun, MergeKeepsTwoRowsOfOneNameFromOneSummary) {
+  // a.wav and a.flac in one folder are both refused under the name "a": merging the shard's
+  // summary kept one of them, so the merged counts differed from the unsharded run's.
+  BatchRecord wav;
+  wav.name = "a";
+  wav.status = "failed";
+  wav.audio = "in/a.wav";
+  BatchRecord flac = wav;
+  flac.audio = "in/a.flac";
+  BatchSummary shard, other;
+  shard.records = {wav, flac};
+  BatchRecord b;
+  b.name = "b";
+  b.status = "ok";
+  other.records = {b};
+  const auto merged = mergeSummaries({shard, other});
+  ASSERT_EQ(merged.records.size(), 3u);
+  EXPECT_EQ(merged.failed(), 2);
+  // A later run of the shard that fixed it (a.flac removed) replaces both rows.
+  BatchRecord fixed = wav;
+  fixed.status = "ok";
+  BatchSummary rerun;
+  rerun.records = {fixed};
+  const auto again = mergeSummaries({shard, other, rerun});
+  ASSERT_EQ(again.records.size(), 2u);
+  EXPECT_EQ(again.failed(), 0);
+}
+
+TEST(BatchRun, AudioTotalCountsTheRecordingsThatWereLipSynced) {
+  BatchRecord ok;
+  ok.name = "a";
+  ok.status = "ok";
+  ok.audioSec = 2.0;
+  BatchRecord failed = ok;
+  failed.name = "b";
+  failed.status = "failed";
+  failed.audioSec = 3.0;
+  BatchSummary s;
+  s.records = {ok, failed};
+  EXPECT_DOUBLE_EQ(s.audioSec(), 2.0);
+  EXPECT_NE(formatSummaryJson(s).find("\"audio_sec\": 2.0"), std::string::npos) << formatSummaryJson(s);
+}
+
 TEST(BatchRun, ProgressBarShowsFilesAudioHoursAndEta) {
   BatchProgress p;
   p.filesDone = 3;

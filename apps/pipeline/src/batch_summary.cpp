@@ -101,7 +101,7 @@ int BatchSummary::failed() const {
 int BatchSummary::ok() const { return int(records.size()) - failed(); }
 double BatchSummary::audioSec() const {
   double s = 0;
-  for (const auto& r : records) s += r.audioSec;
+  for (const auto& r : records) s += r.status == "ok" ? r.audioSec : 0.0;
   return s;
 }
 
@@ -231,18 +231,25 @@ BatchSummary parseSummary(std::string_view text, std::string_view sourceName) {
 }
 
 BatchSummary mergeSummaries(const std::vector<BatchSummary>& parts) {
-  std::map<std::string, BatchRecord> byName;
+  // Per name, the rows of one summary together: a summary can hold two rows of one name (a.wav
+  // and a.flac in one folder, both refused), and both are kept.
+  const auto anyOk = [](const std::vector<BatchRecord>& rows) {
+    return std::any_of(rows.begin(), rows.end(), [](const BatchRecord& r) { return r.status == "ok"; });
+  };
+  std::map<std::string, std::vector<BatchRecord>> byName;
   for (const auto& part : parts) {
-    for (const auto& r : part.records) {
-      auto it = byName.find(r.name);
-      if (it == byName.end() || !(it->second.status == "ok" && r.status != "ok")) {
-        byName[r.name] = r;
-      }
+    std::map<std::string, std::vector<BatchRecord>> here;
+    for (const auto& r : part.records) here[r.name].push_back(r);
+    for (auto& [name, rows] : here) {
+      auto it = byName.find(name);
+      if (it == byName.end() || !(anyOk(it->second) && !anyOk(rows))) byName[name] = std::move(rows);
     }
   }
   BatchSummary merged;
   merged.shard = "merged";
-  for (auto& [name, r] : byName) merged.records.push_back(std::move(r));
+  for (auto& [name, rows] : byName) {
+    for (auto& r : rows) merged.records.push_back(std::move(r));
+  }
   return merged;
 }
 

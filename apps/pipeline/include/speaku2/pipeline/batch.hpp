@@ -115,6 +115,8 @@ struct BatchSummary {
   std::vector<BatchRecord> records;  ///< sorted by name
   int failed() const;
   int ok() const;
+  /// Seconds of audio of the recordings that were lip-synced (status ok); a failed line's
+  /// audio_sec is its recording's length, not counted here.
   double audioSec() const;
 };
 
@@ -125,8 +127,9 @@ std::string formatSummaryJson(const BatchSummary& summary);
 /// Reads a summary written by formatSummaryTsv or formatSummaryJson (by content).
 /// Throws InputError naming the file and line/field.
 BatchSummary parseSummary(std::string_view text, std::string_view sourceName);
-/// Merges shard summaries: one record per name; when a name appears more than once, an "ok"
-/// record wins over "failed", and among equals the later summary wins. Sets shard to "merged".
+/// Merges shard summaries: per name, the rows of one summary (two rows of one name, a.wav and
+/// a.flac both refused, stay two); when a name appears in more than one summary, the rows of
+/// the later one win unless only the earlier one has an "ok" row. Sets shard to "merged".
 BatchSummary mergeSummaries(const std::vector<BatchSummary>& parts);
 
 /// A finished item's record, kept in OUTDIR/.speaku2-batch/NAME.json for --resume.
