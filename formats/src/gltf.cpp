@@ -302,49 +302,71 @@ Glb demoHeadGlb(const HeadMesh& head, const core::Animation& animation, const st
   return glb;
 }
 
-Glb animateUserGlb(Glb glb, const core::Animation& animation, const std::string& audioUri,
-                   std::string_view sourceName) {
-  const std::string where = "formats: " + std::string(sourceName) + ": ";
-  json& g = glb.json;
-  int meshIndex = -1;
-  std::vector<std::string> names;
+namespace {
+
+struct RigMesh {
+  int mesh = -1;
+  int node = -1;
+  std::vector<std::string> names;  ///< its extras.targetNames
+};
+
+// The mesh a user's rig is animated through (the first with morph targets and targetNames), its
+// node, and that the file holds its own buffer; `where` starts every message.
+RigMesh findRigMesh(const json& g, const std::string& where) {
+  RigMesh rig;
   if (g.contains("meshes")) {
-    for (size_t m = 0; m < g["meshes"].size() && meshIndex < 0; ++m) {
+    for (size_t m = 0; m < g["meshes"].size() && rig.mesh < 0; ++m) {
       const json& mesh = g["meshes"][m];
       const bool hasTargets = mesh.contains("primitives") && !mesh["primitives"].empty() &&
                               mesh["primitives"][0].contains("targets");
       if (hasTargets && mesh.contains("extras") && mesh["extras"].contains("targetNames")) {
-        meshIndex = static_cast<int>(m);
-        names = mesh["extras"]["targetNames"].get<std::vector<std::string>>();
+        rig.mesh = static_cast<int>(m);
+        rig.names = mesh["extras"]["targetNames"].get<std::vector<std::string>>();
       }
     }
   }
-  if (meshIndex < 0) {
+  if (rig.mesh < 0) {
     throw InputError(where + "no mesh with morph targets and extras.targetNames; export the rig "
                      "with shape keys (Blender: glTF export, Shape Keys on)");
   }
-  int node = -1;
   for (size_t n = 0; g.contains("nodes") && n < g["nodes"].size(); ++n) {
-    if (g["nodes"][n].value("mesh", -1) == meshIndex) {
-      node = static_cast<int>(n);
+    if (g["nodes"][n].value("mesh", -1) == rig.mesh) {
+      rig.node = static_cast<int>(n);
       break;
     }
   }
-  if (node < 0) throw InputError(where + "mesh " + std::to_string(meshIndex) + " is used by no node");
-  std::string known;
-  for (const auto& n : names) known += (known.empty() ? "" : ", ") + n;
-  for (const auto& t : animation.tracks) {
-    if (std::find(names.begin(), names.end(), t.target) == names.end()) {
-      throw InputError(where + "the rig has no morph target '" + t.target + "'; its targets: " +
-                       known + " (write a map file naming these, see docs/rigs.md)");
-    }
-  }
-  if (!g.contains("buffers") || g["buffers"].empty()) {
-    g["buffers"] = json::array({json::object()});
-  } else if (g["buffers"][0].contains("uri")) {
+  if (rig.node < 0) throw InputError(where + "mesh " + std::to_string(rig.mesh) + " is used by no node");
+  if (g.contains("buffers") && !g["buffers"].empty() && g["buffers"][0].contains("uri")) {
     throw InputError(where + "buffer 0 is an external file; export the rig as one .glb");
   }
-  addWeightsAnimation(g, glb.bin, node, names, animation);
+  return rig;
+}
+
+void checkRigHas(const RigMesh& rig, const std::string& target, const std::string& where) {
+  if (std::find(rig.names.begin(), rig.names.end(), target) != rig.names.end()) return;
+  std::string known;
+  for (const auto& n : rig.names) known += (known.empty() ? "" : ", ") + n;
+  throw InputError(where + "the rig has no morph target '" + target + "'; its targets: " + known +
+                   " (write a map file naming these, see docs/rigs.md)");
+}
+
+}  // namespace
+
+void checkRigGlb(const std::filesystem::path& rig, const std::vector<std::string>& targets,
+                 std::string_view what) {
+  const std::string where = std::string(what) + ": ";
+  const RigMesh mesh = findRigMesh(parseGlb(core::readBinaryFile(rig), rig.string()).json, where);
+  for (const auto& t : targets) checkRigHas(mesh, t, where);
+}
+
+Glb animateUserGlb(Glb glb, const core::Animation& animation, const std::string& audioUri,
+                   std::string_view sourceName) {
+  const std::string where = "formats: " + std::string(sourceName) + ": ";
+  json& g = glb.json;
+  const RigMesh rig = findRigMesh(g, where);
+  for (const auto& t : animation.tracks) checkRigHas(rig, t.target, where);
+  if (!g.contains("buffers") || g["buffers"].empty()) g["buffers"] = json::array({json::object()});
+  addWeightsAnimation(g, glb.bin, rig.node, rig.names, animation);
   g["buffers"][0]["byteLength"] = glb.bin.size();
   setAudio(g, audioUri);
   return glb;

@@ -319,6 +319,22 @@ TEST(BadOptions, RigWithoutTheGlbFormatFailsBeforeAnyWork) {
   EXPECT_FALSE(std::filesystem::exists(out.path() / "out"));
 }
 
+TEST(BadOptions, RigWithoutTheMapsTargetsFailsBeforeAnyWork) {
+  // The demo head's targets are the 16 groups' names; sixteen-mouth maps them to mouth_*. The
+  // run used to align the whole recording (every line of a batch) before saying so.
+  ScratchDir out("rigtargets");
+  const CliResult head = runCli({"sync", testAudio("demo.wav"), "--script", testAudio("demo.txt"), "-o",
+                                 out.path(), "--format", "glb", "-q"});
+  ASSERT_EQ(head.exitCode, 0) << head.err;
+  const std::string rig = (out.path() / "demo.glb").string();
+  const CliResult r = runCli({"sync", (out.path() / "missing.wav").string(), "--script", "hello", "-o",
+                              (out.path() / "take").string(), "--rig", rig, "--map", "sixteen-mouth", "-q"});
+  EXPECT_EQ(r.exitCode, kExitInputError) << r.err;
+  EXPECT_NE(r.err.find("sync: --rig " + rig + ": the rig has no morph target 'mouth_"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("its targets: "), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(out.path() / "take"));
+}
+
 TEST(BadOutput, FailedRunLeavesEarlierOutputsUntouched) {
   ScratchDir out("rerun");
   const CliResult ok = runCli({"sync", testAudio("demo.wav"), "--script", testAudio("demo.txt"), "-o",

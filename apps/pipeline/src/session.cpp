@@ -22,6 +22,7 @@
 #include "speaku2/core/script.hpp"
 #include "speaku2/core/viseme_schema.hpp"
 #include "speaku2/formats/format.hpp"
+#include "speaku2/formats/gltf.hpp"
 #include "speaku2/pipeline/review.hpp"
 #include "speaku2/pipeline/sync.hpp"
 #include "speaku2/pipeline/timing_history.hpp"
@@ -187,14 +188,15 @@ struct Session::Impl {
     // what the user asked for); a --format list without it would ignore the rig.
     if (options.rigGlb &&
         std::find(writtenFormats.begin(), writtenFormats.end(), "glb") == writtenFormats.end()) {
-      if (!options.formatsListed) {
-        writtenFormats.push_back("glb");
-        return;
+      if (options.formatsListed) {
+        throw InvalidArgument("sync: --rig " + options.rigGlb->string() +
+                              " is animated in the glb format, which this run does not write; add "
+                              "glb to --format (e.g. --format glb,json) or leave out --rig");
       }
-      throw InvalidArgument("sync: --rig " + options.rigGlb->string() +
-                            " is animated in the glb format, which this run does not write; add "
-                            "glb to --format (e.g. --format glb,json) or leave out --rig");
+      writtenFormats.push_back("glb");
     }
+    // A rig without the map's targets fails now, not after the recording is aligned.
+    if (options.rigGlb) formats::checkRigGlb(*options.rigGlb, targets.targets, "sync: --rig " + options.rigGlb->string());
   }
 
   // The Maya formats at a rate Maya has no time unit for: an error when the user listed them,

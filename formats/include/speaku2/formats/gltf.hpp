@@ -43,6 +43,13 @@ Glb demoHeadGlb(const HeadMesh& head, const core::Animation& animation,
 Glb animateUserGlb(Glb glb, const core::Animation& animation, const std::string& audioUri,
                    std::string_view sourceName);
 
+/// Checks, before any work, that `rig` is a .glb animateUserGlb() can animate with `targets`
+/// (a map's targets): one file with a mesh whose targetNames include every one. Throws
+/// InputError starting with `what` ("sync: --rig face.glb") for a file that does not read or
+/// parse, and for what animateUserGlb() refuses, listing the rig's target names.
+void checkRigGlb(const std::filesystem::path& rig, const std::vector<std::string>& targets,
+                 std::string_view what);
+
 /// The glb format's writer: context.rigGlb if given, else the demo head with one morph target
 /// per animation track (posed from the track's schema group; the 16-group head by default).
 std::string formatGlb(const ExportContext& context);
