@@ -120,15 +120,30 @@ std::string formatMohoDat(const ExportContext& context) {
   std::string lastName;
   std::vector<std::pair<int, std::string>> lines;
   const auto cues = mouthCues(context);
+  const MouthCue* shown = nullptr;  // the cue on the last line
+  // How much of Moho frame m's span (half a frame either side of its time, (m - 1) / fps) a cue covers.
+  const auto covers = [&](const MouthCue& cue, int m) {
+    const double lo = (double(m - 1) - 0.5) / context.fps, hi = lo + 1.0 / context.fps;
+    return std::max(0.0, std::min(cue.endSec, hi) - std::max(cue.startSec, lo));
+  };
   for (const auto& c : cues) {
     const auto it = names.find(c.shape);
     if (it == names.end()) throw InputError("formats: rhubarb/moho.tsv has no name for shape " + c.shape);
-    const int frame = core::secondsToFrame(c.startSec, context.fps) + 1;  // Moho frames are 1-based
-    if (!lines.empty() && lines.back().first == frame) {
-      lines.back().second = it->second;  // two cues in one frame: the later one shows
-    } else {
-      lines.emplace_back(frame, it->second);
+    int frame = core::secondsToFrame(c.startSec, context.fps) + 1;  // Moho frames are 1-based
+    // Two cues that start on one frame: the one covering more of the frame shows there. When
+    // that is the earlier one (a short closure before a long vowel), this cue starts on the
+    // next frame if it reaches it; a cue that covers most of no frame is not drawn.
+    if (shown != nullptr && lines.back().first >= frame) {
+      const int f = lines.back().first;
+      if (covers(*shown, f) >= covers(c, f)) {
+        frame = f + 1;
+        if (covers(c, frame) <= 0.0) continue;
+      } else {
+        lines.pop_back();
+      }
     }
+    lines.emplace_back(frame, it->second);
+    shown = &c;
   }
   // Speech that runs to the end of the recording: the mouth still closes after the last cue, as
   // Papagayo's export and our keys (every target back to 0) do; Moho holds the last drawing.

@@ -107,6 +107,21 @@ TEST(MohoDat, PapagayoSwitchFileWithOneBasedFrames) {
   EXPECT_EQ(rows.back().substr(rows.back().find(' ') + 1), "rest");
 }
 
+TEST(MohoDat, AShortClosureKeepsTheFrameItSoundsOn) {
+  // A P from 0.05 to 0.08 s at 30 fps, then a vowel: both start on Moho frame 3 (0.0667 s),
+  // which the P covers. The later cue used to win the frame, so the lips never closed; now MBP
+  // shows on frame 3 and the vowel from frame 4.
+  auto context = testing::ljContext();
+  context.fps = 30.0;
+  context.chart.words = {{"pa", 0.05, 0.40}};
+  context.chart.phones = {{"P", 0.05, 0.08, 0}, {"AA", 0.08, 0.40, 0}};
+  context.pronunciations.clear();
+  context.audioSec = 0.6;
+  const auto rows = testing::lines(formatMohoDat(context));
+  EXPECT_THAT(rows, ::testing::Contains("3 MBP")) << ::testing::PrintToString(rows);
+  EXPECT_THAT(rows, ::testing::Contains("4 AI")) << ::testing::PrintToString(rows);
+}
+
 TEST(MohoDat, SpeechToTheEndOfTheRecordingStillEndsInRest) {
   auto context = testing::ljContext();
   // The recording cut right after the last word: no silence after it.
