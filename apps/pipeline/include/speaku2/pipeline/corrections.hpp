@@ -172,4 +172,9 @@ CorrectedAlignment alignWithCorrections(const align::Aligner& aligner, const ali
 /// Lower-case, letters/digits/apostrophes only: the form words are matched in.
 std::string matchKey(std::string_view word);
 
+namespace detail {
+/// A frame rate as messages give it: "24", "29.97".
+std::string fpsText(double fps);
+}  // namespace detail
+
 }  // namespace speaku2::pipeline
