@@ -61,10 +61,12 @@ void addSyncOptions(CLI::App* sub, SyncOptionArgs& args, const std::string& reco
   sub->add_option("--format", args.formats,
                   "Comma-separated output formats, or all (docs/formats.md): " +
                       joined(formats::formatNames(), ",") + "; default: " +
-                      joined(pipeline::SyncOptions{}.formats, ","));
+                      joined(pipeline::SyncOptions{}.formats, ",") +
+                      "; at a rate Maya has no time unit for, the default and all leave out mel and anim");
   sub->add_option("--rig", args.rig,
                   "Your glTF binary (.glb) with morph targets: the glb format animates it instead "
-                  "of the demo head (target names through --map; docs/rigs.md)");
+                  "of the demo head (target names through --map; docs/rigs.md); adds glb to the "
+                  "default formats");
   sub->add_flag("--review", o.review,
                 "Also write NAME.review.tsv and NAME.review.txt for " + recordingWord +
                     ": suspected script mismatches and low-confidence words first, with times "
