@@ -237,7 +237,7 @@ Pronunciation Phonemizer::pronounce(std::string_view word) const {
                      (impl_->dictionaryName.empty() ? std::string("lexicon (no dictionary loaded)")
                                                     : "dictionary " + impl_->dictionaryName +
                                                           (impl_->lexicon.empty() ? "" : " or the lexicon")) +
-                     "; add it to a lexicon (--lexicon) or use --g2p auto for the letter rules");
+                     "; " + impl_->options.unknownWordAdvice);
   }
   result.source = PronunciationSource::Rules;
   result.slots = impl_->byRules(key);

@@ -13,6 +13,7 @@
 #include "batch_test_util.hpp"
 #include "speaku2/core/data.hpp"
 #include "speaku2/core/error.hpp"
+#include "speaku2/core/text.hpp"
 #include "speaku2/pipeline/batch.hpp"
 
 namespace speaku2::pipeline {
@@ -49,6 +50,28 @@ TEST(BatchRun, ALinesOwnSettingThatCannotBeUsedFailsThatLineNamingIt) {
   EXPECT_EQ(rec(summary, "bad").error.rfind(manifest.string() + ": line 2: ", 0), 0u) << rec(summary, "bad").error;
   EXPECT_NE(rec(summary, "bad").error.find("unknown aligner 'psychic'"), std::string::npos)
       << rec(summary, "bad").error;
+}
+
+TEST(BatchRun, AnInlineScriptsWordsAreNamedByTheManifestLineOnceWithAdviceForTheLine) {
+  const auto dir = scratch("batch_run_inline_g2p");
+  addClip(dir, "LJ001-0002", "clip");
+  const fs::path manifest = dir / "l9.tsv";
+  writeText(manifest, "clip.wav\tin being comparatively zorblax.\tg1\tg2p=dict\n"
+                      "clip.wav\tin being comparatively zorblax.\tg2\n");
+  const auto summary = runBatch(collectInputs(manifest), fastOptions(dir / "out"), nullptr);
+  const std::string& error = rec(summary, "g1").error;
+  EXPECT_EQ(rec(summary, "g1").status, "failed");
+  EXPECT_NE(error.find(manifest.string() + ": line 1: g2p: word \"zorblax\""), std::string::npos) << error;
+  EXPECT_EQ(error.find("line 1 line 1"), std::string::npos) << error;
+  EXPECT_NE(error.find("set g2p=auto"), std::string::npos) << error;
+  EXPECT_EQ(error.find("--g2p"), std::string::npos) << error;  // batch has no such option
+  const auto& notes = rec(summary, "g2").notes;
+  ASSERT_EQ(rec(summary, "g2").status, "ok") << rec(summary, "g2").error;
+  EXPECT_NE(std::find(notes.begin(), notes.end(),
+                      "word 'zorblax' (" + manifest.string() +
+                          ": line 2): letter rules (not in dictionary); add it to a --lexicon file if it sounds wrong"),
+            notes.end())
+      << core::joined(notes, " | ");
 }
 
 TEST(BatchRun, OneBadFileNeverStopsTheBatch) {

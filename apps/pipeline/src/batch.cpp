@@ -67,6 +67,10 @@ SyncOptions itemOptions(const SyncOptions& base, const BatchItem& item) {
       } else {
         throw InvalidArgument("setting g2p=" + value + " must be rules, dict or auto");
       }
+      // batch has no --g2p: the way out of g2p=dict is the line's own settings.
+      o.g2p.unknownWordAdvice =
+          "add it to a lexicon (lexicon=FILE on the line, or --lexicon) or set g2p=auto on the line "
+          "for the letter rules";
     }
   }
   o.progress = false;  // the batch has its own progress
@@ -214,6 +218,7 @@ BatchRecord processItem(const BatchItem& item, const BatchOptions& options, Work
     if (item.inlineScript) {
       req.scriptText = *item.inlineScript;
       req.scriptName = item.origin;
+      req.scriptNamesLine = true;
     } else {
       req.scriptText = core::readScriptFile(*item.scriptPath);
       req.scriptName = item.scriptPath->string();

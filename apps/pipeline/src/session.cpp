@@ -236,7 +236,7 @@ AlignOutcome Session::align(const std::filesystem::path& audioPath, const std::s
 AlignOutcome Session::alignWords(const std::filesystem::path& audioPath, const std::string& scriptText,
                                  const std::string& scriptName,
                                  const std::optional<std::filesystem::path>& correctionsPath,
-                                 const std::filesystem::path& historyPath) const {
+                                 const std::filesystem::path& historyPath, bool scriptNamesLine) const {
   FileProgress ownBar(impl_->options.progress && !tRunProgress, audioPath.filename().string());
   FileProgress& progress = tRunProgress ? *tRunProgress : ownBar;
   const double span = tRunProgress ? 0.85 : 1.0;  // run() keeps the rest for keys and files
@@ -264,17 +264,20 @@ AlignOutcome Session::alignWords(const std::filesystem::path& audioPath, const s
   input.signal = &signal;
   input.words = words;
   input.sourceName = audioPath.string();
+  // "take1.txt line 3"; a script typed on a manifest line is named by that line alone.
+  const auto lineOf = [&](const core::ScriptWord& w) {
+    return scriptNamesLine ? scriptName : scriptName + " line " + std::to_string(w.line);
+  };
   std::set<std::string> ruleWordsNoted;  // one note per spelling, at its first line
   for (const auto& w : words) {
     try {
       input.pronunciations.push_back(impl_->phonemizer.pronounce(w.text));
     } catch (const InputError& e) {  // which script, which line: the message is the phonemizer's
-      throw InputError(impl_->options.command + ": " + scriptName + " line " + std::to_string(w.line) + ": " + e.what());
+      throw InputError(impl_->options.command + ": " + lineOf(w) + ": " + e.what());
     }
     if (input.pronunciations.back().source == core::PronunciationSource::Rules &&
         ruleWordsNoted.insert(w.text).second) {
-      out.diagnostics.push_back("word '" + w.text + "' (" + scriptName + " line " +
-                                std::to_string(w.line) +
+      out.diagnostics.push_back("word '" + w.text + "' (" + lineOf(w) +
                                 "): letter rules (not in dictionary); add it to a --lexicon "
                                 "file if it sounds wrong");
     }
@@ -311,7 +314,7 @@ SyncResult Session::run(const SyncRequest& request) const {
   checkOutputName(name);
   const std::filesystem::path historyPath = timingHistoryPath(request.outDir, name);
   AlignOutcome aligned = alignWords(request.audioPath, request.scriptText, request.scriptName,
-                                    request.correctionsPath, historyPath);
+                                    request.correctionsPath, historyPath, request.scriptNamesLine);
   // The review report is written with --review and always with --corrections (below).
   const bool reviewWritten = impl_->options.review || aligned.corrections.has_value();
   const std::string& command = impl_->options.command;

@@ -56,6 +56,9 @@ struct PhonemizerOptions {
   std::optional<std::filesystem::path> lexiconPath;
   /// Optional NRL rule table replacing the embedded one (format: core/data/nrl_rules.tsv).
   std::optional<std::filesystem::path> rulesPath;
+  /// What the G2pMode::Dict error for a word in neither lexicon nor dictionary advises (after
+  /// "; "). Default: the command-line options; a batch manifest line names its own settings.
+  std::string unknownWordAdvice = "add it to a lexicon (--lexicon) or use --g2p auto for the letter rules";
 };
 
 class Phonemizer {

@@ -50,6 +50,9 @@ struct SyncRequest {
   std::filesystem::path audioPath;
   std::string scriptText;
   std::string scriptName = "script";     ///< for messages (file name, or "--script")
+  /// scriptName names the one line the script was typed on (a batch manifest line, "list.tsv:
+  /// line 3"): messages name that line instead of adding the script's own "line 1".
+  bool scriptNamesLine = false;
   std::filesystem::path outDir;
   std::string outputName;                ///< NAME in NAME.<ext>; default: audio file stem
   std::optional<std::filesystem::path> correctionsPath;  ///< locked words (manual correction)
@@ -124,7 +127,7 @@ class Session {
   AlignOutcome alignWords(const std::filesystem::path& audioPath, const std::string& scriptText,
                           const std::string& scriptName,
                           const std::optional<std::filesystem::path>& correctionsPath,
-                          const std::filesystem::path& historyPath) const;
+                          const std::filesystem::path& historyPath, bool scriptNamesLine = false) const;
 
   struct Impl;
   std::unique_ptr<Impl> impl_;
