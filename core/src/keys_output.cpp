@@ -38,10 +38,10 @@ bool isValidMayaNodeName(std::string_view name) {
   return true;
 }
 
-std::string invalidMayaNodeNameMessage(std::string_view name) {
+std::string invalidMayaNodeNameMessage(std::string_view name, std::string_view option) {
   return "'" + std::string(name) + "' is not a Maya node name (letters, digits and '_', not starting " +
-         "with a digit; ':' namespaces and '|' paths of such names); give --blendshape the name " +
-         "of your blendShape node, e.g. visemes or face:visemes";
+         "with a digit; ':' namespaces and '|' paths of such names); give " + std::string(option) +
+         " the name of your blendShape node, e.g. visemes or face:visemes";
 }
 
 std::string mayaTimeUnit(double fps) {

@@ -149,7 +149,12 @@ INSTANTIATE_TEST_SUITE_P(
                       BadLine{"not_key_value", "good.wav\thello\tx\tfps=30\toops", "is not key=value"},
                       BadLine{"escaping_name", "good.wav\thello\t../up", "must stay inside OUTDIR"},
                       BadLine{"fps_not_a_number", "good.wav\thello\tx\tfps=abc", "setting fps=abc is not a number"},
-                      BadLine{"fps_negative", "good.wav\thello\tx\tfps=-30", "setting fps=-30 must be positive"},
+                      BadLine{"fps_negative", "good.wav\thello\tx\tfps=-30", "setting fps=-30 must be in [1, 1000]"},
+                      // The range of --fps, checked here so the line is named (not "sync: --fps").
+                      BadLine{"fps_below_range", "good.wav\thello\tx\tfps=0.5", "setting fps=0.5 must be in [1, 1000]"},
+                      BadLine{"fps_above_range", "good.wav\thello\tx\tfps=5000", "setting fps=5000 must be in [1, 1000]"},
+                      BadLine{"blendshape_not_a_node_name", "good.wav\thello\tx\tblendshape=1node",
+                              "setting blendshape=1node: '1node' is not a Maya node name"},
                       BadLine{"dominance_range", "good.wav\thello\tx\tdominance=2", "setting dominance=2 must be in [0, 1]"},
                       BadLine{"g2p_unknown", "good.wav\thello\tx\tg2p=magic", "setting g2p=magic must be rules, dict or auto"},
                       BadLine{"setting_twice", "good.wav\thello\tx\tfps=30\tFPS=25",

@@ -201,6 +201,41 @@ TEST(BatchRun, EachLinesCalibrationIsItsOwnAndAChangedCalibrationIsRedone) {
   EXPECT_FALSE(rec(second, "late").resumed);
 }
 
+TEST(BatchRun, ACalibrationForAnotherAlignerNamesTheLinesSettingsNotFlags) {
+  const auto dir = scratch("batch_run_calibration_aligner");
+  addClip(dir, "LJ001-0002", "clip");
+  const fs::path cal = dir / "acoustic.tsv";
+  writeText(cal, "aligner\tacoustic\nkind\tclass\toffset_ms\tboundaries\ninner\tall\t-10\t100\n"
+                 "start_after_pause\tall\t0\t20\nend_before_pause\tall\t0\t20\n");
+  const fs::path manifest = dir / "list.tsv";
+  writeText(manifest, "clip.wav\tclip.txt\tboth\taligner=energy\tcalibration=" + cal.string() + "\n" +
+                      "clip.wav\tclip.txt\tcal\tcalibration=" + cal.string() + "\n");
+  const auto summary = runBatch(collectInputs(manifest), fastOptions(dir / "out"), nullptr);  // --aligner energy
+  const std::string& both = rec(summary, "both").error;
+  EXPECT_EQ(both.rfind(manifest.string() + ": line 1: ", 0), 0u) << both;
+  EXPECT_NE(both.find("calibration=" + cal.string() + " was measured for the acoustic aligner, and this line "
+                      "uses energy (aligner=energy): set aligner=acoustic, calibrate again with --aligner "
+                      "energy (speaku2 calibrate), or leave out calibration= on the line"),
+            std::string::npos)
+      << both;
+  // The aligner is the batch's own --aligner here: that is what to change, or the line's file.
+  const std::string& calOnly = rec(summary, "cal").error;
+  EXPECT_NE(calOnly.find("calibration=" + cal.string() + " was measured for the acoustic aligner, and this run "
+                         "uses energy: run with --aligner acoustic"),
+            std::string::npos)
+      << calOnly;
+  EXPECT_NE(calOnly.find("or leave out calibration= on the line"), std::string::npos) << calOnly;
+  for (const auto* e : {&both, &calOnly}) EXPECT_EQ(e->find("--calibration"), std::string::npos) << *e;
+  // A line's fps= at which a listed Maya format cannot be written: the line's fps= is the fix.
+  writeText(manifest, "clip.wav\tclip.txt\tmaya\tfps=27\n");
+  auto opts = fastOptions(dir / "out");
+  opts.sync.formats = {"mel"};
+  opts.sync.formatsListed = true;
+  const auto mayaRun = runBatch(collectInputs(manifest), opts, nullptr);
+  const std::string& maya = rec(mayaRun, "maya").error;
+  EXPECT_NE(maya.find("set the line's fps= to one of them, or leave mel out of --format"), std::string::npos) << maya;
+}
+
 TEST(BatchRun, AnEditedLexiconOrMapFileIsRedoneOnResume) {
   // A lexicon fixed for a character's name (or a map file edited) under the same file name must
   // redo the files: the resume hash covers those files' content, as it does the calibration's.

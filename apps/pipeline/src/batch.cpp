@@ -39,6 +39,7 @@ double toDouble(const std::string& key, const std::string& value) {
 SyncOptions itemOptions(const SyncOptions& base, const BatchItem& item) {
   SyncOptions o = base;
   for (const auto& [key, value] : item.settings) {
+    o.lineSettings.insert(key);
     if (key == "fps") {
       o.fps = toDouble(key, value);
     } else if (key == "dominance") {

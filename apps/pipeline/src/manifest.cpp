@@ -7,7 +7,9 @@
 
 #include "speaku2/core/data.hpp"
 #include "speaku2/core/error.hpp"
+#include "speaku2/core/keyframe.hpp"
 #include "speaku2/core/text.hpp"
+#include "speaku2/core/timing.hpp"
 #include "speaku2/pipeline/batch.hpp"
 #include "speaku2/pipeline/sync.hpp"
 #include "speaku2/pipeline/script_source.hpp"
@@ -47,10 +49,17 @@ std::string settingValueError(const std::string& key, const std::string& value) 
     const std::string example = key == "fps" ? "frames per second, e.g. fps=24 or fps=30"
                                              : "a weight in [0, 1], e.g. dominance=0.6";
     if (!v) return "setting " + key + "=" + value + " is not a number (" + example + ")";
-    if (key == "fps" && !(*v > 0.0)) return "setting fps=" + value + " must be positive (" + example + ")";
+    // The range of --fps, so that the line fails here, before any work, naming its setting.
+    if (key == "fps" && !(*v >= core::kMinFps && *v <= core::kMaxFps)) {
+      return "setting fps=" + value + " must be in [" + core::fixedDecimals(core::kMinFps, 0) + ", " +
+             core::fixedDecimals(core::kMaxFps, 0) + "] (" + example + ")";
+    }
     if (key == "dominance" && !(*v >= 0.0 && *v <= 1.0)) {
       return "setting dominance=" + value + " must be in [0, 1] (" + example + ")";
     }
+  }
+  if (key == "blendshape" && !core::isValidMayaNodeName(value)) {
+    return "setting blendshape=" + value + ": " + core::invalidMayaNodeNameMessage(value, "blendshape=");
   }
   if (key == "g2p" && value != "rules" && value != "dict" && value != "auto") {
     return "setting g2p=" + value + " must be rules, dict or auto";

@@ -143,6 +143,12 @@ struct Session::Impl {
   std::vector<const formats::Format*> skippedFormats;  ///< options.formats it cannot at options.fps
   std::string skippedWhy;                              ///< why not, for every run's note
 
+  /// How a message names option `key` given `value`: the manifest line's setting
+  /// ("calibration=c.tsv") when the line set it, else the command-line option ("--calibration c.tsv").
+  std::string optionText(const std::string& key, const std::string& value) const {
+    return options.lineSettings.count(key) ? key + "=" + value : "--" + key + " " + value;
+  }
+
   explicit Impl(SyncOptions o) : options(std::move(o)), phonemizer(options.g2p) {
     if (!(options.fps >= core::kMinFps && options.fps <= core::kMaxFps)) {
       throw InvalidArgument("sync: --fps must be in [" + core::fixedDecimals(core::kMinFps, 0) + ", " +
@@ -159,18 +165,23 @@ struct Session::Impl {
     if (options.calibrationPath) {
       calibration = core::loadCalibration(options.calibrationPath->string());
       const auto known = align::alignerNames();
+      const std::string given = optionText("calibration", options.calibrationPath->string());
       if (std::find(known.begin(), known.end(), calibration->aligner) == known.end()) {
-        throw InputError("sync: --calibration " + options.calibrationPath->string() + " names the aligner '" +
-                         calibration->aligner + "', which is none of this program's (" + core::joined(known, ", ") +
+        throw InputError(options.command + ": " + given + " names the aligner '" + calibration->aligner +
+                         "', which is none of this program's (" + core::joined(known, ", ") +
                          "): the file is damaged or not a Speak U2 calibration; make it again with speaku2 calibrate");
       }
       if (calibration->aligner != aligner->name()) {
-        throw InvalidArgument("sync: --calibration " + options.calibrationPath->string() +
-                              " was measured for the " + calibration->aligner +
-                              " aligner, and this run uses " + aligner->name() +
-                              ": run with --aligner " + calibration->aligner +
+        // A manifest line's own settings are changed on the line, the batch-wide ones with flags.
+        const bool lineAligner = options.lineSettings.count("aligner") > 0;
+        const bool lineCalibration = options.lineSettings.count("calibration") > 0;
+        throw InvalidArgument(options.command + ": " + given + " was measured for the " + calibration->aligner +
+                              " aligner, and this " + (lineAligner ? "line" : "run") + " uses " +
+                              aligner->name() + (lineAligner ? " (aligner=" + options.aligner + ")" : "") +
+                              ": " + (lineAligner ? "set aligner=" : "run with --aligner ") + calibration->aligner +
                               ", calibrate again with --aligner " + aligner->name() +
-                              " (speaku2 calibrate), or leave out --calibration");
+                              " (speaku2 calibrate), or leave out " +
+                              (lineCalibration ? "calibration= on the line" : "--calibration"));
       }
     }
     strategy = core::makeKeyframeStrategy(options.strategy);
@@ -207,8 +218,9 @@ struct Session::Impl {
         continue;
       }
       if (options.formatsListed) {
-        throw InvalidArgument("sync: --format " + f->name + ": " + why + "; or leave " + f->name +
-                              " out of --format");
+        throw InvalidArgument("sync: --format " + f->name + ": " + why + "; " +
+                              (options.lineSettings.count("fps") ? "set the line's fps= to one of them, " : "") +
+                              "or leave " + f->name + " out of --format");
       }
       skippedFormats.push_back(f);
       skippedWhy = why;

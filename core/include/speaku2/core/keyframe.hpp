@@ -64,8 +64,9 @@ std::string formatMel(const Animation& animation);
 /// whose every part is such a name ("face_GEO|visemes", "char1:visemes"; not "1node").
 bool isValidMayaNodeName(std::string_view name);
 
-/// The message for a --blendshape `name` that isValidMayaNodeName() refuses, what to do included.
-std::string invalidMayaNodeNameMessage(std::string_view name);
+/// The message for a --blendshape `name` that isValidMayaNodeName() refuses, what to do included
+/// (`option` is what the user gives the name with: "--blendshape", a manifest's "blendshape=").
+std::string invalidMayaNodeNameMessage(std::string_view name, std::string_view option = "--blendshape");
 
 /// Maya's `currentUnit -time` name for `fps`: 24 film, 25 pal, 30 ntsc, 48 show, 50 palf,
 /// 60 ntscf, 15 game, 29.97 "29.97fps" (also 23.976, 47.952, 59.94 and Maya's other whole

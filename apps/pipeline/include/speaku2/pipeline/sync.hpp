@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <memory>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -44,6 +45,9 @@ struct SyncOptions {
   /// The command running Session::run, "sync" or "batch": the note on words that may not match
   /// the recording names that command's options (batch --review, not sync --review).
   std::string command = "sync";
+  /// The options a batch manifest line set ("aligner", "calibration"...): messages about them
+  /// name the line's setting (aligner=) instead of the command-line option (--aligner).
+  std::set<std::string> lineSettings;
 };
 
 struct SyncRequest {
