@@ -258,6 +258,36 @@ TEST(BatchRun, AnEditedLexiconOrMapFileIsRedoneOnResume) {
   EXPECT_FALSE(rec(runBatch(collectInputs(dir / "in"), opts, nullptr), "a").resumed);
 }
 
+TEST(BatchRun, ASettingsRelativeFileIsTheManifestFoldersWhenItIsThere) {
+  // batch m/l4.tsv from m's parent must find what cd m && batch l4.tsv finds; names that are no
+  // file there (built-in maps and schemas, files of the folder batch runs in) are kept as given.
+  const auto dir = scratch("batch_run_setting_paths");
+  addClip(dir / "m", "LJ001-0002", "clip");
+  const fs::path data = fs::path(SPEAKU2_SOURCE_DIR) / "core" / "data";
+  writeText(dir / "m" / "cal.tsv", "aligner\tenergy\nkind\tclass\toffset_ms\tboundaries\ninner\tall\t-10\t100\n"
+                                   "start_after_pause\tall\t0\t20\nend_before_pause\tall\t0\t20\n");
+  writeText(dir / "m" / "lex.txt", "modern M AA D ER N\n");
+  writeText(dir / "m" / "map.tsv", core::readTextFile(data / "maps" / "ten-mouth.tsv"));
+  writeText(dir / "m" / "ten.tsv", core::readTextFile(data / "schemas" / "ten.tsv"));
+  const fs::path manifest = dir / "m" / "l4.tsv";
+  writeText(manifest, "clip.wav\tclip.txt\tfiles\tcalibration=cal.tsv\tlexicon=lex.txt\tmap=map.tsv\tschema=ten.tsv\n"
+                      "clip.wav\tclip.txt\tbuiltin\tmap=sixteen-mouth\tschema=16\n"
+                      "clip.wav\tclip.txt\tgiven\tlexicon=elsewhere.txt\n");
+  const auto in = collectInputs(manifest);
+  const auto& files = in.items[1].settings;
+  ASSERT_EQ(in.items[1].name, "files");
+  for (const auto& [key, file] : {std::pair{"calibration", "cal.tsv"}, std::pair{"lexicon", "lex.txt"},
+                                  std::pair{"map", "map.tsv"}, std::pair{"schema", "ten.tsv"}}) {
+    EXPECT_EQ(files.at(key), (dir / "m" / file).string()) << key;
+  }
+  EXPECT_EQ(in.items[0].settings.at("map"), "sixteen-mouth");
+  EXPECT_EQ(in.items[0].settings.at("schema"), "16");
+  EXPECT_EQ(in.items[2].settings.at("lexicon"), "elsewhere.txt");  // not in m/: as given
+  const auto summary = runBatch(in, fastOptions(dir / "out"), nullptr);
+  EXPECT_EQ(rec(summary, "files").status, "ok") << rec(summary, "files").error;
+  EXPECT_EQ(rec(summary, "builtin").status, "ok") << rec(summary, "builtin").error;
+}
+
 TEST(BatchRun, ShardsPartitionTheInputsAndTheirSummariesMerge) {
   const auto dir = scratch("batch_run_shards");
   for (int i = 0; i < 7; ++i) addClip(dir / "in", "LJ001-0002", "take" + std::to_string(i));

@@ -167,6 +167,16 @@ BatchInputs parseManifest(std::string_view text, const fs::path& manifestPath) {
       bad(settingError);
       continue;
     }
+    // A relative file a setting names is, like the audio and script columns, the manifest
+    // folder's when it is there; else it is taken as given: a built-in name (map=sixteen-mouth,
+    // schema=16) or a file of the folder batch runs in, which manifests relied on before.
+    for (auto& [key, value] : item.settings) {
+      if (key != "calibration" && key != "lexicon" && key != "map" && key != "schema") continue;
+      std::error_code ec;
+      if (base != "." && fs::path(value).is_relative() && fs::is_regular_file(base / value, ec)) {
+        value = (base / value).string();
+      }
+    }
     if (const std::string problem = outputNameProblem(item.name); !problem.empty()) {
       bad(problem);
       continue;

@@ -46,7 +46,9 @@ const std::vector<std::string>& manifestSettingNames();
 /// line an error; anything else is the script text itself. `name` defaults to the audio file's stem; "-" or empty = default.
 /// Columns from the 3rd on that contain '=' are settings (see manifestSettingNames()).
 /// Blank lines and lines starting with '#' are skipped; a first line starting with "audio"
-/// TAB is a header. Paths are relative to the manifest's folder.
+/// TAB is a header. Paths are relative to the manifest's folder; so are the files the calibration,
+/// lexicon, map and schema settings name, when such a file is there (else the value is kept as
+/// given: a built-in name, or a path relative to the current folder).
 /// A bad line (missing file, unknown setting, a setting value that is not a number...) becomes
 /// an item with `error` ("manifest.tsv: line 7: ..."); the rest still run. Throws InputError
 /// when no line names an item, or when two lines write the same output name (case-insensitive),
