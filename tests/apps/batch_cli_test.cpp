@@ -57,6 +57,18 @@ TEST(BatchCli, ShardedRunsMergeIntoOneSummary) {
   EXPECT_TRUE(fs::exists(dir / "merged" / "all" / "batch-summary.json"));
 }
 
+TEST(BatchCli, AManifestPipedInTakesItsPathsFromTheCurrentFolder) {
+  // cat l.tsv | speaku2 batch /dev/stdin: the manifest has no folder; /dev is not it.
+  const auto dir = scratch("batch_cli_stdin");
+  addClip(dir / "takes", "LJ001-0002", "a");
+  writeText(dir / "l.tsv", "takes/a.wav\ttakes/a.txt\n");
+  const auto r = testing::runShell("cd " + dir.string() + " && cat l.tsv | " + SPEAKU2_BINARY +
+                                   " batch /dev/stdin -o out --aligner energy --format words --progress none");
+  EXPECT_EQ(r.exitCode, 0) << r.out;
+  EXPECT_NE(r.out.find("batch: 1 ok (0 resumed), 0 failed"), std::string::npos) << r.out;
+  EXPECT_TRUE(fs::exists(dir / "out" / "a.words.tsv"));
+}
+
 TEST(BatchCli, AManifestWithTwoLinesWritingTheSameNameRunsNothing) {
   const auto dir = scratch("batch_cli_dupes");
   addClip(dir, "LJ001-0002", "a");

@@ -40,15 +40,17 @@ struct CliRun {
   std::string out;  ///< stdout and stderr, interleaved
 };
 
-/// Runs `SPEAKU2_BINARY args` through the shell with stderr merged into stdout.
-inline CliRun runSpeaku2(const std::string& args) {
-  const std::string cmd = std::string(SPEAKU2_BINARY) + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
+/// Runs the shell command `cmd` with stderr merged into stdout.
+inline CliRun runShell(const std::string& cmd) {
+  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
   std::string out;
   char buf[4096];
   while (std::size_t n = std::fread(buf, 1, sizeof buf, p)) out.append(buf, n);
   const int status = pclose(p);
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
 }
+
+/// Runs `SPEAKU2_BINARY args` through the shell with stderr merged into stdout.
+inline CliRun runSpeaku2(const std::string& args) { return runShell(std::string(SPEAKU2_BINARY) + " " + args); }
 
 }  // namespace speaku2::pipeline::testing

@@ -88,7 +88,12 @@ const std::vector<std::string>& manifestSettingNames() {
 
 BatchInputs parseManifest(std::string_view text, const fs::path& manifestPath) {
   BatchInputs out;
-  const fs::path base = manifestPath.has_parent_path() ? manifestPath.parent_path() : fs::path(".");
+  // A manifest piped in (/dev/stdin, /dev/fd/3, a named pipe) has no folder of its own: its
+  // paths are the current folder's, not /dev's.
+  std::error_code statusError;
+  const fs::file_status status = fs::status(manifestPath, statusError);
+  const bool streamed = fs::is_fifo(status) || fs::is_character_file(status);
+  const fs::path base = manifestPath.has_parent_path() && !streamed ? manifestPath.parent_path() : fs::path(".");
   const std::string src = manifestPath.string();
   std::size_t lineNo = 0;
   std::size_t pos = 0;
