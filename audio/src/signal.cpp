@@ -95,6 +95,10 @@ SndfilePtr openChecked(const std::filesystem::path& path, SF_INFO& info) {
     throw InputError("audio: " + path.string() +
                      ": is not a regular file (a pipe or a device); save the recording to a file first");
   }
+  if (std::filesystem::file_size(path, ec) == 0 && !ec) {  // libsndfile: "Format not recognised"
+    throw InputError("audio: " + path.string() +
+                     ": the file is empty (0 bytes); export or copy the recording again");
+  }
   info = SF_INFO{};
   SndfilePtr file(sf_open(path.string().c_str(), SFM_READ, &info));
   if (!file) {

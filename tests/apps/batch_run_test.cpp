@@ -121,6 +121,38 @@ TEST(BatchRun, OneBadFileNeverStopsTheBatch) {
   EXPECT_NEAR(events.back()["audio_sec_done"].get<double>(), 9.66 + 1.9 + 1.9, 0.1);
 }
 
+TEST(BatchRun, AnEmptyFileARecordingInAnotherFormatAndAFileForOutDirAreSaidSo) {
+  const auto dir = scratch("batch_run_bad_inputs_said");
+  addClip(dir / "in", "LJ001-0002", "good");
+  writeText(dir / "in" / "empty.wav", "");
+  writeText(dir / "in" / "empty.txt", "in being comparatively modern.");
+  fs::copy_file(dir / "in" / "good.wav", dir / "in" / "take.mp3");  // the bytes do not matter
+  writeText(dir / "in" / "take.txt", "in being comparatively modern.");
+  writeText(dir / "in" / "old.mel", "// an earlier run's output\n");  // not taken for a recording
+  writeText(dir / "in" / "old.txt", "in being comparatively modern.");
+  const auto summary = runBatch(collectInputs(dir / "in"), fastOptions(dir / "out"), nullptr);
+  EXPECT_EQ(rec(summary, "good").status, "ok");
+  EXPECT_EQ(rec(summary, "empty").error,
+            "audio: " + (dir / "in" / "empty.wav").string() + ": the file is empty (0 bytes); export or copy the recording again");
+  EXPECT_EQ(rec(summary, "take").error,
+            "batch: " + (dir / "in" / "take.txt").string() + ": script without a recording: " +
+                (dir / "in" / "take.mp3").string() +
+                " is not in an audio format a folder batch takes (.aif .aiff .flac .ogg .wav); convert it to "
+                "WAV or FLAC, or list it in a manifest");
+  EXPECT_NE(rec(summary, "old").error.find("script without a recording: expected"), std::string::npos)
+      << rec(summary, "old").error;
+  // -o naming a file: what sync -o says, not "cannot create output folder".
+  writeText(dir / "afile", "x");
+  try {
+    runBatch(collectInputs(dir / "in"), fastOptions(dir / "afile"), nullptr);
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "batch: output path " + (dir / "afile").string() + " is not a folder; give a folder with -o");
+  }
+  EXPECT_EQ(core::readTextFile(dir / "afile"), "x");
+}
+
 TEST(BatchRun, ResumeSkipsFinishedItemsUnlessTheirInputsChanged) {
   const auto dir = scratch("batch_run_resume");
   addClip(dir / "in", "LJ001-0002", "a");

@@ -260,13 +260,14 @@ BatchRecord processItem(const BatchItem& item, const BatchOptions& options, Work
 }  // namespace
 
 BatchSummary runBatch(const BatchInputs& inputs, const BatchOptions& options, std::ostream* progressOut) {
+  // -o a file, or under one, or in a folder that cannot be written: said as sync says it.
+  checkOutputDir(options.outDir, "batch");
   std::error_code ec;
   fs::create_directories(options.outDir, ec);
   if (!fs::is_directory(options.outDir, ec)) {
     throw InputError("batch: cannot create output folder " + options.outDir.string() +
                      "; check the path and its permissions");
   }
-  checkOutputDir(options.outDir);
   if (options.jobs < 1) {
     throw InvalidArgument("batch: --jobs must be at least 1, got " + std::to_string(options.jobs));
   }

@@ -10,6 +10,7 @@
 #include "speaku2/core/keyframe.hpp"
 #include "speaku2/core/text.hpp"
 #include "speaku2/core/timing.hpp"
+#include "speaku2/formats/format.hpp"
 #include "speaku2/pipeline/batch.hpp"
 #include "speaku2/pipeline/sync.hpp"
 #include "speaku2/pipeline/script_source.hpp"
@@ -71,11 +72,25 @@ std::string genericRelative(const fs::path& p, const fs::path& base) {
   return p.lexically_relative(base).generic_string();
 }
 
+// NAME.mel, NAME.glb...: a file Speak U2 writes, not a recording in a format batch does not take.
+bool isOutputFormatFile(const fs::path& p) {
+  const std::string n = core::asciiLower(p.filename().string());
+  for (const auto& f : formats::allFormats()) {
+    const std::string ext = core::asciiLower(f.extension);
+    if (n.size() > ext.size() && n.compare(n.size() - ext.size(), ext.size(), ext) == 0) return true;
+  }
+  return false;
+}
+
 }  // namespace
 
-bool isAudioExtension(const fs::path& p) {
+const std::set<std::string>& audioExtensions() {
   static const std::set<std::string> kAudio = {".wav", ".flac", ".ogg", ".aif", ".aiff"};
-  return kAudio.count(core::asciiLower(p.extension().string())) > 0;
+  return kAudio;
+}
+
+bool isAudioExtension(const fs::path& p) {
+  return audioExtensions().count(core::asciiLower(p.extension().string())) > 0;
 }
 
 const std::vector<std::string>& manifestSettingNames() {
@@ -239,6 +254,7 @@ BatchInputs collectFolder(const fs::path& folder, const std::optional<fs::path>&
     throw InputError("batch: " + folder.string() + ": no such folder");
   }
   std::map<std::string, fs::path> audio, scripts;  // by relative path without extension
+  std::map<std::string, std::set<fs::path>> otherFiles;  // take.mp3: what a script may be for
   std::vector<std::pair<std::string, fs::path>> audioDupes;
   const fs::path excludeCanon = exclude ? fs::weakly_canonical(*exclude, ec) : fs::path();
   fs::recursive_directory_iterator it(folder, fs::directory_options::skip_permission_denied, ec), end;
@@ -259,6 +275,8 @@ BatchInputs collectFolder(const fs::path& folder, const std::optional<fs::path>&
       if (!audio.emplace(key, p).second) audioDupes.emplace_back(key, p);
     } else if (core::asciiLower(p.extension().string()) == ".txt" && !isOwnOutput(p)) {
       scripts.emplace(key, p);
+    } else if (!isOutputFormatFile(p)) {
+      otherFiles[key].insert(p);
     }
   }
   BatchInputs out;
@@ -300,6 +318,15 @@ BatchInputs collectFolder(const fs::path& folder, const std::optional<fs::path>&
     item.origin = path.string();
     item.error = "batch: " + path.string() + ": script without a recording: expected " +
                  (fs::path(path).replace_extension(".wav")).string() + " (or .flac/.ogg/.aiff)";
+    // take.mp3 next to take.txt: the recording is there, in a format a folder batch does not take.
+    if (const auto other = otherFiles.find(key); other != otherFiles.end()) {
+      std::vector<std::string> names, supported;
+      for (const auto& o : other->second) names.push_back(o.string());
+      for (const auto& e : audioExtensions()) supported.push_back(e);
+      item.error = "batch: " + path.string() + ": script without a recording: " + core::joined(names, ", ") +
+                   (names.size() == 1 ? " is" : " are") + " not in an audio format a folder batch takes (" +
+                   core::joined(supported, " ") + "); convert it to WAV or FLAC, or list it in a manifest";
+    }
     out.items.push_back(std::move(item));
   }
   if (out.items.empty()) {

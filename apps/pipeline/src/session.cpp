@@ -103,7 +103,7 @@ void checkOutputName(const std::string& name) {
   }
 }
 
-void checkOutputDir(const std::filesystem::path& outDir) {
+void checkOutputDir(const std::filesystem::path& outDir, const std::string& command) {
   namespace fs = std::filesystem;
   std::error_code ec;
   // The folder itself, or the nearest parent that exists: the missing ones are created there.
@@ -112,8 +112,8 @@ void checkOutputDir(const std::filesystem::path& outDir) {
   if (existing.empty()) existing = ".";
   const bool isOutDir = existing == outDir;
   if (!fs::is_directory(existing, ec)) {
-    throw InputError(isOutDir ? "sync: output path " + outDir.string() + " is not a folder; give a folder with -o"
-                              : "sync: cannot create output folder " + outDir.string() + ": " +
+    throw InputError(isOutDir ? command + ": output path " + outDir.string() + " is not a folder; give a folder with -o"
+                              : command + ": cannot create output folder " + outDir.string() + ": " +
                                     existing.string() + " is a file, not a folder; choose another path with -o");
   }
   std::random_device rd;
@@ -121,9 +121,9 @@ void checkOutputDir(const std::filesystem::path& outDir) {
   {
     std::ofstream out(probe);
     if (!out) {
-      throw InputError(isOutDir ? "sync: cannot write in output folder " + outDir.string() +
+      throw InputError(isOutDir ? command + ": cannot write in output folder " + outDir.string() +
                                       "; check its permissions or choose another with -o"
-                                : "sync: cannot create output folder " + outDir.string() +
+                                : command + ": cannot create output folder " + outDir.string() +
                                       ": cannot write in " + existing.string() +
                                       "; check its permissions or choose another with -o");
     }

@@ -98,8 +98,9 @@ void checkOutputName(const std::string& name);
 
 /// Checks, before any work is done, that `outDir` is a folder a file can be created in, or
 /// that it can be created: its nearest existing parent is a writable folder. Creates nothing.
-/// Throws InputError naming the folder and what to do (a path that is a file, no permission).
-void checkOutputDir(const std::filesystem::path& outDir);
+/// Throws InputError naming the folder and what to do (a path that is a file, no permission),
+/// prefixed with `command` ("sync: output path x is not a folder; give a folder with -o").
+void checkOutputDir(const std::filesystem::path& outDir, const std::string& command = "sync");
 
 class Session {
  public:
