@@ -13,6 +13,7 @@
 #include "batch_test_util.hpp"
 #include "speaku2/core/data.hpp"
 #include "speaku2/core/error.hpp"
+#include "speaku2/core/text.hpp"
 #include "speaku2/pipeline/batch.hpp"
 
 namespace speaku2::pipeline {
@@ -49,6 +50,28 @@ TEST(BatchRun, ALinesOwnSettingThatCannotBeUsedFailsThatLineNamingIt) {
   EXPECT_EQ(rec(summary, "bad").error.rfind(manifest.string() + ": line 2: ", 0), 0u) << rec(summary, "bad").error;
   EXPECT_NE(rec(summary, "bad").error.find("unknown aligner 'psychic'"), std::string::npos)
       << rec(summary, "bad").error;
+}
+
+TEST(BatchRun, AnInlineScriptsWordsAreNamedByTheManifestLineOnceWithAdviceForTheLine) {
+  const auto dir = scratch("batch_run_inline_g2p");
+  addClip(dir, "LJ001-0002", "clip");
+  const fs::path manifest = dir / "l9.tsv";
+  writeText(manifest, "clip.wav\tin being comparatively zorblax.\tg1\tg2p=dict\n"
+                      "clip.wav\tin being comparatively zorblax.\tg2\n");
+  const auto summary = runBatch(collectInputs(manifest), fastOptions(dir / "out"), nullptr);
+  const std::string& error = rec(summary, "g1").error;
+  EXPECT_EQ(rec(summary, "g1").status, "failed");
+  EXPECT_NE(error.find(manifest.string() + ": line 1: g2p: word \"zorblax\""), std::string::npos) << error;
+  EXPECT_EQ(error.find("line 1 line 1"), std::string::npos) << error;
+  EXPECT_NE(error.find("set g2p=auto"), std::string::npos) << error;
+  EXPECT_EQ(error.find("--g2p"), std::string::npos) << error;  // batch has no such option
+  const auto& notes = rec(summary, "g2").notes;
+  ASSERT_EQ(rec(summary, "g2").status, "ok") << rec(summary, "g2").error;
+  EXPECT_NE(std::find(notes.begin(), notes.end(),
+                      "word 'zorblax' (" + manifest.string() +
+                          ": line 2): letter rules (not in dictionary); add it to a --lexicon file if it sounds wrong"),
+            notes.end())
+      << core::joined(notes, " | ");
 }
 
 TEST(BatchRun, OneBadFileNeverStopsTheBatch) {
@@ -96,6 +119,38 @@ TEST(BatchRun, OneBadFileNeverStopsTheBatch) {
   // Audio done counts every file whose header read, failed or not (badtext.wav failed on its
   // script): the ETA is about work left, not about success.
   EXPECT_NEAR(events.back()["audio_sec_done"].get<double>(), 9.66 + 1.9 + 1.9, 0.1);
+}
+
+TEST(BatchRun, AnEmptyFileARecordingInAnotherFormatAndAFileForOutDirAreSaidSo) {
+  const auto dir = scratch("batch_run_bad_inputs_said");
+  addClip(dir / "in", "LJ001-0002", "good");
+  writeText(dir / "in" / "empty.wav", "");
+  writeText(dir / "in" / "empty.txt", "in being comparatively modern.");
+  fs::copy_file(dir / "in" / "good.wav", dir / "in" / "take.mp3");  // the bytes do not matter
+  writeText(dir / "in" / "take.txt", "in being comparatively modern.");
+  writeText(dir / "in" / "old.mel", "// an earlier run's output\n");  // not taken for a recording
+  writeText(dir / "in" / "old.txt", "in being comparatively modern.");
+  const auto summary = runBatch(collectInputs(dir / "in"), fastOptions(dir / "out"), nullptr);
+  EXPECT_EQ(rec(summary, "good").status, "ok");
+  EXPECT_EQ(rec(summary, "empty").error,
+            "audio: " + (dir / "in" / "empty.wav").string() + ": the file is empty (0 bytes); export or copy the recording again");
+  EXPECT_EQ(rec(summary, "take").error,
+            "batch: " + (dir / "in" / "take.txt").string() + ": script without a recording: " +
+                (dir / "in" / "take.mp3").string() +
+                " is not in an audio format a folder batch takes (.aif .aiff .flac .ogg .wav); convert it to "
+                "WAV or FLAC, or list it in a manifest");
+  EXPECT_NE(rec(summary, "old").error.find("script without a recording: expected"), std::string::npos)
+      << rec(summary, "old").error;
+  // -o naming a file: what sync -o says, not "cannot create output folder".
+  writeText(dir / "afile", "x");
+  try {
+    runBatch(collectInputs(dir / "in"), fastOptions(dir / "afile"), nullptr);
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "batch: output path " + (dir / "afile").string() + " is not a folder; give a folder with -o");
+  }
+  EXPECT_EQ(core::readTextFile(dir / "afile"), "x");
 }
 
 TEST(BatchRun, ResumeSkipsFinishedItemsUnlessTheirInputsChanged) {
@@ -178,6 +233,41 @@ TEST(BatchRun, EachLinesCalibrationIsItsOwnAndAChangedCalibrationIsRedone) {
   EXPECT_FALSE(rec(second, "late").resumed);
 }
 
+TEST(BatchRun, ACalibrationForAnotherAlignerNamesTheLinesSettingsNotFlags) {
+  const auto dir = scratch("batch_run_calibration_aligner");
+  addClip(dir, "LJ001-0002", "clip");
+  const fs::path cal = dir / "acoustic.tsv";
+  writeText(cal, "aligner\tacoustic\nkind\tclass\toffset_ms\tboundaries\ninner\tall\t-10\t100\n"
+                 "start_after_pause\tall\t0\t20\nend_before_pause\tall\t0\t20\n");
+  const fs::path manifest = dir / "list.tsv";
+  writeText(manifest, "clip.wav\tclip.txt\tboth\taligner=energy\tcalibration=" + cal.string() + "\n" +
+                      "clip.wav\tclip.txt\tcal\tcalibration=" + cal.string() + "\n");
+  const auto summary = runBatch(collectInputs(manifest), fastOptions(dir / "out"), nullptr);  // --aligner energy
+  const std::string& both = rec(summary, "both").error;
+  EXPECT_EQ(both.rfind(manifest.string() + ": line 1: ", 0), 0u) << both;
+  EXPECT_NE(both.find("calibration=" + cal.string() + " was measured for the acoustic aligner, and this line "
+                      "uses energy (aligner=energy): set aligner=acoustic, calibrate again with --aligner "
+                      "energy (speaku2 calibrate), or leave out calibration= on the line"),
+            std::string::npos)
+      << both;
+  // The aligner is the batch's own --aligner here: that is what to change, or the line's file.
+  const std::string& calOnly = rec(summary, "cal").error;
+  EXPECT_NE(calOnly.find("calibration=" + cal.string() + " was measured for the acoustic aligner, and this run "
+                         "uses energy: run with --aligner acoustic"),
+            std::string::npos)
+      << calOnly;
+  EXPECT_NE(calOnly.find("or leave out calibration= on the line"), std::string::npos) << calOnly;
+  for (const auto* e : {&both, &calOnly}) EXPECT_EQ(e->find("--calibration"), std::string::npos) << *e;
+  // A line's fps= at which a listed Maya format cannot be written: the line's fps= is the fix.
+  writeText(manifest, "clip.wav\tclip.txt\tmaya\tfps=27\n");
+  auto opts = fastOptions(dir / "out");
+  opts.sync.formats = {"mel"};
+  opts.sync.formatsListed = true;
+  const auto mayaRun = runBatch(collectInputs(manifest), opts, nullptr);
+  const std::string& maya = rec(mayaRun, "maya").error;
+  EXPECT_NE(maya.find("set the line's fps= to one of them, or leave mel out of --format"), std::string::npos) << maya;
+}
+
 TEST(BatchRun, AnEditedLexiconOrMapFileIsRedoneOnResume) {
   // A lexicon fixed for a character's name (or a map file edited) under the same file name must
   // redo the files: the resume hash covers those files' content, as it does the calibration's.
@@ -198,6 +288,36 @@ TEST(BatchRun, AnEditedLexiconOrMapFileIsRedoneOnResume) {
   EXPECT_TRUE(rec(runBatch(collectInputs(dir / "in"), opts, nullptr), "a").resumed);
   writeText(dir / "map.tsv", map + "# edited\n");
   EXPECT_FALSE(rec(runBatch(collectInputs(dir / "in"), opts, nullptr), "a").resumed);
+}
+
+TEST(BatchRun, ASettingsRelativeFileIsTheManifestFoldersWhenItIsThere) {
+  // batch m/l4.tsv from m's parent must find what cd m && batch l4.tsv finds; names that are no
+  // file there (built-in maps and schemas, files of the folder batch runs in) are kept as given.
+  const auto dir = scratch("batch_run_setting_paths");
+  addClip(dir / "m", "LJ001-0002", "clip");
+  const fs::path data = fs::path(SPEAKU2_SOURCE_DIR) / "core" / "data";
+  writeText(dir / "m" / "cal.tsv", "aligner\tenergy\nkind\tclass\toffset_ms\tboundaries\ninner\tall\t-10\t100\n"
+                                   "start_after_pause\tall\t0\t20\nend_before_pause\tall\t0\t20\n");
+  writeText(dir / "m" / "lex.txt", "modern M AA D ER N\n");
+  writeText(dir / "m" / "map.tsv", core::readTextFile(data / "maps" / "ten-mouth.tsv"));
+  writeText(dir / "m" / "ten.tsv", core::readTextFile(data / "schemas" / "ten.tsv"));
+  const fs::path manifest = dir / "m" / "l4.tsv";
+  writeText(manifest, "clip.wav\tclip.txt\tfiles\tcalibration=cal.tsv\tlexicon=lex.txt\tmap=map.tsv\tschema=ten.tsv\n"
+                      "clip.wav\tclip.txt\tbuiltin\tmap=sixteen-mouth\tschema=16\n"
+                      "clip.wav\tclip.txt\tgiven\tlexicon=elsewhere.txt\n");
+  const auto in = collectInputs(manifest);
+  const auto& files = in.items[1].settings;
+  ASSERT_EQ(in.items[1].name, "files");
+  for (const auto& [key, file] : {std::pair{"calibration", "cal.tsv"}, std::pair{"lexicon", "lex.txt"},
+                                  std::pair{"map", "map.tsv"}, std::pair{"schema", "ten.tsv"}}) {
+    EXPECT_EQ(files.at(key), (dir / "m" / file).string()) << key;
+  }
+  EXPECT_EQ(in.items[0].settings.at("map"), "sixteen-mouth");
+  EXPECT_EQ(in.items[0].settings.at("schema"), "16");
+  EXPECT_EQ(in.items[2].settings.at("lexicon"), "elsewhere.txt");  // not in m/: as given
+  const auto summary = runBatch(in, fastOptions(dir / "out"), nullptr);
+  EXPECT_EQ(rec(summary, "files").status, "ok") << rec(summary, "files").error;
+  EXPECT_EQ(rec(summary, "builtin").status, "ok") << rec(summary, "builtin").error;
 }
 
 TEST(BatchRun, ShardsPartitionTheInputsAndTheirSummariesMerge) {

@@ -39,6 +39,7 @@ double toDouble(const std::string& key, const std::string& value) {
 SyncOptions itemOptions(const SyncOptions& base, const BatchItem& item) {
   SyncOptions o = base;
   for (const auto& [key, value] : item.settings) {
+    o.lineSettings.insert(key);
     if (key == "fps") {
       o.fps = toDouble(key, value);
     } else if (key == "dominance") {
@@ -67,6 +68,10 @@ SyncOptions itemOptions(const SyncOptions& base, const BatchItem& item) {
       } else {
         throw InvalidArgument("setting g2p=" + value + " must be rules, dict or auto");
       }
+      // batch has no --g2p: the way out of g2p=dict is the line's own settings.
+      o.g2p.unknownWordAdvice =
+          "add it to a lexicon (lexicon=FILE on the line, or --lexicon) or set g2p=auto on the line "
+          "for the letter rules";
     }
   }
   o.progress = false;  // the batch has its own progress
@@ -235,6 +240,7 @@ BatchRecord processItem(const BatchItem& item, const BatchOptions& options, Work
     if (item.inlineScript) {
       req.scriptText = *item.inlineScript;
       req.scriptName = item.origin;
+      req.scriptNamesLine = true;
     } else {
       req.scriptText = core::readScriptFile(*item.scriptPath);
       req.scriptName = item.scriptPath->string();
@@ -275,13 +281,14 @@ BatchRecord processItem(const BatchItem& item, const BatchOptions& options, Work
 }  // namespace
 
 BatchSummary runBatch(const BatchInputs& inputs, const BatchOptions& options, std::ostream* progressOut) {
+  // -o a file, or under one, or in a folder that cannot be written: said as sync says it.
+  checkOutputDir(options.outDir, "batch");
   std::error_code ec;
   fs::create_directories(options.outDir, ec);
   if (!fs::is_directory(options.outDir, ec)) {
     throw InputError("batch: cannot create output folder " + options.outDir.string() +
                      "; check the path and its permissions");
   }
-  checkOutputDir(options.outDir);
   if (options.jobs < 1) {
     throw InvalidArgument("batch: --jobs must be at least 1, got " + std::to_string(options.jobs));
   }

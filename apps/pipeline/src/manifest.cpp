@@ -7,7 +7,10 @@
 
 #include "speaku2/core/data.hpp"
 #include "speaku2/core/error.hpp"
+#include "speaku2/core/keyframe.hpp"
 #include "speaku2/core/text.hpp"
+#include "speaku2/core/timing.hpp"
+#include "speaku2/formats/format.hpp"
 #include "speaku2/pipeline/batch.hpp"
 #include "speaku2/pipeline/sync.hpp"
 #include "speaku2/pipeline/script_source.hpp"
@@ -47,10 +50,17 @@ std::string settingValueError(const std::string& key, const std::string& value) 
     const std::string example = key == "fps" ? "frames per second, e.g. fps=24 or fps=30"
                                              : "a weight in [0, 1], e.g. dominance=0.6";
     if (!v) return "setting " + key + "=" + value + " is not a number (" + example + ")";
-    if (key == "fps" && !(*v > 0.0)) return "setting fps=" + value + " must be positive (" + example + ")";
+    // The range of --fps, so that the line fails here, before any work, naming its setting.
+    if (key == "fps" && !(*v >= core::kMinFps && *v <= core::kMaxFps)) {
+      return "setting fps=" + value + " must be in [" + core::fixedDecimals(core::kMinFps, 0) + ", " +
+             core::fixedDecimals(core::kMaxFps, 0) + "] (" + example + ")";
+    }
     if (key == "dominance" && !(*v >= 0.0 && *v <= 1.0)) {
       return "setting dominance=" + value + " must be in [0, 1] (" + example + ")";
     }
+  }
+  if (key == "blendshape" && !core::isValidMayaNodeName(value)) {
+    return "setting blendshape=" + value + ": " + core::invalidMayaNodeNameMessage(value, "blendshape=");
   }
   if (key == "g2p" && value != "rules" && value != "dict" && value != "auto") {
     return "setting g2p=" + value + " must be rules, dict or auto";
@@ -62,11 +72,25 @@ std::string genericRelative(const fs::path& p, const fs::path& base) {
   return p.lexically_relative(base).generic_string();
 }
 
+// NAME.mel, NAME.glb...: a file Speak U2 writes, not a recording in a format batch does not take.
+bool isOutputFormatFile(const fs::path& p) {
+  const std::string n = core::asciiLower(p.filename().string());
+  for (const auto& f : formats::allFormats()) {
+    const std::string ext = core::asciiLower(f.extension);
+    if (n.size() > ext.size() && n.compare(n.size() - ext.size(), ext.size(), ext) == 0) return true;
+  }
+  return false;
+}
+
 }  // namespace
 
-bool isAudioExtension(const fs::path& p) {
+const std::set<std::string>& audioExtensions() {
   static const std::set<std::string> kAudio = {".wav", ".flac", ".ogg", ".aif", ".aiff"};
-  return kAudio.count(core::asciiLower(p.extension().string())) > 0;
+  return kAudio;
+}
+
+bool isAudioExtension(const fs::path& p) {
+  return audioExtensions().count(core::asciiLower(p.extension().string())) > 0;
 }
 
 const std::vector<std::string>& manifestSettingNames() {
@@ -79,7 +103,12 @@ const std::vector<std::string>& manifestSettingNames() {
 
 BatchInputs parseManifest(std::string_view text, const fs::path& manifestPath) {
   BatchInputs out;
-  const fs::path base = manifestPath.has_parent_path() ? manifestPath.parent_path() : fs::path(".");
+  // A manifest piped in (/dev/stdin, /dev/fd/3, a named pipe) has no folder of its own: its
+  // paths are the current folder's, not /dev's.
+  std::error_code statusError;
+  const fs::file_status status = fs::status(manifestPath, statusError);
+  const bool streamed = fs::is_fifo(status) || fs::is_character_file(status);
+  const fs::path base = manifestPath.has_parent_path() && !streamed ? manifestPath.parent_path() : fs::path(".");
   const std::string src = manifestPath.string();
   std::size_t lineNo = 0;
   std::size_t pos = 0;
@@ -158,6 +187,16 @@ BatchInputs parseManifest(std::string_view text, const fs::path& manifestPath) {
       bad(settingError);
       continue;
     }
+    // A relative file a setting names is, like the audio and script columns, the manifest
+    // folder's when it is there; else it is taken as given: a built-in name (map=sixteen-mouth,
+    // schema=16) or a file of the folder batch runs in, which manifests relied on before.
+    for (auto& [key, value] : item.settings) {
+      if (key != "calibration" && key != "lexicon" && key != "map" && key != "schema") continue;
+      std::error_code ec;
+      if (base != "." && fs::path(value).is_relative() && fs::is_regular_file(base / value, ec)) {
+        value = (base / value).string();
+      }
+    }
     if (const std::string problem = outputNameProblem(item.name); !problem.empty()) {
       bad(problem);
       continue;
@@ -215,6 +254,7 @@ BatchInputs collectFolder(const fs::path& folder, const std::optional<fs::path>&
     throw InputError("batch: " + folder.string() + ": no such folder");
   }
   std::map<std::string, fs::path> audio, scripts;  // by relative path without extension
+  std::map<std::string, std::set<fs::path>> otherFiles;  // take.mp3: what a script may be for
   std::vector<std::pair<std::string, fs::path>> audioDupes;
   const fs::path excludeCanon = exclude ? fs::weakly_canonical(*exclude, ec) : fs::path();
   fs::recursive_directory_iterator it(folder, fs::directory_options::skip_permission_denied, ec), end;
@@ -235,6 +275,8 @@ BatchInputs collectFolder(const fs::path& folder, const std::optional<fs::path>&
       if (!audio.emplace(key, p).second) audioDupes.emplace_back(key, p);
     } else if (core::asciiLower(p.extension().string()) == ".txt" && !isOwnOutput(p)) {
       scripts.emplace(key, p);
+    } else if (!isOutputFormatFile(p)) {
+      otherFiles[key].insert(p);
     }
   }
   BatchInputs out;
@@ -276,6 +318,15 @@ BatchInputs collectFolder(const fs::path& folder, const std::optional<fs::path>&
     item.origin = path.string();
     item.error = "batch: " + path.string() + ": script without a recording: expected " +
                  (fs::path(path).replace_extension(".wav")).string() + " (or .flac/.ogg/.aiff)";
+    // take.mp3 next to take.txt: the recording is there, in a format a folder batch does not take.
+    if (const auto other = otherFiles.find(key); other != otherFiles.end()) {
+      std::vector<std::string> names, supported;
+      for (const auto& o : other->second) names.push_back(o.string());
+      for (const auto& e : audioExtensions()) supported.push_back(e);
+      item.error = "batch: " + path.string() + ": script without a recording: " + core::joined(names, ", ") +
+                   (names.size() == 1 ? " is" : " are") + " not in an audio format a folder batch takes (" +
+                   core::joined(supported, " ") + "); convert it to WAV or FLAC, or list it in a manifest";
+    }
     out.items.push_back(std::move(item));
   }
   if (out.items.empty()) {

@@ -104,7 +104,7 @@ void checkOutputName(const std::string& name) {
   }
 }
 
-void checkOutputDir(const std::filesystem::path& outDir) {
+void checkOutputDir(const std::filesystem::path& outDir, const std::string& command) {
   namespace fs = std::filesystem;
   std::error_code ec;
   // The folder itself, or the nearest parent that exists: the missing ones are created there.
@@ -113,8 +113,8 @@ void checkOutputDir(const std::filesystem::path& outDir) {
   if (existing.empty()) existing = ".";
   const bool isOutDir = existing == outDir;
   if (!fs::is_directory(existing, ec)) {
-    throw InputError(isOutDir ? "sync: output path " + outDir.string() + " is not a folder; give a folder with -o"
-                              : "sync: cannot create output folder " + outDir.string() + ": " +
+    throw InputError(isOutDir ? command + ": output path " + outDir.string() + " is not a folder; give a folder with -o"
+                              : command + ": cannot create output folder " + outDir.string() + ": " +
                                     existing.string() + " is a file, not a folder; choose another path with -o");
   }
   std::random_device rd;
@@ -122,9 +122,9 @@ void checkOutputDir(const std::filesystem::path& outDir) {
   {
     std::ofstream out(probe);
     if (!out) {
-      throw InputError(isOutDir ? "sync: cannot write in output folder " + outDir.string() +
+      throw InputError(isOutDir ? command + ": cannot write in output folder " + outDir.string() +
                                       "; check its permissions or choose another with -o"
-                                : "sync: cannot create output folder " + outDir.string() +
+                                : command + ": cannot create output folder " + outDir.string() +
                                       ": cannot write in " + existing.string() +
                                       "; check its permissions or choose another with -o");
     }
@@ -144,6 +144,12 @@ struct Session::Impl {
   std::vector<const formats::Format*> skippedFormats;  ///< options.formats it cannot at options.fps
   std::string skippedWhy;                              ///< why not, for every run's note
 
+  /// How a message names option `key` given `value`: the manifest line's setting
+  /// ("calibration=c.tsv") when the line set it, else the command-line option ("--calibration c.tsv").
+  std::string optionText(const std::string& key, const std::string& value) const {
+    return options.lineSettings.count(key) ? key + "=" + value : "--" + key + " " + value;
+  }
+
   explicit Impl(SyncOptions o) : options(std::move(o)), phonemizer(options.g2p) {
     if (!(options.fps >= core::kMinFps && options.fps <= core::kMaxFps)) {
       throw InvalidArgument("sync: --fps must be in [" + core::fixedDecimals(core::kMinFps, 0) + ", " +
@@ -160,18 +166,23 @@ struct Session::Impl {
     if (options.calibrationPath) {
       calibration = core::loadCalibration(options.calibrationPath->string());
       const auto known = align::alignerNames();
+      const std::string given = optionText("calibration", options.calibrationPath->string());
       if (std::find(known.begin(), known.end(), calibration->aligner) == known.end()) {
-        throw InputError("sync: --calibration " + options.calibrationPath->string() + " names the aligner '" +
-                         calibration->aligner + "', which is none of this program's (" + core::joined(known, ", ") +
+        throw InputError(options.command + ": " + given + " names the aligner '" + calibration->aligner +
+                         "', which is none of this program's (" + core::joined(known, ", ") +
                          "): the file is damaged or not a Speak U2 calibration; make it again with speaku2 calibrate");
       }
       if (calibration->aligner != aligner->name()) {
-        throw InvalidArgument("sync: --calibration " + options.calibrationPath->string() +
-                              " was measured for the " + calibration->aligner +
-                              " aligner, and this run uses " + aligner->name() +
-                              ": run with --aligner " + calibration->aligner +
+        // A manifest line's own settings are changed on the line, the batch-wide ones with flags.
+        const bool lineAligner = options.lineSettings.count("aligner") > 0;
+        const bool lineCalibration = options.lineSettings.count("calibration") > 0;
+        throw InvalidArgument(options.command + ": " + given + " was measured for the " + calibration->aligner +
+                              " aligner, and this " + (lineAligner ? "line" : "run") + " uses " +
+                              aligner->name() + (lineAligner ? " (aligner=" + options.aligner + ")" : "") +
+                              ": " + (lineAligner ? "set aligner=" : "run with --aligner ") + calibration->aligner +
                               ", calibrate again with --aligner " + aligner->name() +
-                              " (speaku2 calibrate), or leave out --calibration");
+                              " (speaku2 calibrate), or leave out " +
+                              (lineCalibration ? "calibration= on the line" : "--calibration"));
       }
     }
     strategy = core::makeKeyframeStrategy(options.strategy);
@@ -209,8 +220,9 @@ struct Session::Impl {
         continue;
       }
       if (options.formatsListed) {
-        throw InvalidArgument("sync: --format " + f->name + ": " + why + "; or leave " + f->name +
-                              " out of --format");
+        throw InvalidArgument("sync: --format " + f->name + ": " + why + "; " +
+                              (options.lineSettings.count("fps") ? "set the line's fps= to one of them, " : "") +
+                              "or leave " + f->name + " out of --format");
       }
       skippedFormats.push_back(f);
       skippedWhy = why;
@@ -238,7 +250,7 @@ AlignOutcome Session::align(const std::filesystem::path& audioPath, const std::s
 AlignOutcome Session::alignWords(const std::filesystem::path& audioPath, const std::string& scriptText,
                                  const std::string& scriptName,
                                  const std::optional<std::filesystem::path>& correctionsPath,
-                                 const std::filesystem::path& historyPath) const {
+                                 const std::filesystem::path& historyPath, bool scriptNamesLine) const {
   FileProgress ownBar(impl_->options.progress && !tRunProgress, audioPath.filename().string());
   FileProgress& progress = tRunProgress ? *tRunProgress : ownBar;
   const double span = tRunProgress ? 0.85 : 1.0;  // run() keeps the rest for keys and files
@@ -266,17 +278,20 @@ AlignOutcome Session::alignWords(const std::filesystem::path& audioPath, const s
   input.signal = &signal;
   input.words = words;
   input.sourceName = audioPath.string();
+  // "take1.txt line 3"; a script typed on a manifest line is named by that line alone.
+  const auto lineOf = [&](const core::ScriptWord& w) {
+    return scriptNamesLine ? scriptName : scriptName + " line " + std::to_string(w.line);
+  };
   std::set<std::string> ruleWordsNoted;  // one note per spelling, at its first line
   for (const auto& w : words) {
     try {
       input.pronunciations.push_back(impl_->phonemizer.pronounce(w.text));
     } catch (const InputError& e) {  // which script, which line: the message is the phonemizer's
-      throw InputError(impl_->options.command + ": " + scriptName + " line " + std::to_string(w.line) + ": " + e.what());
+      throw InputError(impl_->options.command + ": " + lineOf(w) + ": " + e.what());
     }
     if (input.pronunciations.back().source == core::PronunciationSource::Rules &&
         ruleWordsNoted.insert(w.text).second) {
-      out.diagnostics.push_back("word '" + w.text + "' (" + scriptName + " line " +
-                                std::to_string(w.line) +
+      out.diagnostics.push_back("word '" + w.text + "' (" + lineOf(w) +
                                 "): letter rules (not in dictionary); add it to a --lexicon "
                                 "file if it sounds wrong");
     }
@@ -313,7 +328,7 @@ SyncResult Session::run(const SyncRequest& request) const {
   checkOutputName(name);
   const std::filesystem::path historyPath = timingHistoryPath(request.outDir, name);
   AlignOutcome aligned = alignWords(request.audioPath, request.scriptText, request.scriptName,
-                                    request.correctionsPath, historyPath);
+                                    request.correctionsPath, historyPath, request.scriptNamesLine);
   // The review report is written with --review and always with --corrections (below).
   const bool reviewWritten = impl_->options.review || aligned.corrections.has_value();
   const std::string& command = impl_->options.command;

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <memory>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -44,12 +45,18 @@ struct SyncOptions {
   /// The command running Session::run, "sync" or "batch": the note on words that may not match
   /// the recording names that command's options (batch --review, not sync --review).
   std::string command = "sync";
+  /// The options a batch manifest line set ("aligner", "calibration"...): messages about them
+  /// name the line's setting (aligner=) instead of the command-line option (--aligner).
+  std::set<std::string> lineSettings;
 };
 
 struct SyncRequest {
   std::filesystem::path audioPath;
   std::string scriptText;
   std::string scriptName = "script";     ///< for messages (file name, or "--script")
+  /// scriptName names the one line the script was typed on (a batch manifest line, "list.tsv:
+  /// line 3"): messages name that line instead of adding the script's own "line 1".
+  bool scriptNamesLine = false;
   std::filesystem::path outDir;
   std::string outputName;                ///< NAME in NAME.<ext>; default: audio file stem
   std::optional<std::filesystem::path> correctionsPath;  ///< locked words (manual correction)
@@ -91,8 +98,9 @@ void checkOutputName(const std::string& name);
 
 /// Checks, before any work is done, that `outDir` is a folder a file can be created in, or
 /// that it can be created: its nearest existing parent is a writable folder. Creates nothing.
-/// Throws InputError naming the folder and what to do (a path that is a file, no permission).
-void checkOutputDir(const std::filesystem::path& outDir);
+/// Throws InputError naming the folder and what to do (a path that is a file, no permission),
+/// prefixed with `command` ("sync: output path x is not a folder; give a folder with -o").
+void checkOutputDir(const std::filesystem::path& outDir, const std::string& command = "sync");
 
 class Session {
  public:
@@ -124,7 +132,7 @@ class Session {
   AlignOutcome alignWords(const std::filesystem::path& audioPath, const std::string& scriptText,
                           const std::string& scriptName,
                           const std::optional<std::filesystem::path>& correctionsPath,
-                          const std::filesystem::path& historyPath) const;
+                          const std::filesystem::path& historyPath, bool scriptNamesLine = false) const;
 
   struct Impl;
   std::unique_ptr<Impl> impl_;
