@@ -375,6 +375,30 @@ TEST(BatchRun, TwoRecordingsOfOneNameInAFolderAreBothRefused) {
   EXPECT_EQ(second.failed(), 2);
 }
 
+TEST(BatchRun, NamesDifferingOnlyInCaseInAFolderAreBothRefused) {
+  // Case.wav and case.wav write Case.* and case.*, one file on macOS and Windows shares: like
+  // a.wav and a.flac, neither is aligned (the first one used to be, and only the other failed).
+  const auto dir = scratch("batch_run_folder_case");
+  addClip(dir / "in", "LJ001-0002", "Case");
+  addClip(dir / "in", "LJ001-0002", "case");
+  addClip(dir / "in", "LJ001-0002", "b");
+  const auto inputs = collectInputs(dir / "in");
+  ASSERT_EQ(inputs.items.size(), 3u);
+  for (const auto& item : inputs.items) {
+    if (item.name == "b") {
+      EXPECT_TRUE(item.error.empty()) << item.error;
+      continue;
+    }
+    EXPECT_NE(item.error.find("batch: "), std::string::npos) << item.error;
+    EXPECT_NE(item.error.find("duplicate output name '" + item.name + "'"), std::string::npos) << item.error;
+  }
+  const auto summary = runBatch(inputs, fastOptions(dir / "out"), nullptr);
+  EXPECT_EQ(summary.ok(), 1);
+  EXPECT_EQ(summary.failed(), 2);
+  EXPECT_FALSE(fs::exists(dir / "out" / "Case.words.tsv"));
+  EXPECT_FALSE(fs::exists(dir / "out" / "case.words.tsv"));
+}
+
 TEST(BatchRun, NotesOfEachRecordingReachTheSummaryAndReadBack) {
   BatchSummary s;
   BatchRecord r;

@@ -350,12 +350,21 @@ BatchInputs collectInputs(const fs::path& input, const std::optional<fs::path>& 
 }
 
 void markDuplicateNames(BatchInputs& inputs) {
-  std::map<std::string, const BatchItem*> seen;
-  for (auto& item : inputs.items) {
-    auto [it, fresh] = seen.emplace(core::asciiLower(item.name), &item);
-    if (!fresh && item.error.empty()) {
-      item.error = item.origin + ": duplicate output name '" + item.name + "' (also used by " +
-                   it->second->origin + "); give one of them another name";
+  // Every item of a clashing name is refused, as for a.wav and a.flac: which one is the take is
+  // the user's call (before, the first was aligned and only the later one failed).
+  std::map<std::string, std::vector<BatchItem*>> byName;
+  for (auto& item : inputs.items) byName[core::asciiLower(item.name)].push_back(&item);
+  for (auto& [key, items] : byName) {
+    if (items.size() < 2) continue;
+    for (BatchItem* item : items) {
+      if (!item->error.empty()) continue;
+      std::vector<std::string> others;
+      for (const BatchItem* o : items) {
+        if (o != item) others.push_back(o->origin);
+      }
+      item->error = "batch: " + item->origin + ": duplicate output name '" + item->name + "' (also used by " +
+                    core::joined(others, ", ") + "; names differing only in case clash on macOS and "
+                    "Windows shares); rename one of them";
     }
   }
 }

@@ -69,8 +69,8 @@ BatchInputs collectFolder(const std::filesystem::path& folder,
 BatchInputs collectInputs(const std::filesystem::path& input,
                           const std::optional<std::filesystem::path>& exclude = std::nullopt);
 
-/// Marks the later of two items with the same output name (case-insensitive, so outputs do not
-/// clash on macOS/Windows shares either) as errors naming the first.
+/// Marks every item whose output name another item has too (case-insensitive, so outputs do
+/// not clash on macOS/Windows shares either) as an error naming the others.
 void markDuplicateNames(BatchInputs& inputs);
 
 /// --shard K/N: 1 <= K <= N. Throws InvalidArgument for anything else ("3/2", "0/4", "x").
