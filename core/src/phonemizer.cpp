@@ -232,6 +232,22 @@ Pronunciation Phonemizer::pronounce(std::string_view word) const {
       return result;
     }
   }
+  // Single quotes around a word ("'Hello,' she said", curly ones normalised to '): a known
+  // word without its final, then its first apostrophe ("'n'" -> 'n, "'there'" -> there) is
+  // that word, not a hold for dropped letters.
+  for (std::string quoted = key; quoted.size() > 1;) {
+    if (quoted.back() == '\'') {
+      quoted.pop_back();
+    } else if (quoted.front() == '\'') {
+      quoted.erase(0, 1);
+    } else {
+      break;
+    }
+    if (const auto e = impl_->lookup(quoted, result.source); !e.empty()) {
+      fromEntries(e);
+      return result;
+    }
+  }
   if (impl_->options.mode == G2pMode::Dict) {
     throw InputError("g2p: word \"" + std::string(word) + "\" is not in the " +
                      (impl_->dictionaryName.empty() ? std::string("lexicon (no dictionary loaded)")

@@ -121,7 +121,10 @@ INSTANTIATE_TEST_SUITE_P(
         PronounceCase{"ev'ry", "EH v ' r IY", "rules", "not in CMUdict: the apostrophe trick"},
         PronounceCase{"fa'ily", "f AE ' AY l IY", "rules", "the thesis demo's fa'ily (§5.5): not the 'ai' of faily"},
         PronounceCase{"Da'ie'a", "d AE ' IY EH ' AX", "rules", "the demo's Da'ie'a: each hold where it was typed"},
-        PronounceCase{"zorblax", "z AO r b l AE k s", "rules", "unknown word: letter rules"}));
+        PronounceCase{"zorblax", "z AO r b l AE k s", "rules", "unknown word: letter rules"},
+        PronounceCase{"'Morning", "m AO r n IH NG", "dict", "opening single quote: the word, no hold"},
+        PronounceCase{"'there'", "DH EH r", "dict", "single-quoted word: the word, no holds"},
+        PronounceCase{"'n'", "AH n", "dict", "rock 'n' roll: CMUdict's 'n, no final hold"}));
 
 TEST(Phonemizer, DictionaryVariantsAreKept) {
   const auto p = autoPhonemizer().pronounce("read");
