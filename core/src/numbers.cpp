@@ -124,6 +124,25 @@ std::vector<std::string> yearWords(unsigned year) {
 }
 
 std::optional<std::vector<std::string>> numberTokenWords(std::string_view token) {
+  // Decades and plurals: "1990s", "80s", "'90s", "1900's" -> nineteen nineties, eighties,
+  // nineties, nineteen hundreds (the number's last word in the plural, not "... s").
+  std::string_view plural = token;
+  if (!plural.empty() && plural.front() == '\'') plural.remove_prefix(1);
+  if (plural.size() >= 2 && (plural.back() == 's' || plural.back() == 'S')) {
+    plural.remove_suffix(plural.size() >= 3 && plural[plural.size() - 2] == '\'' ? 2 : 1);
+    if (allDigits(plural)) {
+      auto words = numberTokenWords(plural);
+      if (!words) return std::nullopt;
+      std::string& last = words->back();
+      if (last.back() == 'y') {
+        last.back() = 'i';
+        last += "es";  // twenty -> twenties
+      } else {
+        last += last.back() == 'x' ? "es" : "s";  // six -> sixes, ten -> tens
+      }
+      return words;
+    }
+  }
   if (token.empty() || !std::isdigit(static_cast<unsigned char>(token.front()))) return std::nullopt;
   // Ordinals: digits + st/nd/rd/th in any case.
   if (token.size() >= 3) {

@@ -76,6 +76,7 @@ INSTANTIATE_TEST_SUITE_P(
         TokenCase{"apostrophe_kept", "ev'ry 'aguage", "ev'ry 'aguage"},
         TokenCase{"contractions_kept", "isn't my name's", "isn't my name's"},
         TokenCase{"curly_apostrophe", "isn\xE2\x80\x99t it", "isn't it"},
+        TokenCase{"decades", "the '80s and the 1990s", "the eighties and the nineteen nineties"},
         TokenCase{"lone_apostrophes_dropped", "rock ' n ' roll", "rock n roll"},
         TokenCase{"comma_period", "Hello, world. Yes!", "Hello | world | Yes"},
         TokenCase{"semicolon_colon_question", "a; b: c? d", "a | b | c | d"},
@@ -194,7 +195,10 @@ INSTANTIATE_TEST_SUITE_P(
                       NumberCase{"1st", "first"}, NumberCase{"2nd", "second"}, NumberCase{"3rd", "third"},
                       NumberCase{"11th", "eleventh"}, NumberCase{"22nd", "twenty second"},
                       NumberCase{"100th", "one hundredth"}, NumberCase{"007", "zero zero seven"},
-                      NumberCase{"abc", ""}, NumberCase{"1,00", ""}));
+                      NumberCase{"abc", ""}, NumberCase{"1,00", ""},
+                      NumberCase{"1990s", "nineteen nineties"}, NumberCase{"80s", "eighties"},
+                      NumberCase{"'90s", "nineties"}, NumberCase{"1900's", "nineteen hundreds"},
+                      NumberCase{"6s", "sixes"}, NumberCase{"10S", "tens"}, NumberCase{"'s", ""}));
 
 // ---- Tokens through the pronouncer: contractions are words, the trick's apostrophes holds --
 
