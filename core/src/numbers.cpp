@@ -144,6 +144,20 @@ std::optional<std::vector<std::string>> numberTokenWords(std::string_view token)
     }
   }
   if (token.empty() || !std::isdigit(static_cast<unsigned char>(token.front()))) return std::nullopt;
+  // A time of day: "2:30" -> two thirty, "12:05" -> twelve oh five, "4:00" -> four o'clock.
+  if (const std::size_t colon = token.find(':');
+      colon != std::string_view::npos && colon <= 2 && token.size() == colon + 3 &&
+      allDigits(token.substr(0, colon)) && allDigits(token.substr(colon + 1))) {
+    auto words = cardinalWords(toNumber(token.substr(0, colon)));
+    const std::uint64_t minutes = toNumber(token.substr(colon + 1));
+    if (minutes == 0) {
+      words.emplace_back("o'clock");
+    } else {
+      if (minutes < 10) words.emplace_back("oh");
+      for (auto& w : cardinalWords(minutes)) words.push_back(std::move(w));
+    }
+    return words;
+  }
   // Ordinals: digits + st/nd/rd/th in any case.
   if (token.size() >= 3) {
     const std::string_view digits = token.substr(0, token.size() - 2);

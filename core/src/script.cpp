@@ -173,6 +173,9 @@ class Tokenizer {
           } else if (d == ',' && j > i && isDigit(at(j - 1)) && isDigit(at(j + 1)) &&
                      isDigit(at(j + 2)) && isDigit(at(j + 3)) && !isDigit(at(j + 4))) {
             ++j;  // thousands separator
+          } else if (d == ':' && j > i && j - i <= 2 && isDigit(at(i)) && isDigit(at(j - 1)) &&
+                     isDigit(at(j + 1)) && isDigit(at(j + 2)) && !isDigit(at(j + 3))) {
+            ++j;  // a time of day: 2:30, 12:05
           } else if (d == '.' && j > i && isAsciiLetter(at(j - 1)) && isAsciiLetter(at(j + 1))) {
             ++j;  // an initialism such as e.g. or U.S.
           } else {
@@ -186,6 +189,12 @@ class Tokenizer {
         }
         emitToken(token);
         i = j;
+      } else if (c == '-' && isDigit(at(i + 1)) &&
+                 (i == 0 || at(i - 1) == ' ' || at(i - 1) == '\t' || at(i - 1) == '\n' ||
+                  at(i - 1) == '(' || at(i - 1) == '"')) {
+        emitWord("minus", "-");  // -4, -3.5: a minus sign, not a pause
+        ++tokenIndex_;
+        ++i;
       } else if (c != '-' && findAbbreviation(std::string(1, c))) {
         emitToken(std::string(1, c));  // & % + = @
         ++i;

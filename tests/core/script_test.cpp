@@ -77,6 +77,10 @@ INSTANTIATE_TEST_SUITE_P(
         TokenCase{"contractions_kept", "isn't my name's", "isn't my name's"},
         TokenCase{"curly_apostrophe", "isn\xE2\x80\x99t it", "isn't it"},
         TokenCase{"decades", "the '80s and the 1990s", "the eighties and the nineteen nineties"},
+        TokenCase{"negative", "It was -4, then -3.5 (-2)", "It was minus four | then minus three point five | minus two"},
+        TokenCase{"minus_is_no_hyphen", "5-10 and 5 - 3", "five ten and five | three"},
+        TokenCase{"time_of_day", "At 2:30, 12:05 or 4:00.", "At two thirty | twelve oh five or four o'clock"},
+        TokenCase{"ratio_is_no_time", "3:1", "three | one"},
         TokenCase{"lone_apostrophes_dropped", "rock ' n ' roll", "rock n roll"},
         TokenCase{"comma_period", "Hello, world. Yes!", "Hello | world | Yes"},
         TokenCase{"semicolon_colon_question", "a; b: c? d", "a | b | c | d"},
@@ -198,6 +202,7 @@ INSTANTIATE_TEST_SUITE_P(
                       NumberCase{"abc", ""}, NumberCase{"1,00", ""},
                       NumberCase{"1990s", "nineteen nineties"}, NumberCase{"80s", "eighties"},
                       NumberCase{"'90s", "nineties"}, NumberCase{"1900's", "nineteen hundreds"},
+                      NumberCase{"9:05", "nine oh five"}, NumberCase{"11:45", "eleven forty five"},
                       NumberCase{"6s", "sixes"}, NumberCase{"10S", "tens"}, NumberCase{"'s", ""}));
 
 // ---- Tokens through the pronouncer: contractions are words, the trick's apostrophes holds --

@@ -26,7 +26,8 @@ std::vector<std::string> yearWords(unsigned year);
 ///   read as years; 2000-2009 as two thousand N); "1,000" -> one thousand (commas must group
 ///   by three); "3.5" -> three point five; "3rd", "21st", "4TH" -> third, twenty first, fourth;
 ///   "007" (leading zero) -> zero zero seven; more than 18 digits -> digit by digit; "1990s",
-///   "'80s", "1900's", "10s" -> nineteen nineties, eighties, nineteen hundreds, tens.
+///   "'80s", "1900's", "10s" -> nineteen nineties, eighties, nineteen hundreds, tens; a time
+///   "2:30", "12:05", "4:00" -> two thirty, twelve oh five, four o'clock.
 std::optional<std::vector<std::string>> numberTokenWords(std::string_view token);
 
 }  // namespace speaku2::core
