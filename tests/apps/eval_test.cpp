@@ -342,6 +342,11 @@ TEST(Calibration, MeasuresAConventionAndTakesItOut) {
   EXPECT_EQ(folds[1].name, "LJ calibrated (2-fold)");
   EXPECT_NEAR(folds[0].meanMs, plain[0].meanMs, 1e-9);
   EXPECT_LT(folds[1].meanMs, folds[0].meanMs);
+  // More folds than the set's three files: one file per fold, and named so.
+  eo.calibrationFolds = 5;
+  const auto leaveOneOut = pipeline::evaluate(pipeline::Session(so), eo);
+  ASSERT_EQ(leaveOneOut.size(), 2u);
+  EXPECT_EQ(leaveOneOut[1].name, "LJ calibrated (3-fold)");
   eo.calibrationFolds = 1;
   EXPECT_THROW((void)pipeline::evaluate(pipeline::Session(so), eo), InvalidArgument);
 }

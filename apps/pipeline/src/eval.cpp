@@ -390,6 +390,9 @@ void summarize(SetScore& set) {
 SetScore crossCalibrated(const SetScore& plain, const std::vector<AlignedFile>& files, std::size_t folds,
                          const std::string& aligner, const core::VisemeSchema& schema) {
   SetScore set;
+  // More folds than files leave folds empty: it is one file per fold (leave one out), and the
+  // name says so rather than the number asked for.
+  if (files.size() >= 2) folds = std::min(folds, files.size());
   set.name = plain.name + " calibrated (" + std::to_string(folds) + "-fold)";
   // One calibration per fold, from the boundaries of every file outside it.
   std::vector<std::optional<core::Calibration>> ofFold(folds);
