@@ -99,7 +99,7 @@ const std::vector<std::string>* findAbbreviation(std::string_view typed) {
 /// Maps typographic characters of valid UTF-8 (utf8FromFileBytes has checked it) to the ASCII
 /// the tokenizer reads: curly apostrophes and primes -> ', curly and angle quotes -> ", dashes
 /// -> " -- " (a pause), the ellipsis -> "...", non-breaking and thin spaces -> ' ', a byte
-/// order mark -> nothing.
+/// order mark, emoji and pictographs (with their variation selector and joiner) -> nothing.
 std::string normalise(std::string_view text) {
   std::string out;
   out.reserve(text.size());
@@ -120,8 +120,12 @@ std::string normalise(std::string_view text) {
       case 0x2013: case 0x2014: case 0x2015: out += " -- "; break;
       case 0x2026: out += "..."; break;
       case 0x00A0: case 0x2009: case 0x202F: out.push_back(' '); break;
-      case 0xFEFF: break;
-      default: out.append(text.substr(i, len));
+      case 0xFEFF: case 0xFE0F: case 0x200D: break;
+      default:
+        // Emoji and pictographs are not spoken (before, "hi \U0001F600" failed in the rules).
+        if (!((cp >= 0x1F300 && cp <= 0x1FAFF) || (cp >= 0x2600 && cp <= 0x27BF))) {
+          out.append(text.substr(i, len));
+        }
     }
     i += len;
   }

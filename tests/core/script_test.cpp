@@ -81,6 +81,7 @@ INSTANTIATE_TEST_SUITE_P(
         TokenCase{"minus_is_no_hyphen", "5-10 and 5 - 3", "five ten and five | three"},
         TokenCase{"time_of_day", "At 2:30, 12:05 or 4:00.", "At two thirty | twelve oh five or four o'clock"},
         TokenCase{"ratio_is_no_time", "3:1", "three | one"},
+        TokenCase{"emoji_not_spoken", "hi \xF0\x9F\x98\x80 there \xE2\x9D\xA4\xEF\xB8\x8F!", "hi there"},
         TokenCase{"lone_apostrophes_dropped", "rock ' n ' roll", "rock n roll"},
         TokenCase{"comma_period", "Hello, world. Yes!", "Hello | world | Yes"},
         TokenCase{"semicolon_colon_question", "a; b: c? d", "a | b | c | d"},
