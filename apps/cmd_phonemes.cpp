@@ -32,9 +32,11 @@ void runPhonemes(const PhonemesArgs& args) {
     if (!text.empty()) text.push_back(' ');
     text += w;
   }
-  const auto words = core::tokenizeScript(text, "command line");
+  std::vector<std::string> directions;
+  const auto words = core::tokenizeScript(text, "command line", &directions);
   if (words.empty()) {
-    throw speaku2::InputError("phonemes: no words to pronounce in \"" + text + "\"");
+    throw speaku2::InputError("phonemes: no words to pronounce in \"" + text + "\"" +
+                              (directions.empty() ? "" : " ([brackets] are stage directions, not spoken)"));
   }
   const core::Phonemizer phonemizer(options);
   // Everything is computed before anything is printed: an error leaves no partial output.
@@ -45,7 +47,8 @@ void runPhonemes(const PhonemesArgs& args) {
            core::formatSlots(p.slots, args.arpabet ? core::SymbolSet::Arpabet : core::SymbolSet::Nrl) +
            "\t" + std::string(core::toString(p.source)) + "\n";
   }
-  std::cout << out;
+  std::cout << out << std::flush;
+  for (const auto& d : directions) std::cerr << "speaku2: note: " << d << " left out: a stage direction, not spoken\n";
 }
 
 }  // namespace

@@ -199,6 +199,13 @@ class Tokenizer {
         emitWord("minus", "-");  // -4, -3.5: a minus sign, not a pause
         ++tokenIndex_;
         ++i;
+      } else if (c == '[' && s.find(']', i) != std::string::npos &&
+                 s.find(']', i) < std::min(s.find('\n', i), n)) {
+        // A stage direction ([laughs], [door slams]): not spoken, so not animated; a pause.
+        const std::size_t close = s.find(']', i);
+        directions_.push_back(s.substr(i, close + 1 - i));
+        if (!words_.empty()) pending_ = true;
+        i = close + 1;
       } else if (c != '-' && findAbbreviation(std::string(1, c))) {
         emitToken(std::string(1, c));  // & % + = @
         ++i;
@@ -210,6 +217,9 @@ class Tokenizer {
     }
     return std::move(words_);
   }
+
+  /// The [stage directions] run() left out, as typed.
+  std::vector<std::string> directions() const { return directions_; }
 
  private:
   void emitWord(std::string text, const std::string& typed) {
@@ -341,6 +351,7 @@ class Tokenizer {
   }
 
   std::vector<ScriptWord> words_;
+  std::vector<std::string> directions_;
   std::size_t tokenIndex_ = 0;
   std::size_t line_ = 1;
   bool pending_ = false;
@@ -348,11 +359,15 @@ class Tokenizer {
 
 }  // namespace
 
-std::vector<ScriptWord> tokenizeScript(std::string_view text, std::string_view sourceName) {
+std::vector<ScriptWord> tokenizeScript(std::string_view text, std::string_view sourceName,
+                                       std::vector<std::string>* stageDirections) {
   // A script saved by Windows Notepad as "Unicode" is UTF-16 with a byte order mark.
   const std::string utf8 = utf8FromFileBytes(text, "script: " + std::string(sourceName),
                                              "save the script as UTF-8 text");
-  return Tokenizer().run(normalise(utf8));
+  Tokenizer tokenizer;
+  auto words = tokenizer.run(normalise(utf8));
+  if (stageDirections) *stageDirections = tokenizer.directions();
+  return words;
 }
 
 std::string readScriptFile(const std::filesystem::path& path) {

@@ -215,6 +215,21 @@ TEST(Sync, RigWithTheDefaultFormatsAlsoWritesTheAnimatedRig) {
   }
 }
 
+TEST(Sync, AStageDirectionIsNotAnimatedAndSaysSo) {
+  // "[laughs]" used to be aligned as a word over the start of "Printing" (0.01-0.23 s), which
+  // then started 0.23 s late.
+  ScratchDir out("direction");
+  const std::string script = "[laughs] " + test::slurp(testAudio("demo.txt"));
+  const auto r = runCli({"sync", testAudio("demo.wav"), "--script", script, "-o", out.path().string(),
+                         "--name", "take1", "--format", "words"});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_NE(r.err.find("1 stage direction in [brackets] left out, not spoken ([laughs])"), std::string::npos) << r.err;
+  const auto chart = core::parseTsvChart(test::slurp(out.path() / "take1.words.tsv"), "words");
+  ASSERT_EQ(chart.words.size(), 27u);
+  EXPECT_EQ(chart.words[0].text, "Printing");
+  EXPECT_LT(chart.words[0].startSec, 0.06);
+}
+
 TEST(Sync, SaysWhereTheRecordingMayNotMatchTheScript) {
   // demo.wav (LJ001-0001) says "... all the arts and crafts represented ..."; a script without
   // "and crafts" gets the words around the unscripted speech flagged, and sync says where.

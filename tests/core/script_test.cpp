@@ -93,6 +93,20 @@ INSTANTIATE_TEST_SUITE_P(
         TokenCase{"empty", " .,;\n ", ""}),
     [](const auto& paramInfo) { return std::string(paramInfo.param.name); });
 
+TEST(Tokenize, StageDirectionsInBracketsAreNotSpoken) {
+  // "[laughs]" is what the actor does, not says: before, it was pronounced and aligned, and
+  // squeezed the next word ("Printing" of the demo 0.23 s late).
+  std::vector<std::string> directions;
+  const auto words = tokenizeScript("[laughs] Hello, [door slams] there (quietly) now", "s", &directions);
+  EXPECT_EQ(spoken(words), "Hello | there | quietly | now");
+  EXPECT_THAT(directions, ::testing::ElementsAre("[laughs]", "[door slams]"));
+  // Not a direction: a bracket that does not close on its line only marks a pause, as before.
+  EXPECT_EQ(spoken(tokenizeScript("one [two\nthree] four", "s", &directions)), "one | two | three | four");
+  EXPECT_TRUE(directions.empty());
+  EXPECT_TRUE(tokenizeScript("[sighs]", "s", &directions).empty());
+  EXPECT_THAT(directions, ::testing::ElementsAre("[sighs]"));
+}
+
 TEST(Tokenize, KeepsTheTypedTokenLineAndTokenIndex) {
   const auto words = tokenizeScript("Dr. Who\nin 1999, well-known");
   ASSERT_EQ(words.size(), 8u);

@@ -259,11 +259,21 @@ AlignOutcome Session::alignWords(const std::filesystem::path& audioPath, const s
     progress.update(span * 0.3 * f, "reading audio");
   });
   progress.update(span * 0.3, "reading script");
-  const auto words = core::tokenizeScript(scriptText, scriptName);
+  std::vector<std::string> directions;
+  const auto words = core::tokenizeScript(scriptText, scriptName, &directions);
   if (words.empty()) {
-    throw InputError("sync: " + scriptName + ": the script has no words; type the dialogue's words");
+    throw InputError("sync: " + scriptName + ": the script has no words" +
+                     (directions.empty() ? "" : " (only stage directions in [brackets], which are not spoken)") +
+                     "; type the dialogue's words");
   }
   AlignOutcome out;
+  if (!directions.empty()) {
+    std::vector<std::string> shown(directions.begin(), directions.begin() + std::min<std::size_t>(directions.size(), 3));
+    out.diagnostics.push_back(scriptName + ": " + std::to_string(directions.size()) + " stage direction" +
+                              (directions.size() == 1 ? "" : "s") + " in [brackets] left out, not spoken (" +
+                              core::joined(shown, ", ") + (directions.size() > 3 ? ", ..." : "") +
+                              "); the mouth rests there. Type the words without brackets if they are said");
+  }
   out.audioSec = signal.durationSec();
   if (signal.source.sampleRateHz > 0 && signal.source.sampleRateHz < audio::kAnalysisRateHz) {
     // Measured on lj_ resampled to 8 kHz: acoustic 33.4 ms / 84.1% within 50 ms against

@@ -25,8 +25,12 @@ struct ScriptWord {
 /// `text` is UTF-8, or UTF-16 with a byte order mark (a Notepad "Unicode" file: converted with
 /// utf8FromFileBytes). `sourceName` is used in error messages. Throws InputError for text that
 /// is neither (naming line and byte) and for UTF-16 with an odd number of bytes.
+/// Text in square brackets on one line ("[laughs]", "[door slams]") is a stage direction: not
+/// spoken, so no words, and a pause where it stands; those left out go to `stageDirections`
+/// when given, as typed. Parentheses are spoken (an aside the actor reads); only mark a pause.
 /// Returns an empty vector for a script with no words (callers decide if that is an error).
-std::vector<ScriptWord> tokenizeScript(std::string_view text, std::string_view sourceName = "script");
+std::vector<ScriptWord> tokenizeScript(std::string_view text, std::string_view sourceName = "script",
+                                       std::vector<std::string>* stageDirections = nullptr);
 
 /// A script file's text, as readTextFile() reads it, with its errors named as a script's
 /// ("script: PATH: line 1, byte 6: invalid UTF-8 byte 0xE9; save the script as UTF-8 text").
