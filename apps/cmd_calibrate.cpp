@@ -68,6 +68,9 @@ SPEAKU2_COMMAND(82, [](CLI::App& app) {
       std::cerr << "speaku2: note: " << note << "\n";
     }
     const auto sets = pipeline::evaluate(session, eo);
+    if (const std::string note = pipeline::mismatchedLabelsNote(sets, "calibrate"); !note.empty() && !args->quiet) {
+      std::cerr << "speaku2: note: " << note << "\n";
+    }
     const core::Calibration c = pipeline::measureCalibration(sets, session.alignerName());
     std::size_t files = 0;
     for (const auto& s : sets) {

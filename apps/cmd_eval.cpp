@@ -61,6 +61,9 @@ SPEAKU2_COMMAND(80, [](CLI::App& app) {
       std::cerr << "speaku2: note: " << note << "\n";
     }
     const auto sets = pipeline::evaluate(session, eo);
+    if (const std::string note = pipeline::mismatchedLabelsNote(sets, "eval"); !note.empty() && !args->quiet) {
+      std::cerr << "speaku2: note: " << note << "\n";
+    }
     // A calibrated run says so in the aligner column: its rows are not the aligner's own.
     const std::string aligner =
         session.alignerName() + (args->calibration.empty() ? "" : " + " + args->calibration);

@@ -295,6 +295,27 @@ TEST(Evaluate, ExcludedFilesAreLeftOutAndAnUnknownNameIsAnInputError) {
   expectEvalError(session, eo, "--exclude LJ001-9999");
 }
 
+TEST(EvalCli, LabelsOfAnotherRecordingGetANote) {
+  // Two recordings with each other's labels: the table showed 29 of 31 words missed and a mean
+  // error in the hundreds of milliseconds, as if the aligner were that bad, and said nothing.
+  ScratchDir data("eval_swapped");
+  for (const char* n : {"LJ001-0001", "LJ001-0002"}) {
+    std::filesystem::copy_file(testAudio(std::string(n) + ".wav"), data.path() / (std::string(n) + ".wav"));
+    std::filesystem::copy_file(testAudio(std::string(n) + ".txt"), data.path() / (std::string(n) + ".txt"));
+  }
+  std::filesystem::copy_file(testAudio("LJ001-0001.words.tsv"), data.path() / "LJ001-0002.words.tsv");
+  std::filesystem::copy_file(testAudio("LJ001-0002.words.tsv"), data.path() / "LJ001-0001.words.tsv");
+  const auto swapped = test::runCli({"eval", "--data", data.path().string(), "--aligner", "energy"});
+  EXPECT_EQ(swapped.exitCode, 0) << swapped.err;
+  EXPECT_NE(swapped.err.find("eval: the labels of 2 recordings do not match their scripts (LJ001-0001: "),
+            std::string::npos) << swapped.err;
+  EXPECT_NE(swapped.err.find("measure the labels, not the aligner"), std::string::npos) << swapped.err;
+  // The bundle's own labels get no such note.
+  const auto own = test::runCli({"eval", "--data", bundle().string(), "--prefix", "LJ", "--aligner", "energy"});
+  EXPECT_EQ(own.exitCode, 0) << own.err;
+  EXPECT_EQ(own.err.find("do not match"), std::string::npos) << own.err;
+}
+
 TEST(Calibration, MeasuresAConventionAndTakesItOut) {
   registerTestAligners();
   pipeline::SyncOptions so;

@@ -464,6 +464,27 @@ std::string unlabelledNote(const EvalOptions& options) {
   return note;
 }
 
+std::string mismatchedLabelsNote(const std::vector<SetScore>& sets, const std::string& command) {
+  std::vector<std::string> named;
+  std::size_t count = 0;
+  for (const auto& set : sets) {
+    for (const auto& f : set.files) {
+      if (!f.error.empty() || f.labelWords < 2 || 2 * f.matched >= f.labelWords) continue;
+      if (++count <= 3) {
+        named.push_back(f.name + ": " + std::to_string(f.matched) + " of " + std::to_string(f.labelWords) +
+                        " labelled words found in " + f.name + ".txt");
+      }
+    }
+  }
+  if (count == 0) return {};
+  const bool one = count == 1;
+  return command + ": the labels of " + std::to_string(count) + (one ? " recording do" : " recordings do") +
+         " not match " + (one ? "its script (" : "their scripts (") + core::joined(named, "; ") +
+         (count > named.size() ? "; ..." : "") + "); " + (one ? "its" : "their") +
+         " missed words and errors measure the labels, not the aligner: check that NAME.words.tsv or "
+         "NAME.TextGrid labels the recording NAME.wav and that NAME.txt is its script";
+}
+
 std::vector<SetScore> evaluate(const Session& session, const EvalOptions& options) {
   namespace fs = std::filesystem;
   std::error_code ec;

@@ -108,6 +108,13 @@ std::vector<SetScore> evaluate(const Session& session, const EvalOptions& option
 /// a.txt), b.wav (no b.words.tsv or b.TextGrid)"; "" when there is none.
 std::string unlabelledNote(const EvalOptions& options);
 
+/// The recordings of `sets` whose labels hardly match their scripts (fewer than half of at
+/// least 2 labelled words found in the script: another recording's labels, or the script of
+/// another line), e.g. "eval: the labels of 1 recording do not match its script (b: 2 of 31
+/// labelled words found in b.txt); its missed words and errors measure the labels, not the
+/// aligner: check that b.words.tsv or b.TextGrid labels b's recording"; "" when there is none.
+std::string mismatchedLabelsNote(const std::vector<SetScore>& sets, const std::string& command = "eval");
+
 /// Whether a file of this name is one evaluate() and calibrate read in a data folder: a
 /// recording (isAudioExtension), NAME.txt, NAME.words.tsv, NAME.phones.tsv or NAME.TextGrid.
 bool isLabelSetFile(const std::filesystem::path& p);
