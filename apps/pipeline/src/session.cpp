@@ -382,10 +382,7 @@ SyncResult Session::run(const SyncRequest& request) const {
   auto files = detail::renderOutputs(outs, impl_->writtenFormats, request.outDir, name);
   if (!impl_->skippedFormats.empty()) {
     std::vector<std::string> skipped;
-    for (const formats::Format* f : impl_->skippedFormats) {
-      result.skippedFormats.push_back(f->name);
-      skipped.push_back(name + f->extension);
-    }
+    for (const formats::Format* f : impl_->skippedFormats) skipped.push_back(name + f->extension);
     result.diagnostics.push_back(core::joined(skipped, ", ") + " not written: " + impl_->skippedWhy);
   }
   for (const auto& f : files) result.written.push_back(f.first);

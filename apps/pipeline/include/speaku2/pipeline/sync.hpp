@@ -71,9 +71,6 @@ struct SyncResult {
   int flaggedWords = 0;
   std::vector<std::string> diagnostics;  ///< e.g. "word 'Anne': letter rules (not in dictionary)"
   std::optional<CorrectionPlan> corrections;  ///< set when request.correctionsPath was given
-  /// Formats of SyncOptions::formats that were not written (the Maya formats at 27 fps), each
-  /// with a note in diagnostics.
-  std::vector<std::string> skippedFormats;
 };
 
 /// What aligning one recording gives before keyframing (Session::align).
