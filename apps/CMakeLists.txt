@@ -15,3 +15,7 @@ file(GLOB app_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.cpp")
 add_executable(speaku2 ${app_sources})
 target_link_libraries(speaku2 PRIVATE speaku2::pipeline CLI11::CLI11 speaku2_warnings)
 install(TARGETS speaku2 RUNTIME DESTINATION bin)
+# The Blender add-on's zip, embedded for `speaku2 blender-addon` (docs/blender.md).
+include(${PROJECT_SOURCE_DIR}/cmake/BlenderAddon.cmake)
+speaku2_blender_addon(TARGET speaku2 SOURCE "${PROJECT_SOURCE_DIR}/formats/blender/speaku2_addon"
+                      DATA "${PROJECT_SOURCE_DIR}/core/data")

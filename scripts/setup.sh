@@ -23,9 +23,10 @@ packages=(
   libgtest-dev libgmock-dev
   libpocketsphinx-dev libsphinxbase-dev pocketsphinx-en-us
 )
-# Client programs the tests check exports in (real Blender, Praat; sox to make test audio).
+# Client programs the tests check exports in (real Blender, Praat; sox to make test audio;
+# Xvfb for a real Blender window: the add-on's modal run and the screenshot in docs/blender.md).
 # clang and its runtime libraries for the libFuzzer harnesses of the parsers (bench/fuzz.sh).
-test_packages=(sox blender python3-numpy praat nodejs npm clang libclang-rt-14-dev)
+test_packages=(sox blender python3-numpy praat nodejs npm clang libclang-rt-14-dev xvfb xauth)
 # npm packages installed into tools/node_modules for the export checks.
 npm_packages=(gltf-validator@2.0.0-dev.3.10)
 
