@@ -24,6 +24,7 @@ class Job:
         self.started = time.monotonic()
         self.returncode = None
         self.cancelled = False
+        self.history = []  # (fraction, stage) as speaku2's bar changed
         self._err = b""
         self._out = b""
         self._master = None
@@ -57,13 +58,20 @@ class Job:
 
     def _drain(self):
         self._out += self._read(self.process.stdout.fileno())
-        self._err += self._read(self._err_fd)
-        # The last bar drawn gives the progress.
-        for segment in reversed(re.split(rb"[\r\n]", self._err)):
+        new = self._read(self._err_fd)
+        if not new:
+            return
+        # Every bar speaku2 drew since the last poll goes into the history; the last gives the
+        # progress. speaku2 starts each bar with \r, so the text after the last \r or \n is read
+        # again at the next poll, whole by then if this read cut it.
+        start = max(self._err.rfind(b"\r"), self._err.rfind(b"\n")) + 1
+        self._err += new
+        for segment in re.split(rb"[\r\n]", self._err[start:]):
             m = _BAR.search(segment.decode("utf-8", "replace"))
             if m:
                 self.fraction, self.stage = int(m.group(1)) / 100.0, m.group(2).strip() or self.stage
-                break
+                if not self.history or self.history[-1] != (self.fraction, self.stage):
+                    self.history.append((self.fraction, self.stage))
 
     def poll(self):
         """Reads what speaku2 wrote; its exit code once it has ended, else None."""

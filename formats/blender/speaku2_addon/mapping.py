@@ -92,7 +92,7 @@ def _match(targets, keys):
 def guess(shape_keys):
     """Guesses the map for a rig from its shape key names (the Basis excluded by the caller)."""
     schemas = load_schemas()
-    candidates = [(schema, "its group names", groups, groups) for schema, groups in schemas.items()]
+    candidates = [(schema, "group names", groups, groups) for schema, groups in schemas.items()]
     candidates += [(schema, "map " + name, schemas[schema], targets) for name, schema, targets in load_maps(schemas)]
     best = None
     for schema, how, groups, targets in candidates:
@@ -103,7 +103,7 @@ def guess(shape_keys):
             best = (score, schema, how, groups, matched, hits)
     score, schema, how, groups, matched, hits = best
     if score[0] >= MIN_VISEME_SHARE:
-        note = "%d of %d groups of the %s schema found (%s)" % (hits, len(groups), schema, how)
+        note = "%d of %d groups of schema %s found (%s)" % (hits, len(groups), schema, how)
         return Guess("VISEME", schema, list(zip(groups, matched)), note)
     names = arkit_names()
     arkit = [(n, k) for n, k in zip(names, _match(names, shape_keys)) if k]

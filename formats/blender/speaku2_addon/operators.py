@@ -11,6 +11,8 @@ from . import binary, job as jobs, run
 
 # The run in progress (one at a time), for the Cancel button and the panel.
 current = None
+# The progress of the last run that ended, (fraction, stage) as speaku2 reported it.
+last_history = []
 # The browser editor's process, stopped when the add-on is disabled.
 editor_process = None
 TIMER_SEC = 0.1
@@ -115,7 +117,8 @@ class SPEAKU2_OT_lip_sync(bpy.types.Operator):
         return self._finish(context, self._plan, j)
 
     def _end(self, context):
-        global current
+        global current, last_history
+        last_history = list(current.history)
         wm = context.window_manager
         wm.event_timer_remove(self._timer)
         wm.progress_end()
@@ -150,7 +153,8 @@ class SPEAKU2_OT_import_corrections(bpy.types.Operator):
     filter_glob: StringProperty(default="*.TextGrid;*.textgrid;*.txt;*.tsv;*.json", options={'HIDDEN'})
 
     def invoke(self, context, event):
-        take = context.active_object.speaku2.take_dir if context.active_object else ""
+        obj = run.selected_mesh(context)
+        take = obj.speaku2.take_dir if obj is not None else ""
         if take and not self.filepath:
             self.filepath = os.path.join(take, "")
         context.window_manager.fileselect_add(self)

@@ -1,21 +1,32 @@
 # The sidebar panel (3D View > Sidebar > Speak U2), laid out like the thesis' window: the
 # recording and script, the map, the keyframing options, one button.
+import os
+import textwrap
+
 import bpy
 
-from . import binary, operators
+from . import binary, operators, run
 
 
 class SPEAKU2_UL_map(bpy.types.UIList):
     """One row per viseme group (or ARKit blendshape): the group, and the shape key that plays it."""
 
     def draw_item(self, context, layout, data, item, icon, active_data, active_propname, index):
-        key = context.active_object.data.shape_keys if context.active_object else None
+        obj = run.selected_mesh(context)
+        key = obj.data.shape_keys if obj is not None else None
         row = layout.split(factor=0.35)
         row.label(text=item.channel)
         if key is not None:
             row.prop_search(item, "shape_key", key, "key_blocks", text="")
         else:
             row.prop(item, "shape_key", text="")
+
+
+def _wrapped(layout, text, icon, region_width):
+    """A long line as several labels that fit the sidebar (labels do not wrap)."""
+    chars = max(20, int(region_width / 8))
+    for i, line in enumerate(textwrap.wrap(text, chars)):
+        layout.label(text=line, icon=icon if i == 0 else 'BLANK1')
 
 
 def _draw_options(layout, settings, fps):
@@ -32,7 +43,7 @@ def _draw_options(layout, settings, fps):
             sub.prop(settings, "dominance")
         elif option.when is None or option.when(settings):
             col.prop(settings, option.prop)
-    col.label(text="Frame rate: %g fps (the scene's, Output Properties)" % fps)
+    col.label(text="Frame rate: %g fps (the scene's)" % fps)
 
 
 class SPEAKU2_PT_panel(bpy.types.Panel):
@@ -45,28 +56,33 @@ class SPEAKU2_PT_panel(bpy.types.Panel):
     def draw(self, context):
         layout = self.layout
         settings = context.scene.speaku2
-        obj = context.active_object
+        obj = run.selected_mesh(context)
 
         box = layout.box()
-        box.prop(settings, "audio")
-        box.row().prop(settings, "script_mode", expand=True)
-        box.prop(settings, "script_file" if settings.script_mode == 'FILE' else "script_text")
+        box.label(text="Recording")
+        box.prop(settings, "audio", text="")
+        row = box.row()
+        row.label(text="Script")
+        row.prop(settings, "script_mode", expand=True)
+        box.prop(settings, "script_file" if settings.script_mode == 'FILE' else "script_text", text="")
 
         box = layout.box()
-        if obj is None or obj.type != 'MESH' or obj.data.shape_keys is None:
+        if obj is None or obj.data.shape_keys is None:
             box.label(text="Select the face mesh (with shape keys)", icon='INFO')
         else:
             s = obj.speaku2
             row = box.row()
-            row.label(text="Map of %s: %s%s" % (obj.name, s.bl_rna.properties["mode"].enum_items[s.mode].name,
-                                               (" (%s)" % s.schema) if s.schema else ""))
+            shown = {'NONE': "not guessed", 'ARKIT': "ARKit"}.get(s.mode, s.schema)
+            row.label(text="Map: " + shown)
             row.operator("speaku2.guess_map", text="Guess", icon='VIEWZOOM')
             if s.note:
-                box.label(text=s.note, icon='INFO' if any(r.shape_key for r in s.rows) else 'ERROR')
+                found = any(r.shape_key for r in s.rows)
+                _wrapped(box, s.note, 'INFO' if found else 'ERROR', context.region.width)
             box.template_list("SPEAKU2_UL_map", "", s, "rows", s, "rows_index", rows=6)
 
         _draw_options(layout.box(), settings, context.scene.render.fps / context.scene.render.fps_base)
-        layout.prop(settings, "out_dir")
+        layout.label(text="Output folder")
+        layout.prop(settings, "out_dir", text="")
 
         if operators.current is not None:
             j = operators.current
@@ -75,11 +91,12 @@ class SPEAKU2_PT_panel(bpy.types.Panel):
             row.operator("speaku2.cancel", icon='CANCEL')
         else:
             layout.operator("speaku2.lip_sync", text="Lip-sync Selected", icon='PLAY_SOUND')
-        row = layout.row(align=True)
-        row.operator("speaku2.import_corrections", icon='IMPORT')
-        row.operator("speaku2.open_editor", icon='URL')
-        if obj is not None and obj.type == 'MESH' and obj.speaku2.take_dir:
-            layout.label(text="Take: %s/%s.*" % (obj.speaku2.take_dir, obj.speaku2.take_name), icon='FILE_FOLDER')
+        col = layout.column(align=True)
+        col.operator("speaku2.import_corrections", icon='IMPORT')
+        col.operator("speaku2.open_editor", icon='URL')
+        if obj is not None and obj.speaku2.take_dir:
+            _wrapped(layout, "Take: %s.*" % os.path.join(obj.speaku2.take_dir, obj.speaku2.take_name),
+                     'FILE_FOLDER', context.region.width)
 
 
 CLASSES = (SPEAKU2_UL_map, SPEAKU2_PT_panel)

@@ -52,12 +52,23 @@ def apply_guess(obj):
     return g
 
 
-def face_mesh(context):
+def selected_mesh(context):
+    """The mesh to key: the active object when it is a mesh, else the one selected mesh with
+    shape keys (None when there is none or several)."""
     obj = context.active_object
-    if obj is None or obj.type != 'MESH':
+    if obj is not None and obj.type == 'MESH':
+        return obj
+    meshes = [o for o in context.selected_objects if o.type == 'MESH' and o.data.shape_keys is not None]
+    return meshes[0] if len(meshes) == 1 else None
+
+
+def face_mesh(context):
+    obj = selected_mesh(context)
+    if obj is None:
+        active = context.active_object
         raise RunError("select the face mesh (the object whose Object Data > Shape Keys holds the "
                        "mouth shapes); the active object is %s"
-                       % ("none" if obj is None else "%r, a %s" % (obj.name, obj.type.lower())))
+                       % ("none" if active is None else "%r, a %s" % (active.name, active.type.lower())))
     if not shape_key_names(obj):
         raise RunError("mesh %r has no shape keys; Speak U2 keys a mesh's mouth shape keys "
                        "(docs/blender.md)" % obj.name)
