@@ -254,8 +254,20 @@ ok, msg = run_op(bpy.ops.speaku2.lip_sync)
 check(not ok and "Smile, Frown, BrowUp" in msg, "nothing matching: %s" % msg)
 say("nothing matching: " + msg.strip())
 
-# --- 4. errors shown in the report area -----------------------------------------------------
+# --- 4. cancel, and errors shown in the report area -----------------------------------------
+# Cancel (the panel's button and Esc call Job.cancel): speaku2 stops and writes nothing.
+from speaku2_addon import job as addon_job, run as addon_run
 select(head)
+settings.out_dir = os.path.join(tmp, "cancelled")
+plan = addon_run.prepare(bpy.context)
+j = addon_job.Job(plan.command)
+code = j.cancel()
+check(j.cancelled and code != 0, "cancel: speaku2 ended with %s" % code)
+left = os.listdir(settings.out_dir) if os.path.isdir(settings.out_dir) else []
+check(not [f for f in left if not f.startswith(".")], "cancel: speaku2 left files: %s" % left)
+say("cancel: speaku2 stopped (exit %s), nothing written" % code)
+settings.out_dir = os.path.join(tmp, "takes")
+
 before = [(p.co[0], p.co[1]) for p in curves_of(head)["MPB"].keyframe_points]
 prefs.binary_path = os.path.join(tmp, "no", "speaku2")
 ok, msg = run_op(bpy.ops.speaku2.lip_sync)

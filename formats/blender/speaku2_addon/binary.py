@@ -129,11 +129,14 @@ def check_options(caps, args):
                               % (caps.path, ".".join(map(str, caps.version)), a, WHAT_TO_DO))
 
 
-def sync_command(caps, settings, audio, script_file, script_text, out_dir, fps, formats, corrections=""):
+def sync_command(caps, settings, audio, script_file, script_text, out_dir, fps, formats, schema="",
+                 corrections=""):
     """The `speaku2 sync` command line for the panel's settings."""
     args = ["sync", audio]
     args += ["--script", script_file] if script_file else ["--script-text", script_text]
     args += ["-o", out_dir, "--fps", repr(fps), "--format", ",".join(formats)]
+    if schema:
+        args += ["--schema", schema]
     for option in SYNC_OPTIONS:
         args += option.args(settings)
     if corrections:

@@ -122,9 +122,8 @@ def prepare(context, corrections=""):
     fps = context.scene.render.fps / context.scene.render.fps_base
     formats = FORMATS + (ARKIT_FORMATS if s.mode == 'ARKIT' else [])
     command = binary.sync_command(caps, settings, audio, script_file, script_text, output_dir(settings),
-                                  fps, formats, bpy.path.abspath(corrections) if corrections else "")
-    if s.mode == 'VISEME' and s.schema:
-        command += ["--schema", s.schema]
+                                  fps, formats, s.schema if s.mode == 'VISEME' else "",
+                                  bpy.path.abspath(corrections) if corrections else "")
     return Plan(obj.name, s.mode, command, audio, fps)
 
 
