@@ -16,7 +16,7 @@ shot="${2:-$tmp/panel.png}"
   -o "$tmp/head" >/dev/null || fail "speaku2 sync --format glb exited with $?"
 mkdir -p "$tmp/scripts" "$tmp/config"
 BLENDER_USER_SCRIPTS="$tmp/scripts" BLENDER_USER_CONFIG="$tmp/config" \
-  xvfb-run -a -s "-screen 0 1600x1000x24" blender --factory-startup --enable-event-simulate \
+  xvfb-run -a -s "-screen 0 1600x1000x24" timeout 600 blender --factory-startup --enable-event-simulate \
   --python "$root/tests/clients/blender_addon_window.py" -- "$speaku2" "$tmp/speaku2_addon.zip" \
   "$tmp/head/demo.glb" "$root/test_audio/demo" "$tmp/takes" "$shot" >"$tmp/blender.log" 2>&1 || {
   grep -E "blender_addon_window|Error|Traceback|line [0-9]" "$tmp/blender.log" | head -40 >&2
