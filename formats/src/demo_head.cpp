@@ -5,6 +5,8 @@
 #include <cmath>
 #include <functional>
 
+#include "demo_head_face.hpp"
+#include "speaku2/core/data.hpp"
 #include "speaku2/core/error.hpp"
 #include "speaku2/formats/group_table.hpp"
 
@@ -33,8 +35,12 @@ constexpr double kCavityHeightM = 0.026;  // cavity half height
 // --- Motion ranges at parameter 1 ---------------------------------------------------------
 constexpr double kMaxJawRad = 0.30;  // ~17 degrees: a wide-open "aa"
 const V3 kJawHinge(0.0, -0.005, -0.02);  // temporomandibular joint, in front of the ears
+// --- Eyes ----------------------------------------------------------------------------------
+const V3 kLeftEye(0.032, 0.026, 0.0715);  // centre of the left eyeball (+x: the face's left)
+constexpr double kEyeRadiusM = 0.0125;
+constexpr size_t kMouthParams = 10;  // headPoseParams(): the mouth's, then the face's
 
-enum class Kind { Skin, UpperTeeth, LowerTeeth, Tongue, Eye };
+enum class Kind { Skin, UpperTeeth, LowerTeeth, Tongue, Eye, Lid };
 
 // Per-vertex rig data: how much each pose parameter moves the vertex.
 struct RigVertex {
@@ -45,6 +51,7 @@ struct RigVertex {
   double rim = 0.0;   // 0..1 weight for opening/closing the lip slit
   double side = 0.0;  // +1 upper lip .. -1 lower lip
   double tip = 0.0;   // tongue: 0 at the root .. 1 at the tip
+  detail::LidCoord lid;  // Kind::Lid: where on its eye's lids
 };
 
 struct BuildPart {
@@ -111,7 +118,8 @@ double featureOffset(const V3& p) {
     off += fz * 0.004 * gauss2(std::abs(p.x()) - 0.011, p.y() + 0.016, 0.004, 0.004);  // nostrils
     off += fz * 0.009 * gauss2(p.x(), p.y() + 0.090, 0.020, 0.012);    // chin
     off += fz * 0.005 * gauss2(std::abs(p.x()) - 0.030, p.y() - 0.047, 0.016, 0.007);  // brows
-    off -= fz * 0.005 * gauss2(std::abs(p.x()) - 0.032, p.y() - 0.026, 0.012, 0.010);  // sockets
+    // Sockets deep enough that the eyelids, not the skin, frame the eye (~11 mm open).
+    off -= fz * 0.0085 * gauss2(std::abs(p.x()) - 0.032, p.y() - 0.026, 0.013, 0.011);
     off += fz * 0.004 * gauss2(std::abs(p.x()) - 0.046, p.y() + 0.018, 0.016, 0.016);  // cheeks
   }
   off += 0.008 * gauss2(std::abs(p.x()) - kHeadRadii.x(), p.y() - 0.005, 0.008, 0.016) *
@@ -186,9 +194,11 @@ BuildPart buildSkin(const MouthFrame& frame) {
       v.jaw = jawShare(phi) * (1.0 - smoothstep(0.95, 1.6, theta));
       skin.push_back(v);
       auto color = mix(kLips, kSkin, smoothstep(0.7, 1.05, lipT));
-      const double brow = gauss2(std::abs(p.x()) - 0.030, p.y() - 0.049, 0.014, 0.0035) *
+      // Brows: dark, fuller at the inner end, tapering outward, so their motion reads.
+      const double browHalfHeightM = 0.0046 - 0.0018 * smoothstep(0.016, 0.046, std::abs(p.x()));
+      const double brow = gauss2(std::abs(p.x()) - 0.030, p.y() - 0.049, 0.0145, browHalfHeightM) *
                           smoothstep(0.0, 0.04, p.z());
-      color = mix(color, kBrow, std::min(1.0, 1.4 * brow));
+      color = mix(color, kBrow, std::min(1.0, 2.2 * brow));
       skinColors.push_back(color);
     }
   }
@@ -327,16 +337,41 @@ void addEllipsoid(BuildPart& part, const MouthFrame& frame, const V3& centre, co
       const unsigned b = first + static_cast<unsigned>((r + 1) * segments + s);
       const unsigned c = first + static_cast<unsigned>((r + 1) * segments + (s + 1) % segments);
       const unsigned d = first + static_cast<unsigned>(r * segments + (s + 1) % segments);
-      if (r > 0) addTriOutward(part, a, b, c, worldCentre);
-      if (r + 1 < rings) addTriOutward(part, a, c, d, worldCentre);
+      // At the poles one of the quad's two triangles has two corners on the pole: leave it out.
+      if (r + 1 < rings) addTriOutward(part, a, b, c, worldCentre);
+      if (r > 0) addTriOutward(part, a, c, d, worldCentre);
     }
   }
 }
 
 struct Rig {
   MouthFrame frame;
+  detail::Landmarks landmarks;
   std::vector<BuildPart> parts;
 };
+
+detail::Landmarks landmarks(const MouthFrame& frame) {
+  detail::Landmarks l;
+  l.eye = kLeftEye;
+  l.eyeRadiusM = kEyeRadiusM;
+  l.corner = kHeadRadii.cwiseProduct(std::cos(kRimTheta) * frame.ez + std::sin(kRimTheta) * frame.ex);
+  return l;
+}
+
+// The eyelids join the skin part (they are skin, and share its material and colour).
+void addLids(BuildPart& skin, const detail::Landmarks& l) {
+  const detail::LidMesh lids = detail::lidMesh(l);
+  const unsigned first = static_cast<unsigned>(skin.verts.size());
+  for (size_t i = 0; i < lids.coords.size(); ++i) {
+    RigVertex v;
+    v.kind = Kind::Lid;
+    v.lid = lids.coords[i];
+    v.rest = detail::lidPosition(v.lid, detail::FacePose{}, l);
+    skin.verts.push_back(v);
+    skin.colors.push_back(mix(kSkin, kBrow, lids.lash[i]));
+  }
+  for (unsigned i : lids.indices) skin.indices.push_back(first + i);
+}
 
 Rig buildRig() {
   Rig rig;
@@ -344,6 +379,8 @@ Rig buildRig() {
   BuildPart skin = buildSkin(rig.frame);
   // Re-centre the mouth frame on the rim middle found by buildSkin (deepest cavity vertex + depth).
   rig.frame.origin = skin.verts[0].rest + kCavityDepthM * rig.frame.ez;
+  rig.landmarks = landmarks(baseFrame());
+  addLids(skin, rig.landmarks);
   rig.parts.push_back(std::move(skin));
 
   BuildPart teeth;
@@ -367,7 +404,8 @@ Rig buildRig() {
   world.ez = V3(0, 0, 1);
   for (double sideX : {-1.0, 1.0}) {
     const V3 gaze = V3(0.08 * sideX, 0.0, 1.0).normalized();
-    addEllipsoid(eyes, world, V3(0.032 * sideX, 0.026, 0.0715), V3(0.0125, 0.0125, 0.0125),
+    addEllipsoid(eyes, world, V3(kLeftEye.x() * sideX, kLeftEye.y(), kLeftEye.z()),
+                 V3(kEyeRadiusM, kEyeRadiusM, kEyeRadiusM),
                  Kind::Eye, 16, 24, [gaze](const V3& u) {
                    const double c = u.dot(gaze);
                    if (c > std::cos(0.17)) return kPupil;
@@ -379,14 +417,16 @@ Rig buildRig() {
   return rig;
 }
 
-// The one deformation every morph target is made with: lips in the mouth frame, then the jaw.
-V3 deform(const RigVertex& v, const MouthFrame& frame, const HeadPose& pose) {
+// The mouth's deformation: lips in the mouth frame, then the jaw.
+V3 deformMouth(const RigVertex& v, const MouthFrame& frame, const HeadPose& pose) {
   const auto& P = pose.values;
   const double jawOpen = P[0], round = P[1], spread = P[2], upperRaise = P[3], lowerDrop = P[4],
                tuck = P[5], press = P[6], tongueUp = P[7], tongueOut = P[8], tongueBack = P[9];
   // Vertices no parameter moves keep their rest position exactly (zero morph deltas, so the
-  // glb can store targets sparsely): eyes, upper teeth, skin away from the mouth and jaw.
-  const bool still = v.kind == Kind::Eye || v.kind == Kind::UpperTeeth ||
+  // glb can store targets sparsely): eyes, upper teeth, skin away from the mouth and jaw, and
+  // everything when no mouth parameter is set (an expression target).
+  const bool noMouth = std::all_of(P.begin(), P.begin() + kMouthParams, [](double x) { return x == 0.0; });
+  const bool still = noMouth || v.kind == Kind::Eye || v.kind == Kind::UpperTeeth || v.kind == Kind::Lid ||
                      (v.kind == Kind::Skin && v.lip == 0.0 && v.rim == 0.0 && v.jaw == 0.0);
   if (still) return v.rest;
   V3 q = frame.local(v.rest);
@@ -426,6 +466,26 @@ V3 deform(const RigVertex& v, const MouthFrame& frame, const HeadPose& pose) {
   return p;
 }
 
+detail::FacePose facePose(const HeadPose& pose) {
+  const double* P = pose.values.data() + kMouthParams;
+  detail::FacePose f;
+  f.browInnerRaise = P[0], f.browOuterRaise = P[1], f.browLower = P[2];
+  f.upperLidClose = P[3], f.upperLidRaise = P[4], f.lowerLidRaise = P[5];
+  f.cheekRaise = P[6], f.cornerUp = P[7], f.cornerDown = P[8], f.noseWingRaise = P[9];
+  f.left = P[10], f.right = P[11];
+  return f;
+}
+
+// The one deformation every morph target is made with: the mouth's, then the expression's on
+// the skin and the lids (nothing for a pose whose `left` and `right` are 0).
+V3 deform(const RigVertex& v, const Rig& rig, const HeadPose& pose) {
+  const detail::FacePose face = facePose(pose);
+  if (v.kind == Kind::Lid) return detail::lidPosition(v.lid, face, rig.landmarks);
+  V3 p = deformMouth(v, rig.frame, pose);
+  if (v.kind == Kind::Skin) p += detail::skinExpression(v.rest, face, rig.landmarks);
+  return p;
+}
+
 std::vector<V3> vertexNormals(const std::vector<V3>& positions, const std::vector<unsigned>& indices) {
   std::vector<V3> normals(positions.size(), V3::Zero());
   for (size_t i = 0; i + 2 < indices.size(); i += 3) {
@@ -449,7 +509,10 @@ std::array<float, 3> f3(const V3& v) {
 const std::vector<std::string>& headPoseParams() {
   static const std::vector<std::string> kParams = {
       "jawOpen",      "lipRound", "lipSpread", "upperLipRaise", "lowerLipDrop",
-      "lowerLipTuck", "lipPress", "tongueUp",  "tongueOut",     "tongueBack"};
+      "lowerLipTuck", "lipPress", "tongueUp",  "tongueOut",     "tongueBack",
+      // The face's (head/expressions.tsv), in detail::FacePose order.
+      "browInnerRaise", "browOuterRaise", "browLower", "upperLidClose", "upperLidRaise",
+      "lowerLidRaise", "cheekRaise", "cornerUp", "cornerDown", "noseWingRaise", "left", "right"};
   return kParams;
 }
 
@@ -473,15 +536,58 @@ std::vector<HeadPose> schemaPoses(const core::VisemeSchema& schema) {
   return poses;
 }
 
-HeadMesh buildDemoHead(const std::vector<std::string>& targetNames,
-                       const std::vector<HeadPose>& poses) {
-  if (targetNames.size() != poses.size()) {
-    throw InvalidArgument("formats: demo head: " + std::to_string(targetNames.size()) +
-                          " target names for " + std::to_string(poses.size()) + " poses");
+namespace {
+
+struct ExpressionTable {
+  std::vector<std::string> names;
+  std::vector<HeadPose> poses;
+};
+
+const ExpressionTable& expressionTable() {
+  static const ExpressionTable table = [] {
+    constexpr const char* kPath = "head/expressions.tsv";
+    const auto text = core::embeddedData(kPath);
+    if (!text) throw InputError(std::string("formats: ") + kPath + " is not embedded in this build");
+    const auto& names = headPoseParams();
+    const ParamTable parsed = parseParamTable(*text, kPath, names, 0.0, 1.0);
+    ExpressionTable t;
+    t.names = parsed.keys;
+    for (const auto& row : parsed.rows) {
+      HeadPose pose;
+      for (const auto& [name, value] : row) {
+        pose.values[static_cast<size_t>(std::find(names.begin(), names.end(), name) - names.begin())] = value;
+      }
+      t.poses.push_back(pose);
+    }
+    return t;
+  }();
+  return table;
+}
+
+}  // namespace
+
+const std::vector<std::string>& headExpressionTargets() { return expressionTable().names; }
+
+HeadMesh buildDemoHead(const std::vector<std::string>& visemeTargets,
+                       const std::vector<HeadPose>& visemePoses) {
+  if (visemeTargets.size() != visemePoses.size()) {
+    throw InvalidArgument("formats: demo head: " + std::to_string(visemeTargets.size()) +
+                          " target names for " + std::to_string(visemePoses.size()) + " poses");
   }
+  const ExpressionTable& expressions = expressionTable();
+  for (const auto& name : visemeTargets) {
+    if (std::find(expressions.names.begin(), expressions.names.end(), name) != expressions.names.end()) {
+      throw InvalidArgument("formats: demo head: viseme target '" + name +
+                            "' has the name of one of the head's expression targets; map the "
+                            "viseme to another name");
+    }
+  }
+  std::vector<HeadPose> poses = visemePoses;
+  poses.insert(poses.end(), expressions.poses.begin(), expressions.poses.end());
   static const Rig rig = buildRig();
   HeadMesh head;
-  head.targetNames = targetNames;
+  head.targetNames = visemeTargets;
+  head.targetNames.insert(head.targetNames.end(), expressions.names.begin(), expressions.names.end());
   for (const auto& bp : rig.parts) {
     HeadPart part;
     part.name = bp.name;
@@ -496,7 +602,7 @@ HeadMesh buildDemoHead(const std::vector<std::string>& targetNames,
     }
     for (const auto& pose : poses) {
       std::vector<V3> posed;
-      for (const auto& v : bp.verts) posed.push_back(deform(v, rig.frame, pose));
+      for (const auto& v : bp.verts) posed.push_back(deform(v, rig, pose));
       const auto posedNormals = vertexNormals(posed, bp.indices);
       std::vector<std::array<float, 3>> dp, dn;
       for (size_t i = 0; i < rest.size(); ++i) {

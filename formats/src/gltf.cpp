@@ -425,7 +425,10 @@ std::string formatGlb(const ExportContext& context) {
                                     context.animation, audio));
   }
   const auto groupPoses = schemaPoses(context.schema);
+  const auto& expressions = headExpressionTargets();
   for (const auto& track : context.animation.tracks) {
+    // An expression track animates one of the targets every demo head has after its visemes.
+    if (std::find(expressions.begin(), expressions.end(), track.target) != expressions.end()) continue;
     size_t g = 0;
     while (g < context.schema.groups.size() && context.schema.groups[g].name != track.group) ++g;
     if (g == context.schema.groups.size()) {

@@ -1,6 +1,7 @@
 # Run by blender_test.sh inside Debian's Blender (blender -b --factory-startup --python THIS -- DIR NAME):
 #  1. imports DIR/NAME.glb with Blender's glTF importer: the head must carry one shape key per
-#     target and an action whose curves give the keys' values on the keys' frames;
+#     target (then the demo head's expression targets, which stay at 0 without keys) and an
+#     action whose curves give the keys' values on the keys' frames;
 #  2. runs DIR/NAME.blender.py on a fresh mesh that has those shape keys: every key of
 #     DIR/NAME.keys.json must exist on its frame with its value, linear, scene fps set, audio
 #     strip added once however often it runs, the mesh's own shape-key animation untouched,
@@ -60,9 +61,13 @@ heads = [o for o in bpy.context.scene.objects if o.type == 'MESH' and o.data.sha
 check(len(heads) == 1, "glb: expected one mesh with shape keys, got %d" % len(heads))
 head = heads[0]
 blocks = [b.name for b in head.data.shape_keys.key_blocks][1:]  # [0] is the Basis
-check(blocks == list(targets), "glb: shape keys %s != targets %s" % (blocks, list(targets)))
+check(blocks[:len(targets)] == list(targets), "glb: shape keys %s do not start with targets %s" % (blocks, list(targets)))
 curves = curves_of(head)
-check(set(curves) == set(targets), "glb: animated shape keys %s != targets %s" % (sorted(curves), sorted(targets)))
+check(set(curves) == set(blocks), "glb: animated shape keys %s != shape keys %s" % (sorted(curves), sorted(blocks)))
+for extra in blocks[len(targets):]:  # an expression target no key drives
+    fc = curves.get(extra)
+    check(fc is not None and all(abs(p.co[1]) < TOL for p in fc.keyframe_points),
+          "glb: %s, which has no keys, is not held at 0" % extra)
 checked = 0
 for target, tkeys in targets.items():
     fc = curves.get(target)

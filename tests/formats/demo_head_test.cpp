@@ -143,22 +143,34 @@ class DemoHeadTest : public ::testing::Test {
 core::VisemeSchema DemoHeadTest::schema_;
 HeadMesh DemoHeadTest::head_;
 
-TEST_F(DemoHeadTest, PartsAndOneTargetPerGroup) {
-  ASSERT_EQ(head_.targetNames.size(), 16u);
+// The expression targets every demo head has after its visemes (shared with the exporters,
+// which find them by name).
+const std::vector<std::string> kExpressionTargets = {
+    "browInnerUp",     "browDownLeft",    "browDownRight",    "browOuterUpLeft", "browOuterUpRight",
+    "eyeBlinkLeft",    "eyeBlinkRight",   "eyeWideLeft",      "eyeWideRight",    "eyeSquintLeft",
+    "eyeSquintRight",  "cheekSquintLeft", "cheekSquintRight", "mouthSmileLeft",  "mouthSmileRight",
+    "mouthFrownLeft",  "mouthFrownRight", "noseSneerLeft",    "noseSneerRight"};
+constexpr size_t kVisemes = 16;
+
+TEST_F(DemoHeadTest, PartsAndOneTargetPerGroupThenTheExpressions) {
+  ASSERT_EQ(head_.targetNames.size(), kVisemes + kExpressionTargets.size());
   EXPECT_EQ(head_.targetNames.front(), "MPB");
+  EXPECT_EQ(std::vector<std::string>(head_.targetNames.begin() + kVisemes, head_.targetNames.end()),
+            kExpressionTargets);
+  EXPECT_EQ(headExpressionTargets(), kExpressionTargets);
   ASSERT_EQ(head_.parts.size(), 4u);
   for (const auto& p : head_.parts) {
     EXPECT_EQ(p.normals.size(), p.positions.size()) << p.name;
     EXPECT_EQ(p.colors.size(), p.positions.size()) << p.name;
     EXPECT_EQ(p.indices.size() % 3, 0u);
     for (unsigned i : p.indices) ASSERT_LT(i, p.positions.size()) << p.name;
-    ASSERT_EQ(p.targetPositions.size(), 16u);
+    ASSERT_EQ(p.targetPositions.size(), head_.targetNames.size());
   }
   EXPECT_GT(part("skin").positions.size(), 3000u);  // smooth, not a box
 }
 
 TEST_F(DemoHeadTest, EveryVisemeMovesTheMouthAndNeverTheEyes) {
-  for (size_t t = 0; t < head_.targetNames.size(); ++t) {
+  for (size_t t = 0; t < kVisemes; ++t) {
     double skinMax = 0.0, eyeMax = 0.0;
     for (const auto& d : part("skin").targetPositions[t]) skinMax = std::max(skinMax, double(std::hypot(d[0], d[1], d[2])));
     for (const auto& d : part("eyes").targetPositions[t]) eyeMax = std::max(eyeMax, double(std::hypot(d[0], d[1], d[2])));
@@ -260,9 +272,17 @@ TEST_F(DemoHeadTest, TongueTipUpForLtdAndBetweenTheTeethForTh) {
 TEST(DemoHead, TenGroupSchemaAndSizeMismatch) {
   const auto ten = core::loadSchema("ten");
   const auto head = buildDemoHead(ten, core::defaultTargetMap(ten));
-  EXPECT_EQ(head.targetNames.size(), 10u);
+  EXPECT_EQ(head.targetNames.size(), 10u + kExpressionTargets.size());
+  EXPECT_EQ(head.targetNames[10], "browInnerUp");
   EXPECT_THROW(buildDemoHead({"a", "b"}, {HeadPose{}}), InvalidArgument);
   EXPECT_THROW(HeadPose{}.get("smile"), InvalidArgument);
+  try {
+    buildDemoHead({"eyeBlinkLeft"}, {HeadPose{}});
+    FAIL() << "a viseme target named as an expression target";
+  } catch (const InvalidArgument& e) {
+    EXPECT_STREQ(e.what(), "formats: demo head: viseme target 'eyeBlinkLeft' has the name of one of "
+                           "the head's expression targets; map the viseme to another name");
+  }
 }
 
 }  // namespace

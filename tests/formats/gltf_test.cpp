@@ -54,8 +54,10 @@ TEST(Glb, DemoHeadHasOneNamedTargetPerTrackAndTheAudio) {
   const json& mesh = glb.json["meshes"][0];
   std::vector<std::string> expected;
   for (const auto& t : context.animation.tracks) expected.push_back(t.target);
-  EXPECT_EQ(mesh["extras"]["targetNames"].get<std::vector<std::string>>(), expected);
   EXPECT_EQ(expected.size(), 16u);
+  // Then the expression targets every demo head has.
+  expected.insert(expected.end(), headExpressionTargets().begin(), headExpressionTargets().end());
+  EXPECT_EQ(mesh["extras"]["targetNames"].get<std::vector<std::string>>(), expected);
   std::set<std::string> parts;
   for (const auto& prim : mesh["primitives"]) {
     EXPECT_EQ(prim["targets"].size(), expected.size());
@@ -81,7 +83,9 @@ TEST(Glb, WeightsAnimationIsSampledAtEveryKeyWithTheKeysValues) {
     for (const auto& k : t.keys) frames.insert(k.frame);
   }
   ASSERT_EQ(times.size(), frames.size());
-  const size_t n = context.animation.tracks.size();
+  // One weight per morph target: the tracks', then the head's expression targets (no keys: 0).
+  const size_t tracks = context.animation.tracks.size();
+  const size_t n = tracks + headExpressionTargets().size();
   ASSERT_EQ(weights.size(), times.size() * n);
   size_t i = 0;
   for (double f : frames) {
@@ -90,7 +94,7 @@ TEST(Glb, WeightsAnimationIsSampledAtEveryKeyWithTheKeysValues) {
       EXPECT_GT(times[i], times[i - 1]);
     }
     for (size_t t = 0; t < n; ++t) {
-      EXPECT_NEAR(weights[i * n + t], context.animation.tracks[t].valueAt(f), 1e-6);
+      EXPECT_NEAR(weights[i * n + t], t < tracks ? context.animation.tracks[t].valueAt(f) : 0.0, 1e-6);
     }
     ++i;
   }
@@ -156,7 +160,7 @@ TEST(Glb, AudioIsReferencedRelativeToTheOutputFolderAndEscaped) {
 TEST(Glb, TenGroupSchemaGivesTenTargets) {
   const auto context = testing::ljContext("ten");
   const Glb glb = parseGlb(formatGlb(context), "export");
-  EXPECT_EQ(glb.json["meshes"][0]["extras"]["targetNames"].size(), 10u);
+  EXPECT_EQ(glb.json["meshes"][0]["extras"]["targetNames"].size(), 10u + headExpressionTargets().size());
 }
 
 class UserRigTest : public ::testing::Test {

@@ -229,7 +229,8 @@ TEST_P(GlbSmooth, CubicSplineSamplerDrawsTheEnginesCurve) {
   EXPECT_EQ(sampler["interpolation"], "CUBICSPLINE");
   const auto times = floats(glb, sampler["input"].get<int>());
   const auto out = floats(glb, sampler["output"].get<int>());
-  const std::size_t n = c.animation.tracks.size();
+  // One weight per morph target: the tracks', then the demo head's expression targets.
+  const std::size_t n = c.animation.tracks.size() + headExpressionTargets().size();
   ASSERT_EQ(out.size(), times.size() * 3 * n);
   // Every key time and every whole frame between the first and the last key is a sample time.
   std::set<double> expected;
