@@ -40,7 +40,7 @@ const V3 kLeftEye(0.032, 0.026, 0.0715);  // centre of the left eyeball (+x: the
 constexpr double kEyeRadiusM = 0.0125;
 constexpr size_t kMouthParams = 10;  // headPoseParams(): the mouth's, then the face's
 
-enum class Kind { Skin, UpperTeeth, LowerTeeth, Tongue, Eye, Lid };
+enum class Kind { Skin, UpperTeeth, LowerTeeth, Tongue, Eye, Lid, Brow };
 
 // Per-vertex rig data: how much each pose parameter moves the vertex.
 struct RigVertex {
@@ -52,6 +52,7 @@ struct RigVertex {
   double side = 0.0;  // +1 upper lip .. -1 lower lip
   double tip = 0.0;   // tongue: 0 at the root .. 1 at the tip
   detail::LidCoord lid;  // Kind::Lid: where on its eye's lids
+  V3 anchor = V3::Zero();  // Kind::Brow: the skin point it lies on
 };
 
 struct BuildPart {
@@ -82,7 +83,7 @@ std::array<float, 3> mix(const std::array<float, 3>& a, const std::array<float, 
 const auto kSkin = rgb(0.62, 0.36, 0.26);
 const auto kLips = rgb(0.45, 0.11, 0.11);
 const auto kCavity = rgb(0.10, 0.015, 0.02);
-const auto kBrow = rgb(0.12, 0.07, 0.05);
+const auto kBrow = rgb(0.05, 0.03, 0.02);
 const auto kTeeth = rgb(0.86, 0.84, 0.76);
 const auto kTongue = rgb(0.55, 0.15, 0.17);
 const auto kEyeWhite = rgb(0.85, 0.85, 0.83);
@@ -193,13 +194,9 @@ BuildPart buildSkin(const MouthFrame& frame) {
       v.side = sideOf(phi);
       v.jaw = jawShare(phi) * (1.0 - smoothstep(0.95, 1.6, theta));
       skin.push_back(v);
-      auto color = mix(kLips, kSkin, smoothstep(0.7, 1.05, lipT));
-      // Brows: dark, fuller at the inner end, tapering outward, so their motion reads.
-      const double browHalfHeightM = 0.0046 - 0.0018 * smoothstep(0.016, 0.046, std::abs(p.x()));
-      const double brow = gauss2(std::abs(p.x()) - 0.030, p.y() - 0.049, 0.0145, browHalfHeightM) *
-                          smoothstep(0.0, 0.04, p.z());
-      color = mix(color, kBrow, std::min(1.0, 2.2 * brow));
-      skinColors.push_back(color);
+      // (The brows are geometry of their own, addBrows: the skin's rings are too far apart
+      // there for a painted brow to keep its shape.)
+      skinColors.push_back(mix(kLips, kSkin, smoothstep(0.7, 1.05, lipT)));
     }
   }
   // Mouth origin: the middle of the rim.
@@ -373,6 +370,35 @@ void addLids(BuildPart& skin, const detail::Landmarks& l) {
   for (unsigned i : lids.indices) skin.indices.push_back(first + i);
 }
 
+// The skin's rest surface in front at (x, y): on the skull ellipsoid (where the brows are, the
+// skin's rings are round, buildSkin's squash is 1) plus the features.
+std::pair<V3, V3> skinAt(double x, double y) {
+  const double u = x / kHeadRadii.x(), v = y / kHeadRadii.y();
+  const V3 e(x, y, kHeadRadii.z() * std::sqrt(std::max(0.0, 1.0 - u * u - v * v)));
+  const V3 normal = e.cwiseQuotient(kHeadRadii.cwiseProduct(kHeadRadii)).normalized();
+  return {e + featureOffset(e) * e.normalized(), normal};
+}
+
+// The brows join the skin part too: hair lying on it, moving with it.
+void addBrows(BuildPart& skin, const detail::Landmarks& l) {
+  const detail::BrowMesh brows = detail::browMesh(l, skinAt);
+  const unsigned first = static_cast<unsigned>(skin.verts.size());
+  for (size_t i = 0; i < brows.rest.size(); ++i) {
+    RigVertex v;
+    v.kind = Kind::Brow;
+    v.rest = brows.rest[i];
+    v.anchor = brows.anchors[i];
+    skin.verts.push_back(v);
+    skin.colors.push_back(kBrow);
+  }
+  for (size_t q = 0; q + 3 < brows.quads.size(); q += 4) {
+    const unsigned a = first + brows.quads[q], b = first + brows.quads[q + 1],
+                   c = first + brows.quads[q + 2], d = first + brows.quads[q + 3];
+    addTriOutward(skin, a, b, c, V3::Zero());
+    addTriOutward(skin, a, c, d, V3::Zero());
+  }
+}
+
 Rig buildRig() {
   Rig rig;
   rig.frame = baseFrame();
@@ -381,6 +407,7 @@ Rig buildRig() {
   rig.frame.origin = skin.verts[0].rest + kCavityDepthM * rig.frame.ez;
   rig.landmarks = landmarks(baseFrame());
   addLids(skin, rig.landmarks);
+  addBrows(skin, rig.landmarks);
   rig.parts.push_back(std::move(skin));
 
   BuildPart teeth;
@@ -427,6 +454,7 @@ V3 deformMouth(const RigVertex& v, const MouthFrame& frame, const HeadPose& pose
   // everything when no mouth parameter is set (an expression target).
   const bool noMouth = std::all_of(P.begin(), P.begin() + kMouthParams, [](double x) { return x == 0.0; });
   const bool still = noMouth || v.kind == Kind::Eye || v.kind == Kind::UpperTeeth || v.kind == Kind::Lid ||
+                     v.kind == Kind::Brow ||
                      (v.kind == Kind::Skin && v.lip == 0.0 && v.rim == 0.0 && v.jaw == 0.0);
   if (still) return v.rest;
   V3 q = frame.local(v.rest);
@@ -481,6 +509,7 @@ detail::FacePose facePose(const HeadPose& pose) {
 V3 deform(const RigVertex& v, const Rig& rig, const HeadPose& pose) {
   const detail::FacePose face = facePose(pose);
   if (v.kind == Kind::Lid) return detail::lidPosition(v.lid, face, rig.landmarks);
+  if (v.kind == Kind::Brow) return v.rest + detail::skinExpression(v.anchor, face, rig.landmarks);
   V3 p = deformMouth(v, rig.frame, pose);
   if (v.kind == Kind::Skin) p += detail::skinExpression(v.rest, face, rig.landmarks);
   return p;

@@ -39,7 +39,7 @@ constexpr double kBrowAboveEyeM = 0.023;
 constexpr double kBrowInnerM = 0.017, kBrowOuterM = 0.044;  // |x| of the inner and outer motion
 // Amplitudes at parameter 1, about a real face's range (brows rise ~10 mm in surprise).
 constexpr double kBrowRaiseM = 0.0090;
-constexpr double kBrowLowerM = 0.0070;
+constexpr double kBrowLowerM = 0.0080;
 constexpr double kBrowKnitM = 0.0028;    // inner brows drawn toward the midline when lowered
 constexpr double kCheekRaiseM = 0.0040;
 constexpr double kUnderEyeRaiseM = 0.0018;
@@ -91,10 +91,12 @@ V3 skinExpression(const V3& p, const FacePose& f, const Landmarks& l) {
   const double inner = bumpUpDown(ax - kBrowInnerM, browY, 0.024, 0.032, 0.012);
   const double outer = bumpUpDown(ax - kBrowOuterM, browY, 0.022, 0.032, 0.012);
   const double whole = bumpUpDown(ax - 0.028, browY, 0.031, 0.030, 0.013);
-  const double innerShare = 1.0 - 0.55 * smoothstep(0.015, 0.045, ax);
+  // Lowered brows slant down to the nose (the corrugator pulls their inner ends down and in).
+  const double lowerInner = bumpUpDown(ax - 0.013, browY, 0.027, 0.030, 0.013);
+  const double innerShare = 1.0 - 0.7 * smoothstep(0.015, 0.045, ax);
   d.y() += kBrowRaiseM * (f.browInnerRaise * inner + f.browOuterRaise * outer);
   d.x() += 0.0010 * f.browInnerRaise * inner * toMid;
-  d.y() -= kBrowLowerM * f.browLower * whole * innerShare;
+  d.y() -= kBrowLowerM * f.browLower * (0.7 * lowerInner + 0.3 * whole);
   d.x() += kBrowKnitM * f.browLower * whole * (1.0 - smoothstep(0.02, 0.042, ax)) * toMid;
   d.z() += 0.0012 * f.browLower * whole * innerShare;
   // Cheeks up and out toward the eye; the skin under the eye with the lower lid.
@@ -104,7 +106,7 @@ V3 skinExpression(const V3& p, const FacePose& f, const Landmarks& l) {
   d.y() += kUnderEyeRaiseM * f.lowerLidRaise * underEye;
   // Mouth corners: a 3-D region, so the lips' lining just inside the mouth follows them.
   const double corner = bump3(V3(ax - l.corner.x(), p.y() - l.corner.y(), p.z() - l.corner.z()),
-                              V3(0.017, 0.018, 0.014));
+                              V3(0.021, 0.018, 0.014));
   d += f.cornerUp * corner * V3(kCornerOutM * outward, kCornerUpM, -kCornerBackM);
   d += f.cornerDown * corner * V3(0.0008 * outward, -kCornerDownM, -0.0005);
   // Nose wings (the nostrils of featureOffset, 11 mm from the midline, 42 mm below the eyes).
@@ -155,6 +157,36 @@ LidMesh lidMesh(const Landmarks& l) {
           if (flip) std::swap(q[1], q[3]);
           mesh.indices.insert(mesh.indices.end(), {q[0], q[1], q[2], q[0], q[2], q[3]});
         }
+      }
+    }
+  }
+  return mesh;
+}
+
+BrowMesh browMesh(const Landmarks& l, const SkinAt& skinAt) {
+  constexpr int kAlong = 20;
+  // Across the brow: lower edge, ridge, upper edge; the ridge stands off the skin more, so the
+  // brow catches the light like hair does.
+  constexpr double kAcross[3] = {-1.0, 0.0, 1.0};
+  constexpr double kLiftM[3] = {0.0003, 0.0011, 0.0003};
+  BrowMesh mesh;
+  for (double side : {-1.0, 1.0}) {
+    const unsigned first = static_cast<unsigned>(mesh.rest.size());
+    for (int i = 0; i <= kAlong; ++i) {
+      const double s = static_cast<double>(i) / kAlong;  // 0 at the inner end .. 1 at the outer
+      const double x = 0.0155 + 0.0320 * s;
+      const double y = l.eye.y() + kBrowAboveEyeM + 0.0028 * std::sin(kPi * std::pow(s, 0.8)) - 0.0020 * s;
+      const double halfHeightM = 0.0036 * (1.0 - s) + 0.0012 * s;
+      for (int k = 0; k < 3; ++k) {
+        const auto [point, normal] = skinAt(side * x, y + kAcross[k] * halfHeightM);
+        mesh.anchors.push_back(point);
+        mesh.rest.push_back(point + kLiftM[k] * normal);
+      }
+    }
+    for (unsigned i = 0; i < kAlong; ++i) {
+      for (unsigned k = 0; k < 2; ++k) {
+        const unsigned a = first + 3 * i + k;
+        mesh.quads.insert(mesh.quads.end(), {a, a + 3, a + 4, a + 1});
       }
     }
   }

@@ -5,6 +5,8 @@
 // metres, +X the face's own left (ARKit's "Left"), +Y up, +Z out of the face.
 
 #include <Eigen/Dense>
+#include <functional>
+#include <utility>
 #include <vector>
 
 namespace speaku2::formats::detail {
@@ -50,5 +52,19 @@ struct LidMesh {
 
 /// Both eyes' upper and lower lids.
 LidMesh lidMesh(const Landmarks& l);
+
+/// The skin's rest surface in front of the face at (x, y) (metres): the point, and its outward
+/// normal.
+using SkinAt = std::function<std::pair<Eigen::Vector3d, Eigen::Vector3d>(double x, double y)>;
+
+struct BrowMesh {
+  std::vector<Eigen::Vector3d> rest;     ///< on the skin, a little in front of it
+  std::vector<Eigen::Vector3d> anchors;  ///< the skin point each vertex sits on (it moves with it)
+  std::vector<unsigned> quads;           ///< four vertices a face, in order around it
+};
+
+/// Both brows: ribbons of hair lying on the skin over the eyes, fuller at the inner end. A brow
+/// vertex moves as skinExpression() moves its anchor.
+BrowMesh browMesh(const Landmarks& l, const SkinAt& skinAt);
 
 }  // namespace speaku2::formats::detail

@@ -50,8 +50,9 @@ class DemoHeadExpressionTest : public ::testing::Test {
   }
   static double length(const P3& d) { return std::hypot(d[0], d[1], d[2]); }
 
-  // The lids are the skin part's small connected pieces (the face is one big sheet): upper or
-  // lower by their centroid against the eye's centre, left (+x) or right.
+  // The lids are the skin part's small connected pieces (the face is one big sheet) near the
+  // eyes (the others, higher up, are the brows): upper or lower by their centroid against the
+  // eye's centre, left (+x) or right.
   static void findLids() {
     const auto& skin = part("skin");
     std::vector<size_t> parent(skin.positions.size());
@@ -71,6 +72,10 @@ class DemoHeadExpressionTest : public ::testing::Test {
       double x = 0, y = 0;
       for (size_t i : verts) x += skin.positions[i][0], y += skin.positions[i][1];
       x /= static_cast<double>(verts.size()), y /= static_cast<double>(verts.size());
+      if (y > 0.040) {  // a brow
+        ++brows_;
+        continue;
+      }
       const int id = (x > 0 ? 0 : 2) + (y > 0.026 ? 0 : 1);  // left upper, left lower, right ...
       for (size_t i : verts) lidOf_[i] = id;
     }
@@ -120,14 +125,17 @@ class DemoHeadExpressionTest : public ::testing::Test {
   static bool cheek(const P3& r) { return r[0] > 0.034 && r[0] < 0.046 && r[1] > -0.012 && r[1] < 0.0 && r[2] > 0.05; }
 
   static HeadMesh head_;
+  static int brows_;
   static std::vector<int> lidOf_;
   static P3 leftEye_;
 };
 HeadMesh DemoHeadExpressionTest::head_;
+int DemoHeadExpressionTest::brows_ = 0;
 std::vector<int> DemoHeadExpressionTest::lidOf_;
 P3 DemoHeadExpressionTest::leftEye_;
 
-TEST_F(DemoHeadExpressionTest, FourLidsCoverTheEyesAndAreOpenAtRest) {
+TEST_F(DemoHeadExpressionTest, TwoBrowsAndFourLidsCoverTheEyesOpenAtRest) {
+  EXPECT_EQ(brows_, 2);
   int lids[4] = {0, 0, 0, 0};
   for (int id : lidOf_) {
     if (id >= 0) ++lids[id];
