@@ -91,7 +91,7 @@ if labels:
 columns = min(columns, len(rows))
 row_count = (len(rows) + columns - 1) // columns
 width, height = options["size"] or (
-    1600, round(1600 * (row_count * blender_row.ROW_SPACING + 0.02) / (columns * blender_row.SPACING * 1.02)))
+    1200, round(1200 * (row_count * blender_row.ROW_SPACING + 0.02) / (columns * blender_row.SPACING * 1.02)))
 
 head = blender_row.import_head(glb)
 missing = blender_row.missing_keys(head, sorted({t for _, w in rows for t in w}))
