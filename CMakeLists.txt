@@ -65,6 +65,7 @@ add_subdirectory(audio)
 add_subdirectory(align)
 add_subdirectory(formats)
 add_subdirectory(apps)
+add_subdirectory(editor)  # the browser editor: speaku2 edit
 add_subdirectory(bench)  # measurement programs (EXCLUDE_FROM_ALL)
 if(SPEAKU2_FUZZ)
   add_subdirectory(tests/fuzz)

@@ -13,5 +13,5 @@ target_link_libraries(speaku2_pipeline PUBLIC speaku2::core speaku2::audio speak
 
 file(GLOB app_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.cpp")
 add_executable(speaku2 ${app_sources})
-target_link_libraries(speaku2 PRIVATE speaku2::pipeline CLI11::CLI11 speaku2_warnings)
+target_link_libraries(speaku2 PRIVATE speaku2::pipeline speaku2_editor CLI11::CLI11 speaku2_warnings)
 install(TARGETS speaku2 RUNTIME DESTINATION bin)

@@ -22,12 +22,15 @@ packages=(
   libsndfile1-dev libsoxr-dev libkissfft-dev libeigen3-dev libcli11-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev
   libpocketsphinx-dev libsphinxbase-dev pocketsphinx-en-us
+  libcpp-httplib-dev nodejs npm
 )
 # Client programs the tests check exports in (real Blender, Praat; sox to make test audio).
 # clang and its runtime libraries for the libFuzzer harnesses of the parsers (bench/fuzz.sh).
-test_packages=(sox blender python3-numpy praat nodejs npm clang libclang-rt-14-dev)
-# npm packages installed into tools/node_modules for the export checks.
-npm_packages=(gltf-validator@2.0.0-dev.3.10)
+# Chromium for the browser test of the editor (driven by playwright-core, below).
+test_packages=(sox blender python3-numpy praat clang libclang-rt-14-dev chromium)
+# npm packages installed into tools/node_modules for the export checks and the browser test
+# (playwright-core drives Debian's chromium; it never downloads a browser of its own).
+npm_packages=(gltf-validator@2.0.0-dev.3.10 playwright-core@1.64.1)
 
 want=("${packages[@]}")
 [ "$mode" = test ] && want+=("${test_packages[@]}")
@@ -63,6 +66,14 @@ if [ "$mode" = test ] && [ "${#npm_packages[@]}" -gt 0 ]; then
     mkdir -p "$root/tools"
     (cd "$root/tools" && npm install --no-audit --no-fund --silent "${npm_packages[@]}")
   fi
+fi
+
+# The editor page's JavaScript libraries (three.js), pinned in editor/package.json and
+# package-lock.json, embedded in the binary by the build: needed in both modes.
+if [ ! -f "$root/editor/node_modules/.package-lock.json" ] ||
+   [ "$root/editor/package-lock.json" -nt "$root/editor/node_modules/.package-lock.json" ]; then
+  echo "setup: installing the editor's npm packages (editor/package-lock.json)"
+  (cd "$root/editor" && npm ci --no-audit --no-fund --silent)
 fi
 
 werror=OFF

@@ -28,6 +28,11 @@ endif()
 speaku2_add_test_suite(formats_tests speaku2::formats formats)
 # CLI end-to-end tests run the built binary (SPEAKU2_BINARY) on bundled data.
 speaku2_add_test_suite(apps_tests speaku2::pipeline apps)
+# The editor's server API, through a real HTTP client (cpp-httplib's).
+speaku2_add_test_suite(editor_tests speaku2::editor editor)
+if(TARGET editor_tests)
+  target_link_libraries(editor_tests PRIVATE PkgConfig::HTTPLIB nlohmann_json::nlohmann_json)
+endif()
 
 # Tests that drive real client programs (Blender, Praat, gltf-validator) live in tests/clients/
 # as shell scripts, registered here when present.

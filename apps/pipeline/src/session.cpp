@@ -388,6 +388,8 @@ SyncResult Session::run(const SyncRequest& request) const {
   result.audioSec = aligned.audioSec;
   result.diagnostics = aligned.diagnostics;
   result.corrections = aligned.corrections;
+  result.pronunciations = aligned.pronunciations;
+  result.phoneLevelDb = aligned.phoneLevelDb;
   double conf = 0.0;
   for (const auto& w : result.chart.words) {
     conf += w.confidence;

@@ -74,6 +74,10 @@ struct SyncResult {
   int flaggedWords = 0;
   std::vector<std::string> diagnostics;  ///< e.g. "word 'Anne': letter rules (not in dictionary)"
   std::optional<CorrectionPlan> corrections;  ///< set when request.correctionsPath was given
+  /// What the keys were made from besides the chart (AlignOutcome's), so a caller can key the
+  /// same timing again (`speaku2 edit`'s preview with another strategy) without aligning again.
+  std::vector<core::Pronunciation> pronunciations;  ///< one per chart word
+  std::vector<double> phoneLevelDb;                 ///< AlignOutcome::phoneLevelDb
 };
 
 /// What aligning one recording gives before keyframing (Session::align).

@@ -1,0 +1,243 @@
+// editor::Server: routes, token and Host checks, limits (see server.hpp for the rules).
+#include "speaku2/editor/server.hpp"
+
+#include <httplib.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <chrono>
+#include <random>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "assets.hpp"
+#include "speaku2/core/error.hpp"
+
+namespace speaku2::editor {
+namespace {
+
+using nlohmann::json;
+
+/// Compares without stopping at the first difference: how long a refusal takes says nothing
+/// about how much of a guessed token was right.
+bool sameToken(std::string_view a, std::string_view b) {
+  if (a.size() != b.size()) return false;
+  unsigned diff = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) diff |= unsigned(a[i] ^ b[i]);
+  return diff == 0;
+}
+
+void sendError(httplib::Response& res, int status, const std::string& message) {
+  res.status = status;
+  res.set_content(json{{"error", message}}.dump(), "application/json");
+}
+
+/// Headers on every answer: no caching (the token is in the URL), no referrer (the token must
+/// not leave in a Referer), no sniffing, and a policy that lets the page load only its own
+/// files and talk only to this server.
+void secureHeaders(httplib::Response& res) {
+  res.set_header("Cache-Control", "no-store");
+  res.set_header("Referrer-Policy", "no-referrer");
+  res.set_header("X-Content-Type-Options", "nosniff");
+  res.set_header("X-Frame-Options", "DENY");
+  res.set_header("Content-Security-Policy",
+                 "default-src 'self'; script-src 'self'; style-src 'self'; img-src 'self' data: blob:; "
+                 "connect-src 'self' blob: data:; media-src 'self' blob:; frame-ancestors 'none'");
+}
+
+std::optional<double> optionalNumber(const json& j, const char* key) {
+  if (!j.contains(key) || j[key].is_null()) return std::nullopt;
+  if (!j[key].is_number()) throw InputError(std::string("edit: save: '") + key + "' must be a number");
+  return j[key].get<double>();
+}
+
+struct SaveBody {
+  std::vector<EditedWord> words;
+  std::vector<EditedPhone> phones;
+};
+
+SaveBody parseSaveBody(const std::string& body) {
+  const json doc = json::parse(body, nullptr, false);
+  if (doc.is_discarded() || !doc.is_object() || !doc.contains("words") || !doc["words"].is_array()) {
+    throw InputError("edit: save: the request is not a JSON object with a \"words\" array");
+  }
+  std::vector<EditedWord> words;
+  for (const auto& jw : doc["words"]) {
+    if (!jw.is_object()) throw InputError("edit: save: every word must be an object");
+    EditedWord w;
+    const auto start = optionalNumber(jw, "start"), end = optionalNumber(jw, "end");
+    if (!start || !end) throw InputError("edit: save: every word needs \"start\" and \"end\" in seconds");
+    w.startSec = *start;
+    w.endSec = *end;
+    w.dominance = optionalNumber(jw, "dominance");
+    if (jw.contains("emotion") && jw["emotion"].is_string()) w.emotion = jw["emotion"].get<std::string>();
+    words.push_back(w);
+  }
+  std::vector<EditedPhone> phones;
+  if (doc.contains("phones") && doc["phones"].is_array()) {
+    for (const auto& jp : doc["phones"]) {
+      if (!jp.is_object()) throw InputError("edit: save: every phone must be an object");
+      const auto start = optionalNumber(jp, "start"), end = optionalNumber(jp, "end");
+      if (!start || !end) throw InputError("edit: save: every phone needs \"start\" and \"end\" in seconds");
+      phones.push_back({*start, *end});
+    }
+  }
+  return {std::move(words), std::move(phones)};
+}
+
+void handle(std::vector<std::unique_ptr<Take>>& takes, const std::string& method, const std::string& rest, const httplib::Request& req,
+                    httplib::Response& res) {
+  const std::string path = rest.empty() ? "index.html" : rest;
+  if (path.rfind("api/", 0) != 0) {
+    const Asset* asset = method == "GET" ? findAsset(path) : nullptr;
+    if (!asset) return sendError(res, 404, "edit: no such page: /" + path);
+    res.set_content(std::string(asset->bytes), std::string(contentType(path)));
+    return;
+  }
+  if (path == "api/queue" && method == "GET") {
+    json queue = json::array();
+    for (std::size_t i = 0; i < takes.size(); ++i) {
+      const auto e = queueEntry(takes[i]->source());
+      queue.push_back({{"id", i}, {"name", e.name}, {"words", e.words}, {"mismatches", e.mismatches},
+                       {"lowConfidence", e.lowConfidence}, {"open", takes[i]->isOpen()}});
+    }
+    res.set_content(queue.dump(), "application/json");
+    return;
+  }
+  // api/take/N[/what]
+  static const std::string kTake = "api/take/";
+  if (path.rfind(kTake, 0) != 0) return sendError(res, 404, "edit: no such API: /" + path);
+  std::string tail = path.substr(kTake.size());
+  const std::size_t slash = tail.find('/');
+  const std::string number = tail.substr(0, slash);
+  const std::string what = slash == std::string::npos ? "" : tail.substr(slash + 1);
+  if (number.empty() || number.size() > 6 || !std::all_of(number.begin(), number.end(), ::isdigit) ||
+      std::stoul(number) >= takes.size()) {
+    return sendError(res, 404, "edit: no take " + number + " in this queue");
+  }
+  Take& take = *takes[std::stoul(number)];
+  if (method == "GET") {
+    if (what.empty()) return res.set_content(take.stateJson(), "application/json");
+    if (what == "audio.wav") return res.set_content(take.playbackWav(), "audio/wav");
+    if (what == "peaks") return res.set_content(take.peaks(), "application/octet-stream");
+    if (what == "spectrogram") return res.set_content(take.spectrogram(), "application/octet-stream");
+    if (what == "head.glb") return res.set_content(take.headGlb(), "model/gltf-binary");
+    if (what == "keys") {
+      const std::string strategy = req.has_param("strategy") ? req.get_param_value("strategy") : "natural";
+      return res.set_content(take.keysJson(strategy), "application/json");
+    }
+  } else if (method == "POST" && what == "save") {
+    const auto body = parseSaveBody(req.body);
+    const auto result = take.save(body.words, body.phones);
+    json written = json::array();
+    for (const auto& p : result.written) written.push_back(p.string());
+    res.set_content(json{{"written", written}, {"seconds", result.seconds}, {"diagnostics", result.diagnostics},
+                         {"state", json::parse(take.stateJson())}}
+                        .dump(),
+                    "application/json");
+    return;
+  } else if (what == "recovery" && method == "PUT") {
+    if (json::parse(req.body, nullptr, false).is_discarded()) {
+      return sendError(res, 400, "edit: recovery: the request body is not JSON");
+    }
+    take.writeRecovery(req.body);
+    return res.set_content("{}", "application/json");
+  } else if (what == "recovery" && method == "DELETE") {
+    take.removeRecovery();
+    return res.set_content("{}", "application/json");
+  }
+  sendError(res, 404, "edit: no such API: " + method + " /" + path);
+}
+
+}  // namespace
+
+std::string randomToken() {
+  std::random_device device;
+  std::string out;
+  for (int i = 0; i < 4; ++i) {
+    char buf[9];
+    std::snprintf(buf, sizeof buf, "%08x", unsigned(device()));
+    out += buf;
+  }
+  return out;
+}
+
+struct Server::Impl {
+  httplib::Server http;
+};
+
+Server::Server(std::vector<std::unique_ptr<Take>>& takes, int port, std::string token)
+    : takes_(takes), port_(port), token_(token.empty() ? randomToken() : std::move(token)),
+      impl_(std::make_unique<Impl>()) {
+  auto& http = impl_->http;
+  http.set_payload_max_length(kMaxBodyBytes);
+  http.set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
+    secureHeaders(res);
+    // Host: what the browser thinks it is talking to. A page of another site that made its
+    // name resolve to 127.0.0.1 (DNS rebinding) sends its own name here.
+    const std::string host = req.get_header_value("Host");
+    const std::string hostName = host.substr(0, host.rfind(':'));
+    if (hostName != "127.0.0.1" && hostName != "localhost") {
+      sendError(res, 403, "edit: refused: this server answers only http://127.0.0.1 and http://localhost");
+      return httplib::Server::HandlerResponse::Handled;
+    }
+    const std::string prefix = "/" + token_;
+    const bool tokenOk = req.path.size() >= prefix.size() && sameToken(req.path.substr(0, prefix.size()), prefix) &&
+                         (req.path.size() == prefix.size() || req.path[prefix.size()] == '/');
+    if (!tokenOk) {
+      sendError(res, 403,
+                "edit: refused: the address lacks this session's token; open the URL speaku2 edit printed");
+      return httplib::Server::HandlerResponse::Handled;
+    }
+    if (req.path.size() == prefix.size()) {  // "/TOKEN" -> "/TOKEN/", so relative URLs work
+      res.status = 302;
+      res.set_header("Location", prefix + "/");
+      return httplib::Server::HandlerResponse::Handled;
+    }
+    return httplib::Server::HandlerResponse::Unhandled;
+  });
+  const auto route = [this](const httplib::Request& req, httplib::Response& res) {
+    const std::string rest = req.path.substr(token_.size() + 2);  // after "/TOKEN/"
+    try {
+      handle(takes_, req.method, rest, req, res);
+    } catch (const speaku2::Error& e) {
+      sendError(res, 400, e.what());
+    } catch (const std::exception& e) {
+      sendError(res, 500, std::string("edit: internal error: ") + e.what());
+    }
+  };
+  http.Get(".*", route);
+  http.Post(".*", route);
+  http.Put(".*", route);
+  http.Delete(".*", route);
+}
+
+Server::~Server() { stop(); }
+
+void Server::bind() {
+  auto& http = impl_->http;
+  if (port_ == 0) {
+    port_ = http.bind_to_any_port("127.0.0.1");
+    if (port_ > 0) return;
+  } else if (http.bind_to_port("127.0.0.1", port_)) {
+    return;
+  }
+  throw InputError("edit: cannot listen on 127.0.0.1:" + std::to_string(port_) +
+                   ": the port is in use (another speaku2 edit?) or not allowed; pick another with "
+                   "--port N, or --port 0 for any free one");
+}
+
+std::string Server::url() const { return "http://127.0.0.1:" + std::to_string(port_) + "/" + token_ + "/"; }
+
+void Server::run() { impl_->http.listen_after_bind(); }
+
+void Server::stop() {
+  if (impl_) impl_->http.stop();
+}
+
+void Server::waitUntilReady() const {
+  while (!impl_->http.is_running()) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+}
+
+}  // namespace speaku2::editor
