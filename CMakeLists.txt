@@ -45,6 +45,8 @@ find_package(kissfft CONFIG REQUIRED COMPONENTS SHARED float)
 # libsndfile 1.2.0 on Debian ships only sndfile.pc.
 pkg_check_modules(SNDFILE REQUIRED IMPORTED_TARGET sndfile)
 pkg_check_modules(SOXR REQUIRED IMPORTED_TARGET soxr)
+# The editor's local HTTP server (libcpp-httplib-dev); its tests use the same library's client.
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 # Debian's sphinxbase.pc names /usr/include/sphinxbase, which the package does not install, and
 # CMake rejects imported targets with missing include paths: build the target by hand, keeping
 # only the folders that exist.

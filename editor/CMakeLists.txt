@@ -2,8 +2,6 @@
 # libcpp-httplib-dev) over the pipeline, and the page it serves, embedded in the binary.
 # The page's JavaScript libraries are npm packages pinned in editor/package.json, installed into
 # editor/node_modules by scripts/setup.sh (both modes); nothing is fetched at build or run time.
-pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
-
 set(web_dir "${CMAKE_CURRENT_SOURCE_DIR}/web")
 set(npm_dir "${CMAKE_CURRENT_SOURCE_DIR}/node_modules")
 file(READ "${CMAKE_CURRENT_SOURCE_DIR}/package.json" package_json)

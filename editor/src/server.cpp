@@ -172,6 +172,13 @@ Server::Server(std::vector<std::unique_ptr<Take>>& takes, int port, std::string 
       impl_(std::make_unique<Impl>()) {
   auto& http = impl_->http;
   http.set_payload_max_length(kMaxBodyBytes);
+  // httplib's default sets SO_REUSEPORT, with which a second server (a second speaku2 edit)
+  // binds the same port and takes half the connections. SO_REUSEADDR alone still lets a
+  // restarted editor take its port back while old connections linger in TIME_WAIT.
+  http.set_socket_options([](socket_t sock) {
+    int yes = 1;
+    ::setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
+  });
   http.set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
     secureHeaders(res);
     // Host: what the browser thinks it is talking to. A page of another site that made its
