@@ -249,6 +249,10 @@ void Take::open() {
     rebuildPreview(std::move(aligned));
   }
   writeTakeRecord(source_);
+  // What the page asks for first, ready before it asks.
+  loadSignal();
+  caches_->onsets = energyOnsets(*signal_);
+  caches_->peaks = peakBins(*signal_, kPeakBinSamples);
   open_ = true;
 }
 
@@ -256,7 +260,6 @@ std::string Take::stateJson() {
   open();
   std::lock_guard lock(mutex_);
   loadSignal();
-  if (caches_->onsets.empty()) caches_->onsets = energyOnsets(*signal_);
   json words = json::array();
   const auto& chart = current_.chart;
   for (std::size_t i = 0; i < chart.words.size(); ++i) {

@@ -1,7 +1,6 @@
 // Speak U2 editor page: one take at a time from the server's queue; timeline (ruler, waveform,
 // spectrogram, word and phone tiers), playback, the 3D head, edits with undo, recovery, Save.
 import { PeakPyramid, sampleColumns, SpectrogramTiles } from './wave.js';
-import { HeadView } from './head.js';
 
 const $ = (id) => document.getElementById(id);
 const api = (path) => `api/${path}`;
@@ -54,6 +53,7 @@ function layout() {
   for (const [name, h] of [['ruler', ROW.ruler], ['wave', wave], ['spec', spec], ['words', ROW.words], ['phones', ROW.phones]]) {
     rows[name] = { y, h }; y += h + ROW.gap;
   }
+  E.rows = rows;
   clampView();
   redraw();
 }
@@ -692,6 +692,8 @@ async function openTake(id) {
   const specP = getBytes(api(`take/${id}/spectrogram`)).then((b) => { E.spec = new SpectrogramTiles(new Uint8Array(b), 129, 0.01); redraw(); });
   const audioP = getBytes(api(`take/${id}/audio.wav`)).then((b) => new AudioContext().decodeAudioData(b)).then((buf) => { E.audio = buf; redraw(); });
   const headP = (async () => {
+    // three.js (700 kB) loads after the waveform is on screen, not before it.
+    const { HeadView } = await import('./head.js');
     if (!E.head) E.head = new HeadView($('head'));
     await E.head.load(await getBytes(api(`take/${id}/head.glb`)));
     await loadKeys(take.strategy === 'classic' ? 'classic' : 'natural');
