@@ -14,7 +14,9 @@ std::string_view contentType(std::string_view path) {
     return path.size() >= ext.size() && path.substr(path.size() - ext.size()) == ext;
   };
   if (ends(".html")) return "text/html; charset=utf-8";
-  if (ends(".js") || ends(".mjs")) return "text/javascript; charset=utf-8";
+  // Not "text/javascript": httplib compresses text/* with brotli at its slowest quality, which
+  // took seconds for three.js on every load; nothing is gained by compressing on loopback.
+  if (ends(".js") || ends(".mjs")) return "application/javascript; charset=utf-8";
   if (ends(".css")) return "text/css; charset=utf-8";
   if (ends(".svg")) return "image/svg+xml";
   if (ends(".png")) return "image/png";

@@ -19,6 +19,13 @@ namespace {
 
 using nlohmann::json;
 
+/// JSON answers: with the charset httplib does not compress them (its brotli at the slowest
+/// quality took 4.7 s for a 10-minute take's 870 kB state; loopback gains nothing from it).
+constexpr const char* kJson = "application/json; charset=utf-8";
+
+/// Connections served at once: a browser opens up to six per host, and a second tab as many.
+constexpr std::size_t kServerThreads = 32;
+
 /// Compares without stopping at the first difference: how long a refusal takes says nothing
 /// about how much of a guessed token was right.
 bool sameToken(std::string_view a, std::string_view b) {
@@ -30,7 +37,7 @@ bool sameToken(std::string_view a, std::string_view b) {
 
 void sendError(httplib::Response& res, int status, const std::string& message) {
   res.status = status;
-  res.set_content(json{{"error", message}}.dump(), "application/json");
+  res.set_content(json{{"error", message}}.dump(), kJson);
 }
 
 /// Headers on every answer: no caching (the token is in the URL), no referrer (the token must
@@ -102,7 +109,7 @@ void handle(std::vector<std::unique_ptr<Take>>& takes, const std::string& method
       queue.push_back({{"id", i}, {"name", e.name}, {"words", e.words}, {"mismatches", e.mismatches},
                        {"lowConfidence", e.lowConfidence}, {"open", takes[i]->isOpen()}});
     }
-    res.set_content(queue.dump(), "application/json");
+    res.set_content(queue.dump(), kJson);
     return;
   }
   // api/take/N[/what]
@@ -118,14 +125,14 @@ void handle(std::vector<std::unique_ptr<Take>>& takes, const std::string& method
   }
   Take& take = *takes[std::stoul(number)];
   if (method == "GET") {
-    if (what.empty()) return res.set_content(take.stateJson(), "application/json");
+    if (what.empty()) return res.set_content(take.stateJson(), kJson);
     if (what == "audio.wav") return res.set_content(take.playbackWav(), "audio/wav");
     if (what == "peaks") return res.set_content(take.peaks(), "application/octet-stream");
     if (what == "spectrogram") return res.set_content(take.spectrogram(), "application/octet-stream");
     if (what == "head.glb") return res.set_content(take.headGlb(), "model/gltf-binary");
     if (what == "keys") {
       const std::string strategy = req.has_param("strategy") ? req.get_param_value("strategy") : "natural";
-      return res.set_content(take.keysJson(strategy), "application/json");
+      return res.set_content(take.keysJson(strategy), kJson);
     }
   } else if (method == "POST" && what == "save") {
     const auto body = parseSaveBody(req.body);
@@ -135,17 +142,17 @@ void handle(std::vector<std::unique_ptr<Take>>& takes, const std::string& method
     res.set_content(json{{"written", written}, {"seconds", result.seconds}, {"diagnostics", result.diagnostics},
                          {"state", json::parse(take.stateJson())}}
                         .dump(),
-                    "application/json");
+                    kJson);
     return;
   } else if (what == "recovery" && method == "PUT") {
     if (json::parse(req.body, nullptr, false).is_discarded()) {
       return sendError(res, 400, "edit: recovery: the request body is not JSON");
     }
     take.writeRecovery(req.body);
-    return res.set_content("{}", "application/json");
+    return res.set_content("{}", kJson);
   } else if (what == "recovery" && method == "DELETE") {
     take.removeRecovery();
-    return res.set_content("{}", "application/json");
+    return res.set_content("{}", kJson);
   }
   sendError(res, 404, "edit: no such API: " + method + " /" + path);
 }
@@ -172,6 +179,11 @@ Server::Server(std::vector<std::unique_ptr<Take>>& takes, int port, std::string 
       impl_(std::make_unique<Impl>()) {
   auto& http = impl_->http;
   http.set_payload_max_length(kMaxBodyBytes);
+  // httplib keeps a thread per open connection, idle keep-alive ones included, in a pool of 8:
+  // a browser's six connections plus its speculative ones took them all, and the page's next
+  // request waited out the 5 s keep-alive timeout (the 10-minute take's waveform came after 8 s).
+  http.new_task_queue = [] { return new httplib::ThreadPool(kServerThreads); };
+  http.set_keep_alive_timeout(1);
   // httplib's default sets SO_REUSEPORT, with which a second server (a second speaku2 edit)
   // binds the same port and takes half the connections. SO_REUSEADDR alone still lets a
   // restarted editor take its port back while old connections linger in TIME_WAIT.

@@ -85,14 +85,35 @@ function reveal(t0, t1) {
 let drawQueued = false;
 function redraw() { if (!drawQueued) { drawQueued = true; requestAnimationFrame(draw); } }
 
-function draw(now) {
+// The ruler, waveform and spectrogram change only with the view: they are drawn into a layer
+// of their own once per view, so a frame of a drag redraws only the tiers and the overlay.
+const layer = document.createElement('canvas');
+let layerKey = '';
+function drawLayer() {
+  const key = [E.view.start, E.view.spp, W, H, dpr, !!E.pyramid, !!E.spec, !!E.audio].join('|');
+  if (key === layerKey) return;
+  layerKey = key;
+  layer.width = canvas.width; layer.height = canvas.height;
+  const g = layer.getContext('2d');
+  g.setTransform(dpr, 0, 0, dpr, 0, 0);
+  g.fillStyle = '#101216'; g.fillRect(0, 0, W, H);
+  drawRuler(g); drawWave(g); drawSpec(g);
+}
+
+function draw() {
   drawQueued = false;
   const t0 = performance.now();
   const g = canvas.getContext('2d');
+  if (!E.take) { g.setTransform(dpr, 0, 0, dpr, 0, 0); g.fillStyle = '#101216'; g.fillRect(0, 0, W, H); return; }
+  drawLayer();
+  g.setTransform(1, 0, 0, 1, 0, 0);
+  g.drawImage(layer, 0, 0);
   g.setTransform(dpr, 0, 0, dpr, 0, 0);
-  g.fillStyle = '#101216'; g.fillRect(0, 0, W, H);
-  if (!E.take) return;
-  drawRuler(g); drawWave(g); drawSpec(g); drawWords(g); drawPhones(g);
+  if (E.selected >= 0) {
+    const w = E.edit.words[E.selected];
+    g.fillStyle = 'rgba(79,157,255,0.10)'; g.fillRect(tx(w.start), rows.wave.y, tx(w.end) - tx(w.start), rows.wave.h);
+  }
+  drawWords(g); drawPhones(g);
   // selection range, snap hint and playhead across the rows
   if (E.range) {
     const a = tx(Math.min(E.range[0], E.range[1])), b = tx(Math.max(E.range[0], E.range[1]));
@@ -147,10 +168,6 @@ function drawRuler(g) {
 function drawWave(g) {
   const { y, h } = rows.wave, mid = y + h / 2;
   g.fillStyle = '#12151a'; g.fillRect(0, y, W, h);
-  if (E.selected >= 0) {
-    const w = E.edit.words[E.selected];
-    g.fillStyle = 'rgba(79,157,255,0.08)'; g.fillRect(tx(w.start), y, tx(w.end) - tx(w.start), h);
-  }
   g.strokeStyle = '#222733'; g.beginPath(); g.moveTo(0, mid + 0.5); g.lineTo(W, mid + 0.5); g.stroke();
   if (!E.pyramid) return;
   const cols = Math.ceil(W);
@@ -199,6 +216,7 @@ function drawWords(g) {
     if (w.end < t0 || w.start > t1) return;
     const a = tx(w.start), b = tx(w.end), c = wordColours(i);
     g.fillStyle = c.fill; g.fillRect(a, y + 3, Math.max(1, b - a), h - 6);
+    if (b - a < 4) { g.fillStyle = c.edge; g.fillRect(a, y + 3, 1, h - 6); return; }  // a whole long take: no detail
     g.strokeStyle = c.edge; g.lineWidth = 1; g.strokeRect(Math.round(a) + 0.5, y + 3.5, Math.max(1, Math.round(b - a) - 1), h - 7);
     if (w.lock) { g.fillStyle = '#8fb8ff'; g.fillRect(a, y + 3, Math.max(1, b - a), 3); }
     if (b - a > 18) {
@@ -235,6 +253,7 @@ function drawPhones(g) {
     const a = tx(p.start), b = tx(p.end);
     const inSel = E.take.phones[i].word === E.selected;
     g.fillStyle = inSel ? '#283a55' : '#1f232c'; g.fillRect(a, y + 3, Math.max(1, b - a), h - 6);
+    if (b - a < 4) return;
     g.strokeStyle = '#394254'; g.strokeRect(Math.round(a) + 0.5, y + 3.5, Math.max(1, Math.round(b - a) - 1), h - 7);
     if (b - a > 14) { g.fillStyle = '#b9c2d3'; g.fillText(E.take.phones[i].phone, a + 3, y + h / 2); }
   });
@@ -672,7 +691,8 @@ function applyState(take, keepView) {
   if (!keepView) fit();
   $('save').classList.remove('dirty');
   $('undo').disabled = true; $('redo').disabled = true;
-  showFlags(); showWord(); redraw();
+  showWord(); redraw();
+  setTimeout(showFlags, 0);  // after the first frame
 }
 
 async function openTake(id) {
@@ -680,13 +700,16 @@ async function openTake(id) {
   E.takeId = id; E.selected = -1; E.range = null; E.playhead = 0; E.keys = {};
   E.pyramid = null; E.spec = null; E.audio = null; E.waveformDrawnAt = 0;
   status('Opening the take…');
+  const peaksP = getBytes(api(`take/${id}/peaks`));  // in parallel: the waveform is the first thing drawn
   const take = await getJson(api(`take/${id}`));
+  performance.mark('speaku2-state');
   applyState(take, false);
   document.title = `${take.name} · Speak U2 editor`;
   const emo = $('wEmotion'); emo.textContent = '';
   for (const e of take.emotions.filter((x) => x !== 'none')) { const o = document.createElement('option'); o.value = e; o.textContent = e || '(none)'; emo.appendChild(o); }
   // The waveform first (small), then the rest in parallel.
-  const peaks = new Int8Array(await getBytes(api(`take/${id}/peaks`)));
+  const peaks = new Int8Array(await peaksP);
+  performance.mark('speaku2-peaks');
   E.pyramid = new PeakPyramid(peaks, take.peakBinSamples / take.sampleRateHz);
   redraw();
   const specP = getBytes(api(`take/${id}/spectrogram`)).then((b) => { E.spec = new SpectrogramTiles(new Uint8Array(b), 129, 0.01); redraw(); });
