@@ -97,6 +97,19 @@ try {
   const redone = await page.evaluate(() => window.__editor.edit.words[5].end);
   check(Math.abs(redone - moved) < 1e-9, `Ctrl+Shift+Z redoes it (${redone.toFixed(3)} s)`);
 
+  // Recovery: the page reloaded (as after a crash or Ctrl-C) offers the unsaved edit back.
+  const recoveryFile = path.join(outDir, '.speaku2', `${name}.edit-recovery.json`);
+  await waitFor(() => {
+    try { return Math.abs(JSON.parse(fs.readFileSync(recoveryFile, 'utf8')).edit.words[5].end - moved) < 1e-9; } catch { return false; }
+  }, 3000, 'the recovery file holds the redone edit');
+  await page.reload();
+  await page.waitForFunction(() => document.body.dataset.ready === '1', null, { timeout: 60000 });
+  const offer = await page.textContent('#banner');
+  check(/Unsaved edits of LJ001-0001 from .* were kept in the recovery file/.test(offer), `after a reload the page offers them: ${offer}`);
+  await page.click('#banner button:has-text("Restore them")');
+  const restored = await page.evaluate(() => window.__editor.edit.words[5].end);
+  check(Math.abs(restored - moved) < 1e-9, `Restore brings the edit back (${restored.toFixed(3)} s)`);
+
   // 4. Save: the corrections file holds the dragged time, the outputs are re-aligned around it.
   await page.click('#save');
   await page.waitForFunction(() => document.body.dataset.saved === '1', null, { timeout: 60000 });
