@@ -117,6 +117,13 @@ std::string wavBytes(const audio::Signal& s) {
   return out;
 }
 
+/// pipeline::Session is made to be used by one thread at a time (batch gives each worker its
+/// own); the server answers requests for different takes on different threads.
+std::mutex& sessionMutex() {
+  static std::mutex m;
+  return m;
+}
+
 }  // namespace
 
 struct Take::Caches {
@@ -209,7 +216,10 @@ void Take::open() {
     req.scriptName = source_.scriptName;
     req.outDir = source_.outDir;
     req.outputName = source_.name;
-    auto result = session_.run(req);
+    auto result = [&] {
+      std::lock_guard sessionLock(sessionMutex());
+      return session_.run(req);
+    }();
     pipeline::AlignOutcome aligned;
     aligned.chart = result.chart;
     aligned.pronunciations = std::move(result.pronunciations);
@@ -239,7 +249,10 @@ void Take::open() {
       core::writeFileAtomically(*scratch, core::formatJsonChart(chart));
       chartFile = *scratch;
     }
-    auto aligned = session_.align(source_.audioPath, source_.scriptText, source_.scriptName, chartFile, historyPath);
+    auto aligned = [&] {
+      std::lock_guard sessionLock(sessionMutex());
+      return session_.align(source_.audioPath, source_.scriptText, source_.scriptName, chartFile, historyPath);
+    }();
     if (scratch) fs::remove(*scratch, ec);
     plan_ = aligned.corrections;
     const fs::path reviewTsv = folder / (stem + ".review.tsv");
@@ -331,6 +344,7 @@ std::string Take::keysJson(const std::string& strategy) {
     }
     keyer = other.get();
   }
+  std::lock_guard sessionLock(sessionMutex());
   return caches_->keys[strategy] = core::formatKeysJson(keyer->animate(current_));
 }
 
@@ -341,7 +355,10 @@ std::string Take::headGlb() {
   const auto& options = session_.options();
   formats::ExportContext context;
   context.chart = current_.chart;
-  context.animation = session_.animate(current_);
+  {
+    std::lock_guard sessionLock(sessionMutex());
+    context.animation = session_.animate(current_);
+  }
   context.schema = session_.schema();
   context.targets = options.mapPath ? core::loadTargetMap(*options.mapPath, context.schema)
                                     : core::defaultTargetMap(context.schema);
@@ -445,7 +462,10 @@ SaveResult Take::save(const std::vector<EditedWord>& words, const std::vector<Ed
   req.outDir = source_.outDir;
   req.outputName = source_.name;
   req.correctionsPath = files_.corrections;
-  auto result = session_.run(req);
+  auto result = [&] {
+      std::lock_guard sessionLock(sessionMutex());
+      return session_.run(req);
+    }();
 
   pipeline::AlignOutcome aligned;
   aligned.chart = result.chart;

@@ -302,7 +302,7 @@ function play(from, to) {
   src.start(0, from, Math.max(0, end - from));
   E.source = src;
   E.playing = { from, to: end, at: ctx.currentTime };
-  src.onended = () => { if (E.source === src) { E.playhead = E.playing && to === undefined ? E.playhead : E.playhead; stop(); redraw(); } };
+  src.onended = () => { if (E.source === src) { stop(); redraw(); } };
   $('play').innerHTML = '&#10074;&#10074; Pause';
   requestAnimationFrame(tick);
 }
@@ -643,10 +643,11 @@ async function save() {
       // A lock on a word you did not move: 1 ms more makes it a correction of yours under the
       // corrections rules (times more than 0.5 ms from the run's), so it is locked exactly.
       if (w.lock && !E.take.words[i].locked && !isMoved(i)) {
-        const next = E.edit.words[i + 1];
-        if (!next || end + 0.001 <= next.start + 1e-9 || (Math.abs(next.start - end) < SAME_EDGE && false)) end += 0.001;
-        else start = Math.max(0, start - 0.001);
-        end = Math.min(end, duration());
+        // Into a gap after the word if there is one, else before it, else the neighbour gives way.
+        const next = E.edit.words[i + 1], prev = E.edit.words[i - 1];
+        const roomAfter = (next ? next.start : duration()) - end, roomBefore = start - (prev ? prev.end : 0);
+        if (roomAfter < 0.001 && roomBefore >= 0.001) start -= 0.001;
+        else end = Math.min(end + 0.001, duration());
       }
       return { start, end, dominance: w.dominance ?? null, emotion: w.emotion || '' };
     });
@@ -744,7 +745,6 @@ async function main() {
       o.textContent = `${t.name}${issues ? `  (${t.mismatches} mismatch, ${t.lowConfidence} low)` : ''}`;
       q.appendChild(o);
     }
-    q.hidden = E.queue.length < 2 && false;
     await openTake(E.queue[0].id);
   } catch (e) { fail(e); }
 }
