@@ -28,21 +28,25 @@ for _ in $(seq 1 29); do
 done
 sox "${clips[@]}" "$tmp/long.wav"
 
-serve() {  # serve NAME ARGS...: starts speaku2 edit, prints its URL
+serve() {  # serve NAME ARGS...: starts speaku2 edit in this shell (so cleanup can stop it)
   local name=$1
   shift
   "$bin" edit "$@" --port 0 >"$tmp/$name.out" 2>"$tmp/$name.err" &
   pids+=($!)
+}
+url_of() {  # url_of NAME: waits for the URL that server printed
   for _ in $(seq 1 3000); do
-    if grep -q 'http://' "$tmp/$name.out"; then grep -o 'http://127.0.0.1:[0-9]*/[0-9a-f]*/' "$tmp/$name.out"; return; fi
+    if grep -q 'http://' "$tmp/$1.out"; then grep -o 'http://127.0.0.1:[0-9]*/[0-9a-f]*/' "$tmp/$1.out"; return; fi
     sleep 0.1
   done
-  echo "editor_speed: speaku2 edit did not start: $(cat "$tmp/$name.err")" >&2
+  echo "editor_speed: speaku2 edit did not start: $(cat "$tmp/$1.err")" >&2
   exit 1
 }
 
 start=$(date +%s.%N)
-long_url=$(serve long "$tmp/long.wav" --script "$tmp/long.txt" -o "$tmp/long-out" --aligner energy)
-echo "10-minute take aligned (energy) and served in $(echo "$(date +%s.%N) - $start" | bc) s"
-line_url=$(serve line "$root/test_audio/LJ001-0001.wav" --script "$root/test_audio/LJ001-0001.txt" -o "$tmp/line-out")
+serve long "$tmp/long.wav" --script "$tmp/long.txt" -o "$tmp/long-out" --aligner energy
+long_url=$(url_of long)
+echo "10-minute take aligned (energy) and served in $(awk "BEGIN { printf \"%.1f\", $(date +%s.%N) - $start }") s"
+serve line "$root/test_audio/LJ001-0001.wav" --script "$root/test_audio/LJ001-0001.txt" -o "$tmp/line-out"
+line_url=$(url_of line)
 node "$root/bench/editor_speed.mjs" "$long_url" "$line_url"
