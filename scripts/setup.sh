@@ -29,9 +29,6 @@ packages=(
 # clang and its runtime libraries for the libFuzzer harnesses of the parsers (bench/fuzz.sh).
 # Chromium for the browser test of the editor (driven by playwright-core, below).
 test_packages=(sox blender python3-numpy praat clang libclang-rt-14-dev chromium xvfb xauth)
-# npm packages installed into tools/node_modules for the export checks and the browser test
-# (playwright-core drives Debian's chromium; it never downloads a browser of its own).
-npm_packages=(gltf-validator@2.0.0-dev.3.10 playwright-core@1.64.1)
 
 want=("${packages[@]}")
 [ "$mode" = test ] && want+=("${test_packages[@]}")
@@ -57,16 +54,13 @@ if [ "${#missing[@]}" -gt 0 ]; then
   DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
 
-if [ "$mode" = test ] && [ "${#npm_packages[@]}" -gt 0 ]; then
-  need_npm=0
-  for p in "${npm_packages[@]}"; do
-    [ -d "$root/tools/node_modules/${p%@*}" ] || need_npm=1
-  done
-  if [ "$need_npm" -eq 1 ]; then
-    echo "setup: installing npm packages: ${npm_packages[*]}"
-    mkdir -p "$root/tools"
-    (cd "$root/tools" && npm install --no-audit --no-fund --silent "${npm_packages[@]}")
-  fi
+# npm packages of the tests (the glTF validator; playwright-core, which drives Debian's chromium
+# and never downloads a browser of its own), pinned in tools/package.json and package-lock.json.
+# `npm ci` installs exactly the locked versions and leaves both files as they are.
+if [ "$mode" = test ] && { [ ! -f "$root/tools/node_modules/.package-lock.json" ] ||
+   [ "$root/tools/package-lock.json" -nt "$root/tools/node_modules/.package-lock.json" ]; }; then
+  echo "setup: installing the tests' npm packages (tools/package-lock.json)"
+  (cd "$root/tools" && npm ci --no-audit --no-fund --silent)
 fi
 
 # The editor page's JavaScript libraries (three.js), pinned in editor/package.json and
