@@ -2,7 +2,7 @@
 # Each links the library it exercises, built with the same -fsanitize flags (speaku2_warnings).
 foreach(pair IN ITEMS chart=speaku2::core textgrid=speaku2::formats lexicon=speaku2::core
                       schema=speaku2::core calibration=speaku2::core glb=speaku2::formats
-                      wav=speaku2::audio)
+                      wav=speaku2::audio manifest=speaku2::pipeline)
   string(REPLACE "=" ";" parts "${pair}")
   list(GET parts 0 name)
   list(GET parts 1 lib)
@@ -10,4 +10,5 @@ foreach(pair IN ITEMS chart=speaku2::core textgrid=speaku2::formats lexicon=spea
   target_link_libraries(fuzz_${name} PRIVATE ${lib} speaku2_warnings)
   target_compile_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)
   target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)
+  target_compile_definitions(fuzz_${name} PRIVATE SPEAKU2_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()
