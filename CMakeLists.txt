@@ -27,8 +27,11 @@ target_compile_options(speaku2_warnings INTERFACE -Wall -Wextra -Wpedantic -Wsha
                        # Designated initializers that leave defaulted members out are intended.
                        -Wno-missing-field-initializers $<$<BOOL:${SPEAKU2_WERROR}>:-Werror>)
 if(SPEAKU2_SANITIZE)
-  target_compile_options(speaku2_warnings INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer)
-  target_link_options(speaku2_warnings INTERFACE -fsanitize=address,undefined)
+  # Every UBSan report stops the program (gcc and clang otherwise print it and go on), so a
+  # report fails the test that caused it.
+  target_compile_options(speaku2_warnings INTERFACE -fsanitize=address,undefined
+                         -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  target_link_options(speaku2_warnings INTERFACE -fsanitize=address,undefined -fno-sanitize-recover=all)
 endif()
 if(SPEAKU2_FUZZ)
   # Coverage instrumentation for libFuzzer in every library; the harnesses add the driver.
