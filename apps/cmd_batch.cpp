@@ -33,11 +33,7 @@ struct MergeArgs {
   std::string outDir;
 };
 
-std::string hours(double sec) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.3f h", sec / 3600.0);
-  return buf;
-}
+std::string hours(double sec) { return speaku2::core::fixedDecimals(sec / 3600.0, 3) + " h"; }
 
 }  // namespace
 

@@ -1,11 +1,11 @@
 // speaku2 sync AUDIO --script TEXT -o OUTDIR: align, keyframe, write timings and keys.
-#include <iomanip>
 #include <iostream>
 #include <memory>
 
 #include "commands.hpp"
 #include "script_arg.hpp"
 #include "sync_options.hpp"
+#include "speaku2/core/text.hpp"
 #include "speaku2/pipeline/sync.hpp"
 
 namespace {
@@ -64,7 +64,7 @@ SPEAKU2_COMMAND(20, [](CLI::App& app) {
       for (const auto& d : result.diagnostics) std::cerr << "speaku2: note: " << d << "\n";
       std::cerr << "speaku2: " << result.chart.words.size() << " words aligned with '"
                 << result.alignerUsed << "' (mean confidence "
-                << std::fixed << std::setprecision(2) << result.meanConfidence << ")\n";
+                << speaku2::core::fixedDecimals(result.meanConfidence, 2) << ")\n";
     }
     for (const auto& p : result.written) std::cout << p.string() << "\n";
   });

@@ -5,6 +5,7 @@
 #include <cstdio>
 
 #include "speaku2/core/error.hpp"
+#include "speaku2/core/text.hpp"
 
 namespace speaku2::align {
 namespace {
@@ -18,11 +19,7 @@ constexpr double kTouchToleranceSec = 0.0005;
 // already under way when the span began, a sliver of silence in Praat and in the keys.
 constexpr double kLockSnapSec = 0.012;
 
-std::string sec(double s) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.3f", s);
-  return buf;
-}
+std::string sec(double s) { return core::fixedDecimals(s, 3); }
 
 double rangeEnd(const AlignInput& input) {
   const double audioSec = input.signal ? input.signal->durationSec() : 0.0;

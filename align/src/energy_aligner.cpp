@@ -116,6 +116,35 @@ std::vector<Unit> makeUnits(const AlignInput& input, const detail::DurationModel
   return units;
 }
 
+// The naive baseline: words spread over the concatenated islands in proportion to their
+// expected durations `expectedSec` (one per word); no acoustic evidence inside islands.
+core::TimingChart naiveChart(const std::vector<core::ScriptWord>& words, const std::vector<double>& expected,
+                             const std::vector<SpeechIsland>& islands, double speechSec) {
+  const double expectedSec = std::accumulate(expected.begin(), expected.end(), 0.0);
+  core::TimingChart chart;
+  std::vector<double> cum(expected.size() + 1, 0.0);
+  std::partial_sum(expected.begin(), expected.end(), cum.begin() + 1);
+  auto speechToTime = [&](double s) {
+    for (const auto& isl : islands) {
+      if (s <= isl.durationSec()) return isl.startSec + s;
+      s -= isl.durationSec();
+    }
+    return islands.back().endSec;
+  };
+  for (std::size_t w = 0; w < words.size(); ++w) {
+    core::TimedWord tw;
+    tw.text = words[w].text;
+    const double a = cum[w] / expectedSec * speechSec;
+    const double b = cum[w + 1] / expectedSec * speechSec;
+    tw.startSec = speechToTime(a + 1e-9);
+    tw.endSec = std::max(tw.startSec, speechToTime(b));
+    tw.source = core::TimingSource::Energy;
+    tw.confidence = 0.5;
+    chart.words.push_back(tw);
+  }
+  return chart;
+}
+
 }  // namespace
 
 EnergyAligner::EnergyAligner(EnergyAlignerOptions options) : options_(std::move(options)) {}
@@ -179,32 +208,9 @@ core::TimingChart EnergyAligner::align(const AlignInput& input) const {
                      " spoken words have no script word; check that the script is complete");
   }
 
+  if (options_.naive) return naiveChart(input.words, expected, islands, speechSec);
+
   core::TimingChart chart;
-  if (options_.naive) {
-    // Baseline: words spread over the concatenated islands in proportion to their expected
-    // durations; no acoustic evidence inside islands.
-    std::vector<double> cum(expected.size() + 1, 0.0);
-    std::partial_sum(expected.begin(), expected.end(), cum.begin() + 1);
-    auto speechToTime = [&](double s) {
-      for (const auto& isl : islands) {
-        if (s <= isl.durationSec()) return isl.startSec + s;
-        s -= isl.durationSec();
-      }
-      return islands.back().endSec;
-    };
-    for (std::size_t w = 0; w < input.words.size(); ++w) {
-      core::TimedWord tw;
-      tw.text = input.words[w].text;
-      const double a = cum[w] / expectedSec * speechSec;
-      const double b = cum[w + 1] / expectedSec * speechSec;
-      tw.startSec = speechToTime(a + 1e-9);
-      tw.endSec = std::max(tw.startSec, speechToTime(b));
-      tw.source = core::TimingSource::Energy;
-      tw.confidence = 0.5;
-      chart.words.push_back(tw);
-    }
-    return chart;
-  }
 
   const std::vector<Unit> units = makeUnits(input, model);
   const double rate = std::clamp(speechSec / expectedSec, 0.5, 2.0);

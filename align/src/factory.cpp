@@ -7,6 +7,7 @@
 #include "speaku2/align/acoustic_aligner.hpp"
 #include "speaku2/align/energy_aligner.hpp"
 #include "speaku2/core/error.hpp"
+#include "speaku2/core/text.hpp"
 
 namespace speaku2::align {
 namespace {
@@ -81,11 +82,7 @@ Registry& ready() {
   return r;
 }
 
-std::string joined(const std::vector<std::string>& v) {
-  std::string s;
-  for (const auto& x : v) s += (s.empty() ? "" : ", ") + x;
-  return s;
-}
+std::string joined(const std::vector<std::string>& v) { return core::joined(v, ", "); }
 
 }  // namespace
 

@@ -20,6 +20,7 @@
 
 #include "speaku2/core/error.hpp"
 #include "speaku2/core/scratch.hpp"
+#include "speaku2/core/text.hpp"
 
 namespace speaku2::align::detail {
 
@@ -132,8 +133,7 @@ PsDecoder::~PsDecoder() {
 void PsDecoder::addWord(const std::string& name, const std::vector<std::string>& phones) {
   if (hasWord(name)) return;
   if (phones.empty()) throw InvalidArgument("acoustic: word '" + name + "' has no phones");
-  std::string pron;
-  for (const auto& ph : phones) pron += (pron.empty() ? "" : " ") + ph;
+  const std::string pron = core::joined(phones, " ");
   if (ps_add_word(ps_.get(), name.c_str(), pron.c_str(), FALSE) < 0) {
     throw InvalidArgument("acoustic: the model in " + modelDir_.string() +
                           " cannot take the pronunciation '" + pron + "' (word '" + name +

@@ -269,10 +269,9 @@ Calibration parseCalibration(std::string_view text, std::string_view sourceName)
       continue;
     }
     if (!knownClass(*kind, f[1])) {
-      std::string names;
-      for (const auto& n : phoneClasses().names) names += (names.empty() ? "" : ", ") + n;
       throw InputError(at + "unknown class '" + f[1] + "' for " + f[0] + "; expected all or " +
-                       (*kind == BoundaryKind::Inner ? "LEFT-RIGHT of " : "one of ") + names);
+                       (*kind == BoundaryKind::Inner ? "LEFT-RIGHT of " : "one of ") +
+                       joined(phoneClasses().names, ", "));
     }
     if (!c.classes[k].emplace(f[1], ClassOffset{ms / 1000.0, count}).second) {
       throw InputError(at + f[0] + " " + f[1] + " is given twice");

@@ -6,6 +6,7 @@
 
 #include "speaku2/core/data.hpp"
 #include "speaku2/core/error.hpp"
+#include "speaku2/core/text.hpp"
 #include "text_lines.hpp"
 
 namespace speaku2::core {
@@ -24,12 +25,12 @@ std::string at(std::string_view source, std::size_t line) {
 }
 
 std::string emotionList() {
-  std::string out;
+  std::vector<std::string> listed;
   for (const auto& e : knownEmotions()) {
     if (e.empty() || e == "none") continue;  // listed once, as the thesis' "None"
-    out += (out.empty() ? "" : ", ") + e;
+    listed.push_back(e);
   }
-  return out;
+  return joined(listed, ", ");
 }
 
 void checkUtf8(std::string_view text, std::string_view source) {

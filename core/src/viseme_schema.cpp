@@ -6,6 +6,7 @@
 
 #include "speaku2/core/data.hpp"
 #include "speaku2/core/error.hpp"
+#include "speaku2/core/text.hpp"
 #include "text_lines.hpp"
 
 namespace speaku2::core {
@@ -32,11 +33,7 @@ bool isCommentOrBlank(std::string_view line) {
   return t.empty() || t.front() == '#';
 }
 
-std::string joinNames(const std::vector<std::string>& names) {
-  std::string out;
-  for (const auto& n : names) out += (out.empty() ? "" : ", ") + n;
-  return out;
-}
+std::string joinNames(const std::vector<std::string>& names) { return joined(names, ", "); }
 
 }  // namespace
 
@@ -283,11 +280,9 @@ TargetMap loadTargetMap(const std::filesystem::path& path, const VisemeSchema& s
     }
     const std::string withExt = embeddedPath + ".tsv";
     if (const auto content = embeddedData(withExt)) return parseTargetMap(*content, schema, withExt);
-    std::string names;
-    for (const auto& m : embeddedDataList("maps/")) {
-      std::string n = std::filesystem::path(m).stem().string();
-      names += (names.empty() ? "" : ", ") + n;
-    }
+    std::vector<std::string> stems;
+    for (const auto& m : embeddedDataList("maps/")) stems.push_back(std::filesystem::path(m).stem().string());
+    const std::string names = joinNames(stems);
     // As for --schema: a value that looks like a path is a missing file (bad input, exit 1),
     // anything else an unknown name (bad command line, exit 2).
     const std::string text = path.string();

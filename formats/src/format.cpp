@@ -5,6 +5,7 @@
 #include "speaku2/core/data.hpp"
 #include "speaku2/core/error.hpp"
 #include "speaku2/core/keyframe.hpp"
+#include "speaku2/core/text.hpp"
 #include "speaku2/core/timing_io.hpp"
 #include "speaku2/formats/arkit.hpp"
 #include "speaku2/formats/gltf.hpp"
@@ -16,17 +17,7 @@
 namespace speaku2::formats {
 namespace {
 
-std::string trimmed(std::string_view s) {
-  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t')) s.remove_suffix(1);
-  return std::string(s);
-}
-
-std::string validList() {
-  std::string out;
-  for (const auto& n : formatNames()) out += (out.empty() ? "" : ", ") + n;
-  return out + ", all";
-}
+std::string validList() { return core::joined(formatNames(), ", ") + ", all"; }
 
 }  // namespace
 
@@ -93,7 +84,7 @@ std::vector<const Format*> selectFormats(const std::vector<std::string>& names) 
     if (std::find(out.begin(), out.end(), f) == out.end()) out.push_back(f);
   };
   for (const auto& raw : names) {
-    const std::string name = trimmed(raw);
+    const std::string name = core::trimmed(raw);
     if (name.empty()) continue;
     if (name == "all") {
       for (const auto& f : allFormats()) add(&f);

@@ -12,6 +12,7 @@
 #include "speaku2/core/animation.hpp"
 #include "speaku2/core/data.hpp"
 #include "speaku2/core/error.hpp"
+#include "speaku2/core/text.hpp"
 
 namespace speaku2::formats {
 namespace {
@@ -370,9 +371,7 @@ RigMesh findRigMesh(const json& g, const std::string& where) {
 
 void checkRigHas(const RigMesh& rig, const std::string& target, const std::string& where) {
   if (std::find(rig.names.begin(), rig.names.end(), target) != rig.names.end()) return;
-  std::string known;
-  for (const auto& n : rig.names) known += (known.empty() ? "" : ", ") + n;
-  throw InputError(where + "the rig has no morph target '" + target + "'; its targets: " + known +
+  throw InputError(where + "the rig has no morph target '" + target + "'; its targets: " + core::joined(rig.names, ", ") +
                    " (write a map file naming these, see docs/rigs.md)");
 }
 

@@ -8,6 +8,7 @@
 #include "speaku2/core/data.hpp"
 #include "speaku2/core/error.hpp"
 #include "speaku2/core/phoneme.hpp"
+#include "speaku2/core/text.hpp"
 
 namespace speaku2::formats {
 namespace {
@@ -18,11 +19,7 @@ std::string_view trim(std::string_view s) {
   return s;
 }
 
-std::string joined(const std::vector<std::string>& names) {
-  std::string out;
-  for (const auto& n : names) out += (out.empty() ? "" : ", ") + n;
-  return out;
-}
+std::string joined(const std::vector<std::string>& names) { return core::joined(names, ", "); }
 
 }  // namespace
 

@@ -111,10 +111,8 @@ std::string formatSummaryTsv(const BatchSummary& summary) {
   for (std::size_t i = 0; i < cols.size(); ++i) out << (i ? "\t" : "") << cols[i];
   out << "\n";
   for (const auto& r : summary.records) {
-    std::string outputs;
-    for (const auto& o : r.outputs) outputs += (outputs.empty() ? "" : ",") + o;
-    std::string notes;  // in one cell: " | " between notes
-    for (const auto& n : r.notes) notes += (notes.empty() ? "" : " | ") + n;
+    const std::string outputs = core::joined(r.outputs, ",");
+    const std::string notes = core::joined(r.notes, " | ");  // in one cell
     out << core::tsvCell(r.name) << '\t' << r.status << '\t' << (r.resumed ? "yes" : "no") << '\t'
         << core::fixedDecimals(r.audioSec, 3) << '\t' << core::fixedDecimals(r.processingSec, 3) << '\t' << core::tsvCell(r.aligner)
         << '\t' << core::fixedDecimals(r.meanConfidence, 3) << '\t' << r.flaggedWords << '\t' << r.words << '\t'

@@ -131,9 +131,7 @@ std::string parseSettings(const std::vector<std::string>& cols, std::size_t firs
     const std::string value = core::trimmed(cols[c].substr(eq + 1));
     const auto& names = manifestSettingNames();
     if (std::find(names.begin(), names.end(), key) == names.end()) {
-      std::string list;
-      for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
-      return "unknown setting '" + key + "' (known: " + list + ")";
+      return "unknown setting '" + key + "' (known: " + core::joined(names, ", ") + ")";
     }
     if (value.empty()) return "setting '" + key + "' has no value";
     if (std::string error = settingValueError(key, value); !error.empty()) return error;
