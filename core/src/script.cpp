@@ -370,6 +370,32 @@ std::vector<ScriptWord> tokenizeScript(std::string_view text, std::string_view s
   return words;
 }
 
+std::vector<UnsaidToken> unsaidTokens(std::string_view text, std::string_view sourceName) {
+  const std::string utf8 = utf8FromFileBytes(text, "script: " + std::string(sourceName),
+                                             "save the script as UTF-8 text");
+  std::vector<UnsaidToken> out;
+  std::size_t line = 1;
+  std::size_t i = 0;
+  while (i < utf8.size()) {
+    const char c = utf8[i];
+    if (c == '\n' || c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v') {
+      if (c == '\n') ++line;
+      ++i;
+      continue;
+    }
+    std::size_t j = i;
+    while (j < utf8.size() && std::string_view(" \t\r\n\f\v").find(utf8[j]) == std::string_view::npos) ++j;
+    const std::string token = utf8.substr(i, j - i);
+    i = j;
+    const std::string plain = normalise(token);
+    // A pause mark; an emoji normalises to nothing, so it is not one.
+    if (!plain.empty() && plain.find_first_not_of(".,-\"'()[] ") == std::string::npos) continue;
+    Tokenizer tokenizer;
+    if (tokenizer.run(plain).empty() && tokenizer.directions().empty()) out.push_back({token, line});
+  }
+  return out;
+}
+
 std::string readScriptFile(const std::filesystem::path& path) {
   return readTextFile(path, "script", "save the script as UTF-8 text");
 }

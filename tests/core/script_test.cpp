@@ -107,6 +107,18 @@ TEST(Tokenize, StageDirectionsInBracketsAreNotSpoken) {
   EXPECT_THAT(directions, ::testing::ElementsAre("[sighs]"));
 }
 
+TEST(Tokenize, TokensWithNothingToSayAreListedWithTheirLines) {
+  // An emoji or "!!!" gives no word (not said, as keys keys nothing for such a chart word); the
+  // caller notes each. Pause marks between words and stage directions are not listed.
+  const std::string script = "Hello \U0001F600 there !!!\nwell - ... \u2014 \"so\" [sighs] # (yes) \u2026 ?!";
+  const auto unsaid = unsaidTokens(script, "s");
+  std::vector<std::string> typed;
+  for (const auto& t : unsaid) typed.push_back(t.typed + "@" + std::to_string(t.line));
+  EXPECT_THAT(typed, ::testing::ElementsAre("\U0001F600@1", "!!!@1", "#@2", "?!@2"));
+  EXPECT_EQ(spoken(tokenizeScript(script, "s")), "Hello there | well | so | yes");
+  EXPECT_TRUE(unsaidTokens("in being comparatively modern.", "s").empty());
+}
+
 TEST(Tokenize, KeepsTheTypedTokenLineAndTokenIndex) {
   const auto words = tokenizeScript("Dr. Who\nin 1999, well-known");
   ASSERT_EQ(words.size(), 8u);

@@ -50,11 +50,7 @@ struct RunProgressScope {
 constexpr std::size_t kDoubtfulWordsListed = 3;
 
 /// Seconds with two decimals, for notes.
-std::string secondsText(double s) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.2f", s);
-  return buf;
-}
+std::string secondsText(double s) { return core::fixedDecimals(s, 2); }
 
 /// Tells where to listen: the flagged words (the recording may not match the script there),
 /// and a warning when at least half the words are flagged or below kReviewLowConfidence, which
@@ -293,6 +289,11 @@ AlignOutcome Session::alignWords(const std::filesystem::path& audioPath, const s
                               (directions.size() == 1 ? "" : "s") + " in [brackets] left out, not spoken (" +
                               core::joined(shown, ", ") + (directions.size() > 3 ? ", ..." : "") +
                               "); the mouth rests there. Type the words without brackets if they are said");
+  }
+  // Nothing to say in it (an emoji, "!!!"): left out, as keys keys nothing for such a chart word.
+  for (const auto& t : core::unsaidTokens(scriptText, scriptName)) {
+    out.diagnostics.push_back((scriptNamesLine ? scriptName : scriptName + " line " + std::to_string(t.line)) +
+                              ": '" + t.typed + "' has no letters or digits to say; left out of the alignment");
   }
   out.audioSec = signal.durationSec();
   if (signal.source.sampleRateHz > 0 && signal.source.sampleRateHz < audio::kAnalysisRateHz) {

@@ -30,6 +30,19 @@ struct ScriptWord {
 std::vector<ScriptWord> tokenizeScript(std::string_view text, std::string_view sourceName = "script",
                                        std::vector<std::string>* stageDirections = nullptr);
 
+/// A token of a script in which the tokenizer finds nothing to say.
+struct UnsaidToken {
+  std::string typed;     ///< as typed ("\U0001F600", "!!!", "#")
+  std::size_t line = 1;  ///< 1-based line of the script
+};
+
+/// The white-space separated tokens of `text` with no letter or digit to say (an emoji, "!!!",
+/// "#"): tokenizeScript gives no word for them. They are not said, so the alignment leaves them
+/// out, as `keys` keys nothing for a chart word without letters; the caller notes them. Dashes,
+/// dots, commas, quotes and brackets standing between words are pauses (or nothing) and not
+/// listed, nor are [stage directions]. `text` as tokenizeScript takes it; throws as it does.
+std::vector<UnsaidToken> unsaidTokens(std::string_view text, std::string_view sourceName = "script");
+
 /// A script file's text, as readTextFile() reads it, with its errors named as a script's
 /// ("script: PATH: line 1, byte 6: invalid UTF-8 byte 0xE9; save the script as UTF-8 text").
 std::string readScriptFile(const std::filesystem::path& path);
