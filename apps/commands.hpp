@@ -7,16 +7,9 @@
 #include <string>
 #include <vector>
 
-namespace speaku2::apps {
+#include "exit_codes.hpp"
 
-/// Exit codes of the speaku2 binary (documented in README.md).
-enum ExitCode : int {
-  kExitOk = 0,
-  kExitInputError = 1,      ///< bad input file or text (speaku2::InputError)
-  kExitUsage = 2,           ///< bad option values (CLI11 errors, speaku2::InvalidArgument)
-  kExitFailure = 3,         ///< any other speaku2::Error
-  kExitPartialFailure = 4,  ///< batch: some items failed, the others were written
-};
+namespace speaku2::apps {
 
 struct Command {
   int order;                                   ///< position in --help

@@ -28,6 +28,10 @@ endif()
 speaku2_add_test_suite(formats_tests speaku2::formats formats)
 # CLI end-to-end tests run the built binary (SPEAKU2_BINARY) on bundled data.
 speaku2_add_test_suite(apps_tests speaku2::pipeline apps)
+# The CLI tests name the binary's exit codes (apps/exit_codes.hpp).
+if(TARGET apps_tests)
+  target_include_directories(apps_tests PRIVATE "${PROJECT_SOURCE_DIR}/apps")
+endif()
 
 # Tests that drive real client programs (Blender, Praat, gltf-validator) live in tests/clients/
 # as shell scripts, registered here when present.

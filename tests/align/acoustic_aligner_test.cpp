@@ -6,6 +6,7 @@
 // passed.
 #include "speaku2/align/acoustic_aligner.hpp"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -24,6 +25,9 @@
 #include "speaku2/core/error.hpp"
 #include "speaku2/core/phonemizer.hpp"
 #include "speaku2/core/script.hpp"
+
+using ::testing::HasSubstr;
+using ::testing::Not;
 
 namespace speaku2::align {
 namespace {
@@ -202,7 +206,7 @@ TEST(AcousticAligner, HoarseSpeechInSmallChunksFindsItsPlaceAgain) {
     AcousticOptions off = o;
     off.anchorRun = 0;
     const std::string m = inputErrorOf(AcousticAligner(off), p.input);
-    EXPECT_NE(m.find("may have lost its place"), std::string::npos) << m;
+    EXPECT_THAT(m, HasSubstr("may have lost its place")) << m;
   }
   const AcousticAligner a(o);
   const auto chart = a.align(p.input);
@@ -230,9 +234,9 @@ TEST(AcousticAligner, FailedChunkWithoutFallbackSaysWhere) {
   o.forceFailChunks = {0};
   const AcousticAligner a(o);
   const std::string m = inputErrorOf(a, p.input);
-  EXPECT_NE(m.find("LJ001-0002.wav"), std::string::npos) << m;
-  EXPECT_NE(m.find("does not match the script"), std::string::npos) << m;
-  EXPECT_NE(m.find("--aligner energy"), std::string::npos) << m;
+  EXPECT_THAT(m, HasSubstr("LJ001-0002.wav")) << m;
+  EXPECT_THAT(m, HasSubstr("does not match the script")) << m;
+  EXPECT_THAT(m, HasSubstr("--aligner energy")) << m;
 }
 
 TEST(AcousticAligner, ChunkThatFitsNowhereAfterEarlierChunksSaysThePlaceMayBeLost) {
@@ -262,14 +266,14 @@ TEST(AcousticAligner, ChunkThatFitsNowhereAfterEarlierChunksSaysThePlaceMayBeLos
   o.forceFailChunks = {chunks - 1};
   const AcousticAligner a(o);
   const std::string m = inputErrorOf(a, longer.input);
-  EXPECT_NE(m.find("LJ001-0001.wav"), std::string::npos) << m;
-  EXPECT_NE(m.find("energy fallback failed too"), std::string::npos) << m;
-  EXPECT_NE(m.find("may have lost its place before"), std::string::npos) << m;
+  EXPECT_THAT(m, HasSubstr("LJ001-0001.wav")) << m;
+  EXPECT_THAT(m, HasSubstr("energy fallback failed too")) << m;
+  EXPECT_THAT(m, HasSubstr("may have lost its place before")) << m;
   // Not the energy aligner (seconds off on such takes): split the take or lock words.
-  EXPECT_EQ(m.find("--aligner energy"), std::string::npos) << m;
-  EXPECT_NE(m.find("cut the recording there into two takes"), std::string::npos) << m;
+  EXPECT_THAT(m, Not(HasSubstr("--aligner energy"))) << m;
+  EXPECT_THAT(m, HasSubstr("cut the recording there into two takes")) << m;
   // Lost-place recovery was tried and could not mend it: the message says so.
-  EXPECT_NE(m.find("recognised words match the script did not help"), std::string::npos) << m;
+  EXPECT_THAT(m, HasSubstr("recognised words match the script did not help")) << m;
 }
 
 TEST(AcousticAligner, LastChunkOfferedFarMoreWordsThanItHoldsIsNotDecoded) {
@@ -286,8 +290,8 @@ TEST(AcousticAligner, LastChunkOfferedFarMoreWordsThanItHoldsIsNotDecoded) {
   o.fallback = std::make_shared<EnergyAligner>();
   const AcousticAligner a(o);
   const std::string m = inputErrorOf(a, thrice.input);
-  EXPECT_NE(m.find("LJ001-0001.wav"), std::string::npos) << m;
-  EXPECT_NE(m.find("longer than"), std::string::npos) << m;
+  EXPECT_THAT(m, HasSubstr("LJ001-0001.wav")) << m;
+  EXPECT_THAT(m, HasSubstr("longer than")) << m;
   EXPECT_GE(a.lastStats().overloadedChunks, 1u);
 }
 
@@ -379,9 +383,9 @@ TEST(AcousticAligner, ScriptLongerThanTheRecordingIsAnError) {
   Prepared p = prepare("demo");
   p.signal.samples.resize(std::size_t(4.45 * p.signal.sampleRateHz));
   const std::string m = inputErrorOf(sharedAligner(), p.input);
-  EXPECT_NE(m.find("demo.wav: the script seems longer than the recording: "), std::string::npos) << m;
-  EXPECT_NE(m.find("phones had to be squeezed to the shortest the model allows"), std::string::npos) << m;
-  EXPECT_NE(m.find("check that the recording is complete"), std::string::npos) << m;
+  EXPECT_THAT(m, HasSubstr("demo.wav: the script seems longer than the recording: ")) << m;
+  EXPECT_THAT(m, HasSubstr("phones had to be squeezed to the shortest the model allows")) << m;
+  EXPECT_THAT(m, HasSubstr("check that the recording is complete")) << m;
   // Without the rule the same input aligns, with every word crammed in.
   const auto lax = alignerWith([](AcousticOptions& o) { o.squeezedErrorShare = 0.0; });
   EXPECT_EQ(lax.align(p.input).words.size(), p.input.words.size());
@@ -468,9 +472,9 @@ TEST(AcousticAligner, ScriptMuchShorterThanTheSpeechIsAnError) {
   // LJ001-0001 has 27 words; a one-word script leaves about 8 s of speech uncovered.
   Prepared p = prepare("LJ001-0001", "Printing.");
   const std::string m = inputErrorOf(sharedAligner(), p.input);
-  EXPECT_NE(m.find("LJ001-0001.wav"), std::string::npos) << m;
-  EXPECT_NE(m.find("much shorter than the speech"), std::string::npos) << m;
-  EXPECT_NE(m.find("check that the script is complete"), std::string::npos) << m;
+  EXPECT_THAT(m, HasSubstr("LJ001-0001.wav")) << m;
+  EXPECT_THAT(m, HasSubstr("much shorter than the speech")) << m;
+  EXPECT_THAT(m, HasSubstr("check that the script is complete")) << m;
 }
 
 TEST(AcousticAligner, SilenceOrSteadyNoiseIsNoSpeechFound) {
@@ -495,7 +499,7 @@ TEST(AcousticAligner, SilenceOrSteadyNoiseIsNoSpeechFound) {
       sharedAligner().align(in);
       ADD_FAILURE() << in.sourceName << ": expected InputError";
     } catch (const InputError& e) {
-      EXPECT_NE(std::string(e.what()).find(in.sourceName + ": no speech found"), std::string::npos)
+      EXPECT_THAT(std::string(e.what()), HasSubstr(in.sourceName + ": no speech found"))
           << e.what();
     }
   }
@@ -569,8 +573,8 @@ TEST(AcousticAligner, ScriptOfAnotherRecordingIsAnError) {
       "by the fire and the kettle began to sing";
   Prepared p = prepare("LJ001-0001", other);
   const std::string m = inputErrorOf(sharedAligner(), p.input);
-  EXPECT_NE(m.find("LJ001-0001.wav: the recording does not seem to match the script"), std::string::npos) << m;
-  EXPECT_NE(m.find("of 25 words do not fit the speech ('"), std::string::npos) << m;
+  EXPECT_THAT(m, HasSubstr("LJ001-0001.wav: the recording does not seem to match the script")) << m;
+  EXPECT_THAT(m, HasSubstr("of 25 words do not fit the speech ('")) << m;
   // Turned off, the same alignment comes back with those words flagged.
   const auto lenient = alignerWith([](AcousticOptions& o) { o.mismatchErrorShare = 0.0; });
   const auto chart = lenient.align(p.input);
@@ -587,7 +591,7 @@ TEST(AcousticAligner, ShortLineWithAnotherLinesScriptIsAnError) {
   for (const std::string other : {"printing press", "watch out behind you"}) {
     Prepared p = prepare("LJ001-0002", other);
     const std::string m = inputErrorOf(sharedAligner(), p.input);
-    EXPECT_NE(m.find("LJ001-0002.wav: the recording does not seem to match the script"), std::string::npos)
+    EXPECT_THAT(m, HasSubstr("LJ001-0002.wav: the recording does not seem to match the script"))
         << other << ": " << m;
     // The same words as a span between words the user locked (sync --corrections aligns each
     // span on its own) are not judged as a recording: the span's words get times, flagged.
@@ -606,7 +610,7 @@ TEST(AcousticAligner, HesitationsDoNotMakeAWrongScriptFit) {
   Prepared p = prepare("mfa_acoustic_um",
                        "Um, well, uh, nobody ever told me, um, that the lazy dog would jump over it.");
   const std::string m = inputErrorOf(sharedAligner(), p.input);
-  EXPECT_NE(m.find("mfa_acoustic_um.wav: the recording does not seem to match the script"), std::string::npos) << m;
+  EXPECT_THAT(m, HasSubstr("mfa_acoustic_um.wav: the recording does not seem to match the script")) << m;
 }
 
 TEST(AcousticAligner, DownsampledPhonePassKeepsWordsAndStaysNearTheFullPhonePass) {
@@ -844,7 +848,8 @@ TEST(AcousticAligner, FastVariantScoresEveryOtherFrameAndStaysWithinTheBundledTo
 TEST(AcousticAligner, WordPassDownsampleBelowOneIsRejected) {
   AcousticOptions o;
   o.wordPassDownsample = 0;
-  EXPECT_THROW(AcousticAligner{o}, InvalidArgument);
+  EXPECT_THAT([&] { (void)AcousticAligner{o}; },
+              ::testing::ThrowsMessage<InvalidArgument>(::testing::HasSubstr("wordPassDownsample must be at least 1, got 0")));
 }
 
 TEST(AcousticAligner, PhonePassDownsampleBelowOneIsRejected) {
@@ -855,8 +860,8 @@ TEST(AcousticAligner, PhonePassDownsampleBelowOneIsRejected) {
     FAIL() << "expected InvalidArgument";
   } catch (const InvalidArgument& e) {
     const std::string m = e.what();
-    EXPECT_NE(m.find("phonePassDownsample"), std::string::npos) << m;
-    EXPECT_NE(m.find("got 0"), std::string::npos) << m;
+    EXPECT_THAT(m, HasSubstr("phonePassDownsample")) << m;
+    EXPECT_THAT(m, HasSubstr("got 0")) << m;
   }
 }
 
@@ -869,9 +874,9 @@ TEST(AcousticAligner, MissingModelNamesTheFolderAndTheFix) {
     FAIL() << "expected InputError";
   } catch (const InputError& e) {
     const std::string m = e.what();
-    EXPECT_NE(m.find("/nonexistent/speaku2-model"), std::string::npos) << m;
-    EXPECT_NE(m.find("pocketsphinx-en-us"), std::string::npos) << m;
-    EXPECT_NE(m.find("--aligner energy"), std::string::npos) << m;
+    EXPECT_THAT(m, HasSubstr("/nonexistent/speaku2-model")) << m;
+    EXPECT_THAT(m, HasSubstr("pocketsphinx-en-us")) << m;
+    EXPECT_THAT(m, HasSubstr("--aligner energy")) << m;
   }
   AlignerConfig c;
   c.acousticModel = o.modelDir;

@@ -3,6 +3,7 @@
 // it) and the cuts before runs of words recognised right.
 #include "acoustic_anchors.hpp"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -16,6 +17,8 @@
 #include "pocketsphinx_decoder.hpp"
 #include "speaku2/align/acoustic_aligner.hpp"
 #include "speaku2/core/phoneme.hpp"
+
+using ::testing::HasSubstr;
 
 namespace speaku2::align::detail {
 namespace {
@@ -127,10 +130,10 @@ TEST(ScriptLanguageModel, CountsItsNGrams) {
   const std::string lm = scriptLanguageModel(split("the cat saw the dog"));
   // <s> </s> the cat saw dog; bigrams <s>-the the-cat cat-saw saw-the the-dog dog-</s>;
   // trigrams: 5.
-  EXPECT_NE(lm.find("ngram 1=6\n"), std::string::npos) << lm;
-  EXPECT_NE(lm.find("ngram 2=6\n"), std::string::npos) << lm;
-  EXPECT_NE(lm.find("ngram 3=5\n"), std::string::npos) << lm;
-  EXPECT_NE(lm.find("\\end\\"), std::string::npos);
+  EXPECT_THAT(lm, HasSubstr("ngram 1=6\n")) << lm;
+  EXPECT_THAT(lm, HasSubstr("ngram 2=6\n")) << lm;
+  EXPECT_THAT(lm, HasSubstr("ngram 3=5\n")) << lm;
+  EXPECT_THAT(lm, HasSubstr("\\end\\"));
   EXPECT_TRUE(scriptLanguageModel({}).empty());
 }
 

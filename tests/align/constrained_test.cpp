@@ -4,6 +4,7 @@
 // so that the span arithmetic can be checked exactly; it is not a stand-in for a library.
 #include "speaku2/align/constrained.hpp"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <mutex>
@@ -11,6 +12,8 @@
 #include <vector>
 
 #include "speaku2/core/error.hpp"
+
+using ::testing::HasSubstr;
 
 namespace speaku2::align {
 namespace {
@@ -178,8 +181,7 @@ TEST(Constrained, TooShortSpanIsSpreadAndReported) {
   // Spread by phoneme count 2:3 over 40 ms.
   EXPECT_NEAR(r.chart.words[1].endSec, 2.0 + 0.04 * 2.0 / 5.0, 1e-9);
   ASSERT_EQ(r.diagnostics.size(), 1u);
-  EXPECT_NE(r.diagnostics[0].find("2 words between 2.000 and 2.040 s ('bb'..'ccc'): too little time"),
-            std::string::npos)
+  EXPECT_THAT(r.diagnostics[0], HasSubstr("2 words between 2.000 and 2.040 s ('bb'..'ccc'): too little time"))
       << r.diagnostics[0];
 }
 
@@ -193,7 +195,7 @@ TEST(Constrained, InnerFailureIsSpreadWithTheReason) {
   EXPECT_DOUBLE_EQ(r.chart.words[2].startSec, 9.0);
   EXPECT_EQ(r.chart.words[0].source, core::TimingSource::Fallback);
   ASSERT_EQ(r.diagnostics.size(), 1u);
-  EXPECT_NE(r.diagnostics[0].find("even aligner failed (energy: no speech found)"), std::string::npos)
+  EXPECT_THAT(r.diagnostics[0], HasSubstr("even aligner failed (energy: no speech found)"))
       << r.diagnostics[0];
   EXPECT_TRUE(r.chart.phones.empty());  // the locked word's phone pass failed too: no phones
 }
@@ -214,7 +216,7 @@ TEST_P(LockErrorTest, MessageNamesTheWordAndRule) {
     alignWithLocks(inner, f.input);
     FAIL() << "accepted " << GetParam().name;
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find(GetParam().message), std::string::npos) << e.what();
+    EXPECT_THAT(std::string(e.what()), HasSubstr(GetParam().message)) << e.what();
   }
   EXPECT_TRUE(inner.calls.empty());  // validated before any work
 }

@@ -3,6 +3,7 @@
 // with stated tolerances, plus the invariants every aligner output must keep.
 #include "speaku2/align/energy_aligner.hpp"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -19,6 +20,8 @@
 #include "speaku2/core/error.hpp"
 #include "speaku2/core/phonemizer.hpp"
 #include "speaku2/core/script.hpp"
+
+using ::testing::HasSubstr;
 
 namespace speaku2::align {
 namespace {
@@ -111,7 +114,7 @@ TEST(EnergyAligner, SilenceIsNoSpeechFound) {
     EnergyAligner().align(in);
     FAIL() << "expected InputError";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("silent.wav: no speech found"), std::string::npos) << e.what();
+    EXPECT_THAT(std::string(e.what()), HasSubstr("silent.wav: no speech found")) << e.what();
   }
 }
 
@@ -134,9 +137,8 @@ TEST(EnergyAligner, ClippedRecordingWithoutSpeechSaysItIsClipped) {
     FAIL() << "expected InputError";
   } catch (const InputError& e) {
     const std::string m = e.what();
-    EXPECT_NE(m.find("hot.wav: no speech found ("), std::string::npos) << m;
-    EXPECT_NE(m.find("% of its samples are at full scale: the recording is clipped); export it again at a lower level"),
-              std::string::npos) << m;
+    EXPECT_THAT(m, HasSubstr("hot.wav: no speech found (")) << m;
+    EXPECT_THAT(m, HasSubstr("% of its samples are at full scale: the recording is clipped); export it again at a lower level")) << m;
   }
   EXPECT_NEAR(audio::fullScaleShare(s), 0.96, 0.03);
   EXPECT_EQ(audio::fullScaleShare(s, 0.5, 0.5), 0.0) << "empty range";
@@ -154,8 +156,8 @@ TEST(EnergyAligner, ScriptFarTooLongSaysHowManyWordsDoNotFit) {
     FAIL() << "expected InputError";
   } catch (const InputError& e) {
     const std::string m = e.what();
-    EXPECT_NE(m.find("much longer than the speech"), std::string::npos) << m;
-    EXPECT_NE(m.find("words could not be placed"), std::string::npos) << m;
+    EXPECT_THAT(m, HasSubstr("much longer than the speech")) << m;
+    EXPECT_THAT(m, HasSubstr("words could not be placed")) << m;
   }
 }
 

@@ -3,6 +3,7 @@
 // the installed en-us model, as `pocketsphinx_mdef_convert -text` lists them), and the
 // state-level Viterbi on hand-made senone scores. Needs Debian's pocketsphinx-en-us; without
 // it the tests are skipped, not passed.
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -15,6 +16,9 @@
 #include "ps_model.hpp"
 #include "speaku2/align/acoustic_aligner.hpp"
 #include "speaku2/core/error.hpp"
+#include "scratch_dir.hpp"
+
+using ::testing::HasSubstr;
 
 namespace speaku2::align::detail {
 namespace {
@@ -31,11 +35,14 @@ int ci(const char* name) { return model().ciPhone(name); }
 TEST(PsModel, ReadsTheInstalledModelsTriphones) {
   if (!haveModel()) GTEST_SKIP() << "pocketsphinx-en-us not installed";
   const auto& m = model();
-  EXPECT_EQ(m.senoneCount(), 5126);
+  // What this protects: the reader decodes the binary mdef as PocketSphinx does. The known
+  // answers are lines of Debian 12's pocketsphinx-en-us model in its own text form
+  // (pocketsphinx_mdef_convert -text): "AH AE P b ... 471 604 775", "AH AE T s ... 468 549 753",
+  // "AE R T i ... 238 275 335", "SIL - - - filler ... 96 97 98". Another model numbers its
+  // senones otherwise; its 5126 senones identify this one.
+  if (m.senoneCount() != 5126) GTEST_SKIP() << "not Debian 12's en-us model: its senone ids are other";
   EXPECT_EQ(m.silence(), ci("SIL"));
   EXPECT_EQ(ci("XX"), -1);
-  // Lines of the model's text form: "AH AE P b ... 471 604 775", "AH AE T s ... 468 549 753",
-  // "AE R T i ... 238 275 335", "SIL - - - filler ... 96 97 98".
   EXPECT_EQ(m.senones(m.phone(ci("AH"), ci("AE"), ci("P"), WordPos::Begin)), (std::array<int, 3>{471, 604, 775}));
   EXPECT_EQ(m.senones(m.phone(ci("AH"), ci("AE"), ci("T"), WordPos::Single)), (std::array<int, 3>{468, 549, 753}));
   EXPECT_EQ(m.senones(m.phone(ci("AE"), ci("R"), ci("T"), WordPos::Internal)), (std::array<int, 3>{238, 275, 335}));
@@ -70,18 +77,17 @@ TEST(PsModel, TransitionsAreLeftToRightProbabilities) {
 }
 
 TEST(PsModel, CorruptModelFileIsAnInputErrorNamingIt) {
-  const auto dir = std::filesystem::temp_directory_path() / "speaku2-bad-model";
-  std::filesystem::create_directories(dir);
+  const test::ScratchDir scratch("bad-model");
+  const auto dir = scratch.path();
   std::ofstream(dir / "mdef") << "not a model definition";
   try {
     const PsModel m(dir);
     FAIL() << "expected InputError";
   } catch (const InputError& e) {
     const std::string msg = e.what();
-    EXPECT_NE(msg.find((dir / "mdef").string()), std::string::npos) << msg;
-    EXPECT_NE(msg.find("pocketsphinx-en-us"), std::string::npos) << msg;
+    EXPECT_THAT(msg, HasSubstr((dir / "mdef").string())) << msg;
+    EXPECT_THAT(msg, HasSubstr("pocketsphinx-en-us")) << msg;
   }
-  std::filesystem::remove_all(dir);
 }
 
 /// Scores where every senone is scored but poor (100 units, about 10 nats below the best),

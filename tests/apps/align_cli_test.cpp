@@ -1,5 +1,6 @@
 // `speaku2 align` output formats (words TSV, phones TSV, thesis chart) and the progress bar of
 // align and sync: drawn on a terminal (stderr on a pseudo-terminal), absent otherwise.
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <regex>
@@ -7,6 +8,10 @@
 #include "run_cli.hpp"
 #include "speaku2/core/phoneme.hpp"
 #include "speaku2/core/timing_io.hpp"
+
+using ::testing::HasSubstr;
+using ::testing::Not;
+using enum speaku2::apps::ExitCode;
 
 namespace speaku2 {
 namespace {
@@ -30,7 +35,7 @@ TEST_P(AlignFormatsTest, WordsPhonesAndChart) {
   const auto r = runCli({"align", testAudio("LJ001-0002.wav"), "--script", testAudio("LJ001-0002.txt"), "--words",
                          out / "a.words.tsv", "--phones", out / "a.phones.tsv", "--chart", out / "a.chart.txt",
                          "--fps", "30", "--aligner", GetParam()});
-  ASSERT_EQ(r.exitCode, 0) << r.err;
+  ASSERT_EQ(r.exitCode, kExitOk) << r.err;
   EXPECT_TRUE(r.out.empty()) << r.out;
 
   // Words: start<TAB>end<TAB>word, seconds with at least 3 decimals (an Audacity label track).
@@ -38,8 +43,8 @@ TEST_P(AlignFormatsTest, WordsPhonesAndChart) {
   const auto words = lines(test::slurp(out / "a.words.tsv"));
   ASSERT_EQ(words.size(), 4u);
   for (const auto& l : words) EXPECT_TRUE(std::regex_match(l, wordRow)) << l;
-  EXPECT_NE(words[0].find("\tin"), std::string::npos);
-  EXPECT_NE(words[3].find("\tmodern"), std::string::npos) << words[3];
+  EXPECT_THAT(words[0], HasSubstr("\tin"));
+  EXPECT_THAT(words[3], HasSubstr("\tmodern")) << words[3];
 
   // Phones: start<TAB>end<TAB>PHONE in ARPAbet without stress digits. The naive baseline
   // places words only (its phones file is empty).
@@ -73,7 +78,7 @@ TEST(AlignCli, ScriptTextInline) {
   ScratchDir out("align-inline");
   const auto r = runCli({"align", testAudio("LJ001-0002.wav"), "--script-text", "in being comparatively modern",
                          "--words", out / "w.tsv", "--aligner", "energy"});
-  ASSERT_EQ(r.exitCode, 0) << r.err;
+  ASSERT_EQ(r.exitCode, kExitOk) << r.err;
   EXPECT_EQ(lines(test::slurp(out / "w.tsv")).size(), 4u);
 }
 
@@ -94,8 +99,8 @@ TEST(AlignCli, AnOutputThatIsAnInputOrAnotherOutputIsRefusedBeforeAnyWork) {
     std::vector<std::string> args = {"align", out / "take.wav", "--script", out / "take.txt", "--aligner", "energy", "-q"};
     args.insert(args.end(), c.outputs.begin(), c.outputs.end());
     const auto r = runCli(args);
-    EXPECT_EQ(r.exitCode, 1) << r.err;
-    EXPECT_NE(r.err.find("align: " + c.message), std::string::npos) << r.err;
+    EXPECT_EQ(r.exitCode, kExitInputError) << r.err;
+    EXPECT_THAT(r.err, HasSubstr("align: " + c.message)) << r.err;
   }
   EXPECT_EQ(test::slurp(out / "take.wav"), audio);
   EXPECT_EQ(test::slurp(out / "take.txt"), script);
@@ -104,8 +109,8 @@ TEST(AlignCli, AnOutputThatIsAnInputOrAnotherOutputIsRefusedBeforeAnyWork) {
 
 TEST(AlignCli, WordsAreRequired) {
   const auto r = runCli({"align", testAudio("LJ001-0002.wav"), "--script", testAudio("LJ001-0002.txt")});
-  EXPECT_EQ(r.exitCode, 2) << r.err;  // usage error (CLI11 RequiredError)
-  EXPECT_NE(r.err.find("--words is required"), std::string::npos) << r.err;
+  EXPECT_EQ(r.exitCode, kExitUsage) << r.err;  // usage error (CLI11 RequiredError)
+  EXPECT_THAT(r.err, HasSubstr("--words is required")) << r.err;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -117,11 +122,11 @@ TEST(Progress, AlignDrawsABarOnATerminal) {
   const auto r = runCli({"align", testAudio("LJ001-0001.wav"), "--script", testAudio("LJ001-0001.txt"), "--words",
                          out / "w.tsv", "--aligner", "energy"},
                         /*stderrTerminal=*/true);
-  ASSERT_EQ(r.exitCode, 0) << r.err;
-  EXPECT_NE(r.err.find("\rLJ001-0001.wav ["), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("reading audio"), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("aligning"), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("[##############################] 100%  aligned"), std::string::npos) << r.err;
+  ASSERT_EQ(r.exitCode, kExitOk) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("\rLJ001-0001.wav [")) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("reading audio")) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("aligning")) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("[##############################] 100%  aligned")) << r.err;
   // The bar's line is ended, so whatever follows starts on a fresh line (a pty turns \n into \r\n).
   const auto last = r.err.rfind("100%  aligned");
   EXPECT_NE(r.err.find('\n', last), std::string::npos) << r.err;
@@ -133,29 +138,29 @@ TEST(Progress, SyncDrawsOneBarFromReadingToWriting) {
   const auto r = runCli({"sync", testAudio("LJ001-0002.wav"), "--script", testAudio("LJ001-0002.txt"), "-o",
                          out.path().string(), "--aligner", "energy"},
                         /*stderrTerminal=*/true);
-  ASSERT_EQ(r.exitCode, 0) << r.err;
+  ASSERT_EQ(r.exitCode, kExitOk) << r.err;
   for (const char* stage : {"reading audio", "aligning", "keyframing", "writing files", "100%  written"}) {
-    EXPECT_NE(r.err.find(stage), std::string::npos) << stage << " not in " << r.err;
+    EXPECT_THAT(r.err, HasSubstr(stage)) << stage << " not in " << r.err;
   }
   // align() inside sync does not finish a bar of its own.
-  EXPECT_EQ(r.err.find("100%  aligned"), std::string::npos) << r.err;
+  EXPECT_THAT(r.err, Not(HasSubstr("100%  aligned"))) << r.err;
   // The summary line comes after the bar, on its own line.
   const auto bar = r.err.rfind("100%  written");
   const auto summary = r.err.find("speaku2: 4 words aligned");
   ASSERT_NE(summary, std::string::npos) << r.err;
   EXPECT_LT(bar, summary);
-  EXPECT_NE(r.err.substr(bar, summary - bar).find('\n'), std::string::npos);
+  EXPECT_THAT(r.err.substr(bar, summary - bar), HasSubstr("\n"));
 }
 
 TEST(Progress, NoBarWhenStderrIsNotATerminal) {
   ScratchDir out("progress-pipe");
   const auto r = runCli({"sync", testAudio("LJ001-0002.wav"), "--script", testAudio("LJ001-0002.txt"), "-o",
                          out.path().string(), "--aligner", "energy"});
-  ASSERT_EQ(r.exitCode, 0) << r.err;
-  EXPECT_EQ(r.err.find('\r'), std::string::npos) << r.err;
-  EXPECT_EQ(r.err.find("[#"), std::string::npos) << r.err;
-  EXPECT_EQ(r.err.find('%'), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("speaku2: 4 words aligned"), std::string::npos) << r.err;
+  ASSERT_EQ(r.exitCode, kExitOk) << r.err;
+  EXPECT_THAT(r.err, Not(HasSubstr("\r"))) << r.err;
+  EXPECT_THAT(r.err, Not(HasSubstr("[#"))) << r.err;
+  EXPECT_THAT(r.err, Not(HasSubstr("%"))) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("speaku2: 4 words aligned")) << r.err;
 }
 
 TEST(Progress, QuietFlagSilencesTheTerminalBar) {
@@ -164,7 +169,7 @@ TEST(Progress, QuietFlagSilencesTheTerminalBar) {
   const auto r = runCli({"sync", testAudio("LJ001-0002.wav"), "--script", testAudio("LJ001-0002.txt"), "-o",
                          out.path().string(), "--aligner", "energy", "-q"},
                         /*stderrTerminal=*/true);
-  ASSERT_EQ(r.exitCode, 0) << r.err;
+  ASSERT_EQ(r.exitCode, kExitOk) << r.err;
   EXPECT_TRUE(r.err.empty()) << r.err;
 }
 
@@ -176,7 +181,7 @@ TEST(Progress, ErrorMessageStartsOnItsOwnLine) {
   const auto r = runCli({"align", testAudio("LJ001-0001.wav"), "--script", in / "short.txt", "--words",
                          out / "w.tsv", "--aligner", "energy"},
                         /*stderrTerminal=*/true);
-  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_EQ(r.exitCode, kExitInputError);
   const auto err = r.err.find("speaku2: error: ");
   ASSERT_NE(err, std::string::npos) << r.err;
   ASSERT_GT(err, 0u);

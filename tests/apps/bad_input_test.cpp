@@ -1,6 +1,7 @@
 // Bad input end to end through the CLI: every case gets a message naming the file, saying what
 // is wrong and what to do, a non-zero exit (1 for bad input), and leaves the output folder as
 // it was. The broken recordings are made from the bundled demo.wav (a 44-byte PCM header).
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -13,6 +14,10 @@
 #include "run_cli.hpp"
 #include "speaku2/align/acoustic_aligner.hpp"
 
+using ::testing::HasSubstr;
+using ::testing::Not;
+using enum speaku2::apps::ExitCode;
+
 namespace speaku2 {
 namespace {
 
@@ -21,7 +26,6 @@ using test::runCli;
 using test::ScratchDir;
 using test::testAudio;
 
-constexpr int kExitInputError = 1;   // apps/commands.hpp
 constexpr std::size_t kWavHeaderBytes = 44;
 
 void putLe32(std::string& bytes, std::size_t at, std::uint32_t v) {
@@ -145,8 +149,8 @@ TEST_P(BadInputTest, SyncFailsWithAClearMessageAndWritesNothing) {
   const CliResult r = runCli({"sync", audio, "--script", script, "-o", out.path().string(), "--aligner", c.aligner});
   EXPECT_EQ(r.exitCode, kExitInputError) << r.err;
   EXPECT_EQ(r.err.rfind("speaku2: error: ", 0), 0u) << r.err;
-  for (const auto& e : c.expected) EXPECT_NE(r.err.find(e), std::string::npos) << "missing '" << e << "' in: " << r.err;
-  EXPECT_EQ(r.err.find("internal error"), std::string::npos) << r.err;
+  for (const auto& e : c.expected) EXPECT_THAT(r.err, HasSubstr(e)) << "missing '" << e << "' in: " << r.err;
+  EXPECT_THAT(r.err, Not(HasSubstr("internal error"))) << r.err;
   EXPECT_TRUE(r.out.empty()) << r.out;
   EXPECT_TRUE(test::listDir(out.path()).empty()) << "output folder not left empty";
 }
@@ -162,7 +166,7 @@ TEST_P(BadInputTest, AlignFailsTheSameWay) {
   const CliResult r = runCli({"align", audio, "--script", script, "--words", out / "x.words.tsv", "--phones",
                               out / "x.phones.tsv", "--chart", out / "x.chart.txt", "--aligner", c.aligner});
   EXPECT_EQ(r.exitCode, kExitInputError) << r.err;
-  for (const auto& e : c.expected) EXPECT_NE(r.err.find(e), std::string::npos) << "missing '" << e << "' in: " << r.err;
+  for (const auto& e : c.expected) EXPECT_THAT(r.err, HasSubstr(e)) << "missing '" << e << "' in: " << r.err;
   EXPECT_TRUE(test::listDir(out.path()).empty());
 }
 
@@ -177,9 +181,9 @@ TEST(BadOutput, MissingFolderIsCreatedWithItsParentsLikeBatchDoes) {
   ScratchDir tmp("bad-out");
   const CliResult r = runCli({"sync", testAudio("LJ001-0002.wav"), "--script", testAudio("LJ001-0002.txt"), "-o",
                               tmp / "no/such/folder", "--name", "scene1/take", "--aligner", "energy", "-q"});
-  EXPECT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_EQ(r.exitCode, kExitOk) << r.err;
   EXPECT_TRUE(std::filesystem::exists(tmp.path() / "no/such/folder/scene1/take.words.tsv"));
-  EXPECT_NE(r.out.find(tmp / "no/such/folder/scene1/take.words.tsv"), std::string::npos) << r.out;
+  EXPECT_THAT(r.out, HasSubstr(tmp / "no/such/folder/scene1/take.words.tsv")) << r.out;
 }
 
 TEST(BadOutput, MissingFolderIsNotCreatedWhenTheRunFails) {
@@ -195,14 +199,12 @@ TEST(BadOutput, MissingFolderUnderAFileOrAnUnwritableFolderCannotBeCreated) {
   test::spit(tmp / "file", "x");
   CliResult r = runCli({"sync", testAudio("demo.wav"), "--script", testAudio("demo.txt"), "-o", tmp / "file/sub"});
   EXPECT_EQ(r.exitCode, kExitInputError);
-  EXPECT_NE(r.err.find("sync: cannot create output folder " + tmp / "file/sub" + ": " + tmp / "file" +
-                       " is a file, not a folder"),
-            std::string::npos)
+  EXPECT_THAT(r.err, HasSubstr("sync: cannot create output folder " + tmp / "file/sub" + ": " + tmp / "file" +
+                       " is a file, not a folder"))
       << r.err;
   r = runCli({"sync", testAudio("demo.wav"), "--script", testAudio("demo.txt"), "-o", "/proc/speaku2/out"});
   EXPECT_EQ(r.exitCode, kExitInputError);
-  EXPECT_NE(r.err.find("sync: cannot create output folder /proc/speaku2/out: cannot write in /proc"),
-            std::string::npos)
+  EXPECT_THAT(r.err, HasSubstr("sync: cannot create output folder /proc/speaku2/out: cannot write in /proc"))
       << r.err;
 }
 
@@ -211,7 +213,7 @@ TEST(BadOutput, OutputIsAFile) {
   test::spit(tmp / "file", "x");
   const CliResult r = runCli({"sync", testAudio("demo.wav"), "--script", testAudio("demo.txt"), "-o", tmp / "file"});
   EXPECT_EQ(r.exitCode, kExitInputError);
-  EXPECT_NE(r.err.find("is not a folder"), std::string::npos) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("is not a folder")) << r.err;
   EXPECT_EQ(test::slurp(tmp / "file"), "x");
 }
 
@@ -219,8 +221,8 @@ TEST(BadOutput, UnwritableFolder) {
   // /proc refuses new files even to root (the tests may run as root, where chmod is no bar).
   const CliResult r = runCli({"sync", testAudio("demo.wav"), "--script", testAudio("demo.txt"), "-o", "/proc"});
   EXPECT_EQ(r.exitCode, kExitInputError);
-  EXPECT_NE(r.err.find("cannot write in output folder /proc"), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("permissions"), std::string::npos) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("cannot write in output folder /proc")) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("permissions")) << r.err;
 }
 
 TEST(BadOutput, AlignChecksEveryOutputFolderBeforeWorking) {
@@ -228,9 +230,8 @@ TEST(BadOutput, AlignChecksEveryOutputFolderBeforeWorking) {
   const CliResult r = runCli({"align", testAudio("demo.wav"), "--script", testAudio("demo.txt"), "--words",
                               tmp / "ok.words.tsv", "--phones", tmp / "missing/x.phones.tsv"});
   EXPECT_EQ(r.exitCode, kExitInputError);
-  EXPECT_NE(r.err.find("align: --phones " + tmp / "missing/x.phones.tsv" + ": folder " + tmp / "missing" +
-                       " does not exist; create it (mkdir -p)"),
-            std::string::npos)
+  EXPECT_THAT(r.err, HasSubstr("align: --phones " + tmp / "missing/x.phones.tsv" + ": folder " + tmp / "missing" +
+                       " does not exist; create it (mkdir -p)"))
       << r.err;
   EXPECT_TRUE(test::listDir(tmp.path()).empty()) << "words written although phones could not be";
 }
@@ -240,25 +241,23 @@ TEST(BadOutput, AlignOutputIsAFolderOrUnwritable) {
   std::filesystem::create_directory(tmp.path() / "w.tsv");
   auto r = runCli({"align", testAudio("demo.wav"), "--script", testAudio("demo.txt"), "--words", tmp / "w.tsv"});
   EXPECT_EQ(r.exitCode, kExitInputError);
-  EXPECT_NE(r.err.find("align: --words " + tmp / "w.tsv" + ": is a folder"), std::string::npos) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("align: --words " + tmp / "w.tsv" + ": is a folder")) << r.err;
   r = runCli({"align", testAudio("demo.wav"), "--script", testAudio("demo.txt"), "--words", "w.tsv", "--chart",
               "/proc/x.chart.txt"});
   EXPECT_EQ(r.exitCode, kExitInputError);
-  EXPECT_NE(r.err.find("align: --chart /proc/x.chart.txt: cannot write in /proc"), std::string::npos) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("align: --chart /proc/x.chart.txt: cannot write in /proc")) << r.err;
 }
 
 TEST(BadOutput, NameThatEscapesTheOutputFolderIsRejectedLikeInABatch) {
   // `--name ../../escape` used to write tmp/escape.* two folders above -o.
-  constexpr int kExitUsage = 2;  // apps/commands.hpp
-  ScratchDir tmp("escape");
+    ScratchDir tmp("escape");
   std::filesystem::create_directories(tmp.path() / "a" / "b");
   for (const std::string name : {"../../escape", "sub/../../escape", "/tmp/speaku2-escape"}) {
     const CliResult r = runCli({"sync", testAudio("demo.wav"), "--script", testAudio("demo.txt"), "-o",
                                 tmp / "a/b", "--name", name, "--aligner", "energy"});
     EXPECT_EQ(r.exitCode, kExitUsage) << name << ": " << r.err;
-    EXPECT_NE(r.err.find("sync: --name: output name '" + name +
-                         "' must stay inside OUTDIR (no '..', not absolute)"),
-              std::string::npos)
+    EXPECT_THAT(r.err, HasSubstr("sync: --name: output name '" + name +
+                         "' must stay inside OUTDIR (no '..', not absolute)"))
         << r.err;
   }
   EXPECT_EQ(test::listDir(tmp.path()), std::vector<std::string>{"a"});
@@ -268,38 +267,36 @@ TEST(BadOutput, NameThatEscapesTheOutputFolderIsRejectedLikeInABatch) {
     const CliResult r = runCli({"sync", testAudio("demo.wav"), "--script", testAudio("demo.txt"), "-o",
                                 tmp / "a/b", "--name", name, "--aligner", "energy"});
     EXPECT_EQ(r.exitCode, kExitUsage) << name << ": " << r.err;
-    EXPECT_NE(r.err.find("must end in a file name"), std::string::npos) << r.err;
+    EXPECT_THAT(r.err, HasSubstr("must end in a file name")) << r.err;
   }
   EXPECT_TRUE(test::listDir(tmp.path() / "a" / "b").empty());
   // Two dots inside a name are not a folder: "take..2" stays in -o.
   const CliResult ok = runCli({"sync", testAudio("LJ001-0002.wav"), "--script", testAudio("LJ001-0002.txt"), "-o",
                                tmp / "a/b", "--name", "take..2", "--aligner", "energy", "-q"});
-  EXPECT_EQ(ok.exitCode, 0) << ok.err;
+  EXPECT_EQ(ok.exitCode, kExitOk) << ok.err;
   EXPECT_TRUE(std::filesystem::exists(tmp.path() / "a" / "b" / "take..2.words.tsv"));
 }
 
 TEST(BadOptions, BlendshapeNodeMayaCannotHaveFailsBeforeAnyWork) {
   // Maya renames a node "1node" to "_1node", so the MEL script and .anim could never connect.
-  constexpr int kExitUsage = 2;  // apps/commands.hpp
-  ScratchDir out("node");
+    ScratchDir out("node");
   const CliResult r = runCli({"sync", testAudio("demo.wav"), "--script", testAudio("demo.txt"), "-o",
                               out.path(), "--blendshape", "1node", "--format", "mel,anim", "-q"});
   EXPECT_EQ(r.exitCode, kExitUsage) << r.err;
-  EXPECT_NE(r.err.find("sync: --blendshape '1node' is not a Maya node name"), std::string::npos) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("sync: --blendshape '1node' is not a Maya node name")) << r.err;
   EXPECT_TRUE(test::listDir(out.path()).empty());
 }
 
 TEST(BadOptions, MayaFormatAtARateMayaHasNoUnitForFailsBeforeAnyWork) {
   // Maya keys in its scene time unit, and it has none for 27 fps: listed by name, the format is
   // an error before the audio is read (a missing recording would otherwise be the message).
-  constexpr int kExitUsage = 2;  // apps/commands.hpp
-  ScratchDir out("fps27");
+    ScratchDir out("fps27");
   for (const char* list : {"mel", "words,anim"}) {
     const CliResult r = runCli({"sync", (out.path() / "missing.wav").string(), "--script", "hello", "-o",
                                 out.path(), "--fps", "27", "--format", list, "-q"});
     EXPECT_EQ(r.exitCode, kExitUsage) << r.err;
-    EXPECT_NE(r.err.find("no time unit for 27 fps"), std::string::npos) << r.err;
-    EXPECT_NE(r.err.find("out of --format"), std::string::npos) << r.err;
+    EXPECT_THAT(r.err, HasSubstr("no time unit for 27 fps")) << r.err;
+    EXPECT_THAT(r.err, HasSubstr("out of --format")) << r.err;
   }
   EXPECT_TRUE(test::listDir(out.path()).empty());
 }
@@ -307,15 +304,14 @@ TEST(BadOptions, MayaFormatAtARateMayaHasNoUnitForFailsBeforeAnyWork) {
 TEST(BadOptions, RigWithoutTheGlbFormatFailsBeforeAnyWork) {
   // --rig only changes the glb file: a --format list without glb would ignore the rig (the run
   // used to succeed, and the animator never got the animated rig). The default set gets the glb.
-  constexpr int kExitUsage = 2;  // apps/commands.hpp
-  ScratchDir out("rig");
+    ScratchDir out("rig");
   const std::string rig = (out.path() / "face.glb").string();
   test::spit(rig, "glTF");
   const CliResult r = runCli({"sync", (out.path() / "missing.wav").string(), "--script", "hello", "-o",
                               (out.path() / "out").string(), "--rig", rig, "--format", "json,mel", "-q"});
   EXPECT_EQ(r.exitCode, kExitUsage) << r.err;
-  EXPECT_NE(r.err.find("sync: --rig " + rig + " is animated in the glb format"), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("add glb to --format"), std::string::npos) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("sync: --rig " + rig + " is animated in the glb format")) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("add glb to --format")) << r.err;
   EXPECT_FALSE(std::filesystem::exists(out.path() / "out"));
 }
 
@@ -325,13 +321,13 @@ TEST(BadOptions, RigWithoutTheMapsTargetsFailsBeforeAnyWork) {
   ScratchDir out("rigtargets");
   const CliResult head = runCli({"sync", testAudio("demo.wav"), "--script", testAudio("demo.txt"), "-o",
                                  out.path(), "--format", "glb", "-q"});
-  ASSERT_EQ(head.exitCode, 0) << head.err;
+  ASSERT_EQ(head.exitCode, kExitOk) << head.err;
   const std::string rig = (out.path() / "demo.glb").string();
   const CliResult r = runCli({"sync", (out.path() / "missing.wav").string(), "--script", "hello", "-o",
                               (out.path() / "take").string(), "--rig", rig, "--map", "sixteen-mouth", "-q"});
   EXPECT_EQ(r.exitCode, kExitInputError) << r.err;
-  EXPECT_NE(r.err.find("sync: --rig " + rig + ": the rig has no morph target 'mouth_"), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("its targets: "), std::string::npos) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("sync: --rig " + rig + ": the rig has no morph target 'mouth_")) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("its targets: ")) << r.err;
   EXPECT_FALSE(std::filesystem::exists(out.path() / "take"));
 }
 
@@ -339,7 +335,7 @@ TEST(BadOutput, FailedRunLeavesEarlierOutputsUntouched) {
   ScratchDir out("rerun");
   const CliResult ok = runCli({"sync", testAudio("demo.wav"), "--script", testAudio("demo.txt"), "-o",
                                out.path().string(), "--aligner", "energy", "-q"});
-  ASSERT_EQ(ok.exitCode, 0) << ok.err;
+  ASSERT_EQ(ok.exitCode, kExitOk) << ok.err;
   const auto before = snapshot(out.path());
   ASSERT_TRUE(before.count("demo.words.tsv")) << "sync did not write demo.words.tsv";
   // Same NAME, a script that cannot fit: the old outputs must survive byte for byte.
@@ -357,10 +353,10 @@ TEST(BadOutput, NoTemporaryFileLeftWhenAWriteFails) {
   std::filesystem::create_directory(out.path() / "demo.keys.json");
   const CliResult r = runCli({"sync", testAudio("demo.wav"), "--script", testAudio("demo.txt"), "-o",
                               out.path().string(), "--aligner", "energy", "-q"});
-  EXPECT_NE(r.exitCode, 0);
-  EXPECT_NE(r.err.find("demo.keys.json"), std::string::npos) << r.err;
+  EXPECT_NE(r.exitCode, kExitOk);
+  EXPECT_THAT(r.err, HasSubstr("demo.keys.json")) << r.err;
   for (const auto& name : test::listDir(out.path())) {
-    EXPECT_EQ(name.find(".tmp"), std::string::npos) << "temporary file left: " << name;
+    EXPECT_THAT(name, Not(HasSubstr(".tmp"))) << "temporary file left: " << name;
     EXPECT_EQ(name.rfind(".speaku2-probe", 0), std::string::npos) << "probe file left: " << name;
   }
   // The outputs are one set: none of them is written when one cannot be (before, the words,
@@ -376,7 +372,7 @@ TEST(BadOutput, HistoryThatCannotBeWrittenLeavesNoOutputEither) {
   const CliResult r = runCli({"sync", testAudio("demo.wav"), "--script", testAudio("demo.txt"), "-o",
                               out.path().string(), "--aligner", "energy", "-q"});
   EXPECT_EQ(r.exitCode, kExitInputError) << r.err;
-  EXPECT_NE(r.err.find(".speaku2"), std::string::npos) << r.err;
+  EXPECT_THAT(r.err, HasSubstr(".speaku2")) << r.err;
   EXPECT_EQ(test::listDir(out.path()), std::vector<std::string>{".speaku2"});
 }
 
@@ -386,22 +382,22 @@ TEST(BadScript, AWordNoRuleCanSayNamesTheScriptAndLine) {
   const CliResult r = runCli({"sync", testAudio("LJ001-0002.wav"), "--script", in / "line.txt", "-o",
                               in / "out", "--aligner", "energy", "-q"});
   EXPECT_EQ(r.exitCode, kExitInputError) << r.err;
-  EXPECT_NE(r.err.find("sync: " + (in / "line.txt") + " line 2: g2p: no letter-to-sound rule matches"), std::string::npos) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("sync: " + (in / "line.txt") + " line 2: g2p: no letter-to-sound rule matches")) << r.err;
 }
 
 TEST(BadOptions, UnknownMapListsTheBuiltInOnesAndAForeignCalibrationIsNamed) {
   ScratchDir out("map");
   const CliResult map = runCli({"sync", testAudio("LJ001-0002.wav"), "--script", testAudio("LJ001-0002.txt"), "-o",
                                 out.path().string(), "--map", "bogus", "-q"});
-  EXPECT_EQ(map.exitCode, 2) << map.err;  // an unknown name is a usage error, as for --schema
-  EXPECT_NE(map.err.find("map bogus: no such file and no built-in map of that name (built-in: "), std::string::npos) << map.err;
-  EXPECT_NE(map.err.find("ten-viseme1"), std::string::npos) << map.err;
+  EXPECT_EQ(map.exitCode, kExitUsage) << map.err;  // an unknown name is a usage error, as for --schema
+  EXPECT_THAT(map.err, HasSubstr("map bogus: no such file and no built-in map of that name (built-in: ")) << map.err;
+  EXPECT_THAT(map.err, HasSubstr("ten-viseme1")) << map.err;
   test::spit(out / "c.tsv", "aligner\tpsychic\nkind\tclass\toffset_ms\tboundaries\ninner\tall\t1\t10\n"
                             "start_after_pause\tall\t1\t10\nend_before_pause\tall\t1\t10\n");
   const CliResult cal = runCli({"sync", testAudio("LJ001-0002.wav"), "--script", testAudio("LJ001-0002.txt"), "-o",
                                 out.path().string(), "--calibration", out / "c.tsv", "-q"});
   EXPECT_EQ(cal.exitCode, kExitInputError) << cal.err;
-  EXPECT_NE(cal.err.find("names the aligner 'psychic', which is none of this program's"), std::string::npos) << cal.err;
+  EXPECT_THAT(cal.err, HasSubstr("names the aligner 'psychic', which is none of this program's")) << cal.err;
   EXPECT_EQ(test::listDir(out.path()), std::vector<std::string>{"c.tsv"});
 }
 
@@ -410,7 +406,7 @@ TEST(BadScript, MissingScriptFile) {
   const CliResult r = runCli({"sync", testAudio("demo.wav"), "--script", "/nonexistent/lines.txt", "-o",
                               out.path().string()});
   EXPECT_EQ(r.exitCode, kExitInputError);
-  EXPECT_NE(r.err.find("/nonexistent/lines.txt not found"), std::string::npos) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("/nonexistent/lines.txt not found")) << r.err;
   EXPECT_TRUE(test::listDir(out.path()).empty());
 }
 
@@ -440,8 +436,8 @@ TEST_P(ScriptPathTest, IsAnErrorNotTheWords) {
                                      out / "x.words.tsv", "--aligner", "energy"};
   const CliResult r = runCli(args);
   EXPECT_EQ(r.exitCode, kExitInputError) << r.err;
-  EXPECT_NE(r.err.find(value), std::string::npos) << r.err;
-  for (const auto& e : c.expected) EXPECT_NE(r.err.find(e), std::string::npos) << "missing '" << e << "' in: " << r.err;
+  EXPECT_THAT(r.err, HasSubstr(value)) << r.err;
+  for (const auto& e : c.expected) EXPECT_THAT(r.err, HasSubstr(e)) << "missing '" << e << "' in: " << r.err;
   EXPECT_TRUE(test::listDir(out.path()).empty());
 }
 
@@ -463,7 +459,7 @@ TEST(BadScript, WordsThatDoNotLookLikeAPathAreTheScript) {
   ScratchDir out("inline-script");
   const CliResult r = runCli({"align", testAudio("LJ001-0002.wav"), "--script", "in being comparatively modern.",
                               "--words", out / "w.tsv", "--aligner", "energy"});
-  ASSERT_EQ(r.exitCode, 0) << r.err;
+  ASSERT_EQ(r.exitCode, kExitOk) << r.err;
   const std::string words = test::slurp(out / "w.tsv");
   EXPECT_EQ(std::count(words.begin(), words.end(), '\n'), 4) << words;
 }
@@ -474,9 +470,9 @@ TEST(BadScript, NotUtf8) {
   test::spit(in / "latin1.txt", "Printing in the \xe9xhibition\n");  // Latin-1, not UTF-8
   const CliResult r = runCli({"sync", testAudio("demo.wav"), "--script", in / "latin1.txt", "-o", out.path().string()});
   EXPECT_EQ(r.exitCode, kExitInputError);
-  EXPECT_NE(r.err.find("latin1.txt: line 1"), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("invalid UTF-8 byte 0xE9"), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("save the script as UTF-8"), std::string::npos) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("latin1.txt: line 1")) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("invalid UTF-8 byte 0xE9")) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("save the script as UTF-8")) << r.err;
   EXPECT_TRUE(test::listDir(out.path()).empty());
 }
 
@@ -487,8 +483,7 @@ TEST(BadChart, FileThatIsNotUtf8IsNamedAsAChart) {
   test::spit(in / "take1.chart", "hi\\1\\4\ncaf\xe9\\5\\9\n");
   const CliResult r = runCli({"keys", in / "take1.chart", "-o", out.path().string()});
   EXPECT_EQ(r.exitCode, kExitInputError);
-  EXPECT_NE(r.err.find("timing: " + (in / "take1.chart") + ": line 2, byte 4: invalid UTF-8 byte 0xE9; save the chart as UTF-8"),
-            std::string::npos)
+  EXPECT_THAT(r.err, HasSubstr("timing: " + (in / "take1.chart") + ": line 2, byte 4: invalid UTF-8 byte 0xE9; save the chart as UTF-8"))
       << r.err;
   EXPECT_TRUE(test::listDir(out.path()).empty());
 }
@@ -503,23 +498,22 @@ TEST(BadScript, Utf16WithByteOrderMarkIsRead) {
   test::spit(in / "take.txt", utf16);
   const CliResult r = runCli({"align", testAudio("LJ001-0002.wav"), "--script", in / "take.txt", "--words",
                               out / "utf16.tsv", "--aligner", "energy"});
-  ASSERT_EQ(r.exitCode, 0) << r.err;
+  ASSERT_EQ(r.exitCode, kExitOk) << r.err;
   const CliResult ref = runCli({"align", testAudio("LJ001-0002.wav"), "--script", testAudio("LJ001-0002.txt"),
                                 "--words", out / "utf8.tsv", "--aligner", "energy"});
-  ASSERT_EQ(ref.exitCode, 0) << ref.err;
+  ASSERT_EQ(ref.exitCode, kExitOk) << ref.err;
   const std::string words = test::slurp(out / "utf16.tsv");
   EXPECT_EQ(std::count(words.begin(), words.end(), '\n'), 4) << words;  // in being comparatively modern
   EXPECT_EQ(words, test::slurp(out / "utf8.tsv"));
 }
 
 TEST(BadOptions, UnknownAlignerIsAUsageError) {
-  constexpr int kExitUsage = 2;  // apps/commands.hpp
-  ScratchDir out("opts");
+    ScratchDir out("opts");
   const CliResult r = runCli({"sync", testAudio("demo.wav"), "--script", testAudio("demo.txt"), "-o", out.path().string(),
                         "--aligner", "bogus"});
   EXPECT_EQ(r.exitCode, kExitUsage);
-  EXPECT_NE(r.err.find("unknown aligner 'bogus'; known: "), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("energy"), std::string::npos) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("unknown aligner 'bogus'; known: ")) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("energy")) << r.err;
   EXPECT_TRUE(test::listDir(out.path()).empty());
 }
 
@@ -538,8 +532,7 @@ std::ostream& operator<<(std::ostream& os, const NumberCase& c) { return os << c
 class BadNumberTest : public ::testing::TestWithParam<NumberCase> {};
 
 TEST_P(BadNumberTest, SaysWhatIsWrongInWords) {
-  constexpr int kExitUsage = 2;  // apps/commands.hpp
-  const NumberCase& c = GetParam();
+    const NumberCase& c = GetParam();
   ScratchDir out("numbers");
   std::vector<std::string> args = c.args;
   for (auto& a : args) {
@@ -587,7 +580,7 @@ TEST(BadAudio, MissingAudioFile) {
   const CliResult r = runCli({"sync", "/nonexistent/take1.wav", "--script", testAudio("demo.txt"), "-o",
                               out.path().string()});
   EXPECT_EQ(r.exitCode, kExitInputError);
-  EXPECT_NE(r.err.find("/nonexistent/take1.wav: file not found"), std::string::npos) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("/nonexistent/take1.wav: file not found")) << r.err;
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
 // Batch inputs that are wrong, one kind per case: each becomes a failed item with a message
 // that names the file (and the manifest line) and says what to do; the good items still run.
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -7,15 +8,17 @@
 #include <string>
 
 #include "batch_test_util.hpp"
+#include "scratch_dir.hpp"
 #include "speaku2/core/data.hpp"
 #include "speaku2/core/error.hpp"
 #include "speaku2/pipeline/batch.hpp"
+
+using ::testing::HasSubstr;
 
 namespace speaku2::pipeline {
 namespace {
 namespace fs = std::filesystem;
 using testing::addClip;
-using testing::scratch;
 using testing::writeText;
 
 const BatchItem* find(const BatchInputs& in, const std::string& name) {
@@ -26,10 +29,11 @@ const BatchItem* find(const BatchInputs& in, const std::string& name) {
 }
 
 #define EXPECT_CONTAINS(hay, needle) \
-  EXPECT_NE(std::string(hay).find(needle), std::string::npos) << "in: " << (hay)
+  EXPECT_THAT(std::string(hay), HasSubstr(needle)) << "in: " << (hay)
 
 TEST(BatchInputs, FolderPairsAudioWithScriptsAndReportsEveryProblem) {
-  const auto dir = scratch("batch_inputs_folder");
+  const test::ScratchDir scratch("batch_inputs_folder");
+  const fs::path dir = scratch.path();
   addClip(dir, "LJ001-0002", "good");
   addClip(dir, "LJ001-0002", "sub/nested");
   fs::copy_file(testing::testAudio("LJ001-0002.wav"), dir / "noscript.wav");
@@ -44,7 +48,8 @@ TEST(BatchInputs, FolderPairsAudioWithScriptsAndReportsEveryProblem) {
 }
 
 TEST(BatchInputs, OutputsInsideTheInputFolderAreNotTakenForScripts) {
-  const auto dir = scratch("batch_inputs_own_outputs");
+  const test::ScratchDir scratch("batch_inputs_own_outputs");
+  const fs::path dir = scratch.path();
   addClip(dir, "LJ001-0002", "take");
   writeText(dir / "take.chart.txt", "in\\0\\5\\None\n");
   writeText(dir / "take.review.txt", "Review of take\n");
@@ -57,7 +62,8 @@ TEST(BatchInputs, OutputsInsideTheInputFolderAreNotTakenForScripts) {
 TEST(BatchInputs, DuplicateOutputNamesInAManifestStopItNamingBothLines) {
   // Two lines writing scene1/a used to run both: one failed, the other won, and the failure
   // deleted the winner's resume record. Now the manifest is rejected before anything runs.
-  const auto dir = scratch("batch_inputs_dupes");
+  const test::ScratchDir scratch("batch_inputs_dupes");
+  const fs::path dir = scratch.path();
   const fs::path manifest = dir / "list.tsv";
   addClip(dir, "LJ001-0002", "a");
   addClip(dir, "LJ001-0002", "b");
@@ -86,11 +92,13 @@ TEST(BatchInputs, DuplicateOutputNamesInAManifestStopItNamingBothLines) {
   // Default names (the audio file's stem) clash the same way.
   writeText(manifest, "a.wav\ta.txt\nsub/a.wav\ta.txt\n");
   addClip(dir / "sub", "LJ001-0002", "a");
-  EXPECT_THROW(parseManifest(core::readTextFile(manifest), manifest), InputError);
+  EXPECT_THAT([&] { (void)parseManifest(core::readTextFile(manifest), manifest); },
+              ::testing::ThrowsMessage<InputError>(::testing::HasSubstr("line 2: duplicate output name 'a' (also used by ")));
 }
 
 TEST(BatchInputs, EmptyFolderAndMissingInputStopWithAMessage) {
-  const auto dir = scratch("batch_inputs_empty");
+  const test::ScratchDir scratch("batch_inputs_empty");
+  const fs::path dir = scratch.path();
   try {
     collectInputs(dir);
     FAIL();
@@ -122,7 +130,8 @@ struct BadLine {
 class ManifestBadLine : public ::testing::TestWithParam<BadLine> {};
 
 TEST_P(ManifestBadLine, NamesTheLineAndTheProblemAndKeepsTheGoodLine) {
-  const auto dir = scratch(std::string("batch_manifest_") + GetParam().name);
+  const test::ScratchDir scratch(std::string("batch_manifest_") + GetParam().name);
+  const fs::path dir = scratch.path();
   addClip(dir, "LJ001-0002", "good");
   const fs::path manifest = dir / "list.tsv";
   writeText(manifest, std::string("audio\tscript\tname\n") + "good.wav\tgood.txt\n" + GetParam().line + "\n");
@@ -162,7 +171,8 @@ INSTANTIATE_TEST_SUITE_P(
     [](const auto& param) { return std::string(param.param.name); });
 
 TEST(BatchInputs, ManifestTakesInlineScriptsNamesAndSettings) {
-  const auto dir = scratch("batch_manifest_ok");
+  const test::ScratchDir scratch("batch_manifest_ok");
+  const fs::path dir = scratch.path();
   addClip(dir, "LJ001-0002", "clip");
   const fs::path manifest = dir / "list.tsv";
   writeText(manifest, "# takes\nclip.wav\tin being comparatively modern.\tscene1/take2\tfps=30\tschema=10\n"

@@ -7,6 +7,7 @@
 #include <filesystem>
 
 #include "batch_test_util.hpp"
+#include "scratch_dir.hpp"
 #include "speaku2/core/data.hpp"
 #include "speaku2/core/error.hpp"
 #include "speaku2/pipeline/batch.hpp"
@@ -16,7 +17,6 @@ namespace {
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 using testing::addClip;
-using testing::scratch;
 using testing::writeText;
 
 BatchOptions fastOptions(const fs::path& out) {
@@ -42,7 +42,8 @@ std::string notes(const BatchRecord& r) {
 }
 
 TEST(BatchResume, AnEmptiedOrEditedOutputIsRedoneAndSaidSo) {
-  const auto dir = scratch("batch_rel_resume");
+  const test::ScratchDir scratch("batch_rel_resume");
+  const fs::path dir = scratch.path();
   addClip(dir / "in", "LJ001-0002", "a");
   addClip(dir / "in", "LJ001-0002", "b");
   addClip(dir / "in", "LJ001-0002", "c");
@@ -68,7 +69,8 @@ TEST(BatchResume, AnEmptiedOrEditedOutputIsRedoneAndSaidSo) {
 }
 
 TEST(BatchSummaryFile, ASecondBatchIntoTheFolderKeepsTheFirstsLines) {
-  const auto dir = scratch("batch_rel_merge");
+  const test::ScratchDir scratch("batch_rel_merge");
+  const fs::path dir = scratch.path();
   addClip(dir / "one", "LJ001-0002", "a");
   addClip(dir / "two", "LJ001-0002", "b");
   auto opts = fastOptions(dir / "out");
@@ -84,7 +86,8 @@ TEST(BatchSummaryFile, ASecondBatchIntoTheFolderKeepsTheFirstsLines) {
 }
 
 TEST(BatchSummaryFile, ADamagedEarlierSummaryIsRefusedBeforeAnyWork) {
-  const auto dir = scratch("batch_rel_damaged");
+  const test::ScratchDir scratch("batch_rel_damaged");
+  const fs::path dir = scratch.path();
   addClip(dir / "in", "LJ001-0002", "a");
   writeText(dir / "out" / "batch-summary.json", "{\"version\": 1, \"items\": [");
   auto opts = fastOptions(dir / "out");

@@ -1,6 +1,7 @@
 // runBatch on real clips (test_audio/): bad files fail alone, outputs and summaries are
 // written, --resume skips only what is finished with the same inputs, shards split the inputs
 // deterministically and their summaries merge into the whole.
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -11,16 +12,19 @@
 #include <string>
 
 #include "batch_test_util.hpp"
+#include "scratch_dir.hpp"
 #include "speaku2/core/data.hpp"
 #include "speaku2/core/error.hpp"
 #include "speaku2/core/text.hpp"
 #include "speaku2/pipeline/batch.hpp"
 
+using ::testing::HasSubstr;
+using ::testing::Not;
+
 namespace speaku2::pipeline {
 namespace {
 namespace fs = std::filesystem;
 using testing::addClip;
-using testing::scratch;
 using testing::writeText;
 
 BatchOptions fastOptions(const fs::path& out) {
@@ -40,7 +44,8 @@ const BatchRecord& rec(const BatchSummary& s, const std::string& name) {
 }
 
 TEST(BatchRun, ALinesOwnSettingThatCannotBeUsedFailsThatLineNamingIt) {
-  const auto dir = scratch("batch_run_bad_setting");
+  const test::ScratchDir scratch("batch_run_bad_setting");
+  const fs::path dir = scratch.path();
   addClip(dir, "LJ001-0002", "clip");
   const fs::path manifest = dir / "list.tsv";
   writeText(manifest, "clip.wav\tclip.txt\tgood\nclip.wav\tclip.txt\tbad\taligner=psychic\n");
@@ -48,12 +53,13 @@ TEST(BatchRun, ALinesOwnSettingThatCannotBeUsedFailsThatLineNamingIt) {
   EXPECT_EQ(rec(summary, "good").status, "ok");
   EXPECT_EQ(rec(summary, "bad").status, "failed");
   EXPECT_EQ(rec(summary, "bad").error.rfind(manifest.string() + ": line 2: ", 0), 0u) << rec(summary, "bad").error;
-  EXPECT_NE(rec(summary, "bad").error.find("unknown aligner 'psychic'"), std::string::npos)
+  EXPECT_THAT(rec(summary, "bad").error, HasSubstr("unknown aligner 'psychic'"))
       << rec(summary, "bad").error;
 }
 
 TEST(BatchRun, AnInlineScriptsWordsAreNamedByTheManifestLineOnceWithAdviceForTheLine) {
-  const auto dir = scratch("batch_run_inline_g2p");
+  const test::ScratchDir scratch("batch_run_inline_g2p");
+  const fs::path dir = scratch.path();
   addClip(dir, "LJ001-0002", "clip");
   const fs::path manifest = dir / "l9.tsv";
   writeText(manifest, "clip.wav\tin being comparatively zorblax.\tg1\tg2p=dict\n"
@@ -61,10 +67,10 @@ TEST(BatchRun, AnInlineScriptsWordsAreNamedByTheManifestLineOnceWithAdviceForThe
   const auto summary = runBatch(collectInputs(manifest), fastOptions(dir / "out"), nullptr);
   const std::string& error = rec(summary, "g1").error;
   EXPECT_EQ(rec(summary, "g1").status, "failed");
-  EXPECT_NE(error.find(manifest.string() + ": line 1: g2p: word \"zorblax\""), std::string::npos) << error;
-  EXPECT_EQ(error.find("line 1 line 1"), std::string::npos) << error;
-  EXPECT_NE(error.find("set g2p=auto"), std::string::npos) << error;
-  EXPECT_EQ(error.find("--g2p"), std::string::npos) << error;  // batch has no such option
+  EXPECT_THAT(error, HasSubstr(manifest.string() + ": line 1: g2p: word \"zorblax\"")) << error;
+  EXPECT_THAT(error, Not(HasSubstr("line 1 line 1"))) << error;
+  EXPECT_THAT(error, HasSubstr("set g2p=auto")) << error;
+  EXPECT_THAT(error, Not(HasSubstr("--g2p"))) << error;  // batch has no such option
   const auto& notes = rec(summary, "g2").notes;
   ASSERT_EQ(rec(summary, "g2").status, "ok") << rec(summary, "g2").error;
   EXPECT_NE(std::find(notes.begin(), notes.end(),
@@ -75,7 +81,8 @@ TEST(BatchRun, AnInlineScriptsWordsAreNamedByTheManifestLineOnceWithAdviceForThe
 }
 
 TEST(BatchRun, OneBadFileNeverStopsTheBatch) {
-  const auto dir = scratch("batch_run_bad");
+  const test::ScratchDir scratch("batch_run_bad");
+  const fs::path dir = scratch.path();
   addClip(dir / "in", "LJ001-0002", "good");
   addClip(dir / "in", "LJ001-0001", "sub/long");
   writeText(dir / "in" / "corrupt.wav", "RIFF....this is not a wave file");
@@ -98,9 +105,9 @@ TEST(BatchRun, OneBadFileNeverStopsTheBatch) {
   EXPECT_NEAR(rec(summary, "sub/long").audioSec, 9.66, 0.05);
   EXPECT_TRUE(fs::exists(dir / "out" / "sub" / "long.words.tsv"));
   EXPECT_TRUE(fs::exists(dir / "out" / "good.chart.txt"));
-  EXPECT_NE(rec(summary, "corrupt").error.find("corrupt.wav"), std::string::npos) << rec(summary, "corrupt").error;
-  EXPECT_NE(rec(summary, "badtext").error.find("badtext.txt"), std::string::npos) << rec(summary, "badtext").error;
-  EXPECT_NE(rec(summary, "lonely").error.find("no script"), std::string::npos);
+  EXPECT_THAT(rec(summary, "corrupt").error, HasSubstr("corrupt.wav")) << rec(summary, "corrupt").error;
+  EXPECT_THAT(rec(summary, "badtext").error, HasSubstr("badtext.txt")) << rec(summary, "badtext").error;
+  EXPECT_THAT(rec(summary, "lonely").error, HasSubstr("no script"));
   EXPECT_FALSE(fs::exists(dir / "out" / "corrupt.words.tsv"));
   EXPECT_FALSE(fs::exists(dir / "out" / "good.review.txt"));  // only with --review
   // Summary files and JSON-lines progress: start, one line per file, done.
@@ -122,7 +129,8 @@ TEST(BatchRun, OneBadFileNeverStopsTheBatch) {
 }
 
 TEST(BatchRun, AnEmptyFileARecordingInAnotherFormatAndAFileForOutDirAreSaidSo) {
-  const auto dir = scratch("batch_run_bad_inputs_said");
+  const test::ScratchDir scratch("batch_run_bad_inputs_said");
+  const fs::path dir = scratch.path();
   addClip(dir / "in", "LJ001-0002", "good");
   writeText(dir / "in" / "empty.wav", "");
   writeText(dir / "in" / "empty.txt", "in being comparatively modern.");
@@ -139,7 +147,7 @@ TEST(BatchRun, AnEmptyFileARecordingInAnotherFormatAndAFileForOutDirAreSaidSo) {
                 (dir / "in" / "take.mp3").string() +
                 " is not in an audio format a folder batch takes (.aif .aiff .flac .ogg .wav); convert it to "
                 "WAV or FLAC, or list it in a manifest");
-  EXPECT_NE(rec(summary, "old").error.find("script without a recording: expected"), std::string::npos)
+  EXPECT_THAT(rec(summary, "old").error, HasSubstr("script without a recording: expected"))
       << rec(summary, "old").error;
   // -o naming a file: what sync -o says, not "cannot create output folder".
   writeText(dir / "afile", "x");
@@ -154,7 +162,8 @@ TEST(BatchRun, AnEmptyFileARecordingInAnotherFormatAndAFileForOutDirAreSaidSo) {
 }
 
 TEST(BatchRun, ResumeSkipsFinishedItemsUnlessTheirInputsChanged) {
-  const auto dir = scratch("batch_run_resume");
+  const test::ScratchDir scratch("batch_run_resume");
+  const fs::path dir = scratch.path();
   addClip(dir / "in", "LJ001-0002", "a");
   addClip(dir / "in", "LJ001-0002", "b");
   auto opts = fastOptions(dir / "out");
@@ -190,7 +199,8 @@ TEST(BatchRun, ResumeSkipsFinishedItemsUnlessTheirInputsChanged) {
 TEST(BatchRun, AResumedRecordingNamesTheAudioOfThisRun) {
   // The input folder copied elsewhere (same bytes) resumes, and its summary row named the old
   // folder's file, which may no longer exist.
-  const auto dir = scratch("batch_run_resume_moved");
+  const test::ScratchDir scratch("batch_run_resume_moved");
+  const fs::path dir = scratch.path();
   addClip(dir / "old", "LJ001-0002", "a");
   addClip(dir / "new", "LJ001-0002", "a");
   auto opts = fastOptions(dir / "out");
@@ -204,7 +214,8 @@ TEST(BatchRun, AResumedRecordingNamesTheAudioOfThisRun) {
 TEST(BatchRun, EachLinesCalibrationIsItsOwnAndAChangedCalibrationIsRedone) {
   // Two manifest lines of the same clip with different calibration files must not share a
   // session; measuring a calibration again under the same name redoes the files on --resume.
-  const auto dir = scratch("batch_run_calibration");
+  const test::ScratchDir scratch("batch_run_calibration");
+  const fs::path dir = scratch.path();
   addClip(dir, "LJ001-0002", "clip");
   const auto calibration = [](double innerMs) {
     return "aligner\tenergy\nkind\tclass\toffset_ms\tboundaries\ninner\tall\t" + std::to_string(innerMs) +
@@ -234,7 +245,8 @@ TEST(BatchRun, EachLinesCalibrationIsItsOwnAndAChangedCalibrationIsRedone) {
 }
 
 TEST(BatchRun, ACalibrationForAnotherAlignerNamesTheLinesSettingsNotFlags) {
-  const auto dir = scratch("batch_run_calibration_aligner");
+  const test::ScratchDir scratch("batch_run_calibration_aligner");
+  const fs::path dir = scratch.path();
   addClip(dir, "LJ001-0002", "clip");
   const fs::path cal = dir / "acoustic.tsv";
   writeText(cal, "aligner\tacoustic\nkind\tclass\toffset_ms\tboundaries\ninner\tall\t-10\t100\n"
@@ -245,18 +257,16 @@ TEST(BatchRun, ACalibrationForAnotherAlignerNamesTheLinesSettingsNotFlags) {
   const auto summary = runBatch(collectInputs(manifest), fastOptions(dir / "out"), nullptr);  // --aligner energy
   const std::string& both = rec(summary, "both").error;
   EXPECT_EQ(both.rfind(manifest.string() + ": line 1: ", 0), 0u) << both;
-  EXPECT_NE(both.find("calibration=" + cal.string() + " was measured for the acoustic aligner, and this line "
+  EXPECT_THAT(both, HasSubstr("calibration=" + cal.string() + " was measured for the acoustic aligner, and this line "
                       "uses energy (aligner=energy): set aligner=acoustic, calibrate again with --aligner "
-                      "energy (speaku2 calibrate), or leave out calibration= on the line"),
-            std::string::npos)
+                      "energy (speaku2 calibrate), or leave out calibration= on the line"))
       << both;
   // The aligner is the batch's own --aligner here: that is what to change, or the line's file.
   const std::string& calOnly = rec(summary, "cal").error;
-  EXPECT_NE(calOnly.find("calibration=" + cal.string() + " was measured for the acoustic aligner, and this run "
-                         "uses energy: run with --aligner acoustic"),
-            std::string::npos)
+  EXPECT_THAT(calOnly, HasSubstr("calibration=" + cal.string() + " was measured for the acoustic aligner, and this run "
+                         "uses energy: run with --aligner acoustic"))
       << calOnly;
-  EXPECT_NE(calOnly.find("or leave out calibration= on the line"), std::string::npos) << calOnly;
+  EXPECT_THAT(calOnly, HasSubstr("or leave out calibration= on the line")) << calOnly;
   for (const auto* e : {&both, &calOnly}) EXPECT_EQ(e->find("--calibration"), std::string::npos) << *e;
   // A line's fps= at which a listed Maya format cannot be written: the line's fps= is the fix.
   writeText(manifest, "clip.wav\tclip.txt\tmaya\tfps=27\n");
@@ -265,13 +275,14 @@ TEST(BatchRun, ACalibrationForAnotherAlignerNamesTheLinesSettingsNotFlags) {
   opts.sync.formatsListed = true;
   const auto mayaRun = runBatch(collectInputs(manifest), opts, nullptr);
   const std::string& maya = rec(mayaRun, "maya").error;
-  EXPECT_NE(maya.find("set the line's fps= to one of them, or leave mel out of --format"), std::string::npos) << maya;
+  EXPECT_THAT(maya, HasSubstr("set the line's fps= to one of them, or leave mel out of --format")) << maya;
 }
 
 TEST(BatchRun, AnEditedLexiconOrMapFileIsRedoneOnResume) {
   // A lexicon fixed for a character's name (or a map file edited) under the same file name must
   // redo the files: the resume hash covers those files' content, as it does the calibration's.
-  const auto dir = scratch("batch_run_option_files");
+  const test::ScratchDir scratch("batch_run_option_files");
+  const fs::path dir = scratch.path();
   addClip(dir / "in", "LJ001-0002", "a");
   writeText(dir / "lexicon.txt", "modern M AA D ER N\n");
   const std::string map =
@@ -293,7 +304,8 @@ TEST(BatchRun, AnEditedLexiconOrMapFileIsRedoneOnResume) {
 TEST(BatchRun, ASettingsRelativeFileIsTheManifestFoldersWhenItIsThere) {
   // batch m/l4.tsv from m's parent must find what cd m && batch l4.tsv finds; names that are no
   // file there (built-in maps and schemas, files of the folder batch runs in) are kept as given.
-  const auto dir = scratch("batch_run_setting_paths");
+  const test::ScratchDir scratch("batch_run_setting_paths");
+  const fs::path dir = scratch.path();
   addClip(dir / "m", "LJ001-0002", "clip");
   const fs::path data = fs::path(SPEAKU2_SOURCE_DIR) / "core" / "data";
   writeText(dir / "m" / "cal.tsv", "aligner\tenergy\nkind\tclass\toffset_ms\tboundaries\ninner\tall\t-10\t100\n"
@@ -321,7 +333,8 @@ TEST(BatchRun, ASettingsRelativeFileIsTheManifestFoldersWhenItIsThere) {
 }
 
 TEST(BatchRun, ShardsPartitionTheInputsAndTheirSummariesMerge) {
-  const auto dir = scratch("batch_run_shards");
+  const test::ScratchDir scratch("batch_run_shards");
+  const fs::path dir = scratch.path();
   for (int i = 0; i < 7; ++i) addClip(dir / "in", "LJ001-0002", "take" + std::to_string(i));
   const auto inputs = collectInputs(dir / "in");
   std::vector<BatchSummary> parts;
@@ -354,7 +367,8 @@ TEST(BatchRun, TwoRecordingsOfOneNameInAFolderAreBothRefused) {
   // used to be aligned and only the other failed, so a batch whose failures went unread kept
   // whichever came first; now neither is aligned, each naming the other, and --resume keeps
   // no record for either.
-  const auto dir = scratch("batch_run_folder_clash");
+  const test::ScratchDir scratch("batch_run_folder_clash");
+  const fs::path dir = scratch.path();
   addClip(dir / "in", "LJ001-0002", "a");
   fs::copy_file(testing::testAudio("LJ001-0002.wav"), dir / "in" / "a.flac");  // never decoded
   addClip(dir / "in", "LJ001-0002", "b");
@@ -366,7 +380,7 @@ TEST(BatchRun, TwoRecordingsOfOneNameInAFolderAreBothRefused) {
   for (const auto& r : first.records) {
     if (r.name != "a") continue;
     EXPECT_EQ(r.status, "failed");
-    EXPECT_NE(r.error.find("another audio file has the same name"), std::string::npos) << r.error;
+    EXPECT_THAT(r.error, HasSubstr("another audio file has the same name")) << r.error;
   }
   EXPECT_FALSE(fs::exists(dir / "out" / "a.words.tsv"));
   EXPECT_FALSE(fs::exists(dir / "out" / ".speaku2-batch" / "a.json"));
@@ -378,7 +392,8 @@ TEST(BatchRun, TwoRecordingsOfOneNameInAFolderAreBothRefused) {
 TEST(BatchRun, NamesDifferingOnlyInCaseInAFolderAreBothRefused) {
   // Case.wav and case.wav write Case.* and case.*, one file on macOS and Windows shares: like
   // a.wav and a.flac, neither is aligned (the first one used to be, and only the other failed).
-  const auto dir = scratch("batch_run_folder_case");
+  const test::ScratchDir scratch("batch_run_folder_case");
+  const fs::path dir = scratch.path();
   addClip(dir / "in", "LJ001-0002", "Case");
   addClip(dir / "in", "LJ001-0002", "case");
   addClip(dir / "in", "LJ001-0002", "b");
@@ -389,8 +404,8 @@ TEST(BatchRun, NamesDifferingOnlyInCaseInAFolderAreBothRefused) {
       EXPECT_TRUE(item.error.empty()) << item.error;
       continue;
     }
-    EXPECT_NE(item.error.find("batch: "), std::string::npos) << item.error;
-    EXPECT_NE(item.error.find("duplicate output name '" + item.name + "'"), std::string::npos) << item.error;
+    EXPECT_THAT(item.error, HasSubstr("batch: ")) << item.error;
+    EXPECT_THAT(item.error, HasSubstr("duplicate output name '" + item.name + "'")) << item.error;
   }
   const auto summary = runBatch(inputs, fastOptions(dir / "out"), nullptr);
   EXPECT_EQ(summary.ok(), 1);
@@ -431,7 +446,7 @@ TEST(BatchRun, ShardSpecErrorsSayWhatIsExpected) {
       parseShard(bad);
       ADD_FAILURE() << bad;
     } catch (const InvalidArgument& e) {
-      EXPECT_NE(std::string(e.what()).find("must be K/N"), std::string::npos) << e.what();
+      EXPECT_THAT(std::string(e.what()), HasSubstr("must be K/N")) << e.what();
     }
   }
   EXPECT_EQ(fnv1a64(""), 14695981039346656037ull);  // FNV-1a offset basis
@@ -463,19 +478,18 @@ TEST(BatchRun, ShardCoverageNamesWhatIsMissingOrRepeated) {
     return "(no error)";
   };
   std::string m = messageOf({"o/batch-summary.1-of-4.json", "o/batch-summary.3-of-4.json"});
-  EXPECT_NE(m.find("shards 2, 4 of 4 are missing (summaries given for shards 1, 3)"), std::string::npos) << m;
-  EXPECT_NE(m.find("run batch --shard 2/4, --shard 4/4 first"), std::string::npos) << m;
+  EXPECT_THAT(m, HasSubstr("shards 2, 4 of 4 are missing (summaries given for shards 1, 3)")) << m;
+  EXPECT_THAT(m, HasSubstr("run batch --shard 2/4, --shard 4/4 first")) << m;
   m = messageOf({"o/batch-summary.1-of-2.json", "p/batch-summary.1-of-2.json", "o/batch-summary.2-of-2.json"});
-  EXPECT_NE(m.find("shard 1 of 2 is given twice (o/batch-summary.1-of-2.json, p/batch-summary.1-of-2.json)"),
-            std::string::npos) << m;
+  EXPECT_THAT(m, HasSubstr("shard 1 of 2 is given twice (o/batch-summary.1-of-2.json, p/batch-summary.1-of-2.json)")) << m;
   // Each N is its own set: shards of a 2-way and a 3-way run.
   m = messageOf({"a.1-of-2.tsv", "a.2-of-2.tsv", "b.1-of-3.tsv"});
-  EXPECT_NE(m.find("shards 2, 3 of 3 are missing"), std::string::npos) << m;
-  EXPECT_EQ(m.find("of 2"), std::string::npos) << m;
+  EXPECT_THAT(m, HasSubstr("shards 2, 3 of 3 are missing")) << m;
+  EXPECT_THAT(m, Not(HasSubstr("of 2"))) << m;
   // Named as shards no --shard K/N writes: not taken for plain summaries.
   for (const std::string name : {"x.0-of-2.tsv", "x.3-of-2.tsv"}) {
     m = messageOf({name});
-    EXPECT_NE(m.find(name + " is named as shard"), std::string::npos) << m;
+    EXPECT_THAT(m, HasSubstr(name + " is named as shard")) << m;
   }
 }
 
@@ -493,16 +507,15 @@ TEST(BatchRun, DamagedSummariesAreRefusedNamingTheLine) {
     return "(no error)";
   };
   // Cut short inside its header (head -c 50): it merged as no recordings.
-  EXPECT_NE(messageOf(header.substr(0, 50)).find("s.tsv: line 1: the file is cut short"), std::string::npos);
-  EXPECT_NE(messageOf(header + row.substr(0, 20)).find("s.tsv: line 2: the file is cut short"), std::string::npos);
+  EXPECT_THAT(messageOf(header.substr(0, 50)), HasSubstr("s.tsv: line 1: the file is cut short"));
+  EXPECT_THAT(messageOf(header + row.substr(0, 20)), HasSubstr("s.tsv: line 2: the file is cut short"));
   for (const std::string bad : {"nan", "-5", "inf"}) {
     std::string damaged = row;
     damaged.replace(damaged.find("1.5"), 3, bad);
     const std::string m = messageOf(header + damaged);
-    EXPECT_NE(m.find("s.tsv: line 2: column audio_sec '" + bad + "' is not a number"), std::string::npos) << m;
+    EXPECT_THAT(m, HasSubstr("s.tsv: line 2: column audio_sec '" + bad + "' is not a number")) << m;
   }
-  EXPECT_NE(messageOf(R"({"version": 1, "items": [{"name": "a", "status": "ok", "audio_sec": -5}]})").find("audio_sec"),
-            std::string::npos);
+  EXPECT_THAT(messageOf(R"({"version": 1, "items": [{"name": "a", "status": "ok", "audio_sec": -5}]})"), HasSubstr("audio_sec"));
 }
 
 TEST(BatchRun, MergeKeepsOkOverFailedAndRejectsNonSummaries) {
@@ -522,7 +535,7 @@ TEST(BatchRun, MergeKeepsOkOverFailedAndRejectsNonSummaries) {
     parseSummary("start\tend\tword\n0\t1\thi\n", "words.tsv");
     FAIL();
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("words.tsv: line 1: not a batch summary"), std::string::npos)
+    EXPECT_THAT(std::string(e.what()), HasSubstr("words.tsv: line 1: not a batch summary"))
         << e.what();
   }
 }
@@ -567,7 +580,7 @@ TEST(BatchRun, AudioTotalCountsTheRecordingsThatWereLipSynced) {
   BatchSummary s;
   s.records = {ok, failed};
   EXPECT_DOUBLE_EQ(s.audioSec(), 2.0);
-  EXPECT_NE(formatSummaryJson(s).find("\"audio_sec\": 2.0"), std::string::npos) << formatSummaryJson(s);
+  EXPECT_THAT(formatSummaryJson(s), HasSubstr("\"audio_sec\": 2.0")) << formatSummaryJson(s);
 }
 
 TEST(BatchRun, ProgressBarShowsFilesAudioHoursAndEta) {
@@ -586,7 +599,8 @@ TEST(BatchRun, ProgressBarShowsFilesAudioHoursAndEta) {
 TEST(BatchRun, ResumedFilesCountAsDoneButNotInTheEta) {
   // A resumed run used to end its bar at "61%  39/39 files  0.05/0.08 h audio": resumed files
   // added no audio, so the bar never filled and the ETA counted their audio as still to do.
-  const auto dir = scratch("batch_run_resume_progress");
+  const test::ScratchDir scratch("batch_run_resume_progress");
+  const fs::path dir = scratch.path();
   addClip(dir / "in", "LJ001-0002", "a");
   addClip(dir / "in", "LJ001-0001", "b");
   auto opts = fastOptions(dir / "out");
@@ -621,7 +635,8 @@ namespace speaku2::pipeline {
 namespace {
 
 TEST(BatchRun, RecordingsAreTakenShortestAndLongestInTurn) {
-  const auto dir = testing::scratch("batch_run_order");
+  const test::ScratchDir scratch("batch_run_order");
+  const fs::path dir = scratch.path();
   testing::addClip(dir / "in", "LJ001-0002", "a_short");  // 1.9 s
   testing::addClip(dir / "in", "LJ001-0001", "b_long");   // 9.7 s
   testing::addClip(dir / "in", "LJ001-0002", "c_short");  // 1.9 s

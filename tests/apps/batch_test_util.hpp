@@ -13,7 +13,9 @@ inline std::filesystem::path testAudio(const std::string& file) {
   return std::filesystem::path(SPEAKU2_SOURCE_DIR) / "test_audio" / file;
 }
 
-/// A fresh, empty folder under the temp directory.
+/// A fresh, empty folder under the temp directory, of a fixed name (left behind when a test
+/// fails). Only corrections_cli_test.cpp still uses it; every other test takes a ScratchDir
+/// (scratch_dir.hpp).
 inline std::filesystem::path scratch(const std::string& name) {
   const auto dir = std::filesystem::temp_directory_path() / ("speaku2_" + name);
   std::filesystem::remove_all(dir);
@@ -40,7 +42,8 @@ struct CliRun {
   std::string out;  ///< stdout and stderr, interleaved
 };
 
-/// Runs the shell command `cmd` with stderr merged into stdout.
+/// Runs the shell command `cmd` with stderr merged into stdout. Only corrections_cli_test.cpp
+/// still uses it (a path with a space breaks it); the CLI tests run speaku2 with run_cli.hpp.
 inline CliRun runShell(const std::string& cmd) {
   FILE* p = popen((cmd + " 2>&1").c_str(), "r");
   std::string out;

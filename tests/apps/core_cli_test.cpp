@@ -4,9 +4,7 @@
 // installed on the machine.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
-#include <array>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -14,20 +12,22 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "speaku2/core/keyframe.hpp"
-#include "speaku2/core/viseme_schema.hpp"
 #include <string>
 #include <tuple>
+#include <vector>
+
+#include "run_cli.hpp"
+#include "speaku2/core/keyframe.hpp"
+#include "speaku2/core/viseme_schema.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 using ::testing::Not;
+using enum speaku2::apps::ExitCode;
 
 const fs::path kSource = SPEAKU2_SOURCE_DIR;
-/// speaku2's main returns CLI11's own exit code for option errors (CLI::ExitCodes::ValidationError).
-constexpr int kUsageExitCode = 2;  // speaku2 maps every CLI11 error to exit code 2 (usage)
 
 /// True when a keys.json track ([[frame, value], ...]) has a key at `frame` with `value`.
 bool hasKey(const nlohmann::json& track, int frame, double value) {
@@ -38,11 +38,7 @@ bool hasKey(const nlohmann::json& track, int frame, double value) {
 }
 const std::string kMiniDict = (kSource / "tests/core/data/g2p/mini.dict").string();
 
-struct CliRun {
-  int exitCode = -1;
-  std::string out;
-  std::string err;
-};
+using CliRun = speaku2::test::CliResult;
 
 std::string readFile(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
@@ -51,32 +47,11 @@ std::string readFile(const fs::path& p) {
   return ss.str();
 }
 
-/// A scratch folder per test, removed at the end.
+/// A scratch folder per test, removed at the end (also when the test fails).
 class CoreCli : public ::testing::Test {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() / (std::string("speaku2_core_cli_") + info->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  /// Runs `speaku2 ARGS` (ARGS already shell-quoted) and collects exit code, stdout, stderr.
-  CliRun run(const std::string& args) const {
-    const fs::path errFile = dir_ / "stderr.txt";
-    const std::string cmd = "'" + std::string(SPEAKU2_BINARY) + "' " + args + " 2>'" + errFile.string() + "'";
-    CliRun r;
-    FILE* pipe = popen(cmd.c_str(), "r");
-    if (!pipe) return r;
-    std::array<char, 4096> buf{};
-    std::size_t n = 0;
-    while ((n = std::fread(buf.data(), 1, buf.size(), pipe)) > 0) r.out.append(buf.data(), n);
-    const int status = pclose(pipe);
-    r.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.err = readFile(errFile);
-    return r;
-  }
+  /// Runs `speaku2 ARGS` (no shell) and collects exit code, stdout, stderr.
+  static CliRun run(const std::vector<std::string>& args) { return speaku2::test::runCli(args); }
 
   fs::path write(const std::string& name, const std::string& text) const {
     const fs::path p = dir_ / name;
@@ -84,14 +59,15 @@ class CoreCli : public ::testing::Test {
     return p;
   }
 
-  fs::path dir_;
+  const speaku2::test::ScratchDir scratch_{"core-cli"};
+  const fs::path dir_ = scratch_.path();
 };
 
 // ---- phonemes ------------------------------------------------------------------------------
 
 TEST_F(CoreCli, PhonemesPrintsWordPhonemesAndSource) {
-  const CliRun r = run("phonemes --dict '" + kMiniDict + "' \"Hello, ev'ry cat isn't 4\"");
-  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const CliRun r = run({"phonemes", "--dict", kMiniDict, "Hello, ev'ry cat isn't 4"});
+  ASSERT_EQ(r.exitCode, kExitOk) << r.err;
   EXPECT_EQ(r.out,
             "Hello\th AX l OW\tdict\n"          // mini.dict: HH AH0 L OW1 (AH0 is the schwa AX)
             "ev'ry\tEH v ' r IY\trules\n"       // the apostrophe trick: a hold
@@ -102,28 +78,28 @@ TEST_F(CoreCli, PhonemesPrintsWordPhonemesAndSource) {
 }
 
 TEST_F(CoreCli, PhonemesArpabetAndRulesOnly) {
-  const CliRun arpabet = run("phonemes --arpabet --dict '" + kMiniDict + "' hello jab");
-  ASSERT_EQ(arpabet.exitCode, 0) << arpabet.err;
+  const CliRun arpabet = run({"phonemes", "--arpabet", "--dict", kMiniDict, "hello", "jab"});
+  ASSERT_EQ(arpabet.exitCode, kExitOk) << arpabet.err;
   // AH0 (NRL AX) is written AH, h is HH, j is JH.
   EXPECT_EQ(arpabet.out, "hello\tHH AH L OW\tdict\njab\tJH AE B\trules\n");
-  const CliRun rules = run("phonemes --g2p rules --dict '" + kMiniDict + "' IN HELLO");
-  ASSERT_EQ(rules.exitCode, 0) << rules.err;
+  const CliRun rules = run({"phonemes", "--g2p", "rules", "--dict", kMiniDict, "IN", "HELLO"});
+  ASSERT_EQ(rules.exitCode, kExitOk) << rules.err;
   EXPECT_EQ(rules.out, "IN\tIH n\trules\nHELLO\th EH l OW\trules\n");  // thesis §4.3.1
 }
 
 TEST_F(CoreCli, PhonemesErrorsHaveExitCodesAndMessages) {
-  const CliRun unknown = run("phonemes --g2p dict --dict '" + kMiniDict + "' cat zorblax");
-  EXPECT_EQ(unknown.exitCode, 1);
+  const CliRun unknown = run({"phonemes", "--g2p", "dict", "--dict", kMiniDict, "cat", "zorblax"});
+  EXPECT_EQ(unknown.exitCode, kExitInputError);
   EXPECT_THAT(unknown.err, HasSubstr("zorblax"));
   EXPECT_EQ(unknown.out, "") << "no partial output on error";
-  const CliRun badMode = run("phonemes --g2p guess cat");
-  EXPECT_EQ(badMode.exitCode, kUsageExitCode);
+  const CliRun badMode = run({"phonemes", "--g2p", "guess", "cat"});
+  EXPECT_EQ(badMode.exitCode, kExitUsage);
   EXPECT_THAT(badMode.err, HasSubstr("--g2p"));
-  const CliRun missingDict = run("phonemes --dict /nonexistent/cmu.dict cat");
-  EXPECT_EQ(missingDict.exitCode, 1);
+  const CliRun missingDict = run({"phonemes", "--dict", "/nonexistent/cmu.dict", "cat"});
+  EXPECT_EQ(missingDict.exitCode, kExitInputError);
   EXPECT_THAT(missingDict.err, HasSubstr("/nonexistent/cmu.dict"));
-  const CliRun noWords = run("phonemes --dict '" + kMiniDict + "' ', .'");
-  EXPECT_EQ(noWords.exitCode, 1);
+  const CliRun noWords = run({"phonemes", "--dict", kMiniDict, ", ."});
+  EXPECT_EQ(noWords.exitCode, kExitInputError);
   EXPECT_THAT(noWords.err, HasSubstr("no words to pronounce"));
 }
 
@@ -134,9 +110,8 @@ TEST_F(CoreCli, KeysWritesJsonAndMelIntoTheOutputFolder) {
   // (tests/golden/keys/uneven_division.tsv).
   const fs::path chart = write("scene1.chart.txt", "cat\\20\\27\\None\n");
   fs::create_directories(dir_ / "out");
-  const CliRun r = run("keys '" + chart.string() + "' --dict '" + kMiniDict + "' --blendshape faceShapes -o '" +
-                    (dir_ / "out").string() + "'");
-  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const CliRun r = run({"keys", chart.string(), "--dict", kMiniDict, "--blendshape", "faceShapes", "-o", (dir_ / "out").string()});
+  ASSERT_EQ(r.exitCode, kExitOk) << r.err;
   EXPECT_THAT(r.out, HasSubstr("keys: 1 words (0 lexicon, 1 dict, 0 rules), schema ten (10 targets)"));
   EXPECT_THAT(r.out, HasSubstr("wrote " + (dir_ / "out" / "scene1.keys.json").string()));
   const auto json = nlohmann::json::parse(readFile(dir_ / "out" / "scene1.keys.json"));
@@ -158,9 +133,8 @@ TEST_F(CoreCli, KeysUsesMapFpsDominanceAndPerWordDominance) {
   // TSV chart in seconds at 30 fps: cat 0.5-0.8 s = frames 15-24, D 9, n 3 -> parity 3:
   // k@15, AE@18, t@21 at the chart's dominance 0.9; dog 1.5-1.8 s (45-54) at --dominance 0.4.
   const fs::path chart = write("take.tsv", "0.5\t0.8\tcat\t0.9\n1.5\t1.8\tdog\n");
-  const CliRun r = run("keys '" + chart.string() + "' --fps 30 --dominance 0.4 --map ten-mouth --dict '" +
-                    kMiniDict + "' -o '" + dir_.string() + "'");
-  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const CliRun r = run({"keys", chart.string(), "--fps", "30", "--dominance", "0.4", "--map", "ten-mouth", "--dict", kMiniDict, "-o", dir_.string()});
+  ASSERT_EQ(r.exitCode, kExitOk) << r.err;
   const auto json = nlohmann::json::parse(readFile(dir_ / "take.keys.json"));
   EXPECT_EQ(json["fps"], 30.0);
   ASSERT_TRUE(json["targets"].contains("mouth_KG"));
@@ -178,8 +152,8 @@ TEST_F(CoreCli, KeysUsesMapFpsDominanceAndPerWordDominance) {
 
 TEST_F(CoreCli, KeysAtARateMayaHasNoUnitForWriteTheJsonAndSaySo) {
   const fs::path chart = write("take27.txt", "cat\\20\\27\\None\n");
-  const CliRun r = run("keys '" + chart.string() + "' --fps 27 --dict '" + kMiniDict + "' -o '" + dir_.string() + "'");
-  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const CliRun r = run({"keys", chart.string(), "--fps", "27", "--dict", kMiniDict, "-o", dir_.string()});
+  ASSERT_EQ(r.exitCode, kExitOk) << r.err;
   EXPECT_TRUE(fs::exists(dir_ / "take27.keys.json"));
   EXPECT_FALSE(fs::exists(dir_ / "take27.mel"));
   EXPECT_THAT(r.out, HasSubstr("note: take27.mel not written: Maya has no time unit for 27 fps"));
@@ -188,36 +162,35 @@ TEST_F(CoreCli, KeysAtARateMayaHasNoUnitForWriteTheJsonAndSaySo) {
 
 TEST_F(CoreCli, KeysBadInputExitCodesAndMessages) {
   const fs::path bad = write("bad.txt", "hi\\1\\2\\None\nyo\\30\\20\\None\n");
-  const CliRun order = run("keys '" + bad.string() + "' --dict '" + kMiniDict + "' -o '" + dir_.string() + "'");
-  EXPECT_EQ(order.exitCode, 1);
+  const CliRun order = run({"keys", bad.string(), "--dict", kMiniDict, "-o", dir_.string()});
+  EXPECT_EQ(order.exitCode, kExitInputError);
   EXPECT_THAT(order.err, HasSubstr("bad.txt: line 2: end frame 20 is before start frame 30 for 'yo'"));
   EXPECT_FALSE(fs::exists(dir_ / "bad.keys.json")) << "no output on error";
 
   const fs::path good = write("good.txt", "cat\\20\\27\\None\n");
   // A missing output folder is created, as sync does; not for a chart it refuses.
-  const CliRun badNoDir = run("keys '" + bad.string() + "' --dict '" + kMiniDict + "' -o '" + (dir_ / "new" / "keys").string() + "'");
-  EXPECT_EQ(badNoDir.exitCode, 1);
+  const CliRun badNoDir = run({"keys", bad.string(), "--dict", kMiniDict, "-o", (dir_ / "new" / "keys").string()});
+  EXPECT_EQ(badNoDir.exitCode, kExitInputError);
   EXPECT_FALSE(fs::exists(dir_ / "new"));
-  const CliRun noDir = run("keys '" + good.string() + "' --dict '" + kMiniDict + "' -o '" + (dir_ / "new" / "keys").string() + "'");
-  EXPECT_EQ(noDir.exitCode, 0) << noDir.err;
+  const CliRun noDir = run({"keys", good.string(), "--dict", kMiniDict, "-o", (dir_ / "new" / "keys").string()});
+  EXPECT_EQ(noDir.exitCode, kExitOk) << noDir.err;
   EXPECT_TRUE(fs::exists(dir_ / "new" / "keys" / "good.keys.json"));
   EXPECT_TRUE(fs::exists(dir_ / "new" / "keys" / "good.mel"));
-  const CliRun underFile = run("keys '" + good.string() + "' --dict '" + kMiniDict + "' -o '" + (good / "keys").string() + "'");
-  EXPECT_EQ(underFile.exitCode, 1);
+  const CliRun underFile = run({"keys", good.string(), "--dict", kMiniDict, "-o", (good / "keys").string()});
+  EXPECT_EQ(underFile.exitCode, kExitInputError);
   EXPECT_THAT(underFile.err, HasSubstr("is a file, not a folder"));
 
-  const CliRun dominance = run("keys '" + good.string() + "' --dominance 1.5 -o '" + dir_.string() + "'");
-  EXPECT_EQ(dominance.exitCode, kUsageExitCode);
+  const CliRun dominance = run({"keys", good.string(), "--dominance", "1.5", "-o", dir_.string()});
+  EXPECT_EQ(dominance.exitCode, kExitUsage);
   EXPECT_THAT(dominance.err, HasSubstr("--dominance"));
 
-  const CliRun schema = run("keys '" + good.string() + "' --schema twelve --dict '" + kMiniDict + "' -o '" + dir_.string() + "'");
-  EXPECT_NE(schema.exitCode, 0);
+  const CliRun schema = run({"keys", good.string(), "--schema", "twelve", "--dict", kMiniDict, "-o", dir_.string()});
+  EXPECT_NE(schema.exitCode, kExitOk);
   EXPECT_THAT(schema.err, HasSubstr("twelve"));
 
   const fs::path map = write("rig.map", "MBP\tlips\nNLTD\tlips\n");
-  const CliRun badMap = run("keys '" + good.string() + "' --map '" + map.string() + "' --dict '" + kMiniDict +
-                         "' -o '" + dir_.string() + "'");
-  EXPECT_EQ(badMap.exitCode, 1);
+  const CliRun badMap = run({"keys", good.string(), "--map", map.string(), "--dict", kMiniDict, "-o", dir_.string()});
+  EXPECT_EQ(badMap.exitCode, kExitInputError);
   EXPECT_THAT(badMap.err, HasSubstr("rig.map: line 2: target 'lips' is named twice"));
 
   // Overlapping words: rejected as sync --corrections rejects them, naming the file and line,
@@ -229,16 +202,16 @@ TEST_F(CoreCli, KeysBadInputExitCodesAndMessages) {
         std::tuple{"overlap.words.tsv", "0\t0.42\thello\n# a comment\n0.2\t0.8\tcat\n",
                    ": line 3: 'hello' (0.000-0.420 s) and 'cat' (0.200-0.800 s) overlap; move one boundary"}}) {
     const fs::path chart = write(name, text);
-    const CliRun overlap = run("keys '" + chart.string() + "' --dict '" + kMiniDict + "' -o '" + dir_.string() + "'");
-    EXPECT_EQ(overlap.exitCode, 1) << overlap.err;
+    const CliRun overlap = run({"keys", chart.string(), "--dict", kMiniDict, "-o", dir_.string()});
+    EXPECT_EQ(overlap.exitCode, kExitInputError) << overlap.err;
     EXPECT_THAT(overlap.err, HasSubstr("speaku2: error: keys: " + chart.string() + message));
     EXPECT_FALSE(fs::exists(dir_ / "overlap.keys.json")) << "no output on error";
     EXPECT_FALSE(fs::exists(dir_ / "overlap.mel")) << "no output on error";
   }
 
   // A missing input file is bad input (1), as a missing recording or script is for sync.
-  const CliRun missing = run("keys '" + (dir_ / "nope.txt").string() + "' -o '" + dir_.string() + "'");
-  EXPECT_EQ(missing.exitCode, 1);
+  const CliRun missing = run({"keys", (dir_ / "nope.txt").string(), "-o", dir_.string()});
+  EXPECT_EQ(missing.exitCode, kExitInputError);
   EXPECT_THAT(missing.err, HasSubstr("speaku2: error: keys: chart " + (dir_ / "nope.txt").string() +
                                      " not found; check the path"));
 }
@@ -246,15 +219,15 @@ TEST_F(CoreCli, KeysBadInputExitCodesAndMessages) {
 // ---- schemas and --help ----------------------------------------------------------------------
 
 TEST_F(CoreCli, SchemasListsAndPrintsGroups) {
-  const CliRun list = run("schemas");
-  ASSERT_EQ(list.exitCode, 0) << list.err;
+  const CliRun list = run({"schemas"});
+  ASSERT_EQ(list.exitCode, kExitOk) << list.err;
   EXPECT_THAT(list.out, HasSubstr("ten\t10 groups\tMBP NLTD FV TH KG SHCH WR EH AO IY\n"));
   EXPECT_THAT(list.out, HasSubstr("sixteen\t16 groups\t"));
-  const CliRun ten = run("schemas 10");
-  ASSERT_EQ(ten.exitCode, 0) << ten.err;
+  const CliRun ten = run({"schemas", "10"});
+  ASSERT_EQ(ten.exitCode, kExitOk) << ten.err;
   EXPECT_THAT(ten.out, HasSubstr("MBP\tm b p\t"));
-  const CliRun bad = run("schemas nosuch");
-  EXPECT_NE(bad.exitCode, 0);
+  const CliRun bad = run({"schemas", "nosuch"});
+  EXPECT_NE(bad.exitCode, kExitOk);
   EXPECT_THAT(bad.err, HasSubstr("nosuch"));
 }
 
@@ -269,8 +242,8 @@ class CoreCliHelp : public CoreCli, public ::testing::WithParamInterface<HelpCas
 // or map file added to core/data/ shows up in --help without a code change.
 TEST_F(CoreCli, HelpNamesEveryBuiltInSchemaMapAndStrategy) {
   for (const char* command : {"sync", "batch", "keys"}) {
-    const CliRun r = run(std::string(command) + " --help");
-    ASSERT_EQ(r.exitCode, 0) << r.err;
+    const CliRun r = run({std::string(command), "--help"});
+    ASSERT_EQ(r.exitCode, kExitOk) << r.err;
     for (const auto& n : speaku2::core::builtinSchemaNames()) EXPECT_THAT(r.out, HasSubstr(n)) << command;
     for (const auto& n : speaku2::core::builtinMapNames()) EXPECT_THAT(r.out, HasSubstr(n)) << command;
     for (const auto& n : speaku2::core::keyframeStrategyNames()) EXPECT_THAT(r.out, HasSubstr(n + " = ")) << command;
@@ -278,8 +251,8 @@ TEST_F(CoreCli, HelpNamesEveryBuiltInSchemaMapAndStrategy) {
 }
 
 TEST_P(CoreCliHelp, ExplainsEveryOptionWithDefault) {
-  const CliRun r = run(std::string(GetParam().command) + " --help");
-  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const CliRun r = run({std::string(GetParam().command), "--help"});
+  ASSERT_EQ(r.exitCode, kExitOk) << r.err;
   for (const auto& s : GetParam().mustMention) EXPECT_THAT(r.out, HasSubstr(s)) << GetParam().command;
 }
 

@@ -3,6 +3,7 @@
 // themselves, shifted by a fixed offset), and a real run on the bundled recordings.
 #include "speaku2/pipeline/eval.hpp"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -17,6 +18,10 @@
 #include "speaku2/core/error.hpp"
 #include "speaku2/core/script.hpp"
 #include "speaku2/core/timing_io.hpp"
+
+using ::testing::HasSubstr;
+using ::testing::Not;
+using enum speaku2::apps::ExitCode;
 
 namespace speaku2 {
 namespace {
@@ -264,7 +269,7 @@ void expectEvalError(const pipeline::Session& session, const pipeline::EvalOptio
     (void)pipeline::evaluate(session, eo);
     FAIL() << "no throw";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find(expected), std::string::npos) << e.what();
+    EXPECT_THAT(std::string(e.what()), HasSubstr(expected)) << e.what();
   }
 }
 
@@ -307,14 +312,13 @@ TEST(EvalCli, LabelsOfAnotherRecordingGetANote) {
   std::filesystem::copy_file(testAudio("LJ001-0001.words.tsv"), data.path() / "LJ001-0002.words.tsv");
   std::filesystem::copy_file(testAudio("LJ001-0002.words.tsv"), data.path() / "LJ001-0001.words.tsv");
   const auto swapped = test::runCli({"eval", "--data", data.path().string(), "--aligner", "energy"});
-  EXPECT_EQ(swapped.exitCode, 0) << swapped.err;
-  EXPECT_NE(swapped.err.find("eval: the labels of 2 recordings do not match their scripts (LJ001-0001: "),
-            std::string::npos) << swapped.err;
-  EXPECT_NE(swapped.err.find("measure the labels, not the aligner"), std::string::npos) << swapped.err;
+  EXPECT_EQ(swapped.exitCode, kExitOk) << swapped.err;
+  EXPECT_THAT(swapped.err, HasSubstr("eval: the labels of 2 recordings do not match their scripts (LJ001-0001: ")) << swapped.err;
+  EXPECT_THAT(swapped.err, HasSubstr("measure the labels, not the aligner")) << swapped.err;
   // The bundle's own labels get no such note.
   const auto own = test::runCli({"eval", "--data", bundle().string(), "--prefix", "LJ", "--aligner", "energy"});
-  EXPECT_EQ(own.exitCode, 0) << own.err;
-  EXPECT_EQ(own.err.find("do not match"), std::string::npos) << own.err;
+  EXPECT_EQ(own.exitCode, kExitOk) << own.err;
+  EXPECT_THAT(own.err, Not(HasSubstr("do not match"))) << own.err;
 }
 
 TEST(Calibration, MeasuresAConventionAndTakesItOut) {
@@ -370,7 +374,8 @@ TEST(Calibration, MeasuresAConventionAndTakesItOut) {
   ASSERT_EQ(leaveOneOut.size(), 2u);
   EXPECT_EQ(leaveOneOut[1].name, "LJ calibrated (3-fold)");
   eo.calibrationFolds = 1;
-  EXPECT_THROW((void)pipeline::evaluate(pipeline::Session(so), eo), InvalidArgument);
+  EXPECT_THAT([&] { (void)pipeline::evaluate(pipeline::Session(so), eo); },
+              ::testing::ThrowsMessage<InvalidArgument>(::testing::HasSubstr("--calibrate-folds 1 would measure the calibration on the lines it scores")));
 }
 
 TEST(Calibration, FallbackWordsAreNotMeasured) {
@@ -397,7 +402,7 @@ TEST(Calibration, IsForTheAlignerItWasMeasuredFor) {
     FAIL() << "no throw";
   } catch (const InvalidArgument& e) {
     const std::string m = e.what();
-    EXPECT_NE(m.find("was measured for the acoustic aligner, and this run uses energy"), std::string::npos) << m;
+    EXPECT_THAT(m, HasSubstr("was measured for the acoustic aligner, and this run uses energy")) << m;
   }
 }
 
@@ -405,8 +410,8 @@ TEST(CalibrateCli, WritesAFileThatAlignReadsAndABrokenOneIsNamed) {
   ScratchDir out("calibrate-cli");
   const auto r = test::runCli({"calibrate", "--data", bundle().string(), "--prefix", "LJ", "--aligner", "energy",
                                "-o", (out / "energy.tsv")});
-  ASSERT_EQ(r.exitCode, 0) << r.err;
-  EXPECT_NE(r.err.find("inner: offset "), std::string::npos) << r.err;
+  ASSERT_EQ(r.exitCode, kExitOk) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("inner: offset ")) << r.err;
   const auto c = core::loadCalibration((out / "energy.tsv"));
   EXPECT_EQ(c.aligner, "energy");
   EXPECT_NE(c.offset(core::BoundaryKind::Inner), 0.0);
@@ -414,26 +419,26 @@ TEST(CalibrateCli, WritesAFileThatAlignReadsAndABrokenOneIsNamed) {
   const auto plain = test::runCli({"align", testAudio("LJ001-0002.wav"), "--script",
                                    testAudio("LJ001-0002.txt"), "--aligner", "energy", "--words",
                                    (out / "plain.tsv"), "-q"});
-  ASSERT_EQ(plain.exitCode, 0) << plain.err;
+  ASSERT_EQ(plain.exitCode, kExitOk) << plain.err;
   const auto calibrated = test::runCli({"align", testAudio("LJ001-0002.wav"), "--script",
                                         testAudio("LJ001-0002.txt"), "--aligner", "energy", "--words",
                                         (out / "calibrated.tsv"), "--calibration",
                                         (out / "energy.tsv"), "-q"});
-  ASSERT_EQ(calibrated.exitCode, 0) << calibrated.err;
+  ASSERT_EQ(calibrated.exitCode, kExitOk) << calibrated.err;
   EXPECT_NE(test::slurp(out / "plain.tsv"), test::slurp(out / "calibrated.tsv"));
   // eval with it: the aligner column says the rows are calibrated.
   const auto scored = test::runCli({"eval", "--data", bundle().string(), "--prefix", "LJ", "--aligner", "energy",
                                     "--calibration", out / "energy.tsv"});
-  ASSERT_EQ(scored.exitCode, 0) << scored.err;
-  EXPECT_NE(scored.out.find("| LJ | energy + " + (out / "energy.tsv") + " | 3 |"), std::string::npos) << scored.out;
+  ASSERT_EQ(scored.exitCode, kExitOk) << scored.err;
+  EXPECT_THAT(scored.out, HasSubstr("| LJ | energy + " + (out / "energy.tsv") + " | 3 |")) << scored.out;
 
   test::spit(out / "broken.tsv", "aligner\tenergy\nkind\tclass\toffset_ms\tboundaries\ninner\tall\t5 ms\t10\n");
   const auto broken = test::runCli({"align", testAudio("LJ001-0002.wav"), "--script",
                                     testAudio("LJ001-0002.txt"), "--aligner", "energy", "--words",
                                     (out / "broken-out.tsv"), "--calibration",
                                     (out / "broken.tsv"), "-q"});
-  EXPECT_EQ(broken.exitCode, 1) << broken.err;
-  EXPECT_NE(broken.err.find("broken.tsv: line 3: offset '5 ms'"), std::string::npos) << broken.err;
+  EXPECT_EQ(broken.exitCode, kExitInputError) << broken.err;
+  EXPECT_THAT(broken.err, HasSubstr("broken.tsv: line 3: offset '5 ms'")) << broken.err;
   EXPECT_FALSE(std::filesystem::exists(out / "broken-out.tsv"));
 }
 
@@ -454,10 +459,10 @@ TEST(CalibrateCli, LabelsFarFromAnyConventionAreRefusedBeforeAFileIsWritten) {
   ScratchDir out("calibrate-shifted-out");
   const auto r = test::runCli({"calibrate", "--data", data.path().string(), "--aligner", "energy", "-o",
                                out / "c.tsv", "-q"});
-  EXPECT_EQ(r.exitCode, 1) << r.err;
-  EXPECT_NE(r.err.find("calibrate: the labels' "), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("ms later than the aligned ones"), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("are shifted in time or are not of these recordings"), std::string::npos) << r.err;
+  EXPECT_EQ(r.exitCode, kExitInputError) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("calibrate: the labels' ")) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("ms later than the aligned ones")) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("are shifted in time or are not of these recordings")) << r.err;
   EXPECT_FALSE(std::filesystem::exists(out / "c.tsv"));
 }
 
@@ -469,8 +474,8 @@ TEST(CalibrateCli, OutputThatIsOneOfTheLabelledFilesIsRefused) {
   const std::string labels = test::slurp(data / "LJ001-0002.words.tsv");
   const auto r = test::runCli({"calibrate", "--data", data.path().string(), "--aligner", "energy", "-o",
                                data / "LJ001-0002.words.tsv", "-q"});
-  EXPECT_EQ(r.exitCode, 1) << r.err;
-  EXPECT_NE(r.err.find("is one of the labelled recordings' files"), std::string::npos) << r.err;
+  EXPECT_EQ(r.exitCode, kExitInputError) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("is one of the labelled recordings' files")) << r.err;
   EXPECT_EQ(test::slurp(data / "LJ001-0002.words.tsv"), labels);
 }
 
@@ -544,10 +549,10 @@ TEST(EvalCli, PrintsTheMarkdownTable) {
   ScratchDir out("eval-cli");
   const auto r = test::runCli({"eval", "--data", bundle().string(), "--prefix", "LJ", "--aligner", "energy",
                                "--per-file", "--out", out / "table.md"});
-  ASSERT_EQ(r.exitCode, 0) << r.err;
+  ASSERT_EQ(r.exitCode, kExitOk) << r.err;
   for (const char* col : {"| set |", "mean ms", "median ms", "<=20 ms", "<=50 ms", "<=100 ms", "missed",
                           "viseme agreement", "| LJ | energy | 3 | 55 | 0 |", "| LJ001-0002 |"}) {
-    EXPECT_NE(r.out.find(col), std::string::npos) << col << " not in:\n" << r.out;
+    EXPECT_THAT(r.out, HasSubstr(col)) << col << " not in:\n" << r.out;
   }
   EXPECT_EQ(test::slurp(out / "table.md"), r.out);
   EXPECT_TRUE(r.err.empty()) << "no progress bar when stderr is not a terminal: " << r.err;
@@ -561,10 +566,10 @@ TEST(EvalCli, WithoutPhoneLabelsTheVisemeAgreementIsADash) {
                                dir / (std::string("LJ001-0002") + ext));
   }
   const auto r = test::runCli({"eval", "--data", dir.path().string(), "--aligner", "energy", "--per-file"});
-  ASSERT_EQ(r.exitCode, 0) << r.err;
-  EXPECT_NE(r.out.find(") | – | "), std::string::npos) << r.out;
-  EXPECT_EQ(r.out.find("| 0.0% |"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("| LJ001-0002 | 4 | 4 |"), std::string::npos) << r.out;
+  ASSERT_EQ(r.exitCode, kExitOk) << r.err;
+  EXPECT_THAT(r.out, HasSubstr(") | – | ")) << r.out;
+  EXPECT_THAT(r.out, Not(HasSubstr("| 0.0% |"))) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("| LJ001-0002 | 4 | 4 |")) << r.out;
 }
 
 TEST(EvalCli, AnEmptyLabelFileIsAnErrorNotAFileOfNoWords) {
@@ -575,8 +580,8 @@ TEST(EvalCli, AnEmptyLabelFileIsAnErrorNotAFileOfNoWords) {
   test::spit(dir / "LJ001-0002.words.tsv", "");
   // Isolated as batch isolates a bad line: counted failed (exit 4), named in a note.
   const auto r = test::runCli({"eval", "--data", dir.path().string(), "--aligner", "energy"});
-  EXPECT_EQ(r.exitCode, 4) << r.err;
-  EXPECT_NE(r.err.find("LJ001-0002.words.tsv: no labelled words"), std::string::npos) << r.err;
+  EXPECT_EQ(r.exitCode, kExitPartialFailure) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("LJ001-0002.words.tsv: no labelled words")) << r.err;
 }
 
 TEST(EvalCli, AFileThatCannotBeAlignedIsNamedAndGivesExitCode4) {
@@ -589,11 +594,11 @@ TEST(EvalCli, AFileThatCannotBeAlignedIsNamedAndGivesExitCode4) {
   }
   test::spit(dir / "LJ001-0002.txt", test::slurp(bundle() / "LJ001-0001.txt"));
   const auto r = test::runCli({"eval", "--data", dir.path().string(), "--aligner", "energy", "-q"});
-  EXPECT_EQ(r.exitCode, 4) << r.err;
-  EXPECT_NE(r.out.find("| 2 | "), std::string::npos) << r.out;  // both files in the table
+  EXPECT_EQ(r.exitCode, kExitPartialFailure) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("| 2 | ")) << r.out;  // both files in the table
   EXPECT_TRUE(r.err.empty()) << r.err;  // -q: no notes
   const auto loud = test::runCli({"eval", "--data", dir.path().string(), "--aligner", "energy"});
-  EXPECT_NE(loud.err.find("speaku2: note: LJ001-0002 could not be aligned: "), std::string::npos) << loud.err;
+  EXPECT_THAT(loud.err, HasSubstr("speaku2: note: LJ001-0002 could not be aligned: ")) << loud.err;
 }
 
 TEST(EvalCli, RecordingsWithoutAScriptOrLabelsAreNamedInANote) {
@@ -607,27 +612,26 @@ TEST(EvalCli, RecordingsWithoutAScriptOrLabelsAreNamedInANote) {
   std::filesystem::copy_file(bundle() / "LJ001-0003.wav", dir / "LJ001-0003.wav");  // no labels
   std::filesystem::copy_file(bundle() / "LJ001-0003.txt", dir / "LJ001-0003.txt");
   const auto r = test::runCli({"eval", "--data", dir.path().string(), "--aligner", "energy"});
-  ASSERT_EQ(r.exitCode, 0) << r.err;
-  EXPECT_NE(r.out.find("| 1 | 4 | "), std::string::npos) << r.out;  // only the labelled file
-  EXPECT_NE(r.err.find("speaku2: note: eval: 2 recordings in " + dir.path().string() +
+  ASSERT_EQ(r.exitCode, kExitOk) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("| 1 | 4 | ")) << r.out;  // only the labelled file
+  EXPECT_THAT(r.err, HasSubstr("speaku2: note: eval: 2 recordings in " + dir.path().string() +
                        " left out, without a script or labels: LJ001-0001.wav (no LJ001-0001.txt), "
-                       "LJ001-0003.wav (no LJ001-0003.words.tsv or LJ001-0003.TextGrid)"),
-            std::string::npos)
+                       "LJ001-0003.wav (no LJ001-0003.words.tsv or LJ001-0003.TextGrid)"))
       << r.err;
   // A prefix narrows the note to the files it would have scored.
   const auto one = test::runCli({"eval", "--data", dir.path().string(), "--prefix", "LJ001-0002", "--aligner", "energy"});
-  ASSERT_EQ(one.exitCode, 0) << one.err;
-  EXPECT_EQ(one.err.find("left out"), std::string::npos) << one.err;
+  ASSERT_EQ(one.exitCode, kExitOk) << one.err;
+  EXPECT_THAT(one.err, Not(HasSubstr("left out"))) << one.err;
   const auto quiet = test::runCli({"eval", "--data", dir.path().string(), "--aligner", "energy", "-q"});
   EXPECT_TRUE(quiet.err.empty()) << quiet.err;
   // Nothing labelled at all: the error, with the note before it saying what is missing.
   std::filesystem::remove(dir / "LJ001-0002.words.tsv");
   const auto none = test::runCli({"calibrate", "--data", dir.path().string(), "--aligner", "energy", "-o",
                                   dir / "c.tsv"});
-  EXPECT_EQ(none.exitCode, 1) << none.err;
-  EXPECT_NE(none.err.find("calibrate: 3 recordings in "), std::string::npos) << none.err;
-  EXPECT_NE(none.err.find("LJ001-0002.wav (no LJ001-0002.words.tsv or LJ001-0002.TextGrid)"), std::string::npos) << none.err;
-  EXPECT_NE(none.err.find("no labelled recordings"), std::string::npos) << none.err;
+  EXPECT_EQ(none.exitCode, kExitInputError) << none.err;
+  EXPECT_THAT(none.err, HasSubstr("calibrate: 3 recordings in ")) << none.err;
+  EXPECT_THAT(none.err, HasSubstr("LJ001-0002.wav (no LJ001-0002.words.tsv or LJ001-0002.TextGrid)")) << none.err;
+  EXPECT_THAT(none.err, HasSubstr("no labelled recordings")) << none.err;
 }
 
 /// The bundle scored with the labels as the alignment, keyed by the classic strategy at
@@ -669,20 +673,20 @@ TEST(Evaluate, MotionFiguresOnlyWhenAsked) {
 TEST(EvalCli, MotionPrintsASecondTableAndItsOptionsNeedIt) {
   const auto r = test::runCli({"eval", "--data", bundle().string(), "--prefix", "LJ", "--aligner", "energy",
                                "--motion", "--strategy", "classic", "--dominance", "1", "-q"});
-  ASSERT_EQ(r.exitCode, 0) << r.err;
-  EXPECT_NE(r.out.find("\nMotion: classic keys at dominance 1.00, 24 fps, schema sixteen"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("| set | bilabial closure | labiodental closure |"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("\n| LJ | "), std::string::npos) << r.out;
+  ASSERT_EQ(r.exitCode, kExitOk) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("\nMotion: classic keys at dominance 1.00, 24 fps, schema sixteen")) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("| set | bilabial closure | labiodental closure |")) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("\n| LJ | ")) << r.out;
   const auto plain = test::runCli({"eval", "--data", bundle().string(), "--prefix", "LJ", "--aligner", "energy", "-q"});
-  EXPECT_EQ(plain.out.find("Motion"), std::string::npos) << plain.out;
+  EXPECT_THAT(plain.out, Not(HasSubstr("Motion"))) << plain.out;
   // The default is sync's: natural at its own peak, 1.0.
   const auto natural = test::runCli({"eval", "--data", bundle().string(), "--prefix", "LJ", "--aligner", "energy",
                                      "--motion", "-q"});
-  ASSERT_EQ(natural.exitCode, 0) << natural.err;
-  EXPECT_NE(natural.out.find("\nMotion: natural keys at dominance 1.00"), std::string::npos) << natural.out;
+  ASSERT_EQ(natural.exitCode, kExitOk) << natural.err;
+  EXPECT_THAT(natural.out, HasSubstr("\nMotion: natural keys at dominance 1.00")) << natural.out;
   const auto orphan = test::runCli({"eval", "--data", bundle().string(), "--strategy", "classic"});
-  EXPECT_EQ(orphan.exitCode, 2) << "--strategy without --motion";
-  EXPECT_NE(orphan.err.find("--motion"), std::string::npos) << orphan.err;
+  EXPECT_EQ(orphan.exitCode, kExitUsage) << "--strategy without --motion";
+  EXPECT_THAT(orphan.err, HasSubstr("--motion")) << orphan.err;
 }
 
 }  // namespace

@@ -3,7 +3,6 @@
 // summaries never lost, --resume redoes damaged outputs, eval/calibrate isolate a bad file.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
 #include <cstdint>
 #include <cstdlib>
@@ -11,6 +10,8 @@
 #include <nlohmann/json.hpp>
 
 #include "run_cli.hpp"
+
+using enum speaku2::apps::ExitCode;
 
 namespace speaku2 {
 namespace {
@@ -22,21 +23,6 @@ using test::runCli;
 using test::ScratchDir;
 using test::testAudio;
 
-constexpr int kExitInputError = 1;     // apps/commands.hpp, README's table
-constexpr int kExitUsage = 2;
-constexpr int kExitFailure = 3;
-constexpr int kExitPartialFailure = 4;
-
-/// `speaku2 ARGS > stdoutTarget`, through the shell; stderr captured.
-CliResult runToFile(const ScratchDir& dir, const std::string& args, const std::string& stdoutTarget) {
-  const std::string err = dir / "stderr.txt";
-  const std::string cmd = "'" + std::string(SPEAKU2_BINARY) + "' " + args + " > '" + stdoutTarget + "' 2> '" + err + "'";
-  const int status = std::system(cmd.c_str());
-  CliResult r;
-  r.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.err = test::slurp(err);
-  return r;
-}
 
 std::string repeated(const std::string& s, int n) {
   std::string out;
@@ -46,7 +32,7 @@ std::string repeated(const std::string& s, int n) {
 
 struct StdoutCase {
   const char* name;
-  std::string args;
+  std::vector<std::string> args;  ///< run in a scratch folder
 };
 
 class StdoutWriteError : public ::testing::TestWithParam<StdoutCase> {};
@@ -54,17 +40,17 @@ class StdoutWriteError : public ::testing::TestWithParam<StdoutCase> {};
 // /dev/full fails every write with ENOSPC, as `> file` on a full disk does.
 TEST_P(StdoutWriteError, IsExit3WithTheSystemsMessage) {
   ScratchDir dir("stdout");
-  const CliResult r = runToFile(dir, GetParam().args, "/dev/full");
+  const CliResult r = runCli(GetParam().args, {.workingDir = dir.path(), .stdoutFile = "/dev/full"});
   EXPECT_EQ(r.exitCode, kExitFailure) << r.err;
   EXPECT_THAT(r.err, HasSubstr("writing to standard output failed: No space left on device"));
 }
 
 INSTANTIATE_TEST_SUITE_P(
     Commands, StdoutWriteError,
-    ::testing::Values(StdoutCase{"phonemes", "phonemes hello"}, StdoutCase{"schemas", "schemas"},
-                      StdoutCase{"schemaGroups", "schemas 16"},
-                      StdoutCase{"keysPaths", "keys " + testAudio("demo.chart.txt") + " -o /tmp/speaku2-stdout-keys"},
-                      StdoutCase{"longOutput", "phonemes " + repeated("hello ", 4000)}),  // > the 16 KiB buffer
+    ::testing::Values(StdoutCase{"phonemes", {"phonemes", "hello"}}, StdoutCase{"schemas", {"schemas"}},
+                      StdoutCase{"schemaGroups", {"schemas", "16"}},
+                      StdoutCase{"keysPaths", {"keys", testAudio("demo.chart.txt"), "-o", "keys"}},
+                      StdoutCase{"longOutput", {"phonemes", repeated("hello ", 4000)}}),  // > the 16 KiB buffer
     [](const auto& paramInfo) { return std::string(paramInfo.param.name); });
 
 TEST(ExitCodes, AnUnknownMapNameIsAUsageErrorLikeAnUnknownSchema) {
@@ -128,7 +114,7 @@ TEST(BatchQuiet, TakesMinusQLikeSyncAlignAndEval) {
   fs::copy_file(testAudio("LJ001-0002.wav"), dir.path() / "in" / "a.wav");
   fs::copy_file(testAudio("LJ001-0002.txt"), dir.path() / "in" / "a.txt");
   const CliResult r = runCli({"batch", dir / "in", "-o", dir / "out", "-q", "--aligner", "energy", "--format", "words"});
-  EXPECT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_EQ(r.exitCode, kExitOk) << r.err;
   EXPECT_EQ(r.err, "");
   EXPECT_THAT(r.out, HasSubstr("batch: 1 ok"));
 }
@@ -227,7 +213,7 @@ TEST(Messages, ATooLongNameSaysSoNotPermissions) {
   ScratchDir dir("longname");
   const CliResult r = runCli({"sync", testAudio("LJ001-0002.wav"), "--script", testAudio("LJ001-0002.txt"), "-o",
                               dir / "out", "--name", std::string(260, 'n'), "--aligner", "energy", "--format", "words"});
-  EXPECT_NE(r.exitCode, 0);
+  EXPECT_NE(r.exitCode, kExitOk);
   EXPECT_THAT(r.err, HasSubstr("File name too long"));
   EXPECT_THAT(r.err, Not(HasSubstr("permissions")));
 }
@@ -263,7 +249,7 @@ TEST(Messages, AWordListedTwiceInALexiconIsANoteNamingBothLines) {
   ScratchDir dir("lexdup");
   test::spit(dir.path() / "lex.txt", "tomato T AH M EY T OW\nhello HH AH L OW\nTomato T AH M AA T OW\n");
   const CliResult r = runCli({"phonemes", "--lexicon", dir / "lex.txt", "--arpabet", "tomato"});
-  EXPECT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_EQ(r.exitCode, kExitOk) << r.err;
   EXPECT_THAT(r.err, HasSubstr("lex.txt: line 3: 'Tomato' is also on line 1; line 1's pronunciation is used"));
   EXPECT_THAT(r.out, HasSubstr("EY"));
 }

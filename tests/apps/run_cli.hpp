@@ -1,7 +1,8 @@
 #pragma once
 // Runs the built speaku2 (SPEAKU2_BINARY) as a child process and captures its exit code,
 // stdout and stderr; optionally with stderr on a pseudo-terminal (to see the progress bar).
-// Shared by the CLI end-to-end tests in tests/apps/.
+// Shared by the CLI end-to-end tests in tests/apps/ (the one runner: no shell, so paths with
+// spaces are one argument). Exit codes are apps/exit_codes.hpp's kExit* names.
 #include <fcntl.h>
 #include <poll.h>
 #include <pty.h>
@@ -10,13 +11,17 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <csignal>
 #include <filesystem>
 #include <fstream>
-#include <random>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include "exit_codes.hpp"
+#include "scratch_dir.hpp"
 
 namespace speaku2::test {
 
@@ -35,11 +40,21 @@ inline bool ptyAvailable() {
   return true;
 }
 
-/// Runs `SPEAKU2_BINARY args...`. With stderrTerminal, stderr is the slave side of a pty, so
-/// isatty(2) is true in the child. stdin is /dev/null.
-inline CliResult runCli(const std::vector<std::string>& args, bool stderrTerminal = false) {
-  int outPipe[2], errPipe[2];
+/// How runCli starts the child.
+struct CliSetup {
+  bool stderrTerminal = false;  ///< stderr on a pty, so isatty(2) is true in the child
+  std::filesystem::path workingDir;  ///< the child's current folder; empty: the test's
+  std::optional<std::string> stdinText;  ///< fed through a pipe; nullopt: stdin is /dev/null
+  std::filesystem::path stdoutFile;  ///< stdout goes to this file (e.g. /dev/full), not to `out`
+};
+
+/// Runs `SPEAKU2_BINARY args...` (no shell: an argument may hold spaces or quotes). With
+/// stderrTerminal, stderr is the slave side of a pty, so isatty(2) is true in the child.
+inline CliResult runCli(const std::vector<std::string>& args, const CliSetup& setup) {
+  const bool stderrTerminal = setup.stderrTerminal;
+  int outPipe[2], errPipe[2], inPipe[2] = {-1, -1};
   if (pipe(outPipe) != 0 || pipe(errPipe) != 0) throw std::runtime_error("pipe failed");
+  if (setup.stdinText && pipe(inPipe) != 0) throw std::runtime_error("pipe failed");
   int ptyMaster = -1, ptySlave = -1;
   if (stderrTerminal) {
     if (openpty(&ptyMaster, &ptySlave, nullptr, nullptr, nullptr) != 0) {
@@ -50,12 +65,19 @@ inline CliResult runCli(const std::vector<std::string>& args, bool stderrTermina
   if (pid < 0) throw std::runtime_error("fork failed");
   if (pid == 0) {
     const int devnull = open("/dev/null", O_RDONLY);
-    dup2(devnull, 0);
+    dup2(setup.stdinText ? inPipe[0] : devnull, 0);
     dup2(outPipe[1], 1);
     dup2(stderrTerminal ? ptySlave : errPipe[1], 2);
-    for (int fd : {outPipe[0], outPipe[1], errPipe[0], errPipe[1], ptyMaster, ptySlave, devnull}) {
+    for (int fd : {outPipe[0], outPipe[1], errPipe[0], errPipe[1], inPipe[0], inPipe[1], ptyMaster, ptySlave, devnull}) {
       if (fd > 2) close(fd);
     }
+    if (!setup.stdoutFile.empty()) {
+      const int fd = open(setup.stdoutFile.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      if (fd < 0) _exit(127);
+      dup2(fd, 1);
+      close(fd);
+    }
+    if (!setup.workingDir.empty() && chdir(setup.workingDir.c_str()) != 0) _exit(127);
     std::vector<std::string> argvStore{SPEAKU2_BINARY};
     argvStore.insert(argvStore.end(), args.begin(), args.end());
     std::vector<char*> argv;
@@ -67,6 +89,18 @@ inline CliResult runCli(const std::vector<std::string>& args, bool stderrTermina
   close(outPipe[1]);
   close(errPipe[1]);
   if (stderrTerminal) close(ptySlave);
+  if (setup.stdinText) {
+    // Written whole before reading: the tests' stdin texts are far below a pipe's 64 KiB. A
+    // child that exits unread gives EPIPE here, not a SIGPIPE that would end the test run.
+    std::signal(SIGPIPE, SIG_IGN);
+    close(inPipe[0]);
+    for (std::size_t done = 0; done < setup.stdinText->size();) {
+      const ssize_t n = write(inPipe[1], setup.stdinText->data() + done, setup.stdinText->size() - done);
+      if (n <= 0) break;
+      done += std::size_t(n);
+    }
+    close(inPipe[1]);
+  }
   CliResult r;
   std::vector<pollfd> fds{{outPipe[0], POLLIN, 0}, {stderrTerminal ? ptyMaster : errPipe[0], POLLIN, 0}};
   int open = 2;
@@ -96,29 +130,9 @@ inline CliResult runCli(const std::vector<std::string>& args, bool stderrTermina
   return r;
 }
 
-/// A fresh, empty folder under the temp dir, removed with its contents at scope exit.
-class ScratchDir {
- public:
-  explicit ScratchDir(const std::string& tag) {
-    std::random_device rd;
-    path_ = std::filesystem::temp_directory_path() /
-            ("speaku2-" + tag + "-" + std::to_string(getpid()) + "-" + std::to_string(rd()));
-    std::filesystem::create_directories(path_);
-  }
-  ~ScratchDir() {
-    std::error_code ec;
-    std::filesystem::permissions(path_, std::filesystem::perms::owner_all,
-                                 std::filesystem::perm_options::add, ec);
-    std::filesystem::remove_all(path_, ec);
-  }
-  ScratchDir(const ScratchDir&) = delete;
-  ScratchDir& operator=(const ScratchDir&) = delete;
-  const std::filesystem::path& path() const { return path_; }
-  std::string operator/(const std::string& name) const { return (path_ / name).string(); }
-
- private:
-  std::filesystem::path path_;
-};
+inline CliResult runCli(const std::vector<std::string>& args, bool stderrTerminal = false) {
+  return runCli(args, CliSetup{.stderrTerminal = stderrTerminal});
+}
 
 /// A bundled test recording: test_audio/NAME.<ext>.
 inline std::string testAudio(const std::string& file) {

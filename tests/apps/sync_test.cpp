@@ -7,6 +7,7 @@
 //   energy  <= 60 ms   (the energy aligner's target on read speech is 45 ms, docs/accuracy.md)
 //   auto    <= 40 ms   (auto picks the PocketSphinx aligner when pocketsphinx-en-us is installed)
 // and no single boundary further than 400 ms from its label (a word on the wrong island).
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -20,6 +21,10 @@
 #include "speaku2/core/script.hpp"
 #include "speaku2/core/timing_io.hpp"
 #include "speaku2/pipeline/eval.hpp"
+
+using ::testing::HasSubstr;
+using ::testing::Not;
+using enum speaku2::apps::ExitCode;
 
 namespace speaku2 {
 namespace {
@@ -77,14 +82,14 @@ TEST_P(SyncAccuracyTest, WordsLandWhereTheLabelsSay) {
     const auto r = runCli({"sync", testAudio(std::string(clip.name) + ".wav"), "--script",
                            testAudio(std::string(clip.name) + ".txt"), "-o", out.path().string(), "--aligner",
                            c.aligner, "--fps", "24"});
-    ASSERT_EQ(r.exitCode, 0) << r.err;
+    ASSERT_EQ(r.exitCode, kExitOk) << r.err;
     const std::string name = clip.name;
     for (const std::string ext : {".words.tsv", ".phones.tsv", ".chart.txt", ".keys.json", ".mel"}) {
       EXPECT_TRUE(std::filesystem::is_regular_file(out.path() / (name + ext))) << name + ext;
-      EXPECT_NE(r.out.find(name + ext), std::string::npos) << "stdout does not list " << name + ext;
+      EXPECT_THAT(r.out, HasSubstr(name + ext)) << "stdout does not list " << name + ext;
     }
     // The summary line on stderr names the aligner auto resolved to.
-    EXPECT_NE(r.err.find("words aligned with '"), std::string::npos) << r.err;
+    EXPECT_THAT(r.err, HasSubstr("words aligned with '")) << r.err;
 
     const auto script = core::tokenizeScript(test::slurp(testAudio(name + ".txt")), name + ".txt");
     const auto chart = readWordsTsv(out.path() / (name + ".words.tsv"));
@@ -152,7 +157,7 @@ TEST(Sync, DemoRecordingWritesNamedOutputsAndPhones) {
   ScratchDir out("demo");
   const auto r = runCli({"sync", testAudio("demo.wav"), "--script", testAudio("demo.txt"), "-o",
                          out.path().string(), "--name", "take1", "-q"});
-  ASSERT_EQ(r.exitCode, 0) << r.err;
+  ASSERT_EQ(r.exitCode, kExitOk) << r.err;
   EXPECT_TRUE(r.err.empty()) << "-q must keep stderr quiet: " << r.err;
   const auto chart = core::parseTsvChart(test::slurp(out.path() / "take1.words.tsv"), "words");
   ASSERT_EQ(chart.words.size(), 27u);
@@ -189,13 +194,13 @@ TEST(Sync, AtARateMayaHasNoUnitForTheOtherFormatsAreWrittenWithANote) {
                                      "-o", out.path().string(), "--fps", "27", "--name", "take1"};
     args.insert(args.end(), formatArgs.begin(), formatArgs.end());
     const auto r = runCli(args);
-    ASSERT_EQ(r.exitCode, 0) << r.err;
+    ASSERT_EQ(r.exitCode, kExitOk) << r.err;
     EXPECT_FALSE(std::filesystem::exists(out.path() / "take1.mel"));
     EXPECT_FALSE(std::filesystem::exists(out.path() / "take1.anim"));
     EXPECT_TRUE(std::filesystem::exists(out.path() / "take1.keys.json"));
     const std::string note = formatArgs.empty() ? "take1.mel not written" : "take1.mel, take1.anim not written";
-    EXPECT_NE(r.err.find(note + ": Maya has no time unit for 27 fps"), std::string::npos) << r.err;
-    EXPECT_NE(test::slurp(out.path() / "take1.keys.json").find("\"fps\": 27"), std::string::npos);
+    EXPECT_THAT(r.err, HasSubstr(note + ": Maya has no time unit for 27 fps")) << r.err;
+    EXPECT_THAT(test::slurp(out.path() / "take1.keys.json"), HasSubstr("\"fps\": 27"));
   }
 }
 
@@ -205,11 +210,11 @@ TEST(Sync, RigWithTheDefaultFormatsAlsoWritesTheAnimatedRig) {
   ScratchDir out("rigdefault");
   const auto head = runCli({"sync", testAudio("demo.wav"), "--script", testAudio("demo.txt"), "-o",
                             (out.path() / "head").string(), "--format", "glb", "-q"});
-  ASSERT_EQ(head.exitCode, 0) << head.err;
+  ASSERT_EQ(head.exitCode, kExitOk) << head.err;
   const auto r = runCli({"sync", testAudio("demo.wav"), "--script", testAudio("demo.txt"), "-o",
                          (out.path() / "take").string(), "--rig", (out.path() / "head" / "demo.glb").string(),
                          "-q"});
-  ASSERT_EQ(r.exitCode, 0) << r.err;
+  ASSERT_EQ(r.exitCode, kExitOk) << r.err;
   for (const char* ext : {".glb", ".words.tsv", ".phones.tsv", ".chart.txt", ".keys.json", ".mel"}) {
     EXPECT_TRUE(std::filesystem::is_regular_file(out.path() / "take" / (std::string("demo") + ext))) << ext;
   }
@@ -222,12 +227,33 @@ TEST(Sync, AStageDirectionIsNotAnimatedAndSaysSo) {
   const std::string script = "[laughs] " + test::slurp(testAudio("demo.txt"));
   const auto r = runCli({"sync", testAudio("demo.wav"), "--script", script, "-o", out.path().string(),
                          "--name", "take1", "--format", "words"});
-  ASSERT_EQ(r.exitCode, 0) << r.err;
-  EXPECT_NE(r.err.find("1 stage direction in [brackets] left out, not spoken ([laughs])"), std::string::npos) << r.err;
+  ASSERT_EQ(r.exitCode, kExitOk) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("1 stage direction in [brackets] left out, not spoken ([laughs])")) << r.err;
   const auto chart = core::parseTsvChart(test::slurp(out.path() / "take1.words.tsv"), "words");
   ASSERT_EQ(chart.words.size(), 27u);
   EXPECT_EQ(chart.words[0].text, "Printing");
   EXPECT_LT(chart.words[0].startSec, 0.06);
+}
+
+TEST(Sync, AWordWithoutLettersIsLeftOutWithANoteAsKeysDoes) {
+  // An emoji or "!!!" is not said: sync leaves it out of the alignment, keys keys nothing in a
+  // chart word's time; both say so in a note and go on (exit 0), keys even with --g2p dict.
+  ScratchDir out("no letters");
+  const auto r = runCli({"sync", testAudio("LJ001-0002.wav"), "--script-text",
+                         "in being \U0001F600 comparatively !!! modern", "-o", out.path().string(), "--aligner",
+                         "energy", "--format", "words"});
+  ASSERT_EQ(r.exitCode, kExitOk) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("'\U0001F600' has no letters or digits to say; left out of the alignment")) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("'!!!' has no letters or digits to say; left out of the alignment")) << r.err;
+  const auto chart = core::parseTsvChart(test::slurp(out.path() / "LJ001-0002.words.tsv"), "words");
+  ASSERT_EQ(chart.words.size(), 4u);
+  EXPECT_EQ(chart.words[2].text, "comparatively");
+  test::spit(out.path() / "take.chart.txt", "in\\0\\10\\None\n\U0001F600\\10\\20\\None\n!!!\\20\\30\\None\n"
+                                          "modern\\30\\40\\None\n");
+  const auto keys = runCli({"keys", (out.path() / "take.chart.txt").string(), "-o", out.path().string(), "--g2p", "dict"});
+  ASSERT_EQ(keys.exitCode, kExitOk) << keys.err;
+  EXPECT_THAT(keys.out, HasSubstr("word 2 '\U0001F600' (frames 10-20): no phonemes; word not keyed")) << keys.err;
+  EXPECT_THAT(keys.out, HasSubstr("word 3 '!!!' (frames 20-30): no phonemes; word not keyed")) << keys.err;
 }
 
 TEST(Sync, SaysWhereTheRecordingMayNotMatchTheScript) {
@@ -242,16 +268,16 @@ TEST(Sync, SaysWhereTheRecordingMayNotMatchTheScript) {
   const auto r = runCli({"sync", testAudio("demo.wav"), "--script", out / "adlib.txt", "-o",
                          out.path().string(), "--aligner", "acoustic"});
   if (r.err.find("pocketsphinx-en-us") != std::string::npos) GTEST_SKIP() << "model not installed";
-  ASSERT_EQ(r.exitCode, 0) << r.err;
-  EXPECT_NE(r.err.find("speaku2: note: 2 of 25 words may not match the recording ('arts' at "), std::string::npos)
+  ASSERT_EQ(r.exitCode, kExitOk) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("speaku2: note: 2 of 25 words may not match the recording ('arts' at "))
       << r.err;
-  EXPECT_NE(r.err.find("sync --review lists them all"), std::string::npos) << r.err;
-  EXPECT_EQ(r.err.find("the script may not be this recording's"), std::string::npos) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("sync --review lists them all")) << r.err;
+  EXPECT_THAT(r.err, Not(HasSubstr("the script may not be this recording's"))) << r.err;
   // The right script: no such note.
   const auto ok = runCli({"sync", testAudio("demo.wav"), "--script", testAudio("demo.txt"), "-o",
                           out.path().string(), "--aligner", "acoustic"});
-  ASSERT_EQ(ok.exitCode, 0) << ok.err;
-  EXPECT_EQ(ok.err.find("may not match the recording"), std::string::npos) << ok.err;
+  ASSERT_EQ(ok.exitCode, kExitOk) << ok.err;
+  EXPECT_THAT(ok.err, Not(HasSubstr("may not match the recording"))) << ok.err;
 }
 
 // The note's advice fits the command run: the review report when it is written, the command's
@@ -288,11 +314,11 @@ TEST_P(DoubtfulWordsAdvice, FitsTheCommandRun) {
   }
   args.insert(args.end(), {"--aligner", "acoustic"});
   const auto r = runCli(args);
-  ASSERT_EQ(r.exitCode, 0) << r.err;
+  ASSERT_EQ(r.exitCode, kExitOk) << r.err;
   const std::string notes = c.args.front() == "batch" ? test::slurp(out.path() / "out" / "batch-summary.tsv") : r.err;
-  EXPECT_NE(notes.find("2 of 25 words may not match the recording ('arts' at "), std::string::npos) << notes;
-  EXPECT_NE(notes.find(c.expected), std::string::npos) << notes;
-  EXPECT_EQ(notes.find(c.unexpected), std::string::npos) << notes;
+  EXPECT_THAT(notes, HasSubstr("2 of 25 words may not match the recording ('arts' at ")) << notes;
+  EXPECT_THAT(notes, HasSubstr(c.expected)) << notes;
+  EXPECT_THAT(notes, Not(HasSubstr(c.unexpected))) << notes;
 }
 
 INSTANTIATE_TEST_SUITE_P(
@@ -315,9 +341,9 @@ TEST(Sync, ASimilarWrongScriptGetsANoteToCheckIt) {
   const auto r = runCli({"sync", testAudio("demo.wav"), "--script", out / "other.txt", "-o",
                          out.path().string(), "--aligner", "acoustic"});
   if (r.err.find("pocketsphinx-en-us") != std::string::npos) GTEST_SKIP() << "model not installed";
-  ASSERT_EQ(r.exitCode, 0) << r.err;
-  EXPECT_NE(r.err.find("speaku2: note: the script may not be this recording's: "), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("check that it is"), std::string::npos) << r.err;
+  ASSERT_EQ(r.exitCode, kExitOk) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("speaku2: note: the script may not be this recording's: ")) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("check that it is")) << r.err;
 }
 
 TEST(Sync, NarrowBandRecordingGetsANote) {
@@ -327,13 +353,13 @@ TEST(Sync, NarrowBandRecordingGetsANote) {
   audio::test::writeMono(out.path() / "phone.wav", signal.samples, 8000);
   const auto r = runCli({"sync", out / "phone.wav", "--script", testAudio("LJ001-0002.txt"), "-o",
                          out.path().string()});
-  ASSERT_EQ(r.exitCode, 0) << r.err;
-  EXPECT_NE(r.err.find("speaku2: note: phone.wav is sampled at 8000 Hz (narrow band)"), std::string::npos)
+  ASSERT_EQ(r.exitCode, kExitOk) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("speaku2: note: phone.wav is sampled at 8000 Hz (narrow band)"))
       << r.err;
   const auto wide = runCli({"sync", testAudio("LJ001-0002.wav"), "--script", testAudio("LJ001-0002.txt"),
                             "-o", out.path().string()});
-  ASSERT_EQ(wide.exitCode, 0) << wide.err;
-  EXPECT_EQ(wide.err.find("narrow band"), std::string::npos) << wide.err;
+  ASSERT_EQ(wide.exitCode, kExitOk) << wide.err;
+  EXPECT_THAT(wide.err, Not(HasSubstr("narrow band"))) << wide.err;
 }
 
 }  // namespace

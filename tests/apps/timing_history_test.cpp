@@ -1,15 +1,19 @@
 // The timing history sync keeps per output name (next to its files, .speaku2/NAME.history.tsv): written
 // and read back unchanged, a repeated run adds nothing, old runs are dropped beyond the cap, and
 // a damaged file is an error naming its line (and, when writing, is replaced).
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <string>
 
 #include "batch_test_util.hpp"
+#include "scratch_dir.hpp"
 #include "speaku2/core/data.hpp"
 #include "speaku2/core/error.hpp"
 #include "speaku2/pipeline/timing_history.hpp"
+
+using ::testing::HasSubstr;
 
 namespace speaku2::pipeline {
 namespace {
@@ -30,7 +34,8 @@ TimingRecord record(double shiftSec, WordEdit edit = WordEdit::Aligned) {
 }
 
 TEST(TimingHistory, WrittenAndReadBackUnchanged) {
-  const auto dir = testing::scratch("timing_history_rw");
+  const test::ScratchDir scratch("timing_history_rw");
+  const fs::path dir = scratch.path();
   const fs::path path = timingHistoryPath(dir, "scene1/take");
   // Next to the files, where batch (OUTDIR/scene1) and keys (the chart's folder) look too.
   EXPECT_EQ(path, dir / "scene1" / ".speaku2" / "take.history.tsv");
@@ -52,7 +57,8 @@ TEST(TimingHistory, WrittenAndReadBackUnchanged) {
 }
 
 TEST(TimingHistory, ARepeatedRunAddsNothingAndOldRunsAreDropped) {
-  const auto dir = testing::scratch("timing_history_cap");
+  const test::ScratchDir scratch("timing_history_cap");
+  const fs::path dir = scratch.path();
   const fs::path path = timingHistoryPath(dir, "take");
   recordTiming(path, record(0.0));
   recordTiming(path, record(0.0));
@@ -65,7 +71,8 @@ TEST(TimingHistory, ARepeatedRunAddsNothingAndOldRunsAreDropped) {
 }
 
 TEST(TimingHistory, ADamagedFileNamesItsLineAndIsReplacedOnTheNextRun) {
-  const auto dir = testing::scratch("timing_history_bad");
+  const test::ScratchDir scratch("timing_history_bad");
+  const fs::path dir = scratch.path();
   const fs::path path = timingHistoryPath(dir, "take");
   testing::writeText(path, "run\tfps\tword\tstart\tend\tedit\n1\t24\thi\t0.1\t0.5\tmoved\n");
   try {
@@ -73,8 +80,8 @@ TEST(TimingHistory, ADamagedFileNamesItsLineAndIsReplacedOnTheNextRun) {
     FAIL() << "expected InputError";
   } catch (const InputError& e) {
     const std::string m = e.what();
-    EXPECT_NE(m.find(path.string() + ": line 2: edit 'moved'"), std::string::npos) << m;
-    EXPECT_NE(m.find("delete"), std::string::npos) << m;
+    EXPECT_THAT(m, HasSubstr(path.string() + ": line 2: edit 'moved'")) << m;
+    EXPECT_THAT(m, HasSubstr("delete")) << m;
   }
   recordTiming(path, record(0.0));
   EXPECT_EQ(readTimingHistory(path).size(), 1u);
@@ -82,10 +89,12 @@ TEST(TimingHistory, ADamagedFileNamesItsLineAndIsReplacedOnTheNextRun) {
 
 TEST(TimingHistory, ARunNumberAnIntCannotHoldIsDamage) {
   // It was read as INT_MIN and written back as runs -2147483648, -2147483647.
-  const auto dir = testing::scratch("timing_history_overflow");
+  const test::ScratchDir scratch("timing_history_overflow");
+  const fs::path dir = scratch.path();
   const fs::path path = timingHistoryPath(dir, "take");
   testing::writeText(path, "run\tfps\tword\tstart\tend\tedit\n99999999999999999999\t24\thi\t0.1\t0.5\taligned\n");
-  EXPECT_THROW(readTimingHistory(path), InputError);
+  EXPECT_THAT([&] { (void)readTimingHistory(path); },
+              ::testing::ThrowsMessage<InputError>(::testing::HasSubstr("run '99999999999999999999' is not a run number")));
   recordTiming(path, record(0.0));  // replaced, as any damaged history
   const auto history = readTimingHistory(path);
   ASSERT_EQ(history.size(), 1u);

@@ -2,6 +2,7 @@
 // onset, and the high-pass filter's Butterworth magnitude response.
 #include "speaku2/audio/features.hpp"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -11,6 +12,8 @@
 
 #include "fixtures.hpp"
 #include "speaku2/core/error.hpp"
+
+using ::testing::HasSubstr;
 
 namespace speaku2::audio {
 namespace {
@@ -153,7 +156,7 @@ TEST(PowerSpectrum, RejectsOddLengths) {
     (void)powerSpectrum(std::vector<float>(5));
     FAIL() << "no throw";
   } catch (const InvalidArgument& e) {
-    EXPECT_NE(std::string(e.what()).find("even frame length"), std::string::npos) << e.what();
+    EXPECT_THAT(std::string(e.what()), HasSubstr("even frame length")) << e.what();
   }
 }
 
@@ -219,9 +222,12 @@ TEST(Features, BadOptions) {
   const Signal s = makeSignal(std::vector<float>(1000, 0.0f));
   FeatureOptions o;
   o.hopMs = 0;
-  EXPECT_THROW(analyze(s, o), InvalidArgument);
-  EXPECT_THROW(analyze(s, {}, 0.5, 0.2), InvalidArgument);
-  EXPECT_THROW(analyze(s, {}, 2.0), InvalidArgument);
+  EXPECT_THAT([&] { (void)analyze(s, o); },
+              ::testing::ThrowsMessage<InvalidArgument>(::testing::HasSubstr("frameMs and hopMs must be positive")));
+  EXPECT_THAT([&] { (void)analyze(s, {}, 0.5, 0.2); },
+              ::testing::ThrowsMessage<InvalidArgument>(::testing::HasSubstr("analysis range 0.500000-0.200000 s is outside the signal")));
+  EXPECT_THAT([&] { (void)analyze(s, {}, 2.0); },
+              ::testing::ThrowsMessage<InvalidArgument>(::testing::HasSubstr("analysis range 2.000000-")));
 }
 
 // The rumble filter is a 2nd-order Butterworth high-pass: |H(f)|² = f⁴ / (f⁴ + fc⁴), so
@@ -255,8 +261,10 @@ TEST(HighPass, RemovesDcOffset) {
 
 TEST(HighPass, RejectsCutoffOutsideTheBand) {
   std::vector<float> x(10);
-  EXPECT_THROW(highPassInPlace(x, kRate, 0.0), InvalidArgument);
-  EXPECT_THROW(highPassInPlace(x, kRate, 9000.0), InvalidArgument);
+  EXPECT_THAT([&] { (void)highPassInPlace(x, kRate, 0.0); },
+              ::testing::ThrowsMessage<InvalidArgument>(::testing::HasSubstr("high-pass cutoff must be in (0, ")));
+  EXPECT_THAT([&] { (void)highPassInPlace(x, kRate, 9000.0); },
+              ::testing::ThrowsMessage<InvalidArgument>(::testing::HasSubstr(") Hz, got 9000")));
 }
 
 }  // namespace

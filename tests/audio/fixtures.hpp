@@ -2,7 +2,6 @@
 // Test fixtures for the audio suite: signals synthesised with fixed seeds and audio files written
 // with libsndfile itself (no committed binaries), in a per-test temporary folder.
 #include <sndfile.h>
-#include <unistd.h>
 
 #include <cmath>
 #include <cstdint>
@@ -14,28 +13,16 @@
 #include <string>
 #include <vector>
 
+#include "scratch_dir.hpp"
+
 namespace speaku2::audio::test {
 
-/// A fresh, empty folder under the system temp dir, removed when the object goes.
-class TempDir {
+/// A fresh, empty folder under the system temp dir, removed when the object goes: the shared
+/// ScratchDir, with `dir / "name"` a path (the audio calls take paths).
+class TempDir : public speaku2::test::ScratchDir {
  public:
-  explicit TempDir(const std::string& tag) {
-    std::random_device rd;
-    path_ = std::filesystem::temp_directory_path() /
-            ("speaku2-" + tag + "-" + std::to_string(::getpid()) + "-" + std::to_string(rd()));
-    std::filesystem::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    std::filesystem::remove_all(path_, ec);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  const std::filesystem::path& path() const { return path_; }
-  std::filesystem::path operator/(const std::string& name) const { return path_ / name; }
-
- private:
-  std::filesystem::path path_;
+  using ScratchDir::ScratchDir;
+  std::filesystem::path operator/(const std::string& name) const { return path() / name; }
 };
 
 /// A·sin(2π·f·n/rate + phase), n = 0..count-1.

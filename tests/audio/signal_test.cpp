@@ -2,6 +2,7 @@
 // and the bad-input messages. Fixtures are written at test time with libsndfile (fixtures.hpp).
 #include "speaku2/audio/signal.hpp"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -16,6 +17,9 @@
 #include "fixtures.hpp"
 #include "speaku2/audio/features.hpp"
 #include "speaku2/core/error.hpp"
+
+using ::testing::HasSubstr;
+using ::testing::Not;
 
 namespace speaku2::audio {
 namespace {
@@ -51,7 +55,7 @@ TEST_P(FormatTest, ReadsSamplesBack) {
   const AudioInfo info = probeAudio(path);
   EXPECT_EQ(info.sampleRateHz, kRateHz);
   EXPECT_EQ(info.channels, 1);
-  EXPECT_NE(info.format.find(c.formatNameContains), std::string::npos) << info.format;
+  EXPECT_THAT(info.format, HasSubstr(c.formatNameContains)) << info.format;
 
   const Signal s = loadAudio(path);
   EXPECT_EQ(s.sampleRateHz, kAnalysisRateHz);
@@ -126,7 +130,7 @@ TEST(Downmix, OppositeChannelsAreSaidToCancel) {
     (void)loadAudio(dir / "lr.wav");
     FAIL() << "no error";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("its 2 channels cancel each other when mixed to mono"), std::string::npos)
+    EXPECT_THAT(std::string(e.what()), HasSubstr("its 2 channels cancel each other when mixed to mono"))
         << e.what();
   }
 }
@@ -236,7 +240,8 @@ TEST(Resample, OtherTargetRate) {
   const Signal s = loadAudio(dir / "t.wav", 8000);
   EXPECT_EQ(s.sampleRateHz, 8000);
   EXPECT_NEAR(double(s.samples.size()), 8000.0, 1.0);
-  EXPECT_THROW(loadAudio(dir / "t.wav", 0), InvalidArgument);
+  EXPECT_THAT([&] { (void)loadAudio(dir / "t.wav", 0); },
+              ::testing::ThrowsMessage<InvalidArgument>(::testing::HasSubstr("target sample rate must be positive, got 0")));
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -255,10 +260,11 @@ TEST(BadAudio, NotAnAudioFile) {
   TempDir dir("bad");
   std::ofstream(dir / "notes.wav") << "These are my notes, not a recording.\n";
   const std::string m = messageOf(dir / "notes.wav");
-  EXPECT_NE(m.find((dir / "notes.wav").string()), std::string::npos) << m;
-  EXPECT_NE(m.find("not an audio file"), std::string::npos) << m;
-  EXPECT_NE(m.find("give a WAV, FLAC or OGG"), std::string::npos) << m;
-  EXPECT_THROW(probeAudio(dir / "notes.wav"), InputError);
+  EXPECT_THAT(m, HasSubstr((dir / "notes.wav").string())) << m;
+  EXPECT_THAT(m, HasSubstr("not an audio file")) << m;
+  EXPECT_THAT(m, HasSubstr("give a WAV, FLAC or OGG")) << m;
+  EXPECT_THAT([&] { (void)probeAudio(dir / "notes.wav"); },
+              ::testing::ThrowsMessage<InputError>(::testing::HasSubstr("not an audio file")));
 }
 
 TEST(BadAudio, TruncatedHeader) {
@@ -266,9 +272,9 @@ TEST(BadAudio, TruncatedHeader) {
   test::writeMono(dir / "cut.wav", test::sine(200, 16000, 16000), 16000);
   std::filesystem::resize_file(dir / "cut.wav", 30);  // inside the 44-byte RIFF/fmt header
   const std::string m = messageOf(dir / "cut.wav");
-  EXPECT_NE(m.find("cut.wav"), std::string::npos) << m;
-  EXPECT_NE(m.find("truncated or damaged header"), std::string::npos) << m;
-  EXPECT_NE(m.find("re-export"), std::string::npos) << m;
+  EXPECT_THAT(m, HasSubstr("cut.wav")) << m;
+  EXPECT_THAT(m, HasSubstr("truncated or damaged header")) << m;
+  EXPECT_THAT(m, HasSubstr("re-export")) << m;
 }
 
 // A copy cut short: libsndfile reads what is there as if it were the whole recording (WAV,
@@ -296,12 +302,12 @@ TEST_P(CutShortTest, SaysTheFileIsCutShortAndByHowMuch) {
   std::filesystem::resize_file(path, c.bytesPerSample > 0 ? bytes - std::uintmax_t(1.5 * kRateHz * c.bytesPerSample)
                                                           : bytes / 2);
   const std::string m = messageOf(path);
-  EXPECT_NE(m.find(path.string() + ": the file is cut short: its header declares 2.00 s but the data holds "),
-            std::string::npos) << m;
-  EXPECT_NE(m.find(" s; re-export or copy the file again"), std::string::npos) << m;
+  EXPECT_THAT(m, HasSubstr(path.string() + ": the file is cut short: its header declares 2.00 s but the data holds ")) << m;
+  EXPECT_THAT(m, HasSubstr(" s; re-export or copy the file again")) << m;
   if (c.bytesPerSample > 0) {
-    EXPECT_NE(m.find("the data holds 0.50 s"), std::string::npos) << m;
-    EXPECT_THROW(probeAudio(path), InputError);
+    EXPECT_THAT(m, HasSubstr("the data holds 0.50 s")) << m;
+    EXPECT_THAT([&] { (void)probeAudio(path); },
+                ::testing::ThrowsMessage<InputError>(::testing::HasSubstr("the file is cut short")));
   }
 }
 
@@ -343,11 +349,11 @@ TEST_P(OggCutShortTest, ACopyCutShortSaysSoAndTheWholeFileReads) {
     std::filesystem::copy_file(path, cut, std::filesystem::copy_options::overwrite_existing);
     std::filesystem::resize_file(cut, size);
     const std::string m = messageOf(cut);
-    EXPECT_NE(m.find(cut.string() + ": the file is cut short: its Ogg stream stops before its last page, after "),
-              std::string::npos) << size << ": " << m;
-    EXPECT_NE(m.find(" s; re-export or copy the file again"), std::string::npos) << m;
-    EXPECT_EQ(m.find("after 0.00 s"), std::string::npos) << "the complete pages hold audio: " << m;
-    EXPECT_THROW(probeAudio(cut), InputError);
+    EXPECT_THAT(m, HasSubstr(cut.string() + ": the file is cut short: its Ogg stream stops before its last page, after ")) << size << ": " << m;
+    EXPECT_THAT(m, HasSubstr(" s; re-export or copy the file again")) << m;
+    EXPECT_THAT(m, Not(HasSubstr("after 0.00 s"))) << "the complete pages hold audio: " << m;
+    EXPECT_THAT([&] { (void)probeAudio(cut); },
+                ::testing::ThrowsMessage<InputError>(::testing::HasSubstr("the file is cut short")));
   }
   // Cut exactly where a page starts, every page before it whole: indistinguishable from a
   // stream whose writer never set the end-of-stream flag, so it reads, shorter.
@@ -391,17 +397,18 @@ TEST(BadAudio, ZeroSamples) {
   TempDir dir("empty");
   test::writeMono(dir / "empty.wav", {}, 16000);
   const std::string m = messageOf(dir / "empty.wav");
-  EXPECT_NE(m.find("empty.wav"), std::string::npos) << m;
-  EXPECT_NE(m.find("contains no samples"), std::string::npos) << m;
-  EXPECT_THROW(probeAudio(dir / "empty.wav"), InputError);
+  EXPECT_THAT(m, HasSubstr("empty.wav")) << m;
+  EXPECT_THAT(m, HasSubstr("contains no samples")) << m;
+  EXPECT_THAT([&] { (void)probeAudio(dir / "empty.wav"); },
+              ::testing::ThrowsMessage<InputError>(::testing::HasSubstr("contains no samples")));
 }
 
 TEST(BadAudio, MissingFileAndFolder) {
   TempDir dir("missing");
   std::string m = messageOf(dir / "nope.wav");
-  EXPECT_NE(m.find("nope.wav: file not found"), std::string::npos) << m;
+  EXPECT_THAT(m, HasSubstr("nope.wav: file not found")) << m;
   m = messageOf(dir.path());
-  EXPECT_NE(m.find("is a folder"), std::string::npos) << m;
+  EXPECT_THAT(m, HasSubstr("is a folder")) << m;
 }
 
 TEST(BadAudio, APipeIsRefusedInsteadOfBlockingTheRead) {
@@ -409,7 +416,7 @@ TEST(BadAudio, APipeIsRefusedInsteadOfBlockingTheRead) {
   const auto fifo = dir / "take.wav";
   ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
   const std::string m = messageOf(fifo);
-  EXPECT_NE(m.find("take.wav: is not a regular file"), std::string::npos) << m;
+  EXPECT_THAT(m, HasSubstr("take.wav: is not a regular file")) << m;
 }
 
 TEST(BadAudio, SampleRateNoRecordingHasIsADamagedHeader) {
@@ -419,9 +426,9 @@ TEST(BadAudio, SampleRateNoRecordingHasIsADamagedHeader) {
     const auto path = dir / ("r" + std::to_string(rate) + ".wav");
     test::writeMono(path, std::vector<float>(1000, 0.1f), rate);
     const std::string m = messageOf(path);
-    EXPECT_NE(m.find("sample rate of " + std::to_string(rate) + " Hz, outside the 4000-768000 Hz"),
-              std::string::npos) << m;
-    EXPECT_THROW(probeAudio(path), InputError);
+    EXPECT_THAT(m, HasSubstr("sample rate of " + std::to_string(rate) + " Hz, outside the 4000-768000 Hz")) << m;
+    EXPECT_THAT([&] { (void)probeAudio(path); },
+                ::testing::ThrowsMessage<InputError>(::testing::HasSubstr(" Hz, outside the 4000-768000 Hz")));
   }
   test::writeMono(dir / "ok.wav", std::vector<float>(4000, 0.1f), 4000);
   EXPECT_EQ(loadAudio(dir / "ok.wav").samples.size(), 16000u);
@@ -434,8 +441,7 @@ TEST(BadAudio, NanOrInfiniteSamplesAreADamagedFile) {
   samples[9000] = std::numeric_limits<float>::infinity();
   test::writeMono(dir / "nan.wav", samples, 16000, SF_FORMAT_WAV | SF_FORMAT_FLOAT);
   const std::string m = messageOf(dir / "nan.wav");
-  EXPECT_NE(m.find("nan.wav: 2 samples are not numbers (NaN or infinite), the first at 0.500 s"),
-            std::string::npos) << m;
+  EXPECT_THAT(m, HasSubstr("nan.wav: 2 samples are not numbers (NaN or infinite), the first at 0.500 s")) << m;
 }
 
 TEST(Probe, ReportsTheFilesOwnParameters) {

@@ -3,12 +3,15 @@
 // may not move.
 #include "speaku2/core/calibration.hpp"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <random>
 #include <tuple>
 
 #include "speaku2/core/error.hpp"
+
+using ::testing::HasSubstr;
 
 namespace speaku2::core {
 namespace {
@@ -73,7 +76,8 @@ TEST(Calibrate, MediansPerKindAndTooFewStayZero) {
   EXPECT_NEAR(c.offset(BoundaryKind::EndBeforePause), 0.020, 1e-12);  // the median ignores outliers
   EXPECT_EQ(c.offset(BoundaryKind::StartAfterPause), 0.0);           // 9 < kMinCalibrationBoundaries
   EXPECT_EQ(c.boundaries, (std::array<std::size_t, kBoundaryKinds>{11, 9, 10}));
-  EXPECT_THROW((void)calibrate({}, "acoustic"), InvalidArgument);
+  EXPECT_THAT([&] { (void)calibrate({}, "acoustic"); },
+              ::testing::ThrowsMessage<InvalidArgument>(::testing::HasSubstr("no aligned boundary matched a label")));
 }
 
 TEST(BoundaryClass, ThePhonesOnEachSide) {
@@ -133,7 +137,7 @@ TEST(ApplyCalibration, WordBoundariesTakeTheirClassAndPhoneTransitionsTheKind) {
 TEST(CalibrationFile, RoundTrips) {
   const auto c = offsets(6.4, -7.6, 24.9);
   const std::string text = formatCalibration(c, "measured on 140 files\nof the synthetic set");
-  EXPECT_NE(text.find("# measured on 140 files\n# of the synthetic set\n"), std::string::npos) << text;
+  EXPECT_THAT(text, HasSubstr("# measured on 140 files\n# of the synthetic set\n")) << text;
   const auto back = parseCalibration(text, "c.tsv");
   EXPECT_EQ(back.aligner, "acoustic");
   for (std::size_t k = 0; k < kBoundaryKinds; ++k) {
@@ -158,8 +162,8 @@ TEST_P(BadCalibrationFile, IsAnInputErrorNamingFileAndLine) {
     FAIL() << "no throw";
   } catch (const InputError& e) {
     const std::string m = e.what();
-    EXPECT_NE(m.find("calibration: studio.tsv: "), std::string::npos) << m;
-    EXPECT_NE(m.find(GetParam().expected), std::string::npos) << m;
+    EXPECT_THAT(m, HasSubstr("calibration: studio.tsv: ")) << m;
+    EXPECT_THAT(m, HasSubstr(GetParam().expected)) << m;
   }
 }
 

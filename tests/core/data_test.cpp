@@ -3,6 +3,7 @@
 // device with a regular file, which breaks every program on the machine that writes there).
 #include "speaku2/core/data.hpp"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 #include <sys/sysmacros.h>
@@ -16,6 +17,9 @@
 #include <utility>
 
 #include "speaku2/core/error.hpp"
+#include "scratch_dir.hpp"
+
+using ::testing::HasSubstr;
 
 namespace speaku2::core {
 namespace {
@@ -23,19 +27,14 @@ namespace fs = std::filesystem;
 
 class WriteFileAtomically : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("speaku2-data-test-" + std::to_string(::getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
   static std::string read(const fs::path& p) {
     std::ifstream in(p, std::ios::binary);
     std::ostringstream s;
     s << in.rdbuf();
     return s.str();
   }
-  fs::path dir_;
+  const test::ScratchDir scratch_{"data-test"};
+  const fs::path dir_ = scratch_.path();
 };
 
 TEST_F(WriteFileAtomically, ReplacesAFileAndLeavesNoTemporaryFile) {
@@ -93,8 +92,8 @@ TEST_F(WriteFileAtomically, AFolderIsAnInputErrorNamingIt) {
     writeFileAtomically(dir_, "x");
     FAIL() << "expected InputError";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find(dir_.string()), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("is a folder"), std::string::npos) << e.what();
+    EXPECT_THAT(std::string(e.what()), HasSubstr(dir_.string())) << e.what();
+    EXPECT_THAT(std::string(e.what()), HasSubstr("is a folder")) << e.what();
   }
 }
 
@@ -105,11 +104,12 @@ TEST_F(WriteFileAtomically, FoldersASetNeedsAreMadeWithItAndNoneIsLeftWhenItFail
   EXPECT_EQ(read(dir_ / "a" / "b" / "one.tsv"), "1\n");
   EXPECT_EQ(read(dir_ / ".hist" / "h.tsv"), "2\n");
   fs::create_directories(dir_ / "taken.tsv");  // a folder where the set's last file should go
-  EXPECT_THROW(writeFilesAtomically({{dir_ / "new" / "deep" / "one.tsv", "1\n"}, {dir_ / "taken.tsv", "2\n"}}, true),
-               InputError);
+  EXPECT_THAT([&] { (void)writeFilesAtomically({{dir_ / "new" / "deep" / "one.tsv", "1\n"}, {dir_ / "taken.tsv", "2\n"}}, true); },
+              ::testing::ThrowsMessage<InputError>(::testing::HasSubstr("taken.tsv")));
   EXPECT_FALSE(fs::exists(dir_ / "new"));
   // Without the flag a missing folder is an error, as before.
-  EXPECT_THROW(writeFilesAtomically({{dir_ / "missing" / "one.tsv", "1\n"}}), InputError);
+  EXPECT_THAT([&] { (void)writeFilesAtomically({{dir_ / "missing" / "one.tsv", "1\n"}}); },
+              ::testing::ThrowsMessage<InputError>(::testing::HasSubstr("missing")));
   EXPECT_FALSE(fs::exists(dir_ / "missing"));
 }
 
@@ -133,9 +133,8 @@ TEST_F(ReadTextFile, Utf16AndAUtf8ByteOrderMarkReadAsUtf8) {
     readTextFile(dir_ / "odd.tsv");
     FAIL() << "expected InputError";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find((dir_ / "odd.tsv").string() + ": UTF-16 file has an odd number of bytes"),
-              std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("save it as UTF-8"), std::string::npos) << e.what();
+    EXPECT_THAT(std::string(e.what()), HasSubstr((dir_ / "odd.tsv").string() + ": UTF-16 file has an odd number of bytes")) << e.what();
+    EXPECT_THAT(std::string(e.what()), HasSubstr("save it as UTF-8")) << e.what();
   }
 }
 

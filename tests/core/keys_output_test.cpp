@@ -123,7 +123,8 @@ TEST(Mel, RejectsRatesMayaLacksAndBadNames) {
   }
   a = smallAnimation();
   a.tracks[0].target = "bad name";
-  EXPECT_THROW(formatMel(a), InvalidArgument);
+  EXPECT_THAT([&] { (void)formatMel(a); },
+              ::testing::ThrowsMessage<InvalidArgument>(::testing::HasSubstr("mel: 'bad name' is not a valid blendShape target name")));
   a.blendshapeNode = "char:face_blendShape";  // namespaces are fine
   a.tracks[0].target = "ok";
   EXPECT_NO_THROW(formatMel(a));

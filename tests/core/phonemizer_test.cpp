@@ -10,6 +10,7 @@
 
 #include "speaku2/core/dictionary.hpp"
 #include "speaku2/core/error.hpp"
+#include "scratch_dir.hpp"
 
 namespace speaku2::core {
 namespace {
@@ -41,9 +42,11 @@ const Phonemizer& lexiconPhonemizer() {
   return p;
 }
 
-/// Writes `text` to a fresh file in the temp folder and returns its path.
+/// Writes `text` to a fresh file in this test program's scratch folder (removed at exit) and
+/// returns its path.
 fs::path writeTemp(const std::string& name, const std::string& text) {
-  const fs::path p = fs::temp_directory_path() / ("speaku2_g2p_test_" + name);
+  static const test::ScratchDir scratch("g2p-test");
+  const fs::path p = scratch.path() / name;
   std::ofstream(p, std::ios::binary) << text;
   return p;
 }

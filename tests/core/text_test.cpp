@@ -3,10 +3,13 @@
 
 #include "speaku2/core/error.hpp"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <string>
 #include <vector>
+
+using ::testing::HasSubstr;
 
 namespace speaku2::core {
 namespace {
@@ -39,10 +42,9 @@ TEST(Utf8FromFileBytes, ControlCharactersAreRefusedWithLineAndColumn) {
   // A NUL split "only" into "on ly"; ESC[31m was read as "thirty one".
   EXPECT_EQ(controlMessage(std::string("On the\non\0ly sense\n", 19)),
             "lines.txt: line 2, column 3: control character 0x00 (a binary file?); save it as UTF-8 text");
-  EXPECT_NE(controlMessage("\x1b[31mPrinting\n").find("line 1, column 1: control character 0x1B (an escape sequence"),
-            std::string::npos);
+  EXPECT_THAT(controlMessage("\x1b[31mPrinting\n"), HasSubstr("line 1, column 1: control character 0x1B (an escape sequence"));
   // UTF-16 without its byte order mark: every other byte is a NUL.
-  EXPECT_NE(controlMessage(std::string("O\0n\0 \0t\0h\0e\0", 12)).find("UTF-16 without a byte order mark"), std::string::npos);
+  EXPECT_THAT(controlMessage(std::string("O\0n\0 \0t\0h\0e\0", 12)), HasSubstr("UTF-16 without a byte order mark"));
   // Tabs, CR LF, form feeds are text; so is UTF-8 and UTF-16 with its mark.
   EXPECT_EQ(utf8FromFileBytes("a\tb\r\nc\f\n", "x", ""), "a\tb\r\nc\f\n");
   EXPECT_EQ(utf8FromFileBytes(std::string("\xff\xfe" "h\0i\0", 6), "x", ""), "hi");
@@ -58,10 +60,10 @@ TEST(Utf8FromFileBytes, BytesThatAreNotUtf8AreRefusedWithLineAndByte) {
   // user's pronunciation was silently not used.
   EXPECT_EQ(controlMessage("bob B AA B\ncaf\xe9 K AE F EY\n"),
             "lines.txt: line 2, byte 4: invalid UTF-8 byte 0xE9; save it as UTF-8 text");
-  EXPECT_NE(controlMessage("\xc3").find("line 1, byte 1: invalid UTF-8 byte 0xC3"), std::string::npos);  // cut short
-  EXPECT_NE(controlMessage("a\xc0\xaf" "b").find("byte 2: invalid UTF-8 byte 0xC0"), std::string::npos);   // overlong
-  EXPECT_NE(controlMessage("\xed\xa0\x80").find("invalid UTF-8 byte 0xED"), std::string::npos);       // surrogate
-  EXPECT_NE(controlMessage("\xf4\x90\x80\x80").find("invalid UTF-8 byte 0xF4"), std::string::npos);  // past U+10FFFF
+  EXPECT_THAT(controlMessage("\xc3"), HasSubstr("line 1, byte 1: invalid UTF-8 byte 0xC3"));  // cut short
+  EXPECT_THAT(controlMessage("a\xc0\xaf" "b"), HasSubstr("byte 2: invalid UTF-8 byte 0xC0"));   // overlong
+  EXPECT_THAT(controlMessage("\xed\xa0\x80"), HasSubstr("invalid UTF-8 byte 0xED"));       // surrogate
+  EXPECT_THAT(controlMessage("\xf4\x90\x80\x80"), HasSubstr("invalid UTF-8 byte 0xF4"));  // past U+10FFFF
   EXPECT_EQ(utf8FromFileBytes("\xe2\x80\x99 \xf0\x9f\x98\x80", "x", ""), "\xe2\x80\x99 \xf0\x9f\x98\x80");
 }
 

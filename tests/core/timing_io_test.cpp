@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "speaku2/core/error.hpp"
+#include "scratch_dir.hpp"
 
 namespace speaku2::core {
 namespace {
@@ -210,8 +211,8 @@ TEST(JsonChart, MinimalDocument) {
 }
 
 TEST(ChartFiles, DetectAndReadEachFormat) {
-  const auto dir = std::filesystem::temp_directory_path() / "speaku2_timing_io_test";
-  std::filesystem::create_directories(dir);
+  const test::ScratchDir scratch("timing-io");
+  const auto dir = scratch.path();
   const TimingChart c = richChart();
   const std::string tsv = formatWordsTsv(c);
   EXPECT_EQ(detectChartFormat("a.json", "{}"), ChartFormat::Json);
@@ -231,7 +232,6 @@ TEST(ChartFiles, DetectAndReadEachFormat) {
     EXPECT_EQ(back.words[0].dominance, 0.8);
     EXPECT_EQ(back.words[0].emotion, "questioning");
   }
-  std::filesystem::remove_all(dir);
 }
 
 struct BadChartCase {
@@ -307,7 +307,8 @@ TEST(ChartErrors, FpsMustBePositive) {
   } catch (const InvalidArgument& e) {
     EXPECT_THAT(e.what(), HasSubstr("fps must be a number of frames per second in [1, 1000], got 0"));
   }
-  EXPECT_THROW(parseThesisChart("hi\\1\\2\\None\n", 1e9, "x.txt"), InvalidArgument);
+  EXPECT_THAT([&] { (void)parseThesisChart("hi\\1\\2\\None\n", 1e9, "x.txt"); },
+              ::testing::ThrowsMessage<InvalidArgument>(::testing::HasSubstr("timing: fps must be a number of frames per second in [")));
 }
 
 TEST(ChartErrors, TimesBeyondADayAreRefusedInEveryFormat) {
@@ -335,9 +336,11 @@ TEST(ChartErrors, TimesBeyondADayAreRefusedInEveryFormat) {
 TEST(ChartErrors, WordsThatCannotBeWritten) {
   TimingChart c;
   c.words.push_back({"a\\b", 0.0, 1.0});
-  EXPECT_THROW(formatThesisChart(c, 24.0), InvalidArgument);
+  EXPECT_THAT([&] { (void)formatThesisChart(c, 24.0); },
+              ::testing::ThrowsMessage<InvalidArgument>(::testing::HasSubstr("word 'a\\b' cannot be written as ")));
   c.words[0].text = "a\tb";
-  EXPECT_THROW(formatWordsTsv(c), InvalidArgument);
+  EXPECT_THAT([&] { (void)formatWordsTsv(c); },
+              ::testing::ThrowsMessage<InvalidArgument>(::testing::HasSubstr("word 'a\tb' cannot be written as ")));
 }
 
 TEST(ChartFiles, MissingFileNamesThePath) {

@@ -2,6 +2,7 @@
 // blends: weight[s] = clamp(sum_t valueAt_t(frame) * blend[group(t)][s], 0, 1).
 #include "speaku2/formats/arkit.hpp"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -12,6 +13,8 @@
 
 #include "export_fixture.hpp"
 #include "speaku2/core/error.hpp"
+
+using ::testing::HasSubstr;
 
 namespace speaku2::formats {
 namespace {
@@ -131,7 +134,7 @@ TEST(Arkit, ATrackOutsideTheSchemaIsNamed) {
     arkitWeights(context);
     FAIL();
   } catch (const InvalidArgument& e) {
-    EXPECT_NE(std::string(e.what()).find("nope_target"), std::string::npos);
+    EXPECT_THAT(std::string(e.what()), HasSubstr("nope_target"));
   }
 }
 

@@ -1,12 +1,16 @@
 // The Blender script's embedded data (the Blender client test runs the script itself): the JSON
 // between r''' and ''' parses back to the animation, also when the recording's path contains a
 // quote, and the audio path is absolute so the script works from any folder.
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
 
 #include "export_fixture.hpp"
 #include "speaku2/formats/rig_scripts.hpp"
+
+using ::testing::HasSubstr;
+using ::testing::Not;
 
 namespace speaku2::formats {
 namespace {
@@ -42,7 +46,7 @@ TEST(BlenderScript, AQuoteInThePathCannotEndThePythonString) {
   context.audioPath = "/takes/it's ''' done.wav";
   const std::string script = formatBlenderScript(context);
   EXPECT_EQ(embeddedData(script)["audio"], "/takes/it's ''' done.wav");
-  EXPECT_EQ(script.find("it's"), std::string::npos);  // written as \u0027
+  EXPECT_THAT(script, Not(HasSubstr("it's")));  // written as \u0027
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 // geometry in millimetres.
 #include "speaku2/formats/demo_head.hpp"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -261,8 +262,10 @@ TEST(DemoHead, TenGroupSchemaAndSizeMismatch) {
   const auto ten = core::loadSchema("ten");
   const auto head = buildDemoHead(ten, core::defaultTargetMap(ten));
   EXPECT_EQ(head.targetNames.size(), 10u);
-  EXPECT_THROW(buildDemoHead({"a", "b"}, {HeadPose{}}), InvalidArgument);
-  EXPECT_THROW(HeadPose{}.get("smile"), InvalidArgument);
+  EXPECT_THAT([&] { (void)buildDemoHead({"a", "b"}, {HeadPose{}}); },
+              ::testing::ThrowsMessage<InvalidArgument>(::testing::HasSubstr("demo head: 2 target names for 1 poses")));
+  EXPECT_THAT([&] { (void)HeadPose{}.get("smile"); },
+              ::testing::ThrowsMessage<InvalidArgument>(::testing::HasSubstr("unknown head pose parameter 'smile'")));
 }
 
 }  // namespace

@@ -11,6 +11,7 @@
 #include "export_fixture.hpp"
 #include "speaku2/core/data.hpp"
 #include "speaku2/core/error.hpp"
+#include "scratch_dir.hpp"
 
 namespace speaku2::formats {
 namespace {
@@ -55,20 +56,16 @@ TEST(FormatRegistry, UnknownOrEmptyListNamesTheProblemAndTheValidNames) {
     EXPECT_THAT(e.what(), HasSubstr("rhubarb-json"));
     EXPECT_THAT(e.what(), HasSubstr("all"));
   }
-  EXPECT_THROW(selectFormats(" , "), InvalidArgument);
-  EXPECT_THROW(selectFormats(std::vector<std::string>{}), InvalidArgument);
+  EXPECT_THAT([&] { (void)selectFormats(" , "); },
+              ::testing::ThrowsMessage<InvalidArgument>(::testing::HasSubstr("no format given; valid: ")));
+  EXPECT_THAT([&] { (void)selectFormats(std::vector<std::string>{}); },
+              ::testing::ThrowsMessage<InvalidArgument>(::testing::HasSubstr("no format given; valid: ")));
 }
 
 class WriteFormatsTest : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("speaku2_formats_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  fs::path dir_;
+  const test::ScratchDir scratch_{"formats"};
+  const fs::path dir_ = scratch_.path();
 };
 
 TEST_F(WriteFormatsTest, AllFormatsWriteNameDotExtensionWithTheWritersBytes) {
@@ -87,7 +84,8 @@ TEST_F(WriteFormatsTest, AllFormatsWriteNameDotExtensionWithTheWritersBytes) {
 TEST_F(WriteFormatsTest, AFailingWriterLeavesNoFileOfTheCall) {
   auto context = testing::ljContext();
   context.rigGlb = dir_ / "missing_rig.glb";
-  EXPECT_THROW(writeFormats(context, selectFormats("words,glb"), dir_), Error);
+  EXPECT_THAT([&] { (void)writeFormats(context, selectFormats("words,glb"), dir_); },
+              ::testing::ThrowsMessage<Error>(::testing::HasSubstr("missing_rig.glb")));
   EXPECT_TRUE(fs::is_empty(dir_));
 }
 

@@ -13,6 +13,7 @@
 #include "export_fixture.hpp"
 #include "speaku2/core/data.hpp"
 #include "speaku2/core/error.hpp"
+#include "scratch_dir.hpp"
 
 namespace speaku2::formats {
 namespace {
@@ -162,16 +163,14 @@ TEST(Glb, TenGroupSchemaGivesTenTargets) {
 class UserRigTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    path_ = std::filesystem::temp_directory_path() /
-            ("speaku2_rig_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + ".glb");
     // A "user" rig: the demo head exported without animation, as Blender would write one.
     const auto schema = core::loadSchema("sixteen");
     Glb rig = demoHeadGlb(buildDemoHead(schema, core::defaultTargetMap(schema)), {}, "");
     rig.json.erase("animations");
     core::writeFileAtomically(path_, serializeGlb(rig));
   }
-  void TearDown() override { std::filesystem::remove(path_); }
-  std::filesystem::path path_;
+  const test::ScratchDir scratch_{"rig"};
+  const std::filesystem::path path_ = scratch_.path() / "rig.glb";
 };
 
 TEST_F(UserRigTest, AnimationIsAddedToTheRigsMesh) {
@@ -216,7 +215,8 @@ TEST_F(UserRigTest, AMissingTargetListsTheRigsTargets) {
 }
 
 TEST(Glb, BadFilesAreNamedInTheError) {
-  EXPECT_THROW(parseGlb("glTF", "short.glb"), InputError);
+  EXPECT_THAT([&] { (void)parseGlb("glTF", "short.glb"); },
+              ::testing::ThrowsMessage<InputError>(::testing::HasSubstr("short.glb: too short for a .glb (4 bytes)")));
   try {
     parseGlb(std::string(24, 'x'), "notglb.glb");
     FAIL();

@@ -17,6 +17,8 @@
 #include "speaku2/core/keyframe.hpp"
 #include "speaku2/formats/rig_scripts.hpp"
 
+using ::testing::HasSubstr;
+
 namespace speaku2::formats {
 namespace {
 
@@ -177,9 +179,12 @@ TEST(MayaAnim, ParserRejectsWhatTheGrammarForbids) {
     s.replace(at, from.size(), to);
     return s;
   };
-  EXPECT_THROW(parseAnim(broken("output unitless;", "output weights;")), std::runtime_error);
-  EXPECT_THROW(parseAnim(broken(" linear linear 1 1 0;", " linear bezier 1 1 0;")), std::runtime_error);
-  EXPECT_THROW(parseAnim(broken("timeUnit film;", "timeUnit film")), std::runtime_error);
+  EXPECT_THAT([&] { (void)parseAnim(broken("output unitless;", "output weights;")); },
+              ::testing::ThrowsMessage<std::runtime_error>(::testing::HasSubstr(": animData output weights")));
+  EXPECT_THAT([&] { (void)parseAnim(broken(" linear linear 1 1 0;", " linear bezier 1 1 0;")); },
+              ::testing::ThrowsMessage<std::runtime_error>(::testing::HasSubstr(": tangent type")));
+  EXPECT_THAT([&] { (void)parseAnim(broken("timeUnit film;", "timeUnit film")); },
+              ::testing::ThrowsMessage<std::runtime_error>(::testing::HasSubstr("statement without ';'")));
 }
 
 // The time unit table is core::mayaTimeUnit's (tests/core/keys_output_test.cpp); the .anim file
@@ -203,7 +208,8 @@ TEST(MayaAnim, RateMayaHasNoUnitForIsRejected) {
 TEST(MayaAnim, NodeNameMayaCannotHaveIsRejected) {
   auto animation = testing::ljContext().animation;
   animation.blendshapeNode = "1node";  // Maya would rename it _1node: no curve would connect
-  EXPECT_THROW(formatMayaAnim(animation), InvalidArgument);
+  EXPECT_THAT([&] { (void)formatMayaAnim(animation); },
+              ::testing::ThrowsMessage<InvalidArgument>(::testing::HasSubstr("'1node' is not a Maya node name")));
   animation.blendshapeNode = "char1:visemes";
   EXPECT_NO_THROW(formatMayaAnim(animation));
 }
@@ -230,8 +236,8 @@ TEST(MayaMel, SetKeyframeStatementsCarryEveryKeyWithDocumentedFlags) {
       keys[m[3]].push_back({std::stod(m[1]), std::stod(m[2])});
     }
   }
-  EXPECT_NE(mel.find("currentUnit -time film;"), std::string::npos);
-  EXPECT_NE(mel.find("string $node = \"visemes\";"), std::string::npos);
+  EXPECT_THAT(mel, HasSubstr("currentUnit -time film;"));
+  EXPECT_THAT(mel, HasSubstr("string $node = \"visemes\";"));
   size_t total = 0;
   for (const auto& track : context.animation.tracks) {
     const auto& got = keys[track.target];

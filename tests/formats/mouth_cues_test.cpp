@@ -53,7 +53,8 @@ TEST(MouthCues, WithoutAlignedPhonesTheyComeFromPronunciations) {
   EXPECT_EQ(cues.back().shape, "X");  // the tail after "modern" is silence
   auto context = testing::ljContext("sixteen", false);
   context.pronunciations.clear();
-  EXPECT_THROW(mouthCues(context), InvalidArgument);
+  EXPECT_THAT([&] { (void)mouthCues(context); },
+              ::testing::ThrowsMessage<InvalidArgument>(::testing::HasSubstr("mouth cues need phones")));
 }
 
 TEST(RhubarbJson, HasRhubarbsLayoutAndTheCues) {

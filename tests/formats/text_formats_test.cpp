@@ -2,11 +2,14 @@
 // Praat itself) and the Audacity label track.
 #include "speaku2/formats/text_formats.hpp"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include "export_fixture.hpp"
 #include "speaku2/formats/phones.hpp"
 #include "speaku2/formats/textgrid_reader.hpp"
+
+using ::testing::HasSubstr;
 
 namespace speaku2::formats {
 namespace {
@@ -52,7 +55,7 @@ TEST(TextGridWriter, OverlapsAreClippedAndQuotesDoubled) {
                    {.text = "\"hi\"", .startSec = 0.4, .endSec = 0.9}};
   c.audioSec = 1.0;
   const std::string text = formatTextGrid(c);
-  EXPECT_NE(text.find("text = \"\"\"hi\"\"\""), std::string::npos);
+  EXPECT_THAT(text, HasSubstr("text = \"\"\"hi\"\"\""));
   const auto grid = parseTextGrid(text, "written");
   ASSERT_EQ(grid.tiers.size(), 1u);  // no phones, no pronunciations: words only
   const auto& items = grid.tiers[0].items;
@@ -95,7 +98,7 @@ TEST(PhonesExport, WordsTheAlignerGaveNoPhonesGetTheirPronunciationSpread) {
   for (std::size_t i = 1; i < phones.size(); ++i) EXPECT_LE(phones[i - 1].startSec, phones[i].startSec);
   // The phones file is the same list.
   const std::string tsv = selectFormats("phones").front()->writer(context);
-  EXPECT_NE(tsv.find("0.140\t0.205\tB\n"), std::string::npos) << tsv;
+  EXPECT_THAT(tsv, HasSubstr("0.140\t0.205\tB\n")) << tsv;
   // In the TextGrid the spread phones tile their word: no interval of zero width between two
   // that touch up to floating-point rounding (4.114286 to 4.114286 in a corrections run).
   context.chart.words[1].startSec = 0.1400000001;

@@ -3,6 +3,7 @@
 // formats and in UTF-16, plus malformed files whose errors must name the line.
 #include "speaku2/formats/textgrid_reader.hpp"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -10,6 +11,8 @@
 
 #include "speaku2/core/data.hpp"
 #include "speaku2/core/error.hpp"
+
+using ::testing::HasSubstr;
 
 namespace speaku2::formats {
 namespace {
@@ -83,7 +86,7 @@ TEST_P(TextGridErrorTest, NamesFileLineAndProblem) {
     parseTextGrid(GetParam().text, "bad.TextGrid");
     FAIL() << "no error for " << GetParam().name;
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find(GetParam().message), std::string::npos) << e.what();
+    EXPECT_THAT(std::string(e.what()), HasSubstr(GetParam().message)) << e.what();
   }
 }
 
@@ -143,7 +146,7 @@ TEST_P(TextGridEditTest, NamesTheEditedLine) {
     parseTextGrid(praatLongWithLine(GetParam().line, GetParam().text), "bad.TextGrid");
     FAIL() << "no error";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find(GetParam().message), std::string::npos) << e.what();
+    EXPECT_THAT(std::string(e.what()), HasSubstr(GetParam().message)) << e.what();
   }
 }
 
@@ -163,8 +166,7 @@ TEST(TextGridReader, NoIntervalTierIsAnError) {
     findWordTier(grid, "x.TextGrid");
     FAIL();
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("no interval tier with words (tiers: \"marks\")"),
-              std::string::npos)
+    EXPECT_THAT(std::string(e.what()), HasSubstr("no interval tier with words (tiers: \"marks\")"))
         << e.what();
   }
 }
