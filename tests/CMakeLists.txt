@@ -33,6 +33,10 @@ speaku2_add_test_suite(editor_tests speaku2::editor editor)
 if(TARGET editor_tests)
   target_link_libraries(editor_tests PRIVATE PkgConfig::HTTPLIB nlohmann_json::nlohmann_json)
 endif()
+# The CLI tests name the binary's exit codes (apps/exit_codes.hpp).
+if(TARGET apps_tests)
+  target_include_directories(apps_tests PRIVATE "${PROJECT_SOURCE_DIR}/apps")
+endif()
 
 # Tests that drive real client programs (Blender, Praat, gltf-validator) live in tests/clients/
 # as shell scripts, registered here when present.
