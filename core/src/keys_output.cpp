@@ -5,7 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "speaku2/core/error.hpp"
-#include "speaku2/core/keyframe.hpp"
+#include "speaku2/core/keys_output.hpp"
 #include "speaku2/core/viseme_schema.hpp"
 #include "text_lines.hpp"
 

@@ -5,6 +5,7 @@
 #include "speaku2/core/data.hpp"
 #include "speaku2/core/error.hpp"
 #include "speaku2/core/keyframe.hpp"
+#include "speaku2/core/keys_output.hpp"
 #include "speaku2/core/timing_io.hpp"
 #include "speaku2/formats/arkit.hpp"
 #include "speaku2/formats/gltf.hpp"

@@ -7,6 +7,7 @@
 
 #include "speaku2/core/error.hpp"
 #include "speaku2/core/keyframe.hpp"
+#include "speaku2/core/keys_output.hpp"
 #include "speaku2/formats/text_formats.hpp"
 
 namespace speaku2::formats {

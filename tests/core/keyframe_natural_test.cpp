@@ -13,6 +13,7 @@
 #include "speaku2/core/data.hpp"
 #include "speaku2/core/error.hpp"
 #include "speaku2/core/keyframe.hpp"
+#include "speaku2/core/keys_output.hpp"
 
 namespace speaku2::core {
 namespace {

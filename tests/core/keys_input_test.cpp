@@ -5,6 +5,7 @@
 #include "speaku2/core/error.hpp"
 #include "speaku2/core/keyframe.hpp"
 #include "speaku2/core/keys_json.hpp"
+#include "speaku2/core/keys_output.hpp"
 
 namespace speaku2::core {
 namespace {

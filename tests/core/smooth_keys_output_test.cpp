@@ -11,6 +11,7 @@
 
 #include "core/smooth_curves.hpp"
 #include "speaku2/core/keyframe.hpp"
+#include "speaku2/core/keys_output.hpp"
 
 namespace speaku2::core {
 namespace {

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "speaku2/core/data.hpp"
+#include "speaku2/core/chart_pronunciation.hpp"
 #include "speaku2/core/keyframe.hpp"
 #include "speaku2/core/timing_io.hpp"
 #include "speaku2/formats/format.hpp"

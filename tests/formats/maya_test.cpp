@@ -15,6 +15,7 @@
 #include "export_fixture.hpp"
 #include "speaku2/core/error.hpp"
 #include "speaku2/core/keyframe.hpp"
+#include "speaku2/core/keys_output.hpp"
 #include "speaku2/formats/rig_scripts.hpp"
 
 namespace speaku2::formats {

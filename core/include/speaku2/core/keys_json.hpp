@@ -1,6 +1,6 @@
 #pragma once
 // Reading NAME.keys.json back into an Animation: the inverse of formatKeysJson()
-// (keyframe.hpp), for tools that measure or convert keys made earlier (`speaku2 qc`).
+// (keys_output.hpp), for tools that measure or convert keys made earlier (`speaku2 qc`).
 
 #include <filesystem>
 #include <string_view>
