@@ -6,6 +6,7 @@
 
 #include "speaku2/core/data.hpp"
 #include "speaku2/core/error.hpp"
+#include "speaku2/core/expressions.hpp"
 #include "speaku2/core/numbers.hpp"
 #include "speaku2/core/text.hpp"
 #include "text_lines.hpp"
@@ -150,6 +151,7 @@ bool isPausePunct(char c) {
 
 class Tokenizer {
  public:
+  explicit Tokenizer(std::string sourceName) : sourceName_(std::move(sourceName)) {}
   std::vector<ScriptWord> run(const std::string& s) {
     std::size_t i = 0;
     const std::size_t n = s.size();
@@ -206,12 +208,20 @@ class Tokenizer {
         directions_.push_back(s.substr(i, close + 1 - i));
         if (!words_.empty()) pending_ = true;
         i = close + 1;
+      } else if (c == '{' && s.find('}', i) != std::string::npos &&
+                 s.find('}', i) < std::min(s.find('\n', i), n)) {
+        // Emotion markup ({happy} ... {neutral}): not spoken and, unlike a stage direction, no
+        // pause: it only says how the words after it are said.
+        const std::size_t close = s.find('}', i);
+        setEmotion(s.substr(i + 1, close - i - 1));
+        i = close + 1;
       } else if (c != '-' && findAbbreviation(std::string(1, c))) {
         emitToken(std::string(1, c));  // & % + = @
         ++i;
       } else {
         // A pause lies between words: punctuation before the first word is not one.
         if (isPausePunct(c) && !words_.empty()) pending_ = true;
+        if (c == '?' && !words_.empty()) words_.back().questionEnd = true;
         ++i;  // quotes and other symbols: not spoken, no pause
       }
     }
@@ -229,6 +239,8 @@ class Tokenizer {
     w.tokenIndex = tokenIndex_;
     w.pauseBefore = pending_;
     w.line = line_;
+    w.emotion = emotion_;
+    w.emotionIntensity = intensity_;
     pending_ = false;
     words_.push_back(std::move(w));
   }
@@ -350,6 +362,32 @@ class Tokenizer {
     if (words_.size() > before) ++tokenIndex_;
   }
 
+  void setEmotion(const std::string& markup) {
+    const std::string_view tag = detail::trim(markup);
+    if (tag.empty()) {  // {} ends the markup like {neutral}
+      emotion_ = "neutral";
+      intensity_.reset();
+      return;
+    }
+    const auto parsed = parseEmotionTag(tag);
+    if (!parsed) {
+      throw InputError("script: " + sourceName_ + ": line " + std::to_string(line_) + ": unknown emotion markup {" +
+                       std::string(tag) + "}; use an emotion of core/data/emotions/ (" +
+                       joined(emotionNames(), ", ") + "), optionally with an intensity: {happy:0.5}");
+    }
+    emotion_ = parsed->emotion.empty() ? "neutral" : parsed->emotion;
+    intensity_ = parsed->intensity;
+  }
+
+  static std::vector<std::string> emotionNames() {
+    std::vector<std::string> names;
+    for (const auto& e : builtinEmotions()) names.push_back(e.name);
+    return names;
+  }
+
+  std::string sourceName_;
+  std::string emotion_;
+  std::optional<double> intensity_;
   std::vector<ScriptWord> words_;
   std::vector<std::string> directions_;
   std::size_t tokenIndex_ = 0;
@@ -364,7 +402,7 @@ std::vector<ScriptWord> tokenizeScript(std::string_view text, std::string_view s
   // A script saved by Windows Notepad as "Unicode" is UTF-16 with a byte order mark.
   const std::string utf8 = utf8FromFileBytes(text, "script: " + std::string(sourceName),
                                              "save the script as UTF-8 text");
-  Tokenizer tokenizer;
+  Tokenizer tokenizer{std::string(sourceName)};
   auto words = tokenizer.run(normalise(utf8));
   if (stageDirections) *stageDirections = tokenizer.directions();
   return words;

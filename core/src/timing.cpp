@@ -4,17 +4,23 @@
 #include <iterator>
 #include <sstream>
 
+#include "speaku2/core/expressions.hpp"
 #include "speaku2/core/text.hpp"
 #include "text_lines.hpp"
 
 namespace speaku2::core {
 
 const std::vector<std::string>& knownEmotions() {
-  // "None" is the thesis interface's default (§5.3); the others are the basic expressions an
-  // emotion layer keys on expression targets.
-  static const std::vector<std::string> kEmotions = {
-      "", "none", "neutral", "happy", "sad", "angry", "surprised", "afraid", "disgusted",
-      "questioning"};
+  // "None" is the thesis interface's default; the others come from the emotion files, so adding
+  // an emotion is adding a file.
+  static const std::vector<std::string> kEmotions = [] {
+    std::vector<std::string> out = {"", "none"};
+    for (const auto& e : builtinEmotions()) {
+      out.push_back(e.name);
+      out.insert(out.end(), e.aliases.begin(), e.aliases.end());
+    }
+    return out;
+  }();
   return kEmotions;
 }
 

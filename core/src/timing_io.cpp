@@ -6,6 +6,7 @@
 
 #include "speaku2/core/data.hpp"
 #include "speaku2/core/error.hpp"
+#include "speaku2/core/expressions.hpp"
 #include "text_lines.hpp"
 
 namespace speaku2::core {
@@ -24,10 +25,10 @@ std::string at(std::string_view source, std::size_t line) {
 }
 
 std::string emotionList() {
-  std::string out;
-  for (const auto& e : knownEmotions()) {
-    if (e.empty() || e == "none") continue;  // listed once, as the thesis' "None"
-    out += (out.empty() ? "" : ", ") + e;
+  // Listed once each, by name (aliases are accepted too), neutral first as the rest face.
+  std::string out = "neutral";
+  for (const auto& e : builtinEmotions()) {
+    if (e.name != "neutral") out += ", " + e.name;
   }
   return out;
 }
@@ -83,13 +84,17 @@ double parseTime(std::string_view field, std::string_view what, const std::strin
   return *value;
 }
 
-std::string parseEmotion(std::string_view field, const std::string& where) {
-  const auto emotion = canonicalEmotion(trim(field));
-  if (!emotion) {
-    throw InputError(where + "unknown emotion '" + std::string(trim(field)) +
-                     "'; valid ones are None, " + emotionList());
+EmotionTag parseEmotion(std::string_view field, const std::string& where) {
+  const auto tag = parseEmotionTag(field);
+  if (!tag) {
+    if (!canonicalEmotion(trim(field.substr(0, field.find(':'))))) {
+      throw InputError(where + "unknown emotion '" + std::string(trim(field)) +
+                       "'; valid ones are None, " + emotionList());
+    }
+    throw InputError(where + "emotion '" + std::string(trim(field)) +
+                     "': the intensity after ':' must be a number in [0, 1] (Happy:0.5)");
   }
-  return *emotion;
+  return *tag;
 }
 
 double parseDominance(std::string_view field, const std::string& where) {
@@ -108,13 +113,6 @@ void checkOrder(const TimedWord& w, std::string_view unit, double start, double 
                      " is before start " + std::string(unit) + " " + formatDecimal(start, 0) +
                      " for '" + w.text + "'");
   }
-}
-
-std::string displayEmotion(const std::string& emotion) {
-  if (emotion.empty()) return "None";
-  std::string out = emotion;
-  if (out[0] >= 'a' && out[0] <= 'z') out[0] = static_cast<char>(out[0] - 'a' + 'A');
-  return out;
 }
 
 void checkWordText(const TimedWord& w, char separator, std::string_view format) {
@@ -167,7 +165,11 @@ TimingChart thesisChart(std::string_view text, double fps, std::string_view sour
     w.endSec = frameToSeconds(endFrame, fps);
     checkWithinADay(w.startSec, "start frame", fields[1], where);
     checkWithinADay(w.endSec, "end frame", fields[2], where);
-    if (fields.size() >= 4) w.emotion = parseEmotion(fields[3], where);
+    if (fields.size() >= 4) {
+      const EmotionTag tag = parseEmotion(fields[3], where);
+      w.emotion = tag.emotion;
+      w.emotionIntensity = tag.intensity;
+    }
     if (fields.size() == 5) w.dominance = parseDominance(fields[4], where);
     chart.words.push_back(std::move(w));
     if (places) places->push_back("line " + std::to_string(line.number));
@@ -201,9 +203,10 @@ TimingChart tsvChart(std::string_view text, std::string_view sourceName, std::ve
       if (parseNumber(field)) {
         if (w.dominance) throw InputError(where + col + "is a second dominance '" + std::string(field) + "'");
         w.dominance = parseDominance(field, where);
-      } else if (const auto emotion = canonicalEmotion(field)) {
+      } else if (const auto emotion = parseEmotionTag(field)) {
         if (haveEmotion) throw InputError(where + col + "is a second emotion '" + std::string(field) + "'");
-        w.emotion = *emotion;
+        w.emotion = emotion->emotion;
+        w.emotionIntensity = emotion->intensity;
         haveEmotion = true;
       } else {
         throw InputError(where + col + "'" + std::string(field) + "' is neither a dominance in "
@@ -296,9 +299,13 @@ TimingChart jsonChart(std::string_view text, std::string_view sourceName, std::v
     }
     if (jw.contains("emotion")) {
       const std::string tag = r.string(jw["emotion"], path + ".emotion");
-      const auto emotion = canonicalEmotion(tag);
+      const auto emotion = parseEmotionTag(tag);
       if (!emotion) r.fail(path + ".emotion", "unknown emotion '" + tag + "'; valid ones are None, " + emotionList());
-      w.emotion = *emotion;
+      w.emotion = emotion->emotion;
+      w.emotionIntensity = emotion->intensity;
+    }
+    if (jw.contains("intensity") && !jw["intensity"].is_null()) {
+      w.emotionIntensity = r.unit(jw["intensity"], path + ".intensity");
     }
     if (jw.contains("confidence")) w.confidence = r.unit(jw["confidence"], path + ".confidence");
     if (jw.contains("source")) {
@@ -383,7 +390,8 @@ std::string formatThesisChart(const TimingChart& chart, double fps) {
   for (const auto& w : chart.words) {
     checkWordText(w, '\\', "a thesis chart");
     out += w.text + "\\" + std::to_string(secondsToFrame(w.startSec, fps)) + "\\" +
-           std::to_string(secondsToFrame(w.endSec, fps)) + "\\" + displayEmotion(w.emotion);
+           std::to_string(secondsToFrame(w.endSec, fps)) + "\\" +
+           formatEmotionTag(w.emotion, w.emotionIntensity, true);
     if (w.dominance) out += "\\" + formatDecimal(*w.dominance, 1);
     out += "\n";
   }
@@ -396,7 +404,7 @@ std::string formatWordsTsv(const TimingChart& chart) {
     checkWordText(w, '\t', "TSV");
     out += formatSeconds(w.startSec) + "\t" + formatSeconds(w.endSec) + "\t" + w.text;
     if (w.dominance) out += "\t" + formatDecimal(*w.dominance, 1);
-    if (!w.emotion.empty()) out += "\t" + w.emotion;
+    if (!w.emotion.empty() || w.emotionIntensity) out += "\t" + formatEmotionTag(w.emotion, w.emotionIntensity, false);
     out += "\n";
   }
   return out;
@@ -456,6 +464,7 @@ std::string formatJsonChart(const TimingChart& chart) {
     jw.string("word", w.text).raw("start", formatSeconds(w.startSec)).raw("end", formatSeconds(w.endSec));
     if (w.dominance) jw.raw("dominance", jsonNumber(*w.dominance));
     if (!w.emotion.empty()) jw.string("emotion", w.emotion);
+    if (w.emotionIntensity) jw.raw("intensity", jsonNumber(*w.emotionIntensity));
     jw.raw("confidence", jsonConfidence(w.confidence))
         .string("source", toString(w.source))
         .raw("flagged", w.flagged ? "true" : "false");

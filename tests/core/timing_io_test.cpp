@@ -265,7 +265,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadChartCase{"thesis_empty_word", ChartFormat::Thesis, "ok\\0\\1\n \\3\\4\\None\n",
                      "line 2: empty word before start frame 3"},
         BadChartCase{"thesis_unknown_emotion", ChartFormat::Thesis, "hi\\1\\2\\Grumpy\n",
-                     "line 1: unknown emotion 'Grumpy'; valid ones are None, neutral, happy, sad"},
+                     "line 1: unknown emotion 'Grumpy'; valid ones are None, neutral, afraid, angry"},
         BadChartCase{"thesis_columns", ChartFormat::Thesis, "hi\\1\n",
                      "line 1: expected word\\start\\end\\emotion (3 to 5 backslash-separated fields), found 2"},
         BadChartCase{"thesis_dominance", ChartFormat::Thesis, "hi\\1\\2\\None\\1.5\n",

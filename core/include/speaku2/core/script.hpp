@@ -3,6 +3,7 @@
 
 #include <cstddef>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -15,6 +16,11 @@ struct ScriptWord {
   std::size_t tokenIndex = 0;///< index of the typed token; expansions of one token share it
   bool pauseBefore = false;  ///< punctuation (, . ; : ! ? …) or a line break precedes the word
   std::size_t line = 1;      ///< 1-based line of the script the token is on
+  /// The emotion markup in force ({happy} ... {neutral}): the tag as a chart stores it
+  /// (canonicalEmotion(): "" none, "neutral" after {neutral}) and its intensity ({happy:0.5}).
+  std::string emotion;
+  std::optional<double> emotionIntensity;
+  bool questionEnd = false;  ///< a '?' follows the word (before the next one)
 };
 
 /// Splits a script into words. Numbers and ordinals become English words ("1999" -> nineteen
@@ -26,6 +32,9 @@ struct ScriptWord {
 /// Text in square brackets on one line ("[laughs]", "[door slams]") is a stage direction: not
 /// spoken, so no words, and a pause where it stands; those left out go to `stageDirections`
 /// when given, as typed. Parentheses are spoken (an aside the actor reads); only mark a pause.
+/// Text in braces on one line ("{happy}", "{sad:0.5}", "{neutral}") is emotion markup: not
+/// spoken and no pause; the words after it carry that emotion until the next markup. An
+/// unknown emotion there throws InputError naming the line and the valid emotions.
 /// Returns an empty vector for a script with no words (callers decide if that is an error).
 std::vector<ScriptWord> tokenizeScript(std::string_view text, std::string_view sourceName = "script",
                                        std::vector<std::string>* stageDirections = nullptr);

@@ -24,7 +24,9 @@ struct TimedWord {
   double startSec = 0.0;            ///< start of the word, seconds from the start of the audio
   double endSec = 0.0;              ///< end of the word, seconds; endSec >= startSec
   std::optional<double> dominance;  ///< per-word dominance in [0, 1] (thesis future work)
-  std::string emotion;              ///< emotion tag ("" = none; see kEmotions)
+  std::string emotion;              ///< emotion tag ("" = none; see knownEmotions())
+  /// How strongly the emotion shows, in [0, 1] ("Happy:0.5"); unset: fully (1).
+  std::optional<double> emotionIntensity;
   double confidence = 1.0;          ///< in [0, 1]; 1 for manual timing
   TimingSource source = TimingSource::Manual;
   bool flagged = false;             ///< recording seems not to match the script here
@@ -54,8 +56,9 @@ std::string_view toString(TimingSource source);
 /// Inverse of toString(TimingSource); nullopt for another name.
 std::optional<TimingSource> timingSourceFromString(std::string_view name);
 
-/// The emotion tags the thesis' interface offered plus common ones; "" means none.
-/// A chart naming another emotion is rejected with the list of valid ones.
+/// The emotion tags a chart may use: "", "none" (the thesis interface's default), and the name
+/// and aliases of every emotion in core/data/emotions/ (expressions.hpp). A chart naming another
+/// emotion is rejected with the list of valid ones.
 const std::vector<std::string>& knownEmotions();
 
 /// The emotion tag as stored in TimedWord::emotion: matched case-insensitively against
