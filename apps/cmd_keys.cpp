@@ -15,10 +15,12 @@
 #include "speaku2/core/timing.hpp"
 #include "speaku2/core/data.hpp"
 #include "speaku2/core/error.hpp"
+#include "speaku2/core/expression_layer.hpp"
 #include "speaku2/core/chart_pronunciation.hpp"
 #include "speaku2/core/keyframe.hpp"
 #include "speaku2/core/keys_output.hpp"
 #include "speaku2/core/phonemizer.hpp"
+#include "speaku2/core/text.hpp"
 #include "speaku2/core/timing_io.hpp"
 #include "speaku2/core/viseme_schema.hpp"
 #include "speaku2/pipeline/corrections.hpp"
@@ -44,6 +46,11 @@ struct KeysArgs {
   std::string dictPath = SPEAKU2_DEFAULT_CMUDICT;
   std::string lexiconPath;
   std::string outDir;
+  std::string emotion;
+  std::string blinks = "off";  // the thesis workflow keys what the chart says; sync blinks by default
+  std::string questionCue = "on";
+  std::string expressionMap;
+  std::string expressionBlendshape;
 };
 
 /// "demo.chart.txt" -> "demo", "take1.words.tsv" -> "take1", "a.json" -> "a".
@@ -136,8 +143,28 @@ void runKeys(const KeysArgs& args) {
   options.articulation = args.articulation;
   options.blendshapeNode = args.blendshape;
   const auto strategy = core::makeKeyframeStrategy(args.strategy);
-  const core::Animation animation =
-      strategy->animate(chart, pronunciations, schema, map, options);
+  core::Animation animation = strategy->animate(chart, pronunciations, schema, map, options);
+  // The chart's fourth field, keyed on the expression targets (docs/emotions.md).
+  core::ExpressionOptions expression;
+  if (!args.emotion.empty()) {
+    const auto tag = core::parseEmotionTag(args.emotion);
+    if (!tag) {
+      throw InvalidArgument("keys: --emotion " + args.emotion + ": not an emotion of core/data/emotions/ with an "
+                            "optional intensity in [0, 1] (happy, sad:0.5; docs/emotions.md)");
+    }
+    expression.lineEmotion = tag->emotion;
+    expression.lineIntensity = tag->intensity;
+  }
+  expression.blinks = args.blinks == "on";
+  expression.questionCue = args.questionCue == "on";
+  if (!args.expressionBlendshape.empty() && !core::isValidMayaNodeName(args.expressionBlendshape)) {
+    throw InvalidArgument("keys: --expression-blendshape " +
+                          core::invalidMayaNodeNameMessage(args.expressionBlendshape, "--expression-blendshape"));
+  }
+  animation.expressionNode = args.expressionBlendshape;
+  const core::ExpressionMap expressionMap =
+      args.expressionMap.empty() ? core::defaultExpressionMap() : core::loadExpressionMap(args.expressionMap);
+  core::addExpressionLayer(animation, chart, schema, expressionMap, expression);
 
   // Both files are formatted before either is written: an error leaves no output at all. At a
   // rate Maya has no time unit for (27 fps) there is no MEL script, as sync leaves it out.
@@ -166,7 +193,17 @@ void runKeys(const KeysArgs& args) {
          std::to_string(static_cast<long long>(animation.firstFrame)) + "-" +
          std::to_string(static_cast<long long>(animation.lastFrame)) + " at " +
          formatFps(args.fps) + " fps\n";
+  if (!animation.expressionTracks.empty()) {
+    std::size_t keys = 0;
+    for (const auto& t : animation.expressionTracks) keys += t.keys.size();
+    out += "expressions: " + std::to_string(keys) + " keys on " + std::to_string(animation.expressionTracks.size()) +
+           " expression targets\n";
+  }
   for (const auto& d : animation.diagnostics) out += "note: " + d.message + "\n";
+  if (!animation.expressionMissing.empty()) {
+    out += "note: expression map: no rig target for " + core::joined(animation.expressionMissing, ", ") +
+           "; those expressions are not keyed\n";
+  }
   if (!withMel) out += "note: " + melPath.filename().string() + " not written: " + core::noMayaTimeUnitMessage(args.fps) + "\n";
   for (const auto& f : files) out += "wrote " + f.first.string() + "\n";
   std::cout << out;
@@ -222,6 +259,8 @@ SPEAKU2_COMMAND(30, [](CLI::App& app) {
   sub->add_option("--lexicon", args->lexiconPath,
                   "User lexicon overriding the dictionary and the rules ('word PH PH...' "
                   "lines); default: none");
+  addExpressionOptions(sub, args->emotion, args->blinks, args->questionCue, args->expressionMap,
+                       args->expressionBlendshape);
   sub->add_option("-o,--output-dir", args->outDir,
                   "Folder to write NAME.keys.json and NAME.mel into (created if missing)")
       ->required();

@@ -4,6 +4,8 @@
 #include <algorithm>
 
 #include "number_options.hpp"
+#include "speaku2/core/error.hpp"
+#include "speaku2/core/expressions.hpp"
 #include "speaku2/core/keyframe.hpp"
 #include "speaku2/core/timing.hpp"
 #include "speaku2/core/viseme_schema.hpp"
@@ -66,6 +68,32 @@ void addMotionOptions(CLI::App* sub, std::optional<double>& leadMs, double& arti
       ->check(numberBetween(0.0, core::kMaxArticulation));
 }
 
+void addExpressionOptions(CLI::App* sub, std::string& emotion, std::string& blinks, std::string& questionCue,
+                          std::string& expressionMap, std::string& expressionBlendshape) {
+  std::vector<std::string> emotions;
+  for (const auto& e : core::builtinEmotions()) emotions.push_back(e.name);
+  sub->add_option("--emotion", emotion,
+                  "Emotion of every word the script markup ({happy} ... {neutral}) and the chart "
+                  "leave untagged, with an optional intensity in [0, 1]: NAME or NAME:0.5; one of " +
+                      joined(emotions, ", ") + " (core/data/emotions/; docs/emotions.md); default: none");
+  sub->add_option("--blinks", blinks,
+                  "Eye blinks every 2 to 6 s, 0.1 to 0.15 s long, at pauses where they can be "
+                  "(eyeBlinkLeft/Right; seeded, so a rerun blinks the same)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"on", "off"}));
+  sub->add_option("--question-cue", questionCue,
+                  "Raise the brows over the last words before a '?' (the interrogative pose, on top "
+                  "of the line's emotion)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"on", "off"}));
+  sub->add_option("--expression-map", expressionMap,
+                  "Expression target -> rig target map file ('expression<TAB>target' lines, '-' for "
+                  "none) or a built-in one (" + joined(core::builtinExpressionMapNames(), ", ") +
+                      "); default: the rig's targets have ARKit's names (browInnerUp, eyeBlinkLeft, ...)");
+  sub->add_option("--expression-blendshape", expressionBlendshape,
+                  "Maya blendShape node of the expression targets, when it is not the --blendshape node");
+}
+
 void addSyncOptions(CLI::App* sub, SyncOptionArgs& args, const std::string& recordingWord) {
   auto& o = args.options;
   sub->add_option("--fps", o.fps,
@@ -98,6 +126,7 @@ void addSyncOptions(CLI::App* sub, SyncOptionArgs& args, const std::string& reco
                   "Your glTF binary (.glb) with morph targets: the glb format animates it instead "
                   "of the demo head (target names through --map; docs/rigs.md); adds glb to the "
                   "default formats");
+  addExpressionOptions(sub, args.emotion, args.blinks, args.questionCue, args.expressionMap, o.expressionBlendshape);
   sub->add_flag("--review", o.review,
                 "Also write NAME.review.tsv and NAME.review.txt for " + recordingWord +
                     ": suspected script mismatches and low-confidence words first, with times "
@@ -122,6 +151,18 @@ pipeline::SyncOptions resolveSyncOptions(const SyncOptionArgs& args) {
   }
   if (!args.rig.empty()) options.rigGlb = args.rig;
   if (!args.calibration.empty()) options.calibrationPath = args.calibration;
+  if (!args.emotion.empty()) {
+    const auto tag = core::parseEmotionTag(args.emotion);
+    if (!tag) {
+      throw InvalidArgument("--emotion " + args.emotion + ": not an emotion of core/data/emotions/ with an "
+                            "optional intensity in [0, 1] (happy, sad:0.5; docs/emotions.md)");
+    }
+    options.emotion = tag->emotion;
+    options.emotionIntensity = tag->intensity;
+  }
+  options.blinks = args.blinks == "on";
+  options.questionCue = args.questionCue == "on";
+  if (!args.expressionMap.empty()) options.expressionMapPath = args.expressionMap;
   return options;
 }
 

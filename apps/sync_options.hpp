@@ -17,12 +17,21 @@ struct SyncOptionArgs {
   std::string formats;  ///< --format LIST (empty: SyncOptions' default)
   std::string rig;      ///< --rig FILE.glb
   std::string calibration;  ///< --calibration FILE
+  std::string emotion;      ///< --emotion NAME[:INTENSITY]
+  std::string blinks = "on";       ///< --blinks on|off
+  std::string questionCue = "on";  ///< --question-cue on|off
+  std::string expressionMap;       ///< --expression-map FILE|NAME
   pipeline::SyncOptions options;
 };
 
 /// Adds the shared options to `sub`, writing into `args` (which must outlive parsing).
 /// `recordingWord` is "the recording" or "each recording" for the help text.
 void addSyncOptions(CLI::App* sub, SyncOptionArgs& args, const std::string& recordingWord);
+
+/// Adds the expression layer's options (--emotion, --blinks, --question-cue, --expression-map,
+/// --expression-blendshape) to `sub`; the defaults are the variables' values.
+void addExpressionOptions(CLI::App* sub, std::string& emotion, std::string& blinks, std::string& questionCue,
+                          std::string& expressionMap, std::string& expressionBlendshape);
 
 /// SyncOptions with the file/list options applied. Throws InvalidArgument for an unknown format.
 pipeline::SyncOptions resolveSyncOptions(const SyncOptionArgs& args);

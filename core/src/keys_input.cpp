@@ -139,6 +139,30 @@ Animation parseKeysJson(std::string_view text, std::string_view sourceName) {
   for (auto it = groups.begin(); it != groups.end(); ++it) {
     if (!targets.contains(it.key())) r.fail("groups." + it.key(), "names target '" + it.key() + "', which \"targets\" has not");
   }
+  // The expression layer's tracks (docs/emotions.md), when the file has them.
+  if (doc.contains("expression_blendshape")) anim.expressionNode = r.string(doc["expression_blendshape"], "expression_blendshape");
+  if (doc.contains("expressions")) {
+    const json& expressions = doc["expressions"];
+    const json& kinds = r.member(doc, "(top level)", "expression_targets");
+    if (!expressions.is_object()) r.fail("expressions", "expected an object of target: [keys]");
+    if (!kinds.is_object()) r.fail("expression_targets", "expected an object of target: expression target");
+    for (auto it = expressions.begin(); it != expressions.end(); ++it) {
+      const std::string path = "expressions." + it.key();
+      Track track;
+      track.target = it.key();
+      if (!kinds.contains(it.key())) r.fail("expression_targets", "no expression target for '" + it.key() + "'");
+      track.group = r.string(kinds[it.key()], "expression_targets." + it.key());
+      track.keys = readKeys(r, it.value(), path);
+      for (std::size_t i = 0; i < track.keys.size(); ++i) {
+        const double f = track.keys[i].frame;
+        if (f < anim.firstFrame || f > anim.lastFrame) {
+          r.fail(path + "[" + std::to_string(i) + "]", "frame " + num(f) + " is outside \"frames\" [" +
+                                                           num(anim.firstFrame) + ", " + num(anim.lastFrame) + "]");
+        }
+      }
+      anim.expressionTracks.push_back(std::move(track));
+    }
+  }
   return anim;
 }
 

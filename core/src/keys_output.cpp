@@ -121,19 +121,76 @@ std::string formatKeysJson(const Animation& animation) {
     groups += "    " + str(track.target) + ": " + str(track.group) + sep;
   }
   out += "  \"targets\": " + (targets.empty() ? std::string("{}") : "{\n" + targets + "  }") + ",\n";
-  out += "  \"groups\": " + (groups.empty() ? std::string("{}") : "{\n" + groups + "  }") + "\n";
-  out += "}\n";
+  out += "  \"groups\": " + (groups.empty() ? std::string("{}") : "{\n" + groups + "  }");
+  if (!animation.expressionTracks.empty()) {
+    // The expression layer (docs/emotions.md): its own objects, so a reader of the visemes
+    // alone sees the same "targets" and "groups" as before.
+    std::string expressions;
+    std::string kinds;
+    for (std::size_t t = 0; t < animation.expressionTracks.size(); ++t) {
+      const Track& track = animation.expressionTracks[t];
+      const char* sep = t + 1 < animation.expressionTracks.size() ? ",\n" : "\n";
+      std::string keys;
+      for (const auto& k : track.keys) keys += (keys.empty() ? "[" : ", [") + frame(k.frame) + ", " + value(k.value) + "]";
+      expressions += "    " + str(track.target) + ": [" + keys + "]" + sep;
+      kinds += "    " + str(track.target) + ": " + str(track.group) + sep;
+    }
+    out += ",\n";
+    if (!animation.expressionNode.empty()) out += "  \"expression_blendshape\": " + str(animation.expressionNode) + ",\n";
+    out += "  \"expressions\": {\n" + expressions + "  },\n";
+    out += "  \"expression_targets\": {\n" + kinds + "  }";
+  }
+  out += "\n}\n";
   return out;
 }
+
+namespace {
+
+/// The MEL block keying the expression tracks: on the blendShape node, or the expression node;
+/// a target (or node) the scene lacks is skipped with one warning naming them all, so the
+/// visemes are keyed either way.
+std::string melExpressions(const Animation& animation) {
+  if (animation.expressionTracks.empty()) return "";
+  const std::string& node = animation.expressionNodeName();
+  std::string out;
+  out += "  // Expressions: emotions, the question cue and blinks (docs/emotions.md)\n";
+  out += "  string $expressionNode = \"" + node + "\";\n";
+  out += "  string $missing[] = {};\n";
+  out += "  if (!`objExists $expressionNode`) {\n";
+  out += "    warning (\"speaku2: no node named '\" + $expressionNode + \"' for the expression targets; "
+         "they are not keyed (regenerate with --expression-blendshape NAME)\");\n";
+  out += "  } else {\n";
+  for (const auto& track : animation.expressionTracks) {
+    out += "    if (`attributeExists \"" + track.target + "\" $expressionNode`) {\n";
+    for (const auto& k : track.keys) {
+      out += "      setKeyframe -time " + melNumber(k.frame) + " -value " + melNumber(k.value) +
+             " -inTangentType linear -outTangentType linear -attribute \"" + track.target + "\" $expressionNode;\n";
+    }
+    out += "    } else $missing[size($missing)] = \"" + track.target + "\";\n";
+  }
+  out += "    if (size($missing))\n";
+  out += "      warning (\"speaku2: '\" + $expressionNode + \"' has no expression target \" + "
+         "stringArrayToString($missing, \", \") + \"; those are not keyed (docs/emotions.md: add them or "
+         "give --expression-map FILE)\");\n";
+  out += "  }\n";
+  return out;
+}
+
+}  // namespace
 
 std::string formatMel(const Animation& animation) {
   const std::string unit = mayaTimeUnit(animation.fps);
   if (unit.empty()) throw InvalidArgument("mel: " + noMayaTimeUnitMessage(animation.fps));
   const std::string& node = animation.blendshapeNode;
   if (!isValidMayaNodeName(node)) throw InvalidArgument("mel: " + invalidMayaNodeNameMessage(node));
-  for (const auto& track : animation.tracks) {
-    if (!isValidTargetName(track.target)) {
-      throw InvalidArgument("mel: '" + track.target + "' is not a valid blendShape target name");
+  if (!isValidMayaNodeName(animation.expressionNodeName())) {
+    throw InvalidArgument("mel: " + invalidMayaNodeNameMessage(animation.expressionNodeName(), "--expression-blendshape"));
+  }
+  for (const auto* tracks : {&animation.tracks, &animation.expressionTracks}) {
+    for (const auto& track : *tracks) {
+      if (!isValidTargetName(track.target)) {
+        throw InvalidArgument("mel: '" + track.target + "' is not a valid blendShape target name");
+      }
     }
   }
   std::string out;
@@ -185,6 +242,7 @@ std::string formatMel(const Animation& animation) {
     for (std::size_t i = 0; i < track.keys.size(); ++i) out += melTangents(track, i);
   }
   if (smooth) out += "  currentUnit -angle $angleUnit;\n";
+  out += melExpressions(animation);
   out += "  print (\"speaku2: keyed " + std::to_string(animation.keyCount()) + " keys on \" + $node + \"\\n\");\n";
   out += "}\n";
   return out;

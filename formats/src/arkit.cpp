@@ -76,6 +76,15 @@ ArkitFrames arkitWeights(const ExportContext& context) {
       for (const auto& [s, value] : sparse) out.rows[static_cast<size_t>(f)][s] += w * value;
     }
   }
+  // The expression layer's tracks are ARKit shapes already (their group is the ARKit name): they
+  // add to the visemes' shapes (a smile on a spread vowel), the mouth corners already giving way
+  // to a lip closure (core/expression_layer.hpp).
+  for (const auto& track : anim.expressionTracks) {
+    const auto at = std::find(names.begin(), names.end(), track.group);
+    if (at == names.end()) continue;
+    const auto s = static_cast<size_t>(at - names.begin());
+    for (int f = 0; f <= lastFrame; ++f) out.rows[static_cast<size_t>(f)][s] += track.valueAt(f);
+  }
   for (auto& row : out.rows) {
     for (double& w : row) w = std::clamp(w, 0.0, 1.0);
   }

@@ -138,16 +138,18 @@ class BufferWriter {
 void addWeightsAnimation(json& gltf, std::string& bin, int node,
                          const std::vector<std::string>& names, const core::Animation& animation) {
   std::set<double> frames;
-  for (const auto& t : animation.tracks) {
-    for (const auto& k : t.keys) frames.insert(k.frame);
-  }
-  if (frames.empty()) frames.insert(0.0);
   std::vector<const core::Track*> byTarget(names.size(), nullptr);
-  for (size_t i = 0; i < names.size(); ++i) {
-    for (const auto& t : animation.tracks) {
-      if (t.target == names[i]) byTarget[i] = &t;
+  // Visemes and expressions alike are found by the mesh's target names: a head or rig with an
+  // expression target (browInnerUp) gets its track, one without it just the visemes.
+  for (const auto* tracks : {&animation.tracks, &animation.expressionTracks}) {
+    for (const auto& t : *tracks) {
+      const auto at = std::find(names.begin(), names.end(), t.target);
+      if (at == names.end()) continue;
+      byTarget[static_cast<size_t>(at - names.begin())] = &t;
+      for (const auto& k : t.keys) frames.insert(k.frame);
     }
   }
+  if (frames.empty()) frames.insert(0.0);
   // Smooth keys need CUBICSPLINE: per key time the in-tangents of all weights, their values,
   // then their out-tangents (glTF 2.0, Appendix C "Cubic Spline Interpolation"). Tangents are
   // derivatives per second, which the spec scales by the segment's length in seconds, so the
@@ -410,19 +412,16 @@ Glb animateUserGlb(Glb glb, const core::Animation& animation, const std::string&
   return glb;
 }
 
-std::string formatGlb(const ExportContext& context) {
-  const std::string audio = audioUriOf(context);
-  if (context.rigGlb) {
-    const std::string bytes = core::readBinaryFile(*context.rigGlb);
-    const std::string source = context.rigGlb->string();
-    return serializeGlb(animateUserGlb(parseGlb(bytes, source), context.animation, audio, source));
-  }
+namespace {
+
+/// The demo head formatGlb animates for `context`: one morph target per viseme track (and
+/// whatever expression targets the head itself has).
+HeadMesh demoHeadFor(const ExportContext& context) {
   std::vector<std::string> names;
   std::vector<HeadPose> poses;
   if (context.animation.tracks.empty()) {
     const auto schema = core::loadSchema("sixteen");
-    return serializeGlb(demoHeadGlb(buildDemoHead(schema, core::defaultTargetMap(schema)),
-                                    context.animation, audio));
+    return buildDemoHead(schema, core::defaultTargetMap(schema));
   }
   const auto groupPoses = schemaPoses(context.schema);
   for (const auto& track : context.animation.tracks) {
@@ -439,7 +438,29 @@ std::string formatGlb(const ExportContext& context) {
     names.push_back(track.target);
     poses.push_back(groupPoses[g]);
   }
-  return serializeGlb(demoHeadGlb(buildDemoHead(names, poses), context.animation, audio));
+  return buildDemoHead(names, poses);
+}
+
+}  // namespace
+
+std::string formatGlb(const ExportContext& context) {
+  const std::string audio = audioUriOf(context);
+  if (context.rigGlb) {
+    const std::string bytes = core::readBinaryFile(*context.rigGlb);
+    const std::string source = context.rigGlb->string();
+    return serializeGlb(animateUserGlb(parseGlb(bytes, source), context.animation, audio, source));
+  }
+  return serializeGlb(demoHeadGlb(demoHeadFor(context), context.animation, audio));
+}
+
+std::vector<std::string> glbTargetNames(const ExportContext& context) {
+  if (!context.rigGlb) return demoHeadFor(context).targetNames;
+  const std::string where = "formats: " + context.rigGlb->string() + ": ";
+  try {
+    return findRigMesh(parseGlb(core::readBinaryFile(*context.rigGlb), context.rigGlb->string()).json, where).names;
+  } catch (const json::exception& e) {
+    throw InputError(where + kNotGltfJson + e.what() + "); export the rig from Blender or Maya again");
+  }
 }
 
 }  // namespace speaku2::formats

@@ -4,6 +4,8 @@
 #include <cstdio>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <utility>
+#include <vector>
 
 #include "speaku2/core/error.hpp"
 #include "speaku2/core/keyframe.hpp"
@@ -62,11 +64,21 @@ std::string formatMayaAnim(const core::Animation& animation) {
      << "angularUnit deg;\n"
      << "startTime " << formatSeconds(animation.firstFrame) << ";\n"
      << "endTime " << formatSeconds(animation.lastFrame) << ";\n";
+  if (!core::isValidMayaNodeName(animation.expressionNodeName())) {
+    throw InvalidArgument("anim: " + core::invalidMayaNodeNameMessage(animation.expressionNodeName(),
+                                                                      "--expression-blendshape"));
+  }
   int index = 0;
-  for (const auto& track : animation.tracks) {
+  // The viseme targets on the blendShape node, then the expression layer's on its node (the
+  // same one unless --expression-blendshape names another).
+  std::vector<std::pair<const core::Track*, const std::string*>> tracks;
+  for (const auto& track : animation.tracks) tracks.emplace_back(&track, &animation.blendshapeNode);
+  for (const auto& track : animation.expressionTracks) tracks.emplace_back(&track, &animation.expressionNodeName());
+  for (const auto& [trackPtr, node] : tracks) {
+    const core::Track& track = *trackPtr;
     if (track.keys.empty()) continue;
     // A blendShape target's weight is the alias attribute weight[i]; .anim addresses it by alias.
-    os << "anim weight." << track.target << " " << track.target << " " << animation.blendshapeNode
+    os << "anim weight." << track.target << " " << track.target << " " << *node
        << " 0 1 " << index++ << ";\n"
        << "animData {\n"
        << "  input time;\n"
@@ -116,6 +128,15 @@ std::string formatBlenderScript(const ExportContext& context) {
   }
   const bool smooth = core::hasSmoothKeys(anim);
   if (smooth) data["handles"] = blenderHandles(anim);
+  const bool expressions = !anim.expressionTracks.empty();
+  if (expressions) {
+    data["expressions"] = nlohmann::ordered_json::object();
+    for (const auto& track : anim.expressionTracks) {
+      auto keys = nlohmann::ordered_json::array();
+      for (const auto& k : track.keys) keys.push_back({k.frame, k.value});
+      data["expressions"][track.target] = keys;
+    }
+  }
   std::string json = data.dump();
   // The JSON sits in a Python raw string r'''...''': a ' can only occur inside a JSON string
   // (a name or path), where json.loads reads the escape \u0027 back as '.
@@ -219,6 +240,34 @@ def apply(mesh_name=None, create_missing=None, add_audio=None):
                 point.handle_left = (lx, ly)
                 point.handle_right = (rx, ry)
                 point.interpolation = interp
+)PY";
+  }
+  if (expressions) {
+    py << R"PY(
+    # The expression layer (emotions, the question cue, blinks; docs/emotions.md): keyed on the
+    # shape keys the mesh has; the others are listed, not created, and the visemes stand.
+    exp_missing = [t for t in DATA["expressions"] if t not in blocks]
+    exp_paths = {'key_blocks["%s"].value' % t for t in DATA["expressions"] if t in blocks}
+    if key.animation_data and key.animation_data.action:
+        action = key.animation_data.action
+        for fc in [fc for fc in action.fcurves if fc.data_path in exp_paths]:
+            action.fcurves.remove(fc)
+    for name, keys in DATA["expressions"].items():
+        if name not in blocks:
+            continue
+        block = blocks[name]
+        for frame, value in keys:
+            block.value = value
+            block.keyframe_insert("value", frame=frame)
+            count += 1
+    if key.animation_data and key.animation_data.action:
+        for fc in key.animation_data.action.fcurves:
+            if fc.data_path in exp_paths:
+                for point in fc.keyframe_points:
+                    point.interpolation = 'LINEAR'
+    if exp_missing:
+        print("speaku2: mesh %r has no expression shape keys %s; those are not keyed (add them, "
+              "or give sync --expression-map FILE)" % (obj.name, ", ".join(exp_missing)))
 )PY";
   }
   py << R"PY(

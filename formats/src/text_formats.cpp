@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <sstream>
 
+#include "speaku2/core/expressions.hpp"
 #include "speaku2/formats/phones.hpp"
 
 namespace speaku2::formats {
@@ -90,6 +91,13 @@ std::string formatTextGrid(const ExportContext& context) {
   for (const auto& p : exportPhones(context)) phones.push_back({p.startSec, p.endSec, p.phone});
   double xmax = exportDurationSec(context);
   if (xmax <= 0.0) xmax = 1e-3;  // Praat needs xmax > xmin even for an empty chart
+  // The emotion tier (docs/emotions.md): one interval per word with an emotion ("happy",
+  // "sad:0.5"), written only when a word has one, so charts without emotions are unchanged.
+  std::vector<Interval> emotions;
+  for (const auto& w : context.chart.words) {
+    if (w.emotion.empty() && !w.emotionIntensity) continue;
+    emotions.push_back({w.startSec, w.endSec, core::formatEmotionTag(w.emotion, w.emotionIntensity, false)});
+  }
   const auto wordTier = tile(std::move(words), xmax);
   xmax = std::max(xmax, wordTier.back().end);
   std::ostringstream os;
@@ -98,10 +106,11 @@ std::string formatTextGrid(const ExportContext& context) {
      << "xmin = 0 \n"
      << "xmax = " << formatSeconds(xmax) << " \n"
      << "tiers? <exists> \n"
-     << "size = " << (phones.empty() ? 1 : 2) << " \n"
+     << "size = " << (1 + (phones.empty() ? 0 : 1) + (emotions.empty() ? 0 : 1)) << " \n"
      << "item []: \n";
   writeTier(os, 1, "words", wordTier, xmax);
   if (!phones.empty()) writeTier(os, 2, "phones", tile(std::move(phones), xmax), xmax);
+  if (!emotions.empty()) writeTier(os, phones.empty() ? 2 : 3, "emotions", tile(std::move(emotions), xmax), xmax);
   return os.str();
 }
 

@@ -9,6 +9,7 @@
 
 #include "speaku2/core/data.hpp"
 #include "speaku2/core/error.hpp"
+#include "speaku2/core/expressions.hpp"
 #include "speaku2/core/text.hpp"
 
 namespace speaku2::formats {
@@ -302,6 +303,28 @@ core::TimingChart textGridToChart(const TextGrid& grid, std::string_view sourceN
     w.source = core::TimingSource::Manual;
     w.confidence = 1.0;
     chart.words.push_back(std::move(w));
+  }
+  // An emotion tier (what formatTextGrid writes, or one typed in Praat): each labelled interval
+  // gives its emotion to the words whose middle it covers.
+  const auto emotionTier = tierNamed(grid, {"emotions", "emotion"});
+  if (emotionTier && *emotionTier != wordTier) {
+    for (const auto& item : grid.tiers[*emotionTier].items) {
+      if (isSilenceLabel(item.text)) continue;
+      const auto tag = core::parseEmotionTag(item.text);
+      if (!tag) {
+        throw InputError("textgrid: " + std::string(sourceName) + ": tier \"" + grid.tiers[*emotionTier].name +
+                         "\" interval at " + core::fixedDecimals(item.xminSec, 3) + " s: '" + core::trimmed(item.text) +
+                         "' is not an emotion (None, neutral, happy, sad, ... of core/data/emotions/, "
+                         "optionally with an intensity: happy:0.5)");
+      }
+      for (auto& w : chart.words) {
+        const double mid = 0.5 * (w.startSec + w.endSec);
+        if (mid >= item.xminSec && mid <= item.xmaxSec) {
+          w.emotion = tag->emotion;
+          w.emotionIntensity = tag->intensity;
+        }
+      }
+    }
   }
   const auto phoneTier = tierNamed(grid, {"phones", "phone", "phonemes", "segments"});
   if (phoneTier && *phoneTier != wordTier) {

@@ -16,6 +16,7 @@
 #include "speaku2/audio/signal.hpp"
 #include "speaku2/core/data.hpp"
 #include "speaku2/core/error.hpp"
+#include "speaku2/core/expressions.hpp"
 #include "speaku2/core/script.hpp"
 #include "speaku2/pipeline/batch.hpp"
 
@@ -63,6 +64,10 @@ SyncOptions itemOptions(const SyncOptions& base, const BatchItem& item) {
       o.articulation = toDouble(key, value);
     } else if (key == "blendshape") {
       o.blendshapeNode = value;
+    } else if (key == "emotion") {
+      const auto tag = core::parseEmotionTag(value);  // checked when the manifest was read
+      o.emotion = tag ? tag->emotion : value;
+      o.emotionIntensity = tag ? tag->intensity : std::nullopt;
     } else if (key == "lexicon") {
       o.g2p.lexiconPath = fs::path(value);
     } else if (key == "calibration") {
@@ -130,6 +135,12 @@ std::string optionsKey(const SyncOptions& o) {
                   std::to_string(int(o.g2p.mode)) + "|" + o.g2p.dictionaryPath.string() + "|" +
                   (o.g2p.lexiconPath ? o.g2p.lexiconPath->string() : "") + "|";
   for (const auto& f : o.formats) k += f + ",";
+  // The expression layer, only when it differs from the default (so earlier records resume).
+  if (!o.emotion.empty()) k += "|emotion=" + o.emotion + ":" + std::to_string(o.emotionIntensity.value_or(1.0));
+  if (!o.blinks) k += "|blinks=off";
+  if (!o.questionCue) k += "|question-cue=off";
+  if (o.expressionMapPath) k += "|expression-map=" + o.expressionMapPath->string() + ":" + optionFileHash(*o.expressionMapPath);
+  if (!o.expressionBlendshape.empty()) k += "|expression-blendshape=" + o.expressionBlendshape;
   if (o.review) k += "review,";
   if (o.rigGlb) k += "|rig=" + o.rigGlb->string();
   // The files that schema, map, lexicon and rig name, by content like the calibration below

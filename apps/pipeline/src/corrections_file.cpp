@@ -161,6 +161,7 @@ CorrectedAlignment alignWithCorrections(const align::Aligner& aligner, const ali
     if (const auto j = out.plan.fileWord[i]) {
       out.chart.words[i].dominance = file.words[*j].dominance;
       out.chart.words[i].emotion = file.words[*j].emotion;
+      out.chart.words[i].emotionIntensity = file.words[*j].emotionIntensity;
     }
   }
   for (std::size_t i = 0; i < out.plan.edits.size() && i < out.chart.words.size(); ++i) {

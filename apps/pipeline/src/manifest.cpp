@@ -8,6 +8,7 @@
 
 #include "speaku2/core/data.hpp"
 #include "speaku2/core/error.hpp"
+#include "speaku2/core/expressions.hpp"
 #include "speaku2/core/keyframe.hpp"
 #include "speaku2/core/keys_output.hpp"
 #include "speaku2/core/text.hpp"
@@ -79,6 +80,10 @@ std::string settingValueError(const std::string& key, const std::string& value) 
   if (key == "blendshape" && !core::isValidMayaNodeName(value)) {
     return "setting blendshape=" + value + ": " + core::invalidMayaNodeNameMessage(value, "blendshape=");
   }
+  if (key == "emotion" && !core::parseEmotionTag(value)) {
+    return "setting emotion=" + value + " is not an emotion of core/data/emotions/ with an optional "
+           "intensity in [0, 1] (e.g. emotion=happy, emotion=sad:0.5)";
+  }
   if (key == "g2p" && value != "rules" && value != "dict" && value != "auto") {
     return "setting g2p=" + value + " must be rules, dict or auto";
   }
@@ -114,7 +119,8 @@ const std::vector<std::string>& manifestSettingNames() {
   static const std::vector<std::string> kNames = {"fps",       "schema",   "map",
                                                    "dominance", "aligner",  "strategy",
                                                    "blendshape", "lexicon", "g2p",
-                                                   "calibration", "lead-ms", "articulation"};
+                                                   "calibration", "lead-ms", "articulation",
+                                                   "emotion"};
   return kNames;
 }
 

@@ -17,6 +17,7 @@
 #include "speaku2/core/calibration.hpp"
 #include "speaku2/core/data.hpp"
 #include "speaku2/core/error.hpp"
+#include "speaku2/core/expression_layer.hpp"
 #include "speaku2/core/keyframe.hpp"
 #include "speaku2/core/keys_output.hpp"
 #include "speaku2/core/phoneme.hpp"
@@ -151,6 +152,31 @@ static std::vector<double> relativePhoneLevels(const audio::Signal& signal, cons
   return levels;
 }
 
+namespace {
+
+std::vector<std::string> emotionNames() {
+  std::vector<std::string> names;
+  for (const auto& e : core::builtinEmotions()) names.push_back(e.name);
+  return names;
+}
+
+/// The script's emotion markup ({happy} ... {neutral}) on the chart's words that have no emotion
+/// of their own (a corrections file's word keeps the file's), and where its questions end.
+void applyScriptMarkup(const std::vector<core::ScriptWord>& words, const std::optional<CorrectionPlan>& plan,
+                       AlignOutcome& out) {
+  if (out.chart.words.size() != words.size()) return;
+  for (std::size_t i = 0; i < words.size(); ++i) {
+    out.questionEnds.push_back(words[i].questionEnd);
+    const bool fromFile = plan && i < plan->fileWord.size() && plan->fileWord[i].has_value();
+    core::TimedWord& w = out.chart.words[i];
+    if (fromFile || !w.emotion.empty() || w.emotionIntensity) continue;
+    w.emotion = words[i].emotion;
+    w.emotionIntensity = words[i].emotionIntensity;
+  }
+}
+
+}  // namespace
+
 struct Session::Impl {
   SyncOptions options;
   core::Phonemizer phonemizer;
@@ -158,6 +184,7 @@ struct Session::Impl {
   std::unique_ptr<core::KeyframeStrategy> strategy;
   core::VisemeSchema schema;
   core::TargetMap targets;
+  core::ExpressionMap expressionMap;
   std::optional<core::Calibration> calibration;
   std::vector<std::string> writtenFormats;  ///< what run() writes: options.formats it can
   std::vector<const formats::Format*> skippedFormats;  ///< options.formats it cannot at options.fps
@@ -207,6 +234,16 @@ struct Session::Impl {
     strategy = core::makeKeyframeStrategy(options.strategy);
     schema = core::loadSchema(options.schema);
     targets = options.mapPath ? core::loadTargetMap(*options.mapPath, schema) : core::defaultTargetMap(schema);
+    expressionMap = options.expressionMapPath ? core::loadExpressionMap(*options.expressionMapPath)
+                                              : core::defaultExpressionMap();
+    if (!options.emotion.empty() && !core::findEmotion(options.emotion)) {
+      throw InvalidArgument("sync: " + optionText("emotion", options.emotion) + " is not an emotion (" +
+                            core::joined(emotionNames(), ", ") + "; docs/emotions.md)");
+    }
+    if (!options.expressionBlendshape.empty() && !core::isValidMayaNodeName(options.expressionBlendshape)) {
+      throw InvalidArgument("sync: --expression-blendshape " +
+                            core::invalidMayaNodeNameMessage(options.expressionBlendshape, "--expression-blendshape"));
+    }
     detail::checkFormats(options.formats);  // a bad --format fails before any audio is read
     chooseFormats();
     std::error_code rigError;
@@ -340,6 +377,7 @@ AlignOutcome Session::alignWords(const std::filesystem::path& audioPath, const s
   } else {
     out.chart = impl_->aligner->align(input);
   }
+  applyScriptMarkup(words, out.corrections, out);
   if (impl_->calibration) core::applyCalibration(out.chart, *impl_->calibration, out.audioSec);
   out.phoneLevelDb = relativePhoneLevels(signal, out.chart);
   out.pronunciations = std::move(input.pronunciations);
@@ -354,6 +392,20 @@ AlignOutcome Session::alignWords(const std::filesystem::path& audioPath, const s
 }
 
 core::Animation Session::animate(const AlignOutcome& aligned) const {
+  core::Animation animation = animateVisemes(aligned);
+  core::ExpressionOptions eopts;
+  eopts.lineEmotion = impl_->options.emotion;
+  eopts.lineIntensity = impl_->options.emotionIntensity;
+  eopts.blinks = impl_->options.blinks;
+  eopts.questionCue = impl_->options.questionCue;
+  eopts.questionEnds = aligned.questionEnds;
+  if (aligned.audioSec > 0.0) eopts.maxEndSec = aligned.audioSec;
+  animation.expressionNode = impl_->options.expressionBlendshape;
+  core::addExpressionLayer(animation, aligned.chart, impl_->schema, impl_->expressionMap, eopts);
+  return animation;
+}
+
+core::Animation Session::animateVisemes(const AlignOutcome& aligned) const {
   core::KeyframeOptions kopts;
   kopts.fps = impl_->options.fps;
   kopts.dominance = impl_->options.dominance;
@@ -362,6 +414,59 @@ core::Animation Session::animate(const AlignOutcome& aligned) const {
   kopts.phoneLevelDb = aligned.phoneLevelDb;
   kopts.blendshapeNode = impl_->options.blendshapeNode;
   return impl_->strategy->animate(aligned.chart, aligned.pronunciations, impl_->schema, impl_->targets, kopts);
+}
+
+void Session::noteExpressionTargets(const core::Animation& animation, std::vector<std::string>& diagnostics) const {
+  const SyncOptions& o = impl_->options;
+  const core::EmotionPose* asked = o.emotion.empty() ? nullptr : core::findEmotion(o.emotion);
+  if (asked && core::missingExpressionTargets(*asked, {}).empty()) asked = nullptr;  // neutral shows anywhere
+  // Which expression targets a rig lacks: `available` its names; an emotion the user asked for
+  // by name that it cannot show at all is an error, anything less a note.
+  const auto check = [&](const std::vector<std::string>& available, const std::string& rig) {
+    std::vector<std::string> missing;
+    for (const auto& t : animation.expressionTracks) {
+      if (std::find(available.begin(), available.end(), t.target) == available.end()) missing.push_back(t.target);
+    }
+    if (asked) {
+      std::vector<std::string> mapped;  // the rig's names for the emotion's targets
+      const auto& all = core::expressionTargets();
+      for (std::size_t i = 0; i < all.size(); ++i) {
+        if (asked->weights[i] > 0.0 && !impl_->expressionMap.targets[i].empty()) mapped.push_back(impl_->expressionMap.targets[i]);
+      }
+      bool any = false;
+      for (const auto& m : mapped) any = any || std::find(available.begin(), available.end(), m) != available.end();
+      if (!any) {
+        throw InvalidArgument("sync: " + impl_->optionText("emotion", o.emotion) + ": " + rig +
+                              " has none of the expression targets " + asked->name + " uses (" +
+                              core::joined(core::missingExpressionTargets(*asked, {}), ", ") +
+                              "); add them to the rig, map them with --expression-map FILE, or leave out the emotion");
+      }
+    }
+    if (!missing.empty()) {
+      diagnostics.push_back(rig + " has no morph target " + core::joined(missing, ", ") +
+                            ": those expressions are not keyed there, the visemes are (docs/emotions.md)");
+    }
+  };
+  if (!animation.expressionMissing.empty()) {
+    diagnostics.push_back("expression map: no rig target for " + core::joined(animation.expressionMissing, ", ") +
+                          "; those expressions are not keyed");
+  }
+  if (asked) {
+    std::vector<std::string> all;
+    for (const auto& t : impl_->expressionMap.targets) {
+      if (!t.empty()) all.push_back(t);
+    }
+    check(all, "the expression map");
+  }
+  if (std::find(impl_->writtenFormats.begin(), impl_->writtenFormats.end(), "glb") != impl_->writtenFormats.end() &&
+      (asked || !animation.expressionTracks.empty())) {
+    formats::ExportContext context;
+    context.animation = animation;
+    context.schema = impl_->schema;
+    context.targets = impl_->targets;
+    context.rigGlb = o.rigGlb;
+    check(formats::glbTargetNames(context), o.rigGlb ? "--rig " + o.rigGlb->string() : std::string("the demo head"));
+  }
 }
 
 SyncResult Session::run(const SyncRequest& request) const {
@@ -405,6 +510,7 @@ SyncResult Session::run(const SyncRequest& request) const {
   outs.audioSec = aligned.audioSec;
   outs.fps = impl_->options.fps;
   outs.rigGlb = impl_->options.rigGlb;
+  noteExpressionTargets(animation, result.diagnostics);
   bar.update(0.92, "writing files");
   // -o and a sub-folder NAME names are created with the files, as part of their set.
   const CorrectionPlan* plan = result.corrections ? &*result.corrections : nullptr;

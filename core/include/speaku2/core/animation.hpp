@@ -74,9 +74,19 @@ struct Animation {
   std::string schema;                      ///< name of the viseme schema the tracks follow
   std::string strategy;                    ///< keyframe strategy that made it ("classic")
   std::vector<KeyframeDiagnostic> diagnostics;
+  /// The expression layer's tracks (expression_layer.hpp), after the viseme tracks in every
+  /// export: target = the rig's name, group = the ARKit name ("browInnerUp"). Empty when no word
+  /// has an emotion, no question is cued and blinks are off.
+  std::vector<Track> expressionTracks;
+  /// Maya blendShape node of the expression targets ("" = blendshapeNode).
+  std::string expressionNode;
+  /// Expression targets that would have moved but the expression map gives the rig none for.
+  std::vector<std::string> expressionMissing;
 
-  /// Total number of keys over all tracks.
+  /// Total number of keys over all viseme tracks.
   std::size_t keyCount() const;
+  /// expressionNode, or blendshapeNode when that is empty.
+  const std::string& expressionNodeName() const { return expressionNode.empty() ? blendshapeNode : expressionNode; }
 };
 
 /// Whether any track of `animation` has smooth keys.

@@ -53,4 +53,10 @@ void checkRigGlb(const std::filesystem::path& rig, const std::vector<std::string
 /// per animation track (posed from the track's schema group; the 16-group head by default).
 std::string formatGlb(const ExportContext& context);
 
+/// The morph target names the glb format animates for `context`: the --rig's targetNames, or
+/// the demo head's. Expression tracks (Animation::expressionTracks) whose target is not among
+/// them are left out of the glb; the caller tells the user which. Throws what formatGlb throws
+/// for a rig that does not read.
+std::vector<std::string> glbTargetNames(const ExportContext& context);
+
 }  // namespace speaku2::formats

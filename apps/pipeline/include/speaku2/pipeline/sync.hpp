@@ -33,6 +33,17 @@ struct SyncOptions {
   std::optional<double> leadMs;          ///< natural: shapes ahead of the sound; unset: default
   double articulation = 1.0;             ///< natural: 0 mumbled, 1 normal, up to 2 exaggerated
   core::PhonemizerOptions g2p;
+  /// The expression layer (docs/emotions.md). `emotion`: the line's emotion for every word the
+  /// script markup and the chart leave untagged (--emotion, a manifest's emotion=; "" none),
+  /// with its intensity in [0, 1].
+  std::string emotion;
+  std::optional<double> emotionIntensity;
+  bool blinks = true;       ///< eye blinks every 2 to 6 s (--blinks off)
+  bool questionCue = true;  ///< brows up over a question's last words (--question-cue off)
+  /// Expression target -> rig target map (core::loadExpressionMap); default: ARKit names.
+  std::optional<std::filesystem::path> expressionMapPath;
+  /// Maya blendShape node of the expression targets; "" = blendshapeNode.
+  std::string expressionBlendshape;
   /// Output formats by name (formats::allFormats(), "all" = every one); default: words,
   /// phones, chart, json, mel.
   std::vector<std::string> formats = {"words", "phones", "chart", "json", "mel"};
@@ -87,6 +98,8 @@ struct AlignOutcome {
   /// Each chart phone's level in dB relative to the recording's median vowel level (the
   /// natural strategy opens louder vowels wider); empty when the chart has no phones.
   std::vector<double> phoneLevelDb;
+  /// Per chart word: a '?' follows it in the script (the question cue); empty without a script.
+  std::vector<bool> questionEnds;
 };
 
 /// Why `name` cannot be an output name ("" when it can): NAME.<ext> must stay inside the
@@ -128,8 +141,11 @@ class Session {
                      const std::optional<std::filesystem::path>& correctionsPath = std::nullopt,
                      const std::filesystem::path& historyPath = {}) const;
   /// The keys run() writes for `aligned`: the session's strategy, schema, target map, fps,
-  /// dominance and blendshape node. Throws what KeyframeStrategy::animate throws.
+  /// dominance and blendshape node, then the expression layer (emotions, question cue, blinks;
+  /// core/expression_layer.hpp). Throws what KeyframeStrategy::animate throws.
   core::Animation animate(const AlignOutcome& aligned) const;
+  /// animate() without the expression layer.
+  core::Animation animateVisemes(const AlignOutcome& aligned) const;
   /// The viseme schema the session keys with (SyncOptions::schema, loaded).
   const core::VisemeSchema& schema() const;
   /// Name of the aligner this session uses ("energy", "acoustic": "auto" resolved).
@@ -141,6 +157,10 @@ class Session {
                           const std::string& scriptName,
                           const std::optional<std::filesystem::path>& correctionsPath,
                           const std::filesystem::path& historyPath, bool scriptNamesLine = false) const;
+
+  /// Notes on expression targets the map or the glb's rig lacks; throws InvalidArgument when
+  /// the emotion the user named (SyncOptions::emotion) cannot show there at all.
+  void noteExpressionTargets(const core::Animation& animation, std::vector<std::string>& diagnostics) const;
 
   struct Impl;
   std::unique_ptr<Impl> impl_;
