@@ -140,19 +140,22 @@ TEST(ExpressionExport, GlbMatchesExpressionTargetsByName) {
   const auto path = std::filesystem::temp_directory_path() / "speaku2_expression_rig.glb";
   core::writeFileAtomically(path, serializeGlb(rig));
   c.rigGlb = path;
-  EXPECT_EQ(glbTargetNames(c), names);
+  // The rig's names first (a demo head built this way may add its own expression targets after).
+  const auto got = glbTargetNames(c);
+  ASSERT_GE(got.size(), names.size());
+  EXPECT_TRUE(std::equal(names.begin(), names.end(), got.begin()));
   const Glb glb = parseGlb(formatGlb(c), "export");  // cheekSquint etc. are not on it: no error
   std::filesystem::remove(path);
   const json& sampler = glb.json["animations"][0]["samplers"][0];
   const auto times = floats(glb, sampler["input"].get<int>());
   const auto weights = floats(glb, sampler["output"].get<int>());
-  ASSERT_EQ(weights.size(), times.size() * names.size());
+  ASSERT_EQ(weights.size(), times.size() * got.size());
   const core::Track& inner = expressionTrack(c, "browInnerUp");
   double peak = 0.0;
   for (std::size_t i = 0; i < times.size(); ++i) {
     const double frame = double(times[i]) * 24.0;
-    EXPECT_NEAR(weights[i * names.size() + 16], inner.valueAt(std::round(frame)), 1e-5);
-    peak = std::max(peak, double(weights[i * names.size() + 16]));
+    EXPECT_NEAR(weights[i * got.size() + 16], inner.valueAt(std::round(frame)), 1e-5);
+    peak = std::max(peak, double(weights[i * got.size() + 16]));
   }
   EXPECT_GT(peak, 0.5);
   // The demo head today: its target names drive it too, so the expressions just do not show.
