@@ -128,23 +128,22 @@ std::vector<float> floats(const Glb& glb, int accessor) {
 
 TEST(ExpressionExport, GlbMatchesExpressionTargetsByName) {
   ExportContext c = withEmotions();
-  // A rig with the 16 viseme targets and two of the expression targets.
-  std::vector<std::string> names = c.targets.targets;
-  std::vector<HeadPose> poses = schemaPoses(c.schema);
-  names.push_back("browInnerUp");
-  names.push_back("mouthSmileLeft");
-  poses.push_back(poses[1]);
-  poses.push_back(poses[2]);
-  Glb rig = demoHeadGlb(buildDemoHead(names, poses), {}, "");
+  // A rig: the demo head (16 viseme targets, then its expression targets), with cheekSquintLeft
+  // renamed, as a rig without that target would be.
+  Glb rig = demoHeadGlb(buildDemoHead(c.targets.targets, schemaPoses(c.schema)), {}, "");
   rig.json.erase("animations");
+  auto& rigNames = rig.json["meshes"][0]["extras"]["targetNames"];
+  for (auto& n : rigNames) {
+    if (n == "cheekSquintLeft") n = "cheekPuff";
+  }
   const auto path = std::filesystem::temp_directory_path() / "speaku2_expression_rig.glb";
   core::writeFileAtomically(path, serializeGlb(rig));
   c.rigGlb = path;
-  // The rig's names first (a demo head built this way may add its own expression targets after).
   const auto got = glbTargetNames(c);
-  ASSERT_GE(got.size(), names.size());
-  EXPECT_TRUE(std::equal(names.begin(), names.end(), got.begin()));
-  const Glb glb = parseGlb(formatGlb(c), "export");  // cheekSquint etc. are not on it: no error
+  EXPECT_EQ(got, rigNames.get<std::vector<std::string>>());
+  const std::size_t innerAt = static_cast<std::size_t>(std::find(got.begin(), got.end(), "browInnerUp") - got.begin());
+  ASSERT_LT(innerAt, got.size());
+  const Glb glb = parseGlb(formatGlb(c), "export");  // no cheekSquintLeft on it: no error
   std::filesystem::remove(path);
   const json& sampler = glb.json["animations"][0]["samplers"][0];
   const auto times = floats(glb, sampler["input"].get<int>());
@@ -154,11 +153,11 @@ TEST(ExpressionExport, GlbMatchesExpressionTargetsByName) {
   double peak = 0.0;
   for (std::size_t i = 0; i < times.size(); ++i) {
     const double frame = double(times[i]) * 24.0;
-    EXPECT_NEAR(weights[i * got.size() + 16], inner.valueAt(std::round(frame)), 1e-5);
-    peak = std::max(peak, double(weights[i * got.size() + 16]));
+    EXPECT_NEAR(weights[i * got.size() + innerAt], inner.valueAt(std::round(frame)), 1e-5);
+    peak = std::max(peak, double(weights[i * got.size() + innerAt]));
   }
   EXPECT_GT(peak, 0.5);
-  // The demo head today: its target names drive it too, so the expressions just do not show.
+  // The demo head: the same names drive it.
   ExportContext demo = withEmotions();
   const auto demoNames = glbTargetNames(demo);
   const Glb head = parseGlb(formatGlb(demo), "export");
