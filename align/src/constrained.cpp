@@ -5,6 +5,7 @@
 #include <cstdio>
 
 #include "speaku2/core/error.hpp"
+#include "speaku2/core/phoneme.hpp"
 
 namespace speaku2::align {
 namespace {
@@ -114,9 +115,143 @@ void validateLocks(const AlignInput& input) {
   }
 }
 
+namespace {
+
+// The ARPAbet labels a pronunciation gives its phones (holds have none).
+std::vector<std::string> labelsOf(const std::vector<core::PhonemeSlot>& slots) {
+  std::vector<std::string> out;
+  for (const auto& s : slots) {
+    if (!s.hold) out.emplace_back(core::toArpabet(s.phoneme));
+  }
+  return out;
+}
+
+// The pronunciation a locked word keeps: the variant of `pron` whose phones are `phones`'
+// labels (so holds survive), else one made of the labels themselves; no other variants.
+core::Pronunciation pinned(const core::Pronunciation& pron, const std::vector<PhoneLock>& phones) {
+  std::vector<std::string> want;
+  for (const auto& p : phones) want.push_back(p.phone);
+  core::Pronunciation out;
+  out.source = pron.source;
+  if (labelsOf(pron.slots) == want) {
+    out.slots = pron.slots;
+    return out;
+  }
+  for (const auto& v : pron.variants) {
+    if (labelsOf(v) == want) {
+      out.slots = v;
+      return out;
+    }
+  }
+  for (const auto& label : want) {
+    const auto ph = core::phonemeFromArpabet(label);
+    if (!ph) return pron;  // not ARPAbet: the aligner cannot use it; it still gets the labels
+    out.slots.push_back({*ph, false});
+  }
+  return out;
+}
+
+// Every phone time locked, but for the first phone's start and the last one's end, which then
+// are the word's: the word's phones need no alignment.
+bool allPhonesLocked(const WordLock& l) {
+  if (!l.phones) return false;
+  const auto& ps = *l.phones;
+  for (std::size_t k = 0; k < ps.size(); ++k) {
+    if ((!ps[k].startSec && k > 0) || (!ps[k].endSec && k + 1 < ps.size())) return false;
+  }
+  return true;
+}
+
+// The phones of locked word `l` (script word l.wordIndex), given where an alignment put its
+// phones (`aligned`, in order; empty or of another count: spread evenly instead). Locked times
+// exact; the others mapped piecewise linearly between the locked times (and the word's edges)
+// around them.
+std::vector<core::TimedPhone> lockedWordPhones(const WordLock& l, std::vector<core::TimedPhone> aligned) {
+  const auto& want = *l.phones;
+  const std::size_t m = want.size();
+  std::vector<core::TimedPhone> out;
+  if (m == 0) return out;
+  if (aligned.size() != m) {
+    aligned.clear();
+    for (std::size_t k = 0; k < m; ++k) {
+      core::TimedPhone p;
+      p.startSec = l.startSec + (l.endSec - l.startSec) * double(k) / double(m);
+      p.endSec = l.startSec + (l.endSec - l.startSec) * double(k + 1) / double(m);
+      aligned.push_back(p);
+    }
+  }
+  // Slots in time order: start of phone 0, end of phone 0, start of phone 1, ...
+  const std::size_t slots = 2 * m;
+  std::vector<double> from(slots);
+  std::vector<std::optional<double>> to(slots);
+  for (std::size_t k = 0; k < m; ++k) {
+    from[2 * k] = aligned[k].startSec;
+    from[2 * k + 1] = aligned[k].endSec;
+    to[2 * k] = want[k].startSec;
+    to[2 * k + 1] = want[k].endSec;
+  }
+  // The word's edges anchor the first and last phone when they are not locked.
+  const double alignedStart = std::min(from.front(), l.startSec);
+  const double alignedEnd = std::max(from.back(), l.endSec);
+  std::vector<double> at(slots);
+  std::size_t a = slots;  // the last anchor, slots: the word's start
+  for (std::size_t s = 0; s <= slots; ++s) {
+    if (s < slots && !to[s]) continue;
+    const double ta = a == slots ? l.startSec : *to[a];
+    const double fa = a == slots ? alignedStart : from[a];
+    const double tb = s == slots ? l.endSec : *to[s];
+    const double fb = s == slots ? alignedEnd : from[s];
+    const std::size_t lo = a == slots ? 0 : a + 1;
+    for (std::size_t k = lo; k < s; ++k) {
+      // Where the alignment collapsed the stretch, place its times evenly by slot.
+      const double f = fb > fa ? (from[k] - fa) / (fb - fa) : double(k + 1 - lo) / double(s + 1 - lo);
+      at[k] = ta + std::clamp(f, 0.0, 1.0) * (tb - ta);
+    }
+    if (s < slots) at[s] = *to[s];
+    a = s;
+  }
+  double floor = l.startSec;
+  for (std::size_t k = 0; k < m; ++k) {
+    core::TimedPhone p;
+    p.phone = want[k].phone;
+    p.startSec = want[k].startSec ? at[2 * k] : std::clamp(at[2 * k], floor, l.endSec);
+    p.endSec = want[k].endSec ? at[2 * k + 1] : std::clamp(at[2 * k + 1], p.startSec, l.endSec);
+    p.wordIndex = int(l.wordIndex);
+    p.confidence = aligned[k].confidence;
+    floor = p.endSec;
+    out.push_back(std::move(p));
+  }
+  return out;
+}
+
+// Closes the gaps `input.joinedAfter` asks to close inside an aligned span (words and phones at
+// absolute word indices): a gap between two aligned words closes at its middle.
+void joinAlignedWords(const AlignInput& input, std::size_t first, std::vector<core::TimedWord>& words,
+                      std::vector<core::TimedPhone>& phones) {
+  for (const std::size_t i : input.joinedAfter) {
+    if (i < first || i + 1 >= first + words.size()) continue;
+    auto& a = words[i - first];
+    auto& b = words[i + 1 - first];
+    if (!(b.startSec > a.endSec)) continue;
+    const double mid = (a.endSec + b.startSec) / 2;
+    for (auto& p : phones) {
+      if (p.wordIndex == int(i) && p.endSec == a.endSec) p.endSec = mid;
+      if (p.wordIndex == int(i + 1) && p.startSec == b.startSec) p.startSec = mid;
+    }
+    a.endSec = mid;
+    b.startSec = mid;
+  }
+}
+
+bool joined(const AlignInput& input, std::size_t i) {
+  return std::find(input.joinedAfter.begin(), input.joinedAfter.end(), i) != input.joinedAfter.end();
+}
+
+}  // namespace
+
 ConstrainedResult alignWithLocks(const Aligner& inner, const AlignInput& input) {
   ConstrainedResult result;
-  if (input.locks.empty()) {
+  if (input.locks.empty() && input.joinedAfter.empty()) {
     result.chart = inner.align(input);
     return result;
   }
@@ -137,10 +272,13 @@ ConstrainedResult alignWithLocks(const Aligner& inner, const AlignInput& input) 
     const std::string what = std::to_string(n) + (n == 1 ? " word" : " words") + " between " +
                              sec(startSec) + " and " + sec(endSec) + " s ('" +
                              input.words[first].text + (n > 1 ? "'..'" + input.words[last - 1].text : "") + "')";
-    if (endSec - startSec < kMinSpanSecPerWord * double(n)) {
-      result.diagnostics.push_back(what + ": too little time between locked words; spread by "
-                                          "phoneme count, check the corrections there");
+    const auto spreadWith = [&](const std::string& reason) {
+      result.diagnostics.push_back(what + ": " + reason);
+      result.notes.push_back({first, last, reason});
       for (auto& w : spread(input, first, last, startSec, endSec)) words.push_back(std::move(w));
+    };
+    if (endSec - startSec < kMinSpanSecPerWord * double(n)) {
+      spreadWith("too little time between locked words; spread by phoneme count, check the corrections there");
       return;
     }
     core::TimingChart part;
@@ -151,9 +289,7 @@ ConstrainedResult alignWithLocks(const Aligner& inner, const AlignInput& input) 
                     " words for " + std::to_string(n));
       }
     } catch (const InputError& e) {
-      result.diagnostics.push_back(what + ": " + inner.name() + " aligner failed (" + e.what() +
-                                   "); spread by phoneme count");
-      for (auto& w : spread(input, first, last, startSec, endSec)) words.push_back(std::move(w));
+      spreadWith(inner.name() + " aligner failed (" + e.what() + "); spread by phoneme count");
       return;
     }
     // Keep the span's words inside it and in order even if the inner aligner strays.
@@ -164,51 +300,102 @@ ConstrainedResult alignWithLocks(const Aligner& inner, const AlignInput& input) 
       floor = w.endSec;
     }
     const double firstStart = part.words.front().startSec, lastEnd = part.words.back().endSec;
-    const bool snapStart = lockBefore && firstStart > startSec && firstStart - startSec < kLockSnapSec &&
-                           part.words.front().endSec > startSec;
-    const bool snapEnd = lockAfter && lastEnd < endSec && endSec - lastEnd < kLockSnapSec &&
-                         part.words.back().startSec < endSec;
+    // Next to a lock the span's first word starts at the lock's end when it touched it before
+    // (joinedAfter), or when the decoder's first-frame offset left a sliver (kLockSnapSec).
+    const bool joinStart = lockBefore && first > 0 && joined(input, first - 1);
+    const bool joinEnd = lockAfter && joined(input, last - 1);
+    const bool snapStart = lockBefore && firstStart > startSec &&
+                           (joinStart || (firstStart - startSec < kLockSnapSec && part.words.front().endSec > startSec));
+    const bool snapEnd = lockAfter && lastEnd < endSec &&
+                         (joinEnd || (endSec - lastEnd < kLockSnapSec && part.words.back().startSec < endSec));
     if (snapStart) part.words.front().startSec = startSec;
     if (snapEnd) part.words.back().endSec = endSec;
-    for (auto& w : part.words) words.push_back(std::move(w));
+    std::vector<core::TimedPhone> spanPhones;
     for (auto& p : part.phones) {
       p.startSec = std::clamp(p.startSec, startSec, endSec);
       p.endSec = std::clamp(p.endSec, p.startSec, endSec);
       if (snapStart && p.wordIndex == 0 && p.startSec == firstStart) p.startSec = startSec;
       if (snapEnd && p.wordIndex == int(n) - 1 && p.endSec == lastEnd) p.endSec = endSec;
       if (p.wordIndex >= 0) p.wordIndex += int(first);
-      phones.push_back(std::move(p));
+      spanPhones.push_back(std::move(p));
     }
+    joinAlignedWords(input, first, part.words, spanPhones);
+    // Words the inner aligner placed with its own fallback (the acoustic aligner's energy
+    // segmenter where its decoder matched nothing): the review says where and why.
+    for (std::size_t k = 0; k < n;) {
+      if (part.words[k].source != core::TimingSource::Fallback) {
+        ++k;
+        continue;
+      }
+      std::size_t e = k;
+      while (e < n && part.words[e].source == core::TimingSource::Fallback) ++e;
+      const std::string reason = "the " + inner.name() + " aligner could not match " +
+                                 (e - k == 1 ? std::string("this word") : "these " + std::to_string(e - k) + " words") +
+                                 " to the recording between " + sec(part.words[k].startSec) + " and " +
+                                 sec(part.words[e - 1].endSec) +
+                                 " s; placed by the energy segmenter, check both boundaries";
+      result.diagnostics.push_back(what + ": " + reason);
+      result.notes.push_back({first + k, first + e, reason});
+      k = e;
+    }
+    for (auto& w : part.words) words.push_back(std::move(w));
+    for (auto& p : spanPhones) phones.push_back(std::move(p));
   };
 
-  // Phone boundaries inside locked words: the inner aligner runs once per run of consecutive
-  // locked words, on exactly their range, and each word's phones are mapped linearly from where
-  // the inner aligner put the word onto the word's locked times. One call per run, not per word:
-  // a long take with most words kept costs a few calls, not hundreds.
-  auto lockedPhones = [&](std::size_t k0, std::size_t k1) {  // locks[k0..k1)
+  // Phone boundaries inside locked words. A lock whose phones are all locked gets them as they
+  // are: no alignment, so a kept word's phones come back exactly. The others: the inner aligner
+  // runs once per run of consecutive such locks, on exactly their range (a locked word keeps its
+  // pronunciation: the aligner is given only that), and each word's phones are mapped from where
+  // the inner aligner put them onto the word's locked times. One call per run, not per word: a
+  // long take with most words kept costs a few calls, not hundreds.
+  auto lockedPhones = [&](std::size_t k0, std::size_t k1) {  // locks[k0..k1), none all-locked
     const WordLock& a = locks[k0];
     const WordLock& b = locks[k1 - 1];
-    if (b.endSec - a.startSec < kMinSpanSecPerWord * double(k1 - k0)) return;
     core::TimingChart run;
-    try {
-      run = inner.align(subInput(input, a.wordIndex, b.wordIndex + 1, a.startSec, b.endSec));
-    } catch (const InputError&) {
-      return;  // no phones for these words: the keyframe engine divides them by their phonemes
+    bool aligned = false;
+    if (b.endSec - a.startSec >= kMinSpanSecPerWord * double(k1 - k0)) {
+      AlignInput sub = subInput(input, a.wordIndex, b.wordIndex + 1, a.startSec, b.endSec);
+      for (std::size_t k = k0; k < k1; ++k) {
+        const std::size_t local = locks[k].wordIndex - a.wordIndex;
+        if (locks[k].phones && local < sub.pronunciations.size()) {
+          sub.pronunciations[local] = pinned(sub.pronunciations[local], *locks[k].phones);
+        }
+      }
+      try {
+        run = inner.align(sub);
+        aligned = run.words.size() == k1 - k0;
+      } catch (const InputError&) {
+        // no phones from the aligner for these words: locked ones keep theirs, the rest are
+        // spread evenly, and words without locked phones get none (the keyframe engine
+        // divides them by their phonemes)
+      }
     }
-    if (run.words.size() != k1 - k0) return;
-    for (auto p : run.phones) {
-      if (p.wordIndex < 0 || std::size_t(p.wordIndex) >= k1 - k0) continue;
-      const auto& from = run.words[std::size_t(p.wordIndex)];
-      const WordLock& to = locks[k0 + std::size_t(p.wordIndex)];
+    for (std::size_t k = k0; k < k1; ++k) {
+      const WordLock& to = locks[k];
+      const std::size_t local = k - k0;
+      std::vector<core::TimedPhone> its;
+      if (aligned) {
+        for (const auto& p : run.phones) {
+          if (p.wordIndex == int(local)) its.push_back(p);
+        }
+      }
+      if (to.phones) {
+        for (auto& p : lockedWordPhones(to, std::move(its))) phones.push_back(std::move(p));
+        continue;
+      }
+      if (!aligned) continue;
+      const auto& from = run.words[local];
       if (!(from.endSec > from.startSec)) continue;
       const double scale = (to.endSec - to.startSec) / (from.endSec - from.startSec);
       auto map = [&](double t) {
         return std::clamp(to.startSec + (t - from.startSec) * scale, to.startSec, to.endSec);
       };
-      p.startSec = map(p.startSec);
-      p.endSec = std::max(p.startSec, map(p.endSec));
-      p.wordIndex = int(to.wordIndex);
-      phones.push_back(std::move(p));
+      for (auto p : its) {
+        p.startSec = map(p.startSec);
+        p.endSec = std::max(p.startSec, map(p.endSec));
+        p.wordIndex = int(to.wordIndex);
+        phones.push_back(std::move(p));
+      }
     }
   };
 
@@ -217,10 +404,15 @@ ConstrainedResult alignWithLocks(const Aligner& inner, const AlignInput& input) 
   for (std::size_t k = 0; k < locks.size(); ++k) {
     const WordLock& l = locks[k];
     alignSpan(next, l.wordIndex, cursor, l.startSec, k > 0, true);
-    // Start of a run of consecutive locked words: its phones in one call.
-    if (k == 0 || locks[k - 1].wordIndex + 1 != l.wordIndex) {
+    if (allPhonesLocked(l)) {
+      for (auto& p : lockedWordPhones(l, {})) phones.push_back(std::move(p));
+    } else if (k == 0 || locks[k - 1].wordIndex + 1 != l.wordIndex || allPhonesLocked(locks[k - 1])) {
+      // Start of a run of consecutive locked words whose phones need aligning: in one call.
       std::size_t end = k + 1;
-      while (end < locks.size() && locks[end].wordIndex == locks[end - 1].wordIndex + 1) ++end;
+      while (end < locks.size() && locks[end].wordIndex == locks[end - 1].wordIndex + 1 &&
+             !allPhonesLocked(locks[end])) {
+        ++end;
+      }
       lockedPhones(k, end);
     }
     core::TimedWord w;

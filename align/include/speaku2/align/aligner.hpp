@@ -18,12 +18,25 @@
 
 namespace speaku2::align {
 
+/// One phone of a locked word (WordLock::phones): its label, and those of its times that are
+/// locked. An unlocked time is aligned between the locked times around it in the word.
+struct PhoneLock {
+  std::string phone;                ///< CMU ARPAbet without stress digit ("N", "UW")
+  std::optional<double> startSec;   ///< seconds; nullopt: aligned
+  std::optional<double> endSec;     ///< seconds; nullopt: aligned
+};
+
 /// A word whose times the user fixed (manual correction): kept exactly, only the spans
 /// between locked words are aligned.
 struct WordLock {
   std::size_t wordIndex = 0;
   double startSec = 0.0;
   double endSec = 0.0;
+  /// The word's pronunciation and phone times, when they are locked too: the word gets exactly
+  /// these phones, in this order (its pronunciation does not change), and each locked phone time
+  /// exactly; unlocked times are aligned inside the word. An empty list: the word has no phones.
+  /// nullopt: the aligner chooses its pronunciation and phones inside the locked times.
+  std::optional<std::vector<PhoneLock>> phones;
 };
 
 struct AlignInput {
@@ -41,6 +54,10 @@ struct AlignInput {
   /// (constrained.hpp): checks that judge the recording as a whole against its script (a
   /// script that is not the recording's, one longer than it) are for the whole recording.
   bool betweenLocks = false;
+  /// Words that must touch (manual correction: they touched before and the user did not move
+  /// the boundary between them): for each i listed, word i ends exactly where word i + 1
+  /// starts. alignWithLocks closes a gap its inner aligner leaves there. Any order.
+  std::vector<std::size_t> joinedAfter;
 };
 
 class Aligner {

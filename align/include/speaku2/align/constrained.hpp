@@ -22,10 +22,24 @@ inline constexpr double kMinSpanSecPerWord = 0.03;
 /// low, so the review report lists them first.
 inline constexpr double kSpreadConfidence = 0.1;
 
+/// Words of a span its inner aligner did not place itself: spread by phoneme count, or placed
+/// by the inner aligner's own fallback (TimingSource::Fallback: the acoustic aligner's energy
+/// segmenter), with the reason in words.
+struct SpanNote {
+  std::size_t first = 0;  ///< first word index
+  std::size_t last = 0;   ///< one past the last word index
+  std::string reason;     ///< "the acoustic decoder could not match these words to the recording; ..."
+};
+
 struct ConstrainedResult {
   core::TimingChart chart;               ///< every input word, in order, locked ones exact
-  std::vector<std::string> diagnostics;  ///< spans that fell back to spreading, and why
+  std::vector<std::string> diagnostics;  ///< spans that fell back, with times and why
+  std::vector<SpanNote> notes;           ///< the same spans by word index, for the review
 };
+
+/// Shortest phone a locked word's re-aligned phones are squeezed to (one 10 ms acoustic frame):
+/// a kept phone time closer than this per phone to a moved word edge is aligned again.
+inline constexpr double kMinPhoneSec = 0.01;
 
 /// Checks `input.locks` against the words and the audio range: word index in range and unique,
 /// startSec <= endSec, inside [rangeStartSec, rangeEnd], and locks in script order do not
@@ -33,11 +47,21 @@ struct ConstrainedResult {
 void validateLocks(const AlignInput& input);
 
 /// Aligns `input` keeping every lock exactly (TimingSource::Locked, confidence 1): the inner
-/// aligner runs once per unlocked span between locks (and once per run of consecutive locked
-/// words, for their phone boundaries, mapped linearly onto each word's locked times; failures
-/// there only drop those phones). A span the inner aligner rejects
+/// aligner runs once per unlocked span between locks. A re-aligned span stays inside the locks
+/// around it; words listed in `input.joinedAfter` touch (a gap the aligner leaves between them,
+/// or between a lock and the span, is closed: at its middle between two aligned words, at the
+/// lock's time next to a lock).
+/// Phones of locked words: a lock with WordLock::phones gets exactly those phones, its locked
+/// phone times exact; its unlocked phone times come from one inner alignment of the run of
+/// consecutive such words with only those pronunciations, mapped piecewise linearly between
+/// the locked times around them (t -> a + (t - a') (b - a) / (b' - a'), a' and b' where the
+/// aligner put the locked times a and b; spread evenly where it gives no such phones). A lock
+/// whose phones are all locked needs no alignment at all. A lock without WordLock::phones gets
+/// the inner aligner's phones for the run, mapped linearly onto its times. Failures there only
+/// drop those phones. A span the inner aligner rejects
 /// (InputError: no speech there, too short) is spread by phoneme count with confidence
-/// kSpreadConfidence and source Fallback, and reported in diagnostics. Without locks this is
+/// kSpreadConfidence and source Fallback, and reported in diagnostics and notes, as are words
+/// the inner aligner placed with its own fallback. Without locks and joins this is
 /// inner.align(input). Throws what validateLocks throws.
 ConstrainedResult alignWithLocks(const Aligner& inner, const AlignInput& input);
 
