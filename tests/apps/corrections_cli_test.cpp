@@ -81,7 +81,7 @@ TEST(CorrectionsCli, FixedWordIsKeptExactlyAndTheReviewSaysWhatHappened) {
   std::string header, row1;
   std::getline(rows, header);
   std::getline(rows, row1);
-  EXPECT_EQ(header, "rank\tissue\tword\tstart\tend\tconfidence\tsource\tedit\tword_index\tnote");
+  EXPECT_EQ(header, "rank\tissue\tword\tstart\tend\tconfidence\tsource\tedit\tword_index\tnote\twhy");
   EXPECT_EQ(row1.rfind("1\tmismatch\tum\t", 0), 0u) << row1;
 }
 
@@ -140,7 +140,7 @@ TEST(CorrectionsCli, RerunningTheSameCorrectionsCommandGivesTheSameOutputs) {
   const auto after = core::readChart(dir / "take.words.tsv", 24);
   EXPECT_NEAR(after.words[2].endSec, fixedEnd, 1e-6);
   const auto outputs = outputsOf(dir);
-  EXPECT_NE(outputs.back().second.find(": 1 corrected,"), std::string::npos) << outputs.back().second;
+  EXPECT_NE(outputs.back().second.find(": 1 corrected ("), std::string::npos) << outputs.back().second;
   for (int rerun = 1; rerun <= 3; ++rerun) {
     const auto again = run(correct);
     ASSERT_EQ(again.exitCode, 0) << again.out;
@@ -162,9 +162,21 @@ TEST(CorrectionsCli, RerunningTheSameCorrectionsCommandGivesTheSameOutputs) {
   EXPECT_NEAR(both.words[2].endSec, fixedEnd, 1e-6);
   EXPECT_NEAR(both.words[k].endSec, secondEnd, 1e-6);
   const auto twice = outputsOf(dir);
-  EXPECT_NE(twice.back().second.find(": 2 corrected,"), std::string::npos) << twice.back().second;
+  EXPECT_NE(twice.back().second.find(": 2 corrected ("), std::string::npos) << twice.back().second;
+  // Run again on its own output: the same timing, phones and keys. The words the second
+  // correction re-aligned are now kept (the file is that output), and the review says so;
+  // from then on every byte stays.
   ASSERT_EQ(run(inPlace).exitCode, 0);
-  EXPECT_EQ(outputsOf(dir), twice);
+  const auto thrice = outputsOf(dir);
+  ASSERT_EQ(thrice.size(), twice.size());
+  for (std::size_t f = 0; f < thrice.size(); ++f) {
+    if (thrice[f].first.find("review") != std::string::npos) continue;
+    EXPECT_EQ(thrice[f].second, twice[f].second) << "take" << thrice[f].first;
+  }
+  EXPECT_NE(thrice.back().second.find(": 2 corrected (2 from an earlier round), 25 kept, 0 re-aligned"),
+            std::string::npos) << thrice.back().second;
+  ASSERT_EQ(run(inPlace).exitCode, 0);
+  EXPECT_EQ(outputsOf(dir), thrice);
 }
 
 TEST(CorrectionsCli, ACalibratedRunIsCorrectedWithoutCalibratingKeptWordsTwice) {
@@ -235,7 +247,7 @@ TEST(CorrectionsCli, AChartReadAtAnotherFrameRateThanItWasWrittenAtFailsNamingTh
   const auto right = run(base + " --fps 30 --corrections " + (dir / "fix.chart.txt").string());
   ASSERT_EQ(right.exitCode, 0) << right.out;
   const std::string review = core::readTextFile(dir / "take.review.txt");
-  EXPECT_NE(review.find(": 1 corrected,"), std::string::npos) << review;
+  EXPECT_NE(review.find(": 1 corrected ("), std::string::npos) << review;
 
   // In a folder with no recorded run the chart cannot be compared; one that ends after the
   // recording at --fps 24 but not at 30 still says which rate to try.
@@ -260,7 +272,7 @@ TEST(CorrectionsCli, AWrongFrameRateIsCaughtAfterACorrectionRoundThatLockedManyW
   writeText(dir / "round1.tsv", fix);
   const auto round1 = run(base + " --corrections " + (dir / "round1.tsv").string());
   ASSERT_EQ(round1.exitCode, 0) << round1.out;
-  ASSERT_NE(core::readTextFile(dir / "take.review.txt").find(": 8 corrected,"), std::string::npos);
+  ASSERT_NE(core::readTextFile(dir / "take.review.txt").find(": 8 corrected ("), std::string::npos);
   fs::copy_file(dir / "take.chart.txt", dir / "round2.chart.txt");
   const std::string wordsBefore = core::readTextFile(dir / "take.words.tsv");
 
@@ -273,7 +285,7 @@ TEST(CorrectionsCli, AWrongFrameRateIsCaughtAfterACorrectionRoundThatLockedManyW
   // At the right rate the chart means what it says: round 1's 8 corrections, nothing new.
   const auto right = run(base + " --corrections " + (dir / "round2.chart.txt").string());
   ASSERT_EQ(right.exitCode, 0) << right.out;
-  EXPECT_NE(core::readTextFile(dir / "take.review.txt").find(": 8 corrected,"), std::string::npos);
+  EXPECT_NE(core::readTextFile(dir / "take.review.txt").find(": 8 corrected ("), std::string::npos);
 }
 
 // `text` with its last line replaced by `last`.
@@ -299,7 +311,7 @@ TEST(CorrectionsCli, ATimeWithinTheFilesResolutionOfTheAudioEndIsTheAudioEnd) {
   ASSERT_EQ(toEnd.exitCode, 0) << toEnd.out;
   const auto after = core::readChart(dir / "take.words.tsv", 24);
   EXPECT_DOUBLE_EQ(after.words.back().endSec, 9.655);
-  EXPECT_NE(core::readTextFile(dir / "take.review.txt").find(": 1 corrected,"), std::string::npos);
+  EXPECT_NE(core::readTextFile(dir / "take.review.txt").find(": 1 corrected ("), std::string::npos);
   // The chart this run wrote ends at frame 232 again, and goes back in unchanged.
   const std::string written = core::readTextFile(dir / "take.chart.txt");
   EXPECT_EQ(written.substr(written.rfind('\n', written.size() - 2) + 1), "Exhibition\\" + start + "\\232\\None\n");

@@ -154,13 +154,18 @@ TEST(CorrectionsPlan, AnEditOfACorrectedOutputKeepsTheEarlierCorrectionAndAddsTh
   edited.words[0].endSec = 0.4;
   const auto plan = planCorrections(s, edited, history, kTol, "take.words.tsv");
   EXPECT_EQ(plan.baseRun, std::optional<int>(2));
-  const std::vector<WordEdit> want = {WordEdit::Corrected, WordEdit::Realigned, WordEdit::Realigned,
-                                      WordEdit::Corrected, WordEdit::Realigned, WordEdit::Kept};
+  // "three" and "five", which followed "four" in the first round, stay where they went: a
+  // correction from an earlier round frees no neighbour (locked means locked).
+  const std::vector<WordEdit> want = {WordEdit::Corrected, WordEdit::Realigned, WordEdit::Kept,
+                                      WordEdit::Corrected, WordEdit::Kept, WordEdit::Kept};
   EXPECT_EQ(plan.edits, want);
-  ASSERT_EQ(plan.locks.size(), 3u);
+  EXPECT_EQ(plan.reasons[3], WordReason::EarlierRound);
+  ASSERT_EQ(plan.locks.size(), 5u);
   EXPECT_DOUBLE_EQ(plan.locks[0].endSec, 0.4);
-  EXPECT_DOUBLE_EQ(plan.locks[1].startSec, 1.5);   // "four" where the first correction put it
-  EXPECT_DOUBLE_EQ(plan.locks[1].endSec, 2.125);
+  EXPECT_DOUBLE_EQ(plan.locks[1].startSec, 1.0);   // "three" where the first round put it
+  EXPECT_DOUBLE_EQ(plan.locks[1].endSec, 1.46);
+  EXPECT_DOUBLE_EQ(plan.locks[2].startSec, 1.5);   // "four" where the first correction put it
+  EXPECT_DOUBLE_EQ(plan.locks[2].endSec, 2.125);
 }
 
 TEST(CorrectionsPlan, AWordMovedBackToItsAlignedTimeIsNoLongerCorrected) {

@@ -12,6 +12,7 @@
 #include "speaku2/core/error.hpp"
 #include "speaku2/core/timing_io.hpp"
 #include "speaku2/pipeline/timing_history.hpp"
+#include "corrections_detail.hpp"
 
 namespace speaku2::pipeline {
 namespace fs = std::filesystem;
@@ -91,6 +92,9 @@ struct RunMatch {
   /// File words not where the run wrote them (no word of the run, or other times), whatever
   /// the run did to them: what a chart read at the wrong frame rate shows.
   std::size_t offCount = 0;
+  /// Seconds the file's words not the user's are from the run's times, summed: 0 for the run
+  /// whose output the file is.
+  double offSec = 0.0;
 };
 
 // Which words of the file the user changed, were the file made from `run`'s output: those with
@@ -111,22 +115,41 @@ RunMatch matchRun(const std::vector<core::TimedWord>& file, const TimingRecord& 
                        std::abs(p.endSec - f.endSec) > toleranceSec;
     m.users[b] = moved || (a < run.edits.size() && run.edits[a] == WordEdit::Corrected);
     if (!moved) ++where;
+    if (!m.users[b]) m.offSec += std::abs(p.startSec - f.startSec) + std::abs(p.endSec - f.endSec);
   }
   m.usersCount = std::size_t(std::count(m.users.begin(), m.users.end(), true));
   m.offCount = file.size() - where;
   return m;
 }
 
-// The recorded run the file was made from: the one that leaves the fewest words to the user.
-// On a tie the oldest, so that the output of a correction (recorded after the run the file was
-// made from) never takes its place: re-running the same command compares with the same run.
-std::optional<std::size_t> baseRun(const std::vector<core::TimedWord>& file, const TimingHistory& history,
+// The recorded run the file was made from: the one that leaves the fewest words to the user,
+// then the fewest words off its times, then the fewest phone times (a round that only moved phone boundaries), then the one whose
+// times the file's other words have (two runs a few microseconds apart: the file is one of
+// them). On a tie the oldest, so that the output of a correction (recorded after the run the
+// file was made from) never takes its place: re-running the same command compares with the
+// same run.
+std::optional<std::size_t> baseRun(const core::TimingChart& file, const TimingHistory& history,
                                    double toleranceSec, RunMatch* match) {
   std::optional<std::size_t> best;
+  detail::PhoneChanges bestPhones;
+  double bestOffSec = 0.0;
   for (std::size_t r = 0; r < history.size(); ++r) {
-    RunMatch m = matchRun(file, history[r], toleranceSec);
-    if (!best || m.usersCount < match->usersCount) {
+    RunMatch m = matchRun(file.words, history[r], toleranceSec);
+    // Equal users: fewer words off the run's times (a word locked in a run at the file's time
+    // explains it better than a word moved from another time).
+    const bool tie = best && m.usersCount == match->usersCount && m.offCount == match->offCount;
+    const bool fewer = best && (m.usersCount < match->usersCount ||
+                                (m.usersCount == match->usersCount && m.offCount < match->offCount));
+    if (best && !tie && !fewer) continue;
+    const detail::PhoneChanges phones = detail::phoneChanges(file, history[r], m.runWord, toleranceSec);
+    // Closer by more than rounding (the history keeps microseconds).
+    constexpr double kCloserSec = 1e-7;
+    const double offSec = m.offSec + phones.offSec;
+    const bool closer = phones.count == bestPhones.count && offSec < bestOffSec - kCloserSec;
+    if (!best || fewer || (tie && (phones.count < bestPhones.count || closer))) {
       best = r;
+      bestPhones = phones;
+      bestOffSec = offSec;
       *match = std::move(m);
     }
   }
@@ -200,6 +223,27 @@ int CorrectionPlan::count(WordEdit edit) const {
   return int(std::count(edits.begin(), edits.end(), edit));
 }
 
+int CorrectionPlan::count(WordReason reason) const {
+  return int(std::count(reasons.begin(), reasons.end(), reason));
+}
+
+std::string_view describe(WordReason reason) {
+  switch (reason) {
+    case WordReason::None: return "aligned";
+    case WordReason::Moved: return "you moved its times";
+    case WordReason::SharedBoundary: return "shares a boundary you moved with the word next to it";
+    case WordReason::EarlierRound: return "corrected in an earlier round, still at your times";
+    case WordReason::Unchanged: return "unchanged since the output the file was made from";
+    case WordReason::Undone: return "correction undone: back where the aligner had it";
+    case WordReason::NextToCorrection: return "next to a correction";
+    case WordReason::Overlapped: return "a correction overlaps it";
+    case WordReason::Squeezed: return "the re-aligned words next to it had too little time";
+    case WordReason::Added: return "not in the corrections file";
+    case WordReason::Retyped: return "the corrections file has another word here";
+  }
+  return "aligned";
+}
+
 std::string matchKey(std::string_view word) {
   std::string k;
   for (const char c : word) {
@@ -214,6 +258,7 @@ namespace {
 // What the run the file was made from says of one file word.
 struct FileWordPast {
   bool changed = true;  ///< the user's (every word, without a recorded run)
+  std::optional<std::size_t> runWord;  ///< its word in the base run
   std::optional<std::pair<double, double>> times;  ///< the base run's times for it
   std::optional<WordEdit> edit;                    ///< what the base run did to it
   std::optional<std::pair<double, double>> undone;  ///< a correction undone: the aligner's times
@@ -225,6 +270,8 @@ struct WordDecision {
   std::optional<double> previousDurSec;  ///< from the run the file was made from
   bool undone = false;                   ///< a correction undone (kept where the aligner had it)
   std::optional<WordEdit> baseEdit;      ///< what the base run did to it
+  std::optional<std::pair<double, double>> baseAt;  ///< the base run's times for it
+  std::optional<std::size_t> baseWord;   ///< its word in the base run
 };
 
 // Which file words the user changed since the run the file was made from (all of them
@@ -236,6 +283,7 @@ std::vector<FileWordPast> pastOf(const std::vector<core::TimedWord>& file, const
   const TimingRecord& b = history[*base];
   for (std::size_t j = 0; j < file.size(); ++j) {
     past[j].changed = match.users[j];
+    past[j].runWord = match.runWord[j];
     if (const auto a = match.runWord[j]) {
       past[j].times = std::make_pair(b.words[*a].startSec, b.words[*a].endSec);
       if (*a < b.edits.size()) past[j].edit = b.edits[*a];
@@ -249,7 +297,8 @@ std::vector<FileWordPast> pastOf(const std::vector<core::TimedWord>& file, const
 // Lines the script's words up with the file's: each script word's first edit and lock, the
 // file words the script lacks. Returns how many words are the same in both.
 int lineUp(const std::vector<core::ScriptWord>& script, const std::vector<core::TimedWord>& file,
-           const std::vector<FileWordPast>& past, CorrectionPlan& plan, std::vector<WordDecision>& words) {
+           const std::vector<FileWordPast>& past, double toleranceSec, CorrectionPlan& plan,
+           std::vector<WordDecision>& words) {
   std::vector<std::string> scriptKeys;
   for (const auto& w : script) scriptKeys.push_back(matchKey(w.text));
   int matched = 0;
@@ -265,6 +314,7 @@ int lineUp(const std::vector<core::ScriptWord>& script, const std::vector<core::
     plan.fileWord[i] = j;
     if (!s.same) {
       plan.edits[i] = WordEdit::Retyped;
+      plan.reasons[i] = WordReason::Retyped;
       plan.fileText[i] = file[j].text;
       continue;
     }
@@ -273,15 +323,22 @@ int lineUp(const std::vector<core::ScriptWord>& script, const std::vector<core::
     WordDecision& w = words[i];
     if (p.times) w.previousDurSec = p.times->second - p.times->first;
     w.baseEdit = p.edit;
+    w.baseAt = p.times;
+    w.baseWord = p.runWord;
     if (p.undone) {  // a correction undone: kept where the aligner had it
       plan.edits[i] = WordEdit::Kept;
+      plan.reasons[i] = WordReason::Undone;
       w.lockAt = *p.undone;
       w.undone = true;
     } else if (p.changed || !p.times) {
       plan.edits[i] = WordEdit::Corrected;
+      const bool moved = !p.times || std::abs(p.times->first - file[j].startSec) > toleranceSec ||
+                         std::abs(p.times->second - file[j].endSec) > toleranceSec;
+      plan.reasons[i] = moved ? WordReason::Moved : WordReason::EarlierRound;
       w.lockAt = std::make_pair(file[j].startSec, file[j].endSec);
     } else {
       plan.edits[i] = WordEdit::Kept;
+      plan.reasons[i] = WordReason::Unchanged;
       w.lockAt = *p.times;
     }
   }
@@ -305,20 +362,23 @@ void checkLinedUp(const CorrectionPlan& plan, int matched, std::size_t fileWords
   }
 }
 
-// Word k is aligned again (it was kept).
-void realign(CorrectionPlan& plan, std::vector<WordDecision>& words, std::size_t k) {
+// Word k is aligned again (it was kept), for `why`.
+void realign(CorrectionPlan& plan, std::vector<WordDecision>& words, std::size_t k, WordReason why) {
   plan.edits[k] = WordEdit::Realigned;
+  plan.reasons[k] = why;
   words[k].lockAt.reset();
 }
 
-// Neighbours follow: a kept word next to a corrected, added or retyped word, or next to a
-// correction undone, is re-aligned. An undone correction also frees the words the base run had
+// Neighbours follow: a kept word next to a word corrected in this round, an added or retyped
+// word, or a correction undone, is re-aligned. An undone correction also frees the words the base run had
 // re-aligned around it (contiguous on either side): they were where that correction pushed them.
 void releaseNeighbours(CorrectionPlan& plan, std::vector<WordDecision>& words) {
   const std::size_t n = words.size();
   std::vector<WordEdit> before = plan.edits;
   const auto release = [&](std::size_t k) {
-    if (k < n && plan.edits[k] == WordEdit::Kept && !words[k].undone) realign(plan, words, k);
+    if (k < n && plan.edits[k] == WordEdit::Kept && !words[k].undone) {
+      realign(plan, words, k, WordReason::NextToCorrection);
+    }
   };
   // Word k continues the base run's re-aligned block that reaches the undone word from `from`.
   const auto pushed = [&](std::size_t k, std::size_t from) {
@@ -328,6 +388,9 @@ void releaseNeighbours(CorrectionPlan& plan, std::vector<WordDecision>& words) {
   for (std::size_t i = 0; i < n; ++i) {
     const WordEdit e = before[i];
     if (e != WordEdit::Corrected && e != WordEdit::Added && e != WordEdit::Retyped && !words[i].undone) continue;
+    // A correction from an earlier round is where it was: its neighbours followed it then, and
+    // stay where they are now (kept).
+    if (e == WordEdit::Corrected && plan.reasons[i] == WordReason::EarlierRound) continue;
     release(i - 1);
     release(i + 1);
     if (!words[i].undone) continue;
@@ -348,9 +411,12 @@ void resolveOverlaps(const std::vector<core::ScriptWord>& script, CorrectionPlan
     for (std::size_t i = 0; i < n; ++i) {
       if (!words[i].lockAt) continue;
       if (last && words[i].lockAt->first < words[*last].lockAt->second - toleranceSec) {
-        std::size_t give = plan.edits[i] == WordEdit::Kept ? i
-                           : plan.edits[*last] == WordEdit::Kept ? *last
-                                                                  : n;
+        // A kept word gives way, one put back by an undo last: it is where the user put it.
+        const auto gives = [&](std::size_t k, bool undoneToo) {
+          return plan.edits[k] == WordEdit::Kept && (undoneToo || !words[k].undone);
+        };
+        std::size_t give = gives(i, false) ? i : gives(*last, false) ? *last : gives(i, true) ? i
+                           : gives(*last, true) ? *last : n;
         if (give == n) {
           auto locked = [&](std::size_t k) {
             core::TimedWord w;
@@ -366,7 +432,7 @@ void resolveOverlaps(const std::vector<core::ScriptWord>& script, CorrectionPlan
                           "word of the file is locked; correct a file that sync wrote into OUTDIR "
                           "and only the words you change are locked)"));
         }
-        realign(plan, words, give);
+        realign(plan, words, give, WordReason::Overlapped);
         again = true;
         break;
       }
@@ -389,8 +455,8 @@ void rippleSqueezedRuns(CorrectionPlan& plan, std::vector<WordDecision>& words) 
       const double fromSec = a > 0 ? words[a - 1].lockAt->second : 0.0;
       if (b == n || words[b].lockAt->first - fromSec >= kMinRunShare * needSec) continue;
       for (const std::size_t k : {b, a - 1}) {
-        if (k < n && plan.edits[k] == WordEdit::Kept) {
-          realign(plan, words, k);
+        if (k < n && plan.edits[k] == WordEdit::Kept && !words[k].undone) {
+          realign(plan, words, k, WordReason::Squeezed);
           again = true;
           break;
         }
@@ -422,28 +488,37 @@ void addLocks(CorrectionPlan& plan, const std::vector<WordDecision>& words) {
 
 CorrectionPlan planCorrections(const std::vector<core::ScriptWord>& script,
                                const core::TimingChart& corrections, const TimingHistory& history,
-                               double toleranceSec, std::string_view sourceName) {
+                               double toleranceSec, std::string_view sourceName,
+                               const std::vector<core::Pronunciation>& pronunciations) {
   const std::string src(sourceName);
   CorrectionPlan plan;
   const std::size_t n = script.size();
   plan.edits.assign(n, WordEdit::Added);
+  plan.reasons.assign(n, WordReason::Added);
   plan.fileText.assign(n, "");
   plan.fileWord.assign(n, std::nullopt);
+  plan.movedPhoneEdges.assign(n, 0);
+  plan.alignNotes.assign(n, "");
   std::vector<WordDecision> words(n);
 
   const auto& file = corrections.words;
   RunMatch match;
-  const std::optional<std::size_t> base = baseRun(file, history, toleranceSec, &match);
+  const std::optional<std::size_t> base = baseRun(corrections, history, toleranceSec, &match);
   const bool previous = base.has_value();
   if (base) plan.baseRun = history[*base].run;
   const std::vector<FileWordPast> past = pastOf(file, history, base, match, toleranceSec);
 
-  const int matched = lineUp(script, file, past, plan, words);
+  const int matched = lineUp(script, file, past, toleranceSec, plan, words);
   checkLinedUp(plan, matched, file.size(), src);
+  std::vector<detail::BaseWord> bases(n);
+  for (std::size_t i = 0; i < n; ++i) bases[i] = {words[i].baseAt, words[i].baseWord};
+  if (previous) detail::markSharedBoundaries(plan, bases, file, toleranceSec);
   if (previous) releaseNeighbours(plan, words);
   resolveOverlaps(script, plan, words, toleranceSec, previous, src);
   if (previous) rippleSqueezedRuns(plan, words);
   addLocks(plan, words);
+  if (previous) detail::findJoins(plan, bases, file, toleranceSec);
+  detail::lockPhones(plan, corrections, base ? &history[*base] : nullptr, bases, pronunciations, toleranceSec);
   return plan;
 }
 

@@ -147,14 +147,23 @@ CorrectedAlignment alignWithCorrections(const align::Aligner& aligner, const ali
                               " is locked at its times");
   }
   out.plan = planCorrections(input.words, file, history, correctionToleranceSec(format, fps),
-                             correctionsPath.string());
+                             correctionsPath.string(), input.pronunciations);
   out.plan.correctionsPath = correctionsPath;
   out.plan.formatName = format;
   if (out.plan.baseRun) out.plan.historyPath = historyPath;
   align::AlignInput locked = input;
   locked.locks = out.plan.locks;
+  locked.joinedAfter = out.plan.joinedAfter;
   auto res = align::alignWithLocks(aligner, locked);
   out.chart = std::move(res.chart);
+  // At the precision every timing file and the history keep, so that a word kept in the next
+  // round (read back from the history) is the same number, and its keys the same bytes.
+  core::roundTimesToMicrosecond(out.chart);
+  for (const auto& note : res.notes) {
+    for (std::size_t i = note.first; i < note.last && i < out.plan.alignNotes.size(); ++i) {
+      out.plan.alignNotes[i] = note.reason;
+    }
+  }
   // Dominance and emotion are the file's for every word it has, kept or not: an animator who
   // only types "Happy\0.9" after a word changes how it is keyed, not when.
   for (std::size_t i = 0; i < out.plan.fileWord.size() && i < out.chart.words.size(); ++i) {

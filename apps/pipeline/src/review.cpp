@@ -19,6 +19,51 @@ std::string_view issueName(ReviewIssue i) {
   return "ok";
 }
 
+// Why word i counts as its edit says, for the review's why column.
+std::string whyOf(const CorrectionPlan& plan, std::size_t i) {
+  std::string why(describe(plan.reasons[i]));
+  if (i < plan.movedPhoneEdges.size() && plan.movedPhoneEdges[i] > 0) {
+    const int n = plan.movedPhoneEdges[i];
+    why += "; " + std::to_string(n) + (n == 1 ? " phone boundary" : " phone boundaries") +
+           " you moved, its other phones aligned again inside it";
+  }
+  return why;
+}
+
+// " (1 you moved, 2 sharing the 1 boundary you moved, 1 from an earlier round)": the kinds
+// that occur, or "" when there are none to tell apart.
+std::string parts(const std::vector<std::pair<int, std::string>>& kinds) {
+  std::string out;
+  for (const auto& [n, what] : kinds) {
+    if (n == 0) continue;
+    out += (out.empty() ? " (" : ", ") + std::to_string(n) + " " + what;
+  }
+  return out.empty() ? out : out + ")";
+}
+
+std::string correctedWhy(const CorrectionPlan& plan) {
+  const int b = plan.sharedBoundaries;
+  return parts({{plan.count(WordReason::Moved), "you moved"},
+                {plan.count(WordReason::SharedBoundary),
+                 "sharing " + std::string(b == 1 ? "the boundary" : "the " + std::to_string(b) + " boundaries") +
+                     " you moved"},
+                {plan.count(WordReason::EarlierRound), "from an earlier round"}});
+}
+
+std::string keptWhy(const CorrectionPlan& plan) {
+  int phones = 0;
+  for (std::size_t i = 0; i < plan.edits.size() && i < plan.movedPhoneEdges.size(); ++i) {
+    phones += plan.edits[i] == WordEdit::Kept && plan.movedPhoneEdges[i] > 0;
+  }
+  return parts({{phones, "with phone boundaries you moved"}, {plan.count(WordReason::Undone), "corrections undone"}});
+}
+
+std::string realignedWhy(const CorrectionPlan& plan) {
+  return parts({{plan.count(WordReason::NextToCorrection), "next to a correction"},
+                {plan.count(WordReason::Overlapped), "overlapped by one"},
+                {plan.count(WordReason::Squeezed), "pushed along"}});
+}
+
 }  // namespace
 
 std::vector<ReviewRow> buildReview(const core::TimingChart& chart, const CorrectionPlan* plan) {
@@ -45,12 +90,16 @@ std::vector<ReviewRow> buildReview(const core::TimingChart& chart, const Correct
     } else if (w.flagged && !userTimed) {
       r.issue = ReviewIssue::Mismatch;
       r.note = "the recording may not match the script here: this word not said, or speech the script lacks next to it (flagged by the aligner)";
+    } else if (!userTimed && plan && i < plan->alignNotes.size() && !plan->alignNotes[i].empty()) {
+      r.issue = ReviewIssue::LowConfidence;
+      r.note = plan->alignNotes[i];
     } else if (!userTimed && w.confidence < kReviewLowConfidence) {
       r.issue = ReviewIssue::LowConfidence;
       r.note = w.source == core::TimingSource::Fallback
                    ? "placed by a fallback (no acoustic match); check both boundaries"
                    : "low confidence; check both boundaries";
     }
+    if (plan && i < plan->reasons.size()) r.why = whyOf(*plan, i);
     rows.push_back(std::move(r));
   }
   if (plan) {
@@ -65,6 +114,7 @@ std::vector<ReviewRow> buildReview(const core::TimingChart& chart, const Correct
       r.issue = ReviewIssue::Mismatch;
       r.note = "in the corrections file but not in the script; not animated (add it to the "
                "script to animate it)";
+      r.why = "not in the script";
       rows.push_back(std::move(r));
     }
   }
@@ -80,14 +130,14 @@ std::vector<ReviewRow> buildReview(const core::TimingChart& chart, const Correct
 
 std::string formatReviewTsv(const std::vector<ReviewRow>& rows) {
   std::ostringstream out;
-  out << "rank\tissue\tword\tstart\tend\tconfidence\tsource\tedit\tword_index\tnote\n";
+  out << "rank\tissue\tword\tstart\tend\tconfidence\tsource\tedit\tword_index\tnote\twhy\n";
   int rank = 0;
   for (const auto& r : rows) {
     out << ++rank << '\t' << issueName(r.issue) << '\t' << core::tsvCell(r.word) << '\t'
         << core::fixedDecimals(r.startSec, 3) << '\t' << core::fixedDecimals(r.endSec, 3) << '\t' << core::fixedDecimals(r.confidence, 3)
         << '\t' << r.source << '\t' << r.edit << '\t'
         << (r.wordIndex ? std::to_string(*r.wordIndex + 1) : std::string("-")) << '\t'
-        << core::tsvCell(r.note) << '\n';
+        << core::tsvCell(r.note) << '\t' << core::tsvCell(r.why) << '\n';
   }
   return out.str();
 }
@@ -106,25 +156,46 @@ std::string formatReviewText(const std::vector<ReviewRow>& rows, std::string_vie
       << core::fixedDecimals(kReviewLowConfidence, 2) << ").\n";
   if (plan) {
     out << "Corrections from " << plan->correctionsPath.string() << " (" << plan->formatName << "): "
-        << plan->count(WordEdit::Corrected) << " corrected, " << plan->count(WordEdit::Kept)
-        << " kept, " << plan->count(WordEdit::Realigned) << " re-aligned around them, "
+        << plan->count(WordEdit::Corrected) << " corrected" << correctedWhy(*plan) << ", "
+        << plan->count(WordEdit::Kept) << " kept" << keptWhy(*plan) << ", "
+        << plan->count(WordEdit::Realigned) << " re-aligned around them" << realignedWhy(*plan) << ", "
         << plan->count(WordEdit::Added) << " added, " << plan->count(WordEdit::Retyped)
         << " retyped, " << plan->dropped.size() << " dropped; "
         << (plan->baseRun ? "compared with the earlier output it was made from (recorded in " +
-                                plan->historyPath->string() + ")"
+                                (plan->historyPath ? plan->historyPath->string() : std::string("the history")) + ")"
                           : std::string("no earlier output recorded, so every word in the file is locked"))
         << ".\n";
   }
   if (mismatches + low == 0) {
     out << "Nothing to check.\n";
-    return out.str();
+  } else {
+    out << "Listen to these first (times in seconds):\n";
+    for (const auto& r : rows) {
+      if (r.issue == ReviewIssue::None) break;
+      out << "  " << core::fixedDecimals(r.startSec, 3) << "-" << core::fixedDecimals(r.endSec, 3) << " s  '" << r.word << "'  "
+          << (r.issue == ReviewIssue::Mismatch ? "MISMATCH: " : "low confidence " + core::fixedDecimals(r.confidence, 2) + ": ")
+          << r.note << " (" << r.source << ")\n";
+    }
   }
-  out << "Listen to these first (times in seconds):\n";
-  for (const auto& r : rows) {
-    if (r.issue == ReviewIssue::None) break;
-    out << "  " << core::fixedDecimals(r.startSec, 3) << "-" << core::fixedDecimals(r.endSec, 3) << " s  '" << r.word << "'  "
-        << (r.issue == ReviewIssue::Mismatch ? "MISMATCH: " : "low confidence " + core::fixedDecimals(r.confidence, 2) + ": ")
-        << r.note << " (" << r.source << ")\n";
+  if (plan) {
+    // The words a correction touched, in time order, with why (kept words unchanged are not).
+    std::vector<const ReviewRow*> touched;
+    for (const auto& r : rows) {
+      if (!r.wordIndex) continue;
+      const std::size_t i = *r.wordIndex;
+      const bool phones = i < plan->movedPhoneEdges.size() && plan->movedPhoneEdges[i] > 0;
+      const bool undone = i < plan->reasons.size() && plan->reasons[i] == WordReason::Undone;
+      if (r.edit != "kept" || phones || undone) {
+        touched.push_back(&r);
+      }
+    }
+    std::stable_sort(touched.begin(), touched.end(),
+                     [](const ReviewRow* a, const ReviewRow* b) { return *a->wordIndex < *b->wordIndex; });
+    if (!touched.empty()) out << "What the corrections did (times in seconds):\n";
+    for (const ReviewRow* r : touched) {
+      out << "  " << core::fixedDecimals(r->startSec, 3) << "-" << core::fixedDecimals(r->endSec, 3) << " s  '"
+          << r->word << "'  " << r->edit << ": " << r->why << "\n";
+    }
   }
   return out.str();
 }

@@ -425,6 +425,16 @@ SyncResult Session::run(const SyncRequest& request) const {
     record.words.push_back(std::move(t));
   }
   record.edits = plan ? plan->edits : std::vector<WordEdit>(record.words.size(), WordEdit::Aligned);
+  // Phones too: a word kept in a later correction comes back with exactly these phones.
+  for (const auto& p : result.chart.phones) {
+    if (p.wordIndex < 0 || std::size_t(p.wordIndex) >= record.words.size()) continue;
+    core::TimedPhone t;
+    t.phone = p.phone;
+    t.startSec = p.startSec;
+    t.endSec = p.endSec;
+    t.wordIndex = p.wordIndex;
+    record.phones.push_back(std::move(t));
+  }
   if (auto history = updatedTimingHistory(historyPath, std::move(record))) {
     files.emplace_back(historyPath, std::move(*history));
   }

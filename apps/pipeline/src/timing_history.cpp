@@ -14,7 +14,9 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr const char* kHistoryDir = ".speaku2";
-constexpr const char* kColumns = "run\tfps\tword\tstart\tend\tedit";
+constexpr const char* kColumns = "run\tfps\tword\tstart\tend\tedit\tphones";
+// A history written before phones were recorded has no phones column.
+constexpr const char* kColumnsWithoutPhones = "run\tfps\tword\tstart\tend\tedit";
 // The words TSV writes seconds rounded to the microsecond; the history keeps the same.
 constexpr int kSecondsDecimals = 6;
 
@@ -28,6 +30,18 @@ std::optional<double> number(const std::string& s) {
   return std::nullopt;
 }
 
+// One word's phones as the phones column holds them: "N 0.100000 0.150000,UW 0.150000 0.200000".
+std::string phonesCell(const std::vector<core::TimedPhone>& phones, std::size_t word) {
+  std::string out;
+  for (const auto& p : phones) {
+    if (p.wordIndex != int(word)) continue;
+    if (!out.empty()) out += ",";
+    out += core::tsvCell(p.phone) + " " + core::fixedDecimals(p.startSec, kSecondsDecimals) + " " +
+           core::fixedDecimals(p.endSec, kSecondsDecimals);
+  }
+  return out;
+}
+
 // The lines of one run without its run number: what two runs are compared by.
 std::string runBody(const TimingRecord& r) {
   std::string out;
@@ -38,7 +52,33 @@ std::string runBody(const TimingRecord& r) {
     out += std::string(fps) + "\t" + core::tsvCell(w.text) + "\t" +
            core::fixedDecimals(w.startSec, kSecondsDecimals) + "\t" +
            core::fixedDecimals(w.endSec, kSecondsDecimals) + "\t" +
-           std::string(toString(i < r.edits.size() ? r.edits[i] : WordEdit::Aligned)) + "\n";
+           std::string(toString(i < r.edits.size() ? r.edits[i] : WordEdit::Aligned)) + "\t" +
+           phonesCell(r.phones, i) + "\n";
+  }
+  return out;
+}
+
+// Parses a phones cell (phonesCell()) for word `word`; nullopt when it is malformed.
+std::optional<std::vector<core::TimedPhone>> parsePhonesCell(const std::string& cell, std::size_t word) {
+  std::vector<core::TimedPhone> out;
+  std::size_t pos = 0;
+  while (pos < cell.size()) {
+    std::size_t comma = cell.find(',', pos);
+    if (comma == std::string::npos) comma = cell.size();
+    const std::string item = cell.substr(pos, comma - pos);
+    pos = comma + 1;
+    const std::size_t a = item.find(' ');
+    const std::size_t b = a == std::string::npos ? a : item.find(' ', a + 1);
+    if (a == 0 || b == std::string::npos) return std::nullopt;
+    core::TimedPhone p;
+    p.phone = item.substr(0, a);
+    const auto start = number(item.substr(a + 1, b - a - 1));
+    const auto end = number(item.substr(b + 1));
+    if (!start || !end || *start < 0 || *end < *start || *end > core::kMaxChartSec) return std::nullopt;
+    p.startSec = *start;
+    p.endSec = *end;
+    p.wordIndex = int(word);
+    out.push_back(std::move(p));
   }
   return out;
 }
@@ -79,14 +119,14 @@ TimingHistory parseTimingHistory(std::string_view text, std::string_view sourceN
     pos = nl == std::string_view::npos ? text.size() : nl + 1;
     ++lineNo;
     if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-    if (line.empty() || line.front() == '#' || line == kColumns) continue;
+    if (line.empty() || line.front() == '#' || line == kColumns || line == kColumnsWithoutPhones) continue;
     const auto bad = [&](const std::string& what) {
       return InputError("history: " + std::string(sourceName) + ": line " + std::to_string(lineNo) +
                         ": " + what);
     };
     const auto cols = core::splitTabs(line);
-    if (cols.size() != 6) {
-      throw bad("expected " + std::string(kColumns) + " (6 tab-separated columns), found " +
+    if (cols.size() != 6 && cols.size() != 7) {
+      throw bad("expected " + std::string(kColumns) + " (7 tab-separated columns), found " +
                 std::to_string(cols.size()));
     }
     const auto run = number(cols[0]);
@@ -110,6 +150,13 @@ TimingHistory parseTimingHistory(std::string_view text, std::string_view sourceN
     w.text = cols[2];
     w.startSec = *start;
     w.endSec = *end;
+    const std::size_t index = history.back().words.size();
+    if (cols.size() == 7) {
+      const auto phones = parsePhonesCell(cols[6], index);
+      if (!phones) throw bad("phones '" + cols[6] + "' are not PHONE START END items separated by commas");
+      auto& all = history.back().phones;
+      all.insert(all.end(), phones->begin(), phones->end());
+    }
     history.back().words.push_back(std::move(w));
     history.back().edits.push_back(*edit);
   }

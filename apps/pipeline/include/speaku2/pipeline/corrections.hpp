@@ -35,6 +35,7 @@
 #include <vector>
 
 #include "speaku2/align/aligner.hpp"
+#include "speaku2/core/phonemizer.hpp"
 #include "speaku2/core/script.hpp"
 #include "speaku2/core/timing.hpp"
 
@@ -50,6 +51,26 @@ enum class WordEdit {
   Retyped,    ///< the file has another word here: aligned with the script's text
 };
 
+/// Why a word counts as its WordEdit says: the summary line and the review report give it.
+enum class WordReason {
+  None,              ///< aligned without a corrections file
+  Moved,             ///< corrected: you changed its times
+  SharedBoundary,    ///< corrected: its only moved edges are boundaries you moved, shared with
+                     ///< the word next to it (one drag in Praat moves both words)
+  EarlierRound,      ///< corrected in an earlier round and still at your times (from history)
+  Unchanged,         ///< kept: where the run the file was made from had it
+  Undone,            ///< kept: a correction undone, back where the aligner had it
+  NextToCorrection,  ///< re-aligned: next to a corrected, added or retyped word or an undo
+  Overlapped,        ///< re-aligned: a corrected word now overlaps it
+  Squeezed,          ///< re-aligned: the re-aligned words next to it had too little time
+  Added,             ///< added: in the script, not in the file
+  Retyped,           ///< retyped: the file has another word here
+};
+
+/// Why, in words, as the review report's `why` column says it: "you moved its times",
+/// "shares a boundary you moved", "corrected in an earlier round", ...
+std::string_view describe(WordReason reason);
+
 /// "aligned", "corrected", "kept", "realigned", "added", "retyped".
 std::string_view toString(WordEdit edit);
 
@@ -64,6 +85,10 @@ struct TimingRecord {
   double fps = 24.0;                   ///< the run's --fps (frames of its charts)
   std::vector<core::TimedWord> words;  ///< text, startSec, endSec of every script word
   std::vector<WordEdit> edits;         ///< one per word: Aligned without corrections
+  /// The phones the run wrote (phone, startSec, endSec, wordIndex into `words`), in time order:
+  /// what a kept word's phones and pronunciation come back as. Empty in a history written
+  /// before phones were recorded (those runs' words then get their phones aligned again).
+  std::vector<core::TimedPhone> phones;
 };
 
 /// Recorded runs, oldest first.
@@ -89,8 +114,21 @@ struct CorrectionPlan {
   std::vector<std::optional<std::size_t>> fileWord;
   std::vector<align::WordLock> locks;     ///< sorted by word index, non-overlapping
   std::vector<DroppedWord> dropped;       ///< file words the script lacks, in file order
+  std::vector<WordReason> reasons;        ///< one per script word: why its edit is what it is
+  /// Per script word: how many boundaries between its phones the file moved (a phones tier,
+  /// a JSON chart's phones); those phones are locked at the file's times.
+  std::vector<int> movedPhoneEdges;
+  /// Boundaries that the file moved and two corrected words share (WordReason::SharedBoundary).
+  int sharedBoundaries = 0;
+  /// Words i that end where word i + 1 starts, and must still (align::AlignInput::joinedAfter):
+  /// they touched in the run the file was made from and the file did not move that boundary.
+  std::vector<std::size_t> joinedAfter;
+  /// Per script word: why the aligner did not place it itself (spread by phoneme count, or its
+  /// energy fallback), "" otherwise. Set by alignWithCorrections.
+  std::vector<std::string> alignNotes;
   /// Counts for messages: corrected, kept, realigned, added, retyped, dropped.
   int count(WordEdit edit) const;
+  int count(WordReason reason) const;
 };
 
 /// Frame rates a thesis chart is checked against when its --fps looks wrong: film, PAL, NTSC
@@ -129,9 +167,22 @@ core::TimingChart readCorrections(const std::filesystem::path& path, double fps,
 /// none of the script's words, when fewer than half of its words line up with the script's
 /// (another recording's file: retyped and dropped words are most of it), or when two
 /// corrected words overlap, naming both words and their times.
+///
+/// Phones (WordLock::phones): a locked word keeps the phones the run the file was made from
+/// wrote for it (TimingRecord::phones): its pronunciation and, for a kept word or one corrected
+/// in an earlier round, every phone time. A newly corrected word keeps the phone times that
+/// still fit inside its new times (kMinPhoneSec per phone from a moved edge); the phones at a
+/// moved edge are aligned again inside the word. Where the file's phones (a TextGrid phones
+/// tier, a JSON chart's phones) have the same labels as those and move a boundary between two
+/// of them, those two phones are locked at the file's times and the word's other phones are
+/// aligned again between them. A word whose recorded phones are none of its pronunciations in
+/// `pronunciations` (one per script word; empty: not checked) had its pronunciation edited in
+/// the lexicon: its phones are aligned again inside its locked times. Without a recorded run
+/// every locked word takes the file's phones, when it has them.
 CorrectionPlan planCorrections(const std::vector<core::ScriptWord>& script,
                                const core::TimingChart& corrections, const TimingHistory& history,
-                               double toleranceSec, std::string_view sourceName);
+                               double toleranceSec, std::string_view sourceName,
+                               const std::vector<core::Pronunciation>& pronunciations = {});
 
 /// A history of one run that aligned `chart` (every word WordEdit::Aligned) at `fps`: what a
 /// sync without corrections records.

@@ -35,19 +35,27 @@ struct ReviewRow {
   std::string edit;    ///< WordEdit name, or "dropped"
   ReviewIssue issue = ReviewIssue::None;
   std::string note;    ///< what to check, in words
+  /// Why the word counts as its edit says (corrections runs): "you moved its times", "shares a
+  /// boundary you moved with the word next to it", "next to a correction", ...; "" otherwise.
+  std::string why;
 };
 
 /// One row per chart word (plus one per dropped corrections word), ordered: mismatches, then
 /// low-confidence words by rising confidence, then the rest in time order. `plan` may be null
-/// (a sync without corrections).
+/// (a sync without corrections). A word the aligner did not place itself in a corrections run
+/// (CorrectionPlan::alignNotes: spread, or its energy fallback) is low-confidence, with that
+/// reason as its note.
 std::vector<ReviewRow> buildReview(const core::TimingChart& chart, const CorrectionPlan* plan);
 
-/// Header "rank	issue	word	start	end	confidence	source	edit	word_index	note", then
-/// the rows in order; seconds with 3 decimals, word_index 1-based ("-" for dropped words).
+/// Header "rank	issue	word	start	end	confidence	source	edit	word_index	note	why",
+/// then the rows in order; seconds with 3 decimals, word_index 1-based ("-" for dropped words).
 std::string formatReviewTsv(const std::vector<ReviewRow>& rows);
 
-/// A short text for people: counts, then each word to check as
-/// "  1.234-1.567 s  'word'  low confidence 0.31 (acoustic)", mismatches first.
+/// A short text for people: counts (with corrections, why each word counts as it does:
+/// "2 corrected (1 you moved, 1 from an earlier round), 22 kept, 3 re-aligned around them (2
+/// next to a correction, 1 overlapped by one)"), then each word to check as
+/// "  1.234-1.567 s  'word'  low confidence 0.31 (acoustic)", mismatches first, then the words
+/// a correction touched with why.
 std::string formatReviewText(const std::vector<ReviewRow>& rows, std::string_view name,
                              const CorrectionPlan* plan);
 
