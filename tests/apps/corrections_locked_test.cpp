@@ -6,6 +6,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -18,6 +19,7 @@
 #include "speaku2/core/phonemizer.hpp"
 #include "speaku2/core/script.hpp"
 #include "speaku2/core/timing_io.hpp"
+#include "speaku2/formats/text_formats.hpp"
 #include "speaku2/pipeline/corrections.hpp"
 #include "speaku2/pipeline/review.hpp"
 #include "speaku2/pipeline/sync.hpp"
@@ -286,6 +288,76 @@ TEST(CorrectionsLocked, AMovedPhoneBoundaryLocksBothPhonesAndFreesTheRest) {
   const auto* brown = lockOf(plan, 2);
   ASSERT_TRUE(brown && brown->phones.has_value());
   for (const auto& ph : *brown->phones) EXPECT_TRUE(ph.startSec && ph.endSec);
+}
+
+// End to end through sync --corrections (Session) on a real take with the default aligner: a
+// boundary between two phones moved in the TextGrid's phones tier, as Praat writes it.
+TEST(CorrectionsLocked, APhoneBoundaryMovedInTheTextGridPhonesTierComesBackExactly) {
+  const test::ScratchDir dir("corrections-phone-tier");
+  SyncOptions opts;
+  opts.formats = {"words", "phones", "textgrid"};
+  Session session(opts);
+  SyncRequest req;
+  req.audioPath = test::testAudio("LJ001-0001.wav");
+  req.scriptText = core::readTextFile(test::testAudio("LJ001-0001.txt"));
+  req.outDir = dir.path();
+  req.outputName = "take";
+  const SyncResult first = session.run(req);
+  // "present" (word 11): the boundary between its first two phones, 15 ms later.
+  const std::size_t k = 10;
+  ASSERT_EQ(first.chart.words[k].text, "present");
+  core::TimingChart edited = first.chart;
+  std::vector<std::size_t> its;
+  for (std::size_t p = 0; p < edited.phones.size(); ++p) {
+    if (edited.phones[p].wordIndex == int(k)) its.push_back(p);
+  }
+  ASSERT_GE(its.size(), 3u);
+  const double moved = std::round((edited.phones[its[0]].endSec + 0.015) * 1e6) / 1e6;
+  ASSERT_LT(moved, edited.phones[its[1]].endSec);
+  edited.phones[its[0]].endSec = moved;
+  edited.phones[its[1]].startSec = moved;
+  formats::ExportContext ctx;
+  ctx.chart = edited;
+  ctx.audioSec = first.audioSec;
+  test::spit(dir.path() / "fixed.TextGrid", formats::formatTextGrid(ctx));
+
+  req.correctionsPath = dir.path() / "fixed.TextGrid";
+  const SyncResult second = session.run(req);
+  ASSERT_TRUE(second.corrections.has_value());
+  const CorrectionPlan& plan = *second.corrections;
+  EXPECT_EQ(plan.count(WordEdit::Corrected), 0);
+  EXPECT_EQ(plan.count(WordEdit::Realigned), 0);
+  EXPECT_EQ(plan.movedPhoneEdges[k], 1);
+  std::vector<core::TimedPhone> got;
+  for (const auto& p : second.chart.phones) {
+    if (p.wordIndex == int(k)) got.push_back(p);
+  }
+  ASSERT_EQ(got.size(), its.size());
+  EXPECT_EQ(got[0].endSec, moved);
+  EXPECT_EQ(got[1].startSec, moved);
+  EXPECT_EQ(got[0].startSec, first.chart.phones[its[0]].startSec) << "the phone's other edge";
+  EXPECT_EQ(got[1].endSec, first.chart.phones[its[1]].endSec) << "the phone's other edge";
+  // Every word keeps its times, and every other word its phones.
+  for (std::size_t i = 0; i < first.chart.words.size(); ++i) {
+    EXPECT_EQ(second.chart.words[i].startSec, first.chart.words[i].startSec) << i;
+    EXPECT_EQ(second.chart.words[i].endSec, first.chart.words[i].endSec) << i;
+  }
+  std::size_t others = 0;
+  for (std::size_t p = 0, q = 0; p < first.chart.phones.size(); ++p) {
+    if (first.chart.phones[p].wordIndex == int(k)) continue;
+    while (q < second.chart.phones.size() && second.chart.phones[q].wordIndex == int(k)) ++q;
+    ASSERT_LT(q, second.chart.phones.size());
+    EXPECT_EQ(second.chart.phones[q].phone, first.chart.phones[p].phone);
+    EXPECT_EQ(second.chart.phones[q].startSec, first.chart.phones[p].startSec) << p;
+    EXPECT_EQ(second.chart.phones[q].endSec, first.chart.phones[p].endSec) << p;
+    ++q;
+    ++others;
+  }
+  EXPECT_GT(others, 50u);
+  const std::string review = core::readTextFile(dir.path() / "take.review.txt");
+  EXPECT_THAT(review, HasSubstr(": 0 corrected, 27 kept (1 with phone boundaries you moved), 0 re-aligned"));
+  EXPECT_THAT(review, HasSubstr("'present'  kept: unchanged since the output the file was made from; 1 phone "
+                                "boundary you moved, its other phones aligned again inside it"));
 }
 
 TEST(CorrectionsLocked, TheHistoryRecordsPhonesAndReadsOldFilesWithout) {
