@@ -290,6 +290,26 @@ TEST(CorrectionsLocked, AMovedPhoneBoundaryLocksBothPhonesAndFreesTheRest) {
   for (const auto& ph : *brown->phones) EXPECT_TRUE(ph.startSec && ph.endSec);
 }
 
+TEST(CorrectionsLocked, ASpanPlacedByTheEnergyFallbackIsListedInTheReviewWithTheReason) {
+  const Take t = take({"the:0.3:0.59:DH AH", "blue:0.59:0.9:B L UW", "sky:0.9:1.4:S K AY"});
+  auto file = output(t.history[0]);
+  file.words[1].endSec = 1.0;
+  auto plan = planCorrections(t.script, file, t.history, kTol, "fix.tsv");
+  plan.correctionsPath = "fix.tsv";
+  plan.alignNotes[2] = "the acoustic aligner could not match this word to the recording between 1.000 and "
+                       "1.385 s; placed by the energy segmenter, check both boundaries";
+  core::TimingChart chart = file;
+  chart.words[2].source = core::TimingSource::Fallback;
+  chart.words[2].confidence = 0.5;  // the fallback's cap: not below the low-confidence threshold
+  const auto rows = buildReview(chart, &plan);
+  ASSERT_FALSE(rows.empty());
+  EXPECT_EQ(rows[0].word, "sky");
+  EXPECT_EQ(rows[0].issue, ReviewIssue::LowConfidence);
+  EXPECT_THAT(rows[0].note, HasSubstr("placed by the energy segmenter"));
+  EXPECT_THAT(formatReviewText(rows, "take", &plan),
+              HasSubstr("'sky'  low confidence 0.50: the acoustic aligner could not match this word"));
+}
+
 // End to end through sync --corrections (Session) on a real take with the default aligner: a
 // boundary between two phones moved in the TextGrid's phones tier, as Praat writes it.
 TEST(CorrectionsLocked, APhoneBoundaryMovedInTheTextGridPhonesTierComesBackExactly) {

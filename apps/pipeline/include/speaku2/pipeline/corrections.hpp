@@ -18,12 +18,18 @@
 //    format's resolution) or when that run had locked it as corrected (an earlier correction,
 //    still at the user's time). The run the file was made from is the one that leaves the
 //    fewest such words (the oldest on a tie), so re-running the same command compares with the
-//    same run and gives the same output. Every other file word is "kept" (locked at that run's
-//    exact times), except the neighbours of a corrected, added or retyped word, any kept word a
-//    corrected word now overlaps, and the kept word beyond a re-aligned run that would keep
-//    less than 60% of its previous length: those are re-aligned, so neighbours follow a
-//    correction as far as it pushes them. Without a recorded run every matched file word is
-//    locked at the file's times (the file is taken as the animator's timing).
+//    same run and gives the same output (ties: fewer words off the run's times, fewer phone
+//    changes, closer times, then the oldest). Every other file word is "kept" (locked at that
+//    run's exact times, with its phones), except the neighbours of a word corrected in this
+//    round (not an earlier one's: those neighbours already followed it), an added or retyped
+//    word, any kept word a corrected word now overlaps, and the kept word beyond a re-aligned
+//    run that would keep less than 60% of its previous length: those are re-aligned, so
+//    neighbours follow a correction as far as it pushes them. Two words that touched in that
+//    run and whose boundary the file did not move touch again (CorrectionPlan::joinedAfter).
+//    Without a recorded run every matched file word is locked at the file's times (the file is
+//    taken as the animator's timing).
+//  * Phones: see planCorrections(); a boundary moved between two phones in the file is a
+//    correction of those two phones, not of the word.
 //  * Undo: a word that run had locked as corrected, which the file puts back at its times in
 //    another recorded run that did not lock it (where the aligner had it), is kept at those
 //    times; its neighbours and the words that run had re-aligned next to it are re-aligned.
