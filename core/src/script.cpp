@@ -428,7 +428,10 @@ std::vector<UnsaidToken> unsaidTokens(std::string_view text, std::string_view so
     const std::string plain = normalise(token);
     // A pause mark; an emoji normalises to nothing, so it is not one.
     if (!plain.empty() && plain.find_first_not_of(".,-\"'()[] ") == std::string::npos) continue;
-    Tokenizer tokenizer;
+    // Emotion markup ({happy}, {sad:0.5}, or its halves when typed with spaces) says how the
+    // words are said; it is not a token left unsaid.
+    if (!plain.empty() && (plain.front() == '{' || plain.back() == '}')) continue;
+    Tokenizer tokenizer{std::string(sourceName)};
     if (tokenizer.run(plain).empty() && tokenizer.directions().empty()) out.push_back({token, line});
   }
   return out;

@@ -16,6 +16,7 @@
 #include "speaku2/core/data.hpp"
 #include "speaku2/core/error.hpp"
 #include "speaku2/core/keyframe.hpp"
+#include "speaku2/core/keys_output.hpp"
 #include "speaku2/core/scratch.hpp"
 #include "speaku2/core/text.hpp"
 #include "speaku2/core/timing_io.hpp"

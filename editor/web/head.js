@@ -72,7 +72,7 @@ export class HeadView {
     });
   }
 
-  /** keys: the parsed keys JSON ({fps, targets: {name: [[frame, value, ...]]}}). */
+  /** keys: the parsed keys JSON ({fps, targets: {name: [[frame, value, ...]]}, expressions: {...}}). */
   setKeys(keys) { this.keys = keys; this.setTime(this.time); }
 
   setTime(sec) {
@@ -81,9 +81,12 @@ export class HeadView {
       const frame = sec * this.keys.fps;
       for (const mesh of this.meshes) {
         const dict = mesh.morphTargetDictionary, inf = mesh.morphTargetInfluences;
-        for (const [name, keys] of Object.entries(this.keys.targets)) {
-          const i = dict[name];
-          if (i !== undefined) inf[i] = keyValue(keys, frame);
+        // The visemes ("targets") and the expression layer: emotions, blinks, the question cue.
+        for (const group of [this.keys.targets, this.keys.expressions || {}]) {
+          for (const [name, keys] of Object.entries(group)) {
+            const i = dict[name];
+            if (i !== undefined) inf[i] = keyValue(keys, frame);
+          }
         }
       }
     }
