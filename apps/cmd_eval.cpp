@@ -25,6 +25,7 @@ struct EvalArgs {
   std::size_t calibrationFolds = 0;
   std::vector<std::string> exclude;
   bool perFile = false;
+  bool boundaryKinds = false;
   bool quiet = false;
   bool motion = false;
   // Keyframing for --motion: sync's defaults, so eval follows them when they change.
@@ -55,6 +56,10 @@ SPEAKU2_COMMAND(80, [](CLI::App& app) {
   sub->add_option("--schema", args->schema, "Viseme schema for frame agreement")->capture_default_str();
   sub->add_option("--out", args->out, "Also write the table to this file");
   sub->add_flag("--per-file", args->perFile, "One row per file as well");
+  sub->add_flag("--boundary-kinds", args->boundaryKinds,
+                "Also print the errors by boundary kind in the labels: first word's start, last "
+                "word's end, next to an inner pause, connected speech (count, share, MAE, signed "
+                "median, within 50 ms; docs/accuracy.md)");
   sub->add_flag("-q,--quiet", args->quiet, "No progress bar on stderr");
   auto* motion = sub->add_flag("--motion", args->motion,
                                "Also keyframe each aligned file as sync does and print a second table of "
@@ -110,6 +115,7 @@ SPEAKU2_COMMAND(80, [](CLI::App& app) {
     const std::string aligner =
         session.alignerName() + (args->calibration.empty() ? "" : " + " + args->calibration);
     std::string table = pipeline::formatScores(sets, aligner, args->perFile);
+    if (args->boundaryKinds) table += "\nBy boundary kind (signed = aligned - label):\n\n" + pipeline::formatBoundaryKinds(sets, aligner);
     if (args->motion) {
       table += "\nMotion: " + options.strategy + " keys at dominance " + core::fixedDecimals(options.dominance.value_or(core::keyframeStrategyInfo(options.strategy).defaultDominance), 2) +
                ", " + core::fixedDecimals(options.fps, options.fps == std::round(options.fps) ? 0 : 3) + " fps, schema " + session.schema().name +

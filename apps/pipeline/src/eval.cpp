@@ -306,6 +306,18 @@ std::vector<core::TimedPhone> asPhones(const std::vector<LabelWord>& labels) {
   return phones;
 }
 
+/// The kind of label word i's start (`start`) or end, judged on the labels.
+LabelBoundary labelBoundary(const std::vector<LabelWord>& labels, std::size_t i, bool start) {
+  if (start) {
+    if (i == 0) return LabelBoundary::FirstStart;
+    return labels[i].startSec - labels[i - 1].endSec >= kLabelPauseSec ? LabelBoundary::PauseStart
+                                                                        : LabelBoundary::Connected;
+  }
+  if (i + 1 == labels.size()) return LabelBoundary::LastEnd;
+  return labels[i + 1].startSec - labels[i].endSec >= kLabelPauseSec ? LabelBoundary::PauseEnd
+                                                                      : LabelBoundary::Connected;
+}
+
 /// Scores `out` (the file's alignment, calibrated or not) against the file's labels; with
 /// `animator`, also the motion of the keys it makes of `out` against the phone labels.
 FileScore scoreFile(const AlignedFile& f, const AlignOutcome* out, const core::VisemeSchema& schema,
@@ -336,6 +348,8 @@ FileScore scoreFile(const AlignedFile& f, const AlignOutcome* out, const core::V
     const auto& label = f.labels[mt.label];
     fsc.errorsMs.push_back(std::abs(first.startSec - label.startSec) * 1000.0);
     fsc.errorsMs.push_back(std::abs(last.endSec - label.endSec) * 1000.0);
+    fsc.kindErrors.push_back({labelBoundary(f.labels, mt.label, true), first.startSec - label.startSec});
+    fsc.kindErrors.push_back({labelBoundary(f.labels, mt.label, false), last.endSec - label.endSec});
     // Only what a calibration can move is measured for one.
     if (core::calibrationMoves(first)) {
       fsc.boundaries.push_back({core::boundaryKind(out->chart, mt.predictedFirst, true),

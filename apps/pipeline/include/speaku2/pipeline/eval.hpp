@@ -45,6 +45,28 @@ struct WordMatch {
 std::vector<WordMatch> matchScriptWords(const std::vector<core::ScriptWord>& script,
                                         const std::vector<std::string>& labels);
 
+/// Where a labelled word boundary lies, judged on the labels (the truth), not on the
+/// alignment: the first labelled word's start, the last one's end, a start after or an end
+/// before a pause of the labels (a gap of at least kLabelPauseSec between two labelled words),
+/// or a boundary inside connected speech. The first four are next to silence.
+enum class LabelBoundary {
+  FirstStart,   ///< start of the line's first labelled word
+  LastEnd,      ///< end of its last labelled word
+  PauseStart,   ///< a start after a pause inside the line
+  PauseEnd,     ///< an end before a pause inside the line
+  Connected,    ///< between two labelled words that touch (or nearly)
+};
+inline constexpr std::size_t kLabelBoundaryKinds = 5;
+/// A gap between two labelled words of at least this much is a pause, s (MFA's shortest
+/// silence, 3 frames of 10 ms; the aligners' own pause threshold, acoustic_refine.cpp).
+inline constexpr double kLabelPauseSec = 0.03;
+
+/// One matched word boundary by its kind in the labels: signed error aligned - label, s.
+struct KindError {
+  LabelBoundary kind = LabelBoundary::Connected;
+  double errorSec = 0.0;
+};
+
 struct FileScore {
   std::string name;
   std::size_t labelWords = 0;
@@ -54,6 +76,8 @@ struct FileScore {
   /// words a calibration may move (the aligner's own, not fallback ones): what `calibrate`
   /// measures.
   std::vector<core::BoundaryError> boundaries;
+  /// Every matched start and end (errorsMs signed) with its kind in the labels.
+  std::vector<KindError> kindErrors;
   /// Fraction of 10 ms frames (100 fps) whose viseme group equals the one of the label phones:
   /// predicted from the chart's phones, or from each word's phonemes spread evenly over it when
   /// the aligner gives no phones (naive). Silence and the rest group count as one value;
@@ -145,6 +169,12 @@ std::string formatCalibrationSummary(const std::vector<SetScore>& sets, const co
 /// The sets' motion figures (SetScore::motion) as a Markdown table (formatMotionTable(), one
 /// row per set with files that have them), and one row per such file when perFile.
 std::string formatMotionScores(const std::vector<SetScore>& sets, bool perFile);
+
+/// The sets' errors by boundary kind in the labels (LabelBoundary) as a Markdown table, one
+/// row per set and kind, and for each set the four kinds next to silence pooled: count,
+/// share of the set's boundaries, mean absolute error, signed median (aligned - label;
+/// negative = early), share within 50 ms. A kind with no boundary shows "–".
+std::string formatBoundaryKinds(const std::vector<SetScore>& sets, const std::string& aligner);
 
 /// The sets as a Markdown table (one row per set), and per-file rows when perFile.
 std::string formatScores(const std::vector<SetScore>& sets, const std::string& aligner, bool perFile);
