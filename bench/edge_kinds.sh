@@ -54,11 +54,12 @@ rev="$(git -C "$root" rev-parse --short HEAD 2>/dev/null || echo unknown)"
 git -C "$root" diff --quiet HEAD -- core audio align apps 2>/dev/null || rev="$rev+local-changes"
 echo "Word-boundary errors by kind (bench/edge_kinds.sh, commit $rev, $(date -u +%Y-%m-%d); lj_ without bench/reference_errors.tsv)"
 echo
-for i in $(seq 1 "$n"); do
-  # The kinds table follows the line "By boundary kind"; keep its header once.
-  if [ "$i" -eq 1 ]; then
-    sed -n '/^By boundary kind/,$p' "$tmp/$i.md" | sed -n '3,$p'
-  else
-    sed -n '/^By boundary kind/,$p' "$tmp/$i.md" | sed -n '5,$p'
-  fi
+# Each run prints the kinds table after the line "By boundary kind", then the table by phone
+# class: rows of every run under one header each.
+for table in 1 2; do
+  for i in $(seq 1 "$n"); do
+    sed -n '/^By boundary kind/,$p' "$tmp/$i.md" | sed '1,2d' |
+      awk -v want="$table" -v first="$i" '/^$/ { t++; next } t + 1 == want && (first == 1 || !/^\|( set|---)/)'
+  done
+  [ "$table" -eq 1 ] && echo
 done

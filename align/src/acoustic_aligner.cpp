@@ -14,6 +14,7 @@
 #include "acoustic_anchors.hpp"
 #include "acoustic_detail.hpp"
 #include "acoustic_run.hpp"
+#include "edge_refine.hpp"
 #include "align_input.hpp"
 #include "hesitations.hpp"
 #include "pocketsphinx_decoder.hpp"
@@ -449,25 +450,10 @@ void alignSpanRecovering(AlignRun& run, const Span& span) {
 }
 
 void refineWordEdges(AlignRun& run) {
-  auto& chart = run.chart;
-  const auto& decoded = run.flags.decoded;
-  refineEdges(run.signal, chart.words, decoded);
-  // Phones follow their word's refined edges.
-  for (auto& p : chart.phones) {
-    if (p.wordIndex < 0 || !decoded[std::size_t(p.wordIndex)]) continue;
-    const auto& w = chart.words[std::size_t(p.wordIndex)];
-    p.startSec = std::clamp(p.startSec, w.startSec, w.endSec);
-    p.endSec = std::clamp(p.endSec, p.startSec, w.endSec);
-  }
-  for (std::size_t i = 0; i < chart.phones.size(); ++i) {
-    auto& p = chart.phones[i];
-    if (p.wordIndex < 0 || !decoded[std::size_t(p.wordIndex)]) continue;
-    const auto& w = chart.words[std::size_t(p.wordIndex)];
-    const bool first = i == 0 || chart.phones[i - 1].wordIndex != p.wordIndex;
-    const bool lastPh = i + 1 == chart.phones.size() || chart.phones[i + 1].wordIndex != p.wordIndex;
-    if (first) p.startSec = w.startSec;
-    if (lastPh) p.endSec = w.endSec;
-  }
+  const EdgeRules& rules = defaultEdgeRules();
+  const EdgeTracks tracks = EdgeTracks::of(run.signal, rules);
+  refineSilenceEdges(tracks, rules, run.chart.words, run.chart.phones, run.flags.decoded);
+  fitPhonesToWords(run.chart.words, run.chart.phones, run.flags.decoded);
 }
 
 void checkScriptCoversSpeech(const AlignRun& run) {

@@ -1,6 +1,6 @@
 #pragma once
 // Private pieces of the acoustic aligner that are testable on their own: chunk planning at
-// energy pauses, confidence from decoder scores, and edge refinement against energy.
+// energy pauses, confidence from decoder scores, and energy evidence (edge refinement: edge_refine.hpp).
 //
 // (Private to speaku2::align; owner: acoustic aligner work.)
 
@@ -62,13 +62,5 @@ struct EdgeEnergy {
 /// sound in every frame"): with x = acousticLn / frames,
 /// confidence = 1 / (1 + exp((kConfidenceMidLn - x) / kConfidenceWidthLn)).
 double confidenceFromScore(double acousticLn, int frames);
-
-/// Moves word starts that follow a pause and word ends that precede one to the energy edge of
-/// the speech, within a few frames of the decoder's boundary (see acoustic_refine.cpp for the
-/// rule and docs/dev/acoustic-aligner-experiments.md, Edge refinement, for its measured effect).
-/// `words` are in order, times absolute; only words of `movable` (same size) are touched. Keeps
-/// order and non-overlap.
-void refineEdges(const audio::Signal& signal, std::vector<core::TimedWord>& words,
-                 const std::vector<bool>& movable);
 
 }  // namespace speaku2::align::detail

@@ -1,4 +1,4 @@
-// Confidence and edge refinement for the acoustic aligner (see acoustic_detail.hpp).
+// Confidence and energy evidence for the acoustic aligner (see acoustic_detail.hpp).
 #include <algorithm>
 #include <cmath>
 
@@ -17,29 +17,14 @@ namespace {
 constexpr double kConfidenceMidLn = -3.0;
 constexpr double kConfidenceWidthLn = 0.75;
 
-/// Edge refinement analyses with a finer hop than the decoder's 10 ms frames.
+/// The energy evidence (speech checks) analyses with a finer hop than the decoder's 10 ms frames.
 constexpr double kEdgeFrameMs = 10.0;
 constexpr double kEdgeHopMs = 2.5;
 /// The model's filterbank starts at 130 Hz (feat.params -lowerf): energy below it is rumble the
 /// decoder never sees, so the edge evidence ignores it too.
 constexpr double kEdgeHighPassHz = 120.0;
-/// Speech edge: energy this far above the noise floor, dB (between the segmenter's on/off
-/// levels, segmenter.hpp).
-constexpr double kEdgeDbAboveFloor = 4.0;
 /// Speech level for the silence check, dB above the noise floor (the segmenter's level).
 constexpr double kSpeechDbAboveFloor = 9.0;
-/// How far an edge may move into the word when the decoder's boundary lies in silence, s (the
-/// decoder's edge errors on the dev sets reach 150-250 ms at the 5th percentile, always by
-/// stretching the word over the pause).
-constexpr double kEdgeInwardSec = 0.25;
-/// How far an edge may move out of the word when speech continues past the boundary, s.
-constexpr double kEdgeOutwardSec = 0.0;
-/// A word keeps at least this much after its edges move, s.
-constexpr double kMinWordSec = 0.04;
-/// The rise must hold this long to count (ignores clicks), s.
-constexpr double kEdgeHoldSec = 0.02;
-/// A gap between decoded words of at least this much is a pause, s.
-constexpr double kPauseSec = 0.03;
 }  // namespace
 
 namespace {
@@ -110,68 +95,6 @@ double confidenceFromScore(double acousticLn, int frames) {
   if (frames <= 0) return 0.0;
   const double perFrame = std::min(0.0, acousticLn / frames);
   return 1.0 / (1.0 + std::exp((kConfidenceMidLn - perFrame) / kConfidenceWidthLn));
-}
-
-void refineEdges(const audio::Signal& signal, std::vector<core::TimedWord>& words,
-                 const std::vector<bool>& movable) {
-  if (words.empty()) return;
-  const auto f = edgeFeatures(signal);
-  if (f.size() < 4) return;
-  const double thr = estimateNoiseFloorDb(f) + kEdgeDbAboveFloor;
-  const auto hold = static_cast<std::size_t>(std::lround(kEdgeHoldSec / f.hopSec));
-  auto loud = [&](std::size_t i) { return f.energyDb[i] > thr; };
-  auto held = [&](std::size_t i, int dir) {  // loud for `hold` frames from i in direction dir
-    for (std::size_t k = 0; k < hold; ++k) {
-      const long j = long(i) + dir * long(k);
-      if (j < 0 || std::size_t(j) >= f.size() || !loud(std::size_t(j))) return false;
-    }
-    return true;
-  };
-  const long n = long(f.size());
-  for (std::size_t w = 0; w < words.size(); ++w) {
-    if (!movable[w]) continue;
-    auto& cur = words[w];
-    const double prevEnd = w == 0 ? 0.0 : words[w - 1].endSec;
-    const double nextStart = w + 1 == words.size() ? signal.durationSec() : words[w + 1].startSec;
-    if (w == 0 || cur.startSec - prevEnd >= kPauseSec) {
-      // Start after a pause. In silence: forward to the first sustained rise (the decoder
-      // stretched the word over the pause). In speech: back while the speech continues.
-      const long i0 = long(f.frameAt(cur.startSec));
-      if (!loud(std::size_t(i0))) {
-        const double hi = std::min(cur.startSec + kEdgeInwardSec, cur.endSec - kMinWordSec);
-        for (long i = i0; i < n && f.timeSec(std::size_t(i)) <= hi; ++i) {
-          if (held(std::size_t(i), +1)) {
-            cur.startSec = std::max(cur.startSec, f.timeSec(std::size_t(i)) - f.hopSec / 2);
-            break;
-          }
-        }
-      } else {
-        const double lo = std::max(prevEnd, cur.startSec - kEdgeOutwardSec);
-        long i = i0;
-        while (i > 0 && loud(std::size_t(i - 1)) && f.timeSec(std::size_t(i - 1)) >= lo) --i;
-        cur.startSec = std::clamp(f.timeSec(std::size_t(i)) - f.hopSec / 2, lo, cur.startSec);
-      }
-    }
-    if (w + 1 == words.size() || nextStart - cur.endSec >= kPauseSec) {
-      // End before a pause: the mirror image.
-      const long i0 = long(f.frameAt(cur.endSec));
-      if (!loud(std::size_t(i0))) {
-        const double lo = std::max(cur.endSec - kEdgeInwardSec, cur.startSec + kMinWordSec);
-        for (long i = i0; i >= 0 && f.timeSec(std::size_t(i)) >= lo; --i) {
-          if (held(std::size_t(i), -1)) {
-            cur.endSec = std::min(cur.endSec, f.timeSec(std::size_t(i)) + f.hopSec / 2);
-            break;
-          }
-        }
-      } else {
-        const double hi = std::min(nextStart, cur.endSec + kEdgeOutwardSec);
-        long i = i0;
-        while (i + 1 < n && loud(std::size_t(i + 1)) && f.timeSec(std::size_t(i + 1)) <= hi) ++i;
-        cur.endSec = std::clamp(f.timeSec(std::size_t(i)) + f.hopSec / 2, cur.endSec, hi);
-      }
-    }
-    if (cur.endSec < cur.startSec) cur.endSec = cur.startSec;
-  }
 }
 
 }  // namespace speaku2::align::detail

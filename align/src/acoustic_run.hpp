@@ -292,7 +292,7 @@ std::vector<AnchorCut> anchorCutsOf(AlignRun& run, const Span& span);
 /// Forgets what a failed attempt at a span wrote, so it can be aligned again.
 void clearSpan(AlignRun& run, const Span& span);
 
-/// Phones follow their word's edges after detail::refineEdges moved them.
+/// Word edges next to silence refined on the signal (edge_refine.hpp), phones following them.
 void refineWordEdges(AlignRun& run);
 
 /// Throws InputError when much of the speech lies outside every word (the script is much

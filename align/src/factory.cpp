@@ -47,13 +47,13 @@ void registerBuiltinAligners(Registry& r) {
                 [](const AlignerConfig&) { return true; }, -100});
   addLocked(r, {"acoustic", [](const AlignerConfig& c) { return makeAcousticAligner(c); },
                 acousticAvailable, 10});
-  // The acoustic aligner with edge refinement on, to measure it (docs/acoustic-aligner.md,
-  // Options).
-  addLocked(r, {"acoustic-edges",
+  // The acoustic aligner without the refinement of edges next to silence: the decoder's own
+  // (docs/acoustic-aligner.md, Options).
+  addLocked(r, {"acoustic-plain",
                 [](const AlignerConfig& c) {
                   AcousticOptions o;
-                  o.name = "acoustic-edges";
-                  o.refineEdges = true;
+                  o.name = "acoustic-plain";
+                  o.refineEdges = false;
                   return makeAcousticAligner(c, o);
                 },
                 acousticAvailable, 5});

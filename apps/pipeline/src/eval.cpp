@@ -318,6 +318,16 @@ LabelBoundary labelBoundary(const std::vector<LabelWord>& labels, std::size_t i,
                                                                       : LabelBoundary::Connected;
 }
 
+/// The class of word w's first (start) or last phone in the chart, "" when it has none.
+std::string edgePhoneClass(const core::TimingChart& chart, std::size_t w, bool start) {
+  const core::TimedPhone* found = nullptr;
+  for (const auto& p : chart.phones) {
+    if (p.wordIndex != int(w)) continue;
+    if (!found || (start ? p.startSec < found->startSec : p.endSec >= found->endSec)) found = &p;
+  }
+  return found ? core::phoneClass(found->phone) : std::string();
+}
+
 /// Scores `out` (the file's alignment, calibrated or not) against the file's labels; with
 /// `animator`, also the motion of the keys it makes of `out` against the phone labels.
 FileScore scoreFile(const AlignedFile& f, const AlignOutcome* out, const core::VisemeSchema& schema,
@@ -348,8 +358,10 @@ FileScore scoreFile(const AlignedFile& f, const AlignOutcome* out, const core::V
     const auto& label = f.labels[mt.label];
     fsc.errorsMs.push_back(std::abs(first.startSec - label.startSec) * 1000.0);
     fsc.errorsMs.push_back(std::abs(last.endSec - label.endSec) * 1000.0);
-    fsc.kindErrors.push_back({labelBoundary(f.labels, mt.label, true), first.startSec - label.startSec});
-    fsc.kindErrors.push_back({labelBoundary(f.labels, mt.label, false), last.endSec - label.endSec});
+    fsc.kindErrors.push_back({labelBoundary(f.labels, mt.label, true), first.startSec - label.startSec,
+                              edgePhoneClass(out->chart, mt.predictedFirst, true)});
+    fsc.kindErrors.push_back({labelBoundary(f.labels, mt.label, false), last.endSec - label.endSec,
+                              edgePhoneClass(out->chart, mt.predictedLast, false)});
     // Only what a calibration can move is measured for one.
     if (core::calibrationMoves(first)) {
       fsc.boundaries.push_back({core::boundaryKind(out->chart, mt.predictedFirst, true),

@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <map>
+#include <string>
+#include <vector>
 #include <sstream>
 
 #include "speaku2/core/text.hpp"
@@ -66,6 +69,32 @@ std::string formatBoundaryKinds(const std::vector<SetScore>& sets, const std::st
       os << core::fixedDecimals(100.0 * n / double(total), 1) << "% | " << core::fixedDecimals(abs / n, 1) << " | "
          << core::fixedDecimals(medianOf(signedMs), 1) << " | " << core::fixedDecimals(100.0 * double(within) / n, 1)
          << "% |\n";
+    }
+  }
+  os << "\n| set | aligner | edge | phone class | count | MAE ms | signed median ms | <=50 ms |\n"
+        "|---|---|---|---|---|---|---|---|\n";
+  for (const auto& s : sets) {
+    for (const bool start : {true, false}) {
+      std::map<std::string, std::vector<double>> byClass;
+      for (const auto& f : s.files) {
+        for (const auto& e : f.kindErrors) {
+          const bool isStart = e.kind == LabelBoundary::FirstStart || e.kind == LabelBoundary::PauseStart;
+          const bool isEnd = e.kind == LabelBoundary::LastEnd || e.kind == LabelBoundary::PauseEnd;
+          if (start ? isStart : isEnd) byClass[e.phoneClass.empty() ? "other" : e.phoneClass].push_back(1000.0 * e.errorSec);
+        }
+      }
+      for (const auto& [cls, v] : byClass) {
+        double abs = 0.0;
+        std::size_t within = 0;
+        for (double e : v) {
+          abs += std::abs(e);
+          within += std::abs(e) <= 50.0;
+        }
+        const double n = double(v.size());
+        os << "| " << s.name << " | " << aligner << " | " << (start ? "start" : "end") << " | " << cls << " | "
+           << v.size() << " | " << core::fixedDecimals(abs / n, 1) << " | " << core::fixedDecimals(medianOf(v), 1)
+           << " | " << core::fixedDecimals(100.0 * double(within) / n, 1) << "% |\n";
+      }
     }
   }
   return os.str();

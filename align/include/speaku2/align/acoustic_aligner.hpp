@@ -32,7 +32,7 @@ namespace speaku2::align {
 
 struct AcousticOptions {
   /// What name() reports: the registry name of this configuration ("acoustic",
-  /// "acoustic-fast", "acoustic-edges"), so tables and summaries say which one ran.
+  /// "acoustic-fast", "acoustic-plain"), so tables and summaries say which one ran.
   std::string name = "acoustic";
   /// PocketSphinx acoustic model folder (hmm). Default: Debian's pocketsphinx-en-us.
   std::filesystem::path modelDir = SPEAKU2_DEFAULT_PS_MODEL;
@@ -95,11 +95,15 @@ struct AcousticOptions {
   /// hummed or creaky "um" fits neither AH nor M, and the decoder squeezed it and gave its
   /// frames to the next word. Its phones are still the written ones, aligned inside the word.
   bool hesitationAsSpokenNoise = true;
-  /// Move utterance-edge boundaries (word starts after and ends before a pause) to energy
-  /// evidence after the decoder. Off: measured in docs/dev/acoustic-aligner-experiments.md, Edge
-  /// refinement, it helps the synthetic and praatio sets but hurts LJ and mfa_ (aligner
-  /// "acoustic-edges" turns it on).
-  bool refineEdges = false;
+  /// Word starts after a pause and ends before one are moved to where the signal says speech
+  /// begins and ends (edge_refine.hpp: energy at a 2 ms hop against the take's noise floor and
+  /// the word's own peak, full band and high band, by the class of the word's first or last
+  /// phone, rules in core/data/edges/en.tsv). Measured in docs/accuracy.md (Where speech starts
+  /// and stops): on the exact synthetic and the hand-labelled sets the pause edges' mean error
+  /// falls from 23.9 to 16.1 ms and 32.2 to 22 ms; against lj_'s and mfa_'s forced labels it
+  /// rises (their convention puts pause edges further into the silence). false (aligner
+  /// "acoustic-plain"): the decoder's edges.
+  bool refineEdges = true;
   /// Added to every decoder boundary, seconds. PocketSphinx frame i is the 25.6 ms window
   /// starting at i·10 ms, centred at i·10 + 12.8 ms; the boundary between frames i-1 and i
   /// therefore lies at about i·10 + 7.8 ms, not at i·10 ms.

@@ -65,6 +65,9 @@ inline constexpr double kLabelPauseSec = 0.03;
 struct KindError {
   LabelBoundary kind = LabelBoundary::Connected;
   double errorSec = 0.0;
+  /// Broad class (core::phoneClass) of the aligned word's first phone for a start, its last
+  /// for an end; "" when unknown.
+  std::string phoneClass;
 };
 
 struct FileScore {
@@ -173,7 +176,8 @@ std::string formatMotionScores(const std::vector<SetScore>& sets, bool perFile);
 /// The sets' errors by boundary kind in the labels (LabelBoundary) as a Markdown table, one
 /// row per set and kind, and for each set the four kinds next to silence pooled: count,
 /// share of the set's boundaries, mean absolute error, signed median (aligned - label;
-/// negative = early), share within 50 ms. A kind with no boundary shows "–".
+/// negative = early), share within 50 ms. A kind with no boundary shows "–". A second table
+/// splits the starts and ends next to silence by the class of the word's first / last phone.
 std::string formatBoundaryKinds(const std::vector<SetScore>& sets, const std::string& aligner);
 
 /// The sets as a Markdown table (one row per set), and per-file rows when perFile.

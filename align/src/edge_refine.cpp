@@ -1,0 +1,339 @@
+// Edge refinement next to silence (edge_refine.hpp). The decoders place a word's edge at a
+// pause on 10 ms frames and, next to silence, tend to stretch the word over part of it (the
+// acoustic aligner's ends are about 25 ms late and its starts 7-45 ms early against exact and
+// hand labels, docs/accuracy.md). Where speech begins and ends is a signal question: a 2 ms hop
+// answers it from the energy of the word itself. The rules are per phone class, in
+// core/data/edges/en.tsv: a final stop's release and a final fricative's tail are found in the
+// high band and count with a short hold; breath and lip smacks, far below the word's own peak,
+// do not.
+#include "edge_refine.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <optional>
+
+#include "speaku2/audio/features.hpp"
+#include "speaku2/core/data.hpp"
+#include "speaku2/core/error.hpp"
+#include "speaku2/core/text.hpp"
+
+namespace speaku2::align::detail {
+namespace {
+
+/// Mean square of silence, as audio::analyze keeps log energies finite.
+constexpr double kEnergyEpsilon = 1e-10;
+/// The noise floor of a track: this percentile of its frames (the segmenter's, segmenter.cpp).
+constexpr double kFloorPercentile = 0.10;
+
+std::string lineError(const std::string& name, std::size_t lineNo, const std::string& what) {
+  return "edges: " + name + ": line " + std::to_string(lineNo) + ": " + what;
+}
+
+double number(const std::string& s, const std::string& name, std::size_t lineNo, double lo, double hi) {
+  std::size_t used = 0;
+  double v = 0.0;
+  try {
+    v = std::stod(s, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used != s.size() || s.empty()) throw InputError(lineError(name, lineNo, "'" + s + "' is not a number"));
+  if (!(v >= lo && v <= hi)) {
+    throw InputError(lineError(name, lineNo, "value " + s + " outside [" + core::fixedDecimals(lo, 1) + ", " +
+                                                 core::fixedDecimals(hi, 1) + "]"));
+  }
+  return v;
+}
+
+/// Frame energies, dB, of `x` (already filtered): frames of `frame` samples every `hop`.
+std::vector<float> frameEnergies(const std::vector<float>& x, std::size_t frame, std::size_t hop) {
+  std::vector<double> prefix(x.size() + 1, 0.0);
+  for (std::size_t i = 0; i < x.size(); ++i) prefix[i + 1] = prefix[i] + double(x[i]) * x[i];
+  const std::size_t frames = x.size() <= frame ? 1 : 1 + (x.size() - frame) / hop;
+  std::vector<float> out(frames);
+  for (std::size_t t = 0; t < frames; ++t) {
+    const std::size_t a = std::min(x.size(), t * hop), b = std::min(x.size(), t * hop + frame);
+    const double ms = std::max(0.0, prefix[b] - prefix[a]) / double(frame);
+    out[t] = float(std::max(audio::kEnergyFloorDb, 10.0 * std::log10(ms + kEnergyEpsilon)));
+  }
+  return out;
+}
+
+std::vector<std::string> words(const std::string& s) {
+  std::vector<std::string> out;
+  std::string cur;
+  for (char c : s) {
+    if (c == ' ') {
+      if (!cur.empty()) out.push_back(cur);
+      cur.clear();
+    } else {
+      cur.push_back(c);
+    }
+  }
+  if (!cur.empty()) out.push_back(cur);
+  return out;
+}
+
+float percentile(std::vector<float> v, double p) {
+  if (v.empty()) return float(audio::kEnergyFloorDb);
+  const auto k = std::size_t(p * double(v.size() - 1));
+  std::nth_element(v.begin(), v.begin() + std::ptrdiff_t(k), v.end());
+  return v[k];
+}
+
+}  // namespace
+
+const EdgeRule* EdgeRules::rule(std::string_view phone, bool start) const {
+  const auto& m = byPhone[start ? 0 : 1];
+  const auto it = m.find(phone);
+  return it == m.end() ? nullptr : &rules[it->second];
+}
+
+EdgeRules parseEdgeRules(std::string_view text, const std::string& name) {
+  EdgeRules r;
+  std::size_t pos = 0, lineNo = 0;
+  while (pos < text.size()) {
+    std::size_t nl = text.find('\n', pos);
+    if (nl == std::string_view::npos) nl = text.size();
+    std::string_view line = text.substr(pos, nl - pos);
+    pos = nl + 1;
+    ++lineNo;
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    if (line.empty() || line.front() == '#') continue;
+    const auto f = core::splitTabs(line);
+    if (f[0] == "param") {
+      if (f.size() != 3) throw InputError(lineError(name, lineNo, "expected param<TAB>NAME<TAB>VALUE"));
+      const std::string& p = f[1];
+      if (p == "hop_ms") r.hopMs = number(f[2], name, lineNo, 0.5, 10);
+      else if (p == "frame_ms") r.frameMs = number(f[2], name, lineNo, 1, 30);
+      else if (p == "full_high_pass_hz") r.fullHighPassHz = number(f[2], name, lineNo, 0, 1000);
+      else if (p == "high_band_hz") r.highBandHz = number(f[2], name, lineNo, 500, 7000);
+      else if (p == "pause_ms") r.pauseMs = number(f[2], name, lineNo, 0, 1000);
+      else if (p == "min_word_ms") r.minWordMs = number(f[2], name, lineNo, 0, 500);
+      else if (p == "core_db") r.coreDb = number(f[2], name, lineNo, 0, 60);
+      else throw InputError(lineError(name, lineNo, "unknown parameter '" + p + "'"));
+      continue;
+    }
+    if (f[0] != "rule" || f.size() != 13) {
+      throw InputError(lineError(name, lineNo,
+                                 "expected param<TAB>NAME<TAB>VALUE or rule<TAB>CLASS<TAB>EDGE<TAB>PHONES<TAB>TRACK"
+                                 "<TAB>FLOOR_DB<TAB>PEAK_DB<TAB>HIGH_PEAK_DB<TAB>HOLD_MS<TAB>BRIDGE_MS<TAB>INWARD_MS<TAB>OUTWARD_MS<TAB>OFFSET_MS"));
+    }
+    EdgeRule e;
+    e.phoneClass = f[1];
+    if (f[2] != "start" && f[2] != "end") throw InputError(lineError(name, lineNo, "edge '" + f[2] + "' is neither start nor end"));
+    e.start = f[2] == "start";
+    if (f[4] != "full" && f[4] != "full+high") throw InputError(lineError(name, lineNo, "track '" + f[4] + "' is neither full nor full+high"));
+    e.highBand = f[4] == "full+high";
+    e.floorDb = number(f[5], name, lineNo, 0, 60);
+    e.peakDb = number(f[6], name, lineNo, 0, 100);
+    if (e.highBand) e.highPeakDb = number(f[7], name, lineNo, 0, 100);
+    else if (f[7] != "-") throw InputError(lineError(name, lineNo, "HIGH_PEAK_DB of a full-band rule is '-'"));
+    e.holdMs = number(f[8], name, lineNo, 0, 200);
+    e.bridgeMs = number(f[9], name, lineNo, 0, 300);
+    e.inwardMs = number(f[10], name, lineNo, 0, 1000);
+    e.outwardMs = number(f[11], name, lineNo, 0, 1000);
+    e.offsetMs = number(f[12], name, lineNo, -100, 100);
+    r.rules.push_back(e);
+    for (const auto& ph : words(f[3])) {
+      if (!r.byPhone[e.start ? 0 : 1].emplace(ph, r.rules.size() - 1).second) {
+        throw InputError(lineError(name, lineNo, "phone " + ph + " has a " + f[2] + " rule already"));
+      }
+    }
+  }
+  return r;
+}
+
+const EdgeRules& defaultEdgeRules() {
+  static const EdgeRules kRules = [] {
+    const auto text = core::embeddedData("edges/en.tsv");
+    if (!text) throw Error("edges: the embedded edges/en.tsv is missing from the build");
+    return parseEdgeRules(*text, "edges/en.tsv");
+  }();
+  return kRules;
+}
+
+EdgeTracks EdgeTracks::of(const audio::Signal& signal, const EdgeRules& rules) {
+  EdgeTracks t;
+  const int rate = signal.sampleRateHz;
+  const auto frame = std::max<std::size_t>(1, std::size_t(std::llround(rules.frameMs * rate / 1000.0)));
+  const auto hop = std::max<std::size_t>(1, std::size_t(std::llround(rules.hopMs * rate / 1000.0)));
+  t.hopSec = double(hop) / rate;
+  t.firstCentreSec = 0.5 * double(frame) / rate;
+  if (signal.samples.empty()) return t;
+  std::vector<float> x = signal.samples;
+  if (rules.fullHighPassHz > 0.0) audio::highPassInPlace(x, rate, rules.fullHighPassHz);
+  t.fullDb = frameEnergies(x, frame, hop);
+  x = signal.samples;
+  audio::highPassInPlace(x, rate, rules.highBandHz);  // twice: 24 dB per octave
+  audio::highPassInPlace(x, rate, rules.highBandHz);
+  t.highDb = frameEnergies(x, frame, hop);
+  t.fullFloorDb = percentile(t.fullDb, kFloorPercentile);
+  t.highFloorDb = percentile(t.highDb, kFloorPercentile);
+  return t;
+}
+
+namespace {
+
+/// The rule's speech test over frames [a, b) of a word: its thresholds from the word's peaks.
+struct SpeechTest {
+  const EdgeTracks& t;
+  const EdgeRule& rule;
+  float fullThr = 0.0f, highThr = 0.0f;
+  float fullPeak = float(audio::kEnergyFloorDb), highPeak = float(audio::kEnergyFloorDb);
+  SpeechTest(const EdgeTracks& tracks, const EdgeRule& r, std::size_t a, std::size_t b) : t(tracks), rule(r) {
+    for (std::size_t i = a; i < b && i < t.fullDb.size(); ++i) {
+      fullPeak = std::max(fullPeak, t.fullDb[i]);
+      highPeak = std::max(highPeak, t.highDb[i]);
+    }
+    fullThr = std::max(t.fullFloorDb + float(r.floorDb), fullPeak - float(r.peakDb));
+    highThr = std::max(t.highFloorDb + float(r.floorDb), highPeak - float(r.highPeakDb));
+  }
+  bool speech(std::size_t i) const {
+    return t.fullDb[i] > fullThr || (rule.highBand && t.highDb[i] > highThr);
+  }
+  /// Frames [i, i + n) (dir +1) or (i - n, i] (dir -1) are all speech.
+  bool held(std::size_t i, int dir, std::size_t n) const {
+    for (std::size_t k = 0; k < n; ++k) {
+      const long j = long(i) + dir * long(k);
+      if (j < 0 || std::size_t(j) >= t.fullDb.size() || !speech(std::size_t(j))) return false;
+    }
+    return true;
+  }
+};
+
+std::size_t frameNear(const EdgeTracks& t, double sec) {
+  const double k = std::round((sec - t.firstCentreSec) / t.hopSec);
+  return std::size_t(std::clamp(k, 0.0, double(t.fullDb.size() - 1)));
+}
+
+/// Where the word [startSec, endSec] starts (start) or ends by `rule`, searched in [lo, hi]:
+/// from the first (last) frame of the word's core (within coreDb of its peak) outward over the
+/// contiguous speech, across gaps of at most bridgeMs followed by at least holdMs of speech.
+/// nullopt when no core frame lies there.
+std::optional<double> findEdge(const EdgeTracks& t, const EdgeRule& rule, double coreDb, double startSec,
+                               double endSec, double lo, double hi, bool start) {
+  if (hi <= lo) return std::nullopt;
+  const SpeechTest test(t, rule, frameNear(t, startSec), frameNear(t, endSec) + 1);
+  const auto frames = [&](double ms) { return std::size_t(std::lround(ms / 1000.0 / t.hopSec)); };
+  const std::size_t hold = std::max<std::size_t>(1, frames(rule.holdMs)), bridge = frames(rule.bridgeMs);
+  const std::size_t a = frameNear(t, lo), b = frameNear(t, hi);
+  // A word that hardly stands out of the noise has no edge to find.
+  if (test.fullPeak - t.fullFloorDb < float(2 * rule.floorDb)) return std::nullopt;
+  const float coreFull = std::max(test.fullPeak - float(coreDb), t.fullFloorDb + float(rule.floorDb));
+  const float coreHigh = std::max(test.highPeak - float(coreDb), t.highFloorDb + float(rule.floorDb));
+  auto core = [&](std::size_t i) { return t.fullDb[i] > coreFull || (rule.highBand && t.highDb[i] > coreHigh); };
+  // The core must hold too: a click within coreDb of the peak is no word.
+  auto coreHeld = [&](std::size_t i, int dir) {
+    for (std::size_t k = 0; k < hold; ++k) {
+      const long j = long(i) + dir * long(k);
+      if (j < 0 || std::size_t(j) >= t.fullDb.size() || !core(std::size_t(j))) return false;
+    }
+    return true;
+  };
+  const int dir = start ? -1 : +1;  // outward
+  std::optional<std::size_t> c;
+  if (start) {
+    for (std::size_t i = a; i <= b && !c; ++i) if (coreHeld(i, +1)) c = i;
+  } else {
+    for (std::size_t i = b + 1; i-- > a && !c;) if (coreHeld(i, -1)) c = i;
+  }
+  if (!c) return std::nullopt;
+  // Outward limit: the window's far side.
+  const long limit = start ? long(a) : long(b);
+  long edge = long(*c);
+  for (long i = edge + dir; start ? i >= limit : i <= limit;) {
+    if (test.speech(std::size_t(i))) {
+      edge = i;
+      i += dir;
+      continue;
+    }
+    // A gap: bridged when speech that holds follows within `bridge` frames.
+    long k = i;
+    std::size_t gap = 0;
+    while ((start ? k >= limit : k <= limit) && !test.speech(std::size_t(k)) && gap <= bridge) {
+      k += dir;
+      ++gap;
+    }
+    if (gap > bridge || (start ? k < limit : k > limit) || !test.held(std::size_t(k), dir, hold)) break;
+    i = k;
+  }
+  return t.timeSec(std::size_t(edge));
+}
+
+}  // namespace
+
+void refineSilenceEdges(const EdgeTracks& t, const EdgeRules& rules, std::vector<core::TimedWord>& words,
+                        const std::vector<core::TimedPhone>& phones, const std::vector<bool>& movable) {
+  if (words.empty() || t.fullDb.size() < 4) return;
+  // Each word's first and last phone, in chart order.
+  std::vector<const core::TimedPhone*> firstPh(words.size(), nullptr), lastPh(words.size(), nullptr);
+  for (const auto& p : phones) {
+    if (p.wordIndex < 0 || std::size_t(p.wordIndex) >= words.size()) continue;
+    const auto w = std::size_t(p.wordIndex);
+    if (!firstPh[w] || p.startSec < firstPh[w]->startSec) firstPh[w] = &p;
+    if (!lastPh[w] || p.endSec >= lastPh[w]->endSec) lastPh[w] = &p;
+  }
+  const double pause = rules.pauseMs / 1000.0, minWord = rules.minWordMs / 1000.0;
+  const double audioEnd = t.timeSec(t.fullDb.size() - 1) + t.firstCentreSec;
+  // Decisions are made on the decoder's times (the neighbours' edges as they were), so a
+  // word's refinement does not depend on the order the words are visited in.
+  const std::vector<core::TimedWord> before = words;
+  for (std::size_t w = 0; w < words.size(); ++w) {
+    if (!movable[w] || !firstPh[w]) continue;
+    const auto& orig = before[w];
+    if (orig.endSec - orig.startSec < minWord) continue;
+    const double prevEnd = w == 0 ? 0.0 : before[w - 1].endSec;
+    const double nextStart = w + 1 == words.size() ? audioEnd : before[w + 1].startSec;
+    auto& cur = words[w];
+    if (w == 0 || orig.startSec - prevEnd >= pause) {
+      if (const EdgeRule* r = rules.rule(firstPh[w]->phone, true)) {
+        const double lo = std::max(prevEnd, orig.startSec - r->outwardMs / 1000.0);
+        const double hi = std::min(orig.startSec + r->inwardMs / 1000.0, orig.endSec - minWord);
+        if (auto s = findEdge(t, *r, rules.coreDb, orig.startSec, orig.endSec, lo, hi, true)) {
+          cur.startSec = std::clamp(*s + r->offsetMs / 1000.0, lo, hi);
+        }
+      }
+    }
+    if (w + 1 == words.size() || nextStart - orig.endSec >= pause) {
+      if (const EdgeRule* r = rules.rule(lastPh[w]->phone, false)) {
+        const double lo = std::max(orig.endSec - r->inwardMs / 1000.0, cur.startSec + minWord);
+        const double hi = std::min(nextStart, orig.endSec + r->outwardMs / 1000.0);
+        if (auto e = findEdge(t, *r, rules.coreDb, orig.startSec, orig.endSec, lo, hi, false)) {
+          cur.endSec = std::clamp(*e + r->offsetMs / 1000.0, lo, hi);
+        }
+      }
+    }
+    if (cur.endSec < cur.startSec + minWord) cur.endSec = std::max(cur.endSec, cur.startSec);
+  }
+  // A refined edge never crosses its neighbour's.
+  for (std::size_t w = 1; w < words.size(); ++w) {
+    if (words[w].startSec < words[w - 1].endSec) {
+      if (movable[w]) words[w].startSec = std::min(words[w - 1].endSec, words[w].endSec);
+      else if (movable[w - 1]) words[w - 1].endSec = std::max(words[w].startSec, words[w - 1].startSec);
+    }
+  }
+}
+
+void fitPhonesToWords(const std::vector<core::TimedWord>& words, std::vector<core::TimedPhone>& phones,
+                      const std::vector<bool>& movable) {
+  std::vector<std::size_t> first(words.size(), phones.size()), last(words.size(), phones.size());
+  for (std::size_t i = 0; i < phones.size(); ++i) {
+    const int wi = phones[i].wordIndex;
+    if (wi < 0 || std::size_t(wi) >= words.size() || !movable[std::size_t(wi)]) continue;
+    const auto w = std::size_t(wi);
+    if (first[w] == phones.size()) first[w] = i;
+    last[w] = i;
+    auto& p = phones[i];
+    p.startSec = std::clamp(p.startSec, words[w].startSec, words[w].endSec);
+    p.endSec = std::clamp(p.endSec, p.startSec, words[w].endSec);
+  }
+  for (std::size_t w = 0; w < words.size(); ++w) {
+    if (first[w] == phones.size()) continue;
+    phones[first[w]].startSec = words[w].startSec;
+    phones[last[w]].endSec = words[w].endSec;
+    if (phones[first[w]].endSec < phones[first[w]].startSec) phones[first[w]].endSec = phones[first[w]].startSec;
+  }
+}
+
+}  // namespace speaku2::align::detail
