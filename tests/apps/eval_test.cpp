@@ -227,6 +227,32 @@ TEST(Evaluate, ShiftedAlignerScoresItsShift) {
   for (const auto& f : s.files) EXPECT_NEAR(f.meanMs(), 30.0, 1e-3) << f.name;
 }
 
+TEST(Evaluate, BoundaryKindsComeFromTheLabels) {
+  // Three bundled LJ clips, every boundary 30 ms late: each kind's signed median is +30 ms, and
+  // the kinds are counted on the labels (one first start and one last end per file; a label gap
+  // of at least 30 ms is a pause).
+  const auto s = evalOne("labels+30ms", bundle());
+  std::size_t firsts = 0, lasts = 0, pauseStarts = 0, pauseEnds = 0, total = 0;
+  for (const auto& f : s.files) {
+    for (const auto& e : f.kindErrors) {
+      EXPECT_NEAR(e.errorSec, kShiftSec, 1e-6);
+      ++total;
+      firsts += e.kind == pipeline::LabelBoundary::FirstStart;
+      lasts += e.kind == pipeline::LabelBoundary::LastEnd;
+      pauseStarts += e.kind == pipeline::LabelBoundary::PauseStart;
+      pauseEnds += e.kind == pipeline::LabelBoundary::PauseEnd;
+    }
+  }
+  EXPECT_EQ(total, 2 * s.labelWords);
+  EXPECT_EQ(firsts, 3u);
+  EXPECT_EQ(lasts, 3u);
+  EXPECT_EQ(pauseStarts, pauseEnds);  // every inner pause has a word on each side
+  const std::string table = pipeline::formatBoundaryKinds({s}, "labels+30ms");
+  EXPECT_NE(table.find("| LJ | labels+30ms | first word's start | 3 | "), std::string::npos) << table;
+  EXPECT_NE(table.find("| 30.0 | 30.0 | 100.0% |"), std::string::npos) << table;
+  EXPECT_NE(table.find("| LJ | labels+30ms | end | "), std::string::npos) << table;  // by phone class
+}
+
 TEST(Evaluate, SyntheticTokensAndMissedWords) {
   // A synth-style set: flite's "im" label for the script's "I'm", and one labelled word that the
   // script does not have (it must count as missed, the rest still scored).
