@@ -119,7 +119,7 @@ try {
   check(Math.abs(Number(words[5][1]) - moved) < 1e-6, `${name}.words.tsv: 'with' ends at ${words[5][1]} (the dragged time)`);
   check(Number(words[6][0]) >= moved - 1e-6, `${name}.words.tsv: 'which' starts after it (${words[6][0]})`);
   const review = fs.readFileSync(path.join(outDir, `${name}.review.txt`), 'utf8');
-  check(/: [12] corrected, \d+ kept, \d+ re-aligned/.test(review), `the review reports the correction: ${review.split('\n')[1]}`);
+  check(/: [12] corrected( \([^)]*\))?, \d+ kept, \d+ re-aligned/.test(review), `the review reports the correction: ${review.split('\n')[1]}`);
   const status = await page.textContent('#statusText');
   check(/^Saved in /.test(status), `status: ${status}`);
   check(!fs.existsSync(path.join(outDir, '.speaku2', `${name}.edit-recovery.json`)), 'the recovery file is gone after Save');
