@@ -20,7 +20,7 @@ def pairs(text, source):
     weights = {}
     for n, line in enumerate(text.splitlines(), 1):
         line = line.split("#", 1)[0].strip()
-        if not line:
+        if not line or line.startswith("@"):  # an emotion file's settings (@aliases ...)
             continue
         fields = line.split()
         if all("=" in f for f in fields):

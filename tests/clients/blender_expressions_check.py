@@ -19,8 +19,11 @@ from mathutils import Vector
 if not hasattr(numpy, "bool"):
     numpy.bool = numpy.bool_
 
-# Poses as ARKit shape-key weights (unlisted keys 0): a small table of this test's own until the
-# built-in emotions are data files.
+# Poses as ARKit shape-key weights (unlisted keys 0). With `--frames FILE.json` (written by
+# blender_expressions_test.sh from a sync of a marked-up script), each pose is the head's own
+# animation at a frame inside the words tagged with that emotion, and "blink" a frame where the
+# expression layer keyed a blink: the whole path from script markup to the rig's shape keys.
+# Without it, a small table of weights checks the head alone.
 POSES = {
     "neutral": {},
     "happy": {"mouthSmileLeft": 1, "mouthSmileRight": 1, "cheekSquintLeft": 0.8, "cheekSquintRight": 0.8,
@@ -29,6 +32,7 @@ POSES = {
             "eyeBlinkRight": 0.3},
     "interrogative": {"browInnerUp": 0.5, "browOuterUpLeft": 1, "browOuterUpRight": 0.6},
 }
+BLINK = None  # the animated weights at a keyed blink (--frames only)
 MEASURABLE_MM = 1.0  # brow vertices this far apart on average (the head is 216 mm tall)
 # Head coordinates of the glTF file (metres, +Y up, +Z out of the face); the importer turns
 # glTF (x, y, z) into Blender's (x, -z, y).
@@ -45,16 +49,35 @@ def gltf(v):
     return Vector((v.x, v.z, -v.y))
 
 
-glb = sys.argv[sys.argv.index("--") + 1]
+argv = sys.argv[sys.argv.index("--") + 1:]
+glb = argv[0]
+frames = None
+if "--frames" in argv:
+    import json
+    frames = json.load(open(argv[argv.index("--frames") + 1], encoding="utf-8"))
 scene = bpy.context.scene
 for obj in list(scene.objects):
     bpy.data.objects.remove(obj, do_unlink=True)
 bpy.ops.import_scene.gltf(filepath=glb)
 head = next(o for o in scene.objects if o.type == 'MESH' and o.data.shape_keys)
 keys = head.data.shape_keys
+blocks = keys.key_blocks
+if frames:
+    # The imported animation, as Blender plays it, read at each pose's frame.
+    action = keys.animation_data.action if keys.animation_data else None
+    if action is None:
+        raise SystemExit("blender_expressions: FAIL: the imported head has no shape-key animation")
+    keys.animation_data.action = action
+    def animated(frame):
+        scene.frame_set(int(frame), subframe=frame - int(frame))
+        return {b.name: b.value for b in blocks[1:]}
+    POSES = {name: animated(frame) for name, frame in frames["poses"].items()}
+    BLINK = animated(frames["blink"])
+    for name, weights in list(POSES.items()) + [("blink", BLINK)]:
+        shown = ", ".join("%s %.2f" % kv for kv in sorted(weights.items()) if kv[1] > 0.05 and kv[0][0].islower())
+        print("blender_expressions: %s at frame %.1f: %s" % (name, frames["poses"].get(name, frames["blink"]), shown))
 if keys.animation_data:
     keys.animation_data_clear()
-blocks = keys.key_blocks
 missing = sorted(({k for pose in POSES.values() for k in pose} | {"eyeBlinkLeft", "eyeBlinkRight"}) - set(blocks.keys()))
 if missing:
     raise SystemExit("blender_expressions: FAIL: the head has no shape keys %s" % missing)
@@ -116,7 +139,8 @@ for name in ("happy", "sad", "interrogative"):
         name, tuple(round(c, 2) for c in shift[1]), tuple(round(c, 2) for c in shift[-1])))
     for side in shift:
         check(shift[side].length > MEASURABLE_MM, "%s: brow side %d moved only %.2f mm" % (name, side, shift[side].length))
-        check(shift[side].y > 0.5, "%s: brows side %d did not rise (%.2f mm)" % (name, side, shift[side].y))
+        if name != "happy":  # a smile need not raise the brows; sad and a question do
+            check(shift[side].y > 0.5, "%s: brows side %d did not rise (%.2f mm)" % (name, side, shift[side].y))
 for a, b in (("happy", "sad"), ("sad", "interrogative"), ("happy", "interrogative")):
     apart = max((moved[a][s] - moved[b][s]).length for s in (1, -1)) * 1000
     print("blender_expressions: %s vs %s: brows %.2f mm apart" % (a, b, apart))
@@ -145,6 +169,12 @@ for side, name in ((1, "Left"), (-1, "Right")):
     check(open_mm >= 8.0, "eye %s: only %.1f mm of eyeball seen at neutral" % (name, open_mm))
     check(shut_mm == 0.0, "eye %s: %.1f mm of eyeball still seen with eyeBlink%s 1" % (name, shut_mm, name))
     check(others_mm == open_mm, "eye %s: eyeBlink%s changed it (%.1f mm)" % (name, other, others_mm))
+
+if BLINK is not None:
+    for side, name in ((1, "Left"), (-1, "Right")):
+        keyed_mm = eye_opening(side, BLINK) * 1000
+        print("blender_expressions: eye %s at the keyed blink: %.1f mm of eyeball seen" % (name, keyed_mm))
+        check(keyed_mm == 0.0, "eye %s: %.1f mm of eyeball seen at the blink the layer keyed" % (name, keyed_mm))
 
 if errors:
     for e in errors:
