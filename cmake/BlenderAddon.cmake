@@ -16,7 +16,7 @@ function(speaku2_blender_addon)
                         "${CMAKE_MATCH_3} is not the project's ${PROJECT_VERSION}; make them the same")
   endif()
   file(GLOB_RECURSE addon_files CONFIGURE_DEPENDS "${ARG_SOURCE}/*.py" "${ARG_SOURCE}/data/*"
-       "${ARG_DATA}/schemas/*.tsv" "${ARG_DATA}/maps/*.tsv")
+       "${ARG_DATA}/schemas/*.tsv" "${ARG_DATA}/maps/*.tsv" "${ARG_DATA}/emotions/*.tsv")
   list(FILTER addon_files EXCLUDE REGEX "__pycache__")
   set(zip "${CMAKE_BINARY_DIR}/speaku2_addon.zip")
   set(cpp "${CMAKE_CURRENT_BINARY_DIR}/blender_addon_zip.cpp")

@@ -1,9 +1,9 @@
-# Script mode (cmake/BlenderAddon.cmake): stages SOURCE with DATA's schemas and maps in
+# Script mode (cmake/BlenderAddon.cmake): stages SOURCE with DATA's schemas, maps and emotions in
 # STAGE/speaku2_addon, zips it into ZIP, and writes CPP holding the zip's bytes as
 # speaku2::apps::blenderAddonZip().
 file(REMOVE_RECURSE "${STAGE}")
 file(COPY "${SOURCE}/" DESTINATION "${STAGE}/speaku2_addon" PATTERN "__pycache__" EXCLUDE PATTERN "*.pyc" EXCLUDE)
-file(COPY "${DATA}/schemas" "${DATA}/maps" DESTINATION "${STAGE}/speaku2_addon/data"
+file(COPY "${DATA}/schemas" "${DATA}/maps" "${DATA}/emotions" DESTINATION "${STAGE}/speaku2_addon/data"
      FILES_MATCHING PATTERN "*.tsv")
 file(GLOB_RECURSE staged RELATIVE "${STAGE}" "${STAGE}/speaku2_addon/*")
 list(SORT staged)

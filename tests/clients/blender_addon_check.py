@@ -114,7 +114,8 @@ check(ok, "head: lip-sync failed: " + msg)
 keys = json.load(open(take_file(head, ".keys.json")))
 curves = curves_of(head)
 checked = 0
-for target, tkeys in keys["targets"].items():
+# The visemes, and the expression layer (if the line has any) on the head's ARKit-named keys.
+for target, tkeys in list(keys["targets"].items()) + list(keys.get("expressions", {}).items()):
     fc = curves.get(target)
     if not check(fc is not None, "head: no curve on shape key %s" % target):
         continue
@@ -138,6 +139,7 @@ say("head: %d keys on %d shape keys checked, frames 0-%d, %d sound strip"
 # A second run (the dominance changed): the curves are replaced, no action is added, the user's
 # Blink curve is as it was.
 action = head.data.shape_keys.animation_data.action
+paths_before = sorted(fc.data_path for fc in action.fcurves)
 settings.use_dominance, settings.dominance = True, 0.5
 ok, msg = run_op(bpy.ops.speaku2.lip_sync)
 check(ok, "head: second lip-sync failed: " + msg)
@@ -145,7 +147,9 @@ check(len(bpy.data.actions) == actions_before, "head: %d actions after the secon
       % (len(bpy.data.actions), actions_before))
 check(head.data.shape_keys.animation_data.action == action, "head: the second run made another action")
 paths = [fc.data_path for fc in action.fcurves]
-check(len(paths) == len(set(paths)) == len(keys["targets"]) + 1, "head: curves after the second run: %s" % paths)
+check(len(paths) == len(set(paths)) and sorted(paths) == paths_before,
+      "head: curves after the second run: %s; after the first: %s" % (paths, paths_before))
+check('key_blocks["Blink"].value' in paths, "head: the user's Blink curve is gone")
 blink_fc = curves_of(head)["Blink"]
 check([(p.co[0], p.co[1], p.interpolation) for p in blink_fc.keyframe_points] ==
       [(0.0, 0.0, 'BEZIER'), (50.0, 1.0, 'BEZIER'), (100.0, 0.0, 'BEZIER')], "head: the Blink curve was changed")

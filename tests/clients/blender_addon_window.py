@@ -117,8 +117,9 @@ def check_result():
     keys = json.load(open(take))
     action = head.data.shape_keys.animation_data.action
     curves = {fc.data_path for fc in action.fcurves if fc.group and fc.group.name == "Speak U2"}
-    if len(curves) != len(keys["targets"]):
-        errors.append("%d Speak U2 curves, keys.json has %d targets" % (len(curves), len(keys["targets"])))
+    keyed = len(keys["targets"]) + len(keys.get("expressions", {}))
+    if len(curves) != keyed:
+        errors.append("%d Speak U2 curves, keys.json has %d targets and expressions" % (len(curves), keyed))
     say("modal run: progress %s; %d curves keyed"
         % (", ".join("%d%% %s" % (100 * f, st) for f, st in state["seen"]), len(curves)))
 

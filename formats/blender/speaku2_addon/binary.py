@@ -37,14 +37,15 @@ class Option:
         return [self.flag, str(value)]
 
 
-# The sync options of the panel, in the order it shows them. The emotions work adds e.g.
-#   Option("emotion", "--emotion", skip="none"),
-#   Option("blinks", "--blinks"),
-# with an `emotion` and a `blinks` property in ui.SceneSettings.
+# The sync options of the panel, in the order it shows them (each a property of
+# props.SceneSettings).
 SYNC_OPTIONS = [
     Option("strategy", "--strategy"),
     Option("dominance", "--dominance", when=lambda s: s.use_dominance),
     Option("lead_ms", "--lead-ms", when=lambda s: s.strategy == 'natural'),
+    Option("emotion", "--emotion", skip="script"),
+    Option("blinks", "--blinks"),
+    Option("question_cue", "--question-cue"),
     Option("aligner", "--aligner"),
 ]
 

@@ -106,7 +106,9 @@ def viseme_curves(keys_json, group_to_key, shape_keys):
     Returns (curves, targets left unkeyed)."""
     groups = keys_json.get("groups", {})
     curves, left = {}, []
-    for target, keys in keys_json["targets"].items():
+    # The expression layer (emotions, blinks, the question cue) is keyed by ARKit target name.
+    targets = list(keys_json["targets"].items()) + list(keys_json.get("expressions", {}).items())
+    for target, keys in targets:
         if target in groups:  # a viseme group's target: the map list says which shape key
             name = group_to_key.get(groups[target])
         else:  # another target speaku2 keys (an expression): the shape key of its name

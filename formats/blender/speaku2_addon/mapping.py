@@ -5,7 +5,7 @@ import os
 import re
 
 _HERE = os.path.dirname(os.path.abspath(__file__))
-# In the zip: data/ holds copies of core/data/schemas and core/data/maps. Run from a checkout
+# In the zip: data/ holds copies of core/data/schemas, core/data/maps and core/data/emotions. Run from a checkout
 # (formats/blender/speaku2_addon), the repository's own core/data is used.
 _DATA_DIRS = [os.path.join(_HERE, "data"), os.path.join(_HERE, "..", "..", "..", "core", "data")]
 
@@ -135,3 +135,10 @@ def targets_to_keys(rows):
         seen[key] = group
         out[group] = key
     return out
+
+
+def emotion_names():
+    """The built-in emotions speaku2 keys (core/data/emotions: one file each), neutral first."""
+    folder = os.path.dirname(_data_file("emotions", "neutral.tsv"))
+    names = sorted(os.path.splitext(f)[0] for f in os.listdir(folder) if f.endswith(".tsv"))
+    return ["neutral"] + [n for n in names if n != "neutral"]

@@ -3,6 +3,8 @@ import bpy
 from bpy.props import (BoolProperty, CollectionProperty, EnumProperty, FloatProperty, IntProperty,
                        StringProperty)
 
+from . import mapping
+
 
 class MapRow(bpy.types.PropertyGroup):
     channel: StringProperty(name="Group", description="Viseme group (or ARKit blendshape) speaku2 keys")
@@ -49,6 +51,19 @@ class SceneSettings(bpy.types.PropertyGroup):
                              description="Peak weight in [0, 1] of a word's visemes")
     lead_ms: FloatProperty(name="Lead (ms)", default=0.0, min=0.0, max=200.0,
                            description="Natural: mouth shapes ahead of the sound by this many ms")
+    emotion: EnumProperty(
+        name="Emotion", default='script',
+        description="The expression of the whole line (brows, eyes, cheeks, mouth corners); "
+        "words the script tags with {happy} ... {neutral} keep their own",
+        items=[('script', "From the script", "Only the script's {emotion} markup (else neutral)")] +
+              [(e, e.capitalize(), "Every word the script does not tag: %s (core/data/emotions/%s.tsv)" % (e, e))
+               for e in mapping.emotion_names()])
+    blinks: EnumProperty(name="Blinks", default='on',
+                         items=[('on', "Blinks", "Eye blinks every 2-6 s, at pauses and phrase starts"),
+                                ('off', "No blinks", "No eye blinks")])
+    question_cue: EnumProperty(name="Question cue", default='on',
+                               items=[('on', "Question brows", "Raise the brows over a question's last words"),
+                                      ('off', "No question cue", "No brow raise on questions")])
     aligner: EnumProperty(
         name="Aligner", default='auto',
         items=[('auto', "Auto", "Acoustic when the script is English and the model is installed, "
