@@ -100,11 +100,12 @@ TEST(EmotionEnvelope, ATransitionNeverStartsBeforeThePreviousEnds) {
   chart.words = {word("oh", 0.3, 0.4, "sad"), word("well", 0.4, 1.0, "happy")};
   const EmotionCurve curve(chart, noCueNoBlinks(), params());
   double previous = -1.0;
-  // The curve is continuous: no frame jumps by more than a smooth transition allows.
+  // The curve is continuous: no 5 ms step changes it by more than a smooth transition allows
+  // (under 8.5% of the pose's weight; an eased 0.25 s onset peaks at about 7.5%).
   for (double t = 0.0; t <= 2.0; t += 0.005) {
     const double v = curve.at(t)[indexOf("mouthSmileLeft")];
     if (previous >= 0.0) {
-      EXPECT_LT(std::abs(v - previous), 0.05) << "at " << t;
+      EXPECT_LT(std::abs(v - previous), 0.085 * happySmile()) << "at " << t;
     }
     previous = v;
   }

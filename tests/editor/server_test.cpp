@@ -4,6 +4,7 @@
 // aligner (fast, no model needed).
 #include <httplib.h>
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -16,12 +17,15 @@
 #include "speaku2/core/error.hpp"
 #include "speaku2/core/timing_io.hpp"
 #include "speaku2/editor/server.hpp"
+#include "speaku2/editor/take.hpp"
+#include "scratch_dir.hpp"
 
 namespace speaku2::editor {
 namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
+using test::ScratchDir;
 
 std::string readFile(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
@@ -256,15 +260,41 @@ TEST_F(EditorServer, WaveformAndSpectrogramCoverTheRecording) {
 }
 
 TEST(EditorQueue, AFolderWithoutTakesSaysWhatToDo) {
-  const auto dir = fs::temp_directory_path() / "speaku2_editor_empty_queue";
-  fs::create_directories(dir);
-  try {
-    findTakes(dir);
-    FAIL();
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("holds no take (no .speaku2/NAME.history.tsv)"), std::string::npos);
+  const ScratchDir dir("editor_empty_queue");
+  EXPECT_THAT([&] { (void)findTakes(dir.path()); },
+              ::testing::ThrowsMessage<InputError>(::testing::HasSubstr("holds no take (no .speaku2/NAME.history.tsv)")));
+}
+
+// `edit OUTDIR`: the takes with suspected mismatches come first, then those with the most
+// low-confidence words, then the rest by name; sub-folders of a batch are takes too.
+TEST(EditorQueue, FlaggedTakesComeFirst) {
+  const ScratchDir dir("editor_queue_order");
+  const fs::path audio = fs::path(SPEAKU2_SOURCE_DIR) / "test_audio" / "LJ001-0001.wav";
+  // NAME -> review rows' issues (NAME.review.tsv: word, issue, ...).
+  const std::vector<std::pair<std::string, std::vector<std::string>>> takes = {
+      {"a_clean", {"ok", "ok"}},
+      {"b_low", {"low-confidence", "ok"}},
+      {"c_lower", {"low-confidence", "low-confidence", "ok"}},
+      {"d_mismatch", {"mismatch", "ok"}},
+      {"sub/e_clean", {"ok"}},
+  };
+  for (const auto& [name, issues] : takes) {
+    TakeSource s;
+    s.audioPath = audio;
+    s.scriptText = "printing";
+    s.outDir = dir.path();
+    s.name = name;
+    const fs::path p = dir.path() / name;
+    fs::create_directories(p.parent_path() / ".speaku2");
+    std::ofstream(p.parent_path() / ".speaku2" / (p.filename().string() + ".history.tsv")) << "# history\n";
+    writeTakeRecord(s);
+    std::ofstream review(p.parent_path() / (p.filename().string() + ".review.tsv"));
+    review << "word\tissue\tdetail\n";
+    for (const auto& issue : issues) review << "printing\t" << issue << "\tx\n";
   }
-  fs::remove_all(dir);
+  std::vector<std::string> order;
+  for (const auto& t : findTakes(dir.path())) order.push_back(t.name);
+  EXPECT_EQ(order, (std::vector<std::string>{"d_mismatch", "c_lower", "b_low", "a_clean", "sub/e_clean"}));
 }
 
 }  // namespace
