@@ -127,6 +127,12 @@ void addSyncOptions(CLI::App* sub, SyncOptionArgs& args, const std::string& reco
                   "of the demo head (target names through --map; docs/rigs.md); adds glb to the "
                   "default formats");
   addExpressionOptions(sub, args.emotion, args.blinks, args.questionCue, args.expressionMap, o.expressionBlendshape);
+  sub->add_option("--brows", args.brows,
+                  "prosody: raise the brows (browInnerUp, browOuterUpLeft/Right) on the words that "
+                  "stand out in the recording by pitch and loudness, at most one every 1.5 s "
+                  "(core/data/expressions/layer.tsv; docs/emotions.md)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"prosody", "off"}));
   sub->add_flag("--review", o.review,
                 "Also write NAME.review.tsv and NAME.review.txt for " + recordingWord +
                     ": suspected script mismatches and low-confidence words first, with times "
@@ -162,6 +168,7 @@ pipeline::SyncOptions resolveSyncOptions(const SyncOptionArgs& args) {
   }
   options.blinks = args.blinks == "on";
   options.questionCue = args.questionCue == "on";
+  options.browsProsody = args.brows == "prosody";
   if (!args.expressionMap.empty()) options.expressionMapPath = args.expressionMap;
   return options;
 }

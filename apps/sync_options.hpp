@@ -20,6 +20,7 @@ struct SyncOptionArgs {
   std::string emotion;      ///< --emotion NAME[:INTENSITY]
   std::string blinks = "on";       ///< --blinks on|off
   std::string questionCue = "on";  ///< --question-cue on|off
+  std::string brows = "off";       ///< --brows prosody|off
   std::string expressionMap;       ///< --expression-map FILE|NAME
   pipeline::SyncOptions options;
 };

@@ -199,6 +199,7 @@ Features analyze(const Signal& signal, const FeatureOptions& options, double sta
   f.lowBandDb.resize(frames);
   f.highBandDb.resize(frames);
   f.voicing.resize(frames);
+  f.pitchHz.resize(frames);
 
   const double binHz = double(rate) / double(nfft);
   auto bin = [&](double hz) {
@@ -260,6 +261,7 @@ Features analyze(const Signal& signal, const FeatureOptions& options, double sta
     // 2·nfft so it is linear, not circular), r(τ)/r(0) corrected for the shrinking overlap
     // (·N/(N-τ)), maximised over the pitch lags.
     double best = 0.0;
+    std::size_t bestLag = 0;
     if (sumSq > kEnergyEpsilon * double(n)) {
       std::fill(acIn.begin(), acIn.end(), 0.0f);
       std::copy(raw.begin(), raw.end(), acIn.begin());
@@ -273,11 +275,25 @@ Features analyze(const Signal& signal, const FeatureOptions& options, double sta
       if (r0 > 0.0) {
         for (std::size_t lag = minLag; lag <= maxLag; ++lag) {
           const double r = acIn[lag] / r0 * double(frameLen) / double(frameLen - lag);
-          best = std::max(best, r);
+          if (r > best) {
+            best = r;
+            bestLag = lag;
+          }
+        }
+        // The pitch is the shortest lag that is nearly as periodic as the best: a multiple of
+        // the period (an octave below) correlates as well, and the overlap correction favours it.
+        auto rAt = [&](std::size_t lag) { return acIn[lag] / r0 * double(frameLen) / double(frameLen - lag); };
+        for (std::size_t lag = minLag + 1; lag < bestLag; ++lag) {
+          const double r = rAt(lag);
+          if (r >= 0.9 * best && r >= rAt(lag - 1) && r >= rAt(lag + 1)) {
+            bestLag = lag;
+            break;
+          }
         }
       }
     }
     f.voicing[t] = float(std::clamp(best, 0.0, 1.0));
+    f.pitchHz[t] = best >= kVoicedThreshold && bestLag > 0 ? float(double(rate) / double(bestLag)) : 0.0f;
   }
   return f;
 }

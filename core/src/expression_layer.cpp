@@ -129,6 +129,18 @@ EmotionCurve::EmotionCurve(const TimingChart& chart, const ExpressionOptions& op
       firstFree = q + 1;
     }
   }
+  if (!options.prosody.empty()) {
+    std::vector<double> brow(expressionTargets().size(), 0.0);
+    for (std::size_t t = 0; t < brow.size(); ++t) {
+      const std::string& name = expressionTargets()[t].name;
+      if (name == "browInnerUp" || name == "browOuterUpLeft" || name == "browOuterUpRight") brow[t] = params.prosodyBrow;
+    }
+    for (const std::size_t w : prominentWords(chart, options.prosody, params)) {
+      const auto& word = chart.words[w];
+      cues_.push_back({std::max(0.0, word.startSec - params.prosodyOnsetSec), word.startSec, word.endSec,
+                       word.endSec + params.prosodyDecaySec, brow});
+    }
+  }
   for (const auto& k : keys_) {
     bool moves = false;
     for (const double x : k.to) moves = moves || x > 0.0;
@@ -157,6 +169,37 @@ std::vector<double> EmotionCurve::at(double sec) const {
   }
   for (double& x : v) x = std::clamp(x, 0.0, 1.0);
   return v;
+}
+
+std::vector<std::size_t> prominentWords(const TimingChart& chart, const std::vector<WordProsody>& prosody,
+                                        const ExpressionParams& params) {
+  if (prosody.empty()) return {};
+  if (prosody.size() != chart.words.size()) {
+    throw InvalidArgument("expressions: " + std::to_string(prosody.size()) + " prosody values for " +
+                          std::to_string(chart.words.size()) + " words");
+  }
+  std::vector<std::pair<double, std::size_t>> scored;
+  for (std::size_t i = 0; i < prosody.size(); ++i) {
+    const auto& w = chart.words[i];
+    if (w.endSec - w.startSec < params.prosodyMinWordSec) continue;
+    const double score = std::max(prosody[i].pitchSt.value_or(0.0), 0.0) / params.prosodySemitones +
+                         std::max(prosody[i].levelDb, 0.0) / params.prosodyDb;
+    if (score >= params.prosodyThreshold) scored.emplace_back(score, i);
+  }
+  // Strongest first; a tie goes to the earlier word, so the choice does not depend on sorting.
+  std::sort(scored.begin(), scored.end(), [](const auto& a, const auto& b) {
+    return a.first != b.first ? a.first > b.first : a.second < b.second;
+  });
+  std::vector<std::size_t> chosen;
+  for (const auto& [score, i] : scored) {
+    bool nearOther = false;
+    for (const std::size_t c : chosen) {
+      nearOther = nearOther || std::abs(chart.words[c].startSec - chart.words[i].startSec) < params.prosodyMinGapSec;
+    }
+    if (!nearOther) chosen.push_back(i);
+  }
+  std::sort(chosen.begin(), chosen.end());
+  return chosen;
 }
 
 std::vector<Blink> scheduleBlinks(const TimingChart& chart, double endSec, std::uint64_t seed,

@@ -181,14 +181,22 @@ ExpressionParams parseExpressionParams(std::string_view text, std::string_view s
     else if (name == "blink_pause_ms") p.blinkPauseSec = *v / 1000.0;
     else if (name == "question_intensity") p.questionIntensity = *v;
     else if (name == "question_words") p.questionWords = static_cast<int>(std::lround(*v));
+    else if (name == "prosody_semitones") p.prosodySemitones = *v;
+    else if (name == "prosody_db") p.prosodyDb = *v;
+    else if (name == "prosody_threshold") p.prosodyThreshold = *v;
+    else if (name == "prosody_min_word_ms") p.prosodyMinWordSec = *v / 1000.0;
+    else if (name == "prosody_min_gap_sec") p.prosodyMinGapSec = *v;
+    else if (name == "prosody_brow") p.prosodyBrow = *v;
+    else if (name == "prosody_onset_ms") p.prosodyOnsetSec = *v / 1000.0;
+    else if (name == "prosody_decay_ms") p.prosodyDecaySec = *v / 1000.0;
     else throw failAt("expressions", sourceName, line.number, "unknown setting @" + name);
   }
   if (p.blinkMinSec <= 0.0 || p.blinkMinSec > p.blinkMaxSec || p.blinkMinDurSec <= 0.0 ||
       p.blinkMinDurSec > p.blinkMaxDurSec || p.blinkCloseShare <= 0.0 || p.blinkCloseShare >= 1.0 ||
-      p.questionIntensity > 1.0) {
+      p.questionIntensity > 1.0 || p.prosodySemitones <= 0.0 || p.prosodyDb <= 0.0 || p.prosodyBrow > 1.0) {
     throw InputError("expressions: " + std::string(sourceName) +
                      ": blink limits must satisfy 0 < min <= max, 0 < blink_close_share < 1, "
-                     "question_intensity <= 1");
+                     "question_intensity <= 1, prosody_semitones and prosody_db > 0, prosody_brow <= 1");
   }
   return p;
 }

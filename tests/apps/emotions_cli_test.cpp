@@ -115,6 +115,44 @@ TEST_F(EmotionsCli, BlinksAreOnForSyncAndOffWithTheSwitch) {
   EXPECT_EQ(keys("off/LJ001-0001.keys.json")["targets"], withBlinks["targets"]);
 }
 
+// --brows prosody raises the brows on words the recording stresses (pitch and loudness); off by
+// default, so a plain sync keys no brows; a value other than prosody or off is a usage error.
+TEST_F(EmotionsCli, BrowsProsodyRaisesTheBrowsOnStressedWordsOnlyWhenAsked) {
+  const std::string script = testAudio("LJ001-0001.txt");
+  const auto common = [&](const std::string& out) {
+    return std::vector<std::string>{"sync", testAudio("LJ001-0001.wav"), "--script", script, "-o", (dir_ / out).string(),
+                                    "--aligner", "energy", "--format", "json", "-q", "--blinks", "off",
+                                    "--question-cue", "off"};
+  };
+  auto args = common("prosody");
+  args.insert(args.end(), {"--brows", "prosody"});
+  const auto prosody = runCli(args);
+  ASSERT_EQ(prosody.exitCode, 0) << prosody.err;
+  const auto raised = keys("prosody/LJ001-0001.keys.json");
+  ASSERT_TRUE(raised.contains("expressions"));
+  ASSERT_TRUE(raised["expressions"].contains("browInnerUp"));
+  // A 9.7 s line: a few raises, at most one every 1.5 s (each rises from 0 and falls back).
+  int raises = 0;
+  double previous = 0.0;
+  for (const auto& k : raised["expressions"]["browInnerUp"]) {
+    const double v = k[1].get<double>();
+    if (previous == 0.0 && v > 0.0) ++raises;
+    previous = v;
+  }
+  EXPECT_GE(raises, 1);
+  EXPECT_LE(raises, 7);
+  EXPECT_FALSE(raised["expressions"].contains("mouthSmileLeft"));
+  const auto plain = runCli(common("plain"));
+  ASSERT_EQ(plain.exitCode, 0) << plain.err;
+  EXPECT_FALSE(keys("plain/LJ001-0001.keys.json").contains("expressions"));
+  EXPECT_EQ(keys("plain/LJ001-0001.keys.json")["targets"], raised["targets"]);  // visemes unchanged
+  auto bad = common("bad");
+  bad.insert(bad.end(), {"--brows", "sometimes"});
+  const auto refused = runCli(bad);
+  EXPECT_EQ(refused.exitCode, 2);
+  EXPECT_THAT(refused.err, HasSubstr("--brows"));
+}
+
 TEST_F(EmotionsCli, AnEmotionTheRigCannotShowIsAnErrorOnlyWhenAskedForByName) {
   const fs::path script = write("take.txt", "{happy} in being comparatively modern.");
   // A map that gives the rig none of happy's targets.

@@ -196,6 +196,28 @@ TEST(Features, SeededNoise) {
               0.1 * kSigma * kSigma);
 }
 
+// Pitch (Features::pitchHz) of a voice-like tone: a 150 Hz fundamental with harmonics at 1/k
+// amplitude is found at 150 Hz, not at an octave below, in every frame; noise has none.
+TEST(Features, PitchOfAHarmonicToneAndNoneInNoise) {
+  for (const double f0 : {110.0, 150.0, 220.0}) {
+    std::vector<float> x(kRate, 0.0f);
+    for (int k = 1; k <= 6; ++k) {
+      const auto h = test::sine(f0 * k, kRate, kRate, 0.3 / k);
+      for (std::size_t i = 0; i < x.size(); ++i) x[i] += h[i];
+    }
+    const Features f = analyze(makeSignal(x), raw());
+    for (std::size_t t = 1; t + 1 < f.size(); ++t) {
+      ASSERT_NEAR(f.pitchHz[t], f0, f0 * 0.03) << "f0 " << f0 << " frame " << t;
+    }
+  }
+  const Features noise = analyze(makeSignal(test::noise(kRate, 0.1, 77)), raw());
+  std::size_t voiced = 0;
+  for (const float p : noise.pitchHz) voiced += p > 0.0f;
+  EXPECT_LT(double(voiced), 0.05 * double(noise.size()));
+  const Features silence = analyze(makeSignal(std::vector<float>(kRate, 0.0f)));
+  for (const float p : silence.pitchHz) ASSERT_EQ(p, 0.0f);
+}
+
 TEST(Features, OnsetFluxPeaksAtTheOnset) {
   constexpr std::size_t kOnset = 8000;  // 0.5 s
   std::vector<float> x(kRate, 0.0f);

@@ -313,5 +313,45 @@ TEST(ExpressionLayer, KeysJsonAndMelCarryTheExpressions) {
   EXPECT_THROW(formatMel(anim), InvalidArgument);
 }
 
+// --brows prosody: the words that stand out by pitch and loudness raise the brows, the
+// strongest first and not two within prosody_min_gap_sec; short words and the rest do not.
+TEST(ProsodyBrows, TheProminentWordsAreChosenStrongestFirstAndApart) {
+  TimingChart chart;
+  chart.words = {word("one", 0.0, 0.4), word("two", 0.5, 0.9), word("three", 1.0, 1.4),
+                 word("a", 1.5, 1.55), word("five", 3.0, 3.5), word("six", 3.6, 4.0)};
+  const ExpressionParams& p = params();
+  std::vector<WordProsody> prosody(chart.words.size());
+  prosody[1] = {p.prosodySemitones * 2.0, 0.0};              // score 2: chosen
+  prosody[2] = {p.prosodySemitones * 1.6, 0.0};              // 1.6, but 0.5 s after "two"
+  prosody[3] = {p.prosodySemitones * 5.0, p.prosodyDb * 5};  // too short to raise the brows
+  prosody[4] = {std::nullopt, p.prosodyDb * 1.5};            // unvoiced, loud enough: 1.5
+  prosody[5] = {p.prosodySemitones * 1.0, 0.0};              // 1.0: under the threshold
+  EXPECT_EQ(prominentWords(chart, prosody, p), (std::vector<std::size_t>{1, 4}));
+  EXPECT_TRUE(prominentWords(chart, {}, p).empty());
+  EXPECT_THAT([&] { (void)prominentWords(chart, {WordProsody{}}, p); },
+              ::testing::ThrowsMessage<InvalidArgument>(HasSubstr("1 prosody values for 6 words")));
+}
+
+TEST(ProsodyBrows, ARaiseRisesBeforeTheWordHoldsOverItAndFallsAfter) {
+  TimingChart chart;
+  chart.words = {word("so", 0.5, 1.0), word("really", 1.0, 1.6), word("now", 3.0, 3.4)};
+  const ExpressionParams& p = params();
+  ExpressionOptions o = noCueNoBlinks();
+  o.prosody = {WordProsody{0.0, 0.0}, WordProsody{p.prosodySemitones * 2.0, 0.0}, WordProsody{0.0, 0.0}};
+  const EmotionCurve curve(chart, o, p);
+  for (const char* target : {"browInnerUp", "browOuterUpLeft", "browOuterUpRight"}) {
+    const std::size_t t = indexOf(target);
+    EXPECT_EQ(curve.at(1.0 - p.prosodyOnsetSec - 0.01)[t], 0.0) << target;
+    EXPECT_GT(curve.at(1.0 - p.prosodyOnsetSec / 2)[t], 0.0) << target;
+    EXPECT_NEAR(curve.at(1.3)[t], p.prosodyBrow, 1e-9) << target;
+    EXPECT_GT(curve.at(1.6 + p.prosodyDecaySec / 2)[t], 0.0) << target;
+    EXPECT_EQ(curve.at(1.6 + p.prosodyDecaySec + 0.01)[t], 0.0) << target;
+    EXPECT_EQ(curve.at(3.2)[t], 0.0) << target;  // "now" does not stand out
+  }
+  EXPECT_EQ(curve.at(1.3)[indexOf("mouthSmileLeft")], 0.0);  // only the brows
+  // Without prosody values (the default), no raise.
+  EXPECT_EQ(EmotionCurve(chart, noCueNoBlinks(), p).at(1.3)[indexOf("browInnerUp")], 0.0);
+}
+
 }  // namespace
 }  // namespace speaku2::core

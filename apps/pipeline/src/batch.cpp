@@ -139,6 +139,7 @@ std::string optionsKey(const SyncOptions& o) {
   if (!o.emotion.empty()) k += "|emotion=" + o.emotion + ":" + std::to_string(o.emotionIntensity.value_or(1.0));
   if (!o.blinks) k += "|blinks=off";
   if (!o.questionCue) k += "|question-cue=off";
+  if (o.browsProsody) k += "|brows=prosody";
   if (o.expressionMapPath) k += "|expression-map=" + o.expressionMapPath->string() + ":" + optionFileHash(*o.expressionMapPath);
   if (!o.expressionBlendshape.empty()) k += "|expression-blendshape=" + o.expressionBlendshape;
   if (o.review) k += "review,";

@@ -13,6 +13,7 @@
 #include "outputs.hpp"
 #include "progress.hpp"
 #include "speaku2/align/factory.hpp"
+#include "speaku2/audio/features.hpp"
 #include "speaku2/audio/signal.hpp"
 #include "speaku2/core/calibration.hpp"
 #include "speaku2/core/data.hpp"
@@ -129,6 +130,38 @@ void checkOutputDir(const std::filesystem::path& outDir, const std::string& comm
     }
   }
   fs::remove(probe, ec);
+}
+
+/// Each chart word's pitch peak (semitones over the take's median pitch in its words) and level
+/// (dB over the median word's), for the brow raises of --brows prosody. A word's peak is the
+/// 90th percentile of its voiced frames' pitch, so one octave error does not make it prominent.
+static std::vector<core::WordProsody> wordProsody(const audio::Signal& signal, const core::TimingChart& chart) {
+  const audio::Features f = audio::analyze(signal);
+  std::vector<audio::TimeSpan> spans;
+  for (const auto& w : chart.words) spans.push_back({w.startSec, w.endSec});
+  std::vector<double> levels = audio::spanLevelsDb(signal, spans);
+  std::vector<std::vector<double>> pitches(chart.words.size());
+  std::vector<double> all;
+  for (std::size_t i = 0; i < chart.words.size(); ++i) {
+    if (f.size() == 0) break;
+    for (std::size_t t = f.frameAt(chart.words[i].startSec); t < f.size() && f.timeSec(t) <= chart.words[i].endSec; ++t) {
+      if (f.pitchHz[t] > 0.0f) pitches[i].push_back(12.0 * std::log2(double(f.pitchHz[t])));
+    }
+    all.insert(all.end(), pitches[i].begin(), pitches[i].end());
+  }
+  auto quantile = [](std::vector<double> v, double q) {
+    const auto k = static_cast<std::ptrdiff_t>(q * double(v.size() - 1));
+    std::nth_element(v.begin(), v.begin() + k, v.end());
+    return v[static_cast<std::size_t>(k)];
+  };
+  const double medianPitch = all.empty() ? 0.0 : quantile(all, 0.5);
+  const double medianLevel = levels.empty() ? 0.0 : quantile(levels, 0.5);
+  std::vector<core::WordProsody> out(chart.words.size());
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    if (!pitches[i].empty()) out[i].pitchSt = quantile(pitches[i], 0.9) - medianPitch;
+    out[i].levelDb = levels[i] - medianLevel;
+  }
+  return out;
 }
 
 /// Each chart phone's level against the median level of the recording's vowels, dB.
@@ -381,6 +414,7 @@ AlignOutcome Session::alignWords(const std::filesystem::path& audioPath, const s
   applyScriptMarkup(words, out.corrections, out);
   if (impl_->calibration) core::applyCalibration(out.chart, *impl_->calibration, out.audioSec);
   out.phoneLevelDb = relativePhoneLevels(signal, out.chart);
+  if (impl_->options.browsProsody) out.wordProsody = wordProsody(signal, out.chart);
   out.pronunciations = std::move(input.pronunciations);
   out.alignerUsed = impl_->aligner->name();
   progress.stopTicking();
@@ -400,6 +434,7 @@ core::Animation Session::animate(const AlignOutcome& aligned) const {
   eopts.blinks = impl_->options.blinks;
   eopts.questionCue = impl_->options.questionCue;
   eopts.questionEnds = aligned.questionEnds;
+  if (impl_->options.browsProsody) eopts.prosody = aligned.wordProsody;
   if (aligned.audioSec > 0.0) eopts.maxEndSec = aligned.audioSec;
   animation.expressionNode = impl_->options.expressionBlendshape;
   core::addExpressionLayer(animation, aligned.chart, impl_->schema, impl_->expressionMap, eopts);

@@ -46,6 +46,7 @@ SYNC_OPTIONS = [
     Option("emotion", "--emotion", skip="script"),
     Option("blinks", "--blinks"),
     Option("question_cue", "--question-cue"),
+    Option("brows", "--brows", skip="off"),
     Option("aligner", "--aligner"),
 ]
 

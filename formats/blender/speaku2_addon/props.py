@@ -64,6 +64,10 @@ class SceneSettings(bpy.types.PropertyGroup):
     question_cue: EnumProperty(name="Question cue", default='on',
                                items=[('on', "Question brows", "Raise the brows over a question's last words"),
                                       ('off', "No question cue", "No brow raise on questions")])
+    brows: EnumProperty(name="Brows", default='off',
+                        items=[('off', "No brow raises", "Brows move only with the emotions and questions"),
+                               ('prosody', "Brows on stressed words", "Raise the brows on the words the "
+                                "recording stresses (pitch and loudness), at most one every 1.5 s")])
     aligner: EnumProperty(
         name="Aligner", default='auto',
         items=[('auto', "Auto", "Acoustic when the script is English and the model is installed, "

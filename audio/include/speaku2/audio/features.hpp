@@ -14,6 +14,9 @@ namespace speaku2::audio {
 /// kEnergyEpsilon). Keeps log energies finite.
 inline constexpr double kEnergyFloorDb = -100.0;
 
+/// Voicing at or above which a frame's pitch is reported (Features::pitchHz).
+inline constexpr double kVoicedThreshold = 0.5;
+
 struct FeatureOptions {
   double frameMs = 25.0;       ///< analysis window (Hann), ms; 25 ms is the ASR convention
   double hopMs = 10.0;         ///< frame step, ms (PocketSphinx also uses 10 ms)
@@ -45,6 +48,9 @@ struct Features {
   /// Peak of the normalised autocorrelation for lags of 2.5–15 ms (pitch 67–400 Hz), in [0, 1]:
   /// near 1 for a periodic (voiced) frame, near 0 for noise.
   std::vector<float> voicing;
+  /// Fundamental frequency, Hz, of a frame whose voicing is at least kVoicedThreshold (the lag
+  /// of that autocorrelation peak); 0 for an unvoiced or silent frame.
+  std::vector<float> pitchHz;
 
   std::size_t size() const { return energyDb.size(); }
   double timeSec(std::size_t frame) const { return startSec + double(frame) * hopSec + frameSec / 2; }

@@ -15,6 +15,12 @@
 
 namespace speaku2::core {
 
+/// How a word stands out in its recording (sync --brows prosody).
+struct WordProsody {
+  std::optional<double> pitchSt;  ///< pitch peak, semitones over the take's median; none: unvoiced
+  double levelDb = 0.0;           ///< level, dB over the take's median word
+};
+
 struct ExpressionOptions {
   /// The emotion of every word the chart leaves untagged (sync --emotion, a manifest's
   /// emotion=); "" for none. A word tagged "neutral" stays neutral.
@@ -25,10 +31,20 @@ struct ExpressionOptions {
   /// Per chart word: a '?' follows it in the script. Empty: a word whose text ends in '?'.
   std::vector<bool> questionEnds;
   std::uint64_t seed = 0;               ///< blinks: mixed with the chart's words
+  /// Per chart word, for brow raises on the prominent ones; empty: none (the default).
+  std::vector<WordProsody> prosody;
   /// The layer's keys end here at the latest (the recording's length, seconds), unless the
   /// visemes go on longer; unset: when the last envelope has decayed.
   std::optional<double> maxEndSec;
 };
+
+/// The chart words `prosody` (one per word) marks as prominent, in time order: score
+/// max(pitchSt, 0) / prosodySemitones + max(levelDb, 0) / prosodyDb of at least
+/// prosodyThreshold, at least prosodyMinWordSec long; chosen strongest first, none starting
+/// within prosodyMinGapSec of one already chosen. Throws InvalidArgument when `prosody` is
+/// neither empty nor one per word.
+std::vector<std::size_t> prominentWords(const TimingChart& chart, const std::vector<WordProsody>& prosody,
+                                        const ExpressionParams& params);
 
 /// One blink: closing from startSec, shut at startSec + closeShare × durationSec, open again at
 /// startSec + durationSec.

@@ -65,6 +65,19 @@ struct ExpressionParams {
   std::string questionEmotion = "interrogative";
   double questionIntensity = 0.7;
   int questionWords = 2;
+  // Brow raises on prominent words (sync --brows prosody): a word's score is its pitch peak
+  // over the take's median in units of prosodySemitones plus its level over the median word
+  // in units of prosodyDb; words scoring prosodyThreshold or more, at least
+  // prosodyMinWordSec long, get a raise, the strongest first, none within prosodyMinGapSec of
+  // another (start to start).
+  double prosodySemitones = 3.0;
+  double prosodyDb = 4.0;
+  double prosodyThreshold = 1.5;
+  double prosodyMinWordSec = 0.12;
+  double prosodyMinGapSec = 1.5;
+  double prosodyBrow = 0.35;      ///< browInnerUp and browOuterUpLeft/Right at the raise's peak
+  double prosodyOnsetSec = 0.12;  ///< rise, ending at the word's start
+  double prosodyDecaySec = 0.3;   ///< fall after the word's end
 };
 
 /// Parses layer.tsv's text. Throws InputError naming `sourceName` and the line for an unknown

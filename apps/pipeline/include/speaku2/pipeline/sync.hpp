@@ -12,6 +12,7 @@
 
 #include "speaku2/core/animation.hpp"
 #include "speaku2/core/phonemizer.hpp"
+#include "speaku2/core/expression_layer.hpp"
 #include "speaku2/core/timing.hpp"
 #include "speaku2/core/viseme_schema.hpp"
 #include "speaku2/pipeline/corrections.hpp"
@@ -40,6 +41,7 @@ struct SyncOptions {
   std::optional<double> emotionIntensity;
   bool blinks = true;       ///< eye blinks every 2 to 6 s (--blinks off)
   bool questionCue = true;  ///< brows up over a question's last words (--question-cue off)
+  bool browsProsody = false;  ///< brow raises on the recording's prominent words (--brows prosody)
   /// Expression target -> rig target map (core::loadExpressionMap); default: ARKit names.
   std::optional<std::filesystem::path> expressionMapPath;
   /// Maya blendShape node of the expression targets; "" = blendshapeNode.
@@ -104,6 +106,8 @@ struct AlignOutcome {
   std::vector<double> phoneLevelDb;
   /// Per chart word: a '?' follows it in the script (the question cue); empty without a script.
   std::vector<bool> questionEnds;
+  /// Per chart word: its pitch peak and level in the recording; only with --brows prosody.
+  std::vector<core::WordProsody> wordProsody;
 };
 
 /// Why `name` cannot be an output name ("" when it can): NAME.<ext> must stay inside the
