@@ -29,8 +29,11 @@ target_compile_options(speaku2_warnings INTERFACE -Wall -Wextra -Wpedantic -Wsha
 if(SPEAKU2_SANITIZE)
   # Every UBSan report stops the program (gcc and clang otherwise print it and go on), so a
   # report fails the test that caused it.
+  # GCC's maybe-uninitialized analysis gives false positives under ASan's instrumentation (in
+  # libstdc++'s <regex> here; GCC's manual warns of it), which -Werror would turn into errors.
   target_compile_options(speaku2_warnings INTERFACE -fsanitize=address,undefined
-                         -fno-sanitize-recover=all -fno-omit-frame-pointer)
+                         -fno-sanitize-recover=all -fno-omit-frame-pointer
+                         $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
   target_link_options(speaku2_warnings INTERFACE -fsanitize=address,undefined -fno-sanitize-recover=all)
 endif()
 if(SPEAKU2_FUZZ)

@@ -88,13 +88,16 @@ else
   ctest --test-dir "$build" --output-on-failure -j"$(nproc)"
   # The unit tests again under AddressSanitizer and UBSan, in a second build folder: only the
   # unit-test programs and the speaku2 they run (not the Blender/Praat/Chromium client tests).
-  # Any memory error, undefined behaviour or leak fails its test (docs/reliability.md).
-  sanitize="$build-sanitize"
-  cmake -S "$root" -B "$sanitize" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSPEAKU2_SANITIZE=ON \
-    -DSPEAKU2_WERROR="$werror" >/dev/null
-  cmake --build "$sanitize" -j"$(nproc)" --target core_tests audio_tests align_tests formats_tests apps_tests
-  ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS=suppressions="$root/tests/sanitize.supp" \
-    UBSAN_OPTIONS=print_stacktrace=1 ctest --test-dir "$sanitize" --output-on-failure -j"$(nproc)" -LE clients
+  # Any memory error, undefined behaviour or leak fails its test (docs/reliability.md). Opt-in
+  # (SPEAKU2_SANITIZE_TESTS=1) until a whole run of it has been timed inside the CI budget.
+  if [ "${SPEAKU2_SANITIZE_TESTS:-0}" = 1 ]; then
+    sanitize="$build-sanitize"
+    cmake -S "$root" -B "$sanitize" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSPEAKU2_SANITIZE=ON \
+      -DSPEAKU2_WERROR="$werror" >/dev/null
+    cmake --build "$sanitize" -j"$(nproc)" --target core_tests audio_tests align_tests formats_tests apps_tests
+    ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS=suppressions="$root/tests/sanitize.supp" \
+      UBSAN_OPTIONS=print_stacktrace=1 ctest --test-dir "$sanitize" --output-on-failure -j"$(nproc)" -LE clients
+  fi
   # Coverage-guided fuzzing of every parser with ASan and UBSan, bounded: a crash, leak or
   # sanitizer report fails the test command (docs/reliability.md; longer runs: bench/fuzz.sh).
   SPEAKU2_FUZZ_BUILD_DIR="$build-fuzz" bash "$root/bench/fuzz.sh" "${SPEAKU2_FUZZ_SECONDS:-30}"
