@@ -326,7 +326,9 @@ BatchInputs collectFolder(const fs::path& folder, const std::optional<fs::path>&
     auto s = scripts.find(key);
     // Two recordings of one name (a.wav and a.flac): which one is the take is the user's call,
     // so neither is aligned (before, the one listed first was, and only the other failed).
-    const auto dupe = std::find_if(audioDupes.begin(), audioDupes.end(), [&](const auto& d) { return d.first == key; });
+    // (A structured binding cannot be captured before clang 16, which the fuzz build uses.)
+    const std::string& name = key;
+    const auto dupe = std::find_if(audioDupes.begin(), audioDupes.end(), [&](const auto& d) { return d.first == name; });
     if (dupe != audioDupes.end()) {
       item.error = "batch: " + path.string() + ": another audio file has the same name (" + dupe->second.string() +
                    "); outputs would clash, rename or remove one";
