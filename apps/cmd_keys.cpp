@@ -147,13 +147,9 @@ void runKeys(const KeysArgs& args) {
   // The chart's fourth field, keyed on the expression targets (docs/emotions.md).
   core::ExpressionOptions expression;
   if (!args.emotion.empty()) {
-    const auto tag = core::parseEmotionTag(args.emotion);
-    if (!tag) {
-      throw InvalidArgument("keys: --emotion " + args.emotion + ": not an emotion of core/data/emotions/ with an "
-                            "optional intensity in [0, 1] (happy, sad:0.5; docs/emotions.md)");
-    }
-    expression.lineEmotion = tag->emotion;
-    expression.lineIntensity = tag->intensity;
+    const auto tag = parseEmotionOption(args.emotion, "keys");
+    expression.lineEmotion = tag.emotion;
+    expression.lineIntensity = tag.intensity;
   }
   expression.blinks = args.blinks == "on";
   expression.questionCue = args.questionCue == "on";

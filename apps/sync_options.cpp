@@ -68,6 +68,16 @@ void addMotionOptions(CLI::App* sub, std::optional<double>& leadMs, double& arti
       ->check(numberBetween(0.0, core::kMaxArticulation));
 }
 
+core::EmotionTag parseEmotionOption(const std::string& value, const std::string& command) {
+  const auto tag = core::parseEmotionTag(value);
+  if (!tag) {
+    throw InvalidArgument((command.empty() ? "" : command + ": ") + "--emotion " + value +
+                          ": not an emotion of core/data/emotions/ with an optional intensity in [0, 1] "
+                          "(happy, sad:0.5; docs/emotions.md)");
+  }
+  return *tag;
+}
+
 void addExpressionOptions(CLI::App* sub, std::string& emotion, std::string& blinks, std::string& questionCue,
                           std::string& expressionMap, std::string& expressionBlendshape) {
   std::vector<std::string> emotions;
@@ -158,13 +168,9 @@ pipeline::SyncOptions resolveSyncOptions(const SyncOptionArgs& args) {
   if (!args.rig.empty()) options.rigGlb = args.rig;
   if (!args.calibration.empty()) options.calibrationPath = args.calibration;
   if (!args.emotion.empty()) {
-    const auto tag = core::parseEmotionTag(args.emotion);
-    if (!tag) {
-      throw InvalidArgument("--emotion " + args.emotion + ": not an emotion of core/data/emotions/ with an "
-                            "optional intensity in [0, 1] (happy, sad:0.5; docs/emotions.md)");
-    }
-    options.emotion = tag->emotion;
-    options.emotionIntensity = tag->intensity;
+    const auto tag = parseEmotionOption(args.emotion, "");
+    options.emotion = tag.emotion;
+    options.emotionIntensity = tag.intensity;
   }
   options.blinks = args.blinks == "on";
   options.questionCue = args.questionCue == "on";

@@ -7,6 +7,7 @@
 #include <optional>
 #include <string>
 
+#include "speaku2/core/expressions.hpp"
 #include "speaku2/pipeline/sync.hpp"
 
 namespace speaku2::apps {
@@ -28,6 +29,10 @@ struct SyncOptionArgs {
 /// Adds the shared options to `sub`, writing into `args` (which must outlive parsing).
 /// `recordingWord` is "the recording" or "each recording" for the help text.
 void addSyncOptions(CLI::App* sub, SyncOptionArgs& args, const std::string& recordingWord);
+
+/// The value of --emotion (NAME or NAME:INTENSITY). Throws InvalidArgument, worded for
+/// `command` ("" for none: "--emotion ..."; "keys": "keys: --emotion ..."), for another value.
+core::EmotionTag parseEmotionOption(const std::string& value, const std::string& command);
 
 /// Adds the expression layer's options (--emotion, --blinks, --question-cue, --expression-map,
 /// --expression-blendshape) to `sub`; the defaults are the variables' values.

@@ -120,22 +120,28 @@ Animation parseKeysJson(std::string_view text, std::string_view sourceName) {
   const json& groups = r.member(doc, "(top level)", "groups");
   if (!targets.is_object()) r.fail("targets", "expected an object of target: [keys]");
   if (!groups.is_object()) r.fail("groups", "expected an object of target: group");
-  for (auto it = targets.begin(); it != targets.end(); ++it) {
-    const std::string path = "targets." + it.key();
-    Track track;
-    track.target = it.key();
-    if (!groups.contains(it.key())) r.fail("groups", "no group for target '" + it.key() + "'");
-    track.group = r.string(groups[it.key()], "groups." + it.key());
-    track.keys = readKeys(r, it.value(), path);
-    for (std::size_t i = 0; i < track.keys.size(); ++i) {
-      const double f = track.keys[i].frame;
-      if (f < anim.firstFrame || f > anim.lastFrame) {
-        r.fail(path + "[" + std::to_string(i) + "]", "frame " + num(f) + " is outside \"frames\" [" +
-                                                         num(anim.firstFrame) + ", " + num(anim.lastFrame) + "]");
+  // One object of tracks ("targets" or "expressions"): each name's keys, inside "frames", with
+  // the group or expression target `kinds` gives it.
+  auto readTracks = [&](const json& object, const std::string& objectName, const json& kinds,
+                        const std::string& kindsName, const std::string& missing, std::vector<Track>& out) {
+    for (auto it = object.begin(); it != object.end(); ++it) {
+      const std::string path = objectName + "." + it.key();
+      Track track;
+      track.target = it.key();
+      if (!kinds.contains(it.key())) r.fail(kindsName, missing + " '" + it.key() + "'");
+      track.group = r.string(kinds[it.key()], kindsName + "." + it.key());
+      track.keys = readKeys(r, it.value(), path);
+      for (std::size_t i = 0; i < track.keys.size(); ++i) {
+        const double f = track.keys[i].frame;
+        if (f < anim.firstFrame || f > anim.lastFrame) {
+          r.fail(path + "[" + std::to_string(i) + "]", "frame " + num(f) + " is outside \"frames\" [" +
+                                                           num(anim.firstFrame) + ", " + num(anim.lastFrame) + "]");
+        }
       }
+      out.push_back(std::move(track));
     }
-    anim.tracks.push_back(std::move(track));
-  }
+  };
+  readTracks(targets, "targets", groups, "groups", "no group for target", anim.tracks);
   for (auto it = groups.begin(); it != groups.end(); ++it) {
     if (!targets.contains(it.key())) r.fail("groups." + it.key(), "names target '" + it.key() + "', which \"targets\" has not");
   }
@@ -146,22 +152,8 @@ Animation parseKeysJson(std::string_view text, std::string_view sourceName) {
     const json& kinds = r.member(doc, "(top level)", "expression_targets");
     if (!expressions.is_object()) r.fail("expressions", "expected an object of target: [keys]");
     if (!kinds.is_object()) r.fail("expression_targets", "expected an object of target: expression target");
-    for (auto it = expressions.begin(); it != expressions.end(); ++it) {
-      const std::string path = "expressions." + it.key();
-      Track track;
-      track.target = it.key();
-      if (!kinds.contains(it.key())) r.fail("expression_targets", "no expression target for '" + it.key() + "'");
-      track.group = r.string(kinds[it.key()], "expression_targets." + it.key());
-      track.keys = readKeys(r, it.value(), path);
-      for (std::size_t i = 0; i < track.keys.size(); ++i) {
-        const double f = track.keys[i].frame;
-        if (f < anim.firstFrame || f > anim.lastFrame) {
-          r.fail(path + "[" + std::to_string(i) + "]", "frame " + num(f) + " is outside \"frames\" [" +
-                                                           num(anim.firstFrame) + ", " + num(anim.lastFrame) + "]");
-        }
-      }
-      anim.expressionTracks.push_back(std::move(track));
-    }
+    readTracks(expressions, "expressions", kinds, "expression_targets", "no expression target for",
+               anim.expressionTracks);
   }
   return anim;
 }

@@ -125,6 +125,21 @@ std::mutex& sessionMutex() {
   return m;
 }
 
+/// Syncs the take through `session` (one session call at a time), with `corrections` if any:
+/// the outputs written, and what the keys were made from in SyncResult::aligned.
+pipeline::SyncResult syncTake(const pipeline::Session& session, const TakeSource& source,
+                              std::optional<fs::path> corrections) {
+  pipeline::SyncRequest req;
+  req.audioPath = source.audioPath;
+  req.scriptText = source.scriptText;
+  req.scriptName = source.scriptName;
+  req.outDir = source.outDir;
+  req.outputName = source.name;
+  req.correctionsPath = std::move(corrections);
+  std::lock_guard sessionLock(sessionMutex());
+  return session.run(req);
+}
+
 }  // namespace
 
 struct Take::Caches {
@@ -211,25 +226,9 @@ void Take::open() {
   std::error_code ec;
   const auto [folder, stem] = folderAndStem(source_.outDir, source_.name);
   if (!fs::exists(historyPath, ec)) {
-    pipeline::SyncRequest req;
-    req.audioPath = source_.audioPath;
-    req.scriptText = source_.scriptText;
-    req.scriptName = source_.scriptName;
-    req.outDir = source_.outDir;
-    req.outputName = source_.name;
-    auto result = [&] {
-      std::lock_guard sessionLock(sessionMutex());
-      return session_.run(req);
-    }();
-    pipeline::AlignOutcome aligned;
-    aligned.chart = result.chart;
-    aligned.pronunciations = std::move(result.pronunciations);
-    aligned.phoneLevelDb = std::move(result.phoneLevelDb);
-    aligned.alignerUsed = result.alignerUsed;
-    aligned.audioSec = result.audioSec;
-    aligned.diagnostics = result.diagnostics;
+    auto result = syncTake(session_, source_, std::nullopt);
     caches_->review = reviewOf(pipeline::buildReview(result.chart, nullptr), result.chart.words.size());
-    rebuildPreview(std::move(aligned));
+    rebuildPreview(std::move(result.aligned));
   } else {
     // The latest outputs' timing, locked: every word kept where that run put it (its phones are
     // aligned again inside the words), nothing written.
@@ -456,29 +455,11 @@ SaveResult Take::save(const std::vector<EditedWord>& words, const std::vector<Ed
   core::roundTimesToMicrosecond(edited);
   core::writeFilesAtomically({{files_.corrections, core::formatJsonChart(edited)}}, /*createFolders=*/true);
 
-  pipeline::SyncRequest req;
-  req.audioPath = source_.audioPath;
-  req.scriptText = source_.scriptText;
-  req.scriptName = source_.scriptName;
-  req.outDir = source_.outDir;
-  req.outputName = source_.name;
-  req.correctionsPath = files_.corrections;
-  auto result = [&] {
-      std::lock_guard sessionLock(sessionMutex());
-      return session_.run(req);
-    }();
+  auto result = syncTake(session_, source_, files_.corrections);
 
-  pipeline::AlignOutcome aligned;
-  aligned.chart = result.chart;
-  aligned.pronunciations = std::move(result.pronunciations);
-  aligned.phoneLevelDb = std::move(result.phoneLevelDb);
-  aligned.alignerUsed = result.alignerUsed;
-  aligned.audioSec = result.audioSec;
-  aligned.diagnostics = result.diagnostics;
-  aligned.corrections = result.corrections;
   plan_ = result.corrections;
   caches_->review = reviewOf(pipeline::buildReview(result.chart, plan_ ? &*plan_ : nullptr), result.chart.words.size());
-  rebuildPreview(std::move(aligned));
+  rebuildPreview(std::move(result.aligned));
   std::error_code ec;
   fs::remove(files_.recovery, ec);
 

@@ -41,6 +41,21 @@ std::vector<core::Pronunciation> pronounce(const std::vector<core::ScriptWord>& 
   return out;
 }
 
+/// `script` aligned with the energy aligner on test_audio/CLIP under `plan`'s locks and joins.
+align::ConstrainedResult alignPlanned(const std::vector<core::ScriptWord>& script, const CorrectionPlan& plan,
+                                     const std::string& clip) {
+  const auto aligner = align::makeAligner("energy");
+  const audio::Signal signal =
+      audio::loadAudio(std::string(SPEAKU2_SOURCE_DIR) + "/test_audio/" + clip, audio::kAnalysisRateHz);
+  align::AlignInput in;
+  in.signal = &signal;
+  in.words = script;
+  in.pronunciations = pronounce(script);
+  in.locks = plan.locks;
+  in.joinedAfter = plan.joinedAfter;
+  return align::alignWithLocks(*aligner, in);
+}
+
 struct Take {
   std::vector<core::ScriptWord> script;
   TimingHistory history;
@@ -176,16 +191,7 @@ TEST(CorrectionsLocked, TheAndBlueStillTouchWhenTheirBoundaryWasNotMoved) {
   EXPECT_EQ(plan.joinedAfter, (std::vector<std::size_t>{0, 2, 3})) << "the|blue, sky|is, is|clear";
 
   // Through the constrained aligner with a real recording and the energy aligner: the joins hold.
-  const auto aligner = align::makeAligner("energy");
-  const audio::Signal signal =
-      audio::loadAudio(std::string(SPEAKU2_SOURCE_DIR) + "/test_audio/LJ001-0003.wav", audio::kAnalysisRateHz);
-  align::AlignInput in;
-  in.signal = &signal;
-  in.words = t.script;
-  in.pronunciations = pronounce(t.script);
-  in.locks = plan.locks;
-  in.joinedAfter = plan.joinedAfter;
-  const auto r = align::alignWithLocks(*aligner, in);
+  const auto r = alignPlanned(t.script, plan, "LJ001-0003.wav");
   const auto& w = r.chart.words;
   EXPECT_EQ(w[0].endSec, w[1].startSec) << "'the' ends where 'blue' starts";
   EXPECT_EQ(w[2].endSec, w[3].startSec) << "'sky' ends where 'is' starts";
@@ -203,16 +209,7 @@ TEST(CorrectionsLocked, ToAfterACorrectedPowerStartsWherePowerStillEnds) {
   const auto plan = planCorrections(t.script, file, t.history, kTol, "fix.TextGrid");
   EXPECT_EQ(plan.edits[2], WordEdit::Realigned);
   EXPECT_THAT(plan.joinedAfter, ::testing::Contains(std::size_t(1))) << "power|to";
-  const auto aligner = align::makeAligner("energy");
-  const audio::Signal signal =
-      audio::loadAudio(std::string(SPEAKU2_SOURCE_DIR) + "/test_audio/LJ001-0001.wav", audio::kAnalysisRateHz);
-  align::AlignInput in;
-  in.signal = &signal;
-  in.words = t.script;
-  in.pronunciations = pronounce(t.script);
-  in.locks = plan.locks;
-  in.joinedAfter = plan.joinedAfter;
-  const auto r = align::alignWithLocks(*aligner, in);
+  const auto r = alignPlanned(t.script, plan, "LJ001-0001.wav");
   EXPECT_EQ(r.chart.words[2].startSec, 6.151);
   EXPECT_EQ(r.chart.words[1].endSec, 6.151);
 }

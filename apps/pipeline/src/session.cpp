@@ -530,8 +530,6 @@ SyncResult Session::run(const SyncRequest& request) const {
   result.audioSec = aligned.audioSec;
   result.diagnostics = aligned.diagnostics;
   result.corrections = aligned.corrections;
-  result.pronunciations = aligned.pronunciations;
-  result.phoneLevelDb = aligned.phoneLevelDb;
   double conf = 0.0;
   for (const auto& w : result.chart.words) {
     conf += w.confidence;
@@ -596,6 +594,7 @@ SyncResult Session::run(const SyncRequest& request) const {
   // leaves none of it new, and no folder made for it.
   core::writeFilesAtomically(files, /*createFolders=*/true);
   bar.finish("written");
+  result.aligned = std::move(aligned);
   return result;
 }
 

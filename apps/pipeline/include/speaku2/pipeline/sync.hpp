@@ -78,21 +78,6 @@ struct SyncRequest {
   std::optional<std::filesystem::path> correctionsPath;  ///< locked words (manual correction)
 };
 
-struct SyncResult {
-  core::TimingChart chart;
-  std::string alignerUsed;
-  std::vector<std::filesystem::path> written;
-  double audioSec = 0.0;
-  double meanConfidence = 0.0;
-  int flaggedWords = 0;
-  std::vector<std::string> diagnostics;  ///< e.g. "word 'Anne': letter rules (not in dictionary)"
-  std::optional<CorrectionPlan> corrections;  ///< set when request.correctionsPath was given
-  /// What the keys were made from besides the chart (AlignOutcome's), so a caller can key the
-  /// same timing again (`speaku2 edit`'s preview with another strategy) without aligning again.
-  std::vector<core::Pronunciation> pronunciations;  ///< one per chart word
-  std::vector<double> phoneLevelDb;                 ///< AlignOutcome::phoneLevelDb
-};
-
 /// What aligning one recording gives before keyframing (Session::align).
 struct AlignOutcome {
   core::TimingChart chart;
@@ -109,6 +94,22 @@ struct AlignOutcome {
   /// Per chart word: its pitch peak and level in the recording; only with --brows prosody.
   std::vector<core::WordProsody> wordProsody;
 };
+
+struct SyncResult {
+  core::TimingChart chart;
+  std::string alignerUsed;
+  std::vector<std::filesystem::path> written;
+  double audioSec = 0.0;
+  double meanConfidence = 0.0;
+  int flaggedWords = 0;
+  std::vector<std::string> diagnostics;  ///< e.g. "word 'Anne': letter rules (not in dictionary)"
+  std::optional<CorrectionPlan> corrections;  ///< set when request.correctionsPath was given
+  /// What the keys were made from (the chart, pronunciations, levels, question ends, prosody),
+  /// so a caller can key the same timing again (`speaku2 edit`'s preview with another
+  /// strategy) without aligning again.
+  AlignOutcome aligned;
+};
+
 
 /// Why `name` cannot be an output name ("" when it can): NAME.<ext> must stay inside the
 /// output folder, so no ".." folder and not absolute ("scene1/take2", in a sub-folder, and
