@@ -330,28 +330,35 @@ PsScores PsDecoder::takeScores(int maxFrames) {
   if (!(logbase > 1.0)) throw Error(where + " has no logbase");
   out.unitLn = std::log(logbase) * double(1 << kSenscrShift);
   out.silprob = silprob_;
-  std::size_t o = at + end.size() + 4;
+  std::size_t o = 0;
   auto read16 = [&](std::size_t pos) {
     std::int16_t v;
     std::memcpy(&v, bytes.data() + pos, 2);
     return v;
   };
   const std::size_t n = std::size_t(out.senones);
+  // Two sweeps: the frames are counted first, so the dense table is allocated once (growing it
+  // frame by frame copied it over and over: a sixth of the aligner's CPU on a 2-minute take).
+  const std::size_t first = at + end.size() + 4;
+  std::size_t frames = 0;
+  for (o = first; o + 2 <= bytes.size(); ++frames) {
+    const int active = read16(o);
+    if (active < 0 || active > out.senones) throw Error(where + " has a bad frame");
+    o += 2 + (std::size_t(active) == n ? 2 * n : 3 * std::size_t(active));
+  }
+  if (o != bytes.size()) throw Error(where + " ends inside a frame");
+  if (frames > std::size_t(std::max(maxFrames, 0))) return {};
+  out.score.assign(frames * n, PsScores::kUnscored);
+  o = first;
   while (o + 2 <= bytes.size()) {
-    if (out.frames >= maxFrames) return {};
     const int active = read16(o);
     o += 2;
-    if (active < 0 || active > out.senones) throw Error(where + " has a bad frame");
-    const std::size_t row = out.score.size();
-    out.score.resize(row + n, PsScores::kUnscored);
-    std::int16_t* dst = out.score.data() + row;
+    std::int16_t* dst = out.score.data() + std::size_t(out.frames) * n;
     if (std::size_t(active) == n) {
-      if (o + 2 * n > bytes.size()) throw Error(where + " ends inside a frame");
       std::memcpy(dst, bytes.data() + o, 2 * n);
       o += 2 * n;
     } else {
       const std::size_t ua = std::size_t(active);
-      if (o + 3 * ua > bytes.size()) throw Error(where + " ends inside a frame");
       std::size_t sen = 0;
       for (std::size_t i = 0; i < ua; ++i) {
         sen += static_cast<unsigned char>(bytes[o + i]);
