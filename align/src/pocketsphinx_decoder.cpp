@@ -172,6 +172,11 @@ void forEachFrame(fe_t* fe, const std::vector<std::int16_t>& pcm, F&& f) {
 
 std::vector<float> PsDecoder::cepstralMean(const std::vector<std::int16_t>& pcm) {
   fe_t* fe = ps_get_fe(ps_.get());
+  // A stream of its own, as every decode (run()): fe_start_utt keeps the spectral noise
+  // estimate of whatever the front end processed last, so without this the mean, and the
+  // short chunk decoded with it, depended on the decode before (a second align() of the same
+  // take on one aligner moved phone times by about 0.01 ms).
+  fe_start_stream(fe);
   const int n = fe_get_output_size(fe);
   std::vector<double> sum(std::size_t(n), 0.0);
   std::size_t frames = 0;

@@ -564,6 +564,60 @@ TEST(AcousticAligner, AFileAlignsTheSameWhateverWasAlignedBefore) {
   }
 }
 
+/// A recording aligned twice by one aligner (batch and the editor keep theirs): the second
+/// result must be the first, to the bit, words and phones. Cases: one chunk; several small
+/// chunks with the strict retry (hoarse speech); the demo; two words between locked words
+/// (the editor's re-alignment: a short span, decoded with the cepstral mean around it).
+struct SameTwiceCase {
+  const char* stem;
+  const char* audioExt;
+  bool smallChunks;
+  int unlocked = -1;  ///< >= 0: every word locked at its label but this one and the next
+};
+class AcousticAlignerTwice : public ::testing::TestWithParam<SameTwiceCase> {};
+
+TEST_P(AcousticAlignerTwice, SameRecordingTwiceOnOneAlignerGivesTheSameChart) {
+  if (!haveModel()) GTEST_SKIP() << "pocketsphinx-en-us not installed";
+  const auto& c = GetParam();
+  Prepared p = prepare(c.stem, "", c.audioExt);
+  if (c.unlocked >= 0) {
+    const auto labels = readLabels(testAudio(std::string(c.stem) + ".words.tsv"));
+    const double end = p.signal.durationSec();  // labels may run a few us past the audio
+    for (std::size_t i = 0; i < labels.size(); ++i) {
+      if (i != std::size_t(c.unlocked) && i != std::size_t(c.unlocked) + 1)
+        p.input.locks.push_back({i, std::min(labels[i].startSec, end), std::min(labels[i].endSec, end)});
+    }
+  }
+  const auto aligner = alignerWith([&](AcousticOptions& o) {
+    if (c.smallChunks) {
+      o.chunkTargetSec = kSmallChunkTargetSec;
+      o.chunkMaxSec = kSmallChunkMaxSec;
+    }
+  });
+  const auto first = aligner.align(p.input);
+  const auto second = aligner.align(p.input);
+  ASSERT_EQ(first.words.size(), second.words.size());
+  for (std::size_t i = 0; i < first.words.size(); ++i) {
+    EXPECT_EQ(first.words[i].startSec, second.words[i].startSec) << first.words[i].text;
+    EXPECT_EQ(first.words[i].endSec, second.words[i].endSec) << first.words[i].text;
+    EXPECT_EQ(first.words[i].confidence, second.words[i].confidence) << first.words[i].text;
+  }
+  ASSERT_EQ(first.phones.size(), second.phones.size());
+  for (std::size_t i = 0; i < first.phones.size(); ++i) {
+    EXPECT_EQ(first.phones[i].phone, second.phones[i].phone) << i;
+    EXPECT_EQ(first.phones[i].startSec, second.phones[i].startSec) << i;
+    EXPECT_EQ(first.phones[i].endSec, second.phones[i].endSec) << i;
+    EXPECT_EQ(first.phones[i].confidence, second.phones[i].confidence) << i;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Clips, AcousticAlignerTwice,
+                         ::testing::Values(SameTwiceCase{"LJ001-0001", ".wav", false},
+                                           SameTwiceCase{"LJ001-0001", ".wav", true},
+                                           SameTwiceCase{"mfa_cold_corpus", ".flac", true},
+                                           SameTwiceCase{"demo", ".wav", false},
+                                           SameTwiceCase{"LJ001-0001", ".wav", false, 10}));
+
 TEST(AcousticAligner, ScriptOfAnotherRecordingIsAnError) {
   if (!haveModel()) GTEST_SKIP() << "pocketsphinx-en-us not installed";
   // LJ001-0001's 27 words replaced by another sentence of 25: the decoder still finds a path
