@@ -25,6 +25,7 @@ struct AlignArgs {
   std::string words, phones, chart, lexicon, calibration;
   double fps = 24.0;
   std::string aligner = "auto";
+  int threads = 1;
   bool quiet = false;
 };
 
@@ -47,6 +48,7 @@ SPEAKU2_COMMAND(15, [](CLI::App& app) {
       ->capture_default_str()
       ->check(speaku2::apps::numberBetween(speaku2::core::kMinFps, speaku2::core::kMaxFps));
   sub->add_option("--aligner", args->aligner, speaku2::apps::alignerHelp())->capture_default_str();
+  speaku2::apps::addThreadsOption(sub, args->threads);
   sub->add_option("--calibration", args->calibration, speaku2::apps::calibrationHelp());
   sub->add_option("--lexicon", args->lexicon, "User pronunciation lexicon file");
   sub->add_flag("-q,--quiet", args->quiet, "No progress on stderr");
@@ -69,6 +71,7 @@ SPEAKU2_COMMAND(15, [](CLI::App& app) {
     const auto [text, name] = apps::resolveScript(args->script);  // before loading any model
     pipeline::SyncOptions options;
     options.aligner = args->aligner;
+    options.threads = args->threads;
     options.fps = args->fps;
     options.progress = !args->quiet;
     if (!args->lexicon.empty()) options.g2p.lexiconPath = args->lexicon;

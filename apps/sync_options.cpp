@@ -119,6 +119,7 @@ void addSyncOptions(CLI::App* sub, SyncOptionArgs& args, const std::string& reco
                   "Name of the Maya blendShape node the MEL script and .anim file key")
       ->capture_default_str();
   sub->add_option("--aligner", o.aligner, alignerHelp())->capture_default_str();
+  addThreadsOption(sub, o.threads);
   sub->add_option("--calibration", args.calibration, calibrationHelp());
   sub->add_option("--strategy", o.strategy, strategyHelp())
       ->capture_default_str()
@@ -177,6 +178,15 @@ pipeline::SyncOptions resolveSyncOptions(const SyncOptionArgs& args) {
   options.browsProsody = args.brows == "prosody";
   if (!args.expressionMap.empty()) options.expressionMapPath = args.expressionMap;
   return options;
+}
+
+void addThreadsOption(CLI::App* sub, int& threads) {
+  sub->add_option("--threads", threads,
+                  "Cores one recording's acoustic alignment may use: with 2 or more, each chunk's "
+                  "retry with rarer silence is decoded alongside its first decode (less wall time "
+                  "where chunks need it, more CPU where they do not); the result is the same")
+      ->capture_default_str()
+      ->check(positiveWholeNumber());
 }
 
 }  // namespace speaku2::apps

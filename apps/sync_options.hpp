@@ -56,6 +56,9 @@ std::string strategyHelp();
 /// --lead-ms and --articulation (the natural strategy's motion controls) into the given fields.
 void addMotionOptions(CLI::App* sub, std::optional<double>& leadMs, double& articulation);
 
+/// --threads (pipeline::SyncOptions::threads) into `threads`.
+void addThreadsOption(CLI::App* sub, int& threads);
+
 /// Help text of every command's --calibration option.
 std::string calibrationHelp();
 

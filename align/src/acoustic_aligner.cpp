@@ -566,6 +566,9 @@ AcousticOptions validated(AcousticOptions o) {
     throw InvalidArgument("acoustic: phonePassDownsample must be at least 1, got " +
                           std::to_string(o.phonePassDownsample));
   }
+  if (o.threads < 1) {
+    throw InvalidArgument("acoustic: threads must be at least 1, got " + std::to_string(o.threads));
+  }
   if (o.wordPassDownsample < 1) {
     throw InvalidArgument("acoustic: wordPassDownsample must be at least 1, got " +
                           std::to_string(o.wordPassDownsample));
@@ -654,6 +657,7 @@ std::unique_ptr<Aligner> makeAcousticAligner(const AlignerConfig& config) {
 
 std::unique_ptr<Aligner> makeAcousticAligner(const AlignerConfig& config, AcousticOptions o) {
   if (!config.acousticModel.empty()) o.modelDir = config.acousticModel;
+  o.threads = config.threads;
   if (!o.fallback) o.fallback = std::make_shared<EnergyAligner>();
   return std::make_unique<AcousticAligner>(std::move(o));
 }

@@ -2,6 +2,7 @@
 // it, or hand it to the fallback; keep the words before its tail and place them.
 #include <algorithm>
 #include <cmath>
+#include <future>
 #include <string>
 #include <vector>
 
@@ -256,11 +257,41 @@ ChunkPlan planChunk(AlignRun& run, const SpanState& st) {
   return cp;
 }
 
+namespace {
+
+/// A decode of the strict retry: its path and scores.
+struct StrictDecode {
+  std::vector<PsSegment> segs;
+  PsScores scores;
+};
+
+/// The strict retry of a chunk (rarer silence between words): it decodes the chunk's own
+/// grammar whichever attempt matched, so it may run before that is known.
+StrictDecode decodeStrict(PsDecoder& strict, const ChunkPlan& cp) {
+  StrictDecode r;
+  r.segs = strict.decode(cp.grammar, cp.pcm, cp.prior());
+  r.scores = strict.takeScores();
+  return r;
+}
+
+}  // namespace
+
 ChunkDecode decodeChunk(AlignRun& run, const ChunkPlan& cp, std::size_t next) {
   auto& impl = run.impl;
   const auto& plan = run.plan;
   const std::size_t offer = cp.offer;
   const std::vector<float>* prior = cp.prior();
+  // With AcousticOptions::threads > 1 the strict retry is decoded on another core while the
+  // word pass's decoder runs, and used only if the accepted path asks for it: the same decode
+  // of the same input on a decoder of its own, so the result is the one-thread result
+  // (AcousticAlignerThreads tests). It costs a strict decode per chunk that needs none.
+  std::future<StrictDecode> early;
+  if (run.options.threads > 1 && run.edges && !cp.forced && !cp.cannotFit) {
+    auto& strict = impl.strictDecoder(run.options);
+    for (std::size_t i = next; i < next + offer; ++i) addToDecoder(strict, plan[i]);
+    strict.setFillerProb(cp.fillProb);
+    early = std::async(std::launch::async, [&strict, &cp] { return decodeStrict(strict, cp); });
+  }
   ChunkDecode d;
   bool& ok = d.ok;
   auto& got = d.got;
@@ -311,20 +342,27 @@ ChunkDecode decodeChunk(AlignRun& run, const ChunkPlan& cp, std::size_t next) {
     // mfa_cold_corpus loses 2 s of words that way). Decode again with silence between
     // words made rarer; keep that path if it matches.
     ++impl.stats.strictChunks;
-    auto& strict = impl.strictDecoder(run.options);
-    for (std::size_t i = next; i < next + offer; ++i) addToDecoder(strict, plan[i]);
-    strict.setFillerProb(cp.fillProb);
+    StrictDecode sd;
+    if (early.valid()) {
+      sd = early.get();
+    } else {
+      auto& strict = impl.strictDecoder(run.options);
+      for (std::size_t i = next; i < next + offer; ++i) addToDecoder(strict, plan[i]);
+      strict.setFillerProb(cp.fillProb);
+      sd = decodeStrict(strict, cp);
+    }
     bool strictOk = false;
-    auto strictSegs = strict.decode(cp.grammar, cp.pcm, prior);
-    auto strictGot = matchWords(strictSegs, plan, next, offer, cp.prefix, &strictOk);
-    auto strictScores = strict.takeScores();
+    auto strictGot = matchWords(sd.segs, plan, next, offer, cp.prefix, &strictOk);
     if (strictOk) {
-      d.pathSegs = std::move(strictSegs);
+      d.pathSegs = std::move(sd.segs);
       got = std::move(strictGot);
-      d.scores = std::move(strictScores);
+      d.scores = std::move(sd.scores);
       d.winner = ChunkAttempt::Strict;
     }
   }
+  // Not needed: waited for (the decoder is used again), its result and any error dropped, as
+  // one thread would not have decoded it.
+  if (early.valid()) early.wait();
   return d;
 }
 

@@ -618,6 +618,57 @@ INSTANTIATE_TEST_SUITE_P(Clips, AcousticAlignerTwice,
                                            SameTwiceCase{"demo", ".wav", false},
                                            SameTwiceCase{"LJ001-0001", ".wav", false, 10}));
 
+/// The bundled clips of several speakers joined with 0.4 s of digital silence between them,
+/// with their joined scripts: a take of about 40 s, several chunks.
+Prepared speakersTake() {
+  Prepared p;
+  p.signal.sampleRateHz = audio::kAnalysisRateHz;
+  std::string script;
+  for (const std::string stem : {"LJ001-0001", "mfa_acoustic_um", "LJ001-0002", "mfa_cold_um", "LJ001-0003", "demo"}) {
+    const auto clip = audio::loadAudio(testAudio(stem + ".wav"));
+    p.signal.samples.insert(p.signal.samples.end(), clip.samples.begin(), clip.samples.end());
+    p.signal.samples.insert(p.signal.samples.end(), std::size_t(0.4 * audio::kAnalysisRateHz), 0.0f);
+    script += readText(testAudio(stem + ".txt")) + "\n";
+  }
+  p.input.signal = &p.signal;
+  p.input.words = core::tokenizeScript(script, "speakers.txt");
+  for (const auto& w : p.input.words) p.input.pronunciations.push_back(phonemizer().pronounce(w.text));
+  p.input.sourceName = "speakers.wav";
+  return p;
+}
+
+TEST(AcousticAligner, TwoThreadsGiveTheOneThreadChart) {
+  if (!haveModel()) GTEST_SKIP() << "pocketsphinx-en-us not installed";
+  // Chunks that need the strict retry, which two threads decode alongside every chunk's first
+  // decode: the chart must be the one-thread chart, to the bit.
+  Prepared p = speakersTake();
+  const auto one = alignerWith([](AcousticOptions& o) { o.threads = 1; });
+  const auto two = alignerWith([](AcousticOptions& o) { o.threads = 2; });
+  const auto a = one.align(p.input);
+  const auto b = two.align(p.input);
+  EXPECT_GT(one.lastStats().strictChunks, 0u) << "no chunk needed the strict retry: the test shows nothing";
+  EXPECT_EQ(one.lastStats().strictChunks, two.lastStats().strictChunks);
+  ASSERT_EQ(a.words.size(), b.words.size());
+  for (std::size_t i = 0; i < a.words.size(); ++i) {
+    EXPECT_EQ(a.words[i].startSec, b.words[i].startSec) << a.words[i].text;
+    EXPECT_EQ(a.words[i].endSec, b.words[i].endSec) << a.words[i].text;
+    EXPECT_EQ(a.words[i].confidence, b.words[i].confidence) << a.words[i].text;
+    EXPECT_EQ(a.words[i].flagged, b.words[i].flagged) << a.words[i].text;
+  }
+  EXPECT_EQ(a.phones, b.phones);
+}
+
+TEST(AcousticAligner, ThreadsBelowOneAreRejected) {
+  AcousticOptions o;
+  o.threads = 0;
+  try {
+    AcousticAligner a(o);
+    FAIL() << "threads = 0 was accepted";
+  } catch (const InvalidArgument& e) {
+    EXPECT_STREQ(e.what(), "acoustic: threads must be at least 1, got 0");
+  }
+}
+
 TEST(AcousticAligner, ScriptOfAnotherRecordingIsAnError) {
   if (!haveModel()) GTEST_SKIP() << "pocketsphinx-en-us not installed";
   // LJ001-0001's 27 words replaced by another sentence of 25: the decoder still finds a path

@@ -237,7 +237,12 @@ struct Session::Impl {
     if (!core::isValidMayaNodeName(options.blendshapeNode)) {  // before any audio is read
       throw InvalidArgument("sync: --blendshape " + core::invalidMayaNodeNameMessage(options.blendshapeNode));
     }
-    aligner = align::makeAligner(options.aligner);
+    if (options.threads < 1) {
+      throw InvalidArgument(options.command + ": --threads must be at least 1, got " + std::to_string(options.threads));
+    }
+    align::AlignerConfig alignerConfig;
+    alignerConfig.threads = options.threads;
+    aligner = align::makeAligner(options.aligner, alignerConfig);
     if (options.calibrationPath) {
       calibration = core::loadCalibration(options.calibrationPath->string());
       const auto known = align::alignerNames();

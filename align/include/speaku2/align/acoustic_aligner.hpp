@@ -138,6 +138,13 @@ struct AcousticOptions {
   /// The aligner for chunks the decoder cannot match (normally EnergyAligner). nullptr: such a
   /// chunk throws InputError instead.
   std::shared_ptr<const Aligner> fallback;
+  /// Cores one align() call may use (at least 1). With 2 or more, each chunk's retry with rarer
+  /// silence between words (the strict retry, needed where the accepted path hides speech in a
+  /// pause) is decoded on a second core alongside the word pass's decode, before it is known
+  /// whether the chunk needs it; the result is identical to one thread's. It saves wall time on
+  /// takes where many chunks need that retry and costs CPU on the others (docs/accuracy.md,
+  /// Speed).
+  int threads = 1;
   /// Test hook: indices (0-based, in time order) of chunks whose decode is treated as failed,
   /// to exercise the retry and fallback path.
   std::vector<std::size_t> forceFailChunks;

@@ -22,6 +22,7 @@ namespace speaku2::align {
 struct AlignerConfig {
   std::string language = "en";          ///< language of the script (ISO 639-1)
   std::filesystem::path acousticModel;  ///< empty: the aligner's default model
+  int threads = 1;                      ///< cores one alignment may use (AcousticOptions::threads)
 };
 
 struct AlignerEntry {

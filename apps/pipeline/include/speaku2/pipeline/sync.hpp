@@ -27,6 +27,9 @@ struct SyncOptions {
   std::optional<double> dominance;
   std::string blendshapeNode = "visemes";
   std::string aligner = "auto";          ///< auto | acoustic | energy
+  /// Cores one recording's alignment may use (the acoustic aligners; AcousticOptions::threads).
+  /// The result does not depend on it.
+  int threads = 1;
   /// Boundary offsets to take out of every alignment (`speaku2 calibrate`'s file,
   /// core/calibration.hpp); it must have been measured for the same aligner.
   std::optional<std::filesystem::path> calibrationPath;
