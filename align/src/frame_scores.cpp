@@ -201,20 +201,24 @@ DpResult segmentalAlignBanded(const FrameScores& sc, const std::vector<DpUnit>& 
     A.assign(std::size_t(tp - l + 1), kNegInf);
     G.assign(A.size(), kNegInf);
     P.assign(A.size(), kNegInf);
+    // The predecessor row (leading silence for the first unit) and this class's prefix sums,
+    // looked up once per row: the inner loop below is the aligner's hot spot (two thirds of
+    // the energy aligner's CPU). Same sums in the same order as sc.sum(), so the same result.
+    const double* cum = sc.prefixSums(u.cls);
+    const float* pr = j == 0 ? nullptr : (u.wordFirst ? prevG.data() : prevA.data());
     for (int t = std::max(l, j + 1); t <= h; ++t) {
       float best = kNegInf;
       int bestD = 0;
-      for (int d = 1; d <= dm && d <= t; ++d) {
+      // Durations whose start s = t - d has a predecessor: s in [prevLo, prevTop] (any s >= 0
+      // for the first unit).
+      const int dLo = j == 0 ? 1 : std::max(1, t - prevTop);
+      const int dHi = std::min({dm, t, j == 0 ? t : t - prevLo});
+      const double cumT = cum[t];
+      for (int d = dLo; d <= dHi; ++d) {
         const int s = t - d;
-        double pred;
-        if (j == 0) {
-          pred = lead[std::size_t(s)];
-        } else {
-          if (s < prevLo || s > prevTop) continue;
-          pred = u.wordFirst ? prevG[std::size_t(s - prevLo)] : prevA[std::size_t(s - prevLo)];
-        }
+        const double pred = j == 0 ? lead[std::size_t(s)] : double(pr[s - prevLo]);
         if (pred == double(kNegInf)) continue;
-        const double v = pred + durLp[d] + kEmissionWeight * sc.sum(u.cls, s, t);
+        const double v = pred + durLp[d] + kEmissionWeight * (cumT - cum[s]);
         if (v > best) {
           best = float(v);
           bestD = d;

@@ -24,6 +24,8 @@ class FrameScores {
     const std::size_t base = std::size_t(cls) * std::size_t(frames_ + 1);
     return cum_[base + std::size_t(b)] - cum_[base + std::size_t(a)];
   }
+  /// The prefix sums behind sum(): sum(cls, a, b) = prefixSums(cls)[b] - prefixSums(cls)[a].
+  const double* prefixSums(int cls) const { return cum_.data() + std::size_t(cls) * std::size_t(frames_ + 1); }
   /// Score of frame t inside a pause: silence, or an unscripted sound at a fixed cost.
   float pause(int t) const { return pause_[std::size_t(t)]; }
   /// Posterior of class c at frame t with equal priors, in [0, 1].
