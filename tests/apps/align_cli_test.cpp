@@ -107,6 +107,25 @@ TEST(AlignCli, AnOutputThatIsAnInputOrAnotherOutputIsRefusedBeforeAnyWork) {
   EXPECT_FALSE(std::filesystem::exists(out / "x.tsv"));
 }
 
+TEST(AlignCli, ThreadsGiveTheSameFilesAndZeroIsAUsageError) {
+  // --threads reaches the acoustic aligner (AcousticAligner tests compare the charts); the
+  // written words and phones are the same bytes as with one thread.
+  ScratchDir out("align-threads");
+  for (const char* t : {"1", "2"}) {
+    const auto r = runCli({"align", testAudio("LJ001-0001.wav"), "--script", testAudio("LJ001-0001.txt"), "--words",
+                           out / (std::string("w") + t + ".tsv"), "--phones", out / (std::string("p") + t + ".tsv"),
+                           "--threads", t, "-q"});
+    ASSERT_EQ(r.exitCode, kExitOk) << r.err;
+  }
+  EXPECT_EQ(test::slurp(out / "w1.tsv"), test::slurp(out / "w2.tsv"));
+  EXPECT_EQ(test::slurp(out / "p1.tsv"), test::slurp(out / "p2.tsv"));
+  const auto zero = runCli({"align", testAudio("LJ001-0002.wav"), "--script", testAudio("LJ001-0002.txt"),
+                            "--words", out / "z.tsv", "--threads", "0"});
+  EXPECT_EQ(zero.exitCode, kExitUsage) << zero.err;
+  EXPECT_THAT(zero.err, HasSubstr("--threads")) << zero.err;
+  EXPECT_FALSE(std::filesystem::exists(out / "z.tsv"));
+}
+
 TEST(AlignCli, WordsAreRequired) {
   const auto r = runCli({"align", testAudio("LJ001-0002.wav"), "--script", testAudio("LJ001-0002.txt")});
   EXPECT_EQ(r.exitCode, kExitUsage) << r.err;  // usage error (CLI11 RequiredError)
