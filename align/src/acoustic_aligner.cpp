@@ -500,7 +500,7 @@ void checkSqueezed(const AlignRun& run) {
     spoken += p.endSec - p.startSec;
   }
   if (phones >= kSqueezedMinPhones && double(squeezed) >= sq * double(phones)) {
-    throw InputError("acoustic: " + run.src + ": the script seems longer than the recording: " +
+    throw ScriptFitError("acoustic: " + run.src + ": the script seems longer than the recording: " +
                      std::to_string(squeezed) + " of " + std::to_string(phones) +
                      " phones had to be squeezed to the shortest the model allows (" +
                      fmt(double(phones) / std::max(spoken, 1e-9), 1) +
@@ -544,7 +544,7 @@ void flagAndCheckFit(AlignRun& run) {
       const auto& w = chart.words[i];
       first += (listed++ ? ", '" : "'") + w.text + "' at " + fmt(w.startSec) + " s";
     }
-    throw InputError("acoustic: " + run.src + ": the recording does not seem to match the script: " +
+    throw ScriptFitError("acoustic: " + run.src + ": the recording does not seem to match the script: " +
                      std::to_string(misfits) + " of " + std::to_string(aligned) +
                      " words do not fit the speech (" + first +
                      (misfits > listed ? ", ..." : "") +

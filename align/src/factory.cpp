@@ -6,6 +6,7 @@
 
 #include "speaku2/align/acoustic_aligner.hpp"
 #include "speaku2/align/energy_aligner.hpp"
+#include "speaku2/align/fast_speech.hpp"
 #include "speaku2/core/error.hpp"
 #include "speaku2/core/text.hpp"
 
@@ -33,6 +34,15 @@ void addLocked(Registry& r, AlignerEntry entry) {
   }
 }
 
+// "auto" as the acoustic aligner: the same, with a second try for fast speech (fast_speech.hpp).
+std::unique_ptr<Aligner> makeAutoAcoustic(const AlignerConfig& c) {
+  AcousticOptions lenient;
+  lenient.mismatchErrorShare = 0.0;
+  lenient.squeezedErrorShare = 0.0;
+  return std::make_unique<FastSpeechRetry>(makeAcousticAligner(c), makeAcousticAligner(c, lenient),
+                                           std::make_unique<EnergyAligner>());
+}
+
 // The built-in aligners, one line each: name, maker, available(config), priority for "auto"
 // (the available one with the highest priority wins).
 void registerBuiltinAligners(Registry& r) {
@@ -47,7 +57,7 @@ void registerBuiltinAligners(Registry& r) {
                 },
                 [](const AlignerConfig&) { return true; }, -100});
   addLocked(r, {"acoustic", [](const AlignerConfig& c) { return makeAcousticAligner(c); },
-                acousticAvailable, 10});
+                acousticAvailable, 10, makeAutoAcoustic});
   // The acoustic aligner without the refinement of edges next to silence: the decoder's own
   // (docs/acoustic-aligner.md, Options).
   addLocked(r, {"acoustic-plain",
@@ -138,7 +148,7 @@ std::unique_ptr<Aligner> makeAligner(std::string_view name, const AlignerConfig&
                      config.language + "' (is its model installed? see scripts/setup.sh); use "
                      "--aligner energy or auto");
   }
-  return entry.make(config);
+  return name == "auto" && entry.makeAuto ? entry.makeAuto(config) : entry.make(config);
 }
 
 }  // namespace speaku2::align

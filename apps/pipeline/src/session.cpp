@@ -411,6 +411,7 @@ AlignOutcome Session::alignWords(const std::filesystem::path& audioPath, const s
   } else {
     out.chart = impl_->aligner->align(input);
   }
+  if (std::string note = impl_->aligner->lastNote(); !note.empty()) out.diagnostics.push_back(std::move(note));
   applyScriptMarkup(words, out.corrections, out);
   if (impl_->calibration) core::applyCalibration(out.chart, *impl_->calibration, out.audioSec);
   out.phoneLevelDb = relativePhoneLevels(signal, out.chart);

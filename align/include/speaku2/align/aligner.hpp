@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "speaku2/audio/signal.hpp"
+#include "speaku2/core/error.hpp"
 #include "speaku2/core/phonemizer.hpp"
 #include "speaku2/core/script.hpp"
 #include "speaku2/core/timing.hpp"
@@ -60,6 +61,15 @@ struct AlignInput {
   std::vector<std::size_t> joinedAfter;
 };
 
+/// The aligner placed the script but judged that it does not fit the recording (most words do
+/// not fit the speech, or most phones had to be squeezed to the model's minimum): the script
+/// may not be this recording's, or the speech is faster than the model allows. "auto" catches
+/// it to try again for fast speech (fast_speech.hpp); other callers treat it as an InputError.
+class ScriptFitError : public InputError {
+ public:
+  using InputError::InputError;
+};
+
 class Aligner {
  public:
   virtual ~Aligner() = default;
@@ -69,6 +79,9 @@ class Aligner {
   /// Throws InputError when the audio has no speech or the script cannot be placed (the message
   /// says how many words could not be placed and what to do).
   virtual core::TimingChart align(const AlignInput& input) const = 0;
+  /// What the user should know about how the last align() call went (e.g. that fast speech
+  /// was aligned by another pass), one sentence; empty when there is nothing to say.
+  virtual std::string lastNote() const { return {}; }
 };
 
 }  // namespace speaku2::align

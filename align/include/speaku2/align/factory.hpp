@@ -31,6 +31,9 @@ struct AlignerEntry {
   std::function<bool(const AlignerConfig&)> available;
   /// Preference for "auto": the available entry with the highest priority wins.
   int autoPriority = 0;
+  /// What "auto" makes when it resolves to this entry; empty: `make`. The acoustic aligner's
+  /// adds the second try for fast speech (fast_speech.hpp).
+  std::function<std::unique_ptr<Aligner>(const AlignerConfig&)> makeAuto;
 };
 
 /// Adds or replaces an aligner by name. Throws InvalidArgument for an empty name or maker.
@@ -40,7 +43,7 @@ void registerAligner(AlignerEntry entry);
 std::vector<std::string> alignerNames();
 
 /// "auto" resolves to the available aligner with the highest autoPriority ("energy" is always
-/// available). Throws InvalidArgument for an unknown name (listing the known ones) and
+/// available) and makes it with its entry's makeAuto when it has one. Throws InvalidArgument for an unknown name (listing the known ones) and
 /// InputError when a named aligner is not available (saying what to install).
 std::unique_ptr<Aligner> makeAligner(std::string_view name, const AlignerConfig& config = {});
 
