@@ -8,7 +8,7 @@
 #
 #   bash bench/fast_speech.sh [path/to/speaku2]     # SETS="espeak synth" KEEP=dir ALIGNERS="auto acoustic"
 #
-# Needs: espeak-ng libespeak-ng-dev festival festvox-kallpc16k festvox-kdlpc16k
+# Needs (Debian): espeak-ng libespeak-ng-dev festival festvox-kallpc16k festvox-kdlpc16k
 # festvox-us-slt-hts flite sox (apt-get install ...).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"

@@ -145,7 +145,7 @@ def main():
                 take = festival_take if engine == "festival" else flite_take
                 segs, words = take(voice, stretch, text, wav)
             if not words:
-                print(f"fast_takes: {name}: word phones do not match the spoken segments; skipped",
+                print(f"fast_takes: {name}: the words it spoke do not match the script's words; skipped",
                       file=sys.stderr)
                 os.unlink(wav)
                 continue

@@ -30,10 +30,10 @@ double meanApartSec(const core::TimingChart& a, const core::TimingChart& b) {
   return sum / double(n);
 }
 
-bool leftToFallback(const core::TimingChart& chart) {
-  return std::any_of(chart.words.begin(), chart.words.end(), [](const core::TimedWord& w) {
+std::size_t fallbackWords(const core::TimingChart& chart) {
+  return std::size_t(std::count_if(chart.words.begin(), chart.words.end(), [](const core::TimedWord& w) {
     return w.source == core::TimingSource::Fallback || w.endSec <= w.startSec;
-  });
+  }));
 }
 
 }  // namespace
@@ -92,15 +92,19 @@ core::TimingChart FastSpeechRetry::align(const AlignInput& input) const {
     } catch (const InputError& e) {
       throw ScriptFitError(why + "aligning it again as fast speech failed too: " + e.what());
     }
+    // Words the acoustic pass left to its energy fallback are not a second opinion.
+    if (const std::size_t n = fallbackWords(lenient); n > 0) {
+      throw ScriptFitError(why + "aligned again as fast speech, the acoustic pass could not place " +
+                           std::to_string(n) + " of " + std::to_string(lenient.words.size()) + " words");
+    }
     const double apart = meanApartSec(lenient, energy);
     if (apart > options_.agreeWithinSec) {
       throw ScriptFitError(why + "aligned again as fast speech (" + fmt(1.0 / ratio, 1) +
                            " times the usual rate), the acoustic and energy passes disagree by " +
                            fmt(apart * 1000.0, 0) + " ms per word");
     }
-    const bool useEnergy = leftToFallback(lenient);
-    core::TimingChart chart = useEnergy ? std::move(energy) : std::move(lenient);
-    const core::TimingChart& other = useEnergy ? lenient : energy;
+    core::TimingChart chart = std::move(lenient);
+    const core::TimingChart& other = energy;
     std::size_t flagged = 0;
     for (std::size_t i = 0; i < chart.words.size() && i < other.words.size(); ++i) {
       auto& w = chart.words[i];
@@ -118,7 +122,7 @@ core::TimingChart FastSpeechRetry::align(const AlignInput& input) const {
     note_ = "fast speech: the speech is " + fmt(1.0 / ratio, 1) + " times as fast as usual for its script, "
             "which the acoustic model's fit checks rejected; aligned again as fast speech, where the "
             "acoustic and energy passes agree within " + fmt(apart * 1000.0, 0) + " ms per word; kept the " +
-            (useEnergy ? energy_->name() : lenient_->name()) + " result, " + std::to_string(flagged) +
+            lenient_->name() + " result, " + std::to_string(flagged) +
             " word(s) flagged where the two differ by more than " + fmt(options_.flagApartSec * 1000.0, 0) + " ms";
     return chart;
   }

@@ -8,10 +8,11 @@
 // speech is fast for its script (speech time below fastBelowRatio of what the duration model
 // expects for the script, core/durations.hpp) and that has no locked words, it aligns the take
 // again twice, independently: the acoustic aligner without its whole-take fit checks, and the
-// energy aligner (islands and the duration model, no acoustic model). When the two agree (mean
-// word boundary difference at most agreeWithinSec), the script fits the speech's length and
-// energy: the acoustic result is kept unless it left words to the energy fallback, then the
-// energy one, and lastNote() says so. Words are flagged where the two passes disagree by more
+// energy aligner (islands and the duration model, no acoustic model). When the acoustic pass
+// placed every word itself (none left to its energy fallback, which would be no second
+// opinion) and the two agree (mean word boundary difference at most agreeWithinSec), the script
+// fits the speech's length and energy: the acoustic result is kept (on the fast takes of
+// bench/fast_speech.sh it is the closer of the two) and lastNote() says so. Words are flagged where the two passes disagree by more
 // than flagApartSec at either edge; the others get a confidence of at least
 // 1 - 0.5 · (their larger edge difference) / flagApartSec (the acoustic score of a voice faster
 // than the model is low on every word). When they do not agree, or the speech is not fast, the
