@@ -26,6 +26,7 @@ struct EvalArgs {
   std::vector<std::string> exclude;
   bool perFile = false;
   bool boundaryKinds = false;
+  bool flags = false;
   bool quiet = false;
   bool motion = false;
   // Keyframing for --motion: sync's defaults, so eval follows them when they change.
@@ -60,6 +61,9 @@ SPEAKU2_COMMAND(80, [](CLI::App& app) {
                 "Also print the errors by boundary kind in the labels: first word's start, last "
                 "word's end, next to an inner pause, connected speech (count, share, MAE, signed "
                 "median, within 50 ms; docs/accuracy.md)");
+  sub->add_flag("--flags", args->flags,
+                "Also print how well the flagged words predict errors: words more than 50 ms off "
+                "at the start or end, flagged words, precision and recall (docs/accuracy.md, Flags)");
   sub->add_flag("-q,--quiet", args->quiet, "No progress bar on stderr");
   auto* motion = sub->add_flag("--motion", args->motion,
                                "Also keyframe each aligned file as sync does and print a second table of "
@@ -115,6 +119,7 @@ SPEAKU2_COMMAND(80, [](CLI::App& app) {
     const std::string aligner =
         session.alignerName() + (args->calibration.empty() ? "" : " + " + args->calibration);
     std::string table = pipeline::formatScores(sets, aligner, args->perFile);
+    if (args->flags) table += "\nFlags against errors:\n\n" + pipeline::formatFlagScores(sets, aligner);
     if (args->boundaryKinds) table += "\nBy boundary kind (signed = aligned - label):\n\n" + pipeline::formatBoundaryKinds(sets, aligner);
     if (args->motion) {
       table += "\nMotion: " + options.strategy + " keys at dominance " + core::fixedDecimals(options.dominance.value_or(core::keyframeStrategyInfo(options.strategy).defaultDominance), 2) +

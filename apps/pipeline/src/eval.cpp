@@ -22,6 +22,9 @@
 namespace speaku2::pipeline {
 namespace {
 
+/// What Session's note on doubtful words (session.cpp) says when it doubts the script.
+constexpr std::string_view kScriptDoubtedNote = "the script may not be this recording's";
+
 /// Viseme agreement is measured on a 100 fps grid (10 ms frames), as the issue specifies.
 constexpr double kAgreementFps = 100.0;
 
@@ -341,6 +344,7 @@ FileScore scoreFile(const AlignedFile& f, const AlignOutcome* out, const core::V
     return fsc;
   }
   fsc.audioSec = out->audioSec;
+  for (const auto& note : out->diagnostics) fsc.scriptDoubted |= note.find(kScriptDoubtedNote) != std::string::npos;
   std::vector<std::string> lw;
   for (const auto& w : f.labels) lw.push_back(w.word);
   // The script's tokens tell which chart words one typed token became ("etc." -> et
@@ -358,6 +362,14 @@ FileScore scoreFile(const AlignedFile& f, const AlignOutcome* out, const core::V
     const auto& label = f.labels[mt.label];
     fsc.errorsMs.push_back(std::abs(first.startSec - label.startSec) * 1000.0);
     fsc.errorsMs.push_back(std::abs(last.endSec - label.endSec) * 1000.0);
+    {
+      const bool off = std::max(fsc.errorsMs.end()[-2], fsc.errorsMs.back()) > kFlagOffMs;
+      bool flagged = false;
+      for (std::size_t w = mt.predictedFirst; w <= mt.predictedLast; ++w) flagged |= out->chart.words[w].flagged;
+      fsc.offWords += off;
+      fsc.flaggedWords += flagged;
+      fsc.flaggedOffWords += off && flagged;
+    }
     fsc.kindErrors.push_back({labelBoundary(f.labels, mt.label, true), first.startSec - label.startSec,
                               edgePhoneClass(out->chart, mt.predictedFirst, true)});
     fsc.kindErrors.push_back({labelBoundary(f.labels, mt.label, false), last.endSec - label.endSec,
@@ -645,6 +657,30 @@ std::string formatScores(const std::vector<SetScore>& sets, const std::string& a
            << f.error << " |\n";
       }
     }
+  }
+  return os.str();
+}
+
+std::string formatFlagScores(const std::vector<SetScore>& sets, const std::string& aligner) {
+  std::ostringstream os;
+  os << "| set | aligner | words | off > " << core::fixedDecimals(kFlagOffMs, 0)
+     << " ms | flagged | flagged and off | precision | recall | files | script doubted |\n"
+     << "|---|---|---|---|---|---|---|---|---|---|\n";
+  const auto share = [](std::size_t a, std::size_t b) {
+    return b ? core::fixedDecimals(100.0 * double(a) / double(b), 1) + "%" : std::string("–");
+  };
+  for (const auto& s : sets) {
+    std::size_t words = 0, off = 0, flagged = 0, both = 0, doubted = 0;
+    for (const auto& f : s.files) {
+      doubted += f.scriptDoubted;
+      words += f.matched;
+      off += f.offWords;
+      flagged += f.flaggedWords;
+      both += f.flaggedOffWords;
+    }
+    os << "| " << s.name << " | " << aligner << " | " << words << " | " << off << " | " << flagged << " | " << both
+       << " | " << share(both, flagged) << " | " << share(both, off) << " | " << s.files.size() << " | " << doubted
+       << " |\n";
   }
   return os.str();
 }

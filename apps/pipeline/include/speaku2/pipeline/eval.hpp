@@ -93,8 +93,16 @@ struct FileScore {
   /// With EvalOptions::motion, for a file with phone labels: the motion figures
   /// (core::measureMotion) of the keys the session makes of the alignment, against the labels.
   std::optional<core::MotionQc> motion;
+  /// Matched words by whether the aligner flagged them (TimedWord::flagged) and whether they
+  /// are off: their start or their end more than kFlagOffMs from the label (formatFlagScores).
+  std::size_t flaggedWords = 0, offWords = 0, flaggedOffWords = 0;
+  /// The alignment's notes say "the script may not be this recording's" (noteDoubtfulWords).
+  bool scriptDoubted = false;
   double meanMs() const;
 };
+
+/// A word is "off" for the flag table when its start or end is further than this from the label, ms.
+inline constexpr double kFlagOffMs = 50.0;
 
 struct SetScore {
   std::string name;
@@ -168,6 +176,12 @@ core::Calibration measureCalibration(const std::vector<SetScore>& sets, const st
 /// refinements, and the mean absolute error of those boundaries before and after taking them out (in sample, without the
 /// clamping applyCalibration() does: an estimate; `eval --calibrate-folds` measures it).
 std::string formatCalibrationSummary(const std::vector<SetScore>& sets, const core::Calibration& c);
+
+/// How well the flags predict errors, one row per set: matched words, words off (start or end
+/// more than kFlagOffMs from the label), flagged words, both, precision = flagged and off /
+/// flagged, recall = flagged and off / off ("–" for 0 / 0), and the files whose notes doubt
+/// the script (FileScore::scriptDoubted). docs/accuracy.md, Flags.
+std::string formatFlagScores(const std::vector<SetScore>& sets, const std::string& aligner);
 
 /// The sets' motion figures (SetScore::motion) as a Markdown table (formatMotionTable(), one
 /// row per set with files that have them), and one row per such file when perFile.
