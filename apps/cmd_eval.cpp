@@ -27,6 +27,7 @@ struct EvalArgs {
   bool perFile = false;
   bool boundaryKinds = false;
   bool flags = false;
+  bool noScript = false;
   bool quiet = false;
   bool motion = false;
   // Keyframing for --motion: sync's defaults, so eval follows them when they change.
@@ -61,6 +62,10 @@ SPEAKU2_COMMAND(80, [](CLI::App& app) {
                 "Also print the errors by boundary kind in the labels: first word's start, last "
                 "word's end, next to an inner pause, connected speech (count, share, MAE, signed "
                 "median, within 50 ms; docs/accuracy.md)");
+  sub->add_flag("--no-script", args->noScript,
+                "Align each file to its recognised speech instead of NAME.txt, as sync without "
+                "--script does (the words the recognition gets wrong count as missed; the viseme "
+                "agreement compares the mouth)");
   sub->add_flag("--flags", args->flags,
                 "Also print how well the flagged words predict errors: words more than 50 ms off "
                 "at the start or end, flagged words, precision and recall (docs/accuracy.md, Flags)");
@@ -108,6 +113,7 @@ SPEAKU2_COMMAND(80, [](CLI::App& app) {
     eo.exclude = args->exclude;
     eo.calibrationFolds = args->calibrationFolds;
     eo.motion = args->motion;
+    eo.recognise = args->noScript;
     if (const std::string note = pipeline::unlabelledNote(eo); !note.empty() && !args->quiet) {
       std::cerr << "speaku2: note: " << note << "\n";
     }

@@ -1,11 +1,14 @@
-// speaku2 sync AUDIO --script TEXT -o OUTDIR: align, keyframe, write timings and keys.
+// speaku2 sync AUDIO [--script TEXT] -o OUTDIR: align, keyframe, write timings and keys;
+// without a script, the speech is recognised first and its transcript written beside them.
 #include <iostream>
 #include <memory>
 
 #include "commands.hpp"
 #include "script_arg.hpp"
 #include "sync_options.hpp"
+#include "speaku2/core/data.hpp"
 #include "speaku2/core/text.hpp"
+#include "speaku2/pipeline/recognised_script.hpp"
 #include "speaku2/pipeline/sync.hpp"
 
 namespace {
@@ -27,12 +30,15 @@ SPEAKU2_COMMAND(20, [](CLI::App& app) {
   auto* sub = app.add_subcommand(
       "sync", "Align a recording with its script, then keyframe it: writes the --format files "
               "(default NAME.words.tsv, NAME.phones.tsv, NAME.chart.txt, NAME.keys.json and "
-              "NAME.mel) into OUTDIR");
+              "NAME.mel) into OUTDIR. Without --script the speech is recognised (PocketSphinx, "
+              "English) and its words written to NAME.transcript.txt: correct it and give it "
+              "back with --script");
   sub->add_option("audio", args->audio, "Recording (WAV, FLAC, OGG; any rate, mono or stereo)")
       ->required();
   sub->add_option("--script", args->script.script,
                   "Script: a text file, or the words themselves (a value with a '/' or a file "
-                  "extension such as .txt must name an existing file)");
+                  "extension such as .txt must name an existing file); default: recognise the "
+                  "speech (less accurate: docs/accuracy.md, Without a script)");
   sub->add_option("--script-text", args->script.scriptText, "Script words given inline")
       ->excludes(sub->get_option("--script"));
   sub->add_option("-o,--out", args->outDir, "Output folder (created with its parents if missing)")->required();
@@ -52,20 +58,35 @@ SPEAKU2_COMMAND(20, [](CLI::App& app) {
     options.progress = !args->quiet;
     pipeline::SyncRequest req;
     req.audioPath = args->audio;
-    std::tie(req.scriptText, req.scriptName) = apps::resolveScript(args->script);
+    const bool recognise = args->script.script.empty() && args->script.scriptText.empty();
+    if (!recognise) std::tie(req.scriptText, req.scriptName) = apps::resolveScript(args->script);
     req.outDir = args->outDir;
     req.outputName = args->name;
     if (!args->corrections.empty()) req.correctionsPath = args->corrections;
     pipeline::checkOutputName(req.outputName);
     pipeline::checkOutputDir(req.outDir);  // before loading any model
+    std::filesystem::path transcript;
+    if (recognise) {
+      const std::string name = req.outputName.empty() ? req.audioPath.stem().string() : req.outputName;
+      transcript = pipeline::transcriptPath(req.outDir, name);
+      req.scriptText = pipeline::recogniseScript(req.audioPath);
+      req.scriptName = transcript.filename().string() + " (recognised)";
+      std::filesystem::create_directories(transcript.parent_path());
+      core::writeFileAtomically(transcript, req.scriptText + "\n");
+    }
     pipeline::Session session(options);
     const auto result = session.run(req);
     if (!args->quiet) {
+      if (!transcript.empty()) {
+        std::cerr << "speaku2: note: no script given: aligned the recognised words, written to " << transcript.string()
+                  << "; correct it and sync again with --script " << transcript.string() << "\n";
+      }
       for (const auto& d : result.diagnostics) std::cerr << "speaku2: note: " << d << "\n";
       std::cerr << "speaku2: " << result.chart.words.size() << " words aligned with '"
                 << result.alignerUsed << "' (mean confidence "
                 << speaku2::core::fixedDecimals(result.meanConfidence, 2) << ")\n";
     }
+    if (!transcript.empty()) std::cout << transcript.string() << "\n";
     for (const auto& p : result.written) std::cout << p.string() << "\n";
   });
 });

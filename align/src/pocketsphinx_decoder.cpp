@@ -71,7 +71,8 @@ PsDecoder::PsDecoder(const std::filesystem::path& modelDir, const PsSettings& se
   // to ~180 ms (the decoder never sees the removed frames).
   const std::string hmm = modelDir.string();
   std::vector<std::string> args = {
-      "-hmm", hmm, "-dict", "/dev/null", "-remove_silence", "no", "-logfn", "/dev/null",
+      "-hmm", hmm, "-dict", settings.dictionary.empty() ? "/dev/null" : settings.dictionary.string(),
+      "-remove_silence", "no", "-logfn", "/dev/null",
       "-frate", "100", "-beam", number(settings.beam), "-wbeam", number(settings.wbeam),
       "-pbeam", number(settings.pbeam), "-silprob", number(settings.silprob), "-topn", std::to_string(settings.topn),
       "-ds", std::to_string(settings.ds), "-fsgusefiller", settings.fillers ? "yes" : "no"};
@@ -246,6 +247,20 @@ std::vector<PsSegment> PsDecoder::recognise(const std::string& arpaModel,
     throw Error("acoustic: PocketSphinx rejected the script's language model (" + file.string() + ")");
   }
   if (ps_set_search(ps_.get(), "script") < 0) throw Error("acoustic: cannot activate the language model");
+  return run(pcm, nullptr);
+}
+
+std::vector<PsSegment> PsDecoder::recogniseWithModelFile(const std::filesystem::path& lmFile,
+                                                         const std::vector<std::int16_t>& pcm) {
+  // Loaded once (the en-us model's is 27 MB): later calls only switch to it.
+  if (lmFile_ != lmFile) {
+    if (ps_set_lm_file(ps_.get(), "model", lmFile.string().c_str()) < 0) {
+      throw Error("acoustic: PocketSphinx could not load the language model " + lmFile.string() +
+                  "; reinstall pocketsphinx-en-us");
+    }
+    lmFile_ = lmFile;
+  }
+  if (ps_set_search(ps_.get(), "model") < 0) throw Error("acoustic: cannot activate the language model");
   return run(pcm, nullptr);
 }
 

@@ -47,6 +47,9 @@ struct PsSettings {
   /// the en-us model that is [SPEECH], the spoken-noise model (+SPN+). The decoder then
   /// reads a copy of the model's noisedict with one unused entry after it.
   bool allFillers = false;
+  /// -dict; empty: none, the words come from addWord (the aligner). Recognition of speech
+  /// without a script (recogniser.hpp) loads the model's full dictionary.
+  std::filesystem::path dictionary;
 };
 
 /// Senone scores of consecutive 10 ms frames as the decoder computed them: PocketSphinx's
@@ -100,6 +103,12 @@ class PsDecoder {
   /// the model or the audio, or the scratch file for the model cannot be written.
   std::vector<PsSegment> recognise(const std::string& arpaModel, const std::vector<std::int16_t>& pcm);
 
+  /// Recognises like recognise() with a language model file (ARPA or PocketSphinx's binary
+  /// .lm.bin, e.g. the model's own en-us.lm.bin) over the decoder's dictionary
+  /// (PsSettings::dictionary). Throws Error when PocketSphinx rejects the file or the audio.
+  std::vector<PsSegment> recogniseWithModelFile(const std::filesystem::path& lmFile,
+                                                const std::vector<std::int16_t>& pcm);
+
   /// Mean cepstrum (the front end's 13 MFCCs) of 16-bit mono samples at 16 kHz, as batch CMN
   /// would compute it for an utterance of these samples.
   std::vector<float> cepstralMean(const std::vector<std::int16_t>& pcm);
@@ -128,6 +137,7 @@ class PsDecoder {
 
   std::set<std::string> words_;
   std::filesystem::path modelDir_;
+  std::filesystem::path lmFile_;  ///< the language model file loaded as search "model", if any
   double silprob_ = 0.0;
   std::filesystem::path scoreDir_;  ///< -senlogdir (keepScores), removed with the decoder
   std::unique_ptr<core::ScratchFolder> scoreDirOnInterrupt_;  ///< and on Ctrl-C

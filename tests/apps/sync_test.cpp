@@ -362,5 +362,42 @@ TEST(Sync, NarrowBandRecordingGetsANote) {
   EXPECT_THAT(wide.err, Not(HasSubstr("narrow band"))) << wide.err;
 }
 
+
+TEST(Sync, WithoutAScriptRecognisesTheSpeechAndWritesItsTranscript) {
+  if (!align::AcousticAligner::modelInstalled()) GTEST_SKIP() << "pocketsphinx-en-us not installed";
+  ScratchDir out("noscript");
+  const auto r = runCli({"sync", testAudio("LJ001-0002.wav"), "-o", out.path().string()});
+  ASSERT_EQ(r.exitCode, kExitOk) << r.err;
+  const auto transcript = out.path() / "LJ001-0002.transcript.txt";
+  // LJ001-0002 says "in being comparatively modern"; the model hears "him being comparatively
+  // mater": the transcript is what the user corrects.
+  const std::string heard = test::slurp(transcript);
+  EXPECT_THAT(heard, HasSubstr("being comparatively"));
+  EXPECT_EQ(heard.back(), '\n');
+  EXPECT_THAT(r.out, HasSubstr(transcript.string() + "\n"));
+  EXPECT_THAT(r.err, HasSubstr("speaku2: note: no script given: aligned the recognised words, written to " +
+                               transcript.string() + "; correct it and sync again with --script"));
+  const auto chart = core::parseTsvChart(test::slurp(out.path() / "LJ001-0002.words.tsv"), "words");
+  ASSERT_EQ(chart.words.size(), 4u);
+  EXPECT_EQ(chart.words[2].text, "comparatively");
+  // Given back as the script, the transcript aligns the same words.
+  const auto again = runCli({"sync", testAudio("LJ001-0002.wav"), "--script", transcript.string(), "-o",
+                             out.path().string(), "--name", "again", "-q"});
+  ASSERT_EQ(again.exitCode, kExitOk) << again.err;
+  EXPECT_EQ(core::parseTsvChart(test::slurp(out.path() / "again.words.tsv"), "words").words.size(), 4u);
+}
+
+TEST(Sync, WithoutAScriptSilenceIsAnErrorThatAsksForTheScript) {
+  if (!align::AcousticAligner::modelInstalled()) GTEST_SKIP() << "pocketsphinx-en-us not installed";
+  ScratchDir out("noscript-silence");
+  const auto wav = out.path() / "quiet.wav";
+  audio::test::writeMono(wav, std::vector<float>(16000, 0.0f), 16000);
+  const auto r = runCli({"sync", wav.string(), "-o", (out.path() / "o").string(), "-q"});
+  EXPECT_EQ(r.exitCode, kExitInputError);
+  EXPECT_THAT(r.err, HasSubstr("recognise: " + wav.string() + ": no words recognised"));
+  EXPECT_THAT(r.err, HasSubstr("give the script with --script"));
+  EXPECT_FALSE(std::filesystem::exists(out.path() / "o" / "quiet.transcript.txt"));
+}
+
 }  // namespace
 }  // namespace speaku2

@@ -18,6 +18,7 @@
 #include "speaku2/formats/textgrid_reader.hpp"
 #include "speaku2/pipeline/batch.hpp"
 #include "speaku2/pipeline/motion_report.hpp"
+#include "speaku2/pipeline/recognised_script.hpp"
 
 namespace speaku2::pipeline {
 namespace {
@@ -260,7 +261,7 @@ struct AlignedFile {
   double alignSec = 0.0;
 };
 
-AlignedFile alignFile(const Session& session, const std::filesystem::path& wav) {
+AlignedFile alignFile(const Session& session, const std::filesystem::path& wav, bool recognise) {
   AlignedFile f;
   f.stem = wav.stem().string();
   f.base = (wav.parent_path() / wav.stem()).string();
@@ -293,8 +294,8 @@ AlignedFile alignFile(const Session& session, const std::filesystem::path& wav) 
   }
   try {
     const auto t0 = std::chrono::steady_clock::now();
-    f.scriptText = core::readScriptFile(f.base + ".txt");
-    f.outcome = session.align(wav, f.scriptText, f.base + ".txt");
+    f.scriptText = recognise ? recogniseScript(wav) : core::readScriptFile(f.base + ".txt");
+    f.outcome = session.align(wav, f.scriptText, recognise ? f.stem + " (recognised)" : f.base + ".txt");
     f.alignSec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   } catch (const Error& e) {
     f.error = e.what();
@@ -602,7 +603,7 @@ std::vector<SetScore> evaluate(const Session& session, const EvalOptions& option
     std::vector<AlignedFile> files;
     for (const auto& wav : wavs) {
       if (wav.stem().string().rfind(prefix, 0) != 0) continue;
-      files.push_back(alignFile(session, wav));
+      files.push_back(alignFile(session, wav, options.recognise));
       set.files.push_back(scoreFile(files.back(), files.back().outcome ? &*files.back().outcome : nullptr, schema,
                                     options.motion ? &session : nullptr));
       if (options.calibrationFolds == 0) files.back().outcome.reset();  // not needed again

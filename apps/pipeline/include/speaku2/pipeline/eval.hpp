@@ -138,6 +138,10 @@ struct EvalOptions {
   /// dominance and schema, as sync keys it) and measure the keys against the file's phone
   /// labels (FileScore::motion). Off: nothing is keyframed.
   bool motion = false;
+  /// Align each file to its recognised speech (recogniseScript(), as `sync` without a script)
+  /// instead of NAME.txt: what a user without scripts gets. Words the recognition got wrong
+  /// count as missed; the viseme agreement compares the mouth.
+  bool recognise = false;
   /// The command messages name ("eval", "calibrate").
   std::string command = "eval";
 };
