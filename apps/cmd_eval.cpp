@@ -26,6 +26,8 @@ struct EvalArgs {
   std::vector<std::string> exclude;
   bool perFile = false;
   bool boundaryKinds = false;
+  bool flags = false;
+  bool noScript = false;
   bool quiet = false;
   bool motion = false;
   // Keyframing for --motion: sync's defaults, so eval follows them when they change.
@@ -60,6 +62,13 @@ SPEAKU2_COMMAND(80, [](CLI::App& app) {
                 "Also print the errors by boundary kind in the labels: first word's start, last "
                 "word's end, next to an inner pause, connected speech (count, share, MAE, signed "
                 "median, within 50 ms; docs/accuracy.md)");
+  sub->add_flag("--no-script", args->noScript,
+                "Align each file to its recognised speech instead of NAME.txt, as sync without "
+                "--script does (the words the recognition gets wrong count as missed; the viseme "
+                "agreement compares the mouth)");
+  sub->add_flag("--flags", args->flags,
+                "Also print how well the flagged words predict errors: words more than 50 ms off "
+                "at the start or end, flagged words, precision and recall (docs/accuracy.md, Flags)");
   sub->add_flag("-q,--quiet", args->quiet, "No progress bar on stderr");
   auto* motion = sub->add_flag("--motion", args->motion,
                                "Also keyframe each aligned file as sync does and print a second table of "
@@ -104,6 +113,7 @@ SPEAKU2_COMMAND(80, [](CLI::App& app) {
     eo.exclude = args->exclude;
     eo.calibrationFolds = args->calibrationFolds;
     eo.motion = args->motion;
+    eo.recognise = args->noScript;
     if (const std::string note = pipeline::unlabelledNote(eo); !note.empty() && !args->quiet) {
       std::cerr << "speaku2: note: " << note << "\n";
     }
@@ -115,6 +125,7 @@ SPEAKU2_COMMAND(80, [](CLI::App& app) {
     const std::string aligner =
         session.alignerName() + (args->calibration.empty() ? "" : " + " + args->calibration);
     std::string table = pipeline::formatScores(sets, aligner, args->perFile);
+    if (args->flags) table += "\nFlags against errors:\n\n" + pipeline::formatFlagScores(sets, aligner);
     if (args->boundaryKinds) table += "\nBy boundary kind (signed = aligned - label):\n\n" + pipeline::formatBoundaryKinds(sets, aligner);
     if (args->motion) {
       table += "\nMotion: " + options.strategy + " keys at dominance " + core::fixedDecimals(options.dominance.value_or(core::keyframeStrategyInfo(options.strategy).defaultDominance), 2) +
