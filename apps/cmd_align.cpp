@@ -23,6 +23,7 @@ struct AlignArgs {
   std::string audio;
   speaku2::apps::ScriptArg script;
   std::string words, phones, chart, lexicon, calibration;
+  std::string language = "en";
   double fps = 24.0;
   std::string aligner = "auto";
   bool quiet = false;
@@ -49,6 +50,7 @@ SPEAKU2_COMMAND(15, [](CLI::App& app) {
   sub->add_option("--aligner", args->aligner, speaku2::apps::alignerHelp())->capture_default_str();
   sub->add_option("--calibration", args->calibration, speaku2::apps::calibrationHelp());
   sub->add_option("--lexicon", args->lexicon, "User pronunciation lexicon file");
+  sub->add_option("--language", args->language, speaku2::apps::languageHelp())->capture_default_str();
   sub->add_flag("-q,--quiet", args->quiet, "No progress on stderr");
   sub->callback([args] {
     using namespace speaku2;
@@ -72,6 +74,7 @@ SPEAKU2_COMMAND(15, [](CLI::App& app) {
     options.fps = args->fps;
     options.progress = !args->quiet;
     if (!args->lexicon.empty()) options.g2p.lexiconPath = args->lexicon;
+    options.g2p.language = args->language;
     if (!args->calibration.empty()) options.calibrationPath = args->calibration;
     pipeline::Session session(options);
     const auto out = session.align(args->audio, text, name);

@@ -20,6 +20,7 @@ struct CalibrateArgs {
   std::vector<std::string> exclude;
   std::string aligner = "auto";
   std::string lexicon;
+  std::string language = "en";
   std::string out;
   bool quiet = false;
 };
@@ -38,6 +39,7 @@ SPEAKU2_COMMAND(82, [](CLI::App& app) {
   sub->add_option("--exclude", args->exclude, "Leave out this file (name without .wav; repeatable)");
   sub->add_option("--aligner", args->aligner, speaku2::apps::alignerHelp())->capture_default_str();
   sub->add_option("--lexicon", args->lexicon, "User pronunciation lexicon file");
+  sub->add_option("--language", args->language, speaku2::apps::languageHelp())->capture_default_str();
   sub->add_option("-o,--out", args->out, "Calibration file to write")->required();
   sub->add_flag("-q,--quiet", args->quiet, "No progress bar or summary on stderr");
   sub->callback([args] {
@@ -57,6 +59,7 @@ SPEAKU2_COMMAND(82, [](CLI::App& app) {
     pipeline::SyncOptions options;
     options.aligner = args->aligner;
     if (!args->lexicon.empty()) options.g2p.lexiconPath = args->lexicon;
+    options.g2p.language = args->language;
     pipeline::Session session(options);
     pipeline::EvalOptions eo;
     eo.dataDir = args->data;

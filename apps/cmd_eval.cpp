@@ -22,6 +22,7 @@ struct EvalArgs {
   std::string schema = "16";
   std::string out;
   std::string calibration;
+  std::string language = "en";
   std::size_t calibrationFolds = 0;
   std::vector<std::string> exclude;
   bool perFile = false;
@@ -45,6 +46,7 @@ SPEAKU2_COMMAND(80, [](CLI::App& app) {
   sub->add_option("--data", args->data, "Folder of labelled recordings")->required();
   sub->add_option("--prefix", args->prefixes, "File name prefix of a set (repeat for several sets)");
   sub->add_option("--aligner", args->aligner, speaku2::apps::alignerHelp())->capture_default_str();
+  sub->add_option("--language", args->language, speaku2::apps::languageHelp())->capture_default_str();
   sub->add_option("--calibration", args->calibration, speaku2::apps::calibrationHelp());
   sub->add_option("--calibrate-folds", args->calibrationFolds,
                   "Also score each set calibrated to its own labels, out of sample: N-fold "
@@ -88,6 +90,7 @@ SPEAKU2_COMMAND(80, [](CLI::App& app) {
     pipeline::SyncOptions options;
     options.aligner = args->aligner;
     if (!args->calibration.empty()) options.calibrationPath = args->calibration;
+    options.g2p.language = args->language;
     if (args->motion) {  // the keys are made as sync makes them, with the schema scored
       options.strategy = args->strategy;
       options.fps = args->fps;

@@ -45,6 +45,7 @@ struct KeysArgs {
   std::string g2p = "auto";
   std::string dictPath = SPEAKU2_DEFAULT_CMUDICT;
   std::string lexiconPath;
+  std::string language = "en";
   std::string outDir;
   std::string emotion;
   std::string blinks = "off";  // the thesis workflow keys what the chart says; sync blinks by default
@@ -133,6 +134,7 @@ void runKeys(const KeysArgs& args) {
   phonemizerOptions.mode = core::g2pModeFromString(args.g2p);
   phonemizerOptions.dictionaryPath = args.dictPath;
   if (!args.lexiconPath.empty()) phonemizerOptions.lexiconPath = args.lexiconPath;
+  phonemizerOptions.language = args.language;
   const core::Phonemizer phonemizer(phonemizerOptions);
   const auto pronunciations = core::pronounceChart(chart, phonemizer);
 
@@ -252,6 +254,7 @@ SPEAKU2_COMMAND(30, [](CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--dict", args->dictPath, "Pronunciation dictionary in CMUdict format")
       ->capture_default_str();
+  sub->add_option("--language", args->language, speaku2::apps::languageHelp())->capture_default_str();
   sub->add_option("--lexicon", args->lexiconPath,
                   "User lexicon overriding the dictionary and the rules ('word PH PH...' "
                   "lines); default: none");

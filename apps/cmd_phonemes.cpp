@@ -7,6 +7,7 @@
 #include "commands.hpp"
 #include "speaku2/core/error.hpp"
 #include "speaku2/core/phonemizer.hpp"
+#include "sync_options.hpp"
 #include "speaku2/core/script.hpp"
 
 namespace speaku2::apps {
@@ -17,6 +18,7 @@ struct PhonemesArgs {
   bool arpabet = false;
   std::string dictPath = SPEAKU2_DEFAULT_CMUDICT;
   std::string lexiconPath;
+  std::string language = "en";
   std::string rulesPath;
   std::vector<std::string> words;
 };
@@ -26,6 +28,7 @@ void runPhonemes(const PhonemesArgs& args) {
   options.mode = core::g2pModeFromString(args.mode);
   options.dictionaryPath = args.dictPath;
   if (!args.lexiconPath.empty()) options.lexiconPath = args.lexiconPath;
+  options.language = args.language;
   if (!args.rulesPath.empty()) options.rulesPath = args.rulesPath;
   std::string text;
   for (const auto& w : args.words) {
@@ -33,7 +36,7 @@ void runPhonemes(const PhonemesArgs& args) {
     text += w;
   }
   std::vector<std::string> directions;
-  const auto words = core::tokenizeScript(text, "command line", &directions);
+  const auto words = core::tokenizeScript(text, "command line", &directions, options.language);
   if (words.empty()) {
     throw speaku2::InputError("phonemes: no words to pronounce in \"" + text + "\"" +
                               (directions.empty() ? "" : " ([brackets] are stage directions, not spoken)"));
@@ -76,6 +79,7 @@ SPEAKU2_COMMAND(20, [](CLI::App& app) {
                   "Pronunciation dictionary in CMUdict format (word PH PH..., variants "
                   "word(2))")
       ->capture_default_str();
+  sub->add_option("--language", args->language, speaku2::apps::languageHelp())->capture_default_str();
   sub->add_option("--lexicon", args->lexiconPath,
                   "User lexicon overriding the dictionary and the rules: one 'word PH PH...' per "
                   "line, ARPAbet or NRL symbols, ' for a hold, # comments; default: none");

@@ -5,6 +5,7 @@
 #include "commands.hpp"
 #include "script_arg.hpp"
 #include "sync_options.hpp"
+#include "speaku2/core/language.hpp"
 #include "speaku2/core/text.hpp"
 #include "speaku2/pipeline/sync.hpp"
 
@@ -62,7 +63,9 @@ SPEAKU2_COMMAND(20, [](CLI::App& app) {
     const auto result = session.run(req);
     if (!args->quiet) {
       for (const auto& d : result.diagnostics) std::cerr << "speaku2: note: " << d << "\n";
-      std::cerr << "speaku2: " << result.chart.words.size() << " words aligned with '"
+      // The language is named when it is not the default (English runs print what they did).
+      const std::string lang = result.chart.language.empty() ? "" : " of " + core::language(result.chart.language).name;
+      std::cerr << "speaku2: " << result.chart.words.size() << " words" << lang << " aligned with '"
                 << result.alignerUsed << "' (mean confidence "
                 << speaku2::core::fixedDecimals(result.meanConfidence, 2) << ")\n";
     }

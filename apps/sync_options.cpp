@@ -7,6 +7,7 @@
 #include "speaku2/core/error.hpp"
 #include "speaku2/core/expressions.hpp"
 #include "speaku2/core/keyframe.hpp"
+#include "speaku2/core/language.hpp"
 #include "speaku2/core/timing.hpp"
 #include "speaku2/core/viseme_schema.hpp"
 
@@ -20,7 +21,7 @@ using core::joined;
 
 std::string alignerHelp() {
   return "Word timing: " + joined(align::alignerNames(), " | ") +
-         "; auto = acoustic (PocketSphinx forced alignment) when the script is English and the "
+         "; auto = acoustic (PocketSphinx forced alignment) when the script is English or Italian and the "
          "en-us model is installed, else energy; acoustic-fast = acoustic scoring every other "
          "frame (1.3x faster, less accurate; docs/accuracy.md)";
 }
@@ -119,6 +120,7 @@ void addSyncOptions(CLI::App* sub, SyncOptionArgs& args, const std::string& reco
                   "Name of the Maya blendShape node the MEL script and .anim file key")
       ->capture_default_str();
   sub->add_option("--aligner", o.aligner, alignerHelp())->capture_default_str();
+  sub->add_option("--language", o.g2p.language, languageHelp())->capture_default_str();
   sub->add_option("--calibration", args.calibration, calibrationHelp());
   sub->add_option("--strategy", o.strategy, strategyHelp())
       ->capture_default_str()
@@ -177,6 +179,20 @@ pipeline::SyncOptions resolveSyncOptions(const SyncOptionArgs& args) {
   options.browsProsody = args.brows == "prosody";
   if (!args.expressionMap.empty()) options.expressionMapPath = args.expressionMap;
   return options;
+}
+
+std::string languageHelp() {
+  std::string known;
+  for (const auto& code : core::languageCodes()) {
+    std::string name;
+    try {  // the help must not fail; a damaged language fails when it is chosen
+      name = " (" + core::language(code).name + ")";
+    } catch (const speaku2::Error&) {
+    }
+    known += (known.empty() ? "" : ", ") + code + name;
+  }
+  return "Language of the script: its letter rules, numbers, abbreviations and duration table "
+         "(docs/languages.md). Built in: " + known;
 }
 
 }  // namespace speaku2::apps

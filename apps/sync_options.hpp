@@ -59,6 +59,9 @@ void addMotionOptions(CLI::App* sub, std::optional<double>& leadMs, double& arti
 /// Help text of every command's --calibration option.
 std::string calibrationHelp();
 
+/// Help text of every command's --language option: the embedded languages (core/data/lang/).
+std::string languageHelp();
+
 /// Help text of every command's --aligner option: the registered aligners and when to use which.
 std::string alignerHelp();
 

@@ -21,6 +21,7 @@
 #include "ps_model.hpp"
 #include "speaku2/align/energy_aligner.hpp"
 #include "speaku2/core/error.hpp"
+#include "speaku2/core/language.hpp"
 
 namespace speaku2::align {
 namespace {
@@ -263,7 +264,7 @@ std::vector<WordPlan> planWords(const AlignInput& input, const AcousticOptions& 
           plan[i].prons.push_back(std::move(p));
       }
     }
-    plan[i].hesitation = isHesitationSpelling("en", input.words[i].text);
+    plan[i].hesitation = isHesitationSpelling(input.language, input.words[i].text);
     if (options.hesitationAsSpokenNoise && plan[i].hesitation) {
       plan[i].prons.push_back({kSpokenNoisePhone});
     }
@@ -648,19 +649,39 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
   return std::move(chart);
 }
 
+namespace {
+/// The language of `code`, or nullptr when no language has that code (a caller asking about
+/// French gets "not available", not an error).
+const core::Language* knownLanguage(const std::string& code) {
+  try {
+    return &core::language(code);
+  } catch (const InvalidArgument&) {
+    return nullptr;
+  }
+}
+}  // namespace
+
 std::unique_ptr<Aligner> makeAcousticAligner(const AlignerConfig& config) {
   return makeAcousticAligner(config, AcousticOptions{});
 }
 
 std::unique_ptr<Aligner> makeAcousticAligner(const AlignerConfig& config, AcousticOptions o) {
   if (!config.acousticModel.empty()) o.modelDir = config.acousticModel;
+  // Another language through the English model (lang/<code>/phonemes.tsv): its words fit the
+  // model's phones less well than English words do, so low scores are no sign of a script that
+  // is not the recording's (Italian: 11 of 60 synthetic takes were rejected; docs/languages.md).
+  if (const auto* lang = knownLanguage(config.language); lang && lang->acousticModel != lang->code) {
+    o.mismatchErrorShare = 0.0;
+  }
   if (!o.fallback) o.fallback = std::make_shared<EnergyAligner>();
   return std::make_unique<AcousticAligner>(std::move(o));
 }
 
 bool acousticAvailable(const AlignerConfig& config) {
-  const auto& lang = config.language;
-  const bool english = lang == "en" || lang.rfind("en-", 0) == 0 || lang.rfind("en_", 0) == 0;
+  // The English model serves every language whose phonemes are written as English ones
+  // (language.tsv acoustic_model en; Italian through lang/it/phonemes.tsv).
+  const auto* lang = knownLanguage(config.language);
+  const bool english = lang && lang->acousticModel == "en";
   return english && AcousticAligner::modelInstalled(
                         config.acousticModel.empty() ? std::filesystem::path(SPEAKU2_DEFAULT_PS_MODEL)
                                                      : config.acousticModel);

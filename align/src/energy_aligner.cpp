@@ -180,7 +180,7 @@ core::TimingChart EnergyAligner::align(const AlignInput& input) const {
   if (islands.empty()) {
     throw InputError("align: " + src + ": no speech found" + where + noSpeechReason(sig, rs, re));
   }
-  const detail::DurationModel model("en");
+  const detail::DurationModel model(input.language);
   double speechSec = 0.0;
   for (const auto& isl : islands) speechSec += isl.durationSec();
   std::vector<double> expected(input.words.size());

@@ -10,6 +10,7 @@
 
 #include "speaku2/core/data.hpp"
 #include "speaku2/core/error.hpp"
+#include "speaku2/core/language.hpp"
 #include "speaku2/core/text.hpp"
 
 namespace speaku2::align::detail {
@@ -25,8 +26,9 @@ std::string letters(std::string_view s) {
 }
 
 std::set<std::string, std::less<>> load(std::string_view language) {
-  const std::string file = "hesitations/" + std::string(language) + ".tsv";
+  const std::string file = core::language(language).hesitations;
   std::set<std::string, std::less<>> table;
+  if (file.empty()) return table;
   const auto content = core::embeddedData(file);
   if (!content) return table;
   std::istringstream in{std::string(*content)};

@@ -17,7 +17,8 @@ std::vector<Pronunciation> pronounceChart(const TimingChart& chart, const Phonem
     const TimedWord& w = chart.words[i];
     Pronunciation joined;
     joined.source = PronunciationSource::Lexicon;
-    const auto parts = tokenizeScript(w.text, "chart word " + std::to_string(i + 1));
+    const auto parts = tokenizeScript(w.text, "chart word " + std::to_string(i + 1), nullptr,
+                                      phonemizer.languageCode());
     for (const auto& part : parts) {
       Pronunciation p = phonemizer.pronounce(part.text);
       joined.slots.insert(joined.slots.end(), p.slots.begin(), p.slots.end());

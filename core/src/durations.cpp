@@ -6,6 +6,7 @@
 
 #include "speaku2/core/data.hpp"
 #include "speaku2/core/error.hpp"
+#include "speaku2/core/language.hpp"
 
 namespace speaku2::core {
 namespace {
@@ -15,7 +16,7 @@ constexpr double kDefaultPhoneSdSec = 0.04;
 }  // namespace
 
 DurationModel::DurationModel(std::string_view language) {
-  const std::string file = "durations/" + std::string(language) + ".tsv";
+  const std::string file = core::language(language).durations;
   const auto content = embeddedData(file);
   if (!content) {
     throw InvalidArgument("durations: no duration table for language '" + std::string(language) +

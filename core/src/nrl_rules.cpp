@@ -153,6 +153,14 @@ std::string quoted(std::string_view s) { return "\"" + std::string(s) + "\""; }
 }  // namespace
 
 NrlRules NrlRules::parse(std::string_view text, std::string_view sourceName) {
+  return parseWith(text, sourceName, nullptr);
+}
+
+NrlRules NrlRules::parse(std::string_view text, std::string_view sourceName, const PhoneInventory& inventory) {
+  return parseWith(text, sourceName, &inventory);
+}
+
+NrlRules NrlRules::parseWith(std::string_view text, std::string_view sourceName, const PhoneInventory* inventory) {
   NrlRules table;
   std::size_t lineNo = 0;
   std::size_t start = 0;
@@ -226,6 +234,17 @@ NrlRules NrlRules::parse(std::string_view text, std::string_view sourceName) {
         while (e < out.size() && out[e] != ' ') ++e;
         if (e > p) {
           const std::string_view sym = out.substr(p, e - p);
+          if (inventory) {
+            const auto it = inventory->find(sym);
+            if (it == inventory->end()) {
+              throw InputError(where + "unknown phone " + quoted(sym) +
+                               " in OUTPUT (use the symbols of the language's phonemes.tsv, "
+                               "'(silent)' or '<pause>')");
+            }
+            rule.output.insert(rule.output.end(), it->second.begin(), it->second.end());
+            p = e;
+            continue;
+          }
           const auto ph = phonemeFromSymbol(sym);
           if (!ph) {
             throw InputError(where + "unknown phoneme " + quoted(sym) +

@@ -1,10 +1,14 @@
 #include "speaku2/core/phonemizer.hpp"
 
 #include <algorithm>
+#include <unordered_map>
 
 #include "speaku2/core/dictionary.hpp"
+#include "speaku2/core/data.hpp"
 #include "speaku2/core/error.hpp"
+#include "speaku2/core/language.hpp"
 #include "speaku2/core/nrl_rules.hpp"
+#include "text_lines.hpp"
 
 namespace speaku2::core {
 
@@ -77,10 +81,60 @@ std::vector<PhonemeSlot> possessiveSuffix(const std::vector<PhonemeSlot>& stem) 
   }
 }
 
+/// A language's exception lexicon (lang/<code>/lexicon.tsv): WORD<TAB>SYMBOLS of its inventory.
+std::unordered_map<std::string, std::vector<PhonemeSlot>> parseLanguageLexicon(const Language& lang) {
+  std::unordered_map<std::string, std::vector<PhonemeSlot>> out;
+  if (lang.lexicon.empty()) return out;
+  for (const auto& line : detail::splitLines(*embeddedData(lang.lexicon))) {
+    if (line.text.empty() || line.text.front() == '#') continue;
+    const auto fields = detail::splitFields(line.text, '\t');
+    const std::string where = "g2p: " + lang.lexicon + ": line " + std::to_string(line.number) + ": ";
+    if (fields.size() < 2) throw Error(where + "expected WORD<TAB>PHONES");
+    std::vector<PhonemeSlot> slots;
+    std::size_t p = 0;
+    const std::string_view list = fields[1];
+    while (p < list.size()) {
+      while (p < list.size() && list[p] == ' ') ++p;
+      std::size_t e = p;
+      while (e < list.size() && list[e] != ' ') ++e;
+      if (e > p) {
+        const auto sym = list.substr(p, e - p);
+        const auto it = lang.inventory.find(sym);
+        if (it == lang.inventory.end()) throw Error(where + "unknown phone '" + std::string(sym) + "'");
+        for (const Phoneme ph : it->second) slots.push_back(PhonemeSlot{ph, false});
+      }
+      p = e;
+    }
+    out[dictionaryKey(fields[0])] = std::move(slots);
+  }
+  return out;
+}
+
+/// Removes the UTF-8 letters of `key` at or above U+0080 (after folding, those no rule of an
+/// ASCII table can read) and returns them space-separated.
+std::string takeUncoveredLetters(std::string& key) {
+  std::string kept, skipped;
+  for (std::size_t i = 0; i < key.size();) {
+    const auto b = static_cast<unsigned char>(key[i]);
+    const std::size_t len = b >= 0xF0 ? 4 : b >= 0xE0 ? 3 : b >= 0xC0 ? 2 : 1;
+    if (b < 0x80) {
+      kept.push_back(key[i]);
+    } else {
+      if (!skipped.empty()) skipped.push_back(' ');
+      skipped.append(key, i, len);
+    }
+    i += len;
+  }
+  key = std::move(kept);
+  return skipped;
+}
+
 }  // namespace
 
 struct Phonemizer::Impl {
   PhonemizerOptions options;
+  const Language* lang = nullptr;
+  std::unordered_map<std::string, std::vector<PhonemeSlot>> languageLexicon;
   NrlRules ownRules;
   const NrlRules* rules = nullptr;
   PronunciationDictionary dictionary;
@@ -93,6 +147,10 @@ struct Phonemizer::Impl {
     if (auto e = lexicon.find(key); !e.empty()) {
       source = PronunciationSource::Lexicon;
       return e;
+    }
+    if (const auto it = languageLexicon.find(std::string(key)); it != languageLexicon.end()) {
+      source = PronunciationSource::Dictionary;
+      return {it->second};
     }
     if (options.mode != G2pMode::Rules) {
       if (auto e = dictionary.find(key); !e.empty()) {
@@ -154,14 +212,25 @@ struct Phonemizer::Impl {
 
 Phonemizer::Phonemizer(PhonemizerOptions options) : impl_(std::make_unique<Impl>()) {
   impl_->options = std::move(options);
+  impl_->lang = &language(impl_->options.language);
+  const Language& lang = *impl_->lang;
   if (impl_->options.rulesPath) {
-    impl_->ownRules = NrlRules::fromFile(*impl_->options.rulesPath);
+    impl_->ownRules = lang.inventory.empty()
+                          ? NrlRules::fromFile(*impl_->options.rulesPath)
+                          : NrlRules::parse(readTextFile(*impl_->options.rulesPath),
+                                            impl_->options.rulesPath->string(), lang.inventory);
     impl_->rules = &impl_->ownRules;
-  } else {
+  } else if (lang.letterRules == "nrl_rules.tsv") {
     impl_->rules = &NrlRules::builtin();
+  } else {
+    const auto text = embeddedData(lang.letterRules);
+    impl_->ownRules = lang.inventory.empty() ? NrlRules::parse(*text, lang.letterRules + " (embedded)")
+                                             : NrlRules::parse(*text, lang.letterRules + " (embedded)", lang.inventory);
+    impl_->rules = &impl_->ownRules;
   }
+  impl_->languageLexicon = parseLanguageLexicon(lang);
   const auto& dictPath = impl_->options.dictionaryPath;
-  if (!dictPath.empty() && impl_->options.mode != G2pMode::Rules) {
+  if (!dictPath.empty() && impl_->options.mode != G2pMode::Rules && lang.cmudict) {
     impl_->dictionary =
         PronunciationDictionary::load(dictPath, PronunciationDictionary::Symbols::Arpabet);
     impl_->dictionaryName = dictPath.string();
@@ -176,6 +245,7 @@ Phonemizer::~Phonemizer() = default;
 Phonemizer::Phonemizer(Phonemizer&&) noexcept = default;
 Phonemizer& Phonemizer::operator=(Phonemizer&&) noexcept = default;
 
+const std::string& Phonemizer::languageCode() const { return impl_->lang->code; }
 std::size_t Phonemizer::dictionarySize() const { return impl_->dictionary.size(); }
 std::size_t Phonemizer::lexiconSize() const { return impl_->lexicon.size(); }
 const std::vector<std::string>& Phonemizer::lexiconNotes() const { return impl_->lexicon.notes(); }
@@ -206,9 +276,19 @@ Pronunciation Phonemizer::pronounce(std::string_view word) const {
     fromEntries(e);
     return result;
   }
+  // A language that elides with the apostrophe (Italian l'amico, c'è) says the letters around
+  // it as one word: no hold.
+  if (!impl_->lang->apostropheHolds && key.find('\'') != std::string::npos) {
+    key.erase(std::remove(key.begin(), key.end(), '\''), key.end());
+    if (key.empty()) throw InputError("g2p: \"" + std::string(word) + "\" has no letters to pronounce");
+    if (const auto e = impl_->lookup(key, result.source); !e.empty()) {
+      fromEntries(e);
+      return result;
+    }
+  }
   // Accented letters as plain ones ("café" -> cafe): after the lexicon had its chance at the
   // word as typed, the dictionary, the possessive and the letter rules read the folded word.
-  if (std::string folded = foldLatinLetters(key); folded != key) {
+  if (std::string folded = impl_->lang->foldLatinLetters ? foldLatinLetters(key) : key; folded != key) {
     key = std::move(folded);
     if (const auto e = impl_->lookup(key, result.source); !e.empty()) {
       fromEntries(e);
@@ -257,6 +337,13 @@ Pronunciation Phonemizer::pronounce(std::string_view word) const {
                      "; " + impl_->options.unknownWordAdvice);
   }
   result.source = PronunciationSource::Rules;
+  // Letters outside every rule (Greek, Cyrillic, CJK in a Latin-script language) are left out
+  // and named; a word of only such letters is one neutral vowel, so the mouth still moves.
+  result.skippedLetters = takeUncoveredLetters(key);
+  if (!result.skippedLetters.empty() && key.find_first_not_of("'-") == std::string::npos) {
+    result.slots = {PhonemeSlot{Phoneme::AX, false}};
+    return result;
+  }
   result.slots = impl_->byRules(key);
   if (result.slots.empty()) {
     throw InputError("g2p: \"" + std::string(word) + "\" has no letters to pronounce");

@@ -2,11 +2,15 @@
 
 #include <cctype>
 #include <cstdio>
+#include <map>
+#include <mutex>
 #include <unordered_map>
 
 #include "speaku2/core/data.hpp"
 #include "speaku2/core/error.hpp"
 #include "speaku2/core/expressions.hpp"
+#include "speaku2/core/language.hpp"
+#include "speaku2/core/number_readers.hpp"
 #include "speaku2/core/numbers.hpp"
 #include "speaku2/core/text.hpp"
 #include "text_lines.hpp"
@@ -27,12 +31,17 @@ std::vector<std::string> splitSpaces(std::string_view s) {
   return out;
 }
 
-/// core/data/g2p/abbreviations.tsv: lower-case typed form -> spoken words.
-const std::unordered_map<std::string, std::vector<std::string>>& abbreviations() {
-  static const auto kTable = [] {
-    std::unordered_map<std::string, std::vector<std::string>> table;
-    const auto text = embeddedData("g2p/abbreviations.tsv");
-    if (!text) throw Error("script: the embedded g2p/abbreviations.tsv is missing from the build");
+/// A language's abbreviation table (core/data/g2p/abbreviations.tsv for English, named by its
+/// language.tsv): lower-case typed form -> spoken words. Loaded once per file.
+const std::unordered_map<std::string, std::vector<std::string>>& abbreviations(const std::string& file) {
+  static std::mutex mutex;
+  static std::map<std::string, std::unordered_map<std::string, std::vector<std::string>>> cache;
+  std::lock_guard<std::mutex> lock(mutex);
+  if (const auto it = cache.find(file); it != cache.end()) return it->second;
+  std::unordered_map<std::string, std::vector<std::string>> table;
+  if (!file.empty()) {
+    const auto text = embeddedData(file);
+    if (!text) throw Error("script: the embedded " + file + " is missing from the build");
     std::size_t start = 0;
     std::size_t lineNo = 0;
     while (start < text->size()) {
@@ -44,14 +53,12 @@ const std::unordered_map<std::string, std::vector<std::string>>& abbreviations()
       if (line.empty() || line.front() == '#') continue;
       const std::size_t tab = line.find('\t');
       if (tab == std::string_view::npos || tab == 0 || tab + 1 == line.size()) {
-        throw Error("script: g2p/abbreviations.tsv: line " + std::to_string(lineNo) +
-                    ": expected TYPED<TAB>SPOKEN");
+        throw Error("script: " + file + ": line " + std::to_string(lineNo) + ": expected TYPED<TAB>SPOKEN");
       }
       table[asciiLower(line.substr(0, tab))] = splitSpaces(line.substr(tab + 1));
     }
-    return table;
-  }();
-  return kTable;
+  }
+  return cache.emplace(file, std::move(table)).first->second;
 }
 
 struct Currency {
@@ -81,7 +88,8 @@ const std::vector<Currency>& currencies() {
 }
 
 /// The currency whose symbol starts `s` at `i` and is followed by a digit, or nullptr.
-const Currency* currencyAt(const std::string& s, std::size_t i) {
+const Currency* currencyAt(const Language& lang, const std::string& s, std::size_t i) {
+  if (lang.currencies.empty()) return nullptr;
   for (const auto& c : currencies()) {
     const std::size_t e = i + c.symbol.size();
     if (s.compare(i, c.symbol.size(), c.symbol) == 0 && e < s.size() && s[e] >= '0' && s[e] <= '9') {
@@ -91,8 +99,8 @@ const Currency* currencyAt(const std::string& s, std::size_t i) {
   return nullptr;
 }
 
-const std::vector<std::string>* findAbbreviation(std::string_view typed) {
-  const auto& table = abbreviations();
+const std::vector<std::string>* findAbbreviation(const Language& lang, std::string_view typed) {
+  const auto& table = abbreviations(lang.abbreviations);
   const auto it = table.find(asciiLower(typed));
   return it == table.end() ? nullptr : &it->second;
 }
@@ -120,6 +128,11 @@ std::string normalise(std::string_view text) {
       case 0x201C: case 0x201D: case 0x201E: case 0x00AB: case 0x00BB: out.push_back('"'); break;
       case 0x2013: case 0x2014: case 0x2015: out += " -- "; break;
       case 0x2026: out += "..."; break;
+      // Spanish opening marks, CJK, Arabic and Devanagari sentence punctuation: pauses, as , . ? !
+      case 0x00BF: case 0x00A1: case 0x3001: case 0xFF0C: case 0x060C: out.push_back(','); break;
+      case 0x3002: case 0xFF0E: case 0x0964: case 0x0965: out.push_back('.'); break;
+      case 0xFF1F: case 0x061F: out.push_back('?'); break;
+      case 0xFF01: out.push_back('!'); break;
       case 0x00A0: case 0x2009: case 0x202F: out.push_back(' '); break;
       case 0xFEFF: case 0xFE0F: case 0x200D: break;
       default:
@@ -151,7 +164,7 @@ bool isPausePunct(char c) {
 
 class Tokenizer {
  public:
-  explicit Tokenizer(std::string sourceName) : sourceName_(std::move(sourceName)) {}
+  Tokenizer(std::string sourceName, const Language& lang) : sourceName_(std::move(sourceName)), lang_(lang) {}
   std::vector<ScriptWord> run(const std::string& s) {
     std::size_t i = 0;
     const std::size_t n = s.size();
@@ -164,7 +177,7 @@ class Tokenizer {
         ++i;
       } else if (c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v') {
         ++i;
-      } else if (const Currency* cur = currencyAt(s, i)) {
+      } else if (const Currency* cur = currencyAt(lang_, s, i)) {
         i = emitAmount(s, i, *cur);
       } else if (isWordChar(c) || (c == '\'' && isWordChar(at(i + 1)))) {
         std::size_t j = i;
@@ -189,7 +202,7 @@ class Tokenizer {
           }
         }
         std::string token = s.substr(i, j - i);
-        if (at(j) == '.' && findAbbreviation(token + ".")) {
+        if (at(j) == '.' && findAbbreviation(lang_, token + ".")) {
           token.push_back('.');  // "Dr." : its period is part of the word, not a pause
           ++j;
         }
@@ -215,7 +228,7 @@ class Tokenizer {
         const std::size_t close = s.find('}', i);
         setEmotion(s.substr(i + 1, close - i - 1));
         i = close + 1;
-      } else if (c != '-' && findAbbreviation(std::string(1, c))) {
+      } else if (c != '-' && findAbbreviation(lang_, std::string(1, c))) {
         emitToken(std::string(1, c));  // & % + = @
         ++i;
       } else {
@@ -314,11 +327,11 @@ class Tokenizer {
       if (c != '\'') onlyApostrophes = false;
     }
     if (onlyApostrophes) return;
-    if (const auto* abbr = findAbbreviation(part)) {
+    if (const auto* abbr = findAbbreviation(lang_, part)) {
       emitWords(*abbr, typed);
       return;
     }
-    if (const auto num = numberTokenWords(part)) {
+    if (const auto num = readNumberToken(lang_.numbers, part)) {
       emitWords(*num, typed);
       return;
     }
@@ -334,7 +347,7 @@ class Tokenizer {
       }
       const std::string run = part.substr(p, e - p);
       if (digits) {
-        emitWords(*numberTokenWords(run), typed);
+        emitWords(*readNumberToken(lang_.numbers, run), typed);
       } else {
         emitWord(run, typed);
       }
@@ -344,7 +357,7 @@ class Tokenizer {
 
   void emitToken(const std::string& token) {
     const std::size_t before = words_.size();
-    if (const auto* abbr = findAbbreviation(token)) {
+    if (const auto* abbr = findAbbreviation(lang_, token)) {
       emitWords(*abbr, token);
     } else {
       // Hyphenated words and initialisms not in the table split into their parts.
@@ -386,6 +399,7 @@ class Tokenizer {
   }
 
   std::string sourceName_;
+  const Language& lang_;
   std::string emotion_;
   std::optional<double> intensity_;
   std::vector<ScriptWord> words_;
@@ -398,17 +412,19 @@ class Tokenizer {
 }  // namespace
 
 std::vector<ScriptWord> tokenizeScript(std::string_view text, std::string_view sourceName,
-                                       std::vector<std::string>* stageDirections) {
+                                       std::vector<std::string>* stageDirections, std::string_view languageCode) {
   // A script saved by Windows Notepad as "Unicode" is UTF-16 with a byte order mark.
   const std::string utf8 = utf8FromFileBytes(text, "script: " + std::string(sourceName),
                                              "save the script as UTF-8 text");
-  Tokenizer tokenizer{std::string(sourceName)};
+  Tokenizer tokenizer{std::string(sourceName), language(languageCode)};
   auto words = tokenizer.run(normalise(utf8));
   if (stageDirections) *stageDirections = tokenizer.directions();
   return words;
 }
 
-std::vector<UnsaidToken> unsaidTokens(std::string_view text, std::string_view sourceName) {
+std::vector<UnsaidToken> unsaidTokens(std::string_view text, std::string_view sourceName,
+                                      std::string_view languageCode) {
+  const Language& lang = language(languageCode);
   const std::string utf8 = utf8FromFileBytes(text, "script: " + std::string(sourceName),
                                              "save the script as UTF-8 text");
   std::vector<UnsaidToken> out;
@@ -431,7 +447,7 @@ std::vector<UnsaidToken> unsaidTokens(std::string_view text, std::string_view so
     // Emotion markup ({happy}, {sad:0.5}, or its halves when typed with spaces) says how the
     // words are said; it is not a token left unsaid.
     if (!plain.empty() && (plain.front() == '{' || plain.back() == '}')) continue;
-    Tokenizer tokenizer{std::string(sourceName)};
+    Tokenizer tokenizer{std::string(sourceName), lang};
     if (tokenizer.run(plain).empty() && tokenizer.directions().empty()) out.push_back({token, line});
   }
   return out;

@@ -282,6 +282,7 @@ TimingChart jsonChart(std::string_view text, std::string_view sourceName, std::v
   const json& words = r.member(doc, "(top level)", "words");
   if (!words.is_array()) r.fail("words", "expected an array");
   TimingChart chart;
+  if (doc.contains("language")) chart.language = std::string(r.string(doc["language"], "language"));
   for (std::size_t i = 0; i < words.size(); ++i) {
     const std::string path = "words[" + std::to_string(i) + "]";
     const json& jw = words[i];
@@ -473,8 +474,9 @@ std::string formatJsonChart(const TimingChart& chart) {
   }
   JsonObjectWriter doc("");
   doc.string("format", kJsonFormatName)
-      .raw("version", std::to_string(kJsonVersion))
-      .raw("words", jsonArray(words));
+      .raw("version", std::to_string(kJsonVersion));
+  if (!chart.language.empty() && chart.language != "en") doc.string("language", chart.language);
+  doc.raw("words", jsonArray(words));
   if (!chart.phones.empty()) {
     std::vector<std::string> phones;
     for (const auto& p : chart.phones) {

@@ -376,13 +376,15 @@ TEST(BadOutput, HistoryThatCannotBeWrittenLeavesNoOutputEither) {
   EXPECT_EQ(test::listDir(out.path()), std::vector<std::string>{".speaku2"});
 }
 
-TEST(BadScript, AWordNoRuleCanSayNamesTheScriptAndLine) {
+TEST(BadScript, AWordNoRuleCanSayIsNotedWithTheScriptAndLine) {
+  // No character fails a run: letters no rule of the language reads are named in a note.
   ScratchDir in("cyrillic");
   test::spit(in / "line.txt", "Printing in\nПривет mir\n");
   const CliResult r = runCli({"sync", testAudio("LJ001-0002.wav"), "--script", in / "line.txt", "-o",
-                              in / "out", "--aligner", "energy", "-q"});
-  EXPECT_EQ(r.exitCode, kExitInputError) << r.err;
-  EXPECT_THAT(r.err, HasSubstr("sync: " + (in / "line.txt") + " line 2: g2p: no letter-to-sound rule matches")) << r.err;
+                              in / "out", "--aligner", "energy"});
+  EXPECT_EQ(r.exitCode, kExitOk) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("word 'Привет' (" + (in / "line.txt") + " line 2): no letter rule of English reads "
+                               "П р и в е т; left out of its pronunciation")) << r.err;
 }
 
 TEST(BadOptions, UnknownMapListsTheBuiltInOnesAndAForeignCalibrationIsNamed) {

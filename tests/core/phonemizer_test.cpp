@@ -286,11 +286,8 @@ TEST(Phonemizer, UserRuleTableReplacesTheBuiltinOne) {
 
 TEST(Phonemizer, BadWordsGetClearErrors) {
   EXPECT_THAT(errorOf([] { autoPhonemizer().pronounce(""); }), HasSubstr("empty word"));
-  // A letter the English rules cannot read is named whole (all its UTF-8 bytes), at its
-  // position in characters: Cyrillic "к" is the third letter of "caкt".
-  EXPECT_THAT(errorOf([] { autoPhonemizer().pronounce("ca\xD0\xBAt"); }),
-              HasSubstr("no letter-to-sound rule matches '\xD0\xBA' at position 3 of "
-                        "\"ca\xD0\xBAt\"; spell the word out or give its pronunciation"));
+  // A letter no rule reads (Cyrillic "к" in "caкt") no longer fails: it is left out and named
+  // in skippedLetters (language_test.cpp, RobustText).
   EXPECT_THAT(errorOf([] { autoPhonemizer().pronounce("'"); }), HasSubstr("no letters"));
 }
 

@@ -70,6 +70,8 @@ SyncOptions itemOptions(const SyncOptions& base, const BatchItem& item) {
       o.emotionIntensity = tag ? tag->intensity : std::nullopt;
     } else if (key == "lexicon") {
       o.g2p.lexiconPath = fs::path(value);
+    } else if (key == "language") {
+      o.g2p.language = value;
     } else if (key == "calibration") {
       o.calibrationPath = fs::path(value);
     } else if (key == "g2p") {
@@ -144,6 +146,7 @@ std::string optionsKey(const SyncOptions& o) {
   if (!o.expressionBlendshape.empty()) k += "|expression-blendshape=" + o.expressionBlendshape;
   if (o.review) k += "review,";
   if (o.rigGlb) k += "|rig=" + o.rigGlb->string();
+  if (o.g2p.language != "en") k += "|language=" + o.g2p.language;
   // The files that schema, map, lexicon and rig name, by content like the calibration below
   // (nothing added without such a file, so earlier records of those runs still resume).
   const std::string files = optionFileHash(o.schema) + "," + (o.mapPath ? optionFileHash(*o.mapPath) : "") +
@@ -310,6 +313,7 @@ BatchRecord processItem(const BatchItem& item, const BatchOptions& options, Work
     r.status = "ok";
     r.audioSec = res.audioSec;
     r.aligner = res.alignerUsed;
+    r.language = res.chart.language;
     r.meanConfidence = res.meanConfidence;
     r.flaggedWords = res.flaggedWords;
     r.words = int(res.chart.words.size());

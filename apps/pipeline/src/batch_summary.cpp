@@ -25,7 +25,7 @@ const std::vector<std::string>& tsvColumns() {
 
 
 json recordToJson(const BatchRecord& r) {
-  return json{{"name", r.name},
+  json j{{"name", r.name},
               {"status", r.status},
               {"resumed", r.resumed},
               {"audio", r.audio},
@@ -39,6 +39,9 @@ json recordToJson(const BatchRecord& r) {
               {"outputs", r.outputs},
               {"error", r.error},
               {"notes", r.notes}};
+  // Named only when not English, so English summaries are what they were.
+  if (!r.language.empty()) j["language"] = r.language;
+  return j;
 }
 
 BatchRecord recordFromJson(const json& j) {
@@ -50,6 +53,7 @@ BatchRecord recordFromJson(const json& j) {
   r.audioSec = j.value("audio_sec", 0.0);
   r.processingSec = j.value("processing_sec", 0.0);
   r.aligner = j.value("aligner", "");
+  r.language = j.value("language", "");
   r.meanConfidence = j.value("mean_confidence", 0.0);
   r.flaggedWords = j.value("flagged", 0);
   r.words = j.value("words", 0);

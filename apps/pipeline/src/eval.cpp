@@ -345,7 +345,8 @@ FileScore scoreFile(const AlignedFile& f, const AlignOutcome* out, const core::V
   for (const auto& w : f.labels) lw.push_back(w.word);
   // The script's tokens tell which chart words one typed token became ("etc." -> et
   // cetera), so a label that keeps the token whole still matches.
-  auto script = core::tokenizeScript(f.scriptText, f.base + ".txt");
+  auto script = core::tokenizeScript(f.scriptText, f.base + ".txt", nullptr,
+                                     out->chart.language.empty() ? "en" : out->chart.language);
   if (script.size() != out->chart.words.size()) {  // not the aligner's words: match as is
     script.clear();
     for (std::size_t i = 0; i < out->chart.words.size(); ++i) {

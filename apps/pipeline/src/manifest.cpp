@@ -9,6 +9,7 @@
 #include "speaku2/core/data.hpp"
 #include "speaku2/core/error.hpp"
 #include "speaku2/core/expressions.hpp"
+#include "speaku2/core/language.hpp"
 #include "speaku2/core/keyframe.hpp"
 #include "speaku2/core/keys_output.hpp"
 #include "speaku2/core/text.hpp"
@@ -87,6 +88,12 @@ std::string settingValueError(const std::string& key, const std::string& value) 
   if (key == "g2p" && value != "rules" && value != "dict" && value != "auto") {
     return "setting g2p=" + value + " must be rules, dict or auto";
   }
+  if (key == "language") {
+    const auto codes = core::languageCodes();
+    if (std::find(codes.begin(), codes.end(), core::asciiLower(value)) == codes.end()) {
+      return "setting language=" + value + " is not a known language (known: " + core::joined(codes, ", ") + ")";
+    }
+  }
   return "";
 }
 
@@ -120,7 +127,7 @@ const std::vector<std::string>& manifestSettingNames() {
                                                    "dominance", "aligner",  "strategy",
                                                    "blendshape", "lexicon", "g2p",
                                                    "calibration", "lead-ms", "articulation",
-                                                   "emotion"};
+                                                   "emotion", "language"};
   return kNames;
 }
 

@@ -20,6 +20,7 @@
 #include "speaku2/core/error.hpp"
 #include "speaku2/core/expression_layer.hpp"
 #include "speaku2/core/keyframe.hpp"
+#include "speaku2/core/language.hpp"
 #include "speaku2/core/keys_output.hpp"
 #include "speaku2/core/phoneme.hpp"
 #include "speaku2/core/text.hpp"
@@ -76,6 +77,16 @@ void noteDoubtfulWords(const core::TimingChart& chart, std::vector<std::string>&
     notes.push_back(std::to_string(flagged) + " of " + std::to_string(aligned) +
                     " words may not match the recording (" + where + (flagged > listed ? ", ..." : "") +
                     "): listen there" + advice);
+  }
+  // Words of another language scored by the English model (Italian through its phone mapping)
+  // fit it less well than English words: a low score there says little about the script.
+  const auto& lang = core::language(chart.language.empty() ? "en" : chart.language);
+  if (lang.acousticModel != lang.code) {
+    if (flagged > 0) {
+      notes.push_back(lang.name + " words are scored by the English acoustic model, so more of them are "
+                      "flagged than in an English line: take the flags as a rough guide");
+    }
+    return;
   }
   if (aligned >= kMinWords && 2 * doubtful >= aligned) {
     notes.push_back("the script may not be this recording's: " + std::to_string(doubtful) + " of " +
@@ -237,7 +248,9 @@ struct Session::Impl {
     if (!core::isValidMayaNodeName(options.blendshapeNode)) {  // before any audio is read
       throw InvalidArgument("sync: --blendshape " + core::invalidMayaNodeNameMessage(options.blendshapeNode));
     }
-    aligner = align::makeAligner(options.aligner);
+    align::AlignerConfig alignerConfig;
+    alignerConfig.language = core::language(options.g2p.language).code;
+    aligner = align::makeAligner(options.aligner, alignerConfig);
     if (options.calibrationPath) {
       calibration = core::loadCalibration(options.calibrationPath->string());
       const auto known = align::alignerNames();
@@ -347,7 +360,7 @@ AlignOutcome Session::alignWords(const std::filesystem::path& audioPath, const s
   });
   progress.update(span * 0.3, "reading script");
   std::vector<std::string> directions;
-  const auto words = core::tokenizeScript(scriptText, scriptName, &directions);
+  const auto words = core::tokenizeScript(scriptText, scriptName, &directions, impl_->options.g2p.language);
   if (words.empty()) {
     throw InputError("sync: " + scriptName + ": the script has no words" +
                      (directions.empty() ? "" : " (only stage directions in [brackets], which are not spoken)") +
@@ -362,7 +375,7 @@ AlignOutcome Session::alignWords(const std::filesystem::path& audioPath, const s
                               "); the mouth rests there. Type the words without brackets if they are said");
   }
   // Nothing to say in it (an emoji, "!!!"): left out, as keys keys nothing for such a chart word.
-  for (const auto& t : core::unsaidTokens(scriptText, scriptName)) {
+  for (const auto& t : core::unsaidTokens(scriptText, scriptName, impl_->options.g2p.language)) {
     out.diagnostics.push_back((scriptNamesLine ? scriptName : scriptName + " line " + std::to_string(t.line)) +
                               ": '" + t.typed + "' has no letters or digits to say; left out of the alignment");
   }
@@ -380,6 +393,7 @@ AlignOutcome Session::alignWords(const std::filesystem::path& audioPath, const s
   input.signal = &signal;
   input.words = words;
   input.sourceName = audioPath.string();
+  input.language = core::language(impl_->options.g2p.language).code;
   // "take1.txt line 3"; a script typed on a manifest line is named by that line alone.
   const auto lineOf = [&](const core::ScriptWord& w) {
     return scriptNamesLine ? scriptName : scriptName + " line " + std::to_string(w.line);
@@ -391,6 +405,13 @@ AlignOutcome Session::alignWords(const std::filesystem::path& audioPath, const s
       input.pronunciations.push_back(impl_->phonemizer.pronounce(w.text));
     } catch (const InputError& e) {  // which script, which line: the message is the phonemizer's
       throw InputError(impl_->options.command + ": " + lineOf(w) + ": " + e.what());
+    }
+    if (const auto& skipped = input.pronunciations.back().skippedLetters;
+        !skipped.empty() && ruleWordsNoted.count(w.text) == 0) {
+      out.diagnostics.push_back("word '" + w.text + "' (" + lineOf(w) + "): no letter rule of " +
+                                core::language(impl_->options.g2p.language).name + " reads " + skipped +
+                                "; left out of its pronunciation. Give the word in a --lexicon file, "
+                                "or choose the script's --language");
     }
     if (input.pronunciations.back().source == core::PronunciationSource::Rules &&
         ruleWordsNoted.insert(w.text).second) {
@@ -417,6 +438,7 @@ AlignOutcome Session::alignWords(const std::filesystem::path& audioPath, const s
   if (impl_->options.browsProsody) out.wordProsody = wordProsody(signal, out.chart);
   out.pronunciations = std::move(input.pronunciations);
   out.alignerUsed = impl_->aligner->name();
+  if (const auto& code = core::language(impl_->options.g2p.language).code; code != "en") out.chart.language = code;
   progress.stopTicking();
   if (&progress == &ownBar) {
     progress.finish("aligned");

@@ -195,7 +195,8 @@ std::unique_ptr<Aligner> makeAcousticAligner(const AlignerConfig& config);
 /// Same with explicit options (modelDir and fallback are filled in from `config` and an
 /// EnergyAligner when left at their defaults).
 std::unique_ptr<Aligner> makeAcousticAligner(const AlignerConfig& config, AcousticOptions options);
-/// True when the language is English ("en", "en-US", …) and the model is installed.
+/// True when the language's acoustic_model is en (English; Italian through its phone mapping,
+/// core/data/lang/it/phonemes.tsv) and the model is installed; false for an unknown language.
 bool acousticAvailable(const AlignerConfig& config);
 
 }  // namespace speaku2::align

@@ -45,6 +45,8 @@ struct AlignInput {
   std::vector<core::Pronunciation> pronunciations;///< one per word
   std::vector<WordLock> locks;                    ///< optional user corrections
   std::string sourceName;                         ///< audio file name, for messages
+  /// The script's language (core::language()): its duration table and hesitation spellings.
+  std::string language = "en";
   /// Align only inside [rangeStartSec, rangeEndSec] of the signal (seconds from its start);
   /// rangeEndSec < 0 means to the end. Used for chunks (acoustic aligner) and the spans
   /// between locked words (manual correction). Returned times stay absolute.

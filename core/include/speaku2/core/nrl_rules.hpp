@@ -9,6 +9,7 @@
 
 #include <cstddef>
 #include <filesystem>
+#include <map>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -16,6 +17,10 @@
 #include "speaku2/core/phoneme.hpp"
 
 namespace speaku2::core {
+
+/// A phone symbol of a language's letter rules -> the phonemes it is written as (the inventory,
+/// core/data/lang/<code>/phonemes.tsv): Italian "ts" -> t s, "J" (gn) -> n y.
+using PhoneInventory = std::map<std::string, std::vector<Phoneme>, std::less<>>;
 
 /// One rule as loaded. Contexts use ' ' for the word boundary ('_' in the file).
 struct NrlRule {
@@ -43,6 +48,10 @@ class NrlRules {
   /// allowed on the right, as in english.c), an unknown phoneme, or a table with no rules.
   static NrlRules parse(std::string_view text, std::string_view sourceName);
 
+  /// parse() for a language whose rules write the symbols of `inventory` (another language's
+  /// phones), each expanded to its phonemes; an OUTPUT symbol not in it throws InputError.
+  static NrlRules parse(std::string_view text, std::string_view sourceName, const PhoneInventory& inventory);
+
   /// Loads a rule table from a file. Throws InputError (unreadable or malformed file).
   static NrlRules fromFile(const std::filesystem::path& path);
 
@@ -65,6 +74,8 @@ class NrlRules {
   const std::vector<NrlRule>& rules() const { return rules_; }
 
  private:
+  static NrlRules parseWith(std::string_view text, std::string_view sourceName, const PhoneInventory* inventory);
+
   std::vector<NrlRule> rules_;
   /// rules_ indices per group: [0] punctuation, [1..26] 'A'..'Z', in file order.
   std::vector<std::vector<std::size_t>> groups_ = std::vector<std::vector<std::size_t>>(27);

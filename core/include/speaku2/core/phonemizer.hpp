@@ -42,10 +42,17 @@ struct Pronunciation {
   PronunciationSource source = PronunciationSource::Rules;
   /// Further dictionary variants (CMUdict "word(2)"), for aligners that allow alternatives.
   std::vector<std::vector<PhonemeSlot>> variants;
+  /// Letters of the word no letter rule covers (a Cyrillic letter in an English word), in
+  /// order, space-separated: left out of the pronunciation, named so the caller can note them.
+  /// A word of nothing else is said as one neutral vowel (AX), so the run goes on.
+  std::string skippedLetters;
 };
 
 struct PhonemizerOptions {
   G2pMode mode = G2pMode::Auto;
+  /// The script's language (core::language()): its letter rules, exception lexicon and whether
+  /// the dictionary below is used (English only).
+  std::string language = "en";
   /// CMUdict-format dictionary (word PH PH…, ARPAbet with stress digits). Default: the one
   /// Debian's pocketsphinx-en-us installs. Empty path: no dictionary.
   std::filesystem::path dictionaryPath = SPEAKU2_DEFAULT_CMUDICT;
@@ -61,7 +68,8 @@ struct PhonemizerOptions {
 class Phonemizer {
  public:
   /// Loads the rules (embedded) and the dictionary and lexicon files.
-  /// Throws InputError naming the file and line for an unreadable or malformed file.
+  /// Throws InputError naming the file and line for an unreadable or malformed file, and
+  /// InvalidArgument for an unknown language.
   explicit Phonemizer(PhonemizerOptions options = {});
   ~Phonemizer();
   Phonemizer(Phonemizer&&) noexcept;
@@ -70,6 +78,9 @@ class Phonemizer {
   /// Pronunciation of one word as typed (any case; apostrophes as in the thesis' trick).
   /// Throws InputError in Dict mode when the word is in neither lexicon nor dictionary.
   Pronunciation pronounce(std::string_view word) const;
+
+  /// The code of the language it reads ("en", "it").
+  const std::string& languageCode() const;
 
   /// Number of words in the loaded dictionary (0 without one) and in the lexicon.
   std::size_t dictionarySize() const;

@@ -36,8 +36,11 @@ struct ScriptWord {
 /// spoken and no pause; the words after it carry that emotion until the next markup. An
 /// unknown emotion there throws InputError naming the line and the valid emotions.
 /// Returns an empty vector for a script with no words (callers decide if that is an error).
+/// `languageCode` (language.hpp) chooses the number reading and the abbreviations; throws
+/// InvalidArgument for an unknown one.
 std::vector<ScriptWord> tokenizeScript(std::string_view text, std::string_view sourceName = "script",
-                                       std::vector<std::string>* stageDirections = nullptr);
+                                       std::vector<std::string>* stageDirections = nullptr,
+                                       std::string_view languageCode = "en");
 
 /// A token of a script in which the tokenizer finds nothing to say.
 struct UnsaidToken {
@@ -50,7 +53,8 @@ struct UnsaidToken {
 /// out, as `keys` keys nothing for a chart word without letters; the caller notes them. Dashes,
 /// dots, commas, quotes and brackets standing between words are pauses (or nothing) and not
 /// listed, nor are [stage directions]. `text` as tokenizeScript takes it; throws as it does.
-std::vector<UnsaidToken> unsaidTokens(std::string_view text, std::string_view sourceName = "script");
+std::vector<UnsaidToken> unsaidTokens(std::string_view text, std::string_view sourceName = "script",
+                                      std::string_view languageCode = "en");
 
 /// A script file's text, as readTextFile() reads it, with its errors named as a script's
 /// ("script: PATH: line 1, byte 6: invalid UTF-8 byte 0xE9; save the script as UTF-8 text").

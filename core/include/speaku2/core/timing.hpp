@@ -47,6 +47,9 @@ struct TimedPhone {
 struct TimingChart {
   std::vector<TimedWord> words;   ///< in script order
   std::vector<TimedPhone> phones; ///< empty unless an aligner produced phone boundaries
+  /// The script's language (core::language()); "" = English, the default, which the chart
+  /// files do not name.
+  std::string language;
 
   friend bool operator==(const TimingChart&, const TimingChart&) = default;
 };

@@ -99,6 +99,7 @@ struct BatchRecord {
   double audioSec = 0.0;
   double processingSec = 0.0;
   std::string aligner;
+  std::string language;  ///< the script's language when not English ("it"); "" = English
   double meanConfidence = 0.0;
   int flaggedWords = 0;
   int words = 0;

@@ -1,0 +1,53 @@
+#pragma once
+// The languages a script can be in, each a data folder core/data/lang/<code>/ whose
+// language.tsv names the files that make it: letter-to-sound rules (and the phone inventory
+// their symbols come from), exception lexicon, abbreviations, duration table, hesitations, and
+// which pronunciation dictionary and acoustic model it uses (docs/languages.md).
+// Adding a language needs its folder only; its number reading is the one piece of code
+// (numberReaderNames()).
+
+#include <map>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "speaku2/core/nrl_rules.hpp"
+
+namespace speaku2::core {
+
+struct Language {
+  std::string code;            ///< "en", "it" (the folder name, ISO 639-1)
+  std::string name;            ///< "English", "Italian"
+  std::string letterRules;     ///< embedded path of the NRL-format rule table
+  std::string phonemes;        ///< embedded path of the inventory; "" = the NRL symbols
+  std::string lexicon;         ///< embedded path of the exception lexicon; "" = none
+  bool cmudict = false;        ///< the CMU pronunciation dictionary is this language's
+  /// true: an apostrophe inside a word holds the previous viseme (the thesis' trick, English);
+  /// false: it marks elision and is not pronounced (Italian l'amico = lamico).
+  bool apostropheHolds = true;
+  bool foldLatinLetters = true;  ///< accented letters read as plain ones before the rules
+  std::string numbers;         ///< number reader (numberReaderNames())
+  std::string abbreviations;   ///< embedded path; "" = none
+  std::string currencies;      ///< embedded path; "" = none (a currency sign is not read)
+  std::string durations;       ///< embedded path of the per-phone duration table
+  std::string hesitations;     ///< embedded path; "" = none
+  /// Acoustic model whose phones this language's phonemes are ("en": the English model, through
+  /// the inventory's mapping for another language); "" = none, the energy aligner only.
+  std::string acousticModel;
+  /// The inventory (empty when `phonemes` is "").
+  PhoneInventory inventory;
+};
+
+/// Codes of the embedded languages (folders of core/data/lang/ with a language.tsv), sorted.
+std::vector<std::string> languageCodes();
+
+/// The language of `code` (case-insensitive; "it-IT" and "it_IT" read as "it"), loaded once.
+/// Throws InvalidArgument "language 'xx' is not known (known: en, it)" for another code, and
+/// Error naming the file and line for a malformed embedded language.tsv.
+const Language& language(std::string_view code);
+
+/// Parses a language.tsv (KEY<TAB>VALUE lines, '#' comments); `code` is the folder name.
+/// Throws InputError "language: SOURCE: line N: ..." for an unknown key or value.
+Language parseLanguage(std::string_view text, std::string_view code, std::string_view sourceName);
+
+}  // namespace speaku2::core

@@ -1,0 +1,162 @@
+// The language registry of language.hpp: one folder of core/data/lang/ per language.
+#include "speaku2/core/language.hpp"
+
+#include <algorithm>
+#include <memory>
+#include <mutex>
+
+#include "speaku2/core/data.hpp"
+#include "speaku2/core/error.hpp"
+#include "speaku2/core/number_readers.hpp"
+#include "speaku2/core/text.hpp"
+#include "text_lines.hpp"
+
+namespace speaku2::core {
+namespace {
+
+constexpr std::string_view kLangDir = "lang/";
+constexpr std::string_view kLanguageFile = "/language.tsv";
+
+/// Parses an inventory: SYMBOL<TAB>IPA<TAB>PHONEMES (NRL symbols, space-separated)<TAB>example.
+PhoneInventory parseInventory(std::string_view text, const std::string& source) {
+  PhoneInventory out;
+  for (const auto& line : detail::splitLines(text)) {
+    if (line.text.empty() || line.text.front() == '#') continue;
+    const auto fields = detail::splitFields(line.text, '\t');
+    const std::string where = "language: " + source + ": line " + std::to_string(line.number) + ": ";
+    if (fields.size() < 3 || fields[0].empty()) {
+      throw InputError(where + "expected SYMBOL<TAB>IPA<TAB>PHONEMES<TAB>example");
+    }
+    std::vector<Phoneme> phones;
+    std::size_t p = 0;
+    const std::string_view list = fields[2];
+    while (p < list.size()) {
+      while (p < list.size() && list[p] == ' ') ++p;
+      std::size_t e = p;
+      while (e < list.size() && list[e] != ' ') ++e;
+      if (e > p) {
+        const auto ph = phonemeFromSymbol(list.substr(p, e - p));
+        if (!ph) throw InputError(where + "unknown phoneme '" + std::string(list.substr(p, e - p)) + "'");
+        phones.push_back(*ph);
+      }
+      p = e;
+    }
+    if (phones.empty()) throw InputError(where + "symbol '" + std::string(fields[0]) + "' maps to no phoneme");
+    if (!out.emplace(std::string(fields[0]), std::move(phones)).second) {
+      throw InputError(where + "symbol '" + std::string(fields[0]) + "' is listed twice");
+    }
+  }
+  return out;
+}
+
+std::string embeddedPathOrEmpty(std::string_view value, const std::string& where) {
+  if (value == "none") return "";
+  if (!embeddedData(value)) throw InputError(where + "no embedded file core/data/" + std::string(value));
+  return std::string(value);
+}
+
+/// "it-IT", "IT", "it_it" -> "it".
+std::string canonicalCode(std::string_view code) {
+  std::string c = asciiLower(code);
+  if (const auto cut = c.find_first_of("-_"); cut != std::string::npos) c.resize(cut);
+  return c;
+}
+
+}  // namespace
+
+Language parseLanguage(std::string_view text, std::string_view code, std::string_view sourceName) {
+  Language lang;
+  lang.code = std::string(code);
+  const std::string source(sourceName);
+  for (const auto& line : detail::splitLines(text)) {
+    if (line.text.empty() || line.text.front() == '#') continue;
+    const auto fields = detail::splitFields(line.text, '\t');
+    const std::string where = "language: " + source + ": line " + std::to_string(line.number) + ": ";
+    if (fields.size() != 2) throw InputError(where + "expected KEY<TAB>VALUE");
+    const std::string_view key = fields[0];
+    const std::string_view value = fields[1];
+    auto flag = [&](std::string_view yes, std::string_view no) {
+      if (value == yes) return true;
+      if (value == no) return false;
+      throw InputError(where + std::string(key) + " must be " + std::string(yes) + " or " + std::string(no) +
+                       ", not '" + std::string(value) + "'");
+    };
+    if (key == "name") {
+      lang.name = std::string(value);
+    } else if (key == "letter_rules") {
+      lang.letterRules = embeddedPathOrEmpty(value, where);
+    } else if (key == "phonemes") {
+      lang.phonemes = embeddedPathOrEmpty(value, where);
+    } else if (key == "lexicon") {
+      lang.lexicon = embeddedPathOrEmpty(value, where);
+    } else if (key == "dictionary") {
+      lang.cmudict = flag("cmudict", "none");
+    } else if (key == "apostrophe") {
+      lang.apostropheHolds = flag("hold", "elision");
+    } else if (key == "fold_letters") {
+      lang.foldLatinLetters = flag("yes", "no");
+    } else if (key == "numbers") {
+      const auto names = numberReaderNames();
+      if (std::find(names.begin(), names.end(), value) == names.end()) {
+        throw InputError(where + "no number reader '" + std::string(value) + "' (known: " + joined(names, ", ") + ")");
+      }
+      lang.numbers = std::string(value);
+    } else if (key == "abbreviations") {
+      lang.abbreviations = embeddedPathOrEmpty(value, where);
+    } else if (key == "currencies") {
+      lang.currencies = embeddedPathOrEmpty(value, where);
+    } else if (key == "durations") {
+      lang.durations = embeddedPathOrEmpty(value, where);
+    } else if (key == "hesitations") {
+      lang.hesitations = embeddedPathOrEmpty(value, where);
+    } else if (key == "acoustic_model") {
+      if (value != "en" && value != "none") {
+        throw InputError(where + "acoustic_model must be en or none, not '" + std::string(value) + "'");
+      }
+      lang.acousticModel = value == "none" ? "" : std::string(value);
+    } else {
+      throw InputError(where + "unknown key '" + std::string(key) + "'");
+    }
+  }
+  const std::string where = "language: " + source + ": ";
+  if (lang.name.empty()) throw InputError(where + "no name");
+  if (lang.letterRules.empty()) throw InputError(where + "no letter_rules");
+  if (lang.durations.empty()) throw InputError(where + "no durations");
+  if (lang.numbers.empty()) throw InputError(where + "no numbers");
+  if (!lang.phonemes.empty()) lang.inventory = parseInventory(*embeddedData(lang.phonemes), lang.phonemes);
+  return lang;
+}
+
+std::vector<std::string> languageCodes() {
+  std::vector<std::string> codes;
+  for (const auto& path : embeddedDataList(kLangDir)) {
+    const std::string_view p = path;
+    const auto slash = p.find('/', kLangDir.size());
+    if (slash != std::string_view::npos && p.substr(slash) == kLanguageFile) {
+      codes.emplace_back(p.substr(kLangDir.size(), slash - kLangDir.size()));
+    }
+  }
+  return codes;
+}
+
+const Language& language(std::string_view code) {
+  static std::mutex mutex;
+  static std::map<std::string, std::unique_ptr<Language>, std::less<>> cache;
+  const std::string c = canonicalCode(code);
+  std::lock_guard<std::mutex> lock(mutex);
+  if (const auto it = cache.find(c); it != cache.end()) return *it->second;
+  const std::string file = std::string(kLangDir) + c + std::string(kLanguageFile);
+  const auto text = embeddedData(file);
+  if (c.empty() || !text) {
+    throw InvalidArgument("language '" + std::string(code) + "' is not known (known: " +
+                          joined(languageCodes(), ", ") + ")");
+  }
+  try {
+    auto lang = std::make_unique<Language>(parseLanguage(*text, c, file));
+    return *cache.emplace(c, std::move(lang)).first->second;
+  } catch (const InputError& e) {
+    throw Error(std::string(e.what()) + " (embedded at build time; a bug in this build)");
+  }
+}
+
+}  // namespace speaku2::core

@@ -1,0 +1,119 @@
+// --language end to end: a folder of Italian takes (test_audio/it_lp_*, festival's Italian voice
+// with its own segment times, bench/italian_synth.py) synced by batch in every format, scored
+// against their labels; the manifest's language= setting; an unknown code; a Spanish line.
+//
+// Tolerance: mean absolute word-boundary error <= 30 ms over the three takes with the default
+// aligner (measured 14 ms on the 60-take set, docs/accuracy.md, Italian).
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "run_cli.hpp"
+#include "speaku2/core/timing_io.hpp"
+#include "speaku2/formats/format.hpp"
+
+using ::testing::HasSubstr;
+using enum speaku2::apps::ExitCode;
+
+namespace speaku2 {
+namespace {
+namespace fs = std::filesystem;
+using test::runCli;
+using test::ScratchDir;
+using test::testAudio;
+
+const std::vector<std::string> kTakes = {"it_lp_r10_01", "it_lp_r10_08", "it_lp_r125_18"};
+
+/// Copies the Italian takes (audio and script) into `dir`.
+void copyTakes(const fs::path& dir) {
+  fs::create_directories(dir);
+  for (const auto& t : kTakes) {
+    fs::copy_file(testAudio(t + ".wav"), dir / (t + ".wav"));
+    fs::copy_file(testAudio(t + ".txt"), dir / (t + ".txt"));
+  }
+}
+
+TEST(ItalianBatch, EveryFormatForEveryTakeAndWordsWhereTheLabelsSay) {
+  ScratchDir scratch("italian batch");
+  const fs::path dir = scratch.path();
+  copyTakes(dir / "in");
+  const auto r = runCli({"batch", (dir / "in").string(), "-o", (dir / "out").string(), "--language", "it",
+                         "--format", "all"});
+  ASSERT_EQ(r.exitCode, kExitOk) << r.err;
+  double errSum = 0.0;
+  int boundaries = 0;
+  for (const auto& t : kTakes) {
+    for (const auto& f : formats::allFormats()) {
+      EXPECT_TRUE(fs::exists(dir / "out" / (t + f.extension))) << t << f.extension;
+    }
+    const auto json = nlohmann::json::parse(test::slurp(dir / "out" / (t + ".chart.json")));
+    EXPECT_EQ(json.value("language", ""), "it") << t;
+    const auto chart = core::parseTsvChart(test::slurp(dir / "out" / (t + ".words.tsv")), t);
+    const auto labels = core::parseTsvChart(test::slurp(testAudio(t + ".words.tsv")), t);
+    ASSERT_EQ(chart.words.size(), labels.words.size()) << t;
+    for (std::size_t i = 0; i < labels.words.size(); ++i) {
+      errSum += std::abs(chart.words[i].startSec - labels.words[i].startSec) +
+                std::abs(chart.words[i].endSec - labels.words[i].endSec);
+      boundaries += 2;
+    }
+  }
+  EXPECT_LE(errSum / boundaries * 1000.0, 30.0);
+}
+
+TEST(ItalianBatch, AManifestLineSetsItsLanguage) {
+  ScratchDir scratch("italian manifest");
+  const fs::path dir = scratch.path();
+  copyTakes(dir / "in");
+  test::spit(dir / "list.tsv", "audio\tscript\tname\tsettings\n" + (dir / "in" / "it_lp_r10_08.wav").string() + "\t" +
+                                   (dir / "in" / "it_lp_r10_08.txt").string() + "\tbabbo\tlanguage=it\n");
+  const auto r = runCli({"batch", (dir / "list.tsv").string(), "-o", (dir / "out").string(), "--format",
+                         "chart-json,phones", "--aligner", "energy"});
+  ASSERT_EQ(r.exitCode, kExitOk) << r.err;
+  const auto json = nlohmann::json::parse(test::slurp(dir / "out" / "babbo.chart.json"));
+  EXPECT_EQ(json.value("language", ""), "it");
+  // The geminate of "babbo" is two b phones: a closure twice as long.
+  EXPECT_THAT(test::slurp(dir / "out" / "babbo.phones.tsv"), HasSubstr("\tB\n")) << r.err;
+  test::spit(dir / "bad.tsv", "audio\tscript\tname\tsettings\n" + (dir / "in" / "it_lp_r10_08.wav").string() + "\t" +
+                                  (dir / "in" / "it_lp_r10_08.txt").string() + "\tbabbo\tlanguage=klingon\n");
+  const auto bad = runCli({"batch", (dir / "bad.tsv").string(), "-o", (dir / "out2").string()});
+  EXPECT_NE(bad.exitCode, kExitOk);
+  EXPECT_THAT(bad.out + bad.err, HasSubstr("setting language=klingon is not a known language (known: en, it)"));
+}
+
+TEST(LanguageOption, AnUnknownCodeIsAUsageErrorListingTheLanguages) {
+  ScratchDir out("lang");
+  for (const std::vector<std::string>& args :
+       {std::vector<std::string>{"sync", testAudio("it_lp_r10_01.wav"), "--script", testAudio("it_lp_r10_01.txt"),
+                                 "-o", out.path().string(), "--language", "xx", "-q"},
+        std::vector<std::string>{"phonemes", "--language", "xx", "ciao"}}) {
+    const auto r = runCli(args);
+    EXPECT_EQ(r.exitCode, kExitUsage) << r.err;
+    EXPECT_THAT(r.err, HasSubstr("language 'xx' is not known (known: en, it)")) << r.err;
+  }
+}
+
+TEST(LanguageOption, ASpanishLineWithInvertedMarksRuns) {
+  // Before, "¿" aborted the run in the letter rules.
+  ScratchDir scratch("spanish");
+  const fs::path dir = scratch.path();
+  test::spit(dir / "line.txt", "\xC2\xBF" "D\xC3\xB3nde est\xC3\xA1 el gato? \xC2\xA1" "Aqu\xC3\xAD!\n");
+  const auto r = runCli({"sync", testAudio("it_lp_r10_01.wav"), "--script", (dir / "line.txt").string(), "-o",
+                         (dir / "out").string(), "--aligner", "energy", "--format", "words"});
+  EXPECT_EQ(r.exitCode, kExitOk) << r.err;
+  EXPECT_THAT(test::slurp(dir / "out" / "it_lp_r10_01.words.tsv"), HasSubstr("\tD\xC3\xB3nde\n"));
+}
+
+TEST(LanguageOption, ItalianPhonemesThroughTheCli) {
+  const auto r = runCli({"phonemes", "--language", "it", "mamma", "l'amico", "23"});
+  ASSERT_EQ(r.exitCode, kExitOk) << r.err;
+  EXPECT_EQ(r.out, "mamma\tm AA m m AA\trules\nl'amico\tl AA m IY k OW\trules\n"
+                   "ventitr\xC3\xA9\tv EH n t IY t r EH\trules\n");
+}
+
+}  // namespace
+}  // namespace speaku2

@@ -1,0 +1,149 @@
+// Languages as data (core/data/lang/): the registry, Italian letter rules, numbers and text.
+#include "speaku2/core/language.hpp"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cctype>
+#include <string>
+
+#include "speaku2/core/error.hpp"
+#include "speaku2/core/number_readers.hpp"
+#include "speaku2/core/phonemizer.hpp"
+#include "speaku2/core/script.hpp"
+
+namespace speaku2::core {
+namespace {
+
+using ::testing::HasSubstr;
+
+const Phonemizer& italian() {
+  static const Phonemizer p{[] {
+    PhonemizerOptions o;
+    o.language = "it";
+    return o;
+  }()};
+  return p;
+}
+
+std::string say(const std::string& word) { return formatSlots(italian().pronounce(word).slots); }
+
+std::string spoken(const std::string& text, const std::string& lang = "it") {
+  std::string out;
+  for (const auto& w : tokenizeScript(text, "test", nullptr, lang)) out += (out.empty() ? "" : " ") + w.text;
+  return out;
+}
+
+TEST(Languages, EveryFolderLoadsAndAnUnknownCodeListsThem) {
+  EXPECT_EQ(languageCodes(), (std::vector<std::string>{"en", "it"}));
+  for (const auto& code : languageCodes()) EXPECT_FALSE(language(code).name.empty()) << code;
+  EXPECT_EQ(language("it-IT").code, "it");
+  EXPECT_EQ(language("EN").name, "English");
+  try {
+    language("xx");
+    FAIL() << "no throw";
+  } catch (const InvalidArgument& e) {
+    EXPECT_THAT(e.what(), HasSubstr("language 'xx' is not known (known: en, it)"));
+  }
+}
+
+TEST(Languages, ALanguageFileNamesItsMistakes) {
+  EXPECT_THAT([] {
+    try {
+      parseLanguage("name\tX\nfoo\tbar\n", "xx", "lang/xx/language.tsv");
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  }(), HasSubstr("language: lang/xx/language.tsv: line 2: unknown key 'foo'"));
+}
+
+struct Case {
+  const char* word;
+  const char* nrl;
+};
+
+class ItalianRules : public ::testing::TestWithParam<Case> {};
+
+TEST_P(ItalianRules, Pronounce) { EXPECT_EQ(say(GetParam().word), GetParam().nrl) << GetParam().word; }
+
+INSTANTIATE_TEST_SUITE_P(
+    Spelling, ItalianRules,
+    ::testing::Values(
+        Case{"cena", "CH EH n AA"}, Case{"casa", "k AA s AA"}, Case{"naso", "n AA z OW"}, Case{"chiesa", "k y EH z AA"},
+        Case{"ciao", "CH AA OW"}, Case{"gelato", "j EH l AA t OW"}, Case{"ghiro", "g IY r OW"},
+        Case{"gatto", "g AA t t OW"}, Case{"giorno", "j OW r n OW"}, Case{"bagno", "b AA n y n y OW"},
+        Case{"figlio", "f IY l y l y OW"}, Case{"gli", "l y IY"}, Case{"scena", "SH EH n AA"},
+        Case{"sciarpa", "SH AA r p AA"}, Case{"pesce", "p EH SH SH EH"}, Case{"scuola", "s k w OW l AA"},
+        Case{"quando", "k w AA n d OW"}, Case{"acqua", "AA k k w AA"}, Case{"pizza", "p IY t s t s AA"},
+        Case{"zero", "d z EH r OW"}, Case{"rosa", "r OW z AA"}, Case{"sbaglio", "z b AA l y l y OW"},
+        // Geminates: the closure twice as long (two slots), which the lips show.
+        Case{"mamma", "m AA m m AA"}, Case{"babbo", "b AA b b OW"}, Case{"appena", "AA p p EH n AA"},
+        Case{"anche", "AA NG k EH"}, Case{"uomo", "w OW m OW"},
+        // Accented final vowels are read as their vowel (stress is not represented).
+        Case{"città", "CH IY t t AA"}, Case{"perché", "p EH r k EH"}, Case{"più", "p y UW"},
+        // Elision: the apostrophe joins, it holds nothing.
+        Case{"l'amico", "l AA m IY k OW"}, Case{"dell'anno", "d EH l l AA n n OW"},
+        Case{"un'altra", "UW n AA l t r AA"}, Case{"c'è", "CH EH"},
+        // s between vowels is voiced (the rules), except where the lexicon says otherwise.
+        Case{"chiuso", "k y UW z OW"}, Case{"paese", "p AA EH z EH"}, Case{"mio", "m IY OW"}),
+    [](const ::testing::TestParamInfo<Case>& param) {
+      std::string name;
+      for (const char c : std::string(param.param.word)) name += std::isalpha(static_cast<unsigned char>(c)) ? c : '_';
+      return name + "_" + std::to_string(param.index);
+    });
+
+TEST(ItalianNumbers, CardinalsOrdinalsAndTimes) {
+  EXPECT_EQ(italianCardinal(23), "ventitr\xC3\xA9");
+  EXPECT_EQ(italianCardinal(21), "ventuno");
+  EXPECT_EQ(italianCardinal(28), "ventotto");
+  EXPECT_EQ(italianCardinal(3), "tre");
+  EXPECT_EQ(italianCardinal(103), "centotr\xC3\xA9");
+  EXPECT_EQ(italianCardinal(180), "centottanta");
+  EXPECT_EQ(italianCardinal(1990), "millenovecentonovanta");
+  EXPECT_EQ(italianCardinal(2024), "duemilaventiquattro");
+  EXPECT_EQ(italianCardinal(2000000), "due milioni");
+  EXPECT_EQ(italianCardinal(1200000), "un milione e duecentomila");
+  EXPECT_EQ(italianOrdinal(1, false), "primo");
+  EXPECT_EQ(italianOrdinal(2, true), "seconda");
+  EXPECT_EQ(italianOrdinal(11, false), "undicesimo");
+  EXPECT_EQ(italianOrdinal(23, false), "ventitreesimo");
+  EXPECT_EQ(italianOrdinal(26, false), "ventiseiesimo");
+  EXPECT_EQ(italianOrdinal(1000, false), "millesimo");
+  EXPECT_EQ(spoken("alle 15:30 e alle 15:00"), "alle quindici e trenta e alle quindici");
+  EXPECT_EQ(spoken("il 1\xC2\xBA e la 2\xC2\xAA"), "il primo e la seconda");
+  EXPECT_EQ(spoken("nel 1990"), "nel millenovecentonovanta");
+  EXPECT_EQ(spoken("1.000 persone"), "mille persone");
+  EXPECT_EQ(spoken("23"), "ventitr\xC3\xA9");
+  // English is unchanged: the same digits, its own reading.
+  EXPECT_EQ(spoken("23", "en"), "twenty three");
+}
+
+TEST(ItalianText, AbbreviationsAndQuotes) {
+  EXPECT_EQ(spoken("Il sig. Rossi e la dott.ssa Bianchi, ecc."),
+            "Il signor Rossi e la dottoressa Bianchi eccetera");
+  EXPECT_EQ(spoken("\xC2\xAB" "Ciao\xC2\xBB, disse."), "Ciao disse");
+  const auto words = tokenizeScript("Ciao, \xC2\xAB" "amico\xC2\xBB", "test", nullptr, "it");
+  ASSERT_EQ(words.size(), 2u);
+  EXPECT_TRUE(words[1].pauseBefore);
+}
+
+TEST(RobustText, InvertedMarksArePausesAndUncoveredLettersAreNamed) {
+  // A Spanish line: ¿ and ¡ are pauses, not letters the rules must read.
+  const auto words = tokenizeScript("Hola. \xC2\xBF" "Qu\xC3\xA9 tal? \xC2\xA1" "Bien!", "test");
+  ASSERT_EQ(words.size(), 4u);
+  EXPECT_EQ(words[1].text, "Qu\xC3\xA9");
+  EXPECT_TRUE(words[1].pauseBefore);
+  // A Cyrillic letter in an English word is left out and named; a word of nothing else is
+  // one neutral vowel.
+  const Phonemizer english{PhonemizerOptions{}};
+  const auto mixed = english.pronounce("ca\xD0\xBAt");
+  EXPECT_EQ(mixed.skippedLetters, "\xD0\xBA");
+  EXPECT_EQ(formatSlots(mixed.slots), "k AE t");
+  const auto cyrillic = english.pronounce("\xD0\x9F\xD1\x80\xD0\xB8");
+  EXPECT_EQ(cyrillic.skippedLetters, "\xD0\x9F \xD1\x80 \xD0\xB8");
+  EXPECT_EQ(formatSlots(cyrillic.slots), "AX");
+}
+
+}  // namespace
+}  // namespace speaku2::core
