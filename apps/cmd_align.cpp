@@ -23,6 +23,7 @@ struct AlignArgs {
   std::string audio;
   speaku2::apps::ScriptArg script;
   std::string words, phones, chart, lexicon, calibration;
+  std::string language = "en";
   double fps = 24.0;
   std::string aligner = "auto";
   int threads = 1;
@@ -51,6 +52,7 @@ SPEAKU2_COMMAND(15, [](CLI::App& app) {
   speaku2::apps::addThreadsOption(sub, args->threads);
   sub->add_option("--calibration", args->calibration, speaku2::apps::calibrationHelp());
   sub->add_option("--lexicon", args->lexicon, "User pronunciation lexicon file");
+  sub->add_option("--language", args->language, speaku2::apps::languageHelp())->capture_default_str();
   sub->add_flag("-q,--quiet", args->quiet, "No progress on stderr");
   sub->callback([args] {
     using namespace speaku2;
@@ -75,6 +77,7 @@ SPEAKU2_COMMAND(15, [](CLI::App& app) {
     options.fps = args->fps;
     options.progress = !args->quiet;
     if (!args->lexicon.empty()) options.g2p.lexiconPath = args->lexicon;
+    options.g2p.language = args->language;
     if (!args->calibration.empty()) options.calibrationPath = args->calibration;
     pipeline::Session session(options);
     const auto out = session.align(args->audio, text, name);

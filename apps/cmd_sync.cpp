@@ -7,6 +7,7 @@
 #include "script_arg.hpp"
 #include "sync_options.hpp"
 #include "speaku2/core/data.hpp"
+#include "speaku2/core/language.hpp"
 #include "speaku2/core/text.hpp"
 #include "speaku2/pipeline/recognised_script.hpp"
 #include "speaku2/pipeline/sync.hpp"
@@ -82,7 +83,9 @@ SPEAKU2_COMMAND(20, [](CLI::App& app) {
                   << "; correct it and sync again with --script " << transcript.string() << "\n";
       }
       for (const auto& d : result.diagnostics) std::cerr << "speaku2: note: " << d << "\n";
-      std::cerr << "speaku2: " << result.chart.words.size() << " words aligned with '"
+      // The language is named when it is not the default (English runs print what they did).
+      const std::string lang = result.chart.language.empty() ? "" : " of " + core::language(result.chart.language).name;
+      std::cerr << "speaku2: " << result.chart.words.size() << " words" << lang << " aligned with '"
                 << result.alignerUsed << "' (mean confidence "
                 << speaku2::core::fixedDecimals(result.meanConfidence, 2) << ")\n";
     }

@@ -7,6 +7,7 @@
 #include "speaku2/core/error.hpp"
 #include "speaku2/core/expressions.hpp"
 #include "speaku2/core/keyframe.hpp"
+#include "speaku2/core/language.hpp"
 #include "speaku2/core/timing.hpp"
 #include "speaku2/core/viseme_schema.hpp"
 
@@ -20,7 +21,7 @@ using core::joined;
 
 std::string alignerHelp() {
   return "Word timing: " + joined(align::alignerNames(), " | ") +
-         "; auto = acoustic (PocketSphinx forced alignment) when the script is English and the "
+         "; auto = acoustic (PocketSphinx forced alignment) when the script is English or Italian and the "
          "en-us model is installed, else energy; acoustic-fast = acoustic scoring every other "
          "frame (1.3x faster, less accurate; docs/accuracy.md)";
 }
@@ -120,6 +121,7 @@ void addSyncOptions(CLI::App* sub, SyncOptionArgs& args, const std::string& reco
       ->capture_default_str();
   sub->add_option("--aligner", o.aligner, alignerHelp())->capture_default_str();
   addThreadsOption(sub, o.threads);
+  sub->add_option("--language", o.g2p.language, languageHelp())->capture_default_str();
   sub->add_option("--calibration", args.calibration, calibrationHelp());
   sub->add_option("--strategy", o.strategy, strategyHelp())
       ->capture_default_str()
@@ -187,6 +189,20 @@ void addThreadsOption(CLI::App* sub, int& threads) {
                   "where chunks need it, more CPU where they do not); the result is the same")
       ->capture_default_str()
       ->check(positiveWholeNumber());
+}
+
+std::string languageHelp() {
+  std::string known;
+  for (const auto& code : core::languageCodes()) {
+    std::string name;
+    try {  // the help must not fail; a damaged language fails when it is chosen
+      name = " (" + core::language(code).name + ")";
+    } catch (const speaku2::Error&) {
+    }
+    known += (known.empty() ? "" : ", ") + code + name;
+  }
+  return "Language of the script: its letter rules, numbers, abbreviations and duration table "
+         "(docs/languages.md). Built in: " + known;
 }
 
 }  // namespace speaku2::apps
