@@ -67,7 +67,6 @@ SPEAKU2_COMMAND(60, [](CLI::App& app) {
     using namespace speaku2;
     pipeline::BatchOptions opts;
     opts.sync = apps::resolveSyncOptions(args->shared);
-    opts.sync.command = "batch";  // the notes advise batch --review
     opts.jobs = args->jobs;
     opts.resume = args->resume;
     opts.shard = pipeline::parseShard(args->shard);

@@ -51,7 +51,6 @@ SPEAKU2_COMMAND(25, [](CLI::App& app) {
     namespace fs = std::filesystem;
     auto options = apps::resolveSyncOptions(args->shared);
     options.review = true;  // the review report is what the queue and the flags come from
-    options.command = "edit";
     std::vector<editor::TakeSource> sources;
     std::error_code ec;
     const bool folder = fs::is_directory(args->input, ec);
@@ -76,7 +75,13 @@ SPEAKU2_COMMAND(25, [](CLI::App& app) {
       }
       sources.push_back(std::move(s));
     }
-    pipeline::Session session(options);
+    pipeline::Session session = [&] {
+      try {
+        return pipeline::Session(options);
+      } catch (const pipeline::SettingRefused& e) {  // "edit: --calibration c.tsv ..."
+        e.rethrowIn(pipeline::SettingWords{"edit", {}});
+      }
+    }();
     std::vector<std::unique_ptr<editor::Take>> takes;
     for (auto& s : sources) takes.push_back(std::make_unique<editor::Take>(session, std::move(s)));
     editor::Server server(takes, args->port);

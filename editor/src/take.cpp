@@ -137,7 +137,13 @@ pipeline::SyncResult syncTake(const pipeline::Session& session, const TakeSource
   req.outputName = source.name;
   req.correctionsPath = std::move(corrections);
   std::lock_guard sessionLock(sessionMutex());
-  return session.run(req);
+  try {
+    return session.run(req);
+  } catch (const pipeline::ScriptWordError& e) {  // the user ran edit
+    throw InputError(e.message("edit"));
+  } catch (const pipeline::SettingRefused& e) {
+    e.rethrowIn(pipeline::SettingWords{"edit", {}});
+  }
 }
 
 }  // namespace
@@ -352,22 +358,11 @@ std::string Take::headGlb() {
   open();
   std::lock_guard lock(mutex_);
   if (!caches_->glb.empty()) return caches_->glb;
-  const auto& options = session_.options();
   formats::ExportContext context;
-  context.chart = current_.chart;
   {
     std::lock_guard sessionLock(sessionMutex());
-    context.animation = session_.animate(current_);
+    context = session_.exportContext(current_, session_.animate(current_), source_.audioPath, source_.name);
   }
-  context.schema = session_.schema();
-  context.targets = options.mapPath ? core::loadTargetMap(*options.mapPath, context.schema)
-                                    : core::defaultTargetMap(context.schema);
-  context.audioPath = source_.audioPath;
-  context.name = source_.name;
-  context.fps = options.fps;
-  context.pronunciations = current_.pronunciations;
-  context.audioSec = current_.audioSec;
-  context.rigGlb = options.rigGlb;
   const auto files = formats::renderFormats(context, formats::selectFormats("glb"), source_.outDir);
   return caches_->glb = files.at(0).second;
 }

@@ -9,6 +9,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <sstream>
 #include <thread>
 
@@ -22,6 +23,8 @@
 
 namespace speaku2::editor {
 namespace {
+using ::testing::HasSubstr;
+using ::testing::Not;
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -38,16 +41,14 @@ pipeline::SyncOptions energyOptions() {
   pipeline::SyncOptions o;
   o.aligner = "energy";
   o.review = true;
-  o.command = "edit";
   return o;
 }
 
 class EditorServer : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("speaku2_editor_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    scratch_.emplace(std::string("editor_") + ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    dir_ = scratch_->path();
     TakeSource s;
     s.audioPath = fs::path(SPEAKU2_SOURCE_DIR) / "test_audio" / "LJ001-0001.wav";
     s.scriptText = readFile(fs::path(SPEAKU2_SOURCE_DIR) / "test_audio" / "LJ001-0001.txt");
@@ -66,7 +67,6 @@ class EditorServer : public ::testing::Test {
   void TearDown() override {
     server_->stop();
     thread_.join();
-    fs::remove_all(dir_);
   }
 
   json takeState() {
@@ -76,6 +76,7 @@ class EditorServer : public ::testing::Test {
     return json::parse(r->body);
   }
 
+  std::optional<ScratchDir> scratch_;
   fs::path dir_;
   std::unique_ptr<pipeline::Session> session_;
   std::vector<std::unique_ptr<Take>> takes_;
@@ -94,7 +95,7 @@ TEST_F(EditorServer, EveryRequestNeedsTheToken) {
     auto r = client_->Get(path);
     ASSERT_TRUE(r) << path;
     EXPECT_EQ(r->status, 403) << path;
-    EXPECT_NE(r->body.find("lacks this session's token"), std::string::npos) << path;
+    EXPECT_THAT(r->body, HasSubstr("lacks this session's token")) << path;
   }
   auto ok = client_->Get(prefix_ + "api/queue");
   ASSERT_TRUE(ok);
@@ -109,16 +110,16 @@ TEST_F(EditorServer, AnotherHostNameIsRefused) {
   auto r = client_->Get(prefix_ + "api/queue", {{"Host", "attacker.example:" + std::to_string(server_->port())}});
   ASSERT_TRUE(r);
   EXPECT_EQ(r->status, 403);
-  EXPECT_NE(r->body.find("answers only http://127.0.0.1"), std::string::npos);
+  EXPECT_THAT(r->body, HasSubstr("answers only http://127.0.0.1"));
 }
 
 TEST_F(EditorServer, ThePageComesFromTheBinaryWithItsSafetyHeaders) {
   auto r = client_->Get(prefix_);
   ASSERT_TRUE(r);
   EXPECT_EQ(r->status, 200);
-  EXPECT_NE(r->body.find("<script type=\"module\" src=\"editor.js\">"), std::string::npos);
+  EXPECT_THAT(r->body, HasSubstr("<script type=\"module\" src=\"editor.js\">"));
   EXPECT_EQ(r->get_header_value("Referrer-Policy"), "no-referrer");
-  EXPECT_NE(r->get_header_value("Content-Security-Policy").find("script-src 'self'"), std::string::npos);
+  EXPECT_THAT(r->get_header_value("Content-Security-Policy"), HasSubstr("script-src 'self'"));
   auto three = client_->Get(prefix_ + "vendor/three.module.js");
   ASSERT_TRUE(three);
   EXPECT_EQ(three->status, 200);
@@ -126,8 +127,8 @@ TEST_F(EditorServer, ThePageComesFromTheBinaryWithItsSafetyHeaders) {
   // The loader imports three.js by a relative path (the page has no import map).
   auto loader = client_->Get(prefix_ + "vendor/jsm/loaders/GLTFLoader.js");
   ASSERT_TRUE(loader);
-  EXPECT_NE(loader->body.find("from '../../three.module.js'"), std::string::npos);
-  EXPECT_EQ(loader->body.find("from 'three'"), std::string::npos);
+  EXPECT_THAT(loader->body, HasSubstr("from '../../three.module.js'"));
+  EXPECT_THAT(loader->body, Not(HasSubstr("from 'three'")));
 }
 
 TEST_F(EditorServer, NoRequestReachesAFile) {
@@ -138,8 +139,8 @@ TEST_F(EditorServer, NoRequestReachesAFile) {
     auto r = client_->Get(prefix_ + path);
     ASSERT_TRUE(r) << path;
     EXPECT_TRUE(r->status == 404 || r->status == 400 || r->status == 403) << path << ": " << r->status;
-    EXPECT_EQ(r->body.find("root:"), std::string::npos) << path;
-    EXPECT_EQ(r->body.find("Printing"), std::string::npos) << path;
+    EXPECT_THAT(r->body, Not(HasSubstr("root:"))) << path;
+    EXPECT_THAT(r->body, Not(HasSubstr("Printing"))) << path;
   }
 }
 
@@ -177,7 +178,7 @@ TEST_F(EditorServer, SaveWritesTheCorrectionsAndReAlignsAroundThem) {
   EXPECT_EQ(out.words[2].emotion, "happy");
   ASSERT_TRUE(out.words[2].dominance.has_value());
   EXPECT_DOUBLE_EQ(*out.words[2].dominance, 0.7);
-  EXPECT_NE(readFile(dir_ / "out" / "take.review.txt").find("1 corrected"), std::string::npos);
+  EXPECT_THAT(readFile(dir_ / "out" / "take.review.txt"), HasSubstr("1 corrected"));
   EXPECT_EQ(saved["state"]["words"][5]["edit"], "corrected");
   EXPECT_EQ(saved["state"]["words"][5]["locked"], true);
   EXPECT_EQ(saved["state"]["words"][6]["edit"], "realigned");
@@ -200,13 +201,13 @@ TEST_F(EditorServer, ASaveWithBadTimesNamesTheWordAndWritesNothing) {
   auto r = client_->Post(prefix_ + "api/take/0/save", json{{"words", words}}.dump(), "application/json");
   ASSERT_TRUE(r);
   EXPECT_EQ(r->status, 400);
-  EXPECT_NE(json::parse(r->body)["error"].get<std::string>().find("word 4 'only': times"), std::string::npos) << r->body;
+  EXPECT_THAT(json::parse(r->body)["error"].get<std::string>(), HasSubstr("word 4 'only': times")) << r->body;
   EXPECT_EQ(readFile(dir_ / "out" / "take.words.tsv"), before);
   words.erase(words.size() - 1);
   r = client_->Post(prefix_ + "api/take/0/save", json{{"words", words}}.dump(), "application/json");
   ASSERT_TRUE(r);
   EXPECT_EQ(r->status, 400);
-  EXPECT_NE(r->body.find("26 words sent, the take has 27"), std::string::npos);
+  EXPECT_THAT(r->body, HasSubstr("26 words sent, the take has 27"));
   r = client_->Post(prefix_ + "api/take/0/save", "not json", "application/json");
   ASSERT_TRUE(r);
   EXPECT_EQ(r->status, 400);

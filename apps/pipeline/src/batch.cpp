@@ -45,7 +45,6 @@ double toDouble(const std::string& key, const std::string& value) {
 SyncOptions itemOptions(const SyncOptions& base, const BatchItem& item) {
   SyncOptions o = base;
   for (const auto& [key, value] : item.settings) {
-    o.lineSettings.insert(key);
     if (key == "fps") {
       o.fps = toDouble(key, value);
     } else if (key == "dominance") {
@@ -258,9 +257,15 @@ BatchRecord processItem(const BatchItem& item, const BatchOptions& options, Work
   const fs::path record = recordPath(options.outDir, item.name);
   try {
     if (!item.error.empty()) throw InputError(item.error);
+    // Messages name the line's own settings as the line sets them (calibration=, "this line").
+    SettingWords words;
+    words.command = "batch";
+    for (const auto& setting : item.settings) words.lineSettings.insert(setting.first);
     // A manifest line's own settings fail with that line named, like its other mistakes.
     const auto withOrigin = [&](const Error& e) {
-      return InputError(item.settings.empty() ? std::string(e.what()) : item.origin + ": " + e.what());
+      std::string message = e.what();
+      if (const auto* refused = dynamic_cast<const SettingRefused*>(&e)) message = settingMessage(refused->problem(), words);
+      return InputError(item.settings.empty() ? message : item.origin + ": " + message);
     };
     SyncOptions opts;
     try {
@@ -306,7 +311,14 @@ BatchRecord processItem(const BatchItem& item, const BatchOptions& options, Work
     req.outDir = options.outDir / rel.parent_path();
     req.outputName = rel.filename().string();
     // The session creates OUTDIR/scene1 when it writes, so a line that fails leaves no empty one.
-    const SyncResult res = session->run(req);
+    SyncResult res;
+    try {
+      res = session->run(req);
+    } catch (const ScriptWordError& e) {
+      throw InputError(e.message(words.command));
+    } catch (const SettingRefused& e) {
+      e.rethrowIn(words);
+    }
     r.status = "ok";
     r.audioSec = res.audioSec;
     r.aligner = res.alignerUsed;
@@ -314,6 +326,10 @@ BatchRecord processItem(const BatchItem& item, const BatchOptions& options, Work
     r.flaggedWords = res.flaggedWords;
     r.words = int(res.chart.words.size());
     r.notes = res.diagnostics;
+    if (res.reviewAdviceNote) {  // batch --review, not sync's
+      std::string& note = r.notes[*res.reviewAdviceNote];
+      note = note.substr(0, note.size() - reviewAdvice("sync").size()) + reviewAdvice(words.command);
+    }
     if (!redone.empty()) r.notes.insert(r.notes.begin(), "resume: done again: " + redone);
     for (const auto& w : res.written) {
       r.outputs.push_back(w.lexically_relative(options.outDir).generic_string());

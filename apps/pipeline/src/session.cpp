@@ -10,7 +10,6 @@
 #include <random>
 #include <set>
 
-#include "outputs.hpp"
 #include "progress.hpp"
 #include "speaku2/align/factory.hpp"
 #include "speaku2/audio/features.hpp"
@@ -29,6 +28,7 @@
 #include "speaku2/formats/format.hpp"
 #include "speaku2/formats/gltf.hpp"
 #include "speaku2/pipeline/review.hpp"
+#include "speaku2/pipeline/setting_error.hpp"
 #include "speaku2/pipeline/sync.hpp"
 #include "speaku2/pipeline/timing_history.hpp"
 
@@ -219,12 +219,6 @@ struct Session::Impl {
   std::vector<const formats::Format*> skippedFormats;  ///< options.formats it cannot at options.fps
   std::string skippedWhy;                              ///< why not, for every run's note
 
-  /// How a message names option `key` given `value`: the manifest line's setting
-  /// ("calibration=c.tsv") when the line set it, else the command-line option ("--calibration c.tsv").
-  std::string optionText(const std::string& key, const std::string& value) const {
-    return options.lineSettings.count(key) ? key + "=" + value : "--" + key + " " + value;
-  }
-
   explicit Impl(SyncOptions o) : options(std::move(o)), phonemizer(options.g2p) {
     if (!(options.fps >= core::kMinFps && options.fps <= core::kMaxFps)) {
       throw InvalidArgument("sync: --fps must be in [" + core::fixedDecimals(core::kMinFps, 0) + ", " +
@@ -240,24 +234,20 @@ struct Session::Impl {
     aligner = align::makeAligner(options.aligner);
     if (options.calibrationPath) {
       calibration = core::loadCalibration(options.calibrationPath->string());
-      const auto known = align::alignerNames();
-      const std::string given = optionText("calibration", options.calibrationPath->string());
-      if (std::find(known.begin(), known.end(), calibration->aligner) == known.end()) {
-        throw InputError(options.command + ": " + given + " names the aligner '" + calibration->aligner +
-                         "', which is none of this program's (" + core::joined(known, ", ") +
-                         "): the file is damaged or not a Speak U2 calibration; make it again with speaku2 calibrate");
+      SettingProblem problem;
+      problem.value = options.calibrationPath->string();
+      problem.measured = calibration->aligner;
+      problem.names = align::alignerNames();
+      if (std::find(problem.names.begin(), problem.names.end(), calibration->aligner) == problem.names.end()) {
+        problem.kind = SettingProblem::Kind::CalibrationUnknownAligner;
+        throw SettingError<InputError>(std::move(problem));
       }
       if (calibration->aligner != aligner->name()) {
-        // A manifest line's own settings are changed on the line, the batch-wide ones with flags.
-        const bool lineAligner = options.lineSettings.count("aligner") > 0;
-        const bool lineCalibration = options.lineSettings.count("calibration") > 0;
-        throw InvalidArgument(options.command + ": " + given + " was measured for the " + calibration->aligner +
-                              " aligner, and this " + (lineAligner ? "line" : "run") + " uses " +
-                              aligner->name() + (lineAligner ? " (aligner=" + options.aligner + ")" : "") +
-                              ": " + (lineAligner ? "set aligner=" : "run with --aligner ") + calibration->aligner +
-                              ", calibrate again with --aligner " + aligner->name() +
-                              " (speaku2 calibrate), or leave out " +
-                              (lineCalibration ? "calibration= on the line" : "--calibration"));
+        problem.kind = SettingProblem::Kind::CalibrationOtherAligner;
+        problem.used = aligner->name();
+        problem.aligner = options.aligner;
+        problem.names.clear();
+        throw SettingError<InvalidArgument>(std::move(problem));
       }
     }
     strategy = core::makeKeyframeStrategy(options.strategy);
@@ -266,14 +256,17 @@ struct Session::Impl {
     expressionMap = options.expressionMapPath ? core::loadExpressionMap(*options.expressionMapPath)
                                               : core::defaultExpressionMap();
     if (!options.emotion.empty() && !core::findEmotion(options.emotion)) {
-      throw InvalidArgument("sync: " + optionText("emotion", options.emotion) + " is not an emotion (" +
-                            core::joined(emotionNames(), ", ") + "; docs/emotions.md)");
+      SettingProblem problem;
+      problem.kind = SettingProblem::Kind::UnknownEmotion;
+      problem.value = options.emotion;
+      problem.names = emotionNames();
+      throw SettingError<InvalidArgument>(std::move(problem));
     }
     if (!options.expressionBlendshape.empty() && !core::isValidMayaNodeName(options.expressionBlendshape)) {
       throw InvalidArgument("sync: --expression-blendshape " +
                             core::invalidMayaNodeNameMessage(options.expressionBlendshape, "--expression-blendshape"));
     }
-    detail::checkFormats(options.formats);  // a bad --format fails before any audio is read
+    (void)formats::selectFormats(options.formats);  // a bad --format fails before any audio is read
     chooseFormats();
     std::error_code rigError;
     if (options.rigGlb && !std::filesystem::is_regular_file(*options.rigGlb, rigError)) {
@@ -305,9 +298,11 @@ struct Session::Impl {
         continue;
       }
       if (options.formatsListed) {
-        throw InvalidArgument("sync: --format " + f->name + ": " + why + "; " +
-                              (options.lineSettings.count("fps") ? "set the line's fps= to one of them, " : "") +
-                              "or leave " + f->name + " out of --format");
+        SettingProblem problem;
+        problem.kind = SettingProblem::Kind::FormatAtFps;
+        problem.value = f->name;
+        problem.why = why;
+        throw SettingError<InvalidArgument>(std::move(problem));
       }
       skippedFormats.push_back(f);
       skippedWhy = why;
@@ -390,7 +385,7 @@ AlignOutcome Session::alignWords(const std::filesystem::path& audioPath, const s
     try {
       input.pronunciations.push_back(impl_->phonemizer.pronounce(w.text));
     } catch (const InputError& e) {  // which script, which line: the message is the phonemizer's
-      throw InputError(impl_->options.command + ": " + lineOf(w) + ": " + e.what());
+      throw ScriptWordError(lineOf(w), e.what());
     }
     if (input.pronunciations.back().source == core::PronunciationSource::Rules &&
         ruleWordsNoted.insert(w.text).second) {
@@ -472,10 +467,13 @@ void Session::noteExpressionTargets(const core::Animation& animation, std::vecto
       bool any = false;
       for (const auto& m : mapped) any = any || std::find(available.begin(), available.end(), m) != available.end();
       if (!any) {
-        throw InvalidArgument("sync: " + impl_->optionText("emotion", o.emotion) + ": " + rig +
-                              " has none of the expression targets " + asked->name + " uses (" +
-                              core::joined(core::missingExpressionTargets(*asked, {}), ", ") +
-                              "); add them to the rig, map them with --expression-map FILE, or leave out the emotion");
+        SettingProblem problem;
+        problem.kind = SettingProblem::Kind::EmotionNotOnRig;
+        problem.value = o.emotion;
+        problem.emotion = asked->name;
+        problem.rig = rig;
+        problem.names = core::missingExpressionTargets(*asked, {});
+        throw SettingError<InvalidArgument>(std::move(problem));
       }
     }
     if (!missing.empty()) {
@@ -496,13 +494,28 @@ void Session::noteExpressionTargets(const core::Animation& animation, std::vecto
   }
   if (std::find(impl_->writtenFormats.begin(), impl_->writtenFormats.end(), "glb") != impl_->writtenFormats.end() &&
       (asked || !animation.expressionTracks.empty())) {
-    formats::ExportContext context;
-    context.animation = animation;
-    context.schema = impl_->schema;
-    context.targets = impl_->targets;
-    context.rigGlb = o.rigGlb;
-    check(formats::glbTargetNames(context), o.rigGlb ? "--rig " + o.rigGlb->string() : std::string("the demo head"));
+    check(formats::glbTargetNames(exportContext(AlignOutcome{}, animation, {}, {})), o.rigGlb ? "--rig " + o.rigGlb->string() : std::string("the demo head"));
   }
+}
+
+std::string reviewAdvice(const std::string& command) {
+  return "; " + command + " --review lists them all, sync --corrections fixes them";
+}
+
+formats::ExportContext Session::exportContext(const AlignOutcome& aligned, const core::Animation& animation,
+                                              const std::filesystem::path& audioPath, const std::string& name) const {
+  formats::ExportContext context;
+  context.chart = aligned.chart;
+  context.animation = animation;
+  context.schema = impl_->schema;
+  context.targets = impl_->targets;
+  context.audioPath = audioPath;
+  context.name = name;
+  context.fps = impl_->options.fps;
+  context.pronunciations = aligned.pronunciations;
+  context.audioSec = aligned.audioSec;
+  context.rigGlb = impl_->options.rigGlb;
+  return context;
 }
 
 SyncResult Session::run(const SyncRequest& request) const {
@@ -516,11 +529,13 @@ SyncResult Session::run(const SyncRequest& request) const {
                                     request.correctionsPath, historyPath, request.scriptNamesLine);
   // The review report is written with --review and always with --corrections (below).
   const bool reviewWritten = impl_->options.review || aligned.corrections.has_value();
-  const std::string& command = impl_->options.command;
+  const std::size_t notesBefore = aligned.diagnostics.size();
   noteDoubtfulWords(aligned.chart, aligned.diagnostics,
-                    std::string("; ") + (reviewWritten ? name + ".review.txt" : command + " --review") +
-                        " lists them all, sync --corrections fixes them",
+                    reviewWritten ? "; " + name + ".review.txt lists them all, sync --corrections fixes them"
+                                  : reviewAdvice("sync"),
                     kDoubtfulWordsListed);
+  const bool advisesReview = !reviewWritten && aligned.diagnostics.size() > notesBefore &&
+                             aligned.diagnostics[notesBefore].ends_with(reviewAdvice("sync"));
   bar.update(0.88, "keyframing");
   const core::Animation animation = animate(aligned);
 
@@ -530,27 +545,19 @@ SyncResult Session::run(const SyncRequest& request) const {
   result.audioSec = aligned.audioSec;
   result.diagnostics = aligned.diagnostics;
   result.corrections = aligned.corrections;
+  if (advisesReview) result.reviewAdviceNote = notesBefore;
   double conf = 0.0;
   for (const auto& w : result.chart.words) {
     conf += w.confidence;
     if (w.flagged) ++result.flaggedWords;
   }
   result.meanConfidence = result.chart.words.empty() ? 0.0 : conf / double(result.chart.words.size());
-  detail::OutputSet outs;
-  outs.chart = &result.chart;
-  outs.animation = &animation;
-  outs.schema = &impl_->schema;
-  outs.targets = &impl_->targets;
-  outs.pronunciations = &aligned.pronunciations;
-  outs.audioPath = request.audioPath;
-  outs.audioSec = aligned.audioSec;
-  outs.fps = impl_->options.fps;
-  outs.rigGlb = impl_->options.rigGlb;
   noteExpressionTargets(animation, result.diagnostics);
   bar.update(0.92, "writing files");
   // -o and a sub-folder NAME names are created with the files, as part of their set.
   const CorrectionPlan* plan = result.corrections ? &*result.corrections : nullptr;
-  auto files = detail::renderOutputs(outs, impl_->writtenFormats, request.outDir, name);
+  auto files = formats::renderFormats(exportContext(aligned, animation, request.audioPath, name),
+                                     formats::selectFormats(impl_->writtenFormats), request.outDir);
   if (!impl_->skippedFormats.empty()) {
     std::vector<std::string> skipped;
     for (const formats::Format* f : impl_->skippedFormats) skipped.push_back(name + f->extension);

@@ -6,7 +6,6 @@
 #include <filesystem>
 #include <memory>
 #include <optional>
-#include <set>
 #include <string>
 #include <vector>
 
@@ -15,7 +14,9 @@
 #include "speaku2/core/expression_layer.hpp"
 #include "speaku2/core/timing.hpp"
 #include "speaku2/core/viseme_schema.hpp"
+#include "speaku2/formats/format.hpp"
 #include "speaku2/pipeline/corrections.hpp"
+#include "speaku2/pipeline/setting_error.hpp"
 
 namespace speaku2::pipeline {
 
@@ -58,12 +59,6 @@ struct SyncOptions {
   bool progress = false;                 ///< progress on stderr
   /// Also write NAME.review.tsv/.txt (words to listen to first); always on with corrections.
   bool review = false;
-  /// The command running Session::run, "sync" or "batch": the note on words that may not match
-  /// the recording names that command's options (batch --review, not sync --review).
-  std::string command = "sync";
-  /// The options a batch manifest line set ("aligner", "calibration"...): messages about them
-  /// name the line's setting (aligner=) instead of the command-line option (--aligner).
-  std::set<std::string> lineSettings;
 };
 
 struct SyncRequest {
@@ -104,12 +99,20 @@ struct SyncResult {
   int flaggedWords = 0;
   std::vector<std::string> diagnostics;  ///< e.g. "word 'Anne': letter rules (not in dictionary)"
   std::optional<CorrectionPlan> corrections;  ///< set when request.correctionsPath was given
+  /// Index in diagnostics of the note on words that may not match the recording when it ends
+  /// in reviewAdvice("sync") (no review report was written), so that a caller with a --review
+  /// of its own words that advice (batch); unset otherwise.
+  std::optional<std::size_t> reviewAdviceNote;
   /// What the keys were made from (the chart, pronunciations, levels, question ends, prosody),
   /// so a caller can key the same timing again (`speaku2 edit`'s preview with another
   /// strategy) without aligning again.
   AlignOutcome aligned;
 };
 
+
+/// The end of the note on words that may not match the recording when no review report was
+/// written: "; COMMAND --review lists them all, sync --corrections fixes them".
+std::string reviewAdvice(const std::string& command);
 
 /// Why `name` cannot be an output name ("" when it can): NAME.<ext> must stay inside the
 /// output folder, so no ".." folder and not absolute ("scene1/take2", in a sub-folder, and
@@ -153,6 +156,12 @@ class Session {
   /// dominance and blendshape node, then the expression layer (emotions, question cue, blinks;
   /// core/expression_layer.hpp). Throws what KeyframeStrategy::animate throws.
   core::Animation animate(const AlignOutcome& aligned) const;
+  /// What every output format of one take is rendered from (formats::renderFormats):
+  /// `aligned`'s chart, pronunciations and length, `animation`, and this session's schema,
+  /// target map, fps and --rig; `audioPath` and `name` as the files name them. run() writes
+  /// its formats from it; the editor renders the head's glb from it.
+  formats::ExportContext exportContext(const AlignOutcome& aligned, const core::Animation& animation,
+                                       const std::filesystem::path& audioPath, const std::string& name) const;
   /// animate() without the expression layer.
   core::Animation animateVisemes(const AlignOutcome& aligned) const;
   /// The viseme schema the session keys with (SyncOptions::schema, loaded).
