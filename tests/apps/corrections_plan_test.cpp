@@ -1,6 +1,7 @@
 // planCorrections: which script words are locked at which times, for every kind of edit an
 // animator makes (moved boundary, retyped/added/deleted word, overlaps), with and without
 // recorded runs to compare with. Pure data in, data out: no audio.
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cctype>
@@ -12,12 +13,14 @@
 #include <string>
 #include <vector>
 
+#include "scratch_dir.hpp"
 #include "speaku2/core/error.hpp"
 #include "speaku2/core/script.hpp"
 #include "speaku2/pipeline/corrections.hpp"
 
 namespace speaku2::pipeline {
 namespace {
+using ::testing::HasSubstr;
 
 std::vector<core::ScriptWord> script(const std::string& text) { return core::tokenizeScript(text, "script"); }
 
@@ -264,8 +267,8 @@ TEST(CorrectionsPlan, AChartReadAtTheWrongFrameRateIsAnErrorNamingTheRightOne) {
       const std::string m = frameRateError(chart, readAt, history);
       char want[64];
       std::snprintf(want, sizeof want, "was written at %g fps, not at --fps %g", written, readAt);
-      EXPECT_NE(m.find(want), std::string::npos) << written << " read at " << readAt << ": " << m;
-      EXPECT_NE(m.find("fix.chart.txt"), std::string::npos) << m;
+      EXPECT_THAT(m, HasSubstr(want)) << written << " read at " << readAt << ": " << m;
+      EXPECT_THAT(m, HasSubstr("fix.chart.txt")) << m;
     }
   }
 }
@@ -288,9 +291,8 @@ TEST(CorrectionsPlan, AWrongFrameRateIsCaughtAfterARoundThatLockedMostWords) {
   const std::string chart = thesisChart(written, 24);
   EXPECT_EQ(frameRateError(chart, 24, history), "");
   const std::string m = frameRateError(chart, 30, history);
-  EXPECT_NE(m.find("fix.chart.txt: this chart was written at 24 fps, not at --fps 30 (read at 24 fps, 8 of "
-                   "its 8 words are where sync put them"),
-            std::string::npos)
+  EXPECT_THAT(m, HasSubstr("fix.chart.txt: this chart was written at 24 fps, not at --fps 30 (read at 24 fps, 8 of "
+                   "its 8 words are where sync put them"))
       << m;
 }
 
@@ -353,10 +355,10 @@ TEST(CorrectionsPlan, TwoCorrectedWordsThatOverlapAreAnErrorNamingBoth) {
     FAIL() << "expected InputError";
   } catch (const InputError& e) {
     const std::string m = e.what();
-    EXPECT_NE(m.find("fix.tsv"), std::string::npos) << m;
-    EXPECT_NE(m.find("'two' (0.500-1.300 s)"), std::string::npos) << m;
-    EXPECT_NE(m.find("'three' (1.000-1.500 s)"), std::string::npos) << m;
-    EXPECT_NE(m.find("no earlier sync output"), std::string::npos) << m;
+    EXPECT_THAT(m, HasSubstr("fix.tsv")) << m;
+    EXPECT_THAT(m, HasSubstr("'two' (0.500-1.300 s)")) << m;
+    EXPECT_THAT(m, HasSubstr("'three' (1.000-1.500 s)")) << m;
+    EXPECT_THAT(m, HasSubstr("no earlier sync output")) << m;
   }
 }
 
@@ -367,7 +369,7 @@ TEST(CorrectionsPlan, AFileForAnotherRecordingIsRejected) {
     planCorrections(s, file, TimingHistory{}, kTol, "other.tsv");
     FAIL() << "expected InputError";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("other.tsv: none of its 2 words matches"), std::string::npos)
+    EXPECT_THAT(std::string(e.what()), HasSubstr("other.tsv: none of its 2 words matches"))
         << e.what();
   }
 }
@@ -392,12 +394,11 @@ TEST(CorrectionsPlan, AFileOfWhichMostWordsDoNotLineUpWithTheScriptIsAnotherReco
             "script), so it does not seem to be this recording's chart; give the file made from this "
             "recording's output (NAME.words.tsv, NAME.TextGrid, NAME.chart.txt), or, if the script changed "
             "since, run sync without --corrections first");
-  EXPECT_NE(planError(s, other, alignedHistory(evenChart({"Printing", "in", "the"}))).find("only 1 of its 4"),
-            std::string::npos);
+  EXPECT_THAT(planError(s, other, alignedHistory(evenChart({"Printing", "in", "the"}))), HasSubstr("only 1 of its 4"));
   // Half of them is not most: a 4-word file with 2 words retyped is the user's to make.
   EXPECT_EQ(planError(script("one two three four"), evenChart({"one", "two", "tree", "for"})), "");
-  EXPECT_NE(planError(script("one two three four"), evenChart({"one", "to", "tree", "for"})).find("only 1 of its 4"),
-            std::string::npos);
+  EXPECT_THAT(planError(script("one two three four"), evenChart({"one", "to", "tree", "for"})),
+              HasSubstr("only 1 of its 4"));
 }
 
 TEST(CorrectionsPlan, TyposAndWordsTypedInAreStillThisRecordingsFile) {
@@ -459,8 +460,8 @@ TEST(CorrectionsPlan, MatchKeyIgnoresCaseAndPunctuationButKeepsApostrophes) {
 }
 
 TEST(CorrectionsRead, EmptyAndMalformedFilesNameTheFile) {
-  const auto dir = std::filesystem::temp_directory_path() / "speaku2_corrections_read";
-  std::filesystem::create_directories(dir);
+  const test::ScratchDir scratch("corrections_read");
+  const auto& dir = scratch.path();
   const auto empty = dir / "empty.tsv";
   std::ofstream(empty) << "";
   EXPECT_THROW(
@@ -468,7 +469,7 @@ TEST(CorrectionsRead, EmptyAndMalformedFilesNameTheFile) {
         try {
           readCorrections(empty, 24);
         } catch (const InputError& e) {
-          EXPECT_NE(std::string(e.what()).find("empty.tsv"), std::string::npos) << e.what();
+          EXPECT_THAT(std::string(e.what()), HasSubstr("empty.tsv")) << e.what();
           throw;
         }
       },
@@ -480,15 +481,14 @@ TEST(CorrectionsRead, EmptyAndMalformedFilesNameTheFile) {
     FAIL() << "expected InputError";
   } catch (const InputError& e) {
     const std::string m = e.what();
-    EXPECT_NE(m.find("bad.tsv"), std::string::npos) << m;
-    EXPECT_NE(m.find("2"), std::string::npos) << m;  // the line
+    EXPECT_THAT(m, HasSubstr("bad.tsv")) << m;
+    EXPECT_THAT(m, HasSubstr("2")) << m;  // the line
   }
-  std::filesystem::remove_all(dir);
 }
 
 TEST(CorrectionsRead, LinesOutOfTimeOrderAreAnErrorNamingTheLineAndBothWords) {
-  const auto dir = std::filesystem::temp_directory_path() / "speaku2_corrections_order";
-  std::filesystem::create_directories(dir);
+  const test::ScratchDir scratch("corrections_order");
+  const auto& dir = scratch.path();
   const auto error = [&](const std::string& file, const std::string& text) -> std::string {
     std::ofstream(dir / file) << text;
     try {
@@ -503,14 +503,12 @@ TEST(CorrectionsRead, LinesOutOfTimeOrderAreAnErrorNamingTheLineAndBothWords) {
             "corrections: " + (dir / "swapped.tsv").string() +
                 ": line 3: 'we' (0.600-0.900 s) and 'which' (0.400-0.600 s) are out of order: 'which' starts "
                 "before 'we' on the line before it; put the lines in the order the words are said");
-  EXPECT_NE(error("swapped.chart.txt", "with\\2\\10\\None\nwe\\14\\22\\None\nwhich\\10\\14\\None\n")
-                .find(": line 3: 'we' (frames 14-22) and 'which' (frames 10-14) are out of order"),
-            std::string::npos);
-  EXPECT_NE(error("swapped.json",
+  EXPECT_THAT(error("swapped.chart.txt", "with\\2\\10\\None\nwe\\14\\22\\None\nwhich\\10\\14\\None\n"),
+              HasSubstr(": line 3: 'we' (frames 14-22) and 'which' (frames 10-14) are out of order"));
+  EXPECT_THAT(error("swapped.json",
                   R"({"format":"speaku2.timing","version":1,"words":[{"word":"we","start":0.6,"end":0.9},)"
-                  R"({"word":"which","start":0.4,"end":0.6}]})")
-                .find(": words[1]: 'we' (0.600-0.900 s) and 'which'"),
-            std::string::npos);
+                  R"({"word":"which","start":0.4,"end":0.6}]})"),
+              HasSubstr(": words[1]: 'we' (0.600-0.900 s) and 'which'"));
   // A boundary moved into the next word is a correction (the kept word gives way), not an error;
   // so is a start within the file's resolution of the one before it.
   EXPECT_EQ(error("moved.tsv", "0.1\t0.55\twith\n0.4\t0.6\twhich\n0.6\t0.9\twe\n"), "");

@@ -3,6 +3,7 @@
 // would in Audacity, Praat or a text editor -> sync --corrections: the edited boundary comes
 // back exactly, and the chart is consistent (script order, no overlaps, inside the audio),
 // words far from the edit keep their times, and the review report says what happened.
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -14,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "scratch_dir.hpp"
 #include "speaku2/core/data.hpp"
 #include "speaku2/core/timing_io.hpp"
 #include "speaku2/formats/text_formats.hpp"
@@ -21,6 +23,7 @@
 
 namespace speaku2::pipeline {
 namespace {
+using ::testing::HasSubstr;
 namespace fs = std::filesystem;
 
 const fs::path kClip = fs::path(SPEAKU2_SOURCE_DIR) / "test_audio" / "LJ001-0003.wav";
@@ -120,10 +123,10 @@ double exportAndEdit(const Case& c, const core::TimingChart& chart, double audio
       }
     }
     EXPECT_GT(textLine, 0u);
-    EXPECT_NE(ls[textLine].find(chart.words[k].text), std::string::npos) << ls[textLine];
+    EXPECT_THAT(ls[textLine], HasSubstr(chart.words[k].text)) << ls[textLine];
     ls[textLine - 1] = "            xmax = " + num(newEnd) + " ";
     ls[textLine + 2] = "            xmin = " + num(newEnd) + " ";
-    EXPECT_NE(ls[textLine + 1].find("intervals ["), std::string::npos);
+    EXPECT_THAT(ls[textLine + 1], HasSubstr("intervals ["));
     text = join(ls);
   }
   std::ofstream(file, std::ios::binary) << text;
@@ -134,9 +137,8 @@ class CorrectionsRoundTrip : public ::testing::TestWithParam<Case> {};
 
 TEST_P(CorrectionsRoundTrip, OneEditedBoundaryComesBackExactlyAndTheChartStaysConsistent) {
   const Case c = GetParam();
-  const fs::path dir = fs::temp_directory_path() / (std::string("speaku2_roundtrip_") + c.name);
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const test::ScratchDir scratch(std::string("roundtrip_") + c.name);
+  const fs::path& dir = scratch.path();
   SyncOptions opts;
   opts.aligner = c.aligner;
   opts.fps = kFps;
@@ -211,8 +213,8 @@ TEST_P(CorrectionsRoundTrip, OneEditedBoundaryComesBackExactlyAndTheChartStaysCo
 
   // Review written, naming the corrections file and the counts.
   const std::string review = core::readTextFile(dir / "take.review.txt");
-  EXPECT_NE(review.find(file.string()), std::string::npos) << review;
-  EXPECT_NE(review.find(std::to_string(corrected) + " corrected"), std::string::npos) << review;
+  EXPECT_THAT(review, HasSubstr(file.string())) << review;
+  EXPECT_THAT(review, HasSubstr(std::to_string(corrected) + " corrected")) << review;
 
   // Re-importing the corrected output again changes nothing: corrections are idempotent.
   fs::copy_file(dir / "take.words.tsv", dir / "take.again.tsv");

@@ -6,6 +6,7 @@
 
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 
 #include "run_cli.hpp"
@@ -13,6 +14,7 @@
 
 namespace speaku2::test {
 namespace {
+using enum speaku2::apps::ExitCode;
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
@@ -25,24 +27,22 @@ std::string testAudio(const std::string& name) { return (kSource / "test_audio" 
 class EmotionsCli : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("speaku2_emotions_cli_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    scratch_.emplace(std::string("emotions_cli_") + ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    dir_ = scratch_->path();
   }
-  void TearDown() override { fs::remove_all(dir_); }
   fs::path write(const std::string& name, const std::string& text) {
     core::writeFileAtomically(dir_ / name, text);
     return dir_ / name;
   }
   nlohmann::json keys(const std::string& name) { return nlohmann::json::parse(core::readTextFile(dir_ / name)); }
+  std::optional<test::ScratchDir> scratch_;
   fs::path dir_;
 };
 
 TEST_F(EmotionsCli, KeysKeysTheChartsFourthField) {
   const fs::path chart = write("take.chart.txt", "so\\10\\20\\Happy:0.5\ncat\\20\\27\\None\ncat\\40\\50\\Sad\n");
   const auto r = runCli({"keys", chart.string(), "--dict", kMiniDict, "-o", dir_.string()});
-  ASSERT_EQ(r.exitCode, 0) << r.err;
+  ASSERT_EQ(r.exitCode, kExitOk) << r.err;
   EXPECT_THAT(r.out, HasSubstr("expressions: "));
   const auto json = keys("take.keys.json");
   ASSERT_TRUE(json.contains("expressions"));
@@ -54,7 +54,7 @@ TEST_F(EmotionsCli, KeysKeysTheChartsFourthField) {
   EXPECT_THAT(core::readTextFile(dir_ / "take.mel"), HasSubstr("$expressionNode"));
   // The thesis workflow without emotions: the same keys as before the layer existed.
   const fs::path plain = write("plain.chart.txt", "cat\\20\\27\\None\n");
-  ASSERT_EQ(runCli({"keys", plain.string(), "--dict", kMiniDict, "-o", dir_.string()}).exitCode, 0);
+  ASSERT_EQ(runCli({"keys", plain.string(), "--dict", kMiniDict, "-o", dir_.string()}).exitCode, kExitOk);
   EXPECT_FALSE(keys("plain.keys.json").contains("expressions"));
   EXPECT_THAT(core::readTextFile(dir_ / "plain.mel"), Not(HasSubstr("expression")));
 }
@@ -62,10 +62,10 @@ TEST_F(EmotionsCli, KeysKeysTheChartsFourthField) {
 TEST_F(EmotionsCli, AnUnknownEmotionNamesTheLineAndTheValidOnes) {
   const fs::path chart = write("take.chart.txt", "cat\\20\\27\\Grumpy\n");
   const auto r = runCli({"keys", chart.string(), "--dict", kMiniDict, "-o", dir_.string()});
-  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_EQ(r.exitCode, kExitInputError);
   EXPECT_THAT(r.err, HasSubstr("line 1: unknown emotion 'Grumpy'; valid ones are None, neutral, afraid, angry"));
   const auto bad = runCli({"keys", write("ok.chart.txt", "cat\\20\\27\n").string(), "--emotion", "grumpy", "-o", dir_.string()});
-  EXPECT_NE(bad.exitCode, 0);
+  EXPECT_NE(bad.exitCode, kExitOk);
   EXPECT_THAT(bad.err, HasSubstr("--emotion grumpy: not an emotion"));
 }
 
@@ -73,7 +73,7 @@ TEST_F(EmotionsCli, SyncTakesScriptMarkupAndWritesItBack) {
   const fs::path script = write("take.txt", "{happy} in being {sad:0.5} comparatively modern?");
   const auto r = runCli({"sync", testAudio("LJ001-0002.wav"), "--script", script.string(), "-o", (dir_ / "out").string(),
                          "--name", "take", "--aligner", "energy", "--format", "chart,json,textgrid", "-q"});
-  ASSERT_EQ(r.exitCode, 0) << r.err;
+  ASSERT_EQ(r.exitCode, kExitOk) << r.err;
   const std::string chart = core::readTextFile(dir_ / "out" / "take.chart.txt");
   EXPECT_THAT(chart, HasSubstr("in\\"));
   EXPECT_THAT(chart, HasSubstr("\\Happy\n"));
@@ -92,7 +92,7 @@ TEST_F(EmotionsCli, SyncTakesScriptMarkupAndWritesItBack) {
   const auto again = runCli({"sync", testAudio("LJ001-0002.wav"), "--script", script.string(), "-o",
                              (dir_ / "out").string(), "--name", "take", "--aligner", "energy", "--format",
                              "chart,json", "-q", "--corrections", fixed.string()});
-  ASSERT_EQ(again.exitCode, 0) << again.err;
+  ASSERT_EQ(again.exitCode, kExitOk) << again.err;
   const std::string after = core::readTextFile(dir_ / "out" / "take.chart.txt");
   EXPECT_THAT(after, HasSubstr("\\Angry\n"));
   EXPECT_THAT(after, HasSubstr("\\Sad:0.5\n"));
@@ -103,13 +103,13 @@ TEST_F(EmotionsCli, BlinksAreOnForSyncAndOffWithTheSwitch) {
   const std::string script = testAudio("LJ001-0001.txt");
   const auto on = runCli({"sync", testAudio("LJ001-0001.wav"), "--script", script, "-o", (dir_ / "on").string(),
                           "--aligner", "energy", "--format", "json", "-q"});
-  ASSERT_EQ(on.exitCode, 0) << on.err;
+  ASSERT_EQ(on.exitCode, kExitOk) << on.err;
   const auto withBlinks = keys("on/LJ001-0001.keys.json");
   ASSERT_TRUE(withBlinks.contains("expressions"));
   EXPECT_TRUE(withBlinks["expressions"].contains("eyeBlinkLeft"));
   const auto off = runCli({"sync", testAudio("LJ001-0001.wav"), "--script", script, "-o", (dir_ / "off").string(),
                            "--aligner", "energy", "--format", "json", "-q", "--blinks", "off"});
-  ASSERT_EQ(off.exitCode, 0) << off.err;
+  ASSERT_EQ(off.exitCode, kExitOk) << off.err;
   EXPECT_FALSE(keys("off/LJ001-0001.keys.json").contains("expressions"));
   // The visemes are the same either way.
   EXPECT_EQ(keys("off/LJ001-0001.keys.json")["targets"], withBlinks["targets"]);
@@ -127,7 +127,7 @@ TEST_F(EmotionsCli, BrowsProsodyRaisesTheBrowsOnStressedWordsOnlyWhenAsked) {
   auto args = common("prosody");
   args.insert(args.end(), {"--brows", "prosody"});
   const auto prosody = runCli(args);
-  ASSERT_EQ(prosody.exitCode, 0) << prosody.err;
+  ASSERT_EQ(prosody.exitCode, kExitOk) << prosody.err;
   const auto raised = keys("prosody/LJ001-0001.keys.json");
   ASSERT_TRUE(raised.contains("expressions"));
   ASSERT_TRUE(raised["expressions"].contains("browInnerUp"));
@@ -143,13 +143,13 @@ TEST_F(EmotionsCli, BrowsProsodyRaisesTheBrowsOnStressedWordsOnlyWhenAsked) {
   EXPECT_LE(raises, 7);
   EXPECT_FALSE(raised["expressions"].contains("mouthSmileLeft"));
   const auto plain = runCli(common("plain"));
-  ASSERT_EQ(plain.exitCode, 0) << plain.err;
+  ASSERT_EQ(plain.exitCode, kExitOk) << plain.err;
   EXPECT_FALSE(keys("plain/LJ001-0001.keys.json").contains("expressions"));
   EXPECT_EQ(keys("plain/LJ001-0001.keys.json")["targets"], raised["targets"]);  // visemes unchanged
   auto bad = common("bad");
   bad.insert(bad.end(), {"--brows", "sometimes"});
   const auto refused = runCli(bad);
-  EXPECT_EQ(refused.exitCode, 2);
+  EXPECT_EQ(refused.exitCode, kExitUsage);
   EXPECT_THAT(refused.err, HasSubstr("--brows"));
 }
 
@@ -162,13 +162,13 @@ TEST_F(EmotionsCli, AnEmotionTheRigCannotShowIsAnErrorOnlyWhenAskedForByName) {
   const auto markup = runCli({"sync", testAudio("LJ001-0002.wav"), "--script", script.string(), "-o",
                               (dir_ / "a").string(), "--aligner", "energy", "--format", "json", "--expression-map",
                               map.string(), "--blinks", "off"});
-  ASSERT_EQ(markup.exitCode, 0) << markup.err;
+  ASSERT_EQ(markup.exitCode, kExitOk) << markup.err;
   EXPECT_THAT(markup.err, HasSubstr("expression map: no rig target for "));
   EXPECT_THAT(markup.err, HasSubstr("mouthSmileLeft"));
   const auto asked = runCli({"sync", testAudio("LJ001-0002.wav"), "--script", testAudio("LJ001-0002.txt"), "-o",
                              (dir_ / "b").string(), "--aligner", "energy", "--format", "json", "--expression-map",
                              map.string(), "--emotion", "happy"});
-  EXPECT_EQ(asked.exitCode, 2) << asked.err;
+  EXPECT_EQ(asked.exitCode, kExitUsage) << asked.err;
   EXPECT_THAT(asked.err, HasSubstr("--emotion happy: the expression map has none of the expression targets happy uses"));
   EXPECT_FALSE(fs::exists(dir_ / "b" / "LJ001-0002.keys.json"));
 }

@@ -253,9 +253,9 @@ TEST(Evaluate, BoundaryKindsComeFromTheLabels) {
   EXPECT_EQ(lasts, 3u);
   EXPECT_EQ(pauseStarts, pauseEnds);  // every inner pause has a word on each side
   const std::string table = pipeline::formatBoundaryKinds({s}, "labels+30ms");
-  EXPECT_NE(table.find("| LJ | labels+30ms | first word's start | 3 | "), std::string::npos) << table;
-  EXPECT_NE(table.find("| 30.0 | 30.0 | 100.0% |"), std::string::npos) << table;
-  EXPECT_NE(table.find("| LJ | labels+30ms | end | "), std::string::npos) << table;  // by phone class
+  EXPECT_THAT(table, HasSubstr("| LJ | labels+30ms | first word's start | 3 | ")) << table;
+  EXPECT_THAT(table, HasSubstr("| 30.0 | 30.0 | 100.0% |")) << table;
+  EXPECT_THAT(table, HasSubstr("| LJ | labels+30ms | end | ")) << table;  // by phone class
 }
 
 TEST(Evaluate, SyntheticTokensAndMissedWords) {

@@ -310,7 +310,8 @@ TEST(ExpressionLayer, KeysJsonAndMelCarryTheExpressions) {
   EXPECT_THAT(mel, HasSubstr("-attribute \"mouthSmileLeft\" $expressionNode;"));
   EXPECT_THAT(mel, HasSubstr("has no expression target \" + stringArrayToString($missing, \", \")"));
   anim.expressionNode = "1bad";
-  EXPECT_THROW(formatMel(anim), InvalidArgument);
+  EXPECT_THAT([&] { (void)formatMel(anim); },
+              ::testing::ThrowsMessage<InvalidArgument>(HasSubstr("mel: '1bad' is not a Maya node name")));
 }
 
 // --brows prosody: the words that stand out by pitch and loudness raise the brows, the

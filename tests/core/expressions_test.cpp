@@ -107,7 +107,8 @@ TEST(Expressions, LayerParametersAreTheDataFiles) {
   EXPECT_NEAR(p.blinkMinDurSec, 0.10, 1e-12);
   EXPECT_NEAR(p.blinkMaxDurSec, 0.15, 1e-12);
   EXPECT_EQ(p.questionEmotion, "interrogative");
-  EXPECT_THROW(parseExpressionParams("@onset\t250\n", "x.tsv"), InputError);
+  EXPECT_THAT([] { (void)parseExpressionParams("@onset\t250\n", "x.tsv"); },
+              ::testing::ThrowsMessage<InputError>(HasSubstr("x.tsv: line 1: unknown setting @onset")));
   try {
     parseExpressionParams("@blink_min_sec\t7\n", "x.tsv");
     FAIL();

@@ -9,6 +9,7 @@
 #include <filesystem>
 
 #include "export_fixture.hpp"
+#include "scratch_dir.hpp"
 #include "speaku2/core/data.hpp"
 #include "speaku2/core/error.hpp"
 #include "speaku2/core/expression_layer.hpp"
@@ -105,7 +106,8 @@ TEST(ExpressionExport, AnimKeysTheExpressionNode) {
   c.animation.expressionNode.clear();
   EXPECT_THAT(formatMayaAnim(c.animation), HasSubstr("anim weight.browInnerUp browInnerUp visemes 0 1 "));
   c.animation.expressionNode = "9bad";
-  EXPECT_THROW(formatMayaAnim(c.animation), InvalidArgument);
+  EXPECT_THAT([&] { (void)formatMayaAnim(c.animation); },
+              ::testing::ThrowsMessage<InvalidArgument>(HasSubstr("anim: '9bad' is not a Maya node name")));
 }
 
 TEST(ExpressionExport, BlenderScriptKeysTheShapeKeysTheMeshHas) {
@@ -136,7 +138,8 @@ TEST(ExpressionExport, GlbMatchesExpressionTargetsByName) {
   for (auto& n : rigNames) {
     if (n == "cheekSquintLeft") n = "cheekPuff";
   }
-  const auto path = std::filesystem::temp_directory_path() / "speaku2_expression_rig.glb";
+  const test::ScratchDir scratch("expression_rig");
+  const auto path = scratch.path() / "rig.glb";
   core::writeFileAtomically(path, serializeGlb(rig));
   c.rigGlb = path;
   const auto got = glbTargetNames(c);
