@@ -7,10 +7,14 @@ function(speaku2_add_test_suite name lib dir)
   endif()
   add_executable(${name} ${sources})
   target_link_libraries(${name} PRIVATE ${lib} GTest::gtest_main GTest::gmock speaku2_warnings)
-  target_compile_definitions(${name} PRIVATE SPEAKU2_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-                             SPEAKU2_BINARY="$<TARGET_FILE:speaku2>")
+  target_compile_definitions(${name} PRIVATE SPEAKU2_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_include_directories(${name} PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
-  add_dependencies(${name} speaku2)
+  # Only the CLI tests run the built speaku2: the others build without it (the sanitizer run of
+  # core, audio and formats tests in scripts/setup.sh builds none of align, apps or the editor).
+  if(dir STREQUAL "apps")
+    target_compile_definitions(${name} PRIVATE SPEAKU2_BINARY="$<TARGET_FILE:speaku2>")
+    add_dependencies(${name} speaku2)
+  endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${dir})
 endfunction()
 
@@ -47,3 +51,12 @@ foreach(script IN LISTS client_tests)
            WORKING_DIRECTORY "${CMAKE_BINARY_DIR}")
   set_tests_properties(clients.${tname} PROPERTIES LABELS clients)
 endforeach()
+
+# STYLE.md's "functions fit on a screen or two": no function in align/, apps/pipeline/ or core/
+# over 150 lines unless the comment above it says why (tools/function_lengths.py; a second).
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME conventions.function_lengths
+           COMMAND Python3::Interpreter "${PROJECT_SOURCE_DIR}/tools/function_lengths.py")
+  set_tests_properties(conventions.function_lengths PROPERTIES LABELS conventions)
+endif()

@@ -244,6 +244,152 @@ bool joined(const AlignInput& input, std::size_t i) {
   return std::find(input.joinedAfter.begin(), input.joinedAfter.end(), i) != input.joinedAfter.end();
 }
 
+/// One span between locks (or a lock and an end of the range): words [first, last) aligned by
+/// `inner` between startSec and endSec and appended to `result` (words and phones), kept inside
+/// the span and in order, joined to a lock they touched before (AlignInput::joinedAfter); where
+/// there is too little time or the inner aligner fails, spread by phoneme count with a note.
+/// lockBefore / lockAfter: a locked word ends where the span starts / starts where it ends.
+void alignSpan(const Aligner& inner, const AlignInput& input, ConstrainedResult& result, std::size_t first,
+               std::size_t last, double startSec, double endSec, bool lockBefore, bool lockAfter) {
+  auto& words = result.chart.words;
+  auto& phones = result.chart.phones;
+  if (first >= last) return;
+  const std::size_t n = last - first;
+  startSec = std::max(startSec, input.rangeStartSec);
+  endSec = std::max(endSec, startSec);
+  const std::string what = std::to_string(n) + (n == 1 ? " word" : " words") + " between " +
+                           sec(startSec) + " and " + sec(endSec) + " s ('" +
+                           input.words[first].text + (n > 1 ? "'..'" + input.words[last - 1].text : "") + "')";
+  const auto spreadWith = [&](const std::string& reason) {
+    result.diagnostics.push_back(what + ": " + reason);
+    result.notes.push_back({first, last, reason});
+    for (auto& w : spread(input, first, last, startSec, endSec)) words.push_back(std::move(w));
+  };
+  if (endSec - startSec < kMinSpanSecPerWord * double(n)) {
+    spreadWith("too little time between locked words; spread by phoneme count, check the corrections there");
+    return;
+  }
+  core::TimingChart part;
+  try {
+    part = inner.align(subInput(input, first, last, startSec, endSec));
+    if (part.words.size() != n) {
+      throw Error("aligner " + inner.name() + " returned " + std::to_string(part.words.size()) +
+                  " words for " + std::to_string(n));
+    }
+  } catch (const InputError& e) {
+    spreadWith(inner.name() + " aligner failed (" + e.what() + "); spread by phoneme count");
+    return;
+  }
+  // Keep the span's words inside it and in order even if the inner aligner strays.
+  double floor = startSec;
+  for (auto& w : part.words) {
+    w.startSec = std::clamp(w.startSec, floor, endSec);
+    w.endSec = std::clamp(w.endSec, w.startSec, endSec);
+    floor = w.endSec;
+  }
+  const double firstStart = part.words.front().startSec, lastEnd = part.words.back().endSec;
+  // Next to a lock the span's first word starts at the lock's end when it touched it before
+  // (joinedAfter), or when the decoder's first-frame offset left a sliver (kLockSnapSec).
+  const bool joinStart = lockBefore && first > 0 && joined(input, first - 1);
+  const bool joinEnd = lockAfter && joined(input, last - 1);
+  const bool snapStart = lockBefore && firstStart > startSec &&
+                         (joinStart || (firstStart - startSec < kLockSnapSec && part.words.front().endSec > startSec));
+  const bool snapEnd = lockAfter && lastEnd < endSec &&
+                       (joinEnd || (endSec - lastEnd < kLockSnapSec && part.words.back().startSec < endSec));
+  if (snapStart) part.words.front().startSec = startSec;
+  if (snapEnd) part.words.back().endSec = endSec;
+  std::vector<core::TimedPhone> spanPhones;
+  for (auto& p : part.phones) {
+    p.startSec = std::clamp(p.startSec, startSec, endSec);
+    p.endSec = std::clamp(p.endSec, p.startSec, endSec);
+    if (snapStart && p.wordIndex == 0 && p.startSec == firstStart) p.startSec = startSec;
+    if (snapEnd && p.wordIndex == int(n) - 1 && p.endSec == lastEnd) p.endSec = endSec;
+    if (p.wordIndex >= 0) p.wordIndex += int(first);
+    spanPhones.push_back(std::move(p));
+  }
+  joinAlignedWords(input, first, part.words, spanPhones);
+  // Words the inner aligner placed with its own fallback (the acoustic aligner's energy
+  // segmenter where its decoder matched nothing): the review says where and why.
+  for (std::size_t k = 0; k < n;) {
+    if (part.words[k].source != core::TimingSource::Fallback) {
+      ++k;
+      continue;
+    }
+    std::size_t e = k;
+    while (e < n && part.words[e].source == core::TimingSource::Fallback) ++e;
+    const std::string reason = "the " + inner.name() + " aligner could not match " +
+                               (e - k == 1 ? std::string("this word") : "these " + std::to_string(e - k) + " words") +
+                               " to the recording between " + sec(part.words[k].startSec) + " and " +
+                               sec(part.words[e - 1].endSec) +
+                               " s; placed by the energy segmenter, check both boundaries";
+    result.diagnostics.push_back(what + ": " + reason);
+    result.notes.push_back({first + k, first + e, reason});
+    k = e;
+  }
+  for (auto& w : part.words) words.push_back(std::move(w));
+  for (auto& p : spanPhones) phones.push_back(std::move(p));
+}
+
+// Phone boundaries inside locked words. A lock whose phones are all locked gets them as they
+// are: no alignment, so a kept word's phones come back exactly. The others: the inner aligner
+// runs once per run of consecutive such locks, on exactly their range (a locked word keeps its
+// pronunciation: the aligner is given only that), and each word's phones are mapped from where
+// the inner aligner put them onto the word's locked times. One call per run, not per word: a
+// long take with most words kept costs a few calls, not hundreds.
+// This appends to `phones` those of locks[k0..k1), consecutive locked words none of which has
+// all its phones locked.
+void alignLockedPhones(const Aligner& inner, const AlignInput& input, const std::vector<WordLock>& locks,
+                       std::size_t k0, std::size_t k1, std::vector<core::TimedPhone>& phones) {
+  const WordLock& a = locks[k0];
+  const WordLock& b = locks[k1 - 1];
+  core::TimingChart run;
+  bool aligned = false;
+  if (b.endSec - a.startSec >= kMinSpanSecPerWord * double(k1 - k0)) {
+    AlignInput sub = subInput(input, a.wordIndex, b.wordIndex + 1, a.startSec, b.endSec);
+    for (std::size_t k = k0; k < k1; ++k) {
+      const std::size_t local = locks[k].wordIndex - a.wordIndex;
+      if (locks[k].phones && local < sub.pronunciations.size()) {
+        sub.pronunciations[local] = pinned(sub.pronunciations[local], *locks[k].phones);
+      }
+    }
+    try {
+      run = inner.align(sub);
+      aligned = run.words.size() == k1 - k0;
+    } catch (const InputError&) {
+      // no phones from the aligner for these words: locked ones keep theirs, the rest are
+      // spread evenly, and words without locked phones get none (the keyframe engine
+      // divides them by their phonemes)
+    }
+  }
+  for (std::size_t k = k0; k < k1; ++k) {
+    const WordLock& to = locks[k];
+    const std::size_t local = k - k0;
+    std::vector<core::TimedPhone> its;
+    if (aligned) {
+      for (const auto& p : run.phones) {
+        if (p.wordIndex == int(local)) its.push_back(p);
+      }
+    }
+    if (to.phones) {
+      for (auto& p : lockedWordPhones(to, std::move(its))) phones.push_back(std::move(p));
+      continue;
+    }
+    if (!aligned) continue;
+    const auto& from = run.words[local];
+    if (!(from.endSec > from.startSec)) continue;
+    const double scale = (to.endSec - to.startSec) / (from.endSec - from.startSec);
+    auto map = [&](double t) {
+      return std::clamp(to.startSec + (t - from.startSec) * scale, to.startSec, to.endSec);
+    };
+    for (auto p : its) {
+      p.startSec = map(p.startSec);
+      p.endSec = std::max(p.startSec, map(p.endSec));
+      p.wordIndex = int(to.wordIndex);
+      phones.push_back(std::move(p));
+    }
+  }
+}
+
 }  // namespace
 
 ConstrainedResult alignWithLocks(const Aligner& inner, const AlignInput& input) {
@@ -257,150 +403,13 @@ ConstrainedResult alignWithLocks(const Aligner& inner, const AlignInput& input) 
   std::sort(locks.begin(), locks.end(),
             [](const WordLock& a, const WordLock& b) { return a.wordIndex < b.wordIndex; });
   const double hi = rangeEnd(input);
-
   auto& words = result.chart.words;
   auto& phones = result.chart.phones;
-  auto alignSpan = [&](std::size_t first, std::size_t last, double startSec, double endSec, bool lockBefore,
-                       bool lockAfter) {
-    if (first >= last) return;
-    const std::size_t n = last - first;
-    startSec = std::max(startSec, input.rangeStartSec);
-    endSec = std::max(endSec, startSec);
-    const std::string what = std::to_string(n) + (n == 1 ? " word" : " words") + " between " +
-                             sec(startSec) + " and " + sec(endSec) + " s ('" +
-                             input.words[first].text + (n > 1 ? "'..'" + input.words[last - 1].text : "") + "')";
-    const auto spreadWith = [&](const std::string& reason) {
-      result.diagnostics.push_back(what + ": " + reason);
-      result.notes.push_back({first, last, reason});
-      for (auto& w : spread(input, first, last, startSec, endSec)) words.push_back(std::move(w));
-    };
-    if (endSec - startSec < kMinSpanSecPerWord * double(n)) {
-      spreadWith("too little time between locked words; spread by phoneme count, check the corrections there");
-      return;
-    }
-    core::TimingChart part;
-    try {
-      part = inner.align(subInput(input, first, last, startSec, endSec));
-      if (part.words.size() != n) {
-        throw Error("aligner " + inner.name() + " returned " + std::to_string(part.words.size()) +
-                    " words for " + std::to_string(n));
-      }
-    } catch (const InputError& e) {
-      spreadWith(inner.name() + " aligner failed (" + e.what() + "); spread by phoneme count");
-      return;
-    }
-    // Keep the span's words inside it and in order even if the inner aligner strays.
-    double floor = startSec;
-    for (auto& w : part.words) {
-      w.startSec = std::clamp(w.startSec, floor, endSec);
-      w.endSec = std::clamp(w.endSec, w.startSec, endSec);
-      floor = w.endSec;
-    }
-    const double firstStart = part.words.front().startSec, lastEnd = part.words.back().endSec;
-    // Next to a lock the span's first word starts at the lock's end when it touched it before
-    // (joinedAfter), or when the decoder's first-frame offset left a sliver (kLockSnapSec).
-    const bool joinStart = lockBefore && first > 0 && joined(input, first - 1);
-    const bool joinEnd = lockAfter && joined(input, last - 1);
-    const bool snapStart = lockBefore && firstStart > startSec &&
-                           (joinStart || (firstStart - startSec < kLockSnapSec && part.words.front().endSec > startSec));
-    const bool snapEnd = lockAfter && lastEnd < endSec &&
-                         (joinEnd || (endSec - lastEnd < kLockSnapSec && part.words.back().startSec < endSec));
-    if (snapStart) part.words.front().startSec = startSec;
-    if (snapEnd) part.words.back().endSec = endSec;
-    std::vector<core::TimedPhone> spanPhones;
-    for (auto& p : part.phones) {
-      p.startSec = std::clamp(p.startSec, startSec, endSec);
-      p.endSec = std::clamp(p.endSec, p.startSec, endSec);
-      if (snapStart && p.wordIndex == 0 && p.startSec == firstStart) p.startSec = startSec;
-      if (snapEnd && p.wordIndex == int(n) - 1 && p.endSec == lastEnd) p.endSec = endSec;
-      if (p.wordIndex >= 0) p.wordIndex += int(first);
-      spanPhones.push_back(std::move(p));
-    }
-    joinAlignedWords(input, first, part.words, spanPhones);
-    // Words the inner aligner placed with its own fallback (the acoustic aligner's energy
-    // segmenter where its decoder matched nothing): the review says where and why.
-    for (std::size_t k = 0; k < n;) {
-      if (part.words[k].source != core::TimingSource::Fallback) {
-        ++k;
-        continue;
-      }
-      std::size_t e = k;
-      while (e < n && part.words[e].source == core::TimingSource::Fallback) ++e;
-      const std::string reason = "the " + inner.name() + " aligner could not match " +
-                                 (e - k == 1 ? std::string("this word") : "these " + std::to_string(e - k) + " words") +
-                                 " to the recording between " + sec(part.words[k].startSec) + " and " +
-                                 sec(part.words[e - 1].endSec) +
-                                 " s; placed by the energy segmenter, check both boundaries";
-      result.diagnostics.push_back(what + ": " + reason);
-      result.notes.push_back({first + k, first + e, reason});
-      k = e;
-    }
-    for (auto& w : part.words) words.push_back(std::move(w));
-    for (auto& p : spanPhones) phones.push_back(std::move(p));
-  };
-
-  // Phone boundaries inside locked words. A lock whose phones are all locked gets them as they
-  // are: no alignment, so a kept word's phones come back exactly. The others: the inner aligner
-  // runs once per run of consecutive such locks, on exactly their range (a locked word keeps its
-  // pronunciation: the aligner is given only that), and each word's phones are mapped from where
-  // the inner aligner put them onto the word's locked times. One call per run, not per word: a
-  // long take with most words kept costs a few calls, not hundreds.
-  auto lockedPhones = [&](std::size_t k0, std::size_t k1) {  // locks[k0..k1), none all-locked
-    const WordLock& a = locks[k0];
-    const WordLock& b = locks[k1 - 1];
-    core::TimingChart run;
-    bool aligned = false;
-    if (b.endSec - a.startSec >= kMinSpanSecPerWord * double(k1 - k0)) {
-      AlignInput sub = subInput(input, a.wordIndex, b.wordIndex + 1, a.startSec, b.endSec);
-      for (std::size_t k = k0; k < k1; ++k) {
-        const std::size_t local = locks[k].wordIndex - a.wordIndex;
-        if (locks[k].phones && local < sub.pronunciations.size()) {
-          sub.pronunciations[local] = pinned(sub.pronunciations[local], *locks[k].phones);
-        }
-      }
-      try {
-        run = inner.align(sub);
-        aligned = run.words.size() == k1 - k0;
-      } catch (const InputError&) {
-        // no phones from the aligner for these words: locked ones keep theirs, the rest are
-        // spread evenly, and words without locked phones get none (the keyframe engine
-        // divides them by their phonemes)
-      }
-    }
-    for (std::size_t k = k0; k < k1; ++k) {
-      const WordLock& to = locks[k];
-      const std::size_t local = k - k0;
-      std::vector<core::TimedPhone> its;
-      if (aligned) {
-        for (const auto& p : run.phones) {
-          if (p.wordIndex == int(local)) its.push_back(p);
-        }
-      }
-      if (to.phones) {
-        for (auto& p : lockedWordPhones(to, std::move(its))) phones.push_back(std::move(p));
-        continue;
-      }
-      if (!aligned) continue;
-      const auto& from = run.words[local];
-      if (!(from.endSec > from.startSec)) continue;
-      const double scale = (to.endSec - to.startSec) / (from.endSec - from.startSec);
-      auto map = [&](double t) {
-        return std::clamp(to.startSec + (t - from.startSec) * scale, to.startSec, to.endSec);
-      };
-      for (auto p : its) {
-        p.startSec = map(p.startSec);
-        p.endSec = std::max(p.startSec, map(p.endSec));
-        p.wordIndex = int(to.wordIndex);
-        phones.push_back(std::move(p));
-      }
-    }
-  };
-
   std::size_t next = 0;
   double cursor = input.rangeStartSec;
   for (std::size_t k = 0; k < locks.size(); ++k) {
     const WordLock& l = locks[k];
-    alignSpan(next, l.wordIndex, cursor, l.startSec, k > 0, true);
+    alignSpan(inner, input, result, next, l.wordIndex, cursor, l.startSec, k > 0, true);
     if (allPhonesLocked(l)) {
       for (auto& p : lockedWordPhones(l, {})) phones.push_back(std::move(p));
     } else if (k == 0 || locks[k - 1].wordIndex + 1 != l.wordIndex || allPhonesLocked(locks[k - 1])) {
@@ -410,7 +419,7 @@ ConstrainedResult alignWithLocks(const Aligner& inner, const AlignInput& input) 
              !allPhonesLocked(locks[end])) {
         ++end;
       }
-      lockedPhones(k, end);
+      alignLockedPhones(inner, input, locks, k, end, phones);
     }
     core::TimedWord w;
     w.text = input.words[l.wordIndex].text;
@@ -422,7 +431,7 @@ ConstrainedResult alignWithLocks(const Aligner& inner, const AlignInput& input) 
     next = l.wordIndex + 1;
     cursor = std::max(cursor, l.endSec);
   }
-  alignSpan(next, input.words.size(), cursor, hi, !locks.empty(), false);
+  alignSpan(inner, input, result, next, input.words.size(), cursor, hi, !locks.empty(), false);
   std::stable_sort(phones.begin(), phones.end(), [](const core::TimedPhone& a, const core::TimedPhone& b) {
     return a.startSec < b.startSec;
   });
