@@ -86,17 +86,27 @@ if [ "$mode" = demo ]; then
   echo "demo: wrote the lip-sync of test_audio/demo.wav to $out"
 else
   ctest --test-dir "$build" --output-on-failure -j"$(nproc)"
-  # The unit tests again under AddressSanitizer and UBSan, in a second build folder: only the
-  # unit-test programs and the speaku2 they run (not the Blender/Praat/Chromium client tests).
-  # Any memory error, undefined behaviour or leak fails its test (docs/reliability.md). Opt-in
-  # (SPEAKU2_SANITIZE_TESTS=1) until a whole run of it has been timed inside the CI budget.
-  if [ "${SPEAKU2_SANITIZE_TESTS:-0}" = 1 ]; then
+  # The unit tests again under AddressSanitizer and UBSan, in a second build folder, without the
+  # Blender/Praat/Chromium client tests. Any memory error, undefined behaviour or leak fails its
+  # test (docs/reliability.md). By default the core, audio and formats tests: every parser of a
+  # user's file and the keyframe and export code, which build and run in minutes. The align and
+  # apps tests (the aligners and the CLI end to end) took too long for the test command's budget
+  # on 2 cores: SPEAKU2_SANITIZE_TESTS=all runs them too, =0 runs none.
+  sanitize_targets=()
+  case "${SPEAKU2_SANITIZE_TESTS:-default}" in
+    0) ;;
+    all) sanitize_targets=(core_tests audio_tests formats_tests align_tests apps_tests) ;;
+    *) sanitize_targets=(core_tests audio_tests formats_tests) ;;
+  esac
+  if [ "${#sanitize_targets[@]}" -gt 0 ]; then
     sanitize="$build-sanitize"
     cmake -S "$root" -B "$sanitize" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSPEAKU2_SANITIZE=ON \
       -DSPEAKU2_WERROR="$werror" >/dev/null
-    cmake --build "$sanitize" -j"$(nproc)" --target core_tests audio_tests align_tests formats_tests apps_tests
+    cmake --build "$sanitize" -j"$(nproc)" --target "${sanitize_targets[@]}"
+    labels=$(printf '%s|' "${sanitize_targets[@]%_tests}")
     ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS=suppressions="$root/tests/sanitize.supp" \
-      UBSAN_OPTIONS=print_stacktrace=1 ctest --test-dir "$sanitize" --output-on-failure -j"$(nproc)" -LE clients
+      UBSAN_OPTIONS=print_stacktrace=1 ctest --test-dir "$sanitize" --output-on-failure -j"$(nproc)" \
+      -L "^(${labels%|})\$"
   fi
   # Coverage-guided fuzzing of every parser with ASan and UBSan, bounded: a crash, leak or
   # sanitizer report fails the test command (docs/reliability.md; longer runs: bench/fuzz.sh).

@@ -22,7 +22,8 @@
 namespace speaku2::pipeline {
 namespace {
 
-/// Viseme agreement is measured on a 100 fps grid (10 ms frames), as the issue specifies.
+/// Viseme agreement is measured on a 100 fps grid (10 ms frames): finer than any animation rate,
+/// and the same whatever --fps the keys were made at, so runs at different rates compare.
 constexpr double kAgreementFps = 100.0;
 
 std::vector<LabelWord> readLabels(const std::filesystem::path& path) {
