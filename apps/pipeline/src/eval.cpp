@@ -26,7 +26,8 @@ namespace {
 /// What Session's note on doubtful words (session.cpp) says when it doubts the script.
 constexpr std::string_view kScriptDoubtedNote = "the script may not be this recording's";
 
-/// Viseme agreement is measured on a 100 fps grid (10 ms frames), as the issue specifies.
+/// Viseme agreement is measured on a 100 fps grid (10 ms frames): finer than any animation rate,
+/// and the same whatever --fps the keys were made at, so runs at different rates compare.
 constexpr double kAgreementFps = 100.0;
 
 std::vector<LabelWord> readLabels(const std::filesystem::path& path) {
