@@ -18,6 +18,7 @@
 #include "speaku2/core/expression_layer.hpp"
 #include "speaku2/core/chart_pronunciation.hpp"
 #include "speaku2/core/keyframe.hpp"
+#include "speaku2/core/language.hpp"
 #include "speaku2/core/keys_output.hpp"
 #include "speaku2/core/phonemizer.hpp"
 #include "speaku2/core/text.hpp"
@@ -45,7 +46,7 @@ struct KeysArgs {
   std::string g2p = "auto";
   std::string dictPath = SPEAKU2_DEFAULT_CMUDICT;
   std::string lexiconPath;
-  std::string language = "en";
+  std::string language;  ///< empty: the chart's own (a JSON chart names it), else en
   std::string outDir;
   std::string emotion;
   std::string blinks = "off";  // the thesis workflow keys what the chart says; sync blinks by default
@@ -134,7 +135,18 @@ void runKeys(const KeysArgs& args) {
   phonemizerOptions.mode = core::g2pModeFromString(args.g2p);
   phonemizerOptions.dictionaryPath = args.dictPath;
   if (!args.lexiconPath.empty()) phonemizerOptions.lexiconPath = args.lexiconPath;
-  phonemizerOptions.language = args.language;
+  // A chart sync wrote for another language names it (NAME.chart.json): keys reads its words in
+  // that language unless --language says otherwise.
+  if (args.language.empty() && !chart.language.empty()) {
+    try {
+      phonemizerOptions.language = core::language(chart.language).code;
+    } catch (const InvalidArgument& e) {  // the file is at fault, not an option: exit 1
+      throw InputError("keys: " + args.chart + ": the chart's \"language\": " + e.what() +
+                       "; fix the chart or choose with --language");
+    }
+  } else {
+    phonemizerOptions.language = args.language.empty() ? std::string("en") : args.language;
+  }
   const core::Phonemizer phonemizer(phonemizerOptions);
   const auto pronunciations = core::pronounceChart(chart, phonemizer);
 
@@ -254,7 +266,8 @@ SPEAKU2_COMMAND(30, [](CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--dict", args->dictPath, "Pronunciation dictionary in CMUdict format")
       ->capture_default_str();
-  sub->add_option("--language", args->language, speaku2::apps::languageHelp())->capture_default_str();
+  sub->add_option("--language", args->language,
+                  speaku2::apps::languageHelp() + "; default: the language a JSON chart names, else en");
   sub->add_option("--lexicon", args->lexiconPath,
                   "User lexicon overriding the dictionary and the rules ('word PH PH...' "
                   "lines); default: none");

@@ -66,8 +66,17 @@ SPEAKU2_COMMAND(20, [](CLI::App& app) {
     if (!args->corrections.empty()) req.correctionsPath = args->corrections;
     pipeline::checkOutputName(req.outputName);
     pipeline::checkOutputDir(req.outDir);  // before loading any model
+    // The settings are checked before the (slow) recognition, and no transcript is written
+    // for a run its settings refuse.
+    pipeline::Session session(options);
     std::filesystem::path transcript;
     if (recognise) {
+      // The recogniser is PocketSphinx's en-us model: another language's speech would come
+      // back as English words, a silently wrong script.
+      if (const auto& lang = core::language(options.g2p.language); lang.code != "en") {
+        throw InvalidArgument("sync: without a script the speech is recognised in English only, and --language is " +
+                              lang.code + " (" + lang.name + "); give the script with --script or --script-text");
+      }
       const std::string name = req.outputName.empty() ? req.audioPath.stem().string() : req.outputName;
       transcript = pipeline::transcriptPath(req.outDir, name);
       req.scriptText = pipeline::recogniseScript(req.audioPath);
@@ -75,7 +84,6 @@ SPEAKU2_COMMAND(20, [](CLI::App& app) {
       std::filesystem::create_directories(transcript.parent_path());
       core::writeFileAtomically(transcript, req.scriptText + "\n");
     }
-    pipeline::Session session(options);
     const auto result = session.run(req);
     if (!args->quiet) {
       if (!transcript.empty()) {

@@ -115,5 +115,30 @@ TEST(LanguageOption, ItalianPhonemesThroughTheCli) {
                    "ventitr\xC3\xA9\tv EH n t IY t r EH\trules\n");
 }
 
+TEST(LanguageOption, KeysReadsAChartInTheLanguageItNames) {
+  // A chart sync wrote for Italian says so ("language": "it"); keys reads its words as Italian
+  // unless --language says otherwise. "chiesa" is k j EH z AA in Italian, CH... in English.
+  ScratchDir scratch("keys-language");
+  const fs::path dir = scratch.path();
+  const std::string words = R"("words": [{"word": "chiesa", "start": 0.2, "end": 0.8}])";
+  test::spit(dir / "it.chart.json", R"({"format": "speaku2.timing", "version": 1, "language": "it", )" + words + "}\n");
+  const auto keysOf = [&](const std::string& chart, std::vector<std::string> extra, const std::string& out) {
+    std::vector<std::string> args = {"keys", (dir / chart).string(), "-o", (dir / out).string()};
+    args.insert(args.end(), extra.begin(), extra.end());
+    const auto r = runCli(args);
+    EXPECT_EQ(r.exitCode, kExitOk) << r.err;
+    return test::slurp(dir / out / (fs::path(chart).stem().stem().string() + ".keys.json"));
+  };
+  const std::string asNamed = keysOf("it.chart.json", {}, "named");
+  EXPECT_EQ(asNamed, keysOf("it.chart.json", {"--language", "it"}, "it"));
+  EXPECT_NE(asNamed, keysOf("it.chart.json", {"--language", "en"}, "en")) << "--language wins over the chart";
+
+  test::spit(dir / "xx.chart.json", R"({"format": "speaku2.timing", "version": 1, "language": "xx", )" + words + "}\n");
+  const auto bad = runCli({"keys", (dir / "xx.chart.json").string(), "-o", (dir / "xx").string()});
+  EXPECT_EQ(bad.exitCode, kExitInputError) << bad.err;
+  EXPECT_THAT(bad.err, HasSubstr((dir / "xx.chart.json").string() + ": the chart's \"language\": language 'xx' is not known"));
+  EXPECT_THAT(bad.err, HasSubstr("choose with --language"));
+}
+
 }  // namespace
 }  // namespace speaku2

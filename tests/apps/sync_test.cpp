@@ -400,4 +400,25 @@ TEST(Sync, WithoutAScriptSilenceIsAnErrorThatAsksForTheScript) {
 }
 
 }  // namespace
-}  // namespace speaku2
+
+TEST(Sync, WithoutAScriptAnotherLanguageIsRefusedBeforeAnythingIsWritten) {
+  // The recogniser knows English only: Italian speech would come back as English words.
+  ScratchDir out("noscript-italian");
+  const auto r = runCli({"sync", testAudio("it_lp_r10_01.wav"), "--language", "it", "-o",
+                         (out.path() / "o").string(), "-q"});
+  EXPECT_EQ(r.exitCode, kExitUsage) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("without a script the speech is recognised in English only, and --language is it "
+                               "(Italian); give the script with --script or --script-text"));
+  EXPECT_FALSE(std::filesystem::exists(out.path() / "o" / "it_lp_r10_01.transcript.txt"));
+}
+
+TEST(Sync, WithoutAScriptABadSettingIsRefusedBeforeTheRecognition) {
+  ScratchDir out("noscript-setting");
+  const auto r = runCli({"sync", testAudio("LJ001-0002.wav"), "--blendshape", "1bad", "-o",
+                         (out.path() / "o").string(), "-q"});
+  EXPECT_EQ(r.exitCode, kExitUsage) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("--blendshape"));
+  EXPECT_FALSE(std::filesystem::exists(out.path() / "o" / "LJ001-0002.transcript.txt"));
+}
+
+}  // namespace
