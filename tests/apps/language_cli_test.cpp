@@ -140,5 +140,18 @@ TEST(LanguageOption, KeysReadsAChartInTheLanguageItNames) {
   EXPECT_THAT(bad.err, HasSubstr("choose with --language"));
 }
 
+TEST(LanguageOption, ItalianRuleWordsGetOneNoteNotOnePerWord) {
+  // Italian has no pronunciation dictionary: its letter rules read every word, so a note per
+  // word ("letter rules (not in dictionary)", English's fallback note) would only be noise.
+  ScratchDir scratch("italian-notes");
+  const auto r = runCli({"sync", testAudio("it_lp_r10_08.wav"), "--script", testAudio("it_lp_r10_08.txt"),
+                         "--language", "it", "--aligner", "energy", "--format", "words", "-o",
+                         (scratch.path() / "out").string()});
+  ASSERT_EQ(r.exitCode, kExitOk) << r.err;
+  EXPECT_THAT(r.err, ::testing::Not(HasSubstr("not in dictionary")));
+  EXPECT_THAT(r.err, ::testing::ContainsRegex("note: [0-9]+ words read by the Italian letter rules \\(docs/languages.md\\); "
+                                              "add any that sound wrong to a --lexicon file"));
+}
+
 }  // namespace
 }  // namespace speaku2

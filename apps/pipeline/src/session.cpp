@@ -399,6 +399,10 @@ AlignOutcome Session::alignWords(const std::filesystem::path& audioPath, const s
   };
   for (const auto& note : impl_->phonemizer.lexiconNotes()) out.diagnostics.push_back(note);
   std::set<std::string> ruleWordsNoted;  // one note per spelling, at its first line
+  // In a language without a pronunciation dictionary (Italian) the letter rules are how every
+  // word is read, not a fallback worth a note per word: one note says so.
+  const core::Language& language = core::language(impl_->options.g2p.language);
+  std::size_t ruleWordsUnnoted = 0;
   for (const auto& w : words) {
     try {
       input.pronunciations.push_back(impl_->phonemizer.pronounce(w.text));
@@ -414,10 +418,19 @@ AlignOutcome Session::alignWords(const std::filesystem::path& audioPath, const s
     }
     if (input.pronunciations.back().source == core::PronunciationSource::Rules &&
         ruleWordsNoted.insert(w.text).second) {
-      out.diagnostics.push_back("word '" + w.text + "' (" + lineOf(w) +
-                                "): letter rules (not in dictionary); add it to a --lexicon "
-                                "file if it sounds wrong");
+      if (!language.cmudict) {
+        ++ruleWordsUnnoted;
+      } else {
+        out.diagnostics.push_back("word '" + w.text + "' (" + lineOf(w) +
+                                  "): letter rules (not in dictionary); add it to a --lexicon "
+                                  "file if it sounds wrong");
+      }
     }
+  }
+  if (ruleWordsUnnoted > 0) {
+    out.diagnostics.push_back(std::to_string(ruleWordsUnnoted) + (ruleWordsUnnoted == 1 ? " word" : " words") +
+                              " read by the " + language.name +
+                              " letter rules (docs/languages.md); add any that sound wrong to a --lexicon file");
   }
   progress.update(span * 0.35, "aligning");
   progress.startTicking();  // the aligners report no progress of their own: show time passing
