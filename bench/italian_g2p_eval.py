@@ -19,22 +19,15 @@ import os
 import random
 import re
 import subprocess
+import sys
 import unicodedata
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
 LEX = "/usr/share/festival/dicts/ifd/lex.out"
 
-
-def inventory():
-    inv = {}
-    with open(os.path.join(ROOT, "core/data/lang/it/phonemes.tsv"), encoding="utf-8") as f:
-        for line in f:
-            if line.startswith("#") or not line.strip():
-                continue
-            sym, _ipa, phones = line.rstrip("\n").split("\t")[:3]
-            inv[sym] = phones.split()
-    return inv
+sys.path.insert(0, HERE)
+from italian_synth import inventory  # noqa: E402  (one reader of lang/it/phonemes.tsv)
 
 
 def schema(name):
