@@ -28,6 +28,7 @@ struct EvalArgs {
   bool perFile = false;
   bool boundaryKinds = false;
   bool flags = false;
+  std::string flagEvidence;
   bool noScript = false;
   bool quiet = false;
   bool motion = false;
@@ -71,6 +72,9 @@ SPEAKU2_COMMAND(80, [](CLI::App& app) {
   sub->add_flag("--flags", args->flags,
                 "Also print how well the flagged words predict errors: words more than 50 ms off "
                 "at the start or end, flagged words, precision and recall (docs/accuracy.md, Flags)");
+  sub->add_option("--flag-evidence", args->flagEvidence,
+                  "Also write each matched word's flag evidence and whether it is off to this TSV file "
+                  "(what bench/fit_flags.py fits the flag's weights on; docs/accuracy.md, Flags)");
   sub->add_flag("-q,--quiet", args->quiet, "No progress bar on stderr");
   auto* motion = sub->add_flag("--motion", args->motion,
                                "Also keyframe each aligned file as sync does and print a second table of "
@@ -137,6 +141,7 @@ SPEAKU2_COMMAND(80, [](CLI::App& app) {
     }
     std::cout << table;
     if (!args->out.empty()) core::writeFileAtomically(args->out, table);
+    if (!args->flagEvidence.empty()) core::writeFileAtomically(args->flagEvidence, pipeline::formatFlagEvidence(sets));
     // Files that could not be aligned are in the table's failed column; a script running eval
     // learns of them by the exit code, as from batch.
     std::size_t failed = 0;

@@ -280,6 +280,28 @@ TEST(Sync, SaysWhereTheRecordingMayNotMatchTheScript) {
   EXPECT_THAT(ok.err, Not(HasSubstr("may not match the recording"))) << ok.err;
 }
 
+TEST(Sync, TheTimingNoteAndTheReviewListTheSameFlaggedWords) {
+  // The chart's flag (the calibrated timing flag, pipeline/timing_flags.hpp) is what the note
+  // counts and what the review lists: with demo.wav's own script, no word may be unsaid, and
+  // the flagged ones are named as words to check, no more (the review used to list every word
+  // below 0.5 as well).
+  if (!align::AcousticAligner::modelInstalled()) GTEST_SKIP() << "pocketsphinx-en-us not installed";
+  ScratchDir out("timing_note");
+  const auto r = runCli({"sync", testAudio("demo.wav"), "--script", testAudio("demo.txt"), "-o",
+                         out.path().string(), "--aligner", "acoustic", "--review"});
+  ASSERT_EQ(r.exitCode, kExitOk) << r.err;
+  const std::string tsv = test::slurp(out.path() / "demo.review.tsv");
+  std::size_t listed = 0;
+  for (std::size_t at = tsv.find("\tlow-confidence\t"); at != std::string::npos; at = tsv.find("\tlow-confidence\t", at + 1)) ++listed;
+  EXPECT_EQ(tsv.find("\tmismatch\t"), std::string::npos) << tsv;
+  ASSERT_GT(listed, 0u) << "demo.wav has words more than 50 ms off its labels; some are flagged\n" << tsv;
+  EXPECT_LT(listed, 27u / 4) << "a flag for a few words, not a quarter of the take\n" << tsv;
+  EXPECT_THAT(r.err, HasSubstr("speaku2: note: " + std::to_string(listed) +
+                               " of 27 words may be placed more than 50 ms off ('")) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("check their edges; demo.review.txt lists them all")) << r.err;
+  EXPECT_THAT(test::slurp(out.path() / "demo.review.txt"), HasSubstr("'  flagged, confidence "));
+}
+
 // The note's advice fits the command run: the review report when it is written, the command's
 // own --review when not, and under align (no report) every flagged word and the script to check.
 struct AdviceCase {

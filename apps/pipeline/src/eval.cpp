@@ -19,6 +19,7 @@
 #include "speaku2/pipeline/batch.hpp"
 #include "speaku2/pipeline/motion_report.hpp"
 #include "speaku2/pipeline/recognised_script.hpp"
+#include "speaku2/pipeline/timing_flags.hpp"
 
 namespace speaku2::pipeline {
 namespace {
@@ -372,6 +373,11 @@ FileScore scoreFile(const AlignedFile& f, const AlignOutcome* out, const core::V
       fsc.offWords += off;
       fsc.flaggedWords += flagged;
       fsc.flaggedOffWords += off && flagged;
+      FileScore::FlagSample sample;
+      if (mt.predictedFirst < out->flagEvidence.size()) sample.evidence = out->flagEvidence[mt.predictedFirst];
+      sample.off = off;
+      sample.flagged = flagged;
+      fsc.flagSamples.push_back(std::move(sample));
     }
     fsc.kindErrors.push_back({labelBoundary(f.labels, mt.label, true), first.startSec - label.startSec,
                               edgePhoneClass(out->chart, mt.predictedFirst, true)});
@@ -684,6 +690,24 @@ std::string formatFlagScores(const std::vector<SetScore>& sets, const std::strin
     os << "| " << s.name << " | " << aligner << " | " << words << " | " << off << " | " << flagged << " | " << both
        << " | " << share(both, flagged) << " | " << share(both, off) << " | " << s.files.size() << " | " << doubted
        << " |\n";
+  }
+  return os.str();
+}
+
+std::string formatFlagEvidence(const std::vector<SetScore>& sets) {
+  std::ostringstream os;
+  os << "set\tfile\tword\toff\tflagged";
+  for (const auto& n : timingEvidenceNames()) os << '\t' << n;
+  os << '\n';
+  for (const auto& s : sets) {
+    for (const auto& f : s.files) {
+      for (std::size_t i = 0; i < f.flagSamples.size(); ++i) {
+        const auto& x = f.flagSamples[i];
+        os << s.name << '\t' << f.name << '\t' << i << '\t' << x.off << '\t' << x.flagged;
+        for (double v : x.evidence) os << '\t' << core::fixedDecimals(v, 4);
+        os << '\n';
+      }
+    }
   }
   return os.str();
 }

@@ -87,17 +87,17 @@ std::vector<ReviewRow> buildReview(const core::TimingChart& chart, const Correct
     } else if (edit == WordEdit::Added) {
       r.issue = ReviewIssue::Mismatch;
       r.note = "not in the corrections file; aligned from the script";
-    } else if (w.flagged && !userTimed) {
-      r.issue = ReviewIssue::Mismatch;
-      r.note = "the recording may not match the script here: this word not said, or speech the script lacks next to it (flagged by the aligner)";
     } else if (!userTimed && plan && i < plan->alignNotes.size() && !plan->alignNotes[i].empty()) {
       r.issue = ReviewIssue::LowConfidence;
       r.note = plan->alignNotes[i];
-    } else if (!userTimed && w.confidence < kReviewLowConfidence) {
+    } else if (w.flagged && !userTimed) {
+      // The calibrated flag (timing_flags.hpp): on the real-speech dev sets about 4 in 10
+      // flagged words are more than 50 ms off (docs/accuracy.md, Flags).
       r.issue = ReviewIssue::LowConfidence;
+      r.flagged = true;
       r.note = w.source == core::TimingSource::Fallback
                    ? "placed by a fallback (no acoustic match); check both boundaries"
-                   : "low confidence; check both boundaries";
+                   : "its start or end may be more than 50 ms off; check both boundaries";
     }
     if (plan && i < plan->reasons.size()) r.why = whyOf(*plan, i);
     rows.push_back(std::move(r));
@@ -152,8 +152,8 @@ std::string formatReviewText(const std::vector<ReviewRow>& rows, std::string_vie
     words += r.wordIndex.has_value();
   }
   out << "Review of " << name << ": " << words << " words, " << mismatches
-      << " suspected script mismatches, " << low << " low-confidence words (below "
-      << core::fixedDecimals(kReviewLowConfidence, 2) << ").\n";
+      << " suspected script mismatches, " << low << " words to check (flagged: start or end may be more "
+      << "than 50 ms off, or not placed by the aligner).\n";
   if (plan) {
     out << "Corrections from " << plan->correctionsPath.string() << " (" << plan->formatName << "): "
         << plan->count(WordEdit::Corrected) << " corrected" << correctedWhy(*plan) << ", "
@@ -173,7 +173,8 @@ std::string formatReviewText(const std::vector<ReviewRow>& rows, std::string_vie
     for (const auto& r : rows) {
       if (r.issue == ReviewIssue::None) break;
       out << "  " << core::fixedDecimals(r.startSec, 3) << "-" << core::fixedDecimals(r.endSec, 3) << " s  '" << r.word << "'  "
-          << (r.issue == ReviewIssue::Mismatch ? "MISMATCH: " : "low confidence " + core::fixedDecimals(r.confidence, 2) + ": ")
+          << (r.issue == ReviewIssue::Mismatch ? std::string("MISMATCH: ")
+              : (r.flagged ? "flagged, confidence " : "low confidence ") + core::fixedDecimals(r.confidence, 2) + ": ")
           << r.note << " (" << r.source << ")\n";
     }
   }

@@ -31,6 +31,7 @@
 #include "speaku2/pipeline/review.hpp"
 #include "speaku2/pipeline/setting_error.hpp"
 #include "speaku2/pipeline/sync.hpp"
+#include "speaku2/pipeline/timing_flags.hpp"
 #include "speaku2/pipeline/timing_history.hpp"
 
 namespace speaku2::pipeline {
@@ -56,33 +57,46 @@ constexpr std::size_t kDoubtfulWordsListed = 3;
 /// Seconds with two decimals, for notes.
 std::string secondsText(double s) { return core::fixedDecimals(s, 2); }
 
-/// Tells where to listen: the flagged words (the recording may not match the script there),
-/// and a warning when at least half the words are flagged or below kReviewLowConfidence, which
-/// with the right script only the hoarse, quiet dev speaker comes near (41-45%). `advice`
-/// follows "listen there"; `listed` words are named (the review report has the rest).
-void noteDoubtfulWords(const core::TimingChart& chart, std::vector<std::string>& notes,
-                       const std::string& advice, std::size_t listed) {
+/// Tells where to listen: the words the aligner marked (AlignOutcome::mayNotMatch: the
+/// recording may not say them, or has speech the script lacks beside them), the flagged words
+/// (TimedWord::flagged: the calibrated timing flag, timing_flags.hpp: their start or end may be
+/// more than 50 ms off), and a warning when at least half the words are marked or below
+/// kReviewLowConfidence, which with the right script only the hoarse, quiet dev speaker comes
+/// near (41-45%). `advice` follows "listen there" (the first of the notes); `listed` words are
+/// named (the review report has the rest).
+void noteDoubtfulWords(const AlignOutcome& out, std::vector<std::string>& notes, const std::string& advice,
+                       std::size_t listed) {
   constexpr std::size_t kMinWords = 5;
-  std::size_t aligned = 0, flagged = 0, doubtful = 0;
-  std::string where;
-  for (const auto& w : chart.words) {
+  const core::TimingChart& chart = out.chart;
+  std::size_t aligned = 0, marked = 0, flagged = 0, doubtful = 0;
+  std::string markedWhere, flaggedWhere;
+  const auto name = [&](std::string& where, std::size_t count, const core::TimedWord& w) {
+    if (count < listed) where += (count ? ", '" : "'") + w.text + "' at " + secondsText(w.startSec) + " s";
+  };
+  for (std::size_t i = 0; i < chart.words.size(); ++i) {
+    const auto& w = chart.words[i];
     if (w.source == core::TimingSource::Locked) continue;
     ++aligned;
-    if (w.flagged || w.confidence < kReviewLowConfidence) ++doubtful;
-    if (!w.flagged) continue;
-    if (flagged < listed) where += (flagged ? ", '" : "'") + w.text + "' at " + secondsText(w.startSec) + " s";
-    ++flagged;
+    const bool mark = i < out.mayNotMatch.size() && out.mayNotMatch[i];
+    if (mark || w.confidence < kReviewLowConfidence) ++doubtful;
+    if (mark) name(markedWhere, marked++, w);
+    if (w.flagged) name(flaggedWhere, flagged++, w);
+  }
+  if (marked > 0) {
+    notes.push_back(std::to_string(marked) + " of " + std::to_string(aligned) + " words may not match the recording (" +
+                    markedWhere + (marked > listed ? ", ..." : "") + "): listen there" + advice);
   }
   if (flagged > 0) {
+    // docs/accuracy.md, Flags: about 4 in 10 flagged words of the real-speech dev sets are off.
     notes.push_back(std::to_string(flagged) + " of " + std::to_string(aligned) +
-                    " words may not match the recording (" + where + (flagged > listed ? ", ..." : "") +
-                    "): listen there" + advice);
+                    " words may be placed more than 50 ms off (" + flaggedWhere + (flagged > listed ? ", ..." : "") +
+                    "): check their edges" + (marked > 0 ? std::string() : advice));
   }
   // Words of another language scored by the English model (Italian through its phone mapping)
   // fit it less well than English words: a low score there says little about the script.
   const auto& lang = core::language(chart.language.empty() ? "en" : chart.language);
   if (lang.acousticModel != lang.code) {
-    if (flagged > 0) {
+    if (marked > 0) {
       notes.push_back(lang.name + " words are scored by the English acoustic model, so more of them are "
                       "flagged than in an English line: take the flags as a rough guide");
     }
@@ -341,8 +355,7 @@ AlignOutcome Session::align(const std::filesystem::path& audioPath, const std::s
                             const std::filesystem::path& historyPath) const {
   AlignOutcome out = alignWords(audioPath, scriptText, scriptName, correctionsPath, historyPath);
   // No review report here (align, eval): name every flagged word.
-  noteDoubtfulWords(out.chart, out.diagnostics, ", and check the script against what is said",
-                    out.chart.words.size());
+  noteDoubtfulWords(out, out.diagnostics, ", and check the script against what is said", out.chart.words.size());
   return out;
 }
 
@@ -447,6 +460,14 @@ AlignOutcome Session::alignWords(const std::filesystem::path& audioPath, const s
   if (std::string note = impl_->aligner->lastNote(); !note.empty()) out.diagnostics.push_back(std::move(note));
   applyScriptMarkup(words, out.corrections, out);
   if (impl_->calibration) core::applyCalibration(out.chart, *impl_->calibration, out.audioSec);
+  // The aligner's mark (may not match) is kept aside; the chart's flag becomes the calibrated
+  // timing flag, which takes the mark as one piece of its evidence (timing_flags.hpp).
+  out.mayNotMatch.resize(out.chart.words.size());
+  for (std::size_t i = 0; i < out.chart.words.size(); ++i) {
+    out.mayNotMatch[i] = out.chart.words[i].flagged && out.chart.words[i].source != core::TimingSource::Locked;
+  }
+  out.flagEvidence = timingEvidence(out.chart, out.mayNotMatch, signal);
+  applyTimingFlags(out.chart, out.flagEvidence, defaultTimingFlagRule());
   out.phoneLevelDb = relativePhoneLevels(signal, out.chart);
   if (impl_->options.browsProsody) out.wordProsody = wordProsody(signal, out.chart);
   out.pronunciations = std::move(input.pronunciations);
@@ -570,7 +591,7 @@ SyncResult Session::run(const SyncRequest& request) const {
   // The review report is written with --review and always with --corrections (below).
   const bool reviewWritten = impl_->options.review || aligned.corrections.has_value();
   const std::size_t notesBefore = aligned.diagnostics.size();
-  noteDoubtfulWords(aligned.chart, aligned.diagnostics,
+  noteDoubtfulWords(aligned, aligned.diagnostics,
                     reviewWritten ? "; " + name + ".review.txt lists them all, sync --corrections fixes them"
                                   : reviewAdvice("sync"),
                     kDoubtfulWordsListed);

@@ -96,6 +96,14 @@ struct FileScore {
   /// Matched words by whether the aligner flagged them (TimedWord::flagged) and whether they
   /// are off: their start or their end more than kFlagOffMs from the label (formatFlagScores).
   std::size_t flaggedWords = 0, offWords = 0, flaggedOffWords = 0;
+  /// Per matched word: the timing flag's evidence (AlignOutcome::flagEvidence of its first chart
+  /// word), whether it is off, and whether it is flagged (`eval --flag-evidence`).
+  struct FlagSample {
+    std::vector<double> evidence;
+    bool off = false;
+    bool flagged = false;
+  };
+  std::vector<FlagSample> flagSamples;
   /// The alignment's notes say "the script may not be this recording's" (noteDoubtfulWords).
   bool scriptDoubted = false;
   double meanMs() const;
@@ -180,6 +188,10 @@ core::Calibration measureCalibration(const std::vector<SetScore>& sets, const st
 /// refinements, and the mean absolute error of those boundaries before and after taking them out (in sample, without the
 /// clamping applyCalibration() does: an estimate; `eval --calibrate-folds` measures it).
 std::string formatCalibrationSummary(const std::vector<SetScore>& sets, const core::Calibration& c);
+
+/// One row per matched word of every set: set, file, word, off (0/1), flagged (0/1), then the
+/// evidence (timingEvidenceNames() as the header's last columns), for bench/fit_flags.py.
+std::string formatFlagEvidence(const std::vector<SetScore>& sets);
 
 /// How well the flags predict errors, one row per set: matched words, words off (start or end
 /// more than kFlagOffMs from the label), flagged words, both, precision = flagged and off /

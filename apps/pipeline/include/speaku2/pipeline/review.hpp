@@ -13,15 +13,15 @@
 
 namespace speaku2::pipeline {
 
-/// Words aligned with a confidence below this are listed as "low-confidence". The acoustic
-/// aligner flags words below 0.25 as suspected mismatches; 0.5 also lists the doubtful ones
-/// above that (and every word spread by phoneme count, at align::kSpreadConfidence).
+/// Words aligned with a confidence below this count toward "the script may not be this
+/// recording's" (with the words the aligner marks as possibly not said). The review lists the
+/// flagged words (TimedWord::flagged, the calibrated timing flag: timing_flags.hpp) instead.
 inline constexpr double kReviewLowConfidence = 0.5;
 
 /// Why a row is in the report, most urgent first.
 enum class ReviewIssue {
-  Mismatch,       ///< suspected script mismatch: flagged by the aligner, or retyped/added/dropped
-  LowConfidence,  ///< confidence < kReviewLowConfidence
+  Mismatch,       ///< suspected script mismatch: retyped/added/dropped in a corrections file
+  LowConfidence,  ///< flagged (its start or end may be more than 50 ms off), or not placed by the aligner
   None,           ///< nothing to check
 };
 
@@ -35,6 +35,7 @@ struct ReviewRow {
   std::string edit;    ///< WordEdit name, or "dropped"
   ReviewIssue issue = ReviewIssue::None;
   std::string note;    ///< what to check, in words
+  bool flagged = false;  ///< TimedWord::flagged: its start or end may be more than 50 ms off
   /// Why the word counts as its edit says (corrections runs): "you moved its times", "shares a
   /// boundary you moved with the word next to it", "next to a correction", ...; "" otherwise.
   std::string why;
@@ -42,9 +43,9 @@ struct ReviewRow {
 
 /// One row per chart word (plus one per dropped corrections word), ordered: mismatches, then
 /// low-confidence words by rising confidence, then the rest in time order. `plan` may be null
-/// (a sync without corrections). A word the aligner did not place itself in a corrections run
-/// (CorrectionPlan::alignNotes: spread, or its energy fallback) is low-confidence, with that
-/// reason as its note.
+/// (a sync without corrections). A flagged word (TimedWord::flagged) is low-confidence, and so
+/// is a word the aligner did not place itself in a corrections run (CorrectionPlan::alignNotes:
+/// spread, or its energy fallback), with that reason as its note.
 std::vector<ReviewRow> buildReview(const core::TimingChart& chart, const CorrectionPlan* plan);
 
 /// Header "rank	issue	word	start	end	confidence	source	edit	word_index	note	why",
@@ -54,7 +55,8 @@ std::string formatReviewTsv(const std::vector<ReviewRow>& rows);
 /// A short text for people: counts (with corrections, why each word counts as it does:
 /// "2 corrected (1 you moved, 1 from an earlier round), 22 kept, 3 re-aligned around them (2
 /// next to a correction, 1 overlapped by one)"), then each word to check as
-/// "  1.234-1.567 s  'word'  low confidence 0.31 (acoustic)", mismatches first, then the words
+/// "  1.234-1.567 s  'word'  low confidence 0.31: NOTE (acoustic)" ("flagged, confidence 0.89:"
+/// for a flagged word), mismatches first, then the words
 /// a correction touched with why.
 std::string formatReviewText(const std::vector<ReviewRow>& rows, std::string_view name,
                              const CorrectionPlan* plan);

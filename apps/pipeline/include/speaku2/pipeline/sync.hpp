@@ -91,6 +91,11 @@ struct AlignOutcome {
   std::vector<bool> questionEnds;
   /// Per chart word: its pitch peak and level in the recording; only with --brows prosody.
   std::vector<core::WordProsody> wordProsody;
+  /// Per chart word: the aligner marked it as possibly not said, or next to speech the script
+  /// lacks (what TimedWord::flagged meant before the pipeline's timing flag replaced it).
+  std::vector<bool> mayNotMatch;
+  /// Per chart word: the evidence the timing flag was computed from (timingEvidence()).
+  std::vector<std::vector<double>> flagEvidence;
 };
 
 struct SyncResult {
