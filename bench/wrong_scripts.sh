@@ -3,8 +3,8 @@
 # (docs/dev/acoustic-aligner-experiments.md, Method in detail, item 7): every lj_ clip of the dev
 # set gets the script of the next clip (the last one the first's), then `speaku2 sync --review` runs
 # on each pair and on each clip with its own script. Prints one line per run: the outcome (failed /
-# ok), the reason or the review's counts, and the share of flagged words and of doubtful ones
-# (flagged or confidence below 0.5); then a summary of both groups.
+# ok), the reason, or the share of flagged words (the review's words to check) and whether sync's
+# notes say "the script may not be this recording's"; then a summary of both groups.
 #
 # Usage: bench/wrong_scripts.sh path/to/speaku2 [data dir, default ../shared/data/dev] [aligner, default acoustic]
 set -euo pipefail
@@ -21,13 +21,15 @@ run() {  # run GROUP AUDIO SCRIPT
   local group=$1 audio=$2 script=$3 name err head
   name=$(basename "$audio" .wav)
   rm -rf "$tmp/out" && mkdir "$tmp/out"
-  if "$bin" sync "$audio" --script "$script" -o "$tmp/out" --aligner "$aligner" --review -q \
+  if "$bin" sync "$audio" --script "$script" -o "$tmp/out" --aligner "$aligner" --review \
       >/dev/null 2>"$tmp/err"; then
     head=$(head -1 "$tmp/out/$name.review.txt")
-    # "Review of NAME: W words, F suspected script mismatches, L low-confidence words ..."
-    read -r w f l < <(sed -E 's/.*: ([0-9]+) words, ([0-9]+) suspected script mismatches, ([0-9]+) low-confidence.*/\1 \2 \3/' <<< "$head")
-    awk -v g="$group" -v n="$name" -v s="$(basename "$script" .txt)" -v w="$w" -v f="$f" -v l="$l" \
-      'BEGIN { printf "%s\t%s <- %s\tok\t%d words\tflagged %.2f\tdoubtful %.2f\n", g, n, s, w, f / w, (f + l) / w }'
+    # "Review of NAME: W words, M suspected script mismatches, F words to check ..."
+    read -r w f < <(sed -E 's/.*: ([0-9]+) words, [0-9]+ suspected script mismatches, ([0-9]+) words to check.*/\1 \2/' <<< "$head")
+    noted=0
+    grep -q "the script may not be this recording's" "$tmp/err" && noted=1
+    awk -v g="$group" -v n="$name" -v s="$(basename "$script" .txt)" -v w="$w" -v f="$f" -v d="$noted" \
+      'BEGIN { printf "%s\t%s <- %s\tok\t%d words\tflagged %.2f\tnoted %d\n", g, n, s, w, f / w, d }'
   else
     err=$(sed -E 's/^speaku2: error: //' "$tmp/err" | head -1 | cut -c1-110)
     printf '%s\t%s <- %s\tfailed\t%s\n' "$group" "$name" "$(basename "$script" .txt)" "$err"
@@ -48,7 +50,6 @@ awk -F'\t' '
   $3 == "failed" { failed[$1]++ }
   $3 == "ok" { split($5, a, " "); split($6, b, " ");
                if (a[2] + 0 > maxf[$1]) maxf[$1] = a[2] + 0;
-               if (b[2] + 0 > maxd[$1]) maxd[$1] = b[2] + 0;
-               if (b[2] + 0 >= 0.5) noted[$1]++ }
-  END { for (g in n) printf "%s scripts: %d runs, %d failed, %d ok with the \"check the script\" note (doubtful >= 0.5); ok runs: flagged at most %.2f, doubtful at most %.2f\n",
-                            g, n[g], failed[g], noted[g], maxf[g], maxd[g] }' "$tmp/all.tsv"
+               noted[$1] += b[2] }
+  END { for (g in n) printf "%s scripts: %d runs, %d failed, %d ok with the note \"the script may not be this recording'"'"'s\"; ok runs: flagged at most %.2f\n",
+                            g, n[g], failed[g], noted[g], maxf[g] }' "$tmp/all.tsv"
