@@ -10,6 +10,7 @@
 #include <random>
 
 #include "speaku2/core/error.hpp"
+#include "speaku2/pipeline/review.hpp"
 
 using ::testing::HasSubstr;
 
@@ -134,6 +135,37 @@ TEST(TimingEvidence, PausesLevelsAndNeighboursOnAKnownSignal) {
   EXPECT_NEAR(at(2, "inside_start_floor"), 0.0, 0.3) << "at the floor";
   EXPECT_GT(at(0, "inside_start_floor"), 3.5) << "the burst, 40 dB over the floor";
   EXPECT_EQ(at(1, "inside_start_floor"), 0.0) << "no pause before: not measured";
+}
+
+TEST(ReviewOfFlags, ListsTheFlaggedWordsNotEveryDoubtfulOne) {
+  // The review's words to check are the flagged ones (what the flag's precision and recall
+  // count), not every word below confidence 0.5 as before; in a corrections run a word
+  // re-aligned around the correction with a poor fit is listed too.
+  core::TimingChart chart;
+  chart.words = {{"a", 0.0, 0.2}, {"b", 0.2, 0.4}, {"c", 0.4, 0.6}, {"d", 0.6, 0.8}};
+  for (auto& w : chart.words) w.source = core::TimingSource::Acoustic;
+  chart.words[0].flagged = true;
+  chart.words[0].confidence = 0.9;
+  chart.words[1].confidence = 0.3;  // doubtful, not flagged
+  chart.words[2].confidence = 0.1;
+  auto rows = buildReview(chart, nullptr);
+  ASSERT_EQ(rows.size(), 4u);
+  EXPECT_EQ(rows[0].word, "a");
+  EXPECT_EQ(rows[0].issue, ReviewIssue::LowConfidence);
+  EXPECT_TRUE(rows[0].flagged);
+  for (std::size_t i = 1; i < 4; ++i) EXPECT_EQ(rows[i].issue, ReviewIssue::None) << rows[i].word;
+  EXPECT_THAT(formatReviewText(rows, "t", nullptr), HasSubstr("'a'  flagged, confidence 0.90: its start or end may be more than 50 ms off"));
+
+  CorrectionPlan plan;
+  plan.edits = {WordEdit::Aligned, WordEdit::Aligned, WordEdit::Realigned, WordEdit::Realigned};
+  chart.words[3].confidence = 0.3;  // re-aligned, fits well enough
+  rows = buildReview(chart, &plan);
+  ASSERT_EQ(rows.size(), 4u);
+  EXPECT_EQ(rows[0].word, "c") << "lowest confidence first";
+  EXPECT_THAT(rows[0].note, HasSubstr("re-aligned around a correction"));
+  EXPECT_EQ(rows[1].word, "a");
+  EXPECT_EQ(rows[2].issue, ReviewIssue::None);
+  EXPECT_EQ(rows[3].issue, ReviewIssue::None);
 }
 
 }  // namespace

@@ -90,6 +90,11 @@ std::vector<ReviewRow> buildReview(const core::TimingChart& chart, const Correct
     } else if (!userTimed && plan && i < plan->alignNotes.size() && !plan->alignNotes[i].empty()) {
       r.issue = ReviewIssue::LowConfidence;
       r.note = plan->alignNotes[i];
+    } else if (edit == WordEdit::Realigned && w.confidence < kReviewRealignedConfidence) {
+      // Aligned again in what the correction left it: a poor fit there is worth a look even
+      // when the flag's evidence (fitted on first passes) does not reach its threshold.
+      r.issue = ReviewIssue::LowConfidence;
+      r.note = "re-aligned around a correction and fits the speech poorly there; check both boundaries";
     } else if (w.flagged && !userTimed) {
       // The calibrated flag (timing_flags.hpp): on the real-speech dev sets about 4 in 10
       // flagged words are more than 50 ms off (docs/accuracy.md, Flags).

@@ -18,6 +18,11 @@ namespace speaku2::pipeline {
 /// flagged words (TimedWord::flagged, the calibrated timing flag: timing_flags.hpp) instead.
 inline constexpr double kReviewLowConfidence = 0.5;
 
+/// A word re-aligned around a correction (WordEdit::Realigned) with a confidence below this is
+/// listed as low-confidence: the acoustic aligner's own "may not match" threshold
+/// (AcousticOptions::flagBelowConfidence).
+inline constexpr double kReviewRealignedConfidence = 0.25;
+
 /// Why a row is in the report, most urgent first.
 enum class ReviewIssue {
   Mismatch,       ///< suspected script mismatch: retyped/added/dropped in a corrections file
@@ -44,8 +49,9 @@ struct ReviewRow {
 /// One row per chart word (plus one per dropped corrections word), ordered: mismatches, then
 /// low-confidence words by rising confidence, then the rest in time order. `plan` may be null
 /// (a sync without corrections). A flagged word (TimedWord::flagged) is low-confidence, and so
-/// is a word the aligner did not place itself in a corrections run (CorrectionPlan::alignNotes:
-/// spread, or its energy fallback), with that reason as its note.
+/// is, in a corrections run, a word the aligner did not place itself (CorrectionPlan::alignNotes:
+/// spread, or its energy fallback), with that reason as its note, and a re-aligned word below
+/// kReviewRealignedConfidence.
 std::vector<ReviewRow> buildReview(const core::TimingChart& chart, const CorrectionPlan* plan);
 
 /// Header "rank	issue	word	start	end	confidence	source	edit	word_index	note	why",
