@@ -2,13 +2,16 @@
 """Italian letter-to-sound accuracy against festival's Italian lexicon (festlex-ifd).
 
 Usage: python3 bench/italian_g2p_eval.py [--speaku2 build/apps/speaku2] [--n 2000] [--seed 1]
-                                         [--errors FILE] [--schema sixteen]
+                                         [--split all|tune|test] [--errors FILE] [--schema sixteen]
 
 Draws N distinct words (letters only, no apostrophe) at random from
 /usr/share/festival/dicts/ifd/lex.out with a fixed seed, pronounces them with
 `speaku2 phonemes --language it --g2p rules`, and compares against the lexicon's pronunciation
 written the same way (each festival phone through core/data/lang/it/phonemes.tsv, stress marks
 dropped: the output has no stress, and open and closed e and o are one phoneme there).
+--split halves the lexicon by a hash of each word (CRC-32, even: tune, odd: test), so rules
+can be written looking at one half's errors and measured on words never looked at: the figures
+in docs/accuracy.md are --split test.
 Prints: words right (whole phoneme sequence), words right at the viseme level (every phoneme's
 group in the schema, e.g. core/data/schemas/sixteen.tsv), and phoneme and viseme error rates
 (edit distance over reference length). Weighted by frequency is not possible: the lexicon has
@@ -21,6 +24,7 @@ import re
 import subprocess
 import sys
 import unicodedata
+import zlib
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
@@ -74,6 +78,8 @@ def main():
     ap.add_argument("--n", type=int, default=2000)
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--schema", default="sixteen")
+    ap.add_argument("--split", choices=("all", "tune", "test"), default="all",
+                    help="draw from one half of the lexicon only (see above)")
     ap.add_argument("--errors", help="write the wrong words here")
     ap.add_argument("--rules", help="another rule table (speaku2 phonemes --rules)")
     args = ap.parse_args()
@@ -81,6 +87,9 @@ def main():
     groups = schema(args.schema)
     lex = lexicon()
     words = sorted(w for w in lex if re.fullmatch(r"[a-zàèéìíòóùú]+", w) and len(w) > 1)
+    if args.split != "all":
+        half = 0 if args.split == "tune" else 1
+        words = [w for w in words if zlib.crc32(w.encode("utf-8")) % 2 == half]
     random.Random(args.seed).shuffle(words)
     words = words[: args.n]
     cmd = [args.speaku2, "phonemes", "--language", "it", "--g2p", "rules"]

@@ -85,8 +85,16 @@ INSTANTIATE_TEST_SUITE_P(
         // Elision: the apostrophe joins, it holds nothing.
         Case{"l'amico", "l AA m IY k OW"}, Case{"dell'anno", "d EH l l AA n n OW"},
         Case{"un'altra", "UW n AA l t r AA"}, Case{"c'è", "CH EH"},
-        // s between vowels is voiced (the rules), except where the lexicon says otherwise.
-        Case{"chiuso", "k y UW z OW"}, Case{"paese", "p AA EH z EH"}, Case{"mio", "m IY OW"}),
+        // s between vowels: voiced or not as festival's lexicon reads the letter context (the
+        // generated blocks of letter_rules.tsv), the exception lexicon over both.
+        Case{"chiuso", "k y UW s OW"}, Case{"paese", "p AA EH z EH"}, Case{"mio", "m IY OW"},
+        Case{"risalire", "r IY s AA l IY r EH"}, Case{"famosissimo", "f AA m OW s IY s s IY m OW"},
+        Case{"presidente", "p r EH s IY d EH n t EH"},
+        // z as ts or dz, i before a vowel as the vowel or the glide, by the same contexts.
+        Case{"organizzare", "OW r g AA n IY d z d z AA r EH"}, Case{"romanzo", "r OW m AA n d z OW"},
+        Case{"zucchero", "t s UW k k EH r OW"}, Case{"avviamo", "AA v v IY AA m OW"},
+        Case{"desiderio", "d EH s IY d EH r y OW"}, Case{"categoria", "k AA t EH g OW r IY AA"},
+        Case{"pranzo", "p r AA n d z OW"}),
     [](const ::testing::TestParamInfo<Case>& param) {
       std::string name;
       for (const char c : std::string(param.param.word)) name += std::isalpha(static_cast<unsigned char>(c)) ? c : '_';
