@@ -84,7 +84,7 @@ SPEAKU2_COMMAND(20, [](CLI::App& app) {
                   "User lexicon overriding the dictionary and the rules: one 'word PH PH...' per "
                   "line, ARPAbet or NRL symbols, ' for a hold, # comments; default: none");
   sub->add_option("--rules", args->rulesPath,
-                  "NRL rule table replacing the built-in one (format of core/data/nrl_rules.tsv); "
+                  "NRL rule table replacing the built-in one (format of core/data/lang/en/letter_rules.tsv); "
                   "default: built-in");
   sub->add_option("words", args->words, "Words or a whole sentence (quote it)")->required();
   sub->callback([args] { runPhonemes(*args); });

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Per-phone duration table (mean and SD, ms) from labelled phones.
 
-Usage: python3 bench/duration_table.py DATA_DIR [PREFIX ...] > core/data/durations/en.tsv
+Usage: python3 bench/duration_table.py DATA_DIR [PREFIX ...] > core/data/lang/en/durations.tsv
 Reads DATA_DIR/PREFIX*.phones.tsv (start<TAB>end<TAB>PHONE, ARPAbet without stress);
 skips silence (sil, sp, ""), spoken noise (spn) and merged labels (X+Y).
 """

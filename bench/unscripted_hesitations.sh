@@ -2,7 +2,7 @@
 # Unscripted hesitations (docs/dev/acoustic-aligner-experiments.md, Hesitations): the mfa_
 # recordings of the dev set are spontaneous speech with 14 "uh"/"um" that their scripts spell. This
 # takes those words out of each script and out of its word labels (the spellings of
-# core/data/hesitations/en.tsv), as a clean script would be typed, and scores the acoustic aligner
+# core/data/lang/en/hesitations.tsv), as a clean script would be typed, and scores the acoustic aligner
 # on the rest with `speaku2 eval`; then the same recordings with their scripts as they are, for
 # comparison. The hesitations' own boundaries are scored in neither run.
 #
@@ -11,7 +11,7 @@ set -euo pipefail
 bin=${1:?usage: unscripted_hesitations.sh path/to/speaku2 [data dir] [aligner]}
 data=${2:-$(dirname "$0")/../../shared/data/dev}
 aligner=${3:-acoustic}
-spellings=$(dirname "$0")/../core/data/hesitations/en.tsv
+spellings=$(dirname "$0")/../core/data/lang/en/hesitations.tsv
 [ -x "$bin" ] || { echo "unscripted_hesitations: no speaku2 at $bin" >&2; exit 2; }
 [ -f "$spellings" ] || { echo "unscripted_hesitations: no $spellings" >&2; exit 2; }
 ls "$data"/mfa_*.wav >/dev/null 2>&1 || { echo "unscripted_hesitations: no mfa_*.wav in $data" >&2; exit 2; }

@@ -7,7 +7,7 @@ Usage: python3 tools/phoneme_table.py           rewrite the table in docs/phonem
 Columns and where each comes from:
   NRL, ARPAbet, vowel      core/src/phoneme.cpp, the kTable rows {Phoneme::X, "nrl", "ARPA", vowel}
   example word             core/include/speaku2/core/phoneme.hpp, the enum's `///< word` comments
-  rules, CMUdict           whether core/data/nrl_rules.tsv's OUTPUT column names the phoneme, and
+  rules, CMUdict           whether core/data/lang/en/letter_rules.tsv's OUTPUT column names the phoneme, and
                            whether reading CMUdict's ARPAbet can give it (phonemeFromArpabet:
                            AH0 -> AX, W -> w, UW -> UW, AE -> AE; YU, WW, AN, WH never)
   one column per schema    core/data/schemas/*.tsv, the group whose phoneme list holds the symbol
@@ -67,7 +67,7 @@ def examples():
 def rule_symbols():
     """Every NRL symbol the letter-to-sound rules can output ('h' and 'HH' both count as HH)."""
     syms = set()
-    for line in read("core/data/nrl_rules.tsv").split("\n"):
+    for line in read("core/data/lang/en/letter_rules.tsv").split("\n"):
         if not line or line.startswith("#"):
             continue
         cols = line.split("\t")

@@ -46,7 +46,7 @@ struct WordPlan {
   std::size_t index = 0;                        ///< into AlignInput::words
   std::vector<std::vector<std::string>> prons;  ///< ARPAbet; [0] main, then variants
   std::string name;                             ///< dictionary name (base)
-  bool hesitation = false;                      ///< spelled as one (core/data/hesitations/en.tsv)
+  bool hesitation = false;                      ///< spelled as one (core/data/lang/en/hesitations.tsv)
 };
 
 /// The dictionary name of a decoded word ("w3(2)" -> "w3") and its variant (0 = main) in

@@ -1,5 +1,5 @@
 #pragma once
-// Script words that spell a hesitation ("uh", "um"), from core/data/hesitations/<language>.tsv.
+// Script words that spell a hesitation ("uh", "um"), from core/data/lang/<language>/hesitations.tsv.
 // (Private to speaku2::align; owner: acoustic aligner work.)
 
 #include <string_view>

@@ -276,9 +276,9 @@ NrlRules NrlRules::fromFile(const std::filesystem::path& path) {
 
 const NrlRules& NrlRules::builtin() {
   static const NrlRules kRules = [] {
-    const auto text = embeddedData("nrl_rules.tsv");
-    if (!text) throw Error("g2p: the embedded rule table nrl_rules.tsv is missing from the build");
-    return parse(*text, "nrl_rules.tsv (embedded)");
+    const auto text = embeddedData("lang/en/letter_rules.tsv");
+    if (!text) throw Error("g2p: the embedded rule table lang/en/letter_rules.tsv is missing from the build");
+    return parse(*text, "lang/en/letter_rules.tsv (embedded)");
   }();
   return kRules;
 }

@@ -1,6 +1,7 @@
 #include "speaku2/core/phonemizer.hpp"
 
 #include <algorithm>
+#include <filesystem>
 #include <unordered_map>
 
 #include "speaku2/core/dictionary.hpp"
@@ -215,12 +216,18 @@ Phonemizer::Phonemizer(PhonemizerOptions options) : impl_(std::make_unique<Impl>
   impl_->lang = &language(impl_->options.language);
   const Language& lang = *impl_->lang;
   if (impl_->options.rulesPath) {
+    const auto& rulesPath = *impl_->options.rulesPath;
+    if (rulesPath.filename() == "nrl_rules.tsv" && !std::filesystem::exists(rulesPath)) {
+      throw InputError("g2p: --rules " + rulesPath.string() +
+                       ": no such file; the English rule table core/data/nrl_rules.tsv is now "
+                       "core/data/lang/en/letter_rules.tsv (and built in: leave out --rules to use it)");
+    }
     impl_->ownRules = lang.inventory.empty()
                           ? NrlRules::fromFile(*impl_->options.rulesPath)
                           : NrlRules::parse(readTextFile(*impl_->options.rulesPath),
                                             impl_->options.rulesPath->string(), lang.inventory);
     impl_->rules = &impl_->ownRules;
-  } else if (lang.letterRules == "nrl_rules.tsv") {
+  } else if (lang.letterRules == "lang/en/letter_rules.tsv") {
     impl_->rules = &NrlRules::builtin();
   } else {
     const auto text = embeddedData(lang.letterRules);

@@ -31,7 +31,7 @@ std::vector<std::string> splitSpaces(std::string_view s) {
   return out;
 }
 
-/// A language's abbreviation table (core/data/g2p/abbreviations.tsv for English, named by its
+/// A language's abbreviation table (core/data/lang/en/abbreviations.tsv for English, named by its
 /// language.tsv): lower-case typed form -> spoken words. Loaded once per file.
 const std::unordered_map<std::string, std::vector<std::string>>& abbreviations(const std::string& file) {
   static std::mutex mutex;
@@ -66,17 +66,17 @@ struct Currency {
   std::string unit, units, minor, minors;
 };
 
-/// core/data/g2p/currencies.tsv, in file order.
+/// core/data/lang/en/currencies.tsv, in file order.
 const std::vector<Currency>& currencies() {
   static const auto kTable = [] {
     std::vector<Currency> table;
-    const auto text = embeddedData("g2p/currencies.tsv");
-    if (!text) throw Error("script: the embedded g2p/currencies.tsv is missing from the build");
+    const auto text = embeddedData("lang/en/currencies.tsv");
+    if (!text) throw Error("script: the embedded lang/en/currencies.tsv is missing from the build");
     for (const auto& line : detail::splitLines(*text)) {
       if (line.text.empty() || line.text.front() == '#') continue;
       const auto f = detail::splitFields(line.text, '\t');
       if (f.size() != 5 || f[0].empty()) {
-        throw Error("script: g2p/currencies.tsv: line " + std::to_string(line.number) +
+        throw Error("script: lang/en/currencies.tsv: line " + std::to_string(line.number) +
                     ": expected SYMBOL<TAB>UNIT<TAB>UNITS<TAB>MINOR UNIT<TAB>MINOR UNITS");
       }
       table.push_back({std::string(f[0]), std::string(f[1]), std::string(f[2]), std::string(f[3]),

@@ -421,7 +421,7 @@ TEST(AcousticAligner, UnscriptedHesitationIsNotPulledIntoTheNextWord) {
 
 TEST(AcousticAligner, HesitationTheScriptSpellsIsPlacedAsAWord) {
   if (!haveModel()) GTEST_SKIP() << "pocketsphinx-en-us not installed";
-  // With "Um" in the script (core/data/hesitations/en.tsv spells it), that chunk is decoded
+  // With "Um" in the script (core/data/lang/en/hesitations.tsv spells it), that chunk is decoded
   // without the filler, which would otherwise take the "um"'s frames.
   Prepared p = prepare("mfa_acoustic_um",
                        "Here's some more words, words, word, words. Um, and that should be all. Thanks!");

@@ -115,6 +115,23 @@ TEST(LanguageOption, ItalianPhonemesThroughTheCli) {
                    "ventitr\xC3\xA9\tv EH n t IY t r EH\trules\n");
 }
 
+TEST(LanguageOption, EnglishRulesLiveInTheirLanguageFolder) {
+  // core/data/lang/en/letter_rules.tsv is the built-in English table: given as --rules it reads
+  // words exactly as the built-in one does.
+  const fs::path rules = fs::path(SPEAKU2_SOURCE_DIR) / "core" / "data" / "lang" / "en" / "letter_rules.tsv";
+  const auto builtin = runCli({"phonemes", "--g2p", "rules", "hello", "nation"});
+  const auto file = runCli({"phonemes", "--g2p", "rules", "--rules", rules.string(), "hello", "nation"});
+  ASSERT_EQ(builtin.exitCode, kExitOk) << builtin.err;
+  ASSERT_EQ(file.exitCode, kExitOk) << file.err;
+  EXPECT_EQ(file.out, builtin.out);
+  // The table's old place names its new one instead of a bare "cannot open".
+  const fs::path old = fs::path(SPEAKU2_SOURCE_DIR) / "core" / "data" / "nrl_rules.tsv";
+  const auto r = runCli({"phonemes", "--rules", old.string(), "hello"});
+  EXPECT_EQ(r.exitCode, kExitInputError);
+  EXPECT_THAT(r.err, HasSubstr("core/data/lang/en/letter_rules.tsv"));
+  EXPECT_TRUE(r.out.empty());
+}
+
 TEST(LanguageOption, KeysReadsAChartInTheLanguageItNames) {
   // A chart sync wrote for Italian says so ("language": "it"); keys reads its words as Italian
   // unless --language says otherwise. "chiesa" is k j EH z AA in Italian, CH... in English.

@@ -1,6 +1,6 @@
 // Golden words through the NRL rules and through dictionary+rules (tests/golden/g2p/words.tsv):
 // word<TAB>rules<TAB>auto<TAB>auto_source, NRL symbols, ' = hold, strings compared exactly.
-// The rules column pins the output of the reference rule table (core/data/nrl_rules.tsv, the
+// The rules column pins the output of the reference rule table (core/data/lang/en/letter_rules.tsv, the
 // thesis' worked examples IN and HELLO among them); the auto column is CMUdict's entry as
 // Debian ships it (no stress digits) or, for words it lacks, the rules with the apostrophe trick.
 #include <gtest/gtest.h>

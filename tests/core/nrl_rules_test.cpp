@@ -67,7 +67,7 @@ INSTANTIATE_TEST_SUITE_P(
                  "splits hyphenated words before they reach the rules)"}));
 
 TEST(NrlRules, BuiltinTableHasAllRulesOfTheReference) {
-  // core/data/nrl_rules.tsv header: 355 rules = 10 punctuation + 345 letter rules.
+  // core/data/lang/en/letter_rules.tsv header: 355 rules = 10 punctuation + 345 letter rules.
   const auto& rules = NrlRules::builtin().rules();
   EXPECT_EQ(rules.size(), 355u);
   std::size_t punct = 0;

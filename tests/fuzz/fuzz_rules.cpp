@@ -1,4 +1,4 @@
-// Letter-to-sound rule tables (`phonemes --rules FILE`, format of core/data/nrl_rules.tsv):
+// Letter-to-sound rule tables (`phonemes --rules FILE`, format of core/data/lang/en/letter_rules.tsv):
 // parsed, then applied to words that reach every group, digraphs, apostrophes and hyphens.
 #include "fuzz_common.hpp"
 #include "speaku2/core/nrl_rules.hpp"

@@ -86,11 +86,11 @@ struct AcousticOptions {
   /// Speech the script lacks (an unscripted "um", a laugh): the word pass's noise and
   /// spoken-noise fillers may stand between any two words at this -fillprob, so such speech is
   /// neither stretched onto the next word nor pulls it back over itself. Where the offered words
-  /// include a hesitation the script spells (core/data/hesitations/en.tsv), that chunk keeps
+  /// include a hesitation the script spells (core/data/lang/en/hesitations.tsv), that chunk keeps
   /// PocketSphinx's 1e-8 (the filler would take the script's "um"). 0: the decoder as before
   /// (noise at 1e-8, no spoken-noise loop).
   double unscriptedFillProb = 1e-5;
-  /// A hesitation the script spells (core/data/hesitations/en.tsv) may also be the model's
+  /// A hesitation the script spells (core/data/lang/en/hesitations.tsv) may also be the model's
   /// spoken-noise phone (+SPN+) instead of its written phones ("um" = AH M): a drawn-out,
   /// hummed or creaky "um" fits neither AH nor M, and the decoder squeezed it and gave its
   /// frames to the next word. Its phones are still the written ones, aligned inside the word.

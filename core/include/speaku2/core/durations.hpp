@@ -1,5 +1,5 @@
 #pragma once
-// Per-phoneme duration model (mean and SD in seconds) from core/data/durations/<lang>.tsv: the
+// Per-phoneme duration model (mean and SD in seconds) from core/data/lang/<lang>/durations.tsv: the
 // energy aligner's prior, and how the keyframe engine places phones in a word when a chart
 // gives word times only.
 

@@ -4,7 +4,7 @@
 // the letter at the cursor the rules of its group are tried in file order, the first whose MATCH
 // and both contexts fit wins, its phonemes are output and the cursor moves past MATCH.
 //
-// The rules are data (core/data/nrl_rules.tsv, format in its header comment); a user may load
+// The rules are data (core/data/lang/en/letter_rules.tsv, format in its header comment); a user may load
 // their own table with NrlRules::fromFile.
 
 #include <cstddef>
@@ -42,7 +42,7 @@ struct NrlStep {
 
 class NrlRules {
  public:
-  /// Parses a rule table (format: core/data/nrl_rules.tsv). `sourceName` names it in errors.
+  /// Parses a rule table (format: core/data/lang/en/letter_rules.tsv). `sourceName` names it in errors.
   /// Throws InputError "g2p: <source>: line N: ..." for a wrong column count, an unknown group,
   /// a MATCH that does not start with its group's letter, an unknown context symbol ('%' is only
   /// allowed on the right, as in english.c), an unknown phoneme, or a table with no rules.
@@ -55,7 +55,7 @@ class NrlRules {
   /// Loads a rule table from a file. Throws InputError (unreadable or malformed file).
   static NrlRules fromFile(const std::filesystem::path& path);
 
-  /// The embedded table (core/data/nrl_rules.tsv), parsed once.
+  /// The embedded table (core/data/lang/en/letter_rules.tsv), parsed once.
   static const NrlRules& builtin();
 
   /// Applies the rules to one word (letters, apostrophes, '-', any case; ASCII). The word is

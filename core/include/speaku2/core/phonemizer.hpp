@@ -58,7 +58,7 @@ struct PhonemizerOptions {
   std::filesystem::path dictionaryPath = SPEAKU2_DEFAULT_CMUDICT;
   /// Optional user lexicon (same format, or NRL symbols; overrides the dictionary and rules).
   std::optional<std::filesystem::path> lexiconPath;
-  /// Optional NRL rule table replacing the embedded one (format: core/data/nrl_rules.tsv).
+  /// Optional NRL rule table replacing the embedded one (format: core/data/lang/en/letter_rules.tsv).
   std::optional<std::filesystem::path> rulesPath;
   /// What the G2pMode::Dict error for a word in neither lexicon nor dictionary advises (after
   /// "; "). Default: the command-line options; a batch manifest line names its own settings.
