@@ -11,8 +11,8 @@ Columns and where each comes from:
                            whether reading CMUdict's ARPAbet can give it (phonemeFromArpabet:
                            AH0 -> AX, W -> w, UW -> UW, AE -> AE; YU, WW, AN, WH never)
   one column per schema    core/data/schemas/*.tsv, the group whose phoneme list holds the symbol
-  IPA                      IPA below (General American), written by hand: nothing in the
-                           program uses IPA
+  IPA                      core/data/lang/en/phonemes.tsv (the English inventory), the IPA
+                           column (General American)
 
 The table goes between the lines `<!-- phoneme-table -->` and `<!-- /phoneme-table -->`.
 """
@@ -25,14 +25,6 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 DOC = os.path.join(ROOT, "docs", "phonemes.md")
 BEGIN, END = "<!-- phoneme-table -->", "<!-- /phoneme-table -->"
 
-IPA = {
-    "IY": "i", "IH": "ɪ", "EY": "eɪ", "EH": "ɛ", "AE": "æ", "AA": "ɑ", "AO": "ɔ", "OW": "oʊ",
-    "UH": "ʊ", "UW": "u", "ER": "ɝ", "AX": "ə", "AH": "ʌ", "AY": "aɪ", "AW": "aʊ", "OY": "ɔɪ",
-    "YU": "ju", "WW": "w", "AN": "æ̃", "p": "p", "b": "b", "t": "t", "d": "d", "k": "k",
-    "g": "ɡ", "f": "f", "v": "v", "TH": "θ", "DH": "ð", "s": "s", "z": "z", "SH": "ʃ",
-    "ZH": "ʒ", "HH": "h", "m": "m", "n": "n", "NG": "ŋ", "l": "l", "w": "w", "y": "j",
-    "r": "ɹ", "CH": "tʃ", "j": "dʒ", "WH": "ʍ",
-}
 # Schema columns in this order (built-in names, core/data/schemas/NAME.tsv); any other file
 # found there is added after them.
 SCHEMA_ORDER = ["ten", "sixteen", "preston-blair", "mpeg4"]
@@ -53,6 +45,16 @@ def phoneme_rows():
         sys.exit("phoneme_table: expected 44 rows in core/src/phoneme.cpp's kTable, found %d"
                  % len(rows))
     return [(e, nrl, arpa, v == "true") for e, nrl, arpa, v in rows]
+
+
+def ipa():
+    """NRL symbol -> IPA, from the English inventory core/data/lang/en/phonemes.tsv."""
+    out = {}
+    for line in read("core/data/lang/en/phonemes.tsv").split("\n"):
+        if line and not line.startswith("#"):
+            cols = line.split("\t")
+            out[cols[0]] = cols[1]
+    return out
 
 
 def examples():
@@ -100,6 +102,7 @@ def schemas():
 
 def table():
     ex = examples()
+    ipas = ipa()
     rules = rule_symbols()
     cols = schemas()
     head = ["NRL", "ARPAbet", "IPA", "example", "kind", "rules", "CMUdict"] + [
@@ -109,7 +112,9 @@ def table():
         key = "HH" if enum == "HH" else nrl
         shown = "h / HH" if enum == "HH" else nrl
         cmu = "–" if enum in NOT_FROM_ARPABET else {"AX": "AH0", "AH": "AH1, AH2"}.get(enum, arpa)
-        cells = [shown, arpa, IPA[enum], ex.get(enum, ""), "vowel" if vowel else "consonant",
+        if nrl not in ipas:
+            sys.exit("phoneme_table: core/data/lang/en/phonemes.tsv has no row for %s" % nrl)
+        cells = [shown, arpa, ipas[nrl], ex.get(enum, ""), "vowel" if vowel else "consonant",
                  "yes" if key in rules else "–", cmu]
         for name, groups in cols:
             if key not in groups:

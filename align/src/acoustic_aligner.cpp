@@ -671,10 +671,10 @@ std::unique_ptr<Aligner> makeAcousticAligner(const AlignerConfig& config) {
 std::unique_ptr<Aligner> makeAcousticAligner(const AlignerConfig& config, AcousticOptions o) {
   if (!config.acousticModel.empty()) o.modelDir = config.acousticModel;
   o.threads = config.threads;
-  // Another language through the English model (lang/<code>/phonemes.tsv): its words fit the
-  // model's phones less well than English words do, so low scores are no sign of a script that
-  // is not the recording's (Italian: 11 of 60 synthetic takes were rejected; docs/languages.md).
-  if (const auto* lang = knownLanguage(config.language); lang && lang->acousticModel != lang->code) {
+  // language.tsv script_check no: a language through the English model (lang/<code>/phonemes.tsv)
+  // fits the model's phones less well than English words do, so low scores are no sign of a
+  // script that is not the recording's (Italian: 11 of 60 synthetic takes were rejected).
+  if (const auto* lang = knownLanguage(config.language); lang && !lang->scriptCheck) {
     o.mismatchErrorShare = 0.0;
   }
   if (!o.fallback) o.fallback = std::make_shared<EnergyAligner>();

@@ -8,6 +8,7 @@
 #include "speaku2/core/data.hpp"
 #include "speaku2/core/error.hpp"
 #include "speaku2/core/number_readers.hpp"
+#include "speaku2/core/phoneme.hpp"
 #include "speaku2/core/text.hpp"
 #include "text_lines.hpp"
 
@@ -47,6 +48,28 @@ PhoneInventory parseInventory(std::string_view text, const std::string& source) 
     }
   }
   return out;
+}
+
+/// Whether every symbol of `inventory` is the NRL symbol of the one phoneme it is written as
+/// (English's inventory). Such an inventory must list every phoneme; it is then read as none:
+/// the rules and lexicons write NRL symbols directly, as they did before inventories existed.
+bool writesEachPhonemeAsItself(const PhoneInventory& inventory, const std::string& source) {
+  const bool identity = std::all_of(inventory.begin(), inventory.end(), [](const auto& entry) {
+    const auto ph = phonemeFromSymbol(entry.first);
+    return ph && entry.second.size() == 1 && entry.second[0] == *ph;
+  });
+  if (!identity) return false;
+  std::vector<std::string> missing;
+  for (const Phoneme ph : allPhonemes()) {
+    const bool listed = std::any_of(inventory.begin(), inventory.end(),
+                                    [ph](const auto& entry) { return entry.second[0] == ph; });
+    if (!listed) missing.emplace_back(symbol(ph));
+  }
+  if (!missing.empty()) {
+    throw InputError("language: " + source + ": an inventory of the NRL phonemes must list all " +
+                     std::to_string(allPhonemes().size()) + "; missing " + joined(missing, ", "));
+  }
+  return true;
 }
 
 std::string embeddedPathOrEmpty(std::string_view value, const std::string& where) {
@@ -109,6 +132,8 @@ Language parseLanguage(std::string_view text, std::string_view code, std::string
       lang.durations = embeddedPathOrEmpty(value, where);
     } else if (key == "hesitations") {
       lang.hesitations = embeddedPathOrEmpty(value, where);
+    } else if (key == "script_check") {
+      lang.scriptCheck = flag("yes", "no");
     } else if (key == "acoustic_model") {
       if (value != "en" && value != "none") {
         throw InputError(where + "acoustic_model must be en or none, not '" + std::string(value) + "'");
@@ -123,7 +148,10 @@ Language parseLanguage(std::string_view text, std::string_view code, std::string
   if (lang.letterRules.empty()) throw InputError(where + "no letter_rules");
   if (lang.durations.empty()) throw InputError(where + "no durations");
   if (lang.numbers.empty()) throw InputError(where + "no numbers");
-  if (!lang.phonemes.empty()) lang.inventory = parseInventory(*embeddedData(lang.phonemes), lang.phonemes);
+  if (!lang.phonemes.empty()) {
+    lang.inventory = parseInventory(*embeddedData(lang.phonemes), lang.phonemes);
+    if (writesEachPhonemeAsItself(lang.inventory, lang.phonemes)) lang.inventory.clear();
+  }
   return lang;
 }
 

@@ -4,11 +4,14 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cctype>
 #include <string>
 
+#include "speaku2/core/data.hpp"
 #include "speaku2/core/error.hpp"
 #include "speaku2/core/number_readers.hpp"
+#include "speaku2/core/phoneme.hpp"
 #include "speaku2/core/phonemizer.hpp"
 #include "speaku2/core/script.hpp"
 
@@ -56,6 +59,56 @@ TEST(Languages, ALanguageFileNamesItsMistakes) {
     }
     return std::string();
   }(), HasSubstr("language: lang/xx/language.tsv: line 2: unknown key 'foo'"));
+}
+
+TEST(Languages, EnglishInventoryListsEveryPhonemeAsItself) {
+  // lang/en/phonemes.tsv: each NRL phoneme once, written as itself, with its IPA. Read as no
+  // inventory (the rules and lexicons write NRL symbols directly), so English reads as before.
+  const Language& en = language("en");
+  EXPECT_EQ(en.phonemes, "lang/en/phonemes.tsv");
+  EXPECT_TRUE(en.inventory.empty());
+  const auto text = embeddedData(en.phonemes);
+  ASSERT_TRUE(text);
+  std::vector<Phoneme> seen;
+  std::size_t start = 0;
+  while (start < text->size()) {
+    std::size_t nl = text->find('\n', start);
+    if (nl == std::string_view::npos) nl = text->size();
+    const std::string line(text->substr(start, nl - start));
+    start = nl + 1;
+    if (line.empty() || line[0] == '#') continue;
+    std::vector<std::string> cols;
+    std::size_t p = 0;
+    for (std::size_t tab; (tab = line.find('\t', p)) != std::string::npos; p = tab + 1) cols.push_back(line.substr(p, tab - p));
+    cols.push_back(line.substr(p));
+    ASSERT_EQ(cols.size(), 4u) << line;
+    const auto ph = phonemeFromSymbol(cols[0]);
+    ASSERT_TRUE(ph) << line;
+    EXPECT_EQ(phonemeFromSymbol(cols[2]), ph) << line;
+    EXPECT_FALSE(cols[1].empty()) << line;
+    seen.push_back(*ph);
+  }
+  auto all = allPhonemes();
+  std::sort(seen.begin(), seen.end());
+  std::sort(all.begin(), all.end());
+  EXPECT_EQ(seen, all);
+}
+
+TEST(Languages, ScriptCheckIsALanguageSetting) {
+  // The acoustic aligner's "script does not match" check: on for English, off for Italian,
+  // which the English model scores low even when its script is right.
+  EXPECT_TRUE(language("en").scriptCheck);
+  EXPECT_FALSE(language("it").scriptCheck);
+  const std::string base = "name\tX\nletter_rules\tlang/it/letter_rules.tsv\ndurations\tlang/it/durations.tsv\n"
+                           "numbers\tit\n";
+  EXPECT_TRUE(parseLanguage(base, "xx", "lang/xx/language.tsv").scriptCheck);  // the default
+  EXPECT_FALSE(parseLanguage(base + "script_check\tno\n", "xx", "lang/xx/language.tsv").scriptCheck);
+  try {
+    parseLanguage(base + "script_check\tmaybe\n", "xx", "lang/xx/language.tsv");
+    FAIL() << "no throw";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("line 5: script_check must be yes or no, not 'maybe'"));
+  }
 }
 
 struct Case {

@@ -19,7 +19,7 @@ struct Language {
   std::string code;            ///< "en", "it" (the folder name, ISO 639-1)
   std::string name;            ///< "English", "Italian"
   std::string letterRules;     ///< embedded path of the NRL-format rule table
-  std::string phonemes;        ///< embedded path of the inventory; "" = the NRL symbols
+  std::string phonemes;        ///< embedded path of the inventory; "" = none, the NRL symbols
   std::string lexicon;         ///< embedded path of the exception lexicon; "" = none
   bool cmudict = false;        ///< the CMU pronunciation dictionary is this language's
   /// true: an apostrophe inside a word holds the previous viseme (the thesis' trick, English);
@@ -34,7 +34,12 @@ struct Language {
   /// Acoustic model whose phones this language's phonemes are ("en": the English model, through
   /// the inventory's mapping for another language); "" = none, the energy aligner only.
   std::string acousticModel;
-  /// The inventory (empty when `phonemes` is "").
+  /// Whether the acoustic aligner rejects a script whose words score too low against the
+  /// recording (language.tsv script_check; "no" for a language aligned through another
+  /// language's model, whose right words score low too).
+  bool scriptCheck = true;
+  /// The inventory: empty when `phonemes` is "" or writes every NRL phoneme as itself
+  /// (English's lang/en/phonemes.tsv, checked to list them all).
   PhoneInventory inventory;
 };
 
