@@ -52,7 +52,7 @@ SPEAKU2_COMMAND(15, [](CLI::App& app) {
   speaku2::apps::addThreadsOption(sub, args->threads);
   sub->add_option("--calibration", args->calibration, speaku2::apps::calibrationHelp());
   sub->add_option("--lexicon", args->lexicon, "User pronunciation lexicon file");
-  sub->add_option("--language", args->language, speaku2::apps::languageHelp())->capture_default_str();
+  sub->add_option("--language", args->language, speaku2::apps::languageHelp(true))->capture_default_str();
   sub->add_flag("-q,--quiet", args->quiet, "No progress on stderr");
   sub->callback([args] {
     using namespace speaku2;
@@ -78,6 +78,8 @@ SPEAKU2_COMMAND(15, [](CLI::App& app) {
     options.progress = !args->quiet;
     if (!args->lexicon.empty()) options.g2p.lexiconPath = args->lexicon;
     options.g2p.language = args->language;
+    const std::string chosen = apps::resolveAutoLanguage(options.g2p, text);  // --language auto
+    if (!chosen.empty() && !args->quiet) std::cerr << "speaku2: note: " << chosen << "\n";
     if (!args->calibration.empty()) options.calibrationPath = args->calibration;
     pipeline::Session session(options);
     const auto out = session.align(args->audio, text, name);

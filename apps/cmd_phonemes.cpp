@@ -35,6 +35,10 @@ void runPhonemes(const PhonemesArgs& args) {
     if (!text.empty()) text.push_back(' ');
     text += w;
   }
+  // --language auto: the words given decide (docs/languages.md); the note says which won.
+  if (const auto chosen = apps::resolveAutoLanguage(options, text); !chosen.empty()) {
+    std::cerr << "speaku2: note: " << chosen << "\n";
+  }
   std::vector<std::string> directions;
   const auto words = core::tokenizeScript(text, "command line", &directions, options.language);
   if (words.empty()) {
@@ -79,7 +83,7 @@ SPEAKU2_COMMAND(20, [](CLI::App& app) {
                   "Pronunciation dictionary in CMUdict format (word PH PH..., variants "
                   "word(2))")
       ->capture_default_str();
-  sub->add_option("--language", args->language, speaku2::apps::languageHelp())->capture_default_str();
+  sub->add_option("--language", args->language, speaku2::apps::languageHelp(true))->capture_default_str();
   sub->add_option("--lexicon", args->lexiconPath,
                   "User lexicon overriding the dictionary and the rules: one 'word PH PH...' per "
                   "line, ARPAbet or NRL symbols, ' for a hold, # comments; default: none");

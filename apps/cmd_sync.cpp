@@ -52,7 +52,7 @@ SPEAKU2_COMMAND(20, [](CLI::App& app) {
                   "JSON chart): corrected words keep their times exactly, the spans between them "
                   "are re-aligned (docs/corrections.md)");
   sub->add_flag("-q,--quiet", args->quiet, "No progress bar and no diagnostics on stderr");
-  speaku2::apps::addSyncOptions(sub, args->shared, "the recording");
+  speaku2::apps::addSyncOptions(sub, args->shared, "the recording", true);
   sub->callback([args] {
     using namespace speaku2;
     auto options = apps::resolveSyncOptions(args->shared);
@@ -61,6 +61,10 @@ SPEAKU2_COMMAND(20, [](CLI::App& app) {
     req.audioPath = args->audio;
     const bool recognise = args->script.script.empty() && args->script.scriptText.empty();
     if (!recognise) std::tie(req.scriptText, req.scriptName) = apps::resolveScript(args->script);
+    // --language auto: from the script's words; without a script the recogniser hears English.
+    const std::string chosen = recognise ? "" : apps::resolveAutoLanguage(options.g2p, req.scriptText);
+    if (recognise && core::asciiLower(options.g2p.language) == "auto") options.g2p.language = "en";
+    if (!chosen.empty() && !args->quiet) std::cerr << "speaku2: note: " << chosen << "\n";
     req.outDir = args->outDir;
     req.outputName = args->name;
     if (!args->corrections.empty()) req.correctionsPath = args->corrections;

@@ -28,7 +28,8 @@ struct SyncOptionArgs {
 
 /// Adds the shared options to `sub`, writing into `args` (which must outlive parsing).
 /// `recordingWord` is "the recording" or "each recording" for the help text.
-void addSyncOptions(CLI::App* sub, SyncOptionArgs& args, const std::string& recordingWord);
+void addSyncOptions(CLI::App* sub, SyncOptionArgs& args, const std::string& recordingWord,
+                    bool autoLanguage = false);
 
 /// The value of --emotion (NAME or NAME:INTENSITY). Throws InvalidArgument, worded for
 /// `command` ("" for none: "--emotion ..."; "keys": "keys: --emotion ..."), for another value.
@@ -63,7 +64,12 @@ void addThreadsOption(CLI::App* sub, int& threads);
 std::string calibrationHelp();
 
 /// Help text of every command's --language option: the embedded languages (core/data/lang/).
-std::string languageHelp();
+std::string languageHelp(bool withAuto = false);
+
+/// --language auto (sync, align, phonemes): `g2p.language` becomes the language the script's
+/// words fit best (core::chooseLanguage, by the English dictionary at `g2p.dictionaryPath`),
+/// and the note naming it and why is returned. Any other value is left alone and "" returned.
+std::string resolveAutoLanguage(core::PhonemizerOptions& g2p, std::string_view scriptText);
 
 /// Help text of every command's --aligner option: the registered aligners and when to use which.
 std::string alignerHelp();

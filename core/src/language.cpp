@@ -2,6 +2,7 @@
 #include "speaku2/core/language.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <memory>
 #include <mutex>
 
@@ -132,6 +133,12 @@ Language parseLanguage(std::string_view text, std::string_view code, std::string
       lang.durations = embeddedPathOrEmpty(value, where);
     } else if (key == "hesitations") {
       lang.hesitations = embeddedPathOrEmpty(value, where);
+    } else if (key == "auto_endings" || key == "auto_words") {
+      auto& list = key == "auto_endings" ? lang.autoEndings : lang.autoWords;
+      list.clear();
+      for (const auto& item : detail::splitFields(value, ' ')) {
+        if (!item.empty()) list.emplace_back(item);
+      }
     } else if (key == "script_check") {
       lang.scriptCheck = flag("yes", "no");
     } else if (key == "acoustic_model") {
@@ -153,6 +160,81 @@ Language parseLanguage(std::string_view text, std::string_view code, std::string
     if (writesEachPhonemeAsItself(lang.inventory, lang.phonemes)) lang.inventory.clear();
   }
   return lang;
+}
+
+namespace {
+
+/// The script's words for --language auto: runs of letters and apostrophes (’ read as '),
+/// lower case; a run with a digit is no word to judge by. Bytes of UTF-8 letters count as
+/// letters, except the Latin-1 punctuation of U+0080..U+00BF (« », ¿ ¡).
+std::vector<std::string> autoWordsOf(std::string_view text) {
+  std::vector<std::string> words;
+  std::string word;
+  bool digit = false;
+  const auto flush = [&] {
+    while (!word.empty() && word.back() == '\'') word.pop_back();
+    while (!word.empty() && word.front() == '\'') word.erase(word.begin());
+    if (!word.empty() && !digit) words.push_back(asciiLower(word));
+    word.clear();
+    digit = false;
+  };
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const auto c = static_cast<unsigned char>(text[i]);
+    if (c == 0xE2 && text.substr(i, 3) == "\xE2\x80\x99") {  // ’
+      word += '\'';
+      i += 2;
+    } else if (c == 0xC2) {  // U+0080..U+00BF: punctuation and signs
+      flush();
+      ++i;
+    } else if (c >= 0x80 || std::isalpha(c) || c == '\'') {
+      word += static_cast<char>(c);
+    } else if (std::isdigit(c)) {
+      digit = true;
+      word += static_cast<char>(c);
+    } else {
+      flush();
+    }
+  }
+  flush();
+  return words;
+}
+
+bool endsWith(std::string_view s, std::string_view end) {
+  return s.size() >= end.size() && s.substr(s.size() - end.size()) == end;
+}
+
+bool fitsByLetters(const Language& lang, std::string_view word) {
+  if (const auto apostrophe = word.rfind('\''); apostrophe != std::string_view::npos && apostrophe + 1 < word.size()) {
+    word = word.substr(apostrophe + 1);  // l'amico, dell'anno: the word after the elision
+  }
+  if (std::find(lang.autoWords.begin(), lang.autoWords.end(), word) != lang.autoWords.end()) return true;
+  return std::any_of(lang.autoEndings.begin(), lang.autoEndings.end(),
+                     [&](const std::string& e) { return endsWith(word, e); });
+}
+
+}  // namespace
+
+LanguageChoice chooseLanguage(std::string_view text, const PronunciationDictionary& englishDictionary) {
+  LanguageChoice choice;
+  const auto words = autoWordsOf(text);
+  choice.words = words.size();
+  for (const auto& code : languageCodes()) {
+    const Language& lang = language(code);
+    std::size_t fits = 0;
+    for (const auto& w : words) {
+      fits += lang.cmudict ? englishDictionary.contains(w) : (!lang.autoEndings.empty() && fitsByLetters(lang, w));
+    }
+    choice.fits[code] = fits;
+  }
+  choice.code = "en";
+  std::size_t best = choice.fits.count("en") ? choice.fits.at("en") : 0;
+  for (const auto& [code, fits] : choice.fits) {
+    if (fits > best) {
+      choice.code = code;
+      best = fits;
+    }
+  }
+  return choice;
 }
 
 std::vector<std::string> languageCodes() {

@@ -132,6 +132,31 @@ TEST(LanguageOption, EnglishRulesLiveInTheirLanguageFolder) {
   EXPECT_TRUE(r.out.empty());
 }
 
+TEST(LanguageOption, AutoChoosesFromTheWordsAndSaysWhich) {
+  // phonemes: the words given decide; the note names the language and the counts.
+  const auto it = runCli({"phonemes", "--language", "auto", "l'amico", "\xC3\xA8", "arrivato"});
+  ASSERT_EQ(it.exitCode, kExitOk) << it.err;
+  EXPECT_THAT(it.err, HasSubstr("--language auto chose Italian: of the script's 3 words,"));
+  EXPECT_THAT(it.out, HasSubstr("l'amico\tl AA m IY k OW\trules\n"));
+  const auto en = runCli({"phonemes", "--language", "auto", "hello", "there"});
+  ASSERT_EQ(en.exitCode, kExitOk) << en.err;
+  EXPECT_THAT(en.err, HasSubstr("--language auto chose English: of the script's 2 words, 2 English"));
+  EXPECT_THAT(en.out, HasSubstr("hello\th AH l OW\tdict\n"));
+  // sync: an Italian take's script; the summary names Italian as --language it would.
+  ScratchDir dir("language_auto_sync");
+  const auto a = runCli({"sync", testAudio("it_lp_r10_01.wav"), "--script", testAudio("it_lp_r10_01.txt"), "-o",
+                         (dir.path() / "auto").string(), "--aligner", "energy", "--format", "words", "--language",
+                         "auto"});
+  ASSERT_EQ(a.exitCode, kExitOk) << a.err;
+  EXPECT_THAT(a.err, HasSubstr("--language auto chose Italian"));
+  EXPECT_THAT(a.err, HasSubstr("words of Italian aligned with 'energy'"));
+  const auto i = runCli({"sync", testAudio("it_lp_r10_01.wav"), "--script", testAudio("it_lp_r10_01.txt"), "-o",
+                         (dir.path() / "it").string(), "--aligner", "energy", "--format", "words", "--language", "it"});
+  ASSERT_EQ(i.exitCode, kExitOk) << i.err;
+  EXPECT_EQ(test::slurp(dir.path() / "auto" / "it_lp_r10_01.words.tsv"),
+            test::slurp(dir.path() / "it" / "it_lp_r10_01.words.tsv"));
+}
+
 TEST(LanguageOption, KeysReadsAChartInTheLanguageItNames) {
   // A chart sync wrote for Italian says so ("language": "it"); keys reads its words as Italian
   // unless --language says otherwise. "chiesa" is k j EH z AA in Italian, CH... in English.

@@ -6,9 +6,11 @@
 
 #include <algorithm>
 #include <cctype>
+#include <filesystem>
 #include <string>
 
 #include "speaku2/core/data.hpp"
+#include "speaku2/core/dictionary.hpp"
 #include "speaku2/core/error.hpp"
 #include "speaku2/core/number_readers.hpp"
 #include "speaku2/core/phoneme.hpp"
@@ -109,6 +111,27 @@ TEST(Languages, ScriptCheckIsALanguageSetting) {
   } catch (const InputError& e) {
     EXPECT_THAT(e.what(), HasSubstr("line 5: script_check must be yes or no, not 'maybe'"));
   }
+}
+
+TEST(Languages, AutoChoosesByTheScriptsWords) {
+  if (!std::filesystem::exists(SPEAKU2_DEFAULT_CMUDICT)) GTEST_SKIP() << "cmudict not installed";
+  static const auto english =
+      PronunciationDictionary::load(SPEAKU2_DEFAULT_CMUDICT, PronunciationDictionary::Symbols::Arpabet);
+  // English words are in CMUdict; Italian ones end in vowels (and some are in CMUdict too).
+  const auto en = chooseLanguage("The quick brown fox jumps over the lazy dog, doesn't it?", english);
+  EXPECT_EQ(en.code, "en");
+  EXPECT_EQ(en.words, 11u);
+  EXPECT_EQ(en.fits.at("en"), 11u);
+  const auto it = chooseLanguage("L'amico di Marco \xC3\xA8 arrivato in citt\xC3\xA0 con il treno delle 15:30.", english);
+  EXPECT_EQ(it.code, "it");
+  EXPECT_EQ(it.words, 11u) << "15:30 is no word to judge by";
+  EXPECT_EQ(it.fits.at("it"), 11u);
+  EXPECT_LT(it.fits.at("en"), 11u);
+  // \xC2\xAB quotes \xC2\xBB are no letters; a tie, or nothing to judge by, is English.
+  EXPECT_EQ(chooseLanguage("\xC2\xAB" "Buongiorno, signora!\xC2\xBB", english).code, "it");
+  EXPECT_EQ(chooseLanguage("I see a tree", english).code, "en");
+  EXPECT_EQ(chooseLanguage("1999 ... !", english).code, "en");
+  EXPECT_EQ(chooseLanguage("", english).words, 0u);
 }
 
 struct Case {

@@ -6,11 +6,13 @@
 // Adding a language needs its folder only; its number reading is the one piece of code
 // (numberReaderNames()).
 
+#include <cstddef>
 #include <map>
 #include <string>
 #include <string_view>
 #include <vector>
 
+#include "speaku2/core/dictionary.hpp"
 #include "speaku2/core/nrl_rules.hpp"
 
 namespace speaku2::core {
@@ -38,6 +40,10 @@ struct Language {
   /// recording (language.tsv script_check; "no" for a language aligned through another
   /// language's model, whose right words score low too).
   bool scriptCheck = true;
+  /// --language auto: a word fits this language (one without a dictionary) when it ends in one
+  /// of these letters or is one of `autoWords` (language.tsv auto_endings, auto_words).
+  std::vector<std::string> autoEndings;
+  std::vector<std::string> autoWords;
   /// The inventory: empty when `phonemes` is "" or writes every NRL phoneme as itself
   /// (English's lang/en/phonemes.tsv, checked to list them all).
   PhoneInventory inventory;
@@ -50,6 +56,20 @@ std::vector<std::string> languageCodes();
 /// Throws InvalidArgument "language 'xx' is not known (known: en, it)" for another code, and
 /// Error naming the file and line for a malformed embedded language.tsv.
 const Language& language(std::string_view code);
+
+/// What --language auto chose for a script, and why.
+struct LanguageChoice {
+  std::string code;                          ///< the language chosen
+  std::size_t words = 0;                     ///< words looked at (those without digits)
+  std::map<std::string, std::size_t> fits;   ///< language code -> words that fit it
+};
+
+/// --language auto: the language of the script `text`. A word fits English when
+/// `englishDictionary` (CMUdict) lists it, and fits a language without a dictionary when it
+/// ends in one of its auto_endings or is one of its auto_words (a word with an elision
+/// apostrophe, l'amico, by its part after the apostrophe). The language most words fit wins;
+/// English on a tie, or when no word is looked at.
+LanguageChoice chooseLanguage(std::string_view text, const PronunciationDictionary& englishDictionary);
 
 /// Parses a language.tsv (KEY<TAB>VALUE lines, '#' comments); `code` is the folder name.
 /// Throws InputError "language: SOURCE: line N: ..." for an unknown key or value.
