@@ -7,12 +7,12 @@ Usage: python3 tools/phoneme_table.py           rewrite the table in docs/phonem
 Columns and where each comes from:
   NRL, ARPAbet, vowel      core/src/phoneme.cpp, the kTable rows {Phoneme::X, "nrl", "ARPA", vowel}
   example word             core/include/speaku2/core/phoneme.hpp, the enum's `///< word` comments
-  rules, CMUdict           whether core/data/nrl_rules.tsv's OUTPUT column names the phoneme, and
+  rules, CMUdict           whether core/data/lang/en/letter_rules.tsv's OUTPUT column names the phoneme, and
                            whether reading CMUdict's ARPAbet can give it (phonemeFromArpabet:
                            AH0 -> AX, W -> w, UW -> UW, AE -> AE; YU, WW, AN, WH never)
   one column per schema    core/data/schemas/*.tsv, the group whose phoneme list holds the symbol
-  IPA                      IPA below (General American), written by hand: nothing in the
-                           program uses IPA
+  IPA                      core/data/lang/en/phonemes.tsv (the English inventory), the IPA
+                           column (General American)
 
 The table goes between the lines `<!-- phoneme-table -->` and `<!-- /phoneme-table -->`.
 """
@@ -25,14 +25,6 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 DOC = os.path.join(ROOT, "docs", "phonemes.md")
 BEGIN, END = "<!-- phoneme-table -->", "<!-- /phoneme-table -->"
 
-IPA = {
-    "IY": "i", "IH": "ɪ", "EY": "eɪ", "EH": "ɛ", "AE": "æ", "AA": "ɑ", "AO": "ɔ", "OW": "oʊ",
-    "UH": "ʊ", "UW": "u", "ER": "ɝ", "AX": "ə", "AH": "ʌ", "AY": "aɪ", "AW": "aʊ", "OY": "ɔɪ",
-    "YU": "ju", "WW": "w", "AN": "æ̃", "p": "p", "b": "b", "t": "t", "d": "d", "k": "k",
-    "g": "ɡ", "f": "f", "v": "v", "TH": "θ", "DH": "ð", "s": "s", "z": "z", "SH": "ʃ",
-    "ZH": "ʒ", "HH": "h", "m": "m", "n": "n", "NG": "ŋ", "l": "l", "w": "w", "y": "j",
-    "r": "ɹ", "CH": "tʃ", "j": "dʒ", "WH": "ʍ",
-}
 # Schema columns in this order (built-in names, core/data/schemas/NAME.tsv); any other file
 # found there is added after them.
 SCHEMA_ORDER = ["ten", "sixteen", "preston-blair", "mpeg4"]
@@ -55,6 +47,16 @@ def phoneme_rows():
     return [(e, nrl, arpa, v == "true") for e, nrl, arpa, v in rows]
 
 
+def ipa():
+    """NRL symbol -> IPA, from the English inventory core/data/lang/en/phonemes.tsv."""
+    out = {}
+    for line in read("core/data/lang/en/phonemes.tsv").split("\n"):
+        if line and not line.startswith("#"):
+            cols = line.split("\t")
+            out[cols[0]] = cols[1]
+    return out
+
+
 def examples():
     """enum name -> its example word, from the `///< word ...` comments of phoneme.hpp."""
     out = {}
@@ -67,7 +69,7 @@ def examples():
 def rule_symbols():
     """Every NRL symbol the letter-to-sound rules can output ('h' and 'HH' both count as HH)."""
     syms = set()
-    for line in read("core/data/nrl_rules.tsv").split("\n"):
+    for line in read("core/data/lang/en/letter_rules.tsv").split("\n"):
         if not line or line.startswith("#"):
             continue
         cols = line.split("\t")
@@ -100,6 +102,7 @@ def schemas():
 
 def table():
     ex = examples()
+    ipas = ipa()
     rules = rule_symbols()
     cols = schemas()
     head = ["NRL", "ARPAbet", "IPA", "example", "kind", "rules", "CMUdict"] + [
@@ -109,7 +112,9 @@ def table():
         key = "HH" if enum == "HH" else nrl
         shown = "h / HH" if enum == "HH" else nrl
         cmu = "–" if enum in NOT_FROM_ARPABET else {"AX": "AH0", "AH": "AH1, AH2"}.get(enum, arpa)
-        cells = [shown, arpa, IPA[enum], ex.get(enum, ""), "vowel" if vowel else "consonant",
+        if nrl not in ipas:
+            sys.exit("phoneme_table: core/data/lang/en/phonemes.tsv has no row for %s" % nrl)
+        cells = [shown, arpa, ipas[nrl], ex.get(enum, ""), "vowel" if vowel else "consonant",
                  "yes" if key in rules else "–", cmu]
         for name, groups in cols:
             if key not in groups:

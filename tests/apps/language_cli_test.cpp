@@ -115,6 +115,48 @@ TEST(LanguageOption, ItalianPhonemesThroughTheCli) {
                    "ventitr\xC3\xA9\tv EH n t IY t r EH\trules\n");
 }
 
+TEST(LanguageOption, EnglishRulesLiveInTheirLanguageFolder) {
+  // core/data/lang/en/letter_rules.tsv is the built-in English table: given as --rules it reads
+  // words exactly as the built-in one does.
+  const fs::path rules = fs::path(SPEAKU2_SOURCE_DIR) / "core" / "data" / "lang" / "en" / "letter_rules.tsv";
+  const auto builtin = runCli({"phonemes", "--g2p", "rules", "hello", "nation"});
+  const auto file = runCli({"phonemes", "--g2p", "rules", "--rules", rules.string(), "hello", "nation"});
+  ASSERT_EQ(builtin.exitCode, kExitOk) << builtin.err;
+  ASSERT_EQ(file.exitCode, kExitOk) << file.err;
+  EXPECT_EQ(file.out, builtin.out);
+  // The table's old place names its new one instead of a bare "cannot open".
+  const fs::path old = fs::path(SPEAKU2_SOURCE_DIR) / "core" / "data" / "nrl_rules.tsv";
+  const auto r = runCli({"phonemes", "--rules", old.string(), "hello"});
+  EXPECT_EQ(r.exitCode, kExitInputError);
+  EXPECT_THAT(r.err, HasSubstr("core/data/lang/en/letter_rules.tsv"));
+  EXPECT_TRUE(r.out.empty());
+}
+
+TEST(LanguageOption, AutoChoosesFromTheWordsAndSaysWhich) {
+  // phonemes: the words given decide; the note names the language and the counts.
+  const auto it = runCli({"phonemes", "--language", "auto", "l'amico", "\xC3\xA8", "arrivato"});
+  ASSERT_EQ(it.exitCode, kExitOk) << it.err;
+  EXPECT_THAT(it.err, HasSubstr("--language auto chose Italian: of the script's 3 words,"));
+  EXPECT_THAT(it.out, HasSubstr("l'amico\tl AA m IY k OW\trules\n"));
+  const auto en = runCli({"phonemes", "--language", "auto", "hello", "there"});
+  ASSERT_EQ(en.exitCode, kExitOk) << en.err;
+  EXPECT_THAT(en.err, HasSubstr("--language auto chose English: of the script's 2 words, 2 English"));
+  EXPECT_THAT(en.out, HasSubstr("hello\th AH l OW\tdict\n"));
+  // sync: an Italian take's script; the summary names Italian as --language it would.
+  ScratchDir dir("language_auto_sync");
+  const auto a = runCli({"sync", testAudio("it_lp_r10_01.wav"), "--script", testAudio("it_lp_r10_01.txt"), "-o",
+                         (dir.path() / "auto").string(), "--aligner", "energy", "--format", "words", "--language",
+                         "auto"});
+  ASSERT_EQ(a.exitCode, kExitOk) << a.err;
+  EXPECT_THAT(a.err, HasSubstr("--language auto chose Italian"));
+  EXPECT_THAT(a.err, HasSubstr("words of Italian aligned with 'energy'"));
+  const auto i = runCli({"sync", testAudio("it_lp_r10_01.wav"), "--script", testAudio("it_lp_r10_01.txt"), "-o",
+                         (dir.path() / "it").string(), "--aligner", "energy", "--format", "words", "--language", "it"});
+  ASSERT_EQ(i.exitCode, kExitOk) << i.err;
+  EXPECT_EQ(test::slurp(dir.path() / "auto" / "it_lp_r10_01.words.tsv"),
+            test::slurp(dir.path() / "it" / "it_lp_r10_01.words.tsv"));
+}
+
 TEST(LanguageOption, KeysReadsAChartInTheLanguageItNames) {
   // A chart sync wrote for Italian says so ("language": "it"); keys reads its words as Italian
   // unless --language says otherwise. "chiesa" is k j EH z AA in Italian, CH... in English.

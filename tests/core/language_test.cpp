@@ -4,11 +4,16 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cctype>
+#include <filesystem>
 #include <string>
 
+#include "speaku2/core/data.hpp"
+#include "speaku2/core/dictionary.hpp"
 #include "speaku2/core/error.hpp"
 #include "speaku2/core/number_readers.hpp"
+#include "speaku2/core/phoneme.hpp"
 #include "speaku2/core/phonemizer.hpp"
 #include "speaku2/core/script.hpp"
 
@@ -58,6 +63,77 @@ TEST(Languages, ALanguageFileNamesItsMistakes) {
   }(), HasSubstr("language: lang/xx/language.tsv: line 2: unknown key 'foo'"));
 }
 
+TEST(Languages, EnglishInventoryListsEveryPhonemeAsItself) {
+  // lang/en/phonemes.tsv: each NRL phoneme once, written as itself, with its IPA. Read as no
+  // inventory (the rules and lexicons write NRL symbols directly), so English reads as before.
+  const Language& en = language("en");
+  EXPECT_EQ(en.phonemes, "lang/en/phonemes.tsv");
+  EXPECT_TRUE(en.inventory.empty());
+  const auto text = embeddedData(en.phonemes);
+  ASSERT_TRUE(text);
+  std::vector<Phoneme> seen;
+  std::size_t start = 0;
+  while (start < text->size()) {
+    std::size_t nl = text->find('\n', start);
+    if (nl == std::string_view::npos) nl = text->size();
+    const std::string line(text->substr(start, nl - start));
+    start = nl + 1;
+    if (line.empty() || line[0] == '#') continue;
+    std::vector<std::string> cols;
+    std::size_t p = 0;
+    for (std::size_t tab; (tab = line.find('\t', p)) != std::string::npos; p = tab + 1) cols.push_back(line.substr(p, tab - p));
+    cols.push_back(line.substr(p));
+    ASSERT_EQ(cols.size(), 4u) << line;
+    const auto ph = phonemeFromSymbol(cols[0]);
+    ASSERT_TRUE(ph) << line;
+    EXPECT_EQ(phonemeFromSymbol(cols[2]), ph) << line;
+    EXPECT_FALSE(cols[1].empty()) << line;
+    seen.push_back(*ph);
+  }
+  auto all = allPhonemes();
+  std::sort(seen.begin(), seen.end());
+  std::sort(all.begin(), all.end());
+  EXPECT_EQ(seen, all);
+}
+
+TEST(Languages, ScriptCheckIsALanguageSetting) {
+  // The acoustic aligner's "script does not match" check: on for English, off for Italian,
+  // which the English model scores low even when its script is right.
+  EXPECT_TRUE(language("en").scriptCheck);
+  EXPECT_FALSE(language("it").scriptCheck);
+  const std::string base = "name\tX\nletter_rules\tlang/it/letter_rules.tsv\ndurations\tlang/it/durations.tsv\n"
+                           "numbers\tit\n";
+  EXPECT_TRUE(parseLanguage(base, "xx", "lang/xx/language.tsv").scriptCheck);  // the default
+  EXPECT_FALSE(parseLanguage(base + "script_check\tno\n", "xx", "lang/xx/language.tsv").scriptCheck);
+  try {
+    parseLanguage(base + "script_check\tmaybe\n", "xx", "lang/xx/language.tsv");
+    FAIL() << "no throw";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("line 5: script_check must be yes or no, not 'maybe'"));
+  }
+}
+
+TEST(Languages, AutoChoosesByTheScriptsWords) {
+  if (!std::filesystem::exists(SPEAKU2_DEFAULT_CMUDICT)) GTEST_SKIP() << "cmudict not installed";
+  static const auto english =
+      PronunciationDictionary::load(SPEAKU2_DEFAULT_CMUDICT, PronunciationDictionary::Symbols::Arpabet);
+  // English words are in CMUdict; Italian ones end in vowels (and some are in CMUdict too).
+  const auto en = chooseLanguage("The quick brown fox jumps over the lazy dog, doesn't it?", english);
+  EXPECT_EQ(en.code, "en");
+  EXPECT_EQ(en.words, 11u);
+  EXPECT_EQ(en.fits.at("en"), 11u);
+  const auto it = chooseLanguage("L'amico di Marco \xC3\xA8 arrivato in citt\xC3\xA0 con il treno delle 15:30.", english);
+  EXPECT_EQ(it.code, "it");
+  EXPECT_EQ(it.words, 11u) << "15:30 is no word to judge by";
+  EXPECT_EQ(it.fits.at("it"), 11u);
+  EXPECT_LT(it.fits.at("en"), 11u);
+  // \xC2\xAB quotes \xC2\xBB are no letters; a tie, or nothing to judge by, is English.
+  EXPECT_EQ(chooseLanguage("\xC2\xAB" "Buongiorno, signora!\xC2\xBB", english).code, "it");
+  EXPECT_EQ(chooseLanguage("I see a tree", english).code, "en");
+  EXPECT_EQ(chooseLanguage("1999 ... !", english).code, "en");
+  EXPECT_EQ(chooseLanguage("", english).words, 0u);
+}
+
 struct Case {
   const char* word;
   const char* nrl;
@@ -85,8 +161,16 @@ INSTANTIATE_TEST_SUITE_P(
         // Elision: the apostrophe joins, it holds nothing.
         Case{"l'amico", "l AA m IY k OW"}, Case{"dell'anno", "d EH l l AA n n OW"},
         Case{"un'altra", "UW n AA l t r AA"}, Case{"c'è", "CH EH"},
-        // s between vowels is voiced (the rules), except where the lexicon says otherwise.
-        Case{"chiuso", "k y UW z OW"}, Case{"paese", "p AA EH z EH"}, Case{"mio", "m IY OW"}),
+        // s between vowels: voiced or not as festival's lexicon reads the letter context (the
+        // generated blocks of letter_rules.tsv), the exception lexicon over both.
+        Case{"chiuso", "k y UW s OW"}, Case{"paese", "p AA EH z EH"}, Case{"mio", "m IY OW"},
+        Case{"risalire", "r IY s AA l IY r EH"}, Case{"famosissimo", "f AA m OW s IY s s IY m OW"},
+        Case{"presidente", "p r EH s IY d EH n t EH"},
+        // z as ts or dz, i before a vowel as the vowel or the glide, by the same contexts.
+        Case{"organizzare", "OW r g AA n IY d z d z AA r EH"}, Case{"romanzo", "r OW m AA n d z OW"},
+        Case{"zucchero", "t s UW k k EH r OW"}, Case{"avviamo", "AA v v IY AA m OW"},
+        Case{"desiderio", "d EH s IY d EH r y OW"}, Case{"categoria", "k AA t EH g OW r IY AA"},
+        Case{"pranzo", "p r AA n d z OW"}),
     [](const ::testing::TestParamInfo<Case>& param) {
       std::string name;
       for (const char c : std::string(param.param.word)) name += std::isalpha(static_cast<unsigned char>(c)) ? c : '_';
