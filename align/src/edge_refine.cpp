@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <optional>
 
 #include "speaku2/audio/features.hpp"
@@ -111,6 +112,12 @@ EdgeRules parseEdgeRules(std::string_view text, const std::string& name) {
       else if (p == "pause_ms") r.pauseMs = number(f[2], name, lineNo, 0, 1000);
       else if (p == "min_word_ms") r.minWordMs = number(f[2], name, lineNo, 0, 500);
       else if (p == "core_db") r.coreDb = number(f[2], name, lineNo, 0, 60);
+      else if (p == "hidden_gap_ms") r.hiddenGapMs = number(f[2], name, lineNo, 0, 1000);
+      else if (p == "hidden_gap_db") r.hiddenGapDb = number(f[2], name, lineNo, 0, 30);
+      else if (p == "hidden_near_ms") r.hiddenNearMs = number(f[2], name, lineNo, 0, 200);
+      else if (p == "hidden_peak_db") r.hiddenPeakDb = number(f[2], name, lineNo, 0, 100);
+      else if (p == "hidden_closure_gap_ms") r.hiddenClosureGapMs = number(f[2], name, lineNo, 0, 1000);
+      else if (p == "hidden_closure_phones") r.hiddenClosurePhones = words(f[2]);
       else throw InputError(lineError(name, lineNo, "unknown parameter '" + p + "'"));
       continue;
     }
@@ -263,6 +270,53 @@ std::optional<double> findEdge(const EdgeTracks& t, const EdgeRule& rule, double
 
 }  // namespace
 
+std::optional<HiddenGap> hiddenGap(const EdgeTracks& t, const EdgeRules& rules, const core::TimedWord& before,
+                                   const core::TimedWord& after, std::string_view afterFirstPhone) {
+  const bool closure = std::find(rules.hiddenClosurePhones.begin(), rules.hiddenClosurePhones.end(),
+                                 afterFirstPhone) != rules.hiddenClosurePhones.end();
+  const double minGapMs = closure ? std::max(rules.hiddenGapMs, rules.hiddenClosureGapMs) : rules.hiddenGapMs;
+  if (rules.hiddenGapMs <= 0.0 || t.fullDb.size() < 4) return std::nullopt;
+  if (after.startSec - before.endSec >= rules.pauseMs / 1000.0) return std::nullopt;
+  const double boundary = 0.5 * (before.endSec + after.startSec), near = rules.hiddenNearMs / 1000.0;
+  // Quiet: near the take's floor and far below both words' peaks (a take with little silence
+  // has its 10th percentile inside the speech).
+  float fullPeak = float(audio::kEnergyFloorDb), highPeak = float(audio::kEnergyFloorDb);
+  for (std::size_t i = frameNear(t, before.startSec); i <= frameNear(t, after.endSec); ++i) {
+    fullPeak = std::max(fullPeak, t.fullDb[i]);
+    highPeak = std::max(highPeak, t.highDb[i]);
+  }
+  // A track the words do not rise hiddenPeakDb above its floor in says nothing (a vowel's high
+  // band in a quiet take): every frame of it is quiet.
+  auto threshold = [&](float floorDb, float peakDb) {
+    if (peakDb - floorDb < float(rules.hiddenPeakDb)) return std::numeric_limits<float>::infinity();
+    return std::min(floorDb + float(rules.hiddenGapDb), peakDb - float(rules.hiddenPeakDb));
+  };
+  const float fullThr = threshold(t.fullFloorDb, fullPeak), highThr = threshold(t.highFloorDb, highPeak);
+  if (std::isinf(fullThr)) return std::nullopt;
+  auto quiet = [&](std::size_t i) { return t.fullDb[i] <= fullThr && t.highDb[i] <= highThr; };
+  // The quiet run nearest the boundary, inside the two words (each keeps minWordMs).
+  const double minWord = rules.minWordMs / 1000.0;
+  const std::size_t lo = frameNear(t, before.startSec + minWord), hi = frameNear(t, after.endSec - minWord);
+  const std::size_t b = frameNear(t, boundary);
+  if (hi <= lo || b < lo || b > hi) return std::nullopt;
+  const auto nearFrames = std::size_t(std::lround(near / t.hopSec));
+  for (std::size_t d = 0; d <= nearFrames; ++d) {
+    for (int sgn : {-1, +1}) {
+      if (d == 0 && sgn > 0) continue;
+      const long c = long(b) + sgn * long(d);
+      if (c < long(lo) || c > long(hi) || !quiet(std::size_t(c))) continue;
+      std::size_t a = std::size_t(c), e = std::size_t(c);
+      while (a > lo && quiet(a - 1)) --a;
+      while (e < hi && quiet(e + 1)) ++e;
+      // Frame centres a..e are quiet: the stretch runs from a's centre to e's.
+      const double s0 = t.timeSec(a), s1 = t.timeSec(e);
+      if ((s1 - s0) * 1000.0 >= minGapMs) return HiddenGap{s0, s1};
+      return std::nullopt;
+    }
+  }
+  return std::nullopt;
+}
+
 void refineSilenceEdges(const EdgeTracks& t, const EdgeRules& rules, std::vector<core::TimedWord>& words,
                         const std::vector<core::TimedPhone>& phones, const std::vector<bool>& movable) {
   if (words.empty() || t.fullDb.size() < 4) return;
@@ -278,7 +332,17 @@ void refineSilenceEdges(const EdgeTracks& t, const EdgeRules& rules, std::vector
   const double audioEnd = t.timeSec(t.fullDb.size() - 1) + t.firstCentreSec;
   // Decisions are made on the decoder's times (the neighbours' edges as they were), so a
   // word's refinement does not depend on the order the words are visited in.
-  const std::vector<core::TimedWord> before = words;
+  std::vector<core::TimedWord> before = words;
+  // A pause the decoder ran across counts as one: each side of it gets its edge at the quiet
+  // stretch's side (as a decoder that had seen it would put it), refined from there.
+  for (std::size_t w = 1; w < words.size(); ++w) {
+    if (!movable[w - 1] || !movable[w] || !firstPh[w]) continue;
+    if (const auto g = hiddenGap(t, rules, words[w - 1], words[w], firstPh[w]->phone)) {
+      before[w - 1].endSec = words[w - 1].endSec = std::max(before[w - 1].startSec + minWord, g->startSec);
+      before[w].startSec = words[w].startSec = std::min(before[w].endSec - minWord, g->endSec);
+    }
+  }
+
   for (std::size_t w = 0; w < words.size(); ++w) {
     if (!movable[w] || !firstPh[w]) continue;
     const auto& orig = before[w];

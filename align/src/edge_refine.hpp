@@ -10,6 +10,7 @@
 #include <array>
 #include <cstddef>
 #include <map>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -44,6 +45,17 @@ struct EdgeRules {
   double pauseMs = 30.0;
   double minWordMs = 40.0;
   double coreDb = 20.0;  ///< a word's core: frames within this of its peak
+  /// A pause the decoder ran across: at least hiddenGapMs of frames below both floors +
+  /// hiddenGapDb, holding the decoder's boundary between the two words (within
+  /// hiddenNearMs). 0 ms: not looked for.
+  double hiddenGapMs = 0.0;
+  double hiddenGapDb = 3.0;
+  double hiddenNearMs = 20.0;
+  double hiddenPeakDb = 45.0;  ///< ... and at least this far below the two words' peak
+  /// Before a word whose first phone is one of these (a stop's closure is silent), the quiet
+  /// stretch must last hiddenClosureGapMs instead.
+  std::vector<std::string> hiddenClosurePhones;
+  double hiddenClosureGapMs = 0.0;
   std::vector<EdgeRule> rules;
   /// Index into rules per ARPAbet phone: [0] starts, [1] ends.
   std::array<std::map<std::string, std::size_t, std::less<>>, 2> byPhone;
@@ -72,8 +84,17 @@ struct EdgeTracks {
   static EdgeTracks of(const audio::Signal& signal, const EdgeRules& rules);
 };
 
-/// Moves every start of a word after a pause (a gap of at least pauseMs, or the first word)
-/// and every end of a word before one to where the rules of its first / last phone's class
+/// Where the decoder put no pause between word w-1 and w (their times touch or lie closer than
+/// pauseMs) but the signal has one: the silent stretch [startSec, endSec] holding their
+/// boundary, at least hiddenGapMs long. nullopt when there is none (or hiddenGapMs is 0).
+struct HiddenGap {
+  double startSec = 0.0, endSec = 0.0;
+};
+std::optional<HiddenGap> hiddenGap(const EdgeTracks& tracks, const EdgeRules& rules, const core::TimedWord& before,
+                                   const core::TimedWord& after, std::string_view afterFirstPhone);
+
+/// Moves every start of a word after a pause (a gap of at least pauseMs, or the first word, or
+/// a hiddenGap) and every end of a word before one to where the rules of its first / last phone's class
 /// find speech begin / end. `phones` give each word's first and last phone (by wordIndex);
 /// a word without phones, or whose phone has no rule, keeps its edges. Only words with
 /// movable[w] (same size as words) move; words stay in order, do not overlap and keep at least

@@ -156,6 +156,51 @@ TEST(EdgeRefine, ConnectedBoundariesAndOtherWordsStay) {
   EXPECT_EQ(phones[2].startSec, 0.85);
 }
 
+/// Two words the decoder put together at `boundary`: [0.26, boundary] and [boundary, 1.05].
+std::vector<core::TimedWord> refinePair(const audio::Signal& s, double boundary, const std::string& secondFirst) {
+  std::vector<core::TimedWord> words = {word(0.26, boundary), word(boundary, 1.05)};
+  std::vector<core::TimedPhone> phones = {{"AH", 0.26, boundary, 0, 1.0}, {secondFirst, boundary, 1.05, 1, 1.0}};
+  const auto& rules = defaultEdgeRules();
+  refineSilenceEdges(EdgeTracks::of(s, rules), rules, words, phones, {true, true});
+  return words;
+}
+
+TEST(EdgeRefine, APauseTheDecoderRanAcrossGetsItsTwoEdges) {
+  // 150 ms of silence between two vowels; the decoder put both words together inside it.
+  auto s = silence(1.3);
+  addVowel(s, 0.30, 0.55, 0.3);
+  addVowel(s, 0.70, 1.00, 0.3);
+  const auto words = refinePair(s, 0.60, "AH");
+  EXPECT_NEAR(words[0].endSec, 0.55, 0.010);
+  EXPECT_NEAR(words[1].startSec, 0.70, 0.010);
+}
+
+TEST(EdgeRefine, AStopsSilentClosureIsNoHiddenPause) {
+  // 80 ms of silence before a word that starts with a stop is its closure, not a pause: the
+  // boundary stays where the decoder put it.
+  auto s = silence(1.3);
+  addVowel(s, 0.30, 0.55, 0.3);
+  addNoise(s, 0.63, 0.645, 0.05, true, 6);
+  addVowel(s, 0.645, 1.00, 0.3);
+  const auto words = refinePair(s, 0.58, "T");
+  EXPECT_EQ(words[0].endSec, 0.58);
+  EXPECT_EQ(words[1].startSec, 0.58);
+}
+
+TEST(EdgeRefine, QuietSpeechInATakeWithoutSilenceIsNoHiddenPause) {
+  // No silence at all: speech 30 dB down between two loud words is no pause, though it is at
+  // the take's 10th percentile.
+  auto s = silence(1.1);
+  addVowel(s, 0.0, 0.50, 0.3);
+  addVowel(s, 0.50, 0.62, 0.01);
+  addVowel(s, 0.62, 1.1, 0.3);
+  std::vector<core::TimedWord> words = {word(0.0, 0.56), word(0.56, 1.1)};
+  std::vector<core::TimedPhone> phones = {{"AH", 0.0, 0.56, 0, 1.0}, {"AH", 0.56, 1.1, 1, 1.0}};
+  const auto& rules = defaultEdgeRules();
+  const auto tracks = EdgeTracks::of(s, rules);
+  EXPECT_FALSE(hiddenGap(tracks, rules, words[0], words[1], "AH").has_value());
+}
+
 TEST(EdgeRefine, SilenceOnlyLeavesTheWordAsItWas) {
   const auto s = silence(1.0);
   const auto w = refineOne(s, 0.30, 0.60, "AH", "AH");
@@ -195,6 +240,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadRules{"param\tbogus\t1\n", "edges: x.tsv: line 1: unknown parameter 'bogus'"},
         BadRules{"# c\nparam\thop_ms\tfast\n", "edges: x.tsv: line 2: 'fast' is not a number"},
         BadRules{"param\thop_ms\t50\n", "edges: x.tsv: line 1: value 50 outside [0.5, 10.0]"},
+        BadRules{"param\thidden_gap_db\t-1\n", "edges: x.tsv: line 1: value -1 outside [0.0, 30.0]"},
         BadRules{"rule\tvowel\tmiddle\tAA\tfull\t6\t35\t-\t10\t0\t250\t60\t0\n",
                  "edges: x.tsv: line 1: edge 'middle' is neither start nor end"},
         BadRules{"rule\tvowel\tstart\tAA\tfull\t6\t35\t30\t10\t0\t250\t60\t0\n",
