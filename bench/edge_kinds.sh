@@ -61,5 +61,5 @@ for table in 1 2; do
     sed -n '/^By boundary kind/,$p' "$tmp/$i.md" | sed '1,2d' |
       awk -v want="$table" -v first="$i" '/^$/ { t++; next } t + 1 == want && (first == 1 || !/^\|( set|---)/)'
   done
-  [ "$table" -eq 1 ] && echo
+  if [ "$table" -eq 1 ]; then echo; fi
 done

@@ -48,13 +48,14 @@ double number(const std::string& s, const std::string& name, std::size_t lineNo,
 
 /// Frame energies, dB, of `x` (already filtered): frames of `frame` samples every `hop`.
 std::vector<float> frameEnergies(const std::vector<float>& x, std::size_t frame, std::size_t hop) {
-  std::vector<double> prefix(x.size() + 1, 0.0);
-  for (std::size_t i = 0; i < x.size(); ++i) prefix[i + 1] = prefix[i] + double(x[i]) * x[i];
+  // Summed frame by frame (no prefix sums: a half-hour take's would be another 230 MB).
   const std::size_t frames = x.size() <= frame ? 1 : 1 + (x.size() - frame) / hop;
   std::vector<float> out(frames);
   for (std::size_t t = 0; t < frames; ++t) {
     const std::size_t a = std::min(x.size(), t * hop), b = std::min(x.size(), t * hop + frame);
-    const double ms = std::max(0.0, prefix[b] - prefix[a]) / double(frame);
+    double sum = 0.0;
+    for (std::size_t i = a; i < b; ++i) sum += double(x[i]) * x[i];
+    const double ms = sum / double(frame);
     out[t] = float(std::max(audio::kEnergyFloorDb, 10.0 * std::log10(ms + kEnergyEpsilon)));
   }
   return out;
@@ -112,6 +113,10 @@ EdgeRules parseEdgeRules(std::string_view text, const std::string& name) {
       else if (p == "pause_ms") r.pauseMs = number(f[2], name, lineNo, 0, 1000);
       else if (p == "min_word_ms") r.minWordMs = number(f[2], name, lineNo, 0, 500);
       else if (p == "core_db") r.coreDb = number(f[2], name, lineNo, 0, 60);
+      else if (p == "slope_ms") r.slopeMs = number(f[2], name, lineNo, 0, 100);
+      else if (p == "slope_span_ms") r.slopeSpanMs = number(f[2], name, lineNo, 2, 40);
+      else if (p == "slope_starts") r.slopeStarts = number(f[2], name, lineNo, 0, 1) != 0.0;
+      else if (p == "slope_db") r.slopeDb = number(f[2], name, lineNo, 0, 60);
       else if (p == "hidden_gap_ms") r.hiddenGapMs = number(f[2], name, lineNo, 0, 1000);
       else if (p == "hidden_gap_db") r.hiddenGapDb = number(f[2], name, lineNo, 0, 30);
       else if (p == "hidden_near_ms") r.hiddenNearMs = number(f[2], name, lineNo, 0, 200);
@@ -268,12 +273,37 @@ std::optional<double> findEdge(const EdgeTracks& t, const EdgeRule& rule, double
   return t.timeSec(std::size_t(edge));
 }
 
+/// The steepest full-band rise (start) or fall (end) up to `slopeMs` inside `edgeSec`, when it
+/// is at least slopeDb over slopeSpanMs; else edgeSec.
+double steepestNear(const EdgeTracks& t, const EdgeRules& rules, double edgeSec, double limitSec, bool start) {
+  if (rules.slopeMs <= 0.0) return edgeSec;
+  const auto half = std::max<long>(1, std::lround(rules.slopeSpanMs / 2000.0 / t.hopSec));
+  const long e = long(frameNear(t, edgeSec)), n = long(t.fullDb.size());
+  const long w = std::lround(rules.slopeMs / 1000.0 / t.hopSec), lim = long(frameNear(t, limitSec));
+  double best = rules.slopeDb;
+  long at = -1;
+  for (long k = 0; k <= w; ++k) {
+    const long i = start ? e + k : e - k;
+    if ((start && i > lim) || (!start && i < lim)) break;
+    if (i - half < 0 || i + half >= n) continue;
+    const double d = start ? t.fullDb[std::size_t(i + half)] - t.fullDb[std::size_t(i - half)]
+                           : t.fullDb[std::size_t(i - half)] - t.fullDb[std::size_t(i + half)];
+    if (d > best) {
+      best = d;
+      at = i;
+    }
+  }
+  return at < 0 ? edgeSec : t.timeSec(std::size_t(at));
+}
+
 }  // namespace
 
 std::optional<HiddenGap> hiddenGap(const EdgeTracks& t, const EdgeRules& rules, const core::TimedWord& before,
-                                   const core::TimedWord& after, std::string_view afterFirstPhone) {
-  const bool closure = std::find(rules.hiddenClosurePhones.begin(), rules.hiddenClosurePhones.end(),
-                                 afterFirstPhone) != rules.hiddenClosurePhones.end();
+                                   const core::TimedWord& after, std::string_view beforeLastPhone,
+                                   std::string_view afterFirstPhone) {
+  const auto& cp = rules.hiddenClosurePhones;
+  const bool closure = std::find(cp.begin(), cp.end(), afterFirstPhone) != cp.end() ||
+                       std::find(cp.begin(), cp.end(), beforeLastPhone) != cp.end();
   const double minGapMs = closure ? std::max(rules.hiddenGapMs, rules.hiddenClosureGapMs) : rules.hiddenGapMs;
   if (rules.hiddenGapMs <= 0.0 || t.fullDb.size() < 4) return std::nullopt;
   if (after.startSec - before.endSec >= rules.pauseMs / 1000.0) return std::nullopt;
@@ -336,8 +366,8 @@ void refineSilenceEdges(const EdgeTracks& t, const EdgeRules& rules, std::vector
   // A pause the decoder ran across counts as one: each side of it gets its edge at the quiet
   // stretch's side (as a decoder that had seen it would put it), refined from there.
   for (std::size_t w = 1; w < words.size(); ++w) {
-    if (!movable[w - 1] || !movable[w] || !firstPh[w]) continue;
-    if (const auto g = hiddenGap(t, rules, words[w - 1], words[w], firstPh[w]->phone)) {
+    if (!movable[w - 1] || !movable[w] || !firstPh[w] || !lastPh[w - 1]) continue;
+    if (const auto g = hiddenGap(t, rules, words[w - 1], words[w], lastPh[w - 1]->phone, firstPh[w]->phone)) {
       before[w - 1].endSec = words[w - 1].endSec = std::max(before[w - 1].startSec + minWord, g->startSec);
       before[w].startSec = words[w].startSec = std::min(before[w].endSec - minWord, g->endSec);
     }
@@ -355,6 +385,7 @@ void refineSilenceEdges(const EdgeTracks& t, const EdgeRules& rules, std::vector
         const double lo = std::max(prevEnd, orig.startSec - r->outwardMs / 1000.0);
         const double hi = std::min(orig.startSec + r->inwardMs / 1000.0, orig.endSec - minWord);
         if (auto s = findEdge(t, *r, rules.coreDb, orig.startSec, orig.endSec, lo, hi, true)) {
+          if (!r->highBand && rules.slopeStarts) *s = steepestNear(t, rules, *s, hi, true);
           cur.startSec = std::clamp(*s + r->offsetMs / 1000.0, lo, hi);
         }
       }
@@ -364,6 +395,7 @@ void refineSilenceEdges(const EdgeTracks& t, const EdgeRules& rules, std::vector
         const double lo = std::max(orig.endSec - r->inwardMs / 1000.0, cur.startSec + minWord);
         const double hi = std::min(nextStart, orig.endSec + r->outwardMs / 1000.0);
         if (auto e = findEdge(t, *r, rules.coreDb, orig.startSec, orig.endSec, lo, hi, false)) {
+          if (!r->highBand) *e = steepestNear(t, rules, *e, lo, false);
           cur.endSec = std::clamp(*e + r->offsetMs / 1000.0, lo, hi);
         }
       }

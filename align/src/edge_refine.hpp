@@ -45,6 +45,12 @@ struct EdgeRules {
   double pauseMs = 30.0;
   double minWordMs = 40.0;
   double coreDb = 20.0;  ///< a word's core: frames within this of its peak
+  /// Full-band rules only: the edge found moves inward, at most slopeMs, to the steepest rise
+  /// (start) or fall (end) of the full band over slopeSpanMs, when it is at least slopeDb.
+  double slopeMs = 0.0;
+  double slopeSpanMs = 4.0;
+  double slopeDb = 6.0;
+  bool slopeStarts = false;  ///< starts too (else ends only)
   /// A pause the decoder ran across: at least hiddenGapMs of frames below both floors +
   /// hiddenGapDb, holding the decoder's boundary between the two words (within
   /// hiddenNearMs). 0 ms: not looked for.
@@ -52,8 +58,8 @@ struct EdgeRules {
   double hiddenGapDb = 3.0;
   double hiddenNearMs = 20.0;
   double hiddenPeakDb = 45.0;  ///< ... and at least this far below the two words' peak
-  /// Before a word whose first phone is one of these (a stop's closure is silent), the quiet
-  /// stretch must last hiddenClosureGapMs instead.
+  /// After a word whose last phone, or before one whose first phone, is one of these (a stop's
+  /// closure is silent), the quiet stretch must last hiddenClosureGapMs instead.
   std::vector<std::string> hiddenClosurePhones;
   double hiddenClosureGapMs = 0.0;
   std::vector<EdgeRule> rules;
@@ -91,7 +97,8 @@ struct HiddenGap {
   double startSec = 0.0, endSec = 0.0;
 };
 std::optional<HiddenGap> hiddenGap(const EdgeTracks& tracks, const EdgeRules& rules, const core::TimedWord& before,
-                                   const core::TimedWord& after, std::string_view afterFirstPhone);
+                                   const core::TimedWord& after, std::string_view beforeLastPhone,
+                                   std::string_view afterFirstPhone);
 
 /// Moves every start of a word after a pause (a gap of at least pauseMs, or the first word, or
 /// a hiddenGap) and every end of a word before one to where the rules of its first / last phone's class

@@ -198,7 +198,7 @@ TEST(EdgeRefine, QuietSpeechInATakeWithoutSilenceIsNoHiddenPause) {
   std::vector<core::TimedPhone> phones = {{"AH", 0.0, 0.56, 0, 1.0}, {"AH", 0.56, 1.1, 1, 1.0}};
   const auto& rules = defaultEdgeRules();
   const auto tracks = EdgeTracks::of(s, rules);
-  EXPECT_FALSE(hiddenGap(tracks, rules, words[0], words[1], "AH").has_value());
+  EXPECT_FALSE(hiddenGap(tracks, rules, words[0], words[1], "AH", "AH").has_value());
 }
 
 TEST(EdgeRefine, SilenceOnlyLeavesTheWordAsItWas) {
