@@ -677,7 +677,13 @@ std::unique_ptr<Aligner> makeAcousticAligner(const AlignerConfig& config, Acoust
   if (const auto* lang = knownLanguage(config.language); lang && lang->acousticModel != lang->code) {
     o.mismatchErrorShare = 0.0;
   }
-  if (!o.fallback) o.fallback = std::make_shared<EnergyAligner>();
+  if (!o.fallback) {
+    // The fallback's words get the acoustic aligner's own edge treatment (refineWordEdges
+    // leaves them alone): its edge refinement stays off.
+    EnergyAlignerOptions fallback;
+    fallback.refineEdges = false;
+    o.fallback = std::make_shared<EnergyAligner>(fallback);
+  }
   return std::make_unique<AcousticAligner>(std::move(o));
 }
 

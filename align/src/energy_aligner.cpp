@@ -14,6 +14,7 @@
 
 #include "align_input.hpp"
 #include "duration_model.hpp"
+#include "edge_refine.hpp"
 #include "energy_pieces.hpp"
 #include "frame_scores.hpp"
 #include "snapping.hpp"
@@ -274,6 +275,17 @@ core::TimingChart EnergyAligner::align(const AlignInput& input) const {
       if (u.wordFirst) startsWithStop[std::size_t(u.word)] = detail::isStop(u.phoneme);
     }
     detail::refineBoundaries(chart, startsWithStop, feats);
+  }
+  if (options_.refineEdges) {
+    // Edges next to silence on a 2 ms hop (docs/energy-aligner.md, Edges next to silence).
+    const auto& rules = detail::defaultEdgeRules();
+    const std::vector<bool> movable(chart.words.size(), true);
+    detail::refineSilenceEdges(detail::EdgeTracks::of(sig, rules), rules, chart.words, chart.phones, movable);
+    for (auto& w : chart.words) {
+      w.startSec = std::clamp(w.startSec, rs, re);
+      w.endSec = std::clamp(w.endSec, w.startSec, re);
+    }
+    detail::fitPhonesToWords(chart.words, chart.phones, movable);
   }
   return chart;
 }

@@ -17,6 +17,9 @@ struct EnergyAlignerOptions {
   SegmenterOptions segmenter{.lowSnr = true};
   /// Move boundaries to acoustic evidence (false: plain duration-model placement, the baseline).
   bool refine = true;
+  /// Then move word edges next to silence to where the signal says the speech begins and ends
+  /// (the acoustic aligner's edge refinement, rules in core/data/edges/en.tsv).
+  bool refineEdges = true;
   /// Naive baseline: spread words over islands in proportion to their letter-free duration
   /// model only (no DP over islands, no refinement). For the accuracy table.
   bool naive = false;
