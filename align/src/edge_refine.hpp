@@ -51,13 +51,13 @@ struct EdgeRules {
   double slopeSpanMs = 4.0;
   double slopeDb = 6.0;
   bool slopeStarts = false;  ///< starts too (else ends only)
-  /// A pause the decoder ran across: at least hiddenGapMs of frames below both floors +
-  /// hiddenGapDb, holding the decoder's boundary between the two words (within
-  /// hiddenNearMs). 0 ms: not looked for.
+  /// A pause the decoder ran across: at least hiddenGapMs of frames below both tracks' floors
+  /// + hiddenGapDb and hiddenPeakDb below the two words' peaks, holding the decoder's boundary
+  /// between them (within hiddenNearMs). 0 ms: not looked for.
   double hiddenGapMs = 0.0;
   double hiddenGapDb = 3.0;
   double hiddenNearMs = 20.0;
-  double hiddenPeakDb = 45.0;  ///< ... and at least this far below the two words' peak
+  double hiddenPeakDb = 45.0;
   /// After a word whose last phone, or before one whose first phone, is one of these (a stop's
   /// closure is silent), the quiet stretch must last hiddenClosureGapMs instead.
   std::vector<std::string> hiddenClosurePhones;
