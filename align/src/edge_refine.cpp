@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <optional>
 
 #include "speaku2/audio/features.hpp"
@@ -47,13 +48,14 @@ double number(const std::string& s, const std::string& name, std::size_t lineNo,
 
 /// Frame energies, dB, of `x` (already filtered): frames of `frame` samples every `hop`.
 std::vector<float> frameEnergies(const std::vector<float>& x, std::size_t frame, std::size_t hop) {
-  std::vector<double> prefix(x.size() + 1, 0.0);
-  for (std::size_t i = 0; i < x.size(); ++i) prefix[i + 1] = prefix[i] + double(x[i]) * x[i];
+  // Summed frame by frame (no prefix sums: a half-hour take's would be another 230 MB).
   const std::size_t frames = x.size() <= frame ? 1 : 1 + (x.size() - frame) / hop;
   std::vector<float> out(frames);
   for (std::size_t t = 0; t < frames; ++t) {
     const std::size_t a = std::min(x.size(), t * hop), b = std::min(x.size(), t * hop + frame);
-    const double ms = std::max(0.0, prefix[b] - prefix[a]) / double(frame);
+    double sum = 0.0;
+    for (std::size_t i = a; i < b; ++i) sum += double(x[i]) * x[i];
+    const double ms = sum / double(frame);
     out[t] = float(std::max(audio::kEnergyFloorDb, 10.0 * std::log10(ms + kEnergyEpsilon)));
   }
   return out;
@@ -111,6 +113,16 @@ EdgeRules parseEdgeRules(std::string_view text, const std::string& name) {
       else if (p == "pause_ms") r.pauseMs = number(f[2], name, lineNo, 0, 1000);
       else if (p == "min_word_ms") r.minWordMs = number(f[2], name, lineNo, 0, 500);
       else if (p == "core_db") r.coreDb = number(f[2], name, lineNo, 0, 60);
+      else if (p == "slope_ms") r.slopeMs = number(f[2], name, lineNo, 0, 100);
+      else if (p == "slope_span_ms") r.slopeSpanMs = number(f[2], name, lineNo, 2, 40);
+      else if (p == "slope_starts") r.slopeStarts = number(f[2], name, lineNo, 0, 1) != 0.0;
+      else if (p == "slope_db") r.slopeDb = number(f[2], name, lineNo, 0, 60);
+      else if (p == "hidden_gap_ms") r.hiddenGapMs = number(f[2], name, lineNo, 0, 1000);
+      else if (p == "hidden_gap_db") r.hiddenGapDb = number(f[2], name, lineNo, 0, 30);
+      else if (p == "hidden_near_ms") r.hiddenNearMs = number(f[2], name, lineNo, 0, 200);
+      else if (p == "hidden_peak_db") r.hiddenPeakDb = number(f[2], name, lineNo, 0, 100);
+      else if (p == "hidden_closure_gap_ms") r.hiddenClosureGapMs = number(f[2], name, lineNo, 0, 1000);
+      else if (p == "hidden_closure_phones") r.hiddenClosurePhones = words(f[2]);
       else throw InputError(lineError(name, lineNo, "unknown parameter '" + p + "'"));
       continue;
     }
@@ -261,7 +273,79 @@ std::optional<double> findEdge(const EdgeTracks& t, const EdgeRule& rule, double
   return t.timeSec(std::size_t(edge));
 }
 
+/// The steepest full-band rise (start) or fall (end) up to `slopeMs` inside `edgeSec`, when it
+/// is at least slopeDb over slopeSpanMs; else edgeSec.
+double steepestNear(const EdgeTracks& t, const EdgeRules& rules, double edgeSec, double limitSec, bool start) {
+  if (rules.slopeMs <= 0.0) return edgeSec;
+  const auto half = std::max<long>(1, std::lround(rules.slopeSpanMs / 2000.0 / t.hopSec));
+  const long e = long(frameNear(t, edgeSec)), n = long(t.fullDb.size());
+  const long w = std::lround(rules.slopeMs / 1000.0 / t.hopSec), lim = long(frameNear(t, limitSec));
+  double best = rules.slopeDb;
+  long at = -1;
+  for (long k = 0; k <= w; ++k) {
+    const long i = start ? e + k : e - k;
+    if ((start && i > lim) || (!start && i < lim)) break;
+    if (i - half < 0 || i + half >= n) continue;
+    const double d = start ? t.fullDb[std::size_t(i + half)] - t.fullDb[std::size_t(i - half)]
+                           : t.fullDb[std::size_t(i - half)] - t.fullDb[std::size_t(i + half)];
+    if (d > best) {
+      best = d;
+      at = i;
+    }
+  }
+  return at < 0 ? edgeSec : t.timeSec(std::size_t(at));
+}
+
 }  // namespace
+
+std::optional<HiddenGap> hiddenGap(const EdgeTracks& t, const EdgeRules& rules, const core::TimedWord& before,
+                                   const core::TimedWord& after, std::string_view beforeLastPhone,
+                                   std::string_view afterFirstPhone) {
+  const auto& cp = rules.hiddenClosurePhones;
+  const bool closure = std::find(cp.begin(), cp.end(), afterFirstPhone) != cp.end() ||
+                       std::find(cp.begin(), cp.end(), beforeLastPhone) != cp.end();
+  const double minGapMs = closure ? std::max(rules.hiddenGapMs, rules.hiddenClosureGapMs) : rules.hiddenGapMs;
+  if (rules.hiddenGapMs <= 0.0 || t.fullDb.size() < 4) return std::nullopt;
+  if (after.startSec - before.endSec >= rules.pauseMs / 1000.0) return std::nullopt;
+  const double boundary = 0.5 * (before.endSec + after.startSec), near = rules.hiddenNearMs / 1000.0;
+  // Quiet: near the take's floor and far below both words' peaks (a take with little silence
+  // has its 10th percentile inside the speech).
+  float fullPeak = float(audio::kEnergyFloorDb), highPeak = float(audio::kEnergyFloorDb);
+  for (std::size_t i = frameNear(t, before.startSec); i <= frameNear(t, after.endSec); ++i) {
+    fullPeak = std::max(fullPeak, t.fullDb[i]);
+    highPeak = std::max(highPeak, t.highDb[i]);
+  }
+  // A track the words do not rise hiddenPeakDb above its floor in says nothing (a vowel's high
+  // band in a quiet take): every frame of it is quiet.
+  auto threshold = [&](float floorDb, float peakDb) {
+    if (peakDb - floorDb < float(rules.hiddenPeakDb)) return std::numeric_limits<float>::infinity();
+    return std::min(floorDb + float(rules.hiddenGapDb), peakDb - float(rules.hiddenPeakDb));
+  };
+  const float fullThr = threshold(t.fullFloorDb, fullPeak), highThr = threshold(t.highFloorDb, highPeak);
+  if (std::isinf(fullThr)) return std::nullopt;
+  auto quiet = [&](std::size_t i) { return t.fullDb[i] <= fullThr && t.highDb[i] <= highThr; };
+  // The quiet run nearest the boundary, inside the two words (each keeps minWordMs).
+  const double minWord = rules.minWordMs / 1000.0;
+  const std::size_t lo = frameNear(t, before.startSec + minWord), hi = frameNear(t, after.endSec - minWord);
+  const std::size_t b = frameNear(t, boundary);
+  if (hi <= lo || b < lo || b > hi) return std::nullopt;
+  const auto nearFrames = std::size_t(std::lround(near / t.hopSec));
+  for (std::size_t d = 0; d <= nearFrames; ++d) {
+    for (int sgn : {-1, +1}) {
+      if (d == 0 && sgn > 0) continue;
+      const long c = long(b) + sgn * long(d);
+      if (c < long(lo) || c > long(hi) || !quiet(std::size_t(c))) continue;
+      std::size_t a = std::size_t(c), e = std::size_t(c);
+      while (a > lo && quiet(a - 1)) --a;
+      while (e < hi && quiet(e + 1)) ++e;
+      // Frame centres a..e are quiet: the stretch runs from a's centre to e's.
+      const double s0 = t.timeSec(a), s1 = t.timeSec(e);
+      if ((s1 - s0) * 1000.0 >= minGapMs) return HiddenGap{s0, s1};
+      return std::nullopt;
+    }
+  }
+  return std::nullopt;
+}
 
 void refineSilenceEdges(const EdgeTracks& t, const EdgeRules& rules, std::vector<core::TimedWord>& words,
                         const std::vector<core::TimedPhone>& phones, const std::vector<bool>& movable) {
@@ -278,7 +362,17 @@ void refineSilenceEdges(const EdgeTracks& t, const EdgeRules& rules, std::vector
   const double audioEnd = t.timeSec(t.fullDb.size() - 1) + t.firstCentreSec;
   // Decisions are made on the decoder's times (the neighbours' edges as they were), so a
   // word's refinement does not depend on the order the words are visited in.
-  const std::vector<core::TimedWord> before = words;
+  std::vector<core::TimedWord> before = words;
+  // A pause the decoder ran across counts as one: each side of it gets its edge at the quiet
+  // stretch's side (as a decoder that had seen it would put it), refined from there.
+  for (std::size_t w = 1; w < words.size(); ++w) {
+    if (!movable[w - 1] || !movable[w] || !firstPh[w] || !lastPh[w - 1]) continue;
+    if (const auto g = hiddenGap(t, rules, words[w - 1], words[w], lastPh[w - 1]->phone, firstPh[w]->phone)) {
+      before[w - 1].endSec = words[w - 1].endSec = std::max(before[w - 1].startSec + minWord, g->startSec);
+      before[w].startSec = words[w].startSec = std::min(before[w].endSec - minWord, g->endSec);
+    }
+  }
+
   for (std::size_t w = 0; w < words.size(); ++w) {
     if (!movable[w] || !firstPh[w]) continue;
     const auto& orig = before[w];
@@ -291,6 +385,7 @@ void refineSilenceEdges(const EdgeTracks& t, const EdgeRules& rules, std::vector
         const double lo = std::max(prevEnd, orig.startSec - r->outwardMs / 1000.0);
         const double hi = std::min(orig.startSec + r->inwardMs / 1000.0, orig.endSec - minWord);
         if (auto s = findEdge(t, *r, rules.coreDb, orig.startSec, orig.endSec, lo, hi, true)) {
+          if (!r->highBand && rules.slopeStarts) *s = steepestNear(t, rules, *s, hi, true);
           cur.startSec = std::clamp(*s + r->offsetMs / 1000.0, lo, hi);
         }
       }
@@ -300,6 +395,7 @@ void refineSilenceEdges(const EdgeTracks& t, const EdgeRules& rules, std::vector
         const double lo = std::max(orig.endSec - r->inwardMs / 1000.0, cur.startSec + minWord);
         const double hi = std::min(nextStart, orig.endSec + r->outwardMs / 1000.0);
         if (auto e = findEdge(t, *r, rules.coreDb, orig.startSec, orig.endSec, lo, hi, false)) {
+          if (!r->highBand) *e = steepestNear(t, rules, *e, lo, false);
           cur.endSec = std::clamp(*e + r->offsetMs / 1000.0, lo, hi);
         }
       }
