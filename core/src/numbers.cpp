@@ -1,7 +1,10 @@
 #include "speaku2/core/numbers.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cctype>
+
+#include "speaku2/core/number_readers.hpp"
 
 namespace speaku2::core {
 namespace {
@@ -85,8 +88,10 @@ std::vector<std::string> cardinalWords(std::uint64_t n) {
   return out;
 }
 
-std::vector<std::string> ordinalWords(std::uint64_t n) {
-  auto words = cardinalWords(n);
+namespace {
+
+/// The last word of a cardinal made ordinal: twenty -> twentieth, one -> first.
+std::vector<std::string> ordinalOf(std::vector<std::string> words) {
   std::string& last = words.back();
   static const std::array<std::pair<std::string_view, std::string_view>, 7> kIrregular = {{
       {"one", "first"}, {"two", "second"}, {"three", "third"}, {"five", "fifth"},
@@ -103,6 +108,19 @@ std::vector<std::string> ordinalWords(std::uint64_t n) {
   } else {
     last += "th";
   }
+  return words;
+}
+
+}  // namespace
+
+std::vector<std::string> ordinalWords(std::uint64_t n) { return ordinalOf(cardinalWords(n)); }
+
+std::vector<std::string> cardinalWordsWithAnd(std::uint64_t n) {
+  const std::uint64_t rest = n % 100;
+  if (n < 100 || rest == 0) return cardinalWords(n);
+  auto words = cardinalWords(n - rest);
+  words.emplace_back("and");
+  below100(static_cast<unsigned>(rest), words);
   return words;
 }
 
@@ -206,6 +224,91 @@ std::optional<std::vector<std::string>> numberTokenWords(std::string_view token)
     return cardinalWords(toNumber(digits));
   }
   return std::nullopt;
+}
+
+namespace {
+
+bool isOrdinalSuffix(std::string_view suffix) {
+  std::string s(suffix);
+  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s == "st" || s == "nd" || s == "rd" || s == "th";
+}
+
+/// The readings of a time of day other than numberTokenWords()' ("15:30" -> fifteen thirty).
+void timeReadings(std::uint64_t hour, std::uint64_t minutes, std::vector<std::vector<std::string>>& out) {
+  auto clock12 = [](std::uint64_t h) { return h % 12 == 0 ? std::uint64_t(12) : h % 12; };
+  auto said = [](std::uint64_t h, std::uint64_t m) {
+    auto words = cardinalWords(h);
+    if (m > 0 && m < 10) words.emplace_back("oh");
+    if (m > 0) {
+      for (auto& w : cardinalWords(m)) words.push_back(std::move(w));
+    }
+    return words;
+  };
+  const std::uint64_t h12 = clock12(hour);
+  if (hour > 12 || hour == 0) {
+    auto words = said(h12, minutes);
+    if (minutes == 0) words.emplace_back("o'clock");
+    out.push_back(std::move(words));
+  }
+  if (minutes == 0) {
+    out.push_back(cardinalWords(h12));  // "at 4:00" -> at four
+    if (hour >= 10) {
+      auto words = cardinalWords(hour);
+      words.emplace_back("hundred");  // 15:00 -> fifteen hundred
+      out.push_back(std::move(words));
+    }
+  }
+  auto phrase = [&](std::initializer_list<std::string_view> lead, std::uint64_t h) {
+    std::vector<std::string> words(lead.begin(), lead.end());
+    for (auto& w : cardinalWords(clock12(h))) words.push_back(std::move(w));
+    out.push_back(std::move(words));
+  };
+  if (minutes == 15) phrase({"quarter", "past"}, hour);
+  if (minutes == 30) phrase({"half", "past"}, hour);
+  if (minutes == 45) phrase({"quarter", "to"}, hour + 1);
+}
+
+}  // namespace
+
+std::vector<std::vector<std::string>> numberTokenReadings(std::string_view token) {
+  const auto first = numberTokenWords(token);
+  if (!first) return {};
+  std::vector<std::vector<std::string>> out{*first};
+  std::vector<std::vector<std::string>> more;
+  if (const std::size_t colon = token.find(':'); colon != std::string_view::npos) {
+    if (allDigits(token.substr(0, colon)) && allDigits(token.substr(colon + 1))) {
+      timeReadings(toNumber(token.substr(0, colon)), toNumber(token.substr(colon + 1)), more);
+    }
+  } else if (allDigits(token) && token.size() > 1 && token.front() == '0') {
+    std::vector<std::string> oh;
+    for (const char c : token) oh.emplace_back(c == '0' ? std::string("oh") : std::string(kOnes[std::size_t(c - '0')]));
+    more.push_back(std::move(oh));
+  } else if (allDigits(token) && token.size() <= kMaxCardinalDigits) {
+    const std::uint64_t n = toNumber(token);
+    more.push_back(cardinalWords(n));  // a year as a quantity: 2024 -> two thousand twenty four
+    more.push_back(cardinalWordsWithAnd(n));
+    if (token.size() == 4 && n >= 2001 && n <= 2009) more.push_back({"twenty", "oh", std::string(kOnes[n - 2000])});
+  } else if (token.size() >= 3 && allDigits(token.substr(0, token.size() - 2)) &&
+             token.size() - 2 <= kMaxCardinalDigits && isOrdinalSuffix(token.substr(token.size() - 2))) {
+    more.push_back(ordinalOf(cardinalWordsWithAnd(toNumber(token.substr(0, token.size() - 2)))));
+  } else if (token.find_first_not_of("0123456789,") == std::string_view::npos) {
+    std::string digits;
+    for (const char c : token) {
+      if (c != ',') digits.push_back(c);
+    }
+    if (digits.size() <= kMaxCardinalDigits) more.push_back(cardinalWordsWithAnd(toNumber(digits)));
+  }
+  for (auto& r : more) {
+    if (!r.empty() && std::find(out.begin(), out.end(), r) == out.end()) out.push_back(std::move(r));
+  }
+  return out;
+}
+
+std::vector<std::vector<std::string>> readNumberReadings(std::string_view reader, std::string_view token) {
+  if (reader == "en") return numberTokenReadings(token);
+  if (auto words = readNumberToken(reader, token)) return {std::move(*words)};
+  return {};
 }
 
 }  // namespace speaku2::core

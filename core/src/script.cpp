@@ -32,13 +32,15 @@ std::vector<std::string> splitSpaces(std::string_view s) {
 }
 
 /// A language's abbreviation table (core/data/g2p/abbreviations.tsv for English, named by its
-/// language.tsv): lower-case typed form -> spoken words. Loaded once per file.
-const std::unordered_map<std::string, std::vector<std::string>>& abbreviations(const std::string& file) {
+/// language.tsv): lower-case typed form -> its readings, the first the default ("doctor|drive"
+/// -> {doctor}, {drive}). Loaded once per file.
+using AbbreviationTable = std::unordered_map<std::string, std::vector<std::vector<std::string>>>;
+const AbbreviationTable& abbreviations(const std::string& file) {
   static std::mutex mutex;
-  static std::map<std::string, std::unordered_map<std::string, std::vector<std::string>>> cache;
+  static std::map<std::string, AbbreviationTable> cache;
   std::lock_guard<std::mutex> lock(mutex);
   if (const auto it = cache.find(file); it != cache.end()) return it->second;
-  std::unordered_map<std::string, std::vector<std::string>> table;
+  AbbreviationTable table;
   if (!file.empty()) {
     const auto text = embeddedData(file);
     if (!text) throw Error("script: the embedded " + file + " is missing from the build");
@@ -55,7 +57,16 @@ const std::unordered_map<std::string, std::vector<std::string>>& abbreviations(c
       if (tab == std::string_view::npos || tab == 0 || tab + 1 == line.size()) {
         throw Error("script: " + file + ": line " + std::to_string(lineNo) + ": expected TYPED<TAB>SPOKEN");
       }
-      table[asciiLower(line.substr(0, tab))] = splitSpaces(line.substr(tab + 1));
+      std::vector<std::vector<std::string>> readings;
+      for (const auto& reading : detail::splitFields(line.substr(tab + 1), '|')) {
+        auto words = splitSpaces(reading);
+        if (words.empty()) {
+          throw Error("script: " + file + ": line " + std::to_string(lineNo) +
+                      ": an empty reading between '|'; expected TYPED<TAB>SPOKEN[|OTHER READING...]");
+        }
+        readings.push_back(std::move(words));
+      }
+      table[asciiLower(line.substr(0, tab))] = std::move(readings);
     }
   }
   return cache.emplace(file, std::move(table)).first->second;
@@ -99,7 +110,7 @@ const Currency* currencyAt(const Language& lang, const std::string& s, std::size
   return nullptr;
 }
 
-const std::vector<std::string>* findAbbreviation(const Language& lang, std::string_view typed) {
+const std::vector<std::vector<std::string>>* findAbbreviation(const Language& lang, std::string_view typed) {
   const auto& table = abbreviations(lang.abbreviations);
   const auto it = table.find(asciiLower(typed));
   return it == table.end() ? nullptr : &it->second;
@@ -262,6 +273,16 @@ class Tokenizer {
     for (const auto& w : spoken) emitWord(w, typed);
   }
 
+  /// The first reading's words, the others kept on the first of them (ScriptWord::otherReadings).
+  void emitReadings(const std::vector<std::vector<std::string>>& readings, const std::string& typed) {
+    const std::size_t first = words_.size();
+    emitWords(readings.front(), typed);
+    if (readings.size() > 1 && words_.size() > first) {
+      words_[first].otherReadings.assign(readings.begin() + 1, readings.end());
+      words_[first].readingLength = words_.size() - first;
+    }
+  }
+
   /// "$5,000.50" at s[i]: the amount in words, then its unit (currencies.tsv). Returns the
   /// position after the amount.
   std::size_t emitAmount(const std::string& s, std::size_t i, const Currency& cur) {
@@ -280,27 +301,37 @@ class Tokenizer {
       j = k;
     }
     const std::string typed = s.substr(i, j - i);
+    const bool longNumber = whole.size() > 18;
     auto number = [](const std::string& digits) {
       return digits.size() > 18 ? *numberTokenWords(digits)  // digit by digit
                                 : cardinalWords(std::stoull(digits));
     };
+    auto join = [](std::initializer_list<std::vector<std::string>> parts) {
+      std::vector<std::string> out;
+      for (const auto& p : parts) out.insert(out.end(), p.begin(), p.end());
+      return out;
+    };
     const bool one = whole.size() == 1 && whole[0] == '1';
+    std::vector<std::vector<std::string>> readings(1);
+    auto& said = readings.front();
     if (frac.size() == 2) {
       const bool noWhole = whole.find_first_not_of('0') == std::string::npos;
-      if (!noWhole) {
-        emitWords(number(whole), typed);
-        emitWord(one ? cur.unit : cur.units, typed);
-      }
+      const std::vector<std::string> unit{one ? cur.unit : cur.units};
+      if (!noWhole) said = join({number(whole), unit});
       if (frac != "00" || noWhole) {
-        if (!noWhole) emitWord("and", typed);
-        emitWords(number(frac), typed);
-        emitWord(frac == "01" ? cur.minor : cur.minors, typed);
+        if (!noWhole) said.emplace_back("and");
+        said = join({said, number(frac), {frac == "01" ? cur.minor : cur.minors}});
+      }
+      // "$2.50" is as often "two fifty" or "two dollars fifty" as two dollars and fifty cents.
+      if (!noWhole && frac >= "10" && !longNumber) {
+        readings.push_back(join({number(whole), unit, number(frac)}));
+        readings.push_back(join({number(whole), number(frac)}));
       }
     } else {
-      emitWords(number(whole), typed);
+      said = number(whole);
       if (!frac.empty()) {
-        emitWord("point", typed);
-        for (const char d : frac) emitWords(cardinalWords(std::uint64_t(d - '0')), typed);
+        said.emplace_back("point");
+        for (const char d : frac) said = join({said, cardinalWords(std::uint64_t(d - '0'))});
       }
       // "$2.5 million": the scale word comes before the unit (two point five million dollars).
       std::size_t k = j;
@@ -311,11 +342,16 @@ class Tokenizer {
       for (char& ch : scale) ch = char(std::tolower(static_cast<unsigned char>(ch)));
       const bool scaled = scale == "thousand" || scale == "million" || scale == "billion" || scale == "trillion";
       if (scaled) {
-        emitWord(s.substr(k, e - k), typed);
+        said.push_back(s.substr(k, e - k));
         j = e;
       }
-      emitWord(one && frac.empty() && !scaled ? cur.unit : cur.units, typed);
+      said.push_back(one && frac.empty() && !scaled ? cur.unit : cur.units);
+      if (frac.empty() && !scaled && !longNumber) {
+        auto withAnd = join({cardinalWordsWithAnd(std::stoull(whole)), {one ? cur.unit : cur.units}});
+        if (withAnd != said) readings.push_back(std::move(withAnd));
+      }
     }
+    emitReadings(readings, typed);
     ++tokenIndex_;
     return j;
   }
@@ -328,11 +364,11 @@ class Tokenizer {
     }
     if (onlyApostrophes) return;
     if (const auto* abbr = findAbbreviation(lang_, part)) {
-      emitWords(*abbr, typed);
+      emitReadings(*abbr, typed);
       return;
     }
-    if (const auto num = readNumberToken(lang_.numbers, part)) {
-      emitWords(*num, typed);
+    if (const auto num = readNumberReadings(lang_.numbers, part); !num.empty()) {
+      emitReadings(num, typed);
       return;
     }
     // Runs of letters and of digits ("mp3" -> mp three, "B52" -> B fifty two).
@@ -358,7 +394,7 @@ class Tokenizer {
   void emitToken(const std::string& token) {
     const std::size_t before = words_.size();
     if (const auto* abbr = findAbbreviation(lang_, token)) {
-      emitWords(*abbr, token);
+      emitReadings(*abbr, token);
     } else {
       // Hyphenated words and initialisms not in the table split into their parts.
       std::size_t p = 0;
@@ -420,6 +456,41 @@ std::vector<ScriptWord> tokenizeScript(std::string_view text, std::string_view s
   auto words = tokenizer.run(normalise(utf8));
   if (stageDirections) *stageDirections = tokenizer.directions();
   return words;
+}
+
+std::vector<ScriptWord> withReadings(const std::vector<ScriptWord>& words,
+                                     const std::vector<std::pair<std::size_t, std::size_t>>& choices) {
+  std::map<std::size_t, std::size_t> chosen;
+  for (const auto& [i, r] : choices) {
+    if (i >= words.size() || r > words[i].otherReadings.size() ||
+        i + words[i].readingLength > words.size()) {
+      throw InvalidArgument("script: word " + std::to_string(i + 1) + " has no reading " + std::to_string(r));
+    }
+    if (r > 0) chosen[i] = r;
+  }
+  std::vector<ScriptWord> out;
+  out.reserve(words.size());
+  for (std::size_t i = 0; i < words.size();) {
+    const auto it = chosen.find(i);
+    if (it == chosen.end()) {
+      out.push_back(words[i++]);
+      continue;
+    }
+    const ScriptWord& head = words[i];
+    const ScriptWord& tail = words[i + head.readingLength - 1];
+    const auto& reading = head.otherReadings[it->second - 1];
+    for (std::size_t k = 0; k < reading.size(); ++k) {
+      ScriptWord w = head;
+      w.text = reading[k];
+      w.otherReadings.clear();
+      w.readingLength = 0;
+      w.pauseBefore = k == 0 && head.pauseBefore;
+      w.questionEnd = k + 1 == reading.size() && tail.questionEnd;
+      out.push_back(std::move(w));
+    }
+    i += head.readingLength;
+  }
+  return out;
 }
 
 std::vector<UnsaidToken> unsaidTokens(std::string_view text, std::string_view sourceName,

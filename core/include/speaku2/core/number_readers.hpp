@@ -20,6 +20,11 @@ std::vector<std::string> numberReaderNames();
 /// unknown reader.
 std::optional<std::vector<std::string>> readNumberToken(std::string_view reader, std::string_view token);
 
+/// Every common reading of a number token in `reader`'s language, readNumberToken()'s first;
+/// empty if it is no number. English has alternatives (numberTokenReadings()); Italian one.
+/// Throws InvalidArgument for an unknown reader.
+std::vector<std::vector<std::string>> readNumberReadings(std::string_view reader, std::string_view token);
+
 /// A cardinal in `reader`'s language (cardinalWords() for "en"). Throws as readNumberToken().
 std::vector<std::string> readCardinal(std::string_view reader, std::uint64_t n);
 

@@ -30,4 +30,22 @@ std::vector<std::string> yearWords(unsigned year);
 ///   "2:30", "12:05", "4:00" -> two thirty, twelve oh five, four o'clock.
 std::optional<std::vector<std::string>> numberTokenWords(std::string_view token);
 
+/// Every common reading of a number token, the numberTokenWords() one first (empty if it is no
+/// number). The others, in this order, duplicates left out:
+///   cardinals with a hundreds or thousands part: with "and" ("150" -> one hundred and fifty);
+///   years: as a quantity, plain and with "and" ("2024" -> two thousand twenty four, two thousand
+///   and twenty four; "1999" -> one thousand nine hundred ninety nine, ...), and 2001-2009 as
+///   "twenty oh one" (after "two thousand and one");
+///   ordinals: with "and" ("101st" -> one hundred and first);
+///   a leading zero read "oh" ("007" -> oh oh seven);
+///   times: on a 12-hour clock ("15:30" -> three thirty), the hour alone ("4:00" -> four),
+///   "15:00" -> fifteen hundred, and quarter past / half past / quarter to ("3:45" -> quarter
+///   to four).
+std::vector<std::vector<std::string>> numberTokenReadings(std::string_view token);
+
+/// `n` read with "and" before its last part below a hundred, as in British and much American
+/// speech: 150 -> one hundred and fifty, 2024 -> two thousand and twenty four. Numbers with no
+/// such part (below 100, or a multiple of 100) -> cardinalWords(n).
+std::vector<std::string> cardinalWordsWithAnd(std::uint64_t n);
+
 }  // namespace speaku2::core

@@ -6,6 +6,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 namespace speaku2::core {
@@ -21,6 +22,13 @@ struct ScriptWord {
   std::string emotion;
   std::optional<double> emotionIntensity;
   bool questionEnd = false;  ///< a '?' follows the word (before the next one)
+  /// Other ways of saying the words from this one on, when the typed text has more than one
+  /// common reading ("2024": twenty twenty four in `text` and the words after it, then "two
+  /// thousand twenty four", "two thousand and twenty four" here; "Dr." -> doctor, then drive).
+  /// Each replaces this word and the readingLength - 1 words after it (withReadings()).
+  /// Empty: the words have one reading.
+  std::vector<std::vector<std::string>> otherReadings;
+  std::size_t readingLength = 0;  ///< words of the first reading that otherReadings replace
 };
 
 /// Splits a script into words. Numbers and ordinals become English words ("1999" -> nineteen
@@ -41,6 +49,14 @@ struct ScriptWord {
 std::vector<ScriptWord> tokenizeScript(std::string_view text, std::string_view sourceName = "script",
                                        std::vector<std::string>* stageDirections = nullptr,
                                        std::string_view languageCode = "en");
+
+/// `words` with some of their readings exchanged: each (i, r) of `choices` puts reading r
+/// (1-based into words[i].otherReadings; 0 keeps the first) in place of words[i] and the
+/// words[i].readingLength - 1 after it. The new words keep the typed token, its line, emotion
+/// and pause before; the question mark after it goes to the last one; they have no other
+/// readings. Throws InvalidArgument for an index with no such reading.
+std::vector<ScriptWord> withReadings(const std::vector<ScriptWord>& words,
+                                     const std::vector<std::pair<std::size_t, std::size_t>>& choices);
 
 /// A token of a script in which the tokenizer finds nothing to say.
 struct UnsaidToken {
