@@ -6,15 +6,18 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <functional>
 #include <iostream>
 #include <random>
 #include <set>
 
 #include "progress.hpp"
 #include "speaku2/align/factory.hpp"
+#include "speaku2/align/readings.hpp"
 #include "speaku2/audio/features.hpp"
 #include "speaku2/audio/signal.hpp"
 #include "speaku2/core/calibration.hpp"
+#include "speaku2/core/chart_pronunciation.hpp"
 #include "speaku2/core/data.hpp"
 #include "speaku2/core/error.hpp"
 #include "speaku2/core/expression_layer.hpp"
@@ -346,6 +349,53 @@ AlignOutcome Session::align(const std::filesystem::path& audioPath, const std::s
   return out;
 }
 
+namespace {
+
+/// Words of the script with other spoken readings (ScriptWord::otherReadings): the reading the
+/// recording says (align::chooseReadings on the first alignment), and when one differs from
+/// the first, `input` (words and pronunciations) and out.chart for what was said, a note per
+/// changed token, and `note` the aligner's for the new alignment. Only the acoustic aligner
+/// hears which reading is said; the energy aligner keeps the first.
+void alignSpokenReadings(const align::Aligner& aligner, const core::Phonemizer& phonemizer,
+                         const audio::Signal& signal, align::AlignInput& input, AlignOutcome& out, std::string& note,
+                         const std::function<std::string(const core::ScriptWord&)>& lineOf) {
+  if (aligner.name().rfind("acoustic", 0) != 0) return;
+  if (std::none_of(input.words.begin(), input.words.end(),
+                   [](const core::ScriptWord& w) { return !w.otherReadings.empty(); })) {
+    return;
+  }
+  const auto pronounce = [&](const std::string& w) { return phonemizer.pronounce(w); };
+  const auto choices = align::chooseReadings(signal, input.words, out.chart, pronounce);
+  std::vector<std::pair<std::size_t, std::size_t>> changed;
+  for (const auto& c : choices) {
+    if (c.reading > 0) changed.emplace_back(c.wordIndex, c.reading);
+  }
+  if (changed.empty()) return;
+  align::AlignInput spoken = input;
+  spoken.words = core::withReadings(input.words, changed);
+  spoken.pronunciations.clear();
+  for (const auto& w : spoken.words) spoken.pronunciations.push_back(phonemizer.pronounce(w.text));
+  core::TimingChart chart;
+  try {
+    chart = aligner.align(spoken);
+  } catch (const InputError&) {
+    return;  // the first reading fitted; the one heard does not align: keep the first
+  }
+  for (const auto& [i, r] : changed) {
+    const auto& head = input.words[i];
+    std::vector<std::string> first;
+    for (std::size_t k = i; k < i + head.readingLength; ++k) first.push_back(input.words[k].text);
+    out.diagnostics.push_back("'" + head.typed + "' (" + lineOf(head) + ") heard as \"" +
+                              core::joined(head.otherReadings[r - 1], " ") + "\", not \"" + core::joined(first, " ") +
+                              "\": the chart and the keys follow what was said");
+  }
+  out.chart = std::move(chart);
+  note = aligner.lastNote();
+  input = std::move(spoken);
+}
+
+}  // namespace
+
 AlignOutcome Session::alignWords(const std::filesystem::path& audioPath, const std::string& scriptText,
                                  const std::string& scriptName,
                                  const std::optional<std::filesystem::path>& correctionsPath,
@@ -359,7 +409,7 @@ AlignOutcome Session::alignWords(const std::filesystem::path& audioPath, const s
   });
   progress.update(span * 0.3, "reading script");
   std::vector<std::string> directions;
-  const auto words = core::tokenizeScript(scriptText, scriptName, &directions, impl_->options.g2p.language);
+  auto words = core::tokenizeScript(scriptText, scriptName, &directions, impl_->options.g2p.language);
   if (words.empty()) {
     throw InputError("sync: " + scriptName + ": the script has no words" +
                      (directions.empty() ? "" : " (only stage directions in [brackets], which are not spoken)") +
@@ -443,13 +493,20 @@ AlignOutcome Session::alignWords(const std::filesystem::path& audioPath, const s
                            corrected.diagnostics.end());
   } else {
     out.chart = impl_->aligner->align(input);
+    std::string note = impl_->aligner->lastNote();
+    alignSpokenReadings(*impl_->aligner, impl_->phonemizer, signal, input, out, note, lineOf);
+    words = input.words;
+    if (!note.empty()) out.diagnostics.push_back(std::move(note));
   }
-  if (std::string note = impl_->aligner->lastNote(); !note.empty()) out.diagnostics.push_back(std::move(note));
+  if (correctionsPath) {
+    if (std::string note = impl_->aligner->lastNote(); !note.empty()) out.diagnostics.push_back(std::move(note));
+  }
   applyScriptMarkup(words, out.corrections, out);
   if (impl_->calibration) core::applyCalibration(out.chart, *impl_->calibration, out.audioSec);
   out.phoneLevelDb = relativePhoneLevels(signal, out.chart);
   if (impl_->options.browsProsody) out.wordProsody = wordProsody(signal, out.chart);
   out.pronunciations = std::move(input.pronunciations);
+  core::useChartVariants(out.chart, out.pronunciations);  // the classic keys say what was heard
   out.alignerUsed = impl_->aligner->name();
   if (const auto& code = core::language(impl_->options.g2p.language).code; code != "en") out.chart.language = code;
   progress.stopTicking();
