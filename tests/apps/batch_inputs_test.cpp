@@ -42,8 +42,9 @@ TEST(BatchInputs, FolderPairsAudioWithScriptsAndReportsEveryProblem) {
   ASSERT_EQ(in.items.size(), 4u);
   EXPECT_TRUE(find(in, "good")->error.empty());
   EXPECT_TRUE(find(in, "sub/nested")->error.empty());
-  EXPECT_CONTAINS(find(in, "noscript")->error, "noscript.wav: no script: expected");
-  EXPECT_CONTAINS(find(in, "noscript")->error, "noscript.txt");
+  EXPECT_TRUE(find(in, "noscript")->error.empty()) << "recognised: sync without --script";
+  EXPECT_TRUE(find(in, "noscript")->recognise);
+  EXPECT_FALSE(find(in, "good")->recognise);
   EXPECT_CONTAINS(find(in, "noaudio")->error, "noaudio.txt: script without a recording");
 }
 
@@ -147,7 +148,7 @@ TEST_P(ManifestBadLine, NamesTheLineAndTheProblemAndKeepsTheGoodLine) {
 
 INSTANTIATE_TEST_SUITE_P(
     Lines, ManifestBadLine,
-    ::testing::Values(BadLine{"one_column", "good.wav", "expected at least 2 TAB-separated columns"},
+    ::testing::Values(BadLine{"empty_script", "good.wav\t\tother", "the script column (column 2) is empty"},
                       BadLine{"missing_audio", "gone.wav\tsome words", "audio file"},
                       BadLine{"missing_script", "good.wav\tgone.txt\tother", "script file"},
                       BadLine{"audio_is_a_folder", ".\tgood.txt\tother", "is a folder, not an audio file"},

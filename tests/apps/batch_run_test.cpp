@@ -15,6 +15,7 @@
 #include "scratch_dir.hpp"
 #include "speaku2/core/data.hpp"
 #include "speaku2/core/error.hpp"
+#include "speaku2/align/recogniser.hpp"
 #include "speaku2/core/text.hpp"
 #include "speaku2/pipeline/batch.hpp"
 
@@ -41,6 +42,48 @@ const BatchRecord& rec(const BatchSummary& s, const std::string& name) {
     if (r.name == name) return r;
   }
   throw std::runtime_error("no record " + name);
+}
+
+// Recordings without a script (a folder's audio without NAME.txt, a manifest line of the audio
+// alone or with script "-") are recognised and aligned as sync without --script: the words
+// heard (LJ001-0002, "in being comparatively modern"; the model hears most of it) in
+// NAME.transcript.txt, listed with the outputs, a note saying so, resumable; an Italian line
+// without a script fails naming why.
+TEST(BatchRun, RecordingsWithoutAScriptAreRecognisedAndTheirTranscriptsWritten) {
+  if (!align::SpeechRecogniser::available()) GTEST_SKIP() << "pocketsphinx-en-us not installed";
+  const test::ScratchDir scratch("batch_run_no_script");
+  const fs::path dir = scratch.path();
+  fs::create_directories(dir / "in" / "sub");
+  fs::copy_file(testing::testAudio("LJ001-0002.wav"), dir / "in" / "sub" / "lonely.wav");
+  addClip(dir / "in", "LJ001-0002", "typed");
+  auto opts = fastOptions(dir / "out");
+  opts.sync.aligner = "auto";
+  const auto folder = runBatch(collectInputs(dir / "in"), opts, nullptr);
+  ASSERT_EQ(rec(folder, "sub/lonely").status, "ok") << rec(folder, "sub/lonely").error;
+  const std::string heard = core::readTextFile(dir / "out" / "sub" / "lonely.transcript.txt");
+  EXPECT_THAT(heard, HasSubstr("being comparatively"));
+  const auto& lonely = rec(folder, "sub/lonely");
+  EXPECT_EQ(lonely.words, int(std::count(heard.begin(), heard.end(), ' ') + 1)) << "the recognised words are aligned";
+  EXPECT_EQ(lonely.outputs.front(), "sub/lonely.transcript.txt");
+  ASSERT_FALSE(lonely.notes.empty());
+  EXPECT_EQ(lonely.notes.front(), "no script: aligned the recognised words, written to sub/lonely.transcript.txt; "
+                                  "correct it and give it as the script");
+  EXPECT_FALSE(fs::exists(dir / "out" / "typed.transcript.txt")) << "a take with a script is not recognised";
+
+  const fs::path manifest = dir / "in" / "list.tsv";
+  writeText(manifest, "typed.wav\nsub/lonely.wav\t-\tdash\ntyped.wav\t-\titalian\tlanguage=it\n");
+  const auto lines = runBatch(collectInputs(manifest), fastOptions(dir / "out2"), nullptr);
+  EXPECT_EQ(rec(lines, "typed").status, "ok") << rec(lines, "typed").error;
+  EXPECT_EQ(rec(lines, "dash").status, "ok") << rec(lines, "dash").error;
+  EXPECT_EQ(core::readTextFile(dir / "out2" / "dash.transcript.txt"), heard);
+  EXPECT_TRUE(fs::exists(dir / "out2" / "typed.transcript.txt"));
+  EXPECT_EQ(rec(lines, "italian").status, "failed");
+  EXPECT_THAT(rec(lines, "italian").error, HasSubstr("line 3: no script, and without one the speech is recognised in "
+                                                     "English only, but the language is it (Italian)"));
+  auto again = fastOptions(dir / "out2");
+  again.resume = true;
+  const auto resumed = runBatch(collectInputs(manifest), again, nullptr);
+  EXPECT_TRUE(rec(resumed, "dash").resumed);
 }
 
 TEST(BatchRun, ALinesOwnSettingThatCannotBeUsedFailsThatLineNamingIt) {
@@ -89,7 +132,7 @@ TEST(BatchRun, OneBadFileNeverStopsTheBatch) {
   writeText(dir / "in" / "corrupt.txt", "hello");
   writeText(dir / "in" / "badtext.txt", "\xff\xfe\xfa not utf-8");
   fs::copy_file(testing::testAudio("LJ001-0002.wav"), dir / "in" / "badtext.wav");
-  fs::copy_file(testing::testAudio("LJ001-0002.wav"), dir / "in" / "lonely.wav");
+  writeText(dir / "in" / "lonely.txt", "a script without a recording");
   auto opts = fastOptions(dir / "out");
   opts.jobs = 2;
   std::ostringstream progress;
@@ -107,7 +150,7 @@ TEST(BatchRun, OneBadFileNeverStopsTheBatch) {
   EXPECT_TRUE(fs::exists(dir / "out" / "good.chart.txt"));
   EXPECT_THAT(rec(summary, "corrupt").error, HasSubstr("corrupt.wav")) << rec(summary, "corrupt").error;
   EXPECT_THAT(rec(summary, "badtext").error, HasSubstr("badtext.txt")) << rec(summary, "badtext").error;
-  EXPECT_THAT(rec(summary, "lonely").error, HasSubstr("no script"));
+  EXPECT_THAT(rec(summary, "lonely").error, HasSubstr("script without a recording"));
   EXPECT_FALSE(fs::exists(dir / "out" / "corrupt.words.tsv"));
   EXPECT_FALSE(fs::exists(dir / "out" / "good.review.txt"));  // only with --review
   // Summary files and JSON-lines progress: start, one line per file, done.

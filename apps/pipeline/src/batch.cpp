@@ -17,7 +17,9 @@
 #include "speaku2/core/data.hpp"
 #include "speaku2/core/error.hpp"
 #include "speaku2/core/expressions.hpp"
+#include "speaku2/core/language.hpp"
 #include "speaku2/core/script.hpp"
+#include "speaku2/pipeline/recognised_script.hpp"
 #include "speaku2/pipeline/batch.hpp"
 
 namespace speaku2::pipeline {
@@ -302,7 +304,19 @@ BatchRecord processItem(const BatchItem& item, const BatchOptions& options, Work
     }
     SyncRequest req;
     req.audioPath = item.audioPath;
-    if (item.inlineScript) {
+    const fs::path rel(item.name);
+    fs::path transcript;  // NAME.transcript.txt of a recording without a script
+    if (item.recognise) {
+      // As sync without --script: the recogniser is PocketSphinx's en-us model, and another
+      // language's speech would come back as English words, a silently wrong script.
+      if (const auto& lang = core::language(opts.g2p.language); lang.code != "en") {
+        throw InputError(item.origin + ": no script, and without one the speech is recognised in English only, "
+                         "but the language is " + lang.code + " (" + lang.name + "); give the line a script");
+      }
+      transcript = transcriptPath(options.outDir / rel.parent_path(), rel.filename().string());
+      req.scriptText = recogniseScript(item.audioPath);
+      req.scriptName = transcript.filename().string() + " (recognised)";
+    } else if (item.inlineScript) {
       req.scriptText = *item.inlineScript;
       req.scriptName = item.origin;
       req.scriptNamesLine = true;
@@ -310,7 +324,6 @@ BatchRecord processItem(const BatchItem& item, const BatchOptions& options, Work
       req.scriptText = core::readScriptFile(*item.scriptPath);
       req.scriptName = item.scriptPath->string();
     }
-    const fs::path rel(item.name);
     req.outDir = options.outDir / rel.parent_path();
     req.outputName = rel.filename().string();
     // The session creates OUTDIR/scene1 when it writes, so a line that fails leaves no empty one.
@@ -335,6 +348,14 @@ BatchRecord processItem(const BatchItem& item, const BatchOptions& options, Work
       note = note.substr(0, note.size() - reviewAdvice("sync").size()) + reviewAdvice(words.command);
     }
     if (!redone.empty()) r.notes.insert(r.notes.begin(), "resume: done again: " + redone);
+    if (!transcript.empty()) {
+      fs::create_directories(transcript.parent_path());
+      core::writeFileAtomically(transcript, req.scriptText + "\n");
+      res.written.insert(res.written.begin(), transcript);
+      r.notes.insert(r.notes.begin(), "no script: aligned the recognised words, written to " +
+                                          transcript.lexically_relative(options.outDir).generic_string() +
+                                          "; correct it and give it as the script");
+    }
     for (const auto& w : res.written) {
       r.outputs.push_back(w.lexically_relative(options.outDir).generic_string());
       r.outputChecks.push_back(outputCheck(w, r.outputs.back()));

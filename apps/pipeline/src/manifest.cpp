@@ -33,7 +33,7 @@ std::vector<std::string> trimmedFields(std::string_view line) {
 // Speak U2's own text outputs, which may sit next to the inputs when OUTDIR is the input folder.
 bool isOwnOutput(const fs::path& p) {
   const std::string n = core::asciiLower(p.filename().string());
-  for (const char* suffix : {".chart.txt", ".review.txt", ".labels.txt", ".words.txt"}) {
+  for (const char* suffix : {".chart.txt", ".review.txt", ".labels.txt", ".words.txt", ".transcript.txt"}) {
     const std::string s(suffix);
     if (n.size() > s.size() && n.compare(n.size() - s.size(), s.size(), s) == 0) return true;
   }
@@ -170,13 +170,11 @@ BatchItem parseLine(const std::vector<std::string>& cols, std::size_t lineNo, co
     if (item.name.empty()) item.name = "line-" + std::to_string(lineNo);
     return item;
   };
-  if (cols.size() < 2) {
-    return bad("expected at least 2 TAB-separated columns (audio, script), found " + std::to_string(cols.size()) +
-               "; columns are: audio<TAB>script[<TAB>name][<TAB>key=value...]");
-  }
-  if (cols[1].empty()) {
-    return bad("the script column (column 2) is empty; give the script file or the words themselves "
-               "(columns are: audio<TAB>script[<TAB>name][<TAB>key=value...])");
+  // A line of the audio alone, or with script "-", has no script: its speech is recognised.
+  const bool noScript = cols.size() < 2 || cols[1] == "-";
+  if (!noScript && cols[1].empty()) {
+    return bad("the script column (column 2) is empty; give the script file or the words themselves, or - to "
+               "recognise the speech (columns are: audio<TAB>script[<TAB>name][<TAB>key=value...])");
   }
   if (cols[0].empty()) return bad("the audio column is empty");
   const fs::path audio = base / cols[0];
@@ -205,10 +203,12 @@ BatchItem parseLine(const std::vector<std::string>& cols, std::size_t lineNo, co
   item.name = fs::path(item.name).lexically_normal().generic_string();
   // Script: a file if it exists; a path that is no file is an error (the same rule as
   // --script, script_source.hpp); anything else is the script text itself.
-  const ScriptSource script = resolveScriptValue(
-      cols[1], base, "a script typed into the manifest must have no '/' and no file extension");
   std::error_code ec;
-  if (script.isFile) {
+  const ScriptSource script = noScript ? ScriptSource{} : resolveScriptValue(
+      cols[1], base, "a script typed into the manifest must have no '/' and no file extension");
+  if (noScript) {
+    item.recognise = true;
+  } else if (script.isFile) {
     item.scriptPath = script.path;
   } else if (!script.error.empty()) {
     item.scriptPath = base / cols[1];
@@ -340,9 +340,7 @@ BatchInputs collectFolder(const fs::path& folder, const std::optional<fs::path>&
       item.error = "batch: " + path.string() + ": another audio file has the same name (" + dupe->second.string() +
                    "); outputs would clash, rename or remove one";
     } else if (s == scripts.end()) {
-      item.error = "batch: " + path.string() + ": no script: expected " +
-                   (fs::path(path).replace_extension(".txt")).string() +
-                   " next to it (same name, .txt)";
+      item.recognise = true;  // no NAME.txt: the speech is recognised (sync without --script)
     } else {
       item.scriptPath = s->second;
     }

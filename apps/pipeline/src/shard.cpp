@@ -72,8 +72,10 @@ std::string inputHash(const BatchItem& item, std::string_view settingsKey) {
     h = fnv1a64(std::string_view(buf.data(), static_cast<std::size_t>(in.gcount())), h);
   }
   if (in.bad()) throw InputError("batch: " + item.audioPath.string() + ": read error");
-  const std::string script = item.inlineScript ? *item.inlineScript
-                                               : core::readScriptFile(item.scriptPath.value_or(""));
+  // A recording without a script is recognised: "\x1f" is in no script file's text.
+  const std::string script = item.recognise      ? std::string("\x1frecognised")
+                             : item.inlineScript ? *item.inlineScript
+                                                 : core::readScriptFile(item.scriptPath.value_or(""));
   // Separators keep "ab"+"c" and "a"+"bc" apart.
   h = fnv1a64("\x1fscript\x1f", h);
   h = fnv1a64(script, h);

@@ -25,6 +25,10 @@ struct BatchItem {
   std::filesystem::path audioPath;        ///< empty when the audio is missing
   std::optional<std::filesystem::path> scriptPath;  ///< script file, if not inline
   std::optional<std::string> inlineScript;          ///< manifest: the script text itself
+  /// No script (a folder's audio without NAME.txt, a manifest line of one column or with
+  /// script "-"): the speech is recognised and aligned as `sync` without --script does, and
+  /// its words written to OUTDIR/NAME.transcript.txt.
+  bool recognise = false;
   std::map<std::string, std::string> settings;      ///< per-line settings (fps=30, schema=10, ...)
   std::string origin;                     ///< "manifest.tsv: line 7" or the audio/script path
   std::string error;                      ///< non-empty: a problem found before processing
@@ -58,8 +62,8 @@ bool isAudioExtension(const std::filesystem::path& p);
 
 /// Pairs audio files (.wav .flac .ogg .aif .aiff, any case) with same-named .txt scripts in
 /// `folder` and its sub-folders (skipping `exclude`, e.g. OUTDIR inside the input folder, and
-/// Speak U2's own outputs such as NAME.chart.txt). An audio file without script and a script
-/// without audio become error items. Throws InputError for a missing or empty folder.
+/// Speak U2's own outputs such as NAME.chart.txt). An audio file without script is recognised
+/// (BatchItem::recognise); a script without audio becomes an error item. Throws InputError for a missing or empty folder.
 BatchInputs collectFolder(const std::filesystem::path& folder,
                           const std::optional<std::filesystem::path>& exclude = std::nullopt);
 
