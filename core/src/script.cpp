@@ -1,5 +1,6 @@
 #include "speaku2/core/script.hpp"
 
+#include <algorithm>
 #include <cctype>
 #include <cstdio>
 #include <map>
@@ -489,6 +490,43 @@ std::vector<ScriptWord> withReadings(const std::vector<ScriptWord>& words,
       out.push_back(std::move(w));
     }
     i += head.readingLength;
+  }
+  return out;
+}
+
+std::vector<std::pair<std::size_t, std::size_t>> readingsIn(const std::vector<ScriptWord>& words,
+                                                            const std::vector<std::string>& spoken) {
+  std::vector<std::string> said;
+  said.reserve(spoken.size());
+  for (const auto& w : spoken) said.push_back(asciiLower(w));
+  auto standsInARow = [&](const std::vector<std::string>& run) {
+    for (std::size_t p = 0; p + run.size() <= said.size(); ++p) {
+      if (std::equal(run.begin(), run.end(), said.begin() + std::ptrdiff_t(p))) return true;
+    }
+    return false;
+  };
+  std::vector<std::pair<std::size_t, std::size_t>> out;
+  for (std::size_t i = 0; i < words.size(); ++i) {
+    const auto& head = words[i];
+    if (head.otherReadings.empty() || i + head.readingLength > words.size()) continue;
+    const std::size_t end = i + head.readingLength;
+    std::size_t chosen = 0;
+    for (std::size_t r = 0; r <= head.otherReadings.size(); ++r) {
+      std::vector<std::string> run;
+      if (i > 0) run.push_back(asciiLower(words[i - 1].text));
+      if (r == 0) {
+        for (std::size_t k = i; k < end; ++k) run.push_back(asciiLower(words[k].text));
+      } else {
+        for (const auto& w : head.otherReadings[r - 1]) run.push_back(asciiLower(w));
+      }
+      if (end < words.size()) run.push_back(asciiLower(words[end].text));
+      if (standsInARow(run)) {
+        chosen = r;
+        break;
+      }
+    }
+    out.emplace_back(i, chosen);
+    i = end - 1;
   }
   return out;
 }

@@ -61,6 +61,26 @@ TEST(SpokenReadings, SyncWritesTheWordsAsSaidTheSameEveryRun) {
   EXPECT_THAT(slurp(dir / "a" / "flite_2024_doctor.chart.json"), HasSubstr("\"word\": \"thousand\""));
 }
 
+TEST(SpokenReadings, ACorrectedChartOfTheWordsAsSaidLinesUpWithTheScript) {
+  if (!align::AcousticAligner::modelInstalled()) GTEST_SKIP() << "pocketsphinx-en-us not installed";
+  ScratchDir scratch("readings-corrections");
+  const fs::path dir = scratch.path();
+  const std::vector<std::string> base = {"sync", testAudio("flite_2024_doctor.wav"), "--script",
+                                         testAudio("flite_2024_doctor.txt"), "--format", "words,chart-json"};
+  auto first = base;
+  first.insert(first.end(), {"-o", (dir / "a").string()});
+  ASSERT_EQ(runCli(first).exitCode, kExitOk);
+  auto corrected = base;
+  corrected.insert(corrected.end(), {"-o", (dir / "b").string(), "--corrections",
+                                     (dir / "a" / "flite_2024_doctor.chart.json").string()});
+  const auto r = runCli(corrected);
+  ASSERT_EQ(r.exitCode, kExitOk) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("read as \"two thousand twenty four\", as the corrections file has it"));
+  EXPECT_THAT(r.err, Not(HasSubstr("not in the script")));
+  EXPECT_EQ(slurp(dir / "b" / "flite_2024_doctor.words.tsv"), slurp(dir / "a" / "flite_2024_doctor.words.tsv"))
+      << "every word of the file locked at its times";
+}
+
 TEST(SpokenReadings, TheEnergyAlignerKeepsTheFirstReading) {
   ScratchDir scratch("readings-energy");
   const fs::path dir = scratch.path();

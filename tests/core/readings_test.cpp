@@ -143,6 +143,15 @@ TEST(WithReadings, RefusesAReadingTheWordDoesNotHave) {
   EXPECT_THROW(withReadings(words, {{1, 1}}), InvalidArgument);
 }
 
+TEST(ReadingsIn, TheReadingACorrectedChartsWordsSay) {
+  const auto words = tokenizeScript("In 2024, Dr. Smith left.");
+  using Choices = std::vector<std::pair<std::size_t, std::size_t>>;
+  EXPECT_EQ(readingsIn(words, {"In", "two", "thousand", "and", "twenty", "four", "doctor", "Smith", "left"}),
+            (Choices{{1, 2}, {4, 0}}));
+  EXPECT_EQ(readingsIn(words, {"in", "twenty", "twenty", "four", "DRIVE", "smith", "left"}), (Choices{{1, 0}, {4, 1}}));
+  EXPECT_EQ(readingsIn(words, {"something", "else"}), (Choices{{1, 0}, {4, 0}})) << "none: the first";
+}
+
 TEST(UseChartVariants, KeysTheVariantTheChartPhonesSpell) {
   Phonemizer phonemizer;
   TimingChart chart;

@@ -394,6 +394,33 @@ void alignSpokenReadings(const align::Aligner& aligner, const core::Phonemizer& 
   input = std::move(spoken);
 }
 
+/// With a corrections file: the readings its words say (core::readingsIn), so that a chart
+/// written from a take whose readings were chosen lines up with the script again; `input`'s
+/// words and pronunciations changed to them, a note per changed token.
+void readingsOfCorrections(const core::Phonemizer& phonemizer, const std::filesystem::path& correctionsPath,
+                           double fps, align::AlignInput& input, AlignOutcome& out,
+                           const std::function<std::string(const core::ScriptWord&)>& lineOf) {
+  if (std::none_of(input.words.begin(), input.words.end(),
+                   [](const core::ScriptWord& w) { return !w.otherReadings.empty(); })) {
+    return;
+  }
+  std::vector<std::string> spoken;
+  for (const auto& w : readCorrections(correctionsPath, fps).words) spoken.push_back(w.text);
+  std::vector<std::pair<std::size_t, std::size_t>> changed;
+  for (const auto& c : core::readingsIn(input.words, spoken)) {
+    if (c.second > 0) changed.push_back(c);
+  }
+  if (changed.empty()) return;
+  for (const auto& [i, r] : changed) {
+    out.diagnostics.push_back("'" + input.words[i].typed + "' (" + lineOf(input.words[i]) + ") read as \"" +
+                              core::joined(input.words[i].otherReadings[r - 1], " ") +
+                              "\", as the corrections file has it");
+  }
+  input.words = core::withReadings(input.words, changed);
+  input.pronunciations.clear();
+  for (const auto& w : input.words) input.pronunciations.push_back(phonemizer.pronounce(w.text));
+}
+
 }  // namespace
 
 AlignOutcome Session::alignWords(const std::filesystem::path& audioPath, const std::string& scriptText,
@@ -485,6 +512,8 @@ AlignOutcome Session::alignWords(const std::filesystem::path& audioPath, const s
   progress.update(span * 0.35, "aligning");
   progress.startTicking();  // the aligners report no progress of their own: show time passing
   if (correctionsPath) {
+    readingsOfCorrections(impl_->phonemizer, *correctionsPath, impl_->options.fps, input, out, lineOf);
+    words = input.words;
     auto corrected = alignWithCorrections(*impl_->aligner, input, *correctionsPath, historyPath,
                                           impl_->options.fps);
     out.chart = std::move(corrected.chart);

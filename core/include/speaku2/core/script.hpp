@@ -58,6 +58,14 @@ std::vector<ScriptWord> tokenizeScript(std::string_view text, std::string_view s
 std::vector<ScriptWord> withReadings(const std::vector<ScriptWord>& words,
                                      const std::vector<std::pair<std::size_t, std::size_t>>& choices);
 
+/// The readings of `words` that a list of spoken words says (the words of a corrected chart,
+/// written from a take whose readings were chosen): for each word with other readings, (i, r)
+/// for the first reading r (0 the first, then otherReadings) whose words stand in `spoken` in a
+/// row, with the word before and the word after them when there are such words
+/// (case-insensitive); (i, 0) when none does. In the order of `words`.
+std::vector<std::pair<std::size_t, std::size_t>> readingsIn(const std::vector<ScriptWord>& words,
+                                                            const std::vector<std::string>& spoken);
+
 /// A token of a script in which the tokenizer finds nothing to say.
 struct UnsaidToken {
   std::string typed;     ///< as typed ("\U0001F600", "!!!", "#")
