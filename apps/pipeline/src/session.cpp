@@ -6,15 +6,18 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <functional>
 #include <iostream>
 #include <random>
 #include <set>
 
 #include "progress.hpp"
 #include "speaku2/align/factory.hpp"
+#include "speaku2/align/readings.hpp"
 #include "speaku2/audio/features.hpp"
 #include "speaku2/audio/signal.hpp"
 #include "speaku2/core/calibration.hpp"
+#include "speaku2/core/chart_pronunciation.hpp"
 #include "speaku2/core/data.hpp"
 #include "speaku2/core/error.hpp"
 #include "speaku2/core/expression_layer.hpp"
@@ -359,6 +362,80 @@ AlignOutcome Session::align(const std::filesystem::path& audioPath, const std::s
   return out;
 }
 
+namespace {
+
+/// Words of the script with other spoken readings (ScriptWord::otherReadings): the reading the
+/// recording says (align::chooseReadings on the first alignment), and when one differs from
+/// the first, `input` (words and pronunciations) and out.chart for what was said, a note per
+/// changed token, and `note` the aligner's for the new alignment. Only the acoustic aligner
+/// hears which reading is said; the energy aligner keeps the first.
+void alignSpokenReadings(const align::Aligner& aligner, const core::Phonemizer& phonemizer,
+                         const audio::Signal& signal, align::AlignInput& input, AlignOutcome& out, std::string& note,
+                         const std::function<std::string(const core::ScriptWord&)>& lineOf) {
+  if (aligner.name().rfind("acoustic", 0) != 0) return;
+  if (std::none_of(input.words.begin(), input.words.end(),
+                   [](const core::ScriptWord& w) { return !w.otherReadings.empty(); })) {
+    return;
+  }
+  const auto pronounce = [&](const std::string& w) { return phonemizer.pronounce(w); };
+  const auto choices = align::chooseReadings(signal, input.words, out.chart, pronounce);
+  std::vector<std::pair<std::size_t, std::size_t>> changed;
+  for (const auto& c : choices) {
+    if (c.reading > 0) changed.emplace_back(c.wordIndex, c.reading);
+  }
+  if (changed.empty()) return;
+  align::AlignInput spoken = input;
+  spoken.words = core::withReadings(input.words, changed);
+  spoken.pronunciations.clear();
+  for (const auto& w : spoken.words) spoken.pronunciations.push_back(phonemizer.pronounce(w.text));
+  core::TimingChart chart;
+  try {
+    chart = aligner.align(spoken);
+  } catch (const InputError&) {
+    return;  // the first reading fitted; the one heard does not align: keep the first
+  }
+  for (const auto& [i, r] : changed) {
+    const auto& head = input.words[i];
+    std::vector<std::string> first;
+    for (std::size_t k = i; k < i + head.readingLength; ++k) first.push_back(input.words[k].text);
+    out.diagnostics.push_back("'" + head.typed + "' (" + lineOf(head) + ") heard as \"" +
+                              core::joined(head.otherReadings[r - 1], " ") + "\", not \"" + core::joined(first, " ") +
+                              "\": the chart and the keys follow what was said");
+  }
+  out.chart = std::move(chart);
+  note = aligner.lastNote();
+  input = std::move(spoken);
+}
+
+/// With a corrections file: the readings its words say (core::readingsIn), so that a chart
+/// written from a take whose readings were chosen lines up with the script again; `input`'s
+/// words and pronunciations changed to them, a note per changed token.
+void readingsOfCorrections(const core::Phonemizer& phonemizer, const std::filesystem::path& correctionsPath,
+                           double fps, align::AlignInput& input, AlignOutcome& out,
+                           const std::function<std::string(const core::ScriptWord&)>& lineOf) {
+  if (std::none_of(input.words.begin(), input.words.end(),
+                   [](const core::ScriptWord& w) { return !w.otherReadings.empty(); })) {
+    return;
+  }
+  std::vector<std::string> spoken;
+  for (const auto& w : readCorrections(correctionsPath, fps).words) spoken.push_back(w.text);
+  std::vector<std::pair<std::size_t, std::size_t>> changed;
+  for (const auto& c : core::readingsIn(input.words, spoken)) {
+    if (c.second > 0) changed.push_back(c);
+  }
+  if (changed.empty()) return;
+  for (const auto& [i, r] : changed) {
+    out.diagnostics.push_back("'" + input.words[i].typed + "' (" + lineOf(input.words[i]) + ") read as \"" +
+                              core::joined(input.words[i].otherReadings[r - 1], " ") +
+                              "\", as the corrections file has it");
+  }
+  input.words = core::withReadings(input.words, changed);
+  input.pronunciations.clear();
+  for (const auto& w : input.words) input.pronunciations.push_back(phonemizer.pronounce(w.text));
+}
+
+}  // namespace
+
 AlignOutcome Session::alignWords(const std::filesystem::path& audioPath, const std::string& scriptText,
                                  const std::string& scriptName,
                                  const std::optional<std::filesystem::path>& correctionsPath,
@@ -372,7 +449,7 @@ AlignOutcome Session::alignWords(const std::filesystem::path& audioPath, const s
   });
   progress.update(span * 0.3, "reading script");
   std::vector<std::string> directions;
-  const auto words = core::tokenizeScript(scriptText, scriptName, &directions, impl_->options.g2p.language);
+  auto words = core::tokenizeScript(scriptText, scriptName, &directions, impl_->options.g2p.language);
   if (words.empty()) {
     throw InputError("sync: " + scriptName + ": the script has no words" +
                      (directions.empty() ? "" : " (only stage directions in [brackets], which are not spoken)") +
@@ -448,6 +525,8 @@ AlignOutcome Session::alignWords(const std::filesystem::path& audioPath, const s
   progress.update(span * 0.35, "aligning");
   progress.startTicking();  // the aligners report no progress of their own: show time passing
   if (correctionsPath) {
+    readingsOfCorrections(impl_->phonemizer, *correctionsPath, impl_->options.fps, input, out, lineOf);
+    words = input.words;
     auto corrected = alignWithCorrections(*impl_->aligner, input, *correctionsPath, historyPath,
                                           impl_->options.fps);
     out.chart = std::move(corrected.chart);
@@ -456,8 +535,14 @@ AlignOutcome Session::alignWords(const std::filesystem::path& audioPath, const s
                            corrected.diagnostics.end());
   } else {
     out.chart = impl_->aligner->align(input);
+    std::string note = impl_->aligner->lastNote();
+    alignSpokenReadings(*impl_->aligner, impl_->phonemizer, signal, input, out, note, lineOf);
+    words = input.words;
+    if (!note.empty()) out.diagnostics.push_back(std::move(note));
   }
-  if (std::string note = impl_->aligner->lastNote(); !note.empty()) out.diagnostics.push_back(std::move(note));
+  if (correctionsPath) {
+    if (std::string note = impl_->aligner->lastNote(); !note.empty()) out.diagnostics.push_back(std::move(note));
+  }
   applyScriptMarkup(words, out.corrections, out);
   if (impl_->calibration) core::applyCalibration(out.chart, *impl_->calibration, out.audioSec);
   // The aligner's mark (may not match) is kept aside; the chart's flag becomes the calibrated
@@ -471,6 +556,7 @@ AlignOutcome Session::alignWords(const std::filesystem::path& audioPath, const s
   out.phoneLevelDb = relativePhoneLevels(signal, out.chart);
   if (impl_->options.browsProsody) out.wordProsody = wordProsody(signal, out.chart);
   out.pronunciations = std::move(input.pronunciations);
+  core::useChartVariants(out.chart, out.pronunciations);  // the classic keys say what was heard
   out.alignerUsed = impl_->aligner->name();
   if (const auto& code = core::language(impl_->options.g2p.language).code; code != "en") out.chart.language = code;
   progress.stopTicking();
