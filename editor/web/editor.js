@@ -15,7 +15,7 @@ const E = {
   view: { start: 0, spp: 0.01 }, playhead: 0, selected: -1, range: null,
   pyramid: null, spec: null, audio: null, ctx: null, source: null, playing: null,
   keys: {}, strategy: 'natural', head: null, drag: null, snapHint: null, dirty: false,
-  ready: false, waveformDrawnAt: 0, recoveryTimer: 0, frameTimes: [],
+  ready: false, waveformDrawnAt: 0, recoveryTimer: 0, recoveryWrite: null, frameTimes: [],
 };
 window.__editor = E;
 
@@ -356,7 +356,7 @@ function changed() {
   $('undo').disabled = !E.undo.length; $('redo').disabled = !E.redo.length;
   status(E.dirty ? 'Unsaved changes (kept in the recovery file)' : 'All changes saved', E.dirty ? '' : 'saved');
   clearTimeout(E.recoveryTimer);
-  E.recoveryTimer = setTimeout(writeRecovery, 300);
+  E.recoveryTimer = setTimeout(() => { E.recoveryWrite = writeRecovery(); }, 300);
   showWord(); redraw();
 }
 async function writeRecovery() {
@@ -638,6 +638,11 @@ async function save() {
   E.saving = true; $('save').disabled = true;
   status('Saving: writing the corrections and re-aligning…');
   try {
+    // Save removes the recovery file. A recovery write still to come would put it back after
+    // that, and the next open would offer saved edits as unsaved: drop a pending one, and let
+    // one already sent finish first.
+    clearTimeout(E.recoveryTimer);
+    await (E.recoveryWrite || Promise.resolve()).catch(() => {});
     const words = E.edit.words.map((w, i) => {
       let { start, end } = w;
       // A lock on a word you did not move: 1 ms more makes it a correction of yours under the

@@ -111,8 +111,18 @@ try {
   check(Math.abs(restored - moved) < 1e-9, `Restore brings the edit back (${restored.toFixed(3)} s)`);
 
   // 4. Save: the corrections file holds the dragged time, the outputs are re-aligned around it.
+  // Restore left a recovery write pending (300 ms). The save's answer is held back 600 ms, so
+  // that write would come due while Save is under way and put back the recovery file Save
+  // removed (seen as a flaky failure of the check below before Save dropped the pending write).
+  await page.route('**/save', async (route) => {
+    const response = await route.fetch();
+    await sleep(600);
+    await route.fulfill({ response });
+  });
   await page.click('#save');
   await page.waitForFunction(() => document.body.dataset.saved === '1', null, { timeout: 60000 });
+  await page.unroute('**/save');
+  await sleep(400);
   const corrections = JSON.parse(fs.readFileSync(path.join(outDir, `${name}.edit.json`), 'utf8'));
   check(Math.abs(corrections.words[5].end - moved) < 1e-6, `${name}.edit.json: 'with' ends at ${corrections.words[5].end}`);
   const words = fs.readFileSync(path.join(outDir, `${name}.words.tsv`), 'utf8').trim().split('\n').map((l) => l.split('\t'));
