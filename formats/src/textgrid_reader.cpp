@@ -151,6 +151,8 @@ class Reader {
     if (pos_ < tokens_.size() && tokens_[pos_].kind == Token::Flag) return tokens_[pos_++].text;
     return std::nullopt;
   }
+  /// Values not yet read.
+  std::size_t remaining() const { return tokens_.size() - pos_; }
   std::size_t line() const {
     if (pos_ < tokens_.size()) return tokens_[pos_].line;
     return tokens_.empty() ? 1 : tokens_.back().line;
@@ -244,7 +246,9 @@ TextGrid parseTextGrid(std::string_view content, std::string_view sourceName) {
     tier.xminSec = r.number("the tier's xmin");
     tier.xmaxSec = r.number("the tier's xmax");
     const std::size_t n = r.count(tier.isIntervalTier ? "the number of intervals" : "the number of points");
-    tier.items.reserve(n);
+    // The count is the file's word: reserve no more than its values can hold (an item is at
+    // least two), so "size = 49999999" in a small file does not allocate gigabytes.
+    tier.items.reserve(std::min(n, r.remaining() / 2));
     for (std::size_t k = 0; k < n; ++k) {
       const std::size_t itemLine = r.line();
       TextGridInterval item;

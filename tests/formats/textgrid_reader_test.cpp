@@ -159,6 +159,21 @@ INSTANTIATE_TEST_SUITE_P(
                  "line 30: text after the closing quote of \"say \": a '\"' inside a label must be written twice"}),
     [](const ::testing::TestParamInfo<EditCase>& p) { return std::string(p.param.name); });
 
+TEST(TextGridReader, AHugeItemCountInASmallFileIsAnErrorNotAnAllocation) {
+  // Found by fuzz_textgrid in its first hour: "49999999" intervals in a 126-byte file made the
+  // reader reserve 2.4 GB before reading one (libFuzzer's malloc limit reported it; the input is
+  // tests/fuzz/corpus/textgrid/regression-huge-interval-count, which the test command's fuzz
+  // run replays). The file runs out of values long before, and says so.
+  const std::string path = std::string(SPEAKU2_SOURCE_DIR) + "/tests/fuzz/corpus/textgrid/regression-huge-interval-count";
+  const std::string bytes = core::readTextFile(path);
+  try {
+    parseTextGrid(bytes, "huge.TextGrid");
+    FAIL() << "parsed";
+  } catch (const InputError& e) {
+    EXPECT_THAT(std::string(e.what()), HasSubstr("huge.TextGrid: line ")) << e.what();
+  }
+}
+
 TEST(TextGridReader, NoIntervalTierIsAnError) {
   TextGrid grid;
   grid.tiers.push_back({"marks", false, 0, 1, {}});
