@@ -52,7 +52,7 @@ void runPhonemes(const PhonemesArgs& args) {
   for (const auto& w : words) {
     const auto p = phonemizer.pronounce(w.text);
     out += w.text + "\t" +
-           core::formatSlots(p.slots, args.arpabet ? core::SymbolSet::Arpabet : core::SymbolSet::Nrl) +
+           core::formatSlots(p.slots, args.arpabet ? core::SymbolSet::Arpabet : core::SymbolSet::Nrl, p.stress) +
            "\t" + std::string(core::toString(p.source)) + "\n";
   }
   std::cout << out << std::flush;

@@ -7,12 +7,14 @@ Usage: python3 bench/italian_g2p_eval.py [--speaku2 build/apps/speaku2] [--n 200
 Draws N distinct words (letters only, no apostrophe) at random from
 /usr/share/festival/dicts/ifd/lex.out with a fixed seed, pronounces them with
 `speaku2 phonemes --language it --g2p rules`, and compares against the lexicon's pronunciation
-written the same way (each festival phone through core/data/lang/it/phonemes.tsv, stress marks
-dropped: the output has no stress, and open and closed e and o are one phoneme there).
+written the same way (each festival phone through core/data/lang/it/phonemes.tsv; open and
+closed e and o are one phoneme there). Stress is compared too: the output marks the stressed
+vowel with 1 ("t AA1 v OW l OW"), festival's lexicon marks it the same way.
 --split halves the lexicon by a hash of each word (CRC-32, even: tune, odd: test), so rules
 can be written looking at one half's errors and measured on words never looked at: the figures
 in docs/accuracy.md are --split test.
-Prints: words right (whole phoneme sequence), words right at the viseme level (every phoneme's
+Prints: words right (whole phoneme sequence), words right with the stress on the right vowel
+too, the stress right among the words whose phonemes are right, words right at the viseme level (every phoneme's
 group in the schema, e.g. core/data/schemas/sixteen.tsv), and phoneme and viseme error rates
 (edit distance over reference length). Weighted by frequency is not possible: the lexicon has
 none, so every word form counts once (that makes rare verb forms as heavy as "che").
@@ -59,7 +61,7 @@ def lexicon():
             if word in entries:
                 continue  # the first homograph's pronunciation (they rarely differ)
             phones = re.findall(r"[A-Za-z]+1?", re.sub(r"\) [01]\)", ")", m.group(2)))
-            entries[word] = [p.rstrip("1") for p in phones]
+            entries[word] = phones
     return entries
 
 
@@ -101,30 +103,41 @@ def main():
     for line in out:
         w, phones, _src = line.split("\t")
         got[unicodedata.normalize("NFC", w)] = phones.split()
-    right = vright = 0
+    right = vright = sright = 0
     perr = verr = plen = 0
     wrong = []
     for w in words:
-        ref = [p for x in lex[w] for p in inv[x]]
-        hyp = got.get(w, [])
+        ref, ref_stress = [], None
+        for x in lex[w]:
+            if x.endswith("1"):
+                ref_stress = len(ref)
+            ref += inv[x.rstrip("1")]
+        marked = got.get(w, [])
+        hyp = [p[:-1] if p.endswith("1") else p for p in marked]
+        hyp_stress = next((i for i, p in enumerate(marked) if p != hyp[i]), None)
         vref = [groups[p] for p in ref]
         vhyp = [groups.get(p, "?") for p in hyp]
         right += ref == hyp
+        sright += ref == hyp and ref_stress == hyp_stress
         vright += vref == vhyp
         perr += edits(ref, hyp)
         verr += edits(vref, vhyp)
         plen += len(ref)
         if ref != hyp:
-            wrong.append("%s\t%s\t%s\t%s" % (w, " ".join(lex[w]), " ".join(ref), " ".join(hyp)))
+            wrong.append("%s\t%s\t%s\t%s" % (w, " ".join(lex[w]), " ".join(ref), " ".join(marked)))
+        elif ref_stress != hyp_stress:
+            wrong.append("%s\t%s\t%s\t%s\tstress" % (w, " ".join(lex[w]), " ".join(ref), " ".join(marked)))
     n = len(words)
     print("words\t%d" % n)
     print("words right\t%.2f%%" % (100.0 * right / n))
+    print("words right, stress too\t%.2f%%" % (100.0 * sright / n))
+    print("stress right, of the words right\t%.2f%%" % (100.0 * sright / max(1, right)))
     print("words right, visemes (%s)\t%.2f%%" % (args.schema, 100.0 * vright / n))
     print("phoneme error rate\t%.2f%%" % (100.0 * perr / plen))
     print("viseme error rate\t%.2f%%" % (100.0 * verr / plen))
     if args.errors:
         with open(args.errors, "w", encoding="utf-8") as f:
-            f.write("word\tfestival\treference\tspeaku2\n" + "\n".join(wrong) + "\n")
+            f.write("word\tfestival\treference\tspeaku2\t(stress: only the stress is wrong)\n" + "\n".join(wrong) + "\n")
 
 
 if __name__ == "__main__":

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <string_view>
@@ -90,13 +91,15 @@ std::vector<Unit> makeUnits(const AlignInput& input, const detail::DurationModel
   for (std::size_t w = 0; w < input.words.size(); ++w) {
     const auto& pron = input.pronunciations[w];
     std::vector<core::Phoneme> phs;
-    for (const auto& s : pron.slots) {
-      if (!s.hold) phs.push_back(s.phoneme);
+    std::optional<std::size_t> stressed;  // index in phs of the stressed vowel (Italian)
+    for (std::size_t i = 0; i < pron.slots.size(); ++i) {
+      if (pron.stress == i) stressed = phs.size();
+      if (!pron.slots[i].hold) phs.push_back(pron.slots[i].phoneme);
     }
     if (phs.empty()) phs.push_back(core::Phoneme::AX);  // a word we cannot pronounce: one schwa
     const bool filler = isFiller(input.words[w].text);
     double tableSec = 0.0;
-    for (const auto ph : phs) tableSec += model.of(ph).meanSec;
+    for (std::size_t k = 0; k < phs.size(); ++k) tableSec += model.of(phs[k], stressed == k).meanSec;
     // Phrase-final lengthening: the last vowel and what follows it, in the last word before
     // punctuation or the end of the script.
     const bool phraseFinal = w + 1 == input.words.size() || input.words[w + 1].pauseBefore;
@@ -106,7 +109,7 @@ std::vector<Unit> makeUnits(const AlignInput& input, const detail::DurationModel
     }
     const double stretch = filler ? kFillerSec / tableSec : 1.0;
     for (std::size_t k = 0; k < phs.size(); ++k) {
-      const auto d = model.of(phs[k]);
+      const auto d = model.of(phs[k], stressed == k);
       const bool lengthened = phraseFinal && !filler && k >= lastVowel;
       const double mean = d.meanSec * stretch * (lengthened ? kPhraseFinalLengthening : 1.0);
       const double sd = filler ? mean * kFillerLogSdFraction : d.sdSec;

@@ -24,6 +24,7 @@ DurationModel::DurationModel(std::string_view language) {
   }
   std::vector<bool> have(kPhonemeCount, false);
   table_.assign(kPhonemeCount, PhoneDuration{kDefaultPhoneSec, kDefaultPhoneSdSec});
+  stressed_.assign(kPhonemeCount, std::nullopt);
   std::istringstream in{std::string(*content)};
   std::string line;
   int lineNo = 0;
@@ -45,6 +46,14 @@ DurationModel::DurationModel(std::string_view language) {
       throw InputError("durations: core/data/" + file + ": line " + std::to_string(lineNo) +
                        ": unknown ARPAbet phone '" + ph + "'");
     }
+    if (ph.back() == '1') {  // a stressed vowel's row ("AA1"); the plain row is every other
+      if (!isVowel(*p)) {
+        throw InputError("durations: core/data/" + file + ": line " + std::to_string(lineNo) +
+                         ": only a vowel has a stressed row, not '" + ph + "'");
+      }
+      stressed_[std::size_t(*p)] = PhoneDuration{mean / 1000.0, sd / 1000.0};
+      continue;
+    }
     table_[std::size_t(*p)] = {mean / 1000.0, sd / 1000.0};
     have[std::size_t(*p)] = true;
     sum += mean / 1000.0;
@@ -62,12 +71,15 @@ DurationModel::DurationModel(std::string_view language) {
   }
 }
 
-PhoneDuration DurationModel::of(Phoneme ph) const { return table_[std::size_t(ph)]; }
+PhoneDuration DurationModel::of(Phoneme ph, bool stressed) const {
+  if (stressed && stressed_[std::size_t(ph)]) return *stressed_[std::size_t(ph)];
+  return table_[std::size_t(ph)];
+}
 
 double DurationModel::expectedWordSec(const Pronunciation& pron) const {
   double s = 0.0;
-  for (const auto& slot : pron.slots) {
-    if (!slot.hold) s += of(slot.phoneme).meanSec;
+  for (std::size_t i = 0; i < pron.slots.size(); ++i) {
+    if (!pron.slots[i].hold) s += of(pron.slots[i].phoneme, pron.stress == i).meanSec;
   }
   return s > 0.0 ? s : kDefaultPhoneSec;
 }

@@ -133,6 +133,8 @@ Language parseLanguage(std::string_view text, std::string_view code, std::string
       lang.durations = embeddedPathOrEmpty(value, where);
     } else if (key == "hesitations") {
       lang.hesitations = embeddedPathOrEmpty(value, where);
+    } else if (key == "stress") {
+      lang.stress = embeddedPathOrEmpty(value, where);
     } else if (key == "auto_endings" || key == "auto_words") {
       auto& list = key == "auto_endings" ? lang.autoEndings : lang.autoWords;
       list.clear();

@@ -9,6 +9,7 @@
 #include "speaku2/core/error.hpp"
 #include "speaku2/core/language.hpp"
 #include "speaku2/core/nrl_rules.hpp"
+#include "speaku2/core/stress.hpp"
 #include "text_lines.hpp"
 
 namespace speaku2::core {
@@ -39,14 +40,16 @@ G2pMode g2pModeFromString(std::string_view name) {
                         "\" (expected rules, dict or auto)");
 }
 
-std::string formatSlots(const std::vector<PhonemeSlot>& slots, SymbolSet symbols) {
+std::string formatSlots(const std::vector<PhonemeSlot>& slots, SymbolSet symbols, std::optional<std::size_t> stressed) {
   std::string out;
-  for (const auto& slot : slots) {
+  for (std::size_t i = 0; i < slots.size(); ++i) {
+    const auto& slot = slots[i];
     if (!out.empty()) out.push_back(' ');
     if (slot.hold) {
       out.push_back('\'');
     } else {
       out += symbols == SymbolSet::Arpabet ? toArpabet(slot.phoneme) : symbol(slot.phoneme);
+      if (stressed == i) out.push_back('1');
     }
   }
   return out;
@@ -82,16 +85,23 @@ std::vector<PhonemeSlot> possessiveSuffix(const std::vector<PhonemeSlot>& stem) 
   }
 }
 
+/// An entry of a language's exception lexicon: its phonemes and, when a symbol of it carries
+/// the stress mark 1 ("m i1 o"), the index of that vowel.
+struct LexiconEntry {
+  std::vector<PhonemeSlot> slots;
+  std::optional<std::size_t> stress;
+};
+
 /// A language's exception lexicon (lang/<code>/lexicon.tsv): WORD<TAB>SYMBOLS of its inventory.
-std::unordered_map<std::string, std::vector<PhonemeSlot>> parseLanguageLexicon(const Language& lang) {
-  std::unordered_map<std::string, std::vector<PhonemeSlot>> out;
+std::unordered_map<std::string, LexiconEntry> parseLanguageLexicon(const Language& lang) {
+  std::unordered_map<std::string, LexiconEntry> out;
   if (lang.lexicon.empty()) return out;
   for (const auto& line : detail::splitLines(*embeddedData(lang.lexicon))) {
     if (line.text.empty() || line.text.front() == '#') continue;
     const auto fields = detail::splitFields(line.text, '\t');
     const std::string where = "g2p: " + lang.lexicon + ": line " + std::to_string(line.number) + ": ";
     if (fields.size() < 2) throw Error(where + "expected WORD<TAB>PHONES");
-    std::vector<PhonemeSlot> slots;
+    LexiconEntry entry;
     std::size_t p = 0;
     const std::string_view list = fields[1];
     while (p < list.size()) {
@@ -99,14 +109,24 @@ std::unordered_map<std::string, std::vector<PhonemeSlot>> parseLanguageLexicon(c
       std::size_t e = p;
       while (e < list.size() && list[e] != ' ') ++e;
       if (e > p) {
-        const auto sym = list.substr(p, e - p);
-        const auto it = lang.inventory.find(sym);
+        auto sym = list.substr(p, e - p);
+        auto it = lang.inventory.find(sym);
+        if (it == lang.inventory.end() && sym.size() > 1 && sym.back() == '1') {
+          sym.remove_suffix(1);
+          it = lang.inventory.find(sym);
+          if (it != lang.inventory.end()) {
+            if (it->second.size() != 1 || !isVowel(it->second.front()) || entry.stress) {
+              throw Error(where + "the stress mark 1 goes after one vowel ('" + std::string(list.substr(p, e - p)) + "')");
+            }
+            entry.stress = entry.slots.size();
+          }
+        }
         if (it == lang.inventory.end()) throw Error(where + "unknown phone '" + std::string(sym) + "'");
-        for (const Phoneme ph : it->second) slots.push_back(PhonemeSlot{ph, false});
+        for (const Phoneme ph : it->second) entry.slots.push_back(PhonemeSlot{ph, false});
       }
       p = e;
     }
-    out[dictionaryKey(fields[0])] = std::move(slots);
+    out[dictionaryKey(fields[0])] = std::move(entry);
   }
   return out;
 }
@@ -135,7 +155,8 @@ std::string takeUncoveredLetters(std::string& key) {
 struct Phonemizer::Impl {
   PhonemizerOptions options;
   const Language* lang = nullptr;
-  std::unordered_map<std::string, std::vector<PhonemeSlot>> languageLexicon;
+  std::unordered_map<std::string, LexiconEntry> languageLexicon;
+  std::optional<StressTable> stressTable;
   NrlRules ownRules;
   const NrlRules* rules = nullptr;
   PronunciationDictionary dictionary;
@@ -145,13 +166,21 @@ struct Phonemizer::Impl {
   /// Lexicon, then (unless in Rules mode) dictionary; empty if in neither.
   std::vector<std::vector<PhonemeSlot>> lookup(std::string_view key,
                                                PronunciationSource& source) const {
+    std::optional<std::size_t> ignored;
+    return lookup(key, source, ignored);
+  }
+
+  /// lookup(), and the stress mark of an exception-lexicon entry that has one.
+  std::vector<std::vector<PhonemeSlot>> lookup(std::string_view key, PronunciationSource& source,
+                                               std::optional<std::size_t>& stressMark) const {
     if (auto e = lexicon.find(key); !e.empty()) {
       source = PronunciationSource::Lexicon;
       return e;
     }
     if (const auto it = languageLexicon.find(std::string(key)); it != languageLexicon.end()) {
       source = PronunciationSource::Dictionary;
-      return {it->second};
+      stressMark = it->second.stress;
+      return {it->second.slots};
     }
     if (options.mode != G2pMode::Rules) {
       if (auto e = dictionary.find(key); !e.empty()) {
@@ -236,6 +265,7 @@ Phonemizer::Phonemizer(PhonemizerOptions options) : impl_(std::make_unique<Impl>
     impl_->rules = &impl_->ownRules;
   }
   impl_->languageLexicon = parseLanguageLexicon(lang);
+  if (!lang.stress.empty()) impl_->stressTable = StressTable::parse(*embeddedData(lang.stress), lang.stress);
   const auto& dictPath = impl_->options.dictionaryPath;
   if (!dictPath.empty() && impl_->options.mode != G2pMode::Rules && lang.cmudict) {
     impl_->dictionary =
@@ -263,6 +293,36 @@ constexpr std::size_t kMaxWordBytes = 100;
 }  // namespace
 
 Pronunciation Phonemizer::pronounce(std::string_view word) const {
+  Pronunciation result = pronounceUnstressed(word);
+  if (!impl_->stressTable || result.stress) return result;
+  // An elided word (l'amico) is stressed where the word after the apostrophe is (amico, which
+  // the exception lexicon may list): the same vowel counted from the end.
+  const std::string key = dictionaryKey(word);
+  if (const auto apostrophe = key.rfind('\''); !impl_->lang->apostropheHolds && apostrophe != std::string::npos &&
+                                               key.find_first_not_of('\'', apostrophe) != std::string::npos) {
+    const Pronunciation tail = pronounce(std::string_view(key).substr(apostrophe + 1));
+    const auto vowelsOf = [](const std::vector<PhonemeSlot>& slots) {
+      std::vector<std::size_t> v;
+      for (std::size_t i = 0; i < slots.size(); ++i) {
+        if (!slots[i].hold && isVowel(slots[i].phoneme)) v.push_back(i);
+      }
+      return v;
+    };
+    const auto mine = vowelsOf(result.slots);
+    const auto theirs = vowelsOf(tail.slots);
+    if (tail.stress && !theirs.empty()) {
+      const auto k = static_cast<std::size_t>(theirs.end() - std::find(theirs.begin(), theirs.end(), *tail.stress));
+      if (k >= 1 && k <= mine.size()) {
+        result.stress = mine[mine.size() - k];
+        return result;
+      }
+    }
+  }
+  result.stress = impl_->stressTable->stressedSlot(word, result.slots);
+  return result;
+}
+
+Pronunciation Phonemizer::pronounceUnstressed(std::string_view word) const {
   std::string key = dictionaryKey(word);
   if (key.empty()) throw InputError("g2p: empty word: nothing to pronounce");
   // The longest words of the dictionaries have about 30 letters, German compounds about 80; a
@@ -279,7 +339,7 @@ Pronunciation Phonemizer::pronounce(std::string_view word) const {
     result.slots = entries.front();
     result.variants.assign(entries.begin() + 1, entries.end());
   };
-  if (const auto e = impl_->lookup(key, result.source); !e.empty()) {
+  if (const auto e = impl_->lookup(key, result.source, result.stress); !e.empty()) {
     fromEntries(e);
     return result;
   }
@@ -288,7 +348,7 @@ Pronunciation Phonemizer::pronounce(std::string_view word) const {
   if (!impl_->lang->apostropheHolds && key.find('\'') != std::string::npos) {
     key.erase(std::remove(key.begin(), key.end(), '\''), key.end());
     if (key.empty()) throw InputError("g2p: \"" + std::string(word) + "\" has no letters to pronounce");
-    if (const auto e = impl_->lookup(key, result.source); !e.empty()) {
+    if (const auto e = impl_->lookup(key, result.source, result.stress); !e.empty()) {
       fromEntries(e);
       return result;
     }
@@ -297,7 +357,7 @@ Pronunciation Phonemizer::pronounce(std::string_view word) const {
   // word as typed, the dictionary, the possessive and the letter rules read the folded word.
   if (std::string folded = impl_->lang->foldLatinLetters ? foldLatinLetters(key) : key; folded != key) {
     key = std::move(folded);
-    if (const auto e = impl_->lookup(key, result.source); !e.empty()) {
+    if (const auto e = impl_->lookup(key, result.source, result.stress); !e.empty()) {
       fromEntries(e);
       return result;
     }

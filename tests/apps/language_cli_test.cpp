@@ -109,10 +109,20 @@ TEST(LanguageOption, ASpanishLineWithInvertedMarksRuns) {
 }
 
 TEST(LanguageOption, ItalianPhonemesThroughTheCli) {
-  const auto r = runCli({"phonemes", "--language", "it", "mamma", "l'amico", "23"});
+  // The stressed vowel is marked 1, as CMUdict marks it: the last but one (mamma), that of the
+  // word after the elision (l'amico, as amico), a final accented one (ventitré, città), an
+  // earlier one by its ending (tavolo) or in ARPAbet (--arpabet).
+  const auto r = runCli({"phonemes", "--language", "it", "mamma", "l'amico", "23", "citt\xC3\xA0", "tavolo"});
   ASSERT_EQ(r.exitCode, kExitOk) << r.err;
-  EXPECT_EQ(r.out, "mamma\tm AA m m AA\trules\nl'amico\tl AA m IY k OW\trules\n"
-                   "ventitr\xC3\xA9\tv EH n t IY t r EH\trules\n");
+  EXPECT_EQ(r.out, "mamma\tm AA1 m m AA\trules\nl'amico\tl AA m IY1 k OW\trules\n"
+                   "ventitr\xC3\xA9\tv EH n t IY t r EH1\trules\ncitt\xC3\xA0\tCH IY t t AA1\trules\n"
+                   "tavolo\tt AA1 v OW l OW\trules\n");
+  const auto a = runCli({"phonemes", "--language", "it", "--arpabet", "perch\xC3\xA9"});
+  ASSERT_EQ(a.exitCode, kExitOk) << a.err;
+  EXPECT_EQ(a.out, "perch\xC3\xA9\tP EH R K EH1\trules\n");
+  // English marks none (CMUdict's digits are dropped, as before).
+  const auto en = runCli({"phonemes", "hello"});
+  EXPECT_EQ(en.out, "hello\th AH l OW\tdict\n");
 }
 
 TEST(LanguageOption, EnglishRulesLiveInTheirLanguageFolder) {
@@ -137,7 +147,7 @@ TEST(LanguageOption, AutoChoosesFromTheWordsAndSaysWhich) {
   const auto it = runCli({"phonemes", "--language", "auto", "l'amico", "\xC3\xA8", "arrivato"});
   ASSERT_EQ(it.exitCode, kExitOk) << it.err;
   EXPECT_THAT(it.err, HasSubstr("--language auto chose Italian: of the script's 3 words,"));
-  EXPECT_THAT(it.out, HasSubstr("l'amico\tl AA m IY k OW\trules\n"));
+  EXPECT_THAT(it.out, HasSubstr("l'amico\tl AA m IY1 k OW\trules\n"));
   const auto en = runCli({"phonemes", "--language", "auto", "hello", "there"});
   ASSERT_EQ(en.exitCode, kExitOk) << en.err;
   EXPECT_THAT(en.err, HasSubstr("--language auto chose English: of the script's 2 words, 2 English"));

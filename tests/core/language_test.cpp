@@ -11,11 +11,13 @@
 
 #include "speaku2/core/data.hpp"
 #include "speaku2/core/dictionary.hpp"
+#include "speaku2/core/durations.hpp"
 #include "speaku2/core/error.hpp"
 #include "speaku2/core/number_readers.hpp"
 #include "speaku2/core/phoneme.hpp"
 #include "speaku2/core/phonemizer.hpp"
 #include "speaku2/core/script.hpp"
+#include "speaku2/core/stress.hpp"
 
 namespace speaku2::core {
 namespace {
@@ -176,6 +178,61 @@ INSTANTIATE_TEST_SUITE_P(
       for (const char c : std::string(param.param.word)) name += std::isalpha(static_cast<unsigned char>(c)) ? c : '_';
       return name + "_" + std::to_string(param.index);
     });
+
+/// The word with its stressed vowel marked 1 (formatSlots with the stress).
+std::string stressed(const std::string& word) {
+  const auto p = italian().pronounce(word);
+  return formatSlots(p.slots, SymbolSet::Nrl, p.stress);
+}
+
+TEST(ItalianStress, TheTableTheAccentsTheLexiconAndElision) {
+  EXPECT_EQ(stressed("casa"), "k AA1 s AA");               // the last vowel but one, by default
+  EXPECT_EQ(stressed("citt\xC3\xA0"), "CH IY t t AA1");    // a final accent: that vowel
+  EXPECT_EQ(stressed("CITT\xC3\x80"), "CH IY t t AA1");    // in capitals too
+  EXPECT_EQ(stressed("perch\xC3\xA9"), "p EH r k EH1");
+  EXPECT_EQ(stressed("pi\xC3\xB9"), "p y UW1");            // the glide is no vowel
+  EXPECT_EQ(stressed("telefono"), "t EH l EH1 f OW n OW");  // by its ending (-fono)
+  EXPECT_EQ(stressed("parlano"), "p AA1 r l AA n OW");      // -ano of a verb
+  EXPECT_EQ(stressed("milano"), "m IY l AA1 n OW");         // the lexicon's mark
+  EXPECT_EQ(stressed("farmacia"), "f AA r m AA CH IY1 AA"); // a lexicon word without a mark: the table
+  EXPECT_EQ(stressed("l'amico"), "l AA m IY1 k OW");        // as amico
+  EXPECT_EQ(stressed("e"), "EH1");                          // one vowel: that one
+  // English marks no stress.
+  EXPECT_FALSE(Phonemizer{}.pronounce("hello").stress);
+}
+
+TEST(ItalianStress, AStressedVowelLastsLongerInTheDurationTable) {
+  // Italian's table has rows of its own for the stressed vowels (AA1); English's has none, so a
+  // stressed vowel there is the plain row.
+  const DurationModel it("it");
+  EXPECT_GT(it.of(Phoneme::AA, true).meanSec, it.of(Phoneme::AA).meanSec + 0.02);
+  const DurationModel en("en");
+  EXPECT_EQ(en.of(Phoneme::AA, true).meanSec, en.of(Phoneme::AA).meanSec);
+  // A word's expected time counts its stressed vowel as stressed.
+  const auto casa = italian().pronounce("casa");
+  auto unstressed = casa;
+  unstressed.stress.reset();
+  EXPECT_GT(it.expectedWordSec(casa), it.expectedWordSec(unstressed) + 0.02);
+}
+
+TEST(ItalianStress, AStressTableNamesItsMistakes) {
+  const auto what = [](const std::string& text) {
+    try {
+      StressTable::parse(text, "lang/xx/stress.tsv");
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no throw");
+  };
+  EXPECT_THAT(what("*\t2\nico\tthree\n"), HasSubstr("stress: lang/xx/stress.tsv: line 2: expected ENDING<TAB>VOWEL"));
+  EXPECT_THAT(what("*\t2\nico\t3\nico\t2\n"), HasSubstr("line 3: ending 'ico' is listed twice"));
+  EXPECT_THAT(what("ico\t3\n"), HasSubstr("no * row"));
+  const auto t = StressTable::parse("# c\n*\t2\nico\t3\namico\t2\n\xC3\xA0\t1\n", "t");
+  EXPECT_EQ(t.vowelFromEnd("politico"), 3);
+  EXPECT_EQ(t.vowelFromEnd("amico"), 2);  // the longest ending wins
+  EXPECT_EQ(t.vowelFromEnd("citt\xC3\xA0"), 1);
+  EXPECT_EQ(t.vowelFromEnd("cane"), 2);
+}
 
 TEST(ItalianNumbers, CardinalsOrdinalsAndTimes) {
   EXPECT_EQ(italianCardinal(23), "ventitr\xC3\xA9");

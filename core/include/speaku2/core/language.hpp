@@ -33,6 +33,9 @@ struct Language {
   std::string currencies;      ///< embedded path; "" = none (a currency sign is not read)
   std::string durations;       ///< embedded path of the per-phone duration table
   std::string hesitations;     ///< embedded path; "" = none
+  /// Embedded path of the stress table (which vowel of a word is stressed, by its ending:
+  /// stress.hpp); "" = none, stress is not marked (English).
+  std::string stress;
   /// Acoustic model whose phones this language's phonemes are ("en": the English model, through
   /// the inventory's mapping for another language); "" = none, the energy aligner only.
   std::string acousticModel;

@@ -35,7 +35,10 @@ enum class SymbolSet { Nrl, Arpabet };
 
 /// Space-separated symbols, a hold written as "'" (the apostrophe that made it):
 /// {EH, v, hold, r, IY} -> "EH v ' r IY" (NRL) or "EH V ' R IY" (ARPAbet, no stress digits).
-std::string formatSlots(const std::vector<PhonemeSlot>& slots, SymbolSet symbols = SymbolSet::Nrl);
+/// `stressed`, when given, is the index of the stressed vowel: it is written with the ARPAbet
+/// stress digit 1 ("CH IY t t AA1"), the way CMUdict marks primary stress.
+std::string formatSlots(const std::vector<PhonemeSlot>& slots, SymbolSet symbols = SymbolSet::Nrl,
+                        std::optional<std::size_t> stressed = std::nullopt);
 
 struct Pronunciation {
   std::vector<PhonemeSlot> slots;  ///< phonemes in order; holds for the apostrophe trick
@@ -46,6 +49,10 @@ struct Pronunciation {
   /// order, space-separated: left out of the pronunciation, named so the caller can note them.
   /// A word of nothing else is said as one neutral vowel (AX), so the run goes on.
   std::string skippedLetters;
+  /// The index in `slots` of the stressed vowel, in a language with a stress table
+  /// (language.tsv `stress`: Italian); nullopt in English and for a word without a vowel.
+  /// Variants carry none.
+  std::optional<std::size_t> stress;
 };
 
 struct PhonemizerOptions {
@@ -77,6 +84,8 @@ class Phonemizer {
 
   /// Pronunciation of one word as typed (any case; apostrophes as in the thesis' trick).
   /// Throws InputError in Dict mode when the word is in neither lexicon nor dictionary.
+  /// In a language with a stress table (Italian) the stressed vowel is marked
+  /// (Pronunciation::stress): an exception-lexicon entry's mark, else the table's reading.
   Pronunciation pronounce(std::string_view word) const;
 
   /// The code of the language it reads ("en", "it").
@@ -89,6 +98,7 @@ class Phonemizer {
   const std::vector<std::string>& lexiconNotes() const;
 
  private:
+  Pronunciation pronounceUnstressed(std::string_view word) const;
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
