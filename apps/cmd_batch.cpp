@@ -62,7 +62,7 @@ SPEAKU2_COMMAND(60, [](CLI::App& app) {
   // As in sync, align and eval; the line of totals on stdout stays.
   sub->add_flag("-q,--quiet", args->quiet, "No progress on stderr (--progress none)")
       ->excludes(sub->get_option("--progress"));
-  speaku2::apps::addSyncOptions(sub, args->shared, "each recording");
+  speaku2::apps::addSyncOptions(sub, args->shared, "each recording", true);
   sub->callback([args] {
     using namespace speaku2;
     pipeline::BatchOptions opts;

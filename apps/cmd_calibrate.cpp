@@ -39,7 +39,9 @@ SPEAKU2_COMMAND(82, [](CLI::App& app) {
   sub->add_option("--exclude", args->exclude, "Leave out this file (name without .wav; repeatable)");
   sub->add_option("--aligner", args->aligner, speaku2::apps::alignerHelp())->capture_default_str();
   sub->add_option("--lexicon", args->lexicon, "User pronunciation lexicon file");
-  sub->add_option("--language", args->language, speaku2::apps::languageHelp())->capture_default_str();
+  sub->add_option("--language", args->language,
+                  speaku2::apps::languageHelp(true) + " (judged on every script of the folder's sets together)")
+      ->capture_default_str();
   sub->add_option("-o,--out", args->out, "Calibration file to write")->required();
   sub->add_flag("-q,--quiet", args->quiet, "No progress bar or summary on stderr");
   sub->callback([args] {
@@ -60,6 +62,11 @@ SPEAKU2_COMMAND(82, [](CLI::App& app) {
     options.aligner = args->aligner;
     if (!args->lexicon.empty()) options.g2p.lexiconPath = args->lexicon;
     options.g2p.language = args->language;
+    if (const std::string chosen =
+            apps::resolveAutoLanguageOfFolder(options.g2p, args->data, args->prefixes, args->exclude, false);
+        !chosen.empty() && !args->quiet) {
+      std::cerr << "speaku2: note: " << chosen << "\n";
+    }
     pipeline::Session session(options);
     pipeline::EvalOptions eo;
     eo.dataDir = args->data;

@@ -7,6 +7,7 @@
 #include "number_options.hpp"
 #include "script_arg.hpp"
 #include "sync_options.hpp"
+#include "speaku2/core/text.hpp"
 #include "speaku2/core/error.hpp"
 #include "speaku2/editor/server.hpp"
 
@@ -45,7 +46,7 @@ SPEAKU2_COMMAND(25, [](CLI::App& app) {
                   "Port on 127.0.0.1 to serve the editor on (0: any free one)")
       ->capture_default_str()
       ->check(speaku2::apps::numberBetween(0, 65535));
-  speaku2::apps::addSyncOptions(sub, args->shared, "the recording");
+  speaku2::apps::addSyncOptions(sub, args->shared, "the recording", true);
   sub->callback([args] {
     using namespace speaku2;
     namespace fs = std::filesystem;
@@ -74,6 +75,11 @@ SPEAKU2_COMMAND(25, [](CLI::App& app) {
                          "OGG with --script, or the -o folder of a sync or batch run");
       }
       sources.push_back(std::move(s));
+    }
+    if (core::asciiLower(options.g2p.language) == "auto") {  // judged on every take's script together
+      std::string text;
+      for (const auto& s : sources) text += s.scriptText + "\n";
+      std::cerr << "speaku2: note: " << apps::resolveAutoLanguage(options.g2p, text) << "\n";
     }
     pipeline::Session session = [&] {
       try {

@@ -49,7 +49,9 @@ SPEAKU2_COMMAND(80, [](CLI::App& app) {
   sub->add_option("--data", args->data, "Folder of labelled recordings")->required();
   sub->add_option("--prefix", args->prefixes, "File name prefix of a set (repeat for several sets)");
   sub->add_option("--aligner", args->aligner, speaku2::apps::alignerHelp())->capture_default_str();
-  sub->add_option("--language", args->language, speaku2::apps::languageHelp())->capture_default_str();
+  sub->add_option("--language", args->language,
+                  speaku2::apps::languageHelp(true) + " (judged on every script of the folder's sets together)")
+      ->capture_default_str();
   sub->add_option("--calibration", args->calibration, speaku2::apps::calibrationHelp());
   sub->add_option("--calibrate-folds", args->calibrationFolds,
                   "Also score each set calibrated to its own labels, out of sample: N-fold "
@@ -104,6 +106,11 @@ SPEAKU2_COMMAND(80, [](CLI::App& app) {
     options.aligner = args->aligner;
     if (!args->calibration.empty()) options.calibrationPath = args->calibration;
     options.g2p.language = args->language;
+    if (const std::string chosen = apps::resolveAutoLanguageOfFolder(options.g2p, args->data, args->prefixes,
+                                                                     args->exclude, args->noScript);
+        !chosen.empty() && !args->quiet) {
+      std::cerr << "speaku2: note: " << chosen << "\n";
+    }
     if (args->motion) {  // the keys are made as sync makes them, with the schema scored
       options.strategy = args->strategy;
       options.fps = args->fps;

@@ -137,13 +137,19 @@ void runKeys(const KeysArgs& args) {
   if (!args.lexiconPath.empty()) phonemizerOptions.lexiconPath = args.lexiconPath;
   // A chart sync wrote for another language names it (NAME.chart.json): keys reads its words in
   // that language unless --language says otherwise.
-  if (args.language.empty() && !chart.language.empty()) {
+  const bool autoLanguage = core::asciiLower(args.language) == "auto";
+  if ((args.language.empty() || autoLanguage) && !chart.language.empty()) {
     try {
       phonemizerOptions.language = core::language(chart.language).code;
     } catch (const InvalidArgument& e) {  // the file is at fault, not an option: exit 1
       throw InputError("keys: " + args.chart + ": the chart's \"language\": " + e.what() +
                        "; fix the chart or choose with --language");
     }
+  } else if (autoLanguage) {  // a chart that names no language: judged by its words
+    std::string words;
+    for (const auto& w : chart.words) words += w.text + " ";
+    phonemizerOptions.language = "auto";
+    std::cerr << "speaku2: note: " << apps::resolveAutoLanguage(phonemizerOptions, words) << "\n";
   } else {
     phonemizerOptions.language = args.language.empty() ? std::string("en") : args.language;
   }
@@ -267,7 +273,8 @@ SPEAKU2_COMMAND(30, [](CLI::App& app) {
   sub->add_option("--dict", args->dictPath, "Pronunciation dictionary in CMUdict format")
       ->capture_default_str();
   sub->add_option("--language", args->language,
-                  speaku2::apps::languageHelp() + "; default: the language a JSON chart names, else en");
+                  speaku2::apps::languageHelp(true) + " (a chart naming its language: that one; else judged by "
+                  "the chart's words); default: the language a JSON chart names, else en");
   sub->add_option("--lexicon", args->lexiconPath,
                   "User lexicon overriding the dictionary and the rules ('word PH PH...' "
                   "lines); default: none");

@@ -71,6 +71,14 @@ std::string languageHelp(bool withAuto = false);
 /// and the note naming it and why is returned. Any other value is left alone and "" returned.
 std::string resolveAutoLanguage(core::PhonemizerOptions& g2p, std::string_view scriptText);
 
+/// --language auto for a folder of takes (eval, calibrate): `g2p.language` becomes the language
+/// the scripts (NAME.txt beside each recording NAME.wav, of the sets `prefixes` without
+/// `exclude`) fit best, judged together as resolveAutoLanguage() judges one script; a note
+/// naming it is returned. `recognise` (no scripts: the recogniser is English): English.
+std::string resolveAutoLanguageOfFolder(core::PhonemizerOptions& g2p, const std::filesystem::path& dataDir,
+                                        const std::vector<std::string>& prefixes,
+                                        const std::vector<std::string>& exclude, bool recognise);
+
 /// Help text of every command's --aligner option: the registered aligners and when to use which.
 std::string alignerHelp();
 

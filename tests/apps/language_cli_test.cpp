@@ -7,7 +7,13 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
 #include <cmath>
+#include <regex>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -190,6 +196,95 @@ TEST(LanguageOption, KeysReadsAChartInTheLanguageItNames) {
   EXPECT_EQ(bad.exitCode, kExitInputError) << bad.err;
   EXPECT_THAT(bad.err, HasSubstr((dir / "xx.chart.json").string() + ": the chart's \"language\": language 'xx' is not known"));
   EXPECT_THAT(bad.err, HasSubstr("choose with --language"));
+}
+
+TEST(LanguageAuto, BatchAndAManifestLineChooseFromEachScript) {
+  // Before, batch and the manifest's language= took en or it only.
+  ScratchDir scratch("batch-auto");
+  const fs::path dir = scratch.path();
+  copyTakes(dir / "in");
+  const auto a = runCli({"batch", (dir / "in").string(), "-o", (dir / "auto").string(), "--language", "auto",
+                         "--aligner", "energy", "--format", "chart-json,words"});
+  ASSERT_EQ(a.exitCode, kExitOk) << a.err;
+  const auto i = runCli({"batch", (dir / "in").string(), "-o", (dir / "it").string(), "--language", "it",
+                         "--aligner", "energy", "--format", "chart-json,words"});
+  ASSERT_EQ(i.exitCode, kExitOk) << i.err;
+  for (const auto& t : kTakes) {
+    EXPECT_EQ(test::slurp(dir / "auto" / (t + ".words.tsv")), test::slurp(dir / "it" / (t + ".words.tsv"))) << t;
+    EXPECT_EQ(nlohmann::json::parse(test::slurp(dir / "auto" / (t + ".chart.json"))).value("language", ""), "it") << t;
+  }
+  EXPECT_THAT(test::slurp(dir / "auto" / "batch-summary.json"), HasSubstr("--language auto chose Italian"));
+  // A manifest line of English and one of Italian, both language=auto.
+  test::spit(dir / "list.tsv", "audio\tscript\tname\tsettings\n" + (dir / "in" / "it_lp_r10_08.wav").string() + "\t" +
+                                   (dir / "in" / "it_lp_r10_08.txt").string() + "\tit\tlanguage=auto\n" +
+                                   testAudio("LJ001-0002.wav") + "\t" + testAudio("LJ001-0002.txt") +
+                                   "\ten\tlanguage=auto\n");
+  const auto m = runCli({"batch", (dir / "list.tsv").string(), "-o", (dir / "m").string(), "--aligner", "energy",
+                         "--format", "chart-json"});
+  ASSERT_EQ(m.exitCode, kExitOk) << m.err;
+  EXPECT_EQ(nlohmann::json::parse(test::slurp(dir / "m" / "it.chart.json")).value("language", ""), "it");
+  EXPECT_EQ(nlohmann::json::parse(test::slurp(dir / "m" / "en.chart.json")).value("language", ""), "");
+}
+
+TEST(LanguageAuto, EvalAndCalibrateJudgeTheFoldersScripts) {
+  // Before, eval and calibrate took en or it only.
+  ScratchDir scratch("eval-auto");
+  const fs::path dir = scratch.path();
+  copyTakes(dir);
+  for (const auto& t : kTakes) fs::copy_file(testAudio(t + ".words.tsv"), dir / (t + ".words.tsv"));
+  const auto a = runCli({"eval", "--data", dir.string(), "--aligner", "energy", "--language", "auto"});
+  ASSERT_EQ(a.exitCode, kExitOk) << a.err;
+  EXPECT_THAT(a.err, HasSubstr("--language auto chose Italian: of the 3 scripts' "));
+  const auto i = runCli({"eval", "--data", dir.string(), "--aligner", "energy", "--language", "it", "-q"});
+  ASSERT_EQ(i.exitCode, kExitOk) << i.err;
+  // The same scores as --language it (the real-time factor aside).
+  const auto scores = [](const std::string& table) { return std::regex_replace(table, std::regex("\\| [0-9.]+ \\|\n"), "\n"); };
+  EXPECT_EQ(scores(a.out), scores(i.out));
+  const auto c = runCli({"calibrate", "--data", dir.string(), "--aligner", "energy", "--language", "auto", "-o",
+                         (dir / "c.tsv").string()});
+  ASSERT_EQ(c.exitCode, kExitOk) << c.err;
+  EXPECT_THAT(c.err, HasSubstr("--language auto chose Italian"));
+  EXPECT_TRUE(fs::exists(dir / "c.tsv"));
+}
+
+TEST(LanguageAuto, KeysJudgesAChartThatNamesNoLanguageByItsWords) {
+  // Before, keys --language auto was an unknown language.
+  ScratchDir scratch("keys-auto");
+  const fs::path dir = scratch.path();
+  // "chiesa" is in CMUdict too; "è", "arrivata" and "città" are not.
+  const std::string words = R"("words": [{"word": "chiesa", "start": 0.1, "end": 0.6}, {"word": "\u00e8", "start": 0.6, "end": 0.8}, )"
+                            R"({"word": "arrivata", "start": 0.8, "end": 1.3}, {"word": "citt\u00e0", "start": 1.3, "end": 1.8}])";
+  test::spit(dir / "c.chart.json", R"({"format": "speaku2.timing", "version": 1, )" + words + "}\n");
+  const auto keysOf = [&](const std::string& language, const std::string& out) {
+    const auto r = runCli({"keys", (dir / "c.chart.json").string(), "-o", (dir / out).string(), "--language", language});
+    EXPECT_EQ(r.exitCode, kExitOk) << r.err;
+    return std::make_pair(test::slurp(dir / out / "c.keys.json"), r.err);
+  };
+  const auto [autoKeys, autoErr] = keysOf("auto", "auto");
+  EXPECT_THAT(autoErr, HasSubstr("--language auto chose Italian"));
+  EXPECT_EQ(autoKeys, keysOf("it", "it").first);
+}
+
+TEST(LanguageAuto, EditChoosesBeforeItOpens) {
+  // Before, edit --language auto stopped as an unknown language; now it chooses, says so, and
+  // goes on to open the editor (here it stops there: the port is taken).
+  const int sock = ::socket(AF_INET, SOCK_STREAM, 0);
+  ASSERT_GE(sock, 0);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  ASSERT_EQ(::bind(sock, reinterpret_cast<sockaddr*>(&addr), sizeof addr), 0);
+  ASSERT_EQ(::listen(sock, 1), 0);
+  socklen_t len = sizeof addr;
+  ASSERT_EQ(::getsockname(sock, reinterpret_cast<sockaddr*>(&addr), &len), 0);
+  ScratchDir scratch("edit-auto");
+  const auto r = runCli({"edit", testAudio("it_lp_r10_01.wav"), "--script", testAudio("it_lp_r10_01.txt"), "-o",
+                         (scratch.path() / "out").string(), "--aligner", "energy", "--language", "auto", "--port",
+                         std::to_string(ntohs(addr.sin_port))});
+  ::close(sock);
+  EXPECT_NE(r.exitCode, kExitOk);
+  EXPECT_THAT(r.err, HasSubstr("--language auto chose Italian"));
+  EXPECT_THAT(r.err, HasSubstr("the port is in use"));
 }
 
 TEST(LanguageOption, ItalianRuleWordsGetOneNoteNotOnePerWord) {

@@ -18,6 +18,8 @@
 #include "speaku2/core/error.hpp"
 #include "speaku2/core/expressions.hpp"
 #include "speaku2/core/language.hpp"
+#include "speaku2/core/text.hpp"
+#include "speaku2/pipeline/auto_language.hpp"
 #include "speaku2/core/script.hpp"
 #include "speaku2/pipeline/recognised_script.hpp"
 #include "speaku2/pipeline/batch.hpp"
@@ -278,6 +280,20 @@ BatchRecord processItem(const BatchItem& item, const BatchOptions& options, Work
     } catch (const Error& e) {
       throw withOrigin(e);
     }
+    // --language auto (or a line's language=auto): the language this line's script fits best.
+    std::string autoNote;
+    if (core::asciiLower(opts.g2p.language) == "auto") {
+      if (item.recognise) {
+        opts.g2p.language = "en";  // without a script the speech is recognised in English
+      } else {
+        try {
+          autoNote = resolveAutoLanguage(opts.g2p, item.inlineScript ? *item.inlineScript
+                                                                     : core::readScriptFile(*item.scriptPath));
+        } catch (const Error& e) {
+          throw withOrigin(e);
+        }
+      }
+    }
     const std::string key = optionsKey(opts);
     r.inputHash = inputHash(item, key);
     std::error_code ec;
@@ -348,6 +364,7 @@ BatchRecord processItem(const BatchItem& item, const BatchOptions& options, Work
       note = note.substr(0, note.size() - reviewAdvice("sync").size()) + reviewAdvice(words.command);
     }
     if (!redone.empty()) r.notes.insert(r.notes.begin(), "resume: done again: " + redone);
+    if (!autoNote.empty()) r.notes.insert(r.notes.begin(), autoNote);
     if (!transcript.empty()) {
       fs::create_directories(transcript.parent_path());
       core::writeFileAtomically(transcript, req.scriptText + "\n");

@@ -90,8 +90,9 @@ std::string settingValueError(const std::string& key, const std::string& value) 
   }
   if (key == "language") {
     const auto codes = core::languageCodes();
-    if (std::find(codes.begin(), codes.end(), core::asciiLower(value)) == codes.end()) {
-      return "setting language=" + value + " is not a known language (known: " + core::joined(codes, ", ") + ")";
+    if (core::asciiLower(value) != "auto" && std::find(codes.begin(), codes.end(), core::asciiLower(value)) == codes.end()) {
+      return "setting language=" + value + " is not a known language (known: " + core::joined(codes, ", ") +
+             ") nor auto (the one the line's script fits best)";
     }
   }
   return "";
