@@ -24,6 +24,7 @@ std::vector<Pronunciation> pronounceChart(const TimingChart& chart, const Phonem
                                       phonemizer.languageCode());
     for (const auto& part : parts) {
       Pronunciation p = phonemizer.pronounce(part.text);
+      if (p.stress) joined.stress = joined.slots.size() + *p.stress;  // the last stressed part's
       joined.slots.insert(joined.slots.end(), p.slots.begin(), p.slots.end());
       if (rank(p.source) < rank(joined.source)) joined.source = p.source;
     }

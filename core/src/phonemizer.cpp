@@ -300,7 +300,11 @@ Pronunciation Phonemizer::pronounce(std::string_view word) const {
   const std::string key = dictionaryKey(word);
   if (const auto apostrophe = key.rfind('\''); !impl_->lang->apostropheHolds && apostrophe != std::string::npos &&
                                                key.find_first_not_of('\'', apostrophe) != std::string::npos) {
-    const Pronunciation tail = pronounce(std::string_view(key).substr(apostrophe + 1));
+    Pronunciation tail;
+    try {
+      tail = pronounce(std::string_view(key).substr(apostrophe + 1));
+    } catch (const InputError&) {  // nothing after it to say: the whole word's ending decides
+    }
     const auto vowelsOf = [](const std::vector<PhonemeSlot>& slots) {
       std::vector<std::size_t> v;
       for (std::size_t i = 0; i < slots.size(); ++i) {

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <string>
 
+#include "speaku2/core/chart_pronunciation.hpp"
 #include "speaku2/core/data.hpp"
 #include "speaku2/core/dictionary.hpp"
 #include "speaku2/core/durations.hpp"
@@ -197,6 +198,12 @@ TEST(ItalianStress, TheTableTheAccentsTheLexiconAndElision) {
   EXPECT_EQ(stressed("farmacia"), "f AA r m AA CH IY1 AA"); // a lexicon word without a mark: the table
   EXPECT_EQ(stressed("l'amico"), "l AA m IY1 k OW");        // as amico
   EXPECT_EQ(stressed("e"), "EH1");                          // one vowel: that one
+  // A chart word read as several (keys of a chart): the stress of the last part that has one.
+  TimingChart chart;
+  chart.words = {TimedWord{.text = "citt\xC3\xA0", .startSec = 0.0, .endSec = 0.5}};
+  const auto prons = pronounceChart(chart, italian());
+  ASSERT_EQ(prons.size(), 1u);
+  EXPECT_EQ(formatSlots(prons[0].slots, SymbolSet::Nrl, prons[0].stress), "CH IY t t AA1");
   // English marks no stress.
   EXPECT_FALSE(Phonemizer{}.pronounce("hello").stress);
 }
