@@ -117,6 +117,10 @@ EdgeRules parseEdgeRules(std::string_view text, const std::string& name) {
       else if (p == "slope_span_ms") r.slopeSpanMs = number(f[2], name, lineNo, 2, 40);
       else if (p == "slope_starts") r.slopeStarts = number(f[2], name, lineNo, 0, 1) != 0.0;
       else if (p == "slope_db") r.slopeDb = number(f[2], name, lineNo, 0, 60);
+      else if (p == "burst_rise_db") r.burstRiseDb = number(f[2], name, lineNo, 0, 60);
+      else if (p == "burst_span_ms") r.burstSpanMs = number(f[2], name, lineNo, 2, 40);
+      else if (p == "burst_floor_db") r.burstFloorDb = number(f[2], name, lineNo, 0, 60);
+      else if (p == "burst_search_ms") r.burstSearchMs = number(f[2], name, lineNo, 0, 500);
       else if (p == "hidden_gap_ms") r.hiddenGapMs = number(f[2], name, lineNo, 0, 1000);
       else if (p == "hidden_gap_db") r.hiddenGapDb = number(f[2], name, lineNo, 0, 30);
       else if (p == "hidden_near_ms") r.hiddenNearMs = number(f[2], name, lineNo, 0, 200);
@@ -135,8 +139,12 @@ EdgeRules parseEdgeRules(std::string_view text, const std::string& name) {
     e.phoneClass = f[1];
     if (f[2] != "start" && f[2] != "end") throw InputError(lineError(name, lineNo, "edge '" + f[2] + "' is neither start nor end"));
     e.start = f[2] == "start";
-    if (f[4] != "full" && f[4] != "full+high") throw InputError(lineError(name, lineNo, "track '" + f[4] + "' is neither full nor full+high"));
-    e.highBand = f[4] == "full+high";
+    if (f[4] != "full" && f[4] != "full+high" && f[4] != "burst") {
+      throw InputError(lineError(name, lineNo, "track '" + f[4] + "' is not full, full+high or burst"));
+    }
+    e.highBand = f[4] != "full";
+    e.burst = f[4] == "burst";
+    if (e.burst && !e.start) throw InputError(lineError(name, lineNo, "track burst is for starts only"));
     e.floorDb = number(f[5], name, lineNo, 0, 60);
     e.peakDb = number(f[6], name, lineNo, 0, 100);
     if (e.highBand) e.highPeakDb = number(f[7], name, lineNo, 0, 100);
@@ -214,6 +222,20 @@ struct SpeechTest {
   }
 };
 
+/// The first burst in frames [a, b]: a frame where the high band rises at least burstRiseDb
+/// over burstSpanMs, to burstFloorDb above its floor. An initial stop's release is where its
+/// sound begins: its closure is silent, and a voiced stop's voice bar before it has no high
+/// band (the walk over the full band starts the word there).
+std::optional<std::size_t> firstBurst(const EdgeTracks& t, const EdgeRules& rules, std::size_t a, std::size_t b) {
+  const auto half = std::size_t(std::max<long>(1, std::lround(rules.burstSpanMs / 2000.0 / t.hopSec)));
+  const float floorDb = t.highFloorDb + float(rules.burstFloorDb);
+  for (std::size_t i = std::max(a, half); i <= b && i + half < t.highDb.size(); ++i) {
+    const float after = t.highDb[i + half];
+    if (after > floorDb && after - t.highDb[i - half] >= float(rules.burstRiseDb)) return i;
+  }
+  return std::nullopt;
+}
+
 std::size_t frameNear(const EdgeTracks& t, double sec) {
   const double k = std::round((sec - t.firstCentreSec) / t.hopSec);
   return std::size_t(std::clamp(k, 0.0, double(t.fullDb.size() - 1)));
@@ -222,9 +244,11 @@ std::size_t frameNear(const EdgeTracks& t, double sec) {
 /// Where the word [startSec, endSec] starts (start) or ends by `rule`, searched in [lo, hi]:
 /// from the first (last) frame of the word's core (within coreDb of its peak) outward over the
 /// contiguous speech, across gaps of at most bridgeMs followed by at least holdMs of speech.
-/// nullopt when no core frame lies there.
-std::optional<double> findEdge(const EdgeTracks& t, const EdgeRule& rule, double coreDb, double startSec,
+/// nullopt when no core frame lies there. A burst rule's start is the first burst after that
+/// speech's outer edge instead, when it has one (firstBurst).
+std::optional<double> findEdge(const EdgeTracks& t, const EdgeRule& rule, const EdgeRules& rules, double startSec,
                                double endSec, double lo, double hi, bool start) {
+  const double coreDb = rules.coreDb;
   if (hi <= lo) return std::nullopt;
   const SpeechTest test(t, rule, frameNear(t, startSec), frameNear(t, endSec) + 1);
   const auto frames = [&](double ms) { return std::size_t(std::lround(ms / 1000.0 / t.hopSec)); };
@@ -269,6 +293,12 @@ std::optional<double> findEdge(const EdgeTracks& t, const EdgeRule& rule, double
     }
     if (gap > bridge || (start ? k < limit : k > limit) || !test.held(std::size_t(k), dir, hold)) break;
     i = k;
+  }
+  // A burst rule's start: the first burst within burstSearchMs of the speech's outer edge (a
+  // voice bar or breath noise before it are not where the stop's sound begins).
+  if (start && rule.burst) {
+    const auto last = std::min(std::size_t(edge) + frames(rules.burstSearchMs), frameNear(t, hi));
+    if (const auto burst = firstBurst(t, rules, std::size_t(edge), last)) return t.timeSec(*burst);
   }
   return t.timeSec(std::size_t(edge));
 }
@@ -384,7 +414,7 @@ void refineSilenceEdges(const EdgeTracks& t, const EdgeRules& rules, std::vector
       if (const EdgeRule* r = rules.rule(firstPh[w]->phone, true)) {
         const double lo = std::max(prevEnd, orig.startSec - r->outwardMs / 1000.0);
         const double hi = std::min(orig.startSec + r->inwardMs / 1000.0, orig.endSec - minWord);
-        if (auto s = findEdge(t, *r, rules.coreDb, orig.startSec, orig.endSec, lo, hi, true)) {
+        if (auto s = findEdge(t, *r, rules, orig.startSec, orig.endSec, lo, hi, true)) {
           if (!r->highBand && rules.slopeStarts) *s = steepestNear(t, rules, *s, hi, true);
           cur.startSec = std::clamp(*s + r->offsetMs / 1000.0, lo, hi);
         }
@@ -394,7 +424,7 @@ void refineSilenceEdges(const EdgeTracks& t, const EdgeRules& rules, std::vector
       if (const EdgeRule* r = rules.rule(lastPh[w]->phone, false)) {
         const double lo = std::max(orig.endSec - r->inwardMs / 1000.0, cur.startSec + minWord);
         const double hi = std::min(nextStart, orig.endSec + r->outwardMs / 1000.0);
-        if (auto e = findEdge(t, *r, rules.coreDb, orig.startSec, orig.endSec, lo, hi, false)) {
+        if (auto e = findEdge(t, *r, rules, orig.startSec, orig.endSec, lo, hi, false)) {
           if (!r->highBand) *e = steepestNear(t, rules, *e, lo, false);
           cur.endSec = std::clamp(*e + r->offsetMs / 1000.0, lo, hi);
         }

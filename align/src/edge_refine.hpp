@@ -25,7 +25,10 @@ namespace speaku2::align::detail {
 struct EdgeRule {
   std::string phoneClass;
   bool start = true;       ///< the rule of a start (else of an end)
-  bool highBand = false;   ///< the high-band track counts too (TRACK full+high)
+  bool highBand = false;   ///< the high-band track counts too (TRACK full+high or burst)
+  /// TRACK burst (starts): the edge is the word's first burst, a sharp high-band rise (the
+  /// release of an initial stop), when one is found; else as full+high.
+  bool burst = false;
   double floorDb = 6.0;    ///< speech is above the noise floor + this, dB
   double peakDb = 35.0;    ///< ... and above the word's full-band peak - this, dB
   double highPeakDb = 30.0;  ///< high band: above the word's high-band peak - this, dB
@@ -51,6 +54,13 @@ struct EdgeRules {
   double slopeSpanMs = 4.0;
   double slopeDb = 6.0;
   bool slopeStarts = false;  ///< starts too (else ends only)
+  /// A burst (rules with TRACK burst): the high band rises at least burstRiseDb over
+  /// burstSpanMs to at least burstFloorDb above its floor, within burstSearchMs after the
+  /// outer edge of the speech the rule's walk found.
+  double burstRiseDb = 12.0;
+  double burstSpanMs = 6.0;
+  double burstFloorDb = 15.0;
+  double burstSearchMs = 120.0;
   /// A pause the decoder ran across: at least hiddenGapMs of frames below both tracks' floors
   /// + hiddenGapDb and hiddenPeakDb below the two words' peaks, holding the decoder's boundary
   /// between them (within hiddenNearMs). 0 ms: not looked for.

@@ -120,6 +120,34 @@ TEST(EdgeRefine, ALipSmackBeforeTheLineIsNotItsStart) {
   EXPECT_NEAR(w.startSec, 0.30, 0.010);
 }
 
+/// Adds a voice bar: a 120 Hz tone (no energy above 3 kHz) of peak `amp` over [a, b).
+void addVoiceBar(audio::Signal& s, double a, double b, double amp) {
+  for (std::size_t i = std::size_t(a * kRate); i < std::size_t(b * kRate) && i < s.samples.size(); ++i) {
+    s.samples[i] += float(amp * std::sin(2 * kPi * 120.0 * double(i) / kRate));
+  }
+}
+
+TEST(EdgeRefine, AnInitialStopStartsFromItsBurstNotItsVoiceBar) {
+  // "Bob": 50 ms of voice bar (the closure of a voiced stop, 20 dB below the vowel, nothing in
+  // the high band), the release at 0.30 s (a 10 ms burst), the vowel from 0.31 s. The start is
+  // the burst's time plus the stop rule's offset (its silent closure), not the voice bar's
+  // onset: the walk over the full band alone would start the word at 0.25 s.
+  auto s = silence(1.0);
+  addVoiceBar(s, 0.25, 0.30, 0.03);
+  addNoise(s, 0.30, 0.31, 0.05, true, 6);
+  addVowel(s, 0.31, 0.60, 0.3);
+  const auto& rule = *defaultEdgeRules().rule("B", true);
+  ASSERT_TRUE(rule.burst);
+  const auto w = refineOne(s, 0.22, 0.60, "B", "AH");
+  EXPECT_NEAR(w.startSec, 0.30 + rule.offsetMs / 1000.0, 0.006);
+  // Without a voice bar (a voiceless stop after silence) the same.
+  auto q = silence(1.0);
+  addNoise(q, 0.30, 0.31, 0.05, true, 7);
+  addNoise(q, 0.31, 0.35, 0.01, true, 8);  // aspiration
+  addVowel(q, 0.35, 0.60, 0.3);
+  EXPECT_NEAR(refineOne(q, 0.22, 0.60, "P", "AH").startSec, 0.30 + rule.offsetMs / 1000.0, 0.006);
+}
+
 TEST(EdgeRefine, EdgesHoldInNoiseAt20DbSnr) {
   // White noise 20 dB below the vowel's RMS over the whole take.
   auto s = silence(1.2);
@@ -245,6 +273,10 @@ INSTANTIATE_TEST_SUITE_P(
                  "edges: x.tsv: line 1: edge 'middle' is neither start nor end"},
         BadRules{"rule\tvowel\tstart\tAA\tfull\t6\t35\t30\t10\t0\t250\t60\t0\n",
                  "edges: x.tsv: line 1: HIGH_PEAK_DB of a full-band rule is '-'"},
+        BadRules{"rule\tstop\tstart\tP\thigh\t6\t35\t30\t10\t0\t250\t60\t0\n",
+                 "edges: x.tsv: line 1: track 'high' is not full, full+high or burst"},
+        BadRules{"rule\tstop\tend\tP\tburst\t6\t35\t30\t10\t0\t250\t60\t0\n",
+                 "edges: x.tsv: line 1: track burst is for starts only"},
         BadRules{"rule\tvowel\tstart\tAA\tfull\t6\t35\t-\t10\t0\t250\t60\t0\n"
                  "rule\tother\tstart\tAA IY\tfull\t6\t35\t-\t10\t0\t250\t60\t0\n",
                  "edges: x.tsv: line 2: phone AA has a start rule already"}));
