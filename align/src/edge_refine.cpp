@@ -121,6 +121,9 @@ EdgeRules parseEdgeRules(std::string_view text, const std::string& name) {
       else if (p == "burst_span_ms") r.burstSpanMs = number(f[2], name, lineNo, 2, 40);
       else if (p == "burst_floor_db") r.burstFloorDb = number(f[2], name, lineNo, 0, 60);
       else if (p == "burst_search_ms") r.burstSearchMs = number(f[2], name, lineNo, 0, 500);
+      else if (p == "extrapolate_ms") r.extrapolateMs = number(f[2], name, lineNo, 0, 100);
+      else if (p == "extrapolate_db") r.extrapolateDb = number(f[2], name, lineNo, 1, 60);
+      else if (p == "extrapolate_span_ms") r.extrapolateSpanMs = number(f[2], name, lineNo, 2, 100);
       else if (p == "hidden_gap_ms") r.hiddenGapMs = number(f[2], name, lineNo, 0, 1000);
       else if (p == "hidden_gap_db") r.hiddenGapDb = number(f[2], name, lineNo, 0, 30);
       else if (p == "hidden_near_ms") r.hiddenNearMs = number(f[2], name, lineNo, 0, 200);
@@ -246,8 +249,37 @@ std::size_t frameNear(const EdgeTracks& t, double sec) {
 /// contiguous speech, across gaps of at most bridgeMs followed by at least holdMs of speech.
 /// nullopt when no core frame lies there. A burst rule's start is the first burst after that
 /// speech's outer edge instead, when it has one (firstBurst).
-std::optional<double> findEdge(const EdgeTracks& t, const EdgeRule& rule, const EdgeRules& rules, double startSec,
-                               double endSec, double lo, double hi, bool start) {
+struct Edge {
+  double sec = 0.0;
+  double beyondSec = 0.0;  ///< how far outward the sound goes on below a noise-set threshold (extrapolated)
+};
+
+/// Where a floor-limited threshold (the take's noise above the word's own peak - PEAK_DB) cut
+/// the word's rise or decay short at frame `e`: the time, s, its slope just inside (over
+/// extrapolateDb) takes to fall the rest of the way to peak - PEAK_DB, at most extrapolateMs.
+/// 0 where the threshold is the word's own (a quiet take) or the slope is not found.
+double beyondNoise(const EdgeTracks& t, const EdgeRules& rules, const SpeechTest& test, std::size_t e, int dir) {
+  if (rules.extrapolateMs <= 0.0) return 0.0;
+  const bool full = t.fullDb[e] > test.fullThr;
+  const auto& track = full ? t.fullDb : t.highDb;
+  const float clean = full ? test.fullPeak - float(test.rule.peakDb) : test.highPeak - float(test.rule.highPeakDb);
+  const float missingDb = (full ? test.fullThr : test.highThr) - clean;
+  if (missingDb <= 0.0f) return 0.0;
+  const auto span = std::size_t(std::lround(rules.extrapolateSpanMs / 1000.0 / t.hopSec));
+  for (std::size_t k = 1; k <= span; ++k) {
+    const long j = long(e) - dir * long(k);  // inward
+    if (j < 0 || std::size_t(j) >= track.size()) break;
+    const float rise = track[std::size_t(j)] - track[e];
+    if (rise >= float(rules.extrapolateDb)) {
+      const double dbPerSec = rise / (double(k) * t.hopSec);
+      return std::min(missingDb / dbPerSec, rules.extrapolateMs / 1000.0);
+    }
+  }
+  return 0.0;
+}
+
+std::optional<Edge> findEdge(const EdgeTracks& t, const EdgeRule& rule, const EdgeRules& rules, double startSec,
+                             double endSec, double lo, double hi, bool start) {
   const double coreDb = rules.coreDb;
   if (hi <= lo) return std::nullopt;
   const SpeechTest test(t, rule, frameNear(t, startSec), frameNear(t, endSec) + 1);
@@ -298,9 +330,9 @@ std::optional<double> findEdge(const EdgeTracks& t, const EdgeRule& rule, const 
   // voice bar or breath noise before it are not where the stop's sound begins).
   if (start && rule.burst) {
     const auto last = std::min(std::size_t(edge) + frames(rules.burstSearchMs), frameNear(t, hi));
-    if (const auto burst = firstBurst(t, rules, std::size_t(edge), last)) return t.timeSec(*burst);
+    if (const auto burst = firstBurst(t, rules, std::size_t(edge), last)) return Edge{t.timeSec(*burst), 0.0};
   }
-  return t.timeSec(std::size_t(edge));
+  return Edge{t.timeSec(std::size_t(edge)), beyondNoise(t, rules, test, std::size_t(edge), dir)};
 }
 
 /// The steepest full-band rise (start) or fall (end) up to `slopeMs` inside `edgeSec`, when it
@@ -414,9 +446,10 @@ void refineSilenceEdges(const EdgeTracks& t, const EdgeRules& rules, std::vector
       if (const EdgeRule* r = rules.rule(firstPh[w]->phone, true)) {
         const double lo = std::max(prevEnd, orig.startSec - r->outwardMs / 1000.0);
         const double hi = std::min(orig.startSec + r->inwardMs / 1000.0, orig.endSec - minWord);
-        if (auto s = findEdge(t, *r, rules, orig.startSec, orig.endSec, lo, hi, true)) {
-          if (!r->highBand && rules.slopeStarts) *s = steepestNear(t, rules, *s, hi, true);
-          cur.startSec = std::clamp(*s + r->offsetMs / 1000.0, lo, hi);
+        if (const auto s = findEdge(t, *r, rules, orig.startSec, orig.endSec, lo, hi, true)) {
+          double sec = s->sec;
+          if (!r->highBand && rules.slopeStarts) sec = steepestNear(t, rules, sec, hi, true);
+          cur.startSec = std::clamp(sec - s->beyondSec + r->offsetMs / 1000.0, lo, hi);
         }
       }
     }
@@ -424,9 +457,10 @@ void refineSilenceEdges(const EdgeTracks& t, const EdgeRules& rules, std::vector
       if (const EdgeRule* r = rules.rule(lastPh[w]->phone, false)) {
         const double lo = std::max(orig.endSec - r->inwardMs / 1000.0, cur.startSec + minWord);
         const double hi = std::min(nextStart, orig.endSec + r->outwardMs / 1000.0);
-        if (auto e = findEdge(t, *r, rules, orig.startSec, orig.endSec, lo, hi, false)) {
-          if (!r->highBand) *e = steepestNear(t, rules, *e, lo, false);
-          cur.endSec = std::clamp(*e + r->offsetMs / 1000.0, lo, hi);
+        if (const auto e = findEdge(t, *r, rules, orig.startSec, orig.endSec, lo, hi, false)) {
+          double sec = e->sec;
+          if (!r->highBand) sec = steepestNear(t, rules, sec, lo, false);
+          cur.endSec = std::clamp(sec + e->beyondSec + r->offsetMs / 1000.0, lo, hi);
         }
       }
     }

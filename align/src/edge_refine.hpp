@@ -61,6 +61,13 @@ struct EdgeRules {
   double burstSpanMs = 6.0;
   double burstFloorDb = 15.0;
   double burstSearchMs = 120.0;
+  /// Where the take's noise sets the threshold (its floor + FLOOR_DB above the word's peak -
+  /// PEAK_DB), the edge moves outward by the time the energy's slope just inside it (a rise of
+  /// extrapolateDb within extrapolateSpanMs) takes to cover the difference, at most
+  /// extrapolateMs. 0 ms: off.
+  double extrapolateMs = 0.0;
+  double extrapolateDb = 6.0;
+  double extrapolateSpanMs = 20.0;
   /// A pause the decoder ran across: at least hiddenGapMs of frames below both tracks' floors
   /// + hiddenGapDb and hiddenPeakDb below the two words' peaks, holding the decoder's boundary
   /// between them (within hiddenNearMs). 0 ms: not looked for.

@@ -161,6 +161,24 @@ TEST(EdgeRefine, EdgesHoldInNoiseAt20DbSnr) {
   EXPECT_NEAR(w.endSec, 0.80, 0.025);
 }
 
+TEST(EdgeRefine, ADecayIntoNoiseEndsWhereItWouldInQuiet) {
+  // A vowel whose level falls 40 dB in 30 ms after 0.80 s (a voice dying away), alone and
+  // under white noise 20 dB below it. In noise the decay sinks under the floor early; the
+  // edge goes on along the decay's slope (extrapolate_*, at most 10 ms) to end within 8 ms of
+  // the quiet take's (without it: 16 ms before).
+  auto clean = silence(1.2);
+  addVowel(clean, 0.40, 0.84, 0.3);
+  for (std::size_t i = std::size_t(0.80 * kRate); i < clean.samples.size(); ++i) {
+    clean.samples[i] *= float(std::pow(10.0, -(double(i) / kRate - 0.80) * (40.0 / 0.030) / 20.0));
+  }
+  double sumSq = 0.0;
+  for (std::size_t i = std::size_t(0.4 * kRate); i < std::size_t(0.8 * kRate); ++i) sumSq += clean.samples[i] * clean.samples[i];
+  auto noisy = clean;
+  addNoise(noisy, 0.0, 1.2, std::sqrt(sumSq / (0.4 * kRate)) / 10.0, false, 9);
+  const double quietEnd = refineOne(clean, 0.40, 0.90, "AH", "AH").endSec;
+  EXPECT_NEAR(refineOne(noisy, 0.40, 0.90, "AH", "AH").endSec, quietEnd, 0.008);
+}
+
 TEST(EdgeRefine, ConnectedBoundariesAndOtherWordsStay) {
   // Two words that touch at 0.45 s, a locked third after a pause: only the pause edges of
   // the movable words move; order and non-overlap hold.
