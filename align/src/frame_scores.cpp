@@ -9,6 +9,10 @@
 
 #include "speaku2/core/error.hpp"
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 namespace speaku2::align::detail {
 namespace {
 
@@ -146,14 +150,302 @@ double segmentConfidence(const FrameScores& sc, const DpUnit& u, int from, int t
 }
 }  // namespace
 
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+/// Per unit, what every pass of the programme needs: its longest duration in frames, the
+/// weighted log duration prior per duration (as float, as the programme adds it), the prior's
+/// largest value, and the cost of a pause after it (used when it is word-final).
+struct UnitTable {
+  int maxFrames = 0;
+  std::array<float, kMaxPhoneFrames + 1> durLp{};
+  double durUb = 0.0;
+  double pausePen = 0.0;
+};
+
+std::vector<UnitTable> unitTables(const std::vector<DpUnit>& units, double hopSec) {
+  std::vector<UnitTable> tab(units.size());
+  for (std::size_t j = 0; j < units.size(); ++j) {
+    const DpUnit& u = units[j];
+    UnitTable& r = tab[j];
+    const double logSd = std::clamp(u.sdSec / u.meanSec, kMinLogSd, kMaxLogSd);
+    r.maxFrames = std::clamp(int(std::ceil(u.meanSec * std::exp(2.5 * logSd) / hopSec)), 3, kMaxPhoneFrames);
+    r.durUb = -kInf;
+    for (int d = 1; d <= r.maxFrames; ++d) {
+      const double z = (std::log(d * hopSec) - std::log(u.meanSec)) / logSd;
+      r.durLp[std::size_t(d)] = float(-0.5 * kDurationWeight * z * z);
+      r.durUb = std::max(r.durUb, double(r.durLp[std::size_t(d)]));
+    }
+    const bool last = j + 1 == units.size();
+    r.pausePen = last ? 0.0 : (units[j + 1].pauseBefore ? kPunctuationPausePenalty : kPausePenalty);
+  }
+  return tab;
+}
+
+/// out[s] = max of x[s + 1 .. min(s + w, n)] for s in [0, n], -inf for s = n (x has n + 1
+/// entries). Van Herk / Gil-Werman: block prefix and suffix maxima, three passes whatever w.
+void windowMaxAhead(const std::vector<double>& x, int n, int w, std::vector<double>& out,
+                    std::vector<double>& pre, std::vector<double>& suf) {
+  // y[i] = x[i + 1], i in [0, n): out[s] = max y[s .. min(s + w, n) - 1].
+  for (int b = 0; b < n; b += w) {
+    const int e = std::min(n, b + w);
+    double m = -kInf;
+    for (int i = b; i < e; ++i) pre[std::size_t(i)] = m = std::max(m, x[std::size_t(i) + 1]);
+    m = -kInf;
+    for (int i = e; i-- > b;) suf[std::size_t(i)] = m = std::max(m, x[std::size_t(i) + 1]);
+  }
+  for (int s = 0; s < n; ++s) {
+    const int e = std::min(s + w, n) - 1;
+    out[std::size_t(s)] = (s / w == e / w) ? suf[std::size_t(s)] : std::max(suf[std::size_t(s)], pre[std::size_t(e)]);
+  }
+  out[std::size_t(n)] = -kInf;
+}
+
+/// Upper bounds on what the rest of the programme can add, from a relaxation of it: each
+/// unit's duration prior replaced by its largest value, everything else (class scores, the
+/// longest durations, the band, pauses and their costs) kept, so that a unit's best duration
+/// is a window maximum and a pass costs O(units x frames) without the factor of durations.
+/// For each word-initial unit j, row(j)[s] bounds the score the exact programme adds after
+/// its predecessor row (G of unit j - 1, pause included) holds boundary s; row(N) does the same
+/// after the last unit (the final pause). Rows are stored only while they fit kMaxBoundFloats.
+class RestBounds {
+ public:
+  RestBounds(const FrameScores& sc, const std::vector<DpUnit>& units, const std::vector<UnitTable>& tab,
+             const std::vector<int>& lo, const std::vector<int>& hi, const std::vector<double>& lead);
+  /// Row of unit j (0 < j <= N), indexed by boundary s in [0, frames], or nullptr.
+  const float* row(int j) const {
+    const int k = index_[std::size_t(j)];
+    return k < 0 ? nullptr : data_.data() + std::size_t(k) * std::size_t(frames_ + 1);
+  }
+  /// The relaxation's best total: at least the exact programme's.
+  double best() const { return best_; }
+
+ private:
+  int frames_ = 0;
+  std::vector<int> index_;
+  std::vector<float> data_;
+  double best_ = -kInf;
+};
+
+/// Bound rows kept at most (4 bytes each): 32 M, the size of the back pointers of a full
+/// programme of kMaxDpCells / 4 cells.
+constexpr std::size_t kMaxBoundFloats = 32'000'000;
+
+RestBounds::RestBounds(const FrameScores& sc, const std::vector<DpUnit>& units, const std::vector<UnitTable>& tab,
+                       const std::vector<int>& lo, const std::vector<int>& hi, const std::vector<double>& lead) {
+  const int T = sc.frames(), N = int(units.size());
+  const auto W = std::size_t(T) + 1;
+  frames_ = T;
+  index_.assign(std::size_t(N) + 1, -1);
+  // Which rows to keep: the last one and word-initial units, from the end, while they fit.
+  {
+    std::size_t rows = 0;
+    const std::size_t cap = kMaxBoundFloats / W;
+    for (int j = N; j > 0 && rows < cap; --j) {
+      if (j == N || units[std::size_t(j)].wordFirst) index_[std::size_t(j)] = int(rows++);
+    }
+    data_.assign(rows * W, 0.0f);
+  }
+  // R(s): unit j starts at boundary s; Q(s): a pause before unit j runs at boundary s.
+  std::vector<double> R(W), Q(W), nextR(W, -kInf), nextQ(W), x(W), w(W), pre(W), suf(W);
+  nextR[std::size_t(T)] = 0.0;
+  for (int t = 0; t <= T; ++t) nextQ[std::size_t(t)] = lead[std::size_t(T)] - lead[std::size_t(t)];
+  auto keep = [&](int j, const std::vector<double>& v) {
+    if (index_[std::size_t(j)] < 0) return;
+    float* dst = data_.data() + std::size_t(index_[std::size_t(j)]) * W;
+    for (std::size_t s = 0; s < W; ++s) dst[s] = float(v[s]);
+  };
+  keep(N, nextQ);
+  for (int j = N - 1; j >= 0; --j) {
+    const DpUnit& u = units[std::size_t(j)];
+    const UnitTable& tb = tab[std::size_t(j)];
+    const double* cum = sc.prefixSums(u.cls);
+    const int l = lo[std::size_t(j)], h = hi[std::size_t(j)];
+    // x(t) = cum(t) + the best continuation after unit j ends at t (inside its band).
+    for (int t = 0; t <= T; ++t) {
+      double e = -kInf;
+      if (t >= l && t <= h) {
+        e = u.wordLast ? std::max(nextR[std::size_t(t)], nextQ[std::size_t(t)] - tb.pausePen)
+                       : nextR[std::size_t(t)];
+      }
+      x[std::size_t(t)] = e == -kInf ? -kInf : cum[t] + e;
+    }
+    windowMaxAhead(x, T, tb.maxFrames, w, pre, suf);
+    for (int s = 0; s <= T; ++s) {
+      R[std::size_t(s)] = w[std::size_t(s)] == -kInf ? -kInf : tb.durUb - cum[s] + w[std::size_t(s)];
+    }
+    if (u.wordFirst) {
+      // Only a word-final unit's continuation reads Q (nextQ).
+      Q[std::size_t(T)] = R[std::size_t(T)];
+      for (int s = T; s-- > 0;) {
+        Q[std::size_t(s)] = std::max(R[std::size_t(s)], kEmissionWeight * sc.pause(s) + Q[std::size_t(s) + 1]);
+      }
+      if (j > 0) keep(j, Q);
+      std::swap(nextQ, Q);
+    }
+    std::swap(nextR, R);
+  }
+  for (int s = 0; s <= T; ++s) best_ = std::max(best_, lead[std::size_t(s)] + nextR[std::size_t(s)]);
+}
+
+/// One row of the programme: for every end boundary t in [tLo, tHi] of unit `tb`, the best
+/// pred(s) + duration prior(t - s) + class score of frames [s, t) over starts s in
+/// [predLo, predHi] (pred indexed by s - predLo) and durations up to tb.maxFrames, stored as
+/// the float the programme keeps (best, indexed by t - tLo), and the shortest duration that
+/// attains it (bestD; 0: none). Durations are the outer loop so that the inner one runs over
+/// contiguous boundaries without a branch; for each t the durations are still tried shortest
+/// first with the same comparisons, so the result is the same as trying them per boundary.
+void bestDurations(const std::vector<double>& pred, int predLo, int predHi, const double* cum,
+                   const UnitTable& tb, int tLo, int tHi, std::vector<double>& best,
+                   std::vector<double>& bestD) {
+  const auto n = std::size_t(tHi - tLo + 1);
+  best.assign(n, -kInf);
+  bestD.assign(n, 0.0);
+  for (int d = 1; d <= tb.maxFrames; ++d) {
+    const int a = std::max(tLo, predLo + d), b = std::min(tHi, predHi + d);
+    if (a > b) continue;
+    const double dl = double(tb.durLp[std::size_t(d)]);
+    const double dd = double(d);
+    const double* __restrict p = pred.data() + (a - d - predLo);  // pred at s = t - d
+    const double* __restrict cs = cum + (a - d);                  // cum at s
+    const double* __restrict ct = cum + a;                        // cum at t
+    double* __restrict bv = best.data() + (a - tLo);
+    double* __restrict bd = bestD.data() + (a - tLo);
+    const int m = b - a + 1;
+    int i = 0;
+#if defined(__SSE2__)
+    // Two boundaries at a time; the same IEEE double operations as the loop below.
+    const __m128d vdl = _mm_set1_pd(dl), vdd = _mm_set1_pd(dd), vw = _mm_set1_pd(kEmissionWeight);
+    for (; i + 2 <= m; i += 2) {
+      const __m128d emit = _mm_mul_pd(vw, _mm_sub_pd(_mm_loadu_pd(ct + i), _mm_loadu_pd(cs + i)));
+      const __m128d v = _mm_add_pd(_mm_add_pd(_mm_loadu_pd(p + i), vdl), emit);
+      const __m128d vf = _mm_cvtps_pd(_mm_cvtpd_ps(v));
+      const __m128d old = _mm_loadu_pd(bv + i);
+      const __m128d take = _mm_cmpgt_pd(v, old);
+      _mm_storeu_pd(bv + i, _mm_or_pd(_mm_and_pd(take, vf), _mm_andnot_pd(take, old)));
+      const __m128d od = _mm_loadu_pd(bd + i);
+      _mm_storeu_pd(bd + i, _mm_or_pd(_mm_and_pd(take, vdd), _mm_andnot_pd(take, od)));
+    }
+#endif
+    for (; i < m; ++i) {
+      const double v = p[i] + dl + kEmissionWeight * (ct[i] - cs[i]);
+      const double vf = double(float(v));
+      const bool take = v > bv[i];
+      bv[i] = take ? vf : bv[i];
+      bd[i] = take ? dd : bd[i];
+    }
+  }
+}
+
+/// Back pointers of unit j's boundaries [lo, end], at back[off ...].
+struct RowRange {
+  int lo = 0;
+  int end = -1;
+  std::size_t off = 0;
+};
+
+constexpr std::uint8_t kDurMask = 0x3f, kFromPause = 0x40, kPauseStart = 0x80;
+static_assert(kMaxPhoneFrames <= kDurMask, "durations must fit the back pointer's 6 bits");
+
+/// The forward pass. With `bounds`, a cell whose score plus its bound is below `floor` is
+/// dropped (it cannot be on a placement scoring `floor` or more). Returns the best score at the
+/// last boundary (-inf: none) and fills the back pointers.
+float forwardPass(const FrameScores& sc, const std::vector<DpUnit>& units, const std::vector<UnitTable>& tab,
+                  const std::vector<int>& lo, const std::vector<int>& hi, const std::vector<int>& top,
+                  const std::vector<double>& lead, const RestBounds* bounds, double floor,
+                  std::vector<std::uint8_t>& back, std::vector<RowRange>& rows) {
+  const int T = sc.frames(), N = int(units.size());
+  back.clear();
+  rows.assign(std::size_t(N), {});
+  std::vector<double> pred(lead.begin(), lead.end()), best, bestD;
+  std::vector<float> vals;
+  int predLo = 0, predHi = T;
+  for (int j = 0; j < N; ++j) {
+    const DpUnit& u = units[std::size_t(j)];
+    const UnitTable& tb = tab[std::size_t(j)];
+    const int tLo = std::max({lo[std::size_t(j)], j + 1, predLo + 1});
+    const int tHi = std::min(hi[std::size_t(j)], predHi + tb.maxFrames);
+    if (tLo > tHi) return kNegInf;
+    bestDurations(pred, predLo, predHi, sc.prefixSums(u.cls), tb, tLo, tHi, best, bestD);
+    const std::size_t off = back.size();
+    for (const double d : bestD) back.push_back(std::uint8_t(d));
+    vals.resize(best.size());
+    for (std::size_t i = 0; i < best.size(); ++i) vals[i] = float(best[i]);
+    const float* nextBound = bounds && j + 1 <= N ? bounds->row(j + 1) : nullptr;
+    int end = tHi;
+    if (u.wordLast) {
+      // The pause after the word (free at the end of the script) runs on to top[j]; with
+      // bounds only while it can still lead to a placement scoring `floor`.
+      const double pen = tb.pausePen;
+      float prevA = kNegInf, prevP = kNegInf;
+      for (int t = tLo; t <= top[std::size_t(j)]; ++t) {
+        const std::size_t i = std::size_t(t - tLo);
+        const float a = t <= tHi ? vals[i] : kNegInf;
+        float p = kNegInf;
+        std::uint8_t bits = 0;
+        if (t > lo[std::size_t(j)]) {
+          const float startNew = prevA == kNegInf ? kNegInf : float(prevA - pen);
+          p = std::max(startNew, prevP);
+          if (p != kNegInf) p += float(kEmissionWeight * sc.pause(t - 1));
+          if (startNew >= prevP) bits |= kPauseStart;
+        }
+        if (t > tHi) {
+          if (nextBound && !(double(p) + double(nextBound[t]) >= floor)) break;
+          back.push_back(0);
+          vals.push_back(kNegInf);
+        }
+        back[off + i] |= bits;
+        if (p > a) {
+          vals[i] = p;
+          back[off + i] |= kFromPause;
+        }
+        end = t;
+        prevA = a;
+        prevP = p;
+      }
+    }
+    rows[std::size_t(j)] = {tLo, end, off};
+    if (j + 1 == N) {
+      return T >= tLo && T <= end ? vals[std::size_t(T - tLo)] : kNegInf;
+    }
+    // The next unit's predecessor row: this one's live cells (a bound only for word-initial units).
+    const float* rowBound = u.wordLast ? nextBound : nullptr;
+    int first = -1, last = -1;
+    for (int t = tLo; t <= end; ++t) {
+      float& v = vals[std::size_t(t - tLo)];
+      if (rowBound && !(double(v) + double(rowBound[t]) >= floor)) v = kNegInf;
+      if (v != kNegInf) {
+        if (first < 0) first = t;
+        last = t;
+      }
+    }
+    if (first < 0) return kNegInf;
+    pred.resize(std::size_t(last - first + 1));
+    for (int t = first; t <= last; ++t) pred[std::size_t(t - first)] = double(vals[std::size_t(t - tLo)]);
+    predLo = first;
+    predHi = last;
+  }
+  return kNegInf;
+}
+
+/// First allowance for the gap between the relaxation's best and the exact best, per unit
+/// (nats): on bench/speed.sh's takes the gap is 2.9 (the LJ minute) and 5.6 (20 speakers) per
+/// unit; a script that does not match the recording has more. Each failed attempt widens it
+/// fourfold; after the last the programme runs without pruning.
+constexpr double kGapPerUnit = 8.0;
+constexpr int kBoundedAttempts = 3;
+
+}  // namespace
+
 DpResult segmentalAlign(const FrameScores& sc, const std::vector<DpUnit>& units, double hopSec) {
   // The band of the whole recording: every unit may end at any boundary.
   const std::size_t n = units.size();
-  return segmentalAlignBanded(sc, units, hopSec, std::vector<int>(n, 0), std::vector<int>(n, sc.frames()));
+  return segmentalAlignBanded(sc, units, hopSec, std::vector<int>(n, 0), std::vector<int>(n, sc.frames()), true);
 }
 
 DpResult segmentalAlignBanded(const FrameScores& sc, const std::vector<DpUnit>& units, double hopSec,
-                              const std::vector<int>& lo, const std::vector<int>& hi) {
+                              const std::vector<int>& lo, const std::vector<int>& hi, bool prune) {
   const int T = sc.frames();
   const int N = int(units.size());
   if (N == 0) return {};
@@ -170,110 +462,53 @@ DpResult segmentalAlignBanded(const FrameScores& sc, const std::vector<DpUnit>& 
   // cell, for all: the duration of unit j ending at t (0: unreachable), whether G came from a
   // pause, and whether the pause in P began at t - 1. Unit j may end only at boundaries
   // [lo[j], hi[j]]; its pause and score row reach to top[j] (where unit j + 1 may still start).
-  // Rows are stored only over their band.
-  constexpr std::uint8_t kDurMask = 0x3f, kFromPause = 0x40, kPauseStart = 0x80;
-  static_assert(kMaxPhoneFrames <= kDurMask, "durations must fit the back pointer's 6 bits");
+  // Rows are stored only over their live cells.
+  const std::vector<UnitTable> tab = unitTables(units, hopSec);
   std::vector<int> top(static_cast<std::size_t>(N));
-  std::vector<std::size_t> off(std::size_t(N) + 1, 0);
   for (int j = 0; j < N; ++j) {
     const std::size_t k = std::size_t(j);
     top[k] = std::max(hi[k], j + 1 < N ? hi[k + 1] - 1 : T);
-    off[k + 1] = off[k] + std::size_t(top[k] - lo[k] + 1);
   }
-  std::vector<std::uint8_t> back(off.back(), 0);
   std::vector<double> lead(std::size_t(T) + 1, 0.0);
   // Leading silence: boundary t reached by pausing over frames [0, t).
   for (int t = 1; t <= T; ++t) lead[std::size_t(t)] = lead[std::size_t(t - 1)] + kEmissionWeight * sc.pause(t - 1);
 
-  std::vector<float> prevA, prevG, A, G, P;
-  int prevLo = 0, prevTop = -1;
-  for (int j = 0; j < N; ++j) {
-    const auto& u = units[std::size_t(j)];
-    const double logSd = std::clamp(u.sdSec / u.meanSec, kMinLogSd, kMaxLogSd);
-    const int dm = std::clamp(int(std::ceil(u.meanSec * std::exp(2.5 * logSd) / hopSec)), 3, kMaxPhoneFrames);
-    float durLp[kMaxPhoneFrames + 1];
-    for (int d = 1; d <= dm; ++d) {
-      const double z = (std::log(d * hopSec) - std::log(u.meanSec)) / logSd;
-      durLp[d] = float(-0.5 * kDurationWeight * z * z);
+  std::vector<std::uint8_t> back;
+  std::vector<RowRange> rows;
+  bool done = false;
+  if (prune) {
+    // Exact pruning: a placement scoring at least `floor` never passes a dropped cell, so when
+    // the pruned pass's best reaches floor (with a margin for the float rounding of scores
+    // along a path, one rounding per unit and pause frame), it is the exact programme's best
+    // with the same back pointers; otherwise the floor is lowered and, at last, nothing dropped.
+    const RestBounds bounds(sc, units, tab, lo, hi, lead);
+    double gap = kGapPerUnit * double(N);
+    for (int attempt = 0; attempt < kBoundedAttempts && !done && bounds.best() > -kInf; ++attempt, gap *= 4.0) {
+      const double floor = bounds.best() - gap;
+      const double margin = 1.0 + 2.0 * std::ldexp(double(N + T), -24) * std::abs(floor);
+      const float score = forwardPass(sc, units, tab, lo, hi, top, lead, &bounds, floor, back, rows);
+      done = score != kNegInf && double(score) >= floor + margin;
     }
-    const int l = lo[std::size_t(j)], h = hi[std::size_t(j)], tp = top[std::size_t(j)];
-    const std::size_t row = off[std::size_t(j)];
-    A.assign(std::size_t(tp - l + 1), kNegInf);
-    G.assign(A.size(), kNegInf);
-    P.assign(A.size(), kNegInf);
-    // The predecessor row (leading silence for the first unit) and this class's prefix sums,
-    // looked up once per row: the inner loop below is the aligner's hot spot (two thirds of
-    // the energy aligner's CPU). Same sums in the same order as sc.sum(), so the same result.
-    const double* cum = sc.prefixSums(u.cls);
-    const float* pr = j == 0 ? nullptr : (u.wordFirst ? prevG.data() : prevA.data());
-    for (int t = std::max(l, j + 1); t <= h; ++t) {
-      float best = kNegInf;
-      int bestD = 0;
-      // Durations whose start s = t - d has a predecessor: s in [prevLo, prevTop] (any s >= 0
-      // for the first unit).
-      const int dLo = j == 0 ? 1 : std::max(1, t - prevTop);
-      const int dHi = std::min({dm, t, j == 0 ? t : t - prevLo});
-      const double cumT = cum[t];
-      for (int d = dLo; d <= dHi; ++d) {
-        const int s = t - d;
-        const double pred = j == 0 ? lead[std::size_t(s)] : double(pr[s - prevLo]);
-        if (pred == double(kNegInf)) continue;
-        const double v = pred + durLp[d] + kEmissionWeight * (cumT - cum[s]);
-        if (v > best) {
-          best = float(v);
-          bestD = d;
-        }
-      }
-      A[std::size_t(t - l)] = best;
-      back[row + std::size_t(t - l)] = std::uint8_t(bestD);
-    }
-    if (u.wordLast) {
-      // Pause after this word (free at the end of the script).
-      const bool last = j + 1 == N;
-      const double pen = last ? 0.0 : (units[std::size_t(j + 1)].pauseBefore ? kPunctuationPausePenalty : kPausePenalty);
-      for (int t = l; t <= tp; ++t) {
-        const std::size_t i = std::size_t(t - l);
-        float p = kNegInf;
-        if (t > l) {
-          const float a = A[i - 1];
-          const float c = P[i - 1];
-          const float startNew = a == kNegInf ? kNegInf : float(a - pen);
-          p = std::max(startNew, c);
-          if (p != kNegInf) p += float(kEmissionWeight * sc.pause(t - 1));
-          if (startNew >= c) back[row + i] |= kPauseStart;
-        }
-        P[i] = p;
-        if (p > A[i]) {
-          G[i] = p;
-          back[row + i] |= kFromPause;
-        } else {
-          G[i] = A[i];
-        }
-      }
-    }
-    std::swap(prevA, A);
-    std::swap(prevG, G);
-    prevLo = l;
-    prevTop = tp;
   }
+  if (!done) forwardPass(sc, units, tab, lo, hi, top, lead, nullptr, -kInf, back, rows);
+
   // Backtrack from the end boundary T through G of the last unit.
   DpResult res;
   res.segments.resize(std::size_t(N));
   int t = T;
   for (int j = N - 1; j >= 0; --j) {
     const auto& u = units[std::size_t(j)];
-    const int l = lo[std::size_t(j)];
-    const std::size_t row = off[std::size_t(j)];
-    auto at = [&](int tt) { return back[row + std::size_t(tt - l)]; };
-    if (t < l || t > top[std::size_t(j)]) {
+    const RowRange& row = rows[std::size_t(j)];
+    auto at = [&](int tt) { return back[row.off + std::size_t(tt - row.lo)]; };
+    if (t < row.lo || t > row.end) {
       throw InputError("align: no consistent placement of the script on the audio");
     }
     if (u.wordLast && (at(t) & kFromPause)) {
       // Walk back through the pause to where it started.
-      while (t > l && !(at(t) & kPauseStart)) --t;
+      while (t > row.lo && !(at(t) & kPauseStart)) --t;
       --t;  // the pause began at frame t (boundary t after unit j)
     }
-    if (t < l || (at(t) & kDurMask) == 0) {
+    if (t < row.lo || (at(t) & kDurMask) == 0) {
       throw InputError("align: no consistent placement of the script on the audio");
     }
     const int d = at(t) & kDurMask;

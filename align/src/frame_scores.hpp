@@ -69,6 +69,6 @@ DpResult segmentalAlign(const FrameScores& scores, const std::vector<DpUnit>& un
 /// recording's length for a band of fixed width. Throws InputError when no placement fits the
 /// band, InvalidArgument for a malformed band.
 DpResult segmentalAlignBanded(const FrameScores& scores, const std::vector<DpUnit>& units, double hopSec,
-                              const std::vector<int>& lo, const std::vector<int>& hi);
+                              const std::vector<int>& lo, const std::vector<int>& hi, bool prune = false);
 
 }  // namespace speaku2::align::detail
