@@ -349,11 +349,13 @@ constexpr std::uint8_t kDurMask = 0x3f, kFromPause = 0x40, kPauseStart = 0x80;
 static_assert(kMaxPhoneFrames <= kDurMask, "durations must fit the back pointer's 6 bits");
 
 /// The forward pass. With `bounds`, a cell whose score plus its bound is below `floor` is
-/// dropped (it cannot be on a placement scoring `floor` or more). Returns the best score at the
-/// last boundary (-inf: none) and fills the back pointers.
+/// dropped (it cannot be on a placement scoring `floor` or more), and with a finite `beam` also
+/// one more than `beam` below the best score plus bound of its row (a heuristic: the result is
+/// then only some placement). Returns the best score at the last boundary (-inf: none) and
+/// fills the back pointers.
 float forwardPass(const FrameScores& sc, const std::vector<DpUnit>& units, const std::vector<UnitTable>& tab,
                   const std::vector<int>& lo, const std::vector<int>& hi, const std::vector<int>& top,
-                  const std::vector<double>& lead, const RestBounds* bounds, double floor,
+                  const std::vector<double>& lead, const RestBounds* bounds, double floor, double beam,
                   std::vector<std::uint8_t>& back, std::vector<RowRange>& rows) {
   const int T = sc.frames(), N = int(units.size());
   back.clear();
@@ -378,6 +380,12 @@ float forwardPass(const FrameScores& sc, const std::vector<DpUnit>& units, const
       // The pause after the word (free at the end of the script) runs on to top[j]; with
       // bounds only while it can still lead to a placement scoring `floor`.
       const double pen = tb.pausePen;
+      double pauseFloor = floor;
+      if (nextBound && beam < kInf) {
+        double top1 = -kInf;
+        for (int t = tLo; t <= tHi; ++t) top1 = std::max(top1, double(vals[std::size_t(t - tLo)]) + nextBound[t]);
+        pauseFloor = std::max(floor, top1 - beam);
+      }
       float prevA = kNegInf, prevP = kNegInf;
       for (int t = tLo; t <= top[std::size_t(j)]; ++t) {
         const std::size_t i = std::size_t(t - tLo);
@@ -391,7 +399,7 @@ float forwardPass(const FrameScores& sc, const std::vector<DpUnit>& units, const
           if (startNew >= prevP) bits |= kPauseStart;
         }
         if (t > tHi) {
-          if (nextBound && !(double(p) + double(nextBound[t]) >= floor)) break;
+          if (nextBound && !(double(p) + double(nextBound[t]) >= pauseFloor)) break;
           back.push_back(0);
           vals.push_back(kNegInf);
         }
@@ -412,9 +420,15 @@ float forwardPass(const FrameScores& sc, const std::vector<DpUnit>& units, const
     // The next unit's predecessor row: this one's live cells (a bound only for word-initial units).
     const float* rowBound = u.wordLast ? nextBound : nullptr;
     int first = -1, last = -1;
+    double rowFloor = floor;
+    if (rowBound && beam < kInf) {
+      double top1 = -kInf;
+      for (int t = tLo; t <= end; ++t) top1 = std::max(top1, double(vals[std::size_t(t - tLo)]) + rowBound[t]);
+      rowFloor = std::max(floor, top1 - beam);
+    }
     for (int t = tLo; t <= end; ++t) {
       float& v = vals[std::size_t(t - tLo)];
-      if (rowBound && !(double(v) + double(rowBound[t]) >= floor)) v = kNegInf;
+      if (rowBound && !(double(v) + double(rowBound[t]) >= rowFloor)) v = kNegInf;
       if (v != kNegInf) {
         if (first < 0) first = t;
         last = t;
@@ -429,12 +443,18 @@ float forwardPass(const FrameScores& sc, const std::vector<DpUnit>& units, const
   return kNegInf;
 }
 
-/// First allowance for the gap between the relaxation's best and the exact best, per unit
-/// (nats): on bench/speed.sh's takes the gap is 2.9 (the LJ minute) and 5.6 (20 speakers) per
-/// unit; a script that does not match the recording has more. Each failed attempt widens it
-/// fourfold; after the last the programme runs without pruning.
+/// When the beam pass finds no placement: the first allowance for the gap between the
+/// relaxation's best and the exact best, per unit (nats). On bench/speed.sh's takes the gap is
+/// 2.9 (the LJ minute) and 5.6 (20 speakers) per unit; a script that does not match the
+/// recording has more. Each failed attempt widens it fourfold; after the last the programme
+/// runs without pruning.
 constexpr double kGapPerUnit = 8.0;
 constexpr int kBoundedAttempts = 3;
+/// The beam of the pass that finds a first placement (nats below the row's most promising
+/// cell, score plus bound): its score is a lower bound of the best, the floor of the exact
+/// pass. At 100 its placement was the best one on both takes, with 3-4% of the cells; the exact
+/// pass then computes 13% (LJ minute) and 23% (20 speakers) of them.
+constexpr double kBeam = 100.0;
 
 }  // namespace
 
@@ -479,18 +499,23 @@ DpResult segmentalAlignBanded(const FrameScores& sc, const std::vector<DpUnit>& 
   if (prune) {
     // Exact pruning: a placement scoring at least `floor` never passes a dropped cell, so when
     // the pruned pass's best reaches floor (with a margin for the float rounding of scores
-    // along a path, one rounding per unit and pause frame), it is the exact programme's best
-    // with the same back pointers; otherwise the floor is lowered and, at last, nothing dropped.
+    // along a path: at most half a unit in the last place per unit, pause frame and bound), it
+    // is the exact programme's best with the same back pointers (docs/energy-aligner.md,
+    // Speed). The floor: the score of a placement found with a beam, which cannot be above
+    // the best; without one, the relaxation's best less a widening gap; at last no pruning.
     const RestBounds bounds(sc, units, tab, lo, hi, lead);
+    auto marginAt = [&](double floor) { return 1.0 + std::ldexp(double(N + T + 2), -24) * std::abs(floor); };
+    auto attempt = [&](double floor) {
+      const float score = forwardPass(sc, units, tab, lo, hi, top, lead, &bounds, floor, kInf, back, rows);
+      done = score != kNegInf && double(score) >= floor + marginAt(floor);
+    };
+    // A lower bound of the best: the score of a placement found with a beam.
+    const float guess = forwardPass(sc, units, tab, lo, hi, top, lead, &bounds, -kInf, kBeam, back, rows);
+    if (guess != kNegInf) attempt(double(guess) - 2.0 * marginAt(double(guess)));
     double gap = kGapPerUnit * double(N);
-    for (int attempt = 0; attempt < kBoundedAttempts && !done && bounds.best() > -kInf; ++attempt, gap *= 4.0) {
-      const double floor = bounds.best() - gap;
-      const double margin = 1.0 + 2.0 * std::ldexp(double(N + T), -24) * std::abs(floor);
-      const float score = forwardPass(sc, units, tab, lo, hi, top, lead, &bounds, floor, back, rows);
-      done = score != kNegInf && double(score) >= floor + margin;
-    }
+    for (int k = 0; k < kBoundedAttempts && !done && bounds.best() > -kInf; ++k, gap *= 4.0) attempt(bounds.best() - gap);
   }
-  if (!done) forwardPass(sc, units, tab, lo, hi, top, lead, nullptr, -kInf, back, rows);
+  if (!done) forwardPass(sc, units, tab, lo, hi, top, lead, nullptr, -kInf, kInf, back, rows);
 
   // Backtrack from the end boundary T through G of the last unit.
   DpResult res;
