@@ -185,7 +185,8 @@ PronunciationDictionary PronunciationDictionary::parse(std::string_view text,
                                                        Symbols symbols) {
   PronunciationDictionary dict;
   // CMUdict has one line per ~24 bytes; reserving avoids rehashing while loading 134k words.
-  dict.index_.reserve(text.size() / 24 + 16);
+  dict.keys_.reserve(text.size() / 3);
+  dict.reserveEntries(text.size() / 24 + 16);
   dict.variants_.reserve(text.size() / 24 + 16);
   dict.pool_.reserve(text.size() / 3);
   const ArpabetTable& arpabet = arpabetTable();
@@ -264,13 +265,72 @@ PronunciationDictionary PronunciationDictionary::parse(std::string_view text,
     }
     const auto id = static_cast<std::uint32_t>(dict.variants_.size());
     dict.variants_.push_back(Variant{offset, static_cast<std::uint32_t>(slots.size()), kNone});
-    const auto [it, inserted] = dict.index_.try_emplace(dictionaryKey(stripVariant(word)), Chain{id, id});
-    if (!inserted) {
-      dict.variants_[it->second.last].next = id;
-      it->second.last = id;
+    Entry& entry = dict.entries_[dict.addEntry(dictionaryKey(stripVariant(word)))];
+    if (entry.first == kNone) {
+      entry.first = entry.last = id;
+    } else {
+      dict.variants_[entry.last].next = id;
+      entry.last = id;
     }
   }
   return dict;
+}
+
+namespace {
+/// A table slot: the key's hash in the high 32 bits (compared before the key itself), entry
+/// index + 1 in the low 32 bits (0: empty).
+std::uint64_t slotOf(std::size_t hash, std::uint32_t entry) {
+  return (std::uint64_t(hash) & 0xFFFFFFFF00000000ull) | (std::uint64_t(entry) + 1);
+}
+bool sameHash(std::uint64_t slot, std::size_t hash) {
+  return (slot >> 32) == (std::uint64_t(hash) >> 32);
+}
+}  // namespace
+
+std::uint32_t PronunciationDictionary::findEntry(std::string_view key) const {
+  if (table_.empty()) return kNone;
+  const std::size_t mask = table_.size() - 1, hash = std::hash<std::string_view>{}(key);
+  for (std::size_t i = hash & mask;; i = (i + 1) & mask) {
+    const std::uint64_t slot = table_[i];
+    if (slot == 0) return kNone;
+    const auto id = std::uint32_t(slot) - 1;
+    const Entry& e = entries_[id];
+    if (sameHash(slot, hash) && std::string_view(keys_).substr(e.keyOffset, e.keyLength) == key) return id;
+  }
+}
+
+void PronunciationDictionary::reserveEntries(std::size_t count) {
+  std::size_t size = 1024;
+  while (size < 2 * count) size *= 2;
+  if (size <= table_.size()) return;
+  // Rehash every entry into the bigger table.
+  std::vector<std::uint64_t> bigger(size, 0);
+  const std::size_t mask = size - 1;
+  for (std::size_t k = 0; k < entries_.size(); ++k) {
+    const Entry& e = entries_[k];
+    const std::size_t hash = std::hash<std::string_view>{}(std::string_view(keys_).substr(e.keyOffset, e.keyLength));
+    std::size_t i = hash & mask;
+    while (bigger[i] != 0) i = (i + 1) & mask;
+    bigger[i] = slotOf(hash, std::uint32_t(k));
+  }
+  table_ = std::move(bigger);
+  entries_.reserve(count);
+}
+
+std::uint32_t PronunciationDictionary::addEntry(std::string_view key) {
+  if (2 * (entries_.size() + 1) > table_.size()) reserveEntries(2 * (entries_.size() + 1));
+  const std::size_t mask = table_.size() - 1, hash = std::hash<std::string_view>{}(key);
+  std::size_t i = hash & mask;
+  for (; table_[i] != 0; i = (i + 1) & mask) {
+    const auto id = std::uint32_t(table_[i]) - 1;
+    const Entry& e = entries_[id];
+    if (sameHash(table_[i], hash) && std::string_view(keys_).substr(e.keyOffset, e.keyLength) == key) return id;
+  }
+  const auto id = static_cast<std::uint32_t>(entries_.size());
+  entries_.push_back(Entry{static_cast<std::uint32_t>(keys_.size()), static_cast<std::uint32_t>(key.size()), kNone, kNone});
+  keys_.append(key);
+  table_[i] = slotOf(hash, id);
+  return id;
 }
 
 PronunciationDictionary PronunciationDictionary::load(const std::filesystem::path& path,
@@ -280,9 +340,9 @@ PronunciationDictionary PronunciationDictionary::load(const std::filesystem::pat
 
 std::vector<std::vector<PhonemeSlot>> PronunciationDictionary::find(std::string_view word) const {
   std::vector<std::vector<PhonemeSlot>> out;
-  const auto it = index_.find(dictionaryKey(word));
-  if (it == index_.end()) return out;
-  for (std::uint32_t id = it->second.first; id != kNone; id = variants_[id].next) {
+  const std::uint32_t e = findEntry(dictionaryKey(word));
+  if (e == kNone) return out;
+  for (std::uint32_t id = entries_[e].first; id != kNone; id = variants_[id].next) {
     const Variant& v = variants_[id];
     std::vector<PhonemeSlot> slots;
     slots.reserve(v.length);
@@ -297,13 +357,13 @@ std::vector<std::vector<PhonemeSlot>> PronunciationDictionary::find(std::string_
 }
 
 bool PronunciationDictionary::contains(std::string_view word) const {
-  return index_.count(dictionaryKey(word)) != 0;
+  return findEntry(dictionaryKey(word)) != kNone;
 }
 
 std::vector<std::string> PronunciationDictionary::words() const {
   std::vector<std::string> out;
-  out.reserve(index_.size());
-  for (const auto& [key, chain] : index_) out.push_back(key);
+  out.reserve(entries_.size());
+  for (const Entry& e : entries_) out.emplace_back(keys_, e.keyOffset, e.keyLength);
   std::sort(out.begin(), out.end());
   return out;
 }

@@ -7,7 +7,6 @@
 #include <filesystem>
 #include <string>
 #include <string_view>
-#include <unordered_map>
 #include <vector>
 
 #include "speaku2/core/phoneme.hpp"
@@ -49,8 +48,8 @@ class PronunciationDictionary {
   bool contains(std::string_view word) const;
 
   /// Number of distinct words.
-  std::size_t size() const { return index_.size(); }
-  bool empty() const { return index_.empty(); }
+  std::size_t size() const { return entries_.size(); }
+  bool empty() const { return entries_.empty(); }
 
   /// Every word (its dictionaryKey()), sorted.
   std::vector<std::string> words() const;
@@ -66,16 +65,29 @@ class PronunciationDictionary {
     std::uint32_t length;
     std::uint32_t next;    ///< next variant of the same word, or kNone
   };
-  struct Chain {
-    std::uint32_t first;
+  struct Entry {
+    std::uint32_t keyOffset;  ///< into keys_
+    std::uint32_t keyLength;
+    std::uint32_t first;      ///< its variants, first to last
     std::uint32_t last;
   };
   static constexpr std::uint32_t kNone = 0xFFFFFFFFu;
   static constexpr std::uint8_t kHoldCode = 0xFF;
 
-  // Flat storage: loading CMUdict (134k lines) makes one hash entry per word and no other
-  // allocation per line, which keeps the load well under the 0.3 s budget.
-  std::unordered_map<std::string, Chain> index_;
+  /// The entry of `key` (a dictionaryKey()), or kNone.
+  std::uint32_t findEntry(std::string_view key) const;
+  /// The entry of `key`, added (without variants) if new.
+  std::uint32_t addEntry(std::string_view key);
+  /// Room for `count` entries without rehashing.
+  void reserveEntries(std::size_t count);
+
+  // Flat storage: loading CMUdict (134k lines) allocates nothing per line or word. The words'
+  // keys lie end to end in keys_; table_ is an open-addressing hash table (linear probing,
+  // power-of-two size, at most half full) of the key's hash (high half) and entry index + 1
+  // (low half; 0: empty slot).
+  std::string keys_;
+  std::vector<Entry> entries_;
+  std::vector<std::uint64_t> table_;
   std::vector<Variant> variants_;
   std::vector<std::uint8_t> pool_;  ///< Phoneme values; kHoldCode = a hold
   std::vector<std::string> notes_;
