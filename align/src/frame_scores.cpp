@@ -187,7 +187,8 @@ std::vector<UnitTable> unitTables(const std::vector<DpUnit>& units, double hopSe
 /// entries). Van Herk / Gil-Werman: block prefix and suffix maxima, three passes whatever w.
 void windowMaxAhead(const std::vector<double>& x, int n, int w, std::vector<double>& out,
                     std::vector<double>& pre, std::vector<double>& suf) {
-  // y[i] = x[i + 1], i in [0, n): out[s] = max y[s .. min(s + w, n) - 1].
+  // y[i] = x[i + 1], i in [0, n): out[s] = max y[s .. min(s + w, n) - 1], which is suf[s] (to
+  // the end of s's block) and pre[s + w - 1] (from the start of the next block), if any.
   for (int b = 0; b < n; b += w) {
     const int e = std::min(n, b + w);
     double m = -kInf;
@@ -195,9 +196,14 @@ void windowMaxAhead(const std::vector<double>& x, int n, int w, std::vector<doub
     m = -kInf;
     for (int i = e; i-- > b;) suf[std::size_t(i)] = m = std::max(m, x[std::size_t(i) + 1]);
   }
-  for (int s = 0; s < n; ++s) {
-    const int e = std::min(s + w, n) - 1;
-    out[std::size_t(s)] = (s / w == e / w) ? suf[std::size_t(s)] : std::max(suf[std::size_t(s)], pre[std::size_t(e)]);
+  const int split = std::max(0, n - w + 1);  // s < split: the window ends at s + w - 1 < n
+  for (int s = 0; s < split; ++s) {
+    out[std::size_t(s)] = std::max(suf[std::size_t(s)], pre[std::size_t(s + w - 1)]);
+  }
+  // The last windows run to the end: suf[s] and, when n - 1 lies in the next block, pre[n - 1].
+  const int lastBlock = n > 0 ? (n - 1) / w * w : 0;
+  for (int s = split; s < n; ++s) {
+    out[std::size_t(s)] = s >= lastBlock ? suf[std::size_t(s)] : std::max(suf[std::size_t(s)], pre[std::size_t(n - 1)]);
   }
   out[std::size_t(n)] = -kInf;
 }
