@@ -381,6 +381,14 @@ float forwardPass(const FrameScores& sc, const std::vector<DpUnit>& units, const
     vals.resize(best.size());
     for (std::size_t i = 0; i < best.size(); ++i) vals[i] = float(best[i]);
     const float* nextBound = bounds && j + 1 <= N ? bounds->row(j + 1) : nullptr;
+    // A word-initial unit follows G (pause included) of a word-final one, any other unit A;
+    // DpUnits from one script always pair them, but a word-initial unit after one that is not
+    // word-final has no predecessor, and a unit after a word-final one that is not
+    // word-initial gets A, as the programme always had it.
+    const bool nextFirst = j + 1 < N && units[std::size_t(j) + 1].wordFirst;
+    if (j + 1 < N && nextFirst && !u.wordLast) return kNegInf;
+    std::vector<float> aOnly;
+    if (j + 1 < N && u.wordLast && !nextFirst) aOnly = vals;
     int end = tHi;
     if (u.wordLast) {
       // The pause after the word (free at the end of the script) runs on to top[j]; with
@@ -424,7 +432,11 @@ float forwardPass(const FrameScores& sc, const std::vector<DpUnit>& units, const
       return T >= tLo && T <= end ? vals[std::size_t(T - tLo)] : kNegInf;
     }
     // The next unit's predecessor row: this one's live cells (a bound only for word-initial units).
-    const float* rowBound = u.wordLast ? nextBound : nullptr;
+    if (!aOnly.empty()) {
+      vals = std::move(aOnly);
+      end = tHi;
+    }
+    const float* rowBound = u.wordLast && nextFirst ? nextBound : nullptr;
     int first = -1, last = -1;
     double rowFloor = floor;
     if (rowBound && beam < kInf) {
