@@ -44,6 +44,9 @@ constexpr double kWordSilProb = 0.3;
 /// per codebook, about 5% less CPU, with the same accuracy (lj_ +0.1 ms, mfa_ -0.4, synth and
 /// praatio_ unchanged); 2 loses 1-2 ms on lj_, mfa_ and praatio_.
 constexpr int kWordTopN = 3;
+/// -topn of the senone table (AcousticOptions::scoreSenones): PocketSphinx's default, as the
+/// retries use.
+constexpr int kScorerTopN = 4;
 /// Unscripted speech (flagUnscriptedSpeech): a gap between words at least this long, s, with
 /// at least this share of its frames above the speech level.
 constexpr double kUnscriptedGapSec = 0.25;
@@ -141,7 +144,8 @@ std::size_t flagUnscriptedSpeech(core::TimingChart& chart, const detail::EdgeEne
 }
 
 /// The word pass's decoders keep their senone scores for the phone alignment.
-bool keepScores(const AcousticOptions& o) { return o.phones && o.phonesFromWordScores; }
+/// (Not with scoreSenones: the phones then read the aligner's own table.)
+bool keepScores(const AcousticOptions& o) { return o.phones && o.phonesFromWordScores && !o.scoreSenones; }
 
 /// Settings of the word pass's first decoder. (The retries keep PocketSphinx's -topn and
 /// their own -silprob: the strict retry with -topn 3 loses mfa_cold_corpus, 57 -> 815 ms.)
@@ -218,6 +222,14 @@ PsDecoder& AcousticDecoders::phoneDecoder(const AcousticOptions& o) {
 const PsModel& AcousticDecoders::model(const std::filesystem::path& dir) {
   if (!psModel) psModel = std::make_unique<PsModel>(dir);
   return *psModel;
+}
+
+const SenoneScorer& AcousticDecoders::senoneScorer(const AcousticOptions& o) {
+  if (!scorer) {
+    scorer = std::make_unique<SenoneScorer>(o.modelDir, model(o.modelDir).senoneCodebooks(), decoder.logBase(),
+                                            kScorerTopN);
+  }
+  return *scorer;
 }
 
 PsDecoder& AcousticDecoders::strictDecoder(const AcousticOptions& o) {

@@ -22,6 +22,7 @@
 #include "acoustic_detail.hpp"
 #include "pocketsphinx_decoder.hpp"
 #include "ps_model.hpp"
+#include "senone_scorer.hpp"
 #include "speaku2/align/acoustic_aligner.hpp"
 #include "speaku2/align/segmenter.hpp"
 #include "speaku2/audio/signal.hpp"
@@ -76,6 +77,7 @@ struct AcousticDecoders {
   std::unique_ptr<PsDecoder> phone;            ///< phone pass, loaded on first need
   std::unique_ptr<PsModel> psModel;            ///< triphones and transitions, read on first need
   std::unique_ptr<PsDecoder> recogniser;       ///< lost-place recovery's recognition
+  std::unique_ptr<SenoneScorer> scorer;        ///< AcousticOptions::scoreSenones, on first need
 
   /// Wide beams (PocketSphinx's suggestion for hard alignments).
   PsDecoder& wideDecoder(const AcousticOptions& o);
@@ -86,6 +88,8 @@ struct AcousticDecoders {
   /// N-gram recognition for lost-place recovery.
   PsDecoder& recogniserDecoder(const AcousticOptions& o);
   const PsModel& model(const std::filesystem::path& dir);
+  /// The senone scorer of AcousticOptions::scoreSenones (reads the model's codebooks once).
+  const SenoneScorer& senoneScorer(const AcousticOptions& o);
 };
 
 /// Per-word state of one align() call besides the chart, indexed like AlignInput::words.

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <future>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -265,12 +266,53 @@ struct StrictDecode {
   PsScores scores;
 };
 
+/// The senone table of a chunk (AcousticOptions::scoreSenones): every decode of the chunk
+/// reads it instead of scoring the frames.
+struct ChunkTable {
+  SenoneTable table;
+  std::string log;  ///< table.senoneLog()
+};
+
+/// The senones a grammar of words[first, first + count) can reach: every triphone of their
+/// pronunciations with any context across a word edge, and silence and the fillers.
+std::vector<int> reachableSenones(const PsModel& model, const std::vector<WordPlan>& words, std::size_t first,
+                                  std::size_t count) {
+  std::vector<char> mark(std::size_t(model.senoneCount()), 0);
+  model.markFillerSenones(mark);
+  for (std::size_t i = first; i < first + count; ++i) {
+    for (const auto& pron : words[i].prons) {
+      std::vector<int> ph;
+      for (const auto& p : pron) ph.push_back(model.ciPhone(p));
+      const int n = int(ph.size());
+      for (int k = 0; k < n; ++k) {
+        const int l = k > 0 ? ph[std::size_t(k - 1)] : -1;
+        const int r = k + 1 < n ? ph[std::size_t(k + 1)] : -1;
+        model.markSenones(ph[std::size_t(k)], l, r, mark);
+      }
+    }
+  }
+  std::vector<int> ids;
+  for (std::size_t s = 0; s < mark.size(); ++s)
+    if (mark[s]) ids.push_back(int(s));
+  return ids;
+}
+
+/// One grammar decode of a chunk: from its senone table when there is one, else from audio.
+std::vector<PsSegment> decodeWith(PsDecoder& dec, const std::string& grammar, const ChunkPlan& cp,
+                                  const ChunkTable* table) {
+  return table ? dec.decodeScores(grammar, table->log) : dec.decode(grammar, cp.pcm, cp.prior());
+}
+
+/// The scores of the decode just run: the decoder's own, or none yet with a table (the
+/// table's are taken once the path is accepted).
+PsScores scoresOf(PsDecoder& dec, const ChunkTable* table) { return table ? PsScores{} : dec.takeScores(); }
+
 /// The strict retry of a chunk (rarer silence between words): it decodes the chunk's own
 /// grammar whichever attempt matched, so it may run before that is known.
-StrictDecode decodeStrict(PsDecoder& strict, const ChunkPlan& cp) {
+StrictDecode decodeStrict(PsDecoder& strict, const ChunkPlan& cp, const ChunkTable* table) {
   StrictDecode r;
-  r.segs = strict.decode(cp.grammar, cp.pcm, cp.prior());
-  r.scores = strict.takeScores();
+  r.segs = decodeWith(strict, cp.grammar, cp, table);
+  r.scores = scoresOf(strict, table);
   return r;
 }
 
@@ -285,24 +327,39 @@ ChunkDecode decodeChunk(AlignRun& run, const ChunkPlan& cp, std::size_t next) {
   // word pass's decoder runs, and used only if the accepted path asks for it: the same decode
   // of the same input on a decoder of its own, so the result is the one-thread result
   // (AcousticAlignerThreads tests). It costs a strict decode per chunk that needs none.
+  // The chunk's senone table, scored once for all its decodes (AcousticOptions::scoreSenones).
+  std::optional<ChunkTable> chunkTable;
+  if (run.options.scoreSenones && !cp.forced && !cp.cannotFit) {
+    const auto& scorer = impl.senoneScorer(run.options);
+    auto f = impl.decoder.features(cp.pcm, prior);
+    PsFeatures feats{f.frames, f.dims, std::move(f.value)};
+    chunkTable.emplace();
+    chunkTable->table = scorer.score(feats, reachableSenones(impl.model(run.options.modelDir), plan, next, offer));
+    chunkTable->log = chunkTable->table.senoneLog();
+  }
+  const ChunkTable* table = chunkTable ? &*chunkTable : nullptr;
   std::future<StrictDecode> early;
   if (run.options.threads > 1 && run.edges && !cp.forced && !cp.cannotFit) {
     auto& strict = impl.strictDecoder(run.options);
     for (std::size_t i = next; i < next + offer; ++i) addToDecoder(strict, plan[i]);
     strict.setFillerProb(cp.fillProb);
-    early = std::async(std::launch::async, [&strict, &cp] { return decodeStrict(strict, cp); });
+    early = std::async(std::launch::async, [&strict, &cp, table] { return decodeStrict(strict, cp, table); });
   }
+  PsDecoder* accepted = nullptr;  // the decoder whose path was accepted (its -silprob)
   ChunkDecode d;
   bool& ok = d.ok;
   auto& got = d.got;
   std::vector<PsSegment> segs;  // the last grammar decode's path (the strict check reads it)
   if (!cp.forced && !cp.cannotFit) {
     impl.decoder.setFillerProb(cp.fillProb);
-    segs = impl.decoder.decode(cp.grammar, cp.pcm, prior);
-    d.scores = impl.decoder.takeScores();
+    segs = decodeWith(impl.decoder, cp.grammar, cp, table);
+    d.scores = scoresOf(impl.decoder, table);
     got = matchWords(segs, plan, next, offer, cp.prefix, &ok);
     d.pathSegs = segs;
-    if (ok) d.winner = ChunkAttempt::Default;
+    if (ok) {
+      d.winner = ChunkAttempt::Default;
+      accepted = &impl.decoder;
+    }
   }
   if (!ok) {
     ++impl.stats.retriedChunks;
@@ -310,11 +367,14 @@ ChunkDecode decodeChunk(AlignRun& run, const ChunkPlan& cp, std::size_t next) {
     for (std::size_t i = next; i < next + offer; ++i) addToDecoder(wide, plan[i]);
     wide.setFillerProb(cp.fillProb);
     if (!cp.forced && !cp.cannotFit) {
-      segs = wide.decode(cp.grammar, cp.pcm, prior);
-      d.scores = wide.takeScores();
+      segs = decodeWith(wide, cp.grammar, cp, table);
+      d.scores = scoresOf(wide, table);
       got = matchWords(segs, plan, next, offer, cp.prefix, &ok);
       d.pathSegs = segs;
-      if (ok) d.winner = ChunkAttempt::Wide;
+      if (ok) {
+        d.winner = ChunkAttempt::Wide;
+        accepted = &wide;
+      }
     }
   }
   if (!ok && !cp.forced && !cp.cannotFit) {
@@ -322,9 +382,9 @@ ChunkDecode decodeChunk(AlignRun& run, const ChunkPlan& cp, std::size_t next) {
     // of the offered (last chunk) or at least one (prefix) word is found.
     auto& wide = impl.wideDecoder(run.options);
     wide.setFillerProb(cp.fillProb);
-    d.pathSegs = wide.decode(optionalGrammar(plan, next, offer), cp.pcm, prior);
+    d.pathSegs = decodeWith(wide, optionalGrammar(plan, next, offer), cp, table);
     got = matchSubsequence(d.pathSegs, plan, next, offer);
-    d.scores = wide.takeScores();
+    d.scores = scoresOf(wide, table);
     const std::size_t need =
         cp.last ? std::max<std::size_t>(1, static_cast<std::size_t>(std::ceil(kMinFoundShare * double(offer))))
                 : 1;
@@ -333,6 +393,7 @@ ChunkDecode decodeChunk(AlignRun& run, const ChunkPlan& cp, std::size_t next) {
       ++impl.stats.optionalChunks;
       d.optionalUsed = true;
       d.winner = ChunkAttempt::Optional;
+      accepted = &wide;
     } else {
       got.clear();
     }
@@ -349,7 +410,7 @@ ChunkDecode decodeChunk(AlignRun& run, const ChunkPlan& cp, std::size_t next) {
       auto& strict = impl.strictDecoder(run.options);
       for (std::size_t i = next; i < next + offer; ++i) addToDecoder(strict, plan[i]);
       strict.setFillerProb(cp.fillProb);
-      sd = decodeStrict(strict, cp);
+      sd = decodeStrict(strict, cp, table);
     }
     bool strictOk = false;
     auto strictGot = matchWords(sd.segs, plan, next, offer, cp.prefix, &strictOk);
@@ -358,7 +419,12 @@ ChunkDecode decodeChunk(AlignRun& run, const ChunkPlan& cp, std::size_t next) {
       got = std::move(strictGot);
       d.scores = std::move(sd.scores);
       d.winner = ChunkAttempt::Strict;
+      accepted = &impl.strictDecoder(run.options);
     }
+  }
+  // With a table, the phones are aligned on it (the decoders kept no scores of their own).
+  if (ok && table && accepted && run.options.phones && run.options.phonesFromWordScores) {
+    d.scores = table->table.dense(accepted->silprob());
   }
   // Not needed: waited for (the decoder is used again), its result and any error dropped, as
   // one thread would not have decoded it.

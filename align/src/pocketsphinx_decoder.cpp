@@ -76,6 +76,7 @@ PsDecoder::PsDecoder(const std::filesystem::path& modelDir, const PsSettings& se
       "-frate", "100", "-beam", number(settings.beam), "-wbeam", number(settings.wbeam),
       "-pbeam", number(settings.pbeam), "-silprob", number(settings.silprob), "-topn", std::to_string(settings.topn),
       "-ds", std::to_string(settings.ds), "-fsgusefiller", settings.fillers ? "yes" : "no"};
+  if (settings.allSenones) args.insert(args.end(), {"-compallsen", "yes"});
   if (settings.keepScores) {
     scoreDir_ = makeScoreDir();
     scoreDirOnInterrupt_ = std::make_unique<core::ScratchFolder>(scoreDir_);
@@ -294,6 +295,7 @@ std::vector<PsSegment> PsDecoder::run(const std::vector<std::int16_t>& pcm,
   // alone). Warming it with one front-end pass over the chunk (about 4% more CPU on the
   // one-minute benchmark) starts the utterance with the noise this recording has instead of
   // none: praatio_ 21.0 -> 20.1 ms, the other sets the same.
+  decodedAudio_ = true;
   if (ps_start_stream(ps_.get()) < 0) throw Error("acoustic: PocketSphinx could not start a stream");
   forEachFrame(ps_get_fe(ps_.get()), pcm, [](const mfcc_t*) {});
   if (ps_start_utt(ps_.get()) < 0) {
@@ -309,6 +311,85 @@ std::vector<PsSegment> PsDecoder::run(const std::vector<std::int16_t>& pcm,
                                          " full? set TMPDIR to another)"));
   }
   if (ps_end_utt(ps_.get()) < 0) throw Error("acoustic: ps_end_utt failed");
+  return segments();
+}
+
+double PsDecoder::logBase() const { return logmath_get_base(ps_get_logmath(ps_.get())); }
+
+PsDecoder::Features PsDecoder::features(const std::vector<std::int16_t>& pcm, const std::vector<float>* cmnPrior) {
+  // The steps of run() that reach the features, as PocketSphinx 5prealpha takes them:
+  // ps_start_stream (fe_start_stream), the warming pass, then ps_process_raw of the whole
+  // utterance (acmod_process_full_raw: fe_start_utt, one fe_process_frames call over all
+  // samples, fe_end_utt, and feat_s2mfc2feat_live over all frames with begin and end of
+  // utterance), with the same cepstral mean set-up.
+  feat_t* feat = ps_get_feat(ps_.get());
+  fe_t* fe = ps_get_fe(ps_.get());
+  const cmn_type_t cmnMode = feat->cmn;
+  struct Restore {
+    feat_t* f;
+    cmn_type_t mode;
+    ~Restore() { f->cmn = mode; }
+  } restore{feat, cmnMode};
+  if (cmnPrior != nullptr && cmnMode != CMN_NONE && cmnPrior->size() == std::size_t(fe_get_output_size(fe))) {
+    std::vector<mfcc_t> prior(cmnPrior->begin(), cmnPrior->end());
+    feat->cmn = CMN_LIVE;
+    cmn_live_set(feat->cmn_struct, prior.data());
+  }
+  if (ps_start_stream(ps_.get()) < 0) throw Error("acoustic: PocketSphinx could not start a stream");
+  forEachFrame(fe, pcm, [](const mfcc_t*) {});
+  const int ncep = fe_get_output_size(fe);
+  const std::int16_t* p = pcm.data();
+  std::size_t left = pcm.size();
+  int32 nfr = 0;
+  if (fe_process_frames(fe, nullptr, &left, nullptr, &nfr, nullptr) < 0) {
+    throw Error("acoustic: the PocketSphinx front end could not process the audio");
+  }
+  std::vector<mfcc_t> cep(std::size_t(nfr + 1) * std::size_t(ncep), 0);
+  std::vector<mfcc_t*> rows(std::size_t(nfr + 1));
+  for (std::size_t i = 0; i < rows.size(); ++i) rows[i] = cep.data() + i * std::size_t(ncep);
+  if (fe_start_utt(fe) < 0) throw Error("acoustic: the PocketSphinx front end would not start");
+  left = pcm.size();
+  int32 got = nfr;
+  if (fe_process_frames(fe, &p, &left, rows.data(), &got, nullptr) < 0) {
+    throw Error("acoustic: the PocketSphinx front end could not process the audio");
+  }
+  int32 tail = 0;
+  fe_end_utt(fe, rows[std::size_t(got)], &tail);
+  got += tail;
+  Features out;
+  if (got <= 0) return out;
+  mfcc_t*** buf = feat_array_alloc(feat, got);
+  struct Free {
+    mfcc_t*** b;
+    ~Free() { feat_array_free(b); }
+  } freeBuf{buf};
+  int32 n = got;
+  const int32 frames = feat_s2mfc2feat_live(feat, rows.data(), &n, TRUE, TRUE, buf);
+  const int streams = int(feat_dimension1(feat));
+  for (int k = 0; k < streams; ++k) out.dims += int(feat_dimension2(feat, k));
+  out.frames = frames;
+  out.value.resize(std::size_t(std::max(frames, 0)) * std::size_t(out.dims));
+  float* dst = out.value.data();
+  for (int t = 0; t < frames; ++t) {
+    for (int k = 0; k < streams; ++k) {
+      const int len = int(feat_dimension2(feat, k));
+      for (int j = 0; j < len; ++j) *dst++ = float(buf[t][k][j]);
+    }
+  }
+  return out;
+}
+
+std::vector<PsSegment> PsDecoder::decodeScores(const std::string& jsgf, const std::string& senoneLog) {
+  if (decodedAudio_) {
+    throw Error("acoustic: internal error: a decoder that decoded audio cannot read a senone table");
+  }
+  setGrammar(jsgf);
+  // A read-only stream over the log in memory (glibc fmemopen): no file is written.
+  FILE* fh = fmemopen(const_cast<char*>(senoneLog.data()), senoneLog.size(), "r");
+  if (fh == nullptr) throw Error(std::string("acoustic: cannot open the senone table: ") + std::strerror(errno));
+  const int frames = ps_decode_senscr(ps_.get(), fh);
+  std::fclose(fh);
+  if (frames < 0) throw Error("acoustic: PocketSphinx could not decode the senone table");
   return segments();
 }
 

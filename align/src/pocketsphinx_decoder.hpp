@@ -47,6 +47,9 @@ struct PsSettings {
   /// the en-us model that is [SPEECH], the spoken-noise model (+SPN+). The decoder then
   /// reads a copy of the model's noisedict with one unused entry after it.
   bool allFillers = false;
+  /// -compallsen: score every senone on every frame (tests compare the aligner's own senone
+  /// scores with these).
+  bool allSenones = false;
   /// -dict; empty: none, the words come from addWord (the aligner). Recognition of speech
   /// without a script (recogniser.hpp) loads the model's full dictionary.
   std::filesystem::path dictionary;
@@ -123,6 +126,30 @@ class PsDecoder {
   /// log cannot be read back.
   PsScores takeScores(int maxFrames = 4000);
 
+  /// The features decode() computes for `pcm` with `cmnPrior` (same front end, noise estimate
+  /// warmed the same way, same cepstral mean normalisation): frames x the model's streams'
+  /// values, one stream after another. Throws Error when the front end fails.
+  struct Features {
+    int frames = 0;
+    int dims = 0;
+    std::vector<float> value;
+  };
+  Features features(const std::vector<std::int16_t>& pcm, const std::vector<float>* cmnPrior = nullptr);
+
+  /// Decodes against a JSGF grammar from senone scores instead of audio: `senoneLog` in the
+  /// format of PocketSphinx's senone log (SenoneTable::senoneLog), read through
+  /// ps_decode_senscr. Returns the best path's segments like decode(). Throws Error when
+  /// PocketSphinx rejects the grammar or the log, and when this decoder has decoded audio
+  /// before: PocketSphinx 5prealpha's whole-utterance decode grows its feature buffer but not
+  /// the table of frame positions beside it (acmod_process_full_cep), which ps_decode_senscr
+  /// then writes past (a heap overrun). A decoder either decodes audio or reads tables.
+  std::vector<PsSegment> decodeScores(const std::string& jsgf, const std::string& senoneLog);
+
+  /// The decoder's log base (-logbase).
+  double logBase() const;
+  /// -silprob of this decoder.
+  double silprob() const { return silprob_; }
+
  private:
   struct Closer {
     void operator()(ps_decoder_s* ps) const;
@@ -139,6 +166,7 @@ class PsDecoder {
   std::filesystem::path modelDir_;
   std::filesystem::path lmFile_;  ///< the language model file loaded as search "model", if any
   double silprob_ = 0.0;
+  bool decodedAudio_ = false;  ///< run() was called (decodeScores may not be)
   std::filesystem::path scoreDir_;  ///< -senlogdir (keepScores), removed with the decoder
   std::unique_ptr<core::ScratchFolder> scoreDirOnInterrupt_;  ///< and on Ctrl-C
 };

@@ -118,6 +118,12 @@ PsModel::PsModel(const std::filesystem::path& modelDir) {
     }
     sil_ = ciPhone("SIL");
     if (sil_ < 0) b.fail("has no SIL phone");
+    byBase_.resize(std::size_t(nCi_));
+    for (int i = nCi_; i < nPhone; ++i) {
+      const auto& p = phones_[std::size_t(i)];
+      if (p.info[1] >= nCi_ || p.info[2] >= nCi_ || p.info[3] >= nCi_) b.fail("has a triphone out of range");
+      byBase_[p.info[1]].push_back(i);
+    }
   }
   {
     const auto file = modelDir / "transition_matrices";
@@ -207,6 +213,36 @@ std::array<int, 3> PsModel::senones(int phoneId) const {
 
 const std::array<std::array<float, 4>, 3>& PsModel::transitions(int phoneId) const {
   return tmat_[std::size_t(phones_[std::size_t(phoneId)].tmat)];
+}
+
+std::vector<int> PsModel::senoneCodebooks() const {
+  std::vector<int> cb(std::size_t(nSen_), -1);
+  for (std::size_t i = 0; i < phones_.size(); ++i) {
+    const int base = int(i) < nCi_ ? int(i) : int(phones_[i].info[1]);
+    for (int s : senones(int(i)))
+      if (cb[std::size_t(s)] < 0) cb[std::size_t(s)] = base;
+  }
+  for (auto& c : cb)
+    if (c < 0) c = 0;  // a senone no phone uses: never scored for a path
+  return cb;
+}
+
+void PsModel::markSenones(int b, int l, int r, std::vector<char>& mark) const {
+  if (b < 0 || b >= nCi_) return;
+  mark.resize(std::size_t(nSen_), 0);
+  for (int s : senones(b)) mark[std::size_t(s)] = 1;
+  for (const std::int32_t i : byBase_[std::size_t(b)]) {
+    const auto& p = phones_[std::size_t(i)];
+    if ((l >= 0 && p.info[2] != l) || (r >= 0 && p.info[3] != r)) continue;
+    for (int s : senones(i)) mark[std::size_t(s)] = 1;
+  }
+}
+
+void PsModel::markFillerSenones(std::vector<char>& mark) const {
+  mark.resize(std::size_t(nSen_), 0);
+  for (int ci = 0; ci < nCi_; ++ci)
+    if (ci == sil_ || filler(ci))
+      for (int s : senones(ci)) mark[std::size_t(s)] = 1;
 }
 
 }  // namespace speaku2::align::detail

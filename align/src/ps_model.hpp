@@ -37,6 +37,15 @@ class PsModel {
   /// Natural-log transition probabilities of a phone's HMM: [from state 0..2][to 0..3],
   /// 3 = exit; -infinity where a transition is not allowed.
   const std::array<std::array<float, 4>, 3>& transitions(int phoneId) const;
+  /// The codebook (CI phone) of every senone, as bin_mdef_read's sen2cimap: the base phone of
+  /// the first phone that uses it.
+  std::vector<int> senoneCodebooks() const;
+  /// Sets mark[s] for the senones of every phone of base `b` with left context `l` and right
+  /// context `r` in any word position (-1: any context), and of the CI phone `b`: all that
+  /// phone() and PocketSphinx's own triphone lookup can give for them.
+  void markSenones(int b, int l, int r, std::vector<char>& mark) const;
+  /// Sets mark[s] for the senones of silence and of every filler phone.
+  void markFillerSenones(std::vector<char>& mark) const;
 
  private:
   int exact(int b, int l, int r, int pos) const;
@@ -56,6 +65,7 @@ class PsModel {
   std::vector<TreeNode> tree_;
   std::vector<Phone> phones_;
   std::vector<std::uint16_t> sseq_;  ///< nSseq x 3 senone ids
+  std::vector<std::vector<std::int32_t>> byBase_;  ///< CD phone ids by base phone
   std::vector<std::array<std::array<float, 4>, 3>> tmat_;
   int nCi_ = 0;
   int nSen_ = 0;

@@ -1,0 +1,395 @@
+// Our own scoring of a PocketSphinx PTM model's senones (see senone_scorer.hpp).
+#include "senone_scorer.hpp"
+
+#include <sphinxbase/logmath.h>
+
+#include <algorithm>
+#include <array>
+#include <climits>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <iterator>
+
+#include "speaku2/core/error.hpp"
+
+namespace speaku2::align::detail {
+namespace {
+
+constexpr std::uint32_t kS3Magic = 0x11223344;  // sphinxbase bio.h BYTE_ORDER_MAGIC
+constexpr int kSenscrShift = 10;                // acmod.h SENSCR_SHIFT
+constexpr int kMaxNegAscr = 96;                 // tied_mgau_common.h MAX_NEG_ASCR
+constexpr int kWorstScore = int(0xE0000000);    // hmm.h WORST_SCORE
+constexpr float kVarFloor = 1e-4f;              // PocketSphinx -varfloor default
+constexpr std::int16_t kDummy = PsScores::kUnscored;  // acmod.h SENSCR_DUMMY
+/// Densities per codebook this scorer supports (the en-us model has 128).
+constexpr int kMaxDensities = 256;
+constexpr int kMaxTopN = 16;
+
+std::string readAll(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  if (!in) {
+    throw InputError("acoustic: cannot read " + p.string() +
+                     "; reinstall pocketsphinx-en-us or use --aligner energy");
+  }
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+/// Bounds-checked native-order reader over a model file's bytes.
+class Reader {
+ public:
+  Reader(const std::string& data, const std::filesystem::path& file) : d_(data), file_(file) {}
+  template <class T>
+  T get() {
+    need(sizeof(T));
+    T v;
+    std::memcpy(&v, d_.data() + at_, sizeof(T));
+    at_ += sizeof(T);
+    return v;
+  }
+  const char* take(std::size_t n) {
+    need(n);
+    const char* p = d_.data() + at_;
+    at_ += n;
+    return p;
+  }
+  void seek(std::size_t to) {
+    if (to > d_.size()) fail("ends early (truncated?)");
+    at_ = to;
+  }
+  std::size_t at() const { return at_; }
+  std::size_t size() const { return d_.size(); }
+  [[noreturn]] void fail(const std::string& what) const {
+    throw InputError("acoustic: model file " + file_.string() + " " + what +
+                     "; reinstall pocketsphinx-en-us or use --aligner energy");
+  }
+
+ private:
+  void need(std::size_t n) const {
+    if (n > d_.size() || at_ > d_.size() - n) fail("ends early (truncated?)");
+  }
+  const std::string& d_;
+  std::filesystem::path file_;
+  std::size_t at_ = 0;
+};
+
+/// A Gaussian parameter file (s3 format, ms_gauden.c gauden_param_read): codebooks x streams
+/// x densities x stream length floats.
+struct GaussParams {
+  int nCb = 0, nFeat = 0, nDen = 0;
+  std::vector<int> featLen;
+  std::vector<float> value;  ///< in file order
+};
+
+GaussParams readGauss(const std::filesystem::path& file) {
+  const std::string data = readAll(file);
+  Reader r(data, file);
+  const auto end = data.find("endhdr\n");
+  if (data.rfind("s3\n", 0) != 0 || end == std::string::npos) r.fail("has no s3 header");
+  const bool chksum = data.substr(0, end).find("\nchksum0 ") != std::string::npos;
+  r.seek(end + 7);
+  if (r.get<std::uint32_t>() != kS3Magic) r.fail("is in the other byte order (not supported)");
+  GaussParams g;
+  g.nCb = r.get<std::int32_t>();
+  g.nFeat = r.get<std::int32_t>();
+  g.nDen = r.get<std::int32_t>();
+  if (g.nCb <= 0 || g.nCb > 256 || g.nFeat <= 0 || g.nFeat > 8 || g.nDen <= 0 || g.nDen > kMaxDensities) {
+    r.fail("has codebook dimensions this aligner does not support");
+  }
+  std::size_t blk = 0;
+  for (int f = 0; f < g.nFeat; ++f) {
+    const int len = r.get<std::int32_t>();
+    if (len <= 0 || len > 256) r.fail("has a bad stream length");
+    g.featLen.push_back(len);
+    blk += std::size_t(len);
+  }
+  const auto n = std::size_t(std::uint32_t(r.get<std::int32_t>()));
+  if (n != std::size_t(g.nCb) * std::size_t(g.nDen) * blk) r.fail("holds a parameter count that does not match its dimensions");
+  g.value.resize(n);
+  std::memcpy(g.value.data(), r.take(n * sizeof(float)), n * sizeof(float));
+  if (chksum) r.get<std::uint32_t>();
+  if (r.at() != r.size()) r.fail("has more data than its header says");
+  return g;
+}
+
+int fastAdd(const std::uint8_t* table, int x, int y) {
+  // tied_mgau_common.h fast_logmath_add: both are negated logs (smaller is better).
+  const int d = x > y ? x - y : y - x;
+  const int r = x > y ? y : x;
+  return r - (d < 256 ? int(table[d]) : 0);
+}
+
+/// One codebook-stream block on every frame: each density's log-likelihood (ptm_mgau.c
+/// eval_cb: det minus the variance-weighted squared distances, dimension by dimension, in
+/// float, in that order), truncated to int, and the top N of them, best first.
+/// `top` receives frames x topn (density, score) pairs with stride `topStride` per frame.
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
+__attribute__((target_clones("avx2", "default")))
+#endif
+void evalBlock(const float* feat, int frames, int stride, int off, int len, int nDen,
+               const float* mean, const float* var, const float* det, int topn,
+               std::int32_t* topCw, std::int32_t* topScore, std::size_t topStride) {
+  alignas(32) float acc[kMaxDensities];
+  for (int t = 0; t < frames; ++t) {
+    const float* z = feat + std::size_t(t) * std::size_t(stride) + off;
+    for (int k = 0; k < nDen; ++k) acc[k] = det[k];
+    for (int j = 0; j < len; ++j) {
+      const float o = z[j];
+      const float* m = mean + std::size_t(j) * std::size_t(nDen);
+      const float* v = var + std::size_t(j) * std::size_t(nDen);
+      for (int k = 0; k < nDen; ++k) {
+        const float diff = o - m[k];
+        const float sq = diff * diff;
+        acc[k] = acc[k] - sq * v[k];
+      }
+    }
+    std::int32_t* cw = topCw + std::size_t(t) * topStride;
+    std::int32_t* sc = topScore + std::size_t(t) * topStride;
+    int n = 0;
+    for (int k = 0; k < nDen; ++k) {
+      const float d = acc[k];
+      const std::int32_t s = d < float(INT_MIN) ? INT_MIN : std::int32_t(d);
+      if (n == topn && s <= sc[n - 1]) continue;
+      int i = n < topn ? n++ : n - 1;
+      while (i > 0 && sc[i - 1] < s) {
+        sc[i] = sc[i - 1];
+        cw[i] = cw[i - 1];
+        --i;
+      }
+      sc[i] = s;
+      cw[i] = k;
+    }
+  }
+}
+
+}  // namespace
+
+SenoneScorer::SenoneScorer(const std::filesystem::path& modelDir, const std::vector<int>& senoneCodebook,
+                           double logBase, int topn)
+    : topn_(topn), sen2cb_(senoneCodebook), logBase_(logBase) {
+  if (topn < 1 || topn > kMaxTopN) throw InvalidArgument("acoustic: senone scorer top-N must be 1-16");
+  const GaussParams means = readGauss(modelDir / "means");
+  const GaussParams vars = readGauss(modelDir / "variances");
+  if (means.nCb != vars.nCb || means.nFeat != vars.nFeat || means.nDen != vars.nDen || means.featLen != vars.featLen) {
+    throw InputError("acoustic: model files " + (modelDir / "means").string() + " and variances differ in "
+                     "size; reinstall pocketsphinx-en-us or use --aligner energy");
+  }
+  nCb_ = means.nCb;
+  nFeat_ = means.nFeat;
+  nDen_ = means.nDen;
+  featLen_ = means.featLen;
+  for (int f = 0; f < nFeat_; ++f) {
+    featOff_.push_back(dims_);
+    dims_ += featLen_[std::size_t(f)];
+  }
+  for (int cb : sen2cb_) {
+    if (cb < 0 || cb >= nCb_) {
+      throw InputError("acoustic: model file " + (modelDir / "means").string() + " has " + std::to_string(nCb_) +
+                       " codebooks, fewer than the model definition's phones (not a PTM model?)");
+    }
+  }
+  // ms_gauden.c gauden_dist_precompute, with the decoder's log base (shift 0).
+  logmath_t* lmath = logmath_init(logBase, 0, FALSE);
+  logmath_t* l8 = logmath_init(logBase, kSenscrShift, TRUE);
+  if (lmath == nullptr || l8 == nullptr) {
+    if (lmath) logmath_free(lmath);
+    if (l8) logmath_free(l8);
+    throw Error("acoustic: cannot set up log tables for base " + std::to_string(logBase));
+  }
+  mean_.resize(means.value.size());
+  var_.resize(vars.value.size());
+  det_.assign(std::size_t(nCb_) * std::size_t(nFeat_) * std::size_t(nDen_), 0.0f);
+  std::size_t src = 0, dst = 0;
+  for (int cb = 0; cb < nCb_; ++cb) {
+    for (int f = 0; f < nFeat_; ++f) {
+      const int len = featLen_[std::size_t(f)];
+      blockOff_.push_back(dst);
+      for (int d = 0; d < nDen_; ++d) {
+        float& det = det_[(std::size_t(cb) * std::size_t(nFeat_) + std::size_t(f)) * std::size_t(nDen_) + std::size_t(d)];
+        for (int i = 0; i < len; ++i, ++src) {
+          float v = vars.value[src];
+          if (v < kVarFloor) v = kVarFloor;
+          det += float(logmath_log(lmath, 1.0 / std::sqrt(double(v) * 2.0 * M_PI)));
+          const std::size_t at = dst + std::size_t(i) * std::size_t(nDen_) + std::size_t(d);
+          mean_[at] = means.value[src];
+          var_[at] = float(logmath_ln_to_log(lmath, 1.0 / (double(v) * 2.0)));
+        }
+      }
+      dst += std::size_t(len) * std::size_t(nDen_);
+    }
+  }
+  uint32 size = 0, width = 0, shift = 0;
+  logmath_get_table_shape(l8, &size, &width, &shift);
+  addTable_.assign(256, 0);
+  for (int d = 0; d < 256; ++d) addTable_[std::size_t(d)] = std::uint8_t(logmath_add(l8, 0, -d));
+  logmath_free(lmath);
+  logmath_free(l8);
+  if (width != 1) throw Error("acoustic: log base " + std::to_string(logBase) + " has no 8-bit add table");
+
+  // sendump (ptm_mgau.c read_sendump): title, header and strings (int32 length, then bytes),
+  // a zero length, the rows and columns when there is no cluster codebook, then per stream
+  // and density one byte per senone: the negated quantised log mixture weight.
+  const auto file = modelDir / "sendump";
+  const std::string data = readAll(file);
+  Reader r(data, file);
+  int nClust = 0, nBits = 8, feat = nFeat_, den = nDen_, sen = senones();
+  for (int k = 0;; ++k) {
+    const int n = r.get<std::int32_t>();
+    if (n == 0) break;
+    if (n < 0 || n > 999 || k > 1000) r.fail("has a bad header (or the other byte order, not supported)");
+    const std::string line(r.take(std::size_t(n)), std::size_t(n));
+    if (k < 2 && line.back() != '\0') r.fail("has a bad header string");  // title and header only, as read_sendump
+    auto value = [&](const char* key) { return std::atoi(line.c_str() + std::strlen(key)); };
+    if (line.rfind("feature_count ", 0) == 0) feat = value("feature_count ");
+    if (line.rfind("mixture_count ", 0) == 0) den = value("mixture_count ");
+    if (line.rfind("model_count ", 0) == 0) sen = value("model_count ");
+    if (line.rfind("cluster_count ", 0) == 0) nClust = value("cluster_count ");
+    if (line.rfind("cluster_bits ", 0) == 0) nBits = value("cluster_bits ");
+  }
+  int rows = den, cols = sen;
+  if (nClust == 0) {
+    rows = r.get<std::int32_t>();
+    cols = r.get<std::int32_t>();
+  }
+  if (nClust != 0 || nBits != 8) r.fail("holds clustered (4-bit) weights, which this aligner does not read");
+  if (feat != nFeat_ || rows != nDen_ || cols != senones()) {
+    r.fail("does not match the model's codebooks (" + std::to_string(nFeat_) + " streams, " +
+           std::to_string(nDen_) + " densities, " + std::to_string(senones()) + " senones)");
+  }
+  mixw_.resize(std::size_t(cols) * std::size_t(nFeat_) * std::size_t(nDen_));
+  for (int f = 0; f < nFeat_; ++f) {
+    for (int d = 0; d < nDen_; ++d) {
+      const auto* row = reinterpret_cast<const std::uint8_t*>(r.take(std::size_t(cols)));
+      for (int s = 0; s < cols; ++s) {
+        mixw_[(std::size_t(s) * std::size_t(nFeat_) + std::size_t(f)) * std::size_t(nDen_) + std::size_t(d)] = row[s];
+      }
+    }
+  }
+}
+
+SenoneScorer::~SenoneScorer() = default;
+
+SenoneTable SenoneScorer::score(const PsFeatures& features, const std::vector<int>& ids) const {
+  if (features.dims != dims_) {
+    throw InvalidArgument("acoustic: features of " + std::to_string(features.dims) + " values a frame, the model wants " +
+                          std::to_string(dims_));
+  }
+  SenoneTable out;
+  out.senones = senones();
+  out.frames = features.frames;
+  out.logBase = logBase_;
+  out.ids = ids;
+  const int T = features.frames;
+  const std::size_t nIds = ids.size();
+  out.score.assign(std::size_t(T) * nIds, 0);
+  if (T == 0 || nIds == 0) return out;
+  // Top N of every codebook and stream on every frame, one codebook block at a time over all
+  // frames (its 13 KB of means and variances stay in the cache).
+  const std::size_t stride = std::size_t(nCb_) * std::size_t(nFeat_) * std::size_t(topn_);
+  std::vector<std::int32_t> topCw(std::size_t(T) * stride), topScore(std::size_t(T) * stride);
+  for (int cb = 0; cb < nCb_; ++cb) {
+    for (int f = 0; f < nFeat_; ++f) {
+      const std::size_t b = std::size_t(cb) * std::size_t(nFeat_) + std::size_t(f);
+      evalBlock(features.value.data(), T, features.dims, featOff_[std::size_t(f)], featLen_[std::size_t(f)], nDen_,
+                mean_.data() + blockOff_[b], var_.data() + blockOff_[b], det_.data() + b * std::size_t(nDen_), topn_,
+                topCw.data() + b * std::size_t(topn_), topScore.data() + b * std::size_t(topn_), stride);
+    }
+  }
+  std::vector<int> top(stride);
+  for (int t = 0; t < T; ++t) {
+    const std::int32_t* sc = topScore.data() + std::size_t(t) * stride;
+    const std::int32_t* cw = topCw.data() + std::size_t(t) * stride;
+    // ptm_mgau_codebook_norm, every codebook active: per stream, relative to the best
+    // codebook's best density, negated, clipped.
+    for (int f = 0; f < nFeat_; ++f) {
+      int norm = kWorstScore;
+      for (int cb = 0; cb < nCb_; ++cb) {
+        norm = std::max(norm, sc[(std::size_t(cb) * std::size_t(nFeat_) + std::size_t(f)) * std::size_t(topn_)] >> kSenscrShift);
+      }
+      for (int cb = 0; cb < nCb_; ++cb) {
+        const std::size_t at = (std::size_t(cb) * std::size_t(nFeat_) + std::size_t(f)) * std::size_t(topn_);
+        for (int k = 0; k < topn_; ++k) top[at + std::size_t(k)] = std::min(kMaxNegAscr, norm - (sc[at + std::size_t(k)] >> kSenscrShift));
+      }
+    }
+    // ptm_mgau_senone_eval: per stream the log-sum of weight + density over the top N, summed
+    // over streams; then relative to the frame's best.
+    std::int16_t* row = out.score.data() + std::size_t(t) * nIds;
+    int best = INT_MAX;
+    std::vector<int> ascr(nIds);
+    for (std::size_t i = 0; i < nIds; ++i) {
+      const int s = ids[i];
+      const std::size_t cb = std::size_t(sen2cb_[std::size_t(s)]);
+      int a = 0;
+      for (int f = 0; f < nFeat_; ++f) {
+        const std::size_t at = (cb * std::size_t(nFeat_) + std::size_t(f)) * std::size_t(topn_);
+        const std::uint8_t* w = mixw_.data() + (std::size_t(s) * std::size_t(nFeat_) + std::size_t(f)) * std::size_t(nDen_);
+        int fden = int(w[cw[at]]) + top[at];
+        for (int k = 1; k < topn_; ++k) {
+          fden = fastAdd(addTable_.data(), fden, int(w[cw[at + std::size_t(k)]]) + top[at + std::size_t(k)]);
+        }
+        a += fden;
+      }
+      ascr[i] = a;
+      best = std::min(best, a);
+    }
+    for (std::size_t i = 0; i < nIds; ++i) row[i] = std::int16_t(std::min(ascr[i] - best, int(kDummy) - 1));
+  }
+  return out;
+}
+
+std::string SenoneTable::senoneLog() const {
+  char logbase[64];
+  std::snprintf(logbase, sizeof logbase, "%f", logBase);
+  std::string out = "s3\nversion 0.1\nn_sen " + std::to_string(senones) + "\nlogbase " + logbase + "\nendhdr\n";
+  out.append(reinterpret_cast<const char*>(&kS3Magic), 4);
+  // The senones of each frame: senone 0 always (acmod_read_scores_internal never clears it
+  // when the first delta is larger), the table's, and where two lie more than 255 apart,
+  // senones between them unscored (acmod_flags2list does the same).
+  std::vector<int> list;       // senone ids
+  std::vector<int> column;     // index into ids, or -1 (unscored)
+  std::size_t k = 0;
+  auto add = [&](int s, int col) {
+    while (!list.empty() && s - list.back() > 255) {
+      list.push_back(list.back() + 255);
+      column.push_back(-1);
+    }
+    list.push_back(s);
+    column.push_back(col);
+  };
+  if (ids.empty() || ids.front() != 0) add(0, -1);
+  for (; k < ids.size(); ++k) add(ids[k], int(k));
+  const bool dense = int(list.size()) == senones;
+  const std::size_t perFrame = 2 + (dense ? 2 * list.size() : 3 * list.size());
+  out.reserve(out.size() + perFrame * std::size_t(frames));
+  std::string deltas(list.size(), '\0');
+  for (std::size_t i = 0; i < list.size(); ++i) deltas[i] = char(std::uint8_t(i == 0 ? list[0] : list[i] - list[i - 1]));
+  std::vector<std::int16_t> buf(list.size());
+  const std::int16_t n = std::int16_t(list.size());
+  for (int t = 0; t < frames; ++t) {
+    out.append(reinterpret_cast<const char*>(&n), 2);
+    if (!dense) out += deltas;
+    const std::int16_t* row = score.data() + std::size_t(t) * ids.size();
+    for (std::size_t i = 0; i < list.size(); ++i) buf[i] = column[i] < 0 ? kDummy : row[column[i]];
+    out.append(reinterpret_cast<const char*>(buf.data()), 2 * buf.size());
+  }
+  return out;
+}
+
+PsScores SenoneTable::dense(double silprob) const {
+  PsScores s;
+  s.unitLn = std::log(logBase) * double(1 << kSenscrShift);
+  s.silprob = silprob;
+  s.senones = senones;
+  s.frames = frames;
+  s.score.assign(std::size_t(frames) * std::size_t(senones), PsScores::kUnscored);
+  for (int t = 0; t < frames; ++t) {
+    const std::int16_t* row = score.data() + std::size_t(t) * ids.size();
+    std::int16_t* dst = s.score.data() + std::size_t(t) * std::size_t(senones);
+    for (std::size_t i = 0; i < ids.size(); ++i) dst[ids[i]] = row[i];
+  }
+  return s;
+}
+
+}  // namespace speaku2::align::detail

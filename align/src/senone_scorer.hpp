@@ -1,0 +1,79 @@
+#pragma once
+// Our own scoring of a PocketSphinx PTM model's senones (AcousticOptions::scoreSenones): the
+// Gaussian codebooks (`means`, `variances`) and the 8-bit mixture weights (`sendump`) of the
+// model folder, read as PocketSphinx 5prealpha reads them (ms_gauden.c, ptm_mgau.c), and
+// evaluated as its ptm_mgau_frame_eval does with every codebook active (-compallsen): every
+// density of every codebook, the top N per codebook and stream, the same integer log units,
+// clipping and 8-bit log-add table. Only the senones a chunk's grammar can reach are mixed;
+// the table is written as a PocketSphinx senone log that every decode of the chunk reads
+// (ps_decode_senscr) instead of scoring the frames again.
+//
+// (Private to speaku2::align; owner: acoustic aligner work.)
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "pocketsphinx_decoder.hpp"
+
+namespace speaku2::align::detail {
+
+/// Features of consecutive frames as the decoder computes them (PsDecoder::features):
+/// `dims` values per frame, the model's streams one after another.
+struct PsFeatures {
+  int frames = 0;
+  int dims = 0;
+  std::vector<float> value;  ///< frames x dims
+  const float* frame(int f) const { return value.data() + std::size_t(f) * std::size_t(dims); }
+};
+
+/// Scores of the senones in `ids` for consecutive frames, normalised as PocketSphinx's are:
+/// each frame's best (among `ids`) scores 0, larger is worse, in its units (log base shifted
+/// right by 10 bits).
+struct SenoneTable {
+  int senones = 0;             ///< of the model
+  int frames = 0;
+  double logBase = 0.0;        ///< the decoder's log base (for the senone log's header)
+  std::vector<int> ids;        ///< ascending
+  std::vector<std::int16_t> score;  ///< frames x ids.size()
+  /// The table as PocketSphinx's senone log (acmod_write_scores' format, header included):
+  /// the input of PsDecoder::decodeScores. Senones outside `ids` read as unscored.
+  std::string senoneLog() const;
+  /// The table as PsScores (dense, kUnscored outside `ids`), for the phone alignment.
+  PsScores dense(double silprob) const;
+};
+
+class SenoneScorer {
+ public:
+  /// Reads `means`, `variances` and `sendump` in `modelDir` for a model of `senoneCodebook.size()`
+  /// senones whose senone s belongs to codebook (CI phone) senoneCodebook[s]; `logBase` is the
+  /// decoder's (-logbase), `topn` its -topn. Throws InputError naming the file when one is
+  /// missing or not in the expected format, or does not fit the model definition.
+  SenoneScorer(const std::filesystem::path& modelDir, const std::vector<int>& senoneCodebook,
+               double logBase, int topn);
+  ~SenoneScorer();
+  SenoneScorer(const SenoneScorer&) = delete;
+  SenoneScorer& operator=(const SenoneScorer&) = delete;
+
+  int dims() const { return dims_; }
+  int senones() const { return int(sen2cb_.size()); }
+
+  /// Scores senones `ids` (ascending, each < senones()) on every frame of `features`.
+  /// Throws InvalidArgument when the features' width is not the model's.
+  SenoneTable score(const PsFeatures& features, const std::vector<int>& ids) const;
+
+ private:
+  int nCb_ = 0, nFeat_ = 0, nDen_ = 0, dims_ = 0, topn_ = 4;
+  std::vector<int> featLen_, featOff_;
+  /// Per codebook and stream: dims x densities (transposed so densities are contiguous).
+  std::vector<float> mean_, var_;
+  std::vector<float> det_;             ///< codebook x stream x density
+  std::vector<std::size_t> blockOff_;  ///< start of each codebook x stream block in mean_/var_
+  std::vector<std::uint8_t> mixw_;     ///< senone x stream x density, negated 8-bit log weights
+  std::vector<int> sen2cb_;
+  std::vector<std::uint8_t> addTable_;  ///< 8-bit log-add table, 256 entries
+  double logBase_ = 0.0;
+};
+
+}  // namespace speaku2::align::detail

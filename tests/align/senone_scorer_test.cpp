@@ -1,0 +1,176 @@
+// The aligner's own senone scoring (senone_scorer.hpp) against PocketSphinx's, on a real clip:
+// the decoder scoring every senone (-compallsen) logs its scores, and the scorer, from the
+// features the decoder computes, must give the same numbers; a decode read from the scorer's
+// table must find the path the decoder finds from the audio. Needs Debian's
+// pocketsphinx-en-us; without it the tests are skipped, not passed.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <numeric>
+#include <string>
+#include <vector>
+
+#include "align_fixture.hpp"
+#include "pocketsphinx_decoder.hpp"
+#include "ps_model.hpp"
+#include "senone_scorer.hpp"
+#include "speaku2/align/acoustic_aligner.hpp"
+#include "speaku2/core/error.hpp"
+#include "speaku2/core/phoneme.hpp"
+#include "scratch_dir.hpp"
+
+namespace speaku2::align::detail {
+namespace {
+
+bool haveModel() { return AcousticAligner::modelInstalled(); }
+
+const PsModel& model() {
+  static const PsModel m(SPEAKU2_DEFAULT_PS_MODEL);
+  return m;
+}
+
+std::vector<std::int16_t> clipPcm(const std::string& stem) {
+  const auto sig = audio::loadAudio(testing::testAudio(stem + ".wav"));
+  std::vector<std::int16_t> pcm;
+  for (float v : sig.samples) pcm.push_back(std::int16_t(std::lround(std::clamp(v, -1.0f, 1.0f) * 32767.0f)));
+  return pcm;
+}
+
+PsFeatures featuresOf(PsDecoder& dec, const std::vector<std::int16_t>& pcm, const std::vector<float>* prior = nullptr) {
+  auto f = dec.features(pcm, prior);
+  return {f.frames, f.dims, std::move(f.value)};
+}
+
+std::vector<int> allSenones() {
+  std::vector<int> ids(std::size_t(model().senoneCount()));
+  std::iota(ids.begin(), ids.end(), 0);
+  return ids;
+}
+
+/// How our table and PocketSphinx's all-senone log differ on one clip.
+struct Comparison {
+  std::size_t cells = 0, exact = 0, withinOne = 0;
+  int maxDiff = 0;
+};
+
+Comparison compareWithDecoder(const std::string& stem, bool withPrior) {
+  PsSettings s;
+  s.allSenones = true;
+  s.keepScores = true;
+  PsDecoder dec(SPEAKU2_DEFAULT_PS_MODEL, s);
+  dec.addWord("w", {"AH"});
+  const auto pcm = clipPcm(stem);
+  std::vector<float> prior;
+  if (withPrior) prior = dec.cepstralMean(std::vector<std::int16_t>(pcm.begin(), pcm.begin() + long(pcm.size() / 3)));
+  dec.decode("#JSGF V1.0;\ngrammar align;\npublic <utt> = w;\n", pcm, withPrior ? &prior : nullptr);
+  const PsScores theirs = dec.takeScores();
+  const SenoneScorer scorer(SPEAKU2_DEFAULT_PS_MODEL, model().senoneCodebooks(), dec.logBase(), 4);
+  const SenoneTable ours = scorer.score(featuresOf(dec, pcm, withPrior ? &prior : nullptr), allSenones());
+  EXPECT_EQ(ours.frames, theirs.frames);
+  EXPECT_EQ(ours.senones, theirs.senones);
+  Comparison c;
+  for (int t = 0; t < std::min(ours.frames, theirs.frames); ++t) {
+    for (int k = 0; k < ours.senones; ++k) {
+      const int a = ours.score[std::size_t(t) * std::size_t(ours.senones) + std::size_t(k)];
+      const int b = theirs.frame(t)[k];
+      const int d = std::abs(a - b);
+      ++c.cells;
+      c.exact += d == 0;
+      c.withinOne += d <= 1;
+      c.maxDiff = std::max(c.maxDiff, d);
+    }
+  }
+  return c;
+}
+
+TEST(SenoneScorer, MatchesPocketSphinxsOwnScoresOnARealClip) {
+  if (!haveModel()) GTEST_SKIP() << "pocketsphinx-en-us not installed";
+  // What this protects: the reading of means, variances and sendump, the precomputation, the
+  // top-N and the integer arithmetic are PocketSphinx 5prealpha's, and the features are the
+  // decoder's (front end, noise estimate, cepstral mean). Both sides score every senone, so
+  // both normalise by the same best senone: the scores must agree exactly, but where a
+  // density's log-likelihood lies a hair from an integer or two densities tie for the top N
+  // (the float sums then round or order otherwise). Measured on LJ001-0001: 4,941,209 of
+  // 4,941,464 cells exact, all but 42 within one unit (0.1 nat), the largest difference 25
+  // units (another density in the top N). Allowed: 1 in 1000 not exact, 1 in 10,000 more
+  // than a unit off.
+  const Comparison c = compareWithDecoder("LJ001-0001", false);
+  ASSERT_GT(c.cells, 900u * 5000u);
+  EXPECT_GE(double(c.withinOne), 0.9999 * double(c.cells)) << "max difference " << c.maxDiff;
+  EXPECT_GE(double(c.exact), 0.999 * double(c.cells)) << "max difference " << c.maxDiff;
+  // With a cepstral mean prior (live CMN), as short chunks decode.
+  const Comparison p = compareWithDecoder("LJ001-0002", true);
+  EXPECT_GE(double(p.exact), 0.999 * double(p.cells)) << "max difference " << p.maxDiff;
+}
+
+TEST(SenoneScorer, ADecodeFromTheTableFindsTheDecodersPath) {
+  if (!haveModel()) GTEST_SKIP() << "pocketsphinx-en-us not installed";
+  // The decoder reads the table through ps_decode_senscr: with the grammar's reachable
+  // senones only (the rest unscored) it must find the path PocketSphinx finds scoring every
+  // senone itself (the same scores, shifted per frame by the best among fewer senones, which
+  // a Viterbi search does not see).
+  PsSettings s;
+  s.allSenones = true;
+  PsDecoder dec(SPEAKU2_DEFAULT_PS_MODEL, s);
+  PsDecoder reader(SPEAKU2_DEFAULT_PS_MODEL, PsSettings{});  // decodes tables only
+  auto prepared = testing::prepare("LJ001-0001");
+  std::string grammar = "#JSGF V1.0;\ngrammar align;\npublic <utt> =";
+  std::vector<char> mark(std::size_t(model().senoneCount()), 0);
+  model().markFillerSenones(mark);
+  for (std::size_t i = 0; i < prepared.input.words.size(); ++i) {
+    std::vector<std::string> pron;
+    for (const auto& slot : prepared.input.pronunciations[i].slots)
+      if (!slot.hold) pron.emplace_back(core::toArpabet(slot.phoneme));
+    const std::string name = "w" + std::to_string(i);
+    dec.addWord(name, pron);
+    reader.addWord(name, pron);
+    grammar += " " + name;
+    for (std::size_t k = 0; k < pron.size(); ++k) {
+      model().markSenones(model().ciPhone(pron[k]), k > 0 ? model().ciPhone(pron[k - 1]) : -1,
+                          k + 1 < pron.size() ? model().ciPhone(pron[k + 1]) : -1, mark);
+    }
+  }
+  grammar += ";\n";
+  std::vector<int> ids;
+  for (std::size_t k = 0; k < mark.size(); ++k)
+    if (mark[k]) ids.push_back(int(k));
+  EXPECT_LT(ids.size(), std::size_t(model().senoneCount()) / 2);
+  const auto pcm = clipPcm("LJ001-0001");
+  const auto fromAudio = dec.decode(grammar, pcm);
+  // A decoder that has decoded audio cannot read a table (see PsDecoder::decodeScores).
+  EXPECT_THROW(dec.decodeScores(grammar, SenoneTable{}.senoneLog()), Error);
+  const SenoneScorer scorer(SPEAKU2_DEFAULT_PS_MODEL, model().senoneCodebooks(), dec.logBase(), 4);
+  const SenoneTable table = scorer.score(featuresOf(dec, pcm), ids);
+  const auto fromTable = reader.decodeScores(grammar, table.senoneLog());
+  ASSERT_FALSE(fromAudio.empty());
+  ASSERT_EQ(fromTable.size(), fromAudio.size());
+  for (std::size_t i = 0; i < fromAudio.size(); ++i) {
+    EXPECT_EQ(fromTable[i].word, fromAudio[i].word);
+    EXPECT_EQ(fromTable[i].startFrame, fromAudio[i].startFrame) << fromAudio[i].word;
+    EXPECT_EQ(fromTable[i].endFrame, fromAudio[i].endFrame) << fromAudio[i].word;
+  }
+  // The dense form for the phone alignment: the table's senones, the rest unscored.
+  const PsScores dense = table.dense(0.3);
+  EXPECT_EQ(dense.frames, table.frames);
+  EXPECT_EQ(dense.frame(10)[ids[5]], table.score[10 * ids.size() + 5]);
+}
+
+TEST(SenoneScorer, NamesABrokenModelFile) {
+  if (!haveModel()) GTEST_SKIP() << "pocketsphinx-en-us not installed";
+  test::ScratchDir dir("senone-scorer");
+  for (const char* f : {"means", "variances", "sendump"}) {
+    std::filesystem::copy_file(std::filesystem::path(SPEAKU2_DEFAULT_PS_MODEL) / f, dir.path() / f);
+  }
+  std::filesystem::resize_file(dir.path() / "sendump", 5000);
+  try {
+    SenoneScorer scorer(dir.path(), model().senoneCodebooks(), 1.0001, 4);
+    FAIL() << "a truncated sendump was read";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("sendump"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace speaku2::align::detail
