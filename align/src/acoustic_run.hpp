@@ -215,6 +215,16 @@ void trimEdgeSilence(const std::vector<SpeechIsland>& islands, Span& span);
 /// the words offered, the grammar, the cepstral mean prior. Counts the chunk in run.impl.stats.
 ChunkPlan planChunk(AlignRun& run, const SpanState& st);
 
+/// The senones a grammar of words[first, first + count) can reach (AcousticOptions::
+/// scoreSenones). `anyOrder` (the every-word-optional grammar): any word may follow any, so a
+/// word edge's context is any phone. Otherwise (the exact sequence and its prefixes) a word's
+/// first phone follows the last phone of a pronunciation of the word before, or silence, and
+/// its last phone precedes the first phone of one of the next word, or silence (fsg_lextree.c's
+/// left and right context sets, fillers counting as silence; the first word follows silence).
+/// Silence and the fillers are always reachable. Ascending senone ids.
+std::vector<int> reachableSenones(const PsModel& model, const std::vector<WordPlan>& words, std::size_t first,
+                                  std::size_t count, bool anyOrder);
+
 /// Decodes a planned chunk offering words[next, next + cp.offer): the word pass's decoder,
 /// then the wide-beam retry, then with every word optional, and when the accepted path hides
 /// speech in a silence, again with rarer silence. Counts the retries in run.impl.stats.

@@ -271,36 +271,80 @@ struct StrictDecode {
 struct ChunkTable {
   SenoneTable table;
   std::string log;  ///< table.senoneLog()
+  /// Per offered word (words[next + k]): the table's columns of its senones and the fillers'
+  /// (localOffsets).
+  std::vector<std::vector<int>> localColumns;
 };
 
-/// The senones a grammar of words[first, first + count) can reach: every triphone of their
-/// pronunciations with any context across a word edge, and silence and the fillers.
-std::vector<int> reachableSenones(const PsModel& model, const std::vector<WordPlan>& words, std::size_t first,
-                                  std::size_t count) {
-  std::vector<char> mark(std::size_t(model.senoneCount()), 0);
-  model.markFillerSenones(mark);
-  for (std::size_t i = first; i < first + count; ++i) {
-    for (const auto& pron : words[i].prons) {
-      std::vector<int> ph;
-      for (const auto& p : pron) ph.push_back(model.ciPhone(p));
-      const int n = int(ph.size());
-      for (int k = 0; k < n; ++k) {
-        const int l = k > 0 ? ph[std::size_t(k - 1)] : -1;
-        const int r = k + 1 < n ? ph[std::size_t(k + 1)] : -1;
-        model.markSenones(ph[std::size_t(k)], l, r, mark);
-      }
+/// PocketSphinx normalises each frame's scores by the best senone its search had active, the
+/// table by the best of all the chunk's reachable senones (often a word elsewhere in the
+/// chunk). Word and phone confidences (confidenceFromScore, the flags and the script-mismatch
+/// check) were measured on the former, so for them each frame is taken relative to the best
+/// senone of the path's words within kLocalFrames of it, silence and the fillers: per frame of
+/// `segs` (a path of words[next...]), that offset, in table units (>= 0). On the LJ minute the
+/// word confidences then differ from the decoder's own by 0.05 on average (the word and its
+/// successor instead of a time window: 0.054; the word alone: 0.066; the whole chunk: 0.29).
+constexpr int kLocalFrames = 10;
+std::vector<int> localOffsets(const ChunkTable& ct, const std::vector<PsSegment>& segs,
+                              const std::vector<WordPlan>& words, std::size_t next) {
+  const auto& t = ct.table;
+  std::vector<int> word(std::size_t(t.frames), -1);  // offered word (k) nearest each frame
+  std::size_t k = 0;
+  int last = -1;
+  for (const auto& sg : segs) {
+    if (!sg.filler()) {
+      int variant = 0;
+      const std::string base = baseName(sg.word, &variant);
+      while (k < ct.localColumns.size() && words[next + k].name != base) ++k;
+      if (k == ct.localColumns.size()) break;
+      last = int(k);
     }
+    for (int f = std::max(0, sg.startFrame); f <= sg.endFrame && f < t.frames; ++f) word[std::size_t(f)] = last;
   }
-  std::vector<int> ids;
-  for (std::size_t s = 0; s < mark.size(); ++s)
-    if (mark[s]) ids.push_back(int(s));
-  return ids;
+  // Frames before the first word take the first word's neighbourhood.
+  int firstWord = -1;
+  for (int w : word)
+    if (w >= 0) {
+      firstWord = w;
+      break;
+    }
+  std::vector<int> offset(std::size_t(t.frames), 0);
+  const std::size_t n = t.ids.size();
+  for (int f = 0; f < t.frames; ++f) {
+    const std::int16_t* row = t.score.data() + std::size_t(f) * n;
+    int best = PsScores::kUnscored;
+    int prev = -2;
+    for (int g = std::max(0, f - kLocalFrames); g <= std::min(t.frames - 1, f + kLocalFrames); ++g) {
+      const int w = word[std::size_t(g)] >= 0 ? word[std::size_t(g)] : firstWord;
+      if (w < 0 || w == prev) continue;
+      prev = w;
+      for (int c : ct.localColumns[std::size_t(w)]) best = std::min(best, int(row[c]));
+    }
+    offset[std::size_t(f)] = best == PsScores::kUnscored ? 0 : best;
+  }
+  return offset;
 }
 
-/// One grammar decode of a chunk: from its senone table when there is one, else from audio.
+/// The segments' acoustic scores relative to the local best (localOffsets).
+void localiseScores(const ChunkTable& ct, std::vector<PsSegment>& segs, const std::vector<WordPlan>& words,
+                    std::size_t next) {
+  const std::vector<int> off = localOffsets(ct, segs, words, next);
+  const double unitLn = std::log(ct.table.logBase) * 1024.0;
+  for (auto& sg : segs) {
+    double sum = 0.0;
+    for (int f = std::max(0, sg.startFrame); f <= sg.endFrame && f < ct.table.frames; ++f) sum += off[std::size_t(f)];
+    sg.acousticLn = std::min(0.0, sg.acousticLn + unitLn * sum);
+  }
+}
+
+/// One grammar decode of a chunk: from its senone table when there is one (scores made
+/// local, localiseScores), else from audio.
 std::vector<PsSegment> decodeWith(PsDecoder& dec, const std::string& grammar, const ChunkPlan& cp,
-                                  const ChunkTable* table) {
-  return table ? dec.decodeScores(grammar, table->log) : dec.decode(grammar, cp.pcm, cp.prior());
+                                  const ChunkTable* table, const std::vector<WordPlan>& words, std::size_t next) {
+  if (!table) return dec.decode(grammar, cp.pcm, cp.prior());
+  auto segs = dec.decodeScores(grammar, table->log);
+  localiseScores(*table, segs, words, next);
+  return segs;
 }
 
 /// The scores of the decode just run: the decoder's own, or none yet with a table (the
@@ -309,14 +353,56 @@ PsScores scoresOf(PsDecoder& dec, const ChunkTable* table) { return table ? PsSc
 
 /// The strict retry of a chunk (rarer silence between words): it decodes the chunk's own
 /// grammar whichever attempt matched, so it may run before that is known.
-StrictDecode decodeStrict(PsDecoder& strict, const ChunkPlan& cp, const ChunkTable* table) {
+StrictDecode decodeStrict(PsDecoder& strict, const ChunkPlan& cp, const ChunkTable* table,
+                          const std::vector<WordPlan>& words, std::size_t next) {
   StrictDecode r;
-  r.segs = decodeWith(strict, cp.grammar, cp, table);
+  r.segs = decodeWith(strict, cp.grammar, cp, table, words, next);
   r.scores = scoresOf(strict, table);
   return r;
 }
 
 }  // namespace
+
+std::vector<int> reachableSenones(const PsModel& model, const std::vector<WordPlan>& words, std::size_t first,
+                                  std::size_t count, bool anyOrder) {
+  std::vector<char> mark(std::size_t(model.senoneCount()), 0);
+  model.markFillerSenones(mark);
+  auto edgePhones = [&](std::size_t i, bool last) {
+    std::vector<int> out = {model.silence()};
+    if (anyOrder) {
+      out = {-1};
+    } else if (i >= first && i < first + count) {
+      for (const auto& pron : words[i].prons) out.push_back(model.ciPhone(last ? pron.back() : pron.front()));
+    }
+    return out;
+  };
+  for (std::size_t i = first; i < first + count; ++i) {
+    const std::vector<int> before = edgePhones(i - 1, true);  // i - 1 wraps below first: silence only
+    const std::vector<int> after = edgePhones(i + 1, false);
+    for (const auto& pron : words[i].prons) {
+      std::vector<int> ph;
+      for (const auto& p : pron) ph.push_back(model.ciPhone(p));
+      const int n = int(ph.size());
+      for (int k = 0; k < n; ++k) {
+        const int b = ph[std::size_t(k)];
+        const std::vector<int> ls = k > 0 ? std::vector<int>{ph[std::size_t(k - 1)]} : before;
+        std::vector<int> rs = k + 1 < n ? std::vector<int>{ph[std::size_t(k + 1)]} : after;
+        if (n == 1) rs.push_back(model.silence());  // a one-phone word is scored as if before silence
+        // The positions the grammar search may give the phone (a one-phone word as a word
+        // start too, fsg_lextree.c).
+        std::vector<WordPos> poss = {k == 0 ? WordPos::Begin : k + 1 == n ? WordPos::End : WordPos::Internal};
+        if (n == 1) poss = {WordPos::Single, WordPos::Begin, WordPos::End};
+        for (int l : ls)
+          for (int r : rs)
+            for (auto pos : poss) model.markSenones(b, l, r, pos, mark);
+      }
+    }
+  }
+  std::vector<int> ids;
+  for (std::size_t s = 0; s < mark.size(); ++s)
+    if (mark[s]) ids.push_back(int(s));
+  return ids;
+}
 
 ChunkDecode decodeChunk(AlignRun& run, const ChunkPlan& cp, std::size_t next) {
   auto& impl = run.impl;
@@ -328,14 +414,30 @@ ChunkDecode decodeChunk(AlignRun& run, const ChunkPlan& cp, std::size_t next) {
   // of the same input on a decoder of its own, so the result is the one-thread result
   // (AcousticAlignerThreads tests). It costs a strict decode per chunk that needs none.
   // The chunk's senone table, scored once for all its decodes (AcousticOptions::scoreSenones).
-  std::optional<ChunkTable> chunkTable;
+  std::optional<ChunkTable> chunkTable, anyOrderTable;
+  PsFeatures feats;
+  auto makeTable = [&](std::optional<ChunkTable>& into, bool anyOrder) {
+    into.emplace();
+    into->table = impl.senoneScorer(run.options)
+                      .score(feats, reachableSenones(impl.model(run.options.modelDir), plan, next, offer, anyOrder));
+    into->log = into->table.senoneLog();
+    // Each offered word's neighbourhood (localOffsets), as table columns.
+    const auto& model = impl.model(run.options.modelDir);
+    const auto& ids = into->table.ids;
+    for (std::size_t k = 0; k < offer; ++k) {
+      const std::size_t a = next + k, b = next + k + 1;
+      std::vector<int> cols;
+      for (int sen : reachableSenones(model, plan, a, b - a, false)) {
+        const auto it = std::lower_bound(ids.begin(), ids.end(), sen);
+        if (it != ids.end() && *it == sen) cols.push_back(int(it - ids.begin()));
+      }
+      into->localColumns.push_back(std::move(cols));
+    }
+  };
   if (run.options.scoreSenones && !cp.forced && !cp.cannotFit) {
-    const auto& scorer = impl.senoneScorer(run.options);
     auto f = impl.decoder.features(cp.pcm, prior);
-    PsFeatures feats{f.frames, f.dims, std::move(f.value)};
-    chunkTable.emplace();
-    chunkTable->table = scorer.score(feats, reachableSenones(impl.model(run.options.modelDir), plan, next, offer));
-    chunkTable->log = chunkTable->table.senoneLog();
+    feats = PsFeatures{f.frames, f.dims, std::move(f.value)};
+    makeTable(chunkTable, false);
   }
   const ChunkTable* table = chunkTable ? &*chunkTable : nullptr;
   std::future<StrictDecode> early;
@@ -343,7 +445,7 @@ ChunkDecode decodeChunk(AlignRun& run, const ChunkPlan& cp, std::size_t next) {
     auto& strict = impl.strictDecoder(run.options);
     for (std::size_t i = next; i < next + offer; ++i) addToDecoder(strict, plan[i]);
     strict.setFillerProb(cp.fillProb);
-    early = std::async(std::launch::async, [&strict, &cp, table] { return decodeStrict(strict, cp, table); });
+    early = std::async(std::launch::async, [&strict, &cp, table, &plan, next] { return decodeStrict(strict, cp, table, plan, next); });
   }
   PsDecoder* accepted = nullptr;  // the decoder whose path was accepted (its -silprob)
   ChunkDecode d;
@@ -352,7 +454,7 @@ ChunkDecode decodeChunk(AlignRun& run, const ChunkPlan& cp, std::size_t next) {
   std::vector<PsSegment> segs;  // the last grammar decode's path (the strict check reads it)
   if (!cp.forced && !cp.cannotFit) {
     impl.decoder.setFillerProb(cp.fillProb);
-    segs = decodeWith(impl.decoder, cp.grammar, cp, table);
+    segs = decodeWith(impl.decoder, cp.grammar, cp, table, plan, next);
     d.scores = scoresOf(impl.decoder, table);
     got = matchWords(segs, plan, next, offer, cp.prefix, &ok);
     d.pathSegs = segs;
@@ -367,7 +469,7 @@ ChunkDecode decodeChunk(AlignRun& run, const ChunkPlan& cp, std::size_t next) {
     for (std::size_t i = next; i < next + offer; ++i) addToDecoder(wide, plan[i]);
     wide.setFillerProb(cp.fillProb);
     if (!cp.forced && !cp.cannotFit) {
-      segs = decodeWith(wide, cp.grammar, cp, table);
+      segs = decodeWith(wide, cp.grammar, cp, table, plan, next);
       d.scores = scoresOf(wide, table);
       got = matchWords(segs, plan, next, offer, cp.prefix, &ok);
       d.pathSegs = segs;
@@ -382,7 +484,9 @@ ChunkDecode decodeChunk(AlignRun& run, const ChunkPlan& cp, std::size_t next) {
     // of the offered (last chunk) or at least one (prefix) word is found.
     auto& wide = impl.wideDecoder(run.options);
     wide.setFillerProb(cp.fillProb);
-    d.pathSegs = decodeWith(wide, optionalGrammar(plan, next, offer), cp, table);
+    // Its words may follow one another in any order of contexts: a table of its own.
+    if (table) makeTable(anyOrderTable, true);
+    d.pathSegs = decodeWith(wide, optionalGrammar(plan, next, offer), cp, table ? &*anyOrderTable : nullptr, plan, next);
     got = matchSubsequence(d.pathSegs, plan, next, offer);
     d.scores = scoresOf(wide, table);
     const std::size_t need =
@@ -394,6 +498,7 @@ ChunkDecode decodeChunk(AlignRun& run, const ChunkPlan& cp, std::size_t next) {
       d.optionalUsed = true;
       d.winner = ChunkAttempt::Optional;
       accepted = &wide;
+      if (table) table = &*anyOrderTable;
     } else {
       got.clear();
     }
@@ -410,7 +515,7 @@ ChunkDecode decodeChunk(AlignRun& run, const ChunkPlan& cp, std::size_t next) {
       auto& strict = impl.strictDecoder(run.options);
       for (std::size_t i = next; i < next + offer; ++i) addToDecoder(strict, plan[i]);
       strict.setFillerProb(cp.fillProb);
-      sd = decodeStrict(strict, cp, table);
+      sd = decodeStrict(strict, cp, table, plan, next);
     }
     bool strictOk = false;
     auto strictGot = matchWords(sd.segs, plan, next, offer, cp.prefix, &strictOk);
@@ -425,6 +530,15 @@ ChunkDecode decodeChunk(AlignRun& run, const ChunkPlan& cp, std::size_t next) {
   // With a table, the phones are aligned on it (the decoders kept no scores of their own).
   if (ok && table && accepted && run.options.phones && run.options.phonesFromWordScores) {
     d.scores = table->table.dense(accepted->silprob());
+    // Relative to the local best too (localOffsets), clamped at 0 (the best).
+    const std::vector<int> off = localOffsets(*table, d.pathSegs, plan, next);
+    for (int f = 0; f < d.scores.frames; ++f) {
+      std::int16_t* row = d.scores.score.data() + std::size_t(f) * std::size_t(d.scores.senones);
+      for (int sen : table->table.ids) {
+        std::int16_t& v = row[sen];
+        v = std::int16_t(std::max(0, int(v) - off[std::size_t(f)]));
+      }
+    }
   }
   // Not needed: waited for (the decoder is used again), its result and any error dropped, as
   // one thread would not have decoded it.

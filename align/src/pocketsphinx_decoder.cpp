@@ -357,6 +357,7 @@ PsDecoder::Features PsDecoder::features(const std::vector<std::int16_t>& pcm, co
   fe_end_utt(fe, rows[std::size_t(got)], &tail);
   got += tail;
   Features out;
+  for (int k = 0; k < int(feat_dimension1(feat)); ++k) out.dims += int(feat_dimension2(feat, k));
   if (got <= 0) return out;
   mfcc_t*** buf = feat_array_alloc(feat, got);
   struct Free {
@@ -366,7 +367,6 @@ PsDecoder::Features PsDecoder::features(const std::vector<std::int16_t>& pcm, co
   int32 n = got;
   const int32 frames = feat_s2mfc2feat_live(feat, rows.data(), &n, TRUE, TRUE, buf);
   const int streams = int(feat_dimension1(feat));
-  for (int k = 0; k < streams; ++k) out.dims += int(feat_dimension2(feat, k));
   out.frames = frames;
   out.value.resize(std::size_t(std::max(frames, 0)) * std::size_t(out.dims));
   float* dst = out.value.data();

@@ -118,12 +118,6 @@ PsModel::PsModel(const std::filesystem::path& modelDir) {
     }
     sil_ = ciPhone("SIL");
     if (sil_ < 0) b.fail("has no SIL phone");
-    byBase_.resize(std::size_t(nCi_));
-    for (int i = nCi_; i < nPhone; ++i) {
-      const auto& p = phones_[std::size_t(i)];
-      if (p.info[1] >= nCi_ || p.info[2] >= nCi_ || p.info[3] >= nCi_) b.fail("has a triphone out of range");
-      byBase_[p.info[1]].push_back(i);
-    }
   }
   {
     const auto file = modelDir / "transition_matrices";
@@ -227,15 +221,13 @@ std::vector<int> PsModel::senoneCodebooks() const {
   return cb;
 }
 
-void PsModel::markSenones(int b, int l, int r, std::vector<char>& mark) const {
+void PsModel::markSenones(int b, int l, int r, WordPos pos, std::vector<char>& mark) const {
   if (b < 0 || b >= nCi_) return;
   mark.resize(std::size_t(nSen_), 0);
   for (int s : senones(b)) mark[std::size_t(s)] = 1;
-  for (const std::int32_t i : byBase_[std::size_t(b)]) {
-    const auto& p = phones_[std::size_t(i)];
-    if ((l >= 0 && p.info[2] != l) || (r >= 0 && p.info[3] != r)) continue;
-    for (int s : senones(i)) mark[std::size_t(s)] = 1;
-  }
+  for (int cl = l < 0 ? 0 : l; cl < (l < 0 ? nCi_ : l + 1); ++cl)
+    for (int cr = r < 0 ? 0 : r; cr < (r < 0 ? nCi_ : r + 1); ++cr)
+      for (int s : senones(phone(b, cl, cr, pos))) mark[std::size_t(s)] = 1;
 }
 
 void PsModel::markFillerSenones(std::vector<char>& mark) const {

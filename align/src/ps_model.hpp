@@ -40,10 +40,9 @@ class PsModel {
   /// The codebook (CI phone) of every senone, as bin_mdef_read's sen2cimap: the base phone of
   /// the first phone that uses it.
   std::vector<int> senoneCodebooks() const;
-  /// Sets mark[s] for the senones of every phone of base `b` with left context `l` and right
-  /// context `r` in any word position (-1: any context), and of the CI phone `b`: all that
-  /// phone() and PocketSphinx's own triphone lookup can give for them.
-  void markSenones(int b, int l, int r, std::vector<char>& mark) const;
+  /// Sets mark[s] for the senones of phone(b, l, r, pos) and of the CI phone `b`; a context
+  /// of -1 stands for every phone of the model (a word edge: whatever the grammar puts there).
+  void markSenones(int b, int l, int r, WordPos pos, std::vector<char>& mark) const;
   /// Sets mark[s] for the senones of silence and of every filler phone.
   void markFillerSenones(std::vector<char>& mark) const;
 
@@ -65,7 +64,6 @@ class PsModel {
   std::vector<TreeNode> tree_;
   std::vector<Phone> phones_;
   std::vector<std::uint16_t> sseq_;  ///< nSseq x 3 senone ids
-  std::vector<std::vector<std::int32_t>> byBase_;  ///< CD phone ids by base phone
   std::vector<std::array<std::array<float, 4>, 3>> tmat_;
   int nCi_ = 0;
   int nSen_ = 0;

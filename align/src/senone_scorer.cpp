@@ -121,45 +121,87 @@ int fastAdd(const std::uint8_t* table, int x, int y) {
   return r - (d < 256 ? int(table[d]) : 0);
 }
 
+/// Eight floats (GCC vector extension: one AVX register, or two SSE registers on baseline
+/// x86-64; the arithmetic is element by element, IEEE single precision, as scalar code's).
+typedef float V8 __attribute__((vector_size(32)));
+typedef std::int32_t V8I __attribute__((vector_size(32)));
+constexpr int kLanes = 8;
+
 /// One codebook-stream block on every frame: each density's log-likelihood (ptm_mgau.c
 /// eval_cb: det minus the variance-weighted squared distances, dimension by dimension, in
-/// float, in that order), truncated to int, and the top N of them, best first.
+/// float, in that order), truncated to int, and the top N of them, best first. Densities
+/// come in groups of kLanes (padding densities never win: their det is -1e30).
 /// `top` receives frames x topn (density, score) pairs with stride `topStride` per frame.
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
 __attribute__((target_clones("avx2", "default")))
 #endif
-void evalBlock(const float* feat, int frames, int stride, int off, int len, int nDen,
+void evalBlock(const float* feat, int frames, int stride, int off, int len, int nDenPad,
                const float* mean, const float* var, const float* det, int topn,
                std::int32_t* topCw, std::int32_t* topScore, std::size_t topStride) {
-  alignas(32) float acc[kMaxDensities];
+  const int nv = nDenPad / kLanes;
+  V8 acc[kMaxDensities / kLanes];
   for (int t = 0; t < frames; ++t) {
     const float* z = feat + std::size_t(t) * std::size_t(stride) + off;
-    for (int k = 0; k < nDen; ++k) acc[k] = det[k];
+    for (int v = 0; v < nv; ++v) std::memcpy(&acc[v], det + v * kLanes, sizeof(V8));
     for (int j = 0; j < len; ++j) {
-      const float o = z[j];
-      const float* m = mean + std::size_t(j) * std::size_t(nDen);
-      const float* v = var + std::size_t(j) * std::size_t(nDen);
-      for (int k = 0; k < nDen; ++k) {
-        const float diff = o - m[k];
-        const float sq = diff * diff;
-        acc[k] = acc[k] - sq * v[k];
+      const V8 o = V8{} + z[j];
+      const float* m = mean + std::size_t(j) * std::size_t(nDenPad);
+      const float* w = var + std::size_t(j) * std::size_t(nDenPad);
+      for (int v = 0; v < nv; ++v) {
+        V8 mv, wv;
+        std::memcpy(&mv, m + v * kLanes, sizeof(V8));
+        std::memcpy(&wv, w + v * kLanes, sizeof(V8));
+        const V8 diff = o - mv;
+        const V8 sq = diff * diff;
+        acc[v] = acc[v] - sq * wv;
       }
+    }
+    // Truncated to int (INT_MIN below its range, as eval_cb), eight at a time. The N-th
+    // largest of the eight lanes' maxima bounds the N-th largest of all from below (N
+    // densities reach it): only densities at or above it can be among the top N, and they
+    // are inserted in density order, as a scan of all of them would (ties: the first).
+    V8I si[kMaxDensities / kLanes];
+    V8I mx = V8I{} + INT_MIN;
+    for (int v = 0; v < nv; ++v) {
+      const V8 dv = acc[v];
+      const V8I low = dv < (V8{} + float(INT_MIN));
+      si[v] = low ? (V8I{} + INT_MIN) : __builtin_convertvector(dv, V8I);
+      mx = mx > si[v] ? mx : si[v];
+    }
+    std::int32_t bound = INT_MIN;
+    if (topn <= kLanes) {
+      std::int32_t m[kLanes];
+      std::memcpy(m, &mx, sizeof m);
+      for (int i = 1; i < kLanes; ++i) {  // descending
+        const std::int32_t x = m[i];
+        int j = i;
+        for (; j > 0 && m[j - 1] < x; --j) m[j] = m[j - 1];
+        m[j] = x;
+      }
+      bound = m[topn - 1];
     }
     std::int32_t* cw = topCw + std::size_t(t) * topStride;
     std::int32_t* sc = topScore + std::size_t(t) * topStride;
     int n = 0;
-    for (int k = 0; k < nDen; ++k) {
-      const float d = acc[k];
-      const std::int32_t s = d < float(INT_MIN) ? INT_MIN : std::int32_t(d);
-      if (n == topn && s <= sc[n - 1]) continue;
-      int i = n < topn ? n++ : n - 1;
-      while (i > 0 && sc[i - 1] < s) {
-        sc[i] = sc[i - 1];
-        cw[i] = cw[i - 1];
-        --i;
+    for (int v = 0; v < nv; ++v) {
+      const V8I candidate = si[v] >= (V8I{} + bound);
+      std::uint64_t any[4];
+      std::memcpy(any, &candidate, sizeof any);
+      if ((any[0] | any[1] | any[2] | any[3]) == 0) continue;
+      std::int32_t lane[kLanes];
+      std::memcpy(lane, &si[v], sizeof lane);
+      for (int l = 0; l < kLanes; ++l) {
+        const std::int32_t s = lane[l];
+        if (s < bound || (n == topn && s <= sc[n - 1])) continue;
+        int i = n < topn ? n++ : n - 1;
+        while (i > 0 && sc[i - 1] < s) {
+          sc[i] = sc[i - 1];
+          cw[i] = cw[i - 1];
+          --i;
+        }
+        sc[i] = s;
+        cw[i] = v * kLanes + l;
       }
-      sc[i] = s;
-      cw[i] = k;
     }
   }
 }
@@ -179,6 +221,11 @@ SenoneScorer::SenoneScorer(const std::filesystem::path& modelDir, const std::vec
   nCb_ = means.nCb;
   nFeat_ = means.nFeat;
   nDen_ = means.nDen;
+  nDenPad_ = (nDen_ + kLanes - 1) / kLanes * kLanes;
+  if (nDen_ < topn_) {
+    throw InputError("acoustic: model file " + (modelDir / "means").string() + " has fewer densities per codebook (" +
+                     std::to_string(nDen_) + ") than the top-N scored (" + std::to_string(topn_) + ")");
+  }
   featLen_ = means.featLen;
   for (int f = 0; f < nFeat_; ++f) {
     featOff_.push_back(dims_);
@@ -198,26 +245,27 @@ SenoneScorer::SenoneScorer(const std::filesystem::path& modelDir, const std::vec
     if (l8) logmath_free(l8);
     throw Error("acoustic: cannot set up log tables for base " + std::to_string(logBase));
   }
-  mean_.resize(means.value.size());
-  var_.resize(vars.value.size());
-  det_.assign(std::size_t(nCb_) * std::size_t(nFeat_) * std::size_t(nDen_), 0.0f);
+  mean_.assign(std::size_t(nCb_) * std::size_t(dims_) * std::size_t(nDenPad_), 0.0f);
+  var_.assign(mean_.size(), 0.0f);
+  det_.assign(std::size_t(nCb_) * std::size_t(nFeat_) * std::size_t(nDenPad_), -1e30f);
   std::size_t src = 0, dst = 0;
   for (int cb = 0; cb < nCb_; ++cb) {
     for (int f = 0; f < nFeat_; ++f) {
       const int len = featLen_[std::size_t(f)];
       blockOff_.push_back(dst);
       for (int d = 0; d < nDen_; ++d) {
-        float& det = det_[(std::size_t(cb) * std::size_t(nFeat_) + std::size_t(f)) * std::size_t(nDen_) + std::size_t(d)];
+        float& det = det_[(std::size_t(cb) * std::size_t(nFeat_) + std::size_t(f)) * std::size_t(nDenPad_) + std::size_t(d)];
+        det = 0.0f;
         for (int i = 0; i < len; ++i, ++src) {
           float v = vars.value[src];
           if (v < kVarFloor) v = kVarFloor;
           det += float(logmath_log(lmath, 1.0 / std::sqrt(double(v) * 2.0 * M_PI)));
-          const std::size_t at = dst + std::size_t(i) * std::size_t(nDen_) + std::size_t(d);
+          const std::size_t at = dst + std::size_t(i) * std::size_t(nDenPad_) + std::size_t(d);
           mean_[at] = means.value[src];
           var_[at] = float(logmath_ln_to_log(lmath, 1.0 / (double(v) * 2.0)));
         }
       }
-      dst += std::size_t(len) * std::size_t(nDen_);
+      dst += std::size_t(len) * std::size_t(nDenPad_);
     }
   }
   uint32 size = 0, width = 0, shift = 0;
@@ -272,7 +320,7 @@ SenoneScorer::SenoneScorer(const std::filesystem::path& modelDir, const std::vec
 SenoneScorer::~SenoneScorer() = default;
 
 SenoneTable SenoneScorer::score(const PsFeatures& features, const std::vector<int>& ids) const {
-  if (features.dims != dims_) {
+  if (features.frames > 0 && features.dims != dims_) {
     throw InvalidArgument("acoustic: features of " + std::to_string(features.dims) + " values a frame, the model wants " +
                           std::to_string(dims_));
   }
@@ -286,55 +334,71 @@ SenoneTable SenoneScorer::score(const PsFeatures& features, const std::vector<in
   out.score.assign(std::size_t(T) * nIds, 0);
   if (T == 0 || nIds == 0) return out;
   // Top N of every codebook and stream on every frame, one codebook block at a time over all
-  // frames (its 13 KB of means and variances stay in the cache).
-  const std::size_t stride = std::size_t(nCb_) * std::size_t(nFeat_) * std::size_t(topn_);
-  std::vector<std::int32_t> topCw(std::size_t(T) * stride), topScore(std::size_t(T) * stride);
-  for (int cb = 0; cb < nCb_; ++cb) {
+  // frames (its 13 KB of means and variances stay in the cache); stored per block, frame by
+  // frame, so that the mixing below reads a senone's codebook in order.
+  const std::size_t nBlocks = std::size_t(nCb_) * std::size_t(nFeat_);
+  const std::size_t perBlock = std::size_t(T) * std::size_t(topn_);
+  std::vector<std::int32_t> topCw(nBlocks * perBlock), topScore(nBlocks * perBlock);
+  for (std::size_t b = 0; b < nBlocks; ++b) {
+    const std::size_t f = b % std::size_t(nFeat_);
+    evalBlock(features.value.data(), T, features.dims, featOff_[f], featLen_[f], nDenPad_, mean_.data() + blockOff_[b],
+              var_.data() + blockOff_[b], det_.data() + b * std::size_t(nDenPad_), topn_, topCw.data() + b * perBlock,
+              topScore.data() + b * perBlock, std::size_t(topn_));
+  }
+  // ptm_mgau_codebook_norm, every codebook active: per frame and stream, relative to the
+  // best codebook's best density, negated, clipped (in place).
+  std::vector<int> norm(std::size_t(nFeat_) * std::size_t(T), kWorstScore);
+  for (std::size_t b = 0; b < nBlocks; ++b) {
+    int* nf = norm.data() + (b % std::size_t(nFeat_)) * std::size_t(T);
+    const std::int32_t* sc = topScore.data() + b * perBlock;
+    for (int t = 0; t < T; ++t) nf[t] = std::max(nf[t], sc[std::size_t(t) * std::size_t(topn_)] >> kSenscrShift);
+  }
+  for (std::size_t b = 0; b < nBlocks; ++b) {
+    const int* nf = norm.data() + (b % std::size_t(nFeat_)) * std::size_t(T);
+    std::int32_t* sc = topScore.data() + b * perBlock;
+    for (int t = 0; t < T; ++t)
+      for (int k = 0; k < topn_; ++k) {
+        std::int32_t& v = sc[std::size_t(t) * std::size_t(topn_) + std::size_t(k)];
+        v = std::min(kMaxNegAscr, nf[t] - (v >> kSenscrShift));
+      }
+  }
+  // ptm_mgau_senone_eval: per stream the log-sum of weight + density over the top N, summed
+  // over streams; senone by senone over all frames (its weights stay in the cache).
+  std::vector<int> ascr(nIds * std::size_t(T), 0);
+  for (std::size_t i = 0; i < nIds; ++i) {
+    const int s = ids[i];
+    const std::size_t cb = std::size_t(sen2cb_[std::size_t(s)]);
+    int* a = ascr.data() + i * std::size_t(T);
     for (int f = 0; f < nFeat_; ++f) {
-      const std::size_t b = std::size_t(cb) * std::size_t(nFeat_) + std::size_t(f);
-      evalBlock(features.value.data(), T, features.dims, featOff_[std::size_t(f)], featLen_[std::size_t(f)], nDen_,
-                mean_.data() + blockOff_[b], var_.data() + blockOff_[b], det_.data() + b * std::size_t(nDen_), topn_,
-                topCw.data() + b * std::size_t(topn_), topScore.data() + b * std::size_t(topn_), stride);
+      const std::size_t b = cb * std::size_t(nFeat_) + std::size_t(f);
+      const std::int32_t* cw = topCw.data() + b * perBlock;
+      const std::int32_t* sc = topScore.data() + b * perBlock;
+      const std::uint8_t* w = mixw_.data() + (std::size_t(s) * std::size_t(nFeat_) + std::size_t(f)) * std::size_t(nDen_);
+      for (int t = 0; t < T; ++t) {
+        const std::size_t at = std::size_t(t) * std::size_t(topn_);
+        int fden = int(w[cw[at]]) + sc[at];
+        for (int k = 1; k < topn_; ++k) {
+          fden = fastAdd(addTable_.data(), fden, int(w[cw[at + std::size_t(k)]]) + sc[at + std::size_t(k)]);
+        }
+        a[t] += fden;
+      }
     }
   }
-  std::vector<int> top(stride);
-  for (int t = 0; t < T; ++t) {
-    const std::int32_t* sc = topScore.data() + std::size_t(t) * stride;
-    const std::int32_t* cw = topCw.data() + std::size_t(t) * stride;
-    // ptm_mgau_codebook_norm, every codebook active: per stream, relative to the best
-    // codebook's best density, negated, clipped.
-    for (int f = 0; f < nFeat_; ++f) {
-      int norm = kWorstScore;
-      for (int cb = 0; cb < nCb_; ++cb) {
-        norm = std::max(norm, sc[(std::size_t(cb) * std::size_t(nFeat_) + std::size_t(f)) * std::size_t(topn_)] >> kSenscrShift);
-      }
-      for (int cb = 0; cb < nCb_; ++cb) {
-        const std::size_t at = (std::size_t(cb) * std::size_t(nFeat_) + std::size_t(f)) * std::size_t(topn_);
-        for (int k = 0; k < topn_; ++k) top[at + std::size_t(k)] = std::min(kMaxNegAscr, norm - (sc[at + std::size_t(k)] >> kSenscrShift));
-      }
-    }
-    // ptm_mgau_senone_eval: per stream the log-sum of weight + density over the top N, summed
-    // over streams; then relative to the frame's best.
-    std::int16_t* row = out.score.data() + std::size_t(t) * nIds;
-    int best = INT_MAX;
-    std::vector<int> ascr(nIds);
+  // Relative to each frame's best, into frames x senones (in blocks of frames, for the cache).
+  std::vector<int> best(std::size_t(T), INT_MAX);
+  for (std::size_t i = 0; i < nIds; ++i) {
+    const int* a = ascr.data() + i * std::size_t(T);
+    for (int t = 0; t < T; ++t) best[std::size_t(t)] = std::min(best[std::size_t(t)], a[t]);
+  }
+  constexpr int kFrameBlock = 32;
+  for (int t0 = 0; t0 < T; t0 += kFrameBlock) {
+    const int t1 = std::min(T, t0 + kFrameBlock);
     for (std::size_t i = 0; i < nIds; ++i) {
-      const int s = ids[i];
-      const std::size_t cb = std::size_t(sen2cb_[std::size_t(s)]);
-      int a = 0;
-      for (int f = 0; f < nFeat_; ++f) {
-        const std::size_t at = (cb * std::size_t(nFeat_) + std::size_t(f)) * std::size_t(topn_);
-        const std::uint8_t* w = mixw_.data() + (std::size_t(s) * std::size_t(nFeat_) + std::size_t(f)) * std::size_t(nDen_);
-        int fden = int(w[cw[at]]) + top[at];
-        for (int k = 1; k < topn_; ++k) {
-          fden = fastAdd(addTable_.data(), fden, int(w[cw[at + std::size_t(k)]]) + top[at + std::size_t(k)]);
-        }
-        a += fden;
+      const int* a = ascr.data() + i * std::size_t(T);
+      for (int t = t0; t < t1; ++t) {
+        out.score[std::size_t(t) * nIds + i] = std::int16_t(std::min(a[t] - best[std::size_t(t)], int(kDummy) - 1));
       }
-      ascr[i] = a;
-      best = std::min(best, a);
     }
-    for (std::size_t i = 0; i < nIds; ++i) row[i] = std::int16_t(std::min(ascr[i] - best, int(kDummy) - 1));
   }
   return out;
 }
@@ -344,35 +408,19 @@ std::string SenoneTable::senoneLog() const {
   std::snprintf(logbase, sizeof logbase, "%f", logBase);
   std::string out = "s3\nversion 0.1\nn_sen " + std::to_string(senones) + "\nlogbase " + logbase + "\nendhdr\n";
   out.append(reinterpret_cast<const char*>(&kS3Magic), 4);
-  // The senones of each frame: senone 0 always (acmod_read_scores_internal never clears it
-  // when the first delta is larger), the table's, and where two lie more than 255 apart,
-  // senones between them unscored (acmod_flags2list does the same).
-  std::vector<int> list;       // senone ids
-  std::vector<int> column;     // index into ids, or -1 (unscored)
-  std::size_t k = 0;
-  auto add = [&](int s, int col) {
-    while (!list.empty() && s - list.back() > 255) {
-      list.push_back(list.back() + 255);
-      column.push_back(-1);
-    }
-    list.push_back(s);
-    column.push_back(col);
-  };
-  if (ids.empty() || ids.front() != 0) add(0, -1);
-  for (; k < ids.size(); ++k) add(ids[k], int(k));
-  const bool dense = int(list.size()) == senones;
-  const std::size_t perFrame = 2 + (dense ? 2 * list.size() : 3 * list.size());
-  out.reserve(out.size() + perFrame * std::size_t(frames));
-  std::string deltas(list.size(), '\0');
-  for (std::size_t i = 0; i < list.size(); ++i) deltas[i] = char(std::uint8_t(i == 0 ? list[0] : list[i] - list[i - 1]));
-  std::vector<std::int16_t> buf(list.size());
-  const std::int16_t n = std::int16_t(list.size());
+  // Every frame with all senones (acmod_write_scores' dense form), those outside `ids`
+  // unscored: the reader then takes each frame in one fread instead of one per senone.
+  const std::int16_t n = std::int16_t(senones);
+  const std::size_t head = out.size();
+  const std::size_t perFrame = 2 + 2 * std::size_t(senones);
+  out.resize(head + perFrame * std::size_t(frames));
+  std::vector<std::int16_t> buf(std::size_t(senones), kDummy);
   for (int t = 0; t < frames; ++t) {
-    out.append(reinterpret_cast<const char*>(&n), 2);
-    if (!dense) out += deltas;
     const std::int16_t* row = score.data() + std::size_t(t) * ids.size();
-    for (std::size_t i = 0; i < list.size(); ++i) buf[i] = column[i] < 0 ? kDummy : row[column[i]];
-    out.append(reinterpret_cast<const char*>(buf.data()), 2 * buf.size());
+    for (std::size_t i = 0; i < ids.size(); ++i) buf[std::size_t(ids[i])] = row[i];
+    char* dst = out.data() + head + perFrame * std::size_t(t);
+    std::memcpy(dst, &n, 2);
+    std::memcpy(dst + 2, buf.data(), 2 * buf.size());
   }
   return out;
 }

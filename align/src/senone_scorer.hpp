@@ -64,9 +64,10 @@ class SenoneScorer {
   SenoneTable score(const PsFeatures& features, const std::vector<int>& ids) const;
 
  private:
-  int nCb_ = 0, nFeat_ = 0, nDen_ = 0, dims_ = 0, topn_ = 4;
+  int nCb_ = 0, nFeat_ = 0, nDen_ = 0, nDenPad_ = 0, dims_ = 0, topn_ = 4;
   std::vector<int> featLen_, featOff_;
-  /// Per codebook and stream: dims x densities (transposed so densities are contiguous).
+  /// Per codebook and stream: dims x densities (transposed so densities are contiguous;
+  /// densities padded to a multiple of 8).
   std::vector<float> mean_, var_;
   std::vector<float> det_;             ///< codebook x stream x density
   std::vector<std::size_t> blockOff_;  ///< start of each codebook x stream block in mean_/var_

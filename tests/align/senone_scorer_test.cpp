@@ -14,6 +14,7 @@
 
 #include "align_fixture.hpp"
 #include "pocketsphinx_decoder.hpp"
+#include "acoustic_run.hpp"
 #include "ps_model.hpp"
 #include "senone_scorer.hpp"
 #include "speaku2/align/acoustic_aligner.hpp"
@@ -117,8 +118,7 @@ TEST(SenoneScorer, ADecodeFromTheTableFindsTheDecodersPath) {
   PsDecoder reader(SPEAKU2_DEFAULT_PS_MODEL, PsSettings{});  // decodes tables only
   auto prepared = testing::prepare("LJ001-0001");
   std::string grammar = "#JSGF V1.0;\ngrammar align;\npublic <utt> =";
-  std::vector<char> mark(std::size_t(model().senoneCount()), 0);
-  model().markFillerSenones(mark);
+  std::vector<WordPlan> plan;
   for (std::size_t i = 0; i < prepared.input.words.size(); ++i) {
     std::vector<std::string> pron;
     for (const auto& slot : prepared.input.pronunciations[i].slots)
@@ -127,16 +127,12 @@ TEST(SenoneScorer, ADecodeFromTheTableFindsTheDecodersPath) {
     dec.addWord(name, pron);
     reader.addWord(name, pron);
     grammar += " " + name;
-    for (std::size_t k = 0; k < pron.size(); ++k) {
-      model().markSenones(model().ciPhone(pron[k]), k > 0 ? model().ciPhone(pron[k - 1]) : -1,
-                          k + 1 < pron.size() ? model().ciPhone(pron[k + 1]) : -1, mark);
-    }
+    plan.push_back({i, {pron}, name, false});
   }
   grammar += ";\n";
-  std::vector<int> ids;
-  for (std::size_t k = 0; k < mark.size(); ++k)
-    if (mark[k]) ids.push_back(int(k));
-  EXPECT_LT(ids.size(), std::size_t(model().senoneCount()) / 2);
+  const std::vector<int> ids = reachableSenones(model(), plan, 0, plan.size(), false);
+  EXPECT_LT(ids.size(), std::size_t(model().senoneCount()) / 4);
+  EXPECT_GT(reachableSenones(model(), plan, 0, plan.size(), true).size(), ids.size());
   const auto pcm = clipPcm("LJ001-0001");
   const auto fromAudio = dec.decode(grammar, pcm);
   // A decoder that has decoded audio cannot read a table (see PsDecoder::decodeScores).
