@@ -22,6 +22,7 @@
 #include "acoustic_detail.hpp"
 #include "pocketsphinx_decoder.hpp"
 #include "ps_model.hpp"
+#include "senone_scorer.hpp"
 #include "speaku2/align/acoustic_aligner.hpp"
 #include "speaku2/align/segmenter.hpp"
 #include "speaku2/audio/signal.hpp"
@@ -76,6 +77,7 @@ struct AcousticDecoders {
   std::unique_ptr<PsDecoder> phone;            ///< phone pass, loaded on first need
   std::unique_ptr<PsModel> psModel;            ///< triphones and transitions, read on first need
   std::unique_ptr<PsDecoder> recogniser;       ///< lost-place recovery's recognition
+  std::unique_ptr<SenoneScorer> scorer;        ///< AcousticOptions::scoreSenones, on first need
 
   /// Wide beams (PocketSphinx's suggestion for hard alignments).
   PsDecoder& wideDecoder(const AcousticOptions& o);
@@ -86,6 +88,8 @@ struct AcousticDecoders {
   /// N-gram recognition for lost-place recovery.
   PsDecoder& recogniserDecoder(const AcousticOptions& o);
   const PsModel& model(const std::filesystem::path& dir);
+  /// The senone scorer of AcousticOptions::scoreSenones (reads the model's codebooks once).
+  const SenoneScorer& senoneScorer(const AcousticOptions& o);
 };
 
 /// Per-word state of one align() call besides the chart, indexed like AlignInput::words.
@@ -210,6 +214,16 @@ void trimEdgeSilence(const std::vector<SpeechIsland>& islands, Span& span);
 /// Plans the chunk that starts at st.chunkStart with words from st.next: its end (at a pause),
 /// the words offered, the grammar, the cepstral mean prior. Counts the chunk in run.impl.stats.
 ChunkPlan planChunk(AlignRun& run, const SpanState& st);
+
+/// The senones a grammar of words[first, first + count) can reach (AcousticOptions::
+/// scoreSenones). `anyOrder` (the every-word-optional grammar): any word may follow any, so a
+/// word edge's context is any phone. Otherwise (the exact sequence and its prefixes) a word's
+/// first phone follows the last phone of a pronunciation of the word before, or silence, and
+/// its last phone precedes the first phone of one of the next word, or silence (fsg_lextree.c's
+/// left and right context sets, fillers counting as silence; the first word follows silence).
+/// Silence and the fillers are always reachable. Ascending senone ids.
+std::vector<int> reachableSenones(const PsModel& model, const std::vector<WordPlan>& words, std::size_t first,
+                                  std::size_t count, bool anyOrder);
 
 /// Decodes a planned chunk offering words[next, next + cp.offer): the word pass's decoder,
 /// then the wide-beam retry, then with every word optional, and when the accepted path hides

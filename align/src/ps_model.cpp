@@ -209,4 +209,32 @@ const std::array<std::array<float, 4>, 3>& PsModel::transitions(int phoneId) con
   return tmat_[std::size_t(phones_[std::size_t(phoneId)].tmat)];
 }
 
+std::vector<int> PsModel::senoneCodebooks() const {
+  std::vector<int> cb(std::size_t(nSen_), -1);
+  for (std::size_t i = 0; i < phones_.size(); ++i) {
+    const int base = int(i) < nCi_ ? int(i) : int(phones_[i].info[1]);
+    for (int s : senones(int(i)))
+      if (cb[std::size_t(s)] < 0) cb[std::size_t(s)] = base;
+  }
+  for (auto& c : cb)
+    if (c < 0) c = 0;  // a senone no phone uses: never scored for a path
+  return cb;
+}
+
+void PsModel::markSenones(int b, int l, int r, WordPos pos, std::vector<char>& mark) const {
+  if (b < 0 || b >= nCi_) return;
+  mark.resize(std::size_t(nSen_), 0);
+  for (int s : senones(b)) mark[std::size_t(s)] = 1;
+  for (int cl = l < 0 ? 0 : l; cl < (l < 0 ? nCi_ : l + 1); ++cl)
+    for (int cr = r < 0 ? 0 : r; cr < (r < 0 ? nCi_ : r + 1); ++cr)
+      for (int s : senones(phone(b, cl, cr, pos))) mark[std::size_t(s)] = 1;
+}
+
+void PsModel::markFillerSenones(std::vector<char>& mark) const {
+  mark.resize(std::size_t(nSen_), 0);
+  for (int ci = 0; ci < nCi_; ++ci)
+    if (ci == sil_ || filler(ci))
+      for (int s : senones(ci)) mark[std::size_t(s)] = 1;
+}
+
 }  // namespace speaku2::align::detail

@@ -37,6 +37,14 @@ class PsModel {
   /// Natural-log transition probabilities of a phone's HMM: [from state 0..2][to 0..3],
   /// 3 = exit; -infinity where a transition is not allowed.
   const std::array<std::array<float, 4>, 3>& transitions(int phoneId) const;
+  /// The codebook (CI phone) of every senone, as bin_mdef_read's sen2cimap: the base phone of
+  /// the first phone that uses it.
+  std::vector<int> senoneCodebooks() const;
+  /// Sets mark[s] for the senones of phone(b, l, r, pos) and of the CI phone `b`; a context
+  /// of -1 stands for every phone of the model (a word edge: whatever the grammar puts there).
+  void markSenones(int b, int l, int r, WordPos pos, std::vector<char>& mark) const;
+  /// Sets mark[s] for the senones of silence and of every filler phone.
+  void markFillerSenones(std::vector<char>& mark) const;
 
  private:
   int exact(int b, int l, int r, int pos) const;
