@@ -47,7 +47,7 @@ double speechRateRatio(const AlignInput& input) {
   for (const auto& isl : findSpeechIslands(*input.signal, seg)) {
     speechSec += std::max(0.0, std::min(isl.endSec, re) - std::max(isl.startSec, rs));
   }
-  const core::DurationModel model("en");
+  const core::DurationModel model(input.language);  // the script's language's durations
   double expectedSec = 0.0;
   for (const auto& p : input.pronunciations) expectedSec += model.expectedWordSec(p);
   if (speechSec <= 0.0 || expectedSec <= 0.0) {

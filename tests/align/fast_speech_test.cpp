@@ -14,6 +14,7 @@
 #include "align_fixture.hpp"
 #include "speaku2/align/acoustic_aligner.hpp"
 #include "speaku2/align/factory.hpp"
+#include "speaku2/core/durations.hpp"
 
 using ::testing::HasSubstr;
 
@@ -93,6 +94,32 @@ TEST(FastSpeech, NeedsAllThreeAligners) {
   } catch (const InvalidArgument& e) {
     EXPECT_STREQ(e.what(), "align: FastSpeechRetry needs a primary, a lenient and an energy aligner");
   }
+}
+
+TEST(FastSpeech, TheRateIsMeasuredWithTheScriptLanguagesDurations) {
+  // An Italian take (festival's Italian voice), read by the Italian rules: its expected length
+  // is the Italian duration table's, not the English one's.
+  Prepared p = prepare("it_lp_r10_01");
+  core::PhonemizerOptions o;
+  o.language = "it";
+  const core::Phonemizer italian(o);
+  p.input.pronunciations.clear();
+  for (const auto& w : p.input.words) p.input.pronunciations.push_back(italian.pronounce(w.text));
+  double expectedIt = 0.0, expectedEn = 0.0;
+  const core::DurationModel it("it"), en("en");
+  for (const auto& pron : p.input.pronunciations) {
+    expectedIt += it.expectedWordSec(pron);
+    expectedEn += en.expectedWordSec(pron);
+  }
+  ASSERT_GT(std::abs(expectedIt - expectedEn), 0.05 * expectedEn) << "the two tables must differ here";
+
+  p.input.language = "it";
+  const double ratioIt = speechRateRatio(p.input);
+  p.input.language = "en";
+  const double ratioEn = speechRateRatio(p.input);
+  // Same speech measured, so ratio * expected length is the speech time either way.
+  EXPECT_NEAR(ratioIt * expectedIt, ratioEn * expectedEn, 1e-9);
+  EXPECT_NE(ratioIt, ratioEn);
 }
 
 }  // namespace
