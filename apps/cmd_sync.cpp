@@ -75,15 +75,16 @@ SPEAKU2_COMMAND(20, [](CLI::App& app) {
     pipeline::Session session(options);
     std::filesystem::path transcript;
     if (recognise) {
-      // The recogniser is PocketSphinx's en-us model: another language's speech would come
-      // back as English words, a silently wrong script.
-      if (const auto& lang = core::language(options.g2p.language); lang.code != "en") {
-        throw InvalidArgument("sync: without a script the speech is recognised in English only, and --language is " +
-                              lang.code + " (" + lang.name + "); give the script with --script or --script-text");
+      // Only a language with a recogniser (language.tsv recogniser) is recognised: another
+      // language's speech would come back as words of the model's, a silently wrong script.
+      if (const auto& lang = core::language(options.g2p.language); lang.recogniser.empty()) {
+        throw InvalidArgument("sync: without a script the speech is recognised in " + core::recognisedLanguageNames() +
+                              " only, and --language is " + lang.code + " (" + lang.name +
+                              "); give the script with --script or --script-text");
       }
       const std::string name = req.outputName.empty() ? req.audioPath.stem().string() : req.outputName;
       transcript = pipeline::transcriptPath(req.outDir, name);
-      req.scriptText = pipeline::recogniseScript(req.audioPath);
+      req.scriptText = pipeline::recogniseScript(req.audioPath, options.g2p.language);
       req.scriptName = transcript.filename().string() + " (recognised)";
       std::filesystem::create_directories(transcript.parent_path());
       core::writeFileAtomically(transcript, req.scriptText + "\n");

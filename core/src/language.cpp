@@ -143,6 +143,12 @@ Language parseLanguage(std::string_view text, std::string_view code, std::string
       }
     } else if (key == "script_check") {
       lang.scriptCheck = flag("yes", "no");
+    } else if (key == "recogniser") {
+      if (value.empty() || value.find_first_of("/\\.") != std::string_view::npos) {
+        throw InputError(where + "recogniser must name a PocketSphinx model folder (en-us) or be none, not '" +
+                         std::string(value) + "'");
+      }
+      lang.recogniser = value == "none" ? "" : std::string(value);
     } else if (key == "acoustic_model") {
       if (value != "en" && value != "none") {
         throw InputError(where + "acoustic_model must be en or none, not '" + std::string(value) + "'");
@@ -269,6 +275,14 @@ const Language& language(std::string_view code) {
   } catch (const InputError& e) {
     throw Error(std::string(e.what()) + " (embedded at build time; a bug in this build)");
   }
+}
+
+std::string recognisedLanguageNames() {
+  std::vector<std::string> names;
+  for (const auto& code : languageCodes()) {
+    if (const auto& lang = language(code); !lang.recogniser.empty()) names.push_back(lang.name);
+  }
+  return names.empty() ? "no language" : joined(names, " or ");
 }
 
 }  // namespace speaku2::core

@@ -660,6 +660,21 @@ TEST(EvalCli, RecordingsWithoutAScriptOrLabelsAreNamedInANote) {
   EXPECT_THAT(none.err, HasSubstr("no labelled recordings")) << none.err;
 }
 
+TEST(EvalCli, WithoutScriptsALanguageWithoutARecogniserFailsItsFiles) {
+  // eval --no-script recognises each file with its language's recogniser (language.tsv
+  // recogniser); Italian has none, so its speech is not heard as English words.
+  ScratchDir dir("eval-noscript-italian");
+  for (const char* ext : {".wav", ".txt", ".words.tsv"}) {
+    std::filesystem::copy_file(bundle() / (std::string("it_lp_r10_01") + ext), dir / (std::string("it_lp_r10_01") + ext));
+  }
+  const auto r = test::runCli({"eval", "--data", dir.path().string(), "--no-script", "--language", "it",
+                               "--aligner", "energy"});
+  EXPECT_NE(r.exitCode, kExitOk) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("without a script the speech is recognised in English only, and the language is "
+                               "it (Italian); give the script with --script"))
+      << r.err;
+}
+
 /// The bundle scored with the labels as the alignment, keyed by the classic strategy at
 /// `dominance` (motion on) or not keyed at all.
 pipeline::SetScore evalMotion(std::optional<double> dominance) {

@@ -116,6 +116,24 @@ TEST(Languages, ScriptCheckIsALanguageSetting) {
   }
 }
 
+TEST(Languages, TheRecogniserIsALanguageSetting) {
+  // Speech without a script: English through PocketSphinx's en-us model, Italian not at all.
+  EXPECT_EQ(language("en").recogniser, "en-us");
+  EXPECT_EQ(language("it").recogniser, "");
+  EXPECT_EQ(recognisedLanguageNames(), "English");
+  const std::string base = "name\tX\nletter_rules\tlang/it/letter_rules.tsv\ndurations\tlang/it/durations.tsv\n"
+                           "numbers\tit\n";
+  EXPECT_EQ(parseLanguage(base, "xx", "lang/xx/language.tsv").recogniser, "");  // the default: none
+  EXPECT_EQ(parseLanguage(base + "recogniser\tfr-fr\n", "xx", "lang/xx/language.tsv").recogniser, "fr-fr");
+  EXPECT_EQ(parseLanguage(base + "recogniser\tnone\n", "xx", "lang/xx/language.tsv").recogniser, "");
+  try {
+    parseLanguage(base + "recogniser\t../fr\n", "xx", "lang/xx/language.tsv");
+    FAIL() << "no throw";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("line 5: recogniser must name a PocketSphinx model folder (en-us) or be none"));
+  }
+}
+
 TEST(Languages, AutoChoosesByTheScriptsWords) {
   if (!std::filesystem::exists(SPEAKU2_DEFAULT_CMUDICT)) GTEST_SKIP() << "cmudict not installed";
   static const auto english =

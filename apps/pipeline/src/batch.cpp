@@ -323,14 +323,15 @@ BatchRecord processItem(const BatchItem& item, const BatchOptions& options, Work
     const fs::path rel(item.name);
     fs::path transcript;  // NAME.transcript.txt of a recording without a script
     if (item.recognise) {
-      // As sync without --script: the recogniser is PocketSphinx's en-us model, and another
-      // language's speech would come back as English words, a silently wrong script.
-      if (const auto& lang = core::language(opts.g2p.language); lang.code != "en") {
-        throw InputError(item.origin + ": no script, and without one the speech is recognised in English only, "
-                         "but the language is " + lang.code + " (" + lang.name + "); give the line a script");
+      // As sync without --script: only a language with a recogniser (language.tsv recogniser)
+      // is recognised; another language's speech would come back as words of the model's.
+      if (const auto& lang = core::language(opts.g2p.language); lang.recogniser.empty()) {
+        throw InputError(item.origin + ": no script, and without one the speech is recognised in " +
+                         core::recognisedLanguageNames() + " only, but the language is " + lang.code + " (" +
+                         lang.name + "); give the line a script");
       }
       transcript = transcriptPath(options.outDir / rel.parent_path(), rel.filename().string());
-      req.scriptText = recogniseScript(item.audioPath);
+      req.scriptText = recogniseScript(item.audioPath, opts.g2p.language);
       req.scriptName = transcript.filename().string() + " (recognised)";
     } else if (item.inlineScript) {
       req.scriptText = *item.inlineScript;

@@ -296,7 +296,7 @@ AlignedFile alignFile(const Session& session, const std::filesystem::path& wav, 
   }
   try {
     const auto t0 = std::chrono::steady_clock::now();
-    f.scriptText = recognise ? recogniseScript(wav) : core::readScriptFile(f.base + ".txt");
+    f.scriptText = recognise ? recogniseScript(wav, session.options().g2p.language) : core::readScriptFile(f.base + ".txt");
     f.outcome = session.align(wav, f.scriptText, recognise ? f.stem + " (recognised)" : f.base + ".txt");
     f.alignSec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   } catch (const Error& e) {

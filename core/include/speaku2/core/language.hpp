@@ -43,6 +43,10 @@ struct Language {
   /// recording (language.tsv script_check; "no" for a language aligned through another
   /// language's model, whose right words score low too).
   bool scriptCheck = true;
+  /// PocketSphinx model that recognises this language's speech when there is no script
+  /// (language.tsv recogniser: "en-us", Debian's /usr/share/pocketsphinx/model/en-us/, its
+  /// en-us.lm.bin and cmudict-en-us.dict); "" = none, a script must be given.
+  std::string recogniser;
   /// --language auto: a word fits this language (one without a dictionary) when it ends in one
   /// of these letters or is one of `autoWords` (language.tsv auto_endings, auto_words).
   std::vector<std::string> autoEndings;
@@ -54,6 +58,10 @@ struct Language {
 
 /// Codes of the embedded languages (folders of core/data/lang/ with a language.tsv), sorted.
 std::vector<std::string> languageCodes();
+
+/// Names of the languages whose speech can be recognised without a script (a `recogniser`
+/// in their language.tsv), in code order, joined by " or ": "English".
+std::string recognisedLanguageNames();
 
 /// The language of `code` (case-insensitive; "it-IT" and "it_IT" read as "it"), loaded once.
 /// Throws InvalidArgument "language 'xx' is not known (known: en, it)" for another code, and
