@@ -91,6 +91,7 @@ int main(int argc, char** argv) {
   CheckedStdout out;
   std::streambuf* const previous = std::cout.rdbuf(&out);
   const int code = checkedStdout(run(argc, argv), out);
+  speaku2::core::waitIfInterrupted();  // a Ctrl-C during the run ends it by the signal
   std::cout.rdbuf(previous);
   return code;
 }

@@ -3,6 +3,7 @@
 #include <pthread.h>
 #include <signal.h>
 
+#include <chrono>
 #include <condition_variable>
 #include <mutex>
 #include <set>
@@ -35,16 +36,31 @@ sigset_t interruptSignals() {
   return set;
 }
 
+/// Removes `dir` while the process's other threads may still be writing in it (the decoder
+/// opens a new senone log per decode): a file made after its folder was listed makes one
+/// remove_all fail with "directory not empty", so it is repeated, for at most about a second.
+void removeWhileOthersWrite(const std::filesystem::path& dir) {
+  for (int attempt = 0; attempt < 200; ++attempt) {
+    std::error_code ec;
+    std::filesystem::remove_all(dir, ec);
+    std::error_code eec;
+    if (!std::filesystem::exists(std::filesystem::symlink_status(dir, eec))) return;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+}
+
+/// Waits for good once the process is ending; `lock` holds the state's mutex.
+void blockIfEnding(std::unique_lock<std::mutex>& lock, State& s) {
+  s.idle.wait(lock, [&] { return !s.ending; });
+}
+
 [[noreturn]] void endBy(int sig) {
   State& s = state();
   {
     std::unique_lock lock(s.mutex);
     s.ending = true;
     s.idle.wait(lock, [&] { return s.writing == 0; });
-    for (const auto& dir : s.scratch) {
-      std::error_code ec;
-      std::filesystem::remove_all(dir, ec);
-    }
+    for (const auto& dir : s.scratch) removeWhileOthersWrite(dir);
   }
   // The default action, from this thread with the signal unblocked: the process ends as it
   // would have without us.
@@ -88,14 +104,32 @@ WriteInProgress::~WriteInProgress() {
   s.idle.notify_all();
 }
 
-ScratchFolder::ScratchFolder(std::filesystem::path dir) : dir_(std::move(dir)) {
+void waitIfInterrupted() {
   State& s = state();
-  const std::lock_guard lock(s.mutex);
+  std::unique_lock lock(s.mutex);
+  blockIfEnding(lock, s);
+}
+
+ScratchFolder::ScratchFolder(std::filesystem::path dir) : dir_(std::move(dir)), registered_(true) {
+  State& s = state();
+  std::unique_lock lock(s.mutex);
+  blockIfEnding(lock, s);
   s.scratch.insert(dir_);
+}
+
+ScratchFolder::ScratchFolder(std::filesystem::path dir, std::error_code& ec) : dir_(std::move(dir)) {
+  State& s = state();
+  std::unique_lock lock(s.mutex);
+  blockIfEnding(lock, s);
+  std::filesystem::create_directory(dir_, ec);  // false without an error: it is there already
+  if (ec) return;
+  s.scratch.insert(dir_);
+  registered_ = true;
 }
 
 ScratchFolder::~ScratchFolder() {
   State& s = state();
+  if (!registered_) return;
   const std::lock_guard lock(s.mutex);
   if (const auto it = s.scratch.find(dir_); it != s.scratch.end()) s.scratch.erase(it);
 }

@@ -155,13 +155,13 @@ const fs::path& processScratchFolder() {
     }
   }
   const fs::path dir = base / (kPrefix + hostTag() + "-" + std::to_string(getpid()));
-  fs::create_directory(dir, ec);
+  auto onInterrupt = std::make_unique<ScratchFolder>(dir, ec);  // made and registered at once
   if (ec) {
     throw Error("cannot create a scratch folder " + dir.string() + ": " + ec.message() +
                 "; set TMPDIR to a writable folder");
   }
   fs::permissions(dir, fs::perms::owner_all, fs::perm_options::replace, ec);
-  scratch.onInterrupt = std::make_unique<ScratchFolder>(dir);
+  scratch.onInterrupt = std::move(onInterrupt);
   scratch.dir = dir;
   return scratch.dir;
 }

@@ -12,6 +12,7 @@
 
 #include "speaku2/core/data.hpp"
 #include "speaku2/core/error.hpp"
+#include "speaku2/core/interrupts.hpp"
 #include "speaku2/core/scratch.hpp"
 
 namespace speaku2::core {
@@ -119,6 +120,24 @@ TEST(ProcessScratch, OneFolderPerProcessAndADeadProcesssIsRemoved) {
   EXPECT_TRUE(fs::is_directory(mine));
   EXPECT_EQ(&processScratchFolder(), &mine);
   EXPECT_FALSE(fs::exists(dead));
+}
+
+TEST(ProcessScratch, AFolderIsMadeAndRegisteredInOneStepOrSaysWhyNot) {
+  const fs::path base = freshDir("register");
+  std::error_code ec;
+  {
+    const ScratchFolder made(base / "made", ec);
+    EXPECT_FALSE(ec) << ec.message();
+    EXPECT_TRUE(fs::is_directory(base / "made"));
+  }
+  EXPECT_TRUE(fs::is_directory(base / "made"));  // registration only: its owner removes it
+  const ScratchFolder again(base / "made", ec);   // there already: no error
+  EXPECT_FALSE(ec) << ec.message();
+  const ScratchFolder orphan(base / "no-parent" / "child", ec);
+  EXPECT_TRUE(ec);
+  EXPECT_FALSE(fs::exists(base / "no-parent"));
+  waitIfInterrupted();  // no interrupt: returns at once
+  fs::remove_all(base);
 }
 
 }  // namespace

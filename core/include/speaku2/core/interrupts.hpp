@@ -26,18 +26,29 @@ class WriteInProgress {
   WriteInProgress& operator=(const WriteInProgress&) = delete;
 };
 
+/// Blocks for good if an interrupt has arrived (the signal thread is ending the process by it);
+/// returns at once otherwise. The command line calls it before it returns from main, so a run
+/// whose work failed because the interrupt removed its scratch folder under it still ends by
+/// the signal rather than with an error message and exit 1.
+void waitIfInterrupted();
+
 /// A scratch folder removed with everything in it when the process is interrupted (its owner
-/// removes it otherwise, as before). Registration only: the folder is neither made nor removed
-/// by this object's destructor.
+/// removes it otherwise, as before). Neither constructor returns once an interrupt has arrived
+/// (the process is ending). The folder is never removed by this object's destructor.
 class ScratchFolder {
  public:
+  /// Registers a folder that already exists.
   explicit ScratchFolder(std::filesystem::path dir);
+  /// Makes the folder (not its parents) and registers it in one step, so an interrupt either
+  /// finds it registered or it is never made; `ec` says why it could not be made.
+  ScratchFolder(std::filesystem::path dir, std::error_code& ec);
   ~ScratchFolder();
   ScratchFolder(const ScratchFolder&) = delete;
   ScratchFolder& operator=(const ScratchFolder&) = delete;
 
  private:
   std::filesystem::path dir_;
+  bool registered_ = false;
 };
 
 }  // namespace speaku2::core
