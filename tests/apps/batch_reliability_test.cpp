@@ -17,29 +17,10 @@ namespace {
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 using testing::addClip;
+using testing::fastOptions;
+using testing::notes;
+using testing::rec;
 using testing::writeText;
-
-BatchOptions fastOptions(const fs::path& out) {
-  BatchOptions o;
-  o.sync.aligner = "energy";
-  o.sync.formats = {"words", "chart"};
-  o.outDir = out;
-  o.progress = ProgressMode::None;
-  return o;
-}
-
-const BatchRecord& rec(const BatchSummary& s, const std::string& name) {
-  for (const auto& r : s.records) {
-    if (r.name == name) return r;
-  }
-  throw std::runtime_error("no record " + name);
-}
-
-std::string notes(const BatchRecord& r) {
-  std::string all;
-  for (const auto& n : r.notes) all += n + "\n";
-  return all;
-}
 
 TEST(BatchResume, AnEmptiedOrEditedOutputIsRedoneAndSaidSo) {
   const test::ScratchDir scratch("batch_rel_resume");

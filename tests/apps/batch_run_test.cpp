@@ -26,23 +26,9 @@ namespace speaku2::pipeline {
 namespace {
 namespace fs = std::filesystem;
 using testing::addClip;
+using testing::fastOptions;
+using testing::rec;
 using testing::writeText;
-
-BatchOptions fastOptions(const fs::path& out) {
-  BatchOptions o;
-  o.sync.aligner = "energy";
-  o.sync.formats = {"words", "chart"};
-  o.outDir = out;
-  o.progress = ProgressMode::None;
-  return o;
-}
-
-const BatchRecord& rec(const BatchSummary& s, const std::string& name) {
-  for (const auto& r : s.records) {
-    if (r.name == name) return r;
-  }
-  throw std::runtime_error("no record " + name);
-}
 
 // Recordings without a script (a folder's audio without NAME.txt, a manifest line of the audio
 // alone or with script "-") are recognised and aligned as sync without --script: the words

@@ -3,7 +3,10 @@
 // (scratch_dir.hpp). The CLI is run with run_cli.hpp.
 #include <filesystem>
 #include <fstream>
+#include <stdexcept>
 #include <string>
+
+#include "speaku2/pipeline/batch.hpp"
 
 namespace speaku2::pipeline::testing {
 
@@ -23,6 +26,31 @@ inline void addClip(const std::filesystem::path& dir, const std::string& clip, c
                              std::filesystem::copy_options::overwrite_existing);
   std::filesystem::copy_file(testAudio(clip + ".txt"), dir / (name + ".txt"),
                              std::filesystem::copy_options::overwrite_existing);
+}
+
+/// Options for a quick batch: the energy aligner, words and chart only, no progress lines.
+inline BatchOptions fastOptions(const std::filesystem::path& out) {
+  BatchOptions o;
+  o.sync.aligner = "energy";
+  o.sync.formats = {"words", "chart"};
+  o.outDir = out;
+  o.progress = ProgressMode::None;
+  return o;
+}
+
+/// The summary's record of the line `name` (throws when there is none).
+inline const BatchRecord& rec(const BatchSummary& s, const std::string& name) {
+  for (const auto& r : s.records) {
+    if (r.name == name) return r;
+  }
+  throw std::runtime_error("no record " + name);
+}
+
+/// A record's notes, one a line.
+inline std::string notes(const BatchRecord& r) {
+  std::string all;
+  for (const auto& n : r.notes) all += n + "\n";
+  return all;
 }
 
 }  // namespace speaku2::pipeline::testing
