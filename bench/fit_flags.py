@@ -15,7 +15,11 @@ Out of sample: 2-fold by file (files alternate between the folds in name order w
 each fold scored with the weights and threshold fitted on the other; then the final weights are
 fitted on everything.
 
-  python3 bench/fit_flags.py EVIDENCE.tsv... [--write core/data/flags/timing.tsv] [--l2 1.0]
+The L2 penalty defaults to 10: on the tables of commit cfabf15 plus the posterior spread, out
+of sample, it ranked as well as 1 (AUC lj_ 0.83, mfa_ 0.75, synth 0.73) and its thresholds gave
+better recall at the same precision (lj_ 56% / 55% against 58% / 46%).
+
+  python3 bench/fit_flags.py EVIDENCE.tsv... [--write core/data/flags/timing.tsv] [--l2 10]
 """
 import math
 import sys
@@ -137,17 +141,55 @@ def best_threshold(rows, beta):
     return best[1]
 
 
-def table(c):
-    lines = ["| set | words | off | flagged | flagged and off | precision | recall |", "|---|---|---|---|---|---|---|"]
+def auc(scored):
+    """The chance that an off word scores above a good one (ties count half): how well the
+    score ranks words whatever the threshold. scored: (score, off) pairs."""
+    pos = sorted(v for v, y in scored if y)
+    neg = sorted(v for v, y in scored if not y)
+    if not pos or not neg:
+        return None
+    above = 0.0
+    for v in pos:
+        lo = hi = 0
+        lo_i, hi_i = 0, len(neg)
+        while lo_i < hi_i:  # neg below v
+            m = (lo_i + hi_i) // 2
+            if neg[m] < v:
+                lo_i = m + 1
+            else:
+                hi_i = m
+        lo = lo_i
+        lo_i, hi_i = lo, len(neg)
+        while lo_i < hi_i:  # neg at most v
+            m = (lo_i + hi_i) // 2
+            if neg[m] <= v:
+                lo_i = m + 1
+            else:
+                hi_i = m
+        hi = lo_i
+        above += lo + 0.5 * (hi - lo)
+    return above / (len(pos) * len(neg))
+
+
+def table(c, ranking=None):
+    head = "| set | words | off | flagged | flagged and off | precision | recall |"
+    rule = "|---|---|---|---|---|---|---|"
+    if ranking is not None:
+        head, rule = head + " ranking (AUC) |", rule + "---|"
+    lines = [head, rule]
     for s, (w, off, fl, both) in sorted(c.items()):
         p = f"{100.0 * both / fl:.1f}%" if fl else "–"
         r = f"{100.0 * both / off:.1f}%" if off else "–"
-        lines.append(f"| {s} | {w} | {off} | {fl} | {both} | {p} | {r} |")
+        line = f"| {s} | {w} | {off} | {fl} | {both} | {p} | {r} |"
+        if ranking is not None:
+            a = auc(ranking.get(s, []))
+            line += f" {a:.2f} |" if a is not None else " – |"
+        lines.append(line)
     return "\n".join(lines)
 
 
 def main(argv):
-    write, l2, paths = None, 1.0, []
+    write, l2, paths = None, 10.0, []
     i = 0
     while i < len(argv):
         if argv[i] == "--write":
@@ -166,7 +208,7 @@ def main(argv):
         if f not in files[s]:
             files[s].append(f)
     fold_of = {f: n % 2 for s in files for n, f in enumerate(sorted(files[s]))}
-    total = {}
+    total, ranking = {}, {}
     for k in (0, 1):
         train = [r for r in rows if fold_of[r[1]] != k]
         test = [r for r in rows if fold_of[r[1]] == k]
@@ -176,8 +218,10 @@ def main(argv):
             t = total.setdefault(s, [0, 0, 0, 0])
             for j in range(4):
                 t[j] += c[j]
+        for s, _, y, x in test:
+            ranking.setdefault(s, []).append((score(beta, x), y))
     print("Out of sample (2-fold by file):\n")
-    print(table(total))
+    print(table(total, ranking))
     beta = fit(rows, l2)
     thr = best_threshold(rows, beta)
     print(f"\nIn sample (all files), threshold {thr:.2f}:\n")

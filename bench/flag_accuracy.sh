@@ -7,6 +7,8 @@
 # bench/fast_speech.sh made there (KEEP=dir). The files of bench/reference_errors.tsv (wrong
 # reference labels) are left out. Then the flag's weights fitted again by bench/fit_flags.py
 # on the same evidence (eval --flag-evidence), 2-fold by file: the figures out of sample.
+# EVIDENCE=dir keeps the evidence tables there, for `python3 bench/fit_flags.py dir/*.tsv
+# --write core/data/flags/timing.tsv`.
 #
 #   bash bench/flag_accuracy.sh [path/to/speaku2] [data dir, default ../shared/data] [aligner, default auto]
 set -euo pipefail
@@ -47,3 +49,4 @@ echo
 echo "(commit $(git -C "$root" rev-parse --short HEAD 2>/dev/null || echo unknown), aligner $aligner)"
 echo
 python3 "$root/bench/fit_flags.py" "$tmp"/evidence*.tsv | sed '/^In sample/,$d'
+if [ -n "${EVIDENCE:-}" ]; then mkdir -p "$EVIDENCE" && cp "$tmp"/evidence*.tsv "$EVIDENCE"/; fi

@@ -84,6 +84,7 @@ void phonesOnScores(AlignRun& run, const TimeSpan& ch, std::size_t next, const s
     if (aligned[q].posterior) {  // else the chunk keeps its Viterbi boundaries
       path.meanSec.emplace_back(path.p0 + aligned[q].meanStart * kPsFrameSec + options.boundaryOffsetSec,
                                 path.p0 + aligned[q].meanEnd * kPsFrameSec + options.boundaryOffsetSec);
+      path.sdSec.emplace_back(aligned[q].sdStart * kPsFrameSec, aligned[q].sdEnd * kPsFrameSec);
     }
   }
 }
@@ -118,7 +119,8 @@ void decodePhones(AlignRun& run, const std::vector<float>* prior, PhonePath& pat
 }
 
 bool haveMeans(const AlignRun& run, const PhonePath& path) {
-  return path.ok() && path.meanSec.size() == path.seq.size() && run.options.posteriorWeight > 0;
+  return path.ok() && path.meanSec.size() == path.seq.size() && path.sdSec.size() == path.seq.size() &&
+         run.options.posteriorWeight > 0;
 }
 
 /// Blends a Viterbi boundary toward its posterior mean (AcousticOptions::posteriorWeight).
@@ -178,6 +180,11 @@ void moveWordEdges(AlignRun& run, const TimeSpan& ch, std::size_t next,
     }
   }
   if (means) {
+    for (std::size_t k = 0; k < got.size(); ++k) {  // evidence for the timing flags
+      auto& w = words[next + got[k].offset];
+      w.startSdSec = path.sdSec[firstPhone[k]].first;
+      w.endSdSec = path.sdSec[lastPhone[k]].second;
+    }
     // Inner boundaries (no pause between the words) toward their posterior mean: the
     // word pass's boundary and the mean of the end of one word and the start of the next
     // (equal unless the posterior sees some chance of a pause between them).

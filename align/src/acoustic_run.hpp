@@ -270,6 +270,8 @@ struct PhonePath {
   /// Per phone of phs: its posterior mean start and end, s (when the alignment on the word
   /// pass's scores gave them).
   std::vector<std::pair<double, double>> meanSec;
+  /// Per phone of phs, beside meanSec: the posterior standard deviations of its start and end, s.
+  std::vector<std::pair<double, double>> sdSec;
   bool ok() const { return phs.size() == seq.size(); }
 };
 

@@ -35,8 +35,9 @@ struct Inst {
 /// Forward-backward over the same graph with the emission log-likelihoods scaled by `kappa`
 /// (linear domain, every frame's forward and backward vectors rescaled to a maximum of 1).
 /// Returns, per segment in path order (segment j: see Inst::seg), the expected number of
-/// frames up to and including it, i.e. the posterior mean of the boundary after it, or an
-/// empty vector when the scaled probabilities underflow somewhere.
+/// frames up to and including it, i.e. the posterior mean of the boundary after it, then (the
+/// second half of the vector, in the same order) that boundary's posterior standard deviation
+/// in frames; or an empty vector when the scaled probabilities underflow somewhere.
 std::vector<double> meanBoundaries(const std::vector<Inst>& inst, const PsScores& scores, int first,
                                    std::size_t T, double kappa, int segments) {
   const std::size_t N = inst.size(), S = N * 3;
@@ -132,7 +133,7 @@ std::vector<double> meanBoundaries(const std::vector<Inst>& inst, const PsScores
   // The boundary after segment j lies after the frames whose segment is j or earlier: its
   // posterior mean is the sum over frames of that probability (bound[j]).
   const auto nSeg = std::size_t(segments);
-  std::vector<double> occ(nSeg, 0.0), bound(nSeg, 0.0);
+  std::vector<double> occ(nSeg, 0.0), bound(nSeg, 0.0), bound2(nSeg, 0.0);
   std::vector<double> beta(S, 0.0), prev(S, 0.0), w(S, 0.0);
   for (std::size_t v : active[T - 1])
     if (inst[v].final)
@@ -151,7 +152,12 @@ std::vector<double> meanBoundaries(const std::vector<Inst>& inst, const PsScores
       occ[std::size_t(inst[v].seg)] += g / z;
     }
     double c = 0;
-    for (std::size_t j = 0; j < nSeg; ++j) bound[j] += (c += occ[j]);
+    const double tw = 2.0 * double(t) + 1.0;  // E[B^2] = sum over t of (2t + 1) P(B > t)
+    for (std::size_t j = 0; j < nSeg; ++j) {
+      c += occ[j];
+      bound[j] += c;
+      bound2[j] += tw * c;
+    }
     if (t == 0) break;
     emissions(t);
     for (std::size_t v : active[t])
@@ -170,7 +176,12 @@ std::vector<double> meanBoundaries(const std::vector<Inst>& inst, const PsScores
     if (!rescale(prev.data(), t - 1)) return {};
     std::swap(beta, prev);
   }
-  return bound;
+  std::vector<double> out(2 * nSeg);
+  for (std::size_t j = 0; j < nSeg; ++j) {
+    out[j] = bound[j];
+    out[nSeg + j] = std::sqrt(std::max(0.0, bound2[j] - bound[j] * bound[j]));
+  }
+  return out;
 }
 
 
@@ -472,12 +483,15 @@ std::vector<AlignedPhone> alignPhones(const PsModel& model, const PsScores& scor
     const auto& base = graph.base;
     const auto bound = meanBoundaries(graph.inst, scores, first, T, options.posteriorScale, base.back() + 1);
     if (!bound.empty()) {
+      const std::size_t nSeg = bound.size() / 2;  // means, then standard deviations
       std::size_t q = 0;
       for (std::size_t k = 0; k < words.size(); ++k)
         for (std::size_t i = 0; i < words[k].size(); ++i, ++q) {
           const auto j = std::size_t(base[k]) + 1 + i;  // this phone's segment
           out[q].meanStart = bound[j - 1];
           out[q].meanEnd = bound[j];
+          out[q].sdStart = bound[nSeg + j - 1];
+          out[q].sdEnd = bound[nSeg + j];
           out[q].posterior = true;
         }
     }

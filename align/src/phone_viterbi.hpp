@@ -47,7 +47,11 @@ struct AlignedPhone {
   /// or where the scaled probabilities underflow.
   double meanStart = 0;
   double meanEnd = 0;
-  bool posterior = false;  ///< meanStart and meanEnd come from the posterior pass
+  /// Posterior standard deviations of the start and end (frames): how sure the pass is of
+  /// them; 0 without the posterior pass.
+  double sdStart = 0;
+  double sdEnd = 0;
+  bool posterior = false;  ///< meanStart, meanEnd, sdStart and sdEnd come from the posterior pass
 };
 
 /// Aligns `words` (CI phone ids per word, in order) on frames [first, first + count) of

@@ -191,6 +191,32 @@ TEST(PhoneViterbi, PosteriorMeanSplitsAFrameThatFitsBothPhones) {
   EXPECT_LT(wide[0].meanEnd, 21.5);
 }
 
+TEST(PhoneViterbi, PosteriorSpreadIsSmallWhereTheEvidenceIsClearAndWideWhereItIsNot) {
+  if (!haveModel()) GTEST_SKIP() << "pocketsphinx-en-us not installed";
+  const auto& m = model();
+  ViterbiOptions o;
+  o.posteriorScale = 1.0;
+  const auto clear = alignPhones(m, atBetweenSilences(), 0, 40, {{ci("AE"), ci("T")}}, o);
+  ASSERT_EQ(clear.size(), 2u);
+  EXPECT_LT(clear[0].sdStart, 0.3);
+  EXPECT_LT(clear[0].sdEnd, 0.3);
+  EXPECT_LT(clear[1].sdEnd, 0.3);
+  // Frames 17-22 fit AE and T alike: the AE-T boundary may be anywhere among them.
+  const auto sil = m.senones(m.silence());
+  const auto ae = m.senones(m.phone(ci("AE"), m.silence(), ci("T"), WordPos::Begin));
+  const auto t = m.senones(m.phone(ci("T"), ci("AE"), m.silence(), WordPos::End));
+  const auto s = scoresWith(40, {{{0, 9}, sil}, {{10, 22}, ae}, {{17, 29}, t}, {{30, 39}, sil}});
+  const auto vague = alignPhones(m, s, 0, 40, {{ci("AE"), ci("T")}}, o);
+  ASSERT_EQ(vague.size(), 2u);
+  EXPECT_GT(vague[0].sdEnd, 1.0) << "six frames of doubt";
+  EXPECT_LT(vague[0].sdEnd, 2.5);
+  EXPECT_DOUBLE_EQ(vague[1].sdStart, vague[0].sdEnd) << "one boundary, one spread";
+  EXPECT_LT(vague[0].sdStart, 0.3) << "the silence-AE edge is still clear";
+  const auto plain = alignPhones(m, s, 0, 40, {{ci("AE"), ci("T")}});
+  ASSERT_EQ(plain.size(), 2u);
+  EXPECT_EQ(plain[0].sdEnd, 0.0) << "without posteriorScale, no spread";
+}
+
 TEST(PhoneViterbi, NoPathGivesNothing) {
   if (!haveModel()) GTEST_SKIP() << "pocketsphinx-en-us not installed";
   const auto& m = model();

@@ -110,6 +110,8 @@ TEST(TimingEvidence, PausesLevelsAndNeighboursOnAKnownSignal) {
   // "one" and "two" share the first burst; "three" starts 50 ms early, before its burst.
   chart.words = {{"one", 0.5, 0.75}, {"two", 0.75, 1.0}, {"three", 1.25, 1.6}};
   chart.words[1].confidence = 0.4;
+  chart.words[2].startSdSec = 0.03;  // the aligner's posterior spread: 3 frames at the start
+  chart.words[2].endSdSec = 0.005;
   chart.phones = {{"W", 0.5, 0.6, 0, 0.9}, {"AH", 0.6, 0.7, 0, 0.8}, {"N", 0.7, 0.75, 0, 0.3},
                   {"T", 0.75, 0.85, 1, 0.9}, {"UW", 0.85, 1.0, 1, 0.9},
                   {"TH", 1.25, 1.4, 2, 0.9}, {"R", 1.4, 1.5, 2, 0.9}, {"IY", 1.5, 1.6, 2, 0.9}};
@@ -135,6 +137,10 @@ TEST(TimingEvidence, PausesLevelsAndNeighboursOnAKnownSignal) {
   EXPECT_NEAR(at(2, "inside_start_floor"), 0.0, 0.3) << "at the floor";
   EXPECT_GT(at(0, "inside_start_floor"), 3.5) << "the burst, 40 dB over the floor";
   EXPECT_EQ(at(1, "inside_start_floor"), 0.0) << "no pause before: not measured";
+  EXPECT_NEAR(at(2, "start_spread"), std::log1p(3.0), 1e-12);
+  EXPECT_NEAR(at(2, "end_spread"), std::log1p(0.5), 1e-12);
+  EXPECT_NEAR(at(2, "spread"), std::log1p(3.0), 1e-12) << "the larger of the two";
+  EXPECT_EQ(at(0, "spread"), 0.0) << "not known: nothing";
 }
 
 TEST(ReviewOfFlags, ListsTheFlaggedWordsNotEveryDoubtfulOne) {

@@ -28,6 +28,9 @@ constexpr double kLevelClamp = 4.0;
 constexpr double kFloorPercentile = 10.0;
 /// A word shorter than this, s, is short (most are a function word squeezed between two).
 constexpr double kShortWordSec = 0.1;
+/// The aligner's posterior spread of an edge enters the score as ln(1 + sd / this), s: one
+/// 10 ms frame of doubt counts about as much as the next ten.
+constexpr double kSpreadUnitSec = 0.01;
 
 enum Evidence : std::size_t {
   kAlignerMark,     // the aligner marked it "may not match" (0/1)
@@ -54,6 +57,9 @@ enum Evidence : std::size_t {
   kInsideStartFloor,   // after a pause: level of its first window - the take's floor
   kInsideEndFloor,     // before a pause: level of its last window - the take's floor
   kOutsideEndFloor,    // before a pause: level just after its end - the take's floor
+  kStartSpread,     // ln(1 + the start's posterior standard deviation / kSpreadUnitSec), 0 unknown
+  kEndSpread,       // the same for its end
+  kSpread,          // the larger of the two
   kEvidenceCount,
 };
 
@@ -95,7 +101,8 @@ const std::vector<std::string>& timingEvidenceNames() {
       "short_phones",   "pause_before",   "pause_after", "stop_after_pause", "weak_end_at_pause",
       "outside_start",  "inside_start",   "inside_end",  "outside_end", "short_word",
       "prev_low_phone", "next_low_phone", "gap_before",  "gap_after",
-      "outside_start_floor", "inside_start_floor", "inside_end_floor", "outside_end_floor"};
+      "outside_start_floor", "inside_start_floor", "inside_end_floor", "outside_end_floor",
+      "start_spread",   "end_spread",     "spread"};
   return kNames;
 }
 
@@ -184,6 +191,9 @@ std::vector<std::vector<double>> timingEvidence(const core::TimingChart& chart, 
     const double gapAfter = i + 1 == n ? 0.0 : std::max(0.0, words[i + 1].startSec - w.endSec);
     r[kGapBefore] = std::log1p(gapBefore / kPauseSec);
     r[kGapAfter] = std::log1p(gapAfter / kPauseSec);
+    r[kStartSpread] = std::log1p(std::max(0.0, w.startSdSec) / kSpreadUnitSec);
+    r[kEndSpread] = std::log1p(std::max(0.0, w.endSdSec) / kSpreadUnitSec);
+    r[kSpread] = std::max(r[kStartSpread], r[kEndSpread]);
     if (pauseBefore) {
       r[kOutsideStartFloor] = levelUnits(level[5 * i + 1], floorDb);
       r[kInsideStartFloor] = levelUnits(level[5 * i + 2], floorDb);

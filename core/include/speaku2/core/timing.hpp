@@ -30,6 +30,11 @@ struct TimedWord {
   double confidence = 1.0;          ///< in [0, 1]; 1 for manual timing
   TimingSource source = TimingSource::Manual;
   bool flagged = false;             ///< recording seems not to match the script here
+  /// How sure the acoustic aligner is of the start and the end: their posterior standard
+  /// deviations, s (0: not known, e.g. another aligner or a chart read from a file). Evidence
+  /// for the timing flags (pipeline/timing_flags.hpp); not written to chart files.
+  double startSdSec = 0.0;
+  double endSdSec = 0.0;
 
   friend bool operator==(const TimedWord&, const TimedWord&) = default;
 };
