@@ -16,7 +16,7 @@ in docs/accuracy.md are --split test.
 Prints: words right (whole phoneme sequence), words right with the stress on the right vowel
 too, the stress right among the words whose phonemes are right, words right at the viseme level (every phoneme's
 group in the schema, e.g. core/data/schemas/sixteen.tsv), and phoneme and viseme error rates
-(edit distance over reference length). Weighted by frequency is not possible: the lexicon has
+(edit distance over reference length). The words of core/data/lang/it/lexicon.tsv are left out of the draw. Weighted by frequency is not possible: the lexicon has
 none, so every word form counts once (that makes rare verb forms as heavy as "che").
 """
 import argparse
@@ -88,7 +88,14 @@ def main():
     inv = inventory()
     groups = schema(args.schema)
     lex = lexicon()
-    words = sorted(w for w in lex if re.fullmatch(r"[a-zàèéìíòóùú]+", w) and len(w) > 1)
+    # The words of lang/it/lexicon.tsv (frequent words written by hand) are not drawn: the
+    # figures measure the rules and the stress table on words they were not made from.
+    listed = set()
+    with open(os.path.join(ROOT, "core/data/lang/it/lexicon.tsv"), encoding="utf-8") as f:
+        for line in f:
+            if line.strip() and not line.startswith("#"):
+                listed.add(line.split("\t")[0])
+    words = sorted(w for w in lex if re.fullmatch(r"[a-zàèéìíòóùú]+", w) and len(w) > 1 and w not in listed)
     if args.split != "all":
         half = 0 if args.split == "tune" else 1
         words = [w for w in words if zlib.crc32(w.encode("utf-8")) % 2 == half]

@@ -167,7 +167,7 @@ TEST_P(ItalianRules, Pronounce) { EXPECT_EQ(say(GetParam().word), GetParam().nrl
 INSTANTIATE_TEST_SUITE_P(
     Spelling, ItalianRules,
     ::testing::Values(
-        Case{"cena", "CH EH n AA"}, Case{"casa", "k AA s AA"}, Case{"naso", "n AA z OW"}, Case{"chiesa", "k y EH z AA"},
+        Case{"cena", "CH EH n AA"}, Case{"casa", "k AA s AA"}, Case{"viso", "v IY z OW"}, Case{"chiesa", "k y EH z AA"},
         Case{"ciao", "CH AA OW"}, Case{"gelato", "j EH l AA t OW"}, Case{"ghiro", "g IY r OW"},
         Case{"gatto", "g AA t t OW"}, Case{"giorno", "j OW r n OW"}, Case{"bagno", "b AA n y n y OW"},
         Case{"figlio", "f IY l y l y OW"}, Case{"gli", "l y IY"}, Case{"scena", "SH EH n AA"},
