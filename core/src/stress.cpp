@@ -43,6 +43,12 @@ StressTable StressTable::parse(std::string_view text, std::string_view sourceNam
       haveDefault = true;
       continue;
     }
+    const std::string_view ending = fields[0].front() == '^' ? fields[0].substr(1) : fields[0];
+    if (const auto q = ending.find_first_of("?^"); ending.empty() || (q != std::string_view::npos && (q + 1 != ending.size() ||
+                                                                                       ending[q] == '^' || q == 0))) {
+      throw InputError(where + "an ending is letters, ^ first for a whole word (^milano), ? last for any last letter "
+                       "(^accolit?: accolito, accoliti), got '" + std::string(fields[0]) + "'");
+    }
     if (!table.endings_.emplace(std::string(fields[0]), vowel).second) {
       throw InputError(where + "ending '" + std::string(fields[0]) + "' is listed twice");
     }
@@ -62,10 +68,20 @@ int StressTable::vowelFromEnd(std::string_view word) const {
     if (std::all_of(ending.begin(), ending.end(), [](char c) { return static_cast<unsigned char>(c) < 0x80; })) continue;
     if (const auto it = endings_.find(ending); it != endings_.end()) return it->second;
   }
+  // At each length the ending as typed, then with its last letter as ? (a row accolit? stands
+  // for accolito, accoliti, accolita: the forms of one stem, stressed alike).
   const std::string folded = foldLatinLetters(key);
+  // A row ^WORD is the whole word, and comes before the endings.
+  std::string wild;
   for (std::size_t n = std::min<std::size_t>(folded.size(), 32); n > 0; --n) {
-    if (const auto it = endings_.find(std::string_view(folded).substr(folded.size() - n)); it != endings_.end()) {
-      return it->second;
+    const std::string_view ending = std::string_view(folded).substr(folded.size() - n);
+    for (const bool whole : {true, false}) {
+      if (whole && n != folded.size()) continue;
+      wild.assign(whole ? "^" : "").append(ending);
+      if (const auto it = endings_.find(wild); it != endings_.end()) return it->second;
+      if (n < 2) continue;
+      wild.back() = '?';
+      if (const auto it = endings_.find(wild); it != endings_.end()) return it->second;
     }
   }
   return default_;

@@ -259,6 +259,29 @@ TEST(ItalianStress, AStressTableNamesItsMistakes) {
   EXPECT_EQ(t.vowelFromEnd("cane"), 2);
 }
 
+TEST(ItalianStress, WholeWordAndAnyLastLetterRows) {
+  // ^ makes a row the whole word; ? stands for any last letter (the forms of one stem).
+  const auto t = StressTable::parse("*\t2\nito\t2\n^accolit?\t3\n^accoliti\t1\n^milano\t2\nano\t3\n", "t");
+  EXPECT_EQ(t.vowelFromEnd("accolito"), 3);
+  EXPECT_EQ(t.vowelFromEnd("accolita"), 3);
+  EXPECT_EQ(t.vowelFromEnd("accoliti"), 1);      // at one length the letter wins over ?
+  EXPECT_EQ(t.vowelFromEnd("raccolito"), 2);     // ^: not an ending of a longer word
+  EXPECT_EQ(t.vowelFromEnd("accolitone"), 2);
+  EXPECT_EQ(t.vowelFromEnd("milano"), 2);
+  EXPECT_EQ(t.vowelFromEnd("parlano"), 3);
+  const auto what = [](const std::string& row) {
+    try {
+      StressTable::parse("*\t2\n" + row + "\t3\n", "lang/xx/stress.tsv");
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no throw");
+  };
+  for (const char* bad : {"acc?lito", "?", "^", "^?", "ab^c", "?ito"}) {
+    EXPECT_THAT(what(bad), HasSubstr("line 2: an ending is letters, ^ first for a whole word")) << bad;
+  }
+}
+
 TEST(ItalianNumbers, CardinalsOrdinalsAndTimes) {
   EXPECT_EQ(italianCardinal(23), "ventitr\xC3\xA9");
   EXPECT_EQ(italianCardinal(21), "ventuno");
