@@ -182,7 +182,7 @@ constexpr std::size_t kMaxLexiconWordBytes = 100;
 
 PronunciationDictionary PronunciationDictionary::parse(std::string_view text,
                                                        std::string_view sourceName,
-                                                       Symbols symbols) {
+                                                       Symbols symbols, const LanguageSymbols* language) {
   PronunciationDictionary dict;
   // CMUdict has one line per ~24 bytes; reserving avoids rehashing while loading 134k words.
   dict.keys_.reserve(text.size() / 3);
@@ -193,6 +193,7 @@ PronunciationDictionary PronunciationDictionary::parse(std::string_view text,
   std::size_t lineNo = 0;
   std::size_t start = 0;
   std::vector<PhonemeSlot> slots;
+  std::vector<std::string_view> symbolsOfLine;
   std::unordered_map<std::string, std::size_t> lexiconLines;  // a lexicon's word as written -> its first line
   while (start < text.size()) {
     std::size_t nl = text.find('\n', start);
@@ -217,30 +218,80 @@ PronunciationDictionary PronunciationDictionary::parse(std::string_view text,
     }
     slots.clear();
     p = e;
+    // The line's symbols, up to a comment.
+    symbolsOfLine.clear();
     for (;;) {
       while (p < line.size() && isSpace(line[p])) ++p;
       if (p == line.size() || line[p] == '#') break;
       e = p;
       while (e < line.size() && !isSpace(line[e])) ++e;
-      const std::string_view sym = line.substr(p, e - p);
+      symbolsOfLine.push_back(line.substr(p, e - p));
       p = e;
+    }
+    const auto where = [&] { return "g2p: " + std::string(sourceName) + ": line " + std::to_string(lineNo) + ": "; };
+    std::optional<std::size_t> stressed;
+    const auto markStress = [&](std::string_view sym, bool vowel, char digit) {
+      if (!language || !language->stress || digit == 0) return;
+      if (!vowel) {
+        throw InputError(where() + "\"" + std::string(word) + "\": '" + std::string(sym) +
+                         "' is not a vowel; the stress mark 1 goes after the stressed vowel (a1, or ARPAbet AA1)");
+      }
+      if (digit != '0' && digit != '1' && digit != '2') {
+        throw InputError(where() + "\"" + std::string(word) + "\": '" + std::string(sym) +
+                         "': the stress digit is 1 for the stressed vowel (AA1; AA0 and AA2 mark none)");
+      }
+      if (digit != '1') return;
+      if (stressed) {
+        throw InputError(where() + "\"" + std::string(word) + "\": two vowels are marked stressed (1); a word has one");
+      }
+      stressed = slots.size();
+    };
+    // A line of the language's own symbols (lexicon.tsv's format), when every symbol is one.
+    const auto inInventory = [&](std::string_view sym) {
+      if (language->inventory->count(sym)) return true;
+      return sym.size() > 1 && sym.back() >= '0' && sym.back() <= '9' && language->inventory->count(sym.substr(0, sym.size() - 1));
+    };
+    const bool own = symbols == Symbols::Lexicon && language && language->inventory && !language->inventory->empty() &&
+                     std::all_of(symbolsOfLine.begin(), symbolsOfLine.end(),
+                                 [&](std::string_view sym) { return sym == "'" || inInventory(sym); });
+    for (const std::string_view sym : symbolsOfLine) {
+      if (symbols == Symbols::Lexicon && sym == "'") {
+        slots.push_back(PhonemeSlot{Phoneme::AX, true});
+        continue;
+      }
+      if (own) {
+        auto it = language->inventory->find(sym);
+        char digit = 0;
+        if (it == language->inventory->end()) {
+          digit = sym.back();
+          it = language->inventory->find(sym.substr(0, sym.size() - 1));
+          if (digit != '1') {
+            throw InputError(where() + "\"" + std::string(word) + "\": the stress mark in '" + std::string(sym) +
+                             "' is 1, after the stressed vowel (" + std::string(sym.substr(0, sym.size() - 1)) + "1)");
+          }
+        }
+        markStress(sym, it->second.size() == 1 && isVowel(it->second.front()), digit);
+        for (const Phoneme ph : it->second) slots.push_back(PhonemeSlot{ph, false});
+        continue;
+      }
       std::optional<Phoneme> ph;
       if (symbols == Symbols::Lexicon) {
-        if (sym == "'") {
-          slots.push_back(PhonemeSlot{Phoneme::AX, true});
-          continue;
-        }
         ph = (hasLower(sym) || isNrlOnly(sym)) ? phonemeFromSymbol(sym) : phonemeFromArpabet(sym);
       } else {
         ph = arpabet.find(sym);
       }
       if (!ph) {
-        throw InputError("g2p: " + std::string(sourceName) + ": line " + std::to_string(lineNo) +
-                         ": unknown phoneme \"" + std::string(sym) + "\" for \"" +
-                         std::string(word) + "\"" +
-                         (symbols == Symbols::Lexicon
-                              ? " (use ARPAbet like AH0 JH or NRL symbols like AX j; ' = hold)"
-                              : " (expected ARPAbet, e.g. AH0 or JH)"));
+        std::string advice = symbols != Symbols::Lexicon ? " (expected ARPAbet, e.g. AH0 or JH)"
+                             : language && language->inventory && !language->inventory->empty()
+                                 ? " (use the symbols of " + language->inventoryName +
+                                       " like a tS, with 1 after the stressed vowel, on the whole line; or ARPAbet "
+                                       "like AA1 JH or NRL symbols like AX j; ' = hold)"
+                                 : " (use ARPAbet like AH0 JH or NRL symbols like AX j; ' = hold)";
+        throw InputError(where() + "unknown phoneme \"" + std::string(sym) + "\" for \"" + std::string(word) + "\"" + advice);
+      }
+      if (symbols == Symbols::Lexicon) {
+        const char last = sym.back();
+        markStress(sym, isVowel(*ph), last >= '0' && last <= '9' ? last : 0);
       }
       slots.push_back(PhonemeSlot{*ph, false});
     }
@@ -264,6 +315,7 @@ PronunciationDictionary PronunciationDictionary::parse(std::string_view text,
       dict.pool_.push_back(slot.hold ? kHoldCode : static_cast<std::uint8_t>(slot.phoneme));
     }
     const auto id = static_cast<std::uint32_t>(dict.variants_.size());
+    if (stressed) dict.stress_.emplace(id, static_cast<std::uint32_t>(*stressed));
     dict.variants_.push_back(Variant{offset, static_cast<std::uint32_t>(slots.size()), kNone});
     Entry& entry = dict.entries_[dict.addEntry(dictionaryKey(stripVariant(word)))];
     if (entry.first == kNone) {
@@ -334,8 +386,17 @@ std::uint32_t PronunciationDictionary::addEntry(std::string_view key) {
 }
 
 PronunciationDictionary PronunciationDictionary::load(const std::filesystem::path& path,
-                                                      Symbols symbols) {
-  return parse(readWholeFile(path), path.string(), symbols);
+                                                      Symbols symbols, const LanguageSymbols* language) {
+  return parse(readWholeFile(path), path.string(), symbols, language);
+}
+
+std::optional<std::size_t> PronunciationDictionary::stressOf(std::string_view word) const {
+  if (stress_.empty()) return std::nullopt;
+  const std::uint32_t e = findEntry(dictionaryKey(word));
+  if (e == kNone) return std::nullopt;
+  const auto it = stress_.find(entries_[e].first);
+  if (it == stress_.end()) return std::nullopt;
+  return it->second;
 }
 
 std::vector<std::vector<PhonemeSlot>> PronunciationDictionary::find(std::string_view word) const {

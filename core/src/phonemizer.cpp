@@ -175,6 +175,7 @@ struct Phonemizer::Impl {
                                                std::optional<std::size_t>& stressMark) const {
     if (auto e = lexicon.find(key); !e.empty()) {
       source = PronunciationSource::Lexicon;
+      stressMark = lexicon.stressOf(key);
       return e;
     }
     if (const auto it = languageLexicon.find(std::string(key)); it != languageLexicon.end()) {
@@ -273,8 +274,14 @@ Phonemizer::Phonemizer(PhonemizerOptions options) : impl_(std::make_unique<Impl>
     impl_->dictionaryName = dictPath.string();
   }
   if (impl_->options.lexiconPath) {
+    // A language that marks stress reads a user lexicon's marks, and its own symbols
+    // (lexicon.tsv's format); English reads ARPAbet and NRL symbols, its digits as CMUdict's.
+    PronunciationDictionary::LanguageSymbols symbols;
+    symbols.inventory = &lang.inventory;
+    symbols.inventoryName = lang.phonemes;
+    symbols.stress = impl_->stressTable.has_value();
     impl_->lexicon = PronunciationDictionary::load(*impl_->options.lexiconPath,
-                                                   PronunciationDictionary::Symbols::Lexicon);
+                                                   PronunciationDictionary::Symbols::Lexicon, &symbols);
   }
 }
 

@@ -5,10 +5,13 @@
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <string_view>
+#include <unordered_map>
 #include <vector>
 
+#include "speaku2/core/nrl_rules.hpp"
 #include "speaku2/core/phoneme.hpp"
 
 namespace speaku2::core {
@@ -29,23 +32,42 @@ class PronunciationDictionary {
     Lexicon,  ///< user lexicon: each symbol ARPAbet or NRL ("p", "AX", "j"), "'" = a hold
   };
 
+  /// What a user lexicon of a language other than English may also contain.
+  struct LanguageSymbols {
+    /// The language's phone inventory (lang/<code>/phonemes.tsv): a line whose symbols are all
+    /// its symbols (each with an optional 1 after the stressed vowel: `milano m i l a1 n o`) is
+    /// read in them; any other line as ARPAbet or NRL symbols.
+    const PhoneInventory* inventory = nullptr;
+    std::string inventoryName;  ///< for messages: "lang/it/phonemes.tsv"
+    /// Read the stress marks (the language marks stress): 1 after an inventory vowel, or the
+    /// ARPAbet digit of a vowel (AA1 primary; 0 and 2 no mark). A digit elsewhere, another
+    /// digit or two stressed vowels is an InputError naming the line.
+    bool stress = false;
+  };
+
   PronunciationDictionary() = default;
 
   /// Parses dictionary text: one `word PH PH ...` per line (whitespace-separated), variants as
   /// `word(2)`, '#' starts a comment (whole line, or after the phones as in newer CMUdicts).
   /// Words are stored by dictionaryKey(). Throws InputError "g2p: <source>: line N: ..." for a
   /// line with a word but no phones, or an unknown phone (naming it).
+  /// `language` (Lexicon only): the symbols and stress marks of a language's lexicon.
   static PronunciationDictionary parse(std::string_view text, std::string_view sourceName,
-                                       Symbols symbols);
+                                       Symbols symbols, const LanguageSymbols* language = nullptr);
 
   /// Reads and parses a file. Throws InputError naming the file (unreadable, malformed).
-  static PronunciationDictionary load(const std::filesystem::path& path, Symbols symbols);
+  static PronunciationDictionary load(const std::filesystem::path& path, Symbols symbols,
+                                      const LanguageSymbols* language = nullptr);
 
   /// All pronunciations of `word` (first = the main entry, then word(2), word(3)... in file
   /// order); empty if the word is not in the dictionary. Any case; curly apostrophes accepted.
   std::vector<std::vector<PhonemeSlot>> find(std::string_view word) const;
 
   bool contains(std::string_view word) const;
+
+  /// The index in find(word).front() of its stressed vowel, when the line gave one (a lexicon
+  /// parsed with LanguageSymbols::stress); nullopt otherwise.
+  std::optional<std::size_t> stressOf(std::string_view word) const;
 
   /// Number of distinct words.
   std::size_t size() const { return entries_.size(); }
@@ -91,6 +113,7 @@ class PronunciationDictionary {
   std::vector<Variant> variants_;
   std::vector<std::uint8_t> pool_;  ///< Phoneme values; kHoldCode = a hold
   std::vector<std::string> notes_;
+  std::unordered_map<std::uint32_t, std::uint32_t> stress_;  ///< variant id -> stressed slot
 };
 
 }  // namespace speaku2::core
