@@ -63,7 +63,9 @@ struct PhonemizerOptions {
   /// CMUdict-format dictionary (word PH PH…, ARPAbet with stress digits). Default: the one
   /// Debian's pocketsphinx-en-us installs. Empty path: no dictionary.
   std::filesystem::path dictionaryPath = SPEAKU2_DEFAULT_CMUDICT;
-  /// Optional user lexicon (same format, or NRL symbols; overrides the dictionary and rules).
+  /// Optional user lexicon (same format, or NRL symbols; overrides the dictionary and rules). In
+  /// a language with a stress table, also lines in the language's own symbols (lexicon.tsv's
+  /// format), and the stress marks are read (PronunciationDictionary::LanguageSymbols).
   std::optional<std::filesystem::path> lexiconPath;
   /// Optional NRL rule table replacing the embedded one (format: core/data/lang/en/letter_rules.tsv).
   std::optional<std::filesystem::path> rulesPath;
@@ -85,7 +87,8 @@ class Phonemizer {
   /// Pronunciation of one word as typed (any case; apostrophes as in the thesis' trick).
   /// Throws InputError in Dict mode when the word is in neither lexicon nor dictionary.
   /// In a language with a stress table (Italian) the stressed vowel is marked
-  /// (Pronunciation::stress): an exception-lexicon entry's mark, else the table's reading.
+  /// (Pronunciation::stress): a user lexicon's or the exception lexicon's mark, else the
+  /// table's reading.
   Pronunciation pronounce(std::string_view word) const;
 
   /// The code of the language it reads ("en", "it").
