@@ -167,7 +167,7 @@ TEST_P(ItalianRules, Pronounce) { EXPECT_EQ(say(GetParam().word), GetParam().nrl
 INSTANTIATE_TEST_SUITE_P(
     Spelling, ItalianRules,
     ::testing::Values(
-        Case{"cena", "CH EH n AA"}, Case{"casa", "k AA s AA"}, Case{"naso", "n AA z OW"}, Case{"chiesa", "k y EH z AA"},
+        Case{"cena", "CH EH n AA"}, Case{"casa", "k AA s AA"}, Case{"viso", "v IY z OW"}, Case{"chiesa", "k y EH z AA"},
         Case{"ciao", "CH AA OW"}, Case{"gelato", "j EH l AA t OW"}, Case{"ghiro", "g IY r OW"},
         Case{"gatto", "g AA t t OW"}, Case{"giorno", "j OW r n OW"}, Case{"bagno", "b AA n y n y OW"},
         Case{"figlio", "f IY l y l y OW"}, Case{"gli", "l y IY"}, Case{"scena", "SH EH n AA"},
@@ -257,6 +257,29 @@ TEST(ItalianStress, AStressTableNamesItsMistakes) {
   EXPECT_EQ(t.vowelFromEnd("amico"), 2);  // the longest ending wins
   EXPECT_EQ(t.vowelFromEnd("citt\xC3\xA0"), 1);
   EXPECT_EQ(t.vowelFromEnd("cane"), 2);
+}
+
+TEST(ItalianStress, WholeWordAndAnyLastLetterRows) {
+  // ^ makes a row the whole word; ? stands for any last letter (the forms of one stem).
+  const auto t = StressTable::parse("*\t2\nito\t2\n^accolit?\t3\n^accoliti\t1\n^milano\t2\nano\t3\n", "t");
+  EXPECT_EQ(t.vowelFromEnd("accolito"), 3);
+  EXPECT_EQ(t.vowelFromEnd("accolita"), 3);
+  EXPECT_EQ(t.vowelFromEnd("accoliti"), 1);      // at one length the letter wins over ?
+  EXPECT_EQ(t.vowelFromEnd("raccolito"), 2);     // ^: not an ending of a longer word
+  EXPECT_EQ(t.vowelFromEnd("accolitone"), 2);
+  EXPECT_EQ(t.vowelFromEnd("milano"), 2);
+  EXPECT_EQ(t.vowelFromEnd("parlano"), 3);
+  const auto what = [](const std::string& row) {
+    try {
+      StressTable::parse("*\t2\n" + row + "\t3\n", "lang/xx/stress.tsv");
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no throw");
+  };
+  for (const char* bad : {"acc?lito", "?", "^", "^?", "ab^c", "?ito"}) {
+    EXPECT_THAT(what(bad), HasSubstr("line 2: an ending is letters, ^ first for a whole word")) << bad;
+  }
 }
 
 TEST(ItalianNumbers, CardinalsOrdinalsAndTimes) {
