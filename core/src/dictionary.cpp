@@ -8,6 +8,11 @@
 #include <string>
 #include <unordered_map>
 
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include "speaku2/core/data.hpp"
 #include "speaku2/core/error.hpp"
 #include "speaku2/core/text.hpp"
@@ -338,7 +343,160 @@ PronunciationDictionary PronunciationDictionary::load(const std::filesystem::pat
   return parse(readWholeFile(path), path.string(), symbols);
 }
 
+/// A file mapped read-only (the page cache's pages themselves: no copy, no zeroed buffer).
+struct PronunciationDictionary::Text {
+  const char* data = nullptr;
+  std::size_t size = 0;
+  Text() = default;
+  Text(const Text&) = delete;
+  Text& operator=(const Text&) = delete;
+  ~Text() {
+    if (data) ::munmap(const_cast<char*>(data), size);
+  }
+  std::string_view view() const { return {data, size}; }
+};
+
+namespace {
+
+/// The line of `text` that starts at `offset`, without its '\n'.
+std::string_view lineAt(std::string_view text, std::size_t offset) {
+  const std::size_t nl = text.find('\n', offset);
+  return text.substr(offset, (nl == std::string_view::npos ? text.size() : nl) - offset);
+}
+
+/// The word of a dictionary line (parse()'s rules), or "" for a blank or comment line.
+std::string_view lineWord(std::string_view line) {
+  std::size_t p = 0;
+  while (p < line.size() && isSpace(line[p])) ++p;
+  if (p == line.size() || line[p] == '#') return {};
+  std::size_t e = p;
+  while (e < line.size() && !isSpace(line[e])) ++e;
+  return line.substr(p, e - p);
+}
+
+/// dictionaryKey(stripVariant(word)), without a copy when the word is its own key (CMUdict's
+/// words are lower-case ASCII); else the key is built in `scratch`.
+std::string_view keyOfWord(std::string_view word, std::string& scratch) {
+  const std::string_view base = stripVariant(word);
+  for (const char c : base) {
+    const auto u = static_cast<unsigned char>(c);
+    if ((u >= 'A' && u <= 'Z') || u >= 0x80) {
+      scratch = dictionaryKey(base);
+      return scratch;
+    }
+  }
+  return base;
+}
+
+/// Plain ASCII text without control characters other than whitespace: utf8FromFileBytes()
+/// would return it unchanged and accept it.
+bool isPlainAscii(std::string_view text) {
+  for (const char c : text) {
+    const auto u = static_cast<unsigned char>(c);
+    if (u >= 0x7F || (u < 0x20 && (u < '\t' || u > '\r'))) return false;
+  }
+  return true;
+}
+
+/// A line's phones as parse() reads them with Symbols::Arpabet; false where parse() would
+/// throw (an unknown phone, a word without phones).
+bool parseArpabetLine(std::string_view line, std::vector<PhonemeSlot>& slots) {
+  const ArpabetTable& arpabet = arpabetTable();
+  slots.clear();
+  std::size_t p = 0;
+  while (p < line.size() && isSpace(line[p])) ++p;
+  while (p < line.size() && !isSpace(line[p])) ++p;  // the word
+  for (;;) {
+    while (p < line.size() && isSpace(line[p])) ++p;
+    if (p == line.size() || line[p] == '#') break;
+    std::size_t e = p;
+    while (e < line.size() && !isSpace(line[e])) ++e;
+    const auto ph = arpabet.find(line.substr(p, e - p));
+    if (!ph) return false;
+    slots.push_back(PhonemeSlot{*ph, false});
+    p = e;
+  }
+  return !slots.empty();
+}
+
+}  // namespace
+
+std::string_view PronunciationDictionary::indexedLineKey(const Text& text, std::size_t offset,
+                                                         std::string& scratch) {
+  return keyOfWord(lineWord(lineAt(text.view(), offset)), scratch);
+}
+
+PronunciationDictionary PronunciationDictionary::loadIndexed(const std::filesystem::path& path) {
+  auto text = std::make_shared<Text>();
+  {
+    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0) return load(path, Symbols::Arpabet);  // its messages
+    struct stat st {};
+    if (::fstat(fd, &st) == 0 && S_ISREG(st.st_mode) && st.st_size > 0 &&
+        std::uint64_t(st.st_size) < 0xFFFFFFFFull) {
+      void* map = ::mmap(nullptr, std::size_t(st.st_size), PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd, 0);
+      if (map != MAP_FAILED) {
+        text->data = static_cast<const char*>(map);
+        text->size = std::size_t(st.st_size);
+      }
+    }
+    ::close(fd);
+  }
+  const std::string_view all = text->view();
+  if (all.empty() || !isPlainAscii(all)) return load(path, Symbols::Arpabet);
+
+  PronunciationDictionary dict;
+  const std::size_t lines = std::size_t(std::count(all.begin(), all.end(), '\n')) + 1;
+  std::size_t size = 1024;
+  while (2 * size < 3 * lines) size *= 2;  // at most two thirds full
+  dict.table_.assign(size, 0);
+  const std::size_t mask = size - 1;
+  std::string scratch, other;
+  for (std::size_t start = 0; start < all.size();) {
+    const std::string_view line = lineAt(all, start);
+    const std::size_t offset = start;
+    start += line.size() + 1;
+    const std::string_view word = lineWord(line);
+    if (word.empty()) continue;
+    const std::string_view key = keyOfWord(word, scratch);
+    const std::size_t hash = std::hash<std::string_view>{}(key);
+    bool isNew = true;
+    std::size_t i = hash & mask;
+    for (; dict.table_[i] != 0; i = (i + 1) & mask) {
+      if (isNew && sameHash(dict.table_[i], hash) &&
+          indexedLineKey(*text, std::uint32_t(dict.table_[i]) - 1, other) == key) {
+        isNew = false;
+      }
+    }
+    dict.table_[i] = slotOf(hash, std::uint32_t(offset));
+    if (isNew) ++dict.indexedWords_;
+  }
+  dict.text_ = std::move(text);
+  dict.sourceName_ = path.string();
+  return dict;
+}
+
+std::vector<std::vector<PhonemeSlot>> PronunciationDictionary::findIndexed(std::string_view key) const {
+  std::vector<std::vector<PhonemeSlot>> out;
+  const std::size_t mask = table_.size() - 1, hash = std::hash<std::string_view>{}(key);
+  std::string scratch;
+  std::vector<PhonemeSlot> slots;
+  for (std::size_t i = hash & mask; table_[i] != 0; i = (i + 1) & mask) {
+    if (!sameHash(table_[i], hash)) continue;
+    const std::size_t offset = std::uint32_t(table_[i]) - 1;
+    if (indexedLineKey(*text_, offset, scratch) != key) continue;
+    if (!parseArpabetLine(lineAt(text_->view(), offset), slots)) {
+      // A malformed line: load()'s message (it names the file's first malformed line).
+      (void)parse(text_->view(), sourceName_, Symbols::Arpabet);
+      throw Error("g2p: " + sourceName_ + ": a line of \"" + std::string(key) + "\" could not be read");
+    }
+    out.push_back(slots);
+  }
+  return out;
+}
+
 std::vector<std::vector<PhonemeSlot>> PronunciationDictionary::find(std::string_view word) const {
+  if (text_) return findIndexed(dictionaryKey(word));
   std::vector<std::vector<PhonemeSlot>> out;
   const std::uint32_t e = findEntry(dictionaryKey(word));
   if (e == kNone) return out;
@@ -357,11 +515,21 @@ std::vector<std::vector<PhonemeSlot>> PronunciationDictionary::find(std::string_
 }
 
 bool PronunciationDictionary::contains(std::string_view word) const {
+  if (text_) return !findIndexed(dictionaryKey(word)).empty();
   return findEntry(dictionaryKey(word)) != kNone;
 }
 
 std::vector<std::string> PronunciationDictionary::words() const {
   std::vector<std::string> out;
+  if (text_) {
+    std::string scratch;
+    for (const std::uint64_t slot : table_) {
+      if (slot != 0) out.emplace_back(indexedLineKey(*text_, std::uint32_t(slot) - 1, scratch));
+    }
+    std::sort(out.begin(), out.end());
+    out.erase(std::unique(out.begin(), out.end()), out.end());
+    return out;
+  }
   out.reserve(entries_.size());
   for (const Entry& e : entries_) out.emplace_back(keys_, e.keyOffset, e.keyLength);
   std::sort(out.begin(), out.end());

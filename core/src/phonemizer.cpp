@@ -268,8 +268,12 @@ Phonemizer::Phonemizer(PhonemizerOptions options) : impl_(std::make_unique<Impl>
   if (!lang.stress.empty()) impl_->stressTable = StressTable::parse(*embeddedData(lang.stress), lang.stress);
   const auto& dictPath = impl_->options.dictionaryPath;
   if (!dictPath.empty() && impl_->options.mode != G2pMode::Rules && lang.cmudict) {
+    // The bundled CMUdict is indexed, not parsed (tests/core validates its every line); any
+    // other dictionary is parsed whole, so its malformed lines are reported at once.
     impl_->dictionary =
-        PronunciationDictionary::load(dictPath, PronunciationDictionary::Symbols::Arpabet);
+        dictPath == SPEAKU2_DEFAULT_CMUDICT
+            ? PronunciationDictionary::loadIndexed(dictPath)
+            : PronunciationDictionary::load(dictPath, PronunciationDictionary::Symbols::Arpabet);
     impl_->dictionaryName = dictPath.string();
   }
   if (impl_->options.lexiconPath) {

@@ -334,5 +334,34 @@ TEST(Phonemizer, ModeNamesAndFormatting) {
   EXPECT_EQ(formatSlots(slots, SymbolSet::Arpabet), "EH V ' JH");
 }
 
+// The bundled CMUdict is indexed, not parsed, when a Phonemizer loads it: here every line of it
+// is parsed (load() throws on a malformed line), and the index gives every word the same
+// pronunciations in the same order.
+TEST(Phonemizer, BundledDictionaryParsesAndItsIndexAgrees) {
+  if (!std::filesystem::exists(SPEAKU2_DEFAULT_CMUDICT)) GTEST_SKIP() << "cmudict not installed";
+  const auto parsed = PronunciationDictionary::load(SPEAKU2_DEFAULT_CMUDICT, PronunciationDictionary::Symbols::Arpabet);
+  const auto indexed = PronunciationDictionary::loadIndexed(SPEAKU2_DEFAULT_CMUDICT);
+  EXPECT_EQ(indexed.size(), parsed.size());
+  const auto words = parsed.words();
+  ASSERT_EQ(indexed.words(), words);
+  for (const auto& w : words) {
+    ASSERT_EQ(indexed.find(w), parsed.find(w)) << w;
+  }
+  EXPECT_TRUE(indexed.contains("Read"));
+  EXPECT_TRUE(indexed.find("zorblaxian").empty());
+  EXPECT_FALSE(indexed.contains("zorblaxian"));
+}
+
+TEST(Phonemizer, IndexedDictionaryReportsMalformedLinesAsLoad) {
+  const auto dict = PronunciationDictionary::loadIndexed(writeTemp("bad.dict", "a AH\nb B IY1\nc S IY X\n"));
+  EXPECT_EQ(dict.size(), 3u);
+  EXPECT_EQ(dict.find("b").size(), 1u);
+  EXPECT_THAT(errorOf([&] { (void)dict.find("c"); }),
+              HasSubstr("bad.dict: line 3: unknown phoneme \"X\" for \"c\""));
+  // Not plain ASCII: load() reads it, with its checks.
+  EXPECT_THAT(errorOf([&] { (void)PronunciationDictionary::loadIndexed(writeTemp("utf16.dict", std::string("\xFF\xFE" "a\0 \0", 6))); }),
+              HasSubstr("has no phonemes"));
+}
+
 }  // namespace
 }  // namespace speaku2::core

@@ -5,6 +5,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -41,6 +42,14 @@ class PronunciationDictionary {
   /// Reads and parses a file. Throws InputError naming the file (unreadable, malformed).
   static PronunciationDictionary load(const std::filesystem::path& path, Symbols symbols);
 
+  /// A CMUdict file (Arpabet) indexed, not parsed: only its lines' words are hashed at load
+  /// (a few ms for CMUdict against ~60 ms for load()), and a word's lines are parsed when it is
+  /// looked up. For the bundled dictionary, whose every line tests/core validates with load():
+  /// a malformed line would be reported (with load()'s message) only when a word of it is
+  /// looked up. A file that is not plain ASCII text is given to load() instead, so its
+  /// messages are load()'s. Same find(), contains(), size() and words() as load().
+  static PronunciationDictionary loadIndexed(const std::filesystem::path& path);
+
   /// All pronunciations of `word` (first = the main entry, then word(2), word(3)... in file
   /// order); empty if the word is not in the dictionary. Any case; curly apostrophes accepted.
   std::vector<std::vector<PhonemeSlot>> find(std::string_view word) const;
@@ -48,8 +57,8 @@ class PronunciationDictionary {
   bool contains(std::string_view word) const;
 
   /// Number of distinct words.
-  std::size_t size() const { return entries_.size(); }
-  bool empty() const { return entries_.empty(); }
+  std::size_t size() const { return text_ ? indexedWords_ : entries_.size(); }
+  bool empty() const { return size() == 0; }
 
   /// Every word (its dictionaryKey()), sorted.
   std::vector<std::string> words() const;
@@ -91,6 +100,17 @@ class PronunciationDictionary {
   std::vector<Variant> variants_;
   std::vector<std::uint8_t> pool_;  ///< Phoneme values; kHoldCode = a hold
   std::vector<std::string> notes_;
+
+  // loadIndexed(): the file's text, and table_ holds one slot per line that has a word (its
+  // key's hash in the high half, the line's offset + 1 in the low half), lines of one key in
+  // file order along the probe sequence; entries_, variants_ and pool_ stay empty.
+  struct Text;
+  std::shared_ptr<const Text> text_;
+  std::string sourceName_;
+  std::size_t indexedWords_ = 0;
+  std::vector<std::vector<PhonemeSlot>> findIndexed(std::string_view key) const;
+  /// The key of the line at `offset` of `text` (in `scratch` when it is not the word itself).
+  static std::string_view indexedLineKey(const Text& text, std::size_t offset, std::string& scratch);
 };
 
 }  // namespace speaku2::core
