@@ -46,21 +46,6 @@ double number(const std::string& s, const std::string& name, std::size_t lineNo,
   return v;
 }
 
-/// Frame energies, dB, of `x` (already filtered): frames of `frame` samples every `hop`.
-std::vector<float> frameEnergies(const std::vector<float>& x, std::size_t frame, std::size_t hop) {
-  // Summed frame by frame (no prefix sums: a half-hour take's would be another 230 MB).
-  const std::size_t frames = x.size() <= frame ? 1 : 1 + (x.size() - frame) / hop;
-  std::vector<float> out(frames);
-  for (std::size_t t = 0; t < frames; ++t) {
-    const std::size_t a = std::min(x.size(), t * hop), b = std::min(x.size(), t * hop + frame);
-    double sum = 0.0;
-    for (std::size_t i = a; i < b; ++i) sum += double(x[i]) * x[i];
-    const double ms = sum / double(frame);
-    out[t] = float(std::max(audio::kEnergyFloorDb, 10.0 * std::log10(ms + kEnergyEpsilon)));
-  }
-  return out;
-}
-
 std::vector<std::string> words(const std::string& s) {
   std::vector<std::string> out;
   std::string cur;
@@ -184,13 +169,71 @@ EdgeTracks EdgeTracks::of(const audio::Signal& signal, const EdgeRules& rules) {
   t.hopSec = double(hop) / rate;
   t.firstCentreSec = 0.5 * double(frame) / rate;
   if (signal.samples.empty()) return t;
-  std::vector<float> x = signal.samples;
-  if (rules.fullHighPassHz > 0.0) audio::highPassInPlace(x, rate, rules.fullHighPassHz);
-  t.fullDb = frameEnergies(x, frame, hop);
-  x = signal.samples;
-  audio::highPassInPlace(x, rate, rules.highBandHz);  // twice: 24 dB per octave
-  audio::highPassInPlace(x, rate, rules.highBandHz);
-  t.highDb = frameEnergies(x, frame, hop);
+  // One pass of the three filters over the samples, keeping only the filtered samples of the
+  // frames still to come: no filtered copies of the recording (on a long take their zeroed
+  // pages cost more than the filters). Each frame's energy is summed in sample order, four
+  // frames side by side.
+  const std::vector<float>& x = signal.samples;
+  const std::size_t n = x.size();
+  std::optional<audio::HighPass> fullPass;
+  if (rules.fullHighPassHz > 0.0) fullPass.emplace(rate, rules.fullHighPassHz);
+  audio::HighPass high1(rate, rules.highBandHz), high2(rate, rules.highBandHz);  // twice: 24 dB per octave
+  const std::size_t frames = n <= frame ? 1 : 1 + (n - frame) / hop;
+  t.fullDb.resize(frames);
+  t.highDb.resize(frames);
+  constexpr std::size_t kGroup = 4, kBlock = 1 << 13, kDropBatch = 1 << 16;
+  std::vector<float> full, high;  // filtered samples [base, done)
+  full.reserve(kDropBatch + kBlock + frame + kGroup * hop);
+  high.reserve(full.capacity());
+  std::size_t base = 0, done = 0;
+  auto toDb = [&](double sum) {
+    const double ms = sum / double(frame);
+    return float(std::max(audio::kEnergyFloorDb, 10.0 * std::log10(ms + kEnergyEpsilon)));
+  };
+  for (std::size_t f0 = 0; f0 < frames; f0 += kGroup) {
+    const std::size_t group = std::min(kGroup, frames - f0);
+    const std::size_t need = std::min(n, (f0 + group - 1) * hop + frame);
+    if (need > done) {
+      const std::size_t first = f0 * hop;  // no frame from f0 on starts before it
+      if (first - base >= kDropBatch) {
+        full.erase(full.begin(), full.begin() + std::ptrdiff_t(first - base));
+        high.erase(high.begin(), high.begin() + std::ptrdiff_t(first - base));
+        base = first;
+      }
+      for (const std::size_t upto = std::max(need, std::min(n, done + kBlock)); done < upto; ++done) {
+        const float v = x[done];
+        full.push_back(fullPass ? (*fullPass)(v) : v);
+        high.push_back(high2(high1(v)));
+      }
+    }
+    if (group == kGroup && (f0 + kGroup - 1) * hop + frame <= n) {
+      double sf[kGroup] = {}, sh[kGroup] = {};
+      const std::size_t o = f0 * hop - base;
+      for (std::size_t i = 0; i < frame; ++i) {
+        for (std::size_t k = 0; k < kGroup; ++k) {
+          const float a = full[o + k * hop + i], h = high[o + k * hop + i];
+          sf[k] += double(a) * a;
+          sh[k] += double(h) * h;
+        }
+      }
+      for (std::size_t k = 0; k < kGroup; ++k) {
+        t.fullDb[f0 + k] = toDb(sf[k]);
+        t.highDb[f0 + k] = toDb(sh[k]);
+      }
+      continue;
+    }
+    for (std::size_t k = 0; k < group; ++k) {
+      const std::size_t a = std::min(n, (f0 + k) * hop), b = std::min(n, (f0 + k) * hop + frame);
+      double sf = 0.0, sh = 0.0;
+      for (std::size_t i = a; i < b; ++i) {
+        const float v = full[i - base], h = high[i - base];
+        sf += double(v) * v;
+        sh += double(h) * h;
+      }
+      t.fullDb[f0 + k] = toDb(sf);
+      t.highDb[f0 + k] = toDb(sh);
+    }
+  }
   t.fullFloorDb = percentile(t.fullDb, kFloorPercentile);
   t.highFloorDb = percentile(t.highDb, kFloorPercentile);
   return t;

@@ -75,47 +75,12 @@ std::vector<float> powerSpectrum(const std::vector<float>& frame) {
 
 namespace {
 
-/// RBJ Audio EQ Cookbook high-pass biquad (Q = 1/sqrt(2): 2nd-order Butterworth), direct form I
-/// in double precision. Stateful, so a long signal can be filtered sample by sample.
-class HighPassBiquad {
- public:
-  HighPassBiquad(int sampleRateHz, double cutoffHz) {
-    if (!(cutoffHz > 0.0) || cutoffHz >= sampleRateHz / 2.0) {
-      throw InvalidArgument("audio: high-pass cutoff must be in (0, " +
-                            std::to_string(sampleRateHz / 2) + ") Hz, got " +
-                            std::to_string(cutoffHz));
-    }
-    const double w0 = 2.0 * std::numbers::pi * cutoffHz / sampleRateHz;
-    const double alpha = std::sin(w0) / (2.0 * kButterworthQ);
-    const double cosw = std::cos(w0);
-    const double a0 = 1.0 + alpha;
-    b0_ = (1.0 + cosw) / 2.0 / a0;
-    b1_ = -(1.0 + cosw) / a0;
-    b2_ = b0_;
-    a1_ = -2.0 * cosw / a0;
-    a2_ = (1.0 - alpha) / a0;
-  }
-  float operator()(float s) {
-    const double x0 = s;
-    const double y0 = b0_ * x0 + b1_ * x1_ + b2_ * x2_ - a1_ * y1_ - a2_ * y2_;
-    x2_ = x1_;
-    x1_ = x0;
-    y2_ = y1_;
-    y1_ = y0;
-    return static_cast<float>(y0);
-  }
-
- private:
-  double b0_ = 1, b1_ = 0, b2_ = 0, a1_ = 0, a2_ = 0;
-  double x1_ = 0, x2_ = 0, y1_ = 0, y2_ = 0;
-};
-
 /// Filtered samples of [first, last) of the signal, produced on demand and forgotten once no
 /// frame needs them, so analysing an hour of audio holds a few kB of samples, not a copy.
 class SampleWindow {
  public:
   SampleWindow(const std::vector<float>& samples, std::size_t first, std::size_t last,
-               std::optional<HighPassBiquad> filter)
+               std::optional<HighPass> filter)
       : samples_(samples), first_(first), count_(last > first ? last - first : 0),
         filter_(std::move(filter)) {}
   std::size_t size() const { return count_; }
@@ -130,6 +95,24 @@ class SampleWindow {
     }
     return buf_[i - bufStart_];
   }
+  /// Samples [i, i + n) in one piece (filtered in one loop), or nullptr when they reach past
+  /// the end. The pointer lasts until the next call.
+  const float* span(std::size_t i, std::size_t n) {
+    if (i + n > count_) return nullptr;
+    const std::size_t end = i + n - bufStart_;
+    if (buf_.size() < end) {
+      const std::size_t from = buf_.size();
+      buf_.resize(end);
+      const float* src = samples_.data() + first_ + bufStart_;
+      float* dst = buf_.data();
+      if (filter_) {
+        for (std::size_t k = from; k < end; ++k) dst[k] = (*filter_)(src[k]);
+      } else {
+        for (std::size_t k = from; k < end; ++k) dst[k] = src[k];
+      }
+    }
+    return buf_.data() + (i - bufStart_);
+  }
   void dropFrontTo(std::size_t i) {
     constexpr std::size_t kKeepSamples = 1 << 14;  // drop in batches: erase is O(buffer)
     if (i <= bufStart_ + kKeepSamples) return;
@@ -142,15 +125,33 @@ class SampleWindow {
   const std::vector<float>& samples_;
   std::size_t first_;
   std::size_t count_;
-  std::optional<HighPassBiquad> filter_;
+  std::optional<HighPass> filter_;
   std::vector<float> buf_;
   std::size_t bufStart_ = 0;
 };
 
 }  // namespace
 
+/// RBJ Audio EQ Cookbook high-pass biquad (Q = 1/sqrt(2): 2nd-order Butterworth).
+HighPass::HighPass(int sampleRateHz, double cutoffHz) {
+  if (!(cutoffHz > 0.0) || cutoffHz >= sampleRateHz / 2.0) {
+    throw InvalidArgument("audio: high-pass cutoff must be in (0, " +
+                          std::to_string(sampleRateHz / 2) + ") Hz, got " +
+                          std::to_string(cutoffHz));
+  }
+  const double w0 = 2.0 * std::numbers::pi * cutoffHz / sampleRateHz;
+  const double alpha = std::sin(w0) / (2.0 * kButterworthQ);
+  const double cosw = std::cos(w0);
+  const double a0 = 1.0 + alpha;
+  b0_ = (1.0 + cosw) / 2.0 / a0;
+  b1_ = -(1.0 + cosw) / a0;
+  b2_ = b0_;
+  a1_ = -2.0 * cosw / a0;
+  a2_ = (1.0 - alpha) / a0;
+}
+
 void highPassInPlace(std::vector<float>& samples, int sampleRateHz, double cutoffHz) {
-  HighPassBiquad filter(sampleRateHz, cutoffHz);
+  HighPass filter(sampleRateHz, cutoffHz);
   for (float& s : samples) s = filter(s);
 }
 
@@ -172,7 +173,7 @@ Features analyze(const Signal& signal, const FeatureOptions& options, double sta
   const auto first = static_cast<std::size_t>(std::llround(startSec * rate));
   const auto last = std::min(signal.samples.size(), static_cast<std::size_t>(std::llround(endSec * rate)));
   // Samples are high-passed as the frames advance: no copy of the range is made.
-  std::optional<HighPassBiquad> filter;
+  std::optional<HighPass> filter;
   if (options.highPass) filter.emplace(rate, options.highPassHz);
   SampleWindow x(signal.samples, first, last, filter);
 
@@ -218,6 +219,7 @@ Features analyze(const Signal& signal, const FeatureOptions& options, double sta
   std::vector<kiss_fft_cpx> acSpec(nfft + 1);
   std::vector<kiss_fft_cpx> spec(nfft / 2 + 1);
   std::vector<float> logMag(nfft / 2 + 1, 0.0f), prevLogMag(nfft / 2 + 1, 0.0f);
+  std::vector<double> power(nfft / 2 + 1);
   // Window energy normalisation so that energyDb is the plain mean square of the frame.
   double windowPower = 0.0;
   for (float w : window) windowPower += double(w) * w;
@@ -225,29 +227,44 @@ Features analyze(const Signal& signal, const FeatureOptions& options, double sta
   for (std::size_t t = 0; t < frames; ++t) {
     const std::size_t off = t * hop;
     x.dropFrontTo(off);
-    std::fill(buf.begin(), buf.end(), 0.0f);
+    // buf[frameLen, nfft) stays zero: kiss_fftr does not write its input.
     double sumSq = 0.0;
     std::size_t crossings = 0;
-    std::size_t n = 0;
-    for (std::size_t i = 0; i < frameLen; ++i) {
-      const float v = x.at(off + i);
-      raw[i] = v;
-      buf[i] = v * window[i];
-      sumSq += double(v) * v;
-      if (i > 0 && ((raw[i - 1] >= 0.0f) != (v >= 0.0f))) ++crossings;
-      ++n;
+    const std::size_t n = frameLen;
+    if (const float* src = x.span(off, frameLen)) {
+      for (std::size_t i = 0; i < frameLen; ++i) {
+        const float v = src[i];
+        raw[i] = v;
+        buf[i] = v * window[i];
+        sumSq += double(v) * v;
+        if (i > 0 && ((src[i - 1] >= 0.0f) != (v >= 0.0f))) ++crossings;
+      }
+    } else {
+      for (std::size_t i = 0; i < frameLen; ++i) {
+        const float v = x.at(off + i);
+        raw[i] = v;
+        buf[i] = v * window[i];
+        sumSq += double(v) * v;
+        if (i > 0 && ((raw[i - 1] >= 0.0f) != (v >= 0.0f))) ++crossings;
+      }
     }
     f.energyDb[t] = float(toDb(sumSq / double(n)));
     f.zcr[t] = float(double(crossings) / double(n));
 
     kiss_fftr(cfg.get(), buf.data(), spec.data());
+    // Each sum in bin order as one loop did; split, the logs have no chain between bins and
+    // the sums stay in registers.
     double low = 0.0, high = 0.0, fluxSum = 0.0;
     for (std::size_t k = 0; k < spec.size(); ++k) {
-      const double p = double(spec[k].r) * spec[k].r + double(spec[k].i) * spec[k].i;
-      if (k >= lowLo && k < lowHi) low += p;
-      if (k >= highLo && k <= highHi) high += p;
-      logMag[k] = float(std::log1p(kFluxCompression * std::sqrt(p)));
-      if (t > 0) fluxSum += std::max(0.0f, logMag[k] - prevLogMag[k]);
+      power[k] = double(spec[k].r) * spec[k].r + double(spec[k].i) * spec[k].i;
+    }
+    for (std::size_t k = lowLo; k < lowHi && k < spec.size(); ++k) low += power[k];
+    for (std::size_t k = highLo; k <= highHi && k < spec.size(); ++k) high += power[k];
+    for (std::size_t k = 0; k < spec.size(); ++k) {
+      logMag[k] = float(std::log1p(kFluxCompression * std::sqrt(power[k])));
+    }
+    if (t > 0) {
+      for (std::size_t k = 0; k < spec.size(); ++k) fluxSum += std::max(0.0f, logMag[k] - prevLogMag[k]);
     }
     // Parseval: sum over the one-sided spectrum ≈ (n/2)·mean square·windowPower/n; normalise so
     // a band holding all the energy reads like energyDb.
@@ -263,8 +280,8 @@ Features analyze(const Signal& signal, const FeatureOptions& options, double sta
     double best = 0.0;
     std::size_t bestLag = 0;
     if (sumSq > kEnergyEpsilon * double(n)) {
-      std::fill(acIn.begin(), acIn.end(), 0.0f);
       std::copy(raw.begin(), raw.end(), acIn.begin());
+      std::fill(acIn.begin() + std::ptrdiff_t(raw.size()), acIn.end(), 0.0f);
       kiss_fftr(acFwd.get(), acIn.data(), acSpec.data());
       for (auto& c : acSpec) {
         c.r = c.r * c.r + c.i * c.i;

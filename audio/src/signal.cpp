@@ -15,6 +15,7 @@
 #include <memory>
 #include <string>
 #include <system_error>
+#include <utility>
 
 #include "data_chunk.hpp"
 #include "speaku2/core/error.hpp"
@@ -329,19 +330,45 @@ double fullScaleShare(const Signal& signal, double startSec, double endSec) {
 
 std::vector<double> spanLevelsDb(const Signal& signal, const std::vector<TimeSpan>& spans) {
   constexpr double kSilentDb = -120.0;
-  std::vector<float> filtered = signal.samples;
-  highPassInPlace(filtered, signal.sampleRateHz, kLevelHighPassHz);
-  const auto n = static_cast<std::int64_t>(filtered.size());
+  // The spans in order of their first sample, over one pass of the filter that keeps only the
+  // filtered samples from the current span's start on (no filtered copy of the recording: on a
+  // long take its zeroed pages cost more than the filter).
+  const std::vector<float>& x = signal.samples;
+  const auto n = static_cast<std::int64_t>(x.size());
   const double rate = double(signal.sampleRateHz);
-  std::vector<double> out;
-  out.reserve(spans.size());
-  for (const TimeSpan& span : spans) {
-    const auto a = std::clamp<std::int64_t>(std::llround(std::max(0.0, span.startSec) * rate), 0, n);
-    const auto b = std::clamp<std::int64_t>(std::llround(std::max(0.0, span.endSec) * rate), a, n);
+  std::vector<std::pair<std::int64_t, std::int64_t>> range(spans.size());
+  for (std::size_t k = 0; k < spans.size(); ++k) {
+    const auto a = std::clamp<std::int64_t>(std::llround(std::max(0.0, spans[k].startSec) * rate), 0, n);
+    const auto b = std::clamp<std::int64_t>(std::llround(std::max(0.0, spans[k].endSec) * rate), a, n);
+    range[k] = {a, b};
+  }
+  std::vector<std::size_t> order(spans.size());
+  for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t i, std::size_t j) { return range[i].first < range[j].first; });
+  HighPass filter(signal.sampleRateHz, kLevelHighPassHz);
+  constexpr std::int64_t kDropBatch = 1 << 16;  // erase is O(buffer): drop in batches
+  std::vector<float> buf;                        // filtered samples [base, done)
+  std::int64_t base = 0, done = 0;
+  std::vector<double> out(spans.size());
+  for (const std::size_t k : order) {
+    const auto [a, b] = range[k];
+    if (a - base >= kDropBatch || a >= done) {
+      const auto drop = std::min<std::int64_t>(a - base, std::int64_t(buf.size()));
+      buf.erase(buf.begin(), buf.begin() + drop);
+      base = buf.empty() ? std::max(done, a) : base + drop;
+    }
+    for (; done < b; ++done) {
+      const float v = filter(x[std::size_t(done)]);
+      if (done >= base) buf.push_back(v);
+    }
     double sum = 0.0;
-    for (std::int64_t i = a; i < b; ++i) sum += double(filtered[std::size_t(i)]) * filtered[std::size_t(i)];
+    for (std::int64_t i = a; i < b; ++i) {
+      const float v = buf[std::size_t(i - base)];
+      sum += double(v) * v;
+    }
     const double meanSquare = b > a ? sum / double(b - a) : 0.0;
-    out.push_back(meanSquare > 0.0 ? std::max(kSilentDb, 10.0 * std::log10(meanSquare)) : kSilentDb);
+    out[k] = meanSquare > 0.0 ? std::max(kSilentDb, 10.0 * std::log10(meanSquare)) : kSilentDb;
   }
   return out;
 }

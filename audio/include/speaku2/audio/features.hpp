@@ -67,6 +67,27 @@ Features analyze(const Signal& signal, const FeatureOptions& options = {}, doubl
 /// For tests and tools: a unit-amplitude sine at bin k gives n/4 at k.
 std::vector<float> powerSpectrum(const std::vector<float>& frame);
 
+/// The high-pass of highPassInPlace() as a stateful filter, sample by sample (direct form I in
+/// double precision): a pass over a long signal that needs no filtered copy of it gives the
+/// same values bit for bit. Throws InvalidArgument for cutoffHz outside (0, rate/2).
+class HighPass {
+ public:
+  HighPass(int sampleRateHz, double cutoffHz);
+  float operator()(float s) {
+    const double x0 = s;
+    const double y0 = b0_ * x0 + b1_ * x1_ + b2_ * x2_ - a1_ * y1_ - a2_ * y2_;
+    x2_ = x1_;
+    x1_ = x0;
+    y2_ = y1_;
+    y1_ = y0;
+    return static_cast<float>(y0);
+  }
+
+ private:
+  double b0_ = 1, b1_ = 0, b2_ = 0, a1_ = 0, a2_ = 0;
+  double x1_ = 0, x2_ = 0, y1_ = 0, y2_ = 0;
+};
+
 /// In-place 2nd-order Butterworth high-pass (RBJ Audio EQ Cookbook biquad, Q = 1/√2).
 /// Removes DC and rumble below `cutoffHz`. Throws InvalidArgument for cutoffHz outside
 /// (0, rate/2).
