@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <memory>
 #include <string>
 
 #include "speaku2/core/error.hpp"
@@ -222,7 +223,7 @@ class RestBounds {
   /// Row of unit j (0 < j <= N), indexed by boundary s in [0, frames], or nullptr.
   const float* row(int j) const {
     const int k = index_[std::size_t(j)];
-    return k < 0 ? nullptr : data_.data() + std::size_t(k) * std::size_t(frames_ + 1);
+    return k < 0 ? nullptr : data_.get() + std::size_t(k) * std::size_t(frames_ + 1);
   }
   /// The relaxation's best total: at least the exact programme's.
   double best() const { return best_; }
@@ -230,7 +231,7 @@ class RestBounds {
  private:
   int frames_ = 0;
   std::vector<int> index_;
-  std::vector<float> data_;
+  std::unique_ptr<float[]> data_;  ///< every kept row is written whole: not zeroed first
   double best_ = -kInf;
 };
 
@@ -251,7 +252,7 @@ RestBounds::RestBounds(const FrameScores& sc, const std::vector<DpUnit>& units, 
     for (int j = N; j > 0 && rows < cap; --j) {
       if (j == N || units[std::size_t(j)].wordFirst) index_[std::size_t(j)] = int(rows++);
     }
-    data_.assign(rows * W, 0.0f);
+    data_ = std::make_unique_for_overwrite<float[]>(rows * W);
   }
   // R(s): unit j starts at boundary s; Q(s): a pause before unit j runs at boundary s.
   std::vector<double> R(W), Q(W), nextR(W, -kInf), nextQ(W), x(W), w(W), pre(W), suf(W);
@@ -259,7 +260,7 @@ RestBounds::RestBounds(const FrameScores& sc, const std::vector<DpUnit>& units, 
   for (int t = 0; t <= T; ++t) nextQ[std::size_t(t)] = lead[std::size_t(T)] - lead[std::size_t(t)];
   auto keep = [&](int j, const std::vector<double>& v) {
     if (index_[std::size_t(j)] < 0) return;
-    float* dst = data_.data() + std::size_t(index_[std::size_t(j)]) * W;
+    float* dst = data_.get() + std::size_t(index_[std::size_t(j)]) * W;
     for (std::size_t s = 0; s < W; ++s) dst[s] = float(v[s]);
   };
   keep(N, nextQ);
