@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cctype>
 #include <cstdio>
 #include <memory>
@@ -17,6 +18,10 @@
 #include "speaku2/core/error.hpp"
 #include "speaku2/core/text.hpp"
 #include "text_lines.hpp"
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 namespace speaku2::core {
 namespace {
@@ -388,14 +393,29 @@ std::string_view keyOfWord(std::string_view word, std::string& scratch) {
   return base;
 }
 
-/// Plain ASCII text without control characters other than whitespace: utf8FromFileBytes()
-/// would return it unchanged and accept it.
-bool isPlainAscii(std::string_view text) {
-  for (const char c : text) {
-    const auto u = static_cast<unsigned char>(c);
-    if (u >= 0x7F || (u < 0x20 && (u < '\t' || u > '\r'))) return false;
+/// Plain ASCII text without control characters other than whitespace (utf8FromFileBytes()
+/// would return it unchanged and accept it): its number of '\n', or -1 when it is not.
+std::ptrdiff_t plainAsciiNewlines(std::string_view text) {
+  std::ptrdiff_t newlines = 0;
+  std::size_t i = 0;
+#if defined(__SSE2__)
+  // 16 bytes at a time; as signed bytes, 0x20..0x7E are those >= 0x20 but 0x7F.
+  const __m128i space = _mm_set1_epi8(0x1F), del = _mm_set1_epi8(0x7F), tab = _mm_set1_epi8('\t' - 1),
+                cr = _mm_set1_epi8('\r' + 1), nl = _mm_set1_epi8('\n');
+  for (; i + 16 <= text.size(); i += 16) {
+    const __m128i v = _mm_loadu_si128(reinterpret_cast<const __m128i*>(text.data() + i));
+    const __m128i printable = _mm_andnot_si128(_mm_cmpeq_epi8(v, del), _mm_cmpgt_epi8(v, space));
+    const __m128i white = _mm_and_si128(_mm_cmpgt_epi8(v, tab), _mm_cmplt_epi8(v, cr));
+    if (_mm_movemask_epi8(_mm_or_si128(printable, white)) != 0xFFFF) return -1;
+    newlines += std::popcount(unsigned(_mm_movemask_epi8(_mm_cmpeq_epi8(v, nl))));
   }
-  return true;
+#endif
+  for (; i < text.size(); ++i) {
+    const auto u = static_cast<unsigned char>(text[i]);
+    if (u >= 0x7F || (u < 0x20 && (u < '\t' || u > '\r'))) return -1;
+    newlines += u == '\n';
+  }
+  return newlines;
 }
 
 /// A line's phones as parse() reads them with Symbols::Arpabet; false where parse() would
@@ -443,34 +463,52 @@ PronunciationDictionary PronunciationDictionary::loadIndexed(const std::filesyst
     ::close(fd);
   }
   const std::string_view all = text->view();
-  if (all.empty() || !isPlainAscii(all)) return load(path, Symbols::Arpabet);
+  const std::ptrdiff_t newlines = all.empty() ? -1 : plainAsciiNewlines(all);
+  if (newlines < 0) return load(path, Symbols::Arpabet);
 
   PronunciationDictionary dict;
-  const std::size_t lines = std::size_t(std::count(all.begin(), all.end(), '\n')) + 1;
+  const std::size_t lines = std::size_t(newlines) + 1;
   std::size_t size = 1024;
   while (2 * size < 3 * lines) size *= 2;  // at most two thirds full
   dict.table_.assign(size, 0);
   const std::size_t mask = size - 1;
-  std::string scratch, other;
+  std::string scratch;
+  // Lines go into the table kAhead lines after their slot is prefetched (the table is 2 MB:
+  // a probe is a cache miss), in file order.
+  struct Pending {
+    std::size_t hash;
+    std::uint32_t offset;
+  };
+  constexpr std::size_t kAhead = 16;
+  std::array<Pending, kAhead> ring{};
+  std::string keyScratch, otherScratch;
+  auto insert = [&](const Pending& p) {
+    bool isNew = true;
+    std::string_view key;
+    std::size_t i = p.hash & mask;
+    for (; dict.table_[i] != 0; i = (i + 1) & mask) {
+      if (!isNew || !sameHash(dict.table_[i], p.hash)) continue;
+      if (key.empty()) key = indexedLineKey(*text, p.offset, keyScratch);
+      if (indexedLineKey(*text, std::uint32_t(dict.table_[i]) - 1, otherScratch) == key) isNew = false;
+    }
+    dict.table_[i] = slotOf(p.hash, p.offset);
+    if (isNew) ++dict.indexedWords_;
+  };
+  std::size_t count = 0;
   for (std::size_t start = 0; start < all.size();) {
     const std::string_view line = lineAt(all, start);
     const std::size_t offset = start;
     start += line.size() + 1;
     const std::string_view word = lineWord(line);
     if (word.empty()) continue;
-    const std::string_view key = keyOfWord(word, scratch);
-    const std::size_t hash = std::hash<std::string_view>{}(key);
-    bool isNew = true;
-    std::size_t i = hash & mask;
-    for (; dict.table_[i] != 0; i = (i + 1) & mask) {
-      if (isNew && sameHash(dict.table_[i], hash) &&
-          indexedLineKey(*text, std::uint32_t(dict.table_[i]) - 1, other) == key) {
-        isNew = false;
-      }
-    }
-    dict.table_[i] = slotOf(hash, std::uint32_t(offset));
-    if (isNew) ++dict.indexedWords_;
+    const std::size_t hash = std::hash<std::string_view>{}(keyOfWord(word, scratch));
+    __builtin_prefetch(&dict.table_[hash & mask]);
+    Pending& slot = ring[count % kAhead];
+    if (count >= kAhead) insert(slot);
+    slot = Pending{hash, std::uint32_t(offset)};
+    ++count;
   }
+  for (std::size_t k = count > kAhead ? count - kAhead : 0; k < count; ++k) insert(ring[k % kAhead]);
   dict.text_ = std::move(text);
   dict.sourceName_ = path.string();
   return dict;
