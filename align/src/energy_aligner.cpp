@@ -164,7 +164,9 @@ core::TimingChart EnergyAligner::align(const AlignInput& input) const {
   if (re - rs < 0.05) {
     throw InputError("align: " + src + ": the range" + where + " is too short to hold speech");
   }
-  const audio::Features feats = audio::analyze(sig, options_.segmenter.features, rs, re);
+  audio::FeatureOptions featureOptions = options_.segmenter.features;
+  featureOptions.compactVoicingFft = true;
+  const audio::Features feats = audio::analyze(sig, featureOptions, rs, re);
   // Islands come from the range widened by kFloorContextSec on both sides (clipped back to the
   // range): a short chunk that is nearly all speech has no pause to estimate the floor from.
   std::vector<SpeechIsland> islands;
@@ -172,7 +174,7 @@ core::TimingChart EnergyAligner::align(const AlignInput& input) const {
     const double ws = std::max(0.0, rs - kFloorContextSec);
     const double we = std::min(total, re + kFloorContextSec);
     const auto wide = (ws < rs || we > re)
-                          ? findSpeechIslands(audio::analyze(sig, options_.segmenter.features, ws, we),
+                          ? findSpeechIslands(audio::analyze(sig, featureOptions, ws, we),
                                               options_.segmenter)
                           : findSpeechIslands(feats, options_.segmenter);
     for (auto isl : wide) {

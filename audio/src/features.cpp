@@ -44,6 +44,17 @@ KissCfg makeCfg(int n) {
   return cfg;
 }
 
+/// The smallest even n' >= n whose prime factors are 2, 3 and 5 (KissFFT's fast radices).
+std::size_t fastEvenFftSize(std::size_t n) {
+  for (std::size_t m = std::max<std::size_t>(2, n + (n % 2));; m += 2) {
+    std::size_t r = m;
+    for (const std::size_t p : {2u, 3u, 5u}) {
+      while (r % p == 0) r /= p;
+    }
+    if (r == 1) return m;
+  }
+}
+
 double toDb(double meanSquare) {
   return std::max(kEnergyFloorDb, 10.0 * std::log10(meanSquare + kEnergyEpsilon));
 }
@@ -212,11 +223,13 @@ Features analyze(const Signal& signal, const FeatureOptions& options, double sta
   const auto maxLag = std::min(frameLen - 1, static_cast<std::size_t>(kMaxPitchLagMs * rate / 1000.0));
 
   std::vector<float> buf(nfft), raw(frameLen);
-  KissCfg acFwd = makeCfg(static_cast<int>(2 * nfft));
-  KissCfg acInv(kiss_fftr_alloc(static_cast<int>(2 * nfft), 1, nullptr, nullptr));
+  // Zero-padded to frame + longest lag or more, no lag read wraps around (r(N - lag) = 0).
+  const std::size_t acSize = options.compactVoicingFft ? fastEvenFftSize(frameLen + maxLag) : 2 * nfft;
+  KissCfg acFwd = makeCfg(static_cast<int>(acSize));
+  KissCfg acInv(kiss_fftr_alloc(static_cast<int>(acSize), 1, nullptr, nullptr));
   if (!acInv) throw Error("audio: KissFFT could not allocate an inverse FFT");
-  std::vector<float> acIn(2 * nfft);
-  std::vector<kiss_fft_cpx> acSpec(nfft + 1);
+  std::vector<float> acIn(acSize);
+  std::vector<kiss_fft_cpx> acSpec(acSize / 2 + 1);
   std::vector<kiss_fft_cpx> spec(nfft / 2 + 1);
   std::vector<float> logMag(nfft / 2 + 1, 0.0f), prevLogMag(nfft / 2 + 1, 0.0f);
   std::vector<double> power(nfft / 2 + 1);

@@ -25,6 +25,11 @@ struct FeatureOptions {
   /// (about 85 Hz and up, Titze 1994) is passed.
   double highPassHz = 60.0;
   bool highPass = true;        ///< false: analyse the signal as it is
+  /// The voicing autocorrelation on the shortest FFT that keeps it linear up to the longest
+  /// pitch lag (frame + lag, sizes of 2, 3 and 5: 640 at 16 kHz) rather than twice the band
+  /// FFT (1024): the same values but for rounding, and a third of the analysis' FFT work less.
+  /// The energy aligner's own analysis uses it; the segmenter keeps the zero-padded pair.
+  bool compactVoicingFft = false;
 };
 
 /// One row per frame; frame i covers samples [i·hop, i·hop + frame) of the (range of the)
