@@ -449,18 +449,22 @@ std::string_view PronunciationDictionary::indexedLineKey(const Text& text, std::
 PronunciationDictionary PronunciationDictionary::loadIndexed(const std::filesystem::path& path) {
   auto text = std::make_shared<Text>();
   {
-    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-    if (fd < 0) return load(path, Symbols::Arpabet);  // its messages
+    struct Fd {
+      int fd;
+      ~Fd() {
+        if (fd >= 0) ::close(fd);
+      }
+    } const file{::open(path.c_str(), O_RDONLY | O_CLOEXEC)};
+    if (file.fd < 0) return load(path, Symbols::Arpabet);  // its messages
     struct stat st {};
-    if (::fstat(fd, &st) == 0 && S_ISREG(st.st_mode) && st.st_size > 0 &&
+    if (::fstat(file.fd, &st) == 0 && S_ISREG(st.st_mode) && st.st_size > 0 &&
         std::uint64_t(st.st_size) < 0xFFFFFFFFull) {
-      void* map = ::mmap(nullptr, std::size_t(st.st_size), PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd, 0);
+      void* map = ::mmap(nullptr, std::size_t(st.st_size), PROT_READ, MAP_PRIVATE | MAP_POPULATE, file.fd, 0);
       if (map != MAP_FAILED) {
         text->data = static_cast<const char*>(map);
         text->size = std::size_t(st.st_size);
       }
     }
-    ::close(fd);
   }
   const std::string_view all = text->view();
   const std::ptrdiff_t newlines = all.empty() ? -1 : plainAsciiNewlines(all);
