@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <iostream>
 #include <memory>
+#include <thread>
 
 #include "commands.hpp"
 #include "number_options.hpp"
@@ -75,6 +76,11 @@ SPEAKU2_COMMAND(60, [](CLI::App& app) {
       opts.progress = isatty(2) ? pipeline::ProgressMode::Bar : pipeline::ProgressMode::Json;
     }
     opts.outDir = args->outDir;
+    if (const std::string note =
+            pipeline::oversubscriptionNote(opts.jobs, opts.sync.threads, std::thread::hardware_concurrency());
+        !note.empty() && !args->quiet) {
+      std::cerr << note << "\n";
+    }
     const auto t0 = std::chrono::steady_clock::now();
     const auto inputs = pipeline::collectInputs(args->input, opts.outDir);
     const auto summary = pipeline::runBatch(inputs, opts, &std::cerr);

@@ -19,6 +19,7 @@ struct CalibrateArgs {
   std::vector<std::string> prefixes;
   std::vector<std::string> exclude;
   std::string aligner = "auto";
+  int threads = 1;
   std::string lexicon;
   std::string language = "en";
   std::string out;
@@ -38,6 +39,7 @@ SPEAKU2_COMMAND(82, [](CLI::App& app) {
   sub->add_option("--prefix", args->prefixes, "Only files whose names start with this (repeatable)");
   sub->add_option("--exclude", args->exclude, "Leave out this file (name without .wav; repeatable)");
   sub->add_option("--aligner", args->aligner, speaku2::apps::alignerHelp())->capture_default_str();
+  speaku2::apps::addThreadsOption(sub, args->threads);
   sub->add_option("--lexicon", args->lexicon, "User pronunciation lexicon file");
   sub->add_option("--language", args->language,
                   speaku2::apps::languageHelp(true) + " (judged on every script of the folder's sets together)")
@@ -60,6 +62,7 @@ SPEAKU2_COMMAND(82, [](CLI::App& app) {
     }
     pipeline::SyncOptions options;
     options.aligner = args->aligner;
+    options.threads = args->threads;
     if (!args->lexicon.empty()) options.g2p.lexiconPath = args->lexicon;
     options.g2p.language = args->language;
     if (const std::string chosen =

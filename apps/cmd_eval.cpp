@@ -19,6 +19,7 @@ struct EvalArgs {
   std::string data;
   std::vector<std::string> prefixes;
   std::string aligner = "auto";
+  int threads = 1;
   std::string schema = "16";
   std::string out;
   std::string calibration;
@@ -49,6 +50,7 @@ SPEAKU2_COMMAND(80, [](CLI::App& app) {
   sub->add_option("--data", args->data, "Folder of labelled recordings")->required();
   sub->add_option("--prefix", args->prefixes, "File name prefix of a set (repeat for several sets)");
   sub->add_option("--aligner", args->aligner, speaku2::apps::alignerHelp())->capture_default_str();
+  speaku2::apps::addThreadsOption(sub, args->threads);
   sub->add_option("--language", args->language,
                   speaku2::apps::languageHelp(true) + " (judged on every script of the folder's sets together)")
       ->capture_default_str();
@@ -104,6 +106,7 @@ SPEAKU2_COMMAND(80, [](CLI::App& app) {
     using namespace speaku2;
     pipeline::SyncOptions options;
     options.aligner = args->aligner;
+    options.threads = args->threads;
     if (!args->calibration.empty()) options.calibrationPath = args->calibration;
     options.g2p.language = args->language;
     if (const std::string chosen = apps::resolveAutoLanguageOfFolder(options.g2p, args->data, args->prefixes,

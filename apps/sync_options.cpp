@@ -189,9 +189,10 @@ pipeline::SyncOptions resolveSyncOptions(const SyncOptionArgs& args) {
 
 void addThreadsOption(CLI::App* sub, int& threads) {
   sub->add_option("--threads", threads,
-                  "Cores one recording's acoustic alignment may use: with 2 or more, each chunk's "
-                  "retry with rarer silence is decoded alongside its first decode (less wall time "
-                  "where chunks need it, more CPU where they do not); the result is the same")
+                  "Cores one recording's acoustic alignment may use: a take longer than 90 s is "
+                  "aligned in independent pieces of about 60 s, that many at once (shorter takes: "
+                  "a chunk's retry beside its first decode); the result is the same for any "
+                  "number")
       ->capture_default_str()
       ->check(positiveWholeNumber());
 }

@@ -645,7 +645,7 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
   run.cuts = detail::pauseCentres(run.islands);
   run.edges = detail::EdgeEnergy::of(signal);
 
-  for (const detail::Span& span : spans) detail::alignSpanRecovering(run, span);
+  for (const detail::Span& span : spans) detail::alignSpanInPieces(run, span);
 
   if (options_.refineEdges) detail::refineWordEdges(run);
   if (run.edges) detail::checkScriptCoversSpeech(run);

@@ -78,6 +78,9 @@ struct AcousticDecoders {
   std::unique_ptr<PsModel> psModel;            ///< triphones and transitions, read on first need
   std::unique_ptr<PsDecoder> recogniser;       ///< lost-place recovery's recognition
   std::unique_ptr<SenoneScorer> scorer;        ///< AcousticOptions::scoreSenones, on first need
+  /// The decoders of the other workers of alignSpanInPieces (threads - 1), each loaded on
+  /// first need and kept for later calls.
+  std::vector<std::unique_ptr<AcousticDecoders>> helpers;
 
   /// Wide beams (PocketSphinx's suggestion for hard alignments).
   PsDecoder& wideDecoder(const AcousticOptions& o);
@@ -294,6 +297,14 @@ void moveWordEdges(AlignRun& run, const TimeSpan& ch, std::size_t next,
 void addPhones(AlignRun& run, std::size_t next, const std::vector<DecodedWord>& got, const PhonePath& path);
 
 // --- Lost-place recovery and final checks (acoustic_aligner.cpp) -------------------------------
+
+/// Aligns one span; one longer than 1.5 * AcousticOptions::pieceSec in independent pieces,
+/// on up to AcousticOptions::threads cores (acoustic_pieces.cpp): cut near a pause about every
+/// pieceSec where recognition with the script's language model agrees with the script for
+/// several words, each piece aligned by alignSpanRecovering with its own decoders, merged in
+/// piece order. The chart does not depend on the thread count. Shorter spans, and spans where
+/// no cut is found, go to alignSpanRecovering as they are.
+void alignSpanInPieces(AlignRun& run, const Span& span);
 
 /// Aligns one span, and a long one again in pieces when it failed after its first chunk or
 /// went wrong later on (lost-place recovery, AcousticOptions::anchorRun).

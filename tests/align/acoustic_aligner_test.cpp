@@ -658,6 +658,47 @@ TEST(AcousticAligner, TwoThreadsGiveTheOneThreadChart) {
   EXPECT_EQ(a.phones, b.phones);
 }
 
+TEST(AcousticAligner, PiecesGiveTheSameChartOnAnyThreadCount) {
+  if (!haveModel()) GTEST_SKIP() << "pocketsphinx-en-us not installed";
+  // The 40 s take cut into pieces of about 10 s (AcousticOptions::pieceSec; 60 s by default),
+  // aligned on one, two and three threads: the same chart to the bit.
+  Prepared p = speakersTake();
+  const auto with = [](int threads, double pieceSec) {
+    return [=](AcousticOptions& o) {
+      o.threads = threads;
+      o.pieceSec = pieceSec;
+    };
+  };
+  const auto one = alignerWith(with(1, 10.0));
+  const auto a = one.align(p.input);
+  EXPECT_GE(one.lastStats().pieces, 3u) << "the take was not cut: the test shows nothing";
+  for (int threads : {2, 3}) {
+    const auto more = alignerWith(with(threads, 10.0));
+    const auto b = more.align(p.input);
+    EXPECT_EQ(one.lastStats().pieces, more.lastStats().pieces) << threads;
+    EXPECT_EQ(one.lastStats().chunks, more.lastStats().chunks) << threads;
+    ASSERT_EQ(a.words.size(), b.words.size());
+    for (std::size_t i = 0; i < a.words.size(); ++i) {
+      EXPECT_EQ(a.words[i].startSec, b.words[i].startSec) << threads << " " << a.words[i].text;
+      EXPECT_EQ(a.words[i].endSec, b.words[i].endSec) << threads << " " << a.words[i].text;
+      EXPECT_EQ(a.words[i].confidence, b.words[i].confidence) << threads << " " << a.words[i].text;
+      EXPECT_EQ(a.words[i].flagged, b.words[i].flagged) << threads << " " << a.words[i].text;
+    }
+    EXPECT_EQ(a.phones, b.phones) << threads;
+  }
+  // And close to the take aligned as one piece: every word placed, boundaries within 20 ms on
+  // average.
+  const auto whole = alignerWith(with(1, 0.0));
+  const auto c = whole.align(p.input);
+  EXPECT_EQ(whole.lastStats().pieces, 0u);
+  double sum = 0.0;
+  for (std::size_t i = 0; i < c.words.size(); ++i) {
+    EXPECT_GT(a.words[i].endSec, a.words[i].startSec) << a.words[i].text;
+    sum += std::fabs(a.words[i].startSec - c.words[i].startSec) + std::fabs(a.words[i].endSec - c.words[i].endSec);
+  }
+  EXPECT_LT(sum / double(2 * c.words.size()), 0.020);
+}
+
 TEST(AcousticAligner, ThreadsBelowOneAreRejected) {
   AcousticOptions o;
   o.threads = 0;

@@ -708,3 +708,20 @@ TEST(BatchRun, RecordingsAreTakenShortestAndLongestInTurn) {
 
 }  // namespace
 }  // namespace speaku2::pipeline
+
+namespace speaku2::pipeline {
+namespace {
+
+TEST(BatchOversubscription, NoteOnlyWhenJobsTimesThreadsExceedTheCores) {
+  EXPECT_EQ(oversubscriptionNote(2, 1, 2), "");
+  EXPECT_EQ(oversubscriptionNote(8, 1, 2), "") << "--jobs alone is not this note's business";
+  EXPECT_EQ(oversubscriptionNote(1, 2, 2), "");
+  EXPECT_EQ(oversubscriptionNote(2, 2, 0), "") << "unknown core count";
+  EXPECT_EQ(oversubscriptionNote(2, 2, 2),
+            "batch: note: --jobs 2 x --threads 2 = 4 threads on 2 cores: they take turns, and each "
+            "worker loads decoders for each of its threads; for many recordings --jobs 2 --threads 1 "
+            "is faster (docs/batch.md, Parallel workers)");
+}
+
+}  // namespace
+}  // namespace speaku2::pipeline

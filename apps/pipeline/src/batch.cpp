@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cstdint>
 #include <cstdio>
 #include <fstream>
 #include <map>
@@ -501,6 +502,18 @@ BatchSummary runBatch(const BatchInputs& inputs, const BatchOptions& options, st
   core::writeFilesAtomically({{options.outDir / (stem + ".tsv"), formatSummaryTsv(written)},
                               {options.outDir / (stem + ".json"), formatSummaryJson(written)}});
   return summary;
+}
+
+}  // namespace speaku2::pipeline
+
+namespace speaku2::pipeline {
+
+std::string oversubscriptionNote(int jobs, int threads, unsigned cores) {
+  if (threads <= 1 || cores == 0 || std::int64_t(jobs) * threads <= std::int64_t(cores)) return {};
+  return "batch: note: --jobs " + std::to_string(jobs) + " x --threads " + std::to_string(threads) + " = " +
+         std::to_string(std::int64_t(jobs) * threads) + " threads on " + std::to_string(cores) +
+         " cores: they take turns, and each worker loads decoders for each of its threads; for "
+         "many recordings --jobs " + std::to_string(cores) + " --threads 1 is faster (docs/batch.md, Parallel workers)";
 }
 
 }  // namespace speaku2::pipeline

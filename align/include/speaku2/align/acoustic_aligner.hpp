@@ -145,13 +145,20 @@ struct AcousticOptions {
   /// The aligner for chunks the decoder cannot match (normally EnergyAligner). nullptr: such a
   /// chunk throws InputError instead.
   std::shared_ptr<const Aligner> fallback;
-  /// Cores one align() call may use (at least 1). With 2 or more, each chunk's retry with rarer
-  /// silence between words (the strict retry, needed where the accepted path hides speech in a
-  /// pause) is decoded on a second core alongside the word pass's decode, before it is known
-  /// whether the chunk needs it; the result is identical to one thread's. It saves wall time on
-  /// takes where many chunks need that retry and costs CPU on the others (docs/accuracy.md,
-  /// Speed).
+  /// Cores one align() call may use (at least 1): the pieces of a long span (pieceSec) are
+  /// aligned that many at once, each worker with decoders of its own (loaded on first need and
+  /// kept). In a span of one piece, with 2 or more, each chunk's retry with rarer silence
+  /// between words (the strict retry) is decoded on a second core alongside the word pass's
+  /// decode, before it is known whether the chunk needs it. Either way the chart is identical
+  /// to one thread's (docs/accuracy.md, Speed).
   int threads = 1;
+  /// A span (the whole take, or the words between two locked ones) longer than 1.5 times this
+  /// is cut into independent pieces of about this length, seconds, each aligned on its own (on
+  /// up to `threads` cores at once): cut at a pause of at least 0.3 s near every multiple of
+  /// pieceSec where recognition with the script's language model agrees with the script for 4
+  /// words running. The cuts depend on the audio and the script only, so the chart is the same
+  /// for any thread count; shorter spans are aligned chunk by chunk as one piece. 0: never cut.
+  double pieceSec = 60.0;
   /// Test hook: indices (0-based, in time order) of chunks whose decode is treated as failed,
   /// to exercise the retry and fallback path.
   std::vector<std::size_t> forceFailChunks;
@@ -170,6 +177,8 @@ struct AcousticStats {
   std::size_t overloadedChunks = 0; ///< last chunks not decoded: offered far more words than they hold
   std::size_t anchoredSpans = 0;   ///< spans aligned again from recognised words (lost place)
   std::size_t anchorCuts = 0;      ///< cuts those spans were aligned again with
+  std::size_t pieces = 0;          ///< independent pieces long spans were cut into (pieceSec)
+  std::size_t failedPieceSpans = 0;  ///< spans aligned as one after a piece of theirs failed
 };
 
 class AcousticAligner : public Aligner {

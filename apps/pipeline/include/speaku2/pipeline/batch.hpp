@@ -194,6 +194,12 @@ std::string formatProgressJson(std::string_view event, const BatchProgress& p,
 BatchSummary runBatch(const BatchInputs& inputs, const BatchOptions& options,
                       std::ostream* progressOut);
 
+/// The note batch prints when `jobs` workers of `threads` cores each ask for more than the
+/// machine's `cores` (0: unknown): the threads then take turns, each worker's extra decoders
+/// cost memory, and --jobs alone spreads many files better. Empty when they fit, when
+/// threads is 1 (--jobs alone is not this note's business) or cores is unknown.
+std::string oversubscriptionNote(int jobs, int threads, unsigned cores);
+
 /// Summary file stem for a shard: "batch-summary" or "batch-summary.2-of-4".
 std::string summaryStem(const Shard& shard);
 
