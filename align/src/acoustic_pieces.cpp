@@ -20,10 +20,11 @@ namespace {
 /// A piece boundary is looked for at a gap between speech islands at least this long, s (a
 /// sentence or clause break, where no word is likely to be split).
 constexpr double kAnchorGapSec = 0.3;
-/// Recognition around each such gap: this much audio either side of it, s. 5 s hold 10-15
+/// Recognition around each such gap: this much audio either side of it, s. 3 s hold 6-10
 /// words, enough for a run of kPieceCutRun recognised right (the dev takes' recognition gets
-/// 70-90% of script words).
-constexpr double kAnchorWindowSec = 5.0;
+/// 70-90% of script words); each second recognised costs about 0.05 s of CPU, so 5 s (every
+/// cut of the 12-minute take the same) cost 2 s more there.
+constexpr double kAnchorWindowSec = 3.0;
 /// Words running that recognition must get right for a cut (lost-place recovery needs 3;
 /// a piece boundary is never checked against a first attempt, so one more).
 constexpr std::size_t kPieceCutRun = 4;
