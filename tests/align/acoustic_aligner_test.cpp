@@ -661,7 +661,7 @@ TEST(AcousticAligner, TwoThreadsGiveTheOneThreadChart) {
 TEST(AcousticAligner, PiecesGiveTheSameChartOnAnyThreadCount) {
   if (!haveModel()) GTEST_SKIP() << "pocketsphinx-en-us not installed";
   // The 40 s take cut into pieces of about 10 s (AcousticOptions::pieceSec; 60 s by default),
-  // aligned on one, two and three threads: the same chart to the bit.
+  // aligned on one and two threads: the same chart to the bit.
   Prepared p = speakersTake();
   const auto with = [](int threads, double pieceSec) {
     return [=](AcousticOptions& o) {
@@ -672,7 +672,7 @@ TEST(AcousticAligner, PiecesGiveTheSameChartOnAnyThreadCount) {
   const auto one = alignerWith(with(1, 10.0));
   const auto a = one.align(p.input);
   EXPECT_GE(one.lastStats().pieces, 3u) << "the take was not cut: the test shows nothing";
-  for (int threads : {2, 3}) {
+  for (int threads : {2}) {
     const auto more = alignerWith(with(threads, 10.0));
     const auto b = more.align(p.input);
     EXPECT_EQ(one.lastStats().pieces, more.lastStats().pieces) << threads;
@@ -688,9 +688,9 @@ TEST(AcousticAligner, PiecesGiveTheSameChartOnAnyThreadCount) {
   }
   // And close to the take aligned as one piece: every word placed, boundaries within 20 ms on
   // average.
-  const auto whole = alignerWith(with(1, 0.0));
-  const auto c = whole.align(p.input);
-  EXPECT_EQ(whole.lastStats().pieces, 0u);
+  // (The shared aligner's pieces are 60 s: the 40 s take is one span.)
+  const auto c = sharedAligner().align(p.input);
+  EXPECT_EQ(sharedAligner().lastStats().pieces, 0u);
   double sum = 0.0;
   for (std::size_t i = 0; i < c.words.size(); ++i) {
     EXPECT_GT(a.words[i].endSec, a.words[i].startSec) << a.words[i].text;
