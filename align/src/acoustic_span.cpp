@@ -266,97 +266,38 @@ struct StrictDecode {
   PsScores scores;
 };
 
-/// The senone table of a chunk (AcousticOptions::scoreSenones): every decode of the chunk
-/// reads it instead of scoring the frames.
+/// The senone table of a chunk (AcousticOptions::scoreSenones): the top Gaussians of every
+/// codebook on every frame, scored once; every decode of the chunk mixes from it the senones
+/// its search has active on each frame (PsDecoder::decodeFrames) instead of scoring the frames
+/// again, and so finds the path and the scores a decode of the audio finds (the confidences,
+/// the flags, the script-mismatch check and the phone path read those).
 struct ChunkTable {
   SenoneTable table;
-  std::string log;  ///< table.senoneLog()
-  /// Per offered word (words[next + k]): the table's columns of its senones and the fillers'
-  /// (localOffsets).
-  std::vector<std::vector<int>> localColumns;
+  const SenoneScorer* scorer = nullptr;
 };
 
-/// PocketSphinx normalises each frame's scores by the best senone its search had active, the
-/// table by the best of all the chunk's reachable senones (often a word elsewhere in the
-/// chunk). Word and phone confidences (confidenceFromScore, the flags and the script-mismatch
-/// check) were measured on the former, so for them each frame is taken relative to the best
-/// senone of the path's words within kLocalFrames of it, silence and the fillers: per frame of
-/// `segs` (a path of words[next...]), that offset, in table units (>= 0). On the LJ minute the
-/// word confidences then differ from the decoder's own by 0.05 on average (the word and its
-/// successor instead of a time window: 0.054; the word alone: 0.066; the whole chunk: 0.29).
-constexpr int kLocalFrames = 10;
-std::vector<int> localOffsets(const ChunkTable& ct, const std::vector<PsSegment>& segs,
-                              const std::vector<WordPlan>& words, std::size_t next) {
-  const auto& t = ct.table;
-  std::vector<int> word(std::size_t(t.frames), -1);  // offered word (k) nearest each frame
-  std::size_t k = 0;
-  int last = -1;
-  for (const auto& sg : segs) {
-    if (!sg.filler()) {
-      int variant = 0;
-      const std::string base = baseName(sg.word, &variant);
-      while (k < ct.localColumns.size() && words[next + k].name != base) ++k;
-      if (k == ct.localColumns.size()) break;
-      last = int(k);
-    }
-    for (int f = std::max(0, sg.startFrame); f <= sg.endFrame && f < t.frames; ++f) word[std::size_t(f)] = last;
-  }
-  // Frames before the first word take the first word's neighbourhood.
-  int firstWord = -1;
-  for (int w : word)
-    if (w >= 0) {
-      firstWord = w;
-      break;
-    }
-  std::vector<int> offset(std::size_t(t.frames), 0);
-  const std::size_t n = t.ids.size();
-  for (int f = 0; f < t.frames; ++f) {
-    const std::int16_t* row = t.score.data() + std::size_t(f) * n;
-    int best = PsScores::kUnscored;
-    int prev = -2;
-    for (int g = std::max(0, f - kLocalFrames); g <= std::min(t.frames - 1, f + kLocalFrames); ++g) {
-      const int w = word[std::size_t(g)] >= 0 ? word[std::size_t(g)] : firstWord;
-      if (w < 0 || w == prev) continue;
-      prev = w;
-      for (int c : ct.localColumns[std::size_t(w)]) best = std::min(best, int(row[c]));
-    }
-    offset[std::size_t(f)] = best == PsScores::kUnscored ? 0 : best;
-  }
-  return offset;
-}
-
-/// The segments' acoustic scores relative to the local best (localOffsets).
-void localiseScores(const ChunkTable& ct, std::vector<PsSegment>& segs, const std::vector<WordPlan>& words,
-                    std::size_t next) {
-  const std::vector<int> off = localOffsets(ct, segs, words, next);
-  const double unitLn = std::log(ct.table.logBase) * 1024.0;
-  for (auto& sg : segs) {
-    double sum = 0.0;
-    for (int f = std::max(0, sg.startFrame); f <= sg.endFrame && f < ct.table.frames; ++f) sum += off[std::size_t(f)];
-    sg.acousticLn = std::min(0.0, sg.acousticLn + unitLn * sum);
-  }
-}
-
-/// One grammar decode of a chunk: from its senone table when there is one (scores made
-/// local, localiseScores), else from audio.
+/// One grammar decode of a chunk: from its senone table when there is one, else from audio.
 std::vector<PsSegment> decodeWith(PsDecoder& dec, const std::string& grammar, const ChunkPlan& cp,
-                                  const ChunkTable* table, const std::vector<WordPlan>& words, std::size_t next) {
+                                  const ChunkTable* table) {
   if (!table) return dec.decode(grammar, cp.pcm, cp.prior());
-  auto segs = dec.decodeScores(grammar, table->log);
-  localiseScores(*table, segs, words, next);
-  return segs;
+  // Mixed over the decoder's own -topn (the word pass's first decoder takes 3, the table keeps
+  // each codebook's best 4, best first).
+  const int topn = dec.topn();
+  return dec.decodeFrames(grammar, table->table.frames,
+                          [table, topn](int t, const std::uint16_t* ids, std::size_t n, std::int16_t* out) {
+                            table->scorer->frameScores(table->table, t, ids, n, out, topn);
+                          });
 }
 
-/// The scores of the decode just run: the decoder's own, or none yet with a table (the
-/// table's are taken once the path is accepted).
+/// The scores of the decode just run: the decoder's own, or none yet with a table (taken
+/// from the accepted decoder once the path is accepted).
 PsScores scoresOf(PsDecoder& dec, const ChunkTable* table) { return table ? PsScores{} : dec.takeScores(); }
 
 /// The strict retry of a chunk (rarer silence between words): it decodes the chunk's own
 /// grammar whichever attempt matched, so it may run before that is known.
-StrictDecode decodeStrict(PsDecoder& strict, const ChunkPlan& cp, const ChunkTable* table,
-                          const std::vector<WordPlan>& words, std::size_t next) {
+StrictDecode decodeStrict(PsDecoder& strict, const ChunkPlan& cp, const ChunkTable* table) {
   StrictDecode r;
-  r.segs = decodeWith(strict, cp.grammar, cp, table, words, next);
+  r.segs = decodeWith(strict, cp.grammar, cp, table);
   r.scores = scoresOf(strict, table);
   return r;
 }
@@ -414,30 +355,12 @@ ChunkDecode decodeChunk(AlignRun& run, const ChunkPlan& cp, std::size_t next) {
   // of the same input on a decoder of its own, so the result is the one-thread result
   // (AcousticAlignerThreads tests). It costs a strict decode per chunk that needs none.
   // The chunk's senone table, scored once for all its decodes (AcousticOptions::scoreSenones).
-  std::optional<ChunkTable> chunkTable, anyOrderTable;
-  PsFeatures feats;
-  auto makeTable = [&](std::optional<ChunkTable>& into, bool anyOrder) {
-    into.emplace();
-    into->table = impl.senoneScorer(run.options)
-                      .score(feats, reachableSenones(impl.model(run.options.modelDir), plan, next, offer, anyOrder));
-    into->log = into->table.senoneLog();
-    // Each offered word's neighbourhood (localOffsets), as table columns.
-    const auto& model = impl.model(run.options.modelDir);
-    const auto& ids = into->table.ids;
-    for (std::size_t k = 0; k < offer; ++k) {
-      const std::size_t a = next + k, b = next + k + 1;
-      std::vector<int> cols;
-      for (int sen : reachableSenones(model, plan, a, b - a, false)) {
-        const auto it = std::lower_bound(ids.begin(), ids.end(), sen);
-        if (it != ids.end() && *it == sen) cols.push_back(int(it - ids.begin()));
-      }
-      into->localColumns.push_back(std::move(cols));
-    }
-  };
-  if (run.options.scoreSenones && !cp.forced && !cp.cannotFit) {
+  std::optional<ChunkTable> chunkTable;
+  if (run.options.scoreSenones && impl.decoder.tracksActiveSenones() && !cp.forced && !cp.cannotFit) {
     auto f = impl.decoder.features(cp.pcm, prior);
-    feats = PsFeatures{f.frames, f.dims, std::move(f.value)};
-    makeTable(chunkTable, false);
+    chunkTable.emplace();
+    chunkTable->scorer = &impl.senoneScorer(run.options);
+    chunkTable->table = chunkTable->scorer->score(PsFeatures{f.frames, f.dims, std::move(f.value)}, {});
   }
   const ChunkTable* table = chunkTable ? &*chunkTable : nullptr;
   std::future<StrictDecode> early;
@@ -445,7 +368,7 @@ ChunkDecode decodeChunk(AlignRun& run, const ChunkPlan& cp, std::size_t next) {
     auto& strict = impl.strictDecoder(run.options);
     for (std::size_t i = next; i < next + offer; ++i) addToDecoder(strict, plan[i]);
     strict.setFillerProb(cp.fillProb);
-    early = std::async(std::launch::async, [&strict, &cp, table, &plan, next] { return decodeStrict(strict, cp, table, plan, next); });
+    early = std::async(std::launch::async, [&strict, &cp, table] { return decodeStrict(strict, cp, table); });
   }
   PsDecoder* accepted = nullptr;  // the decoder whose path was accepted (its -silprob)
   ChunkDecode d;
@@ -454,7 +377,7 @@ ChunkDecode decodeChunk(AlignRun& run, const ChunkPlan& cp, std::size_t next) {
   std::vector<PsSegment> segs;  // the last grammar decode's path (the strict check reads it)
   if (!cp.forced && !cp.cannotFit) {
     impl.decoder.setFillerProb(cp.fillProb);
-    segs = decodeWith(impl.decoder, cp.grammar, cp, table, plan, next);
+    segs = decodeWith(impl.decoder, cp.grammar, cp, table);
     d.scores = scoresOf(impl.decoder, table);
     got = matchWords(segs, plan, next, offer, cp.prefix, &ok);
     d.pathSegs = segs;
@@ -469,7 +392,7 @@ ChunkDecode decodeChunk(AlignRun& run, const ChunkPlan& cp, std::size_t next) {
     for (std::size_t i = next; i < next + offer; ++i) addToDecoder(wide, plan[i]);
     wide.setFillerProb(cp.fillProb);
     if (!cp.forced && !cp.cannotFit) {
-      segs = decodeWith(wide, cp.grammar, cp, table, plan, next);
+      segs = decodeWith(wide, cp.grammar, cp, table);
       d.scores = scoresOf(wide, table);
       got = matchWords(segs, plan, next, offer, cp.prefix, &ok);
       d.pathSegs = segs;
@@ -484,9 +407,7 @@ ChunkDecode decodeChunk(AlignRun& run, const ChunkPlan& cp, std::size_t next) {
     // of the offered (last chunk) or at least one (prefix) word is found.
     auto& wide = impl.wideDecoder(run.options);
     wide.setFillerProb(cp.fillProb);
-    // Its words may follow one another in any order of contexts: a table of its own.
-    if (table) makeTable(anyOrderTable, true);
-    d.pathSegs = decodeWith(wide, optionalGrammar(plan, next, offer), cp, table ? &*anyOrderTable : nullptr, plan, next);
+    d.pathSegs = decodeWith(wide, optionalGrammar(plan, next, offer), cp, table);
     got = matchSubsequence(d.pathSegs, plan, next, offer);
     d.scores = scoresOf(wide, table);
     const std::size_t need =
@@ -498,7 +419,6 @@ ChunkDecode decodeChunk(AlignRun& run, const ChunkPlan& cp, std::size_t next) {
       d.optionalUsed = true;
       d.winner = ChunkAttempt::Optional;
       accepted = &wide;
-      if (table) table = &*anyOrderTable;
     } else {
       got.clear();
     }
@@ -515,7 +435,7 @@ ChunkDecode decodeChunk(AlignRun& run, const ChunkPlan& cp, std::size_t next) {
       auto& strict = impl.strictDecoder(run.options);
       for (std::size_t i = next; i < next + offer; ++i) addToDecoder(strict, plan[i]);
       strict.setFillerProb(cp.fillProb);
-      sd = decodeStrict(strict, cp, table, plan, next);
+      sd = decodeStrict(strict, cp, table);
     }
     bool strictOk = false;
     auto strictGot = matchWords(sd.segs, plan, next, offer, cp.prefix, &strictOk);
@@ -527,18 +447,10 @@ ChunkDecode decodeChunk(AlignRun& run, const ChunkPlan& cp, std::size_t next) {
       accepted = &impl.strictDecoder(run.options);
     }
   }
-  // With a table, the phones are aligned on it (the decoders kept no scores of their own).
+  // With a table, the phones are aligned on the scores the accepted decode's search computed
+  // (what its senone log would hold).
   if (ok && table && accepted && run.options.phones && run.options.phonesFromWordScores) {
-    d.scores = table->table.dense(accepted->silprob());
-    // Relative to the local best too (localOffsets), clamped at 0 (the best).
-    const std::vector<int> off = localOffsets(*table, d.pathSegs, plan, next);
-    for (int f = 0; f < d.scores.frames; ++f) {
-      std::int16_t* row = d.scores.score.data() + std::size_t(f) * std::size_t(d.scores.senones);
-      for (int sen : table->table.ids) {
-        std::int16_t& v = row[sen];
-        v = std::int16_t(std::max(0, int(v) - off[std::size_t(f)]));
-      }
-    }
+    d.scores = accepted->activeScores();
   }
   // Not needed: waited for (the decoder is used again), its result and any error dropped, as
   // one thread would not have decoded it.

@@ -58,7 +58,7 @@ std::string number(double v) {
 }  // namespace
 
 PsDecoder::PsDecoder(const std::filesystem::path& modelDir, const PsSettings& settings)
-    : modelDir_(modelDir), silprob_(settings.silprob) {
+    : modelDir_(modelDir), silprob_(settings.silprob), topn_(settings.topn) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(modelDir / "mdef", ec)) {
     throw InputError("acoustic: model folder " + modelDir.string() +
@@ -379,18 +379,216 @@ PsDecoder::Features PsDecoder::features(const std::vector<std::int16_t>& pcm, co
   return out;
 }
 
-std::vector<PsSegment> PsDecoder::decodeScores(const std::string& jsgf, const std::string& senoneLog) {
+namespace {
+
+// PocketSphinx 0.8+5prealpha (Debian's libpocketsphinx3) keeps the senones its search has
+// active in its acoustic model object (acmod_t, private acmod.h): a bit vector that the grammar
+// search fills each frame (fsg_search_sen_active) just before it asks for the frame's scores
+// (acmod_score). The offsets are that build's (its disassembly: ps_get_fe reads ps->acmod at
+// 0x10, then ->fe at 0x18; acmod_clear_active tests compallsen at 0xb9 and clears the vector at
+// 0x50 for mdef->n_sen bits, mdef at 0x28, n_sen at 0x14; acmod_read_scores stores
+// senscr_frame at 0x60 just before its ftell; acmod_set_insenfh stores insenfh at 0x98).
+// tracksActiveSenones() and the first read check them against pointers this decoder knows.
+constexpr std::size_t kPsAcmod = 0x10;
+constexpr std::size_t kAcmodConfig = 0x00, kAcmodLmath = 0x08, kAcmodMdef = 0x28, kAcmodActiveVec = 0x50,
+                      kAcmodSenscrFrame = 0x60, kAcmodInsenfh = 0x98, kAcmodCompallsen = 0xb9;
+constexpr std::size_t kMdefNSen = 0x14;
+constexpr std::int16_t kDummyScore = PsScores::kUnscored;
+
+template <class T>
+T peek(const unsigned char* base, std::size_t at) {
+  T v;
+  std::memcpy(&v, base + at, sizeof v);
+  return v;
+}
+
+unsigned char* acmodOf(ps_decoder_s* ps) { return peek<unsigned char*>(reinterpret_cast<unsigned char*>(ps), kPsAcmod); }
+
+/// A senone file whose frames are scored when the search asks for them, with the senones it
+/// has active then: a glibc fopencookie stream that ps_decode_senscr reads. Its loop reads frame t (acmod_read_scores:
+/// the bytes served then are placeholders), then searches it: fsg_search_sen_active marks the
+/// active senones, acmod_score finds the frame not cached (senscr_frame is reset at
+/// acmod_read_scores' ftell), seeks and reads it again, and gets the active senones' scores,
+/// computed then as PocketSphinx's own scoring computes them. A senone file decode sets
+/// compallsen (acmod_set_insenfh), which would skip the marking: it is turned off again.
+struct FrameReader {
+  std::string header;
+  std::size_t pos = 0, perFrame = 0, frames = 0;
+  int senones = 0;
+  unsigned char* acmod = nullptr;
+  FILE* fh = nullptr;
+  const PsDecoder::FrameScorer* score = nullptr;
+  PsActiveSenones* out = nullptr;
+  bool checked = false, layoutOk = false;
+  std::size_t current = 0;      ///< the frame acmod_read_scores read last
+  bool again = false;           ///< serving acmod_score's read of `current`
+  std::size_t againAt = 0, resumeAt = 0;
+  std::vector<std::int16_t> buf;  ///< n_active, then the scores of every senone
+  std::vector<std::uint16_t> ids;
+  std::vector<std::int16_t> scores;
+  std::size_t scored = 0;       ///< frames scored (each once)
+
+  std::size_t size() const { return header.size() + perFrame * frames; }
+  void scoreCurrent() {
+    std::uint32_t* vec = peek<std::uint32_t*>(acmod, kAcmodActiveVec);
+    const std::size_t words = (std::size_t(senones) + 31) / 32;
+    // As acmod_flags2list lists them for scoring: as 8-bit steps from the one before (from
+    // 0), a gap of more than 255 bridged by the senones 255 apart in it, which are scored too
+    // (and take part in the frame's normalisation).
+    ids.clear();
+    std::size_t last = 0;
+    for (std::size_t w = 0; w < words; ++w) {
+      for (std::uint32_t bits = vec[w]; bits != 0; bits &= bits - 1) {
+        const std::size_t s = w * 32 + std::size_t(__builtin_ctz(bits));
+        if (s >= std::size_t(senones)) break;
+        for (; s - last > 255; last += 255) ids.push_back(std::uint16_t(last + 255));
+        ids.push_back(std::uint16_t(s));
+        last = s;
+      }
+    }
+    scores.assign(ids.size(), kDummyScore);
+    (*score)(int(current), ids.data(), ids.size(), scores.data());
+    std::fill(buf.begin() + 1, buf.end(), kDummyScore);
+    for (std::size_t i = 0; i < ids.size(); ++i) buf[1 + ids[i]] = scores[i];
+    if (current == scored) {
+      out->ids.insert(out->ids.end(), ids.begin(), ids.end());
+      out->score.insert(out->score.end(), scores.begin(), scores.end());
+      out->first.push_back(std::uint32_t(out->ids.size()));
+      ++scored;
+    }
+  }
+  static ssize_t read(void* cookie, char* dst, std::size_t n) {
+    auto& r = *static_cast<FrameReader*>(cookie);
+    if (!r.checked) {
+      // Called first from acmod_set_insenfh's header read, after it set insenfh and compallsen.
+      r.checked = true;
+      r.layoutOk = peek<FILE*>(r.acmod, kAcmodInsenfh) == r.fh && r.acmod[kAcmodCompallsen] == 1;
+    }
+    if (!r.layoutOk) return -1;
+    r.acmod[kAcmodCompallsen] = 0;
+    const std::size_t head = r.header.size();
+    if (r.again) {
+      const std::size_t in = r.pos - r.againAt;
+      if (in == 0) r.scoreCurrent();
+      const std::size_t k = std::min(n, r.perFrame - in);
+      std::memcpy(dst, reinterpret_cast<const char*>(r.buf.data()) + in, k);
+      r.pos += k;
+      if (r.pos - r.againAt == r.perFrame) {
+        r.again = false;
+        r.pos = r.resumeAt;
+      }
+      return ssize_t(k);
+    }
+    if (r.pos < head) {
+      const std::size_t k = std::min(n, head - r.pos);
+      std::memcpy(dst, r.header.data() + r.pos, k);
+      r.pos += k;
+      return ssize_t(k);
+    }
+    if (r.pos >= r.size()) return 0;
+    const std::size_t in = (r.pos - head) % r.perFrame;
+    if (in == 0) r.current = (r.pos - head) / r.perFrame;
+    // Placeholders: the frame is scored when acmod_score reads it again.
+    const std::size_t k = std::min(n, r.perFrame - in);
+    std::memset(dst, 0, k);
+    if (in == 0 && k >= 2) std::memcpy(dst, r.buf.data(), 2);  // n_active: every senone
+    r.pos += k;
+    return ssize_t(k);
+  }
+  static int seek(void* cookie, off64_t* off, int whence) {
+    auto& r = *static_cast<FrameReader*>(cookie);
+    if (whence == SEEK_CUR && *off == 0) {
+      // acmod_read_scores' ftell, right after it marked the frame's scores as read.
+      if (r.layoutOk && !r.again && r.pos > r.header.size()) {
+        const int none = -1;
+        std::memcpy(r.acmod + kAcmodSenscrFrame, &none, sizeof none);
+      }
+      *off = off64_t(r.pos);
+      return 0;
+    }
+    if (whence != SEEK_SET || *off < off64_t(r.header.size()) || *off > off64_t(r.size())) return -1;
+    // acmod_score's seek to the frame it scores (framepos: where acmod_read_scores' ftell
+    // left off, the frame after it): serve `current` again, then go on from there. The seek
+    // is reported as failed (acmod_score does not look) so that the stream never learns an
+    // offset and every ftell reaches this function.
+    r.again = true;
+    r.againAt = r.pos;
+    r.resumeAt = r.pos;
+    return -1;
+  }
+};
+
+}  // namespace
+
+bool PsDecoder::tracksActiveSenones() const {
+  const unsigned char* acmod = acmodOf(ps_.get());
+  if (acmod == nullptr) return false;
+  const auto* mdef = peek<const unsigned char*>(acmod, kAcmodMdef);
+  return peek<cmd_ln_s*>(acmod, kAcmodConfig) == config_.get() &&
+         peek<logmath_t*>(acmod, kAcmodLmath) == ps_get_logmath(ps_.get()) && mdef != nullptr &&
+         peek<std::int32_t>(mdef, kMdefNSen) > 0;
+}
+
+int PsDecoder::senones() const {
+  if (!tracksActiveSenones()) return 0;
+  return int(peek<std::int32_t>(peek<const unsigned char*>(acmodOf(ps_.get()), kAcmodMdef), kMdefNSen));
+}
+
+std::vector<PsSegment> PsDecoder::decodeFrames(const std::string& jsgf, int frames, const FrameScorer& score) {
   if (decodedAudio_) {
     throw Error("acoustic: internal error: a decoder that decoded audio cannot read a senone table");
   }
+  if (!tracksActiveSenones()) {
+    throw Error("acoustic: internal error: this PocketSphinx build keeps its acoustic model's state "
+                "where 0.8+5prealpha does not; the senone table cannot be used with it");
+  }
   setGrammar(jsgf);
-  // A read-only stream over the log in memory (glibc fmemopen): no file is written.
-  FILE* fh = fmemopen(const_cast<char*>(senoneLog.data()), senoneLog.size(), "r");
+  FrameReader r;
+  r.senones = senones();
+  char logbase[64];
+  std::snprintf(logbase, sizeof logbase, "%f", logBase());
+  r.header = "s3\nversion 0.1\nn_sen " + std::to_string(r.senones) + "\nlogbase " + logbase + "\nendhdr\n";
+  const std::uint32_t magic = 0x11223344;  // sphinxbase bio.h BYTE_ORDER_MAGIC
+  r.header.append(reinterpret_cast<const char*>(&magic), 4);
+  r.perFrame = 2 + 2 * std::size_t(r.senones);
+  r.frames = std::size_t(std::max(frames, 0));
+  r.buf.assign(1 + std::size_t(r.senones), kDummyScore);
+  r.buf[0] = std::int16_t(r.senones);
+  r.acmod = acmodOf(ps_.get());
+  r.score = &score;
+  active_ = PsActiveSenones{};
+  active_.first.push_back(0);
+  r.out = &active_;
+  const cookie_io_functions_t io = {FrameReader::read, nullptr, FrameReader::seek, nullptr};
+  FILE* fh = fopencookie(&r, "r", io);
   if (fh == nullptr) throw Error(std::string("acoustic: cannot open the senone table: ") + std::strerror(errno));
-  const int frames = ps_decode_senscr(ps_.get(), fh);
+  r.fh = fh;
+  // Buffered by frames: read() never hands over more than the rest of the header or of one
+  // frame, so the buffer is empty at every frame's start.
+  setvbuf(fh, nullptr, _IOFBF, r.perFrame + 64);
+  const int decoded = ps_decode_senscr(ps_.get(), fh);
   std::fclose(fh);
-  if (frames < 0) throw Error("acoustic: PocketSphinx could not decode the senone table");
+  if (!r.layoutOk || r.scored != r.frames) {
+    throw Error("acoustic: internal error: the search's frames were not scored as it went (" +
+                std::to_string(r.scored) + " of " + std::to_string(r.frames) + " frames)");
+  }
+  if (decoded < 0) throw Error("acoustic: PocketSphinx could not decode the senone table");
   return segments();
+}
+
+PsScores PsDecoder::activeScores() const {
+  PsScores s;
+  s.unitLn = std::log(logBase()) * double(1 << kSenscrShift);
+  s.silprob = silprob_;
+  s.senones = senones();
+  s.frames = active_.frames();
+  s.score.assign(std::size_t(s.frames) * std::size_t(s.senones), PsScores::kUnscored);
+  for (int t = 0; t < s.frames; ++t) {
+    std::int16_t* dst = s.score.data() + std::size_t(t) * std::size_t(s.senones);
+    for (std::uint32_t i = active_.first[std::size_t(t)]; i < active_.first[std::size_t(t) + 1]; ++i)
+      dst[active_.ids[i]] = active_.score[i];
+  }
+  return s;
 }
 
 PsScores PsDecoder::takeScores(int maxFrames) {

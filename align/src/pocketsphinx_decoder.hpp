@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <set>
 #include <string>
@@ -67,6 +68,20 @@ struct PsScores {
   std::vector<std::int16_t> score;  ///< frames x senones
   const std::int16_t* frame(int f) const { return score.data() + std::size_t(f) * std::size_t(senones); }
   bool empty() const { return frames == 0; }
+};
+
+/// The senones a decode from a senone table (PsDecoder::decodeFrames) had active, frame by
+/// frame: those PocketSphinx would have scored had it scored the frames itself (the senones of
+/// its search's active HMMs, and the senones it adds to bridge gaps of more than 255 in their
+/// 8-bit list). Its own scoring normalises each frame by the best of these, and its senone log
+/// (PsSettings::keepScores) holds only these.
+struct PsActiveSenones {
+  std::vector<std::uint32_t> first;  ///< frames + 1 offsets into `ids`
+  std::vector<std::uint16_t> ids;    ///< ascending within a frame
+  std::vector<std::int16_t> score;   ///< per id: its score, relative to the frame's best
+  int frames() const { return first.empty() ? 0 : int(first.size()) - 1; }
+  const std::uint16_t* begin(int f) const { return ids.data() + first[std::size_t(f)]; }
+  const std::uint16_t* end(int f) const { return ids.data() + first[std::size_t(f) + 1]; }
 };
 
 /// One decoded segment: a grammar word or a filler ("<sil>", "[NOISE]", ...).
@@ -136,19 +151,37 @@ class PsDecoder {
   };
   Features features(const std::vector<std::int16_t>& pcm, const std::vector<float>* cmnPrior = nullptr);
 
-  /// Decodes against a JSGF grammar from senone scores instead of audio: `senoneLog` in the
-  /// format of PocketSphinx's senone log (SenoneTable::senoneLog), read through
-  /// ps_decode_senscr. Returns the best path's segments like decode(). Throws Error when
-  /// PocketSphinx rejects the grammar or the log, and when this decoder has decoded audio
+  /// Scores senones `ids[0..n)` (ascending) on `frame` as PocketSphinx's own scoring would
+  /// with exactly those active: into `out[0..n)`, its units, relative to the best of them.
+  using FrameScorer = std::function<void(int frame, const std::uint16_t* ids, std::size_t n, std::int16_t* out)>;
+  /// Decodes `frames` frames against a JSGF grammar with scores from `score` instead of from
+  /// audio: ps_decode_senscr reads a senone file whose frames are scored as the search asks
+  /// for them, with the senones it has active then, so the search, its path and its scores are
+  /// those of a decode of the audio the scores come from (SenoneScorer: one scoring of a
+  /// chunk's codebooks serves all its decodes). Returns the best path's segments like
+  /// decode(); the senones scored are kept (activeSenones, activeScores). Throws Error when
+  /// PocketSphinx rejects the grammar, when this PocketSphinx build does not have
+  /// 0.8+5prealpha's layout (tracksActiveSenones), and when this decoder has decoded audio
   /// before: PocketSphinx 5prealpha's whole-utterance decode grows its feature buffer but not
   /// the table of frame positions beside it (acmod_process_full_cep), which ps_decode_senscr
-  /// then writes past (a heap overrun). A decoder either decodes audio or reads tables.
-  std::vector<PsSegment> decodeScores(const std::string& jsgf, const std::string& senoneLog);
+  /// then writes past (a heap overrun). A decoder either decodes audio or reads scores.
+  std::vector<PsSegment> decodeFrames(const std::string& jsgf, int frames, const FrameScorer& score);
+  /// Whether this PocketSphinx build keeps the search's state where decodeFrames() reads it
+  /// (0.8+5prealpha's acmod_t).
+  bool tracksActiveSenones() const;
+  /// The model's senone count (0 when !tracksActiveSenones()).
+  int senones() const;
+  /// The senones the last decodeFrames() scored, frame by frame.
+  const PsActiveSenones& activeSenones() const { return active_; }
+  /// Those scores as the senone log keepScores would have kept them (the others unscored).
+  PsScores activeScores() const;
 
   /// The decoder's log base (-logbase).
   double logBase() const;
   /// -silprob of this decoder.
   double silprob() const { return silprob_; }
+  /// -topn of this decoder.
+  int topn() const { return topn_; }
 
  private:
   struct Closer {
@@ -166,7 +199,9 @@ class PsDecoder {
   std::filesystem::path modelDir_;
   std::filesystem::path lmFile_;  ///< the language model file loaded as search "model", if any
   double silprob_ = 0.0;
-  bool decodedAudio_ = false;  ///< run() was called (decodeScores may not be)
+  int topn_ = 4;
+  bool decodedAudio_ = false;  ///< run() was called (decodeFrames may not be)
+  PsActiveSenones active_;     ///< of the last decodeFrames()
   std::filesystem::path scoreDir_;  ///< -senlogdir (keepScores), removed with the decoder
   std::unique_ptr<core::ScratchFolder> scoreDirOnInterrupt_;  ///< and on Ctrl-C
 };

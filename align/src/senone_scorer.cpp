@@ -329,10 +329,12 @@ SenoneTable SenoneScorer::score(const PsFeatures& features, const std::vector<in
   out.frames = features.frames;
   out.logBase = logBase_;
   out.ids = ids;
+  out.column.assign(std::size_t(out.senones), -1);
+  for (std::size_t c = 0; c < ids.size(); ++c) out.column[std::size_t(ids[c])] = int(c);
   const int T = features.frames;
   const std::size_t nIds = ids.size();
   out.score.assign(std::size_t(T) * nIds, 0);
-  if (T == 0 || nIds == 0) return out;
+  if (T == 0) return out;
   // Top N of every codebook and stream on every frame, one codebook block at a time over all
   // frames (its 13 KB of means and variances stay in the cache); stored per block, frame by
   // frame, so that the mixing below reads a senone's codebook in order.
@@ -344,6 +346,14 @@ SenoneTable SenoneScorer::score(const PsFeatures& features, const std::vector<in
     evalBlock(features.value.data(), T, features.dims, featOff_[f], featLen_[f], nDenPad_, mean_.data() + blockOff_[b],
               var_.data() + blockOff_[b], det_.data() + b * std::size_t(nDenPad_), topn_, topCw.data() + b * perBlock,
               topScore.data() + b * perBlock, std::size_t(topn_));
+  }
+  // The densities' scores as ptm_mgau_codebook_norm starts from them, for senones scored
+  // later with other codebooks active (activeBest).
+  out.topCw.resize(topCw.size());
+  out.topRaw.resize(topScore.size());
+  for (std::size_t i = 0; i < topCw.size(); ++i) {
+    out.topCw[i] = std::uint8_t(topCw[i]);
+    out.topRaw[i] = std::int16_t(std::clamp(topScore[i] >> kSenscrShift, -32768, 32767));
   }
   // ptm_mgau_codebook_norm, every codebook active: per frame and stream, relative to the
   // best codebook's best density, negated, clipped (in place).
@@ -385,11 +395,13 @@ SenoneTable SenoneScorer::score(const PsFeatures& features, const std::vector<in
     }
   }
   // Relative to each frame's best, into frames x senones (in blocks of frames, for the cache).
-  std::vector<int> best(std::size_t(T), INT_MAX);
+  std::vector<int>& best = out.bestRaw;
+  best.assign(std::size_t(T), INT_MAX);
   for (std::size_t i = 0; i < nIds; ++i) {
     const int* a = ascr.data() + i * std::size_t(T);
     for (int t = 0; t < T; ++t) best[std::size_t(t)] = std::min(best[std::size_t(t)], a[t]);
   }
+
   constexpr int kFrameBlock = 32;
   for (int t0 = 0; t0 < T; t0 += kFrameBlock) {
     const int t1 = std::min(T, t0 + kFrameBlock);
@@ -438,6 +450,52 @@ PsScores SenoneTable::dense(double silprob) const {
     for (std::size_t i = 0; i < ids.size(); ++i) dst[ids[i]] = row[i];
   }
   return s;
+}
+
+void SenoneScorer::frameScores(const SenoneTable& table, int t, const std::uint16_t* ids, std::size_t n,
+                               std::int16_t* out, int topn) const {
+  const int mix = topn <= 0 ? topn_ : std::min(topn, topn_);
+  // ptm_mgau_frame_eval with `ids` active: their codebooks active (ptm_mgau_calc_cb_active),
+  // per stream the norm over those codebooks' best densities (ptm_mgau_codebook_norm), each
+  // senone mixed over its codebook's top N (ptm_mgau_senone_eval), relative to the best.
+  const std::size_t T = std::size_t(table.frames);
+  if (t < 0 || t >= table.frames ||
+      table.topCw.size() != std::size_t(nCb_) * std::size_t(nFeat_) * T * std::size_t(topn_)) {
+    throw InvalidArgument("acoustic: internal error: frame " + std::to_string(t) + " is not in the senone table");
+  }
+  std::vector<char> cbActive(std::size_t(nCb_), 0);
+  for (std::size_t i = 0; i < n; ++i)
+    if (ids[i] < sen2cb_.size()) cbActive[std::size_t(sen2cb_[ids[i]])] = 1;
+  auto at = [&](std::size_t cb, int f) {
+    return ((cb * std::size_t(nFeat_) + std::size_t(f)) * T + std::size_t(t)) * std::size_t(topn_);
+  };
+  int norm[8];
+  for (int f = 0; f < nFeat_; ++f) {
+    int nf = INT_MIN;
+    for (std::size_t cb = 0; cb < std::size_t(nCb_); ++cb)
+      if (cbActive[cb]) nf = std::max(nf, int(table.topRaw[at(cb, f)]));
+    norm[f] = nf;
+  }
+  int best = INT_MAX;
+  std::vector<int> a(n, INT_MAX);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (ids[i] >= sen2cb_.size()) continue;
+    const std::size_t cb = std::size_t(sen2cb_[ids[i]]);
+    int sum = 0;
+    for (int f = 0; f < nFeat_; ++f) {
+      const std::size_t j = at(cb, f);
+      const std::uint8_t* w = mixw_.data() + (std::size_t(ids[i]) * std::size_t(nFeat_) + std::size_t(f)) * std::size_t(nDen_);
+      auto dens = [&](int k) {
+        return int(w[table.topCw[j + std::size_t(k)]]) + std::min(kMaxNegAscr, norm[f] - int(table.topRaw[j + std::size_t(k)]));
+      };
+      int fden = dens(0);
+      for (int k = 1; k < mix; ++k) fden = fastAdd(addTable_.data(), fden, dens(k));
+      sum += fden;
+    }
+    a[i] = sum;
+    best = std::min(best, sum);
+  }
+  for (std::size_t i = 0; i < n; ++i) out[i] = a[i] == INT_MAX ? kDummy : std::int16_t(std::min(a[i] - best, int(kDummy) - 1));
 }
 
 }  // namespace speaku2::align::detail

@@ -37,10 +37,17 @@ struct SenoneTable {
   double logBase = 0.0;        ///< the decoder's log base (for the senone log's header)
   std::vector<int> ids;        ///< ascending
   std::vector<std::int16_t> score;  ///< frames x ids.size()
+  std::vector<int> column;          ///< per senone of the model: its index in `ids`, or -1
+  /// What SenoneScorer needs to score further senones on these frames (SenoneScorer::
+  /// activeBest): per frame the best of `ids` before normalising, and per codebook and stream
+  /// the top N densities of each frame and their clipped scores.
+  std::vector<int> bestRaw;
+  std::vector<std::uint8_t> topCw;   ///< codebook x stream x frames x topn: the density
+  std::vector<std::int16_t> topRaw;  ///< and its log-likelihood, shifted as acmod.h's SENSCR_SHIFT
   /// The table as PocketSphinx's senone log (acmod_write_scores' format, header included):
   /// the input of PsDecoder::decodeScores. Senones outside `ids` read as unscored.
   std::string senoneLog() const;
-  /// The table as PsScores (dense, kUnscored outside `ids`), for the phone alignment.
+  /// The table as PsScores (dense, kUnscored outside `ids`).
   PsScores dense(double silprob) const;
 };
 
@@ -62,6 +69,14 @@ class SenoneScorer {
   /// Scores senones `ids` (ascending, each < senones()) on every frame of `features`.
   /// Throws InvalidArgument when the features' width is not the model's.
   SenoneTable score(const PsFeatures& features, const std::vector<int>& ids) const;
+
+  /// Senones `ids[0..n)` on frame `t` of `table` as ptm_mgau_frame_eval scores them with
+  /// exactly those senones active (their codebooks active, each stream normalised over those
+  /// codebooks, the senones relative to their best): a PsDecoder::FrameScorer. `table` may
+  /// have been scored for no senones (its top N is what this needs). `topn` (1 to the
+  /// scorer's, 0: the scorer's): a decoder's smaller -topn, mixed over the best `topn` only.
+  void frameScores(const SenoneTable& table, int t, const std::uint16_t* ids, std::size_t n, std::int16_t* out,
+                   int topn = 0) const;
 
  private:
   int nCb_ = 0, nFeat_ = 0, nDen_ = 0, nDenPad_ = 0, dims_ = 0, topn_ = 4;

@@ -5,9 +5,12 @@
 // pocketsphinx-en-us; without it the tests are skipped, not passed.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <numeric>
 #include <string>
 #include <vector>
@@ -135,11 +138,14 @@ TEST(SenoneScorer, ADecodeFromTheTableFindsTheDecodersPath) {
   EXPECT_GT(reachableSenones(model(), plan, 0, plan.size(), true).size(), ids.size());
   const auto pcm = clipPcm("LJ001-0001");
   const auto fromAudio = dec.decode(grammar, pcm);
-  // A decoder that has decoded audio cannot read a table (see PsDecoder::decodeScores).
-  EXPECT_THROW(dec.decodeScores(grammar, SenoneTable{}.senoneLog()), Error);
   const SenoneScorer scorer(SPEAKU2_DEFAULT_PS_MODEL, model().senoneCodebooks(), dec.logBase(), 4);
-  const SenoneTable table = scorer.score(featuresOf(dec, pcm), ids);
-  const auto fromTable = reader.decodeScores(grammar, table.senoneLog());
+  const SenoneTable table = scorer.score(featuresOf(dec, pcm), {});
+  const PsDecoder::FrameScorer fromTableScores = [&](int t, const std::uint16_t* id, std::size_t n, std::int16_t* out) {
+    scorer.frameScores(table, t, id, n, out);
+  };
+  // A decoder that has decoded audio cannot read a table (see PsDecoder::decodeFrames).
+  EXPECT_THROW(dec.decodeFrames(grammar, table.frames, fromTableScores), Error);
+  const auto fromTable = reader.decodeFrames(grammar, table.frames, fromTableScores);
   ASSERT_FALSE(fromAudio.empty());
   ASSERT_EQ(fromTable.size(), fromAudio.size());
   for (std::size_t i = 0; i < fromAudio.size(); ++i) {
@@ -147,10 +153,80 @@ TEST(SenoneScorer, ADecodeFromTheTableFindsTheDecodersPath) {
     EXPECT_EQ(fromTable[i].startFrame, fromAudio[i].startFrame) << fromAudio[i].word;
     EXPECT_EQ(fromTable[i].endFrame, fromAudio[i].endFrame) << fromAudio[i].word;
   }
-  // The dense form for the phone alignment: the table's senones, the rest unscored.
-  const PsScores dense = table.dense(0.3);
-  EXPECT_EQ(dense.frames, table.frames);
-  EXPECT_EQ(dense.frame(10)[ids[5]], table.score[10 * ids.size() + 5]);
+  // The dense form: the table's senones, the rest unscored.
+  const SenoneTable some = scorer.score(featuresOf(dec, pcm), ids);
+  const PsScores dense = some.dense(0.3);
+  EXPECT_EQ(dense.frames, some.frames);
+  EXPECT_EQ(dense.frame(10)[ids[5]], some.score[10 * ids.size() + 5]);
+}
+
+TEST(SenoneScorer, ADecodeFromTheTableSeesTheScoresTheDecoderWouldHaveComputed) {
+  if (!haveModel()) GTEST_SKIP() << "pocketsphinx-en-us not installed";
+  // PocketSphinx scoring the frames itself scores only the senones its search has active and
+  // normalises each frame by the best of them; the table normalises by the best reachable
+  // senone. A decode from the table records the search's active senones (PsDecoder::
+  // activeSenones), and the table taken relative to their best (SenoneTable::activeBest,
+  // activeScores) must be what the decoder itself logs (its senone log, keepScores) and its
+  // words' acoustic scores what the decoder reports: the quantities the confidences, the flags
+  // and the phone path were measured on.
+  PsSettings s;
+  PsSettings rs;
+  s.keepScores = true;
+  PsDecoder own(SPEAKU2_DEFAULT_PS_MODEL, s);
+  PsDecoder reader(SPEAKU2_DEFAULT_PS_MODEL, rs);
+  auto prepared = testing::prepare("LJ001-0002");
+  std::string grammar = "#JSGF V1.0;\ngrammar align;\npublic <utt> =";
+  std::vector<WordPlan> plan;
+  for (std::size_t i = 0; i < prepared.input.words.size(); ++i) {
+    std::vector<std::string> pron;
+    for (const auto& slot : prepared.input.pronunciations[i].slots)
+      if (!slot.hold) pron.emplace_back(core::toArpabet(slot.phoneme));
+    const std::string name = "w" + std::to_string(i);
+    own.addWord(name, pron);
+    reader.addWord(name, pron);
+    grammar += " " + name;
+    plan.push_back({i, {pron}, name, false});
+  }
+  grammar += ";\n";
+  ASSERT_TRUE(reader.tracksActiveSenones());
+  const auto pcm = clipPcm("LJ001-0002");
+  const auto fromAudio = own.decode(grammar, pcm);
+  const PsScores theirs = own.takeScores();
+  const SenoneScorer scorer(SPEAKU2_DEFAULT_PS_MODEL, model().senoneCodebooks(), own.logBase(), 4);
+  const SenoneTable table = scorer.score(featuresOf(own, pcm), {});
+  const auto fromTable = reader.decodeFrames(grammar, table.frames, [&](int t, const std::uint16_t* id, std::size_t n, std::int16_t* out) {
+    scorer.frameScores(table, t, id, n, out);
+  });
+  const PsActiveSenones& active = reader.activeSenones();
+  ASSERT_EQ(active.frames(), table.frames);
+  ASSERT_EQ(theirs.frames, table.frames);
+  // The same senones scored, frame by frame, to the same scores.
+  const PsScores mine = reader.activeScores();
+  std::size_t sameSet = 0, cells = 0, exact = 0;
+  for (int t = 0; t < table.frames; ++t) {
+    bool same = true;
+    for (int k = 0; k < theirs.senones; ++k) {
+      const int a = mine.frame(t)[k], b = theirs.frame(t)[k];
+      same = same && ((a == PsScores::kUnscored) == (b == PsScores::kUnscored));
+      if (a == PsScores::kUnscored || b == PsScores::kUnscored) continue;
+      ++cells;
+      exact += a == b;
+    }
+    sameSet += same;
+  }
+  std::cout << "the same senones on " << sameSet << " of " << table.frames << " frames; " << exact << " of " << cells
+            << " scores exact\n";
+  EXPECT_EQ(sameSet, std::size_t(table.frames));
+  EXPECT_GE(double(exact), 0.999 * double(cells));
+  // The path and the words' acoustic scores.
+  ASSERT_EQ(fromTable.size(), fromAudio.size());
+  for (std::size_t i = 0; i < fromAudio.size(); ++i) {
+    EXPECT_EQ(fromTable[i].word, fromAudio[i].word);
+    EXPECT_EQ(fromTable[i].startFrame, fromAudio[i].startFrame) << fromAudio[i].word;
+    EXPECT_EQ(fromTable[i].endFrame, fromAudio[i].endFrame) << fromAudio[i].word;
+    EXPECT_NEAR(fromTable[i].acousticLn, fromAudio[i].acousticLn, 0.001 * std::abs(fromAudio[i].acousticLn) + 0.2)
+        << fromAudio[i].word;
+  }
 }
 
 TEST(SenoneScorer, NamesABrokenModelFile) {

@@ -61,13 +61,13 @@ struct AcousticOptions {
   /// its real left and right context. false, or a chunk where that alignment finds no path:
   /// the phone decode (phonePassDownsample applies to it).
   bool phonesFromWordScores = true;
-  /// Every decode of a chunk (the first, the retries) reads one table of senone scores that
-  /// the aligner computes itself, once per chunk, for the senones the chunk's words and the
-  /// fillers can reach (senone_scorer.hpp: the model's codebooks evaluated in full, as
-  /// PocketSphinx's own scoring with every codebook active), instead of each decode scoring
-  /// the frames again; the phones are aligned on the same table. The word pass's -topn and -ds
-  /// do not apply then (the table takes the model's top 4 on every frame).
-  bool scoreSenones = false;
+  /// Every decode of a chunk (the first, the retries) reads one table of Gaussian scores that
+  /// the aligner computes itself, once per chunk (senone_scorer.hpp: the model's codebooks
+  /// evaluated in full, as PocketSphinx's own scoring), and mixes from it, frame by frame, the
+  /// senones its search has active (PsDecoder::decodeFrames), instead of each decode scoring
+  /// the frames again: the same path, scores, confidences and phone path as a decode of the
+  /// audio. The word pass's -ds does not apply then.
+  bool scoreSenones = true;
   /// Word starts after and ends before a pause of the phone path take the phone path's times (needs
   /// `phones`). Measured in docs/dev/acoustic-aligner-experiments.md, Phones on the word pass's
   /// scores: better or equal on every dev set.
