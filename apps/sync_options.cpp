@@ -27,8 +27,9 @@ using core::joined;
 std::string alignerHelp() {
   return "Word timing: " + joined(align::alignerNames(), " | ") +
          "; auto = acoustic (PocketSphinx forced alignment) when the script is English or Italian and the "
-         "en-us model is installed, else energy; acoustic-fast = acoustic scoring every other "
-         "frame (1.3x faster, less accurate; docs/accuracy.md)";
+         "en-us model is installed, else energy; acoustic-fast = the same as acoustic where the "
+         "aligner's own senone table works (Debian's PocketSphinx), else acoustic scoring every other "
+         "frame (faster, less accurate; docs/accuracy.md)";
 }
 
 std::string calibrationHelp() {

@@ -70,7 +70,8 @@ void registerBuiltinAligners(Registry& r) {
                 acousticAvailable, 5});
   // The word pass scores every other frame (and so the phone alignment on its scores; a phone
   // decode of its own, where one is needed, too): faster, less accurate (docs/acoustic-aligner.md,
-  // Options).
+  // Options). The aligner's own senone table scores every frame whatever -ds says, so where it
+  // works this is the acoustic aligner under another name, kept for the scripts that use it.
   addLocked(r, {"acoustic-fast",
                 [](const AlignerConfig& c) {
                   AcousticOptions o;
