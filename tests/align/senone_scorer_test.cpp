@@ -13,6 +13,7 @@
 #include <iostream>
 #include <numeric>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "align_fixture.hpp"
@@ -54,6 +55,26 @@ std::vector<int> allSenones() {
 }
 
 /// How our table and PocketSphinx's all-senone log differ on one clip.
+/// The clip's script as one JSGF word sequence (w0 w1 ...), its words added to every decoder,
+/// and the plan reachableSenones reads.
+std::pair<std::string, std::vector<WordPlan>> scriptGrammar(const std::string& clip,
+                                                           const std::vector<PsDecoder*>& decoders) {
+  auto prepared = testing::prepare(clip);
+  std::string grammar = "#JSGF V1.0;\ngrammar align;\npublic <utt> =";
+  std::vector<WordPlan> plan;
+  for (std::size_t i = 0; i < prepared.input.words.size(); ++i) {
+    std::vector<std::string> pron;
+    for (const auto& slot : prepared.input.pronunciations[i].slots)
+      if (!slot.hold) pron.emplace_back(core::toArpabet(slot.phoneme));
+    const std::string name = "w" + std::to_string(i);
+    for (auto* d : decoders) d->addWord(name, pron);
+    grammar += " " + name;
+    plan.push_back({i, {pron}, name, false});
+  }
+  grammar += ";\n";
+  return {grammar, plan};
+}
+
 struct Comparison {
   std::size_t cells = 0, exact = 0, withinOne = 0;
   int maxDiff = 0;
@@ -119,20 +140,7 @@ TEST(SenoneScorer, ADecodeFromTheTableFindsTheDecodersPath) {
   s.allSenones = true;
   PsDecoder dec(SPEAKU2_DEFAULT_PS_MODEL, s);
   PsDecoder reader(SPEAKU2_DEFAULT_PS_MODEL, PsSettings{});  // decodes tables only
-  auto prepared = testing::prepare("LJ001-0001");
-  std::string grammar = "#JSGF V1.0;\ngrammar align;\npublic <utt> =";
-  std::vector<WordPlan> plan;
-  for (std::size_t i = 0; i < prepared.input.words.size(); ++i) {
-    std::vector<std::string> pron;
-    for (const auto& slot : prepared.input.pronunciations[i].slots)
-      if (!slot.hold) pron.emplace_back(core::toArpabet(slot.phoneme));
-    const std::string name = "w" + std::to_string(i);
-    dec.addWord(name, pron);
-    reader.addWord(name, pron);
-    grammar += " " + name;
-    plan.push_back({i, {pron}, name, false});
-  }
-  grammar += ";\n";
+  const auto [grammar, plan] = scriptGrammar("LJ001-0001", {&dec, &reader});
   const std::vector<int> ids = reachableSenones(model(), plan, 0, plan.size(), false);
   EXPECT_LT(ids.size(), std::size_t(model().senoneCount()) / 4);
   EXPECT_GT(reachableSenones(model(), plan, 0, plan.size(), true).size(), ids.size());
@@ -174,20 +182,7 @@ TEST(SenoneScorer, ADecodeFromTheTableSeesTheScoresTheDecoderWouldHaveComputed) 
   s.keepScores = true;
   PsDecoder own(SPEAKU2_DEFAULT_PS_MODEL, s);
   PsDecoder reader(SPEAKU2_DEFAULT_PS_MODEL, rs);
-  auto prepared = testing::prepare("LJ001-0002");
-  std::string grammar = "#JSGF V1.0;\ngrammar align;\npublic <utt> =";
-  std::vector<WordPlan> plan;
-  for (std::size_t i = 0; i < prepared.input.words.size(); ++i) {
-    std::vector<std::string> pron;
-    for (const auto& slot : prepared.input.pronunciations[i].slots)
-      if (!slot.hold) pron.emplace_back(core::toArpabet(slot.phoneme));
-    const std::string name = "w" + std::to_string(i);
-    own.addWord(name, pron);
-    reader.addWord(name, pron);
-    grammar += " " + name;
-    plan.push_back({i, {pron}, name, false});
-  }
-  grammar += ";\n";
+  const auto [grammar, plan] = scriptGrammar("LJ001-0002", {&own, &reader});
   ASSERT_TRUE(reader.tracksActiveSenones());
   const auto pcm = clipPcm("LJ001-0002");
   const auto fromAudio = own.decode(grammar, pcm);
