@@ -104,8 +104,10 @@ def main():
     cmd = [args.speaku2, "phonemes", "--language", "it", "--g2p", "rules"]
     if args.rules:
         cmd += ["--rules", args.rules]
-    out = subprocess.run(cmd + words,
-                         check=True, capture_output=True, text=True).stdout.splitlines()
+    out = []
+    for k in range(0, len(words), 5000):  # in batches: a command line has a length limit
+        out += subprocess.run(cmd + words[k:k + 5000],
+                              check=True, capture_output=True, text=True).stdout.splitlines()
     got = {}
     for line in out:
         w, phones, _src = line.split("\t")

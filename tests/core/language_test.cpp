@@ -191,7 +191,15 @@ INSTANTIATE_TEST_SUITE_P(
         Case{"organizzare", "OW r g AA n IY d z d z AA r EH"}, Case{"romanzo", "r OW m AA n d z OW"},
         Case{"zucchero", "t s UW k k EH r OW"}, Case{"avviamo", "AA v v IY AA m OW"},
         Case{"desiderio", "d EH s IY d EH r y OW"}, Case{"categoria", "k AA t EH g OW r IY AA"},
-        Case{"pranzo", "p r AA n d z OW"}),
+        Case{"pranzo", "p r AA n d z OW"},
+        // The i of -iamo, -iate, -ii: a vowel after an -ire verb's stem, the glide after others.
+        Case{"dormiamo", "d OW r m IY AA m OW"}, Case{"studiamo", "s t UW d y AA m OW"},
+        Case{"capiate", "k AA p IY AA t EH"}, Case{"pulii", "p UW l IY IY"},
+        // -cii, -gii, -scii: the first i is said; gli after n, before f and word-initially
+        // before a consonant is g l.
+        Case{"bacii", "b AA CH IY IY"}, Case{"leggii", "l EH j j IY IY"}, Case{"uscii", "UW SH SH IY IY"},
+        Case{"anglicano", "AA NG g l IY k AA n OW"}, Case{"glicine", "g l IY CH IY n EH"},
+        Case{"geroglifico", "j EH r OW g l IY f IY k OW"}),
     [](const ::testing::TestParamInfo<Case>& param) {
       std::string name;
       for (const char c : std::string(param.param.word)) name += std::isalpha(static_cast<unsigned char>(c)) ? c : '_';
