@@ -56,6 +56,19 @@ void runPhonemes(const PhonemesArgs& args) {
            "\t" + std::string(core::toString(p.source)) + "\n";
   }
   std::cout << out << std::flush;
+  // Tokens with more than one common reading: sync and align hear which one was said
+  // (docs/g2p.md, Spoken readings); the lines above are the first reading.
+  for (const auto& w : words) {
+    if (w.otherReadings.empty()) continue;
+    std::string others;
+    for (std::size_t r = 0; r < w.otherReadings.size(); ++r) {
+      std::string reading;
+      for (const auto& t : w.otherReadings[r]) reading += (reading.empty() ? "" : " ") + t;
+      others += (r == 0 ? "" : r + 1 == w.otherReadings.size() ? " or " : ", ") + ("\"" + reading + "\"");
+    }
+    std::cerr << "speaku2: note: \"" << w.typed << "\" may also be said " << others
+              << "; the acoustic aligner (sync, align) uses the one it hears\n";
+  }
   for (const auto& d : directions) std::cerr << "speaku2: note: " << d << " left out: a stage direction, not spoken\n";
 }
 

@@ -87,6 +87,17 @@ TEST_F(CoreCli, PhonemesArpabetAndRulesOnly) {
   EXPECT_EQ(rules.out, "IN\tIH n\trules\nHELLO\th EH l OW\trules\n");  // thesis §4.3.1
 }
 
+TEST_F(CoreCli, PhonemesPrintsTheFirstReadingAndNotesTheOthers) {
+  const CliRun r = run({"phonemes", "--dict", kMiniDict, "Dr. Smith, 2024"});
+  ASSERT_EQ(r.exitCode, kExitOk) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("doctor\t"));
+  EXPECT_THAT(r.out, Not(HasSubstr("drive")));
+  EXPECT_THAT(r.err, HasSubstr("note: \"Dr.\" may also be said \"drive\""));
+  EXPECT_THAT(r.err, HasSubstr("note: \"2024\" may also be said \"two thousand twenty four\" or "
+                               "\"two thousand and twenty four\""));
+  EXPECT_THAT(r.err, Not(HasSubstr("Smith")));  // one reading: no note
+}
+
 TEST_F(CoreCli, PhonemesErrorsHaveExitCodesAndMessages) {
   const CliRun unknown = run({"phonemes", "--g2p", "dict", "--dict", kMiniDict, "cat", "zorblax"});
   EXPECT_EQ(unknown.exitCode, kExitInputError);
