@@ -129,6 +129,8 @@ Language parseLanguage(std::string_view text, std::string_view code, std::string
       lang.abbreviations = embeddedPathOrEmpty(value, where);
     } else if (key == "currencies") {
       lang.currencies = embeddedPathOrEmpty(value, where);
+    } else if (key == "dates") {
+      lang.dates = embeddedPathOrEmpty(value, where);
     } else if (key == "durations") {
       lang.durations = embeddedPathOrEmpty(value, where);
     } else if (key == "hesitations") {

@@ -5,7 +5,9 @@
 #include <cstdio>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <unordered_map>
+#include <utility>
 
 #include "speaku2/core/data.hpp"
 #include "speaku2/core/error.hpp"
@@ -115,6 +117,84 @@ const std::vector<std::vector<std::string>>* findAbbreviation(const Language& la
   const auto& table = abbreviations(lang.abbreviations);
   const auto it = table.find(asciiLower(typed));
   return it == table.end() ? nullptr : &it->second;
+}
+
+/// A language's date readings (lang/en/dates.tsv, named by its language.tsv `dates`): the
+/// month names and the readings of a day written after or before one. Loaded once per file.
+struct DateTable {
+  std::vector<std::string> months;  ///< lower case
+  std::vector<std::string> afterMonth, beforeMonth;  ///< reading templates ({ordinal}, {cardinal})
+  /// `w` is a month's name, typed with a capital ("May", "Dec."; "may" is the verb).
+  bool isMonth(const ScriptWord& w) const {
+    return !w.typed.empty() && w.typed[0] >= 'A' && w.typed[0] <= 'Z' &&
+           std::find(months.begin(), months.end(), asciiLower(w.text)) != months.end();
+  }
+};
+
+const DateTable& dateTable(const std::string& file) {
+  static std::mutex mutex;
+  static std::map<std::string, DateTable> cache;
+  std::lock_guard<std::mutex> lock(mutex);
+  if (const auto it = cache.find(file); it != cache.end()) return it->second;
+  DateTable table;
+  if (!file.empty()) {
+    const auto text = embeddedData(file);
+    if (!text) throw Error("script: the embedded " + file + " is missing from the build");
+    for (const auto& line : detail::splitLines(*text)) {
+      if (line.text.empty() || line.text.front() == '#') continue;
+      const auto f = detail::splitFields(line.text, '\t');
+      const std::string where = "script: " + file + ": line " + std::to_string(line.number) + ": ";
+      if (f.size() != 2 || f[1].empty()) throw Error(where + "expected KEY<TAB>VALUE");
+      if (f[0] == "month") {
+        table.months.push_back(asciiLower(f[1]));
+      } else if (f[0] == "after_month" || f[0] == "before_month") {
+        auto& list = f[0] == "after_month" ? table.afterMonth : table.beforeMonth;
+        for (const auto& reading : detail::splitFields(f[1], '|')) {
+          if (reading.find("{ordinal}") == std::string_view::npos &&
+              reading.find("{cardinal}") == std::string_view::npos) {
+            throw Error(where + "the reading '" + std::string(reading) + "' has neither {ordinal} nor {cardinal}");
+          }
+          list.emplace_back(reading);
+        }
+      } else {
+        throw Error(where + "unknown key '" + std::string(f[0]) + "' (month, after_month, before_month)");
+      }
+    }
+  }
+  return cache.emplace(file, std::move(table)).first->second;
+}
+
+/// A token that can be a day of the month: 1 to 31 in digits, or as an ordinal ("4th").
+struct Day {
+  unsigned number = 0;
+  bool ordinal = false;
+};
+
+std::optional<Day> dayOf(std::string_view token) {
+  std::size_t digits = 0;
+  while (digits < token.size() && token[digits] >= '0' && token[digits] <= '9') ++digits;
+  if (digits == 0 || digits > 2 || token[0] == '0') return std::nullopt;
+  const std::string suffix = asciiLower(token.substr(digits));
+  if (!suffix.empty() && suffix != "st" && suffix != "nd" && suffix != "rd" && suffix != "th") return std::nullopt;
+  const unsigned n = unsigned(std::stoul(std::string(token.substr(0, digits))));
+  if (n < 1 || n > 31) return std::nullopt;
+  return Day{n, !suffix.empty()};
+}
+
+/// The readings of `day` by `templates` (a day written as an ordinal keeps those with {ordinal}).
+std::vector<std::vector<std::string>> dayReadings(const Day& day, const std::vector<std::string>& templates) {
+  std::vector<std::vector<std::string>> out;
+  for (const auto& t : templates) {
+    if (day.ordinal && t.find("{cardinal}") != std::string::npos) continue;
+    std::vector<std::string> words;
+    for (const auto& w : splitSpaces(t)) {
+      const auto part = w == "{ordinal}" ? ordinalWords(day.number)
+                        : w == "{cardinal}" ? cardinalWords(day.number) : std::vector<std::string>{w};
+      words.insert(words.end(), part.begin(), part.end());
+    }
+    if (std::find(out.begin(), out.end(), words) == out.end()) out.push_back(std::move(words));
+  }
+  return out;
 }
 
 /// Maps typographic characters of valid UTF-8 (utf8FromFileBytes has checked it) to the ASCII
@@ -368,6 +448,11 @@ class Tokenizer {
       emitReadings(*abbr, typed);
       return;
     }
+    if (const auto day = part == typed ? dayOf(part) : std::nullopt; day && afterMonth()) {
+      // "July 4": July fourth, July the fourth, July four (lang/en/dates.tsv).
+      emitReadings(dayReadings(*day, dateTable(lang_.dates).afterMonth), typed);
+      return;
+    }
     if (const auto num = readNumberReadings(lang_.numbers, part); !num.empty()) {
       emitReadings(num, typed);
       return;
@@ -392,6 +477,43 @@ class Tokenizer {
     }
   }
 
+  /// The word before is a month name of this line, the token before this one, with no pause
+  /// (punctuation) after it.
+  bool afterMonth() const {
+    if (lang_.dates.empty() || words_.empty() || pending_) return false;
+    const ScriptWord& w = words_.back();
+    return w.tokenIndex + 1 == tokenIndex_ && w.line == line_ && w.readingLength == 0 &&
+           dateTable(lang_.dates).isMonth(w);
+  }
+
+  /// "4 July": the day just before a month name (the last token, same line, no pause between,
+  /// one reading so far) read again as the day of that month: the fourth of July, fourth July,
+  /// four July (lang/en/dates.tsv).
+  void rereadDayBeforeMonth(std::size_t monthWord) {
+    if (lang_.dates.empty() || monthWord + 1 != words_.size() || words_[monthWord].pauseBefore ||
+        !dateTable(lang_.dates).isMonth(words_[monthWord])) {
+      return;
+    }
+    const ScriptWord month = words_.back();
+    std::size_t first = monthWord;
+    while (first > 0 && words_[first - 1].tokenIndex + 1 == month.tokenIndex) --first;
+    if (first == monthWord) return;
+    const ScriptWord& head = words_[first];
+    const auto day = dayOf(head.typed);
+    if (!day || head.line != month.line || head.emotion != month.emotion || !head.otherReadings.empty()) return;
+    for (std::size_t k = first; k < monthWord; ++k) {
+      if (words_[k].typed != head.typed) return;  // not one token of its own
+    }
+    const ScriptWord saved = head;
+    words_.erase(words_.begin() + std::ptrdiff_t(first), words_.end());
+    const std::size_t index = std::exchange(tokenIndex_, saved.tokenIndex);
+    const bool pending = std::exchange(pending_, saved.pauseBefore);
+    emitReadings(dayReadings(*day, dateTable(lang_.dates).beforeMonth), saved.typed);
+    tokenIndex_ = index;
+    pending_ = pending;
+    words_.push_back(month);
+  }
+
   void emitToken(const std::string& token) {
     const std::size_t before = words_.size();
     if (const auto* abbr = findAbbreviation(lang_, token)) {
@@ -409,6 +531,7 @@ class Tokenizer {
         p = e + 1;
       }
     }
+    if (words_.size() == before + 1) rereadDayBeforeMonth(before);
     if (words_.size() > before) ++tokenIndex_;
   }
 

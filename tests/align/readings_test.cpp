@@ -1,7 +1,8 @@
 // Choosing the spoken reading (readings.hpp) on real synthetic speech whose words are not the
 // script's first readings: flite saying "In two thousand twenty four, Doctor Smith left." for
 // the script "In 2024, Dr. Smith left.", and "Smith lives on Elm Drive, at half past three."
-// for "Smith lives on Elm Dr., at 3:30." (test_audio/README.md). Needs Debian's
+// for "Smith lives on Elm Dr., at 3:30.", and "We met on July the fourth, and left on the ninth of
+// May." for "We met on July 4, and left on 9 May." (test_audio/README.md). Needs Debian's
 // pocketsphinx-en-us (skipped without it).
 #include "speaku2/align/readings.hpp"
 
@@ -65,7 +66,11 @@ TEST_P(ChooseReadings, HearsTheReadingSaidAndTheSameEveryTime) {
 INSTANTIATE_TEST_SUITE_P(
     Takes, ChooseReadings,
     ::testing::Values(ReadingsCase{"flite_2024_doctor", {{1, 1}, {4, 0}}, "In two thousand twenty four doctor Smith left"},
-                      ReadingsCase{"flite_elm_drive", {{4, 1}, {6, 1}}, "Smith lives on Elm drive at half past three"}));
+                      ReadingsCase{"flite_elm_drive", {{4, 1}, {6, 1}}, "Smith lives on Elm drive at half past three"},
+                      // "July 4" said "July the fourth" (its second reading), "9 May" "the ninth of
+                      // May" (its first: lang/en/dates.tsv).
+                      ReadingsCase{"flite_july_fourth", {{4, 1}, {8, 0}},
+                                   "We met on July the fourth and left on the ninth of May"}));
 
 TEST(ChooseReadings, RefusesAChartOfOtherWords) {
   Prepared p = prepare("flite_2024_doctor");

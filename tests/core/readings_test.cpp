@@ -103,11 +103,22 @@ INSTANTIATE_TEST_SUITE_P(
         ReadingCase{"$150", "one [4: one hundred and fifty dollars] hundred fifty dollars"},
         ReadingCase{"$5", "five dollars"},
         ReadingCase{"Tom & Jerry", "Tom and Jerry"},
+        // A day next to a month name (lang/en/dates.tsv): an ordinal first.
+        ReadingCase{"On July 4, 1776", "On July fourth [1: the fourth | four] seventeen [3: one thousand seven hundred "
+                                       "seventy six | one thousand seven hundred and seventy six] seventy six"},
+        ReadingCase{"4 July", "the [3: fourth | four] fourth of July"},
+        ReadingCase{"Dec. 25th", "december twenty [2: the twenty fifth] fifth"},
+        ReadingCase{"May 1st", "May first [1: the first]"},
+        // Not dates: a pause between, the verb may, a hyphenated token, no day of a month.
+        ReadingCase{"July, 4 cats", "July four cats"},
+        ReadingCase{"4 may be", "four may be"},
+        ReadingCase{"4-July", "four July"},
+        ReadingCase{"July 32", "July thirty two"},
         ReadingCase{"1990-2005", "nineteen [2: one thousand nine hundred ninety | one thousand nine hundred and "
                                  "ninety] ninety two [3: two thousand and five | twenty oh five] thousand five"}));
 
 TEST(ScriptReadings, ItalianAbbreviationsAndNumbersKeepOneReading) {
-  const auto words = tokenizeScript("Nel 2024 il dott. Rossi", "script", nullptr, "it");
+  const auto words = tokenizeScript("Nel 2024 il dott. Rossi, il 4 luglio", "script", nullptr, "it");
   for (const auto& w : words) EXPECT_TRUE(w.otherReadings.empty()) << w.text;
 }
 

@@ -31,6 +31,9 @@ struct Language {
   std::string numbers;         ///< number reader (numberReaderNames())
   std::string abbreviations;   ///< embedded path; "" = none
   std::string currencies;      ///< embedded path; "" = none (a currency sign is not read)
+  /// Embedded path of the date readings (a day next to a month name: lang/en/dates.tsv);
+  /// "" = none, a day is read as any number.
+  std::string dates;
   std::string durations;       ///< embedded path of the per-phone duration table
   std::string hesitations;     ///< embedded path; "" = none
   /// Embedded path of the stress table (which vowel of a word is stressed, by its ending:
