@@ -11,3 +11,9 @@ target_link_libraries(speaku2_align PUBLIC speaku2::core speaku2::audio
                       PRIVATE speaku2_pocketsphinx Eigen3::Eigen speaku2_warnings)
 target_compile_definitions(speaku2_align PUBLIC
   SPEAKU2_DEFAULT_PS_MODEL="/usr/share/pocketsphinx/model/en-us/en-us")
+# The senone table's Gaussian sums must be PocketSphinx's single-precision operations in its
+# order (SenoneScorer; the AVX2 and portable kernels give the same table): no multiply-add
+# fusion, even in a build for a processor with FMA (-march=native).
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  set_source_files_properties(src/senone_scorer.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
+endif()

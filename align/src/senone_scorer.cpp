@@ -15,6 +15,10 @@
 
 #include "speaku2/core/error.hpp"
 
+#if defined(__GNUC__) && defined(__x86_64__)
+#include <immintrin.h>
+#endif
+
 namespace speaku2::align::detail {
 namespace {
 
@@ -127,84 +131,191 @@ typedef float V8 __attribute__((vector_size(32)));
 typedef std::int32_t V8I __attribute__((vector_size(32)));
 constexpr int kLanes = 8;
 
+/// Groups of kLanes densities summed side by side (their accumulators stay in registers:
+/// eight of the sixteen AVX registers; densities are padded to a multiple of kGroups x kLanes).
+constexpr int kGroups = 8;
+
+/// The n-th largest (1 <= n <= 8) of eight values, by a sorting network (Batcher's odd-even
+/// merge sort of 8: 19 exchanges, no branches).
+inline std::int32_t nthLargest8(std::int32_t* m, int n) {
+  static constexpr std::uint8_t kNet[19][2] = {{0, 1}, {2, 3}, {4, 5}, {6, 7}, {0, 2}, {1, 3}, {4, 6},
+                                               {5, 7}, {1, 2}, {5, 6}, {0, 4}, {1, 5}, {2, 6}, {3, 7},
+                                               {2, 4}, {3, 5}, {1, 2}, {3, 4}, {5, 6}};
+#pragma GCC unroll 19
+  for (const auto& e : kNet) {
+    const std::int32_t a = m[e[0]], b = m[e[1]];
+    m[e[0]] = std::max(a, b);
+    m[e[1]] = std::min(a, b);
+  }
+  return m[n - 1];
+}
+
+/// The top N of the candidate densities `cand[0..nc)` (ascending) by their scores `score[d]`,
+/// best first, into `cw` and `sc`; inserted in density order, so that of equal scores the
+/// first density comes first, as a scan of all densities would have it.
+inline void insertTop(const int* cand, int nc, const std::int32_t* score, int topn, std::int32_t* cw,
+                      std::int32_t* sc) {
+  int n = 0;
+  for (int c = 0; c < nc; ++c) {
+    const int d = cand[c];
+    const std::int32_t s = score[d];
+    if (n == topn && s <= sc[n - 1]) continue;
+    int i = n < topn ? n++ : n - 1;
+    while (i > 0 && sc[i - 1] < s) {
+      sc[i] = sc[i - 1];
+      cw[i] = cw[i - 1];
+      --i;
+    }
+    sc[i] = s;
+    cw[i] = d;
+  }
+}
+
 /// One codebook-stream block on every frame: each density's log-likelihood (ptm_mgau.c
 /// eval_cb: det minus the variance-weighted squared distances, dimension by dimension, in
 /// float, in that order), truncated to int, and the top N of them, best first. Densities
 /// come in groups of kLanes (padding densities never win: their det is -1e30).
 /// `top` receives frames x topn (density, score) pairs with stride `topStride` per frame.
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
-__attribute__((target_clones("avx2", "default")))
-#endif
 void evalBlock(const float* feat, int frames, int stride, int off, int len, int nDenPad,
                const float* mean, const float* var, const float* det, int topn,
                std::int32_t* topCw, std::int32_t* topScore, std::size_t topStride) {
   const int nv = nDenPad / kLanes;
-  V8 acc[kMaxDensities / kLanes];
+  V8I si[kMaxDensities / kLanes];
   for (int t = 0; t < frames; ++t) {
     const float* z = feat + std::size_t(t) * std::size_t(stride) + off;
-    for (int v = 0; v < nv; ++v) std::memcpy(&acc[v], det + v * kLanes, sizeof(V8));
-    for (int j = 0; j < len; ++j) {
-      const V8 o = V8{} + z[j];
-      const float* m = mean + std::size_t(j) * std::size_t(nDenPad);
-      const float* w = var + std::size_t(j) * std::size_t(nDenPad);
-      for (int v = 0; v < nv; ++v) {
-        V8 mv, wv;
-        std::memcpy(&mv, m + v * kLanes, sizeof(V8));
-        std::memcpy(&wv, w + v * kLanes, sizeof(V8));
-        const V8 diff = o - mv;
-        const V8 sq = diff * diff;
-        acc[v] = acc[v] - sq * wv;
+    // Truncated to int (INT_MIN below its range, as eval_cb), eight at a time.
+    V8I mx = V8I{} + INT_MIN;
+    for (int v0 = 0; v0 < nv; v0 += kGroups) {
+      V8 acc[kGroups];
+      std::memcpy(acc, det + v0 * kLanes, sizeof acc);
+      for (int j = 0; j < len; ++j) {
+        const V8 o = V8{} + z[j];
+        const float* m = mean + std::size_t(j) * std::size_t(nDenPad) + std::size_t(v0) * kLanes;
+        const float* w = var + std::size_t(j) * std::size_t(nDenPad) + std::size_t(v0) * kLanes;
+#pragma GCC unroll 8
+        for (int g = 0; g < kGroups; ++g) {
+          V8 mv, wv;
+          std::memcpy(&mv, m + g * kLanes, sizeof(V8));
+          std::memcpy(&wv, w + g * kLanes, sizeof(V8));
+          const V8 diff = o - mv;
+          const V8 sq = diff * diff;
+          acc[g] = acc[g] - sq * wv;
+        }
+      }
+#pragma GCC unroll 8
+      for (int g = 0; g < kGroups; ++g) {
+        const V8I low = acc[g] < (V8{} + float(INT_MIN));
+        const V8I x = low ? (V8I{} + INT_MIN) : __builtin_convertvector(acc[g], V8I);
+        si[v0 + g] = x;
+        mx = mx > x ? mx : x;
       }
     }
-    // Truncated to int (INT_MIN below its range, as eval_cb), eight at a time. The N-th
-    // largest of the eight lanes' maxima bounds the N-th largest of all from below (N
-    // densities reach it): only densities at or above it can be among the top N, and they
+    // The N-th largest of the eight lanes' maxima bounds the N-th largest of all from below
+    // (N densities reach it): only densities at or above it can be among the top N, and they
     // are inserted in density order, as a scan of all of them would (ties: the first).
-    V8I si[kMaxDensities / kLanes];
-    V8I mx = V8I{} + INT_MIN;
-    for (int v = 0; v < nv; ++v) {
-      const V8 dv = acc[v];
-      const V8I low = dv < (V8{} + float(INT_MIN));
-      si[v] = low ? (V8I{} + INT_MIN) : __builtin_convertvector(dv, V8I);
-      mx = mx > si[v] ? mx : si[v];
-    }
     std::int32_t bound = INT_MIN;
     if (topn <= kLanes) {
       std::int32_t m[kLanes];
       std::memcpy(m, &mx, sizeof m);
-      for (int i = 1; i < kLanes; ++i) {  // descending
-        const std::int32_t x = m[i];
-        int j = i;
-        for (; j > 0 && m[j - 1] < x; --j) m[j] = m[j - 1];
-        m[j] = x;
-      }
-      bound = m[topn - 1];
+      bound = nthLargest8(m, topn);
     }
     std::int32_t* cw = topCw + std::size_t(t) * topStride;
     std::int32_t* sc = topScore + std::size_t(t) * topStride;
-    int n = 0;
+    const V8I boundV = V8I{} + bound;
+    std::int32_t all[kMaxDensities];
+    int cand[kMaxDensities];
+    int nc = 0;
     for (int v = 0; v < nv; ++v) {
-      const V8I candidate = si[v] >= (V8I{} + bound);
+      const V8I candidate = si[v] >= boundV;
       std::uint64_t any[4];
       std::memcpy(any, &candidate, sizeof any);
       if ((any[0] | any[1] | any[2] | any[3]) == 0) continue;
-      std::int32_t lane[kLanes];
-      std::memcpy(lane, &si[v], sizeof lane);
-      for (int l = 0; l < kLanes; ++l) {
-        const std::int32_t s = lane[l];
-        if (s < bound || (n == topn && s <= sc[n - 1])) continue;
-        int i = n < topn ? n++ : n - 1;
-        while (i > 0 && sc[i - 1] < s) {
-          sc[i] = sc[i - 1];
-          cw[i] = cw[i - 1];
-          --i;
-        }
-        sc[i] = s;
-        cw[i] = v * kLanes + l;
+      std::memcpy(all + v * kLanes, &si[v], sizeof(V8I));
+      for (int l = 0; l < kLanes; ++l) {  // without branches: the candidates are few, anywhere
+        cand[nc] = v * kLanes + l;
+        nc += all[v * kLanes + l] >= bound ? 1 : 0;
       }
     }
+    insertTop(cand, nc, all, topn, cw, sc);
   }
 }
+
+#if defined(__GNUC__) && defined(__x86_64__)
+#define SPEAKU2_SENONE_AVX2 1
+/// Per 8-bit mask, the positions of its set bits, ascending (then zeros).
+struct LaneLists {
+  std::uint8_t at[256][kLanes] = {};
+  constexpr LaneLists() {
+    for (int m = 0; m < 256; ++m) {
+      int n = 0;
+      for (int l = 0; l < kLanes; ++l)
+        if (m & (1 << l)) at[m][n++] = std::uint8_t(l);
+    }
+  }
+};
+constexpr LaneLists kLaneLists;
+
+/// evalBlock with AVX2 intrinsics (the same single-precision operations in the same order,
+/// so the same sums; no FMA), chosen at run time when the processor has AVX2: the candidates
+/// for the top N come from one compare and one movemask per group instead of lane by lane.
+__attribute__((target("avx2"))) void evalBlockAvx2(const float* feat, int frames, int stride, int off, int len,
+                                                   int nDenPad, const float* mean, const float* var,
+                                                   const float* det, int topn, std::int32_t* topCw,
+                                                   std::int32_t* topScore, std::size_t topStride) {
+  const int nv = nDenPad / kLanes;
+  alignas(32) std::int32_t si[kMaxDensities];
+  for (int t = 0; t < frames; ++t) {
+    const float* z = feat + std::size_t(t) * std::size_t(stride) + off;
+    __m256i mx = _mm256_set1_epi32(INT_MIN);
+    for (int v0 = 0; v0 < nv; v0 += kGroups) {
+      __m256 acc[kGroups];
+#pragma GCC unroll 8
+      for (int g = 0; g < kGroups; ++g) acc[g] = _mm256_loadu_ps(det + (v0 + g) * kLanes);
+      for (int j = 0; j < len; ++j) {
+        const __m256 o = _mm256_set1_ps(z[j]);
+        const float* m = mean + std::size_t(j) * std::size_t(nDenPad) + std::size_t(v0) * kLanes;
+        const float* w = var + std::size_t(j) * std::size_t(nDenPad) + std::size_t(v0) * kLanes;
+#pragma GCC unroll 8
+        for (int g = 0; g < kGroups; ++g) {
+          const __m256 diff = _mm256_sub_ps(o, _mm256_loadu_ps(m + g * kLanes));
+          const __m256 sq = _mm256_mul_ps(diff, diff);
+          acc[g] = _mm256_sub_ps(acc[g], _mm256_mul_ps(sq, _mm256_loadu_ps(w + g * kLanes)));
+        }
+      }
+      // vcvttps2dq gives INT_MIN below int's range, as eval_cb's clipping (and the generic
+      // kernel's) does.
+#pragma GCC unroll 8
+      for (int g = 0; g < kGroups; ++g) {
+        const __m256i x = _mm256_cvttps_epi32(acc[g]);
+        _mm256_store_si256(reinterpret_cast<__m256i*>(si + (v0 + g) * kLanes), x);
+        mx = _mm256_max_epi32(mx, x);
+      }
+    }
+    std::int32_t bound = INT_MIN;
+    if (topn <= kLanes) {
+      alignas(32) std::int32_t m[kLanes];
+      _mm256_store_si256(reinterpret_cast<__m256i*>(m), mx);
+      bound = nthLargest8(m, topn);
+    }
+    std::int32_t* cw = topCw + std::size_t(t) * topStride;
+    std::int32_t* sc = topScore + std::size_t(t) * topStride;
+    const __m256i boundV = _mm256_set1_epi32(bound);
+    // The candidates listed without branches (they are few, and anywhere): per group the
+    // lanes not below the bound, as a mask, their indices from a table, all eight stored,
+    // the count advanced by the mask's bits.
+    alignas(32) int cand[kMaxDensities + kLanes];
+    int nc = 0;
+    for (int v = 0; v < nv; ++v) {
+      const __m256i x = _mm256_load_si256(reinterpret_cast<const __m256i*>(si + v * kLanes));
+      const unsigned mask = ~unsigned(_mm256_movemask_ps(_mm256_castsi256_ps(_mm256_cmpgt_epi32(boundV, x)))) & 0xffu;
+      const __m256i lanes = _mm256_cvtepu8_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(kLaneLists.at[mask])));
+      _mm256_storeu_si256(reinterpret_cast<__m256i*>(cand + nc), _mm256_add_epi32(lanes, _mm256_set1_epi32(v * kLanes)));
+      nc += __builtin_popcount(mask);
+    }
+    insertTop(cand, nc, si, topn, cw, sc);
+  }
+}
+#endif
 
 }  // namespace
 
@@ -221,7 +332,7 @@ SenoneScorer::SenoneScorer(const std::filesystem::path& modelDir, const std::vec
   nCb_ = means.nCb;
   nFeat_ = means.nFeat;
   nDen_ = means.nDen;
-  nDenPad_ = (nDen_ + kLanes - 1) / kLanes * kLanes;
+  nDenPad_ = (nDen_ + kGroups * kLanes - 1) / (kGroups * kLanes) * (kGroups * kLanes);
   if (nDen_ < topn_) {
     throw InputError("acoustic: model file " + (modelDir / "means").string() + " has fewer densities per codebook (" +
                      std::to_string(nDen_) + ") than the top-N scored (" + std::to_string(topn_) + ")");
@@ -319,7 +430,7 @@ SenoneScorer::SenoneScorer(const std::filesystem::path& modelDir, const std::vec
 
 SenoneScorer::~SenoneScorer() = default;
 
-SenoneTable SenoneScorer::score(const PsFeatures& features, const std::vector<int>& ids) const {
+SenoneTable SenoneScorer::score(const PsFeatures& features, const std::vector<int>& ids, Kernel how) const {
   if (features.frames > 0 && features.dims != dims_) {
     throw InvalidArgument("acoustic: features of " + std::to_string(features.dims) + " values a frame, the model wants " +
                           std::to_string(dims_));
@@ -339,11 +450,16 @@ SenoneTable SenoneScorer::score(const PsFeatures& features, const std::vector<in
   // frames (its 13 KB of means and variances stay in the cache); stored per block, frame by
   // frame, so that the mixing below reads a senone's codebook in order.
   const std::size_t nBlocks = std::size_t(nCb_) * std::size_t(nFeat_);
+  auto* kernel = &evalBlock;
+#ifdef SPEAKU2_SENONE_AVX2
+  static const bool avx2 = __builtin_cpu_supports("avx2");
+  if (avx2 && how == Kernel::Fastest) kernel = &evalBlockAvx2;
+#endif
   const std::size_t perBlock = std::size_t(T) * std::size_t(topn_);
   std::vector<std::int32_t> topCw(nBlocks * perBlock), topScore(nBlocks * perBlock);
   for (std::size_t b = 0; b < nBlocks; ++b) {
     const std::size_t f = b % std::size_t(nFeat_);
-    evalBlock(features.value.data(), T, features.dims, featOff_[f], featLen_[f], nDenPad_, mean_.data() + blockOff_[b],
+    kernel(features.value.data(), T, features.dims, featOff_[f], featLen_[f], nDenPad_, mean_.data() + blockOff_[b],
               var_.data() + blockOff_[b], det_.data() + b * std::size_t(nDenPad_), topn_, topCw.data() + b * perBlock,
               topScore.data() + b * perBlock, std::size_t(topn_));
   }

@@ -66,9 +66,12 @@ class SenoneScorer {
   int dims() const { return dims_; }
   int senones() const { return int(sen2cb_.size()); }
 
+  /// How the densities are scored: the fastest code this processor runs (AVX2 where it has
+  /// it), or the portable code every processor runs. Both give the same table.
+  enum class Kernel { Fastest, Portable };
   /// Scores senones `ids` (ascending, each < senones()) on every frame of `features`.
   /// Throws InvalidArgument when the features' width is not the model's.
-  SenoneTable score(const PsFeatures& features, const std::vector<int>& ids) const;
+  SenoneTable score(const PsFeatures& features, const std::vector<int>& ids, Kernel how = Kernel::Fastest) const;
 
   /// Senones `ids[0..n)` on frame `t` of `table` as ptm_mgau_frame_eval scores them with
   /// exactly those senones active (their codebooks active, each stream normalised over those

@@ -130,6 +130,31 @@ TEST(SenoneScorer, MatchesPocketSphinxsOwnScoresOnARealClip) {
   EXPECT_GE(double(p.exact), 0.999 * double(p.cells)) << "max difference " << p.maxDiff;
 }
 
+TEST(SenoneScorer, ThePortableAndTheFastestKernelGiveTheSameTable) {
+  if (!haveModel()) GTEST_SKIP() << "pocketsphinx-en-us not installed";
+  // The AVX2 kernel (where the processor has it) must give the portable kernel's table to the
+  // bit: the same densities in each top N, in the same order, with the same scores, on every
+  // frame. Otherwise a machine's processor would change the alignment.
+  PsDecoder dec(SPEAKU2_DEFAULT_PS_MODEL, PsSettings{});
+  const auto pcm = clipPcm("LJ001-0001");
+  const SenoneScorer scorer(SPEAKU2_DEFAULT_PS_MODEL, model().senoneCodebooks(), dec.logBase(), 4);
+  const PsFeatures f = featuresOf(dec, pcm);
+  const std::vector<int> some = {0, 7, 96, 97, 98, 471, 604, 775, 5000};
+  const SenoneTable fast = scorer.score(f, some, SenoneScorer::Kernel::Fastest);
+  const SenoneTable portable = scorer.score(f, some, SenoneScorer::Kernel::Portable);
+  ASSERT_GT(fast.frames, 500);
+  ASSERT_EQ(fast.topCw.size(), portable.topCw.size());
+  std::size_t sameCw = 0, sameRaw = 0;
+  for (std::size_t i = 0; i < fast.topCw.size(); ++i) {
+    sameCw += fast.topCw[i] == portable.topCw[i];
+    sameRaw += fast.topRaw[i] == portable.topRaw[i];
+  }
+  EXPECT_EQ(sameCw, fast.topCw.size());
+  EXPECT_EQ(sameRaw, fast.topRaw.size());
+  EXPECT_EQ(fast.score, portable.score);
+  EXPECT_EQ(fast.bestRaw, portable.bestRaw);
+}
+
 TEST(SenoneScorer, ADecodeFromTheTableFindsTheDecodersPath) {
   if (!haveModel()) GTEST_SKIP() << "pocketsphinx-en-us not installed";
   // The decoder reads the table through ps_decode_senscr: with the grammar's reachable
