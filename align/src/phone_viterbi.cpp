@@ -66,11 +66,11 @@ std::vector<double> meanBoundaries(const std::vector<Inst>& inst, const PsScores
   // would leave nothing of a path through it in range.
   std::vector<double> E(S, 0.0);
   auto emissions = [&](std::size_t t) {
-    const std::int16_t* row = scores.frame(first + int(t));
+    const int f = first + int(t);
     std::int16_t best = PsScores::kUnscored, worst = 0;
     for (std::size_t v : active[t])
       for (std::size_t s = 0; s < 3; ++s) {
-        const std::int16_t x = row[inst[v].sen[s]];
+        const std::int16_t x = scores.at(f, inst[v].sen[s]);
         if (x == PsScores::kUnscored) continue;
         best = std::min(best, x);
         worst = std::max(worst, x);
@@ -78,7 +78,7 @@ std::vector<double> meanBoundaries(const std::vector<Inst>& inst, const PsScores
     const double unit = -kappa * scores.unitLn;  // score units are negated log-likelihoods
     for (std::size_t v : active[t])
       for (std::size_t s = 0; s < 3; ++s) {
-        const std::int16_t x = row[inst[v].sen[s]];
+        const std::int16_t x = scores.at(f, inst[v].sen[s]);
         E[v * 3 + s] = std::exp(unit * double((x == PsScores::kUnscored ? worst : x) - (best == PsScores::kUnscored ? worst : best)));
       }
   };
@@ -195,7 +195,7 @@ struct PhoneGraph {
 
 /// Emission log-likelihood of senone `sen` at frame t of the range (natural log, <= 0).
 float emitLn(const PsScores& scores, int first, std::size_t t, int sen) {
-  return -float(double(scores.frame(first + int(t))[sen]) * scores.unitLn);
+  return -float(double(scores.at(first + int(t), sen)) * scores.unitLn);
 }
 
 /// Checks alignPhones' input and builds its graph; nullopt-like empty inst when no path can fit.
@@ -425,7 +425,7 @@ std::vector<AlignedPhone> phonesOnPath(const PhoneGraph& graph, const PsScores& 
   std::size_t unscored = 0;
   for (std::size_t t = 0; t < T; ++t) {
     const auto& in = inst[std::size_t(path[t] / 3)];
-    unscored += scores.frame(first + int(t))[in.sen[std::size_t(path[t] % 3)]] == PsScores::kUnscored;
+    unscored += scores.at(first + int(t), in.sen[std::size_t(path[t] % 3)]) == PsScores::kUnscored;
   }
   // A few frames next to the range's ends may fall on senones the decoder never scored (seen on
   // about one chunk in six of the dev data, two frames each); many mean the path left the word
@@ -441,10 +441,10 @@ std::vector<AlignedPhone> phonesOnPath(const PhoneGraph& graph, const PsScores& 
     // frame's worst scored senone (its search cost, ~3000 nats, would say nothing).
     const int sen = in.sen[std::size_t(s)];
     double gain = emit(t, sen);
-    if (scores.frame(first + int(t))[sen] == PsScores::kUnscored) {
+    if (scores.at(first + int(t), sen) == PsScores::kUnscored) {
       const auto* row = scores.frame(first + int(t));
       std::int16_t worst = 0;
-      for (int k = 0; k < scores.senones; ++k)
+      for (int k = 0; k < scores.width(); ++k)
         if (row[k] != PsScores::kUnscored) worst = std::max(worst, row[k]);
       gain = -double(worst) * scores.unitLn;
     }

@@ -426,6 +426,7 @@ struct FrameReader {
   std::vector<std::int16_t> buf;  ///< n_active, then the scores of every senone
   std::vector<std::uint16_t> ids;
   std::vector<std::int16_t> scores;
+  std::vector<std::uint16_t> served;  ///< the senones `buf` holds scores of
   std::size_t scored = 0;       ///< frames scored (each once)
 
   std::size_t size() const { return header.size() + perFrame * frames; }
@@ -448,8 +449,10 @@ struct FrameReader {
     }
     scores.assign(ids.size(), kDummyScore);
     (*score)(int(current), ids.data(), ids.size(), scores.data());
-    std::fill(buf.begin() + 1, buf.end(), kDummyScore);
+    // Only the senones the last frame served are reset (the rest of `buf` stays unscored).
+    for (std::uint16_t id : served) buf[1 + std::size_t(id)] = kDummyScore;
     for (std::size_t i = 0; i < ids.size(); ++i) buf[1 + ids[i]] = scores[i];
+    served.assign(ids.begin(), ids.end());
     if (current == scored) {
       out->ids.insert(out->ids.end(), ids.begin(), ids.end());
       out->score.insert(out->score.end(), scores.begin(), scores.end());
@@ -582,11 +585,20 @@ PsScores PsDecoder::activeScores() const {
   s.silprob = silprob_;
   s.senones = senones();
   s.frames = active_.frames();
-  s.score.assign(std::size_t(s.frames) * std::size_t(s.senones), PsScores::kUnscored);
+  // Columns for the senones scored on some frame only (a fifth of the model's on a chunk of
+  // the dev data): a dense table of every senone cost 7% of the process, most of it filling
+  // and first touching memory for senones no frame scored.
+  s.column.assign(std::size_t(s.senones), -1);
+  for (std::uint16_t id : active_.ids) s.column[id] = 0;
+  int cols = 0;
+  for (int& c : s.column)
+    if (c == 0) c = cols++;
+  s.widthCols = cols;
+  s.score.assign(std::size_t(s.frames) * std::size_t(cols), PsScores::kUnscored);
   for (int t = 0; t < s.frames; ++t) {
-    std::int16_t* dst = s.score.data() + std::size_t(t) * std::size_t(s.senones);
+    std::int16_t* dst = s.score.data() + std::size_t(t) * std::size_t(cols);
     for (std::uint32_t i = active_.first[std::size_t(t)]; i < active_.first[std::size_t(t) + 1]; ++i)
-      dst[active_.ids[i]] = active_.score[i];
+      dst[s.column[active_.ids[i]]] = active_.score[i];
   }
   return s;
 }

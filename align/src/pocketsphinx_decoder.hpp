@@ -59,14 +59,28 @@ struct PsSettings {
 /// Senone scores of consecutive 10 ms frames as the decoder computed them: PocketSphinx's
 /// units (its log base, shifted right by 10 bits), normalised so that each frame's best senone
 /// scores 0 and larger is worse; senones the search did not score hold kUnscored.
+/// Dense (`column` empty: a column per senone of the model), or over the senones the search
+/// scored on some frame only (`column` maps the model's senones to them): the same scores,
+/// read with at().
 struct PsScores {
   static constexpr std::int16_t kUnscored = 0x7fff;  ///< SENSCR_DUMMY in acmod.h
   double unitLn = 0.0;   ///< natural log of one score unit (from the log's "logbase")
   double silprob = 0.0;  ///< -silprob of the decoder that computed them
   int senones = 0;
   int frames = 0;
-  std::vector<std::int16_t> score;  ///< frames x senones
-  const std::int16_t* frame(int f) const { return score.data() + std::size_t(f) * std::size_t(senones); }
+  std::vector<std::int16_t> score;  ///< frames x width()
+  /// Per senone of the model, its column in `score` (-1: never scored); empty: the identity.
+  std::vector<int> column;
+  int width() const { return column.empty() ? senones : widthCols; }
+  int widthCols = 0;  ///< columns when `column` is given
+  /// Frame f's row: width() scores, column by column (with an empty `column`, senone by senone).
+  const std::int16_t* frame(int f) const { return score.data() + std::size_t(f) * std::size_t(width()); }
+  /// The score of senone `sen` on frame `f`.
+  std::int16_t at(int f, int sen) const {
+    if (column.empty()) return frame(f)[sen];
+    const int c = column[std::size_t(sen)];
+    return c < 0 ? kUnscored : frame(f)[c];
+  }
   bool empty() const { return frames == 0; }
 };
 

@@ -226,7 +226,7 @@ TEST(SenoneScorer, ADecodeFromTheTableSeesTheScoresTheDecoderWouldHaveComputed) 
   for (int t = 0; t < table.frames; ++t) {
     bool same = true;
     for (int k = 0; k < theirs.senones; ++k) {
-      const int a = mine.frame(t)[k], b = theirs.frame(t)[k];
+      const int a = mine.at(t, k), b = theirs.at(t, k);
       same = same && ((a == PsScores::kUnscored) == (b == PsScores::kUnscored));
       if (a == PsScores::kUnscored || b == PsScores::kUnscored) continue;
       ++cells;
