@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <climits>
 #include <cmath>
 #include <cstdio>
@@ -12,6 +13,7 @@
 #include <cstring>
 #include <fstream>
 #include <iterator>
+#include <mutex>
 
 #include "speaku2/core/error.hpp"
 
@@ -134,6 +136,15 @@ constexpr int kLanes = 8;
 /// Groups of kLanes densities summed side by side (their accumulators stay in registers:
 /// eight of the sixteen AVX registers; densities are padded to a multiple of kGroups x kLanes).
 constexpr int kGroups = 8;
+
+}  // namespace
+
+/// A codebook-stream block's top N on consecutive frames (evalBlock, evalBlockAvx2).
+using EvalKernel = void (*)(const float* feat, int frames, int stride, int off, int len, int nDenPad, const float* mean,
+                            const float* var, const float* det, int topn, std::int32_t* topCw,
+                            std::int32_t* topScore, std::size_t topStride);
+
+namespace {
 
 /// The n-th largest (1 <= n <= 8) of eight values, by a sorting network (Batcher's odd-even
 /// merge sort of 8: 19 exchanges, no branches).
@@ -317,6 +328,15 @@ __attribute__((target("avx2"))) void evalBlockAvx2(const float* feat, int frames
 }
 #endif
 
+EvalKernel kernelFor(SenoneScorer::Kernel how) {
+#ifdef SPEAKU2_SENONE_AVX2
+  static const bool avx2 = __builtin_cpu_supports("avx2");
+  if (avx2 && how == SenoneScorer::Kernel::Fastest) return &evalBlockAvx2;
+#endif
+  (void)how;
+  return &evalBlock;
+}
+
 }  // namespace
 
 SenoneScorer::SenoneScorer(const std::filesystem::path& modelDir, const std::vector<int>& senoneCodebook,
@@ -430,6 +450,20 @@ SenoneScorer::SenoneScorer(const std::filesystem::path& modelDir, const std::vec
 
 SenoneScorer::~SenoneScorer() = default;
 
+/// Frames of one codebook scored together in a lazy table (its means and variances stay in
+/// the cache over them). On the 2-minute take of 20 speakers 16 and 8 cost the same, 32 about
+/// 2% more CPU (more frames scored that no decode asks for).
+constexpr int kLazyFrames = 16;
+
+struct SenoneTable::Lazy {
+  PsFeatures features;
+  EvalKernel kernel = nullptr;
+  std::vector<std::uint8_t> topCw;   ///< as SenoneTable::topCw, filled block by block
+  std::vector<std::int16_t> topRaw;  ///< as SenoneTable::topRaw
+  std::unique_ptr<std::atomic<bool>[]> done;  ///< per codebook x block of frames
+  std::mutex scoring;
+};
+
 SenoneTable SenoneScorer::score(const PsFeatures& features, const std::vector<int>& ids, Kernel how) const {
   if (features.frames > 0 && features.dims != dims_) {
     throw InvalidArgument("acoustic: features of " + std::to_string(features.dims) + " values a frame, the model wants " +
@@ -450,11 +484,20 @@ SenoneTable SenoneScorer::score(const PsFeatures& features, const std::vector<in
   // frames (its 13 KB of means and variances stay in the cache); stored per block, frame by
   // frame, so that the mixing below reads a senone's codebook in order.
   const std::size_t nBlocks = std::size_t(nCb_) * std::size_t(nFeat_);
-  auto* kernel = &evalBlock;
-#ifdef SPEAKU2_SENONE_AVX2
-  static const bool avx2 = __builtin_cpu_supports("avx2");
-  if (avx2 && how == Kernel::Fastest) kernel = &evalBlockAvx2;
-#endif
+  const EvalKernel kernel = kernelFor(how);
+  if (ids.empty()) {
+    out.lazy = std::make_shared<SenoneTable::Lazy>();
+    auto& lz = *out.lazy;
+    lz.features = features;
+    lz.kernel = kernel;
+    lz.topCw.resize(nBlocks * std::size_t(T) * std::size_t(topn_));
+    lz.topRaw.resize(lz.topCw.size());
+    const std::size_t cells = std::size_t(nCb_) * std::size_t((T + kLazyFrames - 1) / kLazyFrames);
+    lz.done = std::make_unique<std::atomic<bool>[]>(cells);
+    for (std::size_t i = 0; i < cells; ++i) lz.done[i].store(false, std::memory_order_relaxed);
+    out.bestRaw.assign(std::size_t(T), INT_MAX);
+    return out;
+  }
   const std::size_t perBlock = std::size_t(T) * std::size_t(topn_);
   std::vector<std::int32_t> topCw(nBlocks * perBlock), topScore(nBlocks * perBlock);
   for (std::size_t b = 0; b < nBlocks; ++b) {
@@ -575,13 +618,19 @@ void SenoneScorer::frameScores(const SenoneTable& table, int t, const std::uint1
   // per stream the norm over those codebooks' best densities (ptm_mgau_codebook_norm), each
   // senone mixed over its codebook's top N (ptm_mgau_senone_eval), relative to the best.
   const std::size_t T = std::size_t(table.frames);
-  if (t < 0 || t >= table.frames ||
-      table.topCw.size() != std::size_t(nCb_) * std::size_t(nFeat_) * T * std::size_t(topn_)) {
+  const std::size_t cells = std::size_t(nCb_) * std::size_t(nFeat_) * T * std::size_t(topn_);
+  const std::uint8_t* topCw = table.lazy ? table.lazy->topCw.data() : table.topCw.data();
+  const std::int16_t* topRaw = table.lazy ? table.lazy->topRaw.data() : table.topRaw.data();
+  if (t < 0 || t >= table.frames || (table.lazy ? table.lazy->topCw.size() : table.topCw.size()) != cells) {
     throw InvalidArgument("acoustic: internal error: frame " + std::to_string(t) + " is not in the senone table");
   }
-  std::vector<char> cbActive(std::size_t(nCb_), 0);
+  std::array<char, 256> cbActive{};  // nCb_ <= 256 (readGauss)
   for (std::size_t i = 0; i < n; ++i)
     if (ids[i] < sen2cb_.size()) cbActive[std::size_t(sen2cb_[ids[i]])] = 1;
+  if (table.lazy) {
+    for (int cb = 0; cb < nCb_; ++cb)
+      if (cbActive[std::size_t(cb)]) scoreLazily(table, cb, t);
+  }
   auto at = [&](std::size_t cb, int f) {
     return ((cb * std::size_t(nFeat_) + std::size_t(f)) * T + std::size_t(t)) * std::size_t(topn_);
   };
@@ -589,7 +638,7 @@ void SenoneScorer::frameScores(const SenoneTable& table, int t, const std::uint1
   for (int f = 0; f < nFeat_; ++f) {
     int nf = INT_MIN;
     for (std::size_t cb = 0; cb < std::size_t(nCb_); ++cb)
-      if (cbActive[cb]) nf = std::max(nf, int(table.topRaw[at(cb, f)]));
+      if (cbActive[cb]) nf = std::max(nf, int(topRaw[at(cb, f)]));
     norm[f] = nf;
   }
   int best = INT_MAX;
@@ -602,7 +651,7 @@ void SenoneScorer::frameScores(const SenoneTable& table, int t, const std::uint1
       const std::size_t j = at(cb, f);
       const std::uint8_t* w = mixw_.data() + (std::size_t(ids[i]) * std::size_t(nFeat_) + std::size_t(f)) * std::size_t(nDen_);
       auto dens = [&](int k) {
-        return int(w[table.topCw[j + std::size_t(k)]]) + std::min(kMaxNegAscr, norm[f] - int(table.topRaw[j + std::size_t(k)]));
+        return int(w[topCw[j + std::size_t(k)]]) + std::min(kMaxNegAscr, norm[f] - int(topRaw[j + std::size_t(k)]));
       };
       int fden = dens(0);
       for (int k = 1; k < mix; ++k) fden = fastAdd(addTable_.data(), fden, dens(k));
@@ -612,6 +661,33 @@ void SenoneScorer::frameScores(const SenoneTable& table, int t, const std::uint1
     best = std::min(best, sum);
   }
   for (std::size_t i = 0; i < n; ++i) out[i] = a[i] == INT_MAX ? kDummy : std::int16_t(std::min(a[i] - best, int(kDummy) - 1));
+}
+
+void SenoneScorer::scoreLazily(const SenoneTable& table, int cb, int t) const {
+  auto& lz = *table.lazy;
+  const int block = t / kLazyFrames;
+  std::atomic<bool>& done = lz.done[std::size_t(cb) * std::size_t((table.frames + kLazyFrames - 1) / kLazyFrames) +
+                                    std::size_t(block)];
+  if (done.load(std::memory_order_acquire)) return;
+  const std::lock_guard<std::mutex> lock(lz.scoring);
+  if (done.load(std::memory_order_relaxed)) return;
+  // Scored as score() scores every frame (the same kernel on the same features: the same top
+  // N), on this block's frames only.
+  const int t0 = block * kLazyFrames, t1 = std::min(table.frames, t0 + kLazyFrames);
+  const std::size_t T = std::size_t(table.frames), n = std::size_t(t1 - t0) * std::size_t(topn_);
+  std::int32_t cw[kLazyFrames * kMaxTopN], sc[kLazyFrames * kMaxTopN];
+  for (int f = 0; f < nFeat_; ++f) {
+    const std::size_t b = std::size_t(cb) * std::size_t(nFeat_) + std::size_t(f);
+    lz.kernel(lz.features.frame(t0), t1 - t0, lz.features.dims, featOff_[std::size_t(f)], featLen_[std::size_t(f)],
+              nDenPad_, mean_.data() + blockOff_[b], var_.data() + blockOff_[b], det_.data() + b * std::size_t(nDenPad_),
+              topn_, cw, sc, std::size_t(topn_));
+    const std::size_t at = (b * T + std::size_t(t0)) * std::size_t(topn_);
+    for (std::size_t i = 0; i < n; ++i) {
+      lz.topCw[at + i] = std::uint8_t(cw[i]);
+      lz.topRaw[at + i] = std::int16_t(std::clamp(sc[i] >> kSenscrShift, -32768, 32767));
+    }
+  }
+  done.store(true, std::memory_order_release);
 }
 
 }  // namespace speaku2::align::detail

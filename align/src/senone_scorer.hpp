@@ -12,6 +12,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -44,6 +45,12 @@ struct SenoneTable {
   std::vector<int> bestRaw;
   std::vector<std::uint8_t> topCw;   ///< codebook x stream x frames x topn: the density
   std::vector<std::int16_t> topRaw;  ///< and its log-likelihood, shifted as acmod.h's SENSCR_SHIFT
+  /// A table scored for no senones scores its codebooks as frameScores() asks for them (one
+  /// codebook on a block of frames at a time; on the dev data about half of them are ever
+  /// asked for): its features and what has been scored so far, shared by the table's copies
+  /// and safe for several threads' decodes. `topCw` and `topRaw` are then empty.
+  struct Lazy;
+  std::shared_ptr<Lazy> lazy;
   /// The table as PocketSphinx's senone log (acmod_write_scores' format, header included):
   /// the input of PsDecoder::decodeScores. Senones outside `ids` read as unscored.
   std::string senoneLog() const;
@@ -70,7 +77,8 @@ class SenoneScorer {
   /// it), or the portable code every processor runs. Both give the same table.
   enum class Kernel { Fastest, Portable };
   /// Scores senones `ids` (ascending, each < senones()) on every frame of `features`.
-  /// Throws InvalidArgument when the features' width is not the model's.
+  /// With no `ids`, the codebooks are scored later, as frameScores() needs them (the same
+  /// scores). Throws InvalidArgument when the features' width is not the model's.
   SenoneTable score(const PsFeatures& features, const std::vector<int>& ids, Kernel how = Kernel::Fastest) const;
 
   /// Senones `ids[0..n)` on frame `t` of `table` as ptm_mgau_frame_eval scores them with
@@ -93,6 +101,8 @@ class SenoneScorer {
   std::vector<int> sen2cb_;
   std::vector<std::uint8_t> addTable_;  ///< 8-bit log-add table, 256 entries
   double logBase_ = 0.0;
+  /// Scores codebook `cb` of a lazy table on the block of frames holding frame `t`, unless done.
+  void scoreLazily(const SenoneTable& table, int cb, int t) const;
 };
 
 }  // namespace speaku2::align::detail

@@ -14,6 +14,7 @@
 #include <numeric>
 #include <string>
 #include <utility>
+#include <random>
 #include <vector>
 
 #include "align_fixture.hpp"
@@ -153,6 +154,35 @@ TEST(SenoneScorer, ThePortableAndTheFastestKernelGiveTheSameTable) {
   EXPECT_EQ(sameRaw, fast.topRaw.size());
   EXPECT_EQ(fast.score, portable.score);
   EXPECT_EQ(fast.bestRaw, portable.bestRaw);
+}
+
+TEST(SenoneScorer, ATableScoredOnDemandGivesTheScoresOfOneScoredInFull) {
+  if (!haveModel()) GTEST_SKIP() << "pocketsphinx-en-us not installed";
+  // A table scored for no senones scores each codebook on a block of frames when a decode
+  // first asks for it; asked for any senones on any frame, in any order, it must give what the
+  // table scored in full gives.
+  PsDecoder dec(SPEAKU2_DEFAULT_PS_MODEL, PsSettings{});
+  const auto pcm = clipPcm("LJ001-0001");
+  const SenoneScorer scorer(SPEAKU2_DEFAULT_PS_MODEL, model().senoneCodebooks(), dec.logBase(), 4);
+  const PsFeatures f = featuresOf(dec, pcm);
+  const SenoneTable full = scorer.score(f, {0, 1});
+  const SenoneTable lazy = scorer.score(f, {});
+  ASSERT_TRUE(lazy.lazy != nullptr);
+  ASSERT_TRUE(full.lazy == nullptr);
+  std::mt19937 rng(7);
+  std::size_t cells = 0, same = 0;
+  for (int k = 0; k < 400; ++k) {
+    const int t = int(rng() % unsigned(full.frames));
+    std::vector<std::uint16_t> ids;
+    for (int s = int(rng() % 40); s < scorer.senones(); s += 1 + int(rng() % 60)) ids.push_back(std::uint16_t(s));
+    std::vector<std::int16_t> a(ids.size()), b(ids.size());
+    scorer.frameScores(lazy, t, ids.data(), ids.size(), a.data(), k % 2 ? 3 : 0);
+    scorer.frameScores(full, t, ids.data(), ids.size(), b.data(), k % 2 ? 3 : 0);
+    cells += ids.size();
+    for (std::size_t i = 0; i < ids.size(); ++i) same += a[i] == b[i];
+  }
+  ASSERT_GT(cells, 10000u);
+  EXPECT_EQ(same, cells);
 }
 
 TEST(SenoneScorer, ADecodeFromTheTableFindsTheDecodersPath) {
