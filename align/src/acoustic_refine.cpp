@@ -47,15 +47,25 @@ audio::Features energyFeatures(const audio::Signal& signal, double frameMs, doub
   if (highPassHz > 0.0) audio::highPassInPlace(x, rate, highPassHz);
   const std::size_t frames = x.size() <= frameLen ? 1 : 1 + (x.size() - frameLen) / hop;
   f.energyDb.resize(frames);
-  for (std::size_t t = 0; t < frames; ++t) {
+  // Each frame's sum of squares in sample order, in double; kTogether frames are summed side
+  // by side, so that their sums do not wait on each other (the same sums, a third of the time).
+  auto db = [&](double sumSq) {
+    return float(std::max(audio::kEnergyFloorDb, 10.0 * std::log10(sumSq / double(frameLen) + kEnergyEpsilon)));
+  };
+  constexpr std::size_t kTogether = 4;
+  std::size_t t = 0;
+  for (; t + kTogether <= frames && (t + kTogether - 1) * hop + frameLen <= x.size(); t += kTogether) {
+    double sum[kTogether] = {};
+    const float* p = x.data() + t * hop;
+    for (std::size_t i = 0; i < frameLen; ++i)
+      for (std::size_t k = 0; k < kTogether; ++k) sum[k] += double(p[k * hop + i]) * p[k * hop + i];
+    for (std::size_t k = 0; k < kTogether; ++k) f.energyDb[t + k] = db(sum[k]);
+  }
+  for (; t < frames; ++t) {
     const std::size_t off = t * hop;
     double sumSq = 0.0;
-    for (std::size_t i = 0; i < frameLen; ++i) {
-      const float v = off + i < x.size() ? x[off + i] : 0.0f;  // analyze pads with zeros
-      sumSq += double(v) * v;
-    }
-    f.energyDb[t] = float(std::max(audio::kEnergyFloorDb,
-                                   10.0 * std::log10(sumSq / double(frameLen) + kEnergyEpsilon)));
+    for (std::size_t i = 0; i < frameLen && off + i < x.size(); ++i) sumSq += double(x[off + i]) * x[off + i];  // analyze pads with zeros
+    f.energyDb[t] = db(sumSq);
   }
   return f;
 }
