@@ -40,6 +40,19 @@ std::string readAll(const std::filesystem::path& p) {
     throw InputError("acoustic: cannot read " + p.string() +
                      "; reinstall pocketsphinx-en-us or use --aligner energy");
   }
+  // In one read of the file's size (growing a string character by character cost a fifth of
+  // a short take's start-up: copies and page faults).
+  std::string data;
+  in.seekg(0, std::ios::end);
+  const std::streamoff size = in.tellg();
+  in.seekg(0, std::ios::beg);
+  if (size > 0 && in) {
+    data.resize(std::size_t(size));
+    in.read(data.data(), size);
+    if (in.gcount() == size) return data;
+    in.clear();
+    in.seekg(0, std::ios::beg);
+  }
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
