@@ -14,6 +14,7 @@
 #include <numeric>
 #include <string>
 #include <utility>
+#include <random>
 #include <vector>
 
 #include "align_fixture.hpp"
@@ -130,6 +131,60 @@ TEST(SenoneScorer, MatchesPocketSphinxsOwnScoresOnARealClip) {
   EXPECT_GE(double(p.exact), 0.999 * double(p.cells)) << "max difference " << p.maxDiff;
 }
 
+TEST(SenoneScorer, ThePortableAndTheFastestKernelGiveTheSameTable) {
+  if (!haveModel()) GTEST_SKIP() << "pocketsphinx-en-us not installed";
+  // The AVX2 kernel (where the processor has it) must give the portable kernel's table to the
+  // bit: the same densities in each top N, in the same order, with the same scores, on every
+  // frame. Otherwise a machine's processor would change the alignment.
+  PsDecoder dec(SPEAKU2_DEFAULT_PS_MODEL, PsSettings{});
+  const auto pcm = clipPcm("LJ001-0001");
+  const SenoneScorer scorer(SPEAKU2_DEFAULT_PS_MODEL, model().senoneCodebooks(), dec.logBase(), 4);
+  const PsFeatures f = featuresOf(dec, pcm);
+  const std::vector<int> some = {0, 7, 96, 97, 98, 471, 604, 775, 5000};
+  const SenoneTable fast = scorer.score(f, some, SenoneScorer::Kernel::Fastest);
+  const SenoneTable portable = scorer.score(f, some, SenoneScorer::Kernel::Portable);
+  ASSERT_GT(fast.frames, 500);
+  ASSERT_EQ(fast.topCw.size(), portable.topCw.size());
+  std::size_t sameCw = 0, sameRaw = 0;
+  for (std::size_t i = 0; i < fast.topCw.size(); ++i) {
+    sameCw += fast.topCw[i] == portable.topCw[i];
+    sameRaw += fast.topRaw[i] == portable.topRaw[i];
+  }
+  EXPECT_EQ(sameCw, fast.topCw.size());
+  EXPECT_EQ(sameRaw, fast.topRaw.size());
+  EXPECT_EQ(fast.score, portable.score);
+  EXPECT_EQ(fast.bestRaw, portable.bestRaw);
+}
+
+TEST(SenoneScorer, ATableScoredOnDemandGivesTheScoresOfOneScoredInFull) {
+  if (!haveModel()) GTEST_SKIP() << "pocketsphinx-en-us not installed";
+  // A table scored for no senones scores each codebook on a block of frames when a decode
+  // first asks for it; asked for any senones on any frame, in any order, it must give what the
+  // table scored in full gives.
+  PsDecoder dec(SPEAKU2_DEFAULT_PS_MODEL, PsSettings{});
+  const auto pcm = clipPcm("LJ001-0001");
+  const SenoneScorer scorer(SPEAKU2_DEFAULT_PS_MODEL, model().senoneCodebooks(), dec.logBase(), 4);
+  const PsFeatures f = featuresOf(dec, pcm);
+  const SenoneTable full = scorer.score(f, {0, 1});
+  const SenoneTable lazy = scorer.score(f, {});
+  ASSERT_TRUE(lazy.lazy != nullptr);
+  ASSERT_TRUE(full.lazy == nullptr);
+  std::mt19937 rng(7);
+  std::size_t cells = 0, same = 0;
+  for (int k = 0; k < 400; ++k) {
+    const int t = int(rng() % unsigned(full.frames));
+    std::vector<std::uint16_t> ids;
+    for (int s = int(rng() % 40); s < scorer.senones(); s += 1 + int(rng() % 60)) ids.push_back(std::uint16_t(s));
+    std::vector<std::int16_t> a(ids.size()), b(ids.size());
+    scorer.frameScores(lazy, t, ids.data(), ids.size(), a.data(), k % 2 ? 3 : 0);
+    scorer.frameScores(full, t, ids.data(), ids.size(), b.data(), k % 2 ? 3 : 0);
+    cells += ids.size();
+    for (std::size_t i = 0; i < ids.size(); ++i) same += a[i] == b[i];
+  }
+  ASSERT_GT(cells, 10000u);
+  EXPECT_EQ(same, cells);
+}
+
 TEST(SenoneScorer, ADecodeFromTheTableFindsTheDecodersPath) {
   if (!haveModel()) GTEST_SKIP() << "pocketsphinx-en-us not installed";
   // The decoder reads the table through ps_decode_senscr: with the grammar's reachable
@@ -201,7 +256,7 @@ TEST(SenoneScorer, ADecodeFromTheTableSeesTheScoresTheDecoderWouldHaveComputed) 
   for (int t = 0; t < table.frames; ++t) {
     bool same = true;
     for (int k = 0; k < theirs.senones; ++k) {
-      const int a = mine.frame(t)[k], b = theirs.frame(t)[k];
+      const int a = mine.at(t, k), b = theirs.at(t, k);
       same = same && ((a == PsScores::kUnscored) == (b == PsScores::kUnscored));
       if (a == PsScores::kUnscored || b == PsScores::kUnscored) continue;
       ++cells;
