@@ -166,6 +166,7 @@ core::TimingChart EnergyAligner::align(const AlignInput& input) const {
   }
   audio::FeatureOptions featureOptions = options_.segmenter.features;
   featureOptions.compactVoicingFft = true;
+  featureOptions.flux = false;  // read only near stops' bursts: fluxOfFrames() below
   const audio::Features feats = audio::analyze(sig, featureOptions, rs, re);
   // Islands come from the range widened by kFloorContextSec on both sides (clipped back to the
   // range): a short chunk that is nearly all speech has no pause to estimate the floor from.
@@ -279,7 +280,9 @@ core::TimingChart EnergyAligner::align(const AlignInput& input) const {
     for (const auto& u : units) {
       if (u.wordFirst) startsWithStop[std::size_t(u.word)] = detail::isStop(u.phoneme);
     }
-    detail::refineBoundaries(chart, startsWithStop, feats);
+    detail::refineBoundaries(chart, startsWithStop, feats, [&](const std::vector<std::size_t>& frames) {
+      return audio::fluxOfFrames(sig, featureOptions, frames, rs, re);
+    });
   }
   if (options_.refineEdges) {
     // Edges next to silence on a 2 ms hop (docs/energy-aligner.md, Edges next to silence).

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <vector>
 
+#include "speaku2/core/error.hpp"
+
 namespace speaku2::align::detail {
 namespace {
 /// Typical stop closure before the burst, seconds (voiceless stops ~50-70 ms in read speech;
@@ -83,26 +85,52 @@ void extendIntoTails(core::TimingChart& chart, const audio::Features& f,
 }  // namespace
 
 void refineBoundaries(core::TimingChart& chart, const std::vector<bool>& startsWithStop,
-                      const audio::Features& f) {
+                      const audio::Features& f, const FluxOfFrames& fluxOf) {
   if (f.size() == 0) return;
   const auto phonesOf = phonesByWord(chart);
   extendIntoTails(chart, f, phonesOf);
+  // The words whose start looks for a burst, and the frames searched: a word's move changes
+  // only its own start, so they are all known before the first move.
+  struct Search {
+    std::size_t word, a, b;
+  };
+  std::vector<Search> searches;
   for (std::size_t w = 0; w < chart.words.size(); ++w) {
     if (!startsWithStop[w]) continue;
-    auto& word = chart.words[w];
+    const auto& word = chart.words[w];
     const double prevEnd = w > 0 ? chart.words[w - 1].endSec : f.startSec;
     if (word.startSec - prevEnd < 0.02) continue;  // no pause before: closure already inside
-    // Burst: the strongest onset (flux) near the placed start.
-    std::size_t a = f.frameAt(word.startSec);
-    std::size_t b = f.frameAt(std::min(word.endSec, word.startSec + kBurstSearchSec));
-    std::size_t burst = a;
-    for (std::size_t t = a; t <= b; ++t) {
-      if (f.flux[t] > f.flux[burst]) burst = t;
+    searches.push_back({w, f.frameAt(word.startSec),
+                        f.frameAt(std::min(word.endSec, word.startSec + kBurstSearchSec))});
+  }
+  // The flux of the searched frames, in the order of `searches`.
+  std::vector<float> flux;
+  if (f.flux.empty()) {
+    std::vector<std::size_t> frames;
+    for (const auto& s : searches) {
+      for (std::size_t t = s.a; t <= s.b; ++t) frames.push_back(t);
     }
+    if (!fluxOf) throw InvalidArgument("align: refineBoundaries needs the flux (features without it, no fluxOf)");
+    flux = fluxOf(frames);
+  } else {
+    for (const auto& s : searches) {
+      for (std::size_t t = s.a; t <= s.b; ++t) flux.push_back(f.flux[t]);
+    }
+  }
+  std::size_t base = 0;  // flux[base] is the flux of frame s.a
+  for (const auto& s : searches) {
+    auto& word = chart.words[s.word];
+    const double prevEnd = s.word > 0 ? chart.words[s.word - 1].endSec : f.startSec;
+    // Burst: the strongest onset (flux) near the placed start.
+    std::size_t burst = s.a;
+    for (std::size_t t = s.a; t <= s.b; ++t) {
+      if (flux[base + t - s.a] > flux[base + burst - s.a]) burst = t;
+    }
+    base += s.b - s.a + 1;
     const double target = f.timeSec(burst) - kStopClosureSec;
     const double newStart = std::max(prevEnd, std::min(word.startSec, target));
     if (newStart < word.startSec) {
-      for (const std::size_t i : phonesOf[w]) {
+      for (const std::size_t i : phonesOf[s.word]) {
         if (chart.phones[i].startSec == word.startSec) chart.phones[i].startSec = newStart;
       }
       word.startSec = newStart;

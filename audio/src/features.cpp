@@ -124,6 +124,21 @@ class SampleWindow {
     }
     return buf_.data() + (i - bufStart_);
   }
+  /// Drops every sample before i, filtering the ones not yet filtered without keeping them
+  /// (the filter's state is the same as after span() had produced them).
+  void skipTo(std::size_t i) {
+    const std::size_t have = bufStart_ + buf_.size();
+    if (i <= have) {
+      dropFrontTo(i);
+      return;
+    }
+    i = std::min(i, count_);
+    if (filter_) {
+      for (std::size_t k = have; k < i; ++k) (void)(*filter_)(samples_[first_ + k]);
+    }
+    buf_.clear();
+    bufStart_ = i;
+  }
   void dropFrontTo(std::size_t i) {
     constexpr std::size_t kKeepSamples = 1 << 14;  // drop in batches: erase is O(buffer)
     if (i <= bufStart_ + kKeepSamples) return;
@@ -166,47 +181,89 @@ void highPassInPlace(std::vector<float>& samples, int sampleRateHz, double cutof
   for (float& s : samples) s = filter(s);
 }
 
+namespace {
+
+/// What analyze() and fluxOfFrames() share: the range, the frame geometry, the window and the
+/// band FFT.
+struct Framing {
+  std::size_t first = 0, last = 0;  ///< sample range of the analysis
+  std::size_t frameLen = 0, hop = 1, frames = 0, nfft = 2;
+  std::optional<HighPass> filter;
+  std::vector<float> window;
+  KissCfg cfg;
+
+  Framing(const Signal& signal, const FeatureOptions& options, double startSec, double& endSec) {
+    if (!(options.frameMs > 0.0) || !(options.hopMs > 0.0)) {
+      throw InvalidArgument("audio: frameMs and hopMs must be positive, got " +
+                            std::to_string(options.frameMs) + " and " +
+                            std::to_string(options.hopMs));
+    }
+    const double total = signal.durationSec();
+    if (endSec < 0.0) endSec = total;
+    if (startSec < 0.0 || startSec > total + 1e-9 || endSec < startSec) {
+      throw InvalidArgument("audio: analysis range " + std::to_string(startSec) + "-" +
+                            std::to_string(endSec) + " s is outside the signal (0-" +
+                            std::to_string(total) + " s)");
+    }
+    const int rate = signal.sampleRateHz;
+    first = static_cast<std::size_t>(std::llround(startSec * rate));
+    last = std::min(signal.samples.size(), static_cast<std::size_t>(std::llround(endSec * rate)));
+    if (options.highPass) filter.emplace(rate, options.highPassHz);
+    frameLen = static_cast<std::size_t>(std::llround(options.frameMs * rate / 1000.0));
+    hop = std::max<std::size_t>(1, static_cast<std::size_t>(std::llround(options.hopMs * rate / 1000.0)));
+    const std::size_t count = last > first ? last - first : 0;
+    if (count == 0) return;
+    frames = count <= frameLen ? 1 : 1 + (count - frameLen) / hop;
+    // FFT size: next even power of two >= frame length (KissFFT real FFTs need even sizes).
+    while (nfft < frameLen) nfft *= 2;
+    cfg = makeCfg(static_cast<int>(nfft));
+    window.resize(frameLen);
+    for (std::size_t i = 0; i < frameLen; ++i) {
+      window[i] = float(0.5 - 0.5 * std::cos(2.0 * std::numbers::pi * double(i) / double(frameLen)));
+    }
+  }
+};
+
+/// The flux's compressed magnitudes log(1 + γ|X_k|) of a frame's power spectrum, per bin.
+void logMagnitudes(const std::vector<double>& power, std::vector<float>& logMag) {
+  for (std::size_t k = 0; k < power.size(); ++k) {
+    logMag[k] = float(std::log1p(kFluxCompression * std::sqrt(power[k])));
+  }
+}
+
+/// The spectral flux from the previous frame's compressed magnitudes to this frame's.
+float fluxBetween(const std::vector<float>& logMag, const std::vector<float>& prevLogMag) {
+  double fluxSum = 0.0;
+  for (std::size_t k = 0; k < logMag.size(); ++k) fluxSum += std::max(0.0f, logMag[k] - prevLogMag[k]);
+  return float(fluxSum / double(logMag.size()));
+}
+
+void powerOf(const std::vector<kiss_fft_cpx>& spec, std::size_t from, std::size_t to,
+             std::vector<double>& power) {
+  for (std::size_t k = from; k < to; ++k) {
+    power[k] = double(spec[k].r) * spec[k].r + double(spec[k].i) * spec[k].i;
+  }
+}
+
+}  // namespace
+
 Features analyze(const Signal& signal, const FeatureOptions& options, double startSec,
                  double endSec) {
-  if (!(options.frameMs > 0.0) || !(options.hopMs > 0.0)) {
-    throw InvalidArgument("audio: frameMs and hopMs must be positive, got " +
-                          std::to_string(options.frameMs) + " and " +
-                          std::to_string(options.hopMs));
-  }
-  const double total = signal.durationSec();
-  if (endSec < 0.0) endSec = total;
-  if (startSec < 0.0 || startSec > total + 1e-9 || endSec < startSec) {
-    throw InvalidArgument("audio: analysis range " + std::to_string(startSec) + "-" +
-                          std::to_string(endSec) + " s is outside the signal (0-" +
-                          std::to_string(total) + " s)");
-  }
+  const Framing fr(signal, options, startSec, endSec);
   const int rate = signal.sampleRateHz;
-  const auto first = static_cast<std::size_t>(std::llround(startSec * rate));
-  const auto last = std::min(signal.samples.size(), static_cast<std::size_t>(std::llround(endSec * rate)));
   // Samples are high-passed as the frames advance: no copy of the range is made.
-  std::optional<HighPass> filter;
-  if (options.highPass) filter.emplace(rate, options.highPassHz);
-  SampleWindow x(signal.samples, first, last, filter);
+  SampleWindow x(signal.samples, fr.first, fr.last, fr.filter);
 
   Features f;
-  const auto frameLen = static_cast<std::size_t>(std::llround(options.frameMs * rate / 1000.0));
-  const auto hop = std::max<std::size_t>(1, static_cast<std::size_t>(std::llround(options.hopMs * rate / 1000.0)));
+  const std::size_t frameLen = fr.frameLen, hop = fr.hop, nfft = fr.nfft, frames = fr.frames;
   f.hopSec = double(hop) / rate;
   f.frameSec = double(frameLen) / rate;
-  f.startSec = double(first) / rate;
+  f.startSec = double(fr.first) / rate;
   f.sampleRateHz = rate;
   if (x.size() == 0) return f;
-  // FFT size: next even power of two >= frame length (KissFFT real FFTs need even sizes).
-  std::size_t nfft = 2;
-  while (nfft < frameLen) nfft *= 2;
-  KissCfg cfg = makeCfg(static_cast<int>(nfft));
-  std::vector<float> window(frameLen);
-  for (std::size_t i = 0; i < frameLen; ++i) {
-    window[i] = float(0.5 - 0.5 * std::cos(2.0 * std::numbers::pi * double(i) / double(frameLen)));
-  }
-  const std::size_t frames = x.size() <= frameLen ? 1 : 1 + (x.size() - frameLen) / hop;
+  const std::vector<float>& window = fr.window;
   f.energyDb.resize(frames);
-  f.flux.resize(frames);
+  if (options.flux) f.flux.resize(frames);
   f.zcr.resize(frames);
   f.lowBandDb.resize(frames);
   f.highBandDb.resize(frames);
@@ -217,8 +274,10 @@ Features analyze(const Signal& signal, const FeatureOptions& options, double sta
   auto bin = [&](double hz) {
     return std::min(nfft / 2, static_cast<std::size_t>(std::llround(hz / binHz)));
   };
-  const std::size_t lowLo = bin(kLowBandLoHz), lowHi = bin(kLowBandHiHz);
-  const std::size_t highLo = bin(kHighBandLoHz), highHi = bin(std::min(kHighBandHiHz, rate / 2.0));
+  const std::size_t bins = nfft / 2 + 1;
+  const std::size_t lowLo = bin(kLowBandLoHz), lowHi = std::min(bin(kLowBandHiHz), bins);
+  const std::size_t highLo = bin(kHighBandLoHz);
+  const std::size_t highEnd = std::min(bin(std::min(kHighBandHiHz, rate / 2.0)) + 1, bins);
   const auto minLag = static_cast<std::size_t>(kMinPitchLagMs * rate / 1000.0);
   const auto maxLag = std::min(frameLen - 1, static_cast<std::size_t>(kMaxPitchLagMs * rate / 1000.0));
 
@@ -230,9 +289,9 @@ Features analyze(const Signal& signal, const FeatureOptions& options, double sta
   if (!acInv) throw Error("audio: KissFFT could not allocate an inverse FFT");
   std::vector<float> acIn(acSize);
   std::vector<kiss_fft_cpx> acSpec(acSize / 2 + 1);
-  std::vector<kiss_fft_cpx> spec(nfft / 2 + 1);
-  std::vector<float> logMag(nfft / 2 + 1, 0.0f), prevLogMag(nfft / 2 + 1, 0.0f);
-  std::vector<double> power(nfft / 2 + 1);
+  std::vector<kiss_fft_cpx> spec(bins);
+  std::vector<float> logMag(bins, 0.0f), prevLogMag(bins, 0.0f);
+  std::vector<double> power(bins);
   // Window energy normalisation so that energyDb is the plain mean square of the frame.
   double windowPower = 0.0;
   for (float w : window) windowPower += double(w) * w;
@@ -264,28 +323,28 @@ Features analyze(const Signal& signal, const FeatureOptions& options, double sta
     f.energyDb[t] = float(toDb(sumSq / double(n)));
     f.zcr[t] = float(double(crossings) / double(n));
 
-    kiss_fftr(cfg.get(), buf.data(), spec.data());
+    kiss_fftr(fr.cfg.get(), buf.data(), spec.data());
     // Each sum in bin order as one loop did; split, the logs have no chain between bins and
-    // the sums stay in registers.
-    double low = 0.0, high = 0.0, fluxSum = 0.0;
-    for (std::size_t k = 0; k < spec.size(); ++k) {
-      power[k] = double(spec[k].r) * spec[k].r + double(spec[k].i) * spec[k].i;
+    // the sums stay in registers. Without the flux only the bands' bins are needed.
+    double low = 0.0, high = 0.0;
+    if (options.flux) {
+      powerOf(spec, 0, bins, power);
+    } else {
+      powerOf(spec, lowLo, lowHi, power);
+      powerOf(spec, highLo, highEnd, power);
     }
-    for (std::size_t k = lowLo; k < lowHi && k < spec.size(); ++k) low += power[k];
-    for (std::size_t k = highLo; k <= highHi && k < spec.size(); ++k) high += power[k];
-    for (std::size_t k = 0; k < spec.size(); ++k) {
-      logMag[k] = float(std::log1p(kFluxCompression * std::sqrt(power[k])));
-    }
-    if (t > 0) {
-      for (std::size_t k = 0; k < spec.size(); ++k) fluxSum += std::max(0.0f, logMag[k] - prevLogMag[k]);
+    for (std::size_t k = lowLo; k < lowHi; ++k) low += power[k];
+    for (std::size_t k = highLo; k < highEnd; ++k) high += power[k];
+    if (options.flux) {
+      logMagnitudes(power, logMag);
+      f.flux[t] = t > 0 ? fluxBetween(logMag, prevLogMag) : 0.0f;
+      std::swap(logMag, prevLogMag);
     }
     // Parseval: sum over the one-sided spectrum ≈ (n/2)·mean square·windowPower/n; normalise so
     // a band holding all the energy reads like energyDb.
     const double norm = windowPower * double(nfft) / 2.0;
     f.lowBandDb[t] = float(toDb(low / norm));
     f.highBandDb[t] = float(toDb(high / norm));
-    f.flux[t] = float(fluxSum / double(spec.size()));
-    std::swap(logMag, prevLogMag);
 
     // Voicing: autocorrelation of the raw frame via |FFT|² (Wiener–Khinchin, zero-padded to
     // 2·nfft so it is linear, not circular), r(τ)/r(0) corrected for the shrinking overlap
@@ -326,6 +385,52 @@ Features analyze(const Signal& signal, const FeatureOptions& options, double sta
     f.pitchHz[t] = best >= kVoicedThreshold && bestLag > 0 ? float(double(rate) / double(bestLag)) : 0.0f;
   }
   return f;
+}
+
+std::vector<float> fluxOfFrames(const Signal& signal, const FeatureOptions& options,
+                                const std::vector<std::size_t>& frames, double startSec,
+                                double endSec) {
+  const Framing fr(signal, options, startSec, endSec);
+  for (const std::size_t t : frames) {
+    if (t >= fr.frames) {
+      throw InvalidArgument("audio: fluxOfFrames: frame " + std::to_string(t) + " of " +
+                            std::to_string(fr.frames));
+    }
+  }
+  // The spectra needed: each frame's and the one before it, in order, each computed once.
+  std::vector<std::size_t> needed;
+  for (const std::size_t t : frames) {
+    needed.push_back(t);
+    if (t > 0) needed.push_back(t - 1);
+  }
+  std::sort(needed.begin(), needed.end());
+  needed.erase(std::unique(needed.begin(), needed.end()), needed.end());
+  SampleWindow x(signal.samples, fr.first, fr.last, fr.filter);
+  const std::size_t bins = fr.nfft / 2 + 1;
+  std::vector<float> buf(fr.nfft);
+  std::vector<kiss_fft_cpx> spec(bins);
+  std::vector<double> power(bins);
+  std::vector<std::vector<float>> logMags(needed.size(), std::vector<float>(bins));
+  for (std::size_t j = 0; j < needed.size(); ++j) {
+    const std::size_t off = needed[j] * fr.hop;
+    x.skipTo(off);
+    if (const float* src = x.span(off, fr.frameLen)) {
+      for (std::size_t i = 0; i < fr.frameLen; ++i) buf[i] = src[i] * fr.window[i];
+    } else {
+      for (std::size_t i = 0; i < fr.frameLen; ++i) buf[i] = x.at(off + i) * fr.window[i];
+    }
+    kiss_fftr(fr.cfg.get(), buf.data(), spec.data());
+    powerOf(spec, 0, bins, power);
+    logMagnitudes(power, logMags[j]);
+  }
+  auto logMagOf = [&](std::size_t t) -> const std::vector<float>& {
+    return logMags[std::size_t(std::lower_bound(needed.begin(), needed.end(), t) - needed.begin())];
+  };
+  std::vector<float> out(frames.size());
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    out[i] = frames[i] > 0 ? fluxBetween(logMagOf(frames[i]), logMagOf(frames[i] - 1)) : 0.0f;
+  }
+  return out;
 }
 
 }  // namespace speaku2::audio

@@ -229,6 +229,37 @@ TEST(Features, OnsetFluxPeaksAtTheOnset) {
   EXPECT_EQ(f.flux[f.frameAt(0.25)], 0.0f);
 }
 
+// fluxOfFrames gives analyze()'s flux bit for bit, for any frames in any order (the first and
+// last included, with the high-pass on and a range that starts mid-signal), and analyze without
+// the flux leaves every other feature as it was.
+TEST(Features, FluxOfFramesIsTheAnalysisFlux) {
+  std::vector<float> x = test::noise(3 * kRate, 0.05, 4321);
+  const auto tone = test::sine(220, kRate, kRate, 0.4);
+  for (std::size_t i = 0; i < tone.size(); ++i) x[kRate + i] += tone[i];
+  const Signal sig = makeSignal(x);
+  for (const double start : {0.0, 0.73}) {
+    FeatureOptions options;
+    options.compactVoicingFft = true;
+    const Features full = analyze(sig, options, start, 2.9);
+    options.flux = false;
+    const Features without = analyze(sig, options, start, 2.9);
+    EXPECT_TRUE(without.flux.empty());
+    EXPECT_EQ(without.energyDb, full.energyDb);
+    EXPECT_EQ(without.lowBandDb, full.lowBandDb);
+    EXPECT_EQ(without.highBandDb, full.highBandDb);
+    EXPECT_EQ(without.voicing, full.voicing);
+    EXPECT_EQ(without.pitchHz, full.pitchHz);
+    EXPECT_EQ(without.zcr, full.zcr);
+    const std::vector<std::size_t> frames = {full.size() - 1, 0, 1, 2, 97, 98, 98, 150, 40};
+    const std::vector<float> flux = fluxOfFrames(sig, options, frames, start, 2.9);
+    ASSERT_EQ(flux.size(), frames.size());
+    for (std::size_t i = 0; i < frames.size(); ++i) {
+      EXPECT_EQ(flux[i], full.flux[frames[i]]) << "frame " << frames[i] << " from " << start << " s";
+    }
+    EXPECT_THROW(fluxOfFrames(sig, options, {full.size()}, start, 2.9), InvalidArgument);
+  }
+}
+
 TEST(Features, RangeIsAnalysedWithAbsoluteTimes) {
   std::vector<float> x(2 * kRate, 0.0f);
   const auto tone = test::sine(300, kRate, kRate, 0.5);

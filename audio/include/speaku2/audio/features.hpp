@@ -30,6 +30,10 @@ struct FeatureOptions {
   /// FFT (1024): the same values but for rounding, and a third of the analysis' FFT work less.
   /// The energy aligner's own analysis uses it; the segmenter keeps the zero-padded pair.
   bool compactVoicingFft = false;
+  /// false: Features::flux is left empty and its logs are not computed (a tenth of the
+  /// analysis); fluxOfFrames() gives the same values for the frames that need them. The energy
+  /// aligner's own analysis uses it: only the frames near a stop's burst are read.
+  bool flux = true;
 };
 
 /// One row per frame; frame i covers samples [i·hop, i·hop + frame) of the (range of the)
@@ -43,6 +47,7 @@ struct Features {
   std::vector<float> energyDb;
   /// Spectral flux: sum over bins of max(0, log(1+γ|X_t|) - log(1+γ|X_{t-1}|)) / bins
   /// (log-compressed, half-wave rectified; Böck & Widmer 2013's onset function without filters).
+  /// Empty when FeatureOptions::flux is false.
   std::vector<float> flux;
   /// Zero crossings per sample in the window, in [0, 1].
   std::vector<float> zcr;
@@ -67,6 +72,14 @@ struct Features {
 /// Throws InvalidArgument for frameMs/hopMs <= 0 or a range outside the signal.
 Features analyze(const Signal& signal, const FeatureOptions& options = {}, double startSec = 0.0,
                  double endSec = -1.0);
+
+/// Features::flux of the given frames of analyze(signal, options, startSec, endSec), bit for
+/// bit, in the order given (without the rest of the analysis: the filter runs up to the last
+/// frame, and only those frames and the ones before them are transformed). Throws
+/// InvalidArgument as analyze() does, and for a frame beyond the analysis' last.
+std::vector<float> fluxOfFrames(const Signal& signal, const FeatureOptions& options,
+                                const std::vector<std::size_t>& frames, double startSec = 0.0,
+                                double endSec = -1.0);
 
 /// Power spectrum |X_k|² / n of one real frame (n even, no window applied), k = 0..n/2.
 /// For tests and tools: a unit-amplitude sine at bin k gives n/4 at k.
