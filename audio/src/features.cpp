@@ -117,7 +117,7 @@ class SampleWindow {
       const float* src = samples_.data() + first_ + bufStart_;
       float* dst = buf_.data();
       if (filter_) {
-        for (std::size_t k = from; k < end; ++k) dst[k] = (*filter_)(src[k]);
+        filter_->run(src + from, dst + from, end - from);
       } else {
         for (std::size_t k = from; k < end; ++k) dst[k] = src[k];
       }
@@ -134,7 +134,7 @@ class SampleWindow {
     }
     i = std::min(i, count_);
     if (filter_) {
-      for (std::size_t k = have; k < i; ++k) (void)(*filter_)(samples_[first_ + k]);
+      filter_->run(samples_.data() + first_ + have, nullptr, i - have);
     }
     buf_.clear();
     bufStart_ = i;
@@ -178,7 +178,7 @@ HighPass::HighPass(int sampleRateHz, double cutoffHz) {
 
 void highPassInPlace(std::vector<float>& samples, int sampleRateHz, double cutoffHz) {
   HighPass filter(sampleRateHz, cutoffHz);
-  for (float& s : samples) s = filter(s);
+  filter.run(samples.data(), samples.data(), samples.size());
 }
 
 namespace {

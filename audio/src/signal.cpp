@@ -358,9 +358,16 @@ std::vector<double> spanLevelsDb(const Signal& signal, const std::vector<TimeSpa
       buf.erase(buf.begin(), buf.begin() + drop);
       base = buf.empty() ? std::max(done, a) : base + drop;
     }
-    for (; done < b; ++done) {
-      const float v = filter(x[std::size_t(done)]);
-      if (done >= base) buf.push_back(v);
+    if (done < b) {
+      if (done < base) {
+        const std::int64_t to = std::min(b, base);
+        filter.run(x.data() + done, nullptr, std::size_t(to - done));
+        done = to;
+      }
+      const std::size_t kept = buf.size();
+      buf.resize(kept + std::size_t(b - done));
+      filter.run(x.data() + done, buf.data() + kept, std::size_t(b - done));
+      done = b;
     }
     double sum = 0.0;
     for (std::int64_t i = a; i < b; ++i) {

@@ -312,6 +312,24 @@ TEST(HighPass, RemovesDcOffset) {
   EXPECT_NEAR(meanOf(f.energyDb, 50, f.size()), 10 * std::log10(0.02), 0.2);
 }
 
+// HighPass::run gives the sample-by-sample filter's values bit for bit, in blocks, in place,
+// and with a stretch whose output is dropped (nullptr) in between.
+TEST(HighPass, RunIsTheSampleBySampleFilter) {
+  const std::vector<float> x = test::noise(5000, 0.3, 555);
+  HighPass one(kRate, 60.0);
+  std::vector<float> want(x.size());
+  for (std::size_t i = 0; i < x.size(); ++i) want[i] = one(x[i]);
+  HighPass blocks(kRate, 60.0);
+  std::vector<float> got(x.size(), -7.0f);
+  blocks.run(x.data(), got.data(), 1000);
+  blocks.run(x.data() + 1000, nullptr, 1234);
+  std::vector<float> rest(x.begin() + 2234, x.end());
+  blocks.run(rest.data(), rest.data(), rest.size());
+  for (std::size_t i = 0; i < 1000; ++i) ASSERT_EQ(got[i], want[i]) << i;
+  for (std::size_t i = 1000; i < 2234; ++i) ASSERT_EQ(got[i], -7.0f) << i;
+  for (std::size_t i = 0; i < rest.size(); ++i) ASSERT_EQ(rest[i], want[2234 + i]) << i;
+}
+
 TEST(HighPass, RejectsCutoffOutsideTheBand) {
   std::vector<float> x(10);
   EXPECT_THAT([&] { (void)highPassInPlace(x, kRate, 0.0); },

@@ -100,6 +100,26 @@ class HighPass {
     y1_ = y0;
     return static_cast<float>(y0);
   }
+  /// out[k] = (*this)(in[k]) for k = 0..n-1, the same values bit for bit, with the state held
+  /// in registers through the loop (a biquad is a chain of dependent operations per sample: a
+  /// store and reload of its state lengthens it). out == nullptr: only the state advances.
+  void run(const float* in, float* out, std::size_t n) {
+    const double b0 = b0_, b1 = b1_, b2 = b2_, a1 = a1_, a2 = a2_;
+    double x1 = x1_, x2 = x2_, y1 = y1_, y2 = y2_;
+    for (std::size_t k = 0; k < n; ++k) {
+      const double x0 = in[k];
+      const double y0 = b0 * x0 + b1 * x1 + b2 * x2 - a1 * y1 - a2 * y2;
+      x2 = x1;
+      x1 = x0;
+      y2 = y1;
+      y1 = y0;
+      if (out) out[k] = static_cast<float>(y0);
+    }
+    x1_ = x1;
+    x2_ = x2;
+    y1_ = y1;
+    y2_ = y2;
+  }
 
  private:
   double b0_ = 1, b1_ = 0, b2_ = 0, a1_ = 0, a2_ = 0;
