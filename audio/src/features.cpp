@@ -245,6 +245,67 @@ void powerOf(const std::vector<kiss_fft_cpx>& spec, std::size_t from, std::size_
   }
 }
 
+/// A frame's sum of squares (in sample order) and zero crossings, its samples copied to raw
+/// and, windowed, to buf. A function of its own: inside analyze() GCC kept the sum on the stack,
+/// a store and reload in the chain of every sample.
+struct FrameSums {
+  double sumSq = 0.0;
+  std::size_t crossings = 0;
+};
+FrameSums frameSums(const float* src, const float* window, std::size_t n, float* raw, float* buf) {
+  FrameSums s;
+  for (std::size_t i = 0; i < n; ++i) {
+    const float v = src[i];
+    raw[i] = v;
+    buf[i] = v * window[i];
+    s.sumSq += double(v) * v;
+    if (i > 0 && ((src[i - 1] >= 0.0f) != (v >= 0.0f))) ++s.crossings;
+  }
+  return s;
+}
+
+/// The pitch lag of a frame's autocorrelation ac (ac[0] > 0): the lag in [minLag, maxLag]
+/// with the largest r(lag) = ac[lag] / r0 · N / (N - lag), then the shortest lag before it that
+/// is a local peak at least 0.9 of it. Each r is computed as written (two divisions), but only
+/// for the lags a cheap product ac[lag] · (1 / r0) · overlap[lag] (overlap = N / (N - lag))
+/// does not rule out: it is within a few units in the last place of r, so a lag whose product
+/// lies 1e-9 below the bar cannot pass it, and the result is the same bit for bit.
+struct PitchPeak {
+  double best = 0.0;
+  std::size_t lag = 0;
+};
+PitchPeak pitchPeak(const float* ac, std::size_t frameLen, std::size_t minLag, std::size_t maxLag,
+                    const std::vector<double>& overlap) {
+  constexpr double kBelow = 1.0 - 1e-9;
+  const double r0 = ac[0];
+  const double inv = 1.0 / r0;
+  auto rAt = [&](std::size_t lag) { return ac[lag] / r0 * double(frameLen) / double(frameLen - lag); };
+  auto cannotReach = [&](std::size_t lag, double bar) {
+    return !(double(ac[lag]) > 0.0) || double(ac[lag]) * inv * overlap[lag] < bar * kBelow;
+  };
+  PitchPeak p;
+  for (std::size_t lag = minLag; lag <= maxLag; ++lag) {
+    if (cannotReach(lag, p.best)) continue;  // r <= 0 or r < best: not a new best
+    const double r = rAt(lag);
+    if (r > p.best) {
+      p.best = r;
+      p.lag = lag;
+    }
+  }
+  // The pitch is the shortest lag that is nearly as periodic as the best: a multiple of the
+  // period (an octave below) correlates as well, and the overlap correction favours it.
+  const double bar = 0.9 * p.best;
+  for (std::size_t lag = minLag + 1; lag < p.lag; ++lag) {
+    if (cannotReach(lag, bar)) continue;  // r < 0.9 · best (best > 0 here)
+    const double r = rAt(lag);
+    if (r >= bar && r >= rAt(lag - 1) && r >= rAt(lag + 1)) {
+      p.lag = lag;
+      break;
+    }
+  }
+  return p;
+}
+
 }  // namespace
 
 Features analyze(const Signal& signal, const FeatureOptions& options, double startSec,
@@ -282,6 +343,8 @@ Features analyze(const Signal& signal, const FeatureOptions& options, double sta
   const auto maxLag = std::min(frameLen - 1, static_cast<std::size_t>(kMaxPitchLagMs * rate / 1000.0));
 
   std::vector<float> buf(nfft), raw(frameLen);
+  std::vector<double> overlap(maxLag + 1);
+  for (std::size_t lag = 0; lag <= maxLag; ++lag) overlap[lag] = double(frameLen) / double(frameLen - lag);
   // Zero-padded to frame + longest lag or more, no lag read wraps around (r(N - lag) = 0).
   const std::size_t acSize = options.compactVoicingFft ? fastEvenFftSize(frameLen + maxLag) : 2 * nfft;
   KissCfg acFwd = makeCfg(static_cast<int>(acSize));
@@ -300,26 +363,13 @@ Features analyze(const Signal& signal, const FeatureOptions& options, double sta
     const std::size_t off = t * hop;
     x.dropFrontTo(off);
     // buf[frameLen, nfft) stays zero: kiss_fftr does not write its input.
-    double sumSq = 0.0;
-    std::size_t crossings = 0;
     const std::size_t n = frameLen;
-    if (const float* src = x.span(off, frameLen)) {
-      for (std::size_t i = 0; i < frameLen; ++i) {
-        const float v = src[i];
-        raw[i] = v;
-        buf[i] = v * window[i];
-        sumSq += double(v) * v;
-        if (i > 0 && ((src[i - 1] >= 0.0f) != (v >= 0.0f))) ++crossings;
-      }
-    } else {
-      for (std::size_t i = 0; i < frameLen; ++i) {
-        const float v = x.at(off + i);
-        raw[i] = v;
-        buf[i] = v * window[i];
-        sumSq += double(v) * v;
-        if (i > 0 && ((raw[i - 1] >= 0.0f) != (v >= 0.0f))) ++crossings;
-      }
+    const float* src = x.span(off, frameLen);
+    if (!src) {  // the last frames reach past the range: zeros there
+      for (std::size_t i = 0; i < frameLen; ++i) raw[i] = x.at(off + i);
+      src = raw.data();
     }
+    const auto [sumSq, crossings] = frameSums(src, window.data(), frameLen, raw.data(), buf.data());
     f.energyDb[t] = float(toDb(sumSq / double(n)));
     f.zcr[t] = float(double(crossings) / double(n));
 
@@ -360,25 +410,10 @@ Features analyze(const Signal& signal, const FeatureOptions& options, double sta
         c.i = 0.0f;
       }
       kiss_fftri(acInv.get(), acSpec.data(), acIn.data());
-      const double r0 = acIn[0];
-      if (r0 > 0.0) {
-        for (std::size_t lag = minLag; lag <= maxLag; ++lag) {
-          const double r = acIn[lag] / r0 * double(frameLen) / double(frameLen - lag);
-          if (r > best) {
-            best = r;
-            bestLag = lag;
-          }
-        }
-        // The pitch is the shortest lag that is nearly as periodic as the best: a multiple of
-        // the period (an octave below) correlates as well, and the overlap correction favours it.
-        auto rAt = [&](std::size_t lag) { return acIn[lag] / r0 * double(frameLen) / double(frameLen - lag); };
-        for (std::size_t lag = minLag + 1; lag < bestLag; ++lag) {
-          const double r = rAt(lag);
-          if (r >= 0.9 * best && r >= rAt(lag - 1) && r >= rAt(lag + 1)) {
-            bestLag = lag;
-            break;
-          }
-        }
+      if (double(acIn[0]) > 0.0) {
+        const PitchPeak p = pitchPeak(acIn.data(), frameLen, minLag, maxLag, overlap);
+        best = p.best;
+        bestLag = p.lag;
       }
     }
     f.voicing[t] = float(std::clamp(best, 0.0, 1.0));
