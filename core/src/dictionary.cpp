@@ -507,6 +507,109 @@ std::string_view PronunciationDictionary::indexedLineKey(const Text& text, std::
   return keyOfWord(lineWord(lineAt(text.view(), offset)), scratch);
 }
 
+namespace {
+/// Every this many lines with a word, the sorted index keeps one line's offset (a lookup scans
+/// at most this many lines after its binary search).
+constexpr std::size_t kSampleEvery = 32;
+/// More lines out of order than this: the hash table (each lookup reads them all).
+constexpr std::size_t kMaxOutOfOrder = 64;
+}  // namespace
+
+bool PronunciationDictionary::indexSorted(std::string_view all) {
+  // The main words that are prefixes of the current line's word, shortest first: a variant's
+  // main line, when there is one, is among them (every word between the two starts with it).
+  std::vector<std::string_view> open;
+  std::string_view prev;
+  std::size_t wordLines = 0, words = 0;
+  std::string scratch;
+  auto fail = [&] {
+    sampled_.clear();
+    outOfOrder_.clear();
+    return false;
+  };
+  for (std::size_t start = 0; start < all.size();) {
+    const std::string_view line = lineAt(all, start);
+    const std::size_t offset = start;
+    start += line.size() + 1;
+    const std::string_view word = lineWord(line);
+    if (word.empty()) continue;
+    const std::string_view key = keyOfWord(word, scratch);
+    if (key.data() != word.data()) return fail();  // not its own key (upper case): the table
+    if (wordLines > 0 && !(prev < word)) {
+      if (outOfOrder_.size() == kMaxOutOfOrder) return fail();
+      outOfOrder_.push_back(std::uint32_t(offset));
+      continue;
+    }
+    while (!open.empty() && !word.starts_with(open.back())) open.pop_back();
+    if (key.size() == word.size()) {
+      open.push_back(word);
+      ++words;
+    } else if (open.empty() || open.back() != key) {
+      return fail();  // a variant without its main line before it
+    }
+    if (wordLines % kSampleEvery == 0) sampled_.push_back(std::uint32_t(offset));
+    ++wordLines;
+    prev = word;
+  }
+  // The lines out of order add the words that no line in order (nor one before) has.
+  for (std::size_t i = 0; i < outOfOrder_.size(); ++i) {
+    const std::string_view key = keyOfWord(lineWord(lineAt(all, outOfOrder_[i])), scratch);
+    bool seen = !sortedLines(key).empty();
+    for (std::size_t j = 0; j < i && !seen; ++j) {
+      std::string other;
+      seen = keyOfWord(lineWord(lineAt(all, outOfOrder_[j])), other) == key;
+    }
+    if (!seen) ++words;
+  }
+  indexedWords_ = words;
+  return true;
+}
+
+std::vector<std::uint32_t> PronunciationDictionary::sortedLines(std::string_view key) const {
+  std::vector<std::uint32_t> out;
+  if (sampled_.empty() || key.empty()) return out;
+  const std::string_view all = text_->view();
+  auto wordAt = [&](std::size_t offset) { return lineWord(lineAt(all, offset)); };
+  // From the last sampled line whose word is below the key (or the first line with a word):
+  // the first line in order whose word is not below it comes at most kSampleEvery lines later.
+  const auto it = std::partition_point(sampled_.begin(), sampled_.end(),
+                                       [&](std::uint32_t offset) { return wordAt(offset) < key; });
+  std::size_t start = it == sampled_.begin() ? sampled_.front() : *(it - 1);
+  std::string scratch;
+  while (start < all.size()) {
+    const std::string_view line = lineAt(all, start);
+    const auto offset = std::uint32_t(start);
+    start += line.size() + 1;
+    const std::string_view word = lineWord(line);
+    if (word.empty() || word < key || std::binary_search(outOfOrder_.begin(), outOfOrder_.end(), offset)) continue;
+    // Words from the key on: the key itself, words that extend it by a byte below '(', and its
+    // variants key(n); the first word that is none of them ends the search.
+    if (!word.starts_with(key) || (word.size() > key.size() && word[key.size()] > '(')) break;
+    if (keyOfWord(word, scratch) == key) out.push_back(offset);
+  }
+  return out;
+}
+
+std::vector<std::vector<PhonemeSlot>> PronunciationDictionary::findSorted(std::string_view key) const {
+  std::vector<std::uint32_t> lines = sortedLines(key);
+  const std::string_view all = text_->view();
+  std::string scratch;
+  for (const std::uint32_t offset : outOfOrder_) {
+    if (keyOfWord(lineWord(lineAt(all, offset)), scratch) == key) lines.push_back(offset);
+  }
+  std::sort(lines.begin(), lines.end());  // file order
+  std::vector<std::vector<PhonemeSlot>> out;
+  std::vector<PhonemeSlot> slots;
+  for (const std::uint32_t offset : lines) {
+    if (!parseArpabetLine(lineAt(all, offset), slots)) {
+      (void)parse(all, sourceName_, Symbols::Arpabet);  // load()'s message for the file's first
+      throw Error("g2p: " + sourceName_ + ": a line of \"" + std::string(key) + "\" could not be read");
+    }
+    out.push_back(slots);
+  }
+  return out;
+}
+
 PronunciationDictionary PronunciationDictionary::loadIndexed(const std::filesystem::path& path) {
   auto text = std::make_shared<Text>();
   {
@@ -532,6 +635,12 @@ PronunciationDictionary PronunciationDictionary::loadIndexed(const std::filesyst
   if (newlines < 0) return load(path, Symbols::Arpabet);
 
   PronunciationDictionary dict;
+  dict.text_ = text;
+  dict.sourceName_ = path.string();
+  if (dict.indexSorted(all)) {
+    dict.sorted_ = true;
+    return dict;
+  }
   const std::size_t lines = std::size_t(newlines) + 1;
   std::size_t size = 1024;
   while (2 * size < 3 * lines) size *= 2;  // at most two thirds full
@@ -580,6 +689,7 @@ PronunciationDictionary PronunciationDictionary::loadIndexed(const std::filesyst
 }
 
 std::vector<std::vector<PhonemeSlot>> PronunciationDictionary::findIndexed(std::string_view key) const {
+  if (sorted_) return findSorted(key);
   std::vector<std::vector<PhonemeSlot>> out;
   const std::size_t mask = table_.size() - 1, hash = std::hash<std::string_view>{}(key);
   std::string scratch;
@@ -624,6 +734,19 @@ bool PronunciationDictionary::contains(std::string_view word) const {
 
 std::vector<std::string> PronunciationDictionary::words() const {
   std::vector<std::string> out;
+  if (text_ && sorted_) {
+    std::string scratch;
+    const std::string_view all = text_->view();
+    for (std::size_t start = 0; start < all.size();) {
+      const std::string_view line = lineAt(all, start);
+      start += line.size() + 1;
+      const std::string_view word = lineWord(line);
+      if (!word.empty()) out.emplace_back(keyOfWord(word, scratch));
+    }
+    std::sort(out.begin(), out.end());
+    out.erase(std::unique(out.begin(), out.end()), out.end());
+    return out;
+  }
   if (text_) {
     std::string scratch;
     for (const std::uint64_t slot : table_) {

@@ -352,6 +352,36 @@ TEST(Phonemizer, BundledDictionaryParsesAndItsIndexAgrees) {
   EXPECT_FALSE(indexed.contains("zorblaxian"));
 }
 
+// loadIndexed() keeps a file in CMUdict's order (words sorted, variants after their main line,
+// a few lines out of order) as samples for a binary search, any other file in a hash table:
+// both answer as load() does, for every word, in file order, with the same size() and words().
+TEST(Phonemizer, IndexedDictionaryInAnyOrderAgreesWithLoad) {
+  std::vector<std::string> texts = {
+      // sorted, with a variant after another word that extends its main word, "one(2)" before
+      // "one's" as in CMUdict, a comment, a blank line and a line out of order at the end
+      "# comment\na AH0\na's EY1 Z\na(2) EY1\naa EY2 EY1\n\none W AH1 N\none(2) HH W AH1 N\n"
+      "one's W AH1 N Z\nones W AH1 N Z\nzz Z IY1\nb B IY1\nb(2) B AH0\n",
+      "b B IY1\na AH0\na(2) EY1\n",      // two lines out of order
+      "a AH0\na(2) EY1\na(2) EY2\n",    // a repeated line (out of order)
+      "a AH0\nBee B IY1\nc S IY1\n",    // upper case: the table
+      "a(2) EY1\nb B IY1\n",             // a variant without its main line: the table
+  };
+  std::string reversed;  // too many lines out of order: the table
+  for (int i = 99; i >= 0; --i) reversed += "w" + std::to_string(i) + " W AH1\n";
+  texts.push_back(reversed);
+  for (const auto& text : texts) {
+    const auto path = writeTemp("order.dict", text);
+    const auto parsed = PronunciationDictionary::load(path, PronunciationDictionary::Symbols::Arpabet);
+    const auto indexed = PronunciationDictionary::loadIndexed(path);
+    EXPECT_EQ(indexed.size(), parsed.size()) << text;
+    ASSERT_EQ(indexed.words(), parsed.words()) << text;
+    for (const auto& w : parsed.words()) EXPECT_EQ(indexed.find(w), parsed.find(w)) << w << " in " << text;
+    for (const std::string w : {"", "0", "a(2)", "on", "one'", "onex", "zzz", "c"}) {
+      EXPECT_EQ(indexed.find(w), parsed.find(w)) << w << " in " << text;
+    }
+  }
+}
+
 TEST(Phonemizer, IndexedDictionaryReportsMalformedLinesAsLoad) {
   const auto dict = PronunciationDictionary::loadIndexed(writeTemp("bad.dict", "a AH\nb B IY1\nc S IY X\n"));
   EXPECT_EQ(dict.size(), 3u);

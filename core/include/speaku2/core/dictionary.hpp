@@ -60,9 +60,9 @@ class PronunciationDictionary {
   static PronunciationDictionary load(const std::filesystem::path& path, Symbols symbols,
                                       const LanguageSymbols* language = nullptr);
 
-  /// A CMUdict file (Arpabet) indexed, not parsed: only its lines' words are hashed at load
-  /// (a few ms for CMUdict against ~60 ms for load()), and a word's lines are parsed when it is
-  /// looked up. For the bundled dictionary, whose every line tests/core validates with load():
+  /// A CMUdict file (Arpabet) indexed, not parsed: only its lines' words are read at load
+  /// (checked to be in CMUdict's sorted order, or else hashed: a few ms for CMUdict against
+  /// ~60 ms for load()), and a word's lines are parsed when it is looked up. For the bundled dictionary, whose every line tests/core validates with load():
   /// a malformed line would be reported (with load()'s message) only when a word of it is
   /// looked up. A file that is not plain ASCII text is given to load() instead, so its
   /// messages are load()'s. Same find(), contains(), size() and words() as load().
@@ -131,6 +131,20 @@ class PronunciationDictionary {
   std::shared_ptr<const Text> text_;
   std::string sourceName_;
   std::size_t indexedWords_ = 0;
+  // A file whose words are in strictly increasing byte order, each its own key or a variant
+  // word(n) after its main line (CMUdict's own order), but for a few lines out of that order
+  // (CMUdict has "one(2)" before "one's"), is not hashed: sampled_ holds the offset of every
+  // kSampleEvery-th line with a word in order, outOfOrder_ those of the lines out of it, and a
+  // key's lines are found by a binary search over the samples (sorted_; table_ stays empty).
+  // Any other file gets the table.
+  bool sorted_ = false;
+  std::vector<std::uint32_t> sampled_;
+  std::vector<std::uint32_t> outOfOrder_;
+  /// The offsets of the in-order lines of `key` (findSorted's search), in file order.
+  std::vector<std::uint32_t> sortedLines(std::string_view key) const;
+  /// The sorted form of `text` built in sampled_ and indexedWords_, or false (nothing kept).
+  bool indexSorted(std::string_view text);
+  std::vector<std::vector<PhonemeSlot>> findSorted(std::string_view key) const;
   std::vector<std::vector<PhonemeSlot>> findIndexed(std::string_view key) const;
   /// The key of the line at `offset` of `text` (in `scratch` when it is not the word itself).
   static std::string_view indexedLineKey(const Text& text, std::size_t offset, std::string& scratch);
