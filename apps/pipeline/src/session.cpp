@@ -192,11 +192,9 @@ static std::vector<core::WordProsody> wordProsody(const audio::Signal& signal, c
   return out;
 }
 
-/// Each chart phone's level against the median level of the recording's vowels, dB.
-static std::vector<double> relativePhoneLevels(const audio::Signal& signal, const core::TimingChart& chart) {
-  std::vector<audio::TimeSpan> spans;
-  for (const auto& p : chart.phones) spans.push_back({p.startSec, p.endSec});
-  std::vector<double> levels = audio::spanLevelsDb(signal, spans);
+/// Each chart phone's level against the median level of the recording's vowels, dB, from their
+/// levels (spanLevelsDb, from timingEvidence's pass).
+static std::vector<double> relativePhoneLevels(std::vector<double> levels, const core::TimingChart& chart) {
   std::vector<double> vowels;
   for (std::size_t i = 0; i < chart.phones.size(); ++i) {
     const auto ph = core::phonemeFromArpabet(chart.phones[i].phone);
@@ -551,9 +549,10 @@ AlignOutcome Session::alignWords(const std::filesystem::path& audioPath, const s
   for (std::size_t i = 0; i < out.chart.words.size(); ++i) {
     out.mayNotMatch[i] = out.chart.words[i].flagged && out.chart.words[i].source != core::TimingSource::Locked;
   }
-  out.flagEvidence = timingEvidence(out.chart, out.mayNotMatch, signal);
+  std::vector<double> phoneLevels;
+  out.flagEvidence = timingEvidence(out.chart, out.mayNotMatch, signal, &phoneLevels);
   applyTimingFlags(out.chart, out.flagEvidence, defaultTimingFlagRule());
-  out.phoneLevelDb = relativePhoneLevels(signal, out.chart);
+  out.phoneLevelDb = relativePhoneLevels(std::move(phoneLevels), out.chart);
   if (impl_->options.browsProsody) out.wordProsody = wordProsody(signal, out.chart);
   out.pronunciations = std::move(input.pronunciations);
   core::useChartVariants(out.chart, out.pronunciations);  // the classic keys say what was heard

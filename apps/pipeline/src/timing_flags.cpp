@@ -107,7 +107,7 @@ const std::vector<std::string>& timingEvidenceNames() {
 }
 
 std::vector<std::vector<double>> timingEvidence(const core::TimingChart& chart, const std::vector<bool>& aligned,
-                                                const audio::Signal& signal) {
+                                                const audio::Signal& signal, std::vector<double>* phoneLevelsDb) {
   const auto& words = chart.words;
   const std::size_t n = words.size();
   std::vector<std::vector<std::size_t>> phonesOf(n);
@@ -138,19 +138,28 @@ std::vector<std::vector<double>> timingEvidence(const core::TimingChart& chart, 
     spans.push_back({std::max(w.startSec, w.endSec - kEdgeWindowSec), w.endSec});
     spans.push_back({w.endSec, w.endSec + kEdgeWindowSec});
   }
-  const std::vector<double> level = n > 0 ? audio::spanLevelsDb(signal, spans) : std::vector<double>{};
-  // The take's floor: the kFloorPercentile-th percentile of its kEdgeWindowSec levels.
+  // The take's floor: the kFloorPercentile-th percentile of its kEdgeWindowSec levels. All the
+  // levels from one pass of spanLevelsDb's filter: the words', the floor's, the phones'.
+  const std::size_t wordSpans = spans.size();
+  if (n > 0) {
+    for (double t = 0.0; t + kEdgeWindowSec <= signal.durationSec(); t += kEdgeWindowSec) spans.push_back({t, t + kEdgeWindowSec});
+  }
+  const std::size_t floorSpans = spans.size();
+  if (phoneLevelsDb) {
+    for (const auto& p : chart.phones) spans.push_back({p.startSec, p.endSec});
+  }
+  std::vector<double> level = spans.empty() ? std::vector<double>{} : audio::spanLevelsDb(signal, spans);
+  if (phoneLevelsDb) phoneLevelsDb->assign(level.begin() + std::ptrdiff_t(floorSpans), level.end());
   double floorDb = -120.0;
   if (n > 0) {
-    std::vector<audio::TimeSpan> frames;
-    for (double t = 0.0; t + kEdgeWindowSec <= signal.durationSec(); t += kEdgeWindowSec) frames.push_back({t, t + kEdgeWindowSec});
-    std::vector<double> fl = frames.empty() ? std::vector<double>{} : audio::spanLevelsDb(signal, frames);
+    std::vector<double> fl(level.begin() + std::ptrdiff_t(wordSpans), level.begin() + std::ptrdiff_t(floorSpans));
     if (!fl.empty()) {
       const auto k = std::size_t(double(fl.size() - 1) * kFloorPercentile / 100.0);
       std::nth_element(fl.begin(), fl.begin() + std::ptrdiff_t(k), fl.end());
       floorDb = fl[k];
     }
   }
+  level.resize(wordSpans);
   std::vector<std::vector<double>> rows(n, std::vector<double>(kEvidenceCount, 0.0));
   for (std::size_t i = 0; i < n; ++i) {
     const auto& w = words[i];

@@ -24,9 +24,11 @@ const std::vector<std::string>& timingEvidenceNames();
 
 /// One row of evidence per chart word (timingEvidenceNames() order). `aligned` is the
 /// aligner's mark per word (TimedWord::flagged as the aligner returned it: "may not match").
-/// Reads the signal only for levels around each word's edges (spanLevelsDb).
+/// Reads the signal only for levels around each word's edges (spanLevelsDb). phoneLevelsDb,
+/// when given, gets spanLevelsDb() of the chart's phones from the same pass over the signal.
 std::vector<std::vector<double>> timingEvidence(const core::TimingChart& chart, const std::vector<bool>& aligned,
-                                                const audio::Signal& signal);
+                                                const audio::Signal& signal,
+                                                std::vector<double>* phoneLevelsDb = nullptr);
 
 /// The weights and threshold of the flag (core/data/flags/timing.tsv).
 struct TimingFlagRule {
