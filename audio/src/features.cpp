@@ -246,13 +246,13 @@ void powerOf(const std::vector<kiss_fft_cpx>& spec, std::size_t from, std::size_
 }
 
 /// A frame's sum of squares (in sample order) and zero crossings, its samples copied to raw
-/// and, windowed, to buf. A function of its own: inside analyze() GCC kept the sum on the stack,
-/// a store and reload in the chain of every sample.
+/// and, windowed, to buf. A function of its own, not inlined: inside analyze() GCC kept the sum
+/// on the stack, a store and reload in the chain of every sample.
 struct FrameSums {
   double sumSq = 0.0;
   std::size_t crossings = 0;
 };
-FrameSums frameSums(const float* src, const float* window, std::size_t n, float* raw, float* buf) {
+[[gnu::noinline]] FrameSums frameSums(const float* src, const float* window, std::size_t n, float* raw, float* buf) {
   FrameSums s;
   for (std::size_t i = 0; i < n; ++i) {
     const float v = src[i];

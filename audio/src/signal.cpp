@@ -257,7 +257,19 @@ Signal loadAudio(const std::filesystem::path& path, int targetRateHz, const Load
   for (;;) {
     const sf_count_t got = sf_readf_float(file.get(), interleaved.data(), kBlockFrames);
     if (got <= 0) break;
-    for (sf_count_t i = 0; i < got; ++i) {
+    if (channels == 1) {
+      // The loop below for one channel, without the channel energies (only the antiphase check
+      // of two or more channels reads them): 0.0f + v is the sum (it turns -0 into +0).
+      for (sf_count_t i = 0; i < got; ++i) {
+        float sum = 0.0f + interleaved[std::size_t(i)];
+        if (!std::isfinite(sum)) {
+          if (notNumbers++ == 0) firstNotNumber = readTotal + i;
+          sum = 0.0f;
+        }
+        mono[std::size_t(i)] = std::clamp(sum, -1.0f, 1.0f);
+      }
+    }
+    for (sf_count_t i = 0; channels > 1 && i < got; ++i) {
       float sum = 0.0f;
       for (int c = 0; c < channels; ++c) {
         const float v = interleaved[std::size_t(i * channels + c)];
