@@ -5,6 +5,7 @@
 
 #include <sndfile.h>
 #include <soxr.h>
+#include <sys/mman.h>
 
 #include <algorithm>
 #include <cmath>
@@ -165,6 +166,21 @@ SndfilePtr openChecked(const std::filesystem::path& path, SF_INFO& info) {
   return file;
 }
 
+/// Maps the whole pages of [data, data + bytes) in one call (MADV_POPULATE_WRITE, Linux 5.14
+/// on): the buffer of a recording, about to be filled, would otherwise fault its pages in one at
+/// a time (a megabyte per half minute at 16 kHz). Nothing happens where it is not supported.
+void prefault(void* data, std::size_t bytes) {
+#if defined(MADV_POPULATE_WRITE)
+  const std::uintptr_t page = 4096;
+  const auto begin = (reinterpret_cast<std::uintptr_t>(data) + page - 1) & ~(page - 1);
+  const auto end = (reinterpret_cast<std::uintptr_t>(data) + bytes) & ~(page - 1);
+  if (end > begin) (void)::madvise(reinterpret_cast<void*>(begin), end - begin, MADV_POPULATE_WRITE);
+#else
+  (void)data;
+  (void)bytes;
+#endif
+}
+
 AudioInfo toInfo(const std::filesystem::path& path, const SF_INFO& info) {
   AudioInfo out;
   out.path = path;
@@ -221,6 +237,7 @@ Signal loadAudio(const std::filesystem::path& path, int targetRateHz, const Load
   try {
     if (info.frames != SF_COUNT_MAX && declared < kMaxReservedSamples) {
       signal.samples.reserve(static_cast<std::size_t>(declared) + 64);
+      prefault(signal.samples.data(), signal.samples.capacity() * sizeof(float));
     }
   } catch (const std::exception&) {
     signal.samples.shrink_to_fit();
@@ -257,7 +274,19 @@ Signal loadAudio(const std::filesystem::path& path, int targetRateHz, const Load
   for (;;) {
     const sf_count_t got = sf_readf_float(file.get(), interleaved.data(), kBlockFrames);
     if (got <= 0) break;
-    for (sf_count_t i = 0; i < got; ++i) {
+    if (channels == 1) {
+      // The loop below for one channel, without the channel energies (only the antiphase check
+      // of two or more channels reads them): 0.0f + v is the sum (it turns -0 into +0).
+      for (sf_count_t i = 0; i < got; ++i) {
+        float sum = 0.0f + interleaved[std::size_t(i)];
+        if (!std::isfinite(sum)) {
+          if (notNumbers++ == 0) firstNotNumber = readTotal + i;
+          sum = 0.0f;
+        }
+        mono[std::size_t(i)] = std::clamp(sum, -1.0f, 1.0f);
+      }
+    }
+    for (sf_count_t i = 0; channels > 1 && i < got; ++i) {
       float sum = 0.0f;
       for (int c = 0; c < channels; ++c) {
         const float v = interleaved[std::size_t(i * channels + c)];
@@ -358,9 +387,16 @@ std::vector<double> spanLevelsDb(const Signal& signal, const std::vector<TimeSpa
       buf.erase(buf.begin(), buf.begin() + drop);
       base = buf.empty() ? std::max(done, a) : base + drop;
     }
-    for (; done < b; ++done) {
-      const float v = filter(x[std::size_t(done)]);
-      if (done >= base) buf.push_back(v);
+    if (done < b) {
+      if (done < base) {
+        const std::int64_t to = std::min(b, base);
+        filter.run(x.data() + done, nullptr, std::size_t(to - done));
+        done = to;
+      }
+      const std::size_t kept = buf.size();
+      buf.resize(kept + std::size_t(b - done));
+      filter.run(x.data() + done, buf.data() + kept, std::size_t(b - done));
+      done = b;
     }
     double sum = 0.0;
     for (std::int64_t i = a; i < b; ++i) {

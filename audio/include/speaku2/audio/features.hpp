@@ -30,6 +30,10 @@ struct FeatureOptions {
   /// FFT (1024): the same values but for rounding, and a third of the analysis' FFT work less.
   /// The energy aligner's own analysis uses it; the segmenter keeps the zero-padded pair.
   bool compactVoicingFft = false;
+  /// false: Features::flux is left empty and its logs are not computed (a tenth of the
+  /// analysis); fluxOfFrames() gives the same values for the frames that need them. The energy
+  /// aligner's own analysis uses it: only the frames near a stop's burst are read.
+  bool flux = true;
 };
 
 /// One row per frame; frame i covers samples [i·hop, i·hop + frame) of the (range of the)
@@ -43,6 +47,7 @@ struct Features {
   std::vector<float> energyDb;
   /// Spectral flux: sum over bins of max(0, log(1+γ|X_t|) - log(1+γ|X_{t-1}|)) / bins
   /// (log-compressed, half-wave rectified; Böck & Widmer 2013's onset function without filters).
+  /// Empty when FeatureOptions::flux is false.
   std::vector<float> flux;
   /// Zero crossings per sample in the window, in [0, 1].
   std::vector<float> zcr;
@@ -68,6 +73,14 @@ struct Features {
 Features analyze(const Signal& signal, const FeatureOptions& options = {}, double startSec = 0.0,
                  double endSec = -1.0);
 
+/// Features::flux of the given frames of analyze(signal, options, startSec, endSec), bit for
+/// bit, in the order given (without the rest of the analysis: the filter runs up to the last
+/// frame, and only those frames and the ones before them are transformed). Throws
+/// InvalidArgument as analyze() does, and for a frame beyond the analysis' last.
+std::vector<float> fluxOfFrames(const Signal& signal, const FeatureOptions& options,
+                                const std::vector<std::size_t>& frames, double startSec = 0.0,
+                                double endSec = -1.0);
+
 /// Power spectrum |X_k|² / n of one real frame (n even, no window applied), k = 0..n/2.
 /// For tests and tools: a unit-amplitude sine at bin k gives n/4 at k.
 std::vector<float> powerSpectrum(const std::vector<float>& frame);
@@ -86,6 +99,26 @@ class HighPass {
     y2_ = y1_;
     y1_ = y0;
     return static_cast<float>(y0);
+  }
+  /// out[k] = (*this)(in[k]) for k = 0..n-1, the same values bit for bit, with the state held
+  /// in registers through the loop (a biquad is a chain of dependent operations per sample: a
+  /// store and reload of its state lengthens it). out == nullptr: only the state advances.
+  void run(const float* in, float* out, std::size_t n) {
+    const double b0 = b0_, b1 = b1_, b2 = b2_, a1 = a1_, a2 = a2_;
+    double x1 = x1_, x2 = x2_, y1 = y1_, y2 = y2_;
+    for (std::size_t k = 0; k < n; ++k) {
+      const double x0 = in[k];
+      const double y0 = b0 * x0 + b1 * x1 + b2 * x2 - a1 * y1 - a2 * y2;
+      x2 = x1;
+      x1 = x0;
+      y2 = y1;
+      y1 = y0;
+      if (out) out[k] = static_cast<float>(y0);
+    }
+    x1_ = x1;
+    x2_ = x2;
+    y1_ = y1;
+    y2_ = y2;
   }
 
  private:
