@@ -7,9 +7,12 @@
 #include <algorithm>
 #include <cmath>
 #include <exception>
+#include <future>
 #include <map>
+#include <optional>
 #include <sstream>
 #include <tuple>
+#include <utility>
 
 #include "acoustic_anchors.hpp"
 #include "acoustic_detail.hpp"
@@ -462,10 +465,8 @@ void alignSpanRecovering(AlignRun& run, const Span& span) {
   run.impl.stats.anchorCuts += found.size();
 }
 
-void refineWordEdges(AlignRun& run) {
-  const EdgeRules& rules = defaultEdgeRules();
-  const EdgeTracks tracks = EdgeTracks::of(run.signal, rules);
-  refineSilenceEdges(tracks, rules, run.chart.words, run.chart.phones, run.flags.decoded);
+void refineWordEdges(AlignRun& run, const EdgeTracks& tracks) {
+  refineSilenceEdges(tracks, defaultEdgeRules(), run.chart.words, run.chart.phones, run.flags.decoded);
   fitPhonesToWords(run.chart.words, run.chart.phones, run.flags.decoded);
 }
 
@@ -640,14 +641,24 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
   for (std::size_t i = 0; i < input.words.size(); ++i) run.chart.words[i].text = input.words[i].text;
 
   const std::vector<detail::Span> spans = detail::spansBetweenLocks(run);
+  // With more than one thread, the frame energy of the checks on another core while the
+  // speech islands are found (each reads the whole signal).
+  std::future<std::optional<detail::EdgeEnergy>> edges;
+  if (options_.threads > 1) edges = std::async(std::launch::async, [&signal] { return detail::EdgeEnergy::of(signal); });
   run.islands = detail::speechIslands(signal);
   if (!spans.empty()) detail::checkSpeechInRange(run);
   run.cuts = detail::pauseCentres(run.islands);
-  run.edges = detail::EdgeEnergy::of(signal);
+  run.edges = edges.valid() ? edges.get() : detail::EdgeEnergy::of(signal);
+  // Edge refinement's tracks, on a worker of the pieces that would otherwise wait.
+  std::optional<detail::EdgeTracks> tracks;
+  if (options_.refineEdges) {
+    run.spareWork = [&tracks, &signal] { tracks = detail::EdgeTracks::of(signal, detail::defaultEdgeRules()); };
+  }
 
   for (const detail::Span& span : spans) detail::alignSpanInPieces(run, span);
 
-  if (options_.refineEdges) detail::refineWordEdges(run);
+  if (run.spareWork) std::exchange(run.spareWork, nullptr)();
+  if (tracks) detail::refineWordEdges(run, *tracks);
   if (run.edges) detail::checkScriptCoversSpeech(run);
   auto& chart = run.chart;
   std::sort(chart.phones.begin(), chart.phones.end(),

@@ -5,9 +5,11 @@
 // the chart is the same for any thread count (docs/dev/energy-aligner-speed.md, `--threads 2`
 // on long takes).
 #include <algorithm>
-#include <atomic>
 #include <cmath>
+#include <condition_variable>
 #include <exception>
+#include <functional>
+#include <mutex>
 #include <thread>
 #include <vector>
 
@@ -124,29 +126,109 @@ AnchorCut cutNear(AlignRun& run, const Span& span, double anchorSec) {
   return best;
 }
 
-/// Runs task(t, worker) for t in [0, tasks) on `workers` threads (worker 0 the caller's),
-/// each task once; the first error (in task order) is thrown after all have run.
-template <class Task>
-void runTasks(std::size_t tasks, std::size_t workers, const Task& task) {
-  std::vector<std::exception_ptr> errors(tasks);
-  std::atomic<std::size_t> next{0};
-  auto work = [&](std::size_t worker) {
-    for (std::size_t t; (t = next++) < tasks;) {
-      try {
-        task(t, worker);
-      } catch (...) {
-        errors[t] = std::current_exception();
-      }
-    }
-  };
-  std::vector<std::thread> pool;
-  for (std::size_t w = 1; w < workers; ++w) pool.emplace_back(work, w);
-  work(0);
-  for (auto& th : pool) th.join();
-  for (const auto& e : errors) {
-    if (e) std::rethrow_exception(e);
+/// The work of one pieced span for its workers, in this order of preference: the cut
+/// recognitions in anchor order; the pieces whose cuts are known, longest first (a long one
+/// left for last would keep one worker busy while the others wait); then AlignRun::spareWork.
+/// A piece is known once every cut before its end is: whether a cut is kept depends on the
+/// cuts kept before it (keepCut). Nothing here depends on which worker runs what, or when.
+class PieceSchedule {
+ public:
+  PieceSchedule(const Span& span, std::size_t cuts, double pieceSec)
+      : span_(span), pieceSec_(pieceSec), found_(cuts), cutDone_(cuts, false), cutErrors_(cuts),
+        first_(span.first), from_(span.startSec) {
+    // Never reallocated while workers read them: at most one piece per cut, and the last.
+    pieces_.reserve(cuts + 1);
+    taken_.reserve(cuts + 1);
   }
-}
+
+  struct Task {
+    enum Kind { None, Cut, Piece, Spare } kind = None;
+    std::size_t index = 0;
+  };
+
+  /// The next task, or None once there is none and none running could make one.
+  Task take(std::unique_lock<std::mutex>& lock, bool spareLeft) {
+    for (;;) {
+      if (nextCut_ < found_.size() && !cutFailed_) return started({Task::Cut, nextCut_++});
+      if (!cutFailed_) {
+        std::size_t best = pieces_.size();
+        for (std::size_t t = 0; t < pieces_.size(); ++t) {
+          if (taken_[t] || (allFolded_ && pieces_.size() == 1)) continue;  // no cut: the span as one
+          const double len = pieces_[t].endSec - pieces_[t].startSec;
+          if (best == pieces_.size() || len > pieces_[best].endSec - pieces_[best].startSec) best = t;
+        }
+        if (best < pieces_.size()) {
+          taken_[best] = true;
+          return started({Task::Piece, best});
+        }
+      }
+      if (spareLeft && !spareTaken_) {
+        spareTaken_ = true;
+        return started({Task::Spare, 0});
+      }
+      if (running_ == 0) return {};
+      changed_.wait(lock);
+    }
+  }
+
+  /// Records a finished cut (or its error) and the pieces it completes.
+  void cutFound(std::size_t t, const AnchorCut& c, std::exception_ptr error) {
+    found_[t] = c;
+    cutDone_[t] = true;
+    cutErrors_[t] = std::move(error);
+    while (folded_ < found_.size() && cutDone_[folded_] && !cutErrors_[folded_]) keepCut(found_[folded_++]);
+    if (folded_ < found_.size() && cutDone_[folded_] && cutErrors_[folded_]) cutFailed_ = true;
+    if (folded_ == found_.size() && !allFolded_) {
+      pieces_.push_back({first_, span_.first + span_.count - first_, from_, span_.endSec});
+      taken_.push_back(false);
+      allFolded_ = true;
+    }
+  }
+
+  void finished() {
+    --running_;
+    changed_.notify_all();
+  }
+
+  const Span& piece(std::size_t t) const { return pieces_[t]; }
+  const std::vector<Span>& pieces() const { return pieces_; }
+  /// The first cut's error, in anchor order.
+  std::exception_ptr cutError() const {
+    for (const auto& e : cutErrors_) {
+      if (e) return e;
+    }
+    return nullptr;
+  }
+
+ private:
+  Task started(Task t) {
+    ++running_;
+    return t;
+  }
+  /// A cut is kept when it goes forward in both words and time from the last kept one.
+  void keepCut(const AnchorCut& c) {
+    if (c.word <= first_ || c.word >= span_.first + span_.count || c.sec <= from_ + 0.5 * pieceSec_ ||
+        c.sec >= span_.endSec)
+      return;
+    pieces_.push_back({first_, c.word - first_, from_, c.sec});
+    taken_.push_back(false);
+    first_ = c.word;
+    from_ = c.sec;
+  }
+
+  Span span_;
+  double pieceSec_;
+  std::vector<AnchorCut> found_;
+  std::vector<bool> cutDone_;
+  std::vector<std::exception_ptr> cutErrors_;
+  std::size_t nextCut_ = 0, folded_ = 0, running_ = 0;
+  bool cutFailed_ = false, allFolded_ = false, spareTaken_ = false;
+  std::size_t first_;
+  double from_;
+  std::vector<Span> pieces_;
+  std::vector<bool> taken_;
+  std::condition_variable changed_;
+};
 
 void addStats(AcousticStats& to, const AcousticStats& s) {
   to.chunks += s.chunks;
@@ -217,48 +299,88 @@ void alignSpanInPieces(AlignRun& run, const Span& span) {
     return r;
   };
 
-  // The cuts, one per anchor where recognition finds one; kept when they go forward in both
-  // words and time.
-  std::vector<AnchorCut> found(anchors.size());
-  runTasks(anchors.size(), std::min(most, anchors.size()), [&](std::size_t t, std::size_t worker) {
+  // The cuts, one per anchor where recognition finds one, and the pieces between the kept
+  // ones, on `most` workers (worker 0 the caller's).
+  PieceSchedule schedule(span, anchors.size(), options.pieceSec);
+  std::vector<PieceResult> results(anchors.size() + 1);
+  std::vector<std::exception_ptr> pieceErrors(anchors.size() + 1);
+  // Only the worker the schedule gives it to touches `spare` before the pool ends.
+  std::function<void()> spare = std::move(run.spareWork);
+  run.spareWork = nullptr;
+  const bool hasSpare = bool(spare);
+  std::mutex mutex;
+  auto cut = [&](std::size_t t, std::size_t worker) {
     AlignRun r = runOf(decodersOf(worker));
-    found[t] = cutNear(r, span, anchors[t]);
-  });
-  std::vector<Span> pieces;
-  std::size_t first = span.first;
-  double from = span.startSec;
-  for (const AnchorCut& c : found) {
-    if (c.word <= first || c.word >= span.first + span.count || c.sec <= from + 0.5 * options.pieceSec ||
-        c.sec >= span.endSec)
-      continue;
-    pieces.push_back({first, c.word - first, from, c.sec});
-    first = c.word;
-    from = c.sec;
+    return cutNear(r, span, anchors[t]);
+  };
+  auto alignPiece = [&](const Span& piece, std::size_t worker, PieceResult& out) {
+    AcousticDecoders& dec = decodersOf(worker);
+    if (worker != 0) {
+      for (std::size_t i = piece.first; i < piece.first + piece.count; ++i) addToDecoder(dec.decoder, run.plan[i]);
+    }
+    AlignRun r = runOf(dec);
+    alignSpanRecovering(r, piece);
+    out.words.assign(r.chart.words.begin() + long(piece.first),
+                     r.chart.words.begin() + long(piece.first + piece.count));
+    out.phones = std::move(r.chart.phones);
+    out.flaggedBefore = piece.first > span.first && r.flags.nextToUnscripted[piece.first - 1] &&
+                        !run.flags.nextToUnscripted[piece.first - 1];
+    out.flags = std::move(r.flags);
+  };
+  auto work = [&](std::size_t worker) {
+    std::unique_lock<std::mutex> lock(mutex);
+    for (PieceSchedule::Task task; (task = schedule.take(lock, hasSpare)).kind != PieceSchedule::Task::None;) {
+      if (task.kind == PieceSchedule::Task::Cut) {
+        lock.unlock();
+        AnchorCut c;
+        std::exception_ptr error;
+        try {
+          c = cut(task.index, worker);
+        } catch (...) {
+          error = std::current_exception();
+        }
+        lock.lock();
+        schedule.cutFound(task.index, c, std::move(error));
+      } else if (task.kind == PieceSchedule::Task::Piece) {
+        const Span piece = schedule.piece(task.index);
+        lock.unlock();
+        try {
+          alignPiece(piece, worker, results[task.index]);
+        } catch (...) {
+          pieceErrors[task.index] = std::current_exception();
+        }
+        lock.lock();
+      } else {
+        lock.unlock();
+        try {
+          spare();
+          spare = nullptr;
+        } catch (...) {
+          // Thrown where align() would have run it, after the spans.
+          spare = [e = std::current_exception()] { std::rethrow_exception(e); };
+        }
+        lock.lock();
+      }
+      schedule.finished();
+    }
+  };
+  {
+    std::vector<std::thread> pool;
+    for (std::size_t w = 1; w < std::min(most, anchors.size() + 1); ++w) pool.emplace_back(work, w);
+    work(0);
+    for (auto& th : pool) th.join();
   }
-  pieces.push_back({first, span.first + span.count - first, from, span.endSec});
+  run.spareWork = std::move(spare);  // not taken, or what it threw
+  if (const auto e = schedule.cutError()) std::rethrow_exception(e);
+  const std::vector<Span>& pieces = schedule.pieces();
   if (pieces.size() == 1) {
     alignSpanRecovering(run, span);
     return;
   }
-
-  std::vector<PieceResult> results(pieces.size());
   try {
-    runTasks(pieces.size(), std::min(most, pieces.size()), [&](std::size_t t, std::size_t worker) {
-      AcousticDecoders& dec = decodersOf(worker);
-      const Span& piece = pieces[t];
-      if (worker != 0) {
-        for (std::size_t i = piece.first; i < piece.first + piece.count; ++i) addToDecoder(dec.decoder, run.plan[i]);
-      }
-      AlignRun r = runOf(dec);
-      alignSpanRecovering(r, piece);
-      auto& out = results[t];
-      out.words.assign(r.chart.words.begin() + long(piece.first),
-                       r.chart.words.begin() + long(piece.first + piece.count));
-      out.phones = std::move(r.chart.phones);
-      out.flaggedBefore = piece.first > span.first && r.flags.nextToUnscripted[piece.first - 1] &&
-                          !run.flags.nextToUnscripted[piece.first - 1];
-      out.flags = std::move(r.flags);
-    });
+    for (const auto& e : pieceErrors) {
+      if (e) std::rethrow_exception(e);
+    }
   } catch (const InputError&) {
     // A piece that cannot be aligned (a cut in the wrong place hands it words of the next):
     // the span as one, as without pieces, so no take fails for being cut. (The first error in

@@ -11,6 +11,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <memory>
 #include <optional>
@@ -20,6 +21,7 @@
 
 #include "acoustic_anchors.hpp"
 #include "acoustic_detail.hpp"
+#include "edge_refine.hpp"
 #include "pocketsphinx_decoder.hpp"
 #include "ps_model.hpp"
 #include "senone_scorer.hpp"
@@ -130,6 +132,10 @@ struct AlignRun {
   std::vector<double> cuts;           ///< pause centres between them: where chunks may end
   std::optional<EdgeEnergy> edges;
   std::size_t chunkCounter = 0;       ///< chunks planned so far (AcousticOptions::forceFailChunks)
+  /// Work on the signal alone that align() needs after the spans (edge refinement's tracks):
+  /// a worker of alignSpanInPieces with nothing else to do takes it, else align() runs it after
+  /// the spans. Empty once run.
+  std::function<void()> spareWork;
 };
 
 /// One span being aligned chunk by chunk (alignSpan).
@@ -319,8 +325,9 @@ std::vector<AnchorCut> anchorCutsOf(AlignRun& run, const Span& span);
 /// Forgets what a failed attempt at a span wrote, so it can be aligned again.
 void clearSpan(AlignRun& run, const Span& span);
 
-/// Word edges next to silence refined on the signal (edge_refine.hpp), phones following them.
-void refineWordEdges(AlignRun& run);
+/// Word edges next to silence refined on the signal's tracks (edge_refine.hpp: EdgeTracks::of
+/// the signal with defaultEdgeRules()), phones following them.
+void refineWordEdges(AlignRun& run, const EdgeTracks& tracks);
 
 /// Throws InputError when much of the speech lies outside every word (the script is much
 /// shorter than the recording).
