@@ -9,6 +9,7 @@
 #include <exception>
 #include <future>
 #include <map>
+#include <mutex>
 #include <optional>
 #include <sstream>
 #include <tuple>
@@ -223,15 +224,17 @@ PsDecoder& AcousticDecoders::phoneDecoder(const AcousticOptions& o) {
 }
 
 const PsModel& AcousticDecoders::model(const std::filesystem::path& dir) {
-  if (!psModel) psModel = std::make_unique<PsModel>(dir);
+  if (shared) return shared->model(dir);
+  std::call_once(modelLoaded, [&] { psModel = std::make_unique<PsModel>(dir); });
   return *psModel;
 }
 
 const SenoneScorer& AcousticDecoders::senoneScorer(const AcousticOptions& o) {
-  if (!scorer) {
+  if (shared) return shared->senoneScorer(o);
+  std::call_once(scorerLoaded, [&] {
     scorer = std::make_unique<SenoneScorer>(o.modelDir, model(o.modelDir).senoneCodebooks(), decoder.logBase(),
                                             kScorerTopN);
-  }
+  });
   return *scorer;
 }
 

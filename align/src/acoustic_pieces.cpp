@@ -267,7 +267,8 @@ void alignSpanInPieces(AlignRun& run, const Span& span) {
     return;
   }
   // The decoders of each worker: the aligner's own for worker 0, kept helpers for the others
-  // (each loads its own: PocketSphinx decoders are not thread-safe).
+  // (each loads its own: PocketSphinx decoders are not thread-safe; the model tables and the
+  // senone scorer, read-only, are the aligner's).
   auto& helpers = run.impl.helpers;
   const std::size_t most = std::max<std::size_t>(1, std::size_t(options.threads));
   if (helpers.size() < most - 1) helpers.resize(most - 1);
@@ -281,7 +282,10 @@ void alignSpanInPieces(AlignRun& run, const Span& span) {
   auto decodersOf = [&](std::size_t worker) -> AcousticDecoders& {
     if (worker == 0) return run.impl;
     auto& h = helpers[worker - 1];
-    if (!h) h = std::make_unique<AcousticDecoders>(options);
+    if (!h) {
+      h = std::make_unique<AcousticDecoders>(options);
+      h->shared = &run.impl;
+    }
     return *h;
   };
   auto runOf = [&](AcousticDecoders& dec) {

@@ -14,6 +14,7 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <utility>
@@ -83,6 +84,10 @@ struct AcousticDecoders {
   /// The decoders of the other workers of alignSpanInPieces (threads - 1), each loaded on
   /// first need and kept for later calls.
   std::vector<std::unique_ptr<AcousticDecoders>> helpers;
+  /// A helper's: the aligner's own decoders, whose model tables and senone scorer it reads
+  /// (both read-only once loaded, so one copy serves every worker). Null for the aligner's.
+  AcousticDecoders* shared = nullptr;
+  std::once_flag modelLoaded, scorerLoaded;  ///< psModel and scorer, loaded by the first worker to need them
 
   /// Wide beams (PocketSphinx's suggestion for hard alignments).
   PsDecoder& wideDecoder(const AcousticOptions& o);
@@ -92,8 +97,10 @@ struct AcousticDecoders {
   PsDecoder& phoneDecoder(const AcousticOptions& o);
   /// N-gram recognition for lost-place recovery.
   PsDecoder& recogniserDecoder(const AcousticOptions& o);
+  /// The model tables (a helper's: the shared ones).
   const PsModel& model(const std::filesystem::path& dir);
-  /// The senone scorer of AcousticOptions::scoreSenones (reads the model's codebooks once).
+  /// The senone scorer of AcousticOptions::scoreSenones (reads the model's codebooks once; a
+  /// helper's: the shared one).
   const SenoneScorer& senoneScorer(const AcousticOptions& o);
 };
 
