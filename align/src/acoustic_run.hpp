@@ -11,8 +11,10 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <utility>
@@ -20,6 +22,7 @@
 
 #include "acoustic_anchors.hpp"
 #include "acoustic_detail.hpp"
+#include "edge_refine.hpp"
 #include "pocketsphinx_decoder.hpp"
 #include "ps_model.hpp"
 #include "senone_scorer.hpp"
@@ -81,6 +84,10 @@ struct AcousticDecoders {
   /// The decoders of the other workers of alignSpanInPieces (threads - 1), each loaded on
   /// first need and kept for later calls.
   std::vector<std::unique_ptr<AcousticDecoders>> helpers;
+  /// A helper's: the aligner's own decoders, whose model tables and senone scorer it reads
+  /// (both read-only once loaded, so one copy serves every worker). Null for the aligner's.
+  AcousticDecoders* shared = nullptr;
+  std::once_flag modelLoaded, scorerLoaded;  ///< psModel and scorer, loaded by the first worker to need them
 
   /// Wide beams (PocketSphinx's suggestion for hard alignments).
   PsDecoder& wideDecoder(const AcousticOptions& o);
@@ -90,8 +97,10 @@ struct AcousticDecoders {
   PsDecoder& phoneDecoder(const AcousticOptions& o);
   /// N-gram recognition for lost-place recovery.
   PsDecoder& recogniserDecoder(const AcousticOptions& o);
+  /// The model tables (a helper's: the shared ones).
   const PsModel& model(const std::filesystem::path& dir);
-  /// The senone scorer of AcousticOptions::scoreSenones (reads the model's codebooks once).
+  /// The senone scorer of AcousticOptions::scoreSenones (reads the model's codebooks once; a
+  /// helper's: the shared one).
   const SenoneScorer& senoneScorer(const AcousticOptions& o);
 };
 
@@ -130,6 +139,10 @@ struct AlignRun {
   std::vector<double> cuts;           ///< pause centres between them: where chunks may end
   std::optional<EdgeEnergy> edges;
   std::size_t chunkCounter = 0;       ///< chunks planned so far (AcousticOptions::forceFailChunks)
+  /// Work on the signal alone that align() needs after the spans (edge refinement's tracks):
+  /// a worker of alignSpanInPieces with nothing else to do takes it, else align() runs it after
+  /// the spans. Empty once run.
+  std::function<void()> spareWork;
 };
 
 /// One span being aligned chunk by chunk (alignSpan).
@@ -319,8 +332,9 @@ std::vector<AnchorCut> anchorCutsOf(AlignRun& run, const Span& span);
 /// Forgets what a failed attempt at a span wrote, so it can be aligned again.
 void clearSpan(AlignRun& run, const Span& span);
 
-/// Word edges next to silence refined on the signal (edge_refine.hpp), phones following them.
-void refineWordEdges(AlignRun& run);
+/// Word edges next to silence refined on the signal's tracks (edge_refine.hpp: EdgeTracks::of
+/// the signal with defaultEdgeRules()), phones following them.
+void refineWordEdges(AlignRun& run, const EdgeTracks& tracks);
 
 /// Throws InputError when much of the speech lies outside every word (the script is much
 /// shorter than the recording).
