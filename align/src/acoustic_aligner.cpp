@@ -249,10 +249,18 @@ PsDecoder& AcousticDecoders::strictDecoder(const AcousticOptions& o) {
   return *strict;
 }
 
-/// Lost-place recovery's recognition (n-gram search): PsSettings' beams (the word pass's),
-/// PocketSphinx's -topn and -silprob, no scores kept.
+/// The recognition of lost-place recovery and of the cuts between pieces (n-gram search of a
+/// language model of the script's words): PocketSphinx's own beams for n-gram search (the
+/// word pass's wide ones let a few-second window take as long as aligning a minute), its
+/// -topn and -silprob, no scores kept.
 PsDecoder& AcousticDecoders::recogniserDecoder(const AcousticOptions& o) {
-  if (!recogniser) recogniser = std::make_unique<PsDecoder>(o.modelDir, PsSettings{});
+  if (!recogniser) {
+    PsSettings s;
+    s.beam = 1e-48;
+    s.wbeam = 7e-29;
+    s.pbeam = 1e-48;
+    recogniser = std::make_unique<PsDecoder>(o.modelDir, s);
+  }
   return *recogniser;
 }
 
