@@ -253,6 +253,34 @@ struct PieceResult {
   bool flaggedBefore = false;
 };
 
+/// The pieces' words, flags and phones into `run`, in piece order, whichever worker aligned which.
+void mergePieces(AlignRun& run, const std::vector<Span>& pieces, const std::vector<PieceResult>& results) {
+  for (std::size_t t = 0; t < pieces.size(); ++t) {
+    const Span& piece = pieces[t];
+    const auto& res = results[t];
+    for (std::size_t k = 0; k < piece.count; ++k) {
+      const std::size_t i = piece.first + k;
+      run.chart.words[i] = res.words[k];
+      run.flags.chosenVariant[i] = res.flags.chosenVariant[i];
+      run.flags.decoded[i] = res.flags.decoded[i];
+      run.flags.nextToUnscripted[i] = res.flags.nextToUnscripted[i];
+      run.flags.asSpokenNoise[i] = res.flags.asSpokenNoise[i];
+    }
+    if (res.flaggedBefore && !run.chart.words[piece.first - 1].flagged) {
+      run.chart.words[piece.first - 1].flagged = true;
+      run.flags.nextToUnscripted[piece.first - 1] = true;
+    }
+    run.chart.phones.insert(run.chart.phones.end(), res.phones.begin(), res.phones.end());
+  }
+}
+
+/// The helper workers' decoder statistics added to the aligner's.
+void addHelperStats(AlignRun& run) {
+  for (const auto& h : run.impl.helpers) {
+    if (h) addStats(run.impl.stats, h->stats);
+  }
+}
+
 }  // namespace
 
 void alignSpanInPieces(AlignRun& run, const Span& span) {
@@ -389,34 +417,13 @@ void alignSpanInPieces(AlignRun& run, const Span& span) {
     // A piece that cannot be aligned (a cut in the wrong place hands it words of the next):
     // the span as one, as without pieces, so no take fails for being cut. (The first error in
     // piece order decides, whichever thread ran it.)
-    for (const auto& h : helpers) {
-      if (h) addStats(run.impl.stats, h->stats);
-    }
+    addHelperStats(run);
     ++run.impl.stats.failedPieceSpans;
     alignSpanRecovering(run, span);
     return;
   }
-  // Merged in piece order, whichever worker aligned which.
-  for (std::size_t t = 0; t < pieces.size(); ++t) {
-    const Span& piece = pieces[t];
-    auto& res = results[t];
-    for (std::size_t k = 0; k < piece.count; ++k) {
-      const std::size_t i = piece.first + k;
-      run.chart.words[i] = res.words[k];
-      run.flags.chosenVariant[i] = res.flags.chosenVariant[i];
-      run.flags.decoded[i] = res.flags.decoded[i];
-      run.flags.nextToUnscripted[i] = res.flags.nextToUnscripted[i];
-      run.flags.asSpokenNoise[i] = res.flags.asSpokenNoise[i];
-    }
-    if (res.flaggedBefore && !run.chart.words[piece.first - 1].flagged) {
-      run.chart.words[piece.first - 1].flagged = true;
-      run.flags.nextToUnscripted[piece.first - 1] = true;
-    }
-    run.chart.phones.insert(run.chart.phones.end(), res.phones.begin(), res.phones.end());
-  }
-  for (const auto& h : helpers) {
-    if (h) addStats(run.impl.stats, h->stats);
-  }
+  mergePieces(run, pieces, results);
+  addHelperStats(run);
   run.impl.stats.pieces += pieces.size();
 }
 
