@@ -18,27 +18,6 @@ constexpr std::int32_t kMdefMagic = 0x46444d42;  // "BMDF", little-endian (bin_m
 constexpr std::uint32_t kS3Magic = 0x11223344;   // sphinxbase bio.h BYTE_ORDER_MAGIC
 constexpr double kTmatFloor = 1e-4;               // PocketSphinx -tmatfloor default
 
-std::string readAll(const std::filesystem::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  if (!in) {
-    throw InputError("acoustic: cannot read " + p.string() +
-                     "; reinstall pocketsphinx-en-us or use --aligner energy");
-  }
-  // In one read of the file's size (growing a string character by character cost a fifth of
-  // a short take's start-up: copies and page faults).
-  std::string data;
-  in.seekg(0, std::ios::end);
-  const std::streamoff size = in.tellg();
-  in.seekg(0, std::ios::beg);
-  if (size > 0 && in) {
-    data.resize(std::size_t(size));
-    in.read(data.data(), size);
-    if (in.gcount() == size) return data;
-    in.clear();
-    in.seekg(0, std::ios::beg);
-  }
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
 
 /// Bounds-checked little-endian reader over a file's bytes.
 class Bytes {
@@ -82,7 +61,7 @@ class Bytes {
 PsModel::PsModel(const std::filesystem::path& modelDir) {
   {
     const auto file = modelDir / "mdef";
-    const std::string data = readAll(file);
+    const std::string data = readModelFile(file);
     Bytes b(data, file);
     if (b.get<std::int32_t>() != kMdefMagic) b.fail("is not a binary PocketSphinx model definition");
     b.get<std::int32_t>();  // format version
@@ -134,7 +113,7 @@ PsModel::PsModel(const std::filesystem::path& modelDir) {
   }
   {
     const auto file = modelDir / "transition_matrices";
-    const std::string data = readAll(file);
+    const std::string data = readModelFile(file);
     Bytes b(data, file);
     // s3 header: "s3\n", "name value\n" lines, "endhdr\n", then the byte-order mark.
     const auto end = data.find("endhdr\n");
@@ -248,6 +227,28 @@ void PsModel::markFillerSenones(std::vector<char>& mark) const {
   for (int ci = 0; ci < nCi_; ++ci)
     if (ci == sil_ || filler(ci))
       for (int s : senones(ci)) mark[std::size_t(s)] = 1;
+}
+
+std::string readModelFile(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  if (!in) {
+    throw InputError("acoustic: cannot read " + p.string() +
+                     "; reinstall pocketsphinx-en-us or use --aligner energy");
+  }
+  // In one read of the file's size (growing a string character by character cost a fifth of
+  // a short take's start-up: copies and page faults).
+  std::string data;
+  in.seekg(0, std::ios::end);
+  const std::streamoff size = in.tellg();
+  in.seekg(0, std::ios::beg);
+  if (size > 0 && in) {
+    data.resize(std::size_t(size));
+    in.read(data.data(), size);
+    if (in.gcount() == size) return data;
+    in.clear();
+    in.seekg(0, std::ios::beg);
+  }
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
 }  // namespace speaku2::align::detail

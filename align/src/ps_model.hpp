@@ -70,4 +70,8 @@ class PsModel {
   int sil_ = -1;
 };
 
+/// The bytes of one of the acoustic model's files, in one read of its size. Throws InputError
+/// naming the file (and the package to reinstall) when it cannot be read.
+std::string readModelFile(const std::filesystem::path& p);
+
 }  // namespace speaku2::align::detail

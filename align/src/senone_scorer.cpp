@@ -11,10 +11,9 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <fstream>
-#include <iterator>
 #include <mutex>
 
+#include "ps_model.hpp"
 #include "speaku2/core/error.hpp"
 
 #if defined(__GNUC__) && defined(__x86_64__)
@@ -34,27 +33,6 @@ constexpr std::int16_t kDummy = PsScores::kUnscored;  // acmod.h SENSCR_DUMMY
 constexpr int kMaxDensities = 256;
 constexpr int kMaxTopN = 16;
 
-std::string readAll(const std::filesystem::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  if (!in) {
-    throw InputError("acoustic: cannot read " + p.string() +
-                     "; reinstall pocketsphinx-en-us or use --aligner energy");
-  }
-  // In one read of the file's size (growing a string character by character cost a fifth of
-  // a short take's start-up: copies and page faults).
-  std::string data;
-  in.seekg(0, std::ios::end);
-  const std::streamoff size = in.tellg();
-  in.seekg(0, std::ios::beg);
-  if (size > 0 && in) {
-    data.resize(std::size_t(size));
-    in.read(data.data(), size);
-    if (in.gcount() == size) return data;
-    in.clear();
-    in.seekg(0, std::ios::beg);
-  }
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
 
 /// Bounds-checked native-order reader over a model file's bytes.
 class Reader {
@@ -103,7 +81,7 @@ struct GaussParams {
 };
 
 GaussParams readGauss(const std::filesystem::path& file) {
-  const std::string data = readAll(file);
+  const std::string data = readModelFile(file);
   Reader r(data, file);
   const auto end = data.find("endhdr\n");
   if (data.rfind("s3\n", 0) != 0 || end == std::string::npos) r.fail("has no s3 header");
@@ -424,7 +402,7 @@ SenoneScorer::SenoneScorer(const std::filesystem::path& modelDir, const std::vec
   // a zero length, the rows and columns when there is no cluster codebook, then per stream
   // and density one byte per senone: the negated quantised log mixture weight.
   const auto file = modelDir / "sendump";
-  const std::string data = readAll(file);
+  const std::string data = readModelFile(file);
   Reader r(data, file);
   int nClust = 0, nBits = 8, feat = nFeat_, den = nDen_, sen = senones();
   for (int k = 0;; ++k) {
