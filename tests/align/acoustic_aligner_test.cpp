@@ -618,25 +618,6 @@ INSTANTIATE_TEST_SUITE_P(Clips, AcousticAlignerTwice,
                                            SameTwiceCase{"demo", ".wav", false},
                                            SameTwiceCase{"LJ001-0001", ".wav", false, 10}));
 
-/// The bundled clips of several speakers joined with 0.4 s of digital silence between them,
-/// with their joined scripts: a take of about 40 s, several chunks.
-Prepared speakersTake() {
-  Prepared p;
-  p.signal.sampleRateHz = audio::kAnalysisRateHz;
-  std::string script;
-  for (const std::string stem : {"LJ001-0001", "mfa_acoustic_um", "LJ001-0002", "mfa_cold_um", "LJ001-0003", "demo"}) {
-    const auto clip = audio::loadAudio(testAudio(stem + ".wav"));
-    p.signal.samples.insert(p.signal.samples.end(), clip.samples.begin(), clip.samples.end());
-    p.signal.samples.insert(p.signal.samples.end(), std::size_t(0.4 * audio::kAnalysisRateHz), 0.0f);
-    script += readText(testAudio(stem + ".txt")) + "\n";
-  }
-  p.input.signal = &p.signal;
-  p.input.words = core::tokenizeScript(script, "speakers.txt");
-  for (const auto& w : p.input.words) p.input.pronunciations.push_back(phonemizer().pronounce(w.text));
-  p.input.sourceName = "speakers.wav";
-  return p;
-}
-
 TEST(AcousticAligner, TwoThreadsGiveTheOneThreadChart) {
   if (!haveModel()) GTEST_SKIP() << "pocketsphinx-en-us not installed";
   // Chunks that need the strict retry, which two threads decode alongside every chunk's first
