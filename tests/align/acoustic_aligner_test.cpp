@@ -629,14 +629,7 @@ TEST(AcousticAligner, TwoThreadsGiveTheOneThreadChart) {
   const auto b = two.align(p.input);
   EXPECT_GT(one.lastStats().strictChunks, 0u) << "no chunk needed the strict retry: the test shows nothing";
   EXPECT_EQ(one.lastStats().strictChunks, two.lastStats().strictChunks);
-  ASSERT_EQ(a.words.size(), b.words.size());
-  for (std::size_t i = 0; i < a.words.size(); ++i) {
-    EXPECT_EQ(a.words[i].startSec, b.words[i].startSec) << a.words[i].text;
-    EXPECT_EQ(a.words[i].endSec, b.words[i].endSec) << a.words[i].text;
-    EXPECT_EQ(a.words[i].confidence, b.words[i].confidence) << a.words[i].text;
-    EXPECT_EQ(a.words[i].flagged, b.words[i].flagged) << a.words[i].text;
-  }
-  EXPECT_EQ(a.phones, b.phones);
+  expectSameChart(a, b);
 }
 
 TEST(AcousticAligner, PiecesGiveTheSameChartOnAnyThreadCount) {
@@ -658,14 +651,7 @@ TEST(AcousticAligner, PiecesGiveTheSameChartOnAnyThreadCount) {
     const auto b = more.align(p.input);
     EXPECT_EQ(one.lastStats().pieces, more.lastStats().pieces) << threads;
     EXPECT_EQ(one.lastStats().chunks, more.lastStats().chunks) << threads;
-    ASSERT_EQ(a.words.size(), b.words.size());
-    for (std::size_t i = 0; i < a.words.size(); ++i) {
-      EXPECT_EQ(a.words[i].startSec, b.words[i].startSec) << threads << " " << a.words[i].text;
-      EXPECT_EQ(a.words[i].endSec, b.words[i].endSec) << threads << " " << a.words[i].text;
-      EXPECT_EQ(a.words[i].confidence, b.words[i].confidence) << threads << " " << a.words[i].text;
-      EXPECT_EQ(a.words[i].flagged, b.words[i].flagged) << threads << " " << a.words[i].text;
-    }
-    EXPECT_EQ(a.phones, b.phones) << threads;
+    expectSameChart(a, b, std::to_string(threads) + " threads");
   }
   // And close to the take aligned as one piece: every word placed, boundaries within 20 ms on
   // average.

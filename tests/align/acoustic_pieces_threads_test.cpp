@@ -37,15 +37,7 @@ TEST(AcousticPiecesThreads, ThreeWorkersAndShortPiecesGiveTheOneThreadChart) {
   EXPECT_EQ(one.lastStats().pieces, three.lastStats().pieces);
   EXPECT_EQ(one.lastStats().chunks, three.lastStats().chunks);
   EXPECT_EQ(one.lastStats().failedPieceSpans, three.lastStats().failedPieceSpans);
-  ASSERT_EQ(a.words.size(), b.words.size());
-  for (std::size_t i = 0; i < a.words.size(); ++i) {
-    EXPECT_EQ(a.words[i].startSec, b.words[i].startSec) << a.words[i].text;
-    EXPECT_EQ(a.words[i].endSec, b.words[i].endSec) << a.words[i].text;
-    EXPECT_EQ(a.words[i].confidence, b.words[i].confidence) << a.words[i].text;
-    EXPECT_EQ(a.words[i].flagged, b.words[i].flagged) << a.words[i].text;
-    EXPECT_EQ(a.words[i].source, b.words[i].source) << a.words[i].text;
-  }
-  EXPECT_EQ(a.phones, b.phones);
+  expectSameChart(a, b);
   // Aligned again by the same aligners (their decoders kept): the same chart.
   EXPECT_EQ(three.align(p.input).words, b.words);
 }

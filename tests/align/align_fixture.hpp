@@ -102,6 +102,20 @@ inline Prepared speakersTake() {
 }
 
 
+/// Two charts the same to the bit: every word's times, confidence, flag and source, and the
+/// phones. `context` goes into each failure's message.
+inline void expectSameChart(const core::TimingChart& a, const core::TimingChart& b, const std::string& context = "") {
+  ASSERT_EQ(a.words.size(), b.words.size()) << context;
+  for (std::size_t i = 0; i < a.words.size(); ++i) {
+    EXPECT_EQ(a.words[i].startSec, b.words[i].startSec) << context << " " << a.words[i].text;
+    EXPECT_EQ(a.words[i].endSec, b.words[i].endSec) << context << " " << a.words[i].text;
+    EXPECT_EQ(a.words[i].confidence, b.words[i].confidence) << context << " " << a.words[i].text;
+    EXPECT_EQ(a.words[i].flagged, b.words[i].flagged) << context << " " << a.words[i].text;
+    EXPECT_EQ(a.words[i].source, b.words[i].source) << context << " " << a.words[i].text;
+  }
+  EXPECT_EQ(a.phones, b.phones) << context;
+}
+
 inline void expectInvariants(const core::TimingChart& chart, std::size_t words, double startSec,
                              double endSec) {
   ASSERT_EQ(chart.words.size(), words);
