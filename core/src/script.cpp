@@ -256,7 +256,8 @@ bool isPausePunct(char c) {
 
 class Tokenizer {
  public:
-  Tokenizer(std::string sourceName, const Language& lang) : sourceName_(std::move(sourceName)), lang_(lang) {}
+  Tokenizer(std::string sourceName, const Language& lang)
+      : sourceName_(std::move(sourceName)), lang_(lang), dates_(dateTable(lang.dates)) {}
   std::vector<ScriptWord> run(const std::string& s) {
     std::size_t i = 0;
     const std::size_t n = s.size();
@@ -450,7 +451,7 @@ class Tokenizer {
     }
     if (const auto day = part == typed ? dayOf(part) : std::nullopt; day && afterMonth()) {
       // "July 4": July fourth, July the fourth, July four (lang/en/dates.tsv).
-      emitReadings(dayReadings(*day, dateTable(lang_.dates).afterMonth), typed);
+      emitReadings(dayReadings(*day, dates_.afterMonth), typed);
       return;
     }
     if (const auto num = readNumberReadings(lang_.numbers, part); !num.empty()) {
@@ -480,18 +481,18 @@ class Tokenizer {
   /// The word before is a month name of this line, the token before this one, with no pause
   /// (punctuation) after it.
   bool afterMonth() const {
-    if (lang_.dates.empty() || words_.empty() || pending_) return false;
+    if (dates_.months.empty() || words_.empty() || pending_) return false;
     const ScriptWord& w = words_.back();
     return w.tokenIndex + 1 == tokenIndex_ && w.line == line_ && w.readingLength == 0 &&
-           dateTable(lang_.dates).isMonth(w);
+           dates_.isMonth(w);
   }
 
   /// "4 July": the day just before a month name (the last token, same line, no pause between,
   /// one reading so far) read again as the day of that month: the fourth of July, fourth July,
   /// four July (lang/en/dates.tsv).
   void rereadDayBeforeMonth(std::size_t monthWord) {
-    if (lang_.dates.empty() || monthWord + 1 != words_.size() || words_[monthWord].pauseBefore ||
-        !dateTable(lang_.dates).isMonth(words_[monthWord])) {
+    if (dates_.months.empty() || monthWord + 1 != words_.size() || words_[monthWord].pauseBefore ||
+        !dates_.isMonth(words_[monthWord])) {
       return;
     }
     const ScriptWord month = words_.back();
@@ -508,7 +509,7 @@ class Tokenizer {
     words_.erase(words_.begin() + std::ptrdiff_t(first), words_.end());
     const std::size_t index = std::exchange(tokenIndex_, saved.tokenIndex);
     const bool pending = std::exchange(pending_, saved.pauseBefore);
-    emitReadings(dayReadings(*day, dateTable(lang_.dates).beforeMonth), saved.typed);
+    emitReadings(dayReadings(*day, dates_.beforeMonth), saved.typed);
     tokenIndex_ = index;
     pending_ = pending;
     words_.push_back(month);
@@ -560,6 +561,7 @@ class Tokenizer {
 
   std::string sourceName_;
   const Language& lang_;
+  const DateTable& dates_;  ///< the language's date readings, looked up once (empty: none)
   std::string emotion_;
   std::optional<double> intensity_;
   std::vector<ScriptWord> words_;
