@@ -5,6 +5,8 @@
 #include <sphinxbase/cmd_ln.h>
 #include <sphinxbase/cmn.h>
 #include <sphinxbase/fe.h>
+#include <sphinxbase/fsg_model.h>
+#include <sphinxbase/jsgf.h>
 #include <sphinxbase/feat.h>
 #include <sphinxbase/logmath.h>
 
@@ -198,9 +200,23 @@ void PsDecoder::setFillerProb(double p) {
 }
 
 void PsDecoder::setGrammar(const std::string& jsgf) {
-  if (ps_set_jsgf_string(ps_.get(), "align", jsgf.c_str()) < 0) {
-    throw Error("acoustic: PocketSphinx rejected the alignment grammar:\n" + jsgf);
-  }
+  // What ps_set_jsgf_string does (public rule, the decoder's -lw), but freeing the parsed
+  // grammar: Debian's 0.8+5prealpha frees only the FSG it builds, so every grammar set that
+  // way stayed allocated until exit (LeakSanitizer, docs/reliability.md).
+  const auto rejected = [&] {
+    return Error("acoustic: PocketSphinx rejected the alignment grammar:\n" + jsgf);
+  };
+  std::unique_ptr<jsgf_t, void (*)(jsgf_t*)> parsed(jsgf_parse_string(jsgf.c_str(), nullptr),
+                                                    &jsgf_grammar_free);
+  if (!parsed) throw rejected();
+  jsgf_rule_t* rule = jsgf_get_public_rule(parsed.get());
+  if (rule == nullptr) throw rejected();
+  const float lw = float(cmd_ln_float32_r(config_.get(), "-lw"));
+  fsg_model_t* fsg = jsgf_build_fsg(parsed.get(), rule, ps_get_logmath(ps_.get()), lw);
+  if (fsg == nullptr) throw rejected();
+  const int set = ps_set_fsg(ps_.get(), "align", fsg);  // the search keeps its own reference
+  fsg_model_free(fsg);
+  if (set < 0) throw rejected();
   if (ps_set_search(ps_.get(), "align") < 0) throw Error("acoustic: cannot activate the grammar");
 }
 
