@@ -78,14 +78,7 @@ const EdgeRule* EdgeRules::rule(std::string_view phone, bool start) const {
 
 EdgeRules parseEdgeRules(std::string_view text, const std::string& name) {
   EdgeRules r;
-  std::size_t pos = 0, lineNo = 0;
-  while (pos < text.size()) {
-    std::size_t nl = text.find('\n', pos);
-    if (nl == std::string_view::npos) nl = text.size();
-    std::string_view line = text.substr(pos, nl - pos);
-    pos = nl + 1;
-    ++lineNo;
-    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+  for (const auto& [lineNo, line] : core::splitLines(text)) {
     if (line.empty() || line.front() == '#') continue;
     const auto f = core::splitTabs(line);
     if (f[0] == "param") {

@@ -5,7 +5,7 @@
 #include <cstdint>
 #include <system_error>
 
-namespace speaku2::core::detail {
+namespace speaku2::core {
 
 std::vector<TextLine> splitLines(std::string_view text) {
   if (text.substr(0, 3) == "\xEF\xBB\xBF") text.remove_prefix(3);
@@ -21,6 +21,10 @@ std::vector<TextLine> splitLines(std::string_view text) {
   }
   return lines;
 }
+
+}  // namespace speaku2::core
+
+namespace speaku2::core::detail {
 
 std::vector<std::string_view> splitFields(std::string_view line, char sep) {
   std::vector<std::string_view> fields;

@@ -8,15 +8,13 @@
 #include <string_view>
 #include <vector>
 
+#include "speaku2/core/text.hpp"
+
 namespace speaku2::core::detail {
 
-struct TextLine {
-  std::size_t number = 0;  ///< 1-based
-  std::string_view text;   ///< without the line break and a trailing '\r'
-};
-
-/// Splits `text` into lines (LF or CRLF), dropping a leading UTF-8 byte order mark.
-std::vector<TextLine> splitLines(std::string_view text);
+// TextLine and splitLines are public (speaku2/core/text.hpp): the other modules' readers use them.
+using core::splitLines;
+using core::TextLine;
 
 /// Splits on every `sep` (empty fields kept).
 std::vector<std::string_view> splitFields(std::string_view line, char sep);

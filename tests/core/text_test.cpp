@@ -23,6 +23,19 @@ TEST(SplitTabs, KeepsEmptyFieldsAndSpaces) {
   EXPECT_EQ(splitTabs("one field"), (Fields{"one field"}));
 }
 
+TEST(SplitLines, NumbersLinesOfLfAndCrlfTextWithoutTheirBreaks) {
+  const auto lines = splitLines("\xEF\xBB\xBFparam\ta\r\n\n# note\nlast");
+  ASSERT_EQ(lines.size(), 4u);
+  EXPECT_EQ(lines[0].number, 1u);
+  EXPECT_EQ(lines[0].text, "param\ta");  // the byte order mark and the CR dropped
+  EXPECT_EQ(lines[1].text, "");
+  EXPECT_EQ(lines[2].text, "# note");
+  EXPECT_EQ(lines[3].number, 4u);
+  EXPECT_EQ(lines[3].text, "last");
+  EXPECT_EQ(splitLines("a\n").size(), 1u);  // a final break starts no line
+  EXPECT_TRUE(splitLines("").empty());
+}
+
 }  // namespace
 }  // namespace speaku2::core
 

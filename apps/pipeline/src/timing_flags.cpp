@@ -231,14 +231,7 @@ TimingFlagRule parseTimingFlagRule(std::string_view text, const std::string& sou
   rule.weights.assign(names.size(), 0.0);
   std::vector<bool> seen(names.size(), false);
   bool haveBias = false, haveThreshold = false;
-  std::size_t pos = 0, lineNo = 0;
-  while (pos < text.size()) {
-    std::size_t nl = text.find('\n', pos);
-    if (nl == std::string_view::npos) nl = text.size();
-    std::string_view line = text.substr(pos, nl - pos);
-    pos = nl + 1;
-    ++lineNo;
-    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+  for (const auto& [lineNo, line] : core::splitLines(text)) {
     if (line.empty() || line.front() == '#') continue;
     const auto f = core::splitTabs(line);
     if ((f[0] == "bias" || f[0] == "threshold") && f.size() == 2) {

@@ -112,13 +112,7 @@ std::string formatTimingHistory(const TimingHistory& history) {
 
 TimingHistory parseTimingHistory(std::string_view text, std::string_view sourceName) {
   TimingHistory history;
-  std::size_t lineNo = 0, pos = 0;
-  while (pos < text.size()) {
-    const std::size_t nl = text.find('\n', pos);
-    std::string_view line = text.substr(pos, nl == std::string_view::npos ? std::string_view::npos : nl - pos);
-    pos = nl == std::string_view::npos ? text.size() : nl + 1;
-    ++lineNo;
-    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+  for (const auto& [lineNo, line] : core::splitLines(text)) {
     if (line.empty() || line.front() == '#' || line == kColumns || line == kColumnsWithoutPhones) continue;
     const auto bad = [&](const std::string& what) {
       return InputError("history: " + std::string(sourceName) + ": line " + std::to_string(lineNo) +

@@ -2,6 +2,7 @@
 // Small text helpers shared by the readers and report writers of every module (manifests,
 // TextGrids, summaries, review reports), so each does not keep its own copy.
 
+#include <cstddef>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -30,6 +31,17 @@ std::string tsvCell(std::string s);
 /// UTF-16 without a byte order mark), and "<what>: line L, byte B: invalid UTF-8 byte 0xE9;
 /// <fix>" (a Latin-1 or Windows-1252 file, overlong forms, surrogates).
 std::string utf8FromFileBytes(std::string_view bytes, std::string_view what, std::string_view fix);
+
+/// One line of a text: its 1-based number and its text, without the line break ('\n' or "\r\n").
+struct TextLine {
+  std::size_t number = 0;
+  std::string_view text;
+};
+
+/// The lines of `text` (LF or CRLF; a leading UTF-8 byte order mark dropped), numbered from 1,
+/// for the line-based readers of data files, so that each does not keep its own loop. A final
+/// line break ends the last line and starts none. The views point into `text`.
+std::vector<TextLine> splitLines(std::string_view text);
 
 /// The fields of one TSV line, split at every TAB ("a\t\tb" -> {"a", "", "b"}; "" -> {""}).
 std::vector<std::string> splitTabs(std::string_view line);
