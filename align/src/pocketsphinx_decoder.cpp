@@ -24,6 +24,14 @@
 #include "speaku2/core/scratch.hpp"
 #include "speaku2/core/text.hpp"
 
+// PocketSphinx's acoustic model object (acmod.h, not installed) and the one call of it used
+// here: acmod_set_grow, exported by libpocketsphinx.
+extern "C" {
+struct acmod_s;
+typedef struct acmod_s acmod_t;
+int acmod_set_grow(acmod_t* acmod, int grow_feat);
+}
+
 namespace speaku2::align::detail {
 
 bool PsSegment::filler() const {
@@ -248,6 +256,11 @@ std::vector<PsSegment> PsDecoder::decode(const std::string& jsgf,
 
 std::vector<PsSegment> PsDecoder::recognise(const std::string& arpaModel,
                                             const std::vector<std::int16_t>& pcm) {
+  useLanguageModel(arpaModel);
+  return run(pcm, nullptr);
+}
+
+void PsDecoder::useLanguageModel(const std::string& arpaModel) {
   // PocketSphinx reads a language model from a file only: a scratch file, read at once.
   const auto dir = makeScoreDir("speaku2-lm-");
   struct Remove {
@@ -269,7 +282,6 @@ std::vector<PsSegment> PsDecoder::recognise(const std::string& arpaModel,
     throw Error("acoustic: PocketSphinx rejected the script's language model (" + file.string() + ")");
   }
   if (ps_set_search(ps_.get(), "script") < 0) throw Error("acoustic: cannot activate the language model");
-  return run(pcm, nullptr);
 }
 
 std::vector<PsSegment> PsDecoder::recogniseWithModelFile(const std::filesystem::path& lmFile,
@@ -437,6 +449,10 @@ struct FrameReader {
   PsActiveSenones* out = nullptr;
   bool checked = false, layoutOk = false;
   std::size_t current = 0;      ///< the frame acmod_read_scores read last
+  /// An n-gram search's decode (PsDecoder::recogniseFrames): after the last frame its second
+  /// pass (fwdflat) rewinds and asks for every frame again, by seeking to it.
+  bool rewindable = false;
+  std::size_t serving = 0;      ///< the frame acmod_score reads
   bool again = false;           ///< serving acmod_score's read of `current`
   std::size_t againAt = 0, resumeAt = 0;
   std::vector<std::int16_t> buf;  ///< n_active, then the scores of every senone
@@ -464,12 +480,12 @@ struct FrameReader {
       }
     }
     scores.assign(ids.size(), kDummyScore);
-    (*score)(int(current), ids.data(), ids.size(), scores.data());
+    (*score)(int(serving), ids.data(), ids.size(), scores.data());
     // Only the senones the last frame served are reset (the rest of `buf` stays unscored).
     for (std::uint16_t id : served) buf[1 + std::size_t(id)] = kDummyScore;
     for (std::size_t i = 0; i < ids.size(); ++i) buf[1 + ids[i]] = scores[i];
     served.assign(ids.begin(), ids.end());
-    if (current == scored) {
+    if (serving == scored) {
       out->ids.insert(out->ids.end(), ids.begin(), ids.end());
       out->score.insert(out->score.end(), scores.begin(), scores.end());
       out->first.push_back(std::uint32_t(out->ids.size()));
@@ -504,7 +520,10 @@ struct FrameReader {
       r.pos += k;
       return ssize_t(k);
     }
-    if (r.pos >= r.size()) return 0;
+    // The end of the frames. For an n-gram search, an error rather than the end of the file:
+    // glibc's end of file is sticky (C99), and its second pass reads on after it (an error is
+    // not; acmod_read_scores takes either as the end, fread having read nothing).
+    if (r.pos >= r.size()) return r.rewindable ? -1 : 0;
     const std::size_t in = (r.pos - head) % r.perFrame;
     if (in == 0) r.current = (r.pos - head) / r.perFrame;
     // Placeholders: the frame is scored when acmod_score reads it again.
@@ -529,8 +548,12 @@ struct FrameReader {
     // acmod_score's seek to the frame it scores (framepos: where acmod_read_scores' ftell
     // left off, the frame after it): serve `current` again, then go on from there. The seek
     // is reported as failed (acmod_score does not look) so that the stream never learns an
-    // offset and every ftell reaches this function.
+    // offset and every ftell reaches this function. An n-gram search asks for earlier frames
+    // too (its main search runs -pl_window frames behind the phone loop's lookahead, and its
+    // second pass reads every frame again): the frame its framepos names, the frame's start
+    // as the stream reported it.
     r.again = true;
+    r.serving = r.rewindable ? (std::size_t(*off) - r.header.size()) / r.perFrame : r.current;
     r.againAt = r.pos;
     r.resumeAt = r.pos;
     return -1;
@@ -562,7 +585,25 @@ std::vector<PsSegment> PsDecoder::decodeFrames(const std::string& jsgf, int fram
                 "where 0.8+5prealpha does not; the senone table cannot be used with it");
   }
   setGrammar(jsgf);
+  return decodeScored(frames, score, false);
+}
+
+std::vector<PsSegment> PsDecoder::recogniseFrames(const std::string& arpaModel, int frames,
+                                                  const FrameScorer& score) {
+  if (decodedAudio_) {
+    throw Error("acoustic: internal error: a decoder that decoded audio cannot read a senone table");
+  }
+  if (!tracksActiveSenones()) {
+    throw Error("acoustic: internal error: this PocketSphinx build keeps its acoustic model's state "
+                "where 0.8+5prealpha does not; the senone table cannot be used with it");
+  }
+  useLanguageModel(arpaModel);
+  return decodeScored(frames, score, true);
+}
+
+std::vector<PsSegment> PsDecoder::decodeScored(int frames, const FrameScorer& score, bool rewindable) {
   FrameReader r;
+  r.rewindable = rewindable;
   r.senones = senones();
   char logbase[64];
   std::snprintf(logbase, sizeof logbase, "%f", logBase());
@@ -585,7 +626,12 @@ std::vector<PsSegment> PsDecoder::decodeFrames(const std::string& jsgf, int fram
   // Buffered by frames: read() never hands over more than the rest of the header or of one
   // frame, so the buffer is empty at every frame's start.
   setvbuf(fh, nullptr, _IOFBF, r.perFrame + 64);
+  // The n-gram search's second pass rewinds the acoustic model (acmod_rewind), which its
+  // circular buffer of frame positions cannot do: grown instead, for this decode.
+  acmod_t* acmod = reinterpret_cast<acmod_t*>(r.acmod);
+  const int grew = rewindable ? acmod_set_grow(acmod, TRUE) : 0;
   const int decoded = ps_decode_senscr(ps_.get(), fh);
+  if (rewindable) acmod_set_grow(acmod, grew);
   std::fclose(fh);
   if (!r.layoutOk || r.scored != r.frames) {
     throw Error("acoustic: internal error: the search's frames were not scored as it went (" +

@@ -180,6 +180,13 @@ class PsDecoder {
   /// the table of frame positions beside it (acmod_process_full_cep), which ps_decode_senscr
   /// then writes past (a heap overrun). A decoder either decodes audio or reads scores.
   std::vector<PsSegment> decodeFrames(const std::string& jsgf, int frames, const FrameScorer& score);
+  /// Recognises like recognise() with scores from `score` instead of from audio, as
+  /// decodeFrames() decodes a grammar: the same words and frames as recognise() of the audio
+  /// the scores come from (both passes of the n-gram search read them). The same
+  /// preconditions and errors as decodeFrames().
+  std::vector<PsSegment> recogniseFrames(const std::string& arpaModel, int frames, const FrameScorer& score);
+  /// Whether this decoder has decoded audio (it can then no longer read scores).
+  bool decodedAudio() const { return decodedAudio_; }
   /// Whether this PocketSphinx build keeps the search's state where decodeFrames() reads it
   /// (0.8+5prealpha's acmod_t).
   bool tracksActiveSenones() const;
@@ -205,6 +212,11 @@ class PsDecoder {
   std::unique_ptr<cmd_ln_s, Closer> config_;
   std::unique_ptr<ps_decoder_s, Closer> ps_;
   void setGrammar(const std::string& jsgf);
+  /// Sets the n-gram search of `arpaModel` (ARPA text) active.
+  void useLanguageModel(const std::string& arpaModel);
+  /// ps_decode_senscr of `frames` frames scored by `score` through the active search
+  /// (`rewindable`: an n-gram search, whose second pass reads the frames again).
+  std::vector<PsSegment> decodeScored(int frames, const FrameScorer& score, bool rewindable);
   /// One utterance of `pcm` through the active search (a stream of its own, see decode()).
   std::vector<PsSegment> run(const std::vector<std::int16_t>& pcm, const std::vector<float>* cmnPrior);
   std::vector<PsSegment> segments();

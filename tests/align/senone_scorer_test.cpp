@@ -17,6 +17,7 @@
 #include <random>
 #include <vector>
 
+#include "acoustic_anchors.hpp"
 #include "align_fixture.hpp"
 #include "pocketsphinx_decoder.hpp"
 #include "acoustic_run.hpp"
@@ -221,6 +222,39 @@ TEST(SenoneScorer, ADecodeFromTheTableFindsTheDecodersPath) {
   const PsScores dense = some.dense(0.3);
   EXPECT_EQ(dense.frames, some.frames);
   EXPECT_EQ(dense.frame(10)[ids[5]], some.score[10 * ids.size() + 5]);
+}
+
+TEST(SenoneScorer, ARecognitionFromTheTableFindsTheRecognisersWords) {
+  if (!haveModel()) GTEST_SKIP() << "pocketsphinx-en-us not installed";
+  // The cut recognitions of long takes (acoustic_pieces.cpp) read the table through the
+  // n-gram search, whose main search runs behind its phone loop and whose second pass
+  // (fwdflat) rewinds and reads every frame again: the words and frames must be those of the
+  // recognition of the audio. Two clips, to show the decoder reads a second table.
+  PsDecoder dec(SPEAKU2_DEFAULT_PS_MODEL, PsSettings{});
+  PsDecoder reader(SPEAKU2_DEFAULT_PS_MODEL, PsSettings{});  // reads tables only
+  const SenoneScorer scorer(SPEAKU2_DEFAULT_PS_MODEL, model().senoneCodebooks(), dec.logBase(), 4);
+  for (const std::string clip : {"LJ001-0001", "LJ001-0002"}) {
+    const auto [grammar, plan] = scriptGrammar(clip, {&dec, &reader});
+    std::vector<std::string> names;
+    for (const auto& w : plan) names.push_back(w.name);
+    const std::string lm = scriptLanguageModel(names);
+    const auto pcm = clipPcm(clip);
+    const SenoneTable table = scorer.score(featuresOf(dec, pcm), {});
+    const auto fromTable = reader.recogniseFrames(lm, table.frames, [&](int t, const std::uint16_t* id, std::size_t n,
+                                                                        std::int16_t* out) {
+      scorer.frameScores(table, t, id, n, out);
+    });
+    const auto fromAudio = dec.recognise(lm, pcm);
+    EXPECT_FALSE(reader.decodedAudio());
+    ASSERT_GT(fromAudio.size(), plan.size() / 2) << clip;
+    ASSERT_EQ(fromTable.size(), fromAudio.size()) << clip;
+    for (std::size_t i = 0; i < fromAudio.size(); ++i) {
+      EXPECT_EQ(fromTable[i].word, fromAudio[i].word) << clip;
+      EXPECT_EQ(fromTable[i].startFrame, fromAudio[i].startFrame) << clip << " " << fromAudio[i].word;
+      EXPECT_EQ(fromTable[i].endFrame, fromAudio[i].endFrame) << clip << " " << fromAudio[i].word;
+    }
+  }
+  EXPECT_TRUE(dec.decodedAudio());
 }
 
 TEST(SenoneScorer, ADecodeFromTheTableSeesTheScoresTheDecoderWouldHaveComputed) {
