@@ -349,6 +349,20 @@ void checkSpeechInRange(const AlignRun& run) {
   }
 }
 
+std::vector<PsSegment> recogniseScript(AlignRun& run, const std::string& model, const std::vector<std::int16_t>& pcm) {
+  auto& rec = run.impl.recogniserDecoder(run.options);
+  if (!run.options.scoreSenones || rec.decodedAudio() || !rec.tracksActiveSenones()) return rec.recognise(model, pcm);
+  auto f = rec.features(pcm);
+  if (f.frames <= 0) return {};  // no frame to recognise (the audio's search finds nothing either)
+  const SenoneScorer& scorer = run.impl.senoneScorer(run.options);
+  const SenoneTable table = scorer.score(PsFeatures{f.frames, f.dims, std::move(f.value)}, {});
+  const int topn = rec.topn();
+  return rec.recogniseFrames(model, table.frames,
+                             [&](int t, const std::uint16_t* ids, std::size_t n, std::int16_t* out) {
+                               scorer.frameScores(table, t, ids, n, out, topn);
+                             });
+}
+
 std::vector<AnchorCut> anchorCutsOf(AlignRun& run, const Span& span) {
   const AcousticOptions& options = run.options;
   std::vector<std::string> names;
@@ -362,7 +376,7 @@ std::vector<AnchorCut> anchorCutsOf(AlignRun& run, const Span& span) {
   std::vector<RecognisedWord> heard;
   for (double t = span.startSec; t < span.endSec;) {
     const double e = nextChunkEnd(run.cuts, t, span.endSec, options.chunkTargetSec, options.chunkMaxSec);
-    for (const auto& seg : rec.recognise(model, toPcm(run.signal, t, e))) {
+    for (const auto& seg : recogniseScript(run, model, toPcm(run.signal, t, e))) {
       if (seg.filler()) continue;
       int variant = 0;
       heard.push_back({baseName(seg.word, &variant),

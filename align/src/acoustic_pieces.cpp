@@ -77,24 +77,6 @@ bool inPause(const std::vector<SpeechIsland>& islands, double sec) {
                       [&](const SpeechIsland& isl) { return isl.startSec <= sec && sec < isl.endSec; });
 }
 
-/// The window's recognition: from a senone table of its frames when the aligner scores its
-/// own senones (AcousticOptions::scoreSenones; the same words and frames as from the audio,
-/// for about half the CPU: the table's kernel scores each codebook once for both passes of the
-/// n-gram search), else from the audio. A recogniser that lost-place recovery gave audio
-/// recognises from audio from then on (PsDecoder::decodeFrames).
-std::vector<PsSegment> recogniseWindow(AlignRun& run, PsDecoder& rec, const std::string& model,
-                                       const std::vector<std::int16_t>& pcm) {
-  if (!run.options.scoreSenones || rec.decodedAudio() || !rec.tracksActiveSenones()) return rec.recognise(model, pcm);
-  auto f = rec.features(pcm);
-  const SenoneScorer& scorer = run.impl.senoneScorer(run.options);
-  const SenoneTable table = scorer.score(PsFeatures{f.frames, f.dims, std::move(f.value)}, {});
-  const int topn = rec.topn();
-  return rec.recogniseFrames(model, table.frames,
-                             [&](int t, const std::uint16_t* ids, std::size_t n, std::int16_t* out) {
-                               scorer.frameScores(table, t, ids, n, out, topn);
-                             });
-}
-
 /// The cut near `anchorSec`: the window around it recognised with a language model of the
 /// words expected there, and of anchorCuts' cuts the nearest one in a pause (else the nearest).
 /// No cut: word 0.
@@ -115,7 +97,7 @@ AnchorCut cutNear(AlignRun& run, const Span& span, double anchorSec) {
   const double a = std::max(span.startSec, anchorSec - kAnchorWindowSec);
   const double b = std::min(span.endSec, anchorSec + kAnchorWindowSec);
   std::vector<RecognisedWord> heard;
-  for (const auto& seg : recogniseWindow(run, rec, scriptLanguageModel(names), toPcm(run.signal, a, b))) {
+  for (const auto& seg : recogniseScript(run, scriptLanguageModel(names), toPcm(run.signal, a, b))) {
     if (seg.filler()) continue;
     int variant = 0;
     heard.push_back({baseName(seg.word, &variant), a + seg.startFrame * kPsFrameSec + run.options.boundaryOffsetSec,

@@ -325,6 +325,15 @@ void alignSpanInPieces(AlignRun& run, const Span& span);
 /// went wrong later on (lost-place recovery, AcousticOptions::anchorRun).
 void alignSpanRecovering(AlignRun& run, const Span& span);
 
+/// `pcm` recognised on run.impl's recogniser with the n-gram search of `model` (ARPA text,
+/// scriptLanguageModel; the words added to the recogniser). From a senone table of its frames
+/// when the aligner scores its own senones (AcousticOptions::scoreSenones): the same words and
+/// frames as from the audio (PsDecoder::recogniseFrames) for about half the CPU, the table's
+/// kernel scoring each codebook once for both passes of the search; else from the audio. A
+/// recogniser that decoded audio once recognises from audio from then on (PsDecoder::
+/// decodeFrames). Throws what PsDecoder::recognise throws.
+std::vector<PsSegment> recogniseScript(AlignRun& run, const std::string& model, const std::vector<std::int16_t>& pcm);
+
 /// The cuts of lost-place recovery: the span's audio recognised with its script's language
 /// model, the cuts before runs of words recognised right. Empty: no recovery.
 std::vector<AnchorCut> anchorCutsOf(AlignRun& run, const Span& span);
