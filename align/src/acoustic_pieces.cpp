@@ -24,8 +24,9 @@ namespace {
 constexpr double kAnchorGapSec = 0.3;
 /// Recognition around each such gap: this much audio either side of it, s. 3 s hold 6-10
 /// words, enough for a run of kPieceCutRun recognised right (the dev takes' recognition gets
-/// 70-90% of script words); each second recognised costs about 0.05 s of CPU, so 5 s (every
-/// cut of the 12-minute take the same) cost 2 s more there.
+/// 70-90% of script words); each second recognised cost about 0.05 s of CPU from the audio, so
+/// 5 s (every cut of the 12-minute take the same) cost 2 s more there; from the senone table
+/// (recogniseScript) about 0.01 s.
 constexpr double kAnchorWindowSec = 3.0;
 /// Words running that recognition must get right for a cut (lost-place recovery needs 3;
 /// a piece boundary is never checked against a first attempt, so one more).
