@@ -24,8 +24,9 @@ namespace {
 constexpr double kAnchorGapSec = 0.3;
 /// Recognition around each such gap: this much audio either side of it, s. 3 s hold 6-10
 /// words, enough for a run of kPieceCutRun recognised right (the dev takes' recognition gets
-/// 70-90% of script words); each second recognised costs about 0.05 s of CPU, so 5 s (every
-/// cut of the 12-minute take the same) cost 2 s more there.
+/// 70-90% of script words); each second recognised cost about 0.05 s of CPU from the audio, so
+/// 5 s (every cut of the 12-minute take the same) cost 2 s more there; from the senone table
+/// (recogniseScript) about 0.01 s.
 constexpr double kAnchorWindowSec = 3.0;
 /// Words running that recognition must get right for a cut (lost-place recovery needs 3;
 /// a piece boundary is never checked against a first attempt, so one more).
@@ -97,7 +98,7 @@ AnchorCut cutNear(AlignRun& run, const Span& span, double anchorSec) {
   const double a = std::max(span.startSec, anchorSec - kAnchorWindowSec);
   const double b = std::min(span.endSec, anchorSec + kAnchorWindowSec);
   std::vector<RecognisedWord> heard;
-  for (const auto& seg : rec.recognise(scriptLanguageModel(names), toPcm(run.signal, a, b))) {
+  for (const auto& seg : recogniseScript(run, scriptLanguageModel(names), toPcm(run.signal, a, b))) {
     if (seg.filler()) continue;
     int variant = 0;
     heard.push_back({baseName(seg.word, &variant), a + seg.startFrame * kPsFrameSec + run.options.boundaryOffsetSec,
