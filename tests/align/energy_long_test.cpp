@@ -47,6 +47,21 @@ constexpr double kLocalitySec = 130.0;
 /// 110 MB (16 kHz float); one programme over it (180000 frames x about 2900 phones) would need
 /// about 520 MB of back pointers alone (1 byte per cell; 7.8 GB at the former 15 bytes).
 constexpr long kMaxRssMb = 450;
+/// Under AddressSanitizer (the sanitized test build, docs/reliability.md) the same run needs
+/// about 2.4 times as much (464 MB against 195 MB: shadow memory, red zones around every block
+/// and the quarantine of freed ones); ASan's documentation gives about 3x as typical. The
+/// plain build holds the real limit; the sanitized run checks only that memory stays bounded.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr long kRssAllowanceFactor = 3;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+constexpr long kRssAllowanceFactor = 3;
+#else
+constexpr long kRssAllowanceFactor = 1;
+#endif
+#else
+constexpr long kRssAllowanceFactor = 1;
+#endif
 
 /// Pause filler: seeded Gaussian room noise at about -70 dBFS (LJ Speech's floor is near it).
 constexpr float kNoiseRms = 3e-4f;
@@ -258,7 +273,7 @@ TEST(EnergyAlignerLong, HalfAnHourStaysWithinBoundedMemory) {
   ASSERT_TRUE(WIFEXITED(status));
   EXPECT_EQ(WEXITSTATUS(status), 0) << "3: not every word placed or recording too short, 4: threw";
   const long rssMb = usage.ru_maxrss / 1024;  // ru_maxrss is in KiB on Linux
-  EXPECT_LT(rssMb, kMaxRssMb);
+  EXPECT_LT(rssMb, kMaxRssMb * kRssAllowanceFactor);
   RecordProperty("max_rss_mb", std::to_string(rssMb));
   std::printf("peak resident memory aligning 30 min: %ld MB\n", rssMb);
 }
