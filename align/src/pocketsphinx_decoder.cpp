@@ -576,7 +576,7 @@ int PsDecoder::senones() const {
   return int(peek<std::int32_t>(peek<const unsigned char*>(acmodOf(ps_.get()), kAcmodMdef), kMdefNSen));
 }
 
-std::vector<PsSegment> PsDecoder::decodeFrames(const std::string& jsgf, int frames, const FrameScorer& score) {
+void PsDecoder::requireScoreInput() const {
   if (decodedAudio_) {
     throw Error("acoustic: internal error: a decoder that decoded audio cannot read a senone table");
   }
@@ -584,19 +584,17 @@ std::vector<PsSegment> PsDecoder::decodeFrames(const std::string& jsgf, int fram
     throw Error("acoustic: internal error: this PocketSphinx build keeps its acoustic model's state "
                 "where 0.8+5prealpha does not; the senone table cannot be used with it");
   }
+}
+
+std::vector<PsSegment> PsDecoder::decodeFrames(const std::string& jsgf, int frames, const FrameScorer& score) {
+  requireScoreInput();
   setGrammar(jsgf);
   return decodeScored(frames, score, false);
 }
 
 std::vector<PsSegment> PsDecoder::recogniseFrames(const std::string& arpaModel, int frames,
                                                   const FrameScorer& score) {
-  if (decodedAudio_) {
-    throw Error("acoustic: internal error: a decoder that decoded audio cannot read a senone table");
-  }
-  if (!tracksActiveSenones()) {
-    throw Error("acoustic: internal error: this PocketSphinx build keeps its acoustic model's state "
-                "where 0.8+5prealpha does not; the senone table cannot be used with it");
-  }
+  requireScoreInput();
   useLanguageModel(arpaModel);
   return decodeScored(frames, score, true);
 }

@@ -212,6 +212,9 @@ class PsDecoder {
   std::unique_ptr<cmd_ln_s, Closer> config_;
   std::unique_ptr<ps_decoder_s, Closer> ps_;
   void setGrammar(const std::string& jsgf);
+  /// Throws the internal error decodeFrames() and recogniseFrames() give when this decoder
+  /// cannot read scores (it decoded audio, or PocketSphinx keeps its state elsewhere).
+  void requireScoreInput() const;
   /// Sets the n-gram search of `arpaModel` (ARPA text) active.
   void useLanguageModel(const std::string& arpaModel);
   /// ps_decode_senscr of `frames` frames scored by `score` through the active search
