@@ -88,15 +88,16 @@ else
   ctest --test-dir "$build" --output-on-failure -j"$(nproc)"
   # The unit tests again under AddressSanitizer and UBSan, in a second build folder, without the
   # Blender/Praat/Chromium client tests. Any memory error, undefined behaviour or leak fails its
-  # test (docs/reliability.md). By default the core, audio and formats tests: every parser of a
-  # user's file and the keyframe and export code, which build and run in minutes. The align and
-  # apps tests (the aligners and the CLI end to end) took too long for the test command's budget
-  # on 2 cores: SPEAKU2_SANITIZE_TESTS=all runs them too, =0 runs none.
+  # test (docs/reliability.md). By default the core, audio, formats and align tests: every
+  # parser of a user's file, the keyframe and export code and both aligners. The apps tests (the
+  # CLI end to end through a sanitized speaku2) need the pipeline, the editor and the CLI built
+  # a second time, too long for the test command's budget on 2 cores: SPEAKU2_SANITIZE_TESTS=all
+  # runs them too, =0 runs none.
   sanitize_targets=()
   case "${SPEAKU2_SANITIZE_TESTS:-default}" in
     0) ;;
     all) sanitize_targets=(core_tests audio_tests formats_tests align_tests apps_tests) ;;
-    *) sanitize_targets=(core_tests audio_tests formats_tests) ;;
+    *) sanitize_targets=(core_tests audio_tests formats_tests align_tests) ;;
   esac
   if [ "${#sanitize_targets[@]}" -gt 0 ]; then
     sanitize="$build-sanitize"
