@@ -10,6 +10,8 @@
 
 #include "speaku2/core/error.hpp"
 
+#include "speaku2/audio/signal.hpp"
+
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
@@ -253,6 +255,7 @@ RestBounds::RestBounds(const FrameScores& sc, const std::vector<DpUnit>& units, 
       if (j == N || units[std::size_t(j)].wordFirst) index_[std::size_t(j)] = int(rows++);
     }
     data_ = std::make_unique_for_overwrite<float[]>(rows * W);
+    audio::prefault(data_.get(), rows * W * sizeof(float));
   }
   // R(s): unit j starts at boundary s; Q(s): a pause before unit j runs at boundary s.
   std::vector<double> R(W), Q(W), nextR(W, -kInf), nextQ(W), x(W), w(W), pre(W), suf(W);
@@ -474,6 +477,8 @@ constexpr int kBoundedAttempts = 3;
 /// pass. At 100 its placement was the best one on both takes, with 3-4% of the cells; the exact
 /// pass then computes 13% (LJ minute) and 23% (20 speakers) of them.
 constexpr double kBeam = 100.0;
+/// Back pointers reserved at most (bytes; every cell of the band, one byte each, up to this).
+constexpr std::size_t kMaxBackReserve = 64'000'000;
 
 }  // namespace
 
@@ -512,7 +517,10 @@ DpResult segmentalAlignBanded(const FrameScores& sc, const std::vector<DpUnit>& 
   // Leading silence: boundary t reached by pausing over frames [0, t).
   for (int t = 1; t <= T; ++t) lead[std::size_t(t)] = lead[std::size_t(t - 1)] + kEmissionWeight * sc.pause(t - 1);
 
+  // The back pointers' room reserved once (address space only: a page is mapped when first
+  // written), so that the passes never copy them to a larger buffer.
   std::vector<std::uint8_t> back;
+  back.reserve(std::min(std::size_t(N) * (std::size_t(T) + 1), kMaxBackReserve));
   std::vector<RowRange> rows;
   bool done = false;
   if (prune) {

@@ -166,21 +166,6 @@ SndfilePtr openChecked(const std::filesystem::path& path, SF_INFO& info) {
   return file;
 }
 
-/// Maps the whole pages of [data, data + bytes) in one call (MADV_POPULATE_WRITE, Linux 5.14
-/// on): the buffer of a recording, about to be filled, would otherwise fault its pages in one at
-/// a time (a megabyte per half minute at 16 kHz). Nothing happens where it is not supported.
-void prefault(void* data, std::size_t bytes) {
-#if defined(MADV_POPULATE_WRITE)
-  const std::uintptr_t page = 4096;
-  const auto begin = (reinterpret_cast<std::uintptr_t>(data) + page - 1) & ~(page - 1);
-  const auto end = (reinterpret_cast<std::uintptr_t>(data) + bytes) & ~(page - 1);
-  if (end > begin) (void)::madvise(reinterpret_cast<void*>(begin), end - begin, MADV_POPULATE_WRITE);
-#else
-  (void)data;
-  (void)bytes;
-#endif
-}
-
 AudioInfo toInfo(const std::filesystem::path& path, const SF_INFO& info) {
   AudioInfo out;
   out.path = path;
@@ -192,6 +177,18 @@ AudioInfo toInfo(const std::filesystem::path& path, const SF_INFO& info) {
 }
 
 }  // namespace
+
+void prefault(void* data, std::size_t bytes) {
+#if defined(MADV_POPULATE_WRITE)
+  const std::uintptr_t page = 4096;
+  const auto begin = (reinterpret_cast<std::uintptr_t>(data) + page - 1) & ~(page - 1);
+  const auto end = (reinterpret_cast<std::uintptr_t>(data) + bytes) & ~(page - 1);
+  if (end > begin) (void)::madvise(reinterpret_cast<void*>(begin), end - begin, MADV_POPULATE_WRITE);
+#else
+  (void)data;
+  (void)bytes;
+#endif
+}
 
 AudioInfo probeAudio(const std::filesystem::path& path) {
   SF_INFO info{};

@@ -32,6 +32,13 @@ struct Signal {
   }
 };
 
+/// Maps the whole pages of [data, data + bytes) in one call (MADV_POPULATE_WRITE, Linux 5.14
+/// on), for a large buffer about to be written: its pages would otherwise fault in one at a
+/// time, several microseconds each on a virtual machine (loadAudio's buffer of a recording, a
+/// megabyte per half minute at 16 kHz; the energy aligner's bound rows). Nothing happens where
+/// it is not supported; the contents are unchanged.
+void prefault(void* data, std::size_t bytes);
+
 /// Reads the header only. Throws InputError naming the file: not an audio file, truncated
 /// header, zero samples, a WAV or AIFF whose data is more than 0.1 s shorter than its header
 /// declares ("the file is cut short: its header declares 8.11 s but the data holds 0.62 s").
