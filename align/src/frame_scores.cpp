@@ -15,6 +15,9 @@
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
+#if defined(__GNUC__) && defined(__x86_64__)
+#include <immintrin.h>
+#endif
 
 namespace speaku2::align::detail {
 namespace {
@@ -299,15 +302,85 @@ RestBounds::RestBounds(const FrameScores& sc, const std::vector<DpUnit>& units, 
   for (int s = 0; s <= T; ++s) best_ = std::max(best_, lead[std::size_t(s)] + nextR[std::size_t(s)]);
 }
 
+/// One duration d of bestDurations over m contiguous end boundaries: v = pred(t - d) +
+/// duration prior + class score of frames [t - d, t), kept as a float in bv and d in bd where it
+/// beats what bv holds. Every kernel does the same IEEE double operations in the same order
+/// (no multiply-add), so they give the same bits.
+using DurationKernel = void (*)(const double* __restrict p, const double* __restrict cs, const double* __restrict ct,
+                                double dl, double dd, double* __restrict bv, double* __restrict bd, int m);
+
+void durationsPortable(const double* __restrict p, const double* __restrict cs, const double* __restrict ct,
+                       double dl, double dd, double* __restrict bv, double* __restrict bd, int m) {
+  int i = 0;
+#if defined(__SSE2__)
+  // Two boundaries at a time; the same IEEE double operations as the loop below.
+  const __m128d vdl = _mm_set1_pd(dl), vdd = _mm_set1_pd(dd), vw = _mm_set1_pd(kEmissionWeight);
+  for (; i + 2 <= m; i += 2) {
+    const __m128d emit = _mm_mul_pd(vw, _mm_sub_pd(_mm_loadu_pd(ct + i), _mm_loadu_pd(cs + i)));
+    const __m128d v = _mm_add_pd(_mm_add_pd(_mm_loadu_pd(p + i), vdl), emit);
+    const __m128d vf = _mm_cvtps_pd(_mm_cvtpd_ps(v));
+    const __m128d old = _mm_loadu_pd(bv + i);
+    const __m128d take = _mm_cmpgt_pd(v, old);
+    _mm_storeu_pd(bv + i, _mm_or_pd(_mm_and_pd(take, vf), _mm_andnot_pd(take, old)));
+    const __m128d od = _mm_loadu_pd(bd + i);
+    _mm_storeu_pd(bd + i, _mm_or_pd(_mm_and_pd(take, vdd), _mm_andnot_pd(take, od)));
+  }
+#endif
+  for (; i < m; ++i) {
+    const double v = p[i] + dl + kEmissionWeight * (ct[i] - cs[i]);
+    const double vf = double(float(v));
+    const bool take = v > bv[i];
+    bv[i] = take ? vf : bv[i];
+    bd[i] = take ? dd : bd[i];
+  }
+}
+
+#if defined(__GNUC__) && defined(__x86_64__)
+#define SPEAKU2_DP_AVX2 1
+/// durationsPortable four boundaries at a time (AVX2; no FMA), chosen at run time.
+__attribute__((target("avx2"))) void durationsAvx2(const double* __restrict p, const double* __restrict cs,
+                                                   const double* __restrict ct, double dl, double dd,
+                                                   double* __restrict bv, double* __restrict bd, int m) {
+  int i = 0;
+  const __m256d vdl = _mm256_set1_pd(dl), vdd = _mm256_set1_pd(dd), vw = _mm256_set1_pd(kEmissionWeight);
+  for (; i + 4 <= m; i += 4) {
+    const __m256d emit = _mm256_mul_pd(vw, _mm256_sub_pd(_mm256_loadu_pd(ct + i), _mm256_loadu_pd(cs + i)));
+    const __m256d v = _mm256_add_pd(_mm256_add_pd(_mm256_loadu_pd(p + i), vdl), emit);
+    const __m256d vf = _mm256_cvtps_pd(_mm256_cvtpd_ps(v));
+    const __m256d old = _mm256_loadu_pd(bv + i);
+    const __m256d take = _mm256_cmp_pd(v, old, _CMP_GT_OQ);
+    _mm256_storeu_pd(bv + i, _mm256_blendv_pd(old, vf, take));
+    _mm256_storeu_pd(bd + i, _mm256_blendv_pd(_mm256_loadu_pd(bd + i), vdd, take));
+  }
+  for (; i < m; ++i) {
+    const double v = p[i] + dl + kEmissionWeight * (ct[i] - cs[i]);
+    const double vf = double(float(v));
+    const bool take = v > bv[i];
+    bv[i] = take ? vf : bv[i];
+    bd[i] = take ? dd : bd[i];
+  }
+}
+#endif
+
+DurationKernel durationKernel(DpKernel how) {
+#ifdef SPEAKU2_DP_AVX2
+  static const bool avx2 = __builtin_cpu_supports("avx2");
+  if (avx2 && how == DpKernel::Fastest) return &durationsAvx2;
+#endif
+  (void)how;
+  return &durationsPortable;
+}
+
 /// One row of the programme: for every end boundary t in [tLo, tHi] of unit `tb`, the best
 /// pred(s) + duration prior(t - s) + class score of frames [s, t) over starts s in
 /// [predLo, predHi] (pred indexed by s - predLo) and durations up to tb.maxFrames, stored as
 /// the float the programme keeps (best, indexed by t - tLo), and the shortest duration that
-/// attains it (bestD; 0: none). Durations are the outer loop so that the inner one runs over
-/// contiguous boundaries without a branch; for each t the durations are still tried shortest
-/// first with the same comparisons, so the result is the same as trying them per boundary.
+/// attains it (bestD; 0: none). Durations are the outer loop so that the inner one (`kernel`)
+/// runs over contiguous boundaries without a branch; for each t the durations are still tried
+/// shortest first with the same comparisons, so the result is the same as trying them per
+/// boundary.
 void bestDurations(const std::vector<double>& pred, int predLo, int predHi, const double* cum,
-                   const UnitTable& tb, int tLo, int tHi, std::vector<double>& best,
+                   const UnitTable& tb, int tLo, int tHi, DurationKernel kernel, std::vector<double>& best,
                    std::vector<double>& bestD) {
   const auto n = std::size_t(tHi - tLo + 1);
   best.assign(n, -kInf);
@@ -315,36 +388,8 @@ void bestDurations(const std::vector<double>& pred, int predLo, int predHi, cons
   for (int d = 1; d <= tb.maxFrames; ++d) {
     const int a = std::max(tLo, predLo + d), b = std::min(tHi, predHi + d);
     if (a > b) continue;
-    const double dl = double(tb.durLp[std::size_t(d)]);
-    const double dd = double(d);
-    const double* __restrict p = pred.data() + (a - d - predLo);  // pred at s = t - d
-    const double* __restrict cs = cum + (a - d);                  // cum at s
-    const double* __restrict ct = cum + a;                        // cum at t
-    double* __restrict bv = best.data() + (a - tLo);
-    double* __restrict bd = bestD.data() + (a - tLo);
-    const int m = b - a + 1;
-    int i = 0;
-#if defined(__SSE2__)
-    // Two boundaries at a time; the same IEEE double operations as the loop below.
-    const __m128d vdl = _mm_set1_pd(dl), vdd = _mm_set1_pd(dd), vw = _mm_set1_pd(kEmissionWeight);
-    for (; i + 2 <= m; i += 2) {
-      const __m128d emit = _mm_mul_pd(vw, _mm_sub_pd(_mm_loadu_pd(ct + i), _mm_loadu_pd(cs + i)));
-      const __m128d v = _mm_add_pd(_mm_add_pd(_mm_loadu_pd(p + i), vdl), emit);
-      const __m128d vf = _mm_cvtps_pd(_mm_cvtpd_ps(v));
-      const __m128d old = _mm_loadu_pd(bv + i);
-      const __m128d take = _mm_cmpgt_pd(v, old);
-      _mm_storeu_pd(bv + i, _mm_or_pd(_mm_and_pd(take, vf), _mm_andnot_pd(take, old)));
-      const __m128d od = _mm_loadu_pd(bd + i);
-      _mm_storeu_pd(bd + i, _mm_or_pd(_mm_and_pd(take, vdd), _mm_andnot_pd(take, od)));
-    }
-#endif
-    for (; i < m; ++i) {
-      const double v = p[i] + dl + kEmissionWeight * (ct[i] - cs[i]);
-      const double vf = double(float(v));
-      const bool take = v > bv[i];
-      bv[i] = take ? vf : bv[i];
-      bd[i] = take ? dd : bd[i];
-    }
+    kernel(pred.data() + (a - d - predLo), cum + (a - d), cum + a, double(tb.durLp[std::size_t(d)]), double(d),
+           best.data() + (a - tLo), bestD.data() + (a - tLo), b - a + 1);
   }
 }
 
@@ -366,7 +411,7 @@ static_assert(kMaxPhoneFrames <= kDurMask, "durations must fit the back pointer'
 float forwardPass(const FrameScores& sc, const std::vector<DpUnit>& units, const std::vector<UnitTable>& tab,
                   const std::vector<int>& lo, const std::vector<int>& hi, const std::vector<int>& top,
                   const std::vector<double>& lead, const RestBounds* bounds, double floor, double beam,
-                  std::vector<std::uint8_t>& back, std::vector<RowRange>& rows) {
+                  DurationKernel kernel, std::vector<std::uint8_t>& back, std::vector<RowRange>& rows) {
   const int T = sc.frames(), N = int(units.size());
   back.clear();
   rows.assign(std::size_t(N), {});
@@ -379,7 +424,7 @@ float forwardPass(const FrameScores& sc, const std::vector<DpUnit>& units, const
     const int tLo = std::max({lo[std::size_t(j)], j + 1, predLo + 1});
     const int tHi = std::min(hi[std::size_t(j)], predHi + tb.maxFrames);
     if (tLo > tHi) return kNegInf;
-    bestDurations(pred, predLo, predHi, sc.prefixSums(u.cls), tb, tLo, tHi, best, bestD);
+    bestDurations(pred, predLo, predHi, sc.prefixSums(u.cls), tb, tLo, tHi, kernel, best, bestD);
     const std::size_t off = back.size();
     for (const double d : bestD) back.push_back(std::uint8_t(d));
     vals.resize(best.size());
@@ -482,14 +527,14 @@ constexpr std::size_t kMaxBackReserve = 64'000'000;
 
 }  // namespace
 
-DpResult segmentalAlign(const FrameScores& sc, const std::vector<DpUnit>& units, double hopSec) {
+DpResult segmentalAlign(const FrameScores& sc, const std::vector<DpUnit>& units, double hopSec, DpKernel how) {
   // The band of the whole recording: every unit may end at any boundary.
   const std::size_t n = units.size();
-  return segmentalAlignBanded(sc, units, hopSec, std::vector<int>(n, 0), std::vector<int>(n, sc.frames()), true);
+  return segmentalAlignBanded(sc, units, hopSec, std::vector<int>(n, 0), std::vector<int>(n, sc.frames()), true, how);
 }
 
 DpResult segmentalAlignBanded(const FrameScores& sc, const std::vector<DpUnit>& units, double hopSec,
-                              const std::vector<int>& lo, const std::vector<int>& hi, bool prune) {
+                              const std::vector<int>& lo, const std::vector<int>& hi, bool prune, DpKernel how) {
   const int T = sc.frames();
   const int N = int(units.size());
   if (N == 0) return {};
@@ -508,6 +553,7 @@ DpResult segmentalAlignBanded(const FrameScores& sc, const std::vector<DpUnit>& 
   // [lo[j], hi[j]]; its pause and score row reach to top[j] (where unit j + 1 may still start).
   // Rows are stored only over their live cells.
   const std::vector<UnitTable> tab = unitTables(units, hopSec);
+  const DurationKernel kernel = durationKernel(how);
   std::vector<int> top(static_cast<std::size_t>(N));
   for (int j = 0; j < N; ++j) {
     const std::size_t k = std::size_t(j);
@@ -533,16 +579,16 @@ DpResult segmentalAlignBanded(const FrameScores& sc, const std::vector<DpUnit>& 
     const RestBounds bounds(sc, units, tab, lo, hi, lead);
     auto marginAt = [&](double floor) { return 1.0 + std::ldexp(double(N + T + 2), -24) * std::abs(floor); };
     auto attempt = [&](double floor) {
-      const float score = forwardPass(sc, units, tab, lo, hi, top, lead, &bounds, floor, kInf, back, rows);
+      const float score = forwardPass(sc, units, tab, lo, hi, top, lead, &bounds, floor, kInf, kernel, back, rows);
       done = score != kNegInf && double(score) >= floor + marginAt(floor);
     };
     // A lower bound of the best: the score of a placement found with a beam.
-    const float guess = forwardPass(sc, units, tab, lo, hi, top, lead, &bounds, -kInf, kBeam, back, rows);
+    const float guess = forwardPass(sc, units, tab, lo, hi, top, lead, &bounds, -kInf, kBeam, kernel, back, rows);
     if (guess != kNegInf) attempt(double(guess) - 2.0 * marginAt(double(guess)));
     double gap = kGapPerUnit * double(N);
     for (int k = 0; k < kBoundedAttempts && !done && bounds.best() > -kInf; ++k, gap *= 4.0) attempt(bounds.best() - gap);
   }
-  if (!done) forwardPass(sc, units, tab, lo, hi, top, lead, nullptr, -kInf, kInf, back, rows);
+  if (!done) forwardPass(sc, units, tab, lo, hi, top, lead, nullptr, -kInf, kInf, kernel, back, rows);
 
   // Backtrack from the end boundary T through G of the last unit.
   DpResult res;

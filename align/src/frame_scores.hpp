@@ -57,11 +57,17 @@ struct DpResult {
   std::vector<DpSegment> segments;  ///< one per unit
 };
 
+/// The programme's inner loop: Fastest picks AVX2 where the processor has it (run-time check),
+/// Portable the SSE2 code every x86-64 has (or plain C++); both give the same bits, so the same
+/// placement (tests/align/segmental_dp_test.cpp).
+enum class DpKernel { Fastest, Portable };
+
 /// Best placement of `units` (in order, each at least one frame) on all frames of `scores`, with
 /// silence allowed before the first, between words and after the last. Memory: one byte per
 /// unit x frame (plus two rows of scores); time grows with units x frames.
 /// Throws InputError when there are more units than frames.
-DpResult segmentalAlign(const FrameScores& scores, const std::vector<DpUnit>& units, double hopSec);
+DpResult segmentalAlign(const FrameScores& scores, const std::vector<DpUnit>& units, double hopSec,
+                        DpKernel how = DpKernel::Fastest);
 
 /// segmentalAlign over all frames of `scores`, restricted to a band: unit j may end only at
 /// boundaries [lo[j], hi[j]] (non-decreasing in j; hi.back() = frames). Memory: one byte per
@@ -69,6 +75,7 @@ DpResult segmentalAlign(const FrameScores& scores, const std::vector<DpUnit>& un
 /// recording's length for a band of fixed width. Throws InputError when no placement fits the
 /// band, InvalidArgument for a malformed band.
 DpResult segmentalAlignBanded(const FrameScores& scores, const std::vector<DpUnit>& units, double hopSec,
-                              const std::vector<int>& lo, const std::vector<int>& hi, bool prune = false);
+                              const std::vector<int>& lo, const std::vector<int>& hi, bool prune = false,
+                              DpKernel how = DpKernel::Fastest);
 
 }  // namespace speaku2::align::detail
