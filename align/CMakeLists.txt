@@ -17,5 +17,5 @@ target_compile_definitions(speaku2_align PUBLIC
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   set_source_files_properties(src/senone_scorer.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
   # The same for the energy aligner's programme: its AVX2 and portable loops give the same bits.
-  set_source_files_properties(src/frame_scores.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
+  set_source_files_properties(src/frame_scores.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off;-O3")
 endif()
