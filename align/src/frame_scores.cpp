@@ -4,13 +4,19 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <limits>
 #include <memory>
+#include <new>
 #include <string>
 
 #include "speaku2/core/error.hpp"
 
 #include "speaku2/audio/signal.hpp"
+
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
 
 #if defined(__SSE2__)
 #include <emmintrin.h>
@@ -214,6 +220,28 @@ void windowMaxAhead(const std::vector<double>& x, int n, int w, std::vector<doub
   out[std::size_t(n)] = -kInf;
 }
 
+struct FreeFloats {
+  void operator()(float* p) const { std::free(p); }
+};
+using HugePageFloats = std::unique_ptr<float, FreeFloats>;
+
+/// An uninitialised array of n floats on transparent huge pages where the system offers them
+/// (MADV_HUGEPAGE on a 2 MB-aligned block; at most 2 MB more than asked), its pages mapped in
+/// one call (audio::prefault). For the bound rows (13.5 MB on bench/speed.sh's 20-speaker
+/// take): 4 KB pages cost several microseconds each on a virtual machine, even when mapped in
+/// one call.
+HugePageFloats hugePageFloats(std::size_t n) {
+  constexpr std::size_t kHuge = std::size_t(2) << 20;
+  const std::size_t bytes = std::max<std::size_t>(1, (n * sizeof(float) + kHuge - 1) / kHuge) * kHuge;
+  HugePageFloats p(static_cast<float*>(std::aligned_alloc(kHuge, bytes)));
+  if (!p) throw std::bad_alloc();
+#if defined(MADV_HUGEPAGE)
+  (void)::madvise(p.get(), bytes, MADV_HUGEPAGE);
+#endif
+  audio::prefault(p.get(), n * sizeof(float));
+  return p;
+}
+
 /// Upper bounds on what the rest of the programme can add, from a relaxation of it: each
 /// unit's duration prior replaced by its largest value, everything else (class scores, the
 /// longest durations, the band, pauses and their costs) kept, so that a unit's best duration
@@ -236,7 +264,7 @@ class RestBounds {
  private:
   int frames_ = 0;
   std::vector<int> index_;
-  std::unique_ptr<float[]> data_;  ///< every kept row is written whole: not zeroed first
+  HugePageFloats data_;  ///< every kept row is written whole: not zeroed first
   double best_ = -kInf;
 };
 
@@ -257,8 +285,7 @@ RestBounds::RestBounds(const FrameScores& sc, const std::vector<DpUnit>& units, 
     for (int j = N; j > 0 && rows < cap; --j) {
       if (j == N || units[std::size_t(j)].wordFirst) index_[std::size_t(j)] = int(rows++);
     }
-    data_ = std::make_unique_for_overwrite<float[]>(rows * W);
-    audio::prefault(data_.get(), rows * W * sizeof(float));
+    data_ = hugePageFloats(rows * W);
   }
   // R(s): unit j starts at boundary s; Q(s): a pause before unit j runs at boundary s.
   std::vector<double> R(W), Q(W), nextR(W, -kInf), nextQ(W), x(W), w(W), pre(W), suf(W);
