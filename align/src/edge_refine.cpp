@@ -78,7 +78,10 @@ const EdgeRule* EdgeRules::rule(std::string_view phone, bool start) const {
 
 EdgeRules parseEdgeRules(std::string_view text, const std::string& name) {
   EdgeRules r;
-  for (const auto& [lineNo, line] : core::splitLines(text)) {
+  for (const core::TextLine& numbered : core::splitLines(text)) {
+    // Not a structured binding: clang 14 (the fuzz build) cannot capture one in a lambda.
+    const std::size_t lineNo = numbered.number;
+    const std::string_view line = numbered.text;
     if (line.empty() || line.front() == '#') continue;
     const auto f = core::splitTabs(line);
     if (f[0] == "param") {

@@ -231,7 +231,10 @@ TimingFlagRule parseTimingFlagRule(std::string_view text, const std::string& sou
   rule.weights.assign(names.size(), 0.0);
   std::vector<bool> seen(names.size(), false);
   bool haveBias = false, haveThreshold = false;
-  for (const auto& [lineNo, line] : core::splitLines(text)) {
+  for (const core::TextLine& numbered : core::splitLines(text)) {
+    // Not a structured binding: clang 14 (the fuzz build) cannot capture one in a lambda.
+    const std::size_t lineNo = numbered.number;
+    const std::string_view line = numbered.text;
     if (line.empty() || line.front() == '#') continue;
     const auto f = core::splitTabs(line);
     if ((f[0] == "bias" || f[0] == "threshold") && f.size() == 2) {

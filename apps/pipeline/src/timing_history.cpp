@@ -112,7 +112,10 @@ std::string formatTimingHistory(const TimingHistory& history) {
 
 TimingHistory parseTimingHistory(std::string_view text, std::string_view sourceName) {
   TimingHistory history;
-  for (const auto& [lineNo, line] : core::splitLines(text)) {
+  for (const core::TextLine& numbered : core::splitLines(text)) {
+    // Not a structured binding: clang 14 (the fuzz build) cannot capture one in a lambda.
+    const std::size_t lineNo = numbered.number;
+    const std::string_view line = numbered.text;
     if (line.empty() || line.front() == '#' || line == kColumns || line == kColumnsWithoutPhones) continue;
     const auto bad = [&](const std::string& what) {
       return InputError("history: " + std::string(sourceName) + ": line " + std::to_string(lineNo) +
