@@ -4,6 +4,7 @@
 #include <pocketsphinx.h>
 #include <sphinxbase/cmd_ln.h>
 #include <sphinxbase/cmn.h>
+#include <sphinxbase/err.h>
 #include <sphinxbase/fe.h>
 #include <sphinxbase/fsg_model.h>
 #include <sphinxbase/jsgf.h>
@@ -18,6 +19,7 @@
 #include <cstring>
 #include <fstream>
 #include <iterator>
+#include <mutex>
 #include <sstream>
 
 #include "speaku2/core/error.hpp"
@@ -65,6 +67,16 @@ std::string number(double v) {
   std::snprintf(buf, sizeof buf, "%g", v);
   return buf;
 }
+
+/// PocketSphinx logs to one process-wide FILE. Given `-logfn`, every ps_init reopens it and
+/// closes the one before, which another thread's decoder may be writing to at that moment (a
+/// use-after-free AddressSanitizer found when `--threads` workers load their decoders at the
+/// same time). So the log is turned off once for the process (sphinxbase's err.h: "call
+/// err_set_logfp(NULL)"), before the first decoder, and no decoder names a log file.
+void silencePocketSphinxLog() {
+  static std::once_flag once;
+  std::call_once(once, [] { err_set_logfp(nullptr); });
+}
 }  // namespace
 
 PsDecoder::PsDecoder(const std::filesystem::path& modelDir, const PsSettings& settings)
@@ -82,7 +94,7 @@ PsDecoder::PsDecoder(const std::filesystem::path& modelDir, const PsSettings& se
   const std::string hmm = modelDir.string();
   std::vector<std::string> args = {
       "-hmm", hmm, "-dict", settings.dictionary.empty() ? "/dev/null" : settings.dictionary.string(),
-      "-remove_silence", "no", "-logfn", "/dev/null",
+      "-remove_silence", "no",
       "-frate", "100", "-beam", number(settings.beam), "-wbeam", number(settings.wbeam),
       "-pbeam", number(settings.pbeam), "-silprob", number(settings.silprob), "-topn", std::to_string(settings.topn),
       "-ds", std::to_string(settings.ds), "-fsgusefiller", settings.fillers ? "yes" : "no"};
@@ -120,6 +132,7 @@ PsDecoder::PsDecoder(const std::filesystem::path& modelDir, const PsSettings& se
     if (!out) throw Error("acoustic: cannot write " + file.string() + "; set TMPDIR to a writable folder");
     args.insert(args.end(), {"-fdict", file.string()});
   }
+  silencePocketSphinxLog();
   std::vector<char*> argv;
   static char program[] = "speaku2";
   argv.push_back(program);
