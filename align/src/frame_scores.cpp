@@ -379,13 +379,8 @@ __attribute__((target("avx2"))) void durationsAvx2(const double* __restrict p, c
     _mm256_storeu_pd(bv + i, _mm256_blendv_pd(old, vf, take));
     _mm256_storeu_pd(bd + i, _mm256_blendv_pd(_mm256_loadu_pd(bd + i), vdd, take));
   }
-  for (; i < m; ++i) {
-    const double v = p[i] + dl + kEmissionWeight * (ct[i] - cs[i]);
-    const double vf = double(float(v));
-    const bool take = v > bv[i];
-    bv[i] = take ? vf : bv[i];
-    bd[i] = take ? dd : bd[i];
-  }
+  // The last 0-3 boundaries: the portable kernel (the same bits), not a copy of its loop.
+  if (i < m) durationsPortable(p + i, cs + i, ct + i, dl, dd, bv + i, bd + i, m - i);
 }
 #endif
 
