@@ -196,28 +196,36 @@ std::vector<UnitTable> unitTables(const std::vector<DpUnit>& units, double hopSe
 }
 
 /// out[s] = max of x[s + 1 .. min(s + w, n)] for s in [0, n], -inf for s = n (x has n + 1
-/// entries). Van Herk / Gil-Werman: block prefix and suffix maxima, three passes whatever w.
+/// entries). Maxima by doubling: m[i] = max x[i + 1 .. i + 2^k] for the largest 2^k <= w, then
+/// each full window is two overlapping ones, out[s] = max(m[s], m[s + w - 2^k]). Every pass is
+/// elementwise over contiguous arrays, so it runs in vector registers; a max has no rounding,
+/// so the values are those of any other order. `a` and `b` are scratch of n + 1 entries.
 void windowMaxAhead(const std::vector<double>& x, int n, int w, std::vector<double>& out,
-                    std::vector<double>& pre, std::vector<double>& suf) {
-  // y[i] = x[i + 1], i in [0, n): out[s] = max y[s .. min(s + w, n) - 1], which is suf[s] (to
-  // the end of s's block) and pre[s + w - 1] (from the start of the next block), if any.
-  for (int b = 0; b < n; b += w) {
-    const int e = std::min(n, b + w);
-    double m = -kInf;
-    for (int i = b; i < e; ++i) pre[std::size_t(i)] = m = std::max(m, x[std::size_t(i) + 1]);
-    m = -kInf;
-    for (int i = e; i-- > b;) suf[std::size_t(i)] = m = std::max(m, x[std::size_t(i) + 1]);
-  }
-  const int split = std::max(0, n - w + 1);  // s < split: the window ends at s + w - 1 < n
-  for (int s = 0; s < split; ++s) {
-    out[std::size_t(s)] = std::max(suf[std::size_t(s)], pre[std::size_t(s + w - 1)]);
-  }
-  // The last windows run to the end: suf[s] and, when n - 1 lies in the next block, pre[n - 1].
-  const int lastBlock = n > 0 ? (n - 1) / w * w : 0;
-  for (int s = split; s < n; ++s) {
-    out[std::size_t(s)] = s >= lastBlock ? suf[std::size_t(s)] : std::max(suf[std::size_t(s)], pre[std::size_t(n - 1)]);
-  }
+                    std::vector<double>& a, std::vector<double>& b) {
   out[std::size_t(n)] = -kInf;
+  if (n <= 0) return;
+  w = std::max(1, std::min(w, n));
+  // The last windows run to the end of x: out[s] for s >= split is the suffix maximum.
+  const int split = n - w + 1;
+  {
+    double m = -kInf;
+    for (int s = n; s-- > split;) out[std::size_t(s)] = m = std::max(m, x[std::size_t(s) + 1]);
+  }
+  // m over spans of 1, 2, 4, ... up to the largest span <= w: a[i] covers x[i + 1 .. i + span].
+  const double* src = x.data() + 1;
+  int span = 1;
+  double* cur = a.data();
+  double* other = b.data();
+  for (int i = 0; i < n; ++i) cur[i] = src[i];
+  while (span * 2 <= w) {
+    const int m = n - span;  // a[i + span] exists for i < m; beyond, a window runs to the end
+    for (int i = 0; i < m; ++i) other[i] = std::max(cur[i], cur[i + span]);
+    for (int i = m; i < n; ++i) other[i] = cur[i];
+    std::swap(cur, other);
+    span *= 2;
+  }
+  const int shift = w - span;
+  for (int s = 0; s < split; ++s) out[std::size_t(s)] = std::max(cur[s], cur[s + shift]);
 }
 
 struct FreeFloats {
@@ -303,18 +311,22 @@ RestBounds::RestBounds(const FrameScores& sc, const std::vector<DpUnit>& units, 
     const double* cum = sc.prefixSums(u.cls);
     const int l = lo[std::size_t(j)], h = hi[std::size_t(j)];
     // x(t) = cum(t) + the best continuation after unit j ends at t (inside its band).
-    for (int t = 0; t <= T; ++t) {
-      double e = -kInf;
-      if (t >= l && t <= h) {
-        e = u.wordLast ? std::max(nextR[std::size_t(t)], nextQ[std::size_t(t)] - tb.pausePen)
-                       : nextR[std::size_t(t)];
+    // (cum is finite, so cum + -inf is -inf, as an unreachable end must be.) Each loop is
+    // elementwise without branches, in vector registers.
+    const int a = std::clamp(l, 0, T + 1), b = std::min(T, h);
+    std::fill(x.begin(), x.begin() + a, -kInf);
+    if (u.wordLast) {
+      const double pen = tb.pausePen;
+      for (int t = a; t <= b; ++t) {
+        x[std::size_t(t)] = cum[t] + std::max(nextR[std::size_t(t)], nextQ[std::size_t(t)] - pen);
       }
-      x[std::size_t(t)] = e == -kInf ? -kInf : cum[t] + e;
+    } else {
+      for (int t = a; t <= b; ++t) x[std::size_t(t)] = cum[t] + nextR[std::size_t(t)];
     }
+    if (b + 1 <= T) std::fill(x.begin() + std::max(b + 1, a), x.end(), -kInf);
     windowMaxAhead(x, T, tb.maxFrames, w, pre, suf);
-    for (int s = 0; s <= T; ++s) {
-      R[std::size_t(s)] = w[std::size_t(s)] == -kInf ? -kInf : tb.durUb - cum[s] + w[std::size_t(s)];
-    }
+    const double ub = tb.durUb;
+    for (int s = 0; s <= T; ++s) R[std::size_t(s)] = ub - cum[s] + w[std::size_t(s)];
     if (u.wordFirst) {
       // Only a word-final unit's continuation reads Q (nextQ).
       Q[std::size_t(T)] = R[std::size_t(T)];
