@@ -50,6 +50,7 @@ SPEAKU2_COMMAND(25, [](CLI::App& app) {
   sub->callback([args] {
     using namespace speaku2;
     namespace fs = std::filesystem;
+    editor::requireServerModule();  // before any take is aligned: a missing module says so at once
     auto options = apps::resolveSyncOptions(args->shared);
     options.review = true;  // the review report is what the queue and the flags come from
     std::vector<editor::TakeSource> sources;

@@ -57,5 +57,20 @@ add_library(speaku2_editor ${editor_sources} "${assets_cpp}")
 add_library(speaku2::editor ALIAS speaku2_editor)
 target_include_directories(speaku2_editor PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/include"
                                           PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/src")
-target_link_libraries(speaku2_editor PUBLIC speaku2_pipeline PRIVATE PkgConfig::HTTPLIB
+target_link_libraries(speaku2_editor PUBLIC speaku2_pipeline PRIVATE ${CMAKE_DL_LIBS}
                       nlohmann_json::nlohmann_json speaku2_warnings)
+
+# The HTTP transport over cpp-httplib, a module loaded by `speaku2 edit` alone (dlopen): Debian
+# builds libcpp-httplib with OpenSSL, zlib and brotli, whose loading cost every other command
+# 4.7 ms and ~250 page faults per process. It is written next to the speaku2 executable and
+# installed in lib/speaku2/, the two places the editor looks first (src/server.cpp).
+add_library(speaku2_http MODULE http/httplib_transport.cpp)
+target_include_directories(speaku2_http PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/src")
+target_link_libraries(speaku2_http PRIVATE PkgConfig::HTTPLIB speaku2_warnings)
+set_target_properties(speaku2_http PROPERTIES PREFIX "lib" OUTPUT_NAME "speaku2_http"
+                      LIBRARY_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/apps"
+                      CXX_VISIBILITY_PRESET hidden)
+install(TARGETS speaku2_http LIBRARY DESTINATION lib/speaku2)
+add_dependencies(speaku2_editor speaku2_http)
+target_compile_definitions(speaku2_editor PRIVATE
+                           SPEAKU2_HTTP_MODULE_BUILD_PATH="$<TARGET_FILE:speaku2_http>")

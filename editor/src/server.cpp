@@ -1,17 +1,20 @@
 // editor::Server: routes, token and Host checks, limits (see server.hpp for the rules).
 #include "speaku2/editor/server.hpp"
 
-#include <httplib.h>
+#include <dlfcn.h>
 
 #include <algorithm>
 #include <cstdio>
 #include <chrono>
+#include <filesystem>
+#include <mutex>
 #include <random>
 #include <thread>
 
 #include <nlohmann/json.hpp>
 
 #include "assets.hpp"
+#include "http_transport.hpp"
 #include "speaku2/core/error.hpp"
 
 namespace speaku2::editor {
@@ -19,7 +22,7 @@ namespace {
 
 using nlohmann::json;
 
-/// JSON answers: with the charset httplib does not compress them (its brotli at the slowest
+/// JSON answers: with the charset httplib (the transport) does not compress them (its brotli at the slowest
 /// quality took 4.7 s for a 10-minute take's 870 kB state; loopback gains nothing from it).
 constexpr const char* kJson = "application/json; charset=utf-8";
 
@@ -35,20 +38,20 @@ bool sameToken(std::string_view a, std::string_view b) {
   return diff == 0;
 }
 
-void sendError(httplib::Response& res, int status, const std::string& message) {
+void sendError(http::Response& res, int status, const std::string& message) {
   res.status = status;
-  res.set_content(json{{"error", message}}.dump(), kJson);
+  res.setContent(json{{"error", message}}.dump(), kJson);
 }
 
 /// Headers on every answer: no caching (the token is in the URL), no referrer (the token must
 /// not leave in a Referer), no sniffing, and a policy that lets the page load only its own
 /// files and talk only to this server.
-void secureHeaders(httplib::Response& res) {
-  res.set_header("Cache-Control", "no-store");
-  res.set_header("Referrer-Policy", "no-referrer");
-  res.set_header("X-Content-Type-Options", "nosniff");
-  res.set_header("X-Frame-Options", "DENY");
-  res.set_header("Content-Security-Policy",
+void secureHeaders(http::Response& res) {
+  res.setHeader("Cache-Control", "no-store");
+  res.setHeader("Referrer-Policy", "no-referrer");
+  res.setHeader("X-Content-Type-Options", "nosniff");
+  res.setHeader("X-Frame-Options", "DENY");
+  res.setHeader("Content-Security-Policy",
                  "default-src 'self'; script-src 'self'; style-src 'self'; img-src 'self' data: blob:; "
                  "connect-src 'self' blob: data:; media-src 'self' blob:; frame-ancestors 'none'");
 }
@@ -93,13 +96,13 @@ SaveBody parseSaveBody(const std::string& body) {
   return {std::move(words), std::move(phones)};
 }
 
-void handle(std::vector<std::unique_ptr<Take>>& takes, const std::string& method, const std::string& rest, const httplib::Request& req,
-                    httplib::Response& res) {
+void handle(std::vector<std::unique_ptr<Take>>& takes, const std::string& method, const std::string& rest,
+            const http::Request& req, http::Response& res) {
   const std::string path = rest.empty() ? "index.html" : rest;
   if (path.rfind("api/", 0) != 0) {
     const Asset* asset = method == "GET" ? findAsset(path) : nullptr;
     if (!asset) return sendError(res, 404, "edit: no such page: /" + path);
-    res.set_content(std::string(asset->bytes), std::string(contentType(path)));
+    res.setContent(std::string(asset->bytes), std::string(contentType(path)));
     return;
   }
   if (path == "api/queue" && method == "GET") {
@@ -109,7 +112,7 @@ void handle(std::vector<std::unique_ptr<Take>>& takes, const std::string& method
       queue.push_back({{"id", i}, {"name", e.name}, {"words", e.words}, {"mismatches", e.mismatches},
                        {"lowConfidence", e.lowConfidence}, {"open", takes[i]->isOpen()}});
     }
-    res.set_content(queue.dump(), kJson);
+    res.setContent(queue.dump(), kJson);
     return;
   }
   // api/take/N[/what]
@@ -125,21 +128,22 @@ void handle(std::vector<std::unique_ptr<Take>>& takes, const std::string& method
   }
   Take& take = *takes[std::stoul(number)];
   if (method == "GET") {
-    if (what.empty()) return res.set_content(take.stateJson(), kJson);
-    if (what == "audio.wav") return res.set_content(take.playbackWav(), "audio/wav");
-    if (what == "peaks") return res.set_content(take.peaks(), "application/octet-stream");
-    if (what == "spectrogram") return res.set_content(take.spectrogram(), "application/octet-stream");
-    if (what == "head.glb") return res.set_content(take.headGlb(), "model/gltf-binary");
+    if (what.empty()) return res.setContent(take.stateJson(), kJson);
+    if (what == "audio.wav") return res.setContent(take.playbackWav(), "audio/wav");
+    if (what == "peaks") return res.setContent(take.peaks(), "application/octet-stream");
+    if (what == "spectrogram") return res.setContent(take.spectrogram(), "application/octet-stream");
+    if (what == "head.glb") return res.setContent(take.headGlb(), "model/gltf-binary");
     if (what == "keys") {
-      const std::string strategy = req.has_param("strategy") ? req.get_param_value("strategy") : "natural";
-      return res.set_content(take.keysJson(strategy), kJson);
+      const auto param = req.params.find("strategy");
+      const std::string strategy = param != req.params.end() ? param->second : "natural";
+      return res.setContent(take.keysJson(strategy), kJson);
     }
   } else if (method == "POST" && what == "save") {
     const auto body = parseSaveBody(req.body);
     const auto result = take.save(body.words, body.phones);
     json written = json::array();
     for (const auto& p : result.written) written.push_back(p.string());
-    res.set_content(json{{"written", written}, {"seconds", result.seconds}, {"diagnostics", result.diagnostics},
+    res.setContent(json{{"written", written}, {"seconds", result.seconds}, {"diagnostics", result.diagnostics},
                          {"state", json::parse(take.stateJson())}}
                         .dump(),
                     kJson);
@@ -149,10 +153,10 @@ void handle(std::vector<std::unique_ptr<Take>>& takes, const std::string& method
       return sendError(res, 400, "edit: recovery: the request body is not JSON");
     }
     take.writeRecovery(req.body);
-    return res.set_content("{}", kJson);
+    return res.setContent("{}", kJson);
   } else if (what == "recovery" && method == "DELETE") {
     take.removeRecovery();
-    return res.set_content("{}", kJson);
+    return res.setContent("{}", kJson);
   }
   sendError(res, 404, "edit: no such API: " + method + " /" + path);
 }
@@ -170,36 +174,78 @@ std::string randomToken() {
   return out;
 }
 
+namespace {
+
+/// The transport module's entry point, loaded once per process: libspeaku2_http.so next to
+/// the executable (the build tree), in ../lib/speaku2 beside its bin/ (an installed copy), or
+/// where this build wrote it (the tests' executables live elsewhere).
+http::CreateFn transportEntry() {
+  static std::once_flag once;
+  static http::CreateFn entry = nullptr;
+  static std::string failure;
+  std::call_once(once, [] {
+    namespace fs = std::filesystem;
+    std::vector<fs::path> candidates;
+    std::error_code ec;
+    const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+    if (!ec) {
+      candidates.push_back(exe.parent_path() / http::kModuleFile);
+      candidates.push_back(exe.parent_path().parent_path() / "lib" / "speaku2" / http::kModuleFile);
+    }
+#ifdef SPEAKU2_HTTP_MODULE_BUILD_PATH
+    candidates.emplace_back(SPEAKU2_HTTP_MODULE_BUILD_PATH);
+#endif
+    std::string looked;
+    for (std::size_t k = 0; k < candidates.size(); ++k) {
+      const fs::path& path = candidates[k];
+      if (std::find(candidates.begin(), candidates.begin() + std::ptrdiff_t(k), path) != candidates.begin() + std::ptrdiff_t(k)) {
+        continue;  // the build tree's path is also the executable's folder
+      }
+      looked += (looked.empty() ? "" : ", ") + path.string();
+      if (!fs::exists(path, ec)) continue;
+      void* module = ::dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
+      if (!module) {
+        failure = "edit: cannot load the editor's web server " + path.string() + ": " + ::dlerror() +
+                  "; install libcpp-httplib (bash scripts/setup.sh demo) or build speaku2 again";
+        return;
+      }
+      entry = reinterpret_cast<http::CreateFn>(::dlsym(module, http::kCreateSymbol));
+      if (!entry) failure = "edit: " + path.string() + " is not speaku2's web server module; build speaku2 again";
+      return;  // the module stays loaded for the process
+    }
+    failure = std::string("edit: the editor's web server (") + http::kModuleFile + ") is missing; looked in " +
+              looked + "; build speaku2 again (cmake --build) or install it (cmake --install)";
+  });
+  if (!entry) throw Error(failure);
+  return entry;
+}
+
+}  // namespace
+
+void requireServerModule() { (void)transportEntry(); }
+
 struct Server::Impl {
-  httplib::Server http;
+  std::unique_ptr<http::Transport> http;
 };
 
 Server::Server(std::vector<std::unique_ptr<Take>>& takes, int port, std::string token)
     : takes_(takes), port_(port), token_(token.empty() ? randomToken() : std::move(token)),
       impl_(std::make_unique<Impl>()) {
-  auto& http = impl_->http;
-  http.set_payload_max_length(kMaxBodyBytes);
+  http::Options options;
+  options.maxBodyBytes = kMaxBodyBytes;
   // httplib keeps a thread per open connection, idle keep-alive ones included, in a pool of 8:
   // a browser's six connections plus its speculative ones took them all, and the page's next
   // request waited out the 5 s keep-alive timeout (the 10-minute take's waveform came after 8 s).
-  http.new_task_queue = [] { return new httplib::ThreadPool(kServerThreads); };
-  http.set_keep_alive_timeout(1);
-  // httplib's default sets SO_REUSEPORT, with which a second server (a second speaku2 edit)
-  // binds the same port and takes half the connections. SO_REUSEADDR alone still lets a
-  // restarted editor take its port back while old connections linger in TIME_WAIT.
-  http.set_socket_options([](socket_t sock) {
-    int yes = 1;
-    ::setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
-  });
-  http.set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
+  options.threads = kServerThreads;
+  options.keepAliveSec = 1;
+  options.preRoute = [this](const http::Request& req, http::Response& res) {
     secureHeaders(res);
     // Host: what the browser thinks it is talking to. A page of another site that made its
     // name resolve to 127.0.0.1 (DNS rebinding) sends its own name here.
-    const std::string host = req.get_header_value("Host");
-    const std::string hostName = host.substr(0, host.rfind(':'));
+    const std::string hostName = req.host.substr(0, req.host.rfind(':'));
     if (hostName != "127.0.0.1" && hostName != "localhost") {
       sendError(res, 403, "edit: refused: this server answers only http://127.0.0.1 and http://localhost");
-      return httplib::Server::HandlerResponse::Handled;
+      return true;
     }
     const std::string prefix = "/" + token_;
     const bool tokenOk = req.path.size() >= prefix.size() && sameToken(req.path.substr(0, prefix.size()), prefix) &&
@@ -207,16 +253,16 @@ Server::Server(std::vector<std::unique_ptr<Take>>& takes, int port, std::string 
     if (!tokenOk) {
       sendError(res, 403,
                 "edit: refused: the address lacks this session's token; open the URL speaku2 edit printed");
-      return httplib::Server::HandlerResponse::Handled;
+      return true;
     }
     if (req.path.size() == prefix.size()) {  // "/TOKEN" -> "/TOKEN/", so relative URLs work
       res.status = 302;
-      res.set_header("Location", prefix + "/");
-      return httplib::Server::HandlerResponse::Handled;
+      res.setHeader("Location", prefix + "/");
+      return true;
     }
-    return httplib::Server::HandlerResponse::Unhandled;
-  });
-  const auto route = [this](const httplib::Request& req, httplib::Response& res) {
+    return false;
+  };
+  options.route = [this](const http::Request& req, http::Response& res) {
     const std::string rest = req.path.substr(token_.size() + 2);  // after "/TOKEN/"
     try {
       handle(takes_, req.method, rest, req, res);
@@ -226,20 +272,16 @@ Server::Server(std::vector<std::unique_ptr<Take>>& takes, int port, std::string 
       sendError(res, 500, std::string("edit: internal error: ") + e.what());
     }
   };
-  http.Get(".*", route);
-  http.Post(".*", route);
-  http.Put(".*", route);
-  http.Delete(".*", route);
+  impl_->http.reset(transportEntry()(&options));
+  if (!impl_->http) throw Error("edit: the editor's web server could not start (out of memory?)");
 }
 
 Server::~Server() { stop(); }
 
 void Server::bind() {
-  auto& http = impl_->http;
-  if (port_ == 0) {
-    port_ = http.bind_to_any_port("127.0.0.1");
-    if (port_ > 0) return;
-  } else if (http.bind_to_port("127.0.0.1", port_)) {
+  const int port = impl_->http->bind("127.0.0.1", port_);
+  if (port > 0) {
+    port_ = port;
     return;
   }
   throw InputError("edit: cannot listen on 127.0.0.1:" + std::to_string(port_) +
@@ -249,14 +291,14 @@ void Server::bind() {
 
 std::string Server::url() const { return "http://127.0.0.1:" + std::to_string(port_) + "/" + token_ + "/"; }
 
-void Server::run() { impl_->http.listen_after_bind(); }
+void Server::run() { impl_->http->run(); }
 
 void Server::stop() {
-  if (impl_) impl_->http.stop();
+  if (impl_ && impl_->http) impl_->http->stop();
 }
 
 void Server::waitUntilReady() const {
-  while (!impl_->http.is_running()) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  while (!impl_->http->isRunning()) std::this_thread::sleep_for(std::chrono::milliseconds(5));
 }
 
 }  // namespace speaku2::editor

@@ -279,3 +279,21 @@ INSTANTIATE_TEST_SUITE_P(
     [](const auto& paramInfo) { return std::string(paramInfo.param.command); });
 
 }  // namespace
+
+// ---- start-up ------------------------------------------------------------------------------
+
+// The web server's libraries (cpp-httplib and the OpenSSL, zlib and brotli it brings) are in
+// the module `speaku2 edit` loads, not in the executable every other command starts (4.7 ms
+// and ~250 page faults per process): the executable's dynamic dependencies, as ldd lists them.
+TEST(StartUp, TheExecutableDoesNotLoadTheWebServersLibraries) {
+  std::FILE* pipe = ::popen((std::string("ldd '") + SPEAKU2_BINARY + "'").c_str(), "r");
+  ASSERT_NE(pipe, nullptr);
+  std::string libs;
+  char buf[512];
+  while (std::fgets(buf, sizeof buf, pipe)) libs += buf;
+  ASSERT_EQ(::pclose(pipe), 0) << libs;
+  EXPECT_THAT(libs, ::testing::HasSubstr("libsndfile"));  // ldd listed the libraries at all
+  EXPECT_THAT(libs, ::testing::Not(::testing::HasSubstr("libcpp-httplib")));
+  EXPECT_THAT(libs, ::testing::Not(::testing::HasSubstr("libssl")));
+  EXPECT_THAT(libs, ::testing::Not(::testing::HasSubstr("libcrypto")));
+}

@@ -1,5 +1,6 @@
 #pragma once
-// The browser editor's local HTTP server (cpp-httplib): the page embedded in the binary and a
+// The browser editor's local HTTP server (cpp-httplib, in the module libspeaku2_http.so that
+// only `speaku2 edit` loads: src/http_transport.hpp): the page embedded in the binary and a
 // small JSON/binary API over the takes of one `speaku2 edit`. Safety (docs/editor.md):
 //  * it listens on 127.0.0.1 only;
 //  * every request must carry the random token in its path (/TOKEN/...), else 403, so other
@@ -73,6 +74,11 @@ class Server {
   std::string token_;
   std::unique_ptr<Impl> impl_;
 };
+
+/// Loads the module that speaks HTTP (libspeaku2_http.so) if it is not loaded yet. Throws
+/// Error naming where it looked and what to do when it is missing or cannot be loaded; Server's
+/// constructor does the same.
+void requireServerModule();
 
 /// 32 hex digits from std::random_device (128 bits).
 std::string randomToken();
