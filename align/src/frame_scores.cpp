@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
+#include <cstring>
 #include <limits>
 #include <memory>
 #include <new>
@@ -200,8 +201,7 @@ std::vector<UnitTable> unitTables(const std::vector<DpUnit>& units, double hopSe
 /// each full window is two overlapping ones, out[s] = max(m[s], m[s + w - 2^k]). Every pass is
 /// elementwise over contiguous arrays, so it runs in vector registers; a max has no rounding,
 /// so the values are those of any other order. `a` and `b` are scratch of n + 1 entries.
-void windowMaxAhead(const std::vector<double>& x, int n, int w, std::vector<double>& out,
-                    std::vector<double>& a, std::vector<double>& b) {
+void windowMaxAhead(const double* x, int n, int w, double* out, double* a, double* b) {
   out[std::size_t(n)] = -kInf;
   if (n <= 0) return;
   w = std::max(1, std::min(w, n));
@@ -212,10 +212,10 @@ void windowMaxAhead(const std::vector<double>& x, int n, int w, std::vector<doub
     for (int s = n; s-- > split;) out[std::size_t(s)] = m = std::max(m, x[std::size_t(s) + 1]);
   }
   // m over spans of 1, 2, 4, ... up to the largest span <= w: a[i] covers x[i + 1 .. i + span].
-  const double* src = x.data() + 1;
+  const double* src = x + 1;
   int span = 1;
-  double* cur = a.data();
-  double* other = b.data();
+  double* cur = a;
+  double* other = b;
   for (int i = 0; i < n; ++i) cur[i] = src[i];
   while (span * 2 <= w) {
     const int m = n - span;  // a[i + span] exists for i < m; beyond, a window runs to the end
@@ -231,7 +231,55 @@ void windowMaxAhead(const std::vector<double>& x, int n, int w, std::vector<doub
 struct FreeFloats {
   void operator()(float* p) const { std::free(p); }
 };
+struct FreeRoom {
+  void operator()(void* p) const { std::free(p); }
+};
 using HugePageFloats = std::unique_ptr<float, FreeFloats>;
+
+constexpr std::size_t kHugePage = std::size_t(2) << 20;
+
+/// Uninitialised room for `bytes` (rounded up to whole 2 MB blocks) on transparent huge pages
+/// where the system offers them (MADV_HUGEPAGE on a 2 MB-aligned block). Not mapped: each block
+/// is mapped when first written.
+void* hugePageRoom(std::size_t& bytes) {
+  bytes = std::max<std::size_t>(1, (bytes + kHugePage - 1) / kHugePage) * kHugePage;
+  void* p = std::aligned_alloc(kHugePage, bytes);
+  if (!p) throw std::bad_alloc();
+#if defined(MADV_HUGEPAGE)
+  (void)::madvise(p, bytes, MADV_HUGEPAGE);
+#endif
+  return p;
+}
+
+/// The programme's back pointers, one byte per cell appended row by row: a byte vector whose
+/// room is reserved once on huge pages (hugePageRoom), so that the passes neither copy it nor
+/// take a 4 KB page fault per 4096 cells (on a virtual machine each costs about 20 us: a third
+/// of the passes' time on bench/speed.sh's 20-speaker take).
+class BackPointers {
+ public:
+  explicit BackPointers(std::size_t capacity) { grow(std::max<std::size_t>(capacity, 1)); }
+  void clear() { size_ = 0; }
+  std::size_t size() const { return size_; }
+  void push_back(std::uint8_t v) {
+    if (size_ == capacity_) grow(2 * capacity_);
+    data_.get()[size_++] = v;
+  }
+  std::uint8_t& operator[](std::size_t i) { return data_.get()[i]; }
+  std::uint8_t operator[](std::size_t i) const { return data_.get()[i]; }
+
+ private:
+  struct Free {
+    void operator()(std::uint8_t* p) const { std::free(p); }
+  };
+  void grow(std::size_t want) {
+    std::unique_ptr<std::uint8_t, Free> bigger(static_cast<std::uint8_t*>(hugePageRoom(want)));
+    if (size_ > 0) std::memcpy(bigger.get(), data_.get(), size_);
+    data_ = std::move(bigger);
+    capacity_ = want;
+  }
+  std::unique_ptr<std::uint8_t, Free> data_;
+  std::size_t size_ = 0, capacity_ = 0;
+};
 
 /// An uninitialised array of n floats on transparent huge pages where the system offers them
 /// (MADV_HUGEPAGE on a 2 MB-aligned block; at most 2 MB more than asked), its pages mapped in
@@ -239,13 +287,8 @@ using HugePageFloats = std::unique_ptr<float, FreeFloats>;
 /// take): 4 KB pages cost several microseconds each on a virtual machine, even when mapped in
 /// one call.
 HugePageFloats hugePageFloats(std::size_t n) {
-  constexpr std::size_t kHuge = std::size_t(2) << 20;
-  const std::size_t bytes = std::max<std::size_t>(1, (n * sizeof(float) + kHuge - 1) / kHuge) * kHuge;
-  HugePageFloats p(static_cast<float*>(std::aligned_alloc(kHuge, bytes)));
-  if (!p) throw std::bad_alloc();
-#if defined(MADV_HUGEPAGE)
-  (void)::madvise(p.get(), bytes, MADV_HUGEPAGE);
-#endif
+  std::size_t bytes = n * sizeof(float);
+  HugePageFloats p(static_cast<float*>(hugePageRoom(bytes)));
   audio::prefault(p.get(), n * sizeof(float));
   return p;
 }
@@ -296,10 +339,17 @@ RestBounds::RestBounds(const FrameScores& sc, const std::vector<DpUnit>& units, 
     data_ = hugePageFloats(rows * W);
   }
   // R(s): unit j starts at boundary s; Q(s): a pause before unit j runs at boundary s.
-  std::vector<double> R(W), Q(W), nextR(W, -kInf), nextQ(W), x(W), w(W), pre(W), suf(W);
+  // The passes' eight rows of W doubles in one block on huge pages (hugePageRoom): as vectors,
+  // each zeroed page of them was a page fault of its own (190 on the 20-speaker take).
+  std::size_t roomBytes = 8 * W * sizeof(double);
+  const std::unique_ptr<void, FreeRoom> room(hugePageRoom(roomBytes));
+  double* const base = static_cast<double*>(room.get());
+  double *R = base, *Q = base + W, *nextR = base + 2 * W, *nextQ = base + 3 * W;
+  double *const x = base + 4 * W, *const w = base + 5 * W, *const pre = base + 6 * W, *const suf = base + 7 * W;
+  std::fill(nextR, nextR + W, -kInf);
   nextR[std::size_t(T)] = 0.0;
   for (int t = 0; t <= T; ++t) nextQ[std::size_t(t)] = lead[std::size_t(T)] - lead[std::size_t(t)];
-  auto keep = [&](int j, const std::vector<double>& v) {
+  auto keep = [&](int j, const double* v) {
     if (index_[std::size_t(j)] < 0) return;
     float* dst = data_.get() + std::size_t(index_[std::size_t(j)]) * W;
     for (std::size_t s = 0; s < W; ++s) dst[s] = float(v[s]);
@@ -314,7 +364,7 @@ RestBounds::RestBounds(const FrameScores& sc, const std::vector<DpUnit>& units, 
     // (cum is finite, so cum + -inf is -inf, as an unreachable end must be.) Each loop is
     // elementwise without branches, in vector registers.
     const int a = std::clamp(l, 0, T + 1), b = std::min(T, h);
-    std::fill(x.begin(), x.begin() + a, -kInf);
+    std::fill(x, x + a, -kInf);
     if (u.wordLast) {
       const double pen = tb.pausePen;
       for (int t = a; t <= b; ++t) {
@@ -323,7 +373,7 @@ RestBounds::RestBounds(const FrameScores& sc, const std::vector<DpUnit>& units, 
     } else {
       for (int t = a; t <= b; ++t) x[std::size_t(t)] = cum[t] + nextR[std::size_t(t)];
     }
-    if (b + 1 <= T) std::fill(x.begin() + std::max(b + 1, a), x.end(), -kInf);
+    if (b + 1 <= T) std::fill(x + std::max(b + 1, a), x + W, -kInf);
     windowMaxAhead(x, T, tb.maxFrames, w, pre, suf);
     const double ub = tb.durUb;
     for (int s = 0; s <= T; ++s) R[std::size_t(s)] = ub - cum[s] + w[std::size_t(s)];
@@ -445,7 +495,7 @@ static_assert(kMaxPhoneFrames <= kDurMask, "durations must fit the back pointer'
 float forwardPass(const FrameScores& sc, const std::vector<DpUnit>& units, const std::vector<UnitTable>& tab,
                   const std::vector<int>& lo, const std::vector<int>& hi, const std::vector<int>& top,
                   const std::vector<double>& lead, const RestBounds* bounds, double floor, double beam,
-                  DurationKernel kernel, std::vector<std::uint8_t>& back, std::vector<RowRange>& rows) {
+                  DurationKernel kernel, BackPointers& back, std::vector<RowRange>& rows) {
   const int T = sc.frames(), N = int(units.size());
   back.clear();
   rows.assign(std::size_t(N), {});
@@ -599,8 +649,7 @@ DpResult segmentalAlignBanded(const FrameScores& sc, const std::vector<DpUnit>& 
 
   // The back pointers' room reserved once (address space only: a page is mapped when first
   // written), so that the passes never copy them to a larger buffer.
-  std::vector<std::uint8_t> back;
-  back.reserve(std::min(std::size_t(N) * (std::size_t(T) + 1), kMaxBackReserve));
+  BackPointers back(std::min(std::size_t(N) * (std::size_t(T) + 1), kMaxBackReserve));
   std::vector<RowRange> rows;
   bool done = false;
   if (prune) {
