@@ -201,6 +201,9 @@ std::vector<UnitTable> unitTables(const std::vector<DpUnit>& units, double hopSe
 /// each full window is two overlapping ones, out[s] = max(m[s], m[s + w - 2^k]). Every pass is
 /// elementwise over contiguous arrays, so it runs in vector registers; a max has no rounding,
 /// so the values are those of any other order. `a` and `b` are scratch of n + 1 entries.
+#if defined(__GNUC__) && defined(__x86_64__)
+__attribute__((target_clones("avx2", "default")))
+#endif
 void windowMaxAhead(const double* x, int n, int w, double* out, double* a, double* b) {
   out[std::size_t(n)] = -kInf;
   if (n <= 0) return;
@@ -323,6 +326,30 @@ class RestBounds {
 /// programme of kMaxDpCells / 4 cells.
 constexpr std::size_t kMaxBoundFloats = 32'000'000;
 
+/// R(s) of one unit for RestBounds: its duration prior replaced by the largest value ub, the
+/// best over durations up to maxFrames of cum(t) - cum(s) + the continuation after it ends at t,
+/// for every start s in [0, T]; the continuation is nextR(t) (word-final units: or a pause,
+/// nextQ(t) - pen) for ends t in [a, b], -inf elsewhere. cum is finite, so cum + -inf is the
+/// -inf an unreachable end must be, and every loop is elementwise without branches, in vector
+/// registers (AVX2 where the processor has it: the same IEEE operations, so the same bits).
+/// x, w, pre, suf: scratch of T + 1 entries.
+#if defined(__GNUC__) && defined(__x86_64__)
+__attribute__((target_clones("avx2", "default")))
+#endif
+void unitRestBound(const double* cum, const double* nextR, const double* nextQ, int T, int a, int b, bool wordLast,
+                   double pen, int maxFrames, double ub, double* R, double* x, double* w, double* pre, double* suf) {
+  const auto W = std::size_t(T) + 1;
+  std::fill(x, x + a, -kInf);
+  if (wordLast) {
+    for (int t = a; t <= b; ++t) x[std::size_t(t)] = cum[t] + std::max(nextR[std::size_t(t)], nextQ[std::size_t(t)] - pen);
+  } else {
+    for (int t = a; t <= b; ++t) x[std::size_t(t)] = cum[t] + nextR[std::size_t(t)];
+  }
+  if (b + 1 <= T) std::fill(x + std::max(b + 1, a), x + W, -kInf);
+  windowMaxAhead(x, T, maxFrames, w, pre, suf);
+  for (int s = 0; s <= T; ++s) R[std::size_t(s)] = ub - cum[s] + w[std::size_t(s)];
+}
+
 RestBounds::RestBounds(const FrameScores& sc, const std::vector<DpUnit>& units, const std::vector<UnitTable>& tab,
                        const std::vector<int>& lo, const std::vector<int>& hi, const std::vector<double>& lead) {
   const int T = sc.frames(), N = int(units.size());
@@ -360,23 +387,8 @@ RestBounds::RestBounds(const FrameScores& sc, const std::vector<DpUnit>& units, 
     const UnitTable& tb = tab[std::size_t(j)];
     const double* cum = sc.prefixSums(u.cls);
     const int l = lo[std::size_t(j)], h = hi[std::size_t(j)];
-    // x(t) = cum(t) + the best continuation after unit j ends at t (inside its band).
-    // (cum is finite, so cum + -inf is -inf, as an unreachable end must be.) Each loop is
-    // elementwise without branches, in vector registers.
-    const int a = std::clamp(l, 0, T + 1), b = std::min(T, h);
-    std::fill(x, x + a, -kInf);
-    if (u.wordLast) {
-      const double pen = tb.pausePen;
-      for (int t = a; t <= b; ++t) {
-        x[std::size_t(t)] = cum[t] + std::max(nextR[std::size_t(t)], nextQ[std::size_t(t)] - pen);
-      }
-    } else {
-      for (int t = a; t <= b; ++t) x[std::size_t(t)] = cum[t] + nextR[std::size_t(t)];
-    }
-    if (b + 1 <= T) std::fill(x + std::max(b + 1, a), x + W, -kInf);
-    windowMaxAhead(x, T, tb.maxFrames, w, pre, suf);
-    const double ub = tb.durUb;
-    for (int s = 0; s <= T; ++s) R[std::size_t(s)] = ub - cum[s] + w[std::size_t(s)];
+    unitRestBound(cum, nextR, nextQ, T, std::clamp(l, 0, T + 1), std::min(T, h), u.wordLast, tb.pausePen,
+                  tb.maxFrames, tb.durUb, R, x, w, pre, suf);
     if (u.wordFirst) {
       // Only a word-final unit's continuation reads Q (nextQ).
       Q[std::size_t(T)] = R[std::size_t(T)];
@@ -444,12 +456,33 @@ __attribute__((target("avx2"))) void durationsAvx2(const double* __restrict p, c
   // The last 0-3 boundaries: the portable kernel (the same bits), not a copy of its loop.
   if (i < m) durationsPortable(p + i, cs + i, ct + i, dl, dd, bv + i, bd + i, m - i);
 }
+
+/// durationsPortable eight boundaries at a time (AVX-512F), the stores masked by the comparison.
+__attribute__((target("avx512f"))) void durationsAvx512(const double* __restrict p, const double* __restrict cs,
+                                                       const double* __restrict ct, double dl, double dd,
+                                                       double* __restrict bv, double* __restrict bd, int m) {
+  int i = 0;
+  const __m512d vdl = _mm512_set1_pd(dl), vdd = _mm512_set1_pd(dd), vw = _mm512_set1_pd(kEmissionWeight);
+  for (; i + 8 <= m; i += 8) {
+    const __m512d emit = _mm512_mul_pd(vw, _mm512_sub_pd(_mm512_loadu_pd(ct + i), _mm512_loadu_pd(cs + i)));
+    const __m512d v = _mm512_add_pd(_mm512_add_pd(_mm512_loadu_pd(p + i), vdl), emit);
+    // The zero-masked conversions of all eight lanes: the plain ones read an undefined register
+    // that GCC 12 warns about.
+    const __m512d vf = _mm512_maskz_cvtps_pd(0xff, _mm512_maskz_cvtpd_ps(0xff, v));
+    const __mmask8 take = _mm512_cmp_pd_mask(v, _mm512_loadu_pd(bv + i), _CMP_GT_OQ);
+    _mm512_mask_storeu_pd(bv + i, take, vf);
+    _mm512_mask_storeu_pd(bd + i, take, vdd);
+  }
+  if (i < m) durationsPortable(p + i, cs + i, ct + i, dl, dd, bv + i, bd + i, m - i);
+}
 #endif
 
 DurationKernel durationKernel(DpKernel how) {
 #ifdef SPEAKU2_DP_AVX2
+  static const bool avx512 = __builtin_cpu_supports("avx512f");
   static const bool avx2 = __builtin_cpu_supports("avx2");
-  if (avx2 && how == DpKernel::Fastest) return &durationsAvx2;
+  if (avx512 && how == DpKernel::Fastest) return &durationsAvx512;
+  if (avx2 && how != DpKernel::Portable) return &durationsAvx2;
 #endif
   (void)how;
   return &durationsPortable;

@@ -57,10 +57,11 @@ struct DpResult {
   std::vector<DpSegment> segments;  ///< one per unit
 };
 
-/// The programme's inner loop: Fastest picks AVX2 where the processor has it (run-time check),
-/// Portable the SSE2 code every x86-64 has (or plain C++); both give the same bits, so the same
-/// placement (tests/align/segmental_dp_test.cpp).
-enum class DpKernel { Fastest, Portable };
+/// The programme's inner loop: Fastest picks AVX-512 or else AVX2 where the processor has them
+/// (run-time checks), Avx2 the AVX2 one (where there is), Portable the SSE2 code every x86-64
+/// has (or plain C++); all give the same bits, so the same placement
+/// (tests/align/segmental_dp_test.cpp).
+enum class DpKernel { Fastest, Avx2, Portable };
 
 /// Best placement of `units` (in order, each at least one frame) on all frames of `scores`, with
 /// silence allowed before the first, between words and after the last. Memory: one byte per

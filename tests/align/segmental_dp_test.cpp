@@ -3,7 +3,8 @@
 // every unit exactly where the programme without pruning does, with the same confidences, on
 // real speech (the bundled LJ clips, whole and joined) and on seeded noise, where the
 // relaxation is far from the exact best and the first floors fail; and the portable inner loop
-// (DpKernel::Portable) must give the same placement as the fastest (AVX2).
+// (DpKernel::Portable) and the AVX2 one must give the same placement as the fastest (AVX-512
+// where the processor has it).
 #include <gtest/gtest.h>
 
 #include <random>
@@ -46,15 +47,18 @@ void expectSamePlacement(const FrameScores& scores, const std::vector<DpUnit>& u
   const std::vector<int> lo(n, 0), hi(n, scores.frames());
   const DpResult pruned = segmentalAlignBanded(scores, units, hopSec, lo, hi, true);
   const DpResult full = segmentalAlignBanded(scores, units, hopSec, lo, hi, false);
-  // The portable inner loop (SSE2) gives the same bits as the fastest (AVX2 where there is).
+  // The portable inner loop (SSE2) and the AVX2 one give the same bits as the fastest (AVX-512
+  // or AVX2 where there is).
   const DpResult prunedPortable = segmentalAlignBanded(scores, units, hopSec, lo, hi, true, DpKernel::Portable);
   const DpResult fullPortable = segmentalAlignBanded(scores, units, hopSec, lo, hi, false, DpKernel::Portable);
+  const DpResult prunedAvx2 = segmentalAlignBanded(scores, units, hopSec, lo, hi, true, DpKernel::Avx2);
   ASSERT_EQ(pruned.segments.size(), n);
   ASSERT_EQ(full.segments.size(), n);
   ASSERT_EQ(prunedPortable.segments.size(), n);
   ASSERT_EQ(fullPortable.segments.size(), n);
+  ASSERT_EQ(prunedAvx2.segments.size(), n);
   for (std::size_t j = 0; j < n; ++j) {
-    for (const DpResult* other : {&pruned, &prunedPortable, &fullPortable}) {
+    for (const DpResult* other : {&pruned, &prunedPortable, &fullPortable, &prunedAvx2}) {
       EXPECT_EQ(other->segments[j].startFrame, full.segments[j].startFrame) << "unit " << j;
       EXPECT_EQ(other->segments[j].endFrame, full.segments[j].endFrame) << "unit " << j;
       EXPECT_EQ(other->segments[j].confidence, full.segments[j].confidence) << "unit " << j;
