@@ -297,8 +297,7 @@ void PsDecoder::useLanguageModel(const std::string& arpaModel) {
   if (ps_set_search(ps_.get(), "script") < 0) throw Error("acoustic: cannot activate the language model");
 }
 
-std::vector<PsSegment> PsDecoder::recogniseWithModelFile(const std::filesystem::path& lmFile,
-                                                         const std::vector<std::int16_t>& pcm) {
+void PsDecoder::useLanguageModelFile(const std::filesystem::path& lmFile) {
   // Loaded once (the en-us model's is 27 MB): later calls only switch to it.
   if (lmFile_ != lmFile) {
     if (ps_set_lm_file(ps_.get(), "model", lmFile.string().c_str()) < 0) {
@@ -308,7 +307,19 @@ std::vector<PsSegment> PsDecoder::recogniseWithModelFile(const std::filesystem::
     lmFile_ = lmFile;
   }
   if (ps_set_search(ps_.get(), "model") < 0) throw Error("acoustic: cannot activate the language model");
+}
+
+std::vector<PsSegment> PsDecoder::recogniseWithModelFile(const std::filesystem::path& lmFile,
+                                                         const std::vector<std::int16_t>& pcm) {
+  useLanguageModelFile(lmFile);
   return run(pcm, nullptr);
+}
+
+std::vector<PsSegment> PsDecoder::recogniseFramesWithModelFile(const std::filesystem::path& lmFile, int frames,
+                                                               const FrameScorer& score) {
+  requireScoreInput();
+  useLanguageModelFile(lmFile);
+  return decodeScored(frames, score, true);
 }
 
 std::vector<PsSegment> PsDecoder::run(const std::vector<std::int16_t>& pcm,

@@ -185,6 +185,11 @@ class PsDecoder {
   /// the scores come from (both passes of the n-gram search read them). The same
   /// preconditions and errors as decodeFrames().
   std::vector<PsSegment> recogniseFrames(const std::string& arpaModel, int frames, const FrameScorer& score);
+  /// recogniseWithModelFile() with scores from `score` instead of from audio, as
+  /// recogniseFrames() recognises with a script's model: the same words and frames as the
+  /// audio's, the same preconditions and errors.
+  std::vector<PsSegment> recogniseFramesWithModelFile(const std::filesystem::path& lmFile, int frames,
+                                                      const FrameScorer& score);
   /// Whether this decoder has decoded audio (it can then no longer read scores).
   bool decodedAudio() const { return decodedAudio_; }
   /// Whether this PocketSphinx build keeps the search's state where decodeFrames() reads it
@@ -217,6 +222,8 @@ class PsDecoder {
   void requireScoreInput() const;
   /// Sets the n-gram search of `arpaModel` (ARPA text) active.
   void useLanguageModel(const std::string& arpaModel);
+  /// Sets the n-gram search of the language model file `lmFile` active (loaded on first use).
+  void useLanguageModelFile(const std::filesystem::path& lmFile);
   /// ps_decode_senscr of `frames` frames scored by `score` through the active search
   /// (`rewindable`: an n-gram search, whose second pass reads the frames again).
   std::vector<PsSegment> decodeScored(int frames, const FrameScorer& score, bool rewindable);

@@ -6,6 +6,8 @@
 
 #include "acoustic_run.hpp"
 #include "pocketsphinx_decoder.hpp"
+#include "ps_model.hpp"
+#include "senone_scorer.hpp"
 #include "speaku2/align/segmenter.hpp"
 #include "speaku2/core/error.hpp"
 
@@ -48,8 +50,29 @@ std::vector<std::pair<double, double>> pieces(const audio::Signal& signal, doubl
 
 }  // namespace
 
+/// -topn of the senone table: PocketSphinx's default, as the aligner's (acoustic_aligner.cpp).
+constexpr int kScorerTopN = 4;
+
 struct SpeechRecogniser::Impl {
-  explicit Impl(const RecogniserOptions& o) : decoder(o.modelDir, settings(o)) {}
+  explicit Impl(const RecogniserOptions& o) : decoder(o.modelDir, settings(o)) {
+    if (o.scoreSenones && decoder.tracksActiveSenones()) {
+      scorer = std::make_unique<detail::SenoneScorer>(o.modelDir, detail::PsModel(o.modelDir).senoneCodebooks(),
+                                                      decoder.logBase(), kScorerTopN);
+    }
+  }
+  /// A piece's words: from a senone table of its frames where there is a scorer (the decoder
+  /// then never decodes audio, which would keep it from reading scores), else from the audio.
+  std::vector<detail::PsSegment> recognise(const std::filesystem::path& lm, const std::vector<std::int16_t>& pcm) {
+    if (!scorer) return decoder.recogniseWithModelFile(lm, pcm);
+    auto f = decoder.features(pcm);
+    if (f.frames <= 0) return {};  // no frame to recognise (the audio's search finds nothing either)
+    const detail::SenoneTable table = scorer->score(detail::PsFeatures{f.frames, f.dims, std::move(f.value)}, {});
+    const int topn = decoder.topn();
+    return decoder.recogniseFramesWithModelFile(lm, table.frames,
+                                                [&](int t, const std::uint16_t* ids, std::size_t n, std::int16_t* out) {
+                                                  scorer->frameScores(table, t, ids, n, out, topn);
+                                                });
+  }
   static detail::PsSettings settings(const RecogniserOptions& o) {
     detail::PsSettings s;
     // PocketSphinx's own beams for n-gram search: the aligner's wide ones make a 10-second
@@ -60,8 +83,9 @@ struct SpeechRecogniser::Impl {
     s.dictionary = o.dictionary;
     return s;
   }
-  mutable std::mutex mutex;
-  mutable detail::PsDecoder decoder;
+  std::mutex mutex;
+  detail::PsDecoder decoder;
+  std::unique_ptr<detail::SenoneScorer> scorer;  ///< RecogniserOptions::scoreSenones, where it works
 };
 
 SpeechRecogniser::SpeechRecogniser(RecogniserOptions options) : options_(withDefaults(std::move(options))) {
@@ -88,7 +112,7 @@ std::vector<RecognisedSpeechWord> SpeechRecogniser::recognise(const audio::Signa
   std::lock_guard lock(impl_->mutex);
   std::vector<RecognisedSpeechWord> out;
   for (const auto& [from, to] : pieces(signal, options_.pieceMaxSec)) {
-    const auto segs = impl_->decoder.recogniseWithModelFile(options_.languageModel, detail::toPcm(signal, from, to));
+    const auto segs = impl_->recognise(options_.languageModel, detail::toPcm(signal, from, to));
     for (const auto& s : segs) {
       if (s.filler()) continue;
       std::string text = s.word.substr(0, s.word.find('('));  // "read(2)" is a variant of "read"

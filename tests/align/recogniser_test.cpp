@@ -40,6 +40,31 @@ TEST(Recogniser, HearsTheWordsOfAReadSentenceInOrder) {
   }
 }
 
+// The search reading a senone table of each piece (RecogniserOptions::scoreSenones, the
+// default) hears the same words at the same times as PocketSphinx scoring the audio itself,
+// on two clips joined, so that a second piece reuses the decoder.
+TEST(Recogniser, TheSenoneTableGivesTheWordsAndTimesOfTheAudio) {
+  if (!SpeechRecogniser::available()) GTEST_SKIP() << "pocketsphinx-en-us not installed";
+  audio::Signal signal = audio::loadAudio(testAudio("LJ001-0002.wav"));
+  const audio::Signal second = audio::loadAudio(testAudio("LJ001-0003.wav"));
+  signal.samples.resize(signal.samples.size() + std::size_t(signal.sampleRateHz), 0.0f);  // 1 s pause
+  signal.samples.insert(signal.samples.end(), second.samples.begin(), second.samples.end());
+  RecogniserOptions fromAudio;
+  fromAudio.scoreSenones = false;
+  fromAudio.pieceMaxSec = 5.0;  // two pieces or more
+  RecogniserOptions fromTable = fromAudio;
+  fromTable.scoreSenones = true;
+  const auto a = SpeechRecogniser(fromAudio).recognise(signal);
+  const auto t = SpeechRecogniser(fromTable).recognise(signal);
+  ASSERT_GT(a.size(), 10u);
+  ASSERT_EQ(t.size(), a.size()) << transcriptOf(t) << " | " << transcriptOf(a);
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(t[i].text, a[i].text) << i;
+    EXPECT_EQ(t[i].startSec, a[i].startSec) << a[i].text;
+    EXPECT_EQ(t[i].endSec, a[i].endSec) << a[i].text;
+  }
+}
+
 TEST(Recogniser, SilenceHasNoWords) {
   if (!SpeechRecogniser::available()) GTEST_SKIP() << "pocketsphinx-en-us not installed";
   audio::Signal silence;

@@ -24,6 +24,11 @@ struct RecogniserOptions {
   /// Pieces are cut at the pause nearest this length, s (n-gram search on one long utterance
   /// grows slow and drifts).
   double pieceMaxSec = 15.0;
+  /// Score each piece's frames once with the aligner's own senone scorer and let the search
+  /// read them (the same words and times as PocketSphinx scoring the audio, for less CPU;
+  /// docs/accuracy.md, Without a script). Only where PocketSphinx's layout allows it (Debian's
+  /// 0.8+5prealpha); elsewhere, and off, the search scores the audio itself.
+  bool scoreSenones = true;
 };
 
 /// A recognised word and its times, seconds.
