@@ -130,14 +130,31 @@ make_take() {
 
 median() { printf '%s\n' "$@" | sort -g | awk '{a[NR]=$1} END{print (NR % 2) ? a[(NR+1)/2] : (a[NR/2] + a[NR/2+1]) / 2}'; }
 
-# timed LABEL CMD...: one run; appends "cpu wall" to $tmp/LABEL.times.
+# timed LABEL CMD...: one run; appends "cpu wall" (seconds, to the millisecond: the child's
+# rusage from wait4, not GNU time's hundredths) to $tmp/LABEL.times.
 timed() {
   local label=$1
   shift
-  /usr/bin/time -f "%U %S %e" -o "$tmp/time.txt" "${pin[@]}" "$@" > /dev/null 2> "$tmp/err.txt" ||
+  python3 -c '
+import os, sys, time
+out, err, argv = sys.argv[1], sys.argv[2], sys.argv[3:]
+start = time.monotonic()
+pid = os.fork()
+if pid == 0:
+    os.dup2(os.open(os.devnull, os.O_WRONLY), 1)
+    os.dup2(os.open(err, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o644), 2)
+    try:
+        os.execvp(argv[0], argv)
+    finally:
+        os._exit(127)
+_, status, ru = os.wait4(pid, 0)
+wall = time.monotonic() - start
+with open(out, "w") as f:
+    f.write("%.4f %.4f\n" % (ru.ru_utime + ru.ru_stime, wall))
+sys.exit(0 if os.WIFEXITED(status) and os.WEXITSTATUS(status) == 0 else 1)
+' "$tmp/time.txt" "$tmp/err.txt" "${pin[@]}" "$@" ||
     { echo "speed: $label failed:" >&2; cat "$tmp/err.txt" >&2; exit 1; }
-  read -r u s e < "$tmp/time.txt"
-  echo "$(awk -v u="$u" -v s="$s" 'BEGIN{print u + s}') $e" >> "$tmp/$label.times"
+  cat "$tmp/time.txt" >> "$tmp/$label.times"
 }
 
 echo "load before: $(cut -d' ' -f1-3 /proc/loadavg); cores: $(nproc); pinned: ${CORE:-no}; runs: $runs"
@@ -185,7 +202,7 @@ for take in "${takes[@]}"; do
       local mw
       mw=$(median "${wall[@]}")
       awk -v n="$2" -v c="$med_cpu" -v w="$mw" -v l="$audio" -v cs="${cpu[*]}" -v ws="${wall[*]}" \
-        'BEGIN{printf "  %-34s cpu %s | wall %s | median cpu %.2f s RTF %.4f, wall %.2f s RTF %.4f\n", n, cs, ws, c, c / l, w, w / l}'
+        'BEGIN{printf "  %-34s cpu %s | wall %s | median cpu %.3f s RTF %.4f, wall %.3f s RTF %.4f\n", n, cs, ws, c, c / l, w, w / l}'
     }
     echo " aligner $a:"
     declare -A med=()
