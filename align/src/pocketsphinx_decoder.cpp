@@ -99,6 +99,7 @@ PsDecoder::PsDecoder(const std::filesystem::path& modelDir, const PsSettings& se
       "-pbeam", number(settings.pbeam), "-silprob", number(settings.silprob), "-topn", std::to_string(settings.topn),
       "-ds", std::to_string(settings.ds), "-fsgusefiller", settings.fillers ? "yes" : "no"};
   if (settings.allSenones) args.insert(args.end(), {"-compallsen", "yes"});
+  if (settings.languageWeight > 0.0) args.insert(args.end(), {"-lw", number(settings.languageWeight)});
   if (settings.keepScores) {
     scoreDir_ = makeScoreDir();
     scoreDirOnInterrupt_ = std::make_unique<core::ScratchFolder>(scoreDir_);

@@ -54,6 +54,8 @@ struct PsSettings {
   /// -dict; empty: none, the words come from addWord (the aligner). Recognition of speech
   /// without a script (recogniser.hpp) loads the model's full dictionary.
   std::filesystem::path dictionary;
+  /// -lw of the n-gram search (recognition); 0: PocketSphinx's default (6.5).
+  double languageWeight = 0.0;
 };
 
 /// Senone scores of consecutive 10 ms frames as the decoder computed them: PocketSphinx's

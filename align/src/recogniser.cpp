@@ -81,6 +81,7 @@ struct SpeechRecogniser::Impl {
     s.wbeam = 7e-29;
     s.pbeam = 1e-48;
     s.dictionary = o.dictionary;
+    s.languageWeight = o.languageWeight;
     return s;
   }
   std::mutex mutex;

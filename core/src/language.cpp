@@ -2,6 +2,7 @@
 #include "speaku2/core/language.hpp"
 
 #include <algorithm>
+#include <cstdlib>
 #include <cctype>
 #include <memory>
 #include <mutex>
@@ -151,6 +152,15 @@ Language parseLanguage(std::string_view text, std::string_view code, std::string
                          std::string(value) + "'");
       }
       lang.recogniser = value == "none" ? "" : std::string(value);
+    } else if (key == "recogniser_weight") {
+      char* end = nullptr;
+      const std::string number(value);
+      const double w = std::strtod(number.c_str(), &end);
+      if (number.empty() || end != number.c_str() + number.size() || !(w > 0.0) || !(w <= 100.0)) {
+        throw InputError(where + "recogniser_weight must be a number above 0 and at most 100 (PocketSphinx's "
+                         "language weight, e.g. 3), not '" + number + "'");
+      }
+      lang.recogniserWeight = w;
     } else if (key == "acoustic_model") {
       if (value != "en" && value != "none") {
         throw InputError(where + "acoustic_model must be en or none, not '" + std::string(value) + "'");

@@ -132,6 +132,19 @@ TEST(Languages, TheRecogniserIsALanguageSetting) {
   } catch (const InputError& e) {
     EXPECT_THAT(e.what(), HasSubstr("line 5: recogniser must name a PocketSphinx model folder (en-us) or be none"));
   }
+  // Its language weight: English's 5 (measured on the dev sets), PocketSphinx's default (0)
+  // unless given, and a number above 0 or the line is named.
+  EXPECT_EQ(language("en").recogniserWeight, 5.0);
+  EXPECT_EQ(parseLanguage(base, "xx", "lang/xx/language.tsv").recogniserWeight, 0.0);
+  EXPECT_EQ(parseLanguage(base + "recogniser_weight\t4.5\n", "xx", "lang/xx/language.tsv").recogniserWeight, 4.5);
+  for (const char* bad : {"0", "-2", "3x", "", "nan", "1e9"}) {
+    try {
+      parseLanguage(base + "recogniser_weight\t" + bad + "\n", "xx", "lang/xx/language.tsv");
+      FAIL() << "no throw for '" << bad << "'";
+    } catch (const InputError& e) {
+      EXPECT_THAT(e.what(), HasSubstr("line 5: recogniser_weight must be a number above 0 and at most 100")) << bad;
+    }
+  }
 }
 
 TEST(Languages, AutoChoosesByTheScriptsWords) {

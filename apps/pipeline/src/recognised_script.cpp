@@ -24,11 +24,12 @@ std::string recogniseScript(const std::filesystem::path& audio, std::string_view
   if (options.modelDir.filename() != lang.recogniser) {
     options.modelDir = options.modelDir.parent_path().parent_path() / lang.recogniser / lang.recogniser;
   }
+  options.languageWeight = lang.recogniserWeight;
   static std::mutex mutex;
   static std::map<std::string, std::unique_ptr<align::SpeechRecogniser>> recognisers;
   const audio::Signal signal = audio::loadAudio(audio);
   std::lock_guard lock(mutex);
-  auto& recogniser = recognisers[lang.recogniser];
+  auto& recogniser = recognisers[lang.recogniser + "@" + std::to_string(lang.recogniserWeight)];
   if (!recogniser) recogniser = std::make_unique<align::SpeechRecogniser>(options);
   const std::string text = align::transcriptOf(recogniser->recognise(signal));
   if (text.empty()) {
