@@ -5,26 +5,38 @@
 #include <sys/socket.h>
 
 #include <memory>
+#include <utility>
 
 #include "http_transport.hpp"
 
 namespace speaku2::editor::http {
 namespace {
 
-Request toRequest(const httplib::Request& req) {
+/// The request as the editor reads it; the pre-route reads only the Host header and the path,
+/// so the body (up to kMaxBodyBytes) and the parameters are copied for the route alone.
+Request toRequest(const httplib::Request& req, bool whole) {
   Request r;
   r.method = req.method;
   r.path = req.path;
   r.host = req.get_header_value("Host");
-  r.body = req.body;
-  for (const auto& [name, value] : req.params) r.params.emplace(name, value);  // keeps the first
+  if (whole) {
+    r.body = req.body;
+    for (const auto& [name, value] : req.params) r.params.emplace(name, value);  // keeps the first
+  }
   return r;
 }
 
-void fromResponse(const Response& r, httplib::Response& res) {
+/// The answer into httplib's, its body moved, not copied (a take's playback WAV is tens of MB):
+/// what Response::set_content does, without its copy.
+void fromResponse(Response&& r, httplib::Response& res) {
   res.status = r.status;
   for (const auto& [name, value] : r.headers) res.set_header(name, value);
-  if (!r.contentType.empty() || !r.body.empty()) res.set_content(r.body, r.contentType);
+  if (!r.contentType.empty() || !r.body.empty()) {
+    res.body = std::move(r.body);
+    const auto types = res.headers.equal_range("Content-Type");
+    res.headers.erase(types.first, types.second);
+    res.set_header("Content-Type", r.contentType);
+  }
 }
 
 class HttplibTransport final : public Transport {
@@ -43,17 +55,17 @@ class HttplibTransport final : public Transport {
     });
     http_.set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
       Response r;
-      const bool handled = options_.preRoute && options_.preRoute(toRequest(req), r);
+      const bool handled = options_.preRoute && options_.preRoute(toRequest(req, false), r);
       // The headers the pre-route set hold for every answer, the routes' included.
-      fromResponse(r, res);
+      fromResponse(std::move(r), res);
       if (handled) return httplib::Server::HandlerResponse::Handled;
       res.status = -1;  // let httplib pick the route's status
       return httplib::Server::HandlerResponse::Unhandled;
     });
     const auto route = [this](const httplib::Request& req, httplib::Response& res) {
       Response r;
-      if (options_.route) options_.route(toRequest(req), r);
-      fromResponse(r, res);
+      if (options_.route) options_.route(toRequest(req, true), r);
+      fromResponse(std::move(r), res);
     };
     http_.Get(".*", route);
     http_.Post(".*", route);

@@ -38,7 +38,8 @@ struct Options {
   std::size_t maxBodyBytes = 0;  ///< larger bodies get 413 before any handler runs
   std::size_t threads = 1;       ///< connections served at once
   int keepAliveSec = 1;
-  /// Every request first: true when it has answered (the request goes no further).
+  /// Every request first, with its method, path and Host only (no body, no parameters): true
+  /// when it has answered (the request goes no further).
   std::function<bool(const Request&, Response&)> preRoute;
   /// Then GET, POST, PUT and DELETE requests of any path.
   std::function<void(const Request&, Response&)> route;
