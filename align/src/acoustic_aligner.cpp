@@ -48,9 +48,6 @@ constexpr double kWordSilProb = 0.3;
 /// per codebook, about 5% less CPU, with the same accuracy (lj_ +0.1 ms, mfa_ -0.4, synth and
 /// praatio_ unchanged); 2 loses 1-2 ms on lj_, mfa_ and praatio_.
 constexpr int kWordTopN = 3;
-/// -topn of the senone table (AcousticOptions::scoreSenones): PocketSphinx's default, as the
-/// retries use.
-constexpr int kScorerTopN = 4;
 /// Unscripted speech (flagUnscriptedSpeech): a gap between words at least this long, s, with
 /// at least this share of its frames above the speech level.
 constexpr double kUnscriptedGapSec = 0.25;
@@ -233,7 +230,7 @@ const SenoneScorer& AcousticDecoders::senoneScorer(const AcousticOptions& o) {
   if (shared) return shared->senoneScorer(o);
   std::call_once(scorerLoaded, [&] {
     scorer = std::make_unique<SenoneScorer>(o.modelDir, model(o.modelDir).senoneCodebooks(), decoder.logBase(),
-                                            kScorerTopN);
+                                            kSenoneTableTopN);
   });
   return *scorer;
 }

@@ -50,14 +50,11 @@ std::vector<std::pair<double, double>> pieces(const audio::Signal& signal, doubl
 
 }  // namespace
 
-/// -topn of the senone table: PocketSphinx's default, as the aligner's (acoustic_aligner.cpp).
-constexpr int kScorerTopN = 4;
-
 struct SpeechRecogniser::Impl {
   explicit Impl(const RecogniserOptions& o) : decoder(o.modelDir, settings(o)) {
     if (o.scoreSenones && decoder.tracksActiveSenones()) {
       scorer = std::make_unique<detail::SenoneScorer>(o.modelDir, detail::PsModel(o.modelDir).senoneCodebooks(),
-                                                      decoder.logBase(), kScorerTopN);
+                                                      decoder.logBase(), detail::kSenoneTableTopN);
     }
   }
   /// A piece's words: from a senone table of its frames where there is a scorer (the decoder

@@ -58,6 +58,10 @@ struct SenoneTable {
   PsScores dense(double silprob) const;
 };
 
+/// -topn of the senone tables the aligner and the recogniser score (AcousticOptions::
+/// scoreSenones, RecogniserOptions::scoreSenones): PocketSphinx's default, as the decoders use.
+inline constexpr int kSenoneTableTopN = 4;
+
 class SenoneScorer {
  public:
   /// Reads `means`, `variances` and `sendump` in `modelDir` for a model of `senoneCodebook.size()`
