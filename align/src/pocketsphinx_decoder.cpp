@@ -99,7 +99,14 @@ PsDecoder::PsDecoder(const std::filesystem::path& modelDir, const PsSettings& se
       "-pbeam", number(settings.pbeam), "-silprob", number(settings.silprob), "-topn", std::to_string(settings.topn),
       "-ds", std::to_string(settings.ds), "-fsgusefiller", settings.fillers ? "yes" : "no"};
   if (settings.allSenones) args.insert(args.end(), {"-compallsen", "yes"});
-  if (settings.languageWeight > 0.0) args.insert(args.end(), {"-lw", number(settings.languageWeight)});
+  if (settings.languageWeight > 0.0) {
+    // One weight for the n-gram search's three passes, each scaled as PocketSphinx's own
+    // defaults are (-lw 6.5, -fwdflatlw 8.5, -bestpathlw 9.5): -lw alone would leave the
+    // later passes, which choose the words, at the defaults (docs/accuracy.md, Without a script).
+    const double w = settings.languageWeight;
+    args.insert(args.end(), {"-lw", number(w), "-fwdflatlw", number(w * kPsFlatWeightRatio), "-bestpathlw",
+                             number(w * kPsBestPathWeightRatio)});
+  }
   if (settings.keepScores) {
     scoreDir_ = makeScoreDir();
     scoreDirOnInterrupt_ = std::make_unique<core::ScratchFolder>(scoreDir_);
@@ -365,6 +372,11 @@ std::vector<PsSegment> PsDecoder::run(const std::vector<std::int16_t>& pcm,
   }
   if (ps_end_utt(ps_.get()) < 0) throw Error("acoustic: ps_end_utt failed");
   return segments();
+}
+
+std::array<double, 3> PsDecoder::languageWeights() const {
+  return {double(cmd_ln_float32_r(config_.get(), "-lw")), double(cmd_ln_float32_r(config_.get(), "-fwdflatlw")),
+          double(cmd_ln_float32_r(config_.get(), "-bestpathlw"))};
 }
 
 double PsDecoder::logBase() const { return logmath_get_base(ps_get_logmath(ps_.get())); }

@@ -6,6 +6,7 @@
 // (Private to speaku2::align; owner: acoustic aligner work.)
 
 #include <cstdint>
+#include <array>
 #include <filesystem>
 #include <functional>
 #include <memory>
@@ -22,6 +23,11 @@ namespace speaku2::align::detail {
 
 /// PocketSphinx frames are 10 ms (-frate 100, the en-us model's rate).
 inline constexpr double kPsFrameSec = 0.01;
+
+/// PocketSphinx's default language weights of the n-gram search's second pass (-fwdflatlw
+/// 8.5) and third (-bestpathlw 9.5) against its first (-lw 6.5).
+inline constexpr double kPsFlatWeightRatio = 8.5 / 6.5;
+inline constexpr double kPsBestPathWeightRatio = 9.5 / 6.5;
 
 struct PsSettings {
   // Wider than PocketSphinx's defaults (1e-48, 7e-29, 1e-48): with a grammar of one word
@@ -54,7 +60,9 @@ struct PsSettings {
   /// -dict; empty: none, the words come from addWord (the aligner). Recognition of speech
   /// without a script (recogniser.hpp) loads the model's full dictionary.
   std::filesystem::path dictionary;
-  /// -lw of the n-gram search (recognition); 0: PocketSphinx's default (6.5).
+  /// -lw of the n-gram search (recognition), and its second and third passes' weights
+  /// (-fwdflatlw, -bestpathlw) in PocketSphinx's default proportions; 0: PocketSphinx's
+  /// defaults (6.5, 8.5, 9.5).
   double languageWeight = 0.0;
 };
 
@@ -206,6 +214,9 @@ class PsDecoder {
 
   /// The decoder's log base (-logbase).
   double logBase() const;
+  /// The n-gram search's language weights as the decoder was configured: -lw, -fwdflatlw and
+  /// -bestpathlw (its first, second and third pass).
+  std::array<double, 3> languageWeights() const;
   /// -silprob of this decoder.
   double silprob() const { return silprob_; }
   /// -topn of this decoder.

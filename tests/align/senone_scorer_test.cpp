@@ -313,6 +313,23 @@ TEST(SenoneScorer, ADecodeFromTheTableSeesTheScoresTheDecoderWouldHaveComputed) 
   }
 }
 
+// The recogniser's one language weight (recogniser_weight) reaches all three passes of the
+// n-gram search, in PocketSphinx's own proportions (6.5 : 8.5 : 9.5); -lw alone would leave
+// the passes that choose the words at their defaults.
+TEST(PsDecoder, OneLanguageWeightSetsEveryPassOfTheSearch) {
+  if (!haveModel()) GTEST_SKIP() << "pocketsphinx-en-us not installed";
+  PsSettings s;
+  s.languageWeight = 5.0;
+  const auto w = PsDecoder(SPEAKU2_DEFAULT_PS_MODEL, s).languageWeights();
+  EXPECT_NEAR(w[0], 5.0, 1e-4);
+  EXPECT_NEAR(w[1], 5.0 * 8.5 / 6.5, 1e-4);
+  EXPECT_NEAR(w[2], 5.0 * 9.5 / 6.5, 1e-4);
+  const auto defaults = PsDecoder(SPEAKU2_DEFAULT_PS_MODEL, PsSettings{}).languageWeights();
+  EXPECT_NEAR(defaults[0], 6.5, 1e-4);
+  EXPECT_NEAR(defaults[1], 8.5, 1e-4);
+  EXPECT_NEAR(defaults[2], 9.5, 1e-4);
+}
+
 TEST(SenoneScorer, NamesABrokenModelFile) {
   if (!haveModel()) GTEST_SKIP() << "pocketsphinx-en-us not installed";
   test::ScratchDir dir("senone-scorer");

@@ -29,8 +29,9 @@ struct RecogniserOptions {
   /// docs/accuracy.md, Without a script). Only where PocketSphinx's layout allows it (Debian's
   /// 0.8+5prealpha); elsewhere, and off, the search scores the audio itself.
   bool scoreSenones = true;
-  /// PocketSphinx's language weight (-lw); 0: its default (6.5). The language data's
-  /// recogniser_weight (core/data/lang/en/language.tsv: 5).
+  /// PocketSphinx's language weight (-lw; its later passes' -fwdflatlw and -bestpathlw scaled
+  /// with it as PocketSphinx's defaults are); 0: its defaults (6.5, 8.5, 9.5). The language
+  /// data's recogniser_weight (core/data/lang/en/language.tsv: 5).
   double languageWeight = 0.0;
 };
 
