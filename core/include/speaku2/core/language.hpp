@@ -51,8 +51,8 @@ struct Language {
   /// en-us.lm.bin and cmudict-en-us.dict); "" = none, a script must be given.
   std::string recogniser;
   /// The recogniser's language weight (PocketSphinx -lw: how much its language model counts
-  /// against the acoustic scores; language.tsv recogniser_weight, above 0); 0 = PocketSphinx's
-  /// default (6.5).
+  /// against the acoustic scores, its later passes' weights scaled with it; language.tsv
+  /// recogniser_weight, above 0); 0 = PocketSphinx's defaults (6.5, 8.5, 9.5).
   double recogniserWeight = 0.0;
   /// --language auto: a word fits this language (one without a dictionary) when it ends in one
   /// of these letters or is one of `autoWords` (language.tsv auto_endings, auto_words).
