@@ -2,7 +2,8 @@
 // script's first readings: flite saying "In two thousand twenty four, Doctor Smith left." for
 // the script "In 2024, Dr. Smith left.", and "Smith lives on Elm Drive, at half past three."
 // for "Smith lives on Elm Dr., at 3:30.", and "We met on July the fourth, and left on the ninth of
-// May." for "We met on July 4, and left on 9 May." (test_audio/README.md). Needs Debian's
+// May." for "We met on July 4, and left on 9 May.", and festival saying "Call Smith ampersand
+// Jones at noon." for "Call Smith & Jones at noon." (test_audio/README.md). Needs Debian's
 // pocketsphinx-en-us (skipped without it).
 #include "speaku2/align/readings.hpp"
 
@@ -70,7 +71,9 @@ INSTANTIATE_TEST_SUITE_P(
                       // "July 4" said "July the fourth" (its second reading), "9 May" "the ninth of
                       // May" (its first: lang/en/dates.tsv).
                       ReadingsCase{"flite_july_fourth", {{4, 1}, {8, 0}},
-                                   "We met on July the fourth and left on the ninth of May"}));
+                                   "We met on July the fourth and left on the ninth of May"},
+                      // festival saying "ampersand" for the script's "&" (its second reading).
+                      ReadingsCase{"festival_ampersand", {{2, 1}}, "Call Smith ampersand Jones at noon"}));
 
 TEST(ChooseReadings, RefusesAChartOfOtherWords) {
   Prepared p = prepare("flite_2024_doctor");

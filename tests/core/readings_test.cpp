@@ -102,7 +102,7 @@ INSTANTIATE_TEST_SUITE_P(
         ReadingCase{"$2.50", "two [5: two dollars fifty | two fifty] dollars and fifty cents"},
         ReadingCase{"$150", "one [4: one hundred and fifty dollars] hundred fifty dollars"},
         ReadingCase{"$5", "five dollars"},
-        ReadingCase{"Tom & Jerry", "Tom and Jerry"},
+        ReadingCase{"Tom & Jerry", "Tom and [1: ampersand] Jerry"},
         // A day next to a month name (lang/en/dates.tsv): an ordinal first.
         ReadingCase{"On July 4, 1776", "On July fourth [1: the fourth | four] seventeen [3: one thousand seven hundred "
                                        "seventy six | one thousand seven hundred and seventy six] seventy six"},
