@@ -132,6 +132,10 @@ Language parseLanguage(std::string_view text, std::string_view code, std::string
       lang.currencies = embeddedPathOrEmpty(value, where);
     } else if (key == "dates") {
       lang.dates = embeddedPathOrEmpty(value, where);
+    } else if (key == "roman") {
+      lang.roman = embeddedPathOrEmpty(value, where);
+    } else if (key == "units") {
+      lang.units = embeddedPathOrEmpty(value, where);
     } else if (key == "durations") {
       lang.durations = embeddedPathOrEmpty(value, where);
     } else if (key == "hesitations") {

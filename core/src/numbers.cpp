@@ -289,6 +289,13 @@ std::vector<std::vector<std::string>> numberTokenReadings(std::string_view token
     more.push_back(cardinalWords(n));  // a year as a quantity: 2024 -> two thousand twenty four
     more.push_back(cardinalWordsWithAnd(n));
     if (token.size() == 4 && n >= 2001 && n <= 2009) more.push_back({"twenty", "oh", std::string(kOnes[n - 2000])});
+    // Numbers said digit by digit: 911, room 101 (one oh one), phone and flight numbers; not
+    // a round hundred (300 is three hundred) or a year.
+    if ((token.size() == 3 && token.substr(1) != "00") || token.size() >= 5) {
+      std::vector<std::string> digits;
+      for (const char c : token) digits.emplace_back(c == '0' ? std::string("oh") : std::string(kOnes[std::size_t(c - '0')]));
+      more.push_back(std::move(digits));
+    }
   } else if (token.size() >= 3 && allDigits(token.substr(0, token.size() - 2)) &&
              token.size() - 2 <= kMaxCardinalDigits && isOrdinalSuffix(token.substr(token.size() - 2))) {
     more.push_back(ordinalOf(cardinalWordsWithAnd(toNumber(token.substr(0, token.size() - 2)))));

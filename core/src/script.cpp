@@ -16,6 +16,8 @@
 #include "speaku2/core/number_readers.hpp"
 #include "speaku2/core/numbers.hpp"
 #include "speaku2/core/text.hpp"
+#include "data_tables.hpp"
+#include "roman_numerals.hpp"
 #include "text_lines.hpp"
 
 namespace speaku2::core {
@@ -34,45 +36,62 @@ std::vector<std::string> splitSpaces(std::string_view s) {
   return out;
 }
 
+/// The readings of a table's value, separated by '|', each a list of words ("doctor|drive" ->
+/// {doctor}, {drive}).
+std::vector<std::vector<std::string>> readingsOf(std::string_view value, const std::string& where,
+                                                 const char* format) {
+  std::vector<std::vector<std::string>> readings;
+  for (const auto& reading : detail::splitFields(value, '|')) {
+    auto words = splitSpaces(reading);
+    if (words.empty()) throw Error(where + "an empty reading between '|'; expected " + format);
+    readings.push_back(std::move(words));
+  }
+  return readings;
+}
+
 /// A language's abbreviation table (core/data/lang/en/abbreviations.tsv for English, named by its
 /// language.tsv): lower-case typed form -> its readings, the first the default ("doctor|drive"
 /// -> {doctor}, {drive}). Loaded once per file.
 using AbbreviationTable = std::unordered_map<std::string, std::vector<std::vector<std::string>>>;
 const AbbreviationTable& abbreviations(const std::string& file) {
-  static std::mutex mutex;
-  static std::map<std::string, AbbreviationTable> cache;
-  std::lock_guard<std::mutex> lock(mutex);
-  if (const auto it = cache.find(file); it != cache.end()) return it->second;
-  AbbreviationTable table;
-  if (!file.empty()) {
-    const auto text = embeddedData(file);
-    if (!text) throw Error("script: the embedded " + file + " is missing from the build");
-    std::size_t start = 0;
-    std::size_t lineNo = 0;
-    while (start < text->size()) {
-      std::size_t nl = text->find('\n', start);
-      if (nl == std::string_view::npos) nl = text->size();
-      const std::string_view line = text->substr(start, nl - start);
-      start = nl + 1;
-      ++lineNo;
-      if (line.empty() || line.front() == '#') continue;
-      const std::size_t tab = line.find('\t');
-      if (tab == std::string_view::npos || tab == 0 || tab + 1 == line.size()) {
-        throw Error("script: " + file + ": line " + std::to_string(lineNo) + ": expected TYPED<TAB>SPOKEN");
+  return detail::embeddedTable<AbbreviationTable>(file, [&](std::string_view text) {
+    AbbreviationTable table;
+    detail::forEachRow(text, file, [&](const std::vector<std::string_view>& f, const std::string& where) {
+      if (f.size() != 2 || f[0].empty() || f[1].empty()) throw Error(where + "expected TYPED<TAB>SPOKEN");
+      table[asciiLower(f[0])] = readingsOf(f[1], where, "TYPED<TAB>SPOKEN[|OTHER READING...]");
+    });
+    return table;
+  });
+}
+
+/// A language's units read after a number (lang/en/units.tsv, named by its language.tsv
+/// `units`): lower-case typed form -> its readings after 1 and after any other number.
+struct UnitReadings {
+  std::vector<std::vector<std::string>> afterOne, afterOther;
+};
+using UnitTable = std::unordered_map<std::string, UnitReadings>;
+const UnitTable& unitTable(const std::string& file) {
+  return detail::embeddedTable<UnitTable>(file, [&](std::string_view text) {
+    UnitTable table;
+    detail::forEachRow(text, file, [&](const std::vector<std::string_view>& f, const std::string& where) {
+      if (f.size() != 3 || f[0].empty() || f[1].empty() || f[2].empty()) {
+        throw Error(where + "expected TYPED<TAB>AFTER ONE<TAB>READINGS");
       }
-      std::vector<std::vector<std::string>> readings;
-      for (const auto& reading : detail::splitFields(line.substr(tab + 1), '|')) {
-        auto words = splitSpaces(reading);
-        if (words.empty()) {
-          throw Error("script: " + file + ": line " + std::to_string(lineNo) +
-                      ": an empty reading between '|'; expected TYPED<TAB>SPOKEN[|OTHER READING...]");
+      UnitReadings unit;
+      unit.afterOther = readingsOf(f[2], where, "TYPED<TAB>AFTER ONE<TAB>READING[|OTHER READING...]");
+      unit.afterOne = unit.afterOther;
+      if (f[1] != "-") {
+        auto one = splitSpaces(f[1]);
+        unit.afterOne.erase(std::remove(unit.afterOne.begin(), unit.afterOne.end(), one), unit.afterOne.end());
+        unit.afterOne.insert(unit.afterOne.begin(), one);
+        if (std::find(unit.afterOther.begin(), unit.afterOther.end(), one) == unit.afterOther.end()) {
+          unit.afterOther.push_back(std::move(one));
         }
-        readings.push_back(std::move(words));
       }
-      table[asciiLower(line.substr(0, tab))] = std::move(readings);
-    }
-  }
-  return cache.emplace(file, std::move(table)).first->second;
+      table[asciiLower(f[0])] = std::move(unit);
+    });
+    return table;
+  });
 }
 
 struct Currency {
@@ -132,18 +151,9 @@ struct DateTable {
 };
 
 const DateTable& dateTable(const std::string& file) {
-  static std::mutex mutex;
-  static std::map<std::string, DateTable> cache;
-  std::lock_guard<std::mutex> lock(mutex);
-  if (const auto it = cache.find(file); it != cache.end()) return it->second;
-  DateTable table;
-  if (!file.empty()) {
-    const auto text = embeddedData(file);
-    if (!text) throw Error("script: the embedded " + file + " is missing from the build");
-    for (const auto& line : detail::splitLines(*text)) {
-      if (line.text.empty() || line.text.front() == '#') continue;
-      const auto f = detail::splitFields(line.text, '\t');
-      const std::string where = "script: " + file + ": line " + std::to_string(line.number) + ": ";
+  return detail::embeddedTable<DateTable>(file, [&](std::string_view text) {
+    DateTable table;
+    detail::forEachRow(text, file, [&](const std::vector<std::string_view>& f, const std::string& where) {
       if (f.size() != 2 || f[1].empty()) throw Error(where + "expected KEY<TAB>VALUE");
       if (f[0] == "month") {
         table.months.push_back(asciiLower(f[1]));
@@ -159,9 +169,9 @@ const DateTable& dateTable(const std::string& file) {
       } else {
         throw Error(where + "unknown key '" + std::string(f[0]) + "' (month, after_month, before_month)");
       }
-    }
-  }
-  return cache.emplace(file, std::move(table)).first->second;
+    });
+    return table;
+  });
 }
 
 /// A token that can be a day of the month: 1 to 31 in digits, or as an ordinal ("4th").
@@ -257,7 +267,11 @@ bool isPausePunct(char c) {
 class Tokenizer {
  public:
   Tokenizer(std::string sourceName, const Language& lang)
-      : sourceName_(std::move(sourceName)), lang_(lang), dates_(dateTable(lang.dates)) {}
+      : sourceName_(std::move(sourceName)),
+        lang_(lang),
+        dates_(dateTable(lang.dates)),
+        roman_(detail::romanTable(lang.roman)),
+        units_(unitTable(lang.units)) {}
   std::vector<ScriptWord> run(const std::string& s) {
     std::size_t i = 0;
     const std::size_t n = s.size();
@@ -445,9 +459,22 @@ class Tokenizer {
       if (c != '\'') onlyApostrophes = false;
     }
     if (onlyApostrophes) return;
+    if (const auto* unit = unitAfterNumber(part)) {
+      // "3.5 kg", "1 kg", "a 5-kg bag" (lang/en/units.tsv).
+      const bool one = words_.back().typed == "1" || part != typed;
+      emitReadings(one ? unit->afterOne : unit->afterOther, typed);
+      return;
+    }
     if (const auto* abbr = findAbbreviation(lang_, part)) {
       emitReadings(*abbr, typed);
       return;
+    }
+    if (part == typed && !roman_.empty()) {
+      // "Henry VIII", "Chapter IV" (lang/en/roman.tsv).
+      if (auto readings = romanReadings(part); !readings.empty()) {
+        emitReadings(readings, typed);
+        return;
+      }
     }
     if (const auto day = part == typed ? dayOf(part) : std::nullopt; day && afterMonth()) {
       // "July 4": July fourth, July the fourth, July four (lang/en/dates.tsv).
@@ -476,6 +503,35 @@ class Tokenizer {
       }
       p = e;
     }
+  }
+
+  /// `part` is a unit of the language's table and the token just before it (same line, no
+  /// punctuation between) or the part before its hyphen (5-kg) a number typed in digits; else
+  /// nullptr.
+  const UnitReadings* unitAfterNumber(const std::string& part) const {
+    if (units_.empty() || words_.empty() || pending_) return nullptr;
+    const ScriptWord& w = words_.back();
+    const bool adjacent = w.tokenIndex + 1 == tokenIndex_ || w.tokenIndex == tokenIndex_;
+    if (!adjacent || w.line != line_ || w.typed.empty() || !isDigit(w.typed[0])) return nullptr;
+    const auto it = units_.find(asciiLower(part));
+    return it == units_.end() ? nullptr : &it->second;
+  }
+
+  /// The readings of a Roman numeral by the word just before it (the token before, same line,
+  /// no punctuation between): a counted word (chapter), another capitalised word, or neither.
+  std::vector<std::vector<std::string>> romanReadings(const std::string& part) const {
+    auto context = detail::RomanContext::Other;
+    bool capitalised = false;
+    if (!words_.empty() && !pending_) {
+      const ScriptWord& w = words_.back();
+      if (w.tokenIndex + 1 == tokenIndex_ && w.line == line_ && !w.typed.empty()) {
+        capitalised = w.typed[0] >= 'A' && w.typed[0] <= 'Z';
+        context = roman_.counts(asciiLower(w.text)) ? detail::RomanContext::Counted
+                  : capitalised                      ? detail::RomanContext::Name
+                                                     : detail::RomanContext::Other;
+      }
+    }
+    return detail::romanReadings(roman_, part, context, capitalised);
   }
 
   /// The word before is a month name of this line, the token before this one, with no pause
@@ -562,6 +618,8 @@ class Tokenizer {
   std::string sourceName_;
   const Language& lang_;
   const DateTable& dates_;  ///< the language's date readings, looked up once (empty: none)
+  const detail::RomanTable& roman_;  ///< the language's Roman numeral readings (empty: none)
+  const UnitTable& units_;  ///< the language's units read after a number (empty: none)
   std::string emotion_;
   std::optional<double> intensity_;
   std::vector<ScriptWord> words_;

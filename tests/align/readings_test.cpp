@@ -3,7 +3,9 @@
 // the script "In 2024, Dr. Smith left.", and "Smith lives on Elm Drive, at half past three."
 // for "Smith lives on Elm Dr., at 3:30.", and "We met on July the fourth, and left on the ninth of
 // May." for "We met on July 4, and left on 9 May.", and festival saying "Call Smith ampersand
-// Jones at noon." for "Call Smith & Jones at noon." (test_audio/README.md). Needs Debian's
+// Jones at noon." for "Call Smith & Jones at noon.", and "In Rocky two, he got an I V." for "In
+// Rocky II, he got an IV.", and "Call nine one one from room one oh one." for "Call 911 from room
+// 101.", and "It weighs three point five kilos." for "It weighs 3.5 kg." (test_audio/README.md). Needs Debian's
 // pocketsphinx-en-us (skipped without it).
 #include "speaku2/align/readings.hpp"
 
@@ -73,7 +75,14 @@ INSTANTIATE_TEST_SUITE_P(
                       ReadingsCase{"flite_july_fourth", {{4, 1}, {8, 0}},
                                    "We met on July the fourth and left on the ninth of May"},
                       // festival saying "ampersand" for the script's "&" (its second reading).
-                      ReadingsCase{"festival_ampersand", {{2, 1}}, "Call Smith ampersand Jones at noon"}));
+                      ReadingsCase{"festival_ampersand", {{2, 1}}, "Call Smith ampersand Jones at noon"},
+                      // "Rocky II" said "Rocky two" (not "the second", the reading after a name),
+                      // "an IV" said "an I V" (lang/en/roman.tsv).
+                      ReadingsCase{"festival_roman", {{2, 1}, {7, 1}}, "In Rocky two he got an I V"},
+                      // "911" and "101" said digit by digit.
+                      ReadingsCase{"festival_digits", {{1, 2}, {6, 2}}, "Call nine one one from room one oh one"},
+                      // "kg" after a number said "kilos" (lang/en/units.tsv).
+                      ReadingsCase{"festival_kilos", {{5, 1}}, "It weighs three point five kilos"}));
 
 TEST(ChooseReadings, RefusesAChartOfOtherWords) {
   Prepared p = prepare("flite_2024_doctor");

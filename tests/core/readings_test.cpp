@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "../../core/src/roman_numerals.hpp"
 #include "speaku2/core/chart_pronunciation.hpp"
 #include "speaku2/core/error.hpp"
 #include "speaku2/core/number_readers.hpp"
@@ -50,7 +51,11 @@ INSTANTIATE_TEST_SUITE_P(
         ReadingCase{"1999",
                     "nineteen ninety nine | one thousand nine hundred ninety nine | one thousand nine hundred and "
                     "ninety nine"},
-        ReadingCase{"150", "one hundred fifty | one hundred and fifty"},
+        ReadingCase{"150", "one hundred fifty | one hundred and fifty | one five oh"},
+        ReadingCase{"911", "nine hundred eleven | nine hundred and eleven | nine one one"},
+        ReadingCase{"5551234", "five million five hundred fifty one thousand two hundred thirty four | five million "
+                               "five hundred fifty one thousand two hundred and thirty four | five five five one two "
+                               "three four"},
         ReadingCase{"1,250", "one thousand two hundred fifty | one thousand two hundred and fifty"},
         ReadingCase{"42", "forty two"},
         ReadingCase{"300", "three hundred"},
@@ -103,6 +108,23 @@ INSTANTIATE_TEST_SUITE_P(
         ReadingCase{"$150", "one [4: one hundred and fifty dollars] hundred fifty dollars"},
         ReadingCase{"$5", "five dollars"},
         ReadingCase{"Tom & Jerry", "Tom and [1: ampersand] Jerry"},
+        // Roman numerals (lang/en/roman.tsv): by the word before.
+        ReadingCase{"Henry VIII", "Henry the [2: eight | eighth] eighth"},
+        ReadingCase{"World War II", "World War two"},
+        ReadingCase{"Chapter IV", "Chapter four [1: I V]"},
+        ReadingCase{"an IV drip", "an four [1: I V | the fourth] drip"},
+        ReadingCase{"Part I", "Part one [1: I]"},
+        ReadingCase{"Super Bowl LVII", "Super Bowl fifty seven"},
+        // Not numerals: the pronoun, after a lower-case counted word, a size, other letters.
+        ReadingCase{"I think, act I said", "I think act I said"},
+        ReadingCase{"size XL", "size XL"},
+        ReadingCase{"IIII CD", "IIII CD"},
+        ReadingCase{"Henry, VIII", "Henry eight [1: the eighth]"},
+        // Units right after a number (lang/en/units.tsv), the singular after 1 and in a compound.
+        ReadingCase{"3.5 kg", "three point five kilograms [1: kilos | kilo | kay gee | kilogram]"},
+        ReadingCase{"1 mph", "one mile [3: miles per hour | em pee aitch] per hour"},
+        ReadingCase{"a 5-kg bag", "a five kilogram [1: kilograms | kilos | kilo | kay gee] bag"},
+        ReadingCase{"The Wizard of Oz, 5, oz", "The Wizard of Oz five oz"},
         // A day next to a month name (lang/en/dates.tsv): an ordinal first.
         ReadingCase{"On July 4, 1776", "On July fourth [1: the fourth | four] seventeen [3: one thousand seven hundred "
                                        "seventy six | one thousand seven hundred and seventy six] seventy six"},
@@ -116,6 +138,17 @@ INSTANTIATE_TEST_SUITE_P(
         ReadingCase{"July 32", "July thirty two"},
         ReadingCase{"1990-2005", "nineteen [2: one thousand nine hundred ninety | one thousand nine hundred and "
                                  "ninety] ninety two [3: two thousand and five | twenty oh five] thousand five"}));
+
+TEST(RomanValue, ReadsCanonicalNumeralsOfIVXLOnly) {
+  EXPECT_EQ(detail::romanValue("IV"), 4u);
+  EXPECT_EQ(detail::romanValue("XIV"), 14u);
+  EXPECT_EQ(detail::romanValue("XL"), 40u);
+  EXPECT_EQ(detail::romanValue("LXXXIX"), 89u);
+  EXPECT_EQ(detail::romanValue("I"), 1u);
+  for (const char* no : {"", "IIII", "VX", "IL", "IIV", "XXXX", "iv", "XC", "MCM", "VV", "IVI", "IVX"}) {
+    EXPECT_EQ(detail::romanValue(no), std::nullopt) << no;
+  }
+}
 
 TEST(ScriptReadings, ItalianAbbreviationsAndNumbersKeepOneReading) {
   const auto words = tokenizeScript("Nel 2024 il dott. Rossi, il 4 luglio", "script", nullptr, "it");

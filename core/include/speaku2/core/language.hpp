@@ -34,6 +34,11 @@ struct Language {
   /// Embedded path of the date readings (a day next to a month name: lang/en/dates.tsv);
   /// "" = none, a day is read as any number.
   std::string dates;
+  /// Embedded path of the Roman numeral readings ("Henry VIII", "Chapter IV": lang/en/roman.tsv);
+  /// "" = none, a numeral is read as letters.
+  std::string roman;
+  /// Embedded path of the units read after a number ("3 kg": lang/en/units.tsv); "" = none.
+  std::string units;
   std::string durations;       ///< embedded path of the per-phone duration table
   std::string hesitations;     ///< embedded path; "" = none
   /// Embedded path of the stress table (which vowel of a word is stressed, by its ending:
