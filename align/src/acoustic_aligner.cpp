@@ -568,6 +568,7 @@ void flagAndCheckFit(AlignRun& run) {
     misfits += misfit[i];
   }
   const bool constrained = !run.input.locks.empty() || run.input.betweenLocks;
+  if (!run.input.judgeFit) return;
   if (const double sq = options.squeezedErrorShare; sq > 0.0 && sq <= 1.0 && !constrained) checkSqueezed(run);
   const double share = options.mismatchErrorShare;
   if (share > 0.0 && share <= 1.0 &&
@@ -681,7 +682,7 @@ core::TimingChart AcousticAligner::align(const AlignInput& input) const {
 
   if (run.spareWork) std::exchange(run.spareWork, nullptr)();
   if (tracks) detail::refineWordEdges(run, *tracks);
-  if (run.edges) detail::checkScriptCoversSpeech(run);
+  if (run.edges && run.input.judgeFit) detail::checkScriptCoversSpeech(run);
   auto& chart = run.chart;
   std::sort(chart.phones.begin(), chart.phones.end(),
             [](const core::TimedPhone& a, const core::TimedPhone& b) {

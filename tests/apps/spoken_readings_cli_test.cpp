@@ -1,7 +1,8 @@
 // Spoken variants end to end (docs/g2p.md, Spoken variants): sync of test_audio/flite_2024_doctor
 // (flite saying "In two thousand twenty four, Doctor Smith left." for the script "In 2024, Dr.
 // Smith left.") writes the words as said, notes the reading heard, keys the phones of what was
-// said, and gives the same files on every run; the energy aligner keeps the first reading.
+// said, and gives the same files on every run; the energy aligner keeps the first reading; a
+// take said in a reading that the first does not fit (test_audio/festival_two_fifty) is aligned.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -79,6 +80,27 @@ TEST(SpokenReadings, ACorrectedChartOfTheWordsAsSaidLinesUpWithTheScript) {
   EXPECT_THAT(r.err, Not(HasSubstr("not in the script")));
   EXPECT_EQ(slurp(dir / "b" / "flite_2024_doctor.words.tsv"), slurp(dir / "a" / "flite_2024_doctor.words.tsv"))
       << "every word of the file locked at its times";
+}
+
+// festival saying "It costs two fifty today." for "It costs $2.50 today.": the first reading
+// (two dollars and fifty cents) does not fit the take, and sync used to reject it as "does not
+// seem to match the script" before hearing which reading was said.
+TEST(SpokenReadings, ATakeSaidInAShorterReadingThanTheFirstIsAligned) {
+  if (!align::AcousticAligner::modelInstalled()) GTEST_SKIP() << "pocketsphinx-en-us not installed";
+  ScratchDir scratch("readings-shorter");
+  const fs::path dir = scratch.path();
+  const auto r = runCli({"sync", testAudio("festival_two_fifty.wav"), "--script", testAudio("festival_two_fifty.txt"),
+                         "-o", dir.string(), "--format", "words"});
+  ASSERT_EQ(r.exitCode, kExitOk) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("heard as \"two fifty\", not \"two dollars and fifty cents\""));
+  EXPECT_EQ(wordsOf(slurp(dir / "festival_two_fifty.words.tsv")), "It costs two fifty today");
+
+  // A script that is not the take's is still refused, readings or not, and nothing is written.
+  const auto wrong = runCli({"sync", testAudio("festival_two_fifty.wav"), "--script", testAudio("festival_digits.txt"),
+                             "-o", (dir / "wrong").string(), "--format", "words"});
+  EXPECT_EQ(wrong.exitCode, kExitInputError) << wrong.err;
+  EXPECT_THAT(wrong.err, HasSubstr("festival_two_fifty.wav"));
+  EXPECT_FALSE(fs::exists(dir / "wrong" / "festival_two_fifty.words.tsv"));
 }
 
 TEST(SpokenReadings, TheEnergyAlignerKeepsTheFirstReading) {

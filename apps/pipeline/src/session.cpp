@@ -362,27 +362,32 @@ AlignOutcome Session::align(const std::filesystem::path& audioPath, const std::s
 
 namespace {
 
+bool hasOtherReadings(const align::AlignInput& input) {
+  return std::any_of(input.words.begin(), input.words.end(),
+                     [](const core::ScriptWord& w) { return !w.otherReadings.empty(); });
+}
+
+/// Only the acoustic aligner hears which reading is said; the energy aligner keeps the first.
+bool hearsReadings(const align::Aligner& aligner) { return aligner.name().rfind("acoustic", 0) == 0; }
+
 /// Words of the script with other spoken readings (ScriptWord::otherReadings): the reading the
 /// recording says (align::chooseReadings on the first alignment), and when one differs from
 /// the first, `input` (words and pronunciations) and out.chart for what was said, a note per
-/// changed token, and `note` the aligner's for the new alignment. Only the acoustic aligner
-/// hears which reading is said; the energy aligner keeps the first.
-void alignSpokenReadings(const align::Aligner& aligner, const core::Phonemizer& phonemizer,
+/// changed token, and `note` the aligner's for the new alignment. Returns whether the chart
+/// now follows another reading than the first.
+bool alignSpokenReadings(const align::Aligner& aligner, const core::Phonemizer& phonemizer,
                          const audio::Signal& signal, align::AlignInput& input, AlignOutcome& out, std::string& note,
                          const std::function<std::string(const core::ScriptWord&)>& lineOf) {
-  if (aligner.name().rfind("acoustic", 0) != 0) return;
-  if (std::none_of(input.words.begin(), input.words.end(),
-                   [](const core::ScriptWord& w) { return !w.otherReadings.empty(); })) {
-    return;
-  }
+  if (!hearsReadings(aligner) || !hasOtherReadings(input)) return false;
   const auto pronounce = [&](const std::string& w) { return phonemizer.pronounce(w); };
   const auto choices = align::chooseReadings(signal, input.words, out.chart, pronounce);
   std::vector<std::pair<std::size_t, std::size_t>> changed;
   for (const auto& c : choices) {
     if (c.reading > 0) changed.emplace_back(c.wordIndex, c.reading);
   }
-  if (changed.empty()) return;
+  if (changed.empty()) return false;
   align::AlignInput spoken = input;
+  spoken.judgeFit = true;
   spoken.words = core::withReadings(input.words, changed);
   spoken.pronunciations.clear();
   for (const auto& w : spoken.words) spoken.pronunciations.push_back(phonemizer.pronounce(w.text));
@@ -390,7 +395,7 @@ void alignSpokenReadings(const align::Aligner& aligner, const core::Phonemizer& 
   try {
     chart = aligner.align(spoken);
   } catch (const InputError&) {
-    return;  // the first reading fitted; the one heard does not align: keep the first
+    return false;  // the one heard does not align: keep the first
   }
   for (const auto& [i, r] : changed) {
     const auto& head = input.words[i];
@@ -403,6 +408,35 @@ void alignSpokenReadings(const align::Aligner& aligner, const core::Phonemizer& 
   out.chart = std::move(chart);
   note = aligner.lastNote();
   input = std::move(spoken);
+  return true;
+}
+
+/// The first alignment, then the readings said. A take said in another reading than the
+/// script's first ("two fifty" for $2.50, "Rocky two" for Rocky II) may not fit the first
+/// reading's words: when the aligner rejects them, the words are placed without that judgement
+/// to hear which readings were said, and the take is rejected only when the readings heard do
+/// not fit either.
+void alignWithReadings(const align::Aligner& aligner, const core::Phonemizer& phonemizer,
+                       const audio::Signal& signal, align::AlignInput& input, AlignOutcome& out, std::string& note,
+                       const std::function<std::string(const core::ScriptWord&)>& lineOf) {
+  try {
+    out.chart = aligner.align(input);
+  } catch (const InputError&) {
+    if (!hearsReadings(aligner) || !hasOtherReadings(input)) throw;
+    const std::exception_ptr rejected = std::current_exception();
+    align::AlignInput placed = input;
+    placed.judgeFit = false;
+    try {
+      out.chart = aligner.align(placed);
+    } catch (const InputError&) {
+      std::rethrow_exception(rejected);
+    }
+    if (!alignSpokenReadings(aligner, phonemizer, signal, placed, out, note, lineOf)) std::rethrow_exception(rejected);
+    input = std::move(placed);
+    return;
+  }
+  note = aligner.lastNote();
+  alignSpokenReadings(aligner, phonemizer, signal, input, out, note, lineOf);
 }
 
 /// With a corrections file: the readings its words say (core::readingsIn), so that a chart
@@ -532,9 +566,8 @@ AlignOutcome Session::alignWords(const std::filesystem::path& audioPath, const s
     out.diagnostics.insert(out.diagnostics.end(), corrected.diagnostics.begin(),
                            corrected.diagnostics.end());
   } else {
-    out.chart = impl_->aligner->align(input);
-    std::string note = impl_->aligner->lastNote();
-    alignSpokenReadings(*impl_->aligner, impl_->phonemizer, signal, input, out, note, lineOf);
+    std::string note;
+    alignWithReadings(*impl_->aligner, impl_->phonemizer, signal, input, out, note, lineOf);
     words = input.words;
     if (!note.empty()) out.diagnostics.push_back(std::move(note));
   }

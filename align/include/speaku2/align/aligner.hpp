@@ -61,6 +61,11 @@ struct AlignInput {
   /// the boundary between them): for each i listed, word i ends exactly where word i + 1
   /// starts. alignWithLocks closes a gap its inner aligner leaves there. Any order.
   std::vector<std::size_t> joinedAfter;
+  /// false: place the words without judging whether the script fits the recording (no
+  /// ScriptFitError, no "script much shorter than the speech"): a take said in another of the
+  /// script's readings ("two fifty" for $2.50) fits that reading, not the first, and the
+  /// spoken-readings pass needs the first reading's words placed to hear which one was said.
+  bool judgeFit = true;
 };
 
 /// The aligner placed the script but judged that it does not fit the recording (most words do
