@@ -45,6 +45,11 @@ See you at 3:45.	first	See you at three forty five.
 See you at 3:45.	other	See you at quarter to four.
 We met on July 4.	first	We met on July fourth.
 We met on July 4.	other	We met on July the fourth.
+Add 1/2 cup of milk.	first	Add one half cup of milk.
+Add 1/2 cup of milk.	other	Add a half cup of milk.
+Use 3/4 of it.	first	Use three quarters of it.
+Use 3/4 of it.	other	Use three fourths of it.
+We are open 24/7.	first	We are open twenty four seven.
 TABLE
 )
 

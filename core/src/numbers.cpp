@@ -141,6 +141,48 @@ std::vector<std::string> yearWords(unsigned year) {
   return out;
 }
 
+namespace {
+
+/// "1/2", "3/4", "24/7": numerator and denominator of one to three digits each, or nullopt.
+std::optional<std::pair<std::uint64_t, std::uint64_t>> fractionOf(std::string_view token) {
+  const std::size_t slash = token.find('/');
+  if (slash == std::string_view::npos || slash == 0 || slash > 3 || token.size() - slash - 1 == 0 ||
+      token.size() - slash - 1 > 3) {
+    return std::nullopt;
+  }
+  const std::string_view n = token.substr(0, slash), d = token.substr(slash + 1);
+  if (!allDigits(n) || !allDigits(d)) return std::nullopt;
+  return std::pair{toNumber(n), toNumber(d)};
+}
+
+/// A proper fraction with a denominator of 2 to 16 is said as one (three quarters); "24/7" and
+/// "9/11" as two numbers.
+bool saidAsFraction(std::uint64_t n, std::uint64_t d) { return n >= 1 && n < d && d >= 2 && d <= 16; }
+
+/// "three quarters", "one half", "five eighths"; with `article` "a half", "a third".
+std::vector<std::string> fractionWords(std::uint64_t n, std::uint64_t d, bool article, bool fourths = false) {
+  std::vector<std::string> words = article ? std::vector<std::string>{"a"} : cardinalWords(n);
+  if (d == 2) {
+    words.emplace_back(n == 1 ? "half" : "halves");
+  } else if (d == 4 && !fourths) {
+    words.emplace_back(n == 1 ? "quarter" : "quarters");
+  } else {
+    auto ordinal = ordinalWords(d);
+    if (n > 1) ordinal.back() += "s";  // thirds, fifths, twelfths
+    words.insert(words.end(), ordinal.begin(), ordinal.end());
+  }
+  return words;
+}
+
+std::vector<std::string> twoNumbers(std::uint64_t n, std::uint64_t d, const char* between) {
+  auto words = cardinalWords(n);
+  if (between) words.emplace_back(between);
+  for (auto& w : cardinalWords(d)) words.push_back(std::move(w));
+  return words;
+}
+
+}  // namespace
+
 std::optional<std::vector<std::string>> numberTokenWords(std::string_view token) {
   // Decades and plurals: "1990s", "80s", "'90s", "1900's" -> nineteen nineties, eighties,
   // nineties, nineteen hundreds (the number's last word in the plural, not "... s").
@@ -162,6 +204,11 @@ std::optional<std::vector<std::string>> numberTokenWords(std::string_view token)
     }
   }
   if (token.empty() || !std::isdigit(static_cast<unsigned char>(token.front()))) return std::nullopt;
+  // A fraction: "1/2" -> one half, "3/4" -> three quarters; "24/7" -> twenty four seven.
+  if (const auto f = fractionOf(token)) {
+    return saidAsFraction(f->first, f->second) ? fractionWords(f->first, f->second, false)
+                                               : twoNumbers(f->first, f->second, nullptr);
+  }
   // A time of day: "2:30" -> two thirty, "12:05" -> twelve oh five, "4:00" -> four o'clock.
   if (const std::size_t colon = token.find(':');
       colon != std::string_view::npos && colon <= 2 && token.size() == colon + 3 &&
@@ -276,7 +323,15 @@ std::vector<std::vector<std::string>> numberTokenReadings(std::string_view token
   if (!first) return {};
   std::vector<std::vector<std::string>> out{*first};
   std::vector<std::vector<std::string>> more;
-  if (const std::size_t colon = token.find(':'); colon != std::string_view::npos) {
+  if (const auto f = fractionOf(token)) {
+    if (saidAsFraction(f->first, f->second)) {
+      if (f->first == 1) more.push_back(fractionWords(1, f->second, true));  // a half, a third
+      if (f->second == 4) more.push_back(fractionWords(f->first, 4, false, true));  // three fourths
+      if (f->first == 1 && f->second == 2) more.push_back({"half"});
+      if (f->second >= 10) more.push_back(twoNumbers(f->first, f->second, nullptr));  // 9/11, 7/11
+    }
+    more.push_back(twoNumbers(f->first, f->second, "over"));
+  } else if (const std::size_t colon = token.find(':'); colon != std::string_view::npos) {
     if (allDigits(token.substr(0, colon)) && allDigits(token.substr(colon + 1))) {
       timeReadings(toNumber(token.substr(0, colon)), toNumber(token.substr(colon + 1)), more);
     }

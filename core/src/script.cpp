@@ -264,6 +264,18 @@ bool isPausePunct(char c) {
   }
 }
 
+/// s[j] is the slash of a fraction: s[i, j) and the digits after the slash are one to three
+/// digits each, and no other slash comes before or after (12/25/2024 is a date).
+bool isFractionSlash(const std::string& s, std::size_t i, std::size_t j) {
+  if (s[j] != '/' || j - i > 3 || (i > 0 && s[i - 1] == '/') ||
+      !std::all_of(s.begin() + std::ptrdiff_t(i), s.begin() + std::ptrdiff_t(j), isDigit)) {
+    return false;
+  }
+  std::size_t k = j + 1;
+  while (k < s.size() && isDigit(s[k])) ++k;
+  return k > j + 1 && k - j - 1 <= 3 && (k == s.size() || s[k] != '/');
+}
+
 class Tokenizer {
  public:
   Tokenizer(std::string sourceName, const Language& lang)
@@ -302,6 +314,8 @@ class Tokenizer {
           } else if (d == ':' && j > i && j - i <= 2 && isDigit(at(i)) && isDigit(at(j - 1)) &&
                      isDigit(at(j + 1)) && isDigit(at(j + 2)) && !isDigit(at(j + 3))) {
             ++j;  // a time of day: 2:30, 12:05
+          } else if (d == '/' && j > i && j - i <= 3 && isFractionSlash(s, i, j)) {
+            ++j;  // a fraction: 1/2, 3/4, 24/7 (not a date: 12/25/2024 is read as numbers)
           } else if (d == '.' && j > i && isAsciiLetter(at(j - 1)) && isAsciiLetter(at(j + 1))) {
             ++j;  // an initialism such as e.g. or U.S.
           } else {
@@ -490,9 +504,9 @@ class Tokenizer {
     while (p < part.size()) {
       const bool digits = isDigit(part[p]);
       std::size_t e = p;
-      while (e < part.size() && isDigit(part[e]) == digits && part[e] != '.' && part[e] != ',') ++e;
+      while (e < part.size() && isDigit(part[e]) == digits && part[e] != '.' && part[e] != ',' && part[e] != '/') ++e;
       if (e == p) {
-        ++p;  // a stray '.' or ','
+        ++p;  // a stray '.', ',' or '/'
         continue;
       }
       const std::string run = part.substr(p, e - p);

@@ -68,7 +68,13 @@ INSTANTIATE_TEST_SUITE_P(
         ReadingCase{"4:00", "four o'clock | four"},
         ReadingCase{"16:00", "sixteen o'clock | four o'clock | four | sixteen hundred"},
         ReadingCase{"1990s", "nineteen nineties"},
-        ReadingCase{"3.5", "three point five"}));
+        ReadingCase{"3.5", "three point five"},
+        // Fractions: proper ones up to sixteenths as fractions, others as two numbers.
+        ReadingCase{"1/2", "one half | a half | half | one over two"},
+        ReadingCase{"3/4", "three quarters | three fourths | three over four"},
+        ReadingCase{"2/3", "two thirds | two over three"},
+        ReadingCase{"9/11", "nine elevenths | nine eleven | nine over eleven"},
+        ReadingCase{"24/7", "twenty four seven | twenty four over seven"}));
 
 TEST(NumberReadings, NoNumberHasNone) { EXPECT_TRUE(numberTokenReadings("abc").empty()); }
 
@@ -125,6 +131,8 @@ INSTANTIATE_TEST_SUITE_P(
         ReadingCase{"1 mph", "one mile [3: miles per hour | em pee aitch] per hour"},
         ReadingCase{"a 5-kg bag", "a five kilogram [1: kilograms | kilos | kilo | kay gee] bag"},
         ReadingCase{"The Wizard of Oz, 5, oz", "The Wizard of Oz five oz"},
+        // A date with slashes is no fraction.
+        ReadingCase{"1/2/3 or 3/4", "one two three or three [2: three fourths | three over four] quarters"},
         // A day next to a month name (lang/en/dates.tsv): an ordinal first.
         ReadingCase{"On July 4, 1776", "On July fourth [1: the fourth | four] seventeen [3: one thousand seven hundred "
                                        "seventy six | one thousand seven hundred and seventy six] seventy six"},
