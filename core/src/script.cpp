@@ -335,6 +335,10 @@ class Tokenizer {
         emitWord("minus", "-");  // -4, -3.5: a minus sign, not a pause
         ++tokenIndex_;
         ++i;
+      } else if (c == '.' && isDigit(at(i + 1)) && (i == 0 || (!isWordChar(at(i - 1)) && at(i - 1) != '.'))) {
+        emitWord("point", ".");  // .5: point five, a decimal point, not a pause
+        ++tokenIndex_;
+        ++i;
       } else if (c == '[' && s.find(']', i) != std::string::npos &&
                  s.find(']', i) < std::min(s.find('\n', i), n)) {
         // A stage direction ([laughs], [door slams]): not spoken, so not animated; a pause.

@@ -131,6 +131,9 @@ INSTANTIATE_TEST_SUITE_P(
         ReadingCase{"1 mph", "one mile [3: miles per hour | em pee aitch] per hour"},
         ReadingCase{"a 5-kg bag", "a five kilogram [1: kilograms | kilos | kilo | kay gee] bag"},
         ReadingCase{"The Wizard of Oz, 5, oz", "The Wizard of Oz five oz"},
+        // A leading decimal point; www.
+        ReadingCase{"It's .5, wait...5", "It's point five wait five"},
+        ReadingCase{"www", "double [6: dub dub dub | triple double you] you double you double you"},
         // A date with slashes is no fraction.
         ReadingCase{"1/2/3 or 3/4", "one two three or three [2: three fourths | three over four] quarters"},
         // A day next to a month name (lang/en/dates.tsv): an ordinal first.
