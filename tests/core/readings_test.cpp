@@ -53,9 +53,10 @@ INSTANTIATE_TEST_SUITE_P(
                     "ninety nine"},
         ReadingCase{"150", "one hundred fifty | one hundred and fifty | one five oh"},
         ReadingCase{"911", "nine hundred eleven | nine hundred and eleven | nine one one"},
-        ReadingCase{"5551234", "five million five hundred fifty one thousand two hundred thirty four | five million "
-                               "five hundred fifty one thousand two hundred and thirty four | five five five one two "
-                               "three four"},
+        ReadingCase{"5551234", "five five five one two three four | five million five hundred fifty one thousand two "
+                               "hundred thirty four | five million five hundred fifty one thousand two hundred and "
+                               "thirty four"},
+        ReadingCase{"90210", "ninety thousand two hundred ten | ninety thousand two hundred and ten | nine oh two one oh"},
         ReadingCase{"1,250", "one thousand two hundred fifty | one thousand two hundred and fifty"},
         ReadingCase{"42", "forty two"},
         ReadingCase{"300", "three hundred"},
