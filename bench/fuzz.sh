@@ -10,7 +10,7 @@ root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 seconds="${1:-600}"
 shift || true
 targets=("$@")
-[ "${#targets[@]}" -eq 0 ] && targets=(chart textgrid lexicon schema calibration glb wav manifest rules corrections)
+[ "${#targets[@]}" -eq 0 ] && targets=(chart textgrid lexicon schema calibration glb wav manifest rules corrections script)
 build="${SPEAKU2_FUZZ_BUILD_DIR:-$root/build-fuzz}"
 cmake -S "$root" -B "$build" -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DSPEAKU2_FUZZ=ON -DSPEAKU2_BUILD_TESTS=OFF >/dev/null

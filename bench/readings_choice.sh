@@ -26,7 +26,7 @@ Smith lives on Elm Dr.	other	Smith lives on Elm drive.
 Call 911 right now.	first	Call nine hundred eleven right now.
 Call 911 right now.	other	Call nine one one right now.
 Meet me in room 101.	other	Meet me in room one oh one.
-Dial 5551234 tonight.	other	Dial five five five one two three four tonight.
+Dial 5551234 tonight.	first	Dial five five five one two three four tonight.
 It weighs 3.5 kg.	first	It weighs three point five kilograms.
 It weighs 3.5 kg.	other	It weighs three point five kilos.
 We drove 60 mph all day.	first	We drove sixty miles per hour all day.

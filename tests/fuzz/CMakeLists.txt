@@ -3,7 +3,7 @@
 foreach(pair IN ITEMS chart=speaku2::core textgrid=speaku2::formats lexicon=speaku2::core
                       schema=speaku2::core calibration=speaku2::core glb=speaku2::formats
                       wav=speaku2::audio manifest=speaku2::pipeline rules=speaku2::core
-                      corrections=speaku2::pipeline)
+                      corrections=speaku2::pipeline script=speaku2::core)
   string(REPLACE "=" ";" parts "${pair}")
   list(GET parts 0 name)
   list(GET parts 1 lib)
