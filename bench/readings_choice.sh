@@ -50,6 +50,10 @@ Add 1/2 cup of milk.	other	Add a half cup of milk.
 Use 3/4 of it.	first	Use three quarters of it.
 Use 3/4 of it.	other	Use three fourths of it.
 We are open 24/7.	first	We are open twenty four seven.
+The score was 3-2 at half time.	first	The score was three to two at half time.
+The score was 3-2 at half time.	other	The score was three two at half time.
+The war lasted 1939-1945.	first	The war lasted nineteen thirty nine to nineteen forty five.
+Call 555-1234 after six.	first	Call five five five one two three four after six.
 TABLE
 )
 

@@ -593,6 +593,8 @@ class Tokenizer {
     const std::size_t before = words_.size();
     if (const auto* abbr = findAbbreviation(lang_, token)) {
       emitReadings(*abbr, token);
+    } else if (auto range = numberRangeReadings(token); !range.empty()) {
+      emitReadings(range, token);
     } else {
       // Hyphenated words and initialisms not in the table split into their parts.
       std::size_t p = 0;
@@ -608,6 +610,44 @@ class Tokenizer {
     }
     if (words_.size() == before + 1) rereadDayBeforeMonth(before);
     if (words_.size() > before) ++tokenIndex_;
+  }
+
+  /// Two numbers joined by a hyphen (English): a range or a score, "1939-1945" nineteen thirty
+  /// nine to nineteen forty five, "3-2" three to two, or three two; "555-1234" is a phone
+  /// number, said digit by digit. Empty for any other token.
+  std::vector<std::vector<std::string>> numberRangeReadings(const std::string& token) const {
+    const std::size_t dash = token.find('-');
+    if (lang_.numbers != "en" || dash == std::string::npos || dash == 0 || dash > 4 ||
+        token.size() - dash - 1 == 0 || token.size() - dash - 1 > 4) {
+      return {};
+    }
+    const std::string a = token.substr(0, dash), b = token.substr(dash + 1);
+    const auto digits = [](const std::string& t) { return std::all_of(t.begin(), t.end(), isDigit); };
+    if (!digits(a) || !digits(b)) return {};
+    const auto first = readNumberReadings(lang_.numbers, a), second = readNumberReadings(lang_.numbers, b);
+    if (first.empty() || second.empty()) return {};
+    std::vector<std::vector<std::string>> out;
+    auto add = [&out](std::vector<std::string> words) {
+      if (std::find(out.begin(), out.end(), words) == out.end()) out.push_back(std::move(words));
+    };
+    if (a.size() == 3 && b.size() == 4) {  // 555-1234: a phone number
+      std::vector<std::string> said;
+      for (const char c : a + b) said.push_back(c == '0' ? "oh" : cardinalWords(std::uint64_t(c - '0')).front());
+      return {said};
+    }
+    // Both sides in their first reading, then both in their second (1939-1945 as quantities:
+    // one thousand nine hundred ...), each with "to" between first.
+    for (std::size_t i = 0; i < 2 && i < std::max(first.size(), second.size()); ++i) {
+      const auto& x = first[std::min(i, first.size() - 1)];
+      const auto& y = second[std::min(i, second.size() - 1)];
+      for (const bool to : {true, false}) {
+        std::vector<std::string> words = x;
+        if (to) words.emplace_back("to");
+        words.insert(words.end(), y.begin(), y.end());
+        add(std::move(words));
+      }
+    }
+    return out;
   }
 
   void setEmotion(const std::string& markup) {

@@ -148,8 +148,11 @@ INSTANTIATE_TEST_SUITE_P(
         ReadingCase{"4 may be", "four may be"},
         ReadingCase{"4-July", "four July"},
         ReadingCase{"July 32", "July thirty two"},
-        ReadingCase{"1990-2005", "nineteen [2: one thousand nine hundred ninety | one thousand nine hundred and "
-                                 "ninety] ninety two [3: two thousand and five | twenty oh five] thousand five"}));
+        ReadingCase{"1990-2005", "nineteen [6: nineteen ninety two thousand five | one thousand nine hundred ninety "
+                                 "to two thousand and five | one thousand nine hundred ninety two thousand and five] "
+                                 "ninety to two thousand five"},
+        // A range or score "to" first; a phone number digit by digit.
+        ReadingCase{"3-2, 555-1234", "three [3: three two] to two five five five one two three four"}));
 
 TEST(RomanValue, ReadsCanonicalNumeralsOfIVXLOnly) {
   EXPECT_EQ(detail::romanValue("IV"), 4u);

@@ -78,7 +78,7 @@ INSTANTIATE_TEST_SUITE_P(
         TokenCase{"curly_apostrophe", "isn\xE2\x80\x99t it", "isn't it"},
         TokenCase{"decades", "the '80s and the 1990s", "the eighties and the nineteen nineties"},
         TokenCase{"negative", "It was -4, then -3.5 (-2)", "It was minus four | then minus three point five | minus two"},
-        TokenCase{"minus_is_no_hyphen", "5-10 and 5 - 3", "five ten and five | three"},
+        TokenCase{"minus_is_no_hyphen", "5-10 and 5 - 3", "five to ten and five | three"},
         TokenCase{"time_of_day", "At 2:30, 12:05 or 4:00.", "At two thirty | twelve oh five or four o'clock"},
         TokenCase{"ratio_is_no_time", "3:1", "three | one"},
         TokenCase{"emoji_not_spoken", "hi \xF0\x9F\x98\x80 there \xE2\x9D\xA4\xEF\xB8\x8F!", "hi there"},
