@@ -624,17 +624,14 @@ class Tokenizer {
     const std::string a = token.substr(0, dash), b = token.substr(dash + 1);
     const auto digits = [](const std::string& t) { return std::all_of(t.begin(), t.end(), isDigit); };
     if (!digits(a) || !digits(b)) return {};
+    // 555-1234: a phone number, read as its seven digits are (digit by digit).
+    if (a.size() == 3 && b.size() == 4) return {*numberTokenWords(a + b)};
     const auto first = readNumberReadings(lang_.numbers, a), second = readNumberReadings(lang_.numbers, b);
     if (first.empty() || second.empty()) return {};
     std::vector<std::vector<std::string>> out;
     auto add = [&out](std::vector<std::string> words) {
       if (std::find(out.begin(), out.end(), words) == out.end()) out.push_back(std::move(words));
     };
-    if (a.size() == 3 && b.size() == 4) {  // 555-1234: a phone number
-      std::vector<std::string> said;
-      for (const char c : a + b) said.push_back(c == '0' ? "oh" : cardinalWords(std::uint64_t(c - '0')).front());
-      return {said};
-    }
     // Both sides in their first reading, then both in their second (1939-1945 as quantities:
     // one thousand nine hundred ...), each with "to" between first.
     for (std::size_t i = 0; i < 2 && i < std::max(first.size(), second.size()); ++i) {
