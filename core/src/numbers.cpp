@@ -59,9 +59,10 @@ std::uint64_t toNumber(std::string_view digits) {
   return n;
 }
 
-std::vector<std::string> digitByDigit(std::string_view digits) {
+/// Each digit as a word, `zero` for 0 ("zero" in 3.05 and 007; "oh" in 101 and phone numbers).
+std::vector<std::string> digitByDigit(std::string_view digits, std::string_view zero = "zero") {
   std::vector<std::string> out;
-  for (const char c : digits) out.emplace_back(kOnes[static_cast<std::size_t>(c - '0')]);
+  for (const char c : digits) out.emplace_back(c == '0' ? zero : kOnes[static_cast<std::size_t>(c - '0')]);
   return out;
 }
 
@@ -142,13 +143,6 @@ std::vector<std::string> yearWords(unsigned year) {
 }
 
 namespace {
-
-/// Digit by digit with "oh" for zero: 101 -> one oh one.
-std::vector<std::string> digitsWithOh(std::string_view digits) {
-  std::vector<std::string> out;
-  for (const char c : digits) out.emplace_back(c == '0' ? std::string("oh") : std::string(kOnes[std::size_t(c - '0')]));
-  return out;
-}
 
 /// "1/2", "3/4", "24/7": numerator and denominator of one to three digits each, or nullopt.
 std::optional<std::pair<std::uint64_t, std::uint64_t>> fractionOf(std::string_view token) {
@@ -245,7 +239,7 @@ std::optional<std::vector<std::string>> numberTokenWords(std::string_view token)
     if (token.size() > kMaxCardinalDigits) return digitByDigit(token);
     // Seven digits and more without separators are a phone, account or order number, said
     // digit by digit (5551234: five five five one two three four); the amount is another reading.
-    if (token.size() >= 7) return digitsWithOh(token);
+    if (token.size() >= 7) return digitByDigit(token, "oh");
     const std::uint64_t n = toNumber(token);
     if (token.size() == 4 && ((n >= 1100 && n <= 1999) || (n >= 2000 && n <= 2099))) {
       return yearWords(static_cast<unsigned>(n));
@@ -346,7 +340,7 @@ std::vector<std::vector<std::string>> numberTokenReadings(std::string_view token
       timeReadings(toNumber(token.substr(0, colon)), toNumber(token.substr(colon + 1)), more);
     }
   } else if (allDigits(token) && token.size() > 1 && token.front() == '0') {
-    more.push_back(digitsWithOh(token));
+    more.push_back(digitByDigit(token, "oh"));
   } else if (allDigits(token) && token.size() <= kMaxCardinalDigits) {
     const std::uint64_t n = toNumber(token);
     more.push_back(cardinalWords(n));  // a year as a quantity: 2024 -> two thousand twenty four
@@ -354,7 +348,7 @@ std::vector<std::vector<std::string>> numberTokenReadings(std::string_view token
     if (token.size() == 4 && n >= 2001 && n <= 2009) more.push_back({"twenty", "oh", std::string(kOnes[n - 2000])});
     // Numbers said digit by digit: 911, room 101 (one oh one), flight numbers; not a round
     // hundred (300 is three hundred) or a year.
-    if ((token.size() == 3 && token.substr(1) != "00") || token.size() >= 5) more.push_back(digitsWithOh(token));
+    if ((token.size() == 3 && token.substr(1) != "00") || token.size() >= 5) more.push_back(digitByDigit(token, "oh"));
   } else if (token.size() >= 3 && allDigits(token.substr(0, token.size() - 2)) &&
              token.size() - 2 <= kMaxCardinalDigits && isOrdinalSuffix(token.substr(token.size() - 2))) {
     more.push_back(ordinalOf(cardinalWordsWithAnd(toNumber(token.substr(0, token.size() - 2)))));
